@@ -1,0 +1,99 @@
+//! Backends run the data-parallel step only: for each active problem of a batch and
+//! each of its m ants, walk the d·n columns, decode, evaluate FK and F. They write
+//! no pheromone and know nothing of the fuzzy controller.
+
+pub mod cpu;
+pub mod gpu;
+
+pub use cpu::CpuBackend;
+
+use crate::colony::WalkSpec;
+use crate::error::Result;
+use std::sync::Arc;
+use std::time::Duration;
+
+/// What a walk step returns: for active slot s and ant a, the packed path at
+/// `paths[(s·m + a)·words ..]`, F at `f[s·m + a]` and `‖A − T‖₁` at `err[s·m + a]`.
+#[derive(Clone, Debug, Default)]
+pub struct WalkOutput {
+    /// Packed digit paths, 8 digits (4 bits each) a word.
+    pub paths: Vec<u32>,
+    /// Objective F of every ant.
+    pub f: Vec<f32>,
+    /// Error of every ant.
+    pub err: Vec<f32>,
+}
+
+impl WalkOutput {
+    /// Sizes the buffers for `slots` problems of `m` ants.
+    pub fn resize(&mut self, slots: usize, m: usize, words: usize) {
+        self.paths.resize(slots * m * words, 0);
+        self.f.resize(slots * m, 0.0);
+        self.err.resize(slots * m, 0.0);
+    }
+}
+
+/// Time spent in one walk step.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct WalkTiming {
+    /// The walk itself (GPU: kernel submission to completion).
+    pub kernel: Duration,
+    /// Uploads (GPU only).
+    pub upload: Duration,
+    /// Read-back (GPU only).
+    pub readback: Duration,
+}
+
+/// Which backend and device.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct BackendInfo {
+    /// `cpu` or `gpu`.
+    pub kind: String,
+    /// Adapter name, or the CPU thread count.
+    pub name: String,
+    /// Graphics API (GPU) or `rayon`.
+    pub api: String,
+    /// Device type (GPU) or `cpu`.
+    pub device_type: String,
+}
+
+impl std::fmt::Display for BackendInfo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} backend: {} ({}, {})", self.kind, self.name, self.api, self.device_type)
+    }
+}
+
+/// The parallel step of the colony.
+pub trait Backend {
+    /// Which backend and device this is.
+    fn info(&self) -> BackendInfo;
+    /// Sets up a batch: chain, encoding, targets, ants and seed, fixed over its iterations.
+    fn prepare(&mut self, spec: Arc<WalkSpec>) -> Result<()>;
+    /// Walks every ant of the `active` problems on `pheromone` (all problems' tables,
+    /// `spec.table_len()` values each) at `iteration`.
+    fn walk(&mut self, pheromone: &[f32], active: &[u32], iteration: u32, out: &mut WalkOutput) -> Result<WalkTiming>;
+}
+
+/// Which backend the user asked for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum BackendChoice {
+    /// The rayon CPU backend.
+    Cpu,
+    /// The wgpu/WGSL backend; an error when no adapter exists.
+    Gpu,
+    /// A GPU adapter if wgpu finds one, else the CPU.
+    Auto,
+}
+
+/// Creates the backend asked for. `auto` falls back to the CPU when no GPU adapter
+/// exists; the returned info says which was taken.
+pub fn create(choice: BackendChoice) -> Result<Box<dyn Backend>> {
+    match choice {
+        BackendChoice::Cpu => Ok(Box::new(CpuBackend::new())),
+        BackendChoice::Gpu => Ok(Box::new(gpu::GpuBackend::new()?)),
+        BackendChoice::Auto => match gpu::GpuBackend::new() {
+            Ok(g) => Ok(Box::new(g)),
+            Err(_) => Ok(Box::new(CpuBackend::new())),
+        },
+    }
+}

@@ -1,0 +1,157 @@
+//! Options shared by the subcommands.
+
+use antik::backend::{self, Backend, BackendChoice};
+use antik::colony::{ColonyParams, EncodingKind, PheromoneModel, Reinforce, Walk};
+use clap::{Args, ValueEnum};
+
+/// Walk semantics on the command line.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum WalkArg {
+    /// Ants walk one after another (the paper).
+    Sequential,
+    /// All ants of a group walk on the same pheromone.
+    Synchronous,
+}
+
+/// Encoding on the command line.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum EncodingArg {
+    /// The paper's sign digit + decimals.
+    Paper,
+    /// Digits mapped onto the joint limits.
+    Range,
+}
+
+/// Colony parameters: a preset and overrides.
+#[derive(Args, Debug, Clone)]
+pub struct ColonyArgs {
+    /// Preset: `paper` (the paper's method literally), `paper-sync` (the same with
+    /// synchronous walks) or `tuned` (our best ant-colony-only variant).
+    #[arg(long, default_value = "paper")]
+    pub preset: String,
+    /// Max_Iter.
+    #[arg(long)]
+    pub iterations: Option<usize>,
+    /// Ants per group (m).
+    #[arg(long)]
+    pub ants: Option<usize>,
+    /// Digits per variable (d).
+    #[arg(long)]
+    pub digits: Option<usize>,
+    /// Global evaporation α.
+    #[arg(long)]
+    pub alpha: Option<f64>,
+    /// Local evaporation ρ.
+    #[arg(long)]
+    pub rho: Option<f64>,
+    /// Local pheromone amount Tau.
+    #[arg(long)]
+    pub tau: Option<f64>,
+    /// Initial pheromone τ0.
+    #[arg(long)]
+    pub tau0: Option<f64>,
+    /// Walk semantics.
+    #[arg(long, value_enum)]
+    pub walk: Option<WalkArg>,
+    /// Encoding.
+    #[arg(long, value_enum)]
+    pub encoding: Option<EncodingArg>,
+    /// Positional pheromone (one value per column and digit) instead of edges.
+    #[arg(long)]
+    pub positional: Option<bool>,
+    /// Reinforce the best-so-far path instead of the group's best.
+    #[arg(long)]
+    pub elitist: Option<bool>,
+    /// Apply the local update (eq. 7).
+    #[arg(long)]
+    pub local_update: Option<bool>,
+    /// Evaporate whole rows in the global update.
+    #[arg(long)]
+    pub evaporate_rows: Option<bool>,
+    /// Pheromone bounds `MIN,MAX`, or `none`.
+    #[arg(long)]
+    pub bounds: Option<String>,
+    /// σ of the fuzzy NC terms, as a fraction of Max_Iter.
+    #[arg(long)]
+    pub nc_sigma: Option<f64>,
+    /// σ of the fuzzy F terms, as a fraction of n+1.
+    #[arg(long)]
+    pub f_sigma: Option<f64>,
+    /// σ of the fuzzy Q terms.
+    #[arg(long)]
+    pub q_sigma: Option<f64>,
+}
+
+impl ColonyArgs {
+    /// The preset with the overrides applied, validated.
+    pub fn params(&self) -> anyhow::Result<ColonyParams> {
+        let mut p = ColonyParams::preset(&self.preset)?;
+        let mut changed = false;
+        macro_rules! set {
+            ($field:ident, $val:expr) => {
+                if let Some(v) = $val {
+                    p.$field = v;
+                    changed = true;
+                }
+            };
+        }
+        set!(max_iter, self.iterations);
+        set!(ants, self.ants);
+        set!(d, self.digits);
+        set!(alpha, self.alpha);
+        set!(rho, self.rho);
+        set!(tau, self.tau);
+        set!(tau0, self.tau0);
+        set!(walk, self.walk.map(|w| match w {
+            WalkArg::Sequential => Walk::Sequential,
+            WalkArg::Synchronous => Walk::Synchronous,
+        }));
+        set!(encoding, self.encoding.map(|e| match e {
+            EncodingArg::Paper => EncodingKind::Paper,
+            EncodingArg::Range => EncodingKind::Range,
+        }));
+        set!(pheromone, self.positional.map(|b| if b { PheromoneModel::Positional } else { PheromoneModel::Edges }));
+        set!(reinforce, self.elitist.map(|b| if b { Reinforce::BestSoFar } else { Reinforce::GroupBest }));
+        set!(local_update, self.local_update);
+        set!(evaporate_rows, self.evaporate_rows);
+        if let Some(b) = &self.bounds {
+            p.bounds = if b == "none" {
+                None
+            } else {
+                let parts: Vec<&str> = b.split(',').collect();
+                let parse = |s: &str| s.trim().parse::<f64>().map_err(|_| antik::Error::param("bounds", b, "expected MIN,MAX or none"));
+                if parts.len() != 2 {
+                    return Err(antik::Error::param("bounds", b, "expected MIN,MAX or none").into());
+                }
+                Some([parse(parts[0])?, parse(parts[1])?])
+            };
+            changed = true;
+        }
+        if let Some(v) = self.nc_sigma {
+            p.fuzzy.nc_sigma = v;
+            changed = true;
+        }
+        if let Some(v) = self.f_sigma {
+            p.fuzzy.f_sigma = v;
+            changed = true;
+        }
+        if let Some(v) = self.q_sigma {
+            p.fuzzy.q_sigma = v;
+            changed = true;
+        }
+        if changed {
+            p.preset = format!("{}+overrides", p.preset);
+        }
+        p.validate()?;
+        Ok(p)
+    }
+}
+
+/// Creates the backend and says on stderr which one it is.
+pub fn make_backend(choice: BackendChoice, quiet: bool) -> anyhow::Result<Box<dyn Backend>> {
+    let b = backend::create(choice)?;
+    if !quiet {
+        eprintln!("antik: using {}", b.info());
+    }
+    Ok(b)
+}

@@ -1,0 +1,173 @@
+//! Colony parameters, the paper's defaults (§3.2) and the named presets.
+
+use super::encoding::{EncodingKind, MAX_DIGITS};
+use super::fuzzy::FuzzyParams;
+use crate::error::{Error, Result};
+use serde::Serialize;
+
+/// How the ants of one group walk.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Walk {
+    /// One after another; each ant's local updates are seen by the ants after it (§2.3).
+    Sequential,
+    /// All ants of a group walk on the same pheromone, then all local updates are
+    /// applied: what a one-thread-per-ant kernel does.
+    Synchronous,
+}
+
+/// Where pheromone sits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PheromoneModel {
+    /// The paper's: on the edge from digit i of column c−1 to digit r of column c
+    /// (a 10×10 matrix per column pair, 10 values from Start).
+    Edges,
+    /// One value per (column, digit), whatever the previous digit: a departure that
+    /// keeps what was learnt about later columns when an ant deviates early.
+    Positional,
+}
+
+impl PheromoneModel {
+    /// The shaders' code.
+    pub fn code(self) -> u32 {
+        match self {
+            PheromoneModel::Edges => 0,
+            PheromoneModel::Positional => 1,
+        }
+    }
+}
+
+/// Which path the global update (eq. 8) reinforces each iteration.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Reinforce {
+    /// The group's best path (the paper).
+    GroupBest,
+    /// The best-so-far path (elitist).
+    BestSoFar,
+}
+
+/// All parameters of one colony.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ColonyParams {
+    /// Preset name, for reports.
+    pub preset: String,
+    /// Global evaporation α (eq. 8), in (0, 1].
+    pub alpha: f64,
+    /// Local evaporation ρ (eq. 7), in (0, 1].
+    pub rho: f64,
+    /// Digits per variable, 2..=7.
+    pub d: usize,
+    /// Ants per group, m ≥ 1.
+    pub ants: usize,
+    /// Local pheromone amount Tau (eq. 7), > 0.
+    pub tau: f64,
+    /// Initial pheromone τ0 (not given by the paper), > 0.
+    pub tau0: f64,
+    /// Max_Iter, ≥ 1.
+    pub max_iter: usize,
+    /// Walk semantics.
+    pub walk: Walk,
+    /// Encoding of the variables.
+    pub encoding: EncodingKind,
+    /// Pheromone placement.
+    pub pheromone: PheromoneModel,
+    /// What the global update reinforces.
+    pub reinforce: Reinforce,
+    /// Whether the local update (eq. 7) is applied.
+    pub local_update: bool,
+    /// Whether the global update also evaporates the rest of each reinforced row
+    /// (the paper evaporates only the path's own edges).
+    pub evaporate_rows: bool,
+    /// Bounds `[τmin, τmax]` enforced after every update (MAX–MIN ant system), if any.
+    pub bounds: Option<[f64; 2]>,
+    /// Fuzzy controller widths and resolution.
+    pub fuzzy: FuzzyParams,
+}
+
+impl ColonyParams {
+    /// The paper's method, literally: §3.2's parameters, sequential walks, the paper's
+    /// encoding and edge pheromone, group-best global update, no bounds; τ0 = 0.01
+    /// (= Tau; the paper gives no τ0).
+    pub fn paper() -> Self {
+        ColonyParams {
+            preset: "paper".into(),
+            alpha: 0.8,
+            rho: 0.8,
+            d: 6,
+            ants: 20,
+            tau: 0.01,
+            tau0: 0.01,
+            max_iter: 1000,
+            walk: Walk::Sequential,
+            encoding: EncodingKind::Paper,
+            pheromone: PheromoneModel::Edges,
+            reinforce: Reinforce::GroupBest,
+            local_update: true,
+            evaporate_rows: false,
+            bounds: None,
+            fuzzy: FuzzyParams::default(),
+        }
+    }
+
+    /// The paper's method with synchronous walks (what one thread per ant does).
+    pub fn paper_sync() -> Self {
+        ColonyParams { preset: "paper-sync".into(), walk: Walk::Synchronous, ..Self::paper() }
+    }
+
+    /// Our best ant-colony-only variant (every departure is listed in the README with
+    /// its measured effect).
+    pub fn tuned() -> Self {
+        ColonyParams {
+            preset: "tuned".into(),
+            walk: Walk::Synchronous,
+            encoding: EncodingKind::Range,
+            pheromone: PheromoneModel::Positional,
+            reinforce: Reinforce::BestSoFar,
+            local_update: false,
+            evaporate_rows: true,
+            bounds: Some([0.01, 1.0]),
+            ..Self::paper()
+        }
+    }
+
+    /// A preset by name: `paper`, `paper-sync` or `tuned`.
+    pub fn preset(name: &str) -> Result<Self> {
+        match name {
+            "paper" => Ok(Self::paper()),
+            "paper-sync" => Ok(Self::paper_sync()),
+            "tuned" => Ok(Self::tuned()),
+            other => Err(Error::param("preset", other, "expected paper, paper-sync or tuned")),
+        }
+    }
+
+    /// Checks every parameter's range.
+    pub fn validate(&self) -> Result<()> {
+        let unit = |name: &str, v: f64| -> Result<()> {
+            if v.is_finite() && v > 0.0 && v <= 1.0 { Ok(()) } else { Err(Error::param(name, v, "must be in (0, 1]")) }
+        };
+        unit("alpha", self.alpha)?;
+        unit("rho", self.rho)?;
+        if !(2..=MAX_DIGITS).contains(&self.d) {
+            return Err(Error::param("d", self.d, format!("digits per variable must be in 2..={MAX_DIGITS}")));
+        }
+        if self.ants == 0 || self.ants > 4096 {
+            return Err(Error::param("ants", self.ants, "ants per group (m) must be in 1..=4096"));
+        }
+        for (name, v) in [("tau", self.tau), ("tau0", self.tau0)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::param(name, v, "must be a positive number"));
+            }
+        }
+        if self.max_iter == 0 {
+            return Err(Error::param("max-iter", self.max_iter, "must be at least 1"));
+        }
+        if let Some([lo, hi]) = self.bounds
+            && !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo < hi)
+        {
+            return Err(Error::param("bounds", format!("[{lo}, {hi}]"), "need 0 < τmin < τmax"));
+        }
+        self.fuzzy.validate()
+    }
+}

@@ -1,0 +1,67 @@
+//! Pheromone bookkeeping on the host: the local update (eq. 7) and the global update
+//! (eq. 8) on one problem's table. Shared by every backend.
+
+use super::params::PheromoneModel;
+use super::walk::{edge_index, path_digit};
+
+/// Constants of the updates in f32.
+#[derive(Clone, Copy, Debug)]
+pub struct UpdateRule {
+    /// Placement of pheromone.
+    pub model: PheromoneModel,
+    /// Columns of a path.
+    pub columns: usize,
+    /// `1 − ρ`.
+    pub local_keep: f32,
+    /// `ρ · Tau`.
+    pub local_add: f32,
+    /// `1 − α`.
+    pub global_keep: f32,
+    /// Evaporate the whole row of each reinforced edge, not just the edge.
+    pub evaporate_rows: bool,
+    /// `[τmin, τmax]`, if bounded.
+    pub bounds: Option<[f32; 2]>,
+}
+
+impl UpdateRule {
+    #[inline(always)]
+    fn clamp(&self, v: f32) -> f32 {
+        match self.bounds {
+            Some([lo, hi]) => v.clamp(lo, hi),
+            None => v,
+        }
+    }
+
+    /// Eq. (7) on every edge of one packed path: `τ ← (1−ρ)·τ + ρ·Tau`.
+    #[inline]
+    pub fn local_update(&self, table: &mut [f32], path: &[u32]) {
+        let mut prev = 0u32;
+        for c in 0..self.columns {
+            let r = path_digit(path, c);
+            let i = edge_index(self.model, c, prev, r);
+            table[i] = self.clamp(self.local_keep * table[i] + self.local_add);
+            prev = r;
+        }
+    }
+
+    /// Eq. (8) on every edge of one packed path: `τ ← (1−α)·τ + Q`. With
+    /// `evaporate_rows`, the other values of each row used are multiplied by `1−α` too.
+    #[inline]
+    pub fn global_update(&self, table: &mut [f32], path: &[u32], q: f32) {
+        let mut prev = 0u32;
+        for c in 0..self.columns {
+            let r = path_digit(path, c);
+            let i = edge_index(self.model, c, prev, r);
+            if self.evaporate_rows {
+                let row = edge_index(self.model, c, prev, 0);
+                for j in row..row + 10 {
+                    if j != i {
+                        table[j] = self.clamp(self.global_keep * table[j]);
+                    }
+                }
+            }
+            table[i] = self.clamp(self.global_keep * table[i] + q);
+            prev = r;
+        }
+    }
+}

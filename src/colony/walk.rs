@@ -1,0 +1,147 @@
+//! One ant's walk: the CPU twin of `shaders/walk.wgsl` (same names, same order of
+//! operations). Draws a digit per column from the pheromone (eq. 6), decodes the
+//! path (eq. 5), evaluates FK and the objective F (eq. 4) in f32.
+
+use super::encoding::{decode32, EncodingKind, VarCodec32};
+use super::params::PheromoneModel;
+use super::rng::{column_bits, unit_f32};
+use crate::math::Iso32;
+use crate::problem::norm1_f32;
+use crate::robot::chain::apply_motion32;
+use crate::robot::JointKind;
+
+/// Pheromone values per column block: a 10×10 matrix (row = previous digit).
+pub const BLOCK: usize = 100;
+
+/// Everything about a batch that stays fixed over its iterations.
+#[derive(Clone, Debug)]
+pub struct WalkSpec {
+    /// Kinds of the free joints.
+    pub kinds: Vec<JointKind>,
+    /// `F0 … Fn` of the reduced chain in f32.
+    pub fixed32: Vec<Iso32>,
+    /// Decode parameters of each variable.
+    pub vars: Vec<VarCodec32>,
+    /// Encoding.
+    pub encoding: EncodingKind,
+    /// Pheromone placement.
+    pub pheromone: PheromoneModel,
+    /// Digits per variable.
+    pub d: usize,
+    /// Ants per group.
+    pub ants: usize,
+    /// 32-bit seed.
+    pub seed: u32,
+    /// Target pose of every problem.
+    pub targets: Vec<Iso32>,
+}
+
+impl WalkSpec {
+    /// Number of free variables.
+    pub fn n(&self) -> usize {
+        self.kinds.len()
+    }
+    /// Columns of a path.
+    pub fn columns(&self) -> usize {
+        self.d * self.n()
+    }
+    /// u32 words of a packed path (8 digits a word).
+    pub fn words(&self) -> usize {
+        self.columns().div_ceil(8)
+    }
+    /// Pheromone values per problem.
+    pub fn table_len(&self) -> usize {
+        self.columns() * BLOCK
+    }
+    /// Number of problems.
+    pub fn problems(&self) -> usize {
+        self.targets.len()
+    }
+}
+
+/// Index of the pheromone on the move into column `c` from digit `prev`, to digit `r`.
+#[inline(always)]
+pub fn edge_index(model: PheromoneModel, c: usize, prev: u32, r: u32) -> usize {
+    let row = match model {
+        PheromoneModel::Edges => prev as usize,
+        PheromoneModel::Positional => 0,
+    };
+    c * BLOCK + row * 10 + r as usize
+}
+
+/// Draws one digit from a row of 10 pheromone values: the first `r` with
+/// `u·Σ < cumsum_r`, counted branch-free (the shader's `draw_digit`).
+#[inline(always)]
+pub fn draw_digit(row: &[f32], bits: u32) -> u32 {
+    let mut acc = [0.0f32; 10];
+    acc[0] = row[0];
+    for r in 1..10 {
+        acc[r] = acc[r - 1] + row[r];
+    }
+    let u = unit_f32(bits) * acc[9];
+    let mut digit = 0u32;
+    for r in 0..9 {
+        digit += (acc[r] <= u) as u32;
+    }
+    digit
+}
+
+/// Walks one ant over `table` (this problem's pheromone), writes its packed path
+/// and returns `(F, ‖A − T‖₁)`.
+#[inline]
+pub fn walk_ant(spec: &WalkSpec, table: &[f32], target: &Iso32, key: u32, path: &mut [u32]) -> (f32, f32) {
+    let n = spec.n();
+    let d = spec.d;
+    let mut prev = 0u32;
+    let mut col = 0usize;
+    let mut x = [0.0f32; MAX_VARS];
+    let mut in_limits = 0u32;
+    path.fill(0);
+    for k in 0..n {
+        let mut mag = 0u32;
+        let mut sign = 0u32;
+        for i in 0..d {
+            let base = edge_index(spec.pheromone, col, prev, 0);
+            let digit = draw_digit(&table[base..base + 10], column_bits(key, col as u32));
+            path[col / 8] |= digit << (4 * (col % 8));
+            if i == 0 && spec.encoding == EncodingKind::Paper {
+                sign = digit;
+            } else {
+                mag = mag * 10 + digit;
+            }
+            prev = digit;
+            col += 1;
+        }
+        let v = &spec.vars[k];
+        let xk = decode32(spec.encoding, v, mag, sign);
+        in_limits += (xk >= v.lim_lo && xk <= v.lim_hi) as u32;
+        x[k] = xk;
+    }
+    let err = fk_err32(spec, &x[..n], target);
+    (1.0 / (1.0 + err) + in_limits as f32, err)
+}
+
+/// Most free variables a chain may have.
+pub const MAX_VARS: usize = 16;
+
+/// `‖FK(x) − T‖₁` in f32 (the shader's `fk` then `norm1`).
+#[inline]
+pub fn fk_err32(spec: &WalkSpec, x: &[f32], target: &Iso32) -> f32 {
+    let mut t = spec.fixed32[0];
+    for k in 0..x.len() {
+        apply_motion32(&mut t, spec.kinds[k], x[k]);
+        t = t.mul(&spec.fixed32[k + 1]);
+    }
+    norm1_f32(&t, target)
+}
+
+/// Unpacks digit `c` of a packed path.
+#[inline(always)]
+pub fn path_digit(path: &[u32], c: usize) -> u32 {
+    (path[c / 8] >> (4 * (c % 8))) & 0xF
+}
+
+/// Unpacks a whole path.
+pub fn unpack_path(path: &[u32], columns: usize) -> Vec<u8> {
+    (0..columns).map(|c| path_digit(path, c) as u8).collect()
+}

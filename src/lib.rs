@@ -1,0 +1,13 @@
+#![doc = include_str!("../README.md")]
+
+pub mod backend;
+pub mod colony;
+pub mod error;
+pub mod experiment;
+pub mod io;
+pub mod math;
+pub mod plot;
+pub mod problem;
+pub mod robot;
+
+pub use error::{Error, Result};

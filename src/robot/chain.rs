@@ -1,0 +1,198 @@
+//! The one chain form every robot reduces to:
+//! `A(q) = F0 · M1(q1) · F1 · M2(q2) ⋯ Mn(qn) · Fn`, with fixed rigid transforms
+//! `Fk` and joint motions `Mk` about or along the local z axis.
+
+use crate::error::{Error, Result};
+use crate::math::{Iso, Iso32};
+
+/// How a joint moves along its (local z) axis.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JointKind {
+    /// Rotation about z by the joint variable (radians).
+    Revolute,
+    /// Translation along z by the joint variable (robot units).
+    Prismatic,
+}
+
+impl JointKind {
+    /// The shaders' code for this kind (keep in sync with `shaders/walk.wgsl`).
+    pub fn code(self) -> u32 {
+        match self {
+            JointKind::Revolute => 0,
+            JointKind::Prismatic => 1,
+        }
+    }
+}
+
+/// One actuated joint of a chain.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Joint {
+    /// Name (from the URDF, or `joint N`).
+    pub name: String,
+    /// Revolute or prismatic.
+    pub kind: JointKind,
+    /// Lower and upper limit on the joint variable q.
+    pub limits: [f64; 2],
+}
+
+/// A serial chain in the one form: `fixed.len() == joints.len() + 1`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Chain {
+    /// Robot name.
+    pub name: String,
+    /// Length unit, informational.
+    pub unit: Option<String>,
+    /// `F0 … Fn`: base and constant parts before the first joint, between joints, and the tool.
+    pub fixed: Vec<Iso>,
+    /// The joints, in order.
+    pub joints: Vec<Joint>,
+}
+
+impl Chain {
+    /// Number of joints.
+    pub fn dof(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// Forward kinematics in f64: the tool pose for joint values `q` (one per joint).
+    ///
+    /// # Panics
+    /// If `q.len()` differs from the number of joints.
+    pub fn fk(&self, q: &[f64]) -> Iso {
+        assert_eq!(q.len(), self.joints.len(), "fk: one value per joint");
+        let mut t = self.fixed[0];
+        for (k, j) in self.joints.iter().enumerate() {
+            t = t.mul(&motion(j.kind, q[k])).mul(&self.fixed[k + 1]);
+        }
+        t
+    }
+
+    /// The pose of every joint frame (after its motion) and the tool, for Jacobians.
+    pub fn frames(&self, q: &[f64]) -> (Vec<Iso>, Iso) {
+        let mut frames = Vec::with_capacity(self.joints.len());
+        let mut t = self.fixed[0];
+        for (k, j) in self.joints.iter().enumerate() {
+            frames.push(t);
+            t = t.mul(&motion(j.kind, q[k])).mul(&self.fixed[k + 1]);
+        }
+        (frames, t)
+    }
+
+    /// Whether every value of `q` lies within its joint's limits.
+    pub fn within_limits(&self, q: &[f64]) -> bool {
+        q.iter().zip(&self.joints).all(|(v, j)| *v >= j.limits[0] && *v <= j.limits[1])
+    }
+
+    /// The chain the kernels see once the joints in `fixed` (1-based joint number → value)
+    /// are folded into the neighbouring fixed transforms.
+    pub fn reduce(&self, fixed: &[(usize, f64)]) -> Result<FreeChain> {
+        let n = self.joints.len();
+        let mut values: Vec<Option<f64>> = vec![None; n];
+        for &(j, v) in fixed {
+            if j == 0 || j > n {
+                return Err(Error::param("fix", format!("{j}={v}"), format!("joint numbers run 1..={n}")));
+            }
+            if !v.is_finite() {
+                return Err(Error::param("fix", format!("{j}={v}"), "value must be finite"));
+            }
+            values[j - 1] = Some(v);
+        }
+        let mut out_fixed = vec![self.fixed[0]];
+        let mut free = Vec::new();
+        for (k, j) in self.joints.iter().enumerate() {
+            match values[k] {
+                Some(v) => {
+                    let last = out_fixed.last_mut().expect("non-empty");
+                    *last = last.mul(&motion(j.kind, v)).mul(&self.fixed[k + 1]);
+                }
+                None => {
+                    free.push(k);
+                    out_fixed.push(self.fixed[k + 1]);
+                }
+            }
+        }
+        if free.is_empty() {
+            return Err(Error::param("fix", format!("{} joints", fixed.len()), "every joint is fixed: nothing to solve"));
+        }
+        let fixed32 = out_fixed.iter().map(Iso::to_f32).collect();
+        Ok(FreeChain { chain: self.clone(), fixed_values: values, free, fixed: out_fixed, fixed32 })
+    }
+}
+
+/// The motion `M(q)` of a joint.
+pub fn motion(kind: JointKind, q: f64) -> Iso {
+    match kind {
+        JointKind::Revolute => Iso::rot_z(q),
+        JointKind::Prismatic => Iso::trans(0.0, 0.0, q),
+    }
+}
+
+/// A chain with some joints held at fixed values: what the colony and the kernels solve over.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FreeChain {
+    /// The full chain.
+    pub chain: Chain,
+    /// Per joint of the full chain: its fixed value, or `None` when free.
+    pub fixed_values: Vec<Option<f64>>,
+    /// Indices (0-based) of the free joints in the full chain.
+    pub free: Vec<usize>,
+    /// `F0 … Fn'` for the free joints only, fixed joints folded in.
+    pub fixed: Vec<Iso>,
+    /// The same in f32, the kernels' input.
+    pub fixed32: Vec<Iso32>,
+}
+
+impl FreeChain {
+    /// Number of free variables.
+    pub fn n(&self) -> usize {
+        self.free.len()
+    }
+
+    /// The k-th free joint.
+    pub fn joint(&self, k: usize) -> &Joint {
+        &self.chain.joints[self.free[k]]
+    }
+
+    /// FK in f64 over the free variables.
+    pub fn fk(&self, x: &[f64]) -> Iso {
+        let mut t = self.fixed[0];
+        for k in 0..self.free.len() {
+            t = t.mul(&motion(self.joint(k).kind, x[k])).mul(&self.fixed[k + 1]);
+        }
+        t
+    }
+
+    /// FK in f32 over the free variables: the CPU twin of the shader's `fk`.
+    #[inline]
+    pub fn fk32(&self, x: &[f32]) -> Iso32 {
+        let mut t = self.fixed32[0];
+        for k in 0..self.free.len() {
+            apply_motion32(&mut t, self.joint(k).kind, x[k]);
+            t = t.mul(&self.fixed32[k + 1]);
+        }
+        t
+    }
+
+    /// The full joint vector (fixed joints included) from the free variables.
+    pub fn full_q(&self, x: &[f64]) -> Vec<f64> {
+        let mut it = x.iter();
+        self.fixed_values.iter().map(|v| v.unwrap_or_else(|| *it.next().expect("one value per free joint"))).collect()
+    }
+
+    /// The free variables picked out of a full joint vector.
+    pub fn free_of(&self, q: &[f64]) -> Vec<f64> {
+        self.free.iter().map(|&k| q[k]).collect()
+    }
+}
+
+/// `t ← t · M(q)` in f32.
+#[inline(always)]
+pub fn apply_motion32(t: &mut Iso32, kind: JointKind, q: f32) {
+    match kind {
+        JointKind::Revolute => {
+            let (s, c) = crate::math::sincos_f32(q);
+            t.post_rot_z(s, c);
+        }
+        JointKind::Prismatic => t.post_trans_z(q),
+    }
+}

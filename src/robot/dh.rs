@@ -1,0 +1,148 @@
+//! Denavit–Hartenberg tables, standard and modified (Craig), and their reduction
+//! to the one chain form.
+
+use super::chain::{Chain, Joint, JointKind};
+use crate::error::{Error, Result};
+use crate::math::Iso;
+
+/// Which DH convention a table uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Convention {
+    /// `T = Rz(θ)·Tz(d)·Tx(a)·Rx(α)` (the paper's eq. 1).
+    Standard,
+    /// Craig's `T = Rx(α)·Tx(a)·Rz(θ)·Tz(d)`.
+    Modified,
+}
+
+/// One row of a DH table, with the Robotics Toolbox's semantics:
+/// revolute `θ = q + offset` with `d` constant, prismatic `d = q + offset` with `θ` constant.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DhJoint {
+    /// Revolute or prismatic.
+    pub kind: JointKind,
+    /// Link offset d (constant for revolute joints).
+    pub d: f64,
+    /// Joint angle θ (constant for prismatic joints).
+    pub theta: f64,
+    /// Link length a.
+    pub a: f64,
+    /// Link twist α.
+    pub alpha: f64,
+    /// Offset added to q.
+    pub offset: f64,
+    /// Limits on q.
+    pub limits: [f64; 2],
+}
+
+impl DhJoint {
+    /// A revolute joint.
+    pub fn revolute(d: f64, a: f64, alpha: f64, limits: [f64; 2]) -> Self {
+        DhJoint { kind: JointKind::Revolute, d, theta: 0.0, a, alpha, offset: 0.0, limits }
+    }
+
+    /// A prismatic joint.
+    pub fn prismatic(theta: f64, a: f64, alpha: f64, limits: [f64; 2]) -> Self {
+        DhJoint { kind: JointKind::Prismatic, d: 0.0, theta, a, alpha, offset: 0.0, limits }
+    }
+
+    /// The same joint with a different offset.
+    pub fn with_offset(mut self, offset: f64) -> Self {
+        self.offset = offset;
+        self
+    }
+}
+
+/// A robot given by a DH table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DhRobot {
+    /// Name.
+    pub name: String,
+    /// Convention of the table.
+    pub convention: Convention,
+    /// Length unit, informational.
+    pub unit: Option<String>,
+    /// Transform before joint 1.
+    pub base: Iso,
+    /// Transform after the last joint.
+    pub tool: Iso,
+    /// The table's rows.
+    pub joints: Vec<DhJoint>,
+}
+
+/// Largest accepted deviation of a base or tool rotation from orthonormal.
+pub const RIGID_TOL: f64 = 1e-6;
+
+impl DhRobot {
+    /// Checks every value and reduces the table to the one chain form.
+    /// `source` names the file (or `built-in NAME`) in error messages.
+    pub fn to_chain(&self, source: &str) -> Result<Chain> {
+        let field_err = |joint: Option<usize>, field: &str, message: String| Error::RobotField {
+            source_name: source.to_string(),
+            location: joint.map(|j| format!("joint {j}: ")).unwrap_or_default(),
+            field: field.to_string(),
+            message,
+        };
+        if self.joints.is_empty() {
+            return Err(Error::Robot { source_name: source.into(), message: "the robot has no joints".into() });
+        }
+        for (name, m) in [("base", &self.base), ("tool", &self.tool)] {
+            let defect = m.rigidity_defect();
+            if defect > RIGID_TOL {
+                return Err(field_err(
+                    None,
+                    name,
+                    format!("not a rigid transform (rotation part off orthonormal by {defect:.3e}, or det ≤ 0, or not finite)"),
+                ));
+            }
+        }
+        for (i, j) in self.joints.iter().enumerate() {
+            let jn = Some(i + 1);
+            for (field, v) in [("d", j.d), ("theta", j.theta), ("a", j.a), ("alpha", j.alpha), ("offset", j.offset)] {
+                if !v.is_finite() {
+                    return Err(field_err(jn, field, format!("must be finite, got {v}")));
+                }
+            }
+            let [lo, hi] = j.limits;
+            if !lo.is_finite() || !hi.is_finite() {
+                return Err(field_err(jn, "limits", format!("must be finite, got [{lo}, {hi}]")));
+            }
+            if lo > hi {
+                return Err(field_err(jn, "limits", format!("lower {lo} > upper {hi}")));
+            }
+        }
+        let mut fixed = vec![self.base];
+        let mut joints = Vec::new();
+        for (i, j) in self.joints.iter().enumerate() {
+            // Each row contributes (before motion, after motion); motion is about/along z.
+            let (before, after) = match (self.convention, j.kind) {
+                // Rz(q+o)·Tz(d)·Tx(a)·Rx(α) = Rz(q) · [Rz(o)·Tz(d)·Tx(a)·Rx(α)]
+                (Convention::Standard, JointKind::Revolute) => (
+                    Iso::IDENTITY,
+                    Iso::rot_z(j.offset).mul(&Iso::trans(0.0, 0.0, j.d)).mul(&Iso::trans(j.a, 0.0, 0.0)).mul(&Iso::rot_x(j.alpha)),
+                ),
+                // Rz(θ)·Tz(q+o)·Tx(a)·Rx(α) = Tz(q) · [Rz(θ)·Tz(o)·Tx(a)·Rx(α)]  (Rz, Tz commute)
+                (Convention::Standard, JointKind::Prismatic) => (
+                    Iso::IDENTITY,
+                    Iso::rot_z(j.theta).mul(&Iso::trans(0.0, 0.0, j.offset)).mul(&Iso::trans(j.a, 0.0, 0.0)).mul(&Iso::rot_x(j.alpha)),
+                ),
+                // Rx(α)·Tx(a)·Rz(q+o)·Tz(d) = [Rx(α)·Tx(a)·Rz(o)·Tz(d)] · Rz(q)
+                (Convention::Modified, JointKind::Revolute) => (
+                    Iso::rot_x(j.alpha).mul(&Iso::trans(j.a, 0.0, 0.0)).mul(&Iso::rot_z(j.offset)).mul(&Iso::trans(0.0, 0.0, j.d)),
+                    Iso::IDENTITY,
+                ),
+                // Rx(α)·Tx(a)·Rz(θ)·Tz(q+o) = [Rx(α)·Tx(a)·Rz(θ)·Tz(o)] · Tz(q)
+                (Convention::Modified, JointKind::Prismatic) => (
+                    Iso::rot_x(j.alpha).mul(&Iso::trans(j.a, 0.0, 0.0)).mul(&Iso::rot_z(j.theta)).mul(&Iso::trans(0.0, 0.0, j.offset)),
+                    Iso::IDENTITY,
+                ),
+            };
+            let last = fixed.last_mut().expect("non-empty");
+            *last = last.mul(&before);
+            fixed.push(after);
+            joints.push(Joint { name: format!("joint{}", i + 1), kind: j.kind, limits: j.limits });
+        }
+        let last = fixed.last_mut().expect("non-empty");
+        *last = last.mul(&self.tool);
+        Ok(Chain { name: self.name.clone(), unit: self.unit.clone(), fixed, joints })
+    }
+}
