@@ -77,11 +77,17 @@ pub struct ColonyParams {
     pub reinforce: Reinforce,
     /// Whether the local update (eq. 7) is applied.
     pub local_update: bool,
+    /// Encode each revolute joint whose axis is parallel to the previous free joint's
+    /// relative to it (accumulated angle), with `Range`/`Gray` encodings.
+    pub relative: bool,
     /// Whether the global update also evaporates the rest of each reinforced row
     /// (the paper evaporates only the path's own edges).
     pub evaporate_rows: bool,
     /// Bounds `[τmin, τmax]` enforced after every update (MAX–MIN ant system), if any.
     pub bounds: Option<[f64; 2]>,
+    /// With bounds: τmin of a variable's most significant digit is `taper·τmin`, of its
+    /// least significant `τmin`, geometric in between (1 = the same for all columns).
+    pub taper: f64,
     /// Fuzzy controller widths and resolution.
     pub fuzzy: FuzzyParams,
 }
@@ -106,7 +112,9 @@ impl ColonyParams {
             reinforce: Reinforce::GroupBest,
             local_update: true,
             evaporate_rows: false,
+            relative: false,
             bounds: None,
+            taper: 1.0,
             fuzzy: FuzzyParams::default(),
         }
     }
@@ -122,12 +130,15 @@ impl ColonyParams {
         ColonyParams {
             preset: "tuned".into(),
             walk: Walk::Synchronous,
-            encoding: EncodingKind::Range,
+            encoding: EncodingKind::Gray,
             pheromone: PheromoneModel::Positional,
-            reinforce: Reinforce::BestSoFar,
+            reinforce: Reinforce::GroupBest,
             local_update: false,
             evaporate_rows: true,
-            bounds: Some([0.01, 1.0]),
+            relative: true,
+            bounds: Some([0.02, 1.0]),
+            taper: 1.0,
+            tau0: 1.0,
             ..Self::paper()
         }
     }
@@ -167,6 +178,9 @@ impl ColonyParams {
             && !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo < hi)
         {
             return Err(Error::param("bounds", format!("[{lo}, {hi}]"), "need 0 < τmin < τmax"));
+        }
+        if !(self.taper.is_finite() && self.taper > 0.0 && self.taper <= 1.0) {
+            return Err(Error::param("taper", self.taper, "must be in (0, 1]"));
         }
         self.fuzzy.validate()
     }

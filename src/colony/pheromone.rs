@@ -5,7 +5,7 @@ use super::params::PheromoneModel;
 use super::walk::{edge_index, path_digit};
 
 /// Constants of the updates in f32.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct UpdateRule {
     /// Placement of pheromone.
     pub model: PheromoneModel,
@@ -19,15 +19,15 @@ pub struct UpdateRule {
     pub global_keep: f32,
     /// Evaporate the whole row of each reinforced edge, not just the edge.
     pub evaporate_rows: bool,
-    /// `[τmin, τmax]`, if bounded.
-    pub bounds: Option<[f32; 2]>,
+    /// `τmax` and `τmin` of every column, if bounded.
+    pub bounds: Option<(Vec<f32>, f32)>,
 }
 
 impl UpdateRule {
     #[inline(always)]
-    fn clamp(&self, v: f32) -> f32 {
-        match self.bounds {
-            Some([lo, hi]) => v.clamp(lo, hi),
+    fn clamp(&self, c: usize, v: f32) -> f32 {
+        match &self.bounds {
+            Some((lo, hi)) => v.clamp(lo[c], *hi),
             None => v,
         }
     }
@@ -39,7 +39,7 @@ impl UpdateRule {
         for c in 0..self.columns {
             let r = path_digit(path, c);
             let i = edge_index(self.model, c, prev, r);
-            table[i] = self.clamp(self.local_keep * table[i] + self.local_add);
+            table[i] = self.clamp(c, self.local_keep * table[i] + self.local_add);
             prev = r;
         }
     }
@@ -56,11 +56,11 @@ impl UpdateRule {
                 let row = edge_index(self.model, c, prev, 0);
                 for j in row..row + 10 {
                     if j != i {
-                        table[j] = self.clamp(self.global_keep * table[j]);
+                        table[j] = self.clamp(c, self.global_keep * table[j]);
                     }
                 }
             }
-            table[i] = self.clamp(self.global_keep * table[i] + q);
+            table[i] = self.clamp(c, self.global_keep * table[i] + q);
             prev = r;
         }
     }

@@ -128,7 +128,10 @@ impl Colony {
             return Err(Error::param("targets", 0, "need at least one target"));
         }
         let limits: Vec<[f64; 2]> = (0..n).map(|k| chain.joint(k).limits).collect();
-        let codec = Codec::new(params.encoding, params.d, limits)?;
+        let mut codec = Codec::new(params.encoding, params.d, limits)?;
+        if params.relative {
+            codec = codec.with_relative(&chain.parallel_signs());
+        }
         let kinds: Vec<_> = (0..n).map(|k| chain.joint(k).kind).collect();
         let codes: Vec<u32> = kinds.iter().map(|k| k.code()).collect();
         let spec = WalkSpec {
@@ -150,7 +153,14 @@ impl Colony {
             local_add: (params.rho * params.tau) as f32,
             global_keep: (1.0 - params.alpha) as f32,
             evaporate_rows: params.evaporate_rows,
-            bounds: params.bounds.map(|[a, b]| [a as f32, b as f32]),
+            bounds: params.bounds.map(|[lo, hi]| {
+                // τmin of digit i (0 = most significant) of each variable: lo · taper^((d−1−i)/(d−1)).
+                let d = params.d;
+                let lower = (0..spec.columns())
+                    .map(|c| (lo * params.taper.powf((d - 1 - c % d) as f64 / (d - 1) as f64)) as f32)
+                    .collect();
+                (lower, hi as f32)
+            }),
         };
         let p = targets.len();
         let words = spec.words();

@@ -2,7 +2,7 @@
 //! operations). Draws a digit per column from the pheromone (eq. 6), decodes the
 //! path (eq. 5), evaluates FK and the objective F (eq. 4) in f32.
 
-use super::encoding::{decode32, EncodingKind, VarCodec32};
+use super::encoding::{decode32, gray_digit, EncodingKind, VarCodec32};
 use super::params::PheromoneModel;
 use super::rng::{column_bits, unit_f32};
 use crate::math::Iso32;
@@ -100,22 +100,31 @@ pub fn walk_ant(spec: &WalkSpec, table: &[f32], target: &Iso32, key: u32, path: 
     for k in 0..n {
         let mut mag = 0u32;
         let mut sign = 0u32;
+        let mut flip = 0u32;
         for i in 0..d {
             let base = edge_index(spec.pheromone, col, prev, 0);
             let digit = draw_digit(&table[base..base + 10], column_bits(key, col as u32));
             path[col / 8] |= digit << (4 * (col % 8));
-            if i == 0 && spec.encoding == EncodingKind::Paper {
-                sign = digit;
-            } else {
-                mag = mag * 10 + digit;
+            match spec.encoding {
+                EncodingKind::Paper if i == 0 => sign = digit,
+                EncodingKind::Gray => mag = mag * 10 + gray_digit(digit, &mut flip),
+                _ => mag = mag * 10 + digit,
             }
             prev = digit;
             col += 1;
         }
+        x[k] = decode32(spec.encoding, &spec.vars[k], mag, sign);
+    }
+    // Relative variables: θ_k = s·(φ_k − φ_{k−1}), from the last one back.
+    for k in (1..n).rev() {
         let v = &spec.vars[k];
-        let xk = decode32(spec.encoding, v, mag, sign);
-        in_limits += (xk >= v.lim_lo && xk <= v.lim_hi) as u32;
-        x[k] = xk;
+        if v.rel != 0.0 {
+            x[k] = v.rel * (x[k] - x[k - 1]);
+        }
+    }
+    for k in 0..n {
+        let v = &spec.vars[k];
+        in_limits += (x[k] >= v.lim_lo && x[k] <= v.lim_hi) as u32;
     }
     let err = fk_err32(spec, &x[..n], target);
     (1.0 / (1.0 + err) + in_limits as f32, err)

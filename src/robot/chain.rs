@@ -173,6 +173,20 @@ impl FreeChain {
         t
     }
 
+    /// Per free joint: ±1 when it is revolute, the previous free joint is revolute and
+    /// their axes are parallel (same or opposite direction) with no joint between, else 0.
+    pub fn parallel_signs(&self) -> Vec<f64> {
+        (0..self.n())
+            .map(|k| {
+                if k == 0 || self.joint(k).kind != JointKind::Revolute || self.joint(k - 1).kind != JointKind::Revolute {
+                    return 0.0;
+                }
+                let zz = self.fixed[k].r[2][2];
+                if (zz.abs() - 1.0).abs() < 1e-9 { zz.signum() } else { 0.0 }
+            })
+            .collect()
+    }
+
     /// The full joint vector (fixed joints included) from the free variables.
     pub fn full_q(&self, x: &[f64]) -> Vec<f64> {
         let mut it = x.iter();

@@ -20,6 +20,8 @@ pub enum EncodingArg {
     Paper,
     /// Digits mapped onto the joint limits.
     Range,
+    /// As range, as a reflected decimal Gray code.
+    Gray,
 }
 
 /// Colony parameters: a preset and overrides.
@@ -65,12 +67,18 @@ pub struct ColonyArgs {
     /// Apply the local update (eq. 7).
     #[arg(long)]
     pub local_update: Option<bool>,
+    /// Encode parallel revolute joints relative to the previous one.
+    #[arg(long)]
+    pub relative: Option<bool>,
     /// Evaporate whole rows in the global update.
     #[arg(long)]
     pub evaporate_rows: Option<bool>,
     /// Pheromone bounds `MIN,MAX`, or `none`.
     #[arg(long)]
     pub bounds: Option<String>,
+    /// τmin of a variable's most significant digit relative to its least significant.
+    #[arg(long)]
+    pub taper: Option<f64>,
     /// σ of the fuzzy NC terms, as a fraction of Max_Iter.
     #[arg(long)]
     pub nc_sigma: Option<f64>,
@@ -109,11 +117,14 @@ impl ColonyArgs {
         set!(encoding, self.encoding.map(|e| match e {
             EncodingArg::Paper => EncodingKind::Paper,
             EncodingArg::Range => EncodingKind::Range,
+            EncodingArg::Gray => EncodingKind::Gray,
         }));
         set!(pheromone, self.positional.map(|b| if b { PheromoneModel::Positional } else { PheromoneModel::Edges }));
         set!(reinforce, self.elitist.map(|b| if b { Reinforce::BestSoFar } else { Reinforce::GroupBest }));
         set!(local_update, self.local_update);
         set!(evaporate_rows, self.evaporate_rows);
+        set!(relative, self.relative);
+        set!(taper, self.taper);
         if let Some(b) = &self.bounds {
             p.bounds = if b == "none" {
                 None
