@@ -224,7 +224,7 @@ pub fn sincos_f32(x: f32) -> (f32, f32) {
     const P1: f32 = 1.570_312_5;
     const P2: f32 = 4.837_513e-4;
     const P3: f32 = 7.549_79e-8;
-    let k = (x * TWO_OVER_PI).round();
+    let k = (x * TWO_OVER_PI).round_ties_even();
     let r = ((x - k * P1) - k * P2) - k * P3;
     let z = r * r;
     let s = ((-1.951_529_6e-4 * z + 8.332_161e-3) * z - 1.666_665_5e-1) * z * r + r;

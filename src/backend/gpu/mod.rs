@@ -1,28 +1,272 @@
-//! The wgpu/WGSL backend (see `shaders/walk.wgsl`).
+//! The wgpu/WGSL backend: one invocation per ant (`shaders/walk.wgsl`).
+//!
+//! One device context, built once ([`GpuBackend::new`]); per batch the chain,
+//! encoding and targets go up once ([`Backend::prepare`]); per iteration only the
+//! active problems' pheromone, the active list and a small uniform go up, and the
+//! paths and (F, err) come back.
+
+pub mod layout;
 
 use super::{Backend, BackendInfo, WalkOutput, WalkTiming};
 use crate::colony::WalkSpec;
 use crate::error::{Error, Result};
-use std::sync::Arc;
+use layout::Params;
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+use wgpu::util::DeviceExt;
 
-/// The GPU backend.
-pub struct GpuBackend {}
+/// The WGSL source of the walk kernel.
+pub const WALK_WGSL: &str = include_str!("../../../shaders/walk.wgsl");
+
+const WORKGROUP: u32 = 64;
+
+/// Buffers of one prepared batch.
+struct Batch {
+    spec: Arc<WalkSpec>,
+    /// Slots per dispatch (bounded by the device's buffer limits).
+    chunk: usize,
+    params: wgpu::Buffer,
+    pheromone: wgpu::Buffer,
+    active: wgpu::Buffer,
+    paths: wgpu::Buffer,
+    scores: wgpu::Buffer,
+    paths_read: wgpu::Buffer,
+    scores_read: wgpu::Buffer,
+    bind: wgpu::BindGroup,
+}
+
+/// The GPU backend: device, queue and pipeline, plus the current batch's buffers.
+pub struct GpuBackend {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    pipeline: wgpu::ComputePipeline,
+    info: wgpu::AdapterInfo,
+    limits: wgpu::Limits,
+    errors: Arc<Mutex<Vec<String>>>,
+    batch: Option<Batch>,
+}
+
+/// Finds a GPU adapter, if any (honours `WGPU_BACKEND` and friends).
+pub fn find_adapter() -> Result<wgpu::Adapter> {
+    let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+    pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+        power_preference: wgpu::PowerPreference::HighPerformance,
+        ..Default::default()
+    }))
+    .map_err(|e| Error::Gpu(format!("no GPU adapter found ({e}); use --backend cpu")))
+}
 
 impl GpuBackend {
-    /// Finds an adapter and creates the device.
+    /// Finds an adapter and creates the device and pipeline.
     pub fn new() -> Result<Self> {
-        Err(Error::Gpu("not built yet".into()))
+        let adapter = find_adapter()?;
+        let info = adapter.get_info();
+        let limits = adapter.limits();
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("antik"),
+            required_features: wgpu::Features::empty(),
+            required_limits: limits.clone(),
+            ..Default::default()
+        }))
+        .map_err(|e| Error::Gpu(format!("{}: cannot create device: {e}", info.name)))?;
+        let errors = Arc::new(Mutex::new(Vec::new()));
+        let sink = errors.clone();
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+            sink.lock().expect("error sink").push(e.to_string());
+        }));
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("walk.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(WALK_WGSL.into()),
+        });
+        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("walk"),
+            layout: None,
+            module: &module,
+            entry_point: Some("walk"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        let me = GpuBackend { device, queue, pipeline, info, limits, errors, batch: None };
+        me.check("creating the walk pipeline")?;
+        Ok(me)
+    }
+
+    fn check(&self, what: &str) -> Result<()> {
+        let mut errs = self.errors.lock().expect("error sink");
+        if errs.is_empty() {
+            Ok(())
+        } else {
+            let all = errs.join("; ");
+            errs.clear();
+            Err(Error::Gpu(format!("{} ({}): {what}: {all}", self.info.name, self.info.backend)))
+        }
+    }
+
+    fn wait(&self) -> Result<()> {
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map(|_| ())
+            .map_err(|e| Error::Gpu(format!("{}: {e}", self.info.name)))
+    }
+
+    fn storage(&self, label: &str, size: u64, extra: wgpu::BufferUsages) -> wgpu::Buffer {
+        self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size: size.max(16),
+            usage: wgpu::BufferUsages::STORAGE | extra,
+            mapped_at_creation: false,
+        })
+    }
+
+    fn read_back(&self, buf: &wgpu::Buffer, bytes: u64) -> Result<Vec<u8>> {
+        let slice = buf.slice(..bytes);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        self.wait()?;
+        rx.recv()
+            .map_err(|e| Error::Gpu(e.to_string()))?
+            .map_err(|e| Error::Gpu(format!("{}: map failed: {e}", self.info.name)))?;
+        let data = slice.get_mapped_range().map_err(|e| Error::Gpu(e.to_string()))?.to_vec();
+        buf.unmap();
+        Ok(data)
     }
 }
 
 impl Backend for GpuBackend {
     fn info(&self) -> BackendInfo {
-        unimplemented!()
+        BackendInfo {
+            kind: "gpu".into(),
+            name: self.info.name.clone(),
+            api: format!("{:?}", self.info.backend),
+            device_type: format!("{:?}", self.info.device_type),
+        }
     }
-    fn prepare(&mut self, _spec: Arc<WalkSpec>) -> Result<()> {
-        unimplemented!()
+
+    fn prepare(&mut self, spec: Arc<WalkSpec>) -> Result<()> {
+        self.batch = None;
+        let (m, words, e) = (spec.ants as u64, spec.words() as u64, spec.table_len() as u64);
+        let max_binding = (self.limits.max_storage_buffer_binding_size as u64).min(self.limits.max_buffer_size);
+        let per_slot = (e * 4).max(m * words * 4).max(m * 8);
+        let chunk = ((max_binding / per_slot) as usize).clamp(1, spec.problems());
+        if (chunk as u64) * m > (u32::MAX as u64) / 2 {
+            return Err(Error::Gpu("batch too large for one dispatch".into()));
+        }
+        let d = &self.device;
+        let init = |label: &str, bytes: &[u8]| {
+            d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents: bytes, usage: wgpu::BufferUsages::STORAGE })
+        };
+        let fixed = init("fixed", bytemuck::cast_slice(&spec.fixed32));
+        let vars = init("vars", bytemuck::cast_slice(&spec.vars));
+        let targets = init("targets", bytemuck::cast_slice(&spec.targets));
+        let c = chunk as u64;
+        let params = d.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("params"),
+            size: std::mem::size_of::<Params>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let pheromone = self.storage("pheromone", c * e * 4, wgpu::BufferUsages::COPY_DST);
+        let active = self.storage("active", c * 4, wgpu::BufferUsages::COPY_DST);
+        let paths = self.storage("paths", c * m * words * 4, wgpu::BufferUsages::COPY_SRC);
+        let scores = self.storage("scores", c * m * 8, wgpu::BufferUsages::COPY_SRC);
+        let read = |label: &str, size: u64| {
+            d.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: size.max(16),
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        };
+        let paths_read = read("paths_read", c * m * words * 4);
+        let scores_read = read("scores_read", c * m * 8);
+        let layout = self.pipeline.get_bind_group_layout(0);
+        let entries: Vec<wgpu::BindGroupEntry> = [&params, &fixed, &vars, &targets, &pheromone, &active, &paths, &scores]
+            .iter()
+            .enumerate()
+            .map(|(i, b)| wgpu::BindGroupEntry { binding: i as u32, resource: b.as_entire_binding() })
+            .collect();
+        let bind = d.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("walk"), layout: &layout, entries: &entries });
+        self.check("creating the batch's buffers")?;
+        self.batch = Some(Batch { spec, chunk, params, pheromone, active, paths, scores, paths_read, scores_read, bind });
+        Ok(())
     }
-    fn walk(&mut self, _p: &[f32], _a: &[u32], _i: u32, _o: &mut WalkOutput) -> Result<WalkTiming> {
-        unimplemented!()
+
+    fn walk(&mut self, pheromone: &[f32], active: &[u32], iteration: u32, out: &mut WalkOutput) -> Result<WalkTiming> {
+        let b = self.batch.as_ref().ok_or_else(|| Error::param("backend", "gpu", "walk before prepare"))?;
+        let spec = b.spec.clone();
+        let (m, words, e) = (spec.ants, spec.words(), spec.table_len());
+        out.resize(active.len(), m, words);
+        let mut timing = WalkTiming::default();
+        for (ci, slots) in active.chunks(b.chunk).enumerate() {
+            let b = self.batch.as_ref().expect("prepared");
+            let t0 = Instant::now();
+            let threads = (slots.len() * m) as u32;
+            let groups = threads.div_ceil(WORKGROUP);
+            let max_x = self.limits.max_compute_workgroups_per_dimension.max(1);
+            let (gx, gy) = if groups <= max_x { (groups, 1) } else { (max_x, groups.div_ceil(max_x)) };
+            let p = Params {
+                problems: slots.len() as u32,
+                ants: m as u32,
+                vars: spec.n() as u32,
+                digits: spec.d as u32,
+                columns: spec.columns() as u32,
+                words: words as u32,
+                iteration,
+                seed: spec.seed,
+                encoding: spec.encoding.code(),
+                model: spec.pheromone.code(),
+                table_len: e as u32,
+                row_stride: gx * WORKGROUP,
+            };
+            self.queue.write_buffer(&b.params, 0, bytemuck::bytes_of(&p));
+            self.queue.write_buffer(&b.active, 0, bytemuck::cast_slice(slots));
+            // Runs of consecutive problems go up in one write each.
+            let mut s = 0;
+            while s < slots.len() {
+                let mut t = s + 1;
+                while t < slots.len() && slots[t] == slots[t - 1] + 1 {
+                    t += 1;
+                }
+                let p0 = slots[s] as usize;
+                let src = &pheromone[p0 * e..(p0 + t - s) * e];
+                self.queue.write_buffer(&b.pheromone, (s * e * 4) as u64, bytemuck::cast_slice(src));
+                s = t;
+            }
+            self.queue.submit([]);
+            self.wait()?;
+            let t1 = Instant::now();
+            timing.upload += t1 - t0;
+            let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("walk") });
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("walk"), timestamp_writes: None });
+                pass.set_pipeline(&self.pipeline);
+                pass.set_bind_group(0, &b.bind, &[]);
+                pass.dispatch_workgroups(gx, gy, 1);
+            }
+            self.queue.submit([enc.finish()]);
+            self.wait()?;
+            let t2 = Instant::now();
+            timing.kernel += t2 - t1;
+            let path_bytes = (slots.len() * m * words * 4) as u64;
+            let score_bytes = (slots.len() * m * 8) as u64;
+            let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("read") });
+            enc.copy_buffer_to_buffer(&b.paths, 0, &b.paths_read, 0, path_bytes);
+            enc.copy_buffer_to_buffer(&b.scores, 0, &b.scores_read, 0, score_bytes);
+            self.queue.submit([enc.finish()]);
+            let paths = self.read_back(&b.paths_read, path_bytes)?;
+            let scores = self.read_back(&b.scores_read, score_bytes)?;
+            self.check("running the walk kernel")?;
+            let base = ci * b.chunk;
+            out.paths[base * m * words..(base + slots.len()) * m * words].copy_from_slice(bytemuck::cast_slice(&paths));
+            let sc: &[[f32; 2]] = bytemuck::cast_slice(&scores);
+            for (k, s) in sc.iter().enumerate() {
+                out.f[base * m + k] = s[0];
+                out.err[base * m + k] = s[1];
+            }
+            timing.readback += t2.elapsed();
+        }
+        Ok(timing)
     }
 }
