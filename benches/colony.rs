@@ -1,1 +1,126 @@
-fn main() {}
+//! Criterion benches: the paper's run on one core, each backend's walk step and the
+//! host bookkeeping at batch sizes 1, 100 and 10 000 (fixed-seed inputs).
+
+use antik::backend::{Backend, BackendInfo, CpuBackend, WalkOutput, WalkTiming, gpu::GpuBackend};
+use antik::bench::random_targets;
+use antik::colony::{Colony, ColonyParams, StopRule, WalkSpec};
+use antik::experiment::run_paper;
+use antik::robot::builtin;
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use std::sync::Arc;
+
+fn paper_run(c: &mut Criterion) {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let mut g = c.benchmark_group("paper_1000x20_one_core");
+    g.sample_size(20);
+    for preset in ["paper", "tuned"] {
+        let p = ColonyParams::preset(preset).unwrap();
+        g.bench_function(preset, |b| {
+            b.iter(|| pool.install(|| run_paper(&p, 1, 1, &mut CpuBackend::new()).unwrap()))
+        });
+    }
+    g.finish();
+}
+
+fn colony(p: usize) -> Colony {
+    let chain = builtin("puma560").unwrap();
+    let targets = random_targets(&chain, p, 3);
+    Colony::new(
+        ColonyParams {
+            max_iter: 1_000_000_000,
+            ..ColonyParams::tuned()
+        },
+        chain.reduce(&[]).unwrap(),
+        targets,
+        1,
+        StopRule::default(),
+    )
+    .unwrap()
+}
+
+fn walk_step(c: &mut Criterion) {
+    let mut backends: Vec<(&str, Box<dyn Backend>)> = vec![("cpu", Box::new(CpuBackend::new()))];
+    match GpuBackend::new() {
+        Ok(g) => backends.push(("gpu", Box::new(g))),
+        Err(e) => eprintln!("skipping gpu benches: {e}"),
+    }
+    let mut g = c.benchmark_group("walk_step");
+    g.sample_size(10);
+    for (name, backend) in backends.iter_mut() {
+        for p in [1usize, 100, 10_000] {
+            let col = colony(p);
+            backend.prepare(col.spec().clone()).unwrap();
+            let pher: Vec<f32> = (0..p).flat_map(|i| col.pheromone(i).to_vec()).collect();
+            let active: Vec<u32> = (0..p as u32).collect();
+            let mut out = WalkOutput::default();
+            g.throughput(Throughput::Elements((p * 20) as u64));
+            g.bench_with_input(BenchmarkId::new(*name, p), &p, |b, _| {
+                b.iter(|| backend.walk(&pher, &active, 1, &mut out).unwrap())
+            });
+        }
+    }
+    g.finish();
+}
+
+/// Returns a recorded walk at once, so that a step measures the host alone.
+struct Replay {
+    out: WalkOutput,
+}
+
+impl Backend for Replay {
+    fn info(&self) -> BackendInfo {
+        BackendInfo {
+            kind: "replay".into(),
+            name: "replay".into(),
+            api: "-".into(),
+            device_type: "-".into(),
+        }
+    }
+    fn prepare(&mut self, _spec: Arc<WalkSpec>) -> antik::Result<()> {
+        Ok(())
+    }
+    fn walk(
+        &mut self,
+        _p: &[f32],
+        active: &[u32],
+        _i: u32,
+        out: &mut WalkOutput,
+    ) -> antik::Result<WalkTiming> {
+        let per = self.out.f.len() / active.len().max(1);
+        let words = self.out.paths.len() / self.out.f.len().max(1);
+        out.paths.clear();
+        out.paths
+            .extend_from_slice(&self.out.paths[..active.len() * per * words]);
+        out.f.clear();
+        out.f.extend_from_slice(&self.out.f[..active.len() * per]);
+        out.err.clear();
+        out.err
+            .extend_from_slice(&self.out.err[..active.len() * per]);
+        Ok(WalkTiming::default())
+    }
+}
+
+fn host_bookkeeping(c: &mut Criterion) {
+    let mut g = c.benchmark_group("host_bookkeeping");
+    g.sample_size(10);
+    for p in [1usize, 100, 10_000] {
+        let mut col = colony(p);
+        let mut cpu = CpuBackend::new();
+        col.prepare(&mut cpu).unwrap();
+        col.step(&mut cpu).unwrap();
+        let mut replay = Replay {
+            out: col.last_walk().clone(),
+        };
+        g.throughput(Throughput::Elements(p as u64));
+        g.bench_with_input(BenchmarkId::from_parameter(p), &p, |b, _| {
+            b.iter(|| col.step(&mut replay).unwrap())
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, paper_run, walk_step, host_bookkeeping);
+criterion_main!(benches);

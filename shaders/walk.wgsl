@@ -69,20 +69,33 @@ fn unit_f32(bits: u32) -> f32 {
     return f32(bits >> 8u) * (1.0 / 16777216.0);
 }
 
-// First r with u·Σ < cumsum_r, counted branch-free; two passes over the row so that
-// the running sums are the same as the total's.
+// Digit with probability ∝ τ: u = U[0,1)·Σ, digit = how many of the first nine
+// cumulative sums are ≤ u. The sums follow a fixed shallow tree, operation for
+// operation as `row_cumsum` in walk.rs.
 fn draw_digit(base: u32, bits: u32) -> u32 {
-    var total = pheromone[base];
-    for (var r = 1u; r < 10u; r++) {
-        total = total + pheromone[base + r];
+    var r: array<f32, 10>;
+    for (var k = 0u; k < 10u; k++) {
+        r[k] = pheromone[base + k];
     }
+    let p01 = r[0] + r[1];
+    let p23 = r[2] + r[3];
+    let p45 = r[4] + r[5];
+    let p67 = r[6] + r[7];
+    let p89 = r[8] + r[9];
+    let c3 = p01 + p23;
+    let c5 = c3 + p45;
+    let c7 = c3 + (p45 + p67);
+    let total = c7 + p89;
     let u = unit_f32(bits) * total;
-    var acc = 0.0;
-    var digit = 0u;
-    for (var r = 0u; r < 9u; r++) {
-        acc = acc + pheromone[base + r];
-        digit += select(0u, 1u, acc <= u);
-    }
+    var digit = select(0u, 1u, r[0] <= u);
+    digit += select(0u, 1u, p01 <= u);
+    digit += select(0u, 1u, p01 + r[2] <= u);
+    digit += select(0u, 1u, c3 <= u);
+    digit += select(0u, 1u, c3 + r[4] <= u);
+    digit += select(0u, 1u, c5 <= u);
+    digit += select(0u, 1u, c5 + r[6] <= u);
+    digit += select(0u, 1u, c7 <= u);
+    digit += select(0u, 1u, c7 + r[8] <= u);
     return digit;
 }
 

@@ -82,11 +82,18 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 impl Error {
     /// A parameter error.
     pub fn param(name: &str, value: impl std::fmt::Display, message: impl Into<String>) -> Self {
-        Error::Parameter { name: name.into(), value: value.to_string(), message: message.into() }
+        Error::Parameter {
+            name: name.into(),
+            value: value.to_string(),
+            message: message.into(),
+        }
     }
 
     /// An I/O error on `path`.
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        Error::Io { path: path.into(), source }
+        Error::Io {
+            path: path.into(),
+            source,
+        }
     }
 }

@@ -5,13 +5,18 @@ use crate::backend::Backend;
 use crate::colony::{Colony, ColonyParams, StopRule};
 use crate::error::Result;
 use crate::math::Iso;
-use crate::robot::{builtin, FreeChain};
+use crate::robot::{FreeChain, builtin};
 use serde::Serialize;
 use std::f64::consts::FRAC_PI_2;
 use std::time::Instant;
 
 /// Table 4 of the paper: (iterations, seconds, best error).
-pub const PAPER_TABLE4: [(usize, f64, f64); 4] = [(100, 0.38, 0.0977), (400, 0.82, 0.0921), (700, 1.77, 0.0890), (1000, 2.42, 0.0890)];
+pub const PAPER_TABLE4: [(usize, f64, f64); 4] = [
+    (100, 0.38, 0.0977),
+    (400, 0.82, 0.0921),
+    (700, 1.77, 0.0890),
+    (1000, 2.42, 0.0890),
+];
 /// Table 3 of the paper: θ2..θ5 and the error.
 pub const PAPER_TABLE3: ([f64; 4], f64) = ([0.0034, -1.5700, 0.0021, 1.5701], 0.0890);
 
@@ -101,7 +106,12 @@ pub fn checkpoint_iterations(max_iter: usize) -> Vec<usize> {
 
 /// Runs the experiment over `seeds` seeds starting at `first_seed`, one after another
 /// (so the times are single-run times).
-pub fn run_paper(params: &ColonyParams, seeds: usize, first_seed: u64, backend: &mut dyn Backend) -> Result<PaperReport> {
+pub fn run_paper(
+    params: &ColonyParams,
+    seeds: usize,
+    first_seed: u64,
+    backend: &mut dyn Backend,
+) -> Result<PaperReport> {
     if seeds == 0 {
         return Err(crate::Error::param("seeds", 0, "need at least one seed"));
     }
@@ -114,7 +124,13 @@ pub fn run_paper(params: &ColonyParams, seeds: usize, first_seed: u64, backend: 
     let mut best: Option<BestRun> = None;
     for s in 0..seeds {
         let seed = first_seed + s as u64;
-        let mut colony = Colony::new(params.clone(), chain.clone(), vec![target], seed, StopRule::default())?;
+        let mut colony = Colony::new(
+            params.clone(),
+            chain.clone(),
+            vec![target],
+            seed,
+            StopRule::default(),
+        )?;
         let mut curve = Vec::with_capacity(iters);
         let mut tcp = Vec::new();
         let mut last_err = f64::INFINITY;
@@ -131,7 +147,11 @@ pub fn run_paper(params: &ColonyParams, seeds: usize, first_seed: u64, backend: 
         })?;
         let b = colony.best(0);
         if best.as_ref().is_none_or(|x| b.err < x.error) {
-            best = Some(BestRun { seed, theta: b.x.clone(), error: b.err });
+            best = Some(BestRun {
+                seed,
+                theta: b.x.clone(),
+                error: b.err,
+            });
         }
         curves.push(curve);
         times.push(tcp);

@@ -19,30 +19,44 @@ impl Default for Iso {
 
 impl Iso {
     /// The identity transform.
-    pub const IDENTITY: Iso =
-        Iso { r: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], t: [0.0; 3] };
+    pub const IDENTITY: Iso = Iso {
+        r: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        t: [0.0; 3],
+    };
 
     /// Rotation about x by `a` radians.
     pub fn rot_x(a: f64) -> Iso {
         let (s, c) = a.sin_cos();
-        Iso { r: [[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]], t: [0.0; 3] }
+        Iso {
+            r: [[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]],
+            t: [0.0; 3],
+        }
     }
 
     /// Rotation about y by `a` radians.
     pub fn rot_y(a: f64) -> Iso {
         let (s, c) = a.sin_cos();
-        Iso { r: [[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]], t: [0.0; 3] }
+        Iso {
+            r: [[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]],
+            t: [0.0; 3],
+        }
     }
 
     /// Rotation about z by `a` radians.
     pub fn rot_z(a: f64) -> Iso {
         let (s, c) = a.sin_cos();
-        Iso { r: [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]], t: [0.0; 3] }
+        Iso {
+            r: [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]],
+            t: [0.0; 3],
+        }
     }
 
     /// Pure translation.
     pub fn trans(x: f64, y: f64, z: f64) -> Iso {
-        Iso { r: Self::IDENTITY.r, t: [x, y, z] }
+        Iso {
+            r: Self::IDENTITY.r,
+            t: [x, y, z],
+        }
     }
 
     /// Rotation matrix from a unit quaternion `(w, x, y, z)`.
@@ -50,7 +64,14 @@ impl Iso {
         let q = glam::DQuat::from_xyzw(x, y, z, w);
         let m = glam::DMat3::from_quat(q);
         let c = m.to_cols_array_2d();
-        Iso { r: [[c[0][0], c[1][0], c[2][0]], [c[0][1], c[1][1], c[2][1]], [c[0][2], c[1][2], c[2][2]]], t: [0.0; 3] }
+        Iso {
+            r: [
+                [c[0][0], c[1][0], c[2][0]],
+                [c[0][1], c[1][1], c[2][1]],
+                [c[0][2], c[1][2], c[2][2]],
+            ],
+            t: [0.0; 3],
+        }
     }
 
     /// The rotation as a unit quaternion `(w, x, y, z)`.
@@ -67,7 +88,9 @@ impl Iso {
 
     /// Roll-pitch-yaw (URDF convention: `Rz(yaw)·Ry(pitch)·Rx(roll)`) and a translation.
     pub fn from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Iso {
-        let r = Iso::rot_z(rpy[2]).mul(&Iso::rot_y(rpy[1])).mul(&Iso::rot_x(rpy[0]));
+        let r = Iso::rot_z(rpy[2])
+            .mul(&Iso::rot_y(rpy[1]))
+            .mul(&Iso::rot_x(rpy[0]));
         Iso { r: r.r, t: xyz }
     }
 
@@ -125,7 +148,11 @@ impl Iso {
     /// the largest entry of `|RᵀR − I|`, or infinity when det ≤ 0 or a value is not finite.
     pub fn rigidity_defect(&self) -> f64 {
         let r = &self.r;
-        if r.iter().flatten().chain(self.t.iter()).any(|v| !v.is_finite()) {
+        if r.iter()
+            .flatten()
+            .chain(self.t.iter())
+            .any(|v| !v.is_finite())
+        {
             return f64::INFINITY;
         }
         let det = r[0][0] * (r[1][1] * r[2][2] - r[1][2] * r[2][1])
@@ -224,7 +251,10 @@ pub fn sincos_f32(x: f32) -> (f32, f32) {
     const P1: f32 = 1.570_312_5;
     const P2: f32 = 4.837_513e-4;
     const P3: f32 = 7.549_79e-8;
-    let k = (x * TWO_OVER_PI).round_ties_even();
+    // Round half to even, as WGSL's `round`; the 1.5·2²³ trick stays inline on x86-64
+    // without SSE4.1 (exact for |x·2/π| < 2²²).
+    const MAGIC: f32 = 12_582_912.0;
+    let k = (x * TWO_OVER_PI + MAGIC) - MAGIC;
     let r = ((x - k * P1) - k * P2) - k * P3;
     let z = r * r;
     let s = ((-1.951_529_6e-4 * z + 8.332_161e-3) * z - 1.666_665_5e-1) * z * r + r;
@@ -248,7 +278,9 @@ mod tests {
         while x < 20.0 {
             let (s, c) = sincos_f32(x);
             let (s64, c64) = (x as f64).sin_cos();
-            worst = worst.max((s as f64 - s64).abs()).max((c as f64 - c64).abs());
+            worst = worst
+                .max((s as f64 - s64).abs())
+                .max((c as f64 - c64).abs());
             x += 0.000_37;
         }
         assert!(worst < 3e-7, "worst abs error {worst}");
@@ -256,7 +288,9 @@ mod tests {
 
     #[test]
     fn inverse_and_rigidity() {
-        let a = Iso::rot_x(0.3).mul(&Iso::trans(1.0, 2.0, 3.0)).mul(&Iso::rot_z(-1.1));
+        let a = Iso::rot_x(0.3)
+            .mul(&Iso::trans(1.0, 2.0, 3.0))
+            .mul(&Iso::rot_z(-1.1));
         let i = a.mul(&a.inverse());
         for r in 0..3 {
             for c in 0..3 {

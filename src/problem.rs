@@ -12,7 +12,11 @@ pub fn norm1(a: &Iso, t: &Iso) -> f64 {
     for j in 0..4 {
         let mut s = 0.0;
         for i in 0..3 {
-            let (x, y) = if j < 3 { (a.r[i][j], t.r[i][j]) } else { (a.t[i], t.t[i]) };
+            let (x, y) = if j < 3 {
+                (a.r[i][j], t.r[i][j])
+            } else {
+                (a.t[i], t.t[i])
+            };
             s += (x - y).abs();
         }
         worst = worst.max(s);
@@ -25,7 +29,9 @@ pub fn norm1(a: &Iso, t: &Iso) -> f64 {
 pub fn norm1_f32(a: &Iso32, t: &Iso32) -> f32 {
     let mut worst = 0.0f32;
     for j in 0..4 {
-        let s = (a.m[0][j] - t.m[0][j]).abs() + (a.m[1][j] - t.m[1][j]).abs() + (a.m[2][j] - t.m[2][j]).abs();
+        let s = (a.m[0][j] - t.m[0][j]).abs()
+            + (a.m[1][j] - t.m[1][j]).abs()
+            + (a.m[2][j] - t.m[2][j]).abs();
         worst = worst.max(s);
     }
     worst

@@ -1,7 +1,7 @@
 //! One conformance suite for every backend: the CPU backend is the reference, the GPU
 //! backend must draw the same digits and agree on F.
 
-use crate::support::{gpu, random_targets, Rng};
+use crate::support::{Rng, gpu, random_targets};
 use antik::backend::{Backend, CpuBackend, WalkOutput};
 use antik::colony::{Colony, ColonyParams, StopRule};
 use antik::robot::builtin;
@@ -20,10 +20,18 @@ fn colony_for(robot: &str, problems: usize, params: ColonyParams) -> Colony {
 /// Random positive pheromone, so the draws are not uniform.
 fn random_pheromone(len: usize, seed: u64) -> Vec<f32> {
     let mut r = Rng(seed);
-    (0..len).map(|_| (0.01 + r.f64() * r.f64()) as f32).collect()
+    (0..len)
+        .map(|_| (0.01 + r.f64() * r.f64()) as f32)
+        .collect()
 }
 
-fn walk(backend: &mut dyn Backend, colony: &Colony, pher: &[f32], active: &[u32], it: u32) -> WalkOutput {
+fn walk(
+    backend: &mut dyn Backend,
+    colony: &Colony,
+    pher: &[f32],
+    active: &[u32],
+    it: u32,
+) -> WalkOutput {
     backend.prepare(colony.spec().clone()).unwrap();
     let mut out = WalkOutput::default();
     backend.walk(pher, active, it, &mut out).unwrap();
@@ -33,10 +41,16 @@ fn walk(backend: &mut dyn Backend, colony: &Colony, pher: &[f32], active: &[u32]
 fn assert_same(a: &WalkOutput, b: &WalkOutput, what: &str) {
     assert_eq!(a.paths, b.paths, "{what}: digit paths differ");
     for (i, (x, y)) in a.f.iter().zip(&b.f).enumerate() {
-        assert!((x - y).abs() <= F_TOL * x.abs().max(1.0), "{what}: F of ant {i}: {x} vs {y}");
+        assert!(
+            (x - y).abs() <= F_TOL * x.abs().max(1.0),
+            "{what}: F of ant {i}: {x} vs {y}"
+        );
     }
     for (i, (x, y)) in a.err.iter().zip(&b.err).enumerate() {
-        assert!((x - y).abs() <= F_TOL * x.abs().max(1.0), "{what}: err of ant {i}: {x} vs {y}");
+        assert!(
+            (x - y).abs() <= F_TOL * x.abs().max(1.0),
+            "{what}: err of ant {i}: {x} vs {y}"
+        );
     }
 }
 
@@ -49,21 +63,39 @@ fn cpu_walk_is_deterministic_and_reads_the_pheromone() {
     let a = walk(&mut CpuBackend::new(), &c, &pher, &active, 3);
     let b = walk(&mut CpuBackend::new(), &c, &pher, &active, 3);
     assert_same(&a, &b, "cpu vs cpu");
-    let other = walk(&mut CpuBackend::new(), &c, &random_pheromone(len, 2), &active, 3);
-    assert_ne!(a.paths, other.paths, "different pheromone must change the draws");
+    let other = walk(
+        &mut CpuBackend::new(),
+        &c,
+        &random_pheromone(len, 2),
+        &active,
+        3,
+    );
+    assert_ne!(
+        a.paths, other.paths,
+        "different pheromone must change the draws"
+    );
     let later = walk(&mut CpuBackend::new(), &c, &pher, &active, 4);
-    assert_ne!(a.paths, later.paths, "a different iteration must change the draws");
+    assert_ne!(
+        a.paths, later.paths,
+        "a different iteration must change the draws"
+    );
 }
 
 #[test]
 fn gpu_matches_cpu_on_the_first_iteration() {
     let Some(mut g) = gpu() else { return };
     for robot in ["paper", "puma560", "stanford", "panda"] {
-        for (problems, params) in [(1, ColonyParams::paper_sync()), (7, ColonyParams::tuned()), (100, ColonyParams::tuned())] {
+        for (problems, params) in [
+            (1, ColonyParams::paper_sync()),
+            (7, ColonyParams::tuned()),
+            (100, ColonyParams::tuned()),
+        ] {
             let c = colony_for(robot, problems, params);
             let pher = random_pheromone(c.spec().table_len() * problems, problems as u64);
             // Every other problem active, to exercise the slot mapping.
-            let active: Vec<u32> = (0..problems as u32).filter(|p| problems == 1 || p % 2 == 0).collect();
+            let active: Vec<u32> = (0..problems as u32)
+                .filter(|p| problems == 1 || p % 2 == 0)
+                .collect();
             let cpu = walk(&mut CpuBackend::new(), &c, &pher, &active, 1);
             let gpu = walk(&mut g, &c, &pher, &active, 1);
             assert_same(&cpu, &gpu, &format!("{robot}, P = {problems}"));
@@ -72,7 +104,11 @@ fn gpu_matches_cpu_on_the_first_iteration() {
 }
 
 /// Runs the same small batch on both backends to the end and compares.
-fn run_both(robot: &str, params: ColonyParams, g: &mut dyn Backend) -> (Colony, Colony, Option<usize>) {
+fn run_both(
+    robot: &str,
+    params: ColonyParams,
+    g: &mut dyn Backend,
+) -> (Colony, Colony, Option<usize>) {
     let mut a = colony_for(robot, 3, params.clone());
     let mut b = colony_for(robot, 3, params);
     let mut cpu = CpuBackend::new();
@@ -92,8 +128,20 @@ fn run_both(robot: &str, params: ColonyParams, g: &mut dyn Backend) -> (Colony, 
 #[test]
 fn gpu_and_cpu_reach_the_same_solutions() {
     let Some(mut g) = gpu() else { return };
-    for (robot, params) in [("paper", ColonyParams::paper_sync()), ("puma560", ColonyParams { relative: false, ..ColonyParams::tuned() })] {
-        let params = ColonyParams { max_iter: 300, ..params };
+    for (robot, params) in [
+        ("paper", ColonyParams::paper_sync()),
+        (
+            "puma560",
+            ColonyParams {
+                relative: false,
+                ..ColonyParams::tuned()
+            },
+        ),
+    ] {
+        let params = ColonyParams {
+            max_iter: 300,
+            ..params
+        };
         let (a, b, diverged) = run_both(robot, params, &mut g);
         assert_eq!(diverged, None, "{robot}: walks diverged");
         for p in 0..3 {

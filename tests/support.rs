@@ -42,7 +42,11 @@ impl Rng {
 
 /// A uniformly random joint vector within the chain's limits.
 pub fn random_q(chain: &Chain, rng: &mut Rng) -> Vec<f64> {
-    chain.joints.iter().map(|j| rng.range(j.limits[0], j.limits[1])).collect()
+    chain
+        .joints
+        .iter()
+        .map(|j| rng.range(j.limits[0], j.limits[1]))
+        .collect()
 }
 
 /// Poses reachable by construction: FK of random in-limit joint vectors.

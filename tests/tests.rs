@@ -1,5 +1,9 @@
 //! antik's integration tests, one binary (modules below).
 
 mod backends;
+mod cli;
+mod colony;
+mod robot_files;
+mod robots;
 mod shaders;
 mod support;

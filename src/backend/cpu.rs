@@ -2,9 +2,9 @@
 //! Its twin kernel is `shaders/walk.wgsl` (`walk` ↔ [`crate::colony::walk::walk_ant`]).
 
 use super::{Backend, BackendInfo, WalkOutput, WalkTiming};
+use crate::colony::WalkSpec;
 use crate::colony::rng::ant_key;
 use crate::colony::walk::walk_ant;
-use crate::colony::WalkSpec;
 use crate::error::{Error, Result};
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -38,8 +38,17 @@ impl Backend for CpuBackend {
         Ok(())
     }
 
-    fn walk(&mut self, pheromone: &[f32], active: &[u32], iteration: u32, out: &mut WalkOutput) -> Result<WalkTiming> {
-        let spec = self.spec.as_deref().ok_or_else(|| Error::param("backend", "cpu", "walk before prepare"))?;
+    fn walk(
+        &mut self,
+        pheromone: &[f32],
+        active: &[u32],
+        iteration: u32,
+        out: &mut WalkOutput,
+    ) -> Result<WalkTiming> {
+        let spec = self
+            .spec
+            .as_deref()
+            .ok_or_else(|| Error::param("backend", "cpu", "walk before prepare"))?;
         let t0 = Instant::now();
         let (m, words, e) = (spec.ants, spec.words(), spec.table_len());
         out.resize(active.len(), m, words);
@@ -58,6 +67,9 @@ impl Backend for CpuBackend {
                 *f = ff;
                 *err = ee;
             });
-        Ok(WalkTiming { kernel: t0.elapsed(), ..Default::default() })
+        Ok(WalkTiming {
+            kernel: t0.elapsed(),
+            ..Default::default()
+        })
     }
 }

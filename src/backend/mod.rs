@@ -59,7 +59,11 @@ pub struct BackendInfo {
 
 impl std::fmt::Display for BackendInfo {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{} backend: {} ({}, {})", self.kind, self.name, self.api, self.device_type)
+        write!(
+            f,
+            "{} backend: {} ({}, {})",
+            self.kind, self.name, self.api, self.device_type
+        )
     }
 }
 
@@ -71,7 +75,13 @@ pub trait Backend {
     fn prepare(&mut self, spec: Arc<WalkSpec>) -> Result<()>;
     /// Walks every ant of the `active` problems on `pheromone` (all problems' tables,
     /// `spec.table_len()` values each) at `iteration`.
-    fn walk(&mut self, pheromone: &[f32], active: &[u32], iteration: u32, out: &mut WalkOutput) -> Result<WalkTiming>;
+    fn walk(
+        &mut self,
+        pheromone: &[f32],
+        active: &[u32],
+        iteration: u32,
+        out: &mut WalkOutput,
+    ) -> Result<WalkTiming>;
 }
 
 /// Which backend the user asked for.

@@ -90,10 +90,20 @@ impl Codec {
     /// An encoding for variables with these limits.
     pub fn new(kind: EncodingKind, d: usize, limits: Vec<[f64; 2]>) -> Result<Self> {
         if !(2..=MAX_DIGITS).contains(&d) {
-            return Err(Error::param("d", d, format!("digits per variable must be in 2..={MAX_DIGITS}")));
+            return Err(Error::param(
+                "d",
+                d,
+                format!("digits per variable must be in 2..={MAX_DIGITS}"),
+            ));
         }
         let n = limits.len();
-        Ok(Codec { kind, d, ranges: limits.clone(), limits, relative: vec![0.0; n] })
+        Ok(Codec {
+            kind,
+            d,
+            ranges: limits.clone(),
+            limits,
+            relative: vec![0.0; n],
+        })
     }
 
     /// Encodes variable k relative to variable k−1 with sign `s[k]` (±1, or 0 for
@@ -117,7 +127,15 @@ impl Codec {
 
     /// Turns encoded values φ into joint values θ (identity for absolute variables).
     pub fn to_joint(&self, phi: &[f64]) -> Vec<f64> {
-        (0..phi.len()).map(|k| if self.relative[k] != 0.0 { self.relative[k] * (phi[k] - phi[k - 1]) } else { phi[k] }).collect()
+        (0..phi.len())
+            .map(|k| {
+                if self.relative[k] != 0.0 {
+                    self.relative[k] * (phi[k] - phi[k - 1])
+                } else {
+                    phi[k]
+                }
+            })
+            .collect()
     }
 
     /// Turns joint values θ into encoded values φ.
@@ -158,7 +176,9 @@ impl Codec {
     pub fn step(&self, k: usize) -> f64 {
         match self.kind {
             EncodingKind::Paper => 10f64.powi(-(self.d as i32 - 2)),
-            EncodingKind::Range | EncodingKind::Gray => (self.ranges[k][1] - self.ranges[k][0]) / self.n_max() as f64,
+            EncodingKind::Range | EncodingKind::Gray => {
+                (self.ranges[k][1] - self.ranges[k][0]) / self.n_max() as f64
+            }
         }
     }
 
@@ -166,11 +186,19 @@ impl Codec {
     fn integer(&self, k: usize, digits: &[u8]) -> (u64, u8) {
         let cols = &digits[k * self.d..(k + 1) * self.d];
         match self.kind {
-            EncodingKind::Paper => (cols[1..].iter().fold(0u64, |acc, &g| acc * 10 + g as u64), cols[0]),
+            EncodingKind::Paper => (
+                cols[1..].iter().fold(0u64, |acc, &g| acc * 10 + g as u64),
+                cols[0],
+            ),
             EncodingKind::Range => (cols.iter().fold(0u64, |acc, &g| acc * 10 + g as u64), 0),
             EncodingKind::Gray => {
                 let mut flip = 0;
-                (cols.iter().fold(0u64, |acc, &g| acc * 10 + gray_digit(g as u32, &mut flip) as u64), 0)
+                (
+                    cols.iter().fold(0u64, |acc, &g| {
+                        acc * 10 + gray_digit(g as u32, &mut flip) as u64
+                    }),
+                    0,
+                )
             }
         }
     }
@@ -185,7 +213,11 @@ impl Codec {
             }
             EncodingKind::Range | EncodingKind::Gray => {
                 let [lo, hi] = self.ranges[k];
-                if n == self.n_max() { hi } else { lo + (hi - lo) * (n as f64 / self.n_max() as f64) }
+                if n == self.n_max() {
+                    hi
+                } else {
+                    lo + (hi - lo) * (n as f64 / self.n_max() as f64)
+                }
             }
         }
     }
@@ -201,7 +233,10 @@ impl Codec {
     pub fn encode_var(&self, k: usize, x: f64) -> Vec<u8> {
         let max = self.n_max() as f64;
         let (n, sign) = match self.kind {
-            EncodingKind::Paper => ((x.abs() / self.step(k)).round().min(max) as u64, if x < 0.0 { 1u8 } else { 0 }),
+            EncodingKind::Paper => (
+                (x.abs() / self.step(k)).round().min(max) as u64,
+                if x < 0.0 { 1u8 } else { 0 },
+            ),
             EncodingKind::Range | EncodingKind::Gray => {
                 let [lo, hi] = self.ranges[k];
                 let t = if hi > lo { (x - lo) / (hi - lo) } else { 0.0 };
@@ -217,7 +252,11 @@ impl Codec {
         for i in (0..m).rev() {
             let b = ((n / 10u64.pow(i as u32)) % 10) as u32;
             // Plain digit b → Gray digit g with b = flip ? 9 − g : g.
-            let g = if self.kind == EncodingKind::Gray && flip == 1 { 9 - b } else { b };
+            let g = if self.kind == EncodingKind::Gray && flip == 1 {
+                9 - b
+            } else {
+                b
+            };
             if self.kind == EncodingKind::Gray {
                 flip ^= g & 1;
             }
@@ -228,7 +267,11 @@ impl Codec {
 
     /// Encodes a vector of joint values.
     pub fn encode(&self, x: &[f64]) -> Vec<u8> {
-        self.to_encoded(x).iter().enumerate().flat_map(|(k, &v)| self.encode_var(k, v)).collect()
+        self.to_encoded(x)
+            .iter()
+            .enumerate()
+            .flat_map(|(k, &v)| self.encode_var(k, v))
+            .collect()
     }
 
     /// The f32 decode parameters of every variable, for the kernels.
@@ -265,7 +308,9 @@ pub fn decode32(kind: EncodingKind, v: &VarCodec32, n: u32, sign: u32) -> f32 {
             let x = n as f32 * v.step;
             if sign & 1 == 1 { -x } else { x }
         }
-        EncodingKind::Range | EncodingKind::Gray => (v.base + n as f32 * v.step).clamp(v.base, v.hi),
+        EncodingKind::Range | EncodingKind::Gray => {
+            (v.base + n as f32 * v.step).clamp(v.base, v.hi)
+        }
     }
 }
 
@@ -278,7 +323,10 @@ mod tests {
         // Figure 1: d = 5, digits 4 7 3 9 3 decode to 7.393; 1 5 9 3 3 to −5.933.
         let c = Codec::new(EncodingKind::Paper, 5, vec![[-10.0, 10.0]; 2]).unwrap();
         let x = c.decode(&[4, 7, 3, 9, 3, 1, 5, 9, 3, 3]);
-        assert!((x[0] - 7.393).abs() < 1e-12 && (x[1] + 5.933).abs() < 1e-12, "{x:?}");
+        assert!(
+            (x[0] - 7.393).abs() < 1e-12 && (x[1] + 5.933).abs() < 1e-12,
+            "{x:?}"
+        );
     }
 
     #[test]
@@ -289,8 +337,16 @@ mod tests {
         for v in 1..1000 {
             let g = c.encode_var(0, v as f64);
             assert!((c.decode(&g)[0] - v as f64).abs() < 1e-9, "{v}: {g:?}");
-            let diff: Vec<i32> = g.iter().zip(&prev).map(|(a, b)| *a as i32 - *b as i32).filter(|x| *x != 0).collect();
-            assert!(diff.len() == 1 && diff[0].abs() == 1, "{v}: {prev:?} -> {g:?}");
+            let diff: Vec<i32> = g
+                .iter()
+                .zip(&prev)
+                .map(|(a, b)| *a as i32 - *b as i32)
+                .filter(|x| *x != 0)
+                .collect();
+            assert!(
+                diff.len() == 1 && diff[0].abs() == 1,
+                "{v}: {prev:?} -> {g:?}"
+            );
             prev = g;
         }
     }

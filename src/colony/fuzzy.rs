@@ -32,20 +32,33 @@ pub struct FuzzyParams {
 
 impl Default for FuzzyParams {
     fn default() -> Self {
-        FuzzyParams { nc_sigma: 0.25, f_sigma: 0.25, q_sigma: 0.25, resolution: 101 }
+        FuzzyParams {
+            nc_sigma: 0.25,
+            f_sigma: 0.25,
+            q_sigma: 0.25,
+            resolution: 101,
+        }
     }
 }
 
 impl FuzzyParams {
     /// Checks the ranges.
     pub fn validate(&self) -> Result<()> {
-        for (name, v) in [("fuzzy.nc_sigma", self.nc_sigma), ("fuzzy.f_sigma", self.f_sigma), ("fuzzy.q_sigma", self.q_sigma)] {
+        for (name, v) in [
+            ("fuzzy.nc_sigma", self.nc_sigma),
+            ("fuzzy.f_sigma", self.f_sigma),
+            ("fuzzy.q_sigma", self.q_sigma),
+        ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(Error::param(name, v, "must be a positive width"));
             }
         }
         if self.resolution < 3 {
-            return Err(Error::param("fuzzy.resolution", self.resolution, "needs at least 3 samples"));
+            return Err(Error::param(
+                "fuzzy.resolution",
+                self.resolution,
+                "needs at least 3 samples",
+            ));
         }
         Ok(())
     }
@@ -74,7 +87,13 @@ impl FuzzyQ {
         let q: Vec<f64> = (0..r).map(|i| i as f64 / (r - 1) as f64).collect();
         let centres = [0.0, 0.5, 1.0];
         let mu_q = centres.map(|c| q.iter().map(|&x| gauss(x, c, params.q_sigma)).collect());
-        Ok(FuzzyQ { params, max_iter: max_iter.max(1) as f64, f_max, q, mu_q })
+        Ok(FuzzyQ {
+            params,
+            max_iter: max_iter.max(1) as f64,
+            f_max,
+            q,
+            mu_q,
+        })
     }
 
     /// Memberships of a value in S, M, B over [0, top].
@@ -85,7 +104,11 @@ impl FuzzyQ {
 
     /// The activation of each output term (S, M, B) after min-AND and max aggregation.
     pub fn activations(&self, nc: f64, f: f64) -> [f64; 3] {
-        let mn = Self::memberships(nc.clamp(0.0, self.max_iter), self.max_iter, self.params.nc_sigma);
+        let mn = Self::memberships(
+            nc.clamp(0.0, self.max_iter),
+            self.max_iter,
+            self.params.nc_sigma,
+        );
         let mf = Self::memberships(f.clamp(0.0, self.f_max), self.f_max, self.params.f_sigma);
         let mut act = [0.0f64; 3];
         for (i, row) in RULES.iter().enumerate() {
@@ -102,7 +125,10 @@ impl FuzzyQ {
         let act = self.activations(nc, f);
         let (mut num, mut den) = (0.0, 0.0);
         for (i, &x) in self.q.iter().enumerate() {
-            let mu = act[0].min(self.mu_q[0][i]).max(act[1].min(self.mu_q[1][i])).max(act[2].min(self.mu_q[2][i]));
+            let mu = act[0]
+                .min(self.mu_q[0][i])
+                .max(act[1].min(self.mu_q[1][i]))
+                .max(act[2].min(self.mu_q[2][i]));
             num += x * mu;
             den += mu;
         }

@@ -121,7 +121,11 @@ impl ColonyParams {
 
     /// The paper's method with synchronous walks (what one thread per ant does).
     pub fn paper_sync() -> Self {
-        ColonyParams { preset: "paper-sync".into(), walk: Walk::Synchronous, ..Self::paper() }
+        ColonyParams {
+            preset: "paper-sync".into(),
+            walk: Walk::Synchronous,
+            ..Self::paper()
+        }
     }
 
     /// Our best ant-colony-only variant (every departure is listed in the README with
@@ -149,22 +153,38 @@ impl ColonyParams {
             "paper" => Ok(Self::paper()),
             "paper-sync" => Ok(Self::paper_sync()),
             "tuned" => Ok(Self::tuned()),
-            other => Err(Error::param("preset", other, "expected paper, paper-sync or tuned")),
+            other => Err(Error::param(
+                "preset",
+                other,
+                "expected paper, paper-sync or tuned",
+            )),
         }
     }
 
     /// Checks every parameter's range.
     pub fn validate(&self) -> Result<()> {
         let unit = |name: &str, v: f64| -> Result<()> {
-            if v.is_finite() && v > 0.0 && v <= 1.0 { Ok(()) } else { Err(Error::param(name, v, "must be in (0, 1]")) }
+            if v.is_finite() && v > 0.0 && v <= 1.0 {
+                Ok(())
+            } else {
+                Err(Error::param(name, v, "must be in (0, 1]"))
+            }
         };
         unit("alpha", self.alpha)?;
         unit("rho", self.rho)?;
         if !(2..=MAX_DIGITS).contains(&self.d) {
-            return Err(Error::param("d", self.d, format!("digits per variable must be in 2..={MAX_DIGITS}")));
+            return Err(Error::param(
+                "d",
+                self.d,
+                format!("digits per variable must be in 2..={MAX_DIGITS}"),
+            ));
         }
         if self.ants == 0 || self.ants > 4096 {
-            return Err(Error::param("ants", self.ants, "ants per group (m) must be in 1..=4096"));
+            return Err(Error::param(
+                "ants",
+                self.ants,
+                "ants per group (m) must be in 1..=4096",
+            ));
         }
         for (name, v) in [("tau", self.tau), ("tau0", self.tau0)] {
             if !(v.is_finite() && v > 0.0) {
@@ -172,12 +192,20 @@ impl ColonyParams {
             }
         }
         if self.max_iter == 0 {
-            return Err(Error::param("max-iter", self.max_iter, "must be at least 1"));
+            return Err(Error::param(
+                "max-iter",
+                self.max_iter,
+                "must be at least 1",
+            ));
         }
         if let Some([lo, hi]) = self.bounds
             && !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo < hi)
         {
-            return Err(Error::param("bounds", format!("[{lo}, {hi}]"), "need 0 < τmin < τmax"));
+            return Err(Error::param(
+                "bounds",
+                format!("[{lo}, {hi}]"),
+                "need 0 < τmin < τmax",
+            ));
         }
         if !(self.taper.is_finite() && self.taper > 0.0 && self.taper <= 1.0) {
             return Err(Error::param("taper", self.taper, "must be in (0, 1]"));

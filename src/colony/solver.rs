@@ -14,7 +14,7 @@ use super::fuzzy::FuzzyQ;
 use super::params::{ColonyParams, Reinforce, Walk};
 use super::pheromone::UpdateRule;
 use super::rng::{ant_key, seed32};
-use super::walk::{walk_ant, WalkSpec, MAX_VARS};
+use super::walk::{MAX_VARS, WalkSpec, walk_ant};
 use crate::backend::{Backend, WalkOutput, WalkTiming};
 use crate::error::{Error, Result};
 use crate::math::Iso;
@@ -118,11 +118,21 @@ pub struct Colony {
 
 impl Colony {
     /// A batch over `chain` with one problem per target, seeded by `seed`.
-    pub fn new(params: ColonyParams, chain: FreeChain, targets: Vec<Iso>, seed: u64, stop: StopRule) -> Result<Self> {
+    pub fn new(
+        params: ColonyParams,
+        chain: FreeChain,
+        targets: Vec<Iso>,
+        seed: u64,
+        stop: StopRule,
+    ) -> Result<Self> {
         params.validate()?;
         let n = chain.n();
         if n > MAX_VARS {
-            return Err(Error::param("free joints", n, format!("at most {MAX_VARS} free joints")));
+            return Err(Error::param(
+                "free joints",
+                n,
+                format!("at most {MAX_VARS} free joints"),
+            ));
         }
         if targets.is_empty() {
             return Err(Error::param("targets", 0, "need at least one target"));
@@ -157,7 +167,9 @@ impl Colony {
                 // τmin of digit i (0 = most significant) of each variable: lo · taper^((d−1−i)/(d−1)).
                 let d = params.d;
                 let lower = (0..spec.columns())
-                    .map(|c| (lo * params.taper.powf((d - 1 - c % d) as f64 / (d - 1) as f64)) as f32)
+                    .map(|c| {
+                        (lo * params.taper.powf((d - 1 - c % d) as f64 / (d - 1) as f64)) as f32
+                    })
                     .collect();
                 (lower, hi as f32)
             }),
@@ -246,7 +258,13 @@ impl Colony {
         let digits = super::walk::unpack_path(&s.best_path, self.spec.columns());
         let x = self.codec.decode(&digits);
         let err = norm1(&self.chain.fk(&x), &self.targets[p]);
-        Best { digits, x, err, f: s.best_f, iteration: s.best_iter }
+        Best {
+            digits,
+            x,
+            err,
+            f: s.best_f,
+            iteration: s.best_iter,
+        }
     }
 
     /// Runs until every problem stops, calling `each` after every iteration.
@@ -294,55 +312,65 @@ impl Colony {
         let out = &self.out;
         let max_iter = params.max_iter;
         // Pair each active slot with its problem's table and state.
-        let mut work: Vec<(usize, &mut [f32], &mut ProblemState)> = Vec::with_capacity(self.active.len());
+        let mut work: Vec<(usize, &mut [f32], &mut ProblemState)> =
+            Vec::with_capacity(self.active.len());
         {
-            let mut tables = self.pheromone.chunks_mut(e).zip(self.states.iter_mut()).enumerate();
+            let mut tables = self
+                .pheromone
+                .chunks_mut(e)
+                .zip(self.states.iter_mut())
+                .enumerate();
             for (slot, &p) in self.active.iter().enumerate() {
-                let (_, (table, state)) = tables.by_ref().find(|(i, _)| *i == p as usize).expect("active problems are sorted");
+                let (_, (table, state)) = tables
+                    .by_ref()
+                    .find(|(i, _)| *i == p as usize)
+                    .expect("active problems are sorted");
                 work.push((slot, table, state));
             }
         }
-        work.par_iter_mut().with_min_len(16).for_each(|(slot, table, state)| {
-            let paths = &out.paths[*slot * m * words..(*slot + 1) * m * words];
-            let fs = &out.f[*slot * m..(*slot + 1) * m];
-            let errs = &out.err[*slot * m..(*slot + 1) * m];
-            if local {
-                for a in 0..m {
-                    rule.local_update(table, &paths[a * words..(a + 1) * words]);
+        work.par_iter_mut()
+            .with_min_len(16)
+            .for_each(|(slot, table, state)| {
+                let paths = &out.paths[*slot * m * words..(*slot + 1) * m * words];
+                let fs = &out.f[*slot * m..(*slot + 1) * m];
+                let errs = &out.err[*slot * m..(*slot + 1) * m];
+                if local {
+                    for a in 0..m {
+                        rule.local_update(table, &paths[a * words..(a + 1) * words]);
+                    }
                 }
-            }
-            let mut g = 0;
-            for a in 1..m {
-                if fs[a] > fs[g] {
-                    g = a;
+                let mut g = 0;
+                for a in 1..m {
+                    if fs[a] > fs[g] {
+                        g = a;
+                    }
                 }
-            }
-            let group = &paths[g * words..(g + 1) * words];
-            state.iterations = it;
-            if fs[g] > state.best_f {
-                state.best_f = fs[g];
-                state.best_err = errs[g];
-                state.best_iter = it;
-                state.best_path.copy_from_slice(group);
-            }
-            let q = fuzzy.q(it as f64, fs[g] as f64) as f32;
-            match params.reinforce {
-                Reinforce::GroupBest => rule.global_update(table, group, q),
-                Reinforce::BestSoFar => {
-                    let best = state.best_path.clone();
-                    rule.global_update(table, &best, q)
+                let group = &paths[g * words..(g + 1) * words];
+                state.iterations = it;
+                if fs[g] > state.best_f {
+                    state.best_f = fs[g];
+                    state.best_err = errs[g];
+                    state.best_iter = it;
+                    state.best_path.copy_from_slice(group);
                 }
-            }
-            state.status = if stop.err_tol.is_some_and(|tol| state.best_err <= tol) {
-                Some(Termination::Converged)
-            } else if it >= max_iter {
-                Some(Termination::MaxIterations)
-            } else if stop.stall.is_some_and(|s| it - state.best_iter >= s) {
-                Some(Termination::Stalled)
-            } else {
-                None
-            };
-        });
+                let q = fuzzy.q(it as f64, fs[g] as f64) as f32;
+                match params.reinforce {
+                    Reinforce::GroupBest => rule.global_update(table, group, q),
+                    Reinforce::BestSoFar => {
+                        let best = state.best_path.clone();
+                        rule.global_update(table, &best, q)
+                    }
+                }
+                state.status = if stop.err_tol.is_some_and(|tol| state.best_err <= tol) {
+                    Some(Termination::Converged)
+                } else if it >= max_iter {
+                    Some(Termination::MaxIterations)
+                } else if stop.stall.is_some_and(|s| it - state.best_iter >= s) {
+                    Some(Termination::Stalled)
+                } else {
+                    None
+                };
+            });
         drop(work);
         let states = &self.states;
         self.active.retain(|&p| states[p as usize].status.is_none());
@@ -364,7 +392,10 @@ impl Colony {
         {
             let mut iter = self.pheromone.chunks_mut(e).enumerate();
             for &p in &self.active {
-                let (_, t) = iter.by_ref().find(|(i, _)| *i == p as usize).expect("sorted");
+                let (_, t) = iter
+                    .by_ref()
+                    .find(|(i, _)| *i == p as usize)
+                    .expect("sorted");
                 tables.push((p, t));
             }
         }
@@ -377,7 +408,13 @@ impl Colony {
                 let target = &spec.targets[*p as usize];
                 for a in 0..m {
                     let path = &mut paths[a * words..(a + 1) * words];
-                    let (f, err) = walk_ant(spec, table, target, ant_key(spec.seed, *p, it, a as u32), path);
+                    let (f, err) = walk_ant(
+                        spec,
+                        table,
+                        target,
+                        ant_key(spec.seed, *p, it, a as u32),
+                        path,
+                    );
                     if local {
                         rule.local_update(table, path);
                     }

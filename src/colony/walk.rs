@@ -2,13 +2,13 @@
 //! operations). Draws a digit per column from the pheromone (eq. 6), decodes the
 //! path (eq. 5), evaluates FK and the objective F (eq. 4) in f32.
 
-use super::encoding::{decode32, gray_digit, EncodingKind, VarCodec32};
+use super::encoding::{EncodingKind, VarCodec32, decode32, gray_digit};
 use super::params::PheromoneModel;
 use super::rng::{column_bits, unit_f32};
 use crate::math::Iso32;
 use crate::problem::norm1_f32;
-use crate::robot::chain::apply_motion32;
 use crate::robot::JointKind;
+use crate::robot::chain::apply_motion32;
 
 /// Pheromone values per column block: a 10×10 matrix (row = previous digit).
 pub const BLOCK: usize = 100;
@@ -69,19 +69,43 @@ pub fn edge_index(model: PheromoneModel, c: usize, prev: u32, r: u32) -> usize {
     c * BLOCK + row * 10 + r as usize
 }
 
-/// Draws one digit from a row of 10 pheromone values: the first `r` with
-/// `u·Σ < cumsum_r`, counted branch-free (the shader's `draw_digit`).
+/// Cumulative sums of a row of 10 pheromone values, by a fixed shallow tree (depth 4
+/// instead of a 9-add chain) that the shader's `draw_digit` repeats operation for
+/// operation. `c[9]` is the total.
+#[inline(always)]
+pub fn row_cumsum(r: &[f32]) -> [f32; 10] {
+    let p01 = r[0] + r[1];
+    let p23 = r[2] + r[3];
+    let p45 = r[4] + r[5];
+    let p67 = r[6] + r[7];
+    let p89 = r[8] + r[9];
+    let c3 = p01 + p23;
+    let c5 = c3 + p45;
+    let c7 = c3 + (p45 + p67);
+    [
+        r[0],
+        p01,
+        p01 + r[2],
+        c3,
+        c3 + r[4],
+        c5,
+        c5 + r[6],
+        c7,
+        c7 + r[8],
+        c7 + p89,
+    ]
+}
+
+/// Draws one digit from a row of 10 pheromone values with probability ∝ τ (eq. 6):
+/// `u = U[0,1)·Σ`, digit = how many of the first nine cumulative sums are ≤ u
+/// (branch-free; the shader's `draw_digit`).
 #[inline(always)]
 pub fn draw_digit(row: &[f32], bits: u32) -> u32 {
-    let mut acc = [0.0f32; 10];
-    acc[0] = row[0];
-    for r in 1..10 {
-        acc[r] = acc[r - 1] + row[r];
-    }
-    let u = unit_f32(bits) * acc[9];
+    let c = row_cumsum(row);
+    let u = unit_f32(bits) * c[9];
     let mut digit = 0u32;
     for r in 0..9 {
-        digit += (acc[r] <= u) as u32;
+        digit += (c[r] <= u) as u32;
     }
     digit
 }
@@ -89,7 +113,13 @@ pub fn draw_digit(row: &[f32], bits: u32) -> u32 {
 /// Walks one ant over `table` (this problem's pheromone), writes its packed path
 /// and returns `(F, ‖A − T‖₁)`.
 #[inline]
-pub fn walk_ant(spec: &WalkSpec, table: &[f32], target: &Iso32, key: u32, path: &mut [u32]) -> (f32, f32) {
+pub fn walk_ant(
+    spec: &WalkSpec,
+    table: &[f32],
+    target: &Iso32,
+    key: u32,
+    path: &mut [u32],
+) -> (f32, f32) {
     let n = spec.n();
     let d = spec.d;
     let mut prev = 0u32;

@@ -12,11 +12,17 @@ const DEG: f64 = PI / 180.0;
 pub const BUILTINS: &[(&str, &str)] = &[
     ("paper", "the paper's 6-DOF arm, Table 2 (cm), standard DH"),
     ("puma560", "Unimation PUMA 560, 6R, standard DH (m)"),
-    ("stanford", "Stanford arm, RRPRRR, prismatic joint 3, standard DH (m)"),
+    (
+        "stanford",
+        "Stanford arm, RRPRRR, prismatic joint 3, standard DH (m)",
+    ),
     ("kr5", "KUKA KR5, 6R, standard DH (m)"),
     ("irb140", "ABB IRB 140, 6R, standard DH (m)"),
     ("ur5", "Universal Robots UR5, 6R, standard DH (m)"),
-    ("panda", "Franka Emika Panda, 7R, modified DH with flange (m)"),
+    (
+        "panda",
+        "Franka Emika Panda, 7R, modified DH with flange (m)",
+    ),
     ("lwr4", "KUKA LWR 4+, 7R, standard DH (m)"),
 ];
 
@@ -167,6 +173,9 @@ pub fn builtin_dh(name: &str) -> Option<DhRobot> {
 pub fn builtin(name: &str) -> Result<Chain> {
     match builtin_dh(name) {
         Some(dh) => dh.to_chain(&format!("built-in {name}")),
-        None => Err(Error::UnknownRobot { name: name.into(), builtins: builtin_names().join(", ") }),
+        None => Err(Error::UnknownRobot {
+            name: name.into(),
+            builtins: builtin_names().join(", "),
+        }),
     }
 }

@@ -80,7 +80,9 @@ impl Chain {
 
     /// Whether every value of `q` lies within its joint's limits.
     pub fn within_limits(&self, q: &[f64]) -> bool {
-        q.iter().zip(&self.joints).all(|(v, j)| *v >= j.limits[0] && *v <= j.limits[1])
+        q.iter()
+            .zip(&self.joints)
+            .all(|(v, j)| *v >= j.limits[0] && *v <= j.limits[1])
     }
 
     /// The chain the kernels see once the joints in `fixed` (1-based joint number → value)
@@ -90,10 +92,18 @@ impl Chain {
         let mut values: Vec<Option<f64>> = vec![None; n];
         for &(j, v) in fixed {
             if j == 0 || j > n {
-                return Err(Error::param("fix", format!("{j}={v}"), format!("joint numbers run 1..={n}")));
+                return Err(Error::param(
+                    "fix",
+                    format!("{j}={v}"),
+                    format!("joint numbers run 1..={n}"),
+                ));
             }
             if !v.is_finite() {
-                return Err(Error::param("fix", format!("{j}={v}"), "value must be finite"));
+                return Err(Error::param(
+                    "fix",
+                    format!("{j}={v}"),
+                    "value must be finite",
+                ));
             }
             values[j - 1] = Some(v);
         }
@@ -112,10 +122,20 @@ impl Chain {
             }
         }
         if free.is_empty() {
-            return Err(Error::param("fix", format!("{} joints", fixed.len()), "every joint is fixed: nothing to solve"));
+            return Err(Error::param(
+                "fix",
+                format!("{} joints", fixed.len()),
+                "every joint is fixed: nothing to solve",
+            ));
         }
         let fixed32 = out_fixed.iter().map(Iso::to_f32).collect();
-        Ok(FreeChain { chain: self.clone(), fixed_values: values, free, fixed: out_fixed, fixed32 })
+        Ok(FreeChain {
+            chain: self.clone(),
+            fixed_values: values,
+            free,
+            fixed: out_fixed,
+            fixed32,
+        })
     }
 }
 
@@ -157,7 +177,9 @@ impl FreeChain {
     pub fn fk(&self, x: &[f64]) -> Iso {
         let mut t = self.fixed[0];
         for k in 0..self.free.len() {
-            t = t.mul(&motion(self.joint(k).kind, x[k])).mul(&self.fixed[k + 1]);
+            t = t
+                .mul(&motion(self.joint(k).kind, x[k]))
+                .mul(&self.fixed[k + 1]);
         }
         t
     }
@@ -178,11 +200,18 @@ impl FreeChain {
     pub fn parallel_signs(&self) -> Vec<f64> {
         (0..self.n())
             .map(|k| {
-                if k == 0 || self.joint(k).kind != JointKind::Revolute || self.joint(k - 1).kind != JointKind::Revolute {
+                if k == 0
+                    || self.joint(k).kind != JointKind::Revolute
+                    || self.joint(k - 1).kind != JointKind::Revolute
+                {
                     return 0.0;
                 }
                 let zz = self.fixed[k].r[2][2];
-                if (zz.abs() - 1.0).abs() < 1e-9 { zz.signum() } else { 0.0 }
+                if (zz.abs() - 1.0).abs() < 1e-9 {
+                    zz.signum()
+                } else {
+                    0.0
+                }
             })
             .collect()
     }
@@ -190,7 +219,10 @@ impl FreeChain {
     /// The full joint vector (fixed joints included) from the free variables.
     pub fn full_q(&self, x: &[f64]) -> Vec<f64> {
         let mut it = x.iter();
-        self.fixed_values.iter().map(|v| v.unwrap_or_else(|| *it.next().expect("one value per free joint"))).collect()
+        self.fixed_values
+            .iter()
+            .map(|v| v.unwrap_or_else(|| *it.next().expect("one value per free joint")))
+            .collect()
     }
 
     /// The free variables picked out of a full joint vector.

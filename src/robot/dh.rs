@@ -37,12 +37,28 @@ pub struct DhJoint {
 impl DhJoint {
     /// A revolute joint.
     pub fn revolute(d: f64, a: f64, alpha: f64, limits: [f64; 2]) -> Self {
-        DhJoint { kind: JointKind::Revolute, d, theta: 0.0, a, alpha, offset: 0.0, limits }
+        DhJoint {
+            kind: JointKind::Revolute,
+            d,
+            theta: 0.0,
+            a,
+            alpha,
+            offset: 0.0,
+            limits,
+        }
     }
 
     /// A prismatic joint.
     pub fn prismatic(theta: f64, a: f64, alpha: f64, limits: [f64; 2]) -> Self {
-        DhJoint { kind: JointKind::Prismatic, d: 0.0, theta, a, alpha, offset: 0.0, limits }
+        DhJoint {
+            kind: JointKind::Prismatic,
+            d: 0.0,
+            theta,
+            a,
+            alpha,
+            offset: 0.0,
+            limits,
+        }
     }
 
     /// The same joint with a different offset.
@@ -83,7 +99,10 @@ impl DhRobot {
             message,
         };
         if self.joints.is_empty() {
-            return Err(Error::Robot { source_name: source.into(), message: "the robot has no joints".into() });
+            return Err(Error::Robot {
+                source_name: source.into(),
+                message: "the robot has no joints".into(),
+            });
         }
         for (name, m) in [("base", &self.base), ("tool", &self.tool)] {
             let defect = m.rigidity_defect();
@@ -91,20 +110,32 @@ impl DhRobot {
                 return Err(field_err(
                     None,
                     name,
-                    format!("not a rigid transform (rotation part off orthonormal by {defect:.3e}, or det ≤ 0, or not finite)"),
+                    format!(
+                        "not a rigid transform (rotation part off orthonormal by {defect:.3e}, or det ≤ 0, or not finite)"
+                    ),
                 ));
             }
         }
         for (i, j) in self.joints.iter().enumerate() {
             let jn = Some(i + 1);
-            for (field, v) in [("d", j.d), ("theta", j.theta), ("a", j.a), ("alpha", j.alpha), ("offset", j.offset)] {
+            for (field, v) in [
+                ("d", j.d),
+                ("theta", j.theta),
+                ("a", j.a),
+                ("alpha", j.alpha),
+                ("offset", j.offset),
+            ] {
                 if !v.is_finite() {
                     return Err(field_err(jn, field, format!("must be finite, got {v}")));
                 }
             }
             let [lo, hi] = j.limits;
             if !lo.is_finite() || !hi.is_finite() {
-                return Err(field_err(jn, "limits", format!("must be finite, got [{lo}, {hi}]")));
+                return Err(field_err(
+                    jn,
+                    "limits",
+                    format!("must be finite, got [{lo}, {hi}]"),
+                ));
             }
             if lo > hi {
                 return Err(field_err(jn, "limits", format!("lower {lo} > upper {hi}")));
@@ -118,31 +149,52 @@ impl DhRobot {
                 // Rz(q+o)·Tz(d)·Tx(a)·Rx(α) = Rz(q) · [Rz(o)·Tz(d)·Tx(a)·Rx(α)]
                 (Convention::Standard, JointKind::Revolute) => (
                     Iso::IDENTITY,
-                    Iso::rot_z(j.offset).mul(&Iso::trans(0.0, 0.0, j.d)).mul(&Iso::trans(j.a, 0.0, 0.0)).mul(&Iso::rot_x(j.alpha)),
+                    Iso::rot_z(j.offset)
+                        .mul(&Iso::trans(0.0, 0.0, j.d))
+                        .mul(&Iso::trans(j.a, 0.0, 0.0))
+                        .mul(&Iso::rot_x(j.alpha)),
                 ),
                 // Rz(θ)·Tz(q+o)·Tx(a)·Rx(α) = Tz(q) · [Rz(θ)·Tz(o)·Tx(a)·Rx(α)]  (Rz, Tz commute)
                 (Convention::Standard, JointKind::Prismatic) => (
                     Iso::IDENTITY,
-                    Iso::rot_z(j.theta).mul(&Iso::trans(0.0, 0.0, j.offset)).mul(&Iso::trans(j.a, 0.0, 0.0)).mul(&Iso::rot_x(j.alpha)),
+                    Iso::rot_z(j.theta)
+                        .mul(&Iso::trans(0.0, 0.0, j.offset))
+                        .mul(&Iso::trans(j.a, 0.0, 0.0))
+                        .mul(&Iso::rot_x(j.alpha)),
                 ),
                 // Rx(α)·Tx(a)·Rz(q+o)·Tz(d) = [Rx(α)·Tx(a)·Rz(o)·Tz(d)] · Rz(q)
                 (Convention::Modified, JointKind::Revolute) => (
-                    Iso::rot_x(j.alpha).mul(&Iso::trans(j.a, 0.0, 0.0)).mul(&Iso::rot_z(j.offset)).mul(&Iso::trans(0.0, 0.0, j.d)),
+                    Iso::rot_x(j.alpha)
+                        .mul(&Iso::trans(j.a, 0.0, 0.0))
+                        .mul(&Iso::rot_z(j.offset))
+                        .mul(&Iso::trans(0.0, 0.0, j.d)),
                     Iso::IDENTITY,
                 ),
                 // Rx(α)·Tx(a)·Rz(θ)·Tz(q+o) = [Rx(α)·Tx(a)·Rz(θ)·Tz(o)] · Tz(q)
                 (Convention::Modified, JointKind::Prismatic) => (
-                    Iso::rot_x(j.alpha).mul(&Iso::trans(j.a, 0.0, 0.0)).mul(&Iso::rot_z(j.theta)).mul(&Iso::trans(0.0, 0.0, j.offset)),
+                    Iso::rot_x(j.alpha)
+                        .mul(&Iso::trans(j.a, 0.0, 0.0))
+                        .mul(&Iso::rot_z(j.theta))
+                        .mul(&Iso::trans(0.0, 0.0, j.offset)),
                     Iso::IDENTITY,
                 ),
             };
             let last = fixed.last_mut().expect("non-empty");
             *last = last.mul(&before);
             fixed.push(after);
-            joints.push(Joint { name: format!("joint{}", i + 1), kind: j.kind, limits: j.limits });
+            joints.push(Joint {
+                name: format!("joint{}", i + 1),
+                kind: j.kind,
+                limits: j.limits,
+            });
         }
         let last = fixed.last_mut().expect("non-empty");
         *last = last.mul(&self.tool);
-        Ok(Chain { name: self.name.clone(), unit: self.unit.clone(), fixed, joints })
+        Ok(Chain {
+            name: self.name.clone(),
+            unit: self.unit.clone(),
+            fixed,
+            joints,
+        })
     }
 }

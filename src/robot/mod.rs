@@ -1,10 +1,10 @@
 //! Robot models: one chain form for DH tables (both conventions) and URDF,
 //! forward kinematics as a pure function, and the built-in arms.
 
-mod builtin;
+pub mod builtin;
 pub mod chain;
 mod dh;
 
-pub use builtin::{builtin, builtin_names, BUILTINS};
+pub use builtin::{BUILTINS, builtin, builtin_names};
 pub use chain::{Chain, FreeChain, Joint, JointKind};
 pub use dh::{Convention, DhJoint, DhRobot};

@@ -39,7 +39,11 @@ mod tests {
     #[test]
     fn sizes_match_the_shader() {
         assert_eq!(std::mem::size_of::<Params>(), 48);
-        assert_eq!(std::mem::size_of::<Params>() % 16, 0, "uniforms are 16-byte multiples");
+        assert_eq!(
+            std::mem::size_of::<Params>() % 16,
+            0,
+            "uniforms are 16-byte multiples"
+        );
         assert_eq!(std::mem::size_of::<VarCodec32>(), 32);
         assert_eq!(std::mem::size_of::<Iso32>(), 48);
         assert_eq!(std::mem::align_of::<Iso32>(), 4);

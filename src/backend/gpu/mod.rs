@@ -48,7 +48,8 @@ pub struct GpuBackend {
 
 /// Finds a GPU adapter, if any (honours `WGPU_BACKEND` and friends).
 pub fn find_adapter() -> Result<wgpu::Adapter> {
-    let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+    let instance =
+        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
     pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
         power_preference: wgpu::PowerPreference::HighPerformance,
         ..Default::default()
@@ -86,7 +87,15 @@ impl GpuBackend {
             compilation_options: Default::default(),
             cache: None,
         });
-        let me = GpuBackend { device, queue, pipeline, info, limits, errors, batch: None };
+        let me = GpuBackend {
+            device,
+            queue,
+            pipeline,
+            info,
+            limits,
+            errors,
+            batch: None,
+        };
         me.check("creating the walk pipeline")?;
         Ok(me)
     }
@@ -98,7 +107,10 @@ impl GpuBackend {
         } else {
             let all = errs.join("; ");
             errs.clear();
-            Err(Error::Gpu(format!("{} ({}): {what}: {all}", self.info.name, self.info.backend)))
+            Err(Error::Gpu(format!(
+                "{} ({}): {what}: {all}",
+                self.info.name, self.info.backend
+            )))
         }
     }
 
@@ -128,7 +140,10 @@ impl GpuBackend {
         rx.recv()
             .map_err(|e| Error::Gpu(e.to_string()))?
             .map_err(|e| Error::Gpu(format!("{}: map failed: {e}", self.info.name)))?;
-        let data = slice.get_mapped_range().map_err(|e| Error::Gpu(e.to_string()))?.to_vec();
+        let data = slice
+            .get_mapped_range()
+            .map_err(|e| Error::Gpu(e.to_string()))?
+            .to_vec();
         buf.unmap();
         Ok(data)
     }
@@ -146,8 +161,13 @@ impl Backend for GpuBackend {
 
     fn prepare(&mut self, spec: Arc<WalkSpec>) -> Result<()> {
         self.batch = None;
-        let (m, words, e) = (spec.ants as u64, spec.words() as u64, spec.table_len() as u64);
-        let max_binding = (self.limits.max_storage_buffer_binding_size as u64).min(self.limits.max_buffer_size);
+        let (m, words, e) = (
+            spec.ants as u64,
+            spec.words() as u64,
+            spec.table_len() as u64,
+        );
+        let max_binding =
+            self.limits.max_storage_buffer_binding_size.min(self.limits.max_buffer_size);
         let per_slot = (e * 4).max(m * words * 4).max(m * 8);
         let chunk = ((max_binding / per_slot) as usize).clamp(1, spec.problems());
         if (chunk as u64) * m > (u32::MAX as u64) / 2 {
@@ -155,7 +175,11 @@ impl Backend for GpuBackend {
         }
         let d = &self.device;
         let init = |label: &str, bytes: &[u8]| {
-            d.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents: bytes, usage: wgpu::BufferUsages::STORAGE })
+            d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents: bytes,
+                usage: wgpu::BufferUsages::STORAGE,
+            })
         };
         let fixed = init("fixed", bytemuck::cast_slice(&spec.fixed32));
         let vars = init("vars", bytemuck::cast_slice(&spec.vars));
@@ -182,19 +206,48 @@ impl Backend for GpuBackend {
         let paths_read = read("paths_read", c * m * words * 4);
         let scores_read = read("scores_read", c * m * 8);
         let layout = self.pipeline.get_bind_group_layout(0);
-        let entries: Vec<wgpu::BindGroupEntry> = [&params, &fixed, &vars, &targets, &pheromone, &active, &paths, &scores]
-            .iter()
-            .enumerate()
-            .map(|(i, b)| wgpu::BindGroupEntry { binding: i as u32, resource: b.as_entire_binding() })
-            .collect();
-        let bind = d.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("walk"), layout: &layout, entries: &entries });
+        let entries: Vec<wgpu::BindGroupEntry> = [
+            &params, &fixed, &vars, &targets, &pheromone, &active, &paths, &scores,
+        ]
+        .iter()
+        .enumerate()
+        .map(|(i, b)| wgpu::BindGroupEntry {
+            binding: i as u32,
+            resource: b.as_entire_binding(),
+        })
+        .collect();
+        let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("walk"),
+            layout: &layout,
+            entries: &entries,
+        });
         self.check("creating the batch's buffers")?;
-        self.batch = Some(Batch { spec, chunk, params, pheromone, active, paths, scores, paths_read, scores_read, bind });
+        self.batch = Some(Batch {
+            spec,
+            chunk,
+            params,
+            pheromone,
+            active,
+            paths,
+            scores,
+            paths_read,
+            scores_read,
+            bind,
+        });
         Ok(())
     }
 
-    fn walk(&mut self, pheromone: &[f32], active: &[u32], iteration: u32, out: &mut WalkOutput) -> Result<WalkTiming> {
-        let b = self.batch.as_ref().ok_or_else(|| Error::param("backend", "gpu", "walk before prepare"))?;
+    fn walk(
+        &mut self,
+        pheromone: &[f32],
+        active: &[u32],
+        iteration: u32,
+        out: &mut WalkOutput,
+    ) -> Result<WalkTiming> {
+        let b = self
+            .batch
+            .as_ref()
+            .ok_or_else(|| Error::param("backend", "gpu", "walk before prepare"))?;
         let spec = b.spec.clone();
         let (m, words, e) = (spec.ants, spec.words(), spec.table_len());
         out.resize(active.len(), m, words);
@@ -205,7 +258,11 @@ impl Backend for GpuBackend {
             let threads = (slots.len() * m) as u32;
             let groups = threads.div_ceil(WORKGROUP);
             let max_x = self.limits.max_compute_workgroups_per_dimension.max(1);
-            let (gx, gy) = if groups <= max_x { (groups, 1) } else { (max_x, groups.div_ceil(max_x)) };
+            let (gx, gy) = if groups <= max_x {
+                (groups, 1)
+            } else {
+                (max_x, groups.div_ceil(max_x))
+            };
             let p = Params {
                 problems: slots.len() as u32,
                 ants: m as u32,
@@ -220,8 +277,10 @@ impl Backend for GpuBackend {
                 table_len: e as u32,
                 row_stride: gx * WORKGROUP,
             };
-            self.queue.write_buffer(&b.params, 0, bytemuck::bytes_of(&p));
-            self.queue.write_buffer(&b.active, 0, bytemuck::cast_slice(slots));
+            self.queue
+                .write_buffer(&b.params, 0, bytemuck::bytes_of(&p));
+            self.queue
+                .write_buffer(&b.active, 0, bytemuck::cast_slice(slots));
             // Runs of consecutive problems go up in one write each.
             let mut s = 0;
             while s < slots.len() {
@@ -231,16 +290,27 @@ impl Backend for GpuBackend {
                 }
                 let p0 = slots[s] as usize;
                 let src = &pheromone[p0 * e..(p0 + t - s) * e];
-                self.queue.write_buffer(&b.pheromone, (s * e * 4) as u64, bytemuck::cast_slice(src));
+                self.queue.write_buffer(
+                    &b.pheromone,
+                    (s * e * 4) as u64,
+                    bytemuck::cast_slice(src),
+                );
                 s = t;
             }
             self.queue.submit([]);
             self.wait()?;
             let t1 = Instant::now();
             timing.upload += t1 - t0;
-            let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("walk") });
+            let mut enc = self
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("walk"),
+                });
             {
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("walk"), timestamp_writes: None });
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("walk"),
+                    timestamp_writes: None,
+                });
                 pass.set_pipeline(&self.pipeline);
                 pass.set_bind_group(0, &b.bind, &[]);
                 pass.dispatch_workgroups(gx, gy, 1);
@@ -251,7 +321,11 @@ impl Backend for GpuBackend {
             timing.kernel += t2 - t1;
             let path_bytes = (slots.len() * m * words * 4) as u64;
             let score_bytes = (slots.len() * m * 8) as u64;
-            let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("read") });
+            let mut enc = self
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("read"),
+                });
             enc.copy_buffer_to_buffer(&b.paths, 0, &b.paths_read, 0, path_bytes);
             enc.copy_buffer_to_buffer(&b.scores, 0, &b.scores_read, 0, score_bytes);
             self.queue.submit([enc.finish()]);
@@ -259,7 +333,8 @@ impl Backend for GpuBackend {
             let scores = self.read_back(&b.scores_read, score_bytes)?;
             self.check("running the walk kernel")?;
             let base = ci * b.chunk;
-            out.paths[base * m * words..(base + slots.len()) * m * words].copy_from_slice(bytemuck::cast_slice(&paths));
+            out.paths[base * m * words..(base + slots.len()) * m * words]
+                .copy_from_slice(bytemuck::cast_slice(&paths));
             let sc: &[[f32; 2]] = bytemuck::cast_slice(&scores);
             for (k, s) in sc.iter().enumerate() {
                 out.f[base * m + k] = s[0];

@@ -1,9 +1,9 @@
 //! `antik paper`: the paper's experiment.
 
-use crate::common::{make_backend, ColonyArgs};
+use crate::common::{ColonyArgs, make_backend};
 use antik::backend::BackendChoice;
 use antik::colony::Walk;
-use antik::experiment::{run_paper, PAPER_TABLE3, PAPER_TABLE4};
+use antik::experiment::{PAPER_TABLE3, PAPER_TABLE4, run_paper};
 
 /// `antik paper`.
 #[derive(clap::Args)]
@@ -36,7 +36,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             params.preset
         );
     }
-    let choice = if params.walk == Walk::Sequential { BackendChoice::Cpu } else { a.backend };
+    let choice = if params.walk == Walk::Sequential {
+        BackendChoice::Cpu
+    } else {
+        a.backend
+    };
     let mut backend = make_backend(choice, a.json)?;
     let report = run_paper(&params, a.seeds, a.seed, backend.as_mut())?;
     if let Some(path) = &a.plot {
@@ -56,7 +60,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     );
     println!();
     println!("Table 3: best solution over seeds");
-    println!("{:>10} {:>10} {:>10} {:>10} {:>10} {:>10}", "", "||A-T||_1", "theta2", "theta3", "theta4", "theta5");
+    println!(
+        "{:>10} {:>10} {:>10} {:>10} {:>10} {:>10}",
+        "", "||A-T||_1", "theta2", "theta3", "theta4", "theta5"
+    );
     let b = &report.best;
     print!("{:>10} {:>10.4}", "antik", b.error);
     for t in &b.theta {
@@ -70,10 +77,15 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     println!();
     println!();
     println!("Table 4: best-so-far ||A-T||_1 over seeds, and time");
-    println!("{:>9} {:>10} {:>10} {:>10} {:>10} | {:>10} {:>8}", "iteration", "median", "min", "max", "seconds", "paper", "paper s");
+    println!(
+        "{:>9} {:>10} {:>10} {:>10} {:>10} | {:>10} {:>8}",
+        "iteration", "median", "min", "max", "seconds", "paper", "paper s"
+    );
     for c in &report.checkpoints {
         let paper = PAPER_TABLE4.iter().find(|p| p.0 == c.iteration);
-        let (pe, ps) = paper.map(|p| (format!("{:.4}", p.2), format!("{:.2}", p.1))).unwrap_or_default();
+        let (pe, ps) = paper
+            .map(|p| (format!("{:.4}", p.2), format!("{:.2}", p.1)))
+            .unwrap_or_default();
         println!(
             "{:>9} {:>10.4} {:>10.4} {:>10.4} {:>10.4} | {:>10} {:>8}",
             c.iteration, c.median, c.min, c.max, c.seconds, pe, ps

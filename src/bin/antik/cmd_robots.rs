@@ -17,7 +17,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         if a.verbose {
             let c = antik::robot::builtin(name)?;
             for (i, j) in c.joints.iter().enumerate() {
-                println!("    q{:<2} {:?} limits [{:.4}, {:.4}]", i + 1, j.kind, j.limits[0], j.limits[1]);
+                println!(
+                    "    q{:<2} {:?} limits [{:.4}, {:.4}]",
+                    i + 1,
+                    j.kind,
+                    j.limits[0],
+                    j.limits[1]
+                );
             }
         }
     }
@@ -37,20 +43,29 @@ pub struct FkArgs {
 
 pub fn fk(a: FkArgs) -> anyhow::Result<()> {
     let chain = load_robot(&a.robot)?;
-    let q: Vec<f64> = a
-        .q
-        .split(',')
-        .enumerate()
-        .map(|(i, s)| {
-            s.trim().parse::<f64>().map_err(|_| anyhow::anyhow!("--q: value {} (`{}`) is not a number", i + 1, s.trim()))
-        })
-        .collect::<anyhow::Result<_>>()?;
+    let q: Vec<f64> =
+        a.q.split(',')
+            .enumerate()
+            .map(|(i, s)| {
+                s.trim().parse::<f64>().map_err(|_| {
+                    anyhow::anyhow!("--q: value {} (`{}`) is not a number", i + 1, s.trim())
+                })
+            })
+            .collect::<anyhow::Result<_>>()?;
     if q.len() != chain.dof() {
-        anyhow::bail!("--q: {} has {} joints, got {} values", chain.name, chain.dof(), q.len());
+        anyhow::bail!(
+            "--q: {} has {} joints, got {} values",
+            chain.name,
+            chain.dof(),
+            q.len()
+        );
     }
     let t = chain.fk(&q);
     for row in t.rows() {
-        println!("{:>12.6} {:>12.6} {:>12.6} {:>12.6}", row[0], row[1], row[2], row[3]);
+        println!(
+            "{:>12.6} {:>12.6} {:>12.6} {:>12.6}",
+            row[0], row[1], row[2], row[3]
+        );
     }
     println!("{:>12.6} {:>12.6} {:>12.6} {:>12.6}", 0.0, 0.0, 0.0, 1.0);
     if !chain.within_limits(&q) {

@@ -110,17 +110,37 @@ impl ColonyArgs {
         set!(rho, self.rho);
         set!(tau, self.tau);
         set!(tau0, self.tau0);
-        set!(walk, self.walk.map(|w| match w {
-            WalkArg::Sequential => Walk::Sequential,
-            WalkArg::Synchronous => Walk::Synchronous,
-        }));
-        set!(encoding, self.encoding.map(|e| match e {
-            EncodingArg::Paper => EncodingKind::Paper,
-            EncodingArg::Range => EncodingKind::Range,
-            EncodingArg::Gray => EncodingKind::Gray,
-        }));
-        set!(pheromone, self.positional.map(|b| if b { PheromoneModel::Positional } else { PheromoneModel::Edges }));
-        set!(reinforce, self.elitist.map(|b| if b { Reinforce::BestSoFar } else { Reinforce::GroupBest }));
+        set!(
+            walk,
+            self.walk.map(|w| match w {
+                WalkArg::Sequential => Walk::Sequential,
+                WalkArg::Synchronous => Walk::Synchronous,
+            })
+        );
+        set!(
+            encoding,
+            self.encoding.map(|e| match e {
+                EncodingArg::Paper => EncodingKind::Paper,
+                EncodingArg::Range => EncodingKind::Range,
+                EncodingArg::Gray => EncodingKind::Gray,
+            })
+        );
+        set!(
+            pheromone,
+            self.positional.map(|b| if b {
+                PheromoneModel::Positional
+            } else {
+                PheromoneModel::Edges
+            })
+        );
+        set!(
+            reinforce,
+            self.elitist.map(|b| if b {
+                Reinforce::BestSoFar
+            } else {
+                Reinforce::GroupBest
+            })
+        );
         set!(local_update, self.local_update);
         set!(evaporate_rows, self.evaporate_rows);
         set!(relative, self.relative);
@@ -130,7 +150,11 @@ impl ColonyArgs {
                 None
             } else {
                 let parts: Vec<&str> = b.split(',').collect();
-                let parse = |s: &str| s.trim().parse::<f64>().map_err(|_| antik::Error::param("bounds", b, "expected MIN,MAX or none"));
+                let parse = |s: &str| {
+                    s.trim()
+                        .parse::<f64>()
+                        .map_err(|_| antik::Error::param("bounds", b, "expected MIN,MAX or none"))
+                };
                 if parts.len() != 2 {
                     return Err(antik::Error::param("bounds", b, "expected MIN,MAX or none").into());
                 }

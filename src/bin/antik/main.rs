@@ -1,5 +1,6 @@
 //! `antik`: batch inverse kinematics with the fuzzy ant colony algorithm.
 
+mod cmd_bench;
 mod cmd_fuzzy;
 mod cmd_paper;
 mod cmd_robots;
@@ -27,6 +28,8 @@ enum Command {
     Fuzzy(cmd_fuzzy::Args),
     /// Reproduce the paper's experiment (§3, Tables 3 and 4, Figure 5).
     Paper(cmd_paper::Args),
+    /// Compare backends on a synthetic batch: throughput and where the time goes.
+    Bench(cmd_bench::Args),
 }
 
 fn main() -> ExitCode {
@@ -36,6 +39,7 @@ fn main() -> ExitCode {
         Command::Fk(a) => cmd_robots::fk(a),
         Command::Fuzzy(a) => cmd_fuzzy::run(a),
         Command::Paper(a) => cmd_paper::run(a),
+        Command::Bench(a) => cmd_bench::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

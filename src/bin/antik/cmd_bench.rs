@@ -1,0 +1,119 @@
+//! `antik bench`.
+
+use crate::common::{ColonyArgs, make_backend};
+use antik::backend::BackendChoice;
+use antik::bench::{BenchRow, bench_backend, random_targets};
+use antik::colony::Walk;
+use antik::io::load_robot;
+
+/// `antik bench`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Robot (built-in name or file).
+    #[arg(long, default_value = "puma560")]
+    robot: String,
+    /// Problems (random reachable poses) in the batch.
+    #[arg(long, default_value_t = 10_000)]
+    problems: usize,
+    /// Iterations per problem.
+    #[arg(long, default_value_t = 20)]
+    iters: usize,
+    /// Backends to compare (repeatable): cpu, gpu, auto.
+    #[arg(long = "backend", value_enum, default_values = ["cpu", "gpu"])]
+    backends: Vec<BackendChoice>,
+    /// Repeats; the median wall time is reported.
+    #[arg(long, default_value_t = 3)]
+    repeat: usize,
+    /// Seed of the poses and the colony.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    colony: ColonyArgs,
+}
+
+pub fn run(mut a: Args) -> anyhow::Result<()> {
+    if a.colony.preset == "paper" {
+        a.colony.preset = "tuned".into();
+    }
+    let params = a.colony.params()?;
+    if params.walk == Walk::Sequential {
+        anyhow::bail!(
+            "bench compares backends, which run synchronous walks; pick a synchronous preset or --walk synchronous"
+        );
+    }
+    if a.problems == 0 || a.iters == 0 || a.repeat == 0 {
+        anyhow::bail!("--problems, --iters and --repeat must be at least 1");
+    }
+    let chain = load_robot(&a.robot)?;
+    let targets = random_targets(&chain, a.problems, a.seed);
+    let mut rows: Vec<BenchRow> = Vec::new();
+    for choice in &a.backends {
+        let mut backend = match make_backend(*choice, a.json) {
+            Ok(b) => b,
+            Err(e) if *choice == BackendChoice::Gpu && a.backends.len() > 1 => {
+                eprintln!("antik: skipping gpu: {e}");
+                continue;
+            }
+            Err(e) => return Err(e),
+        };
+        let mut runs = Vec::new();
+        for _ in 0..a.repeat {
+            runs.push(bench_backend(
+                backend.as_mut(),
+                &chain,
+                &targets,
+                &params,
+                a.iters,
+                a.seed,
+            )?);
+        }
+        runs.sort_by(|x, y| x.seconds.total_cmp(&y.seconds));
+        rows.push(runs[runs.len() / 2].clone());
+    }
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+        return Ok(());
+    }
+    println!(
+        "{} poses of {}, {} ants, {} iterations, {} columns, preset {}; median of {}",
+        a.problems,
+        chain.name,
+        params.ants,
+        a.iters,
+        rows.first().map(|r| r.columns).unwrap_or(0),
+        params.preset,
+        a.repeat
+    );
+    println!(
+        "{:<44} {:>9} {:>11} {:>12} {:>12} | {:>8} {:>8} {:>8} {:>8}",
+        "backend",
+        "wall s",
+        "problems/s",
+        "walks/s",
+        "walks/walk-s",
+        "walk %",
+        "upload %",
+        "read %",
+        "host %"
+    );
+    for r in &rows {
+        let total = r.seconds;
+        let pct = |d: std::time::Duration| 100.0 * d.as_secs_f64() / total;
+        println!(
+            "{:<44} {:>9.3} {:>11.0} {:>12.3e} {:>12.3e} | {:>8.1} {:>8.1} {:>8.1} {:>8.1}",
+            r.backend,
+            r.seconds,
+            r.problems_per_s,
+            r.walks_per_s,
+            r.walks_per_walk_s,
+            pct(r.split.walk),
+            pct(r.split.upload),
+            pct(r.split.readback),
+            pct(r.split.host)
+        );
+    }
+    Ok(())
+}

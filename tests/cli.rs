@@ -1,0 +1,74 @@
+//! The `antik` binary: outputs, and clear errors with a non-zero exit on bad input.
+
+use std::process::Command;
+
+fn antik(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_antik")).args(args).current_dir(env!("CARGO_MANIFEST_DIR")).output().unwrap();
+    (out.status.success(), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
+}
+
+fn fails_with(args: &[&str], needles: &[&str]) {
+    let (ok, _, err) = antik(args);
+    assert!(!ok, "{args:?} should fail");
+    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: `{err}` should mention `{n}`");
+    }
+}
+
+#[test]
+fn bad_parameters_exit_non_zero_naming_the_parameter() {
+    fails_with(&["paper", "--preset", "bogus"], &["preset", "bogus"]);
+    fails_with(&["paper", "--digits", "1"], &["`d`"]);
+    fails_with(&["paper", "--ants", "0"], &["`ants`"]);
+    fails_with(&["paper", "--rho", "1.5"], &["`rho`"]);
+    fails_with(&["paper", "--bounds", "1,x"], &["bounds"]);
+    fails_with(&["paper", "--seeds", "0"], &["seeds"]);
+    fails_with(&["paper", "--backend", "gpu"], &["sequential", "CPU-only"]);
+    fails_with(&["fk", "--robot", "nosuch", "--q", "0"], &["unknown robot", "nosuch"]);
+    fails_with(&["fk", "--robot", "puma560", "--q", "0,0"], &["6 joints"]);
+    fails_with(&["fk", "--robot", "puma560", "--q", "0,0,a,0,0,0"], &["value 3"]);
+}
+
+#[test]
+fn fk_of_a_robot_file() {
+    let (ok, out, err) = antik(&["fk", "--robot", "data/robots/panda.toml", "--q", "0,0,0,0,0,0,0"]);
+    assert!(ok, "{err}");
+    assert!(out.contains("0.088000") && out.contains("0.926000"), "{out}");
+}
+
+#[test]
+fn paper_json_has_the_spec_fields() {
+    let (ok, out, err) = antik(&["paper", "--json", "--seeds", "2", "--iterations", "100"]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["preset"], "paper+overrides");
+    assert_eq!(v["walk"], "sequential");
+    assert_eq!(v["seeds"], 2);
+    assert_eq!(v["iterations"], 100);
+    let cps = v["checkpoints"].as_array().unwrap();
+    assert!(cps.iter().any(|c| c["iteration"] == 100));
+    for c in cps {
+        for k in ["median", "min", "max", "seconds"] {
+            assert!(c[k].is_number(), "{k}");
+        }
+    }
+    assert_eq!(v["best"]["theta"].as_array().unwrap().len(), 4);
+}
+
+#[test]
+fn plots_are_svg() {
+    let dir = std::env::temp_dir().join(format!("antik-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let q = dir.join("q.svg");
+    let conv = dir.join("conv.svg");
+    let (ok, _, err) = antik(&["fuzzy", "--plot", q.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    let (ok, _, err) = antik(&["paper", "--seeds", "2", "--iterations", "50", "--plot", conv.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    for f in [q, conv] {
+        let s = std::fs::read_to_string(&f).unwrap();
+        assert!(s.contains("<svg") && s.len() > 2000, "{}", f.display());
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
