@@ -7,3 +7,4 @@ mod robot_files;
 mod robots;
 mod shaders;
 mod support;
+mod urdf;

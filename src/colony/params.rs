@@ -75,6 +75,9 @@ pub struct ColonyParams {
     pub pheromone: PheromoneModel,
     /// What the global update reinforces.
     pub reinforce: Reinforce,
+    /// Ants of each group that deposit pheromone, best first (1 = only the group's
+    /// best, as the paper; k > 1 = rank-based ant system).
+    pub rank: usize,
     /// Whether the local update (eq. 7) is applied.
     pub local_update: bool,
     /// Encode each revolute joint whose axis is parallel to the previous free joint's
@@ -110,6 +113,7 @@ impl ColonyParams {
             encoding: EncodingKind::Paper,
             pheromone: PheromoneModel::Edges,
             reinforce: Reinforce::GroupBest,
+            rank: 1,
             local_update: true,
             evaporate_rows: false,
             relative: false,
@@ -139,10 +143,12 @@ impl ColonyParams {
             reinforce: Reinforce::GroupBest,
             local_update: false,
             evaporate_rows: true,
-            relative: true,
+            relative: false,
             bounds: Some([0.02, 1.0]),
             taper: 1.0,
             tau0: 1.0,
+            ants: 200,
+            rank: 10,
             ..Self::paper()
         }
     }
@@ -190,6 +196,9 @@ impl ColonyParams {
             if !(v.is_finite() && v > 0.0) {
                 return Err(Error::param(name, v, "must be a positive number"));
             }
+        }
+        if self.rank == 0 || self.rank > self.ants {
+            return Err(Error::param("rank", self.rank, "must be in 1..=ants"));
         }
         if self.max_iter == 0 {
             return Err(Error::param(

@@ -44,6 +44,18 @@ impl UpdateRule {
         }
     }
 
+    /// Adds `q` to every edge of a path (no evaporation), within the bounds.
+    #[inline]
+    pub fn deposit(&self, table: &mut [f32], path: &[u32], q: f32) {
+        let mut prev = 0u32;
+        for c in 0..self.columns {
+            let r = path_digit(path, c);
+            let i = edge_index(self.model, c, prev, r);
+            table[i] = self.clamp(c, table[i] + q);
+            prev = r;
+        }
+    }
+
     /// Eq. (8) on every edge of one packed path: `τ ← (1−α)·τ + Q`. With
     /// `evaporate_rows`, the other values of each row used are multiplied by `1−α` too.
     #[inline]

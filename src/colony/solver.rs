@@ -354,6 +354,16 @@ impl Colony {
                     state.best_path.copy_from_slice(group);
                 }
                 let q = fuzzy.q(it as f64, fs[g] as f64) as f32;
+                // Rank-based extra deposits (AS_rank): the r-th best other ant of the
+                // group gets Q·(k − r)/(k + 1), r = 1..k−1, before the best's own update.
+                if params.rank > 1 {
+                    let mut order: Vec<usize> = (0..m).collect();
+                    order.sort_by(|&a, &b| fs[b].total_cmp(&fs[a]).then(a.cmp(&b)));
+                    for (r, &a) in order.iter().enumerate().skip(1).take(params.rank - 1) {
+                        let w = (params.rank - r) as f32 / (params.rank + 1) as f32;
+                        rule.deposit(table, &paths[a * words..(a + 1) * words], q * w);
+                    }
+                }
                 match params.reinforce {
                     Reinforce::GroupBest => rule.global_update(table, group, q),
                     Reinforce::BestSoFar => {

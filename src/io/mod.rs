@@ -8,8 +8,14 @@ use crate::error::{Error, Result};
 use crate::robot::{Chain, builtin, builtin_names};
 use std::path::Path;
 
-/// Loads a robot by built-in name or from a `.toml` file.
+/// Loads a robot by built-in name or from a `.toml` or `.urdf` file (URDF: the chain
+/// from the root link to the single leaf).
 pub fn load_robot(spec: &str) -> Result<Chain> {
+    load_robot_with(spec, None, None)
+}
+
+/// As [`load_robot`], choosing the URDF chain's base and tip links.
+pub fn load_robot_with(spec: &str, base: Option<&str>, tip: Option<&str>) -> Result<Chain> {
     if builtin_names().contains(&spec) {
         return builtin(spec);
     }
@@ -22,6 +28,10 @@ pub fn load_robot(spec: &str) -> Result<Chain> {
     if ext == "toml" {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
         return parse_robot_toml(&text, spec);
+    }
+    if ext == "urdf" {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        return crate::robot::parse_urdf(&text, base, tip, spec);
     }
     Err(Error::UnknownRobot {
         name: spec.into(),

@@ -4,7 +4,9 @@
 pub mod builtin;
 pub mod chain;
 mod dh;
+mod urdf;
 
 pub use builtin::{BUILTINS, builtin, builtin_names};
 pub use chain::{Chain, FreeChain, Joint, JointKind};
 pub use dh::{Convention, DhJoint, DhRobot};
+pub use urdf::{chain_from_urdf, parse_urdf};

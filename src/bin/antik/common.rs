@@ -64,6 +64,9 @@ pub struct ColonyArgs {
     /// Reinforce the best-so-far path instead of the group's best.
     #[arg(long)]
     pub elitist: Option<bool>,
+    /// Ants per group that deposit pheromone (rank-based; 1 = the paper).
+    #[arg(long)]
+    pub rank: Option<usize>,
     /// Apply the local update (eq. 7).
     #[arg(long)]
     pub local_update: Option<bool>,
@@ -142,6 +145,7 @@ impl ColonyArgs {
             })
         );
         set!(local_update, self.local_update);
+        set!(rank, self.rank);
         set!(evaporate_rows, self.evaporate_rows);
         set!(relative, self.relative);
         set!(taper, self.taper);

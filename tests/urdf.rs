@@ -1,0 +1,90 @@
+//! URDF robots: a hand-written URDF against FK computed independently, the PUMA 560
+//! described as URDF and as DH, and the errors of broken files.
+
+use crate::support::{random_q, Rng};
+use antik::io::load_robot_with;
+use antik::math::Iso;
+use antik::problem::norm1;
+use antik::robot::{builtin, parse_urdf};
+use std::f64::consts::FRAC_PI_2;
+
+const TWO_AXES: &str = r#"<?xml version="1.0"?>
+<robot name="two">
+  <link name="base"/><link name="upper"/><link name="fore"/><link name="hand"/><link name="camera"/>
+  <joint name="shoulder" type="revolute">
+    <parent link="base"/><child link="upper"/>
+    <origin xyz="0 0 1" rpy="0 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-2" upper="2" effort="1" velocity="1"/>
+  </joint>
+  <joint name="elbow" type="continuous">
+    <parent link="upper"/><child link="fore"/>
+    <origin xyz="0 0 0.5" rpy="0 0 1.5707963267948966"/><axis xyz="-1 0 0"/>
+  </joint>
+  <joint name="slide" type="prismatic">
+    <parent link="fore"/><child link="hand"/>
+    <origin xyz="0.3 0 0" rpy="0.2 0 0"/><axis xyz="0 0 2"/>
+    <limit lower="0" upper="0.4" effort="1" velocity="1"/>
+  </joint>
+  <joint name="cam" type="fixed">
+    <parent link="hand"/><child link="camera"/>
+    <origin xyz="0 0.1 0" rpy="0 0 0"/>
+  </joint>
+</robot>"#;
+
+#[test]
+fn hand_written_urdf_matches_fk_by_hand() {
+    let c = parse_urdf(TWO_AXES, None, None, "two.urdf").unwrap();
+    assert_eq!(c.dof(), 3);
+    assert_eq!(c.joints[1].limits, [-std::f64::consts::PI, std::f64::consts::PI]);
+    let mut rng = Rng(3);
+    for _ in 0..20 {
+        let q = random_q(&c, &mut rng);
+        // origin · motion(axis, q) for each joint, written out.
+        let want = Iso::trans(0.0, 0.0, 1.0)
+            .mul(&Iso::rot_y(q[0]))
+            .mul(&Iso::trans(0.0, 0.0, 0.5))
+            .mul(&Iso::rot_z(FRAC_PI_2))
+            .mul(&Iso::rot_x(-q[1]))
+            .mul(&Iso::trans(0.3, 0.0, 0.0))
+            .mul(&Iso::rot_x(0.2))
+            .mul(&Iso::trans(0.0, 0.0, q[2]))
+            .mul(&Iso::trans(0.0, 0.1, 0.0));
+        assert!(norm1(&c.fk(&q), &want) < 1e-12, "{q:?}");
+    }
+    // A tip inside the chain.
+    let short = parse_urdf(TWO_AXES, None, Some("fore"), "two.urdf").unwrap();
+    assert_eq!(short.dof(), 2);
+}
+
+#[test]
+fn puma560_as_urdf_matches_dh() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/data/robots/puma560.urdf");
+    let u = load_robot_with(path, None, None).unwrap();
+    let d = builtin("puma560").unwrap();
+    assert_eq!(u.dof(), 6);
+    let mut rng = Rng(9);
+    for _ in 0..100 {
+        let q = random_q(&d, &mut rng);
+        assert!(norm1(&u.fk(&q), &d.fk(&q)) < 1e-12);
+    }
+    for (a, b) in u.joints.iter().zip(&d.joints) {
+        assert!((a.limits[0] - b.limits[0]).abs() < 1e-12 && (a.limits[1] - b.limits[1]).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn broken_urdfs_are_clear_errors() {
+    let e = |text: &str, base: Option<&str>, tip: Option<&str>| parse_urdf(text, base, tip, "r.urdf").unwrap_err().to_string();
+    assert!(e(TWO_AXES, None, Some("nowhere")).contains("tip link `nowhere`"));
+    assert!(e(TWO_AXES, Some("nowhere"), None).contains("base link `nowhere`"));
+    assert!(e(TWO_AXES, Some("hand"), Some("upper")).contains("not below base"));
+    let mimic = TWO_AXES.replace(r#"<axis xyz="-1 0 0"/>"#, r#"<axis xyz="-1 0 0"/><mimic joint="shoulder"/>"#);
+    assert!(e(&mimic, None, None).contains("mimic"));
+    let zero_axis = TWO_AXES.replace(r#"<axis xyz="0 1 0"/>"#, r#"<axis xyz="0 0 0"/>"#);
+    assert!(e(&zero_axis, None, None).contains("axis"));
+    let bad_limits = TWO_AXES.replace(r#"lower="-2" upper="2""#, r#"lower="2" upper="-2""#);
+    assert!(e(&bad_limits, None, None).contains("`shoulder`"));
+    let branched = TWO_AXES.replace("</robot>", r#"<link name="other"/><joint name="b" type="fixed"><parent link="base"/><child link="other"/></joint></robot>"#);
+    assert!(e(&branched, None, None).contains("several leaf links"));
+    assert!(e("<robot", None, None).contains("r.urdf"));
+}
