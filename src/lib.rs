@@ -4,11 +4,14 @@ pub mod backend;
 pub mod bench;
 pub mod colony;
 pub mod error;
+pub mod eval;
 pub mod experiment;
 pub mod io;
 pub mod math;
 pub mod plot;
 pub mod problem;
+pub mod refine;
 pub mod robot;
+pub mod solve;
 
 pub use error::{Error, Result};

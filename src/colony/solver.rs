@@ -110,6 +110,7 @@ pub struct Colony {
     pheromone: Vec<f32>,
     states: Vec<ProblemState>,
     active: Vec<u32>,
+    last_active: Vec<u32>,
     out: WalkOutput,
     iteration: usize,
     stop: StopRule,
@@ -199,6 +200,7 @@ impl Colony {
             pheromone,
             states,
             active: (0..p as u32).collect(),
+            last_active: Vec::new(),
             out: WalkOutput::default(),
             iteration: 0,
             stop,
@@ -247,9 +249,33 @@ impl Colony {
     pub fn chain(&self) -> &FreeChain {
         &self.chain
     }
-    /// The last walk's output (active slots in order).
+    /// The last walk's output, slot `s` being problem `last_active()[s]`.
     pub fn last_walk(&self) -> &WalkOutput {
         &self.out
+    }
+
+    /// The problems of the last walk, in slot order.
+    pub fn last_active(&self) -> &[u32] {
+        &self.last_active
+    }
+
+    /// Stops problem `p` (solved elsewhere, for example by refinement).
+    pub fn finish(&mut self, p: usize, why: Termination) {
+        if self.states[p].status.is_none() {
+            self.states[p].status = Some(why);
+            self.active.retain(|&a| a as usize != p);
+        }
+    }
+
+    /// Stops every problem in `ps` (sorted or not).
+    pub fn finish_many(&mut self, ps: &[usize], why: Termination) {
+        for &p in ps {
+            if self.states[p].status.is_none() {
+                self.states[p].status = Some(why);
+            }
+        }
+        let states = &self.states;
+        self.active.retain(|&a| states[a as usize].status.is_none());
     }
 
     /// The best-so-far solution of problem `p`, decoded and evaluated in f64.
@@ -382,6 +408,7 @@ impl Colony {
                 };
             });
         drop(work);
+        self.last_active.clone_from(&self.active);
         let states = &self.states;
         self.active.retain(|&p| states[p as usize].status.is_none());
         self.time.host += t0.elapsed();

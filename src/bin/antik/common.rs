@@ -194,3 +194,56 @@ pub fn make_backend(choice: BackendChoice, quiet: bool) -> anyhow::Result<Box<dy
     }
     Ok(b)
 }
+
+/// Options of every command that solves poses.
+#[derive(Args, Debug, Clone)]
+pub struct SolveArgs {
+    /// Position tolerance (robot units).
+    #[arg(long, default_value_t = 1e-5)]
+    pub pos_tol: f64,
+    /// Rotation tolerance (rad).
+    #[arg(long, default_value_t = 1e-4)]
+    pub rot_tol: f64,
+    /// Most colony iterations per pose.
+    #[arg(long, default_value_t = 128)]
+    pub max_iter: usize,
+    /// Ants per pose and iteration.
+    #[arg(long, default_value_t = 32)]
+    pub ants: usize,
+    /// Distinct solutions per pose.
+    #[arg(long, default_value_t = 1)]
+    pub solutions: usize,
+    /// Local refinement after the colony.
+    #[arg(long, value_enum, default_value = "lm")]
+    pub refine: antik::solve::Refine,
+    /// Joint-space distance below which two solutions count as one (rad; units for prismatic joints).
+    #[arg(long, default_value_t = 1e-3)]
+    pub distinct: f64,
+    /// Seed of the colony.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// URDF: the chain's base link.
+    #[arg(long)]
+    pub base: Option<String>,
+    /// URDF: the chain's tip link.
+    #[arg(long)]
+    pub tip: Option<String>,
+}
+
+impl SolveArgs {
+    /// The solver options, validated.
+    pub fn options(&self) -> anyhow::Result<antik::solve::SolveOptions> {
+        let mut o = antik::solve::SolveOptions::new();
+        o.pos_tol = self.pos_tol;
+        o.rot_tol = self.rot_tol;
+        o.colony.max_iter = self.max_iter;
+        o.colony.ants = self.ants;
+        o.colony.rank = o.colony.rank.min(self.ants.max(1));
+        o.solutions = self.solutions;
+        o.refine = self.refine;
+        o.distinct = self.distinct;
+        o.seed = self.seed;
+        o.validate()?;
+        Ok(o)
+    }
+}

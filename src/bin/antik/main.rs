@@ -1,6 +1,7 @@
 //! `antik`: batch inverse kinematics with the fuzzy ant colony algorithm.
 
 mod cmd_bench;
+mod cmd_eval;
 mod cmd_fuzzy;
 mod cmd_paper;
 mod cmd_robots;
@@ -30,6 +31,8 @@ enum Command {
     Paper(cmd_paper::Args),
     /// Compare backends on a synthetic batch: throughput and where the time goes.
     Bench(cmd_bench::Args),
+    /// Solve random reachable poses and report success, errors and speed.
+    Eval(cmd_eval::Args),
 }
 
 fn main() -> ExitCode {
@@ -40,6 +43,7 @@ fn main() -> ExitCode {
         Command::Fuzzy(a) => cmd_fuzzy::run(a),
         Command::Paper(a) => cmd_paper::run(a),
         Command::Bench(a) => cmd_bench::run(a),
+        Command::Eval(a) => cmd_eval::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

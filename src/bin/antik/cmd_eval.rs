@@ -1,0 +1,73 @@
+//! `antik eval`.
+
+use crate::common::{make_backend, SolveArgs};
+use antik::backend::BackendChoice;
+use antik::eval::eval;
+use antik::io::load_robot_with;
+
+/// `antik eval`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Robots (built-in names or files; repeatable, or `all` for every built-in).
+    #[arg(long = "robot", default_values = ["puma560"])]
+    robots: Vec<String>,
+    /// Random reachable poses per robot.
+    #[arg(long, default_value_t = 1000)]
+    poses: usize,
+    /// Seed of the poses.
+    #[arg(long, default_value_t = 1)]
+    pose_seed: u64,
+    /// Backends (repeatable).
+    #[arg(long = "backend", value_enum, default_values = ["cpu"])]
+    backends: Vec<BackendChoice>,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    solve: SolveArgs,
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    let opts = a.solve.options()?;
+    if a.poses == 0 {
+        anyhow::bail!("--poses must be at least 1");
+    }
+    let robots: Vec<String> = if a.robots.iter().any(|r| r == "all") {
+        antik::robot::builtin_names().iter().map(|s| s.to_string()).collect()
+    } else {
+        a.robots.clone()
+    };
+    let mut reports = Vec::new();
+    for choice in &a.backends {
+        let mut backend = make_backend(*choice, a.json)?;
+        for r in &robots {
+            let chain = load_robot_with(r, a.solve.base.as_deref(), a.solve.tip.as_deref())?;
+            reports.push(eval(&chain, a.poses, a.pose_seed, &opts, backend.as_mut())?);
+        }
+    }
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&reports)?);
+        return Ok(());
+    }
+    println!("{} random reachable poses per robot; tolerances {:e} (position), {:e} rad", a.poses, opts.pos_tol, opts.rot_tol);
+    println!(
+        "{:<10} {:<14} {:>9} {:>10} {:>10} {:>10} {:>10} {:>7} {:>7} {:>10}",
+        "robot", "backend", "success", "pos p50", "pos p99", "rot p50", "rot p99", "it p50", "it p99", "poses/s"
+    );
+    for r in &reports {
+        println!(
+            "{:<10} {:<14} {:>8.2}% {:>10.1e} {:>10.1e} {:>10.1e} {:>10.1e} {:>7.0} {:>7.0} {:>10.0}",
+            r.robot,
+            r.backend.split(':').next().unwrap_or(""),
+            100.0 * r.success,
+            r.pos_err.p50,
+            r.pos_err.p99,
+            r.rot_err.p50,
+            r.rot_err.p99,
+            r.iterations.p50,
+            r.iterations.p99,
+            r.poses_per_s
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,249 @@
+//! Local refinement in f64: damped least squares (Levenberg–Marquardt) on position and
+//! orientation, with joint limits enforced by projection after every step.
+
+use crate::math::Iso;
+use crate::problem::{pos_err, rot_err};
+use crate::robot::{FreeChain, JointKind};
+
+/// Settings of one refinement.
+#[derive(Clone, Copy, Debug)]
+pub struct LmOptions {
+    /// Most iterations.
+    pub max_iter: usize,
+    /// Position tolerance (robot units).
+    pub pos_tol: f64,
+    /// Rotation tolerance (rad).
+    pub rot_tol: f64,
+    /// Initial damping λ.
+    pub lambda: f64,
+    /// Project every iterate onto the joint limits (otherwise only the result is
+    /// wrapped by ±2π into the limits where that is possible).
+    pub clamp: bool,
+}
+
+impl Default for LmOptions {
+    fn default() -> Self {
+        LmOptions { max_iter: 60, pos_tol: 1e-5, rot_tol: 1e-4, lambda: 1e-3, clamp: true }
+    }
+}
+
+/// The result of one refinement.
+#[derive(Clone, Debug)]
+pub struct Refined {
+    /// Free variables.
+    pub x: Vec<f64>,
+    /// Position error.
+    pub pos_err: f64,
+    /// Rotation error.
+    pub rot_err: f64,
+    /// Iterations used.
+    pub iterations: usize,
+    /// Whether both tolerances were met.
+    pub converged: bool,
+}
+
+/// The 6-vector error: position difference and the rotation vector of `R_t·R_aᵀ`.
+fn residual(a: &Iso, t: &Iso) -> [f64; 6] {
+    let p = [t.t[0] - a.t[0], t.t[1] - a.t[1], t.t[2] - a.t[2]];
+    // R = R_t · R_aᵀ
+    let mut r = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            r[i][j] = (0..3).map(|k| t.r[i][k] * a.r[j][k]).sum();
+        }
+    }
+    let v = [r[2][1] - r[1][2], r[0][2] - r[2][0], r[1][0] - r[0][1]];
+    let s = 0.5 * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    let c = 0.5 * (r[0][0] + r[1][1] + r[2][2] - 1.0);
+    let angle = s.atan2(c);
+    let w = if s > 1e-9 {
+        let k = angle / (2.0 * s);
+        [v[0] * k, v[1] * k, v[2] * k]
+    } else if c > 0.0 {
+        [0.5 * v[0], 0.5 * v[1], 0.5 * v[2]]
+    } else {
+        // angle ≈ π: axis from the diagonal
+        let d = [r[0][0], r[1][1], r[2][2]];
+        let i = (0..3).max_by(|&a, &b| d[a].total_cmp(&d[b])).unwrap_or(0);
+        let mut axis = [0.0; 3];
+        axis[i] = ((d[i] + 1.0) * 0.5).max(0.0).sqrt();
+        for j in 0..3 {
+            if j != i {
+                axis[j] = (r[i][j] + r[j][i]) / (4.0 * axis[i].max(1e-12));
+            }
+        }
+        let n = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt().max(1e-12);
+        [axis[0] / n * angle, axis[1] / n * angle, axis[2] / n * angle]
+    };
+    [p[0], p[1], p[2], w[0], w[1], w[2]]
+}
+
+/// Frames (pose before each free joint's motion) and the tool pose.
+fn frames(chain: &FreeChain, x: &[f64]) -> (Vec<Iso>, Iso) {
+    let mut out = Vec::with_capacity(x.len());
+    let mut t = chain.fixed[0];
+    for k in 0..x.len() {
+        out.push(t);
+        t = t.mul(&crate::robot::chain::motion(chain.joint(k).kind, x[k])).mul(&chain.fixed[k + 1]);
+    }
+    (out, t)
+}
+
+/// Solves the n×n symmetric positive definite system `a·x = b` in place (Cholesky);
+/// false when `a` is not positive definite.
+fn cholesky_solve(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
+    for j in 0..n {
+        let mut d = a[j * n + j];
+        for k in 0..j {
+            d -= a[j * n + k] * a[j * n + k];
+        }
+        if d <= 0.0 || !d.is_finite() {
+            return false;
+        }
+        let d = d.sqrt();
+        a[j * n + j] = d;
+        for i in j + 1..n {
+            let mut s = a[i * n + j];
+            for k in 0..j {
+                s -= a[i * n + k] * a[j * n + k];
+            }
+            a[i * n + j] = s / d;
+        }
+    }
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= a[i * n + k] * b[k];
+        }
+        b[i] = s / a[i * n + i];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in i + 1..n {
+            s -= a[k * n + i] * b[k];
+        }
+        b[i] = s / a[i * n + i];
+    }
+    true
+}
+
+fn clamp_to_limits(chain: &FreeChain, x: &mut [f64]) {
+    for (k, v) in x.iter_mut().enumerate() {
+        let [lo, hi] = chain.joint(k).limits;
+        *v = v.clamp(lo, hi);
+    }
+}
+
+/// Refines `x0` towards `target` by Levenberg–Marquardt; every iterate stays within
+/// the joint limits.
+pub fn refine_lm(chain: &FreeChain, target: &Iso, x0: &[f64], opt: &LmOptions) -> Refined {
+    let n = x0.len();
+    let mut x = x0.to_vec();
+    if opt.clamp {
+        clamp_to_limits(chain, &mut x);
+    }
+    let mut lambda = opt.lambda;
+    let (mut fr, mut tool) = frames(chain, &x);
+    let mut e = residual(&tool, target);
+    let mut cost: f64 = e.iter().map(|v| v * v).sum();
+    let mut jac = vec![0.0; 6 * n];
+    let mut a = vec![0.0; n * n];
+    let mut g = vec![0.0; n];
+    let mut iterations = 0;
+    let done = |t: &Iso| pos_err(t, target) <= opt.pos_tol && rot_err(t, target) <= opt.rot_tol;
+    while iterations < opt.max_iter && !done(&tool) {
+        iterations += 1;
+        // Geometric Jacobian in the base frame.
+        for k in 0..n {
+            let f = &fr[k];
+            let z = [f.r[0][2], f.r[1][2], f.r[2][2]];
+            let col: [f64; 6] = match chain.joint(k).kind {
+                JointKind::Revolute => {
+                    let d = [tool.t[0] - f.t[0], tool.t[1] - f.t[1], tool.t[2] - f.t[2]];
+                    [z[1] * d[2] - z[2] * d[1], z[2] * d[0] - z[0] * d[2], z[0] * d[1] - z[1] * d[0], z[0], z[1], z[2]]
+                }
+                JointKind::Prismatic => [z[0], z[1], z[2], 0.0, 0.0, 0.0],
+            };
+            for r in 0..6 {
+                jac[r * n + k] = col[r];
+            }
+        }
+        for i in 0..n {
+            g[i] = (0..6).map(|r| jac[r * n + i] * e[r]).sum();
+            for j in 0..n {
+                a[i * n + j] = (0..6).map(|r| jac[r * n + i] * jac[r * n + j]).sum();
+            }
+        }
+        let mut improved = false;
+        for _ in 0..8 {
+            let mut m = a.clone();
+            for i in 0..n {
+                m[i * n + i] += lambda * (1.0 + a[i * n + i]);
+            }
+            let mut step = g.clone();
+            if !cholesky_solve(&mut m, &mut step, n) {
+                lambda *= 10.0;
+                continue;
+            }
+            let mut xn: Vec<f64> = x.iter().zip(&step).map(|(a, b)| a + b).collect();
+            if opt.clamp {
+                clamp_to_limits(chain, &mut xn);
+            }
+            let (frn, tooln) = frames(chain, &xn);
+            let en = residual(&tooln, target);
+            let costn: f64 = en.iter().map(|v| v * v).sum();
+            if costn < cost {
+                x = xn;
+                fr = frn;
+                tool = tooln;
+                e = en;
+                cost = costn;
+                lambda = (lambda / 5.0).max(1e-12);
+                improved = true;
+                break;
+            }
+            lambda *= 8.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    if !opt.clamp {
+        wrap_into_limits(chain, &mut x);
+    }
+    let inside = x.iter().enumerate().all(|(k, v)| {
+        let [lo, hi] = chain.joint(k).limits;
+        *v >= lo && *v <= hi
+    });
+    let (pe, re) = (pos_err(&tool, target), rot_err(&tool, target));
+    Refined { converged: inside && pe <= opt.pos_tol && re <= opt.rot_tol, x, pos_err: pe, rot_err: re, iterations }
+}
+
+/// Moves revolute joints outside their limits by multiples of 2π into them, where a
+/// multiple lands inside (the pose is unchanged).
+pub fn wrap_into_limits(chain: &FreeChain, x: &mut [f64]) {
+    let tau = std::f64::consts::TAU;
+    for (k, v) in x.iter_mut().enumerate() {
+        let j = chain.joint(k);
+        if j.kind != JointKind::Revolute || (*v >= j.limits[0] && *v <= j.limits[1]) {
+            continue;
+        }
+        let w = j.limits[0] + (*v - j.limits[0]).rem_euclid(tau);
+        if w <= j.limits[1] {
+            *v = w;
+        }
+    }
+}
+
+/// Refines from `x0` without limits first (wrapping the result into them), and
+/// falls back to the projected iteration when that ends outside the limits.
+pub fn refine(chain: &FreeChain, target: &Iso, x0: &[f64], opt: &LmOptions) -> Refined {
+    let free = refine_lm(chain, target, x0, &LmOptions { clamp: false, ..*opt });
+    if free.converged {
+        return free;
+    }
+    let clamped = refine_lm(chain, target, x0, &LmOptions { clamp: true, ..*opt });
+    let mut r = if clamped.converged || clamped.pos_err + clamped.rot_err <= free.pos_err + free.rot_err { clamped } else { free.clone() };
+    r.iterations = free.iterations + r.iterations;
+    r
+}
