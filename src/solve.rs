@@ -253,6 +253,7 @@ pub fn solve_batch(chain: &FreeChain, targets: &[Iso], opts: &SolveOptions, back
                 w.iterations = colony.states()[p].iterations;
             }
             w.sols.sort_by(|a, b| score(a, opts).total_cmp(&score(b, opts)));
+            w.sols.truncate(opts.solutions);
             let solutions = if w.sols.is_empty() { w.best.iter().map(to_solution).collect() } else { w.sols.iter().map(to_solution).collect() };
             PoseOutcome { solutions, iterations: w.iterations, lm_iterations: w.lm_iterations }
         })

@@ -38,3 +38,6 @@ pub fn load_robot_with(spec: &str, base: Option<&str>, tip: Option<&str>) -> Res
         builtins: builtin_names().join(", "),
     })
 }
+
+pub mod poses;
+pub mod solutions;

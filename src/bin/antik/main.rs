@@ -5,6 +5,7 @@ mod cmd_eval;
 mod cmd_fuzzy;
 mod cmd_paper;
 mod cmd_robots;
+mod cmd_solve;
 mod common;
 
 use clap::{Parser, Subcommand};
@@ -31,6 +32,8 @@ enum Command {
     Paper(cmd_paper::Args),
     /// Compare backends on a synthetic batch: throughput and where the time goes.
     Bench(cmd_bench::Args),
+    /// Solve a file of target poses.
+    Solve(cmd_solve::Args),
     /// Solve random reachable poses and report success, errors and speed.
     Eval(cmd_eval::Args),
 }
@@ -44,6 +47,7 @@ fn main() -> ExitCode {
         Command::Paper(a) => cmd_paper::run(a),
         Command::Bench(a) => cmd_bench::run(a),
         Command::Eval(a) => cmd_eval::run(a),
+        Command::Solve(a) => cmd_solve::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
