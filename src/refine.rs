@@ -176,12 +176,45 @@ pub fn refine_lm(chain: &FreeChain, target: &Iso, x0: &[f64], opt: &LmOptions) -
         }
         let mut improved = false;
         for _ in 0..8 {
-            let mut m = a.clone();
-            for i in 0..n {
-                m[i * n + i] += lambda * (1.0 + a[i * n + i]);
+            // Active set: joints held at a limit that the step would push past are
+            // taken out of the system, and the rest is solved again.
+            let mut held = vec![false; n];
+            let mut step = vec![0.0; n];
+            let mut solved = false;
+            for _ in 0..=n {
+                let mut m = a.clone();
+                step.copy_from_slice(&g);
+                for i in 0..n {
+                    m[i * n + i] += lambda * (1.0 + a[i * n + i]);
+                    if held[i] {
+                        for j in 0..n {
+                            m[i * n + j] = 0.0;
+                            m[j * n + i] = 0.0;
+                        }
+                        m[i * n + i] = 1.0;
+                        step[i] = 0.0;
+                    }
+                }
+                if !cholesky_solve(&mut m, &mut step, n) {
+                    break;
+                }
+                solved = true;
+                if !opt.clamp {
+                    break;
+                }
+                let mut changed = false;
+                for i in 0..n {
+                    let [lo, hi] = chain.joint(i).limits;
+                    if !held[i] && ((x[i] <= lo && step[i] < 0.0) || (x[i] >= hi && step[i] > 0.0)) {
+                        held[i] = true;
+                        changed = true;
+                    }
+                }
+                if !changed {
+                    break;
+                }
             }
-            let mut step = g.clone();
-            if !cholesky_solve(&mut m, &mut step, n) {
+            if !solved {
                 lambda *= 10.0;
                 continue;
             }

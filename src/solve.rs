@@ -180,7 +180,7 @@ pub fn solve_batch(chain: &FreeChain, targets: &[Iso], opts: &SolveOptions, back
                 order.sort_by(|&a, &b| fs[b].total_cmp(&fs[a]).then(a.cmp(&b)));
                 let mut tried: Vec<&[u32]> = Vec::new();
                 for &a in &order {
-                    if tried.len() >= starts {
+                    if tried.len() >= starts || w.sols.len() >= opts.solutions {
                         break;
                     }
                     let path = &out.paths[(s * m + a) * words..(s * m + a + 1) * words];

@@ -6,5 +6,6 @@ mod colony;
 mod robot_files;
 mod robots;
 mod shaders;
+mod solve;
 mod support;
 mod urdf;
