@@ -5,7 +5,7 @@ use crate::backend::Backend;
 use crate::bench::random_targets;
 use crate::error::Result;
 use crate::robot::Chain;
-use crate::solve::{solve_batch, SolveOptions};
+use crate::solve::{SolveOptions, solve_batch};
 use serde::Serialize;
 use std::time::Instant;
 
@@ -24,8 +24,19 @@ pub struct Percentiles {
 
 fn percentiles(v: &mut [f64]) -> Percentiles {
     v.sort_by(f64::total_cmp);
-    let at = |q: f64| if v.is_empty() { f64::NAN } else { v[((v.len() - 1) as f64 * q).round() as usize] };
-    Percentiles { p50: at(0.5), p95: at(0.95), p99: at(0.99), max: at(1.0) }
+    let at = |q: f64| {
+        if v.is_empty() {
+            f64::NAN
+        } else {
+            v[((v.len() - 1) as f64 * q).round() as usize]
+        }
+    };
+    Percentiles {
+        p50: at(0.5),
+        p95: at(0.95),
+        p99: at(0.99),
+        max: at(1.0),
+    }
 }
 
 /// What `antik eval` reports for one backend.
@@ -60,13 +71,22 @@ pub struct EvalReport {
 }
 
 /// Solves `n` random reachable poses of `chain` (seeded) and reports.
-pub fn eval(chain: &Chain, n: usize, seed: u64, opts: &SolveOptions, backend: &mut dyn Backend) -> Result<EvalReport> {
+pub fn eval(
+    chain: &Chain,
+    n: usize,
+    seed: u64,
+    opts: &SolveOptions,
+    backend: &mut dyn Backend,
+) -> Result<EvalReport> {
     let targets = random_targets(chain, n, seed);
     let free = chain.reduce(&[])?;
     let t0 = Instant::now();
     let out = solve_batch(&free, &targets, opts, backend)?;
     let secs = t0.elapsed().as_secs_f64();
-    let ok = out.iter().filter(|o| o.converged() && o.solutions.iter().all(|s| chain.within_limits(&s.q))).count();
+    let ok = out
+        .iter()
+        .filter(|o| o.converged() && o.solutions.iter().all(|s| chain.within_limits(&s.q)))
+        .count();
     let mut pe: Vec<f64> = out.iter().map(|o| o.solutions[0].pos_err).collect();
     let mut re: Vec<f64> = out.iter().map(|o| o.solutions[0].rot_err).collect();
     let mut it: Vec<f64> = out.iter().map(|o| o.iterations as f64).collect();
@@ -80,9 +100,14 @@ pub fn eval(chain: &Chain, n: usize, seed: u64, opts: &SolveOptions, backend: &m
         pos_err: percentiles(&mut pe),
         rot_err: percentiles(&mut re),
         iterations: percentiles(&mut it),
-        lm_iterations_mean: out.iter().map(|o| o.lm_iterations as f64).sum::<f64>() / n.max(1) as f64,
+        lm_iterations_mean: out.iter().map(|o| o.lm_iterations as f64).sum::<f64>()
+            / n.max(1) as f64,
         seconds: secs,
         poses_per_s: n as f64 / secs,
-        solutions_mean: out.iter().map(|o| o.solutions.iter().filter(|s| s.converged).count() as f64).sum::<f64>() / n.max(1) as f64,
+        solutions_mean: out
+            .iter()
+            .map(|o| o.solutions.iter().filter(|s| s.converged).count() as f64)
+            .sum::<f64>()
+            / n.max(1) as f64,
     })
 }

@@ -23,7 +23,13 @@ pub struct LmOptions {
 
 impl Default for LmOptions {
     fn default() -> Self {
-        LmOptions { max_iter: 60, pos_tol: 1e-5, rot_tol: 1e-4, lambda: 1e-3, clamp: true }
+        LmOptions {
+            max_iter: 60,
+            pos_tol: 1e-5,
+            rot_tol: 1e-4,
+            lambda: 1e-3,
+            clamp: true,
+        }
     }
 }
 
@@ -72,8 +78,14 @@ fn residual(a: &Iso, t: &Iso) -> [f64; 6] {
                 axis[j] = (r[i][j] + r[j][i]) / (4.0 * axis[i].max(1e-12));
             }
         }
-        let n = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt().max(1e-12);
-        [axis[0] / n * angle, axis[1] / n * angle, axis[2] / n * angle]
+        let n = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2])
+            .sqrt()
+            .max(1e-12);
+        [
+            axis[0] / n * angle,
+            axis[1] / n * angle,
+            axis[2] / n * angle,
+        ]
     };
     [p[0], p[1], p[2], w[0], w[1], w[2]]
 }
@@ -84,7 +96,9 @@ fn frames(chain: &FreeChain, x: &[f64]) -> (Vec<Iso>, Iso) {
     let mut t = chain.fixed[0];
     for k in 0..x.len() {
         out.push(t);
-        t = t.mul(&crate::robot::chain::motion(chain.joint(k).kind, x[k])).mul(&chain.fixed[k + 1]);
+        t = t
+            .mul(&crate::robot::chain::motion(chain.joint(k).kind, x[k]))
+            .mul(&chain.fixed[k + 1]);
     }
     (out, t)
 }
@@ -160,7 +174,14 @@ pub fn refine_lm(chain: &FreeChain, target: &Iso, x0: &[f64], opt: &LmOptions) -
             let col: [f64; 6] = match chain.joint(k).kind {
                 JointKind::Revolute => {
                     let d = [tool.t[0] - f.t[0], tool.t[1] - f.t[1], tool.t[2] - f.t[2]];
-                    [z[1] * d[2] - z[2] * d[1], z[2] * d[0] - z[0] * d[2], z[0] * d[1] - z[1] * d[0], z[0], z[1], z[2]]
+                    [
+                        z[1] * d[2] - z[2] * d[1],
+                        z[2] * d[0] - z[0] * d[2],
+                        z[0] * d[1] - z[1] * d[0],
+                        z[0],
+                        z[1],
+                        z[2],
+                    ]
                 }
                 JointKind::Prismatic => [z[0], z[1], z[2], 0.0, 0.0, 0.0],
             };
@@ -205,7 +226,8 @@ pub fn refine_lm(chain: &FreeChain, target: &Iso, x0: &[f64], opt: &LmOptions) -
                 let mut changed = false;
                 for i in 0..n {
                     let [lo, hi] = chain.joint(i).limits;
-                    if !held[i] && ((x[i] <= lo && step[i] < 0.0) || (x[i] >= hi && step[i] > 0.0)) {
+                    if !held[i] && ((x[i] <= lo && step[i] < 0.0) || (x[i] >= hi && step[i] > 0.0))
+                    {
                         held[i] = true;
                         changed = true;
                     }
@@ -249,7 +271,13 @@ pub fn refine_lm(chain: &FreeChain, target: &Iso, x0: &[f64], opt: &LmOptions) -
         *v >= lo && *v <= hi
     });
     let (pe, re) = (pos_err(&tool, target), rot_err(&tool, target));
-    Refined { converged: inside && pe <= opt.pos_tol && re <= opt.rot_tol, x, pos_err: pe, rot_err: re, iterations }
+    Refined {
+        converged: inside && pe <= opt.pos_tol && re <= opt.rot_tol,
+        x,
+        pos_err: pe,
+        rot_err: re,
+        iterations,
+    }
 }
 
 /// Moves revolute joints outside their limits by multiples of 2π into them, where a
@@ -271,12 +299,33 @@ pub fn wrap_into_limits(chain: &FreeChain, x: &mut [f64]) {
 /// Refines from `x0` without limits first (wrapping the result into them), and
 /// falls back to the projected iteration when that ends outside the limits.
 pub fn refine(chain: &FreeChain, target: &Iso, x0: &[f64], opt: &LmOptions) -> Refined {
-    let free = refine_lm(chain, target, x0, &LmOptions { clamp: false, ..*opt });
+    let free = refine_lm(
+        chain,
+        target,
+        x0,
+        &LmOptions {
+            clamp: false,
+            ..*opt
+        },
+    );
     if free.converged {
         return free;
     }
-    let clamped = refine_lm(chain, target, x0, &LmOptions { clamp: true, ..*opt });
-    let mut r = if clamped.converged || clamped.pos_err + clamped.rot_err <= free.pos_err + free.rot_err { clamped } else { free.clone() };
-    r.iterations = free.iterations + r.iterations;
+    let clamped = refine_lm(
+        chain,
+        target,
+        x0,
+        &LmOptions {
+            clamp: true,
+            ..*opt
+        },
+    );
+    let mut r =
+        if clamped.converged || clamped.pos_err + clamped.rot_err <= free.pos_err + free.rot_err {
+            clamped
+        } else {
+            free.clone()
+        };
+    r.iterations += free.iterations;
     r
 }

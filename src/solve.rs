@@ -7,7 +7,7 @@ use crate::colony::walk::unpack_path;
 use crate::colony::{Colony, ColonyParams, StopRule, Termination};
 use crate::error::{Error, Result};
 use crate::math::Iso;
-use crate::refine::{refine, LmOptions, Refined};
+use crate::refine::{LmOptions, Refined, refine};
 use crate::robot::{FreeChain, JointKind};
 use rayon::prelude::*;
 
@@ -49,19 +49,43 @@ impl SolveOptions {
     /// Defaults: a small fast colony (Gray range encoding, 32 ants, at most 128
     /// iterations) and LM from its best ants plus random restarts; 1e-5 and 1e-4 rad.
     pub fn new() -> Self {
-        let colony = ColonyParams { preset: "solve".into(), ants: 32, rank: 4, max_iter: 128, ..ColonyParams::tuned() };
-        SolveOptions { colony, pos_tol: 1e-5, rot_tol: 1e-4, solutions: 1, refine: Refine::Lm, distinct: 1e-3, lm_iter: 100, restarts: 4, seed: 1 }
+        let colony = ColonyParams {
+            preset: "solve".into(),
+            ants: 32,
+            rank: 4,
+            max_iter: 128,
+            ..ColonyParams::tuned()
+        };
+        SolveOptions {
+            colony,
+            pos_tol: 1e-5,
+            rot_tol: 1e-4,
+            solutions: 1,
+            refine: Refine::Lm,
+            distinct: 1e-3,
+            lm_iter: 100,
+            restarts: 4,
+            seed: 1,
+        }
     }
 
     /// Checks the ranges.
     pub fn validate(&self) -> Result<()> {
-        for (name, v) in [("pos-tol", self.pos_tol), ("rot-tol", self.rot_tol), ("distinct", self.distinct)] {
+        for (name, v) in [
+            ("pos-tol", self.pos_tol),
+            ("rot-tol", self.rot_tol),
+            ("distinct", self.distinct),
+        ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(Error::param(name, v, "must be a positive number"));
             }
         }
         if self.solutions == 0 || self.solutions > 64 {
-            return Err(Error::param("solutions", self.solutions, "must be in 1..=64"));
+            return Err(Error::param(
+                "solutions",
+                self.solutions,
+                "must be in 1..=64",
+            ));
         }
         self.colony.validate()
     }
@@ -135,7 +159,12 @@ fn score(r: &Refined, o: &SolveOptions) -> f64 {
 }
 
 /// Solves every target; the result is in target order.
-pub fn solve_batch(chain: &FreeChain, targets: &[Iso], opts: &SolveOptions, backend: &mut dyn Backend) -> Result<Vec<PoseOutcome>> {
+pub fn solve_batch(
+    chain: &FreeChain,
+    targets: &[Iso],
+    opts: &SolveOptions,
+    backend: &mut dyn Backend,
+) -> Result<Vec<PoseOutcome>> {
     opts.validate()?;
     if targets.is_empty() {
         return Ok(Vec::new());
@@ -143,12 +172,20 @@ pub fn solve_batch(chain: &FreeChain, targets: &[Iso], opts: &SolveOptions, back
     let params = opts.colony.clone();
     let max_iter = params.max_iter;
     let stop = match opts.refine {
-        Refine::None => StopRule { err_tol: Some((opts.pos_tol.min(opts.rot_tol)) as f32), stall: None },
+        Refine::None => StopRule {
+            err_tol: Some((opts.pos_tol.min(opts.rot_tol)) as f32),
+            stall: None,
+        },
         Refine::Lm => StopRule::default(),
     };
     let mut colony = Colony::new(params, chain.clone(), targets.to_vec(), opts.seed, stop)?;
     colony.prepare(backend)?;
-    let lm = LmOptions { max_iter: opts.lm_iter, pos_tol: opts.pos_tol, rot_tol: opts.rot_tol, ..LmOptions::default() };
+    let lm = LmOptions {
+        max_iter: opts.lm_iter,
+        pos_tol: opts.pos_tol,
+        rot_tol: opts.rot_tol,
+        ..LmOptions::default()
+    };
     let mut work: Vec<Work> = (0..targets.len()).map(|_| Work::default()).collect();
     let m = colony.params().ants;
     let starts = (2 * opts.solutions).min(m);
@@ -173,7 +210,12 @@ pub fn solve_batch(chain: &FreeChain, targets: &[Iso], opts: &SolveOptions, back
             .map(|(s, &p)| {
                 let p = p as usize;
                 let target = &targets[p];
-                let mut w = Work { sols: work[p].sols.clone(), best: work[p].best.clone(), lm_iterations: work[p].lm_iterations, ..Work::default() };
+                let mut w = Work {
+                    sols: work[p].sols.clone(),
+                    best: work[p].best.clone(),
+                    lm_iterations: work[p].lm_iterations,
+                    ..Work::default()
+                };
                 // This slot's ants, best F first; distinct paths only.
                 let fs = &out.f[s * m..(s + 1) * m];
                 let mut order: Vec<usize> = (0..m).collect();
@@ -191,10 +233,17 @@ pub fn solve_batch(chain: &FreeChain, targets: &[Iso], opts: &SolveOptions, back
                     let x0 = codec.decode(&unpack_path(path, columns));
                     let r = refine(chain, target, &x0, &lm);
                     w.lm_iterations += r.iterations;
-                    if w.best.as_ref().is_none_or(|b| score(&r, opts) < score(b, opts)) {
+                    if w.best
+                        .as_ref()
+                        .is_none_or(|b| score(&r, opts) < score(b, opts))
+                    {
                         w.best = Some(r.clone());
                     }
-                    if r.converged && w.sols.iter().all(|q| joint_distance(chain, &q.x, &r.x) > opts.distinct) {
+                    if r.converged
+                        && w.sols
+                            .iter()
+                            .all(|q| joint_distance(chain, &q.x, &r.x) > opts.distinct)
+                    {
                         w.sols.push(r);
                     }
                 }
@@ -203,7 +252,12 @@ pub fn solve_batch(chain: &FreeChain, targets: &[Iso], opts: &SolveOptions, back
                     if w.sols.len() >= opts.solutions {
                         break;
                     }
-                    let mut h = crate::colony::rng::pcg_hash(crate::colony::rng::ant_key(seed32, p as u32, it as u32, 0x8000_0000 | r as u32));
+                    let mut h = crate::colony::rng::pcg_hash(crate::colony::rng::ant_key(
+                        seed32,
+                        p as u32,
+                        it as u32,
+                        0x8000_0000 | r as u32,
+                    ));
                     let x0: Vec<f64> = (0..chain.n())
                         .map(|k| {
                             h = crate::colony::rng::pcg_hash(h);
@@ -213,10 +267,17 @@ pub fn solve_batch(chain: &FreeChain, targets: &[Iso], opts: &SolveOptions, back
                         .collect();
                     let r = refine(chain, target, &x0, &lm);
                     w.lm_iterations += r.iterations;
-                    if w.best.as_ref().is_none_or(|b| score(&r, opts) < score(b, opts)) {
+                    if w.best
+                        .as_ref()
+                        .is_none_or(|b| score(&r, opts) < score(b, opts))
+                    {
                         w.best = Some(r.clone());
                     }
-                    if r.converged && w.sols.iter().all(|q| joint_distance(chain, &q.x, &r.x) > opts.distinct) {
+                    if r.converged
+                        && w.sols
+                            .iter()
+                            .all(|q| joint_distance(chain, &q.x, &r.x) > opts.distinct)
+                    {
                         w.sols.push(r);
                     }
                 }
@@ -238,12 +299,26 @@ pub fn solve_batch(chain: &FreeChain, targets: &[Iso], opts: &SolveOptions, back
         .into_iter()
         .enumerate()
         .map(|(p, mut w)| {
-            let to_solution = |r: &Refined| Solution { q: chain.full_q(&r.x), pos_err: r.pos_err, rot_err: r.rot_err, converged: r.converged };
+            let to_solution = |r: &Refined| Solution {
+                q: chain.full_q(&r.x),
+                pos_err: r.pos_err,
+                rot_err: r.rot_err,
+                converged: r.converged,
+            };
             if opts.refine == Refine::None {
                 let b = colony.best(p);
                 let t = chain.fk(&b.x);
-                let (pe, re) = (crate::problem::pos_err(&t, &targets[p]), crate::problem::rot_err(&t, &targets[p]));
-                w.best = Some(Refined { converged: pe <= opts.pos_tol && re <= opts.rot_tol, x: b.x, pos_err: pe, rot_err: re, iterations: 0 });
+                let (pe, re) = (
+                    crate::problem::pos_err(&t, &targets[p]),
+                    crate::problem::rot_err(&t, &targets[p]),
+                );
+                w.best = Some(Refined {
+                    converged: pe <= opts.pos_tol && re <= opts.rot_tol,
+                    x: b.x,
+                    pos_err: pe,
+                    rot_err: re,
+                    iterations: 0,
+                });
                 w.iterations = colony.states()[p].iterations;
                 if w.best.as_ref().is_some_and(|b| b.converged) {
                     w.sols = vec![w.best.clone().expect("set")];
@@ -252,10 +327,19 @@ pub fn solve_batch(chain: &FreeChain, targets: &[Iso], opts: &SolveOptions, back
             if w.iterations == 0 {
                 w.iterations = colony.states()[p].iterations;
             }
-            w.sols.sort_by(|a, b| score(a, opts).total_cmp(&score(b, opts)));
+            w.sols
+                .sort_by(|a, b| score(a, opts).total_cmp(&score(b, opts)));
             w.sols.truncate(opts.solutions);
-            let solutions = if w.sols.is_empty() { w.best.iter().map(to_solution).collect() } else { w.sols.iter().map(to_solution).collect() };
-            PoseOutcome { solutions, iterations: w.iterations, lm_iterations: w.lm_iterations }
+            let solutions = if w.sols.is_empty() {
+                w.best.iter().map(to_solution).collect()
+            } else {
+                w.sols.iter().map(to_solution).collect()
+            };
+            PoseOutcome {
+                solutions,
+                iterations: w.iterations,
+                lm_iterations: w.lm_iterations,
+            }
         })
         .collect();
     Ok(outcomes)

@@ -3,8 +3,16 @@
 use std::process::Command;
 
 fn antik(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_antik")).args(args).current_dir(env!("CARGO_MANIFEST_DIR")).output().unwrap();
-    (out.status.success(), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
+    let out = Command::new(env!("CARGO_BIN_EXE_antik"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
 }
 
 fn fails_with(args: &[&str], needles: &[&str]) {
@@ -25,16 +33,31 @@ fn bad_parameters_exit_non_zero_naming_the_parameter() {
     fails_with(&["paper", "--bounds", "1,x"], &["bounds"]);
     fails_with(&["paper", "--seeds", "0"], &["seeds"]);
     fails_with(&["paper", "--backend", "gpu"], &["sequential", "CPU-only"]);
-    fails_with(&["fk", "--robot", "nosuch", "--q", "0"], &["unknown robot", "nosuch"]);
+    fails_with(
+        &["fk", "--robot", "nosuch", "--q", "0"],
+        &["unknown robot", "nosuch"],
+    );
     fails_with(&["fk", "--robot", "puma560", "--q", "0,0"], &["6 joints"]);
-    fails_with(&["fk", "--robot", "puma560", "--q", "0,0,a,0,0,0"], &["value 3"]);
+    fails_with(
+        &["fk", "--robot", "puma560", "--q", "0,0,a,0,0,0"],
+        &["value 3"],
+    );
 }
 
 #[test]
 fn fk_of_a_robot_file() {
-    let (ok, out, err) = antik(&["fk", "--robot", "data/robots/panda.toml", "--q", "0,0,0,0,0,0,0"]);
+    let (ok, out, err) = antik(&[
+        "fk",
+        "--robot",
+        "data/robots/panda.toml",
+        "--q",
+        "0,0,0,0,0,0,0",
+    ]);
     assert!(ok, "{err}");
-    assert!(out.contains("0.088000") && out.contains("0.926000"), "{out}");
+    assert!(
+        out.contains("0.088000") && out.contains("0.926000"),
+        "{out}"
+    );
 }
 
 #[test]
@@ -64,11 +87,67 @@ fn plots_are_svg() {
     let conv = dir.join("conv.svg");
     let (ok, _, err) = antik(&["fuzzy", "--plot", q.to_str().unwrap()]);
     assert!(ok, "{err}");
-    let (ok, _, err) = antik(&["paper", "--seeds", "2", "--iterations", "50", "--plot", conv.to_str().unwrap()]);
+    let (ok, _, err) = antik(&[
+        "paper",
+        "--seeds",
+        "2",
+        "--iterations",
+        "50",
+        "--plot",
+        conv.to_str().unwrap(),
+    ]);
     assert!(ok, "{err}");
     for f in [q, conv] {
         let s = std::fs::read_to_string(&f).unwrap();
         assert!(s.contains("<svg") && s.len() > 2000, "{}", f.display());
     }
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn solve_the_bundled_poses_and_bad_input() {
+    let dir = std::env::temp_dir().join(format!("antik-solve-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("s.csv");
+    let (ok, _, err) = antik(&["solve", "--robot", "puma560", "--poses", "data/poses/puma560_1000.csv", "--out", out.to_str().unwrap(), "--backend", "cpu"]);
+    assert!(ok, "{err}");
+    assert!(err.contains("1000/1000 converged"), "{err}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert_eq!(text.lines().count(), 1001);
+    assert!(text.lines().nth(1).unwrap().starts_with("pose0,true,"));
+
+    // A bad row fails alone; the others are solved.
+    let poses = dir.join("p.csv");
+    std::fs::write(&poses, "x,y,z,qw,qx,qy,qz\n0.4521,-0.15005,1.1038,1,0,0,0\n0.1,zz,0.3,1,0,0,0\n").unwrap();
+    let out2 = dir.join("s2.csv");
+    let (ok, _, err) = antik(&["solve", "--robot", "puma560", "--poses", poses.to_str().unwrap(), "--out", out2.to_str().unwrap(), "--backend", "cpu"]);
+    assert!(ok, "{err}");
+    assert!(err.contains("row 2, column `y`"), "{err}");
+    let text = std::fs::read_to_string(&out2).unwrap();
+    assert!(text.contains("1,false,,,0,\"invalid: row 2, column `y`"), "{text}");
+    let (ok, _, err) = antik(&["solve", "--robot", "puma560", "--poses", poses.to_str().unwrap(), "--out", out2.to_str().unwrap(), "--strict"]);
+    assert!(!ok && err.contains("--strict"), "{err}");
+
+    // File-level problems abort and leave no output.
+    std::fs::write(&poses, "a,b,c\n1,2,3\n").unwrap();
+    let out3 = dir.join("s3.csv");
+    fails_with(&["solve", "--robot", "puma560", "--poses", poses.to_str().unwrap(), "--out", out3.to_str().unwrap()], &["p.csv", "no pose columns"]);
+    assert!(!out3.exists());
+    fails_with(&["solve", "--robot", "puma560", "--poses", "nope.csv", "--out", out3.to_str().unwrap()], &["nope.csv"]);
+    fails_with(&["solve", "--robot", "puma560", "--poses", "data/poses/puma560_1000.csv", "--out", out3.to_str().unwrap(), "--fix", "9=0"], &["fix", "1..=6"]);
+    fails_with(&["solve", "--robot", "puma560", "--poses", "data/poses/puma560_1000.csv", "--out", out3.to_str().unwrap(), "--fix", "x"], &["J=V"]);
+    fails_with(&["solve", "--robot", "puma560", "--poses", "data/poses/puma560_1000.csv", "--out", out3.to_str().unwrap(), "--pos-tol", "0"], &["pos-tol"]);
+    fails_with(&["solve", "--robot", "puma560", "--poses", "data/poses/puma560_1000.csv", "--out", dir.join("s.xlsx").to_str().unwrap()], &["xlsx"]);
+    fails_with(&["solve", "--robot", "x.urdf", "--poses", "data/poses/puma560_1000.csv", "--out", out3.to_str().unwrap()], &["x.urdf"]);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn eval_reports_json() {
+    let (ok, out, err) = antik(&["eval", "--robot", "ur5", "--poses", "50", "--json"]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v[0]["poses"], 50);
+    assert!(v[0]["success"].as_f64().unwrap() >= 0.98);
+    assert!(v[0]["poses_per_s"].as_f64().unwrap() > 0.0);
 }

@@ -8,7 +8,7 @@ use antik::io::solutions::{SolutionRow, SolutionWriter};
 use antik::math::Iso;
 use antik::problem::{pos_err, rot_err};
 use antik::robot::{builtin, builtin_names};
-use antik::solve::{joint_distance, solve_batch, Refine, SolveOptions};
+use antik::solve::{Refine, SolveOptions, joint_distance, solve_batch};
 use proptest::prelude::*;
 
 #[test]
@@ -26,12 +26,20 @@ fn every_builtin_meets_the_accuracy_bar() {
             let s = &o.solutions[0];
             // Check with FK computed here, not the solver's own numbers.
             let a = chain.fk(&s.q);
-            let good = pos_err(&a, t) <= 1e-5 && rot_err(&a, t) <= 1e-4 && chain.within_limits(&s.q);
-            assert_eq!(good, s.converged, "{name}: converged flag must match the errors");
+            let good =
+                pos_err(&a, t) <= 1e-5 && rot_err(&a, t) <= 1e-4 && chain.within_limits(&s.q);
+            assert_eq!(
+                good, s.converged,
+                "{name}: converged flag must match the errors"
+            );
             ok += good as usize;
         }
         let rate = ok as f64 / targets.len() as f64;
-        assert!(rate >= 0.995, "{name}: {:.2} % within tolerance", 100.0 * rate);
+        assert!(
+            rate >= 0.995,
+            "{name}: {:.2} % within tolerance",
+            100.0 * rate
+        );
     }
 }
 
@@ -40,7 +48,10 @@ fn several_solutions_are_distinct_and_all_valid() {
     let chain = builtin("puma560").unwrap();
     let free = chain.reduce(&[]).unwrap();
     let (_, targets) = random_targets(&chain, 20, 5);
-    let opts = SolveOptions { solutions: 4, ..SolveOptions::new() };
+    let opts = SolveOptions {
+        solutions: 4,
+        ..SolveOptions::new()
+    };
     let out = solve_batch(&free, &targets, &opts, &mut CpuBackend::new()).unwrap();
     let mut multi = 0;
     for (o, t) in out.iter().zip(&targets) {
@@ -50,18 +61,25 @@ fn several_solutions_are_distinct_and_all_valid() {
             let a = chain.fk(&s.q);
             assert!(pos_err(&a, t) <= 1e-5 && rot_err(&a, t) <= 1e-4 && chain.within_limits(&s.q));
             for r in &o.solutions[..i] {
-                assert!(joint_distance(&free, &free.free_of(&s.q), &free.free_of(&r.q)) > opts.distinct);
+                assert!(
+                    joint_distance(&free, &free.free_of(&s.q), &free.free_of(&r.q)) > opts.distinct
+                );
             }
         }
         multi += (o.solutions.len() > 1) as usize;
     }
-    assert!(multi >= 15, "a 6R arm has several branches for most poses; got {multi}/20 with more than one");
+    assert!(
+        multi >= 15,
+        "a 6R arm has several branches for most poses; got {multi}/20 with more than one"
+    );
 }
 
 #[test]
 fn fixed_joints_stay_fixed() {
     let chain = builtin("paper").unwrap();
-    let free = chain.reduce(&[(1, 0.0), (6, std::f64::consts::FRAC_PI_2)]).unwrap();
+    let free = chain
+        .reduce(&[(1, 0.0), (6, std::f64::consts::FRAC_PI_2)])
+        .unwrap();
     let t = antik::experiment::paper_target().unwrap();
     let out = solve_batch(&free, &[t], &SolveOptions::new(), &mut CpuBackend::new()).unwrap();
     let s = &out[0].solutions[0];
@@ -75,7 +93,13 @@ fn unreachable_targets_get_a_best_attempt_not_an_error() {
     let chain = builtin("ur5").unwrap();
     let free = chain.reduce(&[]).unwrap();
     let far = Iso::trans(5.0, 0.0, 0.0);
-    let opts = SolveOptions { colony: antik::colony::ColonyParams { max_iter: 8, ..SolveOptions::new().colony }, ..SolveOptions::new() };
+    let opts = SolveOptions {
+        colony: antik::colony::ColonyParams {
+            max_iter: 8,
+            ..SolveOptions::new().colony
+        },
+        ..SolveOptions::new()
+    };
     let out = solve_batch(&free, &[far], &opts, &mut CpuBackend::new()).unwrap();
     assert!(!out[0].converged());
     assert_eq!(out[0].solutions.len(), 1);
@@ -88,9 +112,19 @@ fn colony_alone_is_selectable() {
     let chain = builtin("puma560").unwrap();
     let free = chain.reduce(&[]).unwrap();
     let (_, targets) = random_targets(&chain, 2, 1);
-    let opts = SolveOptions { refine: Refine::None, colony: antik::colony::ColonyParams { max_iter: 20, ..SolveOptions::new().colony }, ..SolveOptions::new() };
+    let opts = SolveOptions {
+        refine: Refine::None,
+        colony: antik::colony::ColonyParams {
+            max_iter: 20,
+            ..SolveOptions::new().colony
+        },
+        ..SolveOptions::new()
+    };
     let out = solve_batch(&free, &targets, &opts, &mut CpuBackend::new()).unwrap();
-    assert!(out.iter().all(|o| o.iterations == 20 && !o.converged() && o.lm_iterations == 0));
+    assert!(
+        out.iter()
+            .all(|o| o.iterations == 20 && !o.converged() && o.lm_iterations == 0)
+    );
 }
 
 const GOOD: &str = "id,x,y,z,qw,qx,qy,qz\na,0.1,0.2,0.3,1,0,0,0\n";
@@ -100,7 +134,11 @@ fn csv_columns_by_name_in_any_order() {
     let rows = parse_csv(b"qz,qy,qx,qw,z,y,x,extra\n0,0,0,1,3,2,1,hello\n", "p.csv").unwrap();
     assert_eq!(rows[0].id, "0");
     assert_eq!(rows[0].pose.as_ref().unwrap().t, [1.0, 2.0, 3.0]);
-    let rows = parse_csv(b"m00,m01,m02,m03,m10,m11,m12,m13,m20,m21,m22,m23,id\n1,0,0,4,0,1,0,5,0,0,1,6,p\n", "p.csv").unwrap();
+    let rows = parse_csv(
+        b"m00,m01,m02,m03,m10,m11,m12,m13,m20,m21,m22,m23,id\n1,0,0,4,0,1,0,5,0,0,1,6,p\n",
+        "p.csv",
+    )
+    .unwrap();
     assert_eq!(rows[0].id, "p");
     assert_eq!(rows[0].pose.as_ref().unwrap().t, [4.0, 5.0, 6.0]);
     assert_eq!(parse_csv(GOOD.as_bytes(), "p.csv").unwrap()[0].id, "a");
@@ -120,14 +158,32 @@ fn bad_rows_fail_alone_naming_row_and_column() {
     assert_eq!(rows.len(), 7);
     let err = |i: usize| rows[i].pose.as_ref().unwrap_err().clone();
     assert!(rows[0].pose.is_ok() && rows[6].pose.is_ok());
-    assert!(err(1).contains("row 2") && err(1).contains("`y`") && err(1).contains("abc"), "{}", err(1));
-    assert!(err(2).contains("row 3") && err(2).contains("fields"), "{}", err(2));
-    assert!(err(3).contains("`x`") && err(3).contains("not finite"), "{}", err(3));
+    assert!(
+        err(1).contains("row 2") && err(1).contains("`y`") && err(1).contains("abc"),
+        "{}",
+        err(1)
+    );
+    assert!(
+        err(2).contains("row 3") && err(2).contains("fields"),
+        "{}",
+        err(2)
+    );
+    assert!(
+        err(3).contains("`x`") && err(3).contains("not finite"),
+        "{}",
+        err(3)
+    );
     assert!(err(4).contains("`z`"), "{}", err(4));
     assert!(err(5).contains("norm 0.5"), "{}", err(5));
     let m = "m00,m01,m02,m03,m10,m11,m12,m13,m20,m21,m22,m23\n2,0,0,0,0,1,0,0,0,0,1,0\n1,0,0,0,0,1,0,0,0,0,-1,0\n";
     let rows = parse_csv(m.as_bytes(), "m.csv").unwrap();
-    assert!(rows[0].pose.as_ref().unwrap_err().contains("not a rotation"));
+    assert!(
+        rows[0]
+            .pose
+            .as_ref()
+            .unwrap_err()
+            .contains("not a rotation")
+    );
     assert!(rows[1].pose.as_ref().unwrap_err().contains("determinant"));
 }
 
@@ -135,17 +191,34 @@ fn bad_rows_fail_alone_naming_row_and_column() {
 fn bad_files_abort_with_the_file_named() {
     let e = parse_csv(b"", "empty.csv").unwrap_err().to_string();
     assert!(e.contains("empty.csv"), "{e}");
-    let e = parse_csv(b"id,x,y,z,qw\n1,2,3,4,5\n", "cols.csv").unwrap_err().to_string();
+    let e = parse_csv(b"id,x,y,z,qw\n1,2,3,4,5\n", "cols.csv")
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("cols.csv") && e.contains("qx"), "{e}");
     let dir = std::env::temp_dir().join(format!("antik-poses-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let header_only = dir.join("h.csv");
     std::fs::write(&header_only, "x,y,z,qw,qx,qy,qz\n").unwrap();
-    assert!(read_poses(&header_only).unwrap_err().to_string().contains("no poses"));
+    assert!(
+        read_poses(&header_only)
+            .unwrap_err()
+            .to_string()
+            .contains("no poses")
+    );
     let txt = dir.join("p.txt");
     std::fs::write(&txt, GOOD).unwrap();
-    assert!(read_poses(&txt).unwrap_err().to_string().contains("unknown pose format"));
-    assert!(read_poses(&dir.join("missing.csv")).unwrap_err().to_string().contains("missing.csv"));
+    assert!(
+        read_poses(&txt)
+            .unwrap_err()
+            .to_string()
+            .contains("unknown pose format")
+    );
+    assert!(
+        read_poses(&dir.join("missing.csv"))
+            .unwrap_err()
+            .to_string()
+            .contains("missing.csv")
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -170,17 +243,38 @@ fn npy(descr: &str, shape: &str, data: &[f64]) -> Vec<u8> {
 
 #[test]
 fn npy_and_jsonl_poses() {
-    let m = [1.0, 0.0, 0.0, 0.5, 0.0, 1.0, 0.0, 0.6, 0.0, 0.0, 1.0, 0.7, 0.0, 0.0, 0.0, 1.0];
+    let m = [
+        1.0, 0.0, 0.0, 0.5, 0.0, 1.0, 0.0, 0.6, 0.0, 0.0, 1.0, 0.7, 0.0, 0.0, 0.0, 1.0,
+    ];
     for descr in ["<f8", "<f4"] {
         let rows = parse_npy(&npy(descr, "(2, 4, 4)", &[m, m].concat()), "p.npy").unwrap();
         assert_eq!(rows.len(), 2);
         assert!((rows[1].pose.as_ref().unwrap().t[2] - 0.7).abs() < 1e-6);
     }
-    let rows = parse_npy(&npy("<f8", "(1, 7)", &[1.0, 2.0, 3.0, 1.0, 0.0, 0.0, 0.0]), "p.npy").unwrap();
+    let rows = parse_npy(
+        &npy("<f8", "(1, 7)", &[1.0, 2.0, 3.0, 1.0, 0.0, 0.0, 0.0]),
+        "p.npy",
+    )
+    .unwrap();
     assert_eq!(rows[0].pose.as_ref().unwrap().t, [1.0, 2.0, 3.0]);
-    assert!(parse_npy(&npy("<i8", "(1, 7)", &[0.0; 7]), "p.npy").unwrap_err().to_string().contains("dtype"));
-    assert!(parse_npy(&npy("<f8", "(1, 5)", &[0.0; 5]), "p.npy").unwrap_err().to_string().contains("shape"));
-    assert!(parse_npy(&npy("<f8", "(3, 7)", &[0.0; 7]), "p.npy").unwrap_err().to_string().contains("truncated"));
+    assert!(
+        parse_npy(&npy("<i8", "(1, 7)", &[0.0; 7]), "p.npy")
+            .unwrap_err()
+            .to_string()
+            .contains("dtype")
+    );
+    assert!(
+        parse_npy(&npy("<f8", "(1, 5)", &[0.0; 5]), "p.npy")
+            .unwrap_err()
+            .to_string()
+            .contains("shape")
+    );
+    assert!(
+        parse_npy(&npy("<f8", "(3, 7)", &[0.0; 7]), "p.npy")
+            .unwrap_err()
+            .to_string()
+            .contains("truncated")
+    );
     assert!(parse_npy(b"hello", "p.npy").is_err());
     let j = "{\"id\": 5, \"x\": 1, \"y\": 2, \"z\": 3, \"qw\": 1, \"qx\": 0, \"qy\": 0, \"qz\": 0}\n\n{\"matrix\": [[1,0,0,1],[0,1,0,2],[0,0,1,3]]}\nnot json\n{\"x\": 1}\n";
     let rows = parse_jsonl(j.as_bytes(), "p.jsonl").unwrap();
@@ -198,18 +292,36 @@ fn solutions_file_appears_only_when_complete() {
     for ext in ["csv", "jsonl", "npy"] {
         let out = dir.join(format!("s.{ext}"));
         let mut w = SolutionWriter::create(&out, 2, false).unwrap();
-        let row = SolutionRow { id: "a".into(), solution: 0, converged: true, pos_err: 1e-9, rot_err: 2e-9, iterations: 3, status: "ok".into(), q: vec![0.5, -0.25] };
+        let row = SolutionRow {
+            id: "a".into(),
+            solution: 0,
+            converged: true,
+            pos_err: 1e-9,
+            rot_err: 2e-9,
+            iterations: 3,
+            status: "ok".into(),
+            q: vec![0.5, -0.25],
+        };
         w.write(std::slice::from_ref(&row)).unwrap();
         let partial = dir.join(format!("s.{ext}.partial"));
-        assert!(!out.exists(), "{ext}: the final name must not exist before finish");
+        assert!(
+            !out.exists(),
+            "{ext}: the final name must not exist before finish"
+        );
         if ext != "npy" {
-            assert!(std::fs::read_to_string(&partial).unwrap().contains("0.5"), "{ext}: rows are on disk as they finish");
+            assert!(
+                std::fs::read_to_string(&partial).unwrap().contains("0.5"),
+                "{ext}: rows are on disk as they finish"
+            );
         }
         w.finish().unwrap();
         assert!(out.exists() && !partial.exists());
     }
     let csv = std::fs::read_to_string(dir.join("s.csv")).unwrap();
-    assert_eq!(csv.lines().next().unwrap(), "id,converged,pos_err,rot_err,iterations,status,q1,q2");
+    assert_eq!(
+        csv.lines().next().unwrap(),
+        "id,converged,pos_err,rot_err,iterations,status,q1,q2"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -1,7 +1,7 @@
 //! URDF robots: a hand-written URDF against FK computed independently, the PUMA 560
 //! described as URDF and as DH, and the errors of broken files.
 
-use crate::support::{random_q, Rng};
+use crate::support::{Rng, random_q};
 use antik::io::load_robot_with;
 use antik::math::Iso;
 use antik::problem::norm1;
@@ -35,7 +35,10 @@ const TWO_AXES: &str = r#"<?xml version="1.0"?>
 fn hand_written_urdf_matches_fk_by_hand() {
     let c = parse_urdf(TWO_AXES, None, None, "two.urdf").unwrap();
     assert_eq!(c.dof(), 3);
-    assert_eq!(c.joints[1].limits, [-std::f64::consts::PI, std::f64::consts::PI]);
+    assert_eq!(
+        c.joints[1].limits,
+        [-std::f64::consts::PI, std::f64::consts::PI]
+    );
     let mut rng = Rng(3);
     for _ in 0..20 {
         let q = random_q(&c, &mut rng);
@@ -68,17 +71,26 @@ fn puma560_as_urdf_matches_dh() {
         assert!(norm1(&u.fk(&q), &d.fk(&q)) < 1e-12);
     }
     for (a, b) in u.joints.iter().zip(&d.joints) {
-        assert!((a.limits[0] - b.limits[0]).abs() < 1e-12 && (a.limits[1] - b.limits[1]).abs() < 1e-12);
+        assert!(
+            (a.limits[0] - b.limits[0]).abs() < 1e-12 && (a.limits[1] - b.limits[1]).abs() < 1e-12
+        );
     }
 }
 
 #[test]
 fn broken_urdfs_are_clear_errors() {
-    let e = |text: &str, base: Option<&str>, tip: Option<&str>| parse_urdf(text, base, tip, "r.urdf").unwrap_err().to_string();
+    let e = |text: &str, base: Option<&str>, tip: Option<&str>| {
+        parse_urdf(text, base, tip, "r.urdf")
+            .unwrap_err()
+            .to_string()
+    };
     assert!(e(TWO_AXES, None, Some("nowhere")).contains("tip link `nowhere`"));
     assert!(e(TWO_AXES, Some("nowhere"), None).contains("base link `nowhere`"));
     assert!(e(TWO_AXES, Some("hand"), Some("upper")).contains("not below base"));
-    let mimic = TWO_AXES.replace(r#"<axis xyz="-1 0 0"/>"#, r#"<axis xyz="-1 0 0"/><mimic joint="shoulder"/>"#);
+    let mimic = TWO_AXES.replace(
+        r#"<axis xyz="-1 0 0"/>"#,
+        r#"<axis xyz="-1 0 0"/><mimic joint="shoulder"/>"#,
+    );
     assert!(e(&mimic, None, None).contains("mimic"));
     let zero_axis = TWO_AXES.replace(r#"<axis xyz="0 1 0"/>"#, r#"<axis xyz="0 0 0"/>"#);
     assert!(e(&zero_axis, None, None).contains("axis"));

@@ -31,7 +31,7 @@ pub struct SolutionRow {
 }
 
 enum Sink {
-    Csv(csv::Writer<BufWriter<File>>),
+    Csv(Box<csv::Writer<BufWriter<File>>>),
     Jsonl(BufWriter<File>),
     Npy(Vec<f64>, usize),
 }
@@ -49,11 +49,19 @@ impl SolutionWriter {
     /// Opens `path` (format by extension) for a chain of `joints` joints; `multi`
     /// adds the `solution` column.
     pub fn create(path: &Path, joints: usize, multi: bool) -> Result<Self> {
-        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .unwrap_or("")
+            .to_ascii_lowercase();
         let mut partial = path.as_os_str().to_owned();
         partial.push(".partial");
         let partial = PathBuf::from(partial);
-        let open = || File::create(&partial).map(BufWriter::new).map_err(|e| Error::io(&partial, e));
+        let open = || {
+            File::create(&partial)
+                .map(BufWriter::new)
+                .map_err(|e| Error::io(&partial, e))
+        };
         let sink = match ext.as_str() {
             "csv" => {
                 let mut w = csv::Writer::from_writer(open()?);
@@ -61,18 +69,31 @@ impl SolutionWriter {
                 if multi {
                     h.push("solution".into());
                 }
-                h.extend(["converged", "pos_err", "rot_err", "iterations", "status"].map(String::from));
+                h.extend(
+                    ["converged", "pos_err", "rot_err", "iterations", "status"].map(String::from),
+                );
                 h.extend((1..=joints).map(|i| format!("q{i}")));
-                w.write_record(&h).map_err(|e| Error::io(&partial, e.into()))?;
-                Sink::Csv(w)
+                w.write_record(&h)
+                    .map_err(|e| Error::io(&partial, e.into()))?;
+                Sink::Csv(Box::new(w))
             }
             "jsonl" | "ndjson" => Sink::Jsonl(open()?),
             "npy" => Sink::Npy(Vec::new(), 0),
             other => {
-                return Err(Error::param("out", path.display(), format!("unknown solution format `.{other}` (expected .csv, .jsonl or .npy)")));
+                return Err(Error::param(
+                    "out",
+                    path.display(),
+                    format!("unknown solution format `.{other}` (expected .csv, .jsonl or .npy)"),
+                ));
             }
         };
-        Ok(SolutionWriter { sink, partial, target: path.to_path_buf(), joints, multi })
+        Ok(SolutionWriter {
+            sink,
+            partial,
+            target: path.to_path_buf(),
+            joints,
+            multi,
+        })
     }
 
     /// Appends rows and flushes them to disk.
@@ -85,8 +106,20 @@ impl SolutionWriter {
                     if self.multi {
                         rec.push(r.solution.to_string());
                     }
-                    let num = |v: f64| if v.is_finite() { format!("{v:e}") } else { String::new() };
-                    rec.extend([r.converged.to_string(), num(r.pos_err), num(r.rot_err), r.iterations.to_string(), r.status.clone()]);
+                    let num = |v: f64| {
+                        if v.is_finite() {
+                            format!("{v:e}")
+                        } else {
+                            String::new()
+                        }
+                    };
+                    rec.extend([
+                        r.converged.to_string(),
+                        num(r.pos_err),
+                        num(r.rot_err),
+                        r.iterations.to_string(),
+                        r.status.clone(),
+                    ]);
                     if r.q.is_empty() {
                         rec.extend((0..self.joints).map(|_| String::new()));
                     } else {
@@ -113,7 +146,13 @@ impl SolutionWriter {
             }
             Sink::Npy(buf, n) => {
                 for r in rows {
-                    buf.extend([r.solution as f64, r.converged as u8 as f64, r.pos_err, r.rot_err, r.iterations as f64]);
+                    buf.extend([
+                        r.solution as f64,
+                        r.converged as u8 as f64,
+                        r.pos_err,
+                        r.rot_err,
+                        r.iterations as f64,
+                    ]);
                     if r.q.is_empty() {
                         buf.extend((0..self.joints).map(|_| f64::NAN));
                     } else {
@@ -134,14 +173,16 @@ impl SolutionWriter {
             Sink::Jsonl(mut w) => w.flush().map_err(io)?,
             Sink::Npy(buf, n) => {
                 let cols = 5 + self.joints;
-                let mut header = format!("{{'descr': '<f8', 'fortran_order': False, 'shape': ({n}, {cols}), }}");
+                let mut header =
+                    format!("{{'descr': '<f8', 'fortran_order': False, 'shape': ({n}, {cols}), }}");
                 while (10 + header.len() + 1) % 64 != 0 {
                     header.push(' ');
                 }
                 header.push('\n');
                 let mut f = BufWriter::new(File::create(&self.partial).map_err(io)?);
                 f.write_all(b"\x93NUMPY\x01\x00").map_err(io)?;
-                f.write_all(&(header.len() as u16).to_le_bytes()).map_err(io)?;
+                f.write_all(&(header.len() as u16).to_le_bytes())
+                    .map_err(io)?;
                 f.write_all(header.as_bytes()).map_err(io)?;
                 for v in buf {
                     f.write_all(&v.to_le_bytes()).map_err(io)?;

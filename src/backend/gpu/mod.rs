@@ -166,8 +166,10 @@ impl Backend for GpuBackend {
             spec.words() as u64,
             spec.table_len() as u64,
         );
-        let max_binding =
-            self.limits.max_storage_buffer_binding_size.min(self.limits.max_buffer_size);
+        let max_binding = self
+            .limits
+            .max_storage_buffer_binding_size
+            .min(self.limits.max_buffer_size);
         let per_slot = (e * 4).max(m * words * 4).max(m * 8);
         let chunk = ((max_binding / per_slot) as usize).clamp(1, spec.problems());
         if (chunk as u64) * m > (u32::MAX as u64) / 2 {

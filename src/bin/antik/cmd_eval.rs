@@ -1,6 +1,6 @@
 //! `antik eval`.
 
-use crate::common::{make_backend, SolveArgs};
+use crate::common::{SolveArgs, make_backend};
 use antik::backend::BackendChoice;
 use antik::eval::eval;
 use antik::io::load_robot_with;
@@ -33,7 +33,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         anyhow::bail!("--poses must be at least 1");
     }
     let robots: Vec<String> = if a.robots.iter().any(|r| r == "all") {
-        antik::robot::builtin_names().iter().map(|s| s.to_string()).collect()
+        antik::robot::builtin_names()
+            .iter()
+            .map(|s| s.to_string())
+            .collect()
     } else {
         a.robots.clone()
     };
@@ -49,10 +52,22 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string_pretty(&reports)?);
         return Ok(());
     }
-    println!("{} random reachable poses per robot; tolerances {:e} (position), {:e} rad", a.poses, opts.pos_tol, opts.rot_tol);
+    println!(
+        "{} random reachable poses per robot; tolerances {:e} (position), {:e} rad",
+        a.poses, opts.pos_tol, opts.rot_tol
+    );
     println!(
         "{:<10} {:<14} {:>9} {:>10} {:>10} {:>10} {:>10} {:>7} {:>7} {:>10}",
-        "robot", "backend", "success", "pos p50", "pos p99", "rot p50", "rot p99", "it p50", "it p99", "poses/s"
+        "robot",
+        "backend",
+        "success",
+        "pos p50",
+        "pos p99",
+        "rot p50",
+        "rot p99",
+        "it p50",
+        "it p99",
+        "poses/s"
     );
     for r in &reports {
         println!(

@@ -1,6 +1,6 @@
 //! `antik solve`: many target poses in, joint solutions out.
 
-use crate::common::{make_backend, SolveArgs};
+use crate::common::{SolveArgs, make_backend};
 use antik::backend::BackendChoice;
 use antik::experiment::median;
 use antik::io::load_robot_with;
@@ -43,9 +43,17 @@ pub struct Args {
 }
 
 fn parse_fix(s: &str) -> anyhow::Result<(usize, f64)> {
-    let (j, v) = s.split_once('=').ok_or_else(|| anyhow::anyhow!("--fix `{s}`: expected J=V, for example 6=1.5708"))?;
-    let j: usize = j.trim().parse().map_err(|_| anyhow::anyhow!("--fix `{s}`: joint `{j}` is not a number"))?;
-    let v: f64 = v.trim().parse().map_err(|_| anyhow::anyhow!("--fix `{s}`: value `{v}` is not a number"))?;
+    let (j, v) = s
+        .split_once('=')
+        .ok_or_else(|| anyhow::anyhow!("--fix `{s}`: expected J=V, for example 6=1.5708"))?;
+    let j: usize = j
+        .trim()
+        .parse()
+        .map_err(|_| anyhow::anyhow!("--fix `{s}`: joint `{j}` is not a number"))?;
+    let v: f64 = v
+        .trim()
+        .parse()
+        .map_err(|_| anyhow::anyhow!("--fix `{s}`: value `{v}` is not a number"))?;
     Ok((j, v))
 }
 
@@ -55,7 +63,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         anyhow::bail!("--batch must be at least 1");
     }
     let chain = load_robot_with(&a.robot, a.solve.base.as_deref(), a.solve.tip.as_deref())?;
-    let fixed: Vec<(usize, f64)> = a.fix.iter().map(|s| parse_fix(s)).collect::<anyhow::Result<_>>()?;
+    let fixed: Vec<(usize, f64)> = a
+        .fix
+        .iter()
+        .map(|s| parse_fix(s))
+        .collect::<anyhow::Result<_>>()?;
     let free = chain.reduce(&fixed)?;
     let records = read_poses(&a.poses)?;
     let invalid = records.iter().filter(|r| r.pose.is_err()).count();
@@ -75,7 +87,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     } else {
         let b = indicatif::ProgressBar::new(records.len() as u64);
         b.set_style(
-            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} poses, {per_sec}, {msg}").unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} poses, {per_sec}, {msg}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
         b
     };
@@ -83,7 +96,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let (mut solved, mut ok) = (0usize, 0usize);
     let (mut pes, mut res) = (Vec::new(), Vec::new());
     for chunk in records.chunks(a.batch) {
-        let targets: Vec<_> = chunk.iter().filter_map(|r| r.pose.as_ref().ok().copied()).collect();
+        let targets: Vec<_> = chunk
+            .iter()
+            .filter_map(|r| r.pose.as_ref().ok().copied())
+            .collect();
         let outcomes = solve_batch(&free, &targets, &opts, backend.as_mut())?;
         let mut it = outcomes.into_iter();
         let mut rows = Vec::new();
@@ -115,7 +131,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                             pos_err: s.pos_err,
                             rot_err: s.rot_err,
                             iterations: o.iterations,
-                            status: if s.converged { "ok".into() } else { "no-solution".into() },
+                            status: if s.converged {
+                                "ok".into()
+                            } else {
+                                "no-solution".into()
+                            },
                             q: s.q.clone(),
                         });
                     }
@@ -124,12 +144,19 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
         writer.write(&rows)?;
         bar.inc(chunk.len() as u64);
-        bar.set_message(format!("{:.2}% converged", 100.0 * ok as f64 / solved.max(1) as f64));
+        bar.set_message(format!(
+            "{:.2}% converged",
+            100.0 * ok as f64 / solved.max(1) as f64
+        ));
     }
     writer.finish()?;
     bar.finish_and_clear();
     if solved == 0 {
-        anyhow::bail!("{}: every row is invalid; nothing was solved (the rows are in {})", a.poses.display(), a.out.display());
+        anyhow::bail!(
+            "{}: every row is invalid; nothing was solved (the rows are in {})",
+            a.poses.display(),
+            a.out.display()
+        );
     }
     let secs = t0.elapsed().as_secs_f64();
     if !a.quiet {
