@@ -109,7 +109,17 @@ fn solve_the_bundled_poses_and_bad_input() {
     let dir = std::env::temp_dir().join(format!("antik-solve-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("s.csv");
-    let (ok, _, err) = antik(&["solve", "--robot", "puma560", "--poses", "data/poses/puma560_1000.csv", "--out", out.to_str().unwrap(), "--backend", "cpu"]);
+    let (ok, _, err) = antik(&[
+        "solve",
+        "--robot",
+        "puma560",
+        "--poses",
+        "data/poses/puma560_1000.csv",
+        "--out",
+        out.to_str().unwrap(),
+        "--backend",
+        "cpu",
+    ]);
     assert!(ok, "{err}");
     assert!(err.contains("1000/1000 converged"), "{err}");
     let text = std::fs::read_to_string(&out).unwrap();
@@ -118,27 +128,136 @@ fn solve_the_bundled_poses_and_bad_input() {
 
     // A bad row fails alone; the others are solved.
     let poses = dir.join("p.csv");
-    std::fs::write(&poses, "x,y,z,qw,qx,qy,qz\n0.4521,-0.15005,1.1038,1,0,0,0\n0.1,zz,0.3,1,0,0,0\n").unwrap();
+    std::fs::write(
+        &poses,
+        "x,y,z,qw,qx,qy,qz\n0.4521,-0.15005,1.1038,1,0,0,0\n0.1,zz,0.3,1,0,0,0\n",
+    )
+    .unwrap();
     let out2 = dir.join("s2.csv");
-    let (ok, _, err) = antik(&["solve", "--robot", "puma560", "--poses", poses.to_str().unwrap(), "--out", out2.to_str().unwrap(), "--backend", "cpu"]);
+    let (ok, _, err) = antik(&[
+        "solve",
+        "--robot",
+        "puma560",
+        "--poses",
+        poses.to_str().unwrap(),
+        "--out",
+        out2.to_str().unwrap(),
+        "--backend",
+        "cpu",
+    ]);
     assert!(ok, "{err}");
     assert!(err.contains("row 2, column `y`"), "{err}");
     let text = std::fs::read_to_string(&out2).unwrap();
-    assert!(text.contains("1,false,,,0,\"invalid: row 2, column `y`"), "{text}");
-    let (ok, _, err) = antik(&["solve", "--robot", "puma560", "--poses", poses.to_str().unwrap(), "--out", out2.to_str().unwrap(), "--strict"]);
+    assert!(
+        text.contains("1,false,,,0,\"invalid: row 2, column `y`"),
+        "{text}"
+    );
+    let (ok, _, err) = antik(&[
+        "solve",
+        "--robot",
+        "puma560",
+        "--poses",
+        poses.to_str().unwrap(),
+        "--out",
+        out2.to_str().unwrap(),
+        "--strict",
+    ]);
     assert!(!ok && err.contains("--strict"), "{err}");
 
     // File-level problems abort and leave no output.
     std::fs::write(&poses, "a,b,c\n1,2,3\n").unwrap();
     let out3 = dir.join("s3.csv");
-    fails_with(&["solve", "--robot", "puma560", "--poses", poses.to_str().unwrap(), "--out", out3.to_str().unwrap()], &["p.csv", "no pose columns"]);
+    fails_with(
+        &[
+            "solve",
+            "--robot",
+            "puma560",
+            "--poses",
+            poses.to_str().unwrap(),
+            "--out",
+            out3.to_str().unwrap(),
+        ],
+        &["p.csv", "no pose columns"],
+    );
     assert!(!out3.exists());
-    fails_with(&["solve", "--robot", "puma560", "--poses", "nope.csv", "--out", out3.to_str().unwrap()], &["nope.csv"]);
-    fails_with(&["solve", "--robot", "puma560", "--poses", "data/poses/puma560_1000.csv", "--out", out3.to_str().unwrap(), "--fix", "9=0"], &["fix", "1..=6"]);
-    fails_with(&["solve", "--robot", "puma560", "--poses", "data/poses/puma560_1000.csv", "--out", out3.to_str().unwrap(), "--fix", "x"], &["J=V"]);
-    fails_with(&["solve", "--robot", "puma560", "--poses", "data/poses/puma560_1000.csv", "--out", out3.to_str().unwrap(), "--pos-tol", "0"], &["pos-tol"]);
-    fails_with(&["solve", "--robot", "puma560", "--poses", "data/poses/puma560_1000.csv", "--out", dir.join("s.xlsx").to_str().unwrap()], &["xlsx"]);
-    fails_with(&["solve", "--robot", "x.urdf", "--poses", "data/poses/puma560_1000.csv", "--out", out3.to_str().unwrap()], &["x.urdf"]);
+    fails_with(
+        &[
+            "solve",
+            "--robot",
+            "puma560",
+            "--poses",
+            "nope.csv",
+            "--out",
+            out3.to_str().unwrap(),
+        ],
+        &["nope.csv"],
+    );
+    fails_with(
+        &[
+            "solve",
+            "--robot",
+            "puma560",
+            "--poses",
+            "data/poses/puma560_1000.csv",
+            "--out",
+            out3.to_str().unwrap(),
+            "--fix",
+            "9=0",
+        ],
+        &["fix", "1..=6"],
+    );
+    fails_with(
+        &[
+            "solve",
+            "--robot",
+            "puma560",
+            "--poses",
+            "data/poses/puma560_1000.csv",
+            "--out",
+            out3.to_str().unwrap(),
+            "--fix",
+            "x",
+        ],
+        &["J=V"],
+    );
+    fails_with(
+        &[
+            "solve",
+            "--robot",
+            "puma560",
+            "--poses",
+            "data/poses/puma560_1000.csv",
+            "--out",
+            out3.to_str().unwrap(),
+            "--pos-tol",
+            "0",
+        ],
+        &["pos-tol"],
+    );
+    fails_with(
+        &[
+            "solve",
+            "--robot",
+            "puma560",
+            "--poses",
+            "data/poses/puma560_1000.csv",
+            "--out",
+            dir.join("s.xlsx").to_str().unwrap(),
+        ],
+        &["xlsx"],
+    );
+    fails_with(
+        &[
+            "solve",
+            "--robot",
+            "x.urdf",
+            "--poses",
+            "data/poses/puma560_1000.csv",
+            "--out",
+            out3.to_str().unwrap(),
+        ],
+        &["x.urdf"],
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 
