@@ -10,8 +10,10 @@ use proptest::prelude::*;
 
 proptest! {
     #[test]
-    fn paper_encoding_round_trips_within_one_step(x in -9.9999f64..9.9999, d in 3usize..=7) {
+    fn paper_encoding_round_trips_within_one_step(t in -1.0f64..=1.0, d in 2usize..=7) {
         let c = Codec::new(EncodingKind::Paper, d, vec![[-10.0, 10.0]]).unwrap();
+        // The grid spans ±(10 − step): D0.D1… with d − 1 magnitude digits.
+        let x = t * (10.0 - c.step(0));
         let back = c.decode(&c.encode(&[x]))[0];
         prop_assert!((back - x).abs() <= c.step(0) * 0.5 + 1e-12, "{} -> {}", x, back);
     }
