@@ -19,7 +19,7 @@ struct Params {
     seed: u32,
     encoding: u32,     // 0 paper, 1 range, 2 gray
     model: u32,        // 0 edges, 1 positional
-    table_len: u32,    // columns * 100
+    table_len: u32,    // columns * 100 (edges) or columns * 10 (positional)
     row_stride: u32,   // threads per row of the 2-D dispatch grid
 }
 
@@ -178,8 +178,9 @@ fn walk(@builtin(global_invocation_id) gid: vec3<u32>) {
         var sign = 0u;
         var flip = 0u;
         for (var j = 0u; j < d; j++) {
-            let row = select(prev, 0u, params.model == 1u);
-            let digit = draw_digit(table + col * 100u + row * 10u, column_bits(key, col));
+            // Edges: a 10×10 block per column, row = previous digit; positional: one row.
+            let row_base = select(col * 100u + prev * 10u, col * 10u, params.model == 1u);
+            let digit = draw_digit(table + row_base, column_bits(key, col));
             word = word | (digit << (4u * (col % 8u)));
             if col % 8u == 7u {
                 paths[out + col / 8u] = word;

@@ -151,3 +151,36 @@ fn gpu_and_cpu_reach_the_same_solutions() {
         }
     }
 }
+
+#[test]
+fn interleaved_lanes_equal_single_ant_walks() {
+    use antik::colony::rng::ant_key;
+    use antik::colony::walk::{walk_ant, walk_ants};
+    for params in [
+        ColonyParams::paper_sync(),
+        ColonyParams::tuned(),
+        ColonyParams {
+            relative: true,
+            ..ColonyParams::tuned()
+        },
+    ] {
+        let c = colony_for("panda", 2, params);
+        let spec = c.spec();
+        let pher = random_pheromone(spec.table_len() * 2, 9);
+        let words = spec.words();
+        for p in 0..2usize {
+            let table = &pher[p * spec.table_len()..(p + 1) * spec.table_len()];
+            let keys = [0u32, 1, 2, 3].map(|a| ant_key(spec.seed, p as u32, 5, a));
+            let mut paths = vec![0u32; 4 * words];
+            let mut res = [(0.0f32, 0.0f32); 4];
+            walk_ants::<4>(spec, table, &spec.targets[p], keys, &mut paths, &mut res);
+            for l in 0..4 {
+                let mut one = vec![0u32; words];
+                let r = walk_ant(spec, table, &spec.targets[p], keys[l], &mut one);
+                assert_eq!(&paths[l * words..(l + 1) * words], &one[..]);
+                assert_eq!(res[l].0.to_bits(), r.0.to_bits());
+                assert_eq!(res[l].1.to_bits(), r.1.to_bits());
+            }
+        }
+    }
+}

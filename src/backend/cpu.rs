@@ -4,7 +4,7 @@
 use super::{Backend, BackendInfo, WalkOutput, WalkTiming};
 use crate::colony::WalkSpec;
 use crate::colony::rng::ant_key;
-use crate::colony::walk::walk_ant;
+use crate::colony::walk::{walk_ant, walk_ants};
 use crate::error::{Error, Result};
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -52,20 +52,50 @@ impl Backend for CpuBackend {
         let t0 = Instant::now();
         let (m, words, e) = (spec.ants, spec.words(), spec.table_len());
         out.resize(active.len(), m, words);
-        // One task per ant; rayon splits them over the cores.
+        // Tasks of LANES ants of one problem, walked side by side; rayon splits the
+        // tasks over the cores.
+        const LANES: usize = 4;
+        let groups = m.div_ceil(LANES);
         out.paths
-            .par_chunks_mut(words)
-            .zip(out.f.par_iter_mut().zip(out.err.par_iter_mut()))
-            .enumerate()
-            .with_min_len(64)
-            .for_each(|(i, (path, (f, err)))| {
-                let (slot, a) = (i / m, i % m);
-                let p = active[slot] as usize;
+            .par_chunks_mut(m * words)
+            .zip(out.f.par_chunks_mut(m).zip(out.err.par_chunks_mut(m)))
+            .zip(active.par_iter())
+            .with_min_len(4)
+            .for_each(|((paths, (fs, errs)), &p)| {
+                let p = p as usize;
                 let table = &pheromone[p * e..(p + 1) * e];
-                let key = ant_key(spec.seed, p as u32, iteration, a as u32);
-                let (ff, ee) = walk_ant(spec, table, &spec.targets[p], key, path);
-                *f = ff;
-                *err = ee;
+                let target = &spec.targets[p];
+                let key = |a: usize| ant_key(spec.seed, p as u32, iteration, a as u32);
+                for g in 0..groups {
+                    let a0 = g * LANES;
+                    if a0 + LANES <= m {
+                        let keys = [key(a0), key(a0 + 1), key(a0 + 2), key(a0 + 3)];
+                        let mut res = [(0.0f32, 0.0f32); LANES];
+                        walk_ants::<LANES>(
+                            spec,
+                            table,
+                            target,
+                            keys,
+                            &mut paths[a0 * words..(a0 + LANES) * words],
+                            &mut res,
+                        );
+                        for l in 0..LANES {
+                            (fs[a0 + l], errs[a0 + l]) = res[l];
+                        }
+                    } else {
+                        for a in a0..m {
+                            let (f, err) = walk_ant(
+                                spec,
+                                table,
+                                target,
+                                key(a),
+                                &mut paths[a * words..(a + 1) * words],
+                            );
+                            fs[a] = f;
+                            errs[a] = err;
+                        }
+                    }
+                }
             });
         Ok(WalkTiming {
             kernel: t0.elapsed(),

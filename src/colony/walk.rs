@@ -10,8 +10,14 @@ use crate::problem::norm1_f32;
 use crate::robot::JointKind;
 use crate::robot::chain::apply_motion32;
 
-/// Pheromone values per column block: a 10×10 matrix (row = previous digit).
-pub const BLOCK: usize = 100;
+/// Pheromone values of one column with edge pheromone: a 10×10 matrix (row = the
+/// previous digit). With positional pheromone a column has one row of 10.
+pub const fn block(model: PheromoneModel) -> usize {
+    match model {
+        PheromoneModel::Edges => 100,
+        PheromoneModel::Positional => 10,
+    }
+}
 
 /// Everything about a batch that stays fixed over its iterations.
 #[derive(Clone, Debug)]
@@ -51,7 +57,7 @@ impl WalkSpec {
     }
     /// Pheromone values per problem.
     pub fn table_len(&self) -> usize {
-        self.columns() * BLOCK
+        self.columns() * block(self.pheromone)
     }
     /// Number of problems.
     pub fn problems(&self) -> usize {
@@ -62,11 +68,10 @@ impl WalkSpec {
 /// Index of the pheromone on the move into column `c` from digit `prev`, to digit `r`.
 #[inline(always)]
 pub fn edge_index(model: PheromoneModel, c: usize, prev: u32, r: u32) -> usize {
-    let row = match model {
-        PheromoneModel::Edges => prev as usize,
-        PheromoneModel::Positional => 0,
-    };
-    c * BLOCK + row * 10 + r as usize
+    match model {
+        PheromoneModel::Edges => c * 100 + prev as usize * 10 + r as usize,
+        PheromoneModel::Positional => c * 10 + r as usize,
+    }
 }
 
 /// Cumulative sums of a row of 10 pheromone values, by a fixed shallow tree (depth 4
@@ -183,4 +188,117 @@ pub fn path_digit(path: &[u32], c: usize) -> u32 {
 /// Unpacks a whole path.
 pub fn unpack_path(path: &[u32], columns: usize) -> Vec<u8> {
     (0..columns).map(|c| path_digit(path, c) as u8).collect()
+}
+
+/// Walks `L` ants of one problem side by side (keys `keys`, packed paths into
+/// `paths`, `L·words` long), operation for operation as [`walk_ant`] in each lane, so
+/// the results are bit-identical; interleaving the lanes' dependency chains lets the
+/// CPU overlap them.
+#[inline]
+pub fn walk_ants<const L: usize>(
+    spec: &WalkSpec,
+    table: &[f32],
+    target: &Iso32,
+    keys: [u32; L],
+    paths: &mut [u32],
+    out: &mut [(f32, f32)],
+) {
+    match (spec.encoding, spec.pheromone) {
+        (EncodingKind::Gray, PheromoneModel::Positional) => {
+            lanes::<L, 2, true>(spec, table, target, keys, paths, out)
+        }
+        (EncodingKind::Gray, PheromoneModel::Edges) => {
+            lanes::<L, 2, false>(spec, table, target, keys, paths, out)
+        }
+        (EncodingKind::Range, PheromoneModel::Positional) => {
+            lanes::<L, 1, true>(spec, table, target, keys, paths, out)
+        }
+        (EncodingKind::Range, PheromoneModel::Edges) => {
+            lanes::<L, 1, false>(spec, table, target, keys, paths, out)
+        }
+        (EncodingKind::Paper, PheromoneModel::Positional) => {
+            lanes::<L, 0, true>(spec, table, target, keys, paths, out)
+        }
+        (EncodingKind::Paper, PheromoneModel::Edges) => {
+            lanes::<L, 0, false>(spec, table, target, keys, paths, out)
+        }
+    }
+}
+
+#[inline(always)]
+fn lanes<const L: usize, const ENC: u8, const POS: bool>(
+    spec: &WalkSpec,
+    table: &[f32],
+    target: &Iso32,
+    keys: [u32; L],
+    paths: &mut [u32],
+    out: &mut [(f32, f32)],
+) {
+    let (n, d, words) = (spec.n(), spec.d, spec.words());
+    let mut prev = [0u32; L];
+    let mut x = [[0.0f32; MAX_VARS]; L];
+    let mut word = [0u32; L];
+    let mut col = 0usize;
+    for k in 0..n {
+        let mut mag = [0u32; L];
+        let mut sign = [0u32; L];
+        let mut flip = [0u32; L];
+        for i in 0..d {
+            for l in 0..L {
+                let base = if POS {
+                    col * 10
+                } else {
+                    col * 100 + prev[l] as usize * 10
+                };
+                let row: &[f32; 10] = table[base..base + 10].try_into().expect("row of 10");
+                let digit = draw_digit(row, column_bits(keys[l], col as u32));
+                word[l] |= digit << (4 * (col % 8));
+                match ENC {
+                    0 if i == 0 => sign[l] = digit,
+                    2 => mag[l] = mag[l] * 10 + gray_digit(digit, &mut flip[l]),
+                    _ => mag[l] = mag[l] * 10 + digit,
+                }
+                prev[l] = digit;
+            }
+            if col % 8 == 7 {
+                for l in 0..L {
+                    paths[l * words + col / 8] = word[l];
+                    word[l] = 0;
+                }
+            }
+            col += 1;
+        }
+        for l in 0..L {
+            x[l][k] = decode32(spec.encoding, &spec.vars[k], mag[l], sign[l]);
+        }
+    }
+    if col % 8 != 0 {
+        for l in 0..L {
+            paths[l * words + col / 8] = word[l];
+        }
+    }
+    let mut in_limits = [0u32; L];
+    for l in 0..L {
+        for k in (1..n).rev() {
+            let v = &spec.vars[k];
+            if v.rel != 0.0 {
+                x[l][k] = v.rel * (x[l][k] - x[l][k - 1]);
+            }
+        }
+        for k in 0..n {
+            let v = &spec.vars[k];
+            in_limits[l] += (x[l][k] >= v.lim_lo && x[l][k] <= v.lim_hi) as u32;
+        }
+    }
+    let mut t = [spec.fixed32[0]; L];
+    for k in 0..n {
+        for l in 0..L {
+            apply_motion32(&mut t[l], spec.kinds[k], x[l][k]);
+            t[l] = t[l].mul(&spec.fixed32[k + 1]);
+        }
+    }
+    for l in 0..L {
+        let err = norm1_f32(&t[l], target);
+        out[l] = (1.0 / (1.0 + err) + in_limits[l] as f32, err);
+    }
 }
