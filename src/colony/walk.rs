@@ -272,7 +272,7 @@ fn lanes<const L: usize, const ENC: u8, const POS: bool>(
             x[l][k] = decode32(spec.encoding, &spec.vars[k], mag[l], sign[l]);
         }
     }
-    if col % 8 != 0 {
+    if !col.is_multiple_of(8) {
         for l in 0..L {
             paths[l * words + col / 8] = word[l];
         }
