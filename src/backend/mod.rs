@@ -91,19 +91,22 @@ pub enum BackendChoice {
     Cpu,
     /// The wgpu/WGSL backend; an error when no adapter exists.
     Gpu,
-    /// A GPU adapter if wgpu finds one, else the CPU.
+    /// A hardware GPU adapter if wgpu finds one, else the CPU.
     Auto,
 }
 
-/// Creates the backend asked for. `auto` falls back to the CPU when no GPU adapter
-/// exists; the returned info says which was taken.
+/// Creates the backend asked for. `auto` takes a hardware GPU adapter and falls back
+/// to the CPU when there is none (or only a software one); the returned info says
+/// which was taken.
 pub fn create(choice: BackendChoice) -> Result<Box<dyn Backend>> {
     match choice {
         BackendChoice::Cpu => Ok(Box::new(CpuBackend::new())),
         BackendChoice::Gpu => Ok(Box::new(gpu::GpuBackend::new()?)),
+        // A software adapter (device type Cpu, such as Mesa's lavapipe) runs the kernel
+        // on the same cores as the CPU backend, only slower: auto takes the CPU then.
         BackendChoice::Auto => match gpu::GpuBackend::new() {
-            Ok(g) => Ok(Box::new(g)),
-            Err(_) => Ok(Box::new(CpuBackend::new())),
+            Ok(g) if g.info().device_type != "Cpu" => Ok(Box::new(g)),
+            _ => Ok(Box::new(CpuBackend::new())),
         },
     }
 }
