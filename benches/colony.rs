@@ -25,12 +25,15 @@ fn paper_run(c: &mut Criterion) {
     g.finish();
 }
 
+/// A PUMA 560 batch with `tuned` at the paper's 20 ants a group.
 fn colony(p: usize) -> Colony {
     let chain = builtin("puma560").unwrap();
     let targets = random_targets(&chain, p, 3);
     Colony::new(
         ColonyParams {
             max_iter: 1_000_000_000,
+            ants: 20,
+            rank: 3,
             ..ColonyParams::tuned()
         },
         chain.reduce(&[]).unwrap(),
@@ -56,7 +59,7 @@ fn walk_step(c: &mut Criterion) {
             let pher: Vec<f32> = (0..p).flat_map(|i| col.pheromone(i).to_vec()).collect();
             let active: Vec<u32> = (0..p as u32).collect();
             let mut out = WalkOutput::default();
-            g.throughput(Throughput::Elements((p * 20) as u64));
+            g.throughput(Throughput::Elements((p * col.spec().ants) as u64));
             g.bench_with_input(BenchmarkId::new(*name, p), &p, |b, _| {
                 b.iter(|| backend.walk(&pher, &active, 1, &mut out).unwrap())
             });
