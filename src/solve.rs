@@ -154,6 +154,37 @@ struct Work {
     done: bool,
 }
 
+impl Work {
+    /// Refines from `x0`; keeps the result as the best attempt if it is, and as a
+    /// solution if it converged and is distinct from those found.
+    fn try_start(
+        &mut self,
+        chain: &FreeChain,
+        target: &Iso,
+        x0: &[f64],
+        lm: &LmOptions,
+        opts: &SolveOptions,
+    ) {
+        let r = refine(chain, target, x0, lm);
+        self.lm_iterations += r.iterations;
+        if self
+            .best
+            .as_ref()
+            .is_none_or(|b| score(&r, opts) < score(b, opts))
+        {
+            self.best = Some(r.clone());
+        }
+        if r.converged
+            && self
+                .sols
+                .iter()
+                .all(|q| joint_distance(chain, &q.x, &r.x) > opts.distinct)
+        {
+            self.sols.push(r);
+        }
+    }
+}
+
 fn score(r: &Refined, o: &SolveOptions) -> f64 {
     r.pos_err / o.pos_tol + r.rot_err / o.rot_tol
 }
@@ -231,21 +262,7 @@ pub fn solve_batch(
                     }
                     tried.push(path);
                     let x0 = codec.decode(&unpack_path(path, columns));
-                    let r = refine(chain, target, &x0, &lm);
-                    w.lm_iterations += r.iterations;
-                    if w.best
-                        .as_ref()
-                        .is_none_or(|b| score(&r, opts) < score(b, opts))
-                    {
-                        w.best = Some(r.clone());
-                    }
-                    if r.converged
-                        && w.sols
-                            .iter()
-                            .all(|q| joint_distance(chain, &q.x, &r.x) > opts.distinct)
-                    {
-                        w.sols.push(r);
-                    }
+                    w.try_start(chain, target, &x0, &lm, opts);
                 }
                 // Restarts from uniformly random in-limit joints, seeded by (seed, pose, iteration).
                 for r in 0..opts.restarts {
@@ -265,21 +282,7 @@ pub fn solve_batch(
                             lo + (hi - lo) * (h as f64 / u32::MAX as f64)
                         })
                         .collect();
-                    let r = refine(chain, target, &x0, &lm);
-                    w.lm_iterations += r.iterations;
-                    if w.best
-                        .as_ref()
-                        .is_none_or(|b| score(&r, opts) < score(b, opts))
-                    {
-                        w.best = Some(r.clone());
-                    }
-                    if r.converged
-                        && w.sols
-                            .iter()
-                            .all(|q| joint_distance(chain, &q.x, &r.x) > opts.distinct)
-                    {
-                        w.sols.push(r);
-                    }
+                    w.try_start(chain, target, &x0, &lm, opts);
                 }
                 w.done = w.sols.len() >= opts.solutions;
                 w.iterations = it;
