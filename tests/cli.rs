@@ -270,3 +270,23 @@ fn eval_reports_json() {
     assert!(v[0]["success"].as_f64().unwrap() >= 0.98);
     assert!(v[0]["poses_per_s"].as_f64().unwrap() > 0.0);
 }
+
+#[test]
+fn gpu_without_an_adapter_is_a_clear_error_and_auto_falls_back() {
+    // No Metal on this platform: wgpu finds no adapter.
+    let run = |backend: &str| {
+        Command::new(env!("CARGO_BIN_EXE_antik"))
+            .args(["eval", "--robot", "ur5", "--poses", "5", "--backend", backend])
+            .env("WGPU_BACKEND", "metal")
+            .output()
+            .unwrap()
+    };
+    let gpu = run("gpu");
+    let err = String::from_utf8_lossy(&gpu.stderr);
+    assert!(!gpu.status.success());
+    assert!(err.contains("no GPU adapter") && err.contains("--backend cpu") && !err.contains("panicked"), "{err}");
+    let auto = run("auto");
+    let err = String::from_utf8_lossy(&auto.stderr);
+    assert!(auto.status.success(), "{err}");
+    assert!(err.contains("using cpu backend"), "{err}");
+}
