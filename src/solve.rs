@@ -249,8 +249,9 @@ pub fn solve_batch(
                 };
                 // This slot's ants, best F first; distinct paths only.
                 let fs = &out.f[s * m..(s + 1) * m];
+                let errs = &out.err[s * m..(s + 1) * m];
                 let mut order: Vec<usize> = (0..m).collect();
-                order.sort_by(|&a, &b| fs[b].total_cmp(&fs[a]).then(a.cmp(&b)));
+                order.sort_by(|&a, &b| crate::colony::solver::rank_order(fs[a], errs[a], fs[b], errs[b]).then(a.cmp(&b)));
                 let mut tried: Vec<&[u32]> = Vec::new();
                 for &a in &order {
                     if tried.len() >= starts || w.sols.len() >= opts.solutions {

@@ -45,6 +45,27 @@ pub struct StopRule {
     pub stall: Option<usize>,
 }
 
+/// The number of joints inside their limits, `Σ C_i`, recovered from F and the error
+/// (F = 1/(1 + err) + Σ C_i).
+#[inline]
+pub fn in_limits(f: f32, err: f32) -> i32 {
+    (f - 1.0 / (1.0 + err)).round() as i32
+}
+
+/// Whether ant a is better than ant b: higher F, compared as (Σ C_i, then smaller
+/// error). That orders exactly as F does in real arithmetic, without f32's rounding of
+/// F near n + 1, where the bonus leaves the error few bits.
+#[inline]
+pub fn better(fa: f32, ea: f32, fb: f32, eb: f32) -> bool {
+    rank_order(fa, ea, fb, eb) == std::cmp::Ordering::Less
+}
+
+/// Ordering of ants, best first (see [`better`]).
+#[inline]
+pub fn rank_order(fa: f32, ea: f32, fb: f32, eb: f32) -> std::cmp::Ordering {
+    in_limits(fb, eb).cmp(&in_limits(fa, ea)).then(ea.total_cmp(&eb))
+}
+
 /// One problem's state.
 #[derive(Clone, Debug)]
 pub struct ProblemState {
@@ -367,13 +388,13 @@ impl Colony {
                 }
                 let mut g = 0;
                 for a in 1..m {
-                    if fs[a] > fs[g] {
+                    if better(fs[a], errs[a], fs[g], errs[g]) {
                         g = a;
                     }
                 }
                 let group = &paths[g * words..(g + 1) * words];
                 state.iterations = it;
-                if fs[g] > state.best_f {
+                if state.best_f == f32::NEG_INFINITY || better(fs[g], errs[g], state.best_f, state.best_err) {
                     state.best_f = fs[g];
                     state.best_err = errs[g];
                     state.best_iter = it;
@@ -384,7 +405,7 @@ impl Colony {
                 // group gets Q·(k − r)/(k + 1), r = 1..k−1, before the best's own update.
                 if params.rank > 1 {
                     let mut order: Vec<usize> = (0..m).collect();
-                    order.sort_by(|&a, &b| fs[b].total_cmp(&fs[a]).then(a.cmp(&b)));
+                    order.sort_by(|&a, &b| rank_order(fs[a], errs[a], fs[b], errs[b]).then(a.cmp(&b)));
                     for (r, &a) in order.iter().enumerate().skip(1).take(params.rank - 1) {
                         let w = (params.rank - r) as f32 / (params.rank + 1) as f32;
                         rule.deposit(table, &paths[a * words..(a + 1) * words], q * w);
