@@ -90,7 +90,7 @@ pub fn convergence_svg(path: &str, title: &str, curves: &[Vec<f64>]) -> Result<(
 
 /// The Q(NC, F) surface of a controller as a heat map.
 pub fn fuzzy_svg(path: &str, fuzzy: &FuzzyQ) -> Result<()> {
-    let (nx, ny) = (100usize, 100usize);
+    let (nx, ny) = (64usize, 64usize);
     let (xmax, ymax) = (fuzzy.max_iter(), fuzzy.f_max());
     let root = SVGBackend::new(path, (820, 640)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| plot_err(path, e))?;
