@@ -41,6 +41,9 @@ pub struct SolveOptions {
     pub lm_iter: usize,
     /// LM restarts from random joint values at each refinement round.
     pub restarts: usize,
+    /// With `solutions > 1`: stop a pose that has at least one solution after this many
+    /// refinement rounds in a row without a new one.
+    pub patience: usize,
     /// Seed.
     pub seed: u64,
 }
@@ -65,6 +68,7 @@ impl SolveOptions {
             distinct: 1e-3,
             lm_iter: 100,
             restarts: 4,
+            patience: 3,
             seed: 1,
         }
     }
@@ -151,6 +155,8 @@ struct Work {
     best: Option<Refined>,
     lm_iterations: usize,
     iterations: usize,
+    /// Refinement rounds in a row that found no new solution.
+    barren: usize,
     done: bool,
 }
 
@@ -245,8 +251,10 @@ pub fn solve_batch(
                     sols: work[p].sols.clone(),
                     best: work[p].best.clone(),
                     lm_iterations: work[p].lm_iterations,
+                    barren: work[p].barren,
                     ..Work::default()
                 };
+                let found_before = w.sols.len();
                 // This slot's ants, best F first; distinct paths only.
                 let fs = &out.f[s * m..(s + 1) * m];
                 let errs = &out.err[s * m..(s + 1) * m];
@@ -285,7 +293,10 @@ pub fn solve_batch(
                         .collect();
                     w.try_start(chain, target, &x0, &lm, opts);
                 }
-                w.done = w.sols.len() >= opts.solutions;
+                w.barren = if w.sols.len() > found_before { 0 } else { w.barren + 1 };
+                // Done with all K, or with at least one and `patience` rounds in a row
+                // without a new branch (the arm may have fewer than K).
+                w.done = w.sols.len() >= opts.solutions || (!w.sols.is_empty() && w.barren >= opts.patience);
                 w.iterations = it;
                 (p, w)
             })
