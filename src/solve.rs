@@ -259,7 +259,10 @@ pub fn solve_batch(
                 let fs = &out.f[s * m..(s + 1) * m];
                 let errs = &out.err[s * m..(s + 1) * m];
                 let mut order: Vec<usize> = (0..m).collect();
-                order.sort_by(|&a, &b| crate::colony::solver::rank_order(fs[a], errs[a], fs[b], errs[b]).then(a.cmp(&b)));
+                order.sort_by(|&a, &b| {
+                    crate::colony::solver::rank_order(fs[a], errs[a], fs[b], errs[b])
+                        .then(a.cmp(&b))
+                });
                 let mut tried: Vec<&[u32]> = Vec::new();
                 for &a in &order {
                     if tried.len() >= starts || w.sols.len() >= opts.solutions {
@@ -293,10 +296,15 @@ pub fn solve_batch(
                         .collect();
                     w.try_start(chain, target, &x0, &lm, opts);
                 }
-                w.barren = if w.sols.len() > found_before { 0 } else { w.barren + 1 };
+                w.barren = if w.sols.len() > found_before {
+                    0
+                } else {
+                    w.barren + 1
+                };
                 // Done with all K, or with at least one and `patience` rounds in a row
                 // without a new branch (the arm may have fewer than K).
-                w.done = w.sols.len() >= opts.solutions || (!w.sols.is_empty() && w.barren >= opts.patience);
+                w.done = w.sols.len() >= opts.solutions
+                    || (!w.sols.is_empty() && w.barren >= opts.patience);
                 w.iterations = it;
                 (p, w)
             })

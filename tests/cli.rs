@@ -276,7 +276,15 @@ fn gpu_without_an_adapter_is_a_clear_error_and_auto_falls_back() {
     // No Metal on this platform: wgpu finds no adapter.
     let run = |backend: &str| {
         Command::new(env!("CARGO_BIN_EXE_antik"))
-            .args(["eval", "--robot", "ur5", "--poses", "5", "--backend", backend])
+            .args([
+                "eval",
+                "--robot",
+                "ur5",
+                "--poses",
+                "5",
+                "--backend",
+                backend,
+            ])
             .env("WGPU_BACKEND", "metal")
             .output()
             .unwrap()
@@ -284,9 +292,40 @@ fn gpu_without_an_adapter_is_a_clear_error_and_auto_falls_back() {
     let gpu = run("gpu");
     let err = String::from_utf8_lossy(&gpu.stderr);
     assert!(!gpu.status.success());
-    assert!(err.contains("no GPU adapter") && err.contains("--backend cpu") && !err.contains("panicked"), "{err}");
+    assert!(
+        err.contains("no GPU adapter")
+            && err.contains("--backend cpu")
+            && !err.contains("panicked"),
+        "{err}"
+    );
     let auto = run("auto");
     let err = String::from_utf8_lossy(&auto.stderr);
     assert!(auto.status.success(), "{err}");
     assert!(err.contains("using cpu backend"), "{err}");
+}
+
+#[test]
+fn bench_reports_the_time_split() {
+    let (ok, out, err) = antik(&[
+        "bench",
+        "--problems",
+        "20",
+        "--iters",
+        "3",
+        "--repeat",
+        "1",
+        "--backend",
+        "cpu",
+        "--json",
+    ]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let r = &v[0];
+    assert_eq!(r["problems"], 20);
+    assert!(r["walks_per_s"].as_f64().unwrap() > 0.0);
+    for k in ["walk", "upload", "readback", "host"] {
+        assert!(r["split"][k].is_object(), "{k}");
+    }
+    fails_with(&["bench", "--preset", "paper"], &["synchronous"]);
+    fails_with(&["bench", "--walk", "sequential"], &["synchronous"]);
 }

@@ -63,7 +63,9 @@ pub fn better(fa: f32, ea: f32, fb: f32, eb: f32) -> bool {
 /// Ordering of ants, best first (see [`better`]).
 #[inline]
 pub fn rank_order(fa: f32, ea: f32, fb: f32, eb: f32) -> std::cmp::Ordering {
-    in_limits(fb, eb).cmp(&in_limits(fa, ea)).then(ea.total_cmp(&eb))
+    in_limits(fb, eb)
+        .cmp(&in_limits(fa, ea))
+        .then(ea.total_cmp(&eb))
 }
 
 /// One problem's state.
@@ -394,7 +396,9 @@ impl Colony {
                 }
                 let group = &paths[g * words..(g + 1) * words];
                 state.iterations = it;
-                if state.best_f == f32::NEG_INFINITY || better(fs[g], errs[g], state.best_f, state.best_err) {
+                if state.best_f == f32::NEG_INFINITY
+                    || better(fs[g], errs[g], state.best_f, state.best_err)
+                {
                     state.best_f = fs[g];
                     state.best_err = errs[g];
                     state.best_iter = it;
@@ -405,7 +409,9 @@ impl Colony {
                 // group gets Q·(k − r)/(k + 1), r = 1..k−1, before the best's own update.
                 if params.rank > 1 {
                     let mut order: Vec<usize> = (0..m).collect();
-                    order.sort_by(|&a, &b| rank_order(fs[a], errs[a], fs[b], errs[b]).then(a.cmp(&b)));
+                    order.sort_by(|&a, &b| {
+                        rank_order(fs[a], errs[a], fs[b], errs[b]).then(a.cmp(&b))
+                    });
                     for (r, &a) in order.iter().enumerate().skip(1).take(params.rank - 1) {
                         let w = (params.rank - r) as f32 / (params.rank + 1) as f32;
                         rule.deposit(table, &paths[a * words..(a + 1) * words], q * w);

@@ -34,11 +34,8 @@ pub struct Args {
     colony: ColonyArgs,
 }
 
-pub fn run(mut a: Args) -> anyhow::Result<()> {
-    if a.colony.preset == "paper" {
-        a.colony.preset = "tuned".into();
-    }
-    let params = a.colony.params()?;
+pub fn run(a: Args) -> anyhow::Result<()> {
+    let params = a.colony.params("tuned")?;
     if params.walk == Walk::Sequential {
         anyhow::bail!(
             "bench compares backends, which run synchronous walks; pick a synchronous preset or --walk synchronous"

@@ -28,7 +28,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let params = a.colony.params()?;
+    let params = a.colony.params("paper")?;
     if params.walk == Walk::Sequential && a.backend == BackendChoice::Gpu {
         anyhow::bail!(
             "preset `{}` walks sequentially (each ant sees the previous ants' local updates), which is CPU-only by nature; \

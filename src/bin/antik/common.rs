@@ -28,9 +28,10 @@ pub enum EncodingArg {
 #[derive(Args, Debug, Clone)]
 pub struct ColonyArgs {
     /// Preset: `paper` (the paper's method literally), `paper-sync` (the same with
-    /// synchronous walks) or `tuned` (our best ant-colony-only variant).
-    #[arg(long, default_value = "paper")]
-    pub preset: String,
+    /// synchronous walks) or `tuned` (our best ant-colony-only variant). Default:
+    /// `paper` for `antik paper`, `tuned` for `antik bench`.
+    #[arg(long)]
+    pub preset: Option<String>,
     /// Max_Iter.
     #[arg(long)]
     pub iterations: Option<usize>,
@@ -94,9 +95,9 @@ pub struct ColonyArgs {
 }
 
 impl ColonyArgs {
-    /// The preset with the overrides applied, validated.
-    pub fn params(&self) -> anyhow::Result<ColonyParams> {
-        let mut p = ColonyParams::preset(&self.preset)?;
+    /// The preset (or `default` when none is given) with the overrides applied, validated.
+    pub fn params(&self, default: &str) -> anyhow::Result<ColonyParams> {
+        let mut p = ColonyParams::preset(self.preset.as_deref().unwrap_or(default))?;
         let mut changed = false;
         macro_rules! set {
             ($field:ident, $val:expr) => {
