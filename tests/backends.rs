@@ -103,6 +103,18 @@ fn gpu_matches_cpu_on_the_first_iteration() {
     }
 }
 
+#[test]
+fn chunked_gpu_dispatches_match_the_cpu() {
+    let Some(mut g) = gpu() else { return };
+    g.set_max_chunk(3);
+    let c = colony_for("puma560", 10, ColonyParams::tuned());
+    let pher = random_pheromone(c.spec().table_len() * 10, 3);
+    let active: Vec<u32> = vec![0, 1, 2, 4, 5, 7, 8, 9];
+    let cpu = walk(&mut CpuBackend::new(), &c, &pher, &active, 2);
+    let gpu = walk(&mut g, &c, &pher, &active, 2);
+    assert_same(&cpu, &gpu, "chunks of 3");
+}
+
 /// Runs the same small batch on both backends to the end and compares.
 fn run_both(
     robot: &str,

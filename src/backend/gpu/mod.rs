@@ -44,6 +44,7 @@ pub struct GpuBackend {
     limits: wgpu::Limits,
     errors: Arc<Mutex<Vec<String>>>,
     batch: Option<Batch>,
+    max_chunk: usize,
 }
 
 /// Finds a GPU adapter, if any (honours `WGPU_BACKEND` and friends).
@@ -95,9 +96,16 @@ impl GpuBackend {
             limits,
             errors,
             batch: None,
+            max_chunk: usize::MAX,
         };
         me.check("creating the walk pipeline")?;
         Ok(me)
+    }
+
+    /// Caps the problems per dispatch below what the device's buffer limits allow
+    /// (for memory-limited devices, and to test the chunked path).
+    pub fn set_max_chunk(&mut self, problems: usize) {
+        self.max_chunk = problems.max(1);
     }
 
     fn check(&self, what: &str) -> Result<()> {
@@ -171,7 +179,9 @@ impl Backend for GpuBackend {
             .max_storage_buffer_binding_size
             .min(self.limits.max_buffer_size);
         let per_slot = (e * 4).max(m * words * 4).max(m * 8);
-        let chunk = ((max_binding / per_slot) as usize).clamp(1, spec.problems());
+        let chunk = ((max_binding / per_slot) as usize)
+            .clamp(1, spec.problems())
+            .min(self.max_chunk);
         if (chunk as u64) * m > (u32::MAX as u64) / 2 {
             return Err(Error::Gpu("batch too large for one dispatch".into()));
         }
