@@ -104,22 +104,26 @@ fn plots_are_svg() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// `antik solve --robot ROBOT --poses POSES --out OUT` and then `extra`.
+fn solve_args<'a>(robot: &'a str, poses: &'a str, out: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut v = vec!["solve", "--robot", robot, "--poses", poses, "--out", out];
+    v.extend_from_slice(extra);
+    v
+}
+
 #[test]
 fn solve_the_bundled_poses_and_bad_input() {
     let dir = std::env::temp_dir().join(format!("antik-solve-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
+    let bundled = "data/poses/puma560_1000.csv";
     let out = dir.join("s.csv");
-    let (ok, _, err) = antik(&[
-        "solve",
-        "--robot",
+    let out_s = out.to_str().unwrap();
+    let (ok, _, err) = antik(&solve_args(
         "puma560",
-        "--poses",
-        "data/poses/puma560_1000.csv",
-        "--out",
-        out.to_str().unwrap(),
-        "--backend",
-        "cpu",
-    ]);
+        bundled,
+        out_s,
+        &["--backend", "cpu"],
+    ));
     assert!(ok, "{err}");
     assert!(err.contains("1000/1000 converged"), "{err}");
     let text = std::fs::read_to_string(&out).unwrap();
@@ -128,23 +132,20 @@ fn solve_the_bundled_poses_and_bad_input() {
 
     // A bad row fails alone; the others are solved.
     let poses = dir.join("p.csv");
+    let poses_s = poses.to_str().unwrap();
     std::fs::write(
         &poses,
         "x,y,z,qw,qx,qy,qz\n0.4521,-0.15005,1.1038,1,0,0,0\n0.1,zz,0.3,1,0,0,0\n",
     )
     .unwrap();
     let out2 = dir.join("s2.csv");
-    let (ok, _, err) = antik(&[
-        "solve",
-        "--robot",
+    let out2_s = out2.to_str().unwrap();
+    let (ok, _, err) = antik(&solve_args(
         "puma560",
-        "--poses",
-        poses.to_str().unwrap(),
-        "--out",
-        out2.to_str().unwrap(),
-        "--backend",
-        "cpu",
-    ]);
+        poses_s,
+        out2_s,
+        &["--backend", "cpu"],
+    ));
     assert!(ok, "{err}");
     assert!(err.contains("row 2, column `y`"), "{err}");
     let text = std::fs::read_to_string(&out2).unwrap();
@@ -152,112 +153,40 @@ fn solve_the_bundled_poses_and_bad_input() {
         text.contains("1,false,,,0,\"invalid: row 2, column `y`"),
         "{text}"
     );
-    let (ok, _, err) = antik(&[
-        "solve",
-        "--robot",
-        "puma560",
-        "--poses",
-        poses.to_str().unwrap(),
-        "--out",
-        out2.to_str().unwrap(),
-        "--strict",
-    ]);
+    let (ok, _, err) = antik(&solve_args("puma560", poses_s, out2_s, &["--strict"]));
     assert!(!ok && err.contains("--strict"), "{err}");
 
     // File-level problems abort and leave no output.
     std::fs::write(&poses, "a,b,c\n1,2,3\n").unwrap();
     let out3 = dir.join("s3.csv");
+    let out3_s = out3.to_str().unwrap();
     fails_with(
-        &[
-            "solve",
-            "--robot",
-            "puma560",
-            "--poses",
-            poses.to_str().unwrap(),
-            "--out",
-            out3.to_str().unwrap(),
-        ],
+        &solve_args("puma560", poses_s, out3_s, &[]),
         &["p.csv", "no pose columns"],
     );
     assert!(!out3.exists());
     fails_with(
-        &[
-            "solve",
-            "--robot",
-            "puma560",
-            "--poses",
-            "nope.csv",
-            "--out",
-            out3.to_str().unwrap(),
-        ],
+        &solve_args("puma560", "nope.csv", out3_s, &[]),
         &["nope.csv"],
     );
     fails_with(
-        &[
-            "solve",
-            "--robot",
-            "puma560",
-            "--poses",
-            "data/poses/puma560_1000.csv",
-            "--out",
-            out3.to_str().unwrap(),
-            "--fix",
-            "9=0",
-        ],
+        &solve_args("puma560", bundled, out3_s, &["--fix", "9=0"]),
         &["fix", "1..=6"],
     );
     fails_with(
-        &[
-            "solve",
-            "--robot",
-            "puma560",
-            "--poses",
-            "data/poses/puma560_1000.csv",
-            "--out",
-            out3.to_str().unwrap(),
-            "--fix",
-            "x",
-        ],
+        &solve_args("puma560", bundled, out3_s, &["--fix", "x"]),
         &["J=V"],
     );
     fails_with(
-        &[
-            "solve",
-            "--robot",
-            "puma560",
-            "--poses",
-            "data/poses/puma560_1000.csv",
-            "--out",
-            out3.to_str().unwrap(),
-            "--pos-tol",
-            "0",
-        ],
+        &solve_args("puma560", bundled, out3_s, &["--pos-tol", "0"]),
         &["pos-tol"],
     );
+    let xlsx = dir.join("s.xlsx");
     fails_with(
-        &[
-            "solve",
-            "--robot",
-            "puma560",
-            "--poses",
-            "data/poses/puma560_1000.csv",
-            "--out",
-            dir.join("s.xlsx").to_str().unwrap(),
-        ],
+        &solve_args("puma560", bundled, xlsx.to_str().unwrap(), &[]),
         &["xlsx"],
     );
-    fails_with(
-        &[
-            "solve",
-            "--robot",
-            "x.urdf",
-            "--poses",
-            "data/poses/puma560_1000.csv",
-            "--out",
-            out3.to_str().unwrap(),
-        ],
-        &["x.urdf"],
-    );
+    fails_with(&solve_args("x.urdf", bundled, out3_s, &[]), &["x.urdf"]);
     std::fs::remove_dir_all(&dir).ok();
 }
 
