@@ -388,10 +388,14 @@ impl Colony {
                         rule.local_update(table, &paths[a * words..(a + 1) * words]);
                     }
                 }
+                // Group best by (Σ C_i, then error), lowest index on ties (see `better`).
                 let mut g = 0;
+                let mut gk = in_limits(fs[0], errs[0]);
                 for a in 1..m {
-                    if better(fs[a], errs[a], fs[g], errs[g]) {
+                    let k = in_limits(fs[a], errs[a]);
+                    if k > gk || (k == gk && errs[a] < errs[g]) {
                         g = a;
+                        gk = k;
                     }
                 }
                 let group = &paths[g * words..(g + 1) * words];
@@ -408,11 +412,13 @@ impl Colony {
                 // Rank-based extra deposits (AS_rank): the r-th best other ant of the
                 // group gets Q·(k − r)/(k + 1), r = 1..k−1, before the best's own update.
                 if params.rank > 1 {
-                    let mut order: Vec<usize> = (0..m).collect();
-                    order.sort_by(|&a, &b| {
-                        rank_order(fs[a], errs[a], fs[b], errs[b]).then(a.cmp(&b))
+                    let mut order: Vec<(i32, f32, usize)> = (0..m)
+                        .map(|a| (in_limits(fs[a], errs[a]), errs[a], a))
+                        .collect();
+                    order.sort_by(|x, y| {
+                        y.0.cmp(&x.0).then(x.1.total_cmp(&y.1)).then(x.2.cmp(&y.2))
                     });
-                    for (r, &a) in order.iter().enumerate().skip(1).take(params.rank - 1) {
+                    for (r, &(_, _, a)) in order.iter().enumerate().skip(1).take(params.rank - 1) {
                         let w = (params.rank - r) as f32 / (params.rank + 1) as f32;
                         rule.deposit(table, &paths[a * words..(a + 1) * words], q * w);
                     }
