@@ -90,19 +90,6 @@ fn residual(a: &Iso, t: &Iso) -> [f64; 6] {
     [p[0], p[1], p[2], w[0], w[1], w[2]]
 }
 
-/// Frames (pose before each free joint's motion) and the tool pose.
-fn frames(chain: &FreeChain, x: &[f64]) -> (Vec<Iso>, Iso) {
-    let mut out = Vec::with_capacity(x.len());
-    let mut t = chain.fixed[0];
-    for k in 0..x.len() {
-        out.push(t);
-        t = t
-            .mul(&crate::robot::chain::motion(chain.joint(k).kind, x[k]))
-            .mul(&chain.fixed[k + 1]);
-    }
-    (out, t)
-}
-
 /// Solves the n×n symmetric positive definite system `a·x = b` in place (Cholesky);
 /// false when `a` is not positive definite.
 fn cholesky_solve(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
@@ -157,7 +144,7 @@ pub fn refine_lm(chain: &FreeChain, target: &Iso, x0: &[f64], opt: &LmOptions) -
         clamp_to_limits(chain, &mut x);
     }
     let mut lambda = opt.lambda;
-    let (mut fr, mut tool) = frames(chain, &x);
+    let (mut fr, mut tool) = chain.frames(&x);
     let mut e = residual(&tool, target);
     let mut cost: f64 = e.iter().map(|v| v * v).sum();
     let mut jac = vec![0.0; 6 * n];
@@ -244,7 +231,7 @@ pub fn refine_lm(chain: &FreeChain, target: &Iso, x0: &[f64], opt: &LmOptions) -
             if opt.clamp {
                 clamp_to_limits(chain, &mut xn);
             }
-            let (frn, tooln) = frames(chain, &xn);
+            let (frn, tooln) = chain.frames(&xn);
             let en = residual(&tooln, target);
             let costn: f64 = en.iter().map(|v| v * v).sum();
             if costn < cost {

@@ -67,17 +67,6 @@ impl Chain {
         t
     }
 
-    /// The pose of every joint frame (after its motion) and the tool, for Jacobians.
-    pub fn frames(&self, q: &[f64]) -> (Vec<Iso>, Iso) {
-        let mut frames = Vec::with_capacity(self.joints.len());
-        let mut t = self.fixed[0];
-        for (k, j) in self.joints.iter().enumerate() {
-            frames.push(t);
-            t = t.mul(&motion(j.kind, q[k])).mul(&self.fixed[k + 1]);
-        }
-        (frames, t)
-    }
-
     /// Whether every value of `q` lies within its joint's limits.
     pub fn within_limits(&self, q: &[f64]) -> bool {
         q.iter()
@@ -182,6 +171,20 @@ impl FreeChain {
                 .mul(&self.fixed[k + 1]);
         }
         t
+    }
+
+    /// The pose of every free joint's frame (before its motion) and the tool pose,
+    /// for Jacobians.
+    pub fn frames(&self, x: &[f64]) -> (Vec<Iso>, Iso) {
+        let mut out = Vec::with_capacity(x.len());
+        let mut t = self.fixed[0];
+        for k in 0..x.len() {
+            out.push(t);
+            t = t
+                .mul(&motion(self.joint(k).kind, x[k]))
+                .mul(&self.fixed[k + 1]);
+        }
+        (out, t)
     }
 
     /// FK in f32 over the free variables: the CPU twin of the shader's `fk`.
