@@ -282,15 +282,8 @@ impl Colony {
         &self.last_active
     }
 
-    /// Stops problem `p` (solved elsewhere, for example by refinement).
-    pub fn finish(&mut self, p: usize, why: Termination) {
-        if self.states[p].status.is_none() {
-            self.states[p].status = Some(why);
-            self.active.retain(|&a| a as usize != p);
-        }
-    }
-
-    /// Stops every problem in `ps` (sorted or not).
+    /// Stops every problem in `ps` (solved elsewhere, for example by refinement;
+    /// sorted or not).
     pub fn finish_many(&mut self, ps: &[usize], why: Termination) {
         for &p in ps {
             if self.states[p].status.is_none() {
