@@ -8,25 +8,46 @@ use crate::robot::Chain;
 use serde::Serialize;
 use std::time::Instant;
 
-/// Random reachable targets: FK of uniformly random in-limit joint vectors (SplitMix64).
-pub fn random_targets(chain: &Chain, n: usize, seed: u64) -> Vec<Iso> {
-    let mut s = seed;
-    let mut next = move || {
-        s = s.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = s;
+/// SplitMix64: a small deterministic generator for synthetic inputs (poses of
+/// `bench` and `eval`, test data). Not the colony's generator (that is `colony::rng`).
+#[derive(Clone, Debug)]
+pub struct SplitMix64(pub u64);
+
+impl SplitMix64 {
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
         z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    };
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [0, 1) (53 bits).
+    pub fn f64(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Uniform in [lo, hi].
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.f64()
+    }
+}
+
+/// A uniformly random joint vector within the chain's limits.
+pub fn random_q(chain: &Chain, rng: &mut SplitMix64) -> Vec<f64> {
+    chain
+        .joints
+        .iter()
+        .map(|j| rng.range(j.limits[0], j.limits[1]))
+        .collect()
+}
+
+/// Random reachable targets: FK of uniformly random in-limit joint vectors.
+pub fn random_targets(chain: &Chain, n: usize, seed: u64) -> Vec<Iso> {
+    let mut rng = SplitMix64(seed);
     (0..n)
-        .map(|_| {
-            let q: Vec<f64> = chain
-                .joints
-                .iter()
-                .map(|j| j.limits[0] + (j.limits[1] - j.limits[0]) * next())
-                .collect();
-            chain.fk(&q)
-        })
+        .map(|_| chain.fk(&random_q(chain, &mut rng)))
         .collect()
 }
 
