@@ -418,10 +418,7 @@ impl Colony {
                 }
                 match params.reinforce {
                     Reinforce::GroupBest => rule.global_update(table, group, q),
-                    Reinforce::BestSoFar => {
-                        let best = state.best_path.clone();
-                        rule.global_update(table, &best, q)
-                    }
+                    Reinforce::BestSoFar => rule.global_update(table, &state.best_path, q),
                 }
                 state.status = if stop.err_tol.is_some_and(|tol| state.best_err <= tol) {
                     Some(Termination::Converged)
