@@ -48,6 +48,7 @@ struct Iso {
 @group(0) @binding(5) var<storage, read> active_ids: array<u32>;     // slot -> problem
 @group(0) @binding(6) var<storage, read_write> paths: array<u32>;
 @group(0) @binding(7) var<storage, read_write> scores: array<vec2<f32>>; // (F, err)
+@group(0) @binding(8) var<storage, read> keys: array<u32>;          // problem -> random key
 
 const MAX_VARS: u32 = 16u;
 
@@ -163,7 +164,7 @@ fn walk(@builtin(global_invocation_id) gid: vec3<u32>) {
     let slot = i / params.ants;
     let ant = i % params.ants;
     let problem = active_ids[slot];
-    let key = ant_key(params.seed, problem, params.iteration, ant);
+    let key = ant_key(params.seed, keys[problem], params.iteration, ant);
     let table = slot * params.table_len;
     let n = params.vars;
     let d = params.digits;

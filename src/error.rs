@@ -28,12 +28,16 @@ pub enum Error {
         message: String,
     },
     /// A robot name that is neither built in nor a readable file.
-    #[error("unknown robot `{name}`: not a built-in ({builtins}) and not a .toml or .urdf file")]
+    #[error(
+        "unknown robot `{name}`: not a built-in ({builtins}) and not a .toml or .urdf file{suggestion}"
+    )]
     UnknownRobot {
         /// What was asked for.
         name: String,
         /// The built-in names, comma separated.
         builtins: String,
+        /// `; did you mean `x`?`, or empty.
+        suggestion: String,
     },
     /// A solver parameter out of its range.
     #[error("parameter `{name}` = {value}: {message}")]
@@ -66,6 +70,9 @@ pub enum Error {
     /// The GPU backend could not be created or failed.
     #[error("GPU backend: {0}")]
     Gpu(String),
+    /// The run was interrupted (Ctrl-C or a cancel flag).
+    #[error("interrupted")]
+    Interrupted,
     /// Writing a plot failed.
     #[error("plot {path}: {message}")]
     Plot {

@@ -128,7 +128,7 @@ fn cholesky_solve(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
     true
 }
 
-fn clamp_to_limits(chain: &FreeChain, x: &mut [f64]) {
+pub(crate) fn clamp_to_limits(chain: &FreeChain, x: &mut [f64]) {
     for (k, v) in x.iter_mut().enumerate() {
         let [lo, hi] = chain.joint(k).limits;
         *v = v.clamp(lo, hi);
@@ -253,10 +253,7 @@ pub fn refine_lm(chain: &FreeChain, target: &Iso, x0: &[f64], opt: &LmOptions) -
     if !opt.clamp {
         wrap_into_limits(chain, &mut x);
     }
-    let inside = x.iter().enumerate().all(|(k, v)| {
-        let [lo, hi] = chain.joint(k).limits;
-        *v >= lo && *v <= hi
-    });
+    let inside = within_limits(chain, &x);
     let (pe, re) = (pos_err(&tool, target), rot_err(&tool, target));
     Refined {
         converged: inside && pe <= opt.pos_tol && re <= opt.rot_tol,
@@ -265,6 +262,14 @@ pub fn refine_lm(chain: &FreeChain, target: &Iso, x0: &[f64], opt: &LmOptions) -
         rot_err: re,
         iterations,
     }
+}
+
+/// Whether every free variable lies within its joint's limits.
+pub fn within_limits(chain: &FreeChain, x: &[f64]) -> bool {
+    x.iter().enumerate().all(|(k, v)| {
+        let [lo, hi] = chain.joint(k).limits;
+        *v >= lo && *v <= hi
+    })
 }
 
 /// Moves revolute joints outside their limits by multiples of 2π into them, where a
@@ -307,12 +312,17 @@ pub fn refine(chain: &FreeChain, target: &Iso, x0: &[f64], opt: &LmOptions) -> R
             ..*opt
         },
     );
-    let mut r =
-        if clamped.converged || clamped.pos_err + clamped.rot_err <= free.pos_err + free.rot_err {
-            clamped
-        } else {
-            free.clone()
-        };
+    // The unconstrained result may end outside the limits where no multiple of 2π
+    // brings it in: it is then never returned, not even as a best attempt.
+    let free_inside = within_limits(chain, &free.x);
+    let mut r = if clamped.converged
+        || !free_inside
+        || clamped.pos_err + clamped.rot_err <= free.pos_err + free.rot_err
+    {
+        clamped
+    } else {
+        free.clone()
+    };
     r.iterations += free.iterations;
     r
 }

@@ -10,6 +10,8 @@ use crate::math::Iso;
 use crate::refine::{LmOptions, Refined, refine};
 use crate::robot::{FreeChain, JointKind};
 use rayon::prelude::*;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Local refinement after the colony.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
@@ -46,6 +48,9 @@ pub struct SolveOptions {
     pub patience: usize,
     /// Seed.
     pub seed: u64,
+    /// When set (for example by a Ctrl-C handler), solving stops at the next colony
+    /// iteration with [`Error::Interrupted`].
+    pub cancel: Option<Arc<AtomicBool>>,
 }
 
 impl SolveOptions {
@@ -70,6 +75,7 @@ impl SolveOptions {
             restarts: 4,
             patience: 3,
             seed: 1,
+            cancel: None,
         }
     }
 
@@ -195,10 +201,38 @@ fn score(r: &Refined, o: &SolveOptions) -> f64 {
     r.pos_err / o.pos_tol + r.rot_err / o.rot_tol
 }
 
-/// Solves every target; the result is in target order.
+/// Bytes of memory a batch of `batch` poses needs, roughly (the colony's pheromone
+/// and walk buffers, on the host and, for the GPU backend, again on the device).
+pub fn estimate_batch_bytes(chain: &FreeChain, opts: &SolveOptions, batch: usize) -> u64 {
+    let n = chain.n() as u64;
+    let p = &opts.colony;
+    let columns = p.d as u64 * n;
+    let words = columns.div_ceil(8);
+    let table = columns * crate::colony::walk::block(p.pheromone) as u64 * 4;
+    let ants = p.ants as u64;
+    let per_pose = 2 * (table + ants * (words * 4 + 8)) + 512 + opts.solutions as u64 * n * 16;
+    per_pose.saturating_mul(batch as u64)
+}
+
+/// Solves every target; the result is in target order. Target k is keyed as row k
+/// (see [`solve_rows`]).
 pub fn solve_batch(
     chain: &FreeChain,
     targets: &[Iso],
+    opts: &SolveOptions,
+    backend: &mut dyn Backend,
+) -> Result<Vec<PoseOutcome>> {
+    let rows: Vec<u64> = (0..targets.len() as u64).collect();
+    solve_rows(chain, targets, &rows, opts, backend)
+}
+
+/// Solves every target, target k being row `rows[k]` of the whole run: a pose's
+/// random numbers depend on the seed and its row only, so its answer is the same
+/// whatever batch it is solved in, on any number of threads.
+pub fn solve_rows(
+    chain: &FreeChain,
+    targets: &[Iso],
+    rows: &[u64],
     opts: &SolveOptions,
     backend: &mut dyn Backend,
 ) -> Result<Vec<PoseOutcome>> {
@@ -206,6 +240,11 @@ pub fn solve_batch(
     if targets.is_empty() {
         return Ok(Vec::new());
     }
+    let cancelled = || {
+        opts.cancel
+            .as_ref()
+            .is_some_and(|c| c.load(Ordering::Relaxed))
+    };
     let params = opts.colony.clone();
     let max_iter = params.max_iter;
     let stop = match opts.refine {
@@ -215,7 +254,8 @@ pub fn solve_batch(
         },
         Refine::Lm => StopRule::default(),
     };
-    let mut colony = Colony::new(params, chain.clone(), targets.to_vec(), opts.seed, stop)?;
+    let mut colony =
+        Colony::new(params, chain.clone(), targets.to_vec(), opts.seed, stop)?.with_rows(rows)?;
     colony.prepare(backend)?;
     let lm = LmOptions {
         max_iter: opts.lm_iter,
@@ -229,6 +269,9 @@ pub fn solve_batch(
     let mut next_refine = 1;
     let seed32 = crate::colony::rng::seed32(opts.seed);
     while !colony.done() {
+        if cancelled() {
+            return Err(Error::Interrupted);
+        }
         colony.step(backend)?;
         let it = colony.iteration();
         if opts.refine == Refine::None || (it != next_refine && it < max_iter) {
@@ -283,7 +326,7 @@ pub fn solve_batch(
                     }
                     let mut h = crate::colony::rng::pcg_hash(crate::colony::rng::ant_key(
                         seed32,
-                        p as u32,
+                        crate::colony::rng::row_key(rows[p]),
                         it as u32,
                         0x8000_0000 | r as u32,
                     ));
@@ -322,14 +365,32 @@ pub fn solve_batch(
         .into_iter()
         .enumerate()
         .map(|(p, mut w)| {
-            let to_solution = |r: &Refined| Solution {
-                q: chain.full_q(&r.x),
-                pos_err: r.pos_err,
-                rot_err: r.rot_err,
-                converged: r.converged,
+            let to_solution = |r: &Refined| {
+                // Every returned row is inside the limits, converged or not.
+                let mut x = r.x.clone();
+                let inside = crate::refine::within_limits(chain, &x);
+                let (pos_err, rot_err) = if inside {
+                    (r.pos_err, r.rot_err)
+                } else {
+                    crate::refine::clamp_to_limits(chain, &mut x);
+                    let t = chain.fk(&x);
+                    (
+                        crate::problem::pos_err(&t, &targets[p]),
+                        crate::problem::rot_err(&t, &targets[p]),
+                    )
+                };
+                Solution {
+                    q: chain.full_q(&x),
+                    pos_err,
+                    rot_err,
+                    converged: r.converged && inside,
+                }
             };
             if opts.refine == Refine::None {
-                let b = colony.best(p);
+                let mut b = colony.best(p);
+                // The paper's encoding spans ±9.9999 whatever the limits: the
+                // colony's best may lie outside them, and is returned clamped.
+                crate::refine::clamp_to_limits(chain, &mut b.x);
                 let t = chain.fk(&b.x);
                 let (pe, re) = (
                     crate::problem::pos_err(&t, &targets[p]),

@@ -3,6 +3,7 @@
 mod backends;
 mod cli;
 mod colony;
+mod reliability;
 mod robot_files;
 mod robots;
 mod shaders;

@@ -65,7 +65,7 @@ impl Backend for CpuBackend {
                 let p = p as usize;
                 let table = &pheromone[p * e..(p + 1) * e];
                 let target = &spec.targets[p];
-                let key = |a: usize| ant_key(spec.seed, p as u32, iteration, a as u32);
+                let key = |a: usize| ant_key(spec.seed, spec.keys[p], iteration, a as u32);
                 for g in 0..groups {
                     let a0 = g * LANES;
                     if a0 + LANES <= m {

@@ -102,11 +102,37 @@ pub fn create(choice: BackendChoice) -> Result<Box<dyn Backend>> {
     match choice {
         BackendChoice::Cpu => Ok(Box::new(CpuBackend::new())),
         BackendChoice::Gpu => Ok(Box::new(gpu::GpuBackend::new()?)),
+        // Without a GPU device node there is no hardware adapter to find: take the CPU
+        // without loading a graphics driver (which costs time, memory and, for a
+        // software Vulkan driver, noise on stderr).
+        BackendChoice::Auto if !gpu_may_exist() => Ok(Box::new(CpuBackend::new())),
         // A software adapter (device type Cpu, such as Mesa's lavapipe) runs the kernel
         // on the same cores as the CPU backend, only slower: auto takes the CPU then.
         BackendChoice::Auto => match gpu::GpuBackend::new() {
             Ok(g) if g.info().device_type != "Cpu" => Ok(Box::new(g)),
             _ => Ok(Box::new(CpuBackend::new())),
         },
+    }
+}
+
+/// Whether a hardware GPU may be present, decided without loading a graphics
+/// driver. On Linux: a DRM render node (`/dev/dri/renderD*`, which every Mesa,
+/// AMD, Intel and open NVIDIA driver creates), an NVIDIA device node
+/// (`/dev/nvidia0`) or WSL's GPU node (`/dev/dxg`). Elsewhere (macOS, Windows) the
+/// driver is asked. `ANTIK_PROBE_GPU=1` asks the driver in every case.
+pub fn gpu_may_exist() -> bool {
+    if std::env::var_os("ANTIK_PROBE_GPU").is_some_and(|v| v == "1") {
+        return true;
+    }
+    if cfg!(target_os = "linux") {
+        let render = std::fs::read_dir("/dev/dri").is_ok_and(|d| {
+            d.flatten()
+                .any(|e| e.file_name().to_string_lossy().starts_with("renderD"))
+        });
+        render
+            || std::path::Path::new("/dev/nvidia0").exists()
+            || std::path::Path::new("/dev/dxg").exists()
+    } else {
+        true
     }
 }

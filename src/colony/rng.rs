@@ -15,7 +15,20 @@ pub fn seed32(seed: u64) -> u32 {
     pcg_hash((seed as u32) ^ pcg_hash((seed >> 32) as u32))
 }
 
-/// The key of one ant's walk.
+/// The 32-bit problem key of a pose at global row `row` of a run: the row itself
+/// below 2³², a hash of both halves above. A pose's random stream depends on this
+/// key and the seed only, never on where the pose sits in a batch.
+#[inline]
+pub fn row_key(row: u64) -> u32 {
+    let hi = (row >> 32) as u32;
+    if hi == 0 {
+        row as u32
+    } else {
+        (row as u32) ^ pcg_hash(hi)
+    }
+}
+
+/// The key of one ant's walk (`problem` is the problem's key, see [`row_key`]).
 #[inline(always)]
 pub fn ant_key(seed: u32, problem: u32, iteration: u32, ant: u32) -> u32 {
     pcg_hash(pcg_hash(pcg_hash(pcg_hash(seed) ^ problem) ^ iteration) ^ ant)

@@ -178,6 +178,7 @@ impl Colony {
             ants: params.ants,
             seed: seed32(seed),
             targets: targets.iter().map(Iso::to_f32).collect(),
+            keys: (0..targets.len() as u64).map(super::rng::row_key).collect(),
         };
         let fuzzy = FuzzyQ::new(params.fuzzy, params.max_iter, n as f64 + 1.0)?;
         let rule = UpdateRule {
@@ -229,6 +230,20 @@ impl Colony {
             stop,
             time: TimeSplit::default(),
         })
+    }
+
+    /// Keys each problem's random stream by its global row (default: 0, 1, 2, … in
+    /// target order), so that a pose gets the same answer whatever batch it is in.
+    pub fn with_rows(mut self, rows: &[u64]) -> Result<Self> {
+        if rows.len() != self.targets.len() {
+            return Err(Error::param(
+                "rows",
+                rows.len(),
+                format!("need one row index per target ({})", self.targets.len()),
+            ));
+        }
+        Arc::make_mut(&mut self.spec).keys = rows.iter().map(|&r| super::rng::row_key(r)).collect();
+        Ok(self)
     }
 
     /// The parameters.
@@ -472,7 +487,7 @@ impl Colony {
                         spec,
                         table,
                         target,
-                        ant_key(spec.seed, *p, it, a as u32),
+                        ant_key(spec.seed, spec.keys[*p as usize], it, a as u32),
                         path,
                     );
                     if local {

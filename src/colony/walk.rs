@@ -40,6 +40,8 @@ pub struct WalkSpec {
     pub seed: u32,
     /// Target pose of every problem.
     pub targets: Vec<Iso32>,
+    /// Random-stream key of every problem ([`super::rng::row_key`] of its global row).
+    pub keys: Vec<u32>,
 }
 
 impl WalkSpec {

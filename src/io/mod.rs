@@ -14,10 +14,72 @@ pub fn load_robot(spec: &str) -> Result<Chain> {
     load_robot_with(spec, None, None)
 }
 
-/// As [`load_robot`], choosing the URDF chain's base and tip links.
+/// Largest robot file read (TOML or URDF), bytes.
+pub const MAX_ROBOT_FILE: u64 = 16 << 20;
+
+/// Shortens a user-supplied text for an error message: at most `max` characters.
+pub fn clip(s: &str, max: usize) -> String {
+    if s.chars().count() <= max {
+        s.to_string()
+    } else {
+        let head: String = s.chars().take(max).collect();
+        format!("{head}… ({} bytes)", s.len())
+    }
+}
+
+fn read_robot_text(path: &Path) -> Result<String> {
+    let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
+    if meta.len() > MAX_ROBOT_FILE {
+        return Err(Error::Robot {
+            source_name: path.display().to_string(),
+            message: format!(
+                "{} bytes: larger than the {} MiB a robot file may have",
+                meta.len(),
+                MAX_ROBOT_FILE >> 20
+            ),
+        });
+    }
+    std::fs::read_to_string(path).map_err(|e| Error::io(path, e))
+}
+
+/// The built-in closest to `name` (edit distance at most 2), for "did you mean".
+fn closest_builtin(name: &str) -> Option<&'static str> {
+    let lower = name.to_ascii_lowercase();
+    builtin_names()
+        .into_iter()
+        .map(|b| (edit_distance(&lower, b), b))
+        .filter(|(d, _)| *d <= 2)
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, b)| b)
+}
+
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for j in 0..b.len() {
+            let cur = row[j + 1];
+            row[j + 1] = if ca == b[j] {
+                prev
+            } else {
+                1 + prev.min(row[j]).min(row[j + 1])
+            };
+            prev = cur;
+        }
+    }
+    row[b.len()]
+}
+
+/// As [`load_robot`], choosing the URDF chain's base and tip links. Built-in names
+/// are matched without regard to case.
 pub fn load_robot_with(spec: &str, base: Option<&str>, tip: Option<&str>) -> Result<Chain> {
-    if builtin_names().contains(&spec) {
-        return builtin(spec);
+    if let Some(name) = builtin_names()
+        .into_iter()
+        .find(|b| b.eq_ignore_ascii_case(spec))
+    {
+        return builtin(name);
     }
     let path = Path::new(spec);
     let ext = path
@@ -26,16 +88,19 @@ pub fn load_robot_with(spec: &str, base: Option<&str>, tip: Option<&str>) -> Res
         .unwrap_or("")
         .to_ascii_lowercase();
     if ext == "toml" {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = read_robot_text(path)?;
         return parse_robot_toml(&text, spec);
     }
     if ext == "urdf" {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = read_robot_text(path)?;
         return crate::robot::parse_urdf(&text, base, tip, spec);
     }
     Err(Error::UnknownRobot {
-        name: spec.into(),
+        name: clip(spec, 80),
         builtins: builtin_names().join(", "),
+        suggestion: closest_builtin(spec)
+            .map(|b| format!("; did you mean `{b}`?"))
+            .unwrap_or_default(),
     })
 }
 

@@ -7,10 +7,28 @@
 //! off 1 by more than 1e-3, a matrix that is not a rotation within 1e-4) fails that
 //! row only: it is reported with its row and column and gets an `invalid` row in the
 //! output, and the other rows are solved.
+//!
+//! Files are read as a stream, batch by batch ([`PoseReader`]), so memory does not
+//! grow with the number of poses. Bounds: a CSV or JSON line at most
+//! [`MAX_LINE`] bytes, an `.npy` header at most [`MAX_NPY_HEADER`] bytes. Ambiguous
+//! input is an error: a CSV header that names a column twice aborts, a JSON line that
+//! repeats a key fails its row, bytes after an `.npy` array's data abort. A UTF-8
+//! byte-order mark is accepted at the start of CSV and JSONL files. Ids are kept as
+//! the text of the file (a JSON number id keeps its digits).
 
 use crate::error::{Error, Result};
+use crate::io::clip;
 use crate::math::Iso;
+use serde::de::{Deserialize, Deserializer, Error as _, MapAccess, Visitor};
+use serde_json::value::RawValue;
+use std::fs::File;
+use std::io::{BufRead, BufReader, Read};
 use std::path::Path;
+
+/// Longest accepted line of a CSV or JSONL pose file, bytes.
+pub const MAX_LINE: usize = 1 << 20;
+/// Longest accepted `.npy` header, bytes.
+pub const MAX_NPY_HEADER: usize = 1 << 16;
 
 /// Largest accepted |‖q‖ − 1| of a quaternion (it is then normalised).
 pub const QUAT_NORM_TOL: f64 = 1e-3;
@@ -78,50 +96,332 @@ fn pose_err(file: &str, message: impl Into<String>) -> Error {
     }
 }
 
-/// Reads a pose file, choosing the format by extension (`.csv`, `.npy`, `.jsonl` or `.ndjson`).
-pub fn read_poses(path: &Path) -> Result<Vec<PoseRecord>> {
-    let file = path.display().to_string();
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase();
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    let rows = match ext.as_str() {
-        "csv" => parse_csv(&bytes, &file)?,
-        "npy" => parse_npy(&bytes, &file)?,
-        "jsonl" | "ndjson" => parse_jsonl(&bytes, &file)?,
-        other => {
-            return Err(pose_err(
-                &file,
-                format!("unknown pose format `.{other}` (expected .csv, .npy or .jsonl)"),
-            ));
-        }
-    };
-    if rows.is_empty() {
-        return Err(pose_err(&file, "no poses in the file"));
-    }
-    Ok(rows)
+/// A `Read` that fails once a line grows past `max` bytes, so one huge line cannot
+/// take the memory.
+struct LineCap<R> {
+    inner: R,
+    max: usize,
+    run: usize,
+    line: u64,
 }
 
-/// Parses CSV text with a header; columns by name, in any order.
-pub fn parse_csv(bytes: &[u8], file: &str) -> Result<Vec<PoseRecord>> {
+impl<R: Read> Read for LineCap<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        for &b in &buf[..n] {
+            if b == b'\n' {
+                self.run = 0;
+                self.line += 1;
+            } else {
+                self.run += 1;
+                if self.run > self.max {
+                    return Err(std::io::Error::new(
+                        std::io::ErrorKind::InvalidData,
+                        format!("line {} is longer than {} bytes", self.line + 1, self.max),
+                    ));
+                }
+            }
+        }
+        Ok(n)
+    }
+}
+
+fn line_cap<R: Read>(inner: R) -> LineCap<R> {
+    LineCap {
+        inner,
+        max: MAX_LINE,
+        run: 0,
+        line: 0,
+    }
+}
+
+/// The source of a pose stream.
+pub type Source = Box<dyn Read + Send>;
+
+/// Pose file formats.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PoseFormat {
+    /// CSV with a header.
+    Csv,
+    /// NumPy `.npy`.
+    Npy,
+    /// JSON lines.
+    Jsonl,
+}
+
+impl PoseFormat {
+    /// The format of a file by its extension.
+    pub fn of(path: &Path) -> Result<Self> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .unwrap_or("")
+            .to_ascii_lowercase();
+        match ext.as_str() {
+            "csv" => Ok(PoseFormat::Csv),
+            "npy" => Ok(PoseFormat::Npy),
+            "jsonl" | "ndjson" => Ok(PoseFormat::Jsonl),
+            other => Err(pose_err(
+                &path.display().to_string(),
+                format!(
+                    "unknown pose format `.{}` (expected .csv, .npy or .jsonl)",
+                    clip(other, 20)
+                ),
+            )),
+        }
+    }
+}
+
+enum Inner {
+    Csv {
+        rdr: Box<csv::Reader<LineCap<Source>>>,
+        cols: Vec<usize>,
+        names: &'static [&'static str],
+        id_col: Option<usize>,
+        header_len: usize,
+        record: csv::StringRecord,
+    },
+    Jsonl {
+        rdr: BufReader<LineCap<Source>>,
+        line: u64,
+        buf: Vec<u8>,
+    },
+    Npy {
+        rdr: BufReader<Source>,
+        per: usize,
+        size: usize,
+        n: u64,
+        buf: Vec<u8>,
+    },
+}
+
+/// Reads a pose file batch by batch.
+pub struct PoseReader {
+    inner: Inner,
+    file: String,
+    /// Rows handed out so far.
+    rows: u64,
+}
+
+impl PoseReader {
+    /// Opens a pose file, choosing the format by extension (`.csv`, `.npy`, `.jsonl`
+    /// or `.ndjson`), and reads its header.
+    pub fn open(path: &Path) -> Result<Self> {
+        let format = PoseFormat::of(path)?;
+        let f = File::open(path).map_err(|e| Error::io(path, e))?;
+        let len = f.metadata().map_err(|e| Error::io(path, e))?.len();
+        let mut r = Self::from_reader(format, Box::new(f), Some(len), &path.display().to_string())?;
+        if r.peek_empty()? {
+            return Err(pose_err(&r.file, "no poses in the file"));
+        }
+        Ok(r)
+    }
+
+    /// A reader over any byte stream; `len` is the stream's length where known (an
+    /// `.npy` stream is checked against it). `file` names it in messages.
+    pub fn from_reader(
+        format: PoseFormat,
+        src: Source,
+        len: Option<u64>,
+        file: &str,
+    ) -> Result<Self> {
+        let inner = match format {
+            PoseFormat::Csv => open_csv(src, file)?,
+            PoseFormat::Jsonl => Inner::Jsonl {
+                rdr: BufReader::new(line_cap(src)),
+                line: 0,
+                buf: Vec::new(),
+            },
+            PoseFormat::Npy => open_npy(src, len, file)?,
+        };
+        Ok(PoseReader {
+            inner,
+            file: file.to_string(),
+            rows: 0,
+        })
+    }
+
+    /// The number of poses in the file, where the format tells it up front (`.npy`).
+    pub fn total(&self) -> Option<u64> {
+        match &self.inner {
+            Inner::Npy { n, .. } => Some(*n),
+            _ => None,
+        }
+    }
+
+    /// The rows handed out so far.
+    pub fn rows_read(&self) -> u64 {
+        self.rows
+    }
+
+    fn peek_empty(&mut self) -> Result<bool> {
+        match &mut self.inner {
+            Inner::Npy { n, .. } => Ok(*n == 0),
+            // A header-only CSV file shows as zero rows once read.
+            Inner::Csv { .. } => Ok(false),
+            Inner::Jsonl { rdr, .. } => {
+                loop {
+                    let b = rdr
+                        .fill_buf()
+                        .map_err(|e| pose_err(&self.file, e.to_string()))?;
+                    if b.is_empty() {
+                        return Ok(true);
+                    }
+                    // Skip leading blank lines and a BOM only to decide emptiness.
+                    let text = b;
+                    let skip = text
+                        .iter()
+                        .position(|c| !matches!(c, b' ' | b'\t' | b'\r' | b'\n'))
+                        .unwrap_or(text.len());
+                    if skip < text.len() {
+                        return Ok(false);
+                    }
+                    let l = text.len();
+                    rdr.consume(l);
+                }
+            }
+        }
+    }
+
+    /// Reads up to `max` poses into `out` (cleared first); returns how many (0 at
+    /// the end of the file). Row-level problems come back as `Err` poses; a
+    /// file-level problem (an unreadable or over-long line, a truncated array) is an
+    /// error.
+    pub fn next_batch(&mut self, max: usize, out: &mut Vec<PoseRecord>) -> Result<usize> {
+        out.clear();
+        let file = self.file.clone();
+        while out.len() < max {
+            let row = self.rows + 1;
+            let rec = match &mut self.inner {
+                Inner::Csv {
+                    rdr,
+                    cols,
+                    names,
+                    id_col,
+                    header_len,
+                    record,
+                } => match rdr.read_record(record) {
+                    Ok(false) => break,
+                    Ok(true) => csv_record(record, cols, names, *id_col, *header_len, row),
+                    Err(e) => match e.kind() {
+                        csv::ErrorKind::Io(io) => {
+                            return Err(pose_err(&file, io.to_string()));
+                        }
+                        _ => PoseRecord {
+                            id: (row - 1).to_string(),
+                            pose: Err(format!("row {row}: {}", clip(&e.to_string(), 200))),
+                        },
+                    },
+                },
+                Inner::Jsonl { rdr, line, buf } => {
+                    buf.clear();
+                    let got = rdr
+                        .read_until(b'\n', buf)
+                        .map_err(|e| pose_err(&file, e.to_string()))?;
+                    if got == 0 {
+                        break;
+                    }
+                    *line += 1;
+                    let mut bytes: &[u8] = buf;
+                    if *line == 1 {
+                        bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+                    }
+                    let text = match std::str::from_utf8(bytes) {
+                        Ok(t) => t,
+                        Err(_) => {
+                            out.push(PoseRecord {
+                                id: (row - 1).to_string(),
+                                pose: Err(format!("line {line}: not UTF-8 text")),
+                            });
+                            self.rows += 1;
+                            continue;
+                        }
+                    };
+                    if text.trim().is_empty() {
+                        continue;
+                    }
+                    jsonl_record(text, *line, row)
+                }
+                Inner::Npy {
+                    rdr,
+                    per,
+                    size,
+                    n,
+                    buf,
+                } => {
+                    if self.rows >= *n {
+                        break;
+                    }
+                    let k = ((*n - self.rows) as usize).min(max - out.len());
+                    buf.resize(k * *per * *size, 0);
+                    rdr.read_exact(buf).map_err(|e| {
+                        pose_err(&file, format!("reading the array at row {row}: {e}"))
+                    })?;
+                    let mut v = vec![0.0; *per];
+                    for r in 0..k {
+                        for (j, x) in v.iter_mut().enumerate() {
+                            let o = (r * *per + j) * *size;
+                            *x = if *size == 8 {
+                                f64::from_le_bytes(buf[o..o + 8].try_into().expect("8"))
+                            } else {
+                                f32::from_le_bytes(buf[o..o + 4].try_into().expect("4")) as f64
+                            };
+                        }
+                        let row = self.rows + 1;
+                        out.push(PoseRecord {
+                            id: (row - 1).to_string(),
+                            pose: values_to_pose(&v).map_err(|m| format!("row {row}: {m}")),
+                        });
+                        self.rows += 1;
+                    }
+                    continue;
+                }
+            };
+            out.push(rec);
+            self.rows += 1;
+        }
+        Ok(out.len())
+    }
+}
+
+fn open_csv(src: Source, file: &str) -> Result<Inner> {
     let mut rdr = csv::ReaderBuilder::new()
         .flexible(true)
         .trim(csv::Trim::All)
-        .from_reader(bytes);
+        .from_reader(line_cap(src));
     let header = rdr
         .headers()
-        .map_err(|e| pose_err(file, format!("cannot read the header: {e}")))?
+        .map_err(|e| {
+            pose_err(
+                file,
+                format!("cannot read the header: {}", clip(&e.to_string(), 200)),
+            )
+        })?
         .clone();
     if header.is_empty() || (header.len() == 1 && header[0].is_empty()) {
         return Err(pose_err(file, "empty file (no header)"));
+    }
+    for (i, h) in header.iter().enumerate() {
+        if h.is_empty() {
+            continue;
+        }
+        if let Some(j) = header.iter().skip(i + 1).position(|x| x == h) {
+            return Err(pose_err(
+                file,
+                format!(
+                    "the header names column `{}` twice (columns {} and {})",
+                    clip(h, 40),
+                    i + 1,
+                    i + j + 2
+                ),
+            ));
+        }
     }
     let find = |name: &str| header.iter().position(|h| h == name);
     let id_col = find("id");
     let quat: Option<Vec<usize>> = QUAT.iter().map(|c| find(c)).collect();
     let mat: Option<Vec<usize>> = MAT.iter().map(|c| find(c)).collect();
-    let (cols, names): (Vec<usize>, &[&str]) = match (quat, mat) {
+    let (cols, names): (Vec<usize>, &'static [&'static str]) = match (quat, mat) {
         (Some(q), _) => (q, &QUAT),
         (None, Some(m)) => (m, &MAT),
         (None, None) => {
@@ -135,92 +435,180 @@ pub fn parse_csv(bytes: &[u8], file: &str) -> Result<Vec<PoseRecord>> {
             ));
         }
     };
-    let mut out = Vec::new();
-    for (i, rec) in rdr.records().enumerate() {
-        let row = i + 1;
-        let id_default = i.to_string();
-        let rec = match rec {
-            Ok(r) => r,
-            Err(e) => {
-                out.push(PoseRecord {
-                    id: id_default,
-                    pose: Err(format!("row {row}: {e}")),
-                });
-                continue;
+    Ok(Inner::Csv {
+        rdr: Box::new(rdr),
+        cols,
+        names,
+        id_col,
+        header_len: header.len(),
+        record: csv::StringRecord::new(),
+    })
+}
+
+fn csv_record(
+    rec: &csv::StringRecord,
+    cols: &[usize],
+    names: &[&str],
+    id_col: Option<usize>,
+    header_len: usize,
+    row: u64,
+) -> PoseRecord {
+    let id = id_col
+        .and_then(|c| rec.get(c))
+        .filter(|s| !s.is_empty())
+        .map(str::to_string)
+        .unwrap_or_else(|| (row - 1).to_string());
+    let mut vals = Vec::with_capacity(cols.len());
+    let mut bad = None;
+    for (k, &c) in cols.iter().enumerate() {
+        match rec.get(c) {
+            None => {
+                bad = Some(format!(
+                    "row {row}: has {} fields, the header has {header_len}; column `{}` is missing",
+                    rec.len(),
+                    names[k]
+                ));
+                break;
             }
-        };
-        let id = id_col
-            .and_then(|c| rec.get(c))
-            .filter(|s| !s.is_empty())
-            .map(str::to_string)
-            .unwrap_or(id_default);
-        let mut vals = Vec::with_capacity(cols.len());
-        let mut bad = None;
-        for (k, &c) in cols.iter().enumerate() {
-            match rec.get(c) {
-                None => {
+            Some(s) => match s.parse::<f64>() {
+                Ok(v) => vals.push(v),
+                Err(_) => {
                     bad = Some(format!(
-                        "row {row}: has {} fields, the header has {}; column `{}` is missing",
-                        rec.len(),
-                        header.len(),
-                        names[k]
+                        "row {row}, column `{}`: `{}` is not a number",
+                        names[k],
+                        clip(s, 40)
                     ));
                     break;
                 }
-                Some(s) => match s.parse::<f64>() {
-                    Ok(v) => vals.push(v),
-                    Err(_) => {
-                        bad = Some(format!(
-                            "row {row}, column `{}`: `{s}` is not a number",
-                            names[k]
-                        ));
-                        break;
+            },
+        }
+    }
+    let pose = match bad {
+        Some(m) => Err(m),
+        None => values_to_pose(&vals).map_err(|m| format!("row {row}: {m}")),
+    };
+    PoseRecord { id, pose }
+}
+
+/// A JSON object's members as raw text, refusing a repeated key.
+struct Members(Vec<(String, Box<RawValue>)>);
+
+impl<'de> Deserialize<'de> for Members {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Members;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a JSON object")
+            }
+            fn visit_map<A: MapAccess<'de>>(
+                self,
+                mut m: A,
+            ) -> std::result::Result<Members, A::Error> {
+                let mut v: Vec<(String, Box<RawValue>)> = Vec::new();
+                while let Some((k, val)) = m.next_entry::<String, Box<RawValue>>()? {
+                    if v.iter().any(|(x, _)| *x == k) {
+                        return Err(A::Error::custom(format!(
+                            "key `{}` appears twice",
+                            clip(&k, 40)
+                        )));
                     }
-                },
+                    v.push((k, val));
+                }
+                Ok(Members(v))
             }
         }
-        let pose = match bad {
-            Some(m) => Err(m),
-            None => values_to_pose(&vals).map_err(|m| format!("row {row}: {m}")),
-        };
-        out.push(PoseRecord { id, pose });
-    }
-    Ok(out)
-}
-
-fn values_to_pose(v: &[f64]) -> std::result::Result<Iso, String> {
-    match v.len() {
-        7 => pose_from_quat(v.try_into().expect("7")),
-        12 => pose_from_matrix(v.try_into().expect("12")),
-        16 => {
-            let last = [v[12], v[13], v[14], v[15]];
-            if last != [0.0, 0.0, 0.0, 1.0] {
-                return Err(format!("the last matrix row is {last:?}, not [0, 0, 0, 1]"));
-            }
-            pose_from_matrix(v[..12].try_into().expect("12"))
-        }
-        n => Err(format!("expected 7, 12 or 16 values, got {n}")),
+        d.deserialize_map(V)
     }
 }
 
-/// Parses a NumPy `.npy` array of poses.
-pub fn parse_npy(bytes: &[u8], file: &str) -> Result<Vec<PoseRecord>> {
-    if bytes.len() < 10 || &bytes[..6] != b"\x93NUMPY" {
+impl Members {
+    fn get(&self, key: &str) -> Option<&RawValue> {
+        self.0.iter().find(|(k, _)| k == key).map(|(_, v)| &**v)
+    }
+}
+
+fn jsonl_record(text: &str, line: u64, row: u64) -> PoseRecord {
+    let idx = (row - 1).to_string();
+    let v: Members = match serde_json::from_str(text) {
+        Ok(v) => v,
+        Err(e) => {
+            return PoseRecord {
+                id: idx,
+                pose: Err(format!(
+                    "line {line}: not a valid JSON object: {}",
+                    clip(&e.to_string(), 200)
+                )),
+            };
+        }
+    };
+    let id = match v.get("id") {
+        Some(raw) => {
+            let t = raw.get().trim();
+            if t.starts_with('"') {
+                serde_json::from_str::<String>(t).unwrap_or(idx)
+            } else if t.starts_with(|c: char| c == '-' || c.is_ascii_digit()) {
+                t.to_string()
+            } else {
+                idx
+            }
+        }
+        None => idx,
+    };
+    let num = |key: &str| -> std::result::Result<f64, String> {
+        match v.get(key) {
+            Some(x) => serde_json::from_str::<f64>(x.get())
+                .map_err(|_| format!("line {line}, key `{key}`: not a number")),
+            None => Err(format!("line {line}: key `{key}` is missing")),
+        }
+    };
+    let pose = if let Some(m) = v.get("matrix") {
+        match serde_json::from_str::<Vec<Vec<f64>>>(m.get()) {
+            Ok(rs) if (rs.len() == 3 || rs.len() == 4) && rs.iter().all(|r| r.len() == 4) => {
+                values_to_pose(&rs.concat()).map_err(|e| format!("line {line}: {e}"))
+            }
+            _ => Err(format!(
+                "line {line}, key `matrix`: expected 3 or 4 rows of 4 numbers"
+            )),
+        }
+    } else {
+        let keys: &[&str] = if v.get("qw").is_some() { &QUAT } else { &MAT };
+        keys.iter()
+            .map(|k| num(k))
+            .collect::<std::result::Result<Vec<f64>, _>>()
+            .and_then(|vals| values_to_pose(&vals).map_err(|e| format!("line {line}: {e}")))
+    };
+    PoseRecord { id, pose }
+}
+
+fn open_npy(mut src: Source, len: Option<u64>, file: &str) -> Result<Inner> {
+    let mut pre = [0u8; 10];
+    read_full(&mut src, &mut pre).map_err(|_| pose_err(file, "not a .npy file (too short)"))?;
+    if &pre[..6] != b"\x93NUMPY" {
         return Err(pose_err(file, "not a .npy file (bad magic)"));
     }
-    let (hlen, start) = match bytes[6] {
-        1 => (u16::from_le_bytes([bytes[8], bytes[9]]) as usize, 10),
-        2 | 3 if bytes.len() >= 12 => (
-            u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize,
-            12,
-        ),
+    let (hlen, start) = match pre[6] {
+        1 => (u16::from_le_bytes([pre[8], pre[9]]) as usize, 10usize),
+        2 | 3 => {
+            let mut more = [0u8; 2];
+            read_full(&mut src, &mut more).map_err(|_| pose_err(file, "truncated .npy header"))?;
+            (
+                u32::from_le_bytes([pre[8], pre[9], more[0], more[1]]) as usize,
+                12,
+            )
+        }
         v => return Err(pose_err(file, format!("unsupported .npy version {v}"))),
     };
-    let header = bytes
-        .get(start..start + hlen)
-        .ok_or_else(|| pose_err(file, "truncated .npy header"))?;
+    if hlen > MAX_NPY_HEADER {
+        return Err(pose_err(
+            file,
+            format!("the .npy header is {hlen} bytes, more than the {MAX_NPY_HEADER} accepted"),
+        ));
+    }
+    let mut hbytes = vec![0u8; hlen];
+    read_full(&mut src, &mut hbytes).map_err(|_| pose_err(file, "truncated .npy header"))?;
     let header =
-        std::str::from_utf8(header).map_err(|_| pose_err(file, "the .npy header is not text"))?;
+        std::str::from_utf8(&hbytes).map_err(|_| pose_err(file, "the .npy header is not text"))?;
     let field = |key: &str| -> Option<&str> {
         let i = header.find(&format!("'{key}'"))?;
         Some(
@@ -240,7 +628,7 @@ pub fn parse_npy(bytes: &[u8], file: &str) -> Result<Vec<PoseRecord>> {
             file,
             format!(
                 "unsupported dtype {} (need little-endian float64 or float32)",
-                descr.split(',').next().unwrap_or("")
+                clip(descr.split(',').next().unwrap_or(""), 20)
             ),
         ));
     };
@@ -256,13 +644,13 @@ pub fn parse_npy(bytes: &[u8], file: &str) -> Result<Vec<PoseRecord>> {
         .split(')')
         .next()
         .unwrap_or("");
-    let shape: Vec<usize> = inner
+    let shape: Vec<u64> = inner
         .split(',')
         .map(str::trim)
         .filter(|s| !s.is_empty())
         .map(|s| {
-            s.parse::<usize>()
-                .map_err(|_| pose_err(file, format!("bad shape {shape_s}")))
+            s.parse::<u64>()
+                .map_err(|_| pose_err(file, format!("bad shape {}", clip(shape_s, 40))))
         })
         .collect::<Result<_>>()?;
     let per = match shape.as_slice() {
@@ -272,104 +660,103 @@ pub fn parse_npy(bytes: &[u8], file: &str) -> Result<Vec<PoseRecord>> {
         other => {
             return Err(pose_err(
                 file,
-                format!("shape {other:?}: expected (N, 4, 4), (N, 3, 4) or (N, 7)"),
+                format!(
+                    "shape {:?}: expected (N, 4, 4), (N, 3, 4) or (N, 7)",
+                    &other[..other.len().min(8)]
+                ),
             ));
         }
     };
     let n = shape[0];
-    let data = &bytes[start + hlen..];
-    if data.len() < n * per * size {
+    let data = n
+        .checked_mul(per as u64 * size as u64)
+        .ok_or_else(|| pose_err(file, format!("shape {shape:?} is too large")))?;
+    if let Some(len) = len {
+        let have = len.saturating_sub((start + hlen) as u64);
+        if have < data {
+            return Err(pose_err(
+                file,
+                format!("truncated: {have} bytes of data for shape {shape:?} ({data} needed)"),
+            ));
+        }
+        if have > data {
+            return Err(pose_err(
+                file,
+                format!(
+                    "{} bytes after the array's data (shape {shape:?}): not one array",
+                    have - data
+                ),
+            ));
+        }
+    }
+    Ok(Inner::Npy {
+        rdr: BufReader::with_capacity(1 << 16, src),
+        per,
+        size,
+        n,
+        buf: Vec::new(),
+    })
+}
+
+fn read_full(src: &mut Source, buf: &mut [u8]) -> std::io::Result<()> {
+    src.read_exact(buf)
+}
+
+/// Reads a whole pose file (format by extension) into memory.
+pub fn read_poses(path: &Path) -> Result<Vec<PoseRecord>> {
+    let mut r = PoseReader::open(path)?;
+    let rows = read_all(&mut r)?;
+    if rows.is_empty() {
         return Err(pose_err(
-            file,
-            format!(
-                "truncated: {} bytes of data for shape {shape:?}",
-                data.len()
-            ),
+            &path.display().to_string(),
+            "no poses in the file",
         ));
     }
-    let value = |i: usize| -> f64 {
-        let b = &data[i * size..(i + 1) * size];
-        if size == 8 {
-            f64::from_le_bytes(b.try_into().expect("8"))
-        } else {
-            f32::from_le_bytes(b.try_into().expect("4")) as f64
-        }
-    };
-    Ok((0..n)
-        .map(|r| {
-            let v: Vec<f64> = (0..per).map(|k| value(r * per + k)).collect();
-            PoseRecord {
-                id: r.to_string(),
-                pose: values_to_pose(&v).map_err(|m| format!("row {}: {m}", r + 1)),
-            }
-        })
-        .collect())
+    Ok(rows)
+}
+
+fn read_all(r: &mut PoseReader) -> Result<Vec<PoseRecord>> {
+    let mut all = Vec::new();
+    let mut batch = Vec::new();
+    while r.next_batch(4096, &mut batch)? > 0 {
+        all.append(&mut batch);
+    }
+    Ok(all)
+}
+
+fn parse_bytes(format: PoseFormat, bytes: &[u8], file: &str) -> Result<Vec<PoseRecord>> {
+    let src: Source = Box::new(std::io::Cursor::new(bytes.to_vec()));
+    let mut r = PoseReader::from_reader(format, src, Some(bytes.len() as u64), file)?;
+    read_all(&mut r)
+}
+
+/// Parses CSV text with a header; columns by name, in any order.
+pub fn parse_csv(bytes: &[u8], file: &str) -> Result<Vec<PoseRecord>> {
+    parse_bytes(PoseFormat::Csv, bytes, file)
+}
+
+/// Parses a NumPy `.npy` array of poses.
+pub fn parse_npy(bytes: &[u8], file: &str) -> Result<Vec<PoseRecord>> {
+    parse_bytes(PoseFormat::Npy, bytes, file)
 }
 
 /// Parses JSON lines: one object per line with the CSV's keys (`x … qz` or
 /// `m00 … m23`, optional `id`) or a `matrix` of 3 or 4 rows of 4.
 pub fn parse_jsonl(bytes: &[u8], file: &str) -> Result<Vec<PoseRecord>> {
-    let text = std::str::from_utf8(bytes).map_err(|_| pose_err(file, "not UTF-8 text"))?;
-    let mut out = Vec::new();
-    for (i, line) in text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty())
-    {
-        let row = i + 1;
-        let idx = out.len();
-        let v: serde_json::Value = match serde_json::from_str(line) {
-            Ok(v) => v,
-            Err(e) => {
-                out.push(PoseRecord {
-                    id: idx.to_string(),
-                    pose: Err(format!("line {row}: not valid JSON: {e}")),
-                });
-                continue;
+    parse_bytes(PoseFormat::Jsonl, bytes, file)
+}
+
+fn values_to_pose(v: &[f64]) -> std::result::Result<Iso, String> {
+    match v.len() {
+        7 => pose_from_quat(v.try_into().expect("7")),
+        12 => pose_from_matrix(v.try_into().expect("12")),
+        16 => {
+            let last = [v[12], v[13], v[14], v[15]];
+            if last != [0.0, 0.0, 0.0, 1.0] {
+                return Err(format!("the last matrix row is {last:?}, not [0, 0, 0, 1]"));
             }
-        };
-        let id = match v.get("id") {
-            Some(serde_json::Value::String(s)) => s.clone(),
-            Some(serde_json::Value::Number(n)) => n.to_string(),
-            _ => idx.to_string(),
-        };
-        let num = |key: &str| -> std::result::Result<f64, String> {
-            match v.get(key) {
-                Some(x) => x
-                    .as_f64()
-                    .ok_or_else(|| format!("line {row}, key `{key}`: not a number")),
-                None => Err(format!("line {row}: key `{key}` is missing")),
-            }
-        };
-        let pose = if let Some(m) = v.get("matrix") {
-            let rows = m.as_array().map(|r| {
-                r.iter()
-                    .map(|x| {
-                        x.as_array()
-                            .map(|c| c.iter().map(|y| y.as_f64()).collect::<Option<Vec<f64>>>())
-                    })
-                    .collect::<Option<Option<Vec<Vec<f64>>>>>()
-            });
-            match rows.flatten().flatten() {
-                Some(rs) if (rs.len() == 3 || rs.len() == 4) && rs.iter().all(|r| r.len() == 4) => {
-                    values_to_pose(&rs.concat()).map_err(|e| format!("line {row}: {e}"))
-                }
-                _ => Err(format!(
-                    "line {row}, key `matrix`: expected 3 or 4 rows of 4 numbers"
-                )),
-            }
-        } else if v.get("qw").is_some() {
-            QUAT.iter()
-                .map(|k| num(k))
-                .collect::<std::result::Result<Vec<f64>, _>>()
-                .and_then(|vals| values_to_pose(&vals).map_err(|e| format!("line {row}: {e}")))
-        } else {
-            MAT.iter()
-                .map(|k| num(k))
-                .collect::<std::result::Result<Vec<f64>, _>>()
-                .and_then(|vals| values_to_pose(&vals).map_err(|e| format!("line {row}: {e}")))
-        };
-        out.push(PoseRecord { id, pose });
+            pose_from_matrix(v[..12].try_into().expect("12"))
+        }
+        n => Err(format!("expected 7, 12 or 16 values, got {n}")),
     }
-    Ok(out)
 }

@@ -5,6 +5,13 @@
 use crate::error::{Error, Result};
 use crate::math::{Iso, Iso32};
 
+/// Largest accepted |length| in a robot description (DH `d`, `a`, prismatic offsets
+/// and limits, base, tool and URDF origin translations), in robot units. Larger values
+/// are refused as absurd: in f32 they leave no digits for the pose.
+pub const MAX_LENGTH: f64 = 1e6;
+/// Largest accepted |angle| in a robot description (DH angles, revolute limits), rad.
+pub const MAX_ANGLE: f64 = 1e3;
+
 /// How a joint moves along its (local z) axis.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum JointKind {
@@ -94,7 +101,21 @@ impl Chain {
                     "value must be finite",
                 ));
             }
+            let [lo, hi] = self.joints[j - 1].limits;
+            if v < lo || v > hi {
+                return Err(Error::param(
+                    "fix",
+                    format!("{j}={v}"),
+                    format!("outside joint {j}'s limits [{lo}, {hi}]"),
+                ));
+            }
             values[j - 1] = Some(v);
+        }
+        // A joint whose limits are equal cannot move: it is held at that value.
+        for (k, j) in self.joints.iter().enumerate() {
+            if values[k].is_none() && j.limits[0] == j.limits[1] {
+                values[k] = Some(j.limits[0]);
+            }
         }
         let mut out_fixed = vec![self.fixed[0]];
         let mut free = Vec::new();
@@ -114,7 +135,17 @@ impl Chain {
             return Err(Error::param(
                 "fix",
                 format!("{} joints", fixed.len()),
-                "every joint is fixed: nothing to solve",
+                "every joint is fixed (by `fix` or by equal limits): nothing to solve",
+            ));
+        }
+        if free.len() > crate::colony::walk::MAX_VARS {
+            return Err(Error::param(
+                "free joints",
+                free.len(),
+                format!(
+                    "at most {} free joints are supported",
+                    crate::colony::walk::MAX_VARS
+                ),
             ));
         }
         let fixed32 = out_fixed.iter().map(Iso::to_f32).collect();

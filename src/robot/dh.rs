@@ -1,7 +1,7 @@
 //! Denavit–Hartenberg tables, standard and modified (Craig), and their reduction
 //! to the one chain form.
 
-use super::chain::{Chain, Joint, JointKind};
+use super::chain::{Chain, Joint, JointKind, MAX_ANGLE, MAX_LENGTH};
 use crate::error::{Error, Result};
 use crate::math::Iso;
 
@@ -106,6 +106,13 @@ impl DhRobot {
         }
         for (name, m) in [("base", &self.base), ("tool", &self.tool)] {
             let defect = m.rigidity_defect();
+            if let Some(v) = m.t.iter().find(|v| v.abs() > MAX_LENGTH) {
+                return Err(field_err(
+                    None,
+                    name,
+                    format!("translation {v} is beyond the bound of ±{MAX_LENGTH:e} robot units"),
+                ));
+            }
             if defect > RIGID_TOL {
                 return Err(field_err(
                     None,
@@ -128,6 +135,21 @@ impl DhRobot {
                 if !v.is_finite() {
                     return Err(field_err(jn, field, format!("must be finite, got {v}")));
                 }
+                let is_length = matches!(
+                    (field, j.kind),
+                    ("d" | "a", _) | ("offset", JointKind::Prismatic)
+                );
+                let bound = if is_length { MAX_LENGTH } else { MAX_ANGLE };
+                if v.abs() > bound {
+                    return Err(field_err(
+                        jn,
+                        field,
+                        format!(
+                            "{v} is beyond the bound of ±{bound:e} {}",
+                            if is_length { "robot units" } else { "rad" }
+                        ),
+                    ));
+                }
             }
             let [lo, hi] = j.limits;
             if !lo.is_finite() || !hi.is_finite() {
@@ -135,6 +157,17 @@ impl DhRobot {
                     jn,
                     "limits",
                     format!("must be finite, got [{lo}, {hi}]"),
+                ));
+            }
+            let bound = match j.kind {
+                JointKind::Revolute => MAX_ANGLE,
+                JointKind::Prismatic => MAX_LENGTH,
+            };
+            if lo.abs() > bound || hi.abs() > bound {
+                return Err(field_err(
+                    jn,
+                    "limits",
+                    format!("[{lo}, {hi}] is beyond the bound of ±{bound:e}"),
                 ));
             }
             if lo > hi {

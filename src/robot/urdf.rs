@@ -2,7 +2,7 @@
 //! the one chain form. Meshes, inertias and everything else FK does not need are
 //! ignored.
 
-use super::chain::{Chain, Joint, JointKind};
+use super::chain::{Chain, Joint, JointKind, MAX_ANGLE, MAX_LENGTH};
 use crate::error::{Error, Result};
 use crate::math::Iso;
 use std::collections::HashMap;
@@ -158,6 +158,14 @@ pub fn chain_from_urdf(
         if o.xyz.0.iter().chain(o.rpy.0.iter()).any(|v| !v.is_finite()) {
             return Err(joint_err(source, name, "origin", "must be finite"));
         }
+        if let Some(v) = o.xyz.0.iter().find(|v| v.abs() > MAX_LENGTH) {
+            return Err(joint_err(
+                source,
+                name,
+                "origin",
+                format!("xyz {v} is beyond the bound of ±{MAX_LENGTH:e} m"),
+            ));
+        }
         let origin = Iso::from_xyz_rpy(o.xyz.0, o.rpy.0);
         use urdf_rs::JointType as T;
         let kind = match j.joint_type {
@@ -197,6 +205,19 @@ pub fn chain_from_urdf(
                         name,
                         "limit",
                         format!("need finite lower ≤ upper, got [{lo}, {hi}]"),
+                    ));
+                }
+                let bound = if j.joint_type == T::Prismatic {
+                    MAX_LENGTH
+                } else {
+                    MAX_ANGLE
+                };
+                if lo.abs() > bound || hi.abs() > bound {
+                    return Err(joint_err(
+                        source,
+                        name,
+                        "limit",
+                        format!("[{lo}, {hi}] is beyond the bound of ±{bound:e}"),
                     ));
                 }
                 if lo == hi {
@@ -240,7 +261,11 @@ pub fn parse_urdf(
     tip: Option<&str>,
     source: &str,
 ) -> Result<Chain> {
-    let robot = urdf_rs::read_from_string(text)
-        .map_err(|e| robot_err(source, format!("not a valid URDF: {e}")))?;
+    let robot = urdf_rs::read_from_string(text).map_err(|e| {
+        robot_err(
+            source,
+            format!("not a valid URDF: {}", crate::io::clip(&e.to_string(), 300)),
+        )
+    })?;
     chain_from_urdf(&robot, base, tip, source)
 }

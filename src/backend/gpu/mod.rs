@@ -196,6 +196,7 @@ impl Backend for GpuBackend {
         let fixed = init("fixed", bytemuck::cast_slice(&spec.fixed32));
         let vars = init("vars", bytemuck::cast_slice(&spec.vars));
         let targets = init("targets", bytemuck::cast_slice(&spec.targets));
+        let keys = init("keys", bytemuck::cast_slice(&spec.keys));
         let c = chunk as u64;
         let params = d.create_buffer(&wgpu::BufferDescriptor {
             label: Some("params"),
@@ -219,7 +220,7 @@ impl Backend for GpuBackend {
         let scores_read = read("scores_read", c * m * 8);
         let layout = self.pipeline.get_bind_group_layout(0);
         let entries: Vec<wgpu::BindGroupEntry> = [
-            &params, &fixed, &vars, &targets, &pheromone, &active, &paths, &scores,
+            &params, &fixed, &vars, &targets, &pheromone, &active, &paths, &scores, &keys,
         ]
         .iter()
         .enumerate()

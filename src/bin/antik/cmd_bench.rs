@@ -37,12 +37,12 @@ pub struct Args {
 pub fn run(a: Args) -> anyhow::Result<()> {
     let params = a.colony.params("tuned")?;
     if params.walk == Walk::Sequential {
-        anyhow::bail!(
+        usage_bail!(
             "bench compares backends, which run synchronous walks; pick a synchronous preset or --walk synchronous"
         );
     }
     if a.problems == 0 || a.iters == 0 || a.repeat == 0 {
-        anyhow::bail!("--problems, --iters and --repeat must be at least 1");
+        usage_bail!("--problems, --iters and --repeat must be at least 1");
     }
     let chain = load_robot(&a.robot)?;
     let targets = random_targets(&chain, a.problems, a.seed);
@@ -71,10 +71,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         rows.push(runs[runs.len() / 2].clone());
     }
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&rows)?);
+        outln!("{}", serde_json::to_string_pretty(&rows)?);
         return Ok(());
     }
-    println!(
+    outln!(
         "{} poses of {}, {} ants, {} iterations, {} columns, preset {}; median of {}",
         a.problems,
         chain.name,
@@ -84,7 +84,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         params.preset,
         a.repeat
     );
-    println!(
+    outln!(
         "{:<44} {:>9} {:>11} {:>12} {:>12} | {:>8} {:>8} {:>8} {:>8}",
         "backend",
         "wall s",
@@ -99,7 +99,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     for r in &rows {
         let total = r.seconds;
         let pct = |d: std::time::Duration| 100.0 * d.as_secs_f64() / total;
-        println!(
+        outln!(
             "{:<44} {:>9.3} {:>11.0} {:>12.3e} {:>12.3e} | {:>8.1} {:>8.1} {:>8.1} {:>8.1}",
             r.backend,
             r.seconds,

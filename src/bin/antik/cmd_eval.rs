@@ -30,7 +30,7 @@ pub struct Args {
 pub fn run(a: Args) -> anyhow::Result<()> {
     let opts = a.solve.options()?;
     if a.poses == 0 {
-        anyhow::bail!("--poses must be at least 1");
+        usage_bail!("--poses must be at least 1");
     }
     let robots: Vec<String> = if a.robots.iter().any(|r| r == "all") {
         antik::robot::builtin_names()
@@ -49,14 +49,16 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
     }
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&reports)?);
+        outln!("{}", serde_json::to_string_pretty(&reports)?);
         return Ok(());
     }
-    println!(
+    outln!(
         "{} random reachable poses per robot; tolerances {:e} (position), {:e} rad",
-        a.poses, opts.pos_tol, opts.rot_tol
+        a.poses,
+        opts.pos_tol,
+        opts.rot_tol
     );
-    println!(
+    outln!(
         "{:<10} {:<14} {:>9} {:>10} {:>10} {:>10} {:>10} {:>7} {:>7} {:>10}",
         "robot",
         "backend",
@@ -70,7 +72,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         "poses/s"
     );
     for r in &reports {
-        println!(
+        outln!(
             "{:<10} {:<14} {:>8.2}% {:>10.1e} {:>10.1e} {:>10.1e} {:>10.1e} {:>7.0} {:>7.0} {:>10.0}",
             r.robot,
             r.backend.split(':').next().unwrap_or(""),

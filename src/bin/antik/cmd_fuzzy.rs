@@ -37,27 +37,32 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         fp.q_sigma = v;
     }
     if a.vars == 0 {
-        anyhow::bail!("--vars must be at least 1");
+        usage_bail!("--vars must be at least 1");
     }
     let f_max = a.vars as f64 + 1.0;
     let fz = FuzzyQ::new(fp, a.iterations, f_max)?;
-    println!(
+    outln!(
         "Q(NC, F): NC on [0, {}], F on (0, {}], σ = {}·range, {}·range, {} (Q); {} samples",
-        a.iterations, f_max, fp.nc_sigma, fp.f_sigma, fp.q_sigma, fp.resolution
+        a.iterations,
+        f_max,
+        fp.nc_sigma,
+        fp.f_sigma,
+        fp.q_sigma,
+        fp.resolution
     );
     let fs: Vec<f64> = (0..=5).map(|k| f_max * k as f64 / 5.0).collect();
-    print!("{:>8}", "NC \\ F");
+    out!("{:>8}", "NC \\ F");
     for f in &fs {
-        print!("{f:>8.2}");
+        out!("{f:>8.2}");
     }
-    println!();
+    outln!();
     for k in 0..=4 {
         let nc = a.iterations as f64 * k as f64 / 4.0;
-        print!("{nc:>8.0}");
+        out!("{nc:>8.0}");
         for f in &fs {
-            print!("{:>8.4}", fz.q(nc, *f));
+            out!("{:>8.4}", fz.q(nc, *f));
         }
-        println!();
+        outln!();
     }
     if let Some(path) = a.plot {
         antik::plot::fuzzy_svg(&path, &fz)?;

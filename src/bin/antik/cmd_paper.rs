@@ -30,7 +30,7 @@ pub struct Args {
 pub fn run(a: Args) -> anyhow::Result<()> {
     let params = a.colony.params("paper")?;
     if params.walk == Walk::Sequential && a.backend == BackendChoice::Gpu {
-        anyhow::bail!(
+        usage_bail!(
             "preset `{}` walks sequentially (each ant sees the previous ants' local updates), which is CPU-only by nature; \
              use --backend cpu, or a synchronous preset (paper-sync, tuned) on the GPU",
             params.preset
@@ -51,44 +51,66 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
     }
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?);
         return Ok(());
     }
-    println!(
+    outln!(
         "preset {} ({} walks), {} seeds, {} iterations x {} ants, {}",
-        params.preset, report.walk, a.seeds, params.max_iter, params.ants, report.backend
+        params.preset,
+        report.walk,
+        a.seeds,
+        params.max_iter,
+        params.ants,
+        report.backend
     );
-    println!();
-    println!("Table 3: best solution over seeds");
-    println!(
+    outln!();
+    outln!("Table 3: best solution over seeds");
+    outln!(
         "{:>10} {:>10} {:>10} {:>10} {:>10} {:>10}",
-        "", "||A-T||_1", "theta2", "theta3", "theta4", "theta5"
+        "",
+        "||A-T||_1",
+        "theta2",
+        "theta3",
+        "theta4",
+        "theta5"
     );
     let b = &report.best;
-    print!("{:>10} {:>10.4}", "antik", b.error);
+    out!("{:>10} {:>10.4}", "antik", b.error);
     for t in &b.theta {
-        print!(" {t:>10.4}");
+        out!(" {t:>10.4}");
     }
-    println!("   (seed {})", b.seed);
-    print!("{:>10} {:>10.4}", "paper", PAPER_TABLE3.1);
+    outln!("   (seed {})", b.seed);
+    out!("{:>10} {:>10.4}", "paper", PAPER_TABLE3.1);
     for t in PAPER_TABLE3.0 {
-        print!(" {t:>10.4}");
+        out!(" {t:>10.4}");
     }
-    println!();
-    println!();
-    println!("Table 4: best-so-far ||A-T||_1 over seeds, and time");
-    println!(
+    outln!();
+    outln!();
+    outln!("Table 4: best-so-far ||A-T||_1 over seeds, and time");
+    outln!(
         "{:>9} {:>10} {:>10} {:>10} {:>10} | {:>10} {:>8}",
-        "iteration", "median", "min", "max", "seconds", "paper", "paper s"
+        "iteration",
+        "median",
+        "min",
+        "max",
+        "seconds",
+        "paper",
+        "paper s"
     );
     for c in &report.checkpoints {
         let paper = PAPER_TABLE4.iter().find(|p| p.0 == c.iteration);
         let (pe, ps) = paper
             .map(|p| (format!("{:.4}", p.2), format!("{:.2}", p.1)))
             .unwrap_or_default();
-        println!(
+        outln!(
             "{:>9} {:>10.4} {:>10.4} {:>10.4} {:>10.4} | {:>10} {:>8}",
-            c.iteration, c.median, c.min, c.max, c.seconds, pe, ps
+            c.iteration,
+            c.median,
+            c.min,
+            c.max,
+            c.seconds,
+            pe,
+            ps
         );
     }
     Ok(())

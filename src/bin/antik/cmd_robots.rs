@@ -13,11 +13,11 @@ pub struct Args {
 
 pub fn run(a: Args) -> anyhow::Result<()> {
     for (name, desc) in BUILTINS {
-        println!("{name:<10} {desc}");
+        outln!("{name:<10} {desc}");
         if a.verbose {
             let c = antik::robot::builtin(name)?;
             for (i, j) in c.joints.iter().enumerate() {
-                println!(
+                outln!(
                     "    q{:<2} {:?} limits [{:.4}, {:.4}]",
                     i + 1,
                     j.kind,
@@ -48,12 +48,19 @@ pub fn fk(a: FkArgs) -> anyhow::Result<()> {
             .enumerate()
             .map(|(i, s)| {
                 s.trim().parse::<f64>().map_err(|_| {
-                    anyhow::anyhow!("--q: value {} (`{}`) is not a number", i + 1, s.trim())
+                    crate::usage(format!(
+                        "--q: value {} (`{}`) is not a number",
+                        i + 1,
+                        antik::io::clip(s.trim(), 40)
+                    ))
                 })
             })
             .collect::<anyhow::Result<_>>()?;
+    if let Some(i) = q.iter().position(|v| !v.is_finite()) {
+        usage_bail!("--q: value {} is {}, not a finite number", i + 1, q[i]);
+    }
     if q.len() != chain.dof() {
-        anyhow::bail!(
+        usage_bail!(
             "--q: {} has {} joints, got {} values",
             chain.name,
             chain.dof(),
@@ -62,12 +69,15 @@ pub fn fk(a: FkArgs) -> anyhow::Result<()> {
     }
     let t = chain.fk(&q);
     for row in t.rows() {
-        println!(
+        outln!(
             "{:>12.6} {:>12.6} {:>12.6} {:>12.6}",
-            row[0], row[1], row[2], row[3]
+            row[0],
+            row[1],
+            row[2],
+            row[3]
         );
     }
-    println!("{:>12.6} {:>12.6} {:>12.6} {:>12.6}", 0.0, 0.0, 0.0, 1.0);
+    outln!("{:>12.6} {:>12.6} {:>12.6} {:>12.6}", 0.0, 0.0, 0.0, 1.0);
     if !chain.within_limits(&q) {
         eprintln!("antik: note: q is outside the joint limits");
     }

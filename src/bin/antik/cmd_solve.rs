@@ -1,37 +1,63 @@
-//! `antik solve`: many target poses in, joint solutions out.
+//! `antik solve`: many target poses in, joint solutions out, as a stream: poses are
+//! read, solved and written batch by batch, so memory does not grow with the file.
 
 use crate::common::{SolveArgs, make_backend};
+use crate::{EXIT_INPUT, EXIT_INTERRUPTED, Exit, bad_input, usage};
 use antik::backend::BackendChoice;
 use antik::experiment::median;
 use antik::io::load_robot_with;
-use antik::io::poses::read_poses;
-use antik::io::solutions::{SolutionRow, SolutionWriter};
-use antik::solve::solve_batch;
+use antik::io::poses::{PoseReader, PoseRecord};
+use antik::io::solutions::{SolutionFormat, SolutionRow, SolutionWriter, partial_path};
+use antik::solve::{estimate_batch_bytes, solve_rows};
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
+
+/// Output format for `--out -`.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum FormatArg {
+    /// CSV (SPEC §4).
+    Csv,
+    /// JSON lines.
+    Jsonl,
+}
 
 /// `antik solve`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Robot: built-in name, `.toml` or `.urdf` file.
+    /// Robot: built-in name (any case), `.toml` or `.urdf` file.
     #[arg(long)]
     robot: String,
     /// Target poses: `.csv`, `.npy` or `.jsonl`.
     #[arg(long)]
     poses: PathBuf,
-    /// Solutions: `.csv`, `.npy` or `.jsonl` (written as `OUT.partial` until done).
+    /// Solutions: `.csv`, `.npy` or `.jsonl` (written as `OUT.partial` until done),
+    /// or `-` for standard output (see `--format`).
     #[arg(long)]
     out: PathBuf,
+    /// Format of `--out -`.
+    #[arg(long, value_enum, default_value = "csv")]
+    format: FormatArg,
     /// Backend.
     #[arg(long, value_enum, default_value = "auto")]
     backend: BackendChoice,
-    /// Hold joint J (1-based) at value V: `--fix 1=0 --fix 6=1.5708`.
-    #[arg(long = "fix", value_name = "J=V")]
+    /// Hold joint J (1-based) at value V (inside its limits): `--fix 1=0 --fix 6=1.5708`.
+    #[arg(long = "fix", value_name = "J=V", allow_hyphen_values = true)]
     fix: Vec<String>,
-    /// Poses solved per batch (rows are written after each batch).
+    /// Poses solved per batch (rows are written after each batch). Answers do not
+    /// depend on it.
     #[arg(long, default_value_t = 4096)]
     batch: usize,
+    /// Most memory a batch may take, in MiB (estimated from `--ants`, `--batch` and
+    /// the robot; raise it deliberately).
+    #[arg(long, default_value_t = 1024)]
+    max_memory: u64,
+    /// Continue an interrupted run from `OUT.partial` (same options), solving only
+    /// the rows not yet written.
+    #[arg(long)]
+    resume: bool,
     /// Abort on the first invalid row instead of marking it invalid.
     #[arg(long)]
     strict: bool,
@@ -43,24 +69,103 @@ pub struct Args {
 }
 
 fn parse_fix(s: &str) -> anyhow::Result<(usize, f64)> {
-    let (j, v) = s
-        .split_once('=')
-        .ok_or_else(|| anyhow::anyhow!("--fix `{s}`: expected J=V, for example 6=1.5708"))?;
+    let shown = antik::io::clip(s, 40);
+    let (j, v) = s.split_once('=').ok_or_else(|| {
+        usage(format!(
+            "--fix `{shown}`: expected J=V, for example 6=1.5708"
+        ))
+    })?;
     let j: usize = j
         .trim()
         .parse()
-        .map_err(|_| anyhow::anyhow!("--fix `{s}`: joint `{j}` is not a number"))?;
+        .map_err(|_| usage(format!("--fix `{shown}`: joint is not a number")))?;
     let v: f64 = v
         .trim()
         .parse()
-        .map_err(|_| anyhow::anyhow!("--fix `{s}`: value `{v}` is not a number"))?;
+        .map_err(|_| usage(format!("--fix `{shown}`: value is not a number")))?;
     Ok((j, v))
 }
 
+/// Whether `a` and `b` name the same existing file (after links).
+fn same_file(a: &Path, b: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if let (Ok(x), Ok(y)) = (std::fs::metadata(a), std::fs::metadata(b)) {
+            return x.dev() == y.dev() && x.ino() == y.ino();
+        }
+        false
+    }
+    #[cfg(not(unix))]
+    {
+        match (a.canonicalize(), b.canonicalize()) {
+            (Ok(x), Ok(y)) => x == y,
+            _ => false,
+        }
+    }
+}
+
+/// Refuses an output (or its `.partial`) that is one of the inputs.
+fn check_not_an_input(out: &Path, inputs: &[&Path]) -> anyhow::Result<()> {
+    let partial = partial_path(out);
+    for input in inputs {
+        for o in [out, partial.as_path()] {
+            if same_file(o, input) {
+                return Err(usage(format!(
+                    "--out {}: that is the input file {}; refusing to overwrite it",
+                    o.display(),
+                    input.display()
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn rows_of(rec: &PoseRecord, o: Option<&antik::solve::PoseOutcome>) -> Vec<SolutionRow> {
+    if let (Ok(_), Some(o)) = (&rec.pose, o) {
+        return o
+            .solutions
+            .iter()
+            .enumerate()
+            .map(|(k, s)| SolutionRow {
+                id: rec.id.clone(),
+                solution: k,
+                converged: s.converged,
+                pos_err: s.pos_err,
+                rot_err: s.rot_err,
+                iterations: o.iterations,
+                status: if s.converged {
+                    "ok".into()
+                } else {
+                    "no-solution".into()
+                },
+                q: s.q.clone(),
+            })
+            .collect();
+    }
+    let why = rec
+        .pose
+        .as_ref()
+        .err()
+        .map(String::as_str)
+        .unwrap_or("not solved");
+    vec![SolutionRow {
+        id: rec.id.clone(),
+        solution: 0,
+        converged: false,
+        pos_err: f64::NAN,
+        rot_err: f64::NAN,
+        iterations: 0,
+        status: format!("invalid: {why}"),
+        q: Vec::new(),
+    }]
+}
+
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let opts = a.solve.options()?;
+    let mut opts = a.solve.options()?;
     if a.batch == 0 {
-        anyhow::bail!("--batch must be at least 1");
+        usage_bail!("--batch must be at least 1");
     }
     let chain = load_robot_with(&a.robot, a.solve.base.as_deref(), a.solve.tip.as_deref())?;
     let fixed: Vec<(usize, f64)> = a
@@ -69,107 +174,195 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         .map(|s| parse_fix(s))
         .collect::<anyhow::Result<_>>()?;
     let free = chain.reduce(&fixed)?;
-    let records = read_poses(&a.poses)?;
-    let invalid = records.iter().filter(|r| r.pose.is_err()).count();
-    if invalid > 0 {
-        for r in records.iter().filter_map(|r| r.pose.as_ref().err()).take(5) {
-            eprintln!("antik: {}: {r}", a.poses.display());
-        }
-        if a.strict {
-            anyhow::bail!("{}: {invalid} invalid row(s) (--strict)", a.poses.display());
-        }
-        eprintln!("antik: {invalid} invalid row(s) will be written as `invalid` and not solved");
+    let to_stdout = a.out.as_os_str() == "-";
+    if to_stdout && a.resume {
+        usage_bail!("--resume needs an output file, not standard output");
     }
+    if !to_stdout {
+        let robot = Path::new(&a.robot);
+        let mut inputs = vec![a.poses.as_path()];
+        if robot.is_file() {
+            inputs.push(robot);
+        }
+        check_not_an_input(&a.out, &inputs)?;
+        SolutionFormat::of(&a.out)?;
+    }
+    let need = estimate_batch_bytes(&free, &opts, a.batch);
+    if need > a.max_memory << 20 {
+        usage_bail!(
+            "--ants {} with --batch {} needs about {} MiB, more than --max-memory {} MiB; \
+             lower --batch (answers do not depend on it) or raise --max-memory",
+            opts.colony.ants,
+            a.batch,
+            need >> 20,
+            a.max_memory
+        );
+    }
+    let mut reader = PoseReader::open(&a.poses)?;
+    let cancel = Arc::new(AtomicBool::new(false));
+    {
+        let c = cancel.clone();
+        // A second handler cannot be set in one process; that only happens in tests.
+        let _ = ctrlc::set_handler(move || c.store(true, Ordering::SeqCst));
+    }
+    opts.cancel = Some(cancel.clone());
     let mut backend = make_backend(a.backend, a.quiet)?;
-    let mut writer = SolutionWriter::create(&a.out, chain.dof(), opts.solutions > 1)?;
+    let multi = opts.solutions > 1;
+    let (mut writer, done) = if to_stdout {
+        let f = match a.format {
+            FormatArg::Csv => SolutionFormat::Csv,
+            FormatArg::Jsonl => SolutionFormat::Jsonl,
+        };
+        (SolutionWriter::stdout(f, chain.dof(), multi)?, 0)
+    } else if a.resume {
+        SolutionWriter::resume(&a.out, chain.dof(), multi)?
+    } else {
+        (SolutionWriter::create(&a.out, chain.dof(), multi)?, 0)
+    };
+    let out_name = if to_stdout {
+        "standard output".to_string()
+    } else {
+        a.out.display().to_string()
+    };
+    let partial_name = partial_path(&a.out).display().to_string();
     let bar = if a.quiet || !std::io::stderr().is_terminal() {
         indicatif::ProgressBar::hidden()
     } else {
-        let b = indicatif::ProgressBar::new(records.len() as u64);
+        let b = match reader.total() {
+            Some(n) => indicatif::ProgressBar::new(n),
+            None => indicatif::ProgressBar::no_length(),
+        };
         b.set_style(
             indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} poses, {per_sec}, {msg}")
                 .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
         b
     };
+    let mut batch = Vec::new();
+    // Skip what an interrupted run already wrote.
+    let mut skipped = 0u64;
+    while skipped < done {
+        let want = (done - skipped).min(a.batch as u64) as usize;
+        let got = reader.next_batch(want, &mut batch)?;
+        if got == 0 {
+            return Err(bad_input(format!(
+                "--resume: {partial_name} holds {done} poses, more than {} has",
+                a.poses.display()
+            )));
+        }
+        skipped += got as u64;
+    }
+    bar.inc(done);
     let t0 = Instant::now();
-    let (mut solved, mut ok) = (0usize, 0usize);
+    let (mut solved, mut ok, mut invalid, mut total) = (0usize, 0usize, 0usize, done as usize);
     let (mut pes, mut res) = (Vec::new(), Vec::new());
-    for chunk in records.chunks(a.batch) {
-        let targets: Vec<_> = chunk
-            .iter()
-            .filter_map(|r| r.pose.as_ref().ok().copied())
-            .collect();
-        let outcomes = solve_batch(&free, &targets, &opts, backend.as_mut())?;
-        let mut it = outcomes.into_iter();
-        let mut rows = Vec::new();
-        for rec in chunk {
+    let interrupted = |written: usize| -> anyhow::Error {
+        Exit {
+            code: EXIT_INTERRUPTED,
+            message: if to_stdout {
+                format!("interrupted after {written} poses")
+            } else {
+                format!(
+                    "interrupted: {written} poses are in {partial_name}; run again with --resume to continue"
+                )
+            },
+        }
+        .into()
+    };
+    loop {
+        let first_row = reader.rows_read();
+        let got = reader.next_batch(a.batch, &mut batch)?;
+        if got == 0 {
+            break;
+        }
+        total += got;
+        let mut targets = Vec::with_capacity(got);
+        let mut rows = Vec::with_capacity(got);
+        for (k, rec) in batch.iter().enumerate() {
             match &rec.pose {
-                Err(why) => rows.push(SolutionRow {
-                    id: rec.id.clone(),
-                    solution: 0,
-                    converged: false,
-                    pos_err: f64::NAN,
-                    rot_err: f64::NAN,
-                    iterations: 0,
-                    status: format!("invalid: {why}"),
-                    q: Vec::new(),
-                }),
-                Ok(_) => {
-                    let o = it.next().expect("one outcome per valid pose");
-                    solved += 1;
-                    if o.converged() {
-                        ok += 1;
+                Ok(t) => {
+                    targets.push(*t);
+                    rows.push(first_row + k as u64);
+                }
+                Err(why) => {
+                    invalid += 1;
+                    if a.strict {
+                        return Err(Exit {
+                            code: EXIT_INPUT,
+                            message: format!("{}: {why} (--strict)", a.poses.display()),
+                        }
+                        .into());
                     }
-                    pes.push(o.solutions[0].pos_err);
-                    res.push(o.solutions[0].rot_err);
-                    for (k, s) in o.solutions.iter().enumerate() {
-                        rows.push(SolutionRow {
-                            id: rec.id.clone(),
-                            solution: k,
-                            converged: s.converged,
-                            pos_err: s.pos_err,
-                            rot_err: s.rot_err,
-                            iterations: o.iterations,
-                            status: if s.converged {
-                                "ok".into()
-                            } else {
-                                "no-solution".into()
-                            },
-                            q: s.q.clone(),
-                        });
+                    if invalid <= 5 && !a.quiet {
+                        bar.suspend(|| eprintln!("antik: {}: {why}", a.poses.display()));
                     }
                 }
             }
         }
-        writer.write(&rows)?;
-        bar.inc(chunk.len() as u64);
+        let outcomes = match solve_rows(&free, &targets, &rows, &opts, backend.as_mut()) {
+            Ok(o) => o,
+            Err(antik::Error::Interrupted) => return Err(interrupted(total - got)),
+            Err(e) => return Err(e.into()),
+        };
+        let mut it = outcomes.iter();
+        let mut out_rows = Vec::with_capacity(got);
+        for rec in &batch {
+            let o = if rec.pose.is_ok() {
+                let o = it.next().expect("one outcome per valid pose");
+                solved += 1;
+                if o.converged() {
+                    ok += 1;
+                }
+                pes.push(o.solutions[0].pos_err);
+                res.push(o.solutions[0].rot_err);
+                Some(o)
+            } else {
+                None
+            };
+            out_rows.extend(rows_of(rec, o));
+        }
+        writer.write(&out_rows)?;
+        bar.inc(got as u64);
         bar.set_message(format!(
             "{:.2}% converged",
             100.0 * ok as f64 / solved.max(1) as f64
         ));
+        if cancel.load(Ordering::SeqCst) {
+            return Err(interrupted(total));
+        }
+    }
+    bar.finish_and_clear();
+    if total == 0 {
+        return Err(bad_input(format!(
+            "{}: no poses in the file",
+            a.poses.display()
+        )));
+    }
+    if solved == 0 && done == 0 {
+        return Err(bad_input(format!(
+            "{}: every row is invalid; nothing was solved ({} is not written; the rows are in {partial_name})",
+            a.poses.display(),
+            out_name
+        )));
     }
     writer.finish()?;
-    bar.finish_and_clear();
-    if solved == 0 {
-        anyhow::bail!(
-            "{}: every row is invalid; nothing was solved (the rows are in {})",
-            a.poses.display(),
-            a.out.display()
-        );
-    }
     let secs = t0.elapsed().as_secs_f64();
+    if invalid > 5 && !a.quiet {
+        eprintln!("antik: {invalid} invalid row(s) were written as `invalid` and not solved");
+    }
     if !a.quiet {
         eprintln!(
-            "antik: {} poses ({} invalid), {ok}/{solved} converged ({:.2}%), median pos_err {:.1e}, rot_err {:.1e}, {:.2} s, {:.0} poses/s -> {}",
-            records.len(),
-            invalid,
+            "antik: {total} poses ({invalid} invalid{}), {ok}/{solved} converged ({:.2}%), median pos_err {:.1e}, rot_err {:.1e}, {:.2} s, {:.0} poses/s -> {out_name}",
+            if done > 0 {
+                format!(", {done} resumed")
+            } else {
+                String::new()
+            },
             100.0 * ok as f64 / solved.max(1) as f64,
             median(&pes),
             median(&res),
             secs,
-            records.len() as f64 / secs,
-            a.out.display()
+            (total as u64 - done) as f64 / secs,
         );
     }
     Ok(())

@@ -1,4 +1,33 @@
 //! `antik`: batch inverse kinematics with the fuzzy ant colony algorithm.
+//!
+//! Exit codes: 0 success; 1 runtime failure (writing output, the GPU, a full disk);
+//! 2 usage error (a bad flag or parameter value); 3 bad input (a robot or pose file
+//! that is missing, unreadable or malformed, every row invalid, an invalid row under
+//! `--strict`); 130 interrupted (Ctrl-C; the finished rows stay in `OUT.partial`);
+//! 141 standard output closed (a broken pipe ends quietly).
+
+/// `writeln!` to standard output, returning a [`StdoutError`] on failure.
+macro_rules! outln {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        writeln!(std::io::stdout().lock(), $($t)*).map_err(crate::StdoutError)?;
+    }};
+}
+
+/// `write!` to standard output, returning a [`StdoutError`] on failure.
+macro_rules! out {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        write!(std::io::stdout().lock(), $($t)*).map_err(crate::StdoutError)?;
+    }};
+}
+
+/// Returns a usage error (exit 2).
+macro_rules! usage_bail {
+    ($($t:tt)*) => {
+        return Err(crate::usage(format!($($t)*)))
+    };
+}
 
 mod cmd_bench;
 mod cmd_eval;
@@ -38,6 +67,102 @@ enum Command {
     Eval(cmd_eval::Args),
 }
 
+/// Writing to standard output failed.
+#[derive(Debug)]
+pub struct StdoutError(pub std::io::Error);
+
+impl std::fmt::Display for StdoutError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "writing to standard output: {}", self.0)
+    }
+}
+
+impl std::error::Error for StdoutError {}
+
+/// An error with the exit code it earns.
+#[derive(Debug)]
+pub struct Exit {
+    /// The process exit code.
+    pub code: u8,
+    /// What to print.
+    pub message: String,
+}
+
+impl std::fmt::Display for Exit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for Exit {}
+
+/// Exit code of a usage error.
+pub const EXIT_USAGE: u8 = 2;
+/// Exit code of bad input.
+pub const EXIT_INPUT: u8 = 3;
+/// Exit code of a runtime failure.
+pub const EXIT_RUNTIME: u8 = 1;
+/// Exit code after Ctrl-C.
+pub const EXIT_INTERRUPTED: u8 = 130;
+/// Exit code when standard output is closed (as if killed by SIGPIPE).
+pub const EXIT_PIPE: u8 = 141;
+
+/// A usage error (exit 2).
+pub fn usage(message: impl Into<String>) -> anyhow::Error {
+    Exit {
+        code: EXIT_USAGE,
+        message: message.into(),
+    }
+    .into()
+}
+
+/// A bad-input error (exit 3).
+pub fn bad_input(message: impl Into<String>) -> anyhow::Error {
+    Exit {
+        code: EXIT_INPUT,
+        message: message.into(),
+    }
+    .into()
+}
+
+/// The exit code an error earns (see the module docs); `None` for a broken pipe,
+/// which ends quietly.
+fn exit_code(e: &anyhow::Error) -> Option<u8> {
+    for cause in e.chain() {
+        if let Some(x) = cause.downcast_ref::<Exit>() {
+            return Some(x.code);
+        }
+        if let Some(x) = cause.downcast_ref::<StdoutError>() {
+            return (x.0.kind() != std::io::ErrorKind::BrokenPipe).then_some(EXIT_RUNTIME);
+        }
+        if let Some(x) = cause.downcast_ref::<antik::Error>() {
+            use antik::Error as E;
+            return Some(match x {
+                E::Parameter { .. } => EXIT_USAGE,
+                E::Pose { .. }
+                | E::Robot { .. }
+                | E::RobotField { .. }
+                | E::UnknownRobot { .. } => EXIT_INPUT,
+                E::Io { source, .. } => match source.kind() {
+                    std::io::ErrorKind::BrokenPipe => return None,
+                    std::io::ErrorKind::NotFound
+                    | std::io::ErrorKind::PermissionDenied
+                    | std::io::ErrorKind::IsADirectory
+                    | std::io::ErrorKind::InvalidData => EXIT_INPUT,
+                    _ => EXIT_RUNTIME,
+                },
+                E::Interrupted => EXIT_INTERRUPTED,
+                _ => EXIT_RUNTIME,
+            });
+        }
+    }
+    Some(EXIT_RUNTIME)
+}
+
+/// Longest error line printed (user text in messages is clipped where it is made;
+/// this is the last guard).
+const MAX_MESSAGE: usize = 2000;
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
@@ -48,15 +173,25 @@ fn main() -> ExitCode {
         Command::Bench(a) => cmd_bench::run(a),
         Command::Eval(a) => cmd_eval::run(a),
         Command::Solve(a) => cmd_solve::run(a),
-    };
+    }
+    .and_then(|()| {
+        use std::io::Write as _;
+        std::io::stdout().flush().map_err(|e| StdoutError(e).into())
+    });
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e}");
+            let Some(code) = exit_code(&e) else {
+                return ExitCode::from(EXIT_PIPE);
+            };
+            eprintln!("error: {}", antik::io::clip(&e.to_string(), MAX_MESSAGE));
             for cause in e.chain().skip(1) {
-                eprintln!("  caused by: {cause}");
+                eprintln!(
+                    "  caused by: {}",
+                    antik::io::clip(&cause.to_string(), MAX_MESSAGE)
+                );
             }
-            ExitCode::from(2)
+            ExitCode::from(code)
         }
     }
 }
