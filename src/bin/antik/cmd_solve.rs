@@ -4,7 +4,6 @@
 use crate::common::{SolveArgs, make_backend};
 use crate::{EXIT_INPUT, EXIT_INTERRUPTED, Exit, bad_input, usage};
 use antik::backend::BackendChoice;
-use antik::experiment::median;
 use antik::io::load_robot_with;
 use antik::io::poses::{PoseReader, PoseRecord};
 use antik::io::solutions::{SolutionFormat, SolutionRow, SolutionWriter, partial_path};
@@ -162,6 +161,59 @@ fn rows_of(rec: &PoseRecord, o: Option<&antik::solve::PoseOutcome>) -> Vec<Solut
     }]
 }
 
+/// Counts of values in bins of 1/100 of a decade from 1e-16 to 1e4, for the summary's
+/// medians in constant memory (to within 2.3 %).
+struct LogHistogram {
+    bins: Vec<u64>,
+    n: u64,
+}
+
+impl LogHistogram {
+    const LO: f64 = -16.0;
+    const PER_DECADE: f64 = 100.0;
+    const BINS: usize = 2000;
+
+    fn new() -> Self {
+        LogHistogram {
+            bins: vec![0; Self::BINS + 2],
+            n: 0,
+        }
+    }
+
+    fn add(&mut self, v: f64) {
+        let k = if v.is_nan() {
+            return;
+        } else if v <= 0.0 {
+            0
+        } else {
+            let b = ((v.log10() - Self::LO) * Self::PER_DECADE).floor() + 1.0;
+            b.clamp(0.0, Self::BINS as f64 + 1.0) as usize
+        };
+        self.bins[k] += 1;
+        self.n += 1;
+    }
+
+    fn median(&self) -> f64 {
+        if self.n == 0 {
+            return f64::NAN;
+        }
+        let half = self.n.div_ceil(2);
+        let mut seen = 0;
+        for (k, c) in self.bins.iter().enumerate() {
+            seen += c;
+            if seen >= half {
+                return if k == 0 {
+                    0.0
+                } else {
+                    // The bin's geometric centre.
+                    10f64.powf(Self::LO + (k as f64 - 0.5) / Self::PER_DECADE)
+                };
+            }
+        }
+        f64::INFINITY
+    }
+}
+
 pub fn run(a: Args) -> anyhow::Result<()> {
     let mut opts = a.solve.options()?;
     if a.batch == 0 {
@@ -255,7 +307,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     bar.inc(done);
     let t0 = Instant::now();
     let (mut solved, mut ok, mut invalid, mut total) = (0usize, 0usize, 0usize, done as usize);
-    let (mut pes, mut res) = (Vec::new(), Vec::new());
+    let (mut pes, mut res) = (LogHistogram::new(), LogHistogram::new());
     let interrupted = |written: usize| -> anyhow::Error {
         Exit {
             code: EXIT_INTERRUPTED,
@@ -313,8 +365,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 if o.converged() {
                     ok += 1;
                 }
-                pes.push(o.solutions[0].pos_err);
-                res.push(o.solutions[0].rot_err);
+                pes.add(o.solutions[0].pos_err);
+                res.add(o.solutions[0].rot_err);
                 Some(o)
             } else {
                 None
@@ -359,8 +411,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 String::new()
             },
             100.0 * ok as f64 / solved.max(1) as f64,
-            median(&pes),
-            median(&res),
+            pes.median(),
+            res.median(),
             secs,
             (total as u64 - done) as f64 / secs,
         );
