@@ -1,5 +1,6 @@
 //! Criterion benches: the paper's run on one core, each backend's walk step and the
-//! host bookkeeping at batch sizes 1, 100 and 10 000 (fixed-seed inputs).
+//! host bookkeeping at batch sizes 1, 100 and 10 000, and `solve` end to end per
+//! backend (fixed-seed inputs).
 
 use antik::backend::{Backend, BackendInfo, CpuBackend, WalkOutput, WalkTiming, gpu::GpuBackend};
 use antik::bench::random_targets;
@@ -71,6 +72,7 @@ fn walk_step(c: &mut Criterion) {
 /// Returns a recorded walk at once, so that a step measures the host alone.
 struct Replay {
     out: WalkOutput,
+    out_slots: usize,
 }
 
 impl Backend for Replay {
@@ -92,16 +94,16 @@ impl Backend for Replay {
         _i: u32,
         out: &mut WalkOutput,
     ) -> antik::Result<WalkTiming> {
-        let per = self.out.f.len() / active.len().max(1);
-        let words = self.out.paths.len() / self.out.f.len().max(1);
+        let ants = self.out.score.len() / self.out_slots.max(1);
+        let words = self.out.paths.len() / self.out.score.len().max(1);
+        let n = self.out.x.len() / self.out.score.len().max(1);
+        let k = active.len() * ants;
         out.paths.clear();
-        out.paths
-            .extend_from_slice(&self.out.paths[..active.len() * per * words]);
-        out.f.clear();
-        out.f.extend_from_slice(&self.out.f[..active.len() * per]);
-        out.err.clear();
-        out.err
-            .extend_from_slice(&self.out.err[..active.len() * per]);
+        out.paths.extend_from_slice(&self.out.paths[..k * words]);
+        out.x.clear();
+        out.x.extend_from_slice(&self.out.x[..k * n]);
+        out.score.clear();
+        out.score.extend_from_slice(&self.out.score[..k]);
         Ok(WalkTiming::default())
     }
 }
@@ -116,6 +118,7 @@ fn host_bookkeeping(c: &mut Criterion) {
         col.step(&mut cpu).unwrap();
         let mut replay = Replay {
             out: col.last_walk().clone(),
+            out_slots: p,
         };
         g.throughput(Throughput::Elements(p as u64));
         g.bench_with_input(BenchmarkId::from_parameter(p), &p, |b, _| {
@@ -125,5 +128,32 @@ fn host_bookkeeping(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, paper_run, walk_step, host_bookkeeping);
+/// `solve` end to end (colony with local search in the kernel, host polish) on
+/// random reachable PUMA 560 poses: poses per second per backend and batch size.
+fn solve(c: &mut Criterion) {
+    use antik::solve::{SolveOptions, solve_batch};
+    let mut backends: Vec<(&str, Box<dyn Backend>, Vec<usize>)> =
+        vec![("cpu", Box::new(CpuBackend::new()), vec![1, 100, 10_000])];
+    match GpuBackend::new() {
+        Ok(g) => backends.push(("gpu", Box::new(g), vec![1, 100])),
+        Err(e) => eprintln!("skipping gpu benches: {e}"),
+    }
+    let chain = builtin("puma560").unwrap();
+    let free = chain.reduce(&[]).unwrap();
+    let opts = SolveOptions::new();
+    let mut g = c.benchmark_group("solve");
+    g.sample_size(10);
+    for (name, backend, sizes) in backends.iter_mut() {
+        for &n in sizes.iter() {
+            let targets = random_targets(&chain, n, 5);
+            g.throughput(Throughput::Elements(n as u64));
+            g.bench_with_input(BenchmarkId::new(*name, n), &n, |b, _| {
+                b.iter(|| solve_batch(&free, &targets, &opts, backend.as_mut()).unwrap())
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, paper_run, walk_step, host_bookkeeping, solve);
 criterion_main!(benches);

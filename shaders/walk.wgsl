@@ -1,7 +1,9 @@
 // antik: one invocation per ant. Walks the d·n columns drawing a digit per column
-// from the pheromone (eq. 6), decodes the path (eq. 5), evaluates FK and F (eq. 4).
-// Writes each ant's packed path and (F, ‖A − T‖₁). No pheromone writes: the host
-// does all bookkeeping.
+// from the pheromone (eq. 6), decodes the path (eq. 5), optionally improves the
+// point by `local_steps` Levenberg–Marquardt steps in f32 (the memetic colony's
+// local search), and evaluates FK and F (eq. 4). Writes each ant's packed path (as
+// walked), its final joint values and (F, ‖A − T‖₁, position error, rotation
+// error). No pheromone writes: the host does all bookkeeping.
 //
 // CPU twin: src/colony/walk.rs (`walk_ant`, `draw_digit`, `fk_err32`), with the
 // same names and the same order of operations. Keep the structs in sync with
@@ -21,13 +23,17 @@ struct Params {
     model: u32,        // 0 edges, 1 positional
     table_len: u32,    // columns * 100 (edges) or columns * 10 (positional)
     row_stride: u32,   // threads per row of the 2-D dispatch grid
+    local_steps: u32,  // LM steps per ant after the walk (0 = none)
+    lambda: f32,       // initial LM damping
+    ls_done: f32,      // the local search stops below this squared error
+    pad1: u32,
 }
 
 struct Var {
     kind: u32,         // 0 revolute, 1 prismatic
     rel: f32,          // 0, or the sign of a relative variable
     hi: f32,           // range: upper end of the encoded range
-    pad: u32,
+    max_step: f32,     // largest move in one local-search step
     base: f32,         // range: lower end of the encoded range
     step: f32,
     lim_lo: f32,
@@ -47,10 +53,12 @@ struct Iso {
 @group(0) @binding(4) var<storage, read> pheromone: array<f32>;  // per slot: table_len
 @group(0) @binding(5) var<storage, read> active_ids: array<u32>;     // slot -> problem
 @group(0) @binding(6) var<storage, read_write> paths: array<u32>;
-@group(0) @binding(7) var<storage, read_write> scores: array<vec2<f32>>; // (F, err)
+@group(0) @binding(7) var<storage, read_write> scores: array<vec4<f32>>; // (F, err, pos, rot)
 @group(0) @binding(8) var<storage, read> keys: array<u32>;          // problem -> random key
+@group(0) @binding(9) var<storage, read_write> xs: array<f32>;      // per ant: vars values
 
 const MAX_VARS: u32 = 16u;
+const TRI: u32 = 136u;  // MAX_VARS·(MAX_VARS + 1)/2
 
 fn pcg_hash(x: u32) -> u32 {
     let state = x * 747796405u + 2891336453u;
@@ -147,6 +155,187 @@ fn norm1(a: Iso, t: Iso) -> f32 {
     return max(max(max(max(0.0, s.x), s.y), s.z), s.w);
 }
 
+// (p_T − p, θ·u): twin of `residual32`.
+fn residual(a: Iso, b: Iso) -> array<f32, 6> {
+    var w = vec3<f32>(0.0, 0.0, 0.0);
+    var tr = 0.0;
+    for (var c = 0u; c < 3u; c++) {
+        w.x += a.r1[c] * b.r2[c] - a.r2[c] * b.r1[c];
+        w.y += a.r2[c] * b.r0[c] - a.r0[c] * b.r2[c];
+        w.z += a.r0[c] * b.r1[c] - a.r1[c] * b.r0[c];
+        tr += a.r0[c] * b.r0[c] + a.r1[c] * b.r1[c] + a.r2[c] * b.r2[c];
+    }
+    let sn = 0.5 * sqrt(w.x * w.x + w.y * w.y + w.z * w.z);
+    let angle = atan2(sn, 0.5 * (tr - 1.0));
+    let k = select(0.5, 0.5 * angle / sn, sn > 1e-7);
+    return array<f32, 6>(b.r0.w - a.r0.w, b.r1.w - a.r1.w, b.r2.w - a.r2.w,
+                         k * w.x, k * w.y, k * w.z);
+}
+
+// F, ‖A − T‖₁, position error, rotation angle: twin of `score`.
+fn score(t: Iso, g: Iso, in_limits: u32) -> vec4<f32> {
+    let err = norm1(t, g);
+    let e = residual(t, g);
+    let pos = sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+    let rot = sqrt(e[3] * e[3] + e[4] * e[4] + e[5] * e[5]);
+    return vec4<f32>(1.0 / (1.0 + err) + f32(in_limits), err, pos, rot);
+}
+
+fn tri(i: u32, j: u32) -> u32 {
+    return i * (i + 1u) / 2u + j;
+}
+
+struct LmEval {
+    cost: f32,
+    tool: Iso,
+}
+
+// Squared error, JᵀJ (packed lower) and Jᵀe at x: twin of `lm_system`.
+fn lm_system(problem: u32, x: ptr<function, array<f32, MAX_VARS>>,
+             a: ptr<function, array<f32, TRI>>, gv: ptr<function, array<f32, MAX_VARS>>) -> LmEval {
+    let n = params.vars;
+    var z: array<vec3<f32>, MAX_VARS>;
+    var p: array<vec3<f32>, MAX_VARS>;
+    var t = fixed_tf[0];
+    for (var k = 0u; k < n; k++) {
+        z[k] = vec3<f32>(t.r0.z, t.r1.z, t.r2.z);
+        p[k] = vec3<f32>(t.r0.w, t.r1.w, t.r2.w);
+        t = post_motion(t, vars[k].kind, (*x)[k]);
+        t = iso_mul(t, fixed_tf[k + 1u]);
+    }
+    let e = residual(t, targets[problem]);
+    var jac: array<array<f32, 6>, MAX_VARS>;
+    for (var k = 0u; k < n; k++) {
+        let zk = z[k];
+        if vars[k].kind == 0u {
+            let d = vec3<f32>(t.r0.w - p[k].x, t.r1.w - p[k].y, t.r2.w - p[k].z);
+            jac[k] = array<f32, 6>(zk.y * d.z - zk.z * d.y, zk.z * d.x - zk.x * d.z,
+                                   zk.x * d.y - zk.y * d.x, zk.x, zk.y, zk.z);
+        } else {
+            jac[k] = array<f32, 6>(zk.x, zk.y, zk.z, 0.0, 0.0, 0.0);
+        }
+    }
+    for (var i = 0u; i < n; i++) {
+        var s = 0.0;
+        for (var r = 0u; r < 6u; r++) {
+            s += jac[i][r] * e[r];
+        }
+        (*gv)[i] = s;
+        for (var j = 0u; j <= i; j++) {
+            var q = 0.0;
+            for (var r = 0u; r < 6u; r++) {
+                q += jac[i][r] * jac[j][r];
+            }
+            (*a)[tri(i, j)] = q;
+        }
+    }
+    var c = 0.0;
+    for (var r = 0u; r < 6u; r++) {
+        c += e[r] * e[r];
+    }
+    return LmEval(c, t);
+}
+
+// (A + λ·(I + diag A))·δ = g by Cholesky: twin of `lm_solve`.
+fn lm_solve(a: ptr<function, array<f32, TRI>>, g: ptr<function, array<f32, MAX_VARS>>,
+            lambda: f32) -> array<f32, MAX_VARS> {
+    let n = params.vars;
+    var l: array<f32, TRI>;
+    for (var i = 0u; i < n; i++) {
+        for (var j = 0u; j <= i; j++) {
+            var s = (*a)[tri(i, j)];
+            for (var k = 0u; k < j; k++) {
+                s -= l[tri(i, k)] * l[tri(j, k)];
+            }
+            if i == j {
+                s += lambda * (1.0 + (*a)[tri(i, i)]);
+                l[tri(i, i)] = sqrt(max(s, 1e-20));
+            } else {
+                l[tri(i, j)] = s / l[tri(j, j)];
+            }
+        }
+    }
+    var y: array<f32, MAX_VARS>;
+    for (var i = 0u; i < n; i++) {
+        var s = (*g)[i];
+        for (var k = 0u; k < i; k++) {
+            s -= l[tri(i, k)] * y[k];
+        }
+        y[i] = s / l[tri(i, i)];
+    }
+    for (var ii = 0u; ii < n; ii++) {
+        let i = n - 1u - ii;
+        var s = y[i];
+        for (var k = i + 1u; k < n; k++) {
+            s -= l[tri(k, i)] * y[k];
+        }
+        y[i] = s / l[tri(i, i)];
+    }
+    return y;
+}
+
+// The memetic colony's local search: twin of `local_search`.
+fn local_search(problem: u32, x: ptr<function, array<f32, MAX_VARS>>) -> Iso {
+    let n = params.vars;
+    for (var k = 0u; k < n; k++) {
+        (*x)[k] = clamp((*x)[k], vars[k].lim_lo, vars[k].lim_hi);
+    }
+    var a: array<f32, TRI>;
+    var g: array<f32, MAX_VARS>;
+    var best = lm_system(problem, x, &a, &g);
+    var lambda = params.lambda;
+    var at: array<f32, TRI>;
+    var gt: array<f32, MAX_VARS>;
+    var xt: array<f32, MAX_VARS>;
+    for (var s = 0u; s < params.local_steps; s++) {
+        if best.cost < params.ls_done {
+            break;
+        }
+        var step = lm_solve(&a, &g, lambda);
+        // One pass of an active set: joints at a limit that the step pushes outward
+        // are held and the rest is solved again.
+        var held = false;
+        var ah = a;
+        var gh = g;
+        for (var k = 0u; k < n; k++) {
+            let lo = vars[k].lim_lo;
+            let hi = vars[k].lim_hi;
+            if ((*x)[k] <= lo && step[k] < 0.0) || ((*x)[k] >= hi && step[k] > 0.0) {
+                held = true;
+                for (var j = 0u; j < n; j++) {
+                    ah[select(tri(j, k), tri(k, j), j <= k)] = 0.0;
+                }
+                ah[tri(k, k)] = 1.0;
+                gh[k] = 0.0;
+            }
+        }
+        if held {
+            step = lm_solve(&ah, &gh, lambda);
+        }
+        var over = 1.0;
+        for (var k = 0u; k < n; k++) {
+            over = max(over, abs(step[k]) / vars[k].max_step);
+        }
+        let shrink = 1.0 / over;
+        for (var k = 0u; k < n; k++) {
+            xt[k] = clamp((*x)[k] + step[k] * shrink, vars[k].lim_lo, vars[k].lim_hi);
+        }
+        let trial = lm_system(problem, &xt, &at, &gt);
+        if trial.cost < best.cost {
+            best = trial;
+            for (var k = 0u; k < n; k++) {
+                (*x)[k] = xt[k];
+            }
+            a = at;
+            g = gt;
+            lambda = max(lambda * 0.2, 1e-7);
+        } else {
+            lambda = min(lambda * 5.0, 1e7);
+        }
+    }
+    return best.tool;
+}
+
 fn decode(v: Var, n: u32, sign: u32) -> f32 {
     if params.encoding == 0u {
         let x = f32(n) * v.step;
@@ -214,11 +403,19 @@ fn walk(@builtin(global_invocation_id) gid: vec3<u32>) {
     for (var k = 0u; k < n; k++) {
         in_limits += select(0u, 1u, x[k] >= vars[k].lim_lo && x[k] <= vars[k].lim_hi);
     }
-    var t = fixed_tf[0];
-    for (var k = 0u; k < n; k++) {
-        t = post_motion(t, vars[k].kind, x[k]);
-        t = iso_mul(t, fixed_tf[k + 1u]);
+    if params.local_steps > 0u {
+        let tool = local_search(problem, &x);
+        in_limits = n;
+        scores[i] = score(tool, targets[problem], in_limits);
+    } else {
+        var t = fixed_tf[0];
+        for (var k = 0u; k < n; k++) {
+            t = post_motion(t, vars[k].kind, x[k]);
+            t = iso_mul(t, fixed_tf[k + 1u]);
+        }
+        scores[i] = score(t, targets[problem], in_limits);
     }
-    let err = norm1(t, targets[problem]);
-    scores[i] = vec2<f32>(1.0 / (1.0 + err) + f32(in_limits), err);
+    for (var k = 0u; k < n; k++) {
+        xs[i * n + k] = x[k];
+    }
 }

@@ -1,6 +1,7 @@
 //! Local refinement in f64: damped least squares (Levenberg–Marquardt) on position and
 //! orientation, with joint limits enforced by projection after every step.
 
+use crate::colony::walk::MAX_VARS;
 use crate::math::Iso;
 use crate::problem::{pos_err, rot_err};
 use crate::robot::{FreeChain, JointKind};
@@ -135,21 +136,53 @@ pub(crate) fn clamp_to_limits(chain: &FreeChain, x: &mut [f64]) {
     }
 }
 
+/// What one refinement in place reports.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LmStat {
+    /// Position error.
+    pub pos_err: f64,
+    /// Rotation error.
+    pub rot_err: f64,
+    /// Iterations used.
+    pub iterations: usize,
+    /// Whether both tolerances were met with every joint inside its limits.
+    pub converged: bool,
+}
+
+const NV: usize = MAX_VARS;
+
 /// Refines `x0` towards `target` by Levenberg–Marquardt; every iterate stays within
-/// the joint limits.
+/// the joint limits (with `opt.clamp`).
 pub fn refine_lm(chain: &FreeChain, target: &Iso, x0: &[f64], opt: &LmOptions) -> Refined {
-    let n = x0.len();
     let mut x = x0.to_vec();
+    let st = lm_in_place(chain, target, &mut x, opt);
+    Refined {
+        x,
+        pos_err: st.pos_err,
+        rot_err: st.rot_err,
+        iterations: st.iterations,
+        converged: st.converged,
+    }
+}
+
+/// [`refine_lm`] on `x` in place, without allocating: the hot path of `solve`.
+pub fn lm_in_place(chain: &FreeChain, target: &Iso, x: &mut [f64], opt: &LmOptions) -> LmStat {
+    let n = x.len();
     if opt.clamp {
-        clamp_to_limits(chain, &mut x);
+        clamp_to_limits(chain, x);
     }
     let mut lambda = opt.lambda;
-    let (mut fr, mut tool) = chain.frames(&x);
+    let mut fr = [Iso::IDENTITY; NV];
+    let mut tool = chain.frames_into(x, &mut fr);
     let mut e = residual(&tool, target);
     let mut cost: f64 = e.iter().map(|v| v * v).sum();
-    let mut jac = vec![0.0; 6 * n];
-    let mut a = vec![0.0; n * n];
-    let mut g = vec![0.0; n];
+    let mut jac = [[0.0f64; 6]; NV];
+    let mut a = [0.0f64; NV * NV];
+    let mut g = [0.0f64; NV];
+    let mut m = [0.0f64; NV * NV];
+    let mut step = [0.0f64; NV];
+    let mut xn = [0.0f64; NV];
+    let mut frn = [Iso::IDENTITY; NV];
     let mut iterations = 0;
     let done = |t: &Iso| pos_err(t, target) <= opt.pos_tol && rot_err(t, target) <= opt.rot_tol;
     while iterations < opt.max_iter && !done(&tool) {
@@ -158,7 +191,7 @@ pub fn refine_lm(chain: &FreeChain, target: &Iso, x0: &[f64], opt: &LmOptions) -
         for k in 0..n {
             let f = &fr[k];
             let z = [f.r[0][2], f.r[1][2], f.r[2][2]];
-            let col: [f64; 6] = match chain.joint(k).kind {
+            jac[k] = match chain.joint(k).kind {
                 JointKind::Revolute => {
                     let d = [tool.t[0] - f.t[0], tool.t[1] - f.t[1], tool.t[2] - f.t[2]];
                     [
@@ -172,26 +205,22 @@ pub fn refine_lm(chain: &FreeChain, target: &Iso, x0: &[f64], opt: &LmOptions) -
                 }
                 JointKind::Prismatic => [z[0], z[1], z[2], 0.0, 0.0, 0.0],
             };
-            for r in 0..6 {
-                jac[r * n + k] = col[r];
-            }
         }
         for i in 0..n {
-            g[i] = (0..6).map(|r| jac[r * n + i] * e[r]).sum();
+            g[i] = (0..6).map(|r| jac[i][r] * e[r]).sum();
             for j in 0..n {
-                a[i * n + j] = (0..6).map(|r| jac[r * n + i] * jac[r * n + j]).sum();
+                a[i * n + j] = (0..6).map(|r| jac[i][r] * jac[j][r]).sum();
             }
         }
         let mut improved = false;
         for _ in 0..8 {
             // Active set: joints held at a limit that the step would push past are
             // taken out of the system, and the rest is solved again.
-            let mut held = vec![false; n];
-            let mut step = vec![0.0; n];
+            let mut held = [false; NV];
             let mut solved = false;
             for _ in 0..=n {
-                let mut m = a.clone();
-                step.copy_from_slice(&g);
+                m[..n * n].copy_from_slice(&a[..n * n]);
+                step[..n].copy_from_slice(&g[..n]);
                 for i in 0..n {
                     m[i * n + i] += lambda * (1.0 + a[i * n + i]);
                     if held[i] {
@@ -203,7 +232,7 @@ pub fn refine_lm(chain: &FreeChain, target: &Iso, x0: &[f64], opt: &LmOptions) -
                         step[i] = 0.0;
                     }
                 }
-                if !cholesky_solve(&mut m, &mut step, n) {
+                if !cholesky_solve(&mut m[..n * n], &mut step[..n], n) {
                     break;
                 }
                 solved = true;
@@ -227,15 +256,17 @@ pub fn refine_lm(chain: &FreeChain, target: &Iso, x0: &[f64], opt: &LmOptions) -
                 lambda *= 10.0;
                 continue;
             }
-            let mut xn: Vec<f64> = x.iter().zip(&step).map(|(a, b)| a + b).collect();
-            if opt.clamp {
-                clamp_to_limits(chain, &mut xn);
+            for i in 0..n {
+                xn[i] = x[i] + step[i];
             }
-            let (frn, tooln) = chain.frames(&xn);
+            if opt.clamp {
+                clamp_to_limits(chain, &mut xn[..n]);
+            }
+            let tooln = chain.frames_into(&xn[..n], &mut frn);
             let en = residual(&tooln, target);
             let costn: f64 = en.iter().map(|v| v * v).sum();
             if costn < cost {
-                x = xn;
+                x.copy_from_slice(&xn[..n]);
                 fr = frn;
                 tool = tooln;
                 e = en;
@@ -251,13 +282,12 @@ pub fn refine_lm(chain: &FreeChain, target: &Iso, x0: &[f64], opt: &LmOptions) -
         }
     }
     if !opt.clamp {
-        wrap_into_limits(chain, &mut x);
+        wrap_into_limits(chain, x);
     }
-    let inside = within_limits(chain, &x);
+    let inside = within_limits(chain, x);
     let (pe, re) = (pos_err(&tool, target), rot_err(&tool, target));
-    Refined {
+    LmStat {
         converged: inside && pe <= opt.pos_tol && re <= opt.rot_tol,
-        x,
         pos_err: pe,
         rot_err: re,
         iterations,

@@ -1,13 +1,17 @@
-//! Batch IK as users need it: the colony (on any backend) proposes starting points
-//! for every pose, the f64 Levenberg–Marquardt refinement takes them to the
-//! tolerances, and each pose stops as soon as it has its solutions.
+//! Batch IK as users need it: the memetic colony (on any backend) walks, and every
+//! ant improves its own point by a few f32 Levenberg–Marquardt steps in the kernel;
+//! the colony learns from the refined ants and yields them, best first, as
+//! candidates. The strategy here decides what is finished: it polishes the best
+//! distinct candidates of each pose in f64 (a few LM iterations, joint limits by an
+//! active set), keeps the converged and distinct ones, and stops a pose as soon as it
+//! has its solutions.
 
 use crate::backend::Backend;
-use crate::colony::walk::unpack_path;
+use crate::colony::walk::MAX_VARS;
 use crate::colony::{Colony, ColonyParams, StopRule, Termination};
 use crate::error::{Error, Result};
 use crate::math::Iso;
-use crate::refine::{LmOptions, Refined, refine};
+use crate::refine::{LmOptions, LmStat, lm_in_place};
 use crate::robot::{FreeChain, JointKind};
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -17,16 +21,27 @@ use std::sync::atomic::{AtomicBool, Ordering};
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Refine {
-    /// The colony alone (solutions on its grid).
+    /// The colony alone (its ants' own points, f32).
     None,
     /// Levenberg–Marquardt in f64 from the colony's best ants.
     Lm,
 }
 
+/// Where the colony's ants start from, for the ablation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Starts {
+    /// The colony: the pheromone learns from the refined ants across iterations.
+    Colony,
+    /// Random multistart: the same kernel with the pheromone uniform every iteration.
+    Random,
+}
+
 /// What `solve` does for every pose.
 #[derive(Clone, Debug)]
 pub struct SolveOptions {
-    /// Colony parameters (its `max_iter` is the most colony iterations per pose).
+    /// Colony parameters (its `max_iter` is the most colony iterations per pose; its
+    /// `local_steps` the f32 LM steps of every ant in the kernel).
     pub colony: ColonyParams,
     /// Position tolerance (robot units).
     pub pos_tol: f64,
@@ -39,12 +54,12 @@ pub struct SolveOptions {
     /// Two solutions are the same when no joint differs by more than this (rad for
     /// revolute joints, compared modulo 2π; robot units for prismatic ones).
     pub distinct: f64,
-    /// LM iterations per start.
+    /// f64 LM iterations of the host's polish of one candidate.
     pub lm_iter: usize,
-    /// LM restarts from random joint values at each refinement round.
-    pub restarts: usize,
+    /// Candidates polished per pose and colony iteration (for K solutions, `polish·K`).
+    pub polish: usize,
     /// With `solutions > 1`: stop a pose that has at least one solution after this many
-    /// refinement rounds in a row without a new one.
+    /// colony iterations in a row without a new one.
     pub patience: usize,
     /// Seed.
     pub seed: u64,
@@ -54,14 +69,19 @@ pub struct SolveOptions {
 }
 
 impl SolveOptions {
-    /// Defaults: a small fast colony (Gray range encoding, 32 ants, at most 128
-    /// iterations) and LM from its best ants plus random restarts; 1e-5 and 1e-4 rad.
+    /// Defaults: the memetic colony (8 ants a pose, Gray range encoding with 4 digits,
+    /// positional pheromone, up to 16 f32 LM steps an ant, Lamarckian deposits by the 2
+    /// best with α = 0.1, at most 64 iterations), the 2 best distinct candidates of
+    /// every iteration polished by up to 3 f64 LM iterations; 1e-5 and 1e-4 rad.
     pub fn new() -> Self {
         let colony = ColonyParams {
             preset: "solve".into(),
-            ants: 32,
-            rank: 4,
-            max_iter: 128,
+            ants: 8,
+            rank: 2,
+            d: 4,
+            alpha: 0.1,
+            max_iter: 64,
+            local_steps: 16,
             ..ColonyParams::tuned()
         };
         SolveOptions {
@@ -71,12 +91,18 @@ impl SolveOptions {
             solutions: 1,
             refine: Refine::Lm,
             distinct: 1e-3,
-            lm_iter: 100,
-            restarts: 4,
+            lm_iter: 3,
+            polish: 2,
             patience: 3,
             seed: 1,
             cancel: None,
         }
+    }
+
+    /// Sets where the ants start: [`Starts::Random`] keeps the pheromone uniform.
+    pub fn with_starts(mut self, starts: Starts) -> Self {
+        self.colony.learn = starts == Starts::Colony;
+        self
     }
 
     /// Checks the ranges.
@@ -97,6 +123,13 @@ impl SolveOptions {
                 "must be in 1..=64",
             ));
         }
+        if self.polish == 0 || self.polish * self.solutions > MAX_TRIED {
+            return Err(Error::param(
+                "polish",
+                self.polish,
+                format!("must be at least 1, with polish × solutions ≤ {MAX_TRIED}"),
+            ));
+        }
         self.colony.validate()
     }
 }
@@ -106,6 +139,9 @@ impl Default for SolveOptions {
         Self::new()
     }
 }
+
+/// Most candidates polished per pose and iteration.
+pub const MAX_TRIED: usize = 128;
 
 /// One returned solution.
 #[derive(Clone, Debug)]
@@ -155,49 +191,60 @@ pub fn joint_distance(chain: &FreeChain, a: &[f64], b: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-#[derive(Default)]
+/// One pose's progress: solutions found, the best attempt, counters. Fixed-size
+/// joint vectors, so the per-pose work does not allocate but to keep a solution.
 struct Work {
-    sols: Vec<Refined>,
-    best: Option<Refined>,
+    sols: Vec<([f64; MAX_VARS], LmStat)>,
+    best: Option<([f64; MAX_VARS], LmStat)>,
     lm_iterations: usize,
     iterations: usize,
-    /// Refinement rounds in a row that found no new solution.
+    /// Colony iterations in a row that found no new solution.
     barren: usize,
     done: bool,
 }
 
 impl Work {
-    /// Refines from `x0`; keeps the result as the best attempt if it is, and as a
-    /// solution if it converged and is distinct from those found.
-    fn try_start(
+    fn new() -> Self {
+        Work {
+            sols: Vec::new(),
+            best: None,
+            lm_iterations: 0,
+            iterations: 0,
+            barren: 0,
+            done: false,
+        }
+    }
+
+    /// Keeps a refined point as the best attempt if it is, and as a solution if it
+    /// converged and is distinct from those found.
+    fn consider(
         &mut self,
         chain: &FreeChain,
-        target: &Iso,
-        x0: &[f64],
-        lm: &LmOptions,
+        x: &[f64; MAX_VARS],
+        st: LmStat,
         opts: &SolveOptions,
     ) {
-        let r = refine(chain, target, x0, lm);
-        self.lm_iterations += r.iterations;
+        let n = chain.n();
+        self.lm_iterations += st.iterations;
         if self
             .best
             .as_ref()
-            .is_none_or(|b| score(&r, opts) < score(b, opts))
+            .is_none_or(|b| score(&st, opts) < score(&b.1, opts))
         {
-            self.best = Some(r.clone());
+            self.best = Some((*x, st));
         }
-        if r.converged
+        if st.converged
             && self
                 .sols
                 .iter()
-                .all(|q| joint_distance(chain, &q.x, &r.x) > opts.distinct)
+                .all(|q| joint_distance(chain, &q.0[..n], &x[..n]) > opts.distinct)
         {
-            self.sols.push(r);
+            self.sols.push((*x, st));
         }
     }
 }
 
-fn score(r: &Refined, o: &SolveOptions) -> f64 {
+fn score(r: &LmStat, o: &SolveOptions) -> f64 {
     r.pos_err / o.pos_tol + r.rot_err / o.rot_tol
 }
 
@@ -245,8 +292,6 @@ pub fn solve_rows(
             .as_ref()
             .is_some_and(|c| c.load(Ordering::Relaxed))
     };
-    let params = opts.colony.clone();
-    let max_iter = params.max_iter;
     let stop = match opts.refine {
         Refine::None => StopRule {
             err_tol: Some((opts.pos_tol.min(opts.rot_tol)) as f32),
@@ -254,6 +299,13 @@ pub fn solve_rows(
         },
         Refine::Lm => StopRule::default(),
     };
+    // An ant's local search is done once its error is well inside the tolerances;
+    // the f64 polish takes it the rest of the way.
+    let mut params = opts.colony.clone();
+    let t = 0.1 * opts.pos_tol.min(opts.rot_tol);
+    params.ls_done = params.ls_done.max(t * t);
+    // One solution a pose: the ants after the first that converged are not needed.
+    params.lazy = opts.solutions == 1 && params.local_steps > 0;
     let mut colony =
         Colony::new(params, chain.clone(), targets.to_vec(), opts.seed, stop)?.with_rows(rows)?;
     colony.prepare(backend)?;
@@ -261,116 +313,92 @@ pub fn solve_rows(
         max_iter: opts.lm_iter,
         pos_tol: opts.pos_tol,
         rot_tol: opts.rot_tol,
+        clamp: true,
         ..LmOptions::default()
     };
-    let mut work: Vec<Work> = (0..targets.len()).map(|_| Work::default()).collect();
-    let m = colony.params().ants;
-    let starts = (2 * opts.solutions).min(m);
-    let mut next_refine = 1;
-    let seed32 = crate::colony::rng::seed32(opts.seed);
+    let n = chain.n();
+    let mut work: Vec<Work> = (0..targets.len()).map(|_| Work::new()).collect();
+    let per_round = opts.polish * opts.solutions;
     while !colony.done() {
         if cancelled() {
             return Err(Error::Interrupted);
         }
         colony.step(backend)?;
         let it = colony.iteration();
-        if opts.refine == Refine::None || (it != next_refine && it < max_iter) {
+        if opts.refine == Refine::None {
             continue;
         }
-        next_refine *= 2;
-        let out = colony.last_walk();
-        let words = colony.spec().words();
-        let columns = colony.spec().columns();
-        let codec = colony.codec();
-        let slots = colony.last_active().to_vec();
-        let fresh: Vec<(usize, Work)> = slots
-            .par_iter()
-            .enumerate()
-            .filter(|(_, p)| !work[**p as usize].done)
-            .map(|(s, &p)| {
-                let p = p as usize;
-                let target = &targets[p];
-                let mut w = Work {
-                    sols: work[p].sols.clone(),
-                    best: work[p].best.clone(),
-                    lm_iterations: work[p].lm_iterations,
-                    barren: work[p].barren,
-                    ..Work::default()
-                };
-                let found_before = w.sols.len();
-                // This slot's ants, best F first; distinct paths only.
-                let fs = &out.f[s * m..(s + 1) * m];
-                let errs = &out.err[s * m..(s + 1) * m];
-                let mut order: Vec<usize> = (0..m).collect();
-                order.sort_by(|&a, &b| {
-                    crate::colony::solver::rank_order(fs[a], errs[a], fs[b], errs[b])
-                        .then(a.cmp(&b))
-                });
-                let mut tried: Vec<&[u32]> = Vec::new();
-                for &a in &order {
-                    if tried.len() >= starts || w.sols.len() >= opts.solutions {
-                        break;
-                    }
-                    let path = &out.paths[(s * m + a) * words..(s * m + a + 1) * words];
-                    if tried.contains(&path) {
-                        continue;
-                    }
-                    tried.push(path);
-                    let x0 = codec.decode(&unpack_path(path, columns));
-                    w.try_start(chain, target, &x0, &lm, opts);
-                }
-                // Restarts from uniformly random in-limit joints, seeded by (seed, pose, iteration).
-                for r in 0..opts.restarts {
-                    if w.sols.len() >= opts.solutions {
-                        break;
-                    }
-                    let mut h = crate::colony::rng::pcg_hash(crate::colony::rng::ant_key(
-                        seed32,
-                        crate::colony::rng::row_key(rows[p]),
-                        it as u32,
-                        0x8000_0000 | r as u32,
-                    ));
-                    let x0: Vec<f64> = (0..chain.n())
-                        .map(|k| {
-                            h = crate::colony::rng::pcg_hash(h);
-                            let [lo, hi] = chain.joint(k).limits;
-                            lo + (hi - lo) * (h as f64 / u32::MAX as f64)
-                        })
-                        .collect();
-                    w.try_start(chain, target, &x0, &lm, opts);
-                }
-                w.barren = if w.sols.len() > found_before {
-                    0
-                } else {
-                    w.barren + 1
-                };
-                // Done with all K, or with at least one and `patience` rounds in a row
-                // without a new branch (the arm may have fewer than K).
-                w.done = w.sols.len() >= opts.solutions
-                    || (!w.sols.is_empty() && w.barren >= opts.patience);
-                w.iterations = it;
-                (p, w)
-            })
-            .collect();
-        let mut finished = Vec::new();
-        for (p, w) in fresh {
-            if w.done {
-                finished.push(p);
+        // Pair each slot of the step with its pose's work (slots are in pose order).
+        let mut slots: Vec<(usize, usize, &mut Work)> =
+            Vec::with_capacity(colony.last_active().len());
+        {
+            let mut all = work.iter_mut().enumerate();
+            for (s, &p) in colony.last_active().iter().enumerate() {
+                let (_, w) = all
+                    .by_ref()
+                    .find(|(i, _)| *i == p as usize)
+                    .expect("active problems are sorted");
+                slots.push((s, p as usize, w));
             }
-            work[p] = w;
         }
+        let colony_ref = &colony;
+        slots.par_iter_mut().with_min_len(8).for_each(|(s, p, w)| {
+            let target = &targets[*p];
+            let found_before = w.sols.len();
+            let mut tried = [[0.0f64; MAX_VARS]; MAX_TRIED];
+            let mut count = 0;
+            for c in colony_ref.candidates(*s) {
+                if count >= per_round || w.sols.len() >= opts.solutions {
+                    break;
+                }
+                let mut x = [0.0f64; MAX_VARS];
+                for k in 0..n {
+                    x[k] = c.x[k] as f64;
+                }
+                // Distinct candidates only: not near one tried this round or a solution.
+                if tried[..count]
+                    .iter()
+                    .any(|t| joint_distance(chain, &t[..n], &x[..n]) <= opts.distinct)
+                    || w.sols
+                        .iter()
+                        .any(|q| joint_distance(chain, &q.0[..n], &x[..n]) <= opts.distinct)
+                {
+                    continue;
+                }
+                tried[count] = x;
+                count += 1;
+                let st = lm_in_place(chain, target, &mut x[..n], &lm);
+                w.consider(chain, &x, st, opts);
+            }
+            w.barren = if w.sols.len() > found_before {
+                0
+            } else {
+                w.barren + 1
+            };
+            // Done with all K, or with at least one and `patience` iterations in a row
+            // without a new branch (the arm may have fewer than K).
+            w.done =
+                w.sols.len() >= opts.solutions || (!w.sols.is_empty() && w.barren >= opts.patience);
+            w.iterations = it;
+        });
+        let finished: Vec<usize> = slots
+            .iter()
+            .filter(|(_, _, w)| w.done)
+            .map(|(_, p, _)| *p)
+            .collect();
+        drop(slots);
         colony.finish_many(&finished, Termination::Converged);
     }
     let outcomes = work
         .into_iter()
         .enumerate()
         .map(|(p, mut w)| {
-            let to_solution = |r: &Refined| {
+            let to_solution = |x: &[f64; MAX_VARS], st: &LmStat| {
                 // Every returned row is inside the limits, converged or not.
-                let mut x = r.x.clone();
+                let mut x = x[..n].to_vec();
                 let inside = crate::refine::within_limits(chain, &x);
                 let (pos_err, rot_err) = if inside {
-                    (r.pos_err, r.rot_err)
+                    (st.pos_err, st.rot_err)
                 } else {
                     crate::refine::clamp_to_limits(chain, &mut x);
                     let t = chain.fk(&x);
@@ -383,41 +411,43 @@ pub fn solve_rows(
                     q: chain.full_q(&x),
                     pos_err,
                     rot_err,
-                    converged: r.converged && inside,
+                    converged: st.converged && inside,
                 }
             };
             if opts.refine == Refine::None {
-                let mut b = colony.best(p);
+                let b = colony.best(p);
+                let mut x = [0.0f64; MAX_VARS];
+                x[..n].copy_from_slice(&b.x);
                 // The paper's encoding spans ±9.9999 whatever the limits: the
                 // colony's best may lie outside them, and is returned clamped.
-                crate::refine::clamp_to_limits(chain, &mut b.x);
-                let t = chain.fk(&b.x);
+                crate::refine::clamp_to_limits(chain, &mut x[..n]);
+                let t = chain.fk(&x[..n]);
                 let (pe, re) = (
                     crate::problem::pos_err(&t, &targets[p]),
                     crate::problem::rot_err(&t, &targets[p]),
                 );
-                w.best = Some(Refined {
+                let st = LmStat {
                     converged: pe <= opts.pos_tol && re <= opts.rot_tol,
-                    x: b.x,
                     pos_err: pe,
                     rot_err: re,
                     iterations: 0,
-                });
+                };
+                w.best = Some((x, st));
                 w.iterations = colony.states()[p].iterations;
-                if w.best.as_ref().is_some_and(|b| b.converged) {
-                    w.sols = vec![w.best.clone().expect("set")];
+                if st.converged {
+                    w.sols = vec![(x, st)];
                 }
             }
             if w.iterations == 0 {
                 w.iterations = colony.states()[p].iterations;
             }
             w.sols
-                .sort_by(|a, b| score(a, opts).total_cmp(&score(b, opts)));
+                .sort_by(|a, b| score(&a.1, opts).total_cmp(&score(&b.1, opts)));
             w.sols.truncate(opts.solutions);
             let solutions = if w.sols.is_empty() {
-                w.best.iter().map(to_solution).collect()
+                w.best.iter().map(|(x, st)| to_solution(x, st)).collect()
             } else {
-                w.sols.iter().map(to_solution).collect()
+                w.sols.iter().map(|(x, st)| to_solution(x, st)).collect()
             };
             PoseOutcome {
                 solutions,

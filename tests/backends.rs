@@ -40,18 +40,19 @@ fn walk(
 
 fn assert_same(a: &WalkOutput, b: &WalkOutput, what: &str) {
     assert_eq!(a.paths, b.paths, "{what}: digit paths differ");
-    for (i, (x, y)) in a.f.iter().zip(&b.f).enumerate() {
-        assert!(
-            (x - y).abs() <= F_TOL * x.abs().max(1.0),
-            "{what}: F of ant {i}: {x} vs {y}"
-        );
+    for (i, (x, y)) in a.score.iter().zip(&b.score).enumerate() {
+        for (name, u, v) in [("F", x.f, y.f), ("err", x.err, y.err)] {
+            assert!(
+                (u - v).abs() <= F_TOL * u.abs().max(1.0),
+                "{what}: {name} of ant {i}: {u} vs {v}"
+            );
+        }
     }
-    for (i, (x, y)) in a.err.iter().zip(&b.err).enumerate() {
-        assert!(
-            (x - y).abs() <= F_TOL * x.abs().max(1.0),
-            "{what}: err of ant {i}: {x} vs {y}"
-        );
-    }
+}
+
+/// The memetic colony of `antik solve` (local search in the kernel).
+fn memetic() -> ColonyParams {
+    antik::solve::SolveOptions::new().colony
 }
 
 #[test]
@@ -175,6 +176,7 @@ fn interleaved_lanes_equal_single_ant_walks() {
             relative: true,
             ..ColonyParams::tuned()
         },
+        memetic(),
     ] {
         let c = colony_for("panda", 2, params);
         let spec = c.spec();
@@ -183,16 +185,125 @@ fn interleaved_lanes_equal_single_ant_walks() {
         for p in 0..2usize {
             let table = &pher[p * spec.table_len()..(p + 1) * spec.table_len()];
             let keys = [0u32, 1, 2, 3].map(|a| ant_key(spec.seed, p as u32, 5, a));
+            let n = spec.n();
             let mut paths = vec![0u32; 4 * words];
-            let mut res = [(0.0f32, 0.0f32); 4];
-            walk_ants::<4>(spec, table, &spec.targets[p], keys, &mut paths, &mut res);
+            let mut xs = vec![0.0f32; 4 * n];
+            let mut res = [antik::colony::walk::AntScore::default(); 4];
+            walk_ants::<4>(
+                spec,
+                table,
+                &spec.targets[p],
+                keys,
+                &mut paths,
+                &mut xs,
+                &mut res,
+            );
             for l in 0..4 {
                 let mut one = vec![0u32; words];
-                let r = walk_ant(spec, table, &spec.targets[p], keys[l], &mut one);
+                let mut x = vec![0.0f32; n];
+                let r = walk_ant(spec, table, &spec.targets[p], keys[l], &mut one, &mut x);
                 assert_eq!(&paths[l * words..(l + 1) * words], &one[..]);
-                assert_eq!(res[l].0.to_bits(), r.0.to_bits());
-                assert_eq!(res[l].1.to_bits(), r.1.to_bits());
+                assert_eq!(res[l].f.to_bits(), r.f.to_bits());
+                assert_eq!(res[l].err.to_bits(), r.err.to_bits());
+                assert_eq!(&xs[l * n..(l + 1) * n], &x[..]);
             }
+        }
+    }
+}
+
+#[test]
+fn gpu_local_search_matches_cpu() {
+    let Some(mut g) = gpu() else { return };
+    for robot in ["puma560", "panda", "stanford", "paper"] {
+        let problems = 40;
+        let c = colony_for(robot, problems, memetic());
+        let pher = random_pheromone(c.spec().table_len() * problems, 11);
+        let active: Vec<u32> = (0..problems as u32).collect();
+        let cpu = walk(&mut CpuBackend::new(), &c, &pher, &active, 1);
+        let gpu = walk(&mut g, &c, &pher, &active, 1);
+        // The walks are the same digits; the local search then runs in each
+        // backend's f32 and may part where an accept/reject decision is a near tie.
+        assert_eq!(cpu.paths, gpu.paths, "{robot}: walked digits differ");
+        let n = c.spec().n();
+        let ls_done = c.spec().ls_done.max(1e-10);
+        let (mut both, mut same_hit, mut close) = (0, 0, 0);
+        for (a, (s, t)) in cpu.score.iter().zip(&gpu.score).enumerate() {
+            let (hs, ht) = (
+                s.pos * s.pos + s.rot * s.rot < ls_done,
+                t.pos * t.pos + t.rot * t.rot < ls_done,
+            );
+            same_hit += (hs == ht) as usize;
+            if hs && ht {
+                both += 1;
+                let dx = (0..n)
+                    .map(|k| (cpu.x[a * n + k] - gpu.x[a * n + k]).abs())
+                    .fold(0.0f32, f32::max);
+                close += (dx < 1e-3) as usize;
+            }
+        }
+        let ants = cpu.score.len();
+        assert!(
+            same_hit * 100 >= ants * 95,
+            "{robot}: converged flags agree for {same_hit}/{ants} ants"
+        );
+        assert!(both > 0, "{robot}: some ants converge on both");
+        // A redundant arm's solutions form a continuum (and the paper's arm, with
+        // joints 2–4 parallel and θ1, θ6 free, has continua too): two runs that part
+        // by an ulp may converge to different points of it, so there only the flags
+        // are compared.
+        if robot == "puma560" || robot == "stanford" {
+            assert!(
+                close * 100 >= both * 95,
+                "{robot}: refined joints within f32 tolerance for {close}/{both}"
+            );
+        }
+    }
+}
+
+#[test]
+fn lazy_ants_equal_full_walks_on_the_ants_that_count() {
+    let mut params = memetic();
+    params.ls_done = 1e-12;
+    let full = colony_for("ur5", 12, params.clone());
+    params.lazy = true;
+    let lazy = colony_for("ur5", 12, params);
+    let pher = random_pheromone(full.spec().table_len() * 12, 5);
+    let active: Vec<u32> = (0..12).collect();
+    let a = walk(&mut CpuBackend::new(), &full, &pher, &active, 1);
+    let b = walk(&mut CpuBackend::new(), &lazy, &pher, &active, 1);
+    let (m, n, w) = (full.spec().ants, full.spec().n(), full.spec().words());
+    let mut skipped = 0;
+    for s in 0..12 {
+        let v = lazy.spec().valid_ants(&b.score[s * m..(s + 1) * m]);
+        assert_eq!(v, lazy.spec().valid_ants(&a.score[s * m..(s + 1) * m]));
+        assert_eq!(a.score[s * m..s * m + v], b.score[s * m..s * m + v]);
+        assert_eq!(
+            a.x[s * m * n..(s * m + v) * n],
+            b.x[s * m * n..(s * m + v) * n]
+        );
+        assert_eq!(
+            a.paths[s * m * w..(s * m + v) * w],
+            b.paths[s * m * w..(s * m + v) * w]
+        );
+        skipped += m - v;
+    }
+    assert!(skipped > 0, "some ants were skipped");
+}
+
+#[test]
+fn gpu_and_cpu_solve_the_same_poses() {
+    let Some(mut g) = gpu() else { return };
+    use antik::solve::{SolveOptions, solve_batch};
+    for robot in ["puma560", "panda"] {
+        let chain = builtin(robot).unwrap();
+        let free = chain.reduce(&[]).unwrap();
+        let (_, targets) = random_targets(&chain, 30, 8);
+        let opts = SolveOptions::new();
+        let a = solve_batch(&free, &targets, &opts, &mut CpuBackend::new()).unwrap();
+        let b = solve_batch(&free, &targets, &opts, &mut g).unwrap();
+        for (p, (x, y)) in a.iter().zip(&b).enumerate() {
+            assert_eq!(x.converged(), y.converged(), "{robot} pose {p}");
+            assert!(x.converged(), "{robot} pose {p}");
         }
     }
 }

@@ -112,10 +112,12 @@ fn colony_alone_is_selectable() {
     let chain = builtin("puma560").unwrap();
     let free = chain.reduce(&[]).unwrap();
     let (_, targets) = random_targets(&chain, 2, 1);
+    // The pure colony (no local search, no polish) stays on its grid.
     let opts = SolveOptions {
         refine: Refine::None,
         colony: antik::colony::ColonyParams {
             max_iter: 20,
+            local_steps: 0,
             ..SolveOptions::new().colony
         },
         ..SolveOptions::new()
@@ -125,6 +127,16 @@ fn colony_alone_is_selectable() {
         out.iter()
             .all(|o| o.iterations == 20 && !o.converged() && o.lm_iterations == 0)
     );
+    // With the kernel's local search and no host polish: the ants' own f32 points.
+    let opts = SolveOptions {
+        refine: Refine::None,
+        ..SolveOptions::new()
+    };
+    let out = solve_batch(&free, &targets, &opts, &mut CpuBackend::new()).unwrap();
+    for o in &out {
+        assert_eq!(o.lm_iterations, 0);
+        assert!(o.solutions[0].pos_err < 1e-3, "{:?}", o.solutions[0]);
+    }
 }
 
 const GOOD: &str = "id,x,y,z,qw,qx,qy,qz\na,0.1,0.2,0.3,1,0,0,0\n";

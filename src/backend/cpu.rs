@@ -1,10 +1,10 @@
 //! The rayon CPU backend: synchronous walks in f32, the reference for the GPU one.
-//! Its twin kernel is `shaders/walk.wgsl` (`walk` ↔ [`crate::colony::walk::walk_ant`]).
+//! Its twin kernel is `shaders/walk.wgsl` (`walk` ↔ [`crate::colony::walk::walk_ants`]).
 
 use super::{Backend, BackendInfo, WalkOutput, WalkTiming};
 use crate::colony::WalkSpec;
 use crate::colony::rng::ant_key;
-use crate::colony::walk::{walk_ant, walk_ants};
+use crate::colony::walk::{SKIPPED, hit, walk_ants};
 use crate::error::{Error, Result};
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -50,50 +50,66 @@ impl Backend for CpuBackend {
             .as_deref()
             .ok_or_else(|| Error::param("backend", "cpu", "walk before prepare"))?;
         let t0 = Instant::now();
-        let (m, words, e) = (spec.ants, spec.words(), spec.table_len());
-        out.resize(active.len(), m, words);
+        let (m, words, e, n) = (spec.ants, spec.words(), spec.table_len(), spec.n());
+        out.resize(active.len(), m, words, n);
         // Tasks of LANES ants of one problem, walked side by side; rayon splits the
-        // tasks over the cores.
+        // tasks over the cores. A remainder is walked as one-lane groups.
         const LANES: usize = 4;
-        let groups = m.div_ceil(LANES);
         out.paths
             .par_chunks_mut(m * words)
-            .zip(out.f.par_chunks_mut(m).zip(out.err.par_chunks_mut(m)))
+            .zip(out.x.par_chunks_mut(m * n).zip(out.score.par_chunks_mut(m)))
             .zip(active.par_iter())
             .with_min_len(4)
-            .for_each(|((paths, (fs, errs)), &p)| {
+            .for_each(|((paths, (xs, scores)), &p)| {
                 let p = p as usize;
                 let table = &pheromone[p * e..(p + 1) * e];
                 let target = &spec.targets[p];
                 let key = |a: usize| ant_key(spec.seed, spec.keys[p], iteration, a as u32);
-                for g in 0..groups {
-                    let a0 = g * LANES;
+                let mut a0 = 0;
+                if spec.lazy && spec.local_steps > 0 {
+                    // Lazy ants: one at a time, up to the first that converged.
+                    while a0 < m {
+                        walk_ants::<1>(
+                            spec,
+                            table,
+                            target,
+                            [key(a0)],
+                            &mut paths[a0 * words..(a0 + 1) * words],
+                            &mut xs[a0 * n..(a0 + 1) * n],
+                            &mut scores[a0..a0 + 1],
+                        );
+                        a0 += 1;
+                        if hit(&scores[a0 - 1], spec.ls_done) {
+                            break;
+                        }
+                    }
+                    scores[a0..].fill(SKIPPED);
+                    return;
+                }
+                while a0 < m {
                     if a0 + LANES <= m {
                         let keys = [key(a0), key(a0 + 1), key(a0 + 2), key(a0 + 3)];
-                        let mut res = [(0.0f32, 0.0f32); LANES];
                         walk_ants::<LANES>(
                             spec,
                             table,
                             target,
                             keys,
                             &mut paths[a0 * words..(a0 + LANES) * words],
-                            &mut res,
+                            &mut xs[a0 * n..(a0 + LANES) * n],
+                            &mut scores[a0..a0 + LANES],
                         );
-                        for l in 0..LANES {
-                            (fs[a0 + l], errs[a0 + l]) = res[l];
-                        }
+                        a0 += LANES;
                     } else {
-                        for a in a0..m {
-                            let (f, err) = walk_ant(
-                                spec,
-                                table,
-                                target,
-                                key(a),
-                                &mut paths[a * words..(a + 1) * words],
-                            );
-                            fs[a] = f;
-                            errs[a] = err;
-                        }
+                        walk_ants::<1>(
+                            spec,
+                            table,
+                            target,
+                            [key(a0)],
+                            &mut paths[a0 * words..(a0 + 1) * words],
+                            &mut xs[a0 * n..(a0 + 1) * n],
+                            &mut scores[a0..a0 + 1],
+                        );
+                        a0 += 1;
                     }
                 }
             });

@@ -13,23 +13,24 @@ use std::sync::Arc;
 use std::time::Duration;
 
 /// What a walk step returns: for active slot s and ant a, the packed path at
-/// `paths[(s·m + a)·words ..]`, F at `f[s·m + a]` and `‖A − T‖₁` at `err[s·m + a]`.
+/// `paths[(s·m + a)·words ..]`, the ant's final joint values at `x[(s·m + a)·n ..]`
+/// (after its local search, if any) and its scores at `score[s·m + a]`.
 #[derive(Clone, Debug, Default)]
 pub struct WalkOutput {
-    /// Packed digit paths, 8 digits (4 bits each) a word.
+    /// Packed digit paths as walked, 8 digits (4 bits each) a word.
     pub paths: Vec<u32>,
-    /// Objective F of every ant.
-    pub f: Vec<f32>,
-    /// Error of every ant.
-    pub err: Vec<f32>,
+    /// Final joint values of every ant (f32).
+    pub x: Vec<f32>,
+    /// F, ‖A − T‖₁, position and rotation error of every ant.
+    pub score: Vec<crate::colony::walk::AntScore>,
 }
 
 impl WalkOutput {
-    /// Sizes the buffers for `slots` problems of `m` ants.
-    pub fn resize(&mut self, slots: usize, m: usize, words: usize) {
+    /// Sizes the buffers for `slots` problems of `m` ants over `n` variables.
+    pub fn resize(&mut self, slots: usize, m: usize, words: usize, n: usize) {
         self.paths.resize(slots * m * words, 0);
-        self.f.resize(slots * m, 0.0);
-        self.err.resize(slots * m, 0.0);
+        self.x.resize(slots * m * n, 0.0);
+        self.score.resize(slots * m, Default::default());
     }
 }
 

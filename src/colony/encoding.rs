@@ -74,8 +74,8 @@ pub struct VarCodec32 {
     pub rel: f32,
     /// Range: upper end of the encoded range.
     pub hi: f32,
-    /// Padding.
-    pub _pad: u32,
+    /// Largest move of the joint in one local-search step.
+    pub max_step: f32,
     /// Paper: 0; range: lower end of the encoded range.
     pub base: f32,
     /// Paper: 10^−(d−2); range: (hi − lo)/(10^d − 1).
@@ -265,6 +265,58 @@ impl Codec {
         out
     }
 
+    /// Encodes joint values `x` (f32, as the kernels return them) into a packed path
+    /// (8 digits a word) without allocating: the same digits as [`Codec::encode`].
+    pub fn encode_packed32(&self, x: &[f32], out: &mut [u32]) {
+        out.fill(0);
+        let max = self.n_max() as f64;
+        let m = self.magnitude_digits();
+        let mut prev_phi = 0.0f64;
+        let mut col = 0usize;
+        for (k, &xk) in x.iter().enumerate() {
+            let xk = xk as f64;
+            let phi = if self.relative[k] != 0.0 {
+                prev_phi + self.relative[k] * xk
+            } else {
+                xk
+            };
+            prev_phi = phi;
+            let (n, sign) = match self.kind {
+                EncodingKind::Paper => (
+                    (phi.abs() / self.step(k)).round().min(max) as u64,
+                    (phi < 0.0) as u32,
+                ),
+                EncodingKind::Range | EncodingKind::Gray => {
+                    let [lo, hi] = self.ranges[k];
+                    let t = if hi > lo { (phi - lo) / (hi - lo) } else { 0.0 };
+                    ((t.clamp(0.0, 1.0) * max).round() as u64, 0)
+                }
+            };
+            let mut put = |digit: u32| {
+                out[col / 8] |= digit << (4 * (col % 8));
+                col += 1;
+            };
+            if self.kind == EncodingKind::Paper {
+                put(sign);
+            }
+            let mut flip = 0u32;
+            let mut p10 = 10u64.pow(m as u32 - 1);
+            for _ in 0..m {
+                let b = ((n / p10) % 10) as u32;
+                p10 /= 10;
+                let g = if self.kind == EncodingKind::Gray && flip == 1 {
+                    9 - b
+                } else {
+                    b
+                };
+                if self.kind == EncodingKind::Gray {
+                    flip ^= g & 1;
+                }
+                put(g);
+            }
+        }
+    }
+
     /// Encodes a vector of joint values.
     pub fn encode(&self, x: &[f64]) -> Vec<u8> {
         self.to_encoded(x)
@@ -288,7 +340,11 @@ impl Codec {
                     kind: kinds[k],
                     rel: self.relative[k] as f32,
                     hi: rhi as f32,
-                    _pad: 0,
+                    max_step: if kinds[k] == 0 {
+                        0.7
+                    } else {
+                        (0.2 * (hi - lo)).max(1e-9) as f32
+                    },
                     base,
                     step,
                     lim_lo: lo as f32,

@@ -93,6 +93,23 @@ pub struct ColonyParams {
     pub taper: f64,
     /// Fuzzy controller widths and resolution.
     pub fuzzy: FuzzyParams,
+    /// Local-search (Levenberg–Marquardt, f32) steps each ant takes after its walk,
+    /// in the kernel: 0 = the paper's pure colony; > 0 = the memetic colony.
+    pub local_steps: usize,
+    /// Initial damping λ of the local search.
+    pub lambda: f64,
+    /// The local search of an ant stops once its squared 6-vector error (robot
+    /// units², rad²) is below this.
+    pub ls_done: f64,
+    /// With local search: deposit pheromone on the refined point's digits (Lamarckian)
+    /// rather than on the walked path.
+    pub lamarck: bool,
+    /// Lazy ants (with local search): a problem's step uses its ants only up to the
+    /// first whose local search converged, so a backend may skip the rest.
+    pub lazy: bool,
+    /// Learn at all: false keeps the pheromone uniform at τ0 every iteration, which
+    /// makes the colony plain random multistart (the ablation's baseline).
+    pub learn: bool,
 }
 
 impl ColonyParams {
@@ -120,6 +137,12 @@ impl ColonyParams {
             bounds: None,
             taper: 1.0,
             fuzzy: FuzzyParams::default(),
+            local_steps: 0,
+            lambda: 1e-3,
+            ls_done: 1e-14,
+            lamarck: true,
+            lazy: false,
+            learn: true,
         }
     }
 
@@ -215,6 +238,16 @@ impl ColonyParams {
                 format!("[{lo}, {hi}]"),
                 "need 0 < τmin < τmax",
             ));
+        }
+        if self.local_steps > 64 {
+            return Err(Error::param(
+                "local-steps",
+                self.local_steps,
+                "must be in 0..=64",
+            ));
+        }
+        if !(self.lambda.is_finite() && self.lambda > 0.0 && self.lambda < 1e6) {
+            return Err(Error::param("lambda", self.lambda, "must be in (0, 1e6)"));
         }
         if !(self.taper.is_finite() && self.taper > 0.0 && self.taper <= 1.0) {
             return Err(Error::param("taper", self.taper, "must be in (0, 1]"));

@@ -14,7 +14,7 @@ use super::fuzzy::FuzzyQ;
 use super::params::{ColonyParams, Reinforce, Walk};
 use super::pheromone::UpdateRule;
 use super::rng::{ant_key, seed32};
-use super::walk::{MAX_VARS, WalkSpec, walk_ant};
+use super::walk::{AntScore, MAX_VARS, WalkSpec, walk_ant};
 use crate::backend::{Backend, WalkOutput, WalkTiming};
 use crate::error::{Error, Result};
 use crate::math::Iso;
@@ -83,6 +83,17 @@ pub struct ProblemState {
     pub iterations: usize,
     /// Set once the problem stops.
     pub status: Option<Termination>,
+    /// Best-so-far final joint values (after the local search), f32.
+    pub best_x: Vec<f32>,
+}
+
+/// One ant of the last step, offered as a candidate solution of its problem.
+#[derive(Clone, Copy, Debug)]
+pub struct Candidate<'a> {
+    /// The ant's final joint values (after its local search, if any).
+    pub x: &'a [f32],
+    /// Its F, ‖A − T‖₁ and errors.
+    pub score: AntScore,
 }
 
 /// Where the time of a run went.
@@ -135,6 +146,13 @@ pub struct Colony {
     active: Vec<u32>,
     last_active: Vec<u32>,
     out: WalkOutput,
+    /// Per slot of the last step: its ants, best first.
+    ranked: Vec<u32>,
+    /// Per slot of the last step: how many of its ants count (see `WalkSpec::valid_ants`).
+    valid: Vec<u32>,
+    /// Per slot and ant: the packed path the bookkeeping uses (the walked path, or
+    /// with Lamarckian learning the refined point's digits).
+    learned: Vec<u32>,
     iteration: usize,
     stop: StopRule,
     time: TimeSplit,
@@ -179,6 +197,10 @@ impl Colony {
             seed: seed32(seed),
             targets: targets.iter().map(Iso::to_f32).collect(),
             keys: (0..targets.len() as u64).map(super::rng::row_key).collect(),
+            local_steps: params.local_steps as u32,
+            lambda: params.lambda as f32,
+            ls_done: params.ls_done as f32,
+            lazy: params.lazy,
         };
         let fuzzy = FuzzyQ::new(params.fuzzy, params.max_iter, n as f64 + 1.0)?;
         let rule = UpdateRule {
@@ -210,6 +232,7 @@ impl Colony {
                 best_iter: 0,
                 iterations: 0,
                 status: None,
+                best_x: vec![0.0; n],
             };
             p
         ];
@@ -226,6 +249,9 @@ impl Colony {
             active: (0..p as u32).collect(),
             last_active: Vec::new(),
             out: WalkOutput::default(),
+            ranked: Vec::new(),
+            valid: Vec::new(),
+            learned: Vec::new(),
             iteration: 0,
             stop,
             time: TimeSplit::default(),
@@ -292,6 +318,20 @@ impl Colony {
         &self.out
     }
 
+    /// The ants of slot `s` of the last step (problem `last_active()[s]`), best first
+    /// by F (compared as Σ C_i, then the error).
+    pub fn candidates(&self, s: usize) -> impl Iterator<Item = Candidate<'_>> + '_ {
+        let (m, n) = (self.spec.ants, self.spec.n());
+        let v = self.valid[s] as usize;
+        self.ranked[s * m..s * m + v].iter().map(move |&a| {
+            let i = s * m + a as usize;
+            Candidate {
+                x: &self.out.x[i * n..(i + 1) * n],
+                score: self.out.score[i],
+            }
+        })
+    }
+
     /// The problems of the last walk, in slot order.
     pub fn last_active(&self) -> &[u32] {
         &self.last_active
@@ -313,7 +353,11 @@ impl Colony {
     pub fn best(&self, p: usize) -> Best {
         let s = &self.states[p];
         let digits = super::walk::unpack_path(&s.best_path, self.spec.columns());
-        let x = self.codec.decode(&digits);
+        let x = if self.params.local_steps > 0 {
+            s.best_x.iter().map(|&v| v as f64).collect()
+        } else {
+            self.codec.decode(&digits)
+        };
         let err = norm1(&self.chain.fk(&x), &self.targets[p]);
         Best {
             digits,
@@ -364,76 +408,109 @@ impl Colony {
             }
         }
         let t0 = Instant::now();
-        let local = self.params.local_update && self.params.walk == Walk::Synchronous;
+        let learn = self.params.learn;
+        let local = learn && self.params.local_update && self.params.walk == Walk::Synchronous;
+        let lamarck = self.params.lamarck && self.params.local_steps > 0;
+        let n = self.spec.n();
         let (rule, fuzzy, params, stop) = (&self.rule, &self.fuzzy, &self.params, self.stop);
+        let codec = &self.codec;
         let out = &self.out;
         let max_iter = params.max_iter;
+        let slots = self.active.len();
+        self.ranked.resize(slots * m, 0);
+        self.valid.resize(slots, 0);
+        self.learned.resize(slots * m * words, 0);
         // Pair each active slot with its problem's table and state.
-        let mut work: Vec<(usize, &mut [f32], &mut ProblemState)> =
-            Vec::with_capacity(self.active.len());
+        let spec = &*self.spec;
+        #[allow(clippy::type_complexity)]
+        let mut work: Vec<(
+            usize,
+            &mut [f32],
+            &mut ProblemState,
+            &mut [u32],
+            &mut [u32],
+            &mut u32,
+        )> = Vec::with_capacity(slots);
         {
             let mut tables = self
                 .pheromone
                 .chunks_mut(e)
                 .zip(self.states.iter_mut())
                 .enumerate();
+            let mut ranked = self.ranked.chunks_mut(m);
+            let mut learned = self.learned.chunks_mut(m * words);
+            let mut valid = self.valid.iter_mut();
             for (slot, &p) in self.active.iter().enumerate() {
                 let (_, (table, state)) = tables
                     .by_ref()
                     .find(|(i, _)| *i == p as usize)
                     .expect("active problems are sorted");
-                work.push((slot, table, state));
+                let r = ranked.next().expect("one rank row per slot");
+                let l = learned.next().expect("one path row per slot");
+                let v = valid.next().expect("one count per slot");
+                work.push((slot, table, state, r, l, v));
             }
         }
-        work.par_iter_mut()
-            .with_min_len(16)
-            .for_each(|(slot, table, state)| {
-                let paths = &out.paths[*slot * m * words..(*slot + 1) * m * words];
-                let fs = &out.f[*slot * m..(*slot + 1) * m];
-                let errs = &out.err[*slot * m..(*slot + 1) * m];
+        work.par_iter_mut().with_min_len(16).for_each(
+            |(slot, table, state, ranked, learned, valid)| {
+                let walked = &out.paths[*slot * m * words..(*slot + 1) * m * words];
+                let sc = &out.score[*slot * m..(*slot + 1) * m];
+                let xs = &out.x[*slot * m * n..(*slot + 1) * m * n];
+                // With lazy ants only those up to the first converged one count.
+                let m = spec.valid_ants(sc);
+                **valid = m as u32;
+                let ranked = &mut ranked[..m];
+                // The paths the pheromone learns from: the refined points' digits
+                // (Lamarckian), or the paths as walked.
+                let paths: &[u32] = if lamarck {
+                    for a in 0..m {
+                        codec.encode_packed32(
+                            &xs[a * n..(a + 1) * n],
+                            &mut learned[a * words..(a + 1) * words],
+                        );
+                    }
+                    learned
+                } else {
+                    walked
+                };
                 if local {
                     for a in 0..m {
                         rule.local_update(table, &paths[a * words..(a + 1) * words]);
                     }
                 }
-                // Group best by (Σ C_i, then error), lowest index on ties (see `better`).
-                let mut g = 0;
-                let mut gk = in_limits(fs[0], errs[0]);
-                for a in 1..m {
-                    let k = in_limits(fs[a], errs[a]);
-                    if k > gk || (k == gk && errs[a] < errs[g]) {
-                        g = a;
-                        gk = k;
-                    }
+                // Ants best first by (Σ C_i, then error), lowest index on ties (see `better`).
+                for (a, r) in ranked.iter_mut().enumerate() {
+                    *r = a as u32;
                 }
+                ranked.sort_unstable_by(|&x, &y| {
+                    let (x, y) = (x as usize, y as usize);
+                    rank_order(sc[x].f, sc[x].err, sc[y].f, sc[y].err).then(x.cmp(&y))
+                });
+                let g = ranked[0] as usize;
                 let group = &paths[g * words..(g + 1) * words];
                 state.iterations = it;
                 if state.best_f == f32::NEG_INFINITY
-                    || better(fs[g], errs[g], state.best_f, state.best_err)
+                    || better(sc[g].f, sc[g].err, state.best_f, state.best_err)
                 {
-                    state.best_f = fs[g];
-                    state.best_err = errs[g];
+                    state.best_f = sc[g].f;
+                    state.best_err = sc[g].err;
                     state.best_iter = it;
                     state.best_path.copy_from_slice(group);
+                    state.best_x.copy_from_slice(&xs[g * n..(g + 1) * n]);
                 }
-                let q = fuzzy.q(it as f64, fs[g] as f64) as f32;
-                // Rank-based extra deposits (AS_rank): the r-th best other ant of the
-                // group gets Q·(k − r)/(k + 1), r = 1..k−1, before the best's own update.
-                if params.rank > 1 {
-                    let mut order: Vec<(i32, f32, usize)> = (0..m)
-                        .map(|a| (in_limits(fs[a], errs[a]), errs[a], a))
-                        .collect();
-                    order.sort_by(|x, y| {
-                        y.0.cmp(&x.0).then(x.1.total_cmp(&y.1)).then(x.2.cmp(&y.2))
-                    });
-                    for (r, &(_, _, a)) in order.iter().enumerate().skip(1).take(params.rank - 1) {
+                if learn {
+                    let q = fuzzy.q(it as f64, sc[g].f as f64) as f32;
+                    // Rank-based extra deposits (AS_rank): the r-th best other ant of the
+                    // group gets Q·(k − r)/(k + 1), r = 1..k−1, before the best's own update.
+                    for (r, &a) in ranked.iter().enumerate().skip(1).take(params.rank - 1) {
                         let w = (params.rank - r) as f32 / (params.rank + 1) as f32;
+                        let a = a as usize;
                         rule.deposit(table, &paths[a * words..(a + 1) * words], q * w);
                     }
-                }
-                match params.reinforce {
-                    Reinforce::GroupBest => rule.global_update(table, group, q),
-                    Reinforce::BestSoFar => rule.global_update(table, &state.best_path, q),
+                    match params.reinforce {
+                        Reinforce::GroupBest => rule.global_update(table, group, q),
+                        Reinforce::BestSoFar => rule.global_update(table, &state.best_path, q),
+                    }
                 }
                 state.status = if stop.err_tol.is_some_and(|tol| state.best_err <= tol) {
                     Some(Termination::Converged)
@@ -444,7 +521,8 @@ impl Colony {
                 } else {
                     None
                 };
-            });
+            },
+        );
         drop(work);
         self.last_active.clone_from(&self.active);
         let states = &self.states;
@@ -460,9 +538,9 @@ impl Colony {
         let (m, words, e) = (spec.ants, spec.words(), spec.table_len());
         let it = self.iteration as u32;
         let slots = self.active.len();
-        self.out.resize(slots, m, words);
+        self.out.resize(slots, m, words, spec.n());
         let rule = &self.rule;
-        let local = self.params.local_update;
+        let local = self.params.local_update && self.params.learn;
         let mut tables: Vec<(u32, &mut [f32])> = Vec::with_capacity(slots);
         {
             let mut iter = self.pheromone.chunks_mut(e).enumerate();
@@ -474,27 +552,27 @@ impl Colony {
                 tables.push((p, t));
             }
         }
+        let n = spec.n();
         let out = &mut self.out;
         tables
             .par_iter_mut()
             .zip(out.paths.par_chunks_mut(m * words))
-            .zip(out.f.par_chunks_mut(m).zip(out.err.par_chunks_mut(m)))
-            .for_each(|(((p, table), paths), (fs, errs))| {
+            .zip(out.x.par_chunks_mut(m * n).zip(out.score.par_chunks_mut(m)))
+            .for_each(|(((p, table), paths), (xs, scores))| {
                 let target = &spec.targets[*p as usize];
                 for a in 0..m {
                     let path = &mut paths[a * words..(a + 1) * words];
-                    let (f, err) = walk_ant(
+                    scores[a] = walk_ant(
                         spec,
                         table,
                         target,
                         ant_key(spec.seed, spec.keys[*p as usize], it, a as u32),
                         path,
+                        &mut xs[a * n..(a + 1) * n],
                     );
                     if local {
                         rule.local_update(table, path);
                     }
-                    fs[a] = f;
-                    errs[a] = err;
                 }
             });
     }

@@ -1,6 +1,8 @@
 //! One ant's walk: the CPU twin of `shaders/walk.wgsl` (same names, same order of
 //! operations). Draws a digit per column from the pheromone (eq. 6), decodes the
-//! path (eq. 5), evaluates FK and the objective F (eq. 4) in f32.
+//! path (eq. 5), optionally improves the point by a few damped Gauss–Newton
+//! (Levenberg–Marquardt) steps in f32 (the memetic colony's local search, see
+//! [`local_search`]), and evaluates FK and the objective F (eq. 4) in f32.
 
 use super::encoding::{EncodingKind, VarCodec32, decode32, gray_digit};
 use super::params::PheromoneModel;
@@ -42,6 +44,60 @@ pub struct WalkSpec {
     pub targets: Vec<Iso32>,
     /// Random-stream key of every problem ([`super::rng::row_key`] of its global row).
     pub keys: Vec<u32>,
+    /// Local-search steps per ant after the walk (0 = the paper's pure colony).
+    pub local_steps: u32,
+    /// Initial damping λ of the local search.
+    pub lambda: f32,
+    /// The local search stops once the squared error is below this.
+    pub ls_done: f32,
+    /// Lazy ants: a problem's step needs its ants only up to the first whose local
+    /// search converged ([`hit`]); a backend may skip the ants after it.
+    pub lazy: bool,
+}
+
+/// Whether an ant's local search converged: its squared 6-vector error, from its
+/// reported position and rotation errors, is below `ls_done`. The host and every
+/// backend decide it by this one formula on the same numbers.
+#[inline(always)]
+pub fn hit(s: &AntScore, ls_done: f32) -> bool {
+    s.pos * s.pos + s.rot * s.rot < ls_done
+}
+
+/// The score of an ant a lazy backend skipped (never ranked above a walked one).
+pub const SKIPPED: AntScore = AntScore {
+    f: f32::NEG_INFINITY,
+    err: f32::INFINITY,
+    pos: f32::INFINITY,
+    rot: f32::INFINITY,
+};
+
+impl WalkSpec {
+    /// The ants of a problem's step that count: all `m`, or with lazy ants those up
+    /// to and including the first that converged.
+    pub fn valid_ants(&self, scores: &[AntScore]) -> usize {
+        if self.lazy && self.local_steps > 0 {
+            scores
+                .iter()
+                .position(|s| hit(s, self.ls_done))
+                .map_or(scores.len(), |a| a + 1)
+        } else {
+            scores.len()
+        }
+    }
+}
+
+/// What one ant's step yields besides its path: F and ‖A − T‖₁ (eq. 4) at the ant's
+/// final point, and that point's position error and rotation angle, all in f32.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AntScore {
+    /// Objective F.
+    pub f: f32,
+    /// `‖A − T‖₁`.
+    pub err: f32,
+    /// Position error (robot units).
+    pub pos: f32,
+    /// Rotation error (rad).
+    pub rot: f32,
 }
 
 impl WalkSpec {
@@ -117,8 +173,8 @@ pub fn draw_digit(row: &[f32], bits: u32) -> u32 {
     digit
 }
 
-/// Walks one ant over `table` (this problem's pheromone), writes its packed path
-/// and returns `(F, ‖A − T‖₁)`.
+/// Walks one ant over `table` (this problem's pheromone): the one-lane case of
+/// [`walk_ants`]. Writes its packed path and its final joint values into `x`.
 #[inline]
 pub fn walk_ant(
     spec: &WalkSpec,
@@ -126,45 +182,11 @@ pub fn walk_ant(
     target: &Iso32,
     key: u32,
     path: &mut [u32],
-) -> (f32, f32) {
-    let n = spec.n();
-    let d = spec.d;
-    let mut prev = 0u32;
-    let mut col = 0usize;
-    let mut x = [0.0f32; MAX_VARS];
-    let mut in_limits = 0u32;
-    path.fill(0);
-    for k in 0..n {
-        let mut mag = 0u32;
-        let mut sign = 0u32;
-        let mut flip = 0u32;
-        for i in 0..d {
-            let base = edge_index(spec.pheromone, col, prev, 0);
-            let digit = draw_digit(&table[base..base + 10], column_bits(key, col as u32));
-            path[col / 8] |= digit << (4 * (col % 8));
-            match spec.encoding {
-                EncodingKind::Paper if i == 0 => sign = digit,
-                EncodingKind::Gray => mag = mag * 10 + gray_digit(digit, &mut flip),
-                _ => mag = mag * 10 + digit,
-            }
-            prev = digit;
-            col += 1;
-        }
-        x[k] = decode32(spec.encoding, &spec.vars[k], mag, sign);
-    }
-    // Relative variables: θ_k = s·(φ_k − φ_{k−1}), from the last one back.
-    for k in (1..n).rev() {
-        let v = &spec.vars[k];
-        if v.rel != 0.0 {
-            x[k] = v.rel * (x[k] - x[k - 1]);
-        }
-    }
-    for k in 0..n {
-        let v = &spec.vars[k];
-        in_limits += (x[k] >= v.lim_lo && x[k] <= v.lim_hi) as u32;
-    }
-    let err = fk_err32(spec, &x[..n], target);
-    (1.0 / (1.0 + err) + in_limits as f32, err)
+    x: &mut [f32],
+) -> AntScore {
+    let mut out = [AntScore::default()];
+    walk_ants::<1>(spec, table, target, [key], path, x, &mut out);
+    out[0]
 }
 
 /// Most free variables a chain may have.
@@ -193,9 +215,9 @@ pub fn unpack_path(path: &[u32], columns: usize) -> Vec<u8> {
 }
 
 /// Walks `L` ants of one problem side by side (keys `keys`, packed paths into
-/// `paths`, `L·words` long), operation for operation as [`walk_ant`] in each lane, so
-/// the results are bit-identical; interleaving the lanes' dependency chains lets the
-/// CPU overlap them.
+/// `paths`, `L·words` long, final joint values into `xs`, `L·n` long), the same
+/// operations in each lane, so every lane is bit-identical to a one-lane walk;
+/// interleaving the lanes' dependency chains lets the CPU overlap them.
 #[inline]
 pub fn walk_ants<const L: usize>(
     spec: &WalkSpec,
@@ -203,26 +225,27 @@ pub fn walk_ants<const L: usize>(
     target: &Iso32,
     keys: [u32; L],
     paths: &mut [u32],
-    out: &mut [(f32, f32)],
+    xs: &mut [f32],
+    out: &mut [AntScore],
 ) {
     match (spec.encoding, spec.pheromone) {
         (EncodingKind::Gray, PheromoneModel::Positional) => {
-            lanes::<L, 2, true>(spec, table, target, keys, paths, out)
+            lanes::<L, 2, true>(spec, table, target, keys, paths, xs, out)
         }
         (EncodingKind::Gray, PheromoneModel::Edges) => {
-            lanes::<L, 2, false>(spec, table, target, keys, paths, out)
+            lanes::<L, 2, false>(spec, table, target, keys, paths, xs, out)
         }
         (EncodingKind::Range, PheromoneModel::Positional) => {
-            lanes::<L, 1, true>(spec, table, target, keys, paths, out)
+            lanes::<L, 1, true>(spec, table, target, keys, paths, xs, out)
         }
         (EncodingKind::Range, PheromoneModel::Edges) => {
-            lanes::<L, 1, false>(spec, table, target, keys, paths, out)
+            lanes::<L, 1, false>(spec, table, target, keys, paths, xs, out)
         }
         (EncodingKind::Paper, PheromoneModel::Positional) => {
-            lanes::<L, 0, true>(spec, table, target, keys, paths, out)
+            lanes::<L, 0, true>(spec, table, target, keys, paths, xs, out)
         }
         (EncodingKind::Paper, PheromoneModel::Edges) => {
-            lanes::<L, 0, false>(spec, table, target, keys, paths, out)
+            lanes::<L, 0, false>(spec, table, target, keys, paths, xs, out)
         }
     }
 }
@@ -234,7 +257,8 @@ fn lanes<const L: usize, const ENC: u8, const POS: bool>(
     target: &Iso32,
     keys: [u32; L],
     paths: &mut [u32],
-    out: &mut [(f32, f32)],
+    xs: &mut [f32],
+    out: &mut [AntScore],
 ) {
     let (n, d, words) = (spec.n(), spec.d, spec.words());
     let mut prev = [0u32; L];
@@ -292,6 +316,16 @@ fn lanes<const L: usize, const ENC: u8, const POS: bool>(
             in_limits[l] += (x[l][k] >= v.lim_lo && x[l][k] <= v.lim_hi) as u32;
         }
     }
+    if spec.local_steps > 0 {
+        for l in 0..L {
+            let xl = &mut x[l][..n];
+            let t = local_search(spec, target, xl);
+            in_limits[l] = n as u32;
+            out[l] = score(&t, target, in_limits[l]);
+            xs[l * n..(l + 1) * n].copy_from_slice(xl);
+        }
+        return;
+    }
     let mut t = [spec.fixed32[0]; L];
     for k in 0..n {
         for l in 0..L {
@@ -300,7 +334,243 @@ fn lanes<const L: usize, const ENC: u8, const POS: bool>(
         }
     }
     for l in 0..L {
-        let err = norm1_f32(&t[l], target);
-        out[l] = (1.0 / (1.0 + err) + in_limits[l] as f32, err);
+        out[l] = score(&t[l], target, in_limits[l]);
+        xs[l * n..(l + 1) * n].copy_from_slice(&x[l][..n]);
     }
+}
+
+/// F, ‖A − T‖₁, position error and rotation angle of the tool pose `t` (the shader's
+/// `score`).
+#[inline(always)]
+pub fn score(t: &Iso32, target: &Iso32, in_limits: u32) -> AntScore {
+    let err = norm1_f32(t, target);
+    let e = residual32(t, target);
+    let pos = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt();
+    let rot = (e[3] * e[3] + e[4] * e[4] + e[5] * e[5]).sqrt();
+    AntScore {
+        f: 1.0 / (1.0 + err) + in_limits as f32,
+        err,
+        pos,
+        rot,
+    }
+}
+
+/// The 6-vector error of the tool pose `t` against `target`: the position difference
+/// `p_T − p` and the rotation vector θ·u of the rotation from `t` to the target, from
+/// `w = ½ Σ_c r_c × t_c = sin θ · u` and `cos θ = (tr(RᵀT) − 1)/2` (the shader's
+/// `residual`).
+#[inline(always)]
+pub fn residual32(t: &Iso32, target: &Iso32) -> [f32; 6] {
+    let (a, b) = (&t.m, &target.m);
+    let mut w = [0.0f32; 3];
+    let mut tr = 0.0f32;
+    for c in 0..3 {
+        w[0] += a[1][c] * b[2][c] - a[2][c] * b[1][c];
+        w[1] += a[2][c] * b[0][c] - a[0][c] * b[2][c];
+        w[2] += a[0][c] * b[1][c] - a[1][c] * b[0][c];
+        tr += a[0][c] * b[0][c] + a[1][c] * b[1][c] + a[2][c] * b[2][c];
+    }
+    let sin = 0.5 * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
+    let angle = sin.atan2(0.5 * (tr - 1.0));
+    // θ/sin θ, → 1 for small angles; near π the axis from w is poor but finite.
+    let k = if sin > 1e-7 { 0.5 * angle / sin } else { 0.5 };
+    [
+        b[0][3] - a[0][3],
+        b[1][3] - a[1][3],
+        b[2][3] - a[2][3],
+        k * w[0],
+        k * w[1],
+        k * w[2],
+    ]
+}
+
+/// Entries of a packed lower-triangular `MAX_VARS × MAX_VARS` matrix.
+pub const TRI: usize = MAX_VARS * (MAX_VARS + 1) / 2;
+
+#[inline(always)]
+fn tri(i: usize, j: usize) -> usize {
+    i * (i + 1) / 2 + j
+}
+
+/// The Gauss–Newton system at `x`: the residual's squared norm, `JᵀJ` (packed lower
+/// triangle) and `Jᵀe`, with the geometric Jacobian from the same FK pass; returns
+/// the tool pose (the shader's `lm_system`). Generic in the joint count so that the
+/// loops unroll and the indices are checked at compile time.
+#[inline(always)]
+fn lm_system<const N: usize>(
+    spec: &WalkSpec,
+    target: &Iso32,
+    x: &[f32; N],
+    a: &mut [f32; TRI],
+    g: &mut [f32; N],
+) -> (f32, Iso32) {
+    let kinds: &[JointKind; N] = spec.kinds[..N].try_into().expect("N joints");
+    let fixed = &spec.fixed32[..=N];
+    let mut z = [[0.0f32; 3]; N];
+    let mut p = [[0.0f32; 3]; N];
+    let mut t = fixed[0];
+    for k in 0..N {
+        z[k] = [t.m[0][2], t.m[1][2], t.m[2][2]];
+        p[k] = [t.m[0][3], t.m[1][3], t.m[2][3]];
+        apply_motion32(&mut t, kinds[k], x[k]);
+        t = t.mul(&fixed[k + 1]);
+    }
+    let e = residual32(&t, target);
+    let mut jac = [[0.0f32; 6]; N];
+    for k in 0..N {
+        let zk = z[k];
+        jac[k] = match kinds[k] {
+            JointKind::Revolute => {
+                let d = [
+                    t.m[0][3] - p[k][0],
+                    t.m[1][3] - p[k][1],
+                    t.m[2][3] - p[k][2],
+                ];
+                [
+                    zk[1] * d[2] - zk[2] * d[1],
+                    zk[2] * d[0] - zk[0] * d[2],
+                    zk[0] * d[1] - zk[1] * d[0],
+                    zk[0],
+                    zk[1],
+                    zk[2],
+                ]
+            }
+            JointKind::Prismatic => [zk[0], zk[1], zk[2], 0.0, 0.0, 0.0],
+        };
+    }
+    let dot = |u: &[f32; 6], v: &[f32; 6]| {
+        u[0] * v[0] + u[1] * v[1] + u[2] * v[2] + u[3] * v[3] + u[4] * v[4] + u[5] * v[5]
+    };
+    for i in 0..N {
+        g[i] = dot(&jac[i], &e);
+        for j in 0..=i {
+            a[tri(i, j)] = dot(&jac[i], &jac[j]);
+        }
+    }
+    (dot(&e, &e), t)
+}
+
+/// Solves `(A + λ·(I + diag A))·δ = g` by Cholesky on the packed lower triangle
+/// (the shader's `lm_solve`).
+#[inline(always)]
+fn lm_solve<const N: usize>(a: &[f32; TRI], g: &[f32; N], lambda: f32) -> [f32; N] {
+    let mut l = [0.0f32; TRI];
+    for i in 0..N {
+        for j in 0..=i {
+            let mut s = a[tri(i, j)];
+            for k in 0..j {
+                s -= l[tri(i, k)] * l[tri(j, k)];
+            }
+            if i == j {
+                s += lambda * (1.0 + a[tri(i, i)]);
+                l[tri(i, i)] = s.max(1e-20).sqrt();
+            } else {
+                l[tri(i, j)] = s / l[tri(j, j)];
+            }
+        }
+    }
+    let mut y = [0.0f32; N];
+    for i in 0..N {
+        let mut s = g[i];
+        for k in 0..i {
+            s -= l[tri(i, k)] * y[k];
+        }
+        y[i] = s / l[tri(i, i)];
+    }
+    for i in (0..N).rev() {
+        let mut s = y[i];
+        for k in i + 1..N {
+            s -= l[tri(k, i)] * y[k];
+        }
+        y[i] = s / l[tri(i, i)];
+    }
+    y
+}
+
+/// The memetic colony's local search: `spec.local_steps` Levenberg–Marquardt steps in
+/// f32 from `x` (clamped into the limits first) on the position and rotation error,
+/// every trial point projected onto the joint limits; a step is kept only when it
+/// lowers the squared error (then λ ÷ 5, else λ × 5); it stops early once the
+/// squared error is below `spec.ls_done`. Leaves the best point in `x` and returns
+/// its tool pose (the shader's `local_search`).
+#[inline]
+pub fn local_search(spec: &WalkSpec, target: &Iso32, x: &mut [f32]) -> Iso32 {
+    macro_rules! by_n {
+        ($($n:literal)*) => {
+            match x.len() {
+                $($n => local_search_n::<$n>(spec, target, x.try_into().expect("n")),)*
+                n => panic!("local search over {n} joints (at most {MAX_VARS})"),
+            }
+        };
+    }
+    by_n!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16)
+}
+
+#[inline(never)]
+fn local_search_n<const N: usize>(spec: &WalkSpec, target: &Iso32, x: &mut [f32; N]) -> Iso32 {
+    let vars = &spec.vars[..N];
+    for k in 0..N {
+        x[k] = x[k].clamp(vars[k].lim_lo, vars[k].lim_hi);
+    }
+    // Two systems, the kept one and the trial, swapped by index rather than copied.
+    let mut a = [[0.0f32; TRI]; 2];
+    let mut g = [[0.0f32; N]; 2];
+    let mut cur = 0;
+    let (mut cost, mut tool) = lm_system(spec, target, x, &mut a[0], &mut g[0]);
+    let mut lambda = spec.lambda;
+    let mut xt = [0.0f32; N];
+    for _ in 0..spec.local_steps {
+        if cost < spec.ls_done {
+            break;
+        }
+        let mut step = lm_solve(&a[cur], &g[cur], lambda);
+        // Joints at a limit that the step pushes outward are held, and the rest is
+        // solved again (one pass of an active set).
+        let blocked = |k: usize, d: f32| {
+            (x[k] <= vars[k].lim_lo && d < 0.0) || (x[k] >= vars[k].lim_hi && d > 0.0)
+        };
+        if (0..N).any(|k| blocked(k, step[k])) {
+            let (mut ah, mut gh) = (a[cur], g[cur]);
+            for k in 0..N {
+                if blocked(k, step[k]) {
+                    for j in 0..N {
+                        ah[if j <= k { tri(k, j) } else { tri(j, k) }] = 0.0;
+                    }
+                    ah[tri(k, k)] = 1.0;
+                    gh[k] = 0.0;
+                }
+            }
+            step = lm_solve(&ah, &gh, lambda);
+        }
+        // A trust region: the whole step is shortened so that no joint moves more
+        // than its `max_step` (0.7 rad, or a fifth of a prismatic joint's range).
+        let mut over = 1.0f32;
+        for k in 0..N {
+            over = over.max(step[k].abs() / vars[k].max_step);
+        }
+        let shrink = 1.0 / over;
+        for k in 0..N {
+            xt[k] = (x[k] + step[k] * shrink).clamp(vars[k].lim_lo, vars[k].lim_hi);
+        }
+        let (at, gt) = {
+            let (lo, hi) = a.split_at_mut(1);
+            let (glo, ghi) = g.split_at_mut(1);
+            if cur == 0 {
+                (&mut hi[0], &mut ghi[0])
+            } else {
+                (&mut lo[0], &mut glo[0])
+            }
+        };
+        let (ct, tt) = lm_system(spec, target, &xt, at, gt);
+        if ct < cost {
+            cost = ct;
+            tool = tt;
+            *x = xt;
+            cur = 1 - cur;
+            lambda = (lambda * 0.2).max(1e-7);
+        } else {
+            lambda = (lambda * 5.0).min(1e7);
+        }
+    }
+    tool
 }

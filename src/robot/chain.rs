@@ -218,6 +218,19 @@ impl FreeChain {
         (out, t)
     }
 
+    /// As [`FreeChain::frames`], into `out` (at least `x.len()` long), without allocating.
+    #[inline]
+    pub fn frames_into(&self, x: &[f64], out: &mut [Iso]) -> Iso {
+        let mut t = self.fixed[0];
+        for k in 0..x.len() {
+            out[k] = t;
+            t = t
+                .mul(&motion(self.joint(k).kind, x[k]))
+                .mul(&self.fixed[k + 1]);
+        }
+        t
+    }
+
     /// FK in f32 over the free variables: the CPU twin of the shader's `fk`.
     #[inline]
     pub fn fk32(&self, x: &[f32]) -> Iso32 {

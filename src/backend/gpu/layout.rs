@@ -28,6 +28,14 @@ pub struct Params {
     pub table_len: u32,
     /// Invocations per row of the 2-D dispatch grid.
     pub row_stride: u32,
+    /// Local-search steps per ant (0 = none).
+    pub local_steps: u32,
+    /// Initial damping λ of the local search.
+    pub lambda: f32,
+    /// The local search stops below this squared error.
+    pub ls_done: f32,
+    /// Padding to 16 bytes.
+    pub _pad: u32,
 }
 
 #[cfg(test)]
@@ -38,7 +46,7 @@ mod tests {
 
     #[test]
     fn sizes_match_the_shader() {
-        assert_eq!(std::mem::size_of::<Params>(), 48);
+        assert_eq!(std::mem::size_of::<Params>(), 64);
         assert_eq!(
             std::mem::size_of::<Params>() % 16,
             0,

@@ -30,8 +30,10 @@ struct Batch {
     active: wgpu::Buffer,
     paths: wgpu::Buffer,
     scores: wgpu::Buffer,
+    xs: wgpu::Buffer,
     paths_read: wgpu::Buffer,
     scores_read: wgpu::Buffer,
+    xs_read: wgpu::Buffer,
     bind: wgpu::BindGroup,
 }
 
@@ -178,7 +180,8 @@ impl Backend for GpuBackend {
             .limits
             .max_storage_buffer_binding_size
             .min(self.limits.max_buffer_size);
-        let per_slot = (e * 4).max(m * words * 4).max(m * 8);
+        let n = spec.n() as u64;
+        let per_slot = (e * 4).max(m * words * 4).max(m * 16).max(m * n * 4);
         let chunk = ((max_binding / per_slot) as usize)
             .clamp(1, spec.problems())
             .min(self.max_chunk);
@@ -207,7 +210,8 @@ impl Backend for GpuBackend {
         let pheromone = self.storage("pheromone", c * e * 4, wgpu::BufferUsages::COPY_DST);
         let active = self.storage("active", c * 4, wgpu::BufferUsages::COPY_DST);
         let paths = self.storage("paths", c * m * words * 4, wgpu::BufferUsages::COPY_SRC);
-        let scores = self.storage("scores", c * m * 8, wgpu::BufferUsages::COPY_SRC);
+        let scores = self.storage("scores", c * m * 16, wgpu::BufferUsages::COPY_SRC);
+        let xs = self.storage("xs", c * m * n * 4, wgpu::BufferUsages::COPY_SRC);
         let read = |label: &str, size: u64| {
             d.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
@@ -217,10 +221,11 @@ impl Backend for GpuBackend {
             })
         };
         let paths_read = read("paths_read", c * m * words * 4);
-        let scores_read = read("scores_read", c * m * 8);
+        let scores_read = read("scores_read", c * m * 16);
+        let xs_read = read("xs_read", c * m * n * 4);
         let layout = self.pipeline.get_bind_group_layout(0);
         let entries: Vec<wgpu::BindGroupEntry> = [
-            &params, &fixed, &vars, &targets, &pheromone, &active, &paths, &scores, &keys,
+            &params, &fixed, &vars, &targets, &pheromone, &active, &paths, &scores, &keys, &xs,
         ]
         .iter()
         .enumerate()
@@ -243,8 +248,10 @@ impl Backend for GpuBackend {
             active,
             paths,
             scores,
+            xs,
             paths_read,
             scores_read,
+            xs_read,
             bind,
         });
         Ok(())
@@ -262,8 +269,8 @@ impl Backend for GpuBackend {
             .as_ref()
             .ok_or_else(|| Error::param("backend", "gpu", "walk before prepare"))?;
         let spec = b.spec.clone();
-        let (m, words, e) = (spec.ants, spec.words(), spec.table_len());
-        out.resize(active.len(), m, words);
+        let (m, words, e, n) = (spec.ants, spec.words(), spec.table_len(), spec.n());
+        out.resize(active.len(), m, words, n);
         let mut timing = WalkTiming::default();
         for (ci, slots) in active.chunks(b.chunk).enumerate() {
             let b = self.batch.as_ref().expect("prepared");
@@ -289,6 +296,10 @@ impl Backend for GpuBackend {
                 model: spec.pheromone.code(),
                 table_len: e as u32,
                 row_stride: gx * WORKGROUP,
+                local_steps: spec.local_steps,
+                lambda: spec.lambda,
+                ls_done: spec.ls_done,
+                _pad: 0,
             };
             self.queue
                 .write_buffer(&b.params, 0, bytemuck::bytes_of(&p));
@@ -333,7 +344,8 @@ impl Backend for GpuBackend {
             let t2 = Instant::now();
             timing.kernel += t2 - t1;
             let path_bytes = (slots.len() * m * words * 4) as u64;
-            let score_bytes = (slots.len() * m * 8) as u64;
+            let score_bytes = (slots.len() * m * 16) as u64;
+            let x_bytes = (slots.len() * m * n * 4) as u64;
             let mut enc = self
                 .device
                 .create_command_encoder(&wgpu::CommandEncoderDescriptor {
@@ -341,17 +353,25 @@ impl Backend for GpuBackend {
                 });
             enc.copy_buffer_to_buffer(&b.paths, 0, &b.paths_read, 0, path_bytes);
             enc.copy_buffer_to_buffer(&b.scores, 0, &b.scores_read, 0, score_bytes);
+            enc.copy_buffer_to_buffer(&b.xs, 0, &b.xs_read, 0, x_bytes);
             self.queue.submit([enc.finish()]);
             let paths = self.read_back(&b.paths_read, path_bytes)?;
             let scores = self.read_back(&b.scores_read, score_bytes)?;
+            let xs = self.read_back(&b.xs_read, x_bytes)?;
             self.check("running the walk kernel")?;
             let base = ci * b.chunk;
             out.paths[base * m * words..(base + slots.len()) * m * words]
                 .copy_from_slice(bytemuck::cast_slice(&paths));
-            let sc: &[[f32; 2]] = bytemuck::cast_slice(&scores);
+            out.x[base * m * n..(base + slots.len()) * m * n]
+                .copy_from_slice(bytemuck::cast_slice(&xs));
+            let sc: &[[f32; 4]] = bytemuck::cast_slice(&scores);
             for (k, s) in sc.iter().enumerate() {
-                out.f[base * m + k] = s[0];
-                out.err[base * m + k] = s[1];
+                out.score[base * m + k] = crate::colony::walk::AntScore {
+                    f: s[0],
+                    err: s[1],
+                    pos: s[2],
+                    rot: s[3],
+                };
             }
             timing.readback += t2.elapsed();
         }

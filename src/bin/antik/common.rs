@@ -206,10 +206,10 @@ pub struct SolveArgs {
     #[arg(long, default_value_t = 1e-4)]
     pub rot_tol: f64,
     /// Most colony iterations per pose.
-    #[arg(long, default_value_t = 128)]
+    #[arg(long, default_value_t = 64)]
     pub max_iter: usize,
     /// Ants per pose and iteration.
-    #[arg(long, default_value_t = 32)]
+    #[arg(long, default_value_t = 8)]
     pub ants: usize,
     /// Distinct solutions per pose.
     #[arg(long, default_value_t = 1)]
@@ -223,6 +223,33 @@ pub struct SolveArgs {
     /// Seed of the colony.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Where the ants start: `colony` (the pheromone learns from the refined ants) or
+    /// `random` (the same kernel with uniform pheromone every iteration: random
+    /// multistart with the same local search).
+    #[arg(long, value_enum, default_value = "colony")]
+    pub starts: antik::solve::Starts,
+    /// f32 Levenberg–Marquardt steps of every ant in the kernel (0 = the pure colony).
+    #[arg(long, default_value_t = 16)]
+    pub local_steps: usize,
+    /// Deposit pheromone on the refined points' digits (Lamarckian) rather than on
+    /// the walked paths.
+    #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
+    pub lamarck: bool,
+    /// Digits per joint of the colony's encoding.
+    #[arg(long, default_value_t = 4)]
+    pub digits: usize,
+    /// Candidates polished in f64 per pose and iteration (per wanted solution).
+    #[arg(long, default_value_t = 2)]
+    pub polish: usize,
+    /// f64 LM iterations of each polish.
+    #[arg(long, default_value_t = 3)]
+    pub lm_iter: usize,
+    /// Global evaporation α of the solve colony (its learning rate).
+    #[arg(long, default_value_t = 0.1)]
+    pub alpha: f64,
+    /// Ants of each group that deposit pheromone (rank-based).
+    #[arg(long, default_value_t = 2)]
+    pub rank: usize,
     /// URDF: the chain's base link.
     #[arg(long)]
     pub base: Option<String>,
@@ -239,11 +266,18 @@ impl SolveArgs {
         o.rot_tol = self.rot_tol;
         o.colony.max_iter = self.max_iter;
         o.colony.ants = self.ants;
-        o.colony.rank = o.colony.rank.min(self.ants.max(1));
+        o.colony.rank = self.rank.min(self.ants.max(1));
+        o.colony.alpha = self.alpha;
         o.solutions = self.solutions;
         o.refine = self.refine;
         o.distinct = self.distinct;
         o.seed = self.seed;
+        o.colony.local_steps = self.local_steps;
+        o.colony.lamarck = self.lamarck;
+        o.colony.d = self.digits;
+        o.polish = self.polish;
+        o.lm_iter = self.lm_iter;
+        o = o.with_starts(self.starts);
         o.validate()?;
         Ok(o)
     }
