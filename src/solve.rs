@@ -174,6 +174,19 @@ impl PoseOutcome {
     }
 }
 
+/// The distance of joint k's values `a` and `b` (modulo 2π for a revolute joint).
+#[inline]
+fn joint_distance_1(chain: &FreeChain, k: usize, a: f64, b: f64) -> f64 {
+    let d = a - b;
+    match chain.joint(k).kind {
+        JointKind::Revolute => {
+            let w = d.rem_euclid(std::f64::consts::TAU);
+            w.min(std::f64::consts::TAU - w)
+        }
+        JointKind::Prismatic => d.abs(),
+    }
+}
+
 /// Joint-space distance used to tell solutions apart.
 pub fn joint_distance(chain: &FreeChain, a: &[f64], b: &[f64]) -> f64 {
     let tau = std::f64::consts::TAU;
@@ -273,6 +286,15 @@ pub fn solve_batch(
     solve_rows(chain, targets, &rows, opts, backend)
 }
 
+/// Where the time of a solve went.
+#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
+pub struct SolveTime {
+    /// The colony: device (or CPU walk), uploads, read-back and host bookkeeping.
+    pub colony: crate::colony::TimeSplit,
+    /// The host's f64 polish of the candidates and the stopping decisions.
+    pub polish: std::time::Duration,
+}
+
 /// Solves every target, target k being row `rows[k]` of the whole run: a pose's
 /// random numbers depend on the seed and its row only, so its answer is the same
 /// whatever batch it is solved in, on any number of threads.
@@ -283,10 +305,22 @@ pub fn solve_rows(
     opts: &SolveOptions,
     backend: &mut dyn Backend,
 ) -> Result<Vec<PoseOutcome>> {
+    solve_rows_timed(chain, targets, rows, opts, backend).map(|(o, _)| o)
+}
+
+/// [`solve_rows`], also saying where the time went.
+pub fn solve_rows_timed(
+    chain: &FreeChain,
+    targets: &[Iso],
+    rows: &[u64],
+    opts: &SolveOptions,
+    backend: &mut dyn Backend,
+) -> Result<(Vec<PoseOutcome>, SolveTime)> {
     opts.validate()?;
     if targets.is_empty() {
-        return Ok(Vec::new());
+        return Ok((Vec::new(), SolveTime::default()));
     }
+    let mut polish = std::time::Duration::ZERO;
     let cancelled = || {
         opts.cancel
             .as_ref()
@@ -328,6 +362,7 @@ pub fn solve_rows(
         if opts.refine == Refine::None {
             continue;
         }
+        let t0 = std::time::Instant::now();
         // Pair each slot of the step with its pose's work (slots are in pose order).
         let mut slots: Vec<(usize, usize, &mut Work)> =
             Vec::with_capacity(colony.last_active().len());
@@ -345,7 +380,8 @@ pub fn solve_rows(
         slots.par_iter_mut().with_min_len(8).for_each(|(s, p, w)| {
             let target = &targets[*p];
             let found_before = w.sols.len();
-            let mut tried = [[0.0f64; MAX_VARS]; MAX_TRIED];
+            // The ants polished this round, by index (small: no large zeroing).
+            let mut tried = [0u16; MAX_TRIED];
             let mut count = 0;
             for c in colony_ref.candidates(*s) {
                 if count >= per_round || w.sols.len() >= opts.solutions {
@@ -356,16 +392,20 @@ pub fn solve_rows(
                     x[k] = c.x[k] as f64;
                 }
                 // Distinct candidates only: not near one tried this round or a solution.
-                if tried[..count]
+                if tried[..count].iter().any(|&t| {
+                    let tx = colony_ref.ant_x(*s, t as usize);
+                    (0..n).all(|k| {
+                        let d = joint_distance_1(chain, k, tx[k] as f64, x[k]);
+                        d <= opts.distinct
+                    })
+                }) || w
+                    .sols
                     .iter()
-                    .any(|t| joint_distance(chain, &t[..n], &x[..n]) <= opts.distinct)
-                    || w.sols
-                        .iter()
-                        .any(|q| joint_distance(chain, &q.0[..n], &x[..n]) <= opts.distinct)
+                    .any(|q| joint_distance(chain, &q.0[..n], &x[..n]) <= opts.distinct)
                 {
                     continue;
                 }
-                tried[count] = x;
+                tried[count] = c.ant as u16;
                 count += 1;
                 let st = lm_in_place(chain, target, &mut x[..n], &lm);
                 w.consider(chain, &x, st, opts);
@@ -388,7 +428,12 @@ pub fn solve_rows(
             .collect();
         drop(slots);
         colony.finish_many(&finished, Termination::Converged);
+        polish += t0.elapsed();
     }
+    let time = SolveTime {
+        colony: colony.time(),
+        polish,
+    };
     let outcomes = work
         .into_iter()
         .enumerate()
@@ -456,5 +501,5 @@ pub fn solve_rows(
             }
         })
         .collect();
-    Ok(outcomes)
+    Ok((outcomes, time))
 }

@@ -66,28 +66,12 @@ impl Backend for CpuBackend {
                 let target = &spec.targets[p];
                 let key = |a: usize| ant_key(spec.seed, spec.keys[p], iteration, a as u32);
                 let mut a0 = 0;
-                if spec.lazy && spec.local_steps > 0 {
-                    // Lazy ants: one at a time, up to the first that converged.
-                    while a0 < m {
-                        walk_ants::<1>(
-                            spec,
-                            table,
-                            target,
-                            [key(a0)],
-                            &mut paths[a0 * words..(a0 + 1) * words],
-                            &mut xs[a0 * n..(a0 + 1) * n],
-                            &mut scores[a0..a0 + 1],
-                        );
-                        a0 += 1;
-                        if hit(&scores[a0 - 1], spec.ls_done) {
-                            break;
-                        }
-                    }
-                    scores[a0..].fill(SKIPPED);
-                    return;
-                }
+                // Lazy ants: one at a time (an ant that converges stops its search
+                // early, which a group of lanes cannot), up to the first that
+                // converged; the rest are marked skipped.
+                let lazy = spec.lazy && spec.local_steps > 0;
                 while a0 < m {
-                    if a0 + LANES <= m {
+                    if a0 + LANES <= m && !lazy {
                         let keys = [key(a0), key(a0 + 1), key(a0 + 2), key(a0 + 3)];
                         walk_ants::<LANES>(
                             spec,
@@ -110,6 +94,10 @@ impl Backend for CpuBackend {
                             &mut scores[a0..a0 + 1],
                         );
                         a0 += 1;
+                        if lazy && hit(&scores[a0 - 1], spec.ls_done) {
+                            scores[a0..].fill(SKIPPED);
+                            break;
+                        }
                     }
                 }
             });

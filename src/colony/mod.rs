@@ -4,6 +4,7 @@
 
 pub mod encoding;
 pub mod fuzzy;
+pub mod local;
 pub mod params;
 pub mod pheromone;
 pub mod rng;

@@ -90,6 +90,8 @@ pub struct ProblemState {
 /// One ant of the last step, offered as a candidate solution of its problem.
 #[derive(Clone, Copy, Debug)]
 pub struct Candidate<'a> {
+    /// The ant's index in its group.
+    pub ant: usize,
     /// The ant's final joint values (after its local search, if any).
     pub x: &'a [f32],
     /// Its F, ‖A − T‖₁ and errors.
@@ -326,10 +328,18 @@ impl Colony {
         self.ranked[s * m..s * m + v].iter().map(move |&a| {
             let i = s * m + a as usize;
             Candidate {
+                ant: a as usize,
                 x: &self.out.x[i * n..(i + 1) * n],
                 score: self.out.score[i],
             }
         })
+    }
+
+    /// The final joint values of ant `a` of slot `s` in the last step.
+    pub fn ant_x(&self, s: usize, a: usize) -> &[f32] {
+        let (m, n) = (self.spec.ants, self.spec.n());
+        let i = s * m + a;
+        &self.out.x[i * n..(i + 1) * n]
     }
 
     /// The problems of the last walk, in slot order.

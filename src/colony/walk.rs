@@ -2,7 +2,7 @@
 //! operations). Draws a digit per column from the pheromone (eq. 6), decodes the
 //! path (eq. 5), optionally improves the point by a few damped Gauss–Newton
 //! (Levenberg–Marquardt) steps in f32 (the memetic colony's local search, see
-//! [`local_search`]), and evaluates FK and the objective F (eq. 4) in f32.
+//! [`super::local`]), and evaluates FK and the objective F (eq. 4) in f32.
 
 use super::encoding::{EncodingKind, VarCodec32, decode32, gray_digit};
 use super::params::PheromoneModel;
@@ -317,12 +317,10 @@ fn lanes<const L: usize, const ENC: u8, const POS: bool>(
         }
     }
     if spec.local_steps > 0 {
+        let tools = super::local::local_search::<L>(spec, target, &mut x);
         for l in 0..L {
-            let xl = &mut x[l][..n];
-            let t = local_search(spec, target, xl);
-            in_limits[l] = n as u32;
-            out[l] = score(&t, target, in_limits[l]);
-            xs[l * n..(l + 1) * n].copy_from_slice(xl);
+            out[l] = score(&tools[l], target, n as u32);
+            xs[l * n..(l + 1) * n].copy_from_slice(&x[l][..n]);
         }
         return;
     }
@@ -382,195 +380,4 @@ pub fn residual32(t: &Iso32, target: &Iso32) -> [f32; 6] {
         k * w[1],
         k * w[2],
     ]
-}
-
-/// Entries of a packed lower-triangular `MAX_VARS × MAX_VARS` matrix.
-pub const TRI: usize = MAX_VARS * (MAX_VARS + 1) / 2;
-
-#[inline(always)]
-fn tri(i: usize, j: usize) -> usize {
-    i * (i + 1) / 2 + j
-}
-
-/// The Gauss–Newton system at `x`: the residual's squared norm, `JᵀJ` (packed lower
-/// triangle) and `Jᵀe`, with the geometric Jacobian from the same FK pass; returns
-/// the tool pose (the shader's `lm_system`). Generic in the joint count so that the
-/// loops unroll and the indices are checked at compile time.
-#[inline(always)]
-fn lm_system<const N: usize>(
-    spec: &WalkSpec,
-    target: &Iso32,
-    x: &[f32; N],
-    a: &mut [f32; TRI],
-    g: &mut [f32; N],
-) -> (f32, Iso32) {
-    let kinds: &[JointKind; N] = spec.kinds[..N].try_into().expect("N joints");
-    let fixed = &spec.fixed32[..=N];
-    let mut z = [[0.0f32; 3]; N];
-    let mut p = [[0.0f32; 3]; N];
-    let mut t = fixed[0];
-    for k in 0..N {
-        z[k] = [t.m[0][2], t.m[1][2], t.m[2][2]];
-        p[k] = [t.m[0][3], t.m[1][3], t.m[2][3]];
-        apply_motion32(&mut t, kinds[k], x[k]);
-        t = t.mul(&fixed[k + 1]);
-    }
-    let e = residual32(&t, target);
-    let mut jac = [[0.0f32; 6]; N];
-    for k in 0..N {
-        let zk = z[k];
-        jac[k] = match kinds[k] {
-            JointKind::Revolute => {
-                let d = [
-                    t.m[0][3] - p[k][0],
-                    t.m[1][3] - p[k][1],
-                    t.m[2][3] - p[k][2],
-                ];
-                [
-                    zk[1] * d[2] - zk[2] * d[1],
-                    zk[2] * d[0] - zk[0] * d[2],
-                    zk[0] * d[1] - zk[1] * d[0],
-                    zk[0],
-                    zk[1],
-                    zk[2],
-                ]
-            }
-            JointKind::Prismatic => [zk[0], zk[1], zk[2], 0.0, 0.0, 0.0],
-        };
-    }
-    let dot = |u: &[f32; 6], v: &[f32; 6]| {
-        u[0] * v[0] + u[1] * v[1] + u[2] * v[2] + u[3] * v[3] + u[4] * v[4] + u[5] * v[5]
-    };
-    for i in 0..N {
-        g[i] = dot(&jac[i], &e);
-        for j in 0..=i {
-            a[tri(i, j)] = dot(&jac[i], &jac[j]);
-        }
-    }
-    (dot(&e, &e), t)
-}
-
-/// Solves `(A + λ·(I + diag A))·δ = g` by Cholesky on the packed lower triangle
-/// (the shader's `lm_solve`).
-#[inline(always)]
-fn lm_solve<const N: usize>(a: &[f32; TRI], g: &[f32; N], lambda: f32) -> [f32; N] {
-    let mut l = [0.0f32; TRI];
-    for i in 0..N {
-        for j in 0..=i {
-            let mut s = a[tri(i, j)];
-            for k in 0..j {
-                s -= l[tri(i, k)] * l[tri(j, k)];
-            }
-            if i == j {
-                s += lambda * (1.0 + a[tri(i, i)]);
-                l[tri(i, i)] = s.max(1e-20).sqrt();
-            } else {
-                l[tri(i, j)] = s / l[tri(j, j)];
-            }
-        }
-    }
-    let mut y = [0.0f32; N];
-    for i in 0..N {
-        let mut s = g[i];
-        for k in 0..i {
-            s -= l[tri(i, k)] * y[k];
-        }
-        y[i] = s / l[tri(i, i)];
-    }
-    for i in (0..N).rev() {
-        let mut s = y[i];
-        for k in i + 1..N {
-            s -= l[tri(k, i)] * y[k];
-        }
-        y[i] = s / l[tri(i, i)];
-    }
-    y
-}
-
-/// The memetic colony's local search: `spec.local_steps` Levenberg–Marquardt steps in
-/// f32 from `x` (clamped into the limits first) on the position and rotation error,
-/// every trial point projected onto the joint limits; a step is kept only when it
-/// lowers the squared error (then λ ÷ 5, else λ × 5); it stops early once the
-/// squared error is below `spec.ls_done`. Leaves the best point in `x` and returns
-/// its tool pose (the shader's `local_search`).
-#[inline]
-pub fn local_search(spec: &WalkSpec, target: &Iso32, x: &mut [f32]) -> Iso32 {
-    macro_rules! by_n {
-        ($($n:literal)*) => {
-            match x.len() {
-                $($n => local_search_n::<$n>(spec, target, x.try_into().expect("n")),)*
-                n => panic!("local search over {n} joints (at most {MAX_VARS})"),
-            }
-        };
-    }
-    by_n!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16)
-}
-
-#[inline(never)]
-fn local_search_n<const N: usize>(spec: &WalkSpec, target: &Iso32, x: &mut [f32; N]) -> Iso32 {
-    let vars = &spec.vars[..N];
-    for k in 0..N {
-        x[k] = x[k].clamp(vars[k].lim_lo, vars[k].lim_hi);
-    }
-    // Two systems, the kept one and the trial, swapped by index rather than copied.
-    let mut a = [[0.0f32; TRI]; 2];
-    let mut g = [[0.0f32; N]; 2];
-    let mut cur = 0;
-    let (mut cost, mut tool) = lm_system(spec, target, x, &mut a[0], &mut g[0]);
-    let mut lambda = spec.lambda;
-    let mut xt = [0.0f32; N];
-    for _ in 0..spec.local_steps {
-        if cost < spec.ls_done {
-            break;
-        }
-        let mut step = lm_solve(&a[cur], &g[cur], lambda);
-        // Joints at a limit that the step pushes outward are held, and the rest is
-        // solved again (one pass of an active set).
-        let blocked = |k: usize, d: f32| {
-            (x[k] <= vars[k].lim_lo && d < 0.0) || (x[k] >= vars[k].lim_hi && d > 0.0)
-        };
-        if (0..N).any(|k| blocked(k, step[k])) {
-            let (mut ah, mut gh) = (a[cur], g[cur]);
-            for k in 0..N {
-                if blocked(k, step[k]) {
-                    for j in 0..N {
-                        ah[if j <= k { tri(k, j) } else { tri(j, k) }] = 0.0;
-                    }
-                    ah[tri(k, k)] = 1.0;
-                    gh[k] = 0.0;
-                }
-            }
-            step = lm_solve(&ah, &gh, lambda);
-        }
-        // A trust region: the whole step is shortened so that no joint moves more
-        // than its `max_step` (0.7 rad, or a fifth of a prismatic joint's range).
-        let mut over = 1.0f32;
-        for k in 0..N {
-            over = over.max(step[k].abs() / vars[k].max_step);
-        }
-        let shrink = 1.0 / over;
-        for k in 0..N {
-            xt[k] = (x[k] + step[k] * shrink).clamp(vars[k].lim_lo, vars[k].lim_hi);
-        }
-        let (at, gt) = {
-            let (lo, hi) = a.split_at_mut(1);
-            let (glo, ghi) = g.split_at_mut(1);
-            if cur == 0 {
-                (&mut hi[0], &mut ghi[0])
-            } else {
-                (&mut lo[0], &mut glo[0])
-            }
-        };
-        let (ct, tt) = lm_system(spec, target, &xt, at, gt);
-        if ct < cost {
-            cost = ct;
-            tool = tt;
-            *x = xt;
-            cur = 1 - cur;
-            lambda = (lambda * 0.2).max(1e-7);
-        } else {
-            lambda = (lambda * 5.0).min(1e7);
-        }
-    }
-    tool
 }

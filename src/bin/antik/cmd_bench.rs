@@ -30,11 +30,114 @@ pub struct Args {
     /// Print JSON.
     #[arg(long)]
     json: bool,
+    /// Benchmark `solve` end to end (the memetic colony and the host's polish, with
+    /// the `solve` defaults) at each of `--sizes`, instead of colony walk steps.
+    #[arg(long)]
+    solve: bool,
+    /// Batch sizes for `--solve`.
+    #[arg(long, value_delimiter = ',', default_values_t = [1usize, 100, 10_000, 100_000])]
+    sizes: Vec<usize>,
     #[command(flatten)]
     colony: ColonyArgs,
 }
 
+/// One `bench --solve` row.
+#[derive(serde::Serialize)]
+struct SolveRow {
+    backend: String,
+    poses: usize,
+    seconds: f64,
+    poses_per_s: f64,
+    success: f64,
+    split: antik::solve::SolveTime,
+}
+
+fn run_solve(a: &Args) -> anyhow::Result<()> {
+    let chain = load_robot(&a.robot)?;
+    let free = chain.reduce(&[])?;
+    let opts = antik::solve::SolveOptions::new();
+    let mut rows = Vec::new();
+    for choice in &a.backends {
+        let mut backend = match make_backend(*choice, a.json) {
+            Ok(b) => b,
+            Err(e) => {
+                eprintln!("antik: skipping {choice:?}: {e}");
+                continue;
+            }
+        };
+        for &n in &a.sizes {
+            let targets = random_targets(&chain, n, a.seed);
+            let rowsi: Vec<u64> = (0..n as u64).collect();
+            let mut runs = Vec::new();
+            for _ in 0..a.repeat {
+                let t0 = std::time::Instant::now();
+                let (out, split) = antik::solve::solve_rows_timed(
+                    &free,
+                    &targets,
+                    &rowsi,
+                    &opts,
+                    backend.as_mut(),
+                )?;
+                let secs = t0.elapsed().as_secs_f64();
+                let ok = out.iter().filter(|o| o.converged()).count();
+                runs.push((secs, ok, split));
+            }
+            runs.sort_by(|x, y| x.0.total_cmp(&y.0));
+            let (secs, ok, split) = runs[runs.len() / 2];
+            rows.push(SolveRow {
+                backend: backend.info().to_string(),
+                poses: n,
+                seconds: secs,
+                poses_per_s: n as f64 / secs,
+                success: ok as f64 / n as f64,
+                split,
+            });
+        }
+    }
+    if a.json {
+        outln!("{}", serde_json::to_string_pretty(&rows)?);
+        return Ok(());
+    }
+    outln!(
+        "{:<40} {:>8} {:>9} {:>10} {:>8} | {:>6} {:>6} {:>6} {:>6} {:>6}",
+        "backend",
+        "poses",
+        "wall s",
+        "poses/s",
+        "success",
+        "dev %",
+        "up %",
+        "read %",
+        "host %",
+        "pol %"
+    );
+    for r in &rows {
+        let t = r.seconds.max(1e-12);
+        let pc = |d: std::time::Duration| 100.0 * d.as_secs_f64() / t;
+        outln!(
+            "{:<40} {:>8} {:>9.4} {:>10.0} {:>7.2}% | {:>6.1} {:>6.1} {:>6.1} {:>6.1} {:>6.1}",
+            r.backend,
+            r.poses,
+            r.seconds,
+            r.poses_per_s,
+            100.0 * r.success,
+            pc(r.split.colony.walk),
+            pc(r.split.colony.upload),
+            pc(r.split.colony.readback),
+            pc(r.split.colony.host),
+            pc(r.split.polish)
+        );
+    }
+    Ok(())
+}
+
 pub fn run(a: Args) -> anyhow::Result<()> {
+    if a.solve {
+        if a.sizes.contains(&0) || a.repeat == 0 {
+            usage_bail!("--sizes and --repeat must be at least 1");
+        }
+        return run_solve(&a);
+    }
     let params = a.colony.params("tuned")?;
     if params.walk == Walk::Sequential {
         usage_bail!(

@@ -83,6 +83,9 @@ pub struct ColonyArgs {
     /// τmin of a variable's most significant digit relative to its least significant.
     #[arg(long)]
     pub taper: Option<f64>,
+    /// Local-search (f32 LM) steps of every ant in the kernel (0 = the pure colony).
+    #[arg(long)]
+    pub local_steps: Option<usize>,
     /// σ of the fuzzy NC terms, as a fraction of Max_Iter.
     #[arg(long)]
     pub nc_sigma: Option<f64>,
@@ -150,6 +153,7 @@ impl ColonyArgs {
         set!(evaporate_rows, self.evaporate_rows);
         set!(relative, self.relative);
         set!(taper, self.taper);
+        set!(local_steps, self.local_steps);
         if let Some(b) = &self.bounds {
             p.bounds = if b == "none" {
                 None

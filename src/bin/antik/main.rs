@@ -34,6 +34,7 @@ mod cmd_eval;
 mod cmd_fuzzy;
 mod cmd_paper;
 mod cmd_robots;
+mod cmd_sample;
 mod cmd_solve;
 mod common;
 
@@ -65,6 +66,8 @@ enum Command {
     Solve(cmd_solve::Args),
     /// Solve random reachable poses and report success, errors and speed.
     Eval(cmd_eval::Args),
+    /// Write a pose file: random reachable poses, near-limit ones, or out of reach.
+    Sample(cmd_sample::Args),
 }
 
 /// Writing to standard output failed.
@@ -173,6 +176,7 @@ fn main() -> ExitCode {
         Command::Bench(a) => cmd_bench::run(a),
         Command::Eval(a) => cmd_eval::run(a),
         Command::Solve(a) => cmd_solve::run(a),
+        Command::Sample(a) => cmd_sample::run(a),
     }
     .and_then(|()| {
         use std::io::Write as _;

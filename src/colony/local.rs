@@ -1,0 +1,408 @@
+//! The memetic colony's local search, in f32: the CPU twin of `local_search` in
+//! `shaders/walk.wgsl`. A few Levenberg–Marquardt steps on the 6-vector error
+//! (position and rotation vector), the geometric Jacobian from the same FK pass, the
+//! n×n normal equations solved by Cholesky in registers, joint limits by projection
+//! with one pass of an active set, and a trust region per joint.
+//!
+//! Written for `L` ants side by side, every quantity an `[f32; L]` and every
+//! operation a loop over the lanes, so that the compiler turns it into vector
+//! instructions at the default target (SSE2 on x86-64: 4 lanes of f32) without
+//! giving up a portable build; control flow that differs between ants (accept or
+//! reject a step, stop once converged) is a per-lane select. The one-lane case is
+//! the scalar search, and every lane is bit-identical to it.
+
+use super::walk::{MAX_VARS, WalkSpec};
+use crate::math::Iso32;
+use crate::robot::JointKind;
+
+#[inline(always)]
+fn tri(i: usize, j: usize) -> usize {
+    i * (i + 1) / 2 + j
+}
+
+/// A rigid transform per lane: `m[i][j][l]`.
+#[derive(Clone, Copy)]
+struct IsoL<const L: usize> {
+    m: [[[f32; L]; 4]; 3],
+}
+
+impl<const L: usize> IsoL<L> {
+    #[inline(always)]
+    fn splat(t: &Iso32) -> Self {
+        let mut m = [[[0.0; L]; 4]; 3];
+        for i in 0..3 {
+            for j in 0..4 {
+                m[i][j] = [t.m[i][j]; L];
+            }
+        }
+        IsoL { m }
+    }
+
+    /// `self · b` with `b` the same for every lane, in the operation order of
+    /// [`Iso32::mul`].
+    #[inline(always)]
+    fn mul(&self, b: &Iso32) -> Self {
+        let a = &self.m;
+        let b = &b.m;
+        let mut m = [[[0.0; L]; 4]; 3];
+        for i in 0..3 {
+            for j in 0..4 {
+                for l in 0..L {
+                    m[i][j][l] = a[i][0][l] * b[0][j] + a[i][1][l] * b[1][j] + a[i][2][l] * b[2][j];
+                }
+            }
+            for l in 0..L {
+                m[i][3][l] += a[i][3][l];
+            }
+        }
+        IsoL { m }
+    }
+
+    #[inline(always)]
+    fn lane(&self, l: usize) -> Iso32 {
+        let mut m = [[0.0f32; 4]; 3];
+        for i in 0..3 {
+            for j in 0..4 {
+                m[i][j] = self.m[i][j][l];
+            }
+        }
+        Iso32 { m }
+    }
+}
+
+/// [`crate::math::sincos_f32`] per lane, with the quadrant chosen by selects; the
+/// values are bit-identical to it.
+#[inline(always)]
+fn sincos_l<const L: usize>(x: &[f32; L]) -> ([f32; L], [f32; L]) {
+    const TWO_OVER_PI: f32 = std::f32::consts::FRAC_2_PI;
+    const P1: f32 = 1.570_312_5;
+    const P2: f32 = 4.837_513e-4;
+    const P3: f32 = 7.549_79e-8;
+    const MAGIC: f32 = 12_582_912.0;
+    let mut so = [0.0; L];
+    let mut co = [0.0; L];
+    for l in 0..L {
+        let x = x[l];
+        let k = (x * TWO_OVER_PI + MAGIC) - MAGIC;
+        let r = ((x - k * P1) - k * P2) - k * P3;
+        let z = r * r;
+        let s = ((-1.951_529_6e-4 * z + 8.332_161e-3) * z - 1.666_665_5e-1) * z * r + r;
+        let c =
+            ((2.443_315_7e-5 * z - 1.388_731_6e-3) * z + 4.166_664_6e-2) * z * z - 0.5 * z + 1.0;
+        let q = (k as i32) & 3;
+        let (a, b) = if q & 1 == 0 { (s, c) } else { (c, s) };
+        so[l] = if q & 2 == 0 { a } else { -a };
+        co[l] = if (q + 1) & 2 == 0 { b } else { -b };
+    }
+    (so, co)
+}
+
+/// [`super::walk::residual32`] per lane.
+#[inline(always)]
+fn residual_l<const L: usize>(t: &IsoL<L>, target: &Iso32) -> [[f32; L]; 6] {
+    let (a, b) = (&t.m, &target.m);
+    let mut e = [[0.0; L]; 6];
+    for l in 0..L {
+        let mut w = [0.0f32; 3];
+        let mut tr = 0.0f32;
+        for c in 0..3 {
+            w[0] += a[1][c][l] * b[2][c] - a[2][c][l] * b[1][c];
+            w[1] += a[2][c][l] * b[0][c] - a[0][c][l] * b[2][c];
+            w[2] += a[0][c][l] * b[1][c] - a[1][c][l] * b[0][c];
+            tr += a[0][c][l] * b[0][c] + a[1][c][l] * b[1][c] + a[2][c][l] * b[2][c];
+        }
+        let sin = 0.5 * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
+        let angle = sin.atan2(0.5 * (tr - 1.0));
+        let k = if sin > 1e-7 { 0.5 * angle / sin } else { 0.5 };
+        e[0][l] = b[0][3] - a[0][3][l];
+        e[1][l] = b[1][3] - a[1][3][l];
+        e[2][l] = b[2][3] - a[2][3][l];
+        e[3][l] = k * w[0];
+        e[4][l] = k * w[1];
+        e[5][l] = k * w[2];
+    }
+    e
+}
+
+/// The Gauss–Newton system at `x` (`x[k][l]`): squared error, `JᵀJ` (packed lower
+/// triangle) and `Jᵀe`, with the geometric Jacobian from the same FK pass; returns
+/// the tool poses (the shader's `lm_system`).
+#[inline(always)]
+fn lm_system<const N: usize, const T: usize, const L: usize>(
+    spec: &WalkSpec,
+    target: &Iso32,
+    x: &[[f32; L]; N],
+    a: &mut [[f32; L]; T],
+    g: &mut [[f32; L]; N],
+) -> ([f32; L], IsoL<L>) {
+    let kinds: &[JointKind; N] = spec.kinds[..N].try_into().expect("N joints");
+    let fixed = &spec.fixed32[..=N];
+    let mut z = [[[0.0f32; L]; 3]; N];
+    let mut p = [[[0.0f32; L]; 3]; N];
+    let mut t = IsoL::<L>::splat(&fixed[0]);
+    for k in 0..N {
+        for i in 0..3 {
+            z[k][i] = t.m[i][2];
+            p[k][i] = t.m[i][3];
+        }
+        match kinds[k] {
+            JointKind::Revolute => {
+                let (s, c) = sincos_l(&x[k]);
+                for i in 0..3 {
+                    for l in 0..L {
+                        let u = t.m[i][0][l];
+                        let v = t.m[i][1][l];
+                        t.m[i][0][l] = c[l] * u + s[l] * v;
+                        t.m[i][1][l] = c[l] * v - s[l] * u;
+                    }
+                }
+            }
+            JointKind::Prismatic => {
+                for i in 0..3 {
+                    for l in 0..L {
+                        t.m[i][3][l] += x[k][l] * t.m[i][2][l];
+                    }
+                }
+            }
+        }
+        t = t.mul(&fixed[k + 1]);
+    }
+    let e = residual_l(&t, target);
+    let mut jac = [[[0.0f32; L]; 6]; N];
+    for k in 0..N {
+        let zk = &z[k];
+        match kinds[k] {
+            JointKind::Revolute => {
+                for l in 0..L {
+                    let d = [
+                        t.m[0][3][l] - p[k][0][l],
+                        t.m[1][3][l] - p[k][1][l],
+                        t.m[2][3][l] - p[k][2][l],
+                    ];
+                    jac[k][0][l] = zk[1][l] * d[2] - zk[2][l] * d[1];
+                    jac[k][1][l] = zk[2][l] * d[0] - zk[0][l] * d[2];
+                    jac[k][2][l] = zk[0][l] * d[1] - zk[1][l] * d[0];
+                    jac[k][3][l] = zk[0][l];
+                    jac[k][4][l] = zk[1][l];
+                    jac[k][5][l] = zk[2][l];
+                }
+            }
+            JointKind::Prismatic => {
+                for r in 0..3 {
+                    jac[k][r] = zk[r];
+                }
+            }
+        }
+    }
+    let dot = |u: &[[f32; L]; 6], v: &[[f32; L]; 6]| {
+        let mut s = [0.0f32; L];
+        for l in 0..L {
+            s[l] = u[0][l] * v[0][l]
+                + u[1][l] * v[1][l]
+                + u[2][l] * v[2][l]
+                + u[3][l] * v[3][l]
+                + u[4][l] * v[4][l]
+                + u[5][l] * v[5][l];
+        }
+        s
+    };
+    for i in 0..N {
+        g[i] = dot(&jac[i], &e);
+        for j in 0..=i {
+            a[tri(i, j)] = dot(&jac[i], &jac[j]);
+        }
+    }
+    (dot(&e, &e), t)
+}
+
+/// Solves `(A + λ·(I + diag A))·δ = g` per lane by Cholesky on the packed lower
+/// triangle (the shader's `lm_solve`).
+#[inline(always)]
+fn lm_solve<const N: usize, const T: usize, const L: usize>(
+    a: &[[f32; L]; T],
+    g: &[[f32; L]; N],
+    lambda: &[f32; L],
+) -> [[f32; L]; N] {
+    let mut c = [[0.0f32; L]; T];
+    for i in 0..N {
+        for j in 0..=i {
+            let mut s = a[tri(i, j)];
+            for k in 0..j {
+                for l in 0..L {
+                    s[l] -= c[tri(i, k)][l] * c[tri(j, k)][l];
+                }
+            }
+            if i == j {
+                for l in 0..L {
+                    s[l] += lambda[l] * (1.0 + a[tri(i, i)][l]);
+                    c[tri(i, i)][l] = s[l].max(1e-20).sqrt();
+                }
+            } else {
+                for l in 0..L {
+                    c[tri(i, j)][l] = s[l] / c[tri(j, j)][l];
+                }
+            }
+        }
+    }
+    let mut y = [[0.0f32; L]; N];
+    for i in 0..N {
+        let mut s = g[i];
+        for k in 0..i {
+            for l in 0..L {
+                s[l] -= c[tri(i, k)][l] * y[k][l];
+            }
+        }
+        for l in 0..L {
+            y[i][l] = s[l] / c[tri(i, i)][l];
+        }
+    }
+    for i in (0..N).rev() {
+        let mut s = y[i];
+        for k in i + 1..N {
+            for l in 0..L {
+                s[l] -= c[tri(k, i)][l] * y[k][l];
+            }
+        }
+        for l in 0..L {
+            y[i][l] = s[l] / c[tri(i, i)][l];
+        }
+    }
+    y
+}
+
+/// The local search of `L` ants: `spec.local_steps` Levenberg–Marquardt steps in f32
+/// from each lane's `x` (clamped into the limits first); a trial point is projected
+/// onto the limits, and kept only when it lowers the squared error (then λ ÷ 5,
+/// else λ × 5); a lane stops once its squared error is below `spec.ls_done`.
+/// Leaves each lane's best point in `xs[l][..n]` and returns its tool pose.
+pub fn local_search<const L: usize>(
+    spec: &WalkSpec,
+    target: &Iso32,
+    xs: &mut [[f32; MAX_VARS]; L],
+) -> [Iso32; L] {
+    // Monomorphised per joint count N (with T = N(N+1)/2 entries of the packed
+    // matrices), so that the loops unroll and the arrays have their exact sizes.
+    macro_rules! by_n {
+        ($($n:literal $t:literal),*) => {
+            match spec.n() {
+                $($n => search::<$n, $t, L>(spec, target, xs),)*
+                n => panic!("local search over {n} joints (at most {MAX_VARS})"),
+            }
+        };
+    }
+    by_n!(1 1, 2 3, 3 6, 4 10, 5 15, 6 21, 7 28, 8 36, 9 45, 10 55, 11 66, 12 78, 13 91, 14 105,
+        15 120, 16 136)
+}
+
+#[inline(never)]
+fn search<const N: usize, const T: usize, const L: usize>(
+    spec: &WalkSpec,
+    target: &Iso32,
+    xs: &mut [[f32; MAX_VARS]; L],
+) -> [Iso32; L] {
+    let vars = &spec.vars[..N];
+    let mut x = [[0.0f32; L]; N];
+    for k in 0..N {
+        for l in 0..L {
+            x[k][l] = xs[l][k].max(vars[k].lim_lo).min(vars[k].lim_hi);
+        }
+    }
+    let mut a = [[0.0f32; L]; T];
+    let mut g = [[0.0f32; L]; N];
+    let (mut cost, mut tool) = lm_system(spec, target, &x, &mut a, &mut g);
+    let mut lambda = [spec.lambda; L];
+    let mut at = [[0.0f32; L]; T];
+    let mut gt = [[0.0f32; L]; N];
+    let mut xt = [[0.0f32; L]; N];
+    for _ in 0..spec.local_steps {
+        let mut active = [false; L];
+        for l in 0..L {
+            active[l] = cost[l] >= spec.ls_done;
+        }
+        if !active.contains(&true) {
+            break;
+        }
+        let mut step = lm_solve(&a, &g, &lambda);
+        // Joints at a limit that the step pushes outward are held, and the rest is
+        // solved again (one pass of an active set).
+        let mut blocked = [[false; L]; N];
+        let mut any = [false; L];
+        for k in 0..N {
+            for l in 0..L {
+                let d = step[k][l];
+                blocked[k][l] = (x[k][l] <= vars[k].lim_lo && d < 0.0)
+                    || (x[k][l] >= vars[k].lim_hi && d > 0.0);
+                any[l] |= blocked[k][l];
+            }
+        }
+        if any.contains(&true) {
+            let (mut ah, mut gh) = (a, g);
+            for k in 0..N {
+                for l in 0..L {
+                    if blocked[k][l] {
+                        for j in 0..N {
+                            ah[if j <= k { tri(k, j) } else { tri(j, k) }][l] = 0.0;
+                        }
+                        ah[tri(k, k)][l] = 1.0;
+                        gh[k][l] = 0.0;
+                    }
+                }
+            }
+            let held = lm_solve(&ah, &gh, &lambda);
+            for k in 0..N {
+                for l in 0..L {
+                    if any[l] {
+                        step[k][l] = held[k][l];
+                    }
+                }
+            }
+        }
+        // A trust region: the whole step is shortened so that no joint moves more
+        // than its `max_step` (0.7 rad, or a fifth of a prismatic joint's range).
+        let mut over = [1.0f32; L];
+        for k in 0..N {
+            for l in 0..L {
+                over[l] = over[l].max(step[k][l].abs() / vars[k].max_step);
+            }
+        }
+        for k in 0..N {
+            for l in 0..L {
+                let shrink = 1.0 / over[l];
+                // max then min, as WGSL's clamp (no panic on a NaN bound).
+                xt[k][l] = (x[k][l] + step[k][l] * shrink)
+                    .max(vars[k].lim_lo)
+                    .min(vars[k].lim_hi);
+            }
+        }
+        let (ct, tt) = lm_system(spec, target, &xt, &mut at, &mut gt);
+        for l in 0..L {
+            if !active[l] {
+                continue;
+            }
+            if ct[l] < cost[l] {
+                cost[l] = ct[l];
+                for k in 0..N {
+                    x[k][l] = xt[k][l];
+                    g[k][l] = gt[k][l];
+                }
+                for i in 0..T {
+                    a[i][l] = at[i][l];
+                }
+                for i in 0..3 {
+                    for j in 0..4 {
+                        tool.m[i][j][l] = tt.m[i][j][l];
+                    }
+                }
+                lambda[l] = (lambda[l] * 0.2).max(1e-7);
+            } else {
+                lambda[l] = (lambda[l] * 5.0).min(1e7);
+            }
+        }
+    }
+    for k in 0..N {
+        for l in 0..L {
+            xs[l][k] = x[k][l];
+        }
+    }
+    std::array::from_fn(|l| tool.lane(l))
+}
