@@ -188,9 +188,7 @@ fn lm_system<const N: usize, const T: usize, const L: usize>(
                 }
             }
             JointKind::Prismatic => {
-                for r in 0..3 {
-                    jac[k][r] = zk[r];
-                }
+                jac[k][..3].copy_from_slice(zk);
             }
         }
     }
