@@ -45,12 +45,35 @@ def solve(binary, robot, poses, out, extra):
     return time.perf_counter() - t0
 
 
+LIMITS = {}
+
+
+def limits(robot):
+    """Joint limits of a built-in, from `antik robots --verbose` (4 decimals)."""
+    if robot not in LIMITS:
+        text = subprocess.run([ANTIK, "robots", "--verbose"], check=True,
+                              capture_output=True, text=True).stdout
+        cur = None
+        for line in text.splitlines():
+            if not line.startswith(" "):
+                cur = line.split()[0]
+                LIMITS[cur] = []
+            else:
+                m = re.search(r"limits \[(\S+), (\S+)\]", line)
+                LIMITS[cur].append((float(m.group(1)), float(m.group(2))))
+    return LIMITS[robot]
+
+
 def read(out):
     rows = defaultdict(list)
     with open(out) as f:
         for r in csv.DictReader(f):
             rows[r["id"]].append(r)
     return rows
+
+
+def inside(r, lim):
+    return all(lo - 1e-4 <= float(r[f"q{k + 1}"]) <= hi + 1e-4 for k, (lo, hi) in enumerate(lim))
 
 
 def err(r):
@@ -64,12 +87,16 @@ def arm(binary, robot, poses, extra, tag):
         times.append(solve(binary, robot, poses, out, extra))
         res = read(out)
     n = len(res)
+    lim = limits(robot)
     return {
         "n": n,
         "secs": statistics.median(times),
         "success": sum(any(r["converged"] == "true" for r in rs) for rs in res.values()) / n,
         "branches": statistics.mean(sum(r["converged"] == "true" for r in rs) for rs in res.values()),
-        "best": {i: min(err(r) for r in rs) for i, rs in res.items()},
+        # Best error among the rows inside the joint limits (inf where none is).
+        "best": {i: min([err(r) for r in rs if inside(r, lim)] or [float("inf")])
+                 for i, rs in res.items()},
+        "outside": sum(not inside(r, lim) for rs in res.values() for r in rs),
     }
 
 
@@ -124,7 +151,8 @@ def main():
     def near(r):
         within = sum(r["best"][i] <= ref[i] * (1 + 1e-3) + 1e-9 for i in ref) / len(ref)
         excess = statistics.median(r["best"][i] / ref[i] - 1 for i in ref)
-        return f"{100 * within:.1f} % within 0.1 % of the best found, median excess {excess:.2e}"
+        return (f"{100 * within:.1f} % within 0.1 % of the best in-limit error found, "
+                f"median excess {excess:.1e}, {r['outside']} rows outside the limits")
 
     row("puma560: 300 unreachable (1.2-2x the reach), best error", res, near)
     p = sample("puma560-multi", "puma560", 300, "--seed", "15")

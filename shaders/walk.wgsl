@@ -413,7 +413,8 @@ fn walk(@builtin(global_invocation_id) gid: vec3<u32>) {
             t = post_motion(t, vars[k].kind, x[k]);
             t = iso_mul(t, fixed_tf[k + 1u]);
         }
-        scores[i] = score(t, targets[problem], in_limits);
+        let err = norm1(t, targets[problem]);
+        scores[i] = vec4<f32>(1.0 / (1.0 + err) + f32(in_limits), err, -1.0, -1.0);
     }
     for (var k = 0u; k < n; k++) {
         xs[i * n + k] = x[k];

@@ -58,6 +58,9 @@ pub struct SolveOptions {
     pub lm_iter: usize,
     /// Candidates polished per pose and colony iteration (for K solutions, `polish·K`).
     pub polish: usize,
+    /// f64 LM iterations of the last polish of a pose that found no solution (its
+    /// best attempt, so that a best approximation is a local optimum).
+    pub final_iter: usize,
     /// With `solutions > 1`: stop a pose that has at least one solution after this many
     /// colony iterations in a row without a new one.
     pub patience: usize,
@@ -93,6 +96,7 @@ impl SolveOptions {
             distinct: 1e-3,
             lm_iter: 3,
             polish: 2,
+            final_iter: 100,
             patience: 3,
             seed: 1,
             cancel: None,
@@ -239,11 +243,19 @@ impl Work {
     ) {
         let n = chain.n();
         self.lm_iterations += st.iterations;
-        if self
-            .best
-            .as_ref()
-            .is_none_or(|b| score(&st, opts) < score(&b.1, opts))
-        {
+        // The best attempt: converged first (then by the tolerance-scaled score), else
+        // the smallest squared 6-vector error, the objective the LM minimises.
+        let key = |s: &LmStat| {
+            if s.converged {
+                (0, score(s, opts))
+            } else {
+                (1, s.pos_err * s.pos_err + s.rot_err * s.rot_err)
+            }
+        };
+        if self.best.as_ref().is_none_or(|b| {
+            let (a, c) = (key(&st), key(&b.1));
+            a.0 < c.0 || (a.0 == c.0 && a.1 < c.1)
+        }) {
             self.best = Some((*x, st));
         }
         if st.converged
@@ -383,7 +395,27 @@ pub fn solve_rows_timed(
             // The ants polished this round, by index (small: no large zeroing).
             let mut tried = [0u16; MAX_TRIED];
             let mut count = 0;
+            // The candidates in the order of the LM's objective (the squared 6-vector
+            // error of the ant's point), at most MAX_TRIED of them, by insertion into
+            // a fixed buffer.
+            let mut order = [(0.0f32, 0u16); MAX_TRIED];
+            let mut len = 0;
             for c in colony_ref.candidates(*s) {
+                let key = c.score.pos * c.score.pos + c.score.rot * c.score.rot;
+                let key = if key >= 0.0 { key } else { f32::INFINITY };
+                if len == MAX_TRIED && key >= order[len - 1].0 {
+                    continue;
+                }
+                let mut i = len.min(MAX_TRIED - 1);
+                while i > 0 && order[i - 1].0 > key {
+                    order[i] = order[i - 1];
+                    i -= 1;
+                }
+                order[i] = (key, c.ant as u16);
+                len = (len + 1).min(MAX_TRIED);
+            }
+            for &(_, ant) in &order[..len] {
+                let c = colony_ref.candidate(*s, ant as usize);
                 if count >= per_round || w.sols.len() >= opts.solutions {
                     break;
                 }
@@ -428,6 +460,27 @@ pub fn solve_rows_timed(
             .collect();
         drop(slots);
         colony.finish_many(&finished, Termination::Converged);
+        polish += t0.elapsed();
+    }
+    // Poses left without a solution (unreachable, or not found within the budget):
+    // their best attempt is polished to the end (up to `final_iter` f64 LM
+    // iterations), so that a best approximation is a local optimum rather than
+    // wherever the short per-iteration polish stopped.
+    if opts.refine == Refine::Lm && opts.final_iter > 0 {
+        let t0 = std::time::Instant::now();
+        let final_lm = LmOptions {
+            max_iter: opts.final_iter,
+            ..lm
+        };
+        work.par_iter_mut().enumerate().for_each(|(p, w)| {
+            if !w.sols.is_empty() {
+                return;
+            }
+            if let Some((mut x, _)) = w.best {
+                let st = lm_in_place(chain, &targets[p], &mut x[..n], &final_lm);
+                w.consider(chain, &x, st, opts);
+            }
+        });
         polish += t0.elapsed();
     }
     let time = SolveTime {

@@ -361,3 +361,133 @@ proptest! {
         prop_assert!((rot_err(t, &Iso::rot_y(a)) ).abs() < 1e-9);
     }
 }
+
+/// The ablation's workloads, as tests of what they must reach.
+mod workloads {
+    use crate::support::{Rng, random_q};
+    use antik::backend::CpuBackend;
+    use antik::math::Iso;
+    use antik::problem::{pos_err, rot_err};
+    use antik::robot::builtin;
+    use antik::solve::{SolveOptions, Starts, solve_batch};
+
+    /// Joint vectors with `k` distinct joints within 0.5 % of a limit.
+    fn near_limit(chain: &antik::robot::Chain, n: usize, k: usize, seed: u64) -> Vec<Vec<f64>> {
+        let mut rng = Rng(seed);
+        (0..n)
+            .map(|_| {
+                let mut q = random_q(chain, &mut rng);
+                let mut order: Vec<usize> = (0..q.len()).collect();
+                for i in 0..k {
+                    let j = i + (rng.next_u64() % (q.len() - i) as u64) as usize;
+                    order.swap(i, j);
+                    let [lo, hi] = chain.joints[order[i]].limits;
+                    let eps = 0.005 * (hi - lo) * rng.f64();
+                    q[order[i]] = if rng.f64() < 0.5 { lo + eps } else { hi - eps };
+                }
+                q
+            })
+            .collect()
+    }
+
+    fn success(
+        chain: &antik::robot::Chain,
+        fixed: &[(usize, f64)],
+        ts: &[Iso],
+        opts: &SolveOptions,
+    ) -> f64 {
+        let free = chain.reduce(fixed).unwrap();
+        let out = solve_batch(&free, ts, opts, &mut CpuBackend::new()).unwrap();
+        let mut ok = 0;
+        for (o, t) in out.iter().zip(ts) {
+            let s = &o.solutions[0];
+            let a = chain.fk(&s.q);
+            assert!(chain.within_limits(&s.q));
+            ok += (pos_err(&a, t) <= 1e-5 && rot_err(&a, t) <= 1e-4) as usize;
+        }
+        ok as f64 / ts.len() as f64
+    }
+
+    #[test]
+    fn near_limit_poses_are_solved_by_both_starts() {
+        for name in ["puma560", "panda", "kr5"] {
+            let chain = builtin(name).unwrap();
+            let ts: Vec<Iso> = near_limit(&chain, 300, 3, 31)
+                .iter()
+                .map(|q| chain.fk(q))
+                .collect();
+            for starts in [Starts::Colony, Starts::Random] {
+                let rate = success(&chain, &[], &ts, &SolveOptions::new().with_starts(starts));
+                assert!(rate >= 0.99, "{name} {starts:?}: {:.2} %", 100.0 * rate);
+            }
+        }
+    }
+
+    #[test]
+    fn two_held_joints_on_a_redundant_arm() {
+        let chain = builtin("panda").unwrap();
+        let fixed = [(1, 0.2), (5, 0.4)];
+        let mut rng = Rng(32);
+        let ts: Vec<Iso> = (0..300)
+            .map(|_| {
+                let mut q = random_q(&chain, &mut rng);
+                q[0] = 0.2;
+                q[4] = 0.4;
+                chain.fk(&q)
+            })
+            .collect();
+        let rate = success(&chain, &fixed, &ts, &SolveOptions::new());
+        assert!(rate >= 0.995, "{:.2} %", 100.0 * rate);
+    }
+
+    #[test]
+    fn unreachable_targets_get_at_least_a_known_feasible_error() {
+        // The target is a reachable pose pushed out of reach; the joints that reach
+        // the original pose are inside the limits and miss the target by the push
+        // alone, with no rotation error. The best approximation must do no worse.
+        let chain = builtin("puma560").unwrap();
+        let free = chain.reduce(&[]).unwrap();
+        let mut rng = Rng(33);
+        let mut ts = Vec::new();
+        let mut known = Vec::new();
+        for _ in 0..60 {
+            let q = random_q(&chain, &mut rng);
+            let a = chain.fk(&q);
+            let mut t = a;
+            let r = (a.t[0] * a.t[0] + a.t[1] * a.t[1] + a.t[2] * a.t[2]).sqrt();
+            // Out to 2 m: the PUMA 560 reaches less than 1 m.
+            let s = 2.0 / r;
+            t.t = [a.t[0] * s, a.t[1] * s, a.t[2] * s];
+            known.push(pos_err(&a, &t));
+            ts.push(t);
+        }
+        let out = solve_batch(&free, &ts, &SolveOptions::new(), &mut CpuBackend::new()).unwrap();
+        for ((o, t), k) in out.iter().zip(&ts).zip(&known) {
+            let s = &o.solutions[0];
+            assert!(!s.converged && chain.within_limits(&s.q));
+            let a = chain.fk(&s.q);
+            let e = (pos_err(&a, t).powi(2) + rot_err(&a, t).powi(2)).sqrt();
+            assert!(e <= k * (1.0 + 1e-6), "error {e} > the known {k}");
+        }
+    }
+
+    #[test]
+    fn several_branches_of_a_6r_arm() {
+        let chain = builtin("puma560").unwrap();
+        let free = chain.reduce(&[]).unwrap();
+        let (_, ts) = crate::support::random_targets(&chain, 60, 34);
+        let opts = SolveOptions {
+            solutions: 8,
+            ..SolveOptions::new()
+        };
+        let out = solve_batch(&free, &ts, &opts, &mut CpuBackend::new()).unwrap();
+        let mean = out.iter().map(|o| o.solutions.len()).sum::<usize>() as f64 / 60.0;
+        assert!(mean >= 4.0, "{mean} branches a pose");
+        for (o, t) in out.iter().zip(&ts) {
+            for s in &o.solutions {
+                let a = chain.fk(&s.q);
+                assert!(s.converged && pos_err(&a, t) <= 1e-5 && rot_err(&a, t) <= 1e-4);
+            }
+        }
+    }
+}

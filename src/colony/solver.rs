@@ -335,6 +335,16 @@ impl Colony {
         })
     }
 
+    /// Ant `a` of slot `s` of the last step as a candidate.
+    pub fn candidate(&self, s: usize, a: usize) -> Candidate<'_> {
+        let i = s * self.spec.ants + a;
+        Candidate {
+            ant: a,
+            x: self.ant_x(s, a),
+            score: self.out.score[i],
+        }
+    }
+
     /// The final joint values of ant `a` of slot `s` in the last step.
     pub fn ant_x(&self, s: usize, a: usize) -> &[f32] {
         let (m, n) = (self.spec.ants, self.spec.n());

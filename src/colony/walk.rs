@@ -87,7 +87,8 @@ impl WalkSpec {
 }
 
 /// What one ant's step yields besides its path: F and ‖A − T‖₁ (eq. 4) at the ant's
-/// final point, and that point's position error and rotation angle, all in f32.
+/// final point, and with local search that point's position error and rotation
+/// angle (−1 without: the pure colony does not compute them), all in f32.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct AntScore {
     /// Objective F.
@@ -332,7 +333,14 @@ fn lanes<const L: usize, const ENC: u8, const POS: bool>(
         }
     }
     for l in 0..L {
-        out[l] = score(&t[l], target, in_limits[l]);
+        // The pure colony needs F and the error only (the paper's eq. 4).
+        let err = norm1_f32(&t[l], target);
+        out[l] = AntScore {
+            f: 1.0 / (1.0 + err) + in_limits[l] as f32,
+            err,
+            pos: -1.0,
+            rot: -1.0,
+        };
         xs[l * n..(l + 1) * n].copy_from_slice(&x[l][..n]);
     }
 }

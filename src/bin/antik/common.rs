@@ -245,6 +245,10 @@ pub struct SolveArgs {
     /// Candidates polished in f64 per pose and iteration (per wanted solution).
     #[arg(long, default_value_t = 2)]
     pub polish: usize,
+    /// With `--solutions K > 1`: stop a pose that has a solution after this many
+    /// colony iterations in a row without a new one.
+    #[arg(long, default_value_t = 3)]
+    pub patience: usize,
     /// f64 LM iterations of each polish.
     #[arg(long, default_value_t = 3)]
     pub lm_iter: usize,
@@ -281,6 +285,7 @@ impl SolveArgs {
         o.colony.d = self.digits;
         o.polish = self.polish;
         o.lm_iter = self.lm_iter;
+        o.patience = self.patience;
         o = o.with_starts(self.starts);
         o.validate()?;
         Ok(o)
