@@ -24,6 +24,9 @@ use rayon::prelude::*;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+/// The ant index bits of a rank key (at most 4096 ants a group).
+const ANT_MASK: u64 = 0xFFF;
+
 /// Why a problem stopped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -149,7 +152,7 @@ pub struct Colony {
     last_active: Vec<u32>,
     out: WalkOutput,
     /// Per slot of the last step: its ants, best first.
-    ranked: Vec<u32>,
+    ranked: Vec<u64>,
     /// Per slot of the last step: how many of its ants count (see `WalkSpec::valid_ants`).
     valid: Vec<u32>,
     /// Per slot and ant: the packed path the bookkeeping uses (the walked path, or
@@ -447,7 +450,7 @@ impl Colony {
             usize,
             &mut [f32],
             &mut ProblemState,
-            &mut [u32],
+            &mut [u64],
             &mut [u32],
             &mut u32,
         )> = Vec::with_capacity(slots);
@@ -498,14 +501,19 @@ impl Colony {
                         rule.local_update(table, &paths[a * words..(a + 1) * words]);
                     }
                 }
-                // Ants best first by (Σ C_i, then error), lowest index on ties (see `better`).
+                // Ants best first by (Σ C_i, then error), lowest index on ties (see
+                // `better`), sorted as one integer key each: (MAX_VARS − Σ C_i, the
+                // error's bits, which order as the error for non-negative f32, ant).
                 for (a, r) in ranked.iter_mut().enumerate() {
-                    *r = a as u32;
+                    let k = in_limits(sc[a].f, sc[a].err).clamp(0, MAX_VARS as i32);
+                    *r = ((MAX_VARS as u64 - k as u64) << 44)
+                        | ((sc[a].err.max(0.0).to_bits() as u64) << 12)
+                        | a as u64;
                 }
-                ranked.sort_unstable_by(|&x, &y| {
-                    let (x, y) = (x as usize, y as usize);
-                    rank_order(sc[x].f, sc[x].err, sc[y].f, sc[y].err).then(x.cmp(&y))
-                });
+                ranked.sort_unstable();
+                for r in ranked.iter_mut() {
+                    *r &= ANT_MASK;
+                }
                 let g = ranked[0] as usize;
                 let group = &paths[g * words..(g + 1) * words];
                 state.iterations = it;
