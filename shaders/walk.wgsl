@@ -58,6 +58,8 @@ struct Iso {
 @group(0) @binding(9) var<storage, read_write> xs: array<f32>;      // per ant: vars values
 
 const MAX_VARS: u32 = 16u;
+// Pipeline constant: false compiles the local search out (the pure colony's kernel).
+override LOCAL_SEARCH: bool = true;
 const TRI: u32 = 136u;  // MAX_VARS·(MAX_VARS + 1)/2
 
 fn pcg_hash(x: u32) -> u32 {
@@ -403,7 +405,7 @@ fn walk(@builtin(global_invocation_id) gid: vec3<u32>) {
     for (var k = 0u; k < n; k++) {
         in_limits += select(0u, 1u, x[k] >= vars[k].lim_lo && x[k] <= vars[k].lim_hi);
     }
-    if params.local_steps > 0u {
+    if LOCAL_SEARCH && params.local_steps > 0u {
         let tool = local_search(problem, &x);
         in_limits = n;
         scores[i] = score(tool, targets[problem], in_limits);

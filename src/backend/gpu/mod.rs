@@ -23,6 +23,8 @@ const WORKGROUP: u32 = 64;
 /// Buffers of one prepared batch.
 struct Batch {
     spec: Arc<WalkSpec>,
+    /// The pipeline the bind group was made for (see `GpuBackend::pipelines`).
+    which: usize,
     /// Slots per dispatch (bounded by the device's buffer limits).
     chunk: usize,
     params: wgpu::Buffer,
@@ -41,7 +43,8 @@ struct Batch {
 pub struct GpuBackend {
     device: wgpu::Device,
     queue: wgpu::Queue,
-    pipeline: wgpu::ComputePipeline,
+    /// The kernel without (0) and with (1) the local search.
+    pipelines: [wgpu::ComputePipeline; 2],
     info: wgpu::AdapterInfo,
     limits: wgpu::Limits,
     errors: Arc<Mutex<Vec<String>>>,
@@ -82,18 +85,26 @@ impl GpuBackend {
             label: Some("walk.wgsl"),
             source: wgpu::ShaderSource::Wgsl(WALK_WGSL.into()),
         });
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("walk"),
-            layout: None,
-            module: &module,
-            entry_point: Some("walk"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
+        // Two pipelines of the one kernel: with the local search compiled out (the
+        // pure colony, lighter on registers) and with it.
+        let pipeline_for = |local: bool| {
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(if local { "walk+local" } else { "walk" }),
+                layout: None,
+                module: &module,
+                entry_point: Some("walk"),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants: &[("LOCAL_SEARCH", if local { 1.0 } else { 0.0 })],
+                    ..Default::default()
+                },
+                cache: None,
+            })
+        };
+        let pipelines = [pipeline_for(false), pipeline_for(true)];
         let me = GpuBackend {
             device,
             queue,
-            pipeline,
+            pipelines,
             info,
             limits,
             errors,
@@ -223,7 +234,8 @@ impl Backend for GpuBackend {
         let paths_read = read("paths_read", c * m * words * 4);
         let scores_read = read("scores_read", c * m * 16);
         let xs_read = read("xs_read", c * m * n * 4);
-        let layout = self.pipeline.get_bind_group_layout(0);
+        let which = (spec.local_steps > 0) as usize;
+        let layout = self.pipelines[which].get_bind_group_layout(0);
         let entries: Vec<wgpu::BindGroupEntry> = [
             &params, &fixed, &vars, &targets, &pheromone, &active, &paths, &scores, &keys, &xs,
         ]
@@ -242,6 +254,7 @@ impl Backend for GpuBackend {
         self.check("creating the batch's buffers")?;
         self.batch = Some(Batch {
             spec,
+            which,
             chunk,
             params,
             pheromone,
@@ -335,7 +348,7 @@ impl Backend for GpuBackend {
                     label: Some("walk"),
                     timestamp_writes: None,
                 });
-                pass.set_pipeline(&self.pipeline);
+                pass.set_pipeline(&self.pipelines[b.which]);
                 pass.set_bind_group(0, &b.bind, &[]);
                 pass.dispatch_workgroups(gx, gy, 1);
             }
