@@ -433,7 +433,7 @@ impl Colony {
         let t0 = Instant::now();
         let learn = self.params.learn;
         let local = learn && self.params.local_update && self.params.walk == Walk::Synchronous;
-        let lamarck = self.params.lamarck && self.params.local_steps > 0;
+        let lamarck = learn && self.params.lamarck && self.params.local_steps > 0;
         let n = self.spec.n();
         let (rule, fuzzy, params, stop) = (&self.rule, &self.fuzzy, &self.params, self.stop);
         let codec = &self.codec;
