@@ -58,6 +58,9 @@ pub struct SolveOptions {
     pub lm_iter: usize,
     /// Candidates polished per pose and colony iteration (for K solutions, `polish·K`).
     pub polish: usize,
+    /// With `solutions > 1`: after every iteration the pheromone on the digits of each
+    /// solution found is multiplied by this (1 = no repulsion).
+    pub repel: f64,
     /// f64 LM iterations of the last polish of a pose that found no solution (its
     /// best attempt, so that a best approximation is a local optimum).
     pub final_iter: usize,
@@ -97,6 +100,7 @@ impl SolveOptions {
             lm_iter: 3,
             polish: 2,
             final_iter: 100,
+            repel: 1.0,
             patience: 3,
             seed: 1,
             cancel: None,
@@ -119,6 +123,9 @@ impl SolveOptions {
             if !(v.is_finite() && v > 0.0) {
                 return Err(Error::param(name, v, "must be a positive number"));
             }
+        }
+        if !(self.repel.is_finite() && self.repel > 0.0 && self.repel <= 1.0) {
+            return Err(Error::param("repel", self.repel, "must be in (0, 1]"));
         }
         if self.solutions == 0 || self.solutions > 64 {
             return Err(Error::param(
@@ -460,6 +467,16 @@ pub fn solve_rows_timed(
             .collect();
         drop(slots);
         colony.finish_many(&finished, Termination::Converged);
+        // Several solutions: the colony is steered away from the branches found, so
+        // that its ants look for the others (niching; random starts ignore it).
+        if opts.solutions > 1 && opts.repel < 1.0 {
+            let active = colony.active().to_vec();
+            for p in active {
+                for (x, _) in &work[p as usize].sols {
+                    colony.repel(p as usize, &x[..n], opts.repel as f32);
+                }
+            }
+        }
         polish += t0.elapsed();
     }
     // Poses left without a solution (unreachable, or not found within the budget):

@@ -56,6 +56,19 @@ impl UpdateRule {
         }
     }
 
+    /// Multiplies every edge of a path by `factor` (within the bounds): the colony
+    /// steering away from a region (used to repel solutions already found).
+    #[inline]
+    pub fn scale(&self, table: &mut [f32], path: &[u32], factor: f32) {
+        let mut prev = 0u32;
+        for c in 0..self.columns {
+            let r = path_digit(path, c);
+            let i = edge_index(self.model, c, prev, r);
+            table[i] = self.clamp(c, table[i] * factor);
+            prev = r;
+        }
+    }
+
     /// Eq. (8) on every edge of one packed path: `τ ← (1−α)·τ + Q`. With
     /// `evaporate_rows`, the other values of each row used are multiplied by `1−α` too.
     #[inline]

@@ -372,6 +372,29 @@ impl Colony {
         self.active.retain(|&a| states[a as usize].status.is_none());
     }
 
+    /// Steers problem `p`'s ants away from the joint values `x`: the pheromone on the
+    /// digits of `x`'s encoding is multiplied by `factor` (down to τmin). A no-op when
+    /// the colony does not learn (random starts).
+    pub fn repel(&mut self, p: usize, x: &[f64], factor: f32) {
+        if !self.params.learn {
+            return;
+        }
+        let words = self.spec.words();
+        let mut path = [0u32; MAX_VARS];
+        let mut x32 = [0.0f32; MAX_VARS];
+        for (k, v) in x.iter().enumerate() {
+            x32[k] = *v as f32;
+        }
+        self.codec
+            .encode_packed32(&x32[..x.len()], &mut path[..words]);
+        let e = self.spec.table_len();
+        self.rule.scale(
+            &mut self.pheromone[p * e..(p + 1) * e],
+            &path[..words],
+            factor,
+        );
+    }
+
     /// The best-so-far solution of problem `p`, decoded and evaluated in f64.
     pub fn best(&self, p: usize) -> Best {
         let s = &self.states[p];

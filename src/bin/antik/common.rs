@@ -249,6 +249,10 @@ pub struct SolveArgs {
     /// colony iterations in a row without a new one.
     #[arg(long, default_value_t = 3)]
     pub patience: usize,
+    /// With `--solutions K > 1`: factor on the pheromone of each branch found, every
+    /// iteration (1 = no repulsion), so that the colony looks for the others.
+    #[arg(long, default_value_t = 1.0)]
+    pub repel: f64,
     /// f64 LM iterations of each polish.
     #[arg(long, default_value_t = 3)]
     pub lm_iter: usize,
@@ -286,6 +290,7 @@ impl SolveArgs {
         o.polish = self.polish;
         o.lm_iter = self.lm_iter;
         o.patience = self.patience;
+        o.repel = self.repel;
         o = o.with_starts(self.starts);
         o.validate()?;
         Ok(o)
