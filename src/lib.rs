@@ -1,5 +1,6 @@
 #![doc = include_str!("../README.md")]
 
+pub mod api;
 pub mod backend;
 pub mod bench;
 pub mod colony;
@@ -14,4 +15,6 @@ pub mod refine;
 pub mod robot;
 pub mod solve;
 
+pub use api::{Backend, Outcome, Robot, Solution, Solver, SolverBuilder, Status};
 pub use error::{Error, Result};
+pub use solve::Starts;

@@ -1,5 +1,6 @@
 //! antik's integration tests, one binary (modules below).
 
+mod api;
 mod backends;
 mod cli;
 mod colony;

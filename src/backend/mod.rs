@@ -99,7 +99,7 @@ pub enum BackendChoice {
 /// Creates the backend asked for. `auto` takes a hardware GPU adapter and falls back
 /// to the CPU when there is none (or only a software one); the returned info says
 /// which was taken.
-pub fn create(choice: BackendChoice) -> Result<Box<dyn Backend>> {
+pub fn create(choice: BackendChoice) -> Result<Box<dyn Backend + Send>> {
     match choice {
         BackendChoice::Cpu => Ok(Box::new(CpuBackend::new())),
         BackendChoice::Gpu => Ok(Box::new(gpu::GpuBackend::new()?)),

@@ -1,0 +1,387 @@
+//! The library's front door: a [`Robot`], a [`Solver`] built over it, typed
+//! outcomes, glam's `DAffine3` at the boundary.
+//!
+//! ```
+//! use antik::{Backend, Robot, Solver, Status};
+//! use glam::DAffine3;
+//!
+//! let robot = Robot::builtin("puma560")?;
+//! // A reachable target: the pose of a known joint vector.
+//! let target: DAffine3 = robot.fk(&[0.3, -0.5, 0.2, 0.1, 0.4, -0.2])?;
+//! let solver = Solver::builder(&robot).backend(Backend::Cpu).solutions(2).build()?;
+//! let out = solver.solve(&[target])?;
+//! assert_eq!(out[0].status, Status::Converged);
+//! let q = &out[0].solutions[0].q;
+//! let reached = robot.fk(q)?;
+//! assert!((reached.translation - target.translation).length() < 1e-5);
+//! # Ok::<(), antik::Error>(())
+//! ```
+
+use crate::backend::{self, BackendChoice, BackendInfo};
+use crate::error::{Error, Result};
+use crate::math::Iso;
+use crate::robot::{Chain, FreeChain, JointKind};
+use crate::solve::{SolveOptions, Starts};
+use glam::{DAffine3, DMat3, DVec3};
+use std::path::Path;
+use std::sync::Mutex;
+
+impl From<Iso> for DAffine3 {
+    fn from(t: Iso) -> Self {
+        let r = &t.r;
+        DAffine3 {
+            matrix3: DMat3::from_cols(
+                DVec3::new(r[0][0], r[1][0], r[2][0]),
+                DVec3::new(r[0][1], r[1][1], r[2][1]),
+                DVec3::new(r[0][2], r[1][2], r[2][2]),
+            ),
+            translation: DVec3::from_array(t.t),
+        }
+    }
+}
+
+impl From<DAffine3> for Iso {
+    fn from(a: DAffine3) -> Self {
+        let (c0, c1, c2) = (a.matrix3.x_axis, a.matrix3.y_axis, a.matrix3.z_axis);
+        Iso {
+            r: [[c0.x, c1.x, c2.x], [c0.y, c1.y, c2.y], [c0.z, c1.z, c2.z]],
+            t: a.translation.to_array(),
+        }
+    }
+}
+
+/// A serial arm: a built-in, a TOML DH file or a URDF chain.
+#[derive(Clone, Debug)]
+pub struct Robot {
+    chain: Chain,
+}
+
+impl Robot {
+    /// A built-in arm by name (any case): `paper`, `puma560`, `stanford`, `kr5`,
+    /// `irb140`, `ur5`, `panda`, `lwr4`.
+    pub fn builtin(name: &str) -> Result<Robot> {
+        match crate::robot::builtin_names()
+            .into_iter()
+            .find(|b| b.eq_ignore_ascii_case(name))
+        {
+            Some(b) => Ok(Robot {
+                chain: crate::robot::builtin(b)?,
+            }),
+            None => crate::io::load_robot(name).map(|chain| Robot { chain }),
+        }
+    }
+
+    /// The chain of a URDF file between the links `base` and `tip`.
+    pub fn from_urdf(path: impl AsRef<Path>, base: &str, tip: &str) -> Result<Robot> {
+        Self::from_urdf_with(path, Some(base), Some(tip))
+    }
+
+    /// As [`Robot::from_urdf`]; `None` takes the root link, or the single leaf.
+    pub fn from_urdf_with(
+        path: impl AsRef<Path>,
+        base: Option<&str>,
+        tip: Option<&str>,
+    ) -> Result<Robot> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let chain = crate::robot::parse_urdf(&text, base, tip, &path.display().to_string())?;
+        Ok(Robot { chain })
+    }
+
+    /// A TOML DH robot file (the format in the README).
+    pub fn from_toml(path: impl AsRef<Path>) -> Result<Robot> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let chain = crate::io::parse_robot_toml(&text, &path.display().to_string())?;
+        Ok(Robot { chain })
+    }
+
+    /// The robot's name.
+    pub fn name(&self) -> &str {
+        &self.chain.name
+    }
+
+    /// Number of joints.
+    pub fn dof(&self) -> usize {
+        self.chain.dof()
+    }
+
+    /// `[lower, upper]` of every joint (rad, or robot units for a prismatic joint).
+    pub fn limits(&self) -> Vec<[f64; 2]> {
+        self.chain.joints.iter().map(|j| j.limits).collect()
+    }
+
+    /// Whether each joint is prismatic (else revolute).
+    pub fn prismatic(&self) -> Vec<bool> {
+        self.chain
+            .joints
+            .iter()
+            .map(|j| j.kind == JointKind::Prismatic)
+            .collect()
+    }
+
+    /// The tool pose at joint values `q` (one per joint, finite).
+    pub fn fk(&self, q: &[f64]) -> Result<DAffine3> {
+        self.check_q(q, 0)?;
+        Ok(self.chain.fk(q).into())
+    }
+
+    /// The tool poses of joint vectors stored one after another (`dof` values each).
+    pub fn fk_batch(&self, qs: &[f64]) -> Result<Vec<DAffine3>> {
+        let n = self.dof();
+        if !qs.len().is_multiple_of(n) {
+            return Err(Error::param(
+                "q",
+                qs.len(),
+                format!("need a multiple of {n} values (one vector of {n} a pose)"),
+            ));
+        }
+        qs.chunks(n)
+            .enumerate()
+            .map(|(i, q)| {
+                self.check_q(q, i)?;
+                Ok(self.chain.fk(q).into())
+            })
+            .collect()
+    }
+
+    fn check_q(&self, q: &[f64], row: usize) -> Result<()> {
+        if q.len() != self.dof() {
+            return Err(Error::param(
+                "q",
+                q.len(),
+                format!("{} has {} joints", self.chain.name, self.dof()),
+            ));
+        }
+        if let Some(k) = q.iter().position(|v| !v.is_finite()) {
+            return Err(Error::param(
+                "q",
+                q[k],
+                format!("row {row}, joint {}: not finite", k + 1),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The underlying chain model.
+    pub fn chain(&self) -> &Chain {
+        &self.chain
+    }
+}
+
+/// Which backend a [`Solver`] runs the colony on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Backend {
+    /// The rayon CPU backend.
+    Cpu,
+    /// The wgpu/WGSL backend; an error when no adapter exists.
+    Gpu,
+    /// A hardware GPU when one exists, else the CPU.
+    #[default]
+    Auto,
+}
+
+impl From<Backend> for BackendChoice {
+    fn from(b: Backend) -> Self {
+        match b {
+            Backend::Cpu => BackendChoice::Cpu,
+            Backend::Gpu => BackendChoice::Gpu,
+            Backend::Auto => BackendChoice::Auto,
+        }
+    }
+}
+
+/// How a pose ended.
+#[derive(Clone, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Status {
+    /// At least one solution meets both tolerances with every joint in its limits.
+    Converged,
+    /// None does; the solutions hold the best attempt (inside the limits).
+    NoSolution,
+    /// The target is not a rigid transform (or not finite): not solved.
+    Invalid(String),
+}
+
+/// One returned joint solution.
+pub type Solution = crate::solve::Solution;
+
+/// The outcome of one target pose.
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    /// Converged, no solution, or invalid.
+    pub status: Status,
+    /// Best first: the distinct solutions found, or the best attempt; empty when invalid.
+    pub solutions: Vec<Solution>,
+    /// Colony iterations used.
+    pub iterations: usize,
+}
+
+/// Builds a [`Solver`]; every setter's range is checked by [`SolverBuilder::build`].
+#[derive(Clone, Debug)]
+pub struct SolverBuilder<'a> {
+    robot: &'a Robot,
+    opts: SolveOptions,
+    backend: Backend,
+    fixed: Vec<(usize, f64)>,
+}
+
+impl SolverBuilder<'_> {
+    /// The backend (default [`Backend::Auto`]).
+    pub fn backend(mut self, b: Backend) -> Self {
+        self.backend = b;
+        self
+    }
+    /// Distinct solutions wanted per pose (1..=64, default 1).
+    pub fn solutions(mut self, k: usize) -> Self {
+        self.opts.solutions = k;
+        self
+    }
+    /// Position tolerance, robot units (default 1e-5).
+    pub fn pos_tol(mut self, v: f64) -> Self {
+        self.opts.pos_tol = v;
+        self
+    }
+    /// Rotation tolerance, rad (default 1e-4).
+    pub fn rot_tol(mut self, v: f64) -> Self {
+        self.opts.rot_tol = v;
+        self
+    }
+    /// Most colony iterations per pose (default 64).
+    pub fn max_iter(mut self, n: usize) -> Self {
+        self.opts.colony.max_iter = n;
+        self
+    }
+    /// Seed of the random streams (default 1).
+    pub fn seed(mut self, s: u64) -> Self {
+        self.opts.seed = s;
+        self
+    }
+    /// Where the ants start: the colony (default) or random multistart.
+    pub fn starts(mut self, s: Starts) -> Self {
+        self.opts = self.opts.with_starts(s);
+        self
+    }
+    /// Holds joint `joint` (1-based) at `value`, which must lie inside its limits.
+    pub fn fix(mut self, joint: usize, value: f64) -> Self {
+        self.fixed.push((joint, value));
+        self
+    }
+    /// Every option at once (advanced: colony parameters, polish, patience).
+    pub fn options(mut self, opts: SolveOptions) -> Self {
+        self.opts = opts;
+        self
+    }
+
+    /// Checks the options, reduces the chain and creates the backend.
+    pub fn build(self) -> Result<Solver> {
+        self.opts.validate()?;
+        let free = self.robot.chain.reduce(&self.fixed)?;
+        let backend = backend::create(self.backend.into())?;
+        let info = backend.info();
+        Ok(Solver {
+            free,
+            opts: self.opts,
+            backend: Mutex::new(backend),
+            info,
+        })
+    }
+}
+
+/// Solves batches of target poses for one robot. `Send + Sync`: several threads may
+/// share one (their solves take turns on its backend).
+pub struct Solver {
+    free: FreeChain,
+    opts: SolveOptions,
+    backend: Mutex<Box<dyn backend::Backend + Send>>,
+    info: BackendInfo,
+}
+
+impl std::fmt::Debug for Solver {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Solver")
+            .field("robot", &self.free.chain.name)
+            .field("backend", &self.info)
+            .finish()
+    }
+}
+
+impl Solver {
+    /// A builder over `robot` with the defaults of `antik solve`.
+    pub fn builder(robot: &Robot) -> SolverBuilder<'_> {
+        SolverBuilder {
+            robot,
+            opts: SolveOptions::new(),
+            backend: Backend::Auto,
+            fixed: Vec::new(),
+        }
+    }
+
+    /// Which backend and device it runs on.
+    pub fn backend_info(&self) -> &BackendInfo {
+        &self.info
+    }
+
+    /// The options it solves with.
+    pub fn options(&self) -> &SolveOptions {
+        &self.opts
+    }
+
+    /// Solves every target (target k is row k: see [`Solver::solve_rows`]).
+    pub fn solve(&self, targets: &[DAffine3]) -> Result<Vec<Outcome>> {
+        self.solve_rows(0, targets)
+    }
+
+    /// Solves `targets` as rows `first_row, first_row + 1, …` of a larger set: a
+    /// pose's answer depends on the seed and its row only, so splitting a set into
+    /// chunks (threads, processes, machines) gives the same answers.
+    pub fn solve_rows(&self, first_row: u64, targets: &[DAffine3]) -> Result<Vec<Outcome>> {
+        let mut isos = Vec::with_capacity(targets.len());
+        let mut rows = Vec::with_capacity(targets.len());
+        let mut invalid: Vec<Option<String>> = Vec::with_capacity(targets.len());
+        for (k, t) in targets.iter().enumerate() {
+            let iso: Iso = (*t).into();
+            let defect = iso.rigidity_defect();
+            if defect > crate::io::poses::ROT_TOL {
+                invalid.push(Some(format!(
+                    "target {k}: not a rigid transform (rotation off orthonormal by {defect:.2e}, det ≤ 0, or not finite)"
+                )));
+                continue;
+            }
+            invalid.push(None);
+            isos.push(iso.orthonormalized());
+            rows.push(first_row + k as u64);
+        }
+        let solved = {
+            let mut b = self
+                .backend
+                .lock()
+                .map_err(|_| Error::Gpu("the backend was poisoned by a panic".into()))?;
+            let b: &mut dyn backend::Backend = b.as_mut();
+            crate::solve::solve_rows(&self.free, &isos, &rows, &self.opts, b)?
+        };
+        let mut it = solved.into_iter();
+        Ok(invalid
+            .into_iter()
+            .map(|bad| match bad {
+                Some(why) => Outcome {
+                    status: Status::Invalid(why),
+                    solutions: Vec::new(),
+                    iterations: 0,
+                },
+                None => {
+                    let o = it.next().expect("one outcome per valid target");
+                    Outcome {
+                        status: if o.converged() {
+                            Status::Converged
+                        } else {
+                            Status::NoSolution
+                        },
+                        iterations: o.iterations,
+                        solutions: o.solutions,
+                    }
+                }
+            })
+            .collect())
+    }
+}

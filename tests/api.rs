@@ -1,0 +1,106 @@
+//! The façade: Robot, Solver, typed outcomes, glam at the boundary.
+
+use antik::math::Iso;
+use antik::{Backend, Robot, Solver, Status};
+use glam::{DAffine3, DQuat, DVec3};
+
+#[test]
+fn daffine_and_iso_convert_both_ways() {
+    let a = DAffine3::from_rotation_translation(
+        DQuat::from_euler(glam::EulerRot::XYZ, 0.3, -1.1, 2.0),
+        DVec3::new(0.1, -0.2, 0.7),
+    );
+    let i: Iso = a.into();
+    let b: DAffine3 = i.into();
+    assert!(a.abs_diff_eq(b, 1e-15));
+    // The same rotation as glam's matrix·vector.
+    let v = DVec3::new(0.3, 0.5, -0.2);
+    let w = a.transform_point3(v);
+    let r = &i.r;
+    for k in 0..3 {
+        let x = r[k][0] * v.x + r[k][1] * v.y + r[k][2] * v.z + i.t[k];
+        assert!((x - w[k]).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn round_trip_on_builtins_and_a_urdf() {
+    let mut robots: Vec<Robot> = ["puma560", "UR5", "panda"]
+        .iter()
+        .map(|n| Robot::builtin(n).unwrap())
+        .collect();
+    robots.push(Robot::from_urdf("data/robots/puma560.urdf", "link0", "tool").unwrap());
+    for robot in &robots {
+        let mut rng = antik::bench::SplitMix64(3);
+        let qs: Vec<f64> = (0..20)
+            .flat_map(|_| {
+                robot
+                    .limits()
+                    .iter()
+                    .map(|[lo, hi]| rng.range(*lo, *hi))
+                    .collect::<Vec<_>>()
+            })
+            .collect();
+        let targets = robot.fk_batch(&qs).unwrap();
+        let solver = Solver::builder(robot)
+            .backend(Backend::Cpu)
+            .build()
+            .unwrap();
+        for (o, t) in solver.solve(&targets).unwrap().iter().zip(&targets) {
+            assert_eq!(o.status, Status::Converged, "{}", robot.name());
+            let a = robot.fk(&o.solutions[0].q).unwrap();
+            assert!((a.translation - t.translation).length() <= 1e-5);
+            assert!(robot.chain().within_limits(&o.solutions[0].q));
+        }
+    }
+}
+
+#[test]
+fn typed_statuses_and_checked_inputs() {
+    let robot = Robot::builtin("puma560").unwrap();
+    let solver = Solver::builder(&robot)
+        .backend(Backend::Cpu)
+        .max_iter(4)
+        .build()
+        .unwrap();
+    let good = robot.fk(&[0.1, 0.2, -0.3, 0.4, 0.5, 0.6]).unwrap();
+    let far = DAffine3::from_translation(DVec3::new(5.0, 0.0, 0.0));
+    let mut skew = good;
+    skew.matrix3.x_axis *= 2.0;
+    let out = solver.solve(&[good, far, skew]).unwrap();
+    assert_eq!(out[0].status, Status::Converged);
+    assert_eq!(out[1].status, Status::NoSolution);
+    assert!(robot.chain().within_limits(&out[1].solutions[0].q));
+    assert!(matches!(&out[2].status, Status::Invalid(why) if why.contains("target 2")));
+    assert!(out[2].solutions.is_empty());
+    // Bad parameters and joint vectors are errors naming the parameter.
+    let e = Solver::builder(&robot).solutions(0).build().unwrap_err();
+    assert!(e.to_string().contains("solutions"), "{e}");
+    let e = Solver::builder(&robot).fix(1, 9.0).build().unwrap_err();
+    assert!(e.to_string().contains("limits"), "{e}");
+    assert!(robot.fk(&[0.0; 5]).is_err());
+    assert!(robot.fk(&[f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0]).is_err());
+    assert!(robot.fk_batch(&[0.0; 7]).is_err());
+    assert!(Robot::builtin("nosuch").is_err());
+}
+
+#[test]
+fn chunks_solved_apart_equal_the_whole() {
+    fn send_sync<T: Send + Sync>() {}
+    send_sync::<Solver>();
+    let robot = Robot::builtin("ur5").unwrap();
+    let qs: Vec<f64> = (0..12 * 6)
+        .map(|i| ((i * 37 % 100) as f64 / 50.0) - 1.0)
+        .collect();
+    let targets = robot.fk_batch(&qs).unwrap();
+    let solver = Solver::builder(&robot)
+        .backend(Backend::Cpu)
+        .build()
+        .unwrap();
+    let whole = solver.solve(&targets).unwrap();
+    let mut parts = solver.solve_rows(0, &targets[..5]).unwrap();
+    parts.extend(solver.solve_rows(5, &targets[5..]).unwrap());
+    for (a, b) in whole.iter().zip(&parts) {
+        assert_eq!(a.solutions[0].q, b.solutions[0].q);
+    }
+}
