@@ -9,7 +9,6 @@ pub mod eval;
 pub mod experiment;
 pub mod io;
 pub mod math;
-pub mod plot;
 pub mod problem;
 pub mod refine;
 pub mod robot;

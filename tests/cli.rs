@@ -222,9 +222,7 @@ fn gpu_without_an_adapter_is_a_clear_error_and_auto_falls_back() {
     let err = String::from_utf8_lossy(&gpu.stderr);
     assert!(!gpu.status.success());
     assert!(
-        err.contains("no GPU adapter")
-            && err.contains("--backend cpu")
-            && !err.contains("panicked"),
+        err.contains("no GPU adapter") && err.contains("cpu backend") && !err.contains("panicked"),
         "{err}"
     );
     let auto = run("auto");

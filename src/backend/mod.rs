@@ -3,6 +3,7 @@
 //! no pheromone and know nothing of the fuzzy controller.
 
 pub mod cpu;
+#[cfg(feature = "gpu")]
 pub mod gpu;
 
 pub use cpu::CpuBackend;
@@ -86,7 +87,7 @@ pub trait Backend {
 }
 
 /// Which backend the user asked for.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BackendChoice {
     /// The rayon CPU backend.
     Cpu,
@@ -102,13 +103,22 @@ pub enum BackendChoice {
 pub fn create(choice: BackendChoice) -> Result<Box<dyn Backend + Send>> {
     match choice {
         BackendChoice::Cpu => Ok(Box::new(CpuBackend::new())),
+        #[cfg(feature = "gpu")]
         BackendChoice::Gpu => Ok(Box::new(gpu::GpuBackend::new()?)),
+        #[cfg(not(feature = "gpu"))]
+        BackendChoice::Gpu => Err(crate::Error::Gpu(
+            "antik was built without the `gpu` feature; use the cpu backend".into(),
+        )),
+        #[cfg(not(feature = "gpu"))]
+        BackendChoice::Auto => Ok(Box::new(CpuBackend::new())),
         // Without a GPU device node there is no hardware adapter to find: take the CPU
         // without loading a graphics driver (which costs time, memory and, for a
         // software Vulkan driver, noise on stderr).
+        #[cfg(feature = "gpu")]
         BackendChoice::Auto if !gpu_may_exist() => Ok(Box::new(CpuBackend::new())),
         // A software adapter (device type Cpu, such as Mesa's lavapipe) runs the kernel
         // on the same cores as the CPU backend, only slower: auto takes the CPU then.
+        #[cfg(feature = "gpu")]
         BackendChoice::Auto => match gpu::GpuBackend::new() {
             Ok(g) if g.info().device_type != "Cpu" => Ok(Box::new(g)),
             _ => Ok(Box::new(CpuBackend::new())),

@@ -60,7 +60,7 @@ pub fn find_adapter() -> Result<wgpu::Adapter> {
         power_preference: wgpu::PowerPreference::HighPerformance,
         ..Default::default()
     }))
-    .map_err(|e| Error::Gpu(format!("no GPU adapter found ({e}); use --backend cpu")))
+    .map_err(|e| Error::Gpu(format!("no GPU adapter found ({e}); use the cpu backend")))
 }
 
 impl GpuBackend {

@@ -1,7 +1,7 @@
 //! `antik bench`.
 
+use crate::common::BackendArg;
 use crate::common::{ColonyArgs, make_backend};
-use antik::backend::BackendChoice;
 use antik::bench::{BenchRow, bench_backend, random_targets};
 use antik::colony::Walk;
 use antik::io::load_robot;
@@ -20,7 +20,7 @@ pub struct Args {
     iters: usize,
     /// Backends to compare (repeatable): cpu, gpu, auto.
     #[arg(long = "backend", value_enum, default_values = ["cpu", "gpu"])]
-    backends: Vec<BackendChoice>,
+    backends: Vec<BackendArg>,
     /// Repeats; the median wall time is reported.
     #[arg(long, default_value_t = 3)]
     repeat: usize,
@@ -153,7 +153,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     for choice in &a.backends {
         let mut backend = match make_backend(*choice, a.json) {
             Ok(b) => b,
-            Err(e) if *choice == BackendChoice::Gpu && a.backends.len() > 1 => {
+            Err(e) if *choice == BackendArg::Gpu && a.backends.len() > 1 => {
                 eprintln!("antik: skipping gpu: {e}");
                 continue;
             }

@@ -1,7 +1,7 @@
 //! `antik eval`.
 
+use crate::common::BackendArg;
 use crate::common::{SolveArgs, make_backend};
-use antik::backend::BackendChoice;
 use antik::eval::eval;
 use antik::io::load_robot_with;
 
@@ -19,7 +19,7 @@ pub struct Args {
     pose_seed: u64,
     /// Backends (repeatable).
     #[arg(long = "backend", value_enum, default_values = ["cpu"])]
-    backends: Vec<BackendChoice>,
+    backends: Vec<BackendArg>,
     /// Print JSON.
     #[arg(long)]
     json: bool,

@@ -65,7 +65,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         outln!();
     }
     if let Some(path) = a.plot {
-        antik::plot::fuzzy_svg(&path, &fz)?;
+        crate::plot::fuzzy_svg(&path, &fz)?;
         eprintln!("antik: wrote {path}");
     }
     Ok(())

@@ -1,7 +1,7 @@
 //! `antik paper`: the paper's experiment.
 
+use crate::common::BackendArg;
 use crate::common::{ColonyArgs, make_backend};
-use antik::backend::BackendChoice;
 use antik::colony::Walk;
 use antik::experiment::{PAPER_TABLE3, PAPER_TABLE4, run_paper};
 
@@ -18,7 +18,7 @@ pub struct Args {
     seed: u64,
     /// Backend for synchronous presets.
     #[arg(long, value_enum, default_value = "cpu")]
-    backend: BackendChoice,
+    backend: BackendArg,
     /// Print the report as JSON (SPEC §5).
     #[arg(long)]
     json: bool,
@@ -29,7 +29,7 @@ pub struct Args {
 
 pub fn run(a: Args) -> anyhow::Result<()> {
     let params = a.colony.params("paper")?;
-    if params.walk == Walk::Sequential && a.backend == BackendChoice::Gpu {
+    if params.walk == Walk::Sequential && a.backend == BackendArg::Gpu {
         usage_bail!(
             "preset `{}` walks sequentially (each ant sees the previous ants' local updates), which is CPU-only by nature; \
              use --backend cpu, or a synchronous preset (paper-sync, tuned) on the GPU",
@@ -37,7 +37,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         );
     }
     let choice = if params.walk == Walk::Sequential {
-        BackendChoice::Cpu
+        BackendArg::Cpu
     } else {
         a.backend
     };
@@ -45,7 +45,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let report = run_paper(&params, a.seeds, a.seed, backend.as_mut())?;
     if let Some(path) = &a.plot {
         let title = format!("antik paper --preset {}: {} seeds", params.preset, a.seeds);
-        antik::plot::convergence_svg(path, &title, &report.curves)?;
+        crate::plot::convergence_svg(path, &title, &report.curves)?;
         if !a.json {
             eprintln!("antik: wrote {path}");
         }

@@ -1,9 +1,9 @@
 //! `antik solve`: many target poses in, joint solutions out, as a stream: poses are
 //! read, solved and written batch by batch, so memory does not grow with the file.
 
+use crate::common::BackendArg;
 use crate::common::{SolveArgs, make_backend};
 use crate::{EXIT_INPUT, EXIT_INTERRUPTED, Exit, bad_input, usage};
-use antik::backend::BackendChoice;
 use antik::io::load_robot_with;
 use antik::io::poses::{PoseReader, PoseRecord};
 use antik::io::solutions::{SolutionFormat, SolutionRow, SolutionWriter, partial_path};
@@ -41,7 +41,7 @@ pub struct Args {
     format: FormatArg,
     /// Backend.
     #[arg(long, value_enum, default_value = "auto")]
-    backend: BackendChoice,
+    backend: BackendArg,
     /// Hold joint J (1-based) at value V (inside its limits): `--fix 1=0 --fix 6=1.5708`.
     #[arg(long = "fix", value_name = "J=V", allow_hyphen_values = true)]
     fix: Vec<String>,

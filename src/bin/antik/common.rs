@@ -4,6 +4,45 @@ use antik::backend::{self, Backend, BackendChoice};
 use antik::colony::{ColonyParams, EncodingKind, PheromoneModel, Reinforce, Walk};
 use clap::{Args, ValueEnum};
 
+/// Backend on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum BackendArg {
+    /// The rayon CPU backend.
+    Cpu,
+    /// The wgpu/WGSL backend; an error when no adapter exists.
+    Gpu,
+    /// A hardware GPU adapter if wgpu finds one, else the CPU.
+    Auto,
+}
+
+impl From<BackendArg> for BackendChoice {
+    fn from(b: BackendArg) -> Self {
+        match b {
+            BackendArg::Cpu => BackendChoice::Cpu,
+            BackendArg::Gpu => BackendChoice::Gpu,
+            BackendArg::Auto => BackendChoice::Auto,
+        }
+    }
+}
+
+/// Refinement on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum RefineArg {
+    /// The colony alone (its ants' own points, f32).
+    None,
+    /// Levenberg–Marquardt in f64 from the colony's best ants.
+    Lm,
+}
+
+/// Where the ants start, on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum StartsArg {
+    /// The colony: the pheromone learns from the refined ants across iterations.
+    Colony,
+    /// Random multistart: the same kernel with the pheromone uniform every iteration.
+    Random,
+}
+
 /// Walk semantics on the command line.
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum WalkArg {
@@ -192,8 +231,8 @@ impl ColonyArgs {
 }
 
 /// Creates the backend and says on stderr which one it is.
-pub fn make_backend(choice: BackendChoice, quiet: bool) -> anyhow::Result<Box<dyn Backend>> {
-    let b = backend::create(choice)?;
+pub fn make_backend(choice: BackendArg, quiet: bool) -> anyhow::Result<Box<dyn Backend>> {
+    let b = backend::create(choice.into())?;
     if !quiet {
         eprintln!("antik: using {}", b.info());
     }
@@ -220,7 +259,7 @@ pub struct SolveArgs {
     pub solutions: usize,
     /// Local refinement after the colony.
     #[arg(long, value_enum, default_value = "lm")]
-    pub refine: antik::solve::Refine,
+    pub refine: RefineArg,
     /// Joint-space distance below which two solutions count as one (rad; units for prismatic joints).
     #[arg(long, default_value_t = 1e-3)]
     pub distinct: f64,
@@ -231,7 +270,7 @@ pub struct SolveArgs {
     /// `random` (the same kernel with uniform pheromone every iteration: random
     /// multistart with the same local search).
     #[arg(long, value_enum, default_value = "colony")]
-    pub starts: antik::solve::Starts,
+    pub starts: StartsArg,
     /// f32 Levenberg–Marquardt steps of every ant in the kernel (0 = the pure colony).
     #[arg(long, default_value_t = 16)]
     pub local_steps: usize,
@@ -281,7 +320,10 @@ impl SolveArgs {
         o.colony.rank = self.rank.min(self.ants.max(1));
         o.colony.alpha = self.alpha;
         o.solutions = self.solutions;
-        o.refine = self.refine;
+        o.refine = match self.refine {
+            RefineArg::None => antik::solve::Refine::None,
+            RefineArg::Lm => antik::solve::Refine::Lm,
+        };
         o.distinct = self.distinct;
         o.seed = self.seed;
         o.colony.local_steps = self.local_steps;
@@ -291,7 +333,10 @@ impl SolveArgs {
         o.lm_iter = self.lm_iter;
         o.patience = self.patience;
         o.repel = self.repel;
-        o = o.with_starts(self.starts);
+        o = o.with_starts(match self.starts {
+            StartsArg::Colony => antik::solve::Starts::Colony,
+            StartsArg::Random => antik::solve::Starts::Random,
+        });
         o.validate()?;
         Ok(o)
     }

@@ -37,6 +37,7 @@ mod cmd_robots;
 mod cmd_sample;
 mod cmd_solve;
 mod common;
+mod plot;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;

@@ -1,7 +1,7 @@
 //! SVG figures: convergence curves (the paper's Figure 5) and the fuzzy Q surface.
 
-use crate::colony::FuzzyQ;
-use crate::error::{Error, Result};
+use antik::colony::FuzzyQ;
+use antik::error::{Error, Result};
 use plotters::prelude::*;
 
 fn plot_err(path: &str, e: impl std::fmt::Display) -> Error {
@@ -31,7 +31,7 @@ pub fn convergence_svg(path: &str, title: &str, curves: &[Vec<f64>]) -> Result<(
     };
     let median: Vec<f64> = (0..iters)
         .map(|i| {
-            crate::experiment::median(
+            antik::experiment::median(
                 &curves
                     .iter()
                     .filter_map(|c| c.get(i).cloned())
