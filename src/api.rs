@@ -336,6 +336,19 @@ impl Solver {
     /// pose's answer depends on the seed and its row only, so splitting a set into
     /// chunks (threads, processes, machines) gives the same answers.
     pub fn solve_rows(&self, first_row: u64, targets: &[DAffine3]) -> Result<Vec<Outcome>> {
+        let rows: Vec<u64> = (0..targets.len() as u64).map(|k| first_row + k).collect();
+        self.solve_at(&rows, targets)
+    }
+
+    /// Solves `targets[k]` as row `rows[k]` of a larger set (rows in any order).
+    pub fn solve_at(&self, rows_in: &[u64], targets: &[DAffine3]) -> Result<Vec<Outcome>> {
+        if rows_in.len() != targets.len() {
+            return Err(Error::param(
+                "rows",
+                rows_in.len(),
+                format!("need one row index per target ({})", targets.len()),
+            ));
+        }
         let mut isos = Vec::with_capacity(targets.len());
         let mut rows = Vec::with_capacity(targets.len());
         let mut invalid: Vec<Option<String>> = Vec::with_capacity(targets.len());
@@ -350,7 +363,7 @@ impl Solver {
             }
             invalid.push(None);
             isos.push(iso.orthonormalized());
-            rows.push(first_row + k as u64);
+            rows.push(rows_in[k]);
         }
         let solved = {
             let mut b = self

@@ -1,0 +1,203 @@
+"""antik: batch inverse kinematics for serial arms.
+
+A memetic fuzzy ant colony (every ant refines its own point by a few
+Levenberg-Marquardt steps) on the GPU (wgpu: Vulkan, Metal, DX12) or the CPU,
+with an f64 polish; every returned joint vector is inside the joint limits.
+
+>>> import numpy as np, antik
+>>> robot = antik.Robot.builtin("puma560")
+>>> T = robot.fk(np.array([0.3, -0.5, 0.2, 0.1, 0.4, -0.2]))
+>>> out = antik.Solver(robot, backend="cpu").solve(T[None])
+>>> bool(out.converged[0, 0])
+True
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from . import _antik
+
+__all__ = ["Robot", "Solver", "Result", "BUILTINS"]
+
+BUILTINS = list(_antik.BUILTINS)
+
+
+class Robot:
+    """A serial arm: ``Robot.builtin(name)``, ``Robot.from_urdf(path, base, tip)`` or
+    ``Robot.from_toml(path)``.
+
+    ``n`` is the number of joints, ``limits`` an (n, 2) array of [lower, upper]
+    (rad, or robot units for prismatic joints), ``fk(q)`` the tool pose(s).
+    """
+
+    def __init__(self, core):
+        self._core = core
+
+    @staticmethod
+    def builtin(name: str) -> "Robot":
+        """A built-in arm by name (any case): one of ``antik.BUILTINS``."""
+        return Robot(_antik.Robot.builtin(name))
+
+    @staticmethod
+    def from_urdf(path, base: str | None = None, tip: str | None = None) -> "Robot":
+        """The chain of a URDF file from link ``base`` (default: the root) to
+        ``tip`` (default: the single leaf). Raises FileNotFoundError or ValueError
+        naming the file, joint and field."""
+        return Robot(_antik.Robot.from_urdf(str(path), base, tip))
+
+    @staticmethod
+    def from_toml(path) -> "Robot":
+        """A TOML DH robot file (format in the README)."""
+        return Robot(_antik.Robot.from_toml(str(path)))
+
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+        return self._core.n
+
+    @property
+    def name(self) -> str:
+        return self._core.name
+
+    @property
+    def limits(self) -> np.ndarray:
+        """(n, 2) array of [lower, upper] joint limits."""
+        return np.asarray(self._core.limits_flat(), dtype=np.float64).reshape(self.n, 2)
+
+    def fk(self, q) -> np.ndarray:
+        """Tool pose of joint values ``q``: shape (n,) gives (4, 4), (N, n) gives
+        (N, 4, 4). Raises ValueError on a wrong shape or a non-finite value."""
+        a = np.asarray(q, dtype=np.float64)
+        if a.ndim not in (1, 2) or a.shape[-1] != self.n:
+            raise ValueError(f"q: expected shape ({self.n},) or (N, {self.n}), got {a.shape}")
+        flat = np.ascontiguousarray(a.reshape(-1))
+        m = np.asarray(self._core.fk_flat(flat)).reshape(-1, 4, 4)
+        return m[0] if a.ndim == 1 else m
+
+    def __repr__(self) -> str:
+        return repr(self._core)
+
+
+class Result:
+    """Solutions of N poses, K solutions each, n joints, in the conventions of
+    cuRobo and pytorch_kinematics:
+
+    - ``q``: (N, K, n) joint values, NaN where a pose has fewer than K solutions
+      (a pose without a solution holds its best attempt in slot 0);
+    - ``converged``: (N, K) bool, both tolerances met inside the limits;
+    - ``pos_err``, ``rot_err``: (N, K) position (robot units) and rotation (rad) errors;
+    - ``iterations``: (N,) colony iterations;
+    - ``status``: list of N strings, ``ok``, ``no-solution`` or ``invalid: ...``.
+    """
+
+    def __init__(self, q, converged, pos_err, rot_err, iterations, status):
+        self.q = q
+        self.converged = converged
+        self.pos_err = pos_err
+        self.rot_err = rot_err
+        self.iterations = iterations
+        self.status = status
+
+    @property
+    def success(self) -> np.ndarray:
+        """(N,) bool: the pose has at least one converged solution."""
+        return self.converged.any(axis=1)
+
+    def __len__(self) -> int:
+        return len(self.status)
+
+    def __repr__(self) -> str:
+        n = len(self)
+        ok = int(self.success.sum())
+        return f"antik.Result({n} poses, {ok} converged, q {self.q.shape})"
+
+
+def _poses_to_rows(poses) -> np.ndarray:
+    """(N, 4, 4), (N, 3, 4) or (N, 7) [x y z qw qx qy qz] -> (N, 12) float64."""
+    a = np.asarray(poses)
+    if a.dtype.kind != "f":
+        raise ValueError(f"poses: expected float32 or float64, got {a.dtype}")
+    a = a.astype(np.float64, copy=False)
+    if a.ndim == 2 and a.shape[1] == 7:
+        bad = ~np.isfinite(a).all(axis=1)
+        if bad.any():
+            raise ValueError(f"poses: row {int(np.argmax(bad))} is not finite")
+        qn = np.linalg.norm(a[:, 3:], axis=1)
+        off = np.abs(qn - 1.0) > 1e-3
+        if off.any():
+            r = int(np.argmax(off))
+            raise ValueError(f"poses: row {r}: quaternion (qw, qx, qy, qz) has norm {qn[r]:.6f}, not 1")
+        w, x, y, z = (a[:, 3 + i] / qn for i in range(4))
+        rot = np.stack([
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
+        ], 1)
+        m = np.concatenate([rot, a[:, :3, None]], axis=2)
+    elif a.ndim == 3 and a.shape[1:] in ((4, 4), (3, 4)):
+        m = a[:, :3, :]
+        bad = ~np.isfinite(a).reshape(len(a), -1).all(axis=1)
+        if bad.any():
+            raise ValueError(f"poses: row {int(np.argmax(bad))} is not finite")
+        if a.shape[1] == 4:
+            last = np.abs(a[:, 3, :] - np.array([0.0, 0.0, 0.0, 1.0])).max(axis=1) > 1e-9
+            if last.any():
+                raise ValueError(f"poses: row {int(np.argmax(last))}: the last matrix row is not [0, 0, 0, 1]")
+    else:
+        raise ValueError(f"poses: expected shape (N, 4, 4), (N, 3, 4) or (N, 7), got {a.shape}")
+    return np.ascontiguousarray(m.reshape(len(a), 12))
+
+
+class Solver:
+    """Solves batches of target poses for one robot.
+
+    ``Solver(robot, backend="auto", pos_tol=1e-5, rot_tol=1e-4, solutions=1,
+    seed=1, max_iter=64, fix=None)``: ``backend`` is ``"cpu"``, ``"gpu"`` or
+    ``"auto"`` (a hardware GPU when there is one); ``fix`` maps 1-based joint
+    numbers to values held fixed (inside their limits). ``solve(poses)`` releases
+    the GIL while it works, so several threads can solve at once; Ctrl-C
+    interrupts it between chunks of 2048 poses. A pose's answer depends on the
+    seed and its row only (``first_row`` offsets the rows), so splitting a set
+    over threads, processes or machines gives the same answers.
+    """
+
+    def __init__(self, robot: Robot, backend: str = "auto", pos_tol: float = 1e-5,
+                 rot_tol: float = 1e-4, solutions: int = 1, seed: int = 1,
+                 max_iter: int = 64, fix: dict | None = None):
+        if not isinstance(robot, Robot):
+            raise TypeError("robot: expected an antik.Robot")
+        self.robot = robot
+        self.solutions = int(solutions)
+        fixes = [(int(j), float(v)) for j, v in (fix or {}).items()]
+        self._core = _antik.Solver(robot._core, str(backend), float(pos_tol), float(rot_tol),
+                                   self.solutions, int(seed), int(max_iter), fixes)
+
+    @property
+    def backend_info(self) -> str:
+        """Which backend and device the solver runs on."""
+        return self._core.backend_info
+
+    def solve(self, poses, q0=None, first_row: int = 0, rows=None) -> Result:
+        """Solves poses of shape (N, 4, 4), (N, 3, 4) or (N, 7) [x y z qw qx qy qz],
+        float32 or float64. Raises ValueError naming the first bad row (wrong
+        shape or dtype, NaN, a non-rigid matrix). ``q0`` (seeds) is not supported
+        yet and must be None. ``rows`` (N,) gives each pose's global row index (for
+        example from a dataset column); by default rows ``first_row, first_row+1, ...``."""
+        if q0 is not None:
+            raise NotImplementedError("q0 (seeded solves) is not supported yet")
+        flat = _poses_to_rows(poses)
+        n, k = self.robot.n, self.solutions
+        if rows is None:
+            rows = np.arange(first_row, first_row + len(flat), dtype=np.uint64)
+        else:
+            rows = np.ascontiguousarray(np.asarray(rows).astype(np.uint64))
+            if rows.shape != (len(flat),):
+                raise ValueError(f"rows: expected shape ({len(flat)},), got {rows.shape}")
+        q, conv, pe, re, its, status = self._core.solve_flat(flat.reshape(-1), rows)
+        for i, s in enumerate(status):
+            if s.startswith("invalid"):
+                raise ValueError(f"poses: row {i}: {s[len('invalid: '):]}")
+        N = len(status)
+        return Result(np.asarray(q).reshape(N, k, n), np.asarray(conv).reshape(N, k),
+                      np.asarray(pe).reshape(N, k), np.asarray(re).reshape(N, k),
+                      np.asarray(its), list(status))

@@ -1,0 +1,57 @@
+from os import PathLike
+from typing import Mapping, Optional, Sequence, Union
+
+import numpy as np
+import numpy.typing as npt
+
+BUILTINS: list[str]
+
+class Robot:
+    @staticmethod
+    def builtin(name: str) -> Robot: ...
+    @staticmethod
+    def from_urdf(path: Union[str, PathLike[str]], base: Optional[str] = ..., tip: Optional[str] = ...) -> Robot: ...
+    @staticmethod
+    def from_toml(path: Union[str, PathLike[str]]) -> Robot: ...
+    @property
+    def n(self) -> int: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def limits(self) -> npt.NDArray[np.float64]: ...
+    def fk(self, q: npt.ArrayLike) -> npt.NDArray[np.float64]: ...
+
+class Result:
+    q: npt.NDArray[np.float64]
+    converged: npt.NDArray[np.bool_]
+    pos_err: npt.NDArray[np.float64]
+    rot_err: npt.NDArray[np.float64]
+    iterations: npt.NDArray[np.int64]
+    status: list[str]
+    @property
+    def success(self) -> npt.NDArray[np.bool_]: ...
+    def __len__(self) -> int: ...
+
+class Solver:
+    robot: Robot
+    solutions: int
+    def __init__(
+        self,
+        robot: Robot,
+        backend: str = ...,
+        pos_tol: float = ...,
+        rot_tol: float = ...,
+        solutions: int = ...,
+        seed: int = ...,
+        max_iter: int = ...,
+        fix: Optional[Mapping[int, float]] = ...,
+    ) -> None: ...
+    @property
+    def backend_info(self) -> str: ...
+    def solve(
+        self,
+        poses: npt.ArrayLike,
+        q0: None = ...,
+        first_row: int = ...,
+        rows: Optional[Sequence[int]] = ...,
+    ) -> Result: ...

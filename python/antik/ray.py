@@ -1,0 +1,83 @@
+"""Scale-out with Ray Data: solve a dataset of poses over a cluster.
+
+Columns of the dataset: ``row`` (int, the pose's global row index; it keys the
+pose's random stream, so every pose gets exactly the answer ``Solver.solve`` gives
+it in one process) and ``pose`` (a (4, 4) or (3, 4) float tensor column), or the
+seven columns ``x, y, z, qw, qx, qy, qz``. Output columns: ``row``, ``q`` (K, n),
+``converged`` (K,), ``pos_err`` (K,), ``rot_err`` (K,), ``iterations``, ``status``.
+
+    import ray, antik.ray
+    ds = ray.data.read_parquet("poses.parquet")          # row, x, y, z, qw, qx, qy, qz
+    out = antik.ray.solve(ds, {"builtin": "panda"}, solutions=4, concurrency=8)
+    out.write_parquet("solutions/")
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from . import Robot, Solver
+
+_QUAT = ("x", "y", "z", "qw", "qx", "qy", "qz")
+
+
+def _robot(spec) -> Robot:
+    if isinstance(spec, str):
+        return Robot.builtin(spec)
+    if "builtin" in spec:
+        return Robot.builtin(spec["builtin"])
+    if "urdf" in spec:
+        return Robot.from_urdf(spec["urdf"], spec.get("base"), spec.get("tip"))
+    if "toml" in spec:
+        return Robot.from_toml(spec["toml"])
+    raise ValueError(f"robot: expected a built-in name or a dict with builtin, urdf or toml, got {spec!r}")
+
+
+class SolveBatch:
+    """A callable class for ``Dataset.map_batches``: each actor builds its solver
+    once (``robot`` is a built-in name or ``{"builtin": …}``, ``{"urdf": path,
+    "base": …, "tip": …}``, ``{"toml": path}``; ``opts`` are ``Solver``'s
+    keywords) and solves numpy batches."""
+
+    def __init__(self, robot, with_worker: bool = False, **opts):
+        self.solver = Solver(_robot(robot), **opts)
+        self.with_worker = with_worker
+
+    def __call__(self, batch: dict) -> dict:
+        if "pose" in batch:
+            poses = np.stack([np.asarray(p, dtype=np.float64) for p in batch["pose"]])
+        elif all(c in batch for c in _QUAT):
+            poses = np.stack([np.asarray(batch[c], dtype=np.float64) for c in _QUAT], axis=1)
+        else:
+            raise ValueError("batch: need a `pose` column or the columns x, y, z, qw, qx, qy, qz")
+        if "row" not in batch:
+            raise ValueError("batch: need a `row` column (the pose's global row index)")
+        rows = np.asarray(batch["row"]).astype(np.uint64)
+        r = self.solver.solve(poses, rows=rows)
+        out = {
+            "row": rows.astype(np.int64),
+            "q": r.q,
+            "converged": r.converged,
+            "pos_err": r.pos_err,
+            "rot_err": r.rot_err,
+            "iterations": r.iterations,
+            "status": np.asarray(r.status, dtype=object),
+        }
+        if self.with_worker:
+            import os
+
+            out["worker"] = np.full(len(rows), os.getpid(), dtype=np.int64)
+        return out
+
+
+def solve(dataset, robot, batch_size: int = 4096, concurrency: int = 2, **opts):
+    """Solves every pose of a Ray ``Dataset`` with ``concurrency`` actors; returns
+    the dataset of solutions (see the module docs for the columns; with
+    ``with_worker=True`` also the solving process's id, ``worker``)."""
+    return dataset.map_batches(
+        SolveBatch,
+        fn_constructor_args=(robot,),
+        fn_constructor_kwargs=opts,
+        batch_size=batch_size,
+        batch_format="numpy",
+        concurrency=concurrency,
+    )

@@ -1,0 +1,235 @@
+//! `antik._antik`: the compiled core of the Python package. The public Python API
+//! (shapes, dtypes, docstrings) is in `antik/__init__.py`; this module takes and
+//! returns flat, C-contiguous float64 arrays.
+
+use antik::{Backend, Robot, Solver, Status};
+use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyFileNotFoundError, PyKeyboardInterrupt, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use std::path::PathBuf;
+
+/// Poses solved between two checks for Ctrl-C (the GIL is released meanwhile).
+const CHUNK: usize = 2048;
+
+fn to_py(e: antik::Error) -> PyErr {
+    match &e {
+        antik::Error::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
+            PyFileNotFoundError::new_err(e.to_string())
+        }
+        antik::Error::Interrupted => PyKeyboardInterrupt::new_err(e.to_string()),
+        antik::Error::Gpu(_) => PyRuntimeError::new_err(e.to_string()),
+        _ => PyValueError::new_err(e.to_string()),
+    }
+}
+
+/// A serial arm (built-in, TOML DH file or URDF chain).
+#[pyclass(name = "Robot", module = "antik._antik", frozen)]
+struct PyRobot {
+    inner: Robot,
+}
+
+#[pymethods]
+impl PyRobot {
+    #[staticmethod]
+    fn builtin(name: &str) -> PyResult<Self> {
+        Robot::builtin(name).map(|inner| PyRobot { inner }).map_err(to_py)
+    }
+
+    #[staticmethod]
+    #[pyo3(signature = (path, base=None, tip=None))]
+    fn from_urdf(path: PathBuf, base: Option<&str>, tip: Option<&str>) -> PyResult<Self> {
+        Robot::from_urdf_with(&path, base, tip)
+            .map(|inner| PyRobot { inner })
+            .map_err(to_py)
+    }
+
+    #[staticmethod]
+    fn from_toml(path: PathBuf) -> PyResult<Self> {
+        Robot::from_toml(&path)
+            .map(|inner| PyRobot { inner })
+            .map_err(to_py)
+    }
+
+    #[getter]
+    fn n(&self) -> usize {
+        self.inner.dof()
+    }
+
+    #[getter]
+    fn name(&self) -> String {
+        self.inner.name().to_string()
+    }
+
+    /// Limits as a flat list `[lo1, hi1, lo2, hi2, …]`.
+    fn limits_flat(&self) -> Vec<f64> {
+        self.inner.limits().into_iter().flatten().collect()
+    }
+
+    /// FK of joint vectors stored one after another; returns the 4×4 matrices flat.
+    fn fk_flat<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let q = q.as_slice()?;
+        let poses = self.inner.fk_batch(q).map_err(to_py)?;
+        let mut out = Vec::with_capacity(poses.len() * 16);
+        for a in poses {
+            let m = a.matrix3;
+            let t = a.translation;
+            for (r, ti) in [(0, t.x), (1, t.y), (2, t.z)] {
+                out.extend([m.x_axis[r], m.y_axis[r], m.z_axis[r], ti]);
+            }
+            out.extend([0.0, 0.0, 0.0, 1.0]);
+        }
+        Ok(out.into_pyarray(py))
+    }
+
+    fn __repr__(&self) -> String {
+        format!("antik.Robot({:?}, n={})", self.inner.name(), self.inner.dof())
+    }
+}
+
+/// A solver over one robot.
+#[pyclass(name = "Solver", module = "antik._antik", frozen)]
+struct PySolver {
+    inner: Solver,
+    n: usize,
+    k: usize,
+}
+
+#[pymethods]
+impl PySolver {
+    #[new]
+    #[pyo3(signature = (robot, backend, pos_tol, rot_tol, solutions, seed, max_iter, fix))]
+    fn new(
+        py: Python<'_>,
+        robot: &PyRobot,
+        backend: &str,
+        pos_tol: f64,
+        rot_tol: f64,
+        solutions: usize,
+        seed: u64,
+        max_iter: usize,
+        fix: Vec<(usize, f64)>,
+    ) -> PyResult<Self> {
+        let b = match backend.to_ascii_lowercase().as_str() {
+            "cpu" => Backend::Cpu,
+            "gpu" => Backend::Gpu,
+            "auto" => Backend::Auto,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "backend {other:?}: expected \"cpu\", \"gpu\" or \"auto\""
+                )));
+            }
+        };
+        let mut builder = Solver::builder(&robot.inner)
+            .backend(b)
+            .pos_tol(pos_tol)
+            .rot_tol(rot_tol)
+            .solutions(solutions)
+            .seed(seed)
+            .max_iter(max_iter);
+        for (j, v) in fix {
+            builder = builder.fix(j, v);
+        }
+        let inner = py.detach(|| builder.build()).map_err(to_py)?;
+        Ok(PySolver {
+            inner,
+            n: robot.inner.dof(),
+            k: solutions,
+        })
+    }
+
+    #[getter]
+    fn backend_info(&self) -> String {
+        self.inner.backend_info().to_string()
+    }
+
+    /// Solves poses given as flat rows of the top 3×4 matrix (12 values each), pose k
+    /// as row `rows[k]` of the whole set. Returns (q, converged, pos_err, rot_err, iterations, status)
+    /// with q flat N·K·n (NaN where absent).
+    #[allow(clippy::type_complexity)]
+    fn solve_flat<'py>(
+        &self,
+        py: Python<'py>,
+        poses: PyReadonlyArray1<'py, f64>,
+        rows: PyReadonlyArray1<'py, u64>,
+    ) -> PyResult<(
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<i64>>,
+        Vec<String>,
+    )> {
+        if poses.len() % 12 != 0 {
+            return Err(PyValueError::new_err("poses: need 12 values a pose"));
+        }
+        let flat = poses.as_slice()?.to_vec();
+        let total = flat.len() / 12;
+        let rows = rows.as_slice()?.to_vec();
+        if rows.len() != total {
+            return Err(PyValueError::new_err("rows: need one row index a pose"));
+        }
+        let targets: Vec<glam::DAffine3> = flat
+            .chunks(12)
+            .map(|v| {
+                glam::DAffine3::from(antik::math::Iso::from_rows(&[
+                    [v[0], v[1], v[2], v[3]],
+                    [v[4], v[5], v[6], v[7]],
+                    [v[8], v[9], v[10], v[11]],
+                ]))
+            })
+            .collect();
+        let (n, k) = (self.n, self.k);
+        let mut q = vec![f64::NAN; total * k * n];
+        let mut conv = vec![false; total * k];
+        let mut pe = vec![f64::NAN; total * k];
+        let mut re = vec![f64::NAN; total * k];
+        let mut its = vec![0i64; total];
+        let mut status = Vec::with_capacity(total);
+        for start in (0..total).step_by(CHUNK) {
+            let end = (start + CHUNK).min(total);
+            let part = &targets[start..end];
+            let out = py
+                .detach(|| self.inner.solve_at(&rows[start..end], part))
+                .map_err(to_py)?;
+            for (i, o) in out.into_iter().enumerate() {
+                let p = start + i;
+                its[p] = o.iterations as i64;
+                status.push(match &o.status {
+                    Status::Converged => "ok".to_string(),
+                    Status::NoSolution => "no-solution".to_string(),
+                    Status::Invalid(why) => format!("invalid: {why}"),
+                    other => format!("{other:?}"),
+                });
+                for (s, sol) in o.solutions.iter().take(k).enumerate() {
+                    let c = p * k + s;
+                    q[c * n..(c + 1) * n].copy_from_slice(&sol.q);
+                    conv[c] = sol.converged;
+                    pe[c] = sol.pos_err;
+                    re[c] = sol.rot_err;
+                }
+            }
+            // Ctrl-C between chunks raises KeyboardInterrupt.
+            py.check_signals()?;
+        }
+        Ok((
+            q.into_pyarray(py),
+            conv.into_pyarray(py),
+            pe.into_pyarray(py),
+            re.into_pyarray(py),
+            its.into_pyarray(py),
+            status,
+        ))
+    }
+}
+
+#[pymodule]
+fn _antik(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyRobot>()?;
+    m.add_class::<PySolver>()?;
+    m.add("BUILTINS", antik::robot::builtin_names())?;
+    Ok(())
+}

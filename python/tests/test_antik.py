@@ -1,0 +1,166 @@
+"""antik's Python package: round trips, shapes and dtypes, errors, GIL release,
+agreement with the command line."""
+import csv
+import os
+import subprocess
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import antik
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def random_q(robot, n, seed):
+    rng = np.random.default_rng(seed)
+    lim = robot.limits
+    return lim[:, 0] + (lim[:, 1] - lim[:, 0]) * rng.random((n, robot.n))
+
+
+def rot_angle(a, b):
+    r = a[..., :3, :3].swapaxes(-1, -2) @ b[..., :3, :3]
+    c = (np.trace(r, axis1=-2, axis2=-1) - 1) / 2
+    return np.arccos(np.clip(c, -1, 1))
+
+
+@pytest.mark.parametrize("name", ["puma560", "ur5", "panda", "lwr4", "urdf"])
+def test_round_trip(name):
+    if name == "urdf":
+        robot = antik.Robot.from_urdf(ROOT / "data/robots/puma560.urdf", "link0", "tool")
+    else:
+        robot = antik.Robot.builtin(name)
+    q = random_q(robot, 200, 1)
+    T = robot.fk(q)
+    assert T.shape == (200, 4, 4)
+    out = antik.Solver(robot, backend="cpu").solve(T)
+    assert out.q.shape == (200, 1, robot.n)
+    assert out.converged.all(), f"{name}: {(~out.converged).sum()} not converged"
+    back = robot.fk(out.q[:, 0])
+    assert np.linalg.norm(back[:, :3, 3] - T[:, :3, 3], axis=1).max() <= 1e-5
+    # The angle from arccos loses precision near 0; 1e-3 rad is far above its noise.
+    assert rot_angle(back, T).max() < 1e-3
+    lim = robot.limits
+    assert ((out.q[:, 0] >= lim[:, 0]) & (out.q[:, 0] <= lim[:, 1])).all()
+
+
+def test_shapes_dtypes_and_several_solutions():
+    robot = antik.Robot.builtin("puma560")
+    T = robot.fk(random_q(robot, 30, 2))
+    s = antik.Solver(robot, backend="cpu", solutions=4)
+    a = s.solve(T)
+    b = s.solve(T[:, :3, :].astype(np.float32))
+    assert a.q.shape == (30, 4, 6) and a.converged.shape == (30, 4)
+    assert a.pos_err.shape == (30, 4) and a.iterations.shape == (30,)
+    assert len(a.status) == 30 and all(st == "ok" for st in a.status)
+    assert b.success.all()
+    # Absent solutions are NaN, present ones converged.
+    present = ~np.isnan(a.q).any(axis=2)
+    assert (present == a.converged).all()
+    assert present.sum(axis=1).mean() >= 2.5  # most PUMA poses have several branches in limits
+    # x y z qw qx qy qz
+    m = T[:, :3, :3]
+    w = np.sqrt(np.maximum(0, 1 + m[:, 0, 0] + m[:, 1, 1] + m[:, 2, 2])) / 2
+    quat = np.stack([T[:, 0, 3], T[:, 1, 3], T[:, 2, 3], w,
+                     (m[:, 2, 1] - m[:, 1, 2]) / (4 * w), (m[:, 0, 2] - m[:, 2, 0]) / (4 * w),
+                     (m[:, 1, 0] - m[:, 0, 1]) / (4 * w)], axis=1)
+    c = antik.Solver(robot, backend="cpu").solve(quat)
+    assert c.success.all()
+    # One joint vector gives one 4x4 matrix.
+    assert robot.fk(np.zeros(6)).shape == (4, 4)
+
+
+def test_bad_input_raises_naming_the_row_or_file(tmp_path):
+    robot = antik.Robot.builtin("puma560")
+    s = antik.Solver(robot, backend="cpu")
+    T = robot.fk(random_q(robot, 3, 3))
+    with pytest.raises(ValueError, match="shape"):
+        s.solve(T[:, :2, :])
+    with pytest.raises(ValueError, match="float"):
+        s.solve(T.astype(np.int64))
+    bad = T.copy()
+    bad[1, 0, 3] = np.nan
+    with pytest.raises(ValueError, match="row 1"):
+        s.solve(bad)
+    skew = T.copy()
+    skew[2, :3, 0] *= 2
+    with pytest.raises(ValueError, match="row 2"):
+        s.solve(skew)
+    with pytest.raises(ValueError, match="quaternion"):
+        s.solve(np.array([[0, 0, 1, 0.5, 0, 0, 0]], dtype=float))
+    with pytest.raises(ValueError, match="shape"):
+        robot.fk(np.zeros(5))
+    with pytest.raises(ValueError):
+        robot.fk(np.full(6, np.nan))
+    with pytest.raises(FileNotFoundError):
+        antik.Robot.from_urdf(tmp_path / "missing.urdf")
+    bad_toml = tmp_path / "r.toml"
+    bad_toml.write_text('name = "x"\nconvention = "standard"\n[[joint]]\nd = 1e308\na = 0.0\nalpha = 0.0\n')
+    with pytest.raises(ValueError, match="`d`"):
+        antik.Robot.from_toml(bad_toml)
+    with pytest.raises(ValueError, match="unknown robot"):
+        antik.Robot.builtin("puma650")
+    with pytest.raises(ValueError, match="solutions"):
+        antik.Solver(robot, solutions=0)
+    with pytest.raises(ValueError, match="limits"):
+        antik.Solver(robot, fix={1: 9.0})
+    with pytest.raises(ValueError, match="backend"):
+        antik.Solver(robot, backend="tpu")
+
+
+def test_the_gil_is_released_while_solving():
+    robot = antik.Robot.builtin("panda")
+    T = robot.fk(random_q(robot, 6000, 4))
+    s = antik.Solver(robot, backend="cpu")
+    results = {}
+
+    def work(key, part):
+        results[key] = s.solve(part, first_row=0 if key == "a" else 3000)
+
+    threads = [threading.Thread(target=work, args=("a", T[:3000])),
+               threading.Thread(target=work, args=("b", T[3000:]))]
+    ticks = 0
+    t0 = time.perf_counter()
+    for t in threads:
+        t.start()
+    while any(t.is_alive() for t in threads):
+        ticks += 1  # the main thread runs Python while the solves work
+        time.sleep(0.001)
+    assert ticks > 5, f"the main thread ran only {ticks} times in {time.perf_counter() - t0:.2f} s"
+    whole = s.solve(T)
+    assert np.array_equal(np.concatenate([results["a"].q, results["b"].q]), whole.q, equal_nan=True)
+
+
+def antik_binary():
+    for p in (ROOT / "target/release/antik", ROOT / "target/debug/antik"):
+        if p.exists():
+            return p
+    return None
+
+
+def test_agrees_with_the_command_line(tmp_path):
+    exe = antik_binary()
+    if exe is None:
+        if os.environ.get("CI"):
+            pytest.fail("no antik binary: run cargo build first")
+        pytest.skip("no antik binary (cargo build)")
+    robot = antik.Robot.builtin("puma560")
+    poses = tmp_path / "p.csv"
+    out = tmp_path / "s.csv"
+    subprocess.run([str(exe), "sample", "--robot", "puma560", "--poses", "300", "--seed", "5",
+                    "--out", str(poses)], check=True)
+    subprocess.run([str(exe), "solve", "--robot", "puma560", "--poses", str(poses), "--out", str(out),
+                    "--backend", "cpu", "--quiet"], check=True)
+    with open(poses) as f:
+        rows = list(csv.DictReader(f))
+    quat = np.array([[float(r[c]) for c in ("x", "y", "z", "qw", "qx", "qy", "qz")] for r in rows])
+    py = antik.Solver(robot, backend="cpu").solve(quat)
+    with open(out) as f:
+        cli = np.array([[float(r[f"q{k}"]) for k in range(1, 7)] for r in csv.DictReader(f)])
+    assert py.success.all()
+    # Same poses, same rows, same seed: the same answers to the last bit, up to the
+    # quaternion-to-matrix conversion (numpy here, Rust there), so compare closely.
+    assert np.abs(py.q[:, 0] - cli).max() < 1e-9
