@@ -32,7 +32,9 @@ struct PyRobot {
 impl PyRobot {
     #[staticmethod]
     fn builtin(name: &str) -> PyResult<Self> {
-        Robot::builtin(name).map(|inner| PyRobot { inner }).map_err(to_py)
+        Robot::builtin(name)
+            .map(|inner| PyRobot { inner })
+            .map_err(to_py)
     }
 
     #[staticmethod]
@@ -86,7 +88,11 @@ impl PyRobot {
     }
 
     fn __repr__(&self) -> String {
-        format!("antik.Robot({:?}, n={})", self.inner.name(), self.inner.dof())
+        format!(
+            "antik.Robot({:?}, n={})",
+            self.inner.name(),
+            self.inner.dof()
+        )
     }
 }
 

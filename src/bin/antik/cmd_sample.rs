@@ -31,7 +31,7 @@ pub struct Args {
     /// to 2 times the arm's reach (the largest |p| seen over 10 000 samples).
     #[arg(long)]
     unreachable: bool,
-    /// Output CSV (`x,y,z,qw,qx,qy,qz` with an `id`), or `-` for standard output;
+    /// Output CSV (`id, row, x, y, z, qw, qx, qy, qz`), or `-` for standard output;
     /// with `--joints`, the sampled joints go to `q1..qn` columns as well.
     #[arg(long)]
     out: PathBuf,
@@ -89,7 +89,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         ))
     };
     let io = |e: std::io::Error| antik::Error::io(&a.out, e);
-    let mut header = String::from("id,x,y,z,qw,qx,qy,qz");
+    // `row` (the 0-based row) lets a dataset split over machines key each pose.
+    let mut header = String::from("id,row,x,y,z,qw,qx,qy,qz");
     if a.joints {
         for k in 1..=n {
             header += &format!(",q{k}");
@@ -121,7 +122,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
         let w = t.to_quat();
         let mut line = format!(
-            "s{i},{},{},{},{},{},{},{}",
+            "s{i},{i},{},{},{},{},{},{},{}",
             t.t[0], t.t[1], t.t[2], w[0], w[1], w[2], w[3]
         );
         if a.joints {
