@@ -257,14 +257,7 @@ fn fk_of_non_finite_joints_is_an_error() {
 }
 
 fn npy_bytes(shape: &str, data_bytes: usize) -> Vec<u8> {
-    let mut h = format!("{{'descr': '<f8', 'fortran_order': False, 'shape': {shape}, }}");
-    while (10 + h.len() + 1) % 64 != 0 {
-        h.push(' ');
-    }
-    h.push('\n');
-    let mut b = b"\x93NUMPY\x01\x00".to_vec();
-    b.extend((h.len() as u16).to_le_bytes());
-    b.extend(h.as_bytes());
+    let mut b = crate::support::npy_header("<f8", shape);
     b.extend(std::iter::repeat_n(0u8, data_bytes));
     b
 }

@@ -235,14 +235,7 @@ fn bad_files_abort_with_the_file_named() {
 }
 
 fn npy(descr: &str, shape: &str, data: &[f64]) -> Vec<u8> {
-    let mut h = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape}, }}");
-    while (10 + h.len() + 1) % 64 != 0 {
-        h.push(' ');
-    }
-    h.push('\n');
-    let mut b = b"\x93NUMPY\x01\x00".to_vec();
-    b.extend((h.len() as u16).to_le_bytes());
-    b.extend(h.as_bytes());
+    let mut b = crate::support::npy_header(descr, shape);
     for v in data {
         if descr == "<f4" {
             b.extend((*v as f32).to_le_bytes());

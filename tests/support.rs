@@ -28,3 +28,16 @@ pub fn random_targets(chain: &Chain, n: usize, seed: u64) -> (Vec<Vec<f64>>, Vec
     let ts = qs.iter().map(|q| chain.fk(q)).collect();
     (qs, ts)
 }
+
+/// The magic, version and padded header of an `.npy` file of `descr` and `shape`.
+pub fn npy_header(descr: &str, shape: &str) -> Vec<u8> {
+    let mut h = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape}, }}");
+    while (10 + h.len() + 1) % 64 != 0 {
+        h.push(' ');
+    }
+    h.push('\n');
+    let mut b = b"\x93NUMPY\x01\x00".to_vec();
+    b.extend((h.len() as u16).to_le_bytes());
+    b.extend(h.as_bytes());
+    b
+}

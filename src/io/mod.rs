@@ -14,6 +14,14 @@ pub fn load_robot(spec: &str) -> Result<Chain> {
     load_robot_with(spec, None, None)
 }
 
+/// A file's extension, lower case (empty when it has none).
+pub fn extension(path: &Path) -> String {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase()
+}
+
 /// Largest robot file read (TOML or URDF), bytes.
 pub const MAX_ROBOT_FILE: u64 = 16 << 20;
 
@@ -82,11 +90,7 @@ pub fn load_robot_with(spec: &str, base: Option<&str>, tip: Option<&str>) -> Res
         return builtin(name);
     }
     let path = Path::new(spec);
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase();
+    let ext = extension(path);
     if ext == "toml" {
         let text = read_robot_text(path)?;
         return parse_robot_toml(&text, spec);

@@ -152,12 +152,7 @@ pub enum PoseFormat {
 impl PoseFormat {
     /// The format of a file by its extension.
     pub fn of(path: &Path) -> Result<Self> {
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .unwrap_or("")
-            .to_ascii_lowercase();
-        match ext.as_str() {
+        match crate::io::extension(path).as_str() {
             "csv" => Ok(PoseFormat::Csv),
             "npy" => Ok(PoseFormat::Npy),
             "jsonl" | "ndjson" => Ok(PoseFormat::Jsonl),

@@ -49,12 +49,7 @@ pub enum SolutionFormat {
 impl SolutionFormat {
     /// The format of `path` by its extension.
     pub fn of(path: &Path) -> Result<Self> {
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .unwrap_or("")
-            .to_ascii_lowercase();
-        match ext.as_str() {
+        match crate::io::extension(path).as_str() {
             "csv" => Ok(SolutionFormat::Csv),
             "jsonl" | "ndjson" => Ok(SolutionFormat::Jsonl),
             "npy" => Ok(SolutionFormat::Npy),
