@@ -391,10 +391,14 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         )));
     }
     if solved == 0 && done == 0 {
+        let whereto = if to_stdout {
+            "the invalid rows went to standard output".to_string()
+        } else {
+            format!("{out_name} is not written; the rows are in {partial_name}")
+        };
         return Err(bad_input(format!(
-            "{}: every row is invalid; nothing was solved ({} is not written; the rows are in {partial_name})",
-            a.poses.display(),
-            out_name
+            "{}: every row is invalid; nothing was solved ({whereto})",
+            a.poses.display()
         )));
     }
     writer.finish()?;
