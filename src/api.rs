@@ -60,15 +60,7 @@ impl Robot {
     /// A built-in arm by name (any case): `paper`, `puma560`, `stanford`, `kr5`,
     /// `irb140`, `ur5`, `panda`, `lwr4`.
     pub fn builtin(name: &str) -> Result<Robot> {
-        match crate::robot::builtin_names()
-            .into_iter()
-            .find(|b| b.eq_ignore_ascii_case(name))
-        {
-            Some(b) => Ok(Robot {
-                chain: crate::robot::builtin(b)?,
-            }),
-            None => crate::io::load_robot(name).map(|chain| Robot { chain }),
-        }
+        crate::io::builtin_robot(name).map(|chain| Robot { chain })
     }
 
     /// The chain of a URDF file between the links `base` and `tip`.
@@ -83,7 +75,7 @@ impl Robot {
         tip: Option<&str>,
     ) -> Result<Robot> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = crate::io::read_robot_text(path)?;
         let chain = crate::robot::parse_urdf(&text, base, tip, &path.display().to_string())?;
         Ok(Robot { chain })
     }
@@ -91,7 +83,7 @@ impl Robot {
     /// A TOML DH robot file (the format in the README).
     pub fn from_toml(path: impl AsRef<Path>) -> Result<Robot> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = crate::io::read_robot_text(path)?;
         let chain = crate::io::parse_robot_toml(&text, &path.display().to_string())?;
         Ok(Robot { chain })
     }

@@ -200,18 +200,8 @@ fn joint_distance_1(chain: &FreeChain, k: usize, a: f64, b: f64) -> f64 {
 
 /// Joint-space distance used to tell solutions apart.
 pub fn joint_distance(chain: &FreeChain, a: &[f64], b: &[f64]) -> f64 {
-    let tau = std::f64::consts::TAU;
     (0..a.len())
-        .map(|k| {
-            let d = a[k] - b[k];
-            match chain.joint(k).kind {
-                JointKind::Revolute => {
-                    let w = d.rem_euclid(tau);
-                    w.min(tau - w)
-                }
-                JointKind::Prismatic => d.abs(),
-            }
-        })
+        .map(|k| joint_distance_1(chain, k, a[k], b[k]))
         .fold(0.0, f64::max)
 }
 

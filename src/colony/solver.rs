@@ -326,16 +326,11 @@ impl Colony {
     /// The ants of slot `s` of the last step (problem `last_active()[s]`), best first
     /// by F (compared as Σ C_i, then the error).
     pub fn candidates(&self, s: usize) -> impl Iterator<Item = Candidate<'_>> + '_ {
-        let (m, n) = (self.spec.ants, self.spec.n());
+        let m = self.spec.ants;
         let v = self.valid[s] as usize;
-        self.ranked[s * m..s * m + v].iter().map(move |&a| {
-            let i = s * m + a as usize;
-            Candidate {
-                ant: a as usize,
-                x: &self.out.x[i * n..(i + 1) * n],
-                score: self.out.score[i],
-            }
-        })
+        self.ranked[s * m..s * m + v]
+            .iter()
+            .map(move |&a| self.candidate(s, a as usize))
     }
 
     /// Ant `a` of slot `s` of the last step as a candidate.

@@ -35,7 +35,8 @@ pub fn clip(s: &str, max: usize) -> String {
     }
 }
 
-fn read_robot_text(path: &Path) -> Result<String> {
+/// A robot file's text, refusing one larger than [`MAX_ROBOT_FILE`].
+pub(crate) fn read_robot_text(path: &Path) -> Result<String> {
     let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
     if meta.len() > MAX_ROBOT_FILE {
         return Err(Error::Robot {
@@ -83,10 +84,7 @@ fn edit_distance(a: &str, b: &str) -> usize {
 /// As [`load_robot`], choosing the URDF chain's base and tip links. Built-in names
 /// are matched without regard to case.
 pub fn load_robot_with(spec: &str, base: Option<&str>, tip: Option<&str>) -> Result<Chain> {
-    if let Some(name) = builtin_names()
-        .into_iter()
-        .find(|b| b.eq_ignore_ascii_case(spec))
-    {
+    if let Some(name) = find_builtin(spec) {
         return builtin(name);
     }
     let path = Path::new(spec);
@@ -99,13 +97,30 @@ pub fn load_robot_with(spec: &str, base: Option<&str>, tip: Option<&str>) -> Res
         let text = read_robot_text(path)?;
         return crate::robot::parse_urdf(&text, base, tip, spec);
     }
-    Err(Error::UnknownRobot {
+    Err(unknown_robot(spec))
+}
+
+/// The built-in named `name`, without regard to case.
+fn find_builtin(name: &str) -> Option<&'static str> {
+    builtin_names()
+        .into_iter()
+        .find(|b| b.eq_ignore_ascii_case(name))
+}
+
+fn unknown_robot(spec: &str) -> Error {
+    Error::UnknownRobot {
         name: clip(spec, 80),
         builtins: builtin_names().join(", "),
         suggestion: closest_builtin(spec)
             .map(|b| format!("; did you mean `{b}`?"))
             .unwrap_or_default(),
-    })
+    }
+}
+
+/// A built-in robot by name, without regard to case (an unknown name gets the list
+/// and a "did you mean").
+pub fn builtin_robot(name: &str) -> Result<Chain> {
+    find_builtin(name).map_or_else(|| Err(unknown_robot(name)), builtin)
 }
 
 pub mod poses;
