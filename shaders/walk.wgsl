@@ -26,7 +26,7 @@ struct Params {
     local_steps: u32,  // LM steps per ant after the walk (0 = none)
     lambda: f32,       // initial LM damping
     ls_done: f32,      // the local search stops below this squared error
-    pad1: u32,
+    ls_stall: f32,     // ... and as stalled above this ratio over two steps (0 = never)
 }
 
 struct Var {
@@ -289,8 +289,16 @@ fn local_search(problem: u32, x: ptr<function, array<f32, MAX_VARS>>) -> Iso {
     var at: array<f32, TRI>;
     var gt: array<f32, MAX_VARS>;
     var xt: array<f32, MAX_VARS>;
+    // Squared errors one and two steps before, for the stall rule.
+    var h1 = 3.4e38;
+    var h2 = 3.4e38;
+    let floor = 1e6 * params.ls_done;
     for (var s = 0u; s < params.local_steps; s++) {
-        if best.cost < params.ls_done {
+        let stalled = params.ls_stall > 0.0 && s >= 2u && best.cost > params.ls_stall * h2
+            && best.cost > floor;
+        h2 = h1;
+        h1 = best.cost;
+        if best.cost < params.ls_done || stalled {
             break;
         }
         var step = lm_solve(&a, &g, lambda);

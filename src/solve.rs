@@ -88,6 +88,7 @@ impl SolveOptions {
             alpha: 0.1,
             max_iter: 64,
             local_steps: 16,
+            ls_stall: 0.8,
             ..ColonyParams::tuned()
         };
         SolveOptions {
@@ -366,9 +367,10 @@ pub fn solve_rows_timed(
         if cancelled() {
             return Err(Error::Interrupted);
         }
-        colony.step(backend)?;
+        colony.walk_rank(backend)?;
         let it = colony.iteration();
         if opts.refine == Refine::None {
+            colony.learn(false);
             continue;
         }
         let t0 = std::time::Instant::now();
@@ -457,6 +459,9 @@ pub fn solve_rows_timed(
             .collect();
         drop(slots);
         colony.finish_many(&finished, Termination::Converged);
+        // The pheromone of the poses still open learns from this iteration's ants
+        // (that of the finished ones would never be read).
+        colony.learn(true);
         // Several solutions: the colony is steered away from the branches found, so
         // that its ants look for the others (niching; random starts ignore it).
         if opts.solutions > 1 && opts.repel < 1.0 {

@@ -307,3 +307,44 @@ fn gpu_and_cpu_solve_the_same_poses() {
         }
     }
 }
+
+#[test]
+fn cpu_lane_pool_equals_one_ant_at_a_time() {
+    // The CPU backend's memetic walk hands the ants of many problems to a pool of
+    // lanes that refill as searches end; every ant must come out exactly as when it
+    // is walked and searched alone.
+    use antik::colony::rng::ant_key;
+    use antik::colony::walk::walk_ant;
+    for robot in ["puma560", "panda", "stanford"] {
+        let problems = 37;
+        let c = colony_for(robot, problems, memetic());
+        let spec = c.spec();
+        let pher = random_pheromone(spec.table_len() * problems, 3);
+        let active: Vec<u32> = (0..problems as u32).filter(|p| p % 5 != 2).collect();
+        let out = walk(&mut CpuBackend::new(), &c, &pher, &active, 4);
+        let (m, n, w, e) = (spec.ants, spec.n(), spec.words(), spec.table_len());
+        for (s, &p) in active.iter().enumerate() {
+            let table = &pher[p as usize * e..(p as usize + 1) * e];
+            for a in 0..m {
+                let i = s * m + a;
+                let key = ant_key(spec.seed, spec.keys[p as usize], 4, a as u32);
+                let (mut path, mut x) = (vec![0u32; w], vec![0.0f32; n]);
+                let r = walk_ant(
+                    spec,
+                    table,
+                    &spec.targets[p as usize],
+                    key,
+                    &mut path,
+                    &mut x,
+                );
+                assert_eq!(
+                    out.paths[i * w..(i + 1) * w],
+                    path[..],
+                    "{robot} slot {s} ant {a}"
+                );
+                assert_eq!(out.x[i * n..(i + 1) * n], x[..], "{robot} slot {s} ant {a}");
+                assert_eq!(out.score[i], r, "{robot} slot {s} ant {a}");
+            }
+        }
+    }
+}

@@ -3,9 +3,13 @@
 
 use super::{Backend, BackendInfo, WalkOutput, WalkTiming};
 use crate::colony::WalkSpec;
+use crate::colony::local::{Ants, search_pool};
 use crate::colony::rng::ant_key;
-use crate::colony::walk::{SKIPPED, hit, walk_ants};
+use crate::colony::walk::{
+    AntScore, MAX_VARS, SKIPPED, WalkSpec as Spec, hit, walk_ants, walk_point,
+};
 use crate::error::{Error, Result};
+use crate::math::Iso32;
 use rayon::prelude::*;
 use std::sync::Arc;
 use std::time::Instant;
@@ -54,56 +58,133 @@ impl Backend for CpuBackend {
         out.resize(active.len(), m, words, n);
         // Tasks of LANES ants of one problem, walked side by side; rayon splits the
         // tasks over the cores. A remainder is walked as one-lane groups.
-        const LANES: usize = 4;
-        out.paths
-            .par_chunks_mut(m * words)
-            .zip(out.x.par_chunks_mut(m * n).zip(out.score.par_chunks_mut(m)))
-            .zip(active.par_iter())
-            .with_min_len(4)
-            .for_each(|((paths, (xs, scores)), &p)| {
-                let p = p as usize;
-                let table = &pheromone[p * e..(p + 1) * e];
-                let target = &spec.targets[p];
-                let key = |a: usize| ant_key(spec.seed, spec.keys[p], iteration, a as u32);
-                let mut a0 = 0;
-                // Lazy ants: one at a time (an ant that converges stops its search
-                // early, which a group of lanes cannot), up to the first that
-                // converged; the rest are marked skipped.
-                let lazy = spec.lazy && spec.local_steps > 0;
-                while a0 < m {
-                    if a0 + LANES <= m && !lazy {
-                        let keys = [key(a0), key(a0 + 1), key(a0 + 2), key(a0 + 3)];
-                        walk_ants::<LANES>(
-                            spec,
-                            table,
-                            target,
-                            keys,
-                            &mut paths[a0 * words..(a0 + LANES) * words],
-                            &mut xs[a0 * n..(a0 + LANES) * n],
-                            &mut scores[a0..a0 + LANES],
-                        );
-                        a0 += LANES;
-                    } else {
-                        walk_ants::<1>(
-                            spec,
-                            table,
-                            target,
-                            [key(a0)],
-                            &mut paths[a0 * words..(a0 + 1) * words],
-                            &mut xs[a0 * n..(a0 + 1) * n],
-                            &mut scores[a0..a0 + 1],
-                        );
-                        a0 += 1;
-                        if lazy && hit(&scores[a0 - 1], spec.ls_done) {
-                            scores[a0..].fill(SKIPPED);
-                            break;
+        if spec.local_steps > 0 {
+            // The memetic colony: tasks of SLOTS problems, each a lane pool whose
+            // LANES lanes take the problems' ants round-robin (walked when handed out)
+            // and refill as soon as an ant's search ends.
+            out.paths
+                .par_chunks_mut(SLOTS * m * words)
+                .zip(out.x.par_chunks_mut(SLOTS * m * n))
+                .zip(out.score.par_chunks_mut(SLOTS * m))
+                .zip(active.par_chunks(SLOTS))
+                .for_each(|(((paths, xs), scores), ps)| {
+                    let mut ants = SlotAnts {
+                        spec,
+                        pheromone,
+                        iteration,
+                        ps,
+                        paths,
+                        xs,
+                        scores,
+                        next: [0; SLOTS],
+                        first_hit: [u32::MAX; SLOTS],
+                        cursor: 0,
+                    };
+                    search_pool::<LANES>(spec, &mut ants);
+                    // Lazy ants: those after a problem's first hit are skipped, whether
+                    // they were never handed out or still in flight when it hit.
+                    if spec.lazy {
+                        for (s, &h) in ants.first_hit[..ps.len()].iter().enumerate() {
+                            if h != u32::MAX {
+                                ants.scores[s * m + h as usize + 1..(s + 1) * m].fill(SKIPPED);
+                            }
                         }
                     }
-                }
-            });
+                });
+        } else {
+            // The pure colony: LANES ants of one problem walked side by side; rayon
+            // splits the problems over the cores. A remainder is walked one by one.
+            out.paths
+                .par_chunks_mut(m * words)
+                .zip(out.x.par_chunks_mut(m * n).zip(out.score.par_chunks_mut(m)))
+                .zip(active.par_iter())
+                .with_min_len(4)
+                .for_each(|((paths, (xs, scores)), &p)| {
+                    let p = p as usize;
+                    let table = &pheromone[p * e..(p + 1) * e];
+                    let target = &spec.targets[p];
+                    let key = |a: usize| ant_key(spec.seed, spec.keys[p], iteration, a as u32);
+                    let mut a0 = 0;
+                    while a0 < m {
+                        let w = if a0 + LANES <= m { LANES } else { 1 };
+                        let (ps, xs, sc) = (
+                            &mut paths[a0 * words..(a0 + w) * words],
+                            &mut xs[a0 * n..(a0 + w) * n],
+                            &mut scores[a0..a0 + w],
+                        );
+                        if w == LANES {
+                            let keys = std::array::from_fn(|l| key(a0 + l));
+                            walk_ants::<LANES>(spec, table, target, keys, ps, xs, sc);
+                        } else {
+                            walk_ants::<1>(spec, table, target, [key(a0)], ps, xs, sc);
+                        }
+                        a0 += w;
+                    }
+                });
+        }
         Ok(WalkTiming {
             kernel: t0.elapsed(),
             ..Default::default()
         })
+    }
+}
+
+/// Lanes of a CPU lane pool (4 f32 lanes: one SSE2 register at the default target).
+const LANES: usize = 4;
+/// Problems per task of the memetic walk.
+const SLOTS: usize = 64;
+
+/// The ants of up to SLOTS problems for a lane pool: handed out round-robin over the
+/// problems, ant 0 of each first, then ant 1, …; with lazy ants none of a problem
+/// after its first hit.
+struct SlotAnts<'a> {
+    spec: &'a Spec,
+    pheromone: &'a [f32],
+    iteration: u32,
+    ps: &'a [u32],
+    paths: &'a mut [u32],
+    xs: &'a mut [f32],
+    scores: &'a mut [AntScore],
+    /// The next ant of each problem.
+    next: [u32; SLOTS],
+    /// The lowest ant of each problem that hit (`u32::MAX`: none yet).
+    first_hit: [u32; SLOTS],
+    cursor: usize,
+}
+
+impl Ants for SlotAnts<'_> {
+    fn next(&mut self) -> Option<(u32, [f32; MAX_VARS], Iso32)> {
+        let spec = self.spec;
+        let (m, words, e) = (spec.ants as u32, spec.words(), spec.table_len());
+        let len = self.ps.len();
+        for _ in 0..len {
+            let s = self.cursor;
+            self.cursor = (self.cursor + 1) % len;
+            let a = self.next[s];
+            if a >= m || (spec.lazy && self.first_hit[s] != u32::MAX) {
+                continue;
+            }
+            self.next[s] += 1;
+            let p = self.ps[s] as usize;
+            let id = s as u32 * m + a;
+            let key = ant_key(spec.seed, spec.keys[p], self.iteration, a);
+            let mut x = [0.0f32; MAX_VARS];
+            let path = &mut self.paths[id as usize * words..(id as usize + 1) * words];
+            walk_point(spec, &self.pheromone[p * e..(p + 1) * e], key, path, &mut x);
+            return Some((id, x, spec.targets[p]));
+        }
+        None
+    }
+
+    fn done(&mut self, id: u32, x: &[f32], score: AntScore) {
+        let spec = self.spec;
+        let (m, n) = (spec.ants as u32, spec.n());
+        let (s, a) = ((id / m) as usize, id % m);
+        let i = id as usize;
+        self.xs[i * n..(i + 1) * n].copy_from_slice(x);
+        self.scores[i] = score;
+        if hit(&score, spec.ls_done) {
+            self.first_hit[s] = self.first_hit[s].min(a);
+        }
     }
 }

@@ -299,11 +299,15 @@ impl Codec {
             if self.kind == EncodingKind::Paper {
                 put(sign);
             }
+            // The magnitude's decimal digits, most significant first (m ≤ 19).
+            let mut digits = [0u32; 20];
+            let mut rest = n;
+            for j in (0..m).rev() {
+                digits[j] = (rest % 10) as u32;
+                rest /= 10;
+            }
             let mut flip = 0u32;
-            let mut p10 = 10u64.pow(m as u32 - 1);
-            for _ in 0..m {
-                let b = ((n / p10) % 10) as u32;
-                p10 /= 10;
+            for &b in &digits[..m] {
                 let g = if self.kind == EncodingKind::Gray && flip == 1 {
                     9 - b
                 } else {

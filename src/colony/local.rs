@@ -11,7 +11,7 @@
 //! reject a step, stop once converged) is a per-lane select. The one-lane case is
 //! the scalar search, and every lane is bit-identical to it.
 
-use super::walk::{MAX_VARS, WalkSpec};
+use super::walk::{AntScore, MAX_VARS, WalkSpec};
 use crate::math::Iso32;
 use crate::robot::JointKind;
 
@@ -58,6 +58,16 @@ impl<const L: usize> IsoL<L> {
         IsoL { m }
     }
 
+    /// Sets lane `l` to `t`.
+    #[inline(always)]
+    fn set_lane(&mut self, l: usize, t: &Iso32) {
+        for i in 0..3 {
+            for j in 0..4 {
+                self.m[i][j][l] = t.m[i][j];
+            }
+        }
+    }
+
     #[inline(always)]
     fn lane(&self, l: usize) -> Iso32 {
         let mut m = [[0.0f32; 4]; 3];
@@ -97,26 +107,26 @@ fn sincos_l<const L: usize>(x: &[f32; L]) -> ([f32; L], [f32; L]) {
     (so, co)
 }
 
-/// [`super::walk::residual32`] per lane.
+/// [`super::walk::residual32`] per lane, each lane against its own target.
 #[inline(always)]
-fn residual_l<const L: usize>(t: &IsoL<L>, target: &Iso32) -> [[f32; L]; 6] {
+fn residual_l<const L: usize>(t: &IsoL<L>, target: &IsoL<L>) -> [[f32; L]; 6] {
     let (a, b) = (&t.m, &target.m);
     let mut e = [[0.0; L]; 6];
     for l in 0..L {
         let mut w = [0.0f32; 3];
         let mut tr = 0.0f32;
         for c in 0..3 {
-            w[0] += a[1][c][l] * b[2][c] - a[2][c][l] * b[1][c];
-            w[1] += a[2][c][l] * b[0][c] - a[0][c][l] * b[2][c];
-            w[2] += a[0][c][l] * b[1][c] - a[1][c][l] * b[0][c];
-            tr += a[0][c][l] * b[0][c] + a[1][c][l] * b[1][c] + a[2][c][l] * b[2][c];
+            w[0] += a[1][c][l] * b[2][c][l] - a[2][c][l] * b[1][c][l];
+            w[1] += a[2][c][l] * b[0][c][l] - a[0][c][l] * b[2][c][l];
+            w[2] += a[0][c][l] * b[1][c][l] - a[1][c][l] * b[0][c][l];
+            tr += a[0][c][l] * b[0][c][l] + a[1][c][l] * b[1][c][l] + a[2][c][l] * b[2][c][l];
         }
         let sin = 0.5 * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
         let angle = sin.atan2(0.5 * (tr - 1.0));
         let k = if sin > 1e-7 { 0.5 * angle / sin } else { 0.5 };
-        e[0][l] = b[0][3] - a[0][3][l];
-        e[1][l] = b[1][3] - a[1][3][l];
-        e[2][l] = b[2][3] - a[2][3][l];
+        e[0][l] = b[0][3][l] - a[0][3][l];
+        e[1][l] = b[1][3][l] - a[1][3][l];
+        e[2][l] = b[2][3][l] - a[2][3][l];
         e[3][l] = k * w[0];
         e[4][l] = k * w[1];
         e[5][l] = k * w[2];
@@ -130,7 +140,7 @@ fn residual_l<const L: usize>(t: &IsoL<L>, target: &Iso32) -> [[f32; L]; 6] {
 #[inline(always)]
 fn lm_system<const N: usize, const T: usize, const L: usize>(
     spec: &WalkSpec,
-    target: &Iso32,
+    target: &IsoL<L>,
     x: &[[f32; L]; N],
     a: &mut [[f32; L]; T],
     g: &mut [[f32; L]; N],
@@ -268,22 +278,33 @@ fn lm_solve<const N: usize, const T: usize, const L: usize>(
     y
 }
 
-/// The local search of `L` ants: `spec.local_steps` Levenberg–Marquardt steps in f32
-/// from each lane's `x` (clamped into the limits first); a trial point is projected
-/// onto the limits, and kept only when it lowers the squared error (then λ ÷ 5,
-/// else λ × 5); a lane stops once its squared error is below `spec.ls_done`.
-/// Leaves each lane's best point in `xs[l][..n]` and returns its tool pose.
-pub fn local_search<const L: usize>(
-    spec: &WalkSpec,
-    target: &Iso32,
-    xs: &mut [[f32; MAX_VARS]; L],
-) -> [Iso32; L] {
+/// Where a lane pool gets its ants and reports them: ants are handed out one at a
+/// time (`next`: an id, the start point and the target), and every ant's final point
+/// and score come back through `done`, in the order the ants finish.
+pub trait Ants {
+    /// The next ant to search from, or `None` when there is none left.
+    fn next(&mut self) -> Option<(u32, [f32; MAX_VARS], Iso32)>;
+    /// Ant `id` finished at `x` (the free joints) with score `score`.
+    fn done(&mut self, id: u32, x: &[f32], score: AntScore);
+}
+
+/// The local search of ants on `L` lanes: every lane runs one ant's search at a
+/// time and takes the next ant from `ants` as soon as its own is finished, so the
+/// lanes stay busy whatever the ants' step counts. An ant's search: its start point
+/// clamped into the limits, then up to `spec.local_steps` Levenberg–Marquardt steps
+/// in f32; a trial point is projected onto the limits and kept only when it lowers
+/// the squared error (then λ ÷ 5, else λ × 5). It ends once the squared error is
+/// below `spec.ls_done` (a hit), after `local_steps` steps, or when it stalls: after
+/// s ≥ 2 steps its squared error is above `spec.ls_stall` times that of two steps
+/// before while still above 10⁶·`ls_done` (a basin the search does not leave).
+/// Every lane computes exactly what a one-lane pool computes for the same ant.
+pub fn search_pool<const L: usize>(spec: &WalkSpec, ants: &mut impl Ants) {
     // Monomorphised per joint count N (with T = N(N+1)/2 entries of the packed
     // matrices), so that the loops unroll and the arrays have their exact sizes.
     macro_rules! by_n {
         ($($n:literal $t:literal),*) => {
             match spec.n() {
-                $($n => search::<$n, $t, L>(spec, target, xs),)*
+                $($n => pool::<$n, $t, L, _>(spec, ants),)*
                 n => panic!("local search over {n} joints (at most {MAX_VARS})"),
             }
         };
@@ -292,92 +313,181 @@ pub fn local_search<const L: usize>(
         15 120, 16 136)
 }
 
-#[inline(never)]
-fn search<const N: usize, const T: usize, const L: usize>(
+/// The local search of the `L` ants of `xs` against one target (a pool of exactly
+/// these ants): leaves each ant's final point in `xs[l][..n]` and returns its score.
+pub fn local_search<const L: usize>(
     spec: &WalkSpec,
     target: &Iso32,
     xs: &mut [[f32; MAX_VARS]; L],
-) -> [Iso32; L] {
-    let vars = &spec.vars[..N];
-    let mut x = [[0.0f32; L]; N];
-    for k in 0..N {
-        for l in 0..L {
-            x[k][l] = xs[l][k].max(vars[k].lim_lo).min(vars[k].lim_hi);
+) -> [AntScore; L] {
+    struct Fixed<'a, const L: usize> {
+        xs: &'a mut [[f32; MAX_VARS]; L],
+        target: Iso32,
+        next: usize,
+        out: [AntScore; L],
+    }
+    impl<const L: usize> Ants for Fixed<'_, L> {
+        fn next(&mut self) -> Option<(u32, [f32; MAX_VARS], Iso32)> {
+            let a = self.next;
+            (a < L).then(|| {
+                self.next += 1;
+                (a as u32, self.xs[a], self.target)
+            })
+        }
+        fn done(&mut self, id: u32, x: &[f32], score: AntScore) {
+            self.xs[id as usize][..x.len()].copy_from_slice(x);
+            self.out[id as usize] = score;
         }
     }
+    let mut f = Fixed {
+        xs,
+        target: *target,
+        next: 0,
+        out: [AntScore::default(); L],
+    };
+    search_pool::<L>(spec, &mut f);
+    f.out
+}
+
+#[inline(never)]
+fn pool<const N: usize, const T: usize, const L: usize, A: Ants>(spec: &WalkSpec, ants: &mut A) {
+    let vars = &spec.vars[..N];
+    let n = N as u32;
+    let floor = 1e6f32 * spec.ls_done;
+    // Per lane: the current point, its system and tool pose, the trial's.
+    let mut x = [[0.0f32; L]; N];
     let mut a = [[0.0f32; L]; T];
     let mut g = [[0.0f32; L]; N];
-    let (mut cost, mut tool) = lm_system(spec, target, &x, &mut a, &mut g);
-    let mut lambda = [spec.lambda; L];
+    let mut cost = [0.0f32; L];
+    let mut tool = IsoL::<L> {
+        m: [[[0.0; L]; 4]; 3],
+    };
+    let mut target = tool;
     let mut at = [[0.0f32; L]; T];
     let mut gt = [[0.0f32; L]; N];
     let mut xt = [[0.0f32; L]; N];
-    for _ in 0..spec.local_steps {
-        let mut active = [false; L];
-        for l in 0..L {
-            active[l] = cost[l] >= spec.ls_done;
-        }
-        if !active.contains(&true) {
-            break;
-        }
-        let mut step = lm_solve(&a, &g, &lambda);
-        // Joints at a limit that the step pushes outward are held, and the rest is
-        // solved again (one pass of an active set).
-        let mut blocked = [[false; L]; N];
-        let mut any = [false; L];
-        for k in 0..N {
-            for l in 0..L {
-                let d = step[k][l];
-                blocked[k][l] = (x[k][l] <= vars[k].lim_lo && d < 0.0)
-                    || (x[k][l] >= vars[k].lim_hi && d > 0.0);
-                any[l] |= blocked[k][l];
+    let mut lambda = [spec.lambda; L];
+    // The lane's ant, whether its point is fresh (xt holds its start, not yet
+    // evaluated), its steps, and its squared error one and two steps before.
+    let mut id = [0u32; L];
+    let mut live = [false; L];
+    let mut fresh = [false; L];
+    let mut steps = [0u32; L];
+    let mut h1 = [f32::MAX; L];
+    let mut h2 = [f32::MAX; L];
+    let load = |ants: &mut A,
+                l: usize,
+                xt: &mut [[f32; L]; N],
+                target: &mut IsoL<L>,
+                id: &mut [u32; L],
+                live: &mut [bool; L],
+                fresh: &mut [bool; L]| {
+        match ants.next() {
+            Some((i, x0, t)) => {
+                for k in 0..N {
+                    xt[k][l] = x0[k].max(vars[k].lim_lo).min(vars[k].lim_hi);
+                }
+                target.set_lane(l, &t);
+                id[l] = i;
+                live[l] = true;
+                fresh[l] = true;
             }
+            None => live[l] = false,
         }
-        if any.contains(&true) {
-            let (mut ah, mut gh) = (a, g);
+    };
+    for l in 0..L {
+        load(
+            ants,
+            l,
+            &mut xt,
+            &mut target,
+            &mut id,
+            &mut live,
+            &mut fresh,
+        );
+    }
+    let mut out = [0.0f32; MAX_VARS];
+    while live.contains(&true) {
+        // A step for every lane whose point has been evaluated.
+        let stepping: [bool; L] = std::array::from_fn(|l| live[l] && !fresh[l]);
+        if stepping.contains(&true) {
+            let mut step = lm_solve(&a, &g, &lambda);
+            // Joints at a limit that the step pushes outward are held, and the rest
+            // is solved again (one pass of an active set).
+            let mut blocked = [[false; L]; N];
+            let mut any = [false; L];
             for k in 0..N {
                 for l in 0..L {
-                    if blocked[k][l] {
-                        for j in 0..N {
-                            ah[if j <= k { tri(k, j) } else { tri(j, k) }][l] = 0.0;
+                    let d = step[k][l];
+                    blocked[k][l] = (x[k][l] <= vars[k].lim_lo && d < 0.0)
+                        || (x[k][l] >= vars[k].lim_hi && d > 0.0);
+                    any[l] |= blocked[k][l] && stepping[l];
+                }
+            }
+            if any.contains(&true) {
+                let (mut ah, mut gh) = (a, g);
+                for k in 0..N {
+                    for l in 0..L {
+                        if blocked[k][l] {
+                            for j in 0..N {
+                                ah[if j <= k { tri(k, j) } else { tri(j, k) }][l] = 0.0;
+                            }
+                            ah[tri(k, k)][l] = 1.0;
+                            gh[k][l] = 0.0;
                         }
-                        ah[tri(k, k)][l] = 1.0;
-                        gh[k][l] = 0.0;
+                    }
+                }
+                let held = lm_solve(&ah, &gh, &lambda);
+                for k in 0..N {
+                    for l in 0..L {
+                        if any[l] {
+                            step[k][l] = held[k][l];
+                        }
                     }
                 }
             }
-            let held = lm_solve(&ah, &gh, &lambda);
+            // A trust region: the whole step is shortened so that no joint moves more
+            // than its `max_step` (0.7 rad, or a fifth of a prismatic joint's range).
+            let mut over = [1.0f32; L];
             for k in 0..N {
                 for l in 0..L {
-                    if any[l] {
-                        step[k][l] = held[k][l];
+                    over[l] = over[l].max(step[k][l].abs() / vars[k].max_step);
+                }
+            }
+            for k in 0..N {
+                for l in 0..L {
+                    if stepping[l] {
+                        let shrink = 1.0 / over[l];
+                        // max then min, as WGSL's clamp (no panic on a NaN bound).
+                        xt[k][l] = (x[k][l] + step[k][l] * shrink)
+                            .max(vars[k].lim_lo)
+                            .min(vars[k].lim_hi);
                     }
                 }
             }
         }
-        // A trust region: the whole step is shortened so that no joint moves more
-        // than its `max_step` (0.7 rad, or a fifth of a prismatic joint's range).
-        let mut over = [1.0f32; L];
-        for k in 0..N {
-            for l in 0..L {
-                over[l] = over[l].max(step[k][l].abs() / vars[k].max_step);
-            }
-        }
-        for k in 0..N {
-            for l in 0..L {
-                let shrink = 1.0 / over[l];
-                // max then min, as WGSL's clamp (no panic on a NaN bound).
-                xt[k][l] = (x[k][l] + step[k][l] * shrink)
-                    .max(vars[k].lim_lo)
-                    .min(vars[k].lim_hi);
-            }
-        }
-        let (ct, tt) = lm_system(spec, target, &xt, &mut at, &mut gt);
+        let (ct, tt) = lm_system(spec, &target, &xt, &mut at, &mut gt);
         for l in 0..L {
-            if !active[l] {
+            if !live[l] {
                 continue;
             }
-            if ct[l] < cost[l] {
+            // A fresh point is taken as it is; a trial only when it is better.
+            let accept = fresh[l] || ct[l] < cost[l];
+            if fresh[l] {
+                lambda[l] = spec.lambda;
+                steps[l] = 0;
+                h1[l] = f32::MAX;
+                h2[l] = f32::MAX;
+                fresh[l] = false;
+            } else {
+                steps[l] += 1;
+                lambda[l] = if accept {
+                    (lambda[l] * 0.2).max(1e-7)
+                } else {
+                    (lambda[l] * 5.0).min(1e7)
+                };
+            }
+            if accept {
                 cost[l] = ct[l];
                 for k in 0..N {
                     x[k][l] = xt[k][l];
@@ -391,16 +501,28 @@ fn search<const N: usize, const T: usize, const L: usize>(
                         tool.m[i][j][l] = tt.m[i][j][l];
                     }
                 }
-                lambda[l] = (lambda[l] * 0.2).max(1e-7);
-            } else {
-                lambda[l] = (lambda[l] * 5.0).min(1e7);
+            }
+            let c = cost[l];
+            let stalled =
+                spec.ls_stall > 0.0 && steps[l] >= 2 && c > spec.ls_stall * h2[l] && c > floor;
+            h2[l] = h1[l];
+            h1[l] = c;
+            if c < spec.ls_done || steps[l] >= spec.local_steps || stalled {
+                for k in 0..N {
+                    out[k] = x[k][l];
+                }
+                let score = super::walk::score(&tool.lane(l), &target.lane(l), n);
+                ants.done(id[l], &out[..N], score);
+                load(
+                    ants,
+                    l,
+                    &mut xt,
+                    &mut target,
+                    &mut id,
+                    &mut live,
+                    &mut fresh,
+                );
             }
         }
     }
-    for k in 0..N {
-        for l in 0..L {
-            xs[l][k] = x[k][l];
-        }
-    }
-    std::array::from_fn(|l| tool.lane(l))
 }

@@ -101,6 +101,10 @@ pub struct ColonyParams {
     /// The local search of an ant stops once its squared 6-vector error (robot
     /// units², rad²) is below this.
     pub ls_done: f64,
+    /// The local search of an ant stops as stalled when, after two or more steps, its
+    /// squared error is above `ls_stall` times that of two steps before (while above
+    /// 10⁶·`ls_done`): a basin it does not leave. 0 = never.
+    pub ls_stall: f64,
     /// With local search: deposit pheromone on the refined point's digits (Lamarckian)
     /// rather than on the walked path.
     pub lamarck: bool,
@@ -140,6 +144,7 @@ impl ColonyParams {
             local_steps: 0,
             lambda: 1e-3,
             ls_done: 1e-14,
+            ls_stall: 0.0,
             lamarck: true,
             lazy: false,
             learn: true,
@@ -248,6 +253,9 @@ impl ColonyParams {
         }
         if !(self.lambda.is_finite() && self.lambda > 0.0 && self.lambda < 1e6) {
             return Err(Error::param("lambda", self.lambda, "must be in (0, 1e6)"));
+        }
+        if !(self.ls_stall.is_finite() && (0.0..1.0).contains(&self.ls_stall)) {
+            return Err(Error::param("ls-stall", self.ls_stall, "must be in [0, 1)"));
         }
         if !(self.taper.is_finite() && self.taper > 0.0 && self.taper <= 1.0) {
             return Err(Error::param("taper", self.taper, "must be in (0, 1]"));

@@ -205,6 +205,7 @@ impl Colony {
             local_steps: params.local_steps as u32,
             lambda: params.lambda as f32,
             ls_done: params.ls_done as f32,
+            ls_stall: params.ls_stall as f32,
             lazy: params.lazy,
         };
         let fuzzy = FuzzyQ::new(params.fuzzy, params.max_iter, n as f64 + 1.0)?;
@@ -426,9 +427,22 @@ impl Colony {
         backend.prepare(self.spec.clone())
     }
 
-    /// One iteration of every active problem. For synchronous walks the backend must
-    /// have been prepared for this batch.
+    /// One iteration of every active problem: [`Colony::walk_rank`], then
+    /// [`Colony::learn`] for every problem walked. For synchronous walks the backend
+    /// must have been prepared for this batch.
     pub fn step(&mut self, backend: &mut dyn Backend) -> Result<()> {
+        if self.done() {
+            return Ok(());
+        }
+        self.walk_rank(backend)?;
+        self.learn(false);
+        Ok(())
+    }
+
+    /// The first half of an iteration: every active problem's ants walk (and search
+    /// locally), are ranked best first, the best-so-far is kept and the stopping
+    /// rules are applied; the pheromone is left as it was, for [`Colony::learn`].
+    pub fn walk_rank(&mut self, backend: &mut dyn Backend) -> Result<()> {
         if self.done() {
             return Ok(());
         }
@@ -436,7 +450,6 @@ impl Colony {
         let it = self.iteration;
         let m = self.spec.ants;
         let words = self.spec.words();
-        let e = self.spec.table_len();
         match self.params.walk {
             Walk::Synchronous => {
                 let t = backend.walk(&self.pheromone, &self.active, it as u32, &mut self.out)?;
@@ -449,51 +462,36 @@ impl Colony {
             }
         }
         let t0 = Instant::now();
-        let learn = self.params.learn;
-        let local = learn && self.params.local_update && self.params.walk == Walk::Synchronous;
-        let lamarck = learn && self.params.lamarck && self.params.local_steps > 0;
+        let lamarck = self.lamarck();
         let n = self.spec.n();
-        let (rule, fuzzy, params, stop) = (&self.rule, &self.fuzzy, &self.params, self.stop);
+        let (params, stop) = (&self.params, self.stop);
         let codec = &self.codec;
         let out = &self.out;
         let max_iter = params.max_iter;
         let slots = self.active.len();
         self.ranked.resize(slots * m, 0);
         self.valid.resize(slots, 0);
-        self.learned.resize(slots * m * words, 0);
-        // Pair each active slot with its problem's table and state.
+        // Pair each active slot with its problem's state.
         let spec = &*self.spec;
-        #[allow(clippy::type_complexity)]
-        let mut work: Vec<(
-            usize,
-            &mut [f32],
-            &mut ProblemState,
-            &mut [u64],
-            &mut [u32],
-            &mut u32,
-        )> = Vec::with_capacity(slots);
+        let mut work: Vec<(usize, &mut ProblemState, &mut [u64], &mut u32)> =
+            Vec::with_capacity(slots);
         {
-            let mut tables = self
-                .pheromone
-                .chunks_mut(e)
-                .zip(self.states.iter_mut())
-                .enumerate();
+            let mut states = self.states.iter_mut().enumerate();
             let mut ranked = self.ranked.chunks_mut(m);
-            let mut learned = self.learned.chunks_mut(m * words);
             let mut valid = self.valid.iter_mut();
             for (slot, &p) in self.active.iter().enumerate() {
-                let (_, (table, state)) = tables
+                let (_, state) = states
                     .by_ref()
                     .find(|(i, _)| *i == p as usize)
                     .expect("active problems are sorted");
                 let r = ranked.next().expect("one rank row per slot");
-                let l = learned.next().expect("one path row per slot");
                 let v = valid.next().expect("one count per slot");
-                work.push((slot, table, state, r, l, v));
+                work.push((slot, state, r, v));
             }
         }
-        work.par_iter_mut().with_min_len(16).for_each(
-            |(slot, table, state, ranked, learned, valid)| {
+        work.par_iter_mut()
+            .with_min_len(16)
+            .for_each(|(slot, state, ranked, valid)| {
                 let walked = &out.paths[*slot * m * words..(*slot + 1) * m * words];
                 let sc = &out.score[*slot * m..(*slot + 1) * m];
                 let xs = &out.x[*slot * m * n..(*slot + 1) * m * n];
@@ -501,24 +499,6 @@ impl Colony {
                 let m = spec.valid_ants(sc);
                 **valid = m as u32;
                 let ranked = &mut ranked[..m];
-                // The paths the pheromone learns from: the refined points' digits
-                // (Lamarckian), or the paths as walked.
-                let paths: &[u32] = if lamarck {
-                    for a in 0..m {
-                        codec.encode_packed32(
-                            &xs[a * n..(a + 1) * n],
-                            &mut learned[a * words..(a + 1) * words],
-                        );
-                    }
-                    learned
-                } else {
-                    walked
-                };
-                if local {
-                    for a in 0..m {
-                        rule.local_update(table, &paths[a * words..(a + 1) * words]);
-                    }
-                }
                 // Ants best first by (Σ C_i, then error), lowest index on ties (see
                 // `better`), sorted as one integer key each: (MAX_VARS − Σ C_i, the
                 // error's bits, which order as the error for non-negative f32, ant).
@@ -533,7 +513,6 @@ impl Colony {
                     *r &= ANT_MASK;
                 }
                 let g = ranked[0] as usize;
-                let group = &paths[g * words..(g + 1) * words];
                 state.iterations = it;
                 if state.best_f == f32::NEG_INFINITY
                     || better(sc[g].f, sc[g].err, state.best_f, state.best_err)
@@ -541,22 +520,16 @@ impl Colony {
                     state.best_f = sc[g].f;
                     state.best_err = sc[g].err;
                     state.best_iter = it;
-                    state.best_path.copy_from_slice(group);
+                    // The path the bookkeeping uses: the refined point's digits
+                    // (Lamarckian), or the path as walked.
+                    if lamarck {
+                        codec.encode_packed32(&xs[g * n..(g + 1) * n], &mut state.best_path);
+                    } else {
+                        state
+                            .best_path
+                            .copy_from_slice(&walked[g * words..(g + 1) * words]);
+                    }
                     state.best_x.copy_from_slice(&xs[g * n..(g + 1) * n]);
-                }
-                if learn {
-                    let q = fuzzy.q(it as f64, sc[g].f as f64) as f32;
-                    // Rank-based extra deposits (AS_rank): the r-th best other ant of the
-                    // group gets Q·(k − r)/(k + 1), r = 1..k−1, before the best's own update.
-                    for (r, &a) in ranked.iter().enumerate().skip(1).take(params.rank - 1) {
-                        let w = (params.rank - r) as f32 / (params.rank + 1) as f32;
-                        let a = a as usize;
-                        rule.deposit(table, &paths[a * words..(a + 1) * words], q * w);
-                    }
-                    match params.reinforce {
-                        Reinforce::GroupBest => rule.global_update(table, group, q),
-                        Reinforce::BestSoFar => rule.global_update(table, &state.best_path, q),
-                    }
                 }
                 state.status = if stop.err_tol.is_some_and(|tol| state.best_err <= tol) {
                     Some(Termination::Converged)
@@ -567,14 +540,106 @@ impl Colony {
                 } else {
                     None
                 };
-            },
-        );
+            });
         drop(work);
         self.last_active.clone_from(&self.active);
         let states = &self.states;
         self.active.retain(|&p| states[p as usize].status.is_none());
         self.time.host += t0.elapsed();
         Ok(())
+    }
+
+    /// Whether the pheromone learns from the refined points' digits.
+    fn lamarck(&self) -> bool {
+        self.params.learn && self.params.lamarck && self.params.local_steps > 0
+    }
+
+    /// The second half of an iteration: the pheromone of every problem of the last
+    /// walk learns from its ranked ants (local updates, rank-based deposits, the
+    /// fuzzy-Q global update). With `unfinished_only`, problems that have stopped (by
+    /// the colony's rules or by [`Colony::finish_many`]) are left out: their
+    /// pheromone is never read again.
+    pub fn learn(&mut self, unfinished_only: bool) {
+        if !self.params.learn {
+            return;
+        }
+        let t0 = Instant::now();
+        let it = self.iteration;
+        let m = self.spec.ants;
+        let words = self.spec.words();
+        let e = self.spec.table_len();
+        let local = self.params.local_update && self.params.walk == Walk::Synchronous;
+        let lamarck = self.lamarck();
+        let n = self.spec.n();
+        let (rule, fuzzy, params) = (&self.rule, &self.fuzzy, &self.params);
+        let codec = &self.codec;
+        let out = &self.out;
+        let slots = self.last_active.len();
+        self.learned.resize(slots * m * words, 0);
+        #[allow(clippy::type_complexity)]
+        let mut work: Vec<(usize, &mut [f32], &ProblemState, &mut [u32])> =
+            Vec::with_capacity(slots);
+        {
+            let mut tables = self
+                .pheromone
+                .chunks_mut(e)
+                .zip(self.states.iter())
+                .enumerate();
+            let mut learned = self.learned.chunks_mut(m * words);
+            for (slot, &p) in self.last_active.iter().enumerate() {
+                let (_, (table, state)) = tables
+                    .by_ref()
+                    .find(|(i, _)| *i == p as usize)
+                    .expect("active problems are sorted");
+                let l = learned.next().expect("one path row per slot");
+                if !(unfinished_only && state.status.is_some()) {
+                    work.push((slot, table, state, l));
+                }
+            }
+        }
+        let (ranked, valid) = (&self.ranked, &self.valid);
+        work.par_iter_mut()
+            .with_min_len(16)
+            .for_each(|(slot, table, state, learned)| {
+                let walked = &out.paths[*slot * m * words..(*slot + 1) * m * words];
+                let sc = &out.score[*slot * m..(*slot + 1) * m];
+                let xs = &out.x[*slot * m * n..(*slot + 1) * m * n];
+                let v = valid[*slot] as usize;
+                let ranked = &ranked[*slot * m..*slot * m + v];
+                // The paths the pheromone learns from: the refined points' digits
+                // (Lamarckian), or the paths as walked.
+                let paths: &[u32] = if lamarck {
+                    for a in 0..v {
+                        codec.encode_packed32(
+                            &xs[a * n..(a + 1) * n],
+                            &mut learned[a * words..(a + 1) * words],
+                        );
+                    }
+                    learned
+                } else {
+                    walked
+                };
+                if local {
+                    for a in 0..v {
+                        rule.local_update(table, &paths[a * words..(a + 1) * words]);
+                    }
+                }
+                let g = ranked[0] as usize;
+                let group = &paths[g * words..(g + 1) * words];
+                let q = fuzzy.q(it as f64, sc[g].f as f64) as f32;
+                // Rank-based extra deposits (AS_rank): the r-th best other ant of the
+                // group gets Q·(k − r)/(k + 1), r = 1..k−1, before the best's own update.
+                for (r, &a) in ranked.iter().enumerate().skip(1).take(params.rank - 1) {
+                    let w = (params.rank - r) as f32 / (params.rank + 1) as f32;
+                    let a = a as usize;
+                    rule.deposit(table, &paths[a * words..(a + 1) * words], q * w);
+                }
+                match params.reinforce {
+                    Reinforce::GroupBest => rule.global_update(table, group, q),
+                    Reinforce::BestSoFar => rule.global_update(table, &state.best_path, q),
+                }
+            });
+        self.time.host += t0.elapsed();
     }
 
     /// Sequential walks (§2.3 read literally): ant k walks on the pheromone left by

@@ -50,6 +50,9 @@ pub struct WalkSpec {
     pub lambda: f32,
     /// The local search stops once the squared error is below this.
     pub ls_done: f32,
+    /// The local search stops when, after two or more steps, the squared error is
+    /// above this times that of two steps before (and above 10⁶·`ls_done`); 0 = never.
+    pub ls_stall: f32,
     /// Lazy ants: a problem's step needs its ants only up to the first whose local
     /// search converged ([`hit`]); a backend may skip the ants after it.
     pub lazy: bool,
@@ -251,19 +254,55 @@ pub fn walk_ants<const L: usize>(
     }
 }
 
-#[inline(always)]
-fn lanes<const L: usize, const ENC: u8, const POS: bool>(
+/// Walks one ant over `table` and decodes its point into `x[..n]` without any local
+/// search or evaluation (what a lane pool takes as a start); writes its packed path.
+/// Returns how many of its joints are inside their limits.
+#[inline]
+pub fn walk_point(
     spec: &WalkSpec,
     table: &[f32],
-    target: &Iso32,
+    key: u32,
+    path: &mut [u32],
+    x: &mut [f32; MAX_VARS],
+) -> u32 {
+    let mut xs = [[0.0f32; MAX_VARS]; 1];
+    let inl = match (spec.encoding, spec.pheromone) {
+        (EncodingKind::Gray, PheromoneModel::Positional) => {
+            walk_digits::<1, 2, true>(spec, table, [key], path, &mut xs)
+        }
+        (EncodingKind::Gray, PheromoneModel::Edges) => {
+            walk_digits::<1, 2, false>(spec, table, [key], path, &mut xs)
+        }
+        (EncodingKind::Range, PheromoneModel::Positional) => {
+            walk_digits::<1, 1, true>(spec, table, [key], path, &mut xs)
+        }
+        (EncodingKind::Range, PheromoneModel::Edges) => {
+            walk_digits::<1, 1, false>(spec, table, [key], path, &mut xs)
+        }
+        (EncodingKind::Paper, PheromoneModel::Positional) => {
+            walk_digits::<1, 0, true>(spec, table, [key], path, &mut xs)
+        }
+        (EncodingKind::Paper, PheromoneModel::Edges) => {
+            walk_digits::<1, 0, false>(spec, table, [key], path, &mut xs)
+        }
+    };
+    *x = xs[0];
+    inl[0]
+}
+
+/// The walk of `L` ants side by side: a digit per column from the pheromone, the
+/// packed paths into `paths`, the decoded points (relative variables resolved) into
+/// `x`; returns how many joints of each are inside their limits.
+#[inline(always)]
+fn walk_digits<const L: usize, const ENC: u8, const POS: bool>(
+    spec: &WalkSpec,
+    table: &[f32],
     keys: [u32; L],
     paths: &mut [u32],
-    xs: &mut [f32],
-    out: &mut [AntScore],
-) {
+    x: &mut [[f32; MAX_VARS]; L],
+) -> [u32; L] {
     let (n, d, words) = (spec.n(), spec.d, spec.words());
     let mut prev = [0u32; L];
-    let mut x = [[0.0f32; MAX_VARS]; L];
     let mut word = [0u32; L];
     let mut col = 0usize;
     for k in 0..n {
@@ -317,10 +356,26 @@ fn lanes<const L: usize, const ENC: u8, const POS: bool>(
             in_limits[l] += (x[l][k] >= v.lim_lo && x[l][k] <= v.lim_hi) as u32;
         }
     }
+    in_limits
+}
+
+#[inline(always)]
+fn lanes<const L: usize, const ENC: u8, const POS: bool>(
+    spec: &WalkSpec,
+    table: &[f32],
+    target: &Iso32,
+    keys: [u32; L],
+    paths: &mut [u32],
+    xs: &mut [f32],
+    out: &mut [AntScore],
+) {
+    let n = spec.n();
+    let mut x = [[0.0f32; MAX_VARS]; L];
+    let in_limits = walk_digits::<L, ENC, POS>(spec, table, keys, paths, &mut x);
     if spec.local_steps > 0 {
-        let tools = super::local::local_search::<L>(spec, target, &mut x);
+        let scores = super::local::local_search::<L>(spec, target, &mut x);
         for l in 0..L {
-            out[l] = score(&tools[l], target, n as u32);
+            out[l] = scores[l];
             xs[l * n..(l + 1) * n].copy_from_slice(&x[l][..n]);
         }
         return;

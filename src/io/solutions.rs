@@ -246,31 +246,48 @@ impl SolutionWriter {
         let (joints, multi) = (self.joints, self.multi);
         match &mut self.sink {
             Sink::Csv(w) => {
+                // One record and one number buffer for the whole batch: no allocation
+                // per field.
+                use std::fmt::Write as _;
+                let mut rec = csv::ByteRecord::new();
+                let mut buf = String::with_capacity(32);
                 for r in rows {
-                    let mut rec: Vec<String> = vec![r.id.clone()];
+                    rec.clear();
+                    rec.push_field(r.id.as_bytes());
+                    let mut field = |rec: &mut csv::ByteRecord, f: &dyn Fn(&mut String)| {
+                        buf.clear();
+                        f(&mut buf);
+                        rec.push_field(buf.as_bytes());
+                    };
                     if multi {
-                        rec.push(r.solution.to_string());
+                        field(&mut rec, &|b| {
+                            write!(b, "{}", r.solution).expect("to a String")
+                        });
                     }
                     let num = |v: f64| {
-                        if v.is_finite() {
-                            format!("{v:e}")
-                        } else {
-                            String::new()
+                        move |b: &mut String| {
+                            if v.is_finite() {
+                                write!(b, "{v:e}").expect("to a String");
+                            }
                         }
                     };
-                    rec.extend([
-                        r.converged.to_string(),
-                        num(r.pos_err),
-                        num(r.rot_err),
-                        r.iterations.to_string(),
-                        r.status.clone(),
-                    ]);
+                    rec.push_field(if r.converged { b"true" } else { b"false" });
+                    field(&mut rec, &num(r.pos_err));
+                    field(&mut rec, &num(r.rot_err));
+                    field(&mut rec, &|b| {
+                        write!(b, "{}", r.iterations).expect("to a String")
+                    });
+                    rec.push_field(r.status.as_bytes());
                     if r.q.is_empty() {
-                        rec.extend((0..joints).map(|_| String::new()));
+                        for _ in 0..joints {
+                            rec.push_field(b"");
+                        }
                     } else {
-                        rec.extend(r.q.iter().map(|v| format!("{v}")));
+                        for &v in &r.q {
+                            field(&mut rec, &|b| write!(b, "{v}").expect("to a String"));
+                        }
                     }
-                    w.write_record(&rec).map_err(|e| io(e.into()))?;
+                    w.write_byte_record(&rec).map_err(|e| io(e.into()))?;
                 }
                 w.flush().map_err(io)?;
             }

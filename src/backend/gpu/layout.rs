@@ -34,8 +34,8 @@ pub struct Params {
     pub lambda: f32,
     /// The local search stops below this squared error.
     pub ls_done: f32,
-    /// Padding to 16 bytes.
-    pub _pad: u32,
+    /// The local search stops as stalled above this ratio (0 = never).
+    pub ls_stall: f32,
 }
 
 #[cfg(test)]

@@ -312,7 +312,7 @@ impl Backend for GpuBackend {
                 local_steps: spec.local_steps,
                 lambda: spec.lambda,
                 ls_done: spec.ls_done,
-                _pad: 0,
+                ls_stall: spec.ls_stall,
             };
             self.queue
                 .write_buffer(&b.params, 0, bytemuck::bytes_of(&p));
