@@ -76,7 +76,8 @@ pub struct SolveOptions {
 
 impl SolveOptions {
     /// Defaults: the memetic colony (8 ants a pose, Gray range encoding with 4 digits,
-    /// positional pheromone, up to 16 f32 LM steps an ant, Lamarckian deposits by the 2
+    /// positional pheromone, up to 16 f32 LM steps an ant (an ant whose squared error
+    /// fell by less than 10 % over two steps stops), Lamarckian deposits by the 2
     /// best with α = 0.1, at most 64 iterations), the 2 best distinct candidates of
     /// every iteration polished by up to 3 f64 LM iterations; 1e-5 and 1e-4 rad.
     pub fn new() -> Self {
@@ -88,7 +89,7 @@ impl SolveOptions {
             alpha: 0.1,
             max_iter: 64,
             local_steps: 16,
-            ls_stall: 0.8,
+            ls_stall: 0.9,
             ..ColonyParams::tuned()
         };
         SolveOptions {

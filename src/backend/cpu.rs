@@ -78,6 +78,8 @@ impl Backend for CpuBackend {
                         scores,
                         next: [0; SLOTS],
                         first_hit: [u32::MAX; SLOTS],
+                        open: std::array::from_fn(|s| s as u8),
+                        open_len: ps.len(),
                         cursor: 0,
                     };
                     search_pool::<LANES>(spec, &mut ants);
@@ -135,7 +137,7 @@ const LANES: usize = 4;
 const SLOTS: usize = 64;
 
 /// The ants of up to SLOTS problems for a lane pool: handed out round-robin over the
-/// problems, ant 0 of each first, then ant 1, …; with lazy ants none of a problem
+/// problems (ant 0 of each first, then ant 1, …); with lazy ants none of a problem
 /// after its first hit.
 struct SlotAnts<'a> {
     spec: &'a Spec,
@@ -149,6 +151,9 @@ struct SlotAnts<'a> {
     next: [u32; SLOTS],
     /// The lowest ant of each problem that hit (`u32::MAX`: none yet).
     first_hit: [u32; SLOTS],
+    /// The problems still handing out ants, and the next of them to ask.
+    open: [u8; SLOTS],
+    open_len: usize,
     cursor: usize,
 }
 
@@ -156,14 +161,19 @@ impl Ants for SlotAnts<'_> {
     fn next(&mut self) -> Option<(u32, [f32; MAX_VARS], Iso32)> {
         let spec = self.spec;
         let (m, words, e) = (spec.ants as u32, spec.words(), spec.table_len());
-        let len = self.ps.len();
-        for _ in 0..len {
-            let s = self.cursor;
-            self.cursor = (self.cursor + 1) % len;
+        while self.open_len > 0 {
+            if self.cursor >= self.open_len {
+                self.cursor = 0;
+            }
+            let s = self.open[self.cursor] as usize;
             let a = self.next[s];
             if a >= m || (spec.lazy && self.first_hit[s] != u32::MAX) {
+                // Done with this problem: out of the round.
+                self.open_len -= 1;
+                self.open[self.cursor] = self.open[self.open_len];
                 continue;
             }
+            self.cursor += 1;
             self.next[s] += 1;
             let p = self.ps[s] as usize;
             let id = s as u32 * m + a;

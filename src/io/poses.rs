@@ -382,7 +382,7 @@ impl PoseReader {
 fn open_csv(src: Source, file: &str) -> Result<Inner> {
     let mut rdr = csv::ReaderBuilder::new()
         .flexible(true)
-        .trim(csv::Trim::All)
+        .trim(csv::Trim::Headers)
         .from_reader(line_cap(src));
     let header = rdr
         .headers()
@@ -448,15 +448,18 @@ fn csv_record(
     header_len: usize,
     row: u64,
 ) -> PoseRecord {
+    // Fields are trimmed here rather than by the reader (which would rebuild every
+    // record).
+    let field = |c: usize| rec.get(c).map(str::trim);
     let id = id_col
-        .and_then(|c| rec.get(c))
+        .and_then(field)
         .filter(|s| !s.is_empty())
         .map(str::to_string)
         .unwrap_or_else(|| (row - 1).to_string());
-    let mut vals = Vec::with_capacity(cols.len());
+    let mut vals = [0.0f64; 12];
     let mut bad = None;
     for (k, &c) in cols.iter().enumerate() {
-        match rec.get(c) {
+        match field(c) {
             None => {
                 bad = Some(format!(
                     "row {row}: has {} fields, the header has {header_len}; column `{}` is missing",
@@ -466,7 +469,7 @@ fn csv_record(
                 break;
             }
             Some(s) => match s.parse::<f64>() {
-                Ok(v) => vals.push(v),
+                Ok(v) => vals[k] = v,
                 Err(_) => {
                     bad = Some(format!(
                         "row {row}, column `{}`: `{}` is not a number",
@@ -480,7 +483,7 @@ fn csv_record(
     }
     let pose = match bad {
         Some(m) => Err(m),
-        None => values_to_pose(&vals).map_err(|m| format!("row {row}: {m}")),
+        None => values_to_pose(&vals[..cols.len()]).map_err(|m| format!("row {row}: {m}")),
     };
     PoseRecord { id, pose }
 }

@@ -246,37 +246,26 @@ impl SolutionWriter {
         let (joints, multi) = (self.joints, self.multi);
         match &mut self.sink {
             Sink::Csv(w) => {
-                // One record and one number buffer for the whole batch: no allocation
-                // per field.
-                use std::fmt::Write as _;
+                // One record and one number formatter for the whole batch: no
+                // allocation per field; floats in their shortest round-trip form.
                 let mut rec = csv::ByteRecord::new();
-                let mut buf = String::with_capacity(32);
+                let mut fmt = ryu::Buffer::new();
+                let mut int = itoa::Buffer::new();
                 for r in rows {
                     rec.clear();
                     rec.push_field(r.id.as_bytes());
-                    let mut field = |rec: &mut csv::ByteRecord, f: &dyn Fn(&mut String)| {
-                        buf.clear();
-                        f(&mut buf);
-                        rec.push_field(buf.as_bytes());
-                    };
                     if multi {
-                        field(&mut rec, &|b| {
-                            write!(b, "{}", r.solution).expect("to a String")
+                        rec.push_field(int.format(r.solution).as_bytes());
+                    }
+                    rec.push_field(if r.converged { b"true" } else { b"false" });
+                    for v in [r.pos_err, r.rot_err] {
+                        rec.push_field(if v.is_finite() {
+                            fmt.format_finite(v).as_bytes()
+                        } else {
+                            b""
                         });
                     }
-                    let num = |v: f64| {
-                        move |b: &mut String| {
-                            if v.is_finite() {
-                                write!(b, "{v:e}").expect("to a String");
-                            }
-                        }
-                    };
-                    rec.push_field(if r.converged { b"true" } else { b"false" });
-                    field(&mut rec, &num(r.pos_err));
-                    field(&mut rec, &num(r.rot_err));
-                    field(&mut rec, &|b| {
-                        write!(b, "{}", r.iterations).expect("to a String")
-                    });
+                    rec.push_field(int.format(r.iterations).as_bytes());
                     rec.push_field(r.status.as_bytes());
                     if r.q.is_empty() {
                         for _ in 0..joints {
@@ -284,7 +273,11 @@ impl SolutionWriter {
                         }
                     } else {
                         for &v in &r.q {
-                            field(&mut rec, &|b| write!(b, "{v}").expect("to a String"));
+                            rec.push_field(if v.is_finite() {
+                                fmt.format_finite(v).as_bytes()
+                            } else {
+                                b""
+                            });
                         }
                     }
                     w.write_byte_record(&rec).map_err(|e| io(e.into()))?;

@@ -274,6 +274,10 @@ pub struct SolveArgs {
     /// f32 Levenberg–Marquardt steps of every ant in the kernel (0 = the pure colony).
     #[arg(long, default_value_t = 16)]
     pub local_steps: usize,
+    /// An ant's local search stops as stalled when, after two steps or more, its
+    /// squared error is above this times that of two steps before (0 = never).
+    #[arg(long, default_value_t = 0.9)]
+    pub ls_stall: f64,
     /// Deposit pheromone on the refined points' digits (Lamarckian) rather than on
     /// the walked paths.
     #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
@@ -328,6 +332,7 @@ impl SolveArgs {
         o.seed = self.seed;
         o.colony.local_steps = self.local_steps;
         o.colony.lamarck = self.lamarck;
+        o.colony.ls_stall = self.ls_stall;
         o.colony.d = self.digits;
         o.polish = self.polish;
         o.lm_iter = self.lm_iter;
