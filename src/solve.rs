@@ -389,70 +389,73 @@ pub fn solve_rows_timed(
             }
         }
         let colony_ref = &colony;
-        slots.par_iter_mut().with_min_len(8).for_each(|(s, p, w)| {
-            let target = &targets[*p];
-            let found_before = w.sols.len();
-            // The ants polished this round, by index (small: no large zeroing).
-            let mut tried = [0u16; MAX_TRIED];
-            let mut count = 0;
-            // The candidates in the order of the LM's objective (the squared 6-vector
-            // error of the ant's point), at most MAX_TRIED of them, by insertion into
-            // a fixed buffer.
-            let mut order = [(0.0f32, 0u16); MAX_TRIED];
-            let mut len = 0;
-            for c in colony_ref.candidates(*s) {
-                let key = c.score.pos * c.score.pos + c.score.rot * c.score.rot;
-                let key = if key >= 0.0 { key } else { f32::INFINITY };
-                if len == MAX_TRIED && key >= order[len - 1].0 {
-                    continue;
+        // Scratch buffers made once per rayon task, not zeroed per pose.
+        let scratch = || ([0u16; MAX_TRIED], [(0.0f32, 0u16); MAX_TRIED]);
+        slots
+            .par_iter_mut()
+            .with_min_len(8)
+            .for_each_init(scratch, |(tried, order), (s, p, w)| {
+                let target = &targets[*p];
+                let found_before = w.sols.len();
+                // The ants polished this round, by index (`tried[..count]`).
+                let mut count = 0;
+                // The candidates in the order of the LM's objective (the squared 6-vector
+                // error of the ant's point), at most MAX_TRIED of them, by insertion into
+                // a fixed buffer (`order[..len]`).
+                let mut len = 0;
+                for c in colony_ref.candidates(*s) {
+                    let key = c.score.pos * c.score.pos + c.score.rot * c.score.rot;
+                    let key = if key >= 0.0 { key } else { f32::INFINITY };
+                    if len == MAX_TRIED && key >= order[len - 1].0 {
+                        continue;
+                    }
+                    let mut i = len.min(MAX_TRIED - 1);
+                    while i > 0 && order[i - 1].0 > key {
+                        order[i] = order[i - 1];
+                        i -= 1;
+                    }
+                    order[i] = (key, c.ant as u16);
+                    len = (len + 1).min(MAX_TRIED);
                 }
-                let mut i = len.min(MAX_TRIED - 1);
-                while i > 0 && order[i - 1].0 > key {
-                    order[i] = order[i - 1];
-                    i -= 1;
+                for &(_, ant) in &order[..len] {
+                    let c = colony_ref.candidate(*s, ant as usize);
+                    if count >= per_round || w.sols.len() >= opts.solutions {
+                        break;
+                    }
+                    let mut x = [0.0f64; MAX_VARS];
+                    for k in 0..n {
+                        x[k] = c.x[k] as f64;
+                    }
+                    // Distinct candidates only: not near one tried this round or a solution.
+                    if tried[..count].iter().any(|&t| {
+                        let tx = colony_ref.ant_x(*s, t as usize);
+                        (0..n).all(|k| {
+                            let d = joint_distance_1(chain, k, tx[k] as f64, x[k]);
+                            d <= opts.distinct
+                        })
+                    }) || w
+                        .sols
+                        .iter()
+                        .any(|q| joint_distance(chain, &q.0[..n], &x[..n]) <= opts.distinct)
+                    {
+                        continue;
+                    }
+                    tried[count] = c.ant as u16;
+                    count += 1;
+                    let st = lm_in_place(chain, target, &mut x[..n], &lm);
+                    w.consider(chain, &x, st, opts);
                 }
-                order[i] = (key, c.ant as u16);
-                len = (len + 1).min(MAX_TRIED);
-            }
-            for &(_, ant) in &order[..len] {
-                let c = colony_ref.candidate(*s, ant as usize);
-                if count >= per_round || w.sols.len() >= opts.solutions {
-                    break;
-                }
-                let mut x = [0.0f64; MAX_VARS];
-                for k in 0..n {
-                    x[k] = c.x[k] as f64;
-                }
-                // Distinct candidates only: not near one tried this round or a solution.
-                if tried[..count].iter().any(|&t| {
-                    let tx = colony_ref.ant_x(*s, t as usize);
-                    (0..n).all(|k| {
-                        let d = joint_distance_1(chain, k, tx[k] as f64, x[k]);
-                        d <= opts.distinct
-                    })
-                }) || w
-                    .sols
-                    .iter()
-                    .any(|q| joint_distance(chain, &q.0[..n], &x[..n]) <= opts.distinct)
-                {
-                    continue;
-                }
-                tried[count] = c.ant as u16;
-                count += 1;
-                let st = lm_in_place(chain, target, &mut x[..n], &lm);
-                w.consider(chain, &x, st, opts);
-            }
-            w.barren = if w.sols.len() > found_before {
-                0
-            } else {
-                w.barren + 1
-            };
-            // Done with all K, or with at least one and `patience` iterations in a row
-            // without a new branch (the arm may have fewer than K).
-            w.done =
-                w.sols.len() >= opts.solutions || (!w.sols.is_empty() && w.barren >= opts.patience);
-            w.iterations = it;
-        });
+                w.barren = if w.sols.len() > found_before {
+                    0
+                } else {
+                    w.barren + 1
+                };
+                // Done with all K, or with at least one and `patience` iterations in a row
+                // without a new branch (the arm may have fewer than K).
+                w.done = w.sols.len() >= opts.solutions
+                    || (!w.sols.is_empty() && w.barren >= opts.patience);
+                w.iterations = it;
+            });
         let finished: Vec<usize> = slots
             .iter()
             .filter(|(_, _, w)| w.done)
