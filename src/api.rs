@@ -21,7 +21,7 @@ use crate::backend::{self, BackendChoice, BackendInfo};
 use crate::error::{Error, Result};
 use crate::math::Iso;
 use crate::robot::{Chain, FreeChain, JointKind};
-use crate::solve::{SolveOptions, Starts};
+use crate::solve::{Prefer, SolveOptions, Starts};
 use glam::{DAffine3, DMat3, DVec3};
 use std::path::Path;
 use std::sync::Mutex;
@@ -254,6 +254,12 @@ impl SolverBuilder<'_> {
         self.opts = self.opts.with_starts(s);
         self
     }
+    /// Which solution comes first (default [`Prefer::First`]); [`Prefer::Closest`]
+    /// needs seeds ([`Solver::solve_seeded_at`]).
+    pub fn prefer(mut self, p: Prefer) -> Self {
+        self.opts.prefer = p;
+        self
+    }
     /// Holds joint `joint` (1-based) at `value`, which must lie inside its limits.
     pub fn fix(mut self, joint: usize, value: f64) -> Self {
         self.fixed.push((joint, value));
@@ -334,6 +340,34 @@ impl Solver {
 
     /// Solves `targets[k]` as row `rows[k]` of a larger set (rows in any order).
     pub fn solve_at(&self, rows_in: &[u64], targets: &[DAffine3]) -> Result<Vec<Outcome>> {
+        self.solve_seeded_at(rows_in, targets, None)
+    }
+
+    /// [`Solver::solve_at`] with a seed per target: `q0` holds all joints of the
+    /// robot per target (`targets.len() · n`, fixed joints included and ignored), a
+    /// target whose seed starts with NaN having none. A seed is its pose's first
+    /// start and the reference of [`Prefer::Closest`]; one outside the limits is an
+    /// error.
+    pub fn solve_seeded_at(
+        &self,
+        rows_in: &[u64],
+        targets: &[DAffine3],
+        q0: Option<&[f64]>,
+    ) -> Result<Vec<Outcome>> {
+        let dof = self.free.chain.dof();
+        if let Some(q) = q0 {
+            if q.len() != targets.len() * dof {
+                return Err(Error::param(
+                    "q0",
+                    q.len(),
+                    format!(
+                        "need {dof} joint values for each of the {} targets",
+                        targets.len()
+                    ),
+                ));
+            }
+        }
+        let mut seeds: Vec<f64> = Vec::new();
         if rows_in.len() != targets.len() {
             return Err(Error::param(
                 "rows",
@@ -356,6 +390,14 @@ impl Solver {
             invalid.push(None);
             isos.push(iso.orthonormalized());
             rows.push(rows_in[k]);
+            if let Some(q) = q0 {
+                let q = &q[k * dof..(k + 1) * dof];
+                if q[0].is_nan() {
+                    seeds.extend(std::iter::repeat_n(f64::NAN, self.free.n()));
+                } else {
+                    seeds.extend(self.free.free.iter().map(|&j| q[j]));
+                }
+            }
         }
         let solved = {
             let mut b = self
@@ -363,7 +405,8 @@ impl Solver {
                 .lock()
                 .map_err(|_| Error::Gpu("the backend was poisoned by a panic".into()))?;
             let b: &mut dyn backend::Backend = b.as_mut();
-            crate::solve::solve_rows(&self.free, &isos, &rows, &self.opts, b)?
+            let seeds = q0.map(|_| seeds.as_slice());
+            crate::solve::solve_seeded(&self.free, &isos, &rows, seeds, &self.opts, b)?.0
         };
         let mut it = solved.into_iter();
         Ok(invalid

@@ -37,4 +37,4 @@ pub use api::{Backend, Outcome, Robot, Solution, Solver, SolverBuilder, Status};
 pub use backend::BackendInfo;
 pub use error::{Error, Result};
 pub use robot::Chain;
-pub use solve::{SolveOptions, Starts};
+pub use solve::{Prefer, SolveOptions, Starts};

@@ -37,6 +37,25 @@ pub enum Starts {
     Random,
 }
 
+/// Which of a pose's solutions come first (and, with one solution, which is
+/// returned). Every preference but `First` collects up to [`SolveOptions::pool`]
+/// distinct solutions of the pose before choosing.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Prefer {
+    /// The solutions in the order found (best error first): the fastest.
+    First,
+    /// Smallest Euclidean joint distance to the pose's seed, else to
+    /// [`SolveOptions::reference`] (TRAC-IK's `Distance`).
+    Closest,
+    /// Largest margin: the smallest distance of a joint to one of its limits, as a
+    /// fraction of its range.
+    Margin,
+    /// Largest manipulability √det(J·Jᵀ) (J the 6×n geometric Jacobian; TRAC-IK's
+    /// `Manip1`).
+    Manipulability,
+}
+
 /// What `solve` does for every pose.
 #[derive(Clone, Debug)]
 pub struct SolveOptions {
@@ -72,6 +91,19 @@ pub struct SolveOptions {
     /// When set (for example by a Ctrl-C handler), solving stops at the next colony
     /// iteration with [`Error::Interrupted`].
     pub cancel: Option<Arc<AtomicBool>>,
+    /// Which solutions come first.
+    pub prefer: Prefer,
+    /// With [`Prefer::Closest`]: the free joints to be close to where a pose has no
+    /// seed.
+    pub reference: Option<Vec<f64>>,
+    /// With a preference other than `First`: distinct solutions collected per pose
+    /// before choosing.
+    pub pool: usize,
+    /// f64 LM iterations from a pose's seed, its first start.
+    pub seed_iter: usize,
+    /// A seed that does not converge biases its pose's pheromone: in every column the
+    /// values of the digits other than the seed's are multiplied by this.
+    pub seed_focus: f64,
 }
 
 impl SolveOptions {
@@ -106,6 +138,11 @@ impl SolveOptions {
             patience: 3,
             seed: 1,
             cancel: None,
+            prefer: Prefer::First,
+            reference: None,
+            pool: 8,
+            seed_iter: 20,
+            seed_focus: 0.25,
         }
     }
 
@@ -136,14 +173,47 @@ impl SolveOptions {
                 "must be in 1..=64",
             ));
         }
-        if self.polish == 0 || self.polish * self.solutions > MAX_TRIED {
+        if self.pool == 0 || self.pool > 64 {
+            return Err(Error::param("pool", self.pool, "must be in 1..=64"));
+        }
+        if self.polish == 0 || self.polish * self.wanted() > MAX_TRIED {
             return Err(Error::param(
                 "polish",
                 self.polish,
-                format!("must be at least 1, with polish × solutions ≤ {MAX_TRIED}"),
+                format!(
+                    "must be at least 1, with polish × solutions (× pool with a preference) ≤ {MAX_TRIED}"
+                ),
             ));
         }
+        if !(self.seed_focus.is_finite() && self.seed_focus > 0.0 && self.seed_focus <= 1.0) {
+            return Err(Error::param(
+                "seed-focus",
+                self.seed_focus,
+                "must be in (0, 1]",
+            ));
+        }
+        if let Some(r) = &self.reference {
+            if let Some(k) = r.iter().position(|v| !v.is_finite()) {
+                return Err(Error::param(
+                    "reference",
+                    r[k],
+                    format!("joint {} is not finite", k + 1),
+                ));
+            }
+        }
         self.colony.validate()
+    }
+}
+
+impl SolveOptions {
+    /// Distinct solutions a pose collects before it stops: `solutions`, or with a
+    /// preference at least `pool`.
+    pub fn wanted(&self) -> usize {
+        if self.prefer == Prefer::First {
+            self.solutions
+        } else {
+            self.solutions.max(self.pool)
+        }
     }
 }
 
@@ -327,10 +397,79 @@ pub fn solve_rows_timed(
     opts: &SolveOptions,
     backend: &mut dyn Backend,
 ) -> Result<(Vec<PoseOutcome>, SolveTime)> {
+    solve_seeded(chain, targets, rows, None, opts, backend)
+}
+
+/// [`solve_rows_timed`] with a seed per target: `seeds` holds `n` free-joint values
+/// per target (`targets.len() · n` in all), a row of NaN meaning none. A pose's seed
+/// is its first start (up to `seed_iter` f64 LM iterations, within the limits); a
+/// seed that converges is a solution (with [`Prefer::Closest`] the pose is then
+/// done), and one that does not biases the pose's pheromone towards its digits (see
+/// [`SolveOptions::seed_focus`]). It is also the reference of [`Prefer::Closest`].
+/// A seed outside the joint limits is an error.
+pub fn solve_seeded(
+    chain: &FreeChain,
+    targets: &[Iso],
+    rows: &[u64],
+    seeds: Option<&[f64]>,
+    opts: &SolveOptions,
+    backend: &mut dyn Backend,
+) -> Result<(Vec<PoseOutcome>, SolveTime)> {
     opts.validate()?;
     if targets.is_empty() {
         return Ok((Vec::new(), SolveTime::default()));
     }
+    let n = chain.n();
+    let seed_of = |p: usize| -> Option<&[f64]> {
+        let r = &seeds?[p * n..(p + 1) * n];
+        r.iter().all(|v| !v.is_nan()).then_some(r)
+    };
+    if let Some(s) = seeds {
+        if s.len() != targets.len() * n {
+            return Err(Error::param(
+                "seeds",
+                s.len(),
+                format!("need {n} values for each of the {} targets", targets.len()),
+            ));
+        }
+        for p in 0..targets.len() {
+            let Some(x) = seed_of(p) else { continue };
+            for (k, &v) in x.iter().enumerate() {
+                let [lo, hi] = chain.joint(k).limits;
+                if !(v.is_finite() && v >= lo && v <= hi) {
+                    return Err(Error::param(
+                        "seed",
+                        v,
+                        format!(
+                            "row {}: free joint {} must be finite and within its limits [{lo}, {hi}]",
+                            rows[p],
+                            k + 1
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    if let Some(r) = &opts.reference {
+        if r.len() != n {
+            return Err(Error::param(
+                "reference",
+                r.len(),
+                format!("need one value for each of the {n} free joints"),
+            ));
+        }
+    }
+    if opts.prefer == Prefer::Closest
+        && opts.reference.is_none()
+        && (0..targets.len()).any(|p| seed_of(p).is_none())
+    {
+        return Err(Error::param(
+            "prefer",
+            "closest",
+            "needs a seed for every pose or a reference",
+        ));
+    }
+    let want = opts.wanted();
     let mut polish = std::time::Duration::ZERO;
     let cancelled = || {
         opts.cancel
@@ -350,7 +489,7 @@ pub fn solve_rows_timed(
     let t = 0.1 * opts.pos_tol.min(opts.rot_tol);
     params.ls_done = params.ls_done.max(t * t);
     // One solution a pose: the ants after the first that converged are not needed.
-    params.lazy = opts.solutions == 1 && params.local_steps > 0;
+    params.lazy = want == 1 && params.local_steps > 0;
     let mut colony =
         Colony::new(params, chain.clone(), targets.to_vec(), opts.seed, stop)?.with_rows(rows)?;
     colony.prepare(backend)?;
@@ -361,9 +500,32 @@ pub fn solve_rows_timed(
         clamp: true,
         ..LmOptions::default()
     };
-    let n = chain.n();
     let mut work: Vec<Work> = (0..targets.len()).map(|_| Work::new()).collect();
-    let per_round = opts.polish * opts.solutions;
+    let per_round = opts.polish * want;
+    // Seeds first: each is its pose's first start, in f64.
+    if seeds.is_some() && opts.refine == Refine::Lm {
+        let t0 = std::time::Instant::now();
+        let seed_lm = LmOptions {
+            max_iter: opts.seed_iter,
+            ..lm
+        };
+        work.par_iter_mut().enumerate().for_each(|(p, w)| {
+            let Some(s) = seed_of(p) else { return };
+            let mut x = [0.0f64; MAX_VARS];
+            x[..n].copy_from_slice(s);
+            let st = lm_in_place(chain, &targets[p], &mut x[..n], &seed_lm);
+            w.consider(chain, &x, st, opts);
+            w.done = w.sols.len() >= want || (st.converged && opts.prefer == Prefer::Closest);
+        });
+        let finished: Vec<usize> = (0..targets.len()).filter(|&p| work[p].done).collect();
+        colony.finish_many(&finished, Termination::Converged);
+        for p in 0..targets.len() {
+            if let (false, Some(s)) = (work[p].done, seed_of(p)) {
+                colony.attract(p, s, opts.seed_focus as f32);
+            }
+        }
+        polish += t0.elapsed();
+    }
     while !colony.done() {
         if cancelled() {
             return Err(Error::Interrupted);
@@ -419,7 +581,7 @@ pub fn solve_rows_timed(
                 }
                 for &(_, ant) in &order[..len] {
                     let c = colony_ref.candidate(*s, ant as usize);
-                    if count >= per_round || w.sols.len() >= opts.solutions {
+                    if count >= per_round || w.sols.len() >= want {
                         break;
                     }
                     let mut x = [0.0f64; MAX_VARS];
@@ -452,8 +614,7 @@ pub fn solve_rows_timed(
                 };
                 // Done with all K, or with at least one and `patience` iterations in a row
                 // without a new branch (the arm may have fewer than K).
-                w.done = w.sols.len() >= opts.solutions
-                    || (!w.sols.is_empty() && w.barren >= opts.patience);
+                w.done = w.sols.len() >= want || (!w.sols.is_empty() && w.barren >= opts.patience);
                 w.iterations = it;
             });
         let finished: Vec<usize> = slots
@@ -555,9 +716,37 @@ pub fn solve_rows_timed(
             if w.iterations == 0 {
                 w.iterations = colony.states()[p].iterations;
             }
-            w.sols
-                .sort_by(|a, b| score(&a.1, opts).total_cmp(&score(&b.1, opts)));
-            w.sols.truncate(opts.solutions);
+            // The preference orders the solutions (smaller key first), ties by error.
+            let key = |x: &[f64; MAX_VARS], st: &LmStat| -> f64 {
+                let x = &x[..n];
+                match opts.prefer {
+                    Prefer::First => score(st, opts),
+                    Prefer::Closest => {
+                        let r = seed_of(p)
+                            .or(opts.reference.as_deref())
+                            .expect("checked: a seed or a reference");
+                        x.iter()
+                            .zip(r)
+                            .map(|(a, b)| (a - b) * (a - b))
+                            .sum::<f64>()
+                            .sqrt()
+                    }
+                    Prefer::Margin => -margin(chain, x),
+                    Prefer::Manipulability => -manipulability(chain, x),
+                }
+            };
+            let mut keyed: Vec<(f64, f64, usize)> = w
+                .sols
+                .iter()
+                .enumerate()
+                .map(|(i, (x, st))| (key(x, st), score(st, opts), i))
+                .collect();
+            keyed.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+            w.sols = keyed
+                .iter()
+                .take(opts.solutions)
+                .map(|k| w.sols[k.2])
+                .collect();
             let solutions = if w.sols.is_empty() {
                 w.best.iter().map(|(x, st)| to_solution(x, st)).collect()
             } else {
@@ -571,4 +760,78 @@ pub fn solve_rows_timed(
         })
         .collect();
     Ok((outcomes, time))
+}
+
+/// The margin of `x` (free joints) to the limits: the smallest distance of a joint to
+/// one of its limits, as a fraction of its range (0 at a limit, ½ at every centre).
+pub fn margin(chain: &FreeChain, x: &[f64]) -> f64 {
+    x.iter()
+        .enumerate()
+        .map(|(k, &v)| {
+            let [lo, hi] = chain.joint(k).limits;
+            if hi > lo {
+                ((v - lo).min(hi - v) / (hi - lo)).max(0.0)
+            } else {
+                0.5
+            }
+        })
+        .fold(0.5, f64::min)
+}
+
+/// Yoshikawa's manipulability of `x` (free joints): √det(J·Jᵀ) for the 6×n geometric
+/// Jacobian J with n ≥ 6, √det(Jᵀ·J) with fewer joints (0 at a singularity).
+pub fn manipulability(chain: &FreeChain, x: &[f64]) -> f64 {
+    let n = x.len();
+    let mut frames = [Iso::IDENTITY; MAX_VARS];
+    let tool = chain.frames_into(x, &mut frames);
+    let mut jac = [[0.0f64; 6]; MAX_VARS];
+    for k in 0..n {
+        let f = &frames[k];
+        let z = [f.r[0][2], f.r[1][2], f.r[2][2]];
+        jac[k] = match chain.joint(k).kind {
+            JointKind::Revolute => {
+                let d = [tool.t[0] - f.t[0], tool.t[1] - f.t[1], tool.t[2] - f.t[2]];
+                [
+                    z[1] * d[2] - z[2] * d[1],
+                    z[2] * d[0] - z[0] * d[2],
+                    z[0] * d[1] - z[1] * d[0],
+                    z[0],
+                    z[1],
+                    z[2],
+                ]
+            }
+            JointKind::Prismatic => [z[0], z[1], z[2], 0.0, 0.0, 0.0],
+        };
+    }
+    // The Gram matrix of the smaller side, and its determinant by Cholesky.
+    let m = n.min(6);
+    let mut g = [[0.0f64; MAX_VARS]; MAX_VARS];
+    for i in 0..m {
+        for j in 0..m {
+            g[i][j] = if n >= 6 {
+                (0..n).map(|k| jac[k][i] * jac[k][j]).sum()
+            } else {
+                (0..6).map(|r| jac[i][r] * jac[j][r]).sum()
+            };
+        }
+    }
+    let mut det = 1.0;
+    for i in 0..m {
+        for j in 0..=i {
+            let mut v = g[i][j];
+            for k in 0..j {
+                v -= g[i][k] * g[j][k];
+            }
+            if i == j {
+                if v <= 0.0 {
+                    return 0.0;
+                }
+                g[i][i] = v.sqrt();
+                det *= v;
+            } else {
+                g[i][j] = v / g[j][j];
+            }
+        }
+    }
+    det.sqrt()
 }

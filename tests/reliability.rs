@@ -336,6 +336,7 @@ fn solution_row(id: usize, solution: usize) -> SolutionRow {
         iterations: 1,
         status: "ok".into(),
         q: vec![0.5, -0.25],
+        step: None,
     }
 }
 

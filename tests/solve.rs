@@ -306,6 +306,7 @@ fn solutions_file_appears_only_when_complete() {
             iterations: 3,
             status: "ok".into(),
             q: vec![0.5, -0.25],
+            step: None,
         };
         w.write(std::slice::from_ref(&row)).unwrap();
         let partial = dir.join(format!("s.{ext}.partial"));

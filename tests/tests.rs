@@ -4,6 +4,7 @@ mod api;
 mod backends;
 mod cli;
 mod colony;
+mod modes;
 mod reliability;
 mod robot_files;
 mod robots;

@@ -152,9 +152,11 @@ class Solver:
     """Solves batches of target poses for one robot.
 
     ``Solver(robot, backend="auto", pos_tol=1e-5, rot_tol=1e-4, solutions=1,
-    seed=1, max_iter=64, fix=None)``: ``backend`` is ``"cpu"``, ``"gpu"`` or
-    ``"auto"`` (a hardware GPU when there is one); ``fix`` maps 1-based joint
-    numbers to values held fixed (inside their limits). ``solve(poses)`` releases
+    seed=1, max_iter=64, fix=None, prefer="first")``: ``backend`` is ``"cpu"``,
+    ``"gpu"`` or ``"auto"`` (a hardware GPU when there is one); ``fix`` maps 1-based
+    joint numbers to values held fixed (inside their limits); ``prefer`` picks which
+    solution comes first: ``"first"`` (as found), ``"closest"`` (to the pose's seed
+    ``q0``), ``"margin"`` (farthest from the limits) or ``"manipulability"``. ``solve(poses)`` releases
     the GIL while it works, so several threads can solve at once; Ctrl-C
     interrupts it between chunks of 2048 poses. A pose's answer depends on the
     seed and its row only (``first_row`` offsets the rows), so splitting a set
@@ -163,14 +165,15 @@ class Solver:
 
     def __init__(self, robot: Robot, backend: str = "auto", pos_tol: float = 1e-5,
                  rot_tol: float = 1e-4, solutions: int = 1, seed: int = 1,
-                 max_iter: int = 64, fix: dict | None = None):
+                 max_iter: int = 64, fix: dict | None = None, prefer: str = "first"):
         if not isinstance(robot, Robot):
             raise TypeError("robot: expected an antik.Robot")
         self.robot = robot
         self.solutions = int(solutions)
         fixes = [(int(j), float(v)) for j, v in (fix or {}).items()]
         self._core = _antik.Solver(robot._core, str(backend), float(pos_tol), float(rot_tol),
-                                   self.solutions, int(seed), int(max_iter), fixes)
+                                   self.solutions, int(seed), int(max_iter), fixes,
+                                   str(prefer))
 
     @property
     def backend_info(self) -> str:
@@ -180,20 +183,30 @@ class Solver:
     def solve(self, poses, q0=None, first_row: int = 0, rows=None) -> Result:
         """Solves poses of shape (N, 4, 4), (N, 3, 4) or (N, 7) [x y z qw qx qy qz],
         float32 or float64. Raises ValueError naming the first bad row (wrong
-        shape or dtype, NaN, a non-rigid matrix). ``q0`` (seeds) is not supported
-        yet and must be None. ``rows`` (N,) gives each pose's global row index (for
+        shape or dtype, NaN, a non-rigid matrix). ``q0``, shape (n,) for every pose
+        or (N, n), seeds each pose (its first start, and the reference of
+        ``prefer="closest"``); a seed outside the limits raises ValueError. ``rows`` (N,) gives each pose's global row index (for
         example from a dataset column); by default rows ``first_row, first_row+1, ...``."""
-        if q0 is not None:
-            raise NotImplementedError("q0 (seeded solves) is not supported yet")
         flat = _poses_to_rows(poses)
         n, k = self.robot.n, self.solutions
+        seeds = None
+        if q0 is not None:
+            q = np.asarray(q0, dtype=np.float64)
+            if q.shape == (n,):
+                q = np.broadcast_to(q, (len(flat), n))
+            if q.shape != (len(flat), n):
+                raise ValueError(f"q0: expected shape ({n},) or ({len(flat)}, {n}), got {q.shape}")
+            if not np.all(np.isfinite(q)):
+                bad = int(np.argwhere(~np.isfinite(q))[0][0])
+                raise ValueError(f"q0: row {bad}: not finite")
+            seeds = np.ascontiguousarray(q).reshape(-1)
         if rows is None:
             rows = np.arange(first_row, first_row + len(flat), dtype=np.uint64)
         else:
             rows = np.ascontiguousarray(np.asarray(rows).astype(np.uint64))
             if rows.shape != (len(flat),):
                 raise ValueError(f"rows: expected shape ({len(flat)},), got {rows.shape}")
-        q, conv, pe, re, its, status = self._core.solve_flat(flat.reshape(-1), rows)
+        q, conv, pe, re, its, status = self._core.solve_flat(flat.reshape(-1), rows, seeds)
         for i, s in enumerate(status):
             if s.startswith("invalid"):
                 raise ValueError(f"poses: row {i}: {s[len('invalid: '):]}")

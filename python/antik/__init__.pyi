@@ -45,13 +45,14 @@ class Solver:
         seed: int = ...,
         max_iter: int = ...,
         fix: Optional[Mapping[int, float]] = ...,
+        prefer: str = ...,
     ) -> None: ...
     @property
     def backend_info(self) -> str: ...
     def solve(
         self,
         poses: npt.ArrayLike,
-        q0: None = ...,
+        q0: Optional[npt.ArrayLike] = ...,
         first_row: int = ...,
         rows: Optional[Sequence[int]] = ...,
     ) -> Result: ...

@@ -107,7 +107,7 @@ struct PySolver {
 #[pymethods]
 impl PySolver {
     #[new]
-    #[pyo3(signature = (robot, backend, pos_tol, rot_tol, solutions, seed, max_iter, fix))]
+    #[pyo3(signature = (robot, backend, pos_tol, rot_tol, solutions, seed, max_iter, fix, prefer))]
     fn new(
         py: Python<'_>,
         robot: &PyRobot,
@@ -118,7 +118,19 @@ impl PySolver {
         seed: u64,
         max_iter: usize,
         fix: Vec<(usize, f64)>,
+        prefer: &str,
     ) -> PyResult<Self> {
+        let prefer = match prefer.to_ascii_lowercase().as_str() {
+            "first" => antik::Prefer::First,
+            "closest" => antik::Prefer::Closest,
+            "margin" => antik::Prefer::Margin,
+            "manipulability" => antik::Prefer::Manipulability,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "prefer {other:?}: expected \"first\", \"closest\", \"margin\" or \"manipulability\""
+                )));
+            }
+        };
         let b = match backend.to_ascii_lowercase().as_str() {
             "cpu" => Backend::Cpu,
             "gpu" => Backend::Gpu,
@@ -135,6 +147,7 @@ impl PySolver {
             .rot_tol(rot_tol)
             .solutions(solutions)
             .seed(seed)
+            .prefer(prefer)
             .max_iter(max_iter);
         for (j, v) in fix {
             builder = builder.fix(j, v);
@@ -161,6 +174,7 @@ impl PySolver {
         py: Python<'py>,
         poses: PyReadonlyArray1<'py, f64>,
         rows: PyReadonlyArray1<'py, u64>,
+        q0: Option<PyReadonlyArray1<'py, f64>>,
     ) -> PyResult<(
         Bound<'py, PyArray1<f64>>,
         Bound<'py, PyArray1<bool>>,
@@ -189,6 +203,19 @@ impl PySolver {
             })
             .collect();
         let (n, k) = (self.n, self.k);
+        let q0: Option<Vec<f64>> = match q0 {
+            Some(a) => {
+                let v = a.as_slice()?.to_vec();
+                if v.len() != total * n {
+                    return Err(PyValueError::new_err(format!(
+                        "q0: need {n} joint values a pose ({} poses)",
+                        total
+                    )));
+                }
+                Some(v)
+            }
+            None => None,
+        };
         let mut q = vec![f64::NAN; total * k * n];
         let mut conv = vec![false; total * k];
         let mut pe = vec![f64::NAN; total * k];
@@ -199,7 +226,10 @@ impl PySolver {
             let end = (start + CHUNK).min(total);
             let part = &targets[start..end];
             let out = py
-                .detach(|| self.inner.solve_at(&rows[start..end], part))
+                .detach(|| {
+                    let seeds = q0.as_deref().map(|q| &q[start * n..end * n]);
+                    self.inner.solve_seeded_at(&rows[start..end], part, seeds)
+                })
                 .map_err(to_py)?;
             for (i, o) in out.into_iter().enumerate() {
                 let p = start + i;

@@ -164,3 +164,33 @@ def test_agrees_with_the_command_line(tmp_path):
     # Same poses, same rows, same seed: the same answers to the last bit, up to the
     # quaternion-to-matrix conversion (numpy here, Rust there), so compare closely.
     assert np.abs(py.q[:, 0] - cli).max() < 1e-9
+
+
+def test_seeds_and_closest():
+    # q0 near a known solution: prefer="closest" returns that solution's branch;
+    # bad seeds raise ValueError.
+    robot = antik.Robot.builtin("ur5")
+    q = random_q(robot, 100, 7)
+    T = robot.fk(q)
+    rng = np.random.default_rng(3)
+    lim = robot.limits
+    q0 = np.clip(q + rng.uniform(-0.2, 0.2, q.shape), lim[:, 0], lim[:, 1])
+    out = antik.Solver(robot, backend="cpu", prefer="closest").solve(T, q0=q0)
+    assert out.converged[:, 0].all()
+    near = np.abs(out.q[:, 0, :] - q).max(axis=1) < 0.2
+    assert near.sum() >= 99, near.sum()
+    # One seed for every pose broadcasts.
+    one = antik.Solver(robot, backend="cpu").solve(T[:3], q0=q[0])
+    assert one.converged.all()
+    with pytest.raises(ValueError, match="q0"):
+        antik.Solver(robot, backend="cpu").solve(T, q0=q0[:5])
+    bad = q0.copy()
+    bad[4, 2] = np.nan
+    with pytest.raises(ValueError, match="row 4"):
+        antik.Solver(robot, backend="cpu").solve(T, q0=bad)
+    out_of = q0.copy()
+    out_of[2, 0] = 100.0
+    with pytest.raises(ValueError, match="limits"):
+        antik.Solver(robot, backend="cpu").solve(T, q0=out_of)
+    with pytest.raises(ValueError, match="prefer"):
+        antik.Solver(robot, backend="cpu", prefer="nearest")

@@ -69,6 +69,24 @@ impl UpdateRule {
         }
     }
 
+    /// Multiplies every value of each row the path uses, except the path's own edge,
+    /// by `factor` (within the bounds): the colony drawn towards a point (a seed).
+    #[inline]
+    pub fn focus(&self, table: &mut [f32], path: &[u32], factor: f32) {
+        let mut prev = 0u32;
+        for c in 0..self.columns {
+            let r = path_digit(path, c);
+            let i = edge_index(self.model, c, prev, r);
+            let row = edge_index(self.model, c, prev, 0);
+            for j in row..row + 10 {
+                if j != i {
+                    table[j] = self.clamp(c, table[j] * factor);
+                }
+            }
+            prev = r;
+        }
+    }
+
     /// Eq. (8) on every edge of one packed path: `τ ← (1−α)·τ + Q`. With
     /// `evaporate_rows`, the other values of each row used are multiplied by `1−α` too.
     #[inline]

@@ -391,6 +391,29 @@ impl Colony {
         );
     }
 
+    /// Draws problem `p`'s ants towards the joint values `x` (a seed): in every
+    /// column the pheromone of the digits other than `x`'s is multiplied by `factor`
+    /// (down to τmin). A no-op when the colony does not learn (random starts).
+    pub fn attract(&mut self, p: usize, x: &[f64], factor: f32) {
+        if !self.params.learn {
+            return;
+        }
+        let words = self.spec.words();
+        let mut path = [0u32; MAX_VARS];
+        let mut x32 = [0.0f32; MAX_VARS];
+        for (k, v) in x.iter().enumerate() {
+            x32[k] = *v as f32;
+        }
+        self.codec
+            .encode_packed32(&x32[..x.len()], &mut path[..words]);
+        let e = self.spec.table_len();
+        self.rule.focus(
+            &mut self.pheromone[p * e..(p + 1) * e],
+            &path[..words],
+            factor,
+        );
+    }
+
     /// The best-so-far solution of problem `p`, decoded and evaluated in f64.
     pub fn best(&self, p: usize) -> Best {
         let s = &self.states[p];

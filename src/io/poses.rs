@@ -43,6 +43,10 @@ pub struct PoseRecord {
     pub id: String,
     /// The pose, or why this row is unusable (naming its row and column).
     pub pose: std::result::Result<Iso, String>,
+    /// The row's seed joints (CSV columns `seed1..seedN`, JSONL key `seed`), if any.
+    pub seed: Option<Vec<f64>>,
+    /// The row's path (CSV column or JSONL key `path`), grouping a trajectory's rows.
+    pub path: Option<String>,
 }
 
 const QUAT: [&str; 7] = ["x", "y", "z", "qw", "qx", "qy", "qz"];
@@ -173,6 +177,8 @@ enum Inner {
         cols: Vec<usize>,
         names: &'static [&'static str],
         id_col: Option<usize>,
+        seed_cols: Vec<usize>,
+        path_col: Option<usize>,
         header_len: usize,
         record: csv::StringRecord,
     },
@@ -293,16 +299,24 @@ impl PoseReader {
                     cols,
                     names,
                     id_col,
+                    seed_cols,
+                    path_col,
                     header_len,
                     record,
                 } => match rdr.read_record(record) {
                     Ok(false) => break,
-                    Ok(true) => csv_record(record, cols, names, *id_col, *header_len, row),
+                    Ok(true) => {
+                        let mut r = csv_record(record, cols, names, *id_col, *header_len, row);
+                        csv_extras(&mut r, record, seed_cols, *path_col, row);
+                        r
+                    }
                     Err(e) => match e.kind() {
                         csv::ErrorKind::Io(io) => {
                             return Err(pose_err(&file, io.to_string()));
                         }
                         _ => PoseRecord {
+                            seed: None,
+                            path: None,
                             id: (row - 1).to_string(),
                             pose: Err(format!("row {row}: {}", clip(&e.to_string(), 200))),
                         },
@@ -325,6 +339,8 @@ impl PoseReader {
                         Ok(t) => t,
                         Err(_) => {
                             out.push(PoseRecord {
+                                seed: None,
+                                path: None,
                                 id: (row - 1).to_string(),
                                 pose: Err(format!("line {line}: not UTF-8 text")),
                             });
@@ -366,6 +382,8 @@ impl PoseReader {
                         out.push(PoseRecord {
                             id: (row - 1).to_string(),
                             pose: values_to_pose(&v).map_err(|m| format!("row {row}: {m}")),
+                            seed: None,
+                            path: None,
                         });
                         self.rows += 1;
                     }
@@ -414,6 +432,9 @@ fn open_csv(src: Source, file: &str) -> Result<Inner> {
     }
     let find = |name: &str| header.iter().position(|h| h == name);
     let id_col = find("id");
+    let path_col = find("path");
+    // Seed columns: seed1, seed2, … as far as they go.
+    let seed_cols: Vec<usize> = (1..).map_while(|k| find(&format!("seed{k}"))).collect();
     let quat: Option<Vec<usize>> = QUAT.iter().map(|c| find(c)).collect();
     let mat: Option<Vec<usize>> = MAT.iter().map(|c| find(c)).collect();
     let (cols, names): (Vec<usize>, &'static [&'static str]) = match (quat, mat) {
@@ -435,6 +456,8 @@ fn open_csv(src: Source, file: &str) -> Result<Inner> {
         cols,
         names,
         id_col,
+        seed_cols,
+        path_col,
         header_len: header.len(),
         record: csv::StringRecord::new(),
     })
@@ -485,7 +508,53 @@ fn csv_record(
         Some(m) => Err(m),
         None => values_to_pose(&vals[..cols.len()]).map_err(|m| format!("row {row}: {m}")),
     };
-    PoseRecord { id, pose }
+    PoseRecord {
+        id,
+        pose,
+        seed: None,
+        path: None,
+    }
+}
+
+/// The optional `seedK` and `path` fields of a CSV row: a seed whose fields are all
+/// empty is none; a seed field that is not a finite number makes the row invalid.
+fn csv_extras(
+    r: &mut PoseRecord,
+    rec: &csv::StringRecord,
+    seed_cols: &[usize],
+    path_col: Option<usize>,
+    row: u64,
+) {
+    r.path = path_col
+        .and_then(|c| rec.get(c))
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(str::to_string);
+    if seed_cols.is_empty() || r.pose.is_err() {
+        return;
+    }
+    let fields: Vec<&str> = seed_cols
+        .iter()
+        .map(|&c| rec.get(c).map_or("", str::trim))
+        .collect();
+    if fields.iter().all(|f| f.is_empty()) {
+        return;
+    }
+    let mut seed = Vec::with_capacity(fields.len());
+    for (k, f) in fields.iter().enumerate() {
+        match f.parse::<f64>() {
+            Ok(v) if v.is_finite() => seed.push(v),
+            _ => {
+                r.pose = Err(format!(
+                    "row {row}, column `seed{}`: `{}` is not a finite number",
+                    k + 1,
+                    clip(f, 40)
+                ));
+                return;
+            }
+        }
+    }
+    r.seed = Some(seed);
 }
 
 /// A JSON object's members as raw text, refusing a repeated key.
@@ -532,6 +601,8 @@ fn jsonl_record(text: &str, line: u64, row: u64) -> PoseRecord {
         Ok(v) => v,
         Err(e) => {
             return PoseRecord {
+                seed: None,
+                path: None,
                 id: idx,
                 pose: Err(format!(
                     "line {line}: not a valid JSON object: {}",
@@ -576,7 +647,34 @@ fn jsonl_record(text: &str, line: u64, row: u64) -> PoseRecord {
             .collect::<std::result::Result<Vec<f64>, _>>()
             .and_then(|vals| values_to_pose(&vals).map_err(|e| format!("line {line}: {e}")))
     };
-    PoseRecord { id, pose }
+    let path = v.get("path").and_then(|raw| {
+        let t = raw.get().trim();
+        if t.starts_with('"') {
+            serde_json::from_str::<String>(t).ok()
+        } else if t == "null" {
+            None
+        } else {
+            Some(t.to_string())
+        }
+    });
+    let (pose, seed) = match v.get("seed").map(|raw| raw.get().trim()) {
+        None | Some("null") => (pose, None),
+        Some(t) => match serde_json::from_str::<Vec<f64>>(t) {
+            Ok(q) if q.iter().all(|v| v.is_finite()) => (pose, Some(q)),
+            _ => (
+                Err(format!(
+                    "line {line}, key `seed`: expected an array of finite numbers"
+                )),
+                None,
+            ),
+        },
+    };
+    PoseRecord {
+        id,
+        pose,
+        seed,
+        path,
+    }
 }
 
 fn open_npy(mut src: Source, len: Option<u64>, file: &str) -> Result<Inner> {

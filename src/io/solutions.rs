@@ -33,6 +33,8 @@ pub struct SolutionRow {
     pub status: String,
     /// All joint values (empty for an invalid row).
     pub q: Vec<f64>,
+    /// With trajectories: the largest joint step from the previous row of the path.
+    pub step: Option<f64>,
 }
 
 /// Solution file formats.
@@ -96,6 +98,8 @@ pub struct SolutionWriter {
     files: Option<(PathBuf, PathBuf)>,
     joints: usize,
     multi: bool,
+    /// A `max_step` column after `status` (trajectories; CSV and JSON lines).
+    steps: bool,
 }
 
 /// The `.partial` file next to `path`.
@@ -105,12 +109,15 @@ pub fn partial_path(path: &Path) -> PathBuf {
     PathBuf::from(partial)
 }
 
-fn csv_header(joints: usize, multi: bool) -> Vec<String> {
+fn csv_header(joints: usize, multi: bool, steps: bool) -> Vec<String> {
     let mut h: Vec<String> = vec!["id".into()];
     if multi {
         h.push("solution".into());
     }
     h.extend(["converged", "pos_err", "rot_err", "iterations", "status"].map(String::from));
+    if steps {
+        h.push("max_step".into());
+    }
     h.extend((1..=joints).map(|i| format!("q{i}")));
     h
 }
@@ -119,21 +126,44 @@ impl SolutionWriter {
     /// Opens `path` (format by extension) for a chain of `joints` joints; `multi`
     /// adds the `solution` column. Rows go to `path.partial` until [`Self::finish`].
     pub fn create(path: &Path, joints: usize, multi: bool) -> Result<Self> {
+        Self::create_with(path, joints, multi, false)
+    }
+
+    /// [`Self::create`], with `steps` adding the `max_step` column (CSV and JSON
+    /// lines only).
+    pub fn create_with(path: &Path, joints: usize, multi: bool, steps: bool) -> Result<Self> {
         let format = SolutionFormat::of(path)?;
+        if steps && format == SolutionFormat::Npy {
+            return Err(Error::param(
+                "out",
+                path.display(),
+                "trajectory output takes .csv or .jsonl",
+            ));
+        }
         let partial = partial_path(path);
         let file = File::create(&partial).map_err(|e| Error::io(&partial, e))?;
-        let mut w = Self::over(format, file, joints, multi, &partial)?;
+        let mut w = Self::over(format, file, joints, multi, steps, &partial)?;
         w.files = Some((partial, path.to_path_buf()));
         Ok(w)
     }
 
     /// Writes CSV or JSON lines to standard output (no partial file).
     pub fn stdout(format: SolutionFormat, joints: usize, multi: bool) -> Result<Self> {
+        Self::stdout_with(format, joints, multi, false)
+    }
+
+    /// [`Self::stdout`], with `steps` adding the `max_step` column.
+    pub fn stdout_with(
+        format: SolutionFormat,
+        joints: usize,
+        multi: bool,
+        steps: bool,
+    ) -> Result<Self> {
         let out: Box<dyn Write> = Box::new(BufWriter::new(std::io::stdout()));
         let sink = match format {
             SolutionFormat::Csv => {
                 let mut w = csv::Writer::from_writer(out);
-                w.write_record(csv_header(joints, multi))
+                w.write_record(csv_header(joints, multi, steps))
                     .map_err(|e| Error::io("<stdout>", e.into()))?;
                 Sink::Csv(Box::new(w))
             }
@@ -151,6 +181,7 @@ impl SolutionWriter {
             files: None,
             joints,
             multi,
+            steps,
         })
     }
 
@@ -159,13 +190,14 @@ impl SolutionWriter {
         file: File,
         joints: usize,
         multi: bool,
+        steps: bool,
         partial: &Path,
     ) -> Result<Self> {
         let sink = match format {
             SolutionFormat::Csv => {
                 let mut w =
                     csv::Writer::from_writer(Box::new(BufWriter::new(file)) as Box<dyn Write>);
-                w.write_record(csv_header(joints, multi))
+                w.write_record(csv_header(joints, multi, steps))
                     .map_err(|e| Error::io(partial, e.into()))?;
                 Sink::Csv(Box::new(w))
             }
@@ -183,6 +215,7 @@ impl SolutionWriter {
             files: None,
             joints,
             multi,
+            steps,
         })
     }
 
@@ -227,6 +260,7 @@ impl SolutionWriter {
                 files: Some((partial, path.to_path_buf())),
                 joints,
                 multi,
+                steps: false,
             },
             poses,
         ))
@@ -243,7 +277,7 @@ impl SolutionWriter {
     pub fn write(&mut self, rows: &[SolutionRow]) -> Result<()> {
         let name = self.name();
         let io = |e: std::io::Error| Error::io(name.clone(), e);
-        let (joints, multi) = (self.joints, self.multi);
+        let (joints, multi, steps) = (self.joints, self.multi, self.steps);
         match &mut self.sink {
             Sink::Csv(w) => {
                 // One record and one number formatter for the whole batch: no
@@ -267,6 +301,12 @@ impl SolutionWriter {
                     }
                     rec.push_field(int.format(r.iterations).as_bytes());
                     rec.push_field(r.status.as_bytes());
+                    if steps {
+                        rec.push_field(match r.step {
+                            Some(v) if v.is_finite() => fmt.format_finite(v).as_bytes(),
+                            _ => b"",
+                        });
+                    }
                     if r.q.is_empty() {
                         for _ in 0..joints {
                             rec.push_field(b"");
@@ -294,6 +334,12 @@ impl SolutionWriter {
                     });
                     if multi {
                         o["solution"] = serde_json::json!(r.solution);
+                    }
+                    if steps {
+                        o["max_step"] = match r.step {
+                            Some(v) if v.is_finite() => serde_json::json!(v),
+                            _ => serde_json::Value::Null,
+                        };
                     }
                     writeln!(w, "{o}").map_err(io)?;
                 }
@@ -424,7 +470,7 @@ fn scan_partial(
             let mut line = Vec::new();
             let mut pos = 0u64;
             header_end = 0;
-            let expect = csv_header(joints, multi).join(",");
+            let expect = csv_header(joints, multi, false).join(",");
             let mut first = true;
             loop {
                 line.clear();

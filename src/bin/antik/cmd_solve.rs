@@ -7,7 +7,9 @@ use crate::{EXIT_INPUT, EXIT_INTERRUPTED, Exit, bad_input, usage};
 use antik::io::load_robot_with;
 use antik::io::poses::{PoseReader, PoseRecord};
 use antik::io::solutions::{SolutionFormat, SolutionRow, SolutionWriter, partial_path};
-use antik::solve::{estimate_batch_bytes, solve_rows};
+use antik::robot::FreeChain;
+use antik::solve::{PoseOutcome, Prefer, SolveOptions, estimate_batch_bytes, solve_seeded};
+use std::collections::HashSet;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -21,6 +23,19 @@ pub enum FormatArg {
     Csv,
     /// JSON lines.
     Jsonl,
+}
+
+/// Which solution comes first.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum PreferArg {
+    /// As found, best error first (fastest).
+    First,
+    /// Closest to the pose's seed (or `--reference`), Euclidean in joint space.
+    Closest,
+    /// Largest smallest distance of a joint to a limit, as a fraction of its range.
+    Margin,
+    /// Largest manipulability √det(J·Jᵀ).
+    Manipulability,
 }
 
 /// `antik solve`.
@@ -63,6 +78,32 @@ pub struct Args {
     /// No progress bar, no summary.
     #[arg(long)]
     quiet: bool,
+    /// Seed joints for every pose (all joints of the chain, as the output's q1..qn):
+    /// each pose's first start. A pose file's own seed (CSV columns `seed1..seedn`,
+    /// JSONL key `seed`) takes precedence. A seed outside the limits is rejected.
+    #[arg(long, value_name = "Q1,..,QN", allow_hyphen_values = true)]
+    seed_q: Option<String>,
+    /// Which solution comes first; all but `first` collect up to `--pool` distinct
+    /// solutions a pose before choosing.
+    #[arg(long, value_enum, default_value = "first")]
+    prefer: PreferArg,
+    /// With `--prefer closest`: the joints (all, as q1..qn) to be close to for poses
+    /// without a seed.
+    #[arg(long, value_name = "Q1,..,QN", allow_hyphen_values = true)]
+    reference: Option<String>,
+    /// Distinct solutions a pose collects before a preference chooses.
+    #[arg(long, default_value_t = 8)]
+    pool: usize,
+    /// The poses are ordered paths (rows of one `path` value contiguous; without a
+    /// `path` column the whole file is one path): each pose is seeded by the previous
+    /// solution of its path and `--prefer closest` is implied; the output gets a
+    /// `max_step` column (largest joint step from the previous row).
+    #[arg(long)]
+    trajectory: bool,
+    /// With `--trajectory`: a converged row whose largest joint step exceeds this
+    /// (rad, or robot units for prismatic joints) gets status `branch-change`.
+    #[arg(long, default_value_t = 0.5)]
+    max_step: f64,
     #[command(flatten)]
     solve: SolveArgs,
 }
@@ -121,7 +162,175 @@ fn check_not_an_input(out: &Path, inputs: &[&Path]) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn rows_of(rec: &PoseRecord, o: Option<&antik::solve::PoseOutcome>) -> Vec<SolutionRow> {
+/// Parses `Q1,..,QN` (all joints of `dof`) for option `name`.
+fn parse_q(s: &str, name: &str, dof: usize) -> anyhow::Result<Vec<f64>> {
+    let q: Vec<f64> = s
+        .split(',')
+        .map(|t| t.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| {
+            usage(format!(
+                "--{name} `{s}`: expected {dof} comma-separated numbers"
+            ))
+        })?;
+    if q.len() != dof {
+        usage_bail!("--{name}: {} values, the robot has {dof} joints", q.len());
+    }
+    if let Some(k) = q.iter().position(|v| !v.is_finite()) {
+        usage_bail!("--{name}: joint {} is not finite", k + 1);
+    }
+    Ok(q)
+}
+
+/// The free joints of a full joint vector `q`, or why it is not a valid seed
+/// (outside a limit).
+fn free_of(free: &FreeChain, q: &[f64]) -> Result<Vec<f64>, String> {
+    if q.len() != free.chain.dof() {
+        return Err(format!(
+            "seed has {} values, the robot has {} joints",
+            q.len(),
+            free.chain.dof()
+        ));
+    }
+    free.free
+        .iter()
+        .enumerate()
+        .map(|(k, &j)| {
+            let [lo, hi] = free.joint(k).limits;
+            let v = q[j];
+            if v.is_finite() && v >= lo && v <= hi {
+                Ok(v)
+            } else {
+                Err(format!(
+                    "seed joint {} = {v} is outside its limits [{lo}, {hi}]",
+                    j + 1
+                ))
+            }
+        })
+        .collect()
+}
+
+/// Rows of a trajectory seen so far: which paths ended (a path may not come back),
+/// the current one and its last solution (all joints).
+#[derive(Default)]
+struct Paths {
+    closed: HashSet<String>,
+    current: Option<String>,
+    last: Option<Vec<f64>>,
+}
+
+/// Solves one batch as ordered paths: wave w holds the w-th valid pose of every
+/// path in the batch, each seeded by its path's previous solution. Returns the
+/// outcomes in target order and each target's largest joint step from the
+/// previous solution of its path.
+#[allow(clippy::too_many_arguments)]
+fn solve_paths(
+    free: &FreeChain,
+    targets: &[antik::math::Iso],
+    rows: &[u64],
+    keys: &[Option<String>],
+    own_seeds: &[f64],
+    opts: &SolveOptions,
+    state: &mut Paths,
+    backend: &mut dyn antik::backend::Backend,
+) -> anyhow::Result<(Vec<PoseOutcome>, Vec<Option<f64>>)> {
+    let n = free.n();
+    // Paths in order of appearance, each a list of target indices.
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    let mut prev: Vec<Option<Vec<f64>>> = Vec::new();
+    for (t, key) in keys.iter().enumerate() {
+        let key = key.clone().unwrap_or_default();
+        if state.current.as_deref() != Some(key.as_str()) {
+            if state.closed.contains(&key) {
+                return Err(bad_input(format!(
+                    "row {}: path `{}` comes back after other paths (--trajectory needs each path's rows together, in order)",
+                    rows[t] + 1,
+                    antik::io::clip(&key, 40)
+                )));
+            }
+            if let Some(c) = state.current.take() {
+                state.closed.insert(c);
+            }
+            state.current = Some(key);
+            groups.push(Vec::new());
+            prev.push(None);
+        } else if groups.is_empty() {
+            // The path goes on from the previous batch.
+            groups.push(Vec::new());
+            prev.push(state.last.clone());
+        }
+        groups.last_mut().expect("a group").push(t);
+    }
+    let mut outcomes: Vec<Option<PoseOutcome>> = (0..targets.len()).map(|_| None).collect();
+    let mut steps = vec![None; targets.len()];
+    let longest = groups.iter().map(Vec::len).max().unwrap_or(0);
+    for w in 0..longest {
+        // Seeded by the previous solution (or, first in its path, by its own seed).
+        let (mut seeded, mut fresh) = (Vec::new(), Vec::new());
+        for (g, group) in groups.iter().enumerate() {
+            let Some(&t) = group.get(w) else { continue };
+            match &prev[g] {
+                Some(q) => seeded.push((g, t, Some(q.clone()))),
+                None if own_seeds[t * n].is_finite() => {
+                    seeded.push((g, t, Some(own_seeds[t * n..(t + 1) * n].to_vec())))
+                }
+                None => fresh.push((g, t, None)),
+            }
+        }
+        for (set, prefer) in [(seeded, Prefer::Closest), (fresh, opts.prefer)] {
+            if set.is_empty() {
+                continue;
+            }
+            let mut o = opts.clone();
+            o.prefer = if prefer == Prefer::Closest && set[0].2.is_none() {
+                Prefer::First
+            } else {
+                prefer
+            };
+            let ts: Vec<antik::math::Iso> = set.iter().map(|s| targets[s.1]).collect();
+            let rs: Vec<u64> = set.iter().map(|s| rows[s.1]).collect();
+            let seeds: Option<Vec<f64>> = set[0].2.is_some().then(|| {
+                set.iter()
+                    .flat_map(|s| s.2.clone().expect("seeded"))
+                    .collect()
+            });
+            let (out, _) = solve_seeded(free, &ts, &rs, seeds.as_deref(), &o, backend)?;
+            for ((g, t, seed), oc) in set.into_iter().zip(out) {
+                let x = free_of_full(free, &oc.solutions[0].q);
+                if let Some(s) = seed.filter(|_| prev[g].is_some()) {
+                    steps[t] = Some(
+                        x.iter()
+                            .zip(&s)
+                            .map(|(a, b)| (a - b).abs())
+                            .fold(0.0, f64::max),
+                    );
+                }
+                prev[g] = Some(x);
+                outcomes[t] = Some(oc);
+            }
+        }
+    }
+    state.last = prev.last().cloned().flatten();
+    Ok((
+        outcomes
+            .into_iter()
+            .map(|o| o.expect("every target solved"))
+            .collect(),
+        steps,
+    ))
+}
+
+/// The free joints of a full joint vector (no checks: a returned solution).
+fn free_of_full(free: &FreeChain, q: &[f64]) -> Vec<f64> {
+    free.free.iter().map(|&j| q[j]).collect()
+}
+
+fn rows_of(
+    rec: &PoseRecord,
+    o: Option<&antik::solve::PoseOutcome>,
+    step: Option<f64>,
+    max_step: f64,
+) -> Vec<SolutionRow> {
     if let (Ok(_), Some(o)) = (&rec.pose, o) {
         return o
             .solutions
@@ -134,12 +343,15 @@ fn rows_of(rec: &PoseRecord, o: Option<&antik::solve::PoseOutcome>) -> Vec<Solut
                 pos_err: s.pos_err,
                 rot_err: s.rot_err,
                 iterations: o.iterations,
-                status: if s.converged {
-                    "ok".into()
-                } else {
+                status: if !s.converged {
                     "no-solution".into()
+                } else if k == 0 && step.is_some_and(|d| d > max_step) {
+                    "branch-change".into()
+                } else {
+                    "ok".into()
                 },
                 q: s.q.clone(),
+                step: if k == 0 { step } else { None },
             })
             .collect();
     }
@@ -158,6 +370,7 @@ fn rows_of(rec: &PoseRecord, o: Option<&antik::solve::PoseOutcome>) -> Vec<Solut
         iterations: 0,
         status: format!("invalid: {why}"),
         q: Vec::new(),
+        step: None,
     }]
 }
 
@@ -226,6 +439,37 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         .map(|s| parse_fix(s))
         .collect::<anyhow::Result<_>>()?;
     let free = chain.reduce(&fixed)?;
+    let n = free.n();
+    let seed_q = match &a.seed_q {
+        Some(s) => Some(
+            free_of(&free, &parse_q(s, "seed-q", chain.dof())?)
+                .map_err(|e| usage(format!("--seed-q: {e}")))?,
+        ),
+        None => None,
+    };
+    opts.prefer = match a.prefer {
+        PreferArg::First => Prefer::First,
+        PreferArg::Closest => Prefer::Closest,
+        PreferArg::Margin => Prefer::Margin,
+        PreferArg::Manipulability => Prefer::Manipulability,
+    };
+    opts.pool = a.pool;
+    if let Some(r) = &a.reference {
+        let q = parse_q(r, "reference", chain.dof())?;
+        opts.reference = Some(free_of_full(&free, &q));
+    }
+    if a.trajectory {
+        if a.prefer != PreferArg::First && a.prefer != PreferArg::Closest {
+            usage_bail!("--trajectory implies --prefer closest");
+        }
+        if a.resume {
+            usage_bail!("--trajectory does not take --resume");
+        }
+        if !(a.max_step.is_finite() && a.max_step > 0.0) {
+            usage_bail!("--max-step must be a positive number");
+        }
+    }
+    opts.validate()?;
     let to_stdout = a.out.as_os_str() == "-";
     if to_stdout && a.resume {
         usage_bail!("--resume needs an output file, not standard output");
@@ -265,12 +509,19 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             FormatArg::Csv => SolutionFormat::Csv,
             FormatArg::Jsonl => SolutionFormat::Jsonl,
         };
-        (SolutionWriter::stdout(f, chain.dof(), multi)?, 0)
+        (
+            SolutionWriter::stdout_with(f, chain.dof(), multi, a.trajectory)?,
+            0,
+        )
     } else if a.resume {
         SolutionWriter::resume(&a.out, chain.dof(), multi)?
     } else {
-        (SolutionWriter::create(&a.out, chain.dof(), multi)?, 0)
+        (
+            SolutionWriter::create_with(&a.out, chain.dof(), multi, a.trajectory)?,
+            0,
+        )
     };
+    let mut paths = Paths::default();
     let out_name = if to_stdout {
         "standard output".to_string()
     } else {
@@ -330,11 +581,34 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         total += got;
         let mut targets = Vec::with_capacity(got);
         let mut rows = Vec::with_capacity(got);
-        for (k, rec) in batch.iter().enumerate() {
+        let mut seeds: Vec<f64> = Vec::with_capacity(got * n);
+        let mut keys = Vec::with_capacity(got);
+        let mut any_seed = false;
+        for (k, rec) in batch.iter_mut().enumerate() {
+            // A row's seed: its own, else --seed-q; one that does not fit makes the
+            // row invalid.
+            let mut seed = None;
+            if rec.pose.is_ok() {
+                match rec.seed.as_deref().map(|q| free_of(&free, q)) {
+                    Some(Ok(x)) => seed = Some(x),
+                    Some(Err(e)) => {
+                        rec.pose = Err(format!("row {}: {e}", first_row + k as u64 + 1))
+                    }
+                    None => seed = seed_q.clone(),
+                }
+            }
             match &rec.pose {
                 Ok(t) => {
                     targets.push(*t);
                     rows.push(first_row + k as u64);
+                    keys.push(rec.path.clone());
+                    match seed {
+                        Some(x) => {
+                            any_seed = true;
+                            seeds.extend(x);
+                        }
+                        None => seeds.extend(std::iter::repeat_n(f64::NAN, n)),
+                    }
                 }
                 Err(why) => {
                     invalid += 1;
@@ -351,16 +625,41 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 }
             }
         }
-        let outcomes = match solve_rows(&free, &targets, &rows, &opts, backend.as_mut()) {
-            Ok(o) => o,
-            Err(antik::Error::Interrupted) => return Err(interrupted(total - got)),
-            Err(e) => return Err(e.into()),
+        let solved_batch = if a.trajectory {
+            solve_paths(
+                &free,
+                &targets,
+                &rows,
+                &keys,
+                &seeds,
+                &opts,
+                &mut paths,
+                backend.as_mut(),
+            )
+        } else {
+            let seeds = any_seed.then_some(seeds.as_slice());
+            solve_seeded(&free, &targets, &rows, seeds, &opts, backend.as_mut())
+                .map(|(o, _)| {
+                    let none = vec![None; o.len()];
+                    (o, none)
+                })
+                .map_err(anyhow::Error::from)
         };
+        let (outcomes, steps) = match solved_batch {
+            Ok(o) => o,
+            Err(e) if matches!(e.downcast_ref(), Some(antik::Error::Interrupted)) => {
+                return Err(interrupted(total - got));
+            }
+            Err(e) => return Err(e),
+        };
+        let mut steps = steps.into_iter();
         let mut it = outcomes.iter();
         let mut out_rows = Vec::with_capacity(got);
         for rec in &batch {
+            let mut step = None;
             let o = if rec.pose.is_ok() {
                 let o = it.next().expect("one outcome per valid pose");
+                step = steps.next().flatten();
                 solved += 1;
                 if o.converged() {
                     ok += 1;
@@ -371,7 +670,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             } else {
                 None
             };
-            out_rows.extend(rows_of(rec, o));
+            out_rows.extend(rows_of(rec, o, step, a.max_step));
         }
         writer.write(&out_rows)?;
         bar.inc(got as u64);

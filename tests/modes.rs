@@ -1,0 +1,362 @@
+//! The IK modes beyond "any solution": seeds, preferences among solutions,
+//! trajectories, and their bad input. Each test asserts the mode's property.
+
+use crate::support::{Rng, random_targets};
+use antik::backend::CpuBackend;
+use antik::math::Iso;
+use antik::robot::{Chain, builtin};
+use antik::solve::{Prefer, SolveOptions, manipulability, margin, solve_batch, solve_seeded};
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_antik"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("antik-modes-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+fn pose_csv(path: &PathBuf, targets: &[Iso], extra: impl Fn(usize) -> (String, String)) {
+    let (h, _) = extra(0);
+    let mut s = format!("id,x,y,z,qw,qx,qy,qz{h}\n");
+    for (i, t) in targets.iter().enumerate() {
+        let q = t.to_quat();
+        let (_, e) = extra(i);
+        s += &format!(
+            "{i},{},{},{},{},{},{},{}{e}\n",
+            t.t[0], t.t[1], t.t[2], q[0], q[1], q[2], q[3]
+        );
+    }
+    std::fs::write(path, s).unwrap();
+}
+
+fn rows(path: &PathBuf) -> Vec<std::collections::HashMap<String, String>> {
+    let mut r = csv::Reader::from_path(path).unwrap();
+    let h = r.headers().unwrap().clone();
+    r.records()
+        .map(|x| {
+            let x = x.unwrap();
+            h.iter()
+                .zip(x.iter())
+                .map(|(a, b)| (a.to_string(), b.to_string()))
+                .collect()
+        })
+        .collect()
+}
+
+fn perturbed(chain: &Chain, q: &[f64], rng: &mut Rng, lo: f64, hi: f64) -> Vec<f64> {
+    q.iter()
+        .enumerate()
+        .map(|(k, &v)| {
+            let [a, b] = chain.joints[k].limits;
+            let d = lo + (hi - lo) * rng.f64();
+            let s = if rng.f64() < 0.5 { -d } else { d };
+            (v + s).clamp(a, b)
+        })
+        .collect()
+}
+
+#[test]
+fn a_seed_near_a_solution_returns_that_branch() {
+    // Seeds 0.1–0.3 rad from a known solution: `closest` returns the seed's branch,
+    // within the seed's own distance (0.3 rad, joint by joint) of the known solution
+    // (near a singularity two branches merge, and the tolerance lets the solution
+    // slide along them, so a tighter bound would not name a branch).
+    for robot in ["puma560", "ur5", "kr5"] {
+        let chain = builtin(robot).unwrap();
+        let free = chain.reduce(&[]).unwrap();
+        let (qs, targets) = random_targets(&chain, 200, 17);
+        let mut rng = Rng(5);
+        let seeds: Vec<f64> = qs
+            .iter()
+            .flat_map(|q| perturbed(&chain, q, &mut rng, 0.1, 0.3))
+            .collect();
+        let opts = SolveOptions {
+            prefer: Prefer::Closest,
+            ..SolveOptions::new()
+        };
+        let rows: Vec<u64> = (0..200).collect();
+        let (out, _) = solve_seeded(
+            &free,
+            &targets,
+            &rows,
+            Some(&seeds),
+            &opts,
+            &mut CpuBackend::new(),
+        )
+        .unwrap();
+        let same = out
+            .iter()
+            .zip(&qs)
+            .filter(|(o, q)| {
+                o.converged()
+                    && o.solutions[0]
+                        .q
+                        .iter()
+                        .zip(q.iter())
+                        .all(|(a, b)| (a - b).abs() < 0.3)
+            })
+            .count();
+        assert!(same >= 198, "{robot}: {same}/200 on the seed's branch");
+    }
+}
+
+#[test]
+fn seeds_outside_the_limits_or_of_the_wrong_length_are_errors() {
+    let chain = builtin("puma560").unwrap();
+    let free = chain.reduce(&[]).unwrap();
+    let (_, targets) = random_targets(&chain, 2, 1);
+    let opts = SolveOptions::new();
+    let mut seeds = vec![0.0; 12];
+    seeds[7] = 100.0;
+    let e = solve_seeded(
+        &free,
+        &targets,
+        &[0, 1],
+        Some(&seeds),
+        &opts,
+        &mut CpuBackend::new(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("row 1") && e.contains("free joint 2"), "{e}");
+    let e = solve_seeded(
+        &free,
+        &targets,
+        &[0, 1],
+        Some(&seeds[..11]),
+        &opts,
+        &mut CpuBackend::new(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("seeds"), "{e}");
+    // Closest needs a seed for every pose or a reference.
+    let mut seeds = vec![0.0; 12];
+    seeds[6] = f64::NAN;
+    let o = SolveOptions {
+        prefer: Prefer::Closest,
+        ..SolveOptions::new()
+    };
+    let e = solve_seeded(
+        &free,
+        &targets,
+        &[0, 1],
+        Some(&seeds),
+        &o,
+        &mut CpuBackend::new(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("reference"), "{e}");
+}
+
+#[test]
+fn preferences_order_the_solutions_by_their_objective() {
+    for robot in ["panda", "lwr4"] {
+        let chain = builtin(robot).unwrap();
+        let free = chain.reduce(&[]).unwrap();
+        let (_, targets) = random_targets(&chain, 40, 3);
+        let first = solve_batch(
+            &free,
+            &targets,
+            &SolveOptions::new(),
+            &mut CpuBackend::new(),
+        )
+        .unwrap();
+        for (prefer, f) in [
+            (
+                Prefer::Margin,
+                margin as fn(&antik::robot::FreeChain, &[f64]) -> f64,
+            ),
+            (Prefer::Manipulability, manipulability),
+        ] {
+            let o = SolveOptions {
+                prefer,
+                solutions: 3,
+                ..SolveOptions::new()
+            };
+            let out = solve_batch(&free, &targets, &o, &mut CpuBackend::new()).unwrap();
+            let mut better = 0;
+            for (a, b) in out.iter().zip(&first) {
+                assert!(a.converged(), "{robot} {prefer:?}");
+                let v: Vec<f64> = a.solutions.iter().map(|s| f(&free, &s.q)).collect();
+                assert!(
+                    v.windows(2).all(|w| w[0] >= w[1]),
+                    "{robot} {prefer:?}: not best first: {v:?}"
+                );
+                better += (v[0] >= f(&free, &b.solutions[0].q) - 1e-12) as usize;
+            }
+            assert!(
+                better >= 38,
+                "{robot} {prefer:?}: {better}/40 at least as good as `first`"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_smooth_path_is_followed_without_branch_changes() {
+    // A smooth joint-space curve through FK: a smooth tool path, reachable by
+    // construction; `--trajectory` follows it with small steps and no flag.
+    for robot in ["puma560", "panda", "ur5"] {
+        let chain = builtin(robot).unwrap();
+        let n = chain.dof();
+        let mid: Vec<f64> = chain
+            .joints
+            .iter()
+            .map(|j| 0.5 * (j.limits[0] + j.limits[1]).clamp(-1.0, 1.0) + 0.3)
+            .collect();
+        let poses = 300;
+        let q_at = |i: usize| -> Vec<f64> {
+            let t = i as f64 / poses as f64 * std::f64::consts::TAU;
+            (0..n)
+                .map(|k| mid[k] + 0.4 * (t + k as f64).sin())
+                .collect()
+        };
+        let targets: Vec<Iso> = (0..poses).map(|i| chain.fk(&q_at(i))).collect();
+        let p = tmp(&format!("path-{robot}.csv"));
+        let out = tmp(&format!("path-{robot}-out.csv"));
+        // The path starts where the curve does (its first row seeded by the curve's
+        // joints), so the curve's own joint steps are the yardstick.
+        let header: String = (1..=n).map(|k| format!(",seed{k}")).collect();
+        let q0 = q_at(0);
+        pose_csv(&p, &targets, |i| {
+            let v: String = if i == 0 {
+                q0.iter().map(|v| format!(",{v}")).collect()
+            } else {
+                ",".repeat(n)
+            };
+            (header.clone(), v)
+        });
+        let o = run(&[
+            "solve",
+            "--robot",
+            robot,
+            "--poses",
+            p.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--trajectory",
+            "--backend",
+            "cpu",
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let r = rows(&out);
+        assert_eq!(r.len(), poses);
+        // The path's own largest joint step between neighbours.
+        let own = (1..poses)
+            .map(|i| {
+                q_at(i)
+                    .iter()
+                    .zip(q_at(i - 1))
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max)
+            })
+            .fold(0.0, f64::max);
+        let mut worst = 0.0f64;
+        for (i, row) in r.iter().enumerate() {
+            assert_eq!(row["converged"], "true", "{robot} row {i}");
+            assert_eq!(row["status"], "ok", "{robot} row {i}");
+            if i > 0 {
+                let s: f64 = row["max_step"].parse().unwrap();
+                worst = worst.max(s / own);
+            }
+        }
+        eprintln!("{robot}: largest step {worst:.2}× the curve's");
+        // A non-redundant arm follows the curve's own branch; a redundant one may
+        // slide along its self-motion, so only jumps are ruled out there.
+        let bound = if n > 6 { 10.0 } else { 3.0 };
+        assert!(worst <= bound, "{robot}: largest step {worst}× the curve's");
+    }
+}
+
+#[test]
+fn trajectory_bad_input() {
+    let chain = builtin("puma560").unwrap();
+    let (_, targets) = random_targets(&chain, 4, 2);
+    let p = tmp("order.csv");
+    let out = tmp("order-out.csv");
+    // Path a, b, then a again: an error naming the row, exit 3.
+    pose_csv(&p, &targets, |i| {
+        (",path".into(), format!(",{}", ["a", "b", "a", "b"][i]))
+    });
+    let o = run(&[
+        "solve",
+        "--robot",
+        "puma560",
+        "--poses",
+        p.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--trajectory",
+        "--backend",
+        "cpu",
+        "--quiet",
+    ]);
+    assert_eq!(o.status.code(), Some(3));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("row 3") && e.contains("path `a`"), "{e}");
+    // Seeds of the wrong length or outside the limits make their row invalid.
+    pose_csv(&p, &targets, |i| {
+        (
+            ",seed1,seed2,seed3,seed4,seed5,seed6".into(),
+            [",0,0,0,0,0,0", ",0,0,0,0,0,9", ",,,,,,", ",0,0,0,0,0,x"][i].into(),
+        )
+    });
+    let o = run(&[
+        "solve",
+        "--robot",
+        "puma560",
+        "--poses",
+        p.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--backend",
+        "cpu",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r = rows(&out);
+    assert_eq!(r[0]["converged"], "true");
+    assert!(
+        r[1]["status"].contains("seed joint 6 = 9 is outside its limits"),
+        "{}",
+        r[1]["status"]
+    );
+    assert_eq!(r[2]["converged"], "true", "empty seed fields: no seed");
+    assert!(
+        r[3]["status"].contains("column `seed6`"),
+        "{}",
+        r[3]["status"]
+    );
+    // --seed-q of the wrong length, and closest without any reference: usage errors.
+    for args in [
+        &["--seed-q", "0,0,0"][..],
+        &["--prefer", "closest"][..],
+        &["--trajectory", "--prefer", "margin"][..],
+    ] {
+        let mut a = vec![
+            "solve",
+            "--robot",
+            "puma560",
+            "--poses",
+            p.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--backend",
+            "cpu",
+            "--quiet",
+        ];
+        a.extend_from_slice(args);
+        let o = run(&a);
+        assert_ne!(o.status.code(), Some(0), "{args:?}");
+    }
+}
