@@ -108,6 +108,7 @@ struct PySolver {
 impl PySolver {
     #[new]
     #[pyo3(signature = (robot, backend, pos_tol, rot_tol, solutions, seed, max_iter, fix, prefer))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
         robot: &PyRobot,
