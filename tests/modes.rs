@@ -360,3 +360,60 @@ fn trajectory_bad_input() {
         assert_ne!(o.status.code(), Some(0), "{args:?}");
     }
 }
+
+#[test]
+fn a_seeds_file_seeds_its_rows_and_must_match_the_poses() {
+    let chain = builtin("ur5").unwrap();
+    let (qs, targets) = random_targets(&chain, 3, 4);
+    let p = tmp("sf-poses.csv");
+    let out = tmp("sf-out.csv");
+    let seeds = tmp("sf-seeds.csv");
+    pose_csv(&p, &targets, |_| (String::new(), String::new()));
+    let q = |i: usize| -> String {
+        qs[i]
+            .iter()
+            .map(|v| v.to_string())
+            .collect::<Vec<_>>()
+            .join(",")
+    };
+    // Row 0 seeded at its own solution (no colony iteration needed), row 1 without a
+    // seed, row 2 with a bad one (its row invalid).
+    std::fs::write(
+        &seeds,
+        format!("q1,q2,q3,q4,q5,q6\n{}\n,,,,,\n0,0,zz,0,0,0\n", q(0)),
+    )
+    .unwrap();
+    let args = |s: &PathBuf| {
+        vec![
+            "solve".to_string(),
+            "--robot".into(),
+            "ur5".into(),
+            "--poses".into(),
+            p.display().to_string(),
+            "--out".into(),
+            out.display().to_string(),
+            "--backend".into(),
+            "cpu".into(),
+            "--quiet".into(),
+            "--seeds".into(),
+            s.display().to_string(),
+        ]
+    };
+    let a = args(&seeds);
+    let o = run(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r = rows(&out);
+    assert_eq!(
+        r[0]["iterations"], "0",
+        "the seed converged before the colony"
+    );
+    assert_eq!(r[1]["converged"], "true");
+    assert!(r[2]["status"].contains("column `q3`"), "{}", r[2]["status"]);
+    // Fewer seed rows than poses: exit 3, no output file.
+    std::fs::remove_file(&out).ok();
+    std::fs::write(&seeds, format!("q1,q2,q3,q4,q5,q6\n{}\n", q(0))).unwrap();
+    let o = run(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(o.status.code(), Some(3));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("fewer than the poses"));
+    assert!(!out.exists());
+}

@@ -159,6 +159,27 @@ impl Chain {
     }
 }
 
+/// `t ← t · M(q)` in place: a rotation about z turns the first two columns, a
+/// translation along z moves the origin along the third (a fifth of a full product).
+#[inline(always)]
+pub fn apply_motion(t: &mut Iso, kind: JointKind, q: f64) {
+    match kind {
+        JointKind::Revolute => {
+            let (s, c) = q.sin_cos();
+            for i in 0..3 {
+                let (u, v) = (t.r[i][0], t.r[i][1]);
+                t.r[i][0] = c * u + s * v;
+                t.r[i][1] = c * v - s * u;
+            }
+        }
+        JointKind::Prismatic => {
+            for i in 0..3 {
+                t.t[i] += q * t.r[i][2];
+            }
+        }
+    }
+}
+
 /// The motion `M(q)` of a joint.
 pub fn motion(kind: JointKind, q: f64) -> Iso {
     match kind {
@@ -197,9 +218,8 @@ impl FreeChain {
     pub fn fk(&self, x: &[f64]) -> Iso {
         let mut t = self.fixed[0];
         for k in 0..self.free.len() {
-            t = t
-                .mul(&motion(self.joint(k).kind, x[k]))
-                .mul(&self.fixed[k + 1]);
+            apply_motion(&mut t, self.joint(k).kind, x[k]);
+            t = t.mul(&self.fixed[k + 1]);
         }
         t
     }
@@ -224,9 +244,8 @@ impl FreeChain {
         let mut t = self.fixed[0];
         for k in 0..x.len() {
             out[k] = t;
-            t = t
-                .mul(&motion(self.joint(k).kind, x[k]))
-                .mul(&self.fixed[k + 1]);
+            apply_motion(&mut t, self.joint(k).kind, x[k]);
+            t = t.mul(&self.fixed[k + 1]);
         }
         t
     }

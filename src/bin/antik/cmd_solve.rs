@@ -83,6 +83,11 @@ pub struct Args {
     /// JSONL key `seed`) takes precedence. A seed outside the limits is rejected.
     #[arg(long, value_name = "Q1,..,QN", allow_hyphen_values = true)]
     seed_q: Option<String>,
+    /// Seeds from a CSV file, row k for pose k (columns `q1..qn` or `seed1..seedn`,
+    /// all joints; a row of empty fields has none). A pose file's own seed takes
+    /// precedence; `--seeds` takes precedence over `--seed-q`.
+    #[arg(long, value_name = "FILE.csv")]
+    seeds: Option<PathBuf>,
     /// Which solution comes first; all but `first` collect up to `--pool` distinct
     /// solutions a pose before choosing.
     #[arg(long, value_enum, default_value = "first")]
@@ -208,6 +213,99 @@ fn free_of(free: &FreeChain, q: &[f64]) -> Result<Vec<f64>, String> {
             }
         })
         .collect()
+}
+
+/// A CSV file of seeds read row by row beside the poses.
+struct SeedFile {
+    rdr: csv::Reader<std::io::BufReader<std::fs::File>>,
+    cols: Vec<usize>,
+    names: Vec<String>,
+    file: String,
+    record: csv::StringRecord,
+    row: u64,
+}
+
+impl SeedFile {
+    fn open(path: &Path, dof: usize) -> anyhow::Result<Self> {
+        let file = path.display().to_string();
+        let f = std::fs::File::open(path)
+            .map_err(|e| bad_input(format!("{file}: cannot open the seeds: {e}")))?;
+        let mut rdr = csv::ReaderBuilder::new()
+            .flexible(true)
+            .trim(csv::Trim::All)
+            .from_reader(std::io::BufReader::new(f));
+        let header = rdr
+            .headers()
+            .map_err(|e| bad_input(format!("{file}: cannot read the header: {e}")))?
+            .clone();
+        let find = |prefix: &str| -> Option<Vec<usize>> {
+            (1..=dof)
+                .map(|k| header.iter().position(|h| h == format!("{prefix}{k}")))
+                .collect()
+        };
+        let (cols, prefix) = match (find("q"), find("seed")) {
+            (Some(c), _) => (c, "q"),
+            (None, Some(c)) => (c, "seed"),
+            _ => {
+                return Err(bad_input(format!(
+                    "{file}: need columns q1..q{dof} or seed1..seed{dof} (one per joint of the robot)"
+                )));
+            }
+        };
+        Ok(SeedFile {
+            rdr,
+            cols,
+            names: (1..=dof).map(|k| format!("{prefix}{k}")).collect(),
+            file,
+            record: csv::StringRecord::new(),
+            row: 0,
+        })
+    }
+
+    /// The next row: `None` at the end of the file; `Some(Ok(None))` for a row of
+    /// empty fields; `Some(Err(why))` for a row that is not a seed.
+    fn next(&mut self) -> anyhow::Result<Option<Result<Option<Vec<f64>>, String>>> {
+        match self.rdr.read_record(&mut self.record) {
+            Ok(false) => return Ok(None),
+            Ok(true) => {}
+            Err(e) => return Err(bad_input(format!("{}: {e}", self.file))),
+        }
+        self.row += 1;
+        let fields: Vec<&str> = self
+            .cols
+            .iter()
+            .map(|&c| self.record.get(c).unwrap_or(""))
+            .collect();
+        if fields.iter().all(|f| f.is_empty()) {
+            return Ok(Some(Ok(None)));
+        }
+        let mut q = Vec::with_capacity(fields.len());
+        for (k, f) in fields.iter().enumerate() {
+            match f.parse::<f64>() {
+                Ok(v) if v.is_finite() => q.push(v),
+                _ => {
+                    return Ok(Some(Err(format!(
+                        "{} row {}, column `{}`: `{}` is not a finite number",
+                        self.file,
+                        self.row,
+                        self.names[k],
+                        antik::io::clip(f, 40)
+                    ))));
+                }
+            }
+        }
+        Ok(Some(Ok(Some(q))))
+    }
+
+    /// The next row, which must exist (pose `pose_row`, 1-based, needs it).
+    fn need(&mut self, pose_row: u64) -> anyhow::Result<Result<Option<Vec<f64>>, String>> {
+        self.next()?.ok_or_else(|| {
+            bad_input(format!(
+                "{}: has {} rows, fewer than the poses (row {pose_row} has no seed row)",
+                self.file, self.row
+            ))
+        })
+    }
 }
 
 /// Rows of a trajectory seen so far: which paths ended (a path may not come back),
@@ -522,6 +620,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         )
     };
     let mut paths = Paths::default();
+    let mut seed_file = match &a.seeds {
+        Some(p) => Some(SeedFile::open(p, chain.dof())?),
+        None => None,
+    };
     let out_name = if to_stdout {
         "standard output".to_string()
     } else {
@@ -552,6 +654,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 "--resume: {partial_name} holds {done} poses, more than {} has",
                 a.poses.display()
             )));
+        }
+        if let Some(sf) = seed_file.as_mut() {
+            for k in 0..got as u64 {
+                // Whether the skipped row is a valid seed does not matter now.
+                let _ = sf.need(skipped + k + 1)?;
+            }
         }
         skipped += got as u64;
     }
@@ -588,8 +696,18 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             // A row's seed: its own, else --seed-q; one that does not fit makes the
             // row invalid.
             let mut seed = None;
+            let from_file = match seed_file.as_mut() {
+                Some(sf) => Some(sf.need(first_row + k as u64 + 1)?),
+                None => None,
+            };
             if rec.pose.is_ok() {
-                match rec.seed.as_deref().map(|q| free_of(&free, q)) {
+                let own = match (&rec.seed, from_file) {
+                    (Some(q), _) => Some(Ok(q.clone())),
+                    (None, Some(Ok(Some(q)))) => Some(Ok(q)),
+                    (None, Some(Err(why))) => Some(Err(why)),
+                    (None, Some(Ok(None)) | None) => None,
+                };
+                match own.map(|q| q.and_then(|q| free_of(&free, &q))) {
                     Some(Ok(x)) => seed = Some(x),
                     Some(Err(e)) => {
                         rec.pose = Err(format!("row {}: {e}", first_row + k as u64 + 1))
@@ -699,6 +817,15 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             "{}: every row is invalid; nothing was solved ({whereto})",
             a.poses.display()
         )));
+    }
+    if let Some(sf) = seed_file.as_mut() {
+        if sf.next()?.is_some() {
+            return Err(bad_input(format!(
+                "{}: has more rows than {} has poses ({total}); {out_name} is not written, the rows are in {partial_name}",
+                sf.file,
+                a.poses.display()
+            )));
+        }
     }
     writer.finish()?;
     let secs = t0.elapsed().as_secs_f64();
