@@ -174,6 +174,20 @@ pub fn lm_in_place(chain: &FreeChain, target: &Iso, x: &mut [f64], opt: &LmOptio
     let mut lambda = opt.lambda;
     let mut fr = [Iso::IDENTITY; NV];
     let mut tool = chain.frames_into(x, &mut fr);
+    // A start that already meets the tolerances (the usual case for a refined ant)
+    // needs no system: its errors are the answer.
+    let (pe, re) = (pos_err(&tool, target), rot_err(&tool, target));
+    if pe <= opt.pos_tol && re <= opt.rot_tol {
+        if !opt.clamp {
+            wrap_into_limits(chain, x);
+        }
+        return LmStat {
+            converged: within_limits(chain, x),
+            pos_err: pe,
+            rot_err: re,
+            iterations: 0,
+        };
+    }
     let mut e = residual(&tool, target);
     let mut cost: f64 = e.iter().map(|v| v * v).sum();
     let mut jac = [[0.0f64; 6]; NV];
