@@ -201,25 +201,7 @@ pub fn lm_in_place(chain: &FreeChain, target: &Iso, x: &mut [f64], opt: &LmOptio
     let done = |t: &Iso| pos_err(t, target) <= opt.pos_tol && rot_err(t, target) <= opt.rot_tol;
     while iterations < opt.max_iter && !done(&tool) {
         iterations += 1;
-        // Geometric Jacobian in the base frame.
-        for k in 0..n {
-            let f = &fr[k];
-            let z = [f.r[0][2], f.r[1][2], f.r[2][2]];
-            jac[k] = match chain.joint(k).kind {
-                JointKind::Revolute => {
-                    let d = [tool.t[0] - f.t[0], tool.t[1] - f.t[1], tool.t[2] - f.t[2]];
-                    [
-                        z[1] * d[2] - z[2] * d[1],
-                        z[2] * d[0] - z[0] * d[2],
-                        z[0] * d[1] - z[1] * d[0],
-                        z[0],
-                        z[1],
-                        z[2],
-                    ]
-                }
-                JointKind::Prismatic => [z[0], z[1], z[2], 0.0, 0.0, 0.0],
-            };
-        }
+        geometric_jacobian(chain, &fr[..n], &tool, &mut jac);
         for i in 0..n {
             g[i] = (0..6).map(|r| jac[i][r] * e[r]).sum();
             for j in 0..n {
@@ -305,6 +287,33 @@ pub fn lm_in_place(chain: &FreeChain, target: &Iso, x: &mut [f64], opt: &LmOptio
         pos_err: pe,
         rot_err: re,
         iterations,
+    }
+}
+
+/// The geometric Jacobian in the base frame, a 6-row column per free joint
+/// (`jac[k]`), from the joints' frames before their motions and the tool pose.
+pub(crate) fn geometric_jacobian(
+    chain: &FreeChain,
+    frames: &[Iso],
+    tool: &Iso,
+    jac: &mut [[f64; 6]],
+) {
+    for (k, f) in frames.iter().enumerate() {
+        let z = [f.r[0][2], f.r[1][2], f.r[2][2]];
+        jac[k] = match chain.joint(k).kind {
+            JointKind::Revolute => {
+                let d = [tool.t[0] - f.t[0], tool.t[1] - f.t[1], tool.t[2] - f.t[2]];
+                [
+                    z[1] * d[2] - z[2] * d[1],
+                    z[2] * d[0] - z[0] * d[2],
+                    z[0] * d[1] - z[1] * d[0],
+                    z[0],
+                    z[1],
+                    z[2],
+                ]
+            }
+            JointKind::Prismatic => [z[0], z[1], z[2], 0.0, 0.0, 0.0],
+        };
     }
 }
 

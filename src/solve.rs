@@ -785,24 +785,7 @@ pub fn manipulability(chain: &FreeChain, x: &[f64]) -> f64 {
     let mut frames = [Iso::IDENTITY; MAX_VARS];
     let tool = chain.frames_into(x, &mut frames);
     let mut jac = [[0.0f64; 6]; MAX_VARS];
-    for k in 0..n {
-        let f = &frames[k];
-        let z = [f.r[0][2], f.r[1][2], f.r[2][2]];
-        jac[k] = match chain.joint(k).kind {
-            JointKind::Revolute => {
-                let d = [tool.t[0] - f.t[0], tool.t[1] - f.t[1], tool.t[2] - f.t[2]];
-                [
-                    z[1] * d[2] - z[2] * d[1],
-                    z[2] * d[0] - z[0] * d[2],
-                    z[0] * d[1] - z[1] * d[0],
-                    z[0],
-                    z[1],
-                    z[2],
-                ]
-            }
-            JointKind::Prismatic => [z[0], z[1], z[2], 0.0, 0.0, 0.0],
-        };
-    }
+    crate::refine::geometric_jacobian(chain, &frames[..n], &tool, &mut jac);
     // The Gram matrix of the smaller side, and its determinant by Cholesky.
     let m = n.min(6);
     let mut g = [[0.0f64; MAX_VARS]; MAX_VARS];

@@ -375,20 +375,24 @@ impl Colony {
         if !self.params.learn {
             return;
         }
-        let words = self.spec.words();
+        let (path, words, e) = (self.path_of(x), self.spec.words(), self.spec.table_len());
+        self.rule.scale(
+            &mut self.pheromone[p * e..(p + 1) * e],
+            &path[..words],
+            factor,
+        );
+    }
+
+    /// The packed digits of the joint values `x`.
+    fn path_of(&self, x: &[f64]) -> [u32; MAX_VARS] {
         let mut path = [0u32; MAX_VARS];
         let mut x32 = [0.0f32; MAX_VARS];
         for (k, v) in x.iter().enumerate() {
             x32[k] = *v as f32;
         }
         self.codec
-            .encode_packed32(&x32[..x.len()], &mut path[..words]);
-        let e = self.spec.table_len();
-        self.rule.scale(
-            &mut self.pheromone[p * e..(p + 1) * e],
-            &path[..words],
-            factor,
-        );
+            .encode_packed32(&x32[..x.len()], &mut path[..self.spec.words()]);
+        path
     }
 
     /// Draws problem `p`'s ants towards the joint values `x` (a seed): in every
@@ -398,15 +402,7 @@ impl Colony {
         if !self.params.learn {
             return;
         }
-        let words = self.spec.words();
-        let mut path = [0u32; MAX_VARS];
-        let mut x32 = [0.0f32; MAX_VARS];
-        for (k, v) in x.iter().enumerate() {
-            x32[k] = *v as f32;
-        }
-        self.codec
-            .encode_packed32(&x32[..x.len()], &mut path[..words]);
-        let e = self.spec.table_len();
+        let (path, words, e) = (self.path_of(x), self.spec.words(), self.spec.table_len());
         self.rule.focus(
             &mut self.pheromone[p * e..(p + 1) * e],
             &path[..words],
