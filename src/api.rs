@@ -395,7 +395,7 @@ impl Solver {
                 if q[0].is_nan() {
                     seeds.extend(std::iter::repeat_n(f64::NAN, self.free.n()));
                 } else {
-                    seeds.extend(self.free.free.iter().map(|&j| q[j]));
+                    seeds.extend(self.free.free_of(q));
                 }
             }
         }

@@ -203,9 +203,7 @@ impl SolveOptions {
         }
         self.colony.validate()
     }
-}
 
-impl SolveOptions {
     /// Distinct solutions a pose collects before it stops: `solutions`, or with a
     /// preference at least `pool`.
     pub fn wanted(&self) -> usize {

@@ -56,8 +56,6 @@ impl Backend for CpuBackend {
         let t0 = Instant::now();
         let (m, words, e, n) = (spec.ants, spec.words(), spec.table_len(), spec.n());
         out.resize(active.len(), m, words, n);
-        // Tasks of LANES ants of one problem, walked side by side; rayon splits the
-        // tasks over the cores. A remainder is walked as one-lane groups.
         if spec.local_steps > 0 {
             // The memetic colony: tasks of SLOTS problems, each a lane pool whose
             // LANES lanes take the problems' ants round-robin (walked when handed out)

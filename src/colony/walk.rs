@@ -218,6 +218,21 @@ pub fn unpack_path(path: &[u32], columns: usize) -> Vec<u8> {
     (0..columns).map(|c| path_digit(path, c) as u8).collect()
 }
 
+/// Calls `f::<L, ENC, POS>(args)` monomorphised for the spec's encoding (ENC: 0
+/// paper, 1 range, 2 Gray) and pheromone model (POS: positional).
+macro_rules! by_model {
+    ($spec:expr, $f:ident::<$l:tt>($($arg:expr),*)) => {
+        match ($spec.encoding, $spec.pheromone) {
+            (EncodingKind::Gray, PheromoneModel::Positional) => $f::<$l, 2, true>($($arg),*),
+            (EncodingKind::Gray, PheromoneModel::Edges) => $f::<$l, 2, false>($($arg),*),
+            (EncodingKind::Range, PheromoneModel::Positional) => $f::<$l, 1, true>($($arg),*),
+            (EncodingKind::Range, PheromoneModel::Edges) => $f::<$l, 1, false>($($arg),*),
+            (EncodingKind::Paper, PheromoneModel::Positional) => $f::<$l, 0, true>($($arg),*),
+            (EncodingKind::Paper, PheromoneModel::Edges) => $f::<$l, 0, false>($($arg),*),
+        }
+    };
+}
+
 /// Walks `L` ants of one problem side by side (keys `keys`, packed paths into
 /// `paths`, `L·words` long, final joint values into `xs`, `L·n` long), the same
 /// operations in each lane, so every lane is bit-identical to a one-lane walk;
@@ -232,31 +247,11 @@ pub fn walk_ants<const L: usize>(
     xs: &mut [f32],
     out: &mut [AntScore],
 ) {
-    match (spec.encoding, spec.pheromone) {
-        (EncodingKind::Gray, PheromoneModel::Positional) => {
-            lanes::<L, 2, true>(spec, table, target, keys, paths, xs, out)
-        }
-        (EncodingKind::Gray, PheromoneModel::Edges) => {
-            lanes::<L, 2, false>(spec, table, target, keys, paths, xs, out)
-        }
-        (EncodingKind::Range, PheromoneModel::Positional) => {
-            lanes::<L, 1, true>(spec, table, target, keys, paths, xs, out)
-        }
-        (EncodingKind::Range, PheromoneModel::Edges) => {
-            lanes::<L, 1, false>(spec, table, target, keys, paths, xs, out)
-        }
-        (EncodingKind::Paper, PheromoneModel::Positional) => {
-            lanes::<L, 0, true>(spec, table, target, keys, paths, xs, out)
-        }
-        (EncodingKind::Paper, PheromoneModel::Edges) => {
-            lanes::<L, 0, false>(spec, table, target, keys, paths, xs, out)
-        }
-    }
+    by_model!(spec, lanes::<L>(spec, table, target, keys, paths, xs, out))
 }
 
 /// Walks one ant over `table` and decodes its point into `x[..n]` without any local
 /// search or evaluation (what a lane pool takes as a start); writes its packed path.
-/// Returns how many of its joints are inside their limits.
 #[inline]
 pub fn walk_point(
     spec: &WalkSpec,
@@ -264,30 +259,10 @@ pub fn walk_point(
     key: u32,
     path: &mut [u32],
     x: &mut [f32; MAX_VARS],
-) -> u32 {
+) {
     let mut xs = [[0.0f32; MAX_VARS]; 1];
-    let inl = match (spec.encoding, spec.pheromone) {
-        (EncodingKind::Gray, PheromoneModel::Positional) => {
-            walk_digits::<1, 2, true>(spec, table, [key], path, &mut xs)
-        }
-        (EncodingKind::Gray, PheromoneModel::Edges) => {
-            walk_digits::<1, 2, false>(spec, table, [key], path, &mut xs)
-        }
-        (EncodingKind::Range, PheromoneModel::Positional) => {
-            walk_digits::<1, 1, true>(spec, table, [key], path, &mut xs)
-        }
-        (EncodingKind::Range, PheromoneModel::Edges) => {
-            walk_digits::<1, 1, false>(spec, table, [key], path, &mut xs)
-        }
-        (EncodingKind::Paper, PheromoneModel::Positional) => {
-            walk_digits::<1, 0, true>(spec, table, [key], path, &mut xs)
-        }
-        (EncodingKind::Paper, PheromoneModel::Edges) => {
-            walk_digits::<1, 0, false>(spec, table, [key], path, &mut xs)
-        }
-    };
+    by_model!(spec, walk_digits::<1>(spec, table, [key], path, &mut xs));
     *x = xs[0];
-    inl[0]
 }
 
 /// The walk of `L` ants side by side: a digit per column from the pheromone, the

@@ -537,24 +537,31 @@ fn csv_extras(
         .iter()
         .map(|&c| rec.get(c).map_or("", str::trim))
         .collect();
-    if fields.iter().all(|f| f.is_empty()) {
-        return;
-    }
-    let mut seed = Vec::with_capacity(fields.len());
-    for (k, f) in fields.iter().enumerate() {
-        match f.parse::<f64>() {
-            Ok(v) if v.is_finite() => seed.push(v),
-            _ => {
-                r.pose = Err(format!(
-                    "row {row}, column `seed{}`: `{}` is not a finite number",
-                    k + 1,
-                    clip(f, 40)
-                ));
-                return;
-            }
+    match joint_fields(&fields) {
+        Ok(seed) => r.seed = seed,
+        Err(k) => {
+            r.pose = Err(format!(
+                "row {row}, column `seed{}`: `{}` is not a finite number",
+                k + 1,
+                clip(fields[k], 40)
+            ))
         }
     }
-    r.seed = Some(seed);
+}
+
+/// Joint values from text fields (a seed row): `Ok(None)` when every field is
+/// empty, else every field must be a finite number; `Err(k)` names the first that
+/// is not.
+pub fn joint_fields(fields: &[&str]) -> std::result::Result<Option<Vec<f64>>, usize> {
+    if fields.iter().all(|f| f.is_empty()) {
+        return Ok(None);
+    }
+    fields
+        .iter()
+        .enumerate()
+        .map(|(k, f)| f.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or(k))
+        .collect::<std::result::Result<Vec<f64>, usize>>()
+        .map(Some)
 }
 
 /// A JSON object's members as raw text, refusing a repeated key.

@@ -5,7 +5,7 @@ use crate::common::BackendArg;
 use crate::common::{SolveArgs, make_backend};
 use crate::{EXIT_INPUT, EXIT_INTERRUPTED, Exit, bad_input, usage};
 use antik::io::load_robot_with;
-use antik::io::poses::{PoseReader, PoseRecord};
+use antik::io::poses::{PoseReader, PoseRecord, joint_fields};
 use antik::io::solutions::{SolutionFormat, SolutionRow, SolutionWriter, partial_path};
 use antik::robot::FreeChain;
 use antik::solve::{PoseOutcome, Prefer, SolveOptions, estimate_batch_bytes, solve_seeded};
@@ -187,9 +187,9 @@ fn parse_q(s: &str, name: &str, dof: usize) -> anyhow::Result<Vec<f64>> {
     Ok(q)
 }
 
-/// The free joints of a full joint vector `q`, or why it is not a valid seed
-/// (outside a limit).
-fn free_of(free: &FreeChain, q: &[f64]) -> Result<Vec<f64>, String> {
+/// The free joints of a full joint vector `q` as a seed, or why it is not one (the
+/// wrong length, or outside a limit).
+fn checked_seed(free: &FreeChain, q: &[f64]) -> Result<Vec<f64>, String> {
     if q.len() != free.chain.dof() {
         return Err(format!(
             "seed has {} values, the robot has {} joints",
@@ -197,22 +197,17 @@ fn free_of(free: &FreeChain, q: &[f64]) -> Result<Vec<f64>, String> {
             free.chain.dof()
         ));
     }
-    free.free
-        .iter()
-        .enumerate()
-        .map(|(k, &j)| {
-            let [lo, hi] = free.joint(k).limits;
-            let v = q[j];
-            if v.is_finite() && v >= lo && v <= hi {
-                Ok(v)
-            } else {
-                Err(format!(
-                    "seed joint {} = {v} is outside its limits [{lo}, {hi}]",
-                    j + 1
-                ))
-            }
-        })
-        .collect()
+    let x = free.free_of(q);
+    for (k, (&j, &v)) in free.free.iter().zip(&x).enumerate() {
+        let [lo, hi] = free.joint(k).limits;
+        if !(v.is_finite() && v >= lo && v <= hi) {
+            return Err(format!(
+                "seed joint {} = {v} is outside its limits [{lo}, {hi}]",
+                j + 1
+            ));
+        }
+    }
+    Ok(x)
 }
 
 /// A CSV file of seeds read row by row beside the poses.
@@ -276,25 +271,15 @@ impl SeedFile {
             .iter()
             .map(|&c| self.record.get(c).unwrap_or(""))
             .collect();
-        if fields.iter().all(|f| f.is_empty()) {
-            return Ok(Some(Ok(None)));
-        }
-        let mut q = Vec::with_capacity(fields.len());
-        for (k, f) in fields.iter().enumerate() {
-            match f.parse::<f64>() {
-                Ok(v) if v.is_finite() => q.push(v),
-                _ => {
-                    return Ok(Some(Err(format!(
-                        "{} row {}, column `{}`: `{}` is not a finite number",
-                        self.file,
-                        self.row,
-                        self.names[k],
-                        antik::io::clip(f, 40)
-                    ))));
-                }
-            }
-        }
-        Ok(Some(Ok(Some(q))))
+        Ok(Some(joint_fields(&fields).map_err(|k| {
+            format!(
+                "{} row {}, column `{}`: `{}` is not a finite number",
+                self.file,
+                self.row,
+                self.names[k],
+                antik::io::clip(fields[k], 40)
+            )
+        })))
     }
 
     /// The next row, which must exist (pose `pose_row`, 1-based, needs it).
@@ -363,42 +348,50 @@ fn solve_paths(
     let mut steps = vec![None; targets.len()];
     let longest = groups.iter().map(Vec::len).max().unwrap_or(0);
     for w in 0..longest {
-        // Seeded by the previous solution (or, first in its path, by its own seed).
+        // Seeded by the previous solution (or, first in its path, by its own seed),
+        // and solved with `closest`; a path's first pose without a seed is solved
+        // with the preference asked for (`first` in place of `closest`).
         let (mut seeded, mut fresh) = (Vec::new(), Vec::new());
         for (g, group) in groups.iter().enumerate() {
             let Some(&t) = group.get(w) else { continue };
             match &prev[g] {
-                Some(q) => seeded.push((g, t, Some(q.clone()))),
+                Some(q) => seeded.push((g, t, q.clone())),
                 None if own_seeds[t * n].is_finite() => {
-                    seeded.push((g, t, Some(own_seeds[t * n..(t + 1) * n].to_vec())))
+                    seeded.push((g, t, own_seeds[t * n..(t + 1) * n].to_vec()))
                 }
-                None => fresh.push((g, t, None)),
+                None => fresh.push((g, t)),
             }
         }
-        for (set, prefer) in [(seeded, Prefer::Closest), (fresh, opts.prefer)] {
+        let fresh_prefer = match opts.prefer {
+            Prefer::Closest => Prefer::First,
+            p => p,
+        };
+        let sets = [
+            (
+                seeded.iter().map(|s| (s.0, s.1)).collect::<Vec<_>>(),
+                Prefer::Closest,
+            ),
+            (fresh, fresh_prefer),
+        ];
+        for (k, (set, prefer)) in sets.into_iter().enumerate() {
             if set.is_empty() {
                 continue;
             }
-            let mut o = opts.clone();
-            o.prefer = if prefer == Prefer::Closest && set[0].2.is_none() {
-                Prefer::First
-            } else {
-                prefer
+            let o = SolveOptions {
+                prefer,
+                ..opts.clone()
             };
-            let ts: Vec<antik::math::Iso> = set.iter().map(|s| targets[s.1]).collect();
-            let rs: Vec<u64> = set.iter().map(|s| rows[s.1]).collect();
-            let seeds: Option<Vec<f64>> = set[0].2.is_some().then(|| {
-                set.iter()
-                    .flat_map(|s| s.2.clone().expect("seeded"))
-                    .collect()
-            });
+            let ts: Vec<antik::math::Iso> = set.iter().map(|&(_, t)| targets[t]).collect();
+            let rs: Vec<u64> = set.iter().map(|&(_, t)| rows[t]).collect();
+            let seeds: Option<Vec<f64>> =
+                (k == 0).then(|| seeded.iter().flat_map(|s| s.2.iter().copied()).collect());
             let (out, _) = solve_seeded(free, &ts, &rs, seeds.as_deref(), &o, backend)?;
-            for ((g, t, seed), oc) in set.into_iter().zip(out) {
-                let x = free_of_full(free, &oc.solutions[0].q);
-                if let Some(s) = seed.filter(|_| prev[g].is_some()) {
+            for (&(g, t), oc) in set.iter().zip(out) {
+                let x = free.free_of(&oc.solutions[0].q);
+                if let Some(p) = &prev[g] {
                     steps[t] = Some(
                         x.iter()
-                            .zip(&s)
+                            .zip(p)
                             .map(|(a, b)| (a - b).abs())
                             .fold(0.0, f64::max),
                     );
@@ -416,11 +409,6 @@ fn solve_paths(
             .collect(),
         steps,
     ))
-}
-
-/// The free joints of a full joint vector (no checks: a returned solution).
-fn free_of_full(free: &FreeChain, q: &[f64]) -> Vec<f64> {
-    free.free.iter().map(|&j| q[j]).collect()
 }
 
 fn rows_of(
@@ -540,7 +528,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let n = free.n();
     let seed_q = match &a.seed_q {
         Some(s) => Some(
-            free_of(&free, &parse_q(s, "seed-q", chain.dof())?)
+            checked_seed(&free, &parse_q(s, "seed-q", chain.dof())?)
                 .map_err(|e| usage(format!("--seed-q: {e}")))?,
         ),
         None => None,
@@ -554,7 +542,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     opts.pool = a.pool;
     if let Some(r) = &a.reference {
         let q = parse_q(r, "reference", chain.dof())?;
-        opts.reference = Some(free_of_full(&free, &q));
+        opts.reference = Some(free.free_of(&q));
     }
     if a.trajectory {
         if a.prefer != PreferArg::First && a.prefer != PreferArg::Closest {
@@ -693,21 +681,21 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         let mut keys = Vec::with_capacity(got);
         let mut any_seed = false;
         for (k, rec) in batch.iter_mut().enumerate() {
-            // A row's seed: its own, else --seed-q; one that does not fit makes the
-            // row invalid.
+            // A row's seed: its own, else its row of --seeds, else --seed-q; one that
+            // does not fit makes the row invalid.
             let mut seed = None;
             let from_file = match seed_file.as_mut() {
                 Some(sf) => Some(sf.need(first_row + k as u64 + 1)?),
                 None => None,
             };
             if rec.pose.is_ok() {
-                let own = match (&rec.seed, from_file) {
-                    (Some(q), _) => Some(Ok(q.clone())),
+                let own = match (rec.seed.take(), from_file) {
+                    (Some(q), _) => Some(Ok(q)),
                     (None, Some(Ok(Some(q)))) => Some(Ok(q)),
                     (None, Some(Err(why))) => Some(Err(why)),
                     (None, Some(Ok(None)) | None) => None,
                 };
-                match own.map(|q| q.and_then(|q| free_of(&free, &q))) {
+                match own.map(|q| q.and_then(|q| checked_seed(&free, &q))) {
                     Some(Ok(x)) => seed = Some(x),
                     Some(Err(e)) => {
                         rec.pose = Err(format!("row {}: {e}", first_row + k as u64 + 1))
