@@ -44,7 +44,11 @@ class SolveBatch:
 
     def __call__(self, batch: dict) -> dict:
         if "pose" in batch:
-            poses = np.stack([np.asarray(p, dtype=np.float64) for p in batch["pose"]])
+            col = batch["pose"]
+            if isinstance(col, np.ndarray) and col.ndim == 3:
+                poses = col.astype(np.float64, copy=False)  # a tensor column: one array
+            else:
+                poses = np.stack([np.asarray(p, dtype=np.float64) for p in col])
         elif all(c in batch for c in _QUAT):
             poses = np.stack([np.asarray(batch[c], dtype=np.float64) for c in _QUAT], axis=1)
         else:
