@@ -27,6 +27,8 @@ struct Params {
     lambda: f32,       // initial LM damping
     ls_done: f32,      // the local search stops below this squared error
     ls_stall: f32,     // ... and as stalled above this ratio over two steps (0 = never)
+    mask_p: vec4<f32>, // partial poses: x y z of the target frame (1 constrained, 0 free); w = 1 when partial
+    mask_r: vec4<f32>, // ... rx ry rz; w = 1 + the free rotation axis when exactly one is (the swing), else 0
 }
 
 struct Var {
@@ -174,10 +176,75 @@ fn residual(a: Iso, b: Iso) -> array<f32, 6> {
                          k * w.x, k * w.y, k * w.z);
 }
 
-// F, ‖A − T‖₁, position error, rotation angle: twin of `score`.
+fn partial() -> bool {
+    return params.mask_p.w > 0.5;
+}
+
+// A base-frame 6-vector in the target's frame, the free components zeroed: twin of
+// `masked32`.
+fn masked(g: Iso, v: array<f32, 6>) -> array<f32, 6> {
+    var o: array<f32, 6>;
+    for (var j = 0u; j < 3u; j++) {
+        o[j] = (g.r0[j] * v[0] + g.r1[j] * v[1] + g.r2[j] * v[2]) * params.mask_p[j];
+        o[3u + j] = (g.r0[j] * v[3] + g.r1[j] * v[4] + g.r2[j] * v[5]) * params.mask_r[j];
+    }
+    return o;
+}
+
+// The swing turning the tool's axis k onto the target's, in the target frame: twin
+// of `swing32`.
+fn swing(t: Iso, g: Iso, k: u32) -> vec3<f32> {
+    var u = vec3<f32>(0.0, 0.0, 0.0);
+    for (var j = 0u; j < 3u; j++) {
+        u[j] = g.r0[j] * t.r0[k] + g.r1[j] * t.r1[k] + g.r2[j] * t.r2[k];
+    }
+    var c = vec3<f32>(u.y, -u.x, 0.0);
+    if k == 0u {
+        c = vec3<f32>(0.0, u.z, -u.y);
+    } else if k == 1u {
+        c = vec3<f32>(-u.z, 0.0, u.x);
+    }
+    let s = sqrt(c.x * c.x + c.y * c.y + c.z * c.z);
+    let f = select(1.0, atan2(s, u[k]) / s, s > 1e-7);
+    return vec3<f32>(f * c.x, f * c.y, f * c.z);
+}
+
+// The masked error of a partial pose from the base-frame error `e` of `t`: twin of
+// `partial_residual32`.
+fn partial_residual(t: Iso, g: Iso, e: array<f32, 6>) -> array<f32, 6> {
+    var o = masked(g, e);
+    let k = u32(params.mask_r.w + 0.5);
+    if k > 0u {
+        let w = swing(t, g, k - 1u);
+        o[3] = w.x * params.mask_r.x;
+        o[4] = w.y * params.mask_r.y;
+        o[5] = w.z * params.mask_r.z;
+    }
+    return o;
+}
+
+fn l1(e: array<f32, 6>) -> f32 {
+    return abs(e[0]) + abs(e[1]) + abs(e[2]) + abs(e[3]) + abs(e[4]) + abs(e[5]);
+}
+
+// The error in F: twin of `pose_err32`.
+fn pose_err(t: Iso, g: Iso) -> f32 {
+    if partial() {
+        return l1(partial_residual(t, g, residual(t, g)));
+    }
+    return norm1(t, g);
+}
+
+// F, its error, position error, rotation angle: twin of `score`.
 fn score(t: Iso, g: Iso, in_limits: u32) -> vec4<f32> {
-    let err = norm1(t, g);
-    let e = residual(t, g);
+    var err = 0.0;
+    var e = residual(t, g);
+    if partial() {
+        e = partial_residual(t, g, e);
+        err = l1(e);
+    } else {
+        err = norm1(t, g);
+    }
     let pos = sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
     let rot = sqrt(e[3] * e[3] + e[4] * e[4] + e[5] * e[5]);
     return vec4<f32>(1.0 / (1.0 + err) + f32(in_limits), err, pos, rot);
@@ -205,7 +272,7 @@ fn lm_system(problem: u32, x: ptr<function, array<f32, MAX_VARS>>,
         t = post_motion(t, vars[k].kind, (*x)[k]);
         t = iso_mul(t, fixed_tf[k + 1u]);
     }
-    let e = residual(t, targets[problem]);
+    var e = residual(t, targets[problem]);
     var jac: array<array<f32, 6>, MAX_VARS>;
     for (var k = 0u; k < n; k++) {
         let zk = z[k];
@@ -215,6 +282,13 @@ fn lm_system(problem: u32, x: ptr<function, array<f32, MAX_VARS>>,
                                    zk.x * d.y - zk.y * d.x, zk.x, zk.y, zk.z);
         } else {
             jac[k] = array<f32, 6>(zk.x, zk.y, zk.z, 0.0, 0.0, 0.0);
+        }
+    }
+    if partial() {
+        let g = targets[problem];
+        e = partial_residual(t, g, e);
+        for (var k = 0u; k < n; k++) {
+            jac[k] = masked(g, jac[k]);
         }
     }
     for (var i = 0u; i < n; i++) {
@@ -423,7 +497,7 @@ fn walk(@builtin(global_invocation_id) gid: vec3<u32>) {
             t = post_motion(t, vars[k].kind, x[k]);
             t = iso_mul(t, fixed_tf[k + 1u]);
         }
-        let err = norm1(t, targets[problem]);
+        let err = pose_err(t, targets[problem]);
         scores[i] = vec4<f32>(1.0 / (1.0 + err) + f32(in_limits), err, -1.0, -1.0);
     }
     for (var k = 0u; k < n; k++) {

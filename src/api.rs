@@ -239,6 +239,20 @@ impl SolverBuilder<'_> {
         self.opts.rot_tol = v;
         self
     }
+    /// Per-axis tolerances in the target's frame (x, y, z in robot units, rx, ry,
+    /// rz in rad), replacing the position and rotation tolerances; an infinite one
+    /// leaves its axis free: a partial pose (see [`crate::problem::Tolerance::Axes`]).
+    pub fn axis_tol(mut self, tol: [f64; 6]) -> Self {
+        self.opts.axes = Some(tol);
+        self
+    }
+    /// Position only: every position axis within the position tolerance set so far,
+    /// the orientation free.
+    pub fn position_only(mut self) -> Self {
+        let (p, f) = (self.opts.pos_tol, f64::INFINITY);
+        self.opts.axes = Some([p, p, p, f, f, f]);
+        self
+    }
     /// Most colony iterations per pose (default 64).
     pub fn max_iter(mut self, n: usize) -> Self {
         self.opts.colony.max_iter = n;

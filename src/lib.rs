@@ -36,5 +36,6 @@ pub mod experiment;
 pub use api::{Backend, Outcome, Robot, Solution, Solver, SolverBuilder, Status};
 pub use backend::BackendInfo;
 pub use error::{Error, Result};
+pub use problem::Tolerance;
 pub use robot::Chain;
 pub use solve::{Prefer, SolveOptions, Starts};

@@ -59,6 +59,182 @@ pub fn rot_err(a: &Iso, t: &Iso) -> f64 {
     s.atan2(tr - 1.0)
 }
 
+/// The six error components of the tool pose `a` against the target `t` in the
+/// target's frame, for the per-axis tolerances `tol` (infinite = free): the position
+/// part `R_tᵀ(p_t − p_a)`, and the rotation part `R_tᵀ·ω`, where `ω` is the rotation
+/// vector of `R_t·R_aᵀ` (as TRAC-IK's twist in the target frame). When exactly one
+/// rotation axis `k` is free, the rotation part is instead the swing that turns the
+/// tool's axis `k` onto the target's (angle × unit axis of `a_k × t_k`, in the target
+/// frame; its component `k` is 0): the rotation vector's other two components are
+/// not continuous when the free rotation about `k` passes π, the swing is. At small
+/// errors the two agree.
+pub fn axis_errors(a: &Iso, t: &Iso, tol: &[f64; 6]) -> [f64; 6] {
+    let mut e = to_target_frame(t, &crate::refine::residual(a, t));
+    if let Some(k) = swing_axis(tol.map(|v| v.is_finite())) {
+        // The tool's axis k in the target's frame.
+        let u: [f64; 3] =
+            std::array::from_fn(|j| (0..3).map(|i| t.r[i][j] * a.r[i][k]).sum::<f64>());
+        let c = cross_unit(&u, k);
+        let s = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+        let f = if s > 1e-12 { s.atan2(u[k]) / s } else { 1.0 };
+        for j in 0..3 {
+            e[3 + j] = f * c[j];
+        }
+    }
+    e
+}
+
+/// The free rotation axis when exactly one of the three is free (`constrained` per
+/// axis x, y, z, rx, ry, rz).
+#[inline]
+pub fn swing_axis(constrained: [bool; 6]) -> Option<usize> {
+    match (constrained[3], constrained[4], constrained[5]) {
+        (false, true, true) => Some(0),
+        (true, false, true) => Some(1),
+        (true, true, false) => Some(2),
+        _ => None,
+    }
+}
+
+/// `u × e_k`.
+#[inline]
+fn cross_unit(u: &[f64; 3], k: usize) -> [f64; 3] {
+    match k {
+        0 => [0.0, u[2], -u[1]],
+        1 => [-u[2], 0.0, u[0]],
+        _ => [u[1], -u[0], 0.0],
+    }
+}
+
+/// `(R_tᵀ·v₀..₂, R_tᵀ·v₃..₅)`: a 6-vector of the base frame (an error, or a column
+/// of the geometric Jacobian) in the frame of `t`.
+#[inline]
+pub fn to_target_frame(t: &Iso, v: &[f64; 6]) -> [f64; 6] {
+    let mut o = [0.0; 6];
+    for b in 0..2 {
+        for j in 0..3 {
+            o[3 * b + j] =
+                t.r[0][j] * v[3 * b] + t.r[1][j] * v[3 * b + 1] + t.r[2][j] * v[3 * b + 2];
+        }
+    }
+    o
+}
+
+/// When a tool pose counts as reaching its target.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Tolerance {
+    /// The whole pose: the position error (the distance between the origins) at most
+    /// `pos`, and the rotation angle at most `rot`.
+    Pose {
+        /// Robot units.
+        pos: f64,
+        /// Radians.
+        rot: f64,
+    },
+    /// Per-axis tolerances in the target's frame on the components of
+    /// [`axis_errors`] (x, y, z in robot units, then rx, ry, rz in rad): each
+    /// `|e_i| ≤ tol_i`. An infinite tolerance leaves that axis free (a partial
+    /// pose); the position and rotation errors reported are the norms of the
+    /// constrained components.
+    Axes([f64; 6]),
+}
+
+impl Tolerance {
+    /// Position-only: every position axis within `pos`, the orientation free.
+    pub fn position_only(pos: f64) -> Self {
+        let f = f64::INFINITY;
+        Tolerance::Axes([pos, pos, pos, f, f, f])
+    }
+
+    /// The per-axis tolerances, if these are.
+    pub fn axes(&self) -> Option<&[f64; 6]> {
+        match self {
+            Tolerance::Pose { .. } => None,
+            Tolerance::Axes(t) => Some(t),
+        }
+    }
+
+    /// With per-axis tolerances, 1 for a constrained axis and 0 for a free one.
+    pub fn mask(&self) -> Option<[f64; 6]> {
+        match self {
+            Tolerance::Pose { .. } => None,
+            Tolerance::Axes(t) => Some(t.map(|v| if v.is_finite() { 1.0 } else { 0.0 })),
+        }
+    }
+
+    /// The smallest finite tolerance of the position part and of the rotation part
+    /// (`None` where all of that part is free).
+    pub fn scales(&self) -> (Option<f64>, Option<f64>) {
+        match *self {
+            Tolerance::Pose { pos, rot } => (Some(pos), Some(rot)),
+            Tolerance::Axes(t) => {
+                let min = |s: &[f64]| s.iter().copied().filter(|v| v.is_finite()).reduce(f64::min);
+                (min(&t[..3]), min(&t[3..]))
+            }
+        }
+    }
+
+    /// The position error, the rotation error and whether the target is met.
+    pub fn check(&self, a: &Iso, t: &Iso) -> (f64, f64, bool) {
+        match self {
+            Tolerance::Pose { pos, rot } => {
+                let (pe, re) = (pos_err(a, t), rot_err(a, t));
+                (pe, re, pe <= *pos && re <= *rot)
+            }
+            Tolerance::Axes(tol) => {
+                let e = axis_errors(a, t, tol);
+                let mut sq = [0.0f64; 2];
+                let mut met = true;
+                for i in 0..6 {
+                    if tol[i].is_finite() {
+                        sq[i / 3] += e[i] * e[i];
+                        met &= e[i].abs() <= tol[i];
+                    }
+                }
+                (sq[0].sqrt(), sq[1].sqrt(), met)
+            }
+        }
+    }
+
+    /// Checks the values: no NaN, none negative, and per axis at least one axis
+    /// constrained.
+    pub fn validate(&self) -> crate::Result<()> {
+        use crate::Error;
+        match *self {
+            Tolerance::Pose { pos, rot } => {
+                for (name, v) in [("pos-tol", pos), ("rot-tol", rot)] {
+                    if !(v.is_finite() && v > 0.0) {
+                        return Err(Error::param(name, v, "must be a positive number"));
+                    }
+                }
+            }
+            Tolerance::Axes(t) => {
+                const AXES: [&str; 6] = ["x", "y", "z", "rx", "ry", "rz"];
+                for (k, v) in t.iter().enumerate() {
+                    if v.is_nan() || *v <= 0.0 {
+                        return Err(Error::param(
+                            "tol",
+                            v,
+                            format!(
+                                "axis {}: a tolerance must be a positive number or inf (free)",
+                                AXES[k]
+                            ),
+                        ));
+                    }
+                }
+                if t.iter().all(|v| v.is_infinite()) {
+                    return Err(Error::param(
+                        "tol",
+                        "inf,inf,inf,inf,inf,inf",
+                        "all six axes are free: nothing to solve for",
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
 /// The paper's objective, eq. (4): `F = 1/(1 + ‖A − T‖₁) + Σ C_i`, where `in_limits`
 /// is the number of free variables inside their joint limits (each `C_i = 1`).
 pub fn objective(err: f64, in_limits: usize) -> f64 {

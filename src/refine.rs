@@ -3,7 +3,7 @@
 
 use crate::colony::walk::MAX_VARS;
 use crate::math::Iso;
-use crate::problem::{pos_err, rot_err};
+use crate::problem::{Tolerance, axis_errors, to_target_frame};
 use crate::robot::{FreeChain, JointKind};
 
 /// Settings of one refinement.
@@ -11,10 +11,9 @@ use crate::robot::{FreeChain, JointKind};
 pub struct LmOptions {
     /// Most iterations.
     pub max_iter: usize,
-    /// Position tolerance (robot units).
-    pub pos_tol: f64,
-    /// Rotation tolerance (rad).
-    pub rot_tol: f64,
+    /// When the target counts as met; per-axis tolerances make the iteration
+    /// minimise only the constrained components, in the target's frame.
+    pub tol: Tolerance,
     /// Initial damping λ.
     pub lambda: f64,
     /// Project every iterate onto the joint limits (otherwise only the result is
@@ -26,8 +25,10 @@ impl Default for LmOptions {
     fn default() -> Self {
         LmOptions {
             max_iter: 60,
-            pos_tol: 1e-5,
-            rot_tol: 1e-4,
+            tol: Tolerance::Pose {
+                pos: 1e-5,
+                rot: 1e-4,
+            },
             lambda: 1e-3,
             clamp: true,
         }
@@ -50,7 +51,7 @@ pub struct Refined {
 }
 
 /// The 6-vector error: position difference and the rotation vector of `R_t·R_aᵀ`.
-fn residual(a: &Iso, t: &Iso) -> [f64; 6] {
+pub(crate) fn residual(a: &Iso, t: &Iso) -> [f64; 6] {
     let p = [t.t[0] - a.t[0], t.t[1] - a.t[1], t.t[2] - a.t[2]];
     // R = R_t · R_aᵀ
     let mut r = [[0.0; 3]; 3];
@@ -176,8 +177,8 @@ pub fn lm_in_place(chain: &FreeChain, target: &Iso, x: &mut [f64], opt: &LmOptio
     let mut tool = chain.frames_into(x, &mut fr);
     // A start that already meets the tolerances (the usual case for a refined ant)
     // needs no system: its errors are the answer.
-    let (pe, re) = (pos_err(&tool, target), rot_err(&tool, target));
-    if pe <= opt.pos_tol && re <= opt.rot_tol {
+    let (pe, re, met) = opt.tol.check(&tool, target);
+    if met {
         if !opt.clamp {
             wrap_into_limits(chain, x);
         }
@@ -188,7 +189,34 @@ pub fn lm_in_place(chain: &FreeChain, target: &Iso, x: &mut [f64], opt: &LmOptio
             iterations: 0,
         };
     }
-    let mut e = residual(&tool, target);
+    // With per-axis tolerances the error and the Jacobian's columns are taken into
+    // the target's frame and the free components dropped.
+    let mask = opt.tol.mask();
+    let masked = |v: &[f64; 6]| -> [f64; 6] {
+        match mask {
+            None => *v,
+            Some(m) => {
+                let mut o = to_target_frame(target, v);
+                for (o, m) in o.iter_mut().zip(m) {
+                    *o *= m;
+                }
+                o
+            }
+        }
+    };
+    let err = |t: &Iso| -> [f64; 6] {
+        match (opt.tol.axes(), mask) {
+            (Some(tol), Some(m)) => {
+                let mut e = axis_errors(t, target, tol);
+                for (e, m) in e.iter_mut().zip(m) {
+                    *e *= m;
+                }
+                e
+            }
+            _ => residual(t, target),
+        }
+    };
+    let mut e = err(&tool);
     let mut cost: f64 = e.iter().map(|v| v * v).sum();
     let mut jac = [[0.0f64; 6]; NV];
     let mut a = [0.0f64; NV * NV];
@@ -198,10 +226,15 @@ pub fn lm_in_place(chain: &FreeChain, target: &Iso, x: &mut [f64], opt: &LmOptio
     let mut xn = [0.0f64; NV];
     let mut frn = [Iso::IDENTITY; NV];
     let mut iterations = 0;
-    let done = |t: &Iso| pos_err(t, target) <= opt.pos_tol && rot_err(t, target) <= opt.rot_tol;
+    let done = |t: &Iso| opt.tol.check(t, target).2;
     while iterations < opt.max_iter && !done(&tool) {
         iterations += 1;
         geometric_jacobian(chain, &fr[..n], &tool, &mut jac);
+        if mask.is_some() {
+            for c in jac[..n].iter_mut() {
+                *c = masked(c);
+            }
+        }
         for i in 0..n {
             g[i] = (0..6).map(|r| jac[i][r] * e[r]).sum();
             for j in 0..n {
@@ -259,7 +292,7 @@ pub fn lm_in_place(chain: &FreeChain, target: &Iso, x: &mut [f64], opt: &LmOptio
                 clamp_to_limits(chain, &mut xn[..n]);
             }
             let tooln = chain.frames_into(&xn[..n], &mut frn);
-            let en = residual(&tooln, target);
+            let en = err(&tooln);
             let costn: f64 = en.iter().map(|v| v * v).sum();
             if costn < cost {
                 x.copy_from_slice(&xn[..n]);
@@ -281,9 +314,9 @@ pub fn lm_in_place(chain: &FreeChain, target: &Iso, x: &mut [f64], opt: &LmOptio
         wrap_into_limits(chain, x);
     }
     let inside = within_limits(chain, x);
-    let (pe, re) = (pos_err(&tool, target), rot_err(&tool, target));
+    let (pe, re, met) = opt.tol.check(&tool, target);
     LmStat {
-        converged: inside && pe <= opt.pos_tol && re <= opt.rot_tol,
+        converged: inside && met,
         pos_err: pe,
         rot_err: re,
         iterations,

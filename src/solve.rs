@@ -11,6 +11,7 @@ use crate::colony::walk::MAX_VARS;
 use crate::colony::{Colony, ColonyParams, StopRule, Termination};
 use crate::error::{Error, Result};
 use crate::math::Iso;
+use crate::problem::Tolerance;
 use crate::refine::{LmOptions, LmStat, lm_in_place};
 use crate::robot::{FreeChain, JointKind};
 use rayon::prelude::*;
@@ -66,6 +67,10 @@ pub struct SolveOptions {
     pub pos_tol: f64,
     /// Rotation tolerance (rad).
     pub rot_tol: f64,
+    /// Per-axis tolerances in the target's frame instead of `pos_tol` and `rot_tol`
+    /// (x, y, z, rx, ry, rz; infinite = free: a partial pose), see
+    /// [`Tolerance::Axes`].
+    pub axes: Option<[f64; 6]>,
     /// Solutions wanted per pose.
     pub solutions: usize,
     /// Refinement.
@@ -128,6 +133,7 @@ impl SolveOptions {
             colony,
             pos_tol: 1e-5,
             rot_tol: 1e-4,
+            axes: None,
             solutions: 1,
             refine: Refine::Lm,
             distinct: 1e-3,
@@ -152,16 +158,32 @@ impl SolveOptions {
         self
     }
 
+    /// When a pose counts as solved: per-axis tolerances where `axes` is set, else
+    /// `pos_tol` and `rot_tol`.
+    pub fn tolerance(&self) -> Tolerance {
+        match self.axes {
+            Some(a) => Tolerance::Axes(a),
+            None => Tolerance::Pose {
+                pos: self.pos_tol,
+                rot: self.rot_tol,
+            },
+        }
+    }
+
     /// Checks the ranges.
     pub fn validate(&self) -> Result<()> {
-        for (name, v) in [
-            ("pos-tol", self.pos_tol),
-            ("rot-tol", self.rot_tol),
-            ("distinct", self.distinct),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(Error::param(name, v, "must be a positive number"));
-            }
+        Tolerance::Pose {
+            pos: self.pos_tol,
+            rot: self.rot_tol,
+        }
+        .validate()?;
+        self.tolerance().validate()?;
+        if !(self.distinct.is_finite() && self.distinct > 0.0) {
+            return Err(Error::param(
+                "distinct",
+                self.distinct,
+                "must be a positive number",
+            ));
         }
         if !(self.repel.is_finite() && self.repel > 0.0 && self.repel <= 1.0) {
             return Err(Error::param("repel", self.repel, "must be in (0, 1]"));
@@ -337,7 +359,15 @@ impl Work {
 }
 
 fn score(r: &LmStat, o: &SolveOptions) -> f64 {
-    r.pos_err / o.pos_tol + r.rot_err / o.rot_tol
+    // A free part's error is 0 whatever its scale.
+    let (p, q) = o.tolerance().scales();
+    r.pos_err / p.unwrap_or(1.0) + r.rot_err / q.unwrap_or(1.0)
+}
+
+/// The smallest finite tolerance of a pose's axes (both parts).
+fn finest(o: &SolveOptions) -> f64 {
+    let (p, q) = o.tolerance().scales();
+    p.into_iter().chain(q).fold(f64::INFINITY, f64::min)
 }
 
 /// Bytes of memory a batch of `batch` poses needs, roughly (the colony's pheromone
@@ -476,7 +506,7 @@ pub fn solve_seeded(
     };
     let stop = match opts.refine {
         Refine::None => StopRule {
-            err_tol: Some((opts.pos_tol.min(opts.rot_tol)) as f32),
+            err_tol: Some(finest(opts) as f32),
             stall: None,
         },
         Refine::Lm => StopRule::default(),
@@ -484,17 +514,17 @@ pub fn solve_seeded(
     // An ant's local search is done once its error is well inside the tolerances;
     // the f64 polish takes it the rest of the way.
     let mut params = opts.colony.clone();
-    let t = 0.1 * opts.pos_tol.min(opts.rot_tol);
+    let t = 0.1 * finest(opts);
     params.ls_done = params.ls_done.max(t * t);
     // One solution a pose: the ants after the first that converged are not needed.
     params.lazy = want == 1 && params.local_steps > 0;
-    let mut colony =
-        Colony::new(params, chain.clone(), targets.to_vec(), opts.seed, stop)?.with_rows(rows)?;
+    let mut colony = Colony::new(params, chain.clone(), targets.to_vec(), opts.seed, stop)?
+        .with_rows(rows)?
+        .with_tolerance(&opts.tolerance());
     colony.prepare(backend)?;
     let lm = LmOptions {
         max_iter: opts.lm_iter,
-        pos_tol: opts.pos_tol,
-        rot_tol: opts.rot_tol,
+        tol: opts.tolerance(),
         clamp: true,
         ..LmOptions::default()
     };
@@ -662,6 +692,7 @@ pub fn solve_seeded(
         colony: colony.time(),
         polish,
     };
+    let tol = opts.tolerance();
     let outcomes = work
         .into_iter()
         .enumerate()
@@ -674,11 +705,8 @@ pub fn solve_seeded(
                     (st.pos_err, st.rot_err)
                 } else {
                     crate::refine::clamp_to_limits(chain, &mut x);
-                    let t = chain.fk(&x);
-                    (
-                        crate::problem::pos_err(&t, &targets[p]),
-                        crate::problem::rot_err(&t, &targets[p]),
-                    )
+                    let (pe, re, _) = tol.check(&chain.fk(&x), &targets[p]);
+                    (pe, re)
                 };
                 Solution {
                     q: chain.full_q(&x),
@@ -694,13 +722,9 @@ pub fn solve_seeded(
                 // The paper's encoding spans ±9.9999 whatever the limits: the
                 // colony's best may lie outside them, and is returned clamped.
                 crate::refine::clamp_to_limits(chain, &mut x[..n]);
-                let t = chain.fk(&x[..n]);
-                let (pe, re) = (
-                    crate::problem::pos_err(&t, &targets[p]),
-                    crate::problem::rot_err(&t, &targets[p]),
-                );
+                let (pe, re, met) = tol.check(&chain.fk(&x[..n]), &targets[p]);
                 let st = LmStat {
-                    converged: pe <= opts.pos_tol && re <= opts.rot_tol,
+                    converged: met,
                     pos_err: pe,
                     rot_err: re,
                     iterations: 0,

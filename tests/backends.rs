@@ -315,9 +315,19 @@ fn cpu_lane_pool_equals_one_ant_at_a_time() {
     // is walked and searched alone.
     use antik::colony::rng::ant_key;
     use antik::colony::walk::walk_ant;
-    for robot in ["puma560", "panda", "stanford"] {
+    // Whole poses, and a partial pose (the local search's masked system and swing).
+    let partial = antik::Tolerance::Axes([1e-5, 1e-5, 1e-5, 1e-4, 1e-4, f64::INFINITY]);
+    for (robot, tol) in [
+        ("puma560", None),
+        ("panda", None),
+        ("stanford", None),
+        ("ur5", Some(partial)),
+    ] {
         let problems = 37;
-        let c = colony_for(robot, problems, memetic());
+        let mut c = colony_for(robot, problems, memetic());
+        if let Some(t) = &tol {
+            c = c.with_tolerance(t);
+        }
         let spec = c.spec();
         let pher = random_pheromone(spec.table_len() * problems, 3);
         let active: Vec<u32> = (0..problems as u32).filter(|p| p % 5 != 2).collect();

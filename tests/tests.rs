@@ -5,6 +5,7 @@ mod backends;
 mod cli;
 mod colony;
 mod modes;
+mod partial;
 mod reliability;
 mod robot_files;
 mod robots;

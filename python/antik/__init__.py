@@ -152,11 +152,16 @@ class Solver:
     """Solves batches of target poses for one robot.
 
     ``Solver(robot, backend="auto", pos_tol=1e-5, rot_tol=1e-4, solutions=1,
-    seed=1, max_iter=64, fix=None, prefer="first")``: ``backend`` is ``"cpu"``,
+    seed=1, max_iter=64, fix=None, prefer="first", tol=None, position_only=False)``:
+    ``backend`` is ``"cpu"``,
     ``"gpu"`` or ``"auto"`` (a hardware GPU when there is one); ``fix`` maps 1-based
     joint numbers to values held fixed (inside their limits); ``prefer`` picks which
     solution comes first: ``"first"`` (as found), ``"closest"`` (to the pose's seed
-    ``q0``), ``"margin"`` (farthest from the limits) or ``"manipulability"``. ``solve(poses)`` releases
+    ``q0``), ``"margin"`` (farthest from the limits) or ``"manipulability"``. ``tol`` (six values x, y, z, rx, ry, rz; ``inf`` =
+    free) gives per-axis tolerances in the target's frame instead of ``pos_tol`` and
+    ``rot_tol``: a partial pose, as TRAC-IK's bounds; ``position_only=True`` is
+    ``tol=(pos_tol,)*3 + (inf,)*3``. ``pos_err``/``rot_err`` then report the
+    constrained components. ``solve(poses)`` releases
     the GIL while it works, so several threads can solve at once; Ctrl-C
     interrupts it between chunks of 2048 poses. A pose's answer depends on the
     seed and its row only (``first_row`` offsets the rows), so splitting a set
@@ -165,15 +170,24 @@ class Solver:
 
     def __init__(self, robot: Robot, backend: str = "auto", pos_tol: float = 1e-5,
                  rot_tol: float = 1e-4, solutions: int = 1, seed: int = 1,
-                 max_iter: int = 64, fix: dict | None = None, prefer: str = "first"):
+                 max_iter: int = 64, fix: dict | None = None, prefer: str = "first",
+                 tol=None, position_only: bool = False):
         if not isinstance(robot, Robot):
             raise TypeError("robot: expected an antik.Robot")
         self.robot = robot
         self.solutions = int(solutions)
         fixes = [(int(j), float(v)) for j, v in (fix or {}).items()]
+        if position_only:
+            if tol is not None:
+                raise ValueError("tol and position_only: give one of them")
+            tol = (float(pos_tol),) * 3 + (float("inf"),) * 3
+        if tol is not None:
+            tol = [float(v) for v in tol]
+            if len(tol) != 6:
+                raise ValueError(f"tol: expected six values x, y, z, rx, ry, rz, got {len(tol)}")
         self._core = _antik.Solver(robot._core, str(backend), float(pos_tol), float(rot_tol),
                                    self.solutions, int(seed), int(max_iter), fixes,
-                                   str(prefer))
+                                   str(prefer), tol)
 
     @property
     def backend_info(self) -> str:

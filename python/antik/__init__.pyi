@@ -46,6 +46,8 @@ class Solver:
         max_iter: int = ...,
         fix: Optional[Mapping[int, float]] = ...,
         prefer: str = ...,
+        tol: Optional[Sequence[float]] = ...,
+        position_only: bool = ...,
     ) -> None: ...
     @property
     def backend_info(self) -> str: ...

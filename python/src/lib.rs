@@ -107,7 +107,7 @@ struct PySolver {
 #[pymethods]
 impl PySolver {
     #[new]
-    #[pyo3(signature = (robot, backend, pos_tol, rot_tol, solutions, seed, max_iter, fix, prefer))]
+    #[pyo3(signature = (robot, backend, pos_tol, rot_tol, solutions, seed, max_iter, fix, prefer, tol=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -120,6 +120,7 @@ impl PySolver {
         max_iter: usize,
         fix: Vec<(usize, f64)>,
         prefer: &str,
+        tol: Option<[f64; 6]>,
     ) -> PyResult<Self> {
         let prefer = match prefer.to_ascii_lowercase().as_str() {
             "first" => antik::Prefer::First,
@@ -150,6 +151,9 @@ impl PySolver {
             .seed(seed)
             .prefer(prefer)
             .max_iter(max_iter);
+        if let Some(t) = tol {
+            builder = builder.axis_tol(t);
+        }
         for (j, v) in fix {
             builder = builder.fix(j, v);
         }

@@ -194,3 +194,36 @@ def test_seeds_and_closest():
         antik.Solver(robot, backend="cpu").solve(T, q0=out_of)
     with pytest.raises(ValueError, match="prefer"):
         antik.Solver(robot, backend="cpu", prefer="nearest")
+
+
+def test_partial_poses():
+    # Position only: positions from FK with random orientations the arm need not
+    # reach; every one converges, its position checked again by fk.
+    robot = antik.Robot.builtin("panda")
+    q = random_q(robot, 60, 11)
+    T = robot.fk(q)
+    rng = np.random.default_rng(5)
+    quat = rng.normal(size=(60, 4))
+    quat /= np.linalg.norm(quat, axis=1, keepdims=True)
+    poses = np.concatenate([T[:, :3, 3], quat], axis=1)
+    out = antik.Solver(robot, backend="cpu", position_only=True).solve(poses)
+    assert out.converged[:, 0].all()
+    got = robot.fk(out.q[:, 0, :])
+    assert np.abs(got[:, :3, 3] - T[:, :3, 3]).max() < 1.8e-5
+    assert (out.rot_err[:, 0] == 0).all()
+    # Position and tool axis with the wrist roll held (five joints).
+    puma = antik.Robot.builtin("puma560")
+    qp = random_q(puma, 60, 2)
+    Tp = puma.fk(qp)
+    inf = float("inf")
+    s = antik.Solver(puma, backend="cpu", fix={6: 0.3}, tol=(1e-5, 1e-5, 1e-5, 1e-4, 1e-4, inf))
+    r = s.solve(Tp)
+    assert r.converged[:, 0].all()
+    z = puma.fk(r.q[:, 0, :])[:, :3, 2]
+    assert (np.einsum("ij,ij->i", z, Tp[:, :3, 2]) > np.cos(1.5e-4)).all()
+    with pytest.raises(ValueError, match="all six axes are free"):
+        antik.Solver(puma, tol=(inf,) * 6)
+    with pytest.raises(ValueError, match="six values"):
+        antik.Solver(puma, tol=(1e-5, 1e-5))
+    with pytest.raises(ValueError, match="position_only"):
+        antik.Solver(puma, tol=(1e-5,) * 6, position_only=True)

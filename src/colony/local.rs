@@ -134,6 +134,26 @@ fn residual_l<const L: usize>(t: &IsoL<L>, target: &IsoL<L>) -> [[f32; L]; 6] {
     e
 }
 
+/// [`super::walk::masked32`] per lane, in place.
+#[inline(always)]
+fn masked_l<const L: usize>(target: &IsoL<L>, v: &mut [[f32; L]; 6], mask: &[f32; 6]) {
+    let r = &target.m;
+    for l in 0..L {
+        let mut o = [0.0f32; 6];
+        for b in 0..2 {
+            for j in 0..3 {
+                o[3 * b + j] = (r[0][j][l] * v[3 * b][l]
+                    + r[1][j][l] * v[3 * b + 1][l]
+                    + r[2][j][l] * v[3 * b + 2][l])
+                    * mask[3 * b + j];
+            }
+        }
+        for i in 0..6 {
+            v[i][l] = o[i];
+        }
+    }
+}
+
 /// The Gauss–Newton system at `x` (`x[k][l]`): squared error, `JᵀJ` (packed lower
 /// triangle) and `Jᵀe`, with the geometric Jacobian from the same FK pass; returns
 /// the tool poses (the shader's `lm_system`).
@@ -177,7 +197,7 @@ fn lm_system<const N: usize, const T: usize, const L: usize>(
         }
         t = t.mul(&fixed[k + 1]);
     }
-    let e = residual_l(&t, target);
+    let mut e = residual_l(&t, target);
     let mut jac = [[[0.0f32; L]; 6]; N];
     for k in 0..N {
         let zk = &z[k];
@@ -199,6 +219,22 @@ fn lm_system<const N: usize, const T: usize, const L: usize>(
             }
             JointKind::Prismatic => {
                 jac[k][..3].copy_from_slice(zk);
+            }
+        }
+    }
+    if let Some(m) = &spec.mask {
+        // A partial pose: the error and every column in the target's frame, the
+        // free components zeroed (`masked32` per lane).
+        masked_l(target, &mut e, m);
+        for c in jac.iter_mut() {
+            masked_l(target, c, m);
+        }
+        if let Some(k) = super::walk::swing_axis32(m) {
+            for l in 0..L {
+                let w = super::walk::swing32(&t.lane(l), &target.lane(l), k);
+                for j in 0..3 {
+                    e[3 + j][l] = w[j] * m[3 + j];
+                }
             }
         }
     }
@@ -511,7 +547,8 @@ fn pool<const N: usize, const T: usize, const L: usize, A: Ants>(spec: &WalkSpec
                 for k in 0..N {
                     out[k] = x[k][l];
                 }
-                let score = super::walk::score(&tool.lane(l), &target.lane(l), n);
+                let score =
+                    super::walk::score(&tool.lane(l), &target.lane(l), n, spec.mask.as_ref());
                 ants.done(id[l], &out[..N], score);
                 load(
                     ants,

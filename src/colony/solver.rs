@@ -207,6 +207,7 @@ impl Colony {
             ls_done: params.ls_done as f32,
             ls_stall: params.ls_stall as f32,
             lazy: params.lazy,
+            mask: None,
         };
         let fuzzy = FuzzyQ::new(params.fuzzy, params.max_iter, n as f64 + 1.0)?;
         let rule = UpdateRule {
@@ -276,6 +277,14 @@ impl Colony {
         }
         Arc::make_mut(&mut self.spec).keys = rows.iter().map(|&r| super::rng::row_key(r)).collect();
         Ok(self)
+    }
+
+    /// Partial poses: the per-axis tolerances of the targets (infinite = free); the
+    /// colony's F and local search then see only the constrained components, in the
+    /// target's frame ([`WalkSpec::mask`]). `None` (the default) is the whole pose.
+    pub fn with_tolerance(mut self, tol: &crate::problem::Tolerance) -> Self {
+        Arc::make_mut(&mut self.spec).mask = tol.mask().map(|m| m.map(|v| v as f32));
+        self
     }
 
     /// The parameters.

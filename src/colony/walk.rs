@@ -53,6 +53,11 @@ pub struct WalkSpec {
     /// The local search stops when, after two or more steps, the squared error is
     /// above this times that of two steps before (and above 10⁶·`ls_done`); 0 = never.
     pub ls_stall: f32,
+    /// Partial poses: 1 for every constrained axis of the target's frame (x, y, z,
+    /// rx, ry, rz), 0 for a free one. The local search then minimises the masked
+    /// error in the target's frame, and F's error is that error's 1-norm
+    /// ([`pose_err32`]); `None` is the whole pose, with the paper's ‖A − T‖₁.
+    pub mask: Option<[f32; 6]>,
     /// Lazy ants: a problem's step needs its ants only up to the first whose local
     /// search converged ([`hit`]); a backend may skip the ants after it.
     pub lazy: bool,
@@ -204,7 +209,78 @@ pub fn fk_err32(spec: &WalkSpec, x: &[f32], target: &Iso32) -> f32 {
         apply_motion32(&mut t, spec.kinds[k], x[k]);
         t = t.mul(&spec.fixed32[k + 1]);
     }
-    norm1_f32(&t, target)
+    pose_err32(&t, target, spec.mask.as_ref())
+}
+
+/// The error in F (eq. 4): the paper's `‖A − T‖₁` for a whole pose; with a
+/// partial-pose mask, the 1-norm of the masked error in the target's frame
+/// ([`masked32`]), which is 0 exactly when every constrained component is.
+#[inline(always)]
+pub fn pose_err32(t: &Iso32, target: &Iso32, mask: Option<&[f32; 6]>) -> f32 {
+    match mask {
+        None => norm1_f32(t, target),
+        Some(m) => partial_residual32(t, target, m)
+            .iter()
+            .map(|v| v.abs())
+            .sum(),
+    }
+}
+
+/// The masked error of a partial pose in the target's frame, in f32: the twin of
+/// [`crate::problem::axis_errors`] (the swing of the tool axis when exactly one
+/// rotation axis is free), the free components zeroed (the shader's
+/// `partial_residual`).
+#[inline(always)]
+pub fn partial_residual32(t: &Iso32, target: &Iso32, mask: &[f32; 6]) -> [f32; 6] {
+    let mut e = masked32(target, &residual32(t, target), mask);
+    if let Some(k) = swing_axis32(mask) {
+        let w = swing32(t, target, k);
+        for j in 0..3 {
+            e[3 + j] = w[j] * mask[3 + j];
+        }
+    }
+    e
+}
+
+/// The free rotation axis of a mask when exactly one is free.
+#[inline(always)]
+pub fn swing_axis32(mask: &[f32; 6]) -> Option<usize> {
+    crate::problem::swing_axis(mask.map(|m| m != 0.0))
+}
+
+/// The swing that turns the tool's axis `k` onto the target's, in the target's
+/// frame: angle × unit axis of `u × e_k`, `u` the tool's axis in the target frame.
+#[inline(always)]
+pub fn swing32(t: &Iso32, target: &Iso32, k: usize) -> [f32; 3] {
+    let (a, b) = (&t.m, &target.m);
+    let mut u = [0.0f32; 3];
+    for (j, u) in u.iter_mut().enumerate() {
+        *u = b[0][j] * a[0][k] + b[1][j] * a[1][k] + b[2][j] * a[2][k];
+    }
+    let c = match k {
+        0 => [0.0, u[2], -u[1]],
+        1 => [-u[2], 0.0, u[0]],
+        _ => [u[1], -u[0], 0.0],
+    };
+    let s = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+    let f = if s > 1e-7 { s.atan2(u[k]) / s } else { 1.0 };
+    [f * c[0], f * c[1], f * c[2]]
+}
+
+/// A base-frame 6-vector (an error, or a Jacobian column) in the frame of `target`
+/// (`R_Tᵀ` on each half), with the free components of `mask` zeroed (the shader's
+/// `masked`).
+#[inline(always)]
+pub fn masked32(target: &Iso32, v: &[f32; 6], mask: &[f32; 6]) -> [f32; 6] {
+    let r = &target.m;
+    let mut o = [0.0f32; 6];
+    for b in 0..2 {
+        for j in 0..3 {
+            o[3 * b + j] = (r[0][j] * v[3 * b] + r[1][j] * v[3 * b + 1] + r[2][j] * v[3 * b + 2])
+                * mask[3 * b + j];
+        }
+    }
+    o
 }
 
 /// Unpacks digit `c` of a packed path.
@@ -364,7 +440,7 @@ fn lanes<const L: usize, const ENC: u8, const POS: bool>(
     }
     for l in 0..L {
         // The pure colony needs F and the error only (the paper's eq. 4).
-        let err = norm1_f32(&t[l], target);
+        let err = pose_err32(&t[l], target, spec.mask.as_ref());
         out[l] = AntScore {
             f: 1.0 / (1.0 + err) + in_limits[l] as f32,
             err,
@@ -375,12 +451,18 @@ fn lanes<const L: usize, const ENC: u8, const POS: bool>(
     }
 }
 
-/// F, ‖A − T‖₁, position error and rotation angle of the tool pose `t` (the shader's
-/// `score`).
+/// F, its error ([`pose_err32`]), position error and rotation angle of the tool pose
+/// `t` (the shader's `score`); with a partial-pose mask the errors are the norms of
+/// the constrained components in the target's frame.
 #[inline(always)]
-pub fn score(t: &Iso32, target: &Iso32, in_limits: u32) -> AntScore {
-    let err = norm1_f32(t, target);
-    let e = residual32(t, target);
+pub fn score(t: &Iso32, target: &Iso32, in_limits: u32, mask: Option<&[f32; 6]>) -> AntScore {
+    let (err, e) = match mask {
+        None => (norm1_f32(t, target), residual32(t, target)),
+        Some(m) => {
+            let e = partial_residual32(t, target, m);
+            (e.iter().map(|v| v.abs()).sum(), e)
+        }
+    };
     let pos = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt();
     let rot = (e[3] * e[3] + e[4] * e[4] + e[5] * e[5]).sqrt();
     AntScore {

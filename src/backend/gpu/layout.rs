@@ -36,6 +36,12 @@ pub struct Params {
     pub ls_done: f32,
     /// The local search stops as stalled above this ratio (0 = never).
     pub ls_stall: f32,
+    /// Partial poses: the mask of x, y, z in the target's frame; `[3]` = 1 when
+    /// partial.
+    pub mask_p: [f32; 4],
+    /// Partial poses: the mask of rx, ry, rz; `[3]` = 1 + the free rotation axis
+    /// when exactly one is free (the swing), else 0.
+    pub mask_r: [f32; 4],
 }
 
 #[cfg(test)]
@@ -46,7 +52,7 @@ mod tests {
 
     #[test]
     fn sizes_match_the_shader() {
-        assert_eq!(std::mem::size_of::<Params>(), 64);
+        assert_eq!(std::mem::size_of::<Params>(), 96);
         assert_eq!(
             std::mem::size_of::<Params>() % 16,
             0,

@@ -313,6 +313,12 @@ impl Backend for GpuBackend {
                 lambda: spec.lambda,
                 ls_done: spec.ls_done,
                 ls_stall: spec.ls_stall,
+                mask_p: spec.mask.map_or([0.0; 4], |m| [m[0], m[1], m[2], 1.0]),
+                mask_r: spec.mask.map_or([0.0; 4], |m| {
+                    let swing =
+                        crate::colony::walk::swing_axis32(&m).map_or(0.0, |k| k as f32 + 1.0);
+                    [m[3], m[4], m[5], swing]
+                }),
             };
             self.queue
                 .write_buffer(&b.params, 0, bytemuck::bytes_of(&p));

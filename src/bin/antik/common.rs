@@ -248,6 +248,16 @@ pub struct SolveArgs {
     /// Rotation tolerance (rad).
     #[arg(long, default_value_t = 1e-4)]
     pub rot_tol: f64,
+    /// Per-axis tolerances in the target's frame instead of --pos-tol/--rot-tol:
+    /// `x,y,z,rx,ry,rz` (robot units, then rad), each |error| within its own; `inf`
+    /// leaves an axis free (a partial pose, as TRAC-IK's bounds). pos_err/rot_err
+    /// then report the constrained components.
+    #[arg(long, value_name = "X,Y,Z,RX,RY,RZ", allow_hyphen_values = true)]
+    pub tol: Option<String>,
+    /// Position only: the orientation is free (`--tol P,P,P,inf,inf,inf` with P =
+    /// --pos-tol).
+    #[arg(long, conflicts_with = "tol")]
+    pub position_only: bool,
     /// Most colony iterations per pose.
     #[arg(long, default_value_t = 64)]
     pub max_iter: usize,
@@ -313,12 +323,40 @@ pub struct SolveArgs {
     pub tip: Option<String>,
 }
 
+/// `--tol x,y,z,rx,ry,rz`: six numbers or `inf`.
+fn parse_tol(s: &str) -> anyhow::Result<[f64; 6]> {
+    const AXES: [&str; 6] = ["x", "y", "z", "rx", "ry", "rz"];
+    let f: Vec<&str> = s.split(',').map(str::trim).collect();
+    if f.len() != 6 {
+        usage_bail!(
+            "--tol {s:?}: need six comma-separated values x,y,z,rx,ry,rz (a number or inf), got {}",
+            f.len()
+        );
+    }
+    let mut t = [0.0; 6];
+    for (k, v) in f.iter().enumerate() {
+        t[k] = v.parse::<f64>().map_err(|_| {
+            crate::usage(format!(
+                "--tol {s:?}: axis {} ({v:?}) is not a number or inf",
+                AXES[k]
+            ))
+        })?;
+    }
+    Ok(t)
+}
+
 impl SolveArgs {
     /// The solver options, validated.
     pub fn options(&self) -> anyhow::Result<antik::solve::SolveOptions> {
         let mut o = antik::solve::SolveOptions::new();
         o.pos_tol = self.pos_tol;
         o.rot_tol = self.rot_tol;
+        if let Some(t) = &self.tol {
+            o.axes = Some(parse_tol(t)?);
+        } else if self.position_only {
+            let (p, free) = (self.pos_tol, f64::INFINITY);
+            o.axes = Some([p, p, p, free, free, free]);
+        }
         o.colony.max_iter = self.max_iter;
         o.colony.ants = self.ants;
         o.colony.rank = self.rank.min(self.ants.max(1));
