@@ -9,7 +9,8 @@ limit); `--fix` with two joints held; unreachable targets (the best error reache
 against the best any run found, including a dense search with 8x the ants); and
 `--solutions 8` (distinct branches found per pose).
 
-Usage: scripts/ablation.py [OUTDIR]   (ANTIK=target/release/antik, THREADS=1, BASE=)
+Usage: scripts/ablation.py [OUTDIR]   (ANTIK=target/release/antik, THREADS=1, BASE=,
+ONLY=reach,limit,fix,far,multi to run some workloads)
 Prints a Markdown table; every figure is a median of REPEAT runs (default 3).
 """
 import csv
@@ -26,6 +27,11 @@ BASE = os.environ.get("BASE", "")
 THREADS = os.environ.get("THREADS", "1")
 REPEAT = int(os.environ.get("REPEAT", "3"))
 OUT = sys.argv[1] if len(sys.argv) > 1 else "ablation-out"
+ONLY = set(filter(None, os.environ.get("ONLY", "").split(",")))
+
+
+def want(workload):
+    return not ONLY or workload in ONLY
 os.makedirs(OUT, exist_ok=True)
 ENV = dict(os.environ, RAYON_NUM_THREADS=THREADS)
 
@@ -132,15 +138,28 @@ def main():
     print("| workload | colony | random starts | previous pipeline |")
     print("|---|---|---|---|")
     for robot in ("puma560", "panda"):
-        p = sample(f"{robot}-reach", robot, 2000, "--seed", "11")
-        row(f"{robot}: 2000 random reachable", arms(robot, p, [], f"{robot}-reach"), pct)
-        p = sample(f"{robot}-limit", robot, 2000, "--seed", "12", "--near-limit", "3")
-        row(f"{robot}: 2000 near-limit (3 joints within 0.5 %)",
-            arms(robot, p, [], f"{robot}-limit"), pct)
+        if want("reach"):
+            p = sample(f"{robot}-reach", robot, 2000, "--seed", "11")
+            row(f"{robot}: 2000 random reachable", arms(robot, p, [], f"{robot}-reach"), pct)
+        if want("limit"):
+            p = sample(f"{robot}-limit", robot, 2000, "--seed", "12", "--near-limit", "3")
+            row(f"{robot}: 2000 near-limit (3 joints within 0.5 %)",
+                arms(robot, p, [], f"{robot}-limit"), pct)
     fix = ["--fix", "1=0.2", "--fix", "5=0.4"]
-    p = sample("panda-fix", "panda", 2000, "--seed", "13", *fix)
-    row("panda, joints 1 and 5 held (`--fix`): 2000 reachable",
-        arms("panda", p, fix, "panda-fix"), pct)
+    if want("fix"):
+        p = sample("panda-fix", "panda", 2000, "--seed", "13", *fix)
+        row("panda, joints 1 and 5 held (`--fix`): 2000 reachable",
+            arms("panda", p, fix, "panda-fix"), pct)
+    if want("far"):
+        far()
+    if want("multi"):
+        p = sample("puma560-multi", "puma560", 300, "--seed", "15")
+        res = arms("puma560", p, ["--solutions", "8"], "puma560-multi")
+        row("puma560: 300 reachable, `--solutions 8`, distinct branches a pose", res,
+            lambda r: f"{r['branches']:.2f}")
+
+
+def far():
     # Unreachable: both arms run every iteration; the reference is the best error any
     # run reached, a dense search with 8x the ants included.
     p = sample("puma560-far", "puma560", 300, "--seed", "14", "--unreachable")
@@ -155,10 +174,6 @@ def main():
                 f"median excess {excess:.1e}, {r['outside']} rows outside the limits")
 
     row("puma560: 300 unreachable (1.2-2x the reach), best error", res, near)
-    p = sample("puma560-multi", "puma560", 300, "--seed", "15")
-    res = arms("puma560", p, ["--solutions", "8"], "puma560-multi")
-    row("puma560: 300 reachable, `--solutions 8`, distinct branches a pose", res,
-        lambda r: f"{r['branches']:.2f}")
 
 
 if __name__ == "__main__":

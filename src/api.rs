@@ -229,6 +229,12 @@ impl SolverBuilder<'_> {
         self.opts.solutions = k;
         self
     }
+    /// Every distinct solution found within the budget (up to
+    /// [`crate::solve::ALL`] a pose; see [`SolveOptions::all_solutions`]).
+    pub fn all_solutions(mut self) -> Self {
+        self.opts = self.opts.all_solutions();
+        self
+    }
     /// Position tolerance, robot units (default 1e-5).
     pub fn pos_tol(mut self, v: f64) -> Self {
         self.opts.pos_tol = v;

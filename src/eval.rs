@@ -2,10 +2,13 @@
 //! vectors), solved, with success rate, error percentiles and throughput.
 
 use crate::backend::Backend;
-use crate::bench::random_targets;
+use crate::bench::{SplitMix64, random_targets};
 use crate::error::Result;
-use crate::robot::Chain;
-use crate::solve::{SolveOptions, solve_batch};
+use crate::math::Iso;
+use crate::refine::{LmOptions, refine};
+use crate::robot::{Chain, FreeChain};
+use crate::solve::{SolveOptions, joint_distance, solve_batch};
+use rayon::prelude::*;
 use serde::Serialize;
 use std::time::Instant;
 
@@ -109,5 +112,149 @@ pub fn eval(
             .map(|o| o.solutions.iter().filter(|s| s.converged).count() as f64)
             .sum::<f64>()
             / n.max(1) as f64,
+    })
+}
+
+/// Every distinct solution of `target` that `starts` f64 Levenberg–Marquardt runs from
+/// uniformly random joints inside the limits reach (the reference of a recall
+/// measurement: a dense multistart, independent of the colony). Solutions meet the
+/// tolerances of `opts` inside the limits; two are one when no joint differs by more
+/// than `opts.distinct` (revolute joints modulo 2π).
+pub fn branches(
+    chain: &FreeChain,
+    target: &Iso,
+    starts: usize,
+    seed: u64,
+    opts: &SolveOptions,
+) -> Vec<Vec<f64>> {
+    let n = chain.n();
+    let lm = LmOptions {
+        max_iter: 100,
+        tol: opts.tolerance(),
+        ..LmOptions::default()
+    };
+    let mut rng = SplitMix64(seed);
+    let mut found: Vec<Vec<f64>> = Vec::new();
+    for _ in 0..starts {
+        let x0: Vec<f64> = (0..n)
+            .map(|k| {
+                let [lo, hi] = chain.joint(k).limits;
+                rng.range(lo, hi)
+            })
+            .collect();
+        let r = refine(chain, target, &x0, &lm);
+        if r.converged
+            && found
+                .iter()
+                .all(|s| joint_distance(chain, s, &r.x) > opts.distinct)
+        {
+            found.push(r.x);
+        }
+    }
+    found
+}
+
+/// Recall of a multi-solution solve against [`branches`].
+#[derive(Clone, Debug, Serialize)]
+pub struct RecallReport {
+    /// Robot name.
+    pub robot: String,
+    /// Poses.
+    pub poses: usize,
+    /// Random f64 LM starts per pose of the reference search.
+    pub starts: usize,
+    /// Mean branches per pose: the union of the reference's and the solve's.
+    pub known_mean: f64,
+    /// Mean branches per pose among the converged solutions the solve returned.
+    pub found_mean: f64,
+    /// Share of the known branches the solve returned.
+    pub recall: f64,
+    /// Mean branches per pose the solve found and the reference search missed.
+    pub beyond_reference_mean: f64,
+    /// Seconds of the solve (the reference search not included).
+    pub seconds: f64,
+    /// Poses per second of the solve.
+    pub poses_per_s: f64,
+    /// Most branches of one pose.
+    pub most: usize,
+}
+
+/// Joint distance within which two solutions are one branch in [`recall`]: near a
+/// singularity the solutions within tolerance form a band wider than `distinct`, so
+/// branches are told apart at this coarser scale (distinct branches of the arms
+/// measured lie much farther apart).
+pub const BRANCH: f64 = 0.05;
+
+/// Groups solutions into branches: each joins the first earlier one within [`BRANCH`].
+fn branch_set<'a>(chain: &FreeChain, sols: impl Iterator<Item = &'a [f64]>) -> Vec<&'a [f64]> {
+    let mut set: Vec<&[f64]> = Vec::new();
+    for s in sols {
+        if set.iter().all(|b| joint_distance(chain, b, s) > BRANCH) {
+            set.push(s);
+        }
+    }
+    set
+}
+
+/// Solves `n` random reachable poses of `chain` for many solutions (with `opts`,
+/// typically `solutions` = [`crate::solve::ALL`]) and measures the recall of the
+/// branches against a dense multistart of `starts` f64 LM runs a pose: the
+/// solutions of both are grouped into branches ([`BRANCH`]), and a known branch
+/// counts as returned when a returned solution lies within [`BRANCH`] of it.
+pub fn recall(
+    chain: &Chain,
+    n: usize,
+    seed: u64,
+    starts: usize,
+    opts: &SolveOptions,
+    backend: &mut dyn Backend,
+) -> Result<RecallReport> {
+    let targets = random_targets(chain, n, seed);
+    let free = chain.reduce(&[])?;
+    let t0 = Instant::now();
+    let out = solve_batch(&free, &targets, opts, backend)?;
+    let secs = t0.elapsed().as_secs_f64();
+    let reference: Vec<Vec<Vec<f64>>> = targets
+        .par_iter()
+        .enumerate()
+        .map(|(p, t)| {
+            branches(
+                &free,
+                t,
+                starts,
+                seed ^ ((p as u64 + 1) * 0x9E37_79B9),
+                opts,
+            )
+        })
+        .collect();
+    let (mut known, mut hit, mut found, mut beyond, mut most) = (0usize, 0usize, 0usize, 0, 0);
+    for (o, refs) in out.iter().zip(&reference) {
+        let got = branch_set(
+            &free,
+            o.solutions.iter().filter(|s| s.converged).map(|s| &s.q[..]),
+        );
+        found += got.len();
+        let matched =
+            |a: &[f64], set: &[&[f64]]| set.iter().any(|b| joint_distance(&free, a, b) <= BRANCH);
+        let refs = branch_set(&free, refs.iter().map(|v| &v[..]));
+        let extra = got.iter().filter(|g| !matched(g, &refs)).count();
+        beyond += extra;
+        let k = refs.len() + extra;
+        known += k;
+        most = most.max(k);
+        hit += refs.iter().filter(|r| matched(r, &got)).count() + extra;
+    }
+    let per = |v: usize| v as f64 / n.max(1) as f64;
+    Ok(RecallReport {
+        robot: chain.name.clone(),
+        poses: n,
+        starts,
+        known_mean: per(known),
+        found_mean: per(found),
+        recall: hit as f64 / known.max(1) as f64,
+        beyond_reference_mean: per(beyond),
+        seconds: secs,
+        poses_per_s: n as f64 / secs,
+        most,
     })
 }

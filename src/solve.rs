@@ -88,6 +88,17 @@ pub struct SolveOptions {
     /// f64 LM iterations of the last polish of a pose that found no solution (its
     /// best attempt, so that a best approximation is a local optimum).
     pub final_iter: usize,
+    /// With `solutions > 1`: branch hops (not for a preference's pool, whose
+    /// candidates the colony's ants spread better over a redundant arm's self-motion
+    /// set: the hops made `margin` and `manipulability` choose worse). Every new
+    /// solution of a pose
+    /// seeds one f64 LM run (`seed_iter` iterations) per revolute joint, from the
+    /// solution with that joint turned by π (then wrapped into its limits where it
+    /// can be), and every run that converges to a new solution hops again. The
+    /// branches of a 6R arm differ by such turns (shoulder, elbow, wrist flip) with
+    /// the other joints following; the colony's ants find the first branches, the
+    /// hops the small basins they rarely land in.
+    pub hops: bool,
     /// With `solutions > 1`: stop a pose that has at least one solution after this many
     /// colony iterations in a row without a new one.
     pub patience: usize,
@@ -142,6 +153,7 @@ impl SolveOptions {
             final_iter: 100,
             repel: 1.0,
             patience: 3,
+            hops: true,
             seed: 1,
             cancel: None,
             prefer: Prefer::First,
@@ -150,6 +162,15 @@ impl SolveOptions {
             seed_iter: 20,
             seed_focus: 0.25,
         }
+    }
+
+    /// Every distinct solution found within the budget: [`ALL`] solutions wanted, and
+    /// a pose stops after [`ALL_PATIENCE`] colony iterations in a row without a new
+    /// one (with branch hops, the recall measured in the README).
+    pub fn all_solutions(mut self) -> Self {
+        self.solutions = ALL;
+        self.patience = ALL_PATIENCE;
+        self
     }
 
     /// Sets where the ants start: [`Starts::Random`] keeps the pheromone uniform.
@@ -245,6 +266,13 @@ impl Default for SolveOptions {
 
 /// Most candidates polished per pose and iteration.
 pub const MAX_TRIED: usize = 128;
+
+/// Most solutions of one pose; `solutions = ALL` asks for every distinct solution
+/// found within the budget (`--solutions all`, see [`SolveOptions::all_solutions`]).
+pub const ALL: usize = 64;
+
+/// The patience of [`SolveOptions::all_solutions`].
+pub const ALL_PATIENCE: usize = 8;
 
 /// One returned solution.
 #[derive(Clone, Debug)]
@@ -355,6 +383,64 @@ impl Work {
         {
             self.sols.push((*x, st));
         }
+    }
+}
+
+/// `v` turned by π into `[lo, hi]` (+π, else −π); `None` where neither fits.
+fn turned(v: f64, [lo, hi]: [f64; 2]) -> Option<f64> {
+    let pi = std::f64::consts::PI;
+    [v + pi, v - pi].into_iter().find(|u| *u >= lo && *u <= hi)
+}
+
+/// Branch hops from the solutions `w.sols[from..]` (see [`SolveOptions::hops`]): from
+/// each, one start per revolute joint turned by π, and one per three consecutive
+/// revolute joints flipped as a spherical wrist flips (`q_k ± π, −q_{k+1}, q_{k+2} ±
+/// π`, exact where the three axes meet at right angles), each polished by f64 LM.
+fn hop(
+    chain: &FreeChain,
+    target: &Iso,
+    w: &mut Work,
+    from: usize,
+    want: usize,
+    lm: &LmOptions,
+    opts: &SolveOptions,
+) {
+    let n = chain.n();
+    let revolute = |k: usize| chain.joint(k).kind == JointKind::Revolute;
+    let mut i = from;
+    while i < w.sols.len() && w.sols.len() < want {
+        let base = w.sols[i].0;
+        for k in 0..2 * n {
+            if w.sols.len() >= want {
+                break;
+            }
+            let mut x = base;
+            let start = if k < n {
+                // one joint turned
+                revolute(k).then_some(()).and_then(|_| {
+                    x[k] = turned(base[k], chain.joint(k).limits)?;
+                    Some(())
+                })
+            } else {
+                // a wrist flip of joints j, j + 1, j + 2
+                let j = k - n;
+                (j + 2 < n && (j..j + 3).all(revolute))
+                    .then_some(())
+                    .and_then(|_| {
+                        x[j] = turned(base[j], chain.joint(j).limits)?;
+                        x[j + 2] = turned(base[j + 2], chain.joint(j + 2).limits)?;
+                        let [lo, hi] = chain.joint(j + 1).limits;
+                        x[j + 1] = (-base[j + 1]).clamp(lo, hi);
+                        Some(())
+                    })
+            };
+            if start.is_none() {
+                continue;
+            }
+            let st = lm_in_place(chain, target, &mut x[..n], lm);
+            w.consider(chain, &x, st, opts);
+        }
+        i += 1;
     }
 }
 
@@ -528,6 +614,10 @@ pub fn solve_seeded(
         clamp: true,
         ..LmOptions::default()
     };
+    let hop_lm = LmOptions {
+        max_iter: opts.seed_iter,
+        ..lm
+    };
     let mut work: Vec<Work> = (0..targets.len()).map(|_| Work::new()).collect();
     let per_round = opts.polish * want;
     // Seeds first: each is its pose's first start, in f64.
@@ -634,6 +724,9 @@ pub fn solve_seeded(
                     count += 1;
                     let st = lm_in_place(chain, target, &mut x[..n], &lm);
                     w.consider(chain, &x, st, opts);
+                }
+                if opts.hops && opts.solutions > 1 {
+                    hop(chain, target, w, found_before, want, &hop_lm, opts);
                 }
                 w.barren = if w.sols.len() > found_before {
                     0

@@ -2,6 +2,7 @@
 
 mod api;
 mod backends;
+mod branches;
 mod cli;
 mod colony;
 mod modes;

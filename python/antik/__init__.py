@@ -157,7 +157,9 @@ class Solver:
     ``"gpu"`` or ``"auto"`` (a hardware GPU when there is one); ``fix`` maps 1-based
     joint numbers to values held fixed (inside their limits); ``prefer`` picks which
     solution comes first: ``"first"`` (as found), ``"closest"`` (to the pose's seed
-    ``q0``), ``"margin"`` (farthest from the limits) or ``"manipulability"``. ``tol`` (six values x, y, z, rx, ry, rz; ``inf`` =
+    ``q0``), ``"margin"`` (farthest from the limits) or ``"manipulability"``. ``solutions="all"`` returns every distinct solution
+    found within the budget (up to 64 a pose; ``converged.sum(axis=1)`` counts them;
+    a pose stops after 8 colony iterations without a new one). ``tol`` (six values x, y, z, rx, ry, rz; ``inf`` =
     free) gives per-axis tolerances in the target's frame instead of ``pos_tol`` and
     ``rot_tol``: a partial pose, as TRAC-IK's bounds; ``position_only=True`` is
     ``tol=(pos_tol,)*3 + (inf,)*3``. ``pos_err``/``rot_err`` then report the
@@ -175,7 +177,10 @@ class Solver:
         if not isinstance(robot, Robot):
             raise TypeError("robot: expected an antik.Robot")
         self.robot = robot
-        self.solutions = int(solutions)
+        every = isinstance(solutions, str) and solutions.lower() == "all"
+        if isinstance(solutions, str) and not every:
+            raise ValueError(f"solutions {solutions!r}: expected a number or \"all\"")
+        self.solutions = 64 if every else int(solutions)
         fixes = [(int(j), float(v)) for j, v in (fix or {}).items()]
         if position_only:
             if tol is not None:
@@ -187,7 +192,7 @@ class Solver:
                 raise ValueError(f"tol: expected six values x, y, z, rx, ry, rz, got {len(tol)}")
         self._core = _antik.Solver(robot._core, str(backend), float(pos_tol), float(rot_tol),
                                    self.solutions, int(seed), int(max_iter), fixes,
-                                   str(prefer), tol)
+                                   str(prefer), tol, every)
 
     @property
     def backend_info(self) -> str:

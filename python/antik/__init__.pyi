@@ -41,7 +41,7 @@ class Solver:
         backend: str = ...,
         pos_tol: float = ...,
         rot_tol: float = ...,
-        solutions: int = ...,
+        solutions: Union[int, str] = ...,
         seed: int = ...,
         max_iter: int = ...,
         fix: Optional[Mapping[int, float]] = ...,

@@ -107,7 +107,7 @@ struct PySolver {
 #[pymethods]
 impl PySolver {
     #[new]
-    #[pyo3(signature = (robot, backend, pos_tol, rot_tol, solutions, seed, max_iter, fix, prefer, tol=None))]
+    #[pyo3(signature = (robot, backend, pos_tol, rot_tol, solutions, seed, max_iter, fix, prefer, tol=None, all_solutions=false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -121,6 +121,7 @@ impl PySolver {
         fix: Vec<(usize, f64)>,
         prefer: &str,
         tol: Option<[f64; 6]>,
+        all_solutions: bool,
     ) -> PyResult<Self> {
         let prefer = match prefer.to_ascii_lowercase().as_str() {
             "first" => antik::Prefer::First,
@@ -153,6 +154,9 @@ impl PySolver {
             .max_iter(max_iter);
         if let Some(t) = tol {
             builder = builder.axis_tol(t);
+        }
+        if all_solutions {
+            builder = builder.all_solutions();
         }
         for (j, v) in fix {
             builder = builder.fix(j, v);

@@ -227,3 +227,27 @@ def test_partial_poses():
         antik.Solver(puma, tol=(1e-5, 1e-5))
     with pytest.raises(ValueError, match="position_only"):
         antik.Solver(puma, tol=(1e-5,) * 6, position_only=True)
+
+
+def test_all_solutions():
+    # solutions="all": every returned solution reaches the pose, they are distinct,
+    # and the branch the pose was made from is among them.
+    robot = antik.Robot.builtin("puma560")
+    q = random_q(robot, 40, 21)
+    T = robot.fk(q)
+    out = antik.Solver(robot, backend="cpu", solutions="all").solve(T)
+    assert out.q.shape == (40, 64, 6)
+    counts = out.converged.sum(axis=1)
+    assert (counts >= 2).mean() > 0.9, counts
+    two_pi = 2 * np.pi
+    own = 0
+    for p in range(40):
+        sols = out.q[p, out.converged[p]]
+        F = robot.fk(sols)
+        assert np.abs(F[:, :3, 3] - T[p, :3, 3]).max() < 1e-5
+        d = np.abs((sols[:, None, :] - sols[None, :, :] + np.pi) % two_pi - np.pi).max(axis=2)
+        assert (d[~np.eye(len(sols), dtype=bool)] > 1e-3).all(), "distinct"
+        own += (np.abs((sols - q[p] + np.pi) % two_pi - np.pi).max(axis=1) < 0.05).any()
+    assert own >= 39, own
+    with pytest.raises(ValueError, match="solutions"):
+        antik.Solver(robot, solutions="many")

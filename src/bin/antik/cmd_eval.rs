@@ -23,6 +23,10 @@ pub struct Args {
     /// Print JSON.
     #[arg(long)]
     json: bool,
+    /// Measure the recall of the distinct solutions (use with `--solutions all`)
+    /// against a dense multistart of this many random f64 LM starts a pose.
+    #[arg(long, value_name = "STARTS")]
+    recall: Option<usize>,
     #[command(flatten)]
     solve: SolveArgs,
 }
@@ -40,6 +44,58 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     } else {
         a.robots.clone()
     };
+    if let Some(starts) = a.recall {
+        if starts == 0 {
+            usage_bail!("--recall needs at least 1 start");
+        }
+        let mut reports = Vec::new();
+        for choice in &a.backends {
+            let mut backend = make_backend(*choice, a.json)?;
+            for r in &robots {
+                let chain = load_robot_with(r, a.solve.base.as_deref(), a.solve.tip.as_deref())?;
+                reports.push(antik::eval::recall(
+                    &chain,
+                    a.poses,
+                    a.pose_seed,
+                    starts,
+                    &opts,
+                    backend.as_mut(),
+                )?);
+            }
+        }
+        if a.json {
+            outln!("{}", serde_json::to_string_pretty(&reports)?);
+            return Ok(());
+        }
+        outln!(
+            "{} random reachable poses per robot, {} solutions wanted; reference: {starts} random f64 LM starts a pose",
+            a.poses,
+            opts.solutions
+        );
+        outln!(
+            "{:<10} {:>8} {:>8} {:>8} {:>7} {:>8} {:>10}",
+            "robot",
+            "known",
+            "found",
+            "recall",
+            "most",
+            "beyond",
+            "poses/s"
+        );
+        for r in &reports {
+            outln!(
+                "{:<10} {:>8.3} {:>8.3} {:>7.2}% {:>7} {:>8.3} {:>10.0}",
+                r.robot,
+                r.known_mean,
+                r.found_mean,
+                100.0 * r.recall,
+                r.most,
+                r.beyond_reference_mean,
+                r.poses_per_s
+            );
+        }
+        return Ok(());
+    }
     let mut reports = Vec::new();
     for choice in &a.backends {
         let mut backend = make_backend(*choice, a.json)?;

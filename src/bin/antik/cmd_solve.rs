@@ -654,6 +654,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     bar.inc(done);
     let t0 = Instant::now();
     let (mut solved, mut ok, mut invalid, mut total) = (0usize, 0usize, 0usize, done as usize);
+    let mut found = 0usize;
     let (mut pes, mut res) = (LogHistogram::new(), LogHistogram::new());
     let interrupted = |written: usize| -> anyhow::Error {
         Exit {
@@ -770,6 +771,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 if o.converged() {
                     ok += 1;
                 }
+                found += o.solutions.iter().filter(|s| s.converged).count();
                 pes.add(o.solutions[0].pos_err);
                 res.add(o.solutions[0].rot_err);
                 Some(o)
@@ -819,6 +821,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let secs = t0.elapsed().as_secs_f64();
     if invalid > 5 && !a.quiet {
         eprintln!("antik: {invalid} invalid row(s) were written as `invalid` and not solved");
+    }
+    if !a.quiet && opts.solutions > 1 {
+        eprintln!(
+            "antik: {:.3} distinct solutions a pose on average ({found} in all; the count of a pose is its rows with converged = true)",
+            found as f64 / solved.max(1) as f64
+        );
     }
     if !a.quiet {
         eprintln!(

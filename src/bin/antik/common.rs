@@ -264,8 +264,9 @@ pub struct SolveArgs {
     /// Ants per pose and iteration.
     #[arg(long, default_value_t = 8)]
     pub ants: usize,
-    /// Distinct solutions per pose.
-    #[arg(long, default_value_t = 1)]
+    /// Distinct solutions per pose: a number, or `all` (every distinct solution found
+    /// within the budget, up to 64).
+    #[arg(long, default_value = "1", value_parser = parse_solutions)]
     pub solutions: usize,
     /// Local refinement after the colony.
     #[arg(long, value_enum, default_value = "lm")]
@@ -299,9 +300,15 @@ pub struct SolveArgs {
     #[arg(long, default_value_t = 2)]
     pub polish: usize,
     /// With `--solutions K > 1`: stop a pose that has a solution after this many
-    /// colony iterations in a row without a new one.
-    #[arg(long, default_value_t = 3)]
-    pub patience: usize,
+    /// colony iterations in a row without a new one [default: 3, or 8 with
+    /// `--solutions all`].
+    #[arg(long)]
+    pub patience: Option<usize>,
+    /// With `--solutions K > 1`: branch hops (every new solution seeds an f64 LM run
+    /// per revolute joint turned by π, and per three consecutive revolute joints
+    /// flipped as a wrist flips).
+    #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
+    pub hops: bool,
     /// With `--solutions K > 1`: factor on the pheromone of each branch found, every
     /// iteration (1 = no repulsion), so that the colony looks for the others.
     #[arg(long, default_value_t = 1.0)]
@@ -321,6 +328,15 @@ pub struct SolveArgs {
     /// URDF: the chain's tip link.
     #[arg(long)]
     pub tip: Option<String>,
+}
+
+/// `--solutions K` or `all`.
+fn parse_solutions(s: &str) -> Result<usize, String> {
+    if s.eq_ignore_ascii_case("all") {
+        return Ok(antik::solve::ALL);
+    }
+    s.parse::<usize>()
+        .map_err(|_| format!("{s:?}: expected a number of solutions or `all`"))
 }
 
 /// `--tol x,y,z,rx,ry,rz`: six numbers or `inf`.
@@ -374,7 +390,13 @@ impl SolveArgs {
         o.colony.d = self.digits;
         o.polish = self.polish;
         o.lm_iter = self.lm_iter;
-        o.patience = self.patience;
+        if self.solutions == antik::solve::ALL {
+            o = o.all_solutions();
+        }
+        if let Some(p) = self.patience {
+            o.patience = p;
+        }
+        o.hops = self.hops;
         o.repel = self.repel;
         o = o.with_starts(match self.starts {
             StartsArg::Colony => antik::solve::Starts::Colony,
