@@ -417,3 +417,68 @@ fn a_seeds_file_seeds_its_rows_and_must_match_the_poses() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("fewer than the poses"));
     assert!(!out.exists());
 }
+
+#[test]
+fn a_npy_seeds_file_seeds_its_rows_and_must_match_the_poses() {
+    let chain = builtin("ur5").unwrap();
+    let (qs, targets) = random_targets(&chain, 3, 4);
+    let p = tmp("nf-poses.csv");
+    let out = tmp("nf-out.csv");
+    let seeds = tmp("nf-seeds.npy");
+    pose_csv(&p, &targets, |_| (String::new(), String::new()));
+    let write = |rows: &[Vec<f64>], cols: usize| {
+        let mut b = crate::support::npy_header("<f8", &format!("({}, {cols})", rows.len()));
+        for r in rows {
+            for v in r {
+                b.extend(v.to_le_bytes());
+            }
+        }
+        std::fs::write(&seeds, b).unwrap();
+    };
+    // Row 0 seeded at its own solution, row 1 without a seed (NaN), row 2 with an
+    // infinite joint 3 (its row invalid).
+    let mut bad = vec![0.0; 6];
+    bad[2] = f64::INFINITY;
+    write(&[qs[0].clone(), vec![f64::NAN; 6], bad], 6);
+    let args: Vec<String> = [
+        "solve",
+        "--robot",
+        "ur5",
+        "--backend",
+        "cpu",
+        "--quiet",
+        "--poses",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .chain([
+        p.display().to_string(),
+        "--out".into(),
+        out.display().to_string(),
+    ])
+    .chain(["--seeds".into(), seeds.display().to_string()])
+    .collect();
+    let a: Vec<&str> = args.iter().map(String::as_str).collect();
+    let o = run(&a);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r = rows(&out);
+    assert_eq!(
+        r[0]["iterations"], "0",
+        "the seed converged before the colony"
+    );
+    assert_eq!(r[1]["converged"], "true");
+    assert!(r[2]["status"].contains("joint 3"), "{}", r[2]["status"]);
+    // The wrong number of joints, and fewer rows than poses: exit 3, no output.
+    for (rows, cols, says) in [
+        (vec![vec![0.0; 5]; 3], 5, "expected (N, 6)"),
+        (vec![qs[0].clone()], 6, "fewer than the poses"),
+    ] {
+        std::fs::remove_file(&out).ok();
+        write(&rows, cols);
+        let o = run(&a);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(3), "{err}");
+        assert!(err.contains(says), "{err}");
+        assert!(!out.exists());
+    }
+}

@@ -684,9 +684,18 @@ fn jsonl_record(text: &str, line: u64, row: u64) -> PoseRecord {
     }
 }
 
-fn open_npy(mut src: Source, len: Option<u64>, file: &str) -> Result<Inner> {
+/// Reads a `.npy` header from `src` (little-endian float64 or float32, C order) and
+/// checks the array's shape with `per_row` (the values a row, or `Err(expected)`)
+/// and, where `len` (the file's length) is known, that exactly the array's data
+/// follows. Returns the element size (8 or 4), the rows and the values a row.
+pub(crate) fn npy_header(
+    src: &mut Source,
+    len: Option<u64>,
+    file: &str,
+    per_row: &dyn Fn(&[u64]) -> std::result::Result<usize, String>,
+) -> Result<(usize, u64, usize)> {
     let mut pre = [0u8; 10];
-    read_full(&mut src, &mut pre).map_err(|_| pose_err(file, "not a .npy file (too short)"))?;
+    read_full(src, &mut pre).map_err(|_| pose_err(file, "not a .npy file (too short)"))?;
     if &pre[..6] != b"\x93NUMPY" {
         return Err(pose_err(file, "not a .npy file (bad magic)"));
     }
@@ -694,7 +703,7 @@ fn open_npy(mut src: Source, len: Option<u64>, file: &str) -> Result<Inner> {
         1 => (u16::from_le_bytes([pre[8], pre[9]]) as usize, 10usize),
         2 | 3 => {
             let mut more = [0u8; 2];
-            read_full(&mut src, &mut more).map_err(|_| pose_err(file, "truncated .npy header"))?;
+            read_full(src, &mut more).map_err(|_| pose_err(file, "truncated .npy header"))?;
             (
                 u32::from_le_bytes([pre[8], pre[9], more[0], more[1]]) as usize,
                 12,
@@ -709,7 +718,7 @@ fn open_npy(mut src: Source, len: Option<u64>, file: &str) -> Result<Inner> {
         ));
     }
     let mut hbytes = vec![0u8; hlen];
-    read_full(&mut src, &mut hbytes).map_err(|_| pose_err(file, "truncated .npy header"))?;
+    read_full(src, &mut hbytes).map_err(|_| pose_err(file, "truncated .npy header"))?;
     let header =
         std::str::from_utf8(&hbytes).map_err(|_| pose_err(file, "the .npy header is not text"))?;
     let field = |key: &str| -> Option<&str> {
@@ -756,20 +765,15 @@ fn open_npy(mut src: Source, len: Option<u64>, file: &str) -> Result<Inner> {
                 .map_err(|_| pose_err(file, format!("bad shape {}", clip(shape_s, 40))))
         })
         .collect::<Result<_>>()?;
-    let per = match shape.as_slice() {
-        [_, 4, 4] => 16,
-        [_, 3, 4] => 12,
-        [_, 7] => 7,
-        other => {
-            return Err(pose_err(
-                file,
-                format!(
-                    "shape {:?}: expected (N, 4, 4), (N, 3, 4) or (N, 7)",
-                    &other[..other.len().min(8)]
-                ),
-            ));
-        }
-    };
+    let per = per_row(&shape).map_err(|expected| {
+        pose_err(
+            file,
+            format!(
+                "shape {:?}: expected {expected}",
+                &shape[..shape.len().min(8)]
+            ),
+        )
+    })?;
     let n = shape[0];
     let data = n
         .checked_mul(per as u64 * size as u64)
@@ -792,6 +796,16 @@ fn open_npy(mut src: Source, len: Option<u64>, file: &str) -> Result<Inner> {
             ));
         }
     }
+    Ok((size, n, per))
+}
+
+fn open_npy(mut src: Source, len: Option<u64>, file: &str) -> Result<Inner> {
+    let (size, n, per) = npy_header(&mut src, len, file, &|shape| match shape {
+        [_, 4, 4] => Ok(16),
+        [_, 3, 4] => Ok(12),
+        [_, 7] => Ok(7),
+        _ => Err("(N, 4, 4), (N, 3, 4) or (N, 7)".into()),
+    })?;
     Ok(Inner::Npy {
         rdr: BufReader::with_capacity(1 << 16, src),
         per,
@@ -799,6 +813,78 @@ fn open_npy(mut src: Source, len: Option<u64>, file: &str) -> Result<Inner> {
         n,
         buf: Vec::new(),
     })
+}
+
+/// The rows of a 2-D `.npy` array of shape (N, `cols`), float64 or float32 (seed
+/// files: one row of joint values a pose), read as a stream.
+pub struct NpyRows {
+    rdr: BufReader<Source>,
+    size: usize,
+    per: usize,
+    n: u64,
+    row: u64,
+    buf: Vec<u8>,
+    file: String,
+}
+
+impl NpyRows {
+    /// Opens `path` and checks its header: shape (N, `cols`).
+    pub fn open(path: &Path, cols: usize) -> Result<Self> {
+        let f = File::open(path).map_err(|e| Error::io(path, e))?;
+        let len = f.metadata().map_err(|e| Error::io(path, e))?.len();
+        let file = path.display().to_string();
+        let mut src: Source = Box::new(f);
+        let (size, n, per) = npy_header(&mut src, Some(len), &file, &|shape| match shape {
+            [_, c] if *c == cols as u64 => Ok(cols),
+            _ => Err(format!("(N, {cols}): one row of {cols} values a pose")),
+        })?;
+        Ok(NpyRows {
+            rdr: BufReader::with_capacity(1 << 16, src),
+            size,
+            per,
+            n,
+            row: 0,
+            buf: vec![0; per * size],
+            file,
+        })
+    }
+
+    /// Rows in the array.
+    pub fn rows(&self) -> u64 {
+        self.n
+    }
+
+    /// Rows read so far.
+    pub fn rows_read(&self) -> u64 {
+        self.row
+    }
+
+    /// The next row, or `None` after the last.
+    pub fn next_row(&mut self) -> Result<Option<Vec<f64>>> {
+        if self.row >= self.n {
+            return Ok(None);
+        }
+        self.rdr.read_exact(&mut self.buf).map_err(|e| {
+            pose_err(
+                &self.file,
+                format!("reading the array at row {}: {e}", self.row + 1),
+            )
+        })?;
+        self.row += 1;
+        let size = self.size;
+        Ok(Some(
+            (0..self.per)
+                .map(|j| {
+                    let o = j * size;
+                    if size == 8 {
+                        f64::from_le_bytes(self.buf[o..o + 8].try_into().expect("8"))
+                    } else {
+                        f32::from_le_bytes(self.buf[o..o + 4].try_into().expect("4")) as f64
+                    }
+                })
+                .collect(),
+        ))
+    }
 }
 
 fn read_full(src: &mut Source, buf: &mut [u8]) -> std::io::Result<()> {

@@ -83,10 +83,11 @@ pub struct Args {
     /// JSONL key `seed`) takes precedence. A seed outside the limits is rejected.
     #[arg(long, value_name = "Q1,..,QN", allow_hyphen_values = true)]
     seed_q: Option<String>,
-    /// Seeds from a CSV file, row k for pose k (columns `q1..qn` or `seed1..seedn`,
-    /// all joints; a row of empty fields has none). A pose file's own seed takes
-    /// precedence; `--seeds` takes precedence over `--seed-q`.
-    #[arg(long, value_name = "FILE.csv")]
+    /// Seeds from a file, row k for pose k, all joints: CSV (columns `q1..qn` or
+    /// `seed1..seedn`; a row of empty fields has none) or `.npy` (float64 or float32,
+    /// shape (N, n); a row of NaN has none). A pose file's own seed takes precedence;
+    /// `--seeds` takes precedence over `--seed-q`.
+    #[arg(long, value_name = "FILE.csv|FILE.npy")]
     seeds: Option<PathBuf>,
     /// Which solution comes first; all but `first` collect up to `--pool` distinct
     /// solutions a pose before choosing.
@@ -212,17 +213,37 @@ fn checked_seed(free: &FreeChain, q: &[f64]) -> Result<Vec<f64>, String> {
 
 /// A CSV file of seeds read row by row beside the poses.
 struct SeedFile {
-    rdr: csv::Reader<std::io::BufReader<std::fs::File>>,
-    cols: Vec<usize>,
-    names: Vec<String>,
+    src: SeedSource,
     file: String,
-    record: csv::StringRecord,
     row: u64,
+}
+
+enum SeedSource {
+    Csv {
+        rdr: Box<csv::Reader<std::io::BufReader<std::fs::File>>>,
+        cols: Vec<usize>,
+        names: Vec<String>,
+        record: csv::StringRecord,
+    },
+    /// A (N, n) float array; a row of NaN is a pose without a seed.
+    Npy(antik::io::poses::NpyRows),
 }
 
 impl SeedFile {
     fn open(path: &Path, dof: usize) -> anyhow::Result<Self> {
         let file = path.display().to_string();
+        if path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("npy"))
+        {
+            let rows = antik::io::poses::NpyRows::open(path, dof)
+                .map_err(|e| bad_input(format!("seeds: {e}")))?;
+            return Ok(SeedFile {
+                src: SeedSource::Npy(rows),
+                file,
+                row: 0,
+            });
+        }
         let f = std::fs::File::open(path)
             .map_err(|e| bad_input(format!("{file}: cannot open the seeds: {e}")))?;
         let mut rdr = csv::ReaderBuilder::new()
@@ -248,38 +269,68 @@ impl SeedFile {
             }
         };
         Ok(SeedFile {
-            rdr,
-            cols,
-            names: (1..=dof).map(|k| format!("{prefix}{k}")).collect(),
+            src: SeedSource::Csv {
+                rdr: Box::new(rdr),
+                cols,
+                names: (1..=dof).map(|k| format!("{prefix}{k}")).collect(),
+                record: csv::StringRecord::new(),
+            },
             file,
-            record: csv::StringRecord::new(),
             row: 0,
         })
     }
 
     /// The next row: `None` at the end of the file; `Some(Ok(None))` for a row of
-    /// empty fields; `Some(Err(why))` for a row that is not a seed.
+    /// empty fields (CSV) or of NaN (`.npy`); `Some(Err(why))` for a row that is not a
+    /// seed.
     fn next(&mut self) -> anyhow::Result<Option<Result<Option<Vec<f64>>, String>>> {
-        match self.rdr.read_record(&mut self.record) {
-            Ok(false) => return Ok(None),
-            Ok(true) => {}
-            Err(e) => return Err(bad_input(format!("{}: {e}", self.file))),
+        match &mut self.src {
+            SeedSource::Npy(rows) => {
+                let Some(v) = rows
+                    .next_row()
+                    .map_err(|e| bad_input(format!("seeds: {e}")))?
+                else {
+                    return Ok(None);
+                };
+                self.row += 1;
+                if v.iter().all(|x| x.is_nan()) {
+                    return Ok(Some(Ok(None)));
+                }
+                Ok(Some(match v.iter().position(|x| !x.is_finite()) {
+                    Some(k) => Err(format!(
+                        "{} row {}, joint {}: {} is not a finite number",
+                        self.file,
+                        self.row,
+                        k + 1,
+                        v[k]
+                    )),
+                    None => Ok(Some(v)),
+                }))
+            }
+            SeedSource::Csv {
+                rdr,
+                cols,
+                names,
+                record,
+            } => {
+                match rdr.read_record(record) {
+                    Ok(false) => return Ok(None),
+                    Ok(true) => {}
+                    Err(e) => return Err(bad_input(format!("{}: {e}", self.file))),
+                }
+                self.row += 1;
+                let fields: Vec<&str> = cols.iter().map(|&c| record.get(c).unwrap_or("")).collect();
+                Ok(Some(joint_fields(&fields).map_err(|k| {
+                    format!(
+                        "{} row {}, column `{}`: `{}` is not a finite number",
+                        self.file,
+                        self.row,
+                        names[k],
+                        antik::io::clip(fields[k], 40)
+                    )
+                })))
+            }
         }
-        self.row += 1;
-        let fields: Vec<&str> = self
-            .cols
-            .iter()
-            .map(|&c| self.record.get(c).unwrap_or(""))
-            .collect();
-        Ok(Some(joint_fields(&fields).map_err(|k| {
-            format!(
-                "{} row {}, column `{}`: `{}` is not a finite number",
-                self.file,
-                self.row,
-                self.names[k],
-                antik::io::clip(fields[k], 40)
-            )
-        })))
     }
 
     /// The next row, which must exist (pose `pose_row`, 1-based, needs it).
