@@ -280,6 +280,12 @@ impl SolverBuilder<'_> {
         self.opts.prefer = p;
         self
     }
+    /// With a preference: whether the colony ranks its converged ants by it
+    /// (default false; see [`SolveOptions::prefer_in_f`]).
+    pub fn prefer_in_f(mut self, on: bool) -> Self {
+        self.opts.prefer_in_f = on;
+        self
+    }
     /// Holds joint `joint` (1-based) at `value`, which must lie inside its limits.
     pub fn fix(mut self, joint: usize, value: f64) -> Self {
         self.fixed.push((joint, value));

@@ -115,6 +115,12 @@ pub struct SolveOptions {
     /// With a preference other than `First`: distinct solutions collected per pose
     /// before choosing.
     pub pool: usize,
+    /// With a preference other than `First`: the colony ranks its converged ants by
+    /// the preference ([`Colony::with_secondary`]), so that the pheromone learns
+    /// towards preferred solutions (the preference as a secondary term of F). Off by
+    /// default: measured, it moves the chosen solutions' objective by less than 3 %
+    /// (the pool fills within an iteration or two, before learning can act).
+    pub prefer_in_f: bool,
     /// f64 LM iterations from a pose's seed, its first start.
     pub seed_iter: usize,
     /// A seed that does not converge biases its pose's pheromone: in every column the
@@ -159,6 +165,7 @@ impl SolveOptions {
             prefer: Prefer::First,
             reference: None,
             pool: 8,
+            prefer_in_f: false,
             seed_iter: 20,
             seed_focus: 0.25,
         }
@@ -386,6 +393,53 @@ impl Work {
     }
 }
 
+/// The preference as the colony's secondary order of converged ants (see
+/// [`SolveOptions::prefer_in_f`]): a non-negative cost, smaller first — the joint
+/// distance to the pose's seed or the reference (`closest`), 1 − the margin, or
+/// 1/(1 + manipulability).
+fn secondary<'a>(
+    chain: &FreeChain,
+    poses: usize,
+    seed_of: &dyn Fn(usize) -> Option<&'a [f64]>,
+    opts: &SolveOptions,
+) -> Option<crate::colony::Secondary> {
+    if !opts.prefer_in_f || opts.prefer == Prefer::First {
+        return None;
+    }
+    let n = chain.n();
+    let f64s = move |x: &[f32]| -> [f64; MAX_VARS] {
+        let mut v = [0.0; MAX_VARS];
+        for (a, b) in v.iter_mut().zip(x) {
+            *a = *b as f64;
+        }
+        v
+    };
+    let chain = chain.clone();
+    Some(match opts.prefer {
+        Prefer::First => return None,
+        Prefer::Closest => {
+            let refs: Vec<Vec<f64>> = (0..poses)
+                .map(|p| {
+                    seed_of(p)
+                        .or(opts.reference.as_deref())
+                        .map_or_else(|| vec![0.0; n], <[f64]>::to_vec)
+                })
+                .collect();
+            Arc::new(move |p, x| {
+                x.iter()
+                    .zip(&refs[p])
+                    .map(|(a, b)| (*a as f64 - b) * (*a as f64 - b))
+                    .sum::<f64>()
+                    .sqrt() as f32
+            })
+        }
+        Prefer::Margin => Arc::new(move |_, x| (1.0 - margin(&chain, &f64s(x)[..n])) as f32),
+        Prefer::Manipulability => {
+            Arc::new(move |_, x| (1.0 / (1.0 + manipulability(&chain, &f64s(x)[..n]))) as f32)
+        }
+    })
+}
+
 /// `v` turned by π into `[lo, hi]` (+π, else −π); `None` where neither fits.
 fn turned(v: f64, [lo, hi]: [f64; 2]) -> Option<f64> {
     let pi = std::f64::consts::PI;
@@ -606,7 +660,8 @@ pub fn solve_seeded(
     params.lazy = want == 1 && params.local_steps > 0;
     let mut colony = Colony::new(params, chain.clone(), targets.to_vec(), opts.seed, stop)?
         .with_rows(rows)?
-        .with_tolerance(&opts.tolerance());
+        .with_tolerance(&opts.tolerance())
+        .with_secondary(secondary(chain, targets.len(), &seed_of, opts));
     colony.prepare(backend)?;
     let lm = LmOptions {
         max_iter: opts.lm_iter,

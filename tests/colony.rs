@@ -281,3 +281,57 @@ fn tuned_beats_the_papers_1000_iteration_figure() {
     assert!(at(1000) <= 0.0890, "median at 1000: {}", at(1000));
     assert!(at(1000) < at(100), "it must keep improving");
 }
+
+#[test]
+fn a_secondary_cost_orders_the_converged_ants() {
+    // With a secondary cost the converged ants of a step come first, by the cost;
+    // without one the order is by error alone.
+    use antik::colony::{Colony, StopRule, walk::hit};
+    use std::sync::Arc;
+    let chain = antik::robot::builtin("panda").unwrap();
+    let free = chain.reduce(&[]).unwrap();
+    let targets = antik::bench::random_targets(&chain, 30, 2);
+    let params = antik::solve::SolveOptions::new().colony;
+    let cost = |x: &[f32]| 3.0 + x[0];
+    for with in [false, true] {
+        let mut c = Colony::new(
+            params.clone(),
+            free.clone(),
+            targets.clone(),
+            3,
+            StopRule::default(),
+        )
+        .unwrap();
+        if with {
+            c = c.with_secondary(Some(Arc::new(move |_, x: &[f32]| cost(x))));
+        }
+        let mut b = CpuBackend::new();
+        c.prepare(&mut b).unwrap();
+        c.walk_rank(&mut b).unwrap();
+        let done = c.spec().ls_done;
+        let (mut ordered_by_cost, mut checked) = (0, 0);
+        for s in 0..c.last_active().len() {
+            let ants: Vec<_> = c.candidates(s).collect();
+            let hits: Vec<_> = ants.iter().filter(|a| hit(&a.score, done)).collect();
+            if hits.len() < 2 {
+                continue;
+            }
+            // hits first
+            assert!(!with || ants[..hits.len()].iter().all(|a| hit(&a.score, done)));
+            let by_cost = hits.windows(2).all(|w| cost(w[0].x) <= cost(w[1].x));
+            let by_err = hits.windows(2).all(|w| w[0].score.err <= w[1].score.err);
+            if with {
+                assert!(by_cost, "slot {s}: converged ants not ordered by the cost");
+            } else {
+                assert!(by_err, "slot {s}: ants not ordered by error");
+            }
+            ordered_by_cost += by_cost as usize;
+            checked += 1;
+        }
+        assert!(checked >= 10, "slots with two converged ants: {checked}");
+        // Without the cost the error order seldom matches the cost order.
+        if !with {
+            assert!(ordered_by_cost < checked, "{ordered_by_cost} of {checked}");
+        }
+    }
+}

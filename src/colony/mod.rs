@@ -14,5 +14,5 @@ pub mod walk;
 pub use encoding::{Codec, EncodingKind};
 pub use fuzzy::{FuzzyParams, FuzzyQ};
 pub use params::{ColonyParams, PheromoneModel, Reinforce, Walk};
-pub use solver::{Best, Colony, ProblemState, StopRule, Termination, TimeSplit};
+pub use solver::{Best, Colony, ProblemState, Secondary, StopRule, Termination, TimeSplit};
 pub use walk::WalkSpec;

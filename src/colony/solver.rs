@@ -137,6 +137,11 @@ pub struct Best {
     pub iteration: usize,
 }
 
+/// A secondary order among the ants whose local search converged: a non-negative
+/// cost of problem `p`'s point `x` (the free joints), smaller first (see
+/// [`Colony::with_secondary`]).
+pub type Secondary = Arc<dyn Fn(usize, &[f32]) -> f32 + Send + Sync>;
+
 /// A batch of colonies advancing together.
 pub struct Colony {
     params: ColonyParams,
@@ -161,6 +166,7 @@ pub struct Colony {
     iteration: usize,
     stop: StopRule,
     time: TimeSplit,
+    secondary: Option<Secondary>,
 }
 
 impl Colony {
@@ -262,6 +268,7 @@ impl Colony {
             iteration: 0,
             stop,
             time: TimeSplit::default(),
+            secondary: None,
         })
     }
 
@@ -284,6 +291,17 @@ impl Colony {
     /// target's frame ([`WalkSpec::mask`]). `None` (the default) is the whole pose.
     pub fn with_tolerance(mut self, tol: &crate::problem::Tolerance) -> Self {
         Arc::make_mut(&mut self.spec).mask = tol.mask().map(|m| m.map(|v| v as f32));
+        self
+    }
+
+    /// Ranks the ants of a step whose local search converged ([`super::walk::hit`])
+    /// by `cost` (smaller first) instead of by their error, ahead of the ants that
+    /// did not converge with as many joints inside the limits: the best-ranked ants,
+    /// which deposit pheromone, are then the converged ones the cost prefers, and the
+    /// pheromone learns towards them (the preference as a secondary term of F). With
+    /// `None` (the default) the ranking is by F alone.
+    pub fn with_secondary(mut self, cost: Option<Secondary>) -> Self {
+        self.secondary = cost;
         self
     }
 
@@ -495,6 +513,8 @@ impl Colony {
         let (params, stop) = (&self.params, self.stop);
         let codec = &self.codec;
         let out = &self.out;
+        let secondary = self.secondary.as_deref();
+        let active = &self.active;
         let max_iter = params.max_iter;
         let slots = self.active.len();
         self.ranked.resize(slots * m, 0);
@@ -530,10 +550,26 @@ impl Colony {
                 // Ants best first by (Σ C_i, then error), lowest index on ties (see
                 // `better`), sorted as one integer key each: (MAX_VARS − Σ C_i, the
                 // error's bits, which order as the error for non-negative f32, ant).
+                // With a secondary cost, converged ants come first within their Σ C_i
+                // (bit 43 clear) and are ordered by the cost instead of the error.
+                let p = active[*slot] as usize;
                 for (a, r) in ranked.iter_mut().enumerate() {
                     let k = in_limits(sc[a].f, sc[a].err).clamp(0, MAX_VARS as i32);
+                    let (late, v) = match secondary {
+                        Some(cost) if super::walk::hit(&sc[a], spec.ls_done) => {
+                            (0u64, cost(p, &xs[a * n..(a + 1) * n]))
+                        }
+                        Some(_) => (1u64, sc[a].err),
+                        None => (0u64, sc[a].err),
+                    };
+                    let v = if v.is_nan() {
+                        f32::INFINITY
+                    } else {
+                        v.max(0.0)
+                    };
                     *r = ((MAX_VARS as u64 - k as u64) << 44)
-                        | ((sc[a].err.max(0.0).to_bits() as u64) << 12)
+                        | (late << 43)
+                        | ((v.to_bits() as u64) << 12)
                         | a as u64;
                 }
                 ranked.sort_unstable();

@@ -100,6 +100,11 @@ pub struct Args {
     /// Distinct solutions a pose collects before a preference chooses.
     #[arg(long, default_value_t = 8)]
     pool: usize,
+    /// With a preference: the colony ranks its converged ants by it, so that its
+    /// pheromone learns towards preferred solutions (default: by error only; measured,
+    /// it changes little).
+    #[arg(long, default_value_t = false, action = clap::ArgAction::Set)]
+    prefer_in_f: bool,
     /// The poses are ordered paths (rows of one `path` value contiguous; without a
     /// `path` column the whole file is one path): each pose is seeded by the previous
     /// solution of its path and `--prefer closest` is implied; the output gets a
@@ -591,6 +596,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         PreferArg::Manipulability => Prefer::Manipulability,
     };
     opts.pool = a.pool;
+    opts.prefer_in_f = a.prefer_in_f;
     if let Some(r) = &a.reference {
         let q = parse_q(r, "reference", chain.dof())?;
         opts.reference = Some(free.free_of(&q));
