@@ -280,6 +280,11 @@ impl SolverBuilder<'_> {
         self.opts.prefer = p;
         self
     }
+    /// A time budget per pose (see [`SolveOptions::budget`]).
+    pub fn budget(mut self, b: std::time::Duration) -> Self {
+        self.opts.budget = Some(b);
+        self
+    }
     /// With a preference: whether the colony ranks its converged ants by it
     /// (default false; see [`SolveOptions::prefer_in_f`]).
     pub fn prefer_in_f(mut self, on: bool) -> Self {

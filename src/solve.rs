@@ -121,6 +121,14 @@ pub struct SolveOptions {
     /// default: measured, it moves the chosen solutions' objective by less than 3 %
     /// (the pool fills within an iteration or two, before learning can act).
     pub prefer_in_f: bool,
+    /// A time budget per pose: each pose is charged, for every colony iteration it
+    /// takes part in, its share of that iteration's CPU time (the iteration's wall
+    /// time × the worker threads ÷ the poses in it), and stops once its charge
+    /// reaches the budget, with what it has found (as TRAC-IK's timeout; answers then
+    /// depend on the machine's speed). With a preference other than `First` the pose
+    /// collects distinct solutions until the budget (or [`ALL`] of them, or
+    /// `patience`) ends its search, instead of `pool`.
+    pub budget: Option<std::time::Duration>,
     /// f64 LM iterations from a pose's seed, its first start.
     pub seed_iter: usize,
     /// A seed that does not converge biases its pose's pheromone: in every column the
@@ -166,6 +174,7 @@ impl SolveOptions {
             reference: None,
             pool: 8,
             prefer_in_f: false,
+            budget: None,
             seed_iter: 20,
             seed_focus: 0.25,
         }
@@ -223,6 +232,11 @@ impl SolveOptions {
                 "must be in 1..=64",
             ));
         }
+        if let Some(b) = self.budget {
+            if b.is_zero() {
+                return Err(Error::param("budget-ms", 0, "must be positive"));
+            }
+        }
         if self.pool == 0 || self.pool > 64 {
             return Err(Error::param("pool", self.pool, "must be in 1..=64"));
         }
@@ -259,6 +273,8 @@ impl SolveOptions {
     pub fn wanted(&self) -> usize {
         if self.prefer == Prefer::First {
             self.solutions
+        } else if self.budget.is_some() {
+            ALL
         } else {
             self.solutions.max(self.pool)
         }
@@ -341,6 +357,8 @@ struct Work {
     iterations: usize,
     /// Colony iterations in a row that found no new solution.
     barren: usize,
+    /// Seconds charged against the budget.
+    spent: f64,
     done: bool,
 }
 
@@ -352,6 +370,7 @@ impl Work {
             lm_iterations: 0,
             iterations: 0,
             barren: 0,
+            spent: 0.0,
             done: false,
         }
     }
@@ -703,6 +722,7 @@ pub fn solve_seeded(
         if cancelled() {
             return Err(Error::Interrupted);
         }
+        let t_it = std::time::Instant::now();
         colony.walk_rank(backend)?;
         let it = colony.iteration();
         if opts.refine == Refine::None {
@@ -793,6 +813,14 @@ pub fn solve_seeded(
                 w.done = w.sols.len() >= want || (!w.sols.is_empty() && w.barren >= opts.patience);
                 w.iterations = it;
             });
+        if let Some(b) = opts.budget {
+            let charge = t_it.elapsed().as_secs_f64() * rayon::current_num_threads() as f64
+                / slots.len().max(1) as f64;
+            for (_, _, w) in slots.iter_mut() {
+                w.spent += charge;
+                w.done |= w.spent >= b.as_secs_f64();
+            }
+        }
         let finished: Vec<usize> = slots
             .iter()
             .filter(|(_, _, w)| w.done)

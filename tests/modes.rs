@@ -482,3 +482,36 @@ fn a_npy_seeds_file_seeds_its_rows_and_must_match_the_poses() {
         assert!(!out.exists());
     }
 }
+
+#[test]
+fn a_time_budget_stops_each_pose() {
+    // A budget far below one iteration's share: every pose stops after its first
+    // colony iteration, solved or not; without it the unreachable ones run all 64.
+    let chain = builtin("puma560").unwrap();
+    let free = chain.reduce(&[]).unwrap();
+    let (_, mut targets) = random_targets(&chain, 20, 8);
+    for t in targets.iter_mut().step_by(2) {
+        t.t = [3.0, 0.0, 1.0]; // far out of reach
+    }
+    let mut opts = SolveOptions::new();
+    let free_run = solve_batch(&free, &targets, &opts, &mut CpuBackend::new()).unwrap();
+    assert!(free_run.iter().step_by(2).all(|o| o.iterations == 64));
+    opts.budget = Some(std::time::Duration::from_nanos(1));
+    let out = solve_batch(&free, &targets, &opts, &mut CpuBackend::new()).unwrap();
+    for (p, o) in out.iter().enumerate() {
+        assert_eq!(o.iterations, 1, "pose {p}");
+        assert_eq!(o.converged(), p % 2 == 1, "pose {p}");
+    }
+    opts.budget = Some(std::time::Duration::ZERO);
+    assert!(solve_batch(&free, &targets, &opts, &mut CpuBackend::new()).is_err());
+    let o = run(&[
+        "solve",
+        "--robot",
+        "puma560",
+        "--poses",
+        "x.csv",
+        "--budget-ms",
+        "-1",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+}

@@ -152,14 +152,18 @@ class Solver:
     """Solves batches of target poses for one robot.
 
     ``Solver(robot, backend="auto", pos_tol=1e-5, rot_tol=1e-4, solutions=1,
-    seed=1, max_iter=64, fix=None, prefer="first", tol=None, position_only=False)``:
+    seed=1, max_iter=64, fix=None, prefer="first", tol=None, position_only=False,
+    budget_ms=None)``:
     ``backend`` is ``"cpu"``,
     ``"gpu"`` or ``"auto"`` (a hardware GPU when there is one); ``fix`` maps 1-based
     joint numbers to values held fixed (inside their limits); ``prefer`` picks which
     solution comes first: ``"first"`` (as found), ``"closest"`` (to the pose's seed
     ``q0``), ``"margin"`` (farthest from the limits) or ``"manipulability"``. ``solutions="all"`` returns every distinct solution
     found within the budget (up to 64 a pose; ``converged.sum(axis=1)`` counts them;
-    a pose stops after 8 colony iterations without a new one). ``tol`` (six values x, y, z, rx, ry, rz; ``inf`` =
+    a pose stops after 8 colony iterations without a new one). ``budget_ms`` bounds
+    each pose's share of the CPU time (as TRAC-IK's timeout; answers then depend on
+    the machine's speed); with a preference the pose collects solutions until then.
+    ``tol`` (six values x, y, z, rx, ry, rz; ``inf`` =
     free) gives per-axis tolerances in the target's frame instead of ``pos_tol`` and
     ``rot_tol``: a partial pose, as TRAC-IK's bounds; ``position_only=True`` is
     ``tol=(pos_tol,)*3 + (inf,)*3``. ``pos_err``/``rot_err`` then report the
@@ -173,7 +177,7 @@ class Solver:
     def __init__(self, robot: Robot, backend: str = "auto", pos_tol: float = 1e-5,
                  rot_tol: float = 1e-4, solutions: int = 1, seed: int = 1,
                  max_iter: int = 64, fix: dict | None = None, prefer: str = "first",
-                 tol=None, position_only: bool = False):
+                 tol=None, position_only: bool = False, budget_ms: float | None = None):
         if not isinstance(robot, Robot):
             raise TypeError("robot: expected an antik.Robot")
         self.robot = robot
@@ -192,7 +196,8 @@ class Solver:
                 raise ValueError(f"tol: expected six values x, y, z, rx, ry, rz, got {len(tol)}")
         self._core = _antik.Solver(robot._core, str(backend), float(pos_tol), float(rot_tol),
                                    self.solutions, int(seed), int(max_iter), fixes,
-                                   str(prefer), tol, every)
+                                   str(prefer), tol, every,
+                                   None if budget_ms is None else float(budget_ms))
 
     @property
     def backend_info(self) -> str:

@@ -48,6 +48,7 @@ class Solver:
         prefer: str = ...,
         tol: Optional[Sequence[float]] = ...,
         position_only: bool = ...,
+        budget_ms: Optional[float] = ...,
     ) -> None: ...
     @property
     def backend_info(self) -> str: ...

@@ -107,7 +107,7 @@ struct PySolver {
 #[pymethods]
 impl PySolver {
     #[new]
-    #[pyo3(signature = (robot, backend, pos_tol, rot_tol, solutions, seed, max_iter, fix, prefer, tol=None, all_solutions=false))]
+    #[pyo3(signature = (robot, backend, pos_tol, rot_tol, solutions, seed, max_iter, fix, prefer, tol=None, all_solutions=false, budget_ms=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -122,6 +122,7 @@ impl PySolver {
         prefer: &str,
         tol: Option<[f64; 6]>,
         all_solutions: bool,
+        budget_ms: Option<f64>,
     ) -> PyResult<Self> {
         let prefer = match prefer.to_ascii_lowercase().as_str() {
             "first" => antik::Prefer::First,
@@ -157,6 +158,14 @@ impl PySolver {
         }
         if all_solutions {
             builder = builder.all_solutions();
+        }
+        if let Some(ms) = budget_ms {
+            if !(ms.is_finite() && ms > 0.0) {
+                return Err(PyValueError::new_err(format!(
+                    "budget_ms {ms}: must be a positive number of milliseconds"
+                )));
+            }
+            builder = builder.budget(std::time::Duration::from_secs_f64(ms / 1000.0));
         }
         for (j, v) in fix {
             builder = builder.fix(j, v);

@@ -251,3 +251,12 @@ def test_all_solutions():
     assert own >= 39, own
     with pytest.raises(ValueError, match="solutions"):
         antik.Solver(robot, solutions="many")
+
+
+def test_budget():
+    robot = antik.Robot.builtin("panda")
+    T = robot.fk(random_q(robot, 30, 4))
+    out = antik.Solver(robot, backend="cpu", prefer="margin", budget_ms=0.5).solve(T)
+    assert out.converged[:, 0].all()
+    with pytest.raises(ValueError, match="budget_ms"):
+        antik.Solver(robot, budget_ms=0)

@@ -100,6 +100,11 @@ pub struct Args {
     /// Distinct solutions a pose collects before a preference chooses.
     #[arg(long, default_value_t = 8)]
     pool: usize,
+    /// A time budget per pose, in ms: a pose stops once its share of the CPU time
+    /// reaches it (answers then depend on the machine's speed); with a preference it
+    /// collects solutions until then instead of `--pool`.
+    #[arg(long, value_name = "MS")]
+    budget_ms: Option<f64>,
     /// With a preference: the colony ranks its converged ants by it, so that its
     /// pheromone learns towards preferred solutions (default: by error only; measured,
     /// it changes little).
@@ -597,6 +602,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     };
     opts.pool = a.pool;
     opts.prefer_in_f = a.prefer_in_f;
+    if let Some(ms) = a.budget_ms {
+        if !(ms.is_finite() && ms > 0.0) {
+            usage_bail!("--budget-ms {ms}: must be a positive number of milliseconds");
+        }
+        opts.budget = Some(std::time::Duration::from_secs_f64(ms / 1000.0));
+    }
     if let Some(r) = &a.reference {
         let q = parse_q(r, "reference", chain.dof())?;
         opts.reference = Some(free.free_of(&q));
