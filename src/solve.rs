@@ -459,6 +459,35 @@ fn secondary<'a>(
     })
 }
 
+/// Moves every revolute joint of `x` by the multiple of 2π, within its limits, that
+/// brings it nearest its goal: `goal(lo, hi)` where that gives one, else `r[k]`. The
+/// pose is the same.
+fn wrap_toward(
+    chain: &FreeChain,
+    x: &mut [f64],
+    goal: impl Fn(f64, f64) -> Option<f64>,
+    r: &[f64],
+) {
+    let tau = std::f64::consts::TAU;
+    for (k, v) in x.iter_mut().enumerate() {
+        let j = chain.joint(k);
+        if j.kind != JointKind::Revolute {
+            continue;
+        }
+        let [lo, hi] = j.limits;
+        let g = goal(lo, hi).unwrap_or_else(|| r[k]);
+        let m = ((g - *v) / tau).round();
+        let best = [m - 1.0, m, m + 1.0]
+            .into_iter()
+            .map(|m| *v + m * tau)
+            .filter(|u| *u >= lo && *u <= hi)
+            .min_by(|a, b| (a - g).abs().total_cmp(&(b - g).abs()));
+        if let Some(u) = best {
+            *v = u;
+        }
+    }
+}
+
 /// `v` turned by π into `[lo, hi]` (+π, else −π); `None` where neither fits.
 fn turned(v: f64, [lo, hi]: [f64; 2]) -> Option<f64> {
     let pi = std::f64::consts::PI;
@@ -913,6 +942,26 @@ pub fn solve_seeded(
             }
             if w.iterations == 0 {
                 w.iterations = colony.states()[p].iterations;
+            }
+            // A revolute joint whose range spans more than 2π has several values for one
+            // pose: `closest` takes the one nearest the reference, `margin` the one
+            // nearest the middle of the range (solutions are told apart modulo 2π, so
+            // the one collected may be either).
+            match opts.prefer {
+                Prefer::Closest => {
+                    let r = seed_of(p)
+                        .or(opts.reference.as_deref())
+                        .expect("checked: a seed or a reference");
+                    for (x, _) in w.sols.iter_mut() {
+                        wrap_toward(chain, &mut x[..n], |_, _| None, r);
+                    }
+                }
+                Prefer::Margin => {
+                    for (x, _) in w.sols.iter_mut() {
+                        wrap_toward(chain, &mut x[..n], |lo, hi| Some(0.5 * (lo + hi)), &[]);
+                    }
+                }
+                Prefer::First | Prefer::Manipulability => {}
             }
             // The preference orders the solutions (smaller key first), ties by error.
             let key = |x: &[f64; MAX_VARS], st: &LmStat| -> f64 {

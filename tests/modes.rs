@@ -515,3 +515,47 @@ fn a_time_budget_stops_each_pose() {
     ]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn margin_and_closest_take_the_nearest_multiple_of_two_pi() {
+    // The UR5's joints span ±2π, so a pose has each joint's value and that value
+    // ∓ 2π: `margin` returns the one nearest the middle of the range (|q| ≤ π),
+    // `closest` the one nearest the reference.
+    let chain = builtin("ur5").unwrap();
+    let free = chain.reduce(&[]).unwrap();
+    let (_, targets) = random_targets(&chain, 60, 19);
+    let opts = SolveOptions {
+        prefer: Prefer::Margin,
+        ..SolveOptions::new()
+    };
+    let out = solve_batch(&free, &targets, &opts, &mut CpuBackend::new()).unwrap();
+    for (p, o) in out.iter().enumerate() {
+        assert!(o.converged(), "pose {p}");
+        for (k, v) in o.solutions[0].q.iter().enumerate() {
+            assert!(
+                v.abs() <= std::f64::consts::PI + 1e-9,
+                "pose {p} joint {k}: {v}"
+            );
+        }
+    }
+    let reference = vec![4.0; 6];
+    let opts = SolveOptions {
+        prefer: Prefer::Closest,
+        reference: Some(reference.clone()),
+        ..SolveOptions::new()
+    };
+    let out = solve_batch(&free, &targets, &opts, &mut CpuBackend::new()).unwrap();
+    for (p, o) in out.iter().enumerate() {
+        assert!(o.converged(), "pose {p}");
+        for (k, v) in o.solutions[0].q.iter().enumerate() {
+            // no other value of the joint inside its limits is nearer 4 rad
+            let [lo, hi] = chain.joints[k].limits;
+            for u in [v - std::f64::consts::TAU, v + std::f64::consts::TAU] {
+                assert!(
+                    u < lo || u > hi || (u - 4.0).abs() >= (v - 4.0).abs(),
+                    "pose {p} joint {k}: {v}, but {u} is nearer"
+                );
+            }
+        }
+    }
+}
