@@ -385,6 +385,75 @@ impl Solver {
         targets: &[DAffine3],
         q0: Option<&[f64]>,
     ) -> Result<Vec<Outcome>> {
+        self.solve_with(rows_in, targets, q0, &self.opts)
+    }
+
+    /// Solves `targets` as one ordered path (a trajectory): every pose is seeded by
+    /// the previous pose's solution and solved with [`Prefer::Closest`]; the first by
+    /// `q0` (all joints) when given, else with the solver's own preference (`first`
+    /// for `closest`). Returns the outcomes and each pose's largest joint change from
+    /// the previous pose's solution (NaN for the first, and after a pose without a
+    /// solution, which seeds nothing). The poses are solved one after another.
+    pub fn solve_path(
+        &self,
+        targets: &[DAffine3],
+        q0: Option<&[f64]>,
+    ) -> Result<(Vec<Outcome>, Vec<f64>)> {
+        let dof = self.free.chain.dof();
+        if let Some(q) = q0 {
+            if q.len() != dof {
+                return Err(Error::param(
+                    "q0",
+                    q.len(),
+                    format!("need the {dof} joint values of the path's start"),
+                ));
+            }
+        }
+        let closest = SolveOptions {
+            prefer: Prefer::Closest,
+            ..self.opts.clone()
+        };
+        let first = SolveOptions {
+            prefer: match self.opts.prefer {
+                Prefer::Closest => Prefer::First,
+                p => p,
+            },
+            ..self.opts.clone()
+        };
+        let mut prev: Option<Vec<f64>> = q0.map(<[f64]>::to_vec);
+        let mut last: Option<Vec<f64>> = None;
+        let (mut out, mut steps) = (Vec::with_capacity(targets.len()), Vec::new());
+        for (k, t) in targets.iter().enumerate() {
+            let opts = if prev.is_some() { &closest } else { &first };
+            let o = self
+                .solve_with(&[k as u64], std::slice::from_ref(t), prev.as_deref(), opts)?
+                .pop()
+                .expect("one outcome");
+            let q = (o.status == Status::Converged).then(|| o.solutions[0].q.clone());
+            steps.push(match (&last, &q) {
+                (Some(a), Some(b)) => a
+                    .iter()
+                    .zip(b)
+                    .map(|(x, y)| (x - y).abs())
+                    .fold(0.0, f64::max),
+                _ => f64::NAN,
+            });
+            if q.is_some() {
+                prev.clone_from(&q);
+            }
+            last = q;
+            out.push(o);
+        }
+        Ok((out, steps))
+    }
+
+    fn solve_with(
+        &self,
+        rows_in: &[u64],
+        targets: &[DAffine3],
+        q0: Option<&[f64]>,
+        opts: &SolveOptions,
+    ) -> Result<Vec<Outcome>> {
         let dof = self.free.chain.dof();
         if let Some(q) = q0 {
             if q.len() != targets.len() * dof {
@@ -437,7 +506,7 @@ impl Solver {
                 .map_err(|_| Error::Gpu("the backend was poisoned by a panic".into()))?;
             let b: &mut dyn backend::Backend = b.as_mut();
             let seeds = q0.map(|_| seeds.as_slice());
-            crate::solve::solve_seeded(&self.free, &isos, &rows, seeds, &self.opts, b)?.0
+            crate::solve::solve_seeded(&self.free, &isos, &rows, seeds, opts, b)?.0
         };
         let mut it = solved.into_iter();
         Ok(invalid

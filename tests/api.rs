@@ -104,3 +104,36 @@ fn chunks_solved_apart_equal_the_whole() {
         assert_eq!(a.solutions[0].q, b.solutions[0].q);
     }
 }
+
+#[test]
+fn a_path_is_solved_in_order_with_small_steps() {
+    // A circle of the tool through a PUMA 560 configuration in the middle of its
+    // joint ranges: each pose seeded by the previous solution, every step small.
+    let robot = Robot::builtin("puma560").unwrap();
+    let solver = Solver::builder(&robot)
+        .backend(Backend::Cpu)
+        .build()
+        .unwrap();
+    let q0 = [0.3, 0.8, -2.6, 0.4, 0.6, 0.2];
+    let t0 = robot.fk(&q0).unwrap();
+    let path: Vec<DAffine3> = (0..300)
+        .map(|k| {
+            let th = k as f64 / 300.0 * std::f64::consts::TAU;
+            let mut t = t0;
+            t.translation += DVec3::new(0.05 * (th.cos() - 1.0), 0.05 * th.sin(), 0.0);
+            t
+        })
+        .collect();
+    let (out, steps) = solver.solve_path(&path, Some(&q0)).unwrap();
+    let bad: Vec<usize> = (0..out.len())
+        .filter(|&k| out[k].status != Status::Converged)
+        .collect();
+    assert!(bad.is_empty(), "not converged: {bad:?} {:?}", out[bad[0]]);
+    assert!(steps[0].is_nan());
+    let worst = steps[1..].iter().fold(0.0f64, |a, &b| a.max(b));
+    // The circle's step is 1.05 mm; at this configuration no joint moves 0.02 rad.
+    assert!(worst < 0.02, "largest joint step {worst}");
+    let first = &out[0].solutions[0].q;
+    assert!(first.iter().zip(&q0).all(|(a, b)| (a - b).abs() < 1e-3));
+    assert!(solver.solve_path(&path, Some(&q0[..3])).is_err());
+}

@@ -87,7 +87,10 @@ class Result:
     - ``converged``: (N, K) bool, both tolerances met inside the limits;
     - ``pos_err``, ``rot_err``: (N, K) position (robot units) and rotation (rad) errors;
     - ``iterations``: (N,) colony iterations;
-    - ``status``: list of N strings, ``ok``, ``no-solution`` or ``invalid: ...``.
+    - ``status``: list of N strings, ``ok``, ``no-solution`` or ``invalid: ...``
+      (and ``branch-change`` from ``Solver.solve_path``);
+    - ``max_step``: (N,) each pose's largest joint change from the previous one,
+      from ``Solver.solve_path`` (``None`` from ``solve``).
     """
 
     def __init__(self, q, converged, pos_err, rot_err, iterations, status):
@@ -97,6 +100,7 @@ class Result:
         self.rot_err = rot_err
         self.iterations = iterations
         self.status = status
+        self.max_step = None
 
     @property
     def success(self) -> np.ndarray:
@@ -230,7 +234,7 @@ class Solver:
             rows = np.ascontiguousarray(np.asarray(rows).astype(np.uint64))
             if rows.shape != (len(flat),):
                 raise ValueError(f"rows: expected shape ({len(flat)},), got {rows.shape}")
-        q, conv, pe, re, its, status = self._core.solve_flat(flat.reshape(-1), rows, seeds)
+        q, conv, pe, re, its, status, _ = self._core.solve_flat(flat.reshape(-1), rows, seeds)
         for i, s in enumerate(status):
             if s.startswith("invalid"):
                 raise ValueError(f"poses: row {i}: {s[len('invalid: '):]}")
@@ -238,3 +242,35 @@ class Solver:
         return Result(np.asarray(q).reshape(N, k, n), np.asarray(conv).reshape(N, k),
                       np.asarray(pe).reshape(N, k), np.asarray(re).reshape(N, k),
                       np.asarray(its), list(status))
+
+    def solve_path(self, poses, q0=None, max_step: float = 0.5) -> Result:
+        """Solves poses (as ``solve``) as one ordered path, a trajectory: every pose is
+        seeded by the previous pose's solution and solved with ``prefer="closest"``;
+        the first by ``q0`` (shape (n,)) when given. The result gains ``max_step``
+        (N,): each pose's largest joint change from the previous solution (NaN for
+        the first); a converged pose whose step exceeds ``max_step`` gets the status
+        ``branch-change``. The poses are solved one after another (Ctrl-C is checked
+        at the end)."""
+        flat = _poses_to_rows(poses)
+        n, k = self.robot.n, self.solutions
+        seed = None
+        if q0 is not None:
+            seed = np.asarray(q0, dtype=np.float64)
+            if seed.shape != (n,):
+                raise ValueError(f"q0: expected shape ({n},), got {seed.shape}")
+            if not np.all(np.isfinite(seed)):
+                raise ValueError("q0: not finite")
+        rows = np.arange(len(flat), dtype=np.uint64)
+        q, conv, pe, re, its, status, steps = self._core.solve_flat(flat.reshape(-1), rows, seed, True)
+        for i, s in enumerate(status):
+            if s.startswith("invalid"):
+                raise ValueError(f"poses: row {i}: {s[len('invalid: '):]}")
+        steps = np.asarray(steps)
+        status = ["branch-change" if s == "ok" and st > max_step else s
+                  for s, st in zip(status, steps)]
+        N = len(status)
+        r = Result(np.asarray(q).reshape(N, k, n), np.asarray(conv).reshape(N, k),
+                   np.asarray(pe).reshape(N, k), np.asarray(re).reshape(N, k),
+                   np.asarray(its), status)
+        r.max_step = steps
+        return r

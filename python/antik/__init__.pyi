@@ -28,6 +28,7 @@ class Result:
     rot_err: npt.NDArray[np.float64]
     iterations: npt.NDArray[np.int64]
     status: list[str]
+    max_step: Optional[npt.NDArray[np.float64]]
     @property
     def success(self) -> npt.NDArray[np.bool_]: ...
     def __len__(self) -> int: ...
@@ -58,4 +59,10 @@ class Solver:
         q0: Optional[npt.ArrayLike] = ...,
         first_row: int = ...,
         rows: Optional[Sequence[int]] = ...,
+    ) -> Result: ...
+    def solve_path(
+        self,
+        poses: npt.ArrayLike,
+        q0: Optional[npt.ArrayLike] = ...,
+        max_step: float = ...,
     ) -> Result: ...

@@ -184,15 +184,19 @@ impl PySolver {
     }
 
     /// Solves poses given as flat rows of the top 3×4 matrix (12 values each), pose k
-    /// as row `rows[k]` of the whole set. Returns (q, converged, pos_err, rot_err, iterations, status)
-    /// with q flat N·K·n (NaN where absent).
+    /// as row `rows[k]` of the whole set. Returns (q, converged, pos_err, rot_err,
+    /// iterations, status, steps) with q flat N·K·n (NaN where absent). With `path`
+    /// the poses are one trajectory (`q0`: the n joints of its start, or none) and
+    /// `steps` holds each pose's largest joint change (NaN elsewhere).
     #[allow(clippy::type_complexity)]
+    #[pyo3(signature = (poses, rows, q0, path=false))]
     fn solve_flat<'py>(
         &self,
         py: Python<'py>,
         poses: PyReadonlyArray1<'py, f64>,
         rows: PyReadonlyArray1<'py, u64>,
         q0: Option<PyReadonlyArray1<'py, f64>>,
+        path: bool,
     ) -> PyResult<(
         Bound<'py, PyArray1<f64>>,
         Bound<'py, PyArray1<bool>>,
@@ -200,6 +204,7 @@ impl PySolver {
         Bound<'py, PyArray1<f64>>,
         Bound<'py, PyArray1<i64>>,
         Vec<String>,
+        Bound<'py, PyArray1<f64>>,
     )> {
         if poses.len() % 12 != 0 {
             return Err(PyValueError::new_err("poses: need 12 values a pose"));
@@ -224,7 +229,7 @@ impl PySolver {
         let q0: Option<Vec<f64>> = match q0 {
             Some(a) => {
                 let v = a.as_slice()?.to_vec();
-                if v.len() != total * n {
+                if v.len() != if path { n } else { total * n } {
                     return Err(PyValueError::new_err(format!(
                         "q0: need {n} joint values a pose ({} poses)",
                         total
@@ -240,13 +245,23 @@ impl PySolver {
         let mut re = vec![f64::NAN; total * k];
         let mut its = vec![0i64; total];
         let mut status = Vec::with_capacity(total);
-        for start in (0..total).step_by(CHUNK) {
-            let end = (start + CHUNK).min(total);
+        let mut steps = vec![f64::NAN; total];
+        // A path is one sequential solve (its poses depend on each other); other
+        // poses go in chunks, with Ctrl-C checked between them.
+        let chunk = if path { total.max(1) } else { CHUNK };
+        for start in (0..total).step_by(chunk) {
+            let end = (start + chunk).min(total);
             let part = &targets[start..end];
             let out = py
                 .detach(|| {
-                    let seeds = q0.as_deref().map(|q| &q[start * n..end * n]);
-                    self.inner.solve_seeded_at(&rows[start..end], part, seeds)
+                    if path {
+                        let (out, s) = self.inner.solve_path(part, q0.as_deref())?;
+                        steps.copy_from_slice(&s);
+                        Ok(out)
+                    } else {
+                        let seeds = q0.as_deref().map(|q| &q[start * n..end * n]);
+                        self.inner.solve_seeded_at(&rows[start..end], part, seeds)
+                    }
                 })
                 .map_err(to_py)?;
             for (i, o) in out.into_iter().enumerate() {
@@ -276,6 +291,7 @@ impl PySolver {
             re.into_pyarray(py),
             its.into_pyarray(py),
             status,
+            steps.into_pyarray(py),
         ))
     }
 }

@@ -260,3 +260,23 @@ def test_budget():
     assert out.converged[:, 0].all()
     with pytest.raises(ValueError, match="budget_ms"):
         antik.Solver(robot, budget_ms=0)
+
+
+def test_solve_path():
+    # A smooth circle of the tool: every pose converges, no branch change, and every
+    # joint step is small (the path's own steps are under 1 mm).
+    robot = antik.Robot.builtin("ur5")
+    lim = robot.limits
+    q0 = lim[:, 0] + (lim[:, 1] - lim[:, 0]) * (0.25 + 0.5 * np.random.default_rng(3).random(robot.n))
+    T0 = robot.fk(q0)
+    th = np.linspace(0, 2 * np.pi, 400, endpoint=False)
+    T = np.repeat(T0[None], 400, axis=0)
+    T[:, 0, 3] += 0.05 * (np.cos(th) - 1)
+    T[:, 1, 3] += 0.05 * np.sin(th)
+    out = antik.Solver(robot, backend="cpu").solve_path(T, q0=q0)
+    assert out.converged[:, 0].all()
+    assert "branch-change" not in out.status
+    assert np.isnan(out.max_step[0]) and (out.max_step[1:] < 0.05).all(), out.max_step.max()
+    assert np.abs(out.q[0, 0] - q0).max() < 1e-3, "the first pose starts at q0"
+    with pytest.raises(ValueError, match="q0"):
+        antik.Solver(robot).solve_path(T, q0=q0[:3])
