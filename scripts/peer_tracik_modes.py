@@ -26,7 +26,9 @@ import time
 import numpy as np
 import pytracik
 
-import antik
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import antik  # noqa: E402
+from prefer import manipulability  # noqa: E402
 
 N = int(sys.argv[1]) if len(sys.argv) > 1 else 500
 PI2 = np.pi / 2
@@ -111,19 +113,6 @@ def score(robot, q, T):
     w = np.stack([r[:, 2, 1] - r[:, 1, 2], r[:, 0, 2] - r[:, 2, 0], r[:, 1, 0] - r[:, 0, 1]], 1)
     rot = np.arctan2(0.5 * np.linalg.norm(w, axis=1), 0.5 * (np.trace(r, axis1=1, axis2=2) - 1))
     return ok & (pos <= 1e-5) & (rot <= 1e-4)
-
-
-def manipulability(robot, q, h=1e-6):
-    n = robot.n
-    J = np.zeros((6, n))
-    for k in range(n):
-        dq = np.zeros(n)
-        dq[k] = h
-        a, b = robot.fk(q - dq), robot.fk(q + dq)
-        J[:3, k] = (b[:3, 3] - a[:3, 3]) / (2 * h)
-        w = b[:3, :3] @ a[:3, :3].T
-        J[3:, k] = np.array([w[2, 1] - w[1, 2], w[0, 2] - w[2, 0], w[1, 0] - w[0, 1]]) / (4 * h)
-    return np.sqrt(max(np.linalg.det(J @ J.T), 0.0))
 
 
 def tracik(urdf, base, tip, T, seeds, timeout, kind):

@@ -17,9 +17,9 @@ def margin(q, lim):
     return np.min(np.minimum(q - lim[:, 0], lim[:, 1] - q) / r, axis=-1)
 
 
-def manipulability(robot, q, h=1e-6):
-    # Geometric Jacobian by central differences of FK: translation, and the rotation
-    # vector of R(q - h e_k)^T R(q + h e_k) / 2h.
+def jacobian(robot, q, h=1e-6):
+    """The geometric Jacobian by central differences of FK: translation, and the
+    rotation vector of R(q + h e_k) R(q - h e_k)^T / 2h."""
     n = robot.n
     J = np.zeros((6, n))
     for k in range(n):
@@ -29,6 +29,11 @@ def manipulability(robot, q, h=1e-6):
         J[:3, k] = (b[:3, 3] - a[:3, 3]) / (2 * h)
         w = b[:3, :3] @ a[:3, :3].T
         J[3:, k] = np.array([w[2, 1] - w[1, 2], w[0, 2] - w[2, 0], w[1, 0] - w[0, 1]]) / (4 * h)
+    return J
+
+
+def manipulability(robot, q, h=1e-6):
+    J = jacobian(robot, q, h)
     return np.sqrt(max(np.linalg.det(J @ J.T), 0.0))
 
 

@@ -30,30 +30,14 @@ import pytracik
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import antik  # noqa: E402
-from peer_tracik_modes import DH, quat, random_q, score, urdf_of  # noqa: E402
+from peer_tracik_modes import DH, quat, score, urdf_of  # noqa: E402
+from prefer import jacobian  # noqa: E402
 
 ANTIK = os.environ.get("ANTIK", "target/release/antik")
 N = int(sys.argv[1]) if len(sys.argv) > 1 else 1000
 R = float(sys.argv[2]) if len(sys.argv) > 2 else 0.1
 DH["ur5"] = ("standard", [(0.089159, 0, np.pi / 2), (0, -0.425, 0), (0, -0.39225, 0),
                           (0.10915, 0, np.pi / 2), (0.09465, 0, -np.pi / 2), (0.0823, 0, 0)], 0.0)
-
-
-def random_q_unit(n, seed):
-    return np.random.default_rng(seed).random(n)
-
-
-def jacobian(robot, q, h=1e-6):
-    n = robot.n
-    J = np.zeros((6, n))
-    for k in range(n):
-        dq = np.zeros(n)
-        dq[k] = h
-        a, b = robot.fk(q - dq), robot.fk(q + dq)
-        J[:3, k] = (b[:3, 3] - a[:3, 3]) / (2 * h)
-        w = b[:3, :3] @ a[:3, :3].T
-        J[3:, k] = np.array([w[2, 1] - w[1, 2], w[0, 2] - w[2, 0], w[1, 0] - w[0, 1]]) / (4 * h)
-    return J
 
 
 def circle(T0):
@@ -128,7 +112,7 @@ def main():
             urdf, base, tip = urdf_of(name, robot)
         lim = robot.limits
         for seed in range(1, 50):
-            q0 = lim[:, 0] + (lim[:, 1] - lim[:, 0]) * (0.25 + 0.5 * random_q_unit(robot.n, seed))
+            q0 = lim[:, 0] + (lim[:, 1] - lim[:, 0]) * (0.25 + 0.5 * np.random.default_rng(seed).random(robot.n))
             T = circle(robot.fk(q0))
             q, flags, rate = antik_path(name, T, q0, tmp)
             if score(robot, q, T).all():

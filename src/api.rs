@@ -414,10 +414,7 @@ impl Solver {
             ..self.opts.clone()
         };
         let first = SolveOptions {
-            prefer: match self.opts.prefer {
-                Prefer::Closest => Prefer::First,
-                p => p,
-            },
+            prefer: self.opts.prefer.unseeded(),
             ..self.opts.clone()
         };
         let mut prev: Option<Vec<f64>> = q0.map(<[f64]>::to_vec);
@@ -431,11 +428,7 @@ impl Solver {
                 .expect("one outcome");
             let q = (o.status == Status::Converged).then(|| o.solutions[0].q.clone());
             steps.push(match (&last, &q) {
-                (Some(a), Some(b)) => a
-                    .iter()
-                    .zip(b)
-                    .map(|(x, y)| (x - y).abs())
-                    .fold(0.0, f64::max),
+                (Some(a), Some(b)) => crate::solve::largest_step(a, b),
                 _ => f64::NAN,
             });
             if q.is_some() {

@@ -73,6 +73,22 @@ pub struct EvalReport {
     pub solutions_mean: f64,
 }
 
+/// `n` random reachable poses of `chain` (seeded), solved: the targets, the chain
+/// they were solved on, the outcomes and the seconds the solve took.
+fn solve_random(
+    chain: &Chain,
+    n: usize,
+    seed: u64,
+    opts: &SolveOptions,
+    backend: &mut dyn Backend,
+) -> Result<(Vec<Iso>, FreeChain, Vec<crate::solve::PoseOutcome>, f64)> {
+    let targets = random_targets(chain, n, seed);
+    let free = chain.reduce(&[])?;
+    let t0 = Instant::now();
+    let out = solve_batch(&free, &targets, opts, backend)?;
+    Ok((targets, free, out, t0.elapsed().as_secs_f64()))
+}
+
 /// Solves `n` random reachable poses of `chain` (seeded) and reports.
 pub fn eval(
     chain: &Chain,
@@ -81,11 +97,7 @@ pub fn eval(
     opts: &SolveOptions,
     backend: &mut dyn Backend,
 ) -> Result<EvalReport> {
-    let targets = random_targets(chain, n, seed);
-    let free = chain.reduce(&[])?;
-    let t0 = Instant::now();
-    let out = solve_batch(&free, &targets, opts, backend)?;
-    let secs = t0.elapsed().as_secs_f64();
+    let (_, _, out, secs) = solve_random(chain, n, seed, opts, backend)?;
     let ok = out
         .iter()
         .filter(|o| o.converged() && o.solutions.iter().all(|s| chain.within_limits(&s.q)))
@@ -209,11 +221,7 @@ pub fn recall(
     opts: &SolveOptions,
     backend: &mut dyn Backend,
 ) -> Result<RecallReport> {
-    let targets = random_targets(chain, n, seed);
-    let free = chain.reduce(&[])?;
-    let t0 = Instant::now();
-    let out = solve_batch(&free, &targets, opts, backend)?;
-    let secs = t0.elapsed().as_secs_f64();
+    let (targets, free, out, secs) = solve_random(chain, n, seed, opts, backend)?;
     let reference: Vec<Vec<Vec<f64>>> = targets
         .par_iter()
         .enumerate()

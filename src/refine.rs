@@ -226,8 +226,16 @@ pub fn lm_in_place(chain: &FreeChain, target: &Iso, x: &mut [f64], opt: &LmOptio
     let mut xn = [0.0f64; NV];
     let mut frn = [Iso::IDENTITY; NV];
     let mut iterations = 0;
-    let done = |t: &Iso| opt.tol.check(t, target).2;
-    while iterations < opt.max_iter && !done(&tool) {
+    // With per-axis tolerances the masked error already holds the constrained
+    // components: the test reads them rather than computing them again.
+    let done = |t: &Iso, e: &[f64; 6]| match opt.tol.axes() {
+        Some(tol) => e
+            .iter()
+            .zip(tol)
+            .all(|(e, t)| !t.is_finite() || e.abs() <= *t),
+        None => opt.tol.check(t, target).2,
+    };
+    while iterations < opt.max_iter && !done(&tool, &e) {
         iterations += 1;
         geometric_jacobian(chain, &fr[..n], &tool, &mut jac);
         if mask.is_some() {

@@ -57,6 +57,26 @@ pub enum Prefer {
     Manipulability,
 }
 
+impl Prefer {
+    /// The preference for the first pose of a trajectory when it has no seed:
+    /// `closest` has nothing to be close to and becomes `first`.
+    pub fn unseeded(self) -> Prefer {
+        match self {
+            Prefer::Closest => Prefer::First,
+            p => p,
+        }
+    }
+}
+
+/// A trajectory's step between two joint vectors: the largest change of one joint
+/// (not modulo 2π: a turn by 2π is a step).
+pub fn largest_step(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
 /// What `solve` does for every pose.
 #[derive(Clone, Debug)]
 pub struct SolveOptions {
@@ -508,7 +528,6 @@ fn hop(
     opts: &SolveOptions,
 ) {
     let n = chain.n();
-    let revolute = |k: usize| chain.joint(k).kind == JointKind::Revolute;
     let mut i = from;
     while i < w.sols.len() && w.sols.len() < want {
         let base = w.sols[i].0;
@@ -516,34 +535,39 @@ fn hop(
             if w.sols.len() >= want {
                 break;
             }
-            let mut x = base;
-            let start = if k < n {
-                // one joint turned
-                revolute(k).then_some(()).and_then(|_| {
-                    x[k] = turned(base[k], chain.joint(k).limits)?;
-                    Some(())
-                })
-            } else {
-                // a wrist flip of joints j, j + 1, j + 2
-                let j = k - n;
-                (j + 2 < n && (j..j + 3).all(revolute))
-                    .then_some(())
-                    .and_then(|_| {
-                        x[j] = turned(base[j], chain.joint(j).limits)?;
-                        x[j + 2] = turned(base[j + 2], chain.joint(j + 2).limits)?;
-                        let [lo, hi] = chain.joint(j + 1).limits;
-                        x[j + 1] = (-base[j + 1]).clamp(lo, hi);
-                        Some(())
-                    })
-            };
-            if start.is_none() {
+            let Some(mut x) = hop_start(chain, &base, k) else {
                 continue;
-            }
+            };
             let st = lm_in_place(chain, target, &mut x[..n], lm);
             w.consider(chain, &x, st, opts);
         }
         i += 1;
     }
+}
+
+/// Hop `k` from `base`: for k < n joint k turned by π, else the wrist flip of joints
+/// j = k − n, j + 1, j + 2; `None` where the joints are not revolute or a turn does
+/// not fit the limits.
+fn hop_start(chain: &FreeChain, base: &[f64; MAX_VARS], k: usize) -> Option<[f64; MAX_VARS]> {
+    let n = chain.n();
+    let revolute = |k: usize| chain.joint(k).kind == JointKind::Revolute;
+    let mut x = *base;
+    if k < n {
+        if !revolute(k) {
+            return None;
+        }
+        x[k] = turned(base[k], chain.joint(k).limits)?;
+    } else {
+        let j = k - n;
+        if j + 2 >= n || !(j..j + 3).all(revolute) {
+            return None;
+        }
+        x[j] = turned(base[j], chain.joint(j).limits)?;
+        x[j + 2] = turned(base[j + 2], chain.joint(j + 2).limits)?;
+        let [lo, hi] = chain.joint(j + 1).limits;
+        x[j + 1] = (-base[j + 1]).clamp(lo, hi);
+    }
+    Some(x)
 }
 
 fn score(r: &LmStat, o: &SolveOptions) -> f64 {

@@ -6,7 +6,7 @@ use antik::backend::CpuBackend;
 use antik::math::Iso;
 use antik::robot::{Chain, builtin};
 use antik::solve::{Prefer, SolveOptions, manipulability, margin, solve_batch, solve_seeded};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn run(args: &[&str]) -> Output {
@@ -14,6 +14,25 @@ fn run(args: &[&str]) -> Output {
         .args(args)
         .output()
         .unwrap()
+}
+
+/// `antik solve --robot ROBOT --poses POSES --out OUT --backend cpu --quiet EXTRA…`.
+fn solve_cli(robot: &str, poses: &Path, out: &Path, extra: &[&str]) -> Output {
+    let (p, o) = (poses.to_str().unwrap(), out.to_str().unwrap());
+    let mut a = vec![
+        "solve",
+        "--robot",
+        robot,
+        "--poses",
+        p,
+        "--out",
+        o,
+        "--backend",
+        "cpu",
+        "--quiet",
+    ];
+    a.extend_from_slice(extra);
+    run(&a)
 }
 
 fn tmp(name: &str) -> PathBuf {
@@ -235,19 +254,7 @@ fn a_smooth_path_is_followed_without_branch_changes() {
             };
             (header.clone(), v)
         });
-        let o = run(&[
-            "solve",
-            "--robot",
-            robot,
-            "--poses",
-            p.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--trajectory",
-            "--backend",
-            "cpu",
-            "--quiet",
-        ]);
+        let o = solve_cli(robot, &p, &out, &["--trajectory"]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let r = rows(&out);
         assert_eq!(r.len(), poses);
@@ -288,19 +295,7 @@ fn trajectory_bad_input() {
     pose_csv(&p, &targets, |i| {
         (",path".into(), format!(",{}", ["a", "b", "a", "b"][i]))
     });
-    let o = run(&[
-        "solve",
-        "--robot",
-        "puma560",
-        "--poses",
-        p.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--trajectory",
-        "--backend",
-        "cpu",
-        "--quiet",
-    ]);
+    let o = solve_cli("puma560", &p, &out, &["--trajectory"]);
     assert_eq!(o.status.code(), Some(3));
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("row 3") && e.contains("path `a`"), "{e}");
@@ -311,18 +306,7 @@ fn trajectory_bad_input() {
             [",0,0,0,0,0,0", ",0,0,0,0,0,9", ",,,,,,", ",0,0,0,0,0,x"][i].into(),
         )
     });
-    let o = run(&[
-        "solve",
-        "--robot",
-        "puma560",
-        "--poses",
-        p.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--backend",
-        "cpu",
-        "--quiet",
-    ]);
+    let o = solve_cli("puma560", &p, &out, &[]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let r = rows(&out);
     assert_eq!(r[0]["converged"], "true");
@@ -343,20 +327,7 @@ fn trajectory_bad_input() {
         &["--prefer", "closest"][..],
         &["--trajectory", "--prefer", "margin"][..],
     ] {
-        let mut a = vec![
-            "solve",
-            "--robot",
-            "puma560",
-            "--poses",
-            p.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--backend",
-            "cpu",
-            "--quiet",
-        ];
-        a.extend_from_slice(args);
-        let o = run(&a);
+        let o = solve_cli("puma560", &p, &out, args);
         assert_ne!(o.status.code(), Some(0), "{args:?}");
     }
 }
@@ -383,24 +354,8 @@ fn a_seeds_file_seeds_its_rows_and_must_match_the_poses() {
         format!("q1,q2,q3,q4,q5,q6\n{}\n,,,,,\n0,0,zz,0,0,0\n", q(0)),
     )
     .unwrap();
-    let args = |s: &PathBuf| {
-        vec![
-            "solve".to_string(),
-            "--robot".into(),
-            "ur5".into(),
-            "--poses".into(),
-            p.display().to_string(),
-            "--out".into(),
-            out.display().to_string(),
-            "--backend".into(),
-            "cpu".into(),
-            "--quiet".into(),
-            "--seeds".into(),
-            s.display().to_string(),
-        ]
-    };
-    let a = args(&seeds);
-    let o = run(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    let with_seeds = || solve_cli("ur5", &p, &out, &["--seeds", seeds.to_str().unwrap()]);
+    let o = with_seeds();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let r = rows(&out);
     assert_eq!(
@@ -412,7 +367,7 @@ fn a_seeds_file_seeds_its_rows_and_must_match_the_poses() {
     // Fewer seed rows than poses: exit 3, no output file.
     std::fs::remove_file(&out).ok();
     std::fs::write(&seeds, format!("q1,q2,q3,q4,q5,q6\n{}\n", q(0))).unwrap();
-    let o = run(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    let o = with_seeds();
     assert_eq!(o.status.code(), Some(3));
     assert!(String::from_utf8_lossy(&o.stderr).contains("fewer than the poses"));
     assert!(!out.exists());
@@ -440,26 +395,8 @@ fn a_npy_seeds_file_seeds_its_rows_and_must_match_the_poses() {
     let mut bad = vec![0.0; 6];
     bad[2] = f64::INFINITY;
     write(&[qs[0].clone(), vec![f64::NAN; 6], bad], 6);
-    let args: Vec<String> = [
-        "solve",
-        "--robot",
-        "ur5",
-        "--backend",
-        "cpu",
-        "--quiet",
-        "--poses",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .chain([
-        p.display().to_string(),
-        "--out".into(),
-        out.display().to_string(),
-    ])
-    .chain(["--seeds".into(), seeds.display().to_string()])
-    .collect();
-    let a: Vec<&str> = args.iter().map(String::as_str).collect();
-    let o = run(&a);
+    let with_seeds = || solve_cli("ur5", &p, &out, &["--seeds", seeds.to_str().unwrap()]);
+    let o = with_seeds();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let r = rows(&out);
     assert_eq!(
@@ -475,7 +412,7 @@ fn a_npy_seeds_file_seeds_its_rows_and_must_match_the_poses() {
     ] {
         std::fs::remove_file(&out).ok();
         write(&rows, cols);
-        let o = run(&a);
+        let o = with_seeds();
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(3), "{err}");
         assert!(err.contains(says), "{err}");

@@ -371,12 +371,7 @@ impl PoseReader {
                     let mut v = vec![0.0; *per];
                     for r in 0..k {
                         for (j, x) in v.iter_mut().enumerate() {
-                            let o = (r * *per + j) * *size;
-                            *x = if *size == 8 {
-                                f64::from_le_bytes(buf[o..o + 8].try_into().expect("8"))
-                            } else {
-                                f32::from_le_bytes(buf[o..o + 4].try_into().expect("4")) as f64
-                            };
+                            *x = npy_value(buf, (r * *per + j) * *size, *size);
                         }
                         let row = self.rows + 1;
                         out.push(PoseRecord {
@@ -874,16 +869,19 @@ impl NpyRows {
         let size = self.size;
         Ok(Some(
             (0..self.per)
-                .map(|j| {
-                    let o = j * size;
-                    if size == 8 {
-                        f64::from_le_bytes(self.buf[o..o + 8].try_into().expect("8"))
-                    } else {
-                        f32::from_le_bytes(self.buf[o..o + 4].try_into().expect("4")) as f64
-                    }
-                })
+                .map(|j| npy_value(&self.buf, j * size, size))
                 .collect(),
         ))
+    }
+}
+
+/// The little-endian float64 (`size` 8) or float32 (`size` 4) at byte `o` of `buf`.
+#[inline]
+fn npy_value(buf: &[u8], o: usize, size: usize) -> f64 {
+    if size == 8 {
+        f64::from_le_bytes(buf[o..o + 8].try_into().expect("8"))
+    } else {
+        f32::from_le_bytes(buf[o..o + 4].try_into().expect("4")) as f64
     }
 }
 

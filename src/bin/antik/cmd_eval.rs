@@ -31,6 +31,23 @@ pub struct Args {
     solve: SolveArgs,
 }
 
+/// `f` on every robot with every backend asked for, in that order.
+fn each<R>(
+    a: &Args,
+    robots: &[String],
+    mut f: impl FnMut(&antik::Chain, &mut dyn antik::backend::Backend) -> antik::Result<R>,
+) -> anyhow::Result<Vec<R>> {
+    let mut reports = Vec::new();
+    for choice in &a.backends {
+        let mut backend = make_backend(*choice, a.json)?;
+        for r in robots {
+            let chain = load_robot_with(r, a.solve.base.as_deref(), a.solve.tip.as_deref())?;
+            reports.push(f(&chain, backend.as_mut())?);
+        }
+    }
+    Ok(reports)
+}
+
 pub fn run(a: Args) -> anyhow::Result<()> {
     let opts = a.solve.options()?;
     if a.poses == 0 {
@@ -48,21 +65,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         if starts == 0 {
             usage_bail!("--recall needs at least 1 start");
         }
-        let mut reports = Vec::new();
-        for choice in &a.backends {
-            let mut backend = make_backend(*choice, a.json)?;
-            for r in &robots {
-                let chain = load_robot_with(r, a.solve.base.as_deref(), a.solve.tip.as_deref())?;
-                reports.push(antik::eval::recall(
-                    &chain,
-                    a.poses,
-                    a.pose_seed,
-                    starts,
-                    &opts,
-                    backend.as_mut(),
-                )?);
-            }
-        }
+        let reports = each(&a, &robots, |chain, backend| {
+            antik::eval::recall(chain, a.poses, a.pose_seed, starts, &opts, backend)
+        })?;
         if a.json {
             outln!("{}", serde_json::to_string_pretty(&reports)?);
             return Ok(());
@@ -96,14 +101,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
         return Ok(());
     }
-    let mut reports = Vec::new();
-    for choice in &a.backends {
-        let mut backend = make_backend(*choice, a.json)?;
-        for r in &robots {
-            let chain = load_robot_with(r, a.solve.base.as_deref(), a.solve.tip.as_deref())?;
-            reports.push(eval(&chain, a.poses, a.pose_seed, &opts, backend.as_mut())?);
-        }
-    }
+    let reports = each(&a, &robots, |chain, backend| {
+        eval(chain, a.poses, a.pose_seed, &opts, backend)
+    })?;
     if a.json {
         outln!("{}", serde_json::to_string_pretty(&reports)?);
         return Ok(());

@@ -423,10 +423,7 @@ fn solve_paths(
                 None => fresh.push((g, t)),
             }
         }
-        let fresh_prefer = match opts.prefer {
-            Prefer::Closest => Prefer::First,
-            p => p,
-        };
+        let fresh_prefer = opts.prefer.unseeded();
         let sets = [
             (
                 seeded.iter().map(|s| (s.0, s.1)).collect::<Vec<_>>(),
@@ -450,12 +447,7 @@ fn solve_paths(
             for (&(g, t), oc) in set.iter().zip(out) {
                 let x = free.free_of(&oc.solutions[0].q);
                 if let Some(p) = &prev[g] {
-                    steps[t] = Some(
-                        x.iter()
-                            .zip(p)
-                            .map(|(a, b)| (a - b).abs())
-                            .fold(0.0, f64::max),
-                    );
+                    steps[t] = Some(antik::solve::largest_step(&x, p));
                 }
                 prev[g] = Some(x);
                 outcomes[t] = Some(oc);
