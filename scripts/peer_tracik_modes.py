@@ -3,10 +3,11 @@
 each, on the same arms and poses, scored alike with antik's FK (1e-5 robot units,
 1e-4 rad, inside the limits):
 
-- closest: seeds 0.1-0.3 rad (each joint) from a known solution; antik
-  prefer="closest" against TRAC-IK `Distance` (5 ms). Reported: success, the seed's
-  branch (every joint within 0.3 rad of the known solution), mean Euclidean joint
-  distance to the seed, poses/s.
+- closest (PUMA 560 and Panda): seeds 0.1-0.3 rad (each joint) from a known
+  solution; antik prefer="closest" against TRAC-IK `Distance` (5 ms). Reported:
+  success, the seed's branch (every joint within 0.3 rad of the known solution),
+  mean Euclidean joint distance to the seed on the poses both solve, on how many of
+  those each is nearer than the other by more than 1e-4 rad, poses/s.
 - manipulability: antik prefer="manipulability" (and "first") against TRAC-IK
   `Manip1` (sqrt(det(J J^T)), seeded at mid-limits) at 5 ms and at antik's own time
   per pose. Reported: success, the manipulability's p10 / p50 (the same numeric
@@ -127,27 +128,34 @@ def tracik(urdf, base, tip, T, seeds, timeout, kind):
 
 
 def closest():
-    robot = antik.Robot.from_urdf("data/robots/puma560.urdf", "link0", "tool")
-    lim = robot.limits
-    q = random_q(robot, N, 11)
-    T = robot.fk(q)
-    rng = np.random.default_rng(3)
-    d = rng.uniform(0.1, 0.3, q.shape) * rng.choice([-1, 1], q.shape)
-    seeds = np.clip(q + d, lim[:, 0], lim[:, 1])
-    print("| closest, PUMA 560, seeds 0.1-0.3 rad from a known solution | success | seed's branch | mean distance to the seed (poses both solve) | poses/s |")
-    print("|---|---|---|---|---|")
-    qt, rate = tracik("data/robots/puma560.urdf", "link0", "tool", T, seeds, 0.005, pytracik.Distance)
-    rows = [("TRAC-IK `Distance`, 5 ms", qt, rate)]
-    s = antik.Solver(robot, backend="cpu", prefer="closest")
-    t0 = time.perf_counter()
-    out = s.solve(T, q0=seeds)
-    rows.append(('antik `prefer="closest"`', out.q[:, 0], N / (time.perf_counter() - t0)))
-    both = score(robot, rows[0][1], T) & score(robot, rows[1][1], T)
-    for name, sol, rate in rows:
-        ok = score(robot, sol, T)
-        branch = ok & (np.abs(np.nan_to_num(sol, nan=1e9) - q).max(axis=1) < 0.3)
-        dist = np.linalg.norm(sol[both] - seeds[both], axis=1).mean()
-        print(f"| {name} | {100 * ok.mean():.1f} % | {100 * branch.mean():.1f} % | {dist:.4f} rad | {rate:,.0f} |")
+    print("| closest, seeds 0.1-0.3 rad from a known solution | success | seed's branch | mean distance to the seed (poses both solve) | poses nearer by > 1e-4 rad | poses/s |")
+    print("|---|---|---|---|---|---|")
+    for name in ["puma560", "panda"]:
+        if name == "puma560":
+            robot = antik.Robot.from_urdf("data/robots/puma560.urdf", "link0", "tool")
+            urdf, base, tip = "data/robots/puma560.urdf", "link0", "tool"
+        else:
+            robot = antik.Robot.builtin(name)
+            urdf, base, tip = urdf_of(name, robot)
+        lim = robot.limits
+        q = random_q(robot, N, 11)
+        T = robot.fk(q)
+        rng = np.random.default_rng(3)
+        d = rng.uniform(0.1, 0.3, q.shape) * rng.choice([-1, 1], q.shape)
+        seeds = np.clip(q + d, lim[:, 0], lim[:, 1])
+        qt, rate = tracik(urdf, base, tip, T, seeds, 0.005, pytracik.Distance)
+        rows = [(f"{name}: TRAC-IK `Distance`, 5 ms", qt, rate)]
+        s = antik.Solver(robot, backend="cpu", prefer="closest")
+        t0 = time.perf_counter()
+        out = s.solve(T, q0=seeds)
+        rows.append((f'{name}: antik `prefer="closest"`', out.q[:, 0], N / (time.perf_counter() - t0)))
+        both = score(robot, rows[0][1], T) & score(robot, rows[1][1], T)
+        dist = [np.linalg.norm(np.nan_to_num(r[1]) - seeds, axis=1) for r in rows]
+        for i, (label, sol, rate) in enumerate(rows):
+            ok = score(robot, sol, T)
+            branch = ok & (np.abs(np.nan_to_num(sol, nan=1e9) - q).max(axis=1) < 0.3)
+            nearer = (both & (dist[i] < dist[1 - i] - 1e-4)).sum()
+            print(f"| {label} | {100 * ok.mean():.1f} % | {100 * branch.mean():.1f} % | {dist[i][both].mean():.4f} rad | {nearer} | {rate:,.0f} |")
 
 
 def manip():

@@ -146,6 +146,17 @@ impl Tolerance {
         Tolerance::Axes([pos, pos, pos, f, f, f])
     }
 
+    /// Every tolerance times `f` (a free axis stays free).
+    pub fn scaled(&self, f: f64) -> Self {
+        match *self {
+            Tolerance::Pose { pos, rot } => Tolerance::Pose {
+                pos: pos * f,
+                rot: rot * f,
+            },
+            Tolerance::Axes(t) => Tolerance::Axes(t.map(|v| v * f)),
+        }
+    }
+
     /// The per-axis tolerances, if these are.
     pub fn axes(&self) -> Option<&[f64; 6]> {
         match self {

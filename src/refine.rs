@@ -137,6 +137,62 @@ pub(crate) fn clamp_to_limits(chain: &FreeChain, x: &mut [f64]) {
     }
 }
 
+/// The error the LM minimises for one target: the 6-vector [`residual`] for a whole
+/// pose; with per-axis tolerances the components in the target's frame, the free ones
+/// dropped (and the Jacobian's columns alike).
+struct Objective<'a> {
+    target: &'a Iso,
+    tol: &'a Tolerance,
+    mask: Option<[f64; 6]>,
+}
+
+impl<'a> Objective<'a> {
+    fn new(target: &'a Iso, tol: &'a Tolerance) -> Self {
+        Objective {
+            target,
+            tol,
+            mask: tol.mask(),
+        }
+    }
+
+    fn err(&self, t: &Iso) -> [f64; 6] {
+        match (self.tol.axes(), self.mask) {
+            (Some(tol), Some(m)) => {
+                let mut e = axis_errors(t, self.target, tol);
+                for (e, m) in e.iter_mut().zip(m) {
+                    *e *= m;
+                }
+                e
+            }
+            _ => residual(t, self.target),
+        }
+    }
+
+    fn mask_columns(&self, jac: &mut [[f64; 6]]) {
+        let Some(m) = self.mask else { return };
+        for c in jac.iter_mut() {
+            let mut o = to_target_frame(self.target, c);
+            for (o, m) in o.iter_mut().zip(m) {
+                *o *= m;
+            }
+            *c = o;
+        }
+    }
+
+    /// Whether the tolerances are met at tool pose `t` with error `e` (with per-axis
+    /// tolerances the masked error already holds the constrained components: the
+    /// test reads them rather than computing them again).
+    fn done(&self, t: &Iso, e: &[f64; 6]) -> bool {
+        match self.tol.axes() {
+            Some(tol) => e
+                .iter()
+                .zip(tol)
+                .all(|(e, t)| !t.is_finite() || e.abs() <= *t),
+            None => self.tol.check(t, self.target).2,
+        }
+    }
+}
+
 /// What one refinement in place reports.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct LmStat {
@@ -189,34 +245,8 @@ pub fn lm_in_place(chain: &FreeChain, target: &Iso, x: &mut [f64], opt: &LmOptio
             iterations: 0,
         };
     }
-    // With per-axis tolerances the error and the Jacobian's columns are taken into
-    // the target's frame and the free components dropped.
-    let mask = opt.tol.mask();
-    let masked = |v: &[f64; 6]| -> [f64; 6] {
-        match mask {
-            None => *v,
-            Some(m) => {
-                let mut o = to_target_frame(target, v);
-                for (o, m) in o.iter_mut().zip(m) {
-                    *o *= m;
-                }
-                o
-            }
-        }
-    };
-    let err = |t: &Iso| -> [f64; 6] {
-        match (opt.tol.axes(), mask) {
-            (Some(tol), Some(m)) => {
-                let mut e = axis_errors(t, target, tol);
-                for (e, m) in e.iter_mut().zip(m) {
-                    *e *= m;
-                }
-                e
-            }
-            _ => residual(t, target),
-        }
-    };
-    let mut e = err(&tool);
+    let obj = Objective::new(target, &opt.tol);
+    let mut e = obj.err(&tool);
     let mut cost: f64 = e.iter().map(|v| v * v).sum();
     let mut jac = [[0.0f64; 6]; NV];
     let mut a = [0.0f64; NV * NV];
@@ -226,23 +256,10 @@ pub fn lm_in_place(chain: &FreeChain, target: &Iso, x: &mut [f64], opt: &LmOptio
     let mut xn = [0.0f64; NV];
     let mut frn = [Iso::IDENTITY; NV];
     let mut iterations = 0;
-    // With per-axis tolerances the masked error already holds the constrained
-    // components: the test reads them rather than computing them again.
-    let done = |t: &Iso, e: &[f64; 6]| match opt.tol.axes() {
-        Some(tol) => e
-            .iter()
-            .zip(tol)
-            .all(|(e, t)| !t.is_finite() || e.abs() <= *t),
-        None => opt.tol.check(t, target).2,
-    };
-    while iterations < opt.max_iter && !done(&tool, &e) {
+    while iterations < opt.max_iter && !obj.done(&tool, &e) {
         iterations += 1;
         geometric_jacobian(chain, &fr[..n], &tool, &mut jac);
-        if mask.is_some() {
-            for c in jac[..n].iter_mut() {
-                *c = masked(c);
-            }
-        }
+        obj.mask_columns(&mut jac[..n]);
         for i in 0..n {
             g[i] = (0..6).map(|r| jac[i][r] * e[r]).sum();
             for j in 0..n {
@@ -300,7 +317,7 @@ pub fn lm_in_place(chain: &FreeChain, target: &Iso, x: &mut [f64], opt: &LmOptio
                 clamp_to_limits(chain, &mut xn[..n]);
             }
             let tooln = chain.frames_into(&xn[..n], &mut frn);
-            let en = err(&tooln);
+            let en = obj.err(&tooln);
             let costn: f64 = en.iter().map(|v| v * v).sum();
             if costn < cost {
                 x.copy_from_slice(&xn[..n]);
@@ -419,4 +436,173 @@ pub fn refine(chain: &FreeChain, target: &Iso, x0: &[f64], opt: &LmOptions) -> R
     };
     r.iterations += free.iterations;
     r
+}
+
+/// Moves a solution `x` towards `goal` while it keeps meeting `opt.tol`: each round
+/// takes the step δ minimising ‖J·δ − e‖² + μ‖x + δ − goal‖² (Levenberg–Marquardt
+/// damped towards the goal rather than towards no step: the whole null-space part of
+/// `goal − x` and a share μ/(σ² + μ) of each range direction of singular value σ),
+/// projects it onto the limits and meets half the tolerances again (least-norm
+/// Gauss–Newton steps, else up to `opt.max_iter` LM iterations). A round is kept
+/// when the result meets half the tolerances nearer the goal (Euclidean joint
+/// distance); otherwise μ (from 0.01) is quartered and the step halved. A kept
+/// round whose gain falls short of a quarter of what its null-space part promised
+/// halves the next step (the self-motion set is curved), one that keeps its promise
+/// doubles it again (up to the whole step), and ends the rounds if it gained less
+/// than 1e-12 rad² of squared distance. `rounds` bounds the rounds; `x` is left as
+/// it was when no round is kept, and the result is the last kept round's errors.
+///
+/// For a redundant arm this walks the self-motion set to the solution nearest the
+/// goal; for a non-redundant one it uses the slack the tolerances leave (largest
+/// near a singularity, where the range direction of a small σ is nearly free).
+pub fn toward_in_place(
+    chain: &FreeChain,
+    target: &Iso,
+    x: &mut [f64],
+    goal: &[f64],
+    opt: &LmOptions,
+    rounds: usize,
+) -> Option<LmStat> {
+    let n = x.len();
+    let dist = |x: &[f64]| -> f64 {
+        x.iter()
+            .zip(goal)
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum::<f64>()
+            .sqrt()
+    };
+    // Within half the tolerances: the slack used leaves a margin to the bounds.
+    let opt = &LmOptions {
+        tol: opt.tol.scaled(0.5),
+        ..*opt
+    };
+    let obj = Objective::new(target, &opt.tol);
+    let mut d = dist(x);
+    let mut mu = 0.01f64;
+    let mut t = 1.0f64;
+    let mut kept = None;
+    let mut fr = [Iso::IDENTITY; NV];
+    let mut jac = [[0.0f64; 6]; NV];
+    let mut m = [0.0f64; NV * NV];
+    let mut step = [0.0f64; NV];
+    let mut xn = [0.0f64; NV];
+    for _ in 0..rounds {
+        if d < 1e-12 {
+            break;
+        }
+        let tool = chain.frames_into(x, &mut fr);
+        let e = obj.err(&tool);
+        geometric_jacobian(chain, &fr[..n], &tool, &mut jac);
+        obj.mask_columns(&mut jac[..n]);
+        for i in 0..n {
+            step[i] = (0..6).map(|r| jac[i][r] * e[r]).sum::<f64>() + mu * (goal[i] - x[i]);
+            for j in 0..n {
+                m[i * n + j] = (0..6).map(|r| jac[i][r] * jac[j][r]).sum();
+            }
+            m[i * n + i] += mu;
+        }
+        if !cholesky_solve(&mut m[..n * n], &mut step[..n], n) {
+            break;
+        }
+        // The distance the linear model promises, and the one reached once the
+        // tolerances are met again: a step whose promise the curvature breaks is
+        // shortened (the null-space move is not damped by μ).
+        let mut along = step;
+        null_part(&jac[..n], &mut along[..n]);
+        let mut promised = 0.0;
+        for i in 0..n {
+            xn[i] = x[i] + t * step[i];
+            let v = x[i] + t * along[i] - goal[i];
+            promised += v * v;
+        }
+        clamp_to_limits(chain, &mut xn[..n]);
+        let st = match restore(chain, &obj, &mut xn[..n], opt.max_iter.min(8)) {
+            Some(st) => st,
+            None => lm_in_place(chain, target, &mut xn[..n], opt),
+        };
+        let dn = dist(&xn[..n]);
+        let (gain, pred) = (d * d - dn * dn, d * d - promised);
+        if st.converged && dn < d - 1e-9 {
+            x.copy_from_slice(&xn[..n]);
+            d = dn;
+            kept = Some(st);
+            if gain < 0.25 * pred {
+                t *= 0.5;
+            } else {
+                if gain < 1e-12 {
+                    break;
+                }
+                t = (2.0 * t).min(1.0);
+            }
+        } else {
+            mu *= 0.25;
+            t *= 0.5;
+        }
+    }
+    kept
+}
+
+/// `v` less its part in the row space of the 6×n Jacobian `jac` (columns per joint):
+/// `v − Jᵀ(J·Jᵀ + εI)⁻¹J·v`, its part along the null space.
+fn null_part(jac: &[[f64; 6]], v: &mut [f64]) {
+    let mut a = [0.0f64; 36];
+    let mut y = [0.0f64; 6];
+    for i in 0..6 {
+        y[i] = jac.iter().zip(v.iter()).map(|(c, v)| c[i] * v).sum();
+        for j in 0..6 {
+            a[i * 6 + j] = jac.iter().map(|c| c[i] * c[j]).sum();
+        }
+        a[i * 6 + i] += 1e-8;
+    }
+    if !cholesky_solve(&mut a, &mut y, 6) {
+        v.fill(0.0);
+        return;
+    }
+    for (c, v) in jac.iter().zip(v.iter_mut()) {
+        *v -= (0..6).map(|r| c[r] * y[r]).sum::<f64>();
+    }
+}
+
+/// Brings `x` back within the tolerances by Gauss–Newton steps of least Euclidean
+/// norm, `Jᵀ(J·Jᵀ + εI)⁻¹e` (none along the null space, unlike the LM's scaled
+/// damping, so that [`toward_in_place`]'s move along it is kept), projected onto the
+/// limits; `None` when `iters` steps do not meet them.
+fn restore(chain: &FreeChain, obj: &Objective, x: &mut [f64], iters: usize) -> Option<LmStat> {
+    let n = x.len();
+    let mut fr = [Iso::IDENTITY; NV];
+    let mut jac = [[0.0f64; 6]; NV];
+    for it in 0..=iters {
+        let tool = chain.frames_into(x, &mut fr);
+        let e = obj.err(&tool);
+        if obj.done(&tool, &e) {
+            let (pe, re, met) = obj.tol.check(&tool, obj.target);
+            return (met && within_limits(chain, x)).then_some(LmStat {
+                pos_err: pe,
+                rot_err: re,
+                iterations: it,
+                converged: true,
+            });
+        }
+        if it == iters {
+            break;
+        }
+        geometric_jacobian(chain, &fr[..n], &tool, &mut jac);
+        obj.mask_columns(&mut jac[..n]);
+        let mut a = [0.0f64; 36];
+        let mut y = e;
+        for i in 0..6 {
+            for j in 0..6 {
+                a[i * 6 + j] = (0..n).map(|k| jac[k][i] * jac[k][j]).sum();
+            }
+            a[i * 6 + i] += 1e-8;
+        }
+        if !cholesky_solve(&mut a, &mut y, 6) {
+            return None;
+        }
+        for (k, v) in x.iter_mut().enumerate() {
+            *v += (0..6).map(|r| jac[k][r] * y[r]).sum::<f64>();
+        }
+        clamp_to_limits(chain, x);
+    }
+    None
 }

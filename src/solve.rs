@@ -12,7 +12,7 @@ use crate::colony::{Colony, ColonyParams, StopRule, Termination};
 use crate::error::{Error, Result};
 use crate::math::Iso;
 use crate::problem::Tolerance;
-use crate::refine::{LmOptions, LmStat, lm_in_place};
+use crate::refine::{LmOptions, LmStat, lm_in_place, toward_in_place};
 use crate::robot::{FreeChain, JointKind};
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -154,6 +154,15 @@ pub struct SolveOptions {
     /// A seed that does not converge biases its pose's pheromone: in every column the
     /// values of the digits other than the seed's are multiplied by this.
     pub seed_focus: f64,
+    /// With [`Prefer::Closest`]: rounds of [`toward_in_place`] that move the chosen
+    /// solution towards the seed (or the reference) while it keeps meeting the
+    /// tolerances (0 = none). For a redundant arm this finds the nearest point of the
+    /// self-motion set that the LM landed on; for a non-redundant one it uses the
+    /// tolerances' slack near a singularity. And a seed that converges gets one more
+    /// start, its solution mirrored through the seed (`2·seed − q`), which finds the
+    /// nearer of two branches that are close to each other (near an elbow
+    /// singularity) when the LM from the seed went to the farther.
+    pub toward: usize,
 }
 
 impl SolveOptions {
@@ -197,6 +206,7 @@ impl SolveOptions {
             budget: None,
             seed_iter: 20,
             seed_focus: 0.25,
+            toward: 16,
         }
     }
 
@@ -760,7 +770,18 @@ pub fn solve_seeded(
             x[..n].copy_from_slice(s);
             let st = lm_in_place(chain, &targets[p], &mut x[..n], &seed_lm);
             w.consider(chain, &x, st, opts);
-            w.done = w.sols.len() >= want || (st.converged && opts.prefer == Prefer::Closest);
+            let closest = st.converged && opts.prefer == Prefer::Closest;
+            if closest && opts.toward > 0 {
+                // The solution mirrored through the seed: a second start on the
+                // seed's other side.
+                let mut y = [0.0f64; MAX_VARS];
+                for k in 0..n {
+                    y[k] = 2.0 * s[k] - x[k];
+                }
+                let st = lm_in_place(chain, &targets[p], &mut y[..n], &seed_lm);
+                w.consider(chain, &y, st, opts);
+            }
+            w.done = w.sols.len() >= want || closest;
         });
         let finished: Vec<usize> = (0..targets.len()).filter(|&p| work[p].done).collect();
         colony.finish_many(&finished, Termination::Converged);
@@ -853,7 +874,7 @@ pub fn solve_seeded(
                     let st = lm_in_place(chain, target, &mut x[..n], &lm);
                     w.consider(chain, &x, st, opts);
                 }
-                if opts.hops && opts.solutions > 1 {
+                if opts.hops && (opts.solutions > 1 || opts.prefer == Prefer::Closest) {
                     hop(chain, target, w, found_before, want, &hop_lm, opts);
                 }
                 w.barren = if w.sols.len() > found_before {
@@ -913,6 +934,34 @@ pub fn solve_seeded(
             if let Some((mut x, _)) = w.best {
                 let st = lm_in_place(chain, &targets[p], &mut x[..n], &final_lm);
                 w.consider(chain, &x, st, opts);
+            }
+        });
+        polish += t0.elapsed();
+    }
+    // `closest`: the nearest solution is moved nearer the seed while it keeps
+    // meeting the tolerances (see [`SolveOptions::toward`]).
+    if opts.prefer == Prefer::Closest && opts.toward > 0 && opts.refine == Refine::Lm {
+        let t0 = std::time::Instant::now();
+        work.par_iter_mut().enumerate().for_each(|(p, w)| {
+            let r = seed_of(p)
+                .or(opts.reference.as_deref())
+                .expect("checked: a seed or a reference");
+            let dist =
+                |x: &[f64]| -> f64 { x.iter().zip(r).map(|(a, b)| (a - b) * (a - b)).sum::<f64>() };
+            for (x, _) in w.sols.iter_mut() {
+                wrap_toward(chain, &mut x[..n], |_, _| None, r);
+            }
+            let Some((x, st)) = w
+                .sols
+                .iter_mut()
+                .min_by(|a, b| dist(&a.0[..n]).total_cmp(&dist(&b.0[..n])))
+            else {
+                return;
+            };
+            if let Some(s) =
+                toward_in_place(chain, &targets[p], &mut x[..n], r, &hop_lm, opts.toward)
+            {
+                *st = s;
             }
         });
         polish += t0.elapsed();

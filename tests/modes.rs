@@ -81,6 +81,63 @@ fn perturbed(chain: &Chain, q: &[f64], rng: &mut Rng, lo: f64, hi: f64) -> Vec<f
         .collect()
 }
 
+/// A run of `closest`: the arm, the known solutions, the seeds (n a pose, in a row)
+/// and what was returned.
+struct ClosestRun {
+    chain: Chain,
+    known: Vec<Vec<f64>>,
+    seeds: Vec<f64>,
+    sol: Vec<Vec<f64>>,
+}
+
+/// `closest` with seeds 0.1–0.3 rad from known solutions (random targets and
+/// perturbations from seeds `seeds.0` and `seeds.1`), `toward` rounds as given;
+/// every pose must converge inside the limits.
+fn closest_runs(robot: &str, n: usize, seeds: (u64, u64), toward: usize) -> ClosestRun {
+    let chain = builtin(robot).unwrap();
+    let free = chain.reduce(&[]).unwrap();
+    let (qs, targets) = random_targets(&chain, n, seeds.0);
+    let mut rng = Rng(seeds.1);
+    let seeds: Vec<f64> = qs
+        .iter()
+        .flat_map(|q| perturbed(&chain, q, &mut rng, 0.1, 0.3))
+        .collect();
+    let opts = SolveOptions {
+        prefer: Prefer::Closest,
+        toward,
+        ..SolveOptions::new()
+    };
+    let rows: Vec<u64> = (0..n as u64).collect();
+    let (out, _) = solve_seeded(
+        &free,
+        &targets,
+        &rows,
+        Some(&seeds),
+        &opts,
+        &mut CpuBackend::new(),
+    )
+    .unwrap();
+    for (p, o) in out.iter().enumerate() {
+        assert!(o.converged(), "{robot} pose {p}: closest did not converge");
+        let q = &o.solutions[0].q;
+        for (k, v) in q.iter().enumerate() {
+            let [lo, hi] = chain.joints[k].limits;
+            assert!(
+                *v >= lo && *v <= hi,
+                "{robot} pose {p}: joint {} outside its limits",
+                k + 1
+            );
+        }
+    }
+    let sol = out.iter().map(|o| o.solutions[0].q.clone()).collect();
+    ClosestRun {
+        chain,
+        known: qs,
+        seeds,
+        sol,
+    }
+}
+
 #[test]
 fn a_seed_near_a_solution_returns_that_branch() {
     // Seeds 0.1–0.3 rad from a known solution: `closest` returns the seed's branch,
@@ -88,39 +145,12 @@ fn a_seed_near_a_solution_returns_that_branch() {
     // (near a singularity two branches merge, and the tolerance lets the solution
     // slide along them, so a tighter bound would not name a branch).
     for robot in ["puma560", "ur5", "kr5"] {
-        let chain = builtin(robot).unwrap();
-        let free = chain.reduce(&[]).unwrap();
-        let (qs, targets) = random_targets(&chain, 200, 17);
-        let mut rng = Rng(5);
-        let seeds: Vec<f64> = qs
+        let run = closest_runs(robot, 200, (17, 5), SolveOptions::new().toward);
+        let same = run
+            .sol
             .iter()
-            .flat_map(|q| perturbed(&chain, q, &mut rng, 0.1, 0.3))
-            .collect();
-        let opts = SolveOptions {
-            prefer: Prefer::Closest,
-            ..SolveOptions::new()
-        };
-        let rows: Vec<u64> = (0..200).collect();
-        let (out, _) = solve_seeded(
-            &free,
-            &targets,
-            &rows,
-            Some(&seeds),
-            &opts,
-            &mut CpuBackend::new(),
-        )
-        .unwrap();
-        let same = out
-            .iter()
-            .zip(&qs)
-            .filter(|(o, q)| {
-                o.converged()
-                    && o.solutions[0]
-                        .q
-                        .iter()
-                        .zip(q.iter())
-                        .all(|(a, b)| (a - b).abs() < 0.3)
-            })
+            .zip(&run.known)
+            .filter(|(s, q)| s.iter().zip(q.iter()).all(|(a, b)| (a - b).abs() < 0.3))
             .count();
         assert!(same >= 198, "{robot}: {same}/200 on the seed's branch");
     }
@@ -494,5 +524,143 @@ fn margin_and_closest_take_the_nearest_multiple_of_two_pi() {
                 );
             }
         }
+    }
+}
+
+fn dist(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y) * (x - y))
+        .sum::<f64>()
+        .sqrt()
+}
+
+#[test]
+fn closest_is_never_farther_than_the_known_solution() {
+    // The known solution is one answer: the one returned is at most as far from the
+    // seed (to the tolerances' slack). Without the mirrored start and the hops, the
+    // LM from the seed sometimes lands on the farther of two branches near an elbow
+    // singularity, or a failed seed leaves the colony's wrist-flipped branch.
+    for robot in ["puma560", "ur5", "kr5", "irb140"] {
+        let n = 300;
+        let ClosestRun {
+            chain,
+            known: qs,
+            seeds,
+            sol,
+        } = closest_runs(robot, n, (23, 9), SolveOptions::new().toward);
+        let m = chain.dof();
+        let farther: Vec<usize> = (0..n)
+            .filter(|&p| {
+                let s = &seeds[p * m..(p + 1) * m];
+                dist(&sol[p], s) > dist(&qs[p], s) + 1e-3
+            })
+            .collect();
+        assert!(
+            farther.is_empty(),
+            "{robot}: farther than the known solution at {farther:?}"
+        );
+    }
+}
+
+/// The part of `v` in the null space of the 6×n Jacobian of `chain` at `q` (central
+/// differences: position, and the rotation vector of R(q + h)·R(q − h)ᵀ).
+fn null_part(chain: &Chain, q: &[f64], v: &[f64]) -> Vec<f64> {
+    let n = q.len();
+    let h = 1e-6;
+    let mut jac = vec![[0.0f64; 6]; n];
+    for (k, col) in jac.iter_mut().enumerate() {
+        let (mut a, mut b) = (q.to_vec(), q.to_vec());
+        a[k] += h;
+        b[k] -= h;
+        let (ta, tb) = (chain.fk(&a), chain.fk(&b));
+        let mut r = [[0.0; 3]; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                r[i][j] = (0..3).map(|l| ta.r[i][l] * tb.r[j][l]).sum();
+            }
+        }
+        *col = [
+            (ta.t[0] - tb.t[0]) / (2.0 * h),
+            (ta.t[1] - tb.t[1]) / (2.0 * h),
+            (ta.t[2] - tb.t[2]) / (2.0 * h),
+            (r[2][1] - r[1][2]) / (4.0 * h),
+            (r[0][2] - r[2][0]) / (4.0 * h),
+            (r[1][0] - r[0][1]) / (4.0 * h),
+        ];
+    }
+    // v − Jᵀ(J·Jᵀ)⁻¹J·v, the 6×6 system by Gaussian elimination.
+    let mut a = [[0.0f64; 7]; 6];
+    for i in 0..6 {
+        for j in 0..6 {
+            a[i][j] = (0..n).map(|k| jac[k][i] * jac[k][j]).sum();
+        }
+        a[i][6] = (0..n).map(|k| jac[k][i] * v[k]).sum();
+    }
+    for c in 0..6 {
+        let p = (c..6)
+            .max_by(|&x, &y| a[x][c].abs().total_cmp(&a[y][c].abs()))
+            .unwrap();
+        a.swap(c, p);
+        for r in 0..6 {
+            if r != c {
+                let f = a[r][c] / a[c][c];
+                for j in c..7 {
+                    a[r][j] -= f * a[c][j];
+                }
+            }
+        }
+    }
+    let y: Vec<f64> = (0..6).map(|i| a[i][6] / a[i][i]).collect();
+    (0..n)
+        .map(|k| v[k] - (0..6).map(|i| jac[k][i] * y[i]).sum::<f64>())
+        .collect()
+}
+
+#[test]
+fn closest_on_a_redundant_arm_is_the_nearest_point_of_the_self_motion_set() {
+    // At the solution nearest the seed on its self-motion set, q − seed is normal to
+    // the set: its part in the Jacobian's null space vanishes (where no joint is held
+    // at a limit). The LM alone stops wherever it meets the tolerances.
+    for robot in ["panda", "lwr4"] {
+        let n = 150;
+        let ClosestRun {
+            chain, seeds, sol, ..
+        } = closest_runs(robot, n, (23, 9), SolveOptions::new().toward);
+        let lm = closest_runs(robot, n, (23, 9), 0).sol;
+        let m = chain.dof();
+        let (mut near, mut lm_near, mut free, mut optimal) = (0.0, 0.0, 0, 0);
+        for p in 0..n {
+            let s = &seeds[p * m..(p + 1) * m];
+            near += dist(&sol[p], s);
+            lm_near += dist(&lm[p], s);
+            let inside = sol[p].iter().enumerate().all(|(k, v)| {
+                let [lo, hi] = chain.joints[k].limits;
+                v - lo > 1e-6 && hi - v > 1e-6
+            });
+            if inside {
+                free += 1;
+                let v: Vec<f64> = sol[p].iter().zip(s).map(|(a, b)| a - b).collect();
+                let z = null_part(&chain, &sol[p], &v);
+                let zr = z.iter().map(|x| x * x).sum::<f64>().sqrt() / dist(&sol[p], s);
+                if zr <= 0.01 {
+                    optimal += 1;
+                }
+            }
+        }
+        assert!(
+            free >= n / 2,
+            "{robot}: only {free} solutions off the limits"
+        );
+        assert!(
+            optimal * 100 >= free * 98,
+            "{robot}: {optimal}/{free} at the nearest point"
+        );
+        assert!(
+            near < 0.98 * lm_near,
+            "{robot}: mean distance {} vs the LM's {}",
+            near / n as f64,
+            lm_near / n as f64
+        );
     }
 }

@@ -309,6 +309,11 @@ pub struct SolveArgs {
     /// flipped as a wrist flips).
     #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
     pub hops: bool,
+    /// With `--prefer closest`: rounds that move the chosen solution towards the seed
+    /// while it keeps meeting the tolerances (the nearest point of a redundant arm's
+    /// self-motion set), and a second start mirrored through the seed (0 = neither).
+    #[arg(long, default_value_t = 16)]
+    pub toward: usize,
     /// With `--solutions K > 1`: factor on the pheromone of each branch found, every
     /// iteration (1 = no repulsion), so that the colony looks for the others.
     #[arg(long, default_value_t = 1.0)]
@@ -397,6 +402,7 @@ impl SolveArgs {
             o.patience = p;
         }
         o.hops = self.hops;
+        o.toward = self.toward;
         o.repel = self.repel;
         o = o.with_starts(match self.starts {
             StartsArg::Colony => antik::solve::Starts::Colony,
