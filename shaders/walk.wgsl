@@ -159,6 +159,21 @@ fn norm1(a: Iso, t: Iso) -> f32 {
     return max(max(max(max(0.0, s.x), s.y), s.z), s.w);
 }
 
+// atan2(y, x) for y >= 0: Cephes' atanf with the range reduced by selects, twin of
+// `atan2_pos32` (so that both backends use one formula).
+fn atan2_pos(y: f32, x: f32) -> f32 {
+    let pi = 3.14159265358979;
+    let q = y / abs(x);
+    let big = q > 2.4142136;
+    let mid = q > 0.41421357;
+    let base = select(select(0.0, 0.25 * pi, mid), 0.5 * pi, big);
+    let t = select(select(q, (q - 1.0) / (q + 1.0), mid), -1.0 / q, big);
+    let z = t * t;
+    var r = base + (((8.0537445e-2 * z - 1.3877686e-1) * z + 1.9977711e-1) * z - 3.333295e-1) * z * t + t;
+    r = select(r, 0.0, y == 0.0);
+    return select(r, pi - r, x < 0.0);
+}
+
 // (p_T − p, θ·u): twin of `residual32`.
 fn residual(a: Iso, b: Iso) -> array<f32, 6> {
     var w = vec3<f32>(0.0, 0.0, 0.0);
@@ -170,7 +185,7 @@ fn residual(a: Iso, b: Iso) -> array<f32, 6> {
         tr += a.r0[c] * b.r0[c] + a.r1[c] * b.r1[c] + a.r2[c] * b.r2[c];
     }
     let sn = 0.5 * sqrt(w.x * w.x + w.y * w.y + w.z * w.z);
-    let angle = atan2(sn, 0.5 * (tr - 1.0));
+    let angle = atan2_pos(sn, 0.5 * (tr - 1.0));
     let k = select(0.5, 0.5 * angle / sn, sn > 1e-7);
     return array<f32, 6>(b.r0.w - a.r0.w, b.r1.w - a.r1.w, b.r2.w - a.r2.w,
                          k * w.x, k * w.y, k * w.z);

@@ -331,7 +331,23 @@ fn cpu_lane_pool_equals_one_ant_at_a_time() {
         let spec = c.spec();
         let pher = random_pheromone(spec.table_len() * problems, 3);
         let active: Vec<u32> = (0..problems as u32).filter(|p| p % 5 != 2).collect();
-        let out = walk(&mut CpuBackend::new(), &c, &pher, &active, 4);
+        // 8 AVX2 lanes where the processor has them, and 4 at the default target.
+        for (lanes, mut cpu) in [
+            ("wide", CpuBackend::new()),
+            ("narrow", CpuBackend::narrow()),
+        ] {
+            let out = walk(&mut cpu, &c, &pher, &active, 4);
+            check(robot, lanes, spec, &pher, &active, &out);
+        }
+    }
+    fn check(
+        robot: &str,
+        lanes: &str,
+        spec: &antik::colony::WalkSpec,
+        pher: &[f32],
+        active: &[u32],
+        out: &antik::backend::WalkOutput,
+    ) {
         let (m, n, w, e) = (spec.ants, spec.n(), spec.words(), spec.table_len());
         for (s, &p) in active.iter().enumerate() {
             let table = &pher[p as usize * e..(p as usize + 1) * e];
@@ -350,10 +366,14 @@ fn cpu_lane_pool_equals_one_ant_at_a_time() {
                 assert_eq!(
                     out.paths[i * w..(i + 1) * w],
                     path[..],
-                    "{robot} slot {s} ant {a}"
+                    "{robot} {lanes} slot {s} ant {a}"
                 );
-                assert_eq!(out.x[i * n..(i + 1) * n], x[..], "{robot} slot {s} ant {a}");
-                assert_eq!(out.score[i], r, "{robot} slot {s} ant {a}");
+                assert_eq!(
+                    out.x[i * n..(i + 1) * n],
+                    x[..],
+                    "{robot} {lanes} slot {s} ant {a}"
+                );
+                assert_eq!(out.score[i], r, "{robot} {lanes} slot {s} ant {a}");
             }
         }
     }

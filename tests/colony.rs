@@ -335,3 +335,31 @@ fn a_secondary_cost_orders_the_converged_ants() {
         }
     }
 }
+
+#[test]
+fn the_f32_atan2_is_within_three_ulp_of_f64() {
+    // The local search's rotation angle (CPU lanes and shader alike) comes from a
+    // polynomial atan2 rather than libm's: checked against f64 over the half plane
+    // y ≥ 0, from tiny angles through π.
+    use antik::colony::walk::atan2_pos32;
+    let mut worst = 0.0f64;
+    for i in 0..=2000 {
+        let th = std::f64::consts::PI * i as f64 / 2000.0;
+        for r in [1e-6, 1e-3, 0.5, 1.0, 3.0] {
+            let (y, x) = ((r * th.sin()) as f32, (r * th.cos()) as f32);
+            let exact = (y as f64).atan2(x as f64);
+            let got = atan2_pos32(y, x) as f64;
+            let ulp = (exact.abs().max(1e-30) as f32).to_bits();
+            let ulp = (f32::from_bits(ulp + 1) - f32::from_bits(ulp)) as f64;
+            worst = worst.max((got - exact).abs() / ulp);
+        }
+    }
+    for th in [1e-9f64, 1e-7, 1e-5] {
+        let got = atan2_pos32(th.sin() as f32, th.cos() as f32) as f64;
+        assert!((got / th - 1.0).abs() < 1e-6, "small angle {th}: {got}");
+    }
+    assert_eq!(atan2_pos32(0.0, 1.0), 0.0);
+    assert_eq!(atan2_pos32(0.0, -1.0), std::f32::consts::PI);
+    assert_eq!(atan2_pos32(1.0, 0.0), std::f32::consts::FRAC_PI_2);
+    assert!(worst <= 3.0, "{worst} ulp");
+}

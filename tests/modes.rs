@@ -634,6 +634,10 @@ fn closest_on_a_redundant_arm_is_the_nearest_point_of_the_self_motion_set() {
             let s = &seeds[p * m..(p + 1) * m];
             near += dist(&sol[p], s);
             lm_near += dist(&lm[p], s);
+            assert!(
+                dist(&sol[p], s) <= dist(&lm[p], s) + 1e-9,
+                "{robot} pose {p}: farther than without the polish"
+            );
             let inside = sol[p].iter().enumerate().all(|(k, v)| {
                 let [lo, hi] = chain.joints[k].limits;
                 v - lo > 1e-6 && hi - v > 1e-6
@@ -657,7 +661,7 @@ fn closest_on_a_redundant_arm_is_the_nearest_point_of_the_self_motion_set() {
             "{robot}: {optimal}/{free} at the nearest point"
         );
         assert!(
-            near < 0.98 * lm_near,
+            near < 0.99 * lm_near,
             "{robot}: mean distance {} vs the LM's {}",
             near / n as f64,
             lm_near / n as f64

@@ -3,7 +3,7 @@
 
 use super::{Backend, BackendInfo, WalkOutput, WalkTiming};
 use crate::colony::WalkSpec;
-use crate::colony::local::{Ants, search_pool};
+use crate::colony::local::{Ants, search_pool_wide};
 use crate::colony::rng::ant_key;
 use crate::colony::walk::{
     AntScore, MAX_VARS, SKIPPED, WalkSpec as Spec, hit, walk_ants, walk_point,
@@ -15,15 +15,43 @@ use std::sync::Arc;
 use std::time::Instant;
 
 /// Walks every ant on the CPU, in parallel over problems and ants.
-#[derive(Default)]
 pub struct CpuBackend {
     spec: Option<Arc<WalkSpec>>,
+    wide: bool,
+}
+
+impl Default for CpuBackend {
+    fn default() -> Self {
+        CpuBackend::new()
+    }
 }
 
 impl CpuBackend {
-    /// A CPU backend on rayon's global pool.
+    /// A CPU backend on rayon's global pool; its local search runs on 8 AVX2 lanes
+    /// where the processor has them (see [`crate::colony::local::search_pool_wide`]).
     pub fn new() -> Self {
-        CpuBackend { spec: None }
+        CpuBackend {
+            spec: None,
+            wide: true,
+        }
+    }
+
+    /// The same on 4 lanes at the default target whatever the processor (the same
+    /// results, bit for bit).
+    pub fn narrow() -> Self {
+        CpuBackend {
+            spec: None,
+            wide: false,
+        }
+    }
+
+    /// The lanes of its local search: "8×f32 AVX2" or "4×f32".
+    pub fn lanes(&self) -> &'static str {
+        if self.wide && crate::colony::local::wide_lanes() {
+            "8×f32 AVX2"
+        } else {
+            "4×f32"
+        }
     }
 }
 
@@ -31,7 +59,11 @@ impl Backend for CpuBackend {
     fn info(&self) -> BackendInfo {
         BackendInfo {
             kind: "cpu".into(),
-            name: format!("{} threads", rayon::current_num_threads()),
+            name: format!(
+                "{} threads, {} lanes",
+                rayon::current_num_threads(),
+                self.lanes()
+            ),
             api: "rayon".into(),
             device_type: "cpu".into(),
         }
@@ -80,7 +112,7 @@ impl Backend for CpuBackend {
                         open_len: ps.len(),
                         cursor: 0,
                     };
-                    search_pool::<LANES>(spec, &mut ants);
+                    search_pool_wide(spec, &mut ants, self.wide);
                     // Lazy ants: those after a problem's first hit are skipped, whether
                     // they were never handed out or still in flight when it hit.
                     if spec.lazy {

@@ -122,7 +122,7 @@ fn residual_l<const L: usize>(t: &IsoL<L>, target: &IsoL<L>) -> [[f32; L]; 6] {
             tr += a[0][c][l] * b[0][c][l] + a[1][c][l] * b[1][c][l] + a[2][c][l] * b[2][c][l];
         }
         let sin = 0.5 * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
-        let angle = sin.atan2(0.5 * (tr - 1.0));
+        let angle = super::walk::atan2_pos32(sin, 0.5 * (tr - 1.0));
         let k = if sin > 1e-7 { 0.5 * angle / sin } else { 0.5 };
         e[0][l] = b[0][3][l] - a[0][3][l];
         e[1][l] = b[1][3][l] - a[1][3][l];
@@ -387,6 +387,72 @@ pub fn local_search<const L: usize>(
 
 #[inline(never)]
 fn pool<const N: usize, const T: usize, const L: usize, A: Ants>(spec: &WalkSpec, ants: &mut A) {
+    pool_body::<N, T, L, A>(spec, ants)
+}
+
+/// [`search_pool`] on 8 lanes compiled for AVX2 (one 256-bit register a lane
+/// vector) where `wide` and [`wide_lanes`] allow it, else on 4 lanes at the default
+/// target (SSE2 on x86-64). AVX2 without FMA: the same IEEE operations in the same
+/// order, so the results are bit-identical to the 4-lane pool's (an ant's search
+/// does not depend on the lanes beside it, nor, with lazy ants, on which ants are in
+/// flight).
+pub fn search_pool_wide(spec: &WalkSpec, ants: &mut impl Ants, wide: bool) {
+    #[cfg(target_arch = "x86_64")]
+    if wide && wide_lanes() {
+        // SAFETY: `wide_lanes` found AVX2 on this processor at run time, which is
+        // all `search_pool_avx2` is compiled to assume.
+        #[allow(unsafe_code)]
+        unsafe {
+            search_pool_avx2(spec, ants)
+        };
+        return;
+    }
+    let _ = wide;
+    search_pool::<4>(spec, ants)
+}
+
+/// Whether [`search_pool_wide`] can take the AVX2 pool: an x86-64 processor with
+/// AVX2, and `ANTIK_NO_AVX2` not set (a switch for measuring one against the other).
+pub fn wide_lanes() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        static ON: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+        *ON.get_or_init(|| {
+            std::arch::is_x86_feature_detected!("avx2")
+                && std::env::var_os("ANTIK_NO_AVX2").is_none()
+        })
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    false
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn search_pool_avx2(spec: &WalkSpec, ants: &mut impl Ants) {
+    macro_rules! by_n {
+        ($($n:literal $t:literal),*) => {
+            match spec.n() {
+                $($n => pool_avx2::<$n, $t, _>(spec, ants),)*
+                n => panic!("local search over {n} joints (at most {MAX_VARS})"),
+            }
+        };
+    }
+    by_n!(1 1, 2 3, 3 6, 4 10, 5 15, 6 21, 7 28, 8 36, 9 45, 10 55, 11 66, 12 78, 13 91, 14 105,
+        15 120, 16 136)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+fn pool_avx2<const N: usize, const T: usize, A: Ants>(spec: &WalkSpec, ants: &mut A) {
+    pool_body::<N, T, 8, A>(spec, ants)
+}
+
+#[inline(always)]
+fn pool_body<const N: usize, const T: usize, const L: usize, A: Ants>(
+    spec: &WalkSpec,
+    ants: &mut A,
+) {
     let vars = &spec.vars[..N];
     let n = N as u32;
     let floor = 1e6f32 * spec.ls_done;

@@ -473,6 +473,31 @@ pub fn score(t: &Iso32, target: &Iso32, in_limits: u32, mask: Option<&[f32; 6]>)
     }
 }
 
+/// atan2(y, x) for y ≥ 0 without a libm call, so that the lane pool's loops
+/// vectorise: Cephes' atanf (within 3 ulp of the true value, a test), the
+/// range reduced by selects (the shader's `atan2_pos`).
+#[inline(always)]
+pub fn atan2_pos32(y: f32, x: f32) -> f32 {
+    const PI: f32 = std::f32::consts::PI;
+    let ax = x.abs();
+    let q = y / ax;
+    let big = q > 2.414_213_6;
+    let mid = q > 0.414_213_57;
+    let (base, t) = if big {
+        (0.5 * PI, -1.0 / q)
+    } else if mid {
+        (0.25 * PI, (q - 1.0) / (q + 1.0))
+    } else {
+        (0.0, q)
+    };
+    let z = t * t;
+    let r = base
+        + (((8.053_744_5e-2 * z - 1.387_768_6e-1) * z + 1.997_771_1e-1) * z - 3.333_295e-1) * z * t
+        + t;
+    let r = if y == 0.0 { 0.0 } else { r };
+    if x < 0.0 { PI - r } else { r }
+}
+
 /// The 6-vector error of the tool pose `t` against `target`: the position difference
 /// `p_T − p` and the rotation vector θ·u of the rotation from `t` to the target, from
 /// `w = ½ Σ_c r_c × t_c = sin θ · u` and `cos θ = (tr(RᵀT) − 1)/2` (the shader's
@@ -489,7 +514,7 @@ pub fn residual32(t: &Iso32, target: &Iso32) -> [f32; 6] {
         tr += a[0][c] * b[0][c] + a[1][c] * b[1][c] + a[2][c] * b[2][c];
     }
     let sin = 0.5 * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
-    let angle = sin.atan2(0.5 * (tr - 1.0));
+    let angle = atan2_pos32(sin, 0.5 * (tr - 1.0));
     // θ/sin θ, → 1 for small angles; near π the axis from w is poor but finite.
     let k = if sin > 1e-7 { 0.5 * angle / sin } else { 0.5 };
     [
