@@ -31,7 +31,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import antik  # noqa: E402
 from prefer import manipulability  # noqa: E402
 
-N = int(sys.argv[1]) if len(sys.argv) > 1 else 500
+N = int(sys.argv[1]) if len(sys.argv) > 1 and sys.argv[1].isdigit() else 500
 PI2 = np.pi / 2
 
 # (d, a, alpha) a joint, as src/robot/builtin.rs.

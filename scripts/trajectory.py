@@ -16,7 +16,14 @@ changes (antik's status; for TRAC-IK a step above --max-step's 0.5 rad), the lar
 joint step over the largest prediction, the 99th percentile of the per-step ratio,
 poses/s.
 
+With `feasible` instead: 30 paths each for the Panda and the LWR 4 that are feasible
+by construction, FK of q0 + a sin(theta) v over two periods (1000 poses, q0 uniform
+within the limits, v random with |v|_inf = 1, a <= 0.5 rad and inside the limits),
+solved by `antik solve --trajectory` from q0: success, paths with a branch change,
+and the largest step over the largest predicted (median, p90, max over the paths).
+
 Usage: RAYON_NUM_THREADS=1 scripts/trajectory.py [N] [R]   (ANTIK=target/release/antik)
+       RAYON_NUM_THREADS=1 scripts/trajectory.py feasible
 """
 import csv
 import os
@@ -34,7 +41,8 @@ from peer_tracik_modes import DH, quat, score, urdf_of  # noqa: E402
 from prefer import jacobian  # noqa: E402
 
 ANTIK = os.environ.get("ANTIK", "target/release/antik")
-N = int(sys.argv[1]) if len(sys.argv) > 1 else 1000
+FEASIBLE = len(sys.argv) > 1 and sys.argv[1] == "feasible"
+N = int(sys.argv[1]) if len(sys.argv) > 1 and not FEASIBLE else 1000
 R = float(sys.argv[2]) if len(sys.argv) > 2 else 0.1
 DH["ur5"] = ("standard", [(0.089159, 0, np.pi / 2), (0, -0.425, 0), (0, -0.39225, 0),
                           (0.10915, 0, np.pi / 2), (0.09465, 0, -np.pi / 2), (0.0823, 0, 0)], 0.0)
@@ -127,5 +135,29 @@ def main():
         print(f"| {name} | TRAC-IK `Speed`, seeded by the previous solution | {100 * ok.mean():.1f} % | {jumps} | {big:.2f} | {p99:.2f} | {rate:,.0f} |")
 
 
+def feasible():
+    print("| robot | paths | success | paths with a branch change | largest step / largest predicted: median / p90 / max |")
+    print("|---|---|---|---|---|")
+    tmp = tempfile.mkdtemp()
+    for name in ["panda", "lwr4"]:
+        robot = antik.Robot.builtin(name)
+        lim = robot.limits
+        bigs, ok, changed = [], [], 0
+        for seed in range(1, 31):
+            rng = np.random.default_rng(seed)
+            q0 = lim[:, 0] + (lim[:, 1] - lim[:, 0]) * rng.random(robot.n)
+            v = rng.normal(size=robot.n)
+            v /= np.abs(v).max()
+            room = np.minimum(q0 - lim[:, 0], lim[:, 1] - q0) / np.abs(v)
+            a = min(0.5, room.min())
+            th = np.linspace(0, 4 * np.pi, N, endpoint=False)
+            T = robot.fk(q0 + a * np.sin(th)[:, None] * v)
+            q, flags, _ = antik_path(name, T, q0, tmp)
+            ok.append(score(robot, q, T).mean())
+            changed += flags > 0
+            bigs.append(steps(robot, q, T)[0])
+        print(f"| {name} | 30 | {100 * np.mean(ok):.1f} % | {changed} | {np.median(bigs):.2f} / {np.percentile(bigs, 90):.2f} / {np.max(bigs):.1f} |")
+
+
 if __name__ == "__main__":
-    main()
+    feasible() if FEASIBLE else main()
