@@ -108,7 +108,8 @@ pub struct SolveOptions {
     /// f64 LM iterations of the last polish of a pose that found no solution (its
     /// best attempt, so that a best approximation is a local optimum).
     pub final_iter: usize,
-    /// With `solutions > 1`: branch hops (not for a preference's pool, whose
+    /// With `solutions > 1`, and with [`Prefer::Closest`] for a pose whose seed did
+    /// not converge: branch hops (not for the other preferences' pool, whose
     /// candidates the colony's ants spread better over a redundant arm's self-motion
     /// set: the hops made `margin` and `manipulability` choose worse). Every new
     /// solution of a pose

@@ -304,9 +304,9 @@ pub struct SolveArgs {
     /// `--solutions all`].
     #[arg(long)]
     pub patience: Option<usize>,
-    /// With `--solutions K > 1`: branch hops (every new solution seeds an f64 LM run
-    /// per revolute joint turned by π, and per three consecutive revolute joints
-    /// flipped as a wrist flips).
+    /// With `--solutions K > 1` (and `--prefer closest` where the seed fails): branch
+    /// hops (every new solution seeds an f64 LM run per revolute joint turned by π,
+    /// and per three consecutive revolute joints flipped as a wrist flips).
     #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
     pub hops: bool,
     /// With `--prefer closest`: rounds that move the chosen solution towards the seed
