@@ -399,6 +399,15 @@ pub fn wrap_into_limits(chain: &FreeChain, x: &mut [f64]) {
     }
 }
 
+/// The Euclidean distance between two joint vectors (no wrapping modulo 2π).
+pub(crate) fn euclidean(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y) * (x - y))
+        .sum::<f64>()
+        .sqrt()
+}
+
 /// Refines from `x0` without limits first (wrapping the result into them), and
 /// falls back to the projected iteration when that ends outside the limits.
 pub fn refine(chain: &FreeChain, target: &Iso, x0: &[f64], opt: &LmOptions) -> Refined {
@@ -464,13 +473,7 @@ pub fn toward_in_place(
     rounds: usize,
 ) -> Option<LmStat> {
     let n = x.len();
-    let dist = |x: &[f64]| -> f64 {
-        x.iter()
-            .zip(goal)
-            .map(|(a, b)| (a - b) * (a - b))
-            .sum::<f64>()
-            .sqrt()
-    };
+    let dist = |x: &[f64]| euclidean(x, goal);
     // Within half the tolerances: the slack used leaves a margin to the bounds.
     let opt = &LmOptions {
         tol: opt.tol.scaled(0.5),
@@ -542,19 +545,27 @@ pub fn toward_in_place(
     kept
 }
 
-/// `v` less its part in the row space of the 6×n Jacobian `jac` (columns per joint):
-/// `v − Jᵀ(J·Jᵀ + εI)⁻¹J·v`, its part along the null space.
-fn null_part(jac: &[[f64; 6]], v: &mut [f64]) {
+/// `y ← (J·Jᵀ + εI)⁻¹·y` for the 6×n Jacobian `jac` (columns per joint), ε = 1e-8:
+/// the 6×6 system behind least-norm steps; false when it is not positive definite.
+fn row_space_solve(jac: &[[f64; 6]], y: &mut [f64; 6]) -> bool {
     let mut a = [0.0f64; 36];
-    let mut y = [0.0f64; 6];
     for i in 0..6 {
-        y[i] = jac.iter().zip(v.iter()).map(|(c, v)| c[i] * v).sum();
         for j in 0..6 {
             a[i * 6 + j] = jac.iter().map(|c| c[i] * c[j]).sum();
         }
         a[i * 6 + i] += 1e-8;
     }
-    if !cholesky_solve(&mut a, &mut y, 6) {
+    cholesky_solve(&mut a, y, 6)
+}
+
+/// `v` less its part in the row space of the 6×n Jacobian `jac` (columns per joint):
+/// `v − Jᵀ(J·Jᵀ + εI)⁻¹J·v`, its part along the null space.
+fn null_part(jac: &[[f64; 6]], v: &mut [f64]) {
+    let mut y = [0.0f64; 6];
+    for (i, y) in y.iter_mut().enumerate() {
+        *y = jac.iter().zip(v.iter()).map(|(c, v)| c[i] * v).sum();
+    }
+    if !row_space_solve(jac, &mut y) {
         v.fill(0.0);
         return;
     }
@@ -588,15 +599,8 @@ fn restore(chain: &FreeChain, obj: &Objective, x: &mut [f64], iters: usize) -> O
         }
         geometric_jacobian(chain, &fr[..n], &tool, &mut jac);
         obj.mask_columns(&mut jac[..n]);
-        let mut a = [0.0f64; 36];
         let mut y = e;
-        for i in 0..6 {
-            for j in 0..6 {
-                a[i * 6 + j] = (0..n).map(|k| jac[k][i] * jac[k][j]).sum();
-            }
-            a[i * 6 + i] += 1e-8;
-        }
-        if !cholesky_solve(&mut a, &mut y, 6) {
+        if !row_space_solve(&jac[..n], &mut y) {
             return None;
         }
         for (k, v) in x.iter_mut().enumerate() {

@@ -12,7 +12,7 @@ use crate::colony::{Colony, ColonyParams, StopRule, Termination};
 use crate::error::{Error, Result};
 use crate::math::Iso;
 use crate::problem::Tolerance;
-use crate::refine::{LmOptions, LmStat, lm_in_place, toward_in_place};
+use crate::refine::{LmOptions, LmStat, euclidean, lm_in_place, toward_in_place};
 use crate::robot::{FreeChain, JointKind};
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -720,6 +720,12 @@ pub fn solve_seeded(
             "needs a seed for every pose or a reference",
         ));
     }
+    // What `closest` is close to: the pose's seed, else the reference (checked above).
+    let closest_ref = |p: usize| -> &[f64] {
+        seed_of(p)
+            .or(opts.reference.as_deref())
+            .expect("checked: a seed or a reference")
+    };
     let want = opts.wanted();
     let mut polish = std::time::Duration::ZERO;
     let cancelled = || {
@@ -939,23 +945,49 @@ pub fn solve_seeded(
         });
         polish += t0.elapsed();
     }
-    // `closest`: the nearest solution is moved nearer the seed while it keeps
-    // meeting the tolerances (see [`SolveOptions::toward`]).
-    if opts.prefer == Prefer::Closest && opts.toward > 0 && opts.refine == Refine::Lm {
+    let tol = opts.tolerance();
+    // The pure colony (no refinement): a pose's answer is the colony's best.
+    if opts.refine == Refine::None {
+        for (p, w) in work.iter_mut().enumerate() {
+            let b = colony.best(p);
+            let mut x = [0.0f64; MAX_VARS];
+            x[..n].copy_from_slice(&b.x);
+            // The paper's encoding spans ±9.9999 whatever the limits: the
+            // colony's best may lie outside them, and is returned clamped.
+            crate::refine::clamp_to_limits(chain, &mut x[..n]);
+            let (pe, re, met) = tol.check(&chain.fk(&x[..n]), &targets[p]);
+            let st = LmStat {
+                converged: met,
+                pos_err: pe,
+                rot_err: re,
+                iterations: 0,
+            };
+            w.best = Some((x, st));
+            w.iterations = colony.states()[p].iterations;
+            if st.converged {
+                w.sols = vec![(x, st)];
+            }
+        }
+    }
+    // `closest`: every solution takes, for a revolute joint whose range spans more
+    // than 2π, the value nearest the reference (solutions are told apart modulo 2π,
+    // so the one collected may be either); then the nearest is moved nearer while it
+    // keeps meeting the tolerances (see [`SolveOptions::toward`]).
+    if opts.prefer == Prefer::Closest {
         let t0 = std::time::Instant::now();
+        let polish_toward = opts.toward > 0 && opts.refine == Refine::Lm;
         work.par_iter_mut().enumerate().for_each(|(p, w)| {
-            let r = seed_of(p)
-                .or(opts.reference.as_deref())
-                .expect("checked: a seed or a reference");
-            let dist =
-                |x: &[f64]| -> f64 { x.iter().zip(r).map(|(a, b)| (a - b) * (a - b)).sum::<f64>() };
+            let r = closest_ref(p);
             for (x, _) in w.sols.iter_mut() {
                 wrap_toward(chain, &mut x[..n], |_, _| None, r);
+            }
+            if !polish_toward {
+                return;
             }
             let Some((x, st)) = w
                 .sols
                 .iter_mut()
-                .min_by(|a, b| dist(&a.0[..n]).total_cmp(&dist(&b.0[..n])))
+                .min_by(|a, b| euclidean(&a.0[..n], r).total_cmp(&euclidean(&b.0[..n], r)))
             else {
                 return;
             };
@@ -971,7 +1003,6 @@ pub fn solve_seeded(
         colony: colony.time(),
         polish,
     };
-    let tol = opts.tolerance();
     let outcomes = work
         .into_iter()
         .enumerate()
@@ -994,64 +1025,23 @@ pub fn solve_seeded(
                     converged: st.converged && inside,
                 }
             };
-            if opts.refine == Refine::None {
-                let b = colony.best(p);
-                let mut x = [0.0f64; MAX_VARS];
-                x[..n].copy_from_slice(&b.x);
-                // The paper's encoding spans ±9.9999 whatever the limits: the
-                // colony's best may lie outside them, and is returned clamped.
-                crate::refine::clamp_to_limits(chain, &mut x[..n]);
-                let (pe, re, met) = tol.check(&chain.fk(&x[..n]), &targets[p]);
-                let st = LmStat {
-                    converged: met,
-                    pos_err: pe,
-                    rot_err: re,
-                    iterations: 0,
-                };
-                w.best = Some((x, st));
-                w.iterations = colony.states()[p].iterations;
-                if st.converged {
-                    w.sols = vec![(x, st)];
-                }
-            }
             if w.iterations == 0 {
                 w.iterations = colony.states()[p].iterations;
             }
             // A revolute joint whose range spans more than 2π has several values for one
-            // pose: `closest` takes the one nearest the reference, `margin` the one
-            // nearest the middle of the range (solutions are told apart modulo 2π, so
-            // the one collected may be either).
-            match opts.prefer {
-                Prefer::Closest => {
-                    let r = seed_of(p)
-                        .or(opts.reference.as_deref())
-                        .expect("checked: a seed or a reference");
-                    for (x, _) in w.sols.iter_mut() {
-                        wrap_toward(chain, &mut x[..n], |_, _| None, r);
-                    }
+            // pose: `margin` takes the one nearest the middle of the range (`closest`
+            // took the one nearest its reference above).
+            if opts.prefer == Prefer::Margin {
+                for (x, _) in w.sols.iter_mut() {
+                    wrap_toward(chain, &mut x[..n], |lo, hi| Some(0.5 * (lo + hi)), &[]);
                 }
-                Prefer::Margin => {
-                    for (x, _) in w.sols.iter_mut() {
-                        wrap_toward(chain, &mut x[..n], |lo, hi| Some(0.5 * (lo + hi)), &[]);
-                    }
-                }
-                Prefer::First | Prefer::Manipulability => {}
             }
             // The preference orders the solutions (smaller key first), ties by error.
             let key = |x: &[f64; MAX_VARS], st: &LmStat| -> f64 {
                 let x = &x[..n];
                 match opts.prefer {
                     Prefer::First => score(st, opts),
-                    Prefer::Closest => {
-                        let r = seed_of(p)
-                            .or(opts.reference.as_deref())
-                            .expect("checked: a seed or a reference");
-                        x.iter()
-                            .zip(r)
-                            .map(|(a, b)| (a - b) * (a - b))
-                            .sum::<f64>()
-                            .sqrt()
-                    }
+                    Prefer::Closest => euclidean(x, closest_ref(p)),
                     Prefer::Margin => -margin(chain, x),
                     Prefer::Manipulability => -manipulability(chain, x),
                 }
