@@ -183,31 +183,7 @@ impl From<Backend> for BackendChoice {
     }
 }
 
-/// How a pose ended.
-#[derive(Clone, Debug, PartialEq, Eq)]
-#[non_exhaustive]
-pub enum Status {
-    /// At least one solution meets both tolerances with every joint in its limits.
-    Converged,
-    /// None does; the solutions hold the best attempt (inside the limits).
-    NoSolution,
-    /// The target is not a rigid transform (or not finite): not solved.
-    Invalid(String),
-}
-
-/// One returned joint solution.
-pub type Solution = crate::solve::Solution;
-
-/// The outcome of one target pose.
-#[derive(Clone, Debug)]
-pub struct Outcome {
-    /// Converged, no solution, or invalid.
-    pub status: Status,
-    /// Best first: the distinct solutions found, or the best attempt; empty when invalid.
-    pub solutions: Vec<Solution>,
-    /// Colony iterations used.
-    pub iterations: usize,
-}
+pub use crate::solve::{Outcome, Solution, Status};
 
 /// Builds a [`Solver`]; every setter's range is checked by [`SolverBuilder::build`].
 #[derive(Clone, Debug)]
@@ -400,14 +376,14 @@ impl Solver {
         q0: Option<&[f64]>,
     ) -> Result<(Vec<Outcome>, Vec<f64>)> {
         let dof = self.free.chain.dof();
-        if let Some(q) = q0 {
-            if q.len() != dof {
-                return Err(Error::param(
-                    "q0",
-                    q.len(),
-                    format!("need the {dof} joint values of the path's start"),
-                ));
-            }
+        if let Some(q) = q0
+            && q.len() != dof
+        {
+            return Err(Error::param(
+                "q0",
+                q.len(),
+                format!("need the {dof} joint values of the path's start"),
+            ));
         }
         let closest = SolveOptions {
             prefer: Prefer::Closest,
@@ -448,17 +424,17 @@ impl Solver {
         opts: &SolveOptions,
     ) -> Result<Vec<Outcome>> {
         let dof = self.free.chain.dof();
-        if let Some(q) = q0 {
-            if q.len() != targets.len() * dof {
-                return Err(Error::param(
-                    "q0",
-                    q.len(),
-                    format!(
-                        "need {dof} joint values for each of the {} targets",
-                        targets.len()
-                    ),
-                ));
-            }
+        if let Some(q) = q0
+            && q.len() != targets.len() * dof
+        {
+            return Err(Error::param(
+                "q0",
+                q.len(),
+                format!(
+                    "need {dof} joint values for each of the {} targets",
+                    targets.len()
+                ),
+            ));
         }
         let mut seeds: Vec<f64> = Vec::new();
         if rows_in.len() != targets.len() {
@@ -505,11 +481,7 @@ impl Solver {
         Ok(invalid
             .into_iter()
             .map(|bad| match bad {
-                Some(why) => Outcome {
-                    status: Status::Invalid(why),
-                    solutions: Vec::new(),
-                    iterations: 0,
-                },
+                Some(why) => Outcome::invalid(why),
                 None => {
                     let o = it.next().expect("one outcome per valid target");
                     Outcome {
@@ -520,6 +492,7 @@ impl Solver {
                         },
                         iterations: o.iterations,
                         solutions: o.solutions,
+                        step: None,
                     }
                 }
             })

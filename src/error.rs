@@ -67,6 +67,23 @@ pub enum Error {
         /// The underlying error.
         source: std::io::Error,
     },
+    /// Writing an output file failed (a full disk, a closed pipe, no permission).
+    #[error("{}: {source}", path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// An output path that cannot be written: a directory, a link where the partial
+    /// file goes, a partial file another run is writing.
+    #[error("{}: {message}", path.display())]
+    OutputPath {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
     /// The GPU backend could not be created or failed.
     #[error("GPU backend: {0}")]
     Gpu(String),
@@ -93,6 +110,14 @@ impl Error {
             name: name.into(),
             value: value.to_string(),
             message: message.into(),
+        }
+    }
+
+    /// A failed write of the output `path`.
+    pub fn write(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Write {
+            path: path.into(),
+            source,
         }
     }
 

@@ -5,9 +5,10 @@
 use crate::support::random_targets;
 use antik::backend::CpuBackend;
 use antik::io::poses::{parse_csv, parse_jsonl, parse_npy};
-use antik::io::solutions::{SolutionRow, SolutionWriter};
+use antik::io::solutions::{Layout, SolutionFormat, SolutionRow, SolutionWriter};
 use antik::math::Iso;
 use antik::robot::builtin;
+use antik::solve::Status;
 use antik::solve::{SolveOptions, solve_batch, solve_rows};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
@@ -326,16 +327,16 @@ fn closed_or_full_standard_output() {
     }
 }
 
-fn solution_row(id: usize, solution: usize) -> SolutionRow {
+fn solution_row(id: &str, solution: usize) -> SolutionRow<'_> {
     SolutionRow {
-        id: format!("p{id}"),
+        id,
         solution,
         converged: true,
         pos_err: 1e-9,
         rot_err: 2e-9,
         iterations: 1,
-        status: "ok".into(),
-        q: vec![0.5, -0.25],
+        status: &Status::Converged,
+        q: &[0.5, -0.25],
         step: None,
     }
 }
@@ -366,14 +367,16 @@ fn read_npy(b: &[u8]) -> (usize, usize, Vec<f64>) {
 fn npy_output_is_loadable_after_every_batch() {
     let d = Dir::new("npyout");
     let out = d.path("s.npy");
-    let mut w = SolutionWriter::create(&out, 2, false).unwrap();
+    let layout = Layout::new(SolutionFormat::Npy, 2, false, false).unwrap();
+    let mut w = SolutionWriter::create(&out, layout, "{}").unwrap();
     let partial = d.path("s.npy.partial");
     assert_eq!(read_npy(&std::fs::read(&partial).unwrap()).0, 0);
-    w.write(&[solution_row(0, 0), solution_row(1, 0)]).unwrap();
+    w.write(&[solution_row("p0", 0), solution_row("p1", 0)])
+        .unwrap();
     let (r, c, v) = read_npy(&std::fs::read(&partial).unwrap());
     assert_eq!((r, c), (2, 7));
     assert_eq!(v[5], 0.5);
-    w.write(&[solution_row(2, 0)]).unwrap();
+    w.write(&[solution_row("p2", 0)]).unwrap();
     assert_eq!(read_npy(&std::fs::read(&partial).unwrap()).0, 3);
     assert!(!out.exists());
     w.finish().unwrap();
@@ -539,6 +542,20 @@ fn the_first_run_is_quiet() {
     assert!(err.lines().count() <= 2, "{err}");
 }
 
+/// Leaves `out.partial` and its fingerprint as an interrupted run with these options
+/// leaves them: the run stops (`--strict`) at an invalid row after the poses.
+fn interrupted_run(d: &Dir, poses: &str, out: &str, extra: &[&str]) {
+    let mut text = std::fs::read_to_string(poses).unwrap();
+    text += "bad,1,2,zz,1,0,0,0\n";
+    let bad = d.s("with_bad_row.csv");
+    std::fs::write(&bad, text).unwrap();
+    let mut args = solve_cmd(&bad, out, extra);
+    args.push("--strict");
+    let o = run(&args);
+    assert_eq!(code(&o), 3, "{}", stderr(&o));
+    assert!(Path::new(&format!("{out}.partial.meta")).exists());
+}
+
 /// Cuts a finished output file to `keep` bytes as its `.partial`, as a kill would
 /// leave it, then resumes; the result must equal the uninterrupted file.
 fn resume_matches(d: &Dir, poses: &str, ext: &str, extra: &[&str], cut: f64) {
@@ -556,6 +573,7 @@ fn resume_matches(d: &Dir, poses: &str, ext: &str, extra: &[&str], cut: f64) {
         let rows = (keep.saturating_sub(hlen)) / (c * 8);
         partial.truncate(hlen + rows * c * 8);
     }
+    interrupted_run(d, poses, &out, extra);
     std::fs::write(format!("{out}.partial"), &partial).unwrap();
     let mut args = solve_cmd(poses, &out, extra);
     args.push("--resume");

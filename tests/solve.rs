@@ -4,10 +4,11 @@
 use crate::support::random_targets;
 use antik::backend::CpuBackend;
 use antik::io::poses::{parse_csv, parse_jsonl, parse_npy, read_poses};
-use antik::io::solutions::{SolutionRow, SolutionWriter};
+use antik::io::solutions::{Layout, SolutionFormat, SolutionRow, SolutionWriter};
 use antik::math::Iso;
 use antik::problem::{pos_err, rot_err};
 use antik::robot::{builtin, builtin_names};
+use antik::solve::Status;
 use antik::solve::{Refine, SolveOptions, joint_distance, solve_batch};
 use proptest::prelude::*;
 
@@ -296,16 +297,17 @@ fn solutions_file_appears_only_when_complete() {
     std::fs::create_dir_all(&dir).unwrap();
     for ext in ["csv", "jsonl", "npy"] {
         let out = dir.join(format!("s.{ext}"));
-        let mut w = SolutionWriter::create(&out, 2, false).unwrap();
+        let layout = Layout::new(SolutionFormat::of(&out).unwrap(), 2, false, false).unwrap();
+        let mut w = SolutionWriter::create(&out, layout, "{}").unwrap();
         let row = SolutionRow {
-            id: "a".into(),
+            id: "a",
             solution: 0,
             converged: true,
             pos_err: 1e-9,
             rot_err: 2e-9,
             iterations: 3,
-            status: "ok".into(),
-            q: vec![0.5, -0.25],
+            status: &Status::Converged,
+            q: &[0.5, -0.25],
             step: None,
         };
         w.write(std::slice::from_ref(&row)).unwrap();

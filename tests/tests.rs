@@ -5,6 +5,7 @@ mod backends;
 mod branches;
 mod cli;
 mod colony;
+mod hostile;
 mod modes;
 mod partial;
 mod reliability;

@@ -51,6 +51,17 @@ pub(crate) fn read_robot_text(path: &Path) -> Result<String> {
     std::fs::read_to_string(path).map_err(|e| Error::io(path, e))
 }
 
+/// A number for a message, compactly: `0.25`, `1e300`, `1e-9`, `inf`, `NaN` (never
+/// hundreds of digits).
+pub fn num(v: f64) -> String {
+    let a = v.abs();
+    if !v.is_finite() || v == 0.0 || (1e-4..1e7).contains(&a) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
 /// The built-in closest to `name` (edit distance at most 2), for "did you mean".
 fn closest_builtin(name: &str) -> Option<&'static str> {
     let lower = name.to_ascii_lowercase();
@@ -123,5 +134,6 @@ pub fn builtin_robot(name: &str) -> Result<Chain> {
     find_builtin(name).map_or_else(|| Err(unknown_robot(name)), builtin)
 }
 
+pub mod output;
 pub mod poses;
 pub mod solutions;

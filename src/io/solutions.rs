@@ -1,41 +1,29 @@
 //! Solution files (SPEC §4): CSV, JSON lines or NumPy `.npy`, chosen by extension,
 //! or CSV / JSON lines on standard output.
 //!
-//! Rows go to `OUT.partial` after every batch (flushed, so a full disk fails at the
-//! first batch, not at the end) and the file is renamed to `OUT` only when the run
+//! What a file holds is one [`Layout`]: the format, the joints, whether a pose may
+//! have several rows (the `solution` column) and whether rows carry a trajectory's
+//! `max_step`. Rows go to `OUT.partial` after every batch (flushed, so a full disk
+//! fails at the first batch, not at the end) through an [`Output`], which creates
+//! the partial exclusively, locks it and renames it to `OUT` only when the run
 //! completes, so an interrupted or failed run keeps what it finished, never replaces
 //! an older `OUT` and never leaves a file that looks complete. An `.npy` file is
 //! written the same way: rows appended, the header's row count patched after every
-//! batch, so a partial file always loads. [`SolutionWriter::resume`] continues a
-//! `.partial` left by an interrupted run.
+//! batch, so a partial file always loads.
+//!
+//! [`SolutionWriter::resume`] continues a `.partial` left by an interrupted run after
+//! checking it: the fingerprint recorded beside it must be this run's (the same
+//! robot, joints, layout and options), and every row must parse as a row this
+//! layout writes, with its joints inside the robot's limits; a last row cut short is
+//! dropped, and with several solutions a pose the last pose's group (which may be
+//! incomplete). Anything else is refused with the reason.
 
 use crate::error::{Error, Result};
-use std::fs::{File, OpenOptions};
+use crate::io::output::Output;
+use crate::solve::{Outcome, Status};
+use std::fs::File;
 use std::io::{BufRead, BufReader, BufWriter, Read, Seek, SeekFrom, Write};
-use std::path::{Path, PathBuf};
-
-/// One output row.
-#[derive(Clone, Debug)]
-pub struct SolutionRow {
-    /// Pose id.
-    pub id: String,
-    /// 0-based solution index (best first).
-    pub solution: usize,
-    /// Whether it meets the tolerances with every joint inside its limits.
-    pub converged: bool,
-    /// Position error (NaN for an invalid row).
-    pub pos_err: f64,
-    /// Rotation error (NaN for an invalid row).
-    pub rot_err: f64,
-    /// Colony iterations used.
-    pub iterations: usize,
-    /// `ok`, `no-solution`, or `invalid: why`.
-    pub status: String,
-    /// All joint values (empty for an invalid row).
-    pub q: Vec<f64>,
-    /// With trajectories: the largest joint step from the previous row of the path.
-    pub step: Option<f64>,
-}
+use std::path::Path;
 
 /// Solution file formats.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -65,6 +53,145 @@ impl SolutionFormat {
             )),
         }
     }
+
+    fn name(self) -> &'static str {
+        match self {
+            SolutionFormat::Csv => "csv",
+            SolutionFormat::Jsonl => "jsonl",
+            SolutionFormat::Npy => "npy",
+        }
+    }
+}
+
+/// What a solution file holds: its format and columns.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Layout {
+    /// The format.
+    pub format: SolutionFormat,
+    /// Joints of the chain (the `q1..qn` columns).
+    pub joints: usize,
+    /// Several rows a pose: the `solution` column (0-based, best first).
+    pub multi: bool,
+    /// Trajectories: the `max_step` column (CSV and JSON lines only).
+    pub steps: bool,
+}
+
+impl Layout {
+    /// A layout, checked: `steps` takes CSV or JSON lines.
+    pub fn new(format: SolutionFormat, joints: usize, multi: bool, steps: bool) -> Result<Self> {
+        if steps && format == SolutionFormat::Npy {
+            return Err(Error::param(
+                "out",
+                "npy",
+                "trajectory output takes .csv or .jsonl",
+            ));
+        }
+        Ok(Layout {
+            format,
+            joints,
+            multi,
+            steps,
+        })
+    }
+
+    /// The CSV header.
+    pub fn csv_header(&self) -> Vec<String> {
+        let mut h: Vec<String> = vec!["id".into()];
+        if self.multi {
+            h.push("solution".into());
+        }
+        h.extend(["converged", "pos_err", "rot_err", "iterations", "status"].map(String::from));
+        if self.steps {
+            h.push("max_step".into());
+        }
+        h.extend((1..=self.joints).map(|i| format!("q{i}")));
+        h
+    }
+
+    /// Columns of an `.npy` row: solution, converged, pos_err, rot_err, iterations,
+    /// then the joints.
+    fn npy_cols(&self) -> usize {
+        5 + self.joints
+    }
+
+    /// The layout's part of a fingerprint.
+    pub fn describe(&self) -> String {
+        format!(
+            "{} joints={} multi={} steps={}",
+            self.format.name(),
+            self.joints,
+            self.multi,
+            self.steps
+        )
+    }
+}
+
+/// One output row: a pose's solution (or its invalid row), borrowed from its outcome.
+#[derive(Clone, Copy, Debug)]
+pub struct SolutionRow<'a> {
+    /// Pose id.
+    pub id: &'a str,
+    /// 0-based solution index (best first).
+    pub solution: usize,
+    /// Whether it meets the tolerances with every joint inside its limits.
+    pub converged: bool,
+    /// Position error (NaN for an invalid row).
+    pub pos_err: f64,
+    /// Rotation error (NaN for an invalid row).
+    pub rot_err: f64,
+    /// Colony iterations used.
+    pub iterations: usize,
+    /// The row's status: `Converged` (written `ok`), `BranchChange`, `NoSolution`
+    /// or `Invalid`.
+    pub status: &'a Status,
+    /// All joint values (empty for an invalid row).
+    pub q: &'a [f64],
+    /// With trajectories: the largest joint step from the path's last solution.
+    pub step: Option<f64>,
+}
+
+/// The rows of one pose's outcome: one per solution (the best attempt when none
+/// converged), or one `invalid` row.
+pub fn rows_of<'a>(id: &'a str, o: &'a Outcome) -> impl Iterator<Item = SolutionRow<'a>> + 'a {
+    const NO: Status = Status::NoSolution;
+    const OK: Status = Status::Converged;
+    let invalid = matches!(o.status, Status::Invalid(_)).then_some(SolutionRow {
+        id,
+        solution: 0,
+        converged: false,
+        pos_err: f64::NAN,
+        rot_err: f64::NAN,
+        iterations: 0,
+        status: &o.status,
+        q: &[],
+        step: None,
+    });
+    let solved = invalid.is_none();
+    invalid
+        .into_iter()
+        .chain(
+            o.solutions
+                .iter()
+                .enumerate()
+                .filter(move |_| solved)
+                .map(move |(k, s)| SolutionRow {
+                    id,
+                    solution: k,
+                    converged: s.converged,
+                    pos_err: s.pos_err,
+                    rot_err: s.rot_err,
+                    iterations: o.iterations,
+                    status: if !s.converged {
+                        &NO
+                    } else if k == 0 {
+                        &o.status
+                    } else {
+                        &OK
+                    },
+                    q: &s.q,
+                    step: if k == 0 { o.step } else { None },
+                }),
+        )
 }
 
 /// Width of the row count in an `.npy` header, so it can be patched in place.
@@ -90,81 +217,58 @@ enum Sink {
     Npy { file: BufWriter<File>, rows: u64 },
 }
 
+/// The rows a resumed partial already holds.
+#[derive(Clone, Debug, Default)]
+pub struct Resumed {
+    /// Poses (input rows) written.
+    pub poses: u64,
+    /// The id of each pose written, in order (CSV and JSON lines; empty for `.npy`,
+    /// which has no ids), for the caller to check against its input.
+    pub ids: Vec<String>,
+}
+
 /// Writes solution rows, to `OUT.partial` until [`SolutionWriter::finish`] (or
 /// straight to standard output).
 pub struct SolutionWriter {
     sink: Sink,
-    /// `(partial, target)`; `None` for standard output.
-    files: Option<(PathBuf, PathBuf)>,
-    joints: usize,
-    multi: bool,
-    /// A `max_step` column after `status` (trajectories; CSV and JSON lines).
-    steps: bool,
+    /// The partial file; `None` for standard output.
+    out: Option<OutSide>,
+    layout: Layout,
 }
 
-/// The `.partial` file next to `path`.
-pub fn partial_path(path: &Path) -> PathBuf {
-    let mut partial = path.as_os_str().to_owned();
-    partial.push(".partial");
-    PathBuf::from(partial)
+struct OutSide {
+    output: Output,
+    name: std::path::PathBuf,
 }
 
-fn csv_header(joints: usize, multi: bool, steps: bool) -> Vec<String> {
-    let mut h: Vec<String> = vec!["id".into()];
-    if multi {
-        h.push("solution".into());
+/// A failed write of `name`; a closed pipe keeps its kind (`BrokenPipe`).
+fn csv_write_err(name: &Path, e: csv::Error) -> Error {
+    match e.into_kind() {
+        csv::ErrorKind::Io(io) => Error::write(name, io),
+        other => Error::write(name, std::io::Error::other(format!("{other:?}"))),
     }
-    h.extend(["converged", "pos_err", "rot_err", "iterations", "status"].map(String::from));
-    if steps {
-        h.push("max_step".into());
-    }
-    h.extend((1..=joints).map(|i| format!("q{i}")));
-    h
 }
 
 impl SolutionWriter {
-    /// Opens `path` (format by extension) for a chain of `joints` joints; `multi`
-    /// adds the `solution` column. Rows go to `path.partial` until [`Self::finish`].
-    pub fn create(path: &Path, joints: usize, multi: bool) -> Result<Self> {
-        Self::create_with(path, joints, multi, false)
-    }
-
-    /// [`Self::create`], with `steps` adding the `max_step` column (CSV and JSON
-    /// lines only).
-    pub fn create_with(path: &Path, joints: usize, multi: bool, steps: bool) -> Result<Self> {
-        let format = SolutionFormat::of(path)?;
-        if steps && format == SolutionFormat::Npy {
-            return Err(Error::param(
-                "out",
-                path.display(),
-                "trajectory output takes .csv or .jsonl",
-            ));
-        }
-        let partial = partial_path(path);
-        let file = File::create(&partial).map_err(|e| Error::io(&partial, e))?;
-        let mut w = Self::over(format, file, joints, multi, steps, &partial)?;
-        w.files = Some((partial, path.to_path_buf()));
-        Ok(w)
+    /// Starts `path` (format by the layout) afresh: rows go to `path.partial`
+    /// (created exclusively and locked) until [`Self::finish`]; `fingerprint` (the
+    /// run's robot and options, see [`fingerprint`]) is recorded beside it for
+    /// [`Self::resume`].
+    pub fn create(path: &Path, layout: Layout, fingerprint: &str) -> Result<Self> {
+        let output = Output::create(path)?;
+        output.write_meta(fingerprint)?;
+        Self::over(output, layout, None)
     }
 
     /// Writes CSV or JSON lines to standard output (no partial file).
-    pub fn stdout(format: SolutionFormat, joints: usize, multi: bool) -> Result<Self> {
-        Self::stdout_with(format, joints, multi, false)
-    }
-
-    /// [`Self::stdout`], with `steps` adding the `max_step` column.
-    pub fn stdout_with(
-        format: SolutionFormat,
-        joints: usize,
-        multi: bool,
-        steps: bool,
-    ) -> Result<Self> {
+    pub fn stdout(layout: Layout) -> Result<Self> {
+        let name = Path::new("<stdout>");
         let out: Box<dyn Write> = Box::new(BufWriter::new(std::io::stdout()));
-        let sink = match format {
+        let sink = match layout.format {
             SolutionFormat::Csv => {
                 let mut w = csv::Writer::from_writer(out);
-                w.write_record(csv_header(joints, multi, steps))
-                    .map_err(|e| Error::io("<stdout>", e.into()))?;
+                w.write_record(layout.csv_header())
+                    .map_err(|e| csv_write_err(name, e))?;
                 Sink::Csv(Box::new(w))
             }
             SolutionFormat::Jsonl => Sink::Jsonl(out),
@@ -178,106 +282,124 @@ impl SolutionWriter {
         };
         Ok(SolutionWriter {
             sink,
-            files: None,
-            joints,
-            multi,
-            steps,
+            out: None,
+            layout,
         })
     }
 
-    fn over(
-        format: SolutionFormat,
-        file: File,
-        joints: usize,
-        multi: bool,
-        steps: bool,
-        partial: &Path,
-    ) -> Result<Self> {
-        let sink = match format {
-            SolutionFormat::Csv => {
+    /// A writer over an open partial; `resumed` holds the rows it keeps (`None`: a
+    /// new file, whose header is written now).
+    fn over(mut output: Output, layout: Layout, resumed: Option<u64>) -> Result<Self> {
+        let name = output.partial().to_path_buf();
+        let io = |e: std::io::Error| Error::write(&name, e);
+        let file = output.file().try_clone().map_err(io)?;
+        let sink = match (layout.format, resumed) {
+            (SolutionFormat::Csv, None) => {
                 let mut w =
                     csv::Writer::from_writer(Box::new(BufWriter::new(file)) as Box<dyn Write>);
-                w.write_record(csv_header(joints, multi, steps))
-                    .map_err(|e| Error::io(partial, e.into()))?;
+                w.write_record(layout.csv_header())
+                    .map_err(|e| csv_write_err(&name, e))?;
                 Sink::Csv(Box::new(w))
             }
-            SolutionFormat::Jsonl => Sink::Jsonl(Box::new(BufWriter::new(file))),
-            SolutionFormat::Npy => {
-                let mut file = BufWriter::new(file);
-                file.write_all(&npy_header(0, 5 + joints))
-                    .and_then(|_| file.flush())
-                    .map_err(|e| Error::io(partial, e))?;
-                Sink::Npy { file, rows: 0 }
+            (SolutionFormat::Csv, Some(_)) => Sink::Csv(Box::new(
+                csv::WriterBuilder::new()
+                    .from_writer(Box::new(BufWriter::new(file)) as Box<dyn Write>),
+            )),
+            (SolutionFormat::Jsonl, _) => Sink::Jsonl(Box::new(BufWriter::new(file))),
+            (SolutionFormat::Npy, rows) => {
+                let mut sink = Sink::Npy {
+                    file: BufWriter::new(file),
+                    rows: rows.unwrap_or(0),
+                };
+                patch_npy(&mut sink, layout.npy_cols()).map_err(io)?;
+                sink
             }
         };
         Ok(SolutionWriter {
             sink,
-            files: None,
-            joints,
-            multi,
-            steps,
+            out: Some(OutSide { output, name }),
+            layout,
         })
     }
 
-    /// Continues `path.partial`, left by an interrupted run with the same options:
-    /// checks its header, drops a last pose that may be incomplete, and returns the
-    /// writer with the number of poses (input rows) already written. Without a
-    /// `.partial` it starts a new file (0 poses written).
-    pub fn resume(path: &Path, joints: usize, multi: bool) -> Result<(Self, u64)> {
-        let format = SolutionFormat::of(path)?;
-        let partial = partial_path(path);
-        if !partial.exists() {
-            return Ok((Self::create(path, joints, multi)?, 0));
-        }
-        let io = |e: std::io::Error| Error::io(&partial, e);
-        let (keep, poses, rows) = scan_partial(format, &partial, joints, multi)?;
-        let file = OpenOptions::new()
-            .read(true)
-            .write(true)
-            .open(&partial)
-            .map_err(io)?;
-        file.set_len(keep).map_err(io)?;
-        let mut file = file;
-        file.seek(SeekFrom::End(0)).map_err(io)?;
-        let sink = match format {
-            SolutionFormat::Csv => Sink::Csv(Box::new(
-                csv::WriterBuilder::new()
-                    .from_writer(Box::new(BufWriter::new(file)) as Box<dyn Write>),
-            )),
-            SolutionFormat::Jsonl => Sink::Jsonl(Box::new(BufWriter::new(file))),
-            SolutionFormat::Npy => {
-                let mut w = Sink::Npy {
-                    file: BufWriter::new(file),
-                    rows,
-                };
-                patch_npy(&mut w, joints).map_err(io)?;
-                w
-            }
+    /// Continues `path.partial`, left by an interrupted run of the same robot and
+    /// options: checks the fingerprint recorded beside it, parses every row (the
+    /// joints of each must lie within `limits`), drops a last row cut short (and, with
+    /// several solutions a pose, the last pose's group), and returns the writer with
+    /// what it keeps. Without a `.partial` it starts a new file.
+    pub fn resume(
+        path: &Path,
+        layout: Layout,
+        fingerprint: &str,
+        limits: &[[f64; 2]],
+    ) -> Result<(Self, Resumed)> {
+        let Some(mut output) = Output::resume(path)? else {
+            return Ok((Self::create(path, layout, fingerprint)?, Resumed::default()));
         };
+        let partial = output.partial().to_path_buf();
+        let refuse = |why: String| Error::Pose {
+            file: partial.display().to_string(),
+            location: String::new(),
+            message: format!(
+                "cannot resume: {why}; remove it (and its .meta) or run without --resume"
+            ),
+        };
+        match Output::read_meta(path)? {
+            None => {
+                return Err(refuse(
+                    "it has no fingerprint (.partial.meta) to check it against this run".into(),
+                ));
+            }
+            Some(m) if m != fingerprint => {
+                return Err(refuse(format!(
+                    "it was written by another run ({})",
+                    fingerprint_difference(&m, fingerprint)
+                )));
+            }
+            Some(_) => {}
+        }
+        let scan = scan_partial(layout, output.file(), limits).map_err(|e| match e {
+            ScanError::Io(e) => Error::write(&partial, e),
+            ScanError::Bad(why) => refuse(why),
+        })?;
+        let io = |e: std::io::Error| Error::write(&partial, e);
+        let file = output.file();
+        file.set_len(scan.keep).map_err(io)?;
+        file.seek(SeekFrom::End(0)).map_err(io)?;
+        // A partial cut inside its header gets it again.
+        let w = Self::over(output, layout, (scan.keep > 0).then_some(scan.rows))?;
         Ok((
-            SolutionWriter {
-                sink,
-                files: Some((partial, path.to_path_buf())),
-                joints,
-                multi,
-                steps: false,
+            w,
+            Resumed {
+                poses: scan.ids.len() as u64,
+                ids: scan.ids.into_iter().flatten().collect(),
             },
-            poses,
         ))
     }
 
-    fn name(&self) -> PathBuf {
-        self.files
+    fn name(&self) -> &Path {
+        self.out
             .as_ref()
-            .map(|f| f.0.clone())
-            .unwrap_or_else(|| PathBuf::from("<stdout>"))
+            .map_or(Path::new("<stdout>"), |o| o.name.as_path())
+    }
+
+    /// Appends the rows of poses `(id, outcome)` and flushes them to disk.
+    pub fn write_outcomes<'a>(
+        &mut self,
+        poses: impl IntoIterator<Item = (&'a str, &'a Outcome)>,
+    ) -> Result<()> {
+        let rows: Vec<SolutionRow<'a>> = poses
+            .into_iter()
+            .flat_map(|(id, o)| rows_of(id, o))
+            .collect();
+        self.write(&rows)
     }
 
     /// Appends rows and flushes them to disk.
-    pub fn write(&mut self, rows: &[SolutionRow]) -> Result<()> {
-        let name = self.name();
-        let io = |e: std::io::Error| Error::io(name.clone(), e);
-        let (joints, multi, steps) = (self.joints, self.multi, self.steps);
+    pub fn write(&mut self, rows: &[SolutionRow<'_>]) -> Result<()> {
+        let name = self.name().to_path_buf();
+        let io = |e: std::io::Error| Error::write(&name, e);
+        let layout = self.layout;
         match &mut self.sink {
             Sink::Csv(w) => {
                 // One record and one number formatter for the whole batch: no
@@ -285,10 +407,11 @@ impl SolutionWriter {
                 let mut rec = csv::ByteRecord::new();
                 let mut fmt = ryu::Buffer::new();
                 let mut int = itoa::Buffer::new();
+                let mut status = String::new();
                 for r in rows {
                     rec.clear();
                     rec.push_field(r.id.as_bytes());
-                    if multi {
+                    if layout.multi {
                         rec.push_field(int.format(r.solution).as_bytes());
                     }
                     rec.push_field(if r.converged { b"true" } else { b"false" });
@@ -300,19 +423,22 @@ impl SolutionWriter {
                         });
                     }
                     rec.push_field(int.format(r.iterations).as_bytes());
-                    rec.push_field(r.status.as_bytes());
-                    if steps {
+                    status.clear();
+                    use std::fmt::Write as _;
+                    let _ = write!(status, "{}", r.status);
+                    rec.push_field(status.as_bytes());
+                    if layout.steps {
                         rec.push_field(match r.step {
                             Some(v) if v.is_finite() => fmt.format_finite(v).as_bytes(),
                             _ => b"",
                         });
                     }
                     if r.q.is_empty() {
-                        for _ in 0..joints {
+                        for _ in 0..layout.joints {
                             rec.push_field(b"");
                         }
                     } else {
-                        for &v in &r.q {
+                        for &v in r.q {
                             rec.push_field(if v.is_finite() {
                                 fmt.format_finite(v).as_bytes()
                             } else {
@@ -320,26 +446,30 @@ impl SolutionWriter {
                             });
                         }
                     }
-                    w.write_byte_record(&rec).map_err(|e| io(e.into()))?;
+                    w.write_byte_record(&rec)
+                        .map_err(|e| csv_write_err(&name, e))?;
                 }
                 w.flush().map_err(io)?;
             }
             Sink::Jsonl(w) => {
+                let num = |v: f64| {
+                    if v.is_finite() {
+                        serde_json::json!(v)
+                    } else {
+                        serde_json::Value::Null
+                    }
+                };
                 for r in rows {
                     let mut o = serde_json::json!({
                         "id": r.id, "converged": r.converged,
-                        "pos_err": if r.pos_err.is_finite() { serde_json::json!(r.pos_err) } else { serde_json::Value::Null },
-                        "rot_err": if r.rot_err.is_finite() { serde_json::json!(r.rot_err) } else { serde_json::Value::Null },
-                        "iterations": r.iterations, "status": r.status, "q": r.q,
+                        "pos_err": num(r.pos_err), "rot_err": num(r.rot_err),
+                        "iterations": r.iterations, "status": r.status.to_string(), "q": r.q,
                     });
-                    if multi {
+                    if layout.multi {
                         o["solution"] = serde_json::json!(r.solution);
                     }
-                    if steps {
-                        o["max_step"] = match r.step {
-                            Some(v) if v.is_finite() => serde_json::json!(v),
-                            _ => serde_json::Value::Null,
-                        };
+                    if layout.steps {
+                        o["max_step"] = r.step.map_or(serde_json::Value::Null, num);
                     }
                     writeln!(w, "{o}").map_err(io)?;
                 }
@@ -358,17 +488,17 @@ impl SolutionWriter {
                         file.write_all(&v.to_le_bytes()).map_err(io)?;
                     }
                     if r.q.is_empty() {
-                        for _ in 0..joints {
+                        for _ in 0..layout.joints {
                             file.write_all(&f64::NAN.to_le_bytes()).map_err(io)?;
                         }
                     } else {
-                        for v in &r.q {
+                        for v in r.q {
                             file.write_all(&v.to_le_bytes()).map_err(io)?;
                         }
                     }
                     *n += 1;
                 }
-                patch_npy(&mut self.sink, joints).map_err(io)?;
+                patch_npy(&mut self.sink, layout.npy_cols()).map_err(io)?;
             }
         }
         Ok(())
@@ -376,160 +506,474 @@ impl SolutionWriter {
 
     /// Completes the file and gives it its final name.
     pub fn finish(mut self) -> Result<()> {
-        let name = self.name();
-        let io = |e: std::io::Error| Error::io(name.clone(), e);
+        let name = self.name().to_path_buf();
+        let io = |e: std::io::Error| Error::write(&name, e);
         match &mut self.sink {
             Sink::Csv(w) => w.flush().map_err(io)?,
             Sink::Jsonl(w) => w.flush().map_err(io)?,
-            Sink::Npy { file, .. } => {
-                file.flush().map_err(io)?;
-                file.get_ref().sync_all().map_err(io)?;
-            }
+            Sink::Npy { file, .. } => file.flush().map_err(io)?,
         }
-        if let Some((partial, target)) = &self.files {
-            std::fs::rename(partial, target).map_err(|e| Error::io(target, e))?;
+        // Dropping the sink closes its handle; the partial's own handle holds the lock
+        // until the rename.
+        let SolutionWriter { sink, out, .. } = self;
+        drop(sink);
+        match out {
+            Some(o) => o.output.finish(),
+            None => Ok(()),
         }
-        Ok(())
     }
 }
 
 /// Rewrites an `.npy` sink's header with its current row count, then returns to the end.
-fn patch_npy(sink: &mut Sink, joints: usize) -> std::io::Result<()> {
+fn patch_npy(sink: &mut Sink, cols: usize) -> std::io::Result<()> {
     if let Sink::Npy { file, rows } = sink {
         file.flush()?;
         let f = file.get_mut();
         f.seek(SeekFrom::Start(0))?;
-        f.write_all(&npy_header(*rows, 5 + joints))?;
+        f.write_all(&npy_header(*rows, cols))?;
         f.seek(SeekFrom::End(0))?;
     }
     Ok(())
 }
 
-/// Scans a `.partial`: `(bytes to keep, poses kept, rows kept)`. The last pose is kept
-/// only when it is certainly complete (one row a pose, ending in a newline);
-/// with several solutions a pose the last group is dropped and solved again.
-fn scan_partial(
-    format: SolutionFormat,
-    partial: &Path,
-    joints: usize,
-    multi: bool,
-) -> Result<(u64, u64, u64)> {
-    let io = |e: std::io::Error| Error::io(partial, e);
-    let len = std::fs::metadata(partial).map_err(io)?.len();
-    let mismatch = |what: &str| Error::Pose {
-        file: partial.display().to_string(),
-        location: String::new(),
-        message: format!(
-            "cannot resume: {what} (it was written with other options; remove it or run without --resume)"
-        ),
+/// A run's fingerprint, recorded beside its partial file: antik's version, the
+/// robot (its name, joints and a hash of the whole chain with its fixed joints), the
+/// layout and a hash of `options` (the caller's text of everything else that changes
+/// answers). One line of JSON.
+pub fn fingerprint(free: &crate::robot::FreeChain, layout: Layout, options: &str) -> String {
+    let chain = format!("{:?} {:?}", free.chain, free.fixed_values);
+    serde_json::json!({
+        "antik": env!("CARGO_PKG_VERSION"),
+        "robot": free.chain.name,
+        "joints": free.chain.dof(),
+        "chain": format!("{:016x}", crate::io::output::fnv1a(&chain)),
+        "layout": layout.describe(),
+        "options": format!("{:016x}", crate::io::output::fnv1a(options)),
+    })
+    .to_string()
+}
+
+/// What differs between two fingerprints, for the refusal's message.
+fn fingerprint_difference(old: &str, new: &str) -> String {
+    let (Ok(a), Ok(b)) = (
+        serde_json::from_str::<serde_json::Value>(old),
+        serde_json::from_str::<serde_json::Value>(new),
+    ) else {
+        return "its fingerprint is unreadable".into();
     };
-    // Group starts and ends: (start offset, end offset, starts a pose).
-    let mut rows: Vec<(u64, u64, bool)> = Vec::new();
-    let mut header_end;
-    match format {
+    let show = |v: Option<&serde_json::Value>| {
+        crate::io::clip(&v.map_or("none".into(), |v| v.to_string()), 60)
+    };
+    let mut diffs = Vec::new();
+    for key in ["antik", "robot", "joints", "chain", "layout", "options"] {
+        let (x, y) = (a.get(key), b.get(key));
+        if x != y {
+            diffs.push(match key {
+                "antik" => format!("antik {} there, {} here", show(x), show(y)),
+                "chain" => "the robot's model differs".into(),
+                "options" => "the options that change answers differ".into(),
+                k => format!("{k}: {} there, {} here", show(x), show(y)),
+            });
+        }
+    }
+    if diffs.is_empty() {
+        "its fingerprint differs".into()
+    } else {
+        diffs.join("; ")
+    }
+}
+
+enum ScanError {
+    Io(std::io::Error),
+    Bad(String),
+}
+
+impl From<std::io::Error> for ScanError {
+    fn from(e: std::io::Error) -> Self {
+        ScanError::Io(e)
+    }
+}
+
+/// What a checked partial keeps.
+struct Scan {
+    /// Bytes to keep.
+    keep: u64,
+    /// Rows kept.
+    rows: u64,
+    /// The id of each pose kept (`None` for `.npy`).
+    ids: Vec<Option<String>>,
+}
+
+/// One parsed row of a partial: its pose's id (`None` in `.npy`) and solution index.
+struct RowKey {
+    id: Option<String>,
+    solution: usize,
+}
+
+/// Groups rows into poses: a pose's rows carry solution 0, 1, … in order, under one
+/// id. Returns whether `r` starts a new pose.
+fn starts_pose(
+    layout: Layout,
+    r: &RowKey,
+    last: Option<&RowKey>,
+    line: u64,
+) -> std::result::Result<bool, String> {
+    if !layout.multi || r.solution == 0 {
+        return Ok(true);
+    }
+    match last {
+        Some(l) if l.solution + 1 == r.solution && l.id == r.id => Ok(false),
+        _ => Err(format!(
+            "row {line}: solution {} does not follow the pose's row before it",
+            r.solution
+        )),
+    }
+}
+
+/// Scans and checks a partial (see [`SolutionWriter::resume`]).
+fn scan_partial(
+    layout: Layout,
+    file: &mut File,
+    limits: &[[f64; 2]],
+) -> std::result::Result<Scan, ScanError> {
+    file.seek(SeekFrom::Start(0))?;
+    let len = file.metadata()?.len();
+    // Rows: (end offset, starts a pose, id).
+    let mut rows: Vec<(u64, bool, Option<String>)> = Vec::new();
+    let mut last: Option<RowKey> = None;
+    let mut push = |key: RowKey, end: u64, line: u64, rows: &mut Vec<_>| {
+        let starts = starts_pose(layout, &key, last.as_ref(), line).map_err(ScanError::Bad)?;
+        rows.push((end, starts, key.id.clone()));
+        last = Some(key);
+        Ok::<(), ScanError>(())
+    };
+    let header_end;
+    match layout.format {
         SolutionFormat::Npy => {
-            let cols = 5 + joints;
-            let h = npy_header(0, cols).len() as u64;
-            let mut f = BufReader::new(File::open(partial).map_err(io)?);
+            let cols = layout.npy_cols();
+            let expect = npy_header(0, cols);
+            let h = expect.len() as u64;
+            let mut f = BufReader::new(&mut *file);
             let mut head = vec![0u8; h as usize];
             if len < h || f.read_exact(&mut head).is_err() {
-                // No complete header: start over.
-                let mut file = File::create(partial).map_err(io)?;
-                file.write_all(&npy_header(0, cols)).map_err(io)?;
-                return Ok((h, 0, 0));
+                // Cut inside the header: nothing was written yet.
+                return Ok(Scan {
+                    keep: 0,
+                    rows: 0,
+                    ids: Vec::new(),
+                });
             }
-            let expect = npy_header(0, cols);
-            // The same header but for the row count: same bytes before the shape,
-            // the same column count, the same length.
-            let text = String::from_utf8_lossy(&head).to_string();
-            let want = String::from_utf8_lossy(&expect).to_string();
-            let before = |t: &str| t.split("'shape': (").next().map(str::to_string);
-            let cols_of = |t: &str| {
-                t.split("'shape': (")
-                    .nth(1)
-                    .and_then(|r| r.split(')').next())
-                    .and_then(|r| r.split(',').nth(1))
-                    .map(|c| c.trim().to_string())
-            };
-            if before(&text) != before(&want) || cols_of(&text) != Some(cols.to_string()) {
-                return Err(mismatch("its .npy header does not match"));
+            // The same header but for the row count.
+            let shape = b"'shape': (";
+            let at = expect
+                .windows(shape.len())
+                .position(|w| w == shape)
+                .map_or(0, |i| i + shape.len());
+            let counted = at + NPY_COUNT_WIDTH;
+            if head[..at] != expect[..at] || head[counted..] != expect[counted..] {
+                return Err(ScanError::Bad(
+                    "its .npy header is not this run's (other columns)".into(),
+                ));
             }
-            let rb = (cols * 8) as u64;
-            let n = (len - h) / rb;
-            let mut buf = vec![0u8; 8];
+            let mut buf = vec![0u8; cols * 8];
+            let n = (len - h) / buf.len() as u64;
             for r in 0..n {
-                f.read_exact(&mut buf).map_err(io)?;
-                let sol = f64::from_le_bytes(buf[..8].try_into().expect("8"));
-                f.seek_relative(rb as i64 - 8).map_err(io)?;
-                rows.push((h + r * rb, h + (r + 1) * rb, !multi || sol == 0.0));
+                f.read_exact(&mut buf)?;
+                let v: Vec<f64> = buf
+                    .chunks(8)
+                    .map(|b| f64::from_le_bytes(b.try_into().expect("8")))
+                    .collect();
+                let key = npy_row(&v, limits)
+                    .map_err(|why| ScanError::Bad(format!("row {}: {why}", r + 1)))?;
+                push(key, h + (r + 1) * buf.len() as u64, r + 1, &mut rows)?;
             }
             header_end = h;
         }
         SolutionFormat::Csv | SolutionFormat::Jsonl => {
-            let mut f = BufReader::new(File::open(partial).map_err(io)?);
+            let mut f = BufReader::new(&mut *file).take(len);
             let mut line = Vec::new();
             let mut pos = 0u64;
-            header_end = 0;
-            let expect = csv_header(joints, multi, false).join(",");
-            let mut first = true;
+            let mut number = 0u64;
+            let header = layout.csv_header();
+            let mut need_header = layout.format == SolutionFormat::Csv;
+            let mut head_end = 0;
             loop {
                 line.clear();
-                let got = f.read_until(b'\n', &mut line).map_err(io)? as u64;
-                if got == 0 || line.last() != Some(&b'\n') {
+                let got = (&mut f)
+                    .take(crate::io::poses::MAX_LINE as u64 + 1)
+                    .read_until(b'\n', &mut line)? as u64;
+                if got == 0 {
                     break;
                 }
-                let text = String::from_utf8_lossy(&line);
-                let text = text.trim_end_matches(['\n', '\r']);
-                if format == SolutionFormat::Csv && first {
-                    first = false;
-                    if text != expect {
-                        return Err(mismatch("its CSV header does not match"));
+                if line.last() != Some(&b'\n') {
+                    if got > crate::io::poses::MAX_LINE as u64 {
+                        return Err(ScanError::Bad(format!(
+                            "line {} is longer than {} bytes",
+                            number + 1,
+                            crate::io::poses::MAX_LINE
+                        )));
                     }
-                    header_end = pos + got;
+                    // The last line, cut short by the interruption: dropped.
+                    break;
+                }
+                number += 1;
+                let text = std::str::from_utf8(&line[..line.len() - 1])
+                    .map_err(|_| ScanError::Bad(format!("line {number} is not UTF-8 text")))?;
+                if need_header {
+                    need_header = false;
+                    if text != header.join(",") {
+                        return Err(ScanError::Bad(format!(
+                            "its CSV header is not this run's (`{}`)",
+                            crate::io::clip(text, 80)
+                        )));
+                    }
                     pos += got;
+                    head_end = pos;
                     continue;
                 }
-                let starts = if !multi {
-                    true
-                } else if format == SolutionFormat::Csv {
-                    let mut r = csv::ReaderBuilder::new()
-                        .has_headers(false)
-                        .from_reader(text.as_bytes());
-                    let mut rec = csv::StringRecord::new();
-                    r.read_record(&mut rec).unwrap_or(false) && rec.get(1) == Some("0")
-                } else {
-                    match serde_json::from_str::<serde_json::Value>(text) {
-                        Ok(v) => v.get("solution").and_then(|s| s.as_u64()) == Some(0),
-                        Err(_) => break,
-                    }
-                };
-                if format == SolutionFormat::Jsonl
-                    && serde_json::from_str::<serde_json::Value>(text).is_err()
-                {
-                    break;
+                let key = match layout.format {
+                    SolutionFormat::Csv => csv_row(layout, text, &header, limits),
+                    _ => jsonl_row(layout, text, limits),
                 }
-                rows.push((pos, pos + got, starts));
+                .map_err(|why| ScanError::Bad(format!("line {number}: {why}")))?;
                 pos += got;
+                push(key, pos, number, &mut rows)?;
             }
-            if format == SolutionFormat::Csv && first {
-                // Not even a header: start over with one.
-                let mut file = File::create(partial).map_err(io)?;
-                let h = format!("{expect}\n");
-                file.write_all(h.as_bytes()).map_err(io)?;
-                return Ok((h.len() as u64, 0, 0));
+            if need_header {
+                // Cut inside the header: start over.
+                return Ok(Scan {
+                    keep: 0,
+                    rows: 0,
+                    ids: Vec::new(),
+                });
             }
+            header_end = head_end;
         }
     }
-    if multi {
-        // Drop the last group: it may lack solutions.
-        if let Some(last) = rows.iter().rposition(|r| r.2) {
-            rows.truncate(last);
+    if layout.multi {
+        // Drop the last pose's group: it may lack solutions.
+        let last = rows.iter().rposition(|r| r.1).unwrap_or(0);
+        rows.truncate(last);
+    }
+    let keep = rows.last().map_or(header_end, |r| r.0);
+    let ids = rows.iter().filter(|r| r.1).map(|r| r.2.clone()).collect();
+    Ok(Scan {
+        keep,
+        rows: rows.len() as u64,
+        ids,
+    })
+}
+
+const STATUSES: [&str; 3] = ["ok", "branch-change", "no-solution"];
+
+/// Checks a row's status against its `converged` flag and whether it has joints.
+fn check_status(status: &str, converged: bool, has_q: bool) -> std::result::Result<(), String> {
+    let invalid = status.starts_with("invalid: ");
+    if !(invalid || STATUSES.contains(&status)) {
+        return Err(format!("unknown status `{}`", crate::io::clip(status, 40)));
+    }
+    let should = status == "ok" || status == "branch-change";
+    if converged != should {
+        return Err(format!("status `{status}` with converged = {converged}"));
+    }
+    if invalid == has_q {
+        return Err(if invalid {
+            "an invalid row with joint values".into()
         } else {
-            rows.clear();
+            "a solved row without joint values".into()
+        });
+    }
+    Ok(())
+}
+
+/// Checks joint values against the robot's limits.
+fn check_q(q: &[f64], limits: &[[f64; 2]]) -> std::result::Result<(), String> {
+    if q.len() != limits.len() {
+        return Err(format!(
+            "{} joint values, the robot has {} joints",
+            q.len(),
+            limits.len()
+        ));
+    }
+    for (k, (v, [lo, hi])) in q.iter().zip(limits).enumerate() {
+        if !(v.is_finite() && v >= lo && v <= hi) {
+            return Err(format!(
+                "joint {} = {} is outside its limits [{lo}, {hi}] (another robot's file?)",
+                k + 1,
+                crate::io::num(*v)
+            ));
         }
     }
-    let poses = rows.iter().filter(|r| r.2).count() as u64;
-    let keep = rows.last().map(|r| r.1).unwrap_or(header_end);
-    header_end = keep;
-    Ok((header_end, poses, rows.len() as u64))
+    Ok(())
+}
+
+fn csv_row(
+    layout: Layout,
+    text: &str,
+    header: &[String],
+    limits: &[[f64; 2]],
+) -> std::result::Result<RowKey, String> {
+    let mut r = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .from_reader(text.as_bytes());
+    let mut rec = csv::StringRecord::new();
+    match r.read_record(&mut rec) {
+        Ok(true) => {}
+        _ => return Err("not a CSV row".into()),
+    }
+    if rec.len() != header.len() {
+        return Err(format!(
+            "{} fields, the header has {}",
+            rec.len(),
+            header.len()
+        ));
+    }
+    let mut f = rec.iter();
+    let mut next = || f.next().unwrap_or("");
+    let id = next().to_string();
+    let solution = if layout.multi {
+        let s = next();
+        s.parse::<usize>()
+            .map_err(|_| format!("solution `{}` is not an index", crate::io::clip(s, 20)))?
+    } else {
+        0
+    };
+    let converged = match next() {
+        "true" => true,
+        "false" => false,
+        s => {
+            return Err(format!(
+                "converged `{}` is not true or false",
+                crate::io::clip(s, 20)
+            ));
+        }
+    };
+    let err = |s: &str, what: &str| -> std::result::Result<(), String> {
+        if s.is_empty() || s.parse::<f64>().is_ok_and(|v| v.is_finite() && v >= 0.0) {
+            Ok(())
+        } else {
+            Err(format!(
+                "{what} `{}` is not a number",
+                crate::io::clip(s, 20)
+            ))
+        }
+    };
+    err(next(), "pos_err")?;
+    err(next(), "rot_err")?;
+    let it = next();
+    it.parse::<usize>()
+        .map_err(|_| format!("iterations `{}` is not a count", crate::io::clip(it, 20)))?;
+    let status = next().to_string();
+    if layout.steps {
+        err(next(), "max_step")?;
+    }
+    let fields: Vec<&str> = (0..layout.joints).map(|_| next()).collect();
+    let has_q = !fields.iter().all(|s| s.is_empty());
+    check_status(&status, converged, has_q)?;
+    if has_q {
+        let q: Vec<f64> = fields
+            .iter()
+            .map(|s| s.parse::<f64>().unwrap_or(f64::NAN))
+            .collect();
+        check_q(&q, limits)?;
+    }
+    Ok(RowKey {
+        id: Some(id),
+        solution,
+    })
+}
+
+fn jsonl_row(
+    layout: Layout,
+    text: &str,
+    limits: &[[f64; 2]],
+) -> std::result::Result<RowKey, String> {
+    let v: serde_json::Map<String, serde_json::Value> =
+        serde_json::from_str(text).map_err(|_| "not a JSON object".to_string())?;
+    let mut keys = vec![
+        "id",
+        "converged",
+        "pos_err",
+        "rot_err",
+        "iterations",
+        "status",
+        "q",
+    ];
+    if layout.multi {
+        keys.push("solution");
+    }
+    if layout.steps {
+        keys.push("max_step");
+    }
+    if v.len() != keys.len() || keys.iter().any(|k| !v.contains_key(*k)) {
+        let mut have: Vec<&str> = v.keys().map(String::as_str).collect();
+        have.sort_unstable();
+        return Err(format!(
+            "keys {} are not this run's ({})",
+            crate::io::clip(&have.join(", "), 80),
+            keys.join(", ")
+        ));
+    }
+    let id = v["id"].as_str().ok_or("id is not a string")?.to_string();
+    let solution = if layout.multi {
+        v["solution"].as_u64().ok_or("solution is not an index")? as usize
+    } else {
+        0
+    };
+    let converged = v["converged"]
+        .as_bool()
+        .ok_or("converged is not a boolean")?;
+    for k in ["pos_err", "rot_err"]
+        .iter()
+        .chain(layout.steps.then_some(&"max_step"))
+    {
+        if !(v[*k].is_null() || v[*k].as_f64().is_some_and(|x| x >= 0.0)) {
+            return Err(format!("{k} is not a number"));
+        }
+    }
+    v["iterations"]
+        .as_u64()
+        .ok_or("iterations is not a count")?;
+    let status = v["status"].as_str().ok_or("status is not a string")?;
+    let q: Vec<f64> = v["q"]
+        .as_array()
+        .ok_or("q is not an array")?
+        .iter()
+        .map(|x| x.as_f64().ok_or("q holds a value that is not a number"))
+        .collect::<std::result::Result<_, _>>()?;
+    check_status(status, converged, !q.is_empty())?;
+    if !q.is_empty() {
+        check_q(&q, limits)?;
+    }
+    Ok(RowKey {
+        id: Some(id),
+        solution,
+    })
+}
+
+fn npy_row(v: &[f64], limits: &[[f64; 2]]) -> std::result::Result<RowKey, String> {
+    let index = |x: f64| x >= 0.0 && x.fract() == 0.0 && x < 1e15;
+    if !index(v[0]) {
+        return Err(format!("solution {} is not an index", crate::io::num(v[0])));
+    }
+    if v[1] != 0.0 && v[1] != 1.0 {
+        return Err(format!("converged {} is not 0 or 1", crate::io::num(v[1])));
+    }
+    if !index(v[4]) {
+        return Err(format!(
+            "iterations {} is not a count",
+            crate::io::num(v[4])
+        ));
+    }
+    let q = &v[5..];
+    if !q.iter().all(|x| x.is_nan()) {
+        check_q(q, limits)?;
+    } else if v[1] == 1.0 {
+        return Err("a converged row without joint values".into());
+    }
+    Ok(RowKey {
+        id: None,
+        solution: v[0] as usize,
+    })
 }

@@ -74,6 +74,11 @@ impl Chain {
         t
     }
 
+    /// `[lower, upper]` of every joint.
+    pub fn limits(&self) -> Vec<[f64; 2]> {
+        self.joints.iter().map(|j| j.limits).collect()
+    }
+
     /// Whether every value of `q` lies within its joint's limits.
     pub fn within_limits(&self, q: &[f64]) -> bool {
         q.iter()

@@ -2,8 +2,10 @@
 //! in-limit joint vectors (reachable by construction), optionally with joints near
 //! their limits or held at fixed values, or targets beyond the arm's reach.
 
+use crate::StdoutError;
 use antik::bench::{SplitMix64, random_q};
 use antik::io::load_robot_with;
+use antik::io::output::{Output, check_output};
 use antik::math::Iso;
 use std::io::Write;
 use std::path::PathBuf;
@@ -69,7 +71,6 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     // Checks the fixed values against the limits (the same rules as `solve`).
     chain.reduce(&fixed)?;
-    let mut rng = SplitMix64(a.seed);
     let reach = if a.unreachable {
         let mut r = SplitMix64(a.seed ^ 0x5eed);
         (0..10_000)
@@ -81,14 +82,36 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     } else {
         0.0
     };
-    let mut out: Box<dyn Write> = if a.out.as_os_str() == "-" {
-        Box::new(std::io::BufWriter::new(std::io::stdout()))
-    } else {
-        Box::new(std::io::BufWriter::new(
-            std::fs::File::create(&a.out).map_err(|e| antik::Error::io(&a.out, e))?,
-        ))
-    };
-    let io = |e: std::io::Error| antik::Error::io(&a.out, e);
+    if a.out.as_os_str() == "-" {
+        let mut out = std::io::BufWriter::new(std::io::stdout());
+        return write_poses(&a, &chain, &fixed, reach, &mut out).map_err(|e| StdoutError(e).into());
+    }
+    // The robot file is an input no output may replace; the poses go to OUT.partial
+    // and get their name when complete.
+    let robot = std::path::Path::new(&a.robot);
+    let inputs: Vec<&std::path::Path> = if robot.is_file() { vec![robot] } else { vec![] };
+    check_output(&a.out, &inputs)?;
+    let mut output = Output::create(&a.out)?;
+    let partial = output.partial().to_path_buf();
+    let mut out = std::io::BufWriter::new(output.file());
+    write_poses(&a, &chain, &fixed, reach, &mut out)
+        .and_then(|()| out.flush())
+        .map_err(|e| antik::Error::write(&partial, e))?;
+    drop(out);
+    output.finish()?;
+    Ok(())
+}
+
+/// The pose file's header and rows.
+fn write_poses(
+    a: &Args,
+    chain: &antik::robot::Chain,
+    fixed: &[(usize, f64)],
+    reach: f64,
+    out: &mut dyn Write,
+) -> std::io::Result<()> {
+    let n = chain.dof();
+    let mut rng = SplitMix64(a.seed);
     // `row` (the 0-based row) lets a dataset split over machines key each pose.
     let mut header = String::from("id,row,x,y,z,qw,qx,qy,qz");
     if a.joints {
@@ -96,9 +119,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             header += &format!(",q{k}");
         }
     }
-    writeln!(out, "{header}").map_err(io)?;
+    writeln!(out, "{header}")?;
     for i in 0..a.poses {
-        let mut q = random_q(&chain, &mut rng);
+        let mut q = random_q(chain, &mut rng);
         // `near_limit` distinct joints, chosen at random (a partial shuffle).
         let mut order: Vec<usize> = (0..n).collect();
         for i in 0..a.near_limit {
@@ -109,7 +132,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             let eps = 0.005 * (hi - lo) * rng.f64();
             q[k] = if rng.f64() < 0.5 { lo + eps } else { hi - eps };
         }
-        for &(j, v) in &fixed {
+        for &(j, v) in fixed {
             q[j - 1] = v;
         }
         let mut t: Iso = chain.fk(&q);
@@ -130,8 +153,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 line += &format!(",{v}");
             }
         }
-        writeln!(out, "{line}").map_err(io)?;
+        writeln!(out, "{line}")?;
     }
-    out.flush().map_err(io)?;
-    Ok(())
+    out.flush()
 }

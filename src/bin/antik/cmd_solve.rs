@@ -5,10 +5,13 @@ use crate::common::BackendArg;
 use crate::common::{SolveArgs, make_backend};
 use crate::{EXIT_INPUT, EXIT_INTERRUPTED, Exit, bad_input, usage};
 use antik::io::load_robot_with;
+use antik::io::output::{check_output, partial_path};
 use antik::io::poses::{PoseReader, PoseRecord, joint_fields};
-use antik::io::solutions::{SolutionFormat, SolutionRow, SolutionWriter, partial_path};
+use antik::io::solutions::{Layout, SolutionFormat, SolutionWriter, fingerprint};
 use antik::robot::FreeChain;
-use antik::solve::{PoseOutcome, Prefer, SolveOptions, estimate_batch_bytes, solve_seeded};
+use antik::solve::{
+    Outcome, PoseOutcome, Prefer, SolveOptions, Status, estimate_batch_bytes, solve_seeded,
+};
 use std::collections::HashSet;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -140,42 +143,6 @@ fn parse_fix(s: &str) -> anyhow::Result<(usize, f64)> {
         .parse()
         .map_err(|_| usage(format!("--fix `{shown}`: value is not a number")))?;
     Ok((j, v))
-}
-
-/// Whether `a` and `b` name the same existing file (after links).
-fn same_file(a: &Path, b: &Path) -> bool {
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::MetadataExt;
-        if let (Ok(x), Ok(y)) = (std::fs::metadata(a), std::fs::metadata(b)) {
-            return x.dev() == y.dev() && x.ino() == y.ino();
-        }
-        false
-    }
-    #[cfg(not(unix))]
-    {
-        match (a.canonicalize(), b.canonicalize()) {
-            (Ok(x), Ok(y)) => x == y,
-            _ => false,
-        }
-    }
-}
-
-/// Refuses an output (or its `.partial`) that is one of the inputs.
-fn check_not_an_input(out: &Path, inputs: &[&Path]) -> anyhow::Result<()> {
-    let partial = partial_path(out);
-    for input in inputs {
-        for o in [out, partial.as_path()] {
-            if same_file(o, input) {
-                return Err(usage(format!(
-                    "--out {}: that is the input file {}; refusing to overwrite it",
-                    o.display(),
-                    input.display()
-                )));
-            }
-        }
-    }
-    Ok(())
 }
 
 /// Parses `Q1,..,QN` (all joints of `dof`) for option `name`.
@@ -464,53 +431,29 @@ fn solve_paths(
     ))
 }
 
-fn rows_of(
+/// A pose's outcome as the library's typed outcome (with its trajectory step).
+fn outcome_of(
     rec: &PoseRecord,
-    o: Option<&antik::solve::PoseOutcome>,
+    o: Option<&PoseOutcome>,
     step: Option<f64>,
     max_step: f64,
-) -> Vec<SolutionRow> {
-    if let (Ok(_), Some(o)) = (&rec.pose, o) {
-        return o
-            .solutions
-            .iter()
-            .enumerate()
-            .map(|(k, s)| SolutionRow {
-                id: rec.id.clone(),
-                solution: k,
-                converged: s.converged,
-                pos_err: s.pos_err,
-                rot_err: s.rot_err,
-                iterations: o.iterations,
-                status: if !s.converged {
-                    "no-solution".into()
-                } else if k == 0 && step.is_some_and(|d| d > max_step) {
-                    "branch-change".into()
-                } else {
-                    "ok".into()
-                },
-                q: s.q.clone(),
-                step: if k == 0 { step } else { None },
-            })
-            .collect();
+) -> Outcome {
+    match (&rec.pose, o) {
+        (Ok(_), Some(o)) => Outcome {
+            status: if !o.converged() {
+                Status::NoSolution
+            } else if step.is_some_and(|d| d > max_step) {
+                Status::BranchChange
+            } else {
+                Status::Converged
+            },
+            solutions: o.solutions.clone(),
+            iterations: o.iterations,
+            step,
+        },
+        (Err(why), _) => Outcome::invalid(why.clone()),
+        (Ok(_), None) => Outcome::invalid("not solved"),
     }
-    let why = rec
-        .pose
-        .as_ref()
-        .err()
-        .map(String::as_str)
-        .unwrap_or("not solved");
-    vec![SolutionRow {
-        id: rec.id.clone(),
-        solution: 0,
-        converged: false,
-        pos_err: f64::NAN,
-        rot_err: f64::NAN,
-        iterations: 0,
-        status: format!("invalid: {why}"),
-        q: Vec::new(),
-        step: None,
-    }]
 }
 
 /// Counts of values in bins of 1/100 of a decade from 1e-16 to 1e4, for the summary's
@@ -620,15 +563,25 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if to_stdout && a.resume {
         usage_bail!("--resume needs an output file, not standard output");
     }
-    if !to_stdout {
+    let format = if to_stdout {
+        match a.format {
+            FormatArg::Csv => SolutionFormat::Csv,
+            FormatArg::Jsonl => SolutionFormat::Jsonl,
+        }
+    } else {
+        // Every file the run reads is an input no output may replace.
         let robot = Path::new(&a.robot);
         let mut inputs = vec![a.poses.as_path()];
         if robot.is_file() {
             inputs.push(robot);
         }
-        check_not_an_input(&a.out, &inputs)?;
-        SolutionFormat::of(&a.out)?;
-    }
+        if let Some(s) = &a.seeds {
+            inputs.push(s.as_path());
+        }
+        check_output(&a.out, &inputs)?;
+        SolutionFormat::of(&a.out)?
+    };
+    let layout = Layout::new(format, chain.dof(), opts.solutions > 1, a.trajectory)?;
     let need = estimate_batch_bytes(&free, &opts, a.batch);
     if need > a.max_memory << 20 {
         usage_bail!(
@@ -649,24 +602,39 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     opts.cancel = Some(cancel.clone());
     let mut backend = make_backend(a.backend, a.quiet)?;
-    let multi = opts.solutions > 1;
-    let (mut writer, done) = if to_stdout {
-        let f = match a.format {
-            FormatArg::Csv => SolutionFormat::Csv,
-            FormatArg::Jsonl => SolutionFormat::Jsonl,
-        };
-        (
-            SolutionWriter::stdout_with(f, chain.dof(), multi, a.trajectory)?,
-            0,
-        )
+    // What changes answers, for the partial's fingerprint (--resume checks it).
+    let info = backend.info();
+    // The CPU's answers do not depend on its threads; a GPU's may on the device.
+    let device = if info.kind == "cpu" {
+        info.kind.clone()
+    } else {
+        format!("{} {}", info.kind, info.name)
+    };
+    let answers = format!(
+        "{:?} backend={device} seed_q={:?} seeds={:?} trajectory={} max_step={}",
+        SolveOptions {
+            cancel: None,
+            ..opts.clone()
+        },
+        seed_q,
+        a.seeds
+            .as_ref()
+            .map(|p| p.canonicalize().unwrap_or_else(|_| p.clone())),
+        a.trajectory,
+        a.max_step,
+    );
+    let print = fingerprint(&free, layout, &answers);
+    let (mut writer, resumed) = if to_stdout {
+        (SolutionWriter::stdout(layout)?, Default::default())
     } else if a.resume {
-        SolutionWriter::resume(&a.out, chain.dof(), multi)?
+        SolutionWriter::resume(&a.out, layout, &print, &chain.limits())?
     } else {
         (
-            SolutionWriter::create_with(&a.out, chain.dof(), multi, a.trajectory)?,
-            0,
+            SolutionWriter::create(&a.out, layout, &print)?,
+            Default::default(),
         )
     };
+    let done = resumed.poses;
     let mut paths = Paths::default();
     let mut seed_file = match &a.seeds {
         Some(p) => Some(SeedFile::open(p, chain.dof())?),
@@ -702,6 +670,23 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 "--resume: {partial_name} holds {done} poses, more than {} has",
                 a.poses.display()
             )));
+        }
+        // The partial's poses must be this file's first ones.
+        for (k, rec) in batch.iter().enumerate() {
+            let at = skipped as usize + k;
+            if let Some(id) = resumed.ids.get(at)
+                && *id != rec.id
+            {
+                return Err(bad_input(format!(
+                    "--resume: pose {} of {partial_name} has id `{}`, but row {} of {} has id `{}`: \
+                         the partial was written for other poses; remove it or run without --resume",
+                    at + 1,
+                    antik::io::clip(id, 40),
+                    at + 1,
+                    a.poses.display(),
+                    antik::io::clip(&rec.id, 40)
+                )));
+            }
         }
         if let Some(sf) = seed_file.as_mut() {
             for k in 0..got as u64 {
@@ -821,7 +806,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         };
         let mut steps = steps.into_iter();
         let mut it = outcomes.iter();
-        let mut out_rows = Vec::with_capacity(got);
+        let mut out_poses = Vec::with_capacity(got);
         for rec in &batch {
             let mut step = None;
             let o = if rec.pose.is_ok() {
@@ -838,9 +823,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             } else {
                 None
             };
-            out_rows.extend(rows_of(rec, o, step, a.max_step));
+            out_poses.push(outcome_of(rec, o, step, a.max_step));
         }
-        writer.write(&out_rows)?;
+        writer.write_outcomes(batch.iter().map(|r| r.id.as_str()).zip(&out_poses))?;
         bar.inc(got as u64);
         bar.set_message(format!(
             "{:.2}% converged",
@@ -868,14 +853,14 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             a.poses.display()
         )));
     }
-    if let Some(sf) = seed_file.as_mut() {
-        if sf.next()?.is_some() {
-            return Err(bad_input(format!(
-                "{}: has more rows than {} has poses ({total}); {out_name} is not written, the rows are in {partial_name}",
-                sf.file,
-                a.poses.display()
-            )));
-        }
+    if let Some(sf) = seed_file.as_mut()
+        && sf.next()?.is_some()
+    {
+        return Err(bad_input(format!(
+            "{}: has more rows than {} has poses ({total}); {out_name} is not written, the rows are in {partial_name}",
+            sf.file,
+            a.poses.display()
+        )));
     }
     writer.finish()?;
     let secs = t0.elapsed().as_secs_f64();

@@ -15,6 +15,10 @@ use crate::problem::Tolerance;
 use crate::refine::{LmOptions, LmStat, euclidean, lm_in_place, toward_in_place};
 use crate::robot::{FreeChain, JointKind};
 use rayon::prelude::*;
+
+mod outcome;
+
+pub use outcome::{Outcome, Solution, Status};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -263,10 +267,10 @@ impl SolveOptions {
                 "must be in 1..=64",
             ));
         }
-        if let Some(b) = self.budget {
-            if b.is_zero() {
-                return Err(Error::param("budget-ms", 0, "must be positive"));
-            }
+        if let Some(b) = self.budget
+            && b.is_zero()
+        {
+            return Err(Error::param("budget-ms", 0, "must be positive"));
         }
         if self.pool == 0 || self.pool > 64 {
             return Err(Error::param("pool", self.pool, "must be in 1..=64"));
@@ -287,14 +291,14 @@ impl SolveOptions {
                 "must be in (0, 1]",
             ));
         }
-        if let Some(r) = &self.reference {
-            if let Some(k) = r.iter().position(|v| !v.is_finite()) {
-                return Err(Error::param(
-                    "reference",
-                    r[k],
-                    format!("joint {} is not finite", k + 1),
-                ));
-            }
+        if let Some(r) = &self.reference
+            && let Some(k) = r.iter().position(|v| !v.is_finite())
+        {
+            return Err(Error::param(
+                "reference",
+                r[k],
+                format!("joint {} is not finite", k + 1),
+            ));
         }
         self.colony.validate()
     }
@@ -327,19 +331,6 @@ pub const ALL: usize = 64;
 
 /// The patience of [`SolveOptions::all_solutions`].
 pub const ALL_PATIENCE: usize = 8;
-
-/// One returned solution.
-#[derive(Clone, Debug)]
-pub struct Solution {
-    /// All joint values of the chain (fixed joints included).
-    pub q: Vec<f64>,
-    /// Position error.
-    pub pos_err: f64,
-    /// Rotation error.
-    pub rot_err: f64,
-    /// Whether it meets both tolerances.
-    pub converged: bool,
-}
 
 /// The outcome of one pose.
 #[derive(Clone, Debug)]
@@ -701,14 +692,14 @@ pub fn solve_seeded(
             }
         }
     }
-    if let Some(r) = &opts.reference {
-        if r.len() != n {
-            return Err(Error::param(
-                "reference",
-                r.len(),
-                format!("need one value for each of the {n} free joints"),
-            ));
-        }
+    if let Some(r) = &opts.reference
+        && r.len() != n
+    {
+        return Err(Error::param(
+            "reference",
+            r.len(),
+            format!("need one value for each of the {n} free joints"),
+        ));
     }
     if opts.prefer == Prefer::Closest
         && opts.reference.is_none()
