@@ -2,10 +2,11 @@
 //! host bookkeeping at batch sizes 1, 100 and 10 000, and `solve` end to end per
 //! backend (fixed-seed inputs).
 
-use antik::backend::{Backend, BackendInfo, CpuBackend, WalkOutput, WalkTiming, gpu::GpuBackend};
 use antik::bench::random_targets;
-use antik::colony::{Colony, ColonyParams, StopRule, WalkSpec};
+use antik::colony::{Colony, ColonyParams, StopRule};
 use antik::experiment::run_paper;
+use antik::kernel::spec::WalkSpec;
+use antik::kernel::{Backend, BackendInfo, CpuBackend, WalkOutput, WalkTiming, gpu::GpuBackend};
 use antik::robot::builtin;
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use std::sync::Arc;

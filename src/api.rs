@@ -17,8 +17,8 @@
 //! # Ok::<(), antik::Error>(())
 //! ```
 
-use crate::backend::{self, BackendChoice, BackendInfo};
 use crate::error::{Error, Result};
+use crate::kernel::{self, BackendChoice, BackendInfo};
 use crate::math::Iso;
 use crate::robot::{Chain, FreeChain, JointKind};
 use crate::solve::{Prefer, SolveOptions, Starts};
@@ -282,7 +282,7 @@ impl SolverBuilder<'_> {
     pub fn build(self) -> Result<Solver> {
         self.opts.validate()?;
         let free = self.robot.chain.reduce(&self.fixed)?;
-        let backend = backend::create(self.backend.into())?;
+        let backend = kernel::create(self.backend.into())?;
         let info = backend.info();
         Ok(Solver {
             free,
@@ -298,7 +298,7 @@ impl SolverBuilder<'_> {
 pub struct Solver {
     free: FreeChain,
     opts: SolveOptions,
-    backend: Mutex<Box<dyn backend::Backend + Send>>,
+    backend: Mutex<Box<dyn kernel::Backend + Send>>,
     info: BackendInfo,
 }
 
@@ -449,11 +449,8 @@ impl Solver {
         let mut invalid: Vec<Option<String>> = Vec::with_capacity(targets.len());
         for (k, t) in targets.iter().enumerate() {
             let iso: Iso = (*t).into();
-            let defect = iso.rigidity_defect();
-            if defect > crate::io::poses::ROT_TOL {
-                invalid.push(Some(format!(
-                    "target {k}: not a rigid transform (rotation off orthonormal by {defect:.2e}, det ≤ 0, or not finite)"
-                )));
+            if let Some(why) = iso.not_rigid(crate::math::POSE_RIGID_TOL) {
+                invalid.push(Some(format!("target {k}: not a rigid transform: {why}")));
                 continue;
             }
             invalid.push(None);
@@ -473,7 +470,7 @@ impl Solver {
                 .backend
                 .lock()
                 .map_err(|_| Error::Gpu("the backend was poisoned by a panic".into()))?;
-            let b: &mut dyn backend::Backend = b.as_mut();
+            let b: &mut dyn kernel::Backend = b.as_mut();
             let seeds = q0.map(|_| seeds.as_slice());
             crate::solve::solve_seeded(&self.free, &isos, &rows, seeds, opts, b)?.0
         };

@@ -1,8 +1,8 @@
 //! `antik bench`: the backend comparison on a synthetic batch.
 
-use crate::backend::Backend;
 use crate::colony::{Colony, ColonyParams, StopRule, TimeSplit};
 use crate::error::Result;
+use crate::kernel::Backend;
 use crate::math::Iso;
 use crate::robot::Chain;
 use serde::Serialize;

@@ -1,9 +1,9 @@
 //! `antik eval`: random reachable poses (FK of uniformly random in-limit joint
 //! vectors), solved, with success rate, error percentiles and throughput.
 
-use crate::backend::Backend;
 use crate::bench::{SplitMix64, random_targets};
 use crate::error::Result;
+use crate::kernel::Backend;
 use crate::math::Iso;
 use crate::refine::{LmOptions, refine};
 use crate::robot::{Chain, FreeChain};

@@ -1,9 +1,9 @@
 //! The paper's experiment (§3): the Table 2 arm, θ1 = 0 and θ6 = π/2 fixed, the
 //! target `T = FK(0, 0, −π/2, 0, π/2, π/2)` (SPEC §1), run over several seeds.
 
-use crate::backend::Backend;
 use crate::colony::{Colony, ColonyParams, StopRule};
 use crate::error::Result;
+use crate::kernel::Backend;
 use crate::math::Iso;
 use crate::robot::{FreeChain, builtin};
 use serde::Serialize;

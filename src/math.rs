@@ -17,6 +17,10 @@ impl Default for Iso {
     }
 }
 
+/// Largest accepted deviation of a target's rotation matrix from orthonormal (it is
+/// then re-orthonormalised): pose files and the library's targets alike.
+pub const POSE_RIGID_TOL: f64 = 1e-4;
+
 impl Iso {
     /// The identity transform.
     pub const IDENTITY: Iso = Iso {
@@ -142,6 +146,40 @@ impl Iso {
             t[i] = m[i][3];
         }
         Iso { r, t }
+    }
+
+    /// Why this is not a rigid transform within `tol` (see [`Iso::rigidity_defect`]),
+    /// in words: a value that is not finite, a reflection or a degenerate rotation
+    /// part (det ≤ 0), or how far it is off orthonormal. `None` when it is rigid.
+    pub fn not_rigid(&self, tol: f64) -> Option<String> {
+        let defect = self.rigidity_defect();
+        if defect <= tol {
+            return None;
+        }
+        let r = &self.r;
+        Some(if !defect.is_finite() {
+            if r.iter()
+                .flatten()
+                .chain(self.t.iter())
+                .any(|v| !v.is_finite())
+            {
+                "a value is not finite".into()
+            } else {
+                let det = r[0][0] * (r[1][1] * r[2][2] - r[1][2] * r[2][1])
+                    - r[0][1] * (r[1][0] * r[2][2] - r[1][2] * r[2][0])
+                    + r[0][2] * (r[1][0] * r[2][1] - r[1][1] * r[2][0]);
+                if det < 0.0 {
+                    "the rotation part is a reflection (determinant < 0), not a rotation".into()
+                } else {
+                    "the rotation part is degenerate (determinant 0), not a rotation".into()
+                }
+            }
+        } else {
+            format!(
+                "the rotation part is not a rotation (off orthonormal by {:.2e})",
+                defect
+            )
+        })
     }
 
     /// How far the rotation part is from orthonormal with determinant +1:

@@ -69,7 +69,7 @@ pub fn rot_err(a: &Iso, t: &Iso) -> f64 {
 /// not continuous when the free rotation about `k` passes π, the swing is. At small
 /// errors the two agree.
 pub fn axis_errors(a: &Iso, t: &Iso, tol: &[f64; 6]) -> [f64; 6] {
-    let mut e = to_target_frame(t, &crate::refine::residual(a, t));
+    let mut e = to_target_frame(t, &residual(a, t));
     if let Some(k) = swing_axis(tol.map(|v| v.is_finite())) {
         // The tool's axis k in the target's frame.
         let u: [f64; 3] =
@@ -250,6 +250,48 @@ impl Tolerance {
 /// is the number of free variables inside their joint limits (each `C_i = 1`).
 pub fn objective(err: f64, in_limits: usize) -> f64 {
     1.0 / (1.0 + err) + in_limits as f64
+}
+
+/// The 6-vector error: position difference and the rotation vector of `R_t·R_aᵀ`.
+pub fn residual(a: &Iso, t: &Iso) -> [f64; 6] {
+    let p = [t.t[0] - a.t[0], t.t[1] - a.t[1], t.t[2] - a.t[2]];
+    // R = R_t · R_aᵀ
+    let mut r = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            r[i][j] = (0..3).map(|k| t.r[i][k] * a.r[j][k]).sum();
+        }
+    }
+    let v = [r[2][1] - r[1][2], r[0][2] - r[2][0], r[1][0] - r[0][1]];
+    let s = 0.5 * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    let c = 0.5 * (r[0][0] + r[1][1] + r[2][2] - 1.0);
+    let angle = s.atan2(c);
+    let w = if s > 1e-9 {
+        let k = angle / (2.0 * s);
+        [v[0] * k, v[1] * k, v[2] * k]
+    } else if c > 0.0 {
+        [0.5 * v[0], 0.5 * v[1], 0.5 * v[2]]
+    } else {
+        // angle ≈ π: axis from the diagonal
+        let d = [r[0][0], r[1][1], r[2][2]];
+        let i = (0..3).max_by(|&a, &b| d[a].total_cmp(&d[b])).unwrap_or(0);
+        let mut axis = [0.0; 3];
+        axis[i] = ((d[i] + 1.0) * 0.5).max(0.0).sqrt();
+        for j in 0..3 {
+            if j != i {
+                axis[j] = (r[i][j] + r[j][i]) / (4.0 * axis[i].max(1e-12));
+            }
+        }
+        let n = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2])
+            .sqrt()
+            .max(1e-12);
+        [
+            axis[0] / n * angle,
+            axis[1] / n * angle,
+            axis[2] / n * angle,
+        ]
+    };
+    [p[0], p[1], p[2], w[0], w[1], w[2]]
 }
 
 #[cfg(test)]

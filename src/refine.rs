@@ -1,9 +1,9 @@
 //! Local refinement in f64: damped least squares (Levenberg–Marquardt) on position and
 //! orientation, with joint limits enforced by projection after every step.
 
-use crate::colony::walk::MAX_VARS;
 use crate::math::Iso;
-use crate::problem::{Tolerance, axis_errors, to_target_frame};
+use crate::problem::{Tolerance, axis_errors, residual, to_target_frame};
+use crate::robot::MAX_VARS;
 use crate::robot::{FreeChain, JointKind};
 
 /// Settings of one refinement.
@@ -48,48 +48,6 @@ pub struct Refined {
     pub iterations: usize,
     /// Whether both tolerances were met.
     pub converged: bool,
-}
-
-/// The 6-vector error: position difference and the rotation vector of `R_t·R_aᵀ`.
-pub(crate) fn residual(a: &Iso, t: &Iso) -> [f64; 6] {
-    let p = [t.t[0] - a.t[0], t.t[1] - a.t[1], t.t[2] - a.t[2]];
-    // R = R_t · R_aᵀ
-    let mut r = [[0.0; 3]; 3];
-    for i in 0..3 {
-        for j in 0..3 {
-            r[i][j] = (0..3).map(|k| t.r[i][k] * a.r[j][k]).sum();
-        }
-    }
-    let v = [r[2][1] - r[1][2], r[0][2] - r[2][0], r[1][0] - r[0][1]];
-    let s = 0.5 * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-    let c = 0.5 * (r[0][0] + r[1][1] + r[2][2] - 1.0);
-    let angle = s.atan2(c);
-    let w = if s > 1e-9 {
-        let k = angle / (2.0 * s);
-        [v[0] * k, v[1] * k, v[2] * k]
-    } else if c > 0.0 {
-        [0.5 * v[0], 0.5 * v[1], 0.5 * v[2]]
-    } else {
-        // angle ≈ π: axis from the diagonal
-        let d = [r[0][0], r[1][1], r[2][2]];
-        let i = (0..3).max_by(|&a, &b| d[a].total_cmp(&d[b])).unwrap_or(0);
-        let mut axis = [0.0; 3];
-        axis[i] = ((d[i] + 1.0) * 0.5).max(0.0).sqrt();
-        for j in 0..3 {
-            if j != i {
-                axis[j] = (r[i][j] + r[j][i]) / (4.0 * axis[i].max(1e-12));
-            }
-        }
-        let n = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2])
-            .sqrt()
-            .max(1e-12);
-        [
-            axis[0] / n * angle,
-            axis[1] / n * angle,
-            axis[2] / n * angle,
-        ]
-    };
-    [p[0], p[1], p[2], w[0], w[1], w[2]]
 }
 
 /// Solves the n×n symmetric positive definite system `a·x = b` in place (Cholesky);

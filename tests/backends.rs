@@ -2,8 +2,8 @@
 //! backend must draw the same digits and agree on F.
 
 use crate::support::{Rng, gpu, random_targets};
-use antik::backend::{Backend, CpuBackend, WalkOutput};
 use antik::colony::{Colony, ColonyParams, StopRule};
+use antik::kernel::{Backend, CpuBackend, WalkOutput};
 use antik::robot::builtin;
 
 /// Relative tolerance on F and err between backends (f32 FK; fused multiply-adds and
@@ -167,8 +167,8 @@ fn gpu_and_cpu_reach_the_same_solutions() {
 
 #[test]
 fn interleaved_lanes_equal_single_ant_walks() {
-    use antik::colony::rng::ant_key;
-    use antik::colony::walk::{walk_ant, walk_ants};
+    use antik::kernel::rng::ant_key;
+    use antik::kernel::walk::{walk_ant, walk_ants};
     for params in [
         ColonyParams::paper_sync(),
         ColonyParams::tuned(),
@@ -188,7 +188,7 @@ fn interleaved_lanes_equal_single_ant_walks() {
             let n = spec.n();
             let mut paths = vec![0u32; 4 * words];
             let mut xs = vec![0.0f32; 4 * n];
-            let mut res = [antik::colony::walk::AntScore::default(); 4];
+            let mut res = [antik::kernel::spec::AntScore::default(); 4];
             walk_ants::<4>(
                 spec,
                 table,
@@ -313,8 +313,8 @@ fn cpu_lane_pool_equals_one_ant_at_a_time() {
     // The CPU backend's memetic walk hands the ants of many problems to a pool of
     // lanes that refill as searches end; every ant must come out exactly as when it
     // is walked and searched alone.
-    use antik::colony::rng::ant_key;
-    use antik::colony::walk::walk_ant;
+    use antik::kernel::rng::ant_key;
+    use antik::kernel::walk::walk_ant;
     // Whole poses, and a partial pose (the local search's masked system and swing).
     let partial = antik::Tolerance::Axes([1e-5, 1e-5, 1e-5, 1e-4, 1e-4, f64::INFINITY]);
     for (robot, tol) in [
@@ -343,10 +343,10 @@ fn cpu_lane_pool_equals_one_ant_at_a_time() {
     fn check(
         robot: &str,
         lanes: &str,
-        spec: &antik::colony::WalkSpec,
+        spec: &antik::kernel::spec::WalkSpec,
         pher: &[f32],
         active: &[u32],
-        out: &antik::backend::WalkOutput,
+        out: &antik::kernel::WalkOutput,
     ) {
         let (m, n, w, e) = (spec.ants, spec.n(), spec.words(), spec.table_len());
         for (s, &p) in active.iter().enumerate() {

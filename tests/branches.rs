@@ -1,8 +1,8 @@
 //! `--solutions all`: the recall of the branches against a dense multistart, and
 //! the command line's `all`.
 
-use antik::backend::CpuBackend;
 use antik::eval::recall;
+use antik::kernel::CpuBackend;
 use antik::robot::builtin;
 use antik::solve::SolveOptions;
 use std::process::Command;

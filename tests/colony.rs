@@ -1,11 +1,11 @@
 //! The colony: encodings, the fuzzy controller, the pheromone updates, parameters,
 //! determinism, and what the presets reach on the paper's problem.
 
-use antik::backend::CpuBackend;
-use antik::colony::encoding::{Codec, EncodingKind};
 use antik::colony::pheromone::UpdateRule;
 use antik::colony::{ColonyParams, FuzzyParams, FuzzyQ, PheromoneModel};
 use antik::experiment::run_paper;
+use antik::kernel::CpuBackend;
+use antik::kernel::encoding::{Codec, EncodingKind};
 use proptest::prelude::*;
 
 proptest! {
@@ -286,7 +286,8 @@ fn tuned_beats_the_papers_1000_iteration_figure() {
 fn a_secondary_cost_orders_the_converged_ants() {
     // With a secondary cost the converged ants of a step come first, by the cost;
     // without one the order is by error alone.
-    use antik::colony::{Colony, StopRule, walk::hit};
+    use antik::colony::{Colony, StopRule};
+    use antik::kernel::spec::hit;
     use std::sync::Arc;
     let chain = antik::robot::builtin("panda").unwrap();
     let free = chain.reduce(&[]).unwrap();
@@ -341,7 +342,7 @@ fn the_f32_atan2_is_within_three_ulp_of_f64() {
     // The local search's rotation angle (CPU lanes and shader alike) comes from a
     // polynomial atan2 rather than libm's: checked against f64 over the half plane
     // y ≥ 0, from tiny angles through π.
-    use antik::colony::walk::atan2_pos32;
+    use antik::kernel::objective::atan2_pos32;
     let mut worst = 0.0f64;
     for i in 0..=2000 {
         let th = std::f64::consts::PI * i as f64 / 2000.0;

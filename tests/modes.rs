@@ -2,7 +2,7 @@
 //! trajectories, and their bad input. Each test asserts the mode's property.
 
 use crate::support::{Rng, random_targets};
-use antik::backend::CpuBackend;
+use antik::kernel::CpuBackend;
 use antik::math::Iso;
 use antik::robot::{Chain, builtin};
 use antik::solve::{Prefer, SolveOptions, manipulability, margin, solve_batch, solve_seeded};

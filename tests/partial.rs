@@ -3,8 +3,8 @@
 //! is made again here from its joints, with the chain's own FK.
 
 use crate::support::{Rng, gpu, random_targets};
-use antik::backend::{Backend, CpuBackend, WalkOutput};
 use antik::colony::{Colony, StopRule};
+use antik::kernel::{Backend, CpuBackend, WalkOutput};
 use antik::math::Iso;
 use antik::problem::{Tolerance, axis_errors};
 use antik::robot::builtin;
@@ -204,7 +204,7 @@ fn gpu_partial_poses_match_the_cpu() {
                 }
             } else {
                 let done = c.spec().ls_done.max(1e-10);
-                let hit = |s: &antik::colony::walk::AntScore| s.pos * s.pos + s.rot * s.rot < done;
+                let hit = |s: &antik::kernel::spec::AntScore| s.pos * s.pos + s.rot * s.rot < done;
                 let same = a
                     .score
                     .iter()

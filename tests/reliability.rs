@@ -3,9 +3,9 @@
 //! codes. Each test reproduces a failure of an earlier version.
 
 use crate::support::random_targets;
-use antik::backend::CpuBackend;
 use antik::io::poses::{parse_csv, parse_jsonl, parse_npy};
 use antik::io::solutions::{Layout, SolutionFormat, SolutionRow, SolutionWriter};
+use antik::kernel::CpuBackend;
 use antik::math::Iso;
 use antik::robot::builtin;
 use antik::solve::Status;

@@ -2,9 +2,9 @@
 //! solutions, pose files in every format, and bad input that fails only its row.
 
 use crate::support::random_targets;
-use antik::backend::CpuBackend;
 use antik::io::poses::{parse_csv, parse_jsonl, parse_npy, read_poses};
 use antik::io::solutions::{Layout, SolutionFormat, SolutionRow, SolutionWriter};
+use antik::kernel::CpuBackend;
 use antik::math::Iso;
 use antik::problem::{pos_err, rot_err};
 use antik::robot::{builtin, builtin_names};
@@ -361,7 +361,7 @@ proptest! {
 /// The ablation's workloads, as tests of what they must reach.
 mod workloads {
     use crate::support::{Rng, random_q};
-    use antik::backend::CpuBackend;
+    use antik::kernel::CpuBackend;
     use antik::math::Iso;
     use antik::problem::{pos_err, rot_err};
     use antik::robot::builtin;

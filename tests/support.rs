@@ -1,6 +1,6 @@
 //! Shared helpers for the integration tests.
 
-use antik::backend::gpu::GpuBackend;
+use antik::kernel::gpu::GpuBackend;
 use antik::math::Iso;
 use antik::robot::Chain;
 

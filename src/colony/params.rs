@@ -1,8 +1,9 @@
 //! Colony parameters, the paper's defaults (§3.2) and the named presets.
 
-use super::encoding::{EncodingKind, MAX_DIGITS};
 use super::fuzzy::FuzzyParams;
 use crate::error::{Error, Result};
+use crate::kernel::encoding::{EncodingKind, MAX_DIGITS};
+pub use crate::kernel::spec::PheromoneModel;
 use serde::Serialize;
 
 /// How the ants of one group walk.
@@ -14,28 +15,6 @@ pub enum Walk {
     /// All ants of a group walk on the same pheromone, then all local updates are
     /// applied: what a one-thread-per-ant kernel does.
     Synchronous,
-}
-
-/// Where pheromone sits.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum PheromoneModel {
-    /// The paper's: on the edge from digit i of column c−1 to digit r of column c
-    /// (a 10×10 matrix per column pair, 10 values from Start).
-    Edges,
-    /// One value per (column, digit), whatever the previous digit: a departure that
-    /// keeps what was learnt about later columns when an ant deviates early.
-    Positional,
-}
-
-impl PheromoneModel {
-    /// The shaders' code.
-    pub fn code(self) -> u32 {
-        match self {
-            PheromoneModel::Edges => 0,
-            PheromoneModel::Positional => 1,
-        }
-    }
 }
 
 /// Which path the global update (eq. 8) reinforces each iteration.

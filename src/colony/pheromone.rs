@@ -2,7 +2,7 @@
 //! (eq. 8) on one problem's table. Shared by every backend.
 
 use super::params::PheromoneModel;
-use super::walk::{edge_index, path_digit};
+use crate::kernel::spec::{edge_index, path_digit};
 
 /// Constants of the updates in f32.
 #[derive(Clone, Debug)]

@@ -9,17 +9,19 @@
 //! # References
 //! The paper: eqs. (4)–(8), Table 1, §2.3.
 
-use super::encoding::Codec;
 use super::fuzzy::FuzzyQ;
 use super::params::{ColonyParams, Reinforce, Walk};
 use super::pheromone::UpdateRule;
-use super::rng::{ant_key, seed32};
-use super::walk::{AntScore, MAX_VARS, WalkSpec, walk_ant};
-use crate::backend::{Backend, WalkOutput, WalkTiming};
 use crate::error::{Error, Result};
+use crate::kernel::encoding::Codec;
+use crate::kernel::rng::{ant_key, seed32};
+use crate::kernel::spec::{AntScore, WalkSpec};
+use crate::kernel::walk::walk_ant;
+use crate::kernel::{Backend, WalkOutput, WalkTiming};
 use crate::math::Iso;
 use crate::problem::norm1;
 use crate::robot::FreeChain;
+use crate::robot::MAX_VARS;
 use rayon::prelude::*;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -207,7 +209,9 @@ impl Colony {
             ants: params.ants,
             seed: seed32(seed),
             targets: targets.iter().map(Iso::to_f32).collect(),
-            keys: (0..targets.len() as u64).map(super::rng::row_key).collect(),
+            keys: (0..targets.len() as u64)
+                .map(crate::kernel::rng::row_key)
+                .collect(),
             local_steps: params.local_steps as u32,
             lambda: params.lambda as f32,
             ls_done: params.ls_done as f32,
@@ -282,7 +286,10 @@ impl Colony {
                 format!("need one row index per target ({})", self.targets.len()),
             ));
         }
-        Arc::make_mut(&mut self.spec).keys = rows.iter().map(|&r| super::rng::row_key(r)).collect();
+        Arc::make_mut(&mut self.spec).keys = rows
+            .iter()
+            .map(|&r| crate::kernel::rng::row_key(r))
+            .collect();
         Ok(self)
     }
 
@@ -294,7 +301,7 @@ impl Colony {
         self
     }
 
-    /// Ranks the ants of a step whose local search converged ([`super::walk::hit`])
+    /// Ranks the ants of a step whose local search converged ([`crate::kernel::spec::hit`])
     /// by `cost` (smaller first) instead of by their error, ahead of the ants that
     /// did not converge with as many joints inside the limits: the best-ranked ants,
     /// which deposit pheromone, are then the converged ones the cost prefers, and the
@@ -440,7 +447,7 @@ impl Colony {
     /// The best-so-far solution of problem `p`, decoded and evaluated in f64.
     pub fn best(&self, p: usize) -> Best {
         let s = &self.states[p];
-        let digits = super::walk::unpack_path(&s.best_path, self.spec.columns());
+        let digits = crate::kernel::spec::unpack_path(&s.best_path, self.spec.columns());
         let x = if self.params.local_steps > 0 {
             s.best_x.iter().map(|&v| v as f64).collect()
         } else {
@@ -556,7 +563,7 @@ impl Colony {
                 for (a, r) in ranked.iter_mut().enumerate() {
                     let k = in_limits(sc[a].f, sc[a].err).clamp(0, MAX_VARS as i32);
                     let (late, v) = match secondary {
-                        Some(cost) if super::walk::hit(&sc[a], spec.ls_done) => {
+                        Some(cost) if crate::kernel::spec::hit(&sc[a], spec.ls_done) => {
                             (0u64, cost(p, &xs[a * n..(a + 1) * n]))
                         }
                         Some(_) => (1u64, sc[a].err),

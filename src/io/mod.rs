@@ -25,16 +25,6 @@ pub fn extension(path: &Path) -> String {
 /// Largest robot file read (TOML or URDF), bytes.
 pub const MAX_ROBOT_FILE: u64 = 16 << 20;
 
-/// Shortens a user-supplied text for an error message: at most `max` characters.
-pub fn clip(s: &str, max: usize) -> String {
-    if s.chars().count() <= max {
-        s.to_string()
-    } else {
-        let head: String = s.chars().take(max).collect();
-        format!("{head}… ({} bytes)", s.len())
-    }
-}
-
 /// A robot file's text, refusing one larger than [`MAX_ROBOT_FILE`].
 pub(crate) fn read_robot_text(path: &Path) -> Result<String> {
     let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
@@ -49,17 +39,6 @@ pub(crate) fn read_robot_text(path: &Path) -> Result<String> {
         });
     }
     std::fs::read_to_string(path).map_err(|e| Error::io(path, e))
-}
-
-/// A number for a message, compactly: `0.25`, `1e300`, `1e-9`, `inf`, `NaN` (never
-/// hundreds of digits).
-pub fn num(v: f64) -> String {
-    let a = v.abs();
-    if !v.is_finite() || v == 0.0 || (1e-4..1e7).contains(&a) {
-        format!("{v}")
-    } else {
-        format!("{v:e}")
-    }
 }
 
 /// The built-in closest to `name` (edit distance at most 2), for "did you mean".
@@ -133,6 +112,8 @@ fn unknown_robot(spec: &str) -> Error {
 pub fn builtin_robot(name: &str) -> Result<Chain> {
     find_builtin(name).map_or_else(|| Err(unknown_robot(name)), builtin)
 }
+
+pub use crate::text::{clip, num};
 
 pub mod output;
 pub mod poses;

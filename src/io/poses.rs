@@ -17,8 +17,8 @@
 //! the text of the file (a JSON number id keeps its digits).
 
 use crate::error::{Error, Result};
-use crate::io::clip;
 use crate::math::Iso;
+use crate::text::clip;
 use serde::de::{Deserialize, Deserializer, Error as _, MapAccess, Visitor};
 use serde_json::value::RawValue;
 use std::fs::File;
@@ -34,7 +34,7 @@ pub const MAX_NPY_HEADER: usize = 1 << 16;
 pub const QUAT_NORM_TOL: f64 = 1e-3;
 /// Largest accepted deviation of a rotation matrix from orthonormal (it is then
 /// re-orthonormalised).
-pub const ROT_TOL: f64 = 1e-4;
+pub const ROT_TOL: f64 = crate::math::POSE_RIGID_TOL;
 
 /// One row of a pose file.
 #[derive(Clone, Debug)]
@@ -81,15 +81,10 @@ pub fn pose_from_matrix(v: &[f64; 12]) -> std::result::Result<Iso, String> {
         [v[8], v[9], v[10], v[11]],
     ];
     let t = Iso::from_rows(&rows);
-    let defect = t.rigidity_defect();
-    if defect > ROT_TOL {
-        return Err(if defect.is_finite() {
-            format!("the rotation part is not a rotation (off orthonormal by {defect:.2e})")
-        } else {
-            "the rotation part is not a rotation (determinant ≤ 0)".into()
-        });
+    match t.not_rigid(ROT_TOL) {
+        Some(why) => Err(why),
+        None => Ok(t.orthonormalized()),
     }
-    Ok(t.orthonormalized())
 }
 
 fn pose_err(file: &str, message: impl Into<String>) -> Error {

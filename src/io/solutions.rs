@@ -48,7 +48,7 @@ impl SolutionFormat {
                 path.display(),
                 format!(
                     "unknown solution format `.{}` (expected .csv, .jsonl or .npy)",
-                    crate::io::clip(other, 20)
+                    crate::text::clip(other, 20)
                 ),
             )),
         }
@@ -562,7 +562,7 @@ fn fingerprint_difference(old: &str, new: &str) -> String {
         return "its fingerprint is unreadable".into();
     };
     let show = |v: Option<&serde_json::Value>| {
-        crate::io::clip(&v.map_or("none".into(), |v| v.to_string()), 60)
+        crate::text::clip(&v.map_or("none".into(), |v| v.to_string()), 60)
     };
     let mut diffs = Vec::new();
     for key in ["antik", "robot", "joints", "chain", "layout", "options"] {
@@ -724,7 +724,7 @@ fn scan_partial(
                     if text != header.join(",") {
                         return Err(ScanError::Bad(format!(
                             "its CSV header is not this run's (`{}`)",
-                            crate::io::clip(text, 80)
+                            crate::text::clip(text, 80)
                         )));
                     }
                     pos += got;
@@ -770,7 +770,10 @@ const STATUSES: [&str; 3] = ["ok", "branch-change", "no-solution"];
 fn check_status(status: &str, converged: bool, has_q: bool) -> std::result::Result<(), String> {
     let invalid = status.starts_with("invalid: ");
     if !(invalid || STATUSES.contains(&status)) {
-        return Err(format!("unknown status `{}`", crate::io::clip(status, 40)));
+        return Err(format!(
+            "unknown status `{}`",
+            crate::text::clip(status, 40)
+        ));
     }
     let should = status == "ok" || status == "branch-change";
     if converged != should {
@@ -835,7 +838,7 @@ fn csv_row(
     let solution = if layout.multi {
         let s = next();
         s.parse::<usize>()
-            .map_err(|_| format!("solution `{}` is not an index", crate::io::clip(s, 20)))?
+            .map_err(|_| format!("solution `{}` is not an index", crate::text::clip(s, 20)))?
     } else {
         0
     };
@@ -845,7 +848,7 @@ fn csv_row(
         s => {
             return Err(format!(
                 "converged `{}` is not true or false",
-                crate::io::clip(s, 20)
+                crate::text::clip(s, 20)
             ));
         }
     };
@@ -855,7 +858,7 @@ fn csv_row(
         } else {
             Err(format!(
                 "{what} `{}` is not a number",
-                crate::io::clip(s, 20)
+                crate::text::clip(s, 20)
             ))
         }
     };
@@ -863,7 +866,7 @@ fn csv_row(
     err(next(), "rot_err")?;
     let it = next();
     it.parse::<usize>()
-        .map_err(|_| format!("iterations `{}` is not a count", crate::io::clip(it, 20)))?;
+        .map_err(|_| format!("iterations `{}` is not a count", crate::text::clip(it, 20)))?;
     let status = next().to_string();
     if layout.steps {
         err(next(), "max_step")?;
@@ -911,7 +914,7 @@ fn jsonl_row(
         have.sort_unstable();
         return Err(format!(
             "keys {} are not this run's ({})",
-            crate::io::clip(&have.join(", "), 80),
+            crate::text::clip(&have.join(", "), 80),
             keys.join(", ")
         ));
     }

@@ -174,7 +174,7 @@ pub fn builtin(name: &str) -> Result<Chain> {
     match builtin_dh(name) {
         Some(dh) => dh.to_chain(&format!("built-in {name}")),
         None => Err(Error::UnknownRobot {
-            name: crate::io::clip(name, 80),
+            name: crate::text::clip(name, 80),
             builtins: builtin_names().join(", "),
             suggestion: String::new(),
         }),

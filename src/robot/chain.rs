@@ -5,6 +5,9 @@
 use crate::error::{Error, Result};
 use crate::math::{Iso, Iso32};
 
+/// Most free joints a chain may have (the kernels' fixed-size joint vectors).
+pub const MAX_VARS: usize = 16;
+
 /// Largest accepted |length| in a robot description (DH `d`, `a`, prismatic offsets
 /// and limits, base, tool and URDF origin translations), in robot units. Larger values
 /// are refused as absurd: in f32 they leave no digits for the pose.
@@ -143,14 +146,11 @@ impl Chain {
                 "every joint is fixed (by `fix` or by equal limits): nothing to solve",
             ));
         }
-        if free.len() > crate::colony::walk::MAX_VARS {
+        if free.len() > MAX_VARS {
             return Err(Error::param(
                 "free joints",
                 free.len(),
-                format!(
-                    "at most {} free joints are supported",
-                    crate::colony::walk::MAX_VARS
-                ),
+                format!("at most {} free joints are supported", MAX_VARS),
             ));
         }
         let fixed32 = out_fixed.iter().map(Iso::to_f32).collect();

@@ -105,7 +105,6 @@ impl DhRobot {
             });
         }
         for (name, m) in [("base", &self.base), ("tool", &self.tool)] {
-            let defect = m.rigidity_defect();
             if let Some(v) = m.t.iter().find(|v| v.abs() > MAX_LENGTH) {
                 return Err(field_err(
                     None,
@@ -113,13 +112,11 @@ impl DhRobot {
                     format!("translation {v} is beyond the bound of ±{MAX_LENGTH:e} robot units"),
                 ));
             }
-            if defect > RIGID_TOL {
+            if let Some(why) = m.not_rigid(RIGID_TOL) {
                 return Err(field_err(
                     None,
                     name,
-                    format!(
-                        "not a rigid transform (rotation part off orthonormal by {defect:.3e}, or det ≤ 0, or not finite)"
-                    ),
+                    format!("not a rigid transform: {why}"),
                 ));
             }
         }

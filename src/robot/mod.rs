@@ -7,6 +7,6 @@ mod dh;
 mod urdf;
 
 pub use builtin::{BUILTINS, builtin, builtin_names};
-pub use chain::{Chain, FreeChain, Joint, JointKind};
+pub use chain::{Chain, FreeChain, Joint, JointKind, MAX_VARS};
 pub use dh::{Convention, DhJoint, DhRobot};
 pub use urdf::{chain_from_urdf, parse_urdf};

@@ -264,7 +264,10 @@ pub fn parse_urdf(
     let robot = urdf_rs::read_from_string(text).map_err(|e| {
         robot_err(
             source,
-            format!("not a valid URDF: {}", crate::io::clip(&e.to_string(), 300)),
+            format!(
+                "not a valid URDF: {}",
+                crate::text::clip(&e.to_string(), 300)
+            ),
         )
     })?;
     chain_from_urdf(&robot, base, tip, source)

@@ -6,13 +6,13 @@
 //! active set), keeps the converged and distinct ones, and stops a pose as soon as it
 //! has its solutions.
 
-use crate::backend::Backend;
-use crate::colony::walk::MAX_VARS;
 use crate::colony::{Colony, ColonyParams, StopRule, Termination};
 use crate::error::{Error, Result};
+use crate::kernel::Backend;
 use crate::math::Iso;
 use crate::problem::Tolerance;
 use crate::refine::{LmOptions, LmStat, euclidean, lm_in_place, toward_in_place};
+use crate::robot::MAX_VARS;
 use crate::robot::{FreeChain, JointKind};
 use rayon::prelude::*;
 
@@ -591,7 +591,7 @@ pub fn estimate_batch_bytes(chain: &FreeChain, opts: &SolveOptions, batch: usize
     let p = &opts.colony;
     let columns = p.d as u64 * n;
     let words = columns.div_ceil(8);
-    let table = columns * crate::colony::walk::block(p.pheromone) as u64 * 4;
+    let table = columns * crate::kernel::spec::block(p.pheromone) as u64 * 4;
     let ants = p.ants as u64;
     let per_pose = 2 * (table + ants * (words * 4 + 8)) + 512 + opts.solutions as u64 * n * 16;
     per_pose.saturating_mul(batch as u64)

@@ -35,7 +35,7 @@ pub struct Args {
 fn each<R>(
     a: &Args,
     robots: &[String],
-    mut f: impl FnMut(&antik::Chain, &mut dyn antik::backend::Backend) -> antik::Result<R>,
+    mut f: impl FnMut(&antik::Chain, &mut dyn antik::kernel::Backend) -> antik::Result<R>,
 ) -> anyhow::Result<Vec<R>> {
     let mut reports = Vec::new();
     for choice in &a.backends {

@@ -343,7 +343,7 @@ fn solve_paths(
     own_seeds: &[f64],
     opts: &SolveOptions,
     state: &mut Paths,
-    backend: &mut dyn antik::backend::Backend,
+    backend: &mut dyn antik::kernel::Backend,
 ) -> anyhow::Result<(Vec<PoseOutcome>, Vec<Option<f64>>)> {
     let n = free.n();
     // Paths in order of appearance, each a list of target indices.

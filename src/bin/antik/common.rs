@@ -1,7 +1,7 @@
 //! Options shared by the subcommands.
 
-use antik::backend::{self, Backend, BackendChoice};
 use antik::colony::{ColonyParams, EncodingKind, PheromoneModel, Reinforce, Walk};
+use antik::kernel::{self, Backend, BackendChoice};
 use clap::{Args, ValueEnum};
 
 /// Backend on the command line.
@@ -232,7 +232,7 @@ impl ColonyArgs {
 
 /// Creates the backend and says on stderr which one it is.
 pub fn make_backend(choice: BackendArg, quiet: bool) -> anyhow::Result<Box<dyn Backend>> {
-    let b = backend::create(choice.into())?;
+    let b = kernel::create(choice.into())?;
     if !quiet {
         eprintln!("antik: using {}", b.info());
     }

@@ -1,15 +1,15 @@
 //! The rayon CPU backend: synchronous walks in f32, the reference for the GPU one.
-//! Its twin kernel is `shaders/walk.wgsl` (`walk` ↔ [`crate::colony::walk::walk_ants`]).
+//! Its twin kernel is `shaders/walk.wgsl` (`walk` ↔ [`crate::kernel::walk::walk_ants`]).
 
 use super::{Backend, BackendInfo, WalkOutput, WalkTiming};
-use crate::colony::WalkSpec;
-use crate::colony::local::{Ants, search_pool_wide};
-use crate::colony::rng::ant_key;
-use crate::colony::walk::{
-    AntScore, MAX_VARS, SKIPPED, WalkSpec as Spec, hit, walk_ants, walk_point,
-};
 use crate::error::{Error, Result};
+use crate::kernel::local::{Ants, search_pool_wide};
+use crate::kernel::rng::ant_key;
+use crate::kernel::spec::WalkSpec;
+use crate::kernel::spec::{AntScore, SKIPPED, WalkSpec as Spec, hit};
+use crate::kernel::walk::{walk_ants, walk_point};
 use crate::math::Iso32;
+use crate::robot::MAX_VARS;
 use rayon::prelude::*;
 use std::sync::Arc;
 use std::time::Instant;
@@ -28,7 +28,7 @@ impl Default for CpuBackend {
 
 impl CpuBackend {
     /// A CPU backend on rayon's global pool; its local search runs on 8 AVX2 lanes
-    /// where the processor has them (see [`crate::colony::local::search_pool_wide`]).
+    /// where the processor has them (see [`crate::kernel::local::search_pool_wide`]).
     pub fn new() -> Self {
         CpuBackend {
             spec: None,
@@ -47,7 +47,7 @@ impl CpuBackend {
 
     /// The lanes of its local search: "8×f32 AVX2" or "4×f32".
     pub fn lanes(&self) -> &'static str {
-        if self.wide && crate::colony::local::wide_lanes() {
+        if self.wide && crate::kernel::local::wide_lanes() {
             "8×f32 AVX2"
         } else {
             "4×f32"

@@ -8,8 +8,8 @@
 pub mod layout;
 
 use super::{Backend, BackendInfo, WalkOutput, WalkTiming};
-use crate::colony::WalkSpec;
 use crate::error::{Error, Result};
+use crate::kernel::spec::WalkSpec;
 use layout::Params;
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
@@ -316,7 +316,7 @@ impl Backend for GpuBackend {
                 mask_p: spec.mask.map_or([0.0; 4], |m| [m[0], m[1], m[2], 1.0]),
                 mask_r: spec.mask.map_or([0.0; 4], |m| {
                     let swing =
-                        crate::colony::walk::swing_axis32(&m).map_or(0.0, |k| k as f32 + 1.0);
+                        crate::kernel::objective::swing_axis32(&m).map_or(0.0, |k| k as f32 + 1.0);
                     [m[3], m[4], m[5], swing]
                 }),
             };
@@ -385,7 +385,7 @@ impl Backend for GpuBackend {
                 .copy_from_slice(bytemuck::cast_slice(&xs));
             let sc: &[[f32; 4]] = bytemuck::cast_slice(&scores);
             for (k, s) in sc.iter().enumerate() {
-                out.score[base * m + k] = crate::colony::walk::AntScore {
+                out.score[base * m + k] = crate::kernel::spec::AntScore {
                     f: s[0],
                     err: s[1],
                     pos: s[2],

@@ -11,9 +11,10 @@
 //! reject a step, stop once converged) is a per-lane select. The one-lane case is
 //! the scalar search, and every lane is bit-identical to it.
 
-use super::walk::{AntScore, MAX_VARS, WalkSpec};
+use super::spec::{AntScore, WalkSpec};
 use crate::math::Iso32;
 use crate::robot::JointKind;
+use crate::robot::MAX_VARS;
 
 #[inline(always)]
 fn tri(i: usize, j: usize) -> usize {
@@ -107,7 +108,7 @@ fn sincos_l<const L: usize>(x: &[f32; L]) -> ([f32; L], [f32; L]) {
     (so, co)
 }
 
-/// [`super::walk::residual32`] per lane, each lane against its own target.
+/// [`super::objective::residual32`] per lane, each lane against its own target.
 #[inline(always)]
 fn residual_l<const L: usize>(t: &IsoL<L>, target: &IsoL<L>) -> [[f32; L]; 6] {
     let (a, b) = (&t.m, &target.m);
@@ -122,7 +123,7 @@ fn residual_l<const L: usize>(t: &IsoL<L>, target: &IsoL<L>) -> [[f32; L]; 6] {
             tr += a[0][c][l] * b[0][c][l] + a[1][c][l] * b[1][c][l] + a[2][c][l] * b[2][c][l];
         }
         let sin = 0.5 * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
-        let angle = super::walk::atan2_pos32(sin, 0.5 * (tr - 1.0));
+        let angle = super::objective::atan2_pos32(sin, 0.5 * (tr - 1.0));
         let k = if sin > 1e-7 { 0.5 * angle / sin } else { 0.5 };
         e[0][l] = b[0][3][l] - a[0][3][l];
         e[1][l] = b[1][3][l] - a[1][3][l];
@@ -134,7 +135,7 @@ fn residual_l<const L: usize>(t: &IsoL<L>, target: &IsoL<L>) -> [[f32; L]; 6] {
     e
 }
 
-/// [`super::walk::masked32`] per lane, in place.
+/// [`super::objective::masked32`] per lane, in place.
 #[inline(always)]
 fn masked_l<const L: usize>(target: &IsoL<L>, v: &mut [[f32; L]; 6], mask: &[f32; 6]) {
     let r = &target.m;
@@ -229,9 +230,9 @@ fn lm_system<const N: usize, const T: usize, const L: usize>(
         for c in jac.iter_mut() {
             masked_l(target, c, m);
         }
-        if let Some(k) = super::walk::swing_axis32(m) {
+        if let Some(k) = super::objective::swing_axis32(m) {
             for l in 0..L {
-                let w = super::walk::swing32(&t.lane(l), &target.lane(l), k);
+                let w = super::objective::swing32(&t.lane(l), &target.lane(l), k);
                 for j in 0..3 {
                     e[3 + j][l] = w[j] * m[3 + j];
                 }
@@ -614,7 +615,7 @@ fn pool_body<const N: usize, const T: usize, const L: usize, A: Ants>(
                     out[k] = x[k][l];
                 }
                 let score =
-                    super::walk::score(&tool.lane(l), &target.lane(l), n, spec.mask.as_ref());
+                    super::objective::score(&tool.lane(l), &target.lane(l), n, spec.mask.as_ref());
                 ants.done(id[l], &out[..N], score);
                 load(
                     ants,

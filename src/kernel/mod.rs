@@ -1,15 +1,26 @@
+//! What runs per ant, beside `shaders/`: the walk spec ([`spec`]), the backends'
+//! trait, and the CPU twins of `shaders/walk.wgsl`: the walk ([`walk`]), the
+//! objective ([`objective`]) and the local search ([`local`]), with the encoding and
+//! the counter-based random numbers they share with the shader.
+//!
 //! Backends run the data-parallel step only: for each active problem of a batch and
 //! each of its m ants, walk the d·n columns, decode, evaluate FK and F. They write
 //! no pheromone and know nothing of the fuzzy controller.
 
 pub mod cpu;
+pub mod encoding;
 #[cfg(feature = "gpu")]
 pub mod gpu;
+pub mod local;
+pub mod objective;
+pub mod rng;
+pub mod spec;
+pub mod walk;
 
 pub use cpu::CpuBackend;
 
-use crate::colony::WalkSpec;
 use crate::error::Result;
+use spec::WalkSpec;
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -23,7 +34,7 @@ pub struct WalkOutput {
     /// Final joint values of every ant (f32).
     pub x: Vec<f32>,
     /// F, ‖A − T‖₁, position and rotation error of every ant.
-    pub score: Vec<crate::colony::walk::AntScore>,
+    pub score: Vec<spec::AntScore>,
 }
 
 impl WalkOutput {

@@ -47,7 +47,7 @@ pub struct Params {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::colony::encoding::VarCodec32;
+    use crate::kernel::encoding::VarCodec32;
     use crate::math::Iso32;
 
     #[test]
