@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# Byte-for-byte comparison of `antik solve` between this build and another (BASE: a
+# binary, or REF: a commit to build in a worktree) on every option set the README
+# documents, on several arms. Prints one line per case and a summary; exits 1 if
+# any output differs.
+# Usage: BASE=path/to/antik scripts/compare.sh   or   REF=78476f7 scripts/compare.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+A=${ANTIK:-target/release/antik}
+if [ -z "${BASE:-}" ]; then
+    REF=${REF:?set BASE=path/to/antik or REF=commit}
+    wt=$(mktemp -d)
+    git worktree add -q --detach "$wt" "$REF"
+    (cd "$wt" && cargo build --release -q)
+    BASE="$wt/target/release/antik"
+fi
+N=${N:-300}
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+same=0; diff=0
+case_() { # name robot poses extra...
+    local name=$1 robot=$2 poses=$3; shift 3
+    local ext=${EXT:-csv}
+    "$A" solve --robot "$robot" --poses "$poses" --out "$dir/a.$ext" --backend cpu --quiet "$@" 2> "$dir/a.err" || echo "exit $?" >> "$dir/a.err"
+    "$BASE" solve --robot "$robot" --poses "$poses" --out "$dir/b.$ext" --backend cpu --quiet "$@" 2> "$dir/b.err" || echo "exit $?" >> "$dir/b.err"
+    if cmp -s "$dir/a.$ext" "$dir/b.$ext"; then
+        same=$((same + 1)); printf 'same    %-12s %s %s\n' "$robot" "$name" "$*"
+    else
+        diff=$((diff + 1)); printf 'DIFFERS %-12s %s %s\n' "$robot" "$name" "$*"
+    fi
+}
+for r in puma560 kr5 ur5 panda lwr4 data/robots/puma560.urdf; do
+    tag=$(basename "$r" | tr . _)
+    "$A" sample --robot "$r" --poses "$N" --seed 5 --joints --out "$dir/p_$tag.csv"
+    # Seeds 0.1-0.3 rad from the sampled joints, inside the limits: the seed columns.
+    python3 - "$dir/p_$tag.csv" "$dir/s_$tag.csv" "$r" "$A" <<'PY'
+import csv, random, subprocess, sys, json
+src, dst, robot, antik = sys.argv[1:5]
+rows = list(csv.DictReader(open(src)))
+n = sum(1 for k in rows[0] if k[0] == 'q' and k[1:].isdigit())
+random.seed(3)
+out = open(dst, 'w', newline='')
+w = csv.writer(out)
+w.writerow(['id', 'x', 'y', 'z', 'qw', 'qx', 'qy', 'qz'] + [f'seed{k}' for k in range(1, n + 1)])
+for r in rows:
+    q = [float(r[f'q{k}']) for k in range(1, n + 1)]
+    s = [v + random.choice([-1, 1]) * random.uniform(0.1, 0.3) for v in q]
+    w.writerow([r['id'], r['x'], r['y'], r['z'], r['qw'], r['qx'], r['qy'], r['qz']] + s)
+PY
+    p="$dir/p_$tag.csv"; s="$dir/s_$tag.csv"
+    case_ whole "$r" "$p"
+    case_ solutions8 "$r" "$p" --solutions 8
+    case_ all "$r" "$p" --solutions all
+    case_ margin "$r" "$p" --prefer margin
+    case_ manipulability "$r" "$p" --prefer manipulability
+    case_ tol "$r" "$p" --tol 1e-4,1e-4,1e-4,1e-3,1e-3,inf
+    case_ position-only "$r" "$p" --position-only
+    case_ refine-none "$r" "$p" --refine none --max-iter 8
+    case_ random "$r" "$p" --starts random
+    case_ seeds "$r" "$s"
+    case_ closest "$r" "$s" --prefer closest
+    case_ closest-toward0 "$r" "$s" --prefer closest --toward 0
+    case_ closest-position-only "$r" "$s" --prefer closest --position-only
+    EXT=jsonl case_ jsonl-solutions4 "$r" "$p" --solutions 4
+    EXT=npy case_ npy "$r" "$p"
+    case_ trajectory "$r" "$s" --trajectory
+done
+echo "$same same, $diff differ"
+[ "$diff" -eq 0 ]

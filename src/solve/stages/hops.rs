@@ -1,0 +1,76 @@
+//! Branch hops (see [`SolveOptions::hops`]): from each new solution of a pose, f64
+//! LM runs from the solution with one revolute joint turned by π, and with three
+//! consecutive revolute joints flipped as a spherical wrist flips; every run that
+//! converges to a new solution hops again.
+
+use crate::math::Iso;
+use crate::refine::{LmOptions, lm_in_place};
+use crate::robot::{FreeChain, JointKind, MAX_VARS};
+use crate::solve::options::SolveOptions;
+use crate::solve::work::Work;
+
+/// `v` turned by π into `[lo, hi]` (+π, else −π); `None` where neither fits.
+fn turned(v: f64, [lo, hi]: [f64; 2]) -> Option<f64> {
+    let pi = std::f64::consts::PI;
+    [v + pi, v - pi].into_iter().find(|u| *u >= lo && *u <= hi)
+}
+
+/// Branch hops from the solutions `w.sols[from..]` (see [`SolveOptions::hops`]): from
+/// each, one start per revolute joint turned by π, and one per three consecutive
+/// revolute joints flipped as a spherical wrist flips (`q_k ± π, −q_{k+1}, q_{k+2} ±
+/// π`, exact where the three axes meet at right angles), each polished by f64 LM.
+pub(crate) fn hop(
+    chain: &FreeChain,
+    target: &Iso,
+    w: &mut Work,
+    from: usize,
+    want: usize,
+    lm: &LmOptions,
+    opts: &SolveOptions,
+) {
+    let n = chain.n();
+    let mut i = from;
+    while i < w.sols.len() && w.sols.len() < want {
+        let base = w.sols[i].0;
+        for k in 0..2 * n {
+            if w.sols.len() >= want {
+                break;
+            }
+            let Some(mut x) = hop_start(chain, &base, k) else {
+                continue;
+            };
+            let st = lm_in_place(chain, target, &mut x[..n], lm);
+            w.consider(chain, &x, st, opts);
+        }
+        i += 1;
+    }
+}
+
+/// Hop `k` from `base`: for k < n joint k turned by π, else the wrist flip of joints
+/// j = k − n, j + 1, j + 2; `None` where the joints are not revolute or a turn does
+/// not fit the limits.
+pub(crate) fn hop_start(
+    chain: &FreeChain,
+    base: &[f64; MAX_VARS],
+    k: usize,
+) -> Option<[f64; MAX_VARS]> {
+    let n = chain.n();
+    let revolute = |k: usize| chain.joint(k).kind == JointKind::Revolute;
+    let mut x = *base;
+    if k < n {
+        if !revolute(k) {
+            return None;
+        }
+        x[k] = turned(base[k], chain.joint(k).limits)?;
+    } else {
+        let j = k - n;
+        if j + 2 >= n || !(j..j + 3).all(revolute) {
+            return None;
+        }
+        x[j] = turned(base[j], chain.joint(j).limits)?;
+        x[j + 2] = turned(base[j + 2], chain.joint(j + 2).limits)?;
+        let [lo, hi] = chain.joint(j + 1).limits;
+        x[j + 1] = (-base[j + 1]).clamp(lo, hi);
+    }
+    Some(x)
+}
