@@ -97,14 +97,15 @@ impl<'a> Ctx<'a> {
                 format!("need one value for each of the {n} free joints"),
             ));
         }
-        if opts.prefer == Prefer::Closest && opts.reference.is_none() {
-            if let Some(p) = problems.iter().find(|p| p.seed.is_none()) {
-                return Err(Error::param(
-                    "prefer",
-                    "closest",
-                    format!("row {}: needs a seed for every pose, or a reference", p.row),
-                ));
-            }
+        if opts.prefer == Prefer::Closest
+            && opts.reference.is_none()
+            && let Some(p) = problems.iter().find(|p| p.seed.is_none())
+        {
+            return Err(Error::param(
+                "prefer",
+                "closest",
+                format!("row {}: needs a seed for every pose, or a reference", p.row),
+            ));
         }
         let lm = LmOptions {
             max_iter: opts.lm_iter,

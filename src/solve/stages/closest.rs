@@ -65,7 +65,11 @@ mod tests {
             .enumerate()
             .map(|(k, v)| v + 0.15 * (k as f64 - 3.0) / 3.0)
             .collect();
-        let ps = vec![problems(&chain, &[q.clone()])[0].clone().seeded(&seed)];
+        let ps = vec![
+            problems(&chain, std::slice::from_ref(&q))[0]
+                .clone()
+                .seeded(&seed),
+        ];
         let mut o = opts();
         o.prefer = Prefer::Closest;
         let ctx = Ctx::new(&chain, &ps, &o).unwrap();

@@ -42,7 +42,7 @@ mod tests {
     fn a_best_attempt_is_polished_to_a_solution_where_one_is_near() {
         let chain = puma();
         let q = vec![0.3, -0.5, 0.2, 0.1, 0.4, -0.2];
-        let ps = problems(&chain, &[q.clone()]);
+        let ps = problems(&chain, std::slice::from_ref(&q));
         let o = opts();
         let ctx = Ctx::new(&chain, &ps, &o).unwrap();
         let mut w = Work::new();

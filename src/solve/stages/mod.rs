@@ -32,7 +32,6 @@ pub(crate) mod seeded;
 pub(crate) mod testing {
     //! A small context for the stages' unit tests.
 
-    use crate::math::Iso;
     use crate::robot::{FreeChain, builtin};
     use crate::solve::options::SolveOptions;
     use crate::solve::problem::Problem;
@@ -58,10 +57,5 @@ pub(crate) mod testing {
     /// The default options.
     pub fn opts() -> SolveOptions {
         SolveOptions::new()
-    }
-
-    /// The target of `q`.
-    pub fn target(chain: &FreeChain, q: &[f64]) -> Iso {
-        chain.fk(q)
     }
 }

@@ -79,7 +79,11 @@ mod tests {
     fn closest_mirrors_a_converged_seed() {
         let chain = puma();
         let q = vec![0.3, -0.5, 0.2, 0.1, 0.4, -0.2];
-        let ps = vec![problems(&chain, &[q.clone()])[0].clone().seeded(&q)];
+        let ps = vec![
+            problems(&chain, std::slice::from_ref(&q))[0]
+                .clone()
+                .seeded(&q),
+        ];
         let mut o = opts();
         o.prefer = Prefer::Closest;
         let ctx = Ctx::new(&chain, &ps, &o).unwrap();
