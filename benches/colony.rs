@@ -20,8 +20,9 @@ fn paper_run(c: &mut Criterion) {
     g.sample_size(20);
     for preset in ["paper", "tuned"] {
         let p = ColonyParams::preset(preset).unwrap();
+        let mut device = antik::bench::Device::new(antik::Backend::Cpu).unwrap();
         g.bench_function(preset, |b| {
-            b.iter(|| pool.install(|| run_paper(&p, 1, 1, &mut CpuBackend::new()).unwrap()))
+            b.iter(|| pool.install(|| run_paper(&p, 1, 1, &mut device).unwrap()))
         });
     }
     g.finish();

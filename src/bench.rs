@@ -1,12 +1,43 @@
-//! `antik bench`: the backend comparison on a synthetic batch.
+//! Reporting for the command line (the `cli` feature): `antik bench` (the backend
+//! comparison on a synthetic batch), the synthetic poses of `bench`, `eval` and
+//! `sample`, and the [`Device`] the colony runs on directly.
 
-use crate::colony::{Colony, ColonyParams, StopRule, TimeSplit};
+pub use crate::colony::{ColonyParams, TimeSplit};
+pub use crate::solve::SolveTime;
+
+use crate::api::{Backend as Choice, Pose, Robot};
+use crate::colony::{Colony, StopRule};
 use crate::error::Result;
-use crate::kernel::Backend;
+use crate::kernel::{Backend, BackendInfo};
 use crate::math::Iso;
 use crate::robot::Chain;
 use serde::Serialize;
 use std::time::Instant;
+
+/// A backend created once, for the commands that run the colony directly (`bench`,
+/// `paper`): its device, queue and pipelines are built when it is made.
+pub struct Device {
+    backend: Box<dyn Backend + Send>,
+    info: BackendInfo,
+}
+
+impl Device {
+    /// The backend asked for (see [`crate::Backend`]).
+    pub fn new(choice: Choice) -> Result<Device> {
+        let backend = crate::kernel::create(choice.into())?;
+        let info = backend.info();
+        Ok(Device { backend, info })
+    }
+
+    /// Which backend and device it is.
+    pub fn info(&self) -> &BackendInfo {
+        &self.info
+    }
+
+    pub(crate) fn backend(&mut self) -> &mut dyn Backend {
+        self.backend.as_mut()
+    }
+}
 
 /// SplitMix64: a small deterministic generator for synthetic inputs (poses of
 /// `bench` and `eval`, test data). Not the colony's generator (that is `colony::rng`).
@@ -43,7 +74,18 @@ pub fn random_q(chain: &Chain, rng: &mut SplitMix64) -> Vec<f64> {
         .collect()
 }
 
+/// Random reachable poses of `robot`, rows 0, 1, …: FK of uniformly random in-limit
+/// joint vectors.
+pub fn random_poses(robot: &Robot, n: usize, seed: u64) -> Vec<Pose> {
+    random_targets(robot.chain(), n, seed)
+        .into_iter()
+        .enumerate()
+        .map(|(k, t)| Pose::new(t.into(), k as u64))
+        .collect()
+}
+
 /// Random reachable targets: FK of uniformly random in-limit joint vectors.
+#[doc(hidden)]
 pub fn random_targets(chain: &Chain, n: usize, seed: u64) -> Vec<Iso> {
     let mut rng = SplitMix64(seed);
     (0..n)
@@ -76,15 +118,20 @@ pub struct BenchRow {
     pub split: TimeSplit,
 }
 
-/// Runs `iterations` iterations of a batch on `backend` (no early stopping).
+/// Runs `iterations` iterations of a batch of `problems` random reachable poses of
+/// `robot` (seeded by `seed`, as the colony) on `device` (no early stopping).
 pub fn bench_backend(
-    backend: &mut dyn Backend,
-    chain: &Chain,
-    targets: &[Iso],
+    device: &mut Device,
+    robot: &Robot,
+    problems: usize,
     params: &ColonyParams,
     iterations: usize,
     seed: u64,
 ) -> Result<BenchRow> {
+    let chain = robot.chain();
+    let targets = &random_targets(chain, problems, seed);
+    let info = device.info.clone();
+    let backend = device.backend();
     let params = ColonyParams {
         max_iter: iterations,
         ..params.clone()
@@ -106,7 +153,7 @@ pub fn bench_backend(
     let split = colony.time();
     let walks = (targets.len() * params.ants * iterations) as f64;
     Ok(BenchRow {
-        backend: backend.info().to_string(),
+        backend: info.to_string(),
         problems: targets.len(),
         ants: params.ants,
         iterations,
@@ -117,4 +164,103 @@ pub fn bench_backend(
         walks_per_walk_s: walks / split.walk.as_secs_f64().max(1e-12),
         split,
     })
+}
+
+/// Pose files for tests, benchmarks and the ablation (`antik sample`): FK of random
+/// in-limit joint vectors (reachable by construction), optionally with joints near
+/// their limits or held at fixed values, or pushed out of reach.
+pub struct Sampler {
+    chain: Chain,
+    rng: SplitMix64,
+    near_limit: usize,
+    fixed: Vec<(usize, f64)>,
+    /// With unreachable targets: the arm's reach (the largest |p| over 10 000 samples).
+    reach: Option<f64>,
+}
+
+/// One sampled pose.
+#[derive(Clone, Debug)]
+pub struct Sample {
+    /// The joints it was made from.
+    pub q: Vec<f64>,
+    /// `x, y, z, qw, qx, qy, qz`.
+    pub pose: [f64; 7],
+}
+
+impl Sampler {
+    /// A sampler over `robot` seeded by `seed`: `near_limit` randomly chosen joints
+    /// within 0.5 % of their range from a limit, the joints `fixed` (1-based, inside
+    /// their limits, each once) held, and with `unreachable` the position pushed out
+    /// along its ray to 1.2–2 times the arm's reach.
+    pub fn new(
+        robot: &Robot,
+        seed: u64,
+        near_limit: usize,
+        fixed: &[(usize, f64)],
+        unreachable: bool,
+    ) -> Result<Sampler> {
+        let chain = robot.chain().clone();
+        let n = chain.dof();
+        if near_limit > n {
+            return Err(crate::Error::param(
+                "near-limit",
+                near_limit,
+                format!("the robot has {n} joints"),
+            ));
+        }
+        // The same rules for held joints as a solve's.
+        chain.reduce(fixed)?;
+        let reach = unreachable.then(|| {
+            let mut r = SplitMix64(seed ^ 0x5eed);
+            (0..10_000)
+                .map(|_| {
+                    let t = chain.fk(&random_q(&chain, &mut r));
+                    (t.t[0] * t.t[0] + t.t[1] * t.t[1] + t.t[2] * t.t[2]).sqrt()
+                })
+                .fold(0.0, f64::max)
+        });
+        Ok(Sampler {
+            chain,
+            rng: SplitMix64(seed),
+            near_limit,
+            fixed: fixed.to_vec(),
+            reach,
+        })
+    }
+}
+
+impl Iterator for Sampler {
+    type Item = Sample;
+
+    fn next(&mut self) -> Option<Sample> {
+        let (chain, rng) = (&self.chain, &mut self.rng);
+        let n = chain.dof();
+        let mut q = random_q(chain, rng);
+        // `near_limit` distinct joints, chosen at random (a partial shuffle).
+        let mut order: Vec<usize> = (0..n).collect();
+        for i in 0..self.near_limit {
+            let j = i + (rng.next_u64() % (n - i) as u64) as usize;
+            order.swap(i, j);
+            let k = order[i];
+            let [lo, hi] = chain.joints[k].limits;
+            let eps = 0.005 * (hi - lo) * rng.f64();
+            q[k] = if rng.f64() < 0.5 { lo + eps } else { hi - eps };
+        }
+        for &(j, v) in &self.fixed {
+            q[j - 1] = v;
+        }
+        let mut t: Iso = chain.fk(&q);
+        if let Some(reach) = self.reach {
+            let r = (t.t[0] * t.t[0] + t.t[1] * t.t[1] + t.t[2] * t.t[2])
+                .sqrt()
+                .max(1e-9);
+            let s = reach * rng.range(1.2, 2.0) / r;
+            t.t = [t.t[0] * s, t.t[1] * s, t.t[2] * s];
+        }
+        let w = t.to_quat();
+        Some(Sample {
+            q,
+            pose: [t.t[0], t.t[1], t.t[2], w[0], w[1], w[2], w[3]],
+        })
+    }
 }

@@ -84,6 +84,14 @@ pub enum Error {
         /// What is wrong.
         message: String,
     },
+    /// A trajectory's poses are out of order (a path comes back after another).
+    #[error("row {}: {message}", row + 1)]
+    Trajectory {
+        /// The pose's global row (0-based; shown 1-based).
+        row: u64,
+        /// What is wrong.
+        message: String,
+    },
     /// The GPU backend could not be created or failed.
     #[error("GPU backend: {0}")]
     Gpu(String),

@@ -1,13 +1,13 @@
 //! `antik eval`: random reachable poses (FK of uniformly random in-limit joint
 //! vectors), solved, with success rate, error percentiles and throughput.
 
+use crate::api::{Pose, Solver};
 use crate::bench::{SplitMix64, random_targets};
 use crate::error::Result;
-use crate::kernel::Backend;
 use crate::math::Iso;
 use crate::refine::{LmOptions, refine};
-use crate::robot::{Chain, FreeChain};
-use crate::solve::{SolveOptions, joint_distance, solve_batch};
+use crate::robot::FreeChain;
+use crate::solve::{Outcome, SolveOptions, joint_distance};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::time::Instant;
@@ -63,8 +63,6 @@ pub struct EvalReport {
     pub rot_err: Percentiles,
     /// Colony iterations per pose.
     pub iterations: Percentiles,
-    /// Mean LM iterations per pose (all starts).
-    pub lm_iterations_mean: f64,
     /// Wall time, seconds.
     pub seconds: f64,
     /// Poses per second.
@@ -73,31 +71,22 @@ pub struct EvalReport {
     pub solutions_mean: f64,
 }
 
-/// `n` random reachable poses of `chain` (seeded), solved: the targets, the chain
-/// they were solved on, the outcomes and the seconds the solve took.
-fn solve_random(
-    chain: &Chain,
-    n: usize,
-    seed: u64,
-    opts: &SolveOptions,
-    backend: &mut dyn Backend,
-) -> Result<(Vec<Iso>, FreeChain, Vec<crate::solve::PoseOutcome>, f64)> {
-    let targets = random_targets(chain, n, seed);
-    let free = chain.reduce(&[])?;
+/// `n` random reachable poses of the solver's robot (seeded), solved: the targets,
+/// the outcomes and the seconds the solve took.
+fn solve_random(solver: &Solver, n: usize, seed: u64) -> Result<(Vec<Iso>, Vec<Outcome>, f64)> {
+    let targets = random_targets(&solver.free_chain().chain, n, seed);
+    let poses: Vec<Pose> = (0..n)
+        .map(|k| Pose::new(targets[k].into(), k as u64))
+        .collect();
     let t0 = Instant::now();
-    let out = solve_batch(&free, &targets, opts, backend)?;
-    Ok((targets, free, out, t0.elapsed().as_secs_f64()))
+    let out = solver.solve_poses(&poses)?;
+    Ok((targets, out, t0.elapsed().as_secs_f64()))
 }
 
-/// Solves `n` random reachable poses of `chain` (seeded) and reports.
-pub fn eval(
-    chain: &Chain,
-    n: usize,
-    seed: u64,
-    opts: &SolveOptions,
-    backend: &mut dyn Backend,
-) -> Result<EvalReport> {
-    let (_, _, out, secs) = solve_random(chain, n, seed, opts, backend)?;
+/// Solves `n` random reachable poses of the solver's robot (seeded) and reports.
+pub fn eval(solver: &Solver, n: usize, seed: u64) -> Result<EvalReport> {
+    let (chain, opts) = (&solver.free_chain().chain, solver.options());
+    let (_, out, secs) = solve_random(solver, n, seed)?;
     let ok = out
         .iter()
         .filter(|o| o.converged() && o.solutions.iter().all(|s| chain.within_limits(&s.q)))
@@ -107,7 +96,7 @@ pub fn eval(
     let mut it: Vec<f64> = out.iter().map(|o| o.iterations as f64).collect();
     Ok(EvalReport {
         robot: chain.name.clone(),
-        backend: backend.info().to_string(),
+        backend: solver.backend_info().to_string(),
         poses: n,
         success: ok as f64 / n.max(1) as f64,
         pos_tol: opts.pos_tol,
@@ -115,8 +104,6 @@ pub fn eval(
         pos_err: percentiles(&mut pe),
         rot_err: percentiles(&mut re),
         iterations: percentiles(&mut it),
-        lm_iterations_mean: out.iter().map(|o| o.lm_iterations as f64).sum::<f64>()
-            / n.max(1) as f64,
         seconds: secs,
         poses_per_s: n as f64 / secs,
         solutions_mean: out
@@ -208,43 +195,30 @@ fn branch_set<'a>(chain: &FreeChain, sols: impl Iterator<Item = &'a [f64]>) -> V
     set
 }
 
-/// Solves `n` random reachable poses of `chain` for many solutions (with `opts`,
-/// typically `solutions` = [`crate::solve::ALL`]) and measures the recall of the
+/// Solves `n` random reachable poses of the solver's robot for many solutions
+/// (typically every solution, [`crate::SolverBuilder::all_solutions`]) and measures the recall of the
 /// branches against a dense multistart of `starts` f64 LM runs a pose: the
 /// solutions of both are grouped into branches ([`BRANCH`]), and a known branch
 /// counts as returned when a returned solution lies within [`BRANCH`] of it.
-pub fn recall(
-    chain: &Chain,
-    n: usize,
-    seed: u64,
-    starts: usize,
-    opts: &SolveOptions,
-    backend: &mut dyn Backend,
-) -> Result<RecallReport> {
-    let (targets, free, out, secs) = solve_random(chain, n, seed, opts, backend)?;
+pub fn recall(solver: &Solver, n: usize, seed: u64, starts: usize) -> Result<RecallReport> {
+    let (free, opts) = (solver.free_chain(), solver.options());
+    let chain = &free.chain;
+    let (targets, out, secs) = solve_random(solver, n, seed)?;
     let reference: Vec<Vec<Vec<f64>>> = targets
         .par_iter()
         .enumerate()
-        .map(|(p, t)| {
-            branches(
-                &free,
-                t,
-                starts,
-                seed ^ ((p as u64 + 1) * 0x9E37_79B9),
-                opts,
-            )
-        })
+        .map(|(p, t)| branches(free, t, starts, seed ^ ((p as u64 + 1) * 0x9E37_79B9), opts))
         .collect();
     let (mut known, mut hit, mut found, mut beyond, mut most) = (0usize, 0usize, 0usize, 0, 0);
     for (o, refs) in out.iter().zip(&reference) {
         let got = branch_set(
-            &free,
+            free,
             o.solutions.iter().filter(|s| s.converged).map(|s| &s.q[..]),
         );
         found += got.len();
         let matched =
-            |a: &[f64], set: &[&[f64]]| set.iter().any(|b| joint_distance(&free, a, b) <= BRANCH);
-        let refs = branch_set(&free, refs.iter().map(|v| &v[..]));
+            |a: &[f64], set: &[&[f64]]| set.iter().any(|b| joint_distance(free, a, b) <= BRANCH);
+        let refs = branch_set(free, refs.iter().map(|v| &v[..]));
         let extra = got.iter().filter(|g| !matched(g, &refs)).count();
         beyond += extra;
         let k = refs.len() + extra;

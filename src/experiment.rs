@@ -1,9 +1,13 @@
 //! The paper's experiment (§3): the Table 2 arm, θ1 = 0 and θ6 = π/2 fixed, the
 //! target `T = FK(0, 0, −π/2, 0, π/2, π/2)` (SPEC §1), run over several seeds.
 
-use crate::colony::{Colony, ColonyParams, StopRule};
+pub use crate::colony::{
+    ColonyParams, EncodingKind, FuzzyParams, FuzzyQ, PheromoneModel, Reinforce, Walk,
+};
+
+use crate::bench::Device;
+use crate::colony::{Colony, StopRule};
 use crate::error::Result;
-use crate::kernel::Backend;
 use crate::math::Iso;
 use crate::robot::{FreeChain, builtin};
 use serde::Serialize;
@@ -110,8 +114,10 @@ pub fn run_paper(
     params: &ColonyParams,
     seeds: usize,
     first_seed: u64,
-    backend: &mut dyn Backend,
+    device: &mut Device,
 ) -> Result<PaperReport> {
+    let info = device.info().to_string();
+    let backend = device.backend();
     if seeds == 0 {
         return Err(crate::Error::param("seeds", 0, "need at least one seed"));
     }
@@ -174,7 +180,7 @@ pub fn run_paper(
     Ok(PaperReport {
         preset: params.preset.clone(),
         walk: format!("{:?}", params.walk).to_lowercase(),
-        backend: backend.info().to_string(),
+        backend: info,
         seeds,
         iterations: iters,
         checkpoints,

@@ -79,7 +79,7 @@ impl Iso {
     }
 
     /// The rotation as a unit quaternion `(w, x, y, z)`.
-    pub fn to_quat(&self) -> [f64; 4] {
+    pub fn to_quat(self) -> [f64; 4] {
         let r = &self.r;
         let m = glam::DMat3::from_cols_array_2d(&[
             [r[0][0], r[1][0], r[2][0]],
@@ -219,7 +219,7 @@ impl Iso {
     }
 
     /// The f32 copy of this transform in the kernels' layout.
-    pub fn to_f32(&self) -> Iso32 {
+    pub fn to_f32(self) -> Iso32 {
         let mut m = [[0.0f32; 4]; 3];
         for i in 0..3 {
             for j in 0..3 {

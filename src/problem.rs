@@ -141,6 +141,7 @@ pub enum Tolerance {
 
 impl Tolerance {
     /// Position-only: every position axis within `pos`, the orientation free.
+    #[cfg(any(test, feature = "internals"))]
     pub fn position_only(pos: f64) -> Self {
         let f = f64::INFINITY;
         Tolerance::Axes([pos, pos, pos, f, f, f])
@@ -248,6 +249,7 @@ impl Tolerance {
 
 /// The paper's objective, eq. (4): `F = 1/(1 + ‖A − T‖₁) + Σ C_i`, where `in_limits`
 /// is the number of free variables inside their joint limits (each `C_i = 1`).
+#[cfg(any(test, feature = "internals"))]
 pub fn objective(err: f64, in_limits: usize) -> f64 {
     1.0 / (1.0 + err) + in_limits as f64
 }

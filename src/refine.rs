@@ -37,6 +37,7 @@ impl Default for LmOptions {
 
 /// The result of one refinement.
 #[derive(Clone, Debug)]
+#[cfg(any(test, feature = "internals", feature = "cli"))]
 pub struct Refined {
     /// Free variables.
     pub x: Vec<f64>,
@@ -168,6 +169,7 @@ const NV: usize = MAX_VARS;
 
 /// Refines `x0` towards `target` by Levenberg–Marquardt; every iterate stays within
 /// the joint limits (with `opt.clamp`).
+#[cfg(any(test, feature = "internals", feature = "cli"))]
 pub fn refine_lm(chain: &FreeChain, target: &Iso, x0: &[f64], opt: &LmOptions) -> Refined {
     let mut x = x0.to_vec();
     let st = lm_in_place(chain, target, &mut x, opt);
@@ -368,6 +370,7 @@ pub(crate) fn euclidean(a: &[f64], b: &[f64]) -> f64 {
 
 /// Refines from `x0` without limits first (wrapping the result into them), and
 /// falls back to the projected iteration when that ends outside the limits.
+#[cfg(any(test, feature = "internals", feature = "cli"))]
 pub fn refine(chain: &FreeChain, target: &Iso, x0: &[f64], opt: &LmOptions) -> Refined {
     let free = refine_lm(
         chain,

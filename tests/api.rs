@@ -50,7 +50,7 @@ fn round_trip_on_builtins_and_a_urdf() {
             assert_eq!(o.status, Status::Converged, "{}", robot.name());
             let a = robot.fk(&o.solutions[0].q).unwrap();
             assert!((a.translation - t.translation).length() <= 1e-5);
-            assert!(robot.chain().within_limits(&o.solutions[0].q));
+            assert!(robot.within_limits(&o.solutions[0].q));
         }
     }
 }
@@ -70,8 +70,10 @@ fn typed_statuses_and_checked_inputs() {
     let out = solver.solve(&[good, far, skew]).unwrap();
     assert_eq!(out[0].status, Status::Converged);
     assert_eq!(out[1].status, Status::NoSolution);
-    assert!(robot.chain().within_limits(&out[1].solutions[0].q));
-    assert!(matches!(&out[2].status, Status::Invalid(why) if why.contains("target 2")));
+    assert!(robot.within_limits(&out[1].solutions[0].q));
+    assert!(
+        matches!(&out[2].status, Status::Invalid(why) if why.contains("not a rigid transform"))
+    );
     assert!(out[2].solutions.is_empty());
     // Bad parameters and joint vectors are errors naming the parameter.
     let e = Solver::builder(&robot).solutions(0).build().unwrap_err();
@@ -124,7 +126,8 @@ fn a_path_is_solved_in_order_with_small_steps() {
             t
         })
         .collect();
-    let (out, steps) = solver.solve_path(&path, Some(&q0)).unwrap();
+    let out = solver.solve_path(&path, Some(&q0), 0.5).unwrap();
+    let steps: Vec<f64> = out.iter().map(|o| o.step.unwrap_or(f64::NAN)).collect();
     let bad: Vec<usize> = (0..out.len())
         .filter(|&k| out[k].status != Status::Converged)
         .collect();
@@ -135,5 +138,8 @@ fn a_path_is_solved_in_order_with_small_steps() {
     assert!(worst < 0.02, "largest joint step {worst}");
     let first = &out[0].solutions[0].q;
     assert!(first.iter().zip(&q0).all(|(a, b)| (a - b).abs() < 1e-3));
-    assert!(solver.solve_path(&path, Some(&q0[..3])).is_err());
+    // A start of the wrong length makes the first pose invalid, naming the seed.
+    let out = solver.solve_path(&path[..2], Some(&q0[..3]), 0.5).unwrap();
+    assert!(matches!(&out[0].status, Status::Invalid(why) if why.contains("seed has 3 values")));
+    assert!(solver.solve_path(&path, Some(&q0), -1.0).is_err());
 }

@@ -316,7 +316,7 @@ fn cpu_lane_pool_equals_one_ant_at_a_time() {
     use antik::kernel::rng::ant_key;
     use antik::kernel::walk::walk_ant;
     // Whole poses, and a partial pose (the local search's masked system and swing).
-    let partial = antik::Tolerance::Axes([1e-5, 1e-5, 1e-5, 1e-4, 1e-4, f64::INFINITY]);
+    let partial = antik::problem::Tolerance::Axes([1e-5, 1e-5, 1e-5, 1e-4, 1e-4, f64::INFINITY]);
     for (robot, tol) in [
         ("puma560", None),
         ("panda", None),

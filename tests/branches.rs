@@ -2,9 +2,7 @@
 //! the command line's `all`.
 
 use antik::eval::recall;
-use antik::kernel::CpuBackend;
-use antik::robot::builtin;
-use antik::solve::SolveOptions;
+use antik::{Backend, Robot, Solver};
 use std::process::Command;
 
 #[test]
@@ -12,9 +10,13 @@ fn all_solutions_recall_the_branches_of_6r_arms() {
     // 40 poses an arm, the reference 400 random f64 LM starts a pose; the README's
     // table measures 100 poses and 1000 starts.
     for robot in ["puma560", "kr5", "irb140"] {
-        let chain = builtin(robot).unwrap();
-        let opts = SolveOptions::new().all_solutions();
-        let r = recall(&chain, 40, 3, 400, &opts, &mut CpuBackend::new()).unwrap();
+        let robot_ = Robot::builtin(robot).unwrap();
+        let solver = Solver::builder(&robot_)
+            .backend(Backend::Cpu)
+            .all_solutions()
+            .build()
+            .unwrap();
+        let r = recall(&solver, 40, 3, 400).unwrap();
         assert!(r.known_mean >= 3.0, "{robot}: {r:?}");
         assert!(
             r.most <= 8,
@@ -27,12 +29,18 @@ fn all_solutions_recall_the_branches_of_6r_arms() {
 #[test]
 fn branch_hops_find_what_a_few_iterations_miss() {
     // With a patience of 2 the hops must still add branches the ants alone miss.
-    let chain = builtin("kr5").unwrap();
-    let mut opts = SolveOptions::new().all_solutions();
-    opts.patience = 2;
-    let with = recall(&chain, 40, 5, 400, &opts, &mut CpuBackend::new()).unwrap();
-    opts.hops = false;
-    let without = recall(&chain, 40, 5, 400, &opts, &mut CpuBackend::new()).unwrap();
+    let robot = Robot::builtin("kr5").unwrap();
+    let solver = |hops: bool| {
+        Solver::builder(&robot)
+            .backend(Backend::Cpu)
+            .all_solutions()
+            .patience(2)
+            .hops(hops)
+            .build()
+            .unwrap()
+    };
+    let with = recall(&solver(true), 40, 5, 400).unwrap();
+    let without = recall(&solver(false), 40, 5, 400).unwrap();
     assert!(with.recall > without.recall, "{with:?} vs {without:?}");
 }
 

@@ -241,15 +241,19 @@ fn impossible_parameters_are_refused_by_name() {
     assert!(ColonyParams::preset("fast").is_err());
 }
 
+fn cpu_device() -> antik::bench::Device {
+    antik::bench::Device::new(antik::Backend::Cpu).unwrap()
+}
+
 #[test]
 fn runs_are_deterministic_per_seed() {
     let p = ColonyParams {
         max_iter: 200,
         ..ColonyParams::paper()
     };
-    let a = run_paper(&p, 2, 5, &mut CpuBackend::new()).unwrap();
-    let b = run_paper(&p, 2, 5, &mut CpuBackend::new()).unwrap();
-    let c = run_paper(&p, 2, 6, &mut CpuBackend::new()).unwrap();
+    let a = run_paper(&p, 2, 5, &mut cpu_device()).unwrap();
+    let b = run_paper(&p, 2, 5, &mut cpu_device()).unwrap();
+    let c = run_paper(&p, 2, 6, &mut cpu_device()).unwrap();
     assert_eq!(a.curves, b.curves);
     assert_ne!(a.curves, c.curves);
     // Best-so-far is the error of the highest-F solution, so it is finite after iteration 1.
@@ -260,17 +264,17 @@ fn runs_are_deterministic_per_seed() {
 fn paper_preset_lands_where_a_literal_reading_does() {
     // SPEC §1: an independent literal reimplementation ends at a median of roughly
     // 7–9 (sequential) and 2–2.5 (synchronous) after 1000 iterations over 10 seeds.
-    let seq = run_paper(&ColonyParams::paper(), 10, 1, &mut CpuBackend::new()).unwrap();
+    let seq = run_paper(&ColonyParams::paper(), 10, 1, &mut cpu_device()).unwrap();
     let med = seq.checkpoints.last().unwrap().median;
     assert!((3.0..15.0).contains(&med), "sequential median {med}");
-    let sync = run_paper(&ColonyParams::paper_sync(), 10, 1, &mut CpuBackend::new()).unwrap();
+    let sync = run_paper(&ColonyParams::paper_sync(), 10, 1, &mut cpu_device()).unwrap();
     let med = sync.checkpoints.last().unwrap().median;
     assert!((1.0..5.0).contains(&med), "synchronous median {med}");
 }
 
 #[test]
 fn tuned_beats_the_papers_1000_iteration_figure() {
-    let r = run_paper(&ColonyParams::tuned(), 20, 1, &mut CpuBackend::new()).unwrap();
+    let r = run_paper(&ColonyParams::tuned(), 20, 1, &mut cpu_device()).unwrap();
     let at = |it: usize| {
         r.checkpoints
             .iter()

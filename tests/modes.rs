@@ -351,14 +351,27 @@ fn trajectory_bad_input() {
         "{}",
         r[3]["status"]
     );
-    // --seed-q of the wrong length, and closest without any reference: usage errors.
+    // `closest` with a row without a seed and no --reference: that row is invalid,
+    // named, and the others are solved.
+    let o = solve_cli("puma560", &p, &out, &["--prefer", "closest"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r = rows(&out);
+    assert_eq!(r[0]["converged"], "true");
+    assert!(
+        r[2]["status"].contains("row 3: no seed, and --prefer closest needs one"),
+        "{}",
+        r[2]["status"]
+    );
+    // --seed-q of the wrong length, closest without any seed or reference, a
+    // trajectory with another preference: usage errors before any work.
+    pose_csv(&p, &targets, |_| (String::new(), String::new()));
     for args in [
         &["--seed-q", "0,0,0"][..],
         &["--prefer", "closest"][..],
         &["--trajectory", "--prefer", "margin"][..],
     ] {
         let o = solve_cli("puma560", &p, &out, args);
-        assert_ne!(o.status.code(), Some(0), "{args:?}");
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
     }
 }
 

@@ -146,14 +146,20 @@ const GOOD: &str = "id,x,y,z,qw,qx,qy,qz\na,0.1,0.2,0.3,1,0,0,0\n";
 fn csv_columns_by_name_in_any_order() {
     let rows = parse_csv(b"qz,qy,qx,qw,z,y,x,extra\n0,0,0,1,3,2,1,hello\n", "p.csv").unwrap();
     assert_eq!(rows[0].id, "0");
-    assert_eq!(rows[0].pose.as_ref().unwrap().t, [1.0, 2.0, 3.0]);
+    assert_eq!(
+        rows[0].pose.as_ref().unwrap().translation.to_array(),
+        [1.0, 2.0, 3.0]
+    );
     let rows = parse_csv(
         b"m00,m01,m02,m03,m10,m11,m12,m13,m20,m21,m22,m23,id\n1,0,0,4,0,1,0,5,0,0,1,6,p\n",
         "p.csv",
     )
     .unwrap();
     assert_eq!(rows[0].id, "p");
-    assert_eq!(rows[0].pose.as_ref().unwrap().t, [4.0, 5.0, 6.0]);
+    assert_eq!(
+        rows[0].pose.as_ref().unwrap().translation.to_array(),
+        [4.0, 5.0, 6.0]
+    );
     assert_eq!(parse_csv(GOOD.as_bytes(), "p.csv").unwrap()[0].id, "a");
 }
 
@@ -255,14 +261,17 @@ fn npy_and_jsonl_poses() {
     for descr in ["<f8", "<f4"] {
         let rows = parse_npy(&npy(descr, "(2, 4, 4)", &[m, m].concat()), "p.npy").unwrap();
         assert_eq!(rows.len(), 2);
-        assert!((rows[1].pose.as_ref().unwrap().t[2] - 0.7).abs() < 1e-6);
+        assert!((rows[1].pose.as_ref().unwrap().translation.z - 0.7).abs() < 1e-6);
     }
     let rows = parse_npy(
         &npy("<f8", "(1, 7)", &[1.0, 2.0, 3.0, 1.0, 0.0, 0.0, 0.0]),
         "p.npy",
     )
     .unwrap();
-    assert_eq!(rows[0].pose.as_ref().unwrap().t, [1.0, 2.0, 3.0]);
+    assert_eq!(
+        rows[0].pose.as_ref().unwrap().translation.to_array(),
+        [1.0, 2.0, 3.0]
+    );
     assert!(
         parse_npy(&npy("<i8", "(1, 7)", &[0.0; 7]), "p.npy")
             .unwrap_err()
@@ -286,7 +295,10 @@ fn npy_and_jsonl_poses() {
     let rows = parse_jsonl(j.as_bytes(), "p.jsonl").unwrap();
     assert_eq!(rows.len(), 4);
     assert_eq!(rows[0].id, "5");
-    assert_eq!(rows[1].pose.as_ref().unwrap().t, [1.0, 2.0, 3.0]);
+    assert_eq!(
+        rows[1].pose.as_ref().unwrap().translation.to_array(),
+        [1.0, 2.0, 3.0]
+    );
     assert!(rows[2].pose.as_ref().unwrap_err().contains("line 4"));
     assert!(rows[3].pose.as_ref().unwrap_err().contains("missing"));
 }
@@ -352,9 +364,9 @@ proptest! {
         let q = [(a / 2.0).cos(), 0.0, (a / 2.0).sin(), 0.0];
         let text = format!("x,y,z,qw,qx,qy,qz\n{x},{y},{z},{},{},{},{}\n", q[0], q[1], q[2], q[3]);
         let rows = parse_csv(text.as_bytes(), "p.csv").unwrap();
-        let t = rows[0].pose.as_ref().unwrap();
+        let t: Iso = (*rows[0].pose.as_ref().unwrap()).into();
         prop_assert_eq!(t.t, [x, y, z]);
-        prop_assert!((rot_err(t, &Iso::rot_y(a)) ).abs() < 1e-9);
+        prop_assert!((rot_err(&t, &Iso::rot_y(a)) ).abs() < 1e-9);
     }
 }
 

@@ -7,9 +7,11 @@ fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
-    if let Ok(chain) = antik::io::parse_robot_toml(text, "fuzz.toml") {
-        let q = vec![0.0; chain.dof()];
-        let _ = chain.fk(&q);
-        let _ = chain.reduce(&[]);
+    if let Ok(robot) = antik::Robot::from_toml_str(text, "fuzz.toml") {
+        let q = vec![0.0; robot.dof()];
+        let _ = robot.fk(&q);
+        let _ = antik::Solver::builder(&robot)
+            .backend(antik::Backend::Cpu)
+            .build();
     }
 });

@@ -245,12 +245,15 @@ class Solver:
 
     def solve_path(self, poses, q0=None, max_step: float = 0.5) -> Result:
         """Solves poses (as ``solve``) as one ordered path, a trajectory: every pose is
-        seeded by the previous pose's solution and solved with ``prefer="closest"``;
-        the first by ``q0`` (shape (n,)) when given. The result gains ``max_step``
-        (N,): each pose's largest joint change from the previous solution (NaN for
-        the first); a converged pose whose step exceeds ``max_step`` gets the status
-        ``branch-change``. The poses are solved one after another (Ctrl-C is checked
-        at the end)."""
+        seeded by the last converged solution of the path and solved with
+        ``prefer="closest"``; the first by ``q0`` (shape (n,)) when given. A pose
+        without a solution is reported (``no-solution``) and does not steer the path.
+        The result gains ``max_step`` (N,): each converged pose's largest joint
+        change from the last converged solution (NaN for the first and for poses
+        without a solution); a converged pose whose step exceeds ``max_step`` (a
+        positive number) gets the status ``branch-change``. The same rules as
+        ``antik solve --trajectory`` and the Rust ``Solver::solve_path``. The poses
+        are solved one after another (Ctrl-C is checked at the end)."""
         flat = _poses_to_rows(poses)
         n, k = self.robot.n, self.solutions
         seed = None
@@ -261,13 +264,12 @@ class Solver:
             if not np.all(np.isfinite(seed)):
                 raise ValueError("q0: not finite")
         rows = np.arange(len(flat), dtype=np.uint64)
-        q, conv, pe, re, its, status, steps = self._core.solve_flat(flat.reshape(-1), rows, seed, True)
+        q, conv, pe, re, its, status, steps = self._core.solve_flat(
+            flat.reshape(-1), rows, seed, True, float(max_step))
         for i, s in enumerate(status):
             if s.startswith("invalid"):
                 raise ValueError(f"poses: row {i}: {s[len('invalid: '):]}")
         steps = np.asarray(steps)
-        status = ["branch-change" if s == "ok" and st > max_step else s
-                  for s, st in zip(status, steps)]
         N = len(status)
         r = Result(np.asarray(q).reshape(N, k, n), np.asarray(conv).reshape(N, k),
                    np.asarray(pe).reshape(N, k), np.asarray(re).reshape(N, k),

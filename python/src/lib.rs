@@ -2,7 +2,7 @@
 //! (shapes, dtypes, docstrings) is in `antik/__init__.py`; this module takes and
 //! returns flat, C-contiguous float64 arrays.
 
-use antik::{Backend, Robot, Solver, Status};
+use antik::{Backend, Robot, Solver};
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyFileNotFoundError, PyKeyboardInterrupt, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -160,12 +160,7 @@ impl PySolver {
             builder = builder.all_solutions();
         }
         if let Some(ms) = budget_ms {
-            if !(ms.is_finite() && ms > 0.0) {
-                return Err(PyValueError::new_err(format!(
-                    "budget_ms {ms}: must be a positive number of milliseconds"
-                )));
-            }
-            builder = builder.budget(std::time::Duration::from_secs_f64(ms / 1000.0));
+            builder = builder.budget_ms(ms);
         }
         for (j, v) in fix {
             builder = builder.fix(j, v);
@@ -189,7 +184,7 @@ impl PySolver {
     /// the poses are one trajectory (`q0`: the n joints of its start, or none) and
     /// `steps` holds each pose's largest joint change (NaN elsewhere).
     #[allow(clippy::type_complexity)]
-    #[pyo3(signature = (poses, rows, q0, path=false))]
+    #[pyo3(signature = (poses, rows, q0, path=false, max_step=0.5))]
     fn solve_flat<'py>(
         &self,
         py: Python<'py>,
@@ -197,6 +192,7 @@ impl PySolver {
         rows: PyReadonlyArray1<'py, u64>,
         q0: Option<PyReadonlyArray1<'py, f64>>,
         path: bool,
+        max_step: f64,
     ) -> PyResult<(
         Bound<'py, PyArray1<f64>>,
         Bound<'py, PyArray1<bool>>,
@@ -218,11 +214,9 @@ impl PySolver {
         let targets: Vec<glam::DAffine3> = flat
             .chunks(12)
             .map(|v| {
-                glam::DAffine3::from(antik::math::Iso::from_rows(&[
-                    [v[0], v[1], v[2], v[3]],
-                    [v[4], v[5], v[6], v[7]],
-                    [v[8], v[9], v[10], v[11]],
-                ]))
+                glam::DAffine3::from_cols_array(&[
+                    v[0], v[4], v[8], v[1], v[5], v[9], v[2], v[6], v[10], v[3], v[7], v[11],
+                ])
             })
             .collect();
         let (n, k) = (self.n, self.k);
@@ -255,8 +249,10 @@ impl PySolver {
             let out = py
                 .detach(|| {
                     if path {
-                        let (out, s) = self.inner.solve_path(part, q0.as_deref())?;
-                        steps.copy_from_slice(&s);
+                        let out = self.inner.solve_path(part, q0.as_deref(), max_step)?;
+                        for (s, o) in steps.iter_mut().zip(&out) {
+                            *s = o.step.unwrap_or(f64::NAN);
+                        }
                         Ok(out)
                     } else {
                         let seeds = q0.as_deref().map(|q| &q[start * n..end * n]);
@@ -267,12 +263,7 @@ impl PySolver {
             for (i, o) in out.into_iter().enumerate() {
                 let p = start + i;
                 its[p] = o.iterations as i64;
-                status.push(match &o.status {
-                    Status::Converged => "ok".to_string(),
-                    Status::NoSolution => "no-solution".to_string(),
-                    Status::Invalid(why) => format!("invalid: {why}"),
-                    other => format!("{other:?}"),
-                });
+                status.push(o.status.to_string());
                 for (s, sol) in o.solutions.iter().take(k).enumerate() {
                     let c = p * k + s;
                     q[c * n..(c + 1) * n].copy_from_slice(&sol.q);
@@ -300,6 +291,6 @@ impl PySolver {
 fn _antik(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyRobot>()?;
     m.add_class::<PySolver>()?;
-    m.add("BUILTINS", antik::robot::builtin_names())?;
+    m.add("BUILTINS", Robot::builtin_names())?;
     Ok(())
 }

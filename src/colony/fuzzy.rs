@@ -136,11 +136,13 @@ impl FuzzyQ {
     }
 
     /// Upper end of the F universe.
+    #[cfg(any(test, feature = "internals", feature = "cli"))]
     pub fn f_max(&self) -> f64 {
         self.f_max
     }
 
     /// Upper end of the NC universe.
+    #[cfg(any(test, feature = "internals", feature = "cli"))]
     pub fn max_iter(&self) -> f64 {
         self.max_iter
     }

@@ -8,7 +8,15 @@ pub mod params;
 pub mod pheromone;
 pub mod solver;
 
-pub use crate::kernel::encoding::{Codec, EncodingKind};
+#[cfg(any(test, feature = "internals"))]
+pub use crate::kernel::encoding::Codec;
+#[cfg(any(test, feature = "internals", feature = "cli"))]
+pub use crate::kernel::encoding::EncodingKind;
+#[cfg(any(test, feature = "internals", feature = "cli"))]
 pub use fuzzy::{FuzzyParams, FuzzyQ};
-pub use params::{ColonyParams, PheromoneModel, Reinforce, Walk};
-pub use solver::{Best, Colony, ProblemState, Secondary, StopRule, Termination, TimeSplit};
+pub use params::ColonyParams;
+#[cfg(any(test, feature = "internals", feature = "cli"))]
+pub use params::{PheromoneModel, Reinforce, Walk};
+pub use solver::{Colony, Secondary, StopRule, Termination, TimeSplit};
+#[cfg(any(test, feature = "internals"))]
+pub use solver::{Best, ProblemState};

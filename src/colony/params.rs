@@ -18,6 +18,10 @@ pub enum Walk {
 }
 
 /// Which path the global update (eq. 8) reinforces each iteration.
+#[cfg_attr(
+    not(any(test, feature = "internals", feature = "cli")),
+    allow(dead_code)
+)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Reinforce {
@@ -131,6 +135,7 @@ impl ColonyParams {
     }
 
     /// The paper's method with synchronous walks (what one thread per ant does).
+    #[cfg(any(test, feature = "internals", feature = "cli"))]
     pub fn paper_sync() -> Self {
         ColonyParams {
             preset: "paper-sync".into(),
@@ -161,6 +166,7 @@ impl ColonyParams {
     }
 
     /// A preset by name: `paper`, `paper-sync` or `tuned`.
+    #[cfg(any(test, feature = "internals", feature = "cli"))]
     pub fn preset(name: &str) -> Result<Self> {
         match name {
             "paper" => Ok(Self::paper()),

@@ -126,6 +126,7 @@ impl TimeSplit {
 
 /// The best solution of one problem, evaluated in f64.
 #[derive(Clone, Debug)]
+#[cfg_attr(not(any(test, feature = "internals")), allow(dead_code))]
 pub struct Best {
     /// Digits of the path.
     pub digits: Vec<u8>,
@@ -208,7 +209,7 @@ impl Colony {
             d: params.d,
             ants: params.ants,
             seed: seed32(seed),
-            targets: targets.iter().map(Iso::to_f32).collect(),
+            targets: targets.iter().copied().map(Iso::to_f32).collect(),
             keys: (0..targets.len() as u64)
                 .map(crate::kernel::rng::row_key)
                 .collect(),
@@ -313,14 +314,17 @@ impl Colony {
     }
 
     /// The parameters.
+    #[cfg(any(test, feature = "internals"))]
     pub fn params(&self) -> &ColonyParams {
         &self.params
     }
     /// The encoding.
+    #[cfg(any(test, feature = "internals"))]
     pub fn codec(&self) -> &Codec {
         &self.codec
     }
     /// The walk spec the backends consume.
+    #[cfg(any(test, feature = "internals", feature = "cli"))]
     pub fn spec(&self) -> &Arc<WalkSpec> {
         &self.spec
     }
@@ -341,6 +345,7 @@ impl Colony {
         self.active.is_empty()
     }
     /// The pheromone of problem `p`.
+    #[cfg(any(test, feature = "internals"))]
     pub fn pheromone(&self, p: usize) -> &[f32] {
         let e = self.spec.table_len();
         &self.pheromone[p * e..(p + 1) * e]
@@ -350,10 +355,12 @@ impl Colony {
         self.time
     }
     /// The reduced chain.
+    #[cfg(any(test, feature = "internals"))]
     pub fn chain(&self) -> &FreeChain {
         &self.chain
     }
     /// The last walk's output, slot `s` being problem `last_active()[s]`.
+    #[cfg(any(test, feature = "internals"))]
     pub fn last_walk(&self) -> &WalkOutput {
         &self.out
     }
@@ -464,6 +471,7 @@ impl Colony {
     }
 
     /// Runs until every problem stops, calling `each` after every iteration.
+    #[cfg(any(test, feature = "internals", feature = "cli"))]
     pub fn run(&mut self, backend: &mut dyn Backend, mut each: impl FnMut(&Colony)) -> Result<()> {
         if self.params.walk == Walk::Synchronous {
             backend.prepare(self.spec.clone())?;
@@ -483,6 +491,7 @@ impl Colony {
     /// One iteration of every active problem: [`Colony::walk_rank`], then
     /// [`Colony::learn`] for every problem walked. For synchronous walks the backend
     /// must have been prepared for this batch.
+    #[cfg(any(test, feature = "internals", feature = "cli"))]
     pub fn step(&mut self, backend: &mut dyn Backend) -> Result<()> {
         if self.done() {
             return Ok(());

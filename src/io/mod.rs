@@ -1,18 +1,19 @@
-//! Reading robots, pose files and writing solutions.
+//! Files: pose files ([`poses`]), seed files ([`seeds`]) and solution files
+//! ([`solutions`]), all written through [`output::Output`] (partial, then rename);
+//! robot files are read by [`crate::Robot`].
 
 mod robot_file;
+mod robots;
 
-pub use robot_file::{parse_robot_dh, parse_robot_toml};
+#[cfg(feature = "internals")]
+pub use robots::{
+    MAX_ROBOT_FILE, builtin_robot, load_robot, load_robot_with, parse_robot_dh, parse_robot_toml,
+    read_robot_text,
+};
+#[cfg(not(feature = "internals"))]
+pub(crate) use robots::{builtin_robot, load_robot_with, parse_robot_toml, read_robot_text};
 
-use crate::error::{Error, Result};
-use crate::robot::{Chain, builtin, builtin_names};
 use std::path::Path;
-
-/// Loads a robot by built-in name or from a `.toml` or `.urdf` file (URDF: the chain
-/// from the root link to the single leaf).
-pub fn load_robot(spec: &str) -> Result<Chain> {
-    load_robot_with(spec, None, None)
-}
 
 /// A file's extension, lower case (empty when it has none).
 pub fn extension(path: &Path) -> String {
@@ -22,99 +23,9 @@ pub fn extension(path: &Path) -> String {
         .to_ascii_lowercase()
 }
 
-/// Largest robot file read (TOML or URDF), bytes.
-pub const MAX_ROBOT_FILE: u64 = 16 << 20;
-
-/// A robot file's text, refusing one larger than [`MAX_ROBOT_FILE`].
-pub(crate) fn read_robot_text(path: &Path) -> Result<String> {
-    let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
-    if meta.len() > MAX_ROBOT_FILE {
-        return Err(Error::Robot {
-            source_name: path.display().to_string(),
-            message: format!(
-                "{} bytes: larger than the {} MiB a robot file may have",
-                meta.len(),
-                MAX_ROBOT_FILE >> 20
-            ),
-        });
-    }
-    std::fs::read_to_string(path).map_err(|e| Error::io(path, e))
-}
-
-/// The built-in closest to `name` (edit distance at most 2), for "did you mean".
-fn closest_builtin(name: &str) -> Option<&'static str> {
-    let lower = name.to_ascii_lowercase();
-    builtin_names()
-        .into_iter()
-        .map(|b| (edit_distance(&lower, b), b))
-        .filter(|(d, _)| *d <= 2)
-        .min_by_key(|(d, _)| *d)
-        .map(|(_, b)| b)
-}
-
-fn edit_distance(a: &str, b: &str) -> usize {
-    let b: Vec<char> = b.chars().collect();
-    let mut row: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut prev = row[0];
-        row[0] = i + 1;
-        for j in 0..b.len() {
-            let cur = row[j + 1];
-            row[j + 1] = if ca == b[j] {
-                prev
-            } else {
-                1 + prev.min(row[j]).min(row[j + 1])
-            };
-            prev = cur;
-        }
-    }
-    row[b.len()]
-}
-
-/// As [`load_robot`], choosing the URDF chain's base and tip links. Built-in names
-/// are matched without regard to case.
-pub fn load_robot_with(spec: &str, base: Option<&str>, tip: Option<&str>) -> Result<Chain> {
-    if let Some(name) = find_builtin(spec) {
-        return builtin(name);
-    }
-    let path = Path::new(spec);
-    let ext = extension(path);
-    if ext == "toml" {
-        let text = read_robot_text(path)?;
-        return parse_robot_toml(&text, spec);
-    }
-    if ext == "urdf" {
-        let text = read_robot_text(path)?;
-        return crate::robot::parse_urdf(&text, base, tip, spec);
-    }
-    Err(unknown_robot(spec))
-}
-
-/// The built-in named `name`, without regard to case.
-fn find_builtin(name: &str) -> Option<&'static str> {
-    builtin_names()
-        .into_iter()
-        .find(|b| b.eq_ignore_ascii_case(name))
-}
-
-fn unknown_robot(spec: &str) -> Error {
-    Error::UnknownRobot {
-        name: clip(spec, 80),
-        builtins: builtin_names().join(", "),
-        suggestion: closest_builtin(spec)
-            .map(|b| format!("; did you mean `{b}`?"))
-            .unwrap_or_default(),
-    }
-}
-
-/// A built-in robot by name, without regard to case (an unknown name gets the list
-/// and a "did you mean").
-pub fn builtin_robot(name: &str) -> Result<Chain> {
-    find_builtin(name).map_or_else(|| Err(unknown_robot(name)), builtin)
-}
-
 pub use crate::text::{clip, num};
 
 pub mod output;
 pub mod poses;
+pub mod seeds;
 pub mod solutions;

@@ -19,6 +19,7 @@
 use crate::error::{Error, Result};
 use crate::math::Iso;
 use crate::text::clip;
+use glam::DAffine3;
 use serde::de::{Deserialize, Deserializer, Error as _, MapAccess, Visitor};
 use serde_json::value::RawValue;
 use std::fs::File;
@@ -42,7 +43,7 @@ pub struct PoseRecord {
     /// The `id` column, or the 0-based row number.
     pub id: String,
     /// The pose, or why this row is unusable (naming its row and column).
-    pub pose: std::result::Result<Iso, String>,
+    pub pose: std::result::Result<DAffine3, String>,
     /// The row's seed joints (CSV columns `seed1..seedN`, JSONL key `seed`), if any.
     pub seed: Option<Vec<f64>>,
     /// The row's path (CSV column or JSONL key `path`), grouping a trajectory's rows.
@@ -55,7 +56,7 @@ const MAT: [&str; 12] = [
 ];
 
 /// A pose from `x y z qw qx qy qz`.
-pub fn pose_from_quat(v: &[f64; 7]) -> std::result::Result<Iso, String> {
+pub(crate) fn pose_from_quat(v: &[f64; 7]) -> std::result::Result<Iso, String> {
     if let Some(i) = v.iter().position(|x| !x.is_finite()) {
         return Err(format!("column `{}`: {} is not finite", QUAT[i], v[i]));
     }
@@ -71,7 +72,7 @@ pub fn pose_from_quat(v: &[f64; 7]) -> std::result::Result<Iso, String> {
 }
 
 /// A pose from the top 3×4 of the matrix, row-major.
-pub fn pose_from_matrix(v: &[f64; 12]) -> std::result::Result<Iso, String> {
+pub(crate) fn pose_from_matrix(v: &[f64; 12]) -> std::result::Result<Iso, String> {
     if let Some(i) = v.iter().position(|x| !x.is_finite()) {
         return Err(format!("column `{}`: {} is not finite", MAT[i], v[i]));
     }
@@ -97,7 +98,7 @@ fn pose_err(file: &str, message: impl Into<String>) -> Error {
 
 /// A `Read` that fails once a line grows past `max` bytes, so one huge line cannot
 /// take the memory.
-struct LineCap<R> {
+pub(crate) struct LineCap<R> {
     inner: R,
     max: usize,
     run: usize,
@@ -125,7 +126,7 @@ impl<R: Read> Read for LineCap<R> {
     }
 }
 
-fn line_cap<R: Read>(inner: R) -> LineCap<R> {
+pub(crate) fn line_cap<R: Read>(inner: R) -> LineCap<R> {
     LineCap {
         inner,
         max: MAX_LINE,
@@ -242,6 +243,16 @@ impl PoseReader {
         match &self.inner {
             Inner::Npy { n, .. } => Some(*n),
             _ => None,
+        }
+    }
+
+    /// Whether the file's rows may carry seeds (CSV columns `seed1..`, or JSON
+    /// lines, whose rows each may have a `seed`).
+    pub fn may_have_seeds(&self) -> bool {
+        match &self.inner {
+            Inner::Csv { seed_cols, .. } => !seed_cols.is_empty(),
+            Inner::Jsonl { .. } => true,
+            Inner::Npy { .. } => false,
         }
     }
 
@@ -387,6 +398,28 @@ impl PoseReader {
     }
 }
 
+/// Refuses a CSV header that names a column twice (which of the two would count is
+/// ambiguous).
+pub(crate) fn no_repeated_column(header: &csv::StringRecord, file: &str) -> Result<()> {
+    for (i, h) in header.iter().enumerate() {
+        if h.is_empty() {
+            continue;
+        }
+        if let Some(j) = header.iter().skip(i + 1).position(|x| x == h) {
+            return Err(pose_err(
+                file,
+                format!(
+                    "the header names column `{}` twice (columns {} and {})",
+                    clip(h, 40),
+                    i + 1,
+                    i + j + 2
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 fn open_csv(src: Source, file: &str) -> Result<Inner> {
     let mut rdr = csv::ReaderBuilder::new()
         .flexible(true)
@@ -404,22 +437,7 @@ fn open_csv(src: Source, file: &str) -> Result<Inner> {
     if header.is_empty() || (header.len() == 1 && header[0].is_empty()) {
         return Err(pose_err(file, "empty file (no header)"));
     }
-    for (i, h) in header.iter().enumerate() {
-        if h.is_empty() {
-            continue;
-        }
-        if let Some(j) = header.iter().skip(i + 1).position(|x| x == h) {
-            return Err(pose_err(
-                file,
-                format!(
-                    "the header names column `{}` twice (columns {} and {})",
-                    clip(h, 40),
-                    i + 1,
-                    i + j + 2
-                ),
-            ));
-        }
-    }
+    no_repeated_column(&header, file)?;
     let find = |name: &str| header.iter().position(|h| h == name);
     let id_col = find("id");
     let path_col = find("path");
@@ -928,7 +946,11 @@ pub fn parse_jsonl(bytes: &[u8], file: &str) -> Result<Vec<PoseRecord>> {
     parse_bytes(PoseFormat::Jsonl, bytes, file)
 }
 
-fn values_to_pose(v: &[f64]) -> std::result::Result<Iso, String> {
+fn values_to_pose(v: &[f64]) -> std::result::Result<DAffine3, String> {
+    values_to_iso(v).map(DAffine3::from)
+}
+
+fn values_to_iso(v: &[f64]) -> std::result::Result<Iso, String> {
     match v.len() {
         7 => pose_from_quat(v.try_into().expect("7")),
         12 => pose_from_matrix(v.try_into().expect("12")),

@@ -537,18 +537,16 @@ fn patch_npy(sink: &mut Sink, cols: usize) -> std::io::Result<()> {
 }
 
 /// A run's fingerprint, recorded beside its partial file: antik's version, the
-/// robot (its name, joints and a hash of the whole chain with its fixed joints), the
-/// layout and a hash of `options` (the caller's text of everything else that changes
-/// answers). One line of JSON.
-pub fn fingerprint(free: &crate::robot::FreeChain, layout: Layout, options: &str) -> String {
-    let chain = format!("{:?} {:?}", free.chain, free.fixed_values);
+/// robot's name and joints, the layout, and a hash of `answers`: the caller's text
+/// of everything else that changes answers (the reduced chain, the options, the
+/// seeds; [`crate::Solver::answers_key`]). One line of JSON.
+pub fn fingerprint(robot: &str, joints: usize, layout: Layout, answers: &str) -> String {
     serde_json::json!({
         "antik": env!("CARGO_PKG_VERSION"),
-        "robot": free.chain.name,
-        "joints": free.chain.dof(),
-        "chain": format!("{:016x}", crate::io::output::fnv1a(&chain)),
+        "robot": robot,
+        "joints": joints,
         "layout": layout.describe(),
-        "options": format!("{:016x}", crate::io::output::fnv1a(options)),
+        "options": format!("{:016x}", crate::io::output::fnv1a(answers)),
     })
     .to_string()
 }
@@ -565,13 +563,12 @@ fn fingerprint_difference(old: &str, new: &str) -> String {
         crate::text::clip(&v.map_or("none".into(), |v| v.to_string()), 60)
     };
     let mut diffs = Vec::new();
-    for key in ["antik", "robot", "joints", "chain", "layout", "options"] {
+    for key in ["antik", "robot", "joints", "layout", "options"] {
         let (x, y) = (a.get(key), b.get(key));
         if x != y {
             diffs.push(match key {
                 "antik" => format!("antik {} there, {} here", show(x), show(y)),
-                "chain" => "the robot's model differs".into(),
-                "options" => "the options that change answers differ".into(),
+                "options" => "the robot's model or the options that change answers differ".into(),
                 k => format!("{k}: {} there, {} here", show(x), show(y)),
             });
         }

@@ -38,6 +38,7 @@ impl CpuBackend {
 
     /// The same on 4 lanes at the default target whatever the processor (the same
     /// results, bit for bit).
+    #[cfg(any(test, feature = "internals"))]
     pub fn narrow() -> Self {
         CpuBackend {
             spec: None,

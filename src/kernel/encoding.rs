@@ -33,6 +33,7 @@ pub fn gray_digit(g: u32, flip: &mut u32) -> u32 {
 
 impl EncodingKind {
     /// The shaders' code (keep in sync with `shaders/walk.wgsl`).
+    #[cfg(any(test, feature = "internals", feature = "gpu"))]
     pub fn code(self) -> u32 {
         match self {
             EncodingKind::Paper => 0,
@@ -139,6 +140,7 @@ impl Codec {
     }
 
     /// Turns joint values θ into encoded values φ.
+    #[cfg(any(test, feature = "internals"))]
     pub fn to_encoded(&self, x: &[f64]) -> Vec<f64> {
         let mut phi = x.to_vec();
         for k in 1..x.len() {
@@ -155,6 +157,7 @@ impl Codec {
     }
 
     /// Columns of a whole path, `d·n`.
+    #[cfg(any(test, feature = "internals"))]
     pub fn columns(&self) -> usize {
         self.d * self.n()
     }
@@ -230,6 +233,7 @@ impl Codec {
 
     /// The grid point nearest to the encoded value `x` of variable `k` (clamped to what
     /// the grid spans), as its `d` digits.
+    #[cfg(any(test, feature = "internals"))]
     pub fn encode_var(&self, k: usize, x: f64) -> Vec<u8> {
         let max = self.n_max() as f64;
         let (n, sign) = match self.kind {
@@ -322,6 +326,7 @@ impl Codec {
     }
 
     /// Encodes a vector of joint values.
+    #[cfg(any(test, feature = "internals"))]
     pub fn encode(&self, x: &[f64]) -> Vec<u8> {
         self.to_encoded(x)
             .iter()

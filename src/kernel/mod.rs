@@ -142,6 +142,7 @@ pub fn create(choice: BackendChoice) -> Result<Box<dyn Backend + Send>> {
 /// AMD, Intel and open NVIDIA driver creates), an NVIDIA device node
 /// (`/dev/nvidia0`) or WSL's GPU node (`/dev/dxg`). Elsewhere (macOS, Windows) the
 /// driver is asked. `ANTIK_PROBE_GPU=1` asks the driver in every case.
+#[cfg(feature = "gpu")]
 pub fn gpu_may_exist() -> bool {
     if std::env::var_os("ANTIK_PROBE_GPU").is_some_and(|v| v == "1") {
         return true;

@@ -3,13 +3,17 @@
 //! residual of the local search and F (eq. 4). The CPU twin of the evaluation half
 //! of `shaders/walk.wgsl` (same names, same order of operations).
 
-use super::spec::{AntScore, WalkSpec};
+use super::spec::AntScore;
+#[cfg(any(test, feature = "internals"))]
+use super::spec::WalkSpec;
 use crate::math::Iso32;
 use crate::problem::norm1_f32;
+#[cfg(any(test, feature = "internals"))]
 use crate::robot::chain::apply_motion32;
 
 /// `‖FK(x) − T‖₁` in f32 (the shader's `fk` then `norm1`).
 #[inline]
+#[cfg(any(test, feature = "internals"))]
 pub fn fk_err32(spec: &WalkSpec, x: &[f32], target: &Iso32) -> f32 {
     let mut t = spec.fixed32[0];
     for k in 0..x.len() {

@@ -22,6 +22,7 @@ pub enum PheromoneModel {
 
 impl PheromoneModel {
     /// The shaders' code.
+    #[cfg(any(test, feature = "internals", feature = "gpu"))]
     pub fn code(self) -> u32 {
         match self {
             PheromoneModel::Edges => 0,
@@ -145,6 +146,7 @@ impl WalkSpec {
         self.columns() * block(self.pheromone)
     }
     /// Number of problems.
+    #[cfg(any(test, feature = "internals", feature = "gpu"))]
     pub fn problems(&self) -> usize {
         self.targets.len()
     }

@@ -109,6 +109,13 @@ impl Chain {
                     "value must be finite",
                 ));
             }
+            if values[j - 1].is_some() {
+                return Err(Error::param(
+                    "fix",
+                    format!("{j}={v}"),
+                    format!("joint {j} is held twice"),
+                ));
+            }
             let [lo, hi] = self.joints[j - 1].limits;
             if v < lo || v > hi {
                 return Err(Error::param(
@@ -153,7 +160,7 @@ impl Chain {
                 format!("at most {} free joints are supported", MAX_VARS),
             ));
         }
-        let fixed32 = out_fixed.iter().map(Iso::to_f32).collect();
+        let fixed32 = out_fixed.iter().copied().map(Iso::to_f32).collect();
         Ok(FreeChain {
             chain: self.clone(),
             fixed_values: values,

@@ -62,6 +62,7 @@ impl DhJoint {
     }
 
     /// The same joint with a different offset.
+    #[cfg(any(test, feature = "internals"))]
     pub fn with_offset(mut self, offset: f64) -> Self {
         self.offset = offset;
         self

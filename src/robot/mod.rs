@@ -7,6 +7,10 @@ mod dh;
 mod urdf;
 
 pub use builtin::{BUILTINS, builtin, builtin_names};
-pub use chain::{Chain, FreeChain, Joint, JointKind, MAX_VARS};
+pub use chain::{Chain, FreeChain, JointKind, MAX_VARS};
+#[cfg(any(test, feature = "internals"))]
+pub use chain::Joint;
 pub use dh::{Convention, DhJoint, DhRobot};
-pub use urdf::{chain_from_urdf, parse_urdf};
+pub use urdf::parse_urdf;
+#[cfg(any(test, feature = "internals"))]
+pub use urdf::chain_from_urdf;

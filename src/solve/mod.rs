@@ -9,19 +9,28 @@
 mod driver;
 mod options;
 mod outcome;
+mod path;
 mod prefer;
 mod problem;
 pub(crate) mod stages;
 mod work;
 
-pub use options::{ALL, ALL_PATIENCE, MAX_TRIED, Prefer, Refine, SolveOptions, Starts};
+pub use options::{ALL, Prefer, Refine, SolveOptions, Starts};
+#[cfg(any(test, feature = "internals"))]
+pub use options::{ALL_PATIENCE, MAX_TRIED};
 pub use outcome::{Outcome, Solution, Status};
+pub use path::Paths;
+#[cfg(any(test, feature = "internals"))]
 pub use prefer::{manipulability, margin};
 pub use problem::Problem;
+#[cfg(any(test, feature = "internals", feature = "cli"))]
 pub use work::joint_distance;
 
-use crate::error::{Error, Result};
+#[cfg(any(test, feature = "internals"))]
+use crate::error::Error;
+use crate::error::Result;
 use crate::kernel::Backend;
+#[cfg(any(test, feature = "internals"))]
 use crate::math::Iso;
 use crate::robot::FreeChain;
 
@@ -67,6 +76,7 @@ pub fn estimate_batch_bytes(chain: &FreeChain, opts: &SolveOptions, batch: usize
 
 /// Solves every target; the result is in target order. Target k is keyed as row k
 /// (see [`solve_rows`]).
+#[cfg(any(test, feature = "internals"))]
 pub fn solve_batch(
     chain: &FreeChain,
     targets: &[Iso],
@@ -89,6 +99,7 @@ pub struct SolveTime {
 /// Solves every target, target k being row `rows[k]` of the whole run: a pose's
 /// random numbers depend on the seed and its row only, so its answer is the same
 /// whatever batch it is solved in, on any number of threads.
+#[cfg(any(test, feature = "internals"))]
 pub fn solve_rows(
     chain: &FreeChain,
     targets: &[Iso],
@@ -100,6 +111,7 @@ pub fn solve_rows(
 }
 
 /// [`solve_rows`], also saying where the time went.
+#[cfg(any(test, feature = "internals"))]
 pub fn solve_rows_timed(
     chain: &FreeChain,
     targets: &[Iso],
@@ -117,6 +129,7 @@ pub fn solve_rows_timed(
 /// done), and one that does not biases the pose's pheromone towards its digits (see
 /// [`SolveOptions::seed_focus`]). It is also the reference of [`Prefer::Closest`].
 /// A seed outside the joint limits is an error.
+#[cfg(any(test, feature = "internals"))]
 pub fn solve_seeded(
     chain: &FreeChain,
     targets: &[Iso],

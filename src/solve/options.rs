@@ -28,7 +28,7 @@ pub enum Starts {
 }
 
 /// Which of a pose's solutions come first (and, with one solution, which is
-/// returned). Every preference but `First` collects up to [`SolveOptions::pool`]
+/// returned). Every preference but `First` collects up to a pool (8 by default)
 /// distinct solutions of the pose before choosing.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -36,7 +36,7 @@ pub enum Prefer {
     /// The solutions in the order found (best error first): the fastest.
     First,
     /// Smallest Euclidean joint distance to the pose's seed, else to
-    /// [`SolveOptions::reference`] (TRAC-IK's `Distance`).
+    /// a reference (TRAC-IK's `Distance`).
     Closest,
     /// Largest margin: the smallest distance of a joint to one of its limits, as a
     /// fraction of its range.

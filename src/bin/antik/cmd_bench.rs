@@ -1,10 +1,9 @@
 //! `antik bench`.
 
-use crate::common::BackendArg;
-use crate::common::{ColonyArgs, make_backend};
-use antik::bench::{BenchRow, bench_backend, random_targets};
-use antik::colony::Walk;
-use antik::io::load_robot;
+use crate::common::{BackendArg, ColonyArgs, make_device};
+use antik::Robot;
+use antik::bench::{BenchRow, SolveTime, bench_backend, random_poses};
+use antik::experiment::Walk;
 
 /// `antik bench`.
 #[derive(clap::Args)]
@@ -49,35 +48,32 @@ struct SolveRow {
     seconds: f64,
     poses_per_s: f64,
     success: f64,
-    split: antik::solve::SolveTime,
+    split: SolveTime,
 }
 
 fn run_solve(a: &Args) -> anyhow::Result<()> {
-    let chain = load_robot(&a.robot)?;
-    let free = chain.reduce(&[])?;
-    let opts = antik::solve::SolveOptions::new();
+    let robot = Robot::load(&a.robot, None, None)?;
     let mut rows = Vec::new();
     for choice in &a.backends {
-        let mut backend = match make_backend(*choice, a.json) {
-            Ok(b) => b,
+        let solver = match antik::Solver::builder(&robot)
+            .backend((*choice).into())
+            .build()
+        {
+            Ok(s) => s,
             Err(e) => {
-                eprintln!("antik: skipping {choice:?}: {e}");
+                warn!("antik: skipping {choice:?}: {e}");
                 continue;
             }
         };
+        if !a.json {
+            warn!("antik: using {}", solver.backend_info());
+        }
         for &n in &a.sizes {
-            let targets = random_targets(&chain, n, a.seed);
-            let rowsi: Vec<u64> = (0..n as u64).collect();
+            let poses = random_poses(&robot, n, a.seed);
             let mut runs = Vec::new();
             for _ in 0..a.repeat {
                 let t0 = std::time::Instant::now();
-                let (out, split) = antik::solve::solve_rows_timed(
-                    &free,
-                    &targets,
-                    &rowsi,
-                    &opts,
-                    backend.as_mut(),
-                )?;
+                let (out, split) = solver.solve_poses_timed(&poses)?;
                 let secs = t0.elapsed().as_secs_f64();
                 let ok = out.iter().filter(|o| o.converged()).count();
                 runs.push((secs, ok, split));
@@ -85,7 +81,7 @@ fn run_solve(a: &Args) -> anyhow::Result<()> {
             runs.sort_by(|x, y| x.0.total_cmp(&y.0));
             let (secs, ok, split) = runs[runs.len() / 2];
             rows.push(SolveRow {
-                backend: backend.info().to_string(),
+                backend: solver.backend_info().to_string(),
                 poses: n,
                 seconds: secs,
                 poses_per_s: n as f64 / secs,
@@ -147,14 +143,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if a.problems == 0 || a.iters == 0 || a.repeat == 0 {
         usage_bail!("--problems, --iters and --repeat must be at least 1");
     }
-    let chain = load_robot(&a.robot)?;
-    let targets = random_targets(&chain, a.problems, a.seed);
+    let robot = Robot::load(&a.robot, None, None)?;
     let mut rows: Vec<BenchRow> = Vec::new();
     for choice in &a.backends {
-        let mut backend = match make_backend(*choice, a.json) {
+        let mut device = match make_device(*choice, a.json) {
             Ok(b) => b,
             Err(e) if *choice == BackendArg::Gpu && a.backends.len() > 1 => {
-                eprintln!("antik: skipping gpu: {e}");
+                warn!("antik: skipping gpu: {e}");
                 continue;
             }
             Err(e) => return Err(e),
@@ -162,9 +157,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         let mut runs = Vec::new();
         for _ in 0..a.repeat {
             runs.push(bench_backend(
-                backend.as_mut(),
-                &chain,
-                &targets,
+                &mut device,
+                &robot,
+                a.problems,
                 &params,
                 a.iters,
                 a.seed,
@@ -180,7 +175,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     outln!(
         "{} poses of {}, {} ants, {} iterations, {} columns, preset {}; median of {}",
         a.problems,
-        chain.name,
+        robot.name(),
         params.ants,
         a.iters,
         rows.first().map(|r| r.columns).unwrap_or(0),

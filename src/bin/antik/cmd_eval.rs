@@ -1,9 +1,8 @@
 //! `antik eval`.
 
-use crate::common::BackendArg;
-use crate::common::{SolveArgs, make_backend};
+use crate::common::{BackendArg, SolveArgs};
 use antik::eval::eval;
-use antik::io::load_robot_with;
+use antik::{Robot, Solver};
 
 /// `antik eval`.
 #[derive(clap::Args)]
@@ -35,26 +34,28 @@ pub struct Args {
 fn each<R>(
     a: &Args,
     robots: &[String],
-    mut f: impl FnMut(&antik::Chain, &mut dyn antik::kernel::Backend) -> antik::Result<R>,
+    mut f: impl FnMut(&Solver) -> antik::Result<R>,
 ) -> anyhow::Result<Vec<R>> {
     let mut reports = Vec::new();
     for choice in &a.backends {
-        let mut backend = make_backend(*choice, a.json)?;
         for r in robots {
-            let chain = load_robot_with(r, a.solve.base.as_deref(), a.solve.tip.as_deref())?;
-            reports.push(f(&chain, backend.as_mut())?);
+            let robot = Robot::load(r, a.solve.base.as_deref(), a.solve.tip.as_deref())?;
+            let solver = a.solve.builder(&robot)?.backend((*choice).into()).build()?;
+            if !a.json {
+                warn!("antik: using {}", solver.backend_info());
+            }
+            reports.push(f(&solver)?);
         }
     }
     Ok(reports)
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let opts = a.solve.options()?;
     if a.poses == 0 {
         usage_bail!("--poses must be at least 1");
     }
     let robots: Vec<String> = if a.robots.iter().any(|r| r == "all") {
-        antik::robot::builtin_names()
+        Robot::builtin_names()
             .iter()
             .map(|s| s.to_string())
             .collect()
@@ -65,8 +66,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         if starts == 0 {
             usage_bail!("--recall needs at least 1 start");
         }
-        let reports = each(&a, &robots, |chain, backend| {
-            antik::eval::recall(chain, a.poses, a.pose_seed, starts, &opts, backend)
+        let reports = each(&a, &robots, |solver| {
+            antik::eval::recall(solver, a.poses, a.pose_seed, starts)
         })?;
         if a.json {
             outln!("{}", serde_json::to_string_pretty(&reports)?);
@@ -75,7 +76,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         outln!(
             "{} random reachable poses per robot, {} solutions wanted; reference: {starts} random f64 LM starts a pose",
             a.poses,
-            opts.solutions
+            a.solve.solutions
         );
         outln!(
             "{:<10} {:>8} {:>8} {:>8} {:>7} {:>8} {:>10}",
@@ -101,9 +102,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         }
         return Ok(());
     }
-    let reports = each(&a, &robots, |chain, backend| {
-        eval(chain, a.poses, a.pose_seed, &opts, backend)
-    })?;
+    let reports = each(&a, &robots, |solver| eval(solver, a.poses, a.pose_seed))?;
     if a.json {
         outln!("{}", serde_json::to_string_pretty(&reports)?);
         return Ok(());
@@ -111,8 +110,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     outln!(
         "{} random reachable poses per robot; tolerances {:e} (position), {:e} rad",
         a.poses,
-        opts.pos_tol,
-        opts.rot_tol
+        a.solve.pos_tol,
+        a.solve.rot_tol
     );
     outln!(
         "{:<10} {:<14} {:>9} {:>10} {:>10} {:>10} {:>10} {:>7} {:>7} {:>10}",

@@ -1,6 +1,6 @@
 //! `antik fuzzy`.
 
-use antik::colony::{ColonyParams, FuzzyQ};
+use antik::experiment::{ColonyParams, FuzzyQ};
 
 /// `antik fuzzy`.
 #[derive(clap::Args)]
@@ -66,7 +66,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     if let Some(path) = a.plot {
         crate::plot::fuzzy_svg(&path, &fz)?;
-        eprintln!("antik: wrote {path}");
+        warn!("antik: wrote {path}");
     }
     Ok(())
 }

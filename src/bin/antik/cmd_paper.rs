@@ -1,9 +1,7 @@
 //! `antik paper`: the paper's experiment.
 
-use crate::common::BackendArg;
-use crate::common::{ColonyArgs, make_backend};
-use antik::colony::Walk;
-use antik::experiment::{PAPER_TABLE3, PAPER_TABLE4, run_paper};
+use crate::common::{BackendArg, ColonyArgs, make_device};
+use antik::experiment::{PAPER_TABLE3, PAPER_TABLE4, Walk, run_paper};
 
 /// `antik paper`.
 #[derive(clap::Args)]
@@ -41,13 +39,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     } else {
         a.backend
     };
-    let mut backend = make_backend(choice, a.json)?;
-    let report = run_paper(&params, a.seeds, a.seed, backend.as_mut())?;
+    let mut device = make_device(choice, a.json)?;
+    let report = run_paper(&params, a.seeds, a.seed, &mut device)?;
     if let Some(path) = &a.plot {
         let title = format!("antik paper --preset {}: {} seeds", params.preset, a.seeds);
         crate::plot::convergence_svg(path, &title, &report.curves)?;
         if !a.json {
-            eprintln!("antik: wrote {path}");
+            warn!("antik: wrote {path}");
         }
     }
     if a.json {

@@ -1,7 +1,6 @@
 //! `antik robots` and `antik fk`.
 
-use antik::io::load_robot;
-use antik::robot::BUILTINS;
+use antik::Robot;
 
 /// `antik robots`.
 #[derive(clap::Args)]
@@ -12,18 +11,13 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    for (name, desc) in BUILTINS {
+    for (name, desc) in Robot::builtins() {
         outln!("{name:<10} {desc}");
         if a.verbose {
-            let c = antik::robot::builtin(name)?;
-            for (i, j) in c.joints.iter().enumerate() {
-                outln!(
-                    "    q{:<2} {:?} limits [{:.4}, {:.4}]",
-                    i + 1,
-                    j.kind,
-                    j.limits[0],
-                    j.limits[1]
-                );
+            let r = Robot::builtin(name)?;
+            for (i, (l, p)) in r.limits().iter().zip(r.prismatic()).enumerate() {
+                let kind = if p { "Prismatic" } else { "Revolute" };
+                outln!("    q{:<2} {kind} limits [{:.4}, {:.4}]", i + 1, l[0], l[1]);
             }
         }
     }
@@ -42,7 +36,7 @@ pub struct FkArgs {
 }
 
 pub fn fk(a: FkArgs) -> anyhow::Result<()> {
-    let chain = load_robot(&a.robot)?;
+    let robot = Robot::load(&a.robot, None, None)?;
     let q: Vec<f64> =
         a.q.split(',')
             .enumerate()
@@ -59,27 +53,28 @@ pub fn fk(a: FkArgs) -> anyhow::Result<()> {
     if let Some(i) = q.iter().position(|v| !v.is_finite()) {
         usage_bail!("--q: value {} is {}, not a finite number", i + 1, q[i]);
     }
-    if q.len() != chain.dof() {
+    if q.len() != robot.dof() {
         usage_bail!(
             "--q: {} has {} joints, got {} values",
-            chain.name,
-            chain.dof(),
+            robot.name(),
+            robot.dof(),
             q.len()
         );
     }
-    let t = chain.fk(&q);
-    for row in t.rows() {
+    let t = robot.fk(&q)?;
+    let (m, p) = (t.matrix3, t.translation);
+    for r in 0..3 {
         outln!(
             "{:>12.6} {:>12.6} {:>12.6} {:>12.6}",
-            row[0],
-            row[1],
-            row[2],
-            row[3]
+            m.x_axis[r],
+            m.y_axis[r],
+            m.z_axis[r],
+            p[r]
         );
     }
     outln!("{:>12.6} {:>12.6} {:>12.6} {:>12.6}", 0.0, 0.0, 0.0, 1.0);
-    if !chain.within_limits(&q) {
-        eprintln!("antik: note: q is outside the joint limits");
+    if !robot.within_limits(&q) {
+        warn!("antik: note: q is outside the joint limits");
     }
     Ok(())
 }

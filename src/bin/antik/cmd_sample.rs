@@ -3,10 +3,9 @@
 //! their limits or held at fixed values, or targets beyond the arm's reach.
 
 use crate::StdoutError;
-use antik::bench::{SplitMix64, random_q};
-use antik::io::load_robot_with;
+use antik::Robot;
+use antik::bench::{Sample, Sampler};
 use antik::io::output::{Output, check_output};
-use antik::math::Iso;
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -49,52 +48,23 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let chain = load_robot_with(&a.robot, a.base.as_deref(), a.tip.as_deref())?;
-    let n = chain.dof();
-    if a.near_limit > n {
-        usage_bail!("--near-limit {}: the robot has {n} joints", a.near_limit);
-    }
-    let mut fixed = Vec::new();
-    for f in &a.fix {
-        let (j, v) = f
-            .split_once('=')
-            .and_then(|(j, v)| {
-                Some((
-                    j.trim().parse::<usize>().ok()?,
-                    v.trim().parse::<f64>().ok()?,
-                ))
-            })
-            .ok_or_else(|| {
-                crate::usage(format!("--fix `{}`: expected J=V", antik::io::clip(f, 40)))
-            })?;
-        fixed.push((j, v));
-    }
-    // Checks the fixed values against the limits (the same rules as `solve`).
-    chain.reduce(&fixed)?;
-    let reach = if a.unreachable {
-        let mut r = SplitMix64(a.seed ^ 0x5eed);
-        (0..10_000)
-            .map(|_| {
-                let t = chain.fk(&random_q(&chain, &mut r));
-                (t.t[0] * t.t[0] + t.t[1] * t.t[1] + t.t[2] * t.t[2]).sqrt()
-            })
-            .fold(0.0, f64::max)
-    } else {
-        0.0
-    };
+    let robot = Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?;
+    let fixed = crate::common::parse_fixes(&a.fix)?;
+    let sampler = Sampler::new(&robot, a.seed, a.near_limit, &fixed, a.unreachable)?;
+    let samples = sampler.take(a.poses);
     if a.out.as_os_str() == "-" {
         let mut out = std::io::BufWriter::new(std::io::stdout());
-        return write_poses(&a, &chain, &fixed, reach, &mut out).map_err(|e| StdoutError(e).into());
+        return write_poses(&a, robot.dof(), samples, &mut out).map_err(|e| StdoutError(e).into());
     }
     // The robot file is an input no output may replace; the poses go to OUT.partial
     // and get their name when complete.
-    let robot = std::path::Path::new(&a.robot);
-    let inputs: Vec<&std::path::Path> = if robot.is_file() { vec![robot] } else { vec![] };
+    let path = std::path::Path::new(&a.robot);
+    let inputs: Vec<&std::path::Path> = if path.is_file() { vec![path] } else { vec![] };
     check_output(&a.out, &inputs)?;
     let mut output = Output::create(&a.out)?;
     let partial = output.partial().to_path_buf();
     let mut out = std::io::BufWriter::new(output.file());
-    write_poses(&a, &chain, &fixed, reach, &mut out)
+    write_poses(&a, robot.dof(), samples, &mut out)
         .and_then(|()| out.flush())
         .map_err(|e| antik::Error::write(&partial, e))?;
     drop(out);
@@ -105,13 +75,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
 /// The pose file's header and rows.
 fn write_poses(
     a: &Args,
-    chain: &antik::robot::Chain,
-    fixed: &[(usize, f64)],
-    reach: f64,
+    n: usize,
+    samples: impl Iterator<Item = Sample>,
     out: &mut dyn Write,
 ) -> std::io::Result<()> {
-    let n = chain.dof();
-    let mut rng = SplitMix64(a.seed);
     // `row` (the 0-based row) lets a dataset split over machines key each pose.
     let mut header = String::from("id,row,x,y,z,qw,qx,qy,qz");
     if a.joints {
@@ -120,36 +87,14 @@ fn write_poses(
         }
     }
     writeln!(out, "{header}")?;
-    for i in 0..a.poses {
-        let mut q = random_q(chain, &mut rng);
-        // `near_limit` distinct joints, chosen at random (a partial shuffle).
-        let mut order: Vec<usize> = (0..n).collect();
-        for i in 0..a.near_limit {
-            let j = i + (rng.next_u64() % (n - i) as u64) as usize;
-            order.swap(i, j);
-            let k = order[i];
-            let [lo, hi] = chain.joints[k].limits;
-            let eps = 0.005 * (hi - lo) * rng.f64();
-            q[k] = if rng.f64() < 0.5 { lo + eps } else { hi - eps };
-        }
-        for &(j, v) in fixed {
-            q[j - 1] = v;
-        }
-        let mut t: Iso = chain.fk(&q);
-        if a.unreachable {
-            let r = (t.t[0] * t.t[0] + t.t[1] * t.t[1] + t.t[2] * t.t[2])
-                .sqrt()
-                .max(1e-9);
-            let s = reach * rng.range(1.2, 2.0) / r;
-            t.t = [t.t[0] * s, t.t[1] * s, t.t[2] * s];
-        }
-        let w = t.to_quat();
+    for (i, s) in samples.enumerate() {
+        let p = s.pose;
         let mut line = format!(
             "s{i},{i},{},{},{},{},{},{},{}",
-            t.t[0], t.t[1], t.t[2], w[0], w[1], w[2], w[3]
+            p[0], p[1], p[2], p[3], p[4], p[5], p[6]
         );
         if a.joints {
-            for v in &q {
+            for v in &s.q {
                 line += &format!(",{v}");
             }
         }

@@ -1,18 +1,16 @@
 //! `antik solve`: many target poses in, joint solutions out, as a stream: poses are
 //! read, solved and written batch by batch, so memory does not grow with the file.
+//! A client of the library's front door: the poses go through [`antik::Solver`]
+//! (and [`antik::Paths`] for trajectories); seeds are checked by
+//! [`antik::Solver::seed_error`].
 
-use crate::common::BackendArg;
-use crate::common::{SolveArgs, make_backend};
+use crate::common::{BackendArg, SolveArgs, prefer_of};
 use crate::{EXIT_INPUT, EXIT_INTERRUPTED, Exit, bad_input, usage};
-use antik::io::load_robot_with;
 use antik::io::output::{check_output, partial_path};
-use antik::io::poses::{PoseReader, PoseRecord, joint_fields};
-use antik::io::solutions::{Layout, SolutionFormat, SolutionWriter, fingerprint};
-use antik::robot::FreeChain;
-use antik::solve::{
-    Outcome, PoseOutcome, Prefer, SolveOptions, Status, estimate_batch_bytes, solve_seeded,
-};
-use std::collections::HashSet;
+use antik::io::poses::{PoseReader, PoseRecord};
+use antik::io::seeds::SeedReader;
+use antik::io::solutions::{Layout, Resumed, SolutionFormat, SolutionWriter, fingerprint};
+use antik::{Outcome, Paths, Pose, Robot, Solver, Status};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -127,24 +125,6 @@ pub struct Args {
     solve: SolveArgs,
 }
 
-fn parse_fix(s: &str) -> anyhow::Result<(usize, f64)> {
-    let shown = antik::io::clip(s, 40);
-    let (j, v) = s.split_once('=').ok_or_else(|| {
-        usage(format!(
-            "--fix `{shown}`: expected J=V, for example 6=1.5708"
-        ))
-    })?;
-    let j: usize = j
-        .trim()
-        .parse()
-        .map_err(|_| usage(format!("--fix `{shown}`: joint is not a number")))?;
-    let v: f64 = v
-        .trim()
-        .parse()
-        .map_err(|_| usage(format!("--fix `{shown}`: value is not a number")))?;
-    Ok((j, v))
-}
-
 /// Parses `Q1,..,QN` (all joints of `dof`) for option `name`.
 fn parse_q(s: &str, name: &str, dof: usize) -> anyhow::Result<Vec<f64>> {
     let q: Vec<f64> = s
@@ -153,7 +133,8 @@ fn parse_q(s: &str, name: &str, dof: usize) -> anyhow::Result<Vec<f64>> {
         .collect::<Result<_, _>>()
         .map_err(|_| {
             usage(format!(
-                "--{name} `{s}`: expected {dof} comma-separated numbers"
+                "--{name} `{}`: expected {dof} comma-separated numbers",
+                antik::io::clip(s, 80)
             ))
         })?;
     if q.len() != dof {
@@ -165,295 +146,498 @@ fn parse_q(s: &str, name: &str, dof: usize) -> anyhow::Result<Vec<f64>> {
     Ok(q)
 }
 
-/// The free joints of a full joint vector `q` as a seed, or why it is not one (the
-/// wrong length, or outside a limit).
-fn checked_seed(free: &FreeChain, q: &[f64]) -> Result<Vec<f64>, String> {
-    if q.len() != free.chain.dof() {
-        return Err(format!(
-            "seed has {} values, the robot has {} joints",
-            q.len(),
-            free.chain.dof()
-        ));
+/// The run's solver, its `--seed-q` and whether a pose needs a seed of its own.
+struct Setup {
+    robot: Robot,
+    solver: Solver,
+    seed_q: Option<Vec<f64>>,
+    /// `closest` outside trajectories without a reference: every pose needs a seed.
+    need_seed: bool,
+    cancel: Arc<AtomicBool>,
+}
+
+impl Setup {
+    fn new(a: &Args) -> anyhow::Result<Setup> {
+        if a.batch == 0 {
+            usage_bail!("--batch must be at least 1");
+        }
+        let robot = Robot::load(&a.robot, a.solve.base.as_deref(), a.solve.tip.as_deref())?;
+        let dof = robot.dof();
+        let cancel = Arc::new(AtomicBool::new(false));
+        let mut b = a
+            .solve
+            .builder(&robot)?
+            .prefer(prefer_of(a.prefer))
+            .pool(a.pool)
+            .prefer_in_f(a.prefer_in_f)
+            .cancel(cancel.clone())
+            .backend(a.backend.into());
+        for (j, v) in crate::common::parse_fixes(&a.fix)? {
+            b = b.fix(j, v);
+        }
+        if let Some(ms) = a.budget_ms {
+            b = b.budget_ms(ms);
+        }
+        if let Some(r) = &a.reference {
+            b = b.reference(parse_q(r, "reference", dof)?);
+        }
+        if a.trajectory {
+            if a.prefer != PreferArg::First && a.prefer != PreferArg::Closest {
+                usage_bail!("--trajectory implies --prefer closest");
+            }
+            if a.resume {
+                usage_bail!("--trajectory does not take --resume");
+            }
+            Paths::new(a.max_step)?;
+        }
+        let solver = b.build()?;
+        if !a.quiet {
+            warn!("antik: using {}", solver.backend_info());
+        }
+        let seed_q = match &a.seed_q {
+            Some(s) => {
+                let q = parse_q(s, "seed-q", dof)?;
+                if let Some(why) = solver.seed_error(&q) {
+                    usage_bail!("--seed-q: {why}");
+                }
+                Some(q)
+            }
+            None => None,
+        };
+        let need_seed = a.prefer == PreferArg::Closest && !a.trajectory && a.reference.is_none();
+        Ok(Setup {
+            robot,
+            solver,
+            seed_q,
+            need_seed,
+            cancel,
+        })
     }
-    let x = free.free_of(q);
-    for (k, (&j, &v)) in free.free.iter().zip(&x).enumerate() {
-        let [lo, hi] = free.joint(k).limits;
-        if !(v.is_finite() && v >= lo && v <= hi) {
-            return Err(format!(
-                "seed joint {} = {v} is outside its limits [{lo}, {hi}]",
-                j + 1
-            ));
+
+    /// Refuses a batch whose estimated memory exceeds `--max-memory`.
+    fn check_memory(&self, a: &Args) -> anyhow::Result<()> {
+        let need = self.solver.batch_bytes(a.batch);
+        let cap = a.max_memory.saturating_mul(1 << 20);
+        if need > cap {
+            usage_bail!(
+                "--ants {} with --batch {} needs about {} MiB, more than --max-memory {} MiB; \
+                 lower --batch (answers do not depend on it) or raise --max-memory",
+                a.solve.ants,
+                a.batch,
+                need.div_ceil(1 << 20),
+                a.max_memory
+            );
+        }
+        Ok(())
+    }
+}
+
+/// The output, checked before any work: its format, and no input as its name.
+fn open_output(a: &Args, s: &Setup) -> anyhow::Result<(SolutionWriter, Resumed)> {
+    let to_stdout = a.out.as_os_str() == "-";
+    if to_stdout && a.resume {
+        usage_bail!("--resume needs an output file, not standard output");
+    }
+    let format = if to_stdout {
+        match a.format {
+            FormatArg::Csv => SolutionFormat::Csv,
+            FormatArg::Jsonl => SolutionFormat::Jsonl,
+        }
+    } else {
+        SolutionFormat::of(&a.out)?
+    };
+    let layout = Layout::new(format, s.robot.dof(), a.solve.solutions > 1, a.trajectory)?;
+    if to_stdout {
+        return Ok((SolutionWriter::stdout(layout)?, Resumed::default()));
+    }
+    // Every file the run reads is an input no output may replace.
+    let robot = Path::new(&a.robot);
+    let mut inputs = vec![a.poses.as_path()];
+    if robot.is_file() {
+        inputs.push(robot);
+    }
+    if let Some(p) = &a.seeds {
+        inputs.push(p.as_path());
+    }
+    check_output(&a.out, &inputs)?;
+    // What changes answers, for the partial's fingerprint (--resume checks it).
+    let answers = format!(
+        "{} seed_q={:?} seeds={:?} trajectory={} max_step={}",
+        s.solver.answers_key(),
+        s.seed_q,
+        a.seeds
+            .as_ref()
+            .map(|p| p.canonicalize().unwrap_or_else(|_| p.clone())),
+        a.trajectory,
+        a.max_step,
+    );
+    let print = fingerprint(s.robot.name(), s.robot.dof(), layout, &answers);
+    if a.resume {
+        let limits = s.robot.limits();
+        Ok(SolutionWriter::resume(&a.out, layout, &print, &limits)?)
+    } else {
+        Ok((
+            SolutionWriter::create(&a.out, layout, &print)?,
+            Resumed::default(),
+        ))
+    }
+}
+
+/// Skips the poses (and seed rows) an interrupted run already wrote, checking that
+/// they are this file's first poses.
+fn skip_resumed(
+    a: &Args,
+    reader: &mut PoseReader,
+    seeds: &mut Option<SeedReader>,
+    resumed: &Resumed,
+) -> anyhow::Result<()> {
+    let (done, partial) = (resumed.poses, partial_path(&a.out));
+    let mut batch = Vec::new();
+    while reader.rows_read() < done {
+        let want = (done - reader.rows_read()).min(a.batch as u64) as usize;
+        let first = reader.rows_read();
+        if reader.next_batch(want, &mut batch)? == 0 {
+            return Err(bad_input(format!(
+                "--resume: {} holds {done} poses, more than {} has",
+                partial.display(),
+                a.poses.display()
+            )));
+        }
+        for (k, rec) in batch.iter().enumerate() {
+            let at = first as usize + k;
+            if let Some(sf) = seeds.as_mut() {
+                // Whether the skipped row is a valid seed does not matter now.
+                let _ = sf.need(at as u64 + 1)?;
+            }
+            match resumed.ids.get(at) {
+                Some(id) if *id != rec.id => {
+                    return Err(bad_input(format!(
+                        "--resume: pose {} of {} has id `{}`, but row {} of {} has id `{}`: \
+                         the partial was written for other poses; remove it or run without --resume",
+                        at + 1,
+                        partial.display(),
+                        antik::io::clip(id, 40),
+                        at + 1,
+                        a.poses.display(),
+                        antik::io::clip(&rec.id, 40)
+                    )));
+                }
+                _ => {}
+            }
         }
     }
-    Ok(x)
+    Ok(())
 }
 
-/// A CSV file of seeds read row by row beside the poses.
-struct SeedFile {
-    src: SeedSource,
-    file: String,
-    row: u64,
+/// One batch's poses for the solver: the usable rows as [`Pose`]s (with their path
+/// keys), and for each record its outcome when it is not usable (a bad row, a bad
+/// seed). A row's seed: its own, else its row of `--seeds`, else `--seed-q`.
+struct Batch {
+    poses: Vec<Pose>,
+    keys: Vec<Option<String>>,
+    invalid: Vec<Option<Outcome>>,
 }
 
-enum SeedSource {
-    Csv {
-        rdr: Box<csv::Reader<std::io::BufReader<std::fs::File>>>,
-        cols: Vec<usize>,
-        names: Vec<String>,
-        record: csv::StringRecord,
-    },
-    /// A (N, n) float array; a row of NaN is a pose without a seed.
-    Npy(antik::io::poses::NpyRows),
-}
-
-impl SeedFile {
-    fn open(path: &Path, dof: usize) -> anyhow::Result<Self> {
-        let file = path.display().to_string();
-        if path
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("npy"))
-        {
-            let rows = antik::io::poses::NpyRows::open(path, dof)
-                .map_err(|e| bad_input(format!("seeds: {e}")))?;
-            return Ok(SeedFile {
-                src: SeedSource::Npy(rows),
-                file,
-                row: 0,
+impl Batch {
+    fn of(
+        s: &Setup,
+        records: &mut [PoseRecord],
+        first_row: u64,
+        seeds: &mut Option<SeedReader>,
+    ) -> anyhow::Result<Batch> {
+        let mut b = Batch {
+            poses: Vec::with_capacity(records.len()),
+            keys: Vec::with_capacity(records.len()),
+            invalid: Vec::with_capacity(records.len()),
+        };
+        for (k, rec) in records.iter_mut().enumerate() {
+            let row = first_row + k as u64;
+            let from_file = match seeds.as_mut() {
+                Some(sf) => Some(sf.need(row + 1)?),
+                None => None,
+            };
+            let target = match &rec.pose {
+                Ok(t) => *t,
+                Err(why) => {
+                    b.invalid.push(Some(Outcome::invalid(why.clone())));
+                    continue;
+                }
+            };
+            let seed = match (rec.seed.take(), from_file) {
+                (Some(q), _) | (None, Some(Ok(Some(q)))) => Ok(Some(q)),
+                (None, Some(Err(why))) => Err(why),
+                (None, Some(Ok(None)) | None) => Ok(s.seed_q.clone()),
+            };
+            let seed = seed.and_then(|q| match q {
+                Some(q) => s.solver.seed_error(&q).map_or(Ok(Some(q)), Err),
+                None if s.need_seed => Err(
+                    "no seed, and --prefer closest needs one for every pose (or --reference)"
+                        .into(),
+                ),
+                None => Ok(None),
             });
-        }
-        let f = std::fs::File::open(path)
-            .map_err(|e| bad_input(format!("{file}: cannot open the seeds: {e}")))?;
-        let mut rdr = csv::ReaderBuilder::new()
-            .flexible(true)
-            .trim(csv::Trim::All)
-            .from_reader(std::io::BufReader::new(f));
-        let header = rdr
-            .headers()
-            .map_err(|e| bad_input(format!("{file}: cannot read the header: {e}")))?
-            .clone();
-        let find = |prefix: &str| -> Option<Vec<usize>> {
-            (1..=dof)
-                .map(|k| header.iter().position(|h| h == format!("{prefix}{k}")))
-                .collect()
-        };
-        let (cols, prefix) = match (find("q"), find("seed")) {
-            (Some(c), _) => (c, "q"),
-            (None, Some(c)) => (c, "seed"),
-            _ => {
-                return Err(bad_input(format!(
-                    "{file}: need columns q1..q{dof} or seed1..seed{dof} (one per joint of the robot)"
-                )));
-            }
-        };
-        Ok(SeedFile {
-            src: SeedSource::Csv {
-                rdr: Box::new(rdr),
-                cols,
-                names: (1..=dof).map(|k| format!("{prefix}{k}")).collect(),
-                record: csv::StringRecord::new(),
-            },
-            file,
-            row: 0,
-        })
-    }
-
-    /// The next row: `None` at the end of the file; `Some(Ok(None))` for a row of
-    /// empty fields (CSV) or of NaN (`.npy`); `Some(Err(why))` for a row that is not a
-    /// seed.
-    fn next(&mut self) -> anyhow::Result<Option<Result<Option<Vec<f64>>, String>>> {
-        match &mut self.src {
-            SeedSource::Npy(rows) => {
-                let Some(v) = rows
-                    .next_row()
-                    .map_err(|e| bad_input(format!("seeds: {e}")))?
-                else {
-                    return Ok(None);
-                };
-                self.row += 1;
-                if v.iter().all(|x| x.is_nan()) {
-                    return Ok(Some(Ok(None)));
+            match seed {
+                Ok(seed) => {
+                    let pose = Pose::new(target, row);
+                    b.poses.push(Pose { seed, ..pose });
+                    b.keys.push(rec.path.clone());
+                    b.invalid.push(None);
                 }
-                Ok(Some(match v.iter().position(|x| !x.is_finite()) {
-                    Some(k) => Err(format!(
-                        "{} row {}, joint {}: {} is not a finite number",
-                        self.file,
-                        self.row,
-                        k + 1,
-                        v[k]
-                    )),
-                    None => Ok(Some(v)),
-                }))
-            }
-            SeedSource::Csv {
-                rdr,
-                cols,
-                names,
-                record,
-            } => {
-                match rdr.read_record(record) {
-                    Ok(false) => return Ok(None),
-                    Ok(true) => {}
-                    Err(e) => return Err(bad_input(format!("{}: {e}", self.file))),
-                }
-                self.row += 1;
-                let fields: Vec<&str> = cols.iter().map(|&c| record.get(c).unwrap_or("")).collect();
-                Ok(Some(joint_fields(&fields).map_err(|k| {
-                    format!(
-                        "{} row {}, column `{}`: `{}` is not a finite number",
-                        self.file,
-                        self.row,
-                        names[k],
-                        antik::io::clip(fields[k], 40)
-                    )
-                })))
+                Err(why) => b
+                    .invalid
+                    .push(Some(Outcome::invalid(format!("row {}: {why}", row + 1)))),
             }
         }
+        Ok(b)
     }
 
-    /// The next row, which must exist (pose `pose_row`, 1-based, needs it).
-    fn need(&mut self, pose_row: u64) -> anyhow::Result<Result<Option<Vec<f64>>, String>> {
-        self.next()?.ok_or_else(|| {
-            bad_input(format!(
-                "{}: has {} rows, fewer than the poses (row {pose_row} has no seed row)",
-                self.file, self.row
-            ))
-        })
+    /// Solves the usable poses; the outcomes of every record, in order.
+    fn solve(self, solver: &Solver, paths: Option<&mut Paths>) -> antik::Result<Vec<Outcome>> {
+        let solved = match paths {
+            Some(p) => {
+                let keys: Vec<Option<&str>> = self.keys.iter().map(|k| k.as_deref()).collect();
+                solver.solve_paths(p, &self.poses, &keys)?
+            }
+            None => solver.solve_poses(&self.poses)?,
+        };
+        let mut solved = solved.into_iter();
+        Ok(self
+            .invalid
+            .into_iter()
+            .map(|bad| bad.unwrap_or_else(|| solved.next().expect("one outcome per pose")))
+            .collect())
     }
 }
 
-/// Rows of a trajectory seen so far: which paths ended (a path may not come back),
-/// the current one and its last solution (all joints).
-#[derive(Default)]
-struct Paths {
-    closed: HashSet<String>,
-    current: Option<String>,
-    last: Option<Vec<f64>>,
+/// What the summary line counts.
+struct Summary {
+    total: usize,
+    done: u64,
+    solved: usize,
+    ok: usize,
+    invalid: usize,
+    found: usize,
+    pos: LogHistogram,
+    rot: LogHistogram,
 }
 
-/// Solves one batch as ordered paths: wave w holds the w-th valid pose of every
-/// path in the batch, each seeded by its path's previous solution. Returns the
-/// outcomes in target order and each target's largest joint step from the
-/// previous solution of its path.
-#[allow(clippy::too_many_arguments)]
-fn solve_paths(
-    free: &FreeChain,
-    targets: &[antik::math::Iso],
-    rows: &[u64],
-    keys: &[Option<String>],
-    own_seeds: &[f64],
-    opts: &SolveOptions,
-    state: &mut Paths,
-    backend: &mut dyn antik::kernel::Backend,
-) -> anyhow::Result<(Vec<PoseOutcome>, Vec<Option<f64>>)> {
-    let n = free.n();
-    // Paths in order of appearance, each a list of target indices.
-    let mut groups: Vec<Vec<usize>> = Vec::new();
-    let mut prev: Vec<Option<Vec<f64>>> = Vec::new();
-    for (t, key) in keys.iter().enumerate() {
-        let key = key.clone().unwrap_or_default();
-        if state.current.as_deref() != Some(key.as_str()) {
-            if state.closed.contains(&key) {
-                return Err(bad_input(format!(
-                    "row {}: path `{}` comes back after other paths (--trajectory needs each path's rows together, in order)",
-                    rows[t] + 1,
-                    antik::io::clip(&key, 40)
-                )));
-            }
-            if let Some(c) = state.current.take() {
-                state.closed.insert(c);
-            }
-            state.current = Some(key);
-            groups.push(Vec::new());
-            prev.push(None);
-        } else if groups.is_empty() {
-            // The path goes on from the previous batch.
-            groups.push(Vec::new());
-            prev.push(state.last.clone());
+impl Summary {
+    fn new(done: u64) -> Summary {
+        Summary {
+            total: done as usize,
+            done,
+            solved: 0,
+            ok: 0,
+            invalid: 0,
+            found: 0,
+            pos: LogHistogram::new(),
+            rot: LogHistogram::new(),
         }
-        groups.last_mut().expect("a group").push(t);
     }
-    let mut outcomes: Vec<Option<PoseOutcome>> = (0..targets.len()).map(|_| None).collect();
-    let mut steps = vec![None; targets.len()];
-    let longest = groups.iter().map(Vec::len).max().unwrap_or(0);
-    for w in 0..longest {
-        // Seeded by the previous solution (or, first in its path, by its own seed),
-        // and solved with `closest`; a path's first pose without a seed is solved
-        // with the preference asked for (`first` in place of `closest`).
-        let (mut seeded, mut fresh) = (Vec::new(), Vec::new());
-        for (g, group) in groups.iter().enumerate() {
-            let Some(&t) = group.get(w) else { continue };
-            match &prev[g] {
-                Some(q) => seeded.push((g, t, q.clone())),
-                None if own_seeds[t * n].is_finite() => {
-                    seeded.push((g, t, own_seeds[t * n..(t + 1) * n].to_vec()))
-                }
-                None => fresh.push((g, t)),
-            }
-        }
-        let fresh_prefer = opts.prefer.unseeded();
-        let sets = [
-            (
-                seeded.iter().map(|s| (s.0, s.1)).collect::<Vec<_>>(),
-                Prefer::Closest,
-            ),
-            (fresh, fresh_prefer),
-        ];
-        for (k, (set, prefer)) in sets.into_iter().enumerate() {
-            if set.is_empty() {
+
+    /// Counts a batch; the invalid rows' reasons (the first five are shown).
+    fn add<'a>(&mut self, outcomes: &'a [Outcome]) -> Vec<&'a str> {
+        let mut invalid = Vec::new();
+        self.total += outcomes.len();
+        for o in outcomes {
+            if let Status::Invalid(why) = &o.status {
+                self.invalid += 1;
+                invalid.push(why.as_str());
                 continue;
             }
-            let o = SolveOptions {
-                prefer,
-                ..opts.clone()
-            };
-            let ts: Vec<antik::math::Iso> = set.iter().map(|&(_, t)| targets[t]).collect();
-            let rs: Vec<u64> = set.iter().map(|&(_, t)| rows[t]).collect();
-            let seeds: Option<Vec<f64>> =
-                (k == 0).then(|| seeded.iter().flat_map(|s| s.2.iter().copied()).collect());
-            let (out, _) = solve_seeded(free, &ts, &rs, seeds.as_deref(), &o, backend)?;
-            for (&(g, t), oc) in set.iter().zip(out) {
-                let x = free.free_of(&oc.solutions[0].q);
-                if let Some(p) = &prev[g] {
-                    steps[t] = Some(antik::solve::largest_step(&x, p));
-                }
-                prev[g] = Some(x);
-                outcomes[t] = Some(oc);
-            }
+            self.solved += 1;
+            self.ok += usize::from(o.converged());
+            self.found += o.solutions.iter().filter(|s| s.converged).count();
+            self.pos.add(o.solutions[0].pos_err);
+            self.rot.add(o.solutions[0].rot_err);
         }
+        invalid
     }
-    state.last = prev.last().cloned().flatten();
-    Ok((
-        outcomes
-            .into_iter()
-            .map(|o| o.expect("every target solved"))
-            .collect(),
-        steps,
-    ))
+
+    fn share(&self) -> f64 {
+        100.0 * self.ok as f64 / self.solved.max(1) as f64
+    }
+
+    fn print(&self, a: &Args, out_name: &str, secs: f64) {
+        if self.invalid > 5 {
+            warn!(
+                "antik: {} invalid row(s) were written as `invalid` and not solved",
+                self.invalid
+            );
+        }
+        if a.solve.solutions > 1 {
+            warn!(
+                "antik: {:.3} distinct solutions a pose on average ({} in all; the count of a pose is its rows with converged = true)",
+                self.found as f64 / self.solved.max(1) as f64,
+                self.found
+            );
+        }
+        let resumed = if self.done > 0 {
+            format!(", {} resumed", self.done)
+        } else {
+            String::new()
+        };
+        warn!(
+            "antik: {} poses ({} invalid{resumed}), {}/{} converged ({:.2}%), median pos_err {:.1e}, rot_err {:.1e}, {:.2} s, {:.0} poses/s -> {out_name}",
+            self.total,
+            self.invalid,
+            self.ok,
+            self.solved,
+            self.share(),
+            self.pos.median(),
+            self.rot.median(),
+            secs,
+            (self.total as u64 - self.done) as f64 / secs,
+        );
+    }
 }
 
-/// A pose's outcome as the library's typed outcome (with its trajectory step).
-fn outcome_of(
-    rec: &PoseRecord,
-    o: Option<&PoseOutcome>,
-    step: Option<f64>,
-    max_step: f64,
-) -> Outcome {
-    match (&rec.pose, o) {
-        (Ok(_), Some(o)) => Outcome {
-            status: if !o.converged() {
-                Status::NoSolution
-            } else if step.is_some_and(|d| d > max_step) {
-                Status::BranchChange
-            } else {
-                Status::Converged
-            },
-            solutions: o.solutions.clone(),
-            iterations: o.iterations,
-            step,
-        },
-        (Err(why), _) => Outcome::invalid(why.clone()),
-        (Ok(_), None) => Outcome::invalid("not solved"),
+/// The progress bar on a terminal's standard error.
+fn progress(a: &Args, reader: &PoseReader) -> indicatif::ProgressBar {
+    if a.quiet || !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
     }
+    let b = match reader.total() {
+        Some(n) => indicatif::ProgressBar::new(n),
+        None => indicatif::ProgressBar::no_length(),
+    };
+    b.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} poses, {per_sec}, {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    b
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    let setup = Setup::new(&a)?;
+    setup.check_memory(&a)?;
+    let mut reader = PoseReader::open(&a.poses)?;
+    if setup.need_seed && a.seeds.is_none() && a.seed_q.is_none() && !reader.may_have_seeds() {
+        usage_bail!(
+            "--prefer closest needs seeds (--seeds, --seed-q or seed columns) or --reference"
+        );
+    }
+    let (mut writer, resumed) = open_output(&a, &setup)?;
+    let mut seeds = match &a.seeds {
+        Some(p) => Some(SeedReader::open(p, setup.robot.dof())?),
+        None => None,
+    };
+    let _ = ctrlc::set_handler({
+        // A second handler cannot be set in one process; that only happens in tests.
+        let c = setup.cancel.clone();
+        move || c.store(true, Ordering::SeqCst)
+    });
+    skip_resumed(&a, &mut reader, &mut seeds, &resumed)?;
+    let mut paths = if a.trajectory {
+        Some(Paths::new(a.max_step)?)
+    } else {
+        None
+    };
+    let to_stdout = a.out.as_os_str() == "-";
+    let partial = partial_path(&a.out).display().to_string();
+    let out_name = if to_stdout {
+        "standard output".into()
+    } else {
+        a.out.display().to_string()
+    };
+    let interrupted = |written: usize| -> anyhow::Error {
+        let message = if to_stdout {
+            format!("interrupted after {written} poses")
+        } else {
+            format!(
+                "interrupted: {written} poses are in {partial}; run again with --resume to continue"
+            )
+        };
+        Exit {
+            code: EXIT_INTERRUPTED,
+            message,
+        }
+        .into()
+    };
+    let bar = progress(&a, &reader);
+    bar.inc(resumed.poses);
+    let mut sum = Summary::new(resumed.poses);
+    let (t0, mut records) = (Instant::now(), Vec::new());
+    loop {
+        let first_row = reader.rows_read();
+        if reader.next_batch(a.batch, &mut records)? == 0 {
+            break;
+        }
+        let batch = Batch::of(&setup, &mut records, first_row, &mut seeds)?;
+        let outcomes = match batch.solve(&setup.solver, paths.as_mut()) {
+            Err(antik::Error::Interrupted) => return Err(interrupted(sum.total)),
+            Err(e @ antik::Error::Trajectory { .. }) => {
+                return Err(bad_input(format!("{}: {e}", a.poses.display())));
+            }
+            other => other?,
+        };
+        let before = sum.invalid;
+        for (k, why) in sum.add(&outcomes).into_iter().enumerate() {
+            if a.strict {
+                let message = format!("{}: {why} (--strict)", a.poses.display());
+                return Err(Exit {
+                    code: EXIT_INPUT,
+                    message,
+                }
+                .into());
+            }
+            if before + k < 5 && !a.quiet {
+                bar.suspend(|| warn!("antik: {}: {why}", a.poses.display()));
+            }
+        }
+        writer.write_outcomes(records.iter().map(|r| r.id.as_str()).zip(&outcomes))?;
+        bar.inc(records.len() as u64);
+        bar.set_message(format!("{:.2}% converged", sum.share()));
+        if setup.cancel.load(Ordering::SeqCst) {
+            return Err(interrupted(sum.total));
+        }
+    }
+    bar.finish_and_clear();
+    finish(&a, &sum, seeds.as_mut(), &out_name, &partial)?;
+    writer.finish()?;
+    if !a.quiet {
+        sum.print(&a, &out_name, t0.elapsed().as_secs_f64());
+    }
+    Ok(())
+}
+
+/// The checks of a complete run before the output gets its name: some poses, not
+/// all invalid, no seed rows left over.
+fn finish(
+    a: &Args,
+    sum: &Summary,
+    seeds: Option<&mut SeedReader>,
+    out_name: &str,
+    partial: &str,
+) -> anyhow::Result<()> {
+    if sum.total == 0 {
+        return Err(bad_input(format!(
+            "{}: no poses in the file",
+            a.poses.display()
+        )));
+    }
+    if sum.solved == 0 && sum.done == 0 {
+        let whereto = if a.out.as_os_str() == "-" {
+            "the invalid rows went to standard output".to_string()
+        } else {
+            format!("{out_name} is not written; the rows are in {partial}")
+        };
+        return Err(bad_input(format!(
+            "{}: every row is invalid; nothing was solved ({whereto})",
+            a.poses.display()
+        )));
+    }
+    if let Some(sf) = seeds
+        && sf.next_row()?.is_some()
+    {
+        return Err(bad_input(format!(
+            "{}: has more rows than {} has poses ({}); {out_name} is not written, the rows are in {partial}",
+            sf.file(),
+            a.poses.display(),
+            sum.total
+        )));
+    }
+    Ok(())
 }
 
 /// Counts of values in bins of 1/100 of a decade from 1e-16 to 1e4, for the summary's
@@ -507,386 +691,4 @@ impl LogHistogram {
         }
         f64::INFINITY
     }
-}
-
-pub fn run(a: Args) -> anyhow::Result<()> {
-    let mut opts = a.solve.options()?;
-    if a.batch == 0 {
-        usage_bail!("--batch must be at least 1");
-    }
-    let chain = load_robot_with(&a.robot, a.solve.base.as_deref(), a.solve.tip.as_deref())?;
-    let fixed: Vec<(usize, f64)> = a
-        .fix
-        .iter()
-        .map(|s| parse_fix(s))
-        .collect::<anyhow::Result<_>>()?;
-    let free = chain.reduce(&fixed)?;
-    let n = free.n();
-    let seed_q = match &a.seed_q {
-        Some(s) => Some(
-            checked_seed(&free, &parse_q(s, "seed-q", chain.dof())?)
-                .map_err(|e| usage(format!("--seed-q: {e}")))?,
-        ),
-        None => None,
-    };
-    opts.prefer = match a.prefer {
-        PreferArg::First => Prefer::First,
-        PreferArg::Closest => Prefer::Closest,
-        PreferArg::Margin => Prefer::Margin,
-        PreferArg::Manipulability => Prefer::Manipulability,
-    };
-    opts.pool = a.pool;
-    opts.prefer_in_f = a.prefer_in_f;
-    if let Some(ms) = a.budget_ms {
-        if !(ms.is_finite() && ms > 0.0) {
-            usage_bail!("--budget-ms {ms}: must be a positive number of milliseconds");
-        }
-        opts.budget = Some(std::time::Duration::from_secs_f64(ms / 1000.0));
-    }
-    if let Some(r) = &a.reference {
-        let q = parse_q(r, "reference", chain.dof())?;
-        opts.reference = Some(free.free_of(&q));
-    }
-    if a.trajectory {
-        if a.prefer != PreferArg::First && a.prefer != PreferArg::Closest {
-            usage_bail!("--trajectory implies --prefer closest");
-        }
-        if a.resume {
-            usage_bail!("--trajectory does not take --resume");
-        }
-        if !(a.max_step.is_finite() && a.max_step > 0.0) {
-            usage_bail!("--max-step must be a positive number");
-        }
-    }
-    opts.validate()?;
-    let to_stdout = a.out.as_os_str() == "-";
-    if to_stdout && a.resume {
-        usage_bail!("--resume needs an output file, not standard output");
-    }
-    let format = if to_stdout {
-        match a.format {
-            FormatArg::Csv => SolutionFormat::Csv,
-            FormatArg::Jsonl => SolutionFormat::Jsonl,
-        }
-    } else {
-        // Every file the run reads is an input no output may replace.
-        let robot = Path::new(&a.robot);
-        let mut inputs = vec![a.poses.as_path()];
-        if robot.is_file() {
-            inputs.push(robot);
-        }
-        if let Some(s) = &a.seeds {
-            inputs.push(s.as_path());
-        }
-        check_output(&a.out, &inputs)?;
-        SolutionFormat::of(&a.out)?
-    };
-    let layout = Layout::new(format, chain.dof(), opts.solutions > 1, a.trajectory)?;
-    let need = estimate_batch_bytes(&free, &opts, a.batch);
-    if need > a.max_memory << 20 {
-        usage_bail!(
-            "--ants {} with --batch {} needs about {} MiB, more than --max-memory {} MiB; \
-             lower --batch (answers do not depend on it) or raise --max-memory",
-            opts.colony.ants,
-            a.batch,
-            need >> 20,
-            a.max_memory
-        );
-    }
-    let mut reader = PoseReader::open(&a.poses)?;
-    let cancel = Arc::new(AtomicBool::new(false));
-    {
-        let c = cancel.clone();
-        // A second handler cannot be set in one process; that only happens in tests.
-        let _ = ctrlc::set_handler(move || c.store(true, Ordering::SeqCst));
-    }
-    opts.cancel = Some(cancel.clone());
-    let mut backend = make_backend(a.backend, a.quiet)?;
-    // What changes answers, for the partial's fingerprint (--resume checks it).
-    let info = backend.info();
-    // The CPU's answers do not depend on its threads; a GPU's may on the device.
-    let device = if info.kind == "cpu" {
-        info.kind.clone()
-    } else {
-        format!("{} {}", info.kind, info.name)
-    };
-    let answers = format!(
-        "{:?} backend={device} seed_q={:?} seeds={:?} trajectory={} max_step={}",
-        SolveOptions {
-            cancel: None,
-            ..opts.clone()
-        },
-        seed_q,
-        a.seeds
-            .as_ref()
-            .map(|p| p.canonicalize().unwrap_or_else(|_| p.clone())),
-        a.trajectory,
-        a.max_step,
-    );
-    let print = fingerprint(&free, layout, &answers);
-    let (mut writer, resumed) = if to_stdout {
-        (SolutionWriter::stdout(layout)?, Default::default())
-    } else if a.resume {
-        SolutionWriter::resume(&a.out, layout, &print, &chain.limits())?
-    } else {
-        (
-            SolutionWriter::create(&a.out, layout, &print)?,
-            Default::default(),
-        )
-    };
-    let done = resumed.poses;
-    let mut paths = Paths::default();
-    let mut seed_file = match &a.seeds {
-        Some(p) => Some(SeedFile::open(p, chain.dof())?),
-        None => None,
-    };
-    let out_name = if to_stdout {
-        "standard output".to_string()
-    } else {
-        a.out.display().to_string()
-    };
-    let partial_name = partial_path(&a.out).display().to_string();
-    let bar = if a.quiet || !std::io::stderr().is_terminal() {
-        indicatif::ProgressBar::hidden()
-    } else {
-        let b = match reader.total() {
-            Some(n) => indicatif::ProgressBar::new(n),
-            None => indicatif::ProgressBar::no_length(),
-        };
-        b.set_style(
-            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} poses, {per_sec}, {msg}")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        b
-    };
-    let mut batch = Vec::new();
-    // Skip what an interrupted run already wrote.
-    let mut skipped = 0u64;
-    while skipped < done {
-        let want = (done - skipped).min(a.batch as u64) as usize;
-        let got = reader.next_batch(want, &mut batch)?;
-        if got == 0 {
-            return Err(bad_input(format!(
-                "--resume: {partial_name} holds {done} poses, more than {} has",
-                a.poses.display()
-            )));
-        }
-        // The partial's poses must be this file's first ones.
-        for (k, rec) in batch.iter().enumerate() {
-            let at = skipped as usize + k;
-            if let Some(id) = resumed.ids.get(at)
-                && *id != rec.id
-            {
-                return Err(bad_input(format!(
-                    "--resume: pose {} of {partial_name} has id `{}`, but row {} of {} has id `{}`: \
-                         the partial was written for other poses; remove it or run without --resume",
-                    at + 1,
-                    antik::io::clip(id, 40),
-                    at + 1,
-                    a.poses.display(),
-                    antik::io::clip(&rec.id, 40)
-                )));
-            }
-        }
-        if let Some(sf) = seed_file.as_mut() {
-            for k in 0..got as u64 {
-                // Whether the skipped row is a valid seed does not matter now.
-                let _ = sf.need(skipped + k + 1)?;
-            }
-        }
-        skipped += got as u64;
-    }
-    bar.inc(done);
-    let t0 = Instant::now();
-    let (mut solved, mut ok, mut invalid, mut total) = (0usize, 0usize, 0usize, done as usize);
-    let mut found = 0usize;
-    let (mut pes, mut res) = (LogHistogram::new(), LogHistogram::new());
-    let interrupted = |written: usize| -> anyhow::Error {
-        Exit {
-            code: EXIT_INTERRUPTED,
-            message: if to_stdout {
-                format!("interrupted after {written} poses")
-            } else {
-                format!(
-                    "interrupted: {written} poses are in {partial_name}; run again with --resume to continue"
-                )
-            },
-        }
-        .into()
-    };
-    loop {
-        let first_row = reader.rows_read();
-        let got = reader.next_batch(a.batch, &mut batch)?;
-        if got == 0 {
-            break;
-        }
-        total += got;
-        let mut targets = Vec::with_capacity(got);
-        let mut rows = Vec::with_capacity(got);
-        let mut seeds: Vec<f64> = Vec::with_capacity(got * n);
-        let mut keys = Vec::with_capacity(got);
-        let mut any_seed = false;
-        for (k, rec) in batch.iter_mut().enumerate() {
-            // A row's seed: its own, else its row of --seeds, else --seed-q; one that
-            // does not fit makes the row invalid.
-            let mut seed = None;
-            let from_file = match seed_file.as_mut() {
-                Some(sf) => Some(sf.need(first_row + k as u64 + 1)?),
-                None => None,
-            };
-            if rec.pose.is_ok() {
-                let own = match (rec.seed.take(), from_file) {
-                    (Some(q), _) => Some(Ok(q)),
-                    (None, Some(Ok(Some(q)))) => Some(Ok(q)),
-                    (None, Some(Err(why))) => Some(Err(why)),
-                    (None, Some(Ok(None)) | None) => None,
-                };
-                match own.map(|q| q.and_then(|q| checked_seed(&free, &q))) {
-                    Some(Ok(x)) => seed = Some(x),
-                    Some(Err(e)) => {
-                        rec.pose = Err(format!("row {}: {e}", first_row + k as u64 + 1))
-                    }
-                    None => seed = seed_q.clone(),
-                }
-            }
-            match &rec.pose {
-                Ok(t) => {
-                    targets.push(*t);
-                    rows.push(first_row + k as u64);
-                    keys.push(rec.path.clone());
-                    match seed {
-                        Some(x) => {
-                            any_seed = true;
-                            seeds.extend(x);
-                        }
-                        None => seeds.extend(std::iter::repeat_n(f64::NAN, n)),
-                    }
-                }
-                Err(why) => {
-                    invalid += 1;
-                    if a.strict {
-                        return Err(Exit {
-                            code: EXIT_INPUT,
-                            message: format!("{}: {why} (--strict)", a.poses.display()),
-                        }
-                        .into());
-                    }
-                    if invalid <= 5 && !a.quiet {
-                        bar.suspend(|| eprintln!("antik: {}: {why}", a.poses.display()));
-                    }
-                }
-            }
-        }
-        let solved_batch = if a.trajectory {
-            solve_paths(
-                &free,
-                &targets,
-                &rows,
-                &keys,
-                &seeds,
-                &opts,
-                &mut paths,
-                backend.as_mut(),
-            )
-        } else {
-            let seeds = any_seed.then_some(seeds.as_slice());
-            solve_seeded(&free, &targets, &rows, seeds, &opts, backend.as_mut())
-                .map(|(o, _)| {
-                    let none = vec![None; o.len()];
-                    (o, none)
-                })
-                .map_err(anyhow::Error::from)
-        };
-        let (outcomes, steps) = match solved_batch {
-            Ok(o) => o,
-            Err(e) if matches!(e.downcast_ref(), Some(antik::Error::Interrupted)) => {
-                return Err(interrupted(total - got));
-            }
-            Err(e) => return Err(e),
-        };
-        let mut steps = steps.into_iter();
-        let mut it = outcomes.iter();
-        let mut out_poses = Vec::with_capacity(got);
-        for rec in &batch {
-            let mut step = None;
-            let o = if rec.pose.is_ok() {
-                let o = it.next().expect("one outcome per valid pose");
-                step = steps.next().flatten();
-                solved += 1;
-                if o.converged() {
-                    ok += 1;
-                }
-                found += o.solutions.iter().filter(|s| s.converged).count();
-                pes.add(o.solutions[0].pos_err);
-                res.add(o.solutions[0].rot_err);
-                Some(o)
-            } else {
-                None
-            };
-            out_poses.push(outcome_of(rec, o, step, a.max_step));
-        }
-        writer.write_outcomes(batch.iter().map(|r| r.id.as_str()).zip(&out_poses))?;
-        bar.inc(got as u64);
-        bar.set_message(format!(
-            "{:.2}% converged",
-            100.0 * ok as f64 / solved.max(1) as f64
-        ));
-        if cancel.load(Ordering::SeqCst) {
-            return Err(interrupted(total));
-        }
-    }
-    bar.finish_and_clear();
-    if total == 0 {
-        return Err(bad_input(format!(
-            "{}: no poses in the file",
-            a.poses.display()
-        )));
-    }
-    if solved == 0 && done == 0 {
-        let whereto = if to_stdout {
-            "the invalid rows went to standard output".to_string()
-        } else {
-            format!("{out_name} is not written; the rows are in {partial_name}")
-        };
-        return Err(bad_input(format!(
-            "{}: every row is invalid; nothing was solved ({whereto})",
-            a.poses.display()
-        )));
-    }
-    if let Some(sf) = seed_file.as_mut()
-        && sf.next()?.is_some()
-    {
-        return Err(bad_input(format!(
-            "{}: has more rows than {} has poses ({total}); {out_name} is not written, the rows are in {partial_name}",
-            sf.file,
-            a.poses.display()
-        )));
-    }
-    writer.finish()?;
-    let secs = t0.elapsed().as_secs_f64();
-    if invalid > 5 && !a.quiet {
-        eprintln!("antik: {invalid} invalid row(s) were written as `invalid` and not solved");
-    }
-    if !a.quiet && opts.solutions > 1 {
-        eprintln!(
-            "antik: {:.3} distinct solutions a pose on average ({found} in all; the count of a pose is its rows with converged = true)",
-            found as f64 / solved.max(1) as f64
-        );
-    }
-    if !a.quiet {
-        eprintln!(
-            "antik: {total} poses ({invalid} invalid{}), {ok}/{solved} converged ({:.2}%), median pos_err {:.1e}, rot_err {:.1e}, {:.2} s, {:.0} poses/s -> {out_name}",
-            if done > 0 {
-                format!(", {done} resumed")
-            } else {
-                String::new()
-            },
-            100.0 * ok as f64 / solved.max(1) as f64,
-            pes.median(),
-            res.median(),
-            secs,
-            (total as u64 - done) as f64 / secs,
-        );
-    }
-    Ok(())
 }

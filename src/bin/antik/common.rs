@@ -1,7 +1,8 @@
 //! Options shared by the subcommands.
 
-use antik::colony::{ColonyParams, EncodingKind, PheromoneModel, Reinforce, Walk};
-use antik::kernel::{self, Backend, BackendChoice};
+use antik::bench::Device;
+use antik::experiment::{ColonyParams, EncodingKind, PheromoneModel, Reinforce, Walk};
+use antik::{Backend, Prefer, Robot, SolverBuilder, Starts};
 use clap::{Args, ValueEnum};
 
 /// Backend on the command line.
@@ -15,12 +16,12 @@ pub enum BackendArg {
     Auto,
 }
 
-impl From<BackendArg> for BackendChoice {
+impl From<BackendArg> for Backend {
     fn from(b: BackendArg) -> Self {
         match b {
-            BackendArg::Cpu => BackendChoice::Cpu,
-            BackendArg::Gpu => BackendChoice::Gpu,
-            BackendArg::Auto => BackendChoice::Auto,
+            BackendArg::Cpu => Backend::Cpu,
+            BackendArg::Gpu => Backend::Gpu,
+            BackendArg::Auto => Backend::Auto,
         }
     }
 }
@@ -231,12 +232,35 @@ impl ColonyArgs {
 }
 
 /// Creates the backend and says on stderr which one it is.
-pub fn make_backend(choice: BackendArg, quiet: bool) -> anyhow::Result<Box<dyn Backend>> {
-    let b = kernel::create(choice.into())?;
+pub fn make_device(choice: BackendArg, quiet: bool) -> anyhow::Result<Device> {
+    let d = Device::new(choice.into())?;
     if !quiet {
-        eprintln!("antik: using {}", b.info());
+        warn!("antik: using {}", d.info());
     }
-    Ok(b)
+    Ok(d)
+}
+
+/// `--fix J=V` values (1-based joints).
+pub fn parse_fixes(fix: &[String]) -> anyhow::Result<Vec<(usize, f64)>> {
+    fix.iter().map(|s| parse_fix(s)).collect()
+}
+
+fn parse_fix(s: &str) -> anyhow::Result<(usize, f64)> {
+    let shown = antik::io::clip(s, 40);
+    let (j, v) = s.split_once('=').ok_or_else(|| {
+        crate::usage(format!(
+            "--fix `{shown}`: expected J=V, for example 6=1.5708"
+        ))
+    })?;
+    let j: usize = j
+        .trim()
+        .parse()
+        .map_err(|_| crate::usage(format!("--fix `{shown}`: joint is not a number")))?;
+    let v: f64 = v
+        .trim()
+        .parse()
+        .map_err(|_| crate::usage(format!("--fix `{shown}`: value is not a number")))?;
+    Ok((j, v))
 }
 
 /// Options of every command that solves poses.
@@ -338,7 +362,7 @@ pub struct SolveArgs {
 /// `--solutions K` or `all`.
 fn parse_solutions(s: &str) -> Result<usize, String> {
     if s.eq_ignore_ascii_case("all") {
-        return Ok(antik::solve::ALL);
+        return Ok(antik::MAX_SOLUTIONS);
     }
     s.parse::<usize>()
         .map_err(|_| format!("{s:?}: expected a number of solutions or `all`"))
@@ -367,48 +391,57 @@ fn parse_tol(s: &str) -> anyhow::Result<[f64; 6]> {
 }
 
 impl SolveArgs {
-    /// The solver options, validated.
-    pub fn options(&self) -> anyhow::Result<antik::solve::SolveOptions> {
-        let mut o = antik::solve::SolveOptions::new();
-        o.pos_tol = self.pos_tol;
-        o.rot_tol = self.rot_tol;
+    /// A solver builder over `robot` with these options (checked by its `build`).
+    pub fn builder<'a>(&self, robot: &'a Robot) -> anyhow::Result<SolverBuilder<'a>> {
+        let mut b = antik::Solver::builder(robot)
+            .pos_tol(self.pos_tol)
+            .rot_tol(self.rot_tol);
         if let Some(t) = &self.tol {
-            o.axes = Some(parse_tol(t)?);
+            b = b.axis_tol(parse_tol(t)?);
         } else if self.position_only {
-            let (p, free) = (self.pos_tol, f64::INFINITY);
-            o.axes = Some([p, p, p, free, free, free]);
+            b = b.position_only();
         }
-        o.colony.max_iter = self.max_iter;
-        o.colony.ants = self.ants;
-        o.colony.rank = self.rank.min(self.ants.max(1));
-        o.colony.alpha = self.alpha;
-        o.solutions = self.solutions;
-        o.refine = match self.refine {
-            RefineArg::None => antik::solve::Refine::None,
-            RefineArg::Lm => antik::solve::Refine::Lm,
-        };
-        o.distinct = self.distinct;
-        o.seed = self.seed;
-        o.colony.local_steps = self.local_steps;
-        o.colony.lamarck = self.lamarck;
-        o.colony.ls_stall = self.ls_stall;
-        o.colony.d = self.digits;
-        o.polish = self.polish;
-        o.lm_iter = self.lm_iter;
-        if self.solutions == antik::solve::ALL {
-            o = o.all_solutions();
+        b = b
+            .max_iter(self.max_iter)
+            .ants(self.ants)
+            .rank(self.rank.min(self.ants.max(1)))
+            .alpha(self.alpha)
+            .solutions(self.solutions)
+            .refine(match self.refine {
+                RefineArg::None => antik::Refine::None,
+                RefineArg::Lm => antik::Refine::Lm,
+            })
+            .distinct(self.distinct)
+            .seed(self.seed)
+            .local_steps(self.local_steps)
+            .lamarck(self.lamarck)
+            .ls_stall(self.ls_stall)
+            .digits(self.digits)
+            .polish(self.polish)
+            .lm_iter(self.lm_iter);
+        if self.solutions == antik::MAX_SOLUTIONS {
+            b = b.all_solutions();
         }
         if let Some(p) = self.patience {
-            o.patience = p;
+            b = b.patience(p);
         }
-        o.hops = self.hops;
-        o.toward = self.toward;
-        o.repel = self.repel;
-        o = o.with_starts(match self.starts {
-            StartsArg::Colony => antik::solve::Starts::Colony,
-            StartsArg::Random => antik::solve::Starts::Random,
-        });
-        o.validate()?;
-        Ok(o)
+        Ok(b.hops(self.hops)
+            .toward(self.toward)
+            .repel(self.repel)
+            .starts(match self.starts {
+                StartsArg::Colony => Starts::Colony,
+                StartsArg::Random => Starts::Random,
+            }))
+    }
+}
+
+/// `--prefer` on the command line.
+pub fn prefer_of(p: crate::cmd_solve::PreferArg) -> Prefer {
+    use crate::cmd_solve::PreferArg as P;
+    match p {
+        P::First => Prefer::First,
+        P::Closest => Prefer::Closest,
+        P::Margin => Prefer::Margin,
+        P::Manipulability => Prefer::Manipulability,
     }
 }

@@ -22,6 +22,15 @@ macro_rules! out {
     }};
 }
 
+/// `eprintln!` that never panics: a closed or full standard error loses the line,
+/// not the run.
+macro_rules! warn {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr().lock(), $($t)*);
+    }};
+}
+
 /// Returns a usage error (exit 2).
 macro_rules! usage_bail {
     ($($t:tt)*) => {
@@ -189,9 +198,9 @@ fn main() -> ExitCode {
             let Some(code) = exit_code(&e) else {
                 return ExitCode::from(EXIT_PIPE);
             };
-            eprintln!("error: {}", antik::io::clip(&e.to_string(), MAX_MESSAGE));
+            warn!("error: {}", antik::io::clip(&e.to_string(), MAX_MESSAGE));
             for cause in e.chain().skip(1) {
-                eprintln!(
+                warn!(
                     "  caused by: {}",
                     antik::io::clip(&cause.to_string(), MAX_MESSAGE)
                 );

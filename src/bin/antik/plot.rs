@@ -1,7 +1,7 @@
 //! SVG figures: convergence curves (the paper's Figure 5) and the fuzzy Q surface.
 
-use antik::colony::FuzzyQ;
-use antik::error::{Error, Result};
+use antik::experiment::FuzzyQ;
+use antik::{Error, Result};
 use plotters::prelude::*;
 
 fn plot_err(path: &str, e: impl std::fmt::Display) -> Error {

@@ -117,6 +117,7 @@ impl GpuBackend {
 
     /// Caps the problems per dispatch below what the device's buffer limits allow
     /// (for memory-limited devices, and to test the chunked path).
+    #[cfg(any(test, feature = "internals"))]
     pub fn set_max_chunk(&mut self, problems: usize) {
         self.max_chunk = problems.max(1);
     }
