@@ -7,6 +7,7 @@ mod cli;
 mod colony;
 mod hostile;
 mod modes;
+mod modules;
 mod partial;
 mod reliability;
 mod robot_files;
