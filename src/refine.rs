@@ -220,52 +220,10 @@ pub fn lm_in_place(chain: &FreeChain, target: &Iso, x: &mut [f64], opt: &LmOptio
         iterations += 1;
         geometric_jacobian(chain, &fr[..n], &tool, &mut jac);
         obj.mask_columns(&mut jac[..n]);
-        for i in 0..n {
-            g[i] = (0..6).map(|r| jac[i][r] * e[r]).sum();
-            for j in 0..n {
-                a[i * n + j] = (0..6).map(|r| jac[i][r] * jac[j][r]).sum();
-            }
-        }
+        normal_equations(&jac[..n], &e, &mut a, &mut g);
         let mut improved = false;
         for _ in 0..8 {
-            // Active set: joints held at a limit that the step would push past are
-            // taken out of the system, and the rest is solved again.
-            let mut held = [false; NV];
-            let mut solved = false;
-            for _ in 0..=n {
-                m[..n * n].copy_from_slice(&a[..n * n]);
-                step[..n].copy_from_slice(&g[..n]);
-                for i in 0..n {
-                    m[i * n + i] += lambda * (1.0 + a[i * n + i]);
-                    if held[i] {
-                        for j in 0..n {
-                            m[i * n + j] = 0.0;
-                            m[j * n + i] = 0.0;
-                        }
-                        m[i * n + i] = 1.0;
-                        step[i] = 0.0;
-                    }
-                }
-                if !cholesky_solve(&mut m[..n * n], &mut step[..n], n) {
-                    break;
-                }
-                solved = true;
-                if !opt.clamp {
-                    break;
-                }
-                let mut changed = false;
-                for i in 0..n {
-                    let [lo, hi] = chain.joint(i).limits;
-                    if !held[i] && ((x[i] <= lo && step[i] < 0.0) || (x[i] >= hi && step[i] > 0.0))
-                    {
-                        held[i] = true;
-                        changed = true;
-                    }
-                }
-                if !changed {
-                    break;
-                }
-            }
+            let solved = damped_step(chain, x, &a, &g, lambda, opt.clamp, &mut m, &mut step);
             if !solved {
                 lambda *= 10.0;
                 continue;
@@ -306,6 +264,74 @@ pub fn lm_in_place(chain: &FreeChain, target: &Iso, x: &mut [f64], opt: &LmOptio
         rot_err: re,
         iterations,
     }
+}
+
+/// The Gauss–Newton normal equations of the columns `jac` and the error `e`:
+/// `a = JᵀJ` (n × n, row-major) and `g = Jᵀe`.
+#[inline]
+fn normal_equations(jac: &[[f64; 6]], e: &[f64; 6], a: &mut [f64; NV * NV], g: &mut [f64; NV]) {
+    let n = jac.len();
+    for i in 0..n {
+        g[i] = (0..6).map(|r| jac[i][r] * e[r]).sum();
+        for j in 0..n {
+            a[i * n + j] = (0..6).map(|r| jac[i][r] * jac[j][r]).sum();
+        }
+    }
+}
+
+/// The damped step `(a + λ·(I + diag a))·step = g` into `step`, with an active set
+/// when `clamp`: joints at a limit that the step would push past are taken out of
+/// the system, and the rest is solved again (up to n times). False when the
+/// system could not be solved (then a larger λ is tried). `m` is scratch.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn damped_step(
+    chain: &FreeChain,
+    x: &[f64],
+    a: &[f64; NV * NV],
+    g: &[f64; NV],
+    lambda: f64,
+    clamp: bool,
+    m: &mut [f64; NV * NV],
+    step: &mut [f64; NV],
+) -> bool {
+    let n = x.len();
+    let mut held = [false; NV];
+    let mut solved = false;
+    for _ in 0..=n {
+        m[..n * n].copy_from_slice(&a[..n * n]);
+        step[..n].copy_from_slice(&g[..n]);
+        for i in 0..n {
+            m[i * n + i] += lambda * (1.0 + a[i * n + i]);
+            if held[i] {
+                for j in 0..n {
+                    m[i * n + j] = 0.0;
+                    m[j * n + i] = 0.0;
+                }
+                m[i * n + i] = 1.0;
+                step[i] = 0.0;
+            }
+        }
+        if !cholesky_solve(&mut m[..n * n], &mut step[..n], n) {
+            break;
+        }
+        solved = true;
+        if !clamp {
+            break;
+        }
+        let mut changed = false;
+        for i in 0..n {
+            let [lo, hi] = chain.joint(i).limits;
+            if !held[i] && ((x[i] <= lo && step[i] < 0.0) || (x[i] >= hi && step[i] > 0.0)) {
+                held[i] = true;
+                changed = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    solved
 }
 
 /// The geometric Jacobian in the base frame, a 6-row column per free joint

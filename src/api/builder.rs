@@ -191,7 +191,7 @@ impl<'a> SolverBuilder<'a> {
         if let Some(ms) = self.budget_ms {
             if !(ms.is_finite() && (MIN_BUDGET_MS..=MAX_BUDGET_MS).contains(&ms)) {
                 return Err(Error::param(
-                    "budget-ms",
+                    "budget_ms",
                     crate::text::num(ms),
                     format!(
                         "must be a number of milliseconds from {} to {} (a day)",

@@ -73,6 +73,67 @@ pub fn rank_order(fa: f32, ea: f32, fb: f32, eb: f32) -> std::cmp::Ordering {
         .then(ea.total_cmp(&eb))
 }
 
+/// The pheromone updates of `params` over `columns` columns: eq. (7)'s local and
+/// eq. (8)'s global rates, row evaporation, and the bounds, τmin of digit i (0 =
+/// most significant) of each variable being `lo · taper^((d−1−i)/(d−1))`.
+fn update_rule(params: &ColonyParams, columns: usize) -> UpdateRule {
+    UpdateRule {
+        model: params.pheromone,
+        columns,
+        local_keep: (1.0 - params.rho) as f32,
+        local_add: (params.rho * params.tau) as f32,
+        global_keep: (1.0 - params.alpha) as f32,
+        evaporate_rows: params.evaporate_rows,
+        bounds: params.bounds.map(|[lo, hi]| {
+            let d = params.d;
+            let lower = (0..columns)
+                .map(|c| (lo * params.taper.powf((d - 1 - c % d) as f64 / (d - 1) as f64)) as f32)
+                .collect();
+            (lower, hi as f32)
+        }),
+    }
+}
+
+/// Ranks the ants of one problem's group best first into `ranked` (ant indices, one
+/// per ant that counts): by (Σ C_i, then error), lowest index on ties (see
+/// [`better`]), sorted as one integer key each: (MAX_VARS − Σ C_i, the error's bits,
+/// which order as the error for non-negative f32, ant). With a secondary cost (of
+/// problem p), converged ants come first within their Σ C_i (bit 43 clear) and are
+/// ordered by the cost instead of the error.
+#[inline]
+fn rank_ants(
+    spec: &WalkSpec,
+    sc: &[AntScore],
+    xs: &[f32],
+    secondary: Option<(&SecondaryFn, usize)>,
+    ranked: &mut [u64],
+) {
+    let n = spec.n();
+    for (a, r) in ranked.iter_mut().enumerate() {
+        let k = in_limits(sc[a].f, sc[a].err).clamp(0, MAX_VARS as i32);
+        let (late, v) = match secondary {
+            Some((cost, p)) if crate::kernel::spec::hit(&sc[a], spec.ls_done) => {
+                (0u64, cost(p, &xs[a * n..(a + 1) * n]))
+            }
+            Some(_) => (1u64, sc[a].err),
+            None => (0u64, sc[a].err),
+        };
+        let v = if v.is_nan() {
+            f32::INFINITY
+        } else {
+            v.max(0.0)
+        };
+        *r = ((MAX_VARS as u64 - k as u64) << 44)
+            | (late << 43)
+            | ((v.to_bits() as u64) << 12)
+            | a as u64;
+    }
+    ranked.sort_unstable();
+    for r in ranked.iter_mut() {
+        *r &= ANT_MASK;
+    }
+}
+
 /// One problem's state.
 #[derive(Clone, Debug)]
 pub struct ProblemState {
@@ -143,7 +204,10 @@ pub struct Best {
 /// A secondary order among the ants whose local search converged: a non-negative
 /// cost of problem `p`'s point `x` (the free joints), smaller first (see
 /// [`Colony::with_secondary`]).
-pub type Secondary = Arc<dyn Fn(usize, &[f32]) -> f32 + Send + Sync>;
+pub type Secondary = Arc<SecondaryFn>;
+
+/// The cost function of a [`Secondary`] order.
+pub type SecondaryFn = dyn Fn(usize, &[f32]) -> f32 + Send + Sync;
 
 /// A batch of colonies advancing together.
 pub struct Colony {
@@ -221,24 +285,7 @@ impl Colony {
             mask: None,
         };
         let fuzzy = FuzzyQ::new(params.fuzzy, params.max_iter, n as f64 + 1.0)?;
-        let rule = UpdateRule {
-            model: params.pheromone,
-            columns: spec.columns(),
-            local_keep: (1.0 - params.rho) as f32,
-            local_add: (params.rho * params.tau) as f32,
-            global_keep: (1.0 - params.alpha) as f32,
-            evaporate_rows: params.evaporate_rows,
-            bounds: params.bounds.map(|[lo, hi]| {
-                // τmin of digit i (0 = most significant) of each variable: lo · taper^((d−1−i)/(d−1)).
-                let d = params.d;
-                let lower = (0..spec.columns())
-                    .map(|c| {
-                        (lo * params.taper.powf((d - 1 - c % d) as f64 / (d - 1) as f64)) as f32
-                    })
-                    .collect();
-                (lower, hi as f32)
-            }),
-        };
+        let rule = update_rule(&params, spec.columns());
         let p = targets.len();
         let words = spec.words();
         let pheromone = vec![params.tau0 as f32; p * spec.table_len()];
@@ -563,35 +610,8 @@ impl Colony {
                 let m = spec.valid_ants(sc);
                 **valid = m as u32;
                 let ranked = &mut ranked[..m];
-                // Ants best first by (Σ C_i, then error), lowest index on ties (see
-                // `better`), sorted as one integer key each: (MAX_VARS − Σ C_i, the
-                // error's bits, which order as the error for non-negative f32, ant).
-                // With a secondary cost, converged ants come first within their Σ C_i
-                // (bit 43 clear) and are ordered by the cost instead of the error.
                 let p = active[*slot] as usize;
-                for (a, r) in ranked.iter_mut().enumerate() {
-                    let k = in_limits(sc[a].f, sc[a].err).clamp(0, MAX_VARS as i32);
-                    let (late, v) = match secondary {
-                        Some(cost) if crate::kernel::spec::hit(&sc[a], spec.ls_done) => {
-                            (0u64, cost(p, &xs[a * n..(a + 1) * n]))
-                        }
-                        Some(_) => (1u64, sc[a].err),
-                        None => (0u64, sc[a].err),
-                    };
-                    let v = if v.is_nan() {
-                        f32::INFINITY
-                    } else {
-                        v.max(0.0)
-                    };
-                    *r = ((MAX_VARS as u64 - k as u64) << 44)
-                        | (late << 43)
-                        | ((v.to_bits() as u64) << 12)
-                        | a as u64;
-                }
-                ranked.sort_unstable();
-                for r in ranked.iter_mut() {
-                    *r &= ANT_MASK;
-                }
+                rank_ants(spec, sc, xs, secondary.map(|c| (c, p)), ranked);
                 let g = ranked[0] as usize;
                 state.iterations = it;
                 if state.best_f == f32::NEG_INFINITY

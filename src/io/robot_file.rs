@@ -161,8 +161,25 @@ pub fn parse_robot_dh(text: &str, source: &str) -> Result<DhRobot> {
             message: "the robot has no joints".into(),
         });
     }
-    let mut joints = Vec::new();
-    for (i, jv) in joints_v.iter().enumerate() {
+    let joints = joints_v
+        .iter()
+        .enumerate()
+        .map(|(i, jv)| cx.joint(i, jv))
+        .collect::<Result<Vec<_>>>()?;
+    Ok(DhRobot {
+        name,
+        convention,
+        unit,
+        base,
+        tool,
+        joints,
+    })
+}
+
+impl Ctx<'_> {
+    /// Joint `i` (0-based) of the `[[joint]]` array.
+    fn joint(&self, i: usize, jv: &Value) -> Result<DhJoint> {
+        let cx = self;
         let jn = Some(i + 1);
         let jt = jv
             .as_table()
@@ -235,14 +252,6 @@ pub fn parse_robot_dh(text: &str, source: &str) -> Result<DhRobot> {
             JointKind::Prismatic => DhJoint::prismatic(constant_v, a, alpha, limits),
         };
         j.offset = offset;
-        joints.push(j);
+        Ok(j)
     }
-    Ok(DhRobot {
-        name,
-        convention,
-        unit,
-        base,
-        tool,
-        joints,
-    })
 }

@@ -401,107 +401,14 @@ impl SolutionWriter {
         let io = |e: std::io::Error| Error::write(&name, e);
         let layout = self.layout;
         match &mut self.sink {
-            Sink::Csv(w) => {
-                // One record and one number formatter for the whole batch: no
-                // allocation per field; floats in their shortest round-trip form.
-                let mut rec = csv::ByteRecord::new();
-                let mut fmt = ryu::Buffer::new();
-                let mut int = itoa::Buffer::new();
-                let mut status = String::new();
-                for r in rows {
-                    rec.clear();
-                    rec.push_field(r.id.as_bytes());
-                    if layout.multi {
-                        rec.push_field(int.format(r.solution).as_bytes());
-                    }
-                    rec.push_field(if r.converged { b"true" } else { b"false" });
-                    for v in [r.pos_err, r.rot_err] {
-                        rec.push_field(if v.is_finite() {
-                            fmt.format_finite(v).as_bytes()
-                        } else {
-                            b""
-                        });
-                    }
-                    rec.push_field(int.format(r.iterations).as_bytes());
-                    status.clear();
-                    use std::fmt::Write as _;
-                    let _ = write!(status, "{}", r.status);
-                    rec.push_field(status.as_bytes());
-                    if layout.steps {
-                        rec.push_field(match r.step {
-                            Some(v) if v.is_finite() => fmt.format_finite(v).as_bytes(),
-                            _ => b"",
-                        });
-                    }
-                    if r.q.is_empty() {
-                        for _ in 0..layout.joints {
-                            rec.push_field(b"");
-                        }
-                    } else {
-                        for &v in r.q {
-                            rec.push_field(if v.is_finite() {
-                                fmt.format_finite(v).as_bytes()
-                            } else {
-                                b""
-                            });
-                        }
-                    }
-                    w.write_byte_record(&rec)
-                        .map_err(|e| csv_write_err(&name, e))?;
-                }
-                w.flush().map_err(io)?;
-            }
-            Sink::Jsonl(w) => {
-                let num = |v: f64| {
-                    if v.is_finite() {
-                        serde_json::json!(v)
-                    } else {
-                        serde_json::Value::Null
-                    }
-                };
-                for r in rows {
-                    let mut o = serde_json::json!({
-                        "id": r.id, "converged": r.converged,
-                        "pos_err": num(r.pos_err), "rot_err": num(r.rot_err),
-                        "iterations": r.iterations, "status": r.status.to_string(), "q": r.q,
-                    });
-                    if layout.multi {
-                        o["solution"] = serde_json::json!(r.solution);
-                    }
-                    if layout.steps {
-                        o["max_step"] = r.step.map_or(serde_json::Value::Null, num);
-                    }
-                    writeln!(w, "{o}").map_err(io)?;
-                }
-                w.flush().map_err(io)?;
-            }
+            Sink::Csv(w) => write_csv(w, rows, layout, &name),
+            Sink::Jsonl(w) => write_jsonl(w, rows, layout).map_err(io),
             Sink::Npy { file, rows: n } => {
-                for r in rows {
-                    let head = [
-                        r.solution as f64,
-                        r.converged as u8 as f64,
-                        r.pos_err,
-                        r.rot_err,
-                        r.iterations as f64,
-                    ];
-                    for v in head {
-                        file.write_all(&v.to_le_bytes()).map_err(io)?;
-                    }
-                    if r.q.is_empty() {
-                        for _ in 0..layout.joints {
-                            file.write_all(&f64::NAN.to_le_bytes()).map_err(io)?;
-                        }
-                    } else {
-                        for v in r.q {
-                            file.write_all(&v.to_le_bytes()).map_err(io)?;
-                        }
-                    }
-                    *n += 1;
-                }
-                patch_npy(&mut self.sink, layout.npy_cols()).map_err(io)?;
+                write_npy(file, rows, layout).map_err(io)?;
+                *n += rows.len() as u64;
+                patch_npy(&mut self.sink, layout.npy_cols()).map_err(io)
             }
         }
-        Ok(())
     }
 
     /// Completes the file and gives it its final name.
@@ -522,6 +429,127 @@ impl SolutionWriter {
             None => Ok(()),
         }
     }
+}
+
+/// CSV rows: one record and one number formatter for the whole batch, no allocation
+/// per field, floats in their shortest round-trip form.
+fn write_csv(
+    w: &mut csv::Writer<Box<dyn Write>>,
+    rows: &[SolutionRow<'_>],
+    layout: Layout,
+    name: &Path,
+) -> Result<()> {
+    let io = |e: std::io::Error| Error::write(name, e);
+    // One record and one number formatter for the whole batch: no
+    // allocation per field; floats in their shortest round-trip form.
+    let mut rec = csv::ByteRecord::new();
+    let mut fmt = ryu::Buffer::new();
+    let mut int = itoa::Buffer::new();
+    let mut status = String::new();
+    for r in rows {
+        rec.clear();
+        rec.push_field(r.id.as_bytes());
+        if layout.multi {
+            rec.push_field(int.format(r.solution).as_bytes());
+        }
+        rec.push_field(if r.converged { b"true" } else { b"false" });
+        for v in [r.pos_err, r.rot_err] {
+            rec.push_field(if v.is_finite() {
+                fmt.format_finite(v).as_bytes()
+            } else {
+                b""
+            });
+        }
+        rec.push_field(int.format(r.iterations).as_bytes());
+        status.clear();
+        use std::fmt::Write as _;
+        let _ = write!(status, "{}", r.status);
+        rec.push_field(status.as_bytes());
+        if layout.steps {
+            rec.push_field(match r.step {
+                Some(v) if v.is_finite() => fmt.format_finite(v).as_bytes(),
+                _ => b"",
+            });
+        }
+        if r.q.is_empty() {
+            for _ in 0..layout.joints {
+                rec.push_field(b"");
+            }
+        } else {
+            for &v in r.q {
+                rec.push_field(if v.is_finite() {
+                    fmt.format_finite(v).as_bytes()
+                } else {
+                    b""
+                });
+            }
+        }
+        w.write_byte_record(&rec)
+            .map_err(|e| csv_write_err(name, e))?;
+    }
+    w.flush().map_err(io)?;
+    Ok(())
+}
+
+/// JSON-lines rows (a non-finite number is `null`).
+fn write_jsonl(
+    w: &mut Box<dyn Write>,
+    rows: &[SolutionRow<'_>],
+    layout: Layout,
+) -> std::io::Result<()> {
+    let num = |v: f64| {
+        if v.is_finite() {
+            serde_json::json!(v)
+        } else {
+            serde_json::Value::Null
+        }
+    };
+    for r in rows {
+        let mut o = serde_json::json!({
+            "id": r.id, "converged": r.converged,
+            "pos_err": num(r.pos_err), "rot_err": num(r.rot_err),
+            "iterations": r.iterations, "status": r.status.to_string(), "q": r.q,
+        });
+        if layout.multi {
+            o["solution"] = serde_json::json!(r.solution);
+        }
+        if layout.steps {
+            o["max_step"] = r.step.map_or(serde_json::Value::Null, num);
+        }
+        writeln!(w, "{o}")?;
+    }
+    w.flush()
+}
+
+/// `.npy` rows, float64: solution, converged, pos_err, rot_err, iterations, the
+/// joints (NaN for an invalid row).
+fn write_npy(
+    file: &mut BufWriter<File>,
+    rows: &[SolutionRow<'_>],
+    layout: Layout,
+) -> std::io::Result<()> {
+    for r in rows {
+        let head = [
+            r.solution as f64,
+            r.converged as u8 as f64,
+            r.pos_err,
+            r.rot_err,
+            r.iterations as f64,
+        ];
+        for v in head {
+            file.write_all(&v.to_le_bytes())?;
+        }
+        if r.q.is_empty() {
+            for _ in 0..layout.joints {
+                file.write_all(&f64::NAN.to_le_bytes())?;
+            }
+        } else {
+            for v in r.q {
+                file.write_all(&v.to_le_bytes())?;
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Rewrites an `.npy` sink's header with its current row count, then returns to the end.
@@ -627,6 +655,52 @@ fn starts_pose(
     }
 }
 
+/// Rows of a partial as scanned: per row its end offset, whether it starts a pose,
+/// and its pose's id; the grouping of a pose's rows is checked as they come.
+struct Rows {
+    layout: Layout,
+    rows: Vec<(u64, bool, Option<String>)>,
+    last: Option<RowKey>,
+}
+
+impl Rows {
+    fn push(&mut self, key: RowKey, end: u64, line: u64) -> std::result::Result<(), ScanError> {
+        let starts =
+            starts_pose(self.layout, &key, self.last.as_ref(), line).map_err(ScanError::Bad)?;
+        self.rows.push((end, starts, key.id.clone()));
+        self.last = Some(key);
+        Ok(())
+    }
+
+    /// What is kept: with several solutions a pose the last pose's group is dropped
+    /// (it may lack solutions).
+    fn kept(mut self, header_end: u64) -> Scan {
+        if self.layout.multi {
+            let last = self.rows.iter().rposition(|r| r.1).unwrap_or(0);
+            self.rows.truncate(last);
+        }
+        let keep = self.rows.last().map_or(header_end, |r| r.0);
+        let ids = self
+            .rows
+            .iter()
+            .filter(|r| r.1)
+            .map(|r| r.2.clone())
+            .collect();
+        Scan {
+            keep,
+            rows: self.rows.len() as u64,
+            ids,
+        }
+    }
+}
+
+/// Nothing to keep: the partial was cut inside its header.
+const EMPTY: Scan = Scan {
+    keep: 0,
+    rows: 0,
+    ids: Vec::new(),
+};
+
 /// Scans and checks a partial (see [`SolutionWriter::resume`]).
 fn scan_partial(
     layout: Layout,
@@ -635,130 +709,115 @@ fn scan_partial(
 ) -> std::result::Result<Scan, ScanError> {
     file.seek(SeekFrom::Start(0))?;
     let len = file.metadata()?.len();
-    // Rows: (end offset, starts a pose, id).
-    let mut rows: Vec<(u64, bool, Option<String>)> = Vec::new();
-    let mut last: Option<RowKey> = None;
-    let mut push = |key: RowKey, end: u64, line: u64, rows: &mut Vec<_>| {
-        let starts = starts_pose(layout, &key, last.as_ref(), line).map_err(ScanError::Bad)?;
-        rows.push((end, starts, key.id.clone()));
-        last = Some(key);
-        Ok::<(), ScanError>(())
+    let rows = Rows {
+        layout,
+        rows: Vec::new(),
+        last: None,
     };
-    let header_end;
     match layout.format {
-        SolutionFormat::Npy => {
-            let cols = layout.npy_cols();
-            let expect = npy_header(0, cols);
-            let h = expect.len() as u64;
-            let mut f = BufReader::new(&mut *file);
-            let mut head = vec![0u8; h as usize];
-            if len < h || f.read_exact(&mut head).is_err() {
-                // Cut inside the header: nothing was written yet.
-                return Ok(Scan {
-                    keep: 0,
-                    rows: 0,
-                    ids: Vec::new(),
-                });
-            }
-            // The same header but for the row count.
-            let shape = b"'shape': (";
-            let at = expect
-                .windows(shape.len())
-                .position(|w| w == shape)
-                .map_or(0, |i| i + shape.len());
-            let counted = at + NPY_COUNT_WIDTH;
-            if head[..at] != expect[..at] || head[counted..] != expect[counted..] {
-                return Err(ScanError::Bad(
-                    "its .npy header is not this run's (other columns)".into(),
-                ));
-            }
-            let mut buf = vec![0u8; cols * 8];
-            let n = (len - h) / buf.len() as u64;
-            for r in 0..n {
-                f.read_exact(&mut buf)?;
-                let v: Vec<f64> = buf
-                    .chunks(8)
-                    .map(|b| f64::from_le_bytes(b.try_into().expect("8")))
-                    .collect();
-                let key = npy_row(&v, limits)
-                    .map_err(|why| ScanError::Bad(format!("row {}: {why}", r + 1)))?;
-                push(key, h + (r + 1) * buf.len() as u64, r + 1, &mut rows)?;
-            }
-            header_end = h;
-        }
-        SolutionFormat::Csv | SolutionFormat::Jsonl => {
-            let mut f = BufReader::new(&mut *file).take(len);
-            let mut line = Vec::new();
-            let mut pos = 0u64;
-            let mut number = 0u64;
-            let header = layout.csv_header();
-            let mut need_header = layout.format == SolutionFormat::Csv;
-            let mut head_end = 0;
-            loop {
-                line.clear();
-                let got = (&mut f)
-                    .take(crate::io::poses::MAX_LINE as u64 + 1)
-                    .read_until(b'\n', &mut line)? as u64;
-                if got == 0 {
-                    break;
-                }
-                if line.last() != Some(&b'\n') {
-                    if got > crate::io::poses::MAX_LINE as u64 {
-                        return Err(ScanError::Bad(format!(
-                            "line {} is longer than {} bytes",
-                            number + 1,
-                            crate::io::poses::MAX_LINE
-                        )));
-                    }
-                    // The last line, cut short by the interruption: dropped.
-                    break;
-                }
-                number += 1;
-                let text = std::str::from_utf8(&line[..line.len() - 1])
-                    .map_err(|_| ScanError::Bad(format!("line {number} is not UTF-8 text")))?;
-                if need_header {
-                    need_header = false;
-                    if text != header.join(",") {
-                        return Err(ScanError::Bad(format!(
-                            "its CSV header is not this run's (`{}`)",
-                            crate::text::clip(text, 80)
-                        )));
-                    }
-                    pos += got;
-                    head_end = pos;
-                    continue;
-                }
-                let key = match layout.format {
-                    SolutionFormat::Csv => csv_row(layout, text, &header, limits),
-                    _ => jsonl_row(layout, text, limits),
-                }
-                .map_err(|why| ScanError::Bad(format!("line {number}: {why}")))?;
-                pos += got;
-                push(key, pos, number, &mut rows)?;
-            }
-            if need_header {
-                // Cut inside the header: start over.
-                return Ok(Scan {
-                    keep: 0,
-                    rows: 0,
-                    ids: Vec::new(),
-                });
-            }
-            header_end = head_end;
-        }
+        SolutionFormat::Npy => scan_npy(rows, file, len, limits),
+        SolutionFormat::Csv | SolutionFormat::Jsonl => scan_lines(rows, file, len, limits),
     }
-    if layout.multi {
-        // Drop the last pose's group: it may lack solutions.
-        let last = rows.iter().rposition(|r| r.1).unwrap_or(0);
-        rows.truncate(last);
+}
+
+/// An `.npy` partial: the header this layout writes (but for its row count), then
+/// whole rows.
+fn scan_npy(
+    mut rows: Rows,
+    file: &mut File,
+    len: u64,
+    limits: &[[f64; 2]],
+) -> std::result::Result<Scan, ScanError> {
+    let cols = rows.layout.npy_cols();
+    let expect = npy_header(0, cols);
+    let h = expect.len() as u64;
+    let mut f = BufReader::new(file);
+    let mut head = vec![0u8; h as usize];
+    if len < h || f.read_exact(&mut head).is_err() {
+        return Ok(EMPTY);
     }
-    let keep = rows.last().map_or(header_end, |r| r.0);
-    let ids = rows.iter().filter(|r| r.1).map(|r| r.2.clone()).collect();
-    Ok(Scan {
-        keep,
-        rows: rows.len() as u64,
-        ids,
-    })
+    let shape = b"'shape': (";
+    let at = expect
+        .windows(shape.len())
+        .position(|w| w == shape)
+        .map_or(0, |i| i + shape.len());
+    let counted = at + NPY_COUNT_WIDTH;
+    if head[..at] != expect[..at] || head[counted..] != expect[counted..] {
+        return Err(ScanError::Bad(
+            "its .npy header is not this run's (other columns)".into(),
+        ));
+    }
+    let mut buf = vec![0u8; cols * 8];
+    let n = (len - h) / buf.len() as u64;
+    for r in 0..n {
+        f.read_exact(&mut buf)?;
+        let v: Vec<f64> = buf
+            .chunks(8)
+            .map(|b| f64::from_le_bytes(b.try_into().expect("8")))
+            .collect();
+        let key =
+            npy_row(&v, limits).map_err(|why| ScanError::Bad(format!("row {}: {why}", r + 1)))?;
+        rows.push(key, h + (r + 1) * buf.len() as u64, r + 1)?;
+    }
+    Ok(rows.kept(h))
+}
+
+/// A CSV or JSON-lines partial: (CSV) the header this layout writes, then whole
+/// lines; a last line without its newline was cut short and is dropped.
+fn scan_lines(
+    mut rows: Rows,
+    file: &mut File,
+    len: u64,
+    limits: &[[f64; 2]],
+) -> std::result::Result<Scan, ScanError> {
+    let layout = rows.layout;
+    let mut f = BufReader::new(file).take(len);
+    let (mut line, mut pos, mut number) = (Vec::new(), 0u64, 0u64);
+    let header = layout.csv_header();
+    let mut need_header = layout.format == SolutionFormat::Csv;
+    let mut head_end = 0;
+    let cap = crate::io::poses::MAX_LINE as u64;
+    loop {
+        line.clear();
+        let got = (&mut f).take(cap + 1).read_until(b'\n', &mut line)? as u64;
+        if got == 0 {
+            break;
+        }
+        if line.last() != Some(&b'\n') {
+            if got > cap {
+                return Err(ScanError::Bad(format!(
+                    "line {} is longer than {cap} bytes",
+                    number + 1
+                )));
+            }
+            break;
+        }
+        number += 1;
+        let text = std::str::from_utf8(&line[..line.len() - 1])
+            .map_err(|_| ScanError::Bad(format!("line {number} is not UTF-8 text")))?;
+        pos += got;
+        if need_header {
+            need_header = false;
+            if text != header.join(",") {
+                return Err(ScanError::Bad(format!(
+                    "its CSV header is not this run's (`{}`)",
+                    crate::io::clip(text, 80)
+                )));
+            }
+            head_end = pos;
+            continue;
+        }
+        let key = match layout.format {
+            SolutionFormat::Csv => csv_row(layout, text, &header, limits),
+            _ => jsonl_row(layout, text, limits),
+        }
+        .map_err(|why| ScanError::Bad(format!("line {number}: {why}")))?;
+        rows.push(key, pos, number)?;
+    }
+    if need_header {
+        return Ok(EMPTY);
+    }
+    Ok(rows.kept(head_end))
 }
 
 const STATUSES: [&str; 3] = ["ok", "branch-change", "no-solution"];

@@ -11,6 +11,7 @@
 //! reject a step, stop once converged) is a per-lane select. The one-lane case is
 //! the scalar search, and every lane is bit-identical to it.
 
+use super::encoding::VarCodec32;
 use super::spec::{AntScore, WalkSpec};
 use crate::math::Iso32;
 use crate::robot::JointKind;
@@ -449,6 +450,185 @@ fn pool_avx2<const N: usize, const T: usize, A: Ants>(spec: &WalkSpec, ants: &mu
     pool_body::<N, T, 8, A>(spec, ants)
 }
 
+/// The lane pool's state: per lane the current point, its normal equations and tool
+/// pose, the trial's, and the bookkeeping of the lane's ant.
+struct Pool<const N: usize, const T: usize, const L: usize> {
+    x: [[f32; L]; N],
+    a: [[f32; L]; T],
+    g: [[f32; L]; N],
+    cost: [f32; L],
+    tool: IsoL<L>,
+    target: IsoL<L>,
+    at: [[f32; L]; T],
+    gt: [[f32; L]; N],
+    xt: [[f32; L]; N],
+    lambda: [f32; L],
+    /// The lane's ant, whether its point is fresh (`xt` holds its start, not yet
+    /// evaluated), its steps, and its squared error one and two steps before.
+    id: [u32; L],
+    live: [bool; L],
+    fresh: [bool; L],
+    steps: [u32; L],
+    h1: [f32; L],
+    h2: [f32; L],
+}
+
+impl<const N: usize, const T: usize, const L: usize> Pool<N, T, L> {
+    #[inline(always)]
+    fn new(spec: &WalkSpec) -> Self {
+        let tool = IsoL::<L> {
+            m: [[[0.0; L]; 4]; 3],
+        };
+        Pool {
+            x: [[0.0f32; L]; N],
+            a: [[0.0f32; L]; T],
+            g: [[0.0f32; L]; N],
+            cost: [0.0f32; L],
+            tool,
+            target: tool,
+            at: [[0.0f32; L]; T],
+            gt: [[0.0f32; L]; N],
+            xt: [[0.0f32; L]; N],
+            lambda: [spec.lambda; L],
+            id: [0u32; L],
+            live: [false; L],
+            fresh: [false; L],
+            steps: [0u32; L],
+            h1: [f32::MAX; L],
+            h2: [f32::MAX; L],
+        }
+    }
+
+    /// Hands lane `l` the next ant (its start clamped into the limits), or retires
+    /// the lane when there is none.
+    #[inline(always)]
+    fn load<A: Ants>(&mut self, vars: &[VarCodec32], ants: &mut A, l: usize) {
+        match ants.next() {
+            Some((i, x0, t)) => {
+                for k in 0..N {
+                    self.xt[k][l] = x0[k].max(vars[k].lim_lo).min(vars[k].lim_hi);
+                }
+                self.target.set_lane(l, &t);
+                self.id[l] = i;
+                self.live[l] = true;
+                self.fresh[l] = true;
+            }
+            None => self.live[l] = false,
+        }
+    }
+
+    /// The trial point `xt` of every lane whose point has been evaluated: the damped
+    /// Gauss–Newton step, with the joints at a limit that it pushes outward held (one
+    /// pass of an active set), shortened to the trust region, clamped into the limits.
+    #[inline(always)]
+    fn trial(&mut self, vars: &[VarCodec32]) {
+        let stepping: [bool; L] = std::array::from_fn(|l| self.live[l] && !self.fresh[l]);
+        if !stepping.contains(&true) {
+            return;
+        }
+        let (x, a, g) = (&self.x, &self.a, &self.g);
+        let mut step = lm_solve(a, g, &self.lambda);
+        let mut blocked = [[false; L]; N];
+        let mut any = [false; L];
+        for k in 0..N {
+            for l in 0..L {
+                let d = step[k][l];
+                blocked[k][l] = (x[k][l] <= vars[k].lim_lo && d < 0.0)
+                    || (x[k][l] >= vars[k].lim_hi && d > 0.0);
+                any[l] |= blocked[k][l] && stepping[l];
+            }
+        }
+        if any.contains(&true) {
+            let (mut ah, mut gh) = (*a, *g);
+            for k in 0..N {
+                for l in 0..L {
+                    if blocked[k][l] {
+                        for j in 0..N {
+                            ah[if j <= k { tri(k, j) } else { tri(j, k) }][l] = 0.0;
+                        }
+                        ah[tri(k, k)][l] = 1.0;
+                        gh[k][l] = 0.0;
+                    }
+                }
+            }
+            let held = lm_solve(&ah, &gh, &self.lambda);
+            for k in 0..N {
+                for l in 0..L {
+                    if any[l] {
+                        step[k][l] = held[k][l];
+                    }
+                }
+            }
+        }
+        // A trust region: the whole step is shortened so that no joint moves more
+        // than its `max_step` (0.7 rad, or a fifth of a prismatic joint's range).
+        let mut over = [1.0f32; L];
+        for k in 0..N {
+            for l in 0..L {
+                over[l] = over[l].max(step[k][l].abs() / vars[k].max_step);
+            }
+        }
+        for k in 0..N {
+            for l in 0..L {
+                if stepping[l] {
+                    let shrink = 1.0 / over[l];
+                    // max then min, as WGSL's clamp (no panic on a NaN bound).
+                    self.xt[k][l] = (x[k][l] + step[k][l] * shrink)
+                        .max(vars[k].lim_lo)
+                        .min(vars[k].lim_hi);
+                }
+            }
+        }
+    }
+
+    /// Lane `l` after its trial was evaluated (cost `ct`, tool pose `tt`): a fresh
+    /// point is taken as it is, a trial only when it is better (the damping adapts);
+    /// returns whether the lane's search is over (a hit, its steps spent, or stalled:
+    /// after two steps or more its squared error above `ls_stall` times that of two
+    /// steps before while far from the goal, above `floor`).
+    #[inline(always)]
+    fn settle(&mut self, spec: &WalkSpec, l: usize, ct: f32, tt: &IsoL<L>, floor: f32) -> bool {
+        let accept = self.fresh[l] || ct < self.cost[l];
+        if self.fresh[l] {
+            self.lambda[l] = spec.lambda;
+            self.steps[l] = 0;
+            self.h1[l] = f32::MAX;
+            self.h2[l] = f32::MAX;
+            self.fresh[l] = false;
+        } else {
+            self.steps[l] += 1;
+            self.lambda[l] = if accept {
+                (self.lambda[l] * 0.2).max(1e-7)
+            } else {
+                (self.lambda[l] * 5.0).min(1e7)
+            };
+        }
+        if accept {
+            self.cost[l] = ct;
+            for k in 0..N {
+                self.x[k][l] = self.xt[k][l];
+                self.g[k][l] = self.gt[k][l];
+            }
+            for i in 0..T {
+                self.a[i][l] = self.at[i][l];
+            }
+            for i in 0..3 {
+                for j in 0..4 {
+                    self.tool.m[i][j][l] = tt.m[i][j][l];
+                }
+            }
+        }
+        let c = self.cost[l];
+        let stalled = spec.ls_stall > 0.0
+            && self.steps[l] >= 2
+            && c > spec.ls_stall * self.h2[l]
+            && c > floor;
+        self.h2[l] = self.h1[l];
+        self.h1[l] = c;
+        c < spec.ls_done || self.steps[l] >= spec.local_steps || stalled
+    }
+}
+
 #[inline(always)]
 fn pool_body<const N: usize, const T: usize, const L: usize, A: Ants>(
     spec: &WalkSpec,
@@ -457,176 +637,25 @@ fn pool_body<const N: usize, const T: usize, const L: usize, A: Ants>(
     let vars = &spec.vars[..N];
     let n = N as u32;
     let floor = 1e6f32 * spec.ls_done;
-    // Per lane: the current point, its system and tool pose, the trial's.
-    let mut x = [[0.0f32; L]; N];
-    let mut a = [[0.0f32; L]; T];
-    let mut g = [[0.0f32; L]; N];
-    let mut cost = [0.0f32; L];
-    let mut tool = IsoL::<L> {
-        m: [[[0.0; L]; 4]; 3],
-    };
-    let mut target = tool;
-    let mut at = [[0.0f32; L]; T];
-    let mut gt = [[0.0f32; L]; N];
-    let mut xt = [[0.0f32; L]; N];
-    let mut lambda = [spec.lambda; L];
-    // The lane's ant, whether its point is fresh (xt holds its start, not yet
-    // evaluated), its steps, and its squared error one and two steps before.
-    let mut id = [0u32; L];
-    let mut live = [false; L];
-    let mut fresh = [false; L];
-    let mut steps = [0u32; L];
-    let mut h1 = [f32::MAX; L];
-    let mut h2 = [f32::MAX; L];
-    let load = |ants: &mut A,
-                l: usize,
-                xt: &mut [[f32; L]; N],
-                target: &mut IsoL<L>,
-                id: &mut [u32; L],
-                live: &mut [bool; L],
-                fresh: &mut [bool; L]| {
-        match ants.next() {
-            Some((i, x0, t)) => {
-                for k in 0..N {
-                    xt[k][l] = x0[k].max(vars[k].lim_lo).min(vars[k].lim_hi);
-                }
-                target.set_lane(l, &t);
-                id[l] = i;
-                live[l] = true;
-                fresh[l] = true;
-            }
-            None => live[l] = false,
-        }
-    };
+    let mut p = Pool::<N, T, L>::new(spec);
     for l in 0..L {
-        load(
-            ants,
-            l,
-            &mut xt,
-            &mut target,
-            &mut id,
-            &mut live,
-            &mut fresh,
-        );
+        p.load(vars, ants, l);
     }
     let mut out = [0.0f32; MAX_VARS];
-    while live.contains(&true) {
-        // A step for every lane whose point has been evaluated.
-        let stepping: [bool; L] = std::array::from_fn(|l| live[l] && !fresh[l]);
-        if stepping.contains(&true) {
-            let mut step = lm_solve(&a, &g, &lambda);
-            // Joints at a limit that the step pushes outward are held, and the rest
-            // is solved again (one pass of an active set).
-            let mut blocked = [[false; L]; N];
-            let mut any = [false; L];
-            for k in 0..N {
-                for l in 0..L {
-                    let d = step[k][l];
-                    blocked[k][l] = (x[k][l] <= vars[k].lim_lo && d < 0.0)
-                        || (x[k][l] >= vars[k].lim_hi && d > 0.0);
-                    any[l] |= blocked[k][l] && stepping[l];
-                }
-            }
-            if any.contains(&true) {
-                let (mut ah, mut gh) = (a, g);
-                for k in 0..N {
-                    for l in 0..L {
-                        if blocked[k][l] {
-                            for j in 0..N {
-                                ah[if j <= k { tri(k, j) } else { tri(j, k) }][l] = 0.0;
-                            }
-                            ah[tri(k, k)][l] = 1.0;
-                            gh[k][l] = 0.0;
-                        }
-                    }
-                }
-                let held = lm_solve(&ah, &gh, &lambda);
-                for k in 0..N {
-                    for l in 0..L {
-                        if any[l] {
-                            step[k][l] = held[k][l];
-                        }
-                    }
-                }
-            }
-            // A trust region: the whole step is shortened so that no joint moves more
-            // than its `max_step` (0.7 rad, or a fifth of a prismatic joint's range).
-            let mut over = [1.0f32; L];
-            for k in 0..N {
-                for l in 0..L {
-                    over[l] = over[l].max(step[k][l].abs() / vars[k].max_step);
-                }
-            }
-            for k in 0..N {
-                for l in 0..L {
-                    if stepping[l] {
-                        let shrink = 1.0 / over[l];
-                        // max then min, as WGSL's clamp (no panic on a NaN bound).
-                        xt[k][l] = (x[k][l] + step[k][l] * shrink)
-                            .max(vars[k].lim_lo)
-                            .min(vars[k].lim_hi);
-                    }
-                }
-            }
-        }
-        let (ct, tt) = lm_system(spec, &target, &xt, &mut at, &mut gt);
+    while p.live.contains(&true) {
+        p.trial(vars);
+        let (ct, tt) = lm_system(spec, &p.target, &p.xt, &mut p.at, &mut p.gt);
         for l in 0..L {
-            if !live[l] {
+            if !p.live[l] || !p.settle(spec, l, ct[l], &tt, floor) {
                 continue;
             }
-            // A fresh point is taken as it is; a trial only when it is better.
-            let accept = fresh[l] || ct[l] < cost[l];
-            if fresh[l] {
-                lambda[l] = spec.lambda;
-                steps[l] = 0;
-                h1[l] = f32::MAX;
-                h2[l] = f32::MAX;
-                fresh[l] = false;
-            } else {
-                steps[l] += 1;
-                lambda[l] = if accept {
-                    (lambda[l] * 0.2).max(1e-7)
-                } else {
-                    (lambda[l] * 5.0).min(1e7)
-                };
+            for k in 0..N {
+                out[k] = p.x[k][l];
             }
-            if accept {
-                cost[l] = ct[l];
-                for k in 0..N {
-                    x[k][l] = xt[k][l];
-                    g[k][l] = gt[k][l];
-                }
-                for i in 0..T {
-                    a[i][l] = at[i][l];
-                }
-                for i in 0..3 {
-                    for j in 0..4 {
-                        tool.m[i][j][l] = tt.m[i][j][l];
-                    }
-                }
-            }
-            let c = cost[l];
-            let stalled =
-                spec.ls_stall > 0.0 && steps[l] >= 2 && c > spec.ls_stall * h2[l] && c > floor;
-            h2[l] = h1[l];
-            h1[l] = c;
-            if c < spec.ls_done || steps[l] >= spec.local_steps || stalled {
-                for k in 0..N {
-                    out[k] = x[k][l];
-                }
-                let score =
-                    super::objective::score(&tool.lane(l), &target.lane(l), n, spec.mask.as_ref());
-                ants.done(id[l], &out[..N], score);
-                load(
-                    ants,
-                    l,
-                    &mut xt,
-                    &mut target,
-                    &mut id,
-                    &mut live,
-                    &mut fresh,
-                );
-            }
+            let score =
+                super::objective::score(&p.tool.lane(l), &p.target.lane(l), n, spec.mask.as_ref());
+            ants.done(p.id[l], &out[..N], score);
+            p.load(vars, ants, l);
         }
     }
 }

@@ -4,6 +4,7 @@
 use super::chain::{Chain, Joint, JointKind, MAX_ANGLE, MAX_LENGTH};
 use crate::error::{Error, Result};
 use crate::math::Iso;
+use crate::text::num;
 
 /// Which DH convention a table uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -110,7 +111,10 @@ impl DhRobot {
                 return Err(field_err(
                     None,
                     name,
-                    format!("translation {v} is beyond the bound of ±{MAX_LENGTH:e} robot units"),
+                    format!(
+                        "translation {} is beyond the bound of ±{MAX_LENGTH:e} robot units",
+                        num(*v)
+                    ),
                 ));
             }
             if let Some(why) = m.not_rigid(RIGID_TOL) {
@@ -122,94 +126,12 @@ impl DhRobot {
             }
         }
         for (i, j) in self.joints.iter().enumerate() {
-            let jn = Some(i + 1);
-            for (field, v) in [
-                ("d", j.d),
-                ("theta", j.theta),
-                ("a", j.a),
-                ("alpha", j.alpha),
-                ("offset", j.offset),
-            ] {
-                if !v.is_finite() {
-                    return Err(field_err(jn, field, format!("must be finite, got {v}")));
-                }
-                let is_length = matches!(
-                    (field, j.kind),
-                    ("d" | "a", _) | ("offset", JointKind::Prismatic)
-                );
-                let bound = if is_length { MAX_LENGTH } else { MAX_ANGLE };
-                if v.abs() > bound {
-                    return Err(field_err(
-                        jn,
-                        field,
-                        format!(
-                            "{v} is beyond the bound of ±{bound:e} {}",
-                            if is_length { "robot units" } else { "rad" }
-                        ),
-                    ));
-                }
-            }
-            let [lo, hi] = j.limits;
-            if !lo.is_finite() || !hi.is_finite() {
-                return Err(field_err(
-                    jn,
-                    "limits",
-                    format!("must be finite, got [{lo}, {hi}]"),
-                ));
-            }
-            let bound = match j.kind {
-                JointKind::Revolute => MAX_ANGLE,
-                JointKind::Prismatic => MAX_LENGTH,
-            };
-            if lo.abs() > bound || hi.abs() > bound {
-                return Err(field_err(
-                    jn,
-                    "limits",
-                    format!("[{lo}, {hi}] is beyond the bound of ±{bound:e}"),
-                ));
-            }
-            if lo > hi {
-                return Err(field_err(jn, "limits", format!("lower {lo} > upper {hi}")));
-            }
+            j.check(Some(i + 1), &field_err)?;
         }
         let mut fixed = vec![self.base];
         let mut joints = Vec::new();
         for (i, j) in self.joints.iter().enumerate() {
-            // Each row contributes (before motion, after motion); motion is about/along z.
-            let (before, after) = match (self.convention, j.kind) {
-                // Rz(q+o)·Tz(d)·Tx(a)·Rx(α) = Rz(q) · [Rz(o)·Tz(d)·Tx(a)·Rx(α)]
-                (Convention::Standard, JointKind::Revolute) => (
-                    Iso::IDENTITY,
-                    Iso::rot_z(j.offset)
-                        .mul(&Iso::trans(0.0, 0.0, j.d))
-                        .mul(&Iso::trans(j.a, 0.0, 0.0))
-                        .mul(&Iso::rot_x(j.alpha)),
-                ),
-                // Rz(θ)·Tz(q+o)·Tx(a)·Rx(α) = Tz(q) · [Rz(θ)·Tz(o)·Tx(a)·Rx(α)]  (Rz, Tz commute)
-                (Convention::Standard, JointKind::Prismatic) => (
-                    Iso::IDENTITY,
-                    Iso::rot_z(j.theta)
-                        .mul(&Iso::trans(0.0, 0.0, j.offset))
-                        .mul(&Iso::trans(j.a, 0.0, 0.0))
-                        .mul(&Iso::rot_x(j.alpha)),
-                ),
-                // Rx(α)·Tx(a)·Rz(q+o)·Tz(d) = [Rx(α)·Tx(a)·Rz(o)·Tz(d)] · Rz(q)
-                (Convention::Modified, JointKind::Revolute) => (
-                    Iso::rot_x(j.alpha)
-                        .mul(&Iso::trans(j.a, 0.0, 0.0))
-                        .mul(&Iso::rot_z(j.offset))
-                        .mul(&Iso::trans(0.0, 0.0, j.d)),
-                    Iso::IDENTITY,
-                ),
-                // Rx(α)·Tx(a)·Rz(θ)·Tz(q+o) = [Rx(α)·Tx(a)·Rz(θ)·Tz(o)] · Tz(q)
-                (Convention::Modified, JointKind::Prismatic) => (
-                    Iso::rot_x(j.alpha)
-                        .mul(&Iso::trans(j.a, 0.0, 0.0))
-                        .mul(&Iso::rot_z(j.theta))
-                        .mul(&Iso::trans(0.0, 0.0, j.offset)),
-                    Iso::IDENTITY,
-                ),
-            };
+            let (before, after) = j.parts(self.convention);
             let last = fixed.last_mut().expect("non-empty");
             *last = last.mul(&before);
             fixed.push(after);
@@ -227,5 +149,99 @@ impl DhRobot {
             fixed,
             joints,
         })
+    }
+}
+
+impl DhJoint {
+    /// Checks the joint's values: finite, within the bounds on lengths and angles,
+    /// limits in order.
+    fn check(
+        &self,
+        jn: Option<usize>,
+        field_err: &dyn Fn(Option<usize>, &str, String) -> Error,
+    ) -> Result<()> {
+        for (field, v) in [
+            ("d", self.d),
+            ("theta", self.theta),
+            ("a", self.a),
+            ("alpha", self.alpha),
+            ("offset", self.offset),
+        ] {
+            if !v.is_finite() {
+                return Err(field_err(jn, field, format!("must be finite, got {}", num(v))));
+            }
+            let is_length = matches!(
+                (field, self.kind),
+                ("d" | "a", _) | ("offset", JointKind::Prismatic)
+            );
+            let bound = if is_length { MAX_LENGTH } else { MAX_ANGLE };
+            if v.abs() > bound {
+                let unit = if is_length { "robot units" } else { "rad" };
+                return Err(field_err(
+                    jn,
+                    field,
+                    format!("{} is beyond the bound of ±{bound:e} {unit}", num(v)),
+                ));
+            }
+        }
+        let [lo, hi] = self.limits;
+        let (l, h) = (num(lo), num(hi));
+        if !lo.is_finite() || !hi.is_finite() {
+            return Err(field_err(jn, "limits", format!("must be finite, got [{l}, {h}]")));
+        }
+        let bound = match self.kind {
+            JointKind::Revolute => MAX_ANGLE,
+            JointKind::Prismatic => MAX_LENGTH,
+        };
+        if lo.abs() > bound || hi.abs() > bound {
+            return Err(field_err(
+                jn,
+                "limits",
+                format!("[{l}, {h}] is beyond the bound of ±{bound:e}"),
+            ));
+        }
+        if lo > hi {
+            return Err(field_err(jn, "limits", format!("lower {l} > upper {h}")));
+        }
+        Ok(())
+    }
+
+    /// The joint's fixed parts before and after its motion (about or along z).
+    fn parts(&self, convention: Convention) -> (Iso, Iso) {
+        let j = self;
+        match (convention, j.kind) {
+            // Rz(q+o)·Tz(d)·Tx(a)·Rx(α) = Rz(q) · [Rz(o)·Tz(d)·Tx(a)·Rx(α)]
+            (Convention::Standard, JointKind::Revolute) => (
+                Iso::IDENTITY,
+                Iso::rot_z(j.offset)
+                    .mul(&Iso::trans(0.0, 0.0, j.d))
+                    .mul(&Iso::trans(j.a, 0.0, 0.0))
+                    .mul(&Iso::rot_x(j.alpha)),
+            ),
+            // Rz(θ)·Tz(q+o)·Tx(a)·Rx(α) = Tz(q) · [Rz(θ)·Tz(o)·Tx(a)·Rx(α)]  (Rz, Tz commute)
+            (Convention::Standard, JointKind::Prismatic) => (
+                Iso::IDENTITY,
+                Iso::rot_z(j.theta)
+                    .mul(&Iso::trans(0.0, 0.0, j.offset))
+                    .mul(&Iso::trans(j.a, 0.0, 0.0))
+                    .mul(&Iso::rot_x(j.alpha)),
+            ),
+            // Rx(α)·Tx(a)·Rz(q+o)·Tz(d) = [Rx(α)·Tx(a)·Rz(o)·Tz(d)] · Rz(q)
+            (Convention::Modified, JointKind::Revolute) => (
+                Iso::rot_x(j.alpha)
+                    .mul(&Iso::trans(j.a, 0.0, 0.0))
+                    .mul(&Iso::rot_z(j.offset))
+                    .mul(&Iso::trans(0.0, 0.0, j.d)),
+                Iso::IDENTITY,
+            ),
+            // Rx(α)·Tx(a)·Rz(θ)·Tz(q+o) = [Rx(α)·Tx(a)·Rz(θ)·Tz(o)] · Tz(q)
+            (Convention::Modified, JointKind::Prismatic) => (
+                Iso::rot_x(j.alpha)
+                    .mul(&Iso::trans(j.a, 0.0, 0.0))
+                    .mul(&Iso::rot_z(j.theta))
+                    .mul(&Iso::trans(0.0, 0.0, j.offset)),
+                Iso::IDENTITY,
+            ),
+        }
     }
 }

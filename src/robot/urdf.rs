@@ -30,210 +30,32 @@ fn z_to(a: [f64; 3]) -> Iso {
 }
 
 /// The chain from link `base` (default: the root link) to link `tip` (default: the
-/// single leaf link) of a parsed URDF. `source` names the file in errors.
+/// single leaf link) of a parsed URDF. `source` names the file in errors. The
+/// robot's links and joints must form a tree: a link with two parent joints, or a
+/// loop of joints, is an error naming them.
 pub fn chain_from_urdf(
     robot: &urdf_rs::Robot,
     base: Option<&str>,
     tip: Option<&str>,
     source: &str,
 ) -> Result<Chain> {
-    let by_child: HashMap<&str, &urdf_rs::Joint> = robot
-        .joints
-        .iter()
-        .map(|j| (j.child.link.as_str(), j))
-        .collect();
-    let parents: std::collections::HashSet<&str> = robot
-        .joints
-        .iter()
-        .map(|j| j.parent.link.as_str())
-        .collect();
-    let links: Vec<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
-    let known = |name: &str, what: &str| -> Result<()> {
-        if links.contains(&name) || by_child.contains_key(name) || parents.contains(name) {
-            Ok(())
-        } else {
-            Err(robot_err(
-                source,
-                format!(
-                    "{what} link `{name}` is not in the robot (links: {})",
-                    links.join(", ")
-                ),
-            ))
-        }
-    };
-    let roots: Vec<&str> = links
-        .iter()
-        .copied()
-        .filter(|l| !by_child.contains_key(l))
-        .collect();
-    let base = match base {
-        Some(b) => {
-            known(b, "base")?;
-            b
-        }
-        None => match roots.as_slice() {
-            [r] => *r,
-            [] => {
-                return Err(robot_err(
-                    source,
-                    "no root link (every link is some joint's child: a loop?)",
-                ));
-            }
-            many => {
-                return Err(robot_err(
-                    source,
-                    format!(
-                        "several root links ({}); choose one with --base",
-                        many.join(", ")
-                    ),
-                ));
-            }
-        },
-    };
-    let tip = match tip {
-        Some(t) => {
-            known(t, "tip")?;
-            t
-        }
-        None => {
-            let leaves: Vec<&str> = links
-                .iter()
-                .copied()
-                .filter(|l| !parents.contains(l))
-                .collect();
-            match leaves.as_slice() {
-                [l] => *l,
-                [] => return Err(robot_err(source, "no leaf link; choose the tip with --tip")),
-                many => {
-                    return Err(robot_err(
-                        source,
-                        format!(
-                            "several leaf links ({}); choose one with --tip",
-                            many.join(", ")
-                        ),
-                    ));
-                }
-            }
-        }
-    };
-    // Walk up from the tip to the base.
-    let mut path = Vec::new();
-    let mut link = tip;
-    let mut seen = std::collections::HashSet::new();
-    while link != base {
-        if !seen.insert(link) {
-            return Err(robot_err(
-                source,
-                format!("the kinematic tree has a loop through link `{link}`"),
-            ));
-        }
-        match by_child.get(link) {
-            Some(j) => {
-                path.push(*j);
-                link = j.parent.link.as_str();
-            }
-            None => {
-                return Err(robot_err(
-                    source,
-                    format!("tip link `{tip}` is not below base link `{base}`"),
-                ));
-            }
-        }
-    }
-    path.reverse();
+    let tree = Tree::of(robot, source)?;
+    let (base, tip) = (tree.base(base)?, tree.tip(tip)?);
+    let path = tree.path(base, tip)?;
     let mut fixed = Vec::new();
     let mut joints = Vec::new();
     let mut acc = Iso::IDENTITY;
     for j in path {
-        let name = j.name.as_str();
-        if j.mimic.is_some() {
-            return Err(joint_err(
-                source,
-                name,
-                "mimic",
-                "mimic joints are not supported",
-            ));
-        }
-        let o = &j.origin;
-        if o.xyz.0.iter().chain(o.rpy.0.iter()).any(|v| !v.is_finite()) {
-            return Err(joint_err(source, name, "origin", "must be finite"));
-        }
-        if let Some(v) = o.xyz.0.iter().find(|v| v.abs() > MAX_LENGTH) {
-            return Err(joint_err(
-                source,
-                name,
-                "origin",
-                format!("xyz {v} is beyond the bound of ±{MAX_LENGTH:e} m"),
-            ));
-        }
-        let origin = Iso::from_xyz_rpy(o.xyz.0, o.rpy.0);
-        use urdf_rs::JointType as T;
-        let kind = match j.joint_type {
-            T::Fixed => {
-                acc = acc.mul(&origin);
-                continue;
-            }
-            T::Revolute | T::Continuous => JointKind::Revolute,
-            T::Prismatic => JointKind::Prismatic,
-            ref other => {
-                return Err(joint_err(
-                    source,
-                    name,
-                    "type",
-                    format!("{other:?} joints are not supported in a serial chain"),
-                ));
-            }
+        let origin = origin_of(j, source)?;
+        let Some((kind, limits)) = motion_of(j, source)? else {
+            // A fixed joint folds into the transform before the next joint.
+            acc = acc.mul(&origin);
+            continue;
         };
-        let a = j.axis.xyz.0;
-        let norm = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
-        if !norm.is_finite() || norm < 1e-9 {
-            return Err(joint_err(
-                source,
-                name,
-                "axis",
-                format!("must be a non-zero vector, got {a:?}"),
-            ));
-        }
-        let ra = z_to([a[0] / norm, a[1] / norm, a[2] / norm]);
-        let limits = match j.joint_type {
-            T::Continuous => [-std::f64::consts::PI, std::f64::consts::PI],
-            _ => {
-                let (lo, hi) = (j.limit.lower, j.limit.upper);
-                if !lo.is_finite() || !hi.is_finite() || lo > hi {
-                    return Err(joint_err(
-                        source,
-                        name,
-                        "limit",
-                        format!("need finite lower ≤ upper, got [{lo}, {hi}]"),
-                    ));
-                }
-                let bound = if j.joint_type == T::Prismatic {
-                    MAX_LENGTH
-                } else {
-                    MAX_ANGLE
-                };
-                if lo.abs() > bound || hi.abs() > bound {
-                    return Err(joint_err(
-                        source,
-                        name,
-                        "limit",
-                        format!("[{lo}, {hi}] is beyond the bound of ±{bound:e}"),
-                    ));
-                }
-                if lo == hi {
-                    return Err(joint_err(
-                        source,
-                        name,
-                        "limit",
-                        format!("lower = upper = {lo}: the joint cannot move (missing <limit>?)"),
-                    ));
-                }
-                [lo, hi]
-            }
-        };
+        let ra = axis_of(j, source)?;
         fixed.push(acc.mul(&origin).mul(&ra));
         joints.push(Joint {
-            name: name.to_string(),
+            name: j.name.clone(),
             kind,
             limits,
         });
@@ -252,6 +74,290 @@ pub fn chain_from_urdf(
         fixed,
         joints,
     })
+}
+
+/// A URDF's links and joints, checked to be a tree.
+struct Tree<'a> {
+    source: &'a str,
+    by_child: HashMap<&'a str, &'a urdf_rs::Joint>,
+    parents: std::collections::HashSet<&'a str>,
+    links: Vec<&'a str>,
+}
+
+impl<'a> Tree<'a> {
+    fn of(robot: &'a urdf_rs::Robot, source: &'a str) -> Result<Tree<'a>> {
+        let mut by_child: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
+        for j in &robot.joints {
+            if let Some(other) = by_child.insert(j.child.link.as_str(), j) {
+                return Err(robot_err(
+                    source,
+                    format!(
+                        "link `{}` is the child of two joints, `{}` and `{}` (a URDF is a tree)",
+                        crate::text::clip(&j.child.link, 60),
+                        crate::text::clip(&other.name, 60),
+                        crate::text::clip(&j.name, 60)
+                    ),
+                ));
+            }
+        }
+        let parents = robot.joints.iter().map(|j| j.parent.link.as_str()).collect();
+        let links = robot.links.iter().map(|l| l.name.as_str()).collect();
+        let tree = Tree {
+            source,
+            by_child,
+            parents,
+            links,
+        };
+        tree.no_loop()?;
+        Ok(tree)
+    }
+
+    /// Refuses a loop of joints: from every joint's child, the way up through the
+    /// parents must end at a root.
+    fn no_loop(&self) -> Result<()> {
+        let mut done: std::collections::HashSet<&str> = std::collections::HashSet::new();
+        for &start in self.by_child.keys() {
+            let mut seen = Vec::new();
+            let mut link = start;
+            while let Some(j) = self.by_child.get(link) {
+                if done.contains(link) {
+                    break;
+                }
+                if seen.contains(&link) {
+                    let names: Vec<String> = seen
+                        .iter()
+                        .skip_while(|l| **l != link)
+                        .map(|l| format!("`{}`", crate::text::clip(&self.by_child[l].name, 40)))
+                        .collect();
+                    return Err(robot_err(
+                        self.source,
+                        format!(
+                            "the joints {} form a loop through link `{}` (a URDF is a tree)",
+                            names.join(", "),
+                            crate::text::clip(link, 60)
+                        ),
+                    ));
+                }
+                seen.push(link);
+                link = j.parent.link.as_str();
+            }
+            done.extend(seen);
+        }
+        Ok(())
+    }
+
+    fn known(&self, name: &str, what: &str) -> Result<()> {
+        if self.links.contains(&name) || self.by_child.contains_key(name) || self.parents.contains(name)
+        {
+            Ok(())
+        } else {
+            Err(robot_err(
+                self.source,
+                format!(
+                    "{what} link `{}` is not in the robot (links: {})",
+                    crate::text::clip(name, 60),
+                    crate::text::clip(&self.links.join(", "), 400)
+                ),
+            ))
+        }
+    }
+
+    /// The chain's base: `base`, else the single root link.
+    fn base<'b>(&self, base: Option<&'b str>) -> Result<&'b str>
+    where
+        'a: 'b,
+    {
+        if let Some(b) = base {
+            self.known(b, "base")?;
+            return Ok(b);
+        }
+        let roots: Vec<&str> = self
+            .links
+            .iter()
+            .copied()
+            .filter(|l| !self.by_child.contains_key(l))
+            .collect();
+        match roots.as_slice() {
+            [r] => Ok(*r),
+            [] => Err(robot_err(
+                self.source,
+                "no root link (every link is some joint's child: a loop?)",
+            )),
+            many => Err(robot_err(
+                self.source,
+                format!(
+                    "several root links ({}); choose one with --base",
+                    crate::text::clip(&many.join(", "), 400)
+                ),
+            )),
+        }
+    }
+
+    /// The chain's tip: `tip`, else the single leaf link.
+    fn tip<'b>(&self, tip: Option<&'b str>) -> Result<&'b str>
+    where
+        'a: 'b,
+    {
+        if let Some(t) = tip {
+            self.known(t, "tip")?;
+            return Ok(t);
+        }
+        let leaves: Vec<&str> = self
+            .links
+            .iter()
+            .copied()
+            .filter(|l| !self.parents.contains(l))
+            .collect();
+        match leaves.as_slice() {
+            [l] => Ok(*l),
+            [] => Err(robot_err(self.source, "no leaf link; choose the tip with --tip")),
+            many => Err(robot_err(
+                self.source,
+                format!(
+                    "several leaf links ({}); choose one with --tip",
+                    crate::text::clip(&many.join(", "), 400)
+                ),
+            )),
+        }
+    }
+
+    /// The joints from `base` down to `tip`, walked up from the tip.
+    fn path(&self, base: &str, tip: &str) -> Result<Vec<&'a urdf_rs::Joint>> {
+        let mut path = Vec::new();
+        let mut link = tip;
+        while link != base {
+            match self.by_child.get(link) {
+                Some(j) => {
+                    path.push(*j);
+                    link = j.parent.link.as_str();
+                }
+                None => {
+                    return Err(robot_err(
+                        self.source,
+                        format!(
+                            "tip link `{}` is not below base link `{}`",
+                            crate::text::clip(tip, 60),
+                            crate::text::clip(base, 60)
+                        ),
+                    ));
+                }
+            }
+        }
+        path.reverse();
+        Ok(path)
+    }
+}
+
+/// A joint's origin, checked: finite, within the bound on lengths.
+fn origin_of(j: &urdf_rs::Joint, source: &str) -> Result<Iso> {
+    let name = j.name.as_str();
+    if j.mimic.is_some() {
+        return Err(joint_err(
+            source,
+            name,
+            "mimic",
+            "mimic joints are not supported",
+        ));
+    }
+    let o = &j.origin;
+    if o.xyz.0.iter().chain(o.rpy.0.iter()).any(|v| !v.is_finite()) {
+        return Err(joint_err(source, name, "origin", "must be finite"));
+    }
+    if let Some(v) = o.xyz.0.iter().find(|v| v.abs() > MAX_LENGTH) {
+        return Err(joint_err(
+            source,
+            name,
+            "origin",
+            format!(
+                "xyz {} is beyond the bound of ±{MAX_LENGTH:e} m",
+                crate::text::num(*v)
+            ),
+        ));
+    }
+    Ok(Iso::from_xyz_rpy(o.xyz.0, o.rpy.0))
+}
+
+/// A joint's motion and limits; `None` for a fixed joint.
+fn motion_of(j: &urdf_rs::Joint, source: &str) -> Result<Option<(JointKind, [f64; 2])>> {
+    use urdf_rs::JointType as T;
+    let name = j.name.as_str();
+    let kind = match j.joint_type {
+        T::Fixed => return Ok(None),
+        T::Revolute | T::Continuous => JointKind::Revolute,
+        T::Prismatic => JointKind::Prismatic,
+        ref other => {
+            return Err(joint_err(
+                source,
+                name,
+                "type",
+                format!("{other:?} joints are not supported in a serial chain"),
+            ));
+        }
+    };
+    if j.joint_type == T::Continuous {
+        return Ok(Some((kind, [-std::f64::consts::PI, std::f64::consts::PI])));
+    }
+    let (lo, hi) = (j.limit.lower, j.limit.upper);
+    let shown = |v: f64| crate::text::num(v);
+    if !lo.is_finite() || !hi.is_finite() || lo > hi {
+        return Err(joint_err(
+            source,
+            name,
+            "limit",
+            format!("need finite lower ≤ upper, got [{}, {}]", shown(lo), shown(hi)),
+        ));
+    }
+    let bound = if j.joint_type == T::Prismatic {
+        MAX_LENGTH
+    } else {
+        MAX_ANGLE
+    };
+    if lo.abs() > bound || hi.abs() > bound {
+        return Err(joint_err(
+            source,
+            name,
+            "limit",
+            format!("[{}, {}] is beyond the bound of ±{bound:e}", shown(lo), shown(hi)),
+        ));
+    }
+    if lo == hi {
+        return Err(joint_err(
+            source,
+            name,
+            "limit",
+            format!(
+                "lower = upper = {}: the joint cannot move (missing <limit>?)",
+                shown(lo)
+            ),
+        ));
+    }
+    Ok(Some((kind, [lo, hi])))
+}
+
+/// The rotation taking +z onto a joint's unit axis.
+fn axis_of(j: &urdf_rs::Joint, source: &str) -> Result<Iso> {
+    let a = j.axis.xyz.0;
+    // Scaled by its largest component where the squares would overflow or vanish.
+    let big = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let norm = if (1e-100..1e100).contains(&big) {
+        (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
+    } else {
+        big * a.iter().map(|v| (v / big) * (v / big)).sum::<f64>().sqrt()
+    };
+    if !norm.is_finite() || norm < 1e-9 {
+        return Err(joint_err(
+            source,
+            &j.name,
+            "axis",
+            format!(
+                "must be a finite non-zero vector, got [{}, {}, {}]",
+                crate::text::num(a[0]),
+                crate::text::num(a[1]),
+                crate::text::num(a[2])
+            ),
+        ));
+    }
+    Ok(z_to([a[0] / norm, a[1] / norm, a[2] / norm]))
 }
 
 /// Parses URDF text.

@@ -283,118 +283,142 @@ impl Backend for GpuBackend {
             .as_ref()
             .ok_or_else(|| Error::param("backend", "gpu", "walk before prepare"))?;
         let spec = b.spec.clone();
-        let (m, words, e, n) = (spec.ants, spec.words(), spec.table_len(), spec.n());
-        out.resize(active.len(), m, words, n);
+        out.resize(active.len(), spec.ants, spec.words(), spec.n());
         let mut timing = WalkTiming::default();
         for (ci, slots) in active.chunks(b.chunk).enumerate() {
             let b = self.batch.as_ref().expect("prepared");
             let t0 = Instant::now();
-            let threads = (slots.len() * m) as u32;
-            let groups = threads.div_ceil(WORKGROUP);
-            let max_x = self.limits.max_compute_workgroups_per_dimension.max(1);
-            let (gx, gy) = if groups <= max_x {
-                (groups, 1)
-            } else {
-                (max_x, groups.div_ceil(max_x))
-            };
-            let p = Params {
-                problems: slots.len() as u32,
-                ants: m as u32,
-                vars: spec.n() as u32,
-                digits: spec.d as u32,
-                columns: spec.columns() as u32,
-                words: words as u32,
-                iteration,
-                seed: spec.seed,
-                encoding: spec.encoding.code(),
-                model: spec.pheromone.code(),
-                table_len: e as u32,
-                row_stride: gx * WORKGROUP,
-                local_steps: spec.local_steps,
-                lambda: spec.lambda,
-                ls_done: spec.ls_done,
-                ls_stall: spec.ls_stall,
-                mask_p: spec.mask.map_or([0.0; 4], |m| [m[0], m[1], m[2], 1.0]),
-                mask_r: spec.mask.map_or([0.0; 4], |m| {
-                    let swing =
-                        crate::kernel::objective::swing_axis32(&m).map_or(0.0, |k| k as f32 + 1.0);
-                    [m[3], m[4], m[5], swing]
-                }),
-            };
-            self.queue
-                .write_buffer(&b.params, 0, bytemuck::bytes_of(&p));
-            self.queue
-                .write_buffer(&b.active, 0, bytemuck::cast_slice(slots));
-            // Runs of consecutive problems go up in one write each.
-            let mut s = 0;
-            while s < slots.len() {
-                let mut t = s + 1;
-                while t < slots.len() && slots[t] == slots[t - 1] + 1 {
-                    t += 1;
-                }
-                let p0 = slots[s] as usize;
-                let src = &pheromone[p0 * e..(p0 + t - s) * e];
-                self.queue.write_buffer(
-                    &b.pheromone,
-                    (s * e * 4) as u64,
-                    bytemuck::cast_slice(src),
-                );
-                s = t;
-            }
-            self.queue.submit([]);
-            self.wait()?;
+            let (gx, gy) = self.groups((slots.len() * spec.ants) as u32);
+            let p = params(&spec, slots.len(), iteration, gx * WORKGROUP);
+            self.upload(b, &p, slots, pheromone)?;
             let t1 = Instant::now();
             timing.upload += t1 - t0;
-            let mut enc = self
-                .device
-                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                    label: Some("walk"),
-                });
-            {
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("walk"),
-                    timestamp_writes: None,
-                });
-                pass.set_pipeline(&self.pipelines[b.which]);
-                pass.set_bind_group(0, &b.bind, &[]);
-                pass.dispatch_workgroups(gx, gy, 1);
-            }
-            self.queue.submit([enc.finish()]);
-            self.wait()?;
+            self.dispatch(b, gx, gy)?;
             let t2 = Instant::now();
             timing.kernel += t2 - t1;
-            let path_bytes = (slots.len() * m * words * 4) as u64;
-            let score_bytes = (slots.len() * m * 16) as u64;
-            let x_bytes = (slots.len() * m * n * 4) as u64;
-            let mut enc = self
-                .device
-                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                    label: Some("read"),
-                });
-            enc.copy_buffer_to_buffer(&b.paths, 0, &b.paths_read, 0, path_bytes);
-            enc.copy_buffer_to_buffer(&b.scores, 0, &b.scores_read, 0, score_bytes);
-            enc.copy_buffer_to_buffer(&b.xs, 0, &b.xs_read, 0, x_bytes);
-            self.queue.submit([enc.finish()]);
-            let paths = self.read_back(&b.paths_read, path_bytes)?;
-            let scores = self.read_back(&b.scores_read, score_bytes)?;
-            let xs = self.read_back(&b.xs_read, x_bytes)?;
-            self.check("running the walk kernel")?;
-            let base = ci * b.chunk;
-            out.paths[base * m * words..(base + slots.len()) * m * words]
-                .copy_from_slice(bytemuck::cast_slice(&paths));
-            out.x[base * m * n..(base + slots.len()) * m * n]
-                .copy_from_slice(bytemuck::cast_slice(&xs));
-            let sc: &[[f32; 4]] = bytemuck::cast_slice(&scores);
-            for (k, s) in sc.iter().enumerate() {
-                out.score[base * m + k] = crate::kernel::spec::AntScore {
-                    f: s[0],
-                    err: s[1],
-                    pos: s[2],
-                    rot: s[3],
-                };
-            }
+            self.read(b, &spec, slots.len(), ci * b.chunk, out)?;
             timing.readback += t2.elapsed();
         }
         Ok(timing)
+    }
+}
+
+/// The kernel's uniform for a chunk of `problems` problems at `iteration`, the rows
+/// of the dispatch `row_stride` threads wide (keep in sync with `shaders/walk.wgsl`).
+fn params(spec: &WalkSpec, problems: usize, iteration: u32, row_stride: u32) -> Params {
+    Params {
+        problems: problems as u32,
+        ants: spec.ants as u32,
+        vars: spec.n() as u32,
+        digits: spec.d as u32,
+        columns: spec.columns() as u32,
+        words: spec.words() as u32,
+        iteration,
+        seed: spec.seed,
+        encoding: spec.encoding.code(),
+        model: spec.pheromone.code(),
+        table_len: spec.table_len() as u32,
+        row_stride,
+        local_steps: spec.local_steps,
+        lambda: spec.lambda,
+        ls_done: spec.ls_done,
+        ls_stall: spec.ls_stall,
+        mask_p: spec.mask.map_or([0.0; 4], |m| [m[0], m[1], m[2], 1.0]),
+        mask_r: spec.mask.map_or([0.0; 4], |m| {
+            let swing = crate::kernel::objective::swing_axis32(&m).map_or(0.0, |k| k as f32 + 1.0);
+            [m[3], m[4], m[5], swing]
+        }),
+    }
+}
+
+impl GpuBackend {
+    /// The dispatch of `threads` threads: workgroups in x, and in y when x runs past
+    /// the device's limit.
+    fn groups(&self, threads: u32) -> (u32, u32) {
+        let groups = threads.div_ceil(WORKGROUP);
+        let max_x = self.limits.max_compute_workgroups_per_dimension.max(1);
+        if groups <= max_x {
+            (groups, 1)
+        } else {
+            (max_x, groups.div_ceil(max_x))
+        }
+    }
+
+    /// Uploads a chunk's uniform, active list and pheromone (runs of consecutive
+    /// problems in one write each), and waits for it.
+    fn upload(&self, b: &Batch, p: &Params, slots: &[u32], pheromone: &[f32]) -> Result<()> {
+        let e = b.spec.table_len();
+        self.queue.write_buffer(&b.params, 0, bytemuck::bytes_of(p));
+        self.queue
+            .write_buffer(&b.active, 0, bytemuck::cast_slice(slots));
+        let mut s = 0;
+        while s < slots.len() {
+            let mut t = s + 1;
+            while t < slots.len() && slots[t] == slots[t - 1] + 1 {
+                t += 1;
+            }
+            let p0 = slots[s] as usize;
+            let src = &pheromone[p0 * e..(p0 + t - s) * e];
+            self.queue
+                .write_buffer(&b.pheromone, (s * e * 4) as u64, bytemuck::cast_slice(src));
+            s = t;
+        }
+        self.queue.submit([]);
+        self.wait()
+    }
+
+    /// Runs the walk kernel over `gx × gy` workgroups and waits for it.
+    fn dispatch(&self, b: &Batch, gx: u32, gy: u32) -> Result<()> {
+        let mut enc = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("walk"),
+            });
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("walk"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(&self.pipelines[b.which]);
+            pass.set_bind_group(0, &b.bind, &[]);
+            pass.dispatch_workgroups(gx, gy, 1);
+        }
+        self.queue.submit([enc.finish()]);
+        self.wait()
+    }
+
+    /// Reads a chunk of `slots` problems back into `out` from slot `base` on: the
+    /// paths, the joint values and the scores.
+    fn read(&self, b: &Batch, spec: &WalkSpec, slots: usize, base: usize, out: &mut WalkOutput) -> Result<()> {
+        let (m, words, n) = (spec.ants, spec.words(), spec.n());
+        let path_bytes = (slots * m * words * 4) as u64;
+        let score_bytes = (slots * m * 16) as u64;
+        let x_bytes = (slots * m * n * 4) as u64;
+        let mut enc = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("read"),
+            });
+        enc.copy_buffer_to_buffer(&b.paths, 0, &b.paths_read, 0, path_bytes);
+        enc.copy_buffer_to_buffer(&b.scores, 0, &b.scores_read, 0, score_bytes);
+        enc.copy_buffer_to_buffer(&b.xs, 0, &b.xs_read, 0, x_bytes);
+        self.queue.submit([enc.finish()]);
+        let paths = self.read_back(&b.paths_read, path_bytes)?;
+        let scores = self.read_back(&b.scores_read, score_bytes)?;
+        let xs = self.read_back(&b.xs_read, x_bytes)?;
+        self.check("running the walk kernel")?;
+        out.paths[base * m * words..(base + slots) * m * words]
+            .copy_from_slice(bytemuck::cast_slice(&paths));
+        out.x[base * m * n..(base + slots) * m * n].copy_from_slice(bytemuck::cast_slice(&xs));
+        let sc: &[[f32; 4]] = bytemuck::cast_slice(&scores);
+        for (k, s) in sc.iter().enumerate() {
+            out.score[base * m + k] = crate::kernel::spec::AntScore {
+                f: s[0],
+                err: s[1],
+                pos: s[2],
+                rot: s[3],
+            };
+        }
+        Ok(())
     }
 }
