@@ -182,6 +182,21 @@ impl Iso {
         })
     }
 
+    /// This transform as a target: refused (saying why) when it is not rigid within
+    /// [`POSE_RIGID_TOL`]; re-orthonormalised where it is off by more than round-off
+    /// (1e-12), else kept bit for bit (a rotation from a quaternion or an FK), so
+    /// that pose files, the library and Python give the solver the same target.
+    pub fn as_target(self) -> Result<Iso, String> {
+        if let Some(why) = self.not_rigid(POSE_RIGID_TOL) {
+            return Err(why);
+        }
+        Ok(if self.rigidity_defect() > 1e-12 {
+            self.orthonormalized()
+        } else {
+            self
+        })
+    }
+
     /// How far the rotation part is from orthonormal with determinant +1:
     /// the largest entry of `|RᵀR − I|`, or infinity when det ≤ 0 or a value is not finite.
     pub fn rigidity_defect(&self) -> f64 {

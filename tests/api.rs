@@ -102,8 +102,9 @@ fn chunks_solved_apart_equal_the_whole() {
     let whole = solver.solve(&targets).unwrap();
     let mut parts = solver.solve_rows(0, &targets[..5]).unwrap();
     parts.extend(solver.solve_rows(5, &targets[5..]).unwrap());
+    assert_eq!((whole.len(), parts.len()), (12, 12));
     for (a, b) in whole.iter().zip(&parts) {
-        assert_eq!(a.solutions[0].q, b.solutions[0].q);
+        assert_eq!(a.solutions, b.solutions);
     }
 }
 

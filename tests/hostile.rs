@@ -357,3 +357,439 @@ fn resume_refuses_another_robots_partial() {
     assert!(stderr(&o).contains("other poses"), "{}", stderr(&o));
     no_panic(&o);
 }
+
+/// A PUMA 560 path: a small circle of the tool with an unreachable pose in the
+/// middle (5 m away), as targets and as an `.npy` (N, 4, 4) file.
+fn path_with_a_gap(d: &Dir) -> (Vec<glam::DAffine3>, String) {
+    let robot = antik::Robot::builtin("puma560").unwrap();
+    let t0 = robot.fk(&[0.3, 0.8, -2.6, 0.4, 0.6, 0.2]).unwrap();
+    let mut path: Vec<glam::DAffine3> = (0..40)
+        .map(|k| {
+            let th = k as f64 / 40.0 * std::f64::consts::TAU;
+            let mut t = t0;
+            t.translation += glam::DVec3::new(0.03 * (th.cos() - 1.0), 0.03 * th.sin(), 0.0);
+            t
+        })
+        .collect();
+    path[20].translation += glam::DVec3::new(5.0, 0.0, 0.0);
+    let mut bytes = support_npy_header(&format!("({}, 4, 4)", path.len()));
+    for t in &path {
+        let (m, p) = (t.matrix3, t.translation);
+        for r in 0..3 {
+            for v in [m.x_axis[r], m.y_axis[r], m.z_axis[r], p[r]] {
+                bytes.extend(v.to_le_bytes());
+            }
+        }
+        for v in [0.0f64, 0.0, 0.0, 1.0] {
+            bytes.extend(v.to_le_bytes());
+        }
+    }
+    let file = d.s("path.npy");
+    std::fs::write(&file, bytes).unwrap();
+    (path, file)
+}
+
+fn support_npy_header(shape: &str) -> Vec<u8> {
+    crate::support::npy_header("<f8", shape)
+}
+
+/// The CSV rows of a solution file as maps.
+fn csv_rows(path: &str) -> Vec<std::collections::HashMap<String, String>> {
+    let mut r = csv::Reader::from_path(path).unwrap();
+    let h = r.headers().unwrap().clone();
+    r.records()
+        .map(|rec| {
+            h.iter()
+                .zip(rec.unwrap().iter())
+                .map(|(a, b)| (a.to_string(), b.to_string()))
+                .collect()
+        })
+        .collect()
+}
+
+/// Points 9 and 10, and one trajectory behaviour: the command line and the library
+/// give the same answers on a path with an unreachable pose; the pose after it is
+/// seeded by and measured from the last converged pose (a small step, `ok`).
+#[test]
+fn one_path_one_answer_from_the_cli_and_the_library() {
+    let d = Dir::new("path");
+    let (path, file) = path_with_a_gap(&d);
+    let out = d.s("p.csv");
+    let o = run(&solve("puma560", &file, &out, &["--trajectory"]));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let cli = csv_rows(&out);
+    let robot = antik::Robot::builtin("puma560").unwrap();
+    let solver = antik::Solver::builder(&robot)
+        .backend(antik::Backend::Cpu)
+        .build()
+        .unwrap();
+    let lib = solver.solve_path(&path, None, 0.5).unwrap();
+    assert_eq!(cli.len(), lib.len());
+    for (k, (c, l)) in cli.iter().zip(&lib).enumerate() {
+        assert_eq!(c["status"], l.status.to_string(), "pose {k}");
+        let q: Vec<f64> = (1..=6)
+            .map(|j| c[&format!("q{j}")].parse().unwrap())
+            .collect();
+        assert_eq!(q, l.solutions[0].q, "pose {k}");
+        let step = l.step.map(|s| s.to_string());
+        assert_eq!(
+            c["max_step"].parse::<f64>().ok(),
+            step.and_then(|s| s.parse().ok()),
+            "pose {k}"
+        );
+    }
+    assert_eq!(cli[20]["status"], "no-solution");
+    assert_eq!(
+        cli[20]["max_step"], "",
+        "no step for a pose without a solution"
+    );
+    assert_eq!(cli[21]["status"], "ok");
+    let step: f64 = cli[21]["max_step"].parse().unwrap();
+    assert!(
+        step < 0.1,
+        "measured from pose 19, not the failed attempt: {step}"
+    );
+}
+
+/// Point 9: a trajectory's answers do not depend on `--batch`, even when a batch
+/// holds only invalid rows.
+#[test]
+fn a_trajectory_does_not_depend_on_batches_or_invalid_rows() {
+    let d = Dir::new("batches");
+    let p = d.s("p.csv");
+    sample("ur5", 12, &p, false);
+    // Rows 3 and 4 (1-based) made invalid: with --batch 2 they are a batch of their own.
+    let text = std::fs::read_to_string(&p).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    for k in [3, 4] {
+        let mut f: Vec<String> = lines[k].split(',').map(String::from).collect();
+        f[2] = "zz".into();
+        lines[k] = f.join(",");
+    }
+    std::fs::write(&p, lines.join("\n") + "\n").unwrap();
+    let mut outs = Vec::new();
+    for batch in ["2", "3", "100"] {
+        let out = d.s(&format!("o{batch}.csv"));
+        let o = run(&solve("ur5", &p, &out, &["--trajectory", "--batch", batch]));
+        assert!(o.status.success(), "{}", stderr(&o));
+        outs.push(std::fs::read_to_string(&out).unwrap());
+    }
+    assert_eq!(outs[0], outs[2]);
+    assert_eq!(outs[1], outs[2]);
+}
+
+/// Point 11: deeply nested or huge XML is refused quickly, without a crash.
+#[test]
+fn hostile_xml_is_refused() {
+    let d = Dir::new("xml");
+    let deep = format!(
+        "<robot name=\"r\"><link name=\"a\">{}{}</link></robot>",
+        "<x>".repeat(20_000),
+        "</x>".repeat(20_000)
+    );
+    std::fs::write(d.path("deep.urdf"), deep).unwrap();
+    let o = run(&["fk", "--robot", &d.s("deep.urdf"), "--q", "0"]);
+    assert_eq!(code(&o), 3, "{}", stderr(&o));
+    assert!(stderr(&o).contains("nest deeper"), "{}", stderr(&o));
+    let t0 = std::time::Instant::now();
+    let inside = format!(
+        "<robot name=\"r\"><link name=\"a\">{}</link></robot>",
+        "<x>".repeat(200_000)
+    );
+    std::fs::write(d.path("inside.urdf"), inside).unwrap();
+    let o = run(&["fk", "--robot", &d.s("inside.urdf"), "--q", "0"]);
+    assert_eq!(code(&o), 3, "{}", stderr(&o));
+    assert!(t0.elapsed().as_secs() < 30);
+    // In the library too (what Python's Robot.from_urdf calls).
+    let e = antik::Robot::from_urdf_str(&"<a>".repeat(5000), None, None, "x.urdf").unwrap_err();
+    assert!(e.to_string().contains("nest deeper"), "{e}");
+}
+
+/// Point 12 and 18: out-of-range budgets are usage errors with the number as given.
+#[test]
+fn budgets_are_range_checked() {
+    let d = Dir::new("budget");
+    let p = d.s("p.csv");
+    sample("puma560", 3, &p, false);
+    for (ms, shown) in [
+        ("1e300", "1e300"),
+        ("1e-9", "1e-9"),
+        ("-1", "-1"),
+        ("nan", "NaN"),
+    ] {
+        let o = run(&solve("puma560", &p, &d.s("o.csv"), &["--budget-ms", ms]));
+        assert_eq!(code(&o), 2, "{ms}: {}", stderr(&o));
+        assert!(stderr(&o).contains(shown), "{ms}: {}", stderr(&o));
+        assert!(stderr(&o).len() < 400, "{}", stderr(&o));
+        no_panic(&o);
+    }
+}
+
+/// Point 13: a closed standard error loses the warnings, not the run.
+#[cfg(unix)]
+#[test]
+fn a_closed_stderr_does_not_stop_a_run() {
+    let d = Dir::new("stderr");
+    let p = d.s("p.csv");
+    sample("puma560", 20, &p, false);
+    let mut text = std::fs::read_to_string(&p).unwrap();
+    for i in 0..8 {
+        text += &format!("bad{i},0,1,2,zz,1,0,0,0\n");
+    }
+    std::fs::write(&p, text).unwrap();
+    let out = d.s("o.csv");
+    // Warnings (invalid rows, the summary) to a closed fd 2, not /dev/null.
+    let o = Command::new("sh")
+        .args(["-c", "exec \"$0\" \"$@\" 2>&-", env!("CARGO_BIN_EXE_antik")])
+        .args([
+            "solve",
+            "--robot",
+            "puma560",
+            "--poses",
+            &p,
+            "--out",
+            &out,
+            "--backend",
+            "cpu",
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    assert!(Path::new(&out).exists() && !Path::new(&format!("{out}.partial")).exists());
+    assert_eq!(csv_rows(&out).len(), 28);
+}
+
+/// Point 14: memory stays bounded for seed and robot files: an over-long seed line,
+/// `/dev/zero` as seeds or robot, a robot that is a FIFO.
+#[cfg(unix)]
+#[test]
+fn seed_and_robot_files_are_bounded() {
+    let d = Dir::new("bounded");
+    let p = d.s("p.csv");
+    sample("puma560", 3, &p, false);
+    let long = format!("q1,q2,q3,q4,q5,q6\n{}\n", "1".repeat(8 << 20));
+    std::fs::write(d.path("long.csv"), long).unwrap();
+    for seeds in [d.s("long.csv"), "/dev/zero".to_string()] {
+        let o = run(&solve("puma560", &p, &d.s("o.csv"), &["--seeds", &seeds]));
+        assert_eq!(code(&o), 3, "{seeds}: {}", stderr(&o));
+        no_panic(&o);
+    }
+    std::os::unix::fs::symlink("/dev/zero", d.path("zero.urdf")).unwrap();
+    let o = run(&["fk", "--robot", &d.s("zero.urdf"), "--q", "0"]);
+    assert_eq!(code(&o), 3, "{}", stderr(&o));
+    assert!(stderr(&o).contains("not a regular file"), "{}", stderr(&o));
+    let fifo = d.path("fifo.toml");
+    if Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .is_ok_and(|s| s.success())
+    {
+        let o = run(&["fk", "--robot", fifo.to_str().unwrap(), "--q", "0"]);
+        assert_eq!(code(&o), 3, "{}", stderr(&o));
+    }
+}
+
+/// Point 15: standard output closed early ends quietly with 141 in every format.
+#[test]
+fn a_closed_stdout_is_141_in_every_format() {
+    let d = Dir::new("pipe");
+    let p = d.s("p.csv");
+    sample("puma560", 20000, &p, false);
+    for format in ["csv", "jsonl"] {
+        let mut child = bin()
+            .args(solve(
+                "puma560",
+                &p,
+                "-",
+                &["--format", format, "--batch", "64"],
+            ))
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let o = child.wait_with_output().unwrap();
+        assert_eq!(code(&o), 141, "{format}: {}", stderr(&o));
+        assert!(stderr(&o).is_empty(), "{format}: {}", stderr(&o));
+    }
+}
+
+/// Point 16: a URDF with a loop, or a link with two parent joints, is refused even
+/// with `--base`.
+#[test]
+fn urdf_loops_and_two_parents_are_refused() {
+    let d = Dir::new("loops");
+    let joint = |name: &str, parent: &str, child: &str| {
+        format!(
+            "<joint name=\"{name}\" type=\"revolute\"><parent link=\"{parent}\"/><child link=\"{child}\"/>\
+             <axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>"
+        )
+    };
+    let links = "<link name=\"a\"/><link name=\"b\"/><link name=\"c\"/><link name=\"d\"/>";
+    let cases = [
+        (
+            "loop",
+            format!(
+                "<robot name=\"r\">{links}{}{}{}{}</robot>",
+                joint("j0", "d", "a"),
+                joint("j1", "a", "b"),
+                joint("j2", "b", "c"),
+                joint("j3", "c", "a")
+            ),
+            "loop",
+        ),
+        (
+            "two",
+            format!(
+                "<robot name=\"r\">{links}{}{}{}</robot>",
+                joint("j1", "a", "b"),
+                joint("j2", "b", "c"),
+                joint("j3", "a", "c")
+            ),
+            "child of two joints",
+        ),
+    ];
+    for (name, text, what) in cases {
+        let f = d.s(&format!("{name}.urdf"));
+        std::fs::write(&f, text).unwrap();
+        let o = run(&["fk", "--robot", &f, "--q", "0,0"]);
+        assert_eq!(code(&o), 3, "{name}: {}", stderr(&o));
+        assert!(stderr(&o).contains(what), "{name}: {}", stderr(&o));
+        let e = antik::Robot::from_urdf(&f, "a", "c").unwrap_err();
+        assert!(e.to_string().contains(what), "{name}: {e}");
+    }
+}
+
+/// Point 17: too many free joints is bad input naming the file; `--max-memory`
+/// does not wrap; the memory estimate is an upper bound (checked in its docs'
+/// measurement, here for its order).
+#[test]
+fn free_joints_and_memory_caps() {
+    let d = Dir::new("joints");
+    let mut toml = String::from("name = \"long\"\nconvention = \"standard\"\n");
+    for _ in 0..17 {
+        toml += "[[joint]]\nd = 0.1\na = 0.1\nalpha = 0.5\n";
+    }
+    let f = d.s("long.toml");
+    std::fs::write(&f, toml).unwrap();
+    let p = d.s("p.csv");
+    sample("puma560", 3, &p, false);
+    let o = run(&solve(&f, &p, &d.s("o.csv"), &[]));
+    assert_eq!(code(&o), 3, "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("long.toml") && stderr(&o).contains("17 free joints"),
+        "{}",
+        stderr(&o)
+    );
+    // Holding one makes it solvable.
+    let o = run(&solve(&f, &p, &d.s("o.csv"), &["--fix", "17=0"]));
+    assert_ne!(code(&o), 3, "{}", stderr(&o));
+    let o = run(&solve(
+        "puma560",
+        &p,
+        &d.s("o.csv"),
+        &["--max-memory", "17592186044416"],
+    ));
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run(&solve(
+        "puma560",
+        &p,
+        &d.s("o.csv"),
+        &["--max-memory", "28", "--batch", "100000"],
+    ));
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(stderr(&o).contains("MiB"), "{}", stderr(&o));
+}
+
+/// Point 18: numbers in messages are compact; a mirrored tool is a reflection.
+#[test]
+fn numbers_in_messages_are_compact() {
+    let d = Dir::new("numbers");
+    let cases = [
+        (
+            "big.toml",
+            "name = \"x\"\nconvention = \"standard\"\n[[joint]]\nd = 1e300\na = 0.0\nalpha = 0.0\n",
+            "1e300",
+        ),
+        (
+            "mirror.toml",
+            "name = \"x\"\nconvention = \"standard\"\ntool = [[-1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]\n[[joint]]\nd = 0.1\na = 0.0\nalpha = 0.0\n",
+            "reflection",
+        ),
+        (
+            "lim.toml",
+            "name = \"x\"\nconvention = \"standard\"\n[[joint]]\nd = 0.1\na = 0.0\nalpha = 0.0\nlimits = [-1e200, 1e200]\n",
+            "1e200",
+        ),
+    ];
+    for (name, text, want) in cases {
+        std::fs::write(d.path(name), text).unwrap();
+        let o = run(&["fk", "--robot", &d.s(name), "--q", "0"]);
+        assert_eq!(code(&o), 3, "{name}: {}", stderr(&o));
+        assert!(stderr(&o).contains(want), "{name}: {}", stderr(&o));
+        assert!(stderr(&o).len() < 400, "{name}: {}", stderr(&o));
+    }
+    let axis = "<robot name=\"r\"><link name=\"a\"/><link name=\"b\"/><joint name=\"j\" type=\"revolute\">\
+                <parent link=\"a\"/><child link=\"b\"/><axis xyz=\"1e200 0 0\"/>\
+                <limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint></robot>";
+    let r = antik::Robot::from_urdf_str(axis, None, None, "axis.urdf").unwrap();
+    let t = r.fk(&[0.5]).unwrap();
+    assert!(
+        (t.matrix3.y_axis.y - 0.5f64.cos()).abs() < 1e-12,
+        "the axis is x"
+    );
+}
+
+/// Point 19: an output that is a directory fails before any work, as a runtime
+/// (output) error; `--out DIR/` too.
+#[test]
+fn output_paths_are_checked_first() {
+    let d = Dir::new("outdir");
+    let p = d.s("p.csv");
+    sample("puma560", 3, &p, false);
+    std::fs::create_dir_all(d.path("dir.csv")).unwrap();
+    for out in [d.s("dir.csv"), format!("{}/", d.0.display())] {
+        let t0 = std::time::Instant::now();
+        let o = run(&solve("puma560", &p, &out, &[]));
+        assert_eq!(code(&o), 1, "{out}: {}", stderr(&o));
+        assert!(stderr(&o).contains("directory"), "{}", stderr(&o));
+        assert!(t0.elapsed().as_secs() < 20);
+    }
+    assert!(!d.path(".partial").exists());
+    assert!(!d.path("dir.csv.partial").exists());
+}
+
+/// Point 20: options that would be ignored or are ambiguous are refused.
+#[test]
+fn ignored_or_ambiguous_options_are_refused() {
+    let d = Dir::new("ambiguous");
+    let p = d.s("p.csv");
+    sample("puma560", 3, &p, true);
+    for robot in ["puma560", "data/robots/panda.toml"] {
+        let o = run(&solve(robot, &p, &d.s("o.csv"), &["--base", "link0"]));
+        assert_eq!(code(&o), 2, "{robot}: {}", stderr(&o));
+        assert!(stderr(&o).contains("not a URDF"), "{}", stderr(&o));
+    }
+    let o = run(&solve(
+        "puma560",
+        &p,
+        &d.s("o.csv"),
+        &["--fix", "1=0", "--fix", "1=0.5"],
+    ));
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(stderr(&o).contains("held twice"), "{}", stderr(&o));
+    std::fs::write(
+        d.path("s.csv"),
+        "q1,q2,q3,q4,q5,q6,q1\n0,0,0,0,0,0,1\n0,0,0,0,0,0,1\n0,0,0,0,0,0,1\n",
+    )
+    .unwrap();
+    let o = run(&solve(
+        "puma560",
+        &p,
+        &d.s("o.csv"),
+        &["--seeds", &d.s("s.csv")],
+    ));
+    assert_eq!(code(&o), 3, "{}", stderr(&o));
+    assert!(stderr(&o).contains("twice"), "{}", stderr(&o));
+}

@@ -140,7 +140,7 @@ def _poses_to_rows(poses) -> np.ndarray:
         m = np.concatenate([rot, a[:, :3, None]], axis=2)
     elif a.ndim == 3 and a.shape[1:] in ((4, 4), (3, 4)):
         m = a[:, :3, :]
-        bad = ~np.isfinite(a).reshape(len(a), -1).all(axis=1)
+        bad = ~np.isfinite(a).reshape(len(a), a.shape[1] * a.shape[2]).all(axis=1)
         if bad.any():
             raise ValueError(f"poses: row {int(np.argmax(bad))} is not finite")
         if a.shape[1] == 4:
@@ -150,6 +150,22 @@ def _poses_to_rows(poses) -> np.ndarray:
     else:
         raise ValueError(f"poses: expected shape (N, 4, 4), (N, 3, 4) or (N, 7), got {a.shape}")
     return np.ascontiguousarray(m.reshape(len(a), 12))
+
+
+def _rows(rows, n: int) -> np.ndarray:
+    """Global row indices: (n,) whole numbers, at least 0 (no silent casts)."""
+    r = np.asarray(rows)
+    if r.shape != (n,):
+        raise ValueError(f"rows: expected shape ({n},), got {r.shape}")
+    if r.dtype.kind == "u":
+        return np.ascontiguousarray(r.astype(np.uint64))
+    if r.dtype.kind not in "if":
+        raise ValueError(f"rows: expected whole numbers, got dtype {r.dtype}")
+    bad = ~np.isfinite(r) | (r < 0) | (r != np.floor(r)) if r.dtype.kind == "f" else r < 0
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise ValueError(f"rows: row {i} is {r[i]!r}, not a whole number at least 0")
+    return np.ascontiguousarray(r.astype(np.uint64))
 
 
 class Solver:
@@ -229,11 +245,11 @@ class Solver:
                 raise ValueError(f"q0: row {bad}: not finite")
             seeds = np.ascontiguousarray(q).reshape(-1)
         if rows is None:
+            if int(first_row) < 0:
+                raise ValueError(f"first_row {first_row}: must be at least 0")
             rows = np.arange(first_row, first_row + len(flat), dtype=np.uint64)
         else:
-            rows = np.ascontiguousarray(np.asarray(rows).astype(np.uint64))
-            if rows.shape != (len(flat),):
-                raise ValueError(f"rows: expected shape ({len(flat)},), got {rows.shape}")
+            rows = _rows(rows, len(flat))
         q, conv, pe, re, its, status, _ = self._core.solve_flat(flat.reshape(-1), rows, seeds)
         for i, s in enumerate(status):
             if s.startswith("invalid"):

@@ -280,3 +280,51 @@ def test_solve_path():
     assert np.abs(out.q[0, 0] - q0).max() < 1e-3, "the first pose starts at q0"
     with pytest.raises(ValueError, match="q0"):
         antik.Solver(robot).solve_path(T, q0=q0[:3])
+
+
+def test_one_path_one_answer_everywhere(tmp_path):
+    # A path with an unreachable pose in the middle: Python, the command line (and,
+    # in the Rust tests, the library) give identical answers; the pose after the gap
+    # is seeded by and measured from the last converged pose.
+    exe = antik_binary()
+    if exe is None:
+        if os.environ.get("CI"):
+            pytest.fail("no antik binary: run cargo build first")
+        pytest.skip("no antik binary (cargo build)")
+    robot = antik.Robot.builtin("puma560")
+    T0 = robot.fk(np.array([0.3, 0.8, -2.6, 0.4, 0.6, 0.2]))
+    th = np.linspace(0, 2 * np.pi, 40, endpoint=False)
+    T = np.repeat(T0[None], 40, axis=0)
+    T[:, 0, 3] += 0.03 * (np.cos(th) - 1)
+    T[:, 1, 3] += 0.03 * np.sin(th)
+    T[20, 0, 3] += 5.0
+    poses, out = tmp_path / "path.npy", tmp_path / "path.csv"
+    np.save(poses, T)
+    subprocess.run([str(exe), "solve", "--robot", "puma560", "--poses", str(poses), "--out", str(out),
+                    "--backend", "cpu", "--quiet", "--trajectory"], check=True)
+    with open(out) as f:
+        rows = list(csv.DictReader(f))
+    py = antik.Solver(robot, backend="cpu").solve_path(T)
+    assert [r["status"] for r in rows] == py.status
+    cli_q = np.array([[float(r[f"q{k}"]) for k in range(1, 7)] for r in rows])
+    assert np.array_equal(cli_q, py.q[:, 0]), "the same answers to the last bit"
+    cli_step = np.array([float(r["max_step"]) if r["max_step"] else np.nan for r in rows])
+    assert np.array_equal(cli_step, py.max_step, equal_nan=True)
+    assert py.status[20] == "no-solution" and np.isnan(py.max_step[20])
+    assert py.status[21] == "ok" and py.max_step[21] < 0.1
+
+
+def test_empty_batches_and_checked_rows():
+    robot = antik.Robot.builtin("puma560")
+    solver = antik.Solver(robot, backend="cpu")
+    for shape in [(0, 4, 4), (0, 3, 4), (0, 7)]:
+        out = solver.solve(np.zeros(shape))
+        assert len(out) == 0 and out.q.shape == (0, 1, 6)
+    T = robot.fk(random_q(robot, 2, 1))
+    for rows in ([-1, 0], [np.nan, 1.5], [0.5, 1], ["a", "b"]):
+        with pytest.raises(ValueError, match="rows"):
+            solver.solve(T, rows=rows)
+    assert solver.solve(T, rows=np.array([7, 3], dtype=np.uint64)).success.all()
+    for bad in (-1.0, 0.0, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="max-step"):
+            solver.solve_path(T, max_step=bad)

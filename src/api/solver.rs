@@ -3,7 +3,7 @@
 use super::{Outcome, Paths, Pose, Prefer, Robot, SolverBuilder, Status};
 use crate::error::{Error, Result};
 use crate::kernel::{Backend, BackendInfo};
-use crate::math::{Iso, POSE_RIGID_TOL};
+use crate::math::Iso;
 use crate::robot::{Chain, FreeChain};
 use crate::solve::{PoseOutcome, Problem, SolveOptions, SolveTime};
 use glam::DAffine3;
@@ -250,7 +250,8 @@ impl Solver {
     /// Bytes of memory a batch of `batch` poses needs, roughly (the colony's tables
     /// and buffers, and the solutions), checked for overflow.
     pub fn batch_bytes(&self, batch: usize) -> u64 {
-        crate::solve::estimate_batch_bytes(&self.free, &self.opts, batch)
+        let gpu = self.info.kind != "cpu";
+        crate::solve::estimate_batch_bytes(&self.free, &self.opts, batch, gpu)
     }
 
     /// Everything that changes a pose's answer besides its target, row and seed (the
@@ -291,16 +292,9 @@ impl Solver {
         let invalid = poses
             .iter()
             .map(|p| {
-                let iso: Iso = p.target.into();
-                if let Some(why) = iso.not_rigid(POSE_RIGID_TOL) {
-                    return Some(format!("not a rigid transform: {why}"));
-                }
-                // Re-orthonormalised only where it is off by more than round-off: a
-                // rotation from a quaternion or an FK is kept bit for bit.
-                let iso = if iso.rigidity_defect() > 1e-12 {
-                    iso.orthonormalized()
-                } else {
-                    iso
+                let iso = match Iso::from(p.target).as_target() {
+                    Ok(iso) => iso,
+                    Err(why) => return Some(format!("not a rigid transform: {why}")),
                 };
                 let problem = Problem::new(iso, p.row);
                 match &p.seed {

@@ -21,18 +21,32 @@ pub const MAX_ROBOT_FILE: u64 = 16 << 20;
 
 /// A robot file's text, refusing one larger than [`MAX_ROBOT_FILE`].
 pub fn read_robot_text(path: &Path) -> Result<String> {
-    let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
-    if meta.len() > MAX_ROBOT_FILE {
-        return Err(Error::Robot {
-            source_name: path.display().to_string(),
-            message: format!(
-                "{} bytes: larger than the {} MiB a robot file may have",
-                meta.len(),
-                MAX_ROBOT_FILE >> 20
-            ),
-        });
+    use std::io::Read;
+    let robot_err = |message: String| Error::Robot {
+        source_name: path.display().to_string(),
+        message,
+    };
+    // A device or a FIFO (or a link to one) is not a robot file: its size says
+    // nothing, opening a FIFO waits for a writer, and reading it may never end.
+    let regular = |m: std::fs::Metadata| m.is_file();
+    if !regular(std::fs::metadata(path).map_err(|e| Error::io(path, e))?) {
+        return Err(robot_err("not a regular file".into()));
     }
-    std::fs::read_to_string(path).map_err(|e| Error::io(path, e))
+    let f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    if !regular(f.metadata().map_err(|e| Error::io(path, e))?) {
+        return Err(robot_err("not a regular file".into()));
+    }
+    let mut bytes = Vec::new();
+    f.take(MAX_ROBOT_FILE + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| Error::io(path, e))?;
+    if bytes.len() as u64 > MAX_ROBOT_FILE {
+        return Err(robot_err(format!(
+            "larger than the {} MiB a robot file may have",
+            MAX_ROBOT_FILE >> 20
+        )));
+    }
+    String::from_utf8(bytes).map_err(|_| robot_err("not UTF-8 text".into()))
 }
 
 /// The built-in closest to `name` (edit distance at most 2), for "did you mean".

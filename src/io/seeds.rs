@@ -31,7 +31,7 @@ pub struct SeedReader {
 
 enum Source {
     Csv {
-        rdr: Box<csv::Reader<LineCap<std::io::BufReader<std::fs::File>>>>,
+        rdr: Box<csv::Reader<LineCap<crate::io::poses::Source>>>,
         cols: Vec<usize>,
         names: Vec<String>,
         record: csv::StringRecord,
@@ -43,15 +43,29 @@ impl SeedReader {
     /// Opens `path` for a robot of `dof` joints and reads its header.
     pub fn open(path: &Path, dof: usize) -> Result<Self> {
         let file = path.display().to_string();
-        let f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-        let meta = f.metadata().map_err(|e| Error::io(path, e))?;
+        // A FIFO would block the open, a device never end: regular files only.
+        let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
         if !meta.is_file() {
             return Err(seeds_err(&file, "the seeds are not a regular file"));
         }
-        if crate::io::extension(path) == "npy" {
-            let rows = NpyRows::open(path, dof)?;
+        let f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+        let npy = crate::io::extension(path) == "npy";
+        Self::from_reader(Box::new(f), npy, Some(meta.len()), &file, dof)
+    }
+
+    /// The seeds in `src`, an `.npy` array when `npy`, else CSV (`len`: its length
+    /// where known; `file` names it in messages).
+    pub fn from_reader(
+        src: crate::io::poses::Source,
+        npy: bool,
+        len: Option<u64>,
+        file: &str,
+        dof: usize,
+    ) -> Result<Self> {
+        let file = file.to_string();
+        if npy {
             return Ok(SeedReader {
-                src: Source::Npy(rows),
+                src: Source::Npy(NpyRows::from_reader(src, len, &file, dof)?),
                 file,
                 row: 0,
             });
@@ -59,7 +73,7 @@ impl SeedReader {
         let mut rdr = csv::ReaderBuilder::new()
             .flexible(true)
             .trim(csv::Trim::All)
-            .from_reader(line_cap(std::io::BufReader::new(f)));
+            .from_reader(line_cap(src));
         let header = rdr
             .headers()
             .map_err(|e| {

@@ -50,6 +50,8 @@ pub struct Joint {
 pub struct Chain {
     /// Robot name.
     pub name: String,
+    /// Where it was read from: the file, or `built-in NAME` (for messages).
+    pub source: String,
     /// Length unit, informational.
     pub unit: Option<String>,
     /// `F0 … Fn`: base and constant parts before the first joint, between joints, and the tool.
@@ -154,11 +156,13 @@ impl Chain {
             ));
         }
         if free.len() > MAX_VARS {
-            return Err(Error::param(
-                "free joints",
-                free.len(),
-                format!("at most {} free joints are supported", MAX_VARS),
-            ));
+            return Err(Error::Robot {
+                source_name: self.source.clone(),
+                message: format!(
+                    "{} free joints: at most {MAX_VARS} can be solved (hold some with --fix)",
+                    free.len()
+                ),
+            });
         }
         let fixed32 = out_fixed.iter().copied().map(Iso::to_f32).collect();
         Ok(FreeChain {

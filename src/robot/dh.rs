@@ -145,6 +145,7 @@ impl DhRobot {
         *last = last.mul(&self.tool);
         Ok(Chain {
             name: self.name.clone(),
+            source: source.to_string(),
             unit: self.unit.clone(),
             fixed,
             joints,

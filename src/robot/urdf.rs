@@ -70,6 +70,7 @@ pub fn chain_from_urdf(
     }
     Ok(Chain {
         name: robot.name.clone(),
+        source: source.to_string(),
         unit: Some("m".into()),
         fixed,
         joints,
@@ -360,6 +361,77 @@ fn axis_of(j: &urdf_rs::Joint, source: &str) -> Result<Iso> {
     Ok(z_to([a[0] / norm, a[1] / norm, a[2] / norm]))
 }
 
+/// Deepest element nesting accepted in a URDF (real ones nest about five deep).
+pub const MAX_XML_DEPTH: usize = 64;
+/// Most elements accepted in a URDF (the largest real robots have tens of
+/// thousands).
+pub const MAX_XML_ELEMENTS: usize = 500_000;
+
+/// Checks the shape of XML text before it is parsed: element nesting at most
+/// [`MAX_XML_DEPTH`] and at most [`MAX_XML_ELEMENTS`] elements (comments, CDATA,
+/// declarations, processing instructions and quoted attribute values skipped), so
+/// that a hostile file can neither overflow the parser's stack nor take minutes.
+fn xml_bounds(text: &str, source: &str) -> Result<()> {
+    let b = text.as_bytes();
+    let (mut i, mut depth, mut elements) = (0usize, 0usize, 0usize);
+    let skip_to = |from: usize, end: &[u8]| -> usize {
+        b[from..]
+            .windows(end.len())
+            .position(|w| w == end)
+            .map_or(b.len(), |k| from + k + end.len())
+    };
+    while i < b.len() {
+        if b[i] != b'<' {
+            i += 1;
+            continue;
+        }
+        let rest = &b[i..];
+        if rest.starts_with(b"<!--") {
+            i = skip_to(i + 4, b"-->");
+        } else if rest.starts_with(b"<![CDATA[") {
+            i = skip_to(i + 9, b"]]>");
+        } else if rest.starts_with(b"<?") {
+            i = skip_to(i + 2, b"?>");
+        } else if rest.starts_with(b"<!") {
+            i = skip_to(i + 2, b">");
+        } else if rest.starts_with(b"</") {
+            depth = depth.saturating_sub(1);
+            i = skip_to(i + 2, b">");
+        } else {
+            // An element's start tag: to its `>`, outside quoted values.
+            let mut j = i + 1;
+            let mut quote = 0u8;
+            while j < b.len() {
+                match (quote, b[j]) {
+                    (0, b'"' | b'\'') => quote = b[j],
+                    (q, c) if q != 0 && c == q => quote = 0,
+                    (0, b'>') => break,
+                    _ => {}
+                }
+                j += 1;
+            }
+            elements += 1;
+            if j >= b.len() || b[j - 1] != b'/' {
+                depth += 1;
+            }
+            if depth > MAX_XML_DEPTH {
+                return Err(robot_err(
+                    source,
+                    format!("elements nest deeper than {MAX_XML_DEPTH} levels: not a URDF"),
+                ));
+            }
+            if elements > MAX_XML_ELEMENTS {
+                return Err(robot_err(
+                    source,
+                    format!("more than {MAX_XML_ELEMENTS} elements: not a URDF antik reads"),
+                ));
+            }
+            i = j + 1;
+        }
+    }
+    Ok(())
+}
+
 /// Parses URDF text.
 pub fn parse_urdf(
     text: &str,
@@ -367,6 +439,7 @@ pub fn parse_urdf(
     tip: Option<&str>,
     source: &str,
 ) -> Result<Chain> {
+    xml_bounds(text, source)?;
     let robot = urdf_rs::read_from_string(text).map_err(|e| {
         robot_err(
             source,

@@ -61,17 +61,35 @@ impl PoseOutcome {
     }
 }
 
-/// Bytes of memory a batch of `batch` poses needs, roughly (the colony's pheromone
-/// and walk buffers, on the host and, for the GPU backend, again on the device).
-pub fn estimate_batch_bytes(chain: &FreeChain, opts: &SolveOptions, batch: usize) -> u64 {
+/// Bytes of memory a batch of `batch` poses needs, an upper estimate measured
+/// against the peak resident size of `antik solve` (PUMA 560 and Panda, 20 000 to
+/// 200 000 poses a batch, one and all solutions): the process itself (16 MiB); per
+/// pose the colony's pheromone and walk buffers (again on the device, for the GPU
+/// backend), the pose's record, problem, work and outcome; per wanted solution its
+/// kept point and its outcome rows. Saturates instead of overflowing.
+pub fn estimate_batch_bytes(chain: &FreeChain, opts: &SolveOptions, batch: usize, gpu: bool) -> u64 {
     let n = chain.n() as u64;
+    let dof = chain.chain.dof() as u64;
     let p = &opts.colony;
     let columns = p.d as u64 * n;
     let words = columns.div_ceil(8);
     let table = columns * crate::kernel::spec::block(p.pheromone) as u64 * 4;
     let ants = p.ants as u64;
-    let per_pose = 2 * (table + ants * (words * 4 + 8)) + 512 + opts.solutions as u64 * n * 16;
-    per_pose.saturating_mul(batch as u64)
+    // Walked and learned paths, joint values, score and rank of every ant.
+    let per_ant = words * 8 + n * 4 + 16 + 8;
+    let colony = table + ants * per_ant + words * 4 + n * 4 + 96;
+    let device = if gpu {
+        table + 2 * ants * (words * 4 + n * 4 + 16)
+    } else {
+        0
+    };
+    let host = 1536;
+    let per_solution = 320 + 2 * (8 * dof + 56);
+    let wanted = opts.wanted().max(opts.solutions) as u64;
+    let per_pose = colony + device + host + wanted * per_solution;
+    per_pose
+        .saturating_mul(batch as u64)
+        .saturating_add(16 << 20)
 }
 
 /// Solves every target; the result is in target order. Target k is keyed as row k

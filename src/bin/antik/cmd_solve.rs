@@ -238,6 +238,19 @@ fn open_output(a: &Args, s: &Setup) -> anyhow::Result<(SolutionWriter, Resumed)>
     if to_stdout && a.resume {
         usage_bail!("--resume needs an output file, not standard output");
     }
+    if !to_stdout {
+        // Every file the run reads is an input no output may replace; a directory
+        // is no output.
+        let robot = Path::new(&a.robot);
+        let mut inputs = vec![a.poses.as_path()];
+        if robot.is_file() {
+            inputs.push(robot);
+        }
+        if let Some(p) = &a.seeds {
+            inputs.push(p.as_path());
+        }
+        check_output(&a.out, &inputs)?;
+    }
     let format = if to_stdout {
         match a.format {
             FormatArg::Csv => SolutionFormat::Csv,
@@ -250,16 +263,6 @@ fn open_output(a: &Args, s: &Setup) -> anyhow::Result<(SolutionWriter, Resumed)>
     if to_stdout {
         return Ok((SolutionWriter::stdout(layout)?, Resumed::default()));
     }
-    // Every file the run reads is an input no output may replace.
-    let robot = Path::new(&a.robot);
-    let mut inputs = vec![a.poses.as_path()];
-    if robot.is_file() {
-        inputs.push(robot);
-    }
-    if let Some(p) = &a.seeds {
-        inputs.push(p.as_path());
-    }
-    check_output(&a.out, &inputs)?;
     // What changes answers, for the partial's fingerprint (--resume checks it).
     let answers = format!(
         "{} seed_q={:?} seeds={:?} trajectory={} max_step={}",

@@ -155,7 +155,15 @@ fn exit_code(e: &anyhow::Error) -> Option<u8> {
                 E::Pose { .. }
                 | E::Robot { .. }
                 | E::RobotField { .. }
-                | E::UnknownRobot { .. } => EXIT_INPUT,
+                | E::UnknownRobot { .. }
+                | E::Trajectory { .. } => EXIT_INPUT,
+                // Writing the output: a closed pipe ends quietly, anything else is a
+                // runtime failure (a full disk, no permission), not bad input.
+                E::Write { source, .. } => match source.kind() {
+                    std::io::ErrorKind::BrokenPipe => return None,
+                    _ => EXIT_RUNTIME,
+                },
+                E::OutputPath { .. } => EXIT_RUNTIME,
                 E::Io { source, .. } => match source.kind() {
                     std::io::ErrorKind::BrokenPipe => return None,
                     std::io::ErrorKind::NotFound

@@ -84,11 +84,7 @@ pub(crate) fn pose_from_matrix(v: &[f64; 12]) -> std::result::Result<Iso, String
         [v[4], v[5], v[6], v[7]],
         [v[8], v[9], v[10], v[11]],
     ];
-    let t = Iso::from_rows(&rows);
-    match t.not_rigid(ROT_TOL) {
-        Some(why) => Err(why),
-        None => Ok(t.orthonormalized()),
-    }
+    Iso::from_rows(&rows).as_target()
 }
 
 fn pose_err(file: &str, message: impl Into<String>) -> Error {

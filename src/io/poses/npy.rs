@@ -220,9 +220,14 @@ impl NpyRows {
     pub fn open(path: &Path, cols: usize) -> Result<Self> {
         let f = File::open(path).map_err(|e| Error::io(path, e))?;
         let len = f.metadata().map_err(|e| Error::io(path, e))?.len();
-        let file = path.display().to_string();
-        let mut src: Source = Box::new(f);
-        let (size, n, per) = npy_header(&mut src, Some(len), &file, &|shape| match shape {
+        Self::from_reader(Box::new(f), Some(len), &path.display().to_string(), cols)
+    }
+
+    /// The rows of the array in `src` (`len`: its length where known; `file` names
+    /// it in messages).
+    pub fn from_reader(mut src: Source, len: Option<u64>, file: &str, cols: usize) -> Result<Self> {
+        let file = file.to_string();
+        let (size, n, per) = npy_header(&mut src, len, &file, &|shape| match shape {
             [_, c] if *c == cols as u64 => Ok(cols),
             _ => Err(format!("(N, {cols}): one row of {cols} values a pose")),
         })?;
