@@ -372,3 +372,55 @@ pub fn fnv1a(text: &str) -> u64 {
         (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn dir(tag: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("antik-output-{tag}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    #[test]
+    fn a_partial_is_locked_renamed_when_finished_and_its_meta_removed() {
+        let d = dir("finish");
+        let out = d.join("o.csv");
+        let o = Output::create(&out).unwrap();
+        o.write_meta("{}").unwrap();
+        assert!(partial_path(&out).exists() && meta_path(&out).exists());
+        // A second writer is refused while the first holds the lock.
+        let e = Output::create(&out).unwrap_err();
+        assert!(e.to_string().contains("another antik run"), "{e}");
+        assert_eq!(Output::read_meta(&out).unwrap().as_deref(), Some("{}"));
+        o.finish().unwrap();
+        assert!(out.exists() && !partial_path(&out).exists() && !meta_path(&out).exists());
+        // A stale partial (no run holds it) is replaced by a new run.
+        std::fs::write(partial_path(&out), "old").unwrap();
+        let o = Output::create(&out).unwrap();
+        assert_eq!(std::fs::read(partial_path(&out)).unwrap(), b"");
+        drop(o);
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn links_and_directories_are_refused() {
+        let d = dir("links");
+        let out = d.join("o.csv");
+        std::fs::write(d.join("victim"), "keep").unwrap();
+        std::os::unix::fs::symlink(d.join("victim"), partial_path(&out)).unwrap();
+        assert!(Output::create(&out).is_err());
+        assert!(Output::resume(&out).is_err());
+        assert_eq!(std::fs::read_to_string(d.join("victim")).unwrap(), "keep");
+        assert!(check_output(&d, &[]).is_err());
+        assert!(check_output(Path::new("nowhere/o.csv"), &[]).is_err());
+        // An output that is an input, through a hard link.
+        std::fs::hard_link(d.join("victim"), d.join("hard.csv")).unwrap();
+        let e = check_output(&d.join("hard.csv"), &[&d.join("victim")]).unwrap_err();
+        assert!(matches!(e, Error::Parameter { .. }), "{e}");
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+}

@@ -630,6 +630,7 @@ struct Scan {
 }
 
 /// One parsed row of a partial: its pose's id (`None` in `.npy`) and solution index.
+#[derive(Debug)]
 struct RowKey {
     id: Option<String>,
     solution: usize,
@@ -1035,4 +1036,90 @@ fn npy_row(v: &[f64], limits: &[[f64; 2]]) -> std::result::Result<RowKey, String
         id: None,
         solution: v[0] as usize,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solve::Solution;
+
+    fn layout(multi: bool) -> Layout {
+        Layout::new(SolutionFormat::Csv, 2, multi, false).unwrap()
+    }
+
+    #[test]
+    fn a_pose_writes_one_row_a_solution_with_its_status() {
+        let sol = |converged| Solution {
+            q: vec![0.5, -0.25],
+            pos_err: 1e-9,
+            rot_err: 0.0,
+            converged,
+        };
+        let o = Outcome {
+            status: Status::BranchChange,
+            solutions: vec![sol(true), sol(true), sol(false)],
+            iterations: 2,
+            step: Some(0.7),
+        };
+        let rows: Vec<SolutionRow> = rows_of("p", &o).collect();
+        let statuses: Vec<String> = rows.iter().map(|r| r.status.to_string()).collect();
+        assert_eq!(statuses, ["branch-change", "ok", "no-solution"]);
+        assert_eq!((rows[0].step, rows[1].step), (Some(0.7), None));
+        let bad = Outcome::invalid("row 3: NaN");
+        let rows: Vec<SolutionRow> = rows_of("q", &bad).collect();
+        assert_eq!(rows.len(), 1);
+        assert!(rows[0].q.is_empty() && !rows[0].converged);
+    }
+
+    #[test]
+    fn resume_reads_back_what_is_written_and_refuses_the_rest() {
+        let limits = [[-1.0, 1.0]; 2];
+        let header = layout(true).csv_header();
+        let ok = csv_row(
+            layout(true),
+            "p,0,true,1e-9,,3,ok,0.5,-0.25",
+            &header,
+            &limits,
+        )
+        .unwrap();
+        assert_eq!((ok.id.as_deref(), ok.solution), (Some("p"), 0));
+        for (line, why) in [
+            ("p,0,true,1e-9,,3,no-solution,0.5,-0.25", "converged = true"),
+            ("p,0,true,1e-9,,3,ok,0.5,2", "outside its limits"),
+            ("p,x,true,1e-9,,3,ok,0.5,0", "not an index"),
+            ("p,0,true,1e-9,,3,ok,0.5", "fields"),
+            (
+                "p,0,false,,,0,invalid: bad,0.5,0",
+                "invalid row with joint values",
+            ),
+        ] {
+            let e = csv_row(layout(true), line, &header, &limits).unwrap_err();
+            assert!(e.contains(why), "{line}: {e}");
+        }
+        let j = jsonl_row(
+            layout(false),
+            r#"{"id":"p","converged":true,"pos_err":null,"rot_err":0.0,"iterations":1,"status":"ok","q":[0.5,0.0]}"#,
+            &limits,
+        );
+        assert!(j.is_ok(), "{j:?}");
+        let j = jsonl_row(
+            layout(false),
+            r#"{"id":"p","converged":true,"pos_err":0,"rot_err":0,"iterations":1,"status":"ok","q":[0.5,0.0],"extra":1}"#,
+            &limits,
+        );
+        assert!(j.unwrap_err().contains("not this run's"));
+    }
+
+    #[test]
+    fn fingerprints_say_what_differs() {
+        let a = fingerprint("puma560", 6, layout(false), "x");
+        assert_eq!(a, fingerprint("puma560", 6, layout(false), "x"));
+        let b = fingerprint("kr5", 6, layout(true), "y");
+        let why = fingerprint_difference(&a, &b);
+        assert!(
+            why.contains("robot: \"puma560\" there, \"kr5\" here"),
+            "{why}"
+        );
+        assert!(why.contains("layout") && why.contains("options"), "{why}");
+    }
 }

@@ -74,3 +74,63 @@ pub(crate) fn hop_start(
     }
     Some(x)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::refine::LmStat;
+    use crate::solve::stages::testing::{opts, puma};
+
+    fn point(q: &[f64]) -> [f64; MAX_VARS] {
+        let mut x = [0.0; MAX_VARS];
+        x[..q.len()].copy_from_slice(q);
+        x
+    }
+
+    #[test]
+    fn a_hop_turns_one_joint_or_flips_a_wrist_inside_the_limits() {
+        let chain = puma();
+        let base = point(&[1.0, 0.8, -0.5, 1.5, 0.6, 0.4]);
+        let turned = hop_start(&chain, &base, 0).unwrap();
+        assert!((turned[0] - (1.0 - std::f64::consts::PI)).abs() < 1e-12, "−π: +π is out");
+        assert_eq!(turned[1..6], base[1..6]);
+        // The wrist flip of joints 4, 5, 6.
+        let flip = hop_start(&chain, &base, 6 + 3).unwrap();
+        assert!((flip[4] + 0.6).abs() < 1e-12, "q5 → −q5");
+        assert!((flip[3] - base[3]).abs() > 3.0 && (flip[5] - base[5]).abs() > 3.0);
+        // No wrist flip starts at joint 5 of 6 (it needs three joints); joint 2
+        // cannot turn by π inside its limits.
+        assert!(hop_start(&chain, &base, 6 + 4).is_none());
+        assert!(hop_start(&chain, &base, 1).is_none());
+    }
+
+    #[test]
+    fn hops_find_other_branches_of_a_6r_pose() {
+        let chain = puma();
+        let q = [1.0, 0.8, -0.5, 1.5, 0.6, 0.4];
+        let target = chain.fk(&q);
+        let mut o = opts();
+        o.solutions = 8;
+        let ctx_lm = crate::refine::LmOptions {
+            max_iter: 20,
+            tol: o.tolerance(),
+            clamp: true,
+            ..crate::refine::LmOptions::default()
+        };
+        let mut w = Work::new();
+        let exact = LmStat {
+            converged: true,
+            pos_err: 0.0,
+            rot_err: 0.0,
+            iterations: 0,
+        };
+        w.sols.push((point(&q), exact));
+        hop(&chain, &target, &mut w, 0, 8, &ctx_lm, &o);
+        assert!(w.sols.len() >= 2, "the wrist flip at least: {}", w.sols.len());
+        for (x, st) in &w.sols {
+            assert!(st.converged);
+            let (_, _, met) = o.tolerance().check(&chain.fk(&x[..6]), &target);
+            assert!(met);
+        }
+    }
+}
