@@ -64,6 +64,22 @@ PY
     EXT=jsonl case_ jsonl-solutions4 "$r" "$p" --solutions 4
     EXT=npy case_ npy "$r" "$p"
     case_ trajectory "$r" "$s" --trajectory
+    # --resume: this build interrupted (--strict stops at an invalid row appended),
+    # its partial cut to half, resumed; against the other build's whole run.
+    for ext in csv npy; do
+        { cat "$p"; echo "bad,0,1,2,zz,1,0,0,0"; } > "$dir/bad.csv"
+        rm -f "$dir/r.$ext"
+        "$A" solve --robot "$r" --poses "$dir/bad.csv" --out "$dir/r.$ext" --backend cpu --quiet --strict --batch 64 2> /dev/null || true
+        size=$(stat -c %s "$dir/r.$ext.partial")
+        truncate -s $((size / 2)) "$dir/r.$ext.partial"
+        "$A" solve --robot "$r" --poses "$p" --out "$dir/r.$ext" --backend cpu --quiet --resume --batch 64
+        "$BASE" solve --robot "$r" --poses "$p" --out "$dir/b.$ext" --backend cpu --quiet
+        if cmp -s "$dir/r.$ext" "$dir/b.$ext"; then
+            same=$((same + 1)); printf 'same    %-12s resume-%s\n' "$r" "$ext"
+        else
+            diff=$((diff + 1)); printf 'DIFFERS %-12s resume-%s\n' "$r" "$ext"
+        fi
+    done
 done
 echo "$same same, $diff differ"
 [ "$diff" -eq 0 ]

@@ -62,6 +62,11 @@ macro_rules! engine {
     };
 }
 
+/// The README's Rust examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;
+
 mod api;
 pub mod error;
 pub mod io;
