@@ -312,7 +312,6 @@ impl Output {
         let mut f = create_exclusive(&tmp).map_err(|e| Error::write(&tmp, e))?;
         use std::io::Write;
         f.write_all(text.as_bytes())
-            .and_then(|()| f.sync_all())
             .map_err(|e| Error::write(&tmp, e))?;
         std::fs::rename(&tmp, &meta).map_err(|e| {
             let _ = std::fs::remove_file(&tmp);
@@ -336,11 +335,19 @@ impl Output {
         Ok(Some(text))
     }
 
-    /// Flushes the partial to disk and gives it its final name; the fingerprint goes.
+    /// Gives the partial its final name (the caller has flushed it); the
+    /// fingerprint goes.
     pub fn finish(self) -> Result<()> {
-        self.file
-            .sync_all()
-            .map_err(|e| Error::write(&self.partial, e))?;
+        self.finish_synced(false)
+    }
+
+    /// [`Output::finish`], first forcing the file to disk when `sync`.
+    pub fn finish_synced(self, sync: bool) -> Result<()> {
+        if sync {
+            self.file
+                .sync_all()
+                .map_err(|e| Error::write(&self.partial, e))?;
+        }
         std::fs::rename(&self.partial, &self.target).map_err(|e| Error::write(&self.target, e))?;
         remove_meta(&self.target)
     }

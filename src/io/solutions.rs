@@ -422,10 +422,12 @@ impl SolutionWriter {
         }
         // Dropping the sink closes its handle; the partial's own handle holds the lock
         // until the rename.
-        let SolutionWriter { sink, out, .. } = self;
+        let SolutionWriter { sink, out, layout } = self;
         drop(sink);
         match out {
-            Some(o) => o.output.finish(),
+            // An `.npy` file's header was rewritten in place: forced to disk before
+            // the rename, so the named file's header and rows agree.
+            Some(o) => o.output.finish_synced(layout.format == SolutionFormat::Npy),
             None => Ok(()),
         }
     }
