@@ -176,6 +176,8 @@ pub struct Sampler {
     fixed: Vec<(usize, f64)>,
     /// With unreachable targets: the arm's reach (the largest |p| over 10 000 samples).
     reach: Option<f64>,
+    /// Only collision-free joints (with a collision model).
+    free: Option<crate::Collision>,
 }
 
 /// One sampled pose.
@@ -225,14 +227,18 @@ impl Sampler {
             near_limit,
             fixed: fixed.to_vec(),
             reach,
+            free: None,
         })
     }
-}
 
-impl Iterator for Sampler {
-    type Item = Sample;
+    /// Only joints that are collision-free with `c` (drawn again until they are).
+    pub fn collision_free(mut self, c: &crate::Collision) -> Self {
+        self.free = Some(c.clone());
+        self
+    }
 
-    fn next(&mut self) -> Option<Sample> {
+    /// Random joints as asked (limits, near-limit joints, held joints).
+    fn joints(&mut self) -> Vec<f64> {
         let (chain, rng) = (&self.chain, &mut self.rng);
         let n = chain.dof();
         let mut q = random_q(chain, rng);
@@ -249,6 +255,27 @@ impl Iterator for Sampler {
         for &(j, v) in &self.fixed {
             q[j - 1] = v;
         }
+        q
+    }
+}
+
+impl Iterator for Sampler {
+    type Item = Sample;
+
+    fn next(&mut self) -> Option<Sample> {
+        let mut q = self.joints();
+        if let Some(c) = self.free.clone() {
+            // Bounded: a world where no configuration is free ends the samples.
+            let mut tries = 0;
+            while !c.model.free(&c.model.centers(&self.chain, &q)) {
+                tries += 1;
+                if tries > 100_000 {
+                    return None;
+                }
+                q = self.joints();
+            }
+        }
+        let (chain, rng) = (&self.chain, &mut self.rng);
         let mut t: Iso = chain.fk(&q);
         if let Some(reach) = self.reach {
             let r = (t.t[0] * t.t[0] + t.t[1] * t.t[1] + t.t[2] * t.t[2])

@@ -72,6 +72,8 @@ pub mod error;
 pub mod io;
 
 engine! {
+    /// Collision models: spheres on links, a world of primitives, clearances.
+    collision;
     /// The host side of the colony: fuzzy Q, pheromone, the colony loop.
     colony;
     /// What runs per ant: the walk spec, the backends, the CPU twins of the shader.
@@ -98,8 +100,8 @@ pub mod eval;
 pub mod experiment;
 
 pub use api::{
-    Backend, MAX_SOLUTIONS, Outcome, Paths, Pose, Prefer, Refine, Robot, Solution, Solver,
-    SolverBuilder, Starts, Status,
+    Backend, Clearance, Collision, MAX_SOLUTIONS, Outcome, Paths, Pose, Prefer, Refine, Robot,
+    Solution, Solver, SolverBuilder, Starts, Status,
 };
 pub use error::{Error, Result};
 pub use kernel::BackendInfo;

@@ -128,6 +128,18 @@ impl Iso {
         Iso { r, t }
     }
 
+    /// The point `p` (in this frame's coordinates) in the parent frame.
+    pub fn point(&self, p: [f64; 3]) -> [f64; 3] {
+        let r = &self.r;
+        std::array::from_fn(|i| r[i][0] * p[0] + r[i][1] * p[1] + r[i][2] * p[2] + self.t[i])
+    }
+
+    /// The direction `v` (in this frame's coordinates) in the parent frame.
+    pub fn vector(&self, v: [f64; 3]) -> [f64; 3] {
+        let r = &self.r;
+        std::array::from_fn(|i| r[i][0] * v[0] + r[i][1] * v[1] + r[i][2] * v[2])
+    }
+
     /// The top 3×4 of the homogeneous matrix, row-major.
     pub fn rows(&self) -> [[f64; 4]; 3] {
         let mut m = [[0.0; 4]; 3];

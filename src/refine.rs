@@ -161,8 +161,12 @@ pub struct LmStat {
     pub rot_err: f64,
     /// Iterations used.
     pub iterations: usize,
-    /// Whether both tolerances were met with every joint inside its limits.
+    /// Whether both tolerances were met with every joint inside its limits (and,
+    /// with a collision model, collision-free).
     pub converged: bool,
+    /// With a collision model: the pose is met inside the limits, but the
+    /// configuration collides.
+    pub collides: bool,
 }
 
 const NV: usize = MAX_VARS;
@@ -199,6 +203,7 @@ pub fn lm_in_place(chain: &FreeChain, target: &Iso, x: &mut [f64], opt: &LmOptio
             wrap_into_limits(chain, x);
         }
         return LmStat {
+            collides: false,
             converged: within_limits(chain, x),
             pos_err: pe,
             rot_err: re,
@@ -259,6 +264,7 @@ pub fn lm_in_place(chain: &FreeChain, target: &Iso, x: &mut [f64], opt: &LmOptio
     let inside = within_limits(chain, x);
     let (pe, re, met) = opt.tol.check(&tool, target);
     LmStat {
+        collides: false,
         converged: inside && met,
         pos_err: pe,
         rot_err: re,
@@ -575,6 +581,7 @@ fn restore(chain: &FreeChain, obj: &Objective, x: &mut [f64], iters: usize) -> O
         if obj.done(&tool, &e) {
             let (pe, re, met) = obj.tol.check(&tool, obj.target);
             return (met && within_limits(chain, x)).then_some(LmStat {
+                collides: false,
                 pos_err: pe,
                 rot_err: re,
                 iterations: it,
@@ -669,5 +676,168 @@ mod tests {
         let st = toward_in_place(&chain, &target, &mut x, &r, &opt, 16).unwrap();
         assert!(st.converged);
         assert!(euclidean(&x, &r) < euclidean(&q, &r) - 1e-3);
+    }
+}
+
+/// The collision model a polish keeps clear of: the model, its activation margin.
+#[derive(Clone, Copy, Debug)]
+pub struct Clear<'a> {
+    /// The robot's spheres and the world.
+    pub model: &'a crate::collision::Model,
+    /// Distances below this are penalised (robot units).
+    pub margin: f64,
+}
+
+impl Clear<'_> {
+    /// Whether the free joints `x` of `chain` are collision-free.
+    pub fn free(&self, chain: &FreeChain, x: &[f64]) -> bool {
+        let q = chain.full_q(x);
+        self.model.free(&self.model.centers(&chain.chain, &q))
+    }
+}
+
+/// [`lm_in_place`] that also keeps clear of collisions: the least squares of the
+/// pose error (6 rows, masked as [`lm_in_place`]'s) and of one row per collision
+/// check closer than the margin (`margin − distance`, its gradient from the
+/// positional Jacobian of the sphere's centre), so that a redundant arm slides
+/// along its self-motion out of collision and a 6R arm's start moves to a clear
+/// neighbour. `converged` means the pose is met, every joint is inside its limits
+/// and the configuration is collision-free (every distance ≥ 0).
+pub fn lm_clear_in_place(
+    chain: &FreeChain,
+    target: &Iso,
+    x: &mut [f64],
+    opt: &LmOptions,
+    clear: &Clear,
+) -> LmStat {
+    let n = x.len();
+    if opt.clamp {
+        clamp_to_limits(chain, x);
+    }
+    let obj = Objective::new(target, &opt.tol);
+    let (model, full) = (clear.model, &chain.chain);
+    let mut terms = Vec::new();
+    // The cost, the pose error and the penalty terms at `x`.
+    let eval = |x: &[f64], terms: &mut Vec<crate::collision::Term>| -> (f64, [f64; 6], Iso, Vec<[f64; 3]>) {
+        let mut fr = [Iso::IDENTITY; NV];
+        let tool = chain.frames_into(x, &mut fr);
+        let e = obj.err(&tool);
+        let q = chain.full_q(x);
+        let c = model.centers(full, &q);
+        model.terms(&c, clear.margin, terms);
+        let cost = e.iter().map(|v| v * v).sum::<f64>() + terms.iter().map(|t| t.depth * t.depth).sum::<f64>();
+        (cost, e, tool, c)
+    };
+    let (mut cost, mut e, mut tool, mut centers) = eval(x, &mut terms);
+    let mut lambda = opt.lambda;
+    let (mut jac, mut a, mut g) = ([[0.0f64; 6]; NV], [0.0f64; NV * NV], [0.0f64; NV]);
+    let (mut m, mut step, mut xn) = ([0.0f64; NV * NV], [0.0f64; NV], [0.0f64; NV]);
+    let mut fr = [Iso::IDENTITY; NV];
+    let mut iterations = 0;
+    let done = |tool: &Iso, e: &[f64; 6], c: &[[f64; 3]]| obj.done(tool, e) && model.free(c);
+    while iterations < opt.max_iter && !done(&tool, &e, &centers) {
+        iterations += 1;
+        chain.frames_into(x, &mut fr);
+        geometric_jacobian(chain, &fr[..n], &tool, &mut jac);
+        obj.mask_columns(&mut jac[..n]);
+        normal_equations(&jac[..n], &e, &mut a, &mut g);
+        collision_rows(chain, x, &centers, &terms, model, &mut a, &mut g);
+        let mut improved = false;
+        for _ in 0..8 {
+            if !damped_step(chain, x, &a, &g, lambda, opt.clamp, &mut m, &mut step) {
+                lambda *= 10.0;
+                continue;
+            }
+            for i in 0..n {
+                xn[i] = x[i] + step[i];
+            }
+            if opt.clamp {
+                clamp_to_limits(chain, &mut xn[..n]);
+            }
+            let mut tn = Vec::new();
+            let (cn, en, tooln, cen) = eval(&xn[..n], &mut tn);
+            if cn < cost {
+                x.copy_from_slice(&xn[..n]);
+                (cost, e, tool, centers, terms) = (cn, en, tooln, cen, tn);
+                lambda = (lambda / 5.0).max(1e-12);
+                improved = true;
+                break;
+            }
+            lambda *= 8.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    if !opt.clamp {
+        wrap_into_limits(chain, x);
+    }
+    let inside = within_limits(chain, x);
+    let (pe, re, met) = opt.tol.check(&tool, target);
+    LmStat {
+        collides: false,
+        converged: inside && met && model.free(&centers),
+        pos_err: pe,
+        rot_err: re,
+        iterations,
+    }
+}
+
+/// Adds the collision terms' rows to the normal equations `a`, `g` of the free
+/// joints `x`: a term's residual is its depth, and its row the derivative of the
+/// depth (minus that of the distance) by each free joint: the joint's motion of
+/// the sphere's centre along the term's normal (for a self pair, of both spheres).
+fn collision_rows(
+    chain: &FreeChain,
+    x: &[f64],
+    centers: &[[f64; 3]],
+    terms: &[crate::collision::Term],
+    model: &crate::collision::Model,
+    a: &mut [f64; NV * NV],
+    g: &mut [f64; NV],
+) {
+    if terms.is_empty() {
+        return;
+    }
+    let n = x.len();
+    let q = chain.full_q(x);
+    let (_, before) = chain.chain.joint_frames(&q);
+    // The motion of point `c` on link `link` by free joint `k`.
+    let motion = |k: usize, link: usize, c: [f64; 3]| -> [f64; 3] {
+        let full = chain.free[k];
+        if full + 1 > chain.chain.links[link].joint {
+            return [0.0; 3];
+        }
+        let b = &before[full];
+        let z = [b.r[0][2], b.r[1][2], b.r[2][2]];
+        match chain.joint(k).kind {
+            JointKind::Prismatic => z,
+            JointKind::Revolute => {
+                let d = [c[0] - b.t[0], c[1] - b.t[1], c[2] - b.t[2]];
+                [z[1] * d[2] - z[2] * d[1], z[2] * d[0] - z[0] * d[2], z[0] * d[1] - z[1] * d[0]]
+            }
+        }
+    };
+    let dot = |u: [f64; 3], v: [f64; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+    let mut row = [0.0f64; NV];
+    for t in terms {
+        let sa = &model.spheres[t.a as usize];
+        for k in 0..n {
+            // d(depth)/dq = −d(distance)/dq.
+            let mut v = -dot(t.normal, motion(k, sa.link, centers[t.a as usize]));
+            if let Some(b) = t.b {
+                let sb = &model.spheres[b as usize];
+                v += dot(t.normal, motion(k, sb.link, centers[b as usize]));
+            }
+            row[k] = v;
+        }
+        // The step solves (a + λ…)·step = g for the residual's decrease: g = −Jᵀr
+        // in lm_in_place's sign convention (g = Jᵀe with e = target − current).
+        for i in 0..n {
+            g[i] -= row[i] * t.depth;
+            for j in 0..n {
+                a[i * n + j] += row[i] * row[j];
+            }
+        }
     }
 }

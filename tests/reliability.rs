@@ -338,6 +338,7 @@ fn solution_row(id: &str, solution: usize) -> SolutionRow<'_> {
         status: &Status::Converged,
         q: &[0.5, -0.25],
         step: None,
+        clearance: None,
     }
 }
 

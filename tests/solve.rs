@@ -321,6 +321,7 @@ fn solutions_file_appears_only_when_complete() {
             status: &Status::Converged,
             q: &[0.5, -0.25],
             step: None,
+            clearance: None,
         };
         w.write(std::slice::from_ref(&row)).unwrap();
         let partial = dir.join(format!("s.{ext}.partial"));

@@ -4,6 +4,7 @@ mod api;
 mod backends;
 mod branches;
 mod cli;
+mod collision;
 mod colony;
 mod hostile;
 mod modes;

@@ -125,6 +125,20 @@ impl<'a> SolverBuilder<'a> {
         starts: Starts => |o, s| *o = o.clone().with_starts(s);
     }
 
+    /// Collision-aware IK: every solution collision-free with `c`'s spheres and world
+    /// (made for this robot).
+    pub fn collision(mut self, c: &super::Collision) -> Self {
+        self.opts.collision = Some(c.model.clone());
+        self
+    }
+
+    /// With a collision model: distances below `m` (robot units; default 0.01) are
+    /// penalised by the polish, which so keeps a margin where it can.
+    pub fn margin(mut self, m: f64) -> Self {
+        self.opts.margin = m;
+        self
+    }
+
     /// Every distinct solution found within the budget: 64 solutions wanted, and a
     /// pose stops after 8 colony iterations in a row without a new one (a later
     /// [`SolverBuilder::patience`] overrides that).
@@ -203,6 +217,19 @@ impl<'a> SolverBuilder<'a> {
             opts.budget = Some(Duration::from_secs_f64(ms / 1e3));
         }
         let chain = self.robot.chain();
+        if let Some(m) = &opts.collision {
+            let names: Vec<&str> = chain.links.iter().map(|l| l.name.as_str()).collect();
+            if m.links.iter().map(String::as_str).ne(names.iter().copied()) {
+                return Err(Error::param(
+                    "collision",
+                    "",
+                    format!(
+                        "the collision model was made for another robot than {}",
+                        chain.name
+                    ),
+                ));
+            }
+        }
         let free = chain.reduce(&self.fixed)?;
         if let Some(q) = &self.reference {
             if let Some(why) = super::solver::joints_error(chain, q, false) {

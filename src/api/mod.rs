@@ -19,15 +19,17 @@
 //! ```
 
 mod builder;
+mod collision;
 mod robot;
 mod solver;
 
-pub use crate::solve::{Outcome, Paths, Prefer, Refine, Solution, Starts, Status};
+pub use crate::solve::{Clearance, Outcome, Paths, Prefer, Refine, Solution, Starts, Status};
 
 /// Most solutions of one pose ([`SolverBuilder::solutions`], and what
 /// [`SolverBuilder::all_solutions`] asks for).
 pub const MAX_SOLUTIONS: usize = crate::solve::ALL;
 pub use builder::SolverBuilder;
+pub use collision::Collision;
 pub use robot::Robot;
 pub use solver::Solver;
 

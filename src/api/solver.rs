@@ -329,6 +329,8 @@ fn plain(o: PoseOutcome) -> Outcome {
     Outcome {
         status: if o.converged() {
             Status::Converged
+        } else if o.collides {
+            Status::Collision
         } else {
             Status::NoSolution
         },

@@ -74,6 +74,9 @@ pub struct Layout {
     pub multi: bool,
     /// Trajectories: the `max_step` column (CSV and JSON lines only).
     pub steps: bool,
+    /// Collision-aware IK: the `clearance` column (and in JSON lines the `closest`
+    /// pair's names).
+    pub clearance: bool,
 }
 
 impl Layout {
@@ -91,7 +94,14 @@ impl Layout {
             joints,
             multi,
             steps,
+            clearance: false,
         })
+    }
+
+    /// The same with the `clearance` column.
+    pub fn with_clearance(mut self, on: bool) -> Self {
+        self.clearance = on;
+        self
     }
 
     /// The CSV header.
@@ -104,24 +114,28 @@ impl Layout {
         if self.steps {
             h.push("max_step".into());
         }
+        if self.clearance {
+            h.push("clearance".into());
+        }
         h.extend((1..=self.joints).map(|i| format!("q{i}")));
         h
     }
 
     /// Columns of an `.npy` row: solution, converged, pos_err, rot_err, iterations,
-    /// then the joints.
+    /// [clearance,] then the joints.
     fn npy_cols(&self) -> usize {
-        5 + self.joints
+        5 + usize::from(self.clearance) + self.joints
     }
 
     /// The layout's part of a fingerprint.
     pub fn describe(&self) -> String {
         format!(
-            "{} joints={} multi={} steps={}",
+            "{} joints={} multi={} steps={} clearance={}",
             self.format.name(),
             self.joints,
             self.multi,
-            self.steps
+            self.steps,
+            self.clearance
         )
     }
 }
@@ -141,13 +155,15 @@ pub struct SolutionRow<'a> {
     pub rot_err: f64,
     /// Colony iterations used.
     pub iterations: usize,
-    /// The row's status: `Converged` (written `ok`), `BranchChange`, `NoSolution`
+    /// The row's status: `Converged` (written `ok`), `BranchChange`, `NoSolution`, `Collision`
     /// or `Invalid`.
     pub status: &'a Status,
     /// All joint values (empty for an invalid row).
     pub q: &'a [f64],
     /// With trajectories: the largest joint step from the path's last solution.
     pub step: Option<f64>,
+    /// With a collision model: the clearance and its closest pair.
+    pub clearance: Option<&'a crate::solve::Clearance>,
 }
 
 /// The rows of one pose's outcome: one per solution (the best attempt when none
@@ -165,6 +181,7 @@ pub fn rows_of<'a>(id: &'a str, o: &'a Outcome) -> impl Iterator<Item = Solution
         status: &o.status,
         q: &[],
         step: None,
+        clearance: None,
     });
     let solved = invalid.is_none();
     invalid
@@ -181,15 +198,16 @@ pub fn rows_of<'a>(id: &'a str, o: &'a Outcome) -> impl Iterator<Item = Solution
                     pos_err: s.pos_err,
                     rot_err: s.rot_err,
                     iterations: o.iterations,
-                    status: if !s.converged {
-                        &NO
-                    } else if k == 0 {
+                    status: if k == 0 {
                         &o.status
-                    } else {
+                    } else if s.converged {
                         &OK
+                    } else {
+                        &NO
                     },
                     q: &s.q,
                     step: if k == 0 { o.step } else { None },
+                    clearance: s.clearance.as_ref(),
                 }),
         )
 }
@@ -473,6 +491,12 @@ fn write_csv(
                 _ => b"",
             });
         }
+        if layout.clearance {
+            rec.push_field(match r.clearance {
+                Some(c) if c.distance.is_finite() => fmt.format_finite(c.distance).as_bytes(),
+                _ => b"",
+            });
+        }
         if r.q.is_empty() {
             for _ in 0..layout.joints {
                 rec.push_field(b"");
@@ -518,6 +542,14 @@ fn write_jsonl(
         if layout.steps {
             o["max_step"] = r.step.map_or(serde_json::Value::Null, num);
         }
+        if layout.clearance {
+            o["clearance"] = r
+                .clearance
+                .map_or(serde_json::Value::Null, |c| num(c.distance));
+            o["closest"] = r.clearance.map_or(serde_json::Value::Null, |c| {
+                serde_json::json!([c.link, c.other])
+            });
+        }
         writeln!(w, "{o}")?;
     }
     w.flush()
@@ -540,6 +572,10 @@ fn write_npy(
         ];
         for v in head {
             file.write_all(&v.to_le_bytes())?;
+        }
+        if layout.clearance {
+            let c = r.clearance.map_or(f64::NAN, |c| c.distance);
+            file.write_all(&c.to_le_bytes())?;
         }
         if r.q.is_empty() {
             for _ in 0..layout.joints {
@@ -758,8 +794,8 @@ fn scan_npy(
             .chunks(8)
             .map(|b| f64::from_le_bytes(b.try_into().expect("8")))
             .collect();
-        let key =
-            npy_row(&v, limits).map_err(|why| ScanError::Bad(format!("row {}: {why}", r + 1)))?;
+        let key = npy_row(&v, limits, usize::from(rows.layout.clearance))
+            .map_err(|why| ScanError::Bad(format!("row {}: {why}", r + 1)))?;
         rows.push(key, h + (r + 1) * buf.len() as u64, r + 1)?;
     }
     Ok(rows.kept(h))
@@ -823,7 +859,7 @@ fn scan_lines(
     Ok(rows.kept(head_end))
 }
 
-const STATUSES: [&str; 3] = ["ok", "branch-change", "no-solution"];
+const STATUSES: [&str; 4] = ["ok", "branch-change", "no-solution", "collision"];
 
 /// Checks a row's status against its `converged` flag and whether it has joints.
 fn check_status(status: &str, converged: bool, has_q: bool) -> std::result::Result<(), String> {
@@ -930,6 +966,15 @@ fn csv_row(
     if layout.steps {
         err(next(), "max_step")?;
     }
+    if layout.clearance {
+        let c = next();
+        if !(c.is_empty() || c.parse::<f64>().is_ok_and(f64::is_finite)) {
+            return Err(format!(
+                "clearance `{}` is not a number",
+                crate::text::clip(c, 20)
+            ));
+        }
+    }
     let fields: Vec<&str> = (0..layout.joints).map(|_| next()).collect();
     let has_q = !fields.iter().all(|s| s.is_empty());
     check_status(&status, converged, has_q)?;
@@ -967,6 +1012,9 @@ fn jsonl_row(
     }
     if layout.steps {
         keys.push("max_step");
+    }
+    if layout.clearance {
+        keys.extend(["clearance", "closest"]);
     }
     if v.len() != keys.len() || keys.iter().any(|k| !v.contains_key(*k)) {
         let mut have: Vec<&str> = v.keys().map(String::as_str).collect();
@@ -1014,7 +1062,7 @@ fn jsonl_row(
     })
 }
 
-fn npy_row(v: &[f64], limits: &[[f64; 2]]) -> std::result::Result<RowKey, String> {
+fn npy_row(v: &[f64], limits: &[[f64; 2]], extra: usize) -> std::result::Result<RowKey, String> {
     let index = |x: f64| x >= 0.0 && x.fract() == 0.0 && x < 1e15;
     if !index(v[0]) {
         return Err(format!("solution {} is not an index", crate::io::num(v[0])));
@@ -1028,7 +1076,7 @@ fn npy_row(v: &[f64], limits: &[[f64; 2]]) -> std::result::Result<RowKey, String
             crate::io::num(v[4])
         ));
     }
-    let q = &v[5..];
+    let q = &v[5 + extra..];
     if !q.iter().all(|x| x.is_nan()) {
         check_q(q, limits)?;
     } else if v[1] == 1.0 {
@@ -1056,6 +1104,7 @@ mod tests {
             pos_err: 1e-9,
             rot_err: 0.0,
             converged,
+            clearance: None,
         };
         let o = Outcome {
             status: Status::BranchChange,

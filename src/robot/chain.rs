@@ -58,6 +58,20 @@ pub struct Chain {
     pub fixed: Vec<Iso>,
     /// The joints, in order.
     pub joints: Vec<Joint>,
+    /// The links a collision model may attach spheres to, by name.
+    pub links: Vec<LinkFrame>,
+}
+
+/// Where a link sits on the chain: after the motion of joint `joint` (1-based; 0 is
+/// the chain's base) and a constant `offset` from there.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinkFrame {
+    /// Its name (the URDF's; `base`, `linkK`, `tool` for a DH table).
+    pub name: String,
+    /// The joint it moves with (1-based), or 0 for the base.
+    pub joint: usize,
+    /// Its frame from the frame after that joint's motion.
+    pub offset: Iso,
 }
 
 impl Chain {
@@ -77,6 +91,25 @@ impl Chain {
             t = t.mul(&motion(j.kind, q[k])).mul(&self.fixed[k + 1]);
         }
         t
+    }
+
+    /// The frames after every joint's motion (`A_k = F0·M1(q1)·F1 ⋯ Mk(qk)`, k =
+    /// 1..n) and before it (`B_k`, the joint's axis frame), for the full `q`.
+    pub fn joint_frames(&self, q: &[f64]) -> (Vec<Iso>, Vec<Iso>) {
+        let (mut after, mut before) = (Vec::with_capacity(q.len()), Vec::with_capacity(q.len()));
+        let mut t = self.fixed[0];
+        for (k, j) in self.joints.iter().enumerate() {
+            before.push(t);
+            t = t.mul(&motion(j.kind, q[k]));
+            after.push(t);
+            t = t.mul(&self.fixed[k + 1]);
+        }
+        (after, before)
+    }
+
+    /// The link named `name`, if the chain has it.
+    pub fn link(&self, name: &str) -> Option<usize> {
+        self.links.iter().position(|l| l.name == name)
     }
 
     /// `[lower, upper]` of every joint.

@@ -1,7 +1,7 @@
 //! Denavit–Hartenberg tables, standard and modified (Craig), and their reduction
 //! to the one chain form.
 
-use super::chain::{Chain, Joint, JointKind, MAX_ANGLE, MAX_LENGTH};
+use super::chain::{Chain, Joint, JointKind, LinkFrame, MAX_ANGLE, MAX_LENGTH};
 use crate::error::{Error, Result};
 use crate::math::Iso;
 use crate::text::num;
@@ -130,6 +130,14 @@ impl DhRobot {
         }
         let mut fixed = vec![self.base];
         let mut joints = Vec::new();
+        // The links (for collision models): `base` at the base transform, `linkK` at
+        // the frame after row K (DH frame K), `tool` at the tool.
+        let mut links = vec![LinkFrame {
+            name: "base".into(),
+            joint: 0,
+            offset: self.base,
+        }];
+        let mut after_last = Iso::IDENTITY;
         for (i, j) in self.joints.iter().enumerate() {
             let (before, after) = j.parts(self.convention);
             let last = fixed.last_mut().expect("non-empty");
@@ -140,7 +148,18 @@ impl DhRobot {
                 kind: j.kind,
                 limits: j.limits,
             });
+            links.push(LinkFrame {
+                name: format!("link{}", i + 1),
+                joint: i + 1,
+                offset: after,
+            });
+            after_last = after;
         }
+        links.push(LinkFrame {
+            name: "tool".into(),
+            joint: self.joints.len(),
+            offset: after_last.mul(&self.tool),
+        });
         let last = fixed.last_mut().expect("non-empty");
         *last = last.mul(&self.tool);
         Ok(Chain {
@@ -149,6 +168,7 @@ impl DhRobot {
             unit: self.unit.clone(),
             fixed,
             joints,
+            links,
         })
     }
 }

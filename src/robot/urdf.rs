@@ -2,7 +2,7 @@
 //! the one chain form. Meshes, inertias and everything else FK does not need are
 //! ignored.
 
-use super::chain::{Chain, Joint, JointKind, MAX_ANGLE, MAX_LENGTH};
+use super::chain::{Chain, Joint, JointKind, LinkFrame, MAX_ANGLE, MAX_LENGTH};
 use crate::error::{Error, Result};
 use crate::math::Iso;
 use std::collections::HashMap;
@@ -45,11 +45,22 @@ pub fn chain_from_urdf(
     let mut fixed = Vec::new();
     let mut joints = Vec::new();
     let mut acc = Iso::IDENTITY;
+    // The path's links: the base at the chain's base, each joint's child after it.
+    let mut links = vec![LinkFrame {
+        name: base.to_string(),
+        joint: 0,
+        offset: Iso::IDENTITY,
+    }];
     for j in path {
         let origin = origin_of(j, source)?;
         let Some((kind, limits)) = motion_of(j, source)? else {
             // A fixed joint folds into the transform before the next joint.
             acc = acc.mul(&origin);
+            links.push(LinkFrame {
+                name: j.child.link.clone(),
+                joint: joints.len(),
+                offset: acc,
+            });
             continue;
         };
         let ra = axis_of(j, source)?;
@@ -60,8 +71,14 @@ pub fn chain_from_urdf(
             limits,
         });
         acc = ra.inverse();
+        links.push(LinkFrame {
+            name: j.child.link.clone(),
+            joint: joints.len(),
+            offset: acc,
+        });
     }
     fixed.push(acc);
+    tree.hanging_links(&mut links);
     if joints.is_empty() {
         return Err(robot_err(
             source,
@@ -74,6 +91,7 @@ pub fn chain_from_urdf(
         unit: Some("m".into()),
         fixed,
         joints,
+        links,
     })
 }
 
@@ -219,6 +237,38 @@ impl<'a> Tree<'a> {
                     crate::text::clip(&many.join(", "), 400)
                 ),
             )),
+        }
+    }
+
+    /// Adds the links that hang below the chain's `links` through joints that are
+    /// not the chain's (a gripper's fingers below the tip), carried at those joints'
+    /// zero: each at the first link of the chain above it, times the joints'
+    /// origins.
+    fn hanging_links(&self, links: &mut Vec<LinkFrame>) {
+        for &name in &self.links {
+            if links.iter().any(|l| l.name == name) {
+                continue;
+            }
+            let mut link = name;
+            let mut offset = Iso::IDENTITY;
+            let mut found = None;
+            for _ in 0..=self.links.len() {
+                let Some(j) = self.by_child.get(link) else { break };
+                let o = &j.origin;
+                offset = Iso::from_xyz_rpy(o.xyz.0, o.rpy.0).mul(&offset);
+                link = j.parent.link.as_str();
+                if let Some(at) = links.iter().find(|l| l.name == link) {
+                    found = Some((at.joint, at.offset.mul(&offset)));
+                    break;
+                }
+            }
+            if let Some((joint, offset)) = found {
+                links.push(LinkFrame {
+                    name: name.to_string(),
+                    joint,
+                    offset,
+                });
+            }
         }
     }
 

@@ -18,7 +18,7 @@ mod work;
 pub use options::{ALL, Prefer, Refine, SolveOptions, Starts};
 #[cfg(any(test, feature = "internals"))]
 pub use options::{ALL_PATIENCE, MAX_TRIED};
-pub use outcome::{Outcome, Solution, Status};
+pub use outcome::{Clearance, Outcome, Solution, Status};
 pub use path::Paths;
 #[cfg(any(test, feature = "internals"))]
 pub use prefer::{manipulability, margin};
@@ -52,6 +52,9 @@ pub struct PoseOutcome {
     pub iterations: usize,
     /// LM iterations spent over all starts.
     pub lm_iterations: usize,
+    /// With a collision model, when nothing converged: the best attempt meets the
+    /// pose inside the limits but collides.
+    pub collides: bool,
 }
 
 impl PoseOutcome {

@@ -44,6 +44,9 @@ pub enum Prefer {
     /// Largest manipulability √det(J·Jᵀ) (J the 6×n geometric Jacobian; TRAC-IK's
     /// `Manip1`).
     Manipulability,
+    /// Largest clearance from the world and the robot itself (with a collision
+    /// model).
+    Clearance,
 }
 
 impl Prefer {
@@ -144,6 +147,12 @@ pub struct SolveOptions {
     /// nearer of two branches that are close to each other (near an elbow
     /// singularity) when the LM from the seed went to the farther.
     pub toward: usize,
+    /// Collision-aware IK: the robot's spheres and the world; a solution must be
+    /// collision-free (see [`crate::collision`]).
+    pub collision: Option<Arc<crate::collision::Model>>,
+    /// With a collision model: distances below this are penalised by the polish
+    /// (robot units, metres for most robots).
+    pub margin: f64,
 }
 
 impl SolveOptions {
@@ -188,6 +197,8 @@ impl SolveOptions {
             seed_iter: 20,
             seed_focus: 0.25,
             toward: 16,
+            collision: None,
+            margin: 0.01,
         }
     }
 
@@ -265,6 +276,20 @@ impl SolveOptions {
                 "seed-focus",
                 self.seed_focus,
                 "must be in (0, 1]",
+            ));
+        }
+        if !(self.margin.is_finite() && self.margin >= 0.0 && self.margin <= 1.0) {
+            return Err(Error::param(
+                "margin",
+                crate::text::num(self.margin),
+                "must be a distance from 0 to 1",
+            ));
+        }
+        if self.prefer == Prefer::Clearance && self.collision.is_none() {
+            return Err(Error::param(
+                "prefer",
+                "clearance",
+                "needs a collision model (spheres and a world)",
             ));
         }
         if let Some(r) = &self.reference

@@ -12,6 +12,10 @@ pub enum Status {
     BranchChange,
     /// None does; the solutions hold the best attempt (inside the limits).
     NoSolution,
+    /// With a collision model: the best attempt meets the pose inside the limits,
+    /// but collides (with the world or the robot itself); no collision-free solution
+    /// was found.
+    Collision,
     /// The target (or its seed) is not usable: not solved. Names the row and why.
     Invalid(String),
 }
@@ -31,6 +35,7 @@ impl std::fmt::Display for Status {
             Status::Converged => f.write_str("ok"),
             Status::BranchChange => f.write_str("branch-change"),
             Status::NoSolution => f.write_str("no-solution"),
+            Status::Collision => f.write_str("collision"),
             Status::Invalid(why) => write!(f, "invalid: {why}"),
         }
     }
@@ -45,8 +50,24 @@ pub struct Solution {
     pub pos_err: f64,
     /// Rotation error.
     pub rot_err: f64,
-    /// Whether it meets the tolerances (inside the limits).
+    /// Whether it meets the tolerances (inside the limits, and collision-free with a
+    /// collision model).
     pub converged: bool,
+    /// With a collision model: its clearance and what it is measured between.
+    pub clearance: Option<Clearance>,
+}
+
+/// A configuration's clearance from the world and the robot itself.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Clearance {
+    /// Robot units, signed: the smallest distance between a sphere and an obstacle,
+    /// or two spheres of links that may collide, minus their radii (buffers not
+    /// included); negative is a collision.
+    pub distance: f64,
+    /// The link of the closest pair.
+    pub link: String,
+    /// What it is closest to: an obstacle's name, or another link.
+    pub other: String,
 }
 
 /// The outcome of one target pose.

@@ -174,8 +174,10 @@ impl Paths {
             step = last.as_ref().map(|p| largest_step(&x, p));
             *last = Some(x);
         }
+        let collides = o.collides;
         Outcome {
             status: match step {
+                _ if !converged && collides => Status::Collision,
                 _ if !converged => Status::NoSolution,
                 Some(d) if d > self.max_step => Status::BranchChange,
                 _ => Status::Converged,
@@ -200,9 +202,11 @@ mod tests {
                 pos_err: 0.0,
                 rot_err: 0.0,
                 converged,
+                clearance: None,
             }],
             iterations: 1,
             lm_iterations: 0,
+            collides: false,
         }
     }
 

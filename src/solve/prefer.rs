@@ -30,7 +30,8 @@ pub(crate) fn secondary<'a>(
     };
     let chain = chain.clone();
     Some(match opts.prefer {
-        Prefer::First => return None,
+        // The colony's F has no collision term: clearance is not its secondary.
+        Prefer::First | Prefer::Clearance => return None,
         Prefer::Closest => {
             let refs: Vec<Vec<f64>> = (0..poses)
                 .map(|p| {

@@ -6,7 +6,7 @@ use super::options::{MAX_TRIED, Prefer, Refine, SolveOptions};
 use crate::colony::{Colony, StopRule};
 use crate::error::{Error, Result};
 use crate::math::Iso;
-use crate::refine::LmOptions;
+use crate::refine::{Clear, LmOptions, LmStat, lm_clear_in_place, lm_in_place};
 use crate::robot::{FreeChain, MAX_VARS};
 use std::sync::atomic::Ordering;
 
@@ -59,6 +59,10 @@ pub(crate) struct Ctx<'a> {
     pub want: usize,
     /// Candidates polished per pose and iteration.
     pub per_round: usize,
+    /// With a collision model: what a polish keeps clear of.
+    pub clear: Option<Clear<'a>>,
+    /// More free joints than constrained axes: a self-motion to slide along.
+    pub redundant: bool,
 }
 
 impl<'a> Ctx<'a> {
@@ -118,6 +122,10 @@ impl<'a> Ctx<'a> {
             ..lm
         };
         let want = opts.wanted();
+        let clear = opts.collision.as_deref().map(|model| Clear {
+            model,
+            margin: opts.margin,
+        });
         Ok(Ctx {
             chain,
             problems,
@@ -126,7 +134,53 @@ impl<'a> Ctx<'a> {
             long_lm,
             want,
             per_round: opts.polish * want,
+            clear,
+            redundant: {
+                let axes = opts.tolerance().mask().map_or(6, |m| m.iter().filter(|v| **v > 0.0).count());
+                chain.n() > axes
+            },
         })
+    }
+
+    /// Polishes `x` towards pose `p`'s target by f64 LM. With a collision model a
+    /// solution must also be collision-free: a point that meets the pose but
+    /// collides is polished again keeping clear of collisions (a redundant arm
+    /// slides along its self-motion out of them), and is kept, marked `collides`,
+    /// when that fails (branch hops start from it).
+    pub fn refine(&self, p: usize, x: &mut [f64], lm: &LmOptions) -> LmStat {
+        let target = self.target(p);
+        let mut st = lm_in_place(self.chain, target, x, lm);
+        let Some(c) = &self.clear else { return st };
+        if !st.converged || c.free(self.chain, x) {
+            return st;
+        }
+        // A non-redundant arm cannot slide: its branch is a point; the hops look for
+        // another.
+        if !self.redundant {
+            st.converged = false;
+            st.collides = true;
+            return st;
+        }
+        let mut y = [0.0f64; MAX_VARS];
+        let n = x.len();
+        y[..n].copy_from_slice(x);
+        let clear = lm_clear_in_place(self.chain, target, &mut y[..n], lm, c);
+        if clear.converged {
+            x.copy_from_slice(&y[..n]);
+            return LmStat {
+                iterations: st.iterations + clear.iterations,
+                ..clear
+            };
+        }
+        st.iterations += clear.iterations;
+        st.converged = false;
+        st.collides = true;
+        st
+    }
+
+    /// Whether the free joints `x` are collision-free (true without a model).
+    pub fn free(&self, x: &[f64]) -> bool {
+        self.clear.as_ref().is_none_or(|c| c.free(self.chain, x))
     }
 
     /// Free joints.

@@ -43,6 +43,9 @@ pub(crate) struct Work {
     pub spent: f64,
     /// The pose needs no more colony iterations.
     pub done: bool,
+    /// With a collision model: distinct points that meet the pose but collide
+    /// (branch hops start from them too).
+    pub colliding: Vec<[f64; MAX_VARS]>,
 }
 
 impl Work {
@@ -55,6 +58,7 @@ impl Work {
             barren: 0,
             spent: 0.0,
             done: false,
+            colliding: Vec::new(),
         }
     }
 
@@ -74,8 +78,10 @@ impl Work {
         let key = |s: &LmStat| {
             if s.converged {
                 (0, score(s, opts))
+            } else if s.collides {
+                (1, score(s, opts))
             } else {
-                (1, s.pos_err * s.pos_err + s.rot_err * s.rot_err)
+                (2, s.pos_err * s.pos_err + s.rot_err * s.rot_err)
             }
         };
         if self.best.as_ref().is_none_or(|b| {
@@ -91,6 +97,15 @@ impl Work {
                 .all(|q| joint_distance(chain, &q.0[..n], &x[..n]) > opts.distinct)
         {
             self.sols.push((*x, st));
+        }
+        if st.collides
+            && self.colliding.len() < 64
+            && self
+                .colliding
+                .iter()
+                .all(|q| joint_distance(chain, &q[..n], &x[..n]) > opts.distinct)
+        {
+            self.colliding.push(*x);
         }
     }
 }

@@ -45,12 +45,18 @@ pub struct Args {
     /// URDF: the chain's tip link.
     #[arg(long)]
     tip: Option<String>,
+    /// Only collision-free joints: with --spheres (and --world).
+    #[command(flatten)]
+    collision: crate::common::CollisionArgs,
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
     let robot = Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?;
     let fixed = crate::common::parse_fixes(&a.fix)?;
-    let sampler = Sampler::new(&robot, a.seed, a.near_limit, &fixed, a.unreachable)?;
+    let mut sampler = Sampler::new(&robot, a.seed, a.near_limit, &fixed, a.unreachable)?;
+    if let Some(c) = a.collision.load(&robot)? {
+        sampler = sampler.collision_free(&c);
+    }
     let samples = sampler.take(a.poses);
     if a.out.as_os_str() == "-" {
         let mut out = std::io::BufWriter::new(std::io::stdout());
@@ -59,7 +65,14 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     // The robot file is an input no output may replace; the poses go to OUT.partial
     // and get their name when complete.
     let path = std::path::Path::new(&a.robot);
-    let inputs: Vec<&std::path::Path> = if path.is_file() { vec![path] } else { vec![] };
+    let mut inputs: Vec<&std::path::Path> = if path.is_file() { vec![path] } else { vec![] };
+    inputs.extend(
+        a.collision
+            .spheres
+            .iter()
+            .chain(&a.collision.world)
+            .map(|p| p.as_path()),
+    );
     check_output(&a.out, &inputs)?;
     let mut output = Output::create(&a.out)?;
     let partial = output.partial().to_path_buf();

@@ -4,7 +4,7 @@
 //! (and [`antik::Paths`] for trajectories); seeds are checked by
 //! [`antik::Solver::seed_error`].
 
-use crate::common::{BackendArg, SolveArgs, prefer_of};
+use crate::common::{BackendArg, CollisionArgs, SolveArgs, prefer_of};
 use crate::{EXIT_INPUT, EXIT_INTERRUPTED, Exit, bad_input, usage};
 use antik::io::output::{check_output, partial_path};
 use antik::io::poses::{PoseReader, PoseRecord};
@@ -37,6 +37,8 @@ pub enum PreferArg {
     Margin,
     /// Largest manipulability √det(J·Jᵀ).
     Manipulability,
+    /// Largest clearance (needs --spheres).
+    Clearance,
 }
 
 /// `antik solve`.
@@ -122,6 +124,8 @@ pub struct Args {
     #[arg(long, default_value_t = 0.5)]
     max_step: f64,
     #[command(flatten)]
+    collision: CollisionArgs,
+    #[command(flatten)]
     solve: SolveArgs,
 }
 
@@ -177,6 +181,9 @@ impl Setup {
         }
         if let Some(ms) = a.budget_ms {
             b = b.budget_ms(ms);
+        }
+        if let Some(c) = a.collision.load(&robot)? {
+            b = b.collision(&c).margin(a.collision.margin);
         }
         if let Some(r) = &a.reference {
             b = b.reference(parse_q(r, "reference", dof)?);
@@ -249,6 +256,13 @@ fn open_output(a: &Args, s: &Setup) -> anyhow::Result<(SolutionWriter, Resumed)>
         if let Some(p) = &a.seeds {
             inputs.push(p.as_path());
         }
+        inputs.extend(
+            a.collision
+                .spheres
+                .iter()
+                .chain(&a.collision.world)
+                .map(|p| p.as_path()),
+        );
         check_output(&a.out, &inputs)?;
     }
     let format = if to_stdout {
@@ -259,7 +273,8 @@ fn open_output(a: &Args, s: &Setup) -> anyhow::Result<(SolutionWriter, Resumed)>
     } else {
         SolutionFormat::of(&a.out)?
     };
-    let layout = Layout::new(format, s.robot.dof(), a.solve.solutions > 1, a.trajectory)?;
+    let layout = Layout::new(format, s.robot.dof(), a.solve.solutions > 1, a.trajectory)?
+        .with_clearance(a.collision.spheres.is_some());
     if to_stdout {
         return Ok((SolutionWriter::stdout(layout)?, Resumed::default()));
     }

@@ -263,6 +263,41 @@ fn parse_fix(s: &str) -> anyhow::Result<(usize, f64)> {
     Ok((j, v))
 }
 
+/// Collision-aware IK on the command line.
+#[derive(Args, Debug, Clone)]
+pub struct CollisionArgs {
+    /// The robot's collision spheres (cuRobo's robot-config schema, YAML): `solve`
+    /// then returns collision-free solutions only, `sample` samples collision-free
+    /// configurations only.
+    #[arg(long, value_name = "FILE.yml")]
+    pub spheres: Option<std::path::PathBuf>,
+    /// The world's obstacles (cuRobo's world schema, YAML; with --spheres).
+    #[arg(long, value_name = "FILE.yml", requires = "spheres")]
+    pub world: Option<std::path::PathBuf>,
+    /// `solve`: clearances below this are penalised by the polish, which pushes
+    /// solutions away from contact (robot units; 0 penalises contact only).
+    #[arg(long, default_value_t = 0.01)]
+    pub margin: f64,
+    /// Do not check the robot against itself (the world only).
+    #[arg(long, requires = "spheres")]
+    pub no_self_collision: bool,
+}
+
+impl CollisionArgs {
+    /// The collision model asked for, if any.
+    pub fn load(&self, robot: &Robot) -> anyhow::Result<Option<antik::Collision>> {
+        let Some(s) = &self.spheres else {
+            return Ok(None);
+        };
+        let c = antik::Collision::from_files(robot, s, self.world.as_deref())?;
+        Ok(Some(if self.no_self_collision {
+            c.without_self_collision()
+        } else {
+            c
+        }))
+    }
+}
+
 /// Options of every command that solves poses.
 #[derive(Args, Debug, Clone)]
 pub struct SolveArgs {
@@ -443,5 +478,6 @@ pub fn prefer_of(p: crate::cmd_solve::PreferArg) -> Prefer {
         P::Closest => Prefer::Closest,
         P::Margin => Prefer::Margin,
         P::Manipulability => Prefer::Manipulability,
+        P::Clearance => Prefer::Clearance,
     }
 }

@@ -45,6 +45,7 @@ mod cmd_paper;
 mod cmd_robots;
 mod cmd_sample;
 mod cmd_solve;
+mod cmd_spheres;
 mod common;
 mod plot;
 
@@ -78,6 +79,10 @@ enum Command {
     Eval(cmd_eval::Args),
     /// Write a pose file: random reachable poses, near-limit ones, or out of reach.
     Sample(cmd_sample::Args),
+    /// Write a sphere model for a robot (collision-aware IK).
+    Spheres(cmd_spheres::Args),
+    /// The clearance of joint vectors from a world and the robot itself.
+    Clearance(cmd_spheres::ClearanceArgs),
 }
 
 /// Writing to standard output failed.
@@ -195,6 +200,8 @@ fn main() -> ExitCode {
         Command::Eval(a) => cmd_eval::run(a),
         Command::Solve(a) => cmd_solve::run(a),
         Command::Sample(a) => cmd_sample::run(a),
+        Command::Spheres(a) => cmd_spheres::run(a),
+        Command::Clearance(a) => cmd_spheres::clearance(a),
     }
     .and_then(|()| {
         use std::io::Write as _;
@@ -207,11 +214,14 @@ fn main() -> ExitCode {
                 return ExitCode::from(EXIT_PIPE);
             };
             warn!("error: {}", antik::io::clip(&e.to_string(), MAX_MESSAGE));
+            // A cause whose text the message above already holds says nothing new.
+            let mut shown = e.to_string();
             for cause in e.chain().skip(1) {
-                warn!(
-                    "  caused by: {}",
-                    antik::io::clip(&cause.to_string(), MAX_MESSAGE)
-                );
+                let text = cause.to_string();
+                if !shown.contains(&text) {
+                    warn!("  caused by: {}", antik::io::clip(&text, MAX_MESSAGE));
+                }
+                shown = text;
             }
             ExitCode::from(code)
         }

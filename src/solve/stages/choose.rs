@@ -9,7 +9,7 @@ use crate::refine::{LmStat, euclidean};
 use crate::robot::MAX_VARS;
 use crate::solve::PoseOutcome;
 use crate::solve::options::Prefer;
-use crate::solve::outcome::Solution;
+use crate::solve::outcome::{Clearance, Solution};
 use crate::solve::prefer::{manipulability, margin, wrap_toward};
 use crate::solve::problem::Ctx;
 use crate::solve::work::{Work, score};
@@ -46,6 +46,7 @@ pub(crate) fn outcome(ctx: &Ctx, p: usize, mut w: Work) -> PoseOutcome {
             Prefer::Closest => euclidean(x, ctx.reference(p)),
             Prefer::Margin => -margin(chain, x),
             Prefer::Manipulability => -manipulability(chain, x),
+            Prefer::Clearance => -clearance(ctx, x).map_or(0.0, |c| c.distance),
         }
     };
     let mut keyed: Vec<(f64, f64, usize)> = w
@@ -65,11 +66,34 @@ pub(crate) fn outcome(ctx: &Ctx, p: usize, mut w: Work) -> PoseOutcome {
     } else {
         &w.sols[..]
     };
+    let solutions: Vec<Solution> = chosen.iter().map(|(x, st)| inside(ctx, p, x, st)).collect();
+    // A best attempt that meets the pose inside the limits but collides.
+    let collides = w.sols.is_empty()
+        && ctx.clear.is_some()
+        && solutions.first().is_some_and(|s| {
+            let x = ctx.chain.free_of(&s.q);
+            let met = ctx.opts.tolerance().check(&ctx.chain.fk(&x), ctx.target(p)).2;
+            met && crate::refine::within_limits(ctx.chain, &x) && !ctx.free(&x)
+        });
     PoseOutcome {
-        solutions: chosen.iter().map(|(x, st)| inside(ctx, p, x, st)).collect(),
+        solutions,
         iterations: w.iterations,
         lm_iterations: w.lm_iterations,
+        collides,
     }
+}
+
+/// The clearance of the free joints `x` and its closest pair (with a collision
+/// model).
+fn clearance(ctx: &Ctx, x: &[f64]) -> Option<Clearance> {
+    let c = ctx.clear.as_ref()?;
+    let q = ctx.chain.full_q(x);
+    let k = c.model.closest(&c.model.centers(&ctx.chain.chain, &q))?;
+    Some(Clearance {
+        distance: k.clearance,
+        link: k.between.0,
+        other: k.between.1,
+    })
 }
 
 /// A returned solution, inside the limits converged or not.
@@ -84,11 +108,14 @@ fn inside(ctx: &Ctx, p: usize, x: &[f64; MAX_VARS], st: &LmStat) -> Solution {
         let (pe, re, _) = ctx.opts.tolerance().check(&chain.fk(&x), ctx.target(p));
         (pe, re)
     };
+    // The exact check of every returned solution.
+    let free = ctx.free(&x);
     Solution {
+        clearance: clearance(ctx, &x),
         q: chain.full_q(&x),
         pos_err,
         rot_err,
-        converged: st.converged && within,
+        converged: st.converged && within && free,
     }
 }
 
@@ -99,6 +126,7 @@ mod tests {
 
     fn stat(pos_err: f64) -> LmStat {
         LmStat {
+            collides: false,
             converged: true,
             pos_err,
             rot_err: 0.0,

@@ -34,6 +34,7 @@ pub(crate) fn run(ctx: &Ctx, work: &mut [Work]) {
         else {
             return;
         };
+        let before = (*x, *st);
         if let Some(s) = toward_in_place(
             chain,
             ctx.target(p),
@@ -43,6 +44,10 @@ pub(crate) fn run(ctx: &Ctx, work: &mut [Work]) {
             opts.toward,
         ) {
             *st = s;
+        }
+        // The move towards the seed may not bring the solution into collision.
+        if !ctx.free(&x[..n]) {
+            (*x, *st) = before;
         }
     });
 }
@@ -76,6 +81,7 @@ mod tests {
         let mut x = [0.0; MAX_VARS];
         x[..7].copy_from_slice(&q);
         let exact = LmStat {
+            collides: false,
             converged: true,
             pos_err: 0.0,
             rot_err: 0.0,

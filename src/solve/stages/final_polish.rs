@@ -3,7 +3,7 @@
 //! `final_iter` f64 LM iterations), so that a best approximation is a local
 //! optimum rather than wherever the short per-iteration polish stopped.
 
-use crate::refine::{LmOptions, lm_in_place};
+use crate::refine::LmOptions;
 use crate::solve::options::Refine;
 use crate::solve::problem::Ctx;
 use crate::solve::work::Work;
@@ -25,7 +25,7 @@ pub(crate) fn run(ctx: &Ctx, work: &mut [Work]) {
             return;
         }
         if let Some((mut x, _)) = w.best {
-            let st = lm_in_place(ctx.chain, ctx.target(p), &mut x[..n], &lm);
+            let st = ctx.refine(p, &mut x[..n], &lm);
             w.consider(ctx.chain, &x, st, opts);
         }
     });
@@ -51,6 +51,7 @@ mod tests {
             x[k] = q[k] + 0.2;
         }
         let far = LmStat {
+            collides: false,
             converged: false,
             pos_err: 1.0,
             rot_err: 1.0,

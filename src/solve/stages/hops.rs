@@ -3,8 +3,7 @@
 //! consecutive revolute joints flipped as a spherical wrist flips; every run that
 //! converges to a new solution hops again.
 
-use crate::math::Iso;
-use crate::refine::{LmOptions, lm_in_place};
+use crate::refine::LmStat;
 use crate::robot::{FreeChain, JointKind, MAX_VARS};
 use crate::solve::options::SolveOptions;
 use crate::solve::work::Work;
@@ -21,17 +20,24 @@ fn turned(v: f64, [lo, hi]: [f64; 2]) -> Option<f64> {
 /// π`, exact where the three axes meet at right angles), each polished by f64 LM.
 pub(crate) fn hop(
     chain: &FreeChain,
-    target: &Iso,
     w: &mut Work,
-    from: usize,
+    from: (usize, usize),
     want: usize,
-    lm: &LmOptions,
+    refine: &dyn Fn(&mut [f64]) -> LmStat,
     opts: &SolveOptions,
 ) {
     let n = chain.n();
-    let mut i = from;
-    while i < w.sols.len() && w.sols.len() < want {
-        let base = w.sols[i].0;
+    // From the new solutions, then (with a collision model) from the new points
+    // that meet the pose but collide: another branch may be clear.
+    let (mut i, mut j) = from;
+    while w.sols.len() < want && (i < w.sols.len() || j < w.colliding.len()) {
+        let base = if i < w.sols.len() {
+            i += 1;
+            w.sols[i - 1].0
+        } else {
+            j += 1;
+            w.colliding[j - 1]
+        };
         for k in 0..2 * n {
             if w.sols.len() >= want {
                 break;
@@ -39,10 +45,9 @@ pub(crate) fn hop(
             let Some(mut x) = hop_start(chain, &base, k) else {
                 continue;
             };
-            let st = lm_in_place(chain, target, &mut x[..n], lm);
+            let st = refine(&mut x[..n]);
             w.consider(chain, &x, st, opts);
         }
-        i += 1;
     }
 }
 
@@ -78,7 +83,6 @@ pub(crate) fn hop_start(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::refine::LmStat;
     use crate::solve::stages::testing::{opts, puma};
 
     fn point(q: &[f64]) -> [f64; MAX_VARS] {
@@ -119,13 +123,15 @@ mod tests {
         };
         let mut w = Work::new();
         let exact = LmStat {
+            collides: false,
             converged: true,
             pos_err: 0.0,
             rot_err: 0.0,
             iterations: 0,
         };
         w.sols.push((point(&q), exact));
-        hop(&chain, &target, &mut w, 0, 8, &ctx_lm, &o);
+        let refine = |x: &mut [f64]| crate::refine::lm_in_place(&chain, &target, x, &ctx_lm);
+        hop(&chain, &mut w, (0, 0), 8, &refine, &o);
         assert!(w.sols.len() >= 2, "the wrist flip at least: {}", w.sols.len());
         for (x, st) in &w.sols {
             assert!(st.converged);

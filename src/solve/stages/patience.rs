@@ -33,6 +33,7 @@ mod tests {
         let ctx = Ctx::new(&chain, &ps, &o).unwrap();
         let mut w = Work::new();
         let st = LmStat {
+            collides: false,
             converged: true,
             pos_err: 0.0,
             rot_err: 0.0,

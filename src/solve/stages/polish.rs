@@ -7,7 +7,6 @@
 
 use super::{budget, hops, patience};
 use crate::colony::Colony;
-use crate::refine::lm_in_place;
 use crate::robot::MAX_VARS;
 use crate::solve::options::{MAX_TRIED, Prefer};
 use crate::solve::problem::Ctx;
@@ -30,11 +29,14 @@ pub(crate) fn round(ctx: &Ctx, colony: &Colony, work: &mut [Work], started: Inst
         .par_iter_mut()
         .with_min_len(8)
         .for_each_init(scratch, |(tried, order), (s, p, w)| {
-            let found_before = w.sols.len();
+            let (found_before, colliding_before) = (w.sols.len(), w.colliding.len());
             candidates(ctx, colony, *s, *p, w, tried, order);
-            if opts.hops && (opts.solutions > 1 || opts.prefer == Prefer::Closest) {
-                let (target, lm) = (ctx.target(*p), &ctx.long_lm);
-                hops::hop(ctx.chain, target, w, found_before, ctx.want, lm, opts);
+            // With a collision model the hops also look for a clear branch.
+            let clear_wanted = ctx.clear.is_some() && w.sols.len() < ctx.want;
+            if opts.hops && (opts.solutions > 1 || opts.prefer == Prefer::Closest || clear_wanted) {
+                let refine = |x: &mut [f64]| ctx.refine(*p, x, &ctx.long_lm);
+                let from = (found_before, colliding_before);
+                hops::hop(ctx.chain, w, from, ctx.want, &refine, opts);
             }
             patience::update(ctx, w, found_before, it);
         });
@@ -119,7 +121,7 @@ fn candidates(
         }
         tried[count] = c.ant as u16;
         count += 1;
-        let st = lm_in_place(chain, ctx.target(p), &mut x[..n], &ctx.lm);
+        let st = ctx.refine(p, &mut x[..n], &ctx.lm);
         w.consider(chain, &x, st, opts);
     }
 }

@@ -18,6 +18,7 @@ pub(crate) fn answers(ctx: &Ctx, colony: &Colony, work: &mut [Work]) {
         crate::refine::clamp_to_limits(chain, &mut x[..n]);
         let (pe, re, met) = tol.check(&chain.fk(&x[..n]), ctx.target(p));
         let st = LmStat {
+            collides: false,
             converged: met,
             pos_err: pe,
             rot_err: re,

@@ -6,7 +6,6 @@
 //! towards its digits ([`steer`]).
 
 use crate::colony::{Colony, Termination};
-use crate::refine::lm_in_place;
 use crate::robot::MAX_VARS;
 use crate::solve::options::Prefer;
 use crate::solve::problem::Ctx;
@@ -20,7 +19,7 @@ pub(crate) fn start(ctx: &Ctx, work: &mut [Work]) {
         let Some(s) = ctx.seed(p) else { return };
         let mut x = [0.0f64; MAX_VARS];
         x[..n].copy_from_slice(s);
-        let st = lm_in_place(chain, ctx.target(p), &mut x[..n], &ctx.long_lm);
+        let st = ctx.refine(p, &mut x[..n], &ctx.long_lm);
         w.consider(chain, &x, st, opts);
         let closest = st.converged && opts.prefer == Prefer::Closest;
         if closest && opts.toward > 0 {
@@ -30,7 +29,7 @@ pub(crate) fn start(ctx: &Ctx, work: &mut [Work]) {
             for k in 0..n {
                 y[k] = 2.0 * s[k] - x[k];
             }
-            let st = lm_in_place(chain, ctx.target(p), &mut y[..n], &ctx.long_lm);
+            let st = ctx.refine(p, &mut y[..n], &ctx.long_lm);
             w.consider(chain, &y, st, opts);
         }
         w.done = w.sols.len() >= ctx.want || closest;

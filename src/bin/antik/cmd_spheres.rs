@@ -1,0 +1,145 @@
+//! `antik spheres` and `antik clearance`: make a sphere model for a robot, and the
+//! clearance of given joints.
+
+use crate::common::CollisionArgs;
+use antik::{Collision, Robot};
+use std::path::PathBuf;
+
+/// `antik spheres`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Robot: built-in name, `.toml` or `.urdf` file.
+    #[arg(long)]
+    robot: String,
+    /// URDF: the chain's base link.
+    #[arg(long)]
+    base: Option<String>,
+    /// URDF: the chain's tip link.
+    #[arg(long)]
+    tip: Option<String>,
+    /// Radius of the spheres along the links (robot units).
+    #[arg(long, default_value_t = 0.06)]
+    radius: f64,
+    /// Random configurations sampled for the ignore list.
+    #[arg(long, default_value_t = 2000)]
+    samples: usize,
+    /// The sphere file to write (YAML, cuRobo's schema), or `-`.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    if !(a.radius.is_finite() && a.radius > 0.0) {
+        usage_bail!(
+            "--radius {}: must be a positive length",
+            antik::io::num(a.radius)
+        );
+    }
+    if a.samples == 0 {
+        usage_bail!("--samples must be at least 1");
+    }
+    let robot = Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?;
+    let comment = format!(
+        "antik spheres --robot {} --radius {} --samples {}: spheres along the segments between\n\
+         consecutive link origins, on the link each segment is rigid in; self-collision pairs\n\
+         ignored: adjacent links, and pairs colliding in all or none of {} random configurations.",
+        a.robot, a.radius, a.samples, a.samples
+    );
+    let yaml = antik::experiment::sphere_model(&robot, a.radius, a.samples, &comment);
+    if a.out.as_os_str() == "-" {
+        out!("{yaml}");
+        return Ok(());
+    }
+    let path = std::path::Path::new(&a.robot);
+    let inputs: Vec<&std::path::Path> = if path.is_file() { vec![path] } else { vec![] };
+    antik::io::output::check_output(&a.out, &inputs)?;
+    antik::io::output::write_whole(&a.out, yaml.as_bytes())?;
+    Ok(())
+}
+
+/// `antik clearance`.
+#[derive(clap::Args)]
+pub struct ClearanceArgs {
+    /// Robot: built-in name, `.toml` or `.urdf` file.
+    #[arg(long)]
+    robot: String,
+    /// URDF: the chain's base link.
+    #[arg(long)]
+    base: Option<String>,
+    /// URDF: the chain's tip link.
+    #[arg(long)]
+    tip: Option<String>,
+    /// Joint values, comma separated (all joints).
+    #[arg(long, allow_hyphen_values = true, required_unless_present = "joints")]
+    q: Option<String>,
+    /// A file of joint vectors: CSV with columns `q1..qn` (a solution file, for
+    /// example) or `seed1..seedn`, or an `.npy` array (N, n); one line of output a
+    /// row, `row` its 1-based data row (a row without joints, as an `invalid`
+    /// solution row, gets empty fields).
+    #[arg(long, conflicts_with = "q")]
+    joints: Option<PathBuf>,
+    #[command(flatten)]
+    collision: CollisionArgs,
+}
+
+pub fn clearance(a: ClearanceArgs) -> anyhow::Result<()> {
+    let robot = Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?;
+    let Some(c) = a.collision.load(&robot)? else {
+        usage_bail!("--spheres is needed");
+    };
+    outln!("row,clearance,link,other,collision_free");
+    if let Some(s) = &a.q {
+        let q: Vec<f64> = s
+            .split(',')
+            .map(|t| t.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| {
+                crate::usage(format!(
+                    "--q `{}`: expected numbers",
+                    antik::io::clip(s, 80)
+                ))
+            })?;
+        if q.len() != robot.dof() {
+            usage_bail!(
+                "--q: {} values, the robot has {} joints",
+                q.len(),
+                robot.dof()
+            );
+        }
+        outln!("{}", line(&c, &robot, 1, Some(&q))?);
+        return Ok(());
+    }
+    let file = a.joints.as_ref().expect("clap: q or joints");
+    let mut rdr = antik::io::seeds::SeedReader::open(file, robot.dof())?;
+    while let Some(row) = rdr.next_row()? {
+        let q = row.map_err(crate::bad_input)?;
+        outln!("{}", line(&c, &robot, rdr.rows_read(), q.as_deref())?);
+    }
+    Ok(())
+}
+
+/// One output line: the clearance of `q` at `row` and whether it is collision-free.
+fn line(c: &Collision, robot: &Robot, row: u64, q: Option<&[f64]>) -> anyhow::Result<String> {
+    let Some(q) = q else {
+        return Ok(format!("{row},,,,"));
+    };
+    let free = c.is_free(robot, q)?;
+    Ok(match c.clearance(robot, q)? {
+        Some(k) => format!(
+            "{row},{},{},{},{free}",
+            k.distance,
+            csv_field(&k.link),
+            csv_field(&k.other)
+        ),
+        None => format!("{row},,,,{free}"),
+    })
+}
+
+/// A CSV field, quoted where it must be.
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}

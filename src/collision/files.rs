@@ -1,0 +1,384 @@
+//! Sphere and world files in cuRobo's schemas, YAML (serde-saphyr, panic-free).
+//!
+//! Spheres (a robot config, or its `collision_spheres` file; at the top level or
+//! under `robot_cfg: kinematics:`):
+//!
+//! ```yaml
+//! collision_spheres:
+//!   panda_link1:
+//!     - center: [0.0, -0.08, 0.0]
+//!       radius: 0.06
+//! self_collision_ignore:          # optional: exactly these link pairs (and pairs
+//!   panda_link1: [panda_link2]    # within one link) are not checked
+//! self_collision_buffer:          # optional, metres added to each sphere of a pair
+//!   panda_link1: 0.0
+//! ```
+//!
+//! World (in the robot's base frame; `pose` is `[x, y, z, qw, qx, qy, qz]`):
+//!
+//! ```yaml
+//! cuboid:   {table: {dims: [1.0, 1.0, 0.1], pose: [0.5, 0, -0.05, 1, 0, 0, 0]}}
+//! sphere:   {ball: {radius: 0.1, position: [0.4, 0.2, 0.3]}}
+//! capsule:  {pole: {radius: 0.05, base: [0, 0, 0], tip: [0, 0, 0.5], pose: [0.6, 0, 0, 1, 0, 0, 0]}}
+//! cylinder: {can: {radius: 0.05, height: 0.2, pose: [0.5, -0.2, 0.1, 1, 0, 0, 0]}}
+//! halfspace: {floor: {normal: [0, 0, 1], point: [0, 0, 0]}}   # antik's addition
+//! ```
+//!
+//! A link the robot does not have, a radius that is not positive, a quaternion
+//! whose norm is off 1 by more than 1e-3, a value that is not a finite number, an
+//! unknown shape or field: an error naming the file and the field.
+
+use super::{Model, Shape, Sphere};
+use crate::error::{Error, Result};
+use crate::math::Iso;
+use crate::robot::Chain;
+use crate::text::{clip, num};
+use serde_json::Value;
+
+/// Largest |coordinate| or size accepted, metres.
+const MAX_EXTENT: f64 = 1e4;
+
+fn field_err(source: &str, field: &str, message: impl Into<String>) -> Error {
+    Error::RobotField {
+        source_name: source.to_string(),
+        location: String::new(),
+        field: clip(field, 120),
+        message: message.into(),
+    }
+}
+
+fn yaml(text: &str, source: &str) -> Result<Value> {
+    serde_saphyr::from_str::<Value>(text).map_err(|e| Error::Robot {
+        source_name: source.to_string(),
+        message: format!("not valid YAML: {}", clip(&e.to_string(), 300)),
+    })
+}
+
+/// A finite number at `field`, within `±MAX_EXTENT`.
+fn number(v: &Value, source: &str, field: &str) -> Result<f64> {
+    let x = v
+        .as_f64()
+        .ok_or_else(|| field_err(source, field, "expected a number"))?;
+    if !x.is_finite() || x.abs() > MAX_EXTENT {
+        return Err(field_err(
+            source,
+            field,
+            format!("{} is not a finite number within ±{MAX_EXTENT:e}", num(x)),
+        ));
+    }
+    Ok(x)
+}
+
+/// `N` finite numbers at `field`.
+fn numbers<const N: usize>(v: &Value, source: &str, field: &str) -> Result<[f64; N]> {
+    let a = v
+        .as_array()
+        .filter(|a| a.len() == N)
+        .ok_or_else(|| field_err(source, field, format!("expected a list of {N} numbers")))?;
+    let mut out = [0.0; N];
+    for (k, x) in a.iter().enumerate() {
+        out[k] = number(x, source, &format!("{field}[{k}]"))?;
+    }
+    Ok(out)
+}
+
+/// A positive radius (or size) at `field`.
+fn positive(v: &Value, source: &str, field: &str) -> Result<f64> {
+    let r = number(v, source, field)?;
+    if r <= 0.0 {
+        return Err(field_err(source, field, format!("{} must be positive", num(r))));
+    }
+    Ok(r)
+}
+
+/// `[x, y, z, qw, qx, qy, qz]` at `field`: a rigid pose, the quaternion within 1e-3
+/// of unit norm (then normalised).
+fn pose(v: &Value, source: &str, field: &str) -> Result<Iso> {
+    let p = numbers::<7>(v, source, field)?;
+    let n = (p[3] * p[3] + p[4] * p[4] + p[5] * p[5] + p[6] * p[6]).sqrt();
+    if (n - 1.0).abs() > 1e-3 {
+        return Err(field_err(
+            source,
+            field,
+            format!("the quaternion (qw, qx, qy, qz) has norm {n:.6}, not 1"),
+        ));
+    }
+    let mut t = Iso::from_quat(p[3] / n, p[4] / n, p[5] / n, p[6] / n);
+    t.t = [p[0], p[1], p[2]];
+    Ok(t)
+}
+
+/// The object at `field`, with only the keys `allowed`.
+fn object<'a>(
+    v: &'a Value,
+    source: &str,
+    field: &str,
+    allowed: &[&str],
+) -> Result<&'a serde_json::Map<String, Value>> {
+    let o = v
+        .as_object()
+        .ok_or_else(|| field_err(source, field, "expected a mapping"))?;
+    if let Some(k) = o.keys().find(|k| !allowed.contains(&k.as_str())) {
+        return Err(field_err(
+            source,
+            &format!("{field}.{k}"),
+            format!("unknown field (expected {})", allowed.join(", ")),
+        ));
+    }
+    Ok(o)
+}
+
+fn required<'a>(
+    o: &'a serde_json::Map<String, Value>,
+    key: &str,
+    source: &str,
+    field: &str,
+) -> Result<&'a Value> {
+    o.get(key)
+        .ok_or_else(|| field_err(source, &format!("{field}.{key}"), "missing"))
+}
+
+/// The robot's collision model from a sphere file's text (`source` names it): the
+/// spheres on `chain`'s links, the buffers, the pairs to check (without
+/// `self_collision_ignore`, adjacent links are skipped: links attached to the same
+/// joint or one joint apart).
+pub fn parse_spheres(text: &str, source: &str, chain: &Chain) -> Result<Model> {
+    let doc = yaml(text, source)?;
+    // A whole cuRobo robot config holds the keys under robot_cfg: kinematics:.
+    let root = doc
+        .get("robot_cfg")
+        .and_then(|r| r.get("kinematics"))
+        .unwrap_or(&doc);
+    let root_map = root
+        .as_object()
+        .ok_or_else(|| field_err(source, "collision_spheres", "expected a mapping"))?;
+    let link_of = |name: &str, field: &str| -> Result<usize> {
+        chain.link(name).ok_or_else(|| {
+            let known: Vec<&str> = chain.links.iter().map(|l| l.name.as_str()).collect();
+            field_err(
+                source,
+                field,
+                format!(
+                    "link `{}` is not on the chain (links: {})",
+                    clip(name, 60),
+                    clip(&known.join(", "), 300)
+                ),
+            )
+        })
+    };
+    let spheres_v = root_map
+        .get("collision_spheres")
+        .ok_or_else(|| field_err(source, "collision_spheres", "missing"))?;
+    let by_link = spheres_v
+        .as_object()
+        .ok_or_else(|| field_err(source, "collision_spheres", "expected a mapping of links"))?;
+    let mut spheres = Vec::new();
+    for (name, list) in by_link {
+        let field = format!("collision_spheres.{name}");
+        let link = link_of(name, &field)?;
+        let list = list
+            .as_array()
+            .ok_or_else(|| field_err(source, &field, "expected a list of spheres"))?;
+        for (k, s) in list.iter().enumerate() {
+            let f = format!("{field}[{k}]");
+            let o = object(s, source, &f, &["center", "radius"])?;
+            let center = numbers::<3>(required(o, "center", source, &f)?, source, &format!("{f}.center"))?;
+            let radius = number(required(o, "radius", source, &f)?, source, &format!("{f}.radius"))?;
+            // cuRobo marks an unused sphere with a negative radius.
+            if radius < 0.0 {
+                return Err(field_err(
+                    source,
+                    &format!("{f}.radius"),
+                    format!("{} is negative", num(radius)),
+                ));
+            }
+            if radius > 0.0 {
+                spheres.push(Sphere {
+                    link,
+                    center,
+                    radius,
+                });
+            }
+        }
+    }
+    let mut buffers = vec![0.0; chain.links.len()];
+    if let Some(b) = root_map.get("self_collision_buffer") {
+        let b = b
+            .as_object()
+            .ok_or_else(|| field_err(source, "self_collision_buffer", "expected a mapping of links"))?;
+        for (name, v) in b {
+            let field = format!("self_collision_buffer.{name}");
+            buffers[link_of(name, &field)?] = number(v, source, &field)?;
+        }
+    }
+    let ignore = match root_map.get("self_collision_ignore") {
+        Some(v) => {
+            let m = v.as_object().ok_or_else(|| {
+                field_err(source, "self_collision_ignore", "expected a mapping of links")
+            })?;
+            let mut pairs = Vec::new();
+            for (name, others) in m {
+                let field = format!("self_collision_ignore.{name}");
+                let a = link_of(name, &field)?;
+                let others = others
+                    .as_array()
+                    .ok_or_else(|| field_err(source, &field, "expected a list of links"))?;
+                for (k, o) in others.iter().enumerate() {
+                    let f = format!("{field}[{k}]");
+                    let o = o.as_str().ok_or_else(|| field_err(source, &f, "expected a link name"))?;
+                    pairs.push((a, link_of(o, &f)?));
+                }
+            }
+            pairs
+        }
+        None => adjacent_links(chain),
+    };
+    Ok(Model {
+        spheres,
+        fixed: chain.links.iter().map(|l| l.joint == 0).collect(),
+        links: chain.links.iter().map(|l| l.name.clone()).collect(),
+        buffers,
+        pairs: Vec::new(),
+        world: Vec::new(),
+    }
+    .with_ignored(&ignore))
+}
+
+/// Link pairs that touch by construction: on the same joint, or one joint apart.
+pub(crate) fn adjacent_links(chain: &Chain) -> Vec<(usize, usize)> {
+    let mut pairs = Vec::new();
+    for (i, a) in chain.links.iter().enumerate() {
+        for (j, b) in chain.links.iter().enumerate().skip(i + 1) {
+            if a.joint.abs_diff(b.joint) <= 1 {
+                pairs.push((i, j));
+            }
+        }
+    }
+    pairs
+}
+
+/// The world's primitives from a world file's text (`source` names it).
+pub fn parse_world(text: &str, source: &str) -> Result<Vec<(String, Shape)>> {
+    let doc = yaml(text, source)?;
+    if doc.is_null() {
+        return Ok(Vec::new());
+    }
+    let kinds = ["cuboid", "sphere", "capsule", "cylinder", "halfspace"];
+    let top = object(&doc, source, "world", &kinds).map_err(|e| match e {
+        Error::RobotField { field, .. } if field.starts_with("world.") => field_err(
+            source,
+            &field[6..],
+            format!("unknown shape (expected {})", kinds.join(", ")),
+        ),
+        e => e,
+    })?;
+    let mut out = Vec::new();
+    for (kind, items) in top {
+        let items = items
+            .as_object()
+            .ok_or_else(|| field_err(source, kind, "expected a mapping of named shapes"))?;
+        for (name, v) in items {
+            let f = format!("{kind}.{name}");
+            let shape = match kind.as_str() {
+                "cuboid" => {
+                    let o = object(v, source, &f, &["dims", "pose"])?;
+                    let dims = numbers::<3>(required(o, "dims", source, &f)?, source, &format!("{f}.dims"))?;
+                    if let Some(k) = dims.iter().position(|d| *d <= 0.0) {
+                        return Err(field_err(source, &format!("{f}.dims[{k}]"), "must be positive"));
+                    }
+                    Shape::Cuboid {
+                        half: dims.map(|d| 0.5 * d),
+                        pose: pose(required(o, "pose", source, &f)?, source, &format!("{f}.pose"))?,
+                    }
+                }
+                "sphere" => {
+                    let o = object(v, source, &f, &["radius", "position", "pose"])?;
+                    let center = match (o.get("position"), o.get("pose")) {
+                        (Some(p), _) => numbers::<3>(p, source, &format!("{f}.position"))?,
+                        (None, Some(p)) => pose(p, source, &format!("{f}.pose"))?.t,
+                        (None, None) => return Err(field_err(source, &format!("{f}.position"), "missing")),
+                    };
+                    Shape::Sphere {
+                        center,
+                        radius: positive(required(o, "radius", source, &f)?, source, &format!("{f}.radius"))?,
+                    }
+                }
+                "capsule" => {
+                    let o = object(v, source, &f, &["radius", "base", "tip", "pose"])?;
+                    let at = match o.get("pose") {
+                        Some(p) => pose(p, source, &format!("{f}.pose"))?,
+                        None => Iso::IDENTITY,
+                    };
+                    Shape::Capsule {
+                        a: at.point(numbers::<3>(required(o, "base", source, &f)?, source, &format!("{f}.base"))?),
+                        b: at.point(numbers::<3>(required(o, "tip", source, &f)?, source, &format!("{f}.tip"))?),
+                        radius: positive(required(o, "radius", source, &f)?, source, &format!("{f}.radius"))?,
+                    }
+                }
+                "cylinder" => {
+                    let o = object(v, source, &f, &["radius", "height", "pose"])?;
+                    Shape::Cylinder {
+                        radius: positive(required(o, "radius", source, &f)?, source, &format!("{f}.radius"))?,
+                        half_height: 0.5
+                            * positive(required(o, "height", source, &f)?, source, &format!("{f}.height"))?,
+                        pose: pose(required(o, "pose", source, &f)?, source, &format!("{f}.pose"))?,
+                    }
+                }
+                _ => {
+                    let o = object(v, source, &f, &["normal", "point"])?;
+                    let n = numbers::<3>(required(o, "normal", source, &f)?, source, &format!("{f}.normal"))?;
+                    let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+                    if len < 1e-9 {
+                        return Err(field_err(source, &format!("{f}.normal"), "must be a non-zero vector"));
+                    }
+                    Shape::HalfSpace {
+                        normal: n.map(|v| v / len),
+                        point: numbers::<3>(required(o, "point", source, &f)?, source, &format!("{f}.point"))?,
+                    }
+                }
+            };
+            out.push((name.clone(), shape));
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::builtin;
+
+    #[test]
+    fn sphere_and_world_files_parse_and_bad_ones_name_the_field() {
+        let chain = builtin("panda").unwrap();
+        let text = "collision_spheres:\n  link3:\n    - center: [0, 0, 0]\n      radius: 0.06\n  link7:\n    - {center: [0, 0, 0.05], radius: 0.05}\n    - {center: [0, 0, 0], radius: -1.0}\nself_collision_buffer:\n  link3: 0.01\n";
+        let e = parse_spheres(text, "s.yml", &chain).unwrap_err().to_string();
+        assert!(e.contains("s.yml") && e.contains("link7[1].radius") && e.contains("negative"), "{e}");
+        let ok = text.replace("radius: -1.0", "radius: 0.0");
+        let m = parse_spheres(&ok, "s.yml", &chain).unwrap();
+        assert_eq!(m.spheres.len(), 2);
+        assert_eq!(m.pairs.len(), 1, "link3 and link7 are not adjacent");
+        for (bad, field) in [
+            ("collision_spheres:\n  elbow: [{center: [0,0,0], radius: 0.1}]\n", "collision_spheres.elbow"),
+            // YAML's own NaN is refused by the parser, naming the line.
+            ("collision_spheres:\n  link3: [{center: [0,0,.nan], radius: 0.1}]\n", "line 2"),
+            ("collision_spheres:\n  link3: [{center: [0,0,1e9], radius: 0.1}]\n", "center[2]"),
+            ("collision_spheres:\n  link3: [{centre: [0,0,0], radius: 0.1}]\n", "centre"),
+        ] {
+            let e = parse_spheres(bad, "s.yml", &chain).unwrap_err().to_string();
+            assert!(e.contains(field), "{bad}: {e}");
+        }
+        let world = "cuboid:\n  table: {dims: [1, 1, 0.1], pose: [0.5, 0, -0.05, 1, 0, 0, 0]}\nsphere:\n  ball: {radius: 0.1, position: [0.4, 0.2, 0.3]}\nhalfspace:\n  floor: {normal: [0, 0, 2], point: [0, 0, -0.2]}\n";
+        let w = parse_world(world, "w.yml").unwrap();
+        assert_eq!(w.len(), 3);
+        for (bad, field) in [
+            ("cuboid:\n  t: {dims: [1, 1, 0.1], pose: [0, 0, 0, 2, 0, 0, 0]}\n", "t.pose"),
+            ("cone:\n  c: {radius: 1}\n", "cone"),
+            ("sphere:\n  b: {radius: -0.1, position: [0, 0, 0]}\n", "b.radius"),
+            ("cylinder:\n  c: {radius: 0.1, pose: [0, 0, 0, 1, 0, 0, 0]}\n", "c.height"),
+        ] {
+            let e = parse_world(bad, "w.yml").unwrap_err().to_string();
+            assert!(e.contains("w.yml") && e.contains(field), "{bad}: {e}");
+        }
+    }
+}

@@ -1,0 +1,356 @@
+//! Collision-aware IK: clearances by hand, scenes solved collision-free, the
+//! clearance reported alike by the library and the command line, bad files.
+
+use antik::bench::SplitMix64;
+use antik::{Backend, Collision, Robot, Solver, Status};
+use glam::DAffine3;
+use std::process::Command;
+
+fn antik(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_antik"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("antik-collision-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+fn scene(robot: &Robot, spheres: &str, world: &str) -> Collision {
+    Collision::from_files(robot, spheres.as_ref(), Some(std::path::Path::new(world))).unwrap()
+}
+
+/// Targets of random collision-free configurations.
+fn free_targets(robot: &Robot, c: &Collision, n: usize, seed: u64) -> Vec<DAffine3> {
+    let mut rng = SplitMix64(seed);
+    let mut out = Vec::new();
+    while out.len() < n {
+        let q: Vec<f64> = robot
+            .limits()
+            .iter()
+            .map(|[lo, hi]| rng.range(*lo, *hi))
+            .collect();
+        if c.is_free(robot, &q).unwrap() {
+            out.push(robot.fk(&q).unwrap());
+        }
+    }
+    out
+}
+
+#[test]
+fn clearance_by_hand_against_a_rotated_box() {
+    // One sphere (r = 0.05) at the PUMA 560's link 6 origin, which at q = 0 is the
+    // FK position (the PUMA has no tool); a 0.2 m cube 0.5 m beyond it along x,
+    // turned 45° about z: its nearest edge is 0.1·√2 from its centre.
+    let robot = Robot::builtin("puma560").unwrap();
+    let q = [0.0; 6];
+    let t = robot.fk(&q).unwrap().translation;
+    let spheres = "collision_spheres:\n  link6:\n    - {center: [0, 0, 0], radius: 0.05}\n";
+    let h = std::f64::consts::FRAC_PI_8;
+    let world = format!(
+        "cuboid:\n  crate: {{dims: [0.2, 0.2, 0.2], pose: [{}, {}, {}, {}, 0, 0, {}]}}\n",
+        t.x + 0.5,
+        t.y,
+        t.z,
+        h.cos(),
+        h.sin()
+    );
+    let c = Collision::from_yaml(&robot, spheres, "s.yml", Some((&world, "w.yml"))).unwrap();
+    let k = c.clearance(&robot, &q).unwrap().unwrap();
+    let want = 0.5 - 0.1 * 2f64.sqrt() - 0.05;
+    assert!((k.distance - want).abs() < 1e-9, "{k:?}, want {want}");
+    assert_eq!((k.link.as_str(), k.other.as_str()), ("link6", "crate"));
+    assert!(c.is_free(&robot, &q).unwrap());
+    // Moved 0.1 from its centre, inside: the signed distance is to the nearest
+    // faces, 0.1 − 0.1/√2 away (the point is at (1, −1)·0.1/√2 in the box frame).
+    let inside = world.replace(&format!("{}, ", t.x + 0.5), &format!("{}, ", t.x + 0.1));
+    let c = Collision::from_yaml(&robot, spheres, "s.yml", Some((&inside, "w.yml"))).unwrap();
+    let k = c.clearance(&robot, &q).unwrap().unwrap();
+    let want = -(0.1 - 0.1 / 2f64.sqrt()) - 0.05;
+    assert!((k.distance - want).abs() < 1e-9, "{k:?}, want {want}");
+    assert!(!c.is_free(&robot, &q).unwrap());
+}
+
+#[test]
+fn the_base_is_not_checked_against_the_world() {
+    // A table the base stands in: every configuration would collide with it.
+    let robot = Robot::builtin("ur5").unwrap();
+    let spheres = "collision_spheres:\n  base:\n    - {center: [0, 0, 0], radius: 0.1}\n  link6:\n    - {center: [0, 0, 0], radius: 0.05}\n";
+    let world = "cuboid:\n  table: {dims: [1, 1, 0.1], pose: [0, 0, 0, 1, 0, 0, 0]}\n";
+    let c = Collision::from_yaml(&robot, spheres, "s.yml", Some((world, "w.yml"))).unwrap();
+    let q = [0.0, -1.2, 1.0, 0.0, 0.0, 0.0];
+    let k = c.clearance(&robot, &q).unwrap().unwrap();
+    assert_ne!(k.link, "base", "{k:?}");
+}
+
+#[test]
+fn scenes_are_solved_collision_free_where_plain_ik_collides() {
+    let robot = Robot::builtin("ur5").unwrap();
+    let c = scene(
+        &robot,
+        "data/robots/ur5_spheres.yml",
+        "data/worlds/table_boxes.yml",
+    );
+    let targets = free_targets(&robot, &c, 60, 5);
+    let plain = Solver::builder(&robot)
+        .backend(Backend::Cpu)
+        .build()
+        .unwrap();
+    let aware = Solver::builder(&robot)
+        .backend(Backend::Cpu)
+        .collision(&c)
+        .build()
+        .unwrap();
+    let colliding = plain
+        .solve(&targets)
+        .unwrap()
+        .iter()
+        .filter(|o| o.status == Status::Converged)
+        .filter(|o| !c.is_free(&robot, &o.solutions[0].q).unwrap())
+        .count();
+    // Measured: about 3 in 10 of the UR5's plain answers collide in this scene.
+    assert!(colliding >= 6, "{colliding} of 60 plain answers collide");
+    let outcomes = aware.solve(&targets).unwrap();
+    let mut ok = 0;
+    for (o, t) in outcomes.iter().zip(&targets) {
+        if o.status != Status::Converged {
+            continue;
+        }
+        ok += 1;
+        let s = &o.solutions[0];
+        assert!(c.is_free(&robot, &s.q).unwrap(), "{:?}", s.q);
+        assert!(robot.within_limits(&s.q));
+        let k = s.clearance.as_ref().expect("a clearance with a model");
+        let again = c.clearance(&robot, &s.q).unwrap().unwrap();
+        assert!((k.distance - again.distance).abs() < 1e-9);
+        assert!(k.distance >= 0.0);
+        let p = robot.fk(&s.q).unwrap().translation;
+        assert!((p - t.translation).length() < 1e-5);
+    }
+    // Every target has a collision-free solution by construction.
+    assert!(ok >= 57, "{ok} of 60 collision-free");
+}
+
+#[test]
+fn an_enclosed_target_gets_status_collision() {
+    // A ball around the tool's position: every solution puts the tool in it.
+    let robot = Robot::builtin("panda").unwrap();
+    let q = [0.3, -0.5, 0.2, -2.0, 0.1, 1.8, 0.5];
+    let t = robot.fk(&q).unwrap();
+    let p = t.translation;
+    let spheres = "collision_spheres:\n  tool:\n    - {center: [0, 0, 0], radius: 0.02}\n";
+    let world = format!(
+        "sphere:\n  ball: {{radius: 0.05, position: [{}, {}, {}]}}\n",
+        p.x, p.y, p.z
+    );
+    let c = Collision::from_yaml(&robot, spheres, "s.yml", Some((&world, "w.yml"))).unwrap();
+    let solver = Solver::builder(&robot)
+        .backend(Backend::Cpu)
+        .collision(&c)
+        .build()
+        .unwrap();
+    let o = &solver.solve(&[t]).unwrap()[0];
+    assert_eq!(o.status, Status::Collision, "{o:?}");
+    assert!(!o.solutions[0].converged);
+    assert!(o.solutions[0].clearance.as_ref().unwrap().distance < 0.0);
+}
+
+#[test]
+fn the_command_line_agrees_with_the_library() {
+    let robot = Robot::builtin("panda").unwrap();
+    let (s, w) = ("data/robots/panda_spheres.yml", "data/worlds/cubby.yml");
+    let poses = tmp("cubby_poses.csv");
+    let out = tmp("cubby_solutions.csv");
+    let (code, _, err) = antik(&[
+        "sample",
+        "--robot",
+        "panda",
+        "--poses",
+        "40",
+        "--seed",
+        "3",
+        "--spheres",
+        s,
+        "--world",
+        w,
+        "--joints",
+        "--out",
+        poses.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    // The sampled configurations are collision-free.
+    let (code, table, err) = antik(&[
+        "clearance",
+        "--robot",
+        "panda",
+        "--spheres",
+        s,
+        "--world",
+        w,
+        "--joints",
+        poses.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(table.lines().count(), 41);
+    assert!(
+        table.lines().skip(1).all(|l| l.ends_with(",true")),
+        "{table}"
+    );
+    let (code, _, err) = antik(&[
+        "solve",
+        "--robot",
+        "panda",
+        "--poses",
+        poses.to_str().unwrap(),
+        "--spheres",
+        s,
+        "--world",
+        w,
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let c = scene(&robot, s, w);
+    let mut rdr = csv::Reader::from_path(&out).unwrap();
+    let h = rdr.headers().unwrap().clone();
+    let col = |n: &str| h.iter().position(|x| x == n).unwrap();
+    let (cl, st) = (col("clearance"), col("status"));
+    let qs: Vec<usize> = (1..=7).map(|k| col(&format!("q{k}"))).collect();
+    let mut rows = 0;
+    for r in rdr.records() {
+        let r = r.unwrap();
+        rows += 1;
+        let q: Vec<f64> = qs.iter().map(|&k| r[k].parse().unwrap()).collect();
+        let k = c.clearance(&robot, &q).unwrap().unwrap();
+        let written: f64 = r[cl].parse().unwrap();
+        assert!((written - k.distance).abs() < 1e-9, "{written} vs {k:?}");
+        assert_eq!(
+            &r[st] == "ok",
+            c.is_free(&robot, &q).unwrap() && written >= 0.0
+        );
+    }
+    assert_eq!(rows, 40);
+}
+
+#[test]
+fn bad_collision_files_and_options_exit_non_zero_naming_them() {
+    let bad = tmp("bad_spheres.yml");
+    std::fs::write(
+        &bad,
+        "collision_spheres:\n  link3:\n    - {center: [0, 0], radius: 0.1}\n",
+    )
+    .unwrap();
+    let b = bad.to_str().unwrap();
+    let world = tmp("bad_world.yml");
+    std::fs::write(
+        &world,
+        "cuboid:\n  t: {dims: [1, -1, 1], pose: [0, 0, 0, 1, 0, 0, 0]}\n",
+    )
+    .unwrap();
+    let w = world.to_str().unwrap();
+    let poses = "data/poses/puma560_1000.csv";
+    let ok_spheres = "data/robots/panda_spheres.yml";
+    for (args, code, needles) in [
+        (
+            vec![
+                "clearance",
+                "--robot",
+                "panda",
+                "--spheres",
+                b,
+                "--q",
+                "0,0,0,-1,0,1,0",
+            ],
+            3,
+            vec!["bad_spheres.yml", "link3[0].center"],
+        ),
+        (
+            vec![
+                "clearance",
+                "--robot",
+                "panda",
+                "--spheres",
+                ok_spheres,
+                "--world",
+                w,
+                "--q",
+                "0,0,0,-1,0,1,0",
+            ],
+            3,
+            vec!["bad_world.yml", "t.dims[1]"],
+        ),
+        (
+            // Spheres for another robot: its links are not on this chain.
+            vec![
+                "solve",
+                "--robot",
+                "puma560",
+                "--poses",
+                poses,
+                "--spheres",
+                ok_spheres,
+                "--out",
+                "-",
+            ],
+            3,
+            vec!["panda_spheres.yml", "not on the chain"],
+        ),
+        (
+            vec![
+                "solve",
+                "--robot",
+                "puma560",
+                "--poses",
+                poses,
+                "--prefer",
+                "clearance",
+                "--out",
+                "-",
+            ],
+            2,
+            vec!["clearance", "spheres"],
+        ),
+        (
+            vec![
+                "clearance",
+                "--robot",
+                "panda",
+                "--spheres",
+                ok_spheres,
+                "--q",
+                "0,0,0,nan,0,1,0",
+            ],
+            2,
+            vec!["joint 4"],
+        ),
+        (
+            vec![
+                "clearance",
+                "--robot",
+                "panda",
+                "--spheres",
+                "/dev/null",
+                "--q",
+                "0,0,0,0,0,1,0",
+            ],
+            3,
+            vec!["/dev/null", "not a regular file"],
+        ),
+    ] {
+        let (got, _, err) = antik(&args);
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert_eq!(got, code, "{args:?}: {err}");
+        for n in needles {
+            assert!(err.contains(n), "{args:?}: `{err}` should name `{n}`");
+        }
+    }
+}
