@@ -188,14 +188,3 @@ pub fn run_paper(
         curves,
     })
 }
-
-/// A sphere model for `robot` (YAML, cuRobo's schema): spheres of `radius` along
-/// its links, the self-collision pairs to ignore found by `samples` random
-/// configurations (see [`crate::collision::generate`]).
-pub fn sphere_model(robot: &crate::Robot, radius: f64, samples: usize, comment: &str) -> String {
-    use crate::collision::generate::{along_links, sampled_ignore, to_yaml};
-    let chain = robot.chain();
-    let model = along_links(chain, radius);
-    let ignore = sampled_ignore(&model, chain, samples, 1);
-    to_yaml(&model, &ignore, comment)
-}

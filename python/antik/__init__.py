@@ -13,6 +13,8 @@ True
 """
 from __future__ import annotations
 
+import os
+
 import numpy as np
 
 from . import _antik
@@ -90,7 +92,10 @@ class Result:
     - ``status``: list of N strings, ``ok``, ``no-solution`` or ``invalid: ...``
       (and ``branch-change`` from ``Solver.solve_path``);
     - ``max_step``: (N,) each pose's largest joint change from the previous one,
-      from ``Solver.solve_path`` (``None`` from ``solve``).
+      from ``Solver.solve_path`` (``None`` from ``solve``);
+    - ``clearance``: (N, K) with a collision model (``Solver(spheres=...)``): each
+      solution's signed clearance from the world and the robot itself (robot units,
+      negative in collision; NaN where absent), ``None`` without one.
     """
 
     def __init__(self, q, converged, pos_err, rot_err, iterations, status):
@@ -101,6 +106,7 @@ class Result:
         self.iterations = iterations
         self.status = status
         self.max_step = None
+        self.clearance = None
 
     @property
     def success(self) -> np.ndarray:
@@ -175,7 +181,13 @@ class Solver:
     seed=1, max_iter=64, fix=None, prefer="first", tol=None, position_only=False,
     budget_ms=None)``:
     ``backend`` is ``"cpu"``,
-    ``"gpu"`` or ``"auto"`` (a hardware GPU when there is one); ``fix`` maps 1-based
+    ``"gpu"`` or ``"auto"`` (a hardware GPU when there is one). ``spheres`` (a sphere
+    file, cuRobo's robot-config schema) and ``world`` (cuRobo's world schema), both
+    YAML paths, make every solution collision-free (status ``collision`` when the
+    best attempt meets the pose but collides); ``self_collision=False`` checks the
+    world only; ``margin`` (0.01) is the clearance below which the polish pushes
+    solutions away from contact; ``prefer="clearance"`` puts the solution farthest
+    from contact first. ``fix`` maps 1-based
     joint numbers to values held fixed (inside their limits); ``prefer`` picks which
     solution comes first: ``"first"`` (as found), ``"closest"`` (to the pose's seed
     ``q0``), ``"margin"`` (farthest from the limits) or ``"manipulability"``. ``solutions="all"`` returns every distinct solution
@@ -197,7 +209,8 @@ class Solver:
     def __init__(self, robot: Robot, backend: str = "auto", pos_tol: float = 1e-5,
                  rot_tol: float = 1e-4, solutions: int = 1, seed: int = 1,
                  max_iter: int = 64, fix: dict | None = None, prefer: str = "first",
-                 tol=None, position_only: bool = False, budget_ms: float | None = None):
+                 tol=None, position_only: bool = False, budget_ms: float | None = None,
+                 spheres=None, world=None, self_collision: bool = True, margin: float = 0.01):
         if not isinstance(robot, Robot):
             raise TypeError("robot: expected an antik.Robot")
         self.robot = robot
@@ -217,7 +230,11 @@ class Solver:
         self._core = _antik.Solver(robot._core, str(backend), float(pos_tol), float(rot_tol),
                                    self.solutions, int(seed), int(max_iter), fixes,
                                    str(prefer), tol, every,
-                                   None if budget_ms is None else float(budget_ms))
+                                   None if budget_ms is None else float(budget_ms),
+                                   None if spheres is None else os.fspath(spheres),
+                                   None if world is None else os.fspath(world),
+                                   bool(self_collision), float(margin))
+        self._collision = spheres is not None
 
     @property
     def backend_info(self) -> str:
@@ -250,14 +267,18 @@ class Solver:
             rows = np.arange(first_row, first_row + len(flat), dtype=np.uint64)
         else:
             rows = _rows(rows, len(flat))
-        q, conv, pe, re, its, status, _ = self._core.solve_flat(flat.reshape(-1), rows, seeds)
+        q, conv, pe, re, its, status, _, clear = self._core.solve_flat(
+            flat.reshape(-1), rows, seeds)
         for i, s in enumerate(status):
             if s.startswith("invalid"):
                 raise ValueError(f"poses: row {i}: {s[len('invalid: '):]}")
         N = len(status)
-        return Result(np.asarray(q).reshape(N, k, n), np.asarray(conv).reshape(N, k),
-                      np.asarray(pe).reshape(N, k), np.asarray(re).reshape(N, k),
-                      np.asarray(its), list(status))
+        r = Result(np.asarray(q).reshape(N, k, n), np.asarray(conv).reshape(N, k),
+                   np.asarray(pe).reshape(N, k), np.asarray(re).reshape(N, k),
+                   np.asarray(its), list(status))
+        if self._collision:
+            r.clearance = np.asarray(clear).reshape(N, k)
+        return r
 
     def solve_path(self, poses, q0=None, max_step: float = 0.5) -> Result:
         """Solves poses (as ``solve``) as one ordered path, a trajectory: every pose is
@@ -280,7 +301,7 @@ class Solver:
             if not np.all(np.isfinite(seed)):
                 raise ValueError("q0: not finite")
         rows = np.arange(len(flat), dtype=np.uint64)
-        q, conv, pe, re, its, status, steps = self._core.solve_flat(
+        q, conv, pe, re, its, status, steps, clear = self._core.solve_flat(
             flat.reshape(-1), rows, seed, True, float(max_step))
         for i, s in enumerate(status):
             if s.startswith("invalid"):
@@ -291,4 +312,6 @@ class Solver:
                    np.asarray(pe).reshape(N, k), np.asarray(re).reshape(N, k),
                    np.asarray(its), status)
         r.max_step = steps
+        if self._collision:
+            r.clearance = np.asarray(clear).reshape(N, k)
         return r

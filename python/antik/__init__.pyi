@@ -29,6 +29,7 @@ class Result:
     iterations: npt.NDArray[np.int64]
     status: list[str]
     max_step: Optional[npt.NDArray[np.float64]]
+    clearance: Optional[npt.NDArray[np.float64]]
     @property
     def success(self) -> npt.NDArray[np.bool_]: ...
     def __len__(self) -> int: ...
@@ -50,6 +51,10 @@ class Solver:
         tol: Optional[Sequence[float]] = ...,
         position_only: bool = ...,
         budget_ms: Optional[float] = ...,
+        spheres: Optional[Union[str, PathLike[str]]] = ...,
+        world: Optional[Union[str, PathLike[str]]] = ...,
+        self_collision: bool = ...,
+        margin: float = ...,
     ) -> None: ...
     @property
     def backend_info(self) -> str: ...

@@ -66,6 +66,8 @@ class SolveBatch:
             "iterations": r.iterations,
             "status": np.asarray(r.status, dtype=object),
         }
+        if r.clearance is not None:
+            out["clearance"] = r.clearance
         if self.with_worker:
             import os
 

@@ -107,7 +107,7 @@ struct PySolver {
 #[pymethods]
 impl PySolver {
     #[new]
-    #[pyo3(signature = (robot, backend, pos_tol, rot_tol, solutions, seed, max_iter, fix, prefer, tol=None, all_solutions=false, budget_ms=None))]
+    #[pyo3(signature = (robot, backend, pos_tol, rot_tol, solutions, seed, max_iter, fix, prefer, tol=None, all_solutions=false, budget_ms=None, spheres=None, world=None, self_collision=true, margin=0.01))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -123,15 +123,20 @@ impl PySolver {
         tol: Option<[f64; 6]>,
         all_solutions: bool,
         budget_ms: Option<f64>,
+        spheres: Option<PathBuf>,
+        world: Option<PathBuf>,
+        self_collision: bool,
+        margin: f64,
     ) -> PyResult<Self> {
         let prefer = match prefer.to_ascii_lowercase().as_str() {
             "first" => antik::Prefer::First,
             "closest" => antik::Prefer::Closest,
             "margin" => antik::Prefer::Margin,
             "manipulability" => antik::Prefer::Manipulability,
+            "clearance" => antik::Prefer::Clearance,
             other => {
                 return Err(PyValueError::new_err(format!(
-                    "prefer {other:?}: expected \"first\", \"closest\", \"margin\" or \"manipulability\""
+                    "prefer {other:?}: expected \"first\", \"closest\", \"margin\", \"manipulability\" or \"clearance\""
                 )));
             }
         };
@@ -165,6 +170,17 @@ impl PySolver {
         for (j, v) in fix {
             builder = builder.fix(j, v);
         }
+        let collision = match (&spheres, &world) {
+            (Some(s), w) => {
+                let c = antik::Collision::from_files(&robot.inner, s, w.as_deref()).map_err(to_py)?;
+                Some(if self_collision { c } else { c.without_self_collision() })
+            }
+            (None, Some(_)) => return Err(PyValueError::new_err("world: needs spheres (the robot's collision spheres)")),
+            (None, None) => None,
+        };
+        if let Some(c) = &collision {
+            builder = builder.collision(c).margin(margin);
+        }
         let inner = py.detach(|| builder.build()).map_err(to_py)?;
         Ok(PySolver {
             inner,
@@ -180,7 +196,8 @@ impl PySolver {
 
     /// Solves poses given as flat rows of the top 3×4 matrix (12 values each), pose k
     /// as row `rows[k]` of the whole set. Returns (q, converged, pos_err, rot_err,
-    /// iterations, status, steps) with q flat N·K·n (NaN where absent). With `path`
+    /// iterations, status, steps, clearance) with q flat N·K·n (NaN where absent)
+    /// and clearance flat N·K (NaN where absent or without a collision model). With `path`
     /// the poses are one trajectory (`q0`: the n joints of its start, or none) and
     /// `steps` holds each pose's largest joint change (NaN elsewhere).
     #[allow(clippy::type_complexity)]
@@ -200,6 +217,7 @@ impl PySolver {
         Bound<'py, PyArray1<f64>>,
         Bound<'py, PyArray1<i64>>,
         Vec<String>,
+        Bound<'py, PyArray1<f64>>,
         Bound<'py, PyArray1<f64>>,
     )> {
         if poses.len() % 12 != 0 {
@@ -237,6 +255,7 @@ impl PySolver {
         let mut conv = vec![false; total * k];
         let mut pe = vec![f64::NAN; total * k];
         let mut re = vec![f64::NAN; total * k];
+        let mut clear = vec![f64::NAN; total * k];
         let mut its = vec![0i64; total];
         let mut status = Vec::with_capacity(total);
         let mut steps = vec![f64::NAN; total];
@@ -270,6 +289,9 @@ impl PySolver {
                     conv[c] = sol.converged;
                     pe[c] = sol.pos_err;
                     re[c] = sol.rot_err;
+                    if let Some(cl) = &sol.clearance {
+                        clear[c] = cl.distance;
+                    }
                 }
             }
             // Ctrl-C between chunks raises KeyboardInterrupt.
@@ -283,6 +305,7 @@ impl PySolver {
             its.into_pyarray(py),
             status,
             steps.into_pyarray(py),
+            clear.into_pyarray(py),
         ))
     }
 }

@@ -328,3 +328,54 @@ def test_empty_batches_and_checked_rows():
     for bad in (-1.0, 0.0, float("nan"), float("inf")):
         with pytest.raises(ValueError, match="max-step"):
             solver.solve_path(T, max_step=bad)
+
+
+def test_collision_aware_solutions(tmp_path):
+    # The UR5 among boxes on a table: the CLI samples collision-free poses; the
+    # Python solver with the same sphere and world files answers them collision-free,
+    # and its clearances agree with the command line's.
+    exe = antik_binary()
+    if exe is None:
+        if os.environ.get("CI"):
+            pytest.fail("no antik binary: run cargo build first")
+        pytest.skip("no antik binary (cargo build)")
+    spheres = ROOT / "data/robots/ur5_spheres.yml"
+    world = ROOT / "data/worlds/table_boxes.yml"
+    scene = ["--spheres", str(spheres), "--world", str(world)]
+    poses = tmp_path / "p.csv"
+    subprocess.run([str(exe), "sample", "--robot", "ur5", "--poses", "100", "--seed", "9",
+                    "--out", str(poses)] + scene, check=True)
+    with open(poses) as f:
+        quat = np.array([[float(r[c]) for c in ("x", "y", "z", "qw", "qx", "qy", "qz")]
+                         for r in csv.DictReader(f)])
+    robot = antik.Robot.builtin("ur5")
+    plain = antik.Solver(robot, backend="cpu").solve(quat)
+    assert plain.clearance is None
+    r = antik.Solver(robot, backend="cpu", spheres=spheres, world=world).solve(quat)
+    assert r.clearance.shape == (100, 1)
+    assert r.success.mean() >= 0.95
+    ok = r.converged[:, 0]
+    assert (r.clearance[ok, 0] >= 0).all()
+    # The command line's clearance of the Python answers.
+    joints = tmp_path / "q.csv"
+    np.savetxt(joints, r.q[:, 0], delimiter=",", header=",".join(f"q{k}" for k in range(1, 7)),
+               comments="")
+    out = subprocess.run([str(exe), "clearance", "--robot", "ur5", "--joints", str(joints)] + scene,
+                         check=True, capture_output=True, text=True).stdout
+    rows = list(csv.DictReader(out.splitlines()))
+    cli = np.array([float(x["clearance"]) for x in rows])
+    assert np.abs(cli - r.clearance[:, 0]).max() < 1e-9
+    assert all(x["collision_free"] == "true" for x, c in zip(rows, ok) if c)
+    # Without the collision model some of the plain answers collide.
+    np.savetxt(joints, plain.q[:, 0], delimiter=",", header=",".join(f"q{k}" for k in range(1, 7)),
+               comments="")
+    out = subprocess.run([str(exe), "clearance", "--robot", "ur5", "--joints", str(joints)] + scene,
+                         check=True, capture_output=True, text=True).stdout
+    assert sum(x["collision_free"] == "false" for x in csv.DictReader(out.splitlines())) >= 10
+    # A bad sphere file raises, naming it and the field.
+    bad = tmp_path / "bad.yml"
+    bad.write_text("collision_spheres:\n  elbow: [{center: [0, 0, 0], radius: 0.1}]\n")
+    with pytest.raises(ValueError, match="bad.yml.*elbow"):
+        antik.Solver(robot, backend="cpu", spheres=bad)
+    with pytest.raises(ValueError, match="spheres"):
+        antik.Solver(robot, backend="cpu", world=world)

@@ -48,6 +48,20 @@ impl Collision {
         )
     }
 
+    /// A sphere file (YAML, cuRobo's schema, with `comment` at its top) for `robot`:
+    /// spheres of `radius` along the segments between consecutive link origins, on
+    /// the link each segment is rigid in, and a self-collision ignore list of the
+    /// adjacent links and the link pairs that collide in all or none of `samples`
+    /// random configurations (a coarse model: for a real arm, prefer spheres fitted
+    /// to its meshes, as cuRobo's).
+    pub fn spheres_yaml(robot: &Robot, radius: f64, samples: usize, comment: &str) -> String {
+        use crate::collision::generate::{along_links, sampled_ignore, to_yaml};
+        let chain = robot.chain();
+        let model = along_links(chain, radius);
+        let ignore = sampled_ignore(&model, chain, samples, 1);
+        to_yaml(&model, &ignore, comment)
+    }
+
     /// The same without self-collision checks (the world only).
     pub fn without_self_collision(&self) -> Collision {
         Collision {

@@ -95,11 +95,6 @@ impl Model {
         self
     }
 
-    /// Whether there is nothing to check.
-    pub fn is_empty(&self) -> bool {
-        self.spheres.is_empty() || (self.world.is_empty() && self.pairs.is_empty())
-    }
-
     /// The spheres' centres (base frame) at the full joint vector `q` of `chain`.
     pub fn centers(&self, chain: &Chain, q: &[f64]) -> Vec<[f64; 3]> {
         let (after, _) = chain.joint_frames(q);

@@ -45,7 +45,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
          ignored: adjacent links, and pairs colliding in all or none of {} random configurations.",
         a.robot, a.radius, a.samples, a.samples
     );
-    let yaml = antik::experiment::sphere_model(&robot, a.radius, a.samples, &comment);
+    let yaml = antik::Collision::spheres_yaml(&robot, a.radius, a.samples, &comment);
     if a.out.as_os_str() == "-" {
         out!("{yaml}");
         return Ok(());
