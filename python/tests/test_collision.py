@@ -1,0 +1,172 @@
+"""Collision-aware IK checked by a computation that uses none of antik's code: the
+published DH tables, the bundled sphere and world files read here, and the
+clearance (sphere–box, sphere–half-space, sphere–sphere distances minus radii) in
+numpy."""
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import antik
+
+ROOT = Path(__file__).resolve().parents[2]
+
+# (d, a, alpha) a row; the UR5 in standard DH, the Panda in modified DH with its
+# 0.107 m flange (Universal Robots' and Franka Emika's published tables).
+DH = {
+    "ur5": ("standard", [(0.089159, 0, np.pi / 2), (0, -0.425, 0), (0, -0.39225, 0),
+                         (0.10915, 0, np.pi / 2), (0.09465, 0, -np.pi / 2), (0.0823, 0, 0)], 0.0),
+    "panda": ("modified", [(0.333, 0, 0), (0, 0, -np.pi / 2), (0.316, 0, np.pi / 2),
+                           (0, 0.0825, np.pi / 2), (0.384, -0.0825, -np.pi / 2),
+                           (0, 0, np.pi / 2), (0, 0.088, np.pi / 2)], 0.107),
+}
+
+
+def rz(t):
+    c, s = np.cos(t), np.sin(t)
+    m = np.eye(4)
+    m[:2, :2] = [[c, -s], [s, c]]
+    return m
+
+
+def rx(t):
+    c, s = np.cos(t), np.sin(t)
+    m = np.eye(4)
+    m[1:3, 1:3] = [[c, -s], [s, c]]
+    return m
+
+
+def tr(x, y, z):
+    m = np.eye(4)
+    m[:3, 3] = [x, y, z]
+    return m
+
+
+def link_frames(robot, q):
+    """base, link1..linkn (DH frame k), tool: the links of a DH robot's sphere file."""
+    conv, rows, flange = DH[robot]
+    frames = {"base": np.eye(4)}
+    t = np.eye(4)
+    for k, ((d, a, alpha), qk) in enumerate(zip(rows, q), 1):
+        if conv == "standard":
+            t = t @ rz(qk) @ tr(0, 0, d) @ tr(a, 0, 0) @ rx(alpha)
+        else:
+            t = t @ rx(alpha) @ tr(a, 0, 0) @ rz(qk) @ tr(0, 0, d)
+        frames[f"link{k}"] = t
+    frames["tool"] = t @ tr(0, 0, flange)
+    return frames
+
+
+def read_spheres(path):
+    """The sphere file as written by `antik spheres`: [(link, centre, radius)], and the
+    ignored link pairs."""
+    spheres, ignore, section, link = [], set(), None, None
+    for line in Path(path).read_text().splitlines():
+        if not line.strip() or line.startswith("#"):
+            continue
+        if not line.startswith(" "):
+            section = line.rstrip(":")
+            continue
+        if section == "collision_spheres":
+            if m := re.match(r"  (\w+):$", line):
+                link = m[1]
+            elif m := re.match(r"\s+- center: \[(.*)\]", line):
+                centre = [float(v) for v in m[1].split(",")]
+            elif m := re.match(r"\s+radius: (.*)", line):
+                spheres.append((link, np.array(centre), float(m[1])))
+        elif section == "self_collision_ignore":
+            m = re.match(r"  (\w+): \[(.*)\]", line)
+            for other in m[2].split(","):
+                ignore.add(frozenset((m[1], other.strip())))
+    return spheres, ignore
+
+
+def quat_matrix(w, x, y, z):
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+def read_world(path):
+    """Cuboids and half-spaces of a bundled world file, as distance functions."""
+    shapes, section = [], None
+    for line in Path(path).read_text().splitlines():
+        if not line.strip() or line.startswith("#"):
+            continue
+        if not line.startswith(" "):
+            section = line.rstrip(":")
+            continue
+        nums = {k: np.array([float(x) for x in v.split(",")])
+                for k, v in re.findall(r"(\w+): \[([^\]]*)\]", line)}
+        if section == "cuboid":
+            half, pose = nums["dims"] / 2, nums["pose"]
+            r = quat_matrix(*pose[3:] / np.linalg.norm(pose[3:]))
+
+            def box(p, half=half, c=pose[:3], r=r):
+                d = np.abs(r.T @ (p - c)) - half
+                return np.linalg.norm(np.maximum(d, 0)) + min(d.max(), 0)
+            shapes.append(box)
+        elif section == "halfspace":
+            n = nums["normal"] / np.linalg.norm(nums["normal"])
+            shapes.append(lambda p, n=n, o=nums["point"]: float(n @ (p - o)))
+        else:
+            raise ValueError(f"{path}: {section} is not read by this test")
+    return shapes
+
+
+def clearance(robot, spheres, ignore, world, q):
+    """(clearance, collision-free) of joints q. The base does not move: its spheres
+    are checked against the other links, not against the world (antik's rule)."""
+    f = link_frames(robot, q)
+    centres = [(f[l] @ np.append(c, 1))[:3] for l, c, _ in spheres]
+    ds = []
+    for (l, _, r), c in zip(spheres, centres):
+        if l != "base":
+            ds += [shape(c) - r for shape in world]
+    for i, (li, _, ri) in enumerate(spheres):
+        for j in range(i + 1, len(spheres)):
+            lj, _, rj = spheres[j]
+            if li != lj and frozenset((li, lj)) not in ignore:
+                ds.append(np.linalg.norm(centres[i] - centres[j]) - ri - rj)
+    d = min(ds)
+    return d, d >= 0
+
+
+@pytest.mark.parametrize("robot,scene", [("panda", "ten_boxes"), ("panda", "cubby"),
+                                         ("ur5", "ten_boxes"), ("ur5", "table_boxes")])
+def test_collision_free_by_an_independent_computation(robot, scene):
+    spheres_file = ROOT / f"data/robots/{robot}_spheres.yml"
+    world_file = ROOT / f"data/worlds/{scene}.yml"
+    spheres, ignore = read_spheres(spheres_file)
+    world = read_world(world_file)
+    r = antik.Robot.builtin(robot)
+    # Our FK agrees with the published table's.
+    q = np.array([0.3, -0.5, 0.2, -2.0, 0.1, 1.8, 0.5][: r.n])
+    assert np.abs(link_frames(robot, q)["tool"] - r.fk(q)).max() < 1e-12
+    # Targets of random configurations that clear everything, by this computation.
+    rng = np.random.default_rng(11)
+    lim = r.limits
+    qs = []
+    while len(qs) < 300:
+        q = lim[:, 0] + (lim[:, 1] - lim[:, 0]) * rng.random(r.n)
+        if clearance(robot, spheres, ignore, world, q)[1]:
+            qs.append(q)
+    targets = r.fk(np.array(qs))
+    res = antik.Solver(r, backend="cpu", spheres=spheres_file, world=world_file).solve(targets)
+    good = 0
+    for k in range(len(qs)):
+        q = res.q[k, 0]
+        d, free = clearance(robot, spheres, ignore, world, q)
+        # The clearance column equals this computation.
+        assert abs(res.clearance[k, 0] - d) < 1e-6, (k, res.clearance[k, 0], d)
+        if not res.converged[k, 0]:
+            continue
+        assert free, (k, q, d)
+        assert np.all(q >= lim[:, 0]) and np.all(q <= lim[:, 1])
+        t = r.fk(q)
+        assert np.abs(t[:3, 3] - targets[k][:3, 3]).max() < 1e-5
+        good += 1
+    assert good / len(qs) >= 0.995, f"{good} of {len(qs)} collision-free"

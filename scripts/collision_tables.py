@@ -1,0 +1,89 @@
+#!/usr/bin/env python3
+"""The collision-aware IK tables of docs/BENCHMARKS.md: for each bundled scene,
+2000 poses of random collision-free configurations (`antik sample --spheres
+--world`), solved without and with the collision model (success, the share of
+plain answers that collide by `antik clearance`, poses/s on one thread); and the
+colony against random multistart (`--starts random`) at equal per-pose time
+budgets on the hard poses (those whose plain answer collides). Budgeted runs
+repeat 3 times; the median success is reported. Prints Markdown.
+Usage: scripts/collision_tables.py   (ANTIK=target/release/antik)"""
+import csv
+import os
+import re
+import statistics
+import subprocess
+import tempfile
+
+ANTIK = os.environ.get("ANTIK", "target/release/antik")
+ENV = dict(os.environ, RAYON_NUM_THREADS="1")
+ROBOTS = ["panda", "ur5"]
+SCENES = ["table_boxes", "cubby", "ten_boxes"]
+N = 2000
+BUDGETS = [0.05, 0.2, 1.0]
+
+
+def run(*args):
+    return subprocess.run([ANTIK, *args], capture_output=True, text=True, check=True, env=ENV)
+
+
+def scene(robot, world):
+    return ["--spheres", f"data/robots/{robot}_spheres.yml", "--world", f"data/worlds/{world}.yml"]
+
+
+def solve(robot, poses, out, *extra):
+    """(converged, total, poses/s) from the summary line."""
+    err = run("solve", "--robot", robot, "--poses", poses, "--out", out, *extra).stderr
+    m = re.search(r"(\d+)/(\d+) converged .* ([\d.]+) poses/s", err)
+    return int(m[1]), int(m[2]), float(m[3])
+
+
+def colliding(robot, world, solutions):
+    out = run("clearance", "--robot", robot, *scene(robot, world), "--joints", solutions).stdout
+    return [r["row"] for r in csv.DictReader(out.splitlines()) if r["collision_free"] == "false"]
+
+
+def subset(poses, rows, out):
+    rows = set(rows)
+    with open(poses) as f:
+        lines = f.read().splitlines()
+    with open(out, "w") as f:
+        f.write("\n".join([lines[0]] + [l for i, l in enumerate(lines[1:], 1) if str(i) in rows]) + "\n")
+    return len(rows)
+
+
+tmp = tempfile.mkdtemp()
+p = lambda name: os.path.join(tmp, name)
+plain_rows, ablation_rows = [], []
+for robot in ROBOTS:
+    for world in SCENES:
+        s = scene(robot, world)
+        run("sample", "--robot", robot, "--poses", str(N), "--seed", "4", *s, "--out", p("poses.csv"))
+        ok0, n, r0 = solve(robot, p("poses.csv"), p("plain.csv"))
+        bad = colliding(robot, world, p("plain.csv"))
+        ok1, _, r1 = solve(robot, p("poses.csv"), p("aware.csv"), *s)
+        still = colliding(robot, world, p("aware.csv"))
+        plain_rows.append(
+            f"| {robot} | {world} | {100 * ok0 / n:.2f} % | {100 * len(bad) / n:.1f} % | {r0:.0f} "
+            f"| {100 * ok1 / n:.2f} % | {len(still)} | {r1:.0f} | {r1 / r0:.2f} |")
+        hard = subset(p("poses.csv"), bad, p("hard.csv"))
+        if hard == 0:
+            continue
+        cells = []
+        for b in [None] + BUDGETS:
+            for starts in ["colony", "random"]:
+                extra = [*s, "--starts", starts] + ([] if b is None else ["--budget-ms", str(b)])
+                reps = [solve(robot, p("hard.csv"), p("o.csv"), *extra)[0] for _ in range(1 if b is None else 3)]
+                cells.append(f"{100 * statistics.median(reps) / hard:.2f} %")
+        ablation_rows.append(f"| {robot} | {world} | {hard} | " + " | ".join(cells) + " |")
+
+print(f"## Collision-aware IK on the bundled scenes ({N} collision-free poses, 1 thread)\n")
+print("| robot | scene | plain: converged | plain answers that collide | plain poses/s "
+      "| with `--spheres --world`: converged (collision-free) | answers that collide | poses/s | speed ratio |")
+print("|---|---|---|---|---|---|---|---|---|")
+print("\n".join(plain_rows))
+print("\n## Colony or random multistart on the hard poses (plain answer collides), "
+      "converged collision-free\n")
+head = ["unbounded"] + [f"{b} ms a pose" for b in BUDGETS]
+print("| robot | scene | hard poses | " + " | ".join(f"{h}: colony | {h}: random" for h in head) + " |")
+print("|---|---|---|" + "---|" * (2 * len(head)))
+print("\n".join(ablation_rows))
