@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """The collision-aware IK tables of docs/BENCHMARKS.md: for each bundled scene,
-2000 poses of random collision-free configurations (`antik sample --spheres
+10 000 poses of random collision-free configurations (`antik sample --spheres
 --world`), solved without and with the collision model (success, the share of
-plain answers that collide by `antik clearance`, poses/s on one thread); and the
+plain answers that collide by `antik clearance`, poses/s on one thread, median of
+3 runs); and the
 colony against random multistart (`--starts random`) at equal per-pose time
 budgets on the hard poses (those whose plain answer collides). Budgeted runs
 repeat 3 times; the median success is reported. Prints Markdown.
@@ -18,7 +19,7 @@ ANTIK = os.environ.get("ANTIK", "target/release/antik")
 ENV = dict(os.environ, RAYON_NUM_THREADS="1")
 ROBOTS = ["panda", "ur5"]
 SCENES = ["table_boxes", "cubby", "ten_boxes"]
-N = 2000
+N = 10000
 BUDGETS = [0.05, 0.2, 1.0]
 
 
@@ -58,9 +59,11 @@ for robot in ROBOTS:
     for world in SCENES:
         s = scene(robot, world)
         run("sample", "--robot", robot, "--poses", str(N), "--seed", "4", *s, "--out", p("poses.csv"))
-        ok0, n, r0 = solve(robot, p("poses.csv"), p("plain.csv"))
+        runs = [solve(robot, p("poses.csv"), p("plain.csv")) for _ in range(3)]
+        ok0, n, r0 = runs[0][0], runs[0][1], statistics.median(r[2] for r in runs)
         bad = colliding(robot, world, p("plain.csv"))
-        ok1, _, r1 = solve(robot, p("poses.csv"), p("aware.csv"), *s)
+        runs = [solve(robot, p("poses.csv"), p("aware.csv"), *s) for _ in range(3)]
+        ok1, r1 = runs[0][0], statistics.median(r[2] for r in runs)
         still = colliding(robot, world, p("aware.csv"))
         plain_rows.append(
             f"| {robot} | {world} | {100 * ok0 / n:.2f} % | {100 * len(bad) / n:.1f} % | {r0:.0f} "

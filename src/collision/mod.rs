@@ -16,6 +16,7 @@ pub use files::{parse_spheres, parse_world};
 pub use shapes::Shape;
 
 use crate::math::Iso;
+use std::cell::Cell;
 use crate::robot::Chain;
 
 /// A collision sphere on a link.
@@ -115,18 +116,14 @@ impl Model {
             .collect()
     }
 
-    /// The distances behind every check: world pairs then self pairs, as (distance
+    /// The distances behind every check: self pairs then world pairs, as (distance
     /// minus radii, with buffers for self pairs, sphere, other sphere or obstacle).
-    fn each(&self, c: &[[f64; 3]], mut f: impl FnMut(f64, f64, u32, Other)) {
-        for (i, s) in self.spheres.iter().enumerate() {
-            if self.fixed[s.link] {
-                continue;
-            }
-            for (k, (_, shape)) in self.world.iter().enumerate() {
-                let d = shape.distance(c[i]) - s.radius;
-                f(d, d, i as u32, Other::Obstacle(k));
-            }
-        }
+    /// A world pair whose distance is surely at least `cutoff` (by the obstacle's
+    /// bounding ball) is skipped: `f64::INFINITY` visits every pair.
+    /// (The cutoff may fall while the pairs are visited: [`Model::closest`] lowers
+    /// it to the best distance so far.)
+    fn each(&self, c: &[[f64; 3]], cutoff: &Cell<f64>, mut f: impl FnMut(f64, f64, u32, Other)) {
+        // The self pairs first (no bound to skip them by), then the world.
         for &(i, j) in &self.pairs {
             let (a, b) = (&self.spheres[i as usize], &self.spheres[j as usize]);
             let ci = c[i as usize];
@@ -138,14 +135,33 @@ impl Model {
             let buffered = d - self.buffers[a.link] - self.buffers[b.link];
             f(d, buffered, i, Other::Sphere(j));
         }
+        for (k, (_, shape)) in self.world.iter().enumerate() {
+            let bound = shape.bound();
+            for (i, s) in self.spheres.iter().enumerate() {
+                if self.fixed[s.link] {
+                    continue;
+                }
+                if let Some((o, r)) = bound {
+                    let reach = cutoff.get() + r + s.radius;
+                    let e = [c[i][0] - o[0], c[i][1] - o[1], c[i][2] - o[2]];
+                    if reach > 0.0 && e[0] * e[0] + e[1] * e[1] + e[2] * e[2] >= reach * reach {
+                        continue;
+                    }
+                }
+                let d = shape.distance(c[i]) - s.radius;
+                f(d, d, i as u32, Other::Obstacle(k));
+            }
+        }
     }
 
     /// The clearance of the centres `c` and its closest pair; `None` without checks.
     pub fn closest(&self, c: &[[f64; 3]]) -> Option<Closest> {
         let mut best: Option<(f64, u32, Other)> = None;
-        self.each(c, |d, _, i, o| {
+        let cutoff = Cell::new(f64::INFINITY);
+        self.each(c, &cutoff, |d, _, i, o| {
             if best.is_none_or(|b| d < b.0) {
                 best = Some((d, i, o));
+                cutoff.set(d);
             }
         });
         best.map(|(d, i, o)| Closest {
@@ -164,7 +180,7 @@ impl Model {
     /// self distance ≥ the buffers.
     pub fn free(&self, c: &[[f64; 3]]) -> bool {
         let mut ok = true;
-        self.each(c, |_, buffered, _, _| ok &= buffered >= 0.0);
+        self.each(c, &Cell::new(0.0), |_, buffered, _, _| ok &= buffered >= 0.0);
         ok
     }
 
@@ -172,7 +188,7 @@ impl Model {
     /// is below `margin`.
     pub(crate) fn terms(&self, c: &[[f64; 3]], margin: f64, out: &mut Vec<Term>) {
         out.clear();
-        self.each(c, |_, buffered, i, o| {
+        self.each(c, &Cell::new(margin), |_, buffered, i, o| {
             if buffered >= margin {
                 return;
             }

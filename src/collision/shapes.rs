@@ -68,6 +68,25 @@ fn local(pose: &Iso, p: [f64; 3]) -> [f64; 3] {
 }
 
 impl Shape {
+    /// A ball holding the shape (centre, radius), `None` for a half-space: a point
+    /// at distance `e` from the centre is at least `e − radius` from the shape.
+    pub fn bound(&self) -> Option<([f64; 3], f64)> {
+        match self {
+            Shape::Cuboid { half, pose } => Some((pose.t, norm(*half))),
+            Shape::Sphere { center, radius } => Some((*center, *radius)),
+            Shape::Capsule { a, b, radius } => Some((
+                std::array::from_fn(|i| 0.5 * (a[i] + b[i])),
+                0.5 * norm(sub(*b, *a)) + radius,
+            )),
+            Shape::Cylinder {
+                radius,
+                half_height,
+                pose,
+            } => Some((pose.t, (radius * radius + half_height * half_height).sqrt())),
+            Shape::HalfSpace { .. } => None,
+        }
+    }
+
     /// The signed distance from `p` (base frame) to the shape's surface.
     pub fn distance(&self, p: [f64; 3]) -> f64 {
         match self {
