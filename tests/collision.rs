@@ -354,3 +354,61 @@ fn bad_collision_files_and_options_exit_non_zero_naming_them() {
         }
     }
 }
+
+#[test]
+fn render_draws_every_sphere_in_three_views_and_marks_collisions() {
+    let robot = Robot::builtin("panda").unwrap();
+    let (s, w) = (
+        "data/robots/panda_spheres.yml",
+        "data/worlds/table_boxes.yml",
+    );
+    let c = scene(&robot, s, w);
+    let out = tmp("scene.svg");
+    let o = out.to_str().unwrap();
+    for (q, collides) in [
+        ("0,-0.3,0,-2.2,0,2.0,0.8", false),
+        ("0,1.7,0,-0.1,0,2.0,0.8", true),
+    ] {
+        let qv: Vec<f64> = q.split(',').map(|v| v.parse().unwrap()).collect();
+        assert_eq!(c.is_free(&robot, &qv).unwrap(), !collides, "{q}");
+        let placed = c.spheres_at(&robot, &qv).unwrap();
+        assert_eq!(placed.iter().any(|p| p.collides), collides);
+        let (code, _, err) = antik(&[
+            "render",
+            "--robot",
+            "panda",
+            "--spheres",
+            s,
+            "--world",
+            w,
+            "--q",
+            q,
+            "--out",
+            o,
+        ]);
+        assert_eq!(code, 0, "{err}");
+        let svg = std::fs::read_to_string(&out).unwrap();
+        assert!(svg.starts_with("<svg"), "{}", &svg[..40]);
+        // A filled disc and its outline per sphere and view.
+        assert_eq!(svg.matches("<circle").count(), 6 * placed.len());
+        assert_eq!(svg.contains("stroke=\"#FF0000\""), collides);
+        assert!(svg.contains(if collides {
+            "in collision"
+        } else {
+            "collision-free"
+        }));
+    }
+    let (code, _, err) = antik(&[
+        "render",
+        "--robot",
+        "panda",
+        "--spheres",
+        s,
+        "--q",
+        "0,0",
+        "--out",
+        o,
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("7 joints"), "{err}");
+}

@@ -15,6 +15,20 @@ pub struct Collision {
     pub(crate) model: Arc<Model>,
 }
 
+/// A collision sphere placed at given joints ([`Collision::spheres_at`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlacedSphere {
+    /// Its link.
+    pub link: String,
+    /// Its centre in the base frame.
+    pub center: [f64; 3],
+    /// Its radius.
+    pub radius: f64,
+    /// Whether it collides (with an obstacle, or a sphere of a link it may collide
+    /// with).
+    pub collides: bool,
+}
+
 impl Collision {
     /// The spheres of `robot` from a sphere file's text, and the world from a world
     /// file's text (`None`: no obstacles); the sources name them in messages.
@@ -85,6 +99,37 @@ impl Collision {
             link: k.between.0,
             other: k.between.1,
         }))
+    }
+
+    /// The spheres of `robot` at joints `q` (all joints): centres in the base frame,
+    /// radii, links, and whether each collides.
+    pub fn spheres_at(&self, robot: &Robot, q: &[f64]) -> Result<Vec<PlacedSphere>> {
+        robot.fk(q)?;
+        let m = &self.model;
+        let c = m.centers(robot.chain(), q);
+        let hit = m.colliding(&c);
+        Ok(m.spheres
+            .iter()
+            .zip(c)
+            .zip(hit)
+            .map(|((s, center), collides)| PlacedSphere {
+                link: m.links[s.link].clone(),
+                center,
+                radius: s.radius,
+                collides,
+            })
+            .collect())
+    }
+
+    /// The world's obstacles as wireframes for pictures: per obstacle its name and
+    /// segments in the base frame (a half-space as a grid square of half-side
+    /// `extent` around its point).
+    pub fn obstacle_edges(&self, extent: f64) -> Vec<(String, Vec<[[f64; 3]; 2]>)> {
+        self.model
+            .world
+            .iter()
+            .map(|(name, shape)| (name.clone(), shape.edges(extent)))
+            .collect()
     }
 
     /// Whether `robot` at joints `q` (all joints) is collision-free: no sphere inside

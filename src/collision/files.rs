@@ -176,30 +176,7 @@ pub fn parse_spheres(text: &str, source: &str, chain: &Chain) -> Result<Model> {
     for (name, list) in by_link {
         let field = format!("collision_spheres.{name}");
         let link = link_of(name, &field)?;
-        let list = list
-            .as_array()
-            .ok_or_else(|| field_err(source, &field, "expected a list of spheres"))?;
-        for (k, s) in list.iter().enumerate() {
-            let f = format!("{field}[{k}]");
-            let o = object(s, source, &f, &["center", "radius"])?;
-            let center = numbers::<3>(required(o, "center", source, &f)?, source, &format!("{f}.center"))?;
-            let radius = number(required(o, "radius", source, &f)?, source, &format!("{f}.radius"))?;
-            // cuRobo marks an unused sphere with a negative radius.
-            if radius < 0.0 {
-                return Err(field_err(
-                    source,
-                    &format!("{f}.radius"),
-                    format!("{} is negative", num(radius)),
-                ));
-            }
-            if radius > 0.0 {
-                spheres.push(Sphere {
-                    link,
-                    center,
-                    radius,
-                });
-            }
-        }
+        spheres.extend(link_spheres(list, link, source, &field)?);
     }
     let mut buffers = vec![0.0; chain.links.len()];
     if let Some(b) = root_map.get("self_collision_buffer") {
@@ -242,6 +219,37 @@ pub fn parse_spheres(text: &str, source: &str, chain: &Chain) -> Result<Model> {
         world: Vec::new(),
     }
     .with_ignored(&ignore))
+}
+
+/// The spheres of one link's list (`field` names it); a zero radius drops a sphere.
+fn link_spheres(list: &Value, link: usize, source: &str, field: &str) -> Result<Vec<Sphere>> {
+    let list = list
+        .as_array()
+        .ok_or_else(|| field_err(source, field, "expected a list of spheres"))?;
+    let mut spheres = Vec::new();
+    for (k, s) in list.iter().enumerate() {
+        let f = format!("{field}[{k}]");
+        let o = object(s, source, &f, &["center", "radius"])?;
+        let center = numbers::<3>(required(o, "center", source, &f)?, source, &format!("{f}.center"))?;
+        let radius = number(required(o, "radius", source, &f)?, source, &format!("{f}.radius"))?;
+        // A negative radius (cuRobo's mark of an unused sphere) is refused, naming
+        // the field: a radius of 0 drops a sphere.
+        if radius < 0.0 {
+            return Err(field_err(
+                source,
+                &format!("{f}.radius"),
+                format!("{} is negative", num(radius)),
+            ));
+        }
+        if radius > 0.0 {
+            spheres.push(Sphere {
+                link,
+                center,
+                radius,
+            });
+        }
+    }
+    Ok(spheres)
 }
 
 /// Link pairs that touch by construction: on the same joint, or one joint apart.

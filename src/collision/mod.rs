@@ -176,6 +176,21 @@ impl Model {
         })
     }
 
+    /// Per sphere, whether it collides (with an obstacle, or a sphere of a link it
+    /// may collide with) at the centres `c`.
+    pub fn colliding(&self, c: &[[f64; 3]]) -> Vec<bool> {
+        let mut hit = vec![false; self.spheres.len()];
+        self.each(c, &Cell::new(0.0), |_, buffered, i, o| {
+            if buffered < 0.0 {
+                hit[i as usize] = true;
+                if let Other::Sphere(j) = o {
+                    hit[j as usize] = true;
+                }
+            }
+        });
+        hit
+    }
+
     /// Whether the centres `c` are collision-free: every world distance ≥ 0 and every
     /// self distance ≥ the buffers.
     pub fn free(&self, c: &[[f64; 3]]) -> bool {

@@ -87,6 +87,95 @@ impl Shape {
         }
     }
 
+    /// A wireframe of the shape (segments in the base frame) for pictures: a box's
+    /// twelve edges, circles for balls, capsules and cylinders, and for a
+    /// half-space a grid square of half-side `extent` around its point.
+    pub fn edges(&self, extent: f64) -> Vec<[[f64; 3]; 2]> {
+        let mut out = Vec::new();
+        // A circle of radius r about `c` in the plane of unit vectors u, v.
+        let mut circle = |c: [f64; 3], u: [f64; 3], v: [f64; 3], r: f64| {
+            let at = |k: usize| {
+                let t = k as f64 * std::f64::consts::TAU / 32.0;
+                std::array::from_fn(|i| c[i] + r * (t.cos() * u[i] + t.sin() * v[i]))
+            };
+            for k in 0..32 {
+                out.push([at(k), at(k + 1)]);
+            }
+        };
+        const X: [f64; 3] = [1.0, 0.0, 0.0];
+        const Y: [f64; 3] = [0.0, 1.0, 0.0];
+        const Z: [f64; 3] = [0.0, 0.0, 1.0];
+        match self {
+            Shape::Cuboid { half, pose } => {
+                let corner = |k: usize| {
+                    pose.point(std::array::from_fn(|i| {
+                        if k >> i & 1 == 1 { half[i] } else { -half[i] }
+                    }))
+                };
+                for k in 0..8 {
+                    for i in 0..3 {
+                        if k >> i & 1 == 0 {
+                            out.push([corner(k), corner(k | 1 << i)]);
+                        }
+                    }
+                }
+            }
+            Shape::Sphere { center, radius } => {
+                circle(*center, X, Y, *radius);
+                circle(*center, X, Z, *radius);
+                circle(*center, Y, Z, *radius);
+            }
+            Shape::Capsule { a, b, radius } => {
+                for c in [a, b] {
+                    circle(*c, X, Y, *radius);
+                    circle(*c, X, Z, *radius);
+                    circle(*c, Y, Z, *radius);
+                }
+                out.push([*a, *b]);
+            }
+            Shape::Cylinder {
+                radius,
+                half_height,
+                pose,
+            } => {
+                let (u, v, w) = (pose.vector(X), pose.vector(Y), pose.vector(Z));
+                for s in [-1.0, 1.0] {
+                    circle(pose.point([0.0, 0.0, s * half_height]), u, v, *radius);
+                }
+                for d in [u, v] {
+                    for s in [-radius, *radius] {
+                        let base: [f64; 3] = std::array::from_fn(|i| pose.t[i] + s * d[i]);
+                        out.push([
+                            std::array::from_fn(|i| base[i] - half_height * w[i]),
+                            std::array::from_fn(|i| base[i] + half_height * w[i]),
+                        ]);
+                    }
+                }
+            }
+            Shape::HalfSpace { normal, point } => {
+                // Two unit vectors in the plane.
+                let helper = if normal[0].abs() < 0.9 { X } else { Y };
+                let cross = |a: [f64; 3], b: [f64; 3]| {
+                    [
+                        a[1] * b[2] - a[2] * b[1],
+                        a[2] * b[0] - a[0] * b[2],
+                        a[0] * b[1] - a[1] * b[0],
+                    ]
+                };
+                let u = cross(*normal, helper);
+                let u = u.map(|x| x / norm(u));
+                let v = cross(*normal, u);
+                let at = |a: f64, b: f64| std::array::from_fn(|i| point[i] + a * u[i] + b * v[i]);
+                for k in 0..=4 {
+                    let t = extent * (k as f64 / 2.0 - 1.0);
+                    out.push([at(t, -extent), at(t, extent)]);
+                    out.push([at(-extent, t), at(extent, t)]);
+                }
+            }
+        }
+        out
+    }
+
     /// The signed distance from `p` (base frame) to the shape's surface.
     pub fn distance(&self, p: [f64; 3]) -> f64 {
         match self {

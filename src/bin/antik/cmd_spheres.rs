@@ -1,5 +1,5 @@
-//! `antik spheres` and `antik clearance`: make a sphere model for a robot, and the
-//! clearance of given joints.
+//! `antik spheres`, `antik clearance` and `antik render`: make a sphere model for a
+//! robot, the clearance of given joints, and a picture of them in the world.
 
 use crate::common::CollisionArgs;
 use antik::{Collision, Robot};
@@ -89,23 +89,7 @@ pub fn clearance(a: ClearanceArgs) -> anyhow::Result<()> {
     };
     outln!("row,clearance,link,other,collision_free");
     if let Some(s) = &a.q {
-        let q: Vec<f64> = s
-            .split(',')
-            .map(|t| t.trim().parse::<f64>())
-            .collect::<Result<_, _>>()
-            .map_err(|_| {
-                crate::usage(format!(
-                    "--q `{}`: expected numbers",
-                    antik::io::clip(s, 80)
-                ))
-            })?;
-        if q.len() != robot.dof() {
-            usage_bail!(
-                "--q: {} values, the robot has {} joints",
-                q.len(),
-                robot.dof()
-            );
-        }
+        let q = parse_q(s, &robot)?;
         outln!("{}", line(&c, &robot, 1, Some(&q))?);
         return Ok(());
     }
@@ -142,4 +126,92 @@ fn csv_field(s: &str) -> String {
     } else {
         s.to_string()
     }
+}
+
+/// `antik render`.
+#[derive(clap::Args)]
+pub struct RenderArgs {
+    /// Robot: built-in name, `.toml` or `.urdf` file.
+    #[arg(long)]
+    robot: String,
+    /// URDF: the chain's base link.
+    #[arg(long)]
+    base: Option<String>,
+    /// URDF: the chain's tip link.
+    #[arg(long)]
+    tip: Option<String>,
+    /// Joint values, comma separated (all joints).
+    #[arg(long, allow_hyphen_values = true)]
+    q: String,
+    #[command(flatten)]
+    collision: CollisionArgs,
+    /// The SVG file to write.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+pub fn render(a: RenderArgs) -> anyhow::Result<()> {
+    let robot = Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?;
+    let Some(c) = a.collision.load(&robot)? else {
+        usage_bail!("--spheres is needed");
+    };
+    let q = parse_q(&a.q, &robot)?;
+    let spheres = c.spheres_at(&robot, &q)?;
+    // A half-space is drawn as a square as large as the arm's spheres reach.
+    let reach = spheres
+        .iter()
+        .map(|s| s.center.iter().map(|v| v.abs()).fold(s.radius, f64::max))
+        .fold(0.1, f64::max);
+    let title = match c.clearance(&robot, &q)? {
+        Some(k) => format!(
+            "{} at q = [{}]: clearance {:.4} ({} to {}), {}",
+            robot.name(),
+            a.q,
+            k.distance,
+            k.link,
+            k.other,
+            if c.is_free(&robot, &q)? {
+                "collision-free"
+            } else {
+                "in collision"
+            }
+        ),
+        None => format!("{} at q = [{}]", robot.name(), a.q),
+    };
+    let path = a.out.display().to_string();
+    let svg = crate::plot::scene_svg(&path, &title, &spheres, &c.obstacle_edges(reach))?;
+    let inputs: Vec<&std::path::Path> = [
+        Some(std::path::Path::new(&a.robot)),
+        a.collision.spheres.as_deref(),
+        a.collision.world.as_deref(),
+    ]
+    .into_iter()
+    .flatten()
+    .filter(|p| p.is_file())
+    .collect();
+    antik::io::output::check_output(&a.out, &inputs)?;
+    antik::io::output::write_whole(&a.out, &svg)?;
+    Ok(())
+}
+
+/// `--q`: the robot's joint values, comma separated.
+fn parse_q(s: &str, robot: &Robot) -> anyhow::Result<Vec<f64>> {
+    let q: Vec<f64> = s
+        .split(',')
+        .map(|t| t.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| {
+            crate::usage(format!(
+                "--q `{}`: expected numbers",
+                antik::io::clip(s, 80)
+            ))
+        })?;
+    if q.len() != robot.dof() {
+        usage_bail!(
+            "--q: {} values, the robot has {} joints",
+            q.len(),
+            robot.dof()
+        );
+    }
+    Ok(q)
 }

@@ -83,6 +83,8 @@ enum Command {
     Spheres(cmd_spheres::Args),
     /// The clearance of joint vectors from a world and the robot itself.
     Clearance(cmd_spheres::ClearanceArgs),
+    /// An SVG of the robot's spheres at given joints and the world, in three views.
+    Render(cmd_spheres::RenderArgs),
 }
 
 /// Writing to standard output failed.
@@ -202,6 +204,7 @@ fn main() -> ExitCode {
         Command::Sample(a) => cmd_sample::run(a),
         Command::Spheres(a) => cmd_spheres::run(a),
         Command::Clearance(a) => cmd_spheres::clearance(a),
+        Command::Render(a) => cmd_spheres::render(a),
     }
     .and_then(|()| {
         use std::io::Write as _;

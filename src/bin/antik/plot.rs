@@ -14,6 +14,17 @@ fn plot_err(path: &str, e: impl std::fmt::Display) -> Error {
 /// Best-so-far error against iteration, one thin line per run and the median in bold,
 /// on a log scale.
 pub fn convergence_svg(path: &str, title: &str, curves: &[Vec<f64>]) -> Result<()> {
+    let mut svg = String::new();
+    convergence_into(&mut svg, path, title, curves)?;
+    whole(path, &svg)
+}
+
+/// An SVG written whole (a partial file renamed into place), never half a figure.
+fn whole(path: &str, svg: &str) -> Result<()> {
+    antik::io::output::write_whole(std::path::Path::new(path), svg.as_bytes())
+}
+
+fn convergence_into(svg: &mut String, path: &str, title: &str, curves: &[Vec<f64>]) -> Result<()> {
     let iters = curves.iter().map(Vec::len).max().unwrap_or(0);
     if iters == 0 {
         return Err(plot_err(path, "nothing to plot"));
@@ -39,7 +50,7 @@ pub fn convergence_svg(path: &str, title: &str, curves: &[Vec<f64>]) -> Result<(
             )
         })
         .collect();
-    let root = SVGBackend::new(path, (900, 560)).into_drawing_area();
+    let root = SVGBackend::with_string(svg, (900, 560)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| plot_err(path, e))?;
     let mut chart = ChartBuilder::on(&root)
         .caption(title, ("sans-serif", 20))
@@ -90,9 +101,15 @@ pub fn convergence_svg(path: &str, title: &str, curves: &[Vec<f64>]) -> Result<(
 
 /// The Q(NC, F) surface of a controller as a heat map.
 pub fn fuzzy_svg(path: &str, fuzzy: &FuzzyQ) -> Result<()> {
+    let mut svg = String::new();
+    fuzzy_into(&mut svg, path, fuzzy)?;
+    whole(path, &svg)
+}
+
+fn fuzzy_into(svg: &mut String, path: &str, fuzzy: &FuzzyQ) -> Result<()> {
     let (nx, ny) = (64usize, 64usize);
     let (xmax, ymax) = (fuzzy.max_iter(), fuzzy.f_max());
-    let root = SVGBackend::new(path, (820, 640)).into_drawing_area();
+    let root = SVGBackend::with_string(svg, (820, 640)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| plot_err(path, e))?;
     let (main, bar) = root.split_horizontally(720);
     let mut chart = ChartBuilder::on(&main)
@@ -148,4 +165,110 @@ pub fn fuzzy_svg(path: &str, fuzzy: &FuzzyQ) -> Result<()> {
         .map_err(|e| plot_err(path, e))?;
     root.present().map_err(|e| plot_err(path, e))?;
     Ok(())
+}
+
+/// A scene in three orthographic views (top x–y, front x–z, side y–z), one scale
+/// for all: the obstacles as grey wireframes, the robot's spheres as discs coloured
+/// by link (outlined red where they collide), and `title` above.
+pub fn scene_svg(
+    path: &str,
+    title: &str,
+    spheres: &[antik::PlacedSphere],
+    obstacles: &[(String, Vec<[[f64; 3]; 2]>)],
+) -> Result<Vec<u8>> {
+    // The extent: the spheres and the obstacles' finite edges.
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    let mut grow = |p: [f64; 3], r: f64| {
+        for i in 0..3 {
+            lo[i] = lo[i].min(p[i] - r);
+            hi[i] = hi[i].max(p[i] + r);
+        }
+    };
+    for s in spheres {
+        grow(s.center, s.radius);
+    }
+    for (_, edges) in obstacles {
+        for e in edges {
+            grow(e[0], 0.0);
+            grow(e[1], 0.0);
+        }
+    }
+    if !lo[0].is_finite() {
+        return Err(plot_err(path, "nothing to draw"));
+    }
+    let span = (0..3).map(|i| hi[i] - lo[i]).fold(1e-3, f64::max) * 1.05;
+    let mid: [f64; 3] = std::array::from_fn(|i| 0.5 * (lo[i] + hi[i]));
+    let (panel, top) = (420u32, 40u32);
+    let scale = f64::from(panel - 20) / span;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (3 * panel, panel + top)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| plot_err(path, e))?;
+        root.draw_text(title, &("sans-serif", 16).into_text_style(&root), (10, 10))
+            .map_err(|e| plot_err(path, e))?;
+        let views = [
+            ("top (x right, y up)", 0, 1),
+            ("front (x right, z up)", 0, 2),
+            ("side (y right, z up)", 1, 2),
+        ];
+        for (v, (name, a, b)) in views.iter().enumerate() {
+            let x0 = v as i32 * panel as i32;
+            let px = |p: [f64; 3]| {
+                (
+                    x0 + (f64::from(panel) / 2.0 + (p[*a] - mid[*a]) * scale) as i32,
+                    top as i32 + (f64::from(panel) / 2.0 - (p[*b] - mid[*b]) * scale) as i32,
+                )
+            };
+            root.draw(&Rectangle::new(
+                [
+                    (x0 + 2, top as i32),
+                    (x0 + panel as i32 - 2, (top + panel) as i32 - 2),
+                ],
+                BLACK.mix(0.3).stroke_width(1),
+            ))
+            .map_err(|e| plot_err(path, e))?;
+            root.draw_text(
+                name,
+                &("sans-serif", 13).into_text_style(&root),
+                (x0 + 8, top as i32 + 6),
+            )
+            .map_err(|e| plot_err(path, e))?;
+            for (_, edges) in obstacles {
+                for e in edges {
+                    root.draw(&PathElement::new(
+                        vec![px(e[0]), px(e[1])],
+                        RGBColor(90, 90, 90).stroke_width(1),
+                    ))
+                    .map_err(|e| plot_err(path, e))?;
+                }
+            }
+            // Farthest first along the dropped axis, so that near spheres cover far ones.
+            let depth = 3 - a - b;
+            let mut order: Vec<usize> = (0..spheres.len()).collect();
+            order.sort_by(|&i, &j| spheres[i].center[depth].total_cmp(&spheres[j].center[depth]));
+            let mut links: Vec<&str> = spheres.iter().map(|s| s.link.as_str()).collect();
+            links.dedup();
+            for &i in &order {
+                let s = &spheres[i];
+                let k = links.iter().position(|l| *l == s.link).unwrap_or(0);
+                let r = ((s.radius * scale) as i32).max(1);
+                root.draw(&Circle::new(
+                    px(s.center),
+                    r,
+                    Palette99::pick(k).mix(0.55).filled(),
+                ))
+                .map_err(|e| plot_err(path, e))?;
+                let edge = if s.collides {
+                    RED.stroke_width(2)
+                } else {
+                    BLACK.mix(0.5).stroke_width(1)
+                };
+                root.draw(&Circle::new(px(s.center), r, edge))
+                    .map_err(|e| plot_err(path, e))?;
+            }
+        }
+        root.present().map_err(|e| plot_err(path, e))?;
+    }
+    Ok(svg.into_bytes())
 }
