@@ -15,21 +15,7 @@ use crate::robot::Chain;
 pub fn along_links(chain: &Chain, radius: f64) -> Model {
     let zero = vec![0.0; chain.dof()];
     let moved: Vec<f64> = zero.iter().map(|_| 0.5).collect();
-    let frames = |q: &[f64]| -> Vec<Iso> {
-        let (after, _) = chain.joint_frames(q);
-        chain
-            .links
-            .iter()
-            .map(|l| {
-                if l.joint == 0 {
-                    l.offset
-                } else {
-                    after[l.joint - 1].mul(&l.offset)
-                }
-            })
-            .collect()
-    };
-    let (f0, f1) = (frames(&zero), frames(&moved));
+    let (f0, f1) = (chain.link_frames(&zero), chain.link_frames(&moved));
     let mut spheres = Vec::new();
     for i in 1..chain.links.len() {
         let (a, b) = (i - 1, i);

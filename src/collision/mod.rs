@@ -15,7 +15,6 @@ pub(crate) mod shapes;
 pub use files::{parse_spheres, parse_world};
 pub use shapes::Shape;
 
-use crate::math::Iso;
 use std::cell::Cell;
 use crate::robot::Chain;
 
@@ -98,18 +97,7 @@ impl Model {
 
     /// The spheres' centres (base frame) at the full joint vector `q` of `chain`.
     pub fn centers(&self, chain: &Chain, q: &[f64]) -> Vec<[f64; 3]> {
-        let (after, _) = chain.joint_frames(q);
-        let frames: Vec<Iso> = chain
-            .links
-            .iter()
-            .map(|l| {
-                if l.joint == 0 {
-                    l.offset
-                } else {
-                    after[l.joint - 1].mul(&l.offset)
-                }
-            })
-            .collect();
+        let frames = chain.link_frames(q);
         self.spheres
             .iter()
             .map(|s| frames[s.link].point(s.center))

@@ -75,6 +75,21 @@ pub struct LinkFrame {
 }
 
 impl Chain {
+    /// The frames of [`Chain::links`] (base frame) at the full joint vector `q`.
+    pub fn link_frames(&self, q: &[f64]) -> Vec<Iso> {
+        let (after, _) = self.joint_frames(q);
+        self.links
+            .iter()
+            .map(|l| {
+                if l.joint == 0 {
+                    l.offset
+                } else {
+                    after[l.joint - 1].mul(&l.offset)
+                }
+            })
+            .collect()
+    }
+
     /// Number of joints.
     pub fn dof(&self) -> usize {
         self.joints.len()

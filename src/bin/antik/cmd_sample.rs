@@ -66,13 +66,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     // and get their name when complete.
     let path = std::path::Path::new(&a.robot);
     let mut inputs: Vec<&std::path::Path> = if path.is_file() { vec![path] } else { vec![] };
-    inputs.extend(
-        a.collision
-            .spheres
-            .iter()
-            .chain(&a.collision.world)
-            .map(|p| p.as_path()),
-    );
+    inputs.extend(a.collision.inputs());
     check_output(&a.out, &inputs)?;
     let mut output = Output::create(&a.out)?;
     let partial = output.partial().to_path_buf();

@@ -256,13 +256,7 @@ fn open_output(a: &Args, s: &Setup) -> anyhow::Result<(SolutionWriter, Resumed)>
         if let Some(p) = &a.seeds {
             inputs.push(p.as_path());
         }
-        inputs.extend(
-            a.collision
-                .spheres
-                .iter()
-                .chain(&a.collision.world)
-                .map(|p| p.as_path()),
-        );
+        inputs.extend(a.collision.inputs());
         check_output(&a.out, &inputs)?;
     }
     let format = if to_stdout {

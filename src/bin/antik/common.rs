@@ -284,6 +284,11 @@ pub struct CollisionArgs {
 }
 
 impl CollisionArgs {
+    /// The sphere and world files: inputs no output may replace.
+    pub fn inputs(&self) -> impl Iterator<Item = &std::path::Path> {
+        self.spheres.iter().chain(&self.world).map(|p| p.as_path())
+    }
+
     /// The collision model asked for, if any.
     pub fn load(&self, robot: &Robot) -> anyhow::Result<Option<antik::Collision>> {
         let Some(s) = &self.spheres else {
