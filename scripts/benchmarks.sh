@@ -30,7 +30,8 @@ for t in "${tables[@]}"; do
     trajectory) { for r in 0.1 0.25; do RAYON_NUM_THREADS=1 run $PY scripts/trajectory.py 1000 $r; done; RAYON_NUM_THREADS=1 run $PY scripts/trajectory.py feasible; } > "$out/trajectory.txt" 2>&1 ;;
     tracik) { for k in 1 2 3; do RAYON_NUM_THREADS=1 run $PY scripts/peer_tracik.py 5000 0.005; done; } > "$out/tracik.txt" 2>&1 ;;
     tracik_modes) RAYON_NUM_THREADS=1 run $PY scripts/peer_tracik_modes.py 500 > "$out/tracik_modes.txt" 2>&1 ;;
-    rtb) { for r in puma560 panda; do run $PY scripts/peer_rtb.py $r 2000 "$out/rtb_$r.csv"; done; } > "$out/rtb.txt" 2>&1 ;;
+    rtb) { for r in puma560 panda; do run $PY scripts/peer_rtb.py $r 2000 "$out/rtb_$r.csv"
+             for t in 1 2; do for k in 1 2 3; do RAYON_NUM_THREADS=$t run $A solve --robot $r --poses "$out/rtb_$r.csv" --out "$out/rtb_$r.solutions.csv" --backend cpu; done; done; done; } > "$out/rtb.txt" 2>&1 ;;
     ray) run $PY scripts/ray_throughput.py 120000 2 > "$out/ray.txt" 2>&1 ;;
     python) run $PY scripts/python_vs_cli.py > "$out/python.txt" 2>&1 ;;
     memory) run scripts/memory.sh > "$out/memory.txt" 2>&1 ;;
