@@ -29,6 +29,10 @@ struct Params {
     ls_stall: f32,     // ... and as stalled above this ratio over two steps (0 = never)
     mask_p: vec4<f32>, // partial poses: x y z of the target frame (1 constrained, 0 free); w = 1 when partial
     mask_r: vec4<f32>, // ... rx ry rz; w = 1 + the free rotation axis when exactly one is (the swing), else 0
+    spheres: u32,      // collision spheres that move with a free joint (0 without a world)
+    shapes: u32,       // the world's obstacles (0: no world in the kernel)
+    pad0: u32,
+    pad1: u32,
 }
 
 struct Var {
@@ -58,6 +62,61 @@ struct Iso {
 @group(0) @binding(7) var<storage, read_write> scores: array<vec4<f32>>; // (F, err, pos, rot)
 @group(0) @binding(8) var<storage, read> keys: array<u32>;          // problem -> random key
 @group(0) @binding(9) var<storage, read_write> xs: array<f32>;      // per ant: vars values
+@group(0) @binding(10) var<storage, read> spheres: array<vec4<f32>>; // centre in its joint's frame, radius
+@group(0) @binding(11) var<storage, read> sphere_joint: array<u32>;  // the free variable it moves after
+@group(0) @binding(12) var<storage, read> shapes: array<vec4<f32>>;  // 16 values an obstacle (src/kernel/world.rs)
+
+// Value i of obstacle o's 16 (its code first: 0 cuboid, 1 sphere, 2 capsule, 3
+// cylinder, 4 half-space; the layout of src/kernel/world.rs `encode`).
+fn sv(o: u32, i: u32) -> f32 {
+    return shapes[4u * o + i / 4u][i % 4u];
+}
+
+// `p` in the frame of obstacle o's rotation rows (values 1..9) and origin (10..12).
+fn sdf_local(o: u32, p: vec3<f32>) -> vec3<f32> {
+    let d = vec3<f32>(p.x - sv(o, 10u), p.y - sv(o, 11u), p.z - sv(o, 12u));
+    return vec3<f32>(
+        sv(o, 1u) * d.x + sv(o, 4u) * d.y + sv(o, 7u) * d.z,
+        sv(o, 2u) * d.x + sv(o, 5u) * d.y + sv(o, 8u) * d.z,
+        sv(o, 3u) * d.x + sv(o, 6u) * d.y + sv(o, 9u) * d.z,
+    );
+}
+
+fn dot3(a: vec3<f32>, b: vec3<f32>) -> f32 {
+    return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+
+// The signed distance from `p` to obstacle o (CPU twin: `world::sdf32`).
+fn sdf(o: u32, p: vec3<f32>) -> f32 {
+    let kind = sv(o, 0u);
+    if kind == 0.0 {
+        let l = sdf_local(o, p);
+        let q = vec3<f32>(abs(l.x) - sv(o, 13u), abs(l.y) - sv(o, 14u), abs(l.z) - sv(o, 15u));
+        let e = vec3<f32>(max(q.x, 0.0), max(q.y, 0.0), max(q.z, 0.0));
+        return sqrt(dot3(e, e)) + min(max(q.x, max(q.y, q.z)), 0.0);
+    } else if kind == 1.0 {
+        let d = vec3<f32>(p.x - sv(o, 1u), p.y - sv(o, 2u), p.z - sv(o, 3u));
+        return sqrt(dot3(d, d)) - sv(o, 4u);
+    } else if kind == 2.0 {
+        let ab = vec3<f32>(sv(o, 4u) - sv(o, 1u), sv(o, 5u) - sv(o, 2u), sv(o, 6u) - sv(o, 3u));
+        let ap = vec3<f32>(p.x - sv(o, 1u), p.y - sv(o, 2u), p.z - sv(o, 3u));
+        let len2 = dot3(ab, ab);
+        var t = 0.0;
+        if len2 > 0.0 {
+            t = clamp(dot3(ap, ab) / len2, 0.0, 1.0);
+        }
+        let d = vec3<f32>(ap.x - ab.x * t, ap.y - ab.y * t, ap.z - ab.z * t);
+        return sqrt(dot3(d, d)) - sv(o, 7u);
+    } else if kind == 3.0 {
+        let l = sdf_local(o, p);
+        let dr = sqrt(l.x * l.x + l.y * l.y) - sv(o, 13u);
+        let dz = abs(l.z) - sv(o, 14u);
+        let a = max(dr, 0.0);
+        let b = max(dz, 0.0);
+        return sqrt(a * a + b * b) + min(max(dr, dz), 0.0);
+    }
+    return sv(o, 1u) * (p.x - sv(o, 4u)) + sv(o, 2u) * (p.y - sv(o, 5u)) + sv(o, 3u) * (p.z - sv(o, 6u));
+}
 
 const MAX_VARS: u32 = 16u;
 // Pipeline constant: false compiles the local search out (the pure colony's kernel).
@@ -443,6 +502,50 @@ fn decode(v: Var, n: u32, sign: u32) -> f32 {
     return clamp(v.base + f32(n) * v.step, v.base, v.hi);
 }
 
+// How deep the moving spheres sit inside the obstacles at `x` (CPU twin:
+// `world::penalty32`).
+fn world_penalty(x: ptr<function, array<f32, MAX_VARS>>) -> f32 {
+    var t = fixed_tf[0];
+    var pen = 0.0;
+    for (var k = 0u; k < params.vars; k++) {
+        t = post_motion(t, vars[k].kind, (*x)[k]);
+        for (var j = 0u; j < params.spheres; j++) {
+            if sphere_joint[j] != k {
+                continue;
+            }
+            let s = spheres[j];
+            let c = vec3<f32>(
+                t.r0.x * s.x + t.r0.y * s.y + t.r0.z * s.z + t.r0.w,
+                t.r1.x * s.x + t.r1.y * s.y + t.r1.z * s.z + t.r1.w,
+                t.r2.x * s.x + t.r2.y * s.y + t.r2.z * s.z + t.r2.w,
+            );
+            for (var o = 0u; o < params.shapes; o++) {
+                pen += max(s.w - sdf(o, c), 0.0);
+            }
+        }
+        t = iso_mul(t, fixed_tf[k + 1u]);
+    }
+    return pen;
+}
+
+// An ant's score with the world's penalty (CPU twin: `world::with_world`): F pays
+// for the penetration, and so does the position error (a colliding ant is no hit).
+fn with_world(x: ptr<function, array<f32, MAX_VARS>>, s: vec4<f32>) -> vec4<f32> {
+    if params.shapes == 0u {
+        return s;
+    }
+    let pen = world_penalty(x);
+    if pen <= 0.0 {
+        return s;
+    }
+    var in_limits = 0u;
+    for (var k = 0u; k < params.vars; k++) {
+        in_limits += select(0u, 1u, (*x)[k] >= vars[k].lim_lo && (*x)[k] <= vars[k].lim_hi);
+    }
+    let pos = select(s.z, s.z + pen, s.z >= 0.0);
+    return vec4<f32>(1.0 / (1.0 + (s.y + pen)) + f32(in_limits), s.y, pos, s.w);
+}
+
 @compute @workgroup_size(64)
 fn walk(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x + gid.y * params.row_stride;
@@ -505,7 +608,7 @@ fn walk(@builtin(global_invocation_id) gid: vec3<u32>) {
     if LOCAL_SEARCH && params.local_steps > 0u {
         let tool = local_search(problem, &x);
         in_limits = n;
-        scores[i] = score(tool, targets[problem], in_limits);
+        scores[i] = with_world(&x, score(tool, targets[problem], in_limits));
     } else {
         var t = fixed_tf[0];
         for (var k = 0u; k < n; k++) {
@@ -513,7 +616,7 @@ fn walk(@builtin(global_invocation_id) gid: vec3<u32>) {
             t = iso_mul(t, fixed_tf[k + 1u]);
         }
         let err = pose_err(t, targets[problem]);
-        scores[i] = vec4<f32>(1.0 / (1.0 + err) + f32(in_limits), err, -1.0, -1.0);
+        scores[i] = with_world(&x, vec4<f32>(1.0 / (1.0 + err) + f32(in_limits), err, -1.0, -1.0));
     }
     for (var k = 0u; k < n; k++) {
         xs[i * n + k] = x[k];

@@ -2,6 +2,7 @@
 //! comparison on a synthetic batch), the synthetic poses of `bench`, `eval` and
 //! `sample`, and the [`Device`] the colony runs on directly.
 
+pub use crate::collision::profile as collision_profile;
 pub use crate::colony::{ColonyParams, TimeSplit};
 pub use crate::solve::SolveTime;
 
@@ -82,6 +83,23 @@ pub fn random_poses(robot: &Robot, n: usize, seed: u64) -> Vec<Pose> {
         .enumerate()
         .map(|(k, t)| Pose::new(t.into(), k as u64))
         .collect()
+}
+
+/// [`random_poses`] whose joints are collision-free with `c` (fewer than `n` when
+/// the world leaves almost no configuration free).
+pub fn random_free_poses(robot: &Robot, c: &crate::Collision, n: usize, seed: u64) -> Vec<Pose> {
+    let chain = robot.chain();
+    let mut rng = SplitMix64(seed);
+    let mut out = Vec::with_capacity(n);
+    let mut tries = 0usize;
+    while out.len() < n && tries < 100_000 + 1000 * n {
+        tries += 1;
+        let q = random_q(chain, &mut rng);
+        if c.model.free(&c.model.centers(chain, &q)) {
+            out.push(Pose::new(chain.fk(&q).into(), out.len() as u64));
+        }
+    }
+    out
 }
 
 /// Random reachable targets: FK of uniformly random in-limit joint vectors.

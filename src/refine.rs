@@ -796,6 +796,7 @@ fn collision_rows(
     a: &mut [f64; NV * NV],
     g: &mut [f64; NV],
 ) {
+    let _t = crate::collision::profile::timer();
     if terms.is_empty() {
         return;
     }

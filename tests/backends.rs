@@ -378,3 +378,118 @@ fn cpu_lane_pool_equals_one_ant_at_a_time() {
         }
     }
 }
+
+/// A colony over `robot` whose kernel sees the world of the bundled sphere and
+/// world files.
+fn colony_in_world(
+    robot: &str,
+    world: &str,
+    problems: usize,
+    params: ColonyParams,
+) -> (Colony, antik::collision::Model) {
+    let chain = builtin(robot).unwrap();
+    let text = std::fs::read_to_string(format!("data/robots/{robot}_spheres.yml")).unwrap();
+    let mut model = antik::collision::parse_spheres(&text, "s.yml", &chain).unwrap();
+    model.world = antik::collision::parse_world(
+        &std::fs::read_to_string(format!("data/worlds/{world}.yml")).unwrap(),
+        "w.yml",
+    )
+    .unwrap();
+    let free = chain.reduce(&[]).unwrap();
+    let (_, targets) = random_targets(&chain, problems, 42);
+    let colony = Colony::new(params, free, targets, 7, StopRule::default())
+        .unwrap()
+        .with_world(Some(&model));
+    (colony, model)
+}
+
+#[test]
+fn the_kernels_world_penalty_is_the_f64_penetration() {
+    use antik::kernel::world::penalty32;
+    for (robot, world) in [("ur5", "ten_boxes"), ("panda", "cubby")] {
+        let (colony, model) = colony_in_world(robot, world, 1, memetic());
+        let spec = colony.spec();
+        let w = spec.world.as_deref().expect("a world in the kernel");
+        let chain = builtin(robot).unwrap();
+        let mut rng = Rng(3);
+        let (mut deep, mut clear) = (0, 0);
+        for _ in 0..400 {
+            let q = antik::bench::random_q(&chain, &mut rng);
+            let x: Vec<f32> = q.iter().map(|&v| v as f32).collect();
+            // By the f64 model: Σ over moving spheres and obstacles of max(0, r − d).
+            let c = model.centers(&chain, &q);
+            let mut want = 0.0;
+            for (s, p) in model.spheres.iter().zip(&c) {
+                if !model.fixed[s.link] {
+                    for (_, o) in &model.world {
+                        want += (s.radius - o.distance(*p)).max(0.0);
+                    }
+                }
+            }
+            let got = penalty32(spec, w, &x) as f64;
+            assert!(
+                (got - want).abs() <= 1e-4 * (1.0 + want),
+                "{robot}: {got} vs {want} at {q:?}"
+            );
+            if want > 0.0 { deep += 1 } else { clear += 1 }
+        }
+        assert!(
+            deep > 20 && clear > 20,
+            "{robot}: {deep} colliding, {clear} clear"
+        );
+    }
+}
+
+#[test]
+fn gpu_world_penalty_matches_cpu() {
+    let Some(mut g) = gpu() else { return };
+    // The pure colony's ants end where they walked (the same point on both); the
+    // memetic colony's after a local search that may part by an ulp (a redundant
+    // arm's more often), so there only the ants that end together are compared.
+    for (robot, world, params) in [
+        ("ur5", "ten_boxes", memetic()),
+        ("ur5", "table_boxes", ColonyParams::tuned()),
+        ("panda", "cubby", ColonyParams::tuned()),
+    ] {
+        let problems = 30;
+        let (c, _) = colony_in_world(robot, world, problems, params);
+        let pher = random_pheromone(c.spec().table_len() * problems, 4);
+        let active: Vec<u32> = (0..problems as u32).collect();
+        let cpu = walk(&mut CpuBackend::new(), &c, &pher, &active, 1);
+        let gpu = walk(&mut g, &c, &pher, &active, 1);
+        assert_eq!(cpu.paths, gpu.paths, "{robot}: walked digits differ");
+        // Where both backends' ants end at the same point, their penalties (in F and
+        // the position error) agree; and some ants collide.
+        let n = c.spec().n();
+        let (mut same, mut paid) = (0, 0);
+        for (a, (s, t)) in cpu.score.iter().zip(&gpu.score).enumerate() {
+            let dx = (0..n)
+                .map(|k| (cpu.x[a * n + k] - gpu.x[a * n + k]).abs())
+                .fold(0.0f32, f32::max);
+            if dx < 1e-5 {
+                same += 1;
+                assert!(
+                    (s.f - t.f).abs() <= 1e-4 * s.f.abs().max(1.0),
+                    "{robot} ant {a}: F {} vs {}",
+                    s.f,
+                    t.f
+                );
+                assert!(
+                    (s.pos - t.pos).abs() <= 1e-4 * s.pos.abs().max(1.0),
+                    "{robot} ant {a}: pos {} vs {}",
+                    s.pos,
+                    t.pos
+                );
+                let w = c.spec().world.as_deref().unwrap();
+                paid += (antik::kernel::world::penalty32(c.spec(), w, &cpu.x[a * n..(a + 1) * n])
+                    > 0.0) as usize;
+            }
+        }
+        assert!(
+            same * 2 >= cpu.score.len(),
+            "{robot}: {same} of {} ants at the same point",
+            cpu.score.len()
+        );
+        assert!(paid > 0, "{robot}: no ant paid a penalty");
+    }
+}

@@ -412,3 +412,197 @@ fn render_draws_every_sphere_in_three_views_and_marks_collisions() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("7 joints"), "{err}");
 }
+
+const PUMA_URDF: &str = "data/robots/puma560.urdf";
+
+/// A point of a link's frame at joints `q`, by the FK of the chain cut at that link.
+fn on_link(link: &str, joints: usize, q: &[f64], p: [f64; 3]) -> [f64; 3] {
+    let cut = Robot::from_urdf(PUMA_URDF, "link0", link).unwrap();
+    assert_eq!(cut.dof(), joints);
+    let f = cut.fk(&q[..joints]).unwrap();
+    f.transform_point3(glam::DVec3::from(p)).to_array()
+}
+
+#[test]
+fn spheres_made_from_urdf_primitives_hold_them_where_the_links_are() {
+    // The bundled PUMA URDF: a box on link2 (0.58 × 0.14 × 0.16 at (0.2159, 0, 0.1)),
+    // a ball on link3 (r 0.08 at (0.0203, 0, 0.15)), a mesh on link6 (skipped).
+    let robot = Robot::load(PUMA_URDF, None, None).unwrap();
+    assert!(Collision::has_geometry(&robot));
+    assert!(!Collision::has_geometry(
+        &Robot::builtin("puma560").unwrap()
+    ));
+    let (yaml, notes) = Collision::geometry_yaml(&robot, 0.02, 200, "test").unwrap();
+    assert!(
+        notes.len() == 1 && notes[0].contains("link6") && notes[0].contains("mesh"),
+        "{notes:?}"
+    );
+    let c = Collision::from_yaml(&robot, &yaml, "gen.yml", None).unwrap();
+    let mut rng = SplitMix64(5);
+    for _ in 0..20 {
+        let q: Vec<f64> = robot
+            .limits()
+            .iter()
+            .map(|[lo, hi]| rng.range(*lo, *hi))
+            .collect();
+        let placed = c.spheres_at(&robot, &q).unwrap();
+        let of = |link: &'static str| placed.iter().filter(move |s| s.link == link);
+        // The ball is one sphere, exactly.
+        let ball = on_link("link3", 3, &q, [0.0203, 0.0, 0.15]);
+        let s: Vec<_> = of("link3").collect();
+        assert_eq!(s.len(), 1);
+        assert!(
+            (0..3).all(|k| (s[0].center[k] - ball[k]).abs() < 1e-5)
+                && (s[0].radius - 0.08).abs() < 1e-6
+        );
+        // Every sampled point of the box is inside a sphere of link2, and no sphere
+        // of link2 reaches more than 0.02 (+ the file's rounding) beyond the box.
+        for _ in 0..200 {
+            let l = [
+                rng.range(-0.29, 0.29) + 0.2159,
+                rng.range(-0.07, 0.07),
+                rng.range(-0.08, 0.08) + 0.1,
+            ];
+            let p = on_link("link2", 2, &q, l);
+            let inside = of("link2").any(|s| {
+                (0..3)
+                    .map(|k| (p[k] - s.center[k]).powi(2))
+                    .sum::<f64>()
+                    .sqrt()
+                    <= s.radius + 2e-6
+            });
+            assert!(inside, "{l:?} of the box not covered at {q:?}");
+        }
+    }
+}
+
+#[test]
+fn a_world_without_spheres_takes_them_from_the_urdf() {
+    let poses = tmp("urdf-world-poses.csv");
+    let (out, spheres) = (tmp("urdf-world.csv"), tmp("urdf-world-spheres.yml"));
+    let world = "data/worlds/table_boxes.yml";
+    let p = poses.to_str().unwrap();
+    let (code, _, err) = antik(&[
+        "sample", "--robot", PUMA_URDF, "--poses", "200", "--world", world, "--out", p,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("link6") && err.contains("mesh"),
+        "the skipped mesh is named: {err}"
+    );
+    let o = out.to_str().unwrap();
+    let (code, _, err) = antik(&[
+        "solve", "--robot", PUMA_URDF, "--poses", p, "--world", world, "--out", o,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    let mut rows = csv::Reader::from_reader(text.as_bytes());
+    let head = rows.headers().unwrap().clone();
+    let (st, cl) = (
+        head.iter().position(|h| h == "status").unwrap(),
+        head.iter().position(|h| h == "clearance").unwrap(),
+    );
+    let recs: Vec<csv::StringRecord> = rows.records().map(|r| r.unwrap()).collect();
+    assert_eq!(recs.len(), 200);
+    assert!(
+        recs.iter()
+            .all(|r| &r[st] == "ok" && r[cl].parse::<f64>().unwrap() >= 0.0)
+    );
+    // The same model, written out by `antik spheres`, gives the same clearances.
+    let s = spheres.to_str().unwrap();
+    let (code, _, err) = antik(&["spheres", "--robot", PUMA_URDF, "--out", s]);
+    assert_eq!(code, 0, "{err}");
+    let robot = Robot::load(PUMA_URDF, None, None).unwrap();
+    let c = scene(&robot, s, world);
+    let qs: Vec<usize> = head
+        .iter()
+        .enumerate()
+        .filter(|(_, h)| h.starts_with('q'))
+        .map(|(i, _)| i)
+        .collect();
+    for r in recs.iter().take(50) {
+        let q: Vec<f64> = qs.iter().map(|&i| r[i].parse().unwrap()).collect();
+        let want = c.clearance(&robot, &q).unwrap().unwrap().distance;
+        assert!((want - r[cl].parse::<f64>().unwrap()).abs() < 1e-6);
+    }
+}
+
+#[test]
+fn bad_urdf_primitives_and_robots_without_them_are_named() {
+    let world = "data/worlds/table_boxes.yml";
+    let urdf = std::fs::read_to_string(PUMA_URDF).unwrap();
+    let bad = tmp("bad-primitive.urdf");
+    std::fs::write(
+        &bad,
+        urdf.replace("<sphere radius=\"0.08\"/>", "<sphere radius=\"-0.08\"/>"),
+    )
+    .unwrap();
+    let o = tmp("bad-primitive.csv");
+    let (code, _, err) = antik(&[
+        "solve",
+        "--robot",
+        bad.to_str().unwrap(),
+        "--poses",
+        "data/poses/puma560_1000.csv",
+        "--world",
+        world,
+        "--out",
+        o.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 3, "{err}");
+    assert!(
+        err.contains("link3") && err.contains("collision 1") && err.contains("radius -0.08"),
+        "{err}"
+    );
+    assert!(!o.exists());
+    let (code, _, err) = antik(&[
+        "spheres",
+        "--robot",
+        "ur5",
+        "--from",
+        "collision",
+        "--out",
+        "-",
+    ]);
+    assert_eq!(code, 3, "{err}");
+    assert!(err.contains("no <collision>"), "{err}");
+    let (code, _, err) = antik(&[
+        "spheres",
+        "--robot",
+        PUMA_URDF,
+        "--max-error",
+        "0",
+        "--out",
+        "-",
+    ]);
+    assert_eq!(code, 2, "{err}");
+}
+
+#[test]
+fn with_the_world_in_the_kernel_both_backends_solve_collision_free() {
+    let robot = Robot::builtin("ur5").unwrap();
+    let c = scene(
+        &robot,
+        "data/robots/ur5_spheres.yml",
+        "data/worlds/ten_boxes.yml",
+    );
+    let targets = free_targets(&robot, &c, 40, 9);
+    let mut backends = vec![Backend::Cpu];
+    if crate::support::gpu().is_some() {
+        backends.push(Backend::Gpu);
+    }
+    for b in backends {
+        let s = Solver::builder(&robot)
+            .backend(b)
+            .collision(&c)
+            .kernel_collision(true)
+            .build()
+            .unwrap();
+        let out = s.solve(&targets).unwrap();
+        let ok = out.iter().filter(|o| o.status == Status::Converged).count();
+        assert!(ok >= 39, "{b:?}: {ok} of 40 collision-free");
+        for o in out.iter().filter(|o| o.status == Status::Converged) {
+            assert!(c.is_free(&robot, &o.solutions[0].q).unwrap());
+        }
+    }
+}

@@ -1,14 +1,23 @@
 <?xml version="1.0"?>
 <!-- PUMA 560 from its standard DH table (src/robot/builtin.rs): joint i sits at
-     the previous row's Tz(d)·Tx(a)·Rx(alpha), axis z. -->
+     the previous row's Tz(d)·Tx(a)·Rx(alpha), axis z. The <collision> primitives
+     are a coarse hand-made envelope of the links (for `antik spheres` and for
+     a world given without a sphere file); the flange's is a mesh, which sphere models skip. -->
 <robot name="puma560">
-  <link name="link0"><visual><geometry><mesh filename="package://puma/meshes/link0.stl"/></geometry></visual></link>
-  <link name="link1"><visual><geometry><mesh filename="package://puma/meshes/link1.stl"/></geometry></visual></link>
-  <link name="link2"><visual><geometry><mesh filename="package://puma/meshes/link2.stl"/></geometry></visual></link>
-  <link name="link3"><visual><geometry><mesh filename="package://puma/meshes/link3.stl"/></geometry></visual></link>
-  <link name="link4"><visual><geometry><mesh filename="package://puma/meshes/link4.stl"/></geometry></visual></link>
-  <link name="link5"><visual><geometry><mesh filename="package://puma/meshes/link5.stl"/></geometry></visual></link>
-  <link name="link6"><visual><geometry><mesh filename="package://puma/meshes/link6.stl"/></geometry></visual></link>
+  <link name="link0"><collision><origin xyz="0 0 -0.05" rpy="0 0 0"/><geometry><cylinder radius="0.15" length="0.1"/></geometry></collision>
+    <visual><geometry><mesh filename="package://puma/meshes/link0.stl"/></geometry></visual></link>
+  <link name="link1"><collision><origin xyz="0 0 0.336" rpy="0 0 0"/><geometry><cylinder radius="0.09" length="0.572"/></geometry></collision>
+    <visual><geometry><mesh filename="package://puma/meshes/link1.stl"/></geometry></visual></link>
+  <link name="link2"><collision><origin xyz="0.2159 0 0.1" rpy="0 0 0"/><geometry><box size="0.58 0.14 0.16"/></geometry></collision>
+    <visual><geometry><mesh filename="package://puma/meshes/link2.stl"/></geometry></visual></link>
+  <link name="link3"><collision><origin xyz="0.0203 0 0.15" rpy="0 0 0"/><geometry><sphere radius="0.08"/></geometry></collision>
+    <visual><geometry><mesh filename="package://puma/meshes/link3.stl"/></geometry></visual></link>
+  <link name="link4"><collision><origin xyz="0 0 0.25" rpy="0 0 0"/><geometry><capsule radius="0.045" length="0.3"/></geometry></collision>
+    <visual><geometry><mesh filename="package://puma/meshes/link4.stl"/></geometry></visual></link>
+  <link name="link5"><collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.045"/></geometry></collision>
+    <visual><geometry><mesh filename="package://puma/meshes/link5.stl"/></geometry></visual></link>
+  <link name="link6"><collision><origin xyz="0 0 0.03" rpy="0 0 0"/><geometry><mesh filename="package://puma/meshes/link6_collision.stl"/></geometry></collision>
+    <visual><geometry><mesh filename="package://puma/meshes/link6.stl"/></geometry></visual></link>
   <link name="tool"/>
   <joint name="j1" type="revolute"><parent link="link0"/><child link="link1"/>
     <origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="-2.792526803190927" upper="2.792526803190927" effort="1" velocity="1"/></joint>

@@ -13,6 +13,7 @@ True
 """
 from __future__ import annotations
 
+import json
 import os
 
 import numpy as np
@@ -174,6 +175,38 @@ def _rows(rows, n: int) -> np.ndarray:
     return np.ascontiguousarray(r.astype(np.uint64))
 
 
+def _yaml_text(value, what):
+    """A sphere model or world given as a dict (cuRobo's schema; numpy arrays and
+    numbers allowed inside) as JSON text, which the YAML reader takes."""
+    def plain(v):
+        if isinstance(v, dict):
+            return {str(k): plain(x) for k, x in v.items()}
+        if isinstance(v, (list, tuple)):
+            return [plain(x) for x in v]
+        if isinstance(v, np.ndarray):
+            return plain(v.tolist())
+        if isinstance(v, (np.floating, np.integer)):
+            return v.item()
+        if isinstance(v, (str, int, float, bool)) or v is None:
+            return v
+        raise TypeError(f"{what}: {type(v).__name__} values are not allowed in the dict")
+    return json.dumps(plain(value), allow_nan=True)
+
+
+def _path_or_text(spheres, world, self_collision, margin):
+    """The binding's (spheres path, world path, self_collision, margin, spheres text,
+    world text)."""
+    def split(v, what):
+        if v is None:
+            return None, None
+        if isinstance(v, dict):
+            return None, _yaml_text(v, what)
+        return os.fspath(v), None
+    sp, st = split(spheres, "spheres")
+    wp, wt = split(world, "world")
+    return sp, wp, bool(self_collision), float(margin), st, wt
+
+
 class Solver:
     """Solves batches of target poses for one robot.
 
@@ -182,9 +215,12 @@ class Solver:
     budget_ms=None)``:
     ``backend`` is ``"cpu"``,
     ``"gpu"`` or ``"auto"`` (a hardware GPU when there is one). ``spheres`` (a sphere
-    file, cuRobo's robot-config schema) and ``world`` (cuRobo's world schema), both
-    YAML paths, make every solution collision-free (status ``collision`` when the
-    best attempt meets the pose but collides); ``self_collision=False`` checks the
+    model, cuRobo's robot-config schema) and ``world`` (cuRobo's world schema), each
+    a YAML path or a dict of that schema (numpy arrays allowed inside), make every
+    solution collision-free (status ``collision`` when the best attempt meets the
+    pose but collides); a ``world`` without ``spheres`` takes the robot's spheres
+    from its URDF's ``<collision>`` primitives (covered within 0.02, a warning
+    names what is not covered, such as meshes); ``self_collision=False`` checks the
     world only; ``margin`` (0.01) is the clearance below which the polish pushes
     solutions away from contact; ``prefer="clearance"`` puts the solution farthest
     from contact first. ``fix`` maps 1-based
@@ -231,10 +267,8 @@ class Solver:
                                    self.solutions, int(seed), int(max_iter), fixes,
                                    str(prefer), tol, every,
                                    None if budget_ms is None else float(budget_ms),
-                                   None if spheres is None else os.fspath(spheres),
-                                   None if world is None else os.fspath(world),
-                                   bool(self_collision), float(margin))
-        self._collision = spheres is not None
+                                   *_path_or_text(spheres, world, self_collision, margin))
+        self._collision = spheres is not None or world is not None
 
     @property
     def backend_info(self) -> str:

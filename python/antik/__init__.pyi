@@ -1,5 +1,5 @@
 from os import PathLike
-from typing import Mapping, Optional, Sequence, Union
+from typing import Any, Mapping, Optional, Sequence, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -51,8 +51,8 @@ class Solver:
         tol: Optional[Sequence[float]] = ...,
         position_only: bool = ...,
         budget_ms: Optional[float] = ...,
-        spheres: Optional[Union[str, PathLike[str]]] = ...,
-        world: Optional[Union[str, PathLike[str]]] = ...,
+        spheres: Optional[Union[str, PathLike[str], Mapping[str, Any]]] = ...,
+        world: Optional[Union[str, PathLike[str], Mapping[str, Any]]] = ...,
         self_collision: bool = ...,
         margin: float = ...,
     ) -> None: ...

@@ -107,7 +107,7 @@ struct PySolver {
 #[pymethods]
 impl PySolver {
     #[new]
-    #[pyo3(signature = (robot, backend, pos_tol, rot_tol, solutions, seed, max_iter, fix, prefer, tol=None, all_solutions=false, budget_ms=None, spheres=None, world=None, self_collision=true, margin=0.01))]
+    #[pyo3(signature = (robot, backend, pos_tol, rot_tol, solutions, seed, max_iter, fix, prefer, tol=None, all_solutions=false, budget_ms=None, spheres=None, world=None, self_collision=true, margin=0.01, spheres_text=None, world_text=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -127,6 +127,8 @@ impl PySolver {
         world: Option<PathBuf>,
         self_collision: bool,
         margin: f64,
+        spheres_text: Option<String>,
+        world_text: Option<String>,
     ) -> PyResult<Self> {
         let prefer = match prefer.to_ascii_lowercase().as_str() {
             "first" => antik::Prefer::First,
@@ -170,14 +172,36 @@ impl PySolver {
         for (j, v) in fix {
             builder = builder.fix(j, v);
         }
-        let collision = match (&spheres, &world) {
-            (Some(s), w) => {
-                let c = antik::Collision::from_files(&robot.inner, s, w.as_deref()).map_err(to_py)?;
-                Some(if self_collision { c } else { c.without_self_collision() })
+        use antik::CollisionSource as Src;
+        fn source<'a>(
+            path: &'a Option<PathBuf>,
+            text: &'a Option<String>,
+            name: &'static str,
+        ) -> Option<Src<'a>> {
+            match (path, text) {
+                (Some(p), _) => Some(Src::File(p.as_path())),
+                (None, Some(t)) => Some(Src::Text(t.as_str(), name)),
+                (None, None) => None,
             }
-            (None, Some(_)) => return Err(PyValueError::new_err("world: needs spheres (the robot's collision spheres)")),
-            (None, None) => None,
-        };
+        }
+        let loaded = antik::Collision::from_sources(
+            &robot.inner,
+            source(&spheres, &spheres_text, "spheres (a dict)"),
+            source(&world, &world_text, "world (a dict)"),
+        )
+        .map_err(to_py)?;
+        let collision = loaded.map(|(c, notes)| {
+            for n in notes {
+                let message = std::ffi::CString::new(n).unwrap_or_default();
+                let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
+                let _ = PyErr::warn(py, &category, &message, 1);
+            }
+            if self_collision {
+                c
+            } else {
+                c.without_self_collision()
+            }
+        });
         if let Some(c) = &collision {
             builder = builder.collision(c).margin(margin);
         }

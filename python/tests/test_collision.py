@@ -170,3 +170,64 @@ def test_collision_free_by_an_independent_computation(robot, scene):
         assert np.abs(t[:3, 3] - targets[k][:3, 3]).max() < 1e-5
         good += 1
     assert good / len(qs) >= 0.995, f"{good} of {len(qs)} collision-free"
+
+
+def test_a_world_as_a_dict_equals_its_file_and_bad_values_are_named():
+    r = antik.Robot.builtin("ur5")
+    spheres_file = ROOT / "data/robots/ur5_spheres.yml"
+    world = {
+        "cuboid": {"table": {"dims": np.array([0.7, 1.2, 0.05]), "pose": [0.65, 0.0, -0.025, 1, 0, 0, 0]},
+                   "box": {"dims": [0.15, 0.15, 0.2], "pose": np.array([0.45, 0.35, 0.1, 1.0, 0, 0, 0])}},
+        "halfspace": {"floor": {"normal": [0, 0, 1], "point": [0, 0, np.float64(-0.07)]}},
+    }
+    path = Path(__file__).parent / "_world_dict.yml"
+    path.write_text(
+        "cuboid:\n  table: {dims: [0.7, 1.2, 0.05], pose: [0.65, 0.0, -0.025, 1, 0, 0, 0]}\n"
+        "  box: {dims: [0.15, 0.15, 0.2], pose: [0.45, 0.35, 0.1, 1, 0, 0, 0]}\n"
+        "halfspace:\n  floor: {normal: [0, 0, 1], point: [0, 0, -0.07]}\n")
+    try:
+        rng = np.random.default_rng(3)
+        lim = r.limits
+        q = lim[:, 0] + (lim[:, 1] - lim[:, 0]) * rng.random((40, r.n))
+        targets = r.fk(q)
+        a = antik.Solver(r, backend="cpu", spheres=spheres_file, world=world).solve(targets)
+        b = antik.Solver(r, backend="cpu", spheres=spheres_file, world=path).solve(targets)
+    finally:
+        path.unlink()
+    assert np.array_equal(a.q, b.q, equal_nan=True)
+    assert np.array_equal(a.clearance, b.clearance, equal_nan=True)
+    bad = {"cuboid": {"box": {"dims": [0.1, -0.2, 0.1], "pose": [0, 0, 0, 1, 0, 0, 0]}}}
+    with pytest.raises(ValueError, match=r"world \(a dict\).*box"):
+        antik.Solver(r, backend="cpu", spheres=spheres_file, world=bad)
+    with pytest.raises(TypeError, match="world"):
+        antik.Solver(r, backend="cpu", spheres=spheres_file, world={"sphere": {"s": {"radius": object()}}})
+
+
+def test_a_world_without_spheres_takes_them_from_the_urdf_primitives():
+    r = antik.Robot.from_urdf(ROOT / "data/robots/puma560.urdf", "link0", "tool")
+    world = {"halfspace": {"floor": {"normal": [0, 0, 1], "point": [0, 0, -0.07]}},
+             "cuboid": {"crate": {"dims": [0.3, 0.3, 0.3], "pose": [0.6, 0.3, 0.15, 1, 0, 0, 0]}}}
+    with pytest.warns(UserWarning, match="link6.*mesh"):
+        s = antik.Solver(r, backend="cpu", world=world)
+    rng = np.random.default_rng(8)
+    lim = r.limits
+    q = lim[:, 0] + (lim[:, 1] - lim[:, 0]) * rng.random((60, r.n))
+    res = s.solve(r.fk(q))
+    assert res.clearance.shape == (60, 1)
+    ok = res.converged[:, 0]
+    assert ok.sum() > 0
+    # Every converged solution clears the crate by the primitives themselves: the
+    # box on link2 and the ball on link3, placed by the FK of the chain cut there.
+    link2 = antik.Robot.from_urdf(ROOT / "data/robots/puma560.urdf", "link0", "link2")
+    link3 = antik.Robot.from_urdf(ROOT / "data/robots/puma560.urdf", "link0", "link3")
+    lo, hi = np.array([0.45, 0.15, 0.0]), np.array([0.75, 0.45, 0.3])
+    for k in np.flatnonzero(ok):
+        assert res.clearance[k, 0] >= 0
+        qk = res.q[k, 0]
+        ball = (link3.fk(qk[:3]) @ np.array([0.0203, 0, 0.15, 1]))[:3]
+        gap = np.linalg.norm(np.maximum(np.maximum(lo - ball, ball - hi), 0))
+        assert gap >= 0.08 - 1e-9, (k, gap)
+        f2 = link2.fk(qk[:2])
+        for corner in np.array(np.meshgrid([-0.29, 0.29], [-0.07, 0.07], [-0.08, 0.08])).reshape(3, -1).T:
+            p = (f2 @ np.append(corner + [0.2159, 0, 0.1], 1))[:3]
+            assert not np.all((p > lo) & (p < hi)), (k, p)

@@ -139,6 +139,16 @@ impl<'a> SolverBuilder<'a> {
         self
     }
 
+    /// With a collision model: whether the colony's kernel sees the obstacles (an
+    /// ant's penetration into them counts in F and in its error, so the colony ranks
+    /// and learns from clear ants and a colliding ant is no hit). Off by default:
+    /// measured, it does not raise success on the bundled scenes (the host's polish,
+    /// hops and checks already see the obstacles) and costs time.
+    pub fn kernel_collision(mut self, on: bool) -> Self {
+        self.opts.kernel_collision = on;
+        self
+    }
+
     /// Every distinct solution found within the budget: 64 solutions wanted, and a
     /// pose stops after 8 colony iterations in a row without a new one (a later
     /// [`SolverBuilder::patience`] overrides that).

@@ -30,6 +30,11 @@ pub struct PlacedSphere {
 }
 
 impl Collision {
+    /// The default bound on how far a sphere model made from collision primitives
+    /// reaches beyond them (metres): [`Collision::geometry_yaml`],
+    /// [`Collision::from_geometry`].
+    pub const GEOMETRY_ERROR: f64 = 0.02;
+
     /// The spheres of `robot` from a sphere file's text, and the world from a world
     /// file's text (`None`: no obstacles); the sources name them in messages.
     pub fn from_yaml(
@@ -74,6 +79,55 @@ impl Collision {
         let model = along_links(chain, radius);
         let ignore = sampled_ignore(&model, chain, samples, 1);
         to_yaml(&model, &ignore, comment)
+    }
+
+    /// Whether `robot`'s links carry collision primitives a sphere model can be made
+    /// from (a URDF's `<collision>` spheres, boxes, cylinders or capsules).
+    pub fn has_geometry(robot: &Robot) -> bool {
+        use crate::robot::chain::GeometryShape;
+        robot
+            .chain()
+            .links
+            .iter()
+            .flat_map(|l| &l.geometry)
+            .any(|g| !matches!(g.shape, GeometryShape::Mesh { .. }))
+    }
+
+    /// A sphere file (YAML, cuRobo's schema, `comment` at its top) for `robot` from
+    /// its links' collision primitives, each covered by spheres that hold all of it
+    /// and reach at most `max_error` beyond it (see the README), and the ignore list
+    /// of [`Collision::spheres_yaml`]; with notes on the geometry not covered
+    /// (meshes). An error names a malformed primitive's link, or says there is none.
+    pub fn geometry_yaml(
+        robot: &Robot,
+        max_error: f64,
+        samples: usize,
+        comment: &str,
+    ) -> Result<(String, Vec<String>)> {
+        let (model, ignore, notes) = geometry_model(robot, max_error, samples)?;
+        let yaml = crate::collision::generate::to_yaml(&model, &ignore, comment);
+        Ok((yaml, notes))
+    }
+
+    /// The collision model of `robot` made from its links' collision primitives
+    /// ([`Collision::geometry_yaml`], 2000 samples for the ignore list), with the
+    /// world from a world file's text (`None`: no obstacles); and the notes.
+    pub fn from_geometry(
+        robot: &Robot,
+        max_error: f64,
+        world: Option<(&str, &str)>,
+    ) -> Result<(Collision, Vec<String>)> {
+        let (model, ignore, notes) = geometry_model(robot, max_error, 2000)?;
+        let mut model = model.with_ignored(&ignore);
+        if let Some((text, source)) = world {
+            model.world = parse_world(text, source)?;
+        }
+        Ok((
+            Collision {
+                model: Arc::new(model),
+            },
+            notes,
+        ))
     }
 
     /// The same without self-collision checks (the world only).
@@ -139,4 +193,66 @@ impl Collision {
         let c = self.model.centers(robot.chain(), q);
         Ok(self.model.free(&c))
     }
+}
+
+/// Where a sphere model or a world comes from ([`Collision::from_sources`]).
+#[derive(Clone, Copy, Debug)]
+pub enum CollisionSource<'a> {
+    /// A YAML file (a regular file, at most 16 MiB).
+    File(&'a Path),
+    /// YAML (or JSON) text, and the name messages give it.
+    Text(&'a str, &'a str),
+}
+
+impl CollisionSource<'_> {
+    fn read(self) -> Result<(String, String)> {
+        match self {
+            CollisionSource::File(p) => {
+                Ok((crate::io::read_robot_text(p)?, p.display().to_string()))
+            }
+            CollisionSource::Text(t, name) => Ok((t.to_string(), name.to_string())),
+        }
+    }
+}
+
+impl Collision {
+    /// The collision model of `robot` from a sphere model and a world, each a file or
+    /// text; without a sphere model, made from the robot's collision primitives
+    /// ([`Collision::from_geometry`] within [`Collision::GEOMETRY_ERROR`]). `None`
+    /// when neither is given. The notes say what geometry was not covered.
+    pub fn from_sources(
+        robot: &Robot,
+        spheres: Option<CollisionSource<'_>>,
+        world: Option<CollisionSource<'_>>,
+    ) -> Result<Option<(Collision, Vec<String>)>> {
+        let world = world.map(CollisionSource::read).transpose()?;
+        let world = world.as_ref().map(|(t, s)| (t.as_str(), s.as_str()));
+        Ok(match spheres {
+            Some(s) => {
+                let (text, source) = s.read()?;
+                Some((Self::from_yaml(robot, &text, &source, world)?, Vec::new()))
+            }
+            None if world.is_some() => {
+                Some(Self::from_geometry(robot, Self::GEOMETRY_ERROR, world)?)
+            }
+            None => None,
+        })
+    }
+}
+
+/// A generated model, its ignored link pairs, and notes on what it does not cover.
+type Generated = (Model, Vec<(usize, usize)>, Vec<String>);
+
+fn geometry_model(robot: &Robot, max_error: f64, samples: usize) -> Result<Generated> {
+    if !(max_error.is_finite() && max_error > 0.0) {
+        return Err(crate::Error::Parameter {
+            name: "max error".into(),
+            value: crate::text::num(max_error),
+            message: "must be a positive length".into(),
+        });
+    }
+    let chain = robot.chain();
+    let (model, notes) = crate::collision::cover::from_geometry(chain, max_error)?;
+    let ignore = crate::collision::generate::sampled_ignore(&model, chain, samples.max(1), 1);
+    Ok((model, ignore, notes))
 }

@@ -8,6 +8,7 @@
 //! (world distances ≥ 0, self distances ≥ the two links' buffers), and the
 //! penalty terms of the f64 polish with their gradients.
 
+pub mod cover;
 mod files;
 pub mod generate;
 pub(crate) mod shapes;
@@ -17,6 +18,46 @@ pub use shapes::Shape;
 
 use std::cell::Cell;
 use crate::robot::Chain;
+
+/// The time spent in collision terms (sphere centres, distances, penalty terms and
+/// their Jacobian rows), summed over threads, while profiling is on (`antik bench
+/// --solve` with a collision model); off, a timer costs one relaxed load.
+pub mod profile {
+    use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+    use std::time::{Duration, Instant};
+
+    static ON: AtomicBool = AtomicBool::new(false);
+    static NANOS: AtomicU64 = AtomicU64::new(0);
+
+    /// Turns profiling on or off and zeroes the sum.
+    #[cfg_attr(not(feature = "cli"), allow(dead_code))]
+    pub fn enable(on: bool) {
+        ON.store(on, Ordering::Relaxed);
+        NANOS.store(0, Ordering::Relaxed);
+    }
+
+    /// The sum so far, zeroed.
+    #[cfg_attr(not(feature = "cli"), allow(dead_code))]
+    pub fn take() -> Duration {
+        Duration::from_nanos(NANOS.swap(0, Ordering::Relaxed))
+    }
+
+    /// Adds the time until it is dropped (nothing while profiling is off).
+    pub(crate) struct Timer(Option<Instant>);
+
+    impl Drop for Timer {
+        fn drop(&mut self) {
+            if let Some(t0) = self.0 {
+                NANOS.fetch_add(t0.elapsed().as_nanos() as u64, Ordering::Relaxed);
+            }
+        }
+    }
+
+    #[inline]
+    pub(crate) fn timer() -> Timer {
+        Timer(ON.load(Ordering::Relaxed).then(Instant::now))
+    }
+}
 
 /// A collision sphere on a link.
 #[derive(Clone, Debug, PartialEq)]
@@ -97,6 +138,7 @@ impl Model {
 
     /// The spheres' centres (base frame) at the full joint vector `q` of `chain`.
     pub fn centers(&self, chain: &Chain, q: &[f64]) -> Vec<[f64; 3]> {
+        let _t = profile::timer();
         let frames = chain.link_frames(q);
         self.spheres
             .iter()
@@ -111,6 +153,7 @@ impl Model {
     /// (The cutoff may fall while the pairs are visited: [`Model::closest`] lowers
     /// it to the best distance so far.)
     fn each(&self, c: &[[f64; 3]], cutoff: &Cell<f64>, mut f: impl FnMut(f64, f64, u32, Other)) {
+        let _t = profile::timer();
         // The self pairs first (no bound to skip them by), then the world.
         for &(i, j) in &self.pairs {
             let (a, b) = (&self.spheres[i as usize], &self.spheres[j as usize]);

@@ -283,6 +283,7 @@ impl Colony {
             ls_stall: params.ls_stall as f32,
             lazy: params.lazy,
             mask: None,
+            world: None,
         };
         let fuzzy = FuzzyQ::new(params.fuzzy, params.max_iter, n as f64 + 1.0)?;
         let rule = update_rule(&params, spec.columns());
@@ -346,6 +347,16 @@ impl Colony {
     /// target's frame ([`WalkSpec::mask`]). `None` (the default) is the whole pose.
     pub fn with_tolerance(mut self, tol: &crate::problem::Tolerance) -> Self {
         Arc::make_mut(&mut self.spec).mask = tol.mask().map(|m| m.map(|v| v as f32));
+        self
+    }
+
+    /// Collision-aware walks: the obstacles and moving spheres of `model` enter F and
+    /// the ants' position errors ([`crate::kernel::world`]). Without obstacles,
+    /// nothing changes.
+    pub fn with_world(mut self, model: Option<&crate::collision::Model>) -> Self {
+        Arc::make_mut(&mut self.spec).world = model
+            .and_then(|m| crate::kernel::world::KernelWorld::new(m, &self.chain))
+            .map(Arc::new);
         self
     }
 

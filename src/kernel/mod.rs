@@ -16,6 +16,7 @@ pub mod objective;
 pub mod rng;
 pub mod spec;
 pub mod walk;
+pub mod world;
 
 pub use cpu::CpuBackend;
 

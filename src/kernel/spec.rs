@@ -80,6 +80,9 @@ pub struct WalkSpec {
     /// Lazy ants: a problem's step needs its ants only up to the first whose local
     /// search converged ([`hit`]); a backend may skip the ants after it.
     pub lazy: bool,
+    /// With a collision model: the obstacles and the moving spheres, whose
+    /// penetration F and the position error pay for ([`super::world`]).
+    pub world: Option<std::sync::Arc<super::world::KernelWorld>>,
 }
 
 /// Whether an ant's local search converged: its squared 6-vector error, from its

@@ -216,12 +216,13 @@ fn lanes<const L: usize, const ENC: u8, const POS: bool>(
     for l in 0..L {
         // The pure colony needs F and the error only (the paper's eq. 4).
         let err = pose_err32(&t[l], target, spec.mask.as_ref());
-        out[l] = AntScore {
+        let score = AntScore {
             f: 1.0 / (1.0 + err) + in_limits[l] as f32,
             err,
             pos: -1.0,
             rot: -1.0,
         };
+        out[l] = super::world::with_world(spec, &x[l][..n], score);
         xs[l * n..(l + 1) * n].copy_from_slice(&x[l][..n]);
     }
 }

@@ -72,6 +72,35 @@ pub struct LinkFrame {
     pub joint: usize,
     /// Its frame from the frame after that joint's motion.
     pub offset: Iso,
+    /// Its collision geometry as the robot file gives it (a URDF's `<collision>`
+    /// elements; none for a DH table), for sphere models made from it.
+    pub geometry: Vec<LinkGeometry>,
+}
+
+/// One `<collision>` element of a URDF link, as read (checked only when a sphere
+/// model is made from it).
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinkGeometry {
+    /// Its origin in the link's frame: `xyz` and `rpy`.
+    pub origin: ([f64; 3], [f64; 3]),
+    /// Its shape.
+    pub shape: GeometryShape,
+}
+
+/// The shape of a [`LinkGeometry`] (URDF's: centred on its origin, cylinders and
+/// capsules along its z axis).
+#[derive(Clone, Debug, PartialEq)]
+pub enum GeometryShape {
+    /// A ball.
+    Sphere { radius: f64 },
+    /// A box of these dimensions.
+    Box { size: [f64; 3] },
+    /// A solid cylinder of this radius and length.
+    Cylinder { radius: f64, length: f64 },
+    /// A cylinder of this radius and length with hemispheres on its ends.
+    Capsule { radius: f64, length: f64 },
+    /// A mesh (not read: sphere models are not made from meshes).
+    Mesh { filename: String },
 }
 
 impl Chain {

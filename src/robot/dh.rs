@@ -136,6 +136,7 @@ impl DhRobot {
             name: "base".into(),
             joint: 0,
             offset: self.base,
+            geometry: Vec::new(),
         }];
         let mut after_last = Iso::IDENTITY;
         for (i, j) in self.joints.iter().enumerate() {
@@ -152,6 +153,7 @@ impl DhRobot {
                 name: format!("link{}", i + 1),
                 joint: i + 1,
                 offset: after,
+                geometry: Vec::new(),
             });
             after_last = after;
         }
@@ -159,6 +161,7 @@ impl DhRobot {
             name: "tool".into(),
             joint: self.joints.len(),
             offset: after_last.mul(&self.tool),
+            geometry: Vec::new(),
         });
         let last = fixed.last_mut().expect("non-empty");
         *last = last.mul(&self.tool);

@@ -2,7 +2,9 @@
 //! the one chain form. Meshes, inertias and everything else FK does not need are
 //! ignored.
 
-use super::chain::{Chain, Joint, JointKind, LinkFrame, MAX_ANGLE, MAX_LENGTH};
+use super::chain::{
+    Chain, GeometryShape, Joint, JointKind, LinkFrame, LinkGeometry, MAX_ANGLE, MAX_LENGTH,
+};
 use crate::error::{Error, Result};
 use crate::math::Iso;
 use std::collections::HashMap;
@@ -50,6 +52,7 @@ pub fn chain_from_urdf(
         name: base.to_string(),
         joint: 0,
         offset: Iso::IDENTITY,
+        geometry: geometry_of(robot, base),
     }];
     for j in path {
         let origin = origin_of(j, source)?;
@@ -60,6 +63,7 @@ pub fn chain_from_urdf(
                 name: j.child.link.clone(),
                 joint: joints.len(),
                 offset: acc,
+                geometry: geometry_of(robot, &j.child.link),
             });
             continue;
         };
@@ -75,10 +79,11 @@ pub fn chain_from_urdf(
             name: j.child.link.clone(),
             joint: joints.len(),
             offset: acc,
+            geometry: geometry_of(robot, &j.child.link),
         });
     }
     fixed.push(acc);
-    tree.hanging_links(&mut links);
+    tree.hanging_links(robot, &mut links);
     if joints.is_empty() {
         return Err(robot_err(
             source,
@@ -93,6 +98,35 @@ pub fn chain_from_urdf(
         joints,
         links,
     })
+}
+
+/// The `<collision>` elements of the link named `name`, as read.
+fn geometry_of(robot: &urdf_rs::Robot, name: &str) -> Vec<LinkGeometry> {
+    use urdf_rs::Geometry as G;
+    let Some(link) = robot.links.iter().find(|l| l.name == name) else {
+        return Vec::new();
+    };
+    link.collision
+        .iter()
+        .map(|c| LinkGeometry {
+            origin: (c.origin.xyz.0, c.origin.rpy.0),
+            shape: match &c.geometry {
+                G::Sphere { radius } => GeometryShape::Sphere { radius: *radius },
+                G::Box { size } => GeometryShape::Box { size: size.0 },
+                G::Cylinder { radius, length } => GeometryShape::Cylinder {
+                    radius: *radius,
+                    length: *length,
+                },
+                G::Capsule { radius, length } => GeometryShape::Capsule {
+                    radius: *radius,
+                    length: *length,
+                },
+                G::Mesh { filename, .. } => GeometryShape::Mesh {
+                    filename: filename.clone(),
+                },
+            },
+        })
+        .collect()
 }
 
 /// A URDF's links and joints, checked to be a tree.
@@ -244,7 +278,7 @@ impl<'a> Tree<'a> {
     /// not the chain's (a gripper's fingers below the tip), carried at those joints'
     /// zero: each at the first link of the chain above it, times the joints'
     /// origins.
-    fn hanging_links(&self, links: &mut Vec<LinkFrame>) {
+    fn hanging_links(&self, robot: &urdf_rs::Robot, links: &mut Vec<LinkFrame>) {
         for &name in &self.links {
             if links.iter().any(|l| l.name == name) {
                 continue;
@@ -267,6 +301,7 @@ impl<'a> Tree<'a> {
                     name: name.to_string(),
                     joint,
                     offset,
+                    geometry: geometry_of(robot, name),
                 });
             }
         }

@@ -153,6 +153,11 @@ pub struct SolveOptions {
     /// With a collision model: distances below this are penalised by the polish
     /// (robot units, metres for most robots).
     pub margin: f64,
+    /// With a collision model: the kernel sees the obstacles too (the ants'
+    /// penetration in F and their position error; [`crate::kernel::world`]). Off
+    /// (the default, as measured: it does not raise success and costs time), only
+    /// the host's polish and checks do.
+    pub kernel_collision: bool,
 }
 
 impl SolveOptions {
@@ -199,6 +204,7 @@ impl SolveOptions {
             toward: 16,
             collision: None,
             margin: 0.01,
+            kernel_collision: false,
         }
     }
 

@@ -239,6 +239,11 @@ impl<'a> Ctx<'a> {
             Colony::new(params, self.chain.clone(), targets, opts.seed, stop)?
                 .with_rows(&rows)?
                 .with_tolerance(&opts.tolerance())
+                .with_world(
+                    opts.collision
+                        .as_deref()
+                        .filter(|_| opts.kernel_collision),
+                )
                 .with_secondary(super::prefer::secondary(
                     self.chain,
                     self.problems.len(),

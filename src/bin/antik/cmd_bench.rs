@@ -1,8 +1,8 @@
 //! `antik bench`.
 
-use crate::common::{BackendArg, ColonyArgs, make_device};
+use crate::common::{BackendArg, CollisionArgs, ColonyArgs, make_device};
 use antik::Robot;
-use antik::bench::{BenchRow, SolveTime, bench_backend, random_poses};
+use antik::bench::{BenchRow, SolveTime, bench_backend, collision_profile, random_poses};
 use antik::experiment::Walk;
 
 /// `antik bench`.
@@ -38,6 +38,10 @@ pub struct Args {
     sizes: Vec<usize>,
     #[command(flatten)]
     colony: ColonyArgs,
+    /// `--solve` with a collision model: targets of collision-free joints, solved
+    /// collision-free; the time in collision terms is reported apart.
+    #[command(flatten)]
+    collision: CollisionArgs,
 }
 
 /// One `bench --solve` row.
@@ -49,16 +53,24 @@ struct SolveRow {
     poses_per_s: f64,
     success: f64,
     split: SolveTime,
+    /// Time in collision terms (centres, distances, penalty rows), summed over the
+    /// threads and divided by their number.
+    collision_s: f64,
 }
 
 fn run_solve(a: &Args) -> anyhow::Result<()> {
     let robot = Robot::load(&a.robot, None, None)?;
+    let collision = a.collision.load(&robot)?;
     let mut rows = Vec::new();
     for choice in &a.backends {
-        let solver = match antik::Solver::builder(&robot)
-            .backend((*choice).into())
-            .build()
-        {
+        let mut builder = antik::Solver::builder(&robot).backend((*choice).into());
+        if let Some(c) = &collision {
+            builder = builder
+                .collision(c)
+                .margin(a.collision.margin)
+                .kernel_collision(a.collision.kernel_collision);
+        }
+        let solver = match builder.build() {
             Ok(s) => s,
             Err(e) => {
                 warn!("antik: skipping {choice:?}: {e}");
@@ -69,17 +81,25 @@ fn run_solve(a: &Args) -> anyhow::Result<()> {
             warn!("antik: using {}", solver.backend_info());
         }
         for &n in &a.sizes {
-            let poses = random_poses(&robot, n, a.seed);
+            let poses = match &collision {
+                Some(c) => antik::bench::random_free_poses(&robot, c, n, a.seed),
+                None => random_poses(&robot, n, a.seed),
+            };
             let mut runs = Vec::new();
+            let threads = rayon::current_num_threads() as f64;
             for _ in 0..a.repeat {
+                collision_profile::enable(collision.is_some());
                 let t0 = std::time::Instant::now();
                 let (out, split) = solver.solve_poses_timed(&poses)?;
                 let secs = t0.elapsed().as_secs_f64();
+                let coll = collision_profile::take().as_secs_f64() / threads;
+                collision_profile::enable(false);
                 let ok = out.iter().filter(|o| o.converged()).count();
-                runs.push((secs, ok, split));
+                runs.push((secs, ok, split, coll));
             }
             runs.sort_by(|x, y| x.0.total_cmp(&y.0));
-            let (secs, ok, split) = runs[runs.len() / 2];
+            let (secs, ok, split, collision_s) = runs[runs.len() / 2];
+            let n = poses.len();
             rows.push(SolveRow {
                 backend: solver.backend_info().to_string(),
                 poses: n,
@@ -87,6 +107,7 @@ fn run_solve(a: &Args) -> anyhow::Result<()> {
                 poses_per_s: n as f64 / secs,
                 success: ok as f64 / n as f64,
                 split,
+                collision_s,
             });
         }
     }
@@ -95,7 +116,7 @@ fn run_solve(a: &Args) -> anyhow::Result<()> {
         return Ok(());
     }
     outln!(
-        "{:<40} {:>8} {:>9} {:>10} {:>8} | {:>6} {:>6} {:>6} {:>6} {:>6}",
+        "{:<40} {:>8} {:>9} {:>10} {:>8} | {:>6} {:>6} {:>6} {:>6} {:>6} {:>6}",
         "backend",
         "poses",
         "wall s",
@@ -105,13 +126,14 @@ fn run_solve(a: &Args) -> anyhow::Result<()> {
         "up %",
         "read %",
         "host %",
-        "pol %"
+        "pol %",
+        "coll %"
     );
     for r in &rows {
         let t = r.seconds.max(1e-12);
         let pc = |d: std::time::Duration| 100.0 * d.as_secs_f64() / t;
         outln!(
-            "{:<40} {:>8} {:>9.4} {:>10.0} {:>7.2}% | {:>6.1} {:>6.1} {:>6.1} {:>6.1} {:>6.1}",
+            "{:<40} {:>8} {:>9.4} {:>10.0} {:>7.2}% | {:>6.1} {:>6.1} {:>6.1} {:>6.1} {:>6.1} {:>6.1}",
             r.backend,
             r.poses,
             r.seconds,
@@ -121,7 +143,8 @@ fn run_solve(a: &Args) -> anyhow::Result<()> {
             pc(r.split.colony.upload),
             pc(r.split.colony.readback),
             pc(r.split.colony.host),
-            pc(r.split.polish)
+            pc(r.split.polish),
+            100.0 * r.collision_s / t
         );
     }
     Ok(())

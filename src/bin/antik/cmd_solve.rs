@@ -183,7 +183,10 @@ impl Setup {
             b = b.budget_ms(ms);
         }
         if let Some(c) = a.collision.load(&robot)? {
-            b = b.collision(&c).margin(a.collision.margin);
+            b = b
+                .collision(&c)
+                .margin(a.collision.margin)
+                .kernel_collision(a.collision.kernel_collision);
         }
         if let Some(r) = &a.reference {
             b = b.reference(parse_q(r, "reference", dof)?);
@@ -268,7 +271,7 @@ fn open_output(a: &Args, s: &Setup) -> anyhow::Result<(SolutionWriter, Resumed)>
         SolutionFormat::of(&a.out)?
     };
     let layout = Layout::new(format, s.robot.dof(), a.solve.solutions > 1, a.trajectory)?
-        .with_clearance(a.collision.spheres.is_some());
+        .with_clearance(a.collision.given());
     if to_stdout {
         return Ok((SolutionWriter::stdout(layout)?, Resumed::default()));
     }

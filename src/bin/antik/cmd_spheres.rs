@@ -17,9 +17,18 @@ pub struct Args {
     /// URDF: the chain's tip link.
     #[arg(long)]
     tip: Option<String>,
-    /// Radius of the spheres along the links (robot units).
+    /// Where the spheres come from: the URDF's <collision> primitives (spheres,
+    /// boxes, cylinders, capsules; meshes are skipped), spheres along the links, or
+    /// auto (the primitives when the robot has any).
+    #[arg(long, value_enum, default_value_t = From::Auto)]
+    from: From,
+    /// --from links: radius of the spheres along the links (robot units).
     #[arg(long, default_value_t = 0.06)]
     radius: f64,
+    /// --from collision: how far the spheres may reach beyond the primitives they
+    /// cover (robot units; they always hold all of them).
+    #[arg(long, default_value_t = antik::Collision::GEOMETRY_ERROR)]
+    max_error: f64,
     /// Random configurations sampled for the ignore list.
     #[arg(long, default_value_t = 2000)]
     samples: usize,
@@ -28,24 +37,56 @@ pub struct Args {
     out: PathBuf,
 }
 
+/// Where `antik spheres` takes its spheres from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum From {
+    Auto,
+    Collision,
+    Links,
+}
+
 pub fn run(a: Args) -> anyhow::Result<()> {
-    if !(a.radius.is_finite() && a.radius > 0.0) {
-        usage_bail!(
-            "--radius {}: must be a positive length",
-            antik::io::num(a.radius)
-        );
+    for (flag, v) in [("--radius", a.radius), ("--max-error", a.max_error)] {
+        if !(v.is_finite() && v > 0.0) {
+            usage_bail!("{flag} {}: must be a positive length", antik::io::num(v));
+        }
     }
     if a.samples == 0 {
         usage_bail!("--samples must be at least 1");
     }
     let robot = Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?;
-    let comment = format!(
-        "antik spheres --robot {} --radius {} --samples {}: spheres along the segments between\n\
-         consecutive link origins, on the link each segment is rigid in; self-collision pairs\n\
-         ignored: adjacent links, and pairs colliding in all or none of {} random configurations.",
-        a.robot, a.radius, a.samples, a.samples
+    let ignored = format!(
+        "self-collision pairs ignored: adjacent links, and pairs colliding in all or none of\n\
+         {} random configurations.",
+        a.samples
     );
-    let yaml = antik::Collision::spheres_yaml(&robot, a.radius, a.samples, &comment);
+    let from_geometry = match a.from {
+        From::Auto => antik::Collision::has_geometry(&robot),
+        From::Collision => true,
+        From::Links => false,
+    };
+    let yaml = if from_geometry {
+        let comment = format!(
+            "antik spheres --robot {} --from collision --max-error {} --samples {}: the URDF's\n\
+             <collision> primitives covered by spheres that hold all of each and reach at most\n\
+             {} beyond it; {ignored}",
+            a.robot, a.max_error, a.samples, a.max_error
+        );
+        let (yaml, notes) =
+            antik::Collision::geometry_yaml(&robot, a.max_error, a.samples, &comment)?;
+        for n in notes {
+            warn!("warning: {n}");
+        }
+        yaml
+    } else {
+        let comment = format!(
+            "antik spheres --robot {} --from links --radius {} --samples {}: spheres along the\n\
+             segments between consecutive link origins, on the link each segment is rigid in;\n\
+             {ignored}",
+            a.robot, a.radius, a.samples
+        );
+        antik::Collision::spheres_yaml(&robot, a.radius, a.samples, &comment)
+    };
     if a.out.as_os_str() == "-" {
         out!("{yaml}");
         return Ok(());
@@ -85,7 +126,7 @@ pub struct ClearanceArgs {
 pub fn clearance(a: ClearanceArgs) -> anyhow::Result<()> {
     let robot = Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?;
     let Some(c) = a.collision.load(&robot)? else {
-        usage_bail!("--spheres is needed");
+        usage_bail!("--spheres or --world is needed");
     };
     outln!("row,clearance,link,other,collision_free");
     if let Some(s) = &a.q {
@@ -153,7 +194,7 @@ pub struct RenderArgs {
 pub fn render(a: RenderArgs) -> anyhow::Result<()> {
     let robot = Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?;
     let Some(c) = a.collision.load(&robot)? else {
-        usage_bail!("--spheres is needed");
+        usage_bail!("--spheres or --world is needed");
     };
     let q = parse_q(&a.q, &robot)?;
     let spheres = c.spheres_at(&robot, &q)?;
@@ -180,15 +221,10 @@ pub fn render(a: RenderArgs) -> anyhow::Result<()> {
     };
     let path = a.out.display().to_string();
     let svg = crate::plot::scene_svg(&path, &title, &spheres, &c.obstacle_edges(reach))?;
-    let inputs: Vec<&std::path::Path> = [
-        Some(std::path::Path::new(&a.robot)),
-        a.collision.spheres.as_deref(),
-        a.collision.world.as_deref(),
-    ]
-    .into_iter()
-    .flatten()
-    .filter(|p| p.is_file())
-    .collect();
+    let inputs: Vec<&std::path::Path> = std::iter::once(std::path::Path::new(&a.robot))
+        .chain(a.collision.inputs())
+        .filter(|p| p.is_file())
+        .collect();
     antik::io::output::check_output(&a.out, &inputs)?;
     antik::io::output::write_whole(&a.out, &svg)?;
     Ok(())

@@ -271,16 +271,23 @@ pub struct CollisionArgs {
     /// configurations only.
     #[arg(long, value_name = "FILE.yml")]
     pub spheres: Option<std::path::PathBuf>,
-    /// The world's obstacles (cuRobo's world schema, YAML; with --spheres).
-    #[arg(long, value_name = "FILE.yml", requires = "spheres")]
+    /// The world's obstacles (cuRobo's world schema, YAML). Without --spheres, the
+    /// robot's spheres are made from its URDF's <collision> primitives (covered
+    /// within 0.02 m; `antik spheres` writes them for review).
+    #[arg(long, value_name = "FILE.yml")]
     pub world: Option<std::path::PathBuf>,
     /// `solve`: clearances below this are penalised by the polish, which pushes
     /// solutions away from contact (robot units; 0 penalises contact only).
     #[arg(long, default_value_t = 0.01)]
     pub margin: f64,
     /// Do not check the robot against itself (the world only).
-    #[arg(long, requires = "spheres")]
+    #[arg(long)]
     pub no_self_collision: bool,
+    /// `solve`, `bench`: the colony's kernel sees the obstacles too (an ant's
+    /// penetration counts in F and its error); off by default, since measured it
+    /// does not raise success (docs/BENCHMARKS.md).
+    #[arg(long)]
+    pub kernel_collision: bool,
 }
 
 impl CollisionArgs {
@@ -289,12 +296,34 @@ impl CollisionArgs {
         self.spheres.iter().chain(&self.world).map(|p| p.as_path())
     }
 
+    /// Whether a collision model is asked for (a sphere file or a world).
+    pub fn given(&self) -> bool {
+        self.spheres.is_some() || self.world.is_some()
+    }
+
     /// The collision model asked for, if any.
     pub fn load(&self, robot: &Robot) -> anyhow::Result<Option<antik::Collision>> {
-        let Some(s) = &self.spheres else {
+        use antik::CollisionSource as Source;
+        use anyhow::Context as _;
+        if !self.given() && self.no_self_collision {
+            usage_bail!("--no-self-collision needs --spheres or --world");
+        }
+        let spheres = self.spheres.as_deref().map(Source::File);
+        let world = self.world.as_deref().map(Source::File);
+        let loaded = antik::Collision::from_sources(robot, spheres, world);
+        let loaded = if self.spheres.is_none() {
+            loaded.context(
+                "--world without --spheres: spheres from the robot's <collision> primitives",
+            )?
+        } else {
+            loaded?
+        };
+        let Some((c, notes)) = loaded else {
             return Ok(None);
         };
-        let c = antik::Collision::from_files(robot, s, self.world.as_deref())?;
+        for n in notes {
+            warn!("warning: {n}");
+        }
         Ok(Some(if self.no_self_collision {
             c.without_self_collision()
         } else {

@@ -42,6 +42,12 @@ pub struct Params {
     /// Partial poses: the mask of rx, ry, rz; `[3]` = 1 + the free rotation axis
     /// when exactly one is free (the swing), else 0.
     pub mask_r: [f32; 4],
+    /// Collision spheres that move with a free joint (0 without a world).
+    pub spheres: u32,
+    /// The world's obstacles in the kernel (0: none).
+    pub shapes: u32,
+    /// Padding to 16 bytes.
+    pub pad: [u32; 2],
 }
 
 #[cfg(test)]
@@ -52,7 +58,7 @@ mod tests {
 
     #[test]
     fn sizes_match_the_shader() {
-        assert_eq!(std::mem::size_of::<Params>(), 96);
+        assert_eq!(std::mem::size_of::<Params>(), 112);
         assert_eq!(
             std::mem::size_of::<Params>() % 16,
             0,

@@ -212,6 +212,20 @@ impl Backend for GpuBackend {
         let vars = init("vars", bytemuck::cast_slice(&spec.vars));
         let targets = init("targets", bytemuck::cast_slice(&spec.targets));
         let keys = init("keys", bytemuck::cast_slice(&spec.keys));
+        // The world (one unused element where there is none: bindings are not empty).
+        let world = spec.world.as_deref().cloned().unwrap_or_default();
+        let pad = |mut v: Vec<[f32; 4]>| {
+            if v.is_empty() {
+                v.push([0.0; 4]);
+            }
+            v
+        };
+        let spheres = init("spheres", bytemuck::cast_slice(&pad(world.spheres.clone())));
+        let mut joint = world.joint.clone();
+        joint.resize(joint.len().max(1), u32::MAX);
+        let sphere_joint = init("sphere_joint", bytemuck::cast_slice(&joint));
+        let shapes = pad(world.shapes.iter().flat_map(|s| s.chunks(4).map(|c| [c[0], c[1], c[2], c[3]])).collect());
+        let shapes = init("shapes", bytemuck::cast_slice(&shapes));
         let c = chunk as u64;
         let params = d.create_buffer(&wgpu::BufferDescriptor {
             label: Some("params"),
@@ -239,6 +253,7 @@ impl Backend for GpuBackend {
         let layout = self.pipelines[which].get_bind_group_layout(0);
         let entries: Vec<wgpu::BindGroupEntry> = [
             &params, &fixed, &vars, &targets, &pheromone, &active, &paths, &scores, &keys, &xs,
+            &spheres, &sphere_joint, &shapes,
         ]
         .iter()
         .enumerate()
@@ -328,6 +343,9 @@ fn params(spec: &WalkSpec, problems: usize, iteration: u32, row_stride: u32) -> 
             let swing = crate::kernel::objective::swing_axis32(&m).map_or(0.0, |k| k as f32 + 1.0);
             [m[3], m[4], m[5], swing]
         }),
+        spheres: spec.world.as_ref().map_or(0, |w| w.spheres.len() as u32),
+        shapes: spec.world.as_ref().map_or(0, |w| w.shapes.len() as u32),
+        pad: [0; 2],
     }
 }
 
