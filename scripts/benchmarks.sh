@@ -12,7 +12,7 @@ mkdir -p "$out"
 A=target/release/antik
 PY=${PY:-python3}
 tables=("$@")
-[ ${#tables[@]} -gt 0 ] || tables=(eval eval_gpu multi recall ablation speed partial prefer budget trajectory tracik tracik_modes rtb ray python memory bench_solve bench_walk auto collision method)
+[ ${#tables[@]} -gt 0 ] || tables=(eval eval_gpu multi recall ablation speed partial prefer budget trajectory tracik tracik_modes rtb ray python memory bench_solve bench_walk bench_collision auto collision method)
 run() { echo "\$ $*" ; "$@"; }
 for t in "${tables[@]}"; do
   echo "== $t"
@@ -37,6 +37,11 @@ for t in "${tables[@]}"; do
     memory) run scripts/memory.sh > "$out/memory.txt" 2>&1 ;;
     bench_solve) run $A bench --solve --sizes 1,100,10000,100000 --repeat 3 --backend cpu --backend gpu > "$out/bench_solve.txt" 2>&1 ;;
     bench_walk) run $A bench --problems 10000 --iters 10 --ants 20 --rank 3 --backend cpu --backend gpu > "$out/bench_walk.txt" 2>&1 ;;
+    bench_collision) { S="--spheres data/robots/panda_spheres.yml --world data/worlds/ten_boxes.yml"
+             for t in 1 2; do RAYON_NUM_THREADS=$t run $A bench --solve --robot panda --sizes 10000 --repeat 3 --backend cpu $S; done
+             run $A bench --solve --robot panda --sizes 10000 --repeat 3 --backend cpu $S --kernel-collision
+             run $A bench --solve --robot panda --sizes 1000 --repeat 3 --backend gpu $S
+             run $A bench --solve --robot panda --sizes 1000 --repeat 3 --backend gpu $S --kernel-collision; } > "$out/bench_collision.txt" 2>&1 ;;
     auto) run scripts/auto_backend.sh > "$out/auto.txt" 2>&1 ;;
     collision) run $PY scripts/collision_tables.py > "$out/collision.txt" 2>&1 ;;
     method) run $PY scripts/method_tables.py > "$out/method.txt" 2>&1 ;;

@@ -6,7 +6,10 @@ plain answers that collide by `antik clearance`, poses/s on one thread, median o
 3 runs); and the
 colony against random multistart (`--starts random`) at equal per-pose time
 budgets on the hard poses (those whose plain answer collides). Budgeted runs
-repeat 3 times; the median success is reported. Prints Markdown.
+repeat 3 times; the median success is reported. And on the same hard poses, by
+colony iterations (`--max-iter`, deterministic), the colony and random starts with
+the host's collision terms only and with the world in the kernel too
+(`--kernel-collision`), success and poses/s (median of 3). Prints Markdown.
 Usage: scripts/collision_tables.py   (ANTIK=target/release/antik)"""
 import csv
 import os
@@ -21,6 +24,8 @@ ROBOTS = ["panda", "ur5"]
 SCENES = ["table_boxes", "cubby", "ten_boxes"]
 N = 10000
 BUDGETS = [0.05, 0.2, 1.0]
+ITERS = [1, 2, 4]
+KERNEL = [("colony", []), ("random", []), ("colony", ["--kernel-collision"]), ("random", ["--kernel-collision"])]
 
 
 def run(*args):
@@ -54,7 +59,7 @@ def subset(poses, rows, out):
 
 tmp = tempfile.mkdtemp()
 p = lambda name: os.path.join(tmp, name)
-plain_rows, ablation_rows = [], []
+plain_rows, ablation_rows, kernel_rows = [], [], []
 for robot in ROBOTS:
     for world in SCENES:
         s = scene(robot, world)
@@ -78,6 +83,13 @@ for robot in ROBOTS:
                 reps = [solve(robot, p("hard.csv"), p("o.csv"), *extra)[0] for _ in range(1 if b is None else 3)]
                 cells.append(f"{100 * statistics.median(reps) / hard:.2f} %")
         ablation_rows.append(f"| {robot} | {world} | {hard} | " + " | ".join(cells) + " |")
+        for it in ITERS:
+            cells = []
+            for starts, k in KERNEL:
+                reps = [solve(robot, p("hard.csv"), p("o.csv"), *s, "--starts", starts, "--max-iter", str(it), *k)
+                        for _ in range(3)]
+                cells.append(f"{100 * reps[0][0] / hard:.2f} %, {statistics.median(r[2] for r in reps):.0f}/s")
+            kernel_rows.append(f"| {robot} | {world} | {hard} | {it} | " + " | ".join(cells) + " |")
 
 print(f"## Collision-aware IK on the bundled scenes ({N} collision-free poses, 1 thread)\n")
 print("| robot | scene | plain: converged | plain answers that collide | plain poses/s "
@@ -90,3 +102,9 @@ head = ["unbounded"] + [f"{b} ms a pose" for b in BUDGETS]
 print("| robot | scene | hard poses | " + " | ".join(f"{h}: colony | {h}: random" for h in head) + " |")
 print("|---|---|---|" + "---|" * (2 * len(head)))
 print("\n".join(ablation_rows))
+print("\n## The world in the kernel, by colony iterations, on the hard poses "
+      "(converged collision-free, poses/s)\n")
+print("| robot | scene | hard poses | iterations | colony | random | colony, world in the kernel "
+      "| random, world in the kernel |")
+print("|---|---|---|---|---|---|---|---|")
+print("\n".join(kernel_rows))

@@ -104,7 +104,7 @@ for title, f in [("eval", eval_table), ("recall", recall_table), ("tracik", trac
     except (OSError, KeyError, TypeError, ValueError, IndexError) as e:
         print(f"(missing: {e})")
     print()
-for name in ["eval.txt", "eval_gpu.txt", "multi.txt", "rtb.txt", "bench_solve.txt", "bench_walk.txt"]:
+for name in ["eval.txt", "eval_gpu.txt", "multi.txt", "rtb.txt", "bench_solve.txt", "bench_walk.txt", "bench_collision.txt"]:
     print(f"### {name}\n")
     try:
         plain(name, only=".urdf" if name == "eval.txt" else "")

@@ -340,10 +340,25 @@ fn lm_system(problem: u32, x: ptr<function, array<f32, MAX_VARS>>,
     var z: array<vec3<f32>, MAX_VARS>;
     var p: array<vec3<f32>, MAX_VARS>;
     var t = fixed_tf[0];
+    // With a world in the kernel: the penalty's rows, accumulated into a and gv
+    // (zeroed first), to which the pose's part is then added.
+    var pc = 0.0;
+    let world = params.shapes > 0u;
+    if world {
+        for (var i = 0u; i < n; i++) {
+            (*gv)[i] = 0.0;
+            for (var j = 0u; j <= i; j++) {
+                (*a)[tri(i, j)] = 0.0;
+            }
+        }
+    }
     for (var k = 0u; k < n; k++) {
         z[k] = vec3<f32>(t.r0.z, t.r1.z, t.r2.z);
         p[k] = vec3<f32>(t.r0.w, t.r1.w, t.r2.w);
         t = post_motion(t, vars[k].kind, (*x)[k]);
+        if world {
+            world_rows(k, t, &z, &p, &pc, gv, a);
+        }
         t = iso_mul(t, fixed_tf[k + 1u]);
     }
     var e = residual(t, targets[problem]);
@@ -370,18 +385,29 @@ fn lm_system(problem: u32, x: ptr<function, array<f32, MAX_VARS>>,
         for (var r = 0u; r < 6u; r++) {
             s += jac[i][r] * e[r];
         }
-        (*gv)[i] = s;
+        if world {
+            (*gv)[i] = s + (*gv)[i];
+        } else {
+            (*gv)[i] = s;
+        }
         for (var j = 0u; j <= i; j++) {
             var q = 0.0;
             for (var r = 0u; r < 6u; r++) {
                 q += jac[i][r] * jac[j][r];
             }
-            (*a)[tri(i, j)] = q;
+            if world {
+                (*a)[tri(i, j)] = q + (*a)[tri(i, j)];
+            } else {
+                (*a)[tri(i, j)] = q;
+            }
         }
     }
     var c = 0.0;
     for (var r = 0u; r < 6u; r++) {
         c += e[r] * e[r];
+    }
+    if world {
+        c = c + pc;
     }
     return LmEval(c, t);
 }
@@ -500,6 +526,65 @@ fn decode(v: Var, n: u32, sign: u32) -> f32 {
         return select(x, -x, (sign & 1u) == 1u);
     }
     return clamp(v.base + f32(n) * v.step, v.base, v.hi);
+}
+
+// The gradient of `sdf` by central differences of 1 mm (twin: `world::sdf_grad32`).
+fn sdf_grad(o: u32, c: vec3<f32>) -> vec3<f32> {
+    let h = 1e-3;
+    var g: vec3<f32>;
+    for (var i = 0u; i < 3u; i++) {
+        var a = c;
+        var b = c;
+        a[i] += h;
+        b[i] -= h;
+        g[i] = (sdf(o, a) - sdf(o, b)) / (2.0 * h);
+    }
+    return g;
+}
+
+// The penalty's rows of the spheres moving with variable k (frame t after its
+// motion), added to the cost, Jᵀe and JᵀJ (twin: `world::PenaltyRows::add`).
+fn world_rows(k: u32, t: Iso, z: ptr<function, array<vec3<f32>, MAX_VARS>>,
+              p: ptr<function, array<vec3<f32>, MAX_VARS>>, pc: ptr<function, f32>,
+              pg: ptr<function, array<f32, MAX_VARS>>, pa: ptr<function, array<f32, TRI>>) {
+    for (var j = 0u; j < params.spheres; j++) {
+        if sphere_joint[j] != k {
+            continue;
+        }
+        let s = spheres[j];
+        let c = vec3<f32>(
+            t.r0.x * s.x + t.r0.y * s.y + t.r0.z * s.z + t.r0.w,
+            t.r1.x * s.x + t.r1.y * s.y + t.r1.z * s.z + t.r1.w,
+            t.r2.x * s.x + t.r2.y * s.y + t.r2.z * s.z + t.r2.w,
+        );
+        for (var o = 0u; o < params.shapes; o++) {
+            let depth = s.w - sdf(o, c);
+            if depth <= 0.0 {
+                continue;
+            }
+            let nv = sdf_grad(o, c);
+            var row: array<f32, MAX_VARS>;
+            for (var v = 0u; v <= k; v++) {
+                let zv = (*z)[v];
+                if vars[v].kind == 0u {
+                    let pv = (*p)[v];
+                    let d = vec3<f32>(c.x - pv.x, c.y - pv.y, c.z - pv.z);
+                    row[v] = nv.x * (zv.y * d.z - zv.z * d.y)
+                        + nv.y * (zv.z * d.x - zv.x * d.z)
+                        + nv.z * (zv.x * d.y - zv.y * d.x);
+                } else {
+                    row[v] = dot3(nv, zv);
+                }
+            }
+            *pc += depth * depth;
+            for (var i = 0u; i <= k; i++) {
+                (*pg)[i] += row[i] * depth;
+                for (var jj = 0u; jj <= i; jj++) {
+                    (*pa)[tri(i, jj)] += row[i] * row[jj];
+                }
+            }
+        }
+    }
 }
 
 // How deep the moving spheres sit inside the obstacles at `x` (CPU twin:

@@ -220,7 +220,8 @@ class Solver:
     solution collision-free (status ``collision`` when the best attempt meets the
     pose but collides); a ``world`` without ``spheres`` takes the robot's spheres
     from its URDF's ``<collision>`` primitives (covered within 0.02, a warning
-    names what is not covered, such as meshes); ``self_collision=False`` checks the
+    names what is not covered, such as meshes); ``kernel_collision=True`` puts the
+    world in the colony's kernel too (measured slower, off by default); ``self_collision=False`` checks the
     world only; ``margin`` (0.01) is the clearance below which the polish pushes
     solutions away from contact; ``prefer="clearance"`` puts the solution farthest
     from contact first. ``fix`` maps 1-based
@@ -246,7 +247,8 @@ class Solver:
                  rot_tol: float = 1e-4, solutions: int = 1, seed: int = 1,
                  max_iter: int = 64, fix: dict | None = None, prefer: str = "first",
                  tol=None, position_only: bool = False, budget_ms: float | None = None,
-                 spheres=None, world=None, self_collision: bool = True, margin: float = 0.01):
+                 spheres=None, world=None, self_collision: bool = True, margin: float = 0.01,
+                 kernel_collision: bool = False):
         if not isinstance(robot, Robot):
             raise TypeError("robot: expected an antik.Robot")
         self.robot = robot
@@ -267,7 +269,8 @@ class Solver:
                                    self.solutions, int(seed), int(max_iter), fixes,
                                    str(prefer), tol, every,
                                    None if budget_ms is None else float(budget_ms),
-                                   *_path_or_text(spheres, world, self_collision, margin))
+                                   *_path_or_text(spheres, world, self_collision, margin),
+                                   bool(kernel_collision))
         self._collision = spheres is not None or world is not None
 
     @property

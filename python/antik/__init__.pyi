@@ -55,6 +55,7 @@ class Solver:
         world: Optional[Union[str, PathLike[str], Mapping[str, Any]]] = ...,
         self_collision: bool = ...,
         margin: float = ...,
+        kernel_collision: bool = ...,
     ) -> None: ...
     @property
     def backend_info(self) -> str: ...

@@ -107,7 +107,7 @@ struct PySolver {
 #[pymethods]
 impl PySolver {
     #[new]
-    #[pyo3(signature = (robot, backend, pos_tol, rot_tol, solutions, seed, max_iter, fix, prefer, tol=None, all_solutions=false, budget_ms=None, spheres=None, world=None, self_collision=true, margin=0.01, spheres_text=None, world_text=None))]
+    #[pyo3(signature = (robot, backend, pos_tol, rot_tol, solutions, seed, max_iter, fix, prefer, tol=None, all_solutions=false, budget_ms=None, spheres=None, world=None, self_collision=true, margin=0.01, spheres_text=None, world_text=None, kernel_collision=false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -129,6 +129,7 @@ impl PySolver {
         margin: f64,
         spheres_text: Option<String>,
         world_text: Option<String>,
+        kernel_collision: bool,
     ) -> PyResult<Self> {
         let prefer = match prefer.to_ascii_lowercase().as_str() {
             "first" => antik::Prefer::First,
@@ -203,7 +204,10 @@ impl PySolver {
             }
         });
         if let Some(c) = &collision {
-            builder = builder.collision(c).margin(margin);
+            builder = builder
+                .collision(c)
+                .margin(margin)
+                .kernel_collision(kernel_collision);
         }
         let inner = py.detach(|| builder.build()).map_err(to_py)?;
         Ok(PySolver {

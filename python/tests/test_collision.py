@@ -231,3 +231,23 @@ def test_a_world_without_spheres_takes_them_from_the_urdf_primitives():
         for corner in np.array(np.meshgrid([-0.29, 0.29], [-0.07, 0.07], [-0.08, 0.08])).reshape(3, -1).T:
             p = (f2 @ np.append(corner + [0.2159, 0, 0.1], 1))[:3]
             assert not np.all((p > lo) & (p < hi)), (k, p)
+
+
+def test_the_world_in_the_kernel_still_solves_collision_free():
+    spheres_file = ROOT / "data/robots/ur5_spheres.yml"
+    world_file = ROOT / "data/worlds/ten_boxes.yml"
+    spheres, ignore = read_spheres(spheres_file)
+    world = read_world(world_file)
+    r = antik.Robot.builtin("ur5")
+    rng = np.random.default_rng(21)
+    lim = r.limits
+    qs = []
+    while len(qs) < 60:
+        q = lim[:, 0] + (lim[:, 1] - lim[:, 0]) * rng.random(r.n)
+        if clearance("ur5", spheres, ignore, world, q)[1]:
+            qs.append(q)
+    res = antik.Solver(r, backend="cpu", spheres=spheres_file, world=world_file,
+                       kernel_collision=True).solve(r.fk(np.array(qs)))
+    assert res.converged[:, 0].sum() >= 59
+    for k in np.flatnonzero(res.converged[:, 0]):
+        assert clearance("ur5", spheres, ignore, world, res.q[k, 0])[1]

@@ -172,6 +172,9 @@ fn lm_system<const N: usize, const T: usize, const L: usize>(
     let mut z = [[[0.0f32; L]; 3]; N];
     let mut p = [[[0.0f32; L]; 3]; N];
     let mut t = IsoL::<L>::splat(&fixed[0]);
+    // With a world in the kernel: the penalty's rows, per lane.
+    let world = spec.world.as_deref();
+    let mut pen = world.map(|_| [super::world::PenaltyRows::ZERO; L]);
     for k in 0..N {
         for i in 0..3 {
             z[k][i] = t.m[i][2];
@@ -195,6 +198,18 @@ fn lm_system<const N: usize, const T: usize, const L: usize>(
                         t.m[i][3][l] += x[k][l] * t.m[i][2][l];
                     }
                 }
+            }
+        }
+        if let (Some(w), Some(pen)) = (world, pen.as_mut()) {
+            for (l, r) in pen.iter_mut().enumerate() {
+                r.add(
+                    w,
+                    k,
+                    &t.lane(l),
+                    |v| [z[v][0][l], z[v][1][l], z[v][2][l]],
+                    |v| [p[v][0][l], p[v][1][l], p[v][2][l]],
+                    |v| kinds[v] == JointKind::Revolute,
+                );
             }
         }
         t = t.mul(&fixed[k + 1]);
@@ -258,7 +273,19 @@ fn lm_system<const N: usize, const T: usize, const L: usize>(
             a[tri(i, j)] = dot(&jac[i], &jac[j]);
         }
     }
-    (dot(&e, &e), t)
+    let mut cost = dot(&e, &e);
+    if let Some(pen) = &pen {
+        for (l, r) in pen.iter().enumerate() {
+            for i in 0..N {
+                g[i][l] += r.g[i];
+                for j in 0..=i {
+                    a[tri(i, j)][l] += r.a[tri(i, j)];
+                }
+            }
+            cost[l] += r.cost;
+        }
+    }
+    (cost, t)
 }
 
 /// Solves `(A + λ·(I + diag A))·δ = g` per lane by Cholesky on the packed lower

@@ -217,3 +217,96 @@ pub fn with_world(spec: &WalkSpec, x: &[f32], s: AntScore) -> AntScore {
         rot: s.rot,
     }
 }
+
+/// The gradient of [`sdf32`] at `p`, by central differences of 1 mm (the shader's
+/// `sdf_grad`).
+#[inline(always)]
+pub fn sdf_grad32(s: &[f32; 16], p: [f32; 3]) -> [f32; 3] {
+    let h = 1e-3f32;
+    let mut g = [0.0f32; 3];
+    for (i, gi) in g.iter_mut().enumerate() {
+        let (mut a, mut b) = (p, p);
+        a[i] += h;
+        b[i] -= h;
+        *gi = (sdf32(s, a) - sdf32(s, b)) / (2.0 * h);
+    }
+    g
+}
+
+/// The penalty's part of one ant's local-search system, accumulated: cost (the sum
+/// of squared depths), `Jᵀe` and `JᵀJ` (packed lower triangle, `i(i+1)/2 + j`).
+#[derive(Clone, Copy)]
+pub struct PenaltyRows {
+    /// Σ depth².
+    pub cost: f32,
+    /// Per variable: Σ row·depth.
+    pub g: [f32; crate::robot::MAX_VARS],
+    /// Σ rowᵢ·rowⱼ.
+    pub a: [f32; crate::robot::MAX_VARS * (crate::robot::MAX_VARS + 1) / 2],
+}
+
+impl PenaltyRows {
+    /// Nothing yet.
+    pub const ZERO: PenaltyRows = PenaltyRows {
+        cost: 0.0,
+        g: [0.0; crate::robot::MAX_VARS],
+        a: [0.0; crate::robot::MAX_VARS * (crate::robot::MAX_VARS + 1) / 2],
+    };
+
+    /// Adds the rows of the spheres moving with free variable `k` (its frame after
+    /// the motion `t`; the axes `z[j]` and origins `p[j]` of variables `j ≤ k`, the
+    /// kinds `kinds`): a sphere inside an obstacle by `depth` adds depth² to the
+    /// cost, `row·depth` to `Jᵀe` and `rowᵢ·rowⱼ` to `JᵀJ`, `row_j = ∇d · ∂c/∂x_j`
+    /// (`z_j × (c − p_j)` for a revolute variable, `z_j` for a prismatic one), so
+    /// the step moves the sphere out along the distance's gradient (the shader's
+    /// `world_rows`).
+    #[inline]
+    pub fn add(
+        &mut self,
+        w: &KernelWorld,
+        k: usize,
+        t: &Iso32,
+        z: impl Fn(usize) -> [f32; 3],
+        p: impl Fn(usize) -> [f32; 3],
+        revolute: impl Fn(usize) -> bool,
+    ) {
+        let m = &t.m;
+        for (j, s) in w.spheres.iter().enumerate() {
+            if w.joint[j] != k as u32 {
+                continue;
+            }
+            let c = [
+                m[0][0] * s[0] + m[0][1] * s[1] + m[0][2] * s[2] + m[0][3],
+                m[1][0] * s[0] + m[1][1] * s[1] + m[1][2] * s[2] + m[1][3],
+                m[2][0] * s[0] + m[2][1] * s[1] + m[2][2] * s[2] + m[2][3],
+            ];
+            for o in &w.shapes {
+                let depth = s[3] - sdf32(o, c);
+                if depth <= 0.0 {
+                    continue;
+                }
+                let n = sdf_grad32(o, c);
+                let mut row = [0.0f32; crate::robot::MAX_VARS];
+                for (v, r) in row.iter_mut().enumerate().take(k + 1) {
+                    let zv = z(v);
+                    *r = if revolute(v) {
+                        let pv = p(v);
+                        let d = [c[0] - pv[0], c[1] - pv[1], c[2] - pv[2]];
+                        n[0] * (zv[1] * d[2] - zv[2] * d[1])
+                            + n[1] * (zv[2] * d[0] - zv[0] * d[2])
+                            + n[2] * (zv[0] * d[1] - zv[1] * d[0])
+                    } else {
+                        dot3(n, zv)
+                    };
+                }
+                self.cost += depth * depth;
+                for i in 0..=k {
+                    self.g[i] += row[i] * depth;
+                    for jj in 0..=i {
+                        self.a[i * (i + 1) / 2 + jj] += row[i] * row[jj];
+                    }
+                }
+            }
+        }
+    }
+}
