@@ -193,6 +193,26 @@ def _yaml_text(value, what):
     return json.dumps(plain(value), allow_nan=True)
 
 
+def _world_columns(world):
+    """A world dict whose shape kinds may also be given as columns of arrays, one row
+    an obstacle (``{"cuboid": {"dims": (N, 3), "pose": (N, 7)}, "sphere": {"radius":
+    (M,), "position": (M, 3)}}``), in the named form (``cuboid0``, ``cuboid1``, ...)."""
+    if not isinstance(world, dict):
+        return world
+    out = {}
+    for kind, shapes in world.items():
+        if isinstance(shapes, dict) and shapes and not any(isinstance(v, dict) for v in shapes.values()):
+            cols = {k: np.asarray(v, dtype=float) for k, v in shapes.items()}
+            lengths = {len(c) if c.ndim else 1 for c in cols.values()}
+            if len(lengths) != 1:
+                raise ValueError(f"world {kind}: columns of different lengths {sorted(lengths)}")
+            n = lengths.pop()
+            out[kind] = {f"{kind}{i}": {k: (c[i] if c.ndim else c) for k, c in cols.items()} for i in range(n)}
+        else:
+            out[kind] = shapes
+    return out
+
+
 def _path_or_text(spheres, world, self_collision, margin):
     """The binding's (spheres path, world path, self_collision, margin, spheres text,
     world text)."""
@@ -203,7 +223,7 @@ def _path_or_text(spheres, world, self_collision, margin):
             return None, _yaml_text(v, what)
         return os.fspath(v), None
     sp, st = split(spheres, "spheres")
-    wp, wt = split(world, "world")
+    wp, wt = split(_world_columns(world), "world")
     return sp, wp, bool(self_collision), float(margin), st, wt
 
 
@@ -216,7 +236,8 @@ class Solver:
     ``backend`` is ``"cpu"``,
     ``"gpu"`` or ``"auto"`` (a hardware GPU when there is one). ``spheres`` (a sphere
     model, cuRobo's robot-config schema) and ``world`` (cuRobo's world schema), each
-    a YAML path or a dict of that schema (numpy arrays allowed inside), make every
+    a YAML path or a dict of that schema (numpy arrays allowed inside; a world's
+    shapes also as columns, ``{"cuboid": {"dims": (N, 3), "pose": (N, 7)}}``), make every
     solution collision-free (status ``collision`` when the best attempt meets the
     pose but collides); a ``world`` without ``spheres`` takes the robot's spheres
     from its URDF's ``<collision>`` primitives (covered within 0.02, a warning

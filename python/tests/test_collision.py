@@ -196,6 +196,17 @@ def test_a_world_as_a_dict_equals_its_file_and_bad_values_are_named():
         path.unlink()
     assert np.array_equal(a.q, b.q, equal_nan=True)
     assert np.array_equal(a.clearance, b.clearance, equal_nan=True)
+    # The same obstacles as columns of arrays, one row each.
+    columns = {
+        "cuboid": {"dims": np.array([[0.7, 1.2, 0.05], [0.15, 0.15, 0.2]]),
+                   "pose": np.array([[0.65, 0.0, -0.025, 1, 0, 0, 0], [0.45, 0.35, 0.1, 1, 0, 0, 0]])},
+        "halfspace": {"normal": [[0, 0, 1]], "point": [[0, 0, -0.07]]},
+    }
+    c = antik.Solver(r, backend="cpu", spheres=spheres_file, world=columns).solve(targets)
+    assert np.array_equal(a.q, c.q, equal_nan=True)
+    with pytest.raises(ValueError, match="different lengths"):
+        antik.Solver(r, backend="cpu", spheres=spheres_file,
+                     world={"sphere": {"radius": [0.1, 0.2], "position": [[0, 0, 1]]}})
     bad = {"cuboid": {"box": {"dims": [0.1, -0.2, 0.1], "pose": [0, 0, 0, 1, 0, 0, 0]}}}
     with pytest.raises(ValueError, match=r"world \(a dict\).*box"):
         antik.Solver(r, backend="cpu", spheres=spheres_file, world=bad)

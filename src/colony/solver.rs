@@ -355,7 +355,7 @@ impl Colony {
     /// nothing changes.
     pub fn with_world(mut self, model: Option<&crate::collision::Model>) -> Self {
         Arc::make_mut(&mut self.spec).world = model
-            .and_then(|m| crate::kernel::world::KernelWorld::new(m, &self.chain))
+            .and_then(|m| crate::kernel::spec::KernelWorld::new(m, &self.chain))
             .map(Arc::new);
         self
     }

@@ -82,7 +82,21 @@ pub struct WalkSpec {
     pub lazy: bool,
     /// With a collision model: the obstacles and the moving spheres, whose
     /// penetration F and the position error pay for ([`super::world`]).
-    pub world: Option<std::sync::Arc<super::world::KernelWorld>>,
+    pub world: Option<std::sync::Arc<KernelWorld>>,
+}
+
+/// The obstacles and the moving collision spheres, as the kernels read them (made
+/// by [`super::world`], which also evaluates them).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct KernelWorld {
+    /// Per sphere: the free variable after whose motion it moves (0-based).
+    pub joint: Vec<u32>,
+    /// Per sphere: its centre in the frame after that motion, and its radius.
+    pub spheres: Vec<[f32; 4]>,
+    /// Per obstacle, 16 values: its code, then (cuboid) rotation rows, origin, half
+    /// dimensions; (sphere) centre, radius; (capsule) both ends, radius; (cylinder)
+    /// rotation rows, origin, radius, half height; (half-space) normal, point.
+    pub shapes: Vec<[f32; 16]>,
 }
 
 /// Whether an ant's local search converged: its squared 6-vector error, from its

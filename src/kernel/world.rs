@@ -7,7 +7,7 @@
 //! collision-free solutions are. Self-collision stays on the host (its pairs grow
 //! with the square of the spheres).
 
-use super::spec::{AntScore, WalkSpec};
+use super::spec::{AntScore, KernelWorld, WalkSpec};
 use crate::collision::{Model, Shape};
 use crate::math::Iso32;
 use crate::robot::FreeChain;
@@ -19,19 +19,6 @@ const SPHERE: f32 = 1.0;
 const CAPSULE: f32 = 2.0;
 const CYLINDER: f32 = 3.0;
 const HALF_SPACE: f32 = 4.0;
-
-/// The obstacles and the moving collision spheres, as the kernels read them.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct KernelWorld {
-    /// Per sphere: the free variable after whose motion it moves (0-based).
-    pub joint: Vec<u32>,
-    /// Per sphere: its centre in the frame after that motion, and its radius.
-    pub spheres: Vec<[f32; 4]>,
-    /// Per obstacle, 16 values: its code, then (cuboid) rotation rows, origin, half
-    /// dimensions; (sphere) centre, radius; (capsule) both ends, radius; (cylinder)
-    /// rotation rows, origin, radius, half height; (half-space) normal, point.
-    pub shapes: Vec<[f32; 16]>,
-}
 
 impl KernelWorld {
     /// The world of `model` for the free chain `chain`: the spheres that move with a
