@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The collision-aware IK tables of docs/BENCHMARKS.md: for each bundled scene,
 10 000 poses of random collision-free configurations (`antik sample --spheres
---world`), solved without and with the collision model (success, the share of
+--world`; for the slot, those of 400 000 whose tool is behind the wall), solved without and with the collision model (success, the share of
 plain answers that collide by `antik clearance`, poses/s on one thread, median of
 3 runs); and the
 colony against random multistart (`--starts random`) at equal per-pose time
@@ -21,7 +21,7 @@ import tempfile
 ANTIK = os.environ.get("ANTIK", "target/release/antik")
 ENV = dict(os.environ, RAYON_NUM_THREADS="1")
 ROBOTS = ["panda", "ur5"]
-SCENES = ["table_boxes", "cubby", "ten_boxes"]
+SCENES = ["table_boxes", "cubby", "ten_boxes", "slot"]
 N = 10000
 BUDGETS = [0.05, 0.2, 1.0]
 ITERS = [1, 2, 4]
@@ -63,7 +63,18 @@ plain_rows, ablation_rows, kernel_rows = [], [], []
 for robot in ROBOTS:
     for world in SCENES:
         s = scene(robot, world)
-        run("sample", "--robot", robot, "--poses", str(N), "--seed", "4", *s, "--out", p("poses.csv"))
+        if world == "slot":
+            # Targets behind the wall, reached through the slot: the collision-free
+            # samples whose tool is past it (about 1 in 150 to 250 of them).
+            run("sample", "--robot", robot, "--poses", str(40 * N), "--seed", "4", *s, "--out", p("all.csv"))
+            with open(p("all.csv")) as f:
+                lines = f.read().splitlines()
+            x = lines[0].split(",").index("x")
+            behind = [l for l in lines[1:] if float(l.split(",")[x]) > 0.44][:N]
+            with open(p("poses.csv"), "w") as f:
+                f.write("\n".join([lines[0]] + behind) + "\n")
+        else:
+            run("sample", "--robot", robot, "--poses", str(N), "--seed", "4", *s, "--out", p("poses.csv"))
         runs = [solve(robot, p("poses.csv"), p("plain.csv")) for _ in range(3)]
         ok0, n, r0 = runs[0][0], runs[0][1], statistics.median(r[2] for r in runs)
         bad = colliding(robot, world, p("plain.csv"))

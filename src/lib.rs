@@ -100,8 +100,8 @@ pub mod eval;
 pub mod experiment;
 
 pub use api::{
-    Backend, Clearance, Collision, CollisionSource, MAX_SOLUTIONS, Outcome, Paths, PlacedSphere,
-    Pose, Prefer, Refine, Robot, Solution, Solver, SolverBuilder, Starts, Status,
+    Backend, Clearance, Collision, CollisionSource, MAX_SOLUTIONS, Obstacle, Outcome, Paths,
+    PlacedSphere, Pose, Prefer, Refine, Robot, Solution, Solver, SolverBuilder, Starts, Status,
 };
 pub use error::{Error, Result};
 pub use kernel::BackendInfo;

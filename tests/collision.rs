@@ -606,3 +606,148 @@ fn with_the_world_in_the_kernel_both_backends_solve_collision_free() {
         }
     }
 }
+
+#[test]
+fn models_and_worlds_are_bounded() {
+    let robot = Robot::builtin("ur5").unwrap();
+    let mut spheres = String::from("collision_spheres:\n  link3:\n");
+    for k in 0..4097 {
+        spheres += &format!(
+            "    - {{center: [0, 0, {}], radius: 0.01}}\n",
+            k as f64 * 1e-4
+        );
+    }
+    let e = Collision::from_yaml(&robot, &spheres, "many.yml", None)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("many.yml") && e.contains("more than 4096 spheres"),
+        "{e}"
+    );
+    let one = "collision_spheres:\n  link3:\n    - {center: [0, 0, 0], radius: 0.05}\n";
+    let mut world = String::from("sphere:\n");
+    for k in 0..4097 {
+        world += &format!(
+            "  s{k}: {{radius: 0.01, position: [5, 5, {}]}}\n",
+            k as f64 * 1e-3
+        );
+    }
+    let e = Collision::from_yaml(&robot, one, "s.yml", Some((&world, "crowd.yml")))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("crowd.yml") && e.contains("more than 4096 obstacles"),
+        "{e}"
+    );
+    // A primitive cover that would need more spheres than a model may hold.
+    let urdf = std::fs::read_to_string(PUMA_URDF).unwrap();
+    let r = Robot::from_urdf_str(&urdf, Some("link0"), Some("tool"), "puma.urdf").unwrap();
+    let e = Collision::geometry_yaml(&r, 0.003, 10, "")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("puma.urdf") && e.contains("allow a larger error"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_world_built_in_rust_equals_its_file() {
+    use antik::Obstacle;
+    use glam::{DAffine3, DQuat, DVec3};
+    let robot = Robot::builtin("ur5").unwrap();
+    let spheres = std::fs::read_to_string("data/robots/ur5_spheres.yml").unwrap();
+    let world = "cuboid:\n  crate: {dims: [0.2, 0.3, 0.4], pose: [0.5, 0.1, 0.2, 0.9238795, 0, 0, 0.3826834]}\n\
+                 sphere:\n  ball: {radius: 0.1, position: [0.3, -0.4, 0.5]}\n\
+                 cylinder:\n  can: {radius: 0.05, height: 0.3, pose: [-0.4, 0.2, 0.15, 1, 0, 0, 0]}\n\
+                 halfspace:\n  floor: {normal: [0, 0, 2], point: [0, 0, -0.07]}\n";
+    let from_file =
+        Collision::from_yaml(&robot, &spheres, "s.yml", Some((world, "w.yml"))).unwrap();
+    let pose = |x: f64, y: f64, z: f64, q: DQuat| {
+        DAffine3::from_rotation_translation(q, DVec3::new(x, y, z))
+    };
+    let built = Collision::from_yaml(&robot, &spheres, "s.yml", None)
+        .unwrap()
+        .with_obstacle(
+            "crate",
+            Obstacle::Cuboid {
+                dims: [0.2, 0.3, 0.4],
+                pose: pose(
+                    0.5,
+                    0.1,
+                    0.2,
+                    DQuat::from_rotation_z(std::f64::consts::FRAC_PI_4),
+                ),
+            },
+        )
+        .unwrap()
+        .with_obstacle(
+            "ball",
+            Obstacle::Sphere {
+                position: [0.3, -0.4, 0.5],
+                radius: 0.1,
+            },
+        )
+        .unwrap()
+        .with_obstacle(
+            "can",
+            Obstacle::Cylinder {
+                radius: 0.05,
+                height: 0.3,
+                pose: pose(-0.4, 0.2, 0.15, DQuat::IDENTITY),
+            },
+        )
+        .unwrap()
+        .with_obstacle(
+            "floor",
+            Obstacle::HalfSpace {
+                normal: [0.0, 0.0, 1.0],
+                point: [0.0, 0.0, -0.07],
+            },
+        )
+        .unwrap();
+    let mut rng = SplitMix64(12);
+    for _ in 0..200 {
+        let q: Vec<f64> = robot
+            .limits()
+            .iter()
+            .map(|[lo, hi]| rng.range(*lo, *hi))
+            .collect();
+        let (a, b) = (
+            from_file.clearance(&robot, &q).unwrap().unwrap(),
+            built.clearance(&robot, &q).unwrap().unwrap(),
+        );
+        assert!(
+            (a.distance - b.distance).abs() < 1e-6,
+            "{} vs {}",
+            a.distance,
+            b.distance
+        );
+        assert_eq!((a.link, a.other), (b.link, b.other));
+    }
+    let base = Collision::from_yaml(&robot, &spheres, "s.yml", None).unwrap();
+    let e = base
+        .with_obstacle(
+            "thin",
+            Obstacle::Sphere {
+                position: [0.0; 3],
+                radius: -1.0,
+            },
+        )
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("thin.radius") && e.contains("positive"), "{e}");
+    let sheared =
+        DAffine3::from_cols_array(&[1.0, 0.0, 0.0, 0.5, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
+    let e = base
+        .with_obstacle(
+            "bent",
+            Obstacle::Cuboid {
+                dims: [0.1; 3],
+                pose: sheared,
+            },
+        )
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("bent.pose"), "{e}");
+}

@@ -29,7 +29,7 @@ pub use crate::solve::{Clearance, Outcome, Paths, Prefer, Refine, Solution, Star
 /// [`SolverBuilder::all_solutions`] asks for).
 pub const MAX_SOLUTIONS: usize = crate::solve::ALL;
 pub use builder::SolverBuilder;
-pub use collision::{Collision, CollisionSource, PlacedSphere};
+pub use collision::{Collision, CollisionSource, Obstacle, PlacedSphere};
 pub use robot::Robot;
 pub use solver::Solver;
 

@@ -58,6 +58,17 @@ pub fn from_geometry(chain: &Chain, max_error: f64) -> Result<(Model, Vec<String
                 center,
                 radius,
             }));
+            if spheres.len() > super::MAX_SPHERES {
+                return Err(err(
+                    &chain.source,
+                    &field,
+                    format!(
+                        "the primitives need more than {} spheres within {} m; allow a larger error",
+                        super::MAX_SPHERES,
+                        num(max_error)
+                    ),
+                ));
+            }
         }
     }
     if spheres.is_empty() {

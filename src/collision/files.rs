@@ -38,6 +38,12 @@ use serde_json::Value;
 /// Largest |coordinate| or size accepted, metres.
 const MAX_EXTENT: f64 = 1e4;
 
+/// Most spheres of a robot's model, and most obstacles of a world: the checks of a
+/// configuration grow with their product and with the square of the spheres.
+pub const MAX_SPHERES: usize = 4096;
+/// Most obstacles of a world.
+pub const MAX_OBSTACLES: usize = 4096;
+
 fn field_err(source: &str, field: &str, message: impl Into<String>) -> Error {
     Error::RobotField {
         source_name: source.to_string(),
@@ -177,6 +183,13 @@ pub fn parse_spheres(text: &str, source: &str, chain: &Chain) -> Result<Model> {
         let field = format!("collision_spheres.{name}");
         let link = link_of(name, &field)?;
         spheres.extend(link_spheres(list, link, source, &field)?);
+        if spheres.len() > MAX_SPHERES {
+            return Err(field_err(
+                source,
+                &field,
+                format!("more than {MAX_SPHERES} spheres in the model"),
+            ));
+        }
     }
     let mut buffers = vec![0.0; chain.links.len()];
     if let Some(b) = root_map.get("self_collision_buffer") {
@@ -287,6 +300,9 @@ pub fn parse_world(text: &str, source: &str) -> Result<Vec<(String, Shape)>> {
             .ok_or_else(|| field_err(source, kind, "expected a mapping of named shapes"))?;
         for (name, v) in items {
             let f = format!("{kind}.{name}");
+            if out.len() >= MAX_OBSTACLES {
+                return Err(field_err(source, &f, format!("more than {MAX_OBSTACLES} obstacles")));
+            }
             let shape = match kind.as_str() {
                 "cuboid" => {
                     let o = object(v, source, &f, &["dims", "pose"])?;

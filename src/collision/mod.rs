@@ -13,7 +13,7 @@ mod files;
 pub mod generate;
 pub(crate) mod shapes;
 
-pub use files::{parse_spheres, parse_world};
+pub use files::{MAX_OBSTACLES, MAX_SPHERES, parse_spheres, parse_world};
 pub use shapes::Shape;
 
 use std::cell::Cell;
