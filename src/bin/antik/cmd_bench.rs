@@ -1,6 +1,6 @@
 //! `antik bench`.
 
-use crate::common::{BackendArg, CollisionArgs, ColonyArgs, make_device};
+use crate::common::{BackendArg, ClearArgs, CollisionArgs, ColonyArgs, make_device};
 use antik::Robot;
 use antik::bench::{BenchRow, SolveTime, bench_backend, collision_profile, random_poses};
 use antik::experiment::Walk;
@@ -42,6 +42,8 @@ pub struct Args {
     /// collision-free; the time in collision terms is reported apart.
     #[command(flatten)]
     collision: CollisionArgs,
+    #[command(flatten)]
+    clear: ClearArgs,
 }
 
 /// One `bench --solve` row.
@@ -67,8 +69,8 @@ fn run_solve(a: &Args) -> anyhow::Result<()> {
         if let Some(c) = &collision {
             builder = builder
                 .collision(c)
-                .margin(a.collision.margin)
-                .kernel_collision(a.collision.kernel_collision);
+                .margin(a.clear.margin)
+                .kernel_collision(a.clear.kernel_collision);
         }
         let solver = match builder.build() {
             Ok(s) => s,

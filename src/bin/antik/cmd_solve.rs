@@ -4,7 +4,7 @@
 //! (and [`antik::Paths`] for trajectories); seeds are checked by
 //! [`antik::Solver::seed_error`].
 
-use crate::common::{BackendArg, CollisionArgs, SolveArgs, prefer_of};
+use crate::common::{BackendArg, ClearArgs, CollisionArgs, SolveArgs, prefer_of};
 use crate::{EXIT_INPUT, EXIT_INTERRUPTED, Exit, bad_input, usage};
 use antik::io::output::{check_output, partial_path};
 use antik::io::poses::{PoseReader, PoseRecord};
@@ -126,6 +126,8 @@ pub struct Args {
     #[command(flatten)]
     collision: CollisionArgs,
     #[command(flatten)]
+    clear: ClearArgs,
+    #[command(flatten)]
     solve: SolveArgs,
 }
 
@@ -185,8 +187,8 @@ impl Setup {
         if let Some(c) = a.collision.load(&robot)? {
             b = b
                 .collision(&c)
-                .margin(a.collision.margin)
-                .kernel_collision(a.collision.kernel_collision);
+                .margin(a.clear.margin)
+                .kernel_collision(a.clear.kernel_collision);
         }
         if let Some(r) = &a.reference {
             b = b.reference(parse_q(r, "reference", dof)?);

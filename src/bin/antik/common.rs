@@ -276,16 +276,22 @@ pub struct CollisionArgs {
     /// within 0.02 m; `antik spheres` writes them for review).
     #[arg(long, value_name = "FILE.yml")]
     pub world: Option<std::path::PathBuf>,
-    /// `solve`: clearances below this are penalised by the polish, which pushes
-    /// solutions away from contact (robot units; 0 penalises contact only).
-    #[arg(long, default_value_t = 0.01)]
-    pub margin: f64,
     /// Do not check the robot against itself (the world only).
     #[arg(long)]
     pub no_self_collision: bool,
-    /// `solve`, `bench`: the colony's kernel sees the obstacles too (an ant's
-    /// penetration counts in F and its error); off by default, since measured it
-    /// does not raise success (docs/BENCHMARKS.md).
+}
+
+/// How a solve keeps clear of collisions (`solve`, `bench`).
+#[derive(Args, Debug, Clone)]
+pub struct ClearArgs {
+    /// With a collision model: clearances below this are penalised by the polish,
+    /// which pushes solutions away from contact (robot units; 0 penalises contact
+    /// only).
+    #[arg(long, default_value_t = 0.01)]
+    pub margin: f64,
+    /// With a collision model: the colony's kernel sees the obstacles too (an
+    /// ant's penetration counts in F, its error and its local search); off by
+    /// default, since measured it does not raise success (docs/BENCHMARKS.md).
     #[arg(long)]
     pub kernel_collision: bool,
 }
