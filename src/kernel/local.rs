@@ -201,44 +201,12 @@ fn lm_system<const N: usize, const T: usize, const L: usize>(
             }
         }
         if let (Some(w), Some(pen)) = (world, pen.as_mut()) {
-            for (l, r) in pen.iter_mut().enumerate() {
-                r.add(
-                    w,
-                    k,
-                    &t.lane(l),
-                    |v| [z[v][0][l], z[v][1][l], z[v][2][l]],
-                    |v| [p[v][0][l], p[v][1][l], p[v][2][l]],
-                    |v| kinds[v] == JointKind::Revolute,
-                );
-            }
+            world_rows_l(w, k, kinds, &t, &z, &p, pen);
         }
         t = t.mul(&fixed[k + 1]);
     }
     let mut e = residual_l(&t, target);
-    let mut jac = [[[0.0f32; L]; 6]; N];
-    for k in 0..N {
-        let zk = &z[k];
-        match kinds[k] {
-            JointKind::Revolute => {
-                for l in 0..L {
-                    let d = [
-                        t.m[0][3][l] - p[k][0][l],
-                        t.m[1][3][l] - p[k][1][l],
-                        t.m[2][3][l] - p[k][2][l],
-                    ];
-                    jac[k][0][l] = zk[1][l] * d[2] - zk[2][l] * d[1];
-                    jac[k][1][l] = zk[2][l] * d[0] - zk[0][l] * d[2];
-                    jac[k][2][l] = zk[0][l] * d[1] - zk[1][l] * d[0];
-                    jac[k][3][l] = zk[0][l];
-                    jac[k][4][l] = zk[1][l];
-                    jac[k][5][l] = zk[2][l];
-                }
-            }
-            JointKind::Prismatic => {
-                jac[k][..3].copy_from_slice(zk);
-            }
-        }
-    }
+    let mut jac = jacobian_l(kinds, &t, &z, &p);
     if let Some(m) = &spec.mask {
         // A partial pose: the error and every column in the target's frame, the
         // free components zeroed (`masked32` per lane).
@@ -275,17 +243,87 @@ fn lm_system<const N: usize, const T: usize, const L: usize>(
     }
     let mut cost = dot(&e, &e);
     if let Some(pen) = &pen {
-        for (l, r) in pen.iter().enumerate() {
-            for i in 0..N {
-                g[i][l] += r.g[i];
-                for j in 0..=i {
-                    a[tri(i, j)][l] += r.a[tri(i, j)];
-                }
-            }
-            cost[l] += r.cost;
-        }
+        add_penalty(pen, a, g, &mut cost);
     }
     (cost, t)
+}
+
+/// The geometric Jacobian per lane from the joints' axes `z` and origins `p` and the
+/// tool pose `t` (the shader's columns in `lm_system`).
+#[inline(always)]
+fn jacobian_l<const N: usize, const L: usize>(
+    kinds: &[JointKind; N],
+    t: &IsoL<L>,
+    z: &[[[f32; L]; 3]; N],
+    p: &[[[f32; L]; 3]; N],
+) -> [[[f32; L]; 6]; N] {
+let mut jac = [[[0.0f32; L]; 6]; N];
+for k in 0..N {
+    let zk = &z[k];
+    match kinds[k] {
+        JointKind::Revolute => {
+            for l in 0..L {
+                let d = [
+                    t.m[0][3][l] - p[k][0][l],
+                    t.m[1][3][l] - p[k][1][l],
+                    t.m[2][3][l] - p[k][2][l],
+                ];
+                jac[k][0][l] = zk[1][l] * d[2] - zk[2][l] * d[1];
+                jac[k][1][l] = zk[2][l] * d[0] - zk[0][l] * d[2];
+                jac[k][2][l] = zk[0][l] * d[1] - zk[1][l] * d[0];
+                jac[k][3][l] = zk[0][l];
+                jac[k][4][l] = zk[1][l];
+                jac[k][5][l] = zk[2][l];
+            }
+        }
+        JointKind::Prismatic => {
+            jac[k][..3].copy_from_slice(zk);
+        }
+    }
+}
+    jac
+}
+
+/// The world's rows of variable `k` (frame `t` after its motion) for every lane.
+#[inline(always)]
+fn world_rows_l<const N: usize, const L: usize>(
+    w: &super::spec::KernelWorld,
+    k: usize,
+    kinds: &[JointKind; N],
+    t: &IsoL<L>,
+    z: &[[[f32; L]; 3]; N],
+    p: &[[[f32; L]; 3]; N],
+    pen: &mut [super::world::PenaltyRows; L],
+) {
+    for (l, r) in pen.iter_mut().enumerate() {
+        r.add(
+            w,
+            k,
+            &t.lane(l),
+            |v| [z[v][0][l], z[v][1][l], z[v][2][l]],
+            |v| [p[v][0][l], p[v][1][l], p[v][2][l]],
+            |v| kinds[v] == JointKind::Revolute,
+        );
+    }
+}
+
+/// Adds each lane's penalty rows to its system and cost.
+#[inline(always)]
+fn add_penalty<const N: usize, const T: usize, const L: usize>(
+    pen: &[super::world::PenaltyRows; L],
+    a: &mut [[f32; L]; T],
+    g: &mut [[f32; L]; N],
+    cost: &mut [f32; L],
+) {
+    for (l, r) in pen.iter().enumerate() {
+        for i in 0..N {
+            g[i][l] += r.g[i];
+            for j in 0..=i {
+                a[tri(i, j)][l] += r.a[tri(i, j)];
+            }
+        }
+        cost[l] += r.cost;
+    }
 }
 
 /// Solves `(A + λ·(I + diag A))·δ = g` per lane by Cholesky on the packed lower

@@ -212,20 +212,7 @@ impl Backend for GpuBackend {
         let vars = init("vars", bytemuck::cast_slice(&spec.vars));
         let targets = init("targets", bytemuck::cast_slice(&spec.targets));
         let keys = init("keys", bytemuck::cast_slice(&spec.keys));
-        // The world (one unused element where there is none: bindings are not empty).
-        let world = spec.world.as_deref().cloned().unwrap_or_default();
-        let pad = |mut v: Vec<[f32; 4]>| {
-            if v.is_empty() {
-                v.push([0.0; 4]);
-            }
-            v
-        };
-        let spheres = init("spheres", bytemuck::cast_slice(&pad(world.spheres.clone())));
-        let mut joint = world.joint.clone();
-        joint.resize(joint.len().max(1), u32::MAX);
-        let sphere_joint = init("sphere_joint", bytemuck::cast_slice(&joint));
-        let shapes = pad(world.shapes.iter().flat_map(|s| s.chunks(4).map(|c| [c[0], c[1], c[2], c[3]])).collect());
-        let shapes = init("shapes", bytemuck::cast_slice(&shapes));
+        let [spheres, sphere_joint, shapes] = world_buffers(d, &spec);
         let c = chunk as u64;
         let params = d.create_buffer(&wgpu::BufferDescriptor {
             label: Some("params"),
@@ -316,6 +303,38 @@ impl Backend for GpuBackend {
         }
         Ok(timing)
     }
+}
+
+/// The world's buffers of a batch: the moving spheres, their joints and the
+/// obstacles (one unused element where there is none: bindings are not empty).
+fn world_buffers(d: &wgpu::Device, spec: &WalkSpec) -> [wgpu::Buffer; 3] {
+    let init = |label: &str, bytes: &[u8]| {
+        d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(label),
+            contents: bytes,
+            usage: wgpu::BufferUsages::STORAGE,
+        })
+    };
+    let world = spec.world.as_deref().cloned().unwrap_or_default();
+    let mut spheres = world.spheres;
+    if spheres.is_empty() {
+        spheres.push([0.0; 4]);
+    }
+    let mut joint = world.joint;
+    joint.resize(joint.len().max(1), u32::MAX);
+    let mut shapes: Vec<[f32; 4]> = world
+        .shapes
+        .iter()
+        .flat_map(|s| s.chunks(4).map(|c| [c[0], c[1], c[2], c[3]]))
+        .collect();
+    if shapes.is_empty() {
+        shapes.push([0.0; 4]);
+    }
+    [
+        init("spheres", bytemuck::cast_slice(&spheres)),
+        init("sphere_joint", bytemuck::cast_slice(&joint)),
+        init("shapes", bytemuck::cast_slice(&shapes)),
+    ]
 }
 
 /// The kernel's uniform for a chunk of `problems` problems at `iteration`, the rows
