@@ -542,6 +542,16 @@ fn sdf_grad(o: u32, c: vec3<f32>) -> vec3<f32> {
     return g;
 }
 
+// The centre of a sphere (centre xyz in the frame `t`, radius w) in the base frame
+// (twin: `world::sphere_center32`).
+fn sphere_center(t: Iso, s: vec4<f32>) -> vec3<f32> {
+    return vec3<f32>(
+        t.r0.x * s.x + t.r0.y * s.y + t.r0.z * s.z + t.r0.w,
+        t.r1.x * s.x + t.r1.y * s.y + t.r1.z * s.z + t.r1.w,
+        t.r2.x * s.x + t.r2.y * s.y + t.r2.z * s.z + t.r2.w,
+    );
+}
+
 // The penalty's rows of the spheres moving with variable k (frame t after its
 // motion), added to the cost, Jᵀe and JᵀJ (twin: `world::PenaltyRows::add`).
 fn world_rows(k: u32, t: Iso, z: ptr<function, array<vec3<f32>, MAX_VARS>>,
@@ -552,11 +562,7 @@ fn world_rows(k: u32, t: Iso, z: ptr<function, array<vec3<f32>, MAX_VARS>>,
             continue;
         }
         let s = spheres[j];
-        let c = vec3<f32>(
-            t.r0.x * s.x + t.r0.y * s.y + t.r0.z * s.z + t.r0.w,
-            t.r1.x * s.x + t.r1.y * s.y + t.r1.z * s.z + t.r1.w,
-            t.r2.x * s.x + t.r2.y * s.y + t.r2.z * s.z + t.r2.w,
-        );
+        let c = sphere_center(t, s);
         for (var o = 0u; o < params.shapes; o++) {
             let depth = s.w - sdf(o, c);
             if depth <= 0.0 {
@@ -599,11 +605,7 @@ fn world_penalty(x: ptr<function, array<f32, MAX_VARS>>) -> f32 {
                 continue;
             }
             let s = spheres[j];
-            let c = vec3<f32>(
-                t.r0.x * s.x + t.r0.y * s.y + t.r0.z * s.z + t.r0.w,
-                t.r1.x * s.x + t.r1.y * s.y + t.r1.z * s.z + t.r1.w,
-                t.r2.x * s.x + t.r2.y * s.y + t.r2.z * s.z + t.r2.w,
-            );
+            let c = sphere_center(t, s);
             for (var o = 0u; o < params.shapes; o++) {
                 pen += max(s.w - sdf(o, c), 0.0);
             }
@@ -615,17 +617,13 @@ fn world_penalty(x: ptr<function, array<f32, MAX_VARS>>) -> f32 {
 
 // An ant's score with the world's penalty (CPU twin: `world::with_world`): F pays
 // for the penetration, and so does the position error (a colliding ant is no hit).
-fn with_world(x: ptr<function, array<f32, MAX_VARS>>, s: vec4<f32>) -> vec4<f32> {
+fn with_world(x: ptr<function, array<f32, MAX_VARS>>, in_limits: u32, s: vec4<f32>) -> vec4<f32> {
     if params.shapes == 0u {
         return s;
     }
     let pen = world_penalty(x);
     if pen <= 0.0 {
         return s;
-    }
-    var in_limits = 0u;
-    for (var k = 0u; k < params.vars; k++) {
-        in_limits += select(0u, 1u, (*x)[k] >= vars[k].lim_lo && (*x)[k] <= vars[k].lim_hi);
     }
     let pos = select(s.z, s.z + pen, s.z >= 0.0);
     return vec4<f32>(1.0 / (1.0 + (s.y + pen)) + f32(in_limits), s.y, pos, s.w);
@@ -693,7 +691,7 @@ fn walk(@builtin(global_invocation_id) gid: vec3<u32>) {
     if LOCAL_SEARCH && params.local_steps > 0u {
         let tool = local_search(problem, &x);
         in_limits = n;
-        scores[i] = with_world(&x, score(tool, targets[problem], in_limits));
+        scores[i] = with_world(&x, in_limits, score(tool, targets[problem], in_limits));
     } else {
         var t = fixed_tf[0];
         for (var k = 0u; k < n; k++) {
@@ -701,7 +699,7 @@ fn walk(@builtin(global_invocation_id) gid: vec3<u32>) {
             t = iso_mul(t, fixed_tf[k + 1u]);
         }
         let err = pose_err(t, targets[problem]);
-        scores[i] = with_world(&x, vec4<f32>(1.0 / (1.0 + err) + f32(in_limits), err, -1.0, -1.0));
+        scores[i] = with_world(&x, in_limits, vec4<f32>(1.0 / (1.0 + err) + f32(in_limits), err, -1.0, -1.0));
     }
     for (var k = 0u; k < n; k++) {
         xs[i * n + k] = x[k];

@@ -85,21 +85,22 @@ pub fn random_poses(robot: &Robot, n: usize, seed: u64) -> Vec<Pose> {
         .collect()
 }
 
-/// [`random_poses`] whose joints are collision-free with `c` (fewer than `n` when
-/// the world leaves almost no configuration free).
-pub fn random_free_poses(robot: &Robot, c: &crate::Collision, n: usize, seed: u64) -> Vec<Pose> {
+/// Reachable poses of `robot` from random joints that are collision-free with `c`
+/// (the [`Sampler`] of `antik sample --spheres --world`), rows 0, 1, …; fewer than `n`
+/// when the world leaves almost no configuration free.
+pub fn random_free_poses(
+    robot: &Robot,
+    c: &crate::Collision,
+    n: usize,
+    seed: u64,
+) -> Result<Vec<Pose>> {
     let chain = robot.chain();
-    let mut rng = SplitMix64(seed);
-    let mut out = Vec::with_capacity(n);
-    let mut tries = 0usize;
-    while out.len() < n && tries < 100_000 + 1000 * n {
-        tries += 1;
-        let q = random_q(chain, &mut rng);
-        if c.model.free(&c.model.centers(chain, &q)) {
-            out.push(Pose::new(chain.fk(&q).into(), out.len() as u64));
-        }
-    }
-    out
+    Ok(Sampler::new(robot, seed, 0, &[], false)?
+        .collision_free(c)
+        .take(n)
+        .enumerate()
+        .map(|(k, s)| Pose::new(chain.fk(&s.q).into(), k as u64))
+        .collect())
 }
 
 /// Random reachable targets: FK of uniformly random in-limit joint vectors.

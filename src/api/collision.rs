@@ -310,11 +310,9 @@ impl Collision {
     pub fn with_obstacle(&self, name: &str, obstacle: Obstacle) -> Result<Collision> {
         use crate::collision::Shape;
         use crate::math::Iso;
-        let bad = |field: &str, message: String| crate::Error::RobotField {
-            source_name: "world".into(),
-            location: String::new(),
-            field: format!("{}.{field}", crate::text::clip(name, 60)),
-            message,
+        let bad = |field: &str, message: String| {
+            let field = format!("{}.{field}", crate::text::clip(name, 60));
+            crate::collision::field_err("world", &field, message)
         };
         let finite =
             |field: &str, v: &[f64]| match v.iter().find(|x| !x.is_finite() || x.abs() > 1e4) {

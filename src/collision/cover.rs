@@ -13,7 +13,7 @@
 //! within R of its centre, and the centre within that signed distance of the shape.
 //! Mesh geometry is not covered (it is named in the returned notes).
 
-use super::{Model, Shape, Sphere};
+use super::{Model, Shape, Sphere, field_err};
 use crate::error::{Error, Result};
 use crate::math::Iso;
 use crate::robot::Chain;
@@ -44,7 +44,7 @@ pub fn from_geometry(chain: &Chain, max_error: f64) -> Result<(Model, Vec<String
             }
             let at = primitive(g, &chain.source, &field)?;
             let cover = cover(&at, max_error).ok_or_else(|| {
-                err(
+                field_err(
                     &chain.source,
                     &field,
                     format!(
@@ -59,7 +59,7 @@ pub fn from_geometry(chain: &Chain, max_error: f64) -> Result<(Model, Vec<String
                 radius,
             }));
             if spheres.len() > super::MAX_SPHERES {
-                return Err(err(
+                return Err(field_err(
                     &chain.source,
                     &field,
                     format!(
@@ -79,40 +79,21 @@ pub fn from_geometry(chain: &Chain, max_error: f64) -> Result<(Model, Vec<String
                 .into(),
         });
     }
-    Ok((
-        Model {
-            spheres,
-            fixed: chain.links.iter().map(|l| l.joint == 0).collect(),
-            links: chain.links.iter().map(|l| l.name.clone()).collect(),
-            buffers: vec![0.0; chain.links.len()],
-            pairs: Vec::new(),
-            world: Vec::new(),
-        },
-        notes,
-    ))
-}
-
-fn err(source: &str, field: &str, message: impl Into<String>) -> Error {
-    Error::RobotField {
-        source_name: source.to_string(),
-        location: String::new(),
-        field: field.to_string(),
-        message: message.into(),
-    }
+    Ok((Model::new(chain, spheres), notes))
 }
 
 /// A primitive as a [`Shape`] in its link's frame, checked.
 fn primitive(g: &LinkGeometry, source: &str, field: &str) -> Result<Shape> {
     let (xyz, rpy) = g.origin;
     if xyz.iter().chain(&rpy).any(|v| !v.is_finite()) || xyz.iter().any(|v| v.abs() > MAX_EXTENT) {
-        return Err(err(source, field, "origin must be finite and within ±1e4 m"));
+        return Err(field_err(source, field, "origin must be finite and within ±1e4 m"));
     }
     let pose = Iso::from_xyz_rpy(xyz, rpy);
     let size = |what: &str, v: f64, zero_ok: bool| -> Result<f64> {
         if v.is_finite() && v <= MAX_EXTENT && (v > 0.0 || (zero_ok && v == 0.0)) {
             Ok(v)
         } else {
-            Err(err(
+            Err(field_err(
                 source,
                 field,
                 format!(

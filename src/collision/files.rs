@@ -44,7 +44,8 @@ pub const MAX_SPHERES: usize = 4096;
 /// Most obstacles of a world.
 pub const MAX_OBSTACLES: usize = 4096;
 
-fn field_err(source: &str, field: &str, message: impl Into<String>) -> Error {
+/// An error in the field `field` of the file `source`.
+pub(crate) fn field_err(source: &str, field: &str, message: impl Into<String>) -> Error {
     Error::RobotField {
         source_name: source.to_string(),
         location: String::new(),
@@ -224,12 +225,8 @@ pub fn parse_spheres(text: &str, source: &str, chain: &Chain) -> Result<Model> {
         None => adjacent_links(chain),
     };
     Ok(Model {
-        spheres,
-        fixed: chain.links.iter().map(|l| l.joint == 0).collect(),
-        links: chain.links.iter().map(|l| l.name.clone()).collect(),
         buffers,
-        pairs: Vec::new(),
-        world: Vec::new(),
+        ..Model::new(chain, spheres)
     }
     .with_ignored(&ignore))
 }

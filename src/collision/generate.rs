@@ -43,14 +43,7 @@ pub fn along_links(chain: &Chain, radius: f64) -> Model {
             });
         }
     }
-    Model {
-        spheres,
-        fixed: chain.links.iter().map(|l| l.joint == 0).collect(),
-        links: chain.links.iter().map(|l| l.name.clone()).collect(),
-        buffers: vec![0.0; chain.links.len()],
-        pairs: Vec::new(),
-        world: Vec::new(),
-    }
+    Model::new(chain, spheres)
 }
 
 /// The link pairs to ignore for self-collision, by `samples` random configurations

@@ -14,6 +14,7 @@ pub mod generate;
 pub(crate) mod shapes;
 
 pub use files::{MAX_OBSTACLES, MAX_SPHERES, parse_spheres, parse_world};
+pub(crate) use files::field_err;
 pub use shapes::Shape;
 
 use std::cell::Cell;
@@ -113,6 +114,19 @@ pub(crate) struct Term {
 }
 
 impl Model {
+    /// The model of `spheres` on `chain`'s links: no buffers, no pairs checked yet
+    /// ([`Model::with_ignored`]), no world.
+    pub fn new(chain: &Chain, spheres: Vec<Sphere>) -> Model {
+        Model {
+            spheres,
+            fixed: chain.links.iter().map(|l| l.joint == 0).collect(),
+            links: chain.links.iter().map(|l| l.name.clone()).collect(),
+            buffers: vec![0.0; chain.links.len()],
+            pairs: Vec::new(),
+            world: Vec::new(),
+        }
+    }
+
     /// Sets which sphere pairs are checked for self-collision: every pair of
     /// spheres on two different links except the link pairs in `ignore`.
     pub fn with_ignored(mut self, ignore: &[(usize, usize)]) -> Self {

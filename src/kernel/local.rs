@@ -719,7 +719,7 @@ fn pool_body<const N: usize, const T: usize, const L: usize, A: Ants>(
             }
             let score =
                 super::objective::score(&p.tool.lane(l), &p.target.lane(l), n, spec.mask.as_ref());
-            let score = super::world::with_world(spec, &out[..N], score);
+            let score = super::world::with_world(spec, &out[..N], n, score);
             ants.done(p.id[l], &out[..N], score);
             p.load(vars, ants, l);
         }

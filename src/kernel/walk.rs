@@ -222,7 +222,7 @@ fn lanes<const L: usize, const ENC: u8, const POS: bool>(
             pos: -1.0,
             rot: -1.0,
         };
-        out[l] = super::world::with_world(spec, &x[l][..n], score);
+        out[l] = super::world::with_world(spec, &x[l][..n], in_limits[l], score);
         xs[l * n..(l + 1) * n].copy_from_slice(&x[l][..n]);
     }
 }

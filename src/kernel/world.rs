@@ -154,6 +154,18 @@ pub fn sdf32(s: &[f32; 16], p: [f32; 3]) -> f32 {
     }
 }
 
+/// The centre of a sphere (`s`: centre in the frame `t`, radius) in the base frame
+/// (the shader's `sphere_center`).
+#[inline(always)]
+fn sphere_center32(t: &Iso32, s: &[f32; 4]) -> [f32; 3] {
+    let m = &t.m;
+    [
+        m[0][0] * s[0] + m[0][1] * s[1] + m[0][2] * s[2] + m[0][3],
+        m[1][0] * s[0] + m[1][1] * s[1] + m[1][2] * s[2] + m[1][3],
+        m[2][0] * s[0] + m[2][1] * s[1] + m[2][2] * s[2] + m[2][3],
+    ]
+}
+
 /// The sum over the moving spheres and the obstacles of how deep each sphere sits
 /// inside each obstacle (0 when clear), at the free variables `x` (the shader's
 /// `world_penalty`).
@@ -166,12 +178,7 @@ pub fn penalty32(spec: &WalkSpec, w: &KernelWorld, x: &[f32]) -> f32 {
             if w.joint[j] != k as u32 {
                 continue;
             }
-            let m = &t.m;
-            let c = [
-                m[0][0] * s[0] + m[0][1] * s[1] + m[0][2] * s[2] + m[0][3],
-                m[1][0] * s[0] + m[1][1] * s[1] + m[1][2] * s[2] + m[1][3],
-                m[2][0] * s[0] + m[2][1] * s[1] + m[2][2] * s[2] + m[2][3],
-            ];
+            let c = sphere_center32(&t, s);
             for o in &w.shapes {
                 pen += (s[3] - sdf32(o, c)).max(0.0);
             }
@@ -181,21 +188,18 @@ pub fn penalty32(spec: &WalkSpec, w: &KernelWorld, x: &[f32]) -> f32 {
     pen
 }
 
-/// An ant's score with the world's penalty at its point `x` (unchanged without a
-/// world or when clear): F = 1/(1 + err + penalty) + in-limit joints, and the
-/// penalty added to the position error the host tests convergence by.
+/// An ant's score `s` with the world's penalty at its point `x` (unchanged without a
+/// world or when clear): F = 1/(1 + err + penalty) + `in_limits` (the in-limit
+/// joints `s.f` was made with), and the penalty added to the position error the
+/// host tests convergence by.
 #[inline]
-pub fn with_world(spec: &WalkSpec, x: &[f32], s: AntScore) -> AntScore {
+pub fn with_world(spec: &WalkSpec, x: &[f32], in_limits: u32, s: AntScore) -> AntScore {
     let Some(w) = spec.world.as_deref() else {
         return s;
     };
     let pen = penalty32(spec, w, x);
     if pen <= 0.0 {
         return s;
-    }
-    let mut in_limits = 0u32;
-    for (k, v) in spec.vars.iter().enumerate() {
-        in_limits += (x[k] >= v.lim_lo && x[k] <= v.lim_hi) as u32;
     }
     AntScore {
         f: 1.0 / (1.0 + (s.err + pen)) + in_limits as f32,
@@ -257,16 +261,11 @@ impl PenaltyRows {
         p: impl Fn(usize) -> [f32; 3],
         revolute: impl Fn(usize) -> bool,
     ) {
-        let m = &t.m;
         for (j, s) in w.spheres.iter().enumerate() {
             if w.joint[j] != k as u32 {
                 continue;
             }
-            let c = [
-                m[0][0] * s[0] + m[0][1] * s[1] + m[0][2] * s[2] + m[0][3],
-                m[1][0] * s[0] + m[1][1] * s[1] + m[1][2] * s[2] + m[1][3],
-                m[2][0] * s[0] + m[2][1] * s[1] + m[2][2] * s[2] + m[2][3],
-            ];
+            let c = sphere_center32(t, s);
             for o in &w.shapes {
                 let depth = s[3] - sdf32(o, c);
                 if depth <= 0.0 {

@@ -84,7 +84,7 @@ fn run_solve(a: &Args) -> anyhow::Result<()> {
         }
         for &n in &a.sizes {
             let poses = match &collision {
-                Some(c) => antik::bench::random_free_poses(&robot, c, n, a.seed),
+                Some(c) => antik::bench::random_free_poses(&robot, c, n, a.seed)?,
                 None => random_poses(&robot, n, a.seed),
             };
             let mut runs = Vec::new();
