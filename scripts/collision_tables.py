@@ -10,7 +10,8 @@ repeat 3 times; the median success is reported. And on the same hard poses, by
 colony iterations (`--max-iter`, deterministic), the colony and random starts with
 the host's collision terms only and with the world in the kernel too
 (`--kernel-collision`), success and poses/s (median of 3). Prints Markdown.
-Usage: scripts/collision_tables.py   (ANTIK=target/release/antik)"""
+Usage: scripts/collision_tables.py   (ANTIK=target/release/antik; KERNEL_ONLY=1
+prints the last table only, with one plain run a scene to find the hard poses)"""
 import csv
 import os
 import re
@@ -25,6 +26,7 @@ SCENES = ["table_boxes", "cubby", "ten_boxes", "slot"]
 N = 10000
 BUDGETS = [0.05, 0.2, 1.0]
 ITERS = [1, 2, 4]
+KERNEL_ONLY = os.environ.get("KERNEL_ONLY") == "1"
 KERNEL = [("colony", []), ("random", []), ("colony", ["--kernel-collision"]), ("random", ["--kernel-collision"])]
 
 
@@ -60,6 +62,19 @@ def subset(poses, rows, out):
 tmp = tempfile.mkdtemp()
 p = lambda name: os.path.join(tmp, name)
 plain_rows, ablation_rows, kernel_rows = [], [], []
+
+
+def kernel_table(robot, world, s, hard):
+    """The hard poses by colony iterations, with and without the kernel's terms."""
+    for it in ITERS if hard else []:
+        cells = []
+        for starts, k in KERNEL:
+            reps = [solve(robot, p("hard.csv"), p("o.csv"), *s, "--starts", starts, "--max-iter", str(it), *k)
+                    for _ in range(3)]
+            cells.append(f"{100 * reps[0][0] / hard:.2f} %, {statistics.median(r[2] for r in reps):.0f}/s")
+        kernel_rows.append(f"| {robot} | {world} | {hard} | {it} | " + " | ".join(cells) + " |")
+
+
 for robot in ROBOTS:
     for world in SCENES:
         s = scene(robot, world)
@@ -75,16 +90,19 @@ for robot in ROBOTS:
                 f.write("\n".join([lines[0]] + behind) + "\n")
         else:
             run("sample", "--robot", robot, "--poses", str(N), "--seed", "4", *s, "--out", p("poses.csv"))
-        runs = [solve(robot, p("poses.csv"), p("plain.csv")) for _ in range(3)]
+        runs = [solve(robot, p("poses.csv"), p("plain.csv")) for _ in range(1 if KERNEL_ONLY else 3)]
         ok0, n, r0 = runs[0][0], runs[0][1], statistics.median(r[2] for r in runs)
         bad = colliding(robot, world, p("plain.csv"))
+        hard = subset(p("poses.csv"), bad, p("hard.csv"))
+        if KERNEL_ONLY:
+            kernel_table(robot, world, s, hard)
+            continue
         runs = [solve(robot, p("poses.csv"), p("aware.csv"), *s) for _ in range(3)]
         ok1, r1 = runs[0][0], statistics.median(r[2] for r in runs)
         still = colliding(robot, world, p("aware.csv"))
         plain_rows.append(
             f"| {robot} | {world} | {100 * ok0 / n:.2f} % | {100 * len(bad) / n:.1f} % | {r0:.0f} "
             f"| {100 * ok1 / n:.2f} % | {len(still)} | {r1:.0f} | {r1 / r0:.2f} |")
-        hard = subset(p("poses.csv"), bad, p("hard.csv"))
         if hard == 0:
             continue
         cells = []
@@ -94,25 +112,20 @@ for robot in ROBOTS:
                 reps = [solve(robot, p("hard.csv"), p("o.csv"), *extra)[0] for _ in range(1 if b is None else 3)]
                 cells.append(f"{100 * statistics.median(reps) / hard:.2f} %")
         ablation_rows.append(f"| {robot} | {world} | {hard} | " + " | ".join(cells) + " |")
-        for it in ITERS:
-            cells = []
-            for starts, k in KERNEL:
-                reps = [solve(robot, p("hard.csv"), p("o.csv"), *s, "--starts", starts, "--max-iter", str(it), *k)
-                        for _ in range(3)]
-                cells.append(f"{100 * reps[0][0] / hard:.2f} %, {statistics.median(r[2] for r in reps):.0f}/s")
-            kernel_rows.append(f"| {robot} | {world} | {hard} | {it} | " + " | ".join(cells) + " |")
+        kernel_table(robot, world, s, hard)
 
-print(f"## Collision-aware IK on the bundled scenes ({N} collision-free poses, 1 thread)\n")
-print("| robot | scene | plain: converged | plain answers that collide | plain poses/s "
-      "| with `--spheres --world`: converged (collision-free) | answers that collide | poses/s | speed ratio |")
-print("|---|---|---|---|---|---|---|---|---|")
-print("\n".join(plain_rows))
-print("\n## Colony or random multistart on the hard poses (plain answer collides), "
-      "converged collision-free\n")
-head = ["unbounded"] + [f"{b} ms a pose" for b in BUDGETS]
-print("| robot | scene | hard poses | " + " | ".join(f"{h}: colony | {h}: random" for h in head) + " |")
-print("|---|---|---|" + "---|" * (2 * len(head)))
-print("\n".join(ablation_rows))
+if not KERNEL_ONLY:
+    print(f"## Collision-aware IK on the bundled scenes ({N} collision-free poses, 1 thread)\n")
+    print("| robot | scene | plain: converged | plain answers that collide | plain poses/s "
+          "| with `--spheres --world`: converged (collision-free) | answers that collide | poses/s | speed ratio |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    print("\n".join(plain_rows))
+    print("\n## Colony or random multistart on the hard poses (plain answer collides), "
+          "converged collision-free\n")
+    head = ["unbounded"] + [f"{b} ms a pose" for b in BUDGETS]
+    print("| robot | scene | hard poses | " + " | ".join(f"{h}: colony | {h}: random" for h in head) + " |")
+    print("|---|---|---|" + "---|" * (2 * len(head)))
+    print("\n".join(ablation_rows))
 print("\n## The world in the kernel, by colony iterations, on the hard poses "
       "(converged collision-free, poses/s)\n")
 print("| robot | scene | hard poses | iterations | colony | random | colony, world in the kernel "

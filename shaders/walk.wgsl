@@ -29,10 +29,10 @@ struct Params {
     ls_stall: f32,     // ... and as stalled above this ratio over two steps (0 = never)
     mask_p: vec4<f32>, // partial poses: x y z of the target frame (1 constrained, 0 free); w = 1 when partial
     mask_r: vec4<f32>, // ... rx ry rz; w = 1 + the free rotation axis when exactly one is (the swing), else 0
-    spheres: u32,      // collision spheres that move with a free joint (0 without a world)
-    shapes: u32,       // the world's obstacles (0: no world in the kernel)
-    pad0: u32,
-    pad1: u32,
+    spheres: u32,      // the model's collision spheres (0 without a world in the kernel)
+    shapes: u32,       // the world's obstacles (0: none in the kernel)
+    links: u32,        // pairs of links in the self-collision checks (0: none)
+    margin: f32,       // the local search's activation margin (metres)
 }
 
 struct Var {
@@ -62,9 +62,15 @@ struct Iso {
 @group(0) @binding(7) var<storage, read_write> scores: array<vec4<f32>>; // (F, err, pos, rot)
 @group(0) @binding(8) var<storage, read> keys: array<u32>;          // problem -> random key
 @group(0) @binding(9) var<storage, read_write> xs: array<f32>;      // per ant: vars values
-@group(0) @binding(10) var<storage, read> spheres: array<vec4<f32>>; // centre in its joint's frame, radius
-@group(0) @binding(11) var<storage, read> sphere_joint: array<u32>;  // the free variable it moves after
+@group(0) @binding(10) var<storage, read> spheres: array<vec4<f32>>; // centre in its joint's frame, radius; then the links' bounds
+@group(0) @binding(11) var<storage, read> sphere_joint: array<u32>;  // the free variable it moves after (NONE: none)
 @group(0) @binding(12) var<storage, read> shapes: array<vec4<f32>>;  // 16 values an obstacle (src/kernel/world.rs)
+// Self pairs: `params.links` link pairs (both bounds' indices into `spheres`, the
+// range of their sphere pairs in this buffer), then the sphere pairs (both
+// spheres, the bits of the distance below which they collide).
+@group(0) @binding(13) var<storage, read> pairs: array<vec4<u32>>;
+
+const NONE: u32 = 0xffffffffu;
 
 // Value i of obstacle o's 16 (its code first: 0 cuboid, 1 sphere, 2 capsule, 3
 // cylinder, 4 half-space; the layout of src/kernel/world.rs `encode`).
@@ -343,7 +349,8 @@ fn lm_system(problem: u32, x: ptr<function, array<f32, MAX_VARS>>,
     // With a world in the kernel: the penalty's rows, accumulated into a and gv
     // (zeroed first), to which the pose's part is then added.
     var pc = 0.0;
-    let world = params.shapes > 0u;
+    let world = params.shapes > 0u || params.links > 0u;
+    var fr: array<Iso, MAX_VARS>;
     if world {
         for (var i = 0u; i < n; i++) {
             (*gv)[i] = 0.0;
@@ -358,8 +365,12 @@ fn lm_system(problem: u32, x: ptr<function, array<f32, MAX_VARS>>,
         t = post_motion(t, vars[k].kind, (*x)[k]);
         if world {
             world_rows(k, t, &z, &p, &pc, gv, a);
+            fr[k] = t;
         }
         t = iso_mul(t, fixed_tf[k + 1u]);
+    }
+    if params.links > 0u {
+        self_rows(&fr, &z, &p, &pc, gv, a);
     }
     var e = residual(t, targets[problem]);
     var jac: array<array<f32, 6>, MAX_VARS>;
@@ -552,8 +563,35 @@ fn sphere_center(t: Iso, s: vec4<f32>) -> vec3<f32> {
     );
 }
 
+// `n · ∂c/∂x_v` for a point `c` and variable v of axis `zv` through `pv` (twin:
+// `world::moved`).
+fn moved(nv: vec3<f32>, c: vec3<f32>, zv: vec3<f32>, pv: vec3<f32>, kind: u32) -> f32 {
+    if kind == 0u {
+        let d = vec3<f32>(c.x - pv.x, c.y - pv.y, c.z - pv.z);
+        return nv.x * (zv.y * d.z - zv.z * d.y)
+            + nv.y * (zv.z * d.x - zv.x * d.z)
+            + nv.z * (zv.x * d.y - zv.y * d.x);
+    }
+    return dot3(nv, zv);
+}
+
+// A check `depth` inside the margin, its row's first top + 1 entries added to the
+// cost, Jᵀe and JᵀJ (twin: `PenaltyRows::accumulate`).
+fn accumulate(row: ptr<function, array<f32, MAX_VARS>>, top: u32, depth: f32,
+              pc: ptr<function, f32>, pg: ptr<function, array<f32, MAX_VARS>>,
+              pa: ptr<function, array<f32, TRI>>) {
+    *pc += depth * depth;
+    for (var i = 0u; i <= top; i++) {
+        (*pg)[i] += (*row)[i] * depth;
+        for (var jj = 0u; jj <= i; jj++) {
+            (*pa)[tri(i, jj)] += (*row)[i] * (*row)[jj];
+        }
+    }
+}
+
 // The penalty's rows of the spheres moving with variable k (frame t after its
-// motion), added to the cost, Jᵀe and JᵀJ (twin: `world::PenaltyRows::add`).
+// motion) closer to an obstacle than the margin, added to the cost, Jᵀe and JᵀJ
+// (twin: `world::PenaltyRows::add`).
 fn world_rows(k: u32, t: Iso, z: ptr<function, array<vec3<f32>, MAX_VARS>>,
               p: ptr<function, array<vec3<f32>, MAX_VARS>>, pc: ptr<function, f32>,
               pg: ptr<function, array<f32, MAX_VARS>>, pa: ptr<function, array<f32, TRI>>) {
@@ -564,31 +602,104 @@ fn world_rows(k: u32, t: Iso, z: ptr<function, array<vec3<f32>, MAX_VARS>>,
         let s = spheres[j];
         let c = sphere_center(t, s);
         for (var o = 0u; o < params.shapes; o++) {
-            let depth = s.w - sdf(o, c);
+            let depth = s.w + params.margin - sdf(o, c);
             if depth <= 0.0 {
                 continue;
             }
             let nv = sdf_grad(o, c);
             var row: array<f32, MAX_VARS>;
             for (var v = 0u; v <= k; v++) {
-                let zv = (*z)[v];
-                if vars[v].kind == 0u {
-                    let pv = (*p)[v];
-                    let d = vec3<f32>(c.x - pv.x, c.y - pv.y, c.z - pv.z);
-                    row[v] = nv.x * (zv.y * d.z - zv.z * d.y)
-                        + nv.y * (zv.z * d.x - zv.x * d.z)
-                        + nv.z * (zv.x * d.y - zv.y * d.x);
-                } else {
-                    row[v] = dot3(nv, zv);
-                }
+                row[v] = moved(nv, c, (*z)[v], (*p)[v], vars[v].kind);
             }
-            *pc += depth * depth;
-            for (var i = 0u; i <= k; i++) {
-                (*pg)[i] += row[i] * depth;
-                for (var jj = 0u; jj <= i; jj++) {
-                    (*pa)[tri(i, jj)] += row[i] * row[jj];
-                }
+            accumulate(&row, k, depth, pc, pg, pa);
+        }
+    }
+}
+
+// The centre of entry j of `spheres` (a sphere or a link's bound) after the
+// motions `fr` (twin: `world::placed`).
+fn placed(j: u32, fr: ptr<function, array<Iso, MAX_VARS>>) -> vec3<f32> {
+    let s = spheres[j];
+    let k = sphere_joint[j];
+    if k == NONE {
+        return vec3<f32>(s.x, s.y, s.z);
+    }
+    return sphere_center((*fr)[k], s);
+}
+
+fn dist(a: vec3<f32>, b: vec3<f32>) -> f32 {
+    let d = vec3<f32>(a.x - b.x, a.y - b.y, a.z - b.z);
+    return sqrt(dot3(d, d));
+}
+
+// Whether link pair l's bounds are `margin` apart (its sphere pairs then are).
+fn links_apart(l: vec4<u32>, fr: ptr<function, array<Iso, MAX_VARS>>, margin: f32) -> bool {
+    return dist(placed(l.x, fr), placed(l.y, fr)) - (spheres[l.x].w + spheres[l.y].w) >= margin;
+}
+
+// How deep the self pairs' spheres sit in each other (twin: `each_pair` in
+// `world::penalty32`).
+fn self_penalty(fr: ptr<function, array<Iso, MAX_VARS>>) -> f32 {
+    var pen = 0.0;
+    for (var l = 0u; l < params.links; l++) {
+        let e = pairs[l];
+        if links_apart(e, fr, 0.0) {
+            continue;
+        }
+        for (var q = e.z; q < e.w; q++) {
+            let pr = pairs[q];
+            let depth = bitcast<f32>(pr.z) + 0.0 - dist(placed(pr.x, fr), placed(pr.y, fr));
+            if depth > 0.0 {
+                pen += depth;
             }
+        }
+    }
+    return pen;
+}
+
+// The rows of the self pairs closer than the margin: row_v = n · (∂cᵢ/∂x_v −
+// ∂cⱼ/∂x_v), n from cⱼ to cᵢ (twin: `PenaltyRows::add_pairs`).
+fn self_rows(fr: ptr<function, array<Iso, MAX_VARS>>, z: ptr<function, array<vec3<f32>, MAX_VARS>>,
+             p: ptr<function, array<vec3<f32>, MAX_VARS>>, pc: ptr<function, f32>,
+             pg: ptr<function, array<f32, MAX_VARS>>, pa: ptr<function, array<f32, TRI>>) {
+    for (var l = 0u; l < params.links; l++) {
+        let e = pairs[l];
+        if links_apart(e, fr, params.margin) {
+            continue;
+        }
+        for (var q = e.z; q < e.w; q++) {
+            let pr = pairs[q];
+            let ci = placed(pr.x, fr);
+            let cj = placed(pr.y, fr);
+            let d = dist(ci, cj);
+            let depth = bitcast<f32>(pr.z) + params.margin - d;
+            if depth <= 0.0 {
+                continue;
+            }
+            var nv = vec3<f32>(0.0, 0.0, 1.0);
+            if d > 1e-12 {
+                nv = vec3<f32>((ci.x - cj.x) / d, (ci.y - cj.y) / d, (ci.z - cj.z) / d);
+            }
+            let ki = sphere_joint[pr.x];
+            let kj = sphere_joint[pr.y];
+            var top = max(ki, kj);
+            if ki == NONE {
+                top = kj;
+            } else if kj == NONE {
+                top = ki;
+            }
+            var row: array<f32, MAX_VARS>;
+            for (var v = 0u; v <= top; v++) {
+                var acc = 0.0;
+                if ki != NONE && v <= ki {
+                    acc += moved(nv, ci, (*z)[v], (*p)[v], vars[v].kind);
+                }
+                if kj != NONE && v <= kj {
+                    acc -= moved(nv, cj, (*z)[v], (*p)[v], vars[v].kind);
+                }
+                row[v] = acc;
+            }
+            accumulate(&row, top, depth, pc, pg, pa);
         }
     }
 }
@@ -598,8 +709,10 @@ fn world_rows(k: u32, t: Iso, z: ptr<function, array<vec3<f32>, MAX_VARS>>,
 fn world_penalty(x: ptr<function, array<f32, MAX_VARS>>) -> f32 {
     var t = fixed_tf[0];
     var pen = 0.0;
+    var fr: array<Iso, MAX_VARS>;
     for (var k = 0u; k < params.vars; k++) {
         t = post_motion(t, vars[k].kind, (*x)[k]);
+        fr[k] = t;
         for (var j = 0u; j < params.spheres; j++) {
             if sphere_joint[j] != k {
                 continue;
@@ -612,13 +725,13 @@ fn world_penalty(x: ptr<function, array<f32, MAX_VARS>>) -> f32 {
         }
         t = iso_mul(t, fixed_tf[k + 1u]);
     }
-    return pen;
+    return pen + self_penalty(&fr);
 }
 
 // An ant's score with the world's penalty (CPU twin: `world::with_world`): F pays
 // for the penetration, and so does the position error (a colliding ant is no hit).
 fn with_world(x: ptr<function, array<f32, MAX_VARS>>, in_limits: u32, s: vec4<f32>) -> vec4<f32> {
-    if params.shapes == 0u {
+    if params.shapes == 0u && params.links == 0u {
         return s;
     }
     let pen = world_penalty(x);

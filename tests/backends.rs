@@ -380,7 +380,7 @@ fn cpu_lane_pool_equals_one_ant_at_a_time() {
 }
 
 /// A colony over `robot` whose kernel sees the world of the bundled sphere and
-/// world files.
+/// world files (`world` empty: self-collision only).
 fn colony_in_world(
     robot: &str,
     world: &str,
@@ -390,16 +390,18 @@ fn colony_in_world(
     let chain = builtin(robot).unwrap();
     let text = std::fs::read_to_string(format!("data/robots/{robot}_spheres.yml")).unwrap();
     let mut model = antik::collision::parse_spheres(&text, "s.yml", &chain).unwrap();
-    model.world = antik::collision::parse_world(
-        &std::fs::read_to_string(format!("data/worlds/{world}.yml")).unwrap(),
-        "w.yml",
-    )
-    .unwrap();
+    if !world.is_empty() {
+        model.world = antik::collision::parse_world(
+            &std::fs::read_to_string(format!("data/worlds/{world}.yml")).unwrap(),
+            "w.yml",
+        )
+        .unwrap();
+    }
     let free = chain.reduce(&[]).unwrap();
     let (_, targets) = random_targets(&chain, problems, 42);
     let colony = Colony::new(params, free, targets, 7, StopRule::default())
         .unwrap()
-        .with_world(Some(&model));
+        .with_world(Some(&model), 0.01);
     (colony, model)
 }
 
@@ -426,6 +428,19 @@ fn the_kernels_world_penalty_is_the_f64_penetration() {
                     }
                 }
             }
+            // ... and the self pairs whose distance a joint changes.
+            for &(i, j) in &model.pairs {
+                let (a, b) = (&model.spheres[i as usize], &model.spheres[j as usize]);
+                if chain.links[a.link].joint != chain.links[b.link].joint {
+                    let (ci, cj) = (c[i as usize], c[j as usize]);
+                    let d = ((ci[0] - cj[0]).powi(2)
+                        + (ci[1] - cj[1]).powi(2)
+                        + (ci[2] - cj[2]).powi(2))
+                    .sqrt();
+                    let reach = a.radius + b.radius + model.buffers[a.link] + model.buffers[b.link];
+                    want += (reach - d).max(0.0);
+                }
+            }
             let got = penalty32(spec, w, &x) as f64;
             assert!(
                 (got - want).abs() <= 1e-4 * (1.0 + want),
@@ -446,10 +461,15 @@ fn gpu_world_penalty_matches_cpu() {
     // The pure colony's ants end where they walked (the same point on both); the
     // memetic colony's after a local search that may part by an ulp (a redundant
     // arm's more often), so there only the ants that end together are compared.
+    // Ants near a collision take every step (the margin's penalty keeps their cost
+    // above the goal) and part more often the more steps they take: 8 steps here.
+    let mut short = memetic();
+    short.local_steps = 8;
     for (robot, world, params) in [
-        ("ur5", "ten_boxes", memetic()),
+        ("ur5", "ten_boxes", short),
         ("ur5", "table_boxes", ColonyParams::tuned()),
         ("panda", "cubby", ColonyParams::tuned()),
+        ("panda", "", ColonyParams::tuned()),
     ] {
         let problems = 30;
         let (c, _) = colony_in_world(robot, world, problems, params);

@@ -350,12 +350,13 @@ impl Colony {
         self
     }
 
-    /// Collision-aware walks: the obstacles and moving spheres of `model` enter F and
-    /// the ants' position errors ([`crate::kernel::world`]). Without obstacles,
-    /// nothing changes.
-    pub fn with_world(mut self, model: Option<&crate::collision::Model>) -> Self {
+    /// Collision-aware walks: the obstacles, moving spheres and self pairs of
+    /// `model` enter F and the ants' position errors, and the local search pays for
+    /// every check closer than `margin` ([`crate::kernel::world`]). Without
+    /// obstacles or self pairs a joint changes, nothing changes.
+    pub fn with_world(mut self, model: Option<&crate::collision::Model>, margin: f64) -> Self {
         Arc::make_mut(&mut self.spec).world = model
-            .and_then(|m| crate::kernel::spec::KernelWorld::new(m, &self.chain))
+            .and_then(|m| crate::kernel::spec::KernelWorld::new(m, &self.chain, margin))
             .map(Arc::new);
         self
     }

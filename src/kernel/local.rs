@@ -175,6 +175,8 @@ fn lm_system<const N: usize, const T: usize, const L: usize>(
     // With a world in the kernel: the penalty's rows, per lane.
     let world = spec.world.as_deref();
     let mut pen = world.map(|_| [super::world::PenaltyRows::ZERO; L]);
+    // With self pairs: the frame after every variable's motion.
+    let mut frames = world.filter(|w| !w.links.is_empty()).map(|_| [t; N]);
     for k in 0..N {
         for i in 0..3 {
             z[k][i] = t.m[i][2];
@@ -203,7 +205,13 @@ fn lm_system<const N: usize, const T: usize, const L: usize>(
         if let (Some(w), Some(pen)) = (world, pen.as_mut()) {
             world_rows_l(w, k, kinds, &t, &z, &p, pen);
         }
+        if let Some(f) = frames.as_mut() {
+            f[k] = t;
+        }
         t = t.mul(&fixed[k + 1]);
+    }
+    if let (Some(w), Some(pen), Some(f)) = (world, pen.as_mut(), frames.as_ref()) {
+        pair_rows_l(w, kinds, f, &z, &p, pen);
     }
     let mut e = residual_l(&t, target);
     let mut jac = jacobian_l(kinds, &t, &z, &p);
@@ -300,6 +308,27 @@ fn world_rows_l<const N: usize, const L: usize>(
             w,
             k,
             &t.lane(l),
+            |v| [z[v][0][l], z[v][1][l], z[v][2][l]],
+            |v| [p[v][0][l], p[v][1][l], p[v][2][l]],
+            |v| kinds[v] == JointKind::Revolute,
+        );
+    }
+}
+
+/// The self pairs' rows for every lane, from the frames `f[k]` after each motion.
+#[inline(always)]
+fn pair_rows_l<const N: usize, const L: usize>(
+    w: &super::spec::KernelWorld,
+    kinds: &[JointKind; N],
+    f: &[IsoL<L>; N],
+    z: &[[[f32; L]; 3]; N],
+    p: &[[[f32; L]; 3]; N],
+    pen: &mut [super::world::PenaltyRows; L],
+) {
+    for (l, r) in pen.iter_mut().enumerate() {
+        r.add_pairs(
+            w,
+            |k| f[k].lane(l),
             |v| [z[v][0][l], z[v][1][l], z[v][2][l]],
             |v| [p[v][0][l], p[v][1][l], p[v][2][l]],
             |v| kinds[v] == JointKind::Revolute,

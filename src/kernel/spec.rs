@@ -89,15 +89,36 @@ pub struct WalkSpec {
 /// by [`super::world`], which also evaluates them).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct KernelWorld {
-    /// Per sphere: the free variable after whose motion it moves (0-based).
+    /// Per sphere of the model: the free variable after whose motion it moves
+    /// (0-based), or [`NONE`].
     pub joint: Vec<u32>,
-    /// Per sphere: its centre in the frame after that motion, and its radius.
+    /// Per sphere: its centre in the frame after that motion (the base frame for
+    /// [`NONE`]), and its radius.
     pub spheres: Vec<[f32; 4]>,
     /// Per obstacle, 16 values: its code, then (cuboid) rotation rows, origin, half
     /// dimensions; (sphere) centre, radius; (capsule) both ends, radius; (cylinder)
     /// rotation rows, origin, radius, half height; (half-space) normal, point.
     pub shapes: Vec<[f32; 16]>,
+    /// Self-collision, link by link: per link with spheres in a checked pair, a
+    /// sphere about all its spheres (radius grown by the link's buffer) in the frame
+    /// of [`KernelWorld::bound_joint`] ([`NONE`]: the base frame), the broad phase.
+    pub bounds: Vec<[f32; 4]>,
+    /// Per bound: the free variable it moves after, or [`NONE`].
+    pub bound_joint: Vec<u32>,
+    /// Per pair of links whose distance the joints change: both bounds and the
+    /// range `[start, end)` of [`KernelWorld::pairs`] between them.
+    pub links: Vec<[u32; 4]>,
+    /// Per pair of spheres checked: both spheres and the distance of their centres
+    /// below which they collide (the radii and both links' buffers).
+    pub pairs: Vec<(u32, u32, f32)>,
+    /// The activation margin: the local search pays for every check closer than
+    /// this (metres); F and the reported error pay for penetration only.
+    pub margin: f32,
 }
+
+/// [`KernelWorld::joint`] of a sphere that no free joint moves (its centre is in the
+/// base frame): it counts in self pairs only.
+pub const NONE: u32 = u32::MAX;
 
 /// Whether an ant's local search converged: its squared 6-vector error, from its
 /// reported position and rotation errors, is below `ls_done`. The host and every

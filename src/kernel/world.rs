@@ -1,17 +1,21 @@
 //! The world in the kernel: each ant's final point pays for how deep its collision
-//! spheres sit inside the world's obstacles (the CPU twin of the shader's
-//! `world_penalty`, same order of operations). The penalty enters F (eq. 4 with the
-//! penetration added to the error) and the reported position error, so that a
-//! colliding ant is never a hit: the colony ranks and learns from the clear ants,
-//! lazy ants do not stop at a colliding one, and the pheromone can learn where the
-//! collision-free solutions are. Self-collision stays on the host (its pairs grow
-//! with the square of the spheres).
+//! spheres sit inside the world's obstacles and inside each other (the CPU twin of
+//! the shader's `world_penalty`, same order of operations). The penalty enters F
+//! (eq. 4 with the penetration added to the error) and the reported position
+//! error, so that a colliding ant is never a hit: the colony ranks and learns from
+//! the clear ants, lazy ants do not stop at a colliding one, and the pheromone can
+//! learn where the collision-free solutions are. The local search pays for every
+//! check closer than the activation margin, so it keeps some clearance where it
+//! can. Self pairs go link pair by link pair: a sphere about each link's spheres
+//! skips the pairs of two links that are surely apart (a broad phase); pairs whose
+//! distance no free joint changes are left to the host.
 
-use super::spec::{AntScore, KernelWorld, WalkSpec};
+use super::spec::{AntScore, KernelWorld, NONE, WalkSpec};
 use crate::collision::{Model, Shape};
 use crate::math::Iso32;
-use crate::robot::FreeChain;
 use crate::robot::chain::apply_motion32;
+use crate::robot::{FreeChain, MAX_VARS};
+use std::collections::BTreeMap;
 
 /// Shape codes of [`KernelWorld::shapes`]' first value.
 const CUBOID: f32 = 0.0;
@@ -21,14 +25,13 @@ const CYLINDER: f32 = 3.0;
 const HALF_SPACE: f32 = 4.0;
 
 impl KernelWorld {
-    /// The world of `model` for the free chain `chain`: the spheres that move with a
-    /// free joint (those rigid on the base, or behind held joints only, keep a
-    /// constant clearance and are left to the host), and every obstacle. `None`
-    /// when the model has no obstacles.
-    pub fn new(model: &Model, chain: &FreeChain) -> Option<KernelWorld> {
-        if model.world.is_empty() {
-            return None;
-        }
+    /// The world of `model` for the free chain `chain`, with the local search's
+    /// activation margin `margin`: every sphere (those that no free joint moves,
+    /// rigid on the base or behind held joints only, keep a constant clearance to
+    /// the world, which is left to the host), every obstacle, and the self pairs
+    /// whose distance a free joint changes. `None` when the model has neither
+    /// obstacles nor such pairs.
+    pub fn new(model: &Model, chain: &FreeChain, margin: f64) -> Option<KernelWorld> {
         let full = &chain.chain;
         // Any free values: the frames between a free joint and the links after it
         // up to the next free joint do not depend on them.
@@ -41,21 +44,79 @@ impl KernelWorld {
         let q = chain.full_q(&x);
         let (after, _) = full.joint_frames(&q);
         let links = full.link_frames(&q);
-        let mut w = KernelWorld::default();
+        // The free variable that moves a link, and a point of it in that frame.
+        let joint_of = |link: usize| {
+            let at = full.links[link].joint; // 1-based; 0 is the base
+            chain.free.iter().rposition(|&f| f < at)
+        };
+        let local = |link: usize, c: [f64; 3]| match joint_of(link) {
+            Some(k) => after[chain.free[k]].inverse().point(links[link].point(c)),
+            None => links[link].point(c),
+        };
+        let mut w = KernelWorld {
+            margin: margin as f32,
+            ..KernelWorld::default()
+        };
         for s in &model.spheres {
-            let at = full.links[s.link].joint; // 1-based; 0 is the base
-            let Some(k) = chain.free.iter().rposition(|&f| f < at) else {
-                continue;
-            };
-            let c = after[chain.free[k]].inverse().point(links[s.link].point(s.center));
-            w.joint.push(k as u32);
+            let c = local(s.link, s.center);
+            w.joint.push(joint_of(s.link).map_or(NONE, |k| k as u32));
             w.spheres.push([c[0] as f32, c[1] as f32, c[2] as f32, s.radius as f32]);
         }
         for (_, shape) in &model.world {
             w.shapes.push(encode(shape));
         }
-        Some(w)
+        // The self pairs a free joint changes, by link pair.
+        let mut by_links: BTreeMap<(usize, usize), Vec<(u32, u32)>> = BTreeMap::new();
+        for &(i, j) in &model.pairs {
+            if w.joint[i as usize] != w.joint[j as usize] {
+                let (a, b) = (model.spheres[i as usize].link, model.spheres[j as usize].link);
+                by_links.entry((a.min(b), a.max(b))).or_default().push((i, j));
+            }
+        }
+        let mut bound_of: BTreeMap<usize, u32> = BTreeMap::new();
+        for (&(la, lb), pairs) in &by_links {
+            let mut ends = [0u32; 2];
+            for (e, link) in ends.iter_mut().zip([la, lb]) {
+                *e = *bound_of.entry(link).or_insert_with(|| {
+                    w.bounds.push(bound(model, link, &local));
+                    w.bound_joint.push(joint_of(link).map_or(NONE, |k| k as u32));
+                    (w.bounds.len() - 1) as u32
+                });
+            }
+            let start = w.pairs.len() as u32;
+            for &(i, j) in pairs {
+                let (a, b) = (&model.spheres[i as usize], &model.spheres[j as usize]);
+                let reach = a.radius + b.radius + model.buffers[a.link] + model.buffers[b.link];
+                w.pairs.push((i, j, reach as f32));
+            }
+            w.links.push([ends[0], ends[1], start, w.pairs.len() as u32]);
+        }
+        (!w.shapes.is_empty() || !w.pairs.is_empty()).then_some(w)
     }
+}
+
+/// A sphere about every sphere of `link` (centres by `local`, in the frame of the
+/// link's free variable), its radius grown by the link's buffer and by 1 mm for
+/// f32 rounding, so that two links whose bounds are apart have no pair closer.
+fn bound(model: &Model, link: usize, local: &impl Fn(usize, [f64; 3]) -> [f64; 3]) -> [f32; 4] {
+    let own: Vec<([f64; 3], f64)> = model
+        .spheres
+        .iter()
+        .filter(|s| s.link == link)
+        .map(|s| (local(link, s.center), s.radius))
+        .collect();
+    let mut o = [0.0; 3];
+    for (c, _) in &own {
+        for i in 0..3 {
+            o[i] += c[i] / own.len() as f64;
+        }
+    }
+    let r = own
+        .iter()
+        .map(|(c, r)| ((c[0] - o[0]).powi(2) + (c[1] - o[1]).powi(2) + (c[2] - o[2]).powi(2)).sqrt() + r)
+        .fold(0.0, f64::max);
+    let r = r + model.buffers[link] + 1e-3;
+    [o[0] as f32, o[1] as f32, o[2] as f32, r as f32]
 }
 
 /// One obstacle as 16 f32 values.
@@ -167,13 +228,16 @@ fn sphere_center32(t: &Iso32, s: &[f32; 4]) -> [f32; 3] {
 }
 
 /// The sum over the moving spheres and the obstacles of how deep each sphere sits
-/// inside each obstacle (0 when clear), at the free variables `x` (the shader's
+/// inside each obstacle, and over the self pairs of how deep the two spheres sit
+/// in each other (0 when clear), at the free variables `x` (the shader's
 /// `world_penalty`).
 pub fn penalty32(spec: &WalkSpec, w: &KernelWorld, x: &[f32]) -> f32 {
     let mut t: Iso32 = spec.fixed32[0];
+    let mut frames = [t; MAX_VARS];
     let mut pen = 0.0f32;
     for k in 0..spec.n() {
         apply_motion32(&mut t, spec.kinds[k], x[k]);
+        frames[k] = t;
         for (j, s) in w.spheres.iter().enumerate() {
             if w.joint[j] != k as u32 {
                 continue;
@@ -185,7 +249,57 @@ pub fn penalty32(spec: &WalkSpec, w: &KernelWorld, x: &[f32]) -> f32 {
         }
         t = t.mul(&spec.fixed32[k + 1]);
     }
-    pen
+    let mut own = 0.0f32;
+    each_pair(w, &|k| frames[k], 0.0, |_, _, depth, _, _, _| own += depth);
+    pen + own
+}
+
+/// The centre of sphere `s` moving after variable `k` ([`NONE`]: `s` is in the
+/// base frame), the frame after variable `k`'s motion by `frame`.
+#[inline(always)]
+fn placed(s: &[f32; 4], k: u32, frame: &impl Fn(usize) -> Iso32) -> [f32; 3] {
+    if k == NONE {
+        [s[0], s[1], s[2]]
+    } else {
+        sphere_center32(&frame(k as usize), s)
+    }
+}
+
+#[inline(always)]
+fn dist32(a: [f32; 3], b: [f32; 3]) -> f32 {
+    let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    dot3(d, d).sqrt()
+}
+
+/// Calls `f(i, j, depth, cᵢ, cⱼ, ‖cᵢ − cⱼ‖)` for every self pair closer than
+/// `margin` (`depth` = reach + margin − distance > 0), link pair by link pair,
+/// skipping those whose bounds are `margin` apart (the shader's loops in
+/// `self_penalty` and `self_rows`).
+#[inline(always)]
+fn each_pair(
+    w: &KernelWorld,
+    frame: &impl Fn(usize) -> Iso32,
+    margin: f32,
+    mut f: impl FnMut(usize, usize, f32, [f32; 3], [f32; 3], f32),
+) {
+    for l in &w.links {
+        let (a, b) = (l[0] as usize, l[1] as usize);
+        let ca = placed(&w.bounds[a], w.bound_joint[a], frame);
+        let cb = placed(&w.bounds[b], w.bound_joint[b], frame);
+        if dist32(ca, cb) - (w.bounds[a][3] + w.bounds[b][3]) >= margin {
+            continue;
+        }
+        for &(i, j, reach) in &w.pairs[l[2] as usize..l[3] as usize] {
+            let (i, j) = (i as usize, j as usize);
+            let ci = placed(&w.spheres[i], w.joint[i], frame);
+            let cj = placed(&w.spheres[j], w.joint[j], frame);
+            let d = dist32(ci, cj);
+            let depth = reach + margin - d;
+            if depth > 0.0 {
+                f(i, j, depth, ci, cj, d);
+            }
+        }
+    }
 }
 
 /// An ant's score `s` with the world's penalty at its point `x` (unchanged without a
@@ -231,26 +345,39 @@ pub struct PenaltyRows {
     /// Σ depth².
     pub cost: f32,
     /// Per variable: Σ row·depth.
-    pub g: [f32; crate::robot::MAX_VARS],
+    pub g: [f32; MAX_VARS],
     /// Σ rowᵢ·rowⱼ.
-    pub a: [f32; crate::robot::MAX_VARS * (crate::robot::MAX_VARS + 1) / 2],
+    pub a: [f32; MAX_VARS * (MAX_VARS + 1) / 2],
 }
 
 impl PenaltyRows {
     /// Nothing yet.
     pub const ZERO: PenaltyRows = PenaltyRows {
         cost: 0.0,
-        g: [0.0; crate::robot::MAX_VARS],
-        a: [0.0; crate::robot::MAX_VARS * (crate::robot::MAX_VARS + 1) / 2],
+        g: [0.0; MAX_VARS],
+        a: [0.0; MAX_VARS * (MAX_VARS + 1) / 2],
     };
+
+    /// Adds `row` (its first `top + 1` entries) of a check `depth` inside the
+    /// margin: depth² to the cost, `row·depth` to `Jᵀe`, `rowᵢ·rowⱼ` to `JᵀJ`.
+    #[inline(always)]
+    fn accumulate(&mut self, row: &[f32; MAX_VARS], top: usize, depth: f32) {
+        self.cost += depth * depth;
+        for i in 0..=top {
+            self.g[i] += row[i] * depth;
+            for jj in 0..=i {
+                self.a[i * (i + 1) / 2 + jj] += row[i] * row[jj];
+            }
+        }
+    }
 
     /// Adds the rows of the spheres moving with free variable `k` (its frame after
     /// the motion `t`; the axes `z[j]` and origins `p[j]` of variables `j ≤ k`, the
-    /// kinds `kinds`): a sphere inside an obstacle by `depth` adds depth² to the
-    /// cost, `row·depth` to `Jᵀe` and `rowᵢ·rowⱼ` to `JᵀJ`, `row_j = ∇d · ∂c/∂x_j`
-    /// (`z_j × (c − p_j)` for a revolute variable, `z_j` for a prismatic one), so
-    /// the step moves the sphere out along the distance's gradient (the shader's
-    /// `world_rows`).
+    /// kinds `kinds`): a sphere closer to an obstacle than the margin by `depth`
+    /// adds depth² to the cost, `row·depth` to `Jᵀe` and `rowᵢ·rowⱼ` to `JᵀJ`,
+    /// `row_j = ∇d · ∂c/∂x_j` (`z_j × (c − p_j)` for a revolute variable, `z_j` for
+    /// a prismatic one), so the step moves the sphere out along the distance's
+    /// gradient (the shader's `world_rows`).
     #[inline]
     pub fn add(
         &mut self,
@@ -267,32 +394,175 @@ impl PenaltyRows {
             }
             let c = sphere_center32(t, s);
             for o in &w.shapes {
-                let depth = s[3] - sdf32(o, c);
+                let depth = s[3] + w.margin - sdf32(o, c);
                 if depth <= 0.0 {
                     continue;
                 }
                 let n = sdf_grad32(o, c);
-                let mut row = [0.0f32; crate::robot::MAX_VARS];
+                let mut row = [0.0f32; MAX_VARS];
                 for (v, r) in row.iter_mut().enumerate().take(k + 1) {
-                    let zv = z(v);
-                    *r = if revolute(v) {
-                        let pv = p(v);
-                        let d = [c[0] - pv[0], c[1] - pv[1], c[2] - pv[2]];
-                        n[0] * (zv[1] * d[2] - zv[2] * d[1])
-                            + n[1] * (zv[2] * d[0] - zv[0] * d[2])
-                            + n[2] * (zv[0] * d[1] - zv[1] * d[0])
-                    } else {
-                        dot3(n, zv)
-                    };
+                    *r = moved(n, c, z(v), p(v), revolute(v));
                 }
-                self.cost += depth * depth;
-                for i in 0..=k {
-                    self.g[i] += row[i] * depth;
-                    for jj in 0..=i {
-                        self.a[i * (i + 1) / 2 + jj] += row[i] * row[jj];
-                    }
-                }
+                self.accumulate(&row, k, depth);
             }
         }
+    }
+
+    /// Adds the rows of the self pairs closer than the margin, after the whole FK
+    /// pass (`frame(k)`: the frame after variable `k`'s motion; `z`, `p`,
+    /// `revolute` as for [`PenaltyRows::add`]): `row_v = n · (∂cᵢ/∂x_v − ∂cⱼ/∂x_v)`
+    /// with `n` the unit vector from `cⱼ` to `cᵢ`, so that the step moves the two
+    /// apart (the shader's `self_rows`).
+    #[inline]
+    pub fn add_pairs(
+        &mut self,
+        w: &KernelWorld,
+        frame: impl Fn(usize) -> Iso32,
+        z: impl Fn(usize) -> [f32; 3],
+        p: impl Fn(usize) -> [f32; 3],
+        revolute: impl Fn(usize) -> bool,
+    ) {
+        each_pair(w, &frame, w.margin, |i, j, depth, ci, cj, d| {
+            let n = if d > 1e-12 {
+                [(ci[0] - cj[0]) / d, (ci[1] - cj[1]) / d, (ci[2] - cj[2]) / d]
+            } else {
+                [0.0, 0.0, 1.0]
+            };
+            let (ki, kj) = (w.joint[i], w.joint[j]);
+            // The later of the two variables that move them (NONE moves neither).
+            let top = if ki == NONE {
+                kj
+            } else if kj == NONE {
+                ki
+            } else {
+                ki.max(kj)
+            } as usize;
+            let mut row = [0.0f32; MAX_VARS];
+            for (v, r) in row.iter_mut().enumerate().take(top + 1) {
+                let (zv, pv, rv) = (z(v), p(v), revolute(v));
+                let mut s = 0.0f32;
+                if ki != NONE && v <= ki as usize {
+                    s += moved(n, ci, zv, pv, rv);
+                }
+                if kj != NONE && v <= kj as usize {
+                    s -= moved(n, cj, zv, pv, rv);
+                }
+                *r = s;
+            }
+            self.accumulate(&row, top, depth);
+        });
+    }
+}
+
+/// `n · ∂c/∂x` for a point `c` moved by a variable of axis `zv` through `pv`:
+/// `n · (zv × (c − pv))` when it is revolute, `n · zv` when prismatic.
+#[inline(always)]
+fn moved(n: [f32; 3], c: [f32; 3], zv: [f32; 3], pv: [f32; 3], revolute: bool) -> f32 {
+    if revolute {
+        let d = [c[0] - pv[0], c[1] - pv[1], c[2] - pv[2]];
+        n[0] * (zv[1] * d[2] - zv[2] * d[1])
+            + n[1] * (zv[2] * d[0] - zv[0] * d[2])
+            + n[2] * (zv[0] * d[1] - zv[1] * d[0])
+    } else {
+        dot3(n, zv)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bench::{SplitMix64, random_q};
+    use crate::colony::{Colony, ColonyParams, StopRule};
+    use crate::robot::{JointKind, builtin};
+
+    /// The Panda's bundled sphere model (self pairs only) in a colony's kernel with
+    /// the margin `margin`.
+    fn panda_kernel(margin: f64) -> (std::sync::Arc<WalkSpec>, crate::robot::Chain, Model) {
+        let chain = builtin("panda").unwrap();
+        let text = include_str!("../../data/robots/panda_spheres.yml");
+        let model = crate::collision::parse_spheres(text, "s.yml", &chain).unwrap();
+        let free = chain.reduce(&[]).unwrap();
+        let target = chain.fk(&vec![0.1; chain.dof()]);
+        let c = Colony::new(ColonyParams::tuned(), free, vec![target], 1, StopRule::default())
+            .unwrap()
+            .with_world(Some(&model), margin);
+        (c.spec().clone(), chain, model)
+    }
+
+    /// The self pairs' rows at `x` (the FK pass of the local search).
+    fn pair_rows(spec: &WalkSpec, w: &KernelWorld, x: &[f32]) -> PenaltyRows {
+        let mut t = spec.fixed32[0];
+        let (mut z, mut p, mut frames) = ([[0.0f32; 3]; MAX_VARS], [[0.0f32; 3]; MAX_VARS], [t; MAX_VARS]);
+        for k in 0..spec.n() {
+            z[k] = [t.m[0][2], t.m[1][2], t.m[2][2]];
+            p[k] = [t.m[0][3], t.m[1][3], t.m[2][3]];
+            apply_motion32(&mut t, spec.kinds[k], x[k]);
+            frames[k] = t;
+            t = t.mul(&spec.fixed32[k + 1]);
+        }
+        let mut r = PenaltyRows::ZERO;
+        r.add_pairs(w, |k| frames[k], |v| z[v], |v| p[v], |v| {
+            spec.kinds[v] == JointKind::Revolute
+        });
+        r
+    }
+
+    #[test]
+    fn self_pairs_penalty_is_the_f64_penetration_and_the_bounds_skip_none() {
+        let (spec, chain, model) = panda_kernel(0.01);
+        let w = spec.world.as_deref().expect("self pairs in the kernel");
+        assert!(w.shapes.is_empty() && !w.links.is_empty());
+        let mut rng = SplitMix64(5);
+        let mut deep = 0;
+        for _ in 0..2000 {
+            let q = random_q(&chain, &mut rng);
+            let x: Vec<f32> = q.iter().map(|&v| v as f32).collect();
+            // By the f64 model: every checked pair whose distance a joint changes.
+            let c = model.centers(&chain, &q);
+            let mut want = 0.0;
+            for &(i, j) in &model.pairs {
+                let (a, b) = (&model.spheres[i as usize], &model.spheres[j as usize]);
+                if chain.links[a.link].joint == chain.links[b.link].joint {
+                    continue;
+                }
+                let (ci, cj) = (c[i as usize], c[j as usize]);
+                let d = ((ci[0] - cj[0]).powi(2) + (ci[1] - cj[1]).powi(2) + (ci[2] - cj[2]).powi(2)).sqrt();
+                want += (a.radius + b.radius + model.buffers[a.link] + model.buffers[b.link] - d).max(0.0);
+            }
+            let got = penalty32(&spec, w, &x) as f64;
+            assert!((got - want).abs() <= 1e-4 * (1.0 + want), "{got} vs {want} at {q:?}");
+            deep += (want > 0.0) as usize;
+        }
+        assert!(deep > 20, "only {deep} of 2000 configurations self-collide");
+    }
+
+    #[test]
+    fn self_pairs_rows_are_the_gradient_of_their_cost() {
+        // Σ depth² over the pairs inside the margin: its gradient is −2·Jᵀe.
+        let (spec, chain, _) = panda_kernel(0.05);
+        let w = spec.world.as_deref().unwrap();
+        let mut rng = SplitMix64(9);
+        let mut checked = 0;
+        for _ in 0..1000 {
+            let x: Vec<f32> = random_q(&chain, &mut rng).iter().map(|&v| v as f32).collect();
+            let r = pair_rows(&spec, w, &x);
+            if r.cost < 1e-5 {
+                continue;
+            }
+            for v in 0..spec.n() {
+                let h = 1e-3f32;
+                let (mut a, mut b) = (x.clone(), x.clone());
+                a[v] += h;
+                b[v] -= h;
+                let fd = (pair_rows(&spec, w, &a).cost - pair_rows(&spec, w, &b).cost) / (2.0 * h);
+                let g = -2.0 * r.g[v];
+                assert!(
+                    (fd - g).abs() <= 0.05 * g.abs().max(fd.abs()) + 2e-3,
+                    "variable {v}: {fd} by differences, {g} by the rows, at {x:?}"
+                );
+            }
+            checked += 1;
+        }
+        assert!(checked > 10, "only {checked} configurations inside the margin");
     }
 }

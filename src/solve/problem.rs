@@ -243,6 +243,7 @@ impl<'a> Ctx<'a> {
                     opts.collision
                         .as_deref()
                         .filter(|_| opts.kernel_collision),
+                    opts.margin,
                 )
                 .with_secondary(super::prefer::secondary(
                     self.chain,

@@ -42,12 +42,14 @@ pub struct Params {
     /// Partial poses: the mask of rx, ry, rz; `[3]` = 1 + the free rotation axis
     /// when exactly one is free (the swing), else 0.
     pub mask_r: [f32; 4],
-    /// Collision spheres that move with a free joint (0 without a world).
+    /// The model's collision spheres (0 without a world in the kernel).
     pub spheres: u32,
     /// The world's obstacles in the kernel (0: none).
     pub shapes: u32,
-    /// Padding to 16 bytes.
-    pub pad: [u32; 2],
+    /// Pairs of links in the kernel's self-collision checks (0: none).
+    pub links: u32,
+    /// The local search's activation margin (metres).
+    pub margin: f32,
 }
 
 #[cfg(test)]

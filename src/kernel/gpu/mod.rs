@@ -212,7 +212,7 @@ impl Backend for GpuBackend {
         let vars = init("vars", bytemuck::cast_slice(&spec.vars));
         let targets = init("targets", bytemuck::cast_slice(&spec.targets));
         let keys = init("keys", bytemuck::cast_slice(&spec.keys));
-        let [spheres, sphere_joint, shapes] = world_buffers(d, &spec);
+        let [spheres, sphere_joint, shapes, pairs] = world_buffers(d, &spec);
         let c = chunk as u64;
         let params = d.create_buffer(&wgpu::BufferDescriptor {
             label: Some("params"),
@@ -240,7 +240,7 @@ impl Backend for GpuBackend {
         let layout = self.pipelines[which].get_bind_group_layout(0);
         let entries: Vec<wgpu::BindGroupEntry> = [
             &params, &fixed, &vars, &targets, &pheromone, &active, &paths, &scores, &keys, &xs,
-            &spheres, &sphere_joint, &shapes,
+            &spheres, &sphere_joint, &shapes, &pairs,
         ]
         .iter()
         .enumerate()
@@ -305,9 +305,12 @@ impl Backend for GpuBackend {
     }
 }
 
-/// The world's buffers of a batch: the moving spheres, their joints and the
-/// obstacles (one unused element where there is none: bindings are not empty).
-fn world_buffers(d: &wgpu::Device, spec: &WalkSpec) -> [wgpu::Buffer; 3] {
+/// The world's buffers of a batch: the spheres then the links' bounds, their
+/// joints, the obstacles, and the self pairs (the link pairs, their bounds'
+/// indices into the spheres and their ranges into this buffer, then the sphere
+/// pairs with their reach's bits); one unused element where there is none:
+/// bindings are not empty.
+fn world_buffers(d: &wgpu::Device, spec: &WalkSpec) -> [wgpu::Buffer; 4] {
     let init = |label: &str, bytes: &[u8]| {
         d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some(label),
@@ -316,11 +319,14 @@ fn world_buffers(d: &wgpu::Device, spec: &WalkSpec) -> [wgpu::Buffer; 3] {
         })
     };
     let world = spec.world.as_deref().cloned().unwrap_or_default();
+    let (ns, nl) = (world.spheres.len() as u32, world.links.len() as u32);
     let mut spheres = world.spheres;
+    spheres.extend(&world.bounds);
     if spheres.is_empty() {
         spheres.push([0.0; 4]);
     }
     let mut joint = world.joint;
+    joint.extend(&world.bound_joint);
     joint.resize(joint.len().max(1), u32::MAX);
     let mut shapes: Vec<[f32; 4]> = world
         .shapes
@@ -330,10 +336,20 @@ fn world_buffers(d: &wgpu::Device, spec: &WalkSpec) -> [wgpu::Buffer; 3] {
     if shapes.is_empty() {
         shapes.push([0.0; 4]);
     }
+    let mut pairs: Vec<[u32; 4]> = world
+        .links
+        .iter()
+        .map(|l| [l[0] + ns, l[1] + ns, l[2] + nl, l[3] + nl])
+        .chain(world.pairs.iter().map(|&(i, j, r)| [i, j, r.to_bits(), 0]))
+        .collect();
+    if pairs.is_empty() {
+        pairs.push([0; 4]);
+    }
     [
         init("spheres", bytemuck::cast_slice(&spheres)),
         init("sphere_joint", bytemuck::cast_slice(&joint)),
         init("shapes", bytemuck::cast_slice(&shapes)),
+        init("pairs", bytemuck::cast_slice(&pairs)),
     ]
 }
 
@@ -364,7 +380,8 @@ fn params(spec: &WalkSpec, problems: usize, iteration: u32, row_stride: u32) -> 
         }),
         spheres: spec.world.as_ref().map_or(0, |w| w.spheres.len() as u32),
         shapes: spec.world.as_ref().map_or(0, |w| w.shapes.len() as u32),
-        pad: [0; 2],
+        links: spec.world.as_ref().map_or(0, |w| w.links.len() as u32),
+        margin: spec.world.as_ref().map_or(0.0, |w| w.margin),
     }
 }
 
