@@ -513,3 +513,141 @@ fn gpu_world_penalty_matches_cpu() {
         assert!(paid > 0, "{robot}: no ant paid a penalty");
     }
 }
+
+/// The self-collision pairs in the kernel (`antik::kernel::world`).
+mod self_pairs {
+    use super::random_targets;
+    use antik::collision::Model;
+    use antik::colony::{Colony, ColonyParams, StopRule};
+    use antik::kernel::spec::{KernelWorld, WalkSpec};
+    use antik::kernel::world::{PenaltyRows, penalty32};
+    use antik::robot::chain::apply_motion32;
+    use antik::robot::{JointKind, MAX_VARS, builtin};
+
+    /// A joint vector uniform within `chain`'s limits from the state `s` (a small
+    /// linear congruential generator).
+    fn random_q(chain: &antik::robot::Chain, s: &mut u64) -> Vec<f64> {
+        chain
+            .joints
+            .iter()
+            .map(|j| {
+                *s = s
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                let u = (*s >> 11) as f64 / (1u64 << 53) as f64;
+                j.limits[0] + (j.limits[1] - j.limits[0]) * u
+            })
+            .collect()
+    }
+
+    /// The Panda's bundled sphere model (self pairs only) in a colony's kernel with
+    /// the margin `margin`.
+    fn panda_kernel(margin: f64) -> (std::sync::Arc<WalkSpec>, antik::robot::Chain, Model) {
+        let chain = builtin("panda").unwrap();
+        let text = std::fs::read_to_string("data/robots/panda_spheres.yml").unwrap();
+        let model = antik::collision::parse_spheres(&text, "s.yml", &chain).unwrap();
+        let free = chain.reduce(&[]).unwrap();
+        let (_, targets) = random_targets(&chain, 1, 42);
+        let c = Colony::new(ColonyParams::tuned(), free, targets, 1, StopRule::default())
+            .unwrap()
+            .with_world(Some(&model), margin);
+        (c.spec().clone(), chain, model)
+    }
+
+    /// The self pairs' rows at `x` (the FK pass of the local search).
+    fn pair_rows(spec: &WalkSpec, w: &KernelWorld, x: &[f32]) -> PenaltyRows {
+        let mut t = spec.fixed32[0];
+        let (mut z, mut p, mut frames) = (
+            [[0.0f32; 3]; MAX_VARS],
+            [[0.0f32; 3]; MAX_VARS],
+            [t; MAX_VARS],
+        );
+        for k in 0..spec.n() {
+            z[k] = [t.m[0][2], t.m[1][2], t.m[2][2]];
+            p[k] = [t.m[0][3], t.m[1][3], t.m[2][3]];
+            apply_motion32(&mut t, spec.kinds[k], x[k]);
+            frames[k] = t;
+            t = t.mul(&spec.fixed32[k + 1]);
+        }
+        let mut r = PenaltyRows::ZERO;
+        r.add_pairs(
+            w,
+            |k| frames[k],
+            |v| z[v],
+            |v| p[v],
+            |v| spec.kinds[v] == JointKind::Revolute,
+        );
+        r
+    }
+
+    #[test]
+    fn self_pairs_penalty_is_the_f64_penetration_and_the_bounds_skip_none() {
+        let (spec, chain, model) = panda_kernel(0.01);
+        let w = spec.world.as_deref().expect("self pairs in the kernel");
+        assert!(w.shapes.is_empty() && !w.links.is_empty());
+        let mut rng = 5u64;
+        let mut deep = 0;
+        for _ in 0..2000 {
+            let q = random_q(&chain, &mut rng);
+            let x: Vec<f32> = q.iter().map(|&v| v as f32).collect();
+            // By the f64 model: every checked pair whose distance a joint changes.
+            let c = model.centers(&chain, &q);
+            let mut want = 0.0;
+            for &(i, j) in &model.pairs {
+                let (a, b) = (&model.spheres[i as usize], &model.spheres[j as usize]);
+                if chain.links[a.link].joint == chain.links[b.link].joint {
+                    continue;
+                }
+                let (ci, cj) = (c[i as usize], c[j as usize]);
+                let d =
+                    ((ci[0] - cj[0]).powi(2) + (ci[1] - cj[1]).powi(2) + (ci[2] - cj[2]).powi(2))
+                        .sqrt();
+                want += (a.radius + b.radius + model.buffers[a.link] + model.buffers[b.link] - d)
+                    .max(0.0);
+            }
+            let got = penalty32(&spec, w, &x) as f64;
+            assert!(
+                (got - want).abs() <= 1e-4 * (1.0 + want),
+                "{got} vs {want} at {q:?}"
+            );
+            deep += (want > 0.0) as usize;
+        }
+        assert!(deep > 20, "only {deep} of 2000 configurations self-collide");
+    }
+
+    #[test]
+    fn self_pairs_rows_are_the_gradient_of_their_cost() {
+        // Σ depth² over the pairs inside the margin: its gradient is −2·Jᵀe.
+        let (spec, chain, _) = panda_kernel(0.05);
+        let w = spec.world.as_deref().unwrap();
+        let mut rng = 9u64;
+        let mut checked = 0;
+        for _ in 0..1000 {
+            let x: Vec<f32> = random_q(&chain, &mut rng)
+                .iter()
+                .map(|&v| v as f32)
+                .collect();
+            let r = pair_rows(&spec, w, &x);
+            if r.cost < 1e-5 {
+                continue;
+            }
+            for v in 0..spec.n() {
+                let h = 1e-3f32;
+                let (mut a, mut b) = (x.clone(), x.clone());
+                a[v] += h;
+                b[v] -= h;
+                let fd = (pair_rows(&spec, w, &a).cost - pair_rows(&spec, w, &b).cost) / (2.0 * h);
+                let g = -2.0 * r.g[v];
+                assert!(
+                    (fd - g).abs() <= 0.05 * g.abs().max(fd.abs()) + 2e-3,
+                    "variable {v}: {fd} by differences, {g} by the rows, at {x:?}"
+                );
+            }
+            checked += 1;
+        }
+        assert!(
+            checked > 10,
+            "only {checked} configurations inside the margin"
+        );
+    }
+}
