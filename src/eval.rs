@@ -240,3 +240,97 @@ pub fn recall(solver: &Solver, n: usize, seed: u64, starts: usize) -> Result<Rec
         most,
     })
 }
+
+/// What [`reach_check`] found.
+#[derive(Clone, Debug, Serialize)]
+pub struct ReachCheck {
+    /// Reached queries whose kept solution was checked (needs the map's `q`).
+    pub reached_checked: usize,
+    /// Of those, confirmed: FK of the solution within the tolerances of the query's
+    /// pose and every joint inside its limits.
+    pub reached_confirmed: usize,
+    /// Unreached, not rejected queries in boundary voxels (0 < index < 1) checked.
+    pub boundary_checked: usize,
+    /// Of those, solved by the dense multistart ([`branches`]): the map's misses.
+    pub boundary_solved: usize,
+    /// Rejected queries checked (any voxel).
+    pub rejected_checked: usize,
+    /// Of those, solved by the dense multistart (must be 0: rejection is sound).
+    pub rejected_solved: usize,
+    /// Random f64 LM starts a query of the multistart.
+    pub starts: usize,
+}
+
+/// Checks a reachability map against computations outside the colony: up to
+/// `samples` reached queries (FK of their kept solution), up to `samples` unreached
+/// queries of boundary voxels and up to `samples` rejected queries (a dense
+/// multistart of `starts` random f64 LM runs each), chosen at random by `seed`.
+pub fn reach_check(
+    solver: &Solver,
+    map: &crate::reach::ReachMap,
+    samples: usize,
+    starts: usize,
+    seed: u64,
+) -> ReachCheck {
+    let (free, opts) = (solver.free_chain(), solver.options());
+    let no = map.orientations.len();
+    let target = |i: usize| {
+        let q = map.orientations[i % no];
+        Iso {
+            t: map.centers[i / no],
+            ..Iso::from_quat(q[0], q[1], q[2], q[3])
+        }
+    };
+    let mut rng = SplitMix64(seed);
+    let mut pick = |pred: &dyn Fn(usize) -> bool| -> Vec<usize> {
+        let mut all: Vec<usize> = (0..map.queries()).filter(|&i| pred(i)).collect();
+        // A partial Fisher–Yates shuffle: the first `samples` at random.
+        let k = samples.min(all.len());
+        for j in 0..k {
+            let last = all.len() - 1;
+            let r = j + (rng.f64() * (all.len() - j) as f64) as usize;
+            all.swap(j, r.min(last));
+        }
+        all.truncate(k);
+        all
+    };
+    let reached = match &map.q {
+        Some(_) => pick(&|i| map.reached[i]),
+        None => Vec::new(),
+    };
+    let boundary = pick(&|i| {
+        let ix = map.index[i / no];
+        !map.reached[i] && !map.rejected[i] && ix > 0.0 && ix < 1.0
+    });
+    let rejected = pick(&|i| map.rejected[i]);
+    let confirmed = reached
+        .iter()
+        .filter(|&&i| {
+            let q = &map.q.as_ref().expect("picked with q")[i * map.dof..(i + 1) * map.dof];
+            let inside = free
+                .chain
+                .joints
+                .iter()
+                .zip(q)
+                .all(|(j, v)| *v >= j.limits[0] && *v <= j.limits[1]);
+            let (_, _, ok) = opts.tolerance().check(&free.chain.fk(q), &target(i));
+            inside && ok
+        })
+        .count();
+    let solved = |set: &[usize]| {
+        set.par_iter()
+            .filter(|&&i| {
+                !branches(free, &target(i), starts, seed ^ (i as u64 + 1), opts).is_empty()
+            })
+            .count()
+    };
+    ReachCheck {
+        reached_checked: reached.len(),
+        reached_confirmed: confirmed,
+        boundary_checked: boundary.len(),
+        boundary_solved: solved(&boundary),
+        rejected_checked: rejected.len(),
+        rejected_solved: solved(&rejected),
+        starts,
+    }
+}

@@ -92,6 +92,9 @@ engine! {
     text;
 }
 
+/// Reachability maps: a voxel × orientation sweep of the workspace.
+pub mod reach;
+
 #[cfg(feature = "cli")]
 pub mod bench;
 #[cfg(feature = "cli")]

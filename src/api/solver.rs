@@ -275,13 +275,11 @@ impl Solver {
     }
 
     /// The reduced chain (fixed joints folded in).
-    #[cfg(any(test, feature = "internals", feature = "cli"))]
     pub(crate) fn free_chain(&self) -> &FreeChain {
         &self.free
     }
 
     /// The options it solves with.
-    #[cfg(any(test, feature = "internals", feature = "cli"))]
     pub(crate) fn options(&self) -> &SolveOptions {
         &self.opts
     }

@@ -25,6 +25,7 @@ pub fn extension(path: &Path) -> String {
 
 pub use crate::text::{clip, num};
 
+pub mod npz;
 pub mod output;
 pub mod poses;
 pub mod seeds;

@@ -20,8 +20,9 @@ pub use options::{ALL, Prefer, Refine, SolveOptions, Starts};
 pub use options::{ALL_PATIENCE, MAX_TRIED};
 pub use outcome::{Clearance, Outcome, Solution, Status};
 pub use path::Paths;
+pub use prefer::manipulability;
 #[cfg(any(test, feature = "internals"))]
-pub use prefer::{manipulability, margin};
+pub use prefer::margin;
 pub use problem::Problem;
 #[cfg(any(test, feature = "internals", feature = "cli"))]
 pub use work::joint_distance;

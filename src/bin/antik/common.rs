@@ -357,9 +357,9 @@ pub struct SolveArgs {
     /// --pos-tol).
     #[arg(long, conflicts_with = "tol")]
     pub position_only: bool,
-    /// Most colony iterations per pose.
-    #[arg(long, default_value_t = 64)]
-    pub max_iter: usize,
+    /// Most colony iterations per pose [default: 64; `reach`: 6].
+    #[arg(long)]
+    pub max_iter: Option<usize>,
     /// Ants per pose and iteration.
     #[arg(long, default_value_t = 8)]
     pub ants: usize,
@@ -477,7 +477,7 @@ impl SolveArgs {
             b = b.position_only();
         }
         b = b
-            .max_iter(self.max_iter)
+            .max_iter(self.max_iter.unwrap_or(64))
             .ants(self.ants)
             .rank(self.rank.min(self.ants.max(1)))
             .alpha(self.alpha)

@@ -42,6 +42,7 @@ mod cmd_bench;
 mod cmd_eval;
 mod cmd_fuzzy;
 mod cmd_paper;
+mod cmd_reach;
 mod cmd_robots;
 mod cmd_sample;
 mod cmd_solve;
@@ -79,6 +80,8 @@ enum Command {
     Eval(cmd_eval::Args),
     /// Write a pose file: random reachable poses, near-limit ones, or out of reach.
     Sample(cmd_sample::Args),
+    /// A reachability map: voxels × orientations solved, to `.npz` (and an SVG).
+    Reach(cmd_reach::Args),
     /// Write a sphere model for a robot (collision-aware IK).
     Spheres(cmd_spheres::Args),
     /// The clearance of joint vectors from a world and the robot itself.
@@ -202,6 +205,7 @@ fn main() -> ExitCode {
         Command::Eval(a) => cmd_eval::run(a),
         Command::Solve(a) => cmd_solve::run(a),
         Command::Sample(a) => cmd_sample::run(a),
+        Command::Reach(a) => cmd_reach::run(a),
         Command::Spheres(a) => cmd_spheres::run(a),
         Command::Clearance(a) => cmd_spheres::clearance(a),
         Command::Render(a) => cmd_spheres::render(a),

@@ -272,3 +272,111 @@ pub fn scene_svg(
     }
     Ok(svg.into_bytes())
 }
+
+/// The reachability index of `map` as heat maps: up to 12 z-slices (evenly chosen)
+/// in a grid, and the x–y projection of the maximum over z, one colour scale
+/// (viridis, 0 to 1) with its bar, axes in robot units.
+pub fn reach_svg(path: &str, map: &antik::reach::ReachMap, robot: &str) -> Result<()> {
+    let g = &map.grid;
+    let [nx, ny, nz] = g.dims;
+    let slices: Vec<usize> = if nz <= 12 {
+        (0..nz).collect()
+    } else {
+        (0..12).map(|k| k * (nz - 1) / 11).collect()
+    };
+    let (cols, panel) = (4usize, 260u32);
+    let rows = slices.len().div_ceil(cols);
+    let (big, bar, top) = (520u32, 90u32, 40u32);
+    let width = (cols as u32 * panel).max(big) + bar;
+    let height = top + big + rows as u32 * panel;
+    let at = |ix: usize, iy: usize, iz: usize| map.index[g.voxel([ix, iy, iz])];
+    let (x0, y0) = (g.min[0], g.min[1]);
+    let (x1, y1) = (x0 + nx as f64 * g.resolution, y0 + ny as f64 * g.resolution);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| plot_err(path, e))?;
+        let reached = map.reached_count();
+        let title = format!(
+            "{robot}: reachability index, {} voxels of {} × {} orientations, {:.1} % of queries reached",
+            map.centers.len(),
+            g.resolution,
+            map.orientations.len(),
+            100.0 * reached as f64 / map.queries().max(1) as f64
+        );
+        root.draw_text(&title, &("sans-serif", 16).into_text_style(&root), (10, 10))
+            .map_err(|e| plot_err(path, e))?;
+        let (upper, lower) = root.split_vertically(top + big);
+        let (_, upper) = upper.split_vertically(top);
+        let (main, legend) = upper.split_horizontally(width - bar);
+        let heat = |area: &DrawingArea<SVGBackend, plotters::coord::Shift>,
+                    caption: String,
+                    value: &dyn Fn(usize, usize) -> f64,
+                    small: bool|
+         -> Result<()> {
+            let mut chart = ChartBuilder::on(area)
+                .caption(caption, ("sans-serif", if small { 12 } else { 15 }))
+                .margin(6)
+                .x_label_area_size(if small { 22 } else { 34 })
+                .y_label_area_size(if small { 34 } else { 48 })
+                .build_cartesian_2d(x0..x1, y0..y1)
+                .map_err(|e| plot_err(path, e))?;
+            chart
+                .configure_mesh()
+                .disable_mesh()
+                .x_labels(if small { 3 } else { 6 })
+                .y_labels(if small { 3 } else { 6 })
+                .x_desc(if small { "" } else { "x" })
+                .y_desc(if small { "" } else { "y" })
+                .draw()
+                .map_err(|e| plot_err(path, e))?;
+            let r = g.resolution;
+            let cells = (0..nx).flat_map(|i| (0..ny).map(move |j| (i, j)));
+            chart
+                .draw_series(cells.filter_map(|(i, j)| {
+                    let v = value(i, j);
+                    (v > 0.0).then(|| {
+                        let (x, y) = (x0 + i as f64 * r, y0 + j as f64 * r);
+                        Rectangle::new([(x, y), (x + r, y + r)], ViridisRGB::get_color(v).filled())
+                    })
+                }))
+                .map_err(|e| plot_err(path, e))?;
+            Ok(())
+        };
+        heat(
+            &main,
+            "x–y projection: the largest index over z (blank: none reached)".into(),
+            &|i, j| (0..nz).map(|k| at(i, j, k)).fold(0.0, f64::max),
+            false,
+        )?;
+        let mut bar_chart = ChartBuilder::on(&legend)
+            .margin_top(30)
+            .margin_bottom(40)
+            .y_label_area_size(40)
+            .build_cartesian_2d(0f64..1f64, 0f64..1f64)
+            .map_err(|e| plot_err(path, e))?;
+        bar_chart
+            .configure_mesh()
+            .disable_mesh()
+            .disable_x_axis()
+            .y_desc("index")
+            .draw()
+            .map_err(|e| plot_err(path, e))?;
+        bar_chart
+            .draw_series((0..100).map(|k| {
+                let q = k as f64 / 100.0;
+                Rectangle::new(
+                    [(0.0, q), (1.0, q + 0.01)],
+                    ViridisRGB::get_color(q).filled(),
+                )
+            }))
+            .map_err(|e| plot_err(path, e))?;
+        let panels = lower.split_evenly((rows.max(1), cols));
+        for (p, &k) in panels.iter().zip(&slices) {
+            let z = g.min[2] + (k as f64 + 0.5) * g.resolution;
+            heat(p, format!("z = {z:.3}"), &|i, j| at(i, j, k), true)?;
+        }
+        root.present().map_err(|e| plot_err(path, e))?;
+    }
+    whole(path, &svg)
+}

@@ -1,0 +1,221 @@
+//! `antik reach`: a reachability map, voxels × orientations, to `.npz` (and an SVG).
+
+use crate::common::{BackendArg, CollisionArgs, SolveArgs};
+use antik::Robot;
+use antik::io::output::check_output;
+use antik::reach::{ReachOptions, reach_map};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// `antik reach`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Robot: built-in name (any case), `.toml` or `.urdf` file.
+    #[arg(long)]
+    robot: String,
+    /// Voxel side (robot units, metres for the built-ins).
+    #[arg(long, default_value_t = 0.05)]
+    resolution: f64,
+    /// Orientations per voxel (a super-Fibonacci spiral over SO(3), the same at every
+    /// voxel).
+    #[arg(long, default_value_t = 50)]
+    orientations: usize,
+    /// The grid's extent: `xmin,xmax,ymin,ymax,zmin,zmax` [default: the arm's reach
+    /// about its first joint].
+    #[arg(
+        long,
+        value_name = "XMIN,XMAX,YMIN,YMAX,ZMIN,ZMAX",
+        allow_hyphen_values = true
+    )]
+    bounds: Option<String>,
+    /// Keep every query's solution (`q`, NaN where none) in the map.
+    #[arg(long)]
+    keep_solutions: bool,
+    /// Solve every voxel on its own (no seeds from the neighbouring voxels).
+    #[arg(long)]
+    no_neighbours: bool,
+    /// Voxels solved together (seeds come from earlier blocks).
+    #[arg(long, default_value_t = 64)]
+    block: usize,
+    /// The map (`.npz`; written as `OUT.partial` until done).
+    #[arg(long)]
+    out: PathBuf,
+    /// Also an SVG of the reachability index: z-slices and the x–y projection of the
+    /// maximum.
+    #[arg(long, value_name = "FILE.svg")]
+    plot: Option<PathBuf>,
+    /// Backend.
+    #[arg(long, value_enum, default_value = "cpu")]
+    backend: BackendArg,
+    /// Hold joint J (1-based) at value V: `--fix 1=0`.
+    #[arg(long = "fix", value_name = "J=V", allow_hyphen_values = true)]
+    fix: Vec<String>,
+    /// After the map: check up to this many reached queries (FK of the kept
+    /// solution, with --keep-solutions), unreached queries of boundary voxels and
+    /// rejected queries (a dense multistart of --check-starts f64 LM runs each), and
+    /// print what was confirmed and what the map missed.
+    #[arg(long, value_name = "SAMPLES")]
+    check: Option<usize>,
+    /// Random f64 LM starts a query of --check's multistart.
+    #[arg(long, default_value_t = 200)]
+    check_starts: usize,
+    /// No progress bar, no summary.
+    #[arg(long)]
+    quiet: bool,
+    #[command(flatten)]
+    collision: CollisionArgs,
+    #[command(flatten)]
+    solve: SolveArgs,
+}
+
+/// `--bounds` as six numbers.
+fn parse_bounds(s: &str) -> anyhow::Result<[f64; 6]> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| crate::usage(format!("--bounds {s:?}: expected six numbers")))?;
+    match v.try_into() {
+        Ok(b) => Ok(b),
+        Err(v) => Err(crate::usage(format!(
+            "--bounds {s:?}: expected six numbers xmin,xmax,ymin,ymax,zmin,zmax, got {}",
+            v.len()
+        ))),
+    }
+}
+
+pub fn run(mut a: Args) -> anyhow::Result<()> {
+    if a.block == 0 {
+        usage_bail!("--block must be at least 1");
+    }
+    let robot = Robot::load(&a.robot, a.solve.base.as_deref(), a.solve.tip.as_deref())?;
+    let path = std::path::Path::new(&a.robot);
+    let mut inputs: Vec<&std::path::Path> = if path.is_file() { vec![path] } else { vec![] };
+    inputs.extend(a.collision.inputs());
+    check_output(&a.out, &inputs)?;
+    if let Some(p) = &a.plot {
+        check_output(p, &inputs)?;
+    }
+    let opts = ReachOptions {
+        resolution: a.resolution,
+        orientations: a.orientations,
+        bounds: a.bounds.as_deref().map(parse_bounds).transpose()?,
+        keep_solutions: a.keep_solutions,
+        neighbours: !a.no_neighbours,
+        block: a.block,
+    };
+    a.solve.max_iter = Some(a.solve.max_iter.unwrap_or(6));
+    let cancel = Arc::new(AtomicBool::new(false));
+    let mut b = a
+        .solve
+        .builder(&robot)?
+        .backend(a.backend.into())
+        .cancel(cancel.clone());
+    for (j, v) in crate::common::parse_fixes(&a.fix)? {
+        b = b.fix(j, v);
+    }
+    if let Some(c) = a.collision.load(&robot)? {
+        b = b.collision(&c);
+    }
+    let solver = b.build()?;
+    if !a.quiet {
+        warn!("antik: using {}", solver.backend_info());
+    }
+    let _ = ctrlc::set_handler({
+        let c = cancel.clone();
+        move || c.store(true, Ordering::SeqCst)
+    });
+    let bar = if a.quiet || !std::io::stderr().is_terminal() {
+        indicatif::ProgressBar::hidden()
+    } else {
+        let b = indicatif::ProgressBar::new(0);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} queries, {per_sec}, eta {eta}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b
+    };
+    let t0 = std::time::Instant::now();
+    let map = reach_map(&solver, &opts, &mut |done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+        !cancel.load(Ordering::SeqCst)
+    });
+    bar.finish_and_clear();
+    let map = match map {
+        Err(antik::Error::Interrupted) => {
+            return Err(crate::Exit {
+                code: crate::EXIT_INTERRUPTED,
+                message: "interrupted: no map written".into(),
+            }
+            .into());
+        }
+        r => r?,
+    };
+    let secs = t0.elapsed().as_secs_f64();
+    let meta = serde_json::json!({
+        "robot": robot.name(),
+        "source": a.robot,
+        "dof": robot.dof(),
+        "resolution": a.resolution,
+        "orientations": a.orientations,
+        "neighbours": !a.no_neighbours,
+        "pos_tol": a.solve.pos_tol,
+        "rot_tol": a.solve.rot_tol,
+        "tol": a.solve.tol,
+        "position_only": a.solve.position_only,
+        "max_iter": a.solve.max_iter,
+        "seed": a.solve.seed,
+        "fix": a.fix,
+        "spheres": a.collision.spheres,
+        "world": a.collision.world,
+        "antik": env!("CARGO_PKG_VERSION"),
+    });
+    map.write_npz(&a.out, &meta.to_string())?;
+    if let Some(p) = &a.plot {
+        crate::plot::reach_svg(&p.display().to_string(), &map, robot.name())?;
+    }
+    if !a.quiet {
+        let q = map.queries();
+        warn!(
+            "{} voxels × {} orientations = {q} queries: {} rejected early, {} solved ({} seeded by a neighbour), {} reached ({:.2} %); {:.1} s, {:.0} queries/s",
+            map.centers.len(),
+            map.orientations.len(),
+            map.rejected_count(),
+            map.solved,
+            map.seeded,
+            map.reached_count(),
+            100.0 * map.reached_count() as f64 / q.max(1) as f64,
+            secs,
+            q as f64 / secs
+        );
+    }
+    if let Some(n) = a.check {
+        let c = antik::eval::reach_check(&solver, &map, n, a.check_starts, a.solve.seed);
+        let pct = |a: usize, b: usize| 100.0 * a as f64 / b.max(1) as f64;
+        outln!(
+            "reached, confirmed by FK within the tolerances and the limits: {}/{} ({:.2} %)",
+            c.reached_confirmed,
+            c.reached_checked,
+            pct(c.reached_confirmed, c.reached_checked)
+        );
+        outln!(
+            "unreached in boundary voxels, solved by {} random f64 LM starts: {}/{} ({:.2} %)",
+            c.starts,
+            c.boundary_solved,
+            c.boundary_checked,
+            pct(c.boundary_solved, c.boundary_checked)
+        );
+        outln!(
+            "rejected early, solved by {} random f64 LM starts: {}/{}",
+            c.starts,
+            c.rejected_solved,
+            c.rejected_checked
+        );
+    }
+    Ok(())
+}

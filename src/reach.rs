@@ -1,0 +1,716 @@
+//! Reachability maps: for each voxel of a grid over the workspace, which of a fixed
+//! set of orientations the arm reaches at the voxel's centre (Zacharias et al.'s
+//! capability maps; the `index` is the share reached).
+//!
+//! - The orientations are the first `O` points of a super-Fibonacci spiral
+//!   ([`orientations`]), the same set at every voxel.
+//! - The voxels are solved in Morton (Z-curve) order, block by block; with neighbour
+//!   seeding (the default) a query whose orientation a neighbouring voxel already
+//!   reached starts from that voxel's solution (its first start, and the pheromone
+//!   drawn to it when it fails), so the colony carries what it learnt across
+//!   neighbouring voxels.
+//! - Queries that surely cannot be reached are rejected before any solve
+//!   ([`ReachBound`]): beyond the chain's reach from its first joint, or, for a fully
+//!   constrained orientation, with the last joint's origin beyond the reach of the
+//!   joints before it. The bounds are sums of link lengths (the triangle
+//!   inequality), so they never reject a reachable query.
+//! - Query `(v, o)` is the pose with position `centers[v]` and rotation
+//!   `orientations[o]`, solved as row `v·O + o` of one set: its answer does not depend
+//!   on how the map is split, apart from the seeds its neighbours lend it.
+
+use crate::api::{Outcome, Pose, Solver, Status};
+use crate::error::{Error, Result};
+use crate::math::Iso;
+use crate::robot::{FreeChain, JointKind};
+use std::collections::HashMap;
+
+/// The most voxels a map may have (2²⁴, a 256³ grid).
+pub const MAX_VOXELS: usize = 1 << 24;
+/// The most orientations a voxel may have.
+pub const MAX_ORIENTATIONS: usize = 100_000;
+
+/// The first `n` points of the super-Fibonacci spiral on the unit quaternions
+/// (Alexa, "Super-Fibonacci Spirals", CVPR 2022): for `i` in `0..n`, with
+/// `s = i + ½`, `r = √(s/n)`, `R = √(1 − s/n)`, `α = 2πs/√2`, `β = 2πs/ψ`
+/// (ψ = 1.533751168755204…, the real root of ψ⁴ = ψ + 4), the quaternion
+/// `(w, x, y, z) = (R·cos β, r·sin α, r·cos α, R·sin β)`, negated when `w < 0` (q
+/// and −q are one rotation). Deterministic and spread evenly over SO(3).
+pub fn orientations(n: usize) -> Vec<[f64; 4]> {
+    const PHI: f64 = std::f64::consts::SQRT_2;
+    const PSI: f64 = 1.533_751_168_755_204_3;
+    let tau = std::f64::consts::TAU;
+    (0..n)
+        .map(|i| {
+            let s = i as f64 + 0.5;
+            let t = s / n as f64;
+            let (r, big) = (t.sqrt(), (1.0 - t).sqrt());
+            let (alpha, beta) = (tau * s / PHI, tau * s / PSI);
+            let q = [
+                big * beta.cos(),
+                r * alpha.sin(),
+                r * alpha.cos(),
+                big * beta.sin(),
+            ];
+            if q[0] < 0.0 { q.map(|v| -v) } else { q }
+        })
+        .collect()
+}
+
+/// A regular grid of voxels: `dims` cells of side `resolution` from `min`. Voxel
+/// `v = (ix·ny + iy)·nz + iz` has its centre at `min + (i + ½)·resolution`, so
+/// `centers.reshape(nx, ny, nz, 3)` in numpy gives the grid.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Grid {
+    /// The corner of the grid (metres, base frame).
+    pub min: [f64; 3],
+    /// The side of a voxel.
+    pub resolution: f64,
+    /// Voxels along x, y, z.
+    pub dims: [usize; 3],
+}
+
+impl Grid {
+    /// The grid covering `bounds` (`xmin, xmax, ymin, ymax, zmin, zmax`) with voxels
+    /// of side `resolution`: each axis gets ⌈(max − min)/resolution⌉ voxels (at least
+    /// one), centred on the bounds.
+    pub fn new(bounds: [f64; 6], resolution: f64) -> Result<Grid> {
+        if !(resolution.is_finite() && resolution > 0.0) {
+            return Err(Error::param(
+                "resolution",
+                resolution,
+                "must be a positive number of metres",
+            ));
+        }
+        let mut min = [0.0; 3];
+        let mut dims = [0usize; 3];
+        for a in 0..3 {
+            let (lo, hi) = (bounds[2 * a], bounds[2 * a + 1]);
+            if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+                return Err(Error::param(
+                    "bounds",
+                    format!("{lo},{hi}"),
+                    format!("axis {}: need finite min ≤ max", ["x", "y", "z"][a]),
+                ));
+            }
+            let cells = ((hi - lo) / resolution - 1e-9).ceil().max(1.0);
+            if cells > MAX_VOXELS as f64 {
+                return Err(Error::param(
+                    "resolution",
+                    resolution,
+                    "too fine for the bounds",
+                ));
+            }
+            dims[a] = cells as usize;
+            min[a] = 0.5 * (lo + hi) - 0.5 * cells * resolution;
+        }
+        let total = dims.iter().try_fold(1usize, |acc, &d| acc.checked_mul(d));
+        if total.is_none_or(|t| t > MAX_VOXELS) {
+            return Err(Error::param(
+                "resolution",
+                resolution,
+                format!(
+                    "{}×{}×{} voxels: more than {MAX_VOXELS}; coarser, or smaller bounds",
+                    dims[0], dims[1], dims[2]
+                ),
+            ));
+        }
+        Ok(Grid {
+            min,
+            resolution,
+            dims,
+        })
+    }
+
+    /// Number of voxels.
+    pub fn len(&self) -> usize {
+        self.dims.iter().product()
+    }
+
+    /// Whether the grid has no voxels (never: every axis has one at least).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The grid indices of voxel `v`.
+    pub fn cell(&self, v: usize) -> [usize; 3] {
+        let [_, ny, nz] = self.dims;
+        [v / (ny * nz), (v / nz) % ny, v % nz]
+    }
+
+    /// The voxel at grid indices `c`.
+    pub fn voxel(&self, c: [usize; 3]) -> usize {
+        (c[0] * self.dims[1] + c[1]) * self.dims[2] + c[2]
+    }
+
+    /// The centre of voxel `v`.
+    pub fn center(&self, v: usize) -> [f64; 3] {
+        let c = self.cell(v);
+        std::array::from_fn(|a| self.min[a] + (c[a] as f64 + 0.5) * self.resolution)
+    }
+
+    /// Every voxel in Morton (Z-curve) order of its grid indices: voxels close in
+    /// this order are close in space.
+    pub fn morton_order(&self) -> Vec<usize> {
+        let mut order: Vec<(u64, usize)> = (0..self.len())
+            .map(|v| {
+                let c = self.cell(v);
+                (morton(c), v)
+            })
+            .collect();
+        order.sort_unstable();
+        order.into_iter().map(|(_, v)| v).collect()
+    }
+
+    /// The up to 26 voxels that share a face, an edge or a corner with `v`, faces
+    /// first.
+    pub fn neighbours(&self, v: usize) -> Vec<usize> {
+        let c = self.cell(v);
+        let mut out: Vec<(i32, usize)> = Vec::with_capacity(26);
+        for dx in -1i64..=1 {
+            for dy in -1i64..=1 {
+                for dz in -1i64..=1 {
+                    let d = [dx, dy, dz];
+                    if d == [0, 0, 0] {
+                        continue;
+                    }
+                    let n: Option<Vec<usize>> = (0..3)
+                        .map(|a| {
+                            let i = c[a] as i64 + d[a];
+                            (0..self.dims[a] as i64).contains(&i).then_some(i as usize)
+                        })
+                        .collect();
+                    if let Some(n) = n {
+                        let order = (dx.abs() + dy.abs() + dz.abs()) as i32;
+                        out.push((order, self.voxel([n[0], n[1], n[2]])));
+                    }
+                }
+            }
+        }
+        out.sort_unstable();
+        out.into_iter().map(|(_, v)| v).collect()
+    }
+}
+
+/// The Morton code of grid indices (21 bits an axis).
+fn morton(c: [usize; 3]) -> u64 {
+    let spread = |x: usize| {
+        let mut x = (x as u64) & 0x1f_ffff;
+        x = (x | x << 32) & 0x1f_0000_0000_ffff;
+        x = (x | x << 16) & 0x1f_0000_ff00_00ff;
+        x = (x | x << 8) & 0x100f_00f0_0f00_f00f;
+        x = (x | x << 4) & 0x10c3_0c30_c30c_30c3;
+        (x | x << 2) & 0x1249_2492_4924_9249
+    };
+    spread(c[0]) << 2 | spread(c[1]) << 1 | spread(c[2])
+}
+
+/// Bounds on where a chain can put its tip, for rejecting queries before solving.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReachBound {
+    /// The first joint's origin (base frame): every joint origin after it and the tip
+    /// lie within a radius of it.
+    pub origin: [f64; 3],
+    /// The largest distance from `origin` to the tip: the lengths of the constant
+    /// parts after the first joint, plus the largest travel of every prismatic
+    /// joint (and the first joint's travel when it is prismatic).
+    pub radius: f64,
+    /// With a revolute last joint: the largest distance from `origin` to its origin,
+    /// and that origin in the tool frame (the tool's constant part reversed), so
+    /// that a target's rotation places it.
+    pub wrist: Option<(f64, [f64; 3])>,
+}
+
+impl ReachBound {
+    /// The bounds of `chain` (every joint free: joints held by the solver only
+    /// shrink the reach).
+    pub fn of(chain: &crate::robot::Chain) -> ReachBound {
+        let n = chain.joints.len();
+        let len = |t: &[f64; 3]| (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt();
+        let travel = |k: usize| match chain.joints[k].kind {
+            JointKind::Prismatic => chain.joints[k].limits[0]
+                .abs()
+                .max(chain.joints[k].limits[1].abs()),
+            JointKind::Revolute => 0.0,
+        };
+        // Joint k (0-based) moves along or about its axis through the origin of the
+        // frame F0·M1·F1 ⋯ F(k): its origin is |F(k)| (+ travel) from the one before.
+        let inner: f64 = (1..n).map(|k| len(&chain.fixed[k].t)).sum::<f64>()
+            + (0..n.saturating_sub(1)).map(travel).sum::<f64>();
+        let radius = inner + len(&chain.fixed[n].t) + if n > 0 { travel(n - 1) } else { 0.0 };
+        let wrist = (n > 0 && chain.joints[n - 1].kind == JointKind::Revolute).then(|| {
+            let back = chain.fixed[n].inverse().t;
+            (inner, back)
+        });
+        ReachBound {
+            origin: chain.fixed[0].t,
+            radius,
+            wrist,
+        }
+    }
+
+    /// The bounds box of the reach: `origin ± radius` on every axis.
+    pub fn bounds(&self) -> [f64; 6] {
+        let (o, r) = (self.origin, self.radius);
+        [o[0] - r, o[0] + r, o[1] - r, o[1] + r, o[2] - r, o[2] + r]
+    }
+
+    /// Whether the tip surely cannot reach position `p` (within `pos_slack`) with
+    /// rotation `rot` (within `rot_slack` rad; `None`: the orientation is free).
+    pub fn rejects(
+        &self,
+        p: [f64; 3],
+        rot: Option<&[[f64; 3]; 3]>,
+        pos_slack: f64,
+        rot_slack: f64,
+    ) -> bool {
+        let d = |a: [f64; 3]| {
+            let e = [
+                a[0] - self.origin[0],
+                a[1] - self.origin[1],
+                a[2] - self.origin[2],
+            ];
+            (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]).sqrt()
+        };
+        // A relative guard against rounding in the sums.
+        let guard = 1e-9 * (1.0 + self.radius);
+        if d(p) > self.radius + pos_slack + guard {
+            return true;
+        }
+        match (rot, self.wrist) {
+            (Some(r), Some((inner, back))) => {
+                let w = std::array::from_fn(|i| {
+                    p[i] + r[i][0] * back[0] + r[i][1] * back[1] + r[i][2] * back[2]
+                });
+                let lever = (back[0] * back[0] + back[1] * back[1] + back[2] * back[2]).sqrt();
+                d(w) > inner + pos_slack + rot_slack * lever + guard
+            }
+            _ => false,
+        }
+    }
+}
+
+/// How a reachability map is built.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReachOptions {
+    /// Voxel side (metres).
+    pub resolution: f64,
+    /// Orientations per voxel ([`orientations`]).
+    pub orientations: usize,
+    /// `xmin, xmax, ymin, ymax, zmin, zmax`; `None`: the reach's box
+    /// ([`ReachBound::bounds`]).
+    pub bounds: Option<[f64; 6]>,
+    /// Keep every query's solution (`q`, NaN where none).
+    pub keep_solutions: bool,
+    /// Seed each query from a neighbouring voxel's solution of the same orientation.
+    pub neighbours: bool,
+    /// Voxels solved together (one call of the solver; seeds come from earlier
+    /// blocks).
+    pub block: usize,
+}
+
+impl Default for ReachOptions {
+    fn default() -> Self {
+        ReachOptions {
+            resolution: 0.05,
+            orientations: 50,
+            bounds: None,
+            keep_solutions: false,
+            neighbours: true,
+            block: 64,
+        }
+    }
+}
+
+/// A finished reachability map.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReachMap {
+    /// The grid.
+    pub grid: Grid,
+    /// Per voxel, its centre.
+    pub centers: Vec<[f64; 3]>,
+    /// The orientations, unit quaternions `w, x, y, z`.
+    pub orientations: Vec<[f64; 4]>,
+    /// Per query `v·O + o`: reached (converged: within the tolerances, inside the
+    /// limits, collision-free with a collision model).
+    pub reached: Vec<bool>,
+    /// Per query: rejected before solving ([`ReachBound`]).
+    pub rejected: Vec<bool>,
+    /// Per voxel: the share of orientations reached.
+    pub index: Vec<f64>,
+    /// Per voxel: the largest manipulability √det(J·Jᵀ) of its reached queries' solutions
+    /// (0 where none).
+    pub manipulability: Vec<f64>,
+    /// With [`ReachOptions::keep_solutions`]: per query all joints of the solution,
+    /// NaN where none (`V·O·n`).
+    pub q: Option<Vec<f64>>,
+    /// Joints of the robot (the last dimension of `q`).
+    pub dof: usize,
+    /// Queries solved (not rejected).
+    pub solved: usize,
+    /// Queries seeded from a neighbour.
+    pub seeded: usize,
+}
+
+impl ReachMap {
+    /// Queries: voxels × orientations.
+    pub fn queries(&self) -> usize {
+        self.reached.len()
+    }
+
+    /// Queries reached.
+    pub fn reached_count(&self) -> usize {
+        self.reached.iter().filter(|&&r| r).count()
+    }
+
+    /// Queries rejected before solving.
+    pub fn rejected_count(&self) -> usize {
+        self.rejected.iter().filter(|&&r| r).count()
+    }
+
+    /// Writes the map as `.npz` (through `PATH.partial`, renamed when complete):
+    /// `centers` (V, 3), `orientations` (O, 4) as `w, x, y, z`, `reached` and
+    /// `rejected` (V, O), `index` and `manipulability` (V,), `q` (V, O, n) when
+    /// kept, `shape` (3,) the grid's voxels along x, y, z, `bounds` (6,) the grid's
+    /// extent, `resolution` (), and `meta` () a JSON text (`meta`, given, describes
+    /// the robot and the options).
+    pub fn write_npz(&self, path: &std::path::Path, meta: &str) -> Result<()> {
+        use crate::io::npz::{Array, NpzWriter};
+        let mut out = crate::io::output::Output::create(path)?;
+        let partial = out.partial().to_path_buf();
+        let (nv, no) = (self.centers.len(), self.orientations.len());
+        let flat = |v: &[[f64; 3]]| v.iter().flatten().copied().collect::<Vec<f64>>();
+        let quats: Vec<f64> = self.orientations.iter().flatten().copied().collect();
+        let g = &self.grid;
+        let max: Vec<f64> = (0..3)
+            .map(|a| g.min[a] + g.dims[a] as f64 * g.resolution)
+            .collect();
+        let bounds = [g.min[0], max[0], g.min[1], max[1], g.min[2], max[2]];
+        let shape = g.dims.map(|d| d as i64);
+        let write = |w: &mut NpzWriter<&mut std::fs::File>| -> std::io::Result<()> {
+            w.add("centers", &[nv, 3], Array::F64(&flat(&self.centers)))?;
+            w.add("orientations", &[no, 4], Array::F64(&quats))?;
+            w.add("reached", &[nv, no], Array::Bool(&self.reached))?;
+            w.add("rejected", &[nv, no], Array::Bool(&self.rejected))?;
+            w.add("index", &[nv], Array::F64(&self.index))?;
+            w.add("manipulability", &[nv], Array::F64(&self.manipulability))?;
+            if let Some(q) = &self.q {
+                w.add("q", &[nv, no, self.dof], Array::F64(q))?;
+            }
+            w.add("shape", &[3], Array::I64(&shape))?;
+            w.add("bounds", &[6], Array::F64(&bounds))?;
+            w.add("resolution", &[], Array::F64(&[g.resolution]))?;
+            w.add("meta", &[], Array::Text(meta))
+        };
+        let mut w = NpzWriter::new(out.file());
+        write(&mut w)
+            .and_then(|()| w.finish().map(|_| ()))
+            .map_err(|e| Error::write(&partial, e))?;
+        out.finish()
+    }
+}
+
+/// Where a map's build stands, for a progress bar: queries done of all.
+pub type Progress<'a> = &'a mut dyn FnMut(usize, usize) -> bool;
+
+/// Builds the reachability map of `solver`'s robot with `opts`. `progress(done,
+/// total)` is called after every block of voxels (queries done, including the
+/// rejected); returning `false` stops the build with [`Error::Interrupted`].
+pub fn reach_map(solver: &Solver, opts: &ReachOptions, progress: Progress) -> Result<ReachMap> {
+    let free = solver.free_chain().clone();
+    let bound = ReachBound::of(&free.chain);
+    check(opts)?;
+    let grid = Grid::new(
+        opts.bounds.unwrap_or_else(|| bound.bounds()),
+        opts.resolution,
+    )?;
+    let rots = orientations(opts.orientations);
+    let (nv, no, dof) = (grid.len(), rots.len(), free.chain.dof());
+    let queries = nv
+        .checked_mul(no)
+        .filter(|&q| q <= u32::MAX as usize)
+        .ok_or_else(|| {
+            Error::param(
+                "orientations",
+                no,
+                format!("{nv} voxels × {no} orientations: too many queries"),
+            )
+        })?;
+    let frames: Vec<Iso> = rots
+        .iter()
+        .map(|q| Iso::from_quat(q[0], q[1], q[2], q[3]))
+        .collect();
+    let slack = Slack::of(solver);
+    let mut map = ReachMap {
+        centers: (0..nv).map(|v| grid.center(v)).collect(),
+        orientations: rots,
+        reached: vec![false; queries],
+        rejected: vec![false; queries],
+        index: vec![0.0; nv],
+        manipulability: vec![0.0; nv],
+        q: opts.keep_solutions.then(|| vec![f64::NAN; queries * dof]),
+        dof,
+        solved: 0,
+        seeded: 0,
+        grid,
+    };
+    // Seeds lent by solved voxels: the solutions of the most recent blocks.
+    let mut lent: HashMap<usize, Vec<Option<Vec<f64>>>> = HashMap::new();
+    let mut recent: std::collections::VecDeque<usize> = std::collections::VecDeque::new();
+    let window = 64 * opts.block.max(1);
+    let order = map.grid.morton_order();
+    let mut done = 0usize;
+    for block in order.chunks(opts.block.max(1)) {
+        let mut poses = Vec::new();
+        let mut which = Vec::new();
+        for &v in block {
+            let c = map.centers[v];
+            for (o, f) in frames.iter().enumerate() {
+                let i = v * no + o;
+                if slack.rejects(&bound, c, &f.r) {
+                    map.rejected[i] = true;
+                    continue;
+                }
+                let t = Iso { r: f.r, t: c };
+                let mut pose = Pose::new(glam::DAffine3::from(t), i as u64);
+                if opts.neighbours
+                    && let Some(q) = seed_of(&map.grid, &lent, v, o)
+                {
+                    pose = pose.seeded(q.to_vec());
+                    map.seeded += 1;
+                }
+                poses.push(pose);
+                which.push(i);
+            }
+        }
+        let outcomes = solver.solve_poses(&poses)?;
+        map.solved += poses.len();
+        for &v in block {
+            lent.insert(v, vec![None; no]);
+            recent.push_back(v);
+        }
+        for (i, out) in which.iter().zip(&outcomes) {
+            record(&mut map, &free, &mut lent, *i, out);
+        }
+        while recent.len() > window {
+            if let Some(old) = recent.pop_front() {
+                lent.remove(&old);
+            }
+        }
+        done += block.len() * no;
+        if !progress(done, queries) {
+            return Err(Error::Interrupted);
+        }
+    }
+    for v in 0..nv {
+        let hits = map.reached[v * no..(v + 1) * no]
+            .iter()
+            .filter(|&&r| r)
+            .count();
+        map.index[v] = hits as f64 / no.max(1) as f64;
+    }
+    Ok(map)
+}
+
+/// The options' own checks (the grid checks its bounds and resolution).
+fn check(opts: &ReachOptions) -> Result<()> {
+    if opts.orientations == 0 || opts.orientations > MAX_ORIENTATIONS {
+        return Err(Error::param(
+            "orientations",
+            opts.orientations,
+            format!("need 1 to {MAX_ORIENTATIONS}"),
+        ));
+    }
+    Ok(())
+}
+
+/// A query's outcome into the map: reached, the best manipulability, the solution
+/// kept and lent to the neighbours.
+fn record(
+    map: &mut ReachMap,
+    free: &FreeChain,
+    lent: &mut HashMap<usize, Vec<Option<Vec<f64>>>>,
+    i: usize,
+    out: &Outcome,
+) {
+    let no = map.orientations.len();
+    let (v, o) = (i / no, i % no);
+    let Some(s) = out
+        .solutions
+        .first()
+        .filter(|_| out.status == Status::Converged)
+    else {
+        return;
+    };
+    map.reached[i] = true;
+    let x: Vec<f64> = free.free.iter().map(|&f| s.q[f]).collect();
+    let m = crate::solve::manipulability(free, &x);
+    map.manipulability[v] = map.manipulability[v].max(m);
+    if let Some(q) = map.q.as_mut() {
+        q[i * map.dof..(i + 1) * map.dof].copy_from_slice(&s.q);
+    }
+    if let Some(l) = lent.get_mut(&v) {
+        l[o] = Some(s.q.clone());
+    }
+}
+
+/// A solution of orientation `o` at a solved neighbour of voxel `v`, faces first.
+fn seed_of<'a>(
+    grid: &Grid,
+    lent: &'a HashMap<usize, Vec<Option<Vec<f64>>>>,
+    v: usize,
+    o: usize,
+) -> Option<&'a [f64]> {
+    grid.neighbours(v)
+        .into_iter()
+        .find_map(|u| lent.get(&u).and_then(|l| l[o].as_deref()))
+}
+
+/// The tolerances as slack for [`ReachBound::rejects`]: the position slack, and the
+/// rotation slack when the whole orientation is constrained (`None`: free axes, no
+/// wrist test); no rejection at all when a position axis is free.
+struct Slack {
+    pos: Option<f64>,
+    rot: Option<f64>,
+}
+
+impl Slack {
+    fn of(solver: &Solver) -> Slack {
+        match solver.options().tolerance() {
+            crate::problem::Tolerance::Pose { pos, rot } => Slack {
+                pos: Some(pos),
+                rot: Some(rot),
+            },
+            crate::problem::Tolerance::Axes(t) => {
+                let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+                let all = |v: &[f64]| v.iter().all(|x| x.is_finite());
+                Slack {
+                    pos: all(&t[..3]).then(|| norm(&t[..3])),
+                    rot: all(&t[3..]).then(|| norm(&t[3..])),
+                }
+            }
+        }
+    }
+
+    fn rejects(&self, bound: &ReachBound, p: [f64; 3], r: &[[f64; 3]; 3]) -> bool {
+        let Some(pos) = self.pos else { return false };
+        match self.rot {
+            Some(rot) => bound.rejects(p, Some(r), pos, rot),
+            None => bound.rejects(p, None, pos, 0.0),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn orientations_are_unit_and_spread_over_so3() {
+        let q = orientations(50);
+        assert_eq!(q.len(), 50);
+        let angle = |a: &[f64; 4], b: &[f64; 4]| {
+            let d = (a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3])
+                .abs()
+                .min(1.0);
+            2.0 * d.acos()
+        };
+        for a in &q {
+            assert!((a.iter().map(|v| v * v).sum::<f64>() - 1.0).abs() < 1e-12);
+            assert!(a[0] >= 0.0);
+        }
+        let mut closest = f64::INFINITY;
+        for i in 0..q.len() {
+            for j in 0..i {
+                closest = closest.min(angle(&q[i], &q[j]));
+            }
+        }
+        assert!(closest > 0.3, "two orientations {closest} rad apart");
+        // Every rotation lies near one of them: random unit quaternions.
+        let mut s = 7u64;
+        let mut next = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut worst = 0.0f64;
+        for _ in 0..3000 {
+            let r = loop {
+                let v = [next(), next(), next(), next()];
+                let n = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+                if n > 0.1 && n < 1.0 {
+                    break v.map(|x| x / n);
+                }
+            };
+            let near = q.iter().map(|a| angle(a, &r)).fold(f64::INFINITY, f64::min);
+            worst = worst.max(near);
+        }
+        assert!(worst < 1.1, "a rotation {worst} rad from every orientation");
+    }
+
+    #[test]
+    fn grid_indices_centres_and_neighbours() {
+        let g = Grid::new([0.0, 1.0, -0.5, 0.5, 0.0, 0.25], 0.25).unwrap();
+        assert_eq!(g.dims, [4, 4, 1]);
+        assert_eq!(g.len(), 16);
+        for v in 0..g.len() {
+            assert_eq!(g.voxel(g.cell(v)), v);
+        }
+        assert_eq!(g.center(0), [0.125, -0.375, 0.125]);
+        assert_eq!(g.center(g.voxel([3, 3, 0])), [0.875, 0.375, 0.125]);
+        // A corner voxel of a flat grid has 3 neighbours, an inner one 8.
+        assert_eq!(g.neighbours(0).len(), 3);
+        assert_eq!(g.neighbours(g.voxel([1, 1, 0])).len(), 8);
+        let mut order = g.morton_order();
+        assert_eq!(
+            order[..4],
+            [0, 1, 4, 5].map(|c| g.voxel([c / 4, c % 4, 0]))[..]
+        );
+        order.sort_unstable();
+        assert_eq!(order, (0..16).collect::<Vec<_>>());
+        assert!(Grid::new([0.0, 1.0, 0.0, 1.0, 0.0, 1.0], 0.0).is_err());
+        assert!(Grid::new([1.0, 0.0, 0.0, 1.0, 0.0, 1.0], 0.1).is_err());
+        assert!(Grid::new([0.0, 1.0, 0.0, 1.0, 0.0, 1.0], 1e-4).is_err());
+    }
+
+    #[test]
+    fn the_reach_bound_of_a_planar_arm_by_hand() {
+        // The PUMA 560's DH table: the reach from the shoulder is the sum of the
+        // lengths after it; no sampled tip lies beyond it, and the wrist bound holds
+        // at every sample too.
+        let chain = crate::robot::builtin("puma560").unwrap();
+        let b = ReachBound::of(&chain);
+        let mut s = 3u64;
+        for _ in 0..2000 {
+            let q: Vec<f64> = chain
+                .joints
+                .iter()
+                .map(|j| {
+                    s = s
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    let u = (s >> 11) as f64 / (1u64 << 53) as f64;
+                    j.limits[0] + (j.limits[1] - j.limits[0]) * u
+                })
+                .collect();
+            let t = chain.fk(&q);
+            assert!(
+                !b.rejects(t.t, Some(&t.r), 0.0, 0.0),
+                "rejected a reached pose at {q:?}"
+            );
+        }
+        // Far away, or the wrist out of reach: rejected.
+        assert!(b.rejects([5.0, 0.0, 0.0], None, 1e-5, 0.0));
+        let id = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let p = [b.origin[0] + b.radius - 1e-3, b.origin[1], b.origin[2]];
+        assert!(!b.rejects(p, None, 0.0, 0.0));
+        let (_, back) = b.wrist.unwrap();
+        // The tool pointing so that the wrist sits farther out than the tip.
+        let far = [
+            b.origin[0] + b.wrist.unwrap().0 + 0.01 - back[0],
+            b.origin[1] - back[1],
+            b.origin[2] - back[2],
+        ];
+        assert!(b.rejects(far, Some(&id), 1e-5, 1e-4));
+    }
+}
