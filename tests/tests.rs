@@ -10,6 +10,7 @@ mod hostile;
 mod modes;
 mod modules;
 mod partial;
+mod reach;
 mod reliability;
 mod robot_files;
 mod robots;

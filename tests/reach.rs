@@ -1,0 +1,198 @@
+//! Reachability maps (`antik::reach`, `antik reach`): the early rejection is sound,
+//! a map's reached queries are confirmed and its misses rare, the `.npz` holds what
+//! the README says, and bad options exit with a clear error.
+
+use antik::reach::{ReachBound, ReachOptions, orientations, reach_map};
+use antik::{Robot, Solver};
+use std::process::Command;
+
+#[test]
+fn early_rejection_never_rejects_a_reachable_pose() {
+    // FK of random in-limit joints of every built-in arm, at the tightest slack:
+    // not one reached pose is rejected.
+    for name in Robot::builtin_names() {
+        let chain = &antik::robot::builtin(name).unwrap();
+        let b = ReachBound::of(chain);
+        let mut rng = antik::bench::SplitMix64(11);
+        for _ in 0..3000 {
+            let q = antik::bench::random_q(chain, &mut rng);
+            let t = chain.fk(&q);
+            assert!(
+                !b.rejects(t.t, Some(&t.r), 0.0, 0.0),
+                "{name}: rejected the FK of {q:?}"
+            );
+            assert!(
+                !b.rejects(t.t, None, 0.0, 0.0),
+                "{name}: rejected the position of {q:?}"
+            );
+        }
+        // And beyond the reach, everything is rejected.
+        let far = [
+            b.origin[0] + 1.01 * b.radius + 1e-3,
+            b.origin[1],
+            b.origin[2],
+        ];
+        assert!(b.rejects(far, None, 1e-5, 1e-4), "{name}");
+    }
+}
+
+#[test]
+fn a_coarse_map_is_confirmed_and_misses_little() {
+    let robot = Robot::builtin("ur5").unwrap();
+    let solver = Solver::builder(&robot).max_iter(6).build().unwrap();
+    let opts = ReachOptions {
+        resolution: 0.2,
+        orientations: 12,
+        keep_solutions: true,
+        ..ReachOptions::default()
+    };
+    let mut calls = 0;
+    let map = reach_map(&solver, &opts, &mut |done, total| {
+        calls += 1;
+        assert!(done <= total);
+        true
+    })
+    .unwrap();
+    assert!(calls > 1);
+    let (nv, no) = (map.centers.len(), 12);
+    assert_eq!(map.queries(), nv * no);
+    assert_eq!(map.orientations, orientations(12));
+    let reached = map.reached_count();
+    assert!(
+        reached > nv,
+        "only {reached} of {} queries reached",
+        nv * no
+    );
+    assert!(map.rejected_count() > 0);
+    for v in 0..nv {
+        let hits = map.reached[v * no..(v + 1) * no]
+            .iter()
+            .filter(|&&r| r)
+            .count();
+        assert_eq!(map.index[v], hits as f64 / no as f64);
+        assert_eq!(map.manipulability[v] > 0.0, hits > 0, "voxel {v}");
+    }
+    let c = antik::eval::reach_check(&solver, &map, 300, 200, 5);
+    assert_eq!(c.reached_confirmed, c.reached_checked);
+    assert!(c.reached_checked == 300);
+    assert!(c.boundary_checked > 100);
+    assert!(
+        c.boundary_solved * 100 <= 2 * c.boundary_checked,
+        "{} of {} boundary misses solved by the multistart",
+        c.boundary_solved,
+        c.boundary_checked
+    );
+    assert_eq!(c.rejected_solved, 0);
+    // The same map again: identical (answers depend on the rows and seeds only).
+    let again = reach_map(&solver, &opts, &mut |_, _| true).unwrap();
+    assert_eq!(again.reached, map.reached);
+}
+
+#[test]
+fn a_position_only_map_reaches_every_voxel_inside_the_reach() {
+    // Free orientation: a voxel well inside the arm's reach is reached at every
+    // "orientation" (they do not matter), one beyond it nowhere.
+    let robot = Robot::builtin("puma560").unwrap();
+    let solver = Solver::builder(&robot)
+        .position_only()
+        .max_iter(6)
+        .build()
+        .unwrap();
+    let opts = ReachOptions {
+        resolution: 0.3,
+        orientations: 2,
+        ..ReachOptions::default()
+    };
+    let map = reach_map(&solver, &opts, &mut |_, _| true).unwrap();
+    let b = ReachBound::of(&antik::robot::builtin("puma560").unwrap());
+    let mut inside = 0;
+    for (v, c) in map.centers.iter().enumerate() {
+        let d = ((c[0] - b.origin[0]).powi(2)
+            + (c[1] - b.origin[1]).powi(2)
+            + (c[2] - b.origin[2]).powi(2))
+        .sqrt();
+        if d > b.radius {
+            assert_eq!(map.index[v], 0.0, "voxel {v} beyond the reach");
+        }
+        inside += (map.index[v] == 1.0) as usize;
+    }
+    assert!(inside > 10, "{inside} voxels reached");
+}
+
+fn antik(args: &[&str]) -> (Option<i32>, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_antik"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+#[test]
+fn the_cli_writes_a_map_and_refuses_bad_options() {
+    let dir = std::env::temp_dir().join(format!("antik-reach-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("map.npz");
+    let svg = dir.join("map.svg");
+    let (code, err) = antik(&[
+        "reach",
+        "--robot",
+        "ur5",
+        "--resolution",
+        "0.25",
+        "--orientations",
+        "8",
+        "--out",
+        out.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+        "--keep-solutions",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(
+        err.contains("rejected early") && err.contains("reached"),
+        "{err}"
+    );
+    let bytes = std::fs::read(&out).unwrap();
+    assert_eq!(&bytes[..4], b"PK\x03\x04", "a zip archive");
+    let text = String::from_utf8_lossy(&bytes);
+    for name in [
+        "centers.npy",
+        "orientations.npy",
+        "reached.npy",
+        "rejected.npy",
+        "index.npy",
+        "manipulability.npy",
+        "q.npy",
+        "shape.npy",
+        "bounds.npy",
+        "resolution.npy",
+        "meta.npy",
+    ] {
+        assert!(text.contains(name), "{name} missing from the map");
+    }
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("<svg"));
+    for (args, needle, want) in [
+        (vec!["--resolution", "0"], "resolution", 2),
+        (vec!["--resolution", "nan"], "resolution", 2),
+        (vec!["--orientations", "0"], "orientations", 2),
+        (vec!["--bounds", "0,1,0,1"], "six numbers", 2),
+        (vec!["--bounds", "1,0,0,1,0,1"], "bounds", 2),
+        (vec!["--resolution", "0.0001"], "voxels", 2),
+    ] {
+        let o = dir.join("bad.npz");
+        let mut a = vec!["reach", "--robot", "ur5", "--out", o.to_str().unwrap()];
+        a.extend(args.iter());
+        let (code, err) = antik(&a);
+        assert_eq!(code, Some(want), "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(!o.exists(), "{args:?} left a map");
+    }
+    let (code, err) = antik(&["reach", "--robot", "nosuch", "--out", "x.npz"]);
+    assert_eq!(code, Some(3), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
