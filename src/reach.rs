@@ -304,9 +304,18 @@ pub struct ReachOptions {
     /// Seed each query from a neighbouring voxel's solution of the same orientation.
     pub neighbours: bool,
     /// Voxels solved together (one call of the solver; seeds come from earlier
-    /// blocks).
+    /// blocks of the same segment: [`SEGMENT`] blocks in Morton order).
     pub block: usize,
+    /// Solve part `k` of `parts` only (`Some((k, parts))`): the `k`-th of `parts`
+    /// runs of whole segments; the other voxels' queries stay unreached and
+    /// unrejected. Segments do not lend each other seeds, so the parts of a map,
+    /// [`ReachMap::merge`]d, equal the whole map (`None`).
+    pub part: Option<(usize, usize)>,
 }
+
+/// Blocks a segment: seeds pass between the blocks of one segment only, so that a
+/// map split into runs of segments (processes, machines) equals the whole map.
+pub const SEGMENT: usize = 64;
 
 impl Default for ReachOptions {
     fn default() -> Self {
@@ -317,6 +326,7 @@ impl Default for ReachOptions {
             keep_solutions: false,
             neighbours: true,
             block: 64,
+            part: None,
         }
     }
 }
@@ -365,6 +375,66 @@ impl ReachMap {
     /// Queries rejected before solving.
     pub fn rejected_count(&self) -> usize {
         self.rejected.iter().filter(|&&r| r).count()
+    }
+
+    /// Every voxel's index from `reached`.
+    fn count_index(&mut self) {
+        let no = self.orientations.len().max(1);
+        for (v, ix) in self.index.iter_mut().enumerate() {
+            let hits = self.reached[v * no..(v + 1) * no]
+                .iter()
+                .filter(|&&r| r)
+                .count();
+            *ix = hits as f64 / no as f64;
+        }
+    }
+
+    /// The map of the parts of one map ([`ReachOptions::part`]): what any part
+    /// reached, rejected or kept, the best manipulability, the counts summed.
+    pub fn merge(parts: Vec<ReachMap>) -> Result<ReachMap> {
+        let mut it = parts.into_iter();
+        let mut map = it
+            .next()
+            .ok_or_else(|| Error::param("parts", 0, "nothing to merge"))?;
+        for p in it {
+            if p.grid != map.grid || p.orientations != map.orientations || p.dof != map.dof {
+                return Err(Error::param(
+                    "parts",
+                    "maps",
+                    "parts of different maps (grid, orientations or robot differ)",
+                ));
+            }
+            for (a, b) in map.reached.iter_mut().zip(&p.reached) {
+                *a |= *b;
+            }
+            for (a, b) in map.rejected.iter_mut().zip(&p.rejected) {
+                *a |= *b;
+            }
+            for (a, b) in map.manipulability.iter_mut().zip(&p.manipulability) {
+                *a = a.max(*b);
+            }
+            match (map.q.as_mut(), &p.q) {
+                (Some(a), Some(b)) => {
+                    for (x, y) in a.iter_mut().zip(b) {
+                        if x.is_nan() {
+                            *x = *y;
+                        }
+                    }
+                }
+                (None, None) => {}
+                _ => {
+                    return Err(Error::param(
+                        "parts",
+                        "q",
+                        "some parts kept their solutions and some did not",
+                    ));
+                }
+            }
+            map.solved += p.solved;
+            map.seeded += p.seeded;
+        }
+        map.count_index();
+        Ok(map)
     }
 
     /// Writes the map as `.npz` (through `PATH.partial`, renamed when complete):
@@ -453,66 +523,71 @@ pub fn reach_map(solver: &Solver, opts: &ReachOptions, progress: Progress) -> Re
         seeded: 0,
         grid,
     };
-    // Seeds lent by solved voxels: the solutions of the most recent blocks.
+    // Seeds lent by the solved voxels of the segment.
     let mut lent: HashMap<usize, Vec<Option<Vec<f64>>>> = HashMap::new();
-    let mut recent: std::collections::VecDeque<usize> = std::collections::VecDeque::new();
-    let window = 64 * opts.block.max(1);
     let order = map.grid.morton_order();
+    let block_len = opts.block.max(1);
+    let segments: Vec<&[usize]> = order.chunks(SEGMENT * block_len).collect();
+    let (first, last) = match opts.part {
+        Some((k, parts)) => (k * segments.len() / parts, (k + 1) * segments.len() / parts),
+        None => (0, segments.len()),
+    };
+    let total: usize = segments[first..last].iter().map(|s| s.len() * no).sum();
     let mut done = 0usize;
-    for block in order.chunks(opts.block.max(1)) {
-        let mut poses = Vec::new();
-        let mut which = Vec::new();
-        for &v in block {
-            let c = map.centers[v];
-            for (o, f) in frames.iter().enumerate() {
-                let i = v * no + o;
-                if slack.rejects(&bound, c, &f.r) {
-                    map.rejected[i] = true;
-                    continue;
+    for segment in &segments[first..last] {
+        lent.clear();
+        for block in segment.chunks(block_len) {
+            let mut poses = Vec::new();
+            let mut which = Vec::new();
+            for &v in block {
+                let c = map.centers[v];
+                for (o, f) in frames.iter().enumerate() {
+                    let i = v * no + o;
+                    if slack.rejects(&bound, c, &f.r) {
+                        map.rejected[i] = true;
+                        continue;
+                    }
+                    let t = Iso { r: f.r, t: c };
+                    let mut pose = Pose::new(glam::DAffine3::from(t), i as u64);
+                    if opts.neighbours
+                        && let Some(q) = seed_of(&map.grid, &lent, v, o)
+                    {
+                        pose = pose.seeded(q.to_vec());
+                        map.seeded += 1;
+                    }
+                    poses.push(pose);
+                    which.push(i);
                 }
-                let t = Iso { r: f.r, t: c };
-                let mut pose = Pose::new(glam::DAffine3::from(t), i as u64);
-                if opts.neighbours
-                    && let Some(q) = seed_of(&map.grid, &lent, v, o)
-                {
-                    pose = pose.seeded(q.to_vec());
-                    map.seeded += 1;
-                }
-                poses.push(pose);
-                which.push(i);
+            }
+            let outcomes = solver.solve_poses(&poses)?;
+            map.solved += poses.len();
+            for &v in block {
+                lent.insert(v, vec![None; no]);
+            }
+            for (i, out) in which.iter().zip(&outcomes) {
+                record(&mut map, &free, &mut lent, *i, out);
+            }
+            done += block.len() * no;
+            if !progress(done, total) {
+                return Err(Error::Interrupted);
             }
         }
-        let outcomes = solver.solve_poses(&poses)?;
-        map.solved += poses.len();
-        for &v in block {
-            lent.insert(v, vec![None; no]);
-            recent.push_back(v);
-        }
-        for (i, out) in which.iter().zip(&outcomes) {
-            record(&mut map, &free, &mut lent, *i, out);
-        }
-        while recent.len() > window {
-            if let Some(old) = recent.pop_front() {
-                lent.remove(&old);
-            }
-        }
-        done += block.len() * no;
-        if !progress(done, queries) {
-            return Err(Error::Interrupted);
-        }
     }
-    for v in 0..nv {
-        let hits = map.reached[v * no..(v + 1) * no]
-            .iter()
-            .filter(|&&r| r)
-            .count();
-        map.index[v] = hits as f64 / no.max(1) as f64;
-    }
+    map.count_index();
     Ok(map)
 }
 
 /// The options' own checks (the grid checks its bounds and resolution).
 fn check(opts: &ReachOptions) -> Result<()> {
+    if let Some((k, parts)) = opts.part
+        && (parts == 0 || k >= parts)
+    {
+        return Err(Error::param(
+            "part",
+            format!("{k} of {parts}"),
+            "need part k < parts (counted from 0)",
+        ));
+    }
     if opts.orientations == 0 || opts.orientations > MAX_ORIENTATIONS {
         return Err(Error::param(
             "orientations",

@@ -83,9 +83,47 @@ fn a_coarse_map_is_confirmed_and_misses_little() {
         c.boundary_checked
     );
     assert_eq!(c.rejected_solved, 0);
-    // The same map again: identical (answers depend on the rows and seeds only).
+    // The same map again: identical (answers depend on the rows and seeds only);
+    // and in three parts, merged: identical too (segments lend no seeds across).
+    let bits = |m: &antik::reach::ReachMap| -> Vec<u64> {
+        m.q.as_ref().unwrap().iter().map(|v| v.to_bits()).collect()
+    };
     let again = reach_map(&solver, &opts, &mut |_, _| true).unwrap();
-    assert_eq!(again.reached, map.reached);
+    assert!(again.reached == map.reached && bits(&again) == bits(&map));
+    let small = ReachOptions {
+        block: 2,
+        ..opts.clone()
+    };
+    let whole = reach_map(&solver, &small, &mut |_, _| true).unwrap();
+    let parts: Vec<_> = (0..3)
+        .map(|k| {
+            let o = ReachOptions {
+                part: Some((k, 3)),
+                ..small.clone()
+            };
+            reach_map(&solver, &o, &mut |_, _| true).unwrap()
+        })
+        .collect();
+    assert!(
+        parts
+            .iter()
+            .all(|p| p.reached_count() < whole.reached_count())
+    );
+    let merged = antik::reach::ReachMap::merge(parts).unwrap();
+    assert!(
+        merged.reached == whole.reached,
+        "the merged parts reach otherwise"
+    );
+    assert!(merged.index == whole.index);
+    assert!(
+        bits(&merged) == bits(&whole),
+        "the merged parts' solutions differ"
+    );
+    let bad = ReachOptions {
+        part: Some((3, 3)),
+        ..small
+    };
+    assert!(reach_map(&solver, &bad, &mut |_, _| true).is_err());
 }
 
 #[test]

@@ -105,6 +105,7 @@ pub fn run(mut a: Args) -> anyhow::Result<()> {
         keep_solutions: a.keep_solutions,
         neighbours: !a.no_neighbours,
         block: a.block,
+        part: None,
     };
     a.solve.max_iter = Some(a.solve.max_iter.unwrap_or(6));
     let cancel = Arc::new(AtomicBool::new(false));
