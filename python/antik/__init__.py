@@ -20,7 +20,7 @@ import numpy as np
 
 from . import _antik
 
-__all__ = ["Robot", "Solver", "Result", "BUILTINS"]
+__all__ = ["Robot", "Solver", "Result", "BUILTINS", "reach", "merge_reach"]
 
 BUILTINS = list(_antik.BUILTINS)
 
@@ -373,3 +373,77 @@ class Solver:
         if self._collision:
             r.clearance = np.asarray(clear).reshape(N, k)
         return r
+
+
+def reach(robot: Robot, resolution: float = 0.05, orientations: int = 50, bounds=None,
+          keep_solutions: bool = False, neighbours: bool = True, block: int = 64,
+          part=None, max_iter: int = 6, **solver_options) -> dict:
+    """A reachability map of ``robot``, the arrays of ``antik reach``'s ``.npz``:
+    ``centers`` (V, 3) voxel centres in the base frame, ``orientations`` (O, 4)
+    unit quaternions w, x, y, z (a super-Fibonacci spiral, the same at every voxel),
+    ``reached`` and ``rejected`` (V, O) bool (query (v, o) is position
+    ``centers[v]`` with rotation ``orientations[o]``; rejected: surely out of
+    reach, not solved), ``index`` (V,) the share of orientations reached,
+    ``manipulability`` (V,) the best reached, ``q`` (V, O, n) with
+    ``keep_solutions=True`` (NaN where none), ``shape`` (3,) voxels along x, y, z
+    (``centers.reshape(*shape, 3)``), ``bounds`` (6,), ``resolution``, ``solved``
+    and ``seeded`` (queries solved, and seeded by a neighbouring voxel).
+    ``bounds`` (xmin, xmax, ymin, ymax, zmin, zmax) defaults to the arm's reach;
+    ``neighbours=False`` solves every voxel on its own; ``part=(k, parts)`` solves
+    the k-th of ``parts`` runs of voxel segments only (``merge_reach`` of all the
+    parts equals the whole map: ``antik.ray.reach`` spreads them over a cluster).
+    ``max_iter`` (6) and ``solver_options`` (``pos_tol``, ``rot_tol``, ``tol``,
+    ``position_only``, ``backend``, ``seed``, ``fix``, ``spheres``, ``world``, ...)
+    are ``Solver``'s."""
+    solver = Solver(robot, max_iter=max_iter, **solver_options)
+    if bounds is not None:
+        bounds = [float(v) for v in bounds]
+    if part is not None:
+        part = (int(part[0]), int(part[1]))
+    c, o, r, rj, ix, m, q, dims, grid, counts = solver._core.reach_flat(
+        float(resolution), int(orientations), bounds, bool(keep_solutions),
+        bool(neighbours), int(block), part)
+    V, O, n = len(ix), len(o) // 4, robot.n
+    res = grid[3]
+    mn = np.asarray(grid[:3])
+    mx = mn + np.asarray(dims) * res
+    out = {
+        "centers": np.asarray(c).reshape(V, 3),
+        "orientations": np.asarray(o).reshape(O, 4),
+        "reached": np.asarray(r).reshape(V, O),
+        "rejected": np.asarray(rj).reshape(V, O),
+        "index": np.asarray(ix),
+        "manipulability": np.asarray(m),
+        "shape": np.asarray(dims, dtype=np.int64),
+        "bounds": np.array([mn[0], mx[0], mn[1], mx[1], mn[2], mx[2]]),
+        "resolution": res,
+        "solved": counts[0],
+        "seeded": counts[1],
+    }
+    if q is not None:
+        out["q"] = np.asarray(q).reshape(V, O, n)
+    return out
+
+
+def merge_reach(parts) -> dict:
+    """The map of the parts of one map (``reach(..., part=(k, parts))``): what any
+    part reached, rejected or kept, the best manipulability, the counts summed."""
+    parts = list(parts)
+    if not parts:
+        raise ValueError("merge_reach: no parts")
+    out = {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in parts[0].items()}
+    for p in parts[1:]:
+        if p["centers"].shape != out["centers"].shape or not np.array_equal(
+                p["orientations"], out["orientations"]):
+            raise ValueError("merge_reach: parts of different maps")
+        out["reached"] |= p["reached"]
+        out["rejected"] |= p["rejected"]
+        out["manipulability"] = np.maximum(out["manipulability"], p["manipulability"])
+        if "q" in out:
+            gap = np.isnan(out["q"])
+            out["q"][gap] = p["q"][gap]
+        out["solved"] += p["solved"]
+        out["seeded"] += p["seeded"]
+    out["index"] = out["reached"].mean(axis=1)
+    return out
+

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import Robot, Solver
+from . import Robot, Solver, merge_reach, reach as _reach
 
 _QUAT = ("x", "y", "z", "qw", "qx", "qy", "qz")
 
@@ -87,3 +87,22 @@ def solve(dataset, robot, batch_size: int = 4096, concurrency: int = 2, **opts):
         batch_format="numpy",
         concurrency=concurrency,
     )
+
+
+def _reach_part(robot, k, parts, opts):
+    return _reach(_robot(robot), part=(k, parts), **opts)
+
+
+def reach(robot, parts: int = 4, **opts) -> dict:
+    """A reachability map (``antik.reach``'s arrays) split into ``parts`` runs of
+    voxel segments, each solved by a Ray task, then merged: equal to the
+    one-process map (segments lend each other no seeds). ``robot`` as for
+    ``solve``; ``opts`` are ``antik.reach``'s keywords."""
+    import ray
+
+    if int(parts) < 1:
+        raise ValueError(f"parts {parts}: need at least 1")
+    task = ray.remote(_reach_part)
+    refs = [task.remote(robot, k, int(parts), opts) for k in range(int(parts))]
+    return merge_reach(ray.get(refs))
+

@@ -336,7 +336,79 @@ impl PySolver {
             clear.into_pyarray(py),
         ))
     }
+
+    /// A reachability map (`antik::reach`): (centers V·3, orientations O·4, reached
+    /// V·O, rejected V·O, index V, manipulability V, q V·O·n or None, grid dims,
+    /// grid min + [resolution], (solved, seeded)). With `part` = (k, parts) only
+    /// that run of segments is solved (`antik::reach::ReachOptions::part`).
+    #[pyo3(signature = (resolution, orientations, bounds=None, keep_solutions=false, neighbours=true, block=64, part=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn reach_flat<'py>(
+        &self,
+        py: Python<'py>,
+        resolution: f64,
+        orientations: usize,
+        bounds: Option<Vec<f64>>,
+        keep_solutions: bool,
+        neighbours: bool,
+        block: usize,
+        part: Option<(usize, usize)>,
+    ) -> PyResult<ReachArrays<'py>> {
+        let bounds = match bounds {
+            Some(b) => Some(<[f64; 6]>::try_from(b.as_slice()).map_err(|_| {
+                PyValueError::new_err(format!(
+                    "bounds: expected six values xmin, xmax, ymin, ymax, zmin, zmax, got {}",
+                    b.len()
+                ))
+            })?),
+            None => None,
+        };
+        if block == 0 {
+            return Err(PyValueError::new_err("block: must be at least 1"));
+        }
+        let opts = antik::reach::ReachOptions {
+            resolution,
+            orientations,
+            bounds,
+            keep_solutions,
+            neighbours,
+            block,
+            part,
+        };
+        let map = py
+            .detach(|| antik::reach::reach_map(&self.inner, &opts, &mut |_, _| true))
+            .map_err(to_py)?;
+        let g = &map.grid;
+        let flat3: Vec<f64> = map.centers.iter().flatten().copied().collect();
+        let quats: Vec<f64> = map.orientations.iter().flatten().copied().collect();
+        Ok((
+            flat3.into_pyarray(py),
+            quats.into_pyarray(py),
+            map.reached.clone().into_pyarray(py),
+            map.rejected.clone().into_pyarray(py),
+            map.index.clone().into_pyarray(py),
+            map.manipulability.clone().into_pyarray(py),
+            map.q.clone().map(|q| q.into_pyarray(py)),
+            g.dims.to_vec(),
+            vec![g.min[0], g.min[1], g.min[2], g.resolution],
+            (map.solved, map.seeded),
+        ))
+    }
 }
+
+/// One reachability map (or one part of it) as flat arrays.
+type ReachArrays<'py> = (
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<bool>>,
+    Bound<'py, PyArray1<bool>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Option<Bound<'py, PyArray1<f64>>>,
+    Vec<usize>,
+    Vec<f64>,
+    (usize, usize),
+);
 
 #[pymodule]
 fn _antik(m: &Bound<'_, PyModule>) -> PyResult<()> {

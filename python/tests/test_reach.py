@@ -1,0 +1,70 @@
+"""Reachability maps from Python: every reached query confirmed by an FK written
+here from the published DH table (no antik code), the arrays' shapes, parts merged
+equal to the whole map, and Ray tasks giving the one-process map."""
+import os
+
+import numpy as np
+import pytest
+
+import antik
+from test_collision import link_frames, quat_matrix
+
+
+def test_reached_queries_are_confirmed_by_an_independent_fk():
+    robot = antik.Robot.builtin("ur5")
+    m = antik.reach(robot, resolution=0.2, orientations=12, keep_solutions=True,
+                    backend="cpu")
+    V, O = m["reached"].shape
+    assert O == 12 and m["centers"].shape == (V, 3) and m["q"].shape == (V, O, 6)
+    assert V == int(np.prod(m["shape"]))
+    assert np.allclose(np.linalg.norm(m["orientations"], axis=1), 1.0)
+    assert np.array_equal(m["index"], m["reached"].mean(axis=1))
+    lim = robot.limits
+    hits = np.argwhere(m["reached"])
+    assert len(hits) > 200
+    for v, o in hits:
+        q = m["q"][v, o]
+        assert np.all(q >= lim[:, 0]) and np.all(q <= lim[:, 1])
+        t = link_frames("ur5", q)["tool"]
+        w, x, y, z = m["orientations"][o]
+        want = quat_matrix(w, x, y, z)
+        assert np.linalg.norm(t[:3, 3] - m["centers"][v]) <= 1e-5 + 1e-9
+        cos = np.clip((np.trace(t[:3, :3].T @ want) - 1) / 2, -1, 1)
+        assert np.arccos(cos) <= 1e-4 + 1e-9
+    # Unreached queries have no solution; rejected ones are unreached.
+    assert np.isnan(m["q"][~m["reached"]]).all()
+    assert not (m["reached"] & m["rejected"]).any()
+
+
+def test_parts_merge_into_the_whole_map_and_bad_options_are_named():
+    robot = antik.Robot.builtin("puma560")
+    kw = dict(resolution=0.25, orientations=6, block=2, backend="cpu")
+    whole = antik.reach(robot, **kw)
+    parts = [antik.reach(robot, part=(k, 3), **kw) for k in range(3)]
+    merged = antik.merge_reach(parts)
+    assert np.array_equal(merged["reached"], whole["reached"])
+    assert np.array_equal(merged["index"], whole["index"])
+    with pytest.raises(ValueError, match="resolution"):
+        antik.reach(robot, resolution=-1)
+    with pytest.raises(ValueError, match="bounds"):
+        antik.reach(robot, bounds=(0, 1, 0, 1))
+    with pytest.raises(ValueError, match="part"):
+        antik.reach(robot, part=(3, 3), **kw)
+
+
+ray = pytest.importorskip("ray") if not os.environ.get("CI") else __import__("ray")
+
+
+def test_ray_tasks_give_the_one_process_map():
+    import antik.ray
+
+    robot = antik.Robot.builtin("ur5")
+    kw = dict(resolution=0.25, orientations=8, block=2, backend="cpu", keep_solutions=True)
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        got = antik.ray.reach("ur5", parts=3, **kw)
+    finally:
+        ray.shutdown()
+    whole = antik.reach(robot, **kw)
+    assert np.array_equal(got["reached"], whole["reached"])
+    assert np.array_equal(got["q"], whole["q"], equal_nan=True)
