@@ -377,6 +377,86 @@ impl ReachMap {
         self.rejected.iter().filter(|&&r| r).count()
     }
 
+    /// Segment `k`'s results (its `voxels`) as one JSON line, the checkpoint of a
+    /// resumable run: the queries rejected and reached, the voxels' manipulability,
+    /// the kept solutions, the counts so far.
+    pub fn segment_line(&self, k: usize, voxels: &[usize]) -> String {
+        let no = self.orientations.len();
+        let queries = || voxels.iter().flat_map(|&v| v * no..(v + 1) * no);
+        let reached: Vec<usize> = queries().filter(|&i| self.reached[i]).collect();
+        let q: Option<Vec<&[f64]>> = self.q.as_ref().map(|q| {
+            reached
+                .iter()
+                .map(|&i| &q[i * self.dof..(i + 1) * self.dof])
+                .collect()
+        });
+        serde_json::json!({
+            "segment": k,
+            "rejected": queries().filter(|&i| self.rejected[i]).collect::<Vec<_>>(),
+            "reached": reached,
+            "manipulability": voxels.iter().map(|&v| self.manipulability[v]).collect::<Vec<_>>(),
+            "q": q,
+            "solved": self.solved,
+            "seeded": self.seeded,
+        })
+        .to_string()
+    }
+
+    /// Restores segment `k` (its `voxels`) from its [`ReachMap::segment_line`];
+    /// an error says what in the line does not fit this map.
+    pub fn apply_line(
+        &mut self,
+        line: &str,
+        k: usize,
+        voxels: &[usize],
+    ) -> std::result::Result<(), String> {
+        #[derive(serde::Deserialize)]
+        struct Line {
+            segment: usize,
+            rejected: Vec<usize>,
+            reached: Vec<usize>,
+            manipulability: Vec<f64>,
+            q: Option<Vec<Vec<f64>>>,
+            solved: usize,
+            seeded: usize,
+        }
+        let l: Line = serde_json::from_str(line).map_err(|e| e.to_string())?;
+        let no = self.orientations.len();
+        let set: std::collections::HashSet<usize> = voxels.iter().copied().collect();
+        let mine = |i: usize| set.contains(&(i / no.max(1)));
+        if l.segment != k
+            || l.manipulability.len() != voxels.len()
+            || !l
+                .rejected
+                .iter()
+                .chain(&l.reached)
+                .all(|&i| i < self.reached.len() && mine(i))
+            || l.q.is_some() != self.q.is_some()
+        {
+            return Err(format!("segment {k}: the line does not belong to this map"));
+        }
+        for &i in &l.rejected {
+            self.rejected[i] = true;
+        }
+        for &i in &l.reached {
+            self.reached[i] = true;
+        }
+        for (&v, &m) in voxels.iter().zip(&l.manipulability) {
+            self.manipulability[v] = m;
+        }
+        if let (Some(q), Some(kept)) = (self.q.as_mut(), &l.q) {
+            if kept.len() != l.reached.len() || kept.iter().any(|r| r.len() != self.dof) {
+                return Err(format!("segment {k}: solutions do not fit"));
+            }
+            for (&i, r) in l.reached.iter().zip(kept) {
+                q[i * self.dof..(i + 1) * self.dof].copy_from_slice(r);
+            }
+        }
+        self.solved = l.solved;
+        self.seeded = l.seeded;
+        Ok(())
+    }
+
     /// Every voxel's index from `reached`.
     fn count_index(&mut self) {
         let no = self.orientations.len().max(1);
@@ -444,9 +524,21 @@ impl ReachMap {
     /// extent, `resolution` (), and `meta` () a JSON text (`meta`, given, describes
     /// the robot and the options).
     pub fn write_npz(&self, path: &std::path::Path, meta: &str) -> Result<()> {
-        use crate::io::npz::{Array, NpzWriter};
         let mut out = crate::io::output::Output::create(path)?;
+        self.write_npz_into(&mut out, meta)?;
+        out.finish()
+    }
+
+    /// [`ReachMap::write_npz`] into an output being written (what it holds so far is
+    /// replaced); the caller finishes it.
+    pub fn write_npz_into(&self, out: &mut crate::io::output::Output, meta: &str) -> Result<()> {
+        use crate::io::npz::{Array, NpzWriter};
+        use std::io::Seek;
         let partial = out.partial().to_path_buf();
+        out.file()
+            .set_len(0)
+            .and_then(|()| out.file().rewind())
+            .map_err(|e| Error::write(&partial, e))?;
         let (nv, no) = (self.centers.len(), self.orientations.len());
         let flat = |v: &[[f64; 3]]| v.iter().flatten().copied().collect::<Vec<f64>>();
         let quats: Vec<f64> = self.orientations.iter().flatten().copied().collect();
@@ -474,8 +566,7 @@ impl ReachMap {
         let mut w = NpzWriter::new(out.file());
         write(&mut w)
             .and_then(|()| w.finish().map(|_| ()))
-            .map_err(|e| Error::write(&partial, e))?;
-        out.finish()
+            .map_err(|e| Error::write(&partial, e))
     }
 }
 
@@ -486,55 +577,94 @@ pub type Progress<'a> = &'a mut dyn FnMut(usize, usize) -> bool;
 /// total)` is called after every block of voxels (queries done, including the
 /// rejected); returning `false` stops the build with [`Error::Interrupted`].
 pub fn reach_map(solver: &Solver, opts: &ReachOptions, progress: Progress) -> Result<ReachMap> {
+    let map = ReachMap::empty(solver, opts)?;
+    reach_map_from(solver, opts, map, 0, &mut |_, _| Ok(()), progress)
+}
+
+impl ReachMap {
+    /// The map `reach_map(solver, opts)` fills, before any query is solved: the
+    /// grid, the orientations, nothing reached.
+    pub fn empty(solver: &Solver, opts: &ReachOptions) -> Result<ReachMap> {
+        let bound = ReachBound::of(&solver.free_chain().chain);
+        check(opts)?;
+        let grid = Grid::new(
+            opts.bounds.unwrap_or_else(|| bound.bounds()),
+            opts.resolution,
+        )?;
+        let rots = orientations(opts.orientations);
+        let (nv, no, dof) = (grid.len(), rots.len(), solver.dof());
+        let queries = nv
+            .checked_mul(no)
+            .filter(|&q| q <= u32::MAX as usize)
+            .ok_or_else(|| {
+                Error::param(
+                    "orientations",
+                    no,
+                    format!("{nv} voxels × {no} orientations: too many queries"),
+                )
+            })?;
+        Ok(ReachMap {
+            centers: (0..nv).map(|v| grid.center(v)).collect(),
+            orientations: rots,
+            reached: vec![false; queries],
+            rejected: vec![false; queries],
+            index: vec![0.0; nv],
+            manipulability: vec![0.0; nv],
+            q: opts.keep_solutions.then(|| vec![f64::NAN; queries * dof]),
+            dof,
+            solved: 0,
+            seeded: 0,
+            grid,
+        })
+    }
+
+    /// The voxels of each segment ([`SEGMENT`] blocks of `opts.block` voxels in
+    /// Morton order) that `opts` solves (all, or its part's).
+    pub fn segments(&self, opts: &ReachOptions) -> Vec<Vec<usize>> {
+        let order = self.grid.morton_order();
+        let all: Vec<&[usize]> = order.chunks(SEGMENT * opts.block.max(1)).collect();
+        let (first, last) = match opts.part {
+            Some((k, parts)) => (k * all.len() / parts, (k + 1) * all.len() / parts),
+            None => (0, all.len()),
+        };
+        all[first..last].iter().map(|s| s.to_vec()).collect()
+    }
+}
+
+/// [`reach_map`] continued: `map` (from [`ReachMap::empty`]) holds the first `done`
+/// segments of [`ReachMap::segments`] already (a resumed run), and after each
+/// further segment `segment_done(map, voxels)` is called with the map and that
+/// segment's voxels (a run's checkpoint; an error stops the build). Segments lend
+/// no seeds to each other, so a resumed map equals an uninterrupted one.
+pub fn reach_map_from(
+    solver: &Solver,
+    opts: &ReachOptions,
+    mut map: ReachMap,
+    done_segments: usize,
+    segment_done: &mut dyn FnMut(&ReachMap, &[usize]) -> Result<()>,
+    progress: Progress,
+) -> Result<ReachMap> {
     let free = solver.free_chain().clone();
     let bound = ReachBound::of(&free.chain);
     check(opts)?;
-    let grid = Grid::new(
-        opts.bounds.unwrap_or_else(|| bound.bounds()),
-        opts.resolution,
-    )?;
-    let rots = orientations(opts.orientations);
-    let (nv, no, dof) = (grid.len(), rots.len(), free.chain.dof());
-    let queries = nv
-        .checked_mul(no)
-        .filter(|&q| q <= u32::MAX as usize)
-        .ok_or_else(|| {
-            Error::param(
-                "orientations",
-                no,
-                format!("{nv} voxels × {no} orientations: too many queries"),
-            )
-        })?;
-    let frames: Vec<Iso> = rots
+    let no = map.orientations.len();
+    let frames: Vec<Iso> = map
+        .orientations
         .iter()
         .map(|q| Iso::from_quat(q[0], q[1], q[2], q[3]))
         .collect();
     let slack = Slack::of(solver);
-    let mut map = ReachMap {
-        centers: (0..nv).map(|v| grid.center(v)).collect(),
-        orientations: rots,
-        reached: vec![false; queries],
-        rejected: vec![false; queries],
-        index: vec![0.0; nv],
-        manipulability: vec![0.0; nv],
-        q: opts.keep_solutions.then(|| vec![f64::NAN; queries * dof]),
-        dof,
-        solved: 0,
-        seeded: 0,
-        grid,
-    };
     // Seeds lent by the solved voxels of the segment.
     let mut lent: HashMap<usize, Vec<Option<Vec<f64>>>> = HashMap::new();
-    let order = map.grid.morton_order();
     let block_len = opts.block.max(1);
-    let segments: Vec<&[usize]> = order.chunks(SEGMENT * block_len).collect();
-    let (first, last) = match opts.part {
-        Some((k, parts)) => (k * segments.len() / parts, (k + 1) * segments.len() / parts),
-        None => (0, segments.len()),
-    };
-    let total: usize = segments[first..last].iter().map(|s| s.len() * no).sum();
-    let mut done = 0usize;
-    for segment in &segments[first..last] {
+    let segments = map.segments(opts);
+    let total: usize = segments.iter().map(|s| s.len() * no).sum();
+    let mut done: usize = segments
+        .iter()
+        .take(done_segments)
+        .map(|s| s.len() * no)
+        .sum();
+    for segment in segments.iter().skip(done_segments) {
         lent.clear();
         for block in segment.chunks(block_len) {
             let mut poses = Vec::new();
@@ -572,6 +702,7 @@ pub fn reach_map(solver: &Solver, opts: &ReachOptions, progress: Progress) -> Re
                 return Err(Error::Interrupted);
             }
         }
+        segment_done(&map, segment)?;
     }
     map.count_index();
     Ok(map)

@@ -234,3 +234,85 @@ fn the_cli_writes_a_map_and_refuses_bad_options() {
     assert_eq!(code, Some(3), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn an_interrupted_map_resumes_to_the_uninterrupted_one() {
+    let dir = std::env::temp_dir().join(format!("antik-reach-resume-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (full, out) = (dir.join("full.npz"), dir.join("map.npz"));
+    let args = |o: &std::path::Path| -> Vec<String> {
+        [
+            "reach",
+            "--robot",
+            "ur5",
+            "--resolution",
+            "0.12",
+            "--orientations",
+            "10",
+            "--block",
+            "1",
+            "--keep-solutions",
+            "--quiet",
+            "--out",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .chain([o.display().to_string()])
+        .collect()
+    };
+    let a: Vec<String> = args(&full);
+    let (code, err) = antik(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(code, Some(0), "{err}");
+    let child = Command::new(env!("CARGO_BIN_EXE_antik"))
+        .args(args(&out))
+        .env("RAYON_NUM_THREADS", "1")
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let partial = dir.join("map.npz.partial");
+    let t0 = std::time::Instant::now();
+    while std::fs::read_to_string(&partial).map_or(0, |t| t.lines().count()) < 2
+        && t0.elapsed().as_secs() < 60
+    {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    let o = child.wait_with_output().unwrap();
+    if o.status.success() {
+        // It finished before the signal arrived: nothing to resume.
+        assert_eq!(std::fs::read(&out).unwrap(), std::fs::read(&full).unwrap());
+        return;
+    }
+    let err = String::from_utf8_lossy(&o.stderr).to_string();
+    assert_eq!(o.status.code(), Some(130), "{err}");
+    assert!(
+        err.contains("--resume") && err.contains("segments"),
+        "{err}"
+    );
+    assert!(!out.exists());
+    // Other options: refused, the partial kept.
+    let mut other = args(&out);
+    other[6] = "11".into();
+    other.push("--resume".into());
+    let (code, err) = antik(&other.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("other options"), "{err}");
+    assert!(partial.exists());
+    // A torn last line (a kill mid-write) is dropped, and the map resumes.
+    let mut text = std::fs::read(&partial).unwrap();
+    text.extend_from_slice(b"{\"segment\": 9, \"rej");
+    std::fs::write(&partial, text).unwrap();
+    let mut again = args(&out);
+    again.push("--resume".into());
+    let (code, err) = antik(&again.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(code, Some(0), "{err}");
+    assert!(
+        std::fs::read(&out).unwrap() == std::fs::read(&full).unwrap(),
+        "the resumed map differs from the uninterrupted one"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -1,5 +1,5 @@
 from os import PathLike
-from typing import Any, Mapping, Optional, Sequence, Union
+from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -72,3 +72,17 @@ class Solver:
         q0: Optional[npt.ArrayLike] = ...,
         max_step: float = ...,
     ) -> Result: ...
+
+def reach(
+    robot: Robot,
+    resolution: float = ...,
+    orientations: int = ...,
+    bounds: Optional[Sequence[float]] = ...,
+    keep_solutions: bool = ...,
+    neighbours: bool = ...,
+    block: int = ...,
+    part: Optional[Tuple[int, int]] = ...,
+    max_iter: int = ...,
+    **solver_options: Any,
+) -> Dict[str, Any]: ...
+def merge_reach(parts: Sequence[Mapping[str, Any]]) -> Dict[str, Any]: ...

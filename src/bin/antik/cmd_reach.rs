@@ -2,8 +2,9 @@
 
 use crate::common::{BackendArg, CollisionArgs, SolveArgs};
 use antik::Robot;
+use antik::io::output::Output;
 use antik::io::output::check_output;
-use antik::reach::{ReachOptions, reach_map};
+use antik::reach::{ReachMap, ReachOptions, reach_map_from};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -61,6 +62,11 @@ pub struct Args {
     /// Random f64 LM starts a query of --check's multistart.
     #[arg(long, default_value_t = 200)]
     check_starts: usize,
+    /// Continue an interrupted run from `OUT.partial` (same options): the segments
+    /// it finished are kept, the others solved (the map equals an uninterrupted
+    /// one's).
+    #[arg(long)]
+    resume: bool,
     /// No progress bar, no summary.
     #[arg(long)]
     quiet: bool,
@@ -140,43 +146,75 @@ pub fn run(mut a: Args) -> anyhow::Result<()> {
         );
         b
     };
-    let t0 = std::time::Instant::now();
-    let map = reach_map(&solver, &opts, &mut |done, total| {
-        bar.set_length(total as u64);
-        bar.set_position(done as u64);
-        !cancel.load(Ordering::SeqCst)
-    });
-    bar.finish_and_clear();
-    let map = match map {
-        Err(antik::Error::Interrupted) => {
-            return Err(crate::Exit {
-                code: crate::EXIT_INTERRUPTED,
-                message: "interrupted: no map written".into(),
-            }
-            .into());
-        }
-        r => r?,
-    };
-    let secs = t0.elapsed().as_secs_f64();
     let meta = serde_json::json!({
         "robot": robot.name(),
         "source": a.robot,
         "dof": robot.dof(),
         "resolution": a.resolution,
         "orientations": a.orientations,
+        "bounds": opts.bounds,
+        "block": a.block,
         "neighbours": !a.no_neighbours,
+        "keep_solutions": a.keep_solutions,
         "pos_tol": a.solve.pos_tol,
         "rot_tol": a.solve.rot_tol,
         "tol": a.solve.tol,
         "position_only": a.solve.position_only,
         "max_iter": a.solve.max_iter,
+        "ants": a.solve.ants,
+        "starts": format!("{:?}", a.solve.starts),
         "seed": a.solve.seed,
         "fix": a.fix,
         "spheres": a.collision.spheres,
         "world": a.collision.world,
         "antik": env!("CARGO_PKG_VERSION"),
-    });
-    map.write_npz(&a.out, &meta.to_string())?;
+    })
+    .to_string();
+    let (mut out, map, done) = checkpoint(&a, &solver, &opts, &meta)?;
+    let segments = map.segments(&opts);
+    let t0 = std::time::Instant::now();
+    let partial = out.partial().display().to_string();
+    let mut written = done;
+    let built = {
+        let file = out.file();
+        reach_map_from(
+            &solver,
+            &opts,
+            map,
+            done,
+            &mut |m, voxels| {
+                use std::io::Write;
+                let line = m.segment_line(written, voxels);
+                writeln!(file, "{line}")
+                    .and_then(|()| file.flush())
+                    .map_err(|e| antik::Error::write(&partial, e))?;
+                written += 1;
+                Ok(())
+            },
+            &mut |d, total| {
+                bar.set_length(total as u64);
+                bar.set_position(d as u64);
+                !cancel.load(Ordering::SeqCst)
+            },
+        )
+    };
+    bar.finish_and_clear();
+    let map = match built {
+        Err(antik::Error::Interrupted) => {
+            return Err(crate::Exit {
+                code: crate::EXIT_INTERRUPTED,
+                message: format!(
+                    "interrupted: {written} of {} segments are in {partial}; run again with --resume to continue",
+                    segments.len()
+                ),
+            }
+            .into());
+        }
+        r => r?,
+    };
+    let secs = t0.elapsed().as_secs_f64();
+    map.write_npz_into(&mut out, &meta)?;
+    out.finish()?;
     if let Some(p) = &a.plot {
         crate::plot::reach_svg(&p.display().to_string(), &map, robot.name())?;
     }
@@ -219,4 +257,67 @@ pub fn run(mut a: Args) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+/// The run's output: afresh (its fingerprint `meta` beside it), or with `--resume`
+/// the partial of an interrupted run with the same fingerprint, its finished
+/// segments restored into the map (a torn last line is dropped). Returns the
+/// output, the map and the segments it holds.
+fn checkpoint(
+    a: &Args,
+    solver: &antik::Solver,
+    opts: &ReachOptions,
+    meta: &str,
+) -> anyhow::Result<(Output, ReachMap, usize)> {
+    use std::io::{Read, Seek, SeekFrom};
+    let mut map = ReachMap::empty(solver, opts)?;
+    let resumed = if a.resume {
+        Output::resume(&a.out)?
+    } else {
+        None
+    };
+    let Some(mut out) = resumed else {
+        if a.resume && !a.quiet {
+            warn!(
+                "antik: no partial of {} to resume; starting afresh",
+                a.out.display()
+            );
+        }
+        let out = Output::create(&a.out)?;
+        out.write_meta(meta)?;
+        return Ok((out, map, 0));
+    };
+    let partial = out.partial().display().to_string();
+    if Output::read_meta(&a.out)?.as_deref() != Some(meta) {
+        return Err(crate::usage(format!(
+            "--resume: {partial} was written with other options (or by another version); run without --resume to start afresh"
+        )));
+    }
+    let mut text = String::new();
+    out.file()
+        .read_to_string(&mut text)
+        .map_err(|e| antik::Error::write(&partial, e))?;
+    let segments = map.segments(opts);
+    let mut done = 0usize;
+    let mut kept = 0usize;
+    for line in text.split_inclusive('\n') {
+        if !line.ends_with('\n') || done == segments.len() {
+            break; // a line torn by the interruption
+        }
+        map.apply_line(line.trim_end(), done, &segments[done])
+            .map_err(|e| crate::bad_input(format!("{partial}: {e}")))?;
+        done += 1;
+        kept += line.len();
+    }
+    let f = out.file();
+    f.set_len(kept as u64)
+        .and_then(|()| f.seek(SeekFrom::End(0)).map(|_| ()))
+        .map_err(|e| antik::Error::write(&partial, e))?;
+    if !a.quiet {
+        warn!(
+            "antik: resuming {partial}: {done} of {} segments done",
+            segments.len()
+        );
+    }
+    Ok((out, map, done))
 }
