@@ -8,10 +8,12 @@
    queries/s and the boundary misses;
 3. `antik solve` on the same 10 cm queries written as a pose file, at the same
    iteration budget.
+Map times are medians of 3 runs (the checks are deterministic and run once).
 Prints Markdown. Usage: scripts/reach_tables.py   (ANTIK=target/release/antik;
-PY=python with numpy)"""
+SKIP_MAP=1 leaves out the 5 cm map)"""
 import os
 import re
+import statistics
 import subprocess
 import tempfile
 import time
@@ -31,14 +33,22 @@ def reach(*args):
     return s, wall, checks
 
 
-print("## A 5 cm Panda map, 50 orientations\n")
-s, wall, checks = reach("--resolution", "0.05", "--check", "2000", "--keep-solutions")
-print("| queries | rejected early | solved | seeded by a neighbour | reached | map time | "
+def timed(*args):
+    """The run with --check, and the median map time of it and two more runs."""
+    s, wall, checks = reach(*args, "--check", "2000")
+    times = [float(s[6])] + [float(reach(*args)[0][6]) for _ in range(2)]
+    return s, statistics.median(times), checks
+
+
+if os.environ.get("SKIP_MAP") != "1":
+  print("## A 5 cm Panda map, 50 orientations\n")
+  s, wall, checks = reach("--resolution", "0.05", "--check", "2000", "--keep-solutions")
+  print("| queries | rejected early | solved | seeded by a neighbour | reached | map time | "
       "reached confirmed by FK | boundary misses solved by 200 LM starts | rejected solved by 200 LM starts |")
-print("|---|---|---|---|---|---|---|---|---|")
-(c1, n1), (c2, n2), (c3, n3) = checks
-print(f"| {s[1]} | {s[2]} | {s[3]} | {s[4]} | {s[5]} | {s[6]} s | {c1}/{n1} | {c2}/{n2} "
-      f"({100 * int(c2) / max(1, int(n2)):.2f} %) | {c3}/{n3} |")
+  print("|---|---|---|---|---|---|---|---|---|")
+  (c1, n1), (c2, n2), (c3, n3) = checks
+  print(f"| {s[1]} | {s[2]} | {s[3]} | {s[4]} | {s[5]} | {s[6]} s | {c1}/{n1} | {c2}/{n2} "
+        f"({100 * int(c2) / max(1, int(n2)):.2f} %) | {c3}/{n3} |")
 
 print("\n## Neighbour seeding, independent voxels and random multistart (10 cm, 50 orientations)\n")
 print("| mode | queries/s | map time | seeded | reached | boundary misses solved by 200 LM starts |")
@@ -47,9 +57,9 @@ for name, extra in [("colony, seeded by neighbours (default)", []),
                     ("colony, independent voxels (`--no-neighbours`)", ["--no-neighbours"]),
                     ("random multistart, seeded by neighbours (`--starts random`)", ["--starts", "random"]),
                     ("random multistart, independent voxels", ["--starts", "random", "--no-neighbours"])]:
-    s, wall, checks = reach("--resolution", "0.1", "--check", "2000", *extra)
+    s, t, checks = timed("--resolution", "0.1", *extra)
     c, n = checks[1]
-    print(f"| {name} | {s[7]} | {s[6]} s | {s[4]} | {s[5]} | {c}/{n} ({100 * int(c) / max(1, int(n)):.2f} %) |")
+    print(f"| {name} | {int(s[1]) / t:.0f} | {t:.1f} s | {s[4]} | {s[5]} | {c}/{n} ({100 * int(c) / max(1, int(n)):.2f} %) |")
 
 print("\n## `antik reach` against `antik solve` on the same queries (10 cm, 50 orientations)\n")
 import numpy as np
@@ -63,7 +73,8 @@ with open(poses, "w") as f:
     f.write("id,row,x,y,z,qw,qx,qy,qz\n")
     for i, r in enumerate(rows):
         f.write(f"{i},{i}," + ",".join(repr(float(v)) for v in r) + "\n")
-s, _, _ = reach("--resolution", "0.1")
+t_reach = statistics.median(float(reach("--resolution", "0.1")[0][6]) for _ in range(3))
+s = reach("--resolution", "0.1")[0]
 t0 = time.time()
 p = subprocess.run([ANTIK, "solve", "--robot", "panda", "--poses", poses, "--out", os.path.join(tmp, "s.csv"),
                     "--max-iter", "6", "--backend", "cpu", "--quiet"], capture_output=True, text=True, check=True)
@@ -75,6 +86,6 @@ with open(os.path.join(tmp, "s.csv")) as f:
     conv = sum(1 for l in f if l.strip().split(",")[k] == "true")
 print("| command | queries | reached | time | ratio |")
 print("|---|---|---|---|---|")
-print(f"| `antik reach --resolution 0.1` | {s[1]} | {s[5]} | {s[6]} s | 1 |")
+print(f"| `antik reach --resolution 0.1` | {s[1]} | {s[5]} | {t_reach:.1f} s | 1 |")
 print(f"| `antik solve --max-iter 6` on the same queries | {V * O} | {conv} | {solve_wall:.1f} s | "
-      f"{solve_wall / float(s[6]):.2f}× the map's time |")
+      f"{solve_wall / t_reach:.2f}× the map's time |")
