@@ -77,7 +77,7 @@ fn a_coarse_map_is_confirmed_and_misses_little() {
     assert!(c.reached_checked == 300);
     assert!(c.boundary_checked > 100);
     assert!(
-        c.boundary_solved * 100 <= 2 * c.boundary_checked,
+        c.boundary_solved * 100 <= c.boundary_checked,
         "{} of {} boundary misses solved by the multistart",
         c.boundary_solved,
         c.boundary_checked
