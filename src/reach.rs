@@ -671,6 +671,16 @@ pub fn reach_map_from(
             let mut which = Vec::new();
             for &v in block {
                 let c = map.centers[v];
+                // The solved neighbours that may lend this voxel's queries a seed.
+                let lenders: Vec<&Vec<Option<Vec<f64>>>> = if opts.neighbours {
+                    map.grid
+                        .neighbours(v)
+                        .iter()
+                        .filter_map(|u| lent.get(u))
+                        .collect()
+                } else {
+                    Vec::new()
+                };
                 for (o, f) in frames.iter().enumerate() {
                     let i = v * no + o;
                     if slack.rejects(&bound, c, &f.r) {
@@ -679,9 +689,7 @@ pub fn reach_map_from(
                     }
                     let t = Iso { r: f.r, t: c };
                     let mut pose = Pose::new(glam::DAffine3::from(t), i as u64);
-                    if opts.neighbours
-                        && let Some(q) = seed_of(&map.grid, &lent, v, o)
-                    {
+                    if let Some(q) = lenders.iter().find_map(|l| l[o].as_deref()) {
                         pose = pose.seeded(q.to_vec());
                         map.seeded += 1;
                     }
@@ -757,18 +765,6 @@ fn record(
     if let Some(l) = lent.get_mut(&v) {
         l[o] = Some(s.q.clone());
     }
-}
-
-/// A solution of orientation `o` at a solved neighbour of voxel `v`, faces first.
-fn seed_of<'a>(
-    grid: &Grid,
-    lent: &'a HashMap<usize, Vec<Option<Vec<f64>>>>,
-    v: usize,
-    o: usize,
-) -> Option<&'a [f64]> {
-    grid.neighbours(v)
-        .into_iter()
-        .find_map(|u| lent.get(&u).and_then(|l| l[o].as_deref()))
 }
 
 /// The tolerances as slack for [`ReachBound::rejects`]: the position slack, and the
