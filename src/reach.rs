@@ -121,6 +121,13 @@ impl Grid {
         })
     }
 
+    /// The grid's extent, `xmin, xmax, ymin, ymax, zmin, zmax` (the voxels' outer
+    /// faces: it holds the bounds it was made for).
+    pub fn extent(&self) -> [f64; 6] {
+        let hi = |a: usize| self.min[a] + self.dims[a] as f64 * self.resolution;
+        [self.min[0], hi(0), self.min[1], hi(1), self.min[2], hi(2)]
+    }
+
     /// Number of voxels.
     pub fn len(&self) -> usize {
         self.dims.iter().product()
@@ -543,10 +550,7 @@ impl ReachMap {
         let flat = |v: &[[f64; 3]]| v.iter().flatten().copied().collect::<Vec<f64>>();
         let quats: Vec<f64> = self.orientations.iter().flatten().copied().collect();
         let g = &self.grid;
-        let max: Vec<f64> = (0..3)
-            .map(|a| g.min[a] + g.dims[a] as f64 * g.resolution)
-            .collect();
-        let bounds = [g.min[0], max[0], g.min[1], max[1], g.min[2], max[2]];
+        let bounds = g.extent();
         let shape = g.dims.map(|d| d as i64);
         let write = |w: &mut NpzWriter<&mut std::fs::File>| -> std::io::Result<()> {
             w.add("centers", &[nv, 3], Array::F64(&flat(&self.centers)))?;

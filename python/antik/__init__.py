@@ -400,13 +400,10 @@ def reach(robot: Robot, resolution: float = 0.05, orientations: int = 50, bounds
         bounds = [float(v) for v in bounds]
     if part is not None:
         part = (int(part[0]), int(part[1]))
-    c, o, r, rj, ix, m, q, dims, grid, counts = solver._core.reach_flat(
+    c, o, r, rj, ix, m, q, dims, extent, res, counts = solver._core.reach_flat(
         float(resolution), int(orientations), bounds, bool(keep_solutions),
         bool(neighbours), int(block), part)
     V, O, n = len(ix), len(o) // 4, robot.n
-    res = grid[3]
-    mn = np.asarray(grid[:3])
-    mx = mn + np.asarray(dims) * res
     out = {
         "centers": np.asarray(c).reshape(V, 3),
         "orientations": np.asarray(o).reshape(O, 4),
@@ -415,7 +412,7 @@ def reach(robot: Robot, resolution: float = 0.05, orientations: int = 50, bounds
         "index": np.asarray(ix),
         "manipulability": np.asarray(m),
         "shape": np.asarray(dims, dtype=np.int64),
-        "bounds": np.array([mn[0], mx[0], mn[1], mx[1], mn[2], mx[2]]),
+        "bounds": np.asarray(extent),
         "resolution": res,
         "solved": counts[0],
         "seeded": counts[1],

@@ -339,7 +339,7 @@ impl PySolver {
 
     /// A reachability map (`antik::reach`): (centers V·3, orientations O·4, reached
     /// V·O, rejected V·O, index V, manipulability V, q V·O·n or None, grid dims,
-    /// grid min + [resolution], (solved, seeded)). With `part` = (k, parts) only
+    /// grid extent (6), resolution, (solved, seeded)). With `part` = (k, parts) only
     /// that run of segments is solved (`antik::reach::ReachOptions::part`).
     #[pyo3(signature = (resolution, orientations, bounds=None, keep_solutions=false, neighbours=true, block=64, part=None))]
     #[allow(clippy::too_many_arguments)]
@@ -390,7 +390,8 @@ impl PySolver {
             map.manipulability.clone().into_pyarray(py),
             map.q.clone().map(|q| q.into_pyarray(py)),
             g.dims.to_vec(),
-            vec![g.min[0], g.min[1], g.min[2], g.resolution],
+            g.extent().to_vec(),
+            g.resolution,
             (map.solved, map.seeded),
         ))
     }
@@ -407,6 +408,7 @@ type ReachArrays<'py> = (
     Option<Bound<'py, PyArray1<f64>>>,
     Vec<usize>,
     Vec<f64>,
+    f64,
     (usize, usize),
 );
 
