@@ -141,29 +141,39 @@ fn fuzzy_into(svg: &mut String, path: &str, fuzzy: &FuzzyQ) -> Result<()> {
             )
         }))
         .map_err(|e| plot_err(path, e))?;
-    let mut legend = ChartBuilder::on(&bar)
-        .margin_top(40)
-        .margin_bottom(52)
+    colour_bar(&bar, path, "Q", (40, 52))?;
+    root.present().map_err(|e| plot_err(path, e))?;
+    Ok(())
+}
+
+/// A viridis colour bar from 0 to 1 in `area`, its axis named `label`, `margins`
+/// (top, bottom) from the area's edges.
+fn colour_bar(
+    area: &DrawingArea<SVGBackend, plotters::coord::Shift>,
+    path: &str,
+    label: &str,
+    margins: (u32, u32),
+) -> Result<()> {
+    let mut bar = ChartBuilder::on(area)
+        .margin_top(margins.0)
+        .margin_bottom(margins.1)
         .y_label_area_size(40)
         .build_cartesian_2d(0f64..1f64, 0f64..1f64)
         .map_err(|e| plot_err(path, e))?;
-    legend
-        .configure_mesh()
+    bar.configure_mesh()
         .disable_mesh()
         .disable_x_axis()
-        .y_desc("Q")
+        .y_desc(label)
         .draw()
         .map_err(|e| plot_err(path, e))?;
-    legend
-        .draw_series((0..100).map(|k| {
-            let q = k as f64 / 100.0;
-            Rectangle::new(
-                [(0.0, q), (1.0, q + 0.01)],
-                ViridisRGB::get_color(q).filled(),
-            )
-        }))
-        .map_err(|e| plot_err(path, e))?;
-    root.present().map_err(|e| plot_err(path, e))?;
+    bar.draw_series((0..100).map(|k| {
+        let q = k as f64 / 100.0;
+        Rectangle::new(
+            [(0.0, q), (1.0, q + 0.01)],
+            ViridisRGB::get_color(q).filled(),
+        )
+    }))
+    .map_err(|e| plot_err(path, e))?;
     Ok(())
 }
 
@@ -290,8 +300,7 @@ pub fn reach_svg(path: &str, map: &antik::reach::ReachMap, robot: &str) -> Resul
     let width = (cols as u32 * panel).max(big) + bar;
     let height = top + big + rows as u32 * panel;
     let at = |ix: usize, iy: usize, iz: usize| map.index[g.voxel([ix, iy, iz])];
-    let (x0, y0) = (g.min[0], g.min[1]);
-    let (x1, y1) = (x0 + nx as f64 * g.resolution, y0 + ny as f64 * g.resolution);
+    let [x0, x1, y0, y1, _, _] = g.extent();
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (width, height)).into_drawing_area();
@@ -349,28 +358,7 @@ pub fn reach_svg(path: &str, map: &antik::reach::ReachMap, robot: &str) -> Resul
             &|i, j| (0..nz).map(|k| at(i, j, k)).fold(0.0, f64::max),
             false,
         )?;
-        let mut bar_chart = ChartBuilder::on(&legend)
-            .margin_top(30)
-            .margin_bottom(40)
-            .y_label_area_size(40)
-            .build_cartesian_2d(0f64..1f64, 0f64..1f64)
-            .map_err(|e| plot_err(path, e))?;
-        bar_chart
-            .configure_mesh()
-            .disable_mesh()
-            .disable_x_axis()
-            .y_desc("index")
-            .draw()
-            .map_err(|e| plot_err(path, e))?;
-        bar_chart
-            .draw_series((0..100).map(|k| {
-                let q = k as f64 / 100.0;
-                Rectangle::new(
-                    [(0.0, q), (1.0, q + 0.01)],
-                    ViridisRGB::get_color(q).filled(),
-                )
-            }))
-            .map_err(|e| plot_err(path, e))?;
+        colour_bar(&legend, path, "index", (30, 40))?;
         let panels = lower.split_evenly((rows.max(1), cols));
         for (p, &k) in panels.iter().zip(&slices) {
             let z = g.min[2] + (k as f64 + 0.5) * g.resolution;
