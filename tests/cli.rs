@@ -1,13 +1,7 @@
 //! The `antik` binary: outputs, and clear errors with a non-zero exit on bad input.
 
-use std::process::Command;
-
 fn antik(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_antik"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
+    let out = crate::support::antik_bin().args(args).output().unwrap();
     (
         out.status.success(),
         String::from_utf8_lossy(&out.stdout).into(),
@@ -204,7 +198,7 @@ fn eval_reports_json() {
 fn gpu_without_an_adapter_is_a_clear_error_and_auto_falls_back() {
     // No Metal on this platform: wgpu finds no adapter.
     let run = |backend: &str| {
-        Command::new(env!("CARGO_BIN_EXE_antik"))
+        crate::support::antik_bin()
             .args([
                 "eval",
                 "--robot",

@@ -2,9 +2,9 @@
 //! a map's reached queries are confirmed and its misses rare, the `.npz` holds what
 //! the README says, and bad options exit with a clear error.
 
+use crate::support::{antik_bin, interrupt_when};
 use antik::reach::{ReachBound, ReachOptions, orientations, reach_map};
 use antik::{Robot, Solver};
-use std::process::Command;
 
 #[test]
 fn early_rejection_never_rejects_a_reachable_pose() {
@@ -158,11 +158,7 @@ fn a_position_only_map_reaches_every_voxel_inside_the_reach() {
 }
 
 fn antik(args: &[&str]) -> (Option<i32>, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_antik"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
+    let out = antik_bin().args(args).output().unwrap();
     (
         out.status.code(),
         String::from_utf8_lossy(&out.stderr).into(),
@@ -263,24 +259,16 @@ fn an_interrupted_map_resumes_to_the_uninterrupted_one() {
     let a: Vec<String> = args(&full);
     let (code, err) = antik(&a.iter().map(String::as_str).collect::<Vec<_>>());
     assert_eq!(code, Some(0), "{err}");
-    let child = Command::new(env!("CARGO_BIN_EXE_antik"))
+    let child = antik_bin()
         .args(args(&out))
         .env("RAYON_NUM_THREADS", "1")
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
     let partial = dir.join("map.npz.partial");
-    let t0 = std::time::Instant::now();
-    while std::fs::read_to_string(&partial).map_or(0, |t| t.lines().count()) < 2
-        && t0.elapsed().as_secs() < 60
-    {
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
-    Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
+    interrupt_when(&child, || {
+        std::fs::read_to_string(&partial).map_or(0, |t| t.lines().count()) >= 2
+    });
     let o = child.wait_with_output().unwrap();
     if o.status.success() {
         // It finished before the signal arrived: nothing to resume.

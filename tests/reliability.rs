@@ -11,13 +11,9 @@ use antik::robot::builtin;
 use antik::solve::Status;
 use antik::solve::{SolveOptions, solve_batch, solve_rows};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Output, Stdio};
 
-fn bin() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_antik"));
-    c.current_dir(env!("CARGO_MANIFEST_DIR"));
-    c
-}
+use crate::support::antik_bin as bin;
 
 fn run(args: &[&str]) -> Output {
     bin().args(args).output().unwrap()
@@ -625,16 +621,9 @@ fn ctrl_c_keeps_the_partial_and_resume_finishes_it() {
         .spawn()
         .unwrap();
     let partial = format!("{out}.partial");
-    let t0 = std::time::Instant::now();
-    while std::fs::metadata(&partial).map(|m| m.len()).unwrap_or(0) < 2000
-        && t0.elapsed().as_secs() < 60
-    {
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
-    Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
+    crate::support::interrupt_when(&child, || {
+        std::fs::metadata(&partial).map(|m| m.len()).unwrap_or(0) >= 2000
+    });
     let o = child.wait_with_output().unwrap();
     if o.status.success() {
         // It finished before the signal arrived: nothing to resume.

@@ -41,3 +41,22 @@ pub fn npy_header(descr: &str, shape: &str) -> Vec<u8> {
     b.extend(h.as_bytes());
     b
 }
+
+/// The `antik` binary, to run from the crate's root.
+pub fn antik_bin() -> std::process::Command {
+    let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_antik"));
+    c.current_dir(env!("CARGO_MANIFEST_DIR"));
+    c
+}
+
+/// Sends Ctrl-C (SIGINT) to `child` as soon as `ready()` holds, or after 60 s.
+pub fn interrupt_when(child: &std::process::Child, ready: impl Fn() -> bool) {
+    let t0 = std::time::Instant::now();
+    while !ready() && t0.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+}
