@@ -18,6 +18,8 @@ import subprocess
 import tempfile
 import time
 
+import numpy as np
+
 ANTIK = os.environ.get("ANTIK", "target/release/antik")
 tmp = tempfile.mkdtemp()
 
@@ -40,15 +42,20 @@ def timed(*args):
     return s, statistics.median(times), checks
 
 
+def whole_map():
+    """The 5 cm map: its counts, the median map time of 3 runs, the checks."""
+    s, t, checks = timed("--resolution", "0.05", "--keep-solutions")
+    print("## A 5 cm Panda map, 50 orientations\n")
+    print("| queries | rejected early | solved | seeded by a neighbour | reached | map time (median of 3) | "
+          "reached confirmed by FK | boundary misses solved by 200 LM starts | rejected solved by 200 LM starts |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    (c1, n1), (c2, n2), (c3, n3) = checks
+    print(f"| {s[1]} | {s[2]} | {s[3]} | {s[4]} | {s[5]} | {t:.1f} s | {c1}/{n1} | {c2}/{n2} "
+          f"({100 * int(c2) / max(1, int(n2)):.2f} %) | {c3}/{n3} |")
+
+
 if os.environ.get("SKIP_MAP") != "1":
-  print("## A 5 cm Panda map, 50 orientations\n")
-  s, wall, checks = reach("--resolution", "0.05", "--check", "2000", "--keep-solutions")
-  print("| queries | rejected early | solved | seeded by a neighbour | reached | map time | "
-      "reached confirmed by FK | boundary misses solved by 200 LM starts | rejected solved by 200 LM starts |")
-  print("|---|---|---|---|---|---|---|---|---|")
-  (c1, n1), (c2, n2), (c3, n3) = checks
-  print(f"| {s[1]} | {s[2]} | {s[3]} | {s[4]} | {s[5]} | {s[6]} s | {c1}/{n1} | {c2}/{n2} "
-        f"({100 * int(c2) / max(1, int(n2)):.2f} %) | {c3}/{n3} |")
+    whole_map()
 
 print("\n## Neighbour seeding, independent voxels and random multistart (10 cm, 50 orientations)\n")
 print("| mode | queries/s | map time | seeded | reached | boundary misses solved by 200 LM starts |")
@@ -62,8 +69,6 @@ for name, extra in [("colony, seeded by neighbours (default)", []),
     print(f"| {name} | {int(s[1]) / t:.0f} | {t:.1f} s | {s[4]} | {s[5]} | {c}/{n} ({100 * int(c) / max(1, int(n)):.2f} %) |")
 
 print("\n## `antik reach` against `antik solve` on the same queries (10 cm, 50 orientations)\n")
-import numpy as np
-
 m = np.load(os.path.join(tmp, "m.npz"))
 c, o = m["centers"], m["orientations"]
 V, O = len(c), len(o)
