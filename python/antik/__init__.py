@@ -395,11 +395,16 @@ def reach(robot: Robot, resolution: float = 0.05, orientations: int = 50, bounds
     ``max_iter`` (6) and ``solver_options`` (``pos_tol``, ``rot_tol``, ``tol``,
     ``position_only``, ``backend``, ``seed``, ``fix``, ``spheres``, ``world``, ...)
     are ``Solver``'s."""
+    for name, v in (("orientations", orientations), ("block", block)):
+        if int(v) < 1:
+            raise ValueError(f"{name} {v}: need at least 1")
     solver = Solver(robot, max_iter=max_iter, **solver_options)
     if bounds is not None:
         bounds = [float(v) for v in bounds]
     if part is not None:
         part = (int(part[0]), int(part[1]))
+        if min(part) < 0:
+            raise ValueError(f"part {part}: need part k < parts, both at least 0")
     c, o, r, rj, ix, m, q, dims, extent, res, counts = solver._core.reach_flat(
         float(resolution), int(orientations), bounds, bool(keep_solutions),
         bool(neighbours), int(block), part)

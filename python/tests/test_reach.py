@@ -50,6 +50,12 @@ def test_parts_merge_into_the_whole_map_and_bad_options_are_named():
         antik.reach(robot, bounds=(0, 1, 0, 1))
     with pytest.raises(ValueError, match="part"):
         antik.reach(robot, part=(3, 3), **kw)
+    with pytest.raises(ValueError, match="part"):
+        antik.reach(robot, part=(-1, 3), **kw)
+    with pytest.raises(ValueError, match="orientations"):
+        antik.reach(robot, orientations=-2)
+    with pytest.raises(ValueError, match="block"):
+        antik.reach(robot, block=0)
 
 
 ray = pytest.importorskip("ray") if not os.environ.get("CI") else __import__("ray")
