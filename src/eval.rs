@@ -5,7 +5,7 @@ use crate::api::{Pose, Solver};
 use crate::bench::{SplitMix64, random_targets};
 use crate::error::Result;
 use crate::math::Iso;
-use crate::refine::{LmOptions, refine};
+use crate::refine::{LmOptions, refine, refine_lm};
 use crate::robot::FreeChain;
 use crate::solve::{Outcome, SolveOptions, joint_distance};
 use rayon::prelude::*;
@@ -141,7 +141,25 @@ pub fn branches(
                 rng.range(lo, hi)
             })
             .collect();
-        let r = refine(chain, target, &x0, &lm);
+        let mut r = refine(chain, target, &x0, &lm);
+        if r.converged {
+            // Polished to the floor, so that a branch is one point rather than its
+            // tolerance tube (near a singularity the tube is wide).
+            let exact = LmOptions {
+                max_iter: 10,
+                tol: crate::problem::Tolerance::Pose {
+                    pos: 1e-13,
+                    rot: 1e-13,
+                },
+                clamp: false,
+                ..LmOptions::default()
+            };
+            let p = refine_lm(chain, target, &r.x, &exact);
+            let met = lm.tol.check(&chain.fk(&p.x), target).2;
+            if met && crate::refine::within_limits(chain, &p.x) {
+                r.x = p.x;
+            }
+        }
         if r.converged
             && found
                 .iter()
@@ -178,11 +196,9 @@ pub struct RecallReport {
     pub most: usize,
 }
 
-/// Joint distance within which two solutions are one branch in [`recall`]: near a
-/// singularity the solutions within tolerance form a band wider than `distinct`, so
-/// branches are told apart at this coarser scale (distinct branches of the arms
-/// measured lie much farther apart).
-pub const BRANCH: f64 = 0.05;
+/// Joint distance within which two solutions are one branch in [`recall`] (both
+/// sides' solutions polished to the floor first, the reference's by [`branches`]).
+pub const BRANCH: f64 = 0.01;
 
 /// Groups solutions into branches: each joins the first earlier one within [`BRANCH`].
 fn branch_set<'a>(chain: &FreeChain, sols: impl Iterator<Item = &'a [f64]>) -> Vec<&'a [f64]> {

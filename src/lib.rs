@@ -103,8 +103,9 @@ pub mod eval;
 pub mod experiment;
 
 pub use api::{
-    Backend, Clearance, Collision, CollisionSource, MAX_SOLUTIONS, Obstacle, Outcome, Paths,
-    PlacedSphere, Pose, Prefer, Refine, Robot, Solution, Solver, SolverBuilder, Starts, Status,
+    Backend, BranchInfo, Clearance, Collision, CollisionSource, Label, MAX_SOLUTIONS,
+    NEAR_SINGULAR, Obstacle, Outcome, Paths, PlacedSphere, Pose, Prefer, Refine, Robot, Solution,
+    Solver, SolverBuilder, Starts, Status,
 };
 pub use error::{Error, Result};
 pub use kernel::BackendInfo;

@@ -23,7 +23,10 @@ mod collision;
 mod robot;
 mod solver;
 
-pub use crate::solve::{Clearance, Outcome, Paths, Prefer, Refine, Solution, Starts, Status};
+pub use crate::solve::{
+    BranchInfo, Clearance, Label, NEAR_SINGULAR, Outcome, Paths, Prefer, Refine, Solution, Starts,
+    Status,
+};
 
 /// Most solutions of one pose ([`SolverBuilder::solutions`], and what
 /// [`SolverBuilder::all_solutions`] asks for).

@@ -1105,6 +1105,7 @@ mod tests {
             rot_err: 0.0,
             converged,
             clearance: None,
+            branch: None,
         };
         let o = Outcome {
             status: Status::BranchChange,

@@ -4,6 +4,7 @@
 
 use super::options::Refine;
 use super::problem::{Ctx, Problem};
+use super::branches;
 use super::stages::{choose, closest, final_polish, learn, polish, pure, seeded};
 use super::work::Work;
 use super::{PoseOutcome, SolveOptions, SolveTime};
@@ -24,6 +25,9 @@ pub(crate) fn solve(
         return Ok((Vec::new(), SolveTime::default()));
     }
     let ctx = Ctx::new(chain, problems, opts)?;
+    if branches::applies(chain, opts) {
+        return enumerate(&ctx);
+    }
     let mut colony = ctx.colony()?;
     colony.prepare(backend)?;
     let mut work = vec![Work::new(); problems.len()];
@@ -65,4 +69,38 @@ pub(crate) fn solve(
         polish,
     };
     Ok((choose::outcomes(&ctx, &colony, work), time))
+}
+
+/// Every branch of every pose by the enumeration ([`branches`]), the poses in
+/// parallel; the colony is not run.
+fn enumerate(ctx: &Ctx) -> Result<(Vec<PoseOutcome>, SolveTime)> {
+    use rayon::prelude::*;
+    let t0 = Instant::now();
+    let structure = ctx.structure.clone().unwrap_or_else(|| branches::Structure::of(ctx.chain));
+    let e = branches::Enumerate::new(ctx.chain, &structure, ctx.opts);
+    let mut work: Vec<Work> = ctx
+        .problems
+        .par_iter()
+        .map(|p| {
+            if ctx.cancelled() {
+                return Work::new();
+            }
+            branches::work(&e, &p.target, p.seed.as_ref(), p.row, ctx.opts)
+        })
+        .collect();
+    if ctx.cancelled() {
+        return Err(Error::Interrupted);
+    }
+    final_polish::run(ctx, &mut work);
+    closest::run(ctx, &mut work);
+    let out = work
+        .into_iter()
+        .enumerate()
+        .map(|(p, w)| choose::outcome(ctx, p, w))
+        .collect();
+    let time = SolveTime {
+        polish: t0.elapsed(),
+        ..SolveTime::default()
+    };
+    Ok((out, time))
 }

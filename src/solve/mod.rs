@@ -6,6 +6,8 @@
 //! active set), keep the converged and distinct ones, and stop a pose as soon as it
 //! has its solutions; the driver ([`driver`]) runs them round by round.
 
+pub(crate) mod analytic;
+pub(crate) mod branches;
 mod driver;
 mod options;
 mod outcome;
@@ -18,7 +20,7 @@ mod work;
 pub use options::{ALL, Prefer, Refine, SolveOptions, Starts};
 #[cfg(any(test, feature = "internals"))]
 pub use options::{ALL_PATIENCE, MAX_TRIED};
-pub use outcome::{Clearance, Outcome, Solution, Status};
+pub use outcome::{BranchInfo, Clearance, Label, NEAR_SINGULAR, Outcome, Solution, Status};
 pub use path::Paths;
 pub use prefer::manipulability;
 #[cfg(any(test, feature = "internals"))]

@@ -103,6 +103,13 @@ pub struct SolveOptions {
     /// the other joints following; the colony's ants find the first branches, the
     /// hops the small basins they rarely land in.
     pub hops: bool,
+    /// With every solution wanted ([`ALL`]) of a chain of at most six free joints,
+    /// the whole pose constrained and no collision model: the branch search
+    /// ([`crate::solve`]'s enumeration: hops and random f64 starts, every branch
+    /// polished to the floor, the arm's branch count as the stopping rule) instead of
+    /// the colony. On by default; off, the colony collects the solutions as for
+    /// `solutions > 1` (the ablation).
+    pub branch_search: bool,
     /// With `solutions > 1`: stop a pose that has at least one solution after this many
     /// colony iterations in a row without a new one.
     pub patience: usize,
@@ -192,6 +199,7 @@ impl SolveOptions {
             repel: 1.0,
             patience: 3,
             hops: true,
+            branch_search: true,
             seed: 1,
             cancel: None,
             prefer: Prefer::First,

@@ -55,7 +55,65 @@ pub struct Solution {
     pub converged: bool,
     /// With a collision model: its clearance and what it is measured between.
     pub clearance: Option<Clearance>,
+    /// From the branch search (`--solutions all` on a 6R arm, a converged solution):
+    /// its label and how near a singularity it is.
+    pub branch: Option<BranchInfo>,
 }
+
+/// A branch's shoulder, elbow and wrist signs (`+1` or `−1`), each where the arm's
+/// geometry defines it (see the README's "Every branch").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Label {
+    /// `+1` when the wrist point lies on the +(z₁ × z₂) side of the base axis.
+    pub shoulder: Option<i8>,
+    /// `+1` (elbow up) when the elbow lies above the shoulder–wrist line along the
+    /// base axis.
+    pub elbow: Option<i8>,
+    /// `+1` when (z₄ × z₆) · z₅ > 0.
+    pub wrist: Option<i8>,
+}
+
+impl Label {
+    /// The label's text: `s+e-w+`, a part left out where it is not defined.
+    pub fn text(&self) -> String {
+        let mut s = String::new();
+        for (c, v) in [('s', self.shoulder), ('e', self.elbow), ('w', self.wrist)] {
+            if let Some(v) = v {
+                s.push(c);
+                s.push(if v > 0 { '+' } else { '-' });
+            }
+        }
+        s
+    }
+
+    /// The label as a number: bit 0 shoulder `+`, bit 1 elbow `+`, bit 2 wrist `+`
+    /// (the `.npy` column; NaN there when a part is not defined).
+    pub fn code(&self) -> Option<u8> {
+        let bit = |v: Option<i8>, b: u8| v.map(|v| if v > 0 { 1 << b } else { 0 });
+        Some(bit(self.shoulder, 0)? | bit(self.elbow, 1)? | bit(self.wrist, 2)?)
+    }
+}
+
+/// What the branch search says of a solution (`--solutions all`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BranchInfo {
+    /// Its shoulder, elbow and wrist signs.
+    pub label: Label,
+    /// The smallest singular value of its Jacobian, the position rows divided by the
+    /// arm's scale (unitless; 0 at a singularity).
+    pub sigma_min: f64,
+}
+
+impl BranchInfo {
+    /// Near a singularity: `sigma_min` below [`NEAR_SINGULAR`].
+    pub fn near_singular(&self) -> bool {
+        self.sigma_min < NEAR_SINGULAR
+    }
+}
+
+/// Below this `sigma_min` a branch is near a singularity (two branches within the
+/// merge distance there are reported as one).
+pub const NEAR_SINGULAR: f64 = 1e-2;
 
 /// A configuration's clearance from the world and the robot itself.
 #[derive(Clone, Debug, PartialEq)]

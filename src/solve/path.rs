@@ -203,6 +203,7 @@ mod tests {
                 rot_err: 0.0,
                 converged,
                 clearance: None,
+                branch: None,
             }],
             iterations: 1,
             lm_iterations: 0,

@@ -63,6 +63,8 @@ pub(crate) struct Ctx<'a> {
     pub clear: Option<Clear<'a>>,
     /// More free joints than constrained axes: a self-motion to slide along.
     pub redundant: bool,
+    /// With the branch search ([`super::branches::applies`]): the arm's structure.
+    pub structure: Option<super::branches::Structure>,
 }
 
 impl<'a> Ctx<'a> {
@@ -139,6 +141,8 @@ impl<'a> Ctx<'a> {
                 let axes = opts.tolerance().mask().map_or(6, |m| m.iter().filter(|v| **v > 0.0).count());
                 chain.n() > axes
             },
+            structure: super::branches::applies(chain, opts)
+                .then(|| super::branches::Structure::of(chain)),
         })
     }
 

@@ -110,12 +110,20 @@ fn inside(ctx: &Ctx, p: usize, x: &[f64; MAX_VARS], st: &LmStat) -> Solution {
     };
     // The exact check of every returned solution.
     let free = ctx.free(&x);
+    let converged = st.converged && within && free;
     Solution {
         clearance: clearance(ctx, &x),
+        branch: match &ctx.structure {
+            Some(s) if converged => Some(crate::solve::BranchInfo {
+                label: crate::solve::branches::label(chain, s, &x),
+                sigma_min: crate::solve::branches::sigma_min(chain, s, &x),
+            }),
+            _ => None,
+        },
         q: chain.full_q(&x),
         pos_err,
         rot_err,
-        converged: st.converged && within && free,
+        converged,
     }
 }
 

@@ -1,0 +1,621 @@
+//! Every branch of a pose (`--solutions all` on a non-redundant arm): f64
+//! Levenberg–Marquardt runs without limits from structured hops and random starts,
+//! every converged run polished to the solver's floor, so that a branch is one point
+//! rather than a tolerance tube; two polished points within [`SolveOptions::distinct`]
+//! are one branch. Branches outside the joint limits are kept while searching (a hop
+//! from one may land on an in-limit branch, and they count towards the known
+//! branch count of the arm's structure, the stopping rule), and dropped from the
+//! answer.
+//!
+//! The hops from every new branch: each revolute joint turned by π; each revolute
+//! joint mirrored through zero (`q → −q`, the elbow's mirror where zero is the
+//! stretched arm); a spherical wrist's flip (`q₄ + π, −q₅, q₆ + π`). Random starts
+//! follow once the hops are spent, until the structure's branch count is reached
+//! (8 for a 6R arm with a spherical wrist or three parallel axes, 16 for a general
+//! 6R) or `patience` random starts in a row find nothing new.
+
+use crate::math::Iso;
+use crate::problem::Tolerance;
+use crate::refine::{LmOptions, LmStat, lm_in_place, within_limits};
+use crate::robot::{FreeChain, JointKind, MAX_VARS};
+use crate::solve::analytic::Analytic;
+use crate::solve::NEAR_SINGULAR;
+use crate::solve::options::SolveOptions;
+use crate::solve::work::{Work, joint_distance};
+use std::f64::consts::PI;
+
+/// The least merge distance of two polished branches (rad, joint space modulo 2π):
+/// the scale at which branches are counted.
+pub const MERGE: f64 = 1e-2;
+
+/// A run this near a known branch after its first iterations is abandoned (rad).
+const NEAR: f64 = 0.1;
+
+/// The geometry the enumeration reads from the chain.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Structure {
+    /// Most real branches of a pose: 8 with a spherical wrist or three consecutive
+    /// parallel axes, 16 for another 6R arm; `None` where not known.
+    pub cap: Option<usize>,
+    /// The first joint of a spherical wrist (three consecutive revolute axes through
+    /// one point).
+    pub wrist: Option<usize>,
+    /// The first of three consecutive parallel revolute axes.
+    pub parallel: Option<usize>,
+    /// The arm's length scale: the farthest joint origin from the base at zero (the
+    /// Jacobian's position rows are divided by it for [`sigma_min`]).
+    pub scale: f64,
+}
+
+/// The distance of point `p` from the line through `o` along unit `z`.
+fn line_distance(p: [f64; 3], o: [f64; 3], z: [f64; 3]) -> f64 {
+    let d = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
+    let t = d[0] * z[0] + d[1] * z[1] + d[2] * z[2];
+    ((d[0] - t * z[0]).powi(2) + (d[1] - t * z[1]).powi(2) + (d[2] - t * z[2]).powi(2)).sqrt()
+}
+
+/// The point nearest to two lines (the midpoint of their common perpendicular),
+/// `None` when they are parallel.
+fn nearest_point(o1: [f64; 3], z1: [f64; 3], o2: [f64; 3], z2: [f64; 3]) -> Option<[f64; 3]> {
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let w = [o1[0] - o2[0], o1[1] - o2[1], o1[2] - o2[2]];
+    let (b, d, e) = (dot(z1, z2), dot(z1, w), dot(z2, w));
+    let den = 1.0 - b * b;
+    if den < 1e-12 {
+        return None;
+    }
+    let s = (b * e - d) / den;
+    let t = (e - b * d) / den;
+    let p1 = [o1[0] + s * z1[0], o1[1] + s * z1[1], o1[2] + s * z1[2]];
+    let p2 = [o2[0] + t * z2[0], o2[1] + t * z2[1], o2[2] + t * z2[2]];
+    Some([
+        0.5 * (p1[0] + p2[0]),
+        0.5 * (p1[1] + p2[1]),
+        0.5 * (p1[2] + p2[2]),
+    ])
+}
+
+/// The joint frames' origins and axes at zero.
+pub(crate) fn axes_at(chain: &FreeChain, x: &[f64]) -> Vec<([f64; 3], [f64; 3])> {
+    let n = chain.n();
+    let mut fr = [Iso::IDENTITY; MAX_VARS];
+    chain.frames_into(&x[..n], &mut fr);
+    fr[..n]
+        .iter()
+        .map(|f| (f.t, [f.r[0][2], f.r[1][2], f.r[2][2]]))
+        .collect()
+}
+
+impl Structure {
+    /// Reads the structure at the zero configuration (consecutive axes keep their
+    /// relative placement whatever the joints).
+    pub fn of(chain: &FreeChain) -> Structure {
+        let n = chain.n();
+        let rev = |k: usize| chain.joint(k).kind == JointKind::Revolute;
+        let ax = axes_at(chain, &[0.0; MAX_VARS]);
+        // The arm's scale: the farthest joint origin from the base.
+        let scale = ax
+            .iter()
+            .map(|(o, _)| (o[0] * o[0] + o[1] * o[1] + o[2] * o[2]).sqrt())
+            .fold(1e-3, f64::max);
+        let tol = 1e-9 * scale;
+        let spherical = |j: usize| -> bool {
+            if j + 2 >= n || !(j..j + 3).all(rev) {
+                return false;
+            }
+            let Some(c) = nearest_point(ax[j].0, ax[j].1, ax[j + 1].0, ax[j + 1].1) else {
+                return false;
+            };
+            (j..j + 3).all(|k| line_distance(c, ax[k].0, ax[k].1) <= tol)
+        };
+        let parallel = |j: usize| -> bool {
+            j + 2 < n
+                && (j..j + 3).all(rev)
+                && (j + 1..j + 3).all(|k| {
+                    let (a, b) = (ax[j].1, ax[k].1);
+                    (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]).abs() > 1.0 - 1e-12
+                })
+        };
+        let wrist = (0..n).rev().find(|&j| spherical(j));
+        let parallel = (0..n).find(|&j| parallel(j));
+        let cap = (n == 6).then(|| {
+            if wrist.is_some() || parallel.is_some() {
+                8
+            } else {
+                16
+            }
+        });
+        Structure {
+            cap,
+            wrist,
+            parallel,
+            scale,
+        }
+    }
+}
+
+/// One branch found: its free joints (wrapped into the limits where a turn by 2π
+/// can), its errors, and whether it lies inside the limits.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Found {
+    pub x: [f64; MAX_VARS],
+    pub st: LmStat,
+    pub inside: bool,
+}
+
+/// What one pose's enumeration found: its branches, in the order found, and the
+/// best run that met no tolerance (for a pose without a branch).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Branches {
+    pub found: Vec<Found>,
+    pub best: Option<Found>,
+}
+
+/// The settings of one pose's enumeration.
+pub(crate) struct Enumerate<'a> {
+    pub chain: &'a FreeChain,
+    pub structure: &'a Structure,
+    /// A run from a start: up to 40 iterations, to the solve's tolerances.
+    pub lm: LmOptions,
+    /// The polish of a converged run to the floor.
+    pub exact: LmOptions,
+    /// The solve's tolerances.
+    pub tol: Tolerance,
+    /// Two polished points this close (joint space, modulo 2π) are one branch.
+    pub merge: f64,
+    /// Random starts in a row without a new branch that end the search.
+    pub patience: usize,
+    /// Most random starts.
+    pub starts: usize,
+    /// The arm's closed form, where it has one ([`Analytic`]): its candidates, each
+    /// polished, are the branches, and neither hops nor random starts run (unless
+    /// none meets the pose: then the search looks for the best attempt).
+    pub analytic: Option<Analytic>,
+    /// The hops in the order tried (see [`Enumerate::hop`]): the wrist flip, the
+    /// turns and mirrors of the first three joints, then the rest.
+    pub order: Vec<usize>,
+}
+
+impl<'a> Enumerate<'a> {
+    pub fn new(chain: &'a FreeChain, structure: &'a Structure, opts: &SolveOptions) -> Self {
+        let tol = opts.tolerance();
+        Enumerate {
+            chain,
+            structure,
+            lm: LmOptions {
+                max_iter: 40,
+                tol,
+                clamp: false,
+                ..LmOptions::default()
+            },
+            exact: LmOptions {
+                max_iter: 8,
+                tol: Tolerance::Pose {
+                    pos: 1e-13,
+                    rot: 1e-13,
+                },
+                clamp: false,
+                ..LmOptions::default()
+            },
+            tol,
+            merge: opts.distinct.max(MERGE),
+            patience: opts.patience.max(1),
+            starts: 4 * opts.patience.max(1),
+            analytic: Analytic::of(chain),
+            order: {
+                let n = chain.n();
+                let mut o = vec![2 * n];
+                o.extend((0..n.min(3)).flat_map(|k| [k, n + k]));
+                o.extend((3..n).flat_map(|k| [k, n + k]));
+                o
+            },
+        }
+    }
+
+    /// Hop `k` from `x` into `out`: k < n turns revolute joint k by π, n ≤ k < 2n
+    /// mirrors joint k − n through zero, k = 2n flips the spherical wrist; false where
+    /// the hop does not apply.
+    fn hop(&self, x: &[f64; MAX_VARS], k: usize, out: &mut [f64; MAX_VARS]) -> bool {
+        let n = self.chain.n();
+        let rev = |k: usize| self.chain.joint(k).kind == JointKind::Revolute;
+        *out = *x;
+        if k < n {
+            if !rev(k) {
+                return false;
+            }
+            out[k] += PI;
+        } else if k < 2 * n {
+            let j = k - n;
+            if !rev(j) || x[j].abs() < 1e-3 {
+                return false;
+            }
+            out[j] = -x[j];
+        } else {
+            let Some(j) = self.structure.wrist else {
+                return false;
+            };
+            out[j] += PI;
+            out[j + 1] = -x[j + 1];
+            out[j + 2] += PI;
+        }
+        true
+    }
+
+    /// Runs from `x`; the branch it reaches, polished, when it is new. A run that
+    /// after a few iterations lies near a known branch is abandoned (it is heading
+    /// there).
+    fn run(&self, target: &Iso, x: &mut [f64; MAX_VARS], out: &mut Branches) -> (bool, usize) {
+        let n = self.chain.n();
+        let head = LmOptions {
+            max_iter: 3,
+            ..self.lm
+        };
+        let mut st = lm_in_place(self.chain, target, &mut x[..n], &head);
+        let mut iters = st.iterations;
+        let (_, _, mut met) = self.tol.check(&self.chain.fk(&x[..n]), target);
+        if !met {
+            if out
+                .found
+                .iter()
+                .any(|f| joint_distance(self.chain, &f.x[..n], &x[..n]) <= NEAR)
+            {
+                return (false, iters);
+            }
+            st = lm_in_place(self.chain, target, &mut x[..n], &self.lm);
+            iters += st.iterations;
+            met = self.tol.check(&self.chain.fk(&x[..n]), target).2;
+        }
+        if !met {
+            let e = st.pos_err * st.pos_err + st.rot_err * st.rot_err;
+            if out.best.is_none_or(|b| e < b.st.pos_err.powi(2) + b.st.rot_err.powi(2)) {
+                out.best = Some(Found {
+                    x: *x,
+                    st,
+                    inside: false,
+                });
+            }
+            return (false, iters);
+        }
+        let (new, it) = self.polish(target, x, out);
+        (new, iters + it)
+    }
+
+    /// Polishes `x`, which meets the pose, to the floor; kept when it is a new branch.
+    fn polish(&self, target: &Iso, x: &mut [f64; MAX_VARS], out: &mut Branches) -> (bool, usize) {
+        let n = self.chain.n();
+        let mut iters = 0;
+        let found = &mut out.found;
+        let mut y = *x;
+        let ex = lm_in_place(self.chain, target, &mut y[..n], &self.exact);
+        iters += ex.iterations;
+        let (pe, re, met) = self.tol.check(&self.chain.fk(&y[..n]), target);
+        let (pos_err, rot_err) = if met {
+            *x = y;
+            (pe, re)
+        } else {
+            // The polish may stall short of a tolerance that the start met.
+            let (pe, re, met) = self.tol.check(&self.chain.fk(&x[..n]), target);
+            if !met {
+                return (false, iters);
+            }
+            (pe, re)
+        };
+        // The merge rule: within the merge distance, or within 5× it where both
+        // are near a singularity (there the polish converges slowly along the
+        // Jacobian's null direction).
+        let mut near: Option<bool> = None;
+        for f in found.iter() {
+            let d = joint_distance(self.chain, &f.x[..n], &x[..n]);
+            if d <= self.merge {
+                return (false, iters);
+            }
+            if d <= 5.0 * self.merge {
+                let s = self.structure;
+                let here = *near.get_or_insert_with(|| sigma_min(self.chain, s, &x[..n]) < NEAR_SINGULAR);
+                if here && sigma_min(self.chain, s, &f.x[..n]) < NEAR_SINGULAR {
+                    return (false, iters);
+                }
+            }
+        }
+        let inside = within_limits(self.chain, &x[..n]);
+        found.push(Found {
+            x: *x,
+            st: LmStat {
+                pos_err,
+                rot_err,
+                iterations: iters,
+                converged: inside,
+                collides: false,
+            },
+            inside,
+        });
+        (true, iters)
+    }
+
+    /// Every branch of `target` found, from `seed` first where given, then hops and
+    /// random starts drawn from `rng`; LM iterations spent.
+    pub fn all(
+        &self,
+        target: &Iso,
+        seed: Option<&[f64; MAX_VARS]>,
+        rng: &mut crate::bench::SplitMix64,
+        out: &mut Branches,
+    ) -> usize {
+        let n = self.chain.n();
+        let cap = self.structure.cap.unwrap_or(usize::MAX);
+        let mut iters = 0;
+        if let Some(a) = &self.analytic {
+            let mut cands = [[0.0; MAX_VARS]; 8];
+            let m = a.candidates(target, &mut cands);
+            for x in &mut cands[..m] {
+                for v in &mut x[..n] {
+                    *v -= std::f64::consts::TAU * (*v / std::f64::consts::TAU).round();
+                }
+                iters += self.polish(target, x, out).1;
+            }
+            if !out.found.is_empty() {
+                return iters;
+            }
+        }
+        if let Some(s) = seed {
+            let mut x = *s;
+            iters += self.run(target, &mut x, out).1;
+        }
+        let (mut next, mut barren, mut drawn) = (0, 0, 0);
+        while out.found.len() < cap {
+            if next < out.found.len() {
+                let base = out.found[next].x;
+                next += 1;
+                for &k in &self.order {
+                    let mut x = [0.0; MAX_VARS];
+                    if self.hop(&base, k, &mut x) {
+                        iters += self.run(target, &mut x, out).1;
+                        if out.found.len() >= cap {
+                            break;
+                        }
+                    }
+                }
+                continue;
+            }
+            if barren >= self.patience || drawn >= self.starts {
+                break;
+            }
+            let mut x = [0.0; MAX_VARS];
+            for (k, v) in x[..n].iter_mut().enumerate() {
+                let [lo, hi] = self.chain.joint(k).limits;
+                let (lo, hi) = match self.chain.joint(k).kind {
+                    JointKind::Revolute => (lo.max(-PI), hi.min(PI)),
+                    JointKind::Prismatic => (lo, hi),
+                };
+                *v = rng.range(lo, hi);
+            }
+            drawn += 1;
+            let (new, it) = self.run(target, &mut x, out);
+            iters += it;
+            barren = if new { 0 } else { barren + 1 };
+        }
+        iters
+    }
+}
+
+/// Whether a solve takes the enumeration: every solution wanted of a chain with at
+/// most six free joints, the whole pose constrained, no collision model, LM refinement.
+pub(crate) fn applies(chain: &FreeChain, opts: &SolveOptions) -> bool {
+    opts.solutions == crate::solve::ALL
+        && opts.branch_search
+        && chain.n() <= 6
+        && opts.axes.is_none()
+        && opts.collision.is_none()
+        && opts.refine == crate::solve::Refine::Lm
+}
+
+/// Pose `p`'s work from its enumeration.
+pub(crate) fn work(
+    e: &Enumerate,
+    target: &Iso,
+    seed: Option<&[f64; MAX_VARS]>,
+    row: u64,
+    opts: &SolveOptions,
+) -> Work {
+    let mut rng = crate::bench::SplitMix64(opts.seed ^ (row.wrapping_add(1)).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    let mut out = Branches::default();
+    let iters = e.all(target, seed, &mut rng, &mut out);
+    let mut w = Work::new();
+    w.lm_iterations = iters;
+    w.iterations = 0;
+    w.done = true;
+    for f in &out.found {
+        if f.inside {
+            w.sols.push((f.x, f.st));
+        }
+    }
+    if w.sols.is_empty() {
+        // The best attempt (clamped into the limits by the choice, and polished
+        // there by the final polish): an out-of-limit branch, else the best run.
+        w.best = out.found.first().or(out.best.as_ref()).map(|f| {
+            let mut x = f.x;
+            let n = e.chain.n();
+            crate::refine::clamp_to_limits(e.chain, &mut x[..n]);
+            let (pos_err, rot_err, _) = e.tol.check(&e.chain.fk(&x[..n]), target);
+            let st = LmStat {
+                pos_err,
+                rot_err,
+                converged: false,
+                ..f.st
+            };
+            (x, st)
+        });
+    }
+    w
+}
+
+/// The smallest singular value of the geometric Jacobian at `x`, its position rows
+/// divided by the arm's scale (so it is unitless): 0 at a singularity.
+pub(crate) fn sigma_min(chain: &FreeChain, structure: &Structure, x: &[f64]) -> f64 {
+    let n = chain.n();
+    let mut fr = [Iso::IDENTITY; MAX_VARS];
+    let tool = chain.frames_into(&x[..n], &mut fr);
+    let mut jac = [[0.0f64; 6]; MAX_VARS];
+    crate::refine::geometric_jacobian(chain, &fr[..n], &tool, &mut jac[..n]);
+    for c in &mut jac[..n] {
+        for v in &mut c[..3] {
+            *v /= structure.scale;
+        }
+    }
+    // The eigenvalues of the smaller Gram matrix (JᵀJ or JJᵀ) by cyclic Jacobi.
+    let m = n.min(6);
+    let mut a = [[0.0f64; 6]; 6];
+    for i in 0..m {
+        for j in 0..m {
+            a[i][j] = if n <= 6 {
+                (0..6).map(|r| jac[i][r] * jac[j][r]).sum()
+            } else {
+                (0..n).map(|k| jac[k][i] * jac[k][j]).sum()
+            };
+        }
+    }
+    for _ in 0..30 {
+        let off: f64 = (0..m)
+            .flat_map(|i| (0..m).filter(move |&j| j != i).map(move |j| (i, j)))
+            .map(|(i, j)| a[i][j] * a[i][j])
+            .sum();
+        if off < 1e-30 {
+            break;
+        }
+        for p in 0..m {
+            for q in p + 1..m {
+                if a[p][q].abs() < 1e-300 {
+                    continue;
+                }
+                let theta = 0.5 * (a[q][q] - a[p][p]) / a[p][q];
+                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+                let c = 1.0 / (t * t + 1.0).sqrt();
+                let s = t * c;
+                for k in 0..m {
+                    let (akp, akq) = (a[k][p], a[k][q]);
+                    a[k][p] = c * akp - s * akq;
+                    a[k][q] = s * akp + c * akq;
+                }
+                for k in 0..m {
+                    let (apk, aqk) = (a[p][k], a[q][k]);
+                    a[p][k] = c * apk - s * aqk;
+                    a[q][k] = s * apk + c * aqk;
+                }
+            }
+        }
+    }
+    let least = (0..m).map(|i| a[i][i]).fold(f64::INFINITY, f64::min);
+    least.max(0.0).sqrt()
+}
+
+/// A branch's label: the signs of its shoulder, elbow and wrist where the
+/// geometry defines them (a 6R arm; see the README): the shoulder `+` when the
+/// wrist point lies on the +(z₁ × z₂) side of the base axis, the elbow `+` (up)
+/// when the elbow lies above the line from the shoulder to the wrist point along
+/// the base axis (with axes 2 ∥ 3), the wrist `+` when (z₄ × z₆) · z₅ > 0. The wrist
+/// point is the wrist centre of a spherical wrist, else the origin of joint 4's
+/// frame.
+pub(crate) fn label(chain: &FreeChain, structure: &Structure, x: &[f64]) -> crate::solve::Label {
+    let n = chain.n();
+    let mut l = crate::solve::Label::default();
+    if n != 6 || (0..6).any(|k| chain.joint(k).kind != JointKind::Revolute) {
+        return l;
+    }
+    let ax = axes_at(chain, x);
+    let (o, z): (Vec<[f64; 3]>, Vec<[f64; 3]>) = ax.into_iter().unzip();
+    let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let cross = |a: [f64; 3], b: [f64; 3]| {
+        [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ]
+    };
+    let sign = |v: f64| if v >= 0.0 { 1i8 } else { -1 };
+    let wp = match structure.wrist {
+        Some(3) => nearest_point(o[3], z[3], o[4], z[4]).unwrap_or(o[3]),
+        _ => o[3],
+    };
+    if dot(z[0], z[1]).abs() < 1.0 - 1e-9 {
+        l.shoulder = Some(sign(dot(sub(wp, o[0]), cross(z[0], z[1]))));
+    }
+    if dot(z[1], z[2]).abs() > 1.0 - 1e-9 {
+        // In the arm's plane (perpendicular to the shoulder and elbow axes).
+        let flat = |v: [f64; 3]| {
+            let d = dot(v, z[1]);
+            [v[0] - d * z[1][0], v[1] - d * z[1][1], v[2] - d * z[1][2]]
+        };
+        let line = flat(sub(wp, o[1]));
+        let len2 = dot(line, line).max(1e-300);
+        let e = flat(sub(o[2], o[1]));
+        let t = dot(e, line) / len2;
+        let off = [e[0] - t * line[0], e[1] - t * line[1], e[2] - t * line[2]];
+        l.elbow = Some(sign(dot(off, z[0])));
+    }
+    l.wrist = Some(sign(dot(cross(z[3], z[5]), z[4])));
+    l
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bench::{SplitMix64, random_q};
+    use crate::robot::builtin;
+
+    fn setup(name: &str) -> (FreeChain, Structure, SolveOptions) {
+        let chain = builtin(name).unwrap().reduce(&[]).unwrap();
+        let s = Structure::of(&chain);
+        (chain, s, SolveOptions::new().all_solutions())
+    }
+
+    #[test]
+    fn the_structure_gives_the_known_branch_counts() {
+        for (name, cap) in [("puma560", Some(8)), ("ur5", Some(8)), ("irb140", Some(8)), ("panda", None)] {
+            assert_eq!(Structure::of(&builtin(name).unwrap().reduce(&[]).unwrap()).cap, cap, "{name}");
+        }
+        let held = builtin("panda").unwrap().reduce(&[(2, 0.3)]).unwrap();
+        let s = Structure::of(&held);
+        assert_eq!((s.cap, s.wrist), (Some(16), None), "the Panda with joint 3 held: a general 6R");
+    }
+
+    #[test]
+    fn the_branches_of_a_generic_pose_have_distinct_labels_and_are_exact() {
+        for name in ["puma560", "irb140", "ur5", "kr5"] {
+            let (chain, s, o) = setup(name);
+            let e = Enumerate::new(&chain, &s, &o);
+            let mut rng = SplitMix64(5);
+            let mut full = 0;
+            for p in 0..100 {
+                let q = random_q(&chain.chain, &mut rng);
+                let t = chain.fk(&q);
+                let mut out = Branches::default();
+                e.all(&t, None, &mut SplitMix64(p), &mut out);
+                for f in &out.found {
+                    assert!(f.st.pos_err < 1e-10 && f.st.rot_err < 1e-10, "{name}: {:?}", f.st);
+                }
+                if out.found.len() < 8 || out.found.iter().any(|f| sigma_min(&chain, &s, &f.x) < 0.05) {
+                    continue;
+                }
+                full += 1;
+                let mut labels: Vec<u8> = out
+                    .found
+                    .iter()
+                    .map(|f| label(&chain, &s, &f.x[..6]).code().unwrap())
+                    .collect();
+                labels.sort_unstable();
+                labels.dedup();
+                assert_eq!(labels.len(), 8, "{name}, pose {p}: {labels:?}");
+            }
+            assert!(full > 30, "{name}: {full} poses with 8 branches away from singularities");
+        }
+    }
+
+    #[test]
+    fn sigma_min_vanishes_at_a_wrist_singularity() {
+        let (chain, s, _) = setup("puma560");
+        let bent = sigma_min(&chain, &s, &[0.3, -0.5, 0.2, 0.1, 0.6, -0.2]);
+        let straight = sigma_min(&chain, &s, &[0.3, -0.5, 0.2, 0.1, 0.0, -0.2]);
+        assert!(bent > 1e-2 && straight < 1e-6, "{bent} {straight}");
+    }
+}
