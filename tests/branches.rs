@@ -1,5 +1,7 @@
-//! `--solutions all`: the recall of the branches against a dense multistart, and
-//! the command line's `all`.
+//! `--solutions all`: the branch search's recall against a dense multistart (the
+//! closed forms and, on the Panda with a joint held, the numeric search), its
+//! exactness and labels, the colony's path as the ablation, and the command
+//! line's `all`.
 
 use antik::eval::recall;
 use antik::{Backend, Robot, Solver};
@@ -9,31 +11,91 @@ use std::process::Command;
 fn all_solutions_recall_the_branches_of_6r_arms() {
     // 40 poses an arm, the reference 400 random f64 LM starts a pose; the README's
     // table measures 100 poses and 1000 starts.
-    for robot in ["puma560", "kr5", "irb140"] {
+    for robot in ["puma560", "kr5", "irb140", "ur5"] {
         let robot_ = Robot::builtin(robot).unwrap();
         let solver = Solver::builder(&robot_)
             .backend(Backend::Cpu)
             .all_solutions()
             .build()
             .unwrap();
+        assert!(solver.branch_search());
         let r = recall(&solver, 40, 3, 400).unwrap();
         assert!(r.known_mean >= 3.0, "{robot}: {r:?}");
         assert!(
             r.most <= 8,
-            "{robot}: a 6R arm has at most 8 branches: {r:?}"
+            "{robot}: a 6R arm with a closed form has at most 8 branches: {r:?}"
         );
-        assert!(r.recall >= 0.98, "{robot}: {r:?}");
+        assert_eq!(r.recall, 1.0, "{robot}: {r:?}");
+        assert!(
+            r.found_mean <= r.known_mean,
+            "no branch twice: {robot}: {r:?}"
+        );
+    }
+}
+
+#[test]
+fn the_numeric_branch_search_recalls_a_general_6r_arm() {
+    // The Panda with joint 3 held: a 6R arm without a closed form (≤ 16 branches).
+    let robot = Robot::builtin("panda").unwrap();
+    let solver = Solver::builder(&robot)
+        .backend(Backend::Cpu)
+        .fix(3, 0.3)
+        .all_solutions()
+        .build()
+        .unwrap();
+    assert!(solver.branch_search());
+    let r = recall(&solver, 30, 9, 600).unwrap();
+    assert!(r.known_mean >= 2.0 && r.most <= 16, "{r:?}");
+    assert!(r.recall >= 0.97, "{r:?}");
+}
+
+#[test]
+fn every_branch_is_exact_labelled_and_holds_the_sampled_joints() {
+    let robot = Robot::builtin("puma560").unwrap();
+    let solver = Solver::builder(&robot)
+        .backend(Backend::Cpu)
+        .all_solutions()
+        .build()
+        .unwrap();
+    let qs = [
+        [0.3, -0.5, 0.2, 0.1, 0.6, -0.2],
+        [-1.2, 0.4, -0.9, 2.0, -1.1, 0.7],
+    ];
+    let targets: Vec<_> = qs.iter().map(|q| robot.fk(q).unwrap()).collect();
+    let out = solver.solve(&targets).unwrap();
+    for (q, o) in qs.iter().zip(&out) {
+        let sols: Vec<_> = o.solutions.iter().filter(|s| s.converged).collect();
+        assert!((2..=8).contains(&sols.len()), "{}", sols.len());
+        assert!(
+            sols.iter()
+                .any(|s| s.q.iter().zip(q).all(|(a, b)| (a - b).abs() < 1e-9)),
+            "the sampled joints are a branch"
+        );
+        let mut labels: Vec<String> = sols
+            .iter()
+            .map(|s| {
+                assert!(s.pos_err < 1e-12 && s.rot_err < 1e-12, "{s:?}");
+                let b = s.branch.expect("a label from the branch search");
+                assert!(b.sigma_min > 0.0 && !b.near_singular());
+                b.label.text()
+            })
+            .collect();
+        labels.sort();
+        labels.dedup();
+        assert_eq!(labels.len(), sols.len(), "one label a branch: {labels:?}");
     }
 }
 
 #[test]
 fn branch_hops_find_what_a_few_iterations_miss() {
-    // With a patience of 2 the hops must still add branches the ants alone miss.
+    // The colony's path (the branch search off): with a patience of 2 the hops
+    // must still add branches the ants alone miss.
     let robot = Robot::builtin("kr5").unwrap();
     let solver = |hops: bool| {
         Solver::builder(&robot)
             .backend(Backend::Cpu)
             .all_solutions()
+            .branch_search(false)
             .patience(2)
             .hops(hops)
             .build()
@@ -82,6 +144,13 @@ fn solutions_all_on_the_command_line() {
         "{err}"
     );
     let text = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        text.lines()
+            .next()
+            .unwrap()
+            .contains(",status,branch,sigma_min,q1,"),
+        "{text}"
+    );
     let rows = text
         .lines()
         .skip(1)

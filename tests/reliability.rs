@@ -335,6 +335,7 @@ fn solution_row(id: &str, solution: usize) -> SolutionRow<'_> {
         q: &[0.5, -0.25],
         step: None,
         clearance: None,
+        branch: None,
     }
 }
 

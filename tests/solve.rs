@@ -322,6 +322,7 @@ fn solutions_file_appears_only_when_complete() {
             q: &[0.5, -0.25],
             step: None,
             clearance: None,
+            branch: None,
         };
         w.write(std::slice::from_ref(&row)).unwrap();
         let partial = dir.join(format!("s.{ext}.partial"));

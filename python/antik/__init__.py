@@ -96,7 +96,12 @@ class Result:
       from ``Solver.solve_path`` (``None`` from ``solve``);
     - ``clearance``: (N, K) with a collision model (``Solver(spheres=...)``): each
       solution's signed clearance from the world and the robot itself (robot units,
-      negative in collision; NaN where absent), ``None`` without one.
+      negative in collision; NaN where absent), ``None`` without one;
+    - ``branch``, ``sigma_min``: (N, K) with the branch search (``solutions="all"``
+      on a chain of at most six free joints, no collision model): each converged
+      solution's label (``"s+e-w+"``: shoulder, elbow (``e+`` up) and wrist signs,
+      ``""`` elsewhere) and the smallest singular value of its Jacobian (unitless,
+      0 at a singularity; NaN elsewhere); ``None`` otherwise.
     """
 
     def __init__(self, q, converged, pos_err, rot_err, iterations, status):
@@ -108,6 +113,8 @@ class Result:
         self.status = status
         self.max_step = None
         self.clearance = None
+        self.branch = None
+        self.sigma_min = None
 
     @property
     def success(self) -> np.ndarray:
@@ -325,7 +332,7 @@ class Solver:
             rows = np.arange(first_row, first_row + len(flat), dtype=np.uint64)
         else:
             rows = _rows(rows, len(flat))
-        q, conv, pe, re, its, status, _, clear = self._core.solve_flat(
+        q, conv, pe, re, its, status, _, clear, branch, sigma = self._core.solve_flat(
             flat.reshape(-1), rows, seeds)
         for i, s in enumerate(status):
             if s.startswith("invalid"):
@@ -336,6 +343,9 @@ class Solver:
                    np.asarray(its), list(status))
         if self._collision:
             r.clearance = np.asarray(clear).reshape(N, k)
+        if self._core.branch_search:
+            r.branch = np.asarray(branch, dtype=object).reshape(N, k)
+            r.sigma_min = np.asarray(sigma).reshape(N, k)
         return r
 
     def solve_path(self, poses, q0=None, max_step: float = 0.5) -> Result:
@@ -359,7 +369,7 @@ class Solver:
             if not np.all(np.isfinite(seed)):
                 raise ValueError("q0: not finite")
         rows = np.arange(len(flat), dtype=np.uint64)
-        q, conv, pe, re, its, status, steps, clear = self._core.solve_flat(
+        q, conv, pe, re, its, status, steps, clear, branch, sigma = self._core.solve_flat(
             flat.reshape(-1), rows, seed, True, float(max_step))
         for i, s in enumerate(status):
             if s.startswith("invalid"):

@@ -30,6 +30,8 @@ class Result:
     status: list[str]
     max_step: Optional[npt.NDArray[np.float64]]
     clearance: Optional[npt.NDArray[np.float64]]
+    branch: Optional[npt.NDArray[np.object_]]
+    sigma_min: Optional[npt.NDArray[np.float64]]
     @property
     def success(self) -> npt.NDArray[np.bool_]: ...
     def __len__(self) -> int: ...

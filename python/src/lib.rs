@@ -217,6 +217,12 @@ impl PySolver {
         })
     }
 
+    /// Whether solves take the branch search (`antik::Solver::branch_search`).
+    #[getter]
+    fn branch_search(&self) -> bool {
+        self.inner.branch_search()
+    }
+
     #[getter]
     fn backend_info(&self) -> String {
         self.inner.backend_info().to_string()
@@ -225,7 +231,9 @@ impl PySolver {
     /// Solves poses given as flat rows of the top 3×4 matrix (12 values each), pose k
     /// as row `rows[k]` of the whole set. Returns (q, converged, pos_err, rot_err,
     /// iterations, status, steps, clearance) with q flat N·K·n (NaN where absent)
-    /// and clearance flat N·K (NaN where absent or without a collision model). With `path`
+    /// and clearance flat N·K (NaN where absent or without a collision model), then
+    /// the branch labels and sigma_min flat N·K (empty and NaN without the branch
+    /// search). With `path`
     /// the poses are one trajectory (`q0`: the n joints of its start, or none) and
     /// `steps` holds each pose's largest joint change (NaN elsewhere).
     #[allow(clippy::type_complexity)]
@@ -246,6 +254,8 @@ impl PySolver {
         Bound<'py, PyArray1<i64>>,
         Vec<String>,
         Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<f64>>,
+        Vec<String>,
         Bound<'py, PyArray1<f64>>,
     )> {
         if poses.len() % 12 != 0 {
@@ -284,6 +294,8 @@ impl PySolver {
         let mut pe = vec![f64::NAN; total * k];
         let mut re = vec![f64::NAN; total * k];
         let mut clear = vec![f64::NAN; total * k];
+        let mut branch = vec![String::new(); total * k];
+        let mut sigma = vec![f64::NAN; total * k];
         let mut its = vec![0i64; total];
         let mut status = Vec::with_capacity(total);
         let mut steps = vec![f64::NAN; total];
@@ -320,6 +332,10 @@ impl PySolver {
                     if let Some(cl) = &sol.clearance {
                         clear[c] = cl.distance;
                     }
+                    if let Some(b) = &sol.branch {
+                        branch[c] = b.label.text();
+                        sigma[c] = b.sigma_min;
+                    }
                 }
             }
             // Ctrl-C between chunks raises KeyboardInterrupt.
@@ -334,6 +350,8 @@ impl PySolver {
             status,
             steps.into_pyarray(py),
             clear.into_pyarray(py),
+            branch,
+            sigma.into_pyarray(py),
         ))
     }
 

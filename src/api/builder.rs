@@ -88,6 +88,10 @@ impl<'a> SolverBuilder<'a> {
         /// With several solutions (and `closest` where the seed fails): branch hops
         /// (default on).
         hops: bool => |o, on| o.hops = on;
+        /// With every solution wanted of a chain of at most six free joints: the
+        /// branch search (closed forms, hops and random f64 starts, every branch
+        /// polished to the floor) instead of the colony; on by default.
+        branch_search: bool => |o, on| o.branch_search = on;
         /// With several solutions: colony iterations in a row without a new solution
         /// after which a pose that has one stops (default 3).
         patience: usize => |o, k| o.patience = k;

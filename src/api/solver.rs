@@ -274,6 +274,13 @@ impl Solver {
         )
     }
 
+    /// Whether its solves take the branch search (every solution of a chain of at
+    /// most six free joints, the whole pose constrained, no collision model): each
+    /// converged solution then carries its [`crate::BranchInfo`].
+    pub fn branch_search(&self) -> bool {
+        crate::solve::branches::applies(&self.free, &self.opts)
+    }
+
     /// The reduced chain (fixed joints folded in).
     pub(crate) fn free_chain(&self) -> &FreeChain {
         &self.free

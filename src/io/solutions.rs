@@ -77,6 +77,9 @@ pub struct Layout {
     /// Collision-aware IK: the `clearance` column (and in JSON lines the `closest`
     /// pair's names).
     pub clearance: bool,
+    /// The branch search (`--solutions all`): the `branch` (label) and `sigma_min`
+    /// columns.
+    pub branches: bool,
 }
 
 impl Layout {
@@ -95,7 +98,14 @@ impl Layout {
             multi,
             steps,
             clearance: false,
+            branches: false,
         })
+    }
+
+    /// The same with the `branch` and `sigma_min` columns.
+    pub fn with_branches(mut self, on: bool) -> Self {
+        self.branches = on;
+        self
     }
 
     /// The same with the `clearance` column.
@@ -117,25 +127,34 @@ impl Layout {
         if self.clearance {
             h.push("clearance".into());
         }
+        if self.branches {
+            h.extend(["branch", "sigma_min"].map(String::from));
+        }
         h.extend((1..=self.joints).map(|i| format!("q{i}")));
         h
     }
 
     /// Columns of an `.npy` row: solution, converged, pos_err, rot_err, iterations,
-    /// [clearance,] then the joints.
+    /// [clearance,] [branch code, sigma_min,] then the joints.
     fn npy_cols(&self) -> usize {
-        5 + usize::from(self.clearance) + self.joints
+        5 + self.extra() + self.joints
+    }
+
+    /// The `.npy` columns between the iterations and the joints.
+    fn extra(&self) -> usize {
+        usize::from(self.clearance) + 2 * usize::from(self.branches)
     }
 
     /// The layout's part of a fingerprint.
     pub fn describe(&self) -> String {
         format!(
-            "{} joints={} multi={} steps={} clearance={}",
+            "{} joints={} multi={} steps={} clearance={}{}",
             self.format.name(),
             self.joints,
             self.multi,
             self.steps,
-            self.clearance
+            self.clearance,
+            if self.branches { " branches=true" } else { "" }
         )
     }
 }
@@ -164,6 +183,8 @@ pub struct SolutionRow<'a> {
     pub step: Option<f64>,
     /// With a collision model: the clearance and its closest pair.
     pub clearance: Option<&'a crate::solve::Clearance>,
+    /// From the branch search: the label and `sigma_min`.
+    pub branch: Option<&'a crate::solve::BranchInfo>,
 }
 
 /// The rows of one pose's outcome: one per solution (the best attempt when none
@@ -182,6 +203,7 @@ pub fn rows_of<'a>(id: &'a str, o: &'a Outcome) -> impl Iterator<Item = Solution
         q: &[],
         step: None,
         clearance: None,
+        branch: None,
     });
     let solved = invalid.is_none();
     invalid
@@ -208,6 +230,7 @@ pub fn rows_of<'a>(id: &'a str, o: &'a Outcome) -> impl Iterator<Item = Solution
                     q: &s.q,
                     step: if k == 0 { o.step } else { None },
                     clearance: s.clearance.as_ref(),
+                    branch: s.branch.as_ref(),
                 }),
         )
 }
@@ -497,6 +520,17 @@ fn write_csv(
                 _ => b"",
             });
         }
+        if layout.branches {
+            status.clear();
+            if let Some(b) = r.branch {
+                status.push_str(&b.label.text());
+            }
+            rec.push_field(status.as_bytes());
+            rec.push_field(match r.branch {
+                Some(b) if b.sigma_min.is_finite() => fmt.format_finite(b.sigma_min).as_bytes(),
+                _ => b"",
+            });
+        }
         if r.q.is_empty() {
             for _ in 0..layout.joints {
                 rec.push_field(b"");
@@ -550,6 +584,14 @@ fn write_jsonl(
                 serde_json::json!([c.link, c.other])
             });
         }
+        if layout.branches {
+            o["branch"] = r
+                .branch
+                .map_or(serde_json::Value::Null, |b| b.label.text().into());
+            o["sigma_min"] = r
+                .branch
+                .map_or(serde_json::Value::Null, |b| num(b.sigma_min));
+        }
         writeln!(w, "{o}")?;
     }
     w.flush()
@@ -576,6 +618,15 @@ fn write_npy(
         if layout.clearance {
             let c = r.clearance.map_or(f64::NAN, |c| c.distance);
             file.write_all(&c.to_le_bytes())?;
+        }
+        if layout.branches {
+            let code = r
+                .branch
+                .and_then(|b| b.label.code())
+                .map_or(f64::NAN, f64::from);
+            let sigma = r.branch.map_or(f64::NAN, |b| b.sigma_min);
+            file.write_all(&code.to_le_bytes())?;
+            file.write_all(&sigma.to_le_bytes())?;
         }
         if r.q.is_empty() {
             for _ in 0..layout.joints {
@@ -794,7 +845,7 @@ fn scan_npy(
             .chunks(8)
             .map(|b| f64::from_le_bytes(b.try_into().expect("8")))
             .collect();
-        let key = npy_row(&v, limits, usize::from(rows.layout.clearance))
+        let key = npy_row(&v, limits, rows.layout.extra())
             .map_err(|why| ScanError::Bad(format!("row {}: {why}", r + 1)))?;
         rows.push(key, h + (r + 1) * buf.len() as u64, r + 1)?;
     }
@@ -975,6 +1026,16 @@ fn csv_row(
             ));
         }
     }
+    if layout.branches {
+        let b = next();
+        if !is_label(b) {
+            return Err(format!(
+                "branch `{}` is not a label",
+                crate::text::clip(b, 20)
+            ));
+        }
+        err(next(), "sigma_min")?;
+    }
     let fields: Vec<&str> = (0..layout.joints).map(|_| next()).collect();
     let has_q = !fields.iter().all(|s| s.is_empty());
     check_status(&status, converged, has_q)?;
@@ -1016,6 +1077,9 @@ fn jsonl_row(
     if layout.clearance {
         keys.extend(["clearance", "closest"]);
     }
+    if layout.branches {
+        keys.extend(["branch", "sigma_min"]);
+    }
     if v.len() != keys.len() || keys.iter().any(|k| !v.contains_key(*k)) {
         let mut have: Vec<&str> = v.keys().map(String::as_str).collect();
         have.sort_unstable();
@@ -1046,6 +1110,14 @@ fn jsonl_row(
         .as_u64()
         .ok_or("iterations is not a count")?;
     let status = v["status"].as_str().ok_or("status is not a string")?;
+    if layout.branches {
+        if !(v["branch"].is_null() || v["branch"].as_str().is_some_and(is_label)) {
+            return Err("branch is not a label".into());
+        }
+        if !(v["sigma_min"].is_null() || v["sigma_min"].as_f64().is_some_and(|x| x >= 0.0)) {
+            return Err("sigma_min is not a number".into());
+        }
+    }
     let q: Vec<f64> = v["q"]
         .as_array()
         .ok_or("q is not an array")?
@@ -1060,6 +1132,14 @@ fn jsonl_row(
         id: Some(id),
         solution,
     })
+}
+
+/// Whether `s` is a branch label's text (`s+e-w+`, parts left out, or empty).
+fn is_label(s: &str) -> bool {
+    let b = s.as_bytes();
+    b.len().is_multiple_of(2)
+        && b.chunks(2)
+            .all(|c| matches!(c[0], b's' | b'e' | b'w') && matches!(c[1], b'+' | b'-'))
 }
 
 fn npy_row(v: &[f64], limits: &[[f64; 2]], extra: usize) -> std::result::Result<RowKey, String> {

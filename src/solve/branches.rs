@@ -19,7 +19,6 @@ use crate::problem::Tolerance;
 use crate::refine::{LmOptions, LmStat, lm_in_place, within_limits};
 use crate::robot::{FreeChain, JointKind, MAX_VARS};
 use crate::solve::analytic::Analytic;
-use crate::solve::NEAR_SINGULAR;
 use crate::solve::options::SolveOptions;
 use crate::solve::work::{Work, joint_distance};
 use std::f64::consts::PI;
@@ -300,22 +299,12 @@ impl<'a> Enumerate<'a> {
             }
             (pe, re)
         };
-        // The merge rule: within the merge distance, or within 5× it where both
-        // are near a singularity (there the polish converges slowly along the
-        // Jacobian's null direction).
-        let mut near: Option<bool> = None;
-        for f in found.iter() {
-            let d = joint_distance(self.chain, &f.x[..n], &x[..n]);
-            if d <= self.merge {
-                return (false, iters);
-            }
-            if d <= 5.0 * self.merge {
-                let s = self.structure;
-                let here = *near.get_or_insert_with(|| sigma_min(self.chain, s, &x[..n]) < NEAR_SINGULAR);
-                if here && sigma_min(self.chain, s, &f.x[..n]) < NEAR_SINGULAR {
-                    return (false, iters);
-                }
-            }
+        // The merge rule: two polished points within the merge distance are one.
+        if found
+            .iter()
+            .any(|f| joint_distance(self.chain, &f.x[..n], &x[..n]) <= self.merge)
+        {
+            return (false, iters);
         }
         let inside = within_limits(self.chain, &x[..n]);
         found.push(Found {
@@ -338,7 +327,7 @@ impl<'a> Enumerate<'a> {
         &self,
         target: &Iso,
         seed: Option<&[f64; MAX_VARS]>,
-        rng: &mut crate::bench::SplitMix64,
+        rng: &mut crate::math::SplitMix64,
         out: &mut Branches,
     ) -> usize {
         let n = self.chain.n();
@@ -417,7 +406,7 @@ pub(crate) fn work(
     row: u64,
     opts: &SolveOptions,
 ) -> Work {
-    let mut rng = crate::bench::SplitMix64(opts.seed ^ (row.wrapping_add(1)).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    let mut rng = crate::math::SplitMix64(opts.seed ^ (row.wrapping_add(1)).wrapping_mul(0x9E37_79B9_7F4A_7C15));
     let mut out = Branches::default();
     let iters = e.all(target, seed, &mut rng, &mut out);
     let mut w = Work::new();
@@ -474,34 +463,36 @@ pub(crate) fn sigma_min(chain: &FreeChain, structure: &Structure, x: &[f64]) -> 
             };
         }
     }
-    for _ in 0..30 {
-        let off: f64 = (0..m)
-            .flat_map(|i| (0..m).filter(move |&j| j != i).map(move |j| (i, j)))
-            .map(|(i, j)| a[i][j] * a[i][j])
-            .sum();
-        if off < 1e-30 {
-            break;
-        }
+    // Sweeps until every off-diagonal entry is negligible against its diagonal
+    // pair (1e-10 relative: the eigenvalues then hold about 20 digits more than
+    // the off-diagonal error, ample for a flag and a column).
+    for _ in 0..12 {
+        let mut rotated = false;
         for p in 0..m {
             for q in p + 1..m {
-                if a[p][q].abs() < 1e-300 {
+                let apq = a[p][q];
+                if apq.abs() <= 1e-10 * (a[p][p] * a[q][q]).abs().sqrt() || apq == 0.0 {
                     continue;
                 }
-                let theta = 0.5 * (a[q][q] - a[p][p]) / a[p][q];
+                rotated = true;
+                let theta = 0.5 * (a[q][q] - a[p][p]) / apq;
                 let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
                 let c = 1.0 / (t * t + 1.0).sqrt();
                 let s = t * c;
-                for k in 0..m {
-                    let (akp, akq) = (a[k][p], a[k][q]);
-                    a[k][p] = c * akp - s * akq;
-                    a[k][q] = s * akp + c * akq;
+                for row in a.iter_mut().take(m) {
+                    let (akp, akq) = (row[p], row[q]);
+                    row[p] = c * akp - s * akq;
+                    row[q] = s * akp + c * akq;
                 }
+                let (rp, rq) = (a[p], a[q]);
                 for k in 0..m {
-                    let (apk, aqk) = (a[p][k], a[q][k]);
-                    a[p][k] = c * apk - s * aqk;
-                    a[q][k] = s * apk + c * aqk;
+                    a[p][k] = c * rp[k] - s * rq[k];
+                    a[q][k] = s * rp[k] + c * rq[k];
                 }
             }
+        }
+        if !rotated {
+            break;
         }
     }
     let least = (0..m).map(|i| a[i][i]).fold(f64::INFINITY, f64::min);
@@ -510,11 +501,11 @@ pub(crate) fn sigma_min(chain: &FreeChain, structure: &Structure, x: &[f64]) -> 
 
 /// A branch's label: the signs of its shoulder, elbow and wrist where the
 /// geometry defines them (a 6R arm; see the README): the shoulder `+` when the
-/// wrist point lies on the +(z₁ × z₂) side of the base axis, the elbow `+` (up)
-/// when the elbow lies above the line from the shoulder to the wrist point along
-/// the base axis (with axes 2 ∥ 3), the wrist `+` when (z₄ × z₆) · z₅ > 0. The wrist
-/// point is the wrist centre of a spherical wrist, else the origin of joint 4's
-/// frame.
+/// wrist centre (or, without a spherical wrist, the point where axes 5 and 6
+/// meet) lies on the +(z₁ × z₂) side of the base axis; the elbow `+` (up) when, in
+/// the plane perpendicular to axes 2 ∥ 3, the elbow lies above the line from the
+/// shoulder to the wrist centre (or axis 4) along the base axis; the wrist `+`
+/// when (z₄ × z₆) · z₅ > 0.
 pub(crate) fn label(chain: &FreeChain, structure: &Structure, x: &[f64]) -> crate::solve::Label {
     let n = chain.n();
     let mut l = crate::solve::Label::default();
@@ -533,12 +524,15 @@ pub(crate) fn label(chain: &FreeChain, structure: &Structure, x: &[f64]) -> crat
         ]
     };
     let sign = |v: f64| if v >= 0.0 { 1i8 } else { -1 };
-    let wp = match structure.wrist {
-        Some(3) => nearest_point(o[3], z[3], o[4], z[4]).unwrap_or(o[3]),
-        _ => o[3],
+    // The elbow's end: the wrist centre, else a point on axis 4; the shoulder's
+    // point: one the target fixes (the wrist centre, or where axes 5 and 6 meet).
+    let centre = nearest_point(o[3], z[3], o[4], z[4]);
+    let (wp, sp) = match (structure.wrist, centre) {
+        (Some(3), Some(c)) => (c, c),
+        _ => (o[3], nearest_point(o[4], z[4], o[5], z[5]).unwrap_or(o[3])),
     };
     if dot(z[0], z[1]).abs() < 1.0 - 1e-9 {
-        l.shoulder = Some(sign(dot(sub(wp, o[0]), cross(z[0], z[1]))));
+        l.shoulder = Some(sign(dot(sub(sp, o[0]), cross(z[0], z[1]))));
     }
     if dot(z[1], z[2]).abs() > 1.0 - 1e-9 {
         // In the arm's plane (perpendicular to the shoulder and elbow axes).

@@ -273,7 +273,8 @@ fn open_output(a: &Args, s: &Setup) -> anyhow::Result<(SolutionWriter, Resumed)>
         SolutionFormat::of(&a.out)?
     };
     let layout = Layout::new(format, s.robot.dof(), a.solve.solutions > 1, a.trajectory)?
-        .with_clearance(a.collision.given());
+        .with_clearance(a.collision.given())
+        .with_branches(s.solver.branch_search());
     if to_stdout {
         return Ok((SolutionWriter::stdout(layout)?, Resumed::default()));
     }

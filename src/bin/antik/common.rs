@@ -408,6 +408,13 @@ pub struct SolveArgs {
     /// and per three consecutive revolute joints flipped as a wrist flips).
     #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
     pub hops: bool,
+    /// With `--solutions all` on a chain of at most six free joints (whole pose, no
+    /// collision model): the branch search (a closed form for spherical-wrist and
+    /// three-parallel 6R arms, else hops and random f64 starts; every branch
+    /// polished to the floor, labelled, and counted once). `false`: the colony
+    /// collects the solutions instead.
+    #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
+    pub branch_search: bool,
     /// With `--prefer closest`: rounds that move the chosen solution towards the seed
     /// while it keeps meeting the tolerances (the nearest point of a redundant arm's
     /// self-motion set), and a second start mirrored through the seed (0 = neither).
@@ -501,6 +508,7 @@ impl SolveArgs {
             b = b.patience(p);
         }
         Ok(b.hops(self.hops)
+            .branch_search(self.branch_search)
             .toward(self.toward)
             .repel(self.repel)
             .starts(match self.starts {
