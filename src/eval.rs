@@ -146,7 +146,7 @@ pub fn branches(
             // Polished to the floor, so that a branch is one point rather than its
             // tolerance tube (near a singularity the tube is wide).
             let exact = LmOptions {
-                max_iter: 10,
+                max_iter: 30,
                 tol: crate::problem::Tolerance::Pose {
                     pos: 1e-13,
                     rot: 1e-13,
@@ -160,11 +160,15 @@ pub fn branches(
                 r.x = p.x;
             }
         }
-        if r.converged
-            && found
-                .iter()
-                .all(|s| joint_distance(chain, s, &r.x) > opts.distinct)
-        {
+        // The branch search's merge rule: a point not polished to the floor (a
+        // tolerance tube near a singularity) joins a branch within `TUBE`.
+        let (pe, re, _) = lm.tol.check(&chain.fk(&r.x), target);
+        let reach = if crate::solve::exact_enough(pe, re) {
+            opts.distinct
+        } else {
+            crate::solve::TUBE
+        };
+        if r.converged && found.iter().all(|s| joint_distance(chain, s, &r.x) > reach) {
             found.push(r.x);
         }
     }
@@ -227,10 +231,14 @@ pub fn recall(solver: &Solver, n: usize, seed: u64, starts: usize) -> Result<Rec
         .collect();
     let (mut known, mut hit, mut found, mut beyond, mut most) = (0usize, 0usize, 0usize, 0, 0);
     for (o, refs) in out.iter().zip(&reference) {
-        let got = branch_set(
-            free,
-            o.solutions.iter().filter(|s| s.converged).map(|s| &s.q[..]),
-        );
+        // The free joints of each solution (the reference's are free joints).
+        let sols: Vec<Vec<f64>> = o
+            .solutions
+            .iter()
+            .filter(|s| s.converged)
+            .map(|s| free.free_of(&s.q))
+            .collect();
+        let got = branch_set(free, sols.iter().map(|v| &v[..]));
         found += got.len();
         let matched =
             |a: &[f64], set: &[&[f64]]| set.iter().any(|b| joint_distance(free, a, b) <= BRANCH);

@@ -65,7 +65,7 @@ fn every_branch_is_exact_labelled_and_holds_the_sampled_joints() {
     let out = solver.solve(&targets).unwrap();
     for (q, o) in qs.iter().zip(&out) {
         let sols: Vec<_> = o.solutions.iter().filter(|s| s.converged).collect();
-        assert!((2..=8).contains(&sols.len()), "{}", sols.len());
+        assert!((1..=8).contains(&sols.len()), "{}", sols.len());
         assert!(
             sols.iter()
                 .any(|s| s.q.iter().zip(q).all(|(a, b)| (a - b).abs() < 1e-9)),

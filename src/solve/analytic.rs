@@ -259,7 +259,12 @@ fn any_perpendicular(k: DVec3) -> DVec3 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::bench::{SplitMix64, random_q};
+    use crate::math::SplitMix64;
+
+    /// Uniformly random joints inside the limits.
+    fn random_q(chain: &crate::robot::Chain, rng: &mut SplitMix64) -> Vec<f64> {
+        chain.limits().iter().map(|[lo, hi]| rng.range(*lo, *hi)).collect()
+    }
     use crate::robot::builtin;
 
     #[test]

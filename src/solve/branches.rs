@@ -27,6 +27,18 @@ use std::f64::consts::PI;
 /// the scale at which branches are counted.
 pub const MERGE: f64 = 1e-2;
 
+/// A polished point whose errors exceed [`FLOOR`] lies in a tolerance tube near a
+/// singularity; it joins a branch this near (rad).
+pub const TUBE: f64 = 0.1;
+
+/// Errors at or below this (robot units and rad) count as polished to the floor.
+pub const FLOOR: f64 = 1e-9;
+
+/// Whether errors count as polished to the floor ([`FLOOR`]).
+pub(crate) fn exact_enough(pos_err: f64, rot_err: f64) -> bool {
+    pos_err <= FLOOR && rot_err <= FLOOR
+}
+
 /// A run this near a known branch after its first iterations is abandoned (rad).
 const NEAR: f64 = 0.1;
 
@@ -188,7 +200,7 @@ impl<'a> Enumerate<'a> {
                 ..LmOptions::default()
             },
             exact: LmOptions {
-                max_iter: 8,
+                max_iter: 30,
                 tol: Tolerance::Pose {
                     pos: 1e-13,
                     rot: 1e-13,
@@ -287,7 +299,12 @@ impl<'a> Enumerate<'a> {
         let mut y = *x;
         let ex = lm_in_place(self.chain, target, &mut y[..n], &self.exact);
         iters += ex.iterations;
-        let (pe, re, met) = self.tol.check(&self.chain.fk(&y[..n]), target);
+        // The LM's errors are the polished point's (the whole pose is constrained).
+        let (pe, re) = (ex.pos_err, ex.rot_err);
+        let met = match self.tol {
+            Tolerance::Pose { pos, rot } => pe <= pos && re <= rot,
+            Tolerance::Axes(_) => self.tol.check(&self.chain.fk(&y[..n]), target).2,
+        };
         let (pos_err, rot_err) = if met {
             *x = y;
             (pe, re)
@@ -299,10 +316,17 @@ impl<'a> Enumerate<'a> {
             }
             (pe, re)
         };
-        // The merge rule: two polished points within the merge distance are one.
+        // The merge rule: two polished points within the merge distance are one; a
+        // point the polish could not bring to the floor lies in a tolerance tube
+        // (near a singularity) and joins a branch within TUBE.
+        let reach = if exact_enough(pos_err, rot_err) {
+            self.merge
+        } else {
+            TUBE.max(self.merge)
+        };
         if found
             .iter()
-            .any(|f| joint_distance(self.chain, &f.x[..n], &x[..n]) <= self.merge)
+            .any(|f| joint_distance(self.chain, &f.x[..n], &x[..n]) <= reach)
         {
             return (false, iters);
         }
@@ -451,43 +475,154 @@ pub(crate) fn sigma_min(chain: &FreeChain, structure: &Structure, x: &[f64]) -> 
             *v /= structure.scale;
         }
     }
-    // The eigenvalues of the smaller Gram matrix (JᵀJ or JJᵀ) by cyclic Jacobi.
+    // The least eigenvalue of the smaller Gram matrix (JᵀJ or JJᵀ): Cholesky (0
+    // where it fails: singular), inverse iteration, Rayleigh quotient iteration.
     let m = n.min(6);
     let mut a = [[0.0f64; 6]; 6];
     for i in 0..m {
-        for j in 0..m {
-            a[i][j] = if n <= 6 {
+        for j in 0..=i {
+            let v = if n <= 6 {
                 (0..6).map(|r| jac[i][r] * jac[j][r]).sum()
             } else {
                 (0..n).map(|k| jac[k][i] * jac[k][j]).sum()
             };
+            a[i][j] = v;
+            a[j][i] = v;
         }
     }
-    // Sweeps until every off-diagonal entry is negligible against its diagonal
-    // pair (1e-10 relative: the eigenvalues then hold about 20 digits more than
-    // the off-diagonal error, ample for a flag and a column).
-    for _ in 0..12 {
+    let trace: f64 = (0..m).map(|i| a[i][i]).sum();
+    // L·Lᵀ = a, in place (lower triangle).
+    let mut l = [[0.0f64; 6]; 6];
+    for j in 0..m {
+        let d = a[j][j] - (0..j).map(|k| l[j][k] * l[j][k]).sum::<f64>();
+        if d <= 1e-24 * trace {
+            return 0.0;
+        }
+        l[j][j] = d.sqrt();
+        for i in j + 1..m {
+            l[i][j] = (a[i][j] - (0..j).map(|k| l[i][k] * l[j][k]).sum::<f64>()) / l[j][j];
+        }
+    }
+    // Start at e_i for the largest diagonal entry of a⁻¹ = L⁻ᵀL⁻¹ (it holds the least
+    // eigenvector's component at least 1/√m of the way).
+    let mut linv = [[0.0f64; 6]; 6];
+    for i in 0..m {
+        linv[i][i] = 1.0 / l[i][i];
+        for j in 0..i {
+            linv[i][j] = -(j..i).map(|k| l[i][k] * linv[k][j]).sum::<f64>() / l[i][i];
+        }
+    }
+    let start = (0..m)
+        .max_by(|&i, &j| {
+            let d = |c: usize| (c..m).map(|k| linv[k][c] * linv[k][c]).sum::<f64>();
+            d(i).total_cmp(&d(j))
+        })
+        .unwrap_or(0);
+    let mut v = [0.0f64; 6];
+    v[start] = 1.0;
+    let quotient = |v: &[f64; 6]| -> f64 {
+        (0..m)
+            .map(|i| v[i] * (0..m).map(|j| a[i][j] * v[j]).sum::<f64>())
+            .sum()
+    };
+    let normalise = |w: &[f64; 6], v: &mut [f64; 6]| {
+        let norm = w[..m].iter().map(|x| x * x).sum::<f64>().sqrt();
+        for i in 0..m {
+            v[i] = w[i] / norm;
+        }
+    };
+    // Eight inverse iterations point v at the least eigenvalue's vector; then
+    // Rayleigh quotient iterations (a⁻ shifted by the quotient, by Gaussian
+    // elimination) converge to it cubically.
+    for _ in 0..8 {
+        let mut w = [0.0f64; 6];
+        for i in 0..m {
+            w[i] = (v[i] - (0..i).map(|k| l[i][k] * w[k]).sum::<f64>()) / l[i][i];
+        }
+        for i in (0..m).rev() {
+            w[i] = (w[i] - (i + 1..m).map(|k| l[k][i] * w[k]).sum::<f64>()) / l[i][i];
+        }
+        normalise(&w, &mut v);
+    }
+    let mut rayleigh = quotient(&v);
+    for _ in 0..3 {
+        let mut b = a;
+        let mut w = v;
+        for (i, row) in b.iter_mut().enumerate().take(m) {
+            row[i] -= rayleigh;
+        }
+        // Gaussian elimination with partial pivoting on (a − μ)·w = v.
+        let mut exact = false;
+        for c in 0..m {
+            let p = (c..m)
+                .max_by(|&i, &j| b[i][c].abs().total_cmp(&b[j][c].abs()))
+                .unwrap_or(c);
+            if b[p][c].abs() <= 1e-300 {
+                exact = true;
+                break;
+            }
+            b.swap(c, p);
+            w.swap(c, p);
+            for r in c + 1..m {
+                let f = b[r][c] / b[c][c];
+                for k in c..m {
+                    b[r][k] -= f * b[c][k];
+                }
+                w[r] -= f * w[c];
+            }
+        }
+        if exact {
+            break;
+        }
+        for i in (0..m).rev() {
+            w[i] = (w[i] - (i + 1..m).map(|k| b[i][k] * w[k]).sum::<f64>()) / b[i][i];
+        }
+        if !w[..m].iter().all(|x| x.is_finite()) {
+            break;
+        }
+        normalise(&w, &mut v);
+        rayleigh = quotient(&v);
+    }
+    // Sylvester's inertia: no eigenvalue below the quotient (an LDLᵀ of a − μ·I
+    // without a negative pivot) proves it the least; else the Jacobi sweeps.
+    let mu = rayleigh - 1e-9 * rayleigh.abs() - 1e-300;
+    let mut d = [0.0f64; 6];
+    let mut lo = [[0.0f64; 6]; 6];
+    for j in 0..m {
+        d[j] = a[j][j] - mu - (0..j).map(|k| lo[j][k] * lo[j][k] * d[k]).sum::<f64>();
+        if d[j] <= 0.0 {
+            return least_eigen_jacobi(a, m).max(0.0).sqrt();
+        }
+        for i in j + 1..m {
+            lo[i][j] = (a[i][j] - (0..j).map(|k| lo[i][k] * lo[j][k] * d[k]).sum::<f64>()) / d[j];
+        }
+    }
+    rayleigh.max(0.0).sqrt()
+}
+
+/// The least eigenvalue of the symmetric `a` (m × m) by cyclic Jacobi sweeps.
+fn least_eigen_jacobi(mut a: [[f64; 6]; 6], m: usize) -> f64 {
+    for _ in 0..50 {
         let mut rotated = false;
         for p in 0..m {
             for q in p + 1..m {
-                let apq = a[p][q];
-                if apq.abs() <= 1e-10 * (a[p][p] * a[q][q]).abs().sqrt() || apq == 0.0 {
+                if a[p][q].abs() <= 1e-300 {
                     continue;
                 }
                 rotated = true;
-                let theta = 0.5 * (a[q][q] - a[p][p]) / apq;
+                let theta = 0.5 * (a[q][q] - a[p][p]) / a[p][q];
                 let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
                 let c = 1.0 / (t * t + 1.0).sqrt();
-                let s = t * c;
+                let sn = t * c;
                 for row in a.iter_mut().take(m) {
-                    let (akp, akq) = (row[p], row[q]);
-                    row[p] = c * akp - s * akq;
-                    row[q] = s * akp + c * akq;
+                    let (kp, kq) = (row[p], row[q]);
+                    row[p] = c * kp - sn * kq;
+                    row[q] = sn * kp + c * kq;
                 }
                 let (rp, rq) = (a[p], a[q]);
                 for k in 0..m {
-                    a[p][k] = c * rp[k] - s * rq[k];
-                    a[q][k] = s * rp[k] + c * rq[k];
+                    a[p][k] = c * rp[k] - sn * rq[k];
+                    a[q][k] = sn * rp[k] + c * rq[k];
                 }
             }
         }
@@ -495,8 +630,7 @@ pub(crate) fn sigma_min(chain: &FreeChain, structure: &Structure, x: &[f64]) -> 
             break;
         }
     }
-    let least = (0..m).map(|i| a[i][i]).fold(f64::INFINITY, f64::min);
-    least.max(0.0).sqrt()
+    (0..m).map(|i| a[i][i]).fold(f64::INFINITY, f64::min)
 }
 
 /// A branch's label: the signs of its shoulder, elbow and wrist where the
@@ -554,7 +688,12 @@ pub(crate) fn label(chain: &FreeChain, structure: &Structure, x: &[f64]) -> crat
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::bench::{SplitMix64, random_q};
+    use crate::math::SplitMix64;
+
+    /// Uniformly random joints inside the limits.
+    fn random_q(chain: &crate::robot::Chain, rng: &mut SplitMix64) -> Vec<f64> {
+        chain.limits().iter().map(|[lo, hi]| rng.range(*lo, *hi)).collect()
+    }
     use crate::robot::builtin;
 
     fn setup(name: &str) -> (FreeChain, Structure, SolveOptions) {
@@ -602,6 +741,44 @@ mod tests {
                 assert_eq!(labels.len(), 8, "{name}, pose {p}: {labels:?}");
             }
             assert!(full > 30, "{name}: {full} poses with 8 branches away from singularities");
+        }
+    }
+
+    /// The least singular value by cyclic Jacobi on JᵀJ: an independent reference.
+    /// The least singular value by cyclic Jacobi on JᵀJ (the fallback alone): the
+    /// reference of the fast path.
+    fn sigma_jacobi(chain: &FreeChain, s: &Structure, x: &[f64]) -> f64 {
+        let n = chain.n();
+        let mut fr = [Iso::IDENTITY; MAX_VARS];
+        let tool = chain.frames_into(&x[..n], &mut fr);
+        let mut jac = [[0.0f64; 6]; MAX_VARS];
+        crate::refine::geometric_jacobian(chain, &fr[..n], &tool, &mut jac[..n]);
+        let mut a = [[0.0f64; 6]; 6];
+        for i in 0..6 {
+            for j in 0..6 {
+                a[i][j] = (0..6)
+                    .map(|r| {
+                        let k = |c: &[f64; 6]| if r < 3 { c[r] / s.scale } else { c[r] };
+                        k(&jac[i]) * k(&jac[j])
+                    })
+                    .sum();
+            }
+        }
+        least_eigen_jacobi(a, 6).max(0.0).sqrt()
+    }
+
+    #[test]
+    fn sigma_min_agrees_with_a_jacobi_eigensolve() {
+        let held = builtin("panda").unwrap().reduce(&[(2, 0.3)]).unwrap();
+        for chain in [setup("puma560").0, setup("ur5").0, held] {
+            let s = Structure::of(&chain);
+            let mut rng = SplitMix64(9);
+            for _ in 0..300 {
+                let q = random_q(&chain.chain, &mut rng);
+                let x = chain.free_of(&q);
+                let (a, b) = (sigma_min(&chain, &s, &x), sigma_jacobi(&chain, &s, &x));
+                assert!((a - b).abs() <= 1e-6 * b + 1e-9, "{a} against {b}");
+            }
         }
     }
 

@@ -8,6 +8,8 @@
 
 pub(crate) mod analytic;
 pub(crate) mod branches;
+#[cfg(feature = "cli")]
+pub(crate) use branches::{TUBE, exact_enough};
 mod driver;
 mod options;
 mod outcome;
