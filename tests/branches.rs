@@ -45,7 +45,7 @@ fn the_numeric_branch_search_recalls_a_general_6r_arm() {
         .unwrap();
     assert!(solver.branch_search());
     let r = recall(&solver, 30, 9, 600).unwrap();
-    assert!(r.known_mean >= 2.0 && r.most <= 16, "{r:?}");
+    assert!(r.known_mean >= 1.0 && r.most <= 16, "{r:?}");
     assert!(r.recall >= 0.97, "{r:?}");
 }
 

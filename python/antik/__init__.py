@@ -86,7 +86,9 @@ class Result:
     cuRobo and pytorch_kinematics:
 
     - ``q``: (N, K, n) joint values, NaN where a pose has fewer than K solutions
-      (a pose without a solution holds its best attempt in slot 0);
+      (a pose without a solution holds its best attempt in slot 0); K is
+      ``solutions``, or with ``solutions="all"`` the most solutions of one pose in
+      the call;
     - ``converged``: (N, K) bool, both tolerances met inside the limits;
     - ``pos_err``, ``rot_err``: (N, K) position (robot units) and rotation (rad) errors;
     - ``iterations``: (N,) colony iterations;
@@ -338,6 +340,7 @@ class Solver:
             if s.startswith("invalid"):
                 raise ValueError(f"poses: row {i}: {s[len('invalid: '):]}")
         N = len(status)
+        k = len(conv) // N if N else k  # with solutions="all": the most of one pose
         r = Result(np.asarray(q).reshape(N, k, n), np.asarray(conv).reshape(N, k),
                    np.asarray(pe).reshape(N, k), np.asarray(re).reshape(N, k),
                    np.asarray(its), list(status))
@@ -376,6 +379,7 @@ class Solver:
                 raise ValueError(f"poses: row {i}: {s[len('invalid: '):]}")
         steps = np.asarray(steps)
         N = len(status)
+        k = len(conv) // N if N else k  # with solutions="all": the most of one pose
         r = Result(np.asarray(q).reshape(N, k, n), np.asarray(conv).reshape(N, k),
                    np.asarray(pe).reshape(N, k), np.asarray(re).reshape(N, k),
                    np.asarray(its), status)

@@ -57,6 +57,19 @@ class SolveBatch:
             raise ValueError("batch: need a `row` column (the pose's global row index)")
         rows = np.asarray(batch["row"]).astype(np.uint64)
         r = self.solver.solve(poses, rows=rows)
+        # Every batch has the same K columns (with solutions="all" a call's K is its
+        # most solutions of one pose): pad to the solver's.
+        k = self.solver.solutions
+
+        def pad(a, fill):
+            if a is None or a.shape[1] >= k:
+                return a
+            width = [(0, 0), (0, k - a.shape[1])] + [(0, 0)] * (a.ndim - 2)
+            return np.pad(a, width, constant_values=fill)
+
+        r.q, r.converged = pad(r.q, np.nan), pad(r.converged, False)
+        r.pos_err, r.rot_err = pad(r.pos_err, np.nan), pad(r.rot_err, np.nan)
+        r.clearance = pad(r.clearance, np.nan)
         out = {
             "row": rows.astype(np.int64),
             "q": r.q,

@@ -289,16 +289,10 @@ impl PySolver {
             }
             None => None,
         };
-        let mut q = vec![f64::NAN; total * k * n];
-        let mut conv = vec![false; total * k];
-        let mut pe = vec![f64::NAN; total * k];
-        let mut re = vec![f64::NAN; total * k];
-        let mut clear = vec![f64::NAN; total * k];
-        let mut branch = vec![String::new(); total * k];
-        let mut sigma = vec![f64::NAN; total * k];
         let mut its = vec![0i64; total];
         let mut status = Vec::with_capacity(total);
         let mut steps = vec![f64::NAN; total];
+        let mut outs = Vec::with_capacity(total);
         // A path is one sequential solve (its poses depend on each other); other
         // poses go in chunks, with Ctrl-C checked between them.
         let chunk = if path { total.max(1) } else { CHUNK };
@@ -319,27 +313,40 @@ impl PySolver {
                     }
                 })
                 .map_err(to_py)?;
-            for (i, o) in out.into_iter().enumerate() {
-                let p = start + i;
-                its[p] = o.iterations as i64;
-                status.push(o.status.to_string());
-                for (s, sol) in o.solutions.iter().take(k).enumerate() {
-                    let c = p * k + s;
-                    q[c * n..(c + 1) * n].copy_from_slice(&sol.q);
-                    conv[c] = sol.converged;
-                    pe[c] = sol.pos_err;
-                    re[c] = sol.rot_err;
-                    if let Some(cl) = &sol.clearance {
-                        clear[c] = cl.distance;
-                    }
-                    if let Some(b) = &sol.branch {
-                        branch[c] = b.label.text();
-                        sigma[c] = b.sigma_min;
-                    }
-                }
-            }
+            outs.extend(out);
             // Ctrl-C between chunks raises KeyboardInterrupt.
             py.check_signals()?;
+        }
+        // Every solution wanted: K is the most solutions of one pose in this call.
+        let k = if k == antik::MAX_SOLUTIONS {
+            outs.iter().map(|o| o.solutions.len()).max().unwrap_or(1).clamp(1, k)
+        } else {
+            k
+        };
+        let mut q = vec![f64::NAN; total * k * n];
+        let mut conv = vec![false; total * k];
+        let mut pe = vec![f64::NAN; total * k];
+        let mut re = vec![f64::NAN; total * k];
+        let mut clear = vec![f64::NAN; total * k];
+        let mut branch = vec![String::new(); total * k];
+        let mut sigma = vec![f64::NAN; total * k];
+        for (p, o) in outs.into_iter().enumerate() {
+            its[p] = o.iterations as i64;
+            status.push(o.status.to_string());
+            for (s, sol) in o.solutions.iter().take(k).enumerate() {
+                let c = p * k + s;
+                q[c * n..(c + 1) * n].copy_from_slice(&sol.q);
+                conv[c] = sol.converged;
+                pe[c] = sol.pos_err;
+                re[c] = sol.rot_err;
+                if let Some(cl) = &sol.clearance {
+                    clear[c] = cl.distance;
+                }
+                if let Some(b) = &sol.branch {
+                    branch[c] = b.label.text();
+                    sigma[c] = b.sigma_min;
+                }
+            }
         }
         Ok((
             q.into_pyarray(py),

@@ -135,7 +135,7 @@ impl Analytic {
         if chain.n() != 6 || (0..6).any(|k| chain.joint(k).kind != JointKind::Revolute) {
             return None;
         }
-        let ax = super::branches::axes_at(chain, &[0.0; MAX_VARS]);
+        let ax = axes_at(chain, &[0.0; MAX_VARS]);
         let h: [DVec3; 6] = std::array::from_fn(|k| v3(ax[k].1).normalize());
         let o: [DVec3; 6] = std::array::from_fn(|k| v3(ax[k].0));
         let scale = o.iter().map(|p| p.length()).fold(1e-3, f64::max);
@@ -248,6 +248,17 @@ impl Analytic {
         }
         m
     }
+}
+
+/// The joint frames' origins and axes (before their motions) at `x`.
+pub(crate) fn axes_at(chain: &FreeChain, x: &[f64]) -> Vec<([f64; 3], [f64; 3])> {
+    let n = chain.n();
+    let mut fr = [Iso::IDENTITY; MAX_VARS];
+    chain.frames_into(&x[..n], &mut fr);
+    fr[..n]
+        .iter()
+        .map(|f| (f.t, [f.r[0][2], f.r[1][2], f.r[2][2]]))
+        .collect()
 }
 
 /// A unit vector perpendicular to unit `k`.

@@ -18,7 +18,7 @@ use crate::math::Iso;
 use crate::problem::Tolerance;
 use crate::refine::{LmOptions, LmStat, lm_in_place, within_limits};
 use crate::robot::{FreeChain, JointKind, MAX_VARS};
-use crate::solve::analytic::Analytic;
+use crate::solve::analytic::{Analytic, axes_at};
 use crate::solve::options::SolveOptions;
 use crate::solve::work::{Work, joint_distance};
 use std::f64::consts::PI;
@@ -84,17 +84,6 @@ fn nearest_point(o1: [f64; 3], z1: [f64; 3], o2: [f64; 3], z2: [f64; 3]) -> Opti
         0.5 * (p1[1] + p2[1]),
         0.5 * (p1[2] + p2[2]),
     ])
-}
-
-/// The joint frames' origins and axes at zero.
-pub(crate) fn axes_at(chain: &FreeChain, x: &[f64]) -> Vec<([f64; 3], [f64; 3])> {
-    let n = chain.n();
-    let mut fr = [Iso::IDENTITY; MAX_VARS];
-    chain.frames_into(&x[..n], &mut fr);
-    fr[..n]
-        .iter()
-        .map(|f| (f.t, [f.r[0][2], f.r[1][2], f.r[2][2]]))
-        .collect()
 }
 
 impl Structure {
