@@ -9,8 +9,8 @@ use std::process::Command;
 
 #[test]
 fn all_solutions_recall_the_branches_of_6r_arms() {
-    // 40 poses an arm, the reference 400 random f64 LM starts a pose; the README's
-    // table measures 100 poses and 1000 starts.
+    // 40 poses an arm, the reference 400 random f64 LM starts a pose; docs/BENCHMARKS.md's
+    // table measures 500 poses and 1000 starts.
     for robot in ["puma560", "kr5", "irb140", "ur5"] {
         let robot_ = Robot::builtin(robot).unwrap();
         let solver = Solver::builder(&robot_)
