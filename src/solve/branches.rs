@@ -464,8 +464,7 @@ pub(crate) fn sigma_min(chain: &FreeChain, structure: &Structure, x: &[f64]) -> 
             *v /= structure.scale;
         }
     }
-    // The least eigenvalue of the smaller Gram matrix (JᵀJ or JJᵀ): Cholesky (0
-    // where it fails: singular), inverse iteration, Rayleigh quotient iteration.
+    // The least eigenvalue of the smaller Gram matrix (JᵀJ or JJᵀ).
     let m = n.min(6);
     let mut a = [[0.0f64; 6]; 6];
     for i in 0..m {
@@ -479,147 +478,7 @@ pub(crate) fn sigma_min(chain: &FreeChain, structure: &Structure, x: &[f64]) -> 
             a[j][i] = v;
         }
     }
-    let trace: f64 = (0..m).map(|i| a[i][i]).sum();
-    // L·Lᵀ = a, in place (lower triangle).
-    let mut l = [[0.0f64; 6]; 6];
-    for j in 0..m {
-        let d = a[j][j] - (0..j).map(|k| l[j][k] * l[j][k]).sum::<f64>();
-        if d <= 1e-24 * trace {
-            return 0.0;
-        }
-        l[j][j] = d.sqrt();
-        for i in j + 1..m {
-            l[i][j] = (a[i][j] - (0..j).map(|k| l[i][k] * l[j][k]).sum::<f64>()) / l[j][j];
-        }
-    }
-    // Start at e_i for the largest diagonal entry of a⁻¹ = L⁻ᵀL⁻¹ (it holds the least
-    // eigenvector's component at least 1/√m of the way).
-    let mut linv = [[0.0f64; 6]; 6];
-    for i in 0..m {
-        linv[i][i] = 1.0 / l[i][i];
-        for j in 0..i {
-            linv[i][j] = -(j..i).map(|k| l[i][k] * linv[k][j]).sum::<f64>() / l[i][i];
-        }
-    }
-    let start = (0..m)
-        .max_by(|&i, &j| {
-            let d = |c: usize| (c..m).map(|k| linv[k][c] * linv[k][c]).sum::<f64>();
-            d(i).total_cmp(&d(j))
-        })
-        .unwrap_or(0);
-    let mut v = [0.0f64; 6];
-    v[start] = 1.0;
-    let quotient = |v: &[f64; 6]| -> f64 {
-        (0..m)
-            .map(|i| v[i] * (0..m).map(|j| a[i][j] * v[j]).sum::<f64>())
-            .sum()
-    };
-    let normalise = |w: &[f64; 6], v: &mut [f64; 6]| {
-        let norm = w[..m].iter().map(|x| x * x).sum::<f64>().sqrt();
-        for i in 0..m {
-            v[i] = w[i] / norm;
-        }
-    };
-    // Eight inverse iterations point v at the least eigenvalue's vector; then
-    // Rayleigh quotient iterations (a⁻ shifted by the quotient, by Gaussian
-    // elimination) converge to it cubically.
-    for _ in 0..8 {
-        let mut w = [0.0f64; 6];
-        for i in 0..m {
-            w[i] = (v[i] - (0..i).map(|k| l[i][k] * w[k]).sum::<f64>()) / l[i][i];
-        }
-        for i in (0..m).rev() {
-            w[i] = (w[i] - (i + 1..m).map(|k| l[k][i] * w[k]).sum::<f64>()) / l[i][i];
-        }
-        normalise(&w, &mut v);
-    }
-    let mut rayleigh = quotient(&v);
-    for _ in 0..3 {
-        let mut b = a;
-        let mut w = v;
-        for (i, row) in b.iter_mut().enumerate().take(m) {
-            row[i] -= rayleigh;
-        }
-        // Gaussian elimination with partial pivoting on (a − μ)·w = v.
-        let mut exact = false;
-        for c in 0..m {
-            let p = (c..m)
-                .max_by(|&i, &j| b[i][c].abs().total_cmp(&b[j][c].abs()))
-                .unwrap_or(c);
-            if b[p][c].abs() <= 1e-300 {
-                exact = true;
-                break;
-            }
-            b.swap(c, p);
-            w.swap(c, p);
-            for r in c + 1..m {
-                let f = b[r][c] / b[c][c];
-                for k in c..m {
-                    b[r][k] -= f * b[c][k];
-                }
-                w[r] -= f * w[c];
-            }
-        }
-        if exact {
-            break;
-        }
-        for i in (0..m).rev() {
-            w[i] = (w[i] - (i + 1..m).map(|k| b[i][k] * w[k]).sum::<f64>()) / b[i][i];
-        }
-        if !w[..m].iter().all(|x| x.is_finite()) {
-            break;
-        }
-        normalise(&w, &mut v);
-        rayleigh = quotient(&v);
-    }
-    // Sylvester's inertia: no eigenvalue below the quotient (an LDLᵀ of a − μ·I
-    // without a negative pivot) proves it the least; else the Jacobi sweeps.
-    let mu = rayleigh - 1e-9 * rayleigh.abs() - 1e-300;
-    let mut d = [0.0f64; 6];
-    let mut lo = [[0.0f64; 6]; 6];
-    for j in 0..m {
-        d[j] = a[j][j] - mu - (0..j).map(|k| lo[j][k] * lo[j][k] * d[k]).sum::<f64>();
-        if d[j] <= 0.0 {
-            return least_eigen_jacobi(a, m).max(0.0).sqrt();
-        }
-        for i in j + 1..m {
-            lo[i][j] = (a[i][j] - (0..j).map(|k| lo[i][k] * lo[j][k] * d[k]).sum::<f64>()) / d[j];
-        }
-    }
-    rayleigh.max(0.0).sqrt()
-}
-
-/// The least eigenvalue of the symmetric `a` (m × m) by cyclic Jacobi sweeps.
-fn least_eigen_jacobi(mut a: [[f64; 6]; 6], m: usize) -> f64 {
-    for _ in 0..50 {
-        let mut rotated = false;
-        for p in 0..m {
-            for q in p + 1..m {
-                if a[p][q].abs() <= 1e-300 {
-                    continue;
-                }
-                rotated = true;
-                let theta = 0.5 * (a[q][q] - a[p][p]) / a[p][q];
-                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
-                let c = 1.0 / (t * t + 1.0).sqrt();
-                let sn = t * c;
-                for row in a.iter_mut().take(m) {
-                    let (kp, kq) = (row[p], row[q]);
-                    row[p] = c * kp - sn * kq;
-                    row[q] = sn * kp + c * kq;
-                }
-                let (rp, rq) = (a[p], a[q]);
-                for k in 0..m {
-                    a[p][k] = c * rp[k] - sn * rq[k];
-                    a[q][k] = sn * rp[k] + c * rq[k];
-                }
-            }
-        }
-        if !rotated {
-            break;
-        }
-    }
-    (0..m).map(|i| a[i][i]).fold(f64::INFINITY, f64::min)
+    crate::solve::eigen::least_eigenvalue(&a, m).max(0.0).sqrt()
 }
 
 /// A branch's label: the signs of its shoulder, elbow and wrist where the
@@ -753,7 +612,7 @@ mod tests {
                     .sum();
             }
         }
-        least_eigen_jacobi(a, 6).max(0.0).sqrt()
+        crate::solve::eigen::jacobi_least(a, 6).max(0.0).sqrt()
     }
 
     #[test]

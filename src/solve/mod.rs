@@ -11,6 +11,7 @@ pub(crate) mod branches;
 #[cfg(feature = "cli")]
 pub(crate) use branches::{TUBE, exact_enough};
 mod driver;
+mod eigen;
 mod options;
 mod outcome;
 mod path;
