@@ -145,16 +145,7 @@ pub fn branches(
         if r.converged {
             // Polished to the floor, so that a branch is one point rather than its
             // tolerance tube (near a singularity the tube is wide).
-            let exact = LmOptions {
-                max_iter: 30,
-                tol: crate::problem::Tolerance::Pose {
-                    pos: 1e-13,
-                    rot: 1e-13,
-                },
-                clamp: false,
-                ..LmOptions::default()
-            };
-            let p = refine_lm(chain, target, &r.x, &exact);
+            let p = refine_lm(chain, target, &r.x, &crate::solve::exact_lm());
             let met = lm.tol.check(&chain.fk(&p.x), target).2;
             if met && crate::refine::within_limits(chain, &p.x) {
                 r.x = p.x;

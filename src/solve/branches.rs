@@ -39,6 +39,20 @@ pub(crate) fn exact_enough(pos_err: f64, rot_err: f64) -> bool {
     pos_err <= FLOOR && rot_err <= FLOOR
 }
 
+/// The polish of a point that meets the pose to the floor: up to 30 f64 LM
+/// iterations without limits (the result wrapped into them), to 1e-13.
+pub(crate) fn exact_lm() -> LmOptions {
+    LmOptions {
+        max_iter: 30,
+        tol: Tolerance::Pose {
+            pos: 1e-13,
+            rot: 1e-13,
+        },
+        clamp: false,
+        ..LmOptions::default()
+    }
+}
+
 /// A run this near a known branch after its first iterations is abandoned (rad).
 const NEAR: f64 = 0.1;
 
@@ -54,7 +68,7 @@ pub(crate) struct Structure {
     /// The first of three consecutive parallel revolute axes.
     pub parallel: Option<usize>,
     /// The arm's length scale: the farthest joint origin from the base at zero (the
-    /// Jacobian's position rows are divided by it for [`sigma_min`]).
+    /// Jacobian's position rows are divided by it for `sigma_min`).
     pub scale: f64,
 }
 
@@ -188,15 +202,7 @@ impl<'a> Enumerate<'a> {
                 clamp: false,
                 ..LmOptions::default()
             },
-            exact: LmOptions {
-                max_iter: 30,
-                tol: Tolerance::Pose {
-                    pos: 1e-13,
-                    rot: 1e-13,
-                },
-                clamp: false,
-                ..LmOptions::default()
-            },
+            exact: exact_lm(),
             tol,
             merge: opts.distinct.max(MERGE),
             patience: opts.patience.max(1),
@@ -241,6 +247,16 @@ impl<'a> Enumerate<'a> {
         true
     }
 
+    /// Whether the point `x` an LM run ended at, with errors `st`, meets the solve's
+    /// tolerances: read from the run's errors where the whole pose is constrained
+    /// (they are the pose's), else checked by FK.
+    fn meets(&self, st: &LmStat, x: &[f64], target: &Iso) -> bool {
+        match self.tol {
+            Tolerance::Pose { pos, rot } => st.pos_err <= pos && st.rot_err <= rot,
+            Tolerance::Axes(_) => self.tol.check(&self.chain.fk(x), target).2,
+        }
+    }
+
     /// Runs from `x`; the branch it reaches, polished, when it is new. A run that
     /// after a few iterations lies near a known branch is abandoned (it is heading
     /// there).
@@ -252,7 +268,7 @@ impl<'a> Enumerate<'a> {
         };
         let mut st = lm_in_place(self.chain, target, &mut x[..n], &head);
         let mut iters = st.iterations;
-        let (_, _, mut met) = self.tol.check(&self.chain.fk(&x[..n]), target);
+        let mut met = self.meets(&st, &x[..n], target);
         if !met {
             if out
                 .found
@@ -263,7 +279,7 @@ impl<'a> Enumerate<'a> {
             }
             st = lm_in_place(self.chain, target, &mut x[..n], &self.lm);
             iters += st.iterations;
-            met = self.tol.check(&self.chain.fk(&x[..n]), target).2;
+            met = self.meets(&st, &x[..n], target);
         }
         if !met {
             let e = st.pos_err * st.pos_err + st.rot_err * st.rot_err;
@@ -288,15 +304,9 @@ impl<'a> Enumerate<'a> {
         let mut y = *x;
         let ex = lm_in_place(self.chain, target, &mut y[..n], &self.exact);
         iters += ex.iterations;
-        // The LM's errors are the polished point's (the whole pose is constrained).
-        let (pe, re) = (ex.pos_err, ex.rot_err);
-        let met = match self.tol {
-            Tolerance::Pose { pos, rot } => pe <= pos && re <= rot,
-            Tolerance::Axes(_) => self.tol.check(&self.chain.fk(&y[..n]), target).2,
-        };
-        let (pos_err, rot_err) = if met {
+        let (pos_err, rot_err) = if self.meets(&ex, &y[..n], target) {
             *x = y;
-            (pe, re)
+            (ex.pos_err, ex.rot_err)
         } else {
             // The polish may stall short of a tolerance that the start met.
             let (pe, re, met) = self.tol.check(&self.chain.fk(&x[..n]), target);
@@ -424,7 +434,6 @@ pub(crate) fn work(
     let iters = e.all(target, seed, &mut rng, &mut out);
     let mut w = Work::new();
     w.lm_iterations = iters;
-    w.iterations = 0;
     w.done = true;
     for f in &out.found {
         if f.inside {
@@ -451,14 +460,36 @@ pub(crate) fn work(
     w
 }
 
-/// The smallest singular value of the geometric Jacobian at `x`, its position rows
-/// divided by the arm's scale (so it is unitless): 0 at a singularity.
+/// [`sigma_at`] at `x` (the tests' entry).
+#[cfg(test)]
 pub(crate) fn sigma_min(chain: &FreeChain, structure: &Structure, x: &[f64]) -> f64 {
-    let n = chain.n();
     let mut fr = [Iso::IDENTITY; MAX_VARS];
-    let tool = chain.frames_into(&x[..n], &mut fr);
+    let tool = chain.frames_into(&x[..chain.n()], &mut fr);
+    sigma_at(chain, structure, &fr, &tool)
+}
+
+/// A returned solution's [`crate::solve::BranchInfo`]: its label and `sigma_min`,
+/// from one pass of FK.
+pub(crate) fn info(
+    chain: &FreeChain,
+    structure: &Structure,
+    x: &[f64],
+) -> crate::solve::BranchInfo {
+    let mut fr = [Iso::IDENTITY; MAX_VARS];
+    let tool = chain.frames_into(&x[..chain.n()], &mut fr);
+    crate::solve::BranchInfo {
+        label: label_at(chain, structure, &fr),
+        sigma_min: sigma_at(chain, structure, &fr, &tool),
+    }
+}
+
+/// The smallest singular value of the geometric Jacobian, from the joints' frames
+/// (before their motions) and the tool pose, its position rows divided by the arm's
+/// scale (so it is unitless): 0 at a singularity.
+fn sigma_at(chain: &FreeChain, structure: &Structure, fr: &[Iso; MAX_VARS], tool: &Iso) -> f64 {
+    let n = chain.n();
     let mut jac = [[0.0f64; 6]; MAX_VARS];
-    crate::refine::geometric_jacobian(chain, &fr[..n], &tool, &mut jac[..n]);
+    crate::refine::geometric_jacobian(chain, &fr[..n], tool, &mut jac[..n]);
     for c in &mut jac[..n] {
         for v in &mut c[..3] {
             *v /= structure.scale;
@@ -481,21 +512,30 @@ pub(crate) fn sigma_min(chain: &FreeChain, structure: &Structure, x: &[f64]) -> 
     crate::solve::eigen::least_eigenvalue(&a, m).max(0.0).sqrt()
 }
 
-/// A branch's label: the signs of its shoulder, elbow and wrist where the
-/// geometry defines them (a 6R arm; see the README): the shoulder `+` when the
+/// [`label_at`] at `x` (the tests' entry).
+#[cfg(test)]
+pub(crate) fn label(chain: &FreeChain, structure: &Structure, x: &[f64]) -> crate::solve::Label {
+    let mut fr = [Iso::IDENTITY; MAX_VARS];
+    chain.frames_into(&x[..chain.n()], &mut fr);
+    label_at(chain, structure, &fr)
+}
+
+/// A branch's label, from the joints' frames (before their motions): the signs of
+/// its shoulder, elbow and wrist where the geometry defines them (a 6R arm; see the
+/// README): the shoulder `+` when the
 /// wrist centre (or, without a spherical wrist, the point where axes 5 and 6
 /// meet) lies on the +(z₁ × z₂) side of the base axis; the elbow `+` (up) when, in
 /// the plane perpendicular to axes 2 ∥ 3, the elbow lies above the line from the
 /// shoulder to the wrist centre (or axis 4) along the base axis; the wrist `+`
 /// when (z₄ × z₆) · z₅ > 0.
-pub(crate) fn label(chain: &FreeChain, structure: &Structure, x: &[f64]) -> crate::solve::Label {
+fn label_at(chain: &FreeChain, structure: &Structure, fr: &[Iso; MAX_VARS]) -> crate::solve::Label {
     let n = chain.n();
     let mut l = crate::solve::Label::default();
     if n != 6 || (0..6).any(|k| chain.joint(k).kind != JointKind::Revolute) {
         return l;
     }
-    let ax = axes_at(chain, x);
-    let (o, z): (Vec<[f64; 3]>, Vec<[f64; 3]>) = ax.into_iter().unzip();
+    let o: [[f64; 3]; 6] = std::array::from_fn(|k| fr[k].t);
+    let z: [[f64; 3]; 6] = std::array::from_fn(|k| [fr[k].r[0][2], fr[k].r[1][2], fr[k].r[2][2]]);
     let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
     let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
     let cross = |a: [f64; 3], b: [f64; 3]| {

@@ -9,7 +9,7 @@
 pub(crate) mod analytic;
 pub(crate) mod branches;
 #[cfg(feature = "cli")]
-pub(crate) use branches::{TUBE, exact_enough};
+pub(crate) use branches::{TUBE, exact_enough, exact_lm};
 mod driver;
 mod eigen;
 mod options;

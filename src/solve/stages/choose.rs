@@ -114,10 +114,7 @@ fn inside(ctx: &Ctx, p: usize, x: &[f64; MAX_VARS], st: &LmStat) -> Solution {
     Solution {
         clearance: clearance(ctx, &x),
         branch: match &ctx.structure {
-            Some(s) if converged => Some(crate::solve::BranchInfo {
-                label: crate::solve::branches::label(chain, s, &x),
-                sigma_min: crate::solve::branches::sigma_min(chain, s, &x),
-            }),
+            Some(s) if converged => Some(crate::solve::branches::info(chain, s, &x)),
             _ => None,
         },
         q: chain.full_q(&x),
