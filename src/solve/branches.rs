@@ -20,7 +20,7 @@ use crate::refine::{LmOptions, LmStat, lm_in_place, within_limits};
 use crate::robot::{FreeChain, JointKind, MAX_VARS};
 use crate::solve::analytic::{Analytic, axes_at};
 use crate::solve::options::SolveOptions;
-use crate::solve::work::{Work, joint_distance};
+use crate::solve::work::{Work, joint_within};
 use std::f64::consts::PI;
 
 /// The least merge distance of two polished branches (rad, joint space modulo 2π):
@@ -273,7 +273,7 @@ impl<'a> Enumerate<'a> {
             if out
                 .found
                 .iter()
-                .any(|f| joint_distance(self.chain, &f.x[..n], &x[..n]) <= NEAR)
+                .any(|f| joint_within(self.chain, &f.x[..n], &x[..n], NEAR))
             {
                 return (false, iters);
             }
@@ -325,7 +325,7 @@ impl<'a> Enumerate<'a> {
         };
         if found
             .iter()
-            .any(|f| joint_distance(self.chain, &f.x[..n], &x[..n]) <= reach)
+            .any(|f| joint_within(self.chain, &f.x[..n], &x[..n], reach))
         {
             return (false, iters);
         }

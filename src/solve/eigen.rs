@@ -9,132 +9,175 @@ pub(crate) type Mat6 = [[f64; 6]; 6];
 /// The least eigenvalue of `a` (m × m, symmetric, positive semi-definite); 0 where
 /// its Cholesky factorisation fails (singular to rounding).
 pub(crate) fn least_eigenvalue(a: &Mat6, m: usize) -> f64 {
-    let trace: f64 = (0..m).map(|i| a[i][i]).sum();
-    let Some(l) = cholesky(a, m, 1e-24 * trace) else {
-        return 0.0;
-    };
-    let mut v = [0.0f64; 6];
-    v[start(&l, m)] = 1.0;
-    // Eight inverse iterations point v at the least eigenvalue's vector; then
-    // Rayleigh quotient iterations converge to it cubically.
-    for _ in 0..8 {
-        let w = cholesky_solve(&l, m, &v);
-        normalise(&w, m, &mut v);
-    }
-    let mut mu = quotient(a, m, &v);
-    for _ in 0..3 {
-        let Some(w) = shifted_solve(a, m, mu, &v) else {
-            break;
-        };
-        normalise(&w, m, &mut v);
-        mu = quotient(a, m, &v);
-    }
-    if none_below(a, m, mu - 1e-9 * mu.abs() - 1e-300) {
-        mu
-    } else {
-        jacobi_least(*a, m)
+    // One body a size, so that every loop has a constant bound.
+    match m {
+        0 => 0.0,
+        1 => a[0][0],
+        2 => least::<2>(a),
+        3 => least::<3>(a),
+        4 => least::<4>(a),
+        5 => least::<5>(a),
+        _ => least::<6>(a),
     }
 }
 
-/// L with L·Lᵀ = a; `None` where a pivot falls to `floor` or below.
-fn cholesky(a: &Mat6, m: usize, floor: f64) -> Option<Mat6> {
+fn least<const M: usize>(a: &Mat6) -> f64 {
+    let trace: f64 = (0..M).map(|i| a[i][i]).sum();
+    let Some((l, inv)) = cholesky::<M>(a, 1e-24 * trace) else {
+        return 0.0;
+    };
+    let mut v = [0.0f64; 6];
+    v[start::<M>(&l, &inv)] = 1.0;
+    // Inverse iterations point v at the least eigenvalue's vector (w = a⁻¹·v has
+    // the quotient v·w / w·w, free), until that quotient settles; then Rayleigh
+    // quotient iterations converge to it cubically.
+    let mut mu = f64::INFINITY;
+    for _ in 0..8 {
+        let w = cholesky_solve::<M>(&l, &inv, &v);
+        let (vw, ww) = (dot::<M>(&v, &w), dot::<M>(&w, &w));
+        let next = vw / ww;
+        scale::<M>(&w, 1.0 / ww.sqrt(), &mut v);
+        let settled = mu - next <= 1e-6 * next;
+        mu = next;
+        if settled {
+            break;
+        }
+    }
+    for _ in 0..3 {
+        let Some(w) = shifted_solve::<M>(a, mu, &v) else {
+            break;
+        };
+        scale::<M>(&w, 1.0 / dot::<M>(&w, &w).sqrt(), &mut v);
+        let next = quotient::<M>(a, &v);
+        let settled = (mu - next).abs() <= 1e-12 * next.abs() + 1e-15 * trace;
+        mu = next;
+        if settled {
+            break;
+        }
+    }
+    // The Gram matrix itself is known to rounding of the trace's order, so the
+    // proof allows 1e-14 of it.
+    if none_below::<M>(a, mu - 1e-9 * mu.abs() - 1e-14 * trace - 1e-300) {
+        mu
+    } else {
+        jacobi_least(*a, M)
+    }
+}
+
+/// L with L·Lᵀ = a, and the reciprocals of its diagonal; `None` where a pivot falls
+/// to `floor` or below.
+fn cholesky<const M: usize>(a: &Mat6, floor: f64) -> Option<(Mat6, [f64; 6])> {
     let mut l = [[0.0f64; 6]; 6];
-    for j in 0..m {
+    let mut inv = [0.0f64; 6];
+    for j in 0..M {
         let d = a[j][j] - (0..j).map(|k| l[j][k] * l[j][k]).sum::<f64>();
         if d <= floor {
             return None;
         }
         l[j][j] = d.sqrt();
-        for i in j + 1..m {
-            l[i][j] = (a[i][j] - (0..j).map(|k| l[i][k] * l[j][k]).sum::<f64>()) / l[j][j];
+        inv[j] = 1.0 / l[j][j];
+        for i in j + 1..M {
+            l[i][j] = (a[i][j] - (0..j).map(|k| l[i][k] * l[j][k]).sum::<f64>()) * inv[j];
         }
     }
-    Some(l)
+    Some((l, inv))
 }
 
 /// The basis vector of the largest diagonal entry of a⁻¹ = L⁻ᵀL⁻¹: the least
 /// eigenvector's component along it is at least 1/√m of the way.
-fn start(l: &Mat6, m: usize) -> usize {
+fn start<const M: usize>(l: &Mat6, inv: &[f64; 6]) -> usize {
     let mut linv = [[0.0f64; 6]; 6];
-    for i in 0..m {
-        linv[i][i] = 1.0 / l[i][i];
+    for i in 0..M {
+        linv[i][i] = inv[i];
         for j in 0..i {
-            linv[i][j] = -(j..i).map(|k| l[i][k] * linv[k][j]).sum::<f64>() / l[i][i];
+            linv[i][j] = -(j..i).map(|k| l[i][k] * linv[k][j]).sum::<f64>() * inv[i];
         }
     }
-    let diag = |c: usize| (c..m).map(|k| linv[k][c] * linv[k][c]).sum::<f64>();
-    (0..m)
-        .max_by(|&i, &j| diag(i).total_cmp(&diag(j)))
-        .unwrap_or(0)
+    let diag = |c: usize| (c..M).map(|k| linv[k][c] * linv[k][c]).sum::<f64>();
+    let (mut best, mut top) = (0, diag(0));
+    for c in 1..M {
+        let d = diag(c);
+        if d > top {
+            (best, top) = (c, d);
+        }
+    }
+    best
 }
 
 /// a⁻¹·v from the Cholesky factor: forward, then back substitution.
-fn cholesky_solve(l: &Mat6, m: usize, v: &[f64; 6]) -> [f64; 6] {
+fn cholesky_solve<const M: usize>(l: &Mat6, inv: &[f64; 6], v: &[f64; 6]) -> [f64; 6] {
     let mut w = [0.0f64; 6];
-    for i in 0..m {
-        w[i] = (v[i] - (0..i).map(|k| l[i][k] * w[k]).sum::<f64>()) / l[i][i];
+    for i in 0..M {
+        w[i] = (v[i] - (0..i).map(|k| l[i][k] * w[k]).sum::<f64>()) * inv[i];
     }
-    for i in (0..m).rev() {
-        w[i] = (w[i] - (i + 1..m).map(|k| l[k][i] * w[k]).sum::<f64>()) / l[i][i];
+    for i in (0..M).rev() {
+        w[i] = (w[i] - (i + 1..M).map(|k| l[k][i] * w[k]).sum::<f64>()) * inv[i];
     }
     w
 }
 
 /// (a − μ)⁻¹·v by Gaussian elimination with partial pivoting; `None` where μ is an
 /// eigenvalue to rounding (the quotient is then exact) or the result not finite.
-fn shifted_solve(a: &Mat6, m: usize, mu: f64, v: &[f64; 6]) -> Option<[f64; 6]> {
+fn shifted_solve<const M: usize>(a: &Mat6, mu: f64, v: &[f64; 6]) -> Option<[f64; 6]> {
     let (mut b, mut w) = (*a, *v);
-    for (i, row) in b.iter_mut().enumerate().take(m) {
+    for (i, row) in b.iter_mut().enumerate().take(M) {
         row[i] -= mu;
     }
-    for c in 0..m {
-        let p = (c..m)
-            .max_by(|&i, &j| b[i][c].abs().total_cmp(&b[j][c].abs()))
-            .unwrap_or(c);
+    for c in 0..M {
+        let mut p = c;
+        for r in c + 1..M {
+            if b[r][c].abs() > b[p][c].abs() {
+                p = r;
+            }
+        }
         if b[p][c].abs() <= 1e-300 {
             return None;
         }
         b.swap(c, p);
         w.swap(c, p);
-        for r in c + 1..m {
-            let f = b[r][c] / b[c][c];
-            for k in c..m {
+        let inv = 1.0 / b[c][c];
+        for r in c + 1..M {
+            let f = b[r][c] * inv;
+            for k in c..M {
                 b[r][k] -= f * b[c][k];
             }
             w[r] -= f * w[c];
         }
     }
-    for i in (0..m).rev() {
-        w[i] = (w[i] - (i + 1..m).map(|k| b[i][k] * w[k]).sum::<f64>()) / b[i][i];
+    for i in (0..M).rev() {
+        w[i] = (w[i] - (i + 1..M).map(|k| b[i][k] * w[k]).sum::<f64>()) / b[i][i];
     }
-    w[..m].iter().all(|x| x.is_finite()).then_some(w)
+    w[..M].iter().all(|x| x.is_finite()).then_some(w)
 }
 
-fn normalise(w: &[f64; 6], m: usize, v: &mut [f64; 6]) {
-    let norm = w[..m].iter().map(|x| x * x).sum::<f64>().sqrt();
-    for i in 0..m {
-        v[i] = w[i] / norm;
+fn dot<const M: usize>(a: &[f64; 6], b: &[f64; 6]) -> f64 {
+    (0..M).map(|i| a[i] * b[i]).sum()
+}
+
+fn scale<const M: usize>(w: &[f64; 6], f: f64, v: &mut [f64; 6]) {
+    for i in 0..M {
+        v[i] = w[i] * f;
     }
 }
 
 /// vᵀ·a·v.
-fn quotient(a: &Mat6, m: usize, v: &[f64; 6]) -> f64 {
-    (0..m)
-        .map(|i| v[i] * (0..m).map(|j| a[i][j] * v[j]).sum::<f64>())
+fn quotient<const M: usize>(a: &Mat6, v: &[f64; 6]) -> f64 {
+    (0..M)
+        .map(|i| v[i] * (0..M).map(|j| a[i][j] * v[j]).sum::<f64>())
         .sum()
 }
 
 /// Sylvester's inertia: whether a − μ·I has an LDLᵀ without a non-positive pivot,
 /// that is no eigenvalue of `a` at or below μ.
-fn none_below(a: &Mat6, m: usize, mu: f64) -> bool {
+fn none_below<const M: usize>(a: &Mat6, mu: f64) -> bool {
     let mut d = [0.0f64; 6];
     let mut lo = [[0.0f64; 6]; 6];
-    for j in 0..m {
+    for j in 0..M {
         d[j] = a[j][j] - mu - (0..j).map(|k| lo[j][k] * lo[j][k] * d[k]).sum::<f64>();
         if d[j] <= 0.0 {
             return false;
         }
-        for i in j + 1..m {
+        for i in j + 1..M {
             lo[i][j] = (a[i][j] - (0..j).map(|k| lo[i][k] * lo[j][k] * d[k]).sum::<f64>()) / d[j];
         }
     }
@@ -148,7 +191,11 @@ pub(crate) fn jacobi_least(mut a: Mat6, m: usize) -> f64 {
         let mut rotated = false;
         for p in 0..m {
             for q in p + 1..m {
-                if a[p][q].abs() <= 1e-300 {
+                // Negligible beside its diagonal (the relative criterion that keeps
+                // small eigenvalues accurate): zero.
+                if a[p][q].abs() <= 1e-18 * (a[p][p] * a[q][q]).abs().sqrt() + 1e-300 {
+                    a[p][q] = 0.0;
+                    a[q][p] = 0.0;
                     continue;
                 }
                 rotated = true;

@@ -10,10 +10,7 @@ use crate::robot::{FreeChain, JointKind, MAX_VARS};
 pub(crate) fn joint_distance_1(chain: &FreeChain, k: usize, a: f64, b: f64) -> f64 {
     let d = a - b;
     match chain.joint(k).kind {
-        JointKind::Revolute => {
-            let w = d.rem_euclid(std::f64::consts::TAU);
-            w.min(std::f64::consts::TAU - w)
-        }
+        JointKind::Revolute => (d - std::f64::consts::TAU * (d / std::f64::consts::TAU).round()).abs(),
         JointKind::Prismatic => d.abs(),
     }
 }
@@ -23,6 +20,12 @@ pub fn joint_distance(chain: &FreeChain, a: &[f64], b: &[f64]) -> f64 {
     (0..a.len())
         .map(|k| joint_distance_1(chain, k, a[k], b[k]))
         .fold(0.0, f64::max)
+}
+
+/// Whether `a` and `b` lie within `reach` of each other by [`joint_distance`],
+/// stopping at the first joint that does not.
+pub(crate) fn joint_within(chain: &FreeChain, a: &[f64], b: &[f64], reach: f64) -> bool {
+    (0..a.len()).all(|k| joint_distance_1(chain, k, a[k], b[k]) <= reach)
 }
 
 /// One pose's progress: solutions found, the best attempt, counters. Fixed-size
@@ -94,7 +97,7 @@ impl Work {
             && self
                 .sols
                 .iter()
-                .all(|q| joint_distance(chain, &q.0[..n], &x[..n]) > opts.distinct)
+                .all(|q| !joint_within(chain, &q.0[..n], &x[..n], opts.distinct))
         {
             self.sols.push((*x, st));
         }
@@ -103,7 +106,7 @@ impl Work {
             && self
                 .colliding
                 .iter()
-                .all(|q| joint_distance(chain, &q[..n], &x[..n]) > opts.distinct)
+                .all(|q| !joint_within(chain, &q[..n], &x[..n], opts.distinct))
         {
             self.colliding.push(*x);
         }

@@ -10,7 +10,7 @@ use crate::colony::Colony;
 use crate::robot::MAX_VARS;
 use crate::solve::options::{MAX_TRIED, Prefer};
 use crate::solve::problem::Ctx;
-use crate::solve::work::{Work, joint_distance, joint_distance_1};
+use crate::solve::work::{Work, joint_distance_1, joint_within};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -115,7 +115,7 @@ fn candidates(
         }) || w
             .sols
             .iter()
-            .any(|q| joint_distance(chain, &q.0[..n], &x[..n]) <= opts.distinct)
+            .any(|q| joint_within(chain, &q.0[..n], &x[..n], opts.distinct))
         {
             continue;
         }
