@@ -162,3 +162,38 @@ fn solutions_all_on_the_command_line() {
     );
     assert_eq!(solve("some").status.code(), Some(2));
 }
+
+#[test]
+fn the_numeric_branch_search_answers_every_reachable_pose() {
+    // 2000 poses of the Panda with joint 3 held, each sampled from joints inside the
+    // limits: a search that found only branches outside the limits answered 4 of
+    // them with no solution, where a start kept inside the limits finds one.
+    let dir = std::env::temp_dir().join(format!("antik-held-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let poses = dir.join("p.csv").display().to_string();
+    let out = dir.join("s.csv").display().to_string();
+    let held = ["--robot", "panda", "--fix", "3=0.3"];
+    let o = antik(
+        &[
+            &["sample"],
+            &held[..],
+            &["--poses", "2000", "--out", &poses],
+        ]
+        .concat(),
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = antik(
+        &[
+            &["solve"],
+            &held[..],
+            &["--solutions", "all", "--poses", &poses, "--out", &out],
+        ]
+        .concat(),
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("2000/2000 converged"), "{err}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(!text.contains("no-solution"));
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -171,6 +171,10 @@ pub(crate) struct Enumerate<'a> {
     pub structure: &'a Structure,
     /// A run from a start: up to 40 iterations, to the solve's tolerances.
     pub lm: LmOptions,
+    /// The same kept inside the limits: the random starts of a search that found no
+    /// branch inside the limits (an in-limit branch's basin without limits may be
+    /// small).
+    pub lm_inside: LmOptions,
     /// The polish of a converged run to the floor.
     pub exact: LmOptions,
     /// The solve's tolerances.
@@ -200,6 +204,12 @@ impl<'a> Enumerate<'a> {
                 max_iter: 40,
                 tol,
                 clamp: false,
+                ..LmOptions::default()
+            },
+            lm_inside: LmOptions {
+                max_iter: 40,
+                tol,
+                clamp: true,
                 ..LmOptions::default()
             },
             exact: exact_lm(),
@@ -260,12 +270,15 @@ impl<'a> Enumerate<'a> {
     /// Runs from `x`; the branch it reaches, polished, when it is new. A run that
     /// after a few iterations lies near a known branch is abandoned (it is heading
     /// there).
-    fn run(&self, target: &Iso, x: &mut [f64; MAX_VARS], out: &mut Branches) -> (bool, usize) {
+    fn run(
+        &self,
+        target: &Iso,
+        lm: &LmOptions,
+        x: &mut [f64; MAX_VARS],
+        out: &mut Branches,
+    ) -> (bool, usize) {
         let n = self.chain.n();
-        let head = LmOptions {
-            max_iter: 3,
-            ..self.lm
-        };
+        let head = LmOptions { max_iter: 3, ..*lm };
         let mut st = lm_in_place(self.chain, target, &mut x[..n], &head);
         let mut iters = st.iterations;
         let mut met = self.meets(&st, &x[..n], target);
@@ -277,7 +290,7 @@ impl<'a> Enumerate<'a> {
             {
                 return (false, iters);
             }
-            st = lm_in_place(self.chain, target, &mut x[..n], &self.lm);
+            st = lm_in_place(self.chain, target, &mut x[..n], lm);
             iters += st.iterations;
             met = self.meets(&st, &x[..n], target);
         }
@@ -371,9 +384,9 @@ impl<'a> Enumerate<'a> {
         }
         if let Some(s) = seed {
             let mut x = *s;
-            iters += self.run(target, &mut x, out).1;
+            iters += self.run(target, &self.lm, &mut x, out).1;
         }
-        let (mut next, mut barren, mut drawn) = (0, 0, 0);
+        let (mut next, mut barren, mut drawn, mut rescue) = (0, 0, 0, 0);
         while out.found.len() < cap {
             if next < out.found.len() {
                 let base = out.found[next].x;
@@ -381,7 +394,7 @@ impl<'a> Enumerate<'a> {
                 for &k in &self.order {
                     let mut x = [0.0; MAX_VARS];
                     if self.hop(&base, k, &mut x) {
-                        iters += self.run(target, &mut x, out).1;
+                        iters += self.run(target, &self.lm, &mut x, out).1;
                         if out.found.len() >= cap {
                             break;
                         }
@@ -389,7 +402,11 @@ impl<'a> Enumerate<'a> {
                 }
                 continue;
             }
-            if barren >= self.patience || drawn >= self.starts {
+            // Spent: the search ends, unless no branch inside the limits is known
+            // yet; then up to as many starts again run kept inside the limits
+            // (an in-limit branch's basin without limits may be small).
+            let spent = barren >= self.patience || drawn >= self.starts;
+            if spent && (rescue >= self.starts || out.found.iter().any(|f| f.inside)) {
                 break;
             }
             let mut x = [0.0; MAX_VARS];
@@ -401,8 +418,14 @@ impl<'a> Enumerate<'a> {
                 };
                 *v = rng.range(lo, hi);
             }
-            drawn += 1;
-            let (new, it) = self.run(target, &mut x, out);
+            let lm = if spent {
+                rescue += 1;
+                &self.lm_inside
+            } else {
+                drawn += 1;
+                &self.lm
+            };
+            let (new, it) = self.run(target, lm, &mut x, out);
             iters += it;
             barren = if new { 0 } else { barren + 1 };
         }
