@@ -56,7 +56,7 @@ fn rot(k: DVec3, q: f64) -> DMat3 {
 
 /// The point nearest to both lines, `None` when they are parallel or miss by more
 /// than `tol`.
-fn meet(o1: DVec3, h1: DVec3, o2: DVec3, h2: DVec3, tol: f64) -> Option<DVec3> {
+pub(crate) fn meet(o1: DVec3, h1: DVec3, o2: DVec3, h2: DVec3, tol: f64) -> Option<DVec3> {
     let w = o1 - o2;
     let (b, d, e) = (h1.dot(h2), h1.dot(w), h2.dot(w));
     let den = 1.0 - b * b;
@@ -68,8 +68,24 @@ fn meet(o1: DVec3, h1: DVec3, o2: DVec3, h2: DVec3, tol: f64) -> Option<DVec3> {
     (p1.distance(p2) <= tol).then_some(0.5 * (p1 + p2))
 }
 
-fn parallel(a: DVec3, b: DVec3) -> bool {
+/// Whether unit vectors `a` and `b` are parallel (or opposite).
+pub(crate) fn parallel(a: DVec3, b: DVec3) -> bool {
     a.dot(b).abs() > 1.0 - 1e-12
+}
+
+/// The distance of point `p` from the line through `o` along unit `h`.
+pub(crate) fn line_distance(p: DVec3, o: DVec3, h: DVec3) -> f64 {
+    (p - o).cross(h).length()
+}
+
+/// The point the lines through `o[k]` along unit `h[k]` all pass within `tol` of,
+/// where there is one (a spherical wrist's centre for three revolute axes).
+pub(crate) fn through_one_point(o: &[DVec3], h: &[DVec3], tol: f64) -> Option<DVec3> {
+    let c = meet(o[0], h[0], o[1], h[1], tol)?;
+    o.iter()
+        .zip(h)
+        .all(|(&o, &h)| line_distance(c, o, h) <= tol)
+        .then_some(c)
 }
 
 /// Subproblem 1: the angle about unit `k` that turns `p` onto `q`.
@@ -135,17 +151,15 @@ impl Analytic {
         if chain.n() != 6 || (0..6).any(|k| chain.joint(k).kind != JointKind::Revolute) {
             return None;
         }
-        let ax = axes_at(chain, &[0.0; MAX_VARS]);
-        let h: [DVec3; 6] = std::array::from_fn(|k| v3(ax[k].1).normalize());
-        let o: [DVec3; 6] = std::array::from_fn(|k| v3(ax[k].0));
+        let (o, h) = axes_at(chain, &[0.0; MAX_VARS]);
+        let h: [DVec3; 6] = std::array::from_fn(|k| h[k].normalize());
+        let o: [DVec3; 6] = std::array::from_fn(|k| o[k]);
         let scale = o.iter().map(|p| p.length()).fold(1e-3, f64::max);
         let tol = 1e-9 * scale;
         let tool = chain.fk(&[0.0; 6]);
         let (r0, t0) = (m3(&tool.r), v3(tool.t));
-        let on = |p: DVec3, k: usize| (p - o[k]).cross(h[k]).length() <= tol;
         let (family, c) = if parallel(h[1], h[2])
-            && let Some(c) = meet(o[3], h[3], o[4], h[4], tol)
-            && on(c, 5)
+            && let Some(c) = through_one_point(&o[3..6], &h[3..6], tol)
         {
             (Family::SphericalWrist, c)
         } else if parallel(h[1], h[2])
@@ -251,14 +265,21 @@ impl Analytic {
 }
 
 /// The joint frames' origins and axes (before their motions) at `x`.
-pub(crate) fn axes_at(chain: &FreeChain, x: &[f64]) -> Vec<([f64; 3], [f64; 3])> {
+pub(crate) fn axes_at(chain: &FreeChain, x: &[f64]) -> (Vec<DVec3>, Vec<DVec3>) {
     let n = chain.n();
     let mut fr = [Iso::IDENTITY; MAX_VARS];
     chain.frames_into(&x[..n], &mut fr);
-    fr[..n]
-        .iter()
-        .map(|f| (f.t, [f.r[0][2], f.r[1][2], f.r[2][2]]))
-        .collect()
+    fr[..n].iter().map(|f| (v3(f.t), axis(f))).unzip()
+}
+
+/// A joint frame's axis (its z column).
+pub(crate) fn axis(f: &Iso) -> DVec3 {
+    DVec3::new(f.r[0][2], f.r[1][2], f.r[2][2])
+}
+
+/// A joint frame's origin.
+pub(crate) fn origin(f: &Iso) -> DVec3 {
+    v3(f.t)
 }
 
 /// A unit vector perpendicular to unit `k`.

@@ -18,7 +18,8 @@ use crate::math::Iso;
 use crate::problem::Tolerance;
 use crate::refine::{LmOptions, LmStat, lm_in_place, within_limits};
 use crate::robot::{FreeChain, JointKind, MAX_VARS};
-use crate::solve::analytic::{Analytic, axes_at};
+use crate::solve::analytic::{Analytic, axes_at, axis, meet, origin, parallel, through_one_point};
+use glam::DVec3;
 use crate::solve::options::SolveOptions;
 use crate::solve::work::{Work, joint_within};
 use std::f64::consts::PI;
@@ -72,64 +73,20 @@ pub(crate) struct Structure {
     pub scale: f64,
 }
 
-/// The distance of point `p` from the line through `o` along unit `z`.
-fn line_distance(p: [f64; 3], o: [f64; 3], z: [f64; 3]) -> f64 {
-    let d = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
-    let t = d[0] * z[0] + d[1] * z[1] + d[2] * z[2];
-    ((d[0] - t * z[0]).powi(2) + (d[1] - t * z[1]).powi(2) + (d[2] - t * z[2]).powi(2)).sqrt()
-}
-
-/// The point nearest to two lines (the midpoint of their common perpendicular),
-/// `None` when they are parallel.
-fn nearest_point(o1: [f64; 3], z1: [f64; 3], o2: [f64; 3], z2: [f64; 3]) -> Option<[f64; 3]> {
-    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-    let w = [o1[0] - o2[0], o1[1] - o2[1], o1[2] - o2[2]];
-    let (b, d, e) = (dot(z1, z2), dot(z1, w), dot(z2, w));
-    let den = 1.0 - b * b;
-    if den < 1e-12 {
-        return None;
-    }
-    let s = (b * e - d) / den;
-    let t = (e - b * d) / den;
-    let p1 = [o1[0] + s * z1[0], o1[1] + s * z1[1], o1[2] + s * z1[2]];
-    let p2 = [o2[0] + t * z2[0], o2[1] + t * z2[1], o2[2] + t * z2[2]];
-    Some([
-        0.5 * (p1[0] + p2[0]),
-        0.5 * (p1[1] + p2[1]),
-        0.5 * (p1[2] + p2[2]),
-    ])
-}
-
 impl Structure {
     /// Reads the structure at the zero configuration (consecutive axes keep their
     /// relative placement whatever the joints).
     pub fn of(chain: &FreeChain) -> Structure {
         let n = chain.n();
         let rev = |k: usize| chain.joint(k).kind == JointKind::Revolute;
-        let ax = axes_at(chain, &[0.0; MAX_VARS]);
+        let (o, h) = axes_at(chain, &[0.0; MAX_VARS]);
         // The arm's scale: the farthest joint origin from the base.
-        let scale = ax
-            .iter()
-            .map(|(o, _)| (o[0] * o[0] + o[1] * o[1] + o[2] * o[2]).sqrt())
-            .fold(1e-3, f64::max);
+        let scale = o.iter().map(|p| p.length()).fold(1e-3, f64::max);
         let tol = 1e-9 * scale;
-        let spherical = |j: usize| -> bool {
-            if j + 2 >= n || !(j..j + 3).all(rev) {
-                return false;
-            }
-            let Some(c) = nearest_point(ax[j].0, ax[j].1, ax[j + 1].0, ax[j + 1].1) else {
-                return false;
-            };
-            (j..j + 3).all(|k| line_distance(c, ax[k].0, ax[k].1) <= tol)
+        let spherical = |j: usize| {
+            j + 2 < n && (j..j + 3).all(rev) && through_one_point(&o[j..j + 3], &h[j..j + 3], tol).is_some()
         };
-        let parallel = |j: usize| -> bool {
-            j + 2 < n
-                && (j..j + 3).all(rev)
-                && (j + 1..j + 3).all(|k| {
-                    let (a, b) = (ax[j].1, ax[k].1);
-                    (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]).abs() > 1.0 - 1e-12
-                })
-        };
+        let parallel = |j: usize| j + 2 < n && (j..j + 3).all(rev) && (j + 1..j + 3).all(|k| parallel(h[j], h[k]));
         let wrist = (0..n).rev().find(|&j| spherical(j));
         let parallel = (0..n).find(|&j| parallel(j));
         let cap = (n == 6).then(|| {
@@ -557,42 +514,29 @@ fn label_at(chain: &FreeChain, structure: &Structure, fr: &[Iso; MAX_VARS]) -> c
     if n != 6 || (0..6).any(|k| chain.joint(k).kind != JointKind::Revolute) {
         return l;
     }
-    let o: [[f64; 3]; 6] = std::array::from_fn(|k| fr[k].t);
-    let z: [[f64; 3]; 6] = std::array::from_fn(|k| [fr[k].r[0][2], fr[k].r[1][2], fr[k].r[2][2]]);
-    let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
-    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-    let cross = |a: [f64; 3], b: [f64; 3]| {
-        [
-            a[1] * b[2] - a[2] * b[1],
-            a[2] * b[0] - a[0] * b[2],
-            a[0] * b[1] - a[1] * b[0],
-        ]
-    };
+    let o: [DVec3; 6] = std::array::from_fn(|k| origin(&fr[k]));
+    let z: [DVec3; 6] = std::array::from_fn(|k| axis(&fr[k]));
     let sign = |v: f64| if v >= 0.0 { 1i8 } else { -1 };
     // The elbow's end: the wrist centre, else a point on axis 4; the shoulder's
     // point: one the target fixes (the wrist centre, or where axes 5 and 6 meet).
-    let centre = nearest_point(o[3], z[3], o[4], z[4]);
+    let centre = meet(o[3], z[3], o[4], z[4], f64::INFINITY);
     let (wp, sp) = match (structure.wrist, centre) {
         (Some(3), Some(c)) => (c, c),
-        _ => (o[3], nearest_point(o[4], z[4], o[5], z[5]).unwrap_or(o[3])),
+        _ => (o[3], meet(o[4], z[4], o[5], z[5], f64::INFINITY).unwrap_or(o[3])),
     };
-    if dot(z[0], z[1]).abs() < 1.0 - 1e-9 {
-        l.shoulder = Some(sign(dot(sub(sp, o[0]), cross(z[0], z[1]))));
+    if z[0].dot(z[1]).abs() < 1.0 - 1e-9 {
+        l.shoulder = Some(sign((sp - o[0]).dot(z[0].cross(z[1]))));
     }
-    if dot(z[1], z[2]).abs() > 1.0 - 1e-9 {
+    if z[1].dot(z[2]).abs() > 1.0 - 1e-9 {
         // In the arm's plane (perpendicular to the shoulder and elbow axes).
-        let flat = |v: [f64; 3]| {
-            let d = dot(v, z[1]);
-            [v[0] - d * z[1][0], v[1] - d * z[1][1], v[2] - d * z[1][2]]
-        };
-        let line = flat(sub(wp, o[1]));
-        let len2 = dot(line, line).max(1e-300);
-        let e = flat(sub(o[2], o[1]));
-        let t = dot(e, line) / len2;
-        let off = [e[0] - t * line[0], e[1] - t * line[1], e[2] - t * line[2]];
-        l.elbow = Some(sign(dot(off, z[0])));
+        let flat = |v: DVec3| v - z[1] * v.dot(z[1]);
+        let line = flat(wp - o[1]);
+        let len2 = line.dot(line).max(1e-300);
+        let e = flat(o[2] - o[1]);
+        let off = e - line * (e.dot(line) / len2);
+        l.elbow = Some(sign(off.dot(z[0])));
     }
-    l.wrist = Some(sign(dot(cross(z[3], z[5]), z[4])));
+    l.wrist = Some(sign(z[3].cross(z[5]).dot(z[4])));
     l
 }
 
