@@ -12,7 +12,9 @@
 //! stretched arm); a spherical wrist's flip (`q₄ + π, −q₅, q₆ + π`). Random starts
 //! follow once the hops are spent, until the structure's branch count is reached
 //! (8 for a 6R arm with a spherical wrist or three parallel axes, 16 for a general
-//! 6R) or `patience` random starts in a row find nothing new.
+//! 6R) or `patience` random starts in a row find nothing new. Then as many starts
+//! again run while no branch inside the limits is known (kept inside them) or the
+//! count is odd (a 6R pose's real branches come in pairs but at a singularity).
 
 use crate::math::Iso;
 use crate::problem::Tolerance;
@@ -360,10 +362,14 @@ impl<'a> Enumerate<'a> {
                 continue;
             }
             // Spent: the search ends, unless no branch inside the limits is known
-            // yet; then up to as many starts again run kept inside the limits
-            // (an in-limit branch's basin without limits may be small).
+            // yet (then up to as many starts again run kept inside the limits: an
+            // in-limit branch's basin without limits may be small), or the count
+            // is odd where the structure's is even (the real roots of a pose come
+            // in pairs but at a singularity, so one is missing).
             let spent = barren >= self.patience || drawn >= self.starts;
-            if spent && (rescue >= self.starts || out.found.iter().any(|f| f.inside)) {
+            let inside = out.found.iter().any(|f| f.inside);
+            let odd = self.structure.cap.is_some_and(|c| c % 2 == 0) && out.found.len() % 2 == 1;
+            if spent && (rescue >= self.starts || (inside && !odd)) {
                 break;
             }
             let mut x = [0.0; MAX_VARS];
@@ -377,7 +383,7 @@ impl<'a> Enumerate<'a> {
             }
             let lm = if spent {
                 rescue += 1;
-                &self.lm_inside
+                if inside { &self.lm } else { &self.lm_inside }
             } else {
                 drawn += 1;
                 &self.lm
@@ -555,6 +561,28 @@ mod tests {
         let chain = builtin(name).unwrap().reduce(&[]).unwrap();
         let s = Structure::of(&chain);
         (chain, s, SolveOptions::new().all_solutions())
+    }
+
+    #[test]
+    fn the_numeric_search_ends_with_an_even_count_of_branches() {
+        // The real branches of a general 6R pose come in pairs (but at a
+        // singularity): an odd count means one is missing. Without the parity rule
+        // 37 of these 1600 poses ended odd (10 with it).
+        let held = builtin("panda").unwrap().reduce(&[(2, 0.3)]).unwrap();
+        let s = Structure::of(&held);
+        let e = Enumerate::new(&held, &s, &SolveOptions::new().all_solutions());
+        let mut rng = SplitMix64(11);
+        let mut odd = 0;
+        for p in 0..1600 {
+            let mut q = random_q(&held.chain, &mut rng);
+            q[2] = 0.3;
+            let t = held.fk(&held.free_of(&q));
+            let mut out = Branches::default();
+            e.all(&t, None, &mut SplitMix64(p), &mut out);
+            assert!(out.found.iter().any(|f| f.inside), "pose {p}: no branch inside the limits");
+            odd += out.found.len() % 2;
+        }
+        assert!(odd <= 20, "{odd} of 1600 poses with an odd count");
     }
 
     #[test]
