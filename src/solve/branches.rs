@@ -12,9 +12,10 @@
 //! stretched arm); a spherical wrist's flip (`q₄ + π, −q₅, q₆ + π`). Random starts
 //! follow once the hops are spent, until the structure's branch count is reached
 //! (8 for a 6R arm with a spherical wrist or three parallel axes, 16 for a general
-//! 6R) or `patience` random starts in a row find nothing new. Then as many starts
-//! again run while no branch inside the limits is known (kept inside them) or the
-//! count is odd (a 6R pose's real branches come in pairs but at a singularity).
+//! 6R) or `patience` random starts in a row find nothing new. Without a closed
+//! form, as many starts again then run while no branch inside the limits is known
+//! (kept inside them; `patience` where nothing met at all) or the count is odd (a
+//! 6R pose's real branches come in pairs but at a singularity).
 
 use crate::math::Iso;
 use crate::problem::Tolerance;
@@ -361,15 +362,19 @@ impl<'a> Enumerate<'a> {
                 }
                 continue;
             }
-            // Spent: the search ends, unless no branch inside the limits is known
-            // yet (then up to as many starts again run kept inside the limits: an
+            // Spent: the search ends, unless it found no branch inside the
+            // limits (then up to as many starts again, kept inside the limits: an
             // in-limit branch's basin without limits may be small), or the count
             // is odd where the structure's is even (the real roots of a pose come
-            // in pairs but at a singularity, so one is missing).
+            // in pairs but at a singularity, so one is missing). Neither applies
+            // where a closed form found nothing: the pose is out of reach.
             let spent = barren >= self.patience || drawn >= self.starts;
             let inside = out.found.iter().any(|f| f.inside);
             let odd = self.structure.cap.is_some_and(|c| c % 2 == 0) && out.found.len() % 2 == 1;
-            if spent && (rescue >= self.starts || (inside && !odd)) {
+            let more = self.analytic.is_none() && (!inside || odd);
+            // A pose where nothing met is likely out of reach: `patience` more.
+            let budget = if out.found.is_empty() { self.patience } else { self.starts };
+            if spent && (rescue >= budget || !more) {
                 break;
             }
             let mut x = [0.0; MAX_VARS];
