@@ -14,8 +14,8 @@
 //! (8 for a 6R arm with a spherical wrist or three parallel axes, 16 for a general
 //! 6R) or `patience` random starts in a row find nothing new. Without a closed
 //! form, as many starts again then run while no branch inside the limits is known
-//! (kept inside them; `patience` where nothing met at all) or the count is odd (a
-//! 6R pose's real branches come in pairs but at a singularity).
+//! (kept inside them) or the count is odd (a 6R pose's real branches come in pairs
+//! but at a singularity).
 
 use crate::math::Iso;
 use crate::problem::Tolerance;
@@ -372,9 +372,7 @@ impl<'a> Enumerate<'a> {
             let inside = out.found.iter().any(|f| f.inside);
             let odd = self.structure.cap.is_some_and(|c| c % 2 == 0) && out.found.len() % 2 == 1;
             let more = self.analytic.is_none() && (!inside || odd);
-            // A pose where nothing met is likely out of reach: `patience` more.
-            let budget = if out.found.is_empty() { self.patience } else { self.starts };
-            if spent && (rescue >= budget || !more) {
+            if spent && (rescue >= self.starts || !more) {
                 break;
             }
             let mut x = [0.0; MAX_VARS];
