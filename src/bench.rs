@@ -44,11 +44,7 @@ pub use crate::math::SplitMix64;
 
 /// A uniformly random joint vector within the chain's limits.
 pub fn random_q(chain: &Chain, rng: &mut SplitMix64) -> Vec<f64> {
-    chain
-        .joints
-        .iter()
-        .map(|j| rng.range(j.limits[0], j.limits[1]))
-        .collect()
+    crate::robot::chain::random_q(chain, rng)
 }
 
 /// Random reachable poses of `robot`, rows 0, 1, …: FK of uniformly random in-limit

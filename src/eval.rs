@@ -141,26 +141,25 @@ pub fn branches(
                 rng.range(lo, hi)
             })
             .collect();
-        let mut r = refine(chain, target, &x0, &lm);
-        if r.converged {
-            // Polished to the floor, so that a branch is one point rather than its
-            // tolerance tube (near a singularity the tube is wide).
-            let p = refine_lm(chain, target, &r.x, &crate::solve::exact_lm());
-            let met = lm.tol.check(&chain.fk(&p.x), target).2;
-            if met && crate::refine::within_limits(chain, &p.x) {
-                r.x = p.x;
-            }
+        let r = refine(chain, target, &x0, &lm);
+        if !r.converged {
+            continue;
         }
-        // The branch search's merge rule: a point not polished to the floor (a
-        // tolerance tube near a singularity) joins a branch within `TUBE`.
-        let (pe, re, _) = lm.tol.check(&chain.fk(&r.x), target);
-        let reach = if crate::solve::exact_enough(pe, re) {
-            opts.distinct
+        // Polished to the floor, so that a branch is one point rather than its
+        // tolerance tube (near a singularity the tube is wide); kept where the
+        // polish stays inside the limits and meets the tolerances.
+        let p = refine_lm(chain, target, &r.x, &crate::solve::exact_lm());
+        let (pe, re, met) = lm.tol.check(&chain.fk(&p.x), target);
+        let (x, pe, re) = if met && crate::refine::within_limits(chain, &p.x) {
+            (p.x, pe, re)
         } else {
-            crate::solve::TUBE
+            let (pe, re, _) = lm.tol.check(&chain.fk(&r.x), target);
+            (r.x, pe, re)
         };
-        if r.converged && found.iter().all(|s| joint_distance(chain, s, &r.x) > reach) {
-            found.push(r.x);
+        // The branch search's merge rule.
+        let reach = crate::solve::merge_reach(pe, re, opts.distinct);
+        if found.iter().all(|s| joint_distance(chain, s, &x) > reach) {
+            found.push(x);
         }
     }
     found

@@ -113,12 +113,19 @@ fn antik(args: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
+/// A fresh scratch folder for a command-line test: it, and the paths of its pose
+/// and solution files.
+fn scratch(tag: &str) -> (std::path::PathBuf, String, String) {
+    let dir = std::env::temp_dir().join(format!("antik-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = |name: &str| dir.join(name).display().to_string();
+    let (poses, out) = (file("p.csv"), file("s.csv"));
+    (dir, poses, out)
+}
+
 #[test]
 fn solutions_all_on_the_command_line() {
-    let dir = std::env::temp_dir().join(format!("antik-branches-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let poses = dir.join("p.csv").display().to_string();
-    let out = dir.join("s.csv").display().to_string();
+    let (_dir, poses, out) = scratch("branches");
     let o = antik(&[
         "sample", "--robot", "irb140", "--poses", "20", "--seed", "4", "--out", &poses,
     ]);
@@ -168,10 +175,7 @@ fn the_numeric_branch_search_answers_every_reachable_pose() {
     // 2000 poses of the Panda with joint 3 held, each sampled from joints inside the
     // limits: a search that found only branches outside the limits answered 4 of
     // them with no solution, where a start kept inside the limits finds one.
-    let dir = std::env::temp_dir().join(format!("antik-held-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let poses = dir.join("p.csv").display().to_string();
-    let out = dir.join("s.csv").display().to_string();
+    let (dir, poses, out) = scratch("held");
     let held = ["--robot", "panda", "--fix", "3=0.3"];
     let o = antik(
         &[

@@ -401,3 +401,13 @@ pub fn apply_motion32(t: &mut Iso32, kind: JointKind, q: f32) {
         JointKind::Prismatic => t.post_trans_z(q),
     }
 }
+
+/// A uniformly random joint vector within the chain's limits.
+#[cfg(any(test, feature = "cli"))]
+pub(crate) fn random_q(chain: &Chain, rng: &mut crate::math::SplitMix64) -> Vec<f64> {
+    chain
+        .joints
+        .iter()
+        .map(|j| rng.range(j.limits[0], j.limits[1]))
+        .collect()
+}

@@ -293,10 +293,7 @@ mod tests {
     use super::*;
     use crate::math::SplitMix64;
 
-    /// Uniformly random joints inside the limits.
-    fn random_q(chain: &crate::robot::Chain, rng: &mut SplitMix64) -> Vec<f64> {
-        chain.limits().iter().map(|[lo, hi]| rng.range(*lo, *hi)).collect()
-    }
+    use crate::robot::chain::random_q;
     use crate::robot::builtin;
 
     #[test]

@@ -22,9 +22,9 @@ use crate::problem::Tolerance;
 use crate::refine::{LmOptions, LmStat, lm_in_place, within_limits};
 use crate::robot::{FreeChain, JointKind, MAX_VARS};
 use crate::solve::analytic::{Analytic, axes_at, axis, meet, origin, parallel, through_one_point};
-use glam::DVec3;
 use crate::solve::options::SolveOptions;
 use crate::solve::work::{Work, joint_within};
+use glam::DVec3;
 use std::f64::consts::PI;
 
 /// The least merge distance of two polished branches (rad, joint space modulo 2π):
@@ -39,8 +39,20 @@ pub const TUBE: f64 = 0.1;
 pub const FLOOR: f64 = 1e-9;
 
 /// Whether errors count as polished to the floor ([`FLOOR`]).
-pub(crate) fn exact_enough(pos_err: f64, rot_err: f64) -> bool {
+fn exact_enough(pos_err: f64, rot_err: f64) -> bool {
     pos_err <= FLOOR && rot_err <= FLOOR
+}
+
+/// The merge rule: how near a known branch a polished point with these errors joins
+/// it. Two points polished to the floor are one within `merge`; a point the polish
+/// could not bring to the floor lies in a tolerance tube (near a singularity) and
+/// joins a branch within [`TUBE`].
+pub(crate) fn merge_reach(pos_err: f64, rot_err: f64, merge: f64) -> f64 {
+    if exact_enough(pos_err, rot_err) {
+        merge
+    } else {
+        TUBE.max(merge)
+    }
 }
 
 /// The polish of a point that meets the pose to the floor: up to 30 f64 LM
@@ -157,21 +169,17 @@ pub(crate) struct Enumerate<'a> {
 impl<'a> Enumerate<'a> {
     pub fn new(chain: &'a FreeChain, structure: &'a Structure, opts: &SolveOptions) -> Self {
         let tol = opts.tolerance();
+        let lm = LmOptions {
+            max_iter: 40,
+            tol,
+            clamp: false,
+            ..LmOptions::default()
+        };
         Enumerate {
             chain,
             structure,
-            lm: LmOptions {
-                max_iter: 40,
-                tol,
-                clamp: false,
-                ..LmOptions::default()
-            },
-            lm_inside: LmOptions {
-                max_iter: 40,
-                tol,
-                clamp: true,
-                ..LmOptions::default()
-            },
+            lm,
+            lm_inside: LmOptions { clamp: true, ..lm },
             exact: exact_lm(),
             tol,
             merge: opts.distinct.max(MERGE),
@@ -288,14 +296,7 @@ impl<'a> Enumerate<'a> {
             }
             (pe, re)
         };
-        // The merge rule: two polished points within the merge distance are one; a
-        // point the polish could not bring to the floor lies in a tolerance tube
-        // (near a singularity) and joins a branch within TUBE.
-        let reach = if exact_enough(pos_err, rot_err) {
-            self.merge
-        } else {
-            TUBE.max(self.merge)
-        };
+        let reach = merge_reach(pos_err, rot_err, self.merge);
         if found
             .iter()
             .any(|f| joint_within(self.chain, &f.x[..n], &x[..n], reach))
@@ -554,10 +555,7 @@ mod tests {
     use super::*;
     use crate::math::SplitMix64;
 
-    /// Uniformly random joints inside the limits.
-    fn random_q(chain: &crate::robot::Chain, rng: &mut SplitMix64) -> Vec<f64> {
-        chain.limits().iter().map(|[lo, hi]| rng.range(*lo, *hi)).collect()
-    }
+    use crate::robot::chain::random_q;
     use crate::robot::builtin;
 
     fn setup(name: &str) -> (FreeChain, Structure, SolveOptions) {
@@ -630,7 +628,6 @@ mod tests {
         }
     }
 
-    /// The least singular value by cyclic Jacobi on JᵀJ: an independent reference.
     /// The least singular value by cyclic Jacobi on JᵀJ (the fallback alone): the
     /// reference of the fast path.
     fn sigma_jacobi(chain: &FreeChain, s: &Structure, x: &[f64]) -> f64 {

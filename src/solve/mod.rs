@@ -9,7 +9,7 @@
 pub(crate) mod analytic;
 pub(crate) mod branches;
 #[cfg(feature = "cli")]
-pub(crate) use branches::{TUBE, exact_enough, exact_lm};
+pub(crate) use branches::{exact_lm, merge_reach};
 mod driver;
 mod eigen;
 mod options;

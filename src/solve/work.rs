@@ -16,6 +16,7 @@ pub(crate) fn joint_distance_1(chain: &FreeChain, k: usize, a: f64, b: f64) -> f
 }
 
 /// Joint-space distance used to tell solutions apart.
+#[cfg(any(test, feature = "internals", feature = "cli"))]
 pub fn joint_distance(chain: &FreeChain, a: &[f64], b: &[f64]) -> f64 {
     (0..a.len())
         .map(|k| joint_distance_1(chain, k, a[k], b[k]))
