@@ -64,6 +64,63 @@ pub fn same_file(a: &Path, b: &Path) -> bool {
 /// An output that is an input is a usage error ([`Error::Parameter`] on `out`);
 /// the others are [`Error::OutputPath`].
 pub fn check_output(out: &Path, inputs: &[&Path]) -> Result<()> {
+    check_outputs(&[("out", out)], inputs)
+}
+
+/// [`check_output`] for every output of a run, each named by its parameter
+/// (`out`, `plot`, ...), and no two of them the same file: neither an output nor
+/// its partial or fingerprint file may be another output, its partial or its
+/// fingerprint (compared after links, where the files do not exist yet by their
+/// directory's real path). A clash is a usage error ([`Error::Parameter`] on the
+/// later output).
+pub fn check_outputs(outputs: &[(&str, &Path)], inputs: &[&Path]) -> Result<()> {
+    for (k, &(name, out)) in outputs.iter().enumerate() {
+        check_one(name, out, inputs)?;
+        let mine = derived(out);
+        for &(earlier, other) in &outputs[..k] {
+            let theirs = derived(other);
+            if mine.iter().any(|a| theirs.iter().any(|b| a == b)) {
+                return Err(Error::param(
+                    name,
+                    out.display(),
+                    format!(
+                        "is the same file as `{earlier}` ({}) or its partial; give each output its own name",
+                        other.display()
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The files an output's run writes (the output, its partial, its fingerprint), by
+/// their real paths.
+fn derived(out: &Path) -> [PathBuf; 3] {
+    [
+        resolved(out),
+        resolved(&partial_path(out)),
+        resolved(&meta_path(out)),
+    ]
+}
+
+/// `path` after links: its canonical form where it exists, else its directory's
+/// canonical form joined with its name.
+fn resolved(path: &Path) -> PathBuf {
+    if let Ok(p) = path.canonicalize() {
+        return p;
+    }
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    match (dir.canonicalize(), path.file_name()) {
+        (Ok(d), Some(name)) => d.join(name),
+        _ => path.to_path_buf(),
+    }
+}
+
+fn check_one(name: &str, out: &Path, inputs: &[&Path]) -> Result<()> {
     let text = out.as_os_str().to_string_lossy();
     if out.file_name().is_none() || text.ends_with('/') || text.ends_with(std::path::MAIN_SEPARATOR)
     {
@@ -96,7 +153,7 @@ pub fn check_output(out: &Path, inputs: &[&Path]) -> Result<()> {
         for o in [out, partial.as_path(), meta.as_path()] {
             if same_file(o, input) {
                 return Err(Error::param(
-                    "out",
+                    name,
                     o.display(),
                     format!(
                         "that is the input file {}; refusing to overwrite it",
@@ -428,6 +485,40 @@ mod tests {
         std::fs::hard_link(d.join("victim"), d.join("hard.csv")).unwrap();
         let e = check_output(&d.join("hard.csv"), &[&d.join("victim")]).unwrap_err();
         assert!(matches!(e, Error::Parameter { .. }), "{e}");
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn two_outputs_may_not_be_one_file() {
+        let d = dir("pairs");
+        let (m, svg) = (d.join("m.npz"), d.join("m.svg"));
+        check_outputs(&[("out", &m), ("plot", &svg)], &[]).unwrap();
+        for other in [
+            m.clone(),
+            d.join("./m.npz"),
+            d.join("sub/../m.npz"),
+            partial_path(&m),
+            meta_path(&m),
+        ] {
+            std::fs::create_dir_all(d.join("sub")).unwrap();
+            let e = check_outputs(&[("out", &m), ("plot", &other)], &[]).unwrap_err();
+            match &e {
+                Error::Parameter { name, .. } => assert_eq!(name, "plot", "{e}"),
+                e => panic!("{other:?}: {e}"),
+            }
+            assert!(e.to_string().contains("`out`"), "{e}");
+        }
+        // An output that is an input is named by its own parameter.
+        std::fs::write(d.join("in.yml"), "x").unwrap();
+        let e = check_outputs(
+            &[("out", &m), ("plot", &d.join("in.yml"))],
+            &[&d.join("in.yml")],
+        )
+        .unwrap_err();
+        assert!(
+            matches!(&e, Error::Parameter { name, .. } if name == "plot"),
+            "{e}"
+        );
         std::fs::remove_dir_all(&d).unwrap();
     }
 }

@@ -26,6 +26,9 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
+    if let Some(p) = &a.plot {
+        antik::io::output::check_outputs(&[("plot", std::path::Path::new(p))], &[])?;
+    }
     let mut fp = ColonyParams::paper().fuzzy;
     if let Some(v) = a.nc_sigma {
         fp.nc_sigma = v;

@@ -26,6 +26,9 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
+    if let Some(p) = &a.plot {
+        antik::io::output::check_outputs(&[("plot", std::path::Path::new(p))], &[])?;
+    }
     let params = a.colony.params("paper")?;
     if params.walk == Walk::Sequential && a.backend == BackendArg::Gpu {
         usage_bail!(
