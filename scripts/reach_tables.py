@@ -31,7 +31,14 @@ def reach(*args):
     wall = time.time() - t0
     s = re.search(r"= (\d+) queries: (\d+) rejected early, (\d+) solved \((\d+) seeded by a neighbour\), "
                   r"(\d+) reached .*; ([\d.]+) s, (\d+) queries/s", p.stderr)
-    checks = re.findall(r"(\d+)/(\d+)", p.stdout)
+    # The check's lines by what they check (without kept solutions the reached
+    # queries are not checked, and that line has no count).
+    checks = {}
+    for line in p.stdout.splitlines():
+        k = re.search(r"(\d+)/(\d+)", line)
+        for what in ("reached", "boundary", "rejected"):
+            if k and line.startswith(what if what != "boundary" else "unreached in boundary"):
+                checks[what] = k.groups()
     return s, wall, checks
 
 
@@ -49,7 +56,7 @@ def whole_map():
     print("| queries | rejected early | solved | seeded by a neighbour | reached | map time (median of 3) | "
           "reached confirmed by FK | boundary misses solved by 200 LM starts | rejected solved by 200 LM starts |")
     print("|---|---|---|---|---|---|---|---|---|")
-    (c1, n1), (c2, n2), (c3, n3) = checks
+    (c1, n1), (c2, n2), (c3, n3) = checks["reached"], checks["boundary"], checks["rejected"]
     print(f"| {s[1]} | {s[2]} | {s[3]} | {s[4]} | {s[5]} | {t:.1f} s | {c1}/{n1} | {c2}/{n2} "
           f"({100 * int(c2) / max(1, int(n2)):.2f} %) | {c3}/{n3} |")
 
@@ -65,7 +72,7 @@ for name, extra in [("colony, seeded by neighbours (default)", []),
                     ("random multistart, seeded by neighbours (`--starts random`)", ["--starts", "random"]),
                     ("random multistart, independent voxels", ["--starts", "random", "--no-neighbours"])]:
     s, t, checks = timed("--resolution", "0.1", *extra)
-    c, n = checks[1]
+    c, n = checks["boundary"]
     print(f"| {name} | {int(s[1]) / t:.0f} | {t:.1f} s | {s[4]} | {s[5]} | {c}/{n} ({100 * int(c) / max(1, int(n)):.2f} %) |")
 
 print("\n## `antik reach` against `antik solve` on the same queries (10 cm, 50 orientations)\n")

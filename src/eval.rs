@@ -5,7 +5,7 @@ use crate::api::{Pose, Solver};
 use crate::bench::{SplitMix64, random_targets};
 use crate::error::Result;
 use crate::math::Iso;
-use crate::refine::{LmOptions, refine, refine_lm};
+use crate::refine::{Clear, LmOptions, lm_clear_in_place, refine, refine_lm};
 use crate::robot::FreeChain;
 use crate::solve::{Outcome, SolveOptions, joint_distance};
 use rayon::prelude::*;
@@ -126,21 +126,9 @@ pub fn branches(
     seed: u64,
     opts: &SolveOptions,
 ) -> Vec<Vec<f64>> {
-    let n = chain.n();
-    let lm = LmOptions {
-        max_iter: 100,
-        tol: opts.tolerance(),
-        ..LmOptions::default()
-    };
-    let mut rng = SplitMix64(seed);
+    let lm = reference_lm(opts);
     let mut found: Vec<Vec<f64>> = Vec::new();
-    for _ in 0..starts {
-        let x0: Vec<f64> = (0..n)
-            .map(|k| {
-                let [lo, hi] = chain.joint(k).limits;
-                rng.range(lo, hi)
-            })
-            .collect();
+    for x0 in random_starts(chain, starts, seed) {
         let r = refine(chain, target, &x0, &lm);
         if !r.converged {
             continue;
@@ -163,6 +151,32 @@ pub fn branches(
         }
     }
     found
+}
+
+/// The reference multistarts' f64 LM: 100 iterations to the solve's tolerances.
+fn reference_lm(opts: &SolveOptions) -> LmOptions {
+    LmOptions {
+        max_iter: 100,
+        tol: opts.tolerance(),
+        ..LmOptions::default()
+    }
+}
+
+/// `starts` uniformly random free-joint vectors inside the limits, drawn from `seed`.
+fn random_starts(
+    chain: &FreeChain,
+    starts: usize,
+    seed: u64,
+) -> impl Iterator<Item = Vec<f64>> + '_ {
+    let mut rng = SplitMix64(seed);
+    (0..starts).map(move |_| {
+        (0..chain.n())
+            .map(|k| {
+                let [lo, hi] = chain.joint(k).limits;
+                rng.range(lo, hi)
+            })
+            .collect()
+    })
 }
 
 /// Recall of a multi-solution solve against [`branches`].
@@ -261,8 +275,11 @@ pub struct ReachCheck {
     /// Reached queries whose kept solution was checked (needs the map's `q`).
     pub reached_checked: usize,
     /// Of those, confirmed: FK of the solution within the tolerances of the query's
-    /// pose and every joint inside its limits.
+    /// pose, every joint inside its limits, collision-free with a collision model.
     pub reached_confirmed: usize,
+    /// Whether the map keeps its solutions (without them no reached query is
+    /// checked).
+    pub solutions_kept: bool,
     /// Unreached, not rejected queries in boundary voxels (0 < index < 1) checked.
     pub boundary_checked: usize,
     /// Of those, solved by the dense multistart ([`branches`]): the map's misses.
@@ -273,12 +290,18 @@ pub struct ReachCheck {
     pub rejected_solved: usize,
     /// Random f64 LM starts a query of the multistart.
     pub starts: usize,
+    /// Whether the multistart kept clear of the solver's collision model.
+    pub collision: bool,
 }
 
-/// Checks a reachability map against computations outside the colony: up to
-/// `samples` reached queries (FK of their kept solution), up to `samples` unreached
-/// queries of boundary voxels and up to `samples` rejected queries (a dense
-/// multistart of `starts` random f64 LM runs each), chosen at random by `seed`.
+/// Checks a reachability map against computations outside the colony, with the
+/// map's own tolerances, limits and collision model (the solver's): up to
+/// `samples` reached queries (their kept solution inside the limits, meeting the
+/// target, collision-free; none are checked when the map keeps no solutions), up
+/// to `samples` unreached queries of boundary voxels and up to `samples` rejected
+/// queries (a dense multistart of `starts` random f64 LM runs each, which with a
+/// collision model slides a colliding solution out of collision), chosen at random
+/// by `seed`.
 pub fn reach_check(
     solver: &Solver,
     map: &crate::reach::ReachMap,
@@ -286,15 +309,9 @@ pub fn reach_check(
     starts: usize,
     seed: u64,
 ) -> ReachCheck {
-    let (free, opts) = (solver.free_chain(), solver.options());
-    let no = map.orientations.len();
-    let target = |i: usize| {
-        let q = map.orientations[i % no];
-        Iso {
-            t: map.centers[i / no],
-            ..Iso::from_quat(q[0], q[1], q[2], q[3])
-        }
-    };
+    let check = crate::reach::Check::of(solver);
+    let opts = solver.options();
+    let free = &check.free;
     let mut rng = SplitMix64(seed);
     let mut pick = |pred: &dyn Fn(usize) -> bool| -> Vec<usize> {
         let mut all: Vec<usize> = (0..map.queries()).filter(|&i| pred(i)).collect();
@@ -308,6 +325,7 @@ pub fn reach_check(
         all.truncate(k);
         all
     };
+    let no = map.orientations.len();
     let reached = match &map.q {
         Some(_) => pick(&|i| map.reached[i]),
         None => Vec::new(),
@@ -321,30 +339,68 @@ pub fn reach_check(
         .iter()
         .filter(|&&i| {
             let q = &map.q.as_ref().expect("picked with q")[i * map.dof..(i + 1) * map.dof];
-            let inside = free
-                .chain
-                .joints
-                .iter()
-                .zip(q)
-                .all(|(j, v)| *v >= j.limits[0] && *v <= j.limits[1]);
-            let (_, _, ok) = opts.tolerance().check(&free.chain.fk(q), &target(i));
-            inside && ok
+            check.solution(map, i, q).is_ok()
         })
         .count();
+    let clear = opts.collision.as_deref().map(|model| Clear {
+        model,
+        margin: opts.margin,
+    });
     let solved = |set: &[usize]| {
         set.par_iter()
             .filter(|&&i| {
-                !branches(free, &target(i), starts, seed ^ (i as u64 + 1), opts).is_empty()
+                solvable(
+                    free,
+                    &map.target(i),
+                    starts,
+                    seed ^ (i as u64 + 1),
+                    opts,
+                    clear.as_ref(),
+                )
             })
             .count()
     };
     ReachCheck {
         reached_checked: reached.len(),
         reached_confirmed: confirmed,
+        solutions_kept: map.q.is_some(),
         boundary_checked: boundary.len(),
         boundary_solved: solved(&boundary),
         rejected_checked: rejected.len(),
         rejected_solved: solved(&rejected),
         starts,
+        collision: clear.is_some(),
     }
+}
+
+/// Whether one of `starts` f64 Levenberg–Marquardt runs from random joints inside
+/// the limits meets `target` within the tolerances of `opts`, inside the limits,
+/// and with a collision model (`clear`) collision-free: a run that met the target
+/// in collision continues with the collision rows ([`lm_clear_in_place`]).
+fn solvable(
+    chain: &FreeChain,
+    target: &Iso,
+    starts: usize,
+    seed: u64,
+    opts: &SolveOptions,
+    clear: Option<&Clear>,
+) -> bool {
+    let lm = reference_lm(opts);
+    random_starts(chain, starts, seed).any(|x0| {
+        let r = refine(chain, target, &x0, &lm);
+        let inside = |x: &[f64]| {
+            lm.tol.check(&chain.fk(x), target).2 && crate::refine::within_limits(chain, x)
+        };
+        match clear {
+            None => r.converged && inside(&r.x),
+            Some(c) => {
+                if r.converged && inside(&r.x) && c.free(chain, &r.x) {
+                    return true;
+                }
+                let mut x = if r.converged { r.x } else { x0 };
+                let st = lm_clear_in_place(chain, target, &mut x, &lm, c);
+                st.converged && inside(&x) && c.free(chain, &x)
+            }
+        }
+    })
 }

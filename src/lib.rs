@@ -92,7 +92,6 @@ engine! {
     text;
 }
 
-/// Reachability maps: a voxel × orientation sweep of the workspace.
 pub mod reach;
 
 #[cfg(feature = "cli")]

@@ -232,18 +232,7 @@ impl ReachBound {
     /// shrink the reach).
     pub fn of(chain: &crate::robot::Chain) -> ReachBound {
         let n = chain.joints.len();
-        let len = |t: &[f64; 3]| (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt();
-        let travel = |k: usize| match chain.joints[k].kind {
-            JointKind::Prismatic => chain.joints[k].limits[0]
-                .abs()
-                .max(chain.joints[k].limits[1].abs()),
-            JointKind::Revolute => 0.0,
-        };
-        // Joint k (0-based) moves along or about its axis through the origin of the
-        // frame F0·M1·F1 ⋯ F(k): its origin is |F(k)| (+ travel) from the one before.
-        let inner: f64 = (1..n).map(|k| len(&chain.fixed[k].t)).sum::<f64>()
-            + (0..n.saturating_sub(1)).map(travel).sum::<f64>();
-        let radius = inner + len(&chain.fixed[n].t) + if n > 0 { travel(n - 1) } else { 0.0 };
+        let (inner, radius) = chain.reach();
         let wrist = (n > 0 && chain.joints[n - 1].kind == JointKind::Revolute).then(|| {
             let back = chain.fixed[n].inverse().t;
             (inner, back)
@@ -318,7 +307,13 @@ pub struct ReachOptions {
     /// unrejected. Segments do not lend each other seeds, so the parts of a map,
     /// [`ReachMap::merge`]d, equal the whole map (`None`).
     pub part: Option<(usize, usize)>,
+    /// The most memory the build may take (bytes, [`ReachMap::memory`]'s estimate);
+    /// more is refused before anything is allocated.
+    pub max_memory: u64,
 }
+
+/// The default [`ReachOptions::max_memory`]: 4 GiB.
+pub const DEFAULT_MAX_MEMORY: u64 = 4 << 30;
 
 /// Blocks a segment: seeds pass between the blocks of one segment only, so that a
 /// map split into runs of segments (processes, machines) equals the whole map.
@@ -334,6 +329,7 @@ impl Default for ReachOptions {
             neighbours: true,
             block: 64,
             part: None,
+            max_memory: DEFAULT_MAX_MEMORY,
         }
     }
 }
@@ -366,6 +362,14 @@ pub struct ReachMap {
     pub solved: usize,
     /// Queries seeded from a neighbour.
     pub seeded: usize,
+    /// The map's fingerprint (16 hex digits of a hash): the robot's model, the
+    /// collision model, the options that change answers and the map's own options
+    /// ([`ReachMap::empty`]). The parts of one map share it; [`ReachMap::merge`]
+    /// refuses parts whose fingerprints differ.
+    pub fingerprint: String,
+    /// The part of its map this holds ([`ReachOptions::part`]), `None` for a whole
+    /// map.
+    pub part: Option<(usize, usize)>,
 }
 
 impl ReachMap {
@@ -409,15 +413,28 @@ impl ReachMap {
         .to_string()
     }
 
-    /// Restores segment `k` (its `voxels`) from its [`ReachMap::segment_line`];
-    /// an error says what in the line does not fit this map.
-    pub fn apply_line(
+    /// Query `i`'s target: position `centers[i / O]`, rotation `orientations[i % O]`.
+    pub fn target(&self, i: usize) -> Iso {
+        let no = self.orientations.len();
+        let q = self.orientations[i % no];
+        Iso {
+            t: self.centers[i / no],
+            ..Iso::from_quat(q[0], q[1], q[2], q[3])
+        }
+    }
+
+    /// Restores segment `k` (its `voxels`) from its [`ReachMap::segment_line`],
+    /// checked against what this run would have written there (`check`); an error
+    /// says what in the line does not fit.
+    fn apply_line(
         &mut self,
         line: &str,
         k: usize,
         voxels: &[usize],
+        check: &Check,
     ) -> std::result::Result<(), String> {
         #[derive(serde::Deserialize)]
+        #[serde(deny_unknown_fields)]
         struct Line {
             segment: usize,
             rejected: Vec<usize>,
@@ -427,20 +444,117 @@ impl ReachMap {
             solved: usize,
             seeded: usize,
         }
-        let l: Line = serde_json::from_str(line).map_err(|e| e.to_string())?;
+        let l: Line =
+            serde_json::from_str(line).map_err(|e| format!("not a checkpoint line: {e}"))?;
+        if l.segment != k {
+            return Err(format!(
+                "holds segment {}, where segment {k} belongs (each line is the next segment, once)",
+                l.segment
+            ));
+        }
         let no = self.orientations.len();
-        let set: std::collections::HashSet<usize> = voxels.iter().copied().collect();
-        let mine = |i: usize| set.contains(&(i / no.max(1)));
-        if l.segment != k
-            || l.manipulability.len() != voxels.len()
-            || !l
-                .rejected
-                .iter()
-                .chain(&l.reached)
-                .all(|&i| i < self.reached.len() && mine(i))
-            || l.q.is_some() != self.q.is_some()
+        // A query's place in the segment's order (its voxels in order, then the
+        // orientations), where the line lists them.
+        let place: HashMap<usize, usize> =
+            voxels.iter().enumerate().map(|(p, &v)| (v, p)).collect();
+        let order = |i: usize| place.get(&(i / no)).map(|p| p * no + i % no);
+        let rejected: Vec<usize> = voxels
+            .iter()
+            .flat_map(|&v| v * no..(v + 1) * no)
+            .filter(|&i| check.rejects(self, i))
+            .collect();
+        if l.rejected != rejected {
+            return Err(format!(
+                "segment {k}: its rejected queries are not the ones this map rejects ({} listed, {} rejected)",
+                l.rejected.len(),
+                rejected.len()
+            ));
+        }
+        let mut last = None;
+        for &i in &l.reached {
+            let Some(at) = order(i).filter(|_| i < self.reached.len()) else {
+                return Err(format!(
+                    "segment {k}: reached query {i} is not one of its queries"
+                ));
+            };
+            if last.is_some_and(|p| at <= p) {
+                return Err(format!(
+                    "segment {k}: reached query {i} out of order or repeated"
+                ));
+            }
+            if check.rejects(self, i) {
+                return Err(format!(
+                    "segment {k}: query {i} is both reached and rejected"
+                ));
+            }
+            last = Some(at);
+        }
+        if l.manipulability.len() != voxels.len() {
+            return Err(format!(
+                "segment {k}: {} manipulability values for {} voxels",
+                l.manipulability.len(),
+                voxels.len()
+            ));
+        }
+        // The voxels (by place) with a reached query.
+        let mut hits = vec![false; voxels.len()];
+        for &i in &l.reached {
+            hits[place[&(i / no)]] = true;
+        }
+        let mut best = vec![0.0f64; voxels.len()];
+        for (p, (&v, &m)) in voxels.iter().zip(&l.manipulability).enumerate() {
+            if !(m.is_finite() && m >= 0.0) || (m > 0.0 && !hits[p]) {
+                return Err(format!(
+                    "segment {k}: voxel {v}'s manipulability {} is not a reached voxel's (finite, ≥ 0, 0 where none is reached)",
+                    crate::text::num(m)
+                ));
+            }
+            best[p] = m;
+        }
+        match (&self.q, &l.q) {
+            (Some(_), Some(kept)) => {
+                if kept.len() != l.reached.len() {
+                    return Err(format!(
+                        "segment {k}: {} solutions for {} reached queries",
+                        kept.len(),
+                        l.reached.len()
+                    ));
+                }
+                let mut most = vec![0.0f64; voxels.len()];
+                for (&i, q) in l.reached.iter().zip(kept) {
+                    let m = check
+                        .solution(self, i, q)
+                        .map_err(|why| format!("segment {k}: query {i}'s solution {why}"))?;
+                    let p = place[&(i / no)];
+                    most[p] = most[p].max(m);
+                }
+                if let Some(p) = (0..voxels.len()).find(|&p| most[p].to_bits() != best[p].to_bits())
+                {
+                    return Err(format!(
+                        "segment {k}: voxel {}'s manipulability is not its solutions' best",
+                        voxels[p]
+                    ));
+                }
+            }
+            (None, None) => {}
+            (Some(_), None) => {
+                return Err(format!(
+                    "segment {k}: no solutions, and this map keeps them"
+                ));
+            }
+            (None, Some(_)) => {
+                return Err(format!("segment {k}: solutions, and this map keeps none"));
+            }
+        }
+        let solved = self.solved + voxels.len() * no - rejected.len();
+        if l.solved != solved
+            || l.seeded < self.seeded
+            || l.seeded > self.seeded + (solved - self.solved)
         {
-            return Err(format!("segment {k}: the line does not belong to this map"));
+            return Err(format!(
+                "segment {k}: the counts (solved {}, seeded {}) do not follow the segments before (solved {solved}, seeded at least {})",
+                l.solved, l.seeded, self.seeded
+            ));
         }
         for &i in &l.rejected {
             self.rejected[i] = true;
@@ -452,9 +566,6 @@ impl ReachMap {
             self.manipulability[v] = m;
         }
         if let (Some(q), Some(kept)) = (self.q.as_mut(), &l.q) {
-            if kept.len() != l.reached.len() || kept.iter().any(|r| r.len() != self.dof) {
-                return Err(format!("segment {k}: solutions do not fit"));
-            }
             for (&i, r) in l.reached.iter().zip(kept) {
                 q[i * self.dof..(i + 1) * self.dof].copy_from_slice(r);
             }
@@ -462,6 +573,54 @@ impl ReachMap {
         self.solved = l.solved;
         self.seeded = l.seeded;
         Ok(())
+    }
+
+    /// The map of an interrupted run restored from its checkpoint lines (`text`,
+    /// the content of the partial `source`): the map [`ReachMap::empty`] makes, with
+    /// the segments the lines hold. Every complete line is checked against what this
+    /// run would have written: the next segment, once; its rejected queries those the
+    /// bound rejects; its reached queries in order, each kept solution inside the
+    /// limits (held joints at their values), meeting its target within the
+    /// tolerances and collision-free, the voxels' manipulability its solutions'
+    /// best; counts that follow the segments before. A torn last line (no line
+    /// end) is dropped. Returns the map, the segments restored and the bytes of
+    /// `text` they take.
+    pub fn restore(
+        solver: &Solver,
+        opts: &ReachOptions,
+        source: &str,
+        text: &str,
+    ) -> Result<(ReachMap, usize, usize)> {
+        let mut map = ReachMap::empty(solver, opts)?;
+        let segments = map.segments(opts);
+        let check = Check::of(solver);
+        let (mut done, mut kept) = (0usize, 0usize);
+        for (n, line) in text.split_inclusive('\n').enumerate() {
+            if !line.ends_with('\n') {
+                break; // a line torn by the interruption
+            }
+            let at = |message: String| Error::Pose {
+                file: source.to_string(),
+                location: format!("line {}: ", n + 1),
+                message,
+            };
+            if done == segments.len() {
+                return Err(at(format!(
+                    "the map has {} segments, and this line is one more",
+                    segments.len()
+                )));
+            }
+            map.apply_line(
+                line.trim_end_matches(['\n', '\r']),
+                done,
+                &segments[done],
+                &check,
+            )
+            .map_err(at)?;
+            done += 1;
+            kept += line.len();
+        }
+        Ok((map, done, kept))
     }
 
     /// Every voxel's index from `reached`.
@@ -477,20 +636,69 @@ impl ReachMap {
     }
 
     /// The map of the parts of one map ([`ReachOptions::part`]): what any part
-    /// reached, rejected or kept, the best manipulability, the counts summed.
+    /// reached, rejected or kept, the best manipulability, the counts summed. The
+    /// parts must be every part of one map, each once (in any order): one
+    /// fingerprint, grid, orientations and robot, parts `0..parts` of one split, all
+    /// keeping their solutions or none.
     pub fn merge(parts: Vec<ReachMap>) -> Result<ReachMap> {
-        let mut it = parts.into_iter();
-        let mut map = it
-            .next()
+        let bad = |message: String| Error::param("parts", "maps", message);
+        let first = parts
+            .first()
             .ok_or_else(|| Error::param("parts", 0, "nothing to merge"))?;
-        for p in it {
-            if p.grid != map.grid || p.orientations != map.orientations || p.dof != map.dof {
-                return Err(Error::param(
-                    "parts",
-                    "maps",
-                    "parts of different maps (grid, orientations or robot differ)",
-                ));
+        let Some((_, count)) = first.part else {
+            return Err(bad("part 1 is a whole map, not a part of one".into()));
+        };
+        let mut seen = vec![false; count];
+        for (n, p) in parts.iter().enumerate() {
+            let which = format!("part {} of the list", n + 1);
+            if p.fingerprint != first.fingerprint {
+                return Err(bad(format!(
+                    "{which} belongs to another map (fingerprint {}, the first part's {}: another robot, collision model, grid or options)",
+                    p.fingerprint, first.fingerprint
+                )));
             }
+            if p.grid != first.grid || p.orientations != first.orientations || p.dof != first.dof {
+                return Err(bad(format!(
+                    "{which}: its grid, orientations or robot differ from the first part's"
+                )));
+            }
+            if p.q.is_some() != first.q.is_some() {
+                return Err(bad(format!(
+                    "{which}: some parts kept their solutions and some did not"
+                )));
+            }
+            let sizes = p.reached.len() == first.reached.len()
+                && p.rejected.len() == first.rejected.len()
+                && p.manipulability.len() == first.manipulability.len()
+                && p.q.as_ref().map(Vec::len) == first.q.as_ref().map(Vec::len);
+            if !sizes {
+                return Err(bad(format!(
+                    "{which}: its arrays do not fit the map's shape"
+                )));
+            }
+            match p.part {
+                Some((k, c)) if c == count && k < c => {
+                    if std::mem::replace(&mut seen[k], true) {
+                        return Err(bad(format!("{which} is part {k} again: each part once")));
+                    }
+                }
+                Some((k, c)) => {
+                    return Err(bad(format!(
+                        "{which} is part {k} of {c}, and the first part one of {count}"
+                    )));
+                }
+                None => return Err(bad(format!("{which} is a whole map, not a part of one"))),
+            }
+        }
+        if let Some(k) = seen.iter().position(|s| !s) {
+            let missing = seen.iter().filter(|s| !**s).count();
+            return Err(bad(format!(
+                "{missing} of the {count} parts missing (part {k} the first of them)"
+            )));
+        }
+        let mut it = parts.into_iter();
+        let mut map = it.next().expect("checked: one part at least");
+        for p in it {
             for (a, b) in map.reached.iter_mut().zip(&p.reached) {
                 *a |= *b;
             }
@@ -500,26 +708,17 @@ impl ReachMap {
             for (a, b) in map.manipulability.iter_mut().zip(&p.manipulability) {
                 *a = a.max(*b);
             }
-            match (map.q.as_mut(), &p.q) {
-                (Some(a), Some(b)) => {
-                    for (x, y) in a.iter_mut().zip(b) {
-                        if x.is_nan() {
-                            *x = *y;
-                        }
+            if let (Some(a), Some(b)) = (map.q.as_mut(), &p.q) {
+                for (x, y) in a.iter_mut().zip(b) {
+                    if x.is_nan() {
+                        *x = *y;
                     }
-                }
-                (None, None) => {}
-                _ => {
-                    return Err(Error::param(
-                        "parts",
-                        "q",
-                        "some parts kept their solutions and some did not",
-                    ));
                 }
             }
             map.solved += p.solved;
             map.seeded += p.seeded;
         }
+        map.part = None;
         map.count_index();
         Ok(map)
     }
@@ -589,25 +788,36 @@ impl ReachMap {
     /// The map `reach_map(solver, opts)` fills, before any query is solved: the
     /// grid, the orientations, nothing reached.
     pub fn empty(solver: &Solver, opts: &ReachOptions) -> Result<ReachMap> {
-        let bound = ReachBound::of(&solver.free_chain().chain);
-        check(opts)?;
-        let grid = Grid::new(
-            opts.bounds.unwrap_or_else(|| bound.bounds()),
-            opts.resolution,
-        )?;
+        let grid = Self::grid_of(solver, opts)?;
+        let need = Self::memory(solver, opts)?;
+        if need > opts.max_memory {
+            return Err(Error::param(
+                "max_memory",
+                format!("{} MiB", opts.max_memory >> 20),
+                format!(
+                    "{} voxels × {} orientations{} need about {} MiB; a coarser resolution, fewer orientations, smaller bounds{}, or more memory allowed",
+                    grid.len(),
+                    opts.orientations,
+                    if opts.keep_solutions {
+                        " with their solutions kept"
+                    } else {
+                        ""
+                    },
+                    need.div_ceil(1 << 20),
+                    if opts.keep_solutions {
+                        ", no kept solutions"
+                    } else {
+                        ""
+                    },
+                ),
+            ));
+        }
         let rots = orientations(opts.orientations);
         let (nv, no, dof) = (grid.len(), rots.len(), solver.dof());
-        let queries = nv
-            .checked_mul(no)
-            .filter(|&q| q <= u32::MAX as usize)
-            .ok_or_else(|| {
-                Error::param(
-                    "orientations",
-                    no,
-                    format!("{nv} voxels × {no} orientations: too many queries"),
-                )
-            })?;
+        let queries = nv * no;
         Ok(ReachMap {
+            fingerprint: Self::fingerprint_of(solver, opts, &grid),
+            part: opts.part,
             centers: (0..nv).map(|v| grid.center(v)).collect(),
             orientations: rots,
             reached: vec![false; queries],
@@ -620,6 +830,81 @@ impl ReachMap {
             seeded: 0,
             grid,
         })
+    }
+
+    /// The fingerprint of the map (or part) that `solver` builds with `opts`
+    /// ([`ReachMap::fingerprint`]), without building anything.
+    pub fn fingerprint_for(solver: &Solver, opts: &ReachOptions) -> Result<String> {
+        Ok(Self::fingerprint_of(
+            solver,
+            opts,
+            &Self::grid_of(solver, opts)?,
+        ))
+    }
+
+    fn fingerprint_of(solver: &Solver, opts: &ReachOptions, grid: &Grid) -> String {
+        let key = format!(
+            "{} grid={grid:?} orientations={} neighbours={} block={} keep_solutions={}",
+            solver.answers_key(),
+            opts.orientations,
+            opts.neighbours,
+            opts.block,
+            opts.keep_solutions
+        );
+        format!("{:016x}", crate::io::output::fnv1a(&key))
+    }
+
+    /// The grid `opts` asks for (its bounds, or the reach's box).
+    fn grid_of(solver: &Solver, opts: &ReachOptions) -> Result<Grid> {
+        check(opts)?;
+        let bound = ReachBound::of(&solver.free_chain().chain);
+        let grid = Grid::new(
+            opts.bounds.unwrap_or_else(|| bound.bounds()),
+            opts.resolution,
+        )?;
+        let (nv, no) = (grid.len(), opts.orientations);
+        if nv.checked_mul(no).is_none_or(|q| q > u32::MAX as usize) {
+            return Err(Error::param(
+                "orientations",
+                no,
+                format!("{nv} voxels × {no} orientations: too many queries"),
+            ));
+        }
+        Ok(grid)
+    }
+
+    /// The memory (bytes, estimated before anything is allocated) that building the
+    /// map of `opts` with `solver` takes at its peak: the map's arrays (with the kept
+    /// solutions), the grid's order, the seeds a segment lends, one block's solve,
+    /// and the `.npz` written from it.
+    pub fn memory(solver: &Solver, opts: &ReachOptions) -> Result<u64> {
+        let grid = Self::grid_of(solver, opts)?;
+        let (nv, no, dof) = (
+            grid.len() as u64,
+            opts.orientations as u64,
+            solver.dof() as u64,
+        );
+        let queries = nv * no;
+        let kept = if opts.keep_solutions {
+            queries * dof * 8
+        } else {
+            0
+        };
+        // reached and rejected; centres, index, manipulability; Morton order and
+        // the segments; the orientations and their frames.
+        let map = 2 * queries + kept + nv * 40 + nv * 32 + no * 128;
+        let block = (opts.block.max(1) as u64).min(nv);
+        let segment = (SEGMENT as u64 * block).min(nv);
+        // Every query of a segment may lend a seed (an Option<Vec<f64>>).
+        let lent = segment * no * (24 + dof * 8) + segment * 64;
+        let poses = block * no;
+        let solve = solver.batch_bytes(poses as usize) + poses * (256 + 2 * dof * 8);
+        // The .npz: the flat copies of the centres and orientations beside the map.
+        let write = nv * 24 + no * 32;
+        Ok(map
+            .saturating_add(lent)
+            .saturating_add(solve)
+            .saturating_add(write))
     }
 
     /// The voxels of each segment ([`SEGMENT`] blocks of `opts.block` voxels in
@@ -648,8 +933,7 @@ pub fn reach_map_from(
     segment_done: &mut dyn FnMut(&ReachMap, &[usize]) -> Result<()>,
     progress: Progress,
 ) -> Result<ReachMap> {
-    let free = solver.free_chain().clone();
-    let bound = ReachBound::of(&free.chain);
+    let check_queries = Check::of(solver);
     check(opts)?;
     let no = map.orientations.len();
     let frames: Vec<Iso> = map
@@ -657,7 +941,6 @@ pub fn reach_map_from(
         .iter()
         .map(|q| Iso::from_quat(q[0], q[1], q[2], q[3]))
         .collect();
-    let slack = Slack::of(solver);
     // Seeds lent by the solved voxels of the segment.
     let mut lent: HashMap<usize, Vec<Option<Vec<f64>>>> = HashMap::new();
     let block_len = opts.block.max(1);
@@ -687,7 +970,7 @@ pub fn reach_map_from(
                 };
                 for (o, f) in frames.iter().enumerate() {
                     let i = v * no + o;
-                    if slack.rejects(&bound, c, &f.r) {
+                    if check_queries.rejects_at(c, &f.r) {
                         map.rejected[i] = true;
                         continue;
                     }
@@ -707,7 +990,7 @@ pub fn reach_map_from(
                 lent.insert(v, vec![None; no]);
             }
             for (i, out) in which.iter().zip(&outcomes) {
-                record(&mut map, &free, &mut lent, *i, out);
+                record(&mut map, &check_queries.free, &mut lent, *i, out);
             }
             done += block.len() * no;
             if !progress(done, total) {
@@ -768,6 +1051,93 @@ fn record(
     }
     if let Some(l) = lent.get_mut(&v) {
         l[o] = Some(s.q.clone());
+    }
+}
+
+/// What a map's queries are checked by, from its solver: the early rejection, and
+/// what a reached query's solution must meet.
+pub(crate) struct Check {
+    pub(crate) free: FreeChain,
+    bound: ReachBound,
+    slack: Slack,
+    tol: crate::problem::Tolerance,
+    collision: Option<std::sync::Arc<crate::collision::Model>>,
+}
+
+impl Check {
+    pub(crate) fn of(solver: &Solver) -> Check {
+        let free = solver.free_chain().clone();
+        Check {
+            bound: ReachBound::of(&free.chain),
+            slack: Slack::of(solver),
+            tol: solver.options().tolerance(),
+            collision: solver.options().collision.clone(),
+            free,
+        }
+    }
+
+    /// Whether a query at position `p` with rotation `r` is rejected before solving.
+    fn rejects_at(&self, p: [f64; 3], r: &[[f64; 3]; 3]) -> bool {
+        self.slack.rejects(&self.bound, p, r)
+    }
+
+    /// Whether `map`'s query `i` is rejected before solving.
+    fn rejects(&self, map: &ReachMap, i: usize) -> bool {
+        let t = map.target(i);
+        self.rejects_at(t.t, &t.r)
+    }
+
+    /// The manipulability of `q`, all joints, as `map`'s query `i`'s solution; or
+    /// why it is none: a joint outside its limits (a held joint off its value), the
+    /// target missed, a collision.
+    pub(crate) fn solution(
+        &self,
+        map: &ReachMap,
+        i: usize,
+        q: &[f64],
+    ) -> std::result::Result<f64, String> {
+        let free = &self.free;
+        if q.len() != free.chain.dof() {
+            return Err(format!(
+                "has {} joints, the robot {}",
+                q.len(),
+                free.chain.dof()
+            ));
+        }
+        for (k, (v, j)) in q.iter().zip(&free.chain.joints).enumerate() {
+            let held = free.fixed_values[k];
+            let ok = match held {
+                Some(h) => v.to_bits() == h.to_bits(),
+                None => v.is_finite() && *v >= j.limits[0] && *v <= j.limits[1],
+            };
+            if !ok {
+                return Err(match held {
+                    Some(h) => format!(
+                        "holds joint {} at {}, not at its value {}",
+                        k + 1,
+                        crate::text::num(*v),
+                        crate::text::num(h)
+                    ),
+                    None => format!(
+                        "puts joint {} at {}, outside its limits [{}, {}]",
+                        k + 1,
+                        crate::text::num(*v),
+                        crate::text::num(j.limits[0]),
+                        crate::text::num(j.limits[1])
+                    ),
+                });
+            }
+        }
+        let x = free.free_of(q);
+        if !self.tol.check(&free.fk(&x), &map.target(i)).2 {
+            return Err("does not meet its target within the tolerances".into());
+        }
+        if let Some(m) = &self.collision
+            && !m.free(&m.centers(&free.chain, q))
+        {
+            return Err("collides".into());
+        }
+        Ok(crate::solve::manipulability(free, &x))
     }
 }
 

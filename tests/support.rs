@@ -60,3 +60,22 @@ pub fn interrupt_when(child: &std::process::Child, ready: impl Fn() -> bool) {
         .status()
         .unwrap();
 }
+
+/// `antik ARGS` from the crate's root: its exit code, standard output and standard
+/// error.
+pub fn run(args: &[&str]) -> (Option<i32>, String, String) {
+    let out = antik_bin().args(args).output().unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+/// A fresh, empty scratch folder for a test (`tag` names it).
+pub fn scratch_dir(tag: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("antik-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}

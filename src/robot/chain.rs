@@ -124,6 +124,27 @@ impl Chain {
         self.joints.len()
     }
 
+    /// Bounds on the chain's reach from its first joint's origin (the triangle
+    /// inequality over the constant parts, plus every prismatic joint's largest
+    /// travel): the largest distance to the origin of the last joint, and to the
+    /// tip.
+    pub fn reach(&self) -> (f64, f64) {
+        let n = self.joints.len();
+        let len = |t: &[f64; 3]| (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt();
+        let travel = |k: usize| match self.joints[k].kind {
+            JointKind::Prismatic => self.joints[k].limits[0]
+                .abs()
+                .max(self.joints[k].limits[1].abs()),
+            JointKind::Revolute => 0.0,
+        };
+        // Joint k (0-based) moves along or about its axis through the origin of the
+        // frame F0·M1·F1 ⋯ F(k): its origin is |F(k)| (+ travel) from the one before.
+        let inner: f64 = (1..n).map(|k| len(&self.fixed[k].t)).sum::<f64>()
+            + (0..n.saturating_sub(1)).map(travel).sum::<f64>();
+        let tip = inner + len(&self.fixed[n].t) + if n > 0 { travel(n - 1) } else { 0.0 };
+        (inner, tip)
+    }
+
     /// Forward kinematics in f64: the tool pose for joint values `q` (one per joint).
     ///
     /// # Panics

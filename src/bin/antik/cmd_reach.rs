@@ -3,7 +3,7 @@
 use crate::common::{BackendArg, CollisionArgs, SolveArgs};
 use antik::Robot;
 use antik::io::output::Output;
-use antik::io::output::check_output;
+use antik::io::output::check_outputs;
 use antik::reach::{ReachMap, ReachOptions, reach_map_from};
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -53,15 +53,21 @@ pub struct Args {
     /// Hold joint J (1-based) at value V: `--fix 1=0`.
     #[arg(long = "fix", value_name = "J=V", allow_hyphen_values = true)]
     fix: Vec<String>,
-    /// After the map: check up to this many reached queries (FK of the kept
-    /// solution, with --keep-solutions), unreached queries of boundary voxels and
-    /// rejected queries (a dense multistart of --check-starts f64 LM runs each), and
-    /// print what was confirmed and what the map missed.
+    /// After the map: check up to this many reached queries (their kept solution
+    /// inside the limits, meeting the target, collision-free with a collision model;
+    /// with --keep-solutions only), unreached queries of boundary voxels and rejected
+    /// queries (a dense multistart of --check-starts f64 LM runs each, with the map's
+    /// tolerances and collision model), and print what was confirmed and what the
+    /// map missed.
     #[arg(long, value_name = "SAMPLES")]
     check: Option<usize>,
-    /// Random f64 LM starts a query of --check's multistart.
-    #[arg(long, default_value_t = 200)]
+    /// Random f64 LM starts a query of --check's multistart (at least 1).
+    #[arg(long, default_value_t = 200, requires = "check")]
     check_starts: usize,
+    /// Most memory the map may take, in MiB (estimated before anything is
+    /// allocated, from the voxels, the orientations, --keep-solutions and --block).
+    #[arg(long, default_value_t = antik::reach::DEFAULT_MAX_MEMORY >> 20)]
+    max_memory: u64,
     /// Continue an interrupted run from `OUT.partial` (same options): the segments
     /// it finished are kept, the others solved (the map equals an uninterrupted
     /// one's).
@@ -100,11 +106,14 @@ pub fn run(mut a: Args) -> anyhow::Result<()> {
     let path = std::path::Path::new(&a.robot);
     let mut inputs: Vec<&std::path::Path> = if path.is_file() { vec![path] } else { vec![] };
     inputs.extend(a.collision.inputs());
-    check_output(&a.out, &inputs)?;
-    if let Some(p) = &a.plot {
-        check_output(p, &inputs)?;
+    let mut outputs = vec![("out", a.out.as_path())];
+    outputs.extend(a.plot.as_deref().map(|p| ("plot", p)));
+    check_outputs(&outputs, &inputs)?;
+    if a.check.is_some() && a.check_starts == 0 {
+        usage_bail!("--check-starts must be at least 1");
     }
     let opts = ReachOptions {
+        max_memory: a.max_memory.saturating_mul(1 << 20),
         resolution: a.resolution,
         orientations: a.orientations,
         bounds: a.bounds.as_deref().map(parse_bounds).transpose()?,
@@ -167,7 +176,9 @@ pub fn run(mut a: Args) -> anyhow::Result<()> {
         "fix": a.fix,
         "spheres": a.collision.spheres,
         "world": a.collision.world,
+        "max_memory": a.max_memory,
         "antik": env!("CARGO_PKG_VERSION"),
+        "fingerprint": ReachMap::fingerprint_for(&solver, &opts)?,
     })
     .to_string();
     let (mut out, map, done) = checkpoint(&a, &solver, &opts, &meta)?;
@@ -236,21 +247,32 @@ pub fn run(mut a: Args) -> anyhow::Result<()> {
     if let Some(n) = a.check {
         let c = antik::eval::reach_check(&solver, &map, n, a.check_starts, a.solve.seed);
         let pct = |a: usize, b: usize| 100.0 * a as f64 / b.max(1) as f64;
+        let (clear, free) = if c.collision {
+            (" collision-free", ", collision-free")
+        } else {
+            ("", "")
+        };
+        if c.solutions_kept {
+            outln!(
+                "reached, confirmed by FK within the tolerances and the limits{free}: {}/{} ({:.2} %)",
+                c.reached_confirmed,
+                c.reached_checked,
+                pct(c.reached_confirmed, c.reached_checked)
+            );
+        } else {
+            outln!(
+                "reached: not checked, the map keeps no solutions (run with --keep-solutions to check them)"
+            );
+        }
         outln!(
-            "reached, confirmed by FK within the tolerances and the limits: {}/{} ({:.2} %)",
-            c.reached_confirmed,
-            c.reached_checked,
-            pct(c.reached_confirmed, c.reached_checked)
-        );
-        outln!(
-            "unreached in boundary voxels, solved by {} random f64 LM starts: {}/{} ({:.2} %)",
+            "unreached in boundary voxels, solved{clear} by {} random f64 LM starts: {}/{} ({:.2} %)",
             c.starts,
             c.boundary_solved,
             c.boundary_checked,
             pct(c.boundary_solved, c.boundary_checked)
         );
         outln!(
-            "rejected early, solved by {} random f64 LM starts: {}/{}",
+            "rejected early, solved{clear} by {} random f64 LM starts: {}/{}",
             c.starts,
             c.rejected_solved,
             c.rejected_checked
@@ -260,9 +282,10 @@ pub fn run(mut a: Args) -> anyhow::Result<()> {
 }
 
 /// The run's output: afresh (its fingerprint `meta` beside it), or with `--resume`
-/// the partial of an interrupted run with the same fingerprint, its finished
-/// segments restored into the map (a torn last line is dropped). Returns the
-/// output, the map and the segments it holds.
+/// the partial of an interrupted run of the same map (the same fingerprint: robot,
+/// collision model and options, by content), its finished segments restored into
+/// the map and checked ([`ReachMap::restore`]; a torn last line is dropped).
+/// Returns the output, the map and the segments it holds.
 fn checkpoint(
     a: &Args,
     solver: &antik::Solver,
@@ -270,7 +293,6 @@ fn checkpoint(
     meta: &str,
 ) -> anyhow::Result<(Output, ReachMap, usize)> {
     use std::io::{Read, Seek, SeekFrom};
-    let mut map = ReachMap::empty(solver, opts)?;
     let resumed = if a.resume {
         Output::resume(&a.out)?
     } else {
@@ -283,41 +305,72 @@ fn checkpoint(
                 a.out.display()
             );
         }
+        let map = ReachMap::empty(solver, opts)?;
         let out = Output::create(&a.out)?;
         out.write_meta(meta)?;
         return Ok((out, map, 0));
     };
     let partial = out.partial().display().to_string();
-    if Output::read_meta(&a.out)?.as_deref() != Some(meta) {
-        return Err(crate::usage(format!(
-            "--resume: {partial} was written with other options (or by another version); run without --resume to start afresh"
+    let Some(old) = Output::read_meta(&a.out)? else {
+        return Err(crate::bad_input(format!(
+            "--resume: {partial} has no fingerprint beside it ({partial}.meta), so what it holds cannot be trusted; run without --resume to start afresh"
+        )));
+    };
+    if let Some(why) = meta_difference(&old, meta) {
+        return Err(crate::bad_input(format!(
+            "--resume: {partial} was written for another map ({why}); run without --resume to start afresh"
         )));
     }
     let mut text = String::new();
     out.file()
         .read_to_string(&mut text)
         .map_err(|e| antik::Error::write(&partial, e))?;
-    let segments = map.segments(opts);
-    let mut done = 0usize;
-    let mut kept = 0usize;
-    for line in text.split_inclusive('\n') {
-        if !line.ends_with('\n') || done == segments.len() {
-            break; // a line torn by the interruption
-        }
-        map.apply_line(line.trim_end(), done, &segments[done])
-            .map_err(|e| crate::bad_input(format!("{partial}: {e}")))?;
-        done += 1;
-        kept += line.len();
-    }
+    let (map, done, kept) = ReachMap::restore(solver, opts, &partial, &text)?;
+    let segments = map.segments(opts).len();
     let f = out.file();
     f.set_len(kept as u64)
         .and_then(|()| f.seek(SeekFrom::End(0)).map(|_| ()))
         .map_err(|e| antik::Error::write(&partial, e))?;
     if !a.quiet {
-        warn!(
-            "antik: resuming {partial}: {done} of {} segments done",
-            segments.len()
-        );
+        warn!("antik: resuming {partial}: {done} of {segments} segments done");
     }
     Ok((out, map, done))
+}
+
+/// Why the fingerprint `old` of a partial is not this run's `new` (`None`: the
+/// same map): the map's fingerprint (the robot's model, the collision model and
+/// the options, by content) or antik's version, with the described options that
+/// differ named.
+fn meta_difference(old: &str, new: &str) -> Option<String> {
+    let (Ok(a), Ok(b)) = (
+        serde_json::from_str::<serde_json::Value>(old),
+        serde_json::from_str::<serde_json::Value>(new),
+    ) else {
+        return Some("its fingerprint file is unreadable".into());
+    };
+    if a.get("fingerprint") == b.get("fingerprint") && a.get("antik") == b.get("antik") {
+        return None;
+    }
+    let show = |v: Option<&serde_json::Value>| {
+        antik::io::clip(&v.map_or("none".into(), |v| v.to_string()), 60)
+    };
+    let named: Vec<String> = b
+        .as_object()
+        .into_iter()
+        .flat_map(|o| o.keys())
+        .filter(|k| !["fingerprint", "max_memory"].contains(&k.as_str()))
+        .filter(|k| a.get(k.as_str()) != b.get(k.as_str()))
+        .map(|k| {
+            format!(
+                "{k}: {} there, {} here",
+                show(a.get(k.as_str())),
+                show(b.get(k.as_str()))
+            )
+        })
+        .collect();
+    Some(if named.is_empty() {
+        "the robot's model, the collision model or the options that change answers differ".into()
+    } else {
+        format!("the options differ: {}", named.join("; "))
+    })
 }
