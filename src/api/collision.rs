@@ -1,7 +1,7 @@
 //! [`Collision`]: a robot's collision spheres and its world, for collision-aware IK.
 
 use super::Robot;
-use crate::collision::{Model, parse_spheres, parse_world};
+use crate::collision::{Model, parse_spheres_in, parse_world};
 use crate::error::Result;
 use std::path::Path;
 use std::sync::Arc;
@@ -43,7 +43,32 @@ impl Collision {
         spheres_source: &str,
         world: Option<(&str, &str)>,
     ) -> Result<Collision> {
-        let mut model = parse_spheres(spheres, spheres_source, robot.chain())?;
+        Self::from_yaml_in(robot, spheres, spheres_source, None, world)
+    }
+
+    /// [`Collision::from_yaml`], a `collision_spheres` that names a file read from
+    /// `dir` (the sphere file's folder).
+    fn from_yaml_in(
+        robot: &Robot,
+        spheres: &str,
+        spheres_source: &str,
+        dir: Option<&Path>,
+        world: Option<(&str, &str)>,
+    ) -> Result<Collision> {
+        // A file its `collision_spheres` names is read beside it.
+        let reader = dir.map(|d| {
+            move |file: &str| -> Result<(String, String)> {
+                let path = d.join(file);
+                Ok((
+                    crate::io::read_text(&path, "sphere file")?,
+                    path.display().to_string(),
+                ))
+            }
+        });
+        let read = reader
+            .as_ref()
+            .map(|r| r as crate::collision::Referenced<'_>);
+        let mut model = parse_spheres_in(spheres, spheres_source, robot.chain(), read)?;
         if let Some((text, source)) = world {
             model.world = parse_world(text, source)?;
         }
@@ -54,17 +79,12 @@ impl Collision {
 
     /// [`Collision::from_yaml`] from files (regular files, at most 16 MiB each).
     pub fn from_files(robot: &Robot, spheres: &Path, world: Option<&Path>) -> Result<Collision> {
-        let s = crate::io::read_robot_text(spheres)?;
-        let w = match world {
-            Some(p) => Some((crate::io::read_robot_text(p)?, p.display().to_string())),
-            None => None,
-        };
-        Self::from_yaml(
+        let found = Self::from_sources(
             robot,
-            &s,
-            &spheres.display().to_string(),
-            w.as_ref().map(|(t, s)| (t.as_str(), s.as_str())),
-        )
+            Some(CollisionSource::File(spheres)),
+            world.map(CollisionSource::File),
+        )?;
+        Ok(found.expect("a sphere file was given").0)
     }
 
     /// A sphere file (YAML, cuRobo's schema, with `comment` at its top) for `robot`:
@@ -73,10 +93,18 @@ impl Collision {
     /// adjacent links and the link pairs that collide in all or none of `samples`
     /// random configurations (a coarse model: for a real arm, prefer spheres fitted
     /// to its meshes, as cuRobo's).
-    pub fn spheres_yaml(robot: &Robot, radius: f64, samples: usize, comment: &str) -> String {
+    /// A prismatic joint's link is covered over its whole travel. An error when the
+    /// radius is not a positive length within 1e4, or the model would have more than
+    /// 4096 spheres (the most a sphere file may hold).
+    pub fn spheres_yaml(
+        robot: &Robot,
+        radius: f64,
+        samples: usize,
+        comment: &str,
+    ) -> Result<String> {
         use crate::collision::generate::{along_links, sampled_ignore, to_yaml};
         let chain = robot.chain();
-        let model = along_links(chain, radius);
+        let model = along_links(chain, radius)?;
         let ignore = sampled_ignore(&model, chain, samples, 1);
         to_yaml(&model, &ignore, comment)
     }
@@ -105,7 +133,7 @@ impl Collision {
         comment: &str,
     ) -> Result<(String, Vec<String>)> {
         let (model, ignore, notes) = geometry_model(robot, max_error, samples)?;
-        let yaml = crate::collision::generate::to_yaml(&model, &ignore, comment);
+        let yaml = crate::collision::generate::to_yaml(&model, &ignore, comment)?;
         Ok((yaml, notes))
     }
 
@@ -204,13 +232,21 @@ pub enum CollisionSource<'a> {
     Text(&'a str, &'a str),
 }
 
-impl CollisionSource<'_> {
-    fn read(self) -> Result<(String, String)> {
+impl<'a> CollisionSource<'a> {
+    /// The text, the name messages give it, and a file's folder; `kind` names the
+    /// file in messages.
+    fn read(self, kind: &str) -> Result<(String, String, Option<&'a Path>)> {
         match self {
-            CollisionSource::File(p) => {
-                Ok((crate::io::read_robot_text(p)?, p.display().to_string()))
-            }
-            CollisionSource::Text(t, name) => Ok((t.to_string(), name.to_string())),
+            CollisionSource::File(p) => Ok((
+                crate::io::read_text(p, kind)?,
+                p.display().to_string(),
+                Some(
+                    p.parent()
+                        .filter(|d| !d.as_os_str().is_empty())
+                        .unwrap_or(Path::new(".")),
+                ),
+            )),
+            CollisionSource::Text(t, name) => Ok((t.to_string(), name.to_string(), None)),
         }
     }
 }
@@ -225,12 +261,15 @@ impl Collision {
         spheres: Option<CollisionSource<'_>>,
         world: Option<CollisionSource<'_>>,
     ) -> Result<Option<(Collision, Vec<String>)>> {
-        let world = world.map(CollisionSource::read).transpose()?;
-        let world = world.as_ref().map(|(t, s)| (t.as_str(), s.as_str()));
+        let world = world.map(|w| w.read("world file")).transpose()?;
+        let world = world.as_ref().map(|(t, s, _)| (t.as_str(), s.as_str()));
         Ok(match spheres {
             Some(s) => {
-                let (text, source) = s.read()?;
-                Some((Self::from_yaml(robot, &text, &source, world)?, Vec::new()))
+                let (text, source, dir) = s.read("sphere file")?;
+                Some((
+                    Self::from_yaml_in(robot, &text, &source, dir, world)?,
+                    Vec::new(),
+                ))
             }
             None if world.is_some() => {
                 Some(Self::from_geometry(robot, Self::GEOMETRY_ERROR, world)?)

@@ -13,7 +13,7 @@
 //! within R of its centre, and the centre within that signed distance of the shape.
 //! Mesh geometry is not covered (it is named in the returned notes).
 
-use super::{Model, Shape, Sphere, field_err};
+use super::{Model, Shape, Sphere};
 use crate::error::{Error, Result};
 use crate::math::Iso;
 use crate::robot::Chain;
@@ -34,19 +34,24 @@ pub fn from_geometry(chain: &Chain, max_error: f64) -> Result<(Model, Vec<String
     let mut notes = Vec::new();
     for (link, l) in chain.links.iter().enumerate() {
         for (k, g) in l.geometry.iter().enumerate() {
-            let field = format!("link `{}`: collision {}", l.name, k + 1);
+            let field = format!("collision {}", k + 1);
             if let GeometryShape::Mesh { filename } = &g.shape {
                 notes.push(format!(
-                    "{field}: mesh `{}` not covered (spheres are made from primitives only)",
+                    "link `{}`: {field}: mesh `{}` not covered (spheres are made from primitives only)",
+                    crate::text::clip(&l.name, 60),
                     crate::text::clip(filename, 120)
                 ));
                 continue;
             }
-            let at = primitive(g, &chain.source, &field)?;
+            let err = |message: String| Error::RobotField {
+                source_name: chain.source.clone(),
+                location: format!("link `{}`: ", crate::text::clip(&l.name, 60)),
+                field: field.clone(),
+                message,
+            };
+            let at = primitive(g, &err)?;
             let cover = cover(&at, max_error).ok_or_else(|| {
-                field_err(
-                    &chain.source,
-                    &field,
+                err(
                     format!(
                         "cannot be covered within {} m by {MAX_SPHERES} spheres; allow a larger error",
                         num(max_error)
@@ -59,9 +64,7 @@ pub fn from_geometry(chain: &Chain, max_error: f64) -> Result<(Model, Vec<String
                 radius,
             }));
             if spheres.len() > super::MAX_SPHERES {
-                return Err(field_err(
-                    &chain.source,
-                    &field,
+                return Err(err(
                     format!(
                         "the primitives need more than {} spheres within {} m; allow a larger error",
                         super::MAX_SPHERES,
@@ -83,25 +86,21 @@ pub fn from_geometry(chain: &Chain, max_error: f64) -> Result<(Model, Vec<String
 }
 
 /// A primitive as a [`Shape`] in its link's frame, checked.
-fn primitive(g: &LinkGeometry, source: &str, field: &str) -> Result<Shape> {
+fn primitive(g: &LinkGeometry, err: &dyn Fn(String) -> Error) -> Result<Shape> {
     let (xyz, rpy) = g.origin;
     if xyz.iter().chain(&rpy).any(|v| !v.is_finite()) || xyz.iter().any(|v| v.abs() > MAX_EXTENT) {
-        return Err(field_err(source, field, "origin must be finite and within ±1e4 m"));
+        return Err(err("origin must be finite and within ±1e4 m".into()));
     }
     let pose = Iso::from_xyz_rpy(xyz, rpy);
     let size = |what: &str, v: f64, zero_ok: bool| -> Result<f64> {
         if v.is_finite() && v <= MAX_EXTENT && (v > 0.0 || (zero_ok && v == 0.0)) {
             Ok(v)
         } else {
-            Err(field_err(
-                source,
-                field,
-                format!(
-                    "{what} {} must be a {} length within 1e4 m",
-                    num(v),
-                    if zero_ok { "non-negative" } else { "positive" }
-                ),
-            ))
+            Err(err(format!(
+                "{what} {} must be a {} length within 1e4 m",
+                num(v),
+                if zero_ok { "non-negative" } else { "positive" }
+            )))
         }
     };
     Ok(match &g.shape {

@@ -36,7 +36,7 @@ use crate::text::{clip, num};
 use serde_json::Value;
 
 /// Largest |coordinate| or size accepted, metres.
-const MAX_EXTENT: f64 = 1e4;
+pub(crate) const MAX_EXTENT: f64 = 1e4;
 
 /// Most spheres of a robot's model, and most obstacles of a world: the checks of a
 /// configuration grow with their product and with the square of the spheres.
@@ -57,8 +57,37 @@ pub(crate) fn field_err(source: &str, field: &str, message: impl Into<String>) -
 fn yaml(text: &str, source: &str) -> Result<Value> {
     serde_saphyr::from_str::<Value>(text).map_err(|e| Error::Robot {
         source_name: source.to_string(),
-        message: format!("not valid YAML: {}", clip(&e.to_string(), 300)),
+        message: yaml_message(&e),
     })
+}
+
+/// A YAML parser's error in plain words, with its line and column (the parser's
+/// own text speaks of its options and internals).
+fn yaml_message(e: &serde_saphyr::Error) -> String {
+    let at = e
+        .location()
+        .map(|l| format!("line {} column {}: ", l.line(), l.column()))
+        .unwrap_or_default();
+    let what = match e.without_snippet() {
+        serde_saphyr::Error::Budget { .. } => {
+            "too large or nested too deeply for a YAML file of this kind (too many nodes, levels or aliases)".to_string()
+        }
+        inner => {
+            let text = inner.render_with_options(serde_saphyr::render_options! {
+                formatter: &serde_saphyr::UserMessageFormatter,
+                snippets: serde_saphyr::SnippetMode::Off,
+            });
+            let text = if text.contains("recursion limit") {
+                "nested too deeply".to_string()
+            } else {
+                text
+            };
+            // The location is given once, in front.
+            let text = text.split(" at line ").next().unwrap_or(&text).to_string();
+            text.strip_prefix("error: ").unwrap_or(&text).to_string()
+        }
+    };
+    format!("not valid YAML: {at}{}", clip(what.lines().next().unwrap_or(""), 300))
 }
 
 /// A finite number at `field`, within `±MAX_EXTENT`.
@@ -126,10 +155,11 @@ fn object<'a>(
         .as_object()
         .ok_or_else(|| field_err(source, field, "expected a mapping"))?;
     if let Some(k) = o.keys().find(|k| !allowed.contains(&k.as_str())) {
+        let at = if field.is_empty() { k.to_string() } else { format!("{field}.{k}") };
         return Err(field_err(
             source,
-            &format!("{field}.{k}"),
-            format!("unknown field (expected {})", allowed.join(", ")),
+            &at,
+            format!("unknown field (expected {})", clip(&allowed.join(", "), 400)),
         ));
     }
     Ok(o)
@@ -145,20 +175,96 @@ fn required<'a>(
         .ok_or_else(|| field_err(source, &format!("{field}.{key}"), "missing"))
 }
 
+/// The keys of a sphere file (or of a cuRobo robot config's `robot_cfg:
+/// kinematics:`) that shape the model.
+const SPHERE_KEYS: [&str; 5] = [
+    "collision_spheres",
+    "collision_sphere_buffer",
+    "collision_link_names",
+    "self_collision_ignore",
+    "self_collision_buffer",
+];
+
+/// cuRobo's other kinematics keys: they describe the robot's kinematics, meshes or
+/// joint space (antik takes those from its own robot file), not the spheres, and are
+/// passed over. `extra_collision_spheres` are cuRobo's placeholders for an attached
+/// object, disabled (negative radii) until one is attached.
+const CUROBO_KEYS: [&str; 24] = [
+    "base_link",
+    "ee_link",
+    "link_names",
+    "urdf_path",
+    "usd_path",
+    "usd_robot_root",
+    "isaac_usd_path",
+    "use_usd_kinematics",
+    "usd_flip_joints",
+    "usd_flip_joint_limits",
+    "asset_root_path",
+    "mesh_link_names",
+    "load_link_names_with_mesh",
+    "lock_joints",
+    "extra_links",
+    "add_object_link",
+    "use_external_assets",
+    "external_asset_path",
+    "external_robot_configs_path",
+    "extra_collision_spheres",
+    "cspace",
+    "debug",
+    "use_global_cumul",
+    "compute_jacobian",
+];
+
 /// The robot's collision model from a sphere file's text (`source` names it): the
 /// spheres on `chain`'s links, the buffers, the pairs to check (without
 /// `self_collision_ignore`, adjacent links are skipped: links attached to the same
-/// joint or one joint apart).
+/// joint or one joint apart). A `collision_spheres` that names a file is refused
+/// (see [`parse_spheres_in`]).
+#[cfg(any(test, feature = "internals"))]
 pub fn parse_spheres(text: &str, source: &str, chain: &Chain) -> Result<Model> {
+    parse_spheres_in(text, source, chain, None)
+}
+
+/// A reader of the file a `collision_spheres` names (as given in the file): its
+/// text and the name messages give it.
+pub type Referenced<'a> = &'a dyn Fn(&str) -> Result<(String, String)>;
+
+/// [`parse_spheres`], with a `collision_spheres` that names a file (as cuRobo's
+/// robot configs do: `collision_spheres: spheres/franka.yml`) read by `read` (its
+/// `collision_spheres` key; `None`: such a file is refused). The keys are cuRobo's, at the
+/// top level or under `robot_cfg: kinematics:` (not both): `collision_spheres`
+/// (link: list of `{center, radius}`), `collision_sphere_buffer` (metres added to
+/// every sphere's radius, as cuRobo inflates them: a number, or one per link),
+/// `collision_link_names` (when given, only these links' spheres are used, as in
+/// cuRobo), `self_collision_ignore` and `self_collision_buffer`; cuRobo's other
+/// kinematics keys ([`CUROBO_KEYS`]) are passed over, and any other key is refused,
+/// naming it.
+pub fn parse_spheres_in(
+    text: &str,
+    source: &str,
+    chain: &Chain,
+    read: Option<Referenced<'_>>,
+) -> Result<Model> {
     let doc = yaml(text, source)?;
-    // A whole cuRobo robot config holds the keys under robot_cfg: kinematics:.
-    let root = doc
-        .get("robot_cfg")
-        .and_then(|r| r.get("kinematics"))
-        .unwrap_or(&doc);
-    let root_map = root
-        .as_object()
-        .ok_or_else(|| field_err(source, "collision_spheres", "expected a mapping"))?;
+    let mut allowed: Vec<&str> = SPHERE_KEYS.to_vec();
+    allowed.extend(CUROBO_KEYS);
+    let (root_map, at) = match doc.get("robot_cfg") {
+        Some(cfg) => {
+            if let Some(k) = doc.as_object().and_then(|o| o.keys().find(|k| *k != "robot_cfg")) {
+                return Err(field_err(
+                    source,
+                    k,
+                    "beside robot_cfg: a whole cuRobo robot config holds its keys under robot_cfg: kinematics: (two lists of spheres, or two of anything, are refused)",
+                ));
+            }
+            let cfg = object(cfg, source, "robot_cfg", &["kinematics"])?;
+            let kin = required(cfg, "kinematics", source, "robot_cfg")?;
+            (object(kin, source, "robot_cfg.kinematics", &allowed)?, "robot_cfg.kinematics.")
+        }
+        None => (object(&doc, source, "", &allowed)?, ""),
+    };
+    let f = |key: &str| format!("{at}{key}");
     let link_of = |name: &str, field: &str| -> Result<usize> {
         chain.link(name).ok_or_else(|| {
             let known: Vec<&str> = chain.links.iter().map(|l| l.name.as_str()).collect();
@@ -175,41 +281,94 @@ pub fn parse_spheres(text: &str, source: &str, chain: &Chain) -> Result<Model> {
     };
     let spheres_v = root_map
         .get("collision_spheres")
-        .ok_or_else(|| field_err(source, "collision_spheres", "missing"))?;
+        .ok_or_else(|| field_err(source, &f("collision_spheres"), "missing"))?;
+    // cuRobo's robot configs name the file of their spheres.
+    let referenced;
+    let (spheres_v, spheres_source) = match spheres_v.as_str() {
+        Some(file) => {
+            let Some(read) = read else {
+                return Err(field_err(
+                    source,
+                    &f("collision_spheres"),
+                    format!("names a file (`{}`), and this text has no folder to read it from; give that file", clip(file, 120)),
+                ));
+            };
+            let (text, name) = read(file)?;
+            let d = yaml(&text, &name)?;
+            let o = object(&d, &name, "", &["collision_spheres"])?;
+            let v = o
+                .get("collision_spheres")
+                .ok_or_else(|| field_err(&name, "collision_spheres", "missing"))?
+                .clone();
+            referenced = (v, name);
+            (&referenced.0, referenced.1.as_str())
+        }
+        None => (spheres_v, source),
+    };
+    let sf = if spheres_source == source { f("collision_spheres") } else { "collision_spheres".to_string() };
     let by_link = spheres_v
         .as_object()
-        .ok_or_else(|| field_err(source, "collision_spheres", "expected a mapping of links"))?;
+        .ok_or_else(|| field_err(spheres_source, &sf, "expected a mapping of links (or a file name)"))?;
+    // Only these links' spheres, when the list is given (names off the chain, as
+    // cuRobo's `attached_object`, have no spheres here).
+    let only: Option<Vec<String>> = match root_map.get("collision_link_names") {
+        Some(v) => {
+            let field = f("collision_link_names");
+            let list = v.as_array().ok_or_else(|| field_err(source, &field, "expected a list of links"))?;
+            Some(
+                list.iter()
+                    .enumerate()
+                    .map(|(k, n)| {
+                        n.as_str()
+                            .map(str::to_string)
+                            .ok_or_else(|| field_err(source, &format!("{field}[{k}]"), "expected a link name"))
+                    })
+                    .collect::<Result<_>>()?,
+            )
+        }
+        None => None,
+    };
+    let inflate = buffers_of(root_map.get("collision_sphere_buffer"), source, &f("collision_sphere_buffer"), chain, &link_of)?;
     let mut spheres = Vec::new();
     for (name, list) in by_link {
-        let field = format!("collision_spheres.{name}");
-        let link = link_of(name, &field)?;
-        spheres.extend(link_spheres(list, link, source, &field)?);
+        let field = format!("{sf}.{name}");
+        if only.as_ref().is_some_and(|o| !o.iter().any(|n| n == name)) {
+            continue;
+        }
+        let link = link_of(name, &field).map_err(|e| match e {
+            Error::RobotField { message, .. } => field_err(spheres_source, &field, message),
+            e => e,
+        })?;
+        let mut on = link_spheres(list, link, spheres_source, &field)?;
+        for s in &mut on {
+            s.radius += inflate[link];
+            if s.radius.is_nan() || s.radius <= 0.0 {
+                return Err(field_err(
+                    source,
+                    &f("collision_sphere_buffer"),
+                    format!("leaves a sphere of link `{}` with radius {} (not positive)", clip(name, 60), num(s.radius)),
+                ));
+            }
+        }
+        spheres.extend(on);
         if spheres.len() > MAX_SPHERES {
             return Err(field_err(
-                source,
+                spheres_source,
                 &field,
                 format!("more than {MAX_SPHERES} spheres in the model"),
             ));
         }
     }
-    let mut buffers = vec![0.0; chain.links.len()];
-    if let Some(b) = root_map.get("self_collision_buffer") {
-        let b = b
-            .as_object()
-            .ok_or_else(|| field_err(source, "self_collision_buffer", "expected a mapping of links"))?;
-        for (name, v) in b {
-            let field = format!("self_collision_buffer.{name}");
-            buffers[link_of(name, &field)?] = number(v, source, &field)?;
-        }
-    }
+    let buffers = buffers_of(root_map.get("self_collision_buffer"), source, &f("self_collision_buffer"), chain, &link_of)?;
     let ignore = match root_map.get("self_collision_ignore") {
         Some(v) => {
+            let field = f("self_collision_ignore");
             let m = v.as_object().ok_or_else(|| {
-                field_err(source, "self_collision_ignore", "expected a mapping of links")
+                field_err(source, &field, "expected a mapping of links")
             })?;
             let mut pairs = Vec::new();
             for (name, others) in m {
-                let field = format!("self_collision_ignore.{name}");
+                let field = format!("{field}.{name}");
                 let a = link_of(name, &field)?;
                 let others = others
                     .as_array()
@@ -229,6 +388,31 @@ pub fn parse_spheres(text: &str, source: &str, chain: &Chain) -> Result<Model> {
         ..Model::new(chain, spheres)
     }
     .with_ignored(&ignore))
+}
+
+/// Per link, the metres of a buffer: one number for every link, or a mapping of
+/// links to numbers (`None`: 0).
+fn buffers_of(
+    v: Option<&Value>,
+    source: &str,
+    field: &str,
+    chain: &Chain,
+    link_of: &dyn Fn(&str, &str) -> Result<usize>,
+) -> Result<Vec<f64>> {
+    let mut out = vec![0.0; chain.links.len()];
+    match v {
+        None => {}
+        Some(Value::Object(m)) => {
+            for (name, v) in m {
+                let f = format!("{field}.{name}");
+                out[link_of(name, &f)?] = number(v, source, &f)?;
+            }
+        }
+        Some(v) => out.fill(number(v, source, field).map_err(|_| {
+            field_err(source, field, "expected a number of metres, or a mapping of links to numbers")
+        })?),
+    }
+    Ok(out)
 }
 
 /// The spheres of one link's list (`field` names it); a zero radius drops a sphere.

@@ -13,7 +13,9 @@ mod files;
 pub mod generate;
 pub(crate) mod shapes;
 
-pub use files::{MAX_OBSTACLES, MAX_SPHERES, parse_spheres, parse_world};
+#[cfg(any(test, feature = "internals"))]
+pub use files::parse_spheres;
+pub use files::{MAX_OBSTACLES, MAX_SPHERES, Referenced, parse_spheres_in, parse_world};
 pub(crate) use files::field_err;
 pub use shapes::Shape;
 

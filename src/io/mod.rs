@@ -8,10 +8,12 @@ mod robots;
 #[cfg(feature = "internals")]
 pub use robots::{
     MAX_ROBOT_FILE, builtin_robot, load_robot, load_robot_with, parse_robot_dh, parse_robot_toml,
-    read_robot_text,
+    read_robot_text, read_text,
 };
 #[cfg(not(feature = "internals"))]
-pub(crate) use robots::{builtin_robot, load_robot_with, parse_robot_toml, read_robot_text};
+pub(crate) use robots::{
+    builtin_robot, load_robot_with, parse_robot_toml, read_robot_text, read_text,
+};
 
 use std::path::Path;
 

@@ -21,6 +21,13 @@ pub const MAX_ROBOT_FILE: u64 = 16 << 20;
 
 /// A robot file's text, refusing one larger than [`MAX_ROBOT_FILE`].
 pub fn read_robot_text(path: &Path) -> Result<String> {
+    read_text(path, "robot file")
+}
+
+/// The text of an input file (`kind` names it in messages: "robot file", "world
+/// file", "sphere file"), refusing one larger than [`MAX_ROBOT_FILE`], not a regular
+/// file, or not UTF-8.
+pub fn read_text(path: &Path, kind: &str) -> Result<String> {
     use std::io::Read;
     let robot_err = |message: String| Error::Robot {
         source_name: path.display().to_string(),
@@ -42,7 +49,7 @@ pub fn read_robot_text(path: &Path) -> Result<String> {
         .map_err(|e| Error::io(path, e))?;
     if bytes.len() as u64 > MAX_ROBOT_FILE {
         return Err(robot_err(format!(
-            "larger than the {} MiB a robot file may have",
+            "larger than the {} MiB a {kind} may have",
             MAX_ROBOT_FILE >> 20
         )));
     }

@@ -1,7 +1,9 @@
 //! Seed files read row by row beside the poses (`antik solve --seeds`): row k seeds
 //! pose k, with all joints of the robot. CSV with columns `q1..qn` or `seed1..seedn`
-//! (a row whose fields are all empty has no seed), or a NumPy `.npy` array of shape
-//! (N, n), float64 or float32 (a row of NaN has no seed). Bounded as the pose files:
+//! (a row whose fields are all empty has no seed), a NumPy `.npy` array of shape
+//! (N, n), float64 or float32 (a row of NaN has no seed), or JSON lines (`.jsonl`:
+//! one object a non-blank line, its `q` or `seed` a list of n numbers, or null or
+//! absent for no seed; a solution file's lines). Bounded as the pose files:
 //! a line at most [`crate::io::poses::MAX_LINE`] bytes, a header that names a column
 //! twice is refused, and the file must be a regular file.
 
@@ -37,6 +39,34 @@ enum Source {
         record: csv::StringRecord,
     },
     Npy(NpyRows),
+    Jsonl {
+        rdr: std::io::BufReader<LineCap<crate::io::poses::Source>>,
+        dof: usize,
+        buf: Vec<u8>,
+    },
+}
+
+/// The format of a seed file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SeedFormat {
+    /// CSV with columns `q1..qn` or `seed1..seedn`.
+    Csv,
+    /// A NumPy `.npy` array (N, n).
+    Npy,
+    /// JSON lines, each with `q` or `seed`.
+    Jsonl,
+}
+
+impl SeedFormat {
+    /// The format of `path` by its extension: `.npy`, `.jsonl` (or `.ndjson`),
+    /// else CSV.
+    pub fn of(path: &Path) -> SeedFormat {
+        match crate::io::extension(path).as_str() {
+            "npy" => SeedFormat::Npy,
+            "jsonl" | "ndjson" => SeedFormat::Jsonl,
+            _ => SeedFormat::Csv,
+        }
+    }
 }
 
 impl SeedReader {
@@ -49,26 +79,45 @@ impl SeedReader {
             return Err(seeds_err(&file, "the seeds are not a regular file"));
         }
         let f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-        let npy = crate::io::extension(path) == "npy";
-        Self::from_reader(Box::new(f), npy, Some(meta.len()), &file, dof)
+        Self::from_reader(
+            Box::new(f),
+            SeedFormat::of(path),
+            Some(meta.len()),
+            &file,
+            dof,
+        )
     }
 
-    /// The seeds in `src`, an `.npy` array when `npy`, else CSV (`len`: its length
-    /// where known; `file` names it in messages).
+    /// The seeds in `src`, in `format` (`len`: its length where known; `file` names
+    /// it in messages).
     pub fn from_reader(
         src: crate::io::poses::Source,
-        npy: bool,
+        format: SeedFormat,
         len: Option<u64>,
         file: &str,
         dof: usize,
     ) -> Result<Self> {
         let file = file.to_string();
-        if npy {
-            return Ok(SeedReader {
-                src: Source::Npy(NpyRows::from_reader(src, len, &file, dof)?),
-                file,
-                row: 0,
-            });
+        match format {
+            SeedFormat::Npy => {
+                return Ok(SeedReader {
+                    src: Source::Npy(NpyRows::from_reader(src, len, &file, dof)?),
+                    file,
+                    row: 0,
+                });
+            }
+            SeedFormat::Jsonl => {
+                return Ok(SeedReader {
+                    src: Source::Jsonl {
+                        rdr: std::io::BufReader::new(line_cap(src)),
+                        dof,
+                        buf: Vec::new(),
+                    },
+                    file,
+                    row: 0,
+                });
+            }
+            SeedFormat::Csv => {}
         }
         let mut rdr = csv::ReaderBuilder::new()
             .flexible(true)
@@ -145,6 +194,32 @@ impl SeedReader {
                     None => Ok(Some(v)),
                 }))
             }
+            Source::Jsonl { rdr, dof, buf } => {
+                use std::io::BufRead;
+                let text = loop {
+                    buf.clear();
+                    let got = rdr
+                        .read_until(b'\n', buf)
+                        .map_err(|e| seeds_err(&self.file, clip(&e.to_string(), 200)))?;
+                    if got == 0 {
+                        return Ok(None);
+                    }
+                    let bytes = buf.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(buf);
+                    match std::str::from_utf8(bytes) {
+                        Ok(t) if t.trim().is_empty() => continue,
+                        Ok(t) => break Ok(t.to_string()),
+                        Err(_) => break Err(()),
+                    }
+                };
+                self.row += 1;
+                let at = format!("{} row {}", self.file, self.row);
+                let Ok(text) = text else {
+                    return Ok(Some(Err(format!("{at}: not UTF-8 text"))));
+                };
+                Ok(Some(
+                    jsonl_seed(&text, *dof).map_err(|why| format!("{at}: {why}")),
+                ))
+            }
             Source::Csv {
                 rdr,
                 cols,
@@ -183,4 +258,35 @@ impl SeedReader {
             )
         })
     }
+}
+
+/// One JSON line's seed: its `q` (or `seed`) of `dof` finite numbers; null or absent
+/// is no seed.
+fn jsonl_seed(text: &str, dof: usize) -> std::result::Result<Option<Vec<f64>>, String> {
+    let v: serde_json::Value = serde_json::from_str(text)
+        .map_err(|e| format!("not a JSON object: {}", clip(&e.to_string(), 120)))?;
+    let o = v.as_object().ok_or("not a JSON object")?;
+    let (key, q) = match (o.get("q"), o.get("seed")) {
+        (Some(q), _) => ("q", q),
+        (None, Some(q)) => ("seed", q),
+        (None, None) => return Ok(None),
+    };
+    if q.is_null() {
+        return Ok(None);
+    }
+    let list = q.as_array().filter(|a| a.len() == dof).ok_or_else(|| {
+        format!("`{key}` is not a list of {dof} numbers (one per joint of the robot)")
+    })?;
+    list.iter()
+        .enumerate()
+        .map(|(k, x)| {
+            x.as_f64().filter(|x| x.is_finite()).ok_or_else(|| {
+                format!(
+                    "`{key}`[{k}]: {} is not a finite number",
+                    clip(&x.to_string(), 40)
+                )
+            })
+        })
+        .collect::<std::result::Result<Vec<f64>, String>>()
+        .map(Some)
 }

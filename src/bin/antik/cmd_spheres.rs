@@ -85,7 +85,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
              {ignored}",
             a.robot, a.radius, a.samples
         );
-        antik::Collision::spheres_yaml(&robot, a.radius, a.samples, &comment)
+        antik::Collision::spheres_yaml(&robot, a.radius, a.samples, &comment)?
     };
     if a.out.as_os_str() == "-" {
         out!("{yaml}");
@@ -100,6 +100,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
 
 /// `antik clearance`.
 #[derive(clap::Args)]
+#[group(id = "configurations", required = true, multiple = false)]
 pub struct ClearanceArgs {
     /// Robot: built-in name, `.toml` or `.urdf` file.
     #[arg(long)]
@@ -111,13 +112,14 @@ pub struct ClearanceArgs {
     #[arg(long)]
     tip: Option<String>,
     /// Joint values, comma separated (all joints).
-    #[arg(long, allow_hyphen_values = true, required_unless_present = "joints")]
+    #[arg(long, allow_hyphen_values = true, group = "configurations")]
     q: Option<String>,
     /// A file of joint vectors: CSV with columns `q1..qn` (a solution file, for
-    /// example) or `seed1..seedn`, or an `.npy` array (N, n); one line of output a
-    /// row, `row` its 1-based data row (a row without joints, as an `invalid`
-    /// solution row, gets empty fields).
-    #[arg(long, conflicts_with = "q")]
+    /// example) or `seed1..seedn`, JSON lines (`.jsonl`, each with `q` or `seed`: a
+    /// solution file's lines) or an `.npy` array (N, n); one line of output a row,
+    /// `row` its 1-based data row (a row without joints, as an `invalid` solution
+    /// row, gets empty fields).
+    #[arg(long, group = "configurations")]
     joints: Option<PathBuf>,
     #[command(flatten)]
     collision: CollisionArgs,
@@ -186,7 +188,7 @@ pub struct RenderArgs {
     q: String,
     #[command(flatten)]
     collision: CollisionArgs,
-    /// The SVG file to write.
+    /// The SVG file to write, or `-` for standard output.
     #[arg(long)]
     out: PathBuf,
 }
@@ -219,13 +221,28 @@ pub fn render(a: RenderArgs) -> anyhow::Result<()> {
         ),
         None => format!("{} at q = [{}]", robot.name(), a.q),
     };
-    let path = a.out.display().to_string();
+    let to_stdout = a.out.as_os_str() == "-";
+    if !to_stdout {
+        let inputs: Vec<&std::path::Path> = std::iter::once(std::path::Path::new(&a.robot))
+            .chain(a.collision.inputs())
+            .filter(|p| p.is_file())
+            .collect();
+        antik::io::output::check_output(&a.out, &inputs)?;
+    }
+    let path = if to_stdout {
+        "standard output".to_string()
+    } else {
+        a.out.display().to_string()
+    };
     let svg = crate::plot::scene_svg(&path, &title, &spheres, &c.obstacle_edges(reach))?;
-    let inputs: Vec<&std::path::Path> = std::iter::once(std::path::Path::new(&a.robot))
-        .chain(a.collision.inputs())
-        .filter(|p| p.is_file())
-        .collect();
-    antik::io::output::check_output(&a.out, &inputs)?;
+    if to_stdout {
+        use std::io::Write as _;
+        std::io::stdout()
+            .lock()
+            .write_all(&svg)
+            .map_err(crate::StdoutError)?;
+        return Ok(());
+    }
     antik::io::output::write_whole(&a.out, &svg)?;
     Ok(())
 }
