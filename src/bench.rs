@@ -169,7 +169,15 @@ pub struct Sampler {
     reach: Option<f64>,
     /// Only collision-free joints (with a collision model).
     free: Option<crate::Collision>,
+    /// The most configurations drawn for one collision-free sample.
+    tries: usize,
+    /// Whether a sample ran out of tries (the iterator then ended).
+    exhausted: bool,
 }
+
+/// The default bound on the configurations [`Sampler`] draws for one collision-free
+/// sample.
+pub const DEFAULT_TRIES: usize = 1_000_000;
 
 /// One sampled pose.
 #[derive(Clone, Debug)]
@@ -219,13 +227,29 @@ impl Sampler {
             fixed: fixed.to_vec(),
             reach,
             free: None,
+            tries: DEFAULT_TRIES,
+            exhausted: false,
         })
     }
 
-    /// Only joints that are collision-free with `c` (drawn again until they are).
+    /// Only joints that are collision-free with `c`: drawn again until they are, at
+    /// most `tries` times a sample ([`DEFAULT_TRIES`] by default), after which the
+    /// samples end and [`Sampler::exhausted`] says so.
     pub fn collision_free(mut self, c: &crate::Collision) -> Self {
         self.free = Some(c.clone());
         self
+    }
+
+    /// The most configurations drawn for one collision-free sample (at least 1).
+    pub fn tries(mut self, tries: usize) -> Self {
+        self.tries = tries.max(1);
+        self
+    }
+
+    /// Whether the samples ended because one found no collision-free configuration
+    /// in its tries.
+    pub fn exhausted(&self) -> bool {
+        self.exhausted
     }
 
     /// Random joints as asked (limits, near-limit joints, held joints).
@@ -257,12 +281,13 @@ impl Iterator for Sampler {
         let mut q = self.joints();
         if let Some(c) = self.free.clone() {
             // Bounded: a world where no configuration is free ends the samples.
-            let mut tries = 0;
+            let mut tries = 1;
             while !c.model.free(&c.model.centers(&self.chain, &q)) {
-                tries += 1;
-                if tries > 100_000 {
+                if tries >= self.tries || self.exhausted {
+                    self.exhausted = true;
                     return None;
                 }
+                tries += 1;
                 q = self.joints();
             }
         }

@@ -201,3 +201,95 @@ fn the_numeric_branch_search_answers_every_reachable_pose() {
     assert!(!text.contains("no-solution"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn both_searches_return_the_same_copy_and_copies_returns_every_one() {
+    // The PUMA 560's joints 4 and 6 turn ±266°: a branch has up to four joint
+    // vectors 2π apart. By default both searches return one of them, the same
+    // (nearest 0); with copies, every one inside the limits.
+    let robot = Robot::builtin("puma560").unwrap();
+    let chain = antik::robot::builtin("puma560").unwrap();
+    let (_, targets) = crate::support::random_targets(&chain, 60, 9);
+    let poses: Vec<glam::DAffine3> = targets.iter().map(|t| (*t).into()).collect();
+    let solve = |branch_search: bool, copies: bool| {
+        Solver::builder(&robot)
+            .backend(Backend::Cpu)
+            .all_solutions()
+            .branch_search(branch_search)
+            .copies(copies)
+            .build()
+            .unwrap()
+            .solve(&poses)
+            .unwrap()
+    };
+    let (search, colony, every) = (solve(true, false), solve(false, false), solve(true, true));
+    let tau = std::f64::consts::TAU;
+    let (mut matched, mut copies) = (0, 0);
+    for p in 0..poses.len() {
+        let found = |o: &antik::Outcome| -> Vec<Vec<f64>> {
+            o.solutions
+                .iter()
+                .filter(|s| s.converged)
+                .map(|s| s.q.clone())
+                .collect()
+        };
+        let (a, b, c) = (found(&search[p]), found(&colony[p]), found(&every[p]));
+        for q in &a {
+            // Nearest 0: no joint could come nearer 0 by a turn inside its limits.
+            for (k, v) in q.iter().enumerate() {
+                let [lo, hi] = chain.joints[k].limits;
+                for u in [v - tau, v + tau] {
+                    assert!(
+                        !(u >= lo && u <= hi && u.abs() < v.abs()),
+                        "pose {p}: joint {} at {v} not the copy nearest 0",
+                        k + 1
+                    );
+                }
+            }
+        }
+        // Every colony solution is a branch of the search, as the same vector.
+        for q in &b {
+            let near = a
+                .iter()
+                .any(|s| s.iter().zip(q).all(|(x, y)| (x - y).abs() < 0.05));
+            let modulo = a.iter().any(|s| {
+                s.iter().zip(q).all(|(x, y)| {
+                    let d = (x - y).rem_euclid(tau);
+                    d.min(tau - d) < 0.05
+                })
+            });
+            assert_eq!(
+                near, modulo,
+                "pose {p}: the colony returned another 2π copy of {q:?}"
+            );
+            matched += usize::from(near);
+        }
+        // With copies: each branch with every one of its in-limit copies, once.
+        let count = |q: &Vec<f64>| -> usize {
+            q.iter()
+                .zip(&chain.joints)
+                .map(|(v, j)| {
+                    (-3..=3)
+                        .filter(|m| {
+                            let u = v + *m as f64 * tau;
+                            u >= j.limits[0] && u <= j.limits[1]
+                        })
+                        .count()
+                })
+                .product()
+        };
+        assert_eq!(c.len(), a.iter().map(count).sum::<usize>(), "pose {p}");
+        copies += c.len() - a.len();
+        for (i, x) in c.iter().enumerate() {
+            for y in &c[..i] {
+                assert!(
+                    x.iter().zip(y).any(|(u, v)| (u - v).abs() > 1e-6),
+                    "pose {p}: a copy twice"
+                );
+            }
+            assert!(robot.within_limits(x));
+        }
+    }
+    assert!(matched > 100, "{matched}");
+    assert!(copies > 50, "{copies} extra copies");
+}

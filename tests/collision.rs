@@ -751,3 +751,447 @@ fn a_world_built_in_rust_equals_its_file() {
         .to_string();
     assert!(e.contains("bent.pose"), "{e}");
 }
+
+/// The distance from `p` to the segment from `a` to `b`.
+fn to_segment(p: [f64; 3], a: [f64; 3], b: [f64; 3]) -> f64 {
+    let d = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+    let e = [p[0] - a[0], p[1] - a[1], p[2] - a[2]];
+    let dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    let t = if dd > 0.0 {
+        ((e[0] * d[0] + e[1] * d[1] + e[2] * d[2]) / dd).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let f = [e[0] - t * d[0], e[1] - t * d[1], e[2] - t * d[2]];
+    (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt()
+}
+
+#[test]
+fn spheres_along_the_links_cover_every_link_a_prismatic_boom_too() {
+    // At random joints inside the limits, every point of every segment between
+    // consecutive link origins lies inside one of the model's spheres (the
+    // Stanford arm's boom slides along its prismatic joint 3).
+    for name in ["stanford", "puma560", "panda", "ur5", "paper"] {
+        let robot = Robot::builtin(name).unwrap();
+        let chain = antik::robot::builtin(name).unwrap();
+        let r = if name == "paper" { 6.0 } else { 0.06 };
+        let yaml = Collision::spheres_yaml(&robot, r, 50, "test").unwrap();
+        let c = Collision::from_yaml(&robot, &yaml, "s.yml", None).unwrap();
+        let mut rng = SplitMix64(5);
+        for _ in 0..200 {
+            let q: Vec<f64> = robot
+                .limits()
+                .iter()
+                .map(|[lo, hi]| rng.range(*lo, *hi))
+                .collect();
+            let spheres = c.spheres_at(&robot, &q).unwrap();
+            let frames = chain.link_frames(&q);
+            for w in frames.windows(2) {
+                for k in 0..=20 {
+                    let t = k as f64 / 20.0;
+                    let p: [f64; 3] =
+                        std::array::from_fn(|i| w[0].t[i] + (w[1].t[i] - w[0].t[i]) * t);
+                    let inside = spheres
+                        .iter()
+                        .any(|s| to_segment(p, s.center, s.center) <= s.radius * (1.0 + 1e-9));
+                    assert!(inside, "{name}: {p:?} at q = {q:?} is in no sphere");
+                }
+            }
+        }
+    }
+    // A radius so small the model would be huge, or above the files' bound: refused
+    // before anything is made, exit 2.
+    for r in ["1e-6", "2e4"] {
+        let t0 = std::time::Instant::now();
+        let (code, _, err) = antik(&[
+            "spheres", "--robot", "stanford", "--from", "links", "--radius", r, "--out", "-",
+        ]);
+        assert_eq!(code, 2, "{r}: {err}");
+        assert!(err.contains("radius"), "{err}");
+        assert!(t0.elapsed().as_secs() < 60);
+    }
+}
+
+#[test]
+fn curobo_sphere_files_say_what_they_mean() {
+    let robot = Robot::builtin("panda").unwrap();
+    let parse = |text: &str| Collision::from_yaml(&robot, text, "s.yml", None);
+    let radius = |c: &Collision| -> Vec<f64> {
+        c.spheres_at(&robot, &[0.0, 0.0, 0.0, -1.5, 0.0, 1.5, 0.0])
+            .unwrap()
+            .iter()
+            .map(|s| s.radius)
+            .collect()
+    };
+    let base = "collision_spheres:\n    link3: [{center: [0, 0, 0], radius: 0.06}]\n    link5: [{center: [0, 0, 0], radius: 0.05}]\n";
+    // cuRobo inflates every sphere by collision_sphere_buffer (under robot_cfg:
+    // kinematics:, where whole robot configs hold it), a number or one per link.
+    let whole = format!(
+        "robot_cfg:\n  kinematics:\n    urdf_path: robot/franka.urdf\n    base_link: base\n    ee_link: tool\n    collision_sphere_buffer: 0.0025\n    {}",
+        base.replace('\n', "\n    ").trim_end()
+    );
+    assert_eq!(
+        radius(&parse(&whole).unwrap()),
+        vec![0.06 + 0.0025, 0.05 + 0.0025]
+    );
+    let per_link = format!("{base}collision_sphere_buffer: {{link5: 0.01}}\n");
+    assert_eq!(radius(&parse(&per_link).unwrap()), vec![0.06, 0.05 + 0.01]);
+    // collision_link_names keeps those links' spheres only (cuRobo's meaning).
+    let only = format!("{base}collision_link_names: [link5, attached_object]\n");
+    assert_eq!(radius(&parse(&only).unwrap()), vec![0.05]);
+    // An unknown key, or two lists of spheres: refused, naming the key (exit 3 on
+    // the command line).
+    for (text, key) in [
+        (
+            format!("{base}collision_sphere_bufer: 0.01\n"),
+            "collision_sphere_bufer",
+        ),
+        (
+            format!(
+                "{base}robot_cfg:\n  kinematics:\n    {}",
+                base.replace('\n', "\n    ").trim_end()
+            ),
+            "collision_spheres",
+        ),
+        (
+            format!(
+                "robot_cfg:\n  kinematics:\n    {}\n    frobnicate: 1",
+                base.replace('\n', "\n    ").trim_end()
+            ),
+            "frobnicate",
+        ),
+    ] {
+        let e = parse(&text)
+            .err()
+            .unwrap_or_else(|| panic!("accepted:\n{text}"))
+            .to_string();
+        assert!(e.contains(key), "{e}");
+    }
+    let path = tmp("unknown-key.yml");
+    std::fs::write(&path, format!("{base}frobnicate: 1\n")).unwrap();
+    let (code, _, err) = antik(&[
+        "clearance",
+        "--robot",
+        "panda",
+        "--spheres",
+        path.to_str().unwrap(),
+        "--q",
+        "0,0,0,-1.5,0,1.5,0",
+    ]);
+    assert_eq!(code, 3, "{err}");
+    assert!(err.contains("frobnicate"), "{err}");
+    // A robot config that names its spheres' file reads it beside itself.
+    std::fs::create_dir_all(tmp("spheres")).unwrap();
+    std::fs::write(tmp("spheres/arm.yml"), base).unwrap();
+    std::fs::write(tmp("robot.yml"), "robot_cfg:\n  kinematics:\n    collision_spheres: spheres/arm.yml\n    collision_sphere_buffer: 0.001\n").unwrap();
+    let c = Collision::from_files(&robot, &tmp("robot.yml"), None).unwrap();
+    assert_eq!(radius(&c), vec![0.06 + 0.001, 0.05 + 0.001]);
+}
+
+#[test]
+fn yaml_errors_speak_plainly() {
+    let robot = Robot::builtin("panda").unwrap();
+    let dup = "collision_spheres:\n  link3: [{center: [0, 0, 0], radius: 0.06}]\n  link3: [{center: [0, 0, 0], radius: 0.06}]\n";
+    let e = Collision::from_yaml(&robot, dup, "s.yml", None)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("line 3") && e.contains("link3"), "{e}");
+    let mut big = String::from("cuboid:\n");
+    for i in 0..100_000 {
+        big += &format!("  b{i}: {{dims: [1, 1, 1], pose: [9, 9, 9, 1, 0, 0, 0]}}\n");
+    }
+    let nul = "cuboid:\n  t: {dims: [1, 1, 1], pose: ~}\n";
+    let deep = format!("cuboid: {}{}\n", "[".repeat(3000), "]".repeat(3000));
+    let s = "data/robots/panda_spheres.yml";
+    for text in [
+        dup.replace("collision_spheres", "cuboid"),
+        big,
+        nul.into(),
+        deep,
+    ] {
+        let e = Collision::from_yaml(
+            &robot,
+            &std::fs::read_to_string(s).unwrap(),
+            s,
+            Some((&text, "w.yml")),
+        )
+        .err()
+        .unwrap()
+        .to_string();
+        for internal in [
+            "DuplicateKeyPolicy",
+            "budget breached",
+            "Option<",
+            "Nodes {",
+            "-->",
+        ] {
+            assert!(!e.contains(internal), "{e}");
+        }
+        assert!(e.contains("w.yml") && e.len() < 400, "{e}");
+    }
+    // A world file too large to read is called a world file.
+    let path = tmp("huge-world.yml");
+    let f = std::fs::File::create(&path).unwrap();
+    f.set_len(17 << 20).unwrap();
+    let (code, _, err) = antik(&[
+        "clearance",
+        "--robot",
+        "panda",
+        "--spheres",
+        s,
+        "--world",
+        path.to_str().unwrap(),
+        "--q",
+        "0,0,0,-1.5,0,1.5,0",
+    ]);
+    assert_eq!(code, 3, "{err}");
+    assert!(
+        err.contains("world file") && !err.contains("robot file"),
+        "{err}"
+    );
+    std::fs::remove_file(&path).ok();
+}
+
+#[test]
+fn a_malformed_urdf_primitive_is_named_without_nested_quotes() {
+    let text = std::fs::read_to_string(PUMA_URDF).unwrap();
+    let at = text
+        .find("<cylinder")
+        .expect("the PUMA's URDF has a cylinder");
+    let end = at + text[at..].find("/>").unwrap();
+    let bad = format!(
+        "{}<cylinder radius=\"-0.1\" length=\"0.2\"{}",
+        &text[..at],
+        &text[end..]
+    );
+    let path = tmp("bad-primitive.urdf");
+    std::fs::write(&path, bad).unwrap();
+    let (code, _, err) = antik(&[
+        "spheres",
+        "--robot",
+        path.to_str().unwrap(),
+        "--from",
+        "collision",
+        "--out",
+        "-",
+    ]);
+    assert_ne!(code, 0, "{err}");
+    assert!(err.contains("link `") && !err.contains("`link `"), "{err}");
+}
+
+#[test]
+fn sampling_in_a_tight_world_says_how_many_it_found() {
+    let blocked = tmp("blocked.yml");
+    std::fs::write(
+        &blocked,
+        "cuboid:\n  block: {dims: [4, 4, 4], pose: [0, 0, 0, 1, 0, 0, 0]}\n",
+    )
+    .unwrap();
+    let out = tmp("blocked-poses.csv");
+    let (code, _, err) = antik(&[
+        "sample",
+        "--robot",
+        "panda",
+        "--spheres",
+        "data/robots/panda_spheres.yml",
+        "--world",
+        blocked.to_str().unwrap(),
+        "--poses",
+        "5",
+        "--max-tries",
+        "2000",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("0 of 5") && err.contains("--max-tries"),
+        "{err}"
+    );
+    assert!(!out.exists(), "a short file must not look complete");
+    let partial = std::fs::read_to_string(tmp("blocked-poses.csv.partial")).unwrap();
+    assert!(partial.starts_with("id,row,"), "{partial}");
+    let (code, stdout, _) = antik(&[
+        "sample",
+        "--robot",
+        "panda",
+        "--spheres",
+        "data/robots/panda_spheres.yml",
+        "--world",
+        blocked.to_str().unwrap(),
+        "--poses",
+        "5",
+        "--max-tries",
+        "100",
+        "--out",
+        "-",
+    ]);
+    assert_eq!(code, 1);
+    assert_eq!(stdout.lines().count(), 1, "{stdout}");
+}
+
+#[test]
+fn options_without_a_collision_model_are_refused_alike() {
+    let poses = tmp("no-model-poses.csv");
+    let (code, _, err) = antik(&[
+        "sample",
+        "--robot",
+        "paper",
+        "--poses",
+        "5",
+        "--out",
+        poses.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let out = tmp("no-model-solutions.csv");
+    for flags in [
+        &["--margin", "0.02"][..],
+        &["--kernel-collision"][..],
+        &["--no-self-collision"][..],
+    ] {
+        let mut a = vec![
+            "solve",
+            "--robot",
+            "paper",
+            "--poses",
+            poses.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        a.extend(flags);
+        let (code, _, err) = antik(&a);
+        assert_eq!(code, 2, "{flags:?}: {err}");
+        assert!(
+            err.contains("collision model") || err.contains("--spheres"),
+            "{flags:?}: {err}"
+        );
+    }
+    let robot = Robot::builtin("paper").unwrap();
+    assert!(Solver::builder(&robot).margin(0.02).build().is_err());
+    assert!(
+        Solver::builder(&robot)
+            .kernel_collision(true)
+            .build()
+            .is_err()
+    );
+    // bench without --solve: its --solve options (even an unreadable sphere file)
+    // are refused, naming them.
+    for flags in [
+        &["--spheres", "no-such.yml"][..],
+        &["--sizes", "5"][..],
+        &["--margin", "0.1"][..],
+    ] {
+        let mut a = vec![
+            "bench",
+            "--problems",
+            "4",
+            "--iters",
+            "1",
+            "--backend",
+            "cpu",
+        ];
+        a.extend(flags);
+        let (code, _, err) = antik(&a);
+        assert_eq!(code, 2, "{flags:?}: {err}");
+        assert!(err.contains(flags[0]), "{flags:?}: {err}");
+    }
+}
+
+#[test]
+fn the_margin_is_bounded_by_the_arms_reach_not_one_unit() {
+    // The `paper` arm works in centimetres: a 2 cm margin is 2 units.
+    let robot = Robot::builtin("paper").unwrap();
+    let spheres = Collision::spheres_yaml(&robot, 6.0, 50, "test").unwrap();
+    let c = Collision::from_yaml(
+        &robot,
+        &spheres,
+        "s.yml",
+        Some((
+            "sphere: {ball: {radius: 5, position: [500, 0, 0]}}",
+            "w.yml",
+        )),
+    )
+    .unwrap();
+    assert!(
+        Solver::builder(&robot)
+            .collision(&c)
+            .margin(2.0)
+            .build()
+            .is_ok()
+    );
+    let e = Solver::builder(&robot)
+        .collision(&c)
+        .margin(1e6)
+        .build()
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("reach"), "{e}");
+}
+
+#[test]
+fn render_writes_to_standard_output_and_clearance_reads_json_lines() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let (code, out, err) = antik(&[
+        "render",
+        "--robot",
+        "panda",
+        "--spheres",
+        "data/robots/panda_spheres.yml",
+        "--q",
+        "0,0,0,-1.5,0,1.5,0",
+        "--out",
+        "-",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("<svg"), "{out}");
+    assert!(!dir.join("-").exists(), "a file named `-`");
+    let poses = tmp("jsonl-poses.csv");
+    let sols = tmp("jsonl-solutions.jsonl");
+    for a in [
+        vec![
+            "sample",
+            "--robot",
+            "panda",
+            "--poses",
+            "4",
+            "--out",
+            poses.to_str().unwrap(),
+        ],
+        vec![
+            "solve",
+            "--robot",
+            "panda",
+            "--poses",
+            poses.to_str().unwrap(),
+            "--out",
+            sols.to_str().unwrap(),
+            "--quiet",
+        ],
+    ] {
+        let (code, _, err) = antik(&a);
+        assert_eq!(code, 0, "{err}");
+    }
+    let (code, out, err) = antik(&[
+        "clearance",
+        "--robot",
+        "panda",
+        "--spheres",
+        "data/robots/panda_spheres.yml",
+        "--joints",
+        sols.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(out.lines().count(), 5, "{out}");
+    // The usage line shows that one of --q and --joints is needed, not --q alone.
+    let (code, _, err) = antik(&[
+        "clearance",
+        "--robot",
+        "panda",
+        "--spheres",
+        "data/robots/panda_spheres.yml",
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--q <Q>|--joints <JOINTS>"), "{err}");
+}

@@ -23,6 +23,8 @@ pub struct SolverBuilder<'a> {
     position_only: bool,
     budget_ms: Option<f64>,
     reference: Option<Vec<f64>>,
+    /// Whether a margin was asked for (it means nothing without a collision model).
+    margin_set: bool,
 }
 
 macro_rules! setters {
@@ -48,6 +50,7 @@ impl<'a> SolverBuilder<'a> {
             position_only: false,
             budget_ms: None,
             reference: None,
+            margin_set: false,
         }
     }
 
@@ -92,6 +95,12 @@ impl<'a> SolverBuilder<'a> {
         /// branch search (closed forms, hops and random f64 starts, every branch
         /// polished to the floor) instead of the colony; on by default.
         branch_search: bool => |o, on| o.branch_search = on;
+        /// Every in-limit 2π copy of a solution as a solution of its own: a revolute
+        /// joint whose range spans more than 2π reaches a pose at several values.
+        /// Off by default: one copy a solution, for [`Prefer::Closest`] the one nearest
+        /// the seed (or the reference), for [`Prefer::Margin`] the one nearest the
+        /// middle of the range, else the one nearest the pose's seed, else nearest 0.
+        copies: bool => |o, on| o.copies = on;
         /// With several solutions: colony iterations in a row without a new solution
         /// after which a pose that has one stops (default 3).
         patience: usize => |o, k| o.patience = k;
@@ -136,10 +145,12 @@ impl<'a> SolverBuilder<'a> {
         self
     }
 
-    /// With a collision model: distances below `m` (robot units; default 0.01) are
-    /// penalised by the polish, which so keeps a margin where it can.
+    /// With a collision model: distances below `m` (robot units; default 0.01, at
+    /// most the arm's reach) are penalised by the polish, which so keeps a margin
+    /// where it can. Without a collision model, [`SolverBuilder::build`] refuses it.
     pub fn margin(mut self, m: f64) -> Self {
         self.opts.margin = m;
+        self.margin_set = true;
         self
     }
 
@@ -147,7 +158,8 @@ impl<'a> SolverBuilder<'a> {
     /// ant's penetration into them counts in F and in its error, so the colony ranks
     /// and learns from clear ants and a colliding ant is no hit). Off by default:
     /// measured, it does not raise success on the bundled scenes (the host's polish,
-    /// hops and checks already see the obstacles) and costs time.
+    /// hops and checks already see the obstacles) and costs time. On without a
+    /// collision model, [`SolverBuilder::build`] refuses it.
     pub fn kernel_collision(mut self, on: bool) -> Self {
         self.opts.kernel_collision = on;
         self
@@ -231,6 +243,30 @@ impl<'a> SolverBuilder<'a> {
             opts.budget = Some(Duration::from_secs_f64(ms / 1e3));
         }
         let chain = self.robot.chain();
+        if opts.collision.is_none() {
+            let without = "means nothing without a collision model (spheres or a world)";
+            if self.margin_set {
+                return Err(Error::param(
+                    "margin",
+                    crate::text::num(opts.margin),
+                    without,
+                ));
+            }
+            if opts.kernel_collision {
+                return Err(Error::param("kernel_collision", "true", without));
+            }
+        }
+        let reach = chain.reach().1;
+        if opts.margin.is_finite() && opts.margin > reach {
+            return Err(Error::param(
+                "margin",
+                crate::text::num(opts.margin),
+                format!(
+                    "more than the arm's reach ({} robot units)",
+                    crate::text::num(reach)
+                ),
+            ));
+        }
         if let Some(m) = &opts.collision {
             let names: Vec<&str> = chain.links.iter().map(|l| l.name.as_str()).collect();
             if m.links.iter().map(String::as_str).ne(names.iter().copied()) {

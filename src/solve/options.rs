@@ -81,6 +81,13 @@ pub struct SolveOptions {
     /// Two solutions are the same when no joint differs by more than this (rad for
     /// revolute joints, compared modulo 2π; robot units for prismatic ones).
     pub distinct: f64,
+    /// A revolute joint whose range spans more than 2π reaches one pose at several
+    /// values (2π apart). Off (the default): one joint vector a solution, its
+    /// canonical copy: for `closest` the one nearest the seed (or the reference), for
+    /// `margin` the one nearest the middle of the range, else the one nearest the
+    /// pose's seed where it has one, else nearest 0. On: every copy inside the limits
+    /// is a solution of its own (in the preference's order, within `solutions`).
+    pub copies: bool,
     /// f64 LM iterations of the host's polish of one candidate.
     pub lm_iter: usize,
     /// Candidates polished per pose and colony iteration (for K solutions, `polish·K`).
@@ -193,6 +200,7 @@ impl SolveOptions {
             solutions: 1,
             refine: Refine::Lm,
             distinct: 1e-3,
+            copies: false,
             lm_iter: 3,
             polish: 2,
             final_iter: 100,
@@ -292,11 +300,12 @@ impl SolveOptions {
                 "must be in (0, 1]",
             ));
         }
-        if !(self.margin.is_finite() && self.margin >= 0.0 && self.margin <= 1.0) {
+        // The builder bounds it by the robot's reach.
+        if !(self.margin.is_finite() && self.margin >= 0.0) {
             return Err(Error::param(
                 "margin",
                 crate::text::num(self.margin),
-                "must be a distance from 0 to 1",
+                "must be a distance of 0 or more",
             ));
         }
         if self.prefer == Prefer::Clearance && self.collision.is_none() {

@@ -33,9 +33,9 @@ pub struct Args {
     /// the `solve` defaults) at each of `--sizes`, instead of colony walk steps.
     #[arg(long)]
     solve: bool,
-    /// Batch sizes for `--solve`.
-    #[arg(long, value_delimiter = ',', default_values_t = [1usize, 100, 10_000, 100_000])]
-    sizes: Vec<usize>,
+    /// Batch sizes for `--solve` [default: 1,100,10000,100000].
+    #[arg(long, value_delimiter = ',')]
+    sizes: Option<Vec<usize>>,
     #[command(flatten)]
     colony: ColonyArgs,
     /// `--solve` with a collision model: targets of collision-free joints, solved
@@ -67,11 +67,9 @@ fn run_solve(a: &Args) -> anyhow::Result<()> {
     for choice in &a.backends {
         let mut builder = antik::Solver::builder(&robot).backend((*choice).into());
         if let Some(c) = &collision {
-            builder = builder
-                .collision(c)
-                .margin(a.clear.margin)
-                .kernel_collision(a.clear.kernel_collision);
+            builder = builder.collision(c);
         }
+        builder = a.clear.apply(builder);
         let solver = match builder.build() {
             Ok(s) => s,
             Err(e) => {
@@ -82,7 +80,7 @@ fn run_solve(a: &Args) -> anyhow::Result<()> {
         if !a.json {
             warn!("antik: using {}", solver.backend_info());
         }
-        for &n in &a.sizes {
+        for &n in a.sizes.as_deref().unwrap_or(&[1, 100, 10_000, 100_000]) {
             let poses = match &collision {
                 Some(c) => antik::bench::random_free_poses(&robot, c, n, a.seed)?,
                 None => random_poses(&robot, n, a.seed),
@@ -154,10 +152,24 @@ fn run_solve(a: &Args) -> anyhow::Result<()> {
 
 pub fn run(a: Args) -> anyhow::Result<()> {
     if a.solve {
-        if a.sizes.contains(&0) || a.repeat == 0 {
+        if a.sizes.as_ref().is_some_and(|s| s.contains(&0)) || a.repeat == 0 {
             usage_bail!("--sizes and --repeat must be at least 1");
         }
         return run_solve(&a);
+    }
+    // Options of `--solve` mean nothing to the colony's walk steps.
+    let given = [
+        ("--sizes", a.sizes.is_some()),
+        ("--spheres", a.collision.spheres.is_some()),
+        ("--world", a.collision.world.is_some()),
+        ("--no-self-collision", a.collision.no_self_collision),
+        ("--margin", a.clear.margin.is_some()),
+        ("--kernel-collision", a.clear.kernel_collision),
+    ];
+    if let Some((flag, _)) = given.iter().find(|(_, on)| *on) {
+        usage_bail!(
+            "{flag} is an option of `bench --solve` (without --solve, bench times the colony's walk steps)"
+        );
     }
     let params = a.colony.params("tuned")?;
     if params.walk == Walk::Sequential {

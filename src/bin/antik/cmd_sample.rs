@@ -48,19 +48,43 @@ pub struct Args {
     /// Only collision-free joints: with --spheres (and --world).
     #[command(flatten)]
     collision: crate::common::CollisionArgs,
+    /// With a collision model: the most random configurations drawn for one pose
+    /// before giving up (the poses found are kept in OUT.partial, and the run exits
+    /// with 1).
+    #[arg(long, default_value_t = antik::bench::DEFAULT_TRIES)]
+    max_tries: usize,
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
     let robot = Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?;
     let fixed = crate::common::parse_fixes(&a.fix)?;
     let mut sampler = Sampler::new(&robot, a.seed, a.near_limit, &fixed, a.unreachable)?;
-    if let Some(c) = a.collision.load(&robot)? {
-        sampler = sampler.collision_free(&c);
+    if a.max_tries == 0 {
+        usage_bail!("--max-tries must be at least 1");
     }
-    let samples = sampler.take(a.poses);
+    if let Some(c) = a.collision.load(&robot)? {
+        sampler = sampler.collision_free(&c).tries(a.max_tries);
+    }
+    // Fewer poses than asked: what was written stays where it is (standard output,
+    // or OUT.partial, not renamed), and the run fails saying so.
+    let short = |written: usize, at: &str| -> anyhow::Error {
+        crate::Exit {
+            code: crate::EXIT_RUNTIME,
+            message: format!(
+                "only {written} of {} collision-free poses found: one pose found no collision-free configuration in --max-tries {} random ones (the world leaves little free); the {written} are in {at}",
+                a.poses, a.max_tries
+            ),
+        }
+        .into()
+    };
     if a.out.as_os_str() == "-" {
         let mut out = std::io::BufWriter::new(std::io::stdout());
-        return write_poses(&a, robot.dof(), samples, &mut out).map_err(|e| StdoutError(e).into());
+        let written = write_poses(&a, robot.dof(), sampler.by_ref().take(a.poses), &mut out)
+            .map_err(StdoutError)?;
+        if sampler.exhausted() {
+            return Err(short(written, "standard output"));
+        }
+        return Ok(());
     }
     // The robot file is an input no output may replace; the poses go to OUT.partial
     // and get their name when complete.
@@ -71,21 +95,24 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let mut output = Output::create(&a.out)?;
     let partial = output.partial().to_path_buf();
     let mut out = std::io::BufWriter::new(output.file());
-    write_poses(&a, robot.dof(), samples, &mut out)
-        .and_then(|()| out.flush())
+    let written = write_poses(&a, robot.dof(), sampler.by_ref().take(a.poses), &mut out)
+        .and_then(|w| out.flush().map(|()| w))
         .map_err(|e| antik::Error::write(&partial, e))?;
     drop(out);
+    if sampler.exhausted() {
+        return Err(short(written, &partial.display().to_string()));
+    }
     output.finish()?;
     Ok(())
 }
 
-/// The pose file's header and rows.
+/// The pose file's header and rows; returns the rows written.
 fn write_poses(
     a: &Args,
     n: usize,
     samples: impl Iterator<Item = Sample>,
     out: &mut dyn Write,
-) -> std::io::Result<()> {
+) -> std::io::Result<usize> {
     // `row` (the 0-based row) lets a dataset split over machines key each pose.
     let mut header = String::from("id,row,x,y,z,qw,qx,qy,qz");
     if a.joints {
@@ -94,6 +121,7 @@ fn write_poses(
         }
     }
     writeln!(out, "{header}")?;
+    let mut written = 0;
     for (i, s) in samples.enumerate() {
         let p = s.pose;
         let mut line = format!(
@@ -106,6 +134,8 @@ fn write_poses(
             }
         }
         writeln!(out, "{line}")?;
+        written += 1;
     }
-    out.flush()
+    out.flush()?;
+    Ok(written)
 }

@@ -185,11 +185,9 @@ impl Setup {
             b = b.budget_ms(ms);
         }
         if let Some(c) = a.collision.load(&robot)? {
-            b = b
-                .collision(&c)
-                .margin(a.clear.margin)
-                .kernel_collision(a.clear.kernel_collision);
+            b = b.collision(&c);
         }
+        b = a.clear.apply(b);
         if let Some(r) = &a.reference {
             b = b.reference(parse_q(r, "reference", dof)?);
         }

@@ -281,14 +281,27 @@ pub struct CollisionArgs {
     pub no_self_collision: bool,
 }
 
+impl ClearArgs {
+    /// The options on `b` (the builder refuses them without a collision model).
+    pub fn apply<'a>(&self, mut b: SolverBuilder<'a>) -> SolverBuilder<'a> {
+        if let Some(m) = self.margin {
+            b = b.margin(m);
+        }
+        if self.kernel_collision {
+            b = b.kernel_collision(true);
+        }
+        b
+    }
+}
+
 /// How a solve keeps clear of collisions (`solve`, `bench`).
 #[derive(Args, Debug, Clone)]
 pub struct ClearArgs {
     /// With a collision model: clearances below this are penalised by the polish,
-    /// which pushes solutions away from contact (robot units; 0 penalises contact
-    /// only).
-    #[arg(long, default_value_t = 0.01)]
-    pub margin: f64,
+    /// which pushes solutions away from contact (robot units, at most the arm's
+    /// reach; 0 penalises contact only) [default: 0.01].
+    #[arg(long)]
+    pub margin: Option<f64>,
     /// With a collision model: the colony's kernel sees the obstacles too (an
     /// ant's penetration counts in F, its error and its local search); off by
     /// default, since measured it does not raise success (docs/BENCHMARKS.md).
@@ -370,9 +383,17 @@ pub struct SolveArgs {
     /// Local refinement after the colony.
     #[arg(long, value_enum, default_value = "lm")]
     pub refine: RefineArg,
-    /// Joint-space distance below which two solutions count as one (rad; units for prismatic joints).
+    /// Joint-space distance below which two solutions count as one (rad, revolute
+    /// joints compared modulo 2π; robot units for prismatic joints).
     #[arg(long, default_value_t = 1e-3)]
     pub distinct: f64,
+    /// Every 2π copy of a solution inside the limits as a solution of its own (a
+    /// revolute joint whose range spans more than 2π reaches a pose at several
+    /// values). Without it, one copy a solution: nearest the seed (`--prefer
+    /// closest`: the seed or --reference; `margin`: the middle of the range), else
+    /// nearest 0.
+    #[arg(long)]
+    pub copies: bool,
     /// Seed of the colony.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -494,6 +515,7 @@ impl SolveArgs {
                 RefineArg::Lm => antik::Refine::Lm,
             })
             .distinct(self.distinct)
+            .copies(self.copies)
             .seed(self.seed)
             .local_steps(self.local_steps)
             .lamarck(self.lamarck)

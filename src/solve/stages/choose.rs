@@ -31,11 +31,26 @@ pub(crate) fn outcomes(ctx: &Ctx, colony: &Colony, work: Vec<Work>) -> Vec<PoseO
 pub(crate) fn outcome(ctx: &Ctx, p: usize, mut w: Work) -> PoseOutcome {
     let (chain, opts, n) = (ctx.chain, ctx.opts, ctx.n());
     // A revolute joint whose range spans more than 2π has several values for one
-    // pose: `margin` takes the one nearest the middle of the range (`closest` took
-    // the one nearest its reference in its own stage).
-    if opts.prefer == Prefer::Margin {
+    // pose. With `copies` each is a solution; else one canonical copy: `margin`
+    // takes the one nearest the middle of the range, `closest` took the one nearest
+    // its reference in its own stage, the others the one nearest the seed, else 0.
+    if opts.copies {
+        w.sols = w
+            .sols
+            .iter()
+            .flat_map(|(x, st)| copies(chain, x).into_iter().map(move |c| (c, *st)))
+            .collect();
+    } else {
+        let zero = [0.0; MAX_VARS];
+        let toward = ctx.seed(p).unwrap_or(&zero[..n]);
         for (x, _) in w.sols.iter_mut() {
-            wrap_toward(chain, &mut x[..n], |lo, hi| Some(0.5 * (lo + hi)), &[]);
+            match opts.prefer {
+                Prefer::Closest => {}
+                Prefer::Margin => {
+                    wrap_toward(chain, &mut x[..n], |lo, hi| Some(0.5 * (lo + hi)), &[])
+                }
+                _ => wrap_toward(chain, &mut x[..n], |_, _| None, toward),
+            }
         }
     }
     // The preference orders the solutions (smaller key first), ties by error.
@@ -81,6 +96,40 @@ pub(crate) fn outcome(ctx: &Ctx, p: usize, mut w: Work) -> PoseOutcome {
         lm_iterations: w.lm_iterations,
         collides,
     }
+}
+
+/// `x` (free joints) and every other copy of it inside the limits that differs by
+/// turns of 2π of revolute joints, `x` first.
+fn copies(chain: &crate::robot::FreeChain, x: &[f64; MAX_VARS]) -> Vec<[f64; MAX_VARS]> {
+    use crate::robot::JointKind;
+    let tau = std::f64::consts::TAU;
+    let mut out = vec![*x];
+    for k in 0..chain.n() {
+        let j = chain.joint(k);
+        if j.kind != JointKind::Revolute || j.limits[1] - j.limits[0] < tau {
+            continue;
+        }
+        let [lo, hi] = j.limits;
+        let v = x[k];
+        // The turns m with lo ≤ v + 2πm ≤ hi (v itself, m = 0, may be outside).
+        let (first, last) = (((lo - v) / tau).ceil() as i64, ((hi - v) / tau).floor() as i64);
+        let turns: Vec<f64> = (first..=last)
+            .map(|m| v + m as f64 * tau)
+            .filter(|u| *u >= lo && *u <= hi && *u != v)
+            .collect();
+        let more: Vec<[f64; MAX_VARS]> = out
+            .iter()
+            .flat_map(|c| {
+                turns.iter().map(move |&u| {
+                    let mut c = *c;
+                    c[k] = u;
+                    c
+                })
+            })
+            .collect();
+        out.extend(more);
+    }
+    out
 }
 
 /// The clearance of the free joints `x` and its closest pair (with a collision
