@@ -233,7 +233,7 @@ def _path_or_text(spheres, world, self_collision, margin):
         return os.fspath(v), None
     sp, st = split(spheres, "spheres")
     wp, wt = split(_world_columns(world), "world")
-    return sp, wp, bool(self_collision), float(margin), st, wt
+    return sp, wp, bool(self_collision), None if margin is None else float(margin), st, wt
 
 
 class Solver:
@@ -252,12 +252,18 @@ class Solver:
     from its URDF's ``<collision>`` primitives (covered within 0.02, a warning
     names what is not covered, such as meshes); ``kernel_collision=True`` puts the
     world in the colony's kernel too (measured slower, off by default); ``self_collision=False`` checks the
-    world only; ``margin`` (0.01) is the clearance below which the polish pushes
-    solutions away from contact; ``prefer="clearance"`` puts the solution farthest
+    world only; ``margin`` (0.01 by default; at most the arm's reach) is the
+    clearance below which the polish pushes solutions away from contact
+    (``margin``, ``kernel_collision=True`` and ``self_collision=False`` without
+    ``spheres`` or ``world`` raise ValueError); ``prefer="clearance"`` puts the solution farthest
     from contact first. ``fix`` maps 1-based
     joint numbers to values held fixed (inside their limits); ``prefer`` picks which
     solution comes first: ``"first"`` (as found), ``"closest"`` (to the pose's seed
-    ``q0``), ``"margin"`` (farthest from the limits) or ``"manipulability"``. ``solutions="all"`` returns every distinct solution
+    ``q0``), ``"margin"`` (farthest from the limits) or ``"manipulability"``. A revolute
+    joint whose range spans more than 2π reaches a pose at several values: each
+    solution comes as one copy (nearest the seed ``q0``, else 0; ``"margin"``:
+    nearest the middle of the range), or with ``copies=True`` every copy inside the
+    limits as a solution of its own. ``solutions="all"`` returns every distinct solution
     found within the budget (up to 64 a pose; ``converged.sum(axis=1)`` counts them;
     a pose stops after 8 colony iterations without a new one). ``budget_ms`` bounds
     each pose's share of the CPU time (as TRAC-IK's timeout; answers then depend on
@@ -277,8 +283,9 @@ class Solver:
                  rot_tol: float = 1e-4, solutions: int = 1, seed: int = 1,
                  max_iter: int = 64, fix: dict | None = None, prefer: str = "first",
                  tol=None, position_only: bool = False, budget_ms: float | None = None,
-                 spheres=None, world=None, self_collision: bool = True, margin: float = 0.01,
-                 kernel_collision: bool = False):
+                 spheres=None, world=None, self_collision: bool = True,
+                 margin: float | None = None, kernel_collision: bool = False,
+                 copies: bool = False):
         if not isinstance(robot, Robot):
             raise TypeError("robot: expected an antik.Robot")
         self.robot = robot
@@ -300,7 +307,7 @@ class Solver:
                                    str(prefer), tol, every,
                                    None if budget_ms is None else float(budget_ms),
                                    *_path_or_text(spheres, world, self_collision, margin),
-                                   bool(kernel_collision))
+                                   bool(kernel_collision), bool(copies))
         self._collision = spheres is not None or world is not None
 
     @property
@@ -391,7 +398,7 @@ class Solver:
 
 def reach(robot: Robot, resolution: float = 0.05, orientations: int = 50, bounds=None,
           keep_solutions: bool = False, neighbours: bool = True, block: int = 64,
-          part=None, max_iter: int = 6, **solver_options) -> dict:
+          part=None, max_iter: int = 6, max_memory: int = 4096, **solver_options) -> dict:
     """A reachability map of ``robot``, the arrays of ``antik reach``'s ``.npz``:
     ``centers`` (V, 3) voxel centres in the base frame, ``orientations`` (O, 4)
     unit quaternions w, x, y, z (a super-Fibonacci spiral, the same at every voxel),
@@ -401,15 +408,18 @@ def reach(robot: Robot, resolution: float = 0.05, orientations: int = 50, bounds
     ``manipulability`` (V,) the best reached, ``q`` (V, O, n) with
     ``keep_solutions=True`` (NaN where none), ``shape`` (3,) voxels along x, y, z
     (``centers.reshape(*shape, 3)``), ``bounds`` (6,), ``resolution``, ``solved``
-    and ``seeded`` (queries solved, and seeded by a neighbouring voxel).
+    and ``seeded`` (queries solved, and seeded by a neighbouring voxel),
+    ``fingerprint`` (the robot, collision model and options, shared by the parts of
+    one map) and ``part`` ((k, parts), or None for a whole map).
     ``bounds`` (xmin, xmax, ymin, ymax, zmin, zmax) defaults to the arm's reach;
     ``neighbours=False`` solves every voxel on its own; ``part=(k, parts)`` solves
     the k-th of ``parts`` runs of voxel segments only (``merge_reach`` of all the
     parts equals the whole map: ``antik.ray.reach`` spreads them over a cluster).
-    ``max_iter`` (6) and ``solver_options`` (``pos_tol``, ``rot_tol``, ``tol``,
-    ``position_only``, ``backend``, ``seed``, ``fix``, ``spheres``, ``world``, ...)
-    are ``Solver``'s."""
-    for name, v in (("orientations", orientations), ("block", block)):
+    A map estimated to need more than ``max_memory`` MiB raises MemoryError before
+    anything is allocated. ``max_iter`` (6) and ``solver_options`` (``pos_tol``,
+    ``rot_tol``, ``tol``, ``position_only``, ``backend``, ``seed``, ``fix``,
+    ``spheres``, ``world``, ...) are ``Solver``'s."""
+    for name, v in (("orientations", orientations), ("block", block), ("max_memory", max_memory)):
         if int(v) < 1:
             raise ValueError(f"{name} {v}: need at least 1")
     solver = Solver(robot, max_iter=max_iter, **solver_options)
@@ -419,47 +429,15 @@ def reach(robot: Robot, resolution: float = 0.05, orientations: int = 50, bounds
         part = (int(part[0]), int(part[1]))
         if min(part) < 0:
             raise ValueError(f"part {part}: need part k < parts, both at least 0")
-    c, o, r, rj, ix, m, q, dims, extent, res, counts = solver._core.reach_flat(
+    return solver._core.reach(
         float(resolution), int(orientations), bounds, bool(keep_solutions),
-        bool(neighbours), int(block), part)
-    V, O, n = len(ix), len(o) // 4, robot.n
-    out = {
-        "centers": np.asarray(c).reshape(V, 3),
-        "orientations": np.asarray(o).reshape(O, 4),
-        "reached": np.asarray(r).reshape(V, O),
-        "rejected": np.asarray(rj).reshape(V, O),
-        "index": np.asarray(ix),
-        "manipulability": np.asarray(m),
-        "shape": np.asarray(dims, dtype=np.int64),
-        "bounds": np.asarray(extent),
-        "resolution": res,
-        "solved": counts[0],
-        "seeded": counts[1],
-    }
-    if q is not None:
-        out["q"] = np.asarray(q).reshape(V, O, n)
-    return out
+        bool(neighbours), int(block), part, int(max_memory))
 
 
 def merge_reach(parts) -> dict:
     """The map of the parts of one map (``reach(..., part=(k, parts))``): what any
-    part reached, rejected or kept, the best manipulability, the counts summed."""
-    parts = list(parts)
-    if not parts:
-        raise ValueError("merge_reach: no parts")
-    out = {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in parts[0].items()}
-    for p in parts[1:]:
-        if p["centers"].shape != out["centers"].shape or not np.array_equal(
-                p["orientations"], out["orientations"]):
-            raise ValueError("merge_reach: parts of different maps")
-        out["reached"] |= p["reached"]
-        out["rejected"] |= p["rejected"]
-        out["manipulability"] = np.maximum(out["manipulability"], p["manipulability"])
-        if "q" in out:
-            gap = np.isnan(out["q"])
-            out["q"][gap] = p["q"][gap]
-        out["solved"] += p["solved"]
-        out["seeded"] += p["seeded"]
-    out["index"] = out["reached"].mean(axis=1)
-    return out
-
+    part reached, rejected or kept, the best manipulability, the counts summed.
+    ``parts`` must be every part of one map, each once, in any order (one
+    fingerprint, grid and robot; all with ``q`` or none): anything else raises
+    ValueError naming what does not fit."""
+    return _antik.merge_reach(list(parts))

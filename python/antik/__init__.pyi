@@ -56,8 +56,9 @@ class Solver:
         spheres: Optional[Union[str, PathLike[str], Mapping[str, Any]]] = ...,
         world: Optional[Union[str, PathLike[str], Mapping[str, Any]]] = ...,
         self_collision: bool = ...,
-        margin: float = ...,
+        margin: Optional[float] = ...,
         kernel_collision: bool = ...,
+        copies: bool = ...,
     ) -> None: ...
     @property
     def backend_info(self) -> str: ...
@@ -85,6 +86,7 @@ def reach(
     block: int = ...,
     part: Optional[Tuple[int, int]] = ...,
     max_iter: int = ...,
+    max_memory: int = ...,
     **solver_options: Any,
 ) -> Dict[str, Any]: ...
 def merge_reach(parts: Sequence[Mapping[str, Any]]) -> Dict[str, Any]: ...

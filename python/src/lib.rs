@@ -3,8 +3,11 @@
 //! returns flat, C-contiguous float64 arrays.
 
 use antik::{Backend, Robot, Solver};
-use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyFileNotFoundError, PyKeyboardInterrupt, PyRuntimeError, PyValueError};
+use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
+use pyo3::exceptions::{
+    PyFileNotFoundError, PyKeyboardInterrupt, PyMemoryError, PyRuntimeError, PyValueError,
+};
+use pyo3::types::PyDict;
 use pyo3::prelude::*;
 use std::path::PathBuf;
 
@@ -18,6 +21,9 @@ fn to_py(e: antik::Error) -> PyErr {
         }
         antik::Error::Interrupted => PyKeyboardInterrupt::new_err(e.to_string()),
         antik::Error::Gpu(_) => PyRuntimeError::new_err(e.to_string()),
+        antik::Error::Parameter { name, .. } if name == "max_memory" => {
+            PyMemoryError::new_err(e.to_string())
+        }
         _ => PyValueError::new_err(e.to_string()),
     }
 }
@@ -107,7 +113,7 @@ struct PySolver {
 #[pymethods]
 impl PySolver {
     #[new]
-    #[pyo3(signature = (robot, backend, pos_tol, rot_tol, solutions, seed, max_iter, fix, prefer, tol=None, all_solutions=false, budget_ms=None, spheres=None, world=None, self_collision=true, margin=0.01, spheres_text=None, world_text=None, kernel_collision=false))]
+    #[pyo3(signature = (robot, backend, pos_tol, rot_tol, solutions, seed, max_iter, fix, prefer, tol=None, all_solutions=false, budget_ms=None, spheres=None, world=None, self_collision=true, margin=None, spheres_text=None, world_text=None, kernel_collision=false, copies=false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -126,10 +132,11 @@ impl PySolver {
         spheres: Option<PathBuf>,
         world: Option<PathBuf>,
         self_collision: bool,
-        margin: f64,
+        margin: Option<f64>,
         spheres_text: Option<String>,
         world_text: Option<String>,
         kernel_collision: bool,
+        copies: bool,
     ) -> PyResult<Self> {
         let prefer = match prefer.to_ascii_lowercase().as_str() {
             "first" => antik::Prefer::First,
@@ -160,6 +167,7 @@ impl PySolver {
             .solutions(solutions)
             .seed(seed)
             .prefer(prefer)
+            .copies(copies)
             .max_iter(max_iter);
         if let Some(t) = tol {
             builder = builder.axis_tol(t);
@@ -203,11 +211,20 @@ impl PySolver {
                 c.without_self_collision()
             }
         });
+        if collision.is_none() && !self_collision {
+            return Err(PyValueError::new_err(
+                "self_collision=False means nothing without a collision model (spheres or a world)",
+            ));
+        }
         if let Some(c) = &collision {
-            builder = builder
-                .collision(c)
-                .margin(margin)
-                .kernel_collision(kernel_collision);
+            builder = builder.collision(c);
+        }
+        // The builder refuses these without a collision model.
+        if let Some(m) = margin {
+            builder = builder.margin(m);
+        }
+        if kernel_collision {
+            builder = builder.kernel_collision(true);
         }
         let inner = py.detach(|| builder.build()).map_err(to_py)?;
         Ok(PySolver {
@@ -362,13 +379,13 @@ impl PySolver {
         ))
     }
 
-    /// A reachability map (`antik::reach`): (centers V·3, orientations O·4, reached
-    /// V·O, rejected V·O, index V, manipulability V, q V·O·n or None, grid dims,
-    /// grid extent (6), resolution, (solved, seeded)). With `part` = (k, parts) only
-    /// that run of segments is solved (`antik::reach::ReachOptions::part`).
-    #[pyo3(signature = (resolution, orientations, bounds=None, keep_solutions=false, neighbours=true, block=64, part=None))]
+    /// A reachability map (`antik::reach`) as the dict of `antik.reach` (see
+    /// `reach_dict`). With `part` = (k, parts) only that run of segments is solved
+    /// (`antik::reach::ReachOptions::part`). A map whose estimated memory exceeds
+    /// `max_memory` MiB raises MemoryError before anything is allocated.
+    #[pyo3(signature = (resolution, orientations, bounds=None, keep_solutions=false, neighbours=true, block=64, part=None, max_memory=antik::reach::DEFAULT_MAX_MEMORY >> 20))]
     #[allow(clippy::too_many_arguments)]
-    fn reach_flat<'py>(
+    fn reach<'py>(
         &self,
         py: Python<'py>,
         resolution: f64,
@@ -378,7 +395,8 @@ impl PySolver {
         neighbours: bool,
         block: usize,
         part: Option<(usize, usize)>,
-    ) -> PyResult<ReachArrays<'py>> {
+        max_memory: u64,
+    ) -> PyResult<Bound<'py, PyDict>> {
         let bounds = match bounds {
             Some(b) => Some(<[f64; 6]>::try_from(b.as_slice()).map_err(|_| {
                 PyValueError::new_err(format!(
@@ -399,48 +417,137 @@ impl PySolver {
             neighbours,
             block,
             part,
+            max_memory: max_memory.saturating_mul(1 << 20),
         };
         let map = py
             .detach(|| antik::reach::reach_map(&self.inner, &opts, &mut |_, _| true))
             .map_err(to_py)?;
-        let g = &map.grid;
-        let flat3: Vec<f64> = map.centers.iter().flatten().copied().collect();
-        let quats: Vec<f64> = map.orientations.iter().flatten().copied().collect();
-        Ok((
-            flat3.into_pyarray(py),
-            quats.into_pyarray(py),
-            map.reached.clone().into_pyarray(py),
-            map.rejected.clone().into_pyarray(py),
-            map.index.clone().into_pyarray(py),
-            map.manipulability.clone().into_pyarray(py),
-            map.q.clone().map(|q| q.into_pyarray(py)),
-            g.dims.to_vec(),
-            g.extent().to_vec(),
-            g.resolution,
-            (map.solved, map.seeded),
-        ))
+        reach_dict(py, map)
     }
 }
 
-/// One reachability map (or one part of it) as flat arrays.
-type ReachArrays<'py> = (
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<bool>>,
-    Bound<'py, PyArray1<bool>>,
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<f64>>,
-    Option<Bound<'py, PyArray1<f64>>>,
-    Vec<usize>,
-    Vec<f64>,
-    f64,
-    (usize, usize),
-);
+/// A map as `antik.reach`'s dict: `centers` (V, 3), `orientations` (O, 4),
+/// `reached` and `rejected` (V, O), `index` and `manipulability` (V,), `q` (V, O, n)
+/// when kept, `shape` (3,), `bounds` (6,), `resolution`, `solved`, `seeded`,
+/// `fingerprint` (the map's, shared by its parts) and `part` ((k, parts) or None).
+fn reach_dict<'py>(py: Python<'py>, map: antik::reach::ReachMap) -> PyResult<Bound<'py, PyDict>> {
+    let (nv, no) = (map.centers.len(), map.orientations.len());
+    let g = &map.grid;
+    let d = PyDict::new(py);
+    let flat = |v: Vec<[f64; 3]>| v.into_iter().flatten().collect::<Vec<f64>>();
+    d.set_item("centers", flat(map.centers.clone()).into_pyarray(py).reshape([nv, 3])?)?;
+    let quats: Vec<f64> = map.orientations.iter().flatten().copied().collect();
+    d.set_item("orientations", quats.into_pyarray(py).reshape([no, 4])?)?;
+    d.set_item("reached", map.reached.into_pyarray(py).reshape([nv, no])?)?;
+    d.set_item("rejected", map.rejected.into_pyarray(py).reshape([nv, no])?)?;
+    d.set_item("index", map.index.into_pyarray(py))?;
+    d.set_item("manipulability", map.manipulability.into_pyarray(py))?;
+    if let Some(q) = map.q {
+        d.set_item("q", q.into_pyarray(py).reshape([nv, no, map.dof])?)?;
+    }
+    let dims: Vec<i64> = g.dims.iter().map(|&v| v as i64).collect();
+    d.set_item("shape", dims.into_pyarray(py))?;
+    d.set_item("bounds", g.extent().to_vec().into_pyarray(py))?;
+    d.set_item("resolution", g.resolution)?;
+    d.set_item("solved", map.solved)?;
+    d.set_item("seeded", map.seeded)?;
+    d.set_item("fingerprint", map.fingerprint)?;
+    d.set_item("part", map.part)?;
+    Ok(d)
+}
+
+/// A map back from `antik.reach`'s dict (`which` names it in errors), its shapes
+/// checked against each other.
+fn reach_from_dict(d: &Bound<'_, PyDict>, which: &str) -> PyResult<antik::reach::ReachMap> {
+    use numpy::PyReadonlyArrayDyn;
+    let bad = |m: String| PyValueError::new_err(format!("merge_reach: {which}: {m}"));
+    let item = |k: &str| -> PyResult<Bound<'_, PyAny>> {
+        d.get_item(k)?.ok_or_else(|| bad(format!("no `{k}` (not a map of antik.reach)")))
+    };
+    fn array<'py, T: numpy::Element + Copy>(
+        v: Bound<'py, PyAny>,
+        k: &str,
+        bad: &dyn Fn(String) -> PyErr,
+    ) -> PyResult<(Vec<usize>, Vec<T>)> {
+        let a: PyReadonlyArrayDyn<'py, T> = v
+            .extract()
+            .map_err(|_| bad(format!("`{k}` is not an array of the map's type")))?;
+        let view = a.as_array();
+        Ok((view.shape().to_vec(), view.iter().copied().collect()))
+    }
+    let (cs, centers) = array::<f64>(item("centers")?, "centers", &bad)?;
+    let (os, quats) = array::<f64>(item("orientations")?, "orientations", &bad)?;
+    let (rs, reached) = array::<bool>(item("reached")?, "reached", &bad)?;
+    let (js, rejected) = array::<bool>(item("rejected")?, "rejected", &bad)?;
+    let (is, index) = array::<f64>(item("index")?, "index", &bad)?;
+    let (ms, manipulability) = array::<f64>(item("manipulability")?, "manipulability", &bad)?;
+    let (_, dims) = array::<i64>(item("shape")?, "shape", &bad)?;
+    let (_, extent) = array::<f64>(item("bounds")?, "bounds", &bad)?;
+    let resolution: f64 = item("resolution")?.extract()?;
+    let (nv, no) = (cs.first().copied().unwrap_or(0), os.first().copied().unwrap_or(0));
+    let dims: Vec<usize> = dims.iter().map(|&v| v.max(0) as usize).collect();
+    let fits = cs == [nv, 3]
+        && os == [no, 4]
+        && rs == [nv, no]
+        && js == [nv, no]
+        && is == [nv]
+        && ms == [nv]
+        && dims.len() == 3
+        && dims.iter().product::<usize>() == nv
+        && extent.len() == 6;
+    if !fits {
+        return Err(bad("its arrays' shapes do not fit one another".into()));
+    }
+    let (q, dof) = match d.get_item("q")? {
+        Some(v) => {
+            let (qs, q) = array::<f64>(v, "q", &bad)?;
+            if qs.len() != 3 || qs[0] != nv || qs[1] != no {
+                return Err(bad("`q` is not (V, O, n)".into()));
+            }
+            (Some(q), qs[2])
+        }
+        None => (None, 0),
+    };
+    Ok(antik::reach::ReachMap {
+        grid: antik::reach::Grid {
+            min: [extent[0], extent[2], extent[4]],
+            resolution,
+            dims: [dims[0], dims[1], dims[2]],
+        },
+        centers: centers.chunks(3).map(|c| [c[0], c[1], c[2]]).collect(),
+        orientations: quats.chunks(4).map(|c| [c[0], c[1], c[2], c[3]]).collect(),
+        reached,
+        rejected,
+        index,
+        manipulability,
+        q,
+        dof,
+        solved: item("solved")?.extract()?,
+        seeded: item("seeded")?.extract()?,
+        fingerprint: item("fingerprint")?.extract()?,
+        part: item("part")?.extract()?,
+    })
+}
+
+/// The map of the parts of one map (`antik::reach::ReachMap::merge`, with its
+/// checks): ValueError naming what does not fit.
+#[pyfunction]
+fn merge_reach<'py>(py: Python<'py>, parts: Vec<Bound<'py, PyDict>>) -> PyResult<Bound<'py, PyDict>> {
+    let maps = parts
+        .iter()
+        .enumerate()
+        .map(|(k, d)| reach_from_dict(d, &format!("part {} of the list", k + 1)))
+        .collect::<PyResult<Vec<_>>>()?;
+    let merged = antik::reach::ReachMap::merge(maps)
+        .map_err(|e| PyValueError::new_err(format!("merge_reach: {e}")))?;
+    reach_dict(py, merged)
+}
 
 #[pymodule]
 fn _antik(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyRobot>()?;
     m.add_class::<PySolver>()?;
     m.add("BUILTINS", Robot::builtin_names())?;
+    m.add_function(wrap_pyfunction!(merge_reach, m)?)?;
     Ok(())
 }

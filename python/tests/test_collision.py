@@ -262,3 +262,15 @@ def test_the_world_in_the_kernel_still_solves_collision_free():
     assert res.converged[:, 0].sum() >= 59
     for k in np.flatnonzero(res.converged[:, 0]):
         assert clearance("ur5", spheres, ignore, world, res.q[k, 0])[1]
+
+
+def test_collision_options_without_a_collision_model_raise():
+    robot = antik.Robot.builtin("panda")
+    for kw in (dict(margin=0.02), dict(kernel_collision=True), dict(self_collision=False)):
+        with pytest.raises(ValueError, match="collision model"):
+            antik.Solver(robot, backend="cpu", **kw)
+    # With one, a margin of a few robot units is fine (bounded by the reach).
+    spheres = str(ROOT / "data/robots/panda_spheres.yml")
+    antik.Solver(robot, backend="cpu", spheres=spheres, margin=0.5)
+    with pytest.raises(ValueError, match="reach"):
+        antik.Solver(robot, backend="cpu", spheres=spheres, margin=100.0)

@@ -58,6 +58,48 @@ def test_parts_merge_into_the_whole_map_and_bad_options_are_named():
         antik.reach(robot, block=0)
 
 
+def test_merge_reach_refuses_parts_of_other_maps_with_value_errors():
+    robot = antik.Robot.builtin("puma560")
+    kw = dict(resolution=0.25, orientations=6, block=2, backend="cpu")
+    parts = [antik.reach(robot, part=(k, 3), **kw) for k in range(3)]
+    whole = antik.reach(robot, **kw)
+    assert antik.merge_reach(reversed(parts))["solved"] == whole["solved"]
+    assert isinstance(whole["fingerprint"], str) and whole["part"] is None
+    assert parts[1]["part"] == (1, 3) and parts[1]["fingerprint"] == whole["fingerprint"]
+    # Other bounds with the same grid shape, another robot, other tolerances.
+    b = whole["bounds"] + 0.01
+    shifted = antik.reach(robot, part=(2, 3), bounds=[b[0], b[1], b[2], b[3], b[4], b[5]], **kw)
+    assert np.array_equal(shifted["shape"], whole["shape"])
+    other = antik.reach(antik.Robot.builtin("irb140"), part=(2, 3),
+                        bounds=list(whole["bounds"]), **kw)
+    tol = antik.reach(robot, part=(2, 3), pos_tol=1e-4, **kw)
+    kept = antik.reach(robot, part=(2, 3), keep_solutions=True, **kw)
+    for bad, why in [
+        (parts[:2] + [shifted], "another map"),
+        (parts[:2] + [other], "another map"),
+        (parts[:2] + [tol], "another map"),
+        (parts[:2] + [kept], "another map"),
+        (parts + [parts[1]], "again"),
+        (parts[:2], "missing"),
+        ([whole], "whole map"),
+        ([], "nothing"),
+    ]:
+        with pytest.raises(ValueError, match=why):
+            antik.merge_reach(bad)
+    broken = dict(parts[0])
+    del broken["reached"]
+    with pytest.raises(ValueError, match="reached"):
+        antik.merge_reach([broken] + parts[1:])
+
+
+def test_a_map_beyond_its_memory_raises_before_it_is_made():
+    robot = antik.Robot.builtin("ur5")
+    with pytest.raises(MemoryError, match="MiB"):
+        antik.reach(robot, orientations=20000, keep_solutions=True, backend="cpu")
+    with pytest.raises(MemoryError):
+        antik.reach(robot, resolution=0.3, orientations=50, max_memory=1, backend="cpu")
+
+
 ray = pytest.importorskip("ray") if not os.environ.get("CI") else __import__("ray")
 
 
