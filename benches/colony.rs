@@ -2,12 +2,14 @@
 //! host bookkeeping at batch sizes 1, 100 and 10 000, and `solve` end to end per
 //! backend (fixed-seed inputs).
 
-use antik::bench::random_targets;
-use antik::colony::{Colony, ColonyParams, StopRule};
-use antik::experiment::run_paper;
-use antik::kernel::spec::WalkSpec;
-use antik::kernel::{Backend, BackendInfo, CpuBackend, WalkOutput, WalkTiming, gpu::GpuBackend};
-use antik::robot::builtin;
+use antik_cli::bench::random_targets;
+use antik_cli::experiment::run_paper;
+use antik_core::colony::{Colony, ColonyParams, StopRule};
+use antik_core::kernel::spec::WalkSpec;
+use antik_core::kernel::{
+    Backend, BackendInfo, CpuBackend, WalkOutput, WalkTiming, gpu::GpuBackend,
+};
+use antik_core::robot::builtin;
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use std::sync::Arc;
 
@@ -20,7 +22,7 @@ fn paper_run(c: &mut Criterion) {
     g.sample_size(20);
     for preset in ["paper", "tuned"] {
         let p = ColonyParams::preset(preset).unwrap();
-        let mut device = antik::bench::Device::new(antik::Backend::Cpu).unwrap();
+        let mut device = antik_cli::bench::Device::new(antik::Backend::Cpu).unwrap();
         g.bench_function(preset, |b| {
             b.iter(|| pool.install(|| run_paper(&p, 1, 1, &mut device).unwrap()))
         });
@@ -133,7 +135,7 @@ fn host_bookkeeping(c: &mut Criterion) {
 /// `solve` end to end (colony with local search in the kernel, host polish) on
 /// random reachable PUMA 560 poses: poses per second per backend and batch size.
 fn solve(c: &mut Criterion) {
-    use antik::solve::{SolveOptions, solve_batch};
+    use antik_core::solve::{SolveOptions, solve_batch};
     let mut backends: Vec<(&str, Box<dyn Backend>, Vec<usize>)> =
         vec![("cpu", Box::new(CpuBackend::new()), vec![1, 100, 10_000])];
     match GpuBackend::new() {

@@ -14,7 +14,7 @@ each, on the same arms and poses, scored alike with antik's FK (1e-5 robot units
   Jacobian for both), poses/s.
 
 The PUMA 560 uses data/robots/puma560.urdf; the Panda and the LWR 4 get a URDF
-generated here from their DH tables (those of src/robot/builtin.rs), checked to give
+generated here from their DH tables (those of crates/antik-core/src/robot/builtin.rs), checked to give
 antik's built-in FK to 1e-9 before use.
 
 Usage: RAYON_NUM_THREADS=1 scripts/peer_tracik_modes.py [N]
@@ -34,7 +34,7 @@ from prefer import manipulability  # noqa: E402
 N = int(sys.argv[1]) if len(sys.argv) > 1 and sys.argv[1].isdigit() else 500
 PI2 = np.pi / 2
 
-# (d, a, alpha) a joint, as src/robot/builtin.rs.
+# (d, a, alpha) a joint, as crates/antik-core/src/robot/builtin.rs.
 DH = {
     "panda": ("modified", [(0.333, 0, 0), (0, 0, -PI2), (0.316, 0, PI2), (0, 0.0825, PI2),
                            (0.384, -0.0825, -PI2), (0, 0, PI2), (0, 0.088, PI2)], 0.107),

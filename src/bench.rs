@@ -6,12 +6,12 @@ pub use crate::collision::profile as collision_profile;
 pub use crate::colony::{ColonyParams, TimeSplit};
 pub use crate::solve::SolveTime;
 
-use crate::api::{Backend as Choice, Pose, Robot};
 use crate::colony::{Colony, StopRule};
 use crate::error::Result;
 use crate::kernel::{Backend, BackendInfo};
 use crate::math::Iso;
 use crate::robot::Chain;
+use antik::{Backend as Choice, Pose, Robot};
 use serde::Serialize;
 use std::time::Instant;
 
@@ -23,9 +23,9 @@ pub struct Device {
 }
 
 impl Device {
-    /// The backend asked for (see [`crate::Backend`]).
+    /// The backend asked for (see [`antik::Backend`]).
     pub fn new(choice: Choice) -> Result<Device> {
-        let backend = crate::kernel::create(choice.into())?;
+        let backend = crate::kernel::create(choice)?;
         let info = backend.info();
         Ok(Device { backend, info })
     }
@@ -62,7 +62,7 @@ pub fn random_poses(robot: &Robot, n: usize, seed: u64) -> Vec<Pose> {
 /// when the world leaves almost no configuration free.
 pub fn random_free_poses(
     robot: &Robot,
-    c: &crate::Collision,
+    c: &antik::Collision,
     n: usize,
     seed: u64,
 ) -> Result<Vec<Pose>> {
@@ -168,7 +168,7 @@ pub struct Sampler {
     /// With unreachable targets: the arm's reach (the largest |p| over 10 000 samples).
     reach: Option<f64>,
     /// Only collision-free joints (with a collision model).
-    free: Option<crate::Collision>,
+    free: Option<antik::Collision>,
     /// The most configurations drawn for one collision-free sample.
     tries: usize,
     /// Whether a sample ran out of tries (the iterator then ended).
@@ -203,7 +203,7 @@ impl Sampler {
         let chain = robot.chain().clone();
         let n = chain.dof();
         if near_limit > n {
-            return Err(crate::Error::param(
+            return Err(antik::Error::param(
                 "near-limit",
                 near_limit,
                 format!("the robot has {n} joints"),
@@ -235,7 +235,7 @@ impl Sampler {
     /// Only joints that are collision-free with `c`: drawn again until they are, at
     /// most `tries` times a sample ([`DEFAULT_TRIES`] by default), after which the
     /// samples end and [`Sampler::exhausted`] says so.
-    pub fn collision_free(mut self, c: &crate::Collision) -> Self {
+    pub fn collision_free(mut self, c: &antik::Collision) -> Self {
         self.free = Some(c.clone());
         self
     }
@@ -282,7 +282,7 @@ impl Iterator for Sampler {
         if let Some(c) = self.free.clone() {
             // Bounded: a world where no configuration is free ends the samples.
             let mut tries = 1;
-            while !c.model.free(&c.model.centers(&self.chain, &q)) {
+            while !c.model().free(&c.model().centers(&self.chain, &q)) {
                 if tries >= self.tries || self.exhausted {
                     self.exhausted = true;
                     return None;

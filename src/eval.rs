@@ -1,13 +1,13 @@
 //! `antik eval`: random reachable poses (FK of uniformly random in-limit joint
 //! vectors), solved, with success rate, error percentiles and throughput.
 
-use crate::api::{Pose, Solver};
-use crate::bench::{SplitMix64, random_targets};
+use crate::bench::random_targets;
 use crate::error::Result;
 use crate::math::Iso;
-use crate::refine::{Clear, LmOptions, lm_clear_in_place, refine, refine_lm};
 use crate::robot::FreeChain;
+use crate::solve::lm::{refine, refine_lm};
 use crate::solve::{Outcome, SolveOptions, joint_distance};
+use antik::{Pose, Solver};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::time::Instant;
@@ -126,9 +126,9 @@ pub fn branches(
     seed: u64,
     opts: &SolveOptions,
 ) -> Vec<Vec<f64>> {
-    let lm = reference_lm(opts);
+    let lm = crate::solve::lm::reference_lm(opts);
     let mut found: Vec<Vec<f64>> = Vec::new();
-    for x0 in random_starts(chain, starts, seed) {
+    for x0 in crate::solve::lm::random_starts(chain, starts, seed) {
         let r = refine(chain, target, &x0, &lm);
         if !r.converged {
             continue;
@@ -138,7 +138,7 @@ pub fn branches(
         // polish stays inside the limits and meets the tolerances.
         let p = refine_lm(chain, target, &r.x, &crate::solve::exact_lm());
         let (pe, re, met) = lm.tol.check(&chain.fk(&p.x), target);
-        let (x, pe, re) = if met && crate::refine::within_limits(chain, &p.x) {
+        let (x, pe, re) = if met && chain.within_limits(&p.x) {
             (p.x, pe, re)
         } else {
             let (pe, re, _) = lm.tol.check(&chain.fk(&r.x), target);
@@ -151,32 +151,6 @@ pub fn branches(
         }
     }
     found
-}
-
-/// The reference multistarts' f64 LM: 100 iterations to the solve's tolerances.
-fn reference_lm(opts: &SolveOptions) -> LmOptions {
-    LmOptions {
-        max_iter: 100,
-        tol: opts.tolerance(),
-        ..LmOptions::default()
-    }
-}
-
-/// `starts` uniformly random free-joint vectors inside the limits, drawn from `seed`.
-fn random_starts(
-    chain: &FreeChain,
-    starts: usize,
-    seed: u64,
-) -> impl Iterator<Item = Vec<f64>> + '_ {
-    let mut rng = SplitMix64(seed);
-    (0..starts).map(move |_| {
-        (0..chain.n())
-            .map(|k| {
-                let [lo, hi] = chain.joint(k).limits;
-                rng.range(lo, hi)
-            })
-            .collect()
-    })
 }
 
 /// Recall of a multi-solution solve against [`branches`].
@@ -220,7 +194,7 @@ fn branch_set<'a>(chain: &FreeChain, sols: impl Iterator<Item = &'a [f64]>) -> V
 }
 
 /// Solves `n` random reachable poses of the solver's robot for many solutions
-/// (typically every solution, [`crate::SolverBuilder::all_solutions`]) and measures the recall of the
+/// (typically every solution, [`antik::SolverBuilder::all_solutions`]) and measures the recall of the
 /// branches against a dense multistart of `starts` f64 LM runs a pose: the
 /// solutions of both are grouped into branches ([`BRANCH`]), and a known branch
 /// counts as returned when a returned solution lies within [`BRANCH`] of it.
@@ -266,141 +240,5 @@ pub fn recall(solver: &Solver, n: usize, seed: u64, starts: usize) -> Result<Rec
         seconds: secs,
         poses_per_s: n as f64 / secs,
         most,
-    })
-}
-
-/// What [`reach_check`] found.
-#[derive(Clone, Debug, Serialize)]
-pub struct ReachCheck {
-    /// Reached queries whose kept solution was checked (needs the map's `q`).
-    pub reached_checked: usize,
-    /// Of those, confirmed: FK of the solution within the tolerances of the query's
-    /// pose, every joint inside its limits, collision-free with a collision model.
-    pub reached_confirmed: usize,
-    /// Whether the map keeps its solutions (without them no reached query is
-    /// checked).
-    pub solutions_kept: bool,
-    /// Unreached, not rejected queries in boundary voxels (0 < index < 1) checked.
-    pub boundary_checked: usize,
-    /// Of those, solved by the dense multistart ([`branches`]): the map's misses.
-    pub boundary_solved: usize,
-    /// Rejected queries checked (any voxel).
-    pub rejected_checked: usize,
-    /// Of those, solved by the dense multistart (must be 0: rejection is sound).
-    pub rejected_solved: usize,
-    /// Random f64 LM starts a query of the multistart.
-    pub starts: usize,
-    /// Whether the multistart kept clear of the solver's collision model.
-    pub collision: bool,
-}
-
-/// Checks a reachability map against computations outside the colony, with the
-/// map's own tolerances, limits and collision model (the solver's): up to
-/// `samples` reached queries (their kept solution inside the limits, meeting the
-/// target, collision-free; none are checked when the map keeps no solutions), up
-/// to `samples` unreached queries of boundary voxels and up to `samples` rejected
-/// queries (a dense multistart of `starts` random f64 LM runs each, which with a
-/// collision model slides a colliding solution out of collision), chosen at random
-/// by `seed`.
-pub fn reach_check(
-    solver: &Solver,
-    map: &crate::reach::ReachMap,
-    samples: usize,
-    starts: usize,
-    seed: u64,
-) -> ReachCheck {
-    let check = crate::reach::Check::of(solver);
-    let opts = solver.options();
-    let free = &check.free;
-    let mut rng = SplitMix64(seed);
-    let mut pick = |pred: &dyn Fn(usize) -> bool| -> Vec<usize> {
-        let mut all: Vec<usize> = (0..map.queries()).filter(|&i| pred(i)).collect();
-        // A partial Fisher–Yates shuffle: the first `samples` at random.
-        let k = samples.min(all.len());
-        for j in 0..k {
-            let last = all.len() - 1;
-            let r = j + (rng.f64() * (all.len() - j) as f64) as usize;
-            all.swap(j, r.min(last));
-        }
-        all.truncate(k);
-        all
-    };
-    let no = map.orientations.len();
-    let reached = match &map.q {
-        Some(_) => pick(&|i| map.reached[i]),
-        None => Vec::new(),
-    };
-    let boundary = pick(&|i| {
-        let ix = map.index[i / no];
-        !map.reached[i] && !map.rejected[i] && ix > 0.0 && ix < 1.0
-    });
-    let rejected = pick(&|i| map.rejected[i]);
-    let confirmed = reached
-        .iter()
-        .filter(|&&i| {
-            let q = &map.q.as_ref().expect("picked with q")[i * map.dof..(i + 1) * map.dof];
-            check.solution(map, i, q).is_ok()
-        })
-        .count();
-    let clear = opts.collision.as_deref().map(|model| Clear {
-        model,
-        margin: opts.margin,
-    });
-    let solved = |set: &[usize]| {
-        set.par_iter()
-            .filter(|&&i| {
-                solvable(
-                    free,
-                    &map.target(i),
-                    starts,
-                    seed ^ (i as u64 + 1),
-                    opts,
-                    clear.as_ref(),
-                )
-            })
-            .count()
-    };
-    ReachCheck {
-        reached_checked: reached.len(),
-        reached_confirmed: confirmed,
-        solutions_kept: map.q.is_some(),
-        boundary_checked: boundary.len(),
-        boundary_solved: solved(&boundary),
-        rejected_checked: rejected.len(),
-        rejected_solved: solved(&rejected),
-        starts,
-        collision: clear.is_some(),
-    }
-}
-
-/// Whether one of `starts` f64 Levenberg–Marquardt runs from random joints inside
-/// the limits meets `target` within the tolerances of `opts`, inside the limits,
-/// and with a collision model (`clear`) collision-free: a run that met the target
-/// in collision continues with the collision rows ([`lm_clear_in_place`]).
-fn solvable(
-    chain: &FreeChain,
-    target: &Iso,
-    starts: usize,
-    seed: u64,
-    opts: &SolveOptions,
-    clear: Option<&Clear>,
-) -> bool {
-    let lm = reference_lm(opts);
-    random_starts(chain, starts, seed).any(|x0| {
-        let r = refine(chain, target, &x0, &lm);
-        let inside = |x: &[f64]| {
-            lm.tol.check(&chain.fk(x), target).2 && crate::refine::within_limits(chain, x)
-        };
-        match clear {
-            None => r.converged && inside(&r.x),
-            Some(c) => {
-                if r.converged && inside(&r.x) && c.free(chain, &r.x) {
-                    return true;
-                }
-                let mut x = if r.converged { r.x } else { x0 };
-                let st = lm_clear_in_place(chain, target, &mut x, &lm, c);
-                st.converged && inside(&x) && c.free(chain, &x)
-            }
-        }
     })
 }

@@ -119,7 +119,7 @@ pub fn run_paper(
     let info = device.info().to_string();
     let backend = device.backend();
     if seeds == 0 {
-        return Err(crate::Error::param("seeds", 0, "need at least one seed"));
+        return Err(antik::Error::param("seeds", 0, "need at least one seed"));
     }
     let chain = paper_chain()?;
     let target = paper_target()?;

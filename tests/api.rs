@@ -1,7 +1,7 @@
 //! The façade: Robot, Solver, typed outcomes, glam at the boundary.
 
-use antik::math::Iso;
 use antik::{Backend, Robot, Solver, Status};
+use antik_core::math::Iso;
 use glam::{DAffine3, DQuat, DVec3};
 
 #[test]
@@ -31,7 +31,7 @@ fn round_trip_on_builtins_and_a_urdf() {
         .collect();
     robots.push(Robot::from_urdf("data/robots/puma560.urdf", "link0", "tool").unwrap());
     for robot in &robots {
-        let mut rng = antik::bench::SplitMix64(3);
+        let mut rng = antik_cli::bench::SplitMix64(3);
         let qs: Vec<f64> = (0..20)
             .flat_map(|_| {
                 robot

@@ -2,9 +2,9 @@
 //! backend must draw the same digits and agree on F.
 
 use crate::support::{Rng, gpu, random_targets};
-use antik::colony::{Colony, ColonyParams, StopRule};
-use antik::kernel::{Backend, CpuBackend, WalkOutput};
-use antik::robot::builtin;
+use antik_core::colony::{Colony, ColonyParams, StopRule};
+use antik_core::kernel::{Backend, CpuBackend, WalkOutput};
+use antik_core::robot::builtin;
 
 /// Relative tolerance on F and err between backends (f32 FK; fused multiply-adds and
 /// division differ by an ulp or so between drivers).
@@ -52,7 +52,7 @@ fn assert_same(a: &WalkOutput, b: &WalkOutput, what: &str) {
 
 /// The memetic colony of `antik solve` (local search in the kernel).
 fn memetic() -> ColonyParams {
-    antik::solve::SolveOptions::new().colony
+    antik_core::solve::SolveOptions::new().colony
 }
 
 #[test]
@@ -167,8 +167,8 @@ fn gpu_and_cpu_reach_the_same_solutions() {
 
 #[test]
 fn interleaved_lanes_equal_single_ant_walks() {
-    use antik::kernel::rng::ant_key;
-    use antik::kernel::walk::{walk_ant, walk_ants};
+    use antik_core::kernel::rng::ant_key;
+    use antik_core::kernel::walk::{walk_ant, walk_ants};
     for params in [
         ColonyParams::paper_sync(),
         ColonyParams::tuned(),
@@ -188,7 +188,7 @@ fn interleaved_lanes_equal_single_ant_walks() {
             let n = spec.n();
             let mut paths = vec![0u32; 4 * words];
             let mut xs = vec![0.0f32; 4 * n];
-            let mut res = [antik::kernel::spec::AntScore::default(); 4];
+            let mut res = [antik_core::kernel::spec::AntScore::default(); 4];
             walk_ants::<4>(
                 spec,
                 table,
@@ -293,7 +293,7 @@ fn lazy_ants_equal_full_walks_on_the_ants_that_count() {
 #[test]
 fn gpu_and_cpu_solve_the_same_poses() {
     let Some(mut g) = gpu() else { return };
-    use antik::solve::{SolveOptions, solve_batch};
+    use antik_core::solve::{SolveOptions, solve_batch};
     for robot in ["puma560", "panda"] {
         let chain = builtin(robot).unwrap();
         let free = chain.reduce(&[]).unwrap();
@@ -313,10 +313,11 @@ fn cpu_lane_pool_equals_one_ant_at_a_time() {
     // The CPU backend's memetic walk hands the ants of many problems to a pool of
     // lanes that refill as searches end; every ant must come out exactly as when it
     // is walked and searched alone.
-    use antik::kernel::rng::ant_key;
-    use antik::kernel::walk::walk_ant;
+    use antik_core::kernel::rng::ant_key;
+    use antik_core::kernel::walk::walk_ant;
     // Whole poses, and a partial pose (the local search's masked system and swing).
-    let partial = antik::problem::Tolerance::Axes([1e-5, 1e-5, 1e-5, 1e-4, 1e-4, f64::INFINITY]);
+    let partial =
+        antik_core::pose_error::Tolerance::Axes([1e-5, 1e-5, 1e-5, 1e-4, 1e-4, f64::INFINITY]);
     for (robot, tol) in [
         ("puma560", None),
         ("panda", None),
@@ -343,10 +344,10 @@ fn cpu_lane_pool_equals_one_ant_at_a_time() {
     fn check(
         robot: &str,
         lanes: &str,
-        spec: &antik::kernel::spec::WalkSpec,
+        spec: &antik_core::kernel::spec::WalkSpec,
         pher: &[f32],
         active: &[u32],
-        out: &antik::kernel::WalkOutput,
+        out: &antik_core::kernel::WalkOutput,
     ) {
         let (m, n, w, e) = (spec.ants, spec.n(), spec.words(), spec.table_len());
         for (s, &p) in active.iter().enumerate() {
@@ -386,12 +387,12 @@ fn colony_in_world(
     world: &str,
     problems: usize,
     params: ColonyParams,
-) -> (Colony, antik::collision::Model) {
+) -> (Colony, antik_core::collision::Model) {
     let chain = builtin(robot).unwrap();
     let text = std::fs::read_to_string(format!("data/robots/{robot}_spheres.yml")).unwrap();
-    let mut model = antik::collision::parse_spheres(&text, "s.yml", &chain).unwrap();
+    let mut model = antik_core::collision::parse_spheres(&text, "s.yml", &chain).unwrap();
     if !world.is_empty() {
-        model.world = antik::collision::parse_world(
+        model.world = antik_core::collision::parse_world(
             &std::fs::read_to_string(format!("data/worlds/{world}.yml")).unwrap(),
             "w.yml",
         )
@@ -407,7 +408,7 @@ fn colony_in_world(
 
 #[test]
 fn the_kernels_world_penalty_is_the_f64_penetration() {
-    use antik::kernel::world::penalty32;
+    use antik_core::kernel::world::penalty32;
     for (robot, world) in [("ur5", "ten_boxes"), ("panda", "cubby")] {
         let (colony, model) = colony_in_world(robot, world, 1, memetic());
         let spec = colony.spec();
@@ -416,7 +417,7 @@ fn the_kernels_world_penalty_is_the_f64_penetration() {
         let mut rng = Rng(3);
         let (mut deep, mut clear) = (0, 0);
         for _ in 0..400 {
-            let q = antik::bench::random_q(&chain, &mut rng);
+            let q = antik_cli::bench::random_q(&chain, &mut rng);
             let x: Vec<f32> = q.iter().map(|&v| v as f32).collect();
             // By the f64 model: Σ over moving spheres and obstacles of max(0, r − d).
             let c = model.centers(&chain, &q);
@@ -501,8 +502,9 @@ fn gpu_world_penalty_matches_cpu() {
                     t.pos
                 );
                 let w = c.spec().world.as_deref().unwrap();
-                paid += (antik::kernel::world::penalty32(c.spec(), w, &cpu.x[a * n..(a + 1) * n])
-                    > 0.0) as usize;
+                paid +=
+                    (antik_core::kernel::world::penalty32(c.spec(), w, &cpu.x[a * n..(a + 1) * n])
+                        > 0.0) as usize;
             }
         }
         assert!(
@@ -514,19 +516,19 @@ fn gpu_world_penalty_matches_cpu() {
     }
 }
 
-/// The self-collision pairs in the kernel (`antik::kernel::world`).
+/// The self-collision pairs in the kernel (`antik_core::kernel::world`).
 mod self_pairs {
     use super::random_targets;
-    use antik::collision::Model;
-    use antik::colony::{Colony, ColonyParams, StopRule};
-    use antik::kernel::spec::{KernelWorld, WalkSpec};
-    use antik::kernel::world::{PenaltyRows, penalty32};
-    use antik::robot::chain::apply_motion32;
-    use antik::robot::{JointKind, MAX_VARS, builtin};
+    use antik_core::collision::Model;
+    use antik_core::colony::{Colony, ColonyParams, StopRule};
+    use antik_core::kernel::spec::{KernelWorld, WalkSpec};
+    use antik_core::kernel::world::{PenaltyRows, penalty32};
+    use antik_core::robot::chain::apply_motion32;
+    use antik_core::robot::{JointKind, MAX_VARS, builtin};
 
     /// A joint vector uniform within `chain`'s limits from the state `s` (a small
     /// linear congruential generator).
-    fn random_q(chain: &antik::robot::Chain, s: &mut u64) -> Vec<f64> {
+    fn random_q(chain: &antik_core::robot::Chain, s: &mut u64) -> Vec<f64> {
         chain
             .joints
             .iter()
@@ -542,10 +544,10 @@ mod self_pairs {
 
     /// The Panda's bundled sphere model (self pairs only) in a colony's kernel with
     /// the margin `margin`.
-    fn panda_kernel(margin: f64) -> (std::sync::Arc<WalkSpec>, antik::robot::Chain, Model) {
+    fn panda_kernel(margin: f64) -> (std::sync::Arc<WalkSpec>, antik_core::robot::Chain, Model) {
         let chain = builtin("panda").unwrap();
         let text = std::fs::read_to_string("data/robots/panda_spheres.yml").unwrap();
-        let model = antik::collision::parse_spheres(&text, "s.yml", &chain).unwrap();
+        let model = antik_core::collision::parse_spheres(&text, "s.yml", &chain).unwrap();
         let free = chain.reduce(&[]).unwrap();
         let (_, targets) = random_targets(&chain, 1, 42);
         let c = Colony::new(ColonyParams::tuned(), free, targets, 1, StopRule::default())

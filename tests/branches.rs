@@ -3,8 +3,8 @@
 //! exactness and labels, the colony's path as the ablation, and the command
 //! line's `all`.
 
-use antik::eval::recall;
 use antik::{Backend, Robot, Solver};
+use antik_cli::eval::recall;
 use std::process::Command;
 
 #[test]
@@ -208,7 +208,7 @@ fn both_searches_return_the_same_copy_and_copies_returns_every_one() {
     // vectors 2π apart. By default both searches return one of them, the same
     // (nearest 0); with copies, every one inside the limits.
     let robot = Robot::builtin("puma560").unwrap();
-    let chain = antik::robot::builtin("puma560").unwrap();
+    let chain = antik_core::robot::builtin("puma560").unwrap();
     let (_, targets) = crate::support::random_targets(&chain, 60, 9);
     let poses: Vec<glam::DAffine3> = targets.iter().map(|t| (*t).into()).collect();
     let solve = |branch_search: bool, copies: bool| {

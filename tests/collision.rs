@@ -1,8 +1,8 @@
 //! Collision-aware IK: clearances by hand, scenes solved collision-free, the
 //! clearance reported alike by the library and the command line, bad files.
 
-use antik::bench::SplitMix64;
 use antik::{Backend, Collision, Robot, Solver, Status};
+use antik_cli::bench::SplitMix64;
 use glam::DAffine3;
 use std::process::Command;
 
@@ -773,7 +773,7 @@ fn spheres_along_the_links_cover_every_link_a_prismatic_boom_too() {
     // Stanford arm's boom slides along its prismatic joint 3).
     for name in ["stanford", "puma560", "panda", "ur5", "paper"] {
         let robot = Robot::builtin(name).unwrap();
-        let chain = antik::robot::builtin(name).unwrap();
+        let chain = antik_core::robot::builtin(name).unwrap();
         let r = if name == "paper" { 6.0 } else { 0.06 };
         let yaml = Collision::spheres_yaml(&robot, r, 50, "test").unwrap();
         let c = Collision::from_yaml(&robot, &yaml, "s.yml", None).unwrap();

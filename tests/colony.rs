@@ -1,11 +1,11 @@
 //! The colony: encodings, the fuzzy controller, the pheromone updates, parameters,
 //! determinism, and what the presets reach on the paper's problem.
 
-use antik::colony::pheromone::UpdateRule;
-use antik::colony::{ColonyParams, FuzzyParams, FuzzyQ, PheromoneModel};
-use antik::experiment::run_paper;
-use antik::kernel::CpuBackend;
-use antik::kernel::encoding::{Codec, EncodingKind};
+use antik_cli::experiment::run_paper;
+use antik_core::colony::pheromone::UpdateRule;
+use antik_core::colony::{ColonyParams, FuzzyParams, FuzzyQ, PheromoneModel};
+use antik_core::kernel::CpuBackend;
+use antik_core::kernel::encoding::{Codec, EncodingKind};
 use proptest::prelude::*;
 
 proptest! {
@@ -145,10 +145,10 @@ fn the_paper_preset_is_literal() {
         (p.alpha, p.rho, p.d, p.ants, p.tau, p.max_iter),
         (0.8, 0.8, 6, 20, 0.01, 1000)
     );
-    assert_eq!(p.walk, antik::colony::Walk::Sequential);
+    assert_eq!(p.walk, antik_core::colony::Walk::Sequential);
     assert_eq!(p.encoding, EncodingKind::Paper);
     assert_eq!(p.pheromone, PheromoneModel::Edges);
-    assert_eq!(p.reinforce, antik::colony::Reinforce::GroupBest);
+    assert_eq!(p.reinforce, antik_core::colony::Reinforce::GroupBest);
     assert!(p.local_update && !p.evaporate_rows && !p.relative && p.bounds.is_none());
 }
 
@@ -241,8 +241,8 @@ fn impossible_parameters_are_refused_by_name() {
     assert!(ColonyParams::preset("fast").is_err());
 }
 
-fn cpu_device() -> antik::bench::Device {
-    antik::bench::Device::new(antik::Backend::Cpu).unwrap()
+fn cpu_device() -> antik_cli::bench::Device {
+    antik_cli::bench::Device::new(antik::Backend::Cpu).unwrap()
 }
 
 #[test]
@@ -290,13 +290,13 @@ fn tuned_beats_the_papers_1000_iteration_figure() {
 fn a_secondary_cost_orders_the_converged_ants() {
     // With a secondary cost the converged ants of a step come first, by the cost;
     // without one the order is by error alone.
-    use antik::colony::{Colony, StopRule};
-    use antik::kernel::spec::hit;
+    use antik_core::colony::{Colony, StopRule};
+    use antik_core::kernel::spec::hit;
     use std::sync::Arc;
-    let chain = antik::robot::builtin("panda").unwrap();
+    let chain = antik_core::robot::builtin("panda").unwrap();
     let free = chain.reduce(&[]).unwrap();
-    let targets = antik::bench::random_targets(&chain, 30, 2);
-    let params = antik::solve::SolveOptions::new().colony;
+    let targets = antik_cli::bench::random_targets(&chain, 30, 2);
+    let params = antik_core::solve::SolveOptions::new().colony;
     let cost = |x: &[f32]| 3.0 + x[0];
     for with in [false, true] {
         let mut c = Colony::new(
@@ -346,7 +346,7 @@ fn the_f32_atan2_is_within_three_ulp_of_f64() {
     // The local search's rotation angle (CPU lanes and shader alike) comes from a
     // polynomial atan2 rather than libm's: checked against f64 over the half plane
     // y ≥ 0, from tiny angles through π.
-    use antik::kernel::objective::atan2_pos32;
+    use antik_core::kernel::objective::atan2_pos32;
     let mut worst = 0.0f64;
     for i in 0..=2000 {
         let th = std::f64::consts::PI * i as f64 / 2000.0;

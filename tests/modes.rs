@@ -2,10 +2,10 @@
 //! trajectories, and their bad input. Each test asserts the mode's property.
 
 use crate::support::{Rng, random_targets};
-use antik::kernel::CpuBackend;
-use antik::math::Iso;
-use antik::robot::{Chain, builtin};
-use antik::solve::{Prefer, SolveOptions, manipulability, margin, solve_batch, solve_seeded};
+use antik_core::kernel::CpuBackend;
+use antik_core::math::Iso;
+use antik_core::robot::{Chain, builtin};
+use antik_core::solve::{Prefer, SolveOptions, manipulability, margin, solve_batch, solve_seeded};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -222,7 +222,7 @@ fn preferences_order_the_solutions_by_their_objective() {
         for (prefer, f) in [
             (
                 Prefer::Margin,
-                margin as fn(&antik::robot::FreeChain, &[f64]) -> f64,
+                margin as fn(&antik_core::robot::FreeChain, &[f64]) -> f64,
             ),
             (Prefer::Manipulability, manipulability),
         ] {

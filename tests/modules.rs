@@ -1,6 +1,7 @@
-//! The module graph has no circles: read from `src/` (every `crate::…` and
-//! `super::…` path of every file), it is checked at two levels, the crate's
-//! top-level modules and its files. An edge between a module and its own
+//! The module graph of every crate has no circles: read from its sources (every
+//! `crate::…` and `super::…` path of every file), it is checked at two levels, the
+//! crate's top-level modules and its files: antik-core, antik, the command line's
+//! library (`src/`) and its binary (`src/bin/antik/`). An edge between a module and its own
 //! submodules (re-exports, a child using its parent's items) is structure, not a
 //! dependency, and is left out. `cargo test modules -- --nocapture` prints the
 //! top-level graph.
@@ -28,7 +29,10 @@ fn module_of(src: &Path, file: &Path) -> Vec<String> {
         .iter()
         .map(|c| c.to_string_lossy().trim_end_matches(".rs").to_string())
         .collect();
-    if parts.last().is_some_and(|l| l == "mod" || l == "lib") {
+    if parts
+        .last()
+        .is_some_and(|l| l == "mod" || l == "lib" || l == "main")
+    {
         parts.pop();
     }
     parts
@@ -148,17 +152,16 @@ fn is_within(a: &[String], b: &[String]) -> bool {
     a.len() >= b.len() && a[..b.len()] == *b
 }
 
-#[test]
-fn the_module_graph_has_no_circles() {
-    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+/// Checks the crate whose sources are under `src` (leaving out `skip`); returns
+/// its edges between files.
+fn no_circles(src: &Path, skip: Option<&Path>) -> usize {
     let mut all = Vec::new();
-    files(&src, &mut all);
-    // The library's files only (the binary is a client).
-    all.retain(|f| !f.starts_with(src.join("bin")));
-    let modules: BTreeMap<Vec<String>, PathBuf> = all
-        .iter()
-        .map(|f| (module_of(&src, f), f.clone()))
-        .collect();
+    files(src, &mut all);
+    if let Some(skip) = skip {
+        all.retain(|f| !f.starts_with(skip));
+    }
+    let modules: BTreeMap<Vec<String>, PathBuf> =
+        all.iter().map(|f| (module_of(src, f), f.clone())).collect();
     let known: BTreeSet<Vec<String>> = modules.keys().cloned().collect();
     let mut files_graph: BTreeMap<Vec<String>, BTreeSet<Vec<String>>> = BTreeMap::new();
     let mut top: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
@@ -182,23 +185,42 @@ fn the_module_graph_has_no_circles() {
             }
         }
     }
+    println!("{}:", src.display());
     for (m, to) in &top {
         println!(
-            "{m} -> {}",
+            "  {m} -> {}",
             to.iter().cloned().collect::<Vec<_>>().join(", ")
         );
     }
-    assert!(
-        files_graph.values().map(BTreeSet::len).sum::<usize>() > 50,
-        "the parser must see the crate's edges"
-    );
     if let Some(c) = cycle(&top) {
-        panic!("a circle between top-level modules: {}", c.join(" -> "));
+        panic!(
+            "{}: a circle between top-level modules: {}",
+            src.display(),
+            c.join(" -> ")
+        );
     }
     if let Some(c) = cycle(&files_graph) {
         let names: Vec<String> = c.iter().map(|m| m.join("::")).collect();
-        panic!("a circle between modules: {}", names.join(" -> "));
+        panic!(
+            "{}: a circle between modules: {}",
+            src.display(),
+            names.join(" -> ")
+        );
     }
+    files_graph.values().map(BTreeSet::len).sum()
+}
+
+#[test]
+fn the_module_graph_has_no_circles() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let core = no_circles(&root.join("crates/antik-core/src"), None);
+    let facade = no_circles(&root.join("crates/antik/src"), None);
+    let cli = no_circles(&root.join("src"), Some(&root.join("src/bin")));
+    let bin = no_circles(&root.join("src/bin/antik"), None);
+    assert!(
+        core > 50 && facade > 5 && cli + bin > 5,
+        "the parser must see the crates' edges: {core}, {facade}, {cli}, {bin}"
+    );
 }
 
 #[test]

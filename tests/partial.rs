@@ -3,12 +3,12 @@
 //! is made again here from its joints, with the chain's own FK.
 
 use crate::support::{Rng, gpu, random_targets};
-use antik::colony::{Colony, StopRule};
-use antik::kernel::{Backend, CpuBackend, WalkOutput};
-use antik::math::Iso;
-use antik::problem::{Tolerance, axis_errors};
-use antik::robot::builtin;
-use antik::solve::{SolveOptions, solve_batch};
+use antik_core::colony::{Colony, StopRule};
+use antik_core::kernel::{Backend, CpuBackend, WalkOutput};
+use antik_core::math::Iso;
+use antik_core::pose_error::{Tolerance, axis_errors};
+use antik_core::robot::builtin;
+use antik_core::solve::{SolveOptions, solve_batch};
 use std::process::Command;
 
 const INF: f64 = f64::INFINITY;
@@ -172,7 +172,7 @@ fn gpu_partial_poses_match_the_cpu() {
         Tolerance::Axes([1e-5, INF, 1e-5, INF, 1e-4, INF]),
     ] {
         for local_steps in [0, 16] {
-            let params = antik::colony::ColonyParams {
+            let params = antik_core::colony::ColonyParams {
                 local_steps,
                 ..SolveOptions::new().colony
             };
@@ -204,7 +204,8 @@ fn gpu_partial_poses_match_the_cpu() {
                 }
             } else {
                 let done = c.spec().ls_done.max(1e-10);
-                let hit = |s: &antik::kernel::spec::AntScore| s.pos * s.pos + s.rot * s.rot < done;
+                let hit =
+                    |s: &antik_core::kernel::spec::AntScore| s.pos * s.pos + s.rot * s.rot < done;
                 let same = a
                     .score
                     .iter()

@@ -11,11 +11,11 @@ fn early_rejection_never_rejects_a_reachable_pose() {
     // FK of random in-limit joints of every built-in arm, at the tightest slack:
     // not one reached pose is rejected.
     for name in Robot::builtin_names() {
-        let chain = &antik::robot::builtin(name).unwrap();
+        let chain = &antik_core::robot::builtin(name).unwrap();
         let b = ReachBound::of(chain);
-        let mut rng = antik::bench::SplitMix64(11);
+        let mut rng = antik_cli::bench::SplitMix64(11);
         for _ in 0..3000 {
-            let q = antik::bench::random_q(chain, &mut rng);
+            let q = antik_cli::bench::random_q(chain, &mut rng);
             let t = chain.fk(&q);
             assert!(
                 !b.rejects(t.t, Some(&t.r), 0.0, 0.0),
@@ -72,7 +72,7 @@ fn a_coarse_map_is_confirmed_and_misses_little() {
         assert_eq!(map.index[v], hits as f64 / no as f64);
         assert_eq!(map.manipulability[v] > 0.0, hits > 0, "voxel {v}");
     }
-    let c = antik::eval::reach_check(&solver, &map, 300, 200, 5);
+    let c = antik::reach::reach_check(&solver, &map, 300, 200, 5);
     assert_eq!(c.reached_confirmed, c.reached_checked);
     assert!(c.reached_checked == 300);
     assert!(c.boundary_checked > 100);
@@ -142,7 +142,7 @@ fn a_position_only_map_reaches_every_voxel_inside_the_reach() {
         ..ReachOptions::default()
     };
     let map = reach_map(&solver, &opts, &mut |_, _| true).unwrap();
-    let b = ReachBound::of(&antik::robot::builtin("puma560").unwrap());
+    let b = ReachBound::of(&antik_core::robot::builtin("puma560").unwrap());
     let mut inside = 0;
     for (v, c) in map.centers.iter().enumerate() {
         let d = ((c[0] - b.origin[0]).powi(2)
@@ -567,7 +567,7 @@ fn a_restored_map_holds_every_digit() {
         antik::reach::ReachMap::restore(&solver, &opts, "t.partial", &torn).unwrap();
     assert_eq!((done, bytes), (segments.len(), text.len()));
     // Any f64, through JSON and back, is itself.
-    let mut rng = antik::bench::SplitMix64(3);
+    let mut rng = antik_cli::bench::SplitMix64(3);
     for _ in 0..200_000 {
         let x = f64::from_bits(rng.next_u64());
         if x.is_finite() {
@@ -662,7 +662,7 @@ fn the_check_uses_the_maps_collision_model_and_says_what_it_skips() {
         ..ReachOptions::default()
     };
     let map = reach_map(&solver, &opts, &mut |_, _| true).unwrap();
-    let k = antik::eval::reach_check(&solver, &map, 60, 40, 3);
+    let k = antik::reach::reach_check(&solver, &map, 60, 40, 3);
     assert!(k.collision && k.solutions_kept);
     assert_eq!(k.reached_confirmed, k.reached_checked);
     assert!(k.boundary_checked >= 30, "{k:?}");

@@ -5,11 +5,11 @@
 use crate::support::random_targets;
 use antik::io::poses::{parse_csv, parse_jsonl, parse_npy};
 use antik::io::solutions::{Layout, SolutionFormat, SolutionRow, SolutionWriter};
-use antik::kernel::CpuBackend;
-use antik::math::Iso;
-use antik::robot::builtin;
-use antik::solve::Status;
-use antik::solve::{SolveOptions, solve_batch, solve_rows};
+use antik_core::kernel::CpuBackend;
+use antik_core::math::Iso;
+use antik_core::robot::builtin;
+use antik_core::solve::Status;
+use antik_core::solve::{SolveOptions, solve_batch, solve_rows};
 use std::path::{Path, PathBuf};
 use std::process::{Output, Stdio};
 
@@ -125,7 +125,7 @@ fn a_failed_run_keeps_the_older_output() {
 }
 
 /// Every returned joint vector, converged or not, inside the limits.
-fn assert_in_limits(chain: &antik::robot::Chain, out: &[antik::solve::PoseOutcome]) {
+fn assert_in_limits(chain: &antik_core::robot::Chain, out: &[antik_core::solve::PoseOutcome]) {
     for o in out {
         for s in &o.solutions {
             assert!(chain.within_limits(&s.q), "outside the limits: {:?}", s.q);
@@ -137,7 +137,7 @@ fn assert_in_limits(chain: &antik::robot::Chain, out: &[antik::solve::PoseOutcom
 #[test]
 fn unreachable_targets_return_joints_inside_the_limits() {
     let opts = SolveOptions {
-        colony: antik::colony::ColonyParams {
+        colony: antik_core::colony::ColonyParams {
             max_iter: 8,
             ..SolveOptions::new().colony
         },
@@ -158,7 +158,7 @@ fn unreachable_targets_return_joints_inside_the_limits() {
             let s = &o.solutions[0];
             let a = chain.fk(&s.q);
             // The reported errors are those of the returned joints.
-            assert!((antik::problem::pos_err(&a, t) - s.pos_err).abs() < 1e-9);
+            assert!((antik_core::pose_error::pos_err(&a, t) - s.pos_err).abs() < 1e-9);
         }
     }
 }
@@ -237,7 +237,7 @@ fn absurd_robot_values_are_errors_naming_the_field() {
     let urdf = r#"<robot name="r"><link name="a"/><link name="b"/>
         <joint name="j" type="revolute"><parent link="a"/><child link="b"/>
         <origin xyz="1e300 0 0"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"#;
-    let e = antik::robot::parse_urdf(urdf, None, None, "r.urdf")
+    let e = antik_core::robot::parse_urdf(urdf, None, None, "r.urdf")
         .unwrap_err()
         .to_string();
     assert!(e.contains("`j`") || e.contains("j"), "{e}");

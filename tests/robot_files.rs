@@ -3,7 +3,7 @@
 
 use crate::support::{Rng, random_q};
 use antik::io::{load_robot, parse_robot_toml};
-use antik::robot::builtin;
+use antik_core::robot::builtin;
 
 const PANDA: &str = include_str!("../data/robots/panda.toml");
 
@@ -27,7 +27,7 @@ fn bundled_panda_file_matches_builtin() {
     for _ in 0..50 {
         let q = random_q(&built, &mut rng);
         let (a, b) = (file.fk(&q), built.fk(&q));
-        assert!(antik::problem::norm1(&a, &b) < 1e-12);
+        assert!(antik_core::pose_error::norm1(&a, &b) < 1e-12);
     }
     assert_eq!(
         file.joints.iter().map(|j| j.limits).collect::<Vec<_>>(),

@@ -2,10 +2,10 @@
 //! out by hand from published DH tables, and eq. (1) multiplied out independently.
 
 use crate::support::{Rng, random_q};
-use antik::experiment::{paper_chain, paper_target};
-use antik::math::Iso;
-use antik::problem::norm1;
-use antik::robot::{Convention, builtin, builtin_names};
+use antik_cli::experiment::{paper_chain, paper_target};
+use antik_core::math::Iso;
+use antik_core::pose_error::norm1;
+use antik_core::robot::{Convention, builtin, builtin_names};
 use approx::assert_abs_diff_eq;
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -107,7 +107,7 @@ fn paper_grid_floor_is_6_3e_4() {
 
 #[test]
 fn builtins_at_zero_by_hand() {
-    // Each worked by hand from the DH table in src/robot/builtin.rs.
+    // Each worked by hand from the DH table in crates/antik-core/src/robot/builtin.rs.
     type Case = (&'static str, Vec<f64>, [[f64; 3]; 3], [f64; 3]);
     let cases: [Case; 8] = [
         ("puma560", vec![0.0; 6], EYE, [0.4521, -0.15005, 1.1038]),
@@ -154,7 +154,7 @@ fn panda_zero_pose_matches_franka() {
 fn builtins_match_eq1_multiplied_out() {
     let mut rng = Rng(11);
     for name in builtin_names() {
-        let dh = antik::robot::builtin::builtin_dh(name).unwrap();
+        let dh = antik_core::robot::builtin::builtin_dh(name).unwrap();
         let chain = builtin(name).unwrap();
         for _ in 0..20 {
             let q = random_q(&chain, &mut rng);
@@ -168,8 +168,8 @@ fn builtins_match_eq1_multiplied_out() {
             m = mat_mul(&m, &[base[0], base[1], base[2], [0.0, 0.0, 0.0, 1.0]]);
             for (j, row) in dh.joints.iter().enumerate() {
                 let (theta, d) = match row.kind {
-                    antik::robot::JointKind::Revolute => (q[j] + row.offset, row.d),
-                    antik::robot::JointKind::Prismatic => (row.theta, q[j] + row.offset),
+                    antik_core::robot::JointKind::Revolute => (q[j] + row.offset, row.d),
+                    antik_core::robot::JointKind::Prismatic => (row.theta, q[j] + row.offset),
                 };
                 let t = match dh.convention {
                     Convention::Standard => dh_standard(theta, d, row.a, row.alpha),
@@ -200,7 +200,7 @@ fn fixed_joints_fold_into_the_chain() {
     assert_eq!(full, vec![0.3, 0.1, -0.4, 0.7, 0.2, -1.0]);
     let (a, b) = (free.fk(&x), c.fk(&full));
     assert!(norm1(&a, &b) < 1e-12);
-    let f32_err = antik::problem::norm1_f32(&free.fk32(&x.map(|v| v as f32)), &b.to_f32());
+    let f32_err = antik_core::pose_error::norm1_f32(&free.fk32(&x.map(|v| v as f32)), &b.to_f32());
     assert!(f32_err < 1e-5, "f32 FK error {f32_err}");
     assert!(c.reduce(&[(7, 0.0)]).is_err());
     assert!(c.reduce(&[(1, f64::NAN)]).is_err());

@@ -4,12 +4,12 @@
 use crate::support::random_targets;
 use antik::io::poses::{parse_csv, parse_jsonl, parse_npy, read_poses};
 use antik::io::solutions::{Layout, SolutionFormat, SolutionRow, SolutionWriter};
-use antik::kernel::CpuBackend;
-use antik::math::Iso;
-use antik::problem::{pos_err, rot_err};
-use antik::robot::{builtin, builtin_names};
-use antik::solve::Status;
-use antik::solve::{Refine, SolveOptions, joint_distance, solve_batch};
+use antik_core::kernel::CpuBackend;
+use antik_core::math::Iso;
+use antik_core::pose_error::{pos_err, rot_err};
+use antik_core::robot::{builtin, builtin_names};
+use antik_core::solve::Status;
+use antik_core::solve::{Refine, SolveOptions, joint_distance, solve_batch};
 use proptest::prelude::*;
 
 #[test]
@@ -81,7 +81,7 @@ fn fixed_joints_stay_fixed() {
     let free = chain
         .reduce(&[(1, 0.0), (6, std::f64::consts::FRAC_PI_2)])
         .unwrap();
-    let t = antik::experiment::paper_target().unwrap();
+    let t = antik_cli::experiment::paper_target().unwrap();
     let out = solve_batch(&free, &[t], &SolveOptions::new(), &mut CpuBackend::new()).unwrap();
     let s = &out[0].solutions[0];
     assert!(s.converged, "{s:?}");
@@ -95,7 +95,7 @@ fn unreachable_targets_get_a_best_attempt_not_an_error() {
     let free = chain.reduce(&[]).unwrap();
     let far = Iso::trans(5.0, 0.0, 0.0);
     let opts = SolveOptions {
-        colony: antik::colony::ColonyParams {
+        colony: antik_core::colony::ColonyParams {
             max_iter: 8,
             ..SolveOptions::new().colony
         },
@@ -116,7 +116,7 @@ fn colony_alone_is_selectable() {
     // The pure colony (no local search, no polish) stays on its grid.
     let opts = SolveOptions {
         refine: Refine::None,
-        colony: antik::colony::ColonyParams {
+        colony: antik_core::colony::ColonyParams {
             max_iter: 20,
             local_steps: 0,
             ..SolveOptions::new().colony
@@ -358,7 +358,7 @@ proptest! {
     #[test]
     fn robot_parser_never_panics(text in "[ -~\\n]{0,300}") {
         let _ = antik::io::parse_robot_toml(&text, "fuzz.toml");
-        let _ = antik::robot::parse_urdf(&text, None, None, "fuzz.urdf");
+        let _ = antik_core::robot::parse_urdf(&text, None, None, "fuzz.urdf");
     }
 
     #[test]
@@ -375,14 +375,19 @@ proptest! {
 /// The ablation's workloads, as tests of what they must reach.
 mod workloads {
     use crate::support::{Rng, random_q};
-    use antik::kernel::CpuBackend;
-    use antik::math::Iso;
-    use antik::problem::{pos_err, rot_err};
-    use antik::robot::builtin;
-    use antik::solve::{SolveOptions, Starts, solve_batch};
+    use antik_core::kernel::CpuBackend;
+    use antik_core::math::Iso;
+    use antik_core::pose_error::{pos_err, rot_err};
+    use antik_core::robot::builtin;
+    use antik_core::solve::{SolveOptions, Starts, solve_batch};
 
     /// Joint vectors with `k` distinct joints within 0.5 % of a limit.
-    fn near_limit(chain: &antik::robot::Chain, n: usize, k: usize, seed: u64) -> Vec<Vec<f64>> {
+    fn near_limit(
+        chain: &antik_core::robot::Chain,
+        n: usize,
+        k: usize,
+        seed: u64,
+    ) -> Vec<Vec<f64>> {
         let mut rng = Rng(seed);
         (0..n)
             .map(|_| {
@@ -401,7 +406,7 @@ mod workloads {
     }
 
     fn success(
-        chain: &antik::robot::Chain,
+        chain: &antik_core::robot::Chain,
         fixed: &[(usize, f64)],
         ts: &[Iso],
         opts: &SolveOptions,

@@ -1,8 +1,8 @@
 //! Shared helpers for the integration tests.
 
-use antik::kernel::gpu::GpuBackend;
-use antik::math::Iso;
-use antik::robot::Chain;
+use antik_core::kernel::gpu::GpuBackend;
+use antik_core::math::Iso;
+use antik_core::robot::Chain;
 
 /// The GPU backend, or `None` (with a message) where no adapter exists. With
 /// `REQUIRE_GPU=1` a missing adapter fails the test instead.
@@ -19,7 +19,7 @@ pub fn gpu() -> Option<GpuBackend> {
     }
 }
 
-pub use antik::bench::{SplitMix64 as Rng, random_q};
+pub use antik_cli::bench::{SplitMix64 as Rng, random_q};
 
 /// Poses reachable by construction: FK of random in-limit joint vectors.
 pub fn random_targets(chain: &Chain, n: usize, seed: u64) -> (Vec<Vec<f64>>, Vec<Iso>) {

@@ -3,9 +3,9 @@
 
 use crate::support::{Rng, random_q};
 use antik::io::load_robot_with;
-use antik::math::Iso;
-use antik::problem::norm1;
-use antik::robot::{builtin, parse_urdf};
+use antik_core::math::Iso;
+use antik_core::pose_error::norm1;
+use antik_core::robot::{builtin, parse_urdf};
 use std::f64::consts::FRAC_PI_2;
 
 const TWO_AXES: &str = r#"<?xml version="1.0"?>

@@ -132,29 +132,17 @@ class Result:
         return f"antik.Result({n} poses, {ok} converged, q {self.q.shape})"
 
 
-def _poses_to_rows(poses) -> np.ndarray:
-    """(N, 4, 4), (N, 3, 4) or (N, 7) [x y z qw qx qy qz] -> (N, 12) float64."""
+def _poses_to_rows(poses):
+    """(N, 4, 4), (N, 3, 4) or (N, 7) [x y z qw qx qy qz] -> (flat float64 rows,
+    values a row): 7 for quaternion rows (checked and converted in Rust, by the pose
+    files' rule), else 12, the top 3×4 of each matrix."""
     a = np.asarray(poses)
     if a.dtype.kind != "f":
         raise ValueError(f"poses: expected float32 or float64, got {a.dtype}")
     a = a.astype(np.float64, copy=False)
     if a.ndim == 2 and a.shape[1] == 7:
-        bad = ~np.isfinite(a).all(axis=1)
-        if bad.any():
-            raise ValueError(f"poses: row {int(np.argmax(bad))} is not finite")
-        qn = np.linalg.norm(a[:, 3:], axis=1)
-        off = np.abs(qn - 1.0) > 1e-3
-        if off.any():
-            r = int(np.argmax(off))
-            raise ValueError(f"poses: row {r}: quaternion (qw, qx, qy, qz) has norm {qn[r]:.6f}, not 1")
-        w, x, y, z = (a[:, 3 + i] / qn for i in range(4))
-        rot = np.stack([
-            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
-        ], 1)
-        m = np.concatenate([rot, a[:, :3, None]], axis=2)
-    elif a.ndim == 3 and a.shape[1:] in ((4, 4), (3, 4)):
+        return np.ascontiguousarray(a).reshape(-1), 7
+    if a.ndim == 3 and a.shape[1:] in ((4, 4), (3, 4)):
         m = a[:, :3, :]
         bad = ~np.isfinite(a).reshape(len(a), a.shape[1] * a.shape[2]).all(axis=1)
         if bad.any():
@@ -163,9 +151,8 @@ def _poses_to_rows(poses) -> np.ndarray:
             last = np.abs(a[:, 3, :] - np.array([0.0, 0.0, 0.0, 1.0])).max(axis=1) > 1e-9
             if last.any():
                 raise ValueError(f"poses: row {int(np.argmax(last))}: the last matrix row is not [0, 0, 0, 1]")
-    else:
-        raise ValueError(f"poses: expected shape (N, 4, 4), (N, 3, 4) or (N, 7), got {a.shape}")
-    return np.ascontiguousarray(m.reshape(len(a), 12))
+        return np.ascontiguousarray(m).reshape(-1), 12
+    raise ValueError(f"poses: expected shape (N, 4, 4), (N, 3, 4) or (N, 7), got {a.shape}")
 
 
 def _rows(rows, n: int) -> np.ndarray:
@@ -322,15 +309,16 @@ class Solver:
         or (N, n), seeds each pose (its first start, and the reference of
         ``prefer="closest"``); a seed outside the limits raises ValueError. ``rows`` (N,) gives each pose's global row index (for
         example from a dataset column); by default rows ``first_row, first_row+1, ...``."""
-        flat = _poses_to_rows(poses)
+        flat, width = _poses_to_rows(poses)
+        count = len(flat) // width
         n, k = self.robot.n, self.solutions
         seeds = None
         if q0 is not None:
             q = np.asarray(q0, dtype=np.float64)
             if q.shape == (n,):
-                q = np.broadcast_to(q, (len(flat), n))
-            if q.shape != (len(flat), n):
-                raise ValueError(f"q0: expected shape ({n},) or ({len(flat)}, {n}), got {q.shape}")
+                q = np.broadcast_to(q, (count, n))
+            if q.shape != (count, n):
+                raise ValueError(f"q0: expected shape ({n},) or ({count}, {n}), got {q.shape}")
             if not np.all(np.isfinite(q)):
                 bad = int(np.argwhere(~np.isfinite(q))[0][0])
                 raise ValueError(f"q0: row {bad}: not finite")
@@ -338,11 +326,11 @@ class Solver:
         if rows is None:
             if int(first_row) < 0:
                 raise ValueError(f"first_row {first_row}: must be at least 0")
-            rows = np.arange(first_row, first_row + len(flat), dtype=np.uint64)
+            rows = np.arange(first_row, first_row + count, dtype=np.uint64)
         else:
-            rows = _rows(rows, len(flat))
+            rows = _rows(rows, count)
         q, conv, pe, re, its, status, _, clear, branch, sigma = self._core.solve_flat(
-            flat.reshape(-1), rows, seeds)
+            flat, rows, seeds, width=width)
         for i, s in enumerate(status):
             if s.startswith("invalid"):
                 raise ValueError(f"poses: row {i}: {s[len('invalid: '):]}")
@@ -369,7 +357,7 @@ class Solver:
         positive number) gets the status ``branch-change``. The same rules as
         ``antik solve --trajectory`` and the Rust ``Solver::solve_path``. The poses
         are solved one after another (Ctrl-C is checked at the end)."""
-        flat = _poses_to_rows(poses)
+        flat, width = _poses_to_rows(poses)
         n, k = self.robot.n, self.solutions
         seed = None
         if q0 is not None:
@@ -378,9 +366,9 @@ class Solver:
                 raise ValueError(f"q0: expected shape ({n},), got {seed.shape}")
             if not np.all(np.isfinite(seed)):
                 raise ValueError("q0: not finite")
-        rows = np.arange(len(flat), dtype=np.uint64)
+        rows = np.arange(len(flat) // width, dtype=np.uint64)
         q, conv, pe, re, its, status, steps, clear, branch, sigma = self._core.solve_flat(
-            flat.reshape(-1), rows, seed, True, float(max_step))
+            flat, rows, seed, True, float(max_step), width)
         for i, s in enumerate(status):
             if s.startswith("invalid"):
                 raise ValueError(f"poses: row {i}: {s[len('invalid: '):]}")

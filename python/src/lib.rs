@@ -138,28 +138,9 @@ impl PySolver {
         kernel_collision: bool,
         copies: bool,
     ) -> PyResult<Self> {
-        let prefer = match prefer.to_ascii_lowercase().as_str() {
-            "first" => antik::Prefer::First,
-            "closest" => antik::Prefer::Closest,
-            "margin" => antik::Prefer::Margin,
-            "manipulability" => antik::Prefer::Manipulability,
-            "clearance" => antik::Prefer::Clearance,
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "prefer {other:?}: expected \"first\", \"closest\", \"margin\", \"manipulability\" or \"clearance\""
-                )));
-            }
-        };
-        let b = match backend.to_ascii_lowercase().as_str() {
-            "cpu" => Backend::Cpu,
-            "gpu" => Backend::Gpu,
-            "auto" => Backend::Auto,
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "backend {other:?}: expected \"cpu\", \"gpu\" or \"auto\""
-                )));
-            }
-        };
+        // The library's names (antik::Prefer, antik::Backend), one list for every front.
+        let prefer: antik::Prefer = prefer.parse().map_err(to_py)?;
+        let b: Backend = backend.parse().map_err(to_py)?;
         let mut builder = Solver::builder(&robot.inner)
             .backend(b)
             .pos_tol(pos_tol)
@@ -254,7 +235,7 @@ impl PySolver {
     /// the poses are one trajectory (`q0`: the n joints of its start, or none) and
     /// `steps` holds each pose's largest joint change (NaN elsewhere).
     #[allow(clippy::type_complexity)]
-    #[pyo3(signature = (poses, rows, q0, path=false, max_step=0.5))]
+    #[pyo3(signature = (poses, rows, q0, path=false, max_step=0.5, width=12))]
     fn solve_flat<'py>(
         &self,
         py: Python<'py>,
@@ -263,6 +244,7 @@ impl PySolver {
         q0: Option<PyReadonlyArray1<'py, f64>>,
         path: bool,
         max_step: f64,
+        width: usize,
     ) -> PyResult<(
         Bound<'py, PyArray1<f64>>,
         Bound<'py, PyArray1<bool>>,
@@ -275,23 +257,29 @@ impl PySolver {
         Vec<String>,
         Bound<'py, PyArray1<f64>>,
     )> {
-        if poses.len() % 12 != 0 {
-            return Err(PyValueError::new_err("poses: need 12 values a pose"));
+        if !(width == 7 || width == 12) || poses.len() % width != 0 {
+            return Err(PyValueError::new_err(
+                "poses: need 7 (x y z qw qx qy qz) or 12 (3×4 matrix) values a pose",
+            ));
         }
         let flat = poses.as_slice()?.to_vec();
-        let total = flat.len() / 12;
+        let total = flat.len() / width;
         let rows = rows.as_slice()?.to_vec();
         if rows.len() != total {
             return Err(PyValueError::new_err("rows: need one row index a pose"));
         }
         let targets: Vec<glam::DAffine3> = flat
-            .chunks(12)
-            .map(|v| {
-                glam::DAffine3::from_cols_array(&[
+            .chunks(width)
+            .enumerate()
+            .map(|(r, v)| match v.try_into() {
+                // x y z qw qx qy qz: the pose files' rule, in Rust.
+                Ok(q) => antik::io::poses::target_from_quat(q)
+                    .map_err(|why| PyValueError::new_err(format!("poses: row {r}: {why}"))),
+                Err(_) => Ok(glam::DAffine3::from_cols_array(&[
                     v[0], v[4], v[8], v[1], v[5], v[9], v[2], v[6], v[10], v[3], v[7], v[11],
-                ])
+                ])),
             })
-            .collect();
+            .collect::<PyResult<_>>()?;
         let (n, k) = (self.n, self.k);
         let q0: Option<Vec<f64>> = match q0 {
             Some(a) => {

@@ -1,9 +1,9 @@
 //! `antik bench`.
 
-use crate::common::{BackendArg, ClearArgs, CollisionArgs, ColonyArgs, make_device};
+use crate::common::{ClearArgs, CollisionArgs, ColonyArgs, make_device};
 use antik::Robot;
-use antik::bench::{BenchRow, SolveTime, bench_backend, collision_profile, random_poses};
-use antik::experiment::Walk;
+use antik_cli::bench::{BenchRow, SolveTime, bench_backend, collision_profile, random_poses};
+use antik_cli::experiment::Walk;
 
 /// `antik bench`.
 #[derive(clap::Args)]
@@ -18,8 +18,8 @@ pub struct Args {
     #[arg(long, default_value_t = 20)]
     iters: usize,
     /// Backends to compare (repeatable): cpu, gpu, auto.
-    #[arg(long = "backend", value_enum, default_values = ["cpu", "gpu"])]
-    backends: Vec<BackendArg>,
+    #[arg(long = "backend", value_parser = crate::common::named::<antik::Backend>(), default_values = ["cpu", "gpu"])]
+    backends: Vec<antik::Backend>,
     /// Repeats; the median wall time is reported.
     #[arg(long, default_value_t = 3)]
     repeat: usize,
@@ -65,7 +65,7 @@ fn run_solve(a: &Args) -> anyhow::Result<()> {
     let collision = a.collision.load(&robot)?;
     let mut rows = Vec::new();
     for choice in &a.backends {
-        let mut builder = antik::Solver::builder(&robot).backend((*choice).into());
+        let mut builder = antik::Solver::builder(&robot).backend(*choice);
         if let Some(c) = &collision {
             builder = builder.collision(c);
         }
@@ -82,7 +82,7 @@ fn run_solve(a: &Args) -> anyhow::Result<()> {
         }
         for &n in a.sizes.as_deref().unwrap_or(&[1, 100, 10_000, 100_000]) {
             let poses = match &collision {
-                Some(c) => antik::bench::random_free_poses(&robot, c, n, a.seed)?,
+                Some(c) => antik_cli::bench::random_free_poses(&robot, c, n, a.seed)?,
                 None => random_poses(&robot, n, a.seed),
             };
             let mut runs = Vec::new();
@@ -185,7 +185,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     for choice in &a.backends {
         let mut device = match make_device(*choice, a.json) {
             Ok(b) => b,
-            Err(e) if *choice == BackendArg::Gpu && a.backends.len() > 1 => {
+            Err(e) if *choice == antik::Backend::Gpu && a.backends.len() > 1 => {
                 warn!("antik: skipping gpu: {e}");
                 continue;
             }

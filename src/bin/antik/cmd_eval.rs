@@ -1,8 +1,8 @@
 //! `antik eval`.
 
-use crate::common::{BackendArg, SolveArgs};
-use antik::eval::eval;
+use crate::common::SolveArgs;
 use antik::{Robot, Solver};
+use antik_cli::eval::eval;
 
 /// `antik eval`.
 #[derive(clap::Args)]
@@ -17,8 +17,8 @@ pub struct Args {
     #[arg(long, default_value_t = 1)]
     pose_seed: u64,
     /// Backends (repeatable).
-    #[arg(long = "backend", value_enum, default_values = ["cpu"])]
-    backends: Vec<BackendArg>,
+    #[arg(long = "backend", value_parser = crate::common::named::<antik::Backend>(), default_values = ["cpu"])]
+    backends: Vec<antik::Backend>,
     /// Print JSON.
     #[arg(long)]
     json: bool,
@@ -40,7 +40,7 @@ fn each<R>(
     for choice in &a.backends {
         for r in robots {
             let robot = Robot::load(r, a.solve.base.as_deref(), a.solve.tip.as_deref())?;
-            let solver = a.solve.builder(&robot)?.backend((*choice).into()).build()?;
+            let solver = a.solve.builder(&robot)?.backend(*choice).build()?;
             if !a.json {
                 warn!("antik: using {}", solver.backend_info());
             }
@@ -67,7 +67,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             usage_bail!("--recall needs at least 1 start");
         }
         let reports = each(&a, &robots, |solver| {
-            antik::eval::recall(solver, a.poses, a.pose_seed, starts)
+            antik_cli::eval::recall(solver, a.poses, a.pose_seed, starts)
         })?;
         if a.json {
             outln!("{}", serde_json::to_string_pretty(&reports)?);

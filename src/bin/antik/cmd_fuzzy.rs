@@ -1,6 +1,6 @@
 //! `antik fuzzy`.
 
-use antik::experiment::{ColonyParams, FuzzyQ};
+use antik_cli::experiment::{ColonyParams, FuzzyQ};
 
 /// `antik fuzzy`.
 #[derive(clap::Args)]

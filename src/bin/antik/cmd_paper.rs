@@ -1,7 +1,7 @@
 //! `antik paper`: the paper's experiment.
 
-use crate::common::{BackendArg, ColonyArgs, make_device};
-use antik::experiment::{PAPER_TABLE3, PAPER_TABLE4, Walk, run_paper};
+use crate::common::{ColonyArgs, make_device};
+use antik_cli::experiment::{PAPER_TABLE3, PAPER_TABLE4, Walk, run_paper};
 
 /// `antik paper`.
 #[derive(clap::Args)]
@@ -15,8 +15,8 @@ pub struct Args {
     #[arg(long, default_value_t = 1)]
     seed: u64,
     /// Backend for synchronous presets.
-    #[arg(long, value_enum, default_value = "cpu")]
-    backend: BackendArg,
+    #[arg(long, value_parser = crate::common::named::<antik::Backend>(), default_value = "cpu")]
+    backend: antik::Backend,
     /// Print the report as JSON (SPEC §5).
     #[arg(long)]
     json: bool,
@@ -30,7 +30,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         antik::io::output::check_outputs(&[("plot", std::path::Path::new(p))], &[])?;
     }
     let params = a.colony.params("paper")?;
-    if params.walk == Walk::Sequential && a.backend == BackendArg::Gpu {
+    if params.walk == Walk::Sequential && a.backend == antik::Backend::Gpu {
         usage_bail!(
             "preset `{}` walks sequentially (each ant sees the previous ants' local updates), which is CPU-only by nature; \
              use --backend cpu, or a synchronous preset (paper-sync, tuned) on the GPU",
@@ -38,7 +38,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         );
     }
     let choice = if params.walk == Walk::Sequential {
-        BackendArg::Cpu
+        antik::Backend::Cpu
     } else {
         a.backend
     };

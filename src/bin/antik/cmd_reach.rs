@@ -1,6 +1,6 @@
 //! `antik reach`: a reachability map, voxels × orientations, to `.npz` (and an SVG).
 
-use crate::common::{BackendArg, CollisionArgs, SolveArgs};
+use crate::common::{CollisionArgs, SolveArgs};
 use antik::Robot;
 use antik::io::output::Output;
 use antik::io::output::check_outputs;
@@ -48,8 +48,8 @@ pub struct Args {
     #[arg(long, value_name = "FILE.svg")]
     plot: Option<PathBuf>,
     /// Backend.
-    #[arg(long, value_enum, default_value = "cpu")]
-    backend: BackendArg,
+    #[arg(long, value_parser = crate::common::named::<antik::Backend>(), default_value = "cpu")]
+    backend: antik::Backend,
     /// Hold joint J (1-based) at value V: `--fix 1=0`.
     #[arg(long = "fix", value_name = "J=V", allow_hyphen_values = true)]
     fix: Vec<String>,
@@ -127,7 +127,7 @@ pub fn run(mut a: Args) -> anyhow::Result<()> {
     let mut b = a
         .solve
         .builder(&robot)?
-        .backend(a.backend.into())
+        .backend(a.backend)
         .cancel(cancel.clone());
     for (j, v) in crate::common::parse_fixes(&a.fix)? {
         b = b.fix(j, v);
@@ -245,7 +245,7 @@ pub fn run(mut a: Args) -> anyhow::Result<()> {
         );
     }
     if let Some(n) = a.check {
-        let c = antik::eval::reach_check(&solver, &map, n, a.check_starts, a.solve.seed);
+        let c = antik::reach::reach_check(&solver, &map, n, a.check_starts, a.solve.seed);
         let pct = |a: usize, b: usize| 100.0 * a as f64 / b.max(1) as f64;
         let (clear, free) = if c.collision {
             (" collision-free", ", collision-free")

@@ -4,8 +4,8 @@
 
 use crate::StdoutError;
 use antik::Robot;
-use antik::bench::{Sample, Sampler};
 use antik::io::output::{Output, check_output};
+use antik_cli::bench::{Sample, Sampler};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -51,7 +51,7 @@ pub struct Args {
     /// With a collision model: the most random configurations drawn for one pose
     /// before giving up (the poses found are kept in OUT.partial, and the run exits
     /// with 1).
-    #[arg(long, default_value_t = antik::bench::DEFAULT_TRIES)]
+    #[arg(long, default_value_t = antik_cli::bench::DEFAULT_TRIES)]
     max_tries: usize,
 }
 

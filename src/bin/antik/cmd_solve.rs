@@ -4,42 +4,18 @@
 //! (and [`antik::Paths`] for trajectories); seeds are checked by
 //! [`antik::Solver::seed_error`].
 
-use crate::common::{BackendArg, ClearArgs, CollisionArgs, SolveArgs, prefer_of};
+use crate::common::{ClearArgs, CollisionArgs, SolveArgs, named};
 use crate::{EXIT_INPUT, EXIT_INTERRUPTED, Exit, bad_input, usage};
 use antik::io::output::{check_output, partial_path};
 use antik::io::poses::{PoseReader, PoseRecord};
 use antik::io::seeds::SeedReader;
 use antik::io::solutions::{Layout, Resumed, SolutionFormat, SolutionWriter, fingerprint};
-use antik::{Outcome, Paths, Pose, Robot, Solver, Status};
+use antik::{Outcome, Paths, Pose, Prefer, Robot, Solver, Status};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
-
-/// Output format for `--out -`.
-#[derive(Clone, Copy, Debug, clap::ValueEnum)]
-pub enum FormatArg {
-    /// CSV (SPEC §4).
-    Csv,
-    /// JSON lines.
-    Jsonl,
-}
-
-/// Which solution comes first.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum PreferArg {
-    /// As found, best error first (fastest).
-    First,
-    /// Closest to the pose's seed (or `--reference`), Euclidean in joint space.
-    Closest,
-    /// Largest smallest distance of a joint to a limit, as a fraction of its range.
-    Margin,
-    /// Largest manipulability √det(J·Jᵀ).
-    Manipulability,
-    /// Largest clearance (needs --spheres).
-    Clearance,
-}
 
 /// `antik solve`.
 #[derive(clap::Args)]
@@ -54,12 +30,12 @@ pub struct Args {
     /// or `-` for standard output (see `--format`).
     #[arg(long)]
     out: PathBuf,
-    /// Format of `--out -`.
-    #[arg(long, value_enum, default_value = "csv")]
-    format: FormatArg,
+    /// Format of `--out -` (`csv` or `jsonl`).
+    #[arg(long, value_parser = named::<SolutionFormat>(), default_value = "csv")]
+    format: SolutionFormat,
     /// Backend.
-    #[arg(long, value_enum, default_value = "auto")]
-    backend: BackendArg,
+    #[arg(long, value_parser = named::<antik::Backend>(), default_value = "auto")]
+    backend: antik::Backend,
     /// Hold joint J (1-based) at value V (inside its limits): `--fix 1=0 --fix 6=1.5708`.
     #[arg(long = "fix", value_name = "J=V", allow_hyphen_values = true)]
     fix: Vec<String>,
@@ -94,8 +70,8 @@ pub struct Args {
     seeds: Option<PathBuf>,
     /// Which solution comes first; all but `first` collect up to `--pool` distinct
     /// solutions a pose before choosing.
-    #[arg(long, value_enum, default_value = "first")]
-    prefer: PreferArg,
+    #[arg(long, value_parser = named::<Prefer>(), default_value = "first")]
+    prefer: Prefer,
     /// With `--prefer closest`: the joints (all, as q1..qn) to be close to for poses
     /// without a seed.
     #[arg(long, value_name = "Q1,..,QN", allow_hyphen_values = true)]
@@ -173,11 +149,11 @@ impl Setup {
         let mut b = a
             .solve
             .builder(&robot)?
-            .prefer(prefer_of(a.prefer))
+            .prefer(a.prefer)
             .pool(a.pool)
             .prefer_in_f(a.prefer_in_f)
             .cancel(cancel.clone())
-            .backend(a.backend.into());
+            .backend(a.backend);
         for (j, v) in crate::common::parse_fixes(&a.fix)? {
             b = b.fix(j, v);
         }
@@ -192,7 +168,7 @@ impl Setup {
             b = b.reference(parse_q(r, "reference", dof)?);
         }
         if a.trajectory {
-            if a.prefer != PreferArg::First && a.prefer != PreferArg::Closest {
+            if a.prefer != Prefer::First && a.prefer != Prefer::Closest {
                 usage_bail!("--trajectory implies --prefer closest");
             }
             if a.resume {
@@ -214,7 +190,7 @@ impl Setup {
             }
             None => None,
         };
-        let need_seed = a.prefer == PreferArg::Closest && !a.trajectory && a.reference.is_none();
+        let need_seed = a.prefer == Prefer::Closest && !a.trajectory && a.reference.is_none();
         Ok(Setup {
             robot,
             solver,
@@ -263,10 +239,10 @@ fn open_output(a: &Args, s: &Setup) -> anyhow::Result<(SolutionWriter, Resumed)>
         check_output(&a.out, &inputs)?;
     }
     let format = if to_stdout {
-        match a.format {
-            FormatArg::Csv => SolutionFormat::Csv,
-            FormatArg::Jsonl => SolutionFormat::Jsonl,
+        if a.format == SolutionFormat::Npy {
+            usage_bail!("--format npy: an .npy file needs a file to write, not standard output");
         }
+        a.format
     } else {
         SolutionFormat::of(&a.out)?
     };

@@ -1,67 +1,24 @@
 //! Options shared by the subcommands.
 
-use antik::bench::Device;
-use antik::experiment::{ColonyParams, EncodingKind, PheromoneModel, Reinforce, Walk};
-use antik::{Backend, Prefer, Robot, SolverBuilder, Starts};
-use clap::{Args, ValueEnum};
+use antik::{Backend, Refine, Robot, SolverBuilder, Starts};
+use antik_cli::bench::Device;
+use antik_cli::experiment::{ColonyParams, EncodingKind, PheromoneModel, Reinforce, Walk};
+use antik_core::text::Named;
+use clap::Args;
 
-/// Backend on the command line.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum BackendArg {
-    /// The rayon CPU backend.
-    Cpu,
-    /// The wgpu/WGSL backend; an error when no adapter exists.
-    Gpu,
-    /// A hardware GPU adapter if wgpu finds one, else the CPU.
-    Auto,
-}
-
-impl From<BackendArg> for Backend {
-    fn from(b: BackendArg) -> Self {
-        match b {
-            BackendArg::Cpu => Backend::Cpu,
-            BackendArg::Gpu => Backend::Gpu,
-            BackendArg::Auto => Backend::Auto,
-        }
-    }
-}
-
-/// Refinement on the command line.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum RefineArg {
-    /// The colony alone (its ants' own points, f32).
-    None,
-    /// Levenberg–Marquardt in f64 from the colony's best ants.
-    Lm,
-}
-
-/// Where the ants start, on the command line.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum StartsArg {
-    /// The colony: the pheromone learns from the refined ants across iterations.
-    Colony,
-    /// Random multistart: the same kernel with the pheromone uniform every iteration.
-    Random,
-}
-
-/// Walk semantics on the command line.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum WalkArg {
-    /// Ants walk one after another (the paper).
-    Sequential,
-    /// All ants of a group walk on the same pheromone.
-    Synchronous,
-}
-
-/// Encoding on the command line.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum EncodingArg {
-    /// The paper's sign digit + decimals.
-    Paper,
-    /// Digits mapped onto the joint limits.
-    Range,
-    /// As range, as a reflected decimal Gray code.
-    Gray,
+/// A value parser for a library enum: its names as the option's values, with their
+/// help, parsed by its `FromStr` (one list of names for the CLI, Python and Rust).
+pub fn named<T>() -> impl clap::builder::TypedValueParser<Value = T>
+where
+    T: Named + std::str::FromStr<Err = antik::Error> + Clone + Send + Sync + 'static,
+{
+    use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+    PossibleValuesParser::new(
+        T::NAMES
+            .iter()
+            .map(|(n, h)| PossibleValue::new(*n).help(*h)),
+    )
+    .try_map(|s| s.parse::<T>())
 }
 
 /// Colony parameters: a preset and overrides.
@@ -94,11 +51,11 @@ pub struct ColonyArgs {
     #[arg(long)]
     pub tau0: Option<f64>,
     /// Walk semantics.
-    #[arg(long, value_enum)]
-    pub walk: Option<WalkArg>,
+    #[arg(long, value_parser = named::<Walk>())]
+    pub walk: Option<Walk>,
     /// Encoding.
-    #[arg(long, value_enum)]
-    pub encoding: Option<EncodingArg>,
+    #[arg(long, value_parser = named::<EncodingKind>())]
+    pub encoding: Option<EncodingKind>,
     /// Positional pheromone (one value per column and digit) instead of edges.
     #[arg(long)]
     pub positional: Option<bool>,
@@ -157,21 +114,8 @@ impl ColonyArgs {
         set!(rho, self.rho);
         set!(tau, self.tau);
         set!(tau0, self.tau0);
-        set!(
-            walk,
-            self.walk.map(|w| match w {
-                WalkArg::Sequential => Walk::Sequential,
-                WalkArg::Synchronous => Walk::Synchronous,
-            })
-        );
-        set!(
-            encoding,
-            self.encoding.map(|e| match e {
-                EncodingArg::Paper => EncodingKind::Paper,
-                EncodingArg::Range => EncodingKind::Range,
-                EncodingArg::Gray => EncodingKind::Gray,
-            })
-        );
+        set!(walk, self.walk);
+        set!(encoding, self.encoding);
         set!(
             pheromone,
             self.positional.map(|b| if b {
@@ -232,8 +176,8 @@ impl ColonyArgs {
 }
 
 /// Creates the backend and says on stderr which one it is.
-pub fn make_device(choice: BackendArg, quiet: bool) -> anyhow::Result<Device> {
-    let d = Device::new(choice.into())?;
+pub fn make_device(choice: Backend, quiet: bool) -> anyhow::Result<Device> {
+    let d = Device::new(choice)?;
     if !quiet {
         warn!("antik: using {}", d.info());
     }
@@ -381,8 +325,8 @@ pub struct SolveArgs {
     #[arg(long, default_value = "1", value_parser = parse_solutions)]
     pub solutions: usize,
     /// Local refinement after the colony.
-    #[arg(long, value_enum, default_value = "lm")]
-    pub refine: RefineArg,
+    #[arg(long, value_parser = named::<Refine>(), default_value = "lm")]
+    pub refine: Refine,
     /// Joint-space distance below which two solutions count as one (rad, revolute
     /// joints compared modulo 2π; robot units for prismatic joints).
     #[arg(long, default_value_t = 1e-3)]
@@ -400,8 +344,8 @@ pub struct SolveArgs {
     /// Where the ants start: `colony` (the pheromone learns from the refined ants) or
     /// `random` (the same kernel with uniform pheromone every iteration: random
     /// multistart with the same local search).
-    #[arg(long, value_enum, default_value = "colony")]
-    pub starts: StartsArg,
+    #[arg(long, value_parser = named::<Starts>(), default_value = "colony")]
+    pub starts: Starts,
     /// f32 Levenberg–Marquardt steps of every ant in the kernel (0 = the pure colony).
     #[arg(long, default_value_t = 16)]
     pub local_steps: usize,
@@ -510,10 +454,7 @@ impl SolveArgs {
             .rank(self.rank.min(self.ants.max(1)))
             .alpha(self.alpha)
             .solutions(self.solutions)
-            .refine(match self.refine {
-                RefineArg::None => antik::Refine::None,
-                RefineArg::Lm => antik::Refine::Lm,
-            })
+            .refine(self.refine)
             .distinct(self.distinct)
             .copies(self.copies)
             .seed(self.seed)
@@ -533,21 +474,6 @@ impl SolveArgs {
             .branch_search(self.branch_search)
             .toward(self.toward)
             .repel(self.repel)
-            .starts(match self.starts {
-                StartsArg::Colony => Starts::Colony,
-                StartsArg::Random => Starts::Random,
-            }))
-    }
-}
-
-/// `--prefer` on the command line.
-pub fn prefer_of(p: crate::cmd_solve::PreferArg) -> Prefer {
-    use crate::cmd_solve::PreferArg as P;
-    match p {
-        P::First => Prefer::First,
-        P::Closest => Prefer::Closest,
-        P::Margin => Prefer::Margin,
-        P::Manipulability => Prefer::Manipulability,
-        P::Clearance => Prefer::Clearance,
+            .starts(self.starts))
     }
 }

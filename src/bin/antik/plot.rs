@@ -1,7 +1,7 @@
 //! SVG figures: convergence curves (the paper's Figure 5) and the fuzzy Q surface.
 
-use antik::experiment::FuzzyQ;
 use antik::{Error, Result};
+use antik_cli::experiment::FuzzyQ;
 use plotters::prelude::*;
 
 fn plot_err(path: &str, e: impl std::fmt::Display) -> Error {
@@ -42,7 +42,7 @@ fn convergence_into(svg: &mut String, path: &str, title: &str, curves: &[Vec<f64
     };
     let median: Vec<f64> = (0..iters)
         .map(|i| {
-            antik::experiment::median(
+            antik_cli::experiment::median(
                 &curves
                     .iter()
                     .filter_map(|c| c.get(i).cloned())

@@ -1,0 +1,735 @@
+//! Sphere and world files in cuRobo's schemas, YAML (serde-saphyr, panic-free).
+//!
+//! Spheres (a robot config, or its `collision_spheres` file; at the top level or
+//! under `robot_cfg: kinematics:`):
+//!
+//! ```yaml
+//! collision_spheres:
+//!   panda_link1:
+//!     - center: [0.0, -0.08, 0.0]
+//!       radius: 0.06
+//! self_collision_ignore:          # optional: exactly these link pairs (and pairs
+//!   panda_link1: [panda_link2]    # within one link) are not checked
+//! self_collision_buffer:          # optional, metres added to each sphere of a pair
+//!   panda_link1: 0.0
+//! ```
+//!
+//! World (in the robot's base frame; `pose` is `[x, y, z, qw, qx, qy, qz]`):
+//!
+//! ```yaml
+//! cuboid:   {table: {dims: [1.0, 1.0, 0.1], pose: [0.5, 0, -0.05, 1, 0, 0, 0]}}
+//! sphere:   {ball: {radius: 0.1, position: [0.4, 0.2, 0.3]}}
+//! capsule:  {pole: {radius: 0.05, base: [0, 0, 0], tip: [0, 0, 0.5], pose: [0.6, 0, 0, 1, 0, 0, 0]}}
+//! cylinder: {can: {radius: 0.05, height: 0.2, pose: [0.5, -0.2, 0.1, 1, 0, 0, 0]}}
+//! halfspace: {floor: {normal: [0, 0, 1], point: [0, 0, 0]}}   # antik's addition
+//! ```
+//!
+//! A link the robot does not have, a radius that is not positive, a quaternion
+//! whose norm is off 1 by more than 1e-3, a value that is not a finite number, an
+//! unknown shape or field: an error naming the file and the field.
+
+use super::{Model, Shape, Sphere};
+use crate::error::{Error, Result};
+use crate::math::Iso;
+use crate::robot::Chain;
+use crate::text::{clip, num};
+use serde_json::Value;
+
+/// Largest |coordinate| or size accepted, metres.
+pub const MAX_EXTENT: f64 = 1e4;
+
+/// Most spheres of a robot's model, and most obstacles of a world: the checks of a
+/// configuration grow with their product and with the square of the spheres.
+pub const MAX_SPHERES: usize = 4096;
+/// Most obstacles of a world.
+pub const MAX_OBSTACLES: usize = 4096;
+
+/// An error in the field `field` of the file `source`.
+pub fn field_err(source: &str, field: &str, message: impl Into<String>) -> Error {
+    Error::RobotField {
+        source_name: source.to_string(),
+        location: String::new(),
+        field: clip(field, 120),
+        message: message.into(),
+    }
+}
+
+fn yaml(text: &str, source: &str) -> Result<Value> {
+    serde_saphyr::from_str::<Value>(text).map_err(|e| Error::Robot {
+        source_name: source.to_string(),
+        message: yaml_message(&e),
+    })
+}
+
+/// A YAML parser's error in plain words, with its line and column (the parser's
+/// own text speaks of its options and internals).
+fn yaml_message(e: &serde_saphyr::Error) -> String {
+    let at = e
+        .location()
+        .map(|l| format!("line {} column {}: ", l.line(), l.column()))
+        .unwrap_or_default();
+    let what = match e.without_snippet() {
+        serde_saphyr::Error::Budget { .. } => {
+            "too large or nested too deeply for a YAML file of this kind (too many nodes, levels or aliases)".to_string()
+        }
+        inner => {
+            let text = inner.render_with_options(serde_saphyr::render_options! {
+                formatter: &serde_saphyr::UserMessageFormatter,
+                snippets: serde_saphyr::SnippetMode::Off,
+            });
+            let text = if text.contains("recursion limit") {
+                "nested too deeply".to_string()
+            } else {
+                text
+            };
+            // The location is given once, in front.
+            let text = text.split(" at line ").next().unwrap_or(&text).to_string();
+            text.strip_prefix("error: ").unwrap_or(&text).to_string()
+        }
+    };
+    format!(
+        "not valid YAML: {at}{}",
+        clip(what.lines().next().unwrap_or(""), 300)
+    )
+}
+
+/// A finite number at `field`, within `±MAX_EXTENT`.
+fn number(v: &Value, source: &str, field: &str) -> Result<f64> {
+    let x = v
+        .as_f64()
+        .ok_or_else(|| field_err(source, field, "expected a number"))?;
+    if !x.is_finite() || x.abs() > MAX_EXTENT {
+        return Err(field_err(
+            source,
+            field,
+            format!("{} is not a finite number within ±{MAX_EXTENT:e}", num(x)),
+        ));
+    }
+    Ok(x)
+}
+
+/// `N` finite numbers at `field`.
+fn numbers<const N: usize>(v: &Value, source: &str, field: &str) -> Result<[f64; N]> {
+    let a = v
+        .as_array()
+        .filter(|a| a.len() == N)
+        .ok_or_else(|| field_err(source, field, format!("expected a list of {N} numbers")))?;
+    let mut out = [0.0; N];
+    for (k, x) in a.iter().enumerate() {
+        out[k] = number(x, source, &format!("{field}[{k}]"))?;
+    }
+    Ok(out)
+}
+
+/// A positive radius (or size) at `field`.
+fn positive(v: &Value, source: &str, field: &str) -> Result<f64> {
+    let r = number(v, source, field)?;
+    if r <= 0.0 {
+        return Err(field_err(
+            source,
+            field,
+            format!("{} must be positive", num(r)),
+        ));
+    }
+    Ok(r)
+}
+
+/// `[x, y, z, qw, qx, qy, qz]` at `field`: a rigid pose, the quaternion within 1e-3
+/// of unit norm (then normalised).
+fn pose(v: &Value, source: &str, field: &str) -> Result<Iso> {
+    let p = numbers::<7>(v, source, field)?;
+    let n = (p[3] * p[3] + p[4] * p[4] + p[5] * p[5] + p[6] * p[6]).sqrt();
+    if (n - 1.0).abs() > 1e-3 {
+        return Err(field_err(
+            source,
+            field,
+            format!("the quaternion (qw, qx, qy, qz) has norm {n:.6}, not 1"),
+        ));
+    }
+    let mut t = Iso::from_quat(p[3] / n, p[4] / n, p[5] / n, p[6] / n);
+    t.t = [p[0], p[1], p[2]];
+    Ok(t)
+}
+
+/// The object at `field`, with only the keys `allowed`.
+fn object<'a>(
+    v: &'a Value,
+    source: &str,
+    field: &str,
+    allowed: &[&str],
+) -> Result<&'a serde_json::Map<String, Value>> {
+    let o = v
+        .as_object()
+        .ok_or_else(|| field_err(source, field, "expected a mapping"))?;
+    if let Some(k) = o.keys().find(|k| !allowed.contains(&k.as_str())) {
+        let at = if field.is_empty() {
+            k.to_string()
+        } else {
+            format!("{field}.{k}")
+        };
+        return Err(field_err(
+            source,
+            &at,
+            format!(
+                "unknown field (expected {})",
+                clip(&allowed.join(", "), 400)
+            ),
+        ));
+    }
+    Ok(o)
+}
+
+fn required<'a>(
+    o: &'a serde_json::Map<String, Value>,
+    key: &str,
+    source: &str,
+    field: &str,
+) -> Result<&'a Value> {
+    o.get(key)
+        .ok_or_else(|| field_err(source, &format!("{field}.{key}"), "missing"))
+}
+
+/// The keys of a sphere file (or of a cuRobo robot config's `robot_cfg:
+/// kinematics:`) that shape the model.
+const SPHERE_KEYS: [&str; 5] = [
+    "collision_spheres",
+    "collision_sphere_buffer",
+    "collision_link_names",
+    "self_collision_ignore",
+    "self_collision_buffer",
+];
+
+/// cuRobo's other kinematics keys: they describe the robot's kinematics, meshes or
+/// joint space (antik takes those from its own robot file), not the spheres, and are
+/// passed over. `extra_collision_spheres` are cuRobo's placeholders for an attached
+/// object, disabled (negative radii) until one is attached.
+pub const CUROBO_KEYS: [&str; 24] = [
+    "base_link",
+    "ee_link",
+    "link_names",
+    "urdf_path",
+    "usd_path",
+    "usd_robot_root",
+    "isaac_usd_path",
+    "use_usd_kinematics",
+    "usd_flip_joints",
+    "usd_flip_joint_limits",
+    "asset_root_path",
+    "mesh_link_names",
+    "load_link_names_with_mesh",
+    "lock_joints",
+    "extra_links",
+    "add_object_link",
+    "use_external_assets",
+    "external_asset_path",
+    "external_robot_configs_path",
+    "extra_collision_spheres",
+    "cspace",
+    "debug",
+    "use_global_cumul",
+    "compute_jacobian",
+];
+
+/// The robot's collision model from a sphere file's text (`source` names it): the
+/// spheres on `chain`'s links, the buffers, the pairs to check (without
+/// `self_collision_ignore`, adjacent links are skipped: links attached to the same
+/// joint or one joint apart). A `collision_spheres` that names a file is refused
+/// (see [`parse_spheres_in`]).
+pub fn parse_spheres(text: &str, source: &str, chain: &Chain) -> Result<Model> {
+    parse_spheres_in(text, source, chain, None)
+}
+
+/// A reader of the file a `collision_spheres` names (as given in the file): its
+/// text and the name messages give it.
+pub type Referenced<'a> = &'a dyn Fn(&str) -> Result<(String, String)>;
+
+/// [`parse_spheres`], with a `collision_spheres` that names a file (as cuRobo's
+/// robot configs do: `collision_spheres: spheres/franka.yml`) read by `read` (its
+/// `collision_spheres` key; `None`: such a file is refused). The keys are cuRobo's, at the
+/// top level or under `robot_cfg: kinematics:` (not both): `collision_spheres`
+/// (link: list of `{center, radius}`), `collision_sphere_buffer` (metres added to
+/// every sphere's radius, as cuRobo inflates them: a number, or one per link),
+/// `collision_link_names` (when given, only these links' spheres are used, as in
+/// cuRobo), `self_collision_ignore` and `self_collision_buffer`; cuRobo's other
+/// kinematics keys ([`CUROBO_KEYS`]) are passed over, and any other key is refused,
+/// naming it.
+pub fn parse_spheres_in(
+    text: &str,
+    source: &str,
+    chain: &Chain,
+    read: Option<Referenced<'_>>,
+) -> Result<Model> {
+    let doc = yaml(text, source)?;
+    let mut allowed: Vec<&str> = SPHERE_KEYS.to_vec();
+    allowed.extend(CUROBO_KEYS);
+    let (root_map, at) = match doc.get("robot_cfg") {
+        Some(cfg) => {
+            if let Some(k) = doc
+                .as_object()
+                .and_then(|o| o.keys().find(|k| *k != "robot_cfg"))
+            {
+                return Err(field_err(
+                    source,
+                    k,
+                    "beside robot_cfg: a whole cuRobo robot config holds its keys under robot_cfg: kinematics: (two lists of spheres, or two of anything, are refused)",
+                ));
+            }
+            let cfg = object(cfg, source, "robot_cfg", &["kinematics"])?;
+            let kin = required(cfg, "kinematics", source, "robot_cfg")?;
+            (
+                object(kin, source, "robot_cfg.kinematics", &allowed)?,
+                "robot_cfg.kinematics.",
+            )
+        }
+        None => (object(&doc, source, "", &allowed)?, ""),
+    };
+    let f = |key: &str| format!("{at}{key}");
+    let link_of = |name: &str, field: &str| -> Result<usize> {
+        chain.link(name).ok_or_else(|| {
+            let known: Vec<&str> = chain.links.iter().map(|l| l.name.as_str()).collect();
+            field_err(
+                source,
+                field,
+                format!(
+                    "link `{}` is not on the chain (links: {})",
+                    clip(name, 60),
+                    clip(&known.join(", "), 300)
+                ),
+            )
+        })
+    };
+    let spheres_v = root_map
+        .get("collision_spheres")
+        .ok_or_else(|| field_err(source, &f("collision_spheres"), "missing"))?;
+    // cuRobo's robot configs name the file of their spheres.
+    let referenced;
+    let (spheres_v, spheres_source) = match spheres_v.as_str() {
+        Some(file) => {
+            let Some(read) = read else {
+                return Err(field_err(
+                    source,
+                    &f("collision_spheres"),
+                    format!(
+                        "names a file (`{}`), and this text has no folder to read it from; give that file",
+                        clip(file, 120)
+                    ),
+                ));
+            };
+            let (text, name) = read(file)?;
+            let d = yaml(&text, &name)?;
+            let o = object(&d, &name, "", &["collision_spheres"])?;
+            let v = o
+                .get("collision_spheres")
+                .ok_or_else(|| field_err(&name, "collision_spheres", "missing"))?
+                .clone();
+            referenced = (v, name);
+            (&referenced.0, referenced.1.as_str())
+        }
+        None => (spheres_v, source),
+    };
+    let sf = if spheres_source == source {
+        f("collision_spheres")
+    } else {
+        "collision_spheres".to_string()
+    };
+    let by_link = spheres_v.as_object().ok_or_else(|| {
+        field_err(
+            spheres_source,
+            &sf,
+            "expected a mapping of links (or a file name)",
+        )
+    })?;
+    // Only these links' spheres, when the list is given (names off the chain, as
+    // cuRobo's `attached_object`, have no spheres here).
+    let only: Option<Vec<String>> = match root_map.get("collision_link_names") {
+        Some(v) => {
+            let field = f("collision_link_names");
+            let list = v
+                .as_array()
+                .ok_or_else(|| field_err(source, &field, "expected a list of links"))?;
+            Some(
+                list.iter()
+                    .enumerate()
+                    .map(|(k, n)| {
+                        n.as_str().map(str::to_string).ok_or_else(|| {
+                            field_err(source, &format!("{field}[{k}]"), "expected a link name")
+                        })
+                    })
+                    .collect::<Result<_>>()?,
+            )
+        }
+        None => None,
+    };
+    let inflate = buffers_of(
+        root_map.get("collision_sphere_buffer"),
+        source,
+        &f("collision_sphere_buffer"),
+        chain,
+        &link_of,
+    )?;
+    let mut spheres = Vec::new();
+    for (name, list) in by_link {
+        let field = format!("{sf}.{name}");
+        if only.as_ref().is_some_and(|o| !o.iter().any(|n| n == name)) {
+            continue;
+        }
+        let link = link_of(name, &field).map_err(|e| match e {
+            Error::RobotField { message, .. } => field_err(spheres_source, &field, message),
+            e => e,
+        })?;
+        let mut on = link_spheres(list, link, spheres_source, &field)?;
+        for s in &mut on {
+            s.radius += inflate[link];
+            if s.radius.is_nan() || s.radius <= 0.0 {
+                return Err(field_err(
+                    source,
+                    &f("collision_sphere_buffer"),
+                    format!(
+                        "leaves a sphere of link `{}` with radius {} (not positive)",
+                        clip(name, 60),
+                        num(s.radius)
+                    ),
+                ));
+            }
+        }
+        spheres.extend(on);
+        if spheres.len() > MAX_SPHERES {
+            return Err(field_err(
+                spheres_source,
+                &field,
+                format!("more than {MAX_SPHERES} spheres in the model"),
+            ));
+        }
+    }
+    let buffers = buffers_of(
+        root_map.get("self_collision_buffer"),
+        source,
+        &f("self_collision_buffer"),
+        chain,
+        &link_of,
+    )?;
+    let ignore = match root_map.get("self_collision_ignore") {
+        Some(v) => {
+            let field = f("self_collision_ignore");
+            let m = v
+                .as_object()
+                .ok_or_else(|| field_err(source, &field, "expected a mapping of links"))?;
+            let mut pairs = Vec::new();
+            for (name, others) in m {
+                let field = format!("{field}.{name}");
+                let a = link_of(name, &field)?;
+                let others = others
+                    .as_array()
+                    .ok_or_else(|| field_err(source, &field, "expected a list of links"))?;
+                for (k, o) in others.iter().enumerate() {
+                    let f = format!("{field}[{k}]");
+                    let o = o
+                        .as_str()
+                        .ok_or_else(|| field_err(source, &f, "expected a link name"))?;
+                    pairs.push((a, link_of(o, &f)?));
+                }
+            }
+            pairs
+        }
+        None => adjacent_links(chain),
+    };
+    Ok(Model {
+        buffers,
+        ..Model::new(chain, spheres)
+    }
+    .with_ignored(&ignore))
+}
+
+/// Per link, the metres of a buffer: one number for every link, or a mapping of
+/// links to numbers (`None`: 0).
+fn buffers_of(
+    v: Option<&Value>,
+    source: &str,
+    field: &str,
+    chain: &Chain,
+    link_of: &dyn Fn(&str, &str) -> Result<usize>,
+) -> Result<Vec<f64>> {
+    let mut out = vec![0.0; chain.links.len()];
+    match v {
+        None => {}
+        Some(Value::Object(m)) => {
+            for (name, v) in m {
+                let f = format!("{field}.{name}");
+                out[link_of(name, &f)?] = number(v, source, &f)?;
+            }
+        }
+        Some(v) => out.fill(number(v, source, field).map_err(|_| {
+            field_err(
+                source,
+                field,
+                "expected a number of metres, or a mapping of links to numbers",
+            )
+        })?),
+    }
+    Ok(out)
+}
+
+/// The spheres of one link's list (`field` names it); a zero radius drops a sphere.
+fn link_spheres(list: &Value, link: usize, source: &str, field: &str) -> Result<Vec<Sphere>> {
+    let list = list
+        .as_array()
+        .ok_or_else(|| field_err(source, field, "expected a list of spheres"))?;
+    let mut spheres = Vec::new();
+    for (k, s) in list.iter().enumerate() {
+        let f = format!("{field}[{k}]");
+        let o = object(s, source, &f, &["center", "radius"])?;
+        let center = numbers::<3>(
+            required(o, "center", source, &f)?,
+            source,
+            &format!("{f}.center"),
+        )?;
+        let radius = number(
+            required(o, "radius", source, &f)?,
+            source,
+            &format!("{f}.radius"),
+        )?;
+        // A negative radius (cuRobo's mark of an unused sphere) is refused, naming
+        // the field: a radius of 0 drops a sphere.
+        if radius < 0.0 {
+            return Err(field_err(
+                source,
+                &format!("{f}.radius"),
+                format!("{} is negative", num(radius)),
+            ));
+        }
+        if radius > 0.0 {
+            spheres.push(Sphere {
+                link,
+                center,
+                radius,
+            });
+        }
+    }
+    Ok(spheres)
+}
+
+/// Link pairs that touch by construction: on the same joint, or one joint apart.
+pub fn adjacent_links(chain: &Chain) -> Vec<(usize, usize)> {
+    let mut pairs = Vec::new();
+    for (i, a) in chain.links.iter().enumerate() {
+        for (j, b) in chain.links.iter().enumerate().skip(i + 1) {
+            if a.joint.abs_diff(b.joint) <= 1 {
+                pairs.push((i, j));
+            }
+        }
+    }
+    pairs
+}
+
+/// The world's primitives from a world file's text (`source` names it).
+pub fn parse_world(text: &str, source: &str) -> Result<Vec<(String, Shape)>> {
+    let doc = yaml(text, source)?;
+    if doc.is_null() {
+        return Ok(Vec::new());
+    }
+    let kinds = ["cuboid", "sphere", "capsule", "cylinder", "halfspace"];
+    let top = object(&doc, source, "world", &kinds).map_err(|e| match e {
+        Error::RobotField { field, .. } if field.starts_with("world.") => field_err(
+            source,
+            &field[6..],
+            format!("unknown shape (expected {})", kinds.join(", ")),
+        ),
+        e => e,
+    })?;
+    let mut out = Vec::new();
+    for (kind, items) in top {
+        let items = items
+            .as_object()
+            .ok_or_else(|| field_err(source, kind, "expected a mapping of named shapes"))?;
+        for (name, v) in items {
+            let f = format!("{kind}.{name}");
+            if out.len() >= MAX_OBSTACLES {
+                return Err(field_err(
+                    source,
+                    &f,
+                    format!("more than {MAX_OBSTACLES} obstacles"),
+                ));
+            }
+            let shape = match kind.as_str() {
+                "cuboid" => {
+                    let o = object(v, source, &f, &["dims", "pose"])?;
+                    let dims = numbers::<3>(
+                        required(o, "dims", source, &f)?,
+                        source,
+                        &format!("{f}.dims"),
+                    )?;
+                    if let Some(k) = dims.iter().position(|d| *d <= 0.0) {
+                        return Err(field_err(
+                            source,
+                            &format!("{f}.dims[{k}]"),
+                            "must be positive",
+                        ));
+                    }
+                    Shape::Cuboid {
+                        half: dims.map(|d| 0.5 * d),
+                        pose: pose(
+                            required(o, "pose", source, &f)?,
+                            source,
+                            &format!("{f}.pose"),
+                        )?,
+                    }
+                }
+                "sphere" => {
+                    let o = object(v, source, &f, &["radius", "position", "pose"])?;
+                    let center = match (o.get("position"), o.get("pose")) {
+                        (Some(p), _) => numbers::<3>(p, source, &format!("{f}.position"))?,
+                        (None, Some(p)) => pose(p, source, &format!("{f}.pose"))?.t,
+                        (None, None) => {
+                            return Err(field_err(source, &format!("{f}.position"), "missing"));
+                        }
+                    };
+                    Shape::Sphere {
+                        center,
+                        radius: positive(
+                            required(o, "radius", source, &f)?,
+                            source,
+                            &format!("{f}.radius"),
+                        )?,
+                    }
+                }
+                "capsule" => {
+                    let o = object(v, source, &f, &["radius", "base", "tip", "pose"])?;
+                    let at = match o.get("pose") {
+                        Some(p) => pose(p, source, &format!("{f}.pose"))?,
+                        None => Iso::IDENTITY,
+                    };
+                    Shape::Capsule {
+                        a: at.point(numbers::<3>(
+                            required(o, "base", source, &f)?,
+                            source,
+                            &format!("{f}.base"),
+                        )?),
+                        b: at.point(numbers::<3>(
+                            required(o, "tip", source, &f)?,
+                            source,
+                            &format!("{f}.tip"),
+                        )?),
+                        radius: positive(
+                            required(o, "radius", source, &f)?,
+                            source,
+                            &format!("{f}.radius"),
+                        )?,
+                    }
+                }
+                "cylinder" => {
+                    let o = object(v, source, &f, &["radius", "height", "pose"])?;
+                    Shape::Cylinder {
+                        radius: positive(
+                            required(o, "radius", source, &f)?,
+                            source,
+                            &format!("{f}.radius"),
+                        )?,
+                        half_height: 0.5
+                            * positive(
+                                required(o, "height", source, &f)?,
+                                source,
+                                &format!("{f}.height"),
+                            )?,
+                        pose: pose(
+                            required(o, "pose", source, &f)?,
+                            source,
+                            &format!("{f}.pose"),
+                        )?,
+                    }
+                }
+                _ => {
+                    let o = object(v, source, &f, &["normal", "point"])?;
+                    let n = numbers::<3>(
+                        required(o, "normal", source, &f)?,
+                        source,
+                        &format!("{f}.normal"),
+                    )?;
+                    let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+                    if len < 1e-9 {
+                        return Err(field_err(
+                            source,
+                            &format!("{f}.normal"),
+                            "must be a non-zero vector",
+                        ));
+                    }
+                    Shape::HalfSpace {
+                        normal: n.map(|v| v / len),
+                        point: numbers::<3>(
+                            required(o, "point", source, &f)?,
+                            source,
+                            &format!("{f}.point"),
+                        )?,
+                    }
+                }
+            };
+            out.push((name.clone(), shape));
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::builtin;
+
+    #[test]
+    fn sphere_and_world_files_parse_and_bad_ones_name_the_field() {
+        let chain = builtin("panda").unwrap();
+        let text = "collision_spheres:\n  link3:\n    - center: [0, 0, 0]\n      radius: 0.06\n  link7:\n    - {center: [0, 0, 0.05], radius: 0.05}\n    - {center: [0, 0, 0], radius: -1.0}\nself_collision_buffer:\n  link3: 0.01\n";
+        let e = parse_spheres(text, "s.yml", &chain)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("s.yml") && e.contains("link7[1].radius") && e.contains("negative"),
+            "{e}"
+        );
+        let ok = text.replace("radius: -1.0", "radius: 0.0");
+        let m = parse_spheres(&ok, "s.yml", &chain).unwrap();
+        assert_eq!(m.spheres.len(), 2);
+        assert_eq!(m.pairs.len(), 1, "link3 and link7 are not adjacent");
+        for (bad, field) in [
+            (
+                "collision_spheres:\n  elbow: [{center: [0,0,0], radius: 0.1}]\n",
+                "collision_spheres.elbow",
+            ),
+            // YAML's own NaN is refused by the parser, naming the line.
+            (
+                "collision_spheres:\n  link3: [{center: [0,0,.nan], radius: 0.1}]\n",
+                "line 2",
+            ),
+            (
+                "collision_spheres:\n  link3: [{center: [0,0,1e9], radius: 0.1}]\n",
+                "center[2]",
+            ),
+            (
+                "collision_spheres:\n  link3: [{centre: [0,0,0], radius: 0.1}]\n",
+                "centre",
+            ),
+        ] {
+            let e = parse_spheres(bad, "s.yml", &chain).unwrap_err().to_string();
+            assert!(e.contains(field), "{bad}: {e}");
+        }
+        let world = "cuboid:\n  table: {dims: [1, 1, 0.1], pose: [0.5, 0, -0.05, 1, 0, 0, 0]}\nsphere:\n  ball: {radius: 0.1, position: [0.4, 0.2, 0.3]}\nhalfspace:\n  floor: {normal: [0, 0, 2], point: [0, 0, -0.2]}\n";
+        let w = parse_world(world, "w.yml").unwrap();
+        assert_eq!(w.len(), 3);
+        for (bad, field) in [
+            (
+                "cuboid:\n  t: {dims: [1, 1, 0.1], pose: [0, 0, 0, 2, 0, 0, 0]}\n",
+                "t.pose",
+            ),
+            ("cone:\n  c: {radius: 1}\n", "cone"),
+            (
+                "sphere:\n  b: {radius: -0.1, position: [0, 0, 0]}\n",
+                "b.radius",
+            ),
+            (
+                "cylinder:\n  c: {radius: 0.1, pose: [0, 0, 0, 1, 0, 0, 0]}\n",
+                "c.height",
+            ),
+        ] {
+            let e = parse_world(bad, "w.yml").unwrap_err().to_string();
+            assert!(e.contains("w.yml") && e.contains(field), "{bad}: {e}");
+        }
+    }
+}

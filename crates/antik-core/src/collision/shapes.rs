@@ -1,0 +1,285 @@
+//! The world's primitives and their signed distances: the distance from a point to
+//! the primitive's surface, negative inside (exact for every shape).
+
+use crate::math::Iso;
+
+/// A primitive of the world, in the robot's base frame.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Shape {
+    /// A box: half its dimensions, about its pose's origin, along its pose's axes.
+    Cuboid {
+        /// Half the dimensions.
+        half: [f64; 3],
+        /// Its pose (the box's frame in the base frame).
+        pose: Iso,
+    },
+    /// A ball.
+    Sphere {
+        /// Its centre.
+        center: [f64; 3],
+        /// Its radius.
+        radius: f64,
+    },
+    /// The points within `radius` of the segment from `a` to `b` (base frame).
+    Capsule {
+        /// One end of the axis.
+        a: [f64; 3],
+        /// The other end.
+        b: [f64; 3],
+        /// Its radius.
+        radius: f64,
+    },
+    /// A solid cylinder along its pose's z axis, centred on its pose's origin.
+    Cylinder {
+        /// Its radius.
+        radius: f64,
+        /// Half its height.
+        half_height: f64,
+        /// Its pose.
+        pose: Iso,
+    },
+    /// The half-space below a plane (a floor, a table top): the points `p` with
+    /// `normal · (p − point) < 0` are inside.
+    HalfSpace {
+        /// The plane's unit normal, pointing out of the solid.
+        normal: [f64; 3],
+        /// A point of the plane.
+        point: [f64; 3],
+    },
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn norm(a: [f64; 3]) -> f64 {
+    dot(a, a).sqrt()
+}
+
+/// The point `p` of the base frame in the frame `pose`.
+fn local(pose: &Iso, p: [f64; 3]) -> [f64; 3] {
+    let d = sub(p, pose.t);
+    let r = &pose.r;
+    std::array::from_fn(|i| r[0][i] * d[0] + r[1][i] * d[1] + r[2][i] * d[2])
+}
+
+impl Shape {
+    /// A ball holding the shape (centre, radius), `None` for a half-space: a point
+    /// at distance `e` from the centre is at least `e − radius` from the shape.
+    pub fn bound(&self) -> Option<([f64; 3], f64)> {
+        match self {
+            Shape::Cuboid { half, pose } => Some((pose.t, norm(*half))),
+            Shape::Sphere { center, radius } => Some((*center, *radius)),
+            Shape::Capsule { a, b, radius } => Some((
+                std::array::from_fn(|i| 0.5 * (a[i] + b[i])),
+                0.5 * norm(sub(*b, *a)) + radius,
+            )),
+            Shape::Cylinder {
+                radius,
+                half_height,
+                pose,
+            } => Some((pose.t, (radius * radius + half_height * half_height).sqrt())),
+            Shape::HalfSpace { .. } => None,
+        }
+    }
+
+    /// A wireframe of the shape (segments in the base frame) for pictures: a box's
+    /// twelve edges, circles for balls, capsules and cylinders, and for a
+    /// half-space a grid square of half-side `extent` around its point.
+    pub fn edges(&self, extent: f64) -> Vec<[[f64; 3]; 2]> {
+        let mut out = Vec::new();
+        // A circle of radius r about `c` in the plane of unit vectors u, v.
+        let mut circle = |c: [f64; 3], u: [f64; 3], v: [f64; 3], r: f64| {
+            let at = |k: usize| {
+                let t = k as f64 * std::f64::consts::TAU / 32.0;
+                std::array::from_fn(|i| c[i] + r * (t.cos() * u[i] + t.sin() * v[i]))
+            };
+            for k in 0..32 {
+                out.push([at(k), at(k + 1)]);
+            }
+        };
+        const X: [f64; 3] = [1.0, 0.0, 0.0];
+        const Y: [f64; 3] = [0.0, 1.0, 0.0];
+        const Z: [f64; 3] = [0.0, 0.0, 1.0];
+        match self {
+            Shape::Cuboid { half, pose } => {
+                let corner = |k: usize| {
+                    pose.point(std::array::from_fn(|i| {
+                        if k >> i & 1 == 1 { half[i] } else { -half[i] }
+                    }))
+                };
+                for k in 0..8 {
+                    for i in 0..3 {
+                        if k >> i & 1 == 0 {
+                            out.push([corner(k), corner(k | 1 << i)]);
+                        }
+                    }
+                }
+            }
+            Shape::Sphere { center, radius } => {
+                circle(*center, X, Y, *radius);
+                circle(*center, X, Z, *radius);
+                circle(*center, Y, Z, *radius);
+            }
+            Shape::Capsule { a, b, radius } => {
+                for c in [a, b] {
+                    circle(*c, X, Y, *radius);
+                    circle(*c, X, Z, *radius);
+                    circle(*c, Y, Z, *radius);
+                }
+                out.push([*a, *b]);
+            }
+            Shape::Cylinder {
+                radius,
+                half_height,
+                pose,
+            } => {
+                let (u, v, w) = (pose.vector(X), pose.vector(Y), pose.vector(Z));
+                for s in [-1.0, 1.0] {
+                    circle(pose.point([0.0, 0.0, s * half_height]), u, v, *radius);
+                }
+                for d in [u, v] {
+                    for s in [-radius, *radius] {
+                        let base: [f64; 3] = std::array::from_fn(|i| pose.t[i] + s * d[i]);
+                        out.push([
+                            std::array::from_fn(|i| base[i] - half_height * w[i]),
+                            std::array::from_fn(|i| base[i] + half_height * w[i]),
+                        ]);
+                    }
+                }
+            }
+            Shape::HalfSpace { normal, point } => {
+                // Two unit vectors in the plane.
+                let helper = if normal[0].abs() < 0.9 { X } else { Y };
+                let cross = |a: [f64; 3], b: [f64; 3]| {
+                    [
+                        a[1] * b[2] - a[2] * b[1],
+                        a[2] * b[0] - a[0] * b[2],
+                        a[0] * b[1] - a[1] * b[0],
+                    ]
+                };
+                let u = cross(*normal, helper);
+                let u = u.map(|x| x / norm(u));
+                let v = cross(*normal, u);
+                let at = |a: f64, b: f64| std::array::from_fn(|i| point[i] + a * u[i] + b * v[i]);
+                for k in 0..=4 {
+                    let t = extent * (k as f64 / 2.0 - 1.0);
+                    out.push([at(t, -extent), at(t, extent)]);
+                    out.push([at(-extent, t), at(extent, t)]);
+                }
+            }
+        }
+        out
+    }
+
+    /// The signed distance from `p` (base frame) to the shape's surface.
+    pub fn distance(&self, p: [f64; 3]) -> f64 {
+        match self {
+            Shape::Cuboid { half, pose } => {
+                let l = local(pose, p);
+                let q: [f64; 3] = std::array::from_fn(|i| l[i].abs() - half[i]);
+                let outside = norm(q.map(|v| v.max(0.0)));
+                let inside = q[0].max(q[1]).max(q[2]).min(0.0);
+                outside + inside
+            }
+            Shape::Sphere { center, radius } => norm(sub(p, *center)) - radius,
+            Shape::Capsule { a, b, radius } => {
+                let (ab, ap) = (sub(*b, *a), sub(p, *a));
+                let len2 = dot(ab, ab);
+                let t = if len2 > 0.0 {
+                    (dot(ap, ab) / len2).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                norm(sub(ap, ab.map(|v| v * t))) - radius
+            }
+            Shape::Cylinder {
+                radius,
+                half_height,
+                pose,
+            } => {
+                let l = local(pose, p);
+                let dr = (l[0] * l[0] + l[1] * l[1]).sqrt() - radius;
+                let dz = l[2].abs() - half_height;
+                let outside = (dr.max(0.0).powi(2) + dz.max(0.0).powi(2)).sqrt();
+                outside + dr.max(dz).min(0.0)
+            }
+            Shape::HalfSpace { normal, point } => dot(*normal, sub(p, *point)),
+        }
+    }
+
+    /// The unit gradient of [`Shape::distance`] at `p` (the direction in which the
+    /// distance grows fastest), by central differences of the exact distance.
+    pub fn gradient(&self, p: [f64; 3]) -> [f64; 3] {
+        if let Shape::HalfSpace { normal, .. } = self {
+            return *normal;
+        }
+        let h = 1e-7;
+        let g: [f64; 3] = std::array::from_fn(|i| {
+            let (mut a, mut b) = (p, p);
+            a[i] += h;
+            b[i] -= h;
+            (self.distance(a) - self.distance(b)) / (2.0 * h)
+        });
+        let n = norm(g);
+        if n > 1e-12 {
+            g.map(|v| v / n)
+        } else {
+            [0.0, 0.0, 1.0]
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_abs_diff_eq;
+
+    #[test]
+    fn distances_by_hand() {
+        let boxed = Shape::Cuboid {
+            half: [0.5, 0.25, 0.1],
+            pose: Iso::trans(1.0, 0.0, 0.0),
+        };
+        assert_abs_diff_eq!(boxed.distance([2.0, 0.0, 0.0]), 0.5, epsilon = 1e-12);
+        assert_abs_diff_eq!(boxed.distance([1.0, 0.0, 0.0]), -0.1, epsilon = 1e-12);
+        // From a corner: the Euclidean distance to it.
+        assert_abs_diff_eq!(
+            boxed.distance([2.5, 1.25, 0.1]),
+            (1.0f64 + 1.0).sqrt(),
+            epsilon = 1e-12
+        );
+        let turned = Shape::Cuboid {
+            half: [0.5, 0.25, 0.1],
+            pose: Iso::rot_z(std::f64::consts::FRAC_PI_2),
+        };
+        assert_abs_diff_eq!(turned.distance([0.0, 1.0, 0.0]), 0.5, epsilon = 1e-12);
+        let cap = Shape::Capsule {
+            a: [0.0; 3],
+            b: [0.0, 0.0, 1.0],
+            radius: 0.1,
+        };
+        assert_abs_diff_eq!(cap.distance([0.3, 0.0, 0.5]), 0.2, epsilon = 1e-12);
+        assert_abs_diff_eq!(cap.distance([0.0, 0.0, 1.5]), 0.4, epsilon = 1e-12);
+        let cyl = Shape::Cylinder {
+            radius: 0.2,
+            half_height: 0.5,
+            pose: Iso::IDENTITY,
+        };
+        assert_abs_diff_eq!(cyl.distance([0.5, 0.0, 0.0]), 0.3, epsilon = 1e-12);
+        assert_abs_diff_eq!(cyl.distance([0.0, 0.0, 0.8]), 0.3, epsilon = 1e-12);
+        assert_abs_diff_eq!(cyl.distance([0.5, 0.0, 0.9]), 0.5, epsilon = 1e-12);
+        assert_abs_diff_eq!(cyl.distance([0.1, 0.0, 0.0]), -0.1, epsilon = 1e-12);
+        let floor = Shape::HalfSpace {
+            normal: [0.0, 0.0, 1.0],
+            point: [0.0, 0.0, -0.1],
+        };
+        assert_abs_diff_eq!(floor.distance([3.0, 4.0, 0.4]), 0.5, epsilon = 1e-12);
+        let g = boxed.gradient([2.0, 0.0, 0.0]);
+        assert_abs_diff_eq!(g[0], 1.0, epsilon = 1e-6);
+    }
+}

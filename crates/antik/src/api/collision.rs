@@ -1,0 +1,451 @@
+//! [`Collision`]: a robot's collision spheres and its world, for collision-aware IK.
+
+use super::Robot;
+use crate::collision::{Model, parse_spheres_in, parse_world};
+use crate::error::Result;
+use std::path::Path;
+use std::sync::Arc;
+
+/// A robot's collision spheres and the world around it (cuRobo's schemas, YAML:
+/// see the README), for [`crate::SolverBuilder::collision`]. A solution must then
+/// be collision-free: no sphere inside an obstacle, no two spheres of links that
+/// may collide overlapping (beyond their self-collision buffers).
+#[derive(Clone, Debug)]
+pub struct Collision {
+    pub(crate) model: Arc<Model>,
+}
+
+impl Collision {
+    /// The model itself: the engine's view (`antik_core`, not a stable interface).
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+}
+
+/// A collision sphere placed at given joints ([`Collision::spheres_at`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlacedSphere {
+    /// Its link.
+    pub link: String,
+    /// Its centre in the base frame.
+    pub center: [f64; 3],
+    /// Its radius.
+    pub radius: f64,
+    /// Whether it collides (with an obstacle, or a sphere of a link it may collide
+    /// with).
+    pub collides: bool,
+}
+
+impl Collision {
+    /// The default bound on how far a sphere model made from collision primitives
+    /// reaches beyond them (metres): [`Collision::geometry_yaml`],
+    /// [`Collision::from_geometry`].
+    pub const GEOMETRY_ERROR: f64 = 0.02;
+
+    /// The spheres of `robot` from a sphere file's text, and the world from a world
+    /// file's text (`None`: no obstacles); the sources name them in messages.
+    pub fn from_yaml(
+        robot: &Robot,
+        spheres: &str,
+        spheres_source: &str,
+        world: Option<(&str, &str)>,
+    ) -> Result<Collision> {
+        Self::from_yaml_in(robot, spheres, spheres_source, None, world)
+    }
+
+    /// [`Collision::from_yaml`], a `collision_spheres` that names a file read from
+    /// `dir` (the sphere file's folder).
+    fn from_yaml_in(
+        robot: &Robot,
+        spheres: &str,
+        spheres_source: &str,
+        dir: Option<&Path>,
+        world: Option<(&str, &str)>,
+    ) -> Result<Collision> {
+        // A file its `collision_spheres` names is read beside it.
+        let reader = dir.map(|d| {
+            move |file: &str| -> Result<(String, String)> {
+                let path = d.join(file);
+                Ok((
+                    crate::io::read_text(&path, "sphere file")?,
+                    path.display().to_string(),
+                ))
+            }
+        });
+        let read = reader
+            .as_ref()
+            .map(|r| r as crate::collision::Referenced<'_>);
+        let mut model = parse_spheres_in(spheres, spheres_source, robot.chain(), read)?;
+        if let Some((text, source)) = world {
+            model.world = parse_world(text, source)?;
+        }
+        Ok(Collision {
+            model: Arc::new(model),
+        })
+    }
+
+    /// [`Collision::from_yaml`] from files (regular files, at most 16 MiB each).
+    pub fn from_files(robot: &Robot, spheres: &Path, world: Option<&Path>) -> Result<Collision> {
+        let found = Self::from_sources(
+            robot,
+            Some(CollisionSource::File(spheres)),
+            world.map(CollisionSource::File),
+        )?;
+        Ok(found.expect("a sphere file was given").0)
+    }
+
+    /// A sphere file (YAML, cuRobo's schema, with `comment` at its top) for `robot`:
+    /// spheres of `radius` along the segments between consecutive link origins, on
+    /// the link each segment is rigid in, and a self-collision ignore list of the
+    /// adjacent links and the link pairs that collide in all or none of `samples`
+    /// random configurations (a coarse model: for a real arm, prefer spheres fitted
+    /// to its meshes, as cuRobo's).
+    /// A prismatic joint's link is covered over its whole travel. An error when the
+    /// radius is not a positive length within 1e4, or the model would have more than
+    /// 4096 spheres (the most a sphere file may hold).
+    pub fn spheres_yaml(
+        robot: &Robot,
+        radius: f64,
+        samples: usize,
+        comment: &str,
+    ) -> Result<String> {
+        use crate::collision::generate::{along_links, sampled_ignore, to_yaml};
+        let chain = robot.chain();
+        let model = along_links(chain, radius)?;
+        let ignore = sampled_ignore(&model, chain, samples, 1);
+        to_yaml(&model, &ignore, comment)
+    }
+
+    /// Whether `robot`'s links carry collision primitives a sphere model can be made
+    /// from (a URDF's `<collision>` spheres, boxes, cylinders or capsules).
+    pub fn has_geometry(robot: &Robot) -> bool {
+        use crate::robot::chain::GeometryShape;
+        robot
+            .chain()
+            .links
+            .iter()
+            .flat_map(|l| &l.geometry)
+            .any(|g| !matches!(g.shape, GeometryShape::Mesh { .. }))
+    }
+
+    /// A sphere file (YAML, cuRobo's schema, `comment` at its top) for `robot` from
+    /// its links' collision primitives, each covered by spheres that hold all of it
+    /// and reach at most `max_error` beyond it (see the README), and the ignore list
+    /// of [`Collision::spheres_yaml`]; with notes on the geometry not covered
+    /// (meshes). An error names a malformed primitive's link, or says there is none.
+    pub fn geometry_yaml(
+        robot: &Robot,
+        max_error: f64,
+        samples: usize,
+        comment: &str,
+    ) -> Result<(String, Vec<String>)> {
+        let (model, ignore, notes) = geometry_model(robot, max_error, samples)?;
+        let yaml = crate::collision::generate::to_yaml(&model, &ignore, comment)?;
+        Ok((yaml, notes))
+    }
+
+    /// The collision model of `robot` made from its links' collision primitives
+    /// ([`Collision::geometry_yaml`], 2000 samples for the ignore list), with the
+    /// world from a world file's text (`None`: no obstacles); and the notes.
+    pub fn from_geometry(
+        robot: &Robot,
+        max_error: f64,
+        world: Option<(&str, &str)>,
+    ) -> Result<(Collision, Vec<String>)> {
+        let (model, ignore, notes) = geometry_model(robot, max_error, 2000)?;
+        let mut model = model.with_ignored(&ignore);
+        if let Some((text, source)) = world {
+            model.world = parse_world(text, source)?;
+        }
+        Ok((
+            Collision {
+                model: Arc::new(model),
+            },
+            notes,
+        ))
+    }
+
+    /// The same without self-collision checks (the world only).
+    pub fn without_self_collision(&self) -> Collision {
+        Collision {
+            model: Arc::new((*self.model).clone().without_self_collision()),
+        }
+    }
+
+    /// The spheres, the obstacles, and the sphere pairs checked for self-collision.
+    pub fn counts(&self) -> (usize, usize, usize) {
+        let m = &self.model;
+        (m.spheres.len(), m.world.len(), m.pairs.len())
+    }
+
+    /// The clearance of `robot` at joints `q` (all joints) and what it is measured
+    /// between; `None` when there is nothing to check (no obstacles and no pairs).
+    pub fn clearance(&self, robot: &Robot, q: &[f64]) -> Result<Option<crate::Clearance>> {
+        robot.fk(q)?;
+        let c = self.model.centers(robot.chain(), q);
+        Ok(self.model.closest(&c).map(|k| crate::Clearance {
+            distance: k.clearance,
+            link: k.between.0,
+            other: k.between.1,
+        }))
+    }
+
+    /// The spheres of `robot` at joints `q` (all joints): centres in the base frame,
+    /// radii, links, and whether each collides.
+    pub fn spheres_at(&self, robot: &Robot, q: &[f64]) -> Result<Vec<PlacedSphere>> {
+        robot.fk(q)?;
+        let m = &self.model;
+        let c = m.centers(robot.chain(), q);
+        let hit = m.colliding(&c);
+        Ok(m.spheres
+            .iter()
+            .zip(c)
+            .zip(hit)
+            .map(|((s, center), collides)| PlacedSphere {
+                link: m.links[s.link].clone(),
+                center,
+                radius: s.radius,
+                collides,
+            })
+            .collect())
+    }
+
+    /// The world's obstacles as wireframes for pictures: per obstacle its name and
+    /// segments in the base frame (a half-space as a grid square of half-side
+    /// `extent` around its point).
+    pub fn obstacle_edges(&self, extent: f64) -> Vec<(String, Vec<[[f64; 3]; 2]>)> {
+        self.model
+            .world
+            .iter()
+            .map(|(name, shape)| (name.clone(), shape.edges(extent)))
+            .collect()
+    }
+
+    /// Whether `robot` at joints `q` (all joints) is collision-free: no sphere inside
+    /// an obstacle, no checked pair overlapping beyond its buffers.
+    pub fn is_free(&self, robot: &Robot, q: &[f64]) -> Result<bool> {
+        robot.fk(q)?;
+        let c = self.model.centers(robot.chain(), q);
+        Ok(self.model.free(&c))
+    }
+}
+
+/// Where a sphere model or a world comes from ([`Collision::from_sources`]).
+#[derive(Clone, Copy, Debug)]
+pub enum CollisionSource<'a> {
+    /// A YAML file (a regular file, at most 16 MiB).
+    File(&'a Path),
+    /// YAML (or JSON) text, and the name messages give it.
+    Text(&'a str, &'a str),
+}
+
+impl<'a> CollisionSource<'a> {
+    /// The text, the name messages give it, and a file's folder; `kind` names the
+    /// file in messages.
+    fn read(self, kind: &str) -> Result<(String, String, Option<&'a Path>)> {
+        match self {
+            CollisionSource::File(p) => Ok((
+                crate::io::read_text(p, kind)?,
+                p.display().to_string(),
+                Some(
+                    p.parent()
+                        .filter(|d| !d.as_os_str().is_empty())
+                        .unwrap_or(Path::new(".")),
+                ),
+            )),
+            CollisionSource::Text(t, name) => Ok((t.to_string(), name.to_string(), None)),
+        }
+    }
+}
+
+impl Collision {
+    /// The collision model of `robot` from a sphere model and a world, each a file or
+    /// text; without a sphere model, made from the robot's collision primitives
+    /// ([`Collision::from_geometry`] within [`Collision::GEOMETRY_ERROR`]). `None`
+    /// when neither is given. The notes say what geometry was not covered.
+    pub fn from_sources(
+        robot: &Robot,
+        spheres: Option<CollisionSource<'_>>,
+        world: Option<CollisionSource<'_>>,
+    ) -> Result<Option<(Collision, Vec<String>)>> {
+        let world = world.map(|w| w.read("world file")).transpose()?;
+        let world = world.as_ref().map(|(t, s, _)| (t.as_str(), s.as_str()));
+        Ok(match spheres {
+            Some(s) => {
+                let (text, source, dir) = s.read("sphere file")?;
+                Some((
+                    Self::from_yaml_in(robot, &text, &source, dir, world)?,
+                    Vec::new(),
+                ))
+            }
+            None if world.is_some() => {
+                Some(Self::from_geometry(robot, Self::GEOMETRY_ERROR, world)?)
+            }
+            None => None,
+        })
+    }
+}
+
+/// A generated model, its ignored link pairs, and notes on what it does not cover.
+type Generated = (Model, Vec<(usize, usize)>, Vec<String>);
+
+fn geometry_model(robot: &Robot, max_error: f64, samples: usize) -> Result<Generated> {
+    if !(max_error.is_finite() && max_error > 0.0) {
+        return Err(crate::Error::Parameter {
+            name: "max error".into(),
+            value: crate::text::num(max_error),
+            message: "must be a positive length".into(),
+        });
+    }
+    let chain = robot.chain();
+    let (model, notes) = crate::collision::cover::from_geometry(chain, max_error)?;
+    let ignore = crate::collision::generate::sampled_ignore(&model, chain, samples.max(1), 1);
+    Ok((model, ignore, notes))
+}
+
+/// An obstacle of the world in the robot's base frame, for
+/// [`Collision::with_obstacle`]: the shapes of a world file.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Obstacle {
+    /// A box of these dimensions about `pose`'s origin, along its axes.
+    Cuboid {
+        /// Its dimensions.
+        dims: [f64; 3],
+        /// Its pose (rigid).
+        pose: glam::DAffine3,
+    },
+    /// A ball.
+    Sphere {
+        /// Its centre.
+        position: [f64; 3],
+        /// Its radius.
+        radius: f64,
+    },
+    /// The points within `radius` of the segment from `base` to `tip`.
+    Capsule {
+        /// One end of the axis.
+        base: [f64; 3],
+        /// The other end.
+        tip: [f64; 3],
+        /// Its radius.
+        radius: f64,
+    },
+    /// A solid cylinder along `pose`'s z axis, centred on its origin.
+    Cylinder {
+        /// Its radius.
+        radius: f64,
+        /// Its height.
+        height: f64,
+        /// Its pose (rigid).
+        pose: glam::DAffine3,
+    },
+    /// The solid behind the plane through `point` whose outward normal is `normal`
+    /// (a floor, a table top).
+    HalfSpace {
+        /// The outward normal (any length but zero).
+        normal: [f64; 3],
+        /// A point of the plane.
+        point: [f64; 3],
+    },
+}
+
+impl Collision {
+    /// The same model with `obstacle` added to its world under `name`; an error
+    /// naming it when a size is not positive, a value not finite or beyond 10⁴ m, a
+    /// pose not rigid, or the normal zero.
+    pub fn with_obstacle(&self, name: &str, obstacle: Obstacle) -> Result<Collision> {
+        use crate::collision::Shape;
+        use crate::math::Iso;
+        let bad = |field: &str, message: String| {
+            let field = format!("{}.{field}", crate::text::clip(name, 60));
+            crate::collision::field_err("world", &field, message)
+        };
+        let finite =
+            |field: &str, v: &[f64]| match v.iter().find(|x| !x.is_finite() || x.abs() > 1e4) {
+                Some(x) => Err(bad(
+                    field,
+                    format!(
+                        "{} is not a finite number within ±1e4",
+                        crate::text::num(*x)
+                    ),
+                )),
+                None => Ok(()),
+            };
+        let positive = |field: &str, v: f64| {
+            finite(field, &[v])?;
+            if v > 0.0 {
+                Ok(v)
+            } else {
+                Err(bad(field, "must be positive".into()))
+            }
+        };
+        let rigid = |p: &glam::DAffine3| -> Result<Iso> {
+            let iso = Iso::from(*p);
+            finite("pose", &iso.r.concat())?;
+            finite("pose", &iso.t)?;
+            match iso.not_rigid(1e-6) {
+                Some(why) => Err(bad("pose", why)),
+                None => Ok(iso),
+            }
+        };
+        let shape = match obstacle {
+            Obstacle::Cuboid { dims, pose } => Shape::Cuboid {
+                half: [
+                    0.5 * positive("dims[0]", dims[0])?,
+                    0.5 * positive("dims[1]", dims[1])?,
+                    0.5 * positive("dims[2]", dims[2])?,
+                ],
+                pose: rigid(&pose)?,
+            },
+            Obstacle::Sphere { position, radius } => {
+                finite("position", &position)?;
+                Shape::Sphere {
+                    center: position,
+                    radius: positive("radius", radius)?,
+                }
+            }
+            Obstacle::Capsule { base, tip, radius } => {
+                finite("base", &base)?;
+                finite("tip", &tip)?;
+                Shape::Capsule {
+                    a: base,
+                    b: tip,
+                    radius: positive("radius", radius)?,
+                }
+            }
+            Obstacle::Cylinder {
+                radius,
+                height,
+                pose,
+            } => Shape::Cylinder {
+                radius: positive("radius", radius)?,
+                half_height: 0.5 * positive("height", height)?,
+                pose: rigid(&pose)?,
+            },
+            Obstacle::HalfSpace { normal, point } => {
+                finite("normal", &normal)?;
+                finite("point", &point)?;
+                let n =
+                    (normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]).sqrt();
+                if n < 1e-12 {
+                    return Err(bad("normal", "must not be zero".into()));
+                }
+                Shape::HalfSpace {
+                    normal: normal.map(|v| v / n),
+                    point,
+                }
+            }
+        };
+        let mut model = (*self.model).clone();
+        if model.world.len() >= crate::collision::MAX_OBSTACLES {
+            return Err(bad(
+                "",
+                format!("more than {} obstacles", crate::collision::MAX_OBSTACLES),
+            ));
+        }
+        model.world.push((name.to_string(), shape));
+        Ok(Collision {
+            model: Arc::new(model),
+        })
+    }
+}

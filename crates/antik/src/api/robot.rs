@@ -1,0 +1,171 @@
+//! The library's front door: a [`Robot`], a [`Solver`] built over it, typed
+//! outcomes, glam's `DAffine3` at the boundary. The command line and the Python
+//! package are clients of this façade.
+
+use crate::error::{Error, Result};
+
+use crate::robot::{Chain, JointKind};
+use glam::DAffine3;
+use std::path::Path;
+
+/// A serial arm: a built-in, a TOML DH file or a URDF chain.
+#[derive(Clone, Debug)]
+pub struct Robot {
+    chain: Chain,
+}
+
+impl Robot {
+    /// A built-in arm by name (any case): `paper`, `puma560`, `stanford`, `kr5`,
+    /// `irb140`, `ur5`, `panda`, `lwr4`.
+    pub fn builtin(name: &str) -> Result<Robot> {
+        crate::io::builtin_robot(name).map(|chain| Robot { chain })
+    }
+
+    /// The chain of a URDF file between the links `base` and `tip`.
+    pub fn from_urdf(path: impl AsRef<Path>, base: &str, tip: &str) -> Result<Robot> {
+        Self::from_urdf_with(path, Some(base), Some(tip))
+    }
+
+    /// As [`Robot::from_urdf`]; `None` takes the root link, or the single leaf.
+    pub fn from_urdf_with(
+        path: impl AsRef<Path>,
+        base: Option<&str>,
+        tip: Option<&str>,
+    ) -> Result<Robot> {
+        let path = path.as_ref();
+        let text = crate::io::read_robot_text(path)?;
+        let chain = crate::robot::parse_urdf(&text, base, tip, &path.display().to_string())?;
+        Ok(Robot { chain })
+    }
+
+    /// A URDF given as text (`source` names it in messages), the chain between
+    /// `base` and `tip` (`None`: the root link, or the single leaf).
+    pub fn from_urdf_str(
+        text: &str,
+        base: Option<&str>,
+        tip: Option<&str>,
+        source: &str,
+    ) -> Result<Robot> {
+        crate::robot::parse_urdf(text, base, tip, source).map(|chain| Robot { chain })
+    }
+
+    /// A TOML DH robot given as text (`source` names it in messages).
+    pub fn from_toml_str(text: &str, source: &str) -> Result<Robot> {
+        crate::io::parse_robot_toml(text, source).map(|chain| Robot { chain })
+    }
+
+    /// A TOML DH robot file (the format in the README).
+    pub fn from_toml(path: impl AsRef<Path>) -> Result<Robot> {
+        let path = path.as_ref();
+        let text = crate::io::read_robot_text(path)?;
+        let chain = crate::io::parse_robot_toml(&text, &path.display().to_string())?;
+        Ok(Robot { chain })
+    }
+
+    /// The robot's name.
+    pub fn name(&self) -> &str {
+        &self.chain.name
+    }
+
+    /// Number of joints.
+    pub fn dof(&self) -> usize {
+        self.chain.dof()
+    }
+
+    /// `[lower, upper]` of every joint (rad, or robot units for a prismatic joint).
+    pub fn limits(&self) -> Vec<[f64; 2]> {
+        self.chain.joints.iter().map(|j| j.limits).collect()
+    }
+
+    /// Whether each joint is prismatic (else revolute).
+    pub fn prismatic(&self) -> Vec<bool> {
+        self.chain
+            .joints
+            .iter()
+            .map(|j| j.kind == JointKind::Prismatic)
+            .collect()
+    }
+
+    /// The tool pose at joint values `q` (one per joint, finite).
+    pub fn fk(&self, q: &[f64]) -> Result<DAffine3> {
+        self.check_q(q, 0)?;
+        Ok(self.chain.fk(q).into())
+    }
+
+    /// The tool poses of joint vectors stored one after another (`dof` values each).
+    pub fn fk_batch(&self, qs: &[f64]) -> Result<Vec<DAffine3>> {
+        let n = self.dof();
+        if !qs.len().is_multiple_of(n) {
+            return Err(Error::param(
+                "q",
+                qs.len(),
+                format!("need a multiple of {n} values (one vector of {n} a pose)"),
+            ));
+        }
+        qs.chunks(n)
+            .enumerate()
+            .map(|(i, q)| {
+                self.check_q(q, i)?;
+                Ok(self.chain.fk(q).into())
+            })
+            .collect()
+    }
+
+    fn check_q(&self, q: &[f64], row: usize) -> Result<()> {
+        if q.len() != self.dof() {
+            return Err(Error::param(
+                "q",
+                q.len(),
+                format!("{} has {} joints", self.chain.name, self.dof()),
+            ));
+        }
+        if let Some(k) = q.iter().position(|v| !v.is_finite()) {
+            return Err(Error::param(
+                "q",
+                q[k],
+                format!("row {row}, joint {}: not finite", k + 1),
+            ));
+        }
+        Ok(())
+    }
+
+    /// A robot as the command line names it: a built-in name (any case), or a
+    /// `.toml` or `.urdf` file; `base` and `tip` choose a URDF chain's links and are
+    /// an error for any other robot (they would be ignored).
+    pub fn load(spec: &str, base: Option<&str>, tip: Option<&str>) -> Result<Robot> {
+        let urdf = crate::io::extension(Path::new(spec)) == "urdf";
+        if !urdf && (base.is_some() || tip.is_some()) {
+            let which = if base.is_some() { "base" } else { "tip" };
+            return Err(Error::param(
+                which,
+                crate::text::clip(base.or(tip).unwrap_or_default(), 40),
+                format!(
+                    "chooses a URDF chain's link; {} is not a URDF",
+                    crate::text::clip(spec, 80)
+                ),
+            ));
+        }
+        crate::io::load_robot_with(spec, base, tip).map(|chain| Robot { chain })
+    }
+
+    /// The built-in robots: their names and what each is.
+    pub fn builtins() -> &'static [(&'static str, &'static str)] {
+        crate::robot::BUILTINS
+    }
+
+    /// Whether every joint of `q` lies within its limits.
+    pub fn within_limits(&self, q: &[f64]) -> bool {
+        q.len() == self.dof() && self.chain.within_limits(q)
+    }
+
+    /// The names of the built-in robots.
+    pub fn builtin_names() -> Vec<&'static str> {
+        crate::robot::builtin_names()
+    }
+
+    /// The underlying chain model: the engine's view (`antik_core`, not a stable
+    /// interface).
+    pub fn chain(&self) -> &Chain {
+        &self.chain
+    }
+}

@@ -1,0 +1,360 @@
+//! [`Solver`]: solves batches of poses, and trajectories, for one robot.
+
+use super::{Outcome, Paths, Pose, Prefer, Robot, SolverBuilder, Status};
+use crate::error::{Error, Result};
+use crate::kernel::{Backend, BackendInfo};
+use crate::math::Iso;
+use crate::robot::{Chain, FreeChain};
+use crate::solve::{PoseOutcome, Problem, SolveOptions, SolveTime};
+use glam::DAffine3;
+use std::sync::Mutex;
+
+/// Solves batches of target poses for one robot. `Send + Sync`: several threads may
+/// share one (their solves take turns on its backend).
+pub struct Solver {
+    free: FreeChain,
+    opts: SolveOptions,
+    backend: Mutex<Box<dyn Backend + Send>>,
+    info: BackendInfo,
+}
+
+impl std::fmt::Debug for Solver {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Solver")
+            .field("robot", &self.free.chain.name)
+            .field("backend", &self.info)
+            .finish()
+    }
+}
+
+/// Why `q` is not a vector of all joints of `chain`: its length, or a value of a
+/// joint that is not finite or (with `limits`) outside its limits. Only the joints
+/// `check` holds are looked at (the free ones of a seed: fixed joints are ignored).
+pub(crate) fn joints_error(chain: &Chain, q: &[f64], limits: bool) -> Option<String> {
+    joints_error_of(chain, q, limits, &mut (0..chain.dof()))
+}
+
+fn joints_error_of(
+    chain: &Chain,
+    q: &[f64],
+    limits: bool,
+    check: &mut dyn Iterator<Item = usize>,
+) -> Option<String> {
+    if q.len() != chain.dof() {
+        return Some(format!(
+            "has {} values, the robot has {} joints",
+            q.len(),
+            chain.dof()
+        ));
+    }
+    for k in check {
+        let (v, [lo, hi]) = (q[k], chain.joints[k].limits);
+        if !v.is_finite() {
+            return Some(format!(
+                "joint {} = {} is not finite",
+                k + 1,
+                crate::text::num(v)
+            ));
+        }
+        if limits && !(v >= lo && v <= hi) {
+            return Some(format!(
+                "joint {} = {} is outside its limits [{lo}, {hi}]",
+                k + 1,
+                crate::text::num(v)
+            ));
+        }
+    }
+    None
+}
+
+impl Solver {
+    /// A builder over `robot` with the defaults of `antik solve`.
+    pub fn builder(robot: &Robot) -> SolverBuilder<'_> {
+        SolverBuilder::new(robot)
+    }
+
+    pub(crate) fn new(
+        free: FreeChain,
+        opts: SolveOptions,
+        backend: Box<dyn Backend + Send>,
+    ) -> Solver {
+        let info = backend.info();
+        Solver {
+            free,
+            opts,
+            backend: Mutex::new(backend),
+            info,
+        }
+    }
+
+    /// Which backend and device it runs on.
+    pub fn backend_info(&self) -> &BackendInfo {
+        &self.info
+    }
+
+    /// Joints of the robot (the length of every `q`).
+    pub fn dof(&self) -> usize {
+        self.free.chain.dof()
+    }
+
+    /// Solves every target (target k is row k: see [`Solver::solve_rows`]).
+    pub fn solve(&self, targets: &[DAffine3]) -> Result<Vec<Outcome>> {
+        self.solve_rows(0, targets)
+    }
+
+    /// Solves `targets` as rows `first_row, first_row + 1, …` of a larger set: a
+    /// pose's answer depends on the seed and its row only, so splitting a set into
+    /// chunks (threads, processes, machines) gives the same answers.
+    pub fn solve_rows(&self, first_row: u64, targets: &[DAffine3]) -> Result<Vec<Outcome>> {
+        let rows: Vec<u64> = (0..targets.len() as u64).map(|k| first_row + k).collect();
+        self.solve_at(&rows, targets)
+    }
+
+    /// Solves `targets[k]` as row `rows[k]` of a larger set (rows in any order).
+    pub fn solve_at(&self, rows: &[u64], targets: &[DAffine3]) -> Result<Vec<Outcome>> {
+        self.solve_seeded_at(rows, targets, None)
+    }
+
+    /// [`Solver::solve_at`] with a seed per target: `q0` holds all joints of the
+    /// robot per target (`targets.len() · n`, fixed joints included and ignored), a
+    /// target whose seed starts with NaN having none (see [`Pose::seed`]).
+    pub fn solve_seeded_at(
+        &self,
+        rows: &[u64],
+        targets: &[DAffine3],
+        q0: Option<&[f64]>,
+    ) -> Result<Vec<Outcome>> {
+        self.solve_poses(&self.poses(rows, targets, q0)?)
+    }
+
+    /// The poses of parallel rows, targets and flat seeds, checked for length.
+    fn poses(&self, rows: &[u64], targets: &[DAffine3], q0: Option<&[f64]>) -> Result<Vec<Pose>> {
+        let dof = self.dof();
+        if rows.len() != targets.len() {
+            return Err(Error::param(
+                "rows",
+                rows.len(),
+                format!("need one row index per target ({})", targets.len()),
+            ));
+        }
+        if let Some(q) = q0
+            && q.len() != targets.len() * dof
+        {
+            return Err(Error::param(
+                "q0",
+                q.len(),
+                format!(
+                    "need {dof} joint values for each of the {} targets",
+                    targets.len()
+                ),
+            ));
+        }
+        Ok(targets
+            .iter()
+            .zip(rows)
+            .enumerate()
+            .map(|(k, (t, &row))| {
+                let pose = Pose::new(*t, row);
+                match q0.map(|q| &q[k * dof..(k + 1) * dof]) {
+                    Some(q) if !q[0].is_nan() => pose.seeded(q.to_vec()),
+                    _ => pose,
+                }
+            })
+            .collect())
+    }
+
+    /// Solves every pose; an unusable one (a target that is not a rigid transform, a
+    /// seed of the wrong length, not finite or outside a limit) comes back
+    /// [`Status::Invalid`] saying why, and the others are solved.
+    pub fn solve_poses(&self, poses: &[Pose]) -> Result<Vec<Outcome>> {
+        let (problems, invalid) = self.problems(poses);
+        let solved = self.run(&problems, &self.opts)?.0;
+        Ok(merge(invalid, solved.into_iter().map(plain)))
+    }
+
+    /// [`Solver::solve_poses`], also saying where the time went (benchmarks).
+    pub fn solve_poses_timed(&self, poses: &[Pose]) -> Result<(Vec<Outcome>, SolveTime)> {
+        let (problems, invalid) = self.problems(poses);
+        let (solved, time) = self.run(&problems, &self.opts)?;
+        Ok((merge(invalid, solved.into_iter().map(plain)), time))
+    }
+
+    /// Solves the next poses of a stream of trajectories (see [`Paths`]): `keys[k]`
+    /// names pose k's path (`None`: the one unnamed path), the rows of a path
+    /// together and in order. Each pose is seeded by its path's last converged
+    /// solution and solved with `closest`; an invalid pose comes back invalid and
+    /// does not touch its path.
+    pub fn solve_paths(
+        &self,
+        paths: &mut Paths,
+        poses: &[Pose],
+        keys: &[Option<&str>],
+    ) -> Result<Vec<Outcome>> {
+        if keys.len() != poses.len() {
+            return Err(Error::param(
+                "keys",
+                keys.len(),
+                format!("need one path key per pose ({})", poses.len()),
+            ));
+        }
+        let (problems, invalid) = self.problems(poses);
+        let valid_keys: Vec<Option<&str>> = keys
+            .iter()
+            .zip(&invalid)
+            .filter(|(_, bad)| bad.is_none())
+            .map(|(k, _)| *k)
+            .collect();
+        let mut solve = |ps: &[Problem], prefer: Prefer| {
+            let opts = SolveOptions {
+                prefer,
+                ..self.opts.clone()
+            };
+            self.run(ps, &opts).map(|(o, _)| o)
+        };
+        let solved = paths.solve(
+            &self.free,
+            &problems,
+            &valid_keys,
+            self.opts.prefer,
+            &mut solve,
+        )?;
+        Ok(merge(invalid, solved.into_iter()))
+    }
+
+    /// Solves `targets` as one ordered path (a trajectory, see [`Paths`]): the first
+    /// pose seeded by `q0` (all joints) when given, every pose after by the last
+    /// converged solution; a converged pose whose largest joint step from it exceeds
+    /// `max_step` gets [`Status::BranchChange`].
+    pub fn solve_path(
+        &self,
+        targets: &[DAffine3],
+        q0: Option<&[f64]>,
+        max_step: f64,
+    ) -> Result<Vec<Outcome>> {
+        let mut paths = Paths::new(max_step)?;
+        let rows: Vec<u64> = (0..targets.len() as u64).collect();
+        let mut poses = self.poses(&rows, targets, None)?;
+        if let (Some(q), Some(first)) = (q0, poses.first_mut()) {
+            first.seed = Some(q.to_vec());
+        }
+        self.solve_paths(&mut paths, &poses, &vec![None; poses.len()])
+    }
+
+    /// Why `q` is not a usable seed (all joints: the length, a value that is not
+    /// finite, a value outside its joint's limits); `None` when it is one.
+    pub fn seed_error(&self, q: &[f64]) -> Option<String> {
+        let free = &mut self.free.free.iter().copied();
+        joints_error_of(&self.free.chain, q, true, free).map(|why| format!("seed {why}"))
+    }
+
+    /// Bytes of memory a batch of `batch` poses needs, roughly (the colony's tables
+    /// and buffers, and the solutions), checked for overflow.
+    pub fn batch_bytes(&self, batch: usize) -> u64 {
+        let gpu = self.info.kind != "cpu";
+        crate::solve::estimate_batch_bytes(&self.free, &self.opts, batch, gpu)
+    }
+
+    /// Everything that changes a pose's answer besides its target, row and seed (the
+    /// reduced chain, the options, the backend's device), as text: the fingerprint
+    /// of a partial output file.
+    pub fn answers_key(&self) -> String {
+        let opts = SolveOptions {
+            cancel: None,
+            ..self.opts.clone()
+        };
+        // The CPU's answers do not depend on its threads; a GPU's may on the device.
+        let device = if self.info.kind == "cpu" {
+            self.info.kind.clone()
+        } else {
+            format!("{} {}", self.info.kind, self.info.name)
+        };
+        format!(
+            "{:?} {:?} {opts:?} backend={device}",
+            self.free.chain, self.free.fixed_values
+        )
+    }
+
+    /// Whether its solves take the branch search (every solution of a chain of at
+    /// most six free joints, the whole pose constrained, no collision model): each
+    /// converged solution then carries its [`crate::BranchInfo`].
+    pub fn branch_search(&self) -> bool {
+        crate::solve::branches::applies(&self.free, &self.opts)
+    }
+
+    /// The reduced chain (fixed joints folded in): the engine's view (`antik_core`,
+    /// not a stable interface).
+    pub fn free_chain(&self) -> &FreeChain {
+        &self.free
+    }
+
+    /// The options it solves with: the engine's view (`antik_core`, not a stable
+    /// interface).
+    pub fn options(&self) -> &SolveOptions {
+        &self.opts
+    }
+
+    /// The engine's problems of the usable poses, and per pose why it is not usable.
+    fn problems(&self, poses: &[Pose]) -> (Vec<Problem>, Vec<Option<String>>) {
+        let mut problems = Vec::with_capacity(poses.len());
+        let invalid = poses
+            .iter()
+            .map(|p| {
+                let iso = match Iso::from(p.target).as_target() {
+                    Ok(iso) => iso,
+                    Err(why) => return Some(format!("not a rigid transform: {why}")),
+                };
+                let problem = Problem::new(iso, p.row);
+                match &p.seed {
+                    None => problems.push(problem),
+                    Some(q) => match self.seed_error(q) {
+                        Some(why) => return Some(why),
+                        None => problems.push(problem.seeded(&self.free.free_of(q))),
+                    },
+                }
+                None
+            })
+            .collect();
+        (problems, invalid)
+    }
+
+    /// Runs the engine on `problems` with `opts`, taking the backend.
+    fn run(
+        &self,
+        problems: &[Problem],
+        opts: &SolveOptions,
+    ) -> Result<(Vec<PoseOutcome>, SolveTime)> {
+        let mut b = self
+            .backend
+            .lock()
+            .map_err(|_| Error::Gpu("the backend was poisoned by a panic".into()))?;
+        crate::solve::solve(&self.free, problems, opts, b.as_mut())
+    }
+}
+
+/// A pose's outcome outside trajectories.
+fn plain(o: PoseOutcome) -> Outcome {
+    Outcome {
+        status: if o.converged() {
+            Status::Converged
+        } else if o.collides {
+            Status::Collision
+        } else {
+            Status::NoSolution
+        },
+        iterations: o.iterations,
+        solutions: o.solutions,
+        step: None,
+    }
+}
+
+/// The outcomes of all poses in order: the invalid ones from `invalid`, the others
+/// from `solved`, in their order.
+fn merge(invalid: Vec<Option<String>>, mut solved: impl Iterator<Item = Outcome>) -> Vec<Outcome> {
+    invalid
+        .into_iter()
+        .map(|bad| match bad {
+            Some(why) => Outcome::invalid(why),
+            None => solved.next().expect("one outcome per usable pose"),
+        })
+        .collect()
+}
