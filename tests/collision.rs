@@ -258,94 +258,42 @@ fn bad_collision_files_and_options_exit_non_zero_naming_them() {
     .unwrap();
     let w = world.to_str().unwrap();
     let poses = "data/poses/puma560_1000.csv";
-    let ok_spheres = "data/robots/panda_spheres.yml";
+    let ok = "data/robots/panda_spheres.yml";
+    let q = "--q 0,0,0,-1,0,1,0";
     for (args, code, needles) in [
         (
-            vec![
-                "clearance",
-                "--robot",
-                "panda",
-                "--spheres",
-                b,
-                "--q",
-                "0,0,0,-1,0,1,0",
-            ],
+            format!("clearance --robot panda --spheres {b} {q}"),
             3,
             vec!["bad_spheres.yml", "link3[0].center"],
         ),
         (
-            vec![
-                "clearance",
-                "--robot",
-                "panda",
-                "--spheres",
-                ok_spheres,
-                "--world",
-                w,
-                "--q",
-                "0,0,0,-1,0,1,0",
-            ],
+            format!("clearance --robot panda --spheres {ok} --world {w} {q}"),
             3,
             vec!["bad_world.yml", "t.dims[1]"],
         ),
+        // Spheres for another robot: its links are not on this chain.
         (
-            // Spheres for another robot: its links are not on this chain.
-            vec![
-                "solve",
-                "--robot",
-                "puma560",
-                "--poses",
-                poses,
-                "--spheres",
-                ok_spheres,
-                "--out",
-                "-",
-            ],
+            format!("solve --robot puma560 --poses {poses} --spheres {ok} --out -"),
             3,
             vec!["panda_spheres.yml", "not on the chain"],
         ),
         (
-            vec![
-                "solve",
-                "--robot",
-                "puma560",
-                "--poses",
-                poses,
-                "--prefer",
-                "clearance",
-                "--out",
-                "-",
-            ],
+            format!("solve --robot puma560 --poses {poses} --prefer clearance --out -"),
             2,
             vec!["clearance", "spheres"],
         ),
         (
-            vec![
-                "clearance",
-                "--robot",
-                "panda",
-                "--spheres",
-                ok_spheres,
-                "--q",
-                "0,0,0,nan,0,1,0",
-            ],
+            format!("clearance --robot panda --spheres {ok} --q 0,0,0,nan,0,1,0"),
             2,
             vec!["joint 4"],
         ),
         (
-            vec![
-                "clearance",
-                "--robot",
-                "panda",
-                "--spheres",
-                "/dev/null",
-                "--q",
-                "0,0,0,0,0,1,0",
-            ],
+            "clearance --robot panda --spheres /dev/null --q 0,0,0,0,0,1,0".to_string(),
             3,
             vec!["/dev/null", "not a regular file"],
         ),
     ] {
+        let args: Vec<&str> = args.split_whitespace().collect();
         let (got, _, err) = antik(&args);
         assert!(!err.contains("panicked"), "{args:?}: {err}");
         assert_eq!(got, code, "{args:?}: {err}");

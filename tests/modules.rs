@@ -233,3 +233,111 @@ fn the_cycle_finder_finds_a_cycle() {
     g.get_mut("c").unwrap().clear();
     assert_eq!(cycle(&g), None);
 }
+
+/// The length in lines of every function of `text` (from its `fn` line to the line
+/// closing its body), with the line it starts on and its name: braces counted
+/// outside strings, characters and comments.
+fn function_lengths(text: &str) -> Vec<(usize, usize, String)> {
+    let lines: Vec<&str> = text.lines().collect();
+    let code_of = |l: &str| -> String {
+        // Strings, character literals and line comments hold no braces that count.
+        let mut out = String::new();
+        let (mut in_str, mut chars) = (false, l.chars().peekable());
+        while let Some(c) = chars.next() {
+            match c {
+                '\\' if in_str => {
+                    chars.next();
+                }
+                '"' => in_str = !in_str,
+                '/' if !in_str && chars.peek() == Some(&'/') => break,
+                '\'' if !in_str => {
+                    // A character literal ('{', '\\'') or a lifetime ('a).
+                    let rest: String = chars.clone().take(3).collect();
+                    if rest.starts_with('\\') {
+                        chars.nth(2);
+                    } else if rest.chars().nth(1) == Some('\'') {
+                        chars.nth(1);
+                    }
+                }
+                c if !in_str => out.push(c),
+                _ => {}
+            }
+        }
+        out
+    };
+    let mut found = Vec::new();
+    for (i, l) in lines.iter().enumerate() {
+        let t = l.trim_start();
+        let head = t
+            .trim_start_matches("pub(crate) ")
+            .trim_start_matches("pub(super) ")
+            .trim_start_matches("pub ")
+            .trim_start_matches("const ")
+            .trim_start_matches("unsafe ")
+            .trim_start_matches("extern \"C\" ");
+        let Some(rest) = head.strip_prefix("fn ") else {
+            continue;
+        };
+        let name: String = rest
+            .chars()
+            .take_while(|c| c.is_alphanumeric() || *c == '_')
+            .collect();
+        let (mut depth, mut opened) = (0i64, false);
+        for (j, l) in lines.iter().enumerate().skip(i) {
+            let code = code_of(l);
+            for c in code.chars() {
+                match c {
+                    '{' => {
+                        depth += 1;
+                        opened = true;
+                    }
+                    '}' => depth -= 1,
+                    _ => {}
+                }
+            }
+            if (opened && depth == 0) || (!opened && code.trim_end().ends_with(';')) {
+                found.push((j - i + 1, i + 1, name.clone()));
+                break;
+            }
+        }
+    }
+    found
+}
+
+#[test]
+fn no_function_is_longer_than_100_lines() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut all = Vec::new();
+    for dir in [
+        "crates",
+        "src",
+        "tests",
+        "benches",
+        "python/src",
+        "fuzz/fuzz_targets",
+    ] {
+        files(&root.join(dir), &mut all);
+    }
+    all.retain(|f| !f.components().any(|c| c.as_os_str() == "target"));
+    let mut long = Vec::new();
+    for f in &all {
+        for (n, line, name) in function_lengths(&std::fs::read_to_string(f).unwrap()) {
+            if n > 100 {
+                long.push(format!("{}:{line} {name} ({n} lines)", f.display()));
+            }
+        }
+    }
+    assert!(
+        all.len() > 100,
+        "the scan must see the sources: {} files",
+        all.len()
+    );
+    assert!(long.is_empty(), "functions over 100 lines: {long:#?}");
+    // The counter itself: a 3-line function, braces in strings and characters not
+    // counted.
+    let text = "fn f() {\n    let s = \"{{\"; let c = '{';\n}\nfn g();\n";
+    assert_eq!(
+        function_lengths(text),
+        vec![(3, 1, "f".into()), (1, 4, "g".into())]
+    );
+}

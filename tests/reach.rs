@@ -371,6 +371,75 @@ fn interrupted_map(tag: &str) -> Option<(std::path::PathBuf, Vec<String>, Vec<u8
     Some((dir, a, std::fs::read(&full).unwrap()))
 }
 
+/// The partial's first two lines, `lines`, with the second edited as this map would
+/// never have written it: what each edit does, and the lines.
+fn tampered(lines: &[&str]) -> Vec<(&'static str, Vec<String>)> {
+    type Edit = Box<dyn Fn(&mut serde_json::Value)>;
+    let line: serde_json::Value = serde_json::from_str(lines[1]).unwrap();
+    let arr = |v: &serde_json::Value, k: &str| v[k].as_array().unwrap().clone();
+    assert!(arr(&line, "reached").len() >= 2 && !arr(&line, "rejected").is_empty());
+    let edits: Vec<(&'static str, Edit)> = vec![
+        (
+            "a joint outside its limits",
+            Box::new(|l| l["q"][0][0] = 9.0.into()),
+        ),
+        (
+            "reached out of order",
+            Box::new(move |l| {
+                let mut r = arr(l, "reached");
+                r.swap(0, 1);
+                l["reached"] = r.into();
+            }),
+        ),
+        (
+            "a reached query twice",
+            Box::new(move |l| {
+                let mut r = arr(l, "reached");
+                r[1] = r[0].clone();
+                l["reached"] = r.into();
+            }),
+        ),
+        (
+            "reached and rejected",
+            Box::new(move |l| {
+                let mut r = arr(l, "reached");
+                r[0] = arr(l, "rejected")[0].clone();
+                l["reached"] = r.into();
+            }),
+        ),
+        (
+            "a negative manipulability",
+            Box::new(|l| l["manipulability"][0] = (-1.0).into()),
+        ),
+        ("an unknown key", Box::new(|l| l["extra"] = 1.into())),
+        (
+            "a rejected query dropped",
+            Box::new(move |l| {
+                let mut r = arr(l, "rejected");
+                r.pop();
+                l["rejected"] = r.into();
+            }),
+        ),
+        (
+            "a count that does not add up",
+            Box::new(|l| l["solved"] = 1.into()),
+        ),
+    ];
+    let mut out: Vec<(&'static str, Vec<String>)> = edits
+        .into_iter()
+        .map(|(what, edit)| {
+            let mut l = line.clone();
+            edit(&mut l);
+            (what, vec![lines[0].to_string(), l.to_string()])
+        })
+        .collect();
+    out.push((
+        "the first line twice",
+        vec![lines[0].into(), lines[0].into()],
+    ));
+    out
+}
+
 #[test]
 fn a_resume_refuses_edited_inputs_and_a_partial_it_cannot_trust() {
     let Some((dir, args, full)) = interrupted_map("reach-trust") else {
@@ -416,83 +485,7 @@ fn a_resume_refuses_edited_inputs_and_a_partial_it_cannot_trust() {
     // Lines that this map would not have written: each refused, naming the line.
     let text = String::from_utf8(kept.clone()).unwrap();
     let lines: Vec<&str> = text.lines().collect();
-    let line: serde_json::Value = serde_json::from_str(lines[1]).unwrap();
-    let with = |edit: &dyn Fn(&mut serde_json::Value)| {
-        let mut l = line.clone();
-        edit(&mut l);
-        l.to_string()
-    };
-    let arr = |v: &serde_json::Value, k: &str| v[k].as_array().unwrap().clone();
-    assert!(arr(&line, "reached").len() >= 2 && !arr(&line, "rejected").is_empty());
-    let tampered: Vec<(&str, Vec<String>)> = vec![
-        (
-            "a joint outside its limits",
-            vec![lines[0].into(), with(&|l| l["q"][0][0] = 9.0.into())],
-        ),
-        (
-            "reached out of order",
-            vec![
-                lines[0].into(),
-                with(&|l| {
-                    let mut r = arr(l, "reached");
-                    r.swap(0, 1);
-                    l["reached"] = r.into();
-                }),
-            ],
-        ),
-        (
-            "a reached query twice",
-            vec![
-                lines[0].into(),
-                with(&|l| {
-                    let mut r = arr(l, "reached");
-                    r[1] = r[0].clone();
-                    l["reached"] = r.into();
-                }),
-            ],
-        ),
-        (
-            "reached and rejected",
-            vec![
-                lines[0].into(),
-                with(&|l| {
-                    let mut r = arr(l, "reached");
-                    r[0] = arr(l, "rejected")[0].clone();
-                    l["reached"] = r.into();
-                }),
-            ],
-        ),
-        (
-            "a negative manipulability",
-            vec![
-                lines[0].into(),
-                with(&|l| l["manipulability"][0] = (-1.0).into()),
-            ],
-        ),
-        (
-            "an unknown key",
-            vec![lines[0].into(), with(&|l| l["extra"] = 1.into())],
-        ),
-        (
-            "a rejected query dropped",
-            vec![
-                lines[0].into(),
-                with(&|l| {
-                    let mut r = arr(l, "rejected");
-                    r.pop();
-                    l["rejected"] = r.into();
-                }),
-            ],
-        ),
-        (
-            "a count that does not add up",
-            vec![lines[0].into(), with(&|l| l["solved"] = 1.into())],
-        ),
-        (
-            "the first line twice",
-            vec![lines[0].into(), lines[0].into()],
-        ),
-    ];
+    let tampered = tampered(&lines);
     for (what, ls) in &tampered {
         std::fs::write(&partial, ls.join("\n") + "\n").unwrap();
         let (code, err) = resume();

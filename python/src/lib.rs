@@ -294,8 +294,6 @@ impl PySolver {
             }
             None => None,
         };
-        let mut its = vec![0i64; total];
-        let mut status = Vec::with_capacity(total);
         let mut steps = vec![f64::NAN; total];
         let mut outs = Vec::with_capacity(total);
         // A path is one sequential solve (its poses depend on each other); other
@@ -322,48 +320,18 @@ impl PySolver {
             // Ctrl-C between chunks raises KeyboardInterrupt.
             py.check_signals()?;
         }
-        // Every solution wanted: K is the most solutions of one pose in this call.
-        let k = if k == antik::MAX_SOLUTIONS {
-            outs.iter().map(|o| o.solutions.len()).max().unwrap_or(1).clamp(1, k)
-        } else {
-            k
-        };
-        let mut q = vec![f64::NAN; total * k * n];
-        let mut conv = vec![false; total * k];
-        let mut pe = vec![f64::NAN; total * k];
-        let mut re = vec![f64::NAN; total * k];
-        let mut clear = vec![f64::NAN; total * k];
-        let mut branch = vec![String::new(); total * k];
-        let mut sigma = vec![f64::NAN; total * k];
-        for (p, o) in outs.into_iter().enumerate() {
-            its[p] = o.iterations as i64;
-            status.push(o.status.to_string());
-            for (s, sol) in o.solutions.iter().take(k).enumerate() {
-                let c = p * k + s;
-                q[c * n..(c + 1) * n].copy_from_slice(&sol.q);
-                conv[c] = sol.converged;
-                pe[c] = sol.pos_err;
-                re[c] = sol.rot_err;
-                if let Some(cl) = &sol.clearance {
-                    clear[c] = cl.distance;
-                }
-                if let Some(b) = &sol.branch {
-                    branch[c] = b.label.text();
-                    sigma[c] = b.sigma_min;
-                }
-            }
-        }
+        let f = Flat::of(outs, k, n);
         Ok((
-            q.into_pyarray(py),
-            conv.into_pyarray(py),
-            pe.into_pyarray(py),
-            re.into_pyarray(py),
-            its.into_pyarray(py),
-            status,
+            f.q.into_pyarray(py),
+            f.conv.into_pyarray(py),
+            f.pe.into_pyarray(py),
+            f.re.into_pyarray(py),
+            f.its.into_pyarray(py),
+            f.status,
             steps.into_pyarray(py),
-            clear.into_pyarray(py),
-            branch,
-            sigma.into_pyarray(py),
+            f.clear.into_pyarray(py),
+            f.branch,
+            f.sigma.into_pyarray(py),
         ))
     }
 
@@ -411,6 +379,61 @@ impl PySolver {
             .detach(|| antik::reach::reach_map(&self.inner, &opts, &mut |_, _| true))
             .map_err(to_py)?;
         reach_dict(py, map)
+    }
+}
+
+/// Outcomes as flat arrays of N·K (K solutions a pose, every one wanted: the most
+/// of one pose in the call), NaN (or empty) where a pose has fewer.
+struct Flat {
+    q: Vec<f64>,
+    conv: Vec<bool>,
+    pe: Vec<f64>,
+    re: Vec<f64>,
+    its: Vec<i64>,
+    status: Vec<String>,
+    clear: Vec<f64>,
+    branch: Vec<String>,
+    sigma: Vec<f64>,
+}
+
+impl Flat {
+    fn of(outs: Vec<antik::Outcome>, k: usize, n: usize) -> Flat {
+        let total = outs.len();
+        let k = if k == antik::MAX_SOLUTIONS {
+            outs.iter().map(|o| o.solutions.len()).max().unwrap_or(1).clamp(1, k)
+        } else {
+            k
+        };
+        let mut f = Flat {
+            q: vec![f64::NAN; total * k * n],
+            conv: vec![false; total * k],
+            pe: vec![f64::NAN; total * k],
+            re: vec![f64::NAN; total * k],
+            its: vec![0; total],
+            status: Vec::with_capacity(total),
+            clear: vec![f64::NAN; total * k],
+            branch: vec![String::new(); total * k],
+            sigma: vec![f64::NAN; total * k],
+        };
+        for (p, o) in outs.into_iter().enumerate() {
+            f.its[p] = o.iterations as i64;
+            f.status.push(o.status.to_string());
+            for (s, sol) in o.solutions.iter().take(k).enumerate() {
+                let c = p * k + s;
+                f.q[c * n..(c + 1) * n].copy_from_slice(&sol.q);
+                f.conv[c] = sol.converged;
+                f.pe[c] = sol.pos_err;
+                f.re[c] = sol.rot_err;
+                if let Some(cl) = &sol.clearance {
+                    f.clear[c] = cl.distance;
+                }
+                if let Some(b) = &sol.branch {
+                    f.branch[c] = b.label.text();
+                    f.sigma[c] = b.sigma_min;
+                }
+            }
+        }
+        f
     }
 }
 

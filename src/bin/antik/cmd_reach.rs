@@ -99,6 +99,54 @@ fn parse_bounds(s: &str) -> anyhow::Result<[f64; 6]> {
 }
 
 pub fn run(mut a: Args) -> anyhow::Result<()> {
+    let (robot, solver, opts, cancel) = setup(&mut a)?;
+    if !a.quiet {
+        warn!("antik: using {}", solver.backend_info());
+    }
+    let _ = ctrlc::set_handler({
+        let c = cancel.clone();
+        move || c.store(true, Ordering::SeqCst)
+    });
+    let meta = meta(&a, &robot, &solver, &opts)?;
+    let (mut out, map, done) = checkpoint(&a, &solver, &opts, &meta)?;
+    let t0 = std::time::Instant::now();
+    let map = build(&a, &solver, &opts, &mut out, map, done, &cancel)?;
+    let secs = t0.elapsed().as_secs_f64();
+    map.write_npz_into(&mut out, &meta)?;
+    out.finish()?;
+    if let Some(p) = &a.plot {
+        crate::plot::reach_svg(&p.display().to_string(), &map, robot.name())?;
+    }
+    if !a.quiet {
+        let q = map.queries();
+        warn!(
+            "{} voxels × {} orientations = {q} queries: {} rejected early, {} solved ({} seeded by a neighbour), {} reached ({:.2} %); {:.1} s, {:.0} queries/s",
+            map.centers.len(),
+            map.orientations.len(),
+            map.rejected_count(),
+            map.solved,
+            map.seeded,
+            map.reached_count(),
+            100.0 * map.reached_count() as f64 / q.max(1) as f64,
+            secs,
+            q as f64 / secs
+        );
+    }
+    if let Some(n) = a.check {
+        report(&antik::reach::reach_check(
+            &solver,
+            &map,
+            n,
+            a.check_starts,
+            a.solve.seed,
+        ))?;
+    }
+    Ok(())
+}
+
+/// The robot, the solver, the map's options and the cancel flag of `a`, checked
+/// (its paths against one another before any work).
+fn setup(a: &mut Args) -> anyhow::Result<(Robot, antik::Solver, ReachOptions, Arc<AtomicBool>)> {
     if a.block == 0 {
         usage_bail!("--block must be at least 1");
     }
@@ -136,26 +184,18 @@ pub fn run(mut a: Args) -> anyhow::Result<()> {
         b = b.collision(&c);
     }
     let solver = b.build()?;
-    if !a.quiet {
-        warn!("antik: using {}", solver.backend_info());
-    }
-    let _ = ctrlc::set_handler({
-        let c = cancel.clone();
-        move || c.store(true, Ordering::SeqCst)
-    });
-    let bar = if a.quiet || !std::io::stderr().is_terminal() {
-        indicatif::ProgressBar::hidden()
-    } else {
-        let b = indicatif::ProgressBar::new(0);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:40} {pos}/{len} queries, {per_sec}, eta {eta}",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        b
-    };
-    let meta = serde_json::json!({
+    Ok((robot, solver, opts, cancel))
+}
+
+/// The map's description (the `.npz`'s `meta`) and the partial's fingerprint: the
+/// options as given and the map's fingerprint (robot, collision model, options).
+fn meta(
+    a: &Args,
+    robot: &Robot,
+    solver: &antik::Solver,
+    opts: &ReachOptions,
+) -> anyhow::Result<String> {
+    Ok(serde_json::json!({
         "robot": robot.name(),
         "source": a.robot,
         "dof": robot.dof(),
@@ -178,106 +218,104 @@ pub fn run(mut a: Args) -> anyhow::Result<()> {
         "world": a.collision.world,
         "max_memory": a.max_memory,
         "antik": env!("CARGO_PKG_VERSION"),
-        "fingerprint": ReachMap::fingerprint_for(&solver, &opts)?,
+        "fingerprint": ReachMap::fingerprint_for(solver, opts)?,
     })
-    .to_string();
-    let (mut out, map, done) = checkpoint(&a, &solver, &opts, &meta)?;
-    let segments = map.segments(&opts);
-    let t0 = std::time::Instant::now();
+    .to_string())
+}
+
+/// The map's remaining segments solved, a checkpoint line in `out` after each, with
+/// a progress bar; Ctrl-C (`cancel`) ends the run with the finished segments kept.
+fn build(
+    a: &Args,
+    solver: &antik::Solver,
+    opts: &ReachOptions,
+    out: &mut Output,
+    map: ReachMap,
+    done: usize,
+    cancel: &AtomicBool,
+) -> anyhow::Result<ReachMap> {
+    let segments = map.segments(opts).len();
+    let bar = if a.quiet || !std::io::stderr().is_terminal() {
+        indicatif::ProgressBar::hidden()
+    } else {
+        let b = indicatif::ProgressBar::new(0);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} queries, {per_sec}, eta {eta}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b
+    };
     let partial = out.partial().display().to_string();
     let mut written = done;
-    let built = {
-        let file = out.file();
-        reach_map_from(
-            &solver,
-            &opts,
-            map,
-            done,
-            &mut |m, voxels| {
-                use std::io::Write;
-                let line = m.segment_line(written, voxels);
-                writeln!(file, "{line}")
-                    .and_then(|()| file.flush())
-                    .map_err(|e| antik::Error::write(&partial, e))?;
-                written += 1;
-                Ok(())
-            },
-            &mut |d, total| {
-                bar.set_length(total as u64);
-                bar.set_position(d as u64);
-                !cancel.load(Ordering::SeqCst)
-            },
-        )
-    };
+    let file = out.file();
+    let built = reach_map_from(
+        solver,
+        opts,
+        map,
+        done,
+        &mut |m, voxels| {
+            use std::io::Write;
+            let line = m.segment_line(written, voxels);
+            writeln!(file, "{line}")
+                .and_then(|()| file.flush())
+                .map_err(|e| antik::Error::write(&partial, e))?;
+            written += 1;
+            Ok(())
+        },
+        &mut |d, total| {
+            bar.set_length(total as u64);
+            bar.set_position(d as u64);
+            !cancel.load(Ordering::SeqCst)
+        },
+    );
     bar.finish_and_clear();
-    let map = match built {
-        Err(antik::Error::Interrupted) => {
-            return Err(crate::Exit {
-                code: crate::EXIT_INTERRUPTED,
-                message: format!(
-                    "interrupted: {written} of {} segments are in {partial}; run again with --resume to continue",
-                    segments.len()
-                ),
-            }
-            .into());
+    match built {
+        Err(antik::Error::Interrupted) => Err(crate::Exit {
+            code: crate::EXIT_INTERRUPTED,
+            message: format!(
+                "interrupted: {written} of {segments} segments are in {partial}; run again with --resume to continue"
+            ),
         }
-        r => r?,
+        .into()),
+        r => Ok(r?),
+    }
+}
+
+/// `--check`'s report on standard output.
+fn report(c: &antik::reach::ReachCheck) -> anyhow::Result<()> {
+    let pct = |a: usize, b: usize| 100.0 * a as f64 / b.max(1) as f64;
+    let (clear, free) = if c.collision {
+        (" collision-free", ", collision-free")
+    } else {
+        ("", "")
     };
-    let secs = t0.elapsed().as_secs_f64();
-    map.write_npz_into(&mut out, &meta)?;
-    out.finish()?;
-    if let Some(p) = &a.plot {
-        crate::plot::reach_svg(&p.display().to_string(), &map, robot.name())?;
-    }
-    if !a.quiet {
-        let q = map.queries();
-        warn!(
-            "{} voxels × {} orientations = {q} queries: {} rejected early, {} solved ({} seeded by a neighbour), {} reached ({:.2} %); {:.1} s, {:.0} queries/s",
-            map.centers.len(),
-            map.orientations.len(),
-            map.rejected_count(),
-            map.solved,
-            map.seeded,
-            map.reached_count(),
-            100.0 * map.reached_count() as f64 / q.max(1) as f64,
-            secs,
-            q as f64 / secs
-        );
-    }
-    if let Some(n) = a.check {
-        let c = antik::reach::reach_check(&solver, &map, n, a.check_starts, a.solve.seed);
-        let pct = |a: usize, b: usize| 100.0 * a as f64 / b.max(1) as f64;
-        let (clear, free) = if c.collision {
-            (" collision-free", ", collision-free")
-        } else {
-            ("", "")
-        };
-        if c.solutions_kept {
-            outln!(
-                "reached, confirmed by FK within the tolerances and the limits{free}: {}/{} ({:.2} %)",
-                c.reached_confirmed,
-                c.reached_checked,
-                pct(c.reached_confirmed, c.reached_checked)
-            );
-        } else {
-            outln!(
-                "reached: not checked, the map keeps no solutions (run with --keep-solutions to check them)"
-            );
-        }
+    if c.solutions_kept {
         outln!(
-            "unreached in boundary voxels, solved{clear} by {} random f64 LM starts: {}/{} ({:.2} %)",
-            c.starts,
-            c.boundary_solved,
-            c.boundary_checked,
-            pct(c.boundary_solved, c.boundary_checked)
+            "reached, confirmed by FK within the tolerances and the limits{free}: {}/{} ({:.2} %)",
+            c.reached_confirmed,
+            c.reached_checked,
+            pct(c.reached_confirmed, c.reached_checked)
         );
+    } else {
         outln!(
-            "rejected early, solved{clear} by {} random f64 LM starts: {}/{}",
-            c.starts,
-            c.rejected_solved,
-            c.rejected_checked
+            "reached: not checked, the map keeps no solutions (run with --keep-solutions to check them)"
         );
     }
+    outln!(
+        "unreached in boundary voxels, solved{clear} by {} random f64 LM starts: {}/{} ({:.2} %)",
+        c.starts,
+        c.boundary_solved,
+        c.boundary_checked,
+        pct(c.boundary_solved, c.boundary_checked)
+    );
+    outln!(
+        "rejected early, solved{clear} by {} random f64 LM starts: {}/{}",
+        c.starts,
+        c.rejected_solved,
+        c.rejected_checked
+    );
     Ok(())
 }
 

@@ -186,27 +186,9 @@ pub fn scene_svg(
     spheres: &[antik::PlacedSphere],
     obstacles: &[(String, Vec<[[f64; 3]; 2]>)],
 ) -> Result<Vec<u8>> {
-    // The extent: the spheres and the obstacles' finite edges.
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    let mut grow = |p: [f64; 3], r: f64| {
-        for i in 0..3 {
-            lo[i] = lo[i].min(p[i] - r);
-            hi[i] = hi[i].max(p[i] + r);
-        }
-    };
-    for s in spheres {
-        grow(s.center, s.radius);
-    }
-    for (_, edges) in obstacles {
-        for e in edges {
-            grow(e[0], 0.0);
-            grow(e[1], 0.0);
-        }
-    }
-    if !lo[0].is_finite() {
+    let Some((lo, hi)) = extent(spheres, obstacles) else {
         return Err(plot_err(path, "nothing to draw"));
-    }
+    };
     let span = (0..3).map(|i| hi[i] - lo[i]).fold(1e-3, f64::max) * 1.05;
     let mid: [f64; 3] = std::array::from_fn(|i| 0.5 * (lo[i] + hi[i]));
     let (panel, top) = (420u32, 40u32);
@@ -281,6 +263,32 @@ pub fn scene_svg(
         root.present().map_err(|e| plot_err(path, e))?;
     }
     Ok(svg.into_bytes())
+}
+
+/// The box holding the spheres and the obstacles' (finite) edges, `None` when
+/// there is nothing.
+fn extent(
+    spheres: &[antik::PlacedSphere],
+    obstacles: &[(String, Vec<[[f64; 3]; 2]>)],
+) -> Option<([f64; 3], [f64; 3])> {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    let mut grow = |p: [f64; 3], r: f64| {
+        for i in 0..3 {
+            lo[i] = lo[i].min(p[i] - r);
+            hi[i] = hi[i].max(p[i] + r);
+        }
+    };
+    for s in spheres {
+        grow(s.center, s.radius);
+    }
+    for (_, edges) in obstacles {
+        for e in edges {
+            grow(e[0], 0.0);
+            grow(e[1], 0.0);
+        }
+    }
+    lo[0].is_finite().then_some((lo, hi))
 }
 
 /// The reachability index of `map` as heat maps: up to 12 z-slices (evenly chosen)

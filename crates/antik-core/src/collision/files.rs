@@ -260,33 +260,69 @@ pub fn parse_spheres_in(
     read: Option<Referenced<'_>>,
 ) -> Result<Model> {
     let doc = yaml(text, source)?;
-    let mut allowed: Vec<&str> = SPHERE_KEYS.to_vec();
-    allowed.extend(CUROBO_KEYS);
-    let (root_map, at) = match doc.get("robot_cfg") {
-        Some(cfg) => {
-            if let Some(k) = doc
-                .as_object()
-                .and_then(|o| o.keys().find(|k| *k != "robot_cfg"))
-            {
-                return Err(field_err(
-                    source,
-                    k,
-                    "beside robot_cfg: a whole cuRobo robot config holds its keys under robot_cfg: kinematics: (two lists of spheres, or two of anything, are refused)",
-                ));
+    let file = SphereFile::of(&doc, source, chain)?;
+    let spheres = file.spheres(read)?;
+    let buffers = file.buffers("self_collision_buffer")?;
+    let ignore = file.ignore()?;
+    Ok(Model {
+        buffers,
+        ..Model::new(chain, spheres)
+    }
+    .with_ignored(&ignore))
+}
+
+/// A sphere file being read: its keys' mapping (the top level, or a robot config's
+/// `robot_cfg: kinematics:`), where that is (`at`, a prefix of field names), the
+/// file's name and the chain.
+struct SphereFile<'a> {
+    root: &'a serde_json::Map<String, Value>,
+    at: &'static str,
+    source: &'a str,
+    chain: &'a Chain,
+}
+
+impl<'a> SphereFile<'a> {
+    /// The keys of `doc`: under `robot_cfg: kinematics:` when the file has it (and
+    /// nothing beside it), else the top level; every key known.
+    fn of(doc: &'a Value, source: &'a str, chain: &'a Chain) -> Result<SphereFile<'a>> {
+        let mut allowed: Vec<&str> = SPHERE_KEYS.to_vec();
+        allowed.extend(CUROBO_KEYS);
+        let (root, at) = match doc.get("robot_cfg") {
+            Some(cfg) => {
+                if let Some(k) = doc
+                    .as_object()
+                    .and_then(|o| o.keys().find(|k| *k != "robot_cfg"))
+                {
+                    return Err(field_err(
+                        source,
+                        k,
+                        "beside robot_cfg: a whole cuRobo robot config holds its keys under robot_cfg: kinematics: (two lists of spheres, or two of anything, are refused)",
+                    ));
+                }
+                let cfg = object(cfg, source, "robot_cfg", &["kinematics"])?;
+                let kin = required(cfg, "kinematics", source, "robot_cfg")?;
+                let at = "robot_cfg.kinematics";
+                (object(kin, source, at, &allowed)?, "robot_cfg.kinematics.")
             }
-            let cfg = object(cfg, source, "robot_cfg", &["kinematics"])?;
-            let kin = required(cfg, "kinematics", source, "robot_cfg")?;
-            (
-                object(kin, source, "robot_cfg.kinematics", &allowed)?,
-                "robot_cfg.kinematics.",
-            )
-        }
-        None => (object(&doc, source, "", &allowed)?, ""),
-    };
-    let f = |key: &str| format!("{at}{key}");
-    let link_of = |name: &str, field: &str| -> Result<usize> {
-        chain.link(name).ok_or_else(|| {
-            let known: Vec<&str> = chain.links.iter().map(|l| l.name.as_str()).collect();
+            None => (object(doc, source, "", &allowed)?, ""),
+        };
+        Ok(SphereFile {
+            root,
+            at,
+            source,
+            chain,
+        })
+    }
+
+    /// The field name of `key`.
+    fn field(&self, key: &str) -> String {
+        format!("{}{key}", self.at)
+    }
+
+    /// The link named `name` (at `field` of `source`).
+    fn link_of(&self, name: &str, source: &str, field: &str) -> Result<usize> {
+        self.chain.link(name).ok_or_else(|| {
+            let known: Vec<&str> = self.chain.links.iter().map(|l| l.name.as_str()).collect();
             field_err(
                 source,
                 field,
@@ -297,176 +333,162 @@ pub fn parse_spheres_in(
                 ),
             )
         })
-    };
-    let spheres_v = root_map
-        .get("collision_spheres")
-        .ok_or_else(|| field_err(source, &f("collision_spheres"), "missing"))?;
-    // cuRobo's robot configs name the file of their spheres.
-    let referenced;
-    let (spheres_v, spheres_source) = match spheres_v.as_str() {
-        Some(file) => {
-            let Some(read) = read else {
-                return Err(field_err(
-                    source,
-                    &f("collision_spheres"),
-                    format!(
-                        "names a file (`{}`), and this text has no folder to read it from; give that file",
-                        clip(file, 120)
-                    ),
-                ));
-            };
-            let (text, name) = read(file)?;
-            let d = yaml(&text, &name)?;
-            let o = object(&d, &name, "", &["collision_spheres"])?;
-            let v = o
-                .get("collision_spheres")
-                .ok_or_else(|| field_err(&name, "collision_spheres", "missing"))?
-                .clone();
-            referenced = (v, name);
-            (&referenced.0, referenced.1.as_str())
-        }
-        None => (spheres_v, source),
-    };
-    let sf = if spheres_source == source {
-        f("collision_spheres")
-    } else {
-        "collision_spheres".to_string()
-    };
-    let by_link = spheres_v.as_object().ok_or_else(|| {
-        field_err(
-            spheres_source,
-            &sf,
-            "expected a mapping of links (or a file name)",
-        )
-    })?;
-    // Only these links' spheres, when the list is given (names off the chain, as
-    // cuRobo's `attached_object`, have no spheres here).
-    let only: Option<Vec<String>> = match root_map.get("collision_link_names") {
-        Some(v) => {
-            let field = f("collision_link_names");
-            let list = v
-                .as_array()
-                .ok_or_else(|| field_err(source, &field, "expected a list of links"))?;
-            Some(
-                list.iter()
-                    .enumerate()
-                    .map(|(k, n)| {
-                        n.as_str().map(str::to_string).ok_or_else(|| {
-                            field_err(source, &format!("{field}[{k}]"), "expected a link name")
-                        })
-                    })
-                    .collect::<Result<_>>()?,
-            )
-        }
-        None => None,
-    };
-    let inflate = buffers_of(
-        root_map.get("collision_sphere_buffer"),
-        source,
-        &f("collision_sphere_buffer"),
-        chain,
-        &link_of,
-    )?;
-    let mut spheres = Vec::new();
-    for (name, list) in by_link {
-        let field = format!("{sf}.{name}");
-        if only.as_ref().is_some_and(|o| !o.iter().any(|n| n == name)) {
-            continue;
-        }
-        let link = link_of(name, &field).map_err(|e| match e {
-            Error::RobotField { message, .. } => field_err(spheres_source, &field, message),
-            e => e,
-        })?;
-        let mut on = link_spheres(list, link, spheres_source, &field)?;
-        for s in &mut on {
-            s.radius += inflate[link];
-            if s.radius.is_nan() || s.radius <= 0.0 {
-                return Err(field_err(
-                    source,
-                    &f("collision_sphere_buffer"),
-                    format!(
-                        "leaves a sphere of link `{}` with radius {} (not positive)",
-                        clip(name, 60),
-                        num(s.radius)
-                    ),
-                ));
-            }
-        }
-        spheres.extend(on);
-        if spheres.len() > MAX_SPHERES {
-            return Err(field_err(
-                spheres_source,
-                &field,
-                format!("more than {MAX_SPHERES} spheres in the model"),
-            ));
-        }
     }
-    let buffers = buffers_of(
-        root_map.get("self_collision_buffer"),
-        source,
-        &f("self_collision_buffer"),
-        chain,
-        &link_of,
-    )?;
-    let ignore = match root_map.get("self_collision_ignore") {
-        Some(v) => {
-            let field = f("self_collision_ignore");
-            let m = v
-                .as_object()
-                .ok_or_else(|| field_err(source, &field, "expected a mapping of links"))?;
-            let mut pairs = Vec::new();
-            for (name, others) in m {
-                let field = format!("{field}.{name}");
-                let a = link_of(name, &field)?;
-                let others = others
-                    .as_array()
-                    .ok_or_else(|| field_err(source, &field, "expected a list of links"))?;
-                for (k, o) in others.iter().enumerate() {
-                    let f = format!("{field}[{k}]");
-                    let o = o
-                        .as_str()
-                        .ok_or_else(|| field_err(source, &f, "expected a link name"))?;
-                    pairs.push((a, link_of(o, &f)?));
+
+    /// The `collision_spheres` mapping and the name of the file holding it: this
+    /// file's, or the one it names (read by `read`).
+    fn sphere_list(&self, read: Option<Referenced<'_>>) -> Result<(Value, String)> {
+        let key = self.field("collision_spheres");
+        let v = self
+            .root
+            .get("collision_spheres")
+            .ok_or_else(|| field_err(self.source, &key, "missing"))?;
+        let Some(file) = v.as_str() else {
+            return Ok((v.clone(), self.source.to_string()));
+        };
+        // cuRobo's robot configs name the file of their spheres.
+        let Some(read) = read else {
+            return Err(field_err(
+                self.source,
+                &key,
+                format!(
+                    "names a file (`{}`), and this text has no folder to read it from; give that file",
+                    clip(file, 120)
+                ),
+            ));
+        };
+        let (text, name) = read(file)?;
+        let d = yaml(&text, &name)?;
+        let o = object(&d, &name, "", &["collision_spheres"])?;
+        let v = o
+            .get("collision_spheres")
+            .ok_or_else(|| field_err(&name, "collision_spheres", "missing"))?;
+        Ok((v.clone(), name))
+    }
+
+    /// `collision_link_names`, when given: only these links' spheres are used (names
+    /// off the chain, as cuRobo's `attached_object`, have no spheres here).
+    fn only(&self) -> Result<Option<Vec<String>>> {
+        let Some(v) = self.root.get("collision_link_names") else {
+            return Ok(None);
+        };
+        let field = self.field("collision_link_names");
+        let list = v
+            .as_array()
+            .ok_or_else(|| field_err(self.source, &field, "expected a list of links"))?;
+        list.iter()
+            .enumerate()
+            .map(|(k, n)| {
+                n.as_str().map(str::to_string).ok_or_else(|| {
+                    field_err(
+                        self.source,
+                        &format!("{field}[{k}]"),
+                        "expected a link name",
+                    )
+                })
+            })
+            .collect::<Result<Vec<_>>>()
+            .map(Some)
+    }
+
+    /// The spheres: each link's list, inflated by `collision_sphere_buffer`, of the
+    /// links `collision_link_names` keeps; at most [`MAX_SPHERES`].
+    fn spheres(&self, read: Option<Referenced<'_>>) -> Result<Vec<Sphere>> {
+        let (list, from) = self.sphere_list(read)?;
+        let sf = if from == self.source {
+            self.field("collision_spheres")
+        } else {
+            "collision_spheres".to_string()
+        };
+        let by_link = list
+            .as_object()
+            .ok_or_else(|| field_err(&from, &sf, "expected a mapping of links (or a file name)"))?;
+        let only = self.only()?;
+        let inflate = self.buffers("collision_sphere_buffer")?;
+        let mut spheres = Vec::new();
+        for (name, list) in by_link {
+            if only.as_ref().is_some_and(|o| !o.iter().any(|n| n == name)) {
+                continue;
+            }
+            let field = format!("{sf}.{name}");
+            let link = self.link_of(name, &from, &field)?;
+            let mut on = link_spheres(list, link, &from, &field)?;
+            for s in &mut on {
+                s.radius += inflate[link];
+                if s.radius.is_nan() || s.radius <= 0.0 {
+                    return Err(field_err(
+                        self.source,
+                        &self.field("collision_sphere_buffer"),
+                        format!(
+                            "leaves a sphere of link `{}` with radius {} (not positive)",
+                            clip(name, 60),
+                            num(s.radius)
+                        ),
+                    ));
                 }
             }
-            pairs
-        }
-        None => adjacent_links(chain),
-    };
-    Ok(Model {
-        buffers,
-        ..Model::new(chain, spheres)
-    }
-    .with_ignored(&ignore))
-}
-
-/// Per link, the metres of a buffer: one number for every link, or a mapping of
-/// links to numbers (`None`: 0).
-fn buffers_of(
-    v: Option<&Value>,
-    source: &str,
-    field: &str,
-    chain: &Chain,
-    link_of: &dyn Fn(&str, &str) -> Result<usize>,
-) -> Result<Vec<f64>> {
-    let mut out = vec![0.0; chain.links.len()];
-    match v {
-        None => {}
-        Some(Value::Object(m)) => {
-            for (name, v) in m {
-                let f = format!("{field}.{name}");
-                out[link_of(name, &f)?] = number(v, source, &f)?;
+            spheres.extend(on);
+            if spheres.len() > MAX_SPHERES {
+                return Err(field_err(
+                    &from,
+                    &field,
+                    format!("more than {MAX_SPHERES} spheres in the model"),
+                ));
             }
         }
-        Some(v) => out.fill(number(v, source, field).map_err(|_| {
-            field_err(
-                source,
-                field,
-                "expected a number of metres, or a mapping of links to numbers",
-            )
-        })?),
+        Ok(spheres)
     }
-    Ok(out)
+
+    /// Per link, the metres of the buffer `key`: one number for every link, or a
+    /// mapping of links to numbers (absent: 0).
+    fn buffers(&self, key: &str) -> Result<Vec<f64>> {
+        let field = self.field(key);
+        let mut out = vec![0.0; self.chain.links.len()];
+        match self.root.get(key) {
+            None => {}
+            Some(Value::Object(m)) => {
+                for (name, v) in m {
+                    let f = format!("{field}.{name}");
+                    out[self.link_of(name, self.source, &f)?] = number(v, self.source, &f)?;
+                }
+            }
+            Some(v) => out.fill(number(v, self.source, &field).map_err(|_| {
+                field_err(
+                    self.source,
+                    &field,
+                    "expected a number of metres, or a mapping of links to numbers",
+                )
+            })?),
+        }
+        Ok(out)
+    }
+
+    /// The link pairs not checked: `self_collision_ignore`'s, else the adjacent links.
+    fn ignore(&self) -> Result<Vec<(usize, usize)>> {
+        let Some(v) = self.root.get("self_collision_ignore") else {
+            return Ok(adjacent_links(self.chain));
+        };
+        let field = self.field("self_collision_ignore");
+        let m = v
+            .as_object()
+            .ok_or_else(|| field_err(self.source, &field, "expected a mapping of links"))?;
+        let mut pairs = Vec::new();
+        for (name, others) in m {
+            let field = format!("{field}.{name}");
+            let a = self.link_of(name, self.source, &field)?;
+            let others = others
+                .as_array()
+                .ok_or_else(|| field_err(self.source, &field, "expected a list of links"))?;
+            for (k, o) in others.iter().enumerate() {
+                let f = format!("{field}[{k}]");
+                let o = o
+                    .as_str()
+                    .ok_or_else(|| field_err(self.source, &f, "expected a link name"))?;
+                pairs.push((a, self.link_of(o, self.source, &f)?));
+            }
+        }
+        Ok(pairs)
+    }
 }
 
 /// The spheres of one link's list (`field` names it); a zero radius drops a sphere.
@@ -550,122 +572,112 @@ pub fn parse_world(text: &str, source: &str) -> Result<Vec<(String, Shape)>> {
                     format!("more than {MAX_OBSTACLES} obstacles"),
                 ));
             }
-            let shape = match kind.as_str() {
-                "cuboid" => {
-                    let o = object(v, source, &f, &["dims", "pose"])?;
-                    let dims = numbers::<3>(
-                        required(o, "dims", source, &f)?,
-                        source,
-                        &format!("{f}.dims"),
-                    )?;
-                    if let Some(k) = dims.iter().position(|d| *d <= 0.0) {
-                        return Err(field_err(
-                            source,
-                            &format!("{f}.dims[{k}]"),
-                            "must be positive",
-                        ));
-                    }
-                    Shape::Cuboid {
-                        half: dims.map(|d| 0.5 * d),
-                        pose: pose(
-                            required(o, "pose", source, &f)?,
-                            source,
-                            &format!("{f}.pose"),
-                        )?,
-                    }
-                }
-                "sphere" => {
-                    let o = object(v, source, &f, &["radius", "position", "pose"])?;
-                    let center = match (o.get("position"), o.get("pose")) {
-                        (Some(p), _) => numbers::<3>(p, source, &format!("{f}.position"))?,
-                        (None, Some(p)) => pose(p, source, &format!("{f}.pose"))?.t,
-                        (None, None) => {
-                            return Err(field_err(source, &format!("{f}.position"), "missing"));
-                        }
-                    };
-                    Shape::Sphere {
-                        center,
-                        radius: positive(
-                            required(o, "radius", source, &f)?,
-                            source,
-                            &format!("{f}.radius"),
-                        )?,
-                    }
-                }
-                "capsule" => {
-                    let o = object(v, source, &f, &["radius", "base", "tip", "pose"])?;
-                    let at = match o.get("pose") {
-                        Some(p) => pose(p, source, &format!("{f}.pose"))?,
-                        None => Iso::IDENTITY,
-                    };
-                    Shape::Capsule {
-                        a: at.point(numbers::<3>(
-                            required(o, "base", source, &f)?,
-                            source,
-                            &format!("{f}.base"),
-                        )?),
-                        b: at.point(numbers::<3>(
-                            required(o, "tip", source, &f)?,
-                            source,
-                            &format!("{f}.tip"),
-                        )?),
-                        radius: positive(
-                            required(o, "radius", source, &f)?,
-                            source,
-                            &format!("{f}.radius"),
-                        )?,
-                    }
-                }
-                "cylinder" => {
-                    let o = object(v, source, &f, &["radius", "height", "pose"])?;
-                    Shape::Cylinder {
-                        radius: positive(
-                            required(o, "radius", source, &f)?,
-                            source,
-                            &format!("{f}.radius"),
-                        )?,
-                        half_height: 0.5
-                            * positive(
-                                required(o, "height", source, &f)?,
-                                source,
-                                &format!("{f}.height"),
-                            )?,
-                        pose: pose(
-                            required(o, "pose", source, &f)?,
-                            source,
-                            &format!("{f}.pose"),
-                        )?,
-                    }
-                }
-                _ => {
-                    let o = object(v, source, &f, &["normal", "point"])?;
-                    let n = numbers::<3>(
-                        required(o, "normal", source, &f)?,
-                        source,
-                        &format!("{f}.normal"),
-                    )?;
-                    let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
-                    if len < 1e-9 {
-                        return Err(field_err(
-                            source,
-                            &format!("{f}.normal"),
-                            "must be a non-zero vector",
-                        ));
-                    }
-                    Shape::HalfSpace {
-                        normal: n.map(|v| v / len),
-                        point: numbers::<3>(
-                            required(o, "point", source, &f)?,
-                            source,
-                            &format!("{f}.point"),
-                        )?,
-                    }
-                }
-            };
+            let shape = shape(kind, v, source, &f)?;
             out.push((name.clone(), shape));
         }
     }
     Ok(out)
+}
+
+/// One obstacle of a world file: the `kind` of shape (`cuboid`, `sphere`,
+/// `capsule`, `cylinder`, else `halfspace`) from its mapping `v` at field `f`.
+fn shape(kind: &str, v: &Value, source: &str, f: &str) -> Result<Shape> {
+    let keys: &[&str] = match kind {
+        "cuboid" => &["dims", "pose"],
+        "sphere" => &["radius", "position", "pose"],
+        "capsule" => &["radius", "base", "tip", "pose"],
+        "cylinder" => &["radius", "height", "pose"],
+        _ => &["normal", "point"],
+    };
+    let o = Fields {
+        o: object(v, source, f, keys)?,
+        source,
+        f,
+    };
+    Ok(match kind {
+        "cuboid" => {
+            let dims = o.three("dims")?;
+            if let Some(k) = dims.iter().position(|d| *d <= 0.0) {
+                return Err(field_err(
+                    source,
+                    &format!("{f}.dims[{k}]"),
+                    "must be positive",
+                ));
+            }
+            Shape::Cuboid {
+                half: dims.map(|d| 0.5 * d),
+                pose: o.pose("pose")?,
+            }
+        }
+        "sphere" => Shape::Sphere {
+            center: match (o.o.get("position"), o.o.get("pose")) {
+                (Some(_), _) => o.three("position")?,
+                (None, Some(_)) => o.pose("pose")?.t,
+                (None, None) => return Err(field_err(source, &o.field("position"), "missing")),
+            },
+            radius: o.positive("radius")?,
+        },
+        "capsule" => {
+            let at = match o.o.get("pose") {
+                Some(_) => o.pose("pose")?,
+                None => Iso::IDENTITY,
+            };
+            Shape::Capsule {
+                a: at.point(o.three("base")?),
+                b: at.point(o.three("tip")?),
+                radius: o.positive("radius")?,
+            }
+        }
+        "cylinder" => Shape::Cylinder {
+            radius: o.positive("radius")?,
+            half_height: 0.5 * o.positive("height")?,
+            pose: o.pose("pose")?,
+        },
+        _ => {
+            let n = o.three("normal")?;
+            let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+            if len < 1e-9 {
+                return Err(field_err(
+                    source,
+                    &o.field("normal"),
+                    "must be a non-zero vector",
+                ));
+            }
+            Shape::HalfSpace {
+                normal: n.map(|v| v / len),
+                point: o.three("point")?,
+            }
+        }
+    })
+}
+
+/// The fields of one obstacle's mapping `o`, at field `f` of `source`.
+struct Fields<'a> {
+    o: &'a serde_json::Map<String, Value>,
+    source: &'a str,
+    f: &'a str,
+}
+
+impl Fields<'_> {
+    fn field(&self, key: &str) -> String {
+        format!("{}.{key}", self.f)
+    }
+
+    fn get(&self, key: &str) -> Result<&Value> {
+        required(self.o, key, self.source, self.f)
+    }
+
+    fn three(&self, key: &str) -> Result<[f64; 3]> {
+        numbers::<3>(self.get(key)?, self.source, &self.field(key))
+    }
+
+    fn positive(&self, key: &str) -> Result<f64> {
+        positive(self.get(key)?, self.source, &self.field(key))
+    }
+
+    fn pose(&self, key: &str) -> Result<Iso> {
+        pose(self.get(key)?, self.source, &self.field(key))
+    }
 }
 
 #[cfg(test)]

@@ -230,14 +230,10 @@ pub fn sampled_ignore(
     ignore
 }
 
-/// The YAML of a sphere model with its ignore list, in cuRobo's schema, written by
-/// the YAML crate's emitter (so that any link name is quoted as it must be) with
-/// every number in its shortest exact form, `comment` at its top. An error when
-/// the model breaks the sphere files' bounds ([`super::parse_spheres`] would refuse
-/// it): more than [`super::MAX_SPHERES`] spheres, a radius that is not positive, a
-/// radius or coordinate beyond ±1e4.
-pub fn to_yaml(model: &Model, ignore: &[(usize, usize)], comment: &str) -> crate::Result<String> {
-    use serde::ser::{SerializeMap, Serializer};
+/// Refuses a model [`super::parse_spheres`] would refuse: more than
+/// [`super::MAX_SPHERES`] spheres, a radius that is not positive, a radius or
+/// coordinate beyond ±1e4.
+fn within_bounds(model: &Model) -> crate::Result<()> {
     if model.spheres.len() > super::MAX_SPHERES {
         return Err(crate::Error::param(
             "spheres",
@@ -263,6 +259,18 @@ pub fn to_yaml(model: &Model, ignore: &[(usize, usize)], comment: &str) -> crate
             ));
         }
     }
+    Ok(())
+}
+
+/// The YAML of a sphere model with its ignore list, in cuRobo's schema, written by
+/// the YAML crate's emitter (so that any link name is quoted as it must be) with
+/// every number in its shortest exact form, `comment` at its top. An error when
+/// the model breaks the sphere files' bounds ([`super::parse_spheres`] would refuse
+/// it): more than [`super::MAX_SPHERES`] spheres, a radius that is not positive, a
+/// radius or coordinate beyond ±1e4.
+pub fn to_yaml(model: &Model, ignore: &[(usize, usize)], comment: &str) -> crate::Result<String> {
+    use serde::ser::{SerializeMap, Serializer};
+    within_bounds(model)?;
     #[derive(serde::Serialize)]
     struct Out {
         center: [f64; 3],

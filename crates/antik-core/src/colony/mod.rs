@@ -4,14 +4,17 @@
 //! [`crate::kernel`].
 
 pub mod fuzzy;
+pub mod learning;
 pub mod params;
 pub mod pheromone;
-pub mod solver;
+pub mod ranking;
+pub mod run;
+pub mod state;
 
 pub use crate::kernel::encoding::Codec;
 pub use crate::kernel::encoding::EncodingKind;
 pub use fuzzy::{FuzzyParams, FuzzyQ};
 pub use params::ColonyParams;
 pub use params::{PheromoneModel, Reinforce, Walk};
-pub use solver::{Best, ProblemState};
-pub use solver::{Colony, Secondary, StopRule, Termination, TimeSplit};
+pub use run::Colony;
+pub use state::{Best, ProblemState, Secondary, StopRule, Termination, TimeSplit};

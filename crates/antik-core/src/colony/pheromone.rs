@@ -108,3 +108,24 @@ impl UpdateRule {
         }
     }
 }
+
+/// The pheromone updates of `params` over `columns` columns: eq. (7)'s local and
+/// eq. (8)'s global rates, row evaporation, and the bounds, τmin of digit i (0 =
+/// most significant) of each variable being `lo · taper^((d−1−i)/(d−1))`.
+pub(super) fn update_rule(params: &super::params::ColonyParams, columns: usize) -> UpdateRule {
+    UpdateRule {
+        model: params.pheromone,
+        columns,
+        local_keep: (1.0 - params.rho) as f32,
+        local_add: (params.rho * params.tau) as f32,
+        global_keep: (1.0 - params.alpha) as f32,
+        evaporate_rows: params.evaporate_rows,
+        bounds: params.bounds.map(|[lo, hi]| {
+            let d = params.d;
+            let lower = (0..columns)
+                .map(|c| (lo * params.taper.powf((d - 1 - c % d) as f64 / (d - 1) as f64)) as f32)
+                .collect();
+            (lower, hi as f32)
+        }),
+    }
+}

@@ -48,6 +48,11 @@ fn deg(lo: f64, hi: f64) -> [f64; 2] {
 
 /// The DH table of a built-in robot, or `None` for an unknown name.
 pub fn builtin_dh(name: &str) -> Option<DhRobot> {
+    six_axis(name).or_else(|| seven_axis(name))
+}
+
+/// The built-in 6-axis arms' DH tables.
+fn six_axis(name: &str) -> Option<DhRobot> {
     let r = DhJoint::revolute;
     Some(match name {
         // The paper, Table 2: a, α, d in cm, limits in rad.
@@ -131,6 +136,14 @@ pub fn builtin_dh(name: &str) -> Option<DhRobot> {
                 r(0.0823, 0.0, 0.0, deg(-360.0, 360.0)),
             ],
         ),
+        _ => return None,
+    })
+}
+
+/// The built-in 7-axis (redundant) arms' DH tables.
+fn seven_axis(name: &str) -> Option<DhRobot> {
+    let r = DhJoint::revolute;
+    Some(match name {
         // Franka Emika's documented modified DH table and joint limits, flange 0.107 m
         // along the last z.
         "panda" => DhRobot {

@@ -64,6 +64,50 @@ pub fn find_adapter() -> Result<wgpu::Adapter> {
 }
 
 impl GpuBackend {
+    /// The problems a dispatch takes for `spec`: as many as the largest buffer
+    /// binding holds (at most `max_chunk`).
+    fn chunk_for(&self, spec: &WalkSpec) -> Result<usize> {
+        let (m, words, e, n) = (
+            spec.ants as u64,
+            spec.words() as u64,
+            spec.table_len() as u64,
+            spec.n() as u64,
+        );
+        let max_binding = self
+            .limits
+            .max_storage_buffer_binding_size
+            .min(self.limits.max_buffer_size);
+        let per_slot = (e * 4).max(m * words * 4).max(m * 16).max(m * n * 4);
+        let chunk = ((max_binding / per_slot) as usize)
+            .clamp(1, spec.problems())
+            .min(self.max_chunk);
+        if (chunk as u64) * m > (u32::MAX as u64) / 2 {
+            return Err(Error::Gpu("batch too large for one dispatch".into()));
+        }
+        Ok(chunk)
+    }
+
+    /// The walk's bind group over `buffers`, binding k the k-th, for pipeline
+    /// `which`.
+    fn bind_group(&self, which: usize, buffers: &[&wgpu::Buffer]) -> wgpu::BindGroup {
+        let layout = self.pipelines[which].get_bind_group_layout(0);
+        let entries: Vec<wgpu::BindGroupEntry> = buffers
+            .iter()
+            .enumerate()
+            .map(|(i, b)| wgpu::BindGroupEntry {
+                binding: i as u32,
+                resource: b.as_entire_binding(),
+            })
+            .collect();
+        self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("walk"),
+            layout: &layout,
+            entries: &entries,
+        })
+    }
+}
+
+impl GpuBackend {
     /// Finds an adapter and creates the device and pipeline.
     pub fn new() -> Result<Self> {
         let adapter = find_adapter()?;
@@ -187,18 +231,8 @@ impl Backend for GpuBackend {
             spec.words() as u64,
             spec.table_len() as u64,
         );
-        let max_binding = self
-            .limits
-            .max_storage_buffer_binding_size
-            .min(self.limits.max_buffer_size);
         let n = spec.n() as u64;
-        let per_slot = (e * 4).max(m * words * 4).max(m * 16).max(m * n * 4);
-        let chunk = ((max_binding / per_slot) as usize)
-            .clamp(1, spec.problems())
-            .min(self.max_chunk);
-        if (chunk as u64) * m > (u32::MAX as u64) / 2 {
-            return Err(Error::Gpu("batch too large for one dispatch".into()));
-        }
+        let chunk = self.chunk_for(&spec)?;
         let d = &self.device;
         let init = |label: &str, bytes: &[u8]| {
             d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -236,35 +270,26 @@ impl Backend for GpuBackend {
         let scores_read = read("scores_read", c * m * 16);
         let xs_read = read("xs_read", c * m * n * 4);
         let which = (spec.local_steps > 0) as usize;
-        let layout = self.pipelines[which].get_bind_group_layout(0);
-        let entries: Vec<wgpu::BindGroupEntry> = [
-            &params,
-            &fixed,
-            &vars,
-            &targets,
-            &pheromone,
-            &active,
-            &paths,
-            &scores,
-            &keys,
-            &xs,
-            &spheres,
-            &sphere_joint,
-            &shapes,
-            &pairs,
-        ]
-        .iter()
-        .enumerate()
-        .map(|(i, b)| wgpu::BindGroupEntry {
-            binding: i as u32,
-            resource: b.as_entire_binding(),
-        })
-        .collect();
-        let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("walk"),
-            layout: &layout,
-            entries: &entries,
-        });
+        // Keep in sync with the bindings of shaders/walk.wgsl.
+        let bind = self.bind_group(
+            which,
+            &[
+                &params,
+                &fixed,
+                &vars,
+                &targets,
+                &pheromone,
+                &active,
+                &paths,
+                &scores,
+                &keys,
+                &xs,
+                &spheres,
+                &sphere_joint,
+                &shapes,
+                &pairs,
+            ],
+        );
         self.check("creating the batch's buffers")?;
         self.batch = Some(Batch {
             spec,

@@ -10,229 +10,50 @@
 //! The paper: eqs. (4)–(8), Table 1, §2.3.
 
 use super::fuzzy::FuzzyQ;
-use super::params::{ColonyParams, Reinforce, Walk};
+use super::params::{ColonyParams, Walk};
 use super::pheromone::UpdateRule;
+use super::pheromone::update_rule;
+use super::ranking::{better, rank_ants};
+use super::state::{Best, Candidate, ProblemState, Secondary, StopRule, Termination, TimeSplit};
 use crate::error::{Error, Result};
 use crate::kernel::encoding::Codec;
 use crate::kernel::rng::{ant_key, seed32};
-use crate::kernel::spec::{AntScore, WalkSpec};
+use crate::kernel::spec::WalkSpec;
 use crate::kernel::walk::walk_ant;
-use crate::kernel::{Backend, WalkOutput, WalkTiming};
+use crate::kernel::{Backend, WalkOutput};
 use crate::math::Iso;
 use crate::pose_error::norm1;
 use crate::robot::FreeChain;
 use crate::robot::MAX_VARS;
 use rayon::prelude::*;
 use std::sync::Arc;
-use std::time::{Duration, Instant};
-
-/// The ant index bits of a rank key (at most 4096 ants a group).
-const ANT_MASK: u64 = 0xFFF;
-
-/// Why a problem stopped.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Termination {
-    /// Its best error met the requested tolerance.
-    Converged,
-    /// Max_Iter iterations ran.
-    MaxIterations,
-    /// No improvement for the requested number of iterations.
-    Stalled,
-}
-
-/// When problems stop early (the paper runs to Max_Iter).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct StopRule {
-    /// Stop a problem once its best `‖A − T‖₁` (f32, as the ants see it) is at most this.
-    pub err_tol: Option<f32>,
-    /// Stop a problem after this many iterations without improvement.
-    pub stall: Option<usize>,
-}
-
-/// The number of joints inside their limits, `Σ C_i`, recovered from F and the error
-/// (F = 1/(1 + err) + Σ C_i).
-#[inline]
-pub fn in_limits(f: f32, err: f32) -> i32 {
-    (f - 1.0 / (1.0 + err)).round() as i32
-}
-
-/// Whether ant a is better than ant b: higher F, compared as (Σ C_i, then smaller
-/// error). That orders exactly as F does in real arithmetic, without f32's rounding of
-/// F near n + 1, where the bonus leaves the error few bits.
-#[inline]
-pub fn better(fa: f32, ea: f32, fb: f32, eb: f32) -> bool {
-    rank_order(fa, ea, fb, eb) == std::cmp::Ordering::Less
-}
-
-/// Ordering of ants, best first (see [`better`]).
-#[inline]
-pub fn rank_order(fa: f32, ea: f32, fb: f32, eb: f32) -> std::cmp::Ordering {
-    in_limits(fb, eb)
-        .cmp(&in_limits(fa, ea))
-        .then(ea.total_cmp(&eb))
-}
-
-/// The pheromone updates of `params` over `columns` columns: eq. (7)'s local and
-/// eq. (8)'s global rates, row evaporation, and the bounds, τmin of digit i (0 =
-/// most significant) of each variable being `lo · taper^((d−1−i)/(d−1))`.
-fn update_rule(params: &ColonyParams, columns: usize) -> UpdateRule {
-    UpdateRule {
-        model: params.pheromone,
-        columns,
-        local_keep: (1.0 - params.rho) as f32,
-        local_add: (params.rho * params.tau) as f32,
-        global_keep: (1.0 - params.alpha) as f32,
-        evaporate_rows: params.evaporate_rows,
-        bounds: params.bounds.map(|[lo, hi]| {
-            let d = params.d;
-            let lower = (0..columns)
-                .map(|c| (lo * params.taper.powf((d - 1 - c % d) as f64 / (d - 1) as f64)) as f32)
-                .collect();
-            (lower, hi as f32)
-        }),
-    }
-}
-
-/// Ranks the ants of one problem's group best first into `ranked` (ant indices, one
-/// per ant that counts): by (Σ C_i, then error), lowest index on ties (see
-/// [`better`]), sorted as one integer key each: (MAX_VARS − Σ C_i, the error's bits,
-/// which order as the error for non-negative f32, ant). With a secondary cost (of
-/// problem p), converged ants come first within their Σ C_i (bit 43 clear) and are
-/// ordered by the cost instead of the error.
-#[inline]
-fn rank_ants(
-    spec: &WalkSpec,
-    sc: &[AntScore],
-    xs: &[f32],
-    secondary: Option<(&SecondaryFn, usize)>,
-    ranked: &mut [u64],
-) {
-    let n = spec.n();
-    for (a, r) in ranked.iter_mut().enumerate() {
-        let k = in_limits(sc[a].f, sc[a].err).clamp(0, MAX_VARS as i32);
-        let (late, v) = match secondary {
-            Some((cost, p)) if crate::kernel::spec::hit(&sc[a], spec.ls_done) => {
-                (0u64, cost(p, &xs[a * n..(a + 1) * n]))
-            }
-            Some(_) => (1u64, sc[a].err),
-            None => (0u64, sc[a].err),
-        };
-        let v = if v.is_nan() {
-            f32::INFINITY
-        } else {
-            v.max(0.0)
-        };
-        *r = ((MAX_VARS as u64 - k as u64) << 44)
-            | (late << 43)
-            | ((v.to_bits() as u64) << 12)
-            | a as u64;
-    }
-    ranked.sort_unstable();
-    for r in ranked.iter_mut() {
-        *r &= ANT_MASK;
-    }
-}
-
-/// One problem's state.
-#[derive(Clone, Debug)]
-pub struct ProblemState {
-    /// Best-so-far packed path.
-    pub best_path: Vec<u32>,
-    /// Its F (f32, from the walk).
-    pub best_f: f32,
-    /// Its `‖A − T‖₁` in f32.
-    pub best_err: f32,
-    /// Iteration (1-based) at which it was found.
-    pub best_iter: usize,
-    /// Iterations run.
-    pub iterations: usize,
-    /// Set once the problem stops.
-    pub status: Option<Termination>,
-    /// Best-so-far final joint values (after the local search), f32.
-    pub best_x: Vec<f32>,
-}
-
-/// One ant of the last step, offered as a candidate solution of its problem.
-#[derive(Clone, Copy, Debug)]
-pub struct Candidate<'a> {
-    /// The ant's index in its group.
-    pub ant: usize,
-    /// The ant's final joint values (after its local search, if any).
-    pub x: &'a [f32],
-    /// Its F, ‖A − T‖₁ and errors.
-    pub score: AntScore,
-}
-
-/// Where the time of a run went.
-#[derive(Clone, Copy, Debug, Default, serde::Serialize)]
-pub struct TimeSplit {
-    /// In the backend's walk (kernel or CPU walk).
-    pub walk: Duration,
-    /// Uploading pheromone and parameters.
-    pub upload: Duration,
-    /// Reading paths and F back.
-    pub readback: Duration,
-    /// Host bookkeeping: local and global updates, fuzzy Q, best-so-far, stopping.
-    pub host: Duration,
-}
-
-impl TimeSplit {
-    fn add_walk(&mut self, t: &WalkTiming) {
-        self.walk += t.kernel;
-        self.upload += t.upload;
-        self.readback += t.readback;
-    }
-}
-
-/// The best solution of one problem, evaluated in f64.
-#[derive(Clone, Debug)]
-pub struct Best {
-    /// Digits of the path.
-    pub digits: Vec<u8>,
-    /// Decoded free variables.
-    pub x: Vec<f64>,
-    /// `‖A − T‖₁` in f64.
-    pub err: f64,
-    /// F in f32 as the colony saw it.
-    pub f: f32,
-    /// Iteration it was found.
-    pub iteration: usize,
-}
-
-/// A secondary order among the ants whose local search converged: a non-negative
-/// cost of problem `p`'s point `x` (the free joints), smaller first (see
-/// [`Colony::with_secondary`]).
-pub type Secondary = Arc<SecondaryFn>;
-
-/// The cost function of a [`Secondary`] order.
-pub type SecondaryFn = dyn Fn(usize, &[f32]) -> f32 + Send + Sync;
+use std::time::Instant;
 
 /// A batch of colonies advancing together.
 pub struct Colony {
-    params: ColonyParams,
-    chain: FreeChain,
-    codec: Codec,
-    fuzzy: FuzzyQ,
-    rule: UpdateRule,
-    spec: Arc<WalkSpec>,
-    targets: Vec<Iso>,
-    pheromone: Vec<f32>,
-    states: Vec<ProblemState>,
-    active: Vec<u32>,
-    last_active: Vec<u32>,
-    out: WalkOutput,
+    pub(super) params: ColonyParams,
+    pub(super) chain: FreeChain,
+    pub(super) codec: Codec,
+    pub(super) fuzzy: FuzzyQ,
+    pub(super) rule: UpdateRule,
+    pub(super) spec: Arc<WalkSpec>,
+    pub(super) targets: Vec<Iso>,
+    pub(super) pheromone: Vec<f32>,
+    pub(super) states: Vec<ProblemState>,
+    pub(super) active: Vec<u32>,
+    pub(super) last_active: Vec<u32>,
+    pub(super) out: WalkOutput,
     /// Per slot of the last step: its ants, best first.
-    ranked: Vec<u64>,
+    pub(super) ranked: Vec<u64>,
     /// Per slot of the last step: how many of its ants count (see `WalkSpec::valid_ants`).
-    valid: Vec<u32>,
+    pub(super) valid: Vec<u32>,
     /// Per slot and ant: the packed path the bookkeeping uses (the walked path, or
     /// with Lamarckian learning the refined point's digits).
-    learned: Vec<u32>,
-    iteration: usize,
-    stop: StopRule,
-    time: TimeSplit,
-    secondary: Option<Secondary>,
+    pub(super) learned: Vec<u32>,
+    pub(super) iteration: usize,
+    pub(super) stop: StopRule,
+    pub(super) time: TimeSplit,
+    pub(super) secondary: Option<Secondary>,
 }
 
 impl Colony {
@@ -375,43 +196,53 @@ impl Colony {
     pub fn params(&self) -> &ColonyParams {
         &self.params
     }
+
     /// The encoding.
     pub fn codec(&self) -> &Codec {
         &self.codec
     }
+
     /// The walk spec the backends consume.
     pub fn spec(&self) -> &Arc<WalkSpec> {
         &self.spec
     }
+
     /// Iterations run so far.
     pub fn iteration(&self) -> usize {
         self.iteration
     }
+
     /// Per-problem states.
     pub fn states(&self) -> &[ProblemState] {
         &self.states
     }
+
     /// Problems still running.
     pub fn active(&self) -> &[u32] {
         &self.active
     }
+
     /// Whether every problem has stopped.
     pub fn done(&self) -> bool {
         self.active.is_empty()
     }
+
     /// The pheromone of problem `p`.
     pub fn pheromone(&self, p: usize) -> &[f32] {
         let e = self.spec.table_len();
         &self.pheromone[p * e..(p + 1) * e]
     }
+
     /// Where the time went so far.
     pub fn time(&self) -> TimeSplit {
         self.time
     }
+
     /// The reduced chain.
     pub fn chain(&self) -> &FreeChain {
         &self.chain
     }
+
     /// The last walk's output, slot `s` being problem `last_active()[s]`.
     pub fn last_walk(&self) -> &WalkOutput {
         &self.out
@@ -459,48 +290,6 @@ impl Colony {
         }
         let states = &self.states;
         self.active.retain(|&a| states[a as usize].status.is_none());
-    }
-
-    /// Steers problem `p`'s ants away from the joint values `x`: the pheromone on the
-    /// digits of `x`'s encoding is multiplied by `factor` (down to τmin). A no-op when
-    /// the colony does not learn (random starts).
-    pub fn repel(&mut self, p: usize, x: &[f64], factor: f32) {
-        if !self.params.learn {
-            return;
-        }
-        let (path, words, e) = (self.path_of(x), self.spec.words(), self.spec.table_len());
-        self.rule.scale(
-            &mut self.pheromone[p * e..(p + 1) * e],
-            &path[..words],
-            factor,
-        );
-    }
-
-    /// The packed digits of the joint values `x`.
-    fn path_of(&self, x: &[f64]) -> [u32; MAX_VARS] {
-        let mut path = [0u32; MAX_VARS];
-        let mut x32 = [0.0f32; MAX_VARS];
-        for (k, v) in x.iter().enumerate() {
-            x32[k] = *v as f32;
-        }
-        self.codec
-            .encode_packed32(&x32[..x.len()], &mut path[..self.spec.words()]);
-        path
-    }
-
-    /// Draws problem `p`'s ants towards the joint values `x` (a seed): in every
-    /// column the pheromone of the digits other than `x`'s is multiplied by `factor`
-    /// (down to τmin). A no-op when the colony does not learn (random starts).
-    pub fn attract(&mut self, p: usize, x: &[f64], factor: f32) {
-        if !self.params.learn {
-            return;
-        }
-        let (path, words, e) = (self.path_of(x), self.spec.words(), self.spec.table_len());
-        self.rule.focus(
-            &mut self.pheromone[p * e..(p + 1) * e],
-            &path[..words],
-            factor,
-        );
     }
 
     /// The best-so-far solution of problem `p`, decoded and evaluated in f64.
@@ -650,99 +439,6 @@ impl Colony {
         self.active.retain(|&p| states[p as usize].status.is_none());
         self.time.host += t0.elapsed();
         Ok(())
-    }
-
-    /// Whether the pheromone learns from the refined points' digits.
-    fn lamarck(&self) -> bool {
-        self.params.learn && self.params.lamarck && self.params.local_steps > 0
-    }
-
-    /// The second half of an iteration: the pheromone of every problem of the last
-    /// walk learns from its ranked ants (local updates, rank-based deposits, the
-    /// fuzzy-Q global update). With `unfinished_only`, problems that have stopped (by
-    /// the colony's rules or by [`Colony::finish_many`]) are left out: their
-    /// pheromone is never read again.
-    pub fn learn(&mut self, unfinished_only: bool) {
-        if !self.params.learn {
-            return;
-        }
-        let t0 = Instant::now();
-        let it = self.iteration;
-        let m = self.spec.ants;
-        let words = self.spec.words();
-        let e = self.spec.table_len();
-        let local = self.params.local_update && self.params.walk == Walk::Synchronous;
-        let lamarck = self.lamarck();
-        let n = self.spec.n();
-        let (rule, fuzzy, params) = (&self.rule, &self.fuzzy, &self.params);
-        let codec = &self.codec;
-        let out = &self.out;
-        let slots = self.last_active.len();
-        self.learned.resize(slots * m * words, 0);
-        #[allow(clippy::type_complexity)]
-        let mut work: Vec<(usize, &mut [f32], &ProblemState, &mut [u32])> =
-            Vec::with_capacity(slots);
-        {
-            let mut tables = self
-                .pheromone
-                .chunks_mut(e)
-                .zip(self.states.iter())
-                .enumerate();
-            let mut learned = self.learned.chunks_mut(m * words);
-            for (slot, &p) in self.last_active.iter().enumerate() {
-                let (_, (table, state)) = tables
-                    .by_ref()
-                    .find(|(i, _)| *i == p as usize)
-                    .expect("active problems are sorted");
-                let l = learned.next().expect("one path row per slot");
-                if !(unfinished_only && state.status.is_some()) {
-                    work.push((slot, table, state, l));
-                }
-            }
-        }
-        let (ranked, valid) = (&self.ranked, &self.valid);
-        work.par_iter_mut()
-            .with_min_len(16)
-            .for_each(|(slot, table, state, learned)| {
-                let walked = &out.paths[*slot * m * words..(*slot + 1) * m * words];
-                let sc = &out.score[*slot * m..(*slot + 1) * m];
-                let xs = &out.x[*slot * m * n..(*slot + 1) * m * n];
-                let v = valid[*slot] as usize;
-                let ranked = &ranked[*slot * m..*slot * m + v];
-                // The paths the pheromone learns from: the refined points' digits
-                // (Lamarckian), or the paths as walked.
-                let paths: &[u32] = if lamarck {
-                    for a in 0..v {
-                        codec.encode_packed32(
-                            &xs[a * n..(a + 1) * n],
-                            &mut learned[a * words..(a + 1) * words],
-                        );
-                    }
-                    learned
-                } else {
-                    walked
-                };
-                if local {
-                    for a in 0..v {
-                        rule.local_update(table, &paths[a * words..(a + 1) * words]);
-                    }
-                }
-                let g = ranked[0] as usize;
-                let group = &paths[g * words..(g + 1) * words];
-                let q = fuzzy.q(it as f64, sc[g].f as f64) as f32;
-                // Rank-based extra deposits (AS_rank): the r-th best other ant of the
-                // group gets Q·(k − r)/(k + 1), r = 1..k−1, before the best's own update.
-                for (r, &a) in ranked.iter().enumerate().skip(1).take(params.rank - 1) {
-                    let w = (params.rank - r) as f32 / (params.rank + 1) as f32;
-                    let a = a as usize;
-                    rule.deposit(table, &paths[a * words..(a + 1) * words], q * w);
-                }
-                match params.reinforce {
-                    Reinforce::GroupBest => rule.global_update(table, group, q),
-                    Reinforce::BestSoFar => rule.global_update(table, &state.best_path, q),
-                }
-            });
-        self.time.host += t0.elapsed();
     }
 
     /// Sequential walks (§2.3 read literally): ant k walks on the pheromone left by
