@@ -95,7 +95,7 @@ pub struct Best {
 
 /// A secondary order among the ants whose local search converged: a non-negative
 /// cost of problem `p`'s point `x` (the free joints), smaller first (see
-/// [`Colony::with_secondary`]).
+/// [`super::Colony::with_secondary`]).
 pub type Secondary = Arc<SecondaryFn>;
 
 /// The cost function of a [`Secondary`] order.

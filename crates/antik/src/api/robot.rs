@@ -77,6 +77,41 @@ impl Robot {
         self.chain.joints.iter().map(|j| j.limits).collect()
     }
 
+    /// The same robot with every joint's limits narrowed to `limits` (one
+    /// `[lower, upper]` a joint, each finite, in order and inside the robot's own;
+    /// equal bounds hold the joint): MoveIt's consistency limits around a seed, for
+    /// example. An error names the joint.
+    pub fn with_limits(&self, limits: &[[f64; 2]]) -> Result<Robot> {
+        if limits.len() != self.dof() {
+            return Err(Error::param(
+                "limits",
+                limits.len(),
+                format!(
+                    "need one [lower, upper] for each of the {} joints",
+                    self.dof()
+                ),
+            ));
+        }
+        let mut chain = self.chain.clone();
+        for (k, (j, &[lo, hi])) in chain.joints.iter_mut().zip(limits).enumerate() {
+            let [a, b] = j.limits;
+            if !(lo.is_finite() && hi.is_finite() && lo <= hi && lo >= a && hi <= b) {
+                return Err(Error::param(
+                    "limits",
+                    format!("[{}, {}]", crate::text::num(lo), crate::text::num(hi)),
+                    format!(
+                        "joint {}: need finite lower ≤ upper inside its limits [{}, {}]",
+                        k + 1,
+                        crate::text::num(a),
+                        crate::text::num(b)
+                    ),
+                ));
+            }
+            j.limits = [lo, hi];
+        }
+        Ok(Robot { chain })
+    }
+
     /// Whether each joint is prismatic (else revolute).
     pub fn prismatic(&self) -> Vec<bool> {
         self.chain

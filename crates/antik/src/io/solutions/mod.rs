@@ -4,7 +4,7 @@
 //! What a file holds is one [`Layout`]: the format, the joints, whether a pose may
 //! have several rows (the `solution` column) and whether rows carry a trajectory's
 //! `max_step`. Rows go to `OUT.partial` after every batch (flushed, so a full disk
-//! fails at the first batch, not at the end) through an [`Output`], which creates
+//! fails at the first batch, not at the end) through an [`Output`](crate::io::output::Output), which creates
 //! the partial exclusively, locks it and renames it to `OUT` only when the run
 //! completes, so an interrupted or failed run keeps what it finished, never replaces
 //! an older `OUT` and never leaves a file that looks complete. An `.npy` file is

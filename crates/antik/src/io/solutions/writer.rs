@@ -41,7 +41,7 @@ pub(super) struct OutSide {
 impl SolutionWriter {
     /// Starts `path` (format by the layout) afresh: rows go to `path.partial`
     /// (created exclusively and locked) until [`Self::finish`]; `fingerprint` (the
-    /// run's robot and options, see [`fingerprint`]) is recorded beside it for
+    /// run's robot and options, see [`super::fingerprint`]) is recorded beside it for
     /// [`Self::resume`].
     pub fn create(path: &Path, layout: Layout, fingerprint: &str) -> Result<Self> {
         let output = Output::create(path)?;

@@ -1,0 +1,231 @@
+/* The C ABI from C: the bundled PUMA 560 poses solved in one batch, every converged
+ * solution checked by this file's own FK from the published DH table (Corke &
+ * Armstrong-Hélouvry, as antik's built-in), MoveIt's position and search IK, and
+ * the error paths (a bad URDF, NaN poses, a zero timeout, NULL pointers).
+ * Usage: solve POSES.csv [N]   (the first N poses; all by default). Exits 0 when
+ * every check holds, 1 otherwise, printing what failed. */
+#include "antik.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+static int failures = 0;
+#define CHECK(cond, ...)                                              \
+    do {                                                              \
+        if (!(cond)) {                                                \
+            fprintf(stderr, "FAIL %s:%d: ", __FILE__, __LINE__);      \
+            fprintf(stderr, __VA_ARGS__);                             \
+            fprintf(stderr, "\n");                                    \
+            failures++;                                               \
+        }                                                             \
+    } while (0)
+
+/* The PUMA 560, standard DH: d, a, alpha a joint (theta = q). */
+static const double DH[6][3] = {
+    {0.672, 0.0, M_PI / 2},   {0.0, 0.4318, 0.0}, {0.15005, 0.0203, -M_PI / 2},
+    {0.4318, 0.0, M_PI / 2},  {0.0, 0.0, -M_PI / 2}, {0.0, 0.0, 0.0},
+};
+
+static void matmul(const double a[16], const double b[16], double out[16]) {
+    double t[16];
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++) {
+            t[4 * i + j] = 0;
+            for (int k = 0; k < 4; k++) t[4 * i + j] += a[4 * i + k] * b[4 * k + j];
+        }
+    memcpy(out, t, sizeof t);
+}
+
+/* Rz(q)·Tz(d)·Tx(a)·Rx(alpha), chained: the tool pose, row-major 4×4. */
+static void fk(const double q[6], double t[16]) {
+    double acc[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+    for (int j = 0; j < 6; j++) {
+        double d = DH[j][0], a = DH[j][1], al = DH[j][2];
+        double ct = cos(q[j]), st = sin(q[j]), ca = cos(al), sa = sin(al);
+        double m[16] = {ct, -st * ca, st * sa, a * ct, st, ct * ca, -ct * sa, a * st,
+                        0,  sa,       ca,      d,      0,  0,       0,        1};
+        matmul(acc, m, acc);
+    }
+    memcpy(t, acc, sizeof acc);
+}
+
+/* A pose x y z qw qx qy qz as a row-major 4×4 matrix. */
+static void quat_matrix(const double p[7], double t[16]) {
+    double w = p[3], x = p[4], y = p[5], z = p[6];
+    double n = sqrt(w * w + x * x + y * y + z * z);
+    w /= n, x /= n, y /= n, z /= n;
+    double m[16] = {1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y), p[0],
+                    2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x), p[1],
+                    2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y), p[2],
+                    0, 0, 0, 1};
+    memcpy(t, m, sizeof m);
+}
+
+/* Position and rotation errors of `a` against `t`. */
+static void errors(const double a[16], const double t[16], double* pos, double* rot) {
+    double dx = a[3] - t[3], dy = a[7] - t[7], dz = a[11] - t[11];
+    *pos = sqrt(dx * dx + dy * dy + dz * dz);
+    double tr = 0; /* trace of Aᵀ·T */
+    for (int i = 0; i < 3; i++)
+        for (int k = 0; k < 3; k++) tr += a[4 * k + i] * t[4 * k + i];
+    double c = (tr - 1) / 2;
+    *rot = acos(c > 1 ? 1 : c < -1 ? -1 : c);
+}
+
+static double now(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+static size_t read_poses(const char* path, double** out, size_t max) {
+    FILE* f = fopen(path, "r");
+    if (!f) return 0;
+    char line[1024];
+    size_t n = 0, cap = 1024;
+    double* p = malloc(cap * 7 * sizeof(double));
+    if (!fgets(line, sizeof line, f)) { fclose(f); free(p); return 0; } /* the header */
+    while (n < max && fgets(line, sizeof line, f)) {
+        char* c = strchr(line, ',');
+        if (!c) continue;
+        if (n == cap) p = realloc(p, (cap *= 2) * 7 * sizeof(double));
+        double* r = p + 7 * n;
+        if (sscanf(c + 1, "%lf,%lf,%lf,%lf,%lf,%lf,%lf", r, r + 1, r + 2, r + 3, r + 4, r + 5, r + 6) == 7) n++;
+    }
+    fclose(f);
+    *out = p;
+    return n;
+}
+
+static void error_paths(AntikSolver* solver) {
+    CHECK(antik_robot_builtin("no-such-arm") == NULL, "an unknown robot gave a handle");
+    CHECK(antik_last_error() != NULL && strstr(antik_last_error(), "no-such-arm"), "no message naming it");
+    AntikRobot* bad = antik_robot_from_urdf_string("<robot name='x'><link name=", NULL, NULL);
+    CHECK(bad == NULL, "a broken URDF gave a robot");
+    CHECK(antik_last_error() != NULL, "a broken URDF left no message");
+    CHECK(antik_last_error_code() == ANTIK_CODE_BAD_INPUT, "a broken URDF is code %d", antik_last_error_code());
+    CHECK(antik_robot_from_toml(NULL) == NULL, "NULL path");
+    /* NaN poses: the pose is invalid, the call succeeds. */
+    double poses[14] = {NAN, 0, 0.5, 1, 0, 0, 0, 0.3, -0.2, 0.6, 1, 0, 0, 0};
+    double q[12];
+    int32_t status[2];
+    int32_t rc = antik_solve(solver, poses, 2, 7, NULL, 1, q, status, NULL, NULL);
+    CHECK(rc == ANTIK_CODE_OK, "antik_solve with a NaN pose returned %d", rc);
+    CHECK(status[0] == ANTIK_STATUS_INVALID, "a NaN pose has status %d", status[0]);
+    CHECK(isnan(q[0]), "a NaN pose has joints");
+    CHECK(antik_solve(solver, poses, 2, 5, NULL, 1, q, status, NULL, NULL) == ANTIK_CODE_INVALID_ARGUMENT,
+          "a pose width of 5 was taken");
+    CHECK(antik_solve(solver, NULL, 2, 7, NULL, 1, q, status, NULL, NULL) == ANTIK_CODE_INVALID_ARGUMENT,
+          "NULL poses were taken");
+    CHECK(antik_solve_closest(solver, poses, 2, 7, NULL, 1, q, status, NULL, NULL) == ANTIK_CODE_INVALID_ARGUMENT,
+          "closest without seeds was taken");
+    double seed[6] = {0.1, 0.2, -0.3, 0.1, 0.4, 0.2};
+    double pose[7] = {0.3, -0.2, 0.6, 1, 0, 0, 0};
+    CHECK(antik_search_ik(solver, pose, 7, seed, 0.0, NULL, q) == ANTIK_CODE_INVALID_ARGUMENT,
+          "a zero timeout was taken");
+    CHECK(antik_last_error() && strstr(antik_last_error(), "timeout"), "the message does not name the timeout");
+    double far_seed[6] = {99, 0, 0, 0, 0, 0};
+    CHECK(antik_position_ik(solver, pose, 7, far_seed, q) == ANTIK_CODE_INVALID_ARGUMENT,
+          "a seed outside the limits was taken");
+    CHECK(antik_solver_new(NULL, NULL) == NULL, "a solver without a robot");
+    antik_robot_free(NULL);
+    antik_solver_free(NULL);
+    antik_collision_free(NULL);
+}
+
+int main(int argc, char** argv) {
+    if (argc < 2) {
+        fprintf(stderr, "usage: %s POSES.csv [N]\n", argv[0]);
+        return 2;
+    }
+    size_t max = argc > 2 ? (size_t)atol(argv[2]) : (size_t)-1;
+    double* poses = NULL;
+    size_t n = read_poses(argv[1], &poses, max);
+    CHECK(n > 0, "no poses read from %s", argv[1]);
+    printf("antik %s, %zu poses\n", antik_version(), n);
+    AntikRobot* robot = antik_robot_builtin("puma560");
+    CHECK(robot != NULL, "puma560: %s", antik_last_error());
+    if (!robot) return 1;
+    size_t dof = antik_robot_dof(robot);
+    CHECK(dof == 6, "dof %zu", dof);
+    /* The library's FK equals this file's. */
+    double q0[6] = {0.1, -0.4, 0.3, 0.2, 0.5, -0.1}, a[16], b[16];
+    CHECK(antik_fk(robot, q0, 1, a) == ANTIK_CODE_OK, "fk");
+    fk(q0, b);
+    for (int i = 0; i < 16; i++) CHECK(fabs(a[i] - b[i]) < 1e-12, "fk entry %d: %g vs %g", i, a[i], b[i]);
+
+    AntikSolverOptions opts = antik_solver_options_default();
+    AntikSolver* solver = antik_solver_new(robot, &opts);
+    CHECK(solver != NULL, "solver: %s", antik_last_error());
+    if (!solver) return 1;
+    double* q = malloc(n * dof * sizeof(double));
+    int32_t* status = malloc(n * sizeof(int32_t));
+    double* pe = malloc(n * sizeof(double));
+    double t0 = now();
+    int32_t rc = antik_solve(solver, poses, n, 7, NULL, 1, q, status, pe, NULL);
+    double secs = now() - t0;
+    CHECK(rc == ANTIK_CODE_OK, "antik_solve: %d %s", rc, antik_last_error());
+    size_t ok = 0;
+    for (size_t p = 0; p < n; p++) {
+        if (status[p] != ANTIK_STATUS_CONVERGED) continue;
+        double t[16], r[16], pos, rot;
+        quat_matrix(poses + 7 * p, t);
+        fk(q + dof * p, r);
+        errors(r, t, &pos, &rot);
+        CHECK(pos <= 1e-5 * (1 + 1e-6) && rot <= 1e-4 * (1 + 1e-6), "pose %zu: converged, yet %g m %g rad off",
+              p, pos, rot);
+        ok++;
+    }
+    printf("batch: %zu of %zu converged, checked by this file's FK; %.0f poses/s\n", ok, n, n / secs);
+    CHECK(ok * 100 >= n * 99, "only %zu of %zu converged", ok, n);
+
+    /* getPositionIK: nearest the seed, deterministic. */
+    double seed[6] = {0.15, -0.35, 0.25, 0.25, 0.45, -0.05}, target[16], x[6], y[6];
+    fk(q0, target);
+    rc = antik_position_ik(solver, target, 16, seed, x);
+    CHECK(rc == ANTIK_CODE_OK, "position_ik: %d %s", rc, antik_last_error());
+    CHECK(antik_position_ik(solver, target, 16, seed, y) == ANTIK_CODE_OK, "position_ik again");
+    CHECK(memcmp(x, y, sizeof x) == 0, "position_ik is not deterministic");
+    double d = 0;
+    for (int j = 0; j < 6; j++) d += (x[j] - q0[j]) * (x[j] - q0[j]);
+    CHECK(sqrt(d) < 1e-3, "position_ik returned another branch (%g rad from the sampled joints)", sqrt(d));
+
+    /* searchPositionIK: within the consistency limits, in time. */
+    double limits[6] = {0.2, 0.2, 0.2, 0.2, 0.2, 0.2};
+    t0 = now();
+    rc = antik_search_ik(solver, target, 16, seed, 0.5, limits, x);
+    double took = now() - t0;
+    CHECK(rc == ANTIK_CODE_OK, "search_ik: %d %s", rc, antik_last_error());
+    for (int j = 0; j < 6; j++) CHECK(fabs(x[j] - seed[j]) <= 0.2 + 1e-12, "joint %d outside the limits", j);
+    /* Under valgrind (ANTIK_NO_TIMING=1) times say nothing. */
+    int timing = getenv("ANTIK_NO_TIMING") == NULL;
+    CHECK(!timing || took < 1.05, "search_ik took %g s of a 0.5 s timeout", took);
+    /* Limits that exclude every solution: the timeout, honoured. */
+    double tight[6] = {0.01, 0.01, 0.01, 0.01, 0.01, 0.01};
+    double far[6] = {1.0, -0.4, 0.3, 0.2, 0.5, -0.1};
+    t0 = now();
+    rc = antik_search_ik(solver, target, 16, far, 0.05, tight, x);
+    took = now() - t0;
+    CHECK(rc == ANTIK_CODE_TIMEOUT, "search_ik with no solution returned %d", rc);
+    /* It returns at the timeout, not before (the 10 % bound is measured over 1000
+     * calls by scripts/ffi_tables.sh; a loaded machine may be late here). */
+    CHECK(took >= 0.05 && (!timing || took < 0.15), "a 0.05 s timeout took %g s", took);
+
+    error_paths(solver);
+    antik_solver_free(solver);
+    antik_robot_free(robot);
+    free(q);
+    free(status);
+    free(pe);
+    free(poses);
+    if (failures) fprintf(stderr, "%d checks failed\n", failures);
+    else printf("every check holds\n");
+    return failures ? 1 : 0;
+}

@@ -1,0 +1,92 @@
+// The C++17 wrapper (antik.hpp): the bundled PUMA 560 poses solved, each converged
+// solution checked by the robot's FK against the target, exceptions for bad input,
+// move-only handles, getPositionIK's determinism.
+// Usage: solve_cpp POSES.csv [N]. Exits 0 when every check holds.
+#include "antik.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+static int failures = 0;
+#define CHECK(cond, msg)                                                      \
+    do {                                                                      \
+        if (!(cond)) {                                                        \
+            std::cerr << "FAIL " << __FILE__ << ":" << __LINE__ << ": " << msg \
+                      << "\n";                                                \
+            failures++;                                                       \
+        }                                                                     \
+    } while (0)
+
+static std::vector<double> read_poses(const std::string& path, std::size_t max) {
+    std::ifstream f(path);
+    std::string line;
+    std::vector<double> out;
+    std::getline(f, line);  // the header
+    while (out.size() / 7 < max && std::getline(f, line)) {
+        std::stringstream s(line.substr(line.find(',') + 1));
+        std::string v;
+        while (std::getline(s, v, ',')) out.push_back(std::stod(v));
+    }
+    return out;
+}
+
+int main(int argc, char** argv) {
+    if (argc < 2) {
+        std::cerr << "usage: " << argv[0] << " POSES.csv [N]\n";
+        return 2;
+    }
+    std::size_t max = argc > 2 ? std::stoul(argv[2]) : static_cast<std::size_t>(-1);
+    std::vector<double> poses = read_poses(argv[1], max);
+    std::cout << "antik " << antik::version() << ", " << poses.size() / 7 << " poses\n";
+    antik::Robot robot = antik::Robot::builtin("puma560");
+    antik::Solver solver(robot);
+    antik::Batch b = solver.solve(poses, 7);
+    std::size_t ok = 0;
+    for (std::size_t p = 0; p < b.n; p++) {
+        if (!b.converged(p)) continue;
+        std::vector<double> q(b.q.begin() + p * b.dof, b.q.begin() + (p + 1) * b.dof);
+        std::vector<double> t = robot.fk(q);
+        const double* x = &poses[7 * p];
+        double dx = t[3] - x[0], dy = t[7] - x[1], dz = t[11] - x[2];
+        CHECK(std::sqrt(dx * dx + dy * dy + dz * dz) <= 1e-5 * (1 + 1e-6), "pose " << p << " is off");
+        ok++;
+    }
+    std::cout << "batch: " << ok << " of " << b.n << " converged\n";
+    CHECK(ok * 100 >= b.n * 99, "only " << ok << " converged");
+    // Handles move; the moved-from one is empty and frees nothing.
+    antik::Solver moved = std::move(solver);
+    std::vector<double> q0 = {0.1, -0.4, 0.3, 0.2, 0.5, -0.1};
+    std::vector<double> pose = robot.fk(q0);
+    std::vector<double> seed = {0.15, -0.35, 0.25, 0.25, 0.45, -0.05};
+    std::vector<double> a = moved.position_ik(pose, seed), c = moved.position_ik(pose, seed);
+    CHECK(a == c, "position_ik is not deterministic");
+    // Bad input throws antik::Error with the library's message.
+    try {
+        antik::Robot::from_urdf_string("<robot name='x'>");
+        CHECK(false, "a broken URDF gave a robot");
+    } catch (const antik::Error& e) {
+        CHECK(e.code() == ANTIK_CODE_BAD_INPUT, "code " << e.code() << ": " << e.what());
+    }
+    try {
+        moved.search_ik(pose, seed, 0.0);
+        CHECK(false, "a zero timeout was taken");
+    } catch (const antik::Error& e) {
+        CHECK(e.code() == ANTIK_CODE_INVALID_ARGUMENT && std::string(e.what()).find("timeout") != std::string::npos,
+              e.what());
+    }
+    try {
+        antik::Robot::builtin("no-such-arm");
+        CHECK(false, "an unknown robot");
+    } catch (const antik::Error& e) {
+        CHECK(std::string(e.what()).find("no-such-arm") != std::string::npos, e.what());
+    }
+    if (failures) std::cerr << failures << " checks failed\n";
+    else std::cout << "every check holds\n";
+    return failures ? 1 : 0;
+}
