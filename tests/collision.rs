@@ -374,17 +374,18 @@ fn on_link(link: &str, joints: usize, q: &[f64], p: [f64; 3]) -> [f64; 3] {
 #[test]
 fn spheres_made_from_urdf_primitives_hold_them_where_the_links_are() {
     // The bundled PUMA URDF: a box on link2 (0.58 × 0.14 × 0.16 at (0.2159, 0, 0.1)),
-    // a ball on link3 (r 0.08 at (0.0203, 0, 0.15)), a mesh on link6 (skipped).
+    // a ball on link3 (r 0.08 at (0.0203, 0, 0.15)), a mesh on link6 (a closed
+    // cylinder, r 0.04, length 0.06, at (0, 0, 0.03), found as package `puma`).
     let robot = Robot::load(PUMA_URDF, None, None).unwrap();
     assert!(Collision::has_geometry(&robot));
     assert!(!Collision::has_geometry(
         &Robot::builtin("puma560").unwrap()
     ));
-    let (yaml, notes) = Collision::geometry_yaml(&robot, 0.02, 200, "test").unwrap();
-    assert!(
-        notes.len() == 1 && notes[0].contains("link6") && notes[0].contains("mesh"),
-        "{notes:?}"
-    );
+    let opts = Collision::geometry_options(&robot);
+    let (yaml, notes, reports) = Collision::geometry_yaml(&robot, &opts, 200, "test").unwrap();
+    assert!(notes.is_empty(), "{notes:?}");
+    let flange = reports.iter().find(|r| r.link == "link6").unwrap();
+    assert!(flange.mesh_spheres > 0 && flange.primitive_spheres == 0 && flange.triangles == 96);
     let c = Collision::from_yaml(&robot, &yaml, "gen.yml", None).unwrap();
     let mut rng = SplitMix64(5);
     for _ in 0..20 {
@@ -403,6 +404,13 @@ fn spheres_made_from_urdf_primitives_hold_them_where_the_links_are() {
             (0..3).all(|k| (s[0].center[k] - ball[k]).abs() < 1e-5)
                 && (s[0].radius - 0.08).abs() < 1e-6
         );
+        // Whether point `p` lies in a sphere of `link` (within `tol`).
+        let held = |link: &'static str, p: [f64; 3], tol: f64| {
+            of(link).any(|s| {
+                let d = (0..3).map(|k| (p[k] - s.center[k]).powi(2)).sum::<f64>();
+                d.sqrt() <= s.radius + tol
+            })
+        };
         // Every sampled point of the box is inside a sphere of link2, and no sphere
         // of link2 reaches more than 0.02 (+ the file's rounding) beyond the box.
         for _ in 0..200 {
@@ -412,14 +420,30 @@ fn spheres_made_from_urdf_primitives_hold_them_where_the_links_are() {
                 rng.range(-0.08, 0.08) + 0.1,
             ];
             let p = on_link("link2", 2, &q, l);
-            let inside = of("link2").any(|s| {
-                (0..3)
-                    .map(|k| (p[k] - s.center[k]).powi(2))
-                    .sum::<f64>()
-                    .sqrt()
-                    <= s.radius + 2e-6
-            });
-            assert!(inside, "{l:?} of the box not covered at {q:?}");
+            assert!(
+                held("link2", p, 2e-6),
+                "{l:?} of the box not covered at {q:?}"
+            );
+        }
+        // Every sampled point of the flange's mesh (a 24-sided prism in the
+        // cylinder of radius 0.04: its sides, and discs inside its caps) is inside
+        // a sphere of link6.
+        let seg = std::f64::consts::TAU / 24.0;
+        let apothem = 0.04 * (seg / 2.0).cos();
+        for k in 0..200 {
+            let a = std::f64::consts::TAU * rng.range(0.0, 1.0);
+            let side = apothem / ((a % seg) - seg / 2.0).cos();
+            let (ring, z) = match k % 3 {
+                0 => (side, rng.range(-0.03, 0.03)),
+                1 => (rng.range(0.0, apothem), 0.03),
+                _ => (rng.range(0.0, apothem), -0.03),
+            };
+            let l = [ring * a.cos(), ring * a.sin(), z + 0.03];
+            let p = on_link("link6", 6, &q, l);
+            assert!(
+                held("link6", p, 1e-9),
+                "{l:?} of the flange not covered at {q:?}"
+            );
         }
     }
 }
@@ -435,8 +459,8 @@ fn a_world_without_spheres_takes_them_from_the_urdf() {
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(
-        err.contains("link6") && err.contains("mesh"),
-        "the skipped mesh is named: {err}"
+        !err.contains("not covered") && !err.contains("warning"),
+        "the flange's mesh is fitted, nothing skipped: {err}"
     );
     let o = out.to_str().unwrap();
     let (code, _, err) = antik(&[
@@ -590,7 +614,9 @@ fn models_and_worlds_are_bounded() {
     // A primitive cover that would need more spheres than a model may hold.
     let urdf = std::fs::read_to_string(PUMA_URDF).unwrap();
     let r = Robot::from_urdf_str(&urdf, Some("link0"), Some("tool"), "puma.urdf").unwrap();
-    let e = Collision::geometry_yaml(&r, 0.003, 10, "")
+    let mut opts = Collision::geometry_options(&r);
+    opts.primitive_error = 0.003;
+    let e = Collision::geometry_yaml(&r, &opts, 10, "")
         .unwrap_err()
         .to_string();
     assert!(

@@ -2,7 +2,10 @@
 <!-- PUMA 560 from its standard DH table (src/robot/builtin.rs): joint i sits at
      the previous row's Tz(d)·Tx(a)·Rx(alpha), axis z. The <collision> primitives
      are a coarse hand-made envelope of the links (for `antik spheres` and for
-     a world given without a sphere file); the flange's is a mesh, which sphere models skip. -->
+     a world given without a sphere file); the flange's is a mesh
+     (puma/meshes/link6_collision.stl, a closed cylinder, found as package `puma`
+     beside this file), to which sphere models are fitted. The visual meshes are not
+     shipped. -->
 <robot name="puma560">
   <link name="link0"><collision><origin xyz="0 0 -0.05" rpy="0 0 0"/><geometry><cylinder radius="0.15" length="0.1"/></geometry></collision>
     <visual><geometry><mesh filename="package://puma/meshes/link0.stl"/></geometry></visual></link>

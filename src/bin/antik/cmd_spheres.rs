@@ -17,18 +17,24 @@ pub struct Args {
     /// URDF: the chain's tip link.
     #[arg(long)]
     tip: Option<String>,
-    /// Where the spheres come from: the URDF's <collision> primitives (spheres,
-    /// boxes, cylinders, capsules; meshes are skipped), spheres along the links, or
-    /// auto (the primitives when the robot has any).
+    /// Where the spheres come from: the URDF's geometry (`collision`, also named
+    /// `meshes`: <collision> spheres, boxes, cylinders and capsules covered, meshes
+    /// fitted; <visual> where a link has no <collision>), spheres along the links,
+    /// or auto (the geometry when the robot has any).
     #[arg(long, value_enum, default_value_t = From::Auto)]
     from: From,
     /// --from links: radius of the spheres along the links (robot units).
     #[arg(long, default_value_t = 0.06)]
     radius: f64,
-    /// --from collision: how far the spheres may reach beyond the primitives they
-    /// cover (robot units; they always hold all of them).
-    #[arg(long, default_value_t = antik::Collision::GEOMETRY_ERROR)]
-    max_error: f64,
+    /// --from collision: how far the spheres may reach beyond the primitives and
+    /// meshes they cover (metres; they always hold all of them) [default: 0.02 for
+    /// primitives, 0.01 for meshes].
+    #[arg(long)]
+    max_error: Option<f64>,
+    /// Where `package://NAME/…` mesh names point (repeatable), before
+    /// ROS_PACKAGE_PATH and a folder NAME above the URDF's.
+    #[arg(long, value_name = "NAME=DIR", value_parser = crate::common::parse_package)]
+    package_path: Vec<(String, PathBuf)>,
     /// Random configurations sampled for the ignore list.
     #[arg(long, default_value_t = 2000)]
     samples: usize,
@@ -41,12 +47,16 @@ pub struct Args {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 enum From {
     Auto,
+    #[value(alias = "meshes", alias = "primitives")]
     Collision,
     Links,
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    for (flag, v) in [("--radius", a.radius), ("--max-error", a.max_error)] {
+    for (flag, v) in [
+        ("--radius", a.radius),
+        ("--max-error", a.max_error.unwrap_or(1.0)),
+    ] {
         if !(v.is_finite() && v > 0.0) {
             usage_bail!("{flag} {}: must be a positive length", antik::io::num(v));
         }
@@ -66,16 +76,27 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         From::Links => false,
     };
     let yaml = if from_geometry {
+        let opts = crate::common::geometry_options(&robot, &a.package_path, a.max_error);
         let comment = format!(
-            "antik spheres --robot {} --from collision --max-error {} --samples {}: the URDF's\n\
+            "antik spheres --robot {} --from collision --samples {}: the URDF's geometry,\n\
              <collision> primitives covered by spheres that hold all of each and reach at most\n\
-             {} beyond it; {ignored}",
-            a.robot, a.max_error, a.samples, a.max_error
+             {} m beyond it, meshes by spheres fitted within {} m;\n{ignored}",
+            a.robot, a.samples, opts.primitive_error, opts.mesh_error
         );
-        let (yaml, notes) =
-            antik::Collision::geometry_yaml(&robot, a.max_error, a.samples, &comment)?;
+        let (yaml, notes, reports) =
+            antik::Collision::geometry_yaml(&robot, &opts, a.samples, &comment)?;
         for n in notes {
             warn!("warning: {n}");
+        }
+        for r in &reports {
+            warn!(
+                "link {}: {} spheres ({} from primitives, {} fitted to {} mesh triangles)",
+                r.link,
+                r.primitive_spheres + r.mesh_spheres,
+                r.primitive_spheres,
+                r.mesh_spheres,
+                r.triangles
+            );
         }
         yaml
     } else {

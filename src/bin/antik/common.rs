@@ -216,10 +216,15 @@ pub struct CollisionArgs {
     #[arg(long, value_name = "FILE.yml")]
     pub spheres: Option<std::path::PathBuf>,
     /// The world's obstacles (cuRobo's world schema, YAML). Without --spheres, the
-    /// robot's spheres are made from its URDF's <collision> primitives (covered
-    /// within 0.02 m; `antik spheres` writes them for review).
+    /// robot's spheres are made from its URDF's geometry: <collision> primitives
+    /// covered within 0.02 m, meshes fitted within 0.01 m (`antik spheres` writes
+    /// them for review).
     #[arg(long, value_name = "FILE.yml")]
     pub world: Option<std::path::PathBuf>,
+    /// Where `package://NAME/…` mesh names point (repeatable), before
+    /// ROS_PACKAGE_PATH and a folder NAME above the URDF's.
+    #[arg(long, value_name = "NAME=DIR", value_parser = parse_package)]
+    pub package_path: Vec<(String, std::path::PathBuf)>,
     /// Do not check the robot against itself (the world only).
     #[arg(long)]
     pub no_self_collision: bool,
@@ -273,11 +278,10 @@ impl CollisionArgs {
         }
         let spheres = self.spheres.as_deref().map(Source::File);
         let world = self.world.as_deref().map(Source::File);
-        let loaded = antik::Collision::from_sources(robot, spheres, world);
+        let opts = geometry_options(robot, &self.package_path, None);
+        let loaded = antik::Collision::from_sources_with(robot, spheres, world, &opts);
         let loaded = if self.spheres.is_none() {
-            loaded.context(
-                "--world without --spheres: spheres from the robot's <collision> primitives",
-            )?
+            loaded.context("--world without --spheres: spheres from the robot's geometry")?
         } else {
             loaded?
         };
@@ -476,4 +480,32 @@ impl SolveArgs {
             .repel(self.repel)
             .starts(self.starts))
     }
+}
+
+/// `NAME=DIR` of `--package-path`.
+pub fn parse_package(s: &str) -> Result<(String, std::path::PathBuf), String> {
+    match s.split_once('=') {
+        Some((name, dir)) if !name.is_empty() && !dir.is_empty() && !name.contains('/') => {
+            Ok((name.to_string(), dir.into()))
+        }
+        _ => Err(format!(
+            "`{s}`: need NAME=DIR (a package name, then its folder)"
+        )),
+    }
+}
+
+/// The geometry options of `robot` with the `--package-path` pairs and, where
+/// given, one `--max-error` for primitives and meshes alike.
+pub fn geometry_options(
+    robot: &Robot,
+    packages: &[(String, std::path::PathBuf)],
+    max_error: Option<f64>,
+) -> antik::GeometryOptions {
+    let mut opts = antik::Collision::geometry_options(robot);
+    opts.paths.packages = packages.to_vec();
+    if let Some(e) = max_error {
+        opts.primitive_error = e;
+        opts.mesh_error = e;
+    }
+    opts
 }

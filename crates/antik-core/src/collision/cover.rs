@@ -1,5 +1,6 @@
-//! Sphere models from a URDF's `<collision>` primitives: each sphere, box, cylinder
-//! and capsule covered by spheres in its link's frame, with a bound on the error.
+//! Sphere models from a URDF's geometry: each `<collision>` sphere, box, cylinder
+//! and capsule covered by spheres in its link's frame, with a bound on the error,
+//! and each mesh fitted by [`super::fit`].
 //!
 //! The cover is conservative: every point of a primitive is inside some sphere, and
 //! every point of a sphere is within `max_error` of the primitive (the model is at
@@ -11,8 +12,8 @@
 //! along its longest cell side until max over spheres of (R + the signed distance
 //! from its centre to the shape) is at most `max_error`: a point of a sphere is
 //! within R of its centre, and the centre within that signed distance of the shape.
-//! Mesh geometry is not covered (it is named in the returned notes).
 
+use super::mesh::{self, MeshPaths};
 use super::{Model, Shape, Sphere};
 use crate::error::{Error, Result};
 use crate::math::Iso;
@@ -26,36 +27,131 @@ const MAX_SPHERES: usize = 4096;
 /// Largest size or coordinate accepted, metres.
 const MAX_EXTENT: f64 = 1e4;
 
-/// The sphere model of `chain` from its links' collision primitives, each covered
-/// within `max_error`; with notes on what was not covered (meshes). An error when
-/// a primitive is malformed (naming the link) or the chain has no primitive.
-pub fn from_geometry(chain: &Chain, max_error: f64) -> Result<(Model, Vec<String>)> {
+/// How a sphere model is made from a chain's geometry: the error bounds of
+/// primitives and of meshes, and where mesh files are found.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GeometryOptions {
+    /// How far spheres may reach beyond a primitive (metres).
+    pub primitive_error: f64,
+    /// How far spheres may reach beyond a mesh (metres).
+    pub mesh_error: f64,
+    /// Where mesh files are found.
+    pub paths: MeshPaths,
+}
+
+impl GeometryOptions {
+    /// The default bound for primitives, metres.
+    pub const PRIMITIVE_ERROR: f64 = 0.02;
+    /// The default bound for meshes, metres.
+    pub const MESH_ERROR: f64 = 0.01;
+
+    /// The default bounds, mesh files found through `paths`.
+    pub fn new(paths: MeshPaths) -> GeometryOptions {
+        GeometryOptions {
+            primitive_error: Self::PRIMITIVE_ERROR,
+            mesh_error: Self::MESH_ERROR,
+            paths,
+        }
+    }
+
+    /// The bounds checked: positive lengths, the mesh's above [`super::fit::SLACK`].
+    pub fn check(&self) -> Result<()> {
+        for (name, v, least) in [
+            ("max error", self.primitive_error, 0.0),
+            ("mesh max error", self.mesh_error, 4.0 * super::fit::SLACK),
+        ] {
+            if !(v.is_finite() && v > least && v <= MAX_EXTENT) {
+                return Err(Error::Parameter {
+                    name: name.into(),
+                    value: num(v),
+                    message: format!("must be a length above {} m", num(least)),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// What a link's sphere model came from, for the notes.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LinkReport {
+    /// The link's name.
+    pub link: String,
+    /// Spheres from primitives.
+    pub primitive_spheres: usize,
+    /// Spheres from meshes.
+    pub mesh_spheres: usize,
+    /// Triangles of its meshes.
+    pub triangles: usize,
+}
+
+/// The sphere model of `chain` from its links' geometry (`<collision>`, or
+/// `<visual>` where a link has none): primitives covered within
+/// `opts.primitive_error`, meshes fitted within `opts.mesh_error` ([`super::fit`]);
+/// with notes (visual elements taken, open meshes) and a report a link. An error
+/// names the link and the element when a primitive or a mesh is malformed or a mesh
+/// file cannot be found or read, or says there is no geometry at all.
+pub fn from_geometry(
+    chain: &Chain,
+    opts: &GeometryOptions,
+) -> Result<(Model, Vec<String>, Vec<LinkReport>)> {
     let mut spheres = Vec::new();
     let mut notes = Vec::new();
+    let mut reports = Vec::new();
     for (link, l) in chain.links.iter().enumerate() {
+        let mut report = LinkReport {
+            link: l.name.clone(),
+            ..Default::default()
+        };
+        let shown = crate::text::clip(&l.name, 60);
+        if l.geometry.iter().any(|g| g.visual) {
+            notes.push(format!(
+                "link `{shown}`: no <collision> element; its <visual> geometry is used"
+            ));
+        }
         for (k, g) in l.geometry.iter().enumerate() {
-            let field = format!("collision {}", k + 1);
-            if let GeometryShape::Mesh { filename } = &g.shape {
-                notes.push(format!(
-                    "link `{}`: {field}: mesh `{}` not covered (spheres are made from primitives only)",
-                    crate::text::clip(&l.name, 60),
-                    crate::text::clip(filename, 120)
-                ));
-                continue;
-            }
+            let field = format!(
+                "{} {}",
+                if g.visual { "visual" } else { "collision" },
+                k + 1
+            );
             let err = |message: String| Error::RobotField {
                 source_name: chain.source.clone(),
-                location: format!("link `{}`: ", crate::text::clip(&l.name, 60)),
+                location: format!("link `{shown}`: "),
                 field: field.clone(),
                 message,
             };
-            let at = primitive(g, &err)?;
-            let cover = cover(&at, max_error).ok_or_else(|| {
-                err(format!(
-                    "cannot be covered within {} m by {MAX_SPHERES} spheres; allow a larger error",
-                    num(max_error)
-                ))
-            })?;
+            let cover = if let GeometryShape::Mesh { filename, scale } = &g.shape {
+                let (fit, triangles) = mesh_cover(g, filename, *scale, opts, &err)?;
+                if fit.capped > 0 {
+                    notes.push(format!(
+                        "link `{shown}`: {field}: mesh `{}` has {} hole(s), capped to find \
+                         its inside",
+                        crate::text::clip(filename, 120),
+                        fit.capped
+                    ));
+                }
+                if !fit.closed {
+                    notes.push(format!(
+                        "link `{shown}`: {field}: mesh `{}` is not closed: its surface is \
+                         covered (the error is measured from the surface)",
+                        crate::text::clip(filename, 120)
+                    ));
+                }
+                report.mesh_spheres += fit.spheres.len();
+                report.triangles += triangles;
+                fit.spheres
+            } else {
+                let at = primitive(g, &err)?;
+                let c = cover(&at, opts.primitive_error).ok_or_else(|| {
+                    err(format!(
+                        "cannot be covered within {} m by {MAX_SPHERES} spheres; allow a larger error",
+                        num(opts.primitive_error)
+                    ))
+                })?;
+                report.primitive_spheres += c.len();
+                c
+            };
             spheres.extend(cover.into_iter().map(|(center, radius)| Sphere {
                 link,
                 center,
@@ -63,22 +159,62 @@ pub fn from_geometry(chain: &Chain, max_error: f64) -> Result<(Model, Vec<String
             }));
             if spheres.len() > super::MAX_SPHERES {
                 return Err(err(format!(
-                    "the primitives need more than {} spheres within {} m; allow a larger error",
+                    "the geometry needs more than {} spheres within {} m (primitives) and {} m \
+                     (meshes); allow a larger error",
                     super::MAX_SPHERES,
-                    num(max_error)
+                    num(opts.primitive_error),
+                    num(opts.mesh_error)
                 )));
             }
+        }
+        if report.primitive_spheres + report.mesh_spheres > 0 {
+            reports.push(report);
         }
     }
     if spheres.is_empty() {
         return Err(Error::Robot {
             source_name: chain.source.clone(),
-            message: "no <collision> sphere, box, cylinder or capsule on the chain's links: \
-                      give a sphere file, or make one along the links (antik spheres --from links)"
+            message: "no <collision> (or <visual>) geometry on the chain's links: give a \
+                      sphere file, or make one along the links (antik spheres --from links)"
                 .into(),
         });
     }
-    Ok((Model::new(chain, spheres), notes))
+    Ok((Model::new(chain, spheres), notes, reports))
+}
+
+/// The spheres fitted to the mesh of `g` (placed in its link's frame) and its
+/// triangle count.
+fn mesh_cover(
+    g: &LinkGeometry,
+    filename: &str,
+    scale: [f64; 3],
+    opts: &GeometryOptions,
+    err: &dyn Fn(String) -> Error,
+) -> Result<(super::fit::Fit, usize)> {
+    mesh::check_scale(scale).map_err(err)?;
+    let (xyz, rpy) = g.origin;
+    if xyz.iter().chain(&rpy).any(|v| !v.is_finite()) || xyz.iter().any(|v| v.abs() > MAX_EXTENT) {
+        return Err(err("origin must be finite and within ±1e4 m".into()));
+    }
+    let path = opts.paths.resolve(filename).map_err(err)?;
+    let (m, _) = mesh::read(&path).map_err(err)?;
+    let m = m.placed(scale, &Iso::from_xyz_rpy(xyz, rpy));
+    if !mesh::within_extent(&m) {
+        return Err(err(format!(
+            "mesh `{}`: a vertex lies beyond 1e4 m (check its scale)",
+            path.display()
+        )));
+    }
+    let triangles = m.triangles.len();
+    let fit = super::fit::fit(&m, opts.mesh_error).ok_or_else(|| {
+        err(format!(
+            "mesh `{}`: too large to fit within {} m (more than {} pieces); allow a larger error",
+            path.display(),
+            num(opts.mesh_error),
+            super::fit::MAX_PIECES
+        ))
+    })?;
+    Ok((fit, triangles))
 }
 
 /// A primitive as a [`Shape`] in its link's frame, checked.
@@ -125,7 +261,7 @@ fn primitive(g: &LinkGeometry, err: &dyn Fn(String) -> Error) -> Result<Shape> {
                 radius: size("radius", *radius, false)?,
             }
         }
-        GeometryShape::Mesh { .. } => unreachable!("meshes are skipped before"),
+        GeometryShape::Mesh { .. } => unreachable!("meshes are fitted, not covered"),
     })
 }
 

@@ -10,7 +10,9 @@
 
 pub mod cover;
 mod files;
+pub mod fit;
 pub mod generate;
+pub mod mesh;
 pub mod shapes;
 
 pub use files::field_err;

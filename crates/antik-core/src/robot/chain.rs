@@ -85,6 +85,9 @@ pub struct LinkGeometry {
     pub origin: ([f64; 3], [f64; 3]),
     /// Its shape.
     pub shape: GeometryShape,
+    /// Whether it is a `<visual>` element, taken because the link has no
+    /// `<collision>` element.
+    pub visual: bool,
 }
 
 /// The shape of a [`LinkGeometry`] (URDF's: centred on its origin, cylinders and
@@ -115,10 +118,12 @@ pub enum GeometryShape {
         /// The length of its axis between the hemispheres' centres.
         length: f64,
     },
-    /// A mesh (not read: sphere models are not made from meshes).
+    /// A mesh file (STL, COLLADA or OBJ), read when a sphere model is fitted to it.
     Mesh {
-        /// The mesh file as the URDF names it.
+        /// The mesh file as the URDF names it (`package://…`, `file://…` or a path).
         filename: String,
+        /// The URDF's `scale` (1 1 1 when absent), applied before the origin.
+        scale: [f64; 3],
     },
 }
 

@@ -100,33 +100,43 @@ pub fn chain_from_urdf(
     })
 }
 
-/// The `<collision>` elements of the link named `name`, as read.
+/// The `<collision>` elements of the link named `name`, as read; its `<visual>`
+/// elements (marked so) when it has no `<collision>` element.
 fn geometry_of(robot: &urdf_rs::Robot, name: &str) -> Vec<LinkGeometry> {
-    use urdf_rs::Geometry as G;
     let Some(link) = robot.links.iter().find(|l| l.name == name) else {
         return Vec::new();
     };
-    link.collision
-        .iter()
-        .map(|c| LinkGeometry {
-            origin: (c.origin.xyz.0, c.origin.rpy.0),
-            shape: match &c.geometry {
-                G::Sphere { radius } => GeometryShape::Sphere { radius: *radius },
-                G::Box { size } => GeometryShape::Box { size: size.0 },
-                G::Cylinder { radius, length } => GeometryShape::Cylinder {
-                    radius: *radius,
-                    length: *length,
-                },
-                G::Capsule { radius, length } => GeometryShape::Capsule {
-                    radius: *radius,
-                    length: *length,
-                },
-                G::Mesh { filename, .. } => GeometryShape::Mesh {
-                    filename: filename.clone(),
-                },
+    if link.collision.is_empty() {
+        let of = |v: &urdf_rs::Visual| element(&v.origin, &v.geometry, true);
+        return link.visual.iter().map(of).collect();
+    }
+    let of = |c: &urdf_rs::Collision| element(&c.origin, &c.geometry, false);
+    link.collision.iter().map(of).collect()
+}
+
+/// One `<collision>` or `<visual>` element as read.
+fn element(origin: &urdf_rs::Pose, geometry: &urdf_rs::Geometry, visual: bool) -> LinkGeometry {
+    use urdf_rs::Geometry as G;
+    LinkGeometry {
+        origin: (origin.xyz.0, origin.rpy.0),
+        shape: match geometry {
+            G::Sphere { radius } => GeometryShape::Sphere { radius: *radius },
+            G::Box { size } => GeometryShape::Box { size: size.0 },
+            G::Cylinder { radius, length } => GeometryShape::Cylinder {
+                radius: *radius,
+                length: *length,
             },
-        })
-        .collect()
+            G::Capsule { radius, length } => GeometryShape::Capsule {
+                radius: *radius,
+                length: *length,
+            },
+            G::Mesh { filename, scale } => GeometryShape::Mesh {
+                filename: filename.clone(),
+                scale: scale.as_ref().map_or([1.0; 3], |s| s.0),
+            },
+        },
+        visual,
+    }
 }
 
 /// A URDF's links and joints, checked to be a tree.

@@ -38,9 +38,8 @@ pub struct PlacedSphere {
 
 impl Collision {
     /// The default bound on how far a sphere model made from collision primitives
-    /// reaches beyond them (metres): [`Collision::geometry_yaml`],
-    /// [`Collision::from_geometry`].
-    pub const GEOMETRY_ERROR: f64 = 0.02;
+    /// reaches beyond them (metres): [`GeometryOptions::primitive_error`].
+    pub const GEOMETRY_ERROR: f64 = GeometryOptions::PRIMITIVE_ERROR;
 
     /// The spheres of `robot` from a sphere file's text, and the world from a world
     /// file's text (`None`: no obstacles); the sources name them in messages.
@@ -116,43 +115,59 @@ impl Collision {
         to_yaml(&model, &ignore, comment)
     }
 
-    /// Whether `robot`'s links carry collision primitives a sphere model can be made
-    /// from (a URDF's `<collision>` spheres, boxes, cylinders or capsules).
+    /// The default [`GeometryOptions`] for `robot`: 0.02 m for primitives, 0.01 m
+    /// for meshes, mesh files found beside its URDF, through `ROS_PACKAGE_PATH`,
+    /// and (for `package://NAME/…`) in a folder NAME at or above the URDF's.
+    pub fn geometry_options(robot: &Robot) -> GeometryOptions {
+        let source = Path::new(&robot.chain().source);
+        let dir = source
+            .is_file()
+            .then(|| source.parent().map(|d| d.to_path_buf()))
+            .flatten()
+            .map(|d| {
+                if d.as_os_str().is_empty() {
+                    ".".into()
+                } else {
+                    d
+                }
+            });
+        GeometryOptions::new(MeshPaths::for_urdf(dir))
+    }
+
+    /// Whether `robot`'s links carry geometry a sphere model can be made from (a
+    /// URDF's `<collision>` spheres, boxes, cylinders, capsules or meshes, or
+    /// `<visual>` ones where a link has no `<collision>`).
     pub fn has_geometry(robot: &Robot) -> bool {
-        use crate::robot::chain::GeometryShape;
-        robot
-            .chain()
-            .links
-            .iter()
-            .flat_map(|l| &l.geometry)
-            .any(|g| !matches!(g.shape, GeometryShape::Mesh { .. }))
+        robot.chain().links.iter().any(|l| !l.geometry.is_empty())
     }
 
     /// A sphere file (YAML, cuRobo's schema, `comment` at its top) for `robot` from
-    /// its links' collision primitives, each covered by spheres that hold all of it
-    /// and reach at most `max_error` beyond it (see the README), and the ignore list
-    /// of [`Collision::spheres_yaml`]; with notes on the geometry not covered
-    /// (meshes). An error names a malformed primitive's link, or says there is none.
+    /// its links' geometry: primitives covered by spheres that hold all of each and
+    /// reach at most `opts.primitive_error` beyond it, meshes by spheres fitted
+    /// within `opts.mesh_error` (see the README), and the ignore list of
+    /// [`Collision::spheres_yaml`]; with notes (visual geometry taken, open meshes)
+    /// and the sphere count a link. An error names a malformed primitive's or
+    /// mesh's link and file, or says there is no geometry.
     pub fn geometry_yaml(
         robot: &Robot,
-        max_error: f64,
+        opts: &GeometryOptions,
         samples: usize,
         comment: &str,
-    ) -> Result<(String, Vec<String>)> {
-        let (model, ignore, notes) = geometry_model(robot, max_error, samples)?;
+    ) -> Result<(String, Vec<String>, Vec<LinkReport>)> {
+        let (model, ignore, notes, reports) = geometry_model(robot, opts, samples)?;
         let yaml = crate::collision::generate::to_yaml(&model, &ignore, comment)?;
-        Ok((yaml, notes))
+        Ok((yaml, notes, reports))
     }
 
-    /// The collision model of `robot` made from its links' collision primitives
+    /// The collision model of `robot` made from its links' geometry
     /// ([`Collision::geometry_yaml`], 2000 samples for the ignore list), with the
     /// world from a world file's text (`None`: no obstacles); and the notes.
     pub fn from_geometry(
         robot: &Robot,
-        max_error: f64,
+        opts: &GeometryOptions,
         world: Option<(&str, &str)>,
     ) -> Result<(Collision, Vec<String>)> {
-        let (model, ignore, notes) = geometry_model(robot, max_error, 2000)?;
+        let (model, ignore, notes, _) = geometry_model(robot, opts, 2000)?;
         let mut model = model.with_ignored(&ignore);
         if let Some((text, source)) = world {
             model.world = parse_world(text, source)?;
@@ -260,13 +275,24 @@ impl<'a> CollisionSource<'a> {
 
 impl Collision {
     /// The collision model of `robot` from a sphere model and a world, each a file or
-    /// text; without a sphere model, made from the robot's collision primitives
-    /// ([`Collision::from_geometry`] within [`Collision::GEOMETRY_ERROR`]). `None`
-    /// when neither is given. The notes say what geometry was not covered.
+    /// text; without a sphere model, made from the robot's geometry
+    /// ([`Collision::from_geometry`] with [`Collision::geometry_options`]). `None`
+    /// when neither is given. The notes say what was taken or not covered.
     pub fn from_sources(
         robot: &Robot,
         spheres: Option<CollisionSource<'_>>,
         world: Option<CollisionSource<'_>>,
+    ) -> Result<Option<(Collision, Vec<String>)>> {
+        Self::from_sources_with(robot, spheres, world, &Self::geometry_options(robot))
+    }
+
+    /// [`Collision::from_sources`], a model made from the robot's geometry made
+    /// with `opts`.
+    pub fn from_sources_with(
+        robot: &Robot,
+        spheres: Option<CollisionSource<'_>>,
+        world: Option<CollisionSource<'_>>,
+        opts: &GeometryOptions,
     ) -> Result<Option<(Collision, Vec<String>)>> {
         let world = world.map(|w| w.read("world file")).transpose()?;
         let world = world.as_ref().map(|(t, s, _)| (t.as_str(), s.as_str()));
@@ -278,30 +304,28 @@ impl Collision {
                     Vec::new(),
                 ))
             }
-            None if world.is_some() => {
-                Some(Self::from_geometry(robot, Self::GEOMETRY_ERROR, world)?)
-            }
+            None if world.is_some() => Some(Self::from_geometry(robot, opts, world)?),
             None => None,
         })
     }
 }
 
-/// A generated model, its ignored link pairs, and notes on what it does not cover.
-type Generated = (Model, Vec<(usize, usize)>, Vec<String>);
+/// A generated model, its ignored link pairs, notes on what was taken or not
+/// covered, and a report a link.
+type Generated = (Model, Vec<(usize, usize)>, Vec<String>, Vec<LinkReport>);
 
-fn geometry_model(robot: &Robot, max_error: f64, samples: usize) -> Result<Generated> {
-    if !(max_error.is_finite() && max_error > 0.0) {
-        return Err(crate::Error::Parameter {
-            name: "max error".into(),
-            value: crate::text::num(max_error),
-            message: "must be a positive length".into(),
-        });
-    }
+fn geometry_model(robot: &Robot, opts: &GeometryOptions, samples: usize) -> Result<Generated> {
+    opts.check()?;
     let chain = robot.chain();
-    let (model, notes) = crate::collision::cover::from_geometry(chain, max_error)?;
+    let (model, notes, reports) = crate::collision::cover::from_geometry(chain, opts)?;
     let ignore = crate::collision::generate::sampled_ignore(&model, chain, samples.max(1), 1);
-    Ok((model, ignore, notes))
+    Ok((model, ignore, notes, reports))
 }
+
+/// How a sphere model is made from a robot's geometry (error bounds, where mesh
+/// files are found): [`Collision::from_geometry`], [`Collision::geometry_yaml`].
+pub use crate::collision::cover::{GeometryOptions, LinkReport};
+pub use crate::collision::mesh::MeshPaths;
 
 /// An obstacle of the world in the robot's base frame, for
 /// [`Collision::with_obstacle`]: the shapes of a world file.

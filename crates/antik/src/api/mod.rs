@@ -32,7 +32,9 @@ pub use crate::solve::{
 /// [`SolverBuilder::all_solutions`] asks for).
 pub const MAX_SOLUTIONS: usize = crate::solve::ALL;
 pub use builder::SolverBuilder;
-pub use collision::{Collision, CollisionSource, Obstacle, PlacedSphere};
+pub use collision::{
+    Collision, CollisionSource, GeometryOptions, LinkReport, MeshPaths, Obstacle, PlacedSphere,
+};
 pub use robot::Robot;
 pub use solver::Solver;
 
