@@ -192,9 +192,12 @@ fn fitted_spheres_cover_vendor_meshes_and_stay_within_the_error_by_exact_distanc
     let e = 0.01;
     let meshes = arm_meshes(&root);
     assert!(meshes.len() >= 25, "{} meshes", meshes.len());
+    let samples = 100_000 / meshes.len() + 1;
+    // Per arm: meshes, triangles, spheres, points checked, the largest reach.
+    let mut table: Vec<(String, usize, usize, usize, usize, f64)> = Vec::new();
     for (urdf, link, m) in &meshes {
         let f = fit(m, e).unwrap();
-        let (covered, worst) = judge(m, &f, 100_000 / meshes.len() + 1);
+        let (covered, worst) = judge(m, &f, samples);
         assert!(
             covered,
             "{urdf} {link}: a surface point outside the spheres"
@@ -203,6 +206,18 @@ fn fitted_spheres_cover_vendor_meshes_and_stay_within_the_error_by_exact_distanc
             worst <= e + 1e-9,
             "{urdf} {link}: a sphere reaches {worst} m beyond the mesh"
         );
+        if table.last().is_none_or(|r| &r.0 != urdf) {
+            table.push((urdf.clone(), 0, 0, 0, 0, 0.0));
+        }
+        let r = table.last_mut().expect("pushed");
+        r.1 += 1;
+        r.2 += m.triangles.len();
+        r.3 += f.spheres.len();
+        r.4 += m.vertices.len() + samples;
+        r.5 = r.5.max(worst);
+    }
+    for (urdf, n, t, s, p, w) in table {
+        eprintln!("| {urdf} | {n} | {t} | {s} | {p} | {w:.5} |");
     }
 }
 

@@ -236,8 +236,10 @@ class Solver:
     shapes also as columns, ``{"cuboid": {"dims": (N, 3), "pose": (N, 7)}}``), make every
     solution collision-free (status ``collision`` when the best attempt meets the
     pose but collides); a ``world`` without ``spheres`` takes the robot's spheres
-    from its URDF's ``<collision>`` primitives (covered within 0.02, a warning
-    names what is not covered, such as meshes); ``kernel_collision=True`` puts the
+    from its URDF's geometry (``<collision>`` primitives covered within 0.02, meshes
+    fitted within 0.01; ``<visual>`` where a link has none, with a warning), mesh
+    files found through ``package_paths={"NAME": dir}`` (for ``package://NAME/…``),
+    then ``ROS_PACKAGE_PATH``, then a folder NAME above the URDF's; ``kernel_collision=True`` puts the
     world in the colony's kernel too (measured slower, off by default); ``self_collision=False`` checks the
     world only; ``margin`` (0.01 by default; at most the arm's reach) is the
     clearance below which the polish pushes solutions away from contact
@@ -272,7 +274,7 @@ class Solver:
                  tol=None, position_only: bool = False, budget_ms: float | None = None,
                  spheres=None, world=None, self_collision: bool = True,
                  margin: float | None = None, kernel_collision: bool = False,
-                 copies: bool = False):
+                 copies: bool = False, package_paths: dict | None = None):
         if not isinstance(robot, Robot):
             raise TypeError("robot: expected an antik.Robot")
         self.robot = robot
@@ -294,7 +296,8 @@ class Solver:
                                    str(prefer), tol, every,
                                    None if budget_ms is None else float(budget_ms),
                                    *_path_or_text(spheres, world, self_collision, margin),
-                                   bool(kernel_collision), bool(copies))
+                                   bool(kernel_collision), bool(copies),
+                                   [(str(k), os.fspath(v)) for k, v in (package_paths or {}).items()])
         self._collision = spheres is not None or world is not None
 
     @property

@@ -59,6 +59,7 @@ class Solver:
         margin: Optional[float] = ...,
         kernel_collision: bool = ...,
         copies: bool = ...,
+        package_paths: Optional[Mapping[str, Union[str, PathLike[str]]]] = ...,
     ) -> None: ...
     @property
     def backend_info(self) -> str: ...

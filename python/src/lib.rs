@@ -7,8 +7,8 @@ use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyReadonlyArray1, PyUntypedAr
 use pyo3::exceptions::{
     PyFileNotFoundError, PyKeyboardInterrupt, PyMemoryError, PyRuntimeError, PyValueError,
 };
-use pyo3::types::PyDict;
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 use std::path::PathBuf;
 
 /// Poses solved between two checks for Ctrl-C (the GIL is released meanwhile).
@@ -113,7 +113,7 @@ struct PySolver {
 #[pymethods]
 impl PySolver {
     #[new]
-    #[pyo3(signature = (robot, backend, pos_tol, rot_tol, solutions, seed, max_iter, fix, prefer, tol=None, all_solutions=false, budget_ms=None, spheres=None, world=None, self_collision=true, margin=None, spheres_text=None, world_text=None, kernel_collision=false, copies=false))]
+    #[pyo3(signature = (robot, backend, pos_tol, rot_tol, solutions, seed, max_iter, fix, prefer, tol=None, all_solutions=false, budget_ms=None, spheres=None, world=None, self_collision=true, margin=None, spheres_text=None, world_text=None, kernel_collision=false, copies=false, package_paths=Vec::new()))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -137,6 +137,7 @@ impl PySolver {
         world_text: Option<String>,
         kernel_collision: bool,
         copies: bool,
+        package_paths: Vec<(String, PathBuf)>,
     ) -> PyResult<Self> {
         // The library's names (antik::Prefer, antik::Backend), one list for every front.
         let prefer: antik::Prefer = prefer.parse().map_err(to_py)?;
@@ -162,36 +163,12 @@ impl PySolver {
         for (j, v) in fix {
             builder = builder.fix(j, v);
         }
-        use antik::CollisionSource as Src;
-        fn source<'a>(
-            path: &'a Option<PathBuf>,
-            text: &'a Option<String>,
-            name: &'static str,
-        ) -> Option<Src<'a>> {
-            match (path, text) {
-                (Some(p), _) => Some(Src::File(p.as_path())),
-                (None, Some(t)) => Some(Src::Text(t.as_str(), name)),
-                (None, None) => None,
-            }
-        }
-        let loaded = antik::Collision::from_sources(
-            &robot.inner,
-            source(&spheres, &spheres_text, "spheres (a dict)"),
-            source(&world, &world_text, "world (a dict)"),
-        )
-        .map_err(to_py)?;
-        let collision = loaded.map(|(c, notes)| {
-            for n in notes {
-                let message = std::ffi::CString::new(n).unwrap_or_default();
-                let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
-                let _ = PyErr::warn(py, &category, &message, 1);
-            }
-            if self_collision {
-                c
-            } else {
-                c.without_self_collision()
-            }
-        });
+        let sources = Sources {
+            spheres: (&spheres, &spheres_text),
+            world: (&world, &world_text),
+            package_paths,
+        };
+        let collision = load_collision(py, &robot.inner, sources, self_collision)?;
         if collision.is_none() && !self_collision {
             return Err(PyValueError::new_err(
                 "self_collision=False means nothing without a collision model (spheres or a world)",
@@ -400,7 +377,11 @@ impl Flat {
     fn of(outs: Vec<antik::Outcome>, k: usize, n: usize) -> Flat {
         let total = outs.len();
         let k = if k == antik::MAX_SOLUTIONS {
-            outs.iter().map(|o| o.solutions.len()).max().unwrap_or(1).clamp(1, k)
+            outs.iter()
+                .map(|o| o.solutions.len())
+                .max()
+                .unwrap_or(1)
+                .clamp(1, k)
         } else {
             k
         };
@@ -446,7 +427,12 @@ fn reach_dict<'py>(py: Python<'py>, map: antik::reach::ReachMap) -> PyResult<Bou
     let g = &map.grid;
     let d = PyDict::new(py);
     let flat = |v: Vec<[f64; 3]>| v.into_iter().flatten().collect::<Vec<f64>>();
-    d.set_item("centers", flat(map.centers.clone()).into_pyarray(py).reshape([nv, 3])?)?;
+    d.set_item(
+        "centers",
+        flat(map.centers.clone())
+            .into_pyarray(py)
+            .reshape([nv, 3])?,
+    )?;
     let quats: Vec<f64> = map.orientations.iter().flatten().copied().collect();
     d.set_item("orientations", quats.into_pyarray(py).reshape([no, 4])?)?;
     d.set_item("reached", map.reached.into_pyarray(py).reshape([nv, no])?)?;
@@ -473,7 +459,8 @@ fn reach_from_dict(d: &Bound<'_, PyDict>, which: &str) -> PyResult<antik::reach:
     use numpy::PyReadonlyArrayDyn;
     let bad = |m: String| PyValueError::new_err(format!("merge_reach: {which}: {m}"));
     let item = |k: &str| -> PyResult<Bound<'_, PyAny>> {
-        d.get_item(k)?.ok_or_else(|| bad(format!("no `{k}` (not a map of antik.reach)")))
+        d.get_item(k)?
+            .ok_or_else(|| bad(format!("no `{k}` (not a map of antik.reach)")))
     };
     fn array<'py, T: numpy::Element + Copy>(
         v: Bound<'py, PyAny>,
@@ -495,7 +482,10 @@ fn reach_from_dict(d: &Bound<'_, PyDict>, which: &str) -> PyResult<antik::reach:
     let (_, dims) = array::<i64>(item("shape")?, "shape", &bad)?;
     let (_, extent) = array::<f64>(item("bounds")?, "bounds", &bad)?;
     let resolution: f64 = item("resolution")?.extract()?;
-    let (nv, no) = (cs.first().copied().unwrap_or(0), os.first().copied().unwrap_or(0));
+    let (nv, no) = (
+        cs.first().copied().unwrap_or(0),
+        os.first().copied().unwrap_or(0),
+    );
     let dims: Vec<usize> = dims.iter().map(|&v| v.max(0) as usize).collect();
     let fits = cs == [nv, 3]
         && os == [no, 4]
@@ -543,7 +533,10 @@ fn reach_from_dict(d: &Bound<'_, PyDict>, which: &str) -> PyResult<antik::reach:
 /// The map of the parts of one map (`antik::reach::ReachMap::merge`, with its
 /// checks): ValueError naming what does not fit.
 #[pyfunction]
-fn merge_reach<'py>(py: Python<'py>, parts: Vec<Bound<'py, PyDict>>) -> PyResult<Bound<'py, PyDict>> {
+fn merge_reach<'py>(
+    py: Python<'py>,
+    parts: Vec<Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
     let maps = parts
         .iter()
         .enumerate()
@@ -561,4 +554,53 @@ fn _antik(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("BUILTINS", Robot::builtin_names())?;
     m.add_function(wrap_pyfunction!(merge_reach, m)?)?;
     Ok(())
+}
+
+/// A solver's collision inputs: each a path or YAML text, and `package://` folders.
+struct Sources<'a> {
+    spheres: (&'a Option<PathBuf>, &'a Option<String>),
+    world: (&'a Option<PathBuf>, &'a Option<String>),
+    package_paths: Vec<(String, PathBuf)>,
+}
+
+/// The collision model of `robot` from `s` (notes as Python warnings), without
+/// its self pairs unless `self_collision`.
+fn load_collision(
+    py: Python<'_>,
+    robot: &antik::Robot,
+    s: Sources<'_>,
+    self_collision: bool,
+) -> PyResult<Option<antik::Collision>> {
+    use antik::CollisionSource as Src;
+    fn source<'a>(
+        (path, text): (&'a Option<PathBuf>, &'a Option<String>),
+        name: &'static str,
+    ) -> Option<Src<'a>> {
+        match (path, text) {
+            (Some(p), _) => Some(Src::File(p.as_path())),
+            (None, Some(t)) => Some(Src::Text(t.as_str(), name)),
+            (None, None) => None,
+        }
+    }
+    let mut opts = antik::Collision::geometry_options(robot);
+    opts.paths.packages = s.package_paths;
+    let loaded = antik::Collision::from_sources_with(
+        robot,
+        source(s.spheres, "spheres (a dict)"),
+        source(s.world, "world (a dict)"),
+        &opts,
+    )
+    .map_err(to_py)?;
+    Ok(loaded.map(|(c, notes)| {
+        for n in notes {
+            let message = std::ffi::CString::new(n).unwrap_or_default();
+            let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
+            let _ = PyErr::warn(py, &category, &message, 1);
+        }
+        if self_collision {
+            c
+        } else {
+            c.without_self_collision()
+        }
+    }))
 }

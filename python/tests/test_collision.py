@@ -218,7 +218,10 @@ def test_a_world_without_spheres_takes_them_from_the_urdf_primitives():
     r = antik.Robot.from_urdf(ROOT / "data/robots/puma560.urdf", "link0", "tool")
     world = {"halfspace": {"floor": {"normal": [0, 0, 1], "point": [0, 0, -0.07]}},
              "cuboid": {"crate": {"dims": [0.3, 0.3, 0.3], "pose": [0.6, 0.3, 0.15, 1, 0, 0, 0]}}}
-    with pytest.warns(UserWarning, match="link6.*mesh"):
+    # The flange's mesh is fitted (found as package `puma` beside the URDF): no warning.
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
         s = antik.Solver(r, backend="cpu", world=world)
     rng = np.random.default_rng(8)
     lim = r.limits
@@ -274,3 +277,25 @@ def test_collision_options_without_a_collision_model_raise():
     antik.Solver(robot, backend="cpu", spheres=spheres, margin=0.5)
     with pytest.raises(ValueError, match="reach"):
         antik.Solver(robot, backend="cpu", spheres=spheres, margin=100.0)
+
+
+def test_meshes_are_found_through_package_paths(tmp_path):
+    import shutil
+    (tmp_path / "pkg" / "meshes").mkdir(parents=True)
+    shutil.copy(ROOT / "data/robots/puma/meshes/link6_collision.stl", tmp_path / "pkg/meshes/f.stl")
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(
+        '<robot name="r"><link name="a"/><link name="b"/><link name="tip"><collision>'
+        '<geometry><mesh filename="package://my_pkg/meshes/f.stl"/></geometry></collision></link>'
+        '<joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>'
+        '<limit lower="-3" upper="3" effort="1" velocity="1"/></joint>'
+        '<joint name="t" type="fixed"><parent link="b"/><child link="tip"/><origin xyz="0.3 0 0"/>'
+        '</joint></robot>')
+    r = antik.Robot.from_urdf(urdf, "a", "tip")
+    # A box where the flange would be at q = 0: that pose is refused as colliding.
+    world = {"cuboid": {"box": {"dims": [0.04, 0.04, 0.04], "pose": [0.3, 0, 0, 1, 0, 0, 0]}}}
+    with pytest.raises(ValueError, match="my_pkg"):
+        antik.Solver(r, backend="cpu", world=world)
+    s = antik.Solver(r, backend="cpu", world=world, package_paths={"my_pkg": tmp_path / "pkg"})
+    res = s.solve(r.fk(np.array([[0.0], [1.5]])), q0=np.array([[0.0], [1.5]]))
+    assert res.status == ["collision", "ok"], res.status

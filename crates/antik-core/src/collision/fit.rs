@@ -425,39 +425,9 @@ fn greedy(hold: &[Vec<u32>], pieces: usize) -> Vec<usize> {
 }
 
 #[cfg(test)]
-pub(crate) mod tests {
+mod tests {
     use super::*;
-
-    /// A closed box mesh of these half sizes, outward triangles.
-    pub(crate) fn box_mesh(h: [f64; 3]) -> TriMesh {
-        let vertices = (0..8)
-            .map(|i| {
-                [
-                    if i & 1 == 1 { h[0] } else { -h[0] },
-                    if i & 2 == 2 { h[1] } else { -h[1] },
-                    if i & 4 == 4 { h[2] } else { -h[2] },
-                ]
-            })
-            .collect();
-        let triangles = vec![
-            [0, 2, 3],
-            [0, 3, 1],
-            [4, 5, 7],
-            [4, 7, 6],
-            [0, 1, 5],
-            [0, 5, 4],
-            [2, 6, 7],
-            [2, 7, 3],
-            [0, 4, 6],
-            [0, 6, 2],
-            [1, 3, 7],
-            [1, 7, 5],
-        ];
-        TriMesh {
-            vertices,
-            triangles,
-        }
-    }
+    use crate::collision::mesh::box_mesh;
 
     /// The distance from `p` to the solid box of half sizes `h` (0 inside).
     fn box_distance(p: [f64; 3], h: [f64; 3]) -> f64 {

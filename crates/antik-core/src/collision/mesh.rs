@@ -340,12 +340,44 @@ pub(crate) fn norm(a: [f64; 3]) -> f64 {
 }
 
 #[cfg(test)]
+/// A closed box mesh of these half sizes, outward triangles.
+pub(crate) fn box_mesh(h: [f64; 3]) -> TriMesh {
+    let vertices = (0..8)
+        .map(|i| {
+            [
+                if i & 1 == 1 { h[0] } else { -h[0] },
+                if i & 2 == 2 { h[1] } else { -h[1] },
+                if i & 4 == 4 { h[2] } else { -h[2] },
+            ]
+        })
+        .collect();
+    let triangles = vec![
+        [0, 2, 3],
+        [0, 3, 1],
+        [4, 5, 7],
+        [4, 7, 6],
+        [0, 1, 5],
+        [0, 5, 4],
+        [2, 6, 7],
+        [2, 7, 3],
+        [0, 4, 6],
+        [0, 6, 2],
+        [1, 3, 7],
+        [1, 7, 5],
+    ];
+    TriMesh {
+        vertices,
+        triangles,
+    }
+}
+
+#[cfg(test)]
 mod tests {
     use super::*;
 
     /// The unit cube [0, 1]³ as ASCII STL, outward triangles.
     fn cube_stl_ascii() -> String {
-        let m = crate::collision::fit::tests::box_mesh([0.5; 3]);
+        let m = box_mesh([0.5; 3]);
         let mut s = String::from("solid cube\n");
         for t in &m.triangles {
             s += "facet normal 0 0 0\nouter loop\n";
