@@ -192,11 +192,13 @@ fn fitted_spheres_cover_vendor_meshes_and_stay_within_the_error_by_exact_distanc
     let e = 0.01;
     let meshes = arm_meshes(&root);
     assert!(meshes.len() >= 25, "{} meshes", meshes.len());
-    let samples = 100_000 / meshes.len() + 1;
+    // 10⁵ surface points a robot at least, shared among its meshes.
+    let per_robot = |urdf: &str| meshes.iter().filter(|m| m.0 == urdf).count();
     // Per arm: meshes, triangles, spheres, points checked, the largest reach.
     let mut table: Vec<(String, usize, usize, usize, usize, f64)> = Vec::new();
     for (urdf, link, m) in &meshes {
         let f = fit(m, e).unwrap();
+        let samples = 100_000_usize.div_ceil(per_robot(urdf));
         let (covered, worst) = judge(m, &f, samples);
         assert!(
             covered,

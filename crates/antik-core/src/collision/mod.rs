@@ -93,6 +93,54 @@ pub struct Model {
     pub pairs: Vec<(u32, u32)>,
     /// The world: named primitives in the base frame.
     pub world: Vec<(String, Shape)>,
+    /// The self pairs' broad phase, built by [`Model::with_ignored`].
+    pub broad: Broad,
+}
+
+/// A broad phase for the self pairs: each link's spheres held by one ball about
+/// its first sphere's centre, and the pairs in runs of one link pair, so that a
+/// run whose two balls are far apart is passed over whole. It keeps the pairs'
+/// order: what a check finds is what it finds without it.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Broad {
+    /// Per link: its first sphere and the radius, about that sphere's centre, of a
+    /// ball holding all its spheres (`None`: no sphere).
+    pub anchors: Vec<Option<(u32, f64)>>,
+    /// Runs of consecutive pairs on one link pair: (end in `pairs`, exclusive; the
+    /// two links).
+    pub runs: Vec<(u32, usize, usize)>,
+    /// The number of pairs and spheres it was built for (else it is not used).
+    pub built_for: (usize, usize),
+}
+
+impl Broad {
+    /// The broad phase of `spheres` and `pairs` on `links` links.
+    pub fn of(spheres: &[Sphere], pairs: &[(u32, u32)], links: usize) -> Broad {
+        let mut anchors: Vec<Option<(u32, f64)>> = vec![None; links];
+        for (i, s) in spheres.iter().enumerate() {
+            let a = anchors[s.link].get_or_insert((i as u32, 0.0));
+            let c = spheres[a.0 as usize].center;
+            let d = (0..3)
+                .map(|k| (s.center[k] - c[k]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            // Rounding room: the balls must hold, never just touch.
+            a.1 = a.1.max((d + s.radius) * (1.0 + 1e-12) + 1e-12);
+        }
+        let mut runs: Vec<(u32, usize, usize)> = Vec::new();
+        for (k, &(i, j)) in pairs.iter().enumerate() {
+            let ls = (spheres[i as usize].link, spheres[j as usize].link);
+            match runs.last_mut() {
+                Some(r) if (r.1, r.2) == ls => r.0 = k as u32 + 1,
+                _ => runs.push((k as u32 + 1, ls.0, ls.1)),
+            }
+        }
+        Broad {
+            anchors,
+            runs,
+            built_for: (pairs.len(), spheres.len()),
+        }
+    }
 }
 
 /// The closest pair of a configuration: what its clearance is measured between.
@@ -129,6 +177,7 @@ impl Model {
             buffers: vec![0.0; chain.links.len()],
             pairs: Vec::new(),
             world: Vec::new(),
+            broad: Broad::default(),
         }
     }
 
@@ -149,12 +198,14 @@ impl Model {
                 }
             }
         }
+        self.broad = Broad::of(&self.spheres, &self.pairs, self.links.len());
         self
     }
 
     /// No self-collision checks.
     pub fn without_self_collision(mut self) -> Self {
         self.pairs.clear();
+        self.broad = Broad::of(&self.spheres, &self.pairs, self.links.len());
         self
     }
 
@@ -176,8 +227,10 @@ impl Model {
     /// it to the best distance so far.)
     fn each(&self, c: &[[f64; 3]], cutoff: &Cell<f64>, mut f: impl FnMut(f64, f64, u32, Other)) {
         let _t = profile::timer();
-        // The self pairs first (no bound to skip them by), then the world.
-        for &(i, j) in &self.pairs {
+        // The self pairs first, run by run where the broad phase is built: a run
+        // whose links' balls are surely at least `cutoff` apart (buffers included)
+        // is passed over; then the world.
+        let mut pair = |i: u32, j: u32| {
             let (a, b) = (&self.spheres[i as usize], &self.spheres[j as usize]);
             let ci = c[i as usize];
             let cj = c[j as usize];
@@ -187,7 +240,35 @@ impl Model {
                 - b.radius;
             let buffered = d - self.buffers[a.link] - self.buffers[b.link];
             f(d, buffered, i, Other::Sphere(j));
+        };
+        let broad = &self.broad;
+        if broad.built_for == (self.pairs.len(), self.spheres.len()) {
+            let mut start = 0;
+            for &(end, la, lb) in &broad.runs {
+                let run = &self.pairs[start..end as usize];
+                start = end as usize;
+                if let (Some((ia, ra)), Some((ib, rb))) = (broad.anchors[la], broad.anchors[lb]) {
+                    let (p, q) = (c[ia as usize], c[ib as usize]);
+                    let gap =
+                        ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2))
+                            .sqrt()
+                            - ra
+                            - rb
+                            - (self.buffers[la] + self.buffers[lb]).max(0.0);
+                    if gap >= cutoff.get() {
+                        continue;
+                    }
+                }
+                for &(i, j) in run {
+                    pair(i, j);
+                }
+            }
+        } else {
+            for &(i, j) in &self.pairs {
+                pair(i, j);
+            }
         }
+        drop(pair);
         for (k, (_, shape)) in self.world.iter().enumerate() {
             let bound = shape.bound();
             for (i, s) in self.spheres.iter().enumerate() {
@@ -299,6 +380,57 @@ mod tests {
     use crate::robot::builtin;
 
     #[test]
+    fn the_broad_phase_changes_no_check() {
+        // Spheres along the PUMA's links (a dense model, self pairs on every link
+        // pair), some buffers negative, and configurations from folded to open.
+        let chain = builtin("puma560").unwrap();
+        let mut m = generate::along_links(&chain, 0.03).unwrap();
+        m.buffers = (0..chain.links.len())
+            .map(|k| 0.01 * (k as f64 - 3.0))
+            .collect();
+        let m = m.with_ignored(&[]);
+        assert!(m.broad.runs.len() > 1 && m.broad.runs.len() < m.pairs.len());
+        let mut plain = m.clone();
+        plain.broad = Broad::default();
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        let mut skipped = 0;
+        for _ in 0..400 {
+            let q: Vec<f64> = chain
+                .joints
+                .iter()
+                .map(|j| {
+                    x ^= x << 13;
+                    x ^= x >> 7;
+                    x ^= x << 17;
+                    let u = (x >> 11) as f64 / (1u64 << 53) as f64;
+                    j.limits[0] + u * (j.limits[1] - j.limits[0])
+                })
+                .collect();
+            let c = m.centers(&chain, &q);
+            assert_eq!(m.free(&c), plain.free(&c));
+            assert_eq!(m.colliding(&c), plain.colliding(&c));
+            assert_eq!(m.closest(&c), plain.closest(&c));
+            for margin in [0.0, 0.02, 0.2] {
+                let (mut a, mut b) = (Vec::new(), Vec::new());
+                m.terms(&c, margin, &mut a);
+                plain.terms(&c, margin, &mut b);
+                let key = |t: &Term| (t.a, t.b, t.depth.to_bits(), t.normal.map(f64::to_bits));
+                assert_eq!(
+                    a.iter().map(key).collect::<Vec<_>>(),
+                    b.iter().map(key).collect::<Vec<_>>()
+                );
+            }
+            // How many pairs the broad phase passed over at cutoff 0.
+            let mut seen = 0;
+            m.each(&c, &Cell::new(0.0), |_, _, _, o| {
+                seen += matches!(o, Other::Sphere(_)) as usize
+            });
+            skipped += m.pairs.len() - seen;
+        }
+        assert!(skipped > 0, "the broad phase never passed a run over");
+    }
+
+    #[test]
     fn clearance_of_a_sphere_on_a_link_by_hand() {
         // The PUMA 560 at zero: one sphere at link 6's origin, a box beside it.
         let chain = builtin("puma560").unwrap();
@@ -315,6 +447,7 @@ mod tests {
             fixed: chain.links.iter().map(|l| l.joint == 0).collect(),
             pairs: Vec::new(),
             world: Vec::new(),
+            broad: Broad::default(),
         };
         let c = m.centers(&chain, &q);
         // Link 6's frame is the FK frame without the tool (the PUMA has none).
