@@ -268,7 +268,6 @@ impl Model {
                 pair(i, j);
             }
         }
-        drop(pair);
         for (k, (_, shape)) in self.world.iter().enumerate() {
             let bound = shape.bound();
             for (i, s) in self.spheres.iter().enumerate() {
