@@ -75,3 +75,11 @@ macro_rules! named {
         }
     };
 }
+
+/// A 64-bit FNV-1a hash of `bytes`, for fingerprints and cache keys (stable
+/// across runs and builds).
+pub fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}

@@ -37,6 +37,8 @@ pub struct GeometryOptions {
     pub mesh_error: f64,
     /// Where mesh files are found.
     pub paths: MeshPaths,
+    /// Where fitted spheres are cached ([`super::fit_cache`]; `None`: not cached).
+    pub cache: Option<std::path::PathBuf>,
 }
 
 impl GeometryOptions {
@@ -51,6 +53,7 @@ impl GeometryOptions {
             primitive_error: Self::PRIMITIVE_ERROR,
             mesh_error: Self::MESH_ERROR,
             paths,
+            cache: None,
         }
     }
 
@@ -197,8 +200,9 @@ fn mesh_cover(
         return Err(err("origin must be finite and within ±1e4 m".into()));
     }
     let path = opts.paths.resolve(filename).map_err(err)?;
-    let (m, _) = mesh::read(&path).map_err(err)?;
+    let (m, bytes) = mesh::read(&path).map_err(err)?;
     let m = m.placed(scale, &Iso::from_xyz_rpy(xyz, rpy));
+    let key = super::fit_cache::key(&bytes, scale, g.origin, opts.mesh_error);
     if !mesh::within_extent(&m) {
         return Err(err(format!(
             "mesh `{}`: a vertex lies beyond 1e4 m (check its scale)",
@@ -206,7 +210,8 @@ fn mesh_cover(
         )));
     }
     let triangles = m.triangles.len();
-    let fit = super::fit::fit(&m, opts.mesh_error).ok_or_else(|| {
+    let fit = super::fit_cache::fit_cached(opts.cache.as_deref(), &key, &m, opts.mesh_error);
+    let fit = fit.ok_or_else(|| {
         err(format!(
             "mesh `{}`: too large to fit within {} m (more than {} pieces); allow a larger error",
             path.display(),

@@ -96,6 +96,23 @@ pub fn fit(mesh: &TriMesh, max_error: f64) -> Option<Fit> {
     })
 }
 
+/// Whether `spheres` hold every piece of `mesh`'s surface cut as [`fit`] cuts it
+/// within `max_error` (each piece's three corners inside one sphere): the cover's
+/// guarantee, checked (for a fit read back from a cache).
+pub fn holds(mesh: &TriMesh, max_error: f64, spheres: &[([f64; 3], f64)]) -> bool {
+    let Some(pieces) = cut(mesh, max_error - SLACK) else {
+        return false;
+    };
+    let hold = holdings(&pieces, spheres, max_error - SLACK);
+    let mut held = vec![false; pieces.len()];
+    for h in &hold {
+        for &p in h {
+            held[p as usize] = true;
+        }
+    }
+    held.iter().all(|&h| h)
+}
+
 /// The surface cut into pieces no side of which is longer than `h`.
 fn cut(mesh: &TriMesh, h: f64) -> Option<Vec<[[f64; 3]; 3]>> {
     let mut out = Vec::new();

@@ -11,6 +11,7 @@
 pub mod cover;
 mod files;
 pub mod fit;
+pub mod fit_cache;
 pub mod generate;
 pub mod mesh;
 pub mod shapes;

@@ -117,7 +117,9 @@ impl Collision {
 
     /// The default [`GeometryOptions`] for `robot`: 0.02 m for primitives, 0.01 m
     /// for meshes, mesh files found beside its URDF, through `ROS_PACKAGE_PATH`,
-    /// and (for `package://NAME/…`) in a folder NAME at or above the URDF's.
+    /// and (for `package://NAME/…`) in a folder NAME at or above the URDF's;
+    /// fitted spheres cached in `ANTIK_CACHE_DIR` (empty: not cached), else
+    /// `$XDG_CACHE_HOME/antik`, else `~/.cache/antik`.
     pub fn geometry_options(robot: &Robot) -> GeometryOptions {
         let source = Path::new(&robot.chain().source);
         let dir = source
@@ -131,7 +133,10 @@ impl Collision {
                     d
                 }
             });
-        GeometryOptions::new(MeshPaths::for_urdf(dir))
+        GeometryOptions {
+            cache: crate::collision::fit_cache::default_dir(),
+            ..GeometryOptions::new(MeshPaths::for_urdf(dir))
+        }
     }
 
     /// Whether `robot`'s links carry geometry a sphere model can be made from (a

@@ -432,9 +432,7 @@ pub fn write_whole(target: &Path, bytes: &[u8]) -> Result<()> {
 
 /// A 64-bit FNV-1a hash of `text`, for fingerprints (stable across runs and builds).
 pub fn fnv1a(text: &str) -> u64 {
-    text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
-        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
-    })
+    antik_core::text::fnv1a(text.as_bytes())
 }
 
 #[cfg(test)]
