@@ -361,3 +361,122 @@ fn the_command_line_fits_meshes_through_package_paths_and_refuses_missing_ones()
     assert_eq!(code, Some(2), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Whether `c` checks any sphere of link `a` against one of link `b`.
+fn checks(c: &Collision, a: &str, b: &str) -> bool {
+    let m = c.model();
+    let (ia, ib) = (
+        m.links.iter().position(|l| l == a).unwrap(),
+        m.links.iter().position(|l| l == b).unwrap(),
+    );
+    m.pairs.iter().any(|&(i, j)| {
+        let (x, y) = (m.spheres[i as usize].link, m.spheres[j as usize].link);
+        (x, y) == (ia, ib) || (x, y) == (ib, ia)
+    })
+}
+
+#[test]
+fn an_srdf_sets_the_pairs_not_checked_and_names_a_link_the_urdf_lacks() {
+    let dir = crate::support::scratch_dir("meshes-srdf");
+    let urdf = "data/robots/puma560.urdf";
+    let robot = Robot::from_urdf_with(urdf, Some("link0"), Some("tool")).unwrap();
+    // link1–link3 are two joints apart: checked unless disabled; `tool` is not on
+    // the model (no geometry) but the URDF's, so no error.
+    let srdf = dir.join("puma.srdf");
+    std::fs::write(
+        &srdf,
+        "<robot name=\"puma560\">\n<disable_collisions link1=\"link1\" link2=\"link3\" reason=\"Never\"/>\n\
+         <disable_collisions link1=\"link6\" link2=\"tool\" reason=\"Adjacent\"/>\n</robot>\n",
+    )
+    .unwrap();
+    let pairs = Collision::srdf_pairs(&robot, &srdf).unwrap();
+    let mut opts = Collision::geometry_options(&robot);
+    let (plain, _) = Collision::from_geometry(&robot, &opts, None).unwrap();
+    opts.ignore = Some(pairs.clone());
+    let (with, _) = Collision::from_geometry(&robot, &opts, None).unwrap();
+    assert!(checks(&with, "link1", "link4") && !checks(&with, "link1", "link3"));
+    // A sphere file's model loses the SRDF's pairs too, and keeps the rest.
+    let spheres = "data/robots/panda_spheres.yml";
+    let panda = Robot::builtin("panda").unwrap();
+    let file = Collision::from_files(&panda, spheres.as_ref(), None).unwrap();
+    let (a, b) = ("base", "link5");
+    assert!(checks(&file, a, b));
+    let less = file.ignoring(&[(a.to_string(), b.to_string())]);
+    assert!(!checks(&less, a, b) && checks(&less, "base", "link6"));
+    assert!(less.counts().2 < file.counts().2);
+    // Without the SRDF the pairs are the sampled ones, another set.
+    assert_ne!(plain.counts().2, with.counts().2);
+    // The command line: a link the URDF lacks is exit 3 naming it and the file;
+    // --srdf without a collision model is a usage error.
+    let bad = dir.join("bad.srdf");
+    std::fs::write(
+        &bad,
+        "<robot><disable_collisions link1=\"link1\" link2=\"elbow\"/></robot>",
+    )
+    .unwrap();
+    let out = dir.join("s.yml");
+    let (o, b) = (out.to_str().unwrap(), bad.to_str().unwrap());
+    let (code, _, err) = crate::support::run(&[
+        "spheres", "--robot", urdf, "--tip", "tool", "--srdf", b, "--out", o,
+    ]);
+    assert_eq!(code, Some(3), "{err}");
+    assert!(err.contains("`elbow`") && err.contains("bad.srdf"), "{err}");
+    assert!(!out.exists());
+    let (code, _, err) = crate::support::run(&[
+        "sample",
+        "--robot",
+        urdf,
+        "--poses",
+        "2",
+        "--srdf",
+        srdf.to_str().unwrap(),
+        "--out",
+        o,
+    ]);
+    assert_eq!(code, Some(2), "{err}");
+    // antik spheres --srdf writes the pairs for review, and they read back.
+    let s = srdf.to_str().unwrap();
+    let (code, _, err) = crate::support::run(&[
+        "spheres", "--robot", urdf, "--tip", "tool", "--srdf", s, "--out", o,
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let yaml = std::fs::read_to_string(&out).unwrap();
+    assert!(yaml.contains(s), "the comment names the SRDF");
+    let back = Collision::from_yaml(&robot, &yaml, "s.yml", None).unwrap();
+    assert!(checks(&back, "link1", "link4") && !checks(&back, "link1", "link3"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn the_vendor_panda_with_its_srdf() {
+    let Some(root) = robot_data() else { return };
+    let urdf = root.join("panda_description/urdf/panda.urdf");
+    let robot = Robot::from_urdf_with(&urdf, None, Some("panda_hand")).unwrap();
+    let pairs =
+        Collision::srdf_pairs(&robot, &root.join("panda_description/srdf/panda.srdf")).unwrap();
+    assert!(pairs.len() >= 30, "{}", pairs.len());
+    let mut opts = Collision::geometry_options(&robot);
+    opts.ignore = Some(pairs);
+    let (c, _) = Collision::from_geometry(&robot, &opts, None).unwrap();
+    // "Default" in the SRDF: the hand and link5; not disabled: the hand and link1.
+    assert!(!checks(&c, "panda_hand", "panda_link5"));
+    assert!(checks(&c, "panda_hand", "panda_link1"));
+    // MoveIt's home configuration (the SRDF's `default` state) is free of itself.
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
+    let q = [
+        0.0,
+        -FRAC_PI_4,
+        0.0,
+        -3.0 * FRAC_PI_4,
+        0.0,
+        FRAC_PI_2,
+        FRAC_PI_4,
+    ];
+    let mut full = q.to_vec();
+    full.resize(robot.dof(), 0.0);
+    assert!(
+        c.is_free(&robot, &full).unwrap(),
+        "{:?}",
+        c.clearance(&robot, &full).unwrap()
+    );
+}

@@ -239,7 +239,10 @@ class Solver:
     from its URDF's geometry (``<collision>`` primitives covered within 0.02, meshes
     fitted within 0.01; ``<visual>`` where a link has none, with a warning), mesh
     files found through ``package_paths={"NAME": dir}`` (for ``package://NAME/…``),
-    then ``ROS_PACKAGE_PATH``, then a folder NAME above the URDF's; ``kernel_collision=True`` puts the
+    then ``ROS_PACKAGE_PATH``, then a folder NAME above the URDF's; ``srdf`` (MoveIt's
+    SRDF path): its ``<disable_collisions>`` link pairs are not checked for
+    self-collision (instead of the sampled pairs, or besides a sphere file's);
+    ``kernel_collision=True`` puts the
     world in the colony's kernel too (measured slower, off by default); ``self_collision=False`` checks the
     world only; ``margin`` (0.01 by default; at most the arm's reach) is the
     clearance below which the polish pushes solutions away from contact
@@ -274,7 +277,7 @@ class Solver:
                  tol=None, position_only: bool = False, budget_ms: float | None = None,
                  spheres=None, world=None, self_collision: bool = True,
                  margin: float | None = None, kernel_collision: bool = False,
-                 copies: bool = False, package_paths: dict | None = None):
+                 copies: bool = False, package_paths: dict | None = None, srdf=None):
         if not isinstance(robot, Robot):
             raise TypeError("robot: expected an antik.Robot")
         self.robot = robot
@@ -297,7 +300,8 @@ class Solver:
                                    None if budget_ms is None else float(budget_ms),
                                    *_path_or_text(spheres, world, self_collision, margin),
                                    bool(kernel_collision), bool(copies),
-                                   [(str(k), os.fspath(v)) for k, v in (package_paths or {}).items()])
+                                   [(str(k), os.fspath(v)) for k, v in (package_paths or {}).items()],
+                                   None if srdf is None else os.fspath(srdf))
         self._collision = spheres is not None or world is not None
 
     @property

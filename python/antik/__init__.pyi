@@ -60,6 +60,7 @@ class Solver:
         kernel_collision: bool = ...,
         copies: bool = ...,
         package_paths: Optional[Mapping[str, Union[str, PathLike[str]]]] = ...,
+        srdf: Optional[Union[str, PathLike[str]]] = ...,
     ) -> None: ...
     @property
     def backend_info(self) -> str: ...

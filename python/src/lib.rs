@@ -113,7 +113,7 @@ struct PySolver {
 #[pymethods]
 impl PySolver {
     #[new]
-    #[pyo3(signature = (robot, backend, pos_tol, rot_tol, solutions, seed, max_iter, fix, prefer, tol=None, all_solutions=false, budget_ms=None, spheres=None, world=None, self_collision=true, margin=None, spheres_text=None, world_text=None, kernel_collision=false, copies=false, package_paths=Vec::new()))]
+    #[pyo3(signature = (robot, backend, pos_tol, rot_tol, solutions, seed, max_iter, fix, prefer, tol=None, all_solutions=false, budget_ms=None, spheres=None, world=None, self_collision=true, margin=None, spheres_text=None, world_text=None, kernel_collision=false, copies=false, package_paths=Vec::new(), srdf=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -138,6 +138,7 @@ impl PySolver {
         kernel_collision: bool,
         copies: bool,
         package_paths: Vec<(String, PathBuf)>,
+        srdf: Option<PathBuf>,
     ) -> PyResult<Self> {
         // The library's names (antik::Prefer, antik::Backend), one list for every front.
         let prefer: antik::Prefer = prefer.parse().map_err(to_py)?;
@@ -167,6 +168,7 @@ impl PySolver {
             spheres: (&spheres, &spheres_text),
             world: (&world, &world_text),
             package_paths,
+            srdf,
         };
         let collision = load_collision(py, &robot.inner, sources, self_collision)?;
         if collision.is_none() && !self_collision {
@@ -561,6 +563,7 @@ struct Sources<'a> {
     spheres: (&'a Option<PathBuf>, &'a Option<String>),
     world: (&'a Option<PathBuf>, &'a Option<String>),
     package_paths: Vec<(String, PathBuf)>,
+    srdf: Option<PathBuf>,
 }
 
 /// The collision model of `robot` from `s` (notes as Python warnings), without
@@ -584,6 +587,18 @@ fn load_collision(
     }
     let mut opts = antik::Collision::geometry_options(robot);
     opts.paths.packages = s.package_paths;
+    let given = s.spheres.0.is_some() || s.spheres.1.is_some();
+    if s.srdf.is_some() && !given && s.world.0.is_none() && s.world.1.is_none() {
+        return Err(PyValueError::new_err(
+            "srdf means nothing without a collision model (spheres or a world)",
+        ));
+    }
+    let srdf = s.srdf.as_deref();
+    let srdf = srdf
+        .map(|p| antik::Collision::srdf_pairs(robot, p))
+        .transpose()
+        .map_err(to_py)?;
+    opts.ignore = srdf.clone();
     let loaded = antik::Collision::from_sources_with(
         robot,
         source(s.spheres, "spheres (a dict)"),
@@ -597,6 +612,10 @@ fn load_collision(
             let category = py.get_type::<pyo3::exceptions::PyUserWarning>();
             let _ = PyErr::warn(py, &category, &message, 1);
         }
+        let c = match (&srdf, given) {
+            (Some(pairs), true) => c.ignoring(pairs),
+            _ => c,
+        };
         if self_collision {
             c
         } else {

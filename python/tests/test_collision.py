@@ -299,3 +299,33 @@ def test_meshes_are_found_through_package_paths(tmp_path):
     s = antik.Solver(r, backend="cpu", world=world, package_paths={"my_pkg": tmp_path / "pkg"})
     res = s.solve(r.fk(np.array([[0.0], [1.5]])), q0=np.array([[0.0], [1.5]]))
     assert res.status == ["collision", "ok"], res.status
+
+
+def test_an_srdf_names_the_pairs_not_checked(tmp_path):
+    r = antik.Robot.from_urdf(ROOT / "data/robots/puma560.urdf", "link0", "tool")
+    world = {"cuboid": {"crate": {"dims": [0.2, 0.2, 0.2], "pose": [0.6, 0.3, 0.1, 1, 0, 0, 0]}}}
+    # An SRDF that disables every link pair: the world alone is checked, exactly as
+    # with self_collision=False; one that disables only link1-link3 leaves the
+    # coarse envelope's permanent overlaps checked (the SRDF is the truth): every
+    # target collides.
+    links = ["link0", "link1", "link2", "link3", "link4", "link5", "link6", "tool"]
+    every = "".join(f'<disable_collisions link1="{a}" link2="{b}"/>'
+                    for i, a in enumerate(links) for b in links[i + 1:])
+    srdf = tmp_path / "puma.srdf"
+    srdf.write_text(f'<robot name="p">{every}</robot>')
+    rng = np.random.default_rng(1)
+    lim = r.limits
+    T = r.fk(lim[:, 0] + (lim[:, 1] - lim[:, 0]) * rng.random((20, r.n)))
+    a = antik.Solver(r, backend="cpu", world=world, srdf=srdf).solve(T)
+    b = antik.Solver(r, backend="cpu", world=world, self_collision=False).solve(T)
+    assert a.status == b.status and np.array_equal(a.q, b.q, equal_nan=True)
+    one = tmp_path / "one.srdf"
+    one.write_text('<robot name="p"><disable_collisions link1="link1" link2="link3"/></robot>')
+    c = antik.Solver(r, backend="cpu", world=world, srdf=one).solve(T)
+    assert set(c.status) == {"collision"}, c.status
+    bad = tmp_path / "bad.srdf"
+    bad.write_text('<robot><disable_collisions link1="link1" link2="elbow"/></robot>')
+    with pytest.raises(ValueError, match="elbow"):
+        antik.Solver(r, backend="cpu", world=world, srdf=bad)
+    with pytest.raises(ValueError, match="srdf"):
+        antik.Solver(r, backend="cpu", srdf=srdf)

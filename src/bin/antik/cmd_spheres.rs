@@ -35,6 +35,10 @@ pub struct Args {
     /// ROS_PACKAGE_PATH and a folder NAME above the URDF's.
     #[arg(long, value_name = "NAME=DIR", value_parser = crate::common::parse_package)]
     package_path: Vec<(String, PathBuf)>,
+    /// MoveIt's SRDF: the ignore list written is its <disable_collisions> link
+    /// pairs and the adjacent links, instead of the sampled pairs.
+    #[arg(long, value_name = "FILE.srdf")]
+    srdf: Option<PathBuf>,
     /// Random configurations sampled for the ignore list.
     #[arg(long, default_value_t = 2000)]
     samples: usize,
@@ -65,18 +69,31 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         usage_bail!("--samples must be at least 1");
     }
     let robot = Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?;
-    let ignored = format!(
-        "self-collision pairs ignored: adjacent links, and pairs colliding in all or none of\n\
-         {} random configurations.",
-        a.samples
-    );
+    let ignored = match &a.srdf {
+        Some(p) => format!(
+            "self-collision pairs ignored: adjacent links, and the <disable_collisions>\n\
+             pairs of {}.",
+            p.display()
+        ),
+        None => format!(
+            "self-collision pairs ignored: adjacent links, and pairs colliding in all or none \
+             of\n{} random configurations.",
+            a.samples
+        ),
+    };
     let from_geometry = match a.from {
         From::Auto => antik::Collision::has_geometry(&robot),
         From::Collision => true,
         From::Links => false,
     };
+    if !from_geometry && a.srdf.is_some() {
+        usage_bail!("--srdf applies to spheres from the URDF's geometry (--from collision)");
+    }
     let yaml = if from_geometry {
-        let opts = crate::common::geometry_options(&robot, &a.package_path, a.max_error);
+        let mut opts = crate::common::geometry_options(&robot, &a.package_path, a.max_error);
+        if let Some(p) = &a.srdf {
+            opts.ignore = Some(antik::Collision::srdf_pairs(&robot, p)?);
+        }
         let comment = format!(
             "antik spheres --robot {} --from collision --samples {}: the URDF's geometry,\n\
              <collision> primitives covered by spheres that hold all of each and reach at most\n\
@@ -112,8 +129,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         out!("{yaml}");
         return Ok(());
     }
-    let path = std::path::Path::new(&a.robot);
-    let inputs: Vec<&std::path::Path> = if path.is_file() { vec![path] } else { vec![] };
+    let inputs: Vec<&std::path::Path> = std::iter::once(std::path::Path::new(&a.robot))
+        .chain(a.srdf.as_deref())
+        .filter(|p| p.is_file())
+        .collect();
     antik::io::output::check_output(&a.out, &inputs)?;
     antik::io::output::write_whole(&a.out, yaml.as_bytes())?;
     Ok(())

@@ -225,6 +225,11 @@ pub struct CollisionArgs {
     /// ROS_PACKAGE_PATH and a folder NAME above the URDF's.
     #[arg(long, value_name = "NAME=DIR", value_parser = parse_package)]
     pub package_path: Vec<(String, std::path::PathBuf)>,
+    /// MoveIt's SRDF: its <disable_collisions> link pairs are not checked for
+    /// self-collision (with a model made from the URDF, instead of the sampled
+    /// pairs; with --spheres, besides the file's).
+    #[arg(long, value_name = "FILE.srdf")]
+    pub srdf: Option<std::path::PathBuf>,
     /// Do not check the robot against itself (the world only).
     #[arg(long)]
     pub no_self_collision: bool,
@@ -261,7 +266,11 @@ pub struct ClearArgs {
 impl CollisionArgs {
     /// The sphere and world files: inputs no output may replace.
     pub fn inputs(&self) -> impl Iterator<Item = &std::path::Path> {
-        self.spheres.iter().chain(&self.world).map(|p| p.as_path())
+        self.spheres
+            .iter()
+            .chain(&self.world)
+            .chain(&self.srdf)
+            .map(|p| p.as_path())
     }
 
     /// Whether a collision model is asked for (a sphere file or a world).
@@ -276,9 +285,17 @@ impl CollisionArgs {
         if !self.given() && self.no_self_collision {
             usage_bail!("--no-self-collision needs --spheres or --world");
         }
+        if !self.given() && self.srdf.is_some() {
+            usage_bail!("--srdf needs --spheres or --world");
+        }
+        let srdf = self.srdf.as_deref();
+        let srdf = srdf
+            .map(|p| antik::Collision::srdf_pairs(robot, p))
+            .transpose()?;
         let spheres = self.spheres.as_deref().map(Source::File);
         let world = self.world.as_deref().map(Source::File);
-        let opts = geometry_options(robot, &self.package_path, None);
+        let mut opts = geometry_options(robot, &self.package_path, None);
+        opts.ignore = srdf.clone();
         let loaded = antik::Collision::from_sources_with(robot, spheres, world, &opts);
         let loaded = if self.spheres.is_none() {
             loaded.context("--world without --spheres: spheres from the robot's geometry")?
@@ -291,6 +308,10 @@ impl CollisionArgs {
         for n in notes {
             warn!("warning: {n}");
         }
+        let c = match (&srdf, self.spheres.is_some()) {
+            (Some(pairs), true) => c.ignoring(pairs),
+            _ => c,
+        };
         Ok(Some(if self.no_self_collision {
             c.without_self_collision()
         } else {

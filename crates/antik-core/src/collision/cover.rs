@@ -39,6 +39,9 @@ pub struct GeometryOptions {
     pub paths: MeshPaths,
     /// Where fitted spheres are cached ([`super::fit_cache`]; `None`: not cached).
     pub cache: Option<std::path::PathBuf>,
+    /// The link pairs not checked for self-collision besides the adjacent links
+    /// (an SRDF's disabled pairs, by name); `None`: found by sampling.
+    pub ignore: Option<Vec<(String, String)>>,
 }
 
 impl GeometryOptions {
@@ -54,6 +57,7 @@ impl GeometryOptions {
             mesh_error: Self::MESH_ERROR,
             paths,
             cache: None,
+            ignore: None,
         }
     }
 

@@ -15,7 +15,9 @@ pub mod fit_cache;
 pub mod generate;
 pub mod mesh;
 pub mod shapes;
+pub mod srdf;
 
+pub use files::adjacent_links;
 pub use files::field_err;
 pub use files::parse_spheres;
 pub use files::{
@@ -199,6 +201,20 @@ impl Model {
                 }
             }
         }
+        self.broad = Broad::of(&self.spheres, &self.pairs, self.links.len());
+        self
+    }
+
+    /// The model without the self pairs between the link pairs in `more` (an SRDF's
+    /// disabled pairs), the others kept as they are.
+    pub fn ignoring(mut self, more: &[(usize, usize)]) -> Self {
+        let spheres = &self.spheres;
+        self.pairs.retain(|&(i, j)| {
+            let (a, b) = (spheres[i as usize].link, spheres[j as usize].link);
+            !more
+                .iter()
+                .any(|&(x, y)| (x, y) == (a, b) || (y, x) == (a, b))
+        });
         self.broad = Broad::of(&self.spheres, &self.pairs, self.links.len());
         self
     }

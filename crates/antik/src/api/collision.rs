@@ -185,6 +185,36 @@ impl Collision {
         ))
     }
 
+    /// The link pairs an SRDF file (MoveIt's) disables, by name: its
+    /// `<disable_collisions link1 link2>` elements. An error names the file (and
+    /// the line) when it is unreadable or malformed, or names a link that is
+    /// neither on `robot`'s model nor in its URDF file.
+    pub fn srdf_pairs(robot: &Robot, srdf: &Path) -> Result<Vec<(String, String)>> {
+        let text = crate::io::read_text(srdf, "SRDF file")?;
+        let source = srdf.display().to_string();
+        let pairs = crate::collision::srdf::disabled_pairs(&text, &source)?;
+        let chain = robot.chain();
+        let links: Vec<String> = chain.links.iter().map(|l| l.name.clone()).collect();
+        // The URDF's other links (beyond the chain's tip, say) are no error.
+        let known = crate::collision::srdf::urdf_links(&chain.source);
+        crate::collision::srdf::resolve(&pairs, &links, &known, &source)?;
+        Ok(pairs)
+    }
+
+    /// The model without the self pairs between the links of `pairs` (by name, as
+    /// [`Collision::srdf_pairs`] gives them; names not on the model pass).
+    pub fn ignoring(&self, pairs: &[(String, String)]) -> Collision {
+        let links = &self.model.links;
+        let at = |l: &String| links.iter().position(|x| x == l);
+        let idx: Vec<(usize, usize)> = pairs
+            .iter()
+            .filter_map(|(a, b)| Some((at(a)?, at(b)?)))
+            .collect();
+        Collision {
+            model: Arc::new((*self.model).clone().ignoring(&idx)),
+        }
+    }
+
     /// The same without self-collision checks (the world only).
     pub fn without_self_collision(&self) -> Collision {
         Collision {
@@ -323,7 +353,20 @@ fn geometry_model(robot: &Robot, opts: &GeometryOptions, samples: usize) -> Resu
     opts.check()?;
     let chain = robot.chain();
     let (model, notes, reports) = crate::collision::cover::from_geometry(chain, opts)?;
-    let ignore = crate::collision::generate::sampled_ignore(&model, chain, samples.max(1), 1);
+    let ignore = match &opts.ignore {
+        Some(names) => {
+            let links: Vec<String> = chain.links.iter().map(|l| l.name.clone()).collect();
+            let mut ignore = crate::collision::adjacent_links(chain);
+            for (a, b) in names {
+                let at = |l: &String| links.iter().position(|x| x == l);
+                if let (Some(i), Some(j)) = (at(a), at(b)) {
+                    ignore.push((i, j));
+                }
+            }
+            ignore
+        }
+        None => crate::collision::generate::sampled_ignore(&model, chain, samples.max(1), 1),
+    };
     Ok((model, ignore, notes, reports))
 }
 
