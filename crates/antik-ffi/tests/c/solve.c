@@ -214,9 +214,11 @@ int main(int argc, char** argv) {
     rc = antik_search_ik(solver, target, 16, far, 0.05, tight, x);
     took = now() - t0;
     CHECK(rc == ANTIK_CODE_TIMEOUT, "search_ik with no solution returned %d", rc);
-    /* It returns at the timeout, not before (the 10 % bound is measured over 1000
-     * calls by scripts/ffi_tables.sh; a loaded machine may be late here). */
-    CHECK(took >= 0.05 && (!timing || took < 0.15), "a 0.05 s timeout took %g s", took);
+    /* It returns at the timeout, within 10 %: no attempt starts that could not end
+     * by it (the time left less the largest overrun an attempt has had, and never
+     * in its last 0.2 %), so it may end a little early; the 10 % bound is measured
+     * over 1000 calls by scripts/ffi_tables.sh; a loaded machine may be late here. */
+    CHECK(took >= 0.05 * 0.9 && (!timing || took < 0.15), "a 0.05 s timeout took %g s", took);
 
     error_paths(solver);
     antik_solver_free(solver);
