@@ -199,13 +199,10 @@ fn mesh_cover(
     err: &dyn Fn(String) -> Error,
 ) -> Result<(super::fit::Fit, usize)> {
     mesh::check_scale(scale).map_err(err)?;
-    let (xyz, rpy) = g.origin;
-    if xyz.iter().chain(&rpy).any(|v| !v.is_finite()) || xyz.iter().any(|v| v.abs() > MAX_EXTENT) {
-        return Err(err("origin must be finite and within ±1e4 m".into()));
-    }
+    let pose = origin(g, err)?;
     let path = opts.paths.resolve(filename).map_err(err)?;
     let (m, bytes) = mesh::read(&path).map_err(err)?;
-    let m = m.placed(scale, &Iso::from_xyz_rpy(xyz, rpy));
+    let m = m.placed(scale, &pose);
     let key = super::fit_cache::key(&bytes, scale, g.origin, opts.mesh_error);
     if !mesh::within_extent(&m) {
         return Err(err(format!(
@@ -226,13 +223,18 @@ fn mesh_cover(
     Ok((fit, triangles))
 }
 
-/// A primitive as a [`Shape`] in its link's frame, checked.
-fn primitive(g: &LinkGeometry, err: &dyn Fn(String) -> Error) -> Result<Shape> {
+/// The origin of `g` as a pose in its link's frame, checked: finite, within ±1e4 m.
+fn origin(g: &LinkGeometry, err: &dyn Fn(String) -> Error) -> Result<Iso> {
     let (xyz, rpy) = g.origin;
     if xyz.iter().chain(&rpy).any(|v| !v.is_finite()) || xyz.iter().any(|v| v.abs() > MAX_EXTENT) {
         return Err(err("origin must be finite and within ±1e4 m".into()));
     }
-    let pose = Iso::from_xyz_rpy(xyz, rpy);
+    Ok(Iso::from_xyz_rpy(xyz, rpy))
+}
+
+/// A primitive as a [`Shape`] in its link's frame, checked.
+fn primitive(g: &LinkGeometry, err: &dyn Fn(String) -> Error) -> Result<Shape> {
+    let pose = origin(g, err)?;
     let size = |what: &str, v: f64, zero_ok: bool| -> Result<f64> {
         if v.is_finite() && v <= MAX_EXTENT && (v > 0.0 || (zero_ok && v == 0.0)) {
             Ok(v)
