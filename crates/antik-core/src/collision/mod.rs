@@ -8,6 +8,7 @@
 //! (world distances ≥ 0, self distances ≥ the two links' buffers), and the
 //! penalty terms of the f64 polish with their gradients.
 
+pub mod broad;
 pub mod cover;
 mod files;
 pub mod fit;
@@ -17,6 +18,7 @@ pub mod mesh;
 pub mod shapes;
 pub mod srdf;
 
+pub use broad::Broad;
 pub use files::adjacent_links;
 pub use files::field_err;
 pub use files::parse_spheres;
@@ -78,8 +80,10 @@ pub struct Sphere {
     pub radius: f64,
 }
 
-/// A robot's collision model and its world.
-#[derive(Clone, Debug, Default, PartialEq)]
+/// A robot's collision model and its world. Its `Debug` shows everything but
+/// the pairs, which it shows as their number and a hash of them (a dense model
+/// has hundreds of thousands).
+#[derive(Clone, Default, PartialEq)]
 pub struct Model {
     /// The spheres.
     pub spheres: Vec<Sphere>,
@@ -100,49 +104,30 @@ pub struct Model {
     pub broad: Broad,
 }
 
-/// A broad phase for the self pairs: each link's spheres held by one ball about
-/// its first sphere's centre, and the pairs in runs of one link pair, so that a
-/// run whose two balls are far apart is passed over whole. It keeps the pairs'
-/// order: what a check finds is what it finds without it.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Broad {
-    /// Per link: its first sphere and the radius, about that sphere's centre, of a
-    /// ball holding all its spheres (`None`: no sphere).
-    pub anchors: Vec<Option<(u32, f64)>>,
-    /// Runs of consecutive pairs on one link pair: (end in `pairs`, exclusive; the
-    /// two links).
-    pub runs: Vec<(u32, usize, usize)>,
-    /// The number of pairs and spheres it was built for (else it is not used).
-    pub built_for: (usize, usize),
-}
-
-impl Broad {
-    /// The broad phase of `spheres` and `pairs` on `links` links.
-    pub fn of(spheres: &[Sphere], pairs: &[(u32, u32)], links: usize) -> Broad {
-        let mut anchors: Vec<Option<(u32, f64)>> = vec![None; links];
-        for (i, s) in spheres.iter().enumerate() {
-            let a = anchors[s.link].get_or_insert((i as u32, 0.0));
-            let c = spheres[a.0 as usize].center;
-            let d = (0..3)
-                .map(|k| (s.center[k] - c[k]).powi(2))
-                .sum::<f64>()
-                .sqrt();
-            // Rounding room: the balls must hold, never just touch.
-            a.1 = a.1.max((d + s.radius) * (1.0 + 1e-12) + 1e-12);
-        }
-        let mut runs: Vec<(u32, usize, usize)> = Vec::new();
-        for (k, &(i, j)) in pairs.iter().enumerate() {
-            let ls = (spheres[i as usize].link, spheres[j as usize].link);
-            match runs.last_mut() {
-                Some(r) if (r.1, r.2) == ls => r.0 = k as u32 + 1,
-                _ => runs.push((k as u32 + 1, ls.0, ls.1)),
-            }
-        }
-        Broad {
-            anchors,
-            runs,
-            built_for: (pairs.len(), spheres.len()),
-        }
+impl std::fmt::Debug for Model {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let bytes: Vec<u8> = self
+            .pairs
+            .iter()
+            .flat_map(|&(i, j)| [i.to_le_bytes(), j.to_le_bytes()])
+            .flatten()
+            .collect();
+        f.debug_struct("Model")
+            .field("spheres", &self.spheres)
+            .field("links", &self.links)
+            .field("buffers", &self.buffers)
+            .field("fixed", &self.fixed)
+            .field(
+                "pairs",
+                &format_args!(
+                    "{} (fnv1a {:016x})",
+                    self.pairs.len(),
+                    crate::text::fnv1a(&bytes)
+                ),
+            )
+            .field("world", &self.world)
+            .field("broad", &self.broad)
+            .finish()
     }
 }
 
@@ -187,12 +172,9 @@ impl Model {
     /// Sets which sphere pairs are checked for self-collision: every pair of
     /// spheres on two different links except the link pairs in `ignore`.
     pub fn with_ignored(mut self, ignore: &[(usize, usize)]) -> Self {
-        let skip = |a: usize, b: usize| {
-            a == b
-                || ignore
-                    .iter()
-                    .any(|&(x, y)| (x, y) == (a, b) || (y, x) == (a, b))
-        };
+        let n = self.links.len();
+        let skipped = pair_table(n, ignore);
+        let skip = |a: usize, b: usize| a == b || skipped[a * n + b];
         self.pairs.clear();
         for i in 0..self.spheres.len() {
             for j in i + 1..self.spheres.len() {
@@ -209,11 +191,11 @@ impl Model {
     /// disabled pairs), the others kept as they are.
     pub fn ignoring(mut self, more: &[(usize, usize)]) -> Self {
         let spheres = &self.spheres;
+        let n = self.links.len();
+        let skipped = pair_table(n, more);
         self.pairs.retain(|&(i, j)| {
             let (a, b) = (spheres[i as usize].link, spheres[j as usize].link);
-            !more
-                .iter()
-                .any(|&(x, y)| (x, y) == (a, b) || (y, x) == (a, b))
+            !skipped[a * n + b]
         });
         self.broad = Broad::of(&self.spheres, &self.pairs, self.links.len());
         self
@@ -244,77 +226,177 @@ impl Model {
     /// it to the best distance so far.)
     fn each(&self, c: &[[f64; 3]], cutoff: &Cell<f64>, mut f: impl FnMut(f64, f64, u32, Other)) {
         let _t = profile::timer();
-        // The self pairs first, run by run where the broad phase is built: a run
-        // whose links' balls are surely at least `cutoff` apart (buffers included)
-        // is passed over; then the world.
         let mut pair = |i: u32, j: u32| {
             let (a, b) = (&self.spheres[i as usize], &self.spheres[j as usize]);
-            let ci = c[i as usize];
-            let cj = c[j as usize];
-            let d = ((ci[0] - cj[0]).powi(2) + (ci[1] - cj[1]).powi(2) + (ci[2] - cj[2]).powi(2))
-                .sqrt()
-                - a.radius
-                - b.radius;
+            let d = dist(c[i as usize], c[j as usize]) - a.radius - b.radius;
             let buffered = d - self.buffers[a.link] - self.buffers[b.link];
             f(d, buffered, i, Other::Sphere(j));
         };
         let broad = &self.broad;
-        if broad.built_for == (self.pairs.len(), self.spheres.len()) {
-            let mut start = 0;
-            for &(end, la, lb) in &broad.runs {
-                let run = &self.pairs[start..end as usize];
-                start = end as usize;
-                if let (Some((ia, ra)), Some((ib, rb))) = (broad.anchors[la], broad.anchors[lb]) {
-                    let (p, q) = (c[ia as usize], c[ib as usize]);
-                    let gap =
-                        ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2))
-                            .sqrt()
-                            - ra
-                            - rb
-                            - (self.buffers[la] + self.buffers[lb]).max(0.0);
-                    if gap >= cutoff.get() {
-                        continue;
-                    }
-                }
-                for &(i, j) in run {
-                    pair(i, j);
-                }
-            }
-        } else {
+        if broad.built_for != (self.pairs.len(), self.spheres.len()) {
             for &(i, j) in &self.pairs {
                 pair(i, j);
             }
+            self.each_obstacle(c, cutoff, &mut |d, i, k| pair_world(&mut f, d, i, k));
+            return;
         }
-        for (k, (_, shape)) in self.world.iter().enumerate() {
-            let bound = shape.bound();
-            for (i, s) in self.spheres.iter().enumerate() {
-                if self.fixed[s.link] {
-                    continue;
+        // The self pairs link pair by link pair: one whose links' balls are surely
+        // at least `cutoff` apart (buffers included) is passed over, and within
+        // one of every pair of two sets, a pair of clusters that is; then the world.
+        for run in &broad.runs {
+            let grow = (self.buffers[run.a] + self.buffers[run.b]).max(0.0);
+            let apart = |ia: u32, ra: f64, ib: u32, rb: f64| {
+                dist(c[ia as usize], c[ib as usize]) - ra - rb - grow >= cutoff.get()
+            };
+            if let (Some((ia, ra)), Some((ib, rb))) = (broad.anchors[run.a], broad.anchors[run.b])
+                && apart(ia, ra, ib, rb)
+            {
+                continue;
+            }
+            let Some((xs, ys)) = &run.blocks else {
+                for &(i, j) in &run.pairs {
+                    pair(i, j);
                 }
-                if let Some((o, r)) = bound {
-                    let reach = cutoff.get() + r + s.radius;
-                    let e = [c[i][0] - o[0], c[i][1] - o[1], c[i][2] - o[2]];
-                    if reach > 0.0 && e[0] * e[0] + e[1] * e[1] + e[2] * e[2] >= reach * reach {
+                continue;
+            };
+            for x in xs {
+                for y in ys {
+                    if apart(x.anchor, x.radius, y.anchor, y.radius) {
                         continue;
                     }
+                    for &i in &x.members {
+                        let (ci, ri) = (c[i as usize], self.spheres[i as usize].radius + grow);
+                        for &j in &y.members {
+                            // Surely at least `cutoff` apart, by squares (no root).
+                            let reach = cutoff.get() + ri + self.spheres[j as usize].radius;
+                            let cj = c[j as usize];
+                            let d2 = (ci[0] - cj[0]).powi(2)
+                                + (ci[1] - cj[1]).powi(2)
+                                + (ci[2] - cj[2]).powi(2);
+                            if reach > 0.0 && d2 > reach * reach * (1.0 + 1e-12) {
+                                continue;
+                            }
+                            pair(i, j);
+                        }
+                    }
                 }
-                let d = shape.distance(c[i]) - s.radius;
-                f(d, d, i as u32, Other::Obstacle(k));
+            }
+        }
+        self.each_obstacle(c, cutoff, &mut |d, i, k| pair_world(&mut f, d, i, k));
+    }
+
+    /// The world half of [`Model::each`]: `f(distance − radius, sphere, obstacle)`
+    /// for each moving sphere and obstacle not surely at least `cutoff` apart.
+    fn each_obstacle(
+        &self,
+        c: &[[f64; 3]],
+        cutoff: &Cell<f64>,
+        f: &mut dyn FnMut(f64, u32, usize),
+    ) {
+        let broad = &self.broad;
+        let built = broad.built_for.1 == self.spheres.len() && !broad.world.is_empty();
+        for (k, (_, shape)) in self.world.iter().enumerate() {
+            if !built {
+                for (i, s) in self.spheres.iter().enumerate() {
+                    if !self.fixed[s.link] {
+                        f(shape.distance(c[i]) - s.radius, i as u32, k);
+                    }
+                }
+                continue;
+            }
+            // Exact signed distances: a cluster's spheres are at least its anchor's
+            // distance less its radius away.
+            let bound = shape.bound();
+            let far = |anchor: u32, radius: f64| {
+                let p = c[anchor as usize];
+                // By the obstacle's ball first (no distance), then exactly.
+                if let Some((o, r)) = bound {
+                    let reach = cutoff.get() + r + radius;
+                    let e2 = (p[0] - o[0]).powi(2) + (p[1] - o[1]).powi(2) + (p[2] - o[2]).powi(2);
+                    if reach > 0.0 && e2 > reach * reach * (1.0 + 1e-12) {
+                        return true;
+                    }
+                }
+                shape.distance(p) - radius >= cutoff.get()
+            };
+            for (link, range) in &broad.world_links {
+                match broad.anchors[*link] {
+                    _ if self.fixed[*link] => continue,
+                    Some((a, r)) if far(a, r) => continue,
+                    _ => {}
+                }
+                for (_, cl) in &broad.world[range.clone()] {
+                    if far(cl.anchor, cl.radius) {
+                        continue;
+                    }
+                    for &i in &cl.members {
+                        let d = shape.distance(c[i as usize]) - self.spheres[i as usize].radius;
+                        f(d, i, k);
+                    }
+                }
             }
         }
     }
 
+    /// The smallest distance (minus radii, no buffers) of a few of the pairs
+    /// [`Model::each`] visits: one per link pair and per link and obstacle, from the
+    /// broad phase's anchors (`f64::INFINITY` without it or without checks).
+    fn some_distance(&self, c: &[[f64; 3]]) -> f64 {
+        let broad = &self.broad;
+        if broad.built_for != (self.pairs.len(), self.spheres.len()) {
+            return f64::INFINITY;
+        }
+        let d = |i: u32, j: u32| {
+            dist(c[i as usize], c[j as usize])
+                - self.spheres[i as usize].radius
+                - self.spheres[j as usize].radius
+        };
+        let mut best = f64::INFINITY;
+        for run in &broad.runs {
+            let pair = match &run.blocks {
+                Some((xs, ys)) => xs
+                    .first()
+                    .zip(ys.first())
+                    .map(|(x, y)| (x.anchor, y.anchor)),
+                None => run.pairs.first().copied(),
+            };
+            if let Some((i, j)) = pair {
+                best = best.min(d(i, j));
+            }
+        }
+        for (_, shape) in &self.world {
+            for (link, range) in &broad.world_links {
+                if let (false, Some((_, cl))) = (self.fixed[*link], broad.world.get(range.start)) {
+                    let a = cl.anchor as usize;
+                    best = best.min(shape.distance(c[a]) - self.spheres[a].radius);
+                }
+            }
+        }
+        best
+    }
+
     /// The clearance of the centres `c` and its closest pair; `None` without checks.
     pub fn closest(&self, c: &[[f64; 3]]) -> Option<Closest> {
+        self.closest_and_free(c).0
+    }
+
+    /// [`Model::closest`] and [`Model::free`] of the centres `c` in one pass.
+    pub fn closest_and_free(&self, c: &[[f64; 3]]) -> (Option<Closest>, bool) {
         let mut best: Option<(f64, u32, Other)> = None;
-        let cutoff = Cell::new(f64::INFINITY);
-        self.each(c, &cutoff, |d, _, i, o| {
+        let mut free = true;
+        // Above the distance of some pair checked: the closest is below it. Pairs
+        // passed over are at least the cutoff apart, buffers included: not below
+        // the best, and free when the cutoff is not below 0.
+        let ub = self.some_distance(c);
+        let cutoff = Cell::new((ub + 1e-9 + ub.abs() * 1e-12).max(0.0));
+        self.each(c, &cutoff, |d, buffered, i, o| {
+            free &= buffered >= 0.0;
             if best.is_none_or(|b| d < b.0) {
                 best = Some((d, i, o));
-                cutoff.set(d);
+                cutoff.set(d.max(0.0));
             }
         });
-        best.map(|(d, i, o)| Closest {
+        let closest = best.map(|(d, i, o)| Closest {
             clearance: d,
             between: (
                 self.links[self.spheres[i as usize].link].clone(),
@@ -323,7 +405,8 @@ impl Model {
                     Other::Sphere(j) => self.links[self.spheres[j as usize].link].clone(),
                 },
             ),
-        })
+        });
+        (closest, free)
     }
 
     /// Per sphere, whether it collides (with an obstacle, or a sphere of a link it
@@ -384,6 +467,28 @@ impl Model {
     }
 }
 
+/// The `n × n` table of the link pairs in `pairs` (both ways round).
+fn pair_table(n: usize, pairs: &[(usize, usize)]) -> Vec<bool> {
+    let mut table = vec![false; n * n];
+    for &(x, y) in pairs {
+        if x < n && y < n {
+            table[x * n + y] = true;
+            table[y * n + x] = true;
+        }
+    }
+    table
+}
+
+/// Hands a world distance to `each`'s visitor (no buffer: `d` twice).
+#[inline]
+fn pair_world(f: &mut impl FnMut(f64, f64, u32, Other), d: f64, i: u32, k: usize) {
+    f(d, d, i, Other::Obstacle(k));
+}
+
+fn dist(p: [f64; 3], q: [f64; 3]) -> f64 {
+    ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
+}
+
 #[derive(Clone, Copy, Debug)]
 enum Other {
     Obstacle(usize),
@@ -404,8 +509,50 @@ mod tests {
         m.buffers = (0..chain.links.len())
             .map(|k| 0.01 * (k as f64 - 3.0))
             .collect();
-        let m = m.with_ignored(&[]);
+        let mut m = m.with_ignored(&[]);
         assert!(m.broad.runs.len() > 1 && m.broad.runs.len() < m.pairs.len());
+        assert!(m.broad.runs.iter().any(|r| r.blocks.is_some()));
+        // A world of every kind of obstacle about the arm's reach.
+        m.world = vec![
+            (
+                "box".into(),
+                Shape::Cuboid {
+                    half: [0.2, 0.1, 0.3],
+                    pose: crate::math::Iso::trans(0.5, 0.1, 0.2),
+                },
+            ),
+            (
+                "ball".into(),
+                Shape::Sphere {
+                    center: [-0.3, 0.4, 0.5],
+                    radius: 0.15,
+                },
+            ),
+            (
+                "rod".into(),
+                Shape::Capsule {
+                    a: [0.0, -0.5, 0.0],
+                    b: [0.2, -0.4, 0.8],
+                    radius: 0.05,
+                },
+            ),
+            (
+                "post".into(),
+                Shape::Cylinder {
+                    radius: 0.1,
+                    half_height: 0.4,
+                    pose: crate::math::Iso::trans(-0.4, -0.3, 0.0),
+                },
+            ),
+            (
+                "floor".into(),
+                Shape::HalfSpace {
+                    normal: [0.0, 0.0, 1.0],
+                    point: [0.0, 0.0, -0.3],
+                },
+            ),
+        ];
+        assert!(!m.broad.world.is_empty());
         let mut plain = m.clone();
         plain.broad = Broad::default();
         let mut x = 0x2545_f491_4f6c_dd1du64;
@@ -426,15 +573,19 @@ mod tests {
             assert_eq!(m.free(&c), plain.free(&c));
             assert_eq!(m.colliding(&c), plain.colliding(&c));
             assert_eq!(m.closest(&c), plain.closest(&c));
+            assert_eq!(m.closest_and_free(&c), (plain.closest(&c), plain.free(&c)));
             for margin in [0.0, 0.02, 0.2] {
                 let (mut a, mut b) = (Vec::new(), Vec::new());
                 m.terms(&c, margin, &mut a);
                 plain.terms(&c, margin, &mut b);
+                // The same terms, bit for bit, in the broad phase's order.
                 let key = |t: &Term| (t.a, t.b, t.depth.to_bits(), t.normal.map(f64::to_bits));
-                assert_eq!(
-                    a.iter().map(key).collect::<Vec<_>>(),
-                    b.iter().map(key).collect::<Vec<_>>()
-                );
+                let sorted = |v: &[Term]| {
+                    let mut k: Vec<_> = v.iter().map(key).collect();
+                    k.sort_unstable();
+                    k
+                };
+                assert_eq!(sorted(&a), sorted(&b));
             }
             // How many pairs the broad phase passed over at cutoff 0.
             let mut seen = 0;

@@ -187,16 +187,7 @@ impl Shape {
                 outside + inside
             }
             Shape::Sphere { center, radius } => norm(sub(p, *center)) - radius,
-            Shape::Capsule { a, b, radius } => {
-                let (ab, ap) = (sub(*b, *a), sub(p, *a));
-                let len2 = dot(ab, ab);
-                let t = if len2 > 0.0 {
-                    (dot(ap, ab) / len2).clamp(0.0, 1.0)
-                } else {
-                    0.0
-                };
-                norm(sub(ap, ab.map(|v| v * t))) - radius
-            }
+            Shape::Capsule { a, b, radius } => norm(from_segment(*a, *b, p)) - radius,
             Shape::Cylinder {
                 radius,
                 half_height,
@@ -213,11 +204,58 @@ impl Shape {
     }
 
     /// The unit gradient of [`Shape::distance`] at `p` (the direction in which the
-    /// distance grows fastest), by central differences of the exact distance.
+    /// distance grows fastest): exact where the distance is smooth, and at a point
+    /// where it is not (a ball's or a segment's own centre, a box's middle plane)
+    /// by central differences of the exact distance.
     pub fn gradient(&self, p: [f64; 3]) -> [f64; 3] {
-        if let Shape::HalfSpace { normal, .. } = self {
-            return *normal;
-        }
+        let unit = |v: [f64; 3]| {
+            let n = norm(v);
+            (n > 1e-12).then(|| v.map(|x| x / n))
+        };
+        let exact = match self {
+            Shape::HalfSpace { normal, .. } => return *normal,
+            Shape::Sphere { center, .. } => unit(sub(p, *center)),
+            Shape::Capsule { a, b, .. } => unit(from_segment(*a, *b, p)),
+            Shape::Cuboid { half, pose } => {
+                let l = local(pose, p);
+                let q: [f64; 3] = std::array::from_fn(|i| l[i].abs() - half[i]);
+                let g = if q.iter().any(|&v| v > 0.0) {
+                    unit(std::array::from_fn(|i| l[i].signum() * q[i].max(0.0)))
+                } else {
+                    let k = (0..3).max_by(|&i, &j| q[i].total_cmp(&q[j])).expect("3");
+                    let tie = (0..3).any(|i| i != k && q[i] == q[k]);
+                    (!tie && l[k] != 0.0)
+                        .then(|| std::array::from_fn(|i| if i == k { l[k].signum() } else { 0.0 }))
+                };
+                g.map(|g| turn(pose, g))
+            }
+            Shape::Cylinder {
+                radius,
+                half_height,
+                pose,
+            } => {
+                let l = local(pose, p);
+                let rho = (l[0] * l[0] + l[1] * l[1]).sqrt();
+                let (dr, dz) = (rho - radius, l[2].abs() - half_height);
+                let radial = (rho > 1e-12).then(|| [l[0] / rho, l[1] / rho]);
+                let g = match radial {
+                    _ if dr > 0.0 || dz > 0.0 => radial.map(|[x, y]| {
+                        let (a, b) = (dr.max(0.0), dz.max(0.0));
+                        let n = (a * a + b * b).sqrt();
+                        [x * a / n, y * a / n, l[2].signum() * b / n]
+                    }),
+                    _ if dz > dr && l[2] != 0.0 => Some([0.0, 0.0, l[2].signum()]),
+                    Some([x, y]) if dr > dz => Some([x, y, 0.0]),
+                    _ => None,
+                };
+                g.map(|g| turn(pose, g))
+            }
+        };
+        exact.unwrap_or_else(|| self.numeric_gradient(p))
+    }
+
+    /// The unit gradient of [`Shape::distance`] by central differences.
+    fn numeric_gradient(&self, p: [f64; 3]) -> [f64; 3] {
         let h = 1e-7;
         let g: [f64; 3] = std::array::from_fn(|i| {
             let (mut a, mut b) = (p, p);
@@ -234,10 +272,82 @@ impl Shape {
     }
 }
 
+/// The vector to `p` from its nearest point on the segment `a`–`b`.
+fn from_segment(a: [f64; 3], b: [f64; 3], p: [f64; 3]) -> [f64; 3] {
+    let (ab, ap) = (sub(b, a), sub(p, a));
+    let len2 = dot(ab, ab);
+    let t = if len2 > 0.0 {
+        (dot(ap, ab) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    sub(ap, ab.map(|v| v * t))
+}
+
+/// The direction `v` of the frame `pose` in the base frame.
+fn turn(pose: &Iso, v: [f64; 3]) -> [f64; 3] {
+    let r = &pose.r;
+    std::array::from_fn(|i| r[i][0] * v[0] + r[i][1] * v[1] + r[i][2] * v[2])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use approx::assert_abs_diff_eq;
+
+    #[test]
+    fn exact_gradients_match_central_differences() {
+        let pose = Iso {
+            r: [[0.36, 0.48, -0.8], [-0.8, 0.6, 0.0], [0.48, 0.64, 0.6]],
+            t: [0.3, -0.2, 0.5],
+        };
+        let shapes = [
+            Shape::Cuboid {
+                half: [0.2, 0.1, 0.3],
+                pose,
+            },
+            Shape::Cylinder {
+                radius: 0.15,
+                half_height: 0.25,
+                pose,
+            },
+            Shape::Sphere {
+                center: [0.1, 0.2, 0.3],
+                radius: 0.2,
+            },
+            Shape::Capsule {
+                a: [0.0, 0.0, 0.0],
+                b: [0.3, 0.1, 0.4],
+                radius: 0.1,
+            },
+        ];
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        let mut u = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for s in &shapes {
+            for _ in 0..2000 {
+                let p = [u() - 0.2, u() - 0.7, u()];
+                let (a, b) = (s.gradient(p), s.numeric_gradient(p));
+                // Away from the creases (where the numeric one straddles two sides).
+                let h = 1e-5;
+                let smooth = (0..3).all(|i| {
+                    let (mut q, mut r) = (p, p);
+                    q[i] += h;
+                    r[i] -= h;
+                    let second = s.distance(q) + s.distance(r) - 2.0 * s.distance(p);
+                    second.abs() < 1e-6
+                });
+                if smooth {
+                    assert!(norm(sub(a, b)) < 1e-5, "{s:?} at {p:?}: {a:?} {b:?}");
+                }
+                assert!((norm(a) - 1.0).abs() < 1e-9);
+            }
+        }
+    }
 
     #[test]
     fn distances_by_hand() {

@@ -164,11 +164,23 @@ fn inside(ctx: &Ctx, p: usize, x: &[f64; MAX_VARS], st: &LmStat) -> Solution {
         let (pe, re, _) = ctx.opts.tolerance().check(&chain.fk(&x), ctx.target(p));
         (pe, re)
     };
-    // The exact check of every returned solution.
-    let free = ctx.free(&x);
+    // The exact check of every returned solution (and its clearance, one pass).
+    let (free, clearance) = match &ctx.clear {
+        None => (true, None),
+        Some(c) => {
+            let q = chain.full_q(&x);
+            let (k, free) = c.model.closest_and_free(&c.model.centers(&chain.chain, &q));
+            let clearance = k.map(|k| Clearance {
+                distance: k.clearance,
+                link: k.between.0,
+                other: k.between.1,
+            });
+            (free, clearance)
+        }
+    };
     let converged = st.converged && within && free;
     Solution {
-        clearance: clearance(ctx, &x),
+        clearance,
         branch: match &ctx.structure {
             Some(s) if converged => Some(crate::solve::branches::info(chain, s, &x)),
             _ => None,
