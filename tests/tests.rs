@@ -15,6 +15,7 @@ mod reach;
 mod reliability;
 mod robot_files;
 mod robots;
+mod scenes;
 mod shaders;
 mod solve;
 mod support;

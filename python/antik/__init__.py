@@ -242,7 +242,9 @@ class Solver:
     then ``ROS_PACKAGE_PATH``, then a folder NAME above the URDF's; ``srdf`` (MoveIt's
     SRDF path): its ``<disable_collisions>`` link pairs are not checked for
     self-collision (instead of the sampled pairs, or besides a sphere file's);
-    ``kernel_collision=True`` puts the
+    ``hold={"JOINT": value}`` holds joints beside the chain (a gripper's fingers)
+    at those values instead of 0 (or the nearest limit), where their links'
+    geometry is checked; ``kernel_collision=True`` puts the
     world in the colony's kernel too (measured slower, off by default); ``self_collision=False`` checks the
     world only; ``margin`` (0.01 by default; at most the arm's reach) is the
     clearance below which the polish pushes solutions away from contact
@@ -277,7 +279,8 @@ class Solver:
                  tol=None, position_only: bool = False, budget_ms: float | None = None,
                  spheres=None, world=None, self_collision: bool = True,
                  margin: float | None = None, kernel_collision: bool = False,
-                 copies: bool = False, package_paths: dict | None = None, srdf=None):
+                 copies: bool = False, package_paths: dict | None = None, srdf=None,
+                 hold: dict | None = None):
         if not isinstance(robot, Robot):
             raise TypeError("robot: expected an antik.Robot")
         self.robot = robot
@@ -301,7 +304,8 @@ class Solver:
                                    *_path_or_text(spheres, world, self_collision, margin),
                                    bool(kernel_collision), bool(copies),
                                    [(str(k), os.fspath(v)) for k, v in (package_paths or {}).items()],
-                                   None if srdf is None else os.fspath(srdf))
+                                   None if srdf is None else os.fspath(srdf),
+                                   [(str(k), float(v)) for k, v in (hold or {}).items()])
         self._collision = spheres is not None or world is not None
 
     @property

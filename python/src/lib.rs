@@ -113,7 +113,7 @@ struct PySolver {
 #[pymethods]
 impl PySolver {
     #[new]
-    #[pyo3(signature = (robot, backend, pos_tol, rot_tol, solutions, seed, max_iter, fix, prefer, tol=None, all_solutions=false, budget_ms=None, spheres=None, world=None, self_collision=true, margin=None, spheres_text=None, world_text=None, kernel_collision=false, copies=false, package_paths=Vec::new(), srdf=None))]
+    #[pyo3(signature = (robot, backend, pos_tol, rot_tol, solutions, seed, max_iter, fix, prefer, tol=None, all_solutions=false, budget_ms=None, spheres=None, world=None, self_collision=true, margin=None, spheres_text=None, world_text=None, kernel_collision=false, copies=false, package_paths=Vec::new(), srdf=None, hold=Vec::new()))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -139,11 +139,16 @@ impl PySolver {
         copies: bool,
         package_paths: Vec<(String, PathBuf)>,
         srdf: Option<PathBuf>,
+        hold: Vec<(String, f64)>,
     ) -> PyResult<Self> {
+        // Joints beside the chain held (a gripper's fingers): their links' geometry
+        // is placed there.
+        let held = robot.inner.with_holds(&hold).map_err(to_py)?;
+        let robot = &held;
         // The library's names (antik::Prefer, antik::Backend), one list for every front.
         let prefer: antik::Prefer = prefer.parse().map_err(to_py)?;
         let b: Backend = backend.parse().map_err(to_py)?;
-        let mut builder = Solver::builder(&robot.inner)
+        let mut builder = Solver::builder(robot)
             .backend(b)
             .pos_tol(pos_tol)
             .rot_tol(rot_tol)
@@ -170,7 +175,12 @@ impl PySolver {
             package_paths,
             srdf,
         };
-        let collision = load_collision(py, &robot.inner, sources, self_collision)?;
+        if !hold.is_empty() && spheres.is_none() && spheres_text.is_none() && world.is_none() && world_text.is_none() {
+            return Err(PyValueError::new_err(
+                "hold means nothing without a collision model (spheres or a world)",
+            ));
+        }
+        let collision = load_collision(py, robot, sources, self_collision)?;
         if collision.is_none() && !self_collision {
             return Err(PyValueError::new_err(
                 "self_collision=False means nothing without a collision model (spheres or a world)",
@@ -189,7 +199,7 @@ impl PySolver {
         let inner = py.detach(|| builder.build()).map_err(to_py)?;
         Ok(PySolver {
             inner,
-            n: robot.inner.dof(),
+            n: robot.dof(),
             k: solutions,
         })
     }

@@ -329,3 +329,32 @@ def test_an_srdf_names_the_pairs_not_checked(tmp_path):
         antik.Solver(r, backend="cpu", world=world, srdf=bad)
     with pytest.raises(ValueError, match="srdf"):
         antik.Solver(r, backend="cpu", srdf=srdf)
+
+
+def test_a_finger_beside_the_chain_is_checked_where_it_is_held(tmp_path):
+    # One revolute joint; a finger (a 2 cm box) on a prismatic joint beside the
+    # tip, along y; a box 15 cm along y from the flange.
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(
+        '<robot name="r"><link name="a"/><link name="b"/><link name="tip"/>'
+        '<link name="finger"><collision><geometry><box size="0.02 0.02 0.02"/></geometry>'
+        '</collision></link>'
+        '<joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>'
+        '<limit lower="-3" upper="3" effort="1" velocity="1"/></joint>'
+        '<joint name="t" type="fixed"><parent link="b"/><child link="tip"/><origin xyz="0.3 0 0"/>'
+        '</joint>'
+        '<joint name="grip" type="prismatic"><parent link="b"/><child link="finger"/>'
+        '<origin xyz="0.3 0 0"/><axis xyz="0 1 0"/>'
+        '<limit lower="0" upper="0.2" effort="1" velocity="1"/></joint></robot>')
+    r = antik.Robot.from_urdf(urdf, "a", "tip")
+    world = {"cuboid": {"box": {"dims": [0.04, 0.04, 0.04], "pose": [0.3, 0.15, 0, 1, 0, 0, 0]}}}
+    q = np.array([[0.0]])
+    closed = antik.Solver(r, backend="cpu", world=world).solve(r.fk(q), q0=q)
+    opened = antik.Solver(r, backend="cpu", world=world, hold={"grip": 0.15}).solve(r.fk(q), q0=q)
+    assert closed.status == ["ok"] and opened.status == ["collision"], (closed.status, opened.status)
+    with pytest.raises(ValueError, match="outside the joint's limits"):
+        antik.Solver(r, backend="cpu", world=world, hold={"grip": 0.3})
+    with pytest.raises(ValueError, match="joints held: grip"):
+        antik.Solver(r, backend="cpu", world=world, hold={"thumb": 0.1})
+    with pytest.raises(ValueError, match="hold"):
+        antik.Solver(r, backend="cpu", hold={"grip": 0.1})

@@ -11,6 +11,12 @@ pub struct Args {
     /// Robot (built-in name or file).
     #[arg(long, default_value = "puma560")]
     robot: String,
+    /// URDF: the chain's base link (default: the root).
+    #[arg(long)]
+    base: Option<String>,
+    /// URDF: the chain's tip link (default: the single leaf).
+    #[arg(long)]
+    tip: Option<String>,
     /// Problems (random reachable poses) in the batch.
     #[arg(long, default_value_t = 10_000)]
     problems: usize,
@@ -61,8 +67,8 @@ struct SolveRow {
 }
 
 fn run_solve(a: &Args) -> anyhow::Result<()> {
-    let robot = Robot::load(&a.robot, None, None)?;
-    let collision = a.collision.load(&robot)?;
+    let mut robot = Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?;
+    let collision = a.collision.load(&mut robot)?;
     let mut rows = Vec::new();
     for choice in &a.backends {
         let mut builder = antik::Solver::builder(&robot).backend(*choice);
@@ -180,7 +186,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if a.problems == 0 || a.iters == 0 || a.repeat == 0 {
         usage_bail!("--problems, --iters and --repeat must be at least 1");
     }
-    let robot = Robot::load(&a.robot, None, None)?;
+    let robot = Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?;
     let mut rows: Vec<BenchRow> = Vec::new();
     for choice in &a.backends {
         let mut device = match make_device(*choice, a.json) {

@@ -150,7 +150,7 @@ fn setup(a: &mut Args) -> anyhow::Result<(Robot, antik::Solver, ReachOptions, Ar
     if a.block == 0 {
         usage_bail!("--block must be at least 1");
     }
-    let robot = Robot::load(&a.robot, a.solve.base.as_deref(), a.solve.tip.as_deref())?;
+    let mut robot = Robot::load(&a.robot, a.solve.base.as_deref(), a.solve.tip.as_deref())?;
     let path = std::path::Path::new(&a.robot);
     let mut inputs: Vec<&std::path::Path> = if path.is_file() { vec![path] } else { vec![] };
     inputs.extend(a.collision.inputs());
@@ -171,6 +171,7 @@ fn setup(a: &mut Args) -> anyhow::Result<(Robot, antik::Solver, ReachOptions, Ar
         part: None,
     };
     a.solve.max_iter = Some(a.solve.max_iter.unwrap_or(6));
+    let collision = a.collision.load(&mut robot)?;
     let cancel = Arc::new(AtomicBool::new(false));
     let mut b = a
         .solve
@@ -180,8 +181,8 @@ fn setup(a: &mut Args) -> anyhow::Result<(Robot, antik::Solver, ReachOptions, Ar
     for (j, v) in crate::common::parse_fixes(&a.fix)? {
         b = b.fix(j, v);
     }
-    if let Some(c) = a.collision.load(&robot)? {
-        b = b.collision(&c);
+    if let Some(c) = &collision {
+        b = b.collision(c);
     }
     let solver = b.build()?;
     Ok((robot, solver, opts, cancel))

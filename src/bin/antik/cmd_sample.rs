@@ -56,13 +56,13 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let robot = Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?;
+    let mut robot = Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?;
     let fixed = crate::common::parse_fixes(&a.fix)?;
     let mut sampler = Sampler::new(&robot, a.seed, a.near_limit, &fixed, a.unreachable)?;
     if a.max_tries == 0 {
         usage_bail!("--max-tries must be at least 1");
     }
-    if let Some(c) = a.collision.load(&robot)? {
+    if let Some(c) = a.collision.load(&mut robot)? {
         sampler = sampler.collision_free(&c).tries(a.max_tries);
     }
     // Fewer poses than asked: what was written stays where it is (standard output,

@@ -143,7 +143,8 @@ impl Setup {
         if a.batch == 0 {
             usage_bail!("--batch must be at least 1");
         }
-        let robot = Robot::load(&a.robot, a.solve.base.as_deref(), a.solve.tip.as_deref())?;
+        let mut robot = Robot::load(&a.robot, a.solve.base.as_deref(), a.solve.tip.as_deref())?;
+        let collision = a.collision.load(&mut robot)?;
         let dof = robot.dof();
         let cancel = Arc::new(AtomicBool::new(false));
         let mut b = a
@@ -160,8 +161,8 @@ impl Setup {
         if let Some(ms) = a.budget_ms {
             b = b.budget_ms(ms);
         }
-        if let Some(c) = a.collision.load(&robot)? {
-            b = b.collision(&c);
+        if let Some(c) = &collision {
+            b = b.collision(c);
         }
         b = a.clear.apply(b);
         if let Some(r) = &a.reference {

@@ -39,6 +39,10 @@ pub struct Args {
     /// pairs and the adjacent links, instead of the sampled pairs.
     #[arg(long, value_name = "FILE.srdf")]
     srdf: Option<PathBuf>,
+    /// Hold a joint beside the chain (a finger below the tip) at a value while the
+    /// ignore list is sampled, instead of 0 (or the nearest limit), repeatable.
+    #[arg(long, value_name = "JOINT=VALUE", value_parser = crate::common::parse_hold)]
+    hold: Vec<(String, f64)>,
     /// Random configurations sampled for the ignore list.
     #[arg(long, default_value_t = 2000)]
     samples: usize,
@@ -69,6 +73,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         usage_bail!("--samples must be at least 1");
     }
     let robot = Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?;
+    let robot = robot.with_holds(&a.hold)?;
     let ignored = match &a.srdf {
         Some(p) => format!(
             "self-collision pairs ignored: adjacent links, and the <disable_collisions>\n\
@@ -76,8 +81,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             p.display()
         ),
         None => format!(
-            "self-collision pairs ignored: adjacent links, and pairs colliding in all or none \
-             of\n{} random configurations.",
+            "self-collision pairs ignored: adjacent links, pairs in contact in at least 95 % \
+             of\n{} random configurations, and pairs in contact at home (joints at 0).",
             a.samples
         ),
     };
@@ -166,8 +171,8 @@ pub struct ClearanceArgs {
 }
 
 pub fn clearance(a: ClearanceArgs) -> anyhow::Result<()> {
-    let robot = Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?;
-    let Some(c) = a.collision.load(&robot)? else {
+    let mut robot = Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?;
+    let Some(c) = a.collision.load(&mut robot)? else {
         usage_bail!("--spheres or --world is needed");
     };
     outln!("row,clearance,link,other,collision_free");
@@ -234,8 +239,8 @@ pub struct RenderArgs {
 }
 
 pub fn render(a: RenderArgs) -> anyhow::Result<()> {
-    let robot = Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?;
-    let Some(c) = a.collision.load(&robot)? else {
+    let mut robot = Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?;
+    let Some(c) = a.collision.load(&mut robot)? else {
         usage_bail!("--spheres or --world is needed");
     };
     let q = parse_q(&a.q, &robot)?;

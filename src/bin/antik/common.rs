@@ -230,9 +230,29 @@ pub struct CollisionArgs {
     /// pairs; with --spheres, besides the file's).
     #[arg(long, value_name = "FILE.srdf")]
     pub srdf: Option<std::path::PathBuf>,
+    /// Hold a joint beside the chain (a finger below the tip) at a value instead
+    /// of 0 (or the nearest limit when 0 lies outside its limits), repeatable: its
+    /// links' geometry is checked there.
+    #[arg(long, value_name = "JOINT=VALUE", value_parser = parse_hold)]
+    pub hold: Vec<(String, f64)>,
     /// Do not check the robot against itself (the world only).
     #[arg(long)]
     pub no_self_collision: bool,
+}
+
+/// `--hold JOINT=VALUE`.
+pub fn parse_hold(s: &str) -> Result<(String, f64), String> {
+    let (j, v) = s
+        .split_once('=')
+        .ok_or_else(|| format!("`{s}`: expected JOINT=VALUE"))?;
+    let v: f64 = v
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}`: the value is not a number"))?;
+    if j.trim().is_empty() || !v.is_finite() {
+        return Err(format!("`{s}`: expected a joint name and a finite value"));
+    }
+    Ok((j.trim().to_string(), v))
 }
 
 impl ClearArgs {
@@ -279,12 +299,20 @@ impl CollisionArgs {
     }
 
     /// The collision model asked for, if any.
-    pub fn load(&self, robot: &Robot) -> anyhow::Result<Option<antik::Collision>> {
+    /// With `--hold`, `robot` becomes the robot with those joints held.
+    pub fn load(&self, robot: &mut Robot) -> anyhow::Result<Option<antik::Collision>> {
         use antik::CollisionSource as Source;
         use anyhow::Context as _;
         if !self.given() && self.no_self_collision {
             usage_bail!("--no-self-collision needs --spheres or --world");
         }
+        if !self.given() && !self.hold.is_empty() {
+            usage_bail!("--hold needs --spheres or --world");
+        }
+        if !self.hold.is_empty() {
+            *robot = robot.with_holds(&self.hold)?;
+        }
+        let robot: &Robot = robot;
         if !self.given() && self.srdf.is_some() {
             usage_bail!("--srdf needs --spheres or --world");
         }

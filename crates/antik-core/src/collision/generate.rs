@@ -1,8 +1,8 @@
 //! Sphere models made for a chain: spheres along the segments between consecutive
 //! link origins (for DH tables, which carry no geometry; the `antik spheres`
 //! command), the self-collision pairs to ignore by sampling (MoveIt's setup
-//! assistant: adjacent links, and link pairs that collide in all or in none of N
-//! random configurations), and the YAML of a model, in cuRobo's schema.
+//! assistant: adjacent links, link pairs in contact in ≥ 95 % of N random
+//! configurations, and pairs in contact at home), and the YAML of a model, in cuRobo's schema.
 
 use super::{Model, Sphere};
 use crate::robot::Chain;
@@ -176,9 +176,13 @@ fn link_segments(
         .collect()
 }
 
-/// The link pairs to ignore for self-collision, by `samples` random configurations
-/// inside the limits (seeded): adjacent links (one joint apart or on one joint),
-/// and pairs that collide in every sample or in none.
+/// The link pairs to ignore for self-collision, as MoveIt's Setup Assistant
+/// derives them without an SRDF: adjacent links (one joint apart or on one
+/// joint), pairs in contact in at least 95 % of `samples` random configurations
+/// inside the limits (seeded; "always"), and pairs in contact at the home
+/// configuration (every joint at 0, or at its nearest limit; "default"). Pairs
+/// never in contact in the samples stay checked (the Setup Assistant's "never"
+/// rule is left out: a pair the samples miss may still collide).
 pub fn sampled_ignore(
     model: &Model,
     chain: &Chain,
@@ -196,12 +200,22 @@ pub fn sampled_ignore(
         rng ^= rng << 17;
         (rng >> 11) as f64 / (1u64 << 53) as f64
     };
-    for _ in 0..samples {
-        let q: Vec<f64> = chain
-            .joints
-            .iter()
-            .map(|j| j.limits[0] + (j.limits[1] - j.limits[0]) * next())
-            .collect();
+    let home: Vec<f64> = chain
+        .joints
+        .iter()
+        .map(|j| 0.0f64.clamp(j.limits[0], j.limits[1]))
+        .collect();
+    let mut at_home = vec![false; n * n];
+    for k in 0..=samples {
+        let q: Vec<f64> = if k == samples {
+            home.clone()
+        } else {
+            chain
+                .joints
+                .iter()
+                .map(|j| j.limits[0] + (j.limits[1] - j.limits[0]) * next())
+                .collect()
+        };
         let c = all.centers(chain, &q);
         let mut seen = vec![false; n * n];
         for &(i, j) in &all.pairs {
@@ -214,15 +228,20 @@ pub fn sampled_ignore(
                 seen[x * n + y] = true;
             }
         }
-        for (h, s) in hits.iter_mut().zip(seen) {
-            *h += usize::from(s);
+        if k == samples {
+            at_home = seen;
+        } else {
+            for (h, s) in hits.iter_mut().zip(seen) {
+                *h += usize::from(s);
+            }
         }
     }
     let has = |l: usize| model.spheres.iter().any(|s| s.link == l);
     for x in 0..n {
         for y in x + 1..n {
-            let h = hits[x * n + y];
-            if has(x) && has(y) && (h == 0 || h == samples) && !ignore.contains(&(x, y)) {
+            let always = hits[x * n + y] * 100 >= samples * 95;
+            let default = at_home[x * n + y];
+            if has(x) && has(y) && (always || default) && !ignore.contains(&(x, y)) {
                 ignore.push((x, y));
             }
         }

@@ -75,6 +75,49 @@ pub struct LinkFrame {
     /// Its collision geometry as the robot file gives it (a URDF's `<collision>`
     /// elements; none for a DH table), for sphere models made from it.
     pub geometry: Vec<LinkGeometry>,
+    /// For a link that hangs off the chain (a finger below the tip): the joints not
+    /// on the chain from the link it hangs from down to it, each held at a value,
+    /// and that link's offset; `offset` is the offset with them. Empty otherwise.
+    pub hang: Vec<HeldJoint>,
+    /// The offset of the chain's link it hangs from (when `hang` is not empty).
+    pub anchor: Iso,
+}
+
+/// A joint beside the chain (a finger's, below the tip): held at `value`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HeldJoint {
+    /// Its name.
+    pub name: String,
+    /// Its motion (`None`: fixed, or one antik does not move).
+    pub kind: Option<JointKind>,
+    /// Its origin in its parent link's frame.
+    pub origin: Iso,
+    /// The frame whose z axis is its axis (in the origin's frame).
+    pub axis: Iso,
+    /// Its limits.
+    pub limits: [f64; 2],
+    /// The value it is held at (within the limits).
+    pub value: f64,
+}
+
+impl HeldJoint {
+    /// Its transform: origin, then its motion by `value`.
+    pub fn transform(&self) -> Iso {
+        let motion = match self.kind {
+            None => return self.origin,
+            Some(JointKind::Revolute) => Iso::rot_z(self.value),
+            Some(JointKind::Prismatic) => Iso::trans(0.0, 0.0, self.value),
+        };
+        self.origin
+            .mul(&self.axis)
+            .mul(&motion)
+            .mul(&self.axis.inverse())
+    }
+
+    /// The value it takes unless told: 0, or the nearest limit when 0 lies outside.
+    pub fn default_value(limits: [f64; 2]) -> f64 {
+        0.0f64.clamp(limits[0], limits[1])
+    }
 }
 
 /// One `<collision>` element of a URDF link, as read (checked only when a sphere
@@ -128,6 +171,73 @@ pub enum GeometryShape {
 }
 
 impl Chain {
+    /// The joints beside the chain that hold its hanging links, once each, in the
+    /// order the links meet them.
+    pub fn held_joints(&self) -> Vec<&HeldJoint> {
+        let mut out: Vec<&HeldJoint> = Vec::new();
+        for j in self.links.iter().flat_map(|l| &l.hang) {
+            if j.kind.is_some() && out.iter().all(|o| o.name != j.name) {
+                out.push(j);
+            }
+        }
+        out
+    }
+
+    /// Holds the joint `name` beside the chain at `value` (inside its limits) and
+    /// places the links below it accordingly. An error names a joint that is not
+    /// one of [`Chain::held_joints`] (a joint of the chain itself is fixed with
+    /// `--fix` instead) or a value outside its limits.
+    pub fn hold(&mut self, name: &str, value: f64) -> crate::error::Result<()> {
+        let field = format!("hold {name}");
+        let Some(j) = self.held_joints().into_iter().find(|j| j.name == name) else {
+            let why = if self.joints.iter().any(|j| j.name == name) {
+                "is a joint of the chain: fix it instead".to_string()
+            } else {
+                let names: Vec<&str> = self.held_joints().iter().map(|j| j.name.as_str()).collect();
+                format!(
+                    "no joint of that name beside the chain (joints held: {})",
+                    if names.is_empty() {
+                        "none".to_string()
+                    } else {
+                        names.join(", ")
+                    }
+                )
+            };
+            return Err(crate::error::Error::param(
+                &field,
+                crate::text::num(value),
+                why,
+            ));
+        };
+        let [lo, hi] = j.limits;
+        if !value.is_finite() || value < lo || value > hi {
+            return Err(crate::error::Error::param(
+                &field,
+                crate::text::num(value),
+                format!(
+                    "outside the joint's limits [{}, {}]",
+                    crate::text::num(lo),
+                    crate::text::num(hi)
+                ),
+            ));
+        }
+        for l in &mut self.links {
+            if !l.hang.iter().any(|h| h.name == name) {
+                continue;
+            }
+            for h in &mut l.hang {
+                if h.name == name {
+                    h.value = value;
+                }
+            }
+            l.offset = l
+                .hang
+                .iter()
+                .fold(l.anchor, |acc, h| acc.mul(&h.transform()));
+        }
+        Ok(())
+    }
+
     /// The frames of [`Chain::links`] (base frame) at the full joint vector `q`.
     pub fn link_frames(&self, q: &[f64]) -> Vec<Iso> {
         let (after, _) = self.joint_frames(q);

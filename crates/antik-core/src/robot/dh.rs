@@ -136,6 +136,8 @@ impl DhRobot {
             joint: 0,
             offset: self.base,
             geometry: Vec::new(),
+            hang: Vec::new(),
+            anchor: Iso::IDENTITY,
         }];
         let mut after_last = Iso::IDENTITY;
         for (i, j) in self.joints.iter().enumerate() {
@@ -153,6 +155,8 @@ impl DhRobot {
                 joint: i + 1,
                 offset: after,
                 geometry: Vec::new(),
+                hang: Vec::new(),
+                anchor: Iso::IDENTITY,
             });
             after_last = after;
         }
@@ -161,6 +165,8 @@ impl DhRobot {
             joint: self.joints.len(),
             offset: after_last.mul(&self.tool),
             geometry: Vec::new(),
+            hang: Vec::new(),
+            anchor: Iso::IDENTITY,
         });
         let last = fixed.last_mut().expect("non-empty");
         *last = last.mul(&self.tool);

@@ -3,7 +3,8 @@
 //! ignored.
 
 use super::chain::{
-    Chain, GeometryShape, Joint, JointKind, LinkFrame, LinkGeometry, MAX_ANGLE, MAX_LENGTH,
+    Chain, GeometryShape, HeldJoint, Joint, JointKind, LinkFrame, LinkGeometry, MAX_ANGLE,
+    MAX_LENGTH,
 };
 use crate::error::{Error, Result};
 use crate::math::Iso;
@@ -53,6 +54,8 @@ pub fn chain_from_urdf(
         joint: 0,
         offset: Iso::IDENTITY,
         geometry: geometry_of(robot, base),
+        hang: Vec::new(),
+        anchor: Iso::IDENTITY,
     }];
     for j in path {
         let origin = origin_of(j, source)?;
@@ -64,6 +67,8 @@ pub fn chain_from_urdf(
                 joint: joints.len(),
                 offset: acc,
                 geometry: geometry_of(robot, &j.child.link),
+                hang: Vec::new(),
+                anchor: Iso::IDENTITY,
             });
             continue;
         };
@@ -80,6 +85,8 @@ pub fn chain_from_urdf(
             joint: joints.len(),
             offset: acc,
             geometry: geometry_of(robot, &j.child.link),
+            hang: Vec::new(),
+            anchor: Iso::IDENTITY,
         });
     }
     fixed.push(acc);
@@ -294,35 +301,41 @@ impl<'a> Tree<'a> {
     }
 
     /// Adds the links that hang below the chain's `links` through joints that are
-    /// not the chain's (a gripper's fingers below the tip), carried at those joints'
-    /// zero: each at the first link of the chain above it, times the joints'
-    /// origins.
+    /// not the chain's (a gripper's fingers below the tip, a camera beside a link):
+    /// each at the first link of the chain above it, times those joints, each held
+    /// at its default ([`HeldJoint::default_value`]; [`Chain::hold`] moves it). A
+    /// joint beside the chain that antik cannot move (a malformed one, a planar
+    /// or floating one) is carried at its origin.
     fn hanging_links(&self, robot: &urdf_rs::Robot, links: &mut Vec<LinkFrame>) {
         for &name in &self.links {
             if links.iter().any(|l| l.name == name) {
                 continue;
             }
             let mut link = name;
-            let mut offset = Iso::IDENTITY;
+            let mut hang = Vec::new();
             let mut found = None;
             for _ in 0..=self.links.len() {
                 let Some(j) = self.by_child.get(link) else {
                     break;
                 };
-                let o = &j.origin;
-                offset = Iso::from_xyz_rpy(o.xyz.0, o.rpy.0).mul(&offset);
+                hang.push(held_joint(j, self.source));
                 link = j.parent.link.as_str();
-                if let Some(at) = links.iter().find(|l| l.name == link) {
-                    found = Some((at.joint, at.offset.mul(&offset)));
+                // Only a link of the chain anchors (a hanging one moves with holds).
+                if let Some(at) = links.iter().find(|l| l.name == link && l.hang.is_empty()) {
+                    found = Some((at.joint, at.offset));
                     break;
                 }
             }
-            if let Some((joint, offset)) = found {
+            if let Some((joint, anchor)) = found {
+                hang.reverse();
+                let offset = hang.iter().fold(anchor, |acc, h| acc.mul(&h.transform()));
                 links.push(LinkFrame {
                     name: name.to_string(),
                     joint,
                     offset,
                     geometry: geometry_of(robot, name),
+                    hang,
+                    anchor,
                 });
             }
         }
@@ -356,6 +369,25 @@ impl<'a> Tree<'a> {
 }
 
 /// A joint's origin, checked: finite, within the bound on lengths.
+/// A joint beside the chain, held at its default value.
+fn held_joint(j: &urdf_rs::Joint, source: &str) -> HeldJoint {
+    let origin = Iso::from_xyz_rpy(j.origin.xyz.0, j.origin.rpy.0);
+    let motion = motion_of(j, source).ok().flatten();
+    let axis = axis_of(j, source).ok();
+    let (kind, limits, axis) = match (motion, axis) {
+        (Some((kind, limits)), Some(axis)) => (Some(kind), limits, axis),
+        _ => (None, [0.0, 0.0], Iso::IDENTITY),
+    };
+    HeldJoint {
+        name: j.name.clone(),
+        kind,
+        origin,
+        axis,
+        limits,
+        value: HeldJoint::default_value(limits),
+    }
+}
+
 fn origin_of(j: &urdf_rs::Joint, source: &str) -> Result<Iso> {
     let name = j.name.as_str();
     if j.mimic.is_some() {

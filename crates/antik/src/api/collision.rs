@@ -96,8 +96,8 @@ impl Collision {
     /// A sphere file (YAML, cuRobo's schema, with `comment` at its top) for `robot`:
     /// spheres of `radius` along the segments between consecutive link origins, on
     /// the link each segment is rigid in, and a self-collision ignore list of the
-    /// adjacent links and the link pairs that collide in all or none of `samples`
-    /// random configurations (a coarse model: for a real arm, prefer spheres fitted
+    /// adjacent links, the link pairs in contact in ≥ 95 % of `samples` random
+    /// configurations and those in contact at home (a coarse model: for a real arm, prefer spheres fitted
     /// to its meshes, as cuRobo's).
     /// A prismatic joint's link is covered over its whole travel. An error when the
     /// radius is not a positive length within 1e4, or the model would have more than

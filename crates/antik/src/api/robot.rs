@@ -112,6 +112,28 @@ impl Robot {
         Ok(Robot { chain })
     }
 
+    /// The joints beside the chain that carry its hanging links (a gripper's
+    /// fingers below the tip): name, the value each is held at, its limits.
+    pub fn held_joints(&self) -> Vec<(String, f64, [f64; 2])> {
+        self.chain
+            .held_joints()
+            .into_iter()
+            .map(|j| (j.name.clone(), j.value, j.limits))
+            .collect()
+    }
+
+    /// The same robot with joints beside the chain held at the values given
+    /// (`--hold NAME=VALUE`; a finger open for a grasp) instead of their defaults
+    /// (0, or the nearest limit when 0 lies outside). An error names a joint that
+    /// is not one of [`Robot::held_joints`] or a value outside its limits.
+    pub fn with_holds(&self, holds: &[(String, f64)]) -> Result<Robot> {
+        let mut chain = self.chain.clone();
+        for (name, value) in holds {
+            chain.hold(name, *value)?;
+        }
+        Ok(Robot { chain })
+    }
+
     /// Whether each joint is prismatic (else revolute).
     pub fn prismatic(&self) -> Vec<bool> {
         self.chain
