@@ -16,7 +16,7 @@
 use super::Sphere;
 
 /// The most spheres in a cluster.
-pub const LEAF: usize = 4;
+pub const LEAF: usize = 8;
 
 /// A ball holding some spheres of one link.
 #[derive(Clone, Debug, Default, PartialEq)]
