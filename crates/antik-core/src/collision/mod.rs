@@ -201,6 +201,31 @@ impl Model {
         self
     }
 
+    /// The model for a solve whose free joints are `free` (0-based, in `chain`):
+    /// only the self pairs whose distance one of them changes (links moved by the
+    /// same joints are rigid together: checking them finds the same answer in every
+    /// configuration), and a link no free joint moves counted with the base (not
+    /// checked against the world, whose distance to it no joint changes).
+    pub fn for_free_joints(&self, chain: &Chain, free: &[usize]) -> Model {
+        let joint = |l: usize| chain.links.get(l).map_or(0, |l| l.joint);
+        // Whether a free joint k (1-based k + 1) lies in (lo, hi].
+        let moves = |lo: usize, hi: usize| free.iter().any(|&k| lo <= k && k < hi);
+        let mut m = self.clone();
+        for (l, fixed) in m.fixed.iter_mut().enumerate() {
+            *fixed |= !moves(0, joint(l));
+        }
+        let spheres = &m.spheres;
+        m.pairs.retain(|&(i, j)| {
+            let (a, b) = (
+                joint(spheres[i as usize].link),
+                joint(spheres[j as usize].link),
+            );
+            moves(a.min(b), a.max(b))
+        });
+        m.broad = Broad::of(&m.spheres, &m.pairs, m.links.len());
+        m
+    }
+
     /// No self-collision checks.
     pub fn without_self_collision(mut self) -> Self {
         self.pairs.clear();
@@ -595,6 +620,62 @@ mod tests {
             skipped += m.pairs.len() - seen;
         }
         assert!(skipped > 0, "the broad phase never passed a run over");
+    }
+
+    #[test]
+    fn pairs_no_free_joint_moves_apart_are_not_checked() {
+        // Every pair of the PUMA's spheres along its links; joints 2 and 5 held.
+        let chain = builtin("puma560").unwrap();
+        let m = generate::along_links(&chain, 0.03)
+            .unwrap()
+            .with_ignored(&[]);
+        let free = [0usize, 2, 3, 5];
+        let pruned = m.for_free_joints(&chain, &free);
+        assert!(pruned.pairs.len() < m.pairs.len() && !pruned.pairs.is_empty());
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        let mut q = || -> Vec<f64> {
+            chain
+                .joints
+                .iter()
+                .enumerate()
+                .map(|(k, j)| {
+                    x ^= x << 13;
+                    x ^= x >> 7;
+                    x ^= x << 17;
+                    let u = (x >> 11) as f64 / (1u64 << 53) as f64;
+                    // Held joints at one value, the free ones anywhere.
+                    if free.contains(&k) {
+                        j.limits[0] + u * (j.limits[1] - j.limits[0])
+                    } else {
+                        0.3
+                    }
+                })
+                .collect()
+        };
+        let d = |c: &[[f64; 3]], (i, j): (u32, u32)| dist(c[i as usize], c[j as usize]);
+        let (a, b) = (m.centers(&chain, &q()), m.centers(&chain, &q()));
+        // A dropped pair is rigid: the same distance at two configurations; a kept
+        // one is not, for some pair of configurations.
+        for &p in &m.pairs {
+            let kept = pruned.pairs.contains(&p);
+            let same = (d(&a, p) - d(&b, p)).abs() < 1e-12;
+            assert!(kept || same, "{p:?} dropped but moves");
+        }
+        let moved = pruned
+            .pairs
+            .iter()
+            .filter(|&&p| (d(&a, p) - d(&b, p)).abs() > 1e-9)
+            .count();
+        assert!(
+            moved > pruned.pairs.len() / 2,
+            "{moved} of {}",
+            pruned.pairs.len()
+        );
+        // The base and link1 (joint 1 free) move against the world as before; with
+        // joint 1 held too, link1 counts with the base.
+        let held = m.for_free_joints(&chain, &[2, 3, 5]);
+        let l1 = chain.link("link1").unwrap();
+        assert!(!pruned.fixed[l1] && held.fixed[l1]);
     }
 
     #[test]

@@ -281,6 +281,13 @@ impl<'a> SolverBuilder<'a> {
             }
         }
         let free = chain.reduce(&self.fixed)?;
+        // Only the checks a free joint changes (fewer when joints are fixed).
+        if let Some(m) = &opts.collision {
+            let pruned = m.for_free_joints(chain, &free.free);
+            if pruned.pairs.len() != m.pairs.len() || pruned.fixed != m.fixed {
+                opts.collision = Some(Arc::new(pruned));
+            }
+        }
         if let Some(q) = &self.reference {
             if let Some(why) = super::solver::joints_error(chain, q, false) {
                 return Err(Error::param("reference", "", why));
