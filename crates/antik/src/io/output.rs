@@ -199,6 +199,20 @@ fn kind_at(path: &Path) -> Result<Option<std::fs::FileType>> {
     }
 }
 
+/// Refuses an output path where something other than a regular file or a link
+/// stands (a device such as `/dev/null`, a FIFO, a socket, a folder): the finished
+/// output would replace it (as root, `/dev/null` itself).
+fn replaceable(target: &Path) -> Result<()> {
+    match kind_at(target)? {
+        Some(kind) if !kind.is_file() && !kind.is_symlink() => Err(path_err(
+            target,
+            "exists and is not a regular file: the output would replace it (for no \
+             output file, write to standard output with `-`)",
+        )),
+        _ => Ok(()),
+    }
+}
+
 /// Refuses a link or anything but a regular file at `path`.
 fn must_be_plain(path: &Path, kind: std::fs::FileType) -> Result<()> {
     if kind.is_symlink() {
@@ -261,6 +275,7 @@ impl Output {
     /// name is refused, and the new partial is created exclusively and locked before
     /// it gets its name.
     pub fn create(target: &Path) -> Result<Output> {
+        replaceable(target)?;
         let partial = partial_path(target);
         for _ in 0..8 {
             match kind_at(&partial)? {
@@ -405,6 +420,7 @@ impl Output {
                 .sync_all()
                 .map_err(|e| Error::write(&self.partial, e))?;
         }
+        replaceable(&self.target)?;
         std::fs::rename(&self.partial, &self.target).map_err(|e| Error::write(&self.target, e))?;
         remove_meta(&self.target)
     }
@@ -484,6 +500,27 @@ mod tests {
         let e = check_output(&d.join("hard.csv"), &[&d.join("victim")]).unwrap_err();
         assert!(matches!(e, Error::Parameter { .. }), "{e}");
         std::fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn a_device_or_a_folder_is_never_replaced_by_an_output() {
+        // As root, renaming a finished output onto /dev/null made it a regular file.
+        let e = replaceable(Path::new("/dev/null")).unwrap_err().to_string();
+        assert!(
+            e.contains("/dev/null") && e.contains("not a regular file"),
+            "{e}"
+        );
+        let dir = std::env::temp_dir().join(format!("antik-out-dir-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let Err(e) = Output::create(&dir) else {
+            panic!("a folder was taken as an output")
+        };
+        let e = e.to_string();
+        assert!(e.contains("not a regular file"), "{e}");
+        assert!(dir.is_dir() && !partial_path(&dir).exists());
+        std::fs::remove_dir_all(&dir).unwrap();
+        // A regular file or no file is fine.
+        assert!(replaceable(&dir.join("new.csv")).is_ok());
     }
 
     #[test]
