@@ -357,6 +357,40 @@ class Solver:
             r.sigma_min = np.asarray(sigma).reshape(N, k)
         return r
 
+    def plan_path(self, poses, max_step: float = 0.5, cost: str = "l2", weights=None,
+                  edge_check=None, free_axis=None, free_range=(-np.pi, np.pi),
+                  free_step: float = np.radians(10.0)) -> dict:
+        """Plans poses (as ``solve`` takes them) as one Cartesian path, whole: every
+        waypoint's solutions (build the solver with ``solutions="all"`` for every
+        branch of an arm with a closed form), with their 2π copies, are a rung of a
+        ladder graph, and a dynamic program picks one per waypoint, first with the
+        fewest jumps (a step in which some joint moves more than ``max_step``; with
+        ``edge_check`` and a collision model, also a step that collides at the joints
+        between, checked every ``edge_check`` rad), then with the least summed
+        ``cost`` (``"l2"``, ``"linf"``, or ``"weighted"`` with ``weights``, one a
+        joint). ``free_axis`` (``"x"``, ``"y"`` or ``"z"``) samples the rotation about
+        that tool axis over ``free_range`` every ``free_step``. A waypoint without a
+        solution splits the path. Returns a dict: ``q`` (N, n; NaN rows where a
+        waypoint has none), ``segment`` (N; -1: none), ``step``, ``jump``, ``rung``
+        (solutions a waypoint), ``angle`` (NaN without a free axis), and ``jumps``,
+        ``cost``, ``segments``. The same planner as ``antik path`` and the Rust
+        ``Solver::plan_path``."""
+        flat, width = _poses_to_rows(poses)
+        axes = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
+        if free_axis is not None and free_axis not in axes:
+            raise ValueError(f"free_axis: expected 'x', 'y' or 'z', got {free_axis!r}")
+        q, seg, step, jump, rung, angle, (jumps, total, segments) = self._core.plan_flat(
+            flat, width, float(max_step), str(cost),
+            None if weights is None else [float(w) for w in weights],
+            None if edge_check is None else float(edge_check),
+            None if free_axis is None else axes[free_axis],
+            (float(free_range[0]), float(free_range[1])), float(free_step))
+        N = len(seg)
+        return {"q": np.asarray(q).reshape(N, self.robot.n), "segment": np.asarray(seg),
+                "step": np.asarray(step), "jump": np.asarray(jump), "rung": np.asarray(rung),
+                "angle": np.asarray(angle), "jumps": int(jumps), "cost": float(total),
+                "segments": int(segments)}
+
     def solve_path(self, poses, q0=None, max_step: float = 0.5) -> Result:
         """Solves poses (as ``solve``) as one ordered path, a trajectory: every pose is
         seeded by the last converged solution of the path and solved with

@@ -102,6 +102,17 @@ impl PyRobot {
     }
 }
 
+/// A pose from a flat row: 7 values (x y z qw qx qy qz, checked by the pose
+/// files' rule) or 12 (the top 3×4 of a matrix, row by row).
+fn pose_of_row(v: &[f64]) -> Result<glam::DAffine3, String> {
+    match v.try_into() {
+        Ok(q) => antik::io::poses::target_from_quat(q),
+        Err(_) => Ok(glam::DAffine3::from_cols_array(&[
+            v[0], v[4], v[8], v[1], v[5], v[9], v[2], v[6], v[10], v[3], v[7], v[11],
+        ])),
+    }
+}
+
 /// A solver over one robot.
 #[pyclass(name = "Solver", module = "antik._antik", frozen)]
 struct PySolver {
@@ -175,7 +186,12 @@ impl PySolver {
             package_paths,
             srdf,
         };
-        if !hold.is_empty() && spheres.is_none() && spheres_text.is_none() && world.is_none() && world_text.is_none() {
+        if !hold.is_empty()
+            && spheres.is_none()
+            && spheres_text.is_none()
+            && world.is_none()
+            && world_text.is_none()
+        {
             return Err(PyValueError::new_err(
                 "hold means nothing without a collision model (spheres or a world)",
             ));
@@ -223,6 +239,90 @@ impl PySolver {
     /// search). With `path`
     /// the poses are one trajectory (`q0`: the n joints of its start, or none) and
     /// `steps` holds each pose's largest joint change (NaN elsewhere).
+    /// A Cartesian path planned whole (`antik::Solver::plan_poses`): flat pose
+    /// rows as `solve_flat` takes them; returns the chosen joints (N·n, NaN where
+    /// a waypoint has none), per waypoint its segment (-1: none), step, jump flag,
+    /// rung size and free-axis angle (NaN without one), and the jumps, cost and
+    /// segments.
+    #[allow(clippy::type_complexity, clippy::too_many_arguments)]
+    #[pyo3(signature = (poses, width, max_step, cost, weights, edge_check, free_axis, free_range, free_step))]
+    fn plan_flat<'py>(
+        &self,
+        py: Python<'py>,
+        poses: PyReadonlyArray1<'py, f64>,
+        width: usize,
+        max_step: f64,
+        cost: &str,
+        weights: Option<Vec<f64>>,
+        edge_check: Option<f64>,
+        free_axis: Option<[f64; 3]>,
+        free_range: [f64; 2],
+        free_step: f64,
+    ) -> PyResult<(
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<i64>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray1<i64>>,
+        Bound<'py, PyArray1<f64>>,
+        (usize, f64, usize),
+    )> {
+        if !(width == 7 || width == 12) || poses.len() % width != 0 {
+            return Err(PyValueError::new_err(
+                "poses: need 7 (x y z qw qx qy qz) or 12 (3×4 matrix) values a pose",
+            ));
+        }
+        let flat = poses.as_slice()?.to_vec();
+        let targets: Vec<Option<glam::DAffine3>> =
+            flat.chunks(width).map(|v| pose_of_row(v).ok()).collect();
+        let cost = match (cost, weights) {
+            ("l2", None) => antik::StepCost::L2,
+            ("linf", None) => antik::StepCost::Linf,
+            ("weighted", Some(w)) => antik::StepCost::Weighted(w),
+            (c, _) => {
+                return Err(PyValueError::new_err(format!(
+                    "cost `{c}`: expected \"l2\", \"linf\" or \"weighted\" (weighted takes weights, the others none)"
+                )));
+            }
+        };
+        let opts = antik::PathOptions {
+            max_step,
+            cost,
+            edge_check,
+            free_axis: free_axis.map(|axis| antik::FreeAxis {
+                axis,
+                range: free_range,
+                step: free_step,
+            }),
+        };
+        let plan = py
+            .detach(|| self.inner.plan_poses(&targets, &opts))
+            .map_err(to_py)?;
+        let n = self.n;
+        let q: Vec<f64> = plan
+            .q
+            .iter()
+            .flat_map(|q| q.clone().unwrap_or_else(|| vec![f64::NAN; n]))
+            .collect();
+        let p = &plan.plan;
+        let segment: Vec<i64> = p
+            .segment
+            .iter()
+            .map(|s| s.map_or(-1, |v| v as i64))
+            .collect();
+        let rungs: Vec<i64> = plan.rungs.iter().map(|&r| r as i64).collect();
+        let angle: Vec<f64> = plan.angle.iter().map(|a| a.unwrap_or(f64::NAN)).collect();
+        Ok((
+            q.into_pyarray(py),
+            segment.into_pyarray(py),
+            p.step.clone().into_pyarray(py),
+            p.jump.clone().into_pyarray(py),
+            rungs.into_pyarray(py),
+            angle.into_pyarray(py),
+            (p.jumps, p.cost, p.segments),
+        ))
+    }
+
     #[allow(clippy::type_complexity)]
     #[pyo3(signature = (poses, rows, q0, path=false, max_step=0.5, width=12))]
     fn solve_flat<'py>(
@@ -260,13 +360,9 @@ impl PySolver {
         let targets: Vec<glam::DAffine3> = flat
             .chunks(width)
             .enumerate()
-            .map(|(r, v)| match v.try_into() {
-                // x y z qw qx qy qz: the pose files' rule, in Rust.
-                Ok(q) => antik::io::poses::target_from_quat(q)
-                    .map_err(|why| PyValueError::new_err(format!("poses: row {r}: {why}"))),
-                Err(_) => Ok(glam::DAffine3::from_cols_array(&[
-                    v[0], v[4], v[8], v[1], v[5], v[9], v[2], v[6], v[10], v[3], v[7], v[11],
-                ])),
+            .map(|(r, v)| {
+                pose_of_row(v)
+                    .map_err(|why| PyValueError::new_err(format!("poses: row {r}: {why}")))
             })
             .collect::<PyResult<_>>()?;
         let (n, k) = (self.n, self.k);

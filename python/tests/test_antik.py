@@ -379,3 +379,47 @@ def test_collision_aware_solutions(tmp_path):
         antik.Solver(robot, backend="cpu", spheres=bad)
     with pytest.raises(ValueError, match="spheres"):
         antik.Solver(robot, backend="cpu", world=world)
+
+
+def test_plan_path_against_the_command_line_and_greedy(tmp_path):
+    # A PUMA path through an unreachable pose: the plan has no more jumps than the
+    # greedy trajectory, matches `antik path` to the last bit, splits at the gap,
+    # and every chosen row meets its pose inside the limits.
+    robot = antik.Robot.builtin("puma560")
+    T0 = robot.fk(np.array([0.3, 0.8, -2.6, 0.4, 0.6, 0.2]))
+    th = np.linspace(0, 2 * np.pi, 40, endpoint=False)
+    T = np.repeat(T0[None], 40, axis=0)
+    T[:, 0, 3] += 0.2 * (np.cos(th) - 1)
+    T[:, 2, 3] += 0.2 * np.sin(th)
+    T[20, 0, 3] += 5.0
+    solver = antik.Solver(robot, backend="cpu", solutions="all")
+    plan = solver.plan_path(T)
+    assert plan["segment"][20] == -1 and np.isnan(plan["q"][20]).all()
+    ok = ~np.isnan(plan["q"][:, 0])
+    F = robot.fk(plan["q"][ok])
+    assert np.abs(F[:, :3, 3] - T[ok][:, :3, 3]).max() < 1e-5
+    lim = robot.limits
+    assert ((plan["q"][ok] >= lim[:, 0]) & (plan["q"][ok] <= lim[:, 1])).all()
+    greedy = antik.Solver(robot, backend="cpu").solve_path(T)
+    greedy_jumps = int(np.nansum(greedy.max_step > 0.5))
+    assert plan["jumps"] <= greedy_jumps, (plan["jumps"], greedy_jumps)
+    exe = antik_binary()
+    if exe is not None:
+        poses, out = tmp_path / "path.npy", tmp_path / "plan.csv"
+        np.save(poses, T)
+        subprocess.run([str(exe), "path", "--robot", "puma560", "--poses", str(poses), "--out",
+                        str(out)], check=True, capture_output=True)
+        with open(out) as f:
+            rows = list(csv.DictReader(f))
+        cli_q = np.array([[float(r[f"q{k}"]) for k in range(1, 7)] for r in rows])
+        assert np.array_equal(cli_q, plan["q"], equal_nan=True)
+    with pytest.raises(ValueError, match="max_step"):
+        solver.plan_path(T, max_step=0)
+    with pytest.raises(ValueError, match="weights"):
+        solver.plan_path(T, cost="weighted", weights=[1.0, 2.0])
+    with pytest.raises(ValueError, match="cost"):
+        solver.plan_path(T, cost="l3")
+    with pytest.raises(ValueError, match="edge_check"):
+        solver.plan_path(T, edge_check=0.05)
+    with pytest.raises(ValueError, match="free_axis"):
+        solver.plan_path(T, free_axis="w")

@@ -42,6 +42,7 @@ mod cmd_bench;
 mod cmd_eval;
 mod cmd_fuzzy;
 mod cmd_paper;
+mod cmd_path;
 mod cmd_reach;
 mod cmd_robots;
 mod cmd_sample;
@@ -80,6 +81,8 @@ enum Command {
     Eval(cmd_eval::Args),
     /// Write a pose file: random reachable poses, near-limit ones, or out of reach.
     Sample(cmd_sample::Args),
+    /// A Cartesian path planned whole: the fewest jumps, then the least joint motion.
+    Path(cmd_path::Args),
     /// A reachability map: voxels × orientations solved, to `.npz` (and an SVG).
     Reach(cmd_reach::Args),
     /// Write a sphere model for a robot (collision-aware IK).
@@ -205,6 +208,7 @@ fn main() -> ExitCode {
         Command::Eval(a) => cmd_eval::run(a),
         Command::Solve(a) => cmd_solve::run(a),
         Command::Sample(a) => cmd_sample::run(a),
+        Command::Path(a) => cmd_path::run(a),
         Command::Reach(a) => cmd_reach::run(a),
         Command::Spheres(a) => cmd_spheres::run(a),
         Command::Clearance(a) => cmd_spheres::clearance(a),

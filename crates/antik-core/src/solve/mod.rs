@@ -11,6 +11,7 @@ pub mod branches;
 pub use branches::{exact_lm, merge_reach};
 mod driver;
 mod eigen;
+pub mod ladder;
 pub mod lm;
 mod options;
 mod outcome;

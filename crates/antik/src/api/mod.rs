@@ -31,12 +31,13 @@ pub use crate::solve::{
 /// Most solutions of one pose ([`SolverBuilder::solutions`], and what
 /// [`SolverBuilder::all_solutions`] asks for).
 pub const MAX_SOLUTIONS: usize = crate::solve::ALL;
+pub use crate::solve::ladder::{LadderPlan, StepCost};
 pub use builder::SolverBuilder;
 pub use collision::{
     Collision, CollisionSource, GeometryOptions, LinkReport, MeshPaths, Obstacle, PlacedSphere,
 };
 pub use robot::Robot;
-pub use solver::Solver;
+pub use solver::{FreeAxis, PathOptions, PathPlan, Solver};
 
 use glam::DAffine3;
 

@@ -5,6 +5,7 @@ use crate::error::{Error, Result};
 use crate::kernel::{Backend, BackendInfo};
 use crate::math::Iso;
 use crate::robot::{Chain, FreeChain};
+use crate::solve::ladder::{LadderPlan, StepCost};
 use crate::solve::{PoseOutcome, Problem, SolveOptions, SolveTime};
 use glam::DAffine3;
 use std::sync::Mutex;
@@ -240,6 +241,86 @@ impl Solver {
         self.solve_paths(&mut paths, &poses, &vec![None; poses.len()])
     }
 
+    /// Plans `targets` as one Cartesian path, whole (a ladder graph, as Descartes
+    /// builds): each waypoint's converged solutions, with every 2π copy of their
+    /// free revolute joints inside the limits, are a rung (so build the solver with
+    /// [`SolverBuilder::all_solutions`] for every branch of an arm with a closed
+    /// form, or [`SolverBuilder::solutions`] for a sampled set), and a dynamic
+    /// program picks one per waypoint: first the fewest jumps (a step in which some
+    /// joint moves more than `opts.max_step`, or, with `opts.edge_check` and a
+    /// collision model, that collides at the joints between), then the least
+    /// summed `opts.cost` of the other steps. With `opts.free_axis` each waypoint's
+    /// rotation about a tool axis is sampled too. A waypoint without a solution
+    /// splits the path. Errors name a bad option.
+    pub fn plan_path(&self, targets: &[DAffine3], opts: &PathOptions) -> Result<PathPlan> {
+        let targets: Vec<Option<DAffine3>> = targets.iter().copied().map(Some).collect();
+        self.plan_poses(&targets, opts)
+    }
+
+    /// [`Solver::plan_path`] with waypoints that may be missing (`None`: an
+    /// unusable row, which splits the path like a waypoint without a solution).
+    pub fn plan_poses(&self, targets: &[Option<DAffine3>], opts: &PathOptions) -> Result<PathPlan> {
+        let angles = opts.check(self)?;
+        // Every waypoint at every sampled angle about the free axis.
+        let mut expanded = Vec::new();
+        let mut owner = Vec::new();
+        for (k, t) in targets.iter().enumerate() {
+            if let Some(t) = t {
+                for (i, a) in angles.iter().enumerate() {
+                    let turn = match &opts.free_axis {
+                        Some(f) => DAffine3::from_axis_angle(glam::DVec3::from(f.axis), *a),
+                        None => DAffine3::IDENTITY,
+                    };
+                    expanded.push(*t * turn);
+                    owner.push((k, i));
+                }
+            }
+        }
+        let outcomes = self.solve(&expanded)?;
+        let chain = &self.free.chain;
+        let mut rungs: Vec<Vec<Vec<f64>>> = vec![Vec::new(); targets.len()];
+        let mut rung_angle: Vec<Vec<Option<f64>>> = vec![Vec::new(); targets.len()];
+        // Solutions the same to 1e-9 (two angles' or branches' copies) count once.
+        let key = |q: &[f64]| -> Vec<i64> { q.iter().map(|v| (v * 1e9).round() as i64).collect() };
+        let mut seen: Vec<std::collections::HashSet<Vec<i64>>> =
+            vec![Default::default(); targets.len()];
+        for (o, &(k, i)) in outcomes.iter().zip(&owner) {
+            for s in o.solutions.iter().filter(|s| s.converged) {
+                for q in turn_copies(chain, &self.free.free, &s.q) {
+                    if seen[k].insert(key(&q)) {
+                        rungs[k].push(q);
+                        rung_angle[k].push(opts.free_axis.as_ref().map(|_| angles[i]));
+                    }
+                }
+            }
+        }
+        let model = self.opts.collision.as_deref();
+        let edge = |p: &[f64], q: &[f64]| match (model, opts.edge_check) {
+            (Some(m), Some(step)) => edge_free(m, chain, p, q, step),
+            _ => true,
+        };
+        let plan = crate::solve::ladder::plan(&rungs, opts.max_step, &opts.cost, &edge);
+        let pick = |c: &Option<usize>, k: usize| c.map(|i| (rungs[k][i].clone(), rung_angle[k][i]));
+        let chosen: Vec<Option<(Vec<f64>, Option<f64>)>> = plan
+            .choice
+            .iter()
+            .enumerate()
+            .map(|(k, c)| pick(c, k))
+            .collect();
+        Ok(PathPlan {
+            q: chosen
+                .iter()
+                .map(|c| c.as_ref().map(|c| c.0.clone()))
+                .collect(),
+            angle: chosen
+                .iter()
+                .map(|c| c.as_ref().and_then(|c| c.1))
+                .collect(),
+            rungs: rungs.iter().map(Vec::len).collect(),
+            plan,
+        })
+    }
+
     /// Why `q` is not a usable seed (all joints: the length, a value that is not
     /// finite, a value outside its joint's limits); `None` when it is one.
     pub fn seed_error(&self, q: &[f64]) -> Option<String> {
@@ -357,4 +438,178 @@ fn merge(invalid: Vec<Option<String>>, mut solved: impl Iterator<Item = Outcome>
             None => solved.next().expect("one outcome per usable pose"),
         })
         .collect()
+}
+
+/// Whether the joints between `p` and `q` (linearly, every `step` of the largest
+/// joint change) are collision-free with `model`.
+fn edge_free(
+    model: &crate::collision::Model,
+    chain: &Chain,
+    p: &[f64],
+    q: &[f64],
+    step: f64,
+) -> bool {
+    let big = crate::solve::ladder::largest_step(p, q);
+    let n = (big / step).ceil().max(1.0) as usize;
+    (1..n).all(|k| {
+        let s = k as f64 / n as f64;
+        let x: Vec<f64> = p.iter().zip(q).map(|(a, b)| a + (b - a) * s).collect();
+        model.free(&model.centers(chain, &x))
+    })
+}
+
+/// How [`Solver::plan_path`] plans.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PathOptions {
+    /// A jump is a step in which some joint moves more than this (default 0.5).
+    pub max_step: f64,
+    /// The cost of a step (default [`StepCost::L2`]).
+    pub cost: StepCost,
+    /// With a collision model: check every step at the joints between, every this
+    /// much of the largest joint change; a step that collides counts as a jump.
+    pub edge_check: Option<f64>,
+    /// Sample the rotation about a tool axis at each waypoint.
+    pub free_axis: Option<FreeAxis>,
+}
+
+impl Default for PathOptions {
+    fn default() -> Self {
+        PathOptions {
+            max_step: 0.5,
+            cost: StepCost::L2,
+            edge_check: None,
+            free_axis: None,
+        }
+    }
+}
+
+/// A free rotation about a tool axis, sampled (as Tesseract's `sampleToolZAxis`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FreeAxis {
+    /// The axis in the tool's frame (unit).
+    pub axis: [f64; 3],
+    /// The range of angles (rad), `[from, to]`.
+    pub range: [f64; 2],
+    /// The step between sampled angles (rad).
+    pub step: f64,
+}
+
+impl PathOptions {
+    /// Checks the options for `solver`; the sampled angles (`[0]` without a free
+    /// axis).
+    fn check(&self, solver: &Solver) -> Result<Vec<f64>> {
+        let dof = solver.dof();
+        if !(self.max_step.is_finite() && self.max_step > 0.0) {
+            return Err(Error::param(
+                "max_step",
+                crate::text::num(self.max_step),
+                "must be a positive number (rad, or robot units)",
+            ));
+        }
+        if let StepCost::Weighted(w) = &self.cost
+            && (w.len() != dof || w.iter().any(|v| !(v.is_finite() && *v > 0.0)))
+        {
+            return Err(Error::param(
+                "weights",
+                format!("{w:?}"),
+                format!("need one positive number for each of the {dof} joints"),
+            ));
+        }
+        if let Some(e) = self.edge_check {
+            if !(e.is_finite() && e > 0.0) {
+                return Err(Error::param(
+                    "edge_check",
+                    crate::text::num(e),
+                    "must be a positive step",
+                ));
+            }
+            if solver.opts.collision.is_none() {
+                return Err(Error::param(
+                    "edge_check",
+                    crate::text::num(e),
+                    "means nothing without a collision model (spheres or a world)",
+                ));
+            }
+        }
+        let Some(f) = &self.free_axis else {
+            return Ok(vec![0.0]);
+        };
+        let [a, b] = f.range;
+        let norm = f.axis.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if !norm.is_finite() || (norm - 1.0).abs() >= 1e-9 {
+            return Err(Error::param(
+                "free_axis",
+                format!("{:?}", f.axis),
+                "must be a unit vector",
+            ));
+        }
+        if !(a.is_finite() && b.is_finite() && a <= b && f.step.is_finite() && f.step > 0.0) {
+            return Err(Error::param(
+                "free_range",
+                format!(
+                    "[{}, {}] step {}",
+                    crate::text::num(a),
+                    crate::text::num(b),
+                    crate::text::num(f.step)
+                ),
+                "need finite from ≤ to and a positive step",
+            ));
+        }
+        let n = ((b - a) / f.step + 1e-9).floor() as usize + 1;
+        if n > 360 {
+            return Err(Error::param(
+                "free_step",
+                crate::text::num(f.step),
+                format!("{n} angles a waypoint: at most 360"),
+            ));
+        }
+        Ok((0..n).map(|i| a + i as f64 * f.step).collect())
+    }
+}
+
+/// `q` (all joints of `chain`) and each of its copies that differ by whole turns
+/// of the `free` revolute joints and stay inside the limits.
+fn turn_copies(chain: &Chain, free: &[usize], q: &[f64]) -> Vec<Vec<f64>> {
+    use std::f64::consts::TAU;
+    let mut out = vec![Vec::with_capacity(q.len())];
+    for (k, (j, &v)) in chain.joints.iter().zip(q).enumerate() {
+        let [lo, hi] = j.limits;
+        let turns = j.kind == crate::robot::JointKind::Revolute && free.contains(&k);
+        let values: Vec<f64> = if turns {
+            let first = v - TAU * ((v - lo) / TAU).floor();
+            (0..)
+                .map(|i| first + i as f64 * TAU)
+                .take_while(|x| *x <= hi + 1e-12)
+                .map(|x| x.clamp(lo, hi))
+                .collect()
+        } else {
+            vec![v]
+        };
+        let values = if values.is_empty() { vec![v] } else { values };
+        out = out
+            .iter()
+            .flat_map(|p| {
+                values.iter().map(move |&x| {
+                    let mut p = p.clone();
+                    p.push(x);
+                    p
+                })
+            })
+            .collect();
+    }
+    out
+}
+
+/// A Cartesian path planned whole ([`Solver::plan_path`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PathPlan {
+    /// Per waypoint, the chosen joints (all of them; `None`: no solution).
+    pub q: Vec<Option<Vec<f64>>>,
+    /// Per waypoint, with a free axis, the chosen angle about it.
+    pub angle: Vec<Option<f64>>,
+    /// Per waypoint, how many solutions its rung had.
+    pub rungs: Vec<usize>,
+    /// The dynamic program's choice and totals: jumps, cost, segments, and per
+    /// waypoint its step, jump flag and segment.
+    pub plan: LadderPlan,
 }

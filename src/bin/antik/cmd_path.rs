@@ -1,0 +1,240 @@
+//! `antik path`: a Cartesian path planned whole (`Solver::plan_path`): every
+//! waypoint's solutions a rung of a ladder graph, one chosen per waypoint by a
+//! dynamic program, the fewest jumps first, then the least cost.
+
+use crate::common::{CollisionArgs, SolveArgs};
+use antik::io::output::{Output, check_output};
+use antik::{Robot, StepCost};
+use std::io::Write;
+use std::path::PathBuf;
+
+/// `antik path`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Robot: built-in name, `.toml` or `.urdf` file.
+    #[arg(long)]
+    robot: String,
+    /// The waypoints, in order (a pose file: CSV, `.npy` or JSON lines).
+    #[arg(long)]
+    poses: PathBuf,
+    /// The planned path (CSV: `id, segment, step, jump, status, q1..qN`).
+    #[arg(long)]
+    out: PathBuf,
+    /// A jump is a step in which some joint moves more than this (rad, or robot
+    /// units for a prismatic joint).
+    #[arg(long, default_value_t = 0.5)]
+    max_step: f64,
+    /// The cost of a step: `l2` (Euclidean joint distance), `linf` (largest joint
+    /// change) or `weighted` (Euclidean with --weights).
+    #[arg(long, default_value = "l2")]
+    cost: String,
+    /// With `--cost weighted`: one positive weight a joint, `W1,..,WN`.
+    #[arg(long)]
+    weights: Option<String>,
+    /// Solutions a waypoint (the rung): a number, or `all` (every branch of an arm
+    /// with a closed form; up to 64 distinct ones otherwise), each with its 2π
+    /// copies inside the limits.
+    #[arg(long, default_value = "all")]
+    samples: String,
+    /// With --spheres/--world: check every step at the joints between, every this
+    /// much of the largest joint change (rad); a step that collides counts as a jump.
+    #[arg(long, value_name = "STEP")]
+    edge_check: Option<f64>,
+    /// A tool axis (`x`, `y` or `z`) whose rotation is free: it is sampled at each
+    /// waypoint over --free-range every --free-step.
+    #[arg(long)]
+    free_axis: Option<String>,
+    /// With --free-axis: `FROM,TO` (rad) [default: -3.14159,3.14159].
+    #[arg(long, allow_hyphen_values = true)]
+    free_range: Option<String>,
+    /// With --free-axis: the step between sampled angles (rad) [default: 0.1745, 10°].
+    #[arg(long)]
+    free_step: Option<f64>,
+    #[command(flatten)]
+    collision: CollisionArgs,
+    #[command(flatten)]
+    solve: SolveArgs,
+}
+
+/// The step cost the options name.
+fn step_cost(a: &Args, dof: usize) -> anyhow::Result<StepCost> {
+    Ok(match (a.cost.as_str(), &a.weights) {
+        ("l2", None) => StepCost::L2,
+        ("linf", None) => StepCost::Linf,
+        ("weighted", Some(w)) => {
+            let w: Vec<f64> = w
+                .split(',')
+                .map(|t| t.trim().parse::<f64>())
+                .collect::<Result<_, _>>()
+                .map_err(|_| crate::usage(format!("--weights `{w}`: expected {dof} numbers")))?;
+            if w.len() != dof || w.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
+                usage_bail!("--weights: need {dof} positive numbers, one a joint");
+            }
+            StepCost::Weighted(w)
+        }
+        ("weighted", None) => usage_bail!("--cost weighted needs --weights"),
+        (_, Some(_)) if a.cost != "weighted" => usage_bail!("--weights needs --cost weighted"),
+        (other, _) => usage_bail!("--cost `{other}`: expected l2, linf or weighted"),
+    })
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    if !(a.max_step.is_finite() && a.max_step > 0.0) {
+        usage_bail!(
+            "--max-step {}: must be a positive number",
+            antik::io::num(a.max_step)
+        );
+    }
+    let mut robot = Robot::load(&a.robot, a.solve.base.as_deref(), a.solve.tip.as_deref())?;
+    let cost = step_cost(&a, robot.dof())?;
+    let samples = match a.samples.as_str() {
+        "all" => antik::MAX_SOLUTIONS,
+        s => match s.parse::<usize>() {
+            Ok(k) if (1..=antik::MAX_SOLUTIONS).contains(&k) => k,
+            _ => usage_bail!(
+                "--samples `{s}`: expected a number from 1 to {} or `all`",
+                antik::MAX_SOLUTIONS
+            ),
+        },
+    };
+    let path = std::path::Path::new(&a.robot);
+    let mut inputs: Vec<&std::path::Path> = if path.is_file() { vec![path] } else { vec![] };
+    inputs.push(&a.poses);
+    inputs.extend(a.collision.inputs());
+    check_output(&a.out, &inputs)?;
+    let collision = a.collision.load(&mut robot)?;
+    let mut b = a.solve.builder(&robot)?.backend(antik::Backend::Cpu);
+    b = if samples == antik::MAX_SOLUTIONS {
+        b.all_solutions()
+    } else {
+        b.solutions(samples)
+    };
+    if let Some(c) = &collision {
+        b = b.collision(c);
+    }
+    let solver = b.build()?;
+    let records = antik::io::poses::read_poses(&a.poses)?;
+    // A row that is no pose (NaN, not rigid) is invalid and splits the path there.
+    let targets: Vec<Option<glam::DAffine3>> = records
+        .iter()
+        .map(|r| r.pose.as_ref().ok().copied())
+        .collect();
+    let opts = antik::PathOptions {
+        max_step: a.max_step,
+        cost,
+        edge_check: a.edge_check,
+        free_axis: free_axis(&a)?,
+    };
+    if a.edge_check.is_some() && collision.is_none() {
+        usage_bail!("--edge-check needs --spheres or --world");
+    }
+    let plan = solver.plan_poses(&targets, &opts)?;
+    if plan.q.iter().all(Option::is_none) {
+        anyhow::bail!(
+            "{}: no waypoint of the path has a solution ({} rows)",
+            a.poses.display(),
+            records.len()
+        );
+    }
+    let mut output = Output::create(&a.out)?;
+    let partial = output.partial().to_path_buf();
+    let mut out = std::io::BufWriter::new(output.file());
+    write_plan(&records, &plan, robot.dof(), &mut out)
+        .and_then(|()| out.flush())
+        .map_err(|e| antik::Error::write(&partial, e))?;
+    drop(out);
+    output.finish()?;
+    let p = &plan.plan;
+    let starts: Vec<&str> = (0..records.len())
+        .filter(|&t| p.segment[t].is_some() && (t == 0 || p.segment[t] != p.segment[t - 1]))
+        .map(|t| records[t].id.as_str())
+        .collect();
+    eprintln!(
+        "antik path: {} waypoints, {} without a solution; {} jumps, {} segments (starting at {}); cost {}",
+        records.len(),
+        p.choice.iter().filter(|c| c.is_none()).count(),
+        p.jumps,
+        p.segments,
+        antik::io::clip(&starts.join(", "), 300),
+        antik::io::num(p.cost)
+    );
+    Ok(())
+}
+
+/// The free axis the options name, if any.
+fn free_axis(a: &Args) -> anyhow::Result<Option<antik::FreeAxis>> {
+    let Some(name) = &a.free_axis else {
+        if a.free_range.is_some() || a.free_step.is_some() {
+            usage_bail!("--free-range and --free-step need --free-axis");
+        }
+        return Ok(None);
+    };
+    let axis = match name.as_str() {
+        "x" => [1.0, 0.0, 0.0],
+        "y" => [0.0, 1.0, 0.0],
+        "z" => [0.0, 0.0, 1.0],
+        other => usage_bail!("--free-axis `{other}`: expected x, y or z"),
+    };
+    let range = match &a.free_range {
+        None => [-std::f64::consts::PI, std::f64::consts::PI],
+        Some(r) => {
+            let v: Vec<f64> = r.split(',').filter_map(|t| t.trim().parse().ok()).collect();
+            match v[..] {
+                [x, y] if x.is_finite() && y.is_finite() && x <= y => [x, y],
+                _ => usage_bail!("--free-range `{r}`: expected FROM,TO with FROM ≤ TO"),
+            }
+        }
+    };
+    let step = a.free_step.unwrap_or(10f64.to_radians());
+    if !(step.is_finite() && step > 0.0) {
+        usage_bail!("--free-step: must be a positive angle");
+    }
+    Ok(Some(antik::FreeAxis { axis, range, step }))
+}
+
+/// The plan's rows.
+fn write_plan(
+    records: &[antik::io::poses::PoseRecord],
+    plan: &antik::PathPlan,
+    n: usize,
+    out: &mut dyn Write,
+) -> std::io::Result<()> {
+    let mut header = String::from("id,segment,step,jump,rung,status,free_angle");
+    for k in 1..=n {
+        header += &format!(",q{k}");
+    }
+    writeln!(out, "{header}")?;
+    let p = &plan.plan;
+    for (t, r) in records.iter().enumerate() {
+        let status = match (&plan.q[t], &r.pose) {
+            (Some(_), _) => "ok".to_string(),
+            (None, Err(why)) => format!("invalid: {why}"),
+            (None, Ok(_)) => "no-solution".to_string(),
+        };
+        let angle = plan.angle[t].map_or(String::new(), |v| v.to_string());
+        let segment = p.segment[t].map_or(String::new(), |s| s.to_string());
+        let mut line = format!(
+            "{},{segment},{},{},{},{},{angle}",
+            csv_field(&r.id),
+            p.step[t],
+            p.jump[t],
+            plan.rungs[t],
+            csv_field(&status)
+        );
+        match &plan.q[t] {
+            Some(q) => q.iter().for_each(|v| line += &format!(",{v}")),
+            None => (0..n).for_each(|_| line += ",nan"),
+        }
+        writeln!(out, "{line}")?;
+    }
+    Ok(())
+}
+
+/// A CSV field, quoted where it needs to be.
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}

@@ -1,0 +1,349 @@
+//! Cartesian paths planned whole (`Solver::plan_path`): on smooth screw-motion
+//! paths of 6R arms with closed forms, against a judge that builds its own rungs
+//! from the closed forms (every candidate branch, every 2π copy inside the limits,
+//! kept where its FK meets the pose) and runs its own dynamic program; and against
+//! the greedy trajectory (`solve_path`).
+
+use crate::support::Rng;
+use antik::{Backend, PathOptions, Robot, Solver, Status};
+use antik_core::math::Iso;
+use antik_core::solve::analytic::Analytic;
+use glam::{DAffine3, DMat3, DVec3};
+
+const MAX_STEP: f64 = 0.5;
+
+/// A smooth path of `n` waypoints: from a random configuration's pose, a screw
+/// motion of up to 0.25 m and 1.2 rad.
+fn screw_path(robot: &Robot, n: usize, rng: &mut Rng) -> Vec<DAffine3> {
+    let lim = robot.limits();
+    let q: Vec<f64> = lim
+        .iter()
+        .map(|l| l[0] + (l[1] - l[0]) * rng.f64())
+        .collect();
+    let t0 = robot.fk(&q).unwrap();
+    let mut unit = || DVec3::new(rng.f64() - 0.5, rng.f64() - 0.5, rng.f64() - 0.5).normalize();
+    let (v, axis) = (unit() * 0.25, unit());
+    let angle = 1.2 * (2.0 * rng.f64() - 1.0);
+    (0..n)
+        .map(|k| {
+            let s = k as f64 / (n - 1) as f64;
+            t0 * DAffine3::from_translation(v * s) * DAffine3::from_axis_angle(axis, angle * s)
+        })
+        .collect()
+}
+
+fn iso(t: &DAffine3) -> Iso {
+    let m = t.matrix3;
+    Iso {
+        r: [
+            [m.x_axis.x, m.y_axis.x, m.z_axis.x],
+            [m.x_axis.y, m.y_axis.y, m.z_axis.y],
+            [m.x_axis.z, m.y_axis.z, m.z_axis.z],
+        ],
+        t: t.translation.to_array(),
+    }
+}
+
+/// The judge's rung: every closed-form candidate and its 2π copies inside the
+/// limits whose FK meets the pose within the solver's tolerances.
+fn judge_rung(robot: &Robot, a: &Analytic, t: &DAffine3) -> Vec<Vec<f64>> {
+    let mut out = [[0.0; antik_core::robot::MAX_VARS]; 8];
+    let n = a.candidates(&iso(t), &mut out);
+    let lim = robot.limits();
+    let mut rung: Vec<Vec<f64>> = Vec::new();
+    for c in &out[..n] {
+        // Every copy of each joint inside its limits.
+        let mut copies: Vec<Vec<f64>> = vec![Vec::new()];
+        for (k, l) in lim.iter().enumerate() {
+            let base =
+                c[k] - std::f64::consts::TAU * ((c[k] - l[0]) / std::f64::consts::TAU).floor();
+            let vals: Vec<f64> = (0..)
+                .map(|i| base + i as f64 * std::f64::consts::TAU)
+                .take_while(|v| *v <= l[1])
+                .collect();
+            copies = copies
+                .iter()
+                .flat_map(|p| vals.iter().map(move |v| [p.clone(), vec![*v]].concat()))
+                .collect();
+        }
+        for q in copies {
+            let f = robot.fk(&q).unwrap();
+            let pos = (f.translation - t.translation).length();
+            let r: DMat3 = f.matrix3.transpose() * t.matrix3;
+            let ang = ((r.x_axis.x + r.y_axis.y + r.z_axis.z - 1.0) / 2.0)
+                .clamp(-1.0, 1.0)
+                .acos();
+            let dup = rung
+                .iter()
+                .any(|p| p.iter().zip(&q).all(|(x, y)| (x - y).abs() < 1e-6));
+            if pos <= 1e-5 && ang <= 1e-4 && !dup {
+                rung.push(q);
+            }
+        }
+    }
+    rung
+}
+
+/// The judge's dynamic program: the least (jumps, cost) over every choice, with
+/// empty rungs splitting the path.
+fn judge(rungs: &[Vec<Vec<f64>>]) -> (usize, f64) {
+    let step = |p: &[f64], q: &[f64]| {
+        let big = p
+            .iter()
+            .zip(q)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        let l2 = p
+            .iter()
+            .zip(q)
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum::<f64>()
+            .sqrt();
+        if big > MAX_STEP { (1, 0.0) } else { (0, l2) }
+    };
+    let (mut total_j, mut total_c) = (0, 0.0);
+    let mut cur: Vec<(usize, f64)> = Vec::new();
+    let mut prev: &[Vec<f64>] = &[];
+    let close = |cur: &[(usize, f64)]| {
+        cur.iter()
+            .copied()
+            .min_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)))
+    };
+    for r in rungs {
+        if r.is_empty() {
+            if let Some((j, c)) = close(&cur) {
+                total_j += j;
+                total_c += c;
+            }
+            cur.clear();
+            prev = r;
+            continue;
+        }
+        cur = if prev.is_empty() {
+            vec![(0, 0.0); r.len()]
+        } else {
+            r.iter()
+                .map(|q| {
+                    prev.iter()
+                        .zip(&cur)
+                        .map(|(p, s)| {
+                            let (j, c) = step(p, q);
+                            (s.0 + j, s.1 + c)
+                        })
+                        .min_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)))
+                        .unwrap()
+                })
+                .collect()
+        };
+        prev = r;
+    }
+    if let Some((j, c)) = close(&cur) {
+        total_j += j;
+        total_c += c;
+    }
+    (total_j, total_c)
+}
+
+#[test]
+fn planned_paths_have_the_fewest_jumps_and_the_least_cost_and_beat_greedy() {
+    for (name, seed) in [("puma560", 3u64), ("ur5", 4), ("irb140", 5)] {
+        let robot = Robot::builtin(name).unwrap();
+        let a = Analytic::of(&robot.chain().reduce(&[]).unwrap()).expect("a closed form");
+        let planner = Solver::builder(&robot)
+            .backend(Backend::Cpu)
+            .all_solutions()
+            .build()
+            .unwrap();
+        let greedy = Solver::builder(&robot)
+            .backend(Backend::Cpu)
+            .build()
+            .unwrap();
+        let mut rng = Rng(seed);
+        let (mut optimal, mut fewer_than_greedy, paths) = (0, 0, 12);
+        for _ in 0..paths {
+            let path = screw_path(&robot, 60, &mut rng);
+            let plan = planner.plan_path(&path, &PathOptions::default()).unwrap();
+            let rungs: Vec<Vec<Vec<f64>>> =
+                path.iter().map(|t| judge_rung(&robot, &a, t)).collect();
+            let (jumps, cost) = judge(&rungs);
+            // Every waypoint the judge reaches, the plan reaches, and no more.
+            for (k, r) in rungs.iter().enumerate() {
+                assert_eq!(plan.q[k].is_some(), !r.is_empty(), "{name} waypoint {k}");
+            }
+            assert_eq!(plan.plan.jumps, jumps, "{name}: fewest jumps");
+            optimal += usize::from((plan.plan.cost - cost).abs() <= 1e-3);
+            // Every chosen solution meets its waypoint and is inside the limits.
+            for (q, t) in plan.q.iter().zip(&path) {
+                if let Some(q) = q {
+                    assert!(robot.within_limits(q));
+                    assert!((robot.fk(q).unwrap().translation - t.translation).length() < 1e-5);
+                }
+            }
+            // Greedy: its jumps, counted the same way over its converged answers.
+            let g = greedy.solve_path(&path, None, MAX_STEP).unwrap();
+            let mut gj = 0;
+            let mut last: Option<&[f64]> = None;
+            for o in &g {
+                if !matches!(o.status, Status::Converged | Status::BranchChange) {
+                    last = None;
+                    continue;
+                }
+                let q = o.solutions[0].q.as_slice();
+                if let Some(p) = last {
+                    gj += usize::from(p.iter().zip(q).any(|(a, b)| (a - b).abs() > MAX_STEP));
+                }
+                last = Some(q);
+            }
+            assert!(
+                plan.plan.jumps <= gj,
+                "{name}: {} jumps planned, greedy {gj}",
+                plan.plan.jumps
+            );
+            fewer_than_greedy += usize::from(plan.plan.jumps < gj);
+        }
+        eprintln!(
+            "{name}: {optimal}/{paths} at the optimal cost, {fewer_than_greedy} with fewer jumps than greedy"
+        );
+        assert!(
+            optimal * 100 >= 99 * paths,
+            "{name}: {optimal} of {paths} optimal"
+        );
+    }
+}
+
+#[test]
+fn the_command_line_plans_a_file_splits_at_a_bad_row_and_refuses_bad_options() {
+    let robot = Robot::builtin("puma560").unwrap();
+    let mut rng = Rng(21);
+    let path = screw_path(&robot, 30, &mut rng);
+    let dir = crate::support::scratch_dir("plans");
+    let poses = dir.join("path.csv");
+    let mut text = String::from("id,x,y,z,qw,qx,qy,qz\n");
+    for (k, t) in path.iter().enumerate() {
+        let q = glam::DQuat::from_mat3(&t.matrix3);
+        let p = t.translation;
+        if k == 12 {
+            text += &format!("w{k},nan,{},{},{},{},{},{}\n", p.y, p.z, q.w, q.x, q.y, q.z);
+        } else {
+            text += &format!(
+                "w{k},{},{},{},{},{},{},{}\n",
+                p.x, p.y, p.z, q.w, q.x, q.y, q.z
+            );
+        }
+    }
+    std::fs::write(&poses, text).unwrap();
+    let out = dir.join("plan.csv");
+    let (p, o) = (poses.to_str().unwrap(), out.to_str().unwrap());
+    let (code, _, err) =
+        crate::support::run(&["path", "--robot", "puma560", "--poses", p, "--out", o]);
+    assert_eq!(code, Some(0), "{err}");
+    let rows: Vec<Vec<String>> = std::fs::read_to_string(&out)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    assert_eq!(rows.len(), 30);
+    assert!(rows[12][5].starts_with("invalid"), "{:?}", rows[12]);
+    assert_eq!(rows[12][1], "", "an invalid row belongs to no segment");
+    // The same plan as the library's over the valid rows.
+    let planner = Solver::builder(&robot)
+        .backend(Backend::Cpu)
+        .all_solutions()
+        .build()
+        .unwrap();
+    let (a, b) = (&path[..12], &path[13..]);
+    let (pa, pb) = (
+        planner.plan_path(a, &PathOptions::default()).unwrap(),
+        planner.plan_path(b, &PathOptions::default()).unwrap(),
+    );
+    let want = format!(
+        "{} jumps, {} segments",
+        pa.plan.jumps + pb.plan.jumps,
+        pa.plan.segments + pb.plan.segments
+    );
+    assert!(err.contains(&want), "{want}: {err}");
+    for (row, q) in rows.iter().zip(pa.q.iter().chain([&None]).chain(&pb.q)) {
+        if let Some(q) = q {
+            let got: Vec<f64> = row[7..].iter().map(|v| v.parse().unwrap()).collect();
+            assert!(
+                got.iter().zip(q).all(|(x, y)| (x - y).abs() < 1e-12),
+                "{row:?} {q:?}"
+            );
+        }
+    }
+    // Bad options are usage errors naming the option; nothing is written.
+    std::fs::remove_file(&out).unwrap();
+    for (args, want) in [
+        (vec!["--max-step", "0"], "--max-step"),
+        (vec!["--cost", "l3"], "--cost"),
+        (vec!["--cost", "weighted"], "--weights"),
+        (vec!["--cost", "weighted", "--weights", "1,2"], "--weights"),
+        (vec!["--samples", "0"], "--samples"),
+        (vec!["--edge-check", "0.05"], "--edge-check needs"),
+        (vec!["--free-axis", "w"], "--free-axis"),
+        (vec!["--free-step", "0.1"], "need --free-axis"),
+    ] {
+        let mut v = vec!["path", "--robot", "puma560", "--poses", p, "--out", o];
+        v.extend(args);
+        let (code, _, err) = crate::support::run(&v);
+        assert_eq!(code, Some(2), "{err}");
+        assert!(err.contains(want), "{want}: {err}");
+        assert!(!out.exists());
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn with_a_world_the_rungs_and_the_steps_between_are_collision_free() {
+    let robot = Robot::builtin("ur5").unwrap();
+    let c = antik::Collision::from_files(
+        &robot,
+        "data/robots/ur5_spheres.yml".as_ref(),
+        Some("data/worlds/table_boxes.yml".as_ref()),
+    )
+    .unwrap();
+    let planner = Solver::builder(&robot)
+        .backend(Backend::Cpu)
+        .all_solutions()
+        .collision(&c)
+        .build()
+        .unwrap();
+    let checked = PathOptions {
+        edge_check: Some(0.05),
+        ..PathOptions::default()
+    };
+    let mut rng = Rng(8);
+    let (mut crossing_without, mut planned) = (0, 0);
+    for _ in 0..8 {
+        let path = screw_path(&robot, 40, &mut rng);
+        let plan = planner.plan_path(&path, &checked).unwrap();
+        let open = planner.plan_path(&path, &PathOptions::default()).unwrap();
+        // The judge: every chosen configuration free, and every step that is not a
+        // jump free at 2 cm... of joint motion, finer than the check's 0.05 rad.
+        let steps_free = |p: &antik::PathPlan| {
+            let mut bad = 0;
+            for t in 1..p.q.len() {
+                if let (Some(a), Some(b)) = (&p.q[t - 1], &p.q[t])
+                    && !p.plan.jump[t]
+                {
+                    let n = 50;
+                    bad += usize::from((0..=n).any(|k| {
+                        let s = k as f64 / n as f64;
+                        let x: Vec<f64> = a.iter().zip(b).map(|(u, v)| u + (v - u) * s).collect();
+                        !c.is_free(&robot, &x).unwrap()
+                    }));
+                }
+            }
+            bad
+        };
+        for q in plan.q.iter().flatten() {
+            assert!(c.is_free(&robot, q).unwrap());
+        }
+        assert_eq!(steps_free(&plan), 0, "a planned step collides");
+        crossing_without += steps_free(&open);
+        planned += plan.q.iter().flatten().count();
+        assert!(plan.plan.jumps >= open.plan.jumps);
+    }
+    assert!(planned > 100, "{planned} waypoints solved");
+    eprintln!("without the edge check, {crossing_without} planned steps collide between waypoints");
+}
