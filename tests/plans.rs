@@ -347,3 +347,95 @@ fn with_a_world_the_rungs_and_the_steps_between_are_collision_free() {
     assert!(planned > 100, "{planned} waypoints solved");
     eprintln!("without the edge check, {crossing_without} planned steps collide between waypoints");
 }
+
+/// A smooth path of `n` waypoints through the joints: the poses of a straight
+/// joint-space line (inside the limits) from a random configuration.
+fn joint_line(robot: &Robot, n: usize, rng: &mut Rng) -> Vec<DAffine3> {
+    let lim = robot.limits();
+    let q0: Vec<f64> = lim
+        .iter()
+        .map(|l| l[0] + (l[1] - l[0]) * (0.2 + 0.6 * rng.f64()))
+        .collect();
+    let dq: Vec<f64> = lim.iter().map(|_| 1.5 * (rng.f64() - 0.5)).collect();
+    (0..n)
+        .map(|k| {
+            let s = k as f64 / (n - 1) as f64;
+            let q: Vec<f64> = q0
+                .iter()
+                .zip(&dq)
+                .zip(&lim)
+                .map(|((a, d), l)| (a + d * s).clamp(l[0], l[1]))
+                .collect();
+            robot.fk(&q).unwrap()
+        })
+        .collect()
+}
+
+/// The greedy trajectory's (jumps, cost), measured as the planner measures.
+fn greedy_score(solver: &Solver, path: &[DAffine3]) -> (usize, f64) {
+    let g = solver.solve_path(path, None, MAX_STEP).unwrap();
+    let rungs: Vec<Vec<Vec<f64>>> = g
+        .iter()
+        .map(|o| match o.status {
+            Status::Converged | Status::BranchChange => vec![o.solutions[0].q.clone()],
+            _ => Vec::new(),
+        })
+        .collect();
+    let choice = rungs.iter().map(|r| (!r.is_empty()).then_some(0)).collect();
+    let p = antik::LadderPlan::of(
+        choice,
+        &rungs,
+        MAX_STEP,
+        &antik::StepCost::L2,
+        &antik_core::solve::ladder::any_edge,
+    );
+    (p.jumps, p.cost)
+}
+
+#[test]
+fn a_redundant_arm_s_plan_is_never_worse_than_greedy() {
+    let robot = Robot::builtin("panda").unwrap();
+    let sampled = Solver::builder(&robot)
+        .backend(Backend::Cpu)
+        .solutions(8)
+        .build()
+        .unwrap();
+    let free = PathOptions {
+        free_axis: Some(antik::FreeAxis {
+            axis: [0.0, 0.0, 1.0],
+            range: [-0.3, 0.3],
+            step: 0.3,
+        }),
+        ..PathOptions::default()
+    };
+    let mut rng = Rng(31);
+    let (mut lower, mut lower_free, paths) = (0, 0, 8);
+    for _ in 0..paths {
+        let path = joint_line(&robot, 30, &mut rng);
+        let (gj, gc) = greedy_score(&sampled, &path);
+        for (opts, count) in [
+            (PathOptions::default(), &mut lower),
+            (free.clone(), &mut lower_free),
+        ] {
+            let plan = sampled.plan_path(&path, &opts).unwrap();
+            let p = &plan.plan;
+            assert!(
+                p.jumps < gj || (p.jumps == gj && p.cost <= gc + 1e-12),
+                "plan ({}, {}) against greedy ({gj}, {gc})",
+                p.jumps,
+                p.cost
+            );
+            *count += usize::from(p.jumps < gj || p.cost < gc - 1e-9);
+            for (q, a) in plan.q.iter().zip(&plan.angle) {
+                if q.is_some() && opts.free_axis.is_some() {
+                    assert!(
+                        a.is_some_and(|a| [-0.3, 0.0, 0.3].iter().any(|v| (v - a).abs() < 1e-12))
+                    );
+                }
+            }
+        }
+    }
+    eprintln!(
+        "panda: lower cost than greedy on {lower}/{paths}, with a free axis {lower_free}/{paths}"
+    );
+}

@@ -284,13 +284,35 @@ impl Solver {
         let key = |q: &[f64]| -> Vec<i64> { q.iter().map(|v| (v * 1e9).round() as i64).collect() };
         let mut seen: Vec<std::collections::HashSet<Vec<i64>>> =
             vec![Default::default(); targets.len()];
+        let mut found: Vec<(usize, usize, Vec<f64>)> = Vec::new();
         for (o, &(k, i)) in outcomes.iter().zip(&owner) {
             for s in o.solutions.iter().filter(|s| s.converged) {
-                for q in turn_copies(chain, &self.free.free, &s.q) {
-                    if seen[k].insert(key(&q)) {
-                        rungs[k].push(q);
-                        rung_angle[k].push(opts.free_axis.as_ref().map(|_| angles[i]));
-                    }
+                found.push((k, i, s.q.clone()));
+            }
+        }
+        // Where the rungs are samples (no closed form gives every branch), the
+        // greedy trajectory's answers join them (at angle 0, when it is sampled):
+        // the plan is then never worse than greedy.
+        let zero = angles.iter().position(|a| *a == 0.0);
+        if let (false, Some(i0)) = (self.branch_search(), zero) {
+            let valid: Vec<(usize, DAffine3)> = targets
+                .iter()
+                .enumerate()
+                .filter_map(|(k, t)| t.map(|t| (k, t)))
+                .collect();
+            let ts: Vec<DAffine3> = valid.iter().map(|v| v.1).collect();
+            let greedy = self.solve_path(&ts, None, opts.max_step)?;
+            for ((k, _), o) in valid.iter().zip(&greedy) {
+                if matches!(o.status, Status::Converged | Status::BranchChange) {
+                    found.push((*k, i0, o.solutions[0].q.clone()));
+                }
+            }
+        }
+        for (k, i, q) in found {
+            for q in turn_copies(chain, &self.free.free, &q) {
+                if seen[k].insert(key(&q)) {
+                    rungs[k].push(q);
+                    rung_angle[k].push(opts.free_axis.as_ref().map(|_| angles[i]));
                 }
             }
         }
