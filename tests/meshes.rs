@@ -7,6 +7,7 @@
 //! (`…/share/example-robot-data/robots`); without it these tests say so and pass,
 //! unless `REQUIRE_ROBOT_DATA=1` (CI sets it and installs the package).
 
+use crate::support::Rng;
 use antik::{Collision, Robot};
 use antik_core::collision::fit::{Fit, fit};
 use antik_core::collision::mesh::{self, TriMesh};
@@ -44,25 +45,6 @@ pub const ARMS: [(&str, &str); 4] = [
     ),
 ];
 
-/// Deterministic numbers in [0, 1).
-pub struct Rng(pub u64);
-
-impl Rng {
-    /// The next number.
-    pub fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    /// A number in [lo, hi).
-    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
-
 fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
@@ -96,10 +78,10 @@ fn surface_points(m: &TriMesh, n: usize, rng: &mut Rng) -> Vec<[f64; 3]> {
     (0..n)
         .map(|_| {
             let k = cum
-                .partition_point(|&c| c < rng.next() * s)
+                .partition_point(|&c| c < rng.f64() * s)
                 .min(cum.len() - 1);
             let [a, b, c] = tri(&m.triangles[k]);
-            let (mut u, mut v) = (rng.next(), rng.next());
+            let (mut u, mut v) = (rng.f64(), rng.f64());
             if u + v > 1.0 {
                 (u, v) = (1.0 - u, 1.0 - v);
             }

@@ -9,7 +9,8 @@
 //! `ANTIK_SCENE_TARGETS` (default 100) sets the targets a robot; the figures in
 //! `docs/BENCHMARKS.md` are from 1000 (`--nocapture` prints the table rows).
 
-use crate::meshes::{ARMS, Rng, robot_data};
+use crate::meshes::{ARMS, robot_data};
+use crate::support::Rng;
 use antik::{Backend, Collision, Robot, Solver, Starts, Status};
 use antik_core::collision::mesh;
 use antik_core::math::Iso;

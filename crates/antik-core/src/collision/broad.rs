@@ -73,7 +73,8 @@ fn grown(r: f64) -> f64 {
     r * (1.0 + 1e-12) + 1e-12
 }
 
-fn dist(p: [f64; 3], q: [f64; 3]) -> f64 {
+/// The distance between two points.
+pub(super) fn dist(p: [f64; 3], q: [f64; 3]) -> f64 {
     ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
 }
 
@@ -203,13 +204,8 @@ mod tests {
 
     #[test]
     fn clusters_hold_their_spheres_and_every_sphere_once() {
-        let mut x = 0x9e37_79b9_7f4a_7c15u64;
-        let mut u = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::math::SplitMix64(0x9e37_79b9_7f4a_7c15);
+        let mut u = || rng.f64();
         let spheres: Vec<Sphere> = (0..100)
             .map(|_| Sphere {
                 link: 0,

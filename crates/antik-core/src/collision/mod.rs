@@ -19,6 +19,7 @@ pub mod shapes;
 pub mod srdf;
 
 pub use broad::Broad;
+use broad::dist;
 pub use files::adjacent_links;
 pub use files::field_err;
 pub use files::parse_spheres;
@@ -510,10 +511,6 @@ fn pair_world(f: &mut impl FnMut(f64, f64, u32, Other), d: f64, i: u32, k: usize
     f(d, d, i, Other::Obstacle(k));
 }
 
-fn dist(p: [f64; 3], q: [f64; 3]) -> f64 {
-    ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
-}
-
 #[derive(Clone, Copy, Debug)]
 enum Other {
     Obstacle(usize),
@@ -632,18 +629,15 @@ mod tests {
         let free = [0usize, 2, 3, 5];
         let pruned = m.for_free_joints(&chain, &free);
         assert!(pruned.pairs.len() < m.pairs.len() && !pruned.pairs.is_empty());
-        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rng = crate::math::SplitMix64(0x9e37_79b9_7f4a_7c15);
         let mut q = || -> Vec<f64> {
             chain
                 .joints
                 .iter()
                 .enumerate()
+                // Held joints at one value, the free ones anywhere.
                 .map(|(k, j)| {
-                    x ^= x << 13;
-                    x ^= x >> 7;
-                    x ^= x << 17;
-                    let u = (x >> 11) as f64 / (1u64 << 53) as f64;
-                    // Held joints at one value, the free ones anywhere.
+                    let u = rng.f64();
                     if free.contains(&k) {
                         j.limits[0] + u * (j.limits[1] - j.limits[0])
                     } else {

@@ -321,13 +321,8 @@ mod tests {
                 radius: 0.1,
             },
         ];
-        let mut x = 0x2545_f491_4f6c_dd1du64;
-        let mut u = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::math::SplitMix64(0x2545_f491_4f6c_dd1d);
+        let mut u = || rng.f64();
         for s in &shapes {
             for _ in 0..2000 {
                 let p = [u() - 0.2, u() - 0.7, u()];

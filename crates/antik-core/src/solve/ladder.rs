@@ -325,13 +325,8 @@ mod tests {
 
     #[test]
     fn the_plan_is_the_brute_force_optimum_on_small_ladders() {
-        let mut x = 0x2545_f491_4f6c_dd1du64;
-        let mut u = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::math::SplitMix64(0x2545_f491_4f6c_dd1d);
+        let mut u = || rng.f64();
         for case in 0..300 {
             let waypoints = 2 + case % 5;
             let cost = match case % 3 {
