@@ -150,8 +150,9 @@ pub struct Ladder<'a> {
     edge: EdgeCheck<'a>,
     max_step: f64,
     cost: StepCost,
-    /// The previous rung's solutions and their scores.
-    last: Vec<Vec<f64>>,
+    /// The previous rung's solutions (borrowed: the caller holds the rungs) and
+    /// their scores.
+    last: &'a [Vec<f64>],
     scores: Vec<Score>,
     /// Per waypoint, per solution, the solution before it (`u32::MAX`: none).
     back: Vec<Vec<u32>>,
@@ -168,7 +169,7 @@ impl<'a> Ladder<'a> {
             edge,
             max_step,
             cost,
-            last: Vec::new(),
+            last: &[],
             scores: Vec::new(),
             back: Vec::new(),
             ends: Vec::new(),
@@ -176,7 +177,7 @@ impl<'a> Ladder<'a> {
     }
 
     /// Adds the next waypoint's solutions (possibly none).
-    pub fn push(&mut self, rung: Vec<Vec<f64>>) {
+    pub fn push(&mut self, rung: &'a [Vec<f64>]) {
         if rung.is_empty() {
             self.end_stretch();
             self.back.push(Vec::new());
@@ -198,7 +199,7 @@ impl<'a> Ladder<'a> {
                 jump_in = Some((via, i as u32));
             }
         }
-        let axis = widest_joint(&self.last);
+        let axis = widest_joint(self.last);
         let mut order: Vec<u32> = (0..self.last.len() as u32).collect();
         order.sort_by(|&a, &b| self.last[a as usize][axis].total_cmp(&self.last[b as usize][axis]));
         let keys: Vec<f64> = order.iter().map(|&i| self.last[i as usize][axis]).collect();
@@ -249,7 +250,7 @@ impl<'a> Ladder<'a> {
             }
         }
         self.ends.push((self.back.len() - 1, best));
-        self.last.clear();
+        self.last = &[];
         self.scores.clear();
     }
 
@@ -283,7 +284,7 @@ pub fn plan(
 ) -> LadderPlan {
     let mut ladder = Ladder::new(max_step, cost.clone(), edge);
     for r in rungs {
-        ladder.push(r.clone());
+        ladder.push(r);
     }
     LadderPlan::of(ladder.finish(), rungs, max_step, cost, edge)
 }
