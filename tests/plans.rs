@@ -158,7 +158,7 @@ fn planned_paths_have_the_fewest_jumps_and_the_least_cost_and_beat_greedy() {
             .build()
             .unwrap();
         let mut rng = Rng(seed);
-        let (mut optimal, mut fewer_than_greedy, paths) = (0, 0, 12);
+        let (mut optimal, mut fewer_than_greedy, paths) = (0, 0, 20);
         for _ in 0..paths {
             let path = screw_path(&robot, 60, &mut rng);
             let plan = planner.plan_path(&path, &PathOptions::default()).unwrap();
@@ -282,6 +282,11 @@ fn the_command_line_plans_a_file_splits_at_a_bad_row_and_refuses_bad_options() {
         (vec!["--edge-check", "0.05"], "--edge-check needs"),
         (vec!["--free-axis", "w"], "--free-axis"),
         (vec!["--free-step", "0.1"], "need --free-axis"),
+        (vec!["--state-cost", "margin"], "--state-cost"),
+        (vec!["--state-cost", "margin=-1"], "--state-cost"),
+        (vec!["--state-cost", "reach=1"], "--state-cost"),
+        (vec!["--state-cost", "clearance=1"], "clearance"),
+        (vec!["--smooth", "x"], "--smooth"),
     ] {
         let mut v = vec!["path", "--robot", "puma560", "--poses", p, "--out", o];
         v.extend(args);
@@ -291,6 +296,66 @@ fn the_command_line_plans_a_file_splits_at_a_bad_row_and_refuses_bad_options() {
         assert!(!out.exists());
     }
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// 1 − 2 × the smallest distance of a joint to a limit as a fraction of its range,
+/// computed here from the limits alone.
+fn margin_term(robot: &Robot, q: &[f64]) -> f64 {
+    let m = robot
+        .chain()
+        .limits()
+        .iter()
+        .zip(q)
+        .map(|(l, v)| (v - l[0]).min(l[1] - v) / (l[1] - l[0]))
+        .fold(f64::INFINITY, f64::min);
+    1.0 - 2.0 * m
+}
+
+#[test]
+fn a_state_cost_trades_path_length_for_margin_as_the_optimum_must() {
+    // With a margin weight the plan minimises cost + weight × Σ margin term, so
+    // against the plain plan (which minimises the cost alone, over the same rungs):
+    // the same jumps, a cost no lower, a margin sum no higher, and a total no higher
+    // than the plain plan's own total. The state cost it reports is the sum
+    // computed here from the limits.
+    let robot = Robot::builtin("ur5").unwrap();
+    let planner = Solver::builder(&robot)
+        .backend(Backend::Cpu)
+        .all_solutions()
+        .build()
+        .unwrap();
+    let mut rng = Rng(31);
+    let mut traded = 0;
+    for _ in 0..8 {
+        let path = screw_path(&robot, 40, &mut rng);
+        let plain = planner.plan_path(&path, &PathOptions::default()).unwrap();
+        let w = 2.0;
+        let opts = PathOptions {
+            state: antik::StateCost {
+                margin: w,
+                ..Default::default()
+            },
+            ..PathOptions::default()
+        };
+        let kept = planner.plan_path(&path, &opts).unwrap();
+        let sum = |p: &antik::PathPlan| -> f64 {
+            p.q.iter().flatten().map(|q| margin_term(&robot, q)).sum()
+        };
+        let (m0, m1) = (sum(&plain), sum(&kept));
+        assert!(
+            (kept.plan.state - w * m1).abs() < 1e-9,
+            "{} {}",
+            kept.plan.state,
+            w * m1
+        );
+        assert_eq!(kept.plan.jumps, plain.plan.jumps);
+        assert!(kept.plan.cost >= plain.plan.cost - 1e-9);
+        assert!(m1 <= m0 + 1e-9, "margin sum {m1} > {m0}");
+        assert!(kept.plan.cost + w * m1 <= plain.plan.cost + w * m0 + 1e-9);
+        traded += usize::from(m1 < m0 - 1e-6);
+    }
+    eprintln!("the margin weight changed the plan on {traded} of 8 paths");
+    assert!(traded > 0, "a margin weight of 2 never changed a UR5 plan");
 }
 
 #[test]
@@ -382,7 +447,7 @@ fn greedy_score(solver: &Solver, path: &[DAffine3]) -> (usize, f64) {
         })
         .collect();
     let choice = rungs.iter().map(|r| (!r.is_empty()).then_some(0)).collect();
-    let p = antik::LadderPlan::of(
+    let p = antik::LadderPlan::of_rungs(
         choice,
         &rungs,
         MAX_STEP,
@@ -392,8 +457,19 @@ fn greedy_score(solver: &Solver, path: &[DAffine3]) -> (usize, f64) {
     (p.jumps, p.cost)
 }
 
+/// Whether `q` meets `target` turned by `angle` about z within 1e-5 and 1e-4 rad.
+fn meets(robot: &Robot, q: &[f64], target: &DAffine3, angle: f64) -> bool {
+    let f = robot.fk(q).unwrap();
+    let t = *target * DAffine3::from_rotation_z(angle);
+    let r = f.matrix3.transpose() * t.matrix3;
+    let rot = ((r.x_axis.x + r.y_axis.y + r.z_axis.z - 1.0) / 2.0)
+        .clamp(-1.0, 1.0)
+        .acos();
+    (f.translation - t.translation).length() <= 1e-5 && rot <= 1e-4 + 1e-12
+}
+
 #[test]
-fn a_redundant_arm_s_plan_is_never_worse_than_greedy() {
+fn a_redundant_arm_s_plan_beats_greedy_on_nine_paths_in_ten() {
     let robot = Robot::builtin("panda").unwrap();
     let sampled = Solver::builder(&robot)
         .backend(Backend::Cpu)
@@ -409,7 +485,8 @@ fn a_redundant_arm_s_plan_is_never_worse_than_greedy() {
         ..PathOptions::default()
     };
     let mut rng = Rng(31);
-    let (mut lower, mut lower_free, paths) = (0, 0, 8);
+    let (mut lower, mut lower_free, paths) = (0, 0, 20);
+    let mut ratios = Vec::new();
     for _ in 0..paths {
         let path = joint_line(&robot, 30, &mut rng);
         let (gj, gc) = greedy_score(&sampled, &path);
@@ -426,16 +503,85 @@ fn a_redundant_arm_s_plan_is_never_worse_than_greedy() {
                 p.cost
             );
             *count += usize::from(p.jumps < gj || p.cost < gc - 1e-9);
-            for (q, a) in plan.q.iter().zip(&plan.angle) {
-                if q.is_some() && opts.free_axis.is_some() {
-                    assert!(
-                        a.is_some_and(|a| [-0.3, 0.0, 0.3].iter().any(|v| (v - a).abs() < 1e-12))
-                    );
-                }
+            ratios.push(p.cost / gc);
+            // The judge: every answer inside the limits and on its pose, turned by
+            // its angle (inside the free range) about the tool's z.
+            for ((q, a), t) in plan.q.iter().zip(&plan.angle).zip(&path) {
+                let Some(q) = q else { continue };
+                assert!(robot.within_limits(q));
+                let a = match opts.free_axis {
+                    Some(_) => a.expect("an angle with a free axis"),
+                    None => 0.0,
+                };
+                assert!((-0.3 - 1e-12..=0.3 + 1e-12).contains(&a), "angle {a}");
+                assert!(meets(&robot, q, t, a), "off its pose at angle {a}");
             }
         }
     }
+    ratios.sort_by(f64::total_cmp);
     eprintln!(
-        "panda: lower cost than greedy on {lower}/{paths}, with a free axis {lower_free}/{paths}"
+        "panda: lower cost than greedy on {lower}/{paths}, with a free axis {lower_free}/{paths}; \
+         plan/greedy cost median {:.3}, worst {:.3}",
+        ratios[ratios.len() / 2],
+        ratios[ratios.len() - 1]
     );
+    assert!(
+        lower * 10 >= paths * 9,
+        "{lower}/{paths} cheaper than greedy"
+    );
+    assert!(
+        lower_free * 10 >= paths * 9,
+        "{lower_free}/{paths} cheaper with a free axis"
+    );
+}
+
+/// Where the colony fits: the Panda's rungs from the colony against rungs from
+/// random multistart (the same kernel with the pheromone left uniform), at equal
+/// colony iterations (so equal work), with the smoothing off (the rungs alone)
+/// and on. Printed for the docs, asserted only to be never worse than greedy.
+#[test]
+fn colony_and_uniform_rungs_for_the_panda() {
+    let robot = Robot::builtin("panda").unwrap();
+    let mut rng = Rng(47);
+    let paths: Vec<Vec<DAffine3>> = (0..12).map(|_| joint_line(&robot, 30, &mut rng)).collect();
+    let greedy_solver = Solver::builder(&robot)
+        .backend(Backend::Cpu)
+        .solutions(8)
+        .build()
+        .unwrap();
+    let greedy: Vec<(usize, f64)> = paths
+        .iter()
+        .map(|p| greedy_score(&greedy_solver, p))
+        .collect();
+    for smooth in [0, 30] {
+        let mut row = format!("| {smooth} |");
+        for starts in [antik::Starts::Colony, antik::Starts::Random] {
+            let s = Solver::builder(&robot)
+                .backend(Backend::Cpu)
+                .solutions(8)
+                .starts(starts)
+                .build()
+                .unwrap();
+            let opts = PathOptions {
+                smooth,
+                ..PathOptions::default()
+            };
+            let (mut ratios, mut jumps) = (Vec::new(), 0);
+            let t = std::time::Instant::now();
+            for (p, &(gj, gc)) in paths.iter().zip(&greedy) {
+                let plan = s.plan_path(p, &opts).unwrap();
+                assert!(plan.plan.jumps <= gj);
+                jumps += plan.plan.jumps;
+                ratios.push(plan.plan.cost / gc);
+            }
+            ratios.sort_by(f64::total_cmp);
+            row += &format!(
+                " {:.3} / {:.3} ({jumps} jumps, {:.0} ms) |",
+                ratios[ratios.len() / 2],
+                ratios[0],
+                t.elapsed().as_secs_f64() * 1e3
+            );
+        }
+        eprintln!("{row}");
+    }
 }

@@ -437,3 +437,108 @@ fn colony_and_random_multistart_on_the_hard_targets() {
         eprintln!("{row}");
     }
 }
+
+/// Whether the joints between `a` and `b` (linearly, every 0.02 rad of the largest
+/// change, both ends included) are clear of everything by the judge.
+fn step_clear(scene: &Scene, a: &[f64], b: &[f64]) -> bool {
+    let big = a
+        .iter()
+        .zip(b)
+        .fold(0.0f64, |m, (x, y)| m.max((y - x).abs()));
+    let n = (big / 0.02).ceil().max(1.0) as usize;
+    (0..=n).all(|k| {
+        let s = k as f64 / n as f64;
+        let x: Vec<f64> = a.iter().zip(b).map(|(u, v)| u + (v - u) * s).collect();
+        scene.clear(&x, 0.0)
+    })
+}
+
+/// Per path the (jumps, steps that collide by the judge) of joint answers, a jump
+/// being a step above 0.5 rad or after a waypoint without one.
+fn path_verdict(scene: &Scene, qs: &[Option<Vec<f64>>]) -> (usize, usize) {
+    let (mut jumps, mut colliding) = (0, 0);
+    for w in qs.windows(2) {
+        match (&w[0], &w[1]) {
+            (Some(a), Some(b)) => {
+                let big = a
+                    .iter()
+                    .zip(b)
+                    .fold(0.0f64, |m, (x, y)| m.max((y - x).abs()));
+                if big > 0.5 {
+                    jumps += 1;
+                } else if !step_clear(scene, a, b) {
+                    colliding += 1;
+                }
+            }
+            _ => jumps += 1,
+        }
+    }
+    (jumps, colliding)
+}
+
+/// Cartesian paths through the scene, planned whole with edge checks, judged by
+/// exact mesh distance at every waypoint and every 0.02 rad between: the plan's
+/// waypoints and steps are clear, it never jumps more than greedy (`solve_path`
+/// with the same collision model), and on some paths greedy jumps or passes
+/// through an obstacle where the plan does neither. Each path is a screw motion
+/// (up to 0.25 m and 1.2 rad) from a configuration clear by 2 cm.
+#[test]
+fn cartesian_paths_among_boxes_are_planned_clear_by_exact_mesh_distance() {
+    let Some(root) = robot_data() else { return };
+    let (scene, _) = &scenes(&root)[1];
+    let c = scene.collision();
+    let solver = Solver::builder(&scene.robot)
+        .backend(Backend::Cpu)
+        .collision(&c)
+        .solutions(8)
+        .build()
+        .unwrap();
+    let opts = antik::PathOptions {
+        edge_check: Some(0.02),
+        ..antik::PathOptions::default()
+    };
+    let (starts, _) = scene.targets(PATHS, 0.02, 77);
+    let mut rng = Rng(78);
+    let (mut better, mut greedy_bad) = (0, 0);
+    for a in &starts {
+        let t0 = scene.robot.fk(a).unwrap();
+        let mut unit =
+            || glam::DVec3::new(rng.f64() - 0.5, rng.f64() - 0.5, rng.f64() - 0.5).normalize();
+        let (v, axis) = (unit() * 0.25, unit());
+        let angle = 1.2 * (2.0 * rng.f64() - 1.0);
+        let poses: Vec<DAffine3> = (0..30)
+            .map(|k| {
+                let s = k as f64 / 29.0;
+                t0 * DAffine3::from_translation(v * s) * DAffine3::from_axis_angle(axis, angle * s)
+            })
+            .collect();
+        let plan = solver.plan_path(&poses, &opts).unwrap();
+        for q in plan.q.iter().flatten() {
+            assert!(scene.clear(q, 0.0), "a planned waypoint collides");
+        }
+        let (pj, pc) = path_verdict(scene, &plan.q);
+        assert_eq!(pc, 0, "a planned step collides");
+        let greedy: Vec<Option<Vec<f64>>> = solver
+            .solve_path(&poses, None, 0.5)
+            .unwrap()
+            .into_iter()
+            .map(|o| match o.status {
+                Status::Converged | Status::BranchChange => Some(o.solutions[0].q.clone()),
+                _ => None,
+            })
+            .collect();
+        let (gj, gc) = path_verdict(scene, &greedy);
+        assert!(pj <= gj, "the plan jumps more ({pj}) than greedy ({gj})");
+        greedy_bad += usize::from(gj + gc > pj);
+        better += usize::from(gj + gc > 0 && pj == 0);
+    }
+    eprintln!(
+        "ur5 among boxes: {PATHS} paths; greedy jumps or collides between waypoints more \
+         than the plan on {greedy_bad}, the plan is continuous and clear where greedy is \
+         not on {better}"
+    );
+    assert!(better >= 1, "no path where the plan beats greedy");
+}
+
+/// Screw paths of the scene test above.
+const PATHS: usize = 8;

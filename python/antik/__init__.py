@@ -359,7 +359,8 @@ class Solver:
 
     def plan_path(self, poses, max_step: float = 0.5, cost: str = "l2", weights=None,
                   edge_check=None, free_axis=None, free_range=(-np.pi, np.pi),
-                  free_step: float = np.radians(10.0)) -> dict:
+                  free_step: float = np.radians(10.0), state_cost=None,
+                  smooth: int = 30) -> dict:
         """Plans poses (as ``solve`` takes them) as one Cartesian path, whole: every
         waypoint's solutions (build the solver with ``solutions="all"`` for every
         branch of an arm with a closed form), with their 2π copies, are a rung of a
@@ -369,27 +370,41 @@ class Solver:
         between, checked every ``edge_check`` rad), then with the least summed
         ``cost`` (``"l2"``, ``"linf"``, or ``"weighted"`` with ``weights``, one a
         joint). ``free_axis`` (``"x"``, ``"y"`` or ``"z"``) samples the rotation about
-        that tool axis over ``free_range`` every ``free_step``. A waypoint without a
-        solution splits the path. Returns a dict: ``q`` (N, n; NaN rows where a
-        waypoint has none), ``segment`` (N; -1: none), ``step``, ``jump``, ``rung``
-        (solutions a waypoint), ``angle`` (NaN without a free axis), and ``jumps``,
-        ``cost``, ``segments``. The same planner as ``antik path`` and the Rust
-        ``Solver::plan_path``."""
+        that tool axis over ``free_range`` every ``free_step``. ``state_cost``, a
+        dict of weights of ``"margin"``, ``"manipulability"`` and ``"clearance"``
+        (each term in [0, 1], as ``antik path --state-cost``), adds a cost of each
+        chosen solution. Where the rungs are samples (no closed form), the greedy
+        trajectory's answers join them and ``smooth`` sweeps smooth the chosen path
+        along the self-motion. A waypoint without a solution splits the path.
+        Returns a dict: ``q`` (N, n; NaN rows where a waypoint has none),
+        ``segment`` (N; -1: none), ``step``, ``jump``, ``rung`` (solutions a
+        waypoint), ``angle`` (NaN without a free axis), and ``jumps``, ``cost``,
+        ``segments``, ``state_cost``, ``smoothed`` (waypoints the smoothing moved).
+        The same planner as ``antik path`` and the Rust ``Solver::plan_path``."""
         flat, width = _poses_to_rows(poses)
         axes = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
         if free_axis is not None and free_axis not in axes:
             raise ValueError(f"free_axis: expected 'x', 'y' or 'z', got {free_axis!r}")
-        q, seg, step, jump, rung, angle, (jumps, total, segments) = self._core.plan_flat(
-            flat, width, float(max_step), str(cost),
-            None if weights is None else [float(w) for w in weights],
-            None if edge_check is None else float(edge_check),
-            None if free_axis is None else axes[free_axis],
-            (float(free_range[0]), float(free_range[1])), float(free_step))
+        terms = ("margin", "manipulability", "clearance")
+        state_cost = dict(state_cost or {})
+        unknown = sorted(set(state_cost) - set(terms))
+        if unknown:
+            raise ValueError(f"state_cost: unknown terms {unknown}; expected {list(terms)}")
+        if isinstance(smooth, bool) or int(smooth) != smooth or smooth < 0:
+            raise ValueError(f"smooth: expected a whole number of sweeps ≥ 0, got {smooth!r}")
+        q, seg, step, jump, rung, angle, (jumps, total, segments, state, smoothed) = \
+            self._core.plan_flat(
+                flat, width, float(max_step), str(cost),
+                None if weights is None else [float(w) for w in weights],
+                None if edge_check is None else float(edge_check),
+                None if free_axis is None else axes[free_axis],
+                (float(free_range[0]), float(free_range[1])), float(free_step),
+                [float(state_cost.get(t, 0.0)) for t in terms], int(smooth))
         N = len(seg)
         return {"q": np.asarray(q).reshape(N, self.robot.n), "segment": np.asarray(seg),
                 "step": np.asarray(step), "jump": np.asarray(jump), "rung": np.asarray(rung),
                 "angle": np.asarray(angle), "jumps": int(jumps), "cost": float(total),
-                "segments": int(segments)}
+                "segments": int(segments), "state_cost": float(state), "smoothed": int(smoothed)}
 
     def solve_path(self, poses, q0=None, max_step: float = 0.5) -> Result:
         """Solves poses (as ``solve``) as one ordered path, a trajectory: every pose is

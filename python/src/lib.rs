@@ -242,10 +242,11 @@ impl PySolver {
     /// A Cartesian path planned whole (`antik::Solver::plan_poses`): flat pose
     /// rows as `solve_flat` takes them; returns the chosen joints (N·n, NaN where
     /// a waypoint has none), per waypoint its segment (-1: none), step, jump flag,
-    /// rung size and free-axis angle (NaN without one), and the jumps, cost and
-    /// segments.
+    /// rung size and free-axis angle (NaN without one), and the jumps, cost,
+    /// segments, state cost and smoothed waypoints. `state` holds the weights of
+    /// the margin, manipulability and clearance terms.
     #[allow(clippy::type_complexity, clippy::too_many_arguments)]
-    #[pyo3(signature = (poses, width, max_step, cost, weights, edge_check, free_axis, free_range, free_step))]
+    #[pyo3(signature = (poses, width, max_step, cost, weights, edge_check, free_axis, free_range, free_step, state=[0.0, 0.0, 0.0], smooth=30))]
     fn plan_flat<'py>(
         &self,
         py: Python<'py>,
@@ -258,6 +259,8 @@ impl PySolver {
         free_axis: Option<[f64; 3]>,
         free_range: [f64; 2],
         free_step: f64,
+        state: [f64; 3],
+        smooth: usize,
     ) -> PyResult<(
         Bound<'py, PyArray1<f64>>,
         Bound<'py, PyArray1<i64>>,
@@ -265,7 +268,7 @@ impl PySolver {
         Bound<'py, PyArray1<bool>>,
         Bound<'py, PyArray1<i64>>,
         Bound<'py, PyArray1<f64>>,
-        (usize, f64, usize),
+        (usize, f64, usize, f64, usize),
     )> {
         if !(width == 7 || width == 12) || poses.len() % width != 0 {
             return Err(PyValueError::new_err(
@@ -294,6 +297,12 @@ impl PySolver {
                 range: free_range,
                 step: free_step,
             }),
+            state: antik::StateCost {
+                margin: state[0],
+                manipulability: state[1],
+                clearance: state[2],
+            },
+            smooth,
         };
         let plan = py
             .detach(|| self.inner.plan_poses(&targets, &opts))
@@ -319,7 +328,7 @@ impl PySolver {
             p.jump.clone().into_pyarray(py),
             rungs.into_pyarray(py),
             angle.into_pyarray(py),
-            (p.jumps, p.cost, p.segments),
+            (p.jumps, p.cost, p.segments, p.state, plan.smoothed),
         ))
     }
 

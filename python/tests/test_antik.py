@@ -423,3 +423,23 @@ def test_plan_path_against_the_command_line_and_greedy(tmp_path):
         solver.plan_path(T, edge_check=0.05)
     with pytest.raises(ValueError, match="free_axis"):
         solver.plan_path(T, free_axis="w")
+    # A margin weight: the same jumps, no shorter a path, a margin sum no lower,
+    # and the reported state cost is that sum (1 - 2 x margin a waypoint) x weight.
+    kept = solver.plan_path(T, state_cost={"margin": 2.0})
+    assert kept["jumps"] == plan["jumps"] and kept["cost"] >= plan["cost"] - 1e-9
+    assert plan["state_cost"] == 0.0
+
+    def margins(q):
+        q = q[~np.isnan(q[:, 0])]
+        frac = np.minimum(q - lim[:, 0], lim[:, 1] - q) / (lim[:, 1] - lim[:, 0])
+        return float(np.sum(1.0 - 2.0 * frac.min(axis=1)))
+    assert abs(kept["state_cost"] - 2.0 * margins(kept["q"])) < 1e-9
+    assert margins(kept["q"]) <= margins(plan["q"]) + 1e-9
+    with pytest.raises(ValueError, match="state_cost"):
+        solver.plan_path(T, state_cost={"reach": 1.0})
+    with pytest.raises(ValueError, match="clearance"):
+        solver.plan_path(T, state_cost={"clearance": 1.0})
+    with pytest.raises(ValueError, match="margin"):
+        solver.plan_path(T, state_cost={"margin": -1.0})
+    with pytest.raises(ValueError, match="smooth"):
+        solver.plan_path(T, smooth=-1)

@@ -58,10 +58,10 @@ use antik_core::{collision, kernel, math, pose_error, robot, solve, text};
 
 pub use antik_core::error;
 pub use api::{
-    Backend, BranchInfo, Clearance, Collision, CollisionSource, FreeAxis, GeometryOptions, Label,
-    LadderPlan, LinkReport, MAX_SOLUTIONS, MeshPaths, NEAR_SINGULAR, Obstacle, Outcome,
-    PathOptions, PathPlan, Paths, PlacedSphere, Pose, Prefer, Refine, Robot, Solution, Solver,
-    SolverBuilder, Starts, Status, StepCost,
+    Backend, BranchInfo, CLEARANCE_SCALE, Clearance, Collision, CollisionSource, FreeAxis,
+    GeometryOptions, Label, LadderPlan, LinkReport, MAX_SOLUTIONS, MeshPaths, NEAR_SINGULAR,
+    Obstacle, Outcome, PathOptions, PathPlan, Paths, PlacedSphere, Pose, Prefer, Refine, Robot,
+    Solution, Solver, SolverBuilder, Starts, StateCost, Status, StepCost,
 };
 pub use error::{Error, Result};
 pub use kernel::BackendInfo;

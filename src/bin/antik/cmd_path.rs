@@ -50,6 +50,16 @@ pub struct Args {
     /// With --free-axis: the step between sampled angles (rad) [default: 0.1745, 10°].
     #[arg(long)]
     free_step: Option<f64>,
+    /// A cost of each chosen solution added to the steps': `TERM=WEIGHT,..` with
+    /// terms `margin` (1 − 2 × the margin to the limits), `manipulability`
+    /// (1 / (1 + Yoshikawa's)) and `clearance` (max(0, 1 − clearance / 0.1); needs
+    /// --spheres or --world), each in [0, 1].
+    #[arg(long, value_name = "TERMS")]
+    state_cost: Option<String>,
+    /// Where the rungs are samples (no closed form): sweeps of smoothing of the
+    /// chosen path along the self-motion and the free axis (0: none).
+    #[arg(long, default_value_t = 30)]
+    smooth: usize,
     #[command(flatten)]
     collision: CollisionArgs,
     #[command(flatten)]
@@ -124,9 +134,14 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         cost,
         edge_check: a.edge_check,
         free_axis: free_axis(&a)?,
+        state: state_cost(a.state_cost.as_deref())?,
+        smooth: a.smooth,
     };
     if a.edge_check.is_some() && collision.is_none() {
         usage_bail!("--edge-check needs --spheres or --world");
+    }
+    if opts.state.clearance > 0.0 && collision.is_none() {
+        usage_bail!("--state-cost clearance needs --spheres or --world");
     }
     let plan = solver.plan_poses(&targets, &opts)?;
     if plan.q.iter().all(Option::is_none) {
@@ -149,8 +164,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         .filter(|&t| p.segment[t].is_some() && (t == 0 || p.segment[t] != p.segment[t - 1]))
         .map(|t| records[t].id.as_str())
         .collect();
+    let state = if opts.state == antik::StateCost::default() {
+        String::new()
+    } else {
+        format!(", state cost {}", antik::io::num(p.state))
+    };
     eprintln!(
-        "antik path: {} waypoints, {} without a solution; {} jumps, {} segments (starting at {}); cost {}",
+        "antik path: {} waypoints, {} without a solution; {} jumps, {} segments (starting at {}); cost {}{state}",
         records.len(),
         p.choice.iter().filter(|c| c.is_none()).count(),
         p.jumps,
@@ -159,6 +179,30 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         antik::io::num(p.cost)
     );
     Ok(())
+}
+
+/// The state cost `--state-cost` names.
+fn state_cost(text: Option<&str>) -> anyhow::Result<antik::StateCost> {
+    let mut s = antik::StateCost::default();
+    let Some(text) = text else { return Ok(s) };
+    for term in text.split(',') {
+        let Some((name, w)) = term.split_once('=') else {
+            usage_bail!("--state-cost `{term}`: expected TERM=WEIGHT");
+        };
+        let w: f64 = match w.trim().parse() {
+            Ok(w) if f64::is_finite(w) && w >= 0.0 => w,
+            _ => usage_bail!("--state-cost `{term}`: the weight must be a number ≥ 0"),
+        };
+        match name.trim() {
+            "margin" => s.margin = w,
+            "manipulability" => s.manipulability = w,
+            "clearance" => s.clearance = w,
+            other => {
+                usage_bail!("--state-cost `{other}`: expected margin, manipulability or clearance")
+            }
+        }
+    }
+    Ok(s)
 }
 
 /// The free axis the options name, if any.

@@ -35,22 +35,170 @@ pub fn largest_step(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).fold(0.0, |m, (x, y)| m.max((y - x).abs()))
 }
 
-/// The joint whose values spread most over `rung` (0 for an empty one).
-fn widest_joint(rung: &[Vec<f64>]) -> usize {
+/// The two joints whose values spread most over `rung` (the same twice with one
+/// joint; 0 for an empty rung).
+fn widest_joints(rung: &[Vec<f64>]) -> (usize, usize) {
     let n = rung.first().map_or(0, Vec::len);
-    (0..n)
-        .max_by(|&a, &b| {
-            let spread = |k: usize| {
-                let (lo, hi) = rung
-                    .iter()
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), q| {
-                        (l.min(q[k]), h.max(q[k]))
-                    });
-                hi - lo
-            };
-            spread(a).total_cmp(&spread(b))
-        })
-        .unwrap_or(0)
+    let spread = |k: usize| {
+        let (lo, hi) = rung
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), q| {
+                (l.min(q[k]), h.max(q[k]))
+            });
+        hi - lo
+    };
+    let mut by: Vec<(f64, usize)> = (0..n).map(|k| (spread(k), k)).collect();
+    by.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
+    match by[..] {
+        [] => (0, 0),
+        [(_, a)] => (a, a),
+        [(_, a), (_, b), ..] => (a, b),
+    }
+}
+
+/// The previous rung indexed for the steps that are no jumps: such a step moves
+/// every joint by at most `width`, so only solutions in the neighbouring cells
+/// (of size `width`) along the widest joint `a`, and within `width` along the
+/// next widest `b`, are candidates.
+struct Window {
+    a: usize,
+    b: usize,
+    width: f64,
+    /// Per entry, sorted by cell then by joint `b`: its cell, its joint `b` and its
+    /// index in the rung.
+    cells: Vec<i64>,
+    keys: Vec<f64>,
+    order: Vec<u32>,
+}
+
+impl Window {
+    fn new(rung: &[Vec<f64>], width: f64) -> Window {
+        let (a, b) = widest_joints(rung);
+        let cell = |v: f64| (v / width).floor() as i64;
+        let mut order: Vec<u32> = (0..rung.len() as u32).collect();
+        order.sort_by(|&x, &y| {
+            let (p, q) = (&rung[x as usize], &rung[y as usize]);
+            cell(p[a]).cmp(&cell(q[a])).then(p[b].total_cmp(&q[b]))
+        });
+        Window {
+            a,
+            b,
+            width,
+            cells: order.iter().map(|&i| cell(rung[i as usize][a])).collect(),
+            keys: order.iter().map(|&i| rung[i as usize][b]).collect(),
+            order,
+        }
+    }
+
+    /// The candidates before `q`, into `out`.
+    fn candidates(&self, q: &[f64], out: &mut Vec<u32>) {
+        out.clear();
+        let c = (q[self.a] / self.width).floor() as i64;
+        let cells = [c.saturating_sub(1), c, c.saturating_add(1)];
+        for (n, &cc) in cells.iter().enumerate() {
+            if n > 0 && cc == cells[n - 1] {
+                continue;
+            }
+            let lo = self.cells.partition_point(|&x| x < cc);
+            let hi = lo + self.cells[lo..].partition_point(|&x| x <= cc);
+            let from = lo + self.keys[lo..hi].partition_point(|&v| v < q[self.b] - self.width);
+            for k in from..hi {
+                if self.keys[k] > q[self.b] + self.width {
+                    break;
+                }
+                out.push(self.order[k]);
+            }
+        }
+    }
+}
+
+/// A rung of distinct solutions and their whole-turn copies: per solution, per
+/// joint, its values (a solution's copy `c` takes joint by joint the digits of `c`
+/// in the mixed radix of the value counts, the last joint fastest).
+pub type TurnRung = Vec<Vec<Vec<f64>>>;
+
+/// How many copies a solution of a [`TurnRung`] has.
+pub fn copies(base: &[Vec<f64>]) -> usize {
+    base.iter().map(Vec::len).product()
+}
+
+/// Copy `c` of a solution of a [`TurnRung`].
+pub fn copy_of(base: &[Vec<f64>], mut c: usize) -> Vec<f64> {
+    let mut q = vec![0.0; base.len()];
+    for (k, v) in base.iter().enumerate().rev() {
+        q[k] = v[c % v.len()];
+        c /= v.len();
+    }
+    q
+}
+
+/// Every copy of every solution of `rung`, in order.
+pub fn flatten(rung: &[Vec<Vec<f64>>]) -> Vec<Vec<f64>> {
+    rung.iter()
+        .flat_map(|b| (0..copies(b)).map(move |c| copy_of(b, c)))
+        .collect()
+}
+
+/// The next copy's digits of `base` (the last joint fastest).
+fn next_digits(digits: &mut [usize], base: &[Vec<f64>]) {
+    for k in (0..digits.len()).rev() {
+        digits[k] += 1;
+        if digits[k] < base[k].len() {
+            return;
+        }
+        digits[k] = 0;
+    }
+}
+
+/// Which copy of a previous solution lies within `max_step` of each copy of a
+/// solution, joint by joint: per joint, per value of the solution, the offset of
+/// the previous value within reach (its digit times its stride), and the joint's
+/// change (the same for every pair within reach, a whole turn apart).
+struct Matching {
+    offsets: Vec<Vec<Option<usize>>>,
+    delta: Vec<f64>,
+}
+
+impl Matching {
+    fn of(source: &[Vec<f64>], target: &[Vec<f64>], max_step: f64) -> Option<Matching> {
+        let n = target.len();
+        let mut offsets = Vec::with_capacity(n);
+        let mut delta = vec![0.0; n];
+        let mut stride = 1;
+        let mut strides = vec![0; n];
+        for k in (0..n).rev() {
+            strides[k] = stride;
+            stride *= source[k].len();
+        }
+        for k in 0..n {
+            let mut any = false;
+            let row: Vec<Option<usize>> = target[k]
+                .iter()
+                .map(|&t| {
+                    let d = source[k].iter().position(|&s| (t - s).abs() <= max_step)?;
+                    if !any {
+                        delta[k] = t - source[k][d];
+                        any = true;
+                    }
+                    Some(d * strides[k])
+                })
+                .collect();
+            if !any {
+                return None;
+            }
+            offsets.push(row);
+        }
+        Some(Matching { offsets, delta })
+    }
+
+    /// The previous copy within reach of the copy with `digits`, if any.
+    fn source(&self, digits: &[usize]) -> Option<usize> {
+        let mut at = 0;
+        for (row, &d) in self.offsets.iter().zip(digits) {
+            at += row[d]?;
+        }
+        Some(at)
+    }
 }
 
 /// What the dynamic program minimises, in order.
@@ -84,6 +232,9 @@ pub struct LadderPlan {
     pub jumps: usize,
     /// The summed cost of the steps that are not jumps.
     pub cost: f64,
+    /// The summed state cost of the chosen solutions (0 without one): the dynamic
+    /// program minimises `cost + state` after the jumps.
+    pub state: f64,
     /// The number of segments.
     pub segments: usize,
 }
@@ -98,10 +249,11 @@ pub fn any_edge(_: &[f64], _: &[f64]) -> bool {
 }
 
 impl LadderPlan {
-    /// The plan of `choice` through `rungs`.
+    /// The plan of `choice` whose solutions are `path` (per waypoint the chosen
+    /// joints, `None` where `choice` is `None`).
     pub fn of(
         choice: Vec<Option<usize>>,
-        rungs: &[Vec<Vec<f64>>],
+        path: &[Option<&[f64]>],
         max_step: f64,
         cost: &StepCost,
         edge: EdgeCheck<'_>,
@@ -111,11 +263,10 @@ impl LadderPlan {
         let (mut jumps, mut total, mut segments) = (0, 0.0, 0usize);
         let mut prev: Option<&[f64]> = None;
         for t in 0..n {
-            let Some(k) = choice[t] else {
+            let Some(q) = path[t] else {
                 prev = None;
                 continue;
             };
-            let q = rungs[t][k].as_slice();
             match prev {
                 None => segments += 1,
                 Some(p) => {
@@ -139,20 +290,39 @@ impl LadderPlan {
             segment,
             jumps,
             cost: total,
+            state: 0.0,
             segments,
         }
+    }
+
+    /// The plan of `choice` through `rungs` (each waypoint's solutions).
+    pub fn of_rungs(
+        choice: Vec<Option<usize>>,
+        rungs: &[Vec<Vec<f64>>],
+        max_step: f64,
+        cost: &StepCost,
+        edge: EdgeCheck<'_>,
+    ) -> LadderPlan {
+        let path: Vec<Option<&[f64]>> = choice
+            .iter()
+            .zip(rungs)
+            .map(|(c, r)| c.map(|k| r[k].as_slice()))
+            .collect();
+        LadderPlan::of(choice, &path, max_step, cost, edge)
     }
 }
 
 /// The ladder's dynamic program, fed one rung at a time: it keeps the last rung
-/// and one back-pointer per solution of every rung (4 bytes each).
+/// and one back-pointer per solution of every rung (4 bytes each), so a path of
+/// any length plans in the memory of its back-pointers.
 pub struct Ladder<'a> {
     edge: EdgeCheck<'a>,
     max_step: f64,
     cost: StepCost,
-    /// The previous rung's solutions (borrowed: the caller holds the rungs) and
-    /// their scores.
-    last: &'a [Vec<f64>],
+    /// The previous rung's solutions and their scores.
+    last: Vec<Vec<f64>>,
+    /// The previous rung as [`Ladder::push_turns`] took it (then `last` is empty).
+    turns: TurnRung,
     scores: Vec<Score>,
     /// Per waypoint, per solution, the solution before it (`u32::MAX`: none).
     back: Vec<Vec<u32>>,
@@ -169,15 +339,21 @@ impl<'a> Ladder<'a> {
             edge,
             max_step,
             cost,
-            last: &[],
+            last: Vec::new(),
+            turns: Vec::new(),
             scores: Vec::new(),
             back: Vec::new(),
             ends: Vec::new(),
         }
     }
 
-    /// Adds the next waypoint's solutions (possibly none).
-    pub fn push(&mut self, rung: &'a [Vec<f64>]) {
+    /// Adds the next waypoint's solutions (possibly none), each with its state cost
+    /// (`None`: 0), which the plan's cost includes.
+    pub fn push(&mut self, rung: Vec<Vec<f64>>, state: Option<&[f64]>) {
+        if !self.turns.is_empty() {
+            self.last = flatten(&std::mem::take(&mut self.turns));
+        }
+        let state_of = |j: usize| state.map_or(0.0, |s| s[j]);
         if rung.is_empty() {
             self.end_stretch();
             self.back.push(Vec::new());
@@ -185,38 +361,30 @@ impl<'a> Ladder<'a> {
         }
         let mut back = vec![u32::MAX; rung.len()];
         let mut scores = Vec::with_capacity(rung.len());
-        // A jump adds no cost: the best way in by a jump is the best previous score
-        // plus one jump, whatever the solution. A step that is no jump moves every
-        // joint by at most `max_step`: only the previous solutions within that of
-        // it along the joint they spread most over are candidates (sorted by it).
-        let mut jump_in: Option<(Score, u32)> = None;
-        for (i, s) in self.scores.iter().enumerate() {
-            let via = Score {
-                jumps: s.jumps + 1,
-                cost: s.cost,
-            };
-            if jump_in.is_none_or(|(b, _)| via.better(b)) {
-                jump_in = Some((via, i as u32));
-            }
-        }
-        let axis = widest_joint(self.last);
-        let mut order: Vec<u32> = (0..self.last.len() as u32).collect();
-        order.sort_by(|&a, &b| self.last[a as usize][axis].total_cmp(&self.last[b as usize][axis]));
-        let keys: Vec<f64> = order.iter().map(|&i| self.last[i as usize][axis]).collect();
+        // A jump adds no step cost: the best way in by a jump is the best previous
+        // score plus one jump, whatever the solution. A step that is no jump moves
+        // every joint by at most `max_step`: only the previous solutions near it
+        // along the two joints they spread most over are candidates ([`Window`]).
+        let jump_in = self.jump_in();
+        let window = Window::new(&self.last, self.max_step);
+        let mut near = Vec::new();
         for (j, q) in rung.iter().enumerate() {
-            let mut best = jump_in;
-            let from = keys.partition_point(|&v| v < q[axis] - self.max_step);
-            for (&i, &v) in order[from..].iter().zip(&keys[from..]) {
-                if v > q[axis] + self.max_step {
-                    break;
-                }
+            let mut best = jump_in.map(|(s, i)| {
+                let s = Score {
+                    jumps: s.jumps,
+                    cost: s.cost + state_of(j),
+                };
+                (s, i)
+            });
+            window.candidates(q, &mut near);
+            for &i in &near {
                 let (p, s) = (&self.last[i as usize], self.scores[i as usize]);
                 if largest_step(p, q) > self.max_step || !(self.edge)(p, q) {
                     continue;
                 }
                 let step = Score {
                     jumps: s.jumps,
-                    cost: s.cost + self.cost.of(p, q),
+                    cost: s.cost + self.cost.of(p, q) + state_of(j),
                 };
                 if best.is_none_or(|(b, bi)| step.better(b) || (!b.better(step) && i < bi)) {
                     best = Some((step, i));
@@ -229,7 +397,7 @@ impl<'a> Ladder<'a> {
                 }
                 None => scores.push(Score {
                     jumps: 0,
-                    cost: 0.0,
+                    cost: state_of(j),
                 }),
             }
         }
@@ -238,9 +406,79 @@ impl<'a> Ladder<'a> {
         self.back.push(back);
     }
 
+    /// The best way in by a jump: the best previous score plus one jump, and its
+    /// solution (the first of the best).
+    fn jump_in(&self) -> Option<(Score, u32)> {
+        let mut jump_in: Option<(Score, u32)> = None;
+        for (i, s) in self.scores.iter().enumerate() {
+            let via = Score {
+                jumps: s.jumps + 1,
+                cost: s.cost,
+            };
+            if jump_in.is_none_or(|(b, _)| via.better(b)) {
+                jump_in = Some((via, i as u32));
+            }
+        }
+        jump_in
+    }
+
+    /// [`Ladder::push`] for a rung of distinct solutions and their whole-turn
+    /// copies ([`TurnRung`]; its entries in the order of [`flatten`]), the same
+    /// plan in far fewer comparisons: with `max_step` under π, a copy has at most
+    /// one copy of each previous solution within `max_step`, found joint by joint,
+    /// and a step's cost is the same between any two copies it joins (up to
+    /// copies clamped at a limit by 1e-12). The edge check is not consulted: use
+    /// it where every step may be taken. Falls back to [`Ladder::push`] otherwise.
+    pub fn push_turns(&mut self, rung: TurnRung, state: Option<&[f64]>) {
+        if rung.is_empty() || !self.last.is_empty() || self.max_step >= 3.0 {
+            return self.push(flatten(&rung), state);
+        }
+        let state_of = |j: usize| state.map_or(0.0, |s| s[j]);
+        let total: usize = rung.iter().map(|b| copies(b)).sum();
+        let jump_in = self.jump_in();
+        let mut scores: Vec<Score> = (0..total)
+            .map(|j| Score {
+                jumps: jump_in.map_or(0, |(s, _)| s.jumps),
+                cost: jump_in.map_or(0.0, |(s, _)| s.cost) + state_of(j),
+            })
+            .collect();
+        let mut back = vec![jump_in.map_or(u32::MAX, |(_, i)| i); total];
+        let prev = std::mem::take(&mut self.turns);
+        let mut to = 0;
+        for target in &rung {
+            let mut from = 0;
+            for source in &prev {
+                if let Some(m) = Matching::of(source, target, self.max_step) {
+                    let step = self.cost.of(&vec![0.0; m.delta.len()], &m.delta);
+                    let mut digits = vec![0usize; target.len()];
+                    for c in 0..copies(target) {
+                        if let Some(src) = m.source(&digits) {
+                            let (i, s) = ((from + src) as u32, self.scores[from + src]);
+                            let j = to + c;
+                            let cand = Score {
+                                jumps: s.jumps,
+                                cost: s.cost + step + state_of(j),
+                            };
+                            let (b, bi) = (scores[j], back[j]);
+                            if cand.better(b) || (!b.better(cand) && i < bi) {
+                                (scores[j], back[j]) = (cand, i);
+                            }
+                        }
+                        next_digits(&mut digits, target);
+                    }
+                }
+                from += copies(source);
+            }
+            to += copies(target);
+        }
+        self.scores = scores;
+        self.turns = rung;
+        self.back.push(back);
+    }
+
     /// Closes the stretch that ends at the last waypoint pushed, if any.
     fn end_stretch(&mut self) {
-        if self.last.is_empty() {
+        if self.last.is_empty() && self.turns.is_empty() {
             return;
         }
         let mut best = 0;
@@ -250,7 +488,8 @@ impl<'a> Ladder<'a> {
             }
         }
         self.ends.push((self.back.len() - 1, best));
-        self.last = &[];
+        self.last.clear();
+        self.turns.clear();
         self.scores.clear();
     }
 
@@ -284,9 +523,9 @@ pub fn plan(
 ) -> LadderPlan {
     let mut ladder = Ladder::new(max_step, cost.clone(), edge);
     for r in rungs {
-        ladder.push(r);
+        ladder.push(r.clone(), None);
     }
-    LadderPlan::of(ladder.finish(), rungs, max_step, cost, edge)
+    LadderPlan::of_rungs(ladder.finish(), rungs, max_step, cost, edge)
 }
 
 #[cfg(test)]
@@ -304,7 +543,7 @@ mod tests {
                 .zip(&idx)
                 .map(|(r, &i)| (!r.is_empty()).then_some(i))
                 .collect();
-            let p = LadderPlan::of(choice, rungs, max_step, cost, &any_edge);
+            let p = LadderPlan::of_rungs(choice, rungs, max_step, cost, &any_edge);
             if p.jumps < best.0 || (p.jumps == best.0 && p.cost < best.1) {
                 best = (p.jumps, p.cost);
             }
@@ -355,6 +594,117 @@ mod tests {
     }
 
     #[test]
+    fn state_costs_join_the_steps_cost_as_brute_force_says() {
+        let mut rng = crate::math::SplitMix64(0x9e37_79b9_7f4a_7c15);
+        let mut u = || rng.f64();
+        for case in 0..200 {
+            let waypoints = 2 + case % 4;
+            let rungs: Vec<Vec<Vec<f64>>> = (0..waypoints)
+                .map(|_| {
+                    let k = 1 + (u() * 4.0) as usize;
+                    (0..k)
+                        .map(|_| (0..2).map(|_| u() - 0.5).collect())
+                        .collect()
+                })
+                .collect();
+            let state: Vec<Vec<f64>> = rungs
+                .iter()
+                .map(|r| r.iter().map(|_| 0.5 * u()).collect())
+                .collect();
+            let mut ladder = Ladder::new(0.6, StepCost::L2, &any_edge);
+            for (r, s) in rungs.iter().zip(&state) {
+                ladder.push(r.clone(), Some(s));
+            }
+            let choice = ladder.finish();
+            let total = |c: &[Option<usize>]| {
+                let p = LadderPlan::of_rungs(c.to_vec(), &rungs, 0.6, &StepCost::L2, &any_edge);
+                let st: f64 = c.iter().zip(&state).map(|(k, s)| s[k.unwrap()]).sum();
+                (p.jumps, p.cost + st)
+            };
+            let got = total(&choice);
+            // Brute force over every choice.
+            let mut best = (usize::MAX, f64::INFINITY);
+            let mut idx = vec![0usize; waypoints];
+            'all: loop {
+                let c: Vec<Option<usize>> = idx.iter().map(|&i| Some(i)).collect();
+                let v = total(&c);
+                if v.0 < best.0 || (v.0 == best.0 && v.1 < best.1) {
+                    best = v;
+                }
+                for t in 0..waypoints {
+                    idx[t] += 1;
+                    if idx[t] < rungs[t].len() {
+                        continue 'all;
+                    }
+                    idx[t] = 0;
+                }
+                break;
+            }
+            assert_eq!(got.0, best.0, "case {case}");
+            assert!(
+                (got.1 - best.1).abs() < 1e-12,
+                "case {case}: {got:?} vs {best:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_dynamic_program_over_turns_plans_as_over_every_copy() {
+        use std::f64::consts::TAU;
+        let mut rng = crate::math::SplitMix64(0x1234_5678_9abc_def0);
+        let mut u = || rng.f64();
+        for case in 0..300 {
+            let (waypoints, joints) = (2 + case % 6, 1 + case % 3);
+            let max_step = 0.2 + 2.5 * u();
+            // Each solution's joints with one to three copies a whole turn apart,
+            // drifting along the path so that copies meet and part.
+            let rungs: Vec<TurnRung> = (0..waypoints)
+                .map(|_| {
+                    (0..1 + (u() * 3.0) as usize)
+                        .map(|_| {
+                            (0..joints)
+                                .map(|_| {
+                                    let v = -TAU + 2.0 * u();
+                                    (0..1 + (u() * 3.0) as usize)
+                                        .map(|k| v + k as f64 * TAU)
+                                        .collect()
+                                })
+                                .collect()
+                        })
+                        .collect()
+                })
+                .collect();
+            let flat: Vec<Vec<Vec<f64>>> = rungs.iter().map(|r| flatten(r)).collect();
+            let state: Vec<Vec<f64>> = flat
+                .iter()
+                .map(|r| r.iter().map(|_| 0.3 * u()).collect())
+                .collect();
+            let cost = if case % 2 == 0 {
+                StepCost::L2
+            } else {
+                StepCost::Linf
+            };
+            let run = |turns: bool| {
+                let mut l = Ladder::new(max_step, cost.clone(), &any_edge);
+                for ((r, f), s) in rungs.iter().zip(&flat).zip(&state) {
+                    if turns {
+                        l.push_turns(r.clone(), Some(s));
+                    } else {
+                        l.push(f.clone(), Some(s));
+                    }
+                }
+                let c = l.finish();
+                let p = LadderPlan::of_rungs(c.clone(), &flat, max_step, &cost, &any_edge);
+                let st: f64 = c.iter().zip(&state).map(|(k, s)| s[k.unwrap()]).sum();
+                (p.jumps, p.cost + st)
+            };
+            let (a, b) = (run(true), run(false));
+            assert_eq!(a.0, b.0, "case {case}: jumps");
+            assert!((a.1 - b.1).abs() < 1e-9, "case {case}: {a:?} vs {b:?}");
+        }
+    }
+
+    #[test]
     fn a_refused_edge_counts_as_a_jump_and_the_plan_goes_round_it() {
         // One joint, two ways from 0 to 0.4: through 0.2 or through -0.1 then 0.3
         // (longer); an obstacle between 0.15 and 0.25 refuses the short way.
@@ -374,7 +724,7 @@ mod tests {
             for a in 0..2 {
                 for b in 0..2 {
                     let c = vec![Some(0), Some(a), Some(b), Some(0)];
-                    let p = LadderPlan::of(c, &rungs, 0.5, &StepCost::L2, &free);
+                    let p = LadderPlan::of_rungs(c, &rungs, 0.5, &StepCost::L2, &free);
                     if (p.jumps, p.cost) < best {
                         best = (p.jumps, p.cost);
                     }

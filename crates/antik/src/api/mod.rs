@@ -20,6 +20,7 @@
 
 mod builder;
 mod collision;
+mod plan;
 mod robot;
 mod solver;
 
@@ -36,8 +37,9 @@ pub use builder::SolverBuilder;
 pub use collision::{
     Collision, CollisionSource, GeometryOptions, LinkReport, MeshPaths, Obstacle, PlacedSphere,
 };
+pub use plan::{CLEARANCE_SCALE, FreeAxis, PathOptions, PathPlan, StateCost};
 pub use robot::Robot;
-pub use solver::{FreeAxis, PathOptions, PathPlan, Solver};
+pub use solver::Solver;
 
 use glam::DAffine3;
 

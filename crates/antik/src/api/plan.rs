@@ -1,0 +1,745 @@
+//! Cartesian paths planned whole ([`Solver::plan_path`]): the rungs of a ladder
+//! graph (each waypoint's solutions with their 2π copies, at each sampled angle
+//! about a free tool axis), the dynamic program of [`crate::solve::ladder`] fed
+//! in chunks of waypoints, and, where the rungs are samples of a self-motion, a
+//! smoothing of the chosen path along it.
+
+use super::{Solver, Status};
+use crate::error::{Error, Result};
+use crate::math::Iso;
+use crate::pose_error::Tolerance;
+use crate::robot::{Chain, JointKind};
+use crate::solve::ladder::{EdgeCheck, Ladder, LadderPlan, StepCost, largest_step};
+use crate::solve::lm::{LmOptions, refine_lm};
+use glam::{DAffine3, DVec3};
+
+/// Waypoints solved at once: the memory of a plan is that of its back-pointers and
+/// one chunk's solutions, whatever the path's length.
+const CHUNK: usize = 512;
+
+/// The clearance (robot units) below which [`StateCost::clearance`] costs.
+pub const CLEARANCE_SCALE: f64 = 0.1;
+
+/// How [`Solver::plan_path`] plans.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PathOptions {
+    /// A jump is a step in which some joint moves more than this (default 0.5).
+    pub max_step: f64,
+    /// The cost of a step (default [`StepCost::L2`]).
+    pub cost: StepCost,
+    /// With a collision model: check every step at the joints between, every this
+    /// much of the largest joint change; a step that collides counts as a jump.
+    pub edge_check: Option<f64>,
+    /// Sample the rotation about a tool axis at each waypoint.
+    pub free_axis: Option<FreeAxis>,
+    /// A cost of each chosen solution, added to the steps' (default none).
+    pub state: StateCost,
+    /// Where the rungs are samples (no closed form gives every branch): sweeps of
+    /// smoothing of the chosen path along the self-motion, and about the free axis
+    /// (default 30; 0: none).
+    pub smooth: usize,
+}
+
+impl Default for PathOptions {
+    fn default() -> Self {
+        PathOptions {
+            max_step: 0.5,
+            cost: StepCost::L2,
+            edge_check: None,
+            free_axis: None,
+            state: StateCost::default(),
+            smooth: 30,
+        }
+    }
+}
+
+/// A free rotation about a tool axis, sampled (as Tesseract's `sampleToolZAxis`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FreeAxis {
+    /// The axis in the tool's frame (unit).
+    pub axis: [f64; 3],
+    /// The range of angles (rad), `[from, to]`.
+    pub range: [f64; 2],
+    /// The step between sampled angles (rad).
+    pub step: f64,
+}
+
+/// A state cost: per chosen solution, the sum of each term in [0, 1] times its
+/// weight (all weights 0 by default: none).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StateCost {
+    /// Weight of 1 − 2 × the margin to the limits (0 with every joint at the centre
+    /// of its range, 1 with one at a limit; the margin of [`crate::Prefer::Margin`]).
+    pub margin: f64,
+    /// Weight of 1 / (1 + Yoshikawa's manipulability).
+    pub manipulability: f64,
+    /// Weight of max(0, 1 − clearance / [`CLEARANCE_SCALE`]) (1 in contact, 0 at
+    /// 0.1 robot units and beyond); needs a collision model.
+    pub clearance: f64,
+}
+
+impl StateCost {
+    fn is_none(&self) -> bool {
+        self.margin == 0.0 && self.manipulability == 0.0 && self.clearance == 0.0
+    }
+
+    /// The state cost of `q` (all joints).
+    fn of(&self, solver: &Solver, q: &[f64]) -> f64 {
+        if self.is_none() {
+            return 0.0;
+        }
+        let free = solver.free_chain();
+        let x = free.free_of(q);
+        let mut c = 0.0;
+        if self.margin > 0.0 {
+            c += self.margin * (1.0 - 2.0 * crate::solve::margin(free, &x));
+        }
+        if self.manipulability > 0.0 {
+            let m = crate::solve::manipulability(free, &x);
+            c += self.manipulability / (1.0 + m);
+        }
+        if let (true, Some(model)) = (self.clearance > 0.0, &solver.options().collision) {
+            let d = model
+                .closest(&model.centers(&free.chain, q))
+                .map_or(f64::INFINITY, |k| k.clearance);
+            c += self.clearance * (1.0 - d / CLEARANCE_SCALE).clamp(0.0, 1.0);
+        }
+        c
+    }
+}
+
+impl PathOptions {
+    /// Checks the options for `solver`; the sampled angles (`[0]` without a free
+    /// axis).
+    fn check(&self, solver: &Solver) -> Result<Vec<f64>> {
+        let dof = solver.dof();
+        let collision = solver.options().collision.is_some();
+        if !(self.max_step.is_finite() && self.max_step > 0.0) {
+            return Err(Error::param(
+                "max_step",
+                crate::text::num(self.max_step),
+                "must be a positive number (rad, or robot units)",
+            ));
+        }
+        if let StepCost::Weighted(w) = &self.cost
+            && (w.len() != dof || w.iter().any(|v| !(v.is_finite() && *v > 0.0)))
+        {
+            return Err(Error::param(
+                "weights",
+                format!("{w:?}"),
+                format!("need one positive number for each of the {dof} joints"),
+            ));
+        }
+        if let Some(e) = self.edge_check {
+            if !(e.is_finite() && e > 0.0) {
+                return Err(Error::param(
+                    "edge_check",
+                    crate::text::num(e),
+                    "must be a positive step",
+                ));
+            }
+            if !collision {
+                return Err(Error::param(
+                    "edge_check",
+                    crate::text::num(e),
+                    "means nothing without a collision model (spheres or a world)",
+                ));
+            }
+        }
+        self.check_state(collision)?;
+        match &self.free_axis {
+            None => Ok(vec![0.0]),
+            Some(f) => f.angles(),
+        }
+    }
+
+    fn check_state(&self, collision: bool) -> Result<()> {
+        let s = &self.state;
+        for (name, w) in [
+            ("state_cost margin", s.margin),
+            ("state_cost manipulability", s.manipulability),
+            ("state_cost clearance", s.clearance),
+        ] {
+            if !(w.is_finite() && w >= 0.0) {
+                return Err(Error::param(
+                    name,
+                    crate::text::num(w),
+                    "must be a weight ≥ 0",
+                ));
+            }
+        }
+        if s.clearance > 0.0 && !collision {
+            return Err(Error::param(
+                "state_cost clearance",
+                crate::text::num(s.clearance),
+                "needs a collision model (spheres or a world)",
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl FreeAxis {
+    /// The sampled angles, after checking the axis and the range.
+    fn angles(&self) -> Result<Vec<f64>> {
+        let [a, b] = self.range;
+        let norm = self.axis.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if !norm.is_finite() || (norm - 1.0).abs() >= 1e-9 {
+            return Err(Error::param(
+                "free_axis",
+                format!("{:?}", self.axis),
+                "must be a unit vector",
+            ));
+        }
+        if !(a.is_finite() && b.is_finite() && a <= b && self.step.is_finite() && self.step > 0.0) {
+            return Err(Error::param(
+                "free_range",
+                format!(
+                    "[{}, {}] step {}",
+                    crate::text::num(a),
+                    crate::text::num(b),
+                    crate::text::num(self.step)
+                ),
+                "need finite from ≤ to and a positive step",
+            ));
+        }
+        let n = ((b - a) / self.step + 1e-9).floor() as usize + 1;
+        if n > 360 {
+            return Err(Error::param(
+                "free_step",
+                crate::text::num(self.step),
+                format!("{n} angles a waypoint: at most 360"),
+            ));
+        }
+        Ok((0..n).map(|i| a + i as f64 * self.step).collect())
+    }
+
+    /// The turn by `angle` about the axis.
+    fn turn(&self, angle: f64) -> DAffine3 {
+        DAffine3::from_axis_angle(DVec3::from(self.axis), angle)
+    }
+
+    /// The coordinate axis (0, 1, 2 for x, y, z) and its sign, when the axis is
+    /// one.
+    fn coordinate(&self) -> Option<(usize, f64)> {
+        let k = (0..3).find(|&k| self.axis[k].abs() == 1.0)?;
+        Some((k, self.axis[k]))
+    }
+}
+
+/// A Cartesian path planned whole ([`Solver::plan_path`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PathPlan {
+    /// Per waypoint, the chosen joints (all of them; `None`: no solution).
+    pub q: Vec<Option<Vec<f64>>>,
+    /// Per waypoint, with a free axis, the chosen angle about it.
+    pub angle: Vec<Option<f64>>,
+    /// Per waypoint, how many solutions its rung had.
+    pub rungs: Vec<usize>,
+    /// How many waypoints the smoothing moved (0 where it did not run).
+    pub smoothed: usize,
+    /// The plan's choice and totals: jumps, cost, state cost, segments, and per
+    /// waypoint its step, jump flag and segment (`choice` indexes the rung a
+    /// smoothed solution started from).
+    pub plan: LadderPlan,
+}
+
+/// A solution found for a waypoint: its joints and the sampled free-axis angle.
+type Found = (Vec<f64>, Option<f64>);
+
+/// One distinct solution a waypoint's IK found, before its 2π copies: its joints,
+/// the sampled angle about the free axis, and the values of its copies per joint.
+struct Base {
+    angle: Option<f64>,
+    values: Vec<Vec<f64>>,
+}
+
+impl Base {
+    /// How many copies it has.
+    fn copies(&self) -> usize {
+        crate::solve::ladder::copies(&self.values)
+    }
+
+    /// Its `c`-th copy (the last joint varies fastest).
+    fn copy(&self, c: usize) -> Vec<f64> {
+        crate::solve::ladder::copy_of(&self.values, c)
+    }
+}
+
+/// A waypoint's rung kept until the plan is walked back: every base's copy values
+/// in one block (a few allocations a waypoint rather than one a joint and base), so
+/// that a long path's memory is mostly its back-pointers.
+struct Kept {
+    /// Every base's values, joint by joint, base by base.
+    values: Box<[f64]>,
+    /// How many values each joint of each base has (bases × joints).
+    lens: Box<[u16]>,
+    angles: Box<[Option<f64>]>,
+    /// Where each base's copies start in the rung, and the rung's size last.
+    offsets: Box<[u32]>,
+}
+
+impl Kept {
+    fn of(bases: Vec<Base>) -> Kept {
+        let mut offsets = vec![0u32];
+        let (mut values, mut lens, mut angles) = (Vec::new(), Vec::new(), Vec::new());
+        for b in bases {
+            offsets.push(offsets[offsets.len() - 1] + b.copies() as u32);
+            angles.push(b.angle);
+            for v in b.values {
+                lens.push(v.len() as u16);
+                values.extend(v);
+            }
+        }
+        Kept {
+            values: values.into(),
+            lens: lens.into(),
+            angles: angles.into(),
+            offsets: offsets.into(),
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.offsets[self.offsets.len() - 1] as usize
+    }
+
+    /// Entry `c` of the rung: its joints and its base's angle.
+    fn entry(&self, c: usize) -> (Vec<f64>, Option<f64>) {
+        // The base whose copies hold c: the last offset at or below it.
+        let i = self.offsets.partition_point(|&o| o as usize <= c) - 1;
+        let n = self.lens.len() / self.angles.len();
+        let lens = &self.lens[i * n..(i + 1) * n];
+        let start: usize = self.lens[..i * n].iter().map(|&l| l as usize).sum();
+        let mut base = Vec::with_capacity(n);
+        let mut at = start;
+        for &l in lens {
+            base.push(self.values[at..at + l as usize].to_vec());
+            at += l as usize;
+        }
+        let copy = c - self.offsets[i] as usize;
+        (crate::solve::ladder::copy_of(&base, copy), self.angles[i])
+    }
+}
+
+/// The values of joint `k` of `chain` at `v` and its whole-turn copies inside the
+/// limits (just `v` for a fixed or prismatic joint, or one whose range is shorter).
+fn turn_values(chain: &Chain, free: &[usize], k: usize, v: f64) -> Vec<f64> {
+    use std::f64::consts::TAU;
+    let j = &chain.joints[k];
+    let [lo, hi] = j.limits;
+    if j.kind != JointKind::Revolute || !free.contains(&k) {
+        return vec![v];
+    }
+    let first = v - TAU * ((v - lo) / TAU).floor();
+    let values: Vec<f64> = (0..)
+        .map(|i| first + i as f64 * TAU)
+        .take_while(|x| *x <= hi + 1e-12)
+        .map(|x| x.clamp(lo, hi))
+        .collect();
+    if values.is_empty() { vec![v] } else { values }
+}
+
+/// A waypoint's rung: its distinct solutions (the same to 1e-9 up to whole turns
+/// count once) and every copy of each, in order.
+fn rung_of(chain: &Chain, free: &[usize], found: Vec<Found>) -> Vec<Base> {
+    let mut seen = std::collections::HashSet::new();
+    let mut bases = Vec::new();
+    for (q, angle) in found {
+        let values: Vec<Vec<f64>> = (0..q.len())
+            .map(|k| turn_values(chain, free, k, q[k]))
+            .collect();
+        let key: Vec<i64> = values.iter().map(|v| (v[0] * 1e9).round() as i64).collect();
+        if seen.insert(key) {
+            bases.push(Base { angle, values });
+        }
+    }
+    bases
+}
+
+/// Whether the joints between `p` and `q` (linearly, every `step` of the largest
+/// joint change) are collision-free with `model`.
+fn edge_free(
+    model: &crate::collision::Model,
+    chain: &Chain,
+    p: &[f64],
+    q: &[f64],
+    step: f64,
+) -> bool {
+    let big = largest_step(p, q);
+    let n = (big / step).ceil().max(1.0) as usize;
+    (1..n).all(|k| {
+        let s = k as f64 / n as f64;
+        let x: Vec<f64> = p.iter().zip(q).map(|(a, b)| a + (b - a) * s).collect();
+        model.free(&model.centers(chain, &x))
+    })
+}
+
+impl Solver {
+    /// Plans `targets` as one Cartesian path, whole (a ladder graph, as Descartes
+    /// builds): each waypoint's converged solutions, with every 2π copy of their
+    /// free revolute joints inside the limits, are a rung (so build the solver with
+    /// [`crate::SolverBuilder::all_solutions`] for every branch of an arm with a
+    /// closed form, or [`crate::SolverBuilder::solutions`] for a sampled set), and a
+    /// dynamic program picks one per waypoint: first the fewest jumps (a step in
+    /// which some joint moves more than `opts.max_step`, or, with `opts.edge_check`
+    /// and a collision model, that collides at the joints between), then the least
+    /// summed `opts.cost` of the other steps plus `opts.state` of the chosen
+    /// solutions. With `opts.free_axis` each waypoint's rotation about a tool axis
+    /// is sampled too. Where the rungs are samples, the greedy trajectory's answers
+    /// join them (the plan is never worse than greedy) and the chosen path is then
+    /// smoothed along the self-motion (`opts.smooth`). A waypoint without a
+    /// solution splits the path. Errors name a bad option.
+    pub fn plan_path(&self, targets: &[DAffine3], opts: &PathOptions) -> Result<PathPlan> {
+        let targets: Vec<Option<DAffine3>> = targets.iter().copied().map(Some).collect();
+        self.plan_poses(&targets, opts)
+    }
+
+    /// [`Solver::plan_path`] with waypoints that may be missing (`None`: an
+    /// unusable row, which splits the path like a waypoint without a solution).
+    pub fn plan_poses(&self, targets: &[Option<DAffine3>], opts: &PathOptions) -> Result<PathPlan> {
+        let angles = opts.check(self)?;
+        let sampled = !self.branch_search();
+        let mut greedy = self.greedy_answers(targets, opts, &angles, sampled)?;
+        let chain = &self.free_chain().chain;
+        let model = self.options().collision.as_deref();
+        let edge = |p: &[f64], q: &[f64]| match (model, opts.edge_check) {
+            (Some(m), Some(step)) => edge_free(m, chain, p, q, step),
+            _ => true,
+        };
+        let mut ladder = Ladder::new(opts.max_step, opts.cost.clone(), &edge);
+        let mut kept: Vec<Kept> = Vec::with_capacity(targets.len());
+        for start in (0..targets.len()).step_by(CHUNK) {
+            let end = (start + CHUNK).min(targets.len());
+            let mut found = self.found(&targets[start..end], opts, &angles)?;
+            for (f, g) in found.iter_mut().zip(&mut greedy[start..end]) {
+                f.extend(g.take());
+            }
+            for f in found {
+                let b = rung_of(chain, &self.free_chain().free, f);
+                let entries = || {
+                    b.iter()
+                        .enumerate()
+                        .flat_map(|(i, base)| (0..base.copies()).map(move |c| (i, c)))
+                };
+                let state: Option<Vec<f64>> = (!opts.state.is_none()).then(|| {
+                    entries()
+                        .map(|(i, c)| opts.state.of(self, &b[i].copy(c)))
+                        .collect()
+                });
+                // Every branch with its copies (no collision model: every step may be
+                // taken): the dynamic program over copies joint by joint.
+                if sampled {
+                    let rung = entries().map(|(i, c)| b[i].copy(c));
+                    ladder.push(rung.collect(), state.as_deref());
+                } else {
+                    let rung = b.iter().map(|base| base.values.clone()).collect();
+                    ladder.push_turns(rung, state.as_deref());
+                }
+                kept.push(Kept::of(b));
+            }
+        }
+        let choice = ladder.finish();
+        let mut q: Vec<Option<Vec<f64>>> = Vec::with_capacity(targets.len());
+        let mut angle = Vec::with_capacity(targets.len());
+        for (c, k) in choice.iter().zip(&kept) {
+            let entry = c.map(|c| k.entry(c));
+            angle.push(entry.as_ref().and_then(|e| e.1));
+            q.push(entry.map(|e| e.0));
+        }
+        let rungs = kept.iter().map(Kept::len).collect();
+        drop(kept);
+        let path: Vec<Option<&[f64]>> = q.iter().map(|q| q.as_deref()).collect();
+        let first = LadderPlan::of(choice.clone(), &path, opts.max_step, &opts.cost, &edge);
+        let smoothed = if sampled && opts.smooth > 0 {
+            let s = Smoother {
+                solver: self,
+                opts,
+                targets,
+                edge: &edge,
+            };
+            s.smooth(&first, &mut q, &mut angle)
+        } else {
+            0
+        };
+        let path: Vec<Option<&[f64]>> = q.iter().map(|q| q.as_deref()).collect();
+        let mut plan = LadderPlan::of(choice, &path, opts.max_step, &opts.cost, &edge);
+        plan.state = q.iter().flatten().map(|q| opts.state.of(self, q)).sum();
+        Ok(PathPlan {
+            q,
+            angle,
+            rungs,
+            smoothed,
+            plan,
+        })
+    }
+
+    /// Per waypoint of `targets`, its converged solutions at every sampled angle.
+    fn found(
+        &self,
+        targets: &[Option<DAffine3>],
+        opts: &PathOptions,
+        angles: &[f64],
+    ) -> Result<Vec<Vec<Found>>> {
+        let mut expanded = Vec::new();
+        let mut owner = Vec::new();
+        for (k, t) in targets.iter().enumerate() {
+            let Some(t) = t else { continue };
+            for a in angles {
+                let turn = opts
+                    .free_axis
+                    .as_ref()
+                    .map_or(DAffine3::IDENTITY, |f| f.turn(*a));
+                expanded.push(*t * turn);
+                owner.push((k, opts.free_axis.as_ref().map(|_| *a)));
+            }
+        }
+        let outcomes = self.solve(&expanded)?;
+        let mut found = vec![Vec::new(); targets.len()];
+        for (o, &(k, a)) in outcomes.into_iter().zip(&owner) {
+            for s in o.solutions.into_iter().filter(|s| s.converged) {
+                found[k].push((s.q, a));
+            }
+        }
+        Ok(found)
+    }
+
+    /// Where the rungs are samples and angle 0 is sampled, per waypoint the greedy
+    /// trajectory's answer (at angle 0); otherwise none.
+    fn greedy_answers(
+        &self,
+        targets: &[Option<DAffine3>],
+        opts: &PathOptions,
+        angles: &[f64],
+        sampled: bool,
+    ) -> Result<Vec<Option<Found>>> {
+        let mut out = vec![None; targets.len()];
+        let Some(zero) = angles.iter().position(|a| *a == 0.0) else {
+            return Ok(out);
+        };
+        if !sampled {
+            return Ok(out);
+        }
+        let valid: Vec<(usize, DAffine3)> = targets
+            .iter()
+            .enumerate()
+            .filter_map(|(k, t)| t.map(|t| (k, t)))
+            .collect();
+        let ts: Vec<DAffine3> = valid.iter().map(|v| v.1).collect();
+        let angle = opts.free_axis.as_ref().map(|_| angles[zero]);
+        for ((k, _), o) in valid.iter().zip(self.solve_path(&ts, None, opts.max_step)?) {
+            if matches!(o.status, Status::Converged | Status::BranchChange) {
+                out[*k] = o.solutions.into_iter().next().map(|s| (s.q, angle));
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// Smooths a planned path whose rungs were samples of a self-motion (a redundant
+/// arm, or a free tool axis): sweep after sweep, each solution moves toward the
+/// middle of its neighbours and back onto its pose (a local solve from there), kept
+/// where the cost of its two steps and its state cost fall, the steps stay no jumps,
+/// the limits hold and (with a collision model) it and its edges are free.
+struct Smoother<'a> {
+    solver: &'a Solver,
+    opts: &'a PathOptions,
+    targets: &'a [Option<DAffine3>],
+    edge: EdgeCheck<'a>,
+}
+
+impl Smoother<'_> {
+    /// Smooths `q` and `angle` in place along the steps of `plan` that are no
+    /// jumps; how many waypoints moved.
+    fn smooth(
+        &self,
+        plan: &LadderPlan,
+        q: &mut [Option<Vec<f64>>],
+        angle: &mut [Option<f64>],
+    ) -> usize {
+        let n = q.len();
+        let linked =
+            |t: usize| t > 0 && t < n && q[t - 1].is_some() && q[t].is_some() && !plan.jump[t];
+        let linked: Vec<bool> = (0..n).map(linked).collect();
+        let mut moved = vec![false; n];
+        for sweep in 0..self.opts.smooth {
+            let mut better = 0;
+            let order: Box<dyn Iterator<Item = usize>> = if sweep % 2 == 0 {
+                Box::new(0..n)
+            } else {
+                Box::new((0..n).rev())
+            };
+            for t in order {
+                let prev = (t > 0 && linked[t]).then(|| q[t - 1].clone()).flatten();
+                let next = (t + 1 < n && linked[t + 1])
+                    .then(|| q[t + 1].clone())
+                    .flatten();
+                let (Some(cur), Some(target)) = (&q[t], self.targets[t]) else {
+                    continue;
+                };
+                if prev.is_none() && next.is_none() {
+                    continue;
+                }
+                if let Some((nq, na)) =
+                    self.improve(target, cur, angle[t], prev.as_deref(), next.as_deref())
+                {
+                    q[t] = Some(nq);
+                    angle[t] = na;
+                    moved[t] = true;
+                    better += 1;
+                }
+            }
+            if better == 0 {
+                break;
+            }
+        }
+        moved.iter().filter(|m| **m).count()
+    }
+
+    /// The cost of `q` between its neighbours.
+    fn local(&self, q: &[f64], prev: Option<&[f64]>, next: Option<&[f64]>) -> f64 {
+        let c = &self.opts.cost;
+        prev.map_or(0.0, |p| c.of(p, q))
+            + next.map_or(0.0, |n| c.of(q, n))
+            + self.opts.state.of(self.solver, q)
+    }
+
+    /// A better solution of `target` than `cur` between `prev` and `next`, and its
+    /// angle about the free axis; `None` when none was found.
+    fn improve(
+        &self,
+        target: DAffine3,
+        cur: &[f64],
+        angle: Option<f64>,
+        prev: Option<&[f64]>,
+        next: Option<&[f64]>,
+    ) -> Option<(Vec<f64>, Option<f64>)> {
+        let free = self.solver.free_chain();
+        let middle: Vec<f64> = match (prev, next) {
+            (Some(p), Some(n)) => p.iter().zip(n).map(|(a, b)| 0.5 * (a + b)).collect(),
+            (Some(p), None) => p.to_vec(),
+            (None, Some(n)) => n.to_vec(),
+            (None, None) => return None,
+        };
+        let before = self.local(cur, prev, next);
+        let (goal, lm) = self.goal(target, angle);
+        let x0 = free.free_of(cur);
+        let xm = free.free_of(&middle);
+        for f in [1.0, 0.5, 0.25] {
+            let start: Vec<f64> = x0.iter().zip(&xm).map(|(a, b)| a + f * (b - a)).collect();
+            let r = refine_lm(free, &goal, &start, &lm);
+            if !r.converged || !free.within_limits(&r.x) {
+                continue;
+            }
+            let q = free.full_q(&r.x);
+            let Some(a) = self.angle_of(target, &q, angle) else {
+                continue;
+            };
+            if self.local(&q, prev, next) < before - 1e-12 && self.admissible(&q, prev, next) {
+                return Some((q, a));
+            }
+        }
+        None
+    }
+
+    /// The local solve's goal at `target` (turned by `angle` about the free axis)
+    /// and its options: with a free coordinate axis, the rotation about it is left
+    /// free.
+    fn goal(&self, target: DAffine3, angle: Option<f64>) -> (Iso, LmOptions) {
+        let axis = self.opts.free_axis.as_ref();
+        let turned = match (axis, angle) {
+            (Some(f), Some(a)) => target * f.turn(a),
+            _ => target,
+        };
+        let mut tol = self.solver.options().tolerance();
+        if let Some((k, _)) = axis.and_then(FreeAxis::coordinate) {
+            // Per component within the whole pose's tolerance: the norms stay inside.
+            let mut t = match tol {
+                Tolerance::Pose { pos, rot } => {
+                    let (p, r) = (pos / 3f64.sqrt(), rot / 2f64.sqrt());
+                    [p, p, p, r, r, r]
+                }
+                Tolerance::Axes(t) => t,
+            };
+            t[3 + k] = f64::INFINITY;
+            tol = Tolerance::Axes(t);
+        }
+        let lm = LmOptions {
+            max_iter: 30,
+            tol,
+            ..LmOptions::default()
+        };
+        (Iso::from(turned), lm)
+    }
+
+    /// The angle about the free axis at which `q` meets `target` within the
+    /// solver's tolerance (`angle` itself without a free coordinate axis), inside
+    /// the sampled range; `None` when there is none.
+    fn angle_of(&self, target: DAffine3, q: &[f64], angle: Option<f64>) -> Option<Option<f64>> {
+        let Some(f) = &self.opts.free_axis else {
+            return Some(angle);
+        };
+        let Some((k, sign)) = f.coordinate() else {
+            return Some(angle);
+        };
+        let free = self.solver.free_chain();
+        let reached = free.fk(&free.free_of(q));
+        let r = target.matrix3.transpose() * DAffine3::from(reached).matrix3;
+        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+        let m = |a: usize, b: usize| r.col(b)[a];
+        let theta = sign * (m(j, i) - m(i, j)).atan2(m(i, i) + m(j, j));
+        let [lo, hi] = f.range;
+        let tau = std::f64::consts::TAU;
+        let theta = [theta, theta - tau, theta + tau]
+            .into_iter()
+            .find(|t| *t >= lo - 1e-12 && *t <= hi + 1e-12)?;
+        let (_, _, met) = self
+            .solver
+            .options()
+            .tolerance()
+            .check(&reached, &Iso::from(target * f.turn(theta)));
+        met.then_some(Some(theta))
+    }
+
+    /// Whether `q` may replace a solution between `prev` and `next`: steps no jumps,
+    /// edges allowed, and collision-free with a collision model.
+    fn admissible(&self, q: &[f64], prev: Option<&[f64]>, next: Option<&[f64]>) -> bool {
+        let step_ok =
+            |a: &[f64], b: &[f64]| largest_step(a, b) <= self.opts.max_step && (self.edge)(a, b);
+        if prev.is_some_and(|p| !step_ok(p, q)) || next.is_some_and(|n| !step_ok(q, n)) {
+            return false;
+        }
+        match &self.solver.options().collision {
+            Some(m) => m.free(&m.centers(&self.solver.free_chain().chain, q)),
+            None => true,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_base_s_copies_are_every_combination_of_its_joints_turns() {
+        // (ladder::flatten orders a rung's copies the same way.)
+        let b = Base {
+            angle: None,
+            values: vec![vec![1.0, 2.0], vec![3.0], vec![4.0, 5.0, 6.0]],
+        };
+        let all: Vec<Vec<f64>> = (0..b.copies()).map(|c| b.copy(c)).collect();
+        assert_eq!(all.len(), 6);
+        assert_eq!(all[0], vec![1.0, 3.0, 4.0]);
+        assert_eq!(all[1], vec![1.0, 3.0, 5.0]);
+        assert_eq!(all[5], vec![2.0, 3.0, 6.0]);
+        // Kept holds the same entries, base after base.
+        let c = Base {
+            angle: Some(0.5),
+            values: vec![vec![7.0], vec![8.0, 9.0], vec![10.0]],
+        };
+        let k = Kept::of(vec![b, c]);
+        assert_eq!(k.len(), 8);
+        assert_eq!(k.entry(5), (vec![2.0, 3.0, 6.0], None));
+        assert_eq!(k.entry(6), (vec![7.0, 8.0, 10.0], Some(0.5)));
+        assert_eq!(k.entry(7), (vec![7.0, 9.0, 10.0], Some(0.5)));
+    }
+}
