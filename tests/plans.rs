@@ -585,3 +585,124 @@ fn colony_and_uniform_rungs_for_the_panda() {
         eprintln!("{row}");
     }
 }
+
+#[test]
+fn antik_render_draws_a_plan_s_joints_with_its_gaps_and_jumps_and_refuses_another_robot_s() {
+    // A PUMA circle through an unreachable pose, planned with a small --max-step so
+    // that it jumps: the drawing has, for each joint, one line a stretch of solved
+    // waypoints without a jump, one red step a jump, and the file's counts in its
+    // title.
+    let robot = Robot::builtin("puma560").unwrap();
+    let q0 = [0.3, 0.8, -2.6, 0.4, 0.6, 0.2];
+    let t0 = robot.fk(&q0).unwrap();
+    let dir = crate::support::scratch_dir("render-plan");
+    let poses = dir.join("circle.csv");
+    let mut text = String::from("id,x,y,z,qw,qx,qy,qz\n");
+    let r = glam::DQuat::from_mat3(&t0.matrix3);
+    for k in 0..40 {
+        let th = std::f64::consts::TAU * k as f64 / 40.0;
+        let mut p = t0.translation + glam::DVec3::new(0.2 * (th.cos() - 1.0), 0.0, 0.2 * th.sin());
+        if k == 20 {
+            p.x += 5.0;
+        }
+        text += &format!(
+            "{k},{},{},{},{},{},{},{}\n",
+            p.x, p.y, p.z, r.w, r.x, r.y, r.z
+        );
+    }
+    std::fs::write(&poses, text).unwrap();
+    let (plan, svg) = (dir.join("plan.csv"), dir.join("plan.svg"));
+    let (p, o, s) = (
+        poses.to_str().unwrap(),
+        plan.to_str().unwrap(),
+        svg.to_str().unwrap(),
+    );
+    let args = [
+        "path",
+        "--robot",
+        "puma560",
+        "--poses",
+        p,
+        "--out",
+        o,
+        "--max-step",
+        "0.1",
+    ];
+    let (code, _, err) = crate::support::run(&args);
+    assert_eq!(code, Some(0), "{err}");
+    let table = std::fs::read_to_string(&plan).unwrap();
+    let rows: Vec<Vec<&str>> = table
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    let solved: Vec<bool> = rows.iter().map(|r| r[5] == "ok").collect();
+    let jumped: Vec<bool> = rows.iter().map(|r| r[3] == "true").collect();
+    let jumps = jumped.iter().filter(|j| **j).count();
+    assert!(jumps > 0 && !solved[20], "the test needs a jump and a gap");
+    // Stretches of two or more solved waypoints with no jump between.
+    let (mut lines, mut run) = (0, 0);
+    for t in 0..=rows.len() {
+        if t == rows.len() || !solved[t] || jumped[t] {
+            lines += usize::from(run >= 2);
+            run = 0;
+        }
+        if t < rows.len() && solved[t] {
+            run += 1;
+        }
+    }
+    let (code, _, err) =
+        crate::support::run(&["render", "--robot", "puma560", "--plan", o, "--out", s]);
+    assert_eq!(code, Some(0), "{err}");
+    let drawing = std::fs::read_to_string(&svg).unwrap();
+    assert!(drawing.contains(&format!(
+        "(40 waypoints, 1 without a solution; {jumps} jumps"
+    )));
+    let data = |colour: &str| {
+        drawing
+            .lines()
+            .filter(|l| l.starts_with("<polyline") && l.contains(&format!("stroke=\"{colour}\"")))
+            .count()
+    };
+    // Palette99's first joint colour, and the jumps' red, in every joint's panel.
+    assert_eq!(data("#E6194B"), lines, "joint 1's lines");
+    assert_eq!(data("#FF0000"), jumps * 6, "the jumps");
+    render_refusals(&dir, &plan, &svg);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Refused: another robot's plan (exit 3 naming the column), a bad field (exit 3
+/// naming the row and column), --q with --plan and --plan with a world (exit 2);
+/// the plan itself as the output is never overwritten.
+fn render_refusals(dir: &std::path::Path, plan: &std::path::Path, svg: &std::path::Path) {
+    let (o, s) = (plan.to_str().unwrap(), svg.to_str().unwrap());
+    let table = std::fs::read_to_string(plan).unwrap();
+    let (code, _, err) =
+        crate::support::run(&["render", "--robot", "panda", "--plan", o, "--out", s]);
+    assert_eq!(code, Some(3), "{err}");
+    assert!(err.contains("q7"), "{err}");
+    let broken = dir.join("broken.csv");
+    let mut lines_of: Vec<String> = table.lines().map(String::from).collect();
+    let mut f: Vec<String> = lines_of[5].split(',').map(String::from).collect();
+    f[9] = "abc".into();
+    lines_of[5] = f.join(",");
+    std::fs::write(&broken, lines_of.join("\n")).unwrap();
+    let b = broken.to_str().unwrap();
+    let (code, _, err) =
+        crate::support::run(&["render", "--robot", "puma560", "--plan", b, "--out", s]);
+    assert_eq!(code, Some(3), "{err}");
+    assert!(err.contains("row 5, column `q3`"), "{err}");
+    for extra in [
+        vec!["--q", "0,0,0,0,0,0"],
+        vec!["--world", "data/worlds/table_boxes.yml"],
+    ] {
+        let mut v = vec!["render", "--robot", "puma560", "--plan", o, "--out", s];
+        v.extend(extra);
+        let (code, _, err) = crate::support::run(&v);
+        assert_eq!(code, Some(2), "{err}");
+    }
+    let (code, _, _) =
+        crate::support::run(&["render", "--robot", "puma560", "--plan", o, "--out", o]);
+    assert_ne!(code, Some(0));
+    assert_eq!(std::fs::read_to_string(plan).unwrap(), table);
+}

@@ -3,6 +3,7 @@
 //! dynamic program, the fewest jumps first, then the least cost.
 
 use crate::common::{CollisionArgs, SolveArgs};
+use crate::plot::PlanRow;
 use antik::io::output::{Output, check_output};
 use antik::{Robot, StepCost};
 use std::io::Write;
@@ -281,4 +282,128 @@ fn csv_field(s: &str) -> String {
     } else {
         s.to_string()
     }
+}
+
+/// Reads an `antik path` output for `robot`, every field checked: an error names
+/// the file, the row and the column.
+pub fn read_plan(robot: &Robot, file: &std::path::Path) -> anyhow::Result<Vec<PlanRow>> {
+    let name = file.display();
+    let bad = |m: String| crate::bad_input(format!("{name}: {m}"));
+    let mut reader = csv::ReaderBuilder::new()
+        .flexible(false)
+        .from_path(file)
+        .map_err(|e| bad(format!("cannot read it: {e}")))?;
+    let headers = reader
+        .headers()
+        .map_err(|e| bad(format!("no header: {e}")))?
+        .clone();
+    let column = |c: &str| headers.iter().position(|h| h == c);
+    let n = robot.dof();
+    let (Some(jump), Some(segment)) = (column("jump"), column("segment")) else {
+        return Err(bad(
+            "no `jump` and `segment` columns: not an `antik path` output".into(),
+        ));
+    };
+    let q: Vec<usize> = (1..=n)
+        .map(|k| {
+            column(&format!("q{k}")).ok_or_else(|| {
+                bad(format!(
+                    "no column `q{k}`: not a plan of {}'s {n} joints",
+                    robot.name()
+                ))
+            })
+        })
+        .collect::<anyhow::Result<_>>()?;
+    if column(&format!("q{}", n + 1)).is_some() {
+        return Err(bad(format!(
+            "a column `q{}`: a plan of more joints than {}'s {n}",
+            n + 1,
+            robot.name()
+        )));
+    }
+    let mut rows = Vec::new();
+    for (r, record) in reader.records().enumerate() {
+        let at = |c: usize| format!("row {}, column `{}`", r + 1, &headers[c]);
+        let record = record.map_err(|e| bad(format!("row {}: {e}", r + 1)))?;
+        let values: Vec<f64> = q
+            .iter()
+            .map(|&c| {
+                record[c]
+                    .trim()
+                    .parse::<f64>()
+                    .map_err(|_| bad(format!("{}: `{}` is no number", at(c), &record[c])))
+            })
+            .collect::<anyhow::Result<_>>()?;
+        let jump = match record[jump].trim() {
+            "true" => true,
+            "false" => false,
+            other => {
+                return Err(bad(format!(
+                    "{}: `{other}`: expected true or false",
+                    at(jump)
+                )));
+            }
+        };
+        let segment = match record[segment].trim() {
+            "" => None,
+            s => Some(
+                s.parse::<u64>()
+                    .map_err(|_| bad(format!("{}: `{s}` is no segment number", at(segment))))?,
+            ),
+        };
+        let solved = values.iter().all(|v| v.is_finite());
+        if !solved && values.iter().any(|v| v.is_finite()) {
+            return Err(bad(format!(
+                "row {}: some joints are numbers, some not",
+                r + 1
+            )));
+        }
+        rows.push(PlanRow {
+            q: solved.then_some(values),
+            jump,
+            segment,
+        });
+    }
+    if rows.is_empty() {
+        return Err(bad("no waypoints".into()));
+    }
+    Ok(rows)
+}
+
+/// `antik render --plan`: the plan file's joints over its waypoints, as SVG bytes.
+pub fn plan_svg(
+    robot: &Robot,
+    file: &std::path::Path,
+    out: &std::path::Path,
+) -> anyhow::Result<Vec<u8>> {
+    if out.as_os_str() != "-" {
+        check_output(out, &[file])?;
+    }
+    let rows = read_plan(robot, file)?;
+    let jumps = rows.iter().filter(|r| r.jump).count();
+    let mut segments: Vec<u64> = rows.iter().filter_map(|r| r.segment).collect();
+    segments.dedup();
+    let title = format!(
+        "{}: {} ({} waypoints, {} without a solution; {jumps} jumps, {} segments)",
+        robot.name(),
+        file.file_name()
+            .map_or(file.display().to_string(), |f| f.to_string_lossy().into()),
+        rows.len(),
+        rows.iter().filter(|r| r.q.is_none()).count(),
+        segments.len()
+    );
+    let names: Vec<String> = robot
+        .chain()
+        .joints
+        .iter()
+        .map(|j| j.name.clone())
+        .collect();
+    let limits = robot.chain().limits();
+    Ok(crate::plot::joint_path_svg(
+        &out.display().to_string(),
+        &title,
+        &names,
+        &limits,
+        &rows,
+    )?)
 }

@@ -228,9 +228,14 @@ pub struct RenderArgs {
     /// URDF: the chain's tip link.
     #[arg(long)]
     tip: Option<String>,
-    /// Joint values, comma separated (all joints).
-    #[arg(long, allow_hyphen_values = true)]
-    q: String,
+    /// Joint values, comma separated (all joints): the arm's spheres and the world
+    /// in three views.
+    #[arg(long, allow_hyphen_values = true, required_unless_present = "plan")]
+    q: Option<String>,
+    /// An `antik path` output (CSV): its joints over the waypoints instead, the
+    /// limits shaded, jumps and gaps marked.
+    #[arg(long, conflicts_with = "q")]
+    plan: Option<PathBuf>,
     #[command(flatten)]
     collision: CollisionArgs,
     /// The SVG file to write, or `-` for standard output.
@@ -240,10 +245,18 @@ pub struct RenderArgs {
 
 pub fn render(a: RenderArgs) -> anyhow::Result<()> {
     let mut robot = Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?;
+    if let Some(plan) = &a.plan {
+        if a.collision.given() {
+            usage_bail!("--plan draws joints: --spheres and --world are for --q");
+        }
+        let svg = crate::cmd_path::plan_svg(&robot, plan, &a.out)?;
+        return write_svg(&a.out, &svg);
+    }
     let Some(c) = a.collision.load(&mut robot)? else {
         usage_bail!("--spheres or --world is needed");
     };
-    let q = parse_q(&a.q, &robot)?;
+    let text = a.q.as_deref().unwrap_or_default();
+    let q = parse_q(text, &robot)?;
     let spheres = c.spheres_at(&robot, &q)?;
     // A half-space is drawn as a square as large as the arm's spheres reach.
     let reach = spheres
@@ -254,7 +267,7 @@ pub fn render(a: RenderArgs) -> anyhow::Result<()> {
         Some(k) => format!(
             "{} at q = [{}]: clearance {:.4} ({} to {}), {}",
             robot.name(),
-            a.q,
+            text,
             k.distance,
             k.link,
             k.other,
@@ -264,7 +277,7 @@ pub fn render(a: RenderArgs) -> anyhow::Result<()> {
                 "in collision"
             }
         ),
-        None => format!("{} at q = [{}]", robot.name(), a.q),
+        None => format!("{} at q = [{}]", robot.name(), text),
     };
     let to_stdout = a.out.as_os_str() == "-";
     if !to_stdout {
@@ -280,15 +293,21 @@ pub fn render(a: RenderArgs) -> anyhow::Result<()> {
         a.out.display().to_string()
     };
     let svg = crate::plot::scene_svg(&path, &title, &spheres, &c.obstacle_edges(reach))?;
-    if to_stdout {
+    write_svg(&a.out, &svg)
+}
+
+/// An SVG to `out` (whole, through a renamed temporary file) or, for `-`, to
+/// standard output.
+fn write_svg(out: &std::path::Path, svg: &[u8]) -> anyhow::Result<()> {
+    if out.as_os_str() == "-" {
         use std::io::Write as _;
         std::io::stdout()
             .lock()
-            .write_all(&svg)
+            .write_all(svg)
             .map_err(crate::StdoutError)?;
         return Ok(());
     }
-    antik::io::output::write_whole(&a.out, &svg)?;
+    antik::io::output::write_whole(out, svg)?;
     Ok(())
 }
 

@@ -376,3 +376,131 @@ pub fn reach_svg(path: &str, map: &antik::reach::ReachMap, robot: &str) -> Resul
     }
     whole(path, &svg)
 }
+
+/// One waypoint of a plan file read back: its joints (`None`: no solution), whether
+/// the step into it is a jump, and its segment.
+pub struct PlanRow {
+    pub q: Option<Vec<f64>>,
+    pub jump: bool,
+    pub segment: Option<u64>,
+}
+
+/// A planned joint path: one panel a joint, its value over the waypoints, the range
+/// inside its limits shaded, a gap where a waypoint has no solution, a red step
+/// where the plan jumps, grey lines where a segment starts.
+pub fn joint_path_svg(
+    path: &str,
+    title: &str,
+    names: &[String],
+    limits: &[[f64; 2]],
+    rows: &[PlanRow],
+) -> Result<Vec<u8>> {
+    let n = names.len();
+    let (width, panel) = (960u32, 150u32);
+    let last = (rows.len().max(2) - 1) as f64;
+    let mut svg = String::new();
+    {
+        let root =
+            SVGBackend::with_string(&mut svg, (width, 40 + panel * n as u32)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| plot_err(path, e))?;
+        let root = root
+            .titled(title, ("sans-serif", 16))
+            .map_err(|e| plot_err(path, e))?;
+        for (k, area) in root.split_evenly((n, 1)).iter().enumerate() {
+            let [lo, hi] = limits[k];
+            let values = rows.iter().filter_map(|r| r.q.as_ref().map(|q| q[k]));
+            let (vlo, vhi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            });
+            // The panel shows the limits where they are finite, and every value.
+            let (ylo, yhi) = (
+                if lo.is_finite() { lo.min(vlo) } else { vlo },
+                if hi.is_finite() { hi.max(vhi) } else { vhi },
+            );
+            let (ylo, yhi) = if ylo.is_finite() && yhi.is_finite() {
+                let pad = ((yhi - ylo) * 0.05).max(0.05);
+                (ylo - pad, yhi + pad)
+            } else {
+                (-1.0, 1.0)
+            };
+            let mut chart = ChartBuilder::on(area)
+                .margin(6)
+                .x_label_area_size(if k + 1 == n { 28 } else { 6 })
+                .y_label_area_size(60)
+                .build_cartesian_2d(0f64..last, ylo..yhi)
+                .map_err(|e| plot_err(path, e))?;
+            chart
+                .configure_mesh()
+                .y_desc(names[k].as_str())
+                .x_desc(if k + 1 == n { "waypoint" } else { "" })
+                .x_labels(if k + 1 == n { 10 } else { 0 })
+                .y_labels(4)
+                .draw()
+                .map_err(|e| plot_err(path, e))?;
+            let band = [(0.0, lo.max(ylo)), (last, hi.min(yhi))];
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    band,
+                    RGBColor(60, 160, 90).mix(0.12).filled(),
+                )))
+                .map_err(|e| plot_err(path, e))?;
+            for t in 1..rows.len() {
+                if rows[t].segment.is_some() && rows[t].segment != rows[t - 1].segment {
+                    chart
+                        .draw_series(LineSeries::new(
+                            [(t as f64, ylo), (t as f64, yhi)],
+                            BLACK.mix(0.25).stroke_width(1),
+                        ))
+                        .map_err(|e| plot_err(path, e))?;
+                }
+            }
+            let colour = Palette99::pick(k);
+            for run in runs(rows) {
+                let points: Vec<(f64, f64)> = run
+                    .clone()
+                    .filter_map(|t| rows[t].q.as_ref().map(|q| (t as f64, q[k])))
+                    .collect();
+                if points.len() == 1 {
+                    chart
+                        .draw_series(std::iter::once(Circle::new(points[0], 2, colour.filled())))
+                        .map_err(|e| plot_err(path, e))?;
+                } else {
+                    chart
+                        .draw_series(LineSeries::new(points, colour.stroke_width(2)))
+                        .map_err(|e| plot_err(path, e))?;
+                }
+            }
+            for t in 1..rows.len() {
+                if let (true, Some(a), Some(b)) = (rows[t].jump, &rows[t - 1].q, &rows[t].q) {
+                    chart
+                        .draw_series(LineSeries::new(
+                            [((t - 1) as f64, a[k]), (t as f64, b[k])],
+                            RED.stroke_width(1),
+                        ))
+                        .map_err(|e| plot_err(path, e))?;
+                }
+            }
+        }
+        root.present().map_err(|e| plot_err(path, e))?;
+    }
+    Ok(svg.into_bytes())
+}
+
+/// The stretches of waypoints drawn as one line: solved, and no jump between.
+fn runs(rows: &[PlanRow]) -> Vec<std::ops::Range<usize>> {
+    let mut out = Vec::new();
+    let mut start = None;
+    for t in 0..=rows.len() {
+        let breaks = t == rows.len() || rows[t].q.is_none() || rows[t].jump;
+        if let Some(s) = start
+            && breaks
+        {
+            out.push(s..t);
+            start = None;
+        }
+        if t < rows.len() && rows[t].q.is_some() && start.is_none() {
+            start = Some(t);
+        }
+    }
+    out
+}
