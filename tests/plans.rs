@@ -287,6 +287,7 @@ fn the_command_line_plans_a_file_splits_at_a_bad_row_and_refuses_bad_options() {
         (vec!["--state-cost", "reach=1"], "--state-cost"),
         (vec!["--state-cost", "clearance=1"], "clearance"),
         (vec!["--smooth", "x"], "--smooth"),
+        (vec!["--resample", "0"], "--resample"),
     ] {
         let mut v = vec!["path", "--robot", "puma560", "--poses", p, "--out", o];
         v.extend(args);

@@ -360,7 +360,7 @@ class Solver:
     def plan_path(self, poses, max_step: float = 0.5, cost: str = "l2", weights=None,
                   edge_check=None, free_axis=None, free_range=(-np.pi, np.pi),
                   free_step: float = np.radians(10.0), state_cost=None,
-                  smooth: int = 30) -> dict:
+                  smooth: int = 30, resample: int = 10) -> dict:
         """Plans poses (as ``solve`` takes them) as one Cartesian path, whole: every
         waypoint's solutions (build the solver with ``solutions="all"`` for every
         branch of an arm with a closed form), with their 2π copies, are a rung of a
@@ -374,8 +374,10 @@ class Solver:
         dict of weights of ``"margin"``, ``"manipulability"`` and ``"clearance"``
         (each term in [0, 1], as ``antik path --state-cost``), adds a cost of each
         chosen solution. Where the rungs are samples (no closed form), the greedy
-        trajectory's answers join them and ``smooth`` sweeps smooth the chosen path
-        along the self-motion. A waypoint without a solution splits the path.
+        trajectory's answers join them, fresh samples are drawn every ``resample``
+        waypoints with every solution of the waypoint before carried on to the next
+        by a local solve, and ``smooth`` sweeps smooth the chosen path along the
+        self-motion. A waypoint without a solution splits the path.
         Returns a dict: ``q`` (N, n; NaN rows where a waypoint has none),
         ``segment`` (N; -1: none), ``step``, ``jump``, ``rung`` (solutions a
         waypoint), ``angle`` (NaN without a free axis), and ``jumps``, ``cost``,
@@ -392,6 +394,8 @@ class Solver:
             raise ValueError(f"state_cost: unknown terms {unknown}; expected {list(terms)}")
         if isinstance(smooth, bool) or int(smooth) != smooth or smooth < 0:
             raise ValueError(f"smooth: expected a whole number of sweeps ≥ 0, got {smooth!r}")
+        if isinstance(resample, bool) or int(resample) != resample or resample < 1:
+            raise ValueError(f"resample: expected a whole number of waypoints ≥ 1, got {resample!r}")
         q, seg, step, jump, rung, angle, (jumps, total, segments, state, smoothed) = \
             self._core.plan_flat(
                 flat, width, float(max_step), str(cost),
@@ -399,7 +403,7 @@ class Solver:
                 None if edge_check is None else float(edge_check),
                 None if free_axis is None else axes[free_axis],
                 (float(free_range[0]), float(free_range[1])), float(free_step),
-                [float(state_cost.get(t, 0.0)) for t in terms], int(smooth))
+                [float(state_cost.get(t, 0.0)) for t in terms], int(smooth), int(resample))
         N = len(seg)
         return {"q": np.asarray(q).reshape(N, self.robot.n), "segment": np.asarray(seg),
                 "step": np.asarray(step), "jump": np.asarray(jump), "rung": np.asarray(rung),

@@ -246,7 +246,7 @@ impl PySolver {
     /// segments, state cost and smoothed waypoints. `state` holds the weights of
     /// the margin, manipulability and clearance terms.
     #[allow(clippy::type_complexity, clippy::too_many_arguments)]
-    #[pyo3(signature = (poses, width, max_step, cost, weights, edge_check, free_axis, free_range, free_step, state=[0.0, 0.0, 0.0], smooth=30))]
+    #[pyo3(signature = (poses, width, max_step, cost, weights, edge_check, free_axis, free_range, free_step, state=[0.0, 0.0, 0.0], smooth=30, resample=10))]
     fn plan_flat<'py>(
         &self,
         py: Python<'py>,
@@ -261,6 +261,7 @@ impl PySolver {
         free_step: f64,
         state: [f64; 3],
         smooth: usize,
+        resample: usize,
     ) -> PyResult<(
         Bound<'py, PyArray1<f64>>,
         Bound<'py, PyArray1<i64>>,
@@ -303,6 +304,7 @@ impl PySolver {
                 clearance: state[2],
             },
             smooth,
+            resample,
         };
         let plan = py
             .detach(|| self.inner.plan_poses(&targets, &opts))

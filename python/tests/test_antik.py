@@ -443,3 +443,5 @@ def test_plan_path_against_the_command_line_and_greedy(tmp_path):
         solver.plan_path(T, state_cost={"margin": -1.0})
     with pytest.raises(ValueError, match="smooth"):
         solver.plan_path(T, smooth=-1)
+    with pytest.raises(ValueError, match="resample"):
+        solver.plan_path(T, resample=0)

@@ -61,6 +61,10 @@ pub struct Args {
     /// chosen path along the self-motion and the free axis (0: none).
     #[arg(long, default_value_t = 30)]
     smooth: usize,
+    /// Where the rungs are samples: fresh samples every N waypoints (1: every
+    /// one), the solutions of the waypoint before carried on between them.
+    #[arg(long, default_value_t = 10, value_name = "N")]
+    resample: usize,
     #[command(flatten)]
     collision: CollisionArgs,
     #[command(flatten)]
@@ -137,7 +141,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         free_axis: free_axis(&a)?,
         state: state_cost(a.state_cost.as_deref())?,
         smooth: a.smooth,
+        resample: a.resample,
     };
+    if a.resample == 0 {
+        usage_bail!("--resample 0: expected 1 (every waypoint) or more");
+    }
     if a.edge_check.is_some() && collision.is_none() {
         usage_bail!("--edge-check needs --spheres or --world");
     }

@@ -38,6 +38,11 @@ pub struct PathOptions {
     /// smoothing of the chosen path along the self-motion, and about the free axis
     /// (default 30; 0: none).
     pub smooth: usize,
+    /// Where the rungs are samples: fresh samples every this many waypoints (1:
+    /// every waypoint), and at any waypoint no track reaches; between them each
+    /// rung holds the tracks, every solution of the waypoint before carried on to
+    /// this one by a local solve (default 10).
+    pub resample: usize,
 }
 
 impl Default for PathOptions {
@@ -49,6 +54,7 @@ impl Default for PathOptions {
             free_axis: None,
             state: StateCost::default(),
             smooth: 30,
+            resample: 10,
         }
     }
 }
@@ -147,6 +153,13 @@ impl PathOptions {
             }
         }
         self.check_state(collision)?;
+        if self.resample == 0 {
+            return Err(Error::param(
+                "resample",
+                "0",
+                "must be 1 (every waypoint) or more",
+            ));
+        }
         match &self.free_axis {
             None => Ok(vec![0.0]),
             Some(f) => f.angles(),
@@ -408,9 +421,20 @@ impl Solver {
         };
         let mut ladder = Ladder::new(opts.max_step, opts.cost.clone(), &edge);
         let mut kept: Vec<Kept> = Vec::with_capacity(targets.len());
+        let smoother = Smoother {
+            solver: self,
+            opts,
+            targets,
+            edge: &edge,
+        };
+        let mut tracks = Vec::new();
         for start in (0..targets.len()).step_by(CHUNK) {
             let end = (start + CHUNK).min(targets.len());
-            let mut found = self.found(&targets[start..end], opts, &angles)?;
+            let mut found = if sampled {
+                smoother.tracked(start..end, &angles, &mut tracks)?
+            } else {
+                self.found(&targets[start..end], opts, &angles)?
+            };
             for (f, g) in found.iter_mut().zip(&mut greedy[start..end]) {
                 f.extend(g.take());
             }
@@ -451,13 +475,7 @@ impl Solver {
         let path: Vec<Option<&[f64]>> = q.iter().map(|q| q.as_deref()).collect();
         let first = LadderPlan::of(choice.clone(), &path, opts.max_step, &opts.cost, &edge);
         let smoothed = if sampled && opts.smooth > 0 {
-            let s = Smoother {
-                solver: self,
-                opts,
-                targets,
-                edge: &edge,
-            };
-            s.smooth(&first, &mut q, &mut angle)
+            smoother.smooth(&first, &mut q, &mut angle)
         } else {
             0
         };
@@ -548,6 +566,80 @@ struct Smoother<'a> {
 }
 
 impl Smoother<'_> {
+    /// The sampled rungs of waypoints `range`: fresh samples every
+    /// [`PathOptions::resample`] waypoints (and wherever no track arrives), and
+    /// `tracks`, the solutions of the waypoint before, carried on by a local solve
+    /// (kept where it converges inside the limits, within the step, at an angle in
+    /// range, and collision-free with a model).
+    fn tracked(
+        &self,
+        range: std::ops::Range<usize>,
+        angles: &[f64],
+        tracks: &mut Vec<Found>,
+    ) -> Result<Vec<Vec<Found>>> {
+        use rayon::prelude::*;
+        let every = self.opts.resample;
+        let fresh_at: Vec<Option<DAffine3>> = range
+            .clone()
+            .map(|t| self.targets[t].filter(|_| t % every == 0))
+            .collect();
+        let mut fresh = self.solver.found(&fresh_at, self.opts, angles)?;
+        let cap = 4 * fresh.iter().map(Vec::len).max().unwrap_or(0).max(8);
+        let mut out = Vec::with_capacity(range.len());
+        for (k, t) in range.enumerate() {
+            let Some(target) = self.targets[t] else {
+                tracks.clear();
+                out.push(Vec::new());
+                continue;
+            };
+            let mut rung: Vec<Found> = tracks
+                .par_iter()
+                .filter_map(|(q, a)| self.carry(target, q, *a))
+                .collect();
+            if rung.is_empty() && fresh[k].is_empty() {
+                fresh[k] = self
+                    .solver
+                    .found(&[Some(target)], self.opts, angles)?
+                    .remove(0);
+            }
+            rung.append(&mut fresh[k]);
+            // Tracks that met are one; the oldest are kept first, up to the cap.
+            let mut seen = std::collections::HashSet::new();
+            rung.retain(|(q, _)| {
+                seen.insert(
+                    q.iter()
+                        .map(|v| (v * 1e6).round() as i64)
+                        .collect::<Vec<_>>(),
+                )
+            });
+            tracks.clear();
+            tracks.extend(rung.iter().take(cap).cloned());
+            out.push(rung);
+        }
+        Ok(out)
+    }
+
+    /// The solution `q` (at `angle`) of the waypoint before carried on to `target`.
+    fn carry(&self, target: DAffine3, q: &[f64], angle: Option<f64>) -> Option<Found> {
+        let free = self.solver.free_chain();
+        let (goal, lm) = self.goal(target, angle);
+        let r = refine_lm(free, &goal, &free.free_of(q), &lm);
+        if !r.converged || !free.within_limits(&r.x) {
+            return None;
+        }
+        let next = free.full_q(&r.x);
+        if largest_step(q, &next) > self.opts.max_step {
+            return None;
+        }
+        let a = self.angle_of(target, &next, angle)?;
+        if let Some(m) = &self.solver.options().collision
+            && !m.free(&m.centers(&free.chain, &next))
+        {
+            return None;
+        }
+        Some((next, a))
+    }
+
     /// Smooths `q` and `angle` in place along the steps of `plan` that are no
     /// jumps; how many waypoints moved.
     fn smooth(
