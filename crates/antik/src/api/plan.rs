@@ -584,7 +584,7 @@ impl Smoother<'_> {
             .map(|t| self.targets[t].filter(|_| t % every == 0))
             .collect();
         let mut fresh = self.solver.found(&fresh_at, self.opts, angles)?;
-        let cap = 4 * fresh.iter().map(Vec::len).max().unwrap_or(0).max(8);
+        let cap = 2 * fresh.iter().map(Vec::len).max().unwrap_or(0).max(8);
         let mut out = Vec::with_capacity(range.len());
         for (k, t) in range.enumerate() {
             let Some(target) = self.targets[t] else {
