@@ -13,7 +13,9 @@ over PATHS paths, one call a path. Run with one thread:
 Rows: the three closed-form arms at 60 and 100 waypoints (every branch, every 2π
 copy); the IRB 140 with a free tool z axis sampled at 10 angles (about 100 solutions
 a rung); the Panda with 8 and 32 sampled solutions a rung, with and without a free z
-axis (±0.3 rad every 0.3), smoothing on (the default).
+axis (±0.3 rad every 0.3), smoothing on and fresh samples every 10 waypoints (the
+defaults). The cost ratio counts greedy's steps as the plan's: the L2 steps that
+are no jumps.
 """
 import statistics
 import sys
@@ -67,13 +69,18 @@ def main():
         gm, _, _, res = timed(lambda: greedy.solve_path(path), repeat)
         steps = res.max_step[1:]
         gjumps = int(np.nansum(steps > 0.5))
+        # Greedy's cost as the plan counts it: the L2 steps that are no jumps.
+        q = np.asarray(res.q).reshape(len(path), -1)[:, :robot.n]
+        d = np.linalg.norm(np.diff(q, axis=0), axis=1)
+        small = np.abs(np.diff(q, axis=0)).max(axis=1) <= 0.5
+        gcost = float(np.nansum(np.where(small, d, 0.0)))
         rung = float(np.median(plan["rung"]))
         rows.append(f"| {name} | {n} | {sols} | {'z ' + str(round(free[2], 2)) if free else '–'} "
                     f"| {rung:.0f} | {pm:.2f} ms ({plo:.2f}–{phi:.2f}) | {gm:.2f} ms "
-                    f"| {plan['jumps']} / {gjumps} |")
+                    f"| {plan['jumps']} / {gjumps} | {plan['cost'] / gcost:.3f} |")
         print(rows[-1], flush=True)
-    print("| arm | waypoints | solutions | free axis, step | rung (median) | plan | greedy | jumps plan / greedy |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("| arm | waypoints | solutions | free axis, step | rung (median) | plan | greedy | jumps plan / greedy | cost plan / greedy |")
+    print("|---|---|---|---|---|---|---|---|---|")
     print("\n".join(rows))
 
 
