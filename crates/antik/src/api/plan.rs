@@ -1,7 +1,8 @@
 //! Cartesian paths planned whole ([`Solver::plan_path`]): the rungs of a ladder
 //! graph (each waypoint's solutions with their 2π copies, at each sampled angle
 //! about a free tool axis), the dynamic program of [`crate::solve::ladder`] fed
-//! in chunks of waypoints, and, where the rungs are samples of a self-motion, a
+//! in chunks of waypoints, and, where the rungs are samples of a self-motion,
+//! tracks (each solution carried on to the next waypoint by a local solve) and a
 //! smoothing of the chosen path along it.
 
 use super::{Solver, Status};
