@@ -154,11 +154,24 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     let plan = solver.plan_poses(&targets, &opts)?;
     if plan.q.iter().all(Option::is_none) {
-        anyhow::bail!(
-            "{}: no waypoint of the path has a solution ({} rows)",
+        let invalid: Vec<&String> = records
+            .iter()
+            .filter_map(|r| r.pose.as_ref().err())
+            .collect();
+        let why = match invalid.first() {
+            Some(e) => format!(", {} of them no pose; the first: {e}", invalid.len()),
+            None => String::new(),
+        };
+        let message = format!(
+            "{}: no waypoint of the path has a solution ({} rows{why})",
             a.poses.display(),
             records.len()
         );
+        // Every row unusable is bad input (exit 3); otherwise no solution (exit 1).
+        if invalid.len() == records.len() {
+            return Err(crate::bad_input(message));
+        }
+        anyhow::bail!(message);
     }
     let mut output = Output::create(&a.out)?;
     let partial = output.partial().to_path_buf();
