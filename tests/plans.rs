@@ -285,6 +285,7 @@ fn the_command_line_plans_a_file_splits_at_a_bad_row_and_refuses_bad_options() {
         (vec!["--state-cost", "margin"], "--state-cost"),
         (vec!["--state-cost", "margin=-1"], "--state-cost"),
         (vec!["--state-cost", "reach=1"], "--state-cost"),
+        (vec!["--state-cost", "margin=1,margin=2"], "given twice"),
         (vec!["--state-cost", "clearance=1"], "clearance"),
         (vec!["--smooth", "x"], "--smooth"),
         (vec!["--resample", "0"], "--resample"),
@@ -299,14 +300,21 @@ fn the_command_line_plans_a_file_splits_at_a_bad_row_and_refuses_bad_options() {
     // No waypoint solvable: exit 1 naming the file; every row no pose: exit 3
     // naming the first bad row. Nothing is written.
     for (rows, code, want) in [
-        ("w0,5,0,0,1,0,0,0\nw1,0,6,0,1,0,0,0\n", 1, "no waypoint of the path has a solution"),
+        (
+            "w0,5,0,0,1,0,0,0\nw1,0,6,0,1,0,0,0\n",
+            1,
+            "no waypoint of the path has a solution",
+        ),
         ("w0,nan,0,0,1,0,0,0\nw1,0,0,0,2,0,0,0\n", 3, "row 1"),
     ] {
         std::fs::write(&poses, format!("id,x,y,z,qw,qx,qy,qz\n{rows}")).unwrap();
         let (c, _, err) =
             crate::support::run(&["path", "--robot", "puma560", "--poses", p, "--out", o]);
         assert_eq!(c, Some(code), "{err}");
-        assert!(err.contains(want) && err.contains("path.csv"), "{want}: {err}");
+        assert!(
+            err.contains(want) && err.contains("path.csv"),
+            "{want}: {err}"
+        );
         assert!(!out.exists());
     }
     std::fs::remove_dir_all(&dir).unwrap();

@@ -207,6 +207,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
 fn state_cost(text: Option<&str>) -> anyhow::Result<antik::StateCost> {
     let mut s = antik::StateCost::default();
     let Some(text) = text else { return Ok(s) };
+    let mut seen = Vec::new();
     for term in text.split(',') {
         let Some((name, w)) = term.split_once('=') else {
             usage_bail!("--state-cost `{term}`: expected TERM=WEIGHT");
@@ -215,6 +216,10 @@ fn state_cost(text: Option<&str>) -> anyhow::Result<antik::StateCost> {
             Ok(w) if f64::is_finite(w) && w >= 0.0 => w,
             _ => usage_bail!("--state-cost `{term}`: the weight must be a number ≥ 0"),
         };
+        if seen.contains(&name.trim()) {
+            usage_bail!("--state-cost `{}`: given twice", name.trim());
+        }
+        seen.push(name.trim());
         match name.trim() {
             "margin" => s.margin = w,
             "manipulability" => s.manipulability = w,
