@@ -23,7 +23,7 @@ pub struct Args {
     out: PathBuf,
     /// A jump is a step in which some joint moves more than this (rad, or robot
     /// units for a prismatic joint).
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value_t = 0.5, allow_hyphen_values = true)]
     max_step: f64,
     /// The cost of a step: `l2` (Euclidean joint distance), `linf` (largest joint
     /// change) or `weighted` (Euclidean with --weights).
@@ -39,7 +39,7 @@ pub struct Args {
     samples: String,
     /// With --spheres/--world: check every step at the joints between, every this
     /// much of the largest joint change (rad); a step that collides counts as a jump.
-    #[arg(long, value_name = "STEP")]
+    #[arg(long, value_name = "STEP", allow_hyphen_values = true)]
     edge_check: Option<f64>,
     /// A tool axis (`x`, `y` or `z`) whose rotation is free: it is sampled at each
     /// waypoint over --free-range every --free-step.
@@ -49,7 +49,7 @@ pub struct Args {
     #[arg(long, allow_hyphen_values = true)]
     free_range: Option<String>,
     /// With --free-axis: the step between sampled angles (rad) [default: 0.1745, 10°].
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     free_step: Option<f64>,
     /// A cost of each chosen solution added to the steps': `TERM=WEIGHT,..` with
     /// terms `margin` (1 − 2 × the margin to the limits), `manipulability`
@@ -59,11 +59,16 @@ pub struct Args {
     state_cost: Option<String>,
     /// Where the rungs are samples (no closed form): sweeps of smoothing of the
     /// chosen path along the self-motion and the free axis (0: none).
-    #[arg(long, default_value_t = 30)]
+    #[arg(long, default_value_t = 30, allow_hyphen_values = true)]
     smooth: usize,
     /// Where the rungs are samples: fresh samples every N waypoints (1: every
     /// one), the solutions of the waypoint before carried on between them.
-    #[arg(long, default_value_t = 10, value_name = "N")]
+    #[arg(
+        long,
+        default_value_t = 10,
+        value_name = "N",
+        allow_hyphen_values = true
+    )]
     resample: usize,
     #[command(flatten)]
     collision: CollisionArgs,
