@@ -728,3 +728,96 @@ fn render_refusals(dir: &std::path::Path, plan: &std::path::Path, svg: &std::pat
     assert_ne!(code, Some(0));
     assert_eq!(std::fs::read_to_string(plan).unwrap(), table);
 }
+
+#[test]
+fn a_step_through_an_obstacle_between_two_clear_waypoints_is_never_planned() {
+    // Two UR5 waypoints 0.4 rad apart on joint 1 (less than --max-step). Every
+    // branch steps by turning joint 1 alone, at the same cost; a small box sits
+    // where the forearm of the branch the plan takes without a world passes half
+    // way. Its waypoints stay clear, its step does not, other branches' steps do.
+    // Without the edge check the plan takes that step (the scene works); with it,
+    // the plan has the fewest jumps that brute force over every collision-free
+    // branch and copy finds, and a step it takes without a jump is free at every
+    // 1/100 of it.
+    let robot = Robot::builtin("ur5").unwrap();
+    let spheres = std::fs::read_to_string("data/robots/ur5_spheres.yml").unwrap();
+    let qa = [0.0, -1.2, 1.4, -1.8, -1.57, 0.0];
+    let mut qb = qa;
+    qb[0] += 0.4;
+    let path = [robot.fk(&qa).unwrap(), robot.fk(&qb).unwrap()];
+    let planner_with = |c: &antik::Collision| {
+        Solver::builder(&robot)
+            .backend(Backend::Cpu)
+            .all_solutions()
+            .collision(c)
+            .build()
+            .unwrap()
+    };
+    let plain = antik::Collision::from_yaml(&robot, &spheres, "ur5_spheres.yml", None).unwrap();
+    let first = planner_with(&plain)
+        .plan_path(&path, &PathOptions::default())
+        .unwrap();
+    let (x0, x1) = (first.q[0].clone().unwrap(), first.q[1].clone().unwrap());
+    let mid: Vec<f64> = x0.iter().zip(&x1).map(|(a, b)| 0.5 * (a + b)).collect();
+    let forearm: Vec<[f64; 3]> = plain
+        .spheres_at(&robot, &mid)
+        .unwrap()
+        .into_iter()
+        .filter(|s| s.link == "link3")
+        .map(|s| s.center)
+        .collect();
+    let p = forearm[forearm.len() / 2];
+    let world = format!(
+        "cuboid:\n  block: {{dims: [0.03, 0.03, 0.03], pose: [{}, {}, {}, 1, 0, 0, 0]}}\n",
+        p[0], p[1], p[2]
+    );
+    let c = antik::Collision::from_yaml(
+        &robot,
+        &spheres,
+        "ur5_spheres.yml",
+        Some((&world, "block.yml")),
+    )
+    .unwrap();
+    assert!(c.is_free(&robot, &x0).unwrap() && c.is_free(&robot, &x1).unwrap());
+    assert!(!c.is_free(&robot, &mid).unwrap());
+    let planner = planner_with(&c);
+    let step_free = |a: &[f64], b: &[f64]| {
+        (0..=100).all(|k| {
+            let s = k as f64 / 100.0;
+            let x: Vec<f64> = a.iter().zip(b).map(|(u, v)| u + (v - u) * s).collect();
+            c.is_free(&robot, &x).unwrap()
+        })
+    };
+    let open = planner.plan_path(&path, &PathOptions::default()).unwrap();
+    let (a, b) = (open.q[0].as_ref().unwrap(), open.q[1].as_ref().unwrap());
+    assert!(
+        !open.plan.jump[1] && !step_free(a, b),
+        "the scene: the open plan crosses the block"
+    );
+    let checked = PathOptions {
+        edge_check: Some(0.02),
+        ..PathOptions::default()
+    };
+    let plan = planner.plan_path(&path, &checked).unwrap();
+    let (a, b) = (plan.q[0].as_ref().unwrap(), plan.q[1].as_ref().unwrap());
+    assert!(
+        plan.plan.jump[1] || step_free(a, b),
+        "a planned step crosses the block: {a:?} -> {b:?}"
+    );
+    let an = Analytic::of(&robot.chain().reduce(&[]).unwrap()).unwrap();
+    let rungs: Vec<Vec<Vec<f64>>> = path
+        .iter()
+        .map(|t| {
+            let mut r = judge_rung(&robot, &an, t);
+            r.retain(|q| c.is_free(&robot, q).unwrap());
+            r
+        })
+        .collect();
+    let free_pair = rungs[0].iter().any(|x| {
+        rungs[1]
+            .iter()
+            .any(|y| x.iter().zip(y).all(|(u, v)| (u - v).abs() <= MAX_STEP) && step_free(x, y))
+    });
+    assert!(free_pair, "the scene: another branch steps clear");
+    assert_eq!(plan.plan.jumps, 0, "the fewest jumps");
+}

@@ -420,6 +420,7 @@ impl Solver {
             (Some(m), Some(step)) => edge_free(m, chain, p, q, step),
             _ => true,
         };
+        let every_step = model.is_none() || opts.edge_check.is_none();
         let mut ladder = Ladder::new(opts.max_step, opts.cost.clone(), &edge);
         let mut kept: Vec<Kept> = Vec::with_capacity(targets.len());
         let smoother = Smoother {
@@ -451,14 +452,14 @@ impl Solver {
                         .map(|(i, c)| opts.state.of(self, &b[i].copy(c)))
                         .collect()
                 });
-                // Every branch with its copies (no collision model: every step may be
-                // taken): the dynamic program over copies joint by joint.
-                if sampled {
-                    let rung = entries().map(|(i, c)| b[i].copy(c));
-                    ladder.push(rung.collect(), state.as_deref());
-                } else {
+                // Where every step may be taken (no edge check), the dynamic program
+                // over copies joint by joint; otherwise over every copy, edges checked.
+                if every_step {
                     let rung = b.iter().map(|base| base.values.clone()).collect();
                     ladder.push_turns(rung, state.as_deref());
+                } else {
+                    let rung = entries().map(|(i, c)| b[i].copy(c));
+                    ladder.push(rung.collect(), state.as_deref());
                 }
                 kept.push(Kept::of(b));
             }
