@@ -271,8 +271,15 @@ fn the_command_line_plans_a_file_splits_at_a_bad_row_and_refuses_bad_options() {
             );
         }
     }
-    // Bad options are usage errors naming the option; nothing is written.
     std::fs::remove_file(&out).unwrap();
+    refusals(&poses, &out);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `antik path` refuses bad options (usage errors naming the option) and paths
+/// that cannot be planned; nothing is written.
+fn refusals(poses: &std::path::Path, out: &std::path::Path) {
+    let (p, o) = (poses.to_str().unwrap(), out.to_str().unwrap());
     for (args, want) in [
         (vec!["--max-step", "0"], "--max-step"),
         (vec!["--cost", "l3"], "--cost"),
@@ -307,7 +314,7 @@ fn the_command_line_plans_a_file_splits_at_a_bad_row_and_refuses_bad_options() {
         ),
         ("w0,nan,0,0,1,0,0,0\nw1,0,0,0,2,0,0,0\n", 3, "row 1"),
     ] {
-        std::fs::write(&poses, format!("id,x,y,z,qw,qx,qy,qz\n{rows}")).unwrap();
+        std::fs::write(poses, format!("id,x,y,z,qw,qx,qy,qz\n{rows}")).unwrap();
         let (c, _, err) =
             crate::support::run(&["path", "--robot", "puma560", "--poses", p, "--out", o]);
         assert_eq!(c, Some(code), "{err}");
@@ -317,7 +324,6 @@ fn the_command_line_plans_a_file_splits_at_a_bad_row_and_refuses_bad_options() {
         );
         assert!(!out.exists());
     }
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 /// 1 − 2 × the smallest distance of a joint to a limit as a fraction of its range,

@@ -159,24 +159,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     let plan = solver.plan_poses(&targets, &opts)?;
     if plan.q.iter().all(Option::is_none) {
-        let invalid: Vec<&String> = records
-            .iter()
-            .filter_map(|r| r.pose.as_ref().err())
-            .collect();
-        let why = match invalid.first() {
-            Some(e) => format!(", {} of them no pose; the first: {e}", invalid.len()),
-            None => String::new(),
-        };
-        let message = format!(
-            "{}: no waypoint of the path has a solution ({} rows{why})",
-            a.poses.display(),
-            records.len()
-        );
-        // Every row unusable is bad input (exit 3); otherwise no solution (exit 1).
-        if invalid.len() == records.len() {
-            return Err(crate::bad_input(message));
-        }
-        anyhow::bail!(message);
+        return Err(nothing_solved(&a.poses, &records));
     }
     let mut output = Output::create(&a.out)?;
     let partial = output.partial().to_path_buf();
@@ -304,6 +287,32 @@ fn write_plan(
         writeln!(out, "{line}")?;
     }
     Ok(())
+}
+
+/// The error of a path of which no waypoint has a solution: bad input (exit 3)
+/// where every row is no pose, otherwise no solution (exit 1).
+fn nothing_solved(
+    file: &std::path::Path,
+    records: &[antik::io::poses::PoseRecord],
+) -> anyhow::Error {
+    let invalid: Vec<&String> = records
+        .iter()
+        .filter_map(|r| r.pose.as_ref().err())
+        .collect();
+    let why = match invalid.first() {
+        Some(e) => format!(", {} of them no pose; the first: {e}", invalid.len()),
+        None => String::new(),
+    };
+    let message = format!(
+        "{}: no waypoint of the path has a solution ({} rows{why})",
+        file.display(),
+        records.len()
+    );
+    if invalid.len() == records.len() {
+        crate::bad_input(message)
+    } else {
+        anyhow::anyhow!(message)
+    }
 }
 
 /// A CSV field, quoted where it needs to be.
