@@ -1,7 +1,8 @@
 //! `.npz` archives that `numpy.load` reads: a zip of `.npy` arrays (format 1.0,
-//! little-endian, C order), stored uncompressed (zip64 where an array is large).
+//! little-endian, C order), stored uncompressed (zip64 where an array is large);
+//! and read back ([`read_npz`]): the arrays `numpy.savez` writes of the same types.
 
-use std::io::{Seek, Write};
+use std::io::{Read, Seek, Write};
 
 /// The values of one array.
 #[derive(Clone, Copy, Debug)]
@@ -124,6 +125,177 @@ impl<W: Write + Seek> NpzWriter<W> {
     }
 }
 
+/// One array read back from an archive: its shape and its values.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Values {
+    /// `<f8`.
+    F64(Vec<f64>),
+    /// `<i8`.
+    I64(Vec<i64>),
+    /// `|b1`.
+    Bool(Vec<bool>),
+    /// A 0-d unicode string, `<U{n}` (trailing NULs dropped).
+    Text(String),
+}
+
+/// The arrays of an archive, by name (without `.npy`), with their shapes.
+pub type Arrays = std::collections::BTreeMap<String, (Vec<usize>, Values)>;
+
+/// Reads every array of the `.npz` archive `bytes` (`file` names it in errors):
+/// uncompressed members (`numpy.savez`, and [`NpzWriter`]) of `<f8`, `<i8`, `|b1`
+/// or a 0-d `<U{n}`, C order. A member that is compressed, of another type, in
+/// Fortran order, with a malformed header, or whose data do not match its shape,
+/// is an error naming the file and the member.
+pub fn read_npz(bytes: &[u8], file: &str) -> std::result::Result<Arrays, String> {
+    let mut zip = zip::ZipArchive::new(std::io::Cursor::new(bytes))
+        .map_err(|e| format!("{file}: not an .npz archive ({e})"))?;
+    let mut out = Arrays::new();
+    for k in 0..zip.len() {
+        let mut m = zip
+            .by_index(k)
+            .map_err(|e| format!("{file}: member {k}: {e}"))?;
+        let name = m
+            .name()
+            .map_err(|e| format!("{file}: member {k}: {e}"))?
+            .to_string();
+        let at = |msg: String| format!("{file}: {name}: {msg}");
+        let Some(array) = name.strip_suffix(".npy") else {
+            return Err(at("not an .npy member".into()));
+        };
+        if m.compression() != zip::CompressionMethod::Stored {
+            return Err(at(format!(
+                "compressed ({:?}): save with numpy.savez, not savez_compressed",
+                m.compression()
+            )));
+        }
+        let size = m.size();
+        if size > bytes.len() as u64 {
+            return Err(at(format!("claims {size} bytes, more than the archive's")));
+        }
+        let mut data = Vec::with_capacity(size as usize);
+        m.read_to_end(&mut data).map_err(|e| at(e.to_string()))?;
+        let (shape, values) = parse_npy(&data).map_err(at)?;
+        out.insert(array.to_string(), (shape, values));
+    }
+    Ok(out)
+}
+
+/// The text after `'key':` in an `.npy` header's dict (from the value on).
+pub(crate) fn header_field<'a>(header: &'a str, key: &str) -> Option<&'a str> {
+    let i = header.find(&format!("'{key}'"))?;
+    Some(
+        header[i + key.len() + 2..]
+            .trim_start()
+            .trim_start_matches(':')
+            .trim_start(),
+    )
+}
+
+/// An `.npy` member's shape and values.
+fn parse_npy(data: &[u8]) -> std::result::Result<(Vec<usize>, Values), String> {
+    if data.len() < 10 {
+        return Err("not an .npy array (too short)".into());
+    }
+    if &data[..6] != b"\x93NUMPY" {
+        return Err("not an .npy array (bad magic)".into());
+    }
+    let (len, start) = match data[6] {
+        1 => (u16::from_le_bytes([data[8], data[9]]) as usize, 10usize),
+        2 | 3 if data.len() >= 12 => (
+            u32::from_le_bytes([data[8], data[9], data[10], data[11]]) as usize,
+            12,
+        ),
+        v => return Err(format!("unsupported .npy version {v}")),
+    };
+    let head = data
+        .get(start..start.saturating_add(len))
+        .ok_or("truncated .npy header")?;
+    let head = std::str::from_utf8(head).map_err(|_| "the .npy header is not text")?;
+    let field = |key: &str| header_field(head, key);
+    let descr = field("descr").ok_or("the .npy header has no descr")?;
+    let descr = descr
+        .strip_prefix('\'')
+        .and_then(|d| d.split('\'').next())
+        .ok_or("the .npy header's descr is not a string")?;
+    if field("fortran_order").is_none_or(|f| !f.starts_with("False")) {
+        return Err("not in C order (fortran_order must be False)".into());
+    }
+    let dims = field("shape").ok_or("the .npy header has no shape")?;
+    let dims = dims
+        .strip_prefix('(')
+        .and_then(|d| d.split(')').next())
+        .ok_or("the .npy header's shape is not a tuple")?;
+    let shape: Vec<usize> = dims
+        .split(',')
+        .map(str::trim)
+        .filter(|d| !d.is_empty())
+        .map(|d| {
+            d.parse::<usize>()
+                .map_err(|_| format!("shape ({dims}): `{d}` is no size"))
+        })
+        .collect::<std::result::Result<_, _>>()?;
+    let count = shape
+        .iter()
+        .try_fold(1usize, |a, &d| a.checked_mul(d))
+        .ok_or_else(|| format!("shape {shape:?} is too large"))?;
+    let body = &data[start + len..];
+    let size = match descr {
+        "<f8" | "<i8" => 8,
+        "|b1" => 1,
+        d if d.starts_with("<U") => {
+            let n: usize = d[2..].parse().map_err(|_| format!("dtype {d}"))?;
+            if !shape.is_empty() {
+                return Err(format!(
+                    "a text of shape {shape:?}: only 0-d texts are read"
+                ));
+            }
+            n.checked_mul(4)
+                .ok_or_else(|| format!("dtype {d} is too large"))?
+        }
+        d => return Err(format!("dtype {d}: expected <f8, <i8, |b1 or a 0-d <U")),
+    };
+    let need = count
+        .checked_mul(size)
+        .ok_or_else(|| format!("shape {shape:?} is too large"))?;
+    if body.len() != need {
+        return Err(format!(
+            "{} bytes of data for shape {shape:?} of {descr} ({need} needed)",
+            body.len()
+        ));
+    }
+    let words = |w: usize| body.chunks_exact(w);
+    let values = match descr {
+        "<f8" => Values::F64(
+            words(8)
+                .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+                .collect(),
+        ),
+        "<i8" => Values::I64(
+            words(8)
+                .map(|c| i64::from_le_bytes(c.try_into().unwrap()))
+                .collect(),
+        ),
+        "|b1" => Values::Bool(
+            body.iter()
+                .map(|&b| match b {
+                    0 => Ok(false),
+                    1 => Ok(true),
+                    v => Err(format!("a bool of value {v}")),
+                })
+                .collect::<std::result::Result<_, _>>()?,
+        ),
+        _ => Values::Text(
+            words(4)
+                .map(|c| u32::from_le_bytes(c.try_into().unwrap()))
+                .map(|u| char::from_u32(u).ok_or_else(|| format!("a text with code {u:#x}")))
+                .collect::<std::result::Result<String, _>>()?
+                .trim_end_matches('\0')
+                .to_string(),
+        ),
+    };
+    Ok((shape, values))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -163,5 +335,146 @@ mod tests {
             .position(|w| w == 1.0f64.to_le_bytes())
             .unwrap();
         assert_eq!(&bytes[at + 8..at + 16], &2.0f64.to_le_bytes());
+    }
+
+    fn archive(f: impl Fn(&mut NpzWriter<std::io::Cursor<Vec<u8>>>)) -> Vec<u8> {
+        let mut w = NpzWriter::new(std::io::Cursor::new(Vec::new()));
+        f(&mut w);
+        w.finish().unwrap().into_inner()
+    }
+
+    #[test]
+    fn what_is_written_reads_back_and_damage_is_named() {
+        let bytes = archive(|w| {
+            w.add(
+                "a",
+                &[2, 3],
+                Array::F64(&[1.0, -2.5, 3.0, f64::NAN, 0.0, 1e300]),
+            )
+            .unwrap();
+            w.add("n", &[3], Array::I64(&[7, -1, i64::MAX])).unwrap();
+            w.add("b", &[1, 2], Array::Bool(&[true, false])).unwrap();
+            w.add("meta", &[], Array::Text("{\"robot\": \"ur5\", \"µ\": 1}"))
+                .unwrap();
+            w.add("empty", &[0, 4], Array::F64(&[])).unwrap();
+        });
+        let got = read_npz(&bytes, "m.npz").unwrap();
+        let Values::F64(a) = &got["a"].1 else {
+            panic!()
+        };
+        assert_eq!(got["a"].0, vec![2, 3]);
+        assert!(a[3].is_nan() && a[5] == 1e300 && a[1] == -2.5);
+        assert_eq!(got["n"], (vec![3], Values::I64(vec![7, -1, i64::MAX])));
+        assert_eq!(got["b"], (vec![1, 2], Values::Bool(vec![true, false])));
+        assert_eq!(
+            got["meta"],
+            (
+                vec![],
+                Values::Text("{\"robot\": \"ur5\", \"µ\": 1}".into())
+            )
+        );
+        assert_eq!(got["empty"], (vec![0, 4], Values::F64(vec![])));
+        // Not a zip; truncated; a damaged member (its checksum fails), named.
+        assert!(
+            read_npz(b"PK\x03\x04 nonsense", "m.npz")
+                .unwrap_err()
+                .contains("m.npz")
+        );
+        assert!(read_npz(&bytes[..bytes.len() / 2], "m.npz").is_err());
+        let mut bad = bytes.clone();
+        let at = bad.windows(6).position(|w| w == b"(2, 3)").unwrap();
+        bad[at..at + 6].copy_from_slice(b"(2, 4)");
+        assert!(
+            read_npz(&bad, "m.npz")
+                .unwrap_err()
+                .contains("m.npz: a.npy")
+        );
+        // Members whose header and data disagree, or that are not read.
+        let npy = |descr: &str, shape: &[usize], data: &[u8]| {
+            let mut v = header(descr, shape);
+            v.extend_from_slice(data);
+            v
+        };
+        let six = [0u8; 48];
+        assert!(parse_npy(&npy("<f8", &[2, 3], &six)).is_ok());
+        for (member, want) in [
+            (
+                npy("<f8", &[2, 4], &six),
+                "48 bytes of data for shape [2, 4]",
+            ),
+            (npy("<f8", &[5], &six), "(40 needed)"),
+            (npy(">f8", &[6], &six), "dtype >f8"),
+            (npy("<f4", &[12], &six), "dtype <f4"),
+            (npy("|b1", &[2], &[0, 2]), "a bool of value 2"),
+            (npy("<U2", &[3], &[0; 24]), "only 0-d texts"),
+            (npy("<f8", &[usize::MAX, 2], &[]), "too large"),
+            (b"\x93NUMPY\x09\x00\x00\x00".to_vec(), "version 9"),
+            (b"\x93NUMPY".to_vec(), "too short"),
+            (b"not numpy at all".to_vec(), "bad magic"),
+        ] {
+            let e = parse_npy(&member).unwrap_err();
+            assert!(e.contains(want), "{want}: {e}");
+        }
+        let mut fortran = npy("<f8", &[6], &six);
+        let at = fortran.windows(5).position(|w| w == b"False").unwrap();
+        fortran[at..at + 5].copy_from_slice(b"True ");
+        assert!(parse_npy(&fortran).unwrap_err().contains("C order"));
+    }
+
+    #[test]
+    fn numpy_s_own_archives_read_and_a_compressed_one_is_refused() {
+        // Written by numpy 2.4.6: np.savez(a=arange(6).reshape(2, 3) / 4, n=[3, -4]
+        // (int64), b=[[True], [False]], meta='{"robot": "panda"}'), and
+        // np.savez_compressed(a=zeros(3)).
+        let got = read_npz(
+            include_bytes!("testdata/numpy_savez.npz"),
+            "numpy_savez.npz",
+        )
+        .unwrap();
+        let quarter: Vec<f64> = (0..6).map(|k| k as f64 / 4.0).collect();
+        assert_eq!(got["a"], (vec![2, 3], Values::F64(quarter)));
+        assert_eq!(got["n"], (vec![2], Values::I64(vec![3, -4])));
+        assert_eq!(got["b"], (vec![2, 1], Values::Bool(vec![true, false])));
+        assert_eq!(
+            got["meta"],
+            (vec![], Values::Text("{\"robot\": \"panda\"}".into()))
+        );
+        let e = read_npz(include_bytes!("testdata/numpy_compressed.npz"), "c.npz").unwrap_err();
+        assert!(
+            e.contains("c.npz: a.npy: compressed") && e.contains("numpy.savez"),
+            "{e}"
+        );
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn any_written_arrays_read_back(
+            f in proptest::collection::vec(proptest::num::f64::ANY, 0..40),
+            n in proptest::collection::vec(proptest::num::i64::ANY, 0..20),
+            b in proptest::collection::vec(proptest::bool::ANY, 0..20),
+            t in ".{0,30}",
+        ) {
+            let bytes = archive(|w| {
+                w.add("f", &[f.len()], Array::F64(&f)).unwrap();
+                w.add("n", &[n.len(), 1], Array::I64(&n)).unwrap();
+                w.add("b", &[b.len()], Array::Bool(&b)).unwrap();
+                w.add("t", &[], Array::Text(&t)).unwrap();
+            });
+            let got = read_npz(&bytes, "p.npz").unwrap();
+            let Values::F64(g) = &got["f"].1 else { panic!() };
+            proptest::prop_assert_eq!(g.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                f.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+            proptest::prop_assert_eq!(&got["n"], &(vec![n.len(), 1], Values::I64(n.clone())));
+            proptest::prop_assert_eq!(&got["b"], &(vec![b.len()], Values::Bool(b.clone())));
+            let want = t.trim_end_matches('\0').to_string();
+            proptest::prop_assert_eq!(&got["t"], &(vec![], Values::Text(want)));
+        }
+
+        #[test]
+        fn any_bytes_are_read_or_refused_without_a_panic(
+            bytes in proptest::collection::vec(proptest::num::u8::ANY, 0..400),
+        ) {
+            let _ = read_npz(&bytes, "x.npz");
+        }
     }
 }

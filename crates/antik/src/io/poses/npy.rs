@@ -156,15 +156,7 @@ fn header_text(src: &mut Source, file: &str) -> Result<(String, u64)> {
 /// The element size (8 for `<f8`, 4 for `<f4`) and the shape of a header's dict;
 /// Fortran order is refused.
 fn dtype_and_shape(header: &str, file: &str) -> Result<(usize, Vec<u64>)> {
-    let field = |key: &str| -> Option<&str> {
-        let i = header.find(&format!("'{key}'"))?;
-        Some(
-            header[i + key.len() + 2..]
-                .trim_start()
-                .trim_start_matches(':')
-                .trim_start(),
-        )
-    };
+    let field = |key: &str| crate::io::npz::header_field(header, key);
     let descr = field("descr").ok_or_else(|| pose_err(file, "the .npy header has no descr"))?;
     let size = if descr.starts_with("'<f8'") {
         8
