@@ -263,8 +263,13 @@ fn parse_npy(data: &[u8]) -> std::result::Result<(Vec<usize>, Values), String> {
             body.len()
         ));
     }
+    Ok((shape, decode(descr, body)?))
+}
+
+/// The values of `body`, of a checked size, as `descr` (one `parse_npy` reads).
+fn decode(descr: &str, body: &[u8]) -> std::result::Result<Values, String> {
     let words = |w: usize| body.chunks_exact(w);
-    let values = match descr {
+    Ok(match descr {
         "<f8" => Values::F64(
             words(8)
                 .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
@@ -292,8 +297,7 @@ fn parse_npy(data: &[u8]) -> std::result::Result<(Vec<usize>, Values), String> {
                 .trim_end_matches('\0')
                 .to_string(),
         ),
-    };
-    Ok((shape, values))
+    })
 }
 
 #[cfg(test)]
