@@ -481,8 +481,14 @@ impl Solver {
         } else {
             0
         };
-        let path: Vec<Option<&[f64]>> = q.iter().map(|q| q.as_deref()).collect();
-        let mut plan = LadderPlan::of(choice, &path, opts.max_step, &opts.cost, &edge);
+        // The steps (and their edge checks) again only where the smoothing moved
+        // a waypoint.
+        let mut plan = if smoothed > 0 {
+            let path: Vec<Option<&[f64]>> = q.iter().map(|q| q.as_deref()).collect();
+            LadderPlan::of(choice, &path, opts.max_step, &opts.cost, &edge)
+        } else {
+            first
+        };
         plan.state = q.iter().flatten().map(|q| opts.state.of(self, q)).sum();
         Ok(PathPlan {
             q,
