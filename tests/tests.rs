@@ -11,6 +11,7 @@ mod meshes;
 mod modes;
 mod modules;
 mod partial;
+mod place;
 mod plans;
 mod reach;
 mod reliability;

@@ -51,6 +51,7 @@ struct ReadmeDoctests;
 
 mod api;
 pub mod io;
+pub mod place;
 pub mod reach;
 
 // The engine's modules, under the names the façade's code knows them by.

@@ -196,7 +196,7 @@ fn meta(
     solver: &antik::Solver,
     opts: &ReachOptions,
 ) -> anyhow::Result<String> {
-    Ok(serde_json::json!({
+    let mut m = serde_json::json!({
         "robot": robot.name(),
         "source": a.robot,
         "dof": robot.dof(),
@@ -220,8 +220,12 @@ fn meta(
         "max_memory": a.max_memory,
         "antik": env!("CARGO_PKG_VERSION"),
         "fingerprint": ReachMap::fingerprint_for(solver, opts)?,
-    })
-    .to_string())
+    });
+    // What `antik place` checks: the robot's model, the tolerances, the world.
+    if let Some(o) = m.as_object_mut() {
+        o.extend(antik::reach::solver_meta(solver));
+    }
+    Ok(m.to_string())
 }
 
 /// The map's remaining segments solved, a checkpoint line in `out` after each, with

@@ -43,6 +43,7 @@ mod cmd_eval;
 mod cmd_fuzzy;
 mod cmd_paper;
 mod cmd_path;
+mod cmd_place;
 mod cmd_reach;
 mod cmd_robots;
 mod cmd_sample;
@@ -85,6 +86,10 @@ enum Command {
     Path(cmd_path::Args),
     /// A reachability map: voxels × orientations solved, to `.npz` (and an SVG).
     Reach(cmd_reach::Args),
+    /// Where to put the robot: a base placement for task poses from a map, confirmed by IK.
+    Place(cmd_place::Args),
+    /// A map's inverse: the arm's base in the tool's frame for every reached query.
+    Invert(cmd_place::InvertArgs),
     /// Write a sphere model for a robot (collision-aware IK).
     Spheres(cmd_spheres::Args),
     /// The clearance of joint vectors from a world and the robot itself.
@@ -210,6 +215,8 @@ fn main() -> ExitCode {
         Command::Sample(a) => cmd_sample::run(a),
         Command::Path(a) => cmd_path::run(a),
         Command::Reach(a) => cmd_reach::run(a),
+        Command::Place(a) => cmd_place::run(a),
+        Command::Invert(a) => cmd_place::invert(a),
         Command::Spheres(a) => cmd_spheres::run(a),
         Command::Clearance(a) => cmd_spheres::clearance(a),
         Command::Render(a) => cmd_spheres::render(a),

@@ -504,3 +504,105 @@ fn runs(rows: &[PlanRow]) -> Vec<std::ops::Range<usize>> {
     }
     out
 }
+
+/// A base placement over x–y at the best candidate's yaw and height: the vote's
+/// estimate of the share of tasks reached (viridis, 0 to 1; grey where the base
+/// is blocked by the world), the tasks' positions (red crosses), the best base
+/// (a ring, its yaw a line) and the other confirmed candidates (small rings).
+pub fn place_svg(
+    path: &str,
+    p: &antik::place::Placement,
+    tasks: &[glam::DAffine3],
+    robot: &str,
+) -> Result<()> {
+    let g = &p.vote.grid;
+    let [nx, ny, nw, nz] = g.shape();
+    let best = p.candidates.first();
+    let [_, _, kw, kz] = best.map_or([0; 4], |c| g.cell(c.index));
+    let step = |v: &[f64]| if v.len() > 1 { v[1] - v[0] } else { 0.1 };
+    let (sx, sy) = (step(&g.x), step(&g.y));
+    let (mut x0, mut x1) = (g.x[0] - 0.5 * sx, g.x[nx - 1] + 0.5 * sx);
+    let (mut y0, mut y1) = (g.y[0] - 0.5 * sy, g.y[ny - 1] + 0.5 * sy);
+    for t in tasks {
+        x0 = x0.min(t.translation.x - 0.05);
+        x1 = x1.max(t.translation.x + 0.05);
+        y0 = y0.min(t.translation.y - 0.05);
+        y1 = y1.max(t.translation.y + 0.05);
+    }
+    let at = |i: usize, j: usize| ((i * ny + j) * nw + kw) * nz + kz;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (760, 640)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| plot_err(path, e))?;
+        let title = match best {
+            Some(c) => format!(
+                "{robot}: base placement for {} tasks at yaw {:.0}°, z {:.3}; best {:.0} % confirmed",
+                tasks.len(),
+                c.base[2].to_degrees(),
+                c.base[3],
+                100.0 * c.confirmed
+            ),
+            None => format!("{robot}: base placement for {} tasks", tasks.len()),
+        };
+        let root = root
+            .titled(&title, ("sans-serif", 15))
+            .map_err(|e| plot_err(path, e))?;
+        let (main, legend) = root.split_horizontally(660);
+        let mut chart = ChartBuilder::on(&main)
+            .margin(10)
+            .x_label_area_size(34)
+            .y_label_area_size(48)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(|e| plot_err(path, e))?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("x")
+            .y_desc("y")
+            .draw()
+            .map_err(|e| plot_err(path, e))?;
+        let cells = (0..nx).flat_map(|i| (0..ny).map(move |j| (i, j)));
+        chart
+            .draw_series(cells.map(|(i, j)| {
+                let (x, y) = (g.x[i], g.y[j]);
+                let k = at(i, j);
+                let colour = if p.vote.blocked[k] {
+                    RGBColor(190, 190, 190)
+                } else {
+                    ViridisRGB::get_color(p.vote.estimate[k].clamp(0.0, 1.0))
+                };
+                Rectangle::new(
+                    [(x - 0.5 * sx, y - 0.5 * sy), (x + 0.5 * sx, y + 0.5 * sy)],
+                    colour.filled(),
+                )
+            }))
+            .map_err(|e| plot_err(path, e))?;
+        let d = 0.01 * (x1 - x0).max(y1 - y0);
+        for t in tasks {
+            let (x, y) = (t.translation.x, t.translation.y);
+            chart
+                .draw_series([
+                    PathElement::new(vec![(x - d, y - d), (x + d, y + d)], RED.stroke_width(2)),
+                    PathElement::new(vec![(x - d, y + d), (x + d, y - d)], RED.stroke_width(2)),
+                ])
+                .map_err(|e| plot_err(path, e))?;
+        }
+        for (k, c) in p.candidates.iter().enumerate() {
+            let (x, y) = (c.base[0], c.base[1]);
+            let size = if k == 0 { 9 } else { 4 };
+            chart
+                .draw_series([Circle::new((x, y), size, WHITE.stroke_width(2))])
+                .map_err(|e| plot_err(path, e))?;
+            if k == 0 {
+                let l = 4.0 * d;
+                let tip = (x + l * c.base[2].cos(), y + l * c.base[2].sin());
+                chart
+                    .draw_series([PathElement::new(vec![(x, y), tip], WHITE.stroke_width(3))])
+                    .map_err(|e| plot_err(path, e))?;
+            }
+        }
+        colour_bar(&legend, path, "share of tasks (vote)", (30, 40))?;
+        root.present().map_err(|e| plot_err(path, e))?;
+    }
+    whole(path, &svg)
+}

@@ -176,6 +176,40 @@ impl Shape {
         out
     }
 
+    /// The shape moved by the rigid `by`: each of its points `p` becomes `by · p`.
+    /// With `by` the inverse of a frame's pose, the same solid in that frame's
+    /// coordinates.
+    pub fn moved(&self, by: &Iso) -> Shape {
+        match self {
+            Shape::Cuboid { half, pose } => Shape::Cuboid {
+                half: *half,
+                pose: by.mul(pose),
+            },
+            Shape::Sphere { center, radius } => Shape::Sphere {
+                center: by.point(*center),
+                radius: *radius,
+            },
+            Shape::Capsule { a, b, radius } => Shape::Capsule {
+                a: by.point(*a),
+                b: by.point(*b),
+                radius: *radius,
+            },
+            Shape::Cylinder {
+                radius,
+                half_height,
+                pose,
+            } => Shape::Cylinder {
+                radius: *radius,
+                half_height: *half_height,
+                pose: by.mul(pose),
+            },
+            Shape::HalfSpace { normal, point } => Shape::HalfSpace {
+                normal: by.vector(*normal),
+                point: by.point(*point),
+            },
+        }
+    }
+
     /// The signed distance from `p` (base frame) to the shape's surface.
     pub fn distance(&self, p: [f64; 3]) -> f64 {
         match self {
@@ -295,13 +329,9 @@ mod tests {
     use super::*;
     use approx::assert_abs_diff_eq;
 
-    #[test]
-    fn exact_gradients_match_central_differences() {
-        let pose = Iso {
-            r: [[0.36, 0.48, -0.8], [-0.8, 0.6, 0.0], [0.48, 0.64, 0.6]],
-            t: [0.3, -0.2, 0.5],
-        };
-        let shapes = [
+    /// A box, a cylinder (both at `pose`), a ball and a capsule.
+    fn solids(pose: Iso) -> [Shape; 4] {
+        [
             Shape::Cuboid {
                 half: [0.2, 0.1, 0.3],
                 pose,
@@ -320,7 +350,40 @@ mod tests {
                 b: [0.3, 0.1, 0.4],
                 radius: 0.1,
             },
-        ];
+        ]
+    }
+
+    #[test]
+    fn a_moved_shape_keeps_every_distance() {
+        let by = Iso::from_xyz_rpy([0.4, -1.2, 0.3], [0.3, -0.7, 2.1]);
+        let pose = Iso::from_xyz_rpy([0.1, 0.2, -0.3], [1.0, 0.2, -0.4]);
+        let mut shapes = solids(pose).to_vec();
+        shapes.push(Shape::HalfSpace {
+            normal: [0.0, 0.6, 0.8],
+            point: [0.1, 0.0, 0.2],
+        });
+        let mut rng = crate::math::SplitMix64(7);
+        let mut u = || rng.f64() * 2.0 - 1.0;
+        for s in &shapes {
+            let m = s.moved(&by);
+            for _ in 0..500 {
+                let p = [u(), u(), u()];
+                assert_abs_diff_eq!(s.distance(p), m.distance(by.point(p)), epsilon = 1e-12);
+            }
+            // Back again: the inverse undoes it.
+            let back = m.moved(&by.inverse());
+            let p = [0.3, -0.2, 0.1];
+            assert_abs_diff_eq!(s.distance(p), back.distance(p), epsilon = 1e-12);
+        }
+    }
+
+    #[test]
+    fn exact_gradients_match_central_differences() {
+        let pose = Iso {
+            r: [[0.36, 0.48, -0.8], [-0.8, 0.6, 0.0], [0.48, 0.64, 0.6]],
+            t: [0.3, -0.2, 0.5],
+        };
+        let shapes = solids(pose);
         let mut rng = crate::math::SplitMix64(0x2545_f491_4f6c_dd1d);
         let mut u = || rng.f64();
         for s in &shapes {

@@ -274,6 +274,66 @@ impl Solver {
         )
     }
 
+    /// The robot's model as the map and placement files record it: 16 hex digits
+    /// of a hash of the reduced chain (links, joints, limits, the values of the
+    /// fixed joints). Two solvers of one robot with the same joints held share it.
+    pub fn model_key(&self) -> String {
+        let key = format!("{:?} {:?}", self.free.chain, self.free.fixed_values);
+        format!("{:016x}", crate::io::output::fnv1a(&key))
+    }
+
+    /// The same solver for the robot standing at `base` (a rigid pose in the frame
+    /// of its world): the world's obstacles expressed in the robot's base frame,
+    /// on a fresh backend of the same kind. Without a world, the same solver again.
+    pub fn placed_at(&self, base: &Iso) -> Result<Solver> {
+        let mut opts = self.opts.clone();
+        if let Some(m) = &opts.collision {
+            let into = base.inverse();
+            let mut model = (**m).clone();
+            for (_, shape) in &mut model.world {
+                *shape = shape.moved(&into);
+            }
+            opts.collision = Some(std::sync::Arc::new(model));
+        }
+        let choice = if self.info.kind == "cpu" {
+            crate::kernel::BackendChoice::Cpu
+        } else {
+            crate::kernel::BackendChoice::Gpu
+        };
+        let backend = crate::kernel::create(choice)?;
+        Ok(Solver::new(self.free.clone(), opts, backend))
+    }
+
+    /// Whether the links no joint moves (the base and what is rigid on it) reach
+    /// into the world's obstacles when the robot stands at `base` (a pose in the
+    /// world's frame). The solves never check these spheres against the world
+    /// (their distances do not depend on the joints); a base placement does.
+    /// `false` without a world.
+    pub fn base_collides(&self, base: &Iso) -> bool {
+        let Some(m) = &self.opts.collision else {
+            return false;
+        };
+        if m.world.is_empty() {
+            return false;
+        }
+        let chain = &self.free.chain;
+        let q: Vec<f64> = chain
+            .joints
+            .iter()
+            .map(|j| {
+                let mid = 0.5 * (j.limits[0] + j.limits[1]);
+                if mid.is_finite() { mid } else { 0.0 }
+            })
+            .collect();
+        let centers = m.centers(chain, &q);
+        m.spheres.iter().zip(&centers).any(|(s, c)| {
+            m.fixed[s.link] && {
+                let p = base.point(*c);
+                m.world.iter().any(|(_, w)| w.distance(p) < s.radius)
+            }
+        })
+    }
+
     /// Whether its solves take the branch search (every solution of a chain of at
     /// most six free joints, the whole pose constrained, no collision model): each
     /// converged solution then carries its [`crate::BranchInfo`].

@@ -1,0 +1,284 @@
+//! A map read back from its `.npz`, and the check that it was made for a solver's
+//! robot and tolerances.
+
+use super::grid::Grid;
+use super::map::ReachMap;
+use crate::api::Solver;
+use crate::error::{Error, Result};
+use crate::io::npz::{Arrays, Values};
+
+/// An error about the map file `file` (bad input: exit 3 on the command line).
+fn map_err(file: &str, message: impl Into<String>) -> Error {
+    Error::Pose {
+        file: file.to_string(),
+        location: String::new(),
+        message: message.into(),
+    }
+}
+
+/// What a map's `meta` records of the solver that built it, for [`check_meta`]:
+/// the robot's name, joints and model ([`Solver::model_key`]), the tolerances
+/// (`pos_tol`, `rot_tol`, `axes`: per-axis tolerances or null) and whether its
+/// collision model had a world.
+pub fn solver_meta(solver: &Solver) -> serde_json::Map<String, serde_json::Value> {
+    let o = solver.options();
+    let world = o.collision.as_ref().is_some_and(|m| !m.world.is_empty());
+    let axes = o
+        .axes
+        .map(|a| a.map(|v| if v.is_finite() { v } else { -1.0 }));
+    let mut m = serde_json::Map::new();
+    m.insert(
+        "robot".into(),
+        solver.free_chain().chain.name.clone().into(),
+    );
+    m.insert("dof".into(), solver.dof().into());
+    m.insert("model".into(), solver.model_key().into());
+    m.insert("pos_tol".into(), o.pos_tol.into());
+    m.insert("rot_tol".into(), o.rot_tol.into());
+    m.insert("axes".into(), serde_json::json!(axes));
+    m.insert("has_world".into(), world.into());
+    m
+}
+
+/// Whether the map whose `meta` (JSON text) is given answers for `solver`: made
+/// for the same robot (name, joints and model, with the same joints held) and the
+/// same tolerances, without a world (a map's obstacles stand still beside its
+/// base, so the map says nothing of a robot moved among them). `file` names the
+/// map in the error.
+pub fn check_meta(meta: &str, solver: &Solver, file: &str) -> Result<()> {
+    let bad = |m: String| map_err(file, format!("meta: {m}"));
+    let got: serde_json::Value = serde_json::from_str(meta)
+        .map_err(|e| bad(format!("not JSON ({e}); not a map of antik reach")))?;
+    let want = solver_meta(solver);
+    let field = |k: &str| got.get(k).filter(|v| !v.is_null());
+    let name = want["robot"].as_str().unwrap_or_default();
+    match field("robot").and_then(|v| v.as_str()) {
+        Some(r) if r == name => {}
+        Some(r) => {
+            return Err(bad(format!(
+                "the map was made for robot `{}`, not `{name}`",
+                crate::text::clip(r, 80)
+            )));
+        }
+        None => return Err(bad("no `robot`: not a map of antik reach".into())),
+    }
+    if field("dof").and_then(|v| v.as_u64()) != want["dof"].as_u64() {
+        return Err(bad(format!(
+            "the map's robot has {} joints, `{name}` {}",
+            field("dof").map_or("no".into(), |v| v.to_string()),
+            want["dof"]
+        )));
+    }
+    if let Some(m) = field("model")
+        && Some(m) != want.get("model")
+    {
+        return Err(bad(format!(
+            "the map was made for another model of `{name}` (model {m}, this one's {}): other links, joints, limits or joints held",
+            want["model"]
+        )));
+    }
+    for k in ["pos_tol", "rot_tol"] {
+        let (g, w) = (field(k).and_then(|v| v.as_f64()), want[k].as_f64());
+        let same =
+            matches!((g, w), (Some(a), Some(b)) if (a - b).abs() <= 1e-12 * b.abs().max(1e-300));
+        if !same {
+            return Err(bad(format!(
+                "the map was made with {k} {}, this solve's is {}: build the map with the same tolerances",
+                g.map_or("(none)".into(), |v| v.to_string()),
+                want[k]
+            )));
+        }
+    }
+    if let Some(a) = got.get("axes")
+        && *a != want["axes"]
+    {
+        return Err(bad(format!(
+            "the map was made with per-axis tolerances {a}, this solve's are {} (-1: free)",
+            want["axes"]
+        )));
+    }
+    if field("has_world").and_then(|v| v.as_bool()) == Some(true)
+        || field("world").is_some_and(|w| w.as_str().is_some_and(|s| !s.is_empty()))
+    {
+        return Err(bad(
+            "the map was made with a world: its obstacles stand beside its base, so it says nothing of a robot moved among them; build it without --world (spheres for self-collision are fine)".into(),
+        ));
+    }
+    Ok(())
+}
+
+impl ReachMap {
+    /// Reads a map written by [`ReachMap::write_npz`] (`antik reach`) and its `meta`
+    /// text: its members' shapes checked against one another and its grid rebuilt
+    /// from `shape`, `bounds` and `resolution`. Errors name the file and member.
+    pub fn read_npz(path: &std::path::Path) -> Result<(ReachMap, String)> {
+        let file = path.display().to_string();
+        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        let arrays = crate::io::npz::read_npz(&bytes, &file).map_err(|m| map_err(&file, m))?;
+        Self::from_arrays(arrays, &file)
+    }
+
+    /// [`ReachMap::read_npz`] of the arrays of an archive already read.
+    pub fn from_arrays(mut a: Arrays, file: &str) -> Result<(ReachMap, String)> {
+        let mut take = |k: &str| {
+            a.remove(k)
+                .ok_or_else(|| map_err(file, format!("no member `{k}`: not a map of antik reach")))
+        };
+        let f64s = |k: &str, (s, v): (Vec<usize>, Values)| match v {
+            Values::F64(v) => Ok((s, v)),
+            _ => Err(map_err(file, format!("{k}: not float64 (<f8)"))),
+        };
+        let bools = |k: &str, (s, v): (Vec<usize>, Values)| match v {
+            Values::Bool(v) => Ok((s, v)),
+            _ => Err(map_err(file, format!("{k}: not bool (|b1)"))),
+        };
+        let (cs, centers) = f64s("centers", take("centers")?)?;
+        let (os, quats) = f64s("orientations", take("orientations")?)?;
+        let (rs, reached) = bools("reached", take("reached")?)?;
+        let (js, rejected) = bools("rejected", take("rejected")?)?;
+        let (is, index) = f64s("index", take("index")?)?;
+        let (ms, manipulability) = f64s("manipulability", take("manipulability")?)?;
+        let (_, extent) = f64s("bounds", take("bounds")?)?;
+        let (_, res) = f64s("resolution", take("resolution")?)?;
+        let dims = match take("shape")? {
+            (_, Values::I64(v)) if v.len() == 3 && v.iter().all(|&d| d > 0) => {
+                [v[0] as usize, v[1] as usize, v[2] as usize]
+            }
+            _ => {
+                return Err(map_err(
+                    file,
+                    "shape: not three positive int64 voxel counts",
+                ));
+            }
+        };
+        let meta = match take("meta")? {
+            (_, Values::Text(t)) => t,
+            _ => return Err(map_err(file, "meta: not a text")),
+        };
+        let (nv, no) = (
+            cs.first().copied().unwrap_or(0),
+            os.first().copied().unwrap_or(0),
+        );
+        let resolution = res.first().copied().unwrap_or(f64::NAN);
+        check_shapes(file, dims, [nv, no], [&cs, &os, &rs, &js, &is, &ms])?;
+        let shape_err = |k: &str, s: &[usize], want: String| {
+            map_err(file, format!("{k}: shape {s:?}, the map's {want}"))
+        };
+        if extent.len() != 6 || !(resolution.is_finite() && resolution > 0.0) {
+            return Err(map_err(
+                file,
+                "bounds or resolution: not six bounds and a positive voxel side",
+            ));
+        }
+        let grid = Grid {
+            min: [extent[0], extent[2], extent[4]],
+            resolution,
+            dims,
+        };
+        let orientations = check_grid(file, &grid, &centers, &quats)?;
+        if manipulability.iter().chain(&index).any(|v| !v.is_finite()) {
+            return Err(map_err(
+                file,
+                "index or manipulability: a value that is not finite",
+            ));
+        }
+        let parsed = serde_json::from_str::<serde_json::Value>(&meta).ok();
+        let (q, dof) = match a.remove("q") {
+            Some((s, Values::F64(q))) if s.len() == 3 && s[0] == nv && s[1] == no => {
+                (Some(q), s[2])
+            }
+            Some((s, _)) => return Err(shape_err("q", &s, format!("({nv}, {no}, n) float64"))),
+            None => {
+                let dof = parsed.as_ref().and_then(|m| m.get("dof")?.as_u64());
+                (None, dof.unwrap_or(0) as usize)
+            }
+        };
+        let fingerprint = parsed
+            .as_ref()
+            .and_then(|m| m.get("fingerprint")?.as_str().map(str::to_string))
+            .unwrap_or_default();
+        let map = ReachMap {
+            grid,
+            centers: centers.chunks(3).map(|c| [c[0], c[1], c[2]]).collect(),
+            orientations,
+            solved: reached.len() - rejected.iter().filter(|&&r| r).count(),
+            reached,
+            rejected,
+            index,
+            manipulability,
+            q,
+            dof,
+            seeded: 0,
+            fingerprint,
+            part: None,
+        };
+        Ok((map, meta))
+    }
+}
+
+/// The map's orientations from their flat values, each a unit quaternion, and the
+/// check that every voxel's centre is where the grid puts it.
+fn check_grid(file: &str, grid: &Grid, centers: &[f64], quats: &[f64]) -> Result<Vec<[f64; 4]>> {
+    let off = (0..grid.len()).find(|&v| {
+        let (c, g) = (&centers[3 * v..3 * v + 3], grid.center(v));
+        (0..3).any(|i| {
+            let d = (c[i] - g[i]).abs();
+            d.is_nan() || d > 1e-6 * (1.0 + g[i].abs())
+        })
+    });
+    if let Some(v) = off {
+        return Err(map_err(
+            file,
+            format!("centers: voxel {v} is not where shape, bounds and resolution put it"),
+        ));
+    }
+    let orientations: Vec<[f64; 4]> = quats.chunks(4).map(|c| [c[0], c[1], c[2], c[3]]).collect();
+    if let Some(o) = orientations.iter().position(|q| {
+        let n = q.iter().map(|v| v * v).sum::<f64>();
+        n.is_nan() || (n - 1.0).abs() >= 1e-6
+    }) {
+        return Err(map_err(
+            file,
+            format!("orientations: row {o} is not a unit quaternion"),
+        ));
+    }
+    Ok(orientations)
+}
+
+/// The shapes of `centers`, `orientations`, `reached`, `rejected`, `index` and
+/// `manipulability` against `V` voxels (of `dims`) and `O` orientations.
+fn check_shapes(
+    file: &str,
+    dims: [usize; 3],
+    [nv, no]: [usize; 2],
+    s: [&[usize]; 6],
+) -> Result<()> {
+    let shape_err = |k: &str, s: &[usize], want: String| {
+        map_err(file, format!("{k}: shape {s:?}, the map's {want}"))
+    };
+    let [cs, os, rs, js, is, ms] = s;
+    if cs != [nv, 3]
+        || nv == 0
+        || dims.iter().try_fold(1usize, |p, &d| p.checked_mul(d)) != Some(nv)
+    {
+        return Err(shape_err(
+            "centers",
+            cs,
+            format!("({} voxels of {dims:?}, 3)", dims.iter().product::<usize>()),
+        ));
+    }
+    if os != [no, 4] || no == 0 {
+        return Err(shape_err("orientations", os, "(O, 4)".into()));
+    }
+    for (k, s) in [("reached", rs), ("rejected", js)] {
+        if s != [nv, no] {
+            return Err(shape_err(k, s, format!("({nv}, {no})")));
+        }
+    }
+    for (k, s) in [("index", is), ("manipulability", ms)] {
+        if s != [nv] {
+            return Err(shape_err(k, s, format!("({nv},)")));
+        }
+    }
+    Ok(())
+}
