@@ -6,6 +6,11 @@
 
 use crate::support::{Rng, random_q, run, scratch_dir};
 use antik::place::{BaseGrid, PlaceOptions, base_pose, confirm, place, vote};
+
+/// The arm's base at `b` (`x, y, yaw, z`) behind `mount`, as an [`Iso`].
+fn base_at(b: [f64; 4], mount: &Iso) -> Iso {
+    Iso::from(base_pose(b, &(*mount).into()))
+}
 use antik::reach::{Grid, ReachMap, ReachOptions, orientations, reach_map};
 use antik::{Robot, Solver};
 use antik_core::math::Iso;
@@ -133,7 +138,7 @@ fn the_vote_finds_a_base_known_by_construction() {
     };
     let mount = Iso::trans(0.05, 0.0, 0.3).mul(&Iso::rot_z(0.3));
     let truth = [0.4, -0.2, std::f64::consts::TAU * 3.0 / 8.0, 0.1];
-    let arm = base_pose(truth, &mount);
+    let arm = base_at(truth, &mount);
     // Tasks at the box's voxel centres (a base moved by a voxel leaves a face of
     // them out), their orientations well inside the reached set.
     let good: Vec<&[f64; 4]> = rots.iter().filter(|q| zx(q) > 0.7).collect();
@@ -158,7 +163,7 @@ fn the_vote_finds_a_base_known_by_construction() {
     };
     let grid = BaseGrid::new(&opts, 0.1).unwrap();
     assert_eq!(grid.shape(), [11, 11, 8, 4]);
-    let v = vote(&map, &tasks, grid, &mount, &|_| false);
+    let v = vote(&map, &affine(&tasks), grid, &mount.into(), &|_| false);
     let best = v.top(1)[0];
     let b = v.grid.base(best);
     for k in 0..4 {
@@ -179,9 +184,11 @@ fn the_vote_finds_a_base_known_by_construction() {
         }
     }
     // A blocked base is never a candidate.
-    let blocked = |b: &Iso| (b.t[0] - arm.t[0]).abs() < 1e-9 && (b.t[1] - arm.t[1]).abs() < 1e-9;
+    let blocked = |b: &DAffine3| {
+        (b.translation.x - arm.t[0]).abs() < 1e-9 && (b.translation.y - arm.t[1]).abs() < 1e-9
+    };
     let grid = BaseGrid::new(&opts, 0.1).unwrap();
-    let v = vote(&map, &tasks, grid, &mount, &blocked);
+    let v = vote(&map, &affine(&tasks), grid, &mount.into(), &blocked);
     let other = v.grid.base(v.top(1)[0]);
     assert!((other[0] - truth[0]).abs() + (other[1] - truth[1]).abs() > 1e-9);
 }
@@ -189,7 +196,7 @@ fn the_vote_finds_a_base_known_by_construction() {
 #[test]
 fn a_panda_base_known_by_construction_is_found_and_confirmed() {
     let truth = [0.7, -0.3, 1.0, 0.0];
-    let arm = base_pose(truth, &Iso::IDENTITY);
+    let arm = base_at(truth, &Iso::IDENTITY);
     let tasks = tasks_from(&arm, 40, 3);
     let solver = Solver::builder(panda()).build().unwrap();
     let opts = PlaceOptions {
@@ -215,7 +222,7 @@ fn a_panda_base_known_by_construction_is_found_and_confirmed() {
             .all(|w| w[0].confirmed >= w[1].confirmed)
     );
     // Every solution, graded by Franka's DH table, reaches its task from that base.
-    let at = base_pose(best.base, &Iso::IDENTITY);
+    let at = base_at(best.base, &Iso::IDENTITY);
     for (t, q) in tasks.iter().zip(&best.q) {
         assert!(judged(q.as_ref().unwrap(), &at, t));
     }
@@ -225,9 +232,9 @@ fn a_panda_base_known_by_construction_is_found_and_confirmed() {
 fn placement_agrees_with_brute_force_on_a_small_grid() {
     // Tasks from two bases (a set no single base need reach in full); brute force
     // solves every task at every base of a 7 × 7 × 4 grid.
-    let mut tasks = tasks_from(&base_pose([0.6, -0.2, 0.0, 0.0], &Iso::IDENTITY), 20, 7);
+    let mut tasks = tasks_from(&base_at([0.6, -0.2, 0.0, 0.0], &Iso::IDENTITY), 20, 7);
     tasks.extend(tasks_from(
-        &base_pose([0.9, 0.1, 0.0, 0.0], &Iso::IDENTITY),
+        &base_at([0.9, 0.1, 0.0, 0.0], &Iso::IDENTITY),
         10,
         8,
     ));
@@ -241,9 +248,9 @@ fn placement_agrees_with_brute_force_on_a_small_grid() {
     let p = place(&solver, panda_map(), &affine(&tasks), &opts).unwrap();
     let grid = &p.vote.grid;
     let bases: Vec<Iso> = (0..grid.len())
-        .map(|i| grid.pose(i, &Iso::IDENTITY))
+        .map(|i| base_at(grid.base(i), &Iso::IDENTITY))
         .collect();
-    let brute = confirm(&solver, &tasks, &bases).unwrap();
+    let brute = confirm(&solver, &affine(&tasks), &affine(&bases)).unwrap();
     let share = |i: usize| {
         let ok = brute[i]
             .iter()
@@ -297,8 +304,8 @@ fn the_world_moves_with_the_base() {
         .solutions(4)
         .build()
         .unwrap();
-    let base = base_pose([1.0, 0.0, std::f64::consts::FRAC_PI_2, 0.0], &Iso::IDENTITY);
-    let placed = solver.placed_at(&base).unwrap();
+    let base = base_at([1.0, 0.0, std::f64::consts::FRAC_PI_2, 0.0], &Iso::IDENTITY);
+    let placed = solver.placed_at(&base.into()).unwrap();
     // The world in the arm's frame: the box 0.45 m along the arm's −y.
     let m = placed.options().collision.as_ref().unwrap();
     let shape = &m.world[0].1;
@@ -326,8 +333,8 @@ fn the_world_moves_with_the_base() {
     }
     assert!(solved > 20);
     // The base's own spheres inside an obstacle block the base; elsewhere not.
-    assert!(solver.base_collides(&Iso::trans(1.45, 0.0, 0.45)));
-    assert!(!solver.base_collides(&base));
+    assert!(solver.base_collides(&Iso::trans(1.45, 0.0, 0.45).into()));
+    assert!(!solver.base_collides(&base.into()));
 }
 
 #[test]
@@ -555,7 +562,7 @@ fn a_placement_npz_holds_what_the_readme_says() {
     let m = ur5_map(&dir);
     let ur5 = Robot::builtin("ur5").unwrap();
     let mut rng = Rng(2);
-    let arm = base_pose([0.3, 0.2, 0.5, 0.1], &Iso::IDENTITY);
+    let arm = base_at([0.3, 0.2, 0.5, 0.1], &Iso::IDENTITY);
     let mut csv = String::from("x,y,z,qw,qx,qy,qz\n");
     for _ in 0..6 {
         let t = arm.mul(&Iso::from(
@@ -649,4 +656,95 @@ fn the_inverse_map_holds_each_reached_querys_base_in_the_tool_frame() {
         assert!(back.t.iter().all(|v| v.abs() < 1e-12), "{back:?}");
         assert!((back.r[0][0] + back.r[1][1] + back.r[2][2] - 3.0).abs() < 1e-12);
     }
+}
+
+/// The boxes of data/worlds/shelf.yml (centre, dimensions), written out here for
+/// the judge.
+const SHELF: [([f64; 3], [f64; 3]); 7] = [
+    ([1.1, 0.0, 0.19], [0.4, 1.0, 0.38]),
+    ([1.1, 0.0, 0.39], [0.4, 1.0, 0.02]),
+    ([1.1, 0.0, 0.74], [0.4, 1.0, 0.02]),
+    ([1.1, 0.0, 1.09], [0.4, 1.0, 0.02]),
+    ([1.31, 0.0, 0.55], [0.02, 1.04, 1.1]),
+    ([1.1, 0.51, 0.55], [0.4, 0.02, 1.1]),
+    ([1.1, -0.51, 0.55], [0.4, 0.02, 1.1]),
+];
+
+/// The signed distance from `p` (world frame) to the shelf and the floor.
+fn shelf_distance(p: [f64; 3]) -> f64 {
+    SHELF.iter().fold(p[2], |best, (c, dims)| {
+        let d: [f64; 3] = std::array::from_fn(|i| (p[i] - c[i]).abs() - dims[i] / 2.0);
+        let outside = d.iter().map(|v| v.max(0.0).powi(2)).sum::<f64>().sqrt();
+        best.min(outside + d[0].max(d[1]).max(d[2]).min(0.0))
+    })
+}
+
+#[test]
+fn a_panda_on_a_mobile_base_reaches_the_shelf() {
+    // The README's scene: 50 grasps inside a shelf, the Panda 35 cm up on a mobile
+    // base, the shelf and the floor in the world.
+    let robot = panda();
+    let c = antik::Collision::from_files(
+        robot,
+        std::path::Path::new("data/robots/panda_spheres.yml"),
+        Some(std::path::Path::new("data/worlds/shelf.yml")),
+    )
+    .unwrap();
+    assert_eq!(c.model().world.len(), SHELF.len() + 1);
+    let records =
+        antik::io::poses::read_poses(std::path::Path::new("data/poses/shelf_grasps.csv")).unwrap();
+    let tasks: Vec<DAffine3> = records.iter().map(|r| *r.pose.as_ref().unwrap()).collect();
+    assert_eq!(tasks.len(), 50);
+    let solver = Solver::builder(robot).collision(&c).build().unwrap();
+    let mount = Iso::trans(0.0, 0.0, 0.35);
+    let opts = PlaceOptions {
+        region: [-0.3, 0.6, -0.8, 0.8],
+        step: Some(0.05),
+        yaw_steps: 8,
+        mount: mount.into(),
+        ..PlaceOptions::default()
+    };
+    let p = place(&solver, panda_map(), &tasks, &opts).unwrap();
+    let best = &p.candidates[0];
+    assert!(best.confirmed >= 0.95, "{best:?}");
+    // Judged: Franka's DH table reaches each task from the base, and every sphere,
+    // placed by the base, is clear of the shelf and the floor.
+    let at = base_at(best.base, &mount);
+    let poses: Vec<Iso> = tasks.iter().map(|&t| Iso::from(t)).collect();
+    for (t, q) in poses.iter().zip(&best.q) {
+        let Some(q) = q else { continue };
+        assert!(judged(q, &at, t));
+        for s in c.spheres_at(robot, q).unwrap() {
+            let p = at.point(s.center);
+            let moving = !matches!(s.link.as_str(), "base");
+            if moving {
+                assert!(shelf_distance(p) >= s.radius - 1e-6, "{} at {p:?}", s.link);
+            }
+        }
+    }
+    // Brute force on a coarser grid finds no base that reaches more.
+    let coarse = PlaceOptions {
+        step: Some(0.15),
+        yaw_steps: 4,
+        ..opts.clone()
+    };
+    let grid = BaseGrid::new(&coarse, 0.15).unwrap();
+    let bases: Vec<DAffine3> = (0..grid.len())
+        .map(|i| grid.pose(i, &mount.into()))
+        .collect();
+    let brute = confirm(&solver, &tasks, &bases).unwrap();
+    let most = brute
+        .iter()
+        .map(|b| b.iter().filter(|q| q.is_some()).count())
+        .max()
+        .unwrap();
+    println!(
+        "shelf: best base {:?} reaches {:.3} (estimate {:.3}); brute force over {} bases at most {:.3}",
+        best.base,
+        best.confirmed,
+        best.estimate,
+        bases.len(),
+        most as f64 / 50.0
+    );
+    assert!(most as f64 / 50.0 <= best.confirmed);
 }

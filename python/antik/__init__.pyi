@@ -92,3 +92,18 @@ def reach(
     **solver_options: Any,
 ) -> Dict[str, Any]: ...
 def merge_reach(parts: Sequence[Mapping[str, Any]]) -> Dict[str, Any]: ...
+def place(
+    robot: Robot,
+    tasks: npt.ArrayLike,
+    region: Sequence[float],
+    z: Optional[float] = ...,
+    z_range: Optional[Sequence[float]] = ...,
+    yaw_steps: int = ...,
+    step: Optional[float] = ...,
+    map: Union[str, PathLike[str], Mapping[str, Any], None] = ...,
+    mount: Optional[Sequence[float]] = ...,
+    confirm: int = ...,
+    map_resolution: float = ...,
+    map_orientations: int = ...,
+    **solver_options: Any,
+) -> Dict[str, Any]: ...

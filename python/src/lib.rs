@@ -431,6 +431,131 @@ impl PySolver {
         ))
     }
 
+    /// The vote of a base placement (`antik::place::vote`) of `tasks` (flat rows
+    /// of `width`) over the grid of `region`, `heights`, `yaw_steps` and `step`,
+    /// the arm's base at `mount` on the planar base: `map` a path, a dict, or
+    /// None (a map built with `map_resolution` and `map_orientations`), checked
+    /// against this solver. Returns the vote's arrays and the `confirm` best.
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (tasks, width, map, region, heights, yaw_steps, step, mount, confirm, map_resolution=0.05, map_orientations=50))]
+    fn place_vote<'py>(
+        &self,
+        py: Python<'py>,
+        tasks: PyReadonlyArray1<'py, f64>,
+        width: usize,
+        map: Option<Bound<'py, PyAny>>,
+        region: [f64; 4],
+        heights: Vec<f64>,
+        yaw_steps: usize,
+        step: Option<f64>,
+        mount: [f64; 7],
+        confirm: usize,
+        map_resolution: f64,
+        map_orientations: usize,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        use antik::place::{BaseGrid, PlaceOptions};
+        let tasks = tasks_of(tasks.as_slice()?, width)?;
+        let opts = PlaceOptions {
+            region,
+            step,
+            heights,
+            yaw_steps,
+            mount: transform_of(&mount, "mount")?,
+            confirm,
+        };
+        if confirm == 0 {
+            return Err(PyValueError::new_err(
+                "confirm: confirm at least 1 candidate",
+            ));
+        }
+        BaseGrid::new(&opts, step.unwrap_or(map_resolution)).map_err(to_py)?;
+        let (map, meta) = match map {
+            Some(m) => {
+                let (map, meta) = map_of(&m)?;
+                antik::reach::check_meta(&meta, &self.inner, "map").map_err(to_py)?;
+                (map, meta)
+            }
+            None => py
+                .detach(|| antik::place::default_map(&self.inner, map_resolution, map_orientations))
+                .map_err(to_py)?,
+        };
+        if map.dof != 0 && map.dof != self.n {
+            return Err(PyValueError::new_err(format!(
+                "map: a map of a robot with {} joints, this one has {}",
+                map.dof, self.n
+            )));
+        }
+        let poses = antik::place::task_poses(&tasks).map_err(to_py)?;
+        let grid = BaseGrid::new(&opts, map.grid.resolution).map_err(to_py)?;
+        let mount = opts.mount;
+        let t0 = std::time::Instant::now();
+        let v = py.detach(|| {
+            antik::place::vote(&map, &poses, grid, &mount, &|b| self.inner.base_collides(b))
+        });
+        let top = v.top(confirm);
+        let seconds = t0.elapsed().as_secs_f64();
+        let g = &v.grid;
+        let d = PyDict::new(py);
+        d.set_item("shape", g.shape().to_vec())?;
+        d.set_item("score", v.score.clone().into_pyarray(py))?;
+        d.set_item("estimate", v.estimate.clone().into_pyarray(py))?;
+        d.set_item("blocked", v.blocked.clone().into_pyarray(py))?;
+        d.set_item("x", g.x.clone().into_pyarray(py))?;
+        d.set_item("y", g.y.clone().into_pyarray(py))?;
+        d.set_item("yaw", g.yaw.clone().into_pyarray(py))?;
+        d.set_item("z", g.z.clone().into_pyarray(py))?;
+        let bases: Vec<f64> = top.iter().flat_map(|&i| g.base(i)).collect();
+        d.set_item(
+            "top",
+            top.iter()
+                .map(|&i| i as i64)
+                .collect::<Vec<_>>()
+                .into_pyarray(py),
+        )?;
+        d.set_item("top_bases", bases.into_pyarray(py))?;
+        d.set_item("map_meta", meta)?;
+        d.set_item("vote_seconds", seconds)?;
+        Ok(d)
+    }
+
+    /// Each task's first solution with the planar base at each of `bases` (flat
+    /// rows `x, y, yaw, z`), the arm's base at `mount` on it
+    /// (`antik::place::confirm`): `q` (K·T·n, NaN where none) and `reached` (K·T).
+    #[allow(clippy::type_complexity)]
+    fn place_confirm<'py>(
+        &self,
+        py: Python<'py>,
+        tasks: PyReadonlyArray1<'py, f64>,
+        width: usize,
+        bases: PyReadonlyArray1<'py, f64>,
+        mount: [f64; 7],
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<bool>>)> {
+        let tasks = tasks_of(tasks.as_slice()?, width)?;
+        let poses = antik::place::task_poses(&tasks).map_err(to_py)?;
+        let mount = transform_of(&mount, "mount")?;
+        let b = bases.as_slice()?;
+        if !b.len().is_multiple_of(4) || b.iter().any(|v| !v.is_finite()) {
+            return Err(PyValueError::new_err(
+                "bases: need rows of four finite values x, y, yaw, z",
+            ));
+        }
+        let arms: Vec<glam::DAffine3> = b
+            .chunks(4)
+            .map(|c| antik::place::base_pose([c[0], c[1], c[2], c[3]], &mount))
+            .collect();
+        let solved = py
+            .detach(|| antik::place::confirm(&self.inner, &poses, &arms))
+            .map_err(to_py)?;
+        let n = self.n;
+        let q: Vec<f64> = solved
+            .iter()
+            .flatten()
+            .flat_map(|s| s.clone().unwrap_or_else(|| vec![f64::NAN; n]))
+            .collect();
+        let reached: Vec<bool> = solved.iter().flatten().map(Option::is_some).collect();
+        Ok((q.into_pyarray(py), reached.into_pyarray(py)))
+    }
+
     /// A reachability map (`antik::reach`) as the dict of `antik.reach` (see
     /// `reach_dict`). With `part` = (k, parts) only that run of segments is solved
     /// (`antik::reach::ReachOptions::part`). A map whose estimated memory exceeds
@@ -474,8 +599,55 @@ impl PySolver {
         let map = py
             .detach(|| antik::reach::reach_map(&self.inner, &opts, &mut |_, _| true))
             .map_err(to_py)?;
-        reach_dict(py, map)
+        reach_dict(py, map, &antik::reach::meta_text(&self.inner))
     }
+}
+
+/// Task poses from flat rows of `width` (7 or 12) values: ValueError naming the
+/// first that is not a rigid pose.
+fn tasks_of(flat: &[f64], width: usize) -> PyResult<Vec<glam::DAffine3>> {
+    if !(width == 7 || width == 12) || !flat.len().is_multiple_of(width) || flat.is_empty() {
+        return Err(PyValueError::new_err(
+            "tasks: need one or more poses of 7 (x y z qw qx qy qz) or 12 (3×4 matrix) values",
+        ));
+    }
+    flat.chunks(width)
+        .enumerate()
+        .map(|(k, v)| {
+            pose_of_row(v)
+                .and_then(|t| {
+                    antik::place::task_poses(&[t])
+                        .map(|_| t)
+                        .map_err(|e| e.to_string())
+                })
+                .map_err(|why| PyValueError::new_err(format!("tasks: row {k}: {why}")))
+        })
+        .collect()
+}
+
+/// A forward map and its `meta`: a path to `antik reach`'s `.npz`, or
+/// `antik.reach`'s dict.
+fn map_of(m: &Bound<'_, PyAny>) -> PyResult<(antik::reach::ReachMap, String)> {
+    if let Ok(d) = m.cast::<PyDict>() {
+        let map = reach_from_dict(d, "map")?;
+        let meta: String = d
+            .get_item("meta")?
+            .ok_or_else(|| {
+                PyValueError::new_err("map: the dict has no `meta` (not a map of antik.reach)")
+            })?
+            .extract()?;
+        return Ok((map, meta));
+    }
+    let path: PathBuf = m.extract().map_err(|_| {
+        PyValueError::new_err("map: expected a path to an .npz or antik.reach's dict")
+    })?;
+    antik::reach::ReachMap::read_npz(&path).map_err(to_py)
+}
+
+/// `[x, y, z, qw, qx, qy, qz]` as a rigid transform (ValueError naming `what`).
+fn transform_of(v: &[f64; 7], what: &str) -> PyResult<glam::DAffine3> {
+    antik::io::poses::target_from_quat(v)
+        .map_err(|why| PyValueError::new_err(format!("{what}: {why}")))
 }
 
 /// Outcomes as flat arrays of N·K (K solutions a pose, every one wanted: the most
@@ -541,7 +713,11 @@ impl Flat {
 /// `reached` and `rejected` (V, O), `index` and `manipulability` (V,), `q` (V, O, n)
 /// when kept, `shape` (3,), `bounds` (6,), `resolution`, `solved`, `seeded`,
 /// `fingerprint` (the map's, shared by its parts) and `part` ((k, parts) or None).
-fn reach_dict<'py>(py: Python<'py>, map: antik::reach::ReachMap) -> PyResult<Bound<'py, PyDict>> {
+fn reach_dict<'py>(
+    py: Python<'py>,
+    map: antik::reach::ReachMap,
+    meta: &str,
+) -> PyResult<Bound<'py, PyDict>> {
     let (nv, no) = (map.centers.len(), map.orientations.len());
     let g = &map.grid;
     let d = PyDict::new(py);
@@ -569,6 +745,7 @@ fn reach_dict<'py>(py: Python<'py>, map: antik::reach::ReachMap) -> PyResult<Bou
     d.set_item("seeded", map.seeded)?;
     d.set_item("fingerprint", map.fingerprint)?;
     d.set_item("part", map.part)?;
+    d.set_item("meta", meta)?;
     Ok(d)
 }
 
@@ -661,9 +838,17 @@ fn merge_reach<'py>(
         .enumerate()
         .map(|(k, d)| reach_from_dict(d, &format!("part {} of the list", k + 1)))
         .collect::<PyResult<Vec<_>>>()?;
+    let meta: String = match parts.first() {
+        Some(d) => d
+            .get_item("meta")?
+            .map(|m| m.extract())
+            .transpose()?
+            .unwrap_or_default(),
+        None => String::new(),
+    };
     let merged = antik::reach::ReachMap::merge(maps)
         .map_err(|e| PyValueError::new_err(format!("merge_reach: {e}")))?;
-    reach_dict(py, merged)
+    reach_dict(py, merged, &meta)
 }
 
 #[pymodule]

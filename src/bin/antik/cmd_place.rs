@@ -6,7 +6,7 @@ use crate::common::{CollisionArgs, SolveArgs};
 use antik::Robot;
 use antik::io::output::check_outputs;
 use antik::place::{PlaceOptions, Placement};
-use antik::reach::{ReachMap, ReachOptions};
+use antik::reach::ReachMap;
 use std::path::{Path, PathBuf};
 
 /// `antik place`.
@@ -152,7 +152,6 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     for &(j, v) in &fixes {
         b = b.fix(j, v);
     }
-    let map_builder = b.clone();
     if let Some(c) = &collision {
         b = b.collision(c);
     }
@@ -160,7 +159,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     // Checked before any map is read or built.
     antik::place::BaseGrid::new(&opts, a.step.unwrap_or(a.map_resolution))?;
     let t0 = std::time::Instant::now();
-    let (map, map_meta) = load_map(&a, map_builder, &solver)?;
+    let (map, map_meta) = load_map(&a, &solver)?;
     let t_map = t0.elapsed().as_secs_f64();
     let placed = antik::place::place(&solver, &map, &tasks, &opts)?;
     let meta = meta(&a, &robot, &solver, &opts, &map_meta);
@@ -197,28 +196,17 @@ pub fn run(a: Args) -> anyhow::Result<()> {
 
 /// The forward map: `--map`, checked against the solver, or one built here with
 /// the map's defaults of `antik reach` (6 colony iterations, no collision model).
-fn load_map(
-    a: &Args,
-    builder: antik::SolverBuilder<'_>,
-    solver: &antik::Solver,
-) -> anyhow::Result<(ReachMap, String)> {
+fn load_map(a: &Args, solver: &antik::Solver) -> anyhow::Result<(ReachMap, String)> {
     if let Some(p) = &a.map {
         let (map, meta) = ReachMap::read_npz(p)?;
         antik::reach::check_meta(&meta, solver, &p.display().to_string())?;
         return Ok((map, meta));
     }
-    let map_solver = builder
-        .max_iter(a.solve.max_iter.unwrap_or(6))
-        .backend(a.backend)
-        .build()?;
-    let opts = ReachOptions {
-        resolution: a.map_resolution,
-        orientations: a.map_orientations,
-        ..ReachOptions::default()
-    };
-    let map = antik::reach::reach_map(&map_solver, &opts, &mut |_, _| true)?;
-    let meta = serde_json::Value::Object(antik::reach::solver_meta(&map_solver)).to_string();
-    Ok((map, meta))
+    Ok(antik::place::default_map(
+        solver,
+        a.map_resolution,
+        a.map_orientations,
+    )?)
 }
 
 /// The placement's `meta`: the options as given, the robot, the map's own meta.

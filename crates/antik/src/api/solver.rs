@@ -285,10 +285,10 @@ impl Solver {
     /// The same solver for the robot standing at `base` (a rigid pose in the frame
     /// of its world): the world's obstacles expressed in the robot's base frame,
     /// on a fresh backend of the same kind. Without a world, the same solver again.
-    pub fn placed_at(&self, base: &Iso) -> Result<Solver> {
+    pub fn placed_at(&self, base: &DAffine3) -> Result<Solver> {
         let mut opts = self.opts.clone();
         if let Some(m) = &opts.collision {
-            let into = base.inverse();
+            let into = Iso::from(*base).inverse();
             let mut model = (**m).clone();
             for (_, shape) in &mut model.world {
                 *shape = shape.moved(&into);
@@ -304,12 +304,26 @@ impl Solver {
         Ok(Solver::new(self.free.clone(), opts, backend))
     }
 
+    /// The solver a map for this one's placements is built with: the same robot,
+    /// joints held and tolerances, no collision model, at most `max_iter` colony
+    /// iterations a query (`antik reach` takes 6), on the CPU.
+    pub fn map_solver(&self, max_iter: usize) -> Result<Solver> {
+        let mut opts = self.opts.clone();
+        opts.collision = None;
+        opts.kernel_collision = false;
+        opts.colony.max_iter = max_iter.max(1);
+        opts.validate()?;
+        let backend = crate::kernel::create(crate::kernel::BackendChoice::Cpu)?;
+        Ok(Solver::new(self.free.clone(), opts, backend))
+    }
+
     /// Whether the links no joint moves (the base and what is rigid on it) reach
     /// into the world's obstacles when the robot stands at `base` (a pose in the
     /// world's frame). The solves never check these spheres against the world
     /// (their distances do not depend on the joints); a base placement does.
     /// `false` without a world.
-    pub fn base_collides(&self, base: &Iso) -> bool {
+    pub fn base_collides(&self, base: &DAffine3) -> bool {
+        let base = Iso::from(*base);
         let Some(m) = &self.opts.collision else {
             return false;
         };

@@ -75,8 +75,9 @@ impl Placement {
     /// `blocked` likewise; the axes `x`, `y`, `yaw`, `z`; `candidates` (K, 3) `x, y,
     /// yaw` (K, 4 with `z` when there are several heights), best first;
     /// `candidate_score`, `candidate_estimate` and `confirmed` (K,); `q` (T, n) at
-    /// the best candidate, NaN where none, and `reached` (T,); `meta` () the given
-    /// JSON text.
+    /// the best candidate, NaN where none, and `reached` (T,); `candidate_q` (K, T,
+    /// n) and `candidate_reached` (K, T) at every confirmed candidate; `meta` () the
+    /// given JSON text.
     pub fn write_npz(&self, path: &std::path::Path, dof: usize, meta: &str) -> Result<()> {
         let mut out = crate::io::output::Output::create(path)?;
         let partial = out.partial().to_path_buf();
@@ -106,6 +107,17 @@ impl Placement {
         });
         let reached: Vec<bool> =
             best.map_or(Vec::new(), |c| c.q.iter().map(Option::is_some).collect());
+        let all_q: Vec<f64> = self
+            .candidates
+            .iter()
+            .flat_map(|c| c.q.iter())
+            .flat_map(|s| s.clone().unwrap_or_else(|| vec![f64::NAN; dof]))
+            .collect();
+        let all_reached: Vec<bool> = self
+            .candidates
+            .iter()
+            .flat_map(|c| c.q.iter().map(Option::is_some))
+            .collect();
         let mut w = NpzWriter::new(out.file());
         let written = (|| -> std::io::Result<()> {
             w.add("score", &grid_shape, Array::F64(&self.vote.score))?;
@@ -125,6 +137,8 @@ impl Placement {
             w.add("confirmed", &[k], Array::F64(&col(&|c| c.confirmed)))?;
             w.add("q", &[t, dof], Array::F64(&q))?;
             w.add("reached", &[t], Array::Bool(&reached))?;
+            w.add("candidate_q", &[k, t, dof], Array::F64(&all_q))?;
+            w.add("candidate_reached", &[k, t], Array::Bool(&all_reached))?;
             w.add("meta", &[], Array::Text(meta))
         })()
         .and_then(|()| w.finish().map(|_| ()));

@@ -182,13 +182,18 @@ impl BaseGrid {
 
     /// The arm's base in the world frame at candidate `i`:
     /// `Trans(x, y, z) · Rz(yaw) · mount`.
-    pub fn pose(&self, i: usize, mount: &Iso) -> Iso {
+    pub fn pose(&self, i: usize, mount: &DAffine3) -> DAffine3 {
         base_pose(self.base(i), mount)
     }
 }
 
 /// `Trans(x, y, z) · Rz(yaw) · mount` of `[x, y, yaw, z]`.
-pub fn base_pose(b: [f64; 4], mount: &Iso) -> Iso {
+pub fn base_pose(b: [f64; 4], mount: &DAffine3) -> DAffine3 {
+    base_iso(b, &Iso::from(*mount)).into()
+}
+
+/// [`base_pose`] of a mount given as an [`Iso`].
+fn base_iso(b: [f64; 4], mount: &Iso) -> Iso {
     Iso::trans(b[0], b[1], b[3])
         .mul(&Iso::rot_z(b[2]))
         .mul(mount)
@@ -312,11 +317,13 @@ fn look_up(map: &ReachMap, p: [f64; 3], w: &[(u32, f64)], m_max: f64) -> (f64, f
 /// frame) are out (their score and estimate 0).
 pub fn vote(
     map: &ReachMap,
-    tasks: &[Iso],
+    tasks: &[DAffine3],
     grid: BaseGrid,
-    mount: &Iso,
-    blocked: &(dyn Fn(&Iso) -> bool + Sync),
+    mount: &DAffine3,
+    blocked: &(dyn Fn(&DAffine3) -> bool + Sync),
 ) -> Vote {
+    let tasks: Vec<Iso> = tasks.iter().map(|&t| Iso::from(t)).collect();
+    let mount = &Iso::from(*mount);
     let nt = tasks.len().max(1) as f64;
     let m_max = map
         .manipulability
@@ -346,7 +353,7 @@ pub fn vote(
         .map(|i| {
             let [_, _, k, _] = grid.cell(i);
             let [x, y, _, z] = grid.base(i);
-            if blocked(&grid.pose(i, mount)) {
+            if blocked(&base_iso(grid.base(i), mount).into()) {
                 return (0.0, 0.0, true);
             }
             let (mut sum, mut manip) = (0.0, 0.0);
@@ -375,8 +382,8 @@ pub fn vote(
 /// fixed links reach into them reaches nothing.
 pub fn confirm(
     solver: &Solver,
-    tasks: &[Iso],
-    bases: &[Iso],
+    tasks: &[DAffine3],
+    bases: &[DAffine3],
 ) -> Result<Vec<Vec<Option<Vec<f64>>>>> {
     let rows: Vec<u64> = (0..tasks.len() as u64).collect();
     let world = solver
@@ -390,8 +397,11 @@ pub fn confirm(
             out.push(vec![None; tasks.len()]);
             continue;
         }
-        let into = b.inverse();
-        let targets: Vec<DAffine3> = tasks.iter().map(|t| into.mul(t).into()).collect();
+        let into = Iso::from(*b).inverse();
+        let targets: Vec<DAffine3> = tasks
+            .iter()
+            .map(|t| into.mul(&Iso::from(*t)).into())
+            .collect();
         let moved;
         let s = if world {
             moved = solver.placed_at(b)?;
@@ -445,18 +455,63 @@ pub struct Placement {
     pub confirm_seconds: f64,
 }
 
+/// A forward map for placements with `solver` when none is given: `antik reach`'s
+/// defaults (6 colony iterations a query, neighbour seeds) at `resolution` and
+/// `orientations`, without a collision model, and its `meta`.
+pub fn default_map(
+    solver: &Solver,
+    resolution: f64,
+    orientations: usize,
+) -> Result<(ReachMap, String)> {
+    let map_solver = solver.map_solver(6)?;
+    let opts = crate::reach::ReachOptions {
+        resolution,
+        orientations,
+        ..crate::reach::ReachOptions::default()
+    };
+    let map = crate::reach::reach_map(&map_solver, &opts, &mut |_, _| true)?;
+    Ok((map, crate::reach::meta_text(&map_solver)))
+}
+
+/// The confirmed candidates of a vote: `top` (vote order) with each one's
+/// solutions (`solved`, as [`confirm`] returns them), ranked by the share
+/// confirmed, then by score (a stable sort: ties keep the vote's order).
+pub fn rank(v: &Vote, top: &[usize], solved: Vec<Vec<Option<Vec<f64>>>>) -> Vec<Candidate> {
+    let mut candidates: Vec<Candidate> = top
+        .iter()
+        .zip(solved)
+        .map(|(&i, q)| Candidate {
+            index: i,
+            base: v.grid.base(i),
+            score: v.score[i],
+            estimate: v.estimate[i],
+            confirmed: q.iter().filter(|s| s.is_some()).count() as f64 / q.len().max(1) as f64,
+            q,
+        })
+        .collect();
+    candidates.sort_by(|a, b| {
+        b.confirmed
+            .total_cmp(&a.confirmed)
+            .then(b.score.total_cmp(&a.score))
+    });
+    candidates
+}
+
 /// `tasks` as rigid poses: an error naming the first that is not (a value not
 /// finite, a rotation not orthonormal).
-pub fn task_poses(tasks: &[DAffine3]) -> Result<Vec<Iso>> {
+pub fn task_poses(tasks: &[DAffine3]) -> Result<Vec<DAffine3>> {
     tasks
         .iter()
         .enumerate()
         .map(|(k, t)| {
-            Iso::from(*t).as_target().map_err(|why| Error::Pose {
-                file: "tasks".into(),
-                location: format!("task {}: ", k + 1),
-                message: why,
-            })
+            Iso::from(*t)
+                .as_target()
+                .map(DAffine3::from)
+                .map_err(|why| Error::Pose {
+                    file: "tasks".into(),
+                    location: format!("task {}: ", k + 1),
+                    message: why,
+                })
         })
         .collect()
 }
@@ -485,8 +540,9 @@ pub fn place(
         ));
     }
     let poses = task_poses(tasks)?;
-    let mount = Iso::from(opts.mount);
-    if let Some(why) = mount.not_rigid(1e-6) {
+    let mount = opts.mount;
+    let mount_iso = Iso::from(mount);
+    if let Some(why) = mount_iso.not_rigid(1e-6) {
         return Err(Error::param("mount", "", why));
     }
     if opts.confirm == 0 {
@@ -494,31 +550,15 @@ pub fn place(
     }
     let grid = BaseGrid::new(opts, map.grid.resolution)?;
     let t0 = std::time::Instant::now();
-    let blocked = |b: &Iso| solver.base_collides(b);
+    let blocked = |b: &DAffine3| solver.base_collides(b);
     let v = vote(map, &poses, grid, &mount, &blocked);
     let top = v.top(opts.confirm);
     let vote_seconds = t0.elapsed().as_secs_f64();
     let t1 = std::time::Instant::now();
-    let bases: Vec<Iso> = top.iter().map(|&i| v.grid.pose(i, &mount)).collect();
+    let bases: Vec<DAffine3> = top.iter().map(|&i| v.grid.pose(i, &mount)).collect();
     let solved = confirm(solver, &poses, &bases)?;
     let confirm_seconds = t1.elapsed().as_secs_f64();
-    let mut candidates: Vec<Candidate> = top
-        .iter()
-        .zip(solved)
-        .map(|(&i, q)| Candidate {
-            index: i,
-            base: v.grid.base(i),
-            score: v.score[i],
-            estimate: v.estimate[i],
-            confirmed: q.iter().filter(|s| s.is_some()).count() as f64 / poses.len() as f64,
-            q,
-        })
-        .collect();
-    candidates.sort_by(|a, b| {
-        b.confirmed
-            .total_cmp(&a.confirmed)
-            .then(b.score.total_cmp(&a.score))
-    });
+    let candidates = rank(&v, &top, solved);
     Ok(Placement {
         vote: v,
         candidates,

@@ -30,7 +30,7 @@ pub use bound::ReachBound;
 pub use check::{ReachCheck, reach_check};
 pub use grid::{Grid, MAX_VOXELS, orientations};
 pub use map::ReachMap;
-pub use read::{check_meta, solver_meta};
+pub use read::{check_meta, meta_text, solver_meta};
 pub use sweep::{Progress, reach_map, reach_map_from};
 
 use crate::error::{Error, Result};

@@ -40,6 +40,12 @@ pub fn solver_meta(solver: &Solver) -> serde_json::Map<String, serde_json::Value
     m
 }
 
+/// [`solver_meta`] as JSON text: the `meta` of a map built by `solver` in a
+/// program of its own (the command line writes more options beside these).
+pub fn meta_text(solver: &Solver) -> String {
+    serde_json::Value::Object(solver_meta(solver)).to_string()
+}
+
 /// Whether the map whose `meta` (JSON text) is given answers for `solver`: made
 /// for the same robot (name, joints and model, with the same joints held) and the
 /// same tolerances, without a world (a map's obstacles stand still beside its
