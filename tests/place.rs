@@ -160,6 +160,7 @@ fn the_vote_finds_a_base_known_by_construction() {
         yaw_steps: 8,
         mount: mount.into(),
         confirm: 1,
+        climb: 0,
     };
     let grid = BaseGrid::new(&opts, 0.1).unwrap();
     assert_eq!(grid.shape(), [11, 11, 8, 4]);
@@ -206,7 +207,7 @@ fn a_panda_base_known_by_construction_is_found_and_confirmed() {
         ..PlaceOptions::default()
     };
     let p = place(&solver, panda_map(), &affine(&tasks), &opts).unwrap();
-    assert_eq!(p.candidates.len(), 10);
+    assert!(p.candidates.len() >= 10);
     let best = &p.candidates[0];
     assert_eq!(best.confirmed, 1.0, "{best:?}");
     let d = ((best.base[0] - truth[0]).powi(2) + (best.base[1] - truth[1]).powi(2)).sqrt();
@@ -273,8 +274,28 @@ fn placement_agrees_with_brute_force_on_a_small_grid() {
     let mut gap = 0.0;
     for c in &p.candidates {
         assert_eq!(c.confirmed, shares[c.index], "{:?}", c.base);
-        gap += (c.confirmed - c.estimate).abs() / p.candidates.len() as f64;
     }
+    for c in p
+        .candidates
+        .iter()
+        .filter(|c| p.vote.top(10).contains(&c.index))
+    {
+        gap += (c.confirmed - c.estimate).abs() / 10.0;
+    }
+    // The climb ends on a base no confirmed grid neighbour beats, and never below
+    // the best of the vote's top 10.
+    let confirmed: std::collections::HashMap<usize, f64> = p
+        .candidates
+        .iter()
+        .map(|c| (c.index, c.confirmed))
+        .collect();
+    let top10 = p.vote.top(10);
+    assert!(top10.iter().all(|i| shares[*i] <= best.confirmed));
+    assert!(
+        grid.neighbours(best.index)
+            .iter()
+            .all(|n| confirmed.get(n).is_none_or(|&s| s <= best.confirmed))
+    );
     println!(
         "brute force: best {:.3}, top 3 {:?}; placement's best {:.3}; top-10 mean |confirmed − estimate| {:.3}",
         sorted[0],

@@ -496,10 +496,11 @@ def merge_reach(parts) -> dict:
 
 
 _PLACE_KEYS = ("region", "z", "z_range", "yaw_steps", "step", "map", "mount", "confirm",
-               "map_resolution", "map_orientations")
+               "climb", "map_resolution", "map_orientations")
 
 
-def _place_setup(robot, tasks, region, z, z_range, yaw_steps, step, mount, confirm, solver_options):
+def _place_setup(robot, tasks, region, z, z_range, yaw_steps, step, mount, confirm, climb,
+                 solver_options):
     """The solver, flat tasks and checked options of a placement."""
     if not isinstance(robot, Robot):
         raise TypeError("robot: expected an antik.Robot")
@@ -519,68 +520,58 @@ def _place_setup(robot, tasks, region, z, z_range, yaw_steps, step, mount, confi
         heights = [a + k * s for k in range(int((b - a) / s + 1e-9) + 1)]
     else:
         heights = [0.0 if z is None else float(z)]
-    if isinstance(yaw_steps, bool) or int(yaw_steps) != yaw_steps or yaw_steps < 1:
-        raise ValueError(f"yaw_steps: need a whole number of yaw angles ≥ 1, got {yaw_steps!r}")
-    if isinstance(confirm, bool) or int(confirm) != confirm or confirm < 1:
-        raise ValueError(f"confirm: need a whole number of candidates ≥ 1, got {confirm!r}")
+    for name, v, low in (("yaw_steps", yaw_steps, 1), ("confirm", confirm, 1), ("climb", climb, 0)):
+        if isinstance(v, bool) or int(v) != v or v < low:
+            raise ValueError(f"{name}: need a whole number ≥ {low}, got {v!r}")
     mount = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0] if mount is None else [float(v) for v in mount]
     if len(mount) != 7:
         raise ValueError(f"mount: expected seven values x, y, z, qw, qx, qy, qz, got {len(mount)}")
     solver = Solver(robot, **solver_options)
-    return solver, flat, width, region, heights, mount
+    return solver, flat, width, (region, heights, int(yaw_steps),
+                                 None if step is None else float(step), mount, int(confirm),
+                                 int(climb))
 
 
-def _place_vote(robot, tasks, region, z=None, z_range=None, yaw_steps=8, step=None, map=None,
-                mount=None, confirm=10, map_resolution=0.05, map_orientations=50,
-                **solver_options):
-    solver, flat, width, region, heights, mount = _place_setup(
-        robot, tasks, region, z, z_range, yaw_steps, step, mount, confirm, solver_options)
+def _place_core(robot, tasks, region, z=None, z_range=None, yaw_steps=8, step=None, map=None,
+                mount=None, confirm=10, climb=8, map_resolution=0.05, map_orientations=50,
+                top=None, top_only=False, **solver_options):
+    """One call of the compiled placement (``top``: the top candidates' (q, reached)
+    solved elsewhere; ``top_only``: the vote's top bases only)."""
+    solver, flat, width, args = _place_setup(robot, tasks, region, z, z_range, yaw_steps, step,
+                                             mount, confirm, climb, solver_options)
     if map is not None and not isinstance(map, dict):
         map = os.fspath(map)
-    v = solver._core.place_vote(flat, width, map, region, heights, int(yaw_steps),
-                                None if step is None else float(step), mount, int(confirm),
-                                float(map_resolution), int(map_orientations))
-    return solver, flat, width, mount, v
-
-
-def _place_result(robot, v, solved, heights_given):
-    """The placement dict of a vote and the solutions (q (K, T, n), reached (K, T)) of
-    its top candidates, ranked by the share confirmed, then by score."""
+    top_q, top_reached = (None, None) if top is None else top
+    v = solver._core.place(flat, width, map, *args, float(map_resolution), int(map_orientations),
+                           bool(top_only), top_q, top_reached)
+    if top_only:
+        return flat, width, args[4], v
     nx, ny, nw, nz = v["shape"]
     grid = (nx, ny, nw) if nz == 1 else (nx, ny, nw, nz)
-    top = np.asarray(v["top"])
-    bases = np.asarray(v["top_bases"]).reshape(len(top), 4)
-    q, reached = solved
-    k = len(top)
-    t = reached.size // max(k, 1)
-    q = np.asarray(q).reshape(k, t, robot.n)
-    reached = np.asarray(reached).reshape(k, t)
-    score = np.asarray(v["score"])[top]
-    estimate = np.asarray(v["estimate"])[top]
-    confirmed = reached.mean(axis=1) if t else np.zeros(k)
-    order = sorted(range(k), key=lambda i: (-confirmed[i], -score[i]))
-    cols = 3 if nz == 1 else 4
-    best = order[0]
+    k, t, cols = v["k"], v["t"], 3 if nz == 1 else 4
+    q = np.asarray(v["candidate_q"]).reshape(k, t, robot.n)
+    reached = np.asarray(v["candidate_reached"]).reshape(k, t)
+    given = {"region": args[0], "z": args[1], "yaw_steps": args[2], "step": args[3],
+             "mount": args[4], "confirm": args[5], "climb": args[6],
+             "map_meta": json.loads(v["map_meta"] or "null")}
     return {
         "score": np.asarray(v["score"]).reshape(grid),
         "estimate": np.asarray(v["estimate"]).reshape(grid),
         "blocked": np.asarray(v["blocked"]).reshape(grid),
         "x": np.asarray(v["x"]), "y": np.asarray(v["y"]),
         "yaw": np.asarray(v["yaw"]), "z": np.asarray(v["z"]),
-        "candidates": bases[order][:, :cols],
-        "candidate_score": score[order],
-        "candidate_estimate": estimate[order],
-        "confirmed": confirmed[order],
-        "q": q[best],
-        "reached": reached[best],
-        "candidate_q": q[order],
-        "candidate_reached": reached[order],
-        "meta": json.dumps({"map_meta": json.loads(v["map_meta"] or "null"), **heights_given}),
+        "candidates": np.asarray(v["bases"]).reshape(k, 4)[:, :cols],
+        "candidate_score": np.asarray(v["candidate_score"]),
+        "candidate_estimate": np.asarray(v["candidate_estimate"]),
+        "confirmed": np.asarray(v["confirmed"]),
+        "q": q[0], "reached": reached[0],
+        "candidate_q": q, "candidate_reached": reached,
+        "meta": json.dumps(given),
     }
 
 
 def place(robot: Robot, tasks, region, z=None, z_range=None, yaw_steps: int = 8, step=None,
-          map=None, mount=None, confirm: int = 10, map_resolution: float = 0.05,
+          map=None, mount=None, confirm: int = 10, climb: int = 8, map_resolution: float = 0.05,
           map_orientations: int = 50, **solver_options) -> dict:
     """Where to put ``robot`` so that it reaches ``tasks`` (poses in the world frame,
     as ``Solver.solve`` takes them): the same search as ``antik place``. A vote over
@@ -592,21 +583,17 @@ def place(robot: Robot, tasks, region, z=None, z_range=None, yaw_steps: int = 8,
     by default one built here at ``map_resolution`` with ``map_orientations``); the
     ``confirm`` best by the vote are solved by IK on every task, collision-aware
     when ``spheres`` or ``world`` (world frame: the world stays, the robot moves)
-    are given. ``solver_options`` are ``Solver``'s. Returns a dict: ``score``,
-    ``estimate`` (the share of tasks the map expects reached) and ``blocked`` (the
-    arm's fixed links in an obstacle), each (nx, ny, nyaw) or (nx, ny, nyaw, nz)
-    with several heights; the axes ``x``, ``y``, ``yaw``, ``z``; ``candidates`` (K,
-    3) x, y, yaw, or (K, 4) with z, best first (by the share confirmed, then the
-    score); ``candidate_score``, ``candidate_estimate`` and ``confirmed`` (K,); ``q``
-    (T, n) the best candidate's solutions, NaN where none; ``reached`` (T,);
-    ``candidate_q`` (K, T, n) and ``candidate_reached`` (K, T) at every confirmed
-    candidate; ``meta`` (JSON text). ``antik.ray.place`` spreads the confirmation over a
+    are given, then up to ``climb`` steps go from the best confirmed base to the
+    best of its grid neighbours (confirmed by IK) while that reaches more tasks.
+    ``solver_options`` are ``Solver``'s. Returns a dict: ``score``, ``estimate``
+    (the share of tasks the map expects reached) and ``blocked`` (the arm's fixed
+    links in an obstacle), each (nx, ny, nyaw) or (nx, ny, nyaw, nz) with several
+    heights; the axes ``x``, ``y``, ``yaw``, ``z``; ``candidates`` (K, 3) x, y, yaw,
+    or (K, 4) with z: every base confirmed, best first (by the share confirmed,
+    then the score); ``candidate_score``, ``candidate_estimate`` and ``confirmed``
+    (K,); ``q`` (T, n) the best candidate's solutions, NaN where none;
+    ``reached`` (T,); ``candidate_q`` (K, T, n) and ``candidate_reached`` (K, T);
+    ``meta`` (JSON text). ``antik.ray.place`` spreads the confirmation over a
     cluster with the same answers."""
-    solver, flat, width, mount_v, v = _place_vote(
-        robot, tasks, region, z, z_range, yaw_steps, step, map, mount, confirm,
-        map_resolution, map_orientations, **solver_options)
-    bases = np.asarray(v["top_bases"], dtype=np.float64)
-    solved = solver._core.place_confirm(flat, width, bases, mount_v)
-    given = {"region": list(region), "z": z, "z_range": z_range, "yaw_steps": yaw_steps,
-             "step": step, "mount": mount_v, "confirm": confirm}
-    return _place_result(robot, v, (np.asarray(solved[0]), np.asarray(solved[1])), given)
+    return _place_core(robot, tasks, region, z, z_range, yaw_steps, step, map, mount, confirm,
+                       climb, map_resolution, map_orientations, **solver_options)

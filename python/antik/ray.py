@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import Robot, Solver, merge_reach, reach as _reach
-from . import _PLACE_KEYS, _place_result, _place_vote
+from . import _PLACE_KEYS, _place_core
 
 _QUAT = ("x", "y", "z", "qw", "qx", "qy", "qz")
 
@@ -129,27 +129,23 @@ def _confirm_part(robot, flat, width, bases, mount, solver_options):
 
 
 def place(robot, tasks, parts: int = 4, **opts) -> dict:
-    """``antik.place`` with its confirmation spread over ``parts`` Ray tasks: the
-    vote here, the top candidates split among the tasks, each solving every task
-    pose at its bases. Task t is solved as row t at every base, so the result
-    equals ``antik.place``'s. ``robot`` as for ``solve``; ``opts`` are
-    ``antik.place``'s keywords (with ``Solver``'s)."""
+    """``antik.place`` with the confirmation of the vote's top candidates spread
+    over ``parts`` Ray tasks (the vote and the climb here). Task t is solved as row
+    t at every base, so the result equals ``antik.place``'s. ``robot`` as for
+    ``solve``; ``opts`` are ``antik.place``'s keywords (with ``Solver``'s)."""
     import ray
 
     if int(parts) < 1:
         raise ValueError(f"parts {parts}: need at least 1")
     r = _robot(robot)
     solver_options = {k: v for k, v in opts.items() if k not in _PLACE_KEYS}
-    _, flat, width, mount, v = _place_vote(r, tasks, **opts)
+    flat, width, mount, v = _place_core(r, tasks, top_only=True, **opts)
     bases = np.asarray(v["top_bases"], dtype=np.float64).reshape(-1, 4)
     chunks = [c for c in np.array_split(bases, int(parts)) if len(c)]
     task = ray.remote(_confirm_part)
     refs = [task.remote(robot, flat, width, np.ascontiguousarray(c).reshape(-1), mount,
                         solver_options) for c in chunks]
     got = ray.get(refs)
-    q = np.concatenate([g[0] for g in got])
-    reached = np.concatenate([g[1] for g in got])
-    given = {"region": list(opts["region"]), "z": opts.get("z"), "z_range": opts.get("z_range"),
-             "yaw_steps": opts.get("yaw_steps", 8), "step": opts.get("step"), "mount": mount,
-             "confirm": opts.get("confirm", 10)}
-    return _place_result(r, v, (q, reached), given)
+    q = np.ascontiguousarray(np.concatenate([g[0] for g in got]))
+    reached = np.ascontiguousarray(np.concatenate([g[1] for g in got]))
+    return _place_core(r, tasks, top=(q, reached), **opts)

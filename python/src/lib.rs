@@ -431,14 +431,17 @@ impl PySolver {
         ))
     }
 
-    /// The vote of a base placement (`antik::place::vote`) of `tasks` (flat rows
-    /// of `width`) over the grid of `region`, `heights`, `yaw_steps` and `step`,
-    /// the arm's base at `mount` on the planar base: `map` a path, a dict, or
-    /// None (a map built with `map_resolution` and `map_orientations`), checked
-    /// against this solver. Returns the vote's arrays and the `confirm` best.
+    /// A base placement (`antik::place::place_from`) of `tasks` (flat rows of
+    /// `width`) over the grid of `region`, `heights`, `yaw_steps` and `step`, the
+    /// arm's base at `mount` on the planar base: `map` a path, a dict, or None (a
+    /// map built with `map_resolution` and `map_orientations`), checked against
+    /// this solver. With `top_only`, only the vote's `confirm` best bases
+    /// (`top_bases`, rows x, y, yaw, z) and its time; else the placement's arrays,
+    /// the top candidates' solutions taken from `top_q` (K·T·n) and `top_reached`
+    /// (K·T) when given (solved elsewhere), the climb here.
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (tasks, width, map, region, heights, yaw_steps, step, mount, confirm, map_resolution=0.05, map_orientations=50))]
-    fn place_vote<'py>(
+    #[pyo3(signature = (tasks, width, map, region, heights, yaw_steps, step, mount, confirm, climb, map_resolution=0.05, map_orientations=50, top_only=false, top_q=None, top_reached=None))]
+    fn place<'py>(
         &self,
         py: Python<'py>,
         tasks: PyReadonlyArray1<'py, f64>,
@@ -450,8 +453,12 @@ impl PySolver {
         step: Option<f64>,
         mount: [f64; 7],
         confirm: usize,
+        climb: usize,
         map_resolution: f64,
         map_orientations: usize,
+        top_only: bool,
+        top_q: Option<PyReadonlyArray1<'py, f64>>,
+        top_reached: Option<PyReadonlyArray1<'py, bool>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         use antik::place::{BaseGrid, PlaceOptions};
         let tasks = tasks_of(tasks.as_slice()?, width)?;
@@ -462,6 +469,7 @@ impl PySolver {
             yaw_steps,
             mount: transform_of(&mount, "mount")?,
             confirm,
+            climb,
         };
         if confirm == 0 {
             return Err(PyValueError::new_err(
@@ -485,36 +493,47 @@ impl PySolver {
                 map.dof, self.n
             )));
         }
-        let poses = antik::place::task_poses(&tasks).map_err(to_py)?;
-        let grid = BaseGrid::new(&opts, map.grid.resolution).map_err(to_py)?;
-        let mount = opts.mount;
-        let t0 = std::time::Instant::now();
-        let v = py.detach(|| {
-            antik::place::vote(&map, &poses, grid, &mount, &|b| self.inner.base_collides(b))
-        });
-        let top = v.top(confirm);
-        let seconds = t0.elapsed().as_secs_f64();
-        let g = &v.grid;
         let d = PyDict::new(py);
-        d.set_item("shape", g.shape().to_vec())?;
-        d.set_item("score", v.score.clone().into_pyarray(py))?;
-        d.set_item("estimate", v.estimate.clone().into_pyarray(py))?;
-        d.set_item("blocked", v.blocked.clone().into_pyarray(py))?;
-        d.set_item("x", g.x.clone().into_pyarray(py))?;
-        d.set_item("y", g.y.clone().into_pyarray(py))?;
-        d.set_item("yaw", g.yaw.clone().into_pyarray(py))?;
-        d.set_item("z", g.z.clone().into_pyarray(py))?;
-        let bases: Vec<f64> = top.iter().flat_map(|&i| g.base(i)).collect();
-        d.set_item(
-            "top",
-            top.iter()
-                .map(|&i| i as i64)
-                .collect::<Vec<_>>()
-                .into_pyarray(py),
-        )?;
-        d.set_item("top_bases", bases.into_pyarray(py))?;
-        d.set_item("map_meta", meta)?;
-        d.set_item("vote_seconds", seconds)?;
+        d.set_item("map_meta", &meta)?;
+        if top_only {
+            let poses = antik::place::task_poses(&tasks).map_err(to_py)?;
+            let grid = BaseGrid::new(&opts, map.grid.resolution).map_err(to_py)?;
+            let v = py.detach(|| {
+                antik::place::vote(&map, &poses, grid, &opts.mount, &|b| {
+                    self.inner.base_collides(b)
+                })
+            });
+            let bases: Vec<f64> = v.top(confirm).iter().flat_map(|&i| v.grid.base(i)).collect();
+            d.set_item("top_bases", bases.into_pyarray(py))?;
+            return Ok(d);
+        }
+        let n = self.n;
+        let given = match (top_q, top_reached) {
+            (Some(q), Some(r)) => {
+                let (q, r) = (q.as_slice()?, r.as_slice()?);
+                let t = tasks.len();
+                if r.len() % t.max(1) != 0 || q.len() != r.len() * n {
+                    return Err(PyValueError::new_err("top_q, top_reached: need K·T·n and K·T values"));
+                }
+                Some(
+                    r.chunks(t)
+                        .zip(q.chunks(t * n))
+                        .map(|(rr, qq)| {
+                            rr.iter()
+                                .zip(qq.chunks(n))
+                                .map(|(&ok, v)| ok.then(|| v.to_vec()))
+                                .collect()
+                        })
+                        .collect(),
+                )
+            }
+            (None, None) => None,
+            _ => return Err(PyValueError::new_err("top_q and top_reached: give both or neither")),
+        };
+        let p = py
+            .detach(|| antik::place::place_from(&self.inner, &map, &tasks, &opts, given))
+            .map_err(to_py)?;
+        placement_dict(py, &d, p, n)?;
         Ok(d)
     }
 
@@ -648,6 +667,46 @@ fn map_of(m: &Bound<'_, PyAny>) -> PyResult<(antik::reach::ReachMap, String)> {
 fn transform_of(v: &[f64; 7], what: &str) -> PyResult<glam::DAffine3> {
     antik::io::poses::target_from_quat(v)
         .map_err(|why| PyValueError::new_err(format!("{what}: {why}")))
+}
+
+/// A placement's arrays into `d` (flat; `shape` the grid's, `k` and `t` the
+/// candidates and tasks).
+fn placement_dict<'py>(
+    py: Python<'py>,
+    d: &Bound<'py, PyDict>,
+    p: antik::place::Placement,
+    n: usize,
+) -> PyResult<()> {
+    let g = &p.vote.grid;
+    d.set_item("shape", g.shape().to_vec())?;
+    d.set_item("x", g.x.clone().into_pyarray(py))?;
+    d.set_item("y", g.y.clone().into_pyarray(py))?;
+    d.set_item("yaw", g.yaw.clone().into_pyarray(py))?;
+    d.set_item("z", g.z.clone().into_pyarray(py))?;
+    let c = &p.candidates;
+    let col = |f: &dyn Fn(&antik::place::Candidate) -> f64| c.iter().map(f).collect::<Vec<f64>>();
+    let bases: Vec<f64> = c.iter().flat_map(|c| c.base).collect();
+    let q: Vec<f64> = c
+        .iter()
+        .flat_map(|c| c.q.iter())
+        .flat_map(|s| s.clone().unwrap_or_else(|| vec![f64::NAN; n]))
+        .collect();
+    let reached: Vec<bool> = c.iter().flat_map(|c| c.q.iter().map(Option::is_some)).collect();
+    d.set_item("k", c.len())?;
+    d.set_item("t", c.first().map_or(0, |c| c.q.len()))?;
+    d.set_item("bases", bases.into_pyarray(py))?;
+    d.set_item("candidate_score", col(&|c| c.score).into_pyarray(py))?;
+    d.set_item("candidate_estimate", col(&|c| c.estimate).into_pyarray(py))?;
+    d.set_item("confirmed", col(&|c| c.confirmed).into_pyarray(py))?;
+    d.set_item("candidate_q", q.into_pyarray(py))?;
+    d.set_item("candidate_reached", reached.into_pyarray(py))?;
+    d.set_item("vote_seconds", p.vote_seconds)?;
+    d.set_item("confirm_seconds", p.confirm_seconds)?;
+    let v = p.vote;
+    d.set_item("score", v.score.into_pyarray(py))?;
+    d.set_item("estimate", v.estimate.into_pyarray(py))?;
+    d.set_item("blocked", v.blocked.into_pyarray(py))?;
+    Ok(())
 }
 
 /// Outcomes as flat arrays of N·K (K solutions a pose, every one wanted: the most

@@ -48,6 +48,11 @@ pub struct Args {
     /// Candidates confirmed by IK on every task (the best by the vote).
     #[arg(long, default_value_t = 10)]
     confirm: usize,
+    /// Steps of the climb after the confirmation (0: none): the best confirmed
+    /// candidate's grid neighbours (one step along x, y, yaw, z) confirmed by IK,
+    /// the best of them taken while it reaches more tasks.
+    #[arg(long, default_value_t = 8)]
+    climb: usize,
     /// The arm's base in the planar base's frame: `x,y,z,qw,qx,qy,qz`.
     #[arg(long, value_name = "X,Y,Z,QW,QX,QY,QZ", allow_hyphen_values = true)]
     mount: Option<String>,
@@ -132,6 +137,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         yaw_steps: a.yaw_steps,
         mount: mount(&a)?,
         confirm: a.confirm,
+        climb: a.climb,
     };
     let records = antik::io::poses::read_poses(&a.tasks)?;
     let mut tasks = Vec::with_capacity(records.len());
@@ -230,6 +236,7 @@ fn meta(
         "yaw_steps": opts.yaw_steps,
         "mount": m,
         "confirm": opts.confirm,
+        "climb": opts.climb,
         "map": a.map.as_ref().map(|p| p.display().to_string()),
         "map_meta": serde_json::from_str::<serde_json::Value>(map_meta).unwrap_or_default(),
         "pos_tol": a.solve.pos_tol,

@@ -36,7 +36,7 @@ use glam::DAffine3;
 use rayon::prelude::*;
 
 /// The most candidate bases a placement may have.
-pub const MAX_CANDIDATES: usize = 50_000_000;
+pub const MAX_CANDIDATES: usize = 10_000_000;
 
 /// How a base placement is searched.
 #[derive(Clone, Debug, PartialEq)]
@@ -53,6 +53,10 @@ pub struct PlaceOptions {
     pub mount: DAffine3,
     /// Candidates confirmed by IK.
     pub confirm: usize,
+    /// Steps of the climb after the confirmation (0: none): from the best
+    /// confirmed candidate to the best of its grid neighbours, confirmed by IK,
+    /// while that reaches more tasks.
+    pub climb: usize,
 }
 
 impl Default for PlaceOptions {
@@ -64,6 +68,7 @@ impl Default for PlaceOptions {
             yaw_steps: 8,
             mount: DAffine3::IDENTITY,
             confirm: 10,
+            climb: 8,
         }
     }
 }
@@ -172,6 +177,42 @@ impl BaseGrid {
             (i / nz) % nw,
             i % nz,
         ]
+    }
+
+    /// The up to 80 candidates next to `i`: one step or none along each of x, y,
+    /// yaw (which wraps round) and z, in index order.
+    pub fn neighbours(&self, i: usize) -> Vec<usize> {
+        let shape = self.shape();
+        let c = self.cell(i);
+        let mut out = Vec::with_capacity(80);
+        for d in 0..81usize {
+            let step = [d % 3, d / 3 % 3, d / 9 % 3, d / 27].map(|s| s as i64 - 1);
+            if step == [0; 4] {
+                continue;
+            }
+            let mut n = [0usize; 4];
+            let mut inside = true;
+            for a in 0..4 {
+                let k = c[a] as i64 + step[a];
+                let len = shape[a] as i64;
+                n[a] = if a == 2 {
+                    k.rem_euclid(len) as usize
+                } else if (0..len).contains(&k) {
+                    k as usize
+                } else {
+                    inside = false;
+                    0
+                };
+            }
+            if inside {
+                let [_, ny, nw, nz] = shape;
+                out.push(((n[0] * ny + n[1]) * nw + n[2]) * nz + n[3]);
+            }
+        }
+        out.sort_unstable();
+        out.dedup();
+        out.retain(|&n| n != i);
+        out
     }
 
     /// Candidate `i`: `[x, y, yaw, z]`.
@@ -380,11 +421,7 @@ pub fn vote(
 /// base, so its answer at a base does not depend on the other bases. With a world
 /// the robot is moved among its obstacles ([`Solver::placed_at`]); a base whose
 /// fixed links reach into them reaches nothing.
-pub fn confirm(
-    solver: &Solver,
-    tasks: &[DAffine3],
-    bases: &[DAffine3],
-) -> Result<Vec<Vec<Option<Vec<f64>>>>> {
+pub fn confirm(solver: &Solver, tasks: &[DAffine3], bases: &[DAffine3]) -> Result<Solved> {
     let rows: Vec<u64> = (0..tasks.len() as u64).collect();
     let world = solver
         .options()
@@ -423,6 +460,10 @@ pub fn confirm(
     }
     Ok(out)
 }
+
+/// Per base, per task, its first solution (`None`: not reached): what
+/// [`confirm`] returns.
+pub type Solved = Vec<Vec<Option<Vec<f64>>>>;
 
 /// A confirmed candidate.
 #[derive(Clone, Debug, PartialEq)]
@@ -476,7 +517,7 @@ pub fn default_map(
 /// The confirmed candidates of a vote: `top` (vote order) with each one's
 /// solutions (`solved`, as [`confirm`] returns them), ranked by the share
 /// confirmed, then by score (a stable sort: ties keep the vote's order).
-pub fn rank(v: &Vote, top: &[usize], solved: Vec<Vec<Option<Vec<f64>>>>) -> Vec<Candidate> {
+pub fn rank(v: &Vote, top: &[usize], solved: Solved) -> Vec<Candidate> {
     let mut candidates: Vec<Candidate> = top
         .iter()
         .zip(solved)
@@ -525,6 +566,20 @@ pub fn place(
     tasks: &[DAffine3],
     opts: &PlaceOptions,
 ) -> Result<Placement> {
+    place_from(solver, map, tasks, opts, None)
+}
+
+/// [`place`], the solutions of the vote's top candidates (in the order of
+/// [`Vote::top`], as [`confirm`] returns them) given when `top_solved` is `Some`
+/// (solved elsewhere: on other machines) instead of solved here; the climb runs
+/// here. The same answer as [`place`] when they are [`confirm`]'s.
+pub fn place_from(
+    solver: &Solver,
+    map: &ReachMap,
+    tasks: &[DAffine3],
+    opts: &PlaceOptions,
+    top_solved: Option<Solved>,
+) -> Result<Placement> {
     if tasks.is_empty() {
         return Err(Error::param("tasks", 0, "no task poses"));
     }
@@ -541,22 +596,53 @@ pub fn place(
     }
     let poses = task_poses(tasks)?;
     let mount = opts.mount;
-    let mount_iso = Iso::from(mount);
-    if let Some(why) = mount_iso.not_rigid(1e-6) {
+    if let Some(why) = Iso::from(mount).not_rigid(1e-6) {
         return Err(Error::param("mount", "", why));
     }
     if opts.confirm == 0 {
         return Err(Error::param("confirm", 0, "confirm at least 1 candidate"));
     }
     let grid = BaseGrid::new(opts, map.grid.resolution)?;
+    // The confirmed candidates' solutions are kept: refuse more than 4 GiB of them.
+    let kept = opts.confirm.min(grid.len()) as u64 + 80 * opts.climb as u64;
+    let need = kept.saturating_mul(poses.len() as u64 * (solver.dof() as u64 * 8 + 48));
+    if need > 4 << 30 {
+        return Err(Error::param(
+            "confirm",
+            opts.confirm,
+            format!(
+                "{kept} candidates × {} tasks of solutions need about {} MiB, more than 4096; confirm fewer",
+                poses.len(),
+                need >> 20
+            ),
+        ));
+    }
     let t0 = std::time::Instant::now();
     let blocked = |b: &DAffine3| solver.base_collides(b);
     let v = vote(map, &poses, grid, &mount, &blocked);
-    let top = v.top(opts.confirm);
+    let mut top = v.top(opts.confirm);
     let vote_seconds = t0.elapsed().as_secs_f64();
     let t1 = std::time::Instant::now();
-    let bases: Vec<DAffine3> = top.iter().map(|&i| v.grid.pose(i, &mount)).collect();
-    let solved = confirm(solver, &poses, &bases)?;
+    let solve = |at: &[usize]| {
+        let bases: Vec<DAffine3> = at.iter().map(|&i| v.grid.pose(i, &mount)).collect();
+        confirm(solver, &poses, &bases)
+    };
+    let mut solved = match top_solved {
+        Some(s) if s.len() == top.len() && s.iter().all(|t| t.len() == poses.len()) => s,
+        Some(s) => {
+            return Err(Error::param(
+                "top_solved",
+                s.len(),
+                format!(
+                    "need the solutions of the {} top candidates, each of {} tasks",
+                    top.len(),
+                    poses.len()
+                ),
+            ));
+        }
+        None => solve(&top)?,
+    };
+    climb(&v, opts.climb, &mut top, &mut solved, &solve)?;
     let confirm_seconds = t1.elapsed().as_secs_f64();
     let candidates = rank(&v, &top, solved);
     Ok(Placement {
@@ -565,4 +651,102 @@ pub fn place(
         vote_seconds,
         confirm_seconds,
     })
+}
+
+/// The share of tasks a candidate's solutions reach.
+fn share(q: &[Option<Vec<f64>>]) -> f64 {
+    q.iter().filter(|s| s.is_some()).count() as f64 / q.len().max(1) as f64
+}
+
+/// The climb from the best confirmed candidate: at most `steps` times, its grid
+/// neighbours not yet confirmed (and not blocked) are confirmed, and the best of
+/// them becomes the best when it reaches more tasks; it stops when none does or
+/// every task is reached. The confirmed candidates and their solutions are
+/// appended to `top` and `solved`.
+fn climb(
+    v: &Vote,
+    steps: usize,
+    top: &mut Vec<usize>,
+    solved: &mut Solved,
+    solve: &dyn Fn(&[usize]) -> Result<Solved>,
+) -> Result<()> {
+    let mut seen: std::collections::HashSet<usize> = top.iter().copied().collect();
+    let key = |k: usize, solved: &[Vec<Option<Vec<f64>>>], top: &[usize]| {
+        (share(&solved[k]), v.score[top[k]])
+    };
+    let Some(mut best) = (0..top.len()).max_by(|&a, &b| {
+        key(a, solved, top)
+            .partial_cmp(&key(b, solved, top))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    }) else {
+        return Ok(());
+    };
+    for _ in 0..steps {
+        if share(&solved[best]) >= 1.0 {
+            break;
+        }
+        let next: Vec<usize> = v
+            .grid
+            .neighbours(top[best])
+            .into_iter()
+            .filter(|&n| !v.blocked[n] && seen.insert(n))
+            .collect();
+        if next.is_empty() {
+            break;
+        }
+        let first = top.len();
+        solved.extend(solve(&next)?);
+        top.extend(next);
+        let found = (first..top.len())
+            .max_by(|&a, &b| {
+                key(a, solved, top)
+                    .partial_cmp(&key(b, solved, top))
+                    .unwrap_or(std::cmp::Ordering::Equal)
+            })
+            .expect("one neighbour at least");
+        if share(&solved[found]) > share(&solved[best]) {
+            best = found;
+        } else {
+            break;
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grid_neighbours_step_once_along_each_axis_and_wrap_the_yaw() {
+        let opts = PlaceOptions {
+            region: [0.0, 0.4, 0.0, 0.4],
+            heights: vec![0.0, 0.1, 0.2],
+            yaw_steps: 6,
+            ..PlaceOptions::default()
+        };
+        let g = BaseGrid::new(&opts, 0.1).unwrap();
+        assert_eq!(g.shape(), [5, 5, 6, 3]);
+        let at = |c: [usize; 4]| ((c[0] * 5 + c[1]) * 6 + c[2]) * 3 + c[3];
+        for i in 0..g.len() {
+            assert_eq!(at(g.cell(i)), i);
+        }
+        // Inside: 3⁴ − 1; at a corner of x, y and z: 2·2·3·2 − 1 (the yaw wraps).
+        assert_eq!(g.neighbours(at([2, 2, 3, 1])).len(), 80);
+        let corner = g.neighbours(at([0, 0, 0, 0]));
+        assert_eq!(corner.len(), 23);
+        assert!(corner.contains(&at([1, 1, 5, 1])));
+        assert!(!corner.contains(&at([0, 0, 0, 0])));
+        // One yaw angle: no yaw neighbours, and no duplicates.
+        let flat = BaseGrid::new(
+            &PlaceOptions {
+                yaw_steps: 1,
+                heights: vec![0.0],
+                ..opts
+            },
+            0.1,
+        )
+        .unwrap();
+        assert_eq!(flat.neighbours(12).len(), 8);
+    }
 }

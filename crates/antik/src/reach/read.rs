@@ -288,3 +288,86 @@ fn check_shapes(
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The arrays of a 2 × 1 × 1 map of 2 orientations, as `write_npz` writes them.
+    fn arrays() -> Arrays {
+        let grid = Grid::new([0.0, 0.2, 0.0, 0.1, 0.0, 0.1], 0.1).unwrap();
+        let centers: Vec<f64> = (0..2).flat_map(|v| grid.center(v)).collect();
+        let mut a = Arrays::new();
+        let mut put = |k: &str, s: &[usize], v: Values| {
+            a.insert(k.to_string(), (s.to_vec(), v));
+        };
+        put("centers", &[2, 3], Values::F64(centers));
+        put(
+            "orientations",
+            &[2, 4],
+            Values::F64(vec![1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0]),
+        );
+        put(
+            "reached",
+            &[2, 2],
+            Values::Bool(vec![true, false, false, true]),
+        );
+        put("rejected", &[2, 2], Values::Bool(vec![false; 4]));
+        put("index", &[2], Values::F64(vec![0.5, 0.5]));
+        put("manipulability", &[2], Values::F64(vec![0.1, 0.2]));
+        put("shape", &[3], Values::I64(vec![2, 1, 1]));
+        put("bounds", &[6], Values::F64(grid.extent().to_vec()));
+        put("resolution", &[], Values::F64(vec![0.1]));
+        put("meta", &[], Values::Text(r#"{"robot":"x","dof":3}"#.into()));
+        a
+    }
+
+    fn error(a: Arrays) -> String {
+        ReachMap::from_arrays(a, "m.npz").unwrap_err().to_string()
+    }
+
+    #[test]
+    fn a_map_is_read_back_and_every_damage_is_named() {
+        let (map, meta) = ReachMap::from_arrays(arrays(), "m.npz").unwrap();
+        assert_eq!(map.grid.dims, [2, 1, 1]);
+        assert_eq!(map.dof, 3);
+        assert_eq!(map.reached, [true, false, false, true]);
+        assert!(meta.contains("\"robot\""));
+        for k in ["meta", "reached", "centers", "shape"] {
+            let mut a = arrays();
+            a.remove(k);
+            let e = error(a);
+            assert!(e.contains("m.npz") && e.contains(&format!("`{k}`")), "{e}");
+        }
+        let mut a = arrays();
+        a.insert("reached".into(), (vec![2, 3], Values::Bool(vec![false; 6])));
+        assert!(error(a).contains("reached: shape [2, 3]"));
+        let mut a = arrays();
+        a.insert("reached".into(), (vec![2, 2], Values::F64(vec![0.0; 4])));
+        assert!(error(a).contains("not bool"));
+        let mut a = arrays();
+        a.insert("shape".into(), (vec![3], Values::I64(vec![2, 2, 1])));
+        assert!(error(a).contains("centers"));
+        let mut a = arrays();
+        a.insert("centers".into(), (vec![2, 3], Values::F64(vec![0.0; 6])));
+        assert!(error(a).contains("voxel 0 is not where"));
+        let mut a = arrays();
+        a.insert(
+            "orientations".into(),
+            (
+                vec![2, 4],
+                Values::F64(vec![2.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0]),
+            ),
+        );
+        assert!(error(a).contains("row 0 is not a unit quaternion"));
+        let mut a = arrays();
+        a.insert(
+            "manipulability".into(),
+            (vec![2], Values::F64(vec![f64::NAN, 0.0])),
+        );
+        assert!(error(a).contains("not finite"));
+        let mut a = arrays();
+        a.insert("resolution".into(), (vec![], Values::F64(vec![-1.0])));
+        assert!(error(a).contains("resolution"));
+    }
+}
