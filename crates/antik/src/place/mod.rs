@@ -205,14 +205,20 @@ impl BaseGrid {
                 };
             }
             if inside {
-                let [_, ny, nw, nz] = shape;
-                out.push(((n[0] * ny + n[1]) * nw + n[2]) * nz + n[3]);
+                out.push(self.index(n));
             }
         }
         out.sort_unstable();
         out.dedup();
         out.retain(|&n| n != i);
         out
+    }
+
+    /// The candidate at grid indices `[ix, iy, iyaw, iz]` (the inverse of
+    /// [`BaseGrid::cell`]).
+    pub fn index(&self, c: [usize; 4]) -> usize {
+        let [_, ny, nw, nz] = self.shape();
+        ((c[0] * ny + c[1]) * nw + c[2]) * nz + c[3]
     }
 
     /// Candidate `i`: `[x, y, yaw, z]`.
@@ -716,6 +722,64 @@ fn climb(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_climb_goes_uphill_to_the_peak_and_stops_there() {
+        // A grid whose share of tasks reached rises towards one base (a peak at
+        // x = 7, y = 2, yaw 5 of 8); the vote's top candidate sits far from it.
+        let opts = PlaceOptions {
+            region: [0.0, 0.9, 0.0, 0.9],
+            yaw_steps: 8,
+            ..PlaceOptions::default()
+        };
+        let grid = BaseGrid::new(&opts, 0.1).unwrap();
+        let n = grid.len();
+        let peak = [7i64, 2, 5];
+        let tasks = 20usize;
+        let reached = |i: usize| {
+            let c = grid.cell(i);
+            let dy = (c[2] as i64 - peak[2])
+                .rem_euclid(8)
+                .min((peak[2] - c[2] as i64).rem_euclid(8));
+            let d = (c[0] as i64 - peak[0]).abs() + (c[1] as i64 - peak[1]).abs() + dy;
+            tasks.saturating_sub(d as usize)
+        };
+        let solved_at = |i: usize| -> Vec<Option<Vec<f64>>> {
+            (0..tasks)
+                .map(|t| (t < reached(i)).then(|| vec![0.0]))
+                .collect()
+        };
+        let start = grid.index([1, 8, 1, 0]);
+        let mut score = vec![0.0; n];
+        score[start] = 1.0;
+        let v = Vote {
+            grid: grid.clone(),
+            score,
+            estimate: vec![0.0; n],
+            blocked: vec![false; n],
+        };
+        let calls = std::cell::Cell::new(0);
+        let solve = |at: &[usize]| -> Result<Solved> {
+            calls.set(calls.get() + at.len());
+            Ok(at.iter().map(|&i| solved_at(i)).collect())
+        };
+        let (mut top, mut solved) = (vec![start], vec![solved_at(start)]);
+        climb(&v, 50, &mut top, &mut solved, &solve).unwrap();
+        let best = (0..top.len()).max_by_key(|&k| reached(top[k])).unwrap();
+        assert_eq!(grid.cell(top[best])[..3], [7, 2, 5]);
+        assert_eq!(share(&solved[best]), 1.0);
+        // Each base confirmed once, and far fewer than the grid.
+        let mut seen = top.clone();
+        seen.sort_unstable();
+        seen.dedup();
+        assert_eq!(seen.len(), top.len());
+        assert!(calls.get() < n / 2, "{} of {n}", calls.get());
+        // Two steps only: it stops on the way, below the peak.
+        let (mut top, mut solved) = (vec![start], vec![solved_at(start)]);
+        climb(&v, 2, &mut top, &mut solved, &solve).unwrap();
+        assert!(solved.iter().all(|s| share(s) < 1.0));
+        assert!(solved.iter().any(|s| share(s) > share(&solved[0])));
+    }
 
     #[test]
     fn grid_neighbours_step_once_along_each_axis_and_wrap_the_yaw() {
