@@ -139,6 +139,10 @@ def place(robot, tasks, parts: int = 4, **opts) -> dict:
         raise ValueError(f"parts {parts}: need at least 1")
     r = _robot(robot)
     solver_options = {k: v for k, v in opts.items() if k not in _PLACE_KEYS}
+    if opts.get("map") is None:
+        # Built once here, for the vote and for the climb.
+        opts["map"] = Solver(r, **solver_options)._core.place_map(
+            float(opts.get("map_resolution", 0.05)), int(opts.get("map_orientations", 50)))
     flat, width, mount, v = _place_core(r, tasks, top_only=True, **opts)
     bases = np.asarray(v["top_bases"], dtype=np.float64).reshape(-1, 4)
     chunks = [c for c in np.array_split(bases, int(parts)) if len(c)]

@@ -431,6 +431,20 @@ impl PySolver {
         ))
     }
 
+    /// The map a placement builds when none is given (`antik::place::default_map`),
+    /// as `antik.reach`'s dict with its `meta`.
+    fn place_map<'py>(
+        &self,
+        py: Python<'py>,
+        map_resolution: f64,
+        map_orientations: usize,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let (map, meta) = py
+            .detach(|| antik::place::default_map(&self.inner, map_resolution, map_orientations))
+            .map_err(to_py)?;
+        reach_dict(py, map, &meta)
+    }
+
     /// A base placement (`antik::place::place_from`) of `tasks` (flat rows of
     /// `width`) over the grid of `region`, `heights`, `yaw_steps` and `step`, the
     /// arm's base at `mount` on the planar base: `map` a path, a dict, or None (a
@@ -471,11 +485,7 @@ impl PySolver {
             confirm,
             climb,
         };
-        if confirm == 0 {
-            return Err(PyValueError::new_err(
-                "confirm: confirm at least 1 candidate",
-            ));
-        }
+        // The grid's own checks before any map is built.
         BaseGrid::new(&opts, step.unwrap_or(map_resolution)).map_err(to_py)?;
         let (map, meta) = match map {
             Some(m) => {
@@ -487,23 +497,13 @@ impl PySolver {
                 .detach(|| antik::place::default_map(&self.inner, map_resolution, map_orientations))
                 .map_err(to_py)?,
         };
-        if map.dof != 0 && map.dof != self.n {
-            return Err(PyValueError::new_err(format!(
-                "map: a map of a robot with {} joints, this one has {}",
-                map.dof, self.n
-            )));
-        }
         let d = PyDict::new(py);
         d.set_item("map_meta", &meta)?;
         if top_only {
-            let poses = antik::place::task_poses(&tasks).map_err(to_py)?;
-            let grid = BaseGrid::new(&opts, map.grid.resolution).map_err(to_py)?;
-            let v = py.detach(|| {
-                antik::place::vote(&map, &poses, grid, &opts.mount, &|b| {
-                    self.inner.base_collides(b)
-                })
-            });
-            let bases: Vec<f64> = v.top(confirm).iter().flat_map(|&i| v.grid.base(i)).collect();
+            let (v, top) = py
+                .detach(|| antik::place::vote_top(&self.inner, &map, &tasks, &opts))
+                .map_err(to_py)?;
+            let bases: Vec<f64> = top.iter().flat_map(|&i| v.grid.base(i)).collect();
             d.set_item("top_bases", bases.into_pyarray(py))?;
             return Ok(d);
         }
@@ -513,7 +513,9 @@ impl PySolver {
                 let (q, r) = (q.as_slice()?, r.as_slice()?);
                 let t = tasks.len();
                 if r.len() % t.max(1) != 0 || q.len() != r.len() * n {
-                    return Err(PyValueError::new_err("top_q, top_reached: need K·T·n and K·T values"));
+                    return Err(PyValueError::new_err(
+                        "top_q, top_reached: need K·T·n and K·T values",
+                    ));
                 }
                 Some(
                     r.chunks(t)
@@ -528,7 +530,11 @@ impl PySolver {
                 )
             }
             (None, None) => None,
-            _ => return Err(PyValueError::new_err("top_q and top_reached: give both or neither")),
+            _ => {
+                return Err(PyValueError::new_err(
+                    "top_q and top_reached: give both or neither",
+                ));
+            }
         };
         let p = py
             .detach(|| antik::place::place_from(&self.inner, &map, &tasks, &opts, given))
@@ -686,12 +692,7 @@ fn placement_dict<'py>(
     let c = &p.candidates;
     let col = |f: &dyn Fn(&antik::place::Candidate) -> f64| c.iter().map(f).collect::<Vec<f64>>();
     let bases: Vec<f64> = c.iter().flat_map(|c| c.base).collect();
-    let q: Vec<f64> = c
-        .iter()
-        .flat_map(|c| c.q.iter())
-        .flat_map(|s| s.clone().unwrap_or_else(|| vec![f64::NAN; n]))
-        .collect();
-    let reached: Vec<bool> = c.iter().flat_map(|c| c.q.iter().map(Option::is_some)).collect();
+    let (q, reached) = p.flat_solutions(n);
     d.set_item("k", c.len())?;
     d.set_item("t", c.first().map_or(0, |c| c.q.len()))?;
     d.set_item("bases", bases.into_pyarray(py))?;

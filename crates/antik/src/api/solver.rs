@@ -321,31 +321,47 @@ impl Solver {
     /// into the world's obstacles when the robot stands at `base` (a pose in the
     /// world's frame). The solves never check these spheres against the world
     /// (their distances do not depend on the joints); a base placement does.
-    /// `false` without a world.
+    /// `false` without a world. For many bases, [`Solver::base_check`] places the
+    /// spheres once.
     pub fn base_collides(&self, base: &DAffine3) -> bool {
-        let base = Iso::from(*base);
-        let Some(m) = &self.opts.collision else {
-            return false;
+        self.base_check()(base)
+    }
+
+    /// [`Solver::base_collides`] as a function of the base, the fixed links'
+    /// spheres placed in the base frame once.
+    pub fn base_check(&self) -> impl Fn(&DAffine3) -> bool + Sync + '_ {
+        let world: &[(String, crate::collision::Shape)] = match &self.opts.collision {
+            Some(m) => &m.world,
+            None => &[],
         };
-        if m.world.is_empty() {
-            return false;
-        }
-        let chain = &self.free.chain;
-        let q: Vec<f64> = chain
-            .joints
-            .iter()
-            .map(|j| {
-                let mid = 0.5 * (j.limits[0] + j.limits[1]);
-                if mid.is_finite() { mid } else { 0.0 }
-            })
-            .collect();
-        let centers = m.centers(chain, &q);
-        m.spheres.iter().zip(&centers).any(|(s, c)| {
-            m.fixed[s.link] && {
-                let p = base.point(*c);
-                m.world.iter().any(|(_, w)| w.distance(p) < s.radius)
+        let spheres: Vec<([f64; 3], f64)> = match &self.opts.collision {
+            Some(m) if !world.is_empty() => {
+                let chain = &self.free.chain;
+                let q: Vec<f64> = chain
+                    .joints
+                    .iter()
+                    .map(|j| {
+                        let mid = 0.5 * (j.limits[0] + j.limits[1]);
+                        if mid.is_finite() { mid } else { 0.0 }
+                    })
+                    .collect();
+                let centers = m.centers(chain, &q);
+                m.spheres
+                    .iter()
+                    .zip(centers)
+                    .filter(|(s, _)| m.fixed[s.link])
+                    .map(|(s, c)| (c, s.radius))
+                    .collect()
             }
-        })
+            _ => Vec::new(),
+        };
+        move |base: &DAffine3| {
+            let base = Iso::from(*base);
+            spheres.iter().any(|(c, r)| {
+                let p = base.point(*c);
+                world.iter().any(|(_, w)| w.distance(p) < *r)
+            })
+        }
     }
 
     /// Whether its solves take the branch search (every solution of a chain of at

@@ -70,6 +70,16 @@ impl InverseMap {
 }
 
 impl Placement {
+    /// Every confirmed candidate's solutions, flat: `q` (K·T·`dof`, NaN where a
+    /// task is not reached) and `reached` (K·T), best candidate first.
+    pub fn flat_solutions(&self, dof: usize) -> (Vec<f64>, Vec<bool>) {
+        let all = || self.candidates.iter().flat_map(|c| c.q.iter());
+        let q = all()
+            .flat_map(|s| s.clone().unwrap_or_else(|| vec![f64::NAN; dof]))
+            .collect();
+        (q, all().map(Option::is_some).collect())
+    }
+
     /// Writes it as `.npz` (through `PATH.partial`, renamed when complete): `score`
     /// and `estimate` (nx, ny, nyaw) or, with several heights, (nx, ny, nyaw, nz);
     /// `blocked` likewise; the axes `x`, `y`, `yaw`, `z`; `candidates` (K, 3) `x, y,
@@ -98,26 +108,10 @@ impl Placement {
         let col = |f: &dyn Fn(&super::Candidate) -> f64| -> Vec<f64> {
             self.candidates.iter().map(f).collect()
         };
-        let best = self.candidates.first();
-        let t = best.map_or(0, |c| c.q.len());
-        let q: Vec<f64> = best.map_or(Vec::new(), |c| {
-            c.q.iter()
-                .flat_map(|s| s.clone().unwrap_or_else(|| vec![f64::NAN; dof]))
-                .collect()
-        });
-        let reached: Vec<bool> =
-            best.map_or(Vec::new(), |c| c.q.iter().map(Option::is_some).collect());
-        let all_q: Vec<f64> = self
-            .candidates
-            .iter()
-            .flat_map(|c| c.q.iter())
-            .flat_map(|s| s.clone().unwrap_or_else(|| vec![f64::NAN; dof]))
-            .collect();
-        let all_reached: Vec<bool> = self
-            .candidates
-            .iter()
-            .flat_map(|c| c.q.iter().map(Option::is_some))
-            .collect();
+        let t = self.candidates.first().map_or(0, |c| c.q.len());
+        let (all_q, all_reached) = self.flat_solutions(dof);
+        // The best candidate's are the first rows of everyone's.
+        let (q, reached) = (&all_q[..t * dof], &all_reached[..t]);
         let mut w = NpzWriter::new(out.file());
         let written = (|| -> std::io::Result<()> {
             w.add("score", &grid_shape, Array::F64(&self.vote.score))?;
@@ -135,8 +129,8 @@ impl Placement {
                 Array::F64(&col(&|c| c.estimate)),
             )?;
             w.add("confirmed", &[k], Array::F64(&col(&|c| c.confirmed)))?;
-            w.add("q", &[t, dof], Array::F64(&q))?;
-            w.add("reached", &[t], Array::Bool(&reached))?;
+            w.add("q", &[t, dof], Array::F64(q))?;
+            w.add("reached", &[t], Array::Bool(reached))?;
             w.add("candidate_q", &[k, t, dof], Array::F64(&all_q))?;
             w.add("candidate_reached", &[k, t], Array::Bool(&all_reached))?;
             w.add("meta", &[], Array::Text(meta))

@@ -21,8 +21,10 @@
 //!   world's obstacles is blocked.
 //! - The top `confirm` candidates by score are solved by IK for every task
 //!   ([`confirm`]): collision-aware with a world, the world fixed and the robot
-//!   moved ([`Solver::placed_at`]). They are ranked by the share confirmed, then by
-//!   score.
+//!   moved ([`Solver::placed_at`]). Then the climb (`climb` steps at most): the
+//!   best confirmed candidate's grid neighbours are confirmed, and the best of them
+//!   taken while it reaches more tasks. Every confirmed candidate is ranked by the
+//!   share confirmed, then by score.
 
 mod inverse;
 
@@ -399,8 +401,9 @@ pub fn vote(
         .into_par_iter()
         .map(|i| {
             let [_, _, k, _] = grid.cell(i);
-            let [x, y, _, z] = grid.base(i);
-            if blocked(&base_iso(grid.base(i), mount).into()) {
+            let b = grid.base(i);
+            let [x, y, _, z] = b;
+            if blocked(&base_iso(b, mount).into()) {
                 return (0.0, 0.0, true);
             }
             let (mut sum, mut manip) = (0.0, 0.0);
@@ -434,9 +437,10 @@ pub fn confirm(solver: &Solver, tasks: &[DAffine3], bases: &[DAffine3]) -> Resul
         .collision
         .as_ref()
         .is_some_and(|m| !m.world.is_empty());
+    let blocked = solver.base_check();
     let mut out = Vec::with_capacity(bases.len());
     for b in bases {
-        if world && solver.base_collides(b) {
+        if world && blocked(b) {
             out.push(vec![None; tasks.len()]);
             continue;
         }
@@ -532,7 +536,7 @@ pub fn rank(v: &Vote, top: &[usize], solved: Solved) -> Vec<Candidate> {
             base: v.grid.base(i),
             score: v.score[i],
             estimate: v.estimate[i],
-            confirmed: q.iter().filter(|s| s.is_some()).count() as f64 / q.len().max(1) as f64,
+            confirmed: share(&q),
             q,
         })
         .collect();
@@ -586,51 +590,12 @@ pub fn place_from(
     opts: &PlaceOptions,
     top_solved: Option<Solved>,
 ) -> Result<Placement> {
-    if tasks.is_empty() {
-        return Err(Error::param("tasks", 0, "no task poses"));
-    }
-    if map.dof != 0 && map.dof != solver.dof() {
-        return Err(Error::param(
-            "map",
-            map.dof,
-            format!(
-                "a map of a robot with {} joints, this one has {}",
-                map.dof,
-                solver.dof()
-            ),
-        ));
-    }
-    let poses = task_poses(tasks)?;
-    let mount = opts.mount;
-    if let Some(why) = Iso::from(mount).not_rigid(1e-6) {
-        return Err(Error::param("mount", "", why));
-    }
-    if opts.confirm == 0 {
-        return Err(Error::param("confirm", 0, "confirm at least 1 candidate"));
-    }
-    let grid = BaseGrid::new(opts, map.grid.resolution)?;
-    // The confirmed candidates' solutions are kept: refuse more than 4 GiB of them.
-    let kept = opts.confirm.min(grid.len()) as u64 + 80 * opts.climb as u64;
-    let need = kept.saturating_mul(poses.len() as u64 * (solver.dof() as u64 * 8 + 48));
-    if need > 4 << 30 {
-        return Err(Error::param(
-            "confirm",
-            opts.confirm,
-            format!(
-                "{kept} candidates × {} tasks of solutions need about {} MiB, more than 4096; confirm fewer",
-                poses.len(),
-                need >> 20
-            ),
-        ));
-    }
     let t0 = std::time::Instant::now();
-    let blocked = |b: &DAffine3| solver.base_collides(b);
-    let v = vote(map, &poses, grid, &mount, &blocked);
-    let mut top = v.top(opts.confirm);
+    let (poses, v, mut top) = checked_vote(solver, map, tasks, opts)?;
     let vote_seconds = t0.elapsed().as_secs_f64();
     let t1 = std::time::Instant::now();
     let solve = |at: &[usize]| {
-        let bases: Vec<DAffine3> = at.iter().map(|&i| v.grid.pose(i, &mount)).collect();
+        let bases: Vec<DAffine3> = at.iter().map(|&i| v.grid.pose(i, &opts.mount)).collect();
         confirm(solver, &poses, &bases)
     };
     let mut solved = match top_solved {
@@ -659,6 +624,66 @@ pub fn place_from(
     })
 }
 
+/// The vote of a placement and its `confirm` best candidates ([`Vote::top`]),
+/// with [`place`]'s checks: what [`place_from`] is given the solutions of.
+pub fn vote_top(
+    solver: &Solver,
+    map: &ReachMap,
+    tasks: &[DAffine3],
+    opts: &PlaceOptions,
+) -> Result<(Vote, Vec<usize>)> {
+    checked_vote(solver, map, tasks, opts).map(|(_, v, top)| (v, top))
+}
+
+/// [`place`]'s checks (tasks, the map's joints, the mount, the counts), then the
+/// tasks as rigid poses, the vote and its top candidates.
+fn checked_vote(
+    solver: &Solver,
+    map: &ReachMap,
+    tasks: &[DAffine3],
+    opts: &PlaceOptions,
+) -> Result<(Vec<DAffine3>, Vote, Vec<usize>)> {
+    if tasks.is_empty() {
+        return Err(Error::param("tasks", 0, "no task poses"));
+    }
+    if map.dof != 0 && map.dof != solver.dof() {
+        return Err(Error::param(
+            "map",
+            map.dof,
+            format!(
+                "a map of a robot with {} joints, this one has {}",
+                map.dof,
+                solver.dof()
+            ),
+        ));
+    }
+    let poses = task_poses(tasks)?;
+    if let Some(why) = Iso::from(opts.mount).not_rigid(1e-6) {
+        return Err(Error::param("mount", "", why));
+    }
+    if opts.confirm == 0 {
+        return Err(Error::param("confirm", 0, "confirm at least 1 candidate"));
+    }
+    let grid = BaseGrid::new(opts, map.grid.resolution)?;
+    // The confirmed candidates' solutions are kept: refuse more than 4 GiB of them.
+    let kept = opts.confirm.min(grid.len()) as u64 + 80 * opts.climb as u64;
+    let need = kept.saturating_mul(poses.len() as u64 * (solver.dof() as u64 * 8 + 48));
+    if need > 4 << 30 {
+        return Err(Error::param(
+            "confirm",
+            opts.confirm,
+            format!(
+                "{kept} candidates × {} tasks of solutions need about {} MiB, more than 4096; confirm fewer",
+                poses.len(),
+                need >> 20
+            ),
+        ));
+    }
+    let v = vote(map, &poses, grid, &opts.mount, &solver.base_check());
+    let top = v.top(opts.confirm);
+    Ok((poses, v, top))
+}
+
 /// The share of tasks a candidate's solutions reach.
 fn share(q: &[Option<Vec<f64>>]) -> f64 {
     q.iter().filter(|s| s.is_some()).count() as f64 / q.len().max(1) as f64
@@ -677,14 +702,15 @@ fn climb(
     solve: &dyn Fn(&[usize]) -> Result<Solved>,
 ) -> Result<()> {
     let mut seen: std::collections::HashSet<usize> = top.iter().copied().collect();
-    let key = |k: usize, solved: &[Vec<Option<Vec<f64>>>], top: &[usize]| {
-        (share(&solved[k]), v.score[top[k]])
+    // The best of candidates `ks` (positions in `top`): by share, then score.
+    let best_of = |ks: std::ops::Range<usize>, solved: &Solved, top: &[usize]| {
+        ks.max_by(|&a, &b| {
+            share(&solved[a])
+                .total_cmp(&share(&solved[b]))
+                .then(v.score[top[a]].total_cmp(&v.score[top[b]]))
+        })
     };
-    let Some(mut best) = (0..top.len()).max_by(|&a, &b| {
-        key(a, solved, top)
-            .partial_cmp(&key(b, solved, top))
-            .unwrap_or(std::cmp::Ordering::Equal)
-    }) else {
+    let Some(mut best) = best_of(0..top.len(), solved, top) else {
         return Ok(());
     };
     for _ in 0..steps {
@@ -703,13 +729,7 @@ fn climb(
         let first = top.len();
         solved.extend(solve(&next)?);
         top.extend(next);
-        let found = (first..top.len())
-            .max_by(|&a, &b| {
-                key(a, solved, top)
-                    .partial_cmp(&key(b, solved, top))
-                    .unwrap_or(std::cmp::Ordering::Equal)
-            })
-            .expect("one neighbour at least");
+        let found = best_of(first..top.len(), solved, top).expect("one neighbour at least");
         if share(&solved[found]) > share(&solved[best]) {
             best = found;
         } else {
