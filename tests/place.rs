@@ -396,23 +396,32 @@ fn maps_of_another_robot_or_tolerance_are_refused() {
     assert!(check_meta("not json", &p, "m.npz").is_err());
 }
 
-/// A UR5 map of one voxel (4 orientations) in `dir`, by `antik reach`.
-fn tiny_ur5_map(dir: &std::path::Path, name: &str) -> std::path::PathBuf {
+/// A UR5 map `name` in `dir` by `antik reach`: `tiny`, one voxel of 4
+/// orientations; else the whole reach at 20 cm, 8 orientations.
+fn ur5_map(dir: &std::path::Path, name: &str, tiny: bool) -> std::path::PathBuf {
     let m = dir.join(name);
-    let (code, _, err) = run(&[
+    let grid: &[&str] = if tiny {
+        &[
+            "--resolution",
+            "0.1",
+            "--orientations",
+            "4",
+            "--bounds",
+            "0.3,0.4,0,0.1,0.3,0.4",
+        ]
+    } else {
+        &["--resolution", "0.2", "--orientations", "8"]
+    };
+    let mut args = vec![
         "reach",
         "--robot",
         "ur5",
-        "--resolution",
-        "0.1",
-        "--orientations",
-        "4",
-        "--bounds",
-        "0.3,0.4,0,0.1,0.3,0.4",
         "--quiet",
         "--out",
         m.to_str().unwrap(),
-    ]);
+    ];
+    args.extend(grid);
+    let (code, _, err) = run(&args);
     assert_eq!(code, Some(0), "{err}");
     m
 }
@@ -421,7 +430,7 @@ fn tiny_ur5_map(dir: &std::path::Path, name: &str) -> std::path::PathBuf {
 fn the_command_line_refuses_another_robots_map() {
     // A UR5 map given to a Panda placement exits 3.
     let dir = scratch_dir("place-refuse");
-    let m = tiny_ur5_map(&dir, "ur5.npz");
+    let m = ur5_map(&dir, "ur5.npz", true);
     let tasks = dir.join("t.csv");
     std::fs::write(&tasks, "x,y,z,qw,qx,qy,qz\n0.5,0,0.5,0,1,0,0\n").unwrap();
     let out = dir.join("p.npz");
@@ -481,7 +490,7 @@ fn the_command_line_refuses_another_robots_map() {
 #[test]
 fn bad_placement_input_is_refused() {
     let dir = scratch_dir("place-bad");
-    let m = tiny_ur5_map(&dir, "m.npz");
+    let m = ur5_map(&dir, "m.npz", true);
     let good = dir.join("t.csv");
     std::fs::write(&good, "x,y,z,qw,qx,qy,qz\n0.5,0,0.5,0,1,0,0\n").unwrap();
     let nan = dir.join("nan.csv");
@@ -558,29 +567,10 @@ fn bad_placement_input_is_refused() {
     assert!(ReachMap::read_npz(&m).is_ok());
 }
 
-/// The UR5's 20 cm map (8 orientations) in `dir`, by `antik reach`.
-fn ur5_map(dir: &std::path::Path) -> std::path::PathBuf {
-    let m = dir.join("m.npz");
-    let (code, _, err) = run(&[
-        "reach",
-        "--robot",
-        "ur5",
-        "--resolution",
-        "0.2",
-        "--orientations",
-        "8",
-        "--quiet",
-        "--out",
-        m.to_str().unwrap(),
-    ]);
-    assert_eq!(code, Some(0), "{err}");
-    m
-}
-
 #[test]
 fn a_placement_npz_holds_what_the_readme_says() {
     let dir = scratch_dir("place-npz");
-    let m = ur5_map(&dir);
+    let m = ur5_map(&dir, "m.npz", false);
     let ur5 = Robot::builtin("ur5").unwrap();
     let mut rng = Rng(2);
     let arm = base_at([0.3, 0.2, 0.5, 0.1], &Iso::IDENTITY);
@@ -652,7 +642,7 @@ fn a_placement_npz_holds_what_the_readme_says() {
 #[test]
 fn the_inverse_map_holds_each_reached_querys_base_in_the_tool_frame() {
     let dir = scratch_dir("place-inverse");
-    let m = ur5_map(&dir);
+    let m = ur5_map(&dir, "m.npz", false);
     let inv = dir.join("inv.npz");
     let (code, _, err) = run(&[
         "invert",
