@@ -22,3 +22,4 @@ mod shaders;
 mod solve;
 mod support;
 mod urdf;
+mod view;

@@ -20,7 +20,7 @@ import numpy as np
 
 from . import _antik
 
-__all__ = ["Robot", "Solver", "Result", "BUILTINS", "reach", "merge_reach", "place"]
+__all__ = ["Robot", "Solver", "Result", "BUILTINS", "reach", "merge_reach", "place", "view", "View"]
 
 BUILTINS = list(_antik.BUILTINS)
 
@@ -597,3 +597,124 @@ def place(robot: Robot, tasks, region, z=None, z_range=None, yaw_steps: int = 8,
     cluster with the same answers."""
     return _place_core(robot, tasks, region, z, z_range, yaw_steps, step, map, mount, confirm,
                        climb, map_resolution, map_orientations, **solver_options)
+
+
+class View:
+    """A page of ``antik.view``: ``html`` (one self-contained HTML document:
+    three.js and the data embedded, no network needed) and ``warnings`` (what
+    could not be drawn as asked, such as a mesh drawn as a box). Shows inline in
+    Jupyter; ``save(path)`` writes it."""
+
+    def __init__(self, html: str, warnings):
+        self.html = html
+        self.warnings = list(warnings)
+
+    def save(self, path) -> None:
+        """Writes the page to ``path`` (whole: through ``path.partial``, renamed)."""
+        path = os.fspath(path)
+        tmp = path + ".partial"
+        with open(tmp, "w", encoding="utf-8") as f:
+            f.write(self.html)
+        os.replace(tmp, path)
+
+    def _repr_html_(self) -> str:
+        import html as _html
+        return ('<iframe srcdoc="' + _html.escape(self.html, quote=True) +
+                '" style="width:100%;height:560px;border:0" sandbox="allow-scripts"></iframe>')
+
+    def __repr__(self) -> str:
+        return f"View({len(self.html) / 1e6:.1f} MB, {len(self.warnings)} warnings)"
+
+
+def _place_arrays(place):
+    """An ``antik.place`` dict as the binding's (name, shape, flat float64)
+    arrays and meta."""
+    keys = ["x", "y", "estimate", "blocked", "candidates", "confirmed", "q"]
+    missing = [k for k in keys if k not in place]
+    if missing:
+        raise ValueError(f"place: the dict has no {missing[0]!r} (not antik.place's)")
+    out = []
+    for k in keys:
+        a = np.asarray(place[k])
+        out.append((k, list(a.shape), np.ascontiguousarray(a, dtype=np.float64).reshape(-1)))
+    meta = place.get("meta")
+    return out, None if meta is None else str(meta)
+
+
+def view(robot: Robot, q=None, *, path: bool = False, targets=None, reach=None, place=None,
+         spheres=None, world=None, package_paths=None, labels=None, title=None,
+         triangles: int = 150_000) -> View:
+    """A 3D page of ``robot`` (``antik view``'s): its URDF's visual meshes (its
+    collision geometry where a link has none; a DH robot as capsules), with
+
+    - ``q``: configurations on a slider with play: an (N, n) array, a ``Result``
+      (its successful rows; every solution of a multi-solution result), or
+      ``Solver.plan_path``'s dict (then shown as a path); ``path=True`` calls an
+      array's rows waypoints. ``labels`` names each row.
+    - ``targets``: target poses (as ``Solver.solve`` takes them), drawn as dots;
+      with as many as there are rows of ``q``, each row's target as axes.
+    - ``reach``: a map (a path to ``antik reach``'s .npz or ``antik.reach``'s dict),
+      its voxels coloured by the share of orientations reached.
+    - ``place``: a placement (a path to ``antik place``'s .npz or ``antik.place``'s
+      dict): its scores on the floor, the robot at the best base and the tasks'
+      solutions there (``targets`` are then the tasks).
+    - ``spheres`` / ``world``: as ``Solver``'s; the spheres with a toggle, the
+      obstacles, and the links in collision in red at each row.
+
+    Meshes keep at most ``triangles`` triangles in all. Returns a ``View``."""
+    kind = "solutions"
+    rows = np.zeros((0, robot.n))
+    pose_of = None
+    if isinstance(q, dict):
+        if "q" not in q:
+            raise ValueError("q: a dict must be Solver.plan_path's (it has no 'q')")
+        rows, kind = np.asarray(q["q"], dtype=float), "path"
+    elif isinstance(q, Result):
+        a = np.asarray(q.q, dtype=float)
+        ok = np.asarray(q.converged, dtype=bool)
+        if a.ndim == 2:
+            a, ok = a[:, None, :], ok.reshape(-1, 1)
+        rows = a[ok]
+        pose_of = np.nonzero(ok)[0]
+    elif q is not None:
+        rows = np.asarray(q, dtype=float)
+    if rows.ndim == 1 and rows.size == robot.n:
+        rows = rows.reshape(1, -1)
+    if rows.ndim != 2 or (rows.size and rows.shape[1] != robot.n):
+        raise ValueError(f"q: expected shape (N, {robot.n}) for {robot.name}'s {robot.n} joints, "
+                         f"got {rows.shape}")
+    if pose_of is None:
+        pose_of = np.arange(len(rows))
+    if rows.size:
+        keep = np.isfinite(rows).all(axis=1)
+        rows, pose_of = rows[keep], pose_of[keep]
+    if path:
+        kind = "path"
+    n_rows = len(rows)
+    if labels is None:
+        word = "waypoint" if kind == "path" else "pose"
+        labels = [f"{word} {k}" for k in pose_of]
+    labels = [str(s) for s in labels]
+    if len(labels) != n_rows:
+        raise ValueError(f"labels: {len(labels)} labels for {n_rows} rows")
+    flat, width = (np.zeros(0), 0) if targets is None else _poses_to_rows(targets)
+    n_targets = len(flat) // width if width else 0
+    # Each row's target: its pose's row, when the targets are the poses solved.
+    n_poses = len(q.q) if isinstance(q, Result) else n_rows
+    frame_targets = [int(t) for t in pose_of] if n_targets and n_targets == n_poses else []
+    sp, wp, _, _, st, wt = _path_or_text(spheres, world, True, None)
+    place_path = place_arrays = place_meta = None
+    if isinstance(place, dict):
+        place_arrays, place_meta = _place_arrays(place)
+    elif place is not None:
+        place_path = os.fspath(place)
+    if isinstance(reach, (str, os.PathLike)):
+        reach = os.fspath(reach)
+    html, warnings = _antik.view_html(
+        robot._core, np.ascontiguousarray(rows, dtype=np.float64).reshape(-1).tolist(), labels,
+        kind, np.asarray(flat, dtype=np.float64).tolist(), width, frame_targets, reach,
+        place_path, [(k, s, a.tolist()) for k, s, a in place_arrays] if place_arrays else None,
+        place_meta, sp, wp, st, wt,
+        [(str(k), os.fspath(v)) for k, v in (package_paths or {}).items()],
+        title, int(triangles))
+    return View(html, warnings)

@@ -911,12 +911,129 @@ fn merge_reach<'py>(
     reach_dict(py, merged, &meta)
 }
 
+/// A placement from its arrays as flat float64 (`antik.place`'s dict, or read
+/// from `antik place`'s `.npz`): `(name, shape, values)`, `blocked` as 0/1, and
+/// the meta text.
+fn place_of(
+    arrays: Vec<(String, Vec<usize>, Vec<f64>)>,
+    meta: Option<String>,
+) -> PyResult<antik::view::PlaceLayer> {
+    use antik::io::npz::{Arrays, Values};
+    let mut a = Arrays::new();
+    for (name, shape, v) in arrays {
+        let values = if name == "blocked" {
+            Values::Bool(v.iter().map(|&x| x != 0.0).collect())
+        } else {
+            Values::F64(v)
+        };
+        a.insert(name, (shape, values));
+    }
+    if let Some(m) = meta {
+        a.insert("meta".into(), (Vec::new(), Values::Text(m)));
+    }
+    antik::view::PlaceLayer::from_arrays(&a, "place (a dict)").map_err(to_py)
+}
+
+/// The page of `antik.view`: its HTML and its warnings.
+#[pyfunction]
+#[pyo3(signature = (robot, q, labels, kind, targets, target_width, frame_targets, reach=None,
+    place_path=None, place_arrays=None, place_meta=None, spheres=None, world=None,
+    spheres_text=None, world_text=None, package_paths=Vec::new(), title=None,
+    triangles=antik::view::TRIANGLE_BUDGET))]
+fn view_html(
+    py: Python<'_>,
+    robot: &PyRobot,
+    q: Vec<f64>,
+    labels: Vec<String>,
+    kind: &str,
+    targets: Vec<f64>,
+    target_width: usize,
+    frame_targets: Vec<i64>,
+    reach: Option<Bound<'_, PyAny>>,
+    place_path: Option<PathBuf>,
+    place_arrays: Option<Vec<(String, Vec<usize>, Vec<f64>)>>,
+    place_meta: Option<String>,
+    spheres: Option<PathBuf>,
+    world: Option<PathBuf>,
+    spheres_text: Option<String>,
+    world_text: Option<String>,
+    package_paths: Vec<(String, PathBuf)>,
+    title: Option<String>,
+    triangles: usize,
+) -> PyResult<(String, Vec<String>)> {
+    use antik::view::{Frame, View};
+    let r = &robot.inner;
+    let n = r.dof();
+    let collision = load_collision(
+        py,
+        r,
+        Sources {
+            spheres: (&spheres, &spheres_text),
+            world: (&world, &world_text),
+            package_paths: package_paths.clone(),
+            srdf: None,
+        },
+        true,
+    )?;
+    let mut paths = antik::Collision::geometry_options(r).paths;
+    paths.packages = package_paths;
+    let mut v = View::new(r).mesh_paths(paths).triangle_budget(triangles);
+    if !q.is_empty() {
+        let frames = q
+            .chunks(n)
+            .zip(labels)
+            .map(|(q, label)| Frame { q: q.to_vec(), label })
+            .collect();
+        v = v.frames(frames).map_err(to_py)?;
+        if kind == "path" {
+            v = v.as_path();
+        }
+    }
+    if let Some(m) = reach {
+        let (map, meta) = map_of(&m)?;
+        let layer = antik::view::ReachLayer::of_map(&map, &meta, r, "reach").map_err(to_py)?;
+        v = v.reach(layer);
+    }
+    let layer = match (place_path, place_arrays) {
+        (Some(p), _) => Some(antik::view::PlaceLayer::read_npz(&p).map_err(to_py)?),
+        (None, Some(a)) => Some(place_of(a, place_meta)?),
+        (None, None) => None,
+    };
+    if let Some(l) = layer {
+        v = v.place(l).map_err(to_py)?;
+    }
+    if target_width > 0 {
+        let poses = targets
+            .chunks(target_width)
+            .enumerate()
+            .map(|(k, row)| {
+                pose_of_row(row)
+                    .map_err(|why| PyValueError::new_err(format!("targets: row {k}: {why}")))
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        let of = frame_targets
+            .iter()
+            .map(|&t| usize::try_from(t).ok().filter(|&t| t < poses.len()))
+            .collect();
+        v = v.targets(poses, of);
+    }
+    if let Some(c) = &collision {
+        v = v.collision(c);
+    }
+    if let Some(t) = &title {
+        v = v.title(t);
+    }
+    let page = v.build().map_err(to_py)?;
+    Ok((page.html, page.warnings))
+}
+
 #[pymodule]
 fn _antik(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyRobot>()?;
     m.add_class::<PySolver>()?;
     m.add("BUILTINS", Robot::builtin_names())?;
     m.add_function(wrap_pyfunction!(merge_reach, m)?)?;
+    m.add_function(wrap_pyfunction!(view_html, m)?)?;
     Ok(())
 }
 

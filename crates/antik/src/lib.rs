@@ -53,6 +53,7 @@ mod api;
 pub mod io;
 pub mod place;
 pub mod reach;
+pub mod view;
 
 // The engine's modules, under the names the façade's code knows them by.
 use antik_core::{collision, kernel, math, pose_error, robot, solve, text};

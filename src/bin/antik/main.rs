@@ -49,6 +49,7 @@ mod cmd_robots;
 mod cmd_sample;
 mod cmd_solve;
 mod cmd_spheres;
+mod cmd_view;
 mod common;
 mod plot;
 
@@ -90,6 +91,10 @@ enum Command {
     Place(cmd_place::Args),
     /// A map's inverse: the arm's base in the tool's frame for every reached query.
     Invert(cmd_place::InvertArgs),
+    /// A self-contained HTML page of the robot in 3D (three.js, no network):
+    /// solutions or a path on a slider, a reach map's voxels, a placement's
+    /// floor heatmap, the world, the collision spheres.
+    View(cmd_view::Args),
     /// Write a sphere model for a robot (collision-aware IK).
     Spheres(cmd_spheres::Args),
     /// The clearance of joint vectors from a world and the robot itself.
@@ -217,6 +222,7 @@ fn main() -> ExitCode {
         Command::Reach(a) => cmd_reach::run(a),
         Command::Place(a) => cmd_place::run(a),
         Command::Invert(a) => cmd_place::invert(a),
+        Command::View(a) => cmd_view::run(a),
         Command::Spheres(a) => cmd_spheres::run(a),
         Command::Clearance(a) => cmd_spheres::clearance(a),
         Command::Render(a) => cmd_spheres::render(a),

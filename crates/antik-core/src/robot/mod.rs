@@ -12,3 +12,4 @@ pub use chain::{Chain, FreeChain, JointKind, MAX_VARS};
 pub use dh::{Convention, DhJoint, DhRobot};
 pub use urdf::chain_from_urdf;
 pub use urdf::parse_urdf;
+pub use urdf::urdf_element;

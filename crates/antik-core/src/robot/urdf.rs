@@ -114,15 +114,19 @@ fn geometry_of(robot: &urdf_rs::Robot, name: &str) -> Vec<LinkGeometry> {
         return Vec::new();
     };
     if link.collision.is_empty() {
-        let of = |v: &urdf_rs::Visual| element(&v.origin, &v.geometry, true);
+        let of = |v: &urdf_rs::Visual| urdf_element(&v.origin, &v.geometry, true);
         return link.visual.iter().map(of).collect();
     }
-    let of = |c: &urdf_rs::Collision| element(&c.origin, &c.geometry, false);
+    let of = |c: &urdf_rs::Collision| urdf_element(&c.origin, &c.geometry, false);
     link.collision.iter().map(of).collect()
 }
 
 /// One `<collision>` or `<visual>` element as read.
-fn element(origin: &urdf_rs::Pose, geometry: &urdf_rs::Geometry, visual: bool) -> LinkGeometry {
+pub fn urdf_element(
+    origin: &urdf_rs::Pose,
+    geometry: &urdf_rs::Geometry,
+    visual: bool,
+) -> LinkGeometry {
     use urdf_rs::Geometry as G;
     LinkGeometry {
         origin: (origin.xyz.0, origin.rpy.0),
