@@ -403,6 +403,55 @@ fn a_seven_joint_arm_with_meshes_and_1000_solutions_stays_under_10_mb() {
         .filter(|p| p["geometry"]["kind"] == "mesh")
         .count();
     assert!(meshes >= 10, "{meshes} meshes");
+    // Held to 20 000 triangles, each piece keeps its place: its bounds within
+    // 2 cm of the full mesh's.
+    let small = dir.join("small.html");
+    let (code, _, err) = run(&[
+        "view",
+        "--robot",
+        s(&urdf),
+        "--tip",
+        "panda_hand_tcp",
+        "--package-path",
+        &pkg,
+        "--triangles",
+        "20000",
+        "--out",
+        s(&small),
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let e = scene(&std::fs::read_to_string(&small).unwrap());
+    let pieces = |d: &serde_json::Value| -> Vec<(u64, Vec<f64>)> {
+        d["parts"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| &p["geometry"])
+            .filter(|g| g["kind"] == "mesh")
+            .map(|g| {
+                let b = ["min", "max"]
+                    .iter()
+                    .flat_map(|k| g[k].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()))
+                    .collect();
+                (g["triangles"].as_u64().unwrap(), b)
+            })
+            .collect()
+    };
+    let (full, held) = (pieces(&d), pieces(&e));
+    assert_eq!(full.len(), held.len());
+    let total: u64 = held.iter().map(|p| p.0).sum();
+    assert!(
+        total <= 20_000 && total < full.iter().map(|p| p.0).sum::<u64>() / 4,
+        "{total}"
+    );
+    for (a, b) in full.iter().zip(&held) {
+        let off =
+            a.1.iter()
+                .zip(&b.1)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max);
+        assert!(off < 0.02, "bounds moved by {off}");
+    }
 }
 
 fn golden(n: &str) -> String {
@@ -574,7 +623,7 @@ fn mesh_cases(dir: &Path) -> Vec<serde_json::Value> {
         let mut a = tip.to_vec();
         a.extend(["--solutions", s(&q), "--package-path", &pkg]);
         let p = view_page(dir, "panda", &a);
-        cases.push(serde_json::json!({"name": "panda meshes", "page": p, "slideTo": 50}));
+        cases.push(serde_json::json!({"name": "panda meshes", "page": p, "golden": golden("meshes"), "slideTo": 50}));
     }
     cases
 }

@@ -50,6 +50,18 @@ function differing(a, b, by, where) {
   return n;
 }
 
+// The pixels that differ by more than `by` in some channel, as a mask.
+function changed(a, b, by) {
+  const mask = new Uint8Array(a.width * a.height);
+  let n = 0;
+  for (let i = 0; i < mask.length; i++) {
+    for (let k = 0; k < 3; k++) {
+      if (Math.abs(a.data[4 * i + k] - b.data[4 * i + k]) > by) { mask[i] = 1; n++; break; }
+    }
+  }
+  return { mask, n };
+}
+
 const browser = await chromium.launch({
   executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
   args: ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
@@ -67,10 +79,20 @@ for (const c of cases) {
     await page.goto(pathToFileURL(path.resolve(c.page)).href);
     await page.waitForFunction(() => window.antikView && window.antikView.ready, null, { timeout: 60000 });
     const first = await shot();
+    // The robot: where the picture changes when it is hidden; and, where its
+    // colour is a saturated one, pixels of that hue there.
+    await page.evaluate(() => window.antikView.showRobot(false));
+    const bare = await shot();
+    await page.evaluate(() => window.antikView.showRobot(true));
+    const robot = changed(first, bare, 24);
     const colour = await page.evaluate(() => window.antikView.robotColor);
-    const robot = ofColour(first, colour, 10);
-    console.log(`${c.name}: ${robot.n} pixels in the robot's colour`);
-    if (robot.n < (c.robotPixels || 300)) fail(c, `only ${robot.n} pixels in the robot's colour ${colour}`);
+    const [, sat] = hsv(colour[0] * 255, colour[1] * 255, colour[2] * 255);
+    const hued = sat > 0.45 ? ofColour(first, colour, 10) : null;
+    const inHue = hued ? hued.mask.reduce((n, v, i) => n + (v && robot.mask[i]), 0) : robot.n;
+    console.log(`${c.name}: robot on ${robot.n} pixels, ${inHue} of them in its colour`);
+    if (robot.n < (c.robotPixels || 300) || inHue < 0.5 * robot.n) {
+      fail(c, `robot on ${robot.n} pixels, ${inHue} in its colour ${colour}`);
+    }
     if (c.golden) {
       if (update || !fs.existsSync(c.golden)) {
         if (!update) fail(c, `no golden ${c.golden} (UPDATE_GOLDEN=1 writes it)`);
@@ -94,9 +116,8 @@ for (const c of cases) {
       const label = await page.locator('#frame-label').textContent();
       if (!label.startsWith(`${c.slideTo + 1}/`)) fail(c, `the slider says ${label}`);
       const moved = await shot();
-      const arm = ofColour(moved, colour, 10);
-      // Where the arm was or is now, the picture changed.
-      const n = differing(first, moved, 40, (i) => robot.mask[i] || arm.mask[i]);
+      // Where the arm was, the picture changed.
+      const n = differing(first, moved, 40, (i) => robot.mask[i]);
       console.log(`${c.name}: ${n} arm pixels changed by the slider`);
       if (n < 200) fail(c, `moving the slider changed only ${n} pixels where the arm is`);
       if (c.collideAt !== undefined) {

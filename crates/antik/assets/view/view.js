@@ -292,9 +292,14 @@
   const controls = new T.OrbitControls(camera, renderer.domElement);
   let targetSize = 0.1;
   function frameAll() {
-    for (let k = 0; k < nb; k++) setPose(bodies[k], poses, 7 * k);
-    scene.updateMatrixWorld(true);
-    const box = new T.Box3().setFromObject(root);
+    // The robot over up to 24 frames spread along the slider.
+    const box = new T.Box3();
+    const step = Math.max(1, Math.floor(nFrames / 24));
+    for (let i = 0; i < nFrames; i += step) {
+      for (let k = 0; k < nb; k++) setPose(bodies[k], poses, 7 * (i * nb + k));
+      scene.updateMatrixWorld(true);
+      box.expandByObject(root);
+    }
     for (const o of world.children) if (!planes.includes(o)) box.expandByObject(o);
     for (const p of targetPoints) box.expandByPoint(p);
     if (heat) box.expandByObject(heat);
@@ -318,7 +323,7 @@
         dir.set(away.x, away.y, 0.75).normalize();
       }
     }
-    const d = r / Math.sin((camera.fov * Math.PI) / 360) * 1.02;
+    const d = r / Math.sin((camera.fov * Math.PI) / 360) * 0.9;
     camera.position.copy(c).addScaledVector(dir, d);
     camera.near = d / 200; camera.far = d * 20;
     shift();
@@ -358,6 +363,7 @@
     frames: nFrames,
     setFrame,
     showSpheres: (on) => { if (sphereBox) sphereBox.checked = on; showSpheres(on); render(); },
+    showRobot: (on) => { for (const m of parts) m.visible = on; render(); },
     warnings: D.warnings,
     robotColor: D.parts.length ? D.parts[D.parts.length - 1].color : null,
     ready: true,

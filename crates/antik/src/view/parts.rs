@@ -132,11 +132,7 @@ pub fn robot_parts(chain: &Chain, urdf: Option<&str>, paths: &MeshPaths, budget:
         }
         for (g, color) in list {
             let pose = l.offset.mul(&Iso::from_xyz_rpy(g.origin.0, g.origin.1));
-            let geometry = match shape(&g.shape, paths) {
-                Ok(Geometry::Mesh(m)) => {
-                    meshes.push((out.parts.len(), m));
-                    Geometry::Box([0.0; 3])
-                }
+            let shapes = match shape(&g.shape, paths) {
                 Ok(s) => s,
                 Err(why) => {
                     let stand_in = stand_in(chain, l);
@@ -144,16 +140,26 @@ pub fn robot_parts(chain: &Chain, urdf: Option<&str>, paths: &MeshPaths, budget:
                         "link `{}`: {why}; drawn as a box {}",
                         l.name, stand_in.1
                     ));
-                    Geometry::Box(stand_in.0)
+                    vec![(Geometry::Box(stand_in.0), None)]
                 }
             };
-            out.parts.push(Part {
-                body: l.joint,
-                link: l.name.clone(),
-                pose,
-                geometry,
-                color: color.unwrap_or(ROBOT_COLOR),
-            });
+            for (geometry, own) in shapes {
+                let geometry = match geometry {
+                    Geometry::Mesh(m) => {
+                        meshes.push((out.parts.len(), m));
+                        Geometry::Box([0.0; 3])
+                    }
+                    s => s,
+                };
+                out.parts.push(Part {
+                    body: l.joint,
+                    link: l.name.clone(),
+                    pose,
+                    geometry,
+                    // A mesh's own colours (COLLADA's materials), else the URDF's.
+                    color: own.or(color).unwrap_or(ROBOT_COLOR),
+                });
+            }
         }
     }
     let total: usize = meshes.iter().map(|(_, m)| m.triangles.len()).sum();
@@ -170,17 +176,24 @@ pub fn robot_parts(chain: &Chain, urdf: Option<&str>, paths: &MeshPaths, budget:
     out
 }
 
-/// A URDF shape as a page's shape; an error says why a mesh cannot be read.
-fn shape(s: &GeometryShape, paths: &MeshPaths) -> Result<Geometry, String> {
+/// Shapes, each with its own colour if it has one.
+type Pieces = Vec<(Geometry, Option<[f64; 3]>)>;
+
+/// A URDF shape as a page's shapes (a mesh in one piece a colour of its own,
+/// where its file gives colours); an error says why a mesh cannot be read.
+fn shape(s: &GeometryShape, paths: &MeshPaths) -> Result<Pieces, String> {
     let positive = |v: f64| v.is_finite() && v > 0.0;
-    Ok(match *s {
-        GeometryShape::Sphere { radius } if positive(radius) => Geometry::Sphere(radius),
-        GeometryShape::Box { size } if size.iter().all(|&v| positive(v)) => Geometry::Box(size),
+    let one = |g: Geometry| Ok(vec![(g, None)]);
+    match *s {
+        GeometryShape::Sphere { radius } if positive(radius) => one(Geometry::Sphere(radius)),
+        GeometryShape::Box { size } if size.iter().all(|&v| positive(v)) => {
+            one(Geometry::Box(size))
+        }
         GeometryShape::Cylinder { radius, length } if positive(radius) && positive(length) => {
-            Geometry::Cylinder(radius, length)
+            one(Geometry::Cylinder(radius, length))
         }
         GeometryShape::Capsule { radius, length } if positive(radius) && length >= 0.0 => {
-            Geometry::Capsule(radius, length)
+            one(Geometry::Capsule(radius, length))
         }
         GeometryShape::Mesh {
             ref filename,
@@ -188,10 +201,61 @@ fn shape(s: &GeometryShape, paths: &MeshPaths) -> Result<Geometry, String> {
         } => {
             mesh::check_scale(scale)?;
             let path = paths.resolve(filename)?;
-            let (m, _) = mesh::read(&path)?;
-            Geometry::Mesh(m.placed(scale, &Iso::IDENTITY))
+            let (whole, bytes) = mesh::read(&path)?;
+            let pieces = coloured(&bytes, &path).unwrap_or_else(|| vec![(whole, None)]);
+            Ok(pieces
+                .into_iter()
+                .map(|(m, c)| (Geometry::Mesh(m.placed(scale, &Iso::IDENTITY)), c))
+                .collect())
         }
-        _ => return Err(format!("{s:?}: not a positive size")),
+        _ => Err(format!("{s:?}: not a positive size")),
+    }
+}
+
+/// A mesh file's pieces by colour, when its meshes have diffuse colours of their
+/// own (COLLADA's materials): `None` when they have none, or a piece is not a
+/// clean mesh (the whole mesh, read and checked by [`mesh::read`], is drawn then).
+fn coloured(bytes: &[u8], path: &Path) -> Option<Vec<(TriMesh, Option<[f64; 3]>)>> {
+    let loader = mesh_loader::Loader::default().merge_meshes(false);
+    let scene = std::panic::catch_unwind(|| loader.load_from_slice(bytes, path))
+        .ok()?
+        .ok()?;
+    if scene.meshes.is_empty() || scene.materials.len() != scene.meshes.len() {
+        return None;
+    }
+    let mut by: Vec<([u8; 3], TriMesh)> = Vec::new();
+    for (m, mat) in scene.meshes.iter().zip(&scene.materials) {
+        let c = mat.color.diffuse?;
+        let key = [c[0], c[1], c[2]].map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8);
+        let k = match by.iter().position(|(k, _)| *k == key) {
+            Some(k) => k,
+            None => {
+                by.push((key, TriMesh::default()));
+                by.len() - 1
+            }
+        };
+        let t = &mut by[k].1;
+        let base = t.vertices.len() as u32;
+        for v in &m.vertices {
+            if v.iter().any(|x| !x.is_finite()) {
+                return None;
+            }
+            t.vertices.push(v.map(f64::from));
+        }
+        for f in &m.faces {
+            if f.iter().any(|&i| i as usize >= m.vertices.len()) {
+                return None;
+            }
+            if f[0] != f[1] && f[1] != f[2] && f[0] != f[2] {
+                t.triangles.push(f.map(|i| base + i));
+            }
+        }
+    }
+    by.retain(|(_, m)| !m.triangles.is_empty());
+    (!by.is_empty()).then(|| {
+        by.into_iter()
+            .map(|(k, m)| (m, Some(k.map(|v| f64::from(v) / 255.0))))
+            .collect()
     })
 }
 
