@@ -220,6 +220,30 @@ fn a_page_holds_everything_and_encodes_the_motion() {
 }
 
 #[test]
+fn a_row_outside_the_limits_says_so() {
+    let dir = scratch_dir("view-limits");
+    let f = dir.join("q.csv");
+    std::fs::write(
+        &f,
+        "id,q1,q2,q3,q4,q5,q6\nin,0,0,0,0,0,0\nout,0,0,0,0,0,100\n",
+    )
+    .unwrap();
+    let out = dir.join("v.html");
+    ok(&[
+        "view",
+        "--robot",
+        "ur5",
+        "--solutions",
+        s(&f),
+        "--out",
+        s(&out),
+    ]);
+    let d = scene(&std::fs::read_to_string(&out).unwrap());
+    assert_eq!(d["frames"]["labels"][0], "in");
+    assert_eq!(d["frames"]["labels"][1], "out — outside the joint limits");
+}
+
+#[test]
 fn bad_input_is_refused_naming_it() {
     let dir = scratch_dir("view-bad");
     let out = dir.join("v.html");

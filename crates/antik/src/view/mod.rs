@@ -209,7 +209,16 @@ impl<'a> View<'a> {
                 ));
             }
         }
-        self.frames = frames;
+        // A row outside the joint limits says so on the page.
+        self.frames = frames
+            .into_iter()
+            .map(|mut f| {
+                if !self.robot.within_limits(&f.q) {
+                    f.label += " — outside the joint limits";
+                }
+                f
+            })
+            .collect();
         self.kind = "solutions";
         Ok(self)
     }
