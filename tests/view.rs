@@ -530,7 +530,7 @@ fn motion_cases(dir: &Path) -> Vec<serde_json::Value> {
         ],
     );
     let mut cases = vec![
-        serde_json::json!({"name": "solutions", "page": p, "golden": golden("solutions"), "slideTo": 500}),
+        serde_json::json!({"name": "solutions", "page": p, "golden": golden("solutions"), "slideTo": 500, "orbit": true}),
     ];
     let (poses, plan) = ur5_plan(dir, 40);
     let p = view_page(
@@ -579,7 +579,7 @@ fn map_cases(dir: &Path) -> Vec<serde_json::Value> {
     ]);
     let p = view_page(dir, "reach", &["--robot", "ur5", "--reach", s(&map)]);
     let mut cases = vec![
-        serde_json::json!({"name": "reach", "page": p, "golden": golden("reach"), "robotPixels": 100}),
+        serde_json::json!({"name": "reach", "page": p, "golden": golden("reach"), "robotPixels": 100, "legend": "orientations reached"}),
     ];
     let pmap = dir.join("panda_map.npz");
     ok(&[
@@ -623,7 +623,7 @@ fn map_cases(dir: &Path) -> Vec<serde_json::Value> {
     let mut a = vec!["--robot", "panda", "--place", s(&places), "--poses", tasks];
     a.extend(shelf);
     let p = view_page(dir, "place", &a);
-    cases.push(serde_json::json!({"name": "place", "page": p, "golden": golden("place"), "slideTo": 20, "spheres": true}));
+    cases.push(serde_json::json!({"name": "place", "page": p, "golden": golden("place"), "slideTo": 20, "spheres": true, "legend": "share of tasks reached"}));
     cases
 }
 

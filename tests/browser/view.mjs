@@ -131,6 +131,32 @@ for (const c of cases) {
         if (!text.includes('in collision')) fail(c, `the info says ${text}`);
       }
     }
+    if (c.slideTo !== undefined) {
+      // Play moves the slider on; a second click stops it.
+      const before = await page.locator('#frame-label').textContent();
+      await page.locator('#play').click();
+      const moved = await page.waitForFunction((b) => document.getElementById('frame-label').textContent !== b,
+        before, { timeout: 10000 }).then(() => true, () => false);
+      // (While playing, software rendering may keep the page too busy for a
+      // pointer click to be judged stable: the stop is a DOM click.)
+      await page.evaluate(() => document.getElementById('play').click());
+      if (!moved) fail(c, `play left the slider at ${before}`);
+    }
+    if (c.orbit) {
+      // Dragging over the canvas turns the camera.
+      const before = await shot();
+      await page.mouse.move(600, 300);
+      await page.mouse.down();
+      await page.mouse.move(450, 340, { steps: 8 });
+      await page.mouse.up();
+      const n = differing(before, await shot(), 40);
+      console.log(`${c.name}: ${n} pixels changed by an orbit drag`);
+      if (n < 2000) fail(c, `an orbit drag changed only ${n} pixels`);
+    }
+    if (c.legend) {
+      const t = await page.locator('#legend').textContent();
+      if (!t.includes(c.legend)) fail(c, `the legend lacks "${c.legend}": ${t}`);
+    }
     if (c.spheres) {
       await page.locator('#frame').fill('0').catch(() => {});
       const before = await shot();

@@ -354,7 +354,7 @@
     play.addEventListener('click', () => {
       if (timer) { clearInterval(timer); timer = null; play.textContent = '▶'; return; }
       play.textContent = '❚❚';
-      timer = setInterval(() => setFrame((current + 1) % nFrames), Math.max(30, 4000 / nFrames));
+      timer = setInterval(() => setFrame((current + 1) % nFrames), Math.min(500, Math.max(30, 4000 / nFrames)));
     });
   }
   if (sphereBox) sphereBox.addEventListener('change', () => { showSpheres(sphereBox.checked); render(); });
