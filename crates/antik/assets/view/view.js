@@ -251,6 +251,7 @@
   const poses = f32(D.frames.poses), qs = f32(D.frames.q);
   const nb = D.bodies, dof = D.joints.length;
   let current = 0;
+  const hits = D.frames.collide ? D.frames.collide.filter((c) => c.length).length : 0;
   function setFrame(i) {
     i = Math.max(0, Math.min(nFrames - 1, i | 0));
     current = i;
@@ -280,6 +281,7 @@
       nFrames + ': ' + D.frames.labels[i] }, info);
     el('div', { textContent: 'q = [' + q + ']' }, info);
     if (collide) {
+      el('div', { textContent: hits + ' of ' + nFrames + ' in collision' }, info);
       el('div', hit.size ? { className: 'hit', textContent: 'in collision: ' + Array.from(hit).join(', ') }
         : { textContent: 'collision-free' }, info);
     }

@@ -268,7 +268,7 @@ impl<'a> View<'a> {
     pub fn build(&self) -> Result<Page> {
         let chain = self.robot.chain();
         let drawn = robot_parts(chain, self.urdf.as_deref(), &self.paths, self.budget);
-        let mut warnings = drawn.warnings.clone();
+        let warnings = drawn.warnings.clone();
         let home: Vec<f64> = chain
             .joints
             .iter()
@@ -287,12 +287,6 @@ impl<'a> View<'a> {
             Some(c) => Some(colliding(self.robot, c, &frames)?),
             None => None,
         };
-        if let (Some(c), true) = (&collide, self.place.is_some()) {
-            let n = c.iter().filter(|v| !v.is_empty()).count();
-            if n > 0 {
-                warnings.push(format!("{n} frames in collision"));
-            }
-        }
         // A frame's target must be one of the targets drawn.
         let frame_targets: Vec<Option<usize>> = if self.targets.is_empty() {
             Vec::new()
