@@ -259,7 +259,10 @@ fn bad_input_is_refused_naming_it() {
         o,
     ]);
     assert_eq!(code, Some(3), "{err}");
-    assert!(err.contains("no/such.csv"), "{err}");
+    assert!(err.contains("no/such.csv") && err.contains("no such file"), "{err}");
+    let (code, _, err) = run(&["view", "--robot", "ur5", "--poses", s(&dir), "--out", o]);
+    assert_eq!(code, Some(3), "{err}");
+    assert!(err.contains("not a regular file"), "{err}");
     // Solutions of another robot: 7 joints for the UR5's 6, CSV and JSON lines.
     let seven = dir.join("seven.csv");
     std::fs::write(&seven, "id,q1,q2,q3,q4,q5,q6,q7\na,0,0,0,0,0,0,0\n").unwrap();

@@ -71,7 +71,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         .flatten()
     {
         if !p.is_file() {
-            return Err(crate::bad_input(format!("{}: no such file", p.display())));
+            let why = if p.exists() {
+                "not a regular file"
+            } else {
+                "no such file"
+            };
+            return Err(crate::bad_input(format!("{}: {why}", p.display())));
         }
     }
     let collision = a.collision.load(&mut robot)?;
