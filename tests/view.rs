@@ -220,6 +220,82 @@ fn a_page_holds_everything_and_encodes_the_motion() {
 }
 
 #[test]
+fn links_above_the_chains_base_are_drawn_where_they_stand() {
+    // A torso on a mobile base; the chain starts at the arm's base on the torso.
+    let dir = scratch_dir("view-above");
+    let urdf = dir.join("mobile.urdf");
+    std::fs::write(
+        &urdf,
+        r#"<robot name="mobile">
+  <link name="base"><visual><geometry><cylinder radius="0.3" length="0.2"/></geometry></visual></link>
+  <link name="torso"><visual><origin xyz="0 0 0.25"/><geometry><box size="0.2 0.2 0.5"/></geometry></visual></link>
+  <link name="arm_base"/>
+  <link name="arm"><visual><geometry><box size="0.05 0.05 0.4"/></geometry></visual></link>
+  <link name="tip"/>
+  <joint name="lift" type="prismatic"><parent link="base"/><child link="torso"/>
+    <origin xyz="0.1 0 0.3"/><axis xyz="0 0 1"/><limit lower="0" upper="0.3" effort="1" velocity="1"/></joint>
+  <joint name="mount" type="fixed"><parent link="torso"/><child link="arm_base"/>
+    <origin xyz="0 0.1 0.5" rpy="0 0 1.5707963267948966"/></joint>
+  <joint name="j1" type="revolute"><parent link="arm_base"/><child link="arm"/>
+    <origin xyz="0 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="arm"/><child link="tip"/>
+    <origin xyz="0 0 0.4"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+</robot>"#,
+    )
+    .unwrap();
+    let out = dir.join("mobile.html");
+    ok(&[
+        "view",
+        "--robot",
+        s(&urdf),
+        "--base",
+        "arm_base",
+        "--tip",
+        "tip",
+        "--out",
+        s(&out),
+    ]);
+    let d = scene(&std::fs::read_to_string(&out).unwrap());
+    let part = |link: &str| {
+        d["parts"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|p| p["link"] == link)
+            .unwrap_or_else(|| panic!("no part of {link}"))
+            .clone()
+    };
+    // In the arm base's frame (rotated +90° about z, 0.8 m up, 0.1 m to the
+    // side of the base's centre): the base's centre at x = -0.1, y = 0.1, z = -0.8.
+    let (base, torso) = (part("base"), part("torso"));
+    assert_eq!(base["body"], 0);
+    let p = |v: &serde_json::Value| -> Vec<f64> {
+        v["pose"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let want = [-0.1, 0.1, -0.8];
+    assert!(
+        p(&base).iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-9),
+        "{:?}",
+        p(&base)
+    );
+    let want = [-0.1, 0.0, -0.25];
+    assert!(
+        p(&torso)
+            .iter()
+            .zip(want)
+            .all(|(a, b)| (a - b).abs() < 1e-9),
+        "{:?}",
+        p(&torso)
+    );
+    assert_eq!(part("arm")["body"], 1);
+}
+
+#[test]
 fn a_row_outside_the_limits_says_so() {
     let dir = scratch_dir("view-limits");
     let f = dir.join("q.csv");
@@ -259,7 +335,10 @@ fn bad_input_is_refused_naming_it() {
         o,
     ]);
     assert_eq!(code, Some(3), "{err}");
-    assert!(err.contains("no/such.csv") && err.contains("no such file"), "{err}");
+    assert!(
+        err.contains("no/such.csv") && err.contains("no such file"),
+        "{err}"
+    );
     let (code, _, err) = run(&["view", "--robot", "ur5", "--poses", s(&dir), "--out", o]);
     assert_eq!(code, Some(3), "{err}");
     assert!(err.contains("not a regular file"), "{err}");

@@ -302,6 +302,11 @@
       scene.updateMatrixWorld(true);
       box.expandByObject(root);
     }
+    // The floor grid at 0, or under what stands below the chain's base (a
+    // mobile robot whose chain starts at its torso).
+    const fixed = new T.Box3();
+    for (const m of parts) if (m.parent === bodies[0]) fixed.expandByObject(m);
+    const floor = !fixed.isEmpty() && fixed.min.z < -0.05 ? fixed.min.z : 0;
     for (const o of world.children) if (!planes.includes(o)) box.expandByObject(o);
     for (const p of targetPoints) box.expandByPoint(p);
     if (heat) box.expandByObject(heat);
@@ -311,7 +316,7 @@
     for (const p of planes) p.scale.set(6 * r, 6 * r, 1);
     const grid = new T.GridHelper(2 * Math.ceil(2 * r), 2 * Math.ceil(2 * r) * 2, 0xa0a4ab, 0xd0d3d8);
     grid.rotateX(Math.PI / 2);
-    grid.position.set(Math.round(c.x), Math.round(c.y), 0);
+    grid.position.set(Math.round(c.x), Math.round(c.y), floor);
     scene.add(grid);
     // From the side of the robot away from the obstacles, when there are any.
     const dir = new T.Vector3(1.5, -1.9, 1.05).normalize();

@@ -6,7 +6,7 @@
 use crate::collision::mesh::{self, MeshPaths, TriMesh};
 use crate::math::Iso;
 use crate::robot::Chain;
-use crate::robot::chain::{GeometryShape, LinkGeometry};
+use crate::robot::chain::{GeometryShape, LinkFrame, LinkGeometry};
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -57,10 +57,9 @@ pub struct Parts {
 /// A URDF's visual elements by link: (origin, shape, colour).
 type Visuals = HashMap<String, Vec<(LinkGeometry, Option<[f64; 3]>)>>;
 
-/// The visual elements of the URDF text, with their colours (a material's own
-/// colour, or the robot's material of that name).
-fn visuals(text: &str) -> Option<Visuals> {
-    let robot = urdf_rs::read_from_string(text).ok()?;
+/// The visual elements of a URDF, with their colours (a material's own colour,
+/// or the robot's material of that name).
+fn visuals(robot: &urdf_rs::Robot) -> Visuals {
     let named: HashMap<&str, [f64; 3]> = robot
         .materials
         .iter()
@@ -86,7 +85,61 @@ fn visuals(text: &str) -> Option<Visuals> {
             .collect();
         out.insert(link.name.clone(), list);
     }
-    Some(out)
+    out
+}
+
+/// The links of a URDF that are not on `chain` (above its base, or beside it
+/// off a link above its base), rigid on the base: each where it is with every
+/// joint at 0, its collision geometry with it.
+fn links_off_chain(robot: &urdf_rs::Robot, chain: &Chain) -> Vec<LinkFrame> {
+    let by_child: HashMap<&str, &urdf_rs::Joint> = robot
+        .joints
+        .iter()
+        .map(|j| (j.child.link.as_str(), j))
+        .collect();
+    // A link's pose in the tree's root, through its parent joints at 0.
+    let in_root = |name: &str| -> Option<Iso> {
+        let mut t = Iso::IDENTITY;
+        let mut at = name;
+        for _ in 0..=robot.links.len() {
+            let Some(j) = by_child.get(at) else {
+                return Some(t);
+            };
+            let o = Iso::from_xyz_rpy(j.origin.xyz.0, j.origin.rpy.0);
+            t = o.mul(&t);
+            at = j.parent.link.as_str();
+        }
+        None // a loop
+    };
+    let Some(base) = chain.links.first().and_then(|b| in_root(&b.name)) else {
+        return Vec::new();
+    };
+    let from_base = base.inverse();
+    robot
+        .links
+        .iter()
+        .filter(|l| chain.links.iter().all(|c| c.name != l.name))
+        .filter_map(|l| {
+            let offset = from_base.mul(&in_root(&l.name)?);
+            let finite = offset
+                .t
+                .iter()
+                .chain(offset.r.iter().flatten())
+                .all(|v| v.is_finite());
+            finite.then(|| LinkFrame {
+                name: l.name.clone(),
+                joint: 0,
+                offset,
+                geometry: l
+                    .collision
+                    .iter()
+                    .map(|c| crate::robot::urdf_element(&c.origin, &c.geometry, false))
+                    .collect(),
+                hang: Vec::new(),
+                anchor: Iso::IDENTITY,
+            })
+        })
+        .collect()
 }
 
 fn rgb(c: &urdf_rs::Color) -> [f64; 3] {
@@ -105,19 +158,21 @@ fn rgb(c: &urdf_rs::Color) -> [f64; 3] {
 /// without a URDF, capsules along the chain. Meshes keep at most `budget`
 /// triangles in all (shared by size).
 pub fn robot_parts(chain: &Chain, urdf: Option<&str>, paths: &MeshPaths, budget: usize) -> Parts {
-    let Some(vis) = urdf.and_then(visuals) else {
+    let Some(robot) = urdf.and_then(|t| urdf_rs::read_from_string(t).ok()) else {
         return Parts {
             parts: capsules(chain),
             warnings: Vec::new(),
             source: "joints",
         };
     };
+    let vis = visuals(&robot);
     let mut out = Parts {
         source: "visual",
         ..Parts::default()
     };
     let mut meshes: Vec<(usize, TriMesh)> = Vec::new();
-    for l in &chain.links {
+    let off = links_off_chain(&robot, chain);
+    for l in chain.links.iter().chain(&off) {
         let own = vis.get(&l.name).filter(|v| !v.is_empty());
         let list: Vec<(LinkGeometry, Option<[f64; 3]>)> = match own {
             Some(v) => v.clone(),
@@ -262,7 +317,7 @@ fn coloured(bytes: &[u8], path: &Path) -> Option<Vec<(TriMesh, Option<[f64; 3]>)
 /// The box a link is drawn as when its mesh cannot be read: the bounding box of
 /// its collision primitives, else of its own origin and the origins of the joints
 /// next on the chain (at least 4 cm a side); and which of them it is.
-fn stand_in(chain: &Chain, l: &crate::robot::chain::LinkFrame) -> ([f64; 3], &'static str) {
+fn stand_in(chain: &Chain, l: &LinkFrame) -> ([f64; 3], &'static str) {
     let mut pts: Vec<[f64; 3]> = Vec::new();
     for g in &l.geometry {
         let r = match g.shape {
