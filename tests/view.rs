@@ -457,6 +457,24 @@ fn an_unreadable_mesh_is_drawn_as_a_box_with_a_warning() {
     );
 }
 
+/// A page's mesh pieces: their triangles and bounds (min then max).
+fn mesh_pieces(d: &serde_json::Value) -> Vec<(u64, Vec<f64>)> {
+    d["parts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| &p["geometry"])
+        .filter(|g| g["kind"] == "mesh")
+        .map(|g| {
+            let b = ["min", "max"]
+                .iter()
+                .flat_map(|k| g[k].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()))
+                .collect();
+            (g["triangles"].as_u64().unwrap(), b)
+        })
+        .collect()
+}
+
 #[test]
 fn a_seven_joint_arm_with_meshes_and_1000_solutions_stays_under_10_mb() {
     let Some(data) = crate::meshes::robot_data() else {
@@ -502,12 +520,7 @@ fn a_seven_joint_arm_with_meshes_and_1000_solutions_stays_under_10_mb() {
     let d = scene(&html);
     assert_eq!(d["source"], "visual");
     assert_eq!(d["frames"]["count"], 1000);
-    let meshes = d["parts"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .filter(|p| p["geometry"]["kind"] == "mesh")
-        .count();
+    let meshes = mesh_pieces(&d).len();
     assert!(meshes >= 10, "{meshes} meshes");
     // Held to 20 000 triangles, each piece keeps its place: its bounds within
     // 2 cm of the full mesh's.
@@ -527,23 +540,7 @@ fn a_seven_joint_arm_with_meshes_and_1000_solutions_stays_under_10_mb() {
     ]);
     assert_eq!(code, Some(0), "{err}");
     let e = scene(&std::fs::read_to_string(&small).unwrap());
-    let pieces = |d: &serde_json::Value| -> Vec<(u64, Vec<f64>)> {
-        d["parts"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|p| &p["geometry"])
-            .filter(|g| g["kind"] == "mesh")
-            .map(|g| {
-                let b = ["min", "max"]
-                    .iter()
-                    .flat_map(|k| g[k].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()))
-                    .collect();
-                (g["triangles"].as_u64().unwrap(), b)
-            })
-            .collect()
-    };
-    let (full, held) = (pieces(&d), pieces(&e));
+    let (full, held) = (mesh_pieces(&d), mesh_pieces(&e));
     assert_eq!(full.len(), held.len());
     let total: u64 = held.iter().map(|p| p.0).sum();
     assert!(
