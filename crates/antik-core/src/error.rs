@@ -129,6 +129,16 @@ impl Error {
         }
     }
 
+    /// A bad input file (a pose, seed, map or placement file): `file`, and why,
+    /// at no row in particular.
+    pub fn file(file: &str, message: impl Into<String>) -> Self {
+        Error::Pose {
+            file: file.into(),
+            location: String::new(),
+            message: message.into(),
+        }
+    }
+
     /// An I/O error on `path`.
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Io {

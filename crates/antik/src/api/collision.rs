@@ -421,7 +421,26 @@ pub enum Obstacle {
     },
 }
 
+/// `model` for the robot standing at `base` (a rigid pose in its world's frame):
+/// the world's obstacles expressed in the robot's base frame.
+pub(crate) fn world_into(model: &Model, base: &glam::DAffine3) -> Arc<Model> {
+    let into = crate::math::Iso::from(*base).inverse();
+    let mut model = model.clone();
+    for (_, shape) in &mut model.world {
+        *shape = shape.moved(&into);
+    }
+    Arc::new(model)
+}
+
 impl Collision {
+    /// The same model for the robot standing at `base` (a rigid pose in the frame
+    /// of its world): the world's obstacles expressed in the robot's base frame.
+    pub fn placed_at(&self, base: &glam::DAffine3) -> Collision {
+        Collision {
+            model: world_into(&self.model, base),
+        }
+    }
+
     /// The same model with `obstacle` added to its world under `name`; an error
     /// naming it when a size is not positive, a value not finite or beyond 10⁴ m, a
     /// pose not rigid, or the normal zero.

@@ -288,12 +288,7 @@ impl Solver {
     pub fn placed_at(&self, base: &DAffine3) -> Result<Solver> {
         let mut opts = self.opts.clone();
         if let Some(m) = &opts.collision {
-            let into = Iso::from(*base).inverse();
-            let mut model = (**m).clone();
-            for (_, shape) in &mut model.world {
-                *shape = shape.moved(&into);
-            }
-            opts.collision = Some(std::sync::Arc::new(model));
+            opts.collision = Some(super::collision::world_into(m, base));
         }
         let choice = if self.info.kind == "cpu" {
             crate::kernel::BackendChoice::Cpu

@@ -12,14 +12,6 @@ use crate::io::poses::{LineCap, NpyRows, joint_fields, line_cap};
 use crate::text::clip;
 use std::path::Path;
 
-fn seeds_err(file: &str, message: impl Into<String>) -> Error {
-    Error::Pose {
-        file: file.to_string(),
-        location: String::new(),
-        message: message.into(),
-    }
-}
-
 /// A seed row: `Ok(None)` for a row without a seed, `Err(why)` (naming the file, row
 /// and column) for one that is not a seed.
 pub type SeedRow = std::result::Result<Option<Vec<f64>>, String>;
@@ -76,7 +68,7 @@ impl SeedReader {
         // A FIFO would block the open, a device never end: regular files only.
         let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
         if !meta.is_file() {
-            return Err(seeds_err(&file, "the seeds are not a regular file"));
+            return Err(Error::file(&file, "the seeds are not a regular file"));
         }
         let f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
         Self::from_reader(
@@ -126,7 +118,7 @@ impl SeedReader {
         let header = rdr
             .headers()
             .map_err(|e| {
-                seeds_err(
+                Error::file(
                     &file,
                     format!("cannot read the header: {}", clip(&e.to_string(), 200)),
                 )
@@ -142,7 +134,7 @@ impl SeedReader {
             (Some(c), _) => (c, "q"),
             (None, Some(c)) => (c, "seed"),
             _ => {
-                return Err(seeds_err(
+                return Err(Error::file(
                     &file,
                     format!(
                         "need columns q1..q{dof} or seed1..seed{dof} (one per joint of the robot)"
@@ -200,7 +192,7 @@ impl SeedReader {
                     buf.clear();
                     let got = rdr
                         .read_until(b'\n', buf)
-                        .map_err(|e| seeds_err(&self.file, clip(&e.to_string(), 200)))?;
+                        .map_err(|e| Error::file(&self.file, clip(&e.to_string(), 200)))?;
                     if got == 0 {
                         return Ok(None);
                     }
@@ -229,7 +221,7 @@ impl SeedReader {
                 match rdr.read_record(record) {
                     Ok(false) => return Ok(None),
                     Ok(true) => {}
-                    Err(e) => return Err(seeds_err(&self.file, clip(&e.to_string(), 200))),
+                    Err(e) => return Err(Error::file(&self.file, clip(&e.to_string(), 200))),
                 }
                 self.row += 1;
                 let fields: Vec<&str> = cols.iter().map(|&c| record.get(c).unwrap_or("")).collect();
@@ -249,7 +241,7 @@ impl SeedReader {
     /// The next row, which must exist: pose `pose_row` (1-based) needs it.
     pub fn need(&mut self, pose_row: u64) -> Result<SeedRow> {
         self.next_row()?.ok_or_else(|| {
-            seeds_err(
+            Error::file(
                 &self.file,
                 format!(
                     "has {} rows, fewer than the poses (row {pose_row} has no seed row)",

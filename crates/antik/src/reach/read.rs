@@ -8,14 +8,6 @@ use crate::error::{Error, Result};
 use crate::io::npz::{Arrays, Values};
 
 /// An error about the map file `file` (bad input: exit 3 on the command line).
-fn map_err(file: &str, message: impl Into<String>) -> Error {
-    Error::Pose {
-        file: file.to_string(),
-        location: String::new(),
-        message: message.into(),
-    }
-}
-
 /// What a map's `meta` records of the solver that built it, for [`check_meta`]:
 /// the robot's name, joints and model ([`Solver::model_key`]), the tolerances
 /// (`pos_tol`, `rot_tol`, `axes`: per-axis tolerances or null) and whether its
@@ -52,7 +44,7 @@ pub fn meta_text(solver: &Solver) -> String {
 /// base, so the map says nothing of a robot moved among them). `file` names the
 /// map in the error.
 pub fn check_meta(meta: &str, solver: &Solver, file: &str) -> Result<()> {
-    let bad = |m: String| map_err(file, format!("meta: {m}"));
+    let bad = |m: String| Error::file(file, format!("meta: {m}"));
     let got: serde_json::Value = serde_json::from_str(meta)
         .map_err(|e| bad(format!("not JSON ({e}); not a map of antik reach")))?;
     let want = solver_meta(solver);
@@ -120,23 +112,24 @@ impl ReachMap {
     pub fn read_npz(path: &std::path::Path) -> Result<(ReachMap, String)> {
         let file = path.display().to_string();
         let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-        let arrays = crate::io::npz::read_npz(&bytes, &file).map_err(|m| map_err(&file, m))?;
+        let arrays = crate::io::npz::read_npz(&bytes, &file).map_err(|m| Error::file(&file, m))?;
         Self::from_arrays(arrays, &file)
     }
 
     /// [`ReachMap::read_npz`] of the arrays of an archive already read.
     pub fn from_arrays(mut a: Arrays, file: &str) -> Result<(ReachMap, String)> {
         let mut take = |k: &str| {
-            a.remove(k)
-                .ok_or_else(|| map_err(file, format!("no member `{k}`: not a map of antik reach")))
+            a.remove(k).ok_or_else(|| {
+                Error::file(file, format!("no member `{k}`: not a map of antik reach"))
+            })
         };
         let f64s = |k: &str, (s, v): (Vec<usize>, Values)| match v {
             Values::F64(v) => Ok((s, v)),
-            _ => Err(map_err(file, format!("{k}: not float64 (<f8)"))),
+            _ => Err(Error::file(file, format!("{k}: not float64 (<f8)"))),
         };
         let bools = |k: &str, (s, v): (Vec<usize>, Values)| match v {
             Values::Bool(v) => Ok((s, v)),
-            _ => Err(map_err(file, format!("{k}: not bool (|b1)"))),
+            _ => Err(Error::file(file, format!("{k}: not bool (|b1)"))),
         };
         let (cs, centers) = f64s("centers", take("centers")?)?;
         let (os, quats) = f64s("orientations", take("orientations")?)?;
@@ -151,7 +144,7 @@ impl ReachMap {
                 [v[0] as usize, v[1] as usize, v[2] as usize]
             }
             _ => {
-                return Err(map_err(
+                return Err(Error::file(
                     file,
                     "shape: not three positive int64 voxel counts",
                 ));
@@ -159,7 +152,7 @@ impl ReachMap {
         };
         let meta = match take("meta")? {
             (_, Values::Text(t)) => t,
-            _ => return Err(map_err(file, "meta: not a text")),
+            _ => return Err(Error::file(file, "meta: not a text")),
         };
         let (nv, no) = (
             cs.first().copied().unwrap_or(0),
@@ -168,10 +161,10 @@ impl ReachMap {
         let resolution = res.first().copied().unwrap_or(f64::NAN);
         check_shapes(file, dims, [nv, no], [&cs, &os, &rs, &js, &is, &ms])?;
         let shape_err = |k: &str, s: &[usize], want: String| {
-            map_err(file, format!("{k}: shape {s:?}, the map's {want}"))
+            Error::file(file, format!("{k}: shape {s:?}, the map's {want}"))
         };
         if extent.len() != 6 || !(resolution.is_finite() && resolution > 0.0) {
-            return Err(map_err(
+            return Err(Error::file(
                 file,
                 "bounds or resolution: not six bounds and a positive voxel side",
             ));
@@ -183,7 +176,7 @@ impl ReachMap {
         };
         let orientations = check_grid(file, &grid, &centers, &quats)?;
         if manipulability.iter().chain(&index).any(|v| !v.is_finite()) {
-            return Err(map_err(
+            return Err(Error::file(
                 file,
                 "index or manipulability: a value that is not finite",
             ));
@@ -233,7 +226,7 @@ fn check_grid(file: &str, grid: &Grid, centers: &[f64], quats: &[f64]) -> Result
         })
     });
     if let Some(v) = off {
-        return Err(map_err(
+        return Err(Error::file(
             file,
             format!("centers: voxel {v} is not where shape, bounds and resolution put it"),
         ));
@@ -243,7 +236,7 @@ fn check_grid(file: &str, grid: &Grid, centers: &[f64], quats: &[f64]) -> Result
         let n = q.iter().map(|v| v * v).sum::<f64>();
         n.is_nan() || (n - 1.0).abs() >= 1e-6
     }) {
-        return Err(map_err(
+        return Err(Error::file(
             file,
             format!("orientations: row {o} is not a unit quaternion"),
         ));
@@ -260,7 +253,7 @@ fn check_shapes(
     s: [&[usize]; 6],
 ) -> Result<()> {
     let shape_err = |k: &str, s: &[usize], want: String| {
-        map_err(file, format!("{k}: shape {s:?}, the map's {want}"))
+        Error::file(file, format!("{k}: shape {s:?}, the map's {want}"))
     };
     let [cs, os, rs, js, is, ms] = s;
     if cs != [nv, 3]

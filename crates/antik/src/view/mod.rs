@@ -25,14 +25,11 @@ pub use page::MAX_PAGE_BYTES;
 pub use parts::{Geometry, Part, Parts, ROBOT_COLOR, decimate, robot_parts};
 pub use place::PlaceLayer;
 
-use crate::collision::Model;
 use crate::collision::mesh::MeshPaths;
 use crate::error::{Error, Result};
-use crate::math::Iso;
 use crate::reach::ReachMap;
 use crate::{Collision, Robot};
 use glam::DAffine3;
-use std::sync::Arc;
 
 /// The most triangles a page keeps of a robot's meshes, by default.
 pub const TRIANGLE_BUDGET: usize = 150_000;
@@ -84,17 +81,16 @@ impl ReachLayer {
         let other_name = named.is_some_and(|n| n != robot.name());
         let other_dof = dof.is_some_and(|d| d as usize != robot.dof());
         if other_name || other_dof {
-            return Err(Error::Pose {
-                file: file.to_string(),
-                location: String::new(),
-                message: format!(
+            return Err(Error::file(
+                file,
+                format!(
                     "a map of {} ({} joints), not of {} ({} joints)",
                     named.unwrap_or("another robot"),
                     dof.map_or("?".to_string(), |d| d.to_string()),
                     robot.name(),
                     robot.dof()
                 ),
-            });
+            ));
         }
         Ok(ReachLayer::from(map))
     }
@@ -318,35 +314,25 @@ impl<'a> View<'a> {
 
     /// The collision model the frames are checked with: the world moved into the
     /// robot's base frame when the robot stands elsewhere.
-    fn checked_collision(&self) -> Option<Arc<Model>> {
+    fn checked_collision(&self) -> Option<Collision> {
         let c = self.collision.as_ref()?;
-        if self.base == DAffine3::IDENTITY {
-            return Some(c.model.clone());
-        }
-        let into = Iso::from(self.base).inverse();
-        let mut model = (*c.model).clone();
-        for (_, shape) in &mut model.world {
-            *shape = shape.moved(&into);
-        }
-        Some(Arc::new(model))
+        Some(if self.base == DAffine3::IDENTITY {
+            c.clone()
+        } else {
+            c.placed_at(&self.base)
+        })
     }
 }
 
 /// Per frame, the spheres in collision.
-fn colliding(robot: &Robot, model: &Model, frames: &[Frame]) -> Result<Vec<Vec<u32>>> {
+fn colliding(robot: &Robot, c: &Collision, frames: &[Frame]) -> Result<Vec<Vec<u32>>> {
     use rayon::prelude::*;
-    let chain = robot.chain();
     frames
         .par_iter()
         .map(|f| {
-            robot.fk(&f.q)?;
-            let c = model.centers(chain, &f.q);
-            Ok(model
-                .colliding(&c)
-                .iter()
-                .enumerate()
-                .filter(|(_, hit)| **hit)
-                .map(|(k, _)| k as u32)
+            let placed = c.spheres_at(robot, &f.q)?;
+            Ok((0..placed.len() as u32)
+                .filter(|&k| placed[k as usize].collides)
                 .collect())
         })
         .collect()

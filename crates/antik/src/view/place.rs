@@ -25,21 +25,13 @@ pub struct PlaceLayer {
     pub q: Vec<Option<Vec<f64>>>,
 }
 
-fn bad(file: &str, m: impl Into<String>) -> Error {
-    Error::Pose {
-        file: file.to_string(),
-        location: String::new(),
-        message: m.into(),
-    }
-}
-
 impl PlaceLayer {
     /// Reads `antik place`'s `.npz`. An error names the file and the member
     /// missing or malformed.
     pub fn read_npz(path: &std::path::Path) -> Result<PlaceLayer> {
         let file = path.display().to_string();
         let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-        let a = crate::io::npz::read_npz(&bytes, &file).map_err(|m| bad(&file, m))?;
+        let a = crate::io::npz::read_npz(&bytes, &file).map_err(|m| Error::file(&file, m))?;
         Self::from_arrays(&a, &file)
     }
 
@@ -47,7 +39,7 @@ impl PlaceLayer {
     pub fn from_arrays(a: &Arrays, file: &str) -> Result<PlaceLayer> {
         let get = |k: &str| -> Result<(&Vec<usize>, &Values)> {
             a.get(k).map(|(s, v)| (s, v)).ok_or_else(|| {
-                bad(
+                Error::file(
                     file,
                     format!("no member `{k}`: not a placement of antik place"),
                 )
@@ -56,7 +48,7 @@ impl PlaceLayer {
         let f64s = |k: &str| -> Result<(&Vec<usize>, &Vec<f64>)> {
             match get(k)? {
                 (s, Values::F64(v)) => Ok((s, v)),
-                _ => Err(bad(file, format!("member `{k}`: not float64"))),
+                _ => Err(Error::file(file, format!("member `{k}`: not float64"))),
             }
         };
         let (_, x) = f64s("x")?;
@@ -64,7 +56,7 @@ impl PlaceLayer {
         let (shape, est) = f64s("estimate")?;
         let blocked = match get("blocked")? {
             (_, Values::Bool(v)) => v.clone(),
-            _ => return Err(bad(file, "member `blocked`: not bool")),
+            _ => return Err(Error::file(file, "member `blocked`: not bool")),
         };
         let (nx, ny) = (x.len(), y.len());
         let rest: usize = shape.iter().skip(2).product();
@@ -74,7 +66,7 @@ impl PlaceLayer {
             || est.len() != nx * ny * rest
             || blocked.len() != est.len()
         {
-            return Err(bad(
+            return Err(Error::file(
                 file,
                 format!("member `estimate`: shape {shape:?} does not match x ({nx}) and y ({ny})"),
             ));
@@ -91,8 +83,12 @@ impl PlaceLayer {
         let (cs, cands) = f64s("candidates")?;
         let (_, conf) = f64s("confirmed")?;
         let cols = cs.get(1).copied().unwrap_or(0);
-        if cs.len() != 2 || !(cols == 3 || cols == 4) || conf.len() != cs[0] {
-            return Err(bad(
+        if cs.len() != 2
+            || !(cols == 3 || cols == 4)
+            || conf.len() != cs[0]
+            || cands.len() != cs[0] * cols
+        {
+            return Err(Error::file(
                 file,
                 format!(
                     "member `candidates`: shape {cs:?}, expected (K, 3) or (K, 4) with K `confirmed`"
@@ -113,7 +109,7 @@ impl PlaceLayer {
         let mount = mount_of(a, file)?;
         let (qs, qv) = f64s("q")?;
         if qs.len() != 2 || qv.len() != qs[0] * qs[1] {
-            return Err(bad(
+            return Err(Error::file(
                 file,
                 format!("member `q`: shape {qs:?}, expected (T, n)"),
             ));
@@ -126,7 +122,7 @@ impl PlaceLayer {
             })
             .collect();
         if confirmed.is_empty() {
-            return Err(bad(file, "no confirmed candidate"));
+            return Err(Error::file(file, "no confirmed candidate"));
         }
         Ok(PlaceLayer {
             x: x.clone(),
@@ -177,8 +173,8 @@ fn mount_of(a: &Arrays, file: &str) -> Result<DAffine3> {
     let Some((_, Values::Text(meta))) = a.get("meta") else {
         return Ok(DAffine3::IDENTITY);
     };
-    let v: serde_json::Value =
-        serde_json::from_str(meta).map_err(|e| bad(file, format!("meta: not JSON ({e})")))?;
+    let v: serde_json::Value = serde_json::from_str(meta)
+        .map_err(|e| Error::file(file, format!("meta: not JSON ({e})")))?;
     let Some(m) = v.get("mount").and_then(|m| m.as_array()) else {
         return Ok(DAffine3::IDENTITY);
     };
@@ -189,8 +185,8 @@ fn mount_of(a: &Arrays, file: &str) -> Result<DAffine3> {
         12 if finite => Ok(DAffine3::from_cols_array(&m.try_into().expect("12 values"))),
         // `antik.place`'s: x, y, z, qw, qx, qy, qz.
         7 if finite => crate::io::poses::target_from_quat(&m.try_into().expect("7 values"))
-            .map_err(|why| bad(file, format!("meta: `mount`: {why}"))),
-        _ => Err(bad(
+            .map_err(|why| Error::file(file, format!("meta: `mount`: {why}"))),
+        _ => Err(Error::file(
             file,
             "meta: `mount` is neither 12 numbers (a transform's columns) nor 7 (x, y, z, qw, qx, qy, qz)",
         )),

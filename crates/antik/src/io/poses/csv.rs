@@ -1,7 +1,7 @@
 //! CSV pose files (SPEC §3): columns found by name, in any order; `x,y,z,qw,qx,qy,qz`
 //! or `m00..m23`, optional `id`, `seed1..seedn` and `path`.
 
-use super::{LineCap, PoseRecord, Source, joint_fields, line_cap, pose_err, values_to_pose};
+use super::{LineCap, PoseRecord, Source, joint_fields, line_cap, values_to_pose};
 use super::{MAT, QUAT};
 use crate::error::Result;
 use crate::text::clip;
@@ -28,14 +28,14 @@ impl CsvRows {
         let header = rdr
             .headers()
             .map_err(|e| {
-                pose_err(
+                crate::Error::file(
                     file,
                     format!("cannot read the header: {}", clip(&e.to_string(), 200)),
                 )
             })?
             .clone();
         if header.is_empty() || (header.len() == 1 && header[0].is_empty()) {
-            return Err(pose_err(file, "empty file (no header)"));
+            return Err(crate::Error::file(file, "empty file (no header)"));
         }
         no_repeated_column(&header, file)?;
         let find = |name: &str| header.iter().position(|h| h == name);
@@ -51,7 +51,7 @@ impl CsvRows {
             (None, None) => {
                 let missing: Vec<&str> =
                     QUAT.iter().copied().filter(|c| find(c).is_none()).collect();
-                return Err(pose_err(
+                return Err(crate::Error::file(
                     file,
                     format!(
                         "no pose columns: need x,y,z,qw,qx,qy,qz (missing {}) or m00..m23",
@@ -89,7 +89,7 @@ impl CsvRows {
                 Ok(Some(r))
             }
             Err(e) => match e.kind() {
-                csv::ErrorKind::Io(io) => Err(pose_err(file, io.to_string())),
+                csv::ErrorKind::Io(io) => Err(crate::Error::file(file, io.to_string())),
                 _ => Ok(Some(PoseRecord {
                     seed: None,
                     path: None,
@@ -109,7 +109,7 @@ pub(crate) fn no_repeated_column(header: &csv::StringRecord, file: &str) -> Resu
             continue;
         }
         if let Some(j) = header.iter().skip(i + 1).position(|x| x == h) {
-            return Err(pose_err(
+            return Err(crate::Error::file(
                 file,
                 format!(
                     "the header names column `{}` twice (columns {} and {})",

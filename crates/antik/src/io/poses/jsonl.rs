@@ -2,7 +2,7 @@
 //! `m00 … m23`, optional `id`, `seed`, `path`) or a `matrix` of 3 or 4 rows of 4; a
 //! line that repeats a key fails its row.
 
-use super::{LineCap, MAT, PoseRecord, QUAT, Source, line_cap, pose_err, values_to_pose};
+use super::{LineCap, MAT, PoseRecord, QUAT, Source, line_cap, values_to_pose};
 use crate::error::Result;
 use crate::text::clip;
 use serde::de::{Deserialize, Deserializer, Error as _, MapAccess, Visitor};
@@ -31,7 +31,7 @@ impl JsonlRows {
             let b = self
                 .rdr
                 .fill_buf()
-                .map_err(|e| pose_err(file, e.to_string()))?;
+                .map_err(|e| crate::Error::file(file, e.to_string()))?;
             if b.is_empty() {
                 return Ok(true);
             }
@@ -50,7 +50,7 @@ impl JsonlRows {
             let got = self
                 .rdr
                 .read_until(b'\n', &mut self.buf)
-                .map_err(|e| pose_err(file, e.to_string()))?;
+                .map_err(|e| crate::Error::file(file, e.to_string()))?;
             if got == 0 {
                 return Ok(None);
             }

@@ -94,14 +94,6 @@ pub(crate) fn pose_from_matrix(v: &[f64; 12]) -> std::result::Result<Iso, String
     Iso::from_rows(&rows).as_target()
 }
 
-fn pose_err(file: &str, message: impl Into<String>) -> Error {
-    Error::Pose {
-        file: file.into(),
-        location: String::new(),
-        message: message.into(),
-    }
-}
-
 /// A `Read` that fails once a line grows past `max` bytes, so one huge line cannot
 /// take the memory.
 pub(crate) struct LineCap<R> {
@@ -162,7 +154,7 @@ impl PoseFormat {
             "csv" => Ok(PoseFormat::Csv),
             "npy" => Ok(PoseFormat::Npy),
             "jsonl" | "ndjson" => Ok(PoseFormat::Jsonl),
-            other => Err(pose_err(
+            other => Err(Error::file(
                 &path.display().to_string(),
                 format!(
                     "unknown pose format `.{}` (expected .csv, .npy or .jsonl)",
@@ -203,7 +195,7 @@ impl PoseReader {
             Inner::Jsonl(j) => j.is_empty(&r.file)?,
         };
         if empty {
-            return Err(pose_err(&r.file, "no poses in the file"));
+            return Err(Error::file(&r.file, "no poses in the file"));
         }
         Ok(r)
     }
@@ -297,7 +289,7 @@ pub fn read_poses(path: &Path) -> Result<Vec<PoseRecord>> {
     let mut r = PoseReader::open(path)?;
     let rows = read_all(&mut r)?;
     if rows.is_empty() {
-        return Err(pose_err(
+        return Err(Error::file(
             &path.display().to_string(),
             "no poses in the file",
         ));

@@ -1,7 +1,7 @@
 //! NumPy `.npy` pose files (N×4×4, N×3×4 or N×7 `x y z qw qx qy qz`, float64 or
 //! float32, little-endian, C order), and 2-D arrays of joint values (seed files).
 
-use super::{PoseRecord, Source, pose_err, values_to_pose};
+use super::{PoseRecord, Source, values_to_pose};
 use crate::error::{Error, Result};
 use crate::text::clip;
 use std::fs::File;
@@ -53,9 +53,9 @@ impl NpyPoses {
         let (per, size) = (self.per, self.size);
         let k = ((self.n - done) as usize).min(max);
         self.buf.resize(k * per * size, 0);
-        self.rdr
-            .read_exact(&mut self.buf)
-            .map_err(|e| pose_err(file, format!("reading the array at row {}: {e}", done + 1)))?;
+        self.rdr.read_exact(&mut self.buf).map_err(|e| {
+            crate::Error::file(file, format!("reading the array at row {}: {e}", done + 1))
+        })?;
         let mut v = vec![0.0; per];
         for r in 0..k {
             for (j, x) in v.iter_mut().enumerate() {
@@ -86,7 +86,7 @@ pub(crate) fn npy_header(
     let (header, header_bytes) = header_text(src, file)?;
     let (size, shape) = dtype_and_shape(&header, file)?;
     let per = per_row(&shape).map_err(|expected| {
-        pose_err(
+        crate::Error::file(
             file,
             format!(
                 "shape {:?}: expected {expected}",
@@ -97,17 +97,17 @@ pub(crate) fn npy_header(
     let n = shape[0];
     let data = n
         .checked_mul(per as u64 * size as u64)
-        .ok_or_else(|| pose_err(file, format!("shape {shape:?} is too large")))?;
+        .ok_or_else(|| crate::Error::file(file, format!("shape {shape:?} is too large")))?;
     if let Some(len) = len {
         let have = len.saturating_sub(header_bytes);
         if have < data {
-            return Err(pose_err(
+            return Err(crate::Error::file(
                 file,
                 format!("truncated: {have} bytes of data for shape {shape:?} ({data} needed)"),
             ));
         }
         if have > data {
-            return Err(pose_err(
+            return Err(crate::Error::file(
                 file,
                 format!(
                     "{} bytes after the array's data (shape {shape:?}): not one array",
@@ -124,32 +124,39 @@ pub(crate) fn npy_header(
 /// [`MAX_NPY_HEADER`] bytes of text.
 fn header_text(src: &mut Source, file: &str) -> Result<(String, u64)> {
     let mut pre = [0u8; 10];
-    read_full(src, &mut pre).map_err(|_| pose_err(file, "not a .npy file (too short)"))?;
+    read_full(src, &mut pre)
+        .map_err(|_| crate::Error::file(file, "not a .npy file (too short)"))?;
     if &pre[..6] != b"\x93NUMPY" {
-        return Err(pose_err(file, "not a .npy file (bad magic)"));
+        return Err(crate::Error::file(file, "not a .npy file (bad magic)"));
     }
     let (hlen, start) = match pre[6] {
         1 => (u16::from_le_bytes([pre[8], pre[9]]) as usize, 10usize),
         2 | 3 => {
             let mut more = [0u8; 2];
-            read_full(src, &mut more).map_err(|_| pose_err(file, "truncated .npy header"))?;
+            read_full(src, &mut more)
+                .map_err(|_| crate::Error::file(file, "truncated .npy header"))?;
             (
                 u32::from_le_bytes([pre[8], pre[9], more[0], more[1]]) as usize,
                 12,
             )
         }
-        v => return Err(pose_err(file, format!("unsupported .npy version {v}"))),
+        v => {
+            return Err(crate::Error::file(
+                file,
+                format!("unsupported .npy version {v}"),
+            ));
+        }
     };
     if hlen > MAX_NPY_HEADER {
-        return Err(pose_err(
+        return Err(crate::Error::file(
             file,
             format!("the .npy header is {hlen} bytes, more than the {MAX_NPY_HEADER} accepted"),
         ));
     }
     let mut hbytes = vec![0u8; hlen];
-    read_full(src, &mut hbytes).map_err(|_| pose_err(file, "truncated .npy header"))?;
-    let header =
-        String::from_utf8(hbytes).map_err(|_| pose_err(file, "the .npy header is not text"))?;
+    read_full(src, &mut hbytes).map_err(|_| crate::Error::file(file, "truncated .npy header"))?;
+    let header = String::from_utf8(hbytes)
+        .map_err(|_| crate::Error::file(file, "the .npy header is not text"))?;
     Ok((header, (start + hlen) as u64))
 }
 
@@ -157,13 +164,14 @@ fn header_text(src: &mut Source, file: &str) -> Result<(String, u64)> {
 /// Fortran order is refused.
 fn dtype_and_shape(header: &str, file: &str) -> Result<(usize, Vec<u64>)> {
     let field = |key: &str| crate::io::npz::header_field(header, key);
-    let descr = field("descr").ok_or_else(|| pose_err(file, "the .npy header has no descr"))?;
+    let descr =
+        field("descr").ok_or_else(|| crate::Error::file(file, "the .npy header has no descr"))?;
     let size = if descr.starts_with("'<f8'") {
         8
     } else if descr.starts_with("'<f4'") {
         4
     } else {
-        return Err(pose_err(
+        return Err(crate::Error::file(
             file,
             format!(
                 "unsupported dtype {} (need little-endian float64 or float32)",
@@ -172,12 +180,13 @@ fn dtype_and_shape(header: &str, file: &str) -> Result<(usize, Vec<u64>)> {
         ));
     };
     if field("fortran_order").is_some_and(|f| f.starts_with("True")) {
-        return Err(pose_err(
+        return Err(crate::Error::file(
             file,
             "Fortran-order arrays are not supported (save with C order)",
         ));
     }
-    let shape_s = field("shape").ok_or_else(|| pose_err(file, "the .npy header has no shape"))?;
+    let shape_s =
+        field("shape").ok_or_else(|| crate::Error::file(file, "the .npy header has no shape"))?;
     let inner = shape_s
         .trim_start_matches('(')
         .split(')')
@@ -189,7 +198,7 @@ fn dtype_and_shape(header: &str, file: &str) -> Result<(usize, Vec<u64>)> {
         .filter(|s| !s.is_empty())
         .map(|s| {
             s.parse::<u64>()
-                .map_err(|_| pose_err(file, format!("bad shape {}", clip(shape_s, 40))))
+                .map_err(|_| crate::Error::file(file, format!("bad shape {}", clip(shape_s, 40))))
         })
         .collect::<Result<_>>()?;
     Ok((size, shape))
@@ -250,7 +259,7 @@ impl NpyRows {
             return Ok(None);
         }
         self.rdr.read_exact(&mut self.buf).map_err(|e| {
-            pose_err(
+            crate::Error::file(
                 &self.file,
                 format!("reading the array at row {}: {e}", self.row + 1),
             )
