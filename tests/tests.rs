@@ -7,6 +7,7 @@ mod cli;
 mod collision;
 mod colony;
 mod hostile;
+mod mesh_files;
 mod meshes;
 mod modes;
 mod modules;

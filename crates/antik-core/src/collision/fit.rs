@@ -53,12 +53,7 @@ pub struct Fit {
 pub fn fit(mesh: &TriMesh, max_error: f64) -> Option<Fit> {
     let e = max_error - SLACK;
     let pieces = cut(mesh, e)?;
-    // The inside of a mesh with a few holes is that of the mesh capped (the pieces
-    // to hold stay the mesh's own).
-    let (solid, capped) = match mesh.is_closed() {
-        true => (Some(mesh.clone()), 0),
-        false => mesh.capped().map_or((None, 0), |(m, n)| (Some(m), n)),
-    };
+    let (solid, capped) = solid_of(mesh);
     let closed = solid.is_some();
     let mut cands: Vec<([f64; 3], f64)> = Vec::new();
     if let Some(solid) = &solid {
@@ -96,6 +91,17 @@ pub fn fit(mesh: &TriMesh, max_error: f64) -> Option<Fit> {
     })
 }
 
+/// The solid of a mesh: the mesh when it is closed, the mesh capped when it has
+/// a few small holes ([`TriMesh::capped`]; the inside of such a mesh is that of
+/// the mesh capped, and the pieces to hold stay the mesh's own), else none; and
+/// how many holes were capped.
+pub fn solid_of(mesh: &TriMesh) -> (Option<TriMesh>, usize) {
+    match mesh.is_closed() {
+        true => (Some(mesh.clone()), 0),
+        false => mesh.capped().map_or((None, 0), |(m, n)| (Some(m), n)),
+    }
+}
+
 /// Whether `spheres` hold every piece of `mesh`'s surface cut as [`fit`] cuts it
 /// within `max_error` (each piece's three corners inside one sphere): the cover's
 /// guarantee, checked (for a fit read back from a cache).
@@ -111,6 +117,37 @@ pub fn holds(mesh: &TriMesh, max_error: f64, spheres: &[([f64; 3], f64)]) -> boo
         }
     }
     held.iter().all(|&h| h)
+}
+
+/// Whether no sphere of `spheres` reaches more than `max_error` beyond `mesh` (the
+/// fit's bound, checked for a fit read back from a cache): for a closed mesh
+/// (`solid`, the mesh or the mesh capped) a sphere centred inside at depth d
+/// reaches at most r − d beyond the solid, one centred outside at distance d at
+/// most r + d; for an open mesh (`solid` is `None`), at most r + d beyond the
+/// surface. A hair (1e-9 m) is allowed for rounding.
+pub fn within_error(
+    mesh: &TriMesh,
+    solid: Option<&TriMesh>,
+    max_error: f64,
+    spheres: &[([f64; 3], f64)],
+) -> bool {
+    let of = |m: &TriMesh| -> Vec<[[f64; 3]; 3]> {
+        m.triangles
+            .iter()
+            .map(|t| t.map(|i| m.vertices[i as usize]))
+            .collect()
+    };
+    let tris = of(solid.unwrap_or(mesh));
+    if tris.is_empty() {
+        return false;
+    }
+    let near = Nearest::new(&tris, max_error.max(1e-6));
+    spheres.par_iter().all(|&(c, r)| {
+        let d = near.distance(c);
+        let inside = solid.is_some() && winding(&tris, c).abs() > 0.5;
+        let reach = if inside { r - d } else { r + d };
+        reach <= max_error + 1e-9
+    })
 }
 
 /// The surface cut into pieces no side of which is longer than `h`.

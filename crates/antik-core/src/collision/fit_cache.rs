@@ -2,11 +2,14 @@
 //! the fit depends on (the mesh file's bytes, its scale and origin, the error, the
 //! fit's version), so that a second run reads the spheres instead of fitting them.
 //!
-//! A file read back is checked before it is used: its key, finite spheres within
-//! bounds, and every piece of the mesh's surface held by a sphere (the cover's
-//! guarantee, cheap to check); a file that fails is fitted again and replaced.
-//! Files are written whole (a temporary file renamed), so a crash leaves no half
-//! file under the final name.
+//! A file read back is checked before it is used, against the mesh itself: its
+//! key, finite spheres within bounds, every piece of the mesh's surface held by a
+//! sphere (the cover's guarantee), no sphere reaching more than the error beyond
+//! the mesh (the fit's bound), and its `closed` and `capped` as the mesh has them;
+//! a file that fails, is not a regular file or is larger than 8 MiB is fitted
+//! again and replaced. Files are written whole: a temporary file created
+//! exclusively (never through a link planted at its name) and renamed, so a crash
+//! leaves no half file under the final name.
 
 use super::fit::{self, Fit};
 use super::mesh::TriMesh;
@@ -71,12 +74,16 @@ pub fn fit_cached(dir: Option<&Path>, key: &str, mesh: &TriMesh, error: f64) -> 
     Some(f)
 }
 
+/// The largest cache entry read, bytes.
+const MAX_ENTRY_BYTES: u64 = 8 << 20;
+
 fn read(path: &Path, key: &str, mesh: &TriMesh, error: f64) -> Option<Fit> {
-    let text = std::fs::read_to_string(path).ok()?;
-    if text.len() > 8 << 20 {
+    // Not a FIFO (which would block) nor a device (which may not end).
+    if !std::fs::metadata(path).ok()?.is_file() {
         return None;
     }
-    let e: Entry = serde_json::from_str(&text).ok()?;
+    let bytes = super::mesh::read_bounded(path, MAX_ENTRY_BYTES).ok()?;
+    let e: Entry = serde_json::from_slice(&bytes).ok()?;
     let sane = e.key == key
         && !e.spheres.is_empty()
         && e.spheres.len() <= super::MAX_SPHERES
@@ -88,7 +95,12 @@ fn read(path: &Path, key: &str, mesh: &TriMesh, error: f64) -> Option<Fit> {
         .iter()
         .map(|s| ([s[0], s[1], s[2]], s[3]))
         .collect();
-    (sane && fit::holds(mesh, error, &spheres)).then_some(Fit {
+    if !sane || !fit::holds(mesh, error, &spheres) {
+        return None;
+    }
+    let (solid, capped) = fit::solid_of(mesh);
+    let honest = e.closed == solid.is_some() && e.capped == capped;
+    (honest && fit::within_error(mesh, solid.as_ref(), error, &spheres)).then_some(Fit {
         spheres,
         closed: e.closed,
         capped: e.capped,
@@ -113,9 +125,31 @@ fn write(path: &Path, key: &str, f: &Fit) {
     if std::fs::create_dir_all(dir).is_err() {
         return;
     }
-    let tmp = dir.join(format!(".{key}.{}.tmp", std::process::id()));
-    if std::fs::write(&tmp, text).is_ok() && std::fs::rename(&tmp, path).is_err() {
-        let _ = std::fs::remove_file(&tmp);
+    // A fresh name, created exclusively: a link planted at a name is never
+    // written through.
+    use std::io::Write as _;
+    for attempt in 0..16u32 {
+        let tmp = dir.join(format!(
+            ".{key}.{}.{:08x}.tmp",
+            std::process::id(),
+            crate::text::fnv1a(format!("{:?}{attempt}", std::time::SystemTime::now()).as_bytes())
+                as u32
+        ));
+        let mut f = match std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)
+        {
+            Ok(f) => f,
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+            Err(_) => return,
+        };
+        let ok = f.write_all(text.as_bytes()).is_ok() && f.sync_all().is_ok();
+        drop(f);
+        if !ok || std::fs::rename(&tmp, path).is_err() {
+            let _ = std::fs::remove_file(&tmp);
+        }
+        return;
     }
 }
 
@@ -150,6 +184,82 @@ mod tests {
         std::fs::write(&file, "{ not json").unwrap();
         assert!(read(&file, &k, &m, 0.01).is_none());
         assert_eq!(fit_cached(None, &k, &m, 0.01).unwrap(), first);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn an_entry_that_reaches_past_the_error_or_lies_about_the_mesh_is_refused() {
+        let dir = std::env::temp_dir().join(format!("antik-fit-lies-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let m = box_mesh([0.05, 0.03, 0.02]);
+        let k = key(b"box", [1.0; 3], ([0.0; 3], [0.0; 3]), 0.01);
+        let first = fit_cached(Some(&dir), &k, &m, 0.01).unwrap();
+        let file = dir.join(format!("{k}.json"));
+        let good: Entry = serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+        let edited = |f: &dyn Fn(&mut Entry)| {
+            let mut e: Entry =
+                serde_json::from_str(&serde_json::to_string(&good).unwrap()).unwrap();
+            f(&mut e);
+            std::fs::write(&file, serde_json::to_string(&e).unwrap()).unwrap();
+            read(&file, &k, &m, 0.01)
+        };
+        assert_eq!(edited(&|_| {}).unwrap(), first);
+        // A 3 m sphere holds everything and reaches 2.9 m past the mesh.
+        assert!(edited(&|e| e.spheres.push([0.0, 0.0, 0.0, 3.0])).is_none());
+        // Every sphere grown by 2 cm: the cover holds, the bound does not.
+        assert!(edited(&|e| e.spheres.iter_mut().for_each(|s| s[3] += 0.02)).is_none());
+        // A sphere moved outside by 1 cm with its radius.
+        assert!(edited(&|e| e.spheres.push([0.06, 0.0, 0.0, 0.0105])).is_none());
+        // The mesh's closedness and capped holes are the mesh's, not the file's.
+        assert!(edited(&|e| e.closed = false).is_none());
+        assert!(edited(&|e| e.capped = 3).is_none());
+        // Fitted again and replaced.
+        assert_eq!(fit_cached(Some(&dir), &k, &m, 0.01).unwrap(), first);
+        assert_eq!(read(&file, &k, &m, 0.01).unwrap(), first);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn entries_that_are_no_regular_files_are_not_read_and_links_are_not_written_through() {
+        let dir = std::env::temp_dir().join(format!("antik-fit-links-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let m = box_mesh([0.05, 0.03, 0.02]);
+        let k = key(b"links", [1.0; 3], ([0.0; 3], [0.0; 3]), 0.01);
+        let file = dir.join(format!("{k}.json"));
+        // A link to an endless device, and a FIFO: passed over at once, and
+        // replaced by a real entry.
+        std::os::unix::fs::symlink("/dev/zero", &file).unwrap();
+        let t = std::time::Instant::now();
+        assert!(read(&file, &k, &m, 0.01).is_none());
+        let first = fit_cached(Some(&dir), &k, &m, 0.01).unwrap();
+        assert!(std::fs::symlink_metadata(&file).unwrap().is_file());
+        std::fs::remove_file(&file).unwrap();
+        if std::process::Command::new("mkfifo")
+            .arg(&file)
+            .status()
+            .is_ok_and(|s| s.success())
+        {
+            assert!(read(&file, &k, &m, 0.01).is_none());
+            std::fs::remove_file(&file).unwrap();
+        }
+        assert!(t.elapsed().as_secs() < 20);
+        // A link planted at the entry's name to another file: the file is left as
+        // it was, the link replaced.
+        let victim = dir.join("victim.txt");
+        std::fs::write(&victim, "keep me").unwrap();
+        std::os::unix::fs::symlink(&victim, &file).unwrap();
+        assert_eq!(fit_cached(Some(&dir), &k, &m, 0.01).unwrap(), first);
+        assert_eq!(std::fs::read_to_string(&victim).unwrap(), "keep me");
+        assert!(std::fs::symlink_metadata(&file).unwrap().is_file());
+        // No temporary file left behind.
+        let left: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+            .collect();
+        assert!(left.is_empty(), "{left:?}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

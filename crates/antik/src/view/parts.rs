@@ -267,21 +267,19 @@ fn shape(s: &GeometryShape, paths: &MeshPaths) -> Result<Pieces, String> {
     }
 }
 
-/// A mesh file's pieces by colour, when its meshes have diffuse colours of their
-/// own (COLLADA's materials): `None` when they have none, or a piece is not a
-/// clean mesh (the whole mesh, read and checked by [`mesh::read`], is drawn then).
+/// A mesh file's pieces by colour, when its pieces have diffuse colours of their
+/// own (COLLADA's and OBJ's materials, by [`mesh::pieces`]): `None` when one has
+/// none, or a piece is not a clean mesh (the whole mesh, read and checked by
+/// [`mesh::read`], is drawn then).
 fn coloured(bytes: &[u8], path: &Path) -> Option<Vec<(TriMesh, Option<[f64; 3]>)>> {
-    let loader = mesh_loader::Loader::default().merge_meshes(false);
-    let scene = std::panic::catch_unwind(|| loader.load_from_slice(bytes, path))
-        .ok()?
-        .ok()?;
-    if scene.meshes.is_empty() || scene.materials.len() != scene.meshes.len() {
+    let pieces = mesh::pieces(bytes, path).ok()?;
+    if pieces.is_empty() {
         return None;
     }
     let mut by: Vec<([u8; 3], TriMesh)> = Vec::new();
-    for (m, mat) in scene.meshes.iter().zip(&scene.materials) {
-        let c = mat.color.diffuse?;
-        let key = [c[0], c[1], c[2]].map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8);
+    for p in pieces {
+        let c = p.color?;
+        let key = c.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8);
         let k = match by.iter().position(|(k, _)| *k == key) {
             Some(k) => k,
             None => {
@@ -291,16 +289,8 @@ fn coloured(bytes: &[u8], path: &Path) -> Option<Vec<(TriMesh, Option<[f64; 3]>)
         };
         let t = &mut by[k].1;
         let base = t.vertices.len() as u32;
-        for v in &m.vertices {
-            if v.iter().any(|x| !x.is_finite()) {
-                return None;
-            }
-            t.vertices.push(v.map(f64::from));
-        }
-        for f in &m.faces {
-            if f.iter().any(|&i| i as usize >= m.vertices.len()) {
-                return None;
-            }
+        t.vertices.extend(p.mesh.vertices);
+        for f in p.mesh.triangles {
             if f[0] != f[1] && f[1] != f[2] && f[0] != f[2] {
                 t.triangles.push(f.map(|i| base + i));
             }

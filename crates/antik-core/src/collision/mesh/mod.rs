@@ -1,11 +1,13 @@
 //! The mesh files of a URDF's geometry: where a name points (`package://`,
-//! `file://`, a path beside the URDF), reading STL (binary and ASCII), COLLADA and
-//! OBJ through mesh-loader, and the checks a mesh must pass before spheres are
+//! `file://`, a path beside the URDF), reading STL (binary and ASCII) and OBJ
+//! through mesh-loader and COLLADA through [`collada`], and the checks a mesh must pass before spheres are
 //! fitted to it (finite vertices, at least one triangle, a positive scale).
 //!
 //! COLLADA's `<unit meter>` and node transforms are applied; its `<up_axis>` is not,
 //! as RViz and MoveIt do not (ROS meshes are in their link's frame whatever the tag
 //! says).
+
+pub mod collada;
 
 use crate::math::Iso;
 use std::collections::HashMap;
@@ -243,46 +245,198 @@ pub fn read(path: &Path) -> Result<(TriMesh, Vec<u8>), String> {
             MAX_MESH_BYTES >> 20
         ));
     }
-    let bytes = std::fs::read(path).map_err(|e| format!("mesh `{shown}`: {e}"))?;
+    let bytes = read_bounded(path, MAX_MESH_BYTES).map_err(|e| format!("mesh `{shown}`: {e}"))?;
     let mesh = parse(&bytes, path).map_err(|e| format!("mesh `{shown}`: {e}"))?;
     Ok((mesh, bytes))
 }
 
-/// [`read`] of bytes already read (`path` gives the kind and the folder of an OBJ's
-/// material file).
-pub fn parse(bytes: &[u8], path: &Path) -> Result<TriMesh, String> {
-    let loader = mesh_loader::Loader::default().merge_meshes(true);
-    // A malformed file must be an error, never a panic of the reader.
-    let scene = std::panic::catch_unwind(|| loader.load_from_slice(bytes, path))
-        .map_err(|_| "malformed (the mesh reader failed on it)".to_string())?
-        .map_err(|e| crate::text::clip(&e.to_string(), 300))?;
-    let mut mesh = TriMesh::default();
-    let mut index: HashMap<[u32; 3], u32> = HashMap::new();
-    for m in &scene.meshes {
-        let mut ids = Vec::with_capacity(m.vertices.len());
-        for (k, v) in m.vertices.iter().enumerate() {
-            if v.iter().any(|x| !x.is_finite()) {
-                return Err(format!("vertex {} is not finite", k + 1));
+/// The kinds of mesh file read.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// STL, binary or ASCII.
+    Stl,
+    /// COLLADA (`.dae`).
+    Collada,
+    /// Wavefront OBJ.
+    Obj,
+}
+
+impl Kind {
+    /// The kind of a file: by its extension (any case), else by its first bytes
+    /// (`solid` or an 84-byte header whose triangle count fits its size: STL; an
+    /// XML `<COLLADA` element: COLLADA; `v `, `f `, `o `, `g ` or `#` lines: OBJ).
+    pub fn of(path: &Path, bytes: &[u8]) -> Option<Kind> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        match ext.as_deref() {
+            Some("stl") => return Some(Kind::Stl),
+            Some("dae") => return Some(Kind::Collada),
+            Some("obj") => return Some(Kind::Obj),
+            _ => {}
+        }
+        let head = &bytes[..bytes.len().min(1024)];
+        let text = String::from_utf8_lossy(head);
+        let t = text.trim_start_matches('\u{feff}').trim_start();
+        if t.starts_with("solid") {
+            return Some(Kind::Stl);
+        }
+        if (t.starts_with("<?xml") || t.starts_with('<')) && text.contains("<COLLADA") {
+            return Some(Kind::Collada);
+        }
+        if bytes.len() >= 84 {
+            let n = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as u64;
+            if 84 + 50 * n == bytes.len() as u64 {
+                return Some(Kind::Stl);
             }
+        }
+        let obj = t.lines().take(20).any(|l| {
+            let l = l.trim_start();
+            ["v ", "f ", "o ", "g ", "vn ", "vt ", "mtllib "]
+                .iter()
+                .any(|k| l.starts_with(k))
+        });
+        obj.then_some(Kind::Obj)
+    }
+}
+
+/// The triangles of one part of a mesh file (a COLLADA primitive at one node, an
+/// OBJ group or material, an STL file whole), and its material's diffuse colour
+/// (red, green, blue in [0, 1]) when it has one.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Piece {
+    /// The triangles (vertices in metres, not welded between pieces).
+    pub mesh: TriMesh,
+    /// The material's diffuse colour.
+    pub color: Option<[f64; 3]>,
+}
+
+/// The largest OBJ material file read, bytes.
+const MAX_MTL_BYTES: u64 = 16 << 20;
+
+/// The pieces of a mesh file's bytes (`path` gives its kind, by [`Kind::of`], and
+/// the folder of an OBJ's material file): COLLADA by [`collada`], STL and
+/// OBJ through mesh-loader. Vertices are checked finite and faces to name vertices
+/// they have; nothing else is checked here (see [`parse`]).
+pub fn pieces(bytes: &[u8], path: &Path) -> Result<Vec<Piece>, String> {
+    let kind = Kind::of(path, bytes).ok_or(
+        "not a mesh file antik reads (STL, COLLADA .dae or OBJ, by its extension or its first bytes)",
+    )?;
+    if kind == Kind::Collada {
+        return collada::read(bytes);
+    }
+    let loader = mesh_loader::Loader::default().merge_meshes(false);
+    // A malformed file must be an error, never a panic of the reader.
+    let scene = std::panic::catch_unwind(|| match kind {
+        Kind::Stl => loader.load_stl_from_slice(bytes, path),
+        _ => loader.load_obj_from_slice_with_reader(&unindented(bytes), path, material_file),
+    })
+    .map_err(|_| "malformed (the mesh reader failed on it)".to_string())?
+    .map_err(|e| crate::text::clip(&e.to_string(), 300))?;
+    let mut out = Vec::with_capacity(scene.meshes.len());
+    // Colours only where every mesh has its material.
+    let aligned = scene.materials.len() == scene.meshes.len();
+    for (k, m) in scene.meshes.iter().enumerate() {
+        let mut mesh = TriMesh::default();
+        for (i, v) in m.vertices.iter().enumerate() {
+            if v.iter().any(|x| !x.is_finite()) {
+                return Err(format!("vertex {} is not finite", i + 1));
+            }
+            mesh.vertices.push(v.map(f64::from));
+        }
+        for f in &m.faces {
+            if f.iter().any(|&i| i as usize >= m.vertices.len()) {
+                return Err("a face names a vertex it does not have".into());
+            }
+            mesh.triangles.push(*f);
+        }
+        let color = aligned
+            .then(|| scene.materials.get(k))
+            .flatten()
+            .and_then(|mat| mat.color.diffuse)
+            .filter(|c| c[..3].iter().all(|v| v.is_finite()))
+            .map(|c| [c[0], c[1], c[2]].map(|v| f64::from(v).clamp(0.0, 1.0)));
+        out.push(Piece { mesh, color });
+    }
+    Ok(out)
+}
+
+/// An OBJ's lines without their leading blanks (OBJ allows indented lines;
+/// mesh-loader would skip them).
+fn unindented(bytes: &[u8]) -> std::borrow::Cow<'_, [u8]> {
+    let indented = |i: usize| matches!(bytes.get(i), Some(b' ' | b'\t'));
+    let any = indented(0)
+        || bytes
+            .iter()
+            .enumerate()
+            .any(|(i, &b)| (b == b'\n' || b == b'\r') && indented(i + 1));
+    if !any {
+        return std::borrow::Cow::Borrowed(bytes);
+    }
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut start = true;
+    for &b in bytes {
+        if start && (b == b' ' || b == b'\t') {
+            continue;
+        }
+        start = b == b'\n' || b == b'\r';
+        out.push(b);
+    }
+    std::borrow::Cow::Owned(out)
+}
+
+/// An OBJ's material file: none when it is missing (the geometry is read without
+/// colours), an error when it is not a regular file or larger than 16 MiB.
+fn material_file(path: &Path) -> std::io::Result<Vec<u8>> {
+    let meta = match std::fs::metadata(path) {
+        Ok(m) => m,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(e),
+    };
+    if !meta.is_file() || meta.len() > MAX_MTL_BYTES {
+        return Err(std::io::Error::other(format!(
+            "material file `{}`: not a regular file of at most {} MiB",
+            path.display(),
+            MAX_MTL_BYTES >> 20
+        )));
+    }
+    read_bounded(path, MAX_MTL_BYTES)
+}
+
+/// A regular file's bytes, refused past `max` bytes however it grows while read.
+pub fn read_bounded(path: &Path, max: u64) -> std::io::Result<Vec<u8>> {
+    use std::io::Read;
+    let f = std::fs::File::open(path)?;
+    let mut bytes = Vec::new();
+    f.take(max + 1).read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > max {
+        return Err(std::io::Error::other(format!("more than {max} bytes")));
+    }
+    Ok(bytes)
+}
+
+/// [`read`] of bytes already read (`path` gives the kind and the folder of an OBJ's
+/// material file): the pieces of [`pieces`] as one mesh.
+pub fn parse(bytes: &[u8], path: &Path) -> Result<TriMesh, String> {
+    let mut mesh = TriMesh::default();
+    let mut index: HashMap<[u64; 3], u32> = HashMap::new();
+    for p in pieces(bytes, path)? {
+        let mut ids = Vec::with_capacity(p.mesh.vertices.len());
+        for v in &p.mesh.vertices {
             // +0 and −0 are one position.
             let key = v.map(|x| (x + 0.0).to_bits());
             let next = mesh.vertices.len() as u32;
             let id = *index.entry(key).or_insert(next);
             if id == next {
-                mesh.vertices.push(v.map(f64::from));
+                mesh.vertices.push(*v);
             }
             ids.push(id);
         }
-        for f in &m.faces {
-            let Some(t) = f
-                .iter()
-                .map(|&i| ids.get(i as usize).copied())
-                .collect::<Option<Vec<u32>>>()
-            else {
-                return Err("a face names a vertex it does not have".into());
-            };
+        for f in &p.mesh.triangles {
+            let t = f.map(|i| ids[i as usize]);
             if t[0] != t[1] && t[1] != t[2] && t[0] != t[2] {
-                mesh.triangles.push([t[0], t[1], t[2]]);
+                mesh.triangles.push(t);
             }
             if mesh.triangles.len() > MAX_TRIANGLES {
                 return Err(format!("more than {MAX_TRIANGLES} triangles"));
@@ -339,9 +493,9 @@ pub(crate) fn norm(a: [f64; 3]) -> f64 {
     dot(a, a).sqrt()
 }
 
-#[cfg(test)]
-/// A closed box mesh of these half sizes, outward triangles.
-pub(crate) fn box_mesh(h: [f64; 3]) -> TriMesh {
+/// A closed box mesh of these half sizes about the origin, outward triangles
+/// (vertex `i` at ±h by the bits of `i`: x by bit 0, y by bit 1, z by bit 2).
+pub fn box_mesh(h: [f64; 3]) -> TriMesh {
     let vertices = (0..8)
         .map(|i| {
             [
