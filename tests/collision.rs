@@ -81,15 +81,182 @@ fn clearance_by_hand_against_a_rotated_box() {
 }
 
 #[test]
-fn the_base_is_not_checked_against_the_world() {
-    // A table the base stands in: every configuration would collide with it.
+fn a_base_inside_an_obstacle_collides_in_every_configuration() {
+    // A table the base stands in: every configuration collides with it.
     let robot = Robot::builtin("ur5").unwrap();
     let spheres = "collision_spheres:\n  base:\n    - {center: [0, 0, 0], radius: 0.1}\n  link6:\n    - {center: [0, 0, 0], radius: 0.05}\n";
     let world = "cuboid:\n  table: {dims: [1, 1, 0.1], pose: [0, 0, 0, 1, 0, 0, 0]}\n";
     let c = Collision::from_yaml(&robot, spheres, "s.yml", Some((world, "w.yml"))).unwrap();
     let q = [0.0, -1.2, 1.0, 0.0, 0.0, 0.0];
     let k = c.clearance(&robot, &q).unwrap().unwrap();
-    assert_ne!(k.link, "base", "{k:?}");
+    assert_eq!(
+        (k.link.as_str(), k.other.as_str()),
+        ("base", "table"),
+        "{k:?}"
+    );
+    assert!((k.distance + 0.15).abs() < 1e-12, "{k:?}");
+    assert!(!c.is_free(&robot, &q).unwrap());
+    let solver = Solver::builder(&robot)
+        .backend(Backend::Cpu)
+        .collision(&c)
+        .max_iter(4)
+        .build()
+        .unwrap();
+    let fixed = solver.fixed_clearance().unwrap();
+    assert_eq!(
+        (fixed.link.as_str(), fixed.other.as_str()),
+        ("base", "table")
+    );
+    assert!(fixed.distance < 0.0);
+    let out = solver.solve(&[robot.fk(&q).unwrap()]).unwrap();
+    assert_eq!(out[0].status, Status::Collision, "{:?}", out[0]);
+    // The command line says so, names both, and counts the rows in collision.
+    let (s, w, p, o) = (
+        tmp("base-s.yml"),
+        tmp("base-w.yml"),
+        tmp("base-p.csv"),
+        tmp("base-o.csv"),
+    );
+    std::fs::write(&s, spheres).unwrap();
+    std::fs::write(&w, world).unwrap();
+    let t = robot.fk(&q).unwrap();
+    let r = glam::DQuat::from_mat3(&t.matrix3);
+    std::fs::write(
+        &p,
+        format!(
+            "id,x,y,z,qw,qx,qy,qz\n0,{},{},{},{},{},{},{}\n",
+            t.translation.x, t.translation.y, t.translation.z, r.w, r.x, r.y, r.z
+        ),
+    )
+    .unwrap();
+    let args = [
+        "solve",
+        "--robot",
+        "ur5",
+        "--spheres",
+        s.to_str().unwrap(),
+        "--world",
+        w.to_str().unwrap(),
+    ];
+    let (code, _, err) = antik(
+        &[
+            &args[..],
+            &[
+                "--poses",
+                p.to_str().unwrap(),
+                "--out",
+                o.to_str().unwrap(),
+                "--max-iter",
+                "4",
+            ],
+        ]
+        .concat(),
+    );
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("link `base` is inside obstacle `table`"),
+        "{err}"
+    );
+    assert!(
+        err.contains("0/1 converged (0.00%), 1 in collision"),
+        "{err}"
+    );
+    let (code, out, err) = antik(&[
+        "clearance",
+        "--robot",
+        "ur5",
+        "--spheres",
+        s.to_str().unwrap(),
+        "--world",
+        w.to_str().unwrap(),
+        "--q",
+        "0,-1.2,1,0,0,0",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("false") && out.contains("table"), "{out}");
+}
+
+#[test]
+fn the_links_no_joint_moves_count_in_the_clearance() {
+    // The Panda's spheres in the cubby, whose floor is 1 cm below the base's
+    // spheres: every clearance is the smallest of every sphere's exact distance to
+    // every obstacle (parry3d-f64), the base's included.
+    use parry3d_f64::query::PointQuery;
+    let robot = Robot::builtin("panda").unwrap();
+    let c = scene(
+        &robot,
+        "data/robots/panda_spheres.yml",
+        "data/worlds/cubby.yml",
+    )
+    .without_self_collision();
+    let world: serde_json::Value =
+        serde_saphyr::from_str(&std::fs::read_to_string("data/worlds/cubby.yml").unwrap()).unwrap();
+    let boxes: Vec<(parry3d_f64::shape::Cuboid, parry3d_f64::math::Pose)> = world["cuboid"]
+        .as_object()
+        .unwrap()
+        .values()
+        .map(|b| {
+            let d: Vec<f64> = b["dims"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_f64().unwrap())
+                .collect();
+            let p: Vec<f64> = b["pose"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_f64().unwrap())
+                .collect();
+            assert_eq!(&p[3..], [1.0, 0.0, 0.0, 0.0]);
+            (
+                parry3d_f64::shape::Cuboid::new(parry3d_f64::math::Vector::new(
+                    d[0] / 2.0,
+                    d[1] / 2.0,
+                    d[2] / 2.0,
+                )),
+                parry3d_f64::math::Pose::from_translation(parry3d_f64::math::Vector::new(
+                    p[0], p[1], p[2],
+                )),
+            )
+        })
+        .collect();
+    let mut rng = SplitMix64(41);
+    let (mut base_closest, mut rows) = (0, 0);
+    while rows < 300 {
+        let q: Vec<f64> = robot
+            .limits()
+            .iter()
+            .map(|[lo, hi]| rng.range(*lo, *hi))
+            .collect();
+        let mut want = f64::INFINITY;
+        let mut link = String::new();
+        for s in c.spheres_at(&robot, &q).unwrap() {
+            let p = parry3d_f64::math::Vector::new(s.center[0], s.center[1], s.center[2]);
+            let floor = s.center[2] + 0.07;
+            let boxed = boxes
+                .iter()
+                .map(|(b, at)| {
+                    // Signed: negative inside.
+                    let proj = b.project_point(at, p, false);
+                    let d = (proj.point - p).length();
+                    if proj.is_inside { -d } else { d }
+                })
+                .fold(f64::INFINITY, f64::min);
+            let d = boxed.min(floor) - s.radius;
+            if d < want {
+                (want, link) = (d, s.link);
+            }
+        }
+        let got = c.clearance(&robot, &q).unwrap().unwrap();
+        assert!(
+            (got.distance - want).abs() < 1e-9,
+            "q {q:?}: {got:?}, want {want} ({link})"
+        );
+        base_closest += (link == "base") as usize;
+        rows += 1;
+    }
+    assert!(base_closest > 0, "the base was never the closest");
 }
 
 #[test]
@@ -1168,4 +1335,56 @@ fn render_writes_to_standard_output_and_clearance_reads_json_lines() {
     ]);
     assert_eq!(code, 2);
     assert!(err.contains("--q <Q>|--joints <JOINTS>"), "{err}");
+}
+
+#[test]
+fn a_model_of_another_robot_is_refused_though_its_links_are_named_alike() {
+    // The UR5's spheres on a PUMA 560 (both DH built-ins name their links base,
+    // link1, …, link6, tool): refused by the builder and by every check.
+    let (ur5, puma) = (
+        Robot::builtin("ur5").unwrap(),
+        Robot::builtin("puma560").unwrap(),
+    );
+    let c = Collision::from_files(&ur5, "data/robots/ur5_spheres.yml".as_ref(), None).unwrap();
+    let names = |r: &Robot| {
+        r.chain()
+            .links
+            .iter()
+            .map(|l| l.name.clone())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(
+        names(&ur5),
+        names(&puma),
+        "the test needs links named alike"
+    );
+    let e = Solver::builder(&puma)
+        .collision(&c)
+        .build()
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        e.contains("another robot than puma560") && e.contains("named alike"),
+        "{e}"
+    );
+    let q = [0.0; 6];
+    for e in [
+        c.is_free(&puma, &q).err(),
+        c.clearance(&puma, &q).err(),
+        c.spheres_at(&puma, &q).err(),
+    ] {
+        let e = e.unwrap().to_string();
+        assert!(e.contains("another robot"), "{e}");
+    }
+    // The robot it was made for takes it, and so does the same robot with a
+    // joint held.
+    assert!(Solver::builder(&ur5).collision(&c).build().is_ok());
+    assert!(
+        Solver::builder(&ur5)
+            .collision(&c)
+            .fix(3, 0.5)
+            .build()
+            .is_ok()
+    );
 }

@@ -7,7 +7,7 @@
      beside this file), to which sphere models are fitted. The visual meshes are not
      shipped. -->
 <robot name="puma560">
-  <link name="link0"><collision><origin xyz="0 0 -0.05" rpy="0 0 0"/><geometry><cylinder radius="0.15" length="0.1"/></geometry></collision>
+  <link name="link0"><collision><origin xyz="0 0 -0.025" rpy="0 0 0"/><geometry><cylinder radius="0.15" length="0.05"/></geometry></collision>
     <visual><geometry><mesh filename="package://puma/meshes/link0.stl"/></geometry></visual></link>
   <link name="link1"><collision><origin xyz="0 0 0.336" rpy="0 0 0"/><geometry><cylinder radius="0.09" length="0.572"/></geometry></collision>
     <visual><geometry><mesh filename="package://puma/meshes/link1.stl"/></geometry></visual></link>

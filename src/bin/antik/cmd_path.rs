@@ -133,6 +133,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         b = b.collision(c);
     }
     let solver = b.build()?;
+    crate::common::warn_fixed_collision(&solver);
     let records = antik::io::poses::read_poses(&a.poses)?;
     // A row that is no pose (NaN, not rigid) is invalid and splits the path there.
     let targets: Vec<Option<glam::DAffine3>> = records

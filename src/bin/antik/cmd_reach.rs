@@ -185,6 +185,7 @@ fn setup(a: &mut Args) -> anyhow::Result<(Robot, antik::Solver, ReachOptions, Ar
         b = b.collision(c);
     }
     let solver = b.build()?;
+    crate::common::warn_fixed_collision(&solver);
     Ok((robot, solver, opts, cancel))
 }
 

@@ -178,6 +178,7 @@ impl Setup {
             Paths::new(a.max_step)?;
         }
         let solver = b.build()?;
+        crate::common::warn_fixed_collision(&solver);
         if !a.quiet {
             warn!("antik: using {}", solver.backend_info());
         }
@@ -409,6 +410,7 @@ struct Summary {
     solved: usize,
     ok: usize,
     invalid: usize,
+    collision: usize,
     found: usize,
     pos: LogHistogram,
     rot: LogHistogram,
@@ -422,6 +424,7 @@ impl Summary {
             solved: 0,
             ok: 0,
             invalid: 0,
+            collision: 0,
             found: 0,
             pos: LogHistogram::new(),
             rot: LogHistogram::new(),
@@ -440,6 +443,7 @@ impl Summary {
             }
             self.solved += 1;
             self.ok += usize::from(o.converged());
+            self.collision += usize::from(o.status == Status::Collision);
             self.found += o.solutions.iter().filter(|s| s.converged).count();
             self.pos.add(o.solutions[0].pos_err);
             self.rot.add(o.solutions[0].rot_err);
@@ -470,8 +474,14 @@ impl Summary {
         } else {
             String::new()
         };
+        // The rows that meet the pose only in collision, said where there are any.
+        let collided = if self.collision > 0 {
+            format!(", {} in collision", self.collision)
+        } else {
+            String::new()
+        };
         warn!(
-            "antik: {} poses ({} invalid{resumed}), {}/{} converged ({:.2}%), median pos_err {:.1e}, rot_err {:.1e}, {:.2} s, {:.0} poses/s -> {out_name}",
+            "antik: {} poses ({} invalid{resumed}), {}/{} converged ({:.2}%){collided}, median pos_err {:.1e}, rot_err {:.1e}, {:.2} s, {:.0} poses/s -> {out_name}",
             self.total,
             self.invalid,
             self.ok,

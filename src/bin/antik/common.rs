@@ -558,3 +558,14 @@ pub fn geometry_options(
     }
     opts
 }
+
+/// Says so when a link no free joint moves (the base, say) is inside an obstacle:
+/// every configuration collides then, and every pose's answer is `collision`.
+pub fn warn_fixed_collision(solver: &antik::Solver) {
+    if let Some(k) = solver.fixed_clearance().filter(|k| k.distance < 0.0) {
+        warn!(
+            "antik: warning: link `{}` is inside obstacle `{}` by {:.4} m whatever the joints: every configuration collides",
+            k.link, k.other, -k.distance
+        );
+    }
+}

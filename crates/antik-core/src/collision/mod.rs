@@ -90,12 +90,16 @@ pub struct Model {
     pub spheres: Vec<Sphere>,
     /// The chain's link names (the index of [`Sphere::link`]).
     pub links: Vec<String>,
+    /// The [`Chain::fingerprint`] of the chain it was made for: a model fits a
+    /// robot of that geometry only, whatever its links are named.
+    pub robot: u64,
     /// Per link, its self-collision buffer (metres, added to both spheres of a pair).
     pub buffers: Vec<f64>,
-    /// Per link, whether no joint moves it (the base and what is rigid on it): its
-    /// spheres are not checked against the world, since their distances do not
-    /// depend on the joints (a robot mounted on a table would otherwise collide in
-    /// every configuration); they are checked against the moving links.
+    /// Per link, whether no joint moves it (the base and what is rigid on it, and
+    /// in a solve with held joints what only they move): its distances to the
+    /// world are the same in every configuration, so they enter no penalty term
+    /// (no joint changes them), but they are checked and count in the clearance
+    /// like any other (a base inside an obstacle collides in every configuration).
     pub fixed: Vec<bool>,
     /// Pairs of spheres checked against each other (different links, not ignored).
     pub pairs: Vec<(u32, u32)>,
@@ -116,6 +120,7 @@ impl std::fmt::Debug for Model {
         f.debug_struct("Model")
             .field("spheres", &self.spheres)
             .field("links", &self.links)
+            .field("robot", &format_args!("{:016x}", self.robot))
             .field("buffers", &self.buffers)
             .field("fixed", &self.fixed)
             .field(
@@ -163,11 +168,30 @@ impl Model {
             spheres,
             fixed: chain.links.iter().map(|l| l.joint == 0).collect(),
             links: chain.links.iter().map(|l| l.name.clone()).collect(),
+            robot: chain.fingerprint(),
             buffers: vec![0.0; chain.links.len()],
             pairs: Vec::new(),
             world: Vec::new(),
             broad: Broad::default(),
         }
+    }
+
+    /// Whether the model was made for `chain` (its geometry, not only its link
+    /// names): why not, in words, when it was not.
+    pub fn fits(&self, chain: &Chain) -> std::result::Result<(), String> {
+        if self.robot == chain.fingerprint() && self.links.len() == chain.links.len() {
+            return Ok(());
+        }
+        let alike = self.links.iter().eq(chain.links.iter().map(|l| &l.name));
+        Err(format!(
+            "the collision model was made for another robot than {}{}",
+            chain.name,
+            if alike {
+                " (its links are named alike; their geometry differs)"
+            } else {
+                ""
+            }
+        ))
     }
 
     /// Sets which sphere pairs are checked for self-collision: every pair of
@@ -249,8 +273,15 @@ impl Model {
     /// A world pair whose distance is surely at least `cutoff` (by the obstacle's
     /// bounding ball) is skipped: `f64::INFINITY` visits every pair.
     /// (The cutoff may fall while the pairs are visited: [`Model::closest`] lowers
-    /// it to the best distance so far.)
-    fn each(&self, c: &[[f64; 3]], cutoff: &Cell<f64>, mut f: impl FnMut(f64, f64, u32, Other)) {
+    /// it to the best distance so far.) With `moving`, the fixed links' world
+    /// pairs are left out (no joint changes them).
+    fn each(
+        &self,
+        c: &[[f64; 3]],
+        cutoff: &Cell<f64>,
+        moving: bool,
+        mut f: impl FnMut(f64, f64, u32, Other),
+    ) {
         let _t = profile::timer();
         let mut pair = |i: u32, j: u32| {
             let (a, b) = (&self.spheres[i as usize], &self.spheres[j as usize]);
@@ -263,7 +294,9 @@ impl Model {
             for &(i, j) in &self.pairs {
                 pair(i, j);
             }
-            self.each_obstacle(c, cutoff, &mut |d, i, k| pair_world(&mut f, d, i, k));
+            self.each_obstacle(c, cutoff, moving, &mut |d, i, k| {
+                pair_world(&mut f, d, i, k)
+            });
             return;
         }
         // The self pairs link pair by link pair: one whose links' balls are surely
@@ -308,15 +341,19 @@ impl Model {
                 }
             }
         }
-        self.each_obstacle(c, cutoff, &mut |d, i, k| pair_world(&mut f, d, i, k));
+        self.each_obstacle(c, cutoff, moving, &mut |d, i, k| {
+            pair_world(&mut f, d, i, k)
+        });
     }
 
     /// The world half of [`Model::each`]: `f(distance − radius, sphere, obstacle)`
-    /// for each moving sphere and obstacle not surely at least `cutoff` apart.
+    /// for each sphere (each moving one with `moving`) and obstacle not surely at
+    /// least `cutoff` apart.
     fn each_obstacle(
         &self,
         c: &[[f64; 3]],
         cutoff: &Cell<f64>,
+        moving: bool,
         f: &mut dyn FnMut(f64, u32, usize),
     ) {
         let broad = &self.broad;
@@ -324,7 +361,7 @@ impl Model {
         for (k, (_, shape)) in self.world.iter().enumerate() {
             if !built {
                 for (i, s) in self.spheres.iter().enumerate() {
-                    if !self.fixed[s.link] {
+                    if !(moving && self.fixed[s.link]) {
                         f(shape.distance(c[i]) - s.radius, i as u32, k);
                     }
                 }
@@ -347,7 +384,7 @@ impl Model {
             };
             for (link, range) in &broad.world_links {
                 match broad.anchors[*link] {
-                    _ if self.fixed[*link] => continue,
+                    _ if moving && self.fixed[*link] => continue,
                     Some((a, r)) if far(a, r) => continue,
                     _ => {}
                 }
@@ -362,6 +399,30 @@ impl Model {
                 }
             }
         }
+    }
+
+    /// The closest pair of a fixed link's sphere and an obstacle at the centres `c`
+    /// (a distance no joint changes: below 0, every configuration collides);
+    /// `None` without a world or fixed spheres.
+    pub fn fixed_closest(&self, c: &[[f64; 3]]) -> Option<Closest> {
+        let mut best: Option<(f64, usize, usize)> = None;
+        for (k, (_, shape)) in self.world.iter().enumerate() {
+            for (i, s) in self.spheres.iter().enumerate() {
+                if self.fixed[s.link] {
+                    let d = shape.distance(c[i]) - s.radius;
+                    if best.is_none_or(|b| d < b.0) {
+                        best = Some((d, i, k));
+                    }
+                }
+            }
+        }
+        best.map(|(d, i, k)| Closest {
+            clearance: d,
+            between: (
+                self.links[self.spheres[i].link].clone(),
+                self.world[k].0.clone(),
+            ),
+        })
     }
 
     /// The smallest distance (minus radii, no buffers) of a few of the pairs
@@ -391,8 +452,8 @@ impl Model {
             }
         }
         for (_, shape) in &self.world {
-            for (link, range) in &broad.world_links {
-                if let (false, Some((_, cl))) = (self.fixed[*link], broad.world.get(range.start)) {
+            for (_, range) in &broad.world_links {
+                if let Some((_, cl)) = broad.world.get(range.start) {
                     let a = cl.anchor as usize;
                     best = best.min(shape.distance(c[a]) - self.spheres[a].radius);
                 }
@@ -415,7 +476,7 @@ impl Model {
         // the best, and free when the cutoff is not below 0.
         let ub = self.some_distance(c);
         let cutoff = Cell::new((ub + 1e-9 + ub.abs() * 1e-12).max(0.0));
-        self.each(c, &cutoff, |d, buffered, i, o| {
+        self.each(c, &cutoff, false, |d, buffered, i, o| {
             free &= buffered >= 0.0;
             if best.is_none_or(|b| d < b.0) {
                 best = Some((d, i, o));
@@ -439,7 +500,7 @@ impl Model {
     /// may collide with) at the centres `c`.
     pub fn colliding(&self, c: &[[f64; 3]]) -> Vec<bool> {
         let mut hit = vec![false; self.spheres.len()];
-        self.each(c, &Cell::new(0.0), |_, buffered, i, o| {
+        self.each(c, &Cell::new(0.0), false, |_, buffered, i, o| {
             if buffered < 0.0 {
                 hit[i as usize] = true;
                 if let Other::Sphere(j) = o {
@@ -454,7 +515,7 @@ impl Model {
     /// self distance ≥ the buffers.
     pub fn free(&self, c: &[[f64; 3]]) -> bool {
         let mut ok = true;
-        self.each(c, &Cell::new(0.0), |_, buffered, _, _| {
+        self.each(c, &Cell::new(0.0), false, |_, buffered, _, _| {
             ok &= buffered >= 0.0
         });
         ok
@@ -464,7 +525,7 @@ impl Model {
     /// is below `margin`.
     pub fn terms(&self, c: &[[f64; 3]], margin: f64, out: &mut Vec<Term>) {
         out.clear();
-        self.each(c, &Cell::new(margin), |_, buffered, i, o| {
+        self.each(c, &Cell::new(margin), true, |_, buffered, i, o| {
             if buffered >= margin {
                 return;
             }
@@ -611,7 +672,7 @@ mod tests {
             }
             // How many pairs the broad phase passed over at cutoff 0.
             let mut seen = 0;
-            m.each(&c, &Cell::new(0.0), |_, _, _, o| {
+            m.each(&c, &Cell::new(0.0), false, |_, _, _, o| {
                 seen += matches!(o, Other::Sphere(_)) as usize
             });
             skipped += m.pairs.len() - seen;
@@ -685,6 +746,7 @@ mod tests {
                 radius: 0.05,
             }],
             links: chain.links.iter().map(|l| l.name.clone()).collect(),
+            robot: chain.fingerprint(),
             buffers: vec![0.0; chain.links.len()],
             fixed: chain.links.iter().map(|l| l.joint == 0).collect(),
             pairs: Vec::new(),

@@ -258,6 +258,45 @@ impl Chain {
         self.joints.len()
     }
 
+    /// A fingerprint of the chain's geometry: its fixed transforms, its joints'
+    /// kinds, and its links (name, joint, offset, or what hangs them). Two robots
+    /// whose links are named alike but sit elsewhere (every DH built-in names its
+    /// links `base`, `link1`, …) differ; names of the robot and its joints, limits,
+    /// the values held joints are held at and the source do not count.
+    pub fn fingerprint(&self) -> u64 {
+        let mut b: Vec<u8> = Vec::new();
+        let iso = |b: &mut Vec<u8>, t: &Iso| {
+            for v in t.r.iter().flatten().chain(&t.t) {
+                b.extend((v + 0.0).to_bits().to_le_bytes());
+            }
+        };
+        for f in &self.fixed {
+            iso(&mut b, f);
+        }
+        for j in &self.joints {
+            b.extend(j.kind.code().to_le_bytes());
+        }
+        for l in &self.links {
+            b.extend(l.name.as_bytes());
+            b.push(0);
+            b.extend((l.joint as u64).to_le_bytes());
+            // A hanging link by what hangs it, not by the values its joints are
+            // held at (a model fits the robot whatever they are).
+            if l.hang.is_empty() {
+                iso(&mut b, &l.offset);
+            } else {
+                iso(&mut b, &l.anchor);
+                for h in &l.hang {
+                    b.extend(h.name.as_bytes());
+                    b.push(0);
+                    iso(&mut b, &h.origin);
+                    iso(&mut b, &h.axis);
+                }
+            }
+        }
+        crate::text::fnv1a(&b)
+    }
+
     /// Bounds on the chain's reach from its first joint's origin (the triangle
     /// inequality over the constant parts, plus every prismatic joint's largest
     /// travel): the largest distance to the origin of the last joint, and to the

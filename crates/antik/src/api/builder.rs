@@ -268,17 +268,8 @@ impl<'a> SolverBuilder<'a> {
             ));
         }
         if let Some(m) = &opts.collision {
-            let names: Vec<&str> = chain.links.iter().map(|l| l.name.as_str()).collect();
-            if m.links.iter().map(String::as_str).ne(names.iter().copied()) {
-                return Err(Error::param(
-                    "collision",
-                    "",
-                    format!(
-                        "the collision model was made for another robot than {}",
-                        chain.name
-                    ),
-                ));
-            }
+            m.fits(chain)
+                .map_err(|why| Error::param("collision", "", why))?;
         }
         let free = chain.reduce(&self.fixed)?;
         // Only the checks a free joint changes (fewer when joints are fixed).

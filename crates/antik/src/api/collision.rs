@@ -2,7 +2,7 @@
 
 use super::Robot;
 use crate::collision::{Model, parse_spheres_in, parse_world};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use std::path::Path;
 use std::sync::Arc;
 
@@ -222,6 +222,14 @@ impl Collision {
         }
     }
 
+    /// Whether the model was made for `robot` (its geometry, not only its link
+    /// names): an error on `collision` when not.
+    pub fn fits(&self, robot: &Robot) -> Result<()> {
+        self.model
+            .fits(robot.chain())
+            .map_err(|why| Error::param("collision", "", why))
+    }
+
     /// The spheres, the obstacles, and the sphere pairs checked for self-collision.
     pub fn counts(&self) -> (usize, usize, usize) {
         let m = &self.model;
@@ -231,6 +239,7 @@ impl Collision {
     /// The clearance of `robot` at joints `q` (all joints) and what it is measured
     /// between; `None` when there is nothing to check (no obstacles and no pairs).
     pub fn clearance(&self, robot: &Robot, q: &[f64]) -> Result<Option<crate::Clearance>> {
+        self.fits(robot)?;
         robot.fk(q)?;
         let c = self.model.centers(robot.chain(), q);
         Ok(self.model.closest(&c).map(|k| crate::Clearance {
@@ -243,6 +252,7 @@ impl Collision {
     /// The spheres of `robot` at joints `q` (all joints): centres in the base frame,
     /// radii, links, and whether each collides.
     pub fn spheres_at(&self, robot: &Robot, q: &[f64]) -> Result<Vec<PlacedSphere>> {
+        self.fits(robot)?;
         robot.fk(q)?;
         let m = &self.model;
         let c = m.centers(robot.chain(), q);
@@ -274,6 +284,7 @@ impl Collision {
     /// Whether `robot` at joints `q` (all joints) is collision-free: no sphere inside
     /// an obstacle, no checked pair overlapping beyond its buffers.
     pub fn is_free(&self, robot: &Robot, q: &[f64]) -> Result<bool> {
+        self.fits(robot)?;
         robot.fk(q)?;
         let c = self.model.centers(robot.chain(), q);
         Ok(self.model.free(&c))

@@ -314,12 +314,39 @@ impl Solver {
 
     /// Whether the links no joint moves (the base and what is rigid on it) reach
     /// into the world's obstacles when the robot stands at `base` (a pose in the
-    /// world's frame). The solves never check these spheres against the world
-    /// (their distances do not depend on the joints); a base placement does.
-    /// `false` without a world. For many bases, [`Solver::base_check`] places the
-    /// spheres once.
+    /// world's frame): then every configuration there collides.
     pub fn base_collides(&self, base: &DAffine3) -> bool {
         self.base_check()(base)
+    }
+
+    /// The closest pair of a link no free joint moves (the base, what is rigid on
+    /// it, what only held joints move, at their values) and an obstacle: a
+    /// distance the same in every configuration, which counts in every solution's
+    /// clearance. Below 0 (a base inside an obstacle), every configuration
+    /// collides and every pose's answer is [`crate::Status::Collision`]. `None`
+    /// without a world.
+    pub fn fixed_clearance(&self) -> Option<crate::Clearance> {
+        let m = self.opts.collision.as_deref()?;
+        let c = m.centers(&self.free.chain, &self.fixed_q());
+        m.fixed_closest(&c).map(|k| crate::Clearance {
+            distance: k.clearance,
+            link: k.between.0,
+            other: k.between.1,
+        })
+    }
+
+    /// A full joint vector with the held joints at their values and the free
+    /// ones at the middle of their limits (0 where unbounded): where the links no
+    /// free joint moves stand.
+    fn fixed_q(&self) -> Vec<f64> {
+        let mid: Vec<f64> = (0..self.free.n())
+            .map(|k| {
+                let l = self.free.joint(k).limits;
+                let mid = 0.5 * (l[0] + l[1]);
+                if mid.is_finite() { mid } else { 0.0 }
+            })
+            .collect();
+        self.free.full_q(&mid)
     }
 
     /// [`Solver::base_collides`] as a function of the base, the fixed links'
@@ -331,16 +358,7 @@ impl Solver {
         };
         let spheres: Vec<([f64; 3], f64)> = match &self.opts.collision {
             Some(m) if !world.is_empty() => {
-                let chain = &self.free.chain;
-                let q: Vec<f64> = chain
-                    .joints
-                    .iter()
-                    .map(|j| {
-                        let mid = 0.5 * (j.limits[0] + j.limits[1]);
-                        if mid.is_finite() { mid } else { 0.0 }
-                    })
-                    .collect();
-                let centers = m.centers(chain, &q);
+                let centers = m.centers(&self.free.chain, &self.fixed_q());
                 m.spheres
                     .iter()
                     .zip(centers)
