@@ -14,6 +14,7 @@ mod modules;
 mod partial;
 mod place;
 mod plans;
+mod probe;
 mod reach;
 mod reliability;
 mod robot_files;

@@ -17,7 +17,7 @@ fn s(p: &Path) -> &str {
 fn scene(html: &str) -> serde_json::Value {
     let start = html.find("id=\"antik-data\">").unwrap() + "id=\"antik-data\">".len();
     let end = start + html[start..].find("</script>").unwrap();
-    serde_json::from_str(&html[start..end].replace("<\\/", "</")).unwrap()
+    serde_json::from_str(&html[start..end]).unwrap()
 }
 
 fn f32s(b64: &str) -> Vec<f32> {
@@ -639,7 +639,74 @@ fn motion_cases(dir: &Path) -> Vec<serde_json::Value> {
         serde_json::json!({"name": "collision", "page": p, "golden": golden("collision"),
         "slideTo": 1, "collideAt": 1, "freeAt": 0, "spheres": true}),
     );
+    // `<!--<script>` in the title and an obstacle's name: the page still draws.
+    let (title, world) = hostile_names(dir, &world);
+    let p = view_page(
+        dir,
+        "hostile",
+        &[
+            "--robot",
+            "ur5",
+            "--solutions",
+            s(&two),
+            "--spheres",
+            s(&spheres),
+            "--world",
+            s(&world),
+            "--title",
+            &title,
+        ],
+    );
+    cases.push(serde_json::json!({"name": "hostile names", "page": p}));
     cases
+}
+
+/// A title and a copy of `world` whose obstacle is named with `<!--<script>`
+/// (which, unescaped in the page's data, would swallow the scripts after it).
+fn hostile_names(dir: &Path, world: &Path) -> (String, PathBuf) {
+    let w = dir.join("hostile_world.yml");
+    let text = std::fs::read_to_string(world).unwrap();
+    std::fs::write(
+        &w,
+        text.replace("crate:", "\"<!--<script>crate</script>\":"),
+    )
+    .unwrap();
+    ("<!--<script>a page</script>".to_string(), w)
+}
+
+#[test]
+fn names_that_open_html_comments_or_scripts_stay_in_the_data() {
+    let dir = scratch_dir("view-hostile");
+    let (spheres, world, two) = ur5_collision(&dir);
+    let (title, world) = hostile_names(&dir, &world);
+    let p = view_page(
+        &dir,
+        "hostile",
+        &[
+            "--robot",
+            "ur5",
+            "--solutions",
+            s(&two),
+            "--spheres",
+            s(&spheres),
+            "--world",
+            s(&world),
+            "--title",
+            &title,
+        ],
+    );
+    let html = std::fs::read_to_string(p).unwrap();
+    let start = html.find("id=\"antik-data\">").unwrap() + "id=\"antik-data\">".len();
+    let end = start + html[start..].find("</script>").unwrap();
+    assert!(!html[start..end].contains('<'), "a `<` in the data block");
+    // Three scripts: the data, three.js, the viewer.
+    assert_eq!(html.matches("<script").count(), 3);
+    let d = scene(&html);
+    assert_eq!(d["title"], title);
+    assert!(
+        d.to_string().contains("<!--<script>crate</script>"),
+        "the obstacle's name"
+    );
 }
 
 /// A reach map of the UR5; a placement of the Panda at the shelf.

@@ -4,7 +4,7 @@
 
 use crate::common::{CollisionArgs, SolveArgs};
 use crate::plot::PlanRow;
-use antik::io::output::{Output, check_output};
+use antik::io::output::check_output;
 use antik::{Robot, StepCost};
 use std::io::Write;
 use std::path::PathBuf;
@@ -121,7 +121,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let mut inputs: Vec<&std::path::Path> = if path.is_file() { vec![path] } else { vec![] };
     inputs.push(&a.poses);
     inputs.extend(a.collision.inputs());
-    check_output(&a.out, &inputs)?;
+    crate::common::check_out(&a.out, &inputs)?;
     let collision = a.collision.load(&mut robot)?;
     let mut b = a.solve.builder(&robot)?.backend(antik::Backend::Cpu);
     b = if samples == antik::MAX_SOLUTIONS {
@@ -162,14 +162,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if plan.q.iter().all(Option::is_none) {
         return Err(nothing_solved(&a.poses, &records));
     }
-    let mut output = Output::create(&a.out)?;
-    let partial = output.partial().to_path_buf();
-    let mut out = std::io::BufWriter::new(output.file());
-    write_plan(&records, &plan, robot.dof(), &mut out)
-        .and_then(|()| out.flush())
-        .map_err(|e| antik::Error::write(&partial, e))?;
-    drop(out);
-    output.finish()?;
+    crate::common::write_out(&a.out, |out| write_plan(&records, &plan, robot.dof(), out))?;
     let p = &plan.plan;
     let starts: Vec<&str> = (0..records.len())
         .filter(|&t| p.segment[t].is_some() && (t == 0 || p.segment[t] != p.segment[t - 1]))

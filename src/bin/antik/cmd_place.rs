@@ -126,6 +126,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     inputs.push(&a.tasks);
     inputs.extend(a.map.as_deref());
     inputs.extend(a.collision.inputs());
+    crate::common::no_stdout_npz(&a.out, "place")?;
     let mut outputs = vec![("out", a.out.as_path())];
     outputs.extend(a.plot.as_deref().map(|p| ("plot", p)));
     check_outputs(&outputs, &inputs)?;
@@ -285,6 +286,7 @@ pub struct InvertArgs {
 }
 
 pub fn invert(a: InvertArgs) -> anyhow::Result<()> {
+    crate::common::no_stdout_npz(&a.out, "invert")?;
     check_outputs(&[("out", a.out.as_path())], &[a.map.as_path()])?;
     let t0 = std::time::Instant::now();
     let (map, meta) = ReachMap::read_npz(&a.map)?;

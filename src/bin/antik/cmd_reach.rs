@@ -154,6 +154,7 @@ fn setup(a: &mut Args) -> anyhow::Result<(Robot, antik::Solver, ReachOptions, Ar
     let path = std::path::Path::new(&a.robot);
     let mut inputs: Vec<&std::path::Path> = if path.is_file() { vec![path] } else { vec![] };
     inputs.extend(a.collision.inputs());
+    crate::common::no_stdout_npz(&a.out, "reach")?;
     let mut outputs = vec![("out", a.out.as_path())];
     outputs.extend(a.plot.as_deref().map(|p| ("plot", p)));
     check_outputs(&outputs, &inputs)?;

@@ -4,7 +4,6 @@
 
 use crate::common::CollisionArgs;
 use antik::Robot;
-use antik::io::output::check_output;
 use antik::view::{Frame, PlaceLayer, ReachLayer, View};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -65,7 +64,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         .chain(a.collision.inputs())
         .filter(|p| p.is_file())
         .collect();
-    check_output(&a.out, &inputs)?;
+    crate::common::check_out(&a.out, &inputs)?;
     for p in [&a.solutions, &a.path, &a.reach, &a.place, &a.poses]
         .into_iter()
         .flatten()
@@ -104,7 +103,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     for w in &page.warnings {
         warn!("warning: {w}");
     }
-    write_page(&a.out, &page.html)?;
+    crate::common::write_out(&a.out, |w| w.write_all(page.html.as_bytes()))?;
     warn!(
         "wrote {} ({:.1} MB)",
         a.out.display(),
@@ -189,19 +188,6 @@ fn shown<'a>(
 fn name(p: &Path) -> String {
     p.file_name()
         .map_or(p.display().to_string(), |f| f.to_string_lossy().into())
-}
-
-/// The page, whole, through `OUT.partial` renamed when complete.
-fn write_page(out: &Path, html: &str) -> anyhow::Result<()> {
-    use std::io::Write as _;
-    let mut o = antik::io::output::Output::create(out)?;
-    let partial = o.partial().to_path_buf();
-    o.file()
-        .write_all(html.as_bytes())
-        .and_then(|()| o.file().sync_all())
-        .map_err(|e| antik::Error::write(&partial, e))?;
-    o.finish()?;
-    Ok(())
 }
 
 /// Target poses and the row of each id.

@@ -569,3 +569,51 @@ pub fn warn_fixed_collision(solver: &antik::Solver) {
         );
     }
 }
+
+/// Whether `--out` names standard output (`-`).
+pub fn is_stdout(out: &std::path::Path) -> bool {
+    out.as_os_str() == "-"
+}
+
+/// [`antik::io::output::check_output`], passed over for standard output.
+pub fn check_out(out: &std::path::Path, inputs: &[&std::path::Path]) -> anyhow::Result<()> {
+    if !is_stdout(out) {
+        antik::io::output::check_output(out, inputs)?;
+    }
+    Ok(())
+}
+
+/// Writes an output whole: to standard output for `-`, else through `OUT.partial`
+/// renamed when `write` has written all of it.
+pub fn write_out(
+    out: &std::path::Path,
+    write: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>,
+) -> anyhow::Result<()> {
+    use std::io::Write as _;
+    if is_stdout(out) {
+        let mut w = std::io::BufWriter::new(std::io::stdout().lock());
+        write(&mut w)
+            .and_then(|()| w.flush())
+            .map_err(|e| anyhow::anyhow!("standard output: {e}"))?;
+        return Ok(());
+    }
+    let mut output = antik::io::output::Output::create(out)?;
+    let partial = output.partial().to_path_buf();
+    let mut w = std::io::BufWriter::new(output.file());
+    write(&mut w)
+        .and_then(|()| w.flush())
+        .map_err(|e| antik::Error::write(&partial, e))?;
+    drop(w);
+    output.finish()?;
+    Ok(())
+}
+
+/// Refuses `--out -` for a binary archive.
+pub fn no_stdout_npz(out: &std::path::Path, command: &str) -> anyhow::Result<()> {
+    if is_stdout(out) {
+        usage_bail!(
+            "--out -: antik {command} writes a binary .npz archive, not to standard output; name a file"
+        );
+    }
+    Ok(())
+}

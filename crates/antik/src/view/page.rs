@@ -210,6 +210,15 @@ fn scene(d: &Data<'_>) -> Value {
     })
 }
 
+/// JSON text made safe inside a `<script>` element: every `<` (which only stands
+/// inside strings) written `\u003c`, and the line and paragraph separators
+/// escaped too.
+pub(crate) fn json_for_script(json: &str) -> String {
+    json.replace('<', "\\u003c")
+        .replace('\u{2028}', "\\u2028")
+        .replace('\u{2029}', "\\u2029")
+}
+
 fn escape(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
@@ -219,8 +228,10 @@ fn escape(s: &str) -> String {
 
 /// The HTML document. Its content security policy lets it load nothing.
 pub(super) fn html(d: &Data<'_>) -> Result<String> {
-    // `</` cannot end the script early once escaped.
-    let data = scene(d).to_string().replace("</", "<\\/");
+    // No `<` in the data block: `</script>` cannot end it early, nor `<!--`
+    // open a comment that swallows the scripts after it (`\u003c` is `<` to
+    // JSON.parse).
+    let data = json_for_script(&scene(d).to_string());
     let license = THREE_LICENSE.replace("*/", "* /");
     let mut out = String::with_capacity(data.len() + THREE.len() + SCRIPT.len() + 4096);
     out += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";

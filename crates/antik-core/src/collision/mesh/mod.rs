@@ -81,6 +81,19 @@ impl MeshPaths {
         if pkg.is_empty() || file.is_empty() {
             return Err(format!("`package://{rest}`: needs package://NAME/FILE"));
         }
+        // The file stays inside its package: no `..`, no root, no drive.
+        let inside = Path::new(file).components().all(|c| {
+            matches!(
+                c,
+                std::path::Component::Normal(_) | std::path::Component::CurDir
+            )
+        });
+        if !inside || pkg == ".." || pkg == "." || pkg.contains('\\') {
+            return Err(format!(
+                "`package://{}`: a package's file must lie inside it (no `..`, no absolute path)",
+                crate::text::clip(rest, 200)
+            ));
+        }
         let hit = |root: PathBuf| -> Option<PathBuf> {
             let p = root.join(file);
             p.exists().then_some(p)
@@ -614,6 +627,20 @@ mod tests {
             .unwrap_err();
         assert!(e.contains("--package-path nope=DIR"), "{e}");
         assert!(MeshPaths::default().resolve("http://x/y.stl").is_err());
+        // Nothing outside the package, whichever way it is asked.
+        for name in [
+            "package://my_robot/../../x.stl",
+            "package://my_robot/meshes/../../../etc/passwd",
+            "package://my_robot//etc/passwd",
+            "package://../share/my_robot/meshes/a.stl",
+        ] {
+            let e = above.resolve(name).unwrap_err();
+            assert!(e.contains("must lie inside it"), "{name}: {e}");
+        }
+        assert_eq!(
+            above.resolve("package://my_robot/./meshes/a.stl").unwrap(),
+            pkg.join("./meshes/a.stl")
+        );
         // Relative names are read beside the URDF; file:// as given.
         assert_eq!(
             above.resolve("../meshes/a.stl").unwrap(),
