@@ -68,3 +68,167 @@ fn out_dash_is_standard_output_or_refused_for_an_archive() {
     }
     assert!(!cwd.join("-").exists(), "a file named `-`");
 }
+
+/// A UR5 map (`antik reach`, coarse) in `dir`.
+fn ur5_map(dir: &Path) -> std::path::PathBuf {
+    let m = dir.join("ur5.npz");
+    let (code, _, err) = run(&[
+        "reach",
+        "--robot",
+        "ur5",
+        "--resolution",
+        "0.25",
+        "--orientations",
+        "8",
+        "--out",
+        m.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    m
+}
+
+/// The archive at `from` with member `name` replaced by `edit` of its values,
+/// written to `to`.
+fn edited(from: &Path, to: &Path, name: &str, edit: impl Fn(&mut antik::io::npz::Values)) {
+    use antik::io::npz::{Array, NpzWriter, Values};
+    let mut a = antik::io::npz::read_npz(&std::fs::read(from).unwrap(), "m.npz").unwrap();
+    edit(&mut a.get_mut(name).unwrap().1);
+    let mut w = NpzWriter::new(std::io::Cursor::new(Vec::new()));
+    let mut names: Vec<&String> = a.keys().collect();
+    names.sort();
+    for k in names {
+        let (shape, v) = &a[k];
+        let arr = match v {
+            Values::F64(v) => Array::F64(v),
+            Values::I64(v) => Array::I64(v),
+            Values::Bool(v) => Array::Bool(v),
+            Values::Text(t) => Array::Text(t),
+        };
+        w.add(k, shape, arr).unwrap();
+    }
+    std::fs::write(to, w.finish().unwrap().into_inner()).unwrap();
+}
+
+#[test]
+fn a_map_proves_what_it_holds_and_no_reachable_task_is_no_best_base() {
+    use antik::io::npz::Values;
+    let dir = scratch_dir("probe-map");
+    let m = ur5_map(&dir);
+    let tasks = sweep(&dir);
+    let out = dir.join("p.npz");
+    let place = |map: &str, extra: &[&str]| {
+        let mut a = vec![
+            "place",
+            "--robot",
+            "ur5",
+            "--tasks",
+            &tasks,
+            "--map",
+            map,
+            "--region",
+            "-0.2,0.2,-0.2,0.2",
+        ];
+        a.extend(extra);
+        a.extend(["--out", out.to_str().unwrap()]);
+        run(&a)
+    };
+    let (code, _, err) = place(m.to_str().unwrap(), &[]);
+    assert_eq!(code, Some(0), "{err}");
+    std::fs::remove_file(&out).unwrap();
+    let bad = dir.join("bad.npz");
+    type Edit = Box<dyn Fn(&mut Values)>;
+    let cases: Vec<(&str, Edit, &str)> = vec![
+        (
+            "manipulability",
+            Box::new(|v| {
+                if let Values::F64(v) = v {
+                    v.iter_mut().for_each(|x| *x = -*x - 1.0)
+                }
+            }),
+            "manipulability: voxel 0 is",
+        ),
+        (
+            "rejected",
+            Box::new(|v| {
+                if let Values::Bool(v) = v {
+                    v.iter_mut().for_each(|x| *x = true)
+                }
+            }),
+            "is both",
+        ),
+        (
+            "index",
+            Box::new(|v| {
+                if let Values::F64(v) = v {
+                    v[0] = 0.75
+                }
+            }),
+            "index: voxel 0 is 0.75",
+        ),
+    ];
+    for (member, edit, says) in cases {
+        edited(&m, &bad, member, edit);
+        for cmd in [
+            place(bad.to_str().unwrap(), &[]),
+            run(&[
+                "invert",
+                "--map",
+                bad.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+            ]),
+        ] {
+            let (code, _, err) = cmd;
+            assert_eq!(code, Some(3), "{member}: {err}");
+            assert!(
+                err.contains(says) && err.contains("bad.npz"),
+                "{member}: {err}"
+            );
+            assert!(!out.exists());
+        }
+    }
+    // Not regular files: refused at once, no read without bound, no wait.
+    let fifo = dir.join("fifo.npz");
+    let made = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .is_ok_and(|s| s.success());
+    for map in ["/dev/zero", fifo.to_str().unwrap()]
+        .into_iter()
+        .take(1 + made as usize)
+    {
+        let t = std::time::Instant::now();
+        for (code, _, err) in [
+            place(map, &[]),
+            run(&["invert", "--map", map, "--out", out.to_str().unwrap()]),
+        ] {
+            assert_eq!(code, Some(3), "{map}: {err}");
+            assert!(err.contains("not a regular file"), "{err}");
+        }
+        assert!(t.elapsed().as_secs() < 30);
+    }
+    // A region far from every task: exit 1, nothing written, no best base.
+    let (code, _, err) = run(&[
+        "place",
+        "--robot",
+        "ur5",
+        "--tasks",
+        &tasks,
+        "--map",
+        m.to_str().unwrap(),
+        "--region",
+        "30,31,30,31",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("no base reaches any of the 12 tasks") && !err.contains("best base"),
+        "{err}"
+    );
+    assert!(!out.exists());
+    // A long climb is bounded by the grid (each candidate is confirmed once).
+    let (code, _, err) = place(m.to_str().unwrap(), &["--climb", "1000000"]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(!err.contains("confirm fewer"), "{err}");
+}

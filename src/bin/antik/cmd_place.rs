@@ -169,6 +169,14 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let (map, map_meta) = load_map(&a, &solver)?;
     let t_map = t0.elapsed().as_secs_f64();
     let placed = antik::place::place(&solver, &map, &tasks, &opts)?;
+    if placed.candidates.first().is_none_or(|c| c.confirmed <= 0.0) {
+        return Err(anyhow::anyhow!(
+            "no base reaches any of the {} tasks: {} candidates voted, {} confirmed by IK, each 0 %; nothing written (widen --region or --z, or check the tasks against the robot's reach)",
+            tasks.len(),
+            placed.vote.score.len(),
+            placed.candidates.len()
+        ));
+    }
     let meta = meta(&a, &robot, &solver, &opts, &map_meta);
     placed.write_npz(&a.out, robot.dof(), &meta)?;
     if let Some(p) = &a.plot {
@@ -178,11 +186,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if !a.quiet {
         let best = placed.candidates.first().map_or(String::new(), |c| {
             format!(
-                "; best base x {:.3} y {:.3} yaw {:.3} z {:.3}: {:.1} % of {} tasks confirmed (the vote's estimate {:.1} %)",
-                c.base[0],
-                c.base[1],
-                c.base[2],
-                c.base[3],
+                "; best base x {} y {} yaw {} z {}: {:.1} % of {} tasks confirmed (the vote's estimate {:.1} %)",
+                short(c.base[0]),
+                short(c.base[1]),
+                short(c.base[2]),
+                short(c.base[3]),
                 100.0 * c.confirmed,
                 tasks.len(),
                 100.0 * c.estimate
@@ -253,17 +261,27 @@ fn meta(
     .to_string()
 }
 
+/// A base coordinate for the summary line: three decimals, or a power of ten
+/// where it is far from the metre scale.
+fn short(v: f64) -> String {
+    if v.abs() < 1e6 {
+        format!("{v:.3}")
+    } else {
+        format!("{v:.3e}")
+    }
+}
+
 /// The confirmed candidates as CSV on standard output, best first.
 fn summary(p: &Placement) -> anyhow::Result<()> {
     let mut s = String::from("rank,x,y,yaw,z,score,estimate,confirmed\n");
     for (k, c) in p.candidates.iter().enumerate() {
-        let [x, y, yaw, z] = c.base;
+        let [x, y, yaw, z] = c.base.map(antik::io::num);
         s += &format!(
             "{},{x},{y},{yaw},{z},{},{},{}\n",
             k + 1,
-            c.score,
-            c.estimate,
-            c.confirmed
+            antik::io::num(c.score),
+            antik::io::num(c.estimate),
+            antik::io::num(c.confirmed)
         );
     }
     out!("{s}");

@@ -666,14 +666,23 @@ fn checked_vote(
     }
     let grid = BaseGrid::new(opts, map.grid.resolution)?;
     // The confirmed candidates' solutions are kept: refuse more than 4 GiB of them.
-    let kept = opts.confirm.min(grid.len()) as u64 + 80 * opts.climb as u64;
+    // The climb confirms at most 80 neighbours a step, each candidate once.
+    let climbed = 80u64.saturating_mul(opts.climb as u64);
+    let kept = (opts.confirm as u64)
+        .saturating_add(climbed)
+        .min(grid.len() as u64);
     let need = kept.saturating_mul(poses.len() as u64 * (solver.dof() as u64 * 8 + 48));
     if need > 4 << 30 {
+        let (name, value, fewer) = if climbed > opts.confirm as u64 {
+            ("climb", opts.climb, "climb fewer steps")
+        } else {
+            ("confirm", opts.confirm, "confirm fewer")
+        };
         return Err(Error::param(
-            "confirm",
-            opts.confirm,
+            name,
+            value,
             format!(
-                "{kept} candidates × {} tasks of solutions need about {} MiB, more than 4096; confirm fewer",
+                "up to {kept} candidates × {} tasks of solutions need about {} MiB, more than 4096; {fewer}",
                 poses.len(),
                 need >> 20
             ),

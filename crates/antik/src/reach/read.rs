@@ -111,7 +111,7 @@ impl ReachMap {
     /// from `shape`, `bounds` and `resolution`. Errors name the file and member.
     pub fn read_npz(path: &std::path::Path) -> Result<(ReachMap, String)> {
         let file = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        let bytes = crate::io::read_bytes(path, crate::io::MAX_ARCHIVE_BYTES, "archive")?;
         let arrays = crate::io::npz::read_npz(&bytes, &file).map_err(|m| Error::file(&file, m))?;
         Self::from_arrays(arrays, &file)
     }
@@ -175,23 +175,43 @@ impl ReachMap {
             dims,
         };
         let orientations = check_grid(file, &grid, &centers, &quats)?;
-        if manipulability.iter().chain(&index).any(|v| !v.is_finite()) {
+        check_values(file, no, &reached, &rejected, &index, &manipulability)?;
+        // The meta is antik reach's: a robot's name and its joints.
+        let parsed = serde_json::from_str::<serde_json::Value>(&meta).ok();
+        let named = parsed.as_ref().and_then(|m| {
+            Some((
+                m.get("robot")?.as_str()?.to_string(),
+                m.get("dof")?.as_u64()?,
+            ))
+        });
+        let Some((_, meta_dof)) = named.filter(|(r, d)| !r.is_empty() && *d > 0) else {
             return Err(Error::file(
                 file,
-                "index or manipulability: a value that is not finite",
+                "meta: not antik reach's (a JSON object with `robot` and `dof`)",
             ));
-        }
-        let parsed = serde_json::from_str::<serde_json::Value>(&meta).ok();
+        };
         let (q, dof) = match a.remove("q") {
-            Some((s, Values::F64(q))) if s.len() == 3 && s[0] == nv && s[1] == no => {
+            Some((s, Values::F64(q))) if s.len() == 3 && s[0] == nv && s[1] == no && s[2] > 0 => {
+                // A reached query's joints are its solution: finite.
+                if let Some(i) = (0..nv * no).find(|&i| {
+                    reached[i] && q[i * s[2]..(i + 1) * s[2]].iter().any(|v| !v.is_finite())
+                }) {
+                    return Err(Error::file(
+                        file,
+                        format!("q: query {i} is reached but its joints are not finite"),
+                    ));
+                }
                 (Some(q), s[2])
             }
             Some((s, _)) => return Err(shape_err("q", &s, format!("({nv}, {no}, n) float64"))),
-            None => {
-                let dof = parsed.as_ref().and_then(|m| m.get("dof")?.as_u64());
-                (None, dof.unwrap_or(0) as usize)
-            }
+            None => (None, meta_dof as usize),
         };
+        if dof as u64 != meta_dof {
+            return Err(Error::file(
+                file,
+                format!("q: {dof} joints a query, the meta's robot {meta_dof}"),
+            ));
+        }
         let fingerprint = parsed
             .as_ref()
             .and_then(|m| m.get("fingerprint")?.as_str().map(str::to_string))
@@ -242,6 +262,46 @@ fn check_grid(file: &str, grid: &Grid, centers: &[f64], quats: &[f64]) -> Result
         ));
     }
     Ok(orientations)
+}
+
+/// The values of a map's members, against one another: no query both reached and
+/// rejected; every voxel's index the share of its orientations reached; every
+/// manipulability finite, not negative, and 0 where nothing is reached.
+fn check_values(
+    file: &str,
+    no: usize,
+    reached: &[bool],
+    rejected: &[bool],
+    index: &[f64],
+    manipulability: &[f64],
+) -> Result<()> {
+    if let Some(i) = (0..reached.len()).find(|&i| reached[i] && rejected[i]) {
+        return Err(Error::file(
+            file,
+            format!("reached and rejected: query {i} is both"),
+        ));
+    }
+    for (v, (&ix, &m)) in index.iter().zip(manipulability).enumerate() {
+        let hits = reached[v * no..(v + 1) * no].iter().filter(|&&r| r).count();
+        let share = hits as f64 / no as f64;
+        if !ix.is_finite() || (ix - share).abs() > 1e-9 {
+            return Err(Error::file(
+                file,
+                format!(
+                    "index: voxel {v} is {ix}, but {hits} of its {no} orientations are reached ({share})"
+                ),
+            ));
+        }
+        if !m.is_finite() || m < 0.0 || (hits == 0 && m != 0.0) {
+            return Err(Error::file(
+                file,
+                format!(
+                    "manipulability: voxel {v} is {m} (a manipulability is finite, not negative, and 0 where nothing is reached)"
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The shapes of `centers`, `orientations`, `reached`, `rejected`, `index` and
@@ -358,9 +418,43 @@ mod tests {
             "manipulability".into(),
             (vec![2], Values::F64(vec![f64::NAN, 0.0])),
         );
-        assert!(error(a).contains("not finite"));
+        assert!(error(a).contains("manipulability: voxel 0 is NaN"));
         let mut a = arrays();
         a.insert("resolution".into(), (vec![], Values::F64(vec![-1.0])));
         assert!(error(a).contains("resolution"));
+        // Values that disagree with one another.
+        let mut a = arrays();
+        a.insert(
+            "manipulability".into(),
+            (vec![2], Values::F64(vec![-0.1, 0.2])),
+        );
+        assert!(error(a).contains("manipulability: voxel 0 is -0.1"));
+        let mut a = arrays();
+        a.insert(
+            "rejected".into(),
+            (vec![2, 2], Values::Bool(vec![true, false, false, false])),
+        );
+        assert!(error(a).contains("query 0 is both"));
+        let mut a = arrays();
+        a.insert("index".into(), (vec![2], Values::F64(vec![0.5, 1.0])));
+        assert!(error(a).contains("index: voxel 1 is 1, but 1 of its 2"));
+        let mut a = arrays();
+        a.insert(
+            "reached".into(),
+            (vec![2, 2], Values::Bool(vec![true, false, false, false])),
+        );
+        a.insert("index".into(), (vec![2], Values::F64(vec![0.5, 0.0])));
+        assert!(error(a).contains("manipulability: voxel 1 is 0.2"));
+        let mut a = arrays();
+        a.insert("meta".into(), (vec![], Values::Text("{}".into())));
+        assert!(error(a).contains("meta: not antik reach's"));
+        let mut a = arrays();
+        a.insert("q".into(), (vec![2, 2, 4], Values::F64(vec![0.0; 16])));
+        assert!(error(a).contains("q: 4 joints a query, the meta's robot 3"));
+        let mut a = arrays();
+        let mut q = vec![0.0; 12];
+        q[0] = f64::NAN;
+        a.insert("q".into(), (vec![2, 2, 3], Values::F64(q)));
+        assert!(error(a).contains("q: query 0 is reached"));
     }
 }

@@ -30,7 +30,7 @@ impl PlaceLayer {
     /// missing or malformed.
     pub fn read_npz(path: &std::path::Path) -> Result<PlaceLayer> {
         let file = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        let bytes = crate::io::read_bytes(path, crate::io::MAX_ARCHIVE_BYTES, "archive")?;
         let a = crate::io::npz::read_npz(&bytes, &file).map_err(|m| Error::file(&file, m))?;
         Self::from_arrays(&a, &file)
     }

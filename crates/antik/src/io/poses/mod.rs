@@ -185,6 +185,16 @@ impl PoseReader {
     /// or `.ndjson`), and reads its header.
     pub fn open(path: &Path) -> Result<Self> {
         let format = PoseFormat::of(path)?;
+        // A FIFO would wait for a writer, a device may never end.
+        if !std::fs::metadata(path)
+            .map_err(|e| Error::io(path, e))?
+            .is_file()
+        {
+            return Err(Error::file(
+                &path.display().to_string(),
+                "the pose file is not a regular file",
+            ));
+        }
         let f = File::open(path).map_err(|e| Error::io(path, e))?;
         let len = f.metadata().map_err(|e| Error::io(path, e))?.len();
         let mut r = Self::from_reader(format, Box::new(f), Some(len), &path.display().to_string())?;
