@@ -232,3 +232,103 @@ fn a_map_proves_what_it_holds_and_no_reachable_task_is_no_best_base() {
     assert_eq!(code, Some(0), "{err}");
     assert!(!err.contains("confirm fewer"), "{err}");
 }
+
+#[test]
+fn a_state_cost_weight_that_would_overflow_is_refused() {
+    let dir = scratch_dir("probe-state");
+    let poses = sweep(&dir);
+    let out = dir.join("plan.csv");
+    for w in ["1e308", "1e10"] {
+        let term = format!("margin={w}");
+        let (code, _, err) = run(&[
+            "path",
+            "--robot",
+            "ur5",
+            "--poses",
+            &poses,
+            "--state-cost",
+            &term,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, Some(2), "{err}");
+        assert!(
+            err.contains("state_cost margin") && err.contains("from 0 to 1e9"),
+            "{err}"
+        );
+        assert!(!out.exists());
+    }
+    // The largest weight is taken, and the plan's state cost is finite.
+    let (code, _, err) = run(&[
+        "path",
+        "--robot",
+        "ur5",
+        "--poses",
+        &poses,
+        "--state-cost",
+        "margin=1e9",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(err.contains("state cost ") && !err.contains("inf"), "{err}");
+}
+
+#[test]
+fn an_edge_check_finer_than_its_floor_is_refused_at_once() {
+    let dir = scratch_dir("probe-edge");
+    let poses = sweep(&dir);
+    let out = dir.join("plan.csv");
+    let t = std::time::Instant::now();
+    let (code, _, err) = run(&[
+        "path",
+        "--robot",
+        "ur5",
+        "--poses",
+        &poses,
+        "--spheres",
+        "data/robots/ur5_spheres.yml",
+        "--edge-check",
+        "1e-9",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("edge_check") && err.contains("at most 10000 checks a step"),
+        "{err}"
+    );
+    assert!(t.elapsed().as_secs() < 30);
+}
+
+#[test]
+fn free_ranges_that_overflow_or_hold_junk_are_refused() {
+    let dir = scratch_dir("probe-free");
+    let poses = sweep(&dir);
+    let out = dir.join("plan.csv");
+    for (range, step, says) in [
+        ("-1e308,1e308", "1e308", "within ±2π"),
+        ("-3,3", "1e-300", "at most 360"),
+        ("-1,x,1", "0.1", "two numbers"),
+        ("-1,,1", "0.1", "two numbers"),
+        ("1,-1", "0.1", "FROM ≤ TO"),
+    ] {
+        let (code, _, err) = run(&[
+            "path",
+            "--robot",
+            "ur5",
+            "--poses",
+            &poses,
+            "--free-axis",
+            "z",
+            "--free-range",
+            range,
+            "--free-step",
+            step,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, Some(2), "{range} {step}: {err}");
+        assert!(err.contains(says), "{range} {step}: {err}");
+    }
+}

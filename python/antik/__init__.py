@@ -392,10 +392,13 @@ class Solver:
         unknown = sorted(set(state_cost) - set(terms))
         if unknown:
             raise ValueError(f"state_cost: unknown terms {unknown}; expected {list(terms)}")
-        if isinstance(smooth, bool) or int(smooth) != smooth or smooth < 0:
-            raise ValueError(f"smooth: expected a whole number of sweeps ≥ 0, got {smooth!r}")
-        if isinstance(resample, bool) or int(resample) != resample or resample < 1:
+        if isinstance(smooth, bool) or int(smooth) != smooth or not 0 <= smooth <= 10_000:
+            raise ValueError(f"smooth: expected a whole number of sweeps from 0 to 10000, got {smooth!r}")
+        if isinstance(resample, bool) or int(resample) != resample or not 1 <= resample <= 2**32:
             raise ValueError(f"resample: expected a whole number of waypoints ≥ 1, got {resample!r}")
+        free_range = tuple(free_range)
+        if len(free_range) != 2:
+            raise ValueError(f"free_range: expected (from, to), got {len(free_range)} values")
         q, seg, step, jump, rung, angle, (jumps, total, segments, state, smoothed) = \
             self._core.plan_flat(
                 flat, width, float(max_step), str(cost),

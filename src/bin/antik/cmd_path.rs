@@ -231,10 +231,13 @@ fn free_axis(a: &Args) -> anyhow::Result<Option<antik::FreeAxis>> {
     let range = match &a.free_range {
         None => [-std::f64::consts::PI, std::f64::consts::PI],
         Some(r) => {
-            let v: Vec<f64> = r.split(',').filter_map(|t| t.trim().parse().ok()).collect();
-            match v[..] {
-                [x, y] if x.is_finite() && y.is_finite() && x <= y => [x, y],
-                _ => usage_bail!("--free-range `{r}`: expected FROM,TO with FROM ≤ TO"),
+            // Every part a number: junk is an error, not skipped.
+            let v: Result<Vec<f64>, _> = r.split(',').map(|t| t.trim().parse::<f64>()).collect();
+            match v.as_deref() {
+                Ok(&[x, y]) if x.is_finite() && y.is_finite() && x <= y => [x, y],
+                _ => {
+                    usage_bail!("--free-range `{r}`: expected FROM,TO (two numbers) with FROM ≤ TO")
+                }
             }
         }
     };

@@ -29,7 +29,8 @@ pub struct PathOptions {
     /// The cost of a step (default [`StepCost::L2`]).
     pub cost: StepCost,
     /// With a collision model: check every step at the joints between, every this
-    /// much of the largest joint change; a step that collides counts as a jump.
+    /// much of the largest joint change (at least `max_step` / [`MAX_EDGE_CHECKS`]);
+    /// a step that collides counts as a jump.
     pub edge_check: Option<f64>,
     /// Sample the rotation about a tool axis at each waypoint.
     pub free_axis: Option<FreeAxis>,
@@ -71,8 +72,20 @@ pub struct FreeAxis {
     pub step: f64,
 }
 
+/// The most sweeps of smoothing ([`PathOptions::smooth`]).
+pub const MAX_SMOOTH: usize = 10_000;
+
+/// The most configurations checked between two waypoints by the edge check
+/// ([`PathOptions::edge_check`] is at least `max_step` over this).
+pub const MAX_EDGE_CHECKS: usize = 10_000;
+
+/// The largest weight of a state cost term ([`StateCost`]): each term is at most
+/// its weight a waypoint, so the plan's sum stays finite.
+pub const MAX_STATE_WEIGHT: f64 = 1e9;
+
 /// A state cost: per chosen solution, the sum of each term in [0, 1] times its
-/// weight (all weights 0 by default: none).
+/// weight (all weights 0 by default: none), each weight at most
+/// [`MAX_STATE_WEIGHT`].
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct StateCost {
     /// Weight of 1 − 2 × the margin to the limits (0 with every joint at the centre
@@ -152,6 +165,18 @@ impl PathOptions {
                     "means nothing without a collision model (spheres or a world)",
                 ));
             }
+            // A step no jump is at most max_step: at most MAX_EDGE_CHECKS checks.
+            let floor = self.max_step / MAX_EDGE_CHECKS as f64;
+            if e < floor {
+                return Err(Error::param(
+                    "edge_check",
+                    crate::text::num(e),
+                    format!(
+                        "at most {MAX_EDGE_CHECKS} checks a step: at least max_step / {MAX_EDGE_CHECKS} = {}",
+                        crate::text::num(floor)
+                    ),
+                ));
+            }
         }
         self.check_state(collision)?;
         if self.resample == 0 {
@@ -159,6 +184,13 @@ impl PathOptions {
                 "resample",
                 "0",
                 "must be 1 (every waypoint) or more",
+            ));
+        }
+        if self.smooth > MAX_SMOOTH {
+            return Err(Error::param(
+                "smooth",
+                self.smooth,
+                format!("at most {MAX_SMOOTH} sweeps"),
             ));
         }
         match &self.free_axis {
@@ -174,11 +206,13 @@ impl PathOptions {
             ("state_cost manipulability", s.manipulability),
             ("state_cost clearance", s.clearance),
         ] {
-            if !(w.is_finite() && w >= 0.0) {
+            // Each term is at most the weight a waypoint; a weight beyond 1e9 says
+            // nothing more and would overflow the plan's sum.
+            if !(w.is_finite() && (0.0..=MAX_STATE_WEIGHT).contains(&w)) {
                 return Err(Error::param(
                     name,
                     crate::text::num(w),
-                    "must be a weight ≥ 0",
+                    "must be a weight from 0 to 1e9",
                 ));
             }
         }
@@ -217,15 +251,25 @@ impl FreeAxis {
                 "need finite from ≤ to and a positive step",
             ));
         }
-        let n = ((b - a) / self.step + 1e-9).floor() as usize + 1;
-        if n > 360 {
+        // A turn about the tool axis: each end within one turn of 0.
+        let turn = std::f64::consts::TAU + 1e-9;
+        if a.abs() > turn || b.abs() > turn {
+            return Err(Error::param(
+                "free_range",
+                format!("[{}, {}]", crate::text::num(a), crate::text::num(b)),
+                "each end must lie within ±2π rad",
+            ));
+        }
+        // Counted in f64: no count that overflows or wraps.
+        let n = ((b - a) / self.step + 1e-9).floor() + 1.0;
+        if n > 360.0 {
             return Err(Error::param(
                 "free_step",
                 crate::text::num(self.step),
-                format!("{n} angles a waypoint: at most 360"),
+                format!("{} angles a waypoint: at most 360", crate::text::num(n)),
             ));
         }
-        Ok((0..n).map(|i| a + i as f64 * self.step).collect())
+        Ok((0..n as usize).map(|i| a + i as f64 * self.step).collect())
     }
 
     /// The turn by `angle` about the axis.
@@ -412,6 +456,9 @@ impl Solver {
     /// unusable row, which splits the path like a waypoint without a solution).
     pub fn plan_poses(&self, targets: &[Option<DAffine3>], opts: &PathOptions) -> Result<PathPlan> {
         let angles = opts.check(self)?;
+        if targets.is_empty() {
+            return Err(Error::param("poses", 0, "no waypoints to plan"));
+        }
         let sampled = !self.branch_search();
         let mut greedy = self.greedy_answers(targets, opts, &angles, sampled)?;
         let chain = &self.free_chain().chain;
