@@ -332,3 +332,49 @@ fn free_ranges_that_overflow_or_hold_junk_are_refused() {
         assert!(err.contains(says), "{range} {step}: {err}");
     }
 }
+
+#[test]
+fn a_plan_larger_than_its_memory_bound_is_refused_before_it_starts() {
+    let dir = scratch_dir("probe-memory");
+    // 3000 waypoints of the sweep, repeated.
+    let one = std::fs::read_to_string(sweep(&dir)).unwrap();
+    let mut text = String::from("id,x,y,z,qw,qx,qy,qz\n");
+    for k in 0..250 {
+        for l in one.lines().skip(1) {
+            text += &format!("{k}{l}\n");
+        }
+    }
+    let poses = dir.join("long.csv");
+    std::fs::write(&poses, text).unwrap();
+    let out = dir.join("plan.csv");
+    let t = std::time::Instant::now();
+    let (code, _, err) = run(&[
+        "path",
+        "--robot",
+        "ur5",
+        "--poses",
+        poses.to_str().unwrap(),
+        "--max-memory",
+        "8",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("max_memory") && err.contains("planning 3000 waypoints takes up to"),
+        "{err}"
+    );
+    assert!(!out.exists());
+    assert!(t.elapsed().as_secs() < 30);
+    let solver = antik::Solver::builder(&antik::Robot::builtin("ur5").unwrap())
+        .all_solutions()
+        .build()
+        .unwrap();
+    let opts = antik::PathOptions::default();
+    let small = solver.plan_bytes(10, &opts).unwrap();
+    assert!(solver.plan_bytes(1_000_000, &opts).unwrap() > 100 * small);
+    assert!(
+        solver.plan_bytes(usize::MAX, &opts).unwrap() > 1 << 62,
+        "saturates"
+    );
+}

@@ -360,7 +360,7 @@ class Solver:
     def plan_path(self, poses, max_step: float = 0.5, cost: str = "l2", weights=None,
                   edge_check=None, free_axis=None, free_range=(-np.pi, np.pi),
                   free_step: float = np.radians(10.0), state_cost=None,
-                  smooth: int = 30, resample: int = 10) -> dict:
+                  smooth: int = 30, resample: int = 10, max_memory=None) -> dict:
         """Plans poses (as ``solve`` takes them) as one Cartesian path, whole: every
         waypoint's solutions (build the solver with ``solutions="all"`` for every
         branch of an arm with a closed form), with their 2π copies, are a rung of a
@@ -377,8 +377,9 @@ class Solver:
         trajectory's answers join them, fresh samples are drawn every ``resample``
         waypoints with every solution of the waypoint before carried on to the next
         by a local solve, and ``smooth`` sweeps smooth the chosen path along the
-        self-motion. A waypoint without a solution splits the path.
-        Returns a dict: ``q`` (N, n; NaN rows where a waypoint has none),
+        self-motion. A waypoint without a solution splits the path. A path estimated
+        to need more than ``max_memory`` MiB (default: 4096, or what the machine has
+        free if less) raises MemoryError before anything is allocated. Returns a dict: ``q`` (N, n; NaN rows where a waypoint has none),
         ``segment`` (N; -1: none), ``step``, ``jump``, ``rung`` (solutions a
         waypoint), ``angle`` (NaN without a free axis), and ``jumps``, ``cost``,
         ``segments``, ``state_cost``, ``smoothed`` (waypoints the smoothing moved).
@@ -396,6 +397,9 @@ class Solver:
             raise ValueError(f"smooth: expected a whole number of sweeps from 0 to 10000, got {smooth!r}")
         if isinstance(resample, bool) or int(resample) != resample or not 1 <= resample <= 2**32:
             raise ValueError(f"resample: expected a whole number of waypoints ≥ 1, got {resample!r}")
+        if max_memory is not None and (isinstance(max_memory, bool) or int(max_memory) != max_memory
+                                       or not 1 <= max_memory <= 2**40):
+            raise ValueError(f"max_memory: expected a whole number of MiB ≥ 1, got {max_memory!r}")
         free_range = tuple(free_range)
         if len(free_range) != 2:
             raise ValueError(f"free_range: expected (from, to), got {len(free_range)} values")
@@ -406,7 +410,8 @@ class Solver:
                 None if edge_check is None else float(edge_check),
                 None if free_axis is None else axes[free_axis],
                 (float(free_range[0]), float(free_range[1])), float(free_step),
-                [float(state_cost.get(t, 0.0)) for t in terms], int(smooth), int(resample))
+                [float(state_cost.get(t, 0.0)) for t in terms], int(smooth), int(resample),
+                None if max_memory is None else int(max_memory))
         N = len(seg)
         return {"q": np.asarray(q).reshape(N, self.robot.n), "segment": np.asarray(seg),
                 "step": np.asarray(step), "jump": np.asarray(jump), "rung": np.asarray(rung),
@@ -453,7 +458,7 @@ class Solver:
 
 def reach(robot: Robot, resolution: float = 0.05, orientations: int = 50, bounds=None,
           keep_solutions: bool = False, neighbours: bool = True, block: int = 64,
-          part=None, max_iter: int = 6, max_memory: int = 4096, **solver_options) -> dict:
+          part=None, max_iter: int = 6, max_memory=None, **solver_options) -> dict:
     """A reachability map of ``robot``, the arrays of ``antik reach``'s ``.npz``:
     ``centers`` (V, 3) voxel centres in the base frame, ``orientations`` (O, 4)
     unit quaternions w, x, y, z (a super-Fibonacci spiral, the same at every voxel),
@@ -470,11 +475,13 @@ def reach(robot: Robot, resolution: float = 0.05, orientations: int = 50, bounds
     ``neighbours=False`` solves every voxel on its own; ``part=(k, parts)`` solves
     the k-th of ``parts`` runs of voxel segments only (``merge_reach`` of all the
     parts equals the whole map: ``antik.ray.reach`` spreads them over a cluster).
-    A map estimated to need more than ``max_memory`` MiB raises MemoryError before
-    anything is allocated. ``max_iter`` (6) and ``solver_options`` (``pos_tol``,
+    A map estimated to need more than ``max_memory`` MiB (default: 4096, or what
+    the machine has free if less) raises MemoryError before anything is
+    allocated. ``max_iter`` (6) and ``solver_options`` (``pos_tol``,
     ``rot_tol``, ``tol``, ``position_only``, ``backend``, ``seed``, ``fix``,
     ``spheres``, ``world``, ...) are ``Solver``'s."""
-    for name, v in (("orientations", orientations), ("block", block), ("max_memory", max_memory)):
+    for name, v in (("orientations", orientations), ("block", block),
+                    ("max_memory", 1 if max_memory is None else max_memory)):
         if int(v) < 1:
             raise ValueError(f"{name} {v}: need at least 1")
     solver = Solver(robot, max_iter=max_iter, **solver_options)
@@ -486,7 +493,7 @@ def reach(robot: Robot, resolution: float = 0.05, orientations: int = 50, bounds
             raise ValueError(f"part {part}: need part k < parts, both at least 0")
     return solver._core.reach(
         float(resolution), int(orientations), bounds, bool(keep_solutions),
-        bool(neighbours), int(block), part, int(max_memory))
+        bool(neighbours), int(block), part, None if max_memory is None else int(max_memory))
 
 
 def merge_reach(parts) -> dict:

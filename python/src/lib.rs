@@ -14,6 +14,12 @@ use std::path::PathBuf;
 /// Poses solved between two checks for Ctrl-C (the GIL is released meanwhile).
 const CHUNK: usize = 2048;
 
+/// `max_memory` in MiB, or the library's default (4 GiB, or what the machine has
+/// free if less).
+fn mib_or_default(mib: Option<u64>) -> u64 {
+    mib.map_or_else(antik::reach::default_max_memory, |m| m.saturating_mul(1 << 20))
+}
+
 fn to_py(e: antik::Error) -> PyErr {
     match &e {
         antik::Error::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
@@ -262,6 +268,7 @@ impl PySolver {
         state: [f64; 3],
         smooth: usize,
         resample: usize,
+        max_memory: Option<u64>,
     ) -> PyResult<(
         Bound<'py, PyArray1<f64>>,
         Bound<'py, PyArray1<i64>>,
@@ -305,6 +312,7 @@ impl PySolver {
             },
             smooth,
             resample,
+            max_memory: mib_or_default(max_memory),
         };
         let plan = py
             .detach(|| self.inner.plan_poses(&targets, &opts))
@@ -585,7 +593,7 @@ impl PySolver {
     /// `reach_dict`). With `part` = (k, parts) only that run of segments is solved
     /// (`antik::reach::ReachOptions::part`). A map whose estimated memory exceeds
     /// `max_memory` MiB raises MemoryError before anything is allocated.
-    #[pyo3(signature = (resolution, orientations, bounds=None, keep_solutions=false, neighbours=true, block=64, part=None, max_memory=antik::reach::DEFAULT_MAX_MEMORY >> 20))]
+    #[pyo3(signature = (resolution, orientations, bounds=None, keep_solutions=false, neighbours=true, block=64, part=None, max_memory=None))]
     #[allow(clippy::too_many_arguments)]
     fn reach<'py>(
         &self,
@@ -597,7 +605,7 @@ impl PySolver {
         neighbours: bool,
         block: usize,
         part: Option<(usize, usize)>,
-        max_memory: u64,
+        max_memory: Option<u64>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let bounds = match bounds {
             Some(b) => Some(<[f64; 6]>::try_from(b.as_slice()).map_err(|_| {
@@ -619,7 +627,7 @@ impl PySolver {
             neighbours,
             block,
             part,
-            max_memory: max_memory.saturating_mul(1 << 20),
+            max_memory: mib_or_default(max_memory),
         };
         let map = py
             .detach(|| antik::reach::reach_map(&self.inner, &opts, &mut |_, _| true))

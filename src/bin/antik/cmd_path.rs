@@ -51,6 +51,11 @@ pub struct Args {
     /// With --free-axis: the step between sampled angles (rad) [default: 0.1745, 10°].
     #[arg(long, allow_hyphen_values = true)]
     free_step: Option<f64>,
+    /// Most memory the plan may take, in MiB (estimated before anything is
+    /// allocated, from the waypoints, the solutions kept a waypoint and their 2π
+    /// copies) [default: 4096, or what the machine has free if less].
+    #[arg(long)]
+    max_memory: Option<u64>,
     /// A cost of each chosen solution added to the steps': `TERM=WEIGHT,..` with
     /// terms `margin` (1 − 2 × the margin to the limits), `manipulability`
     /// (1 / (1 + Yoshikawa's)) and `clearance` (max(0, 1 − clearance / 0.1); needs
@@ -148,6 +153,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         state: state_cost(a.state_cost.as_deref())?,
         smooth: a.smooth,
         resample: a.resample,
+        max_memory: a
+            .max_memory
+            .map_or_else(antik::reach::default_max_memory, |m| {
+                m.saturating_mul(1 << 20)
+            }),
     };
     if a.resample == 0 {
         usage_bail!("--resample 0: expected 1 (every waypoint) or more");

@@ -65,9 +65,10 @@ pub struct Args {
     #[arg(long, default_value_t = 200, requires = "check")]
     check_starts: usize,
     /// Most memory the map may take, in MiB (estimated before anything is
-    /// allocated, from the voxels, the orientations, --keep-solutions and --block).
-    #[arg(long, default_value_t = antik::reach::DEFAULT_MAX_MEMORY >> 20)]
-    max_memory: u64,
+    /// allocated, from the voxels, the orientations, --keep-solutions and --block)
+    /// [default: 4096, or what the machine has free if less].
+    #[arg(long)]
+    max_memory: Option<u64>,
     /// Continue an interrupted run from `OUT.partial` (same options): the segments
     /// it finished are kept, the others solved (the map equals an uninterrupted
     /// one's).
@@ -162,7 +163,11 @@ fn setup(a: &mut Args) -> anyhow::Result<(Robot, antik::Solver, ReachOptions, Ar
         usage_bail!("--check-starts must be at least 1");
     }
     let opts = ReachOptions {
-        max_memory: a.max_memory.saturating_mul(1 << 20),
+        max_memory: a
+            .max_memory
+            .map_or_else(antik::reach::default_max_memory, |m| {
+                m.saturating_mul(1 << 20)
+            }),
         resolution: a.resolution,
         orientations: a.orientations,
         bounds: a.bounds.as_deref().map(parse_bounds).transpose()?,

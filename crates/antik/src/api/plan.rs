@@ -45,6 +45,11 @@ pub struct PathOptions {
     /// rung holds the tracks, every solution of the waypoint before carried on to
     /// this one by a local solve (default 10).
     pub resample: usize,
+    /// The most memory (bytes) the plan may take, estimated before anything is
+    /// allocated ([`Solver::plan_bytes`]; default
+    /// [`crate::reach::default_max_memory`], 4 GiB or what the machine has if less):
+    /// a longer path is refused, naming this option.
+    pub max_memory: u64,
 }
 
 impl Default for PathOptions {
@@ -57,6 +62,7 @@ impl Default for PathOptions {
             state: StateCost::default(),
             smooth: 30,
             resample: 10,
+            max_memory: crate::reach::default_max_memory(),
         }
     }
 }
@@ -459,6 +465,18 @@ impl Solver {
         if targets.is_empty() {
             return Err(Error::param("poses", 0, "no waypoints to plan"));
         }
+        let need = self.plan_bytes(targets.len(), opts)?;
+        if need > opts.max_memory {
+            return Err(Error::param(
+                "max_memory",
+                format!("{} MiB", opts.max_memory >> 20),
+                format!(
+                    "planning {} waypoints takes up to {} MiB (every solution of every waypoint is kept until the plan is walked back); plan the path in parts, or allow more",
+                    targets.len(),
+                    need.div_ceil(1 << 20)
+                ),
+            ));
+        }
         let sampled = !self.branch_search();
         let mut greedy = self.greedy_answers(targets, opts, &angles, sampled)?;
         let chain = &self.free_chain().chain;
@@ -544,6 +562,58 @@ impl Solver {
             smoothed,
             plan,
         })
+    }
+
+    /// The memory (bytes) that planning `waypoints` waypoints with `opts` takes at
+    /// most, estimated before anything is allocated: per waypoint its rung's
+    /// back-pointers (4 bytes a solution and 2π copy), its kept solutions, its
+    /// answer and the plan's rows; a rung holds at most the solutions wanted at
+    /// every sampled angle (three times that where the rungs are samples: fresh
+    /// ones, tracks carried on, the greedy answer), each with every copy its
+    /// revolute joints' limits allow. Saturates instead of overflowing.
+    pub fn plan_bytes(&self, waypoints: usize, opts: &PathOptions) -> Result<u64> {
+        let angles = opts.check(self)?.len() as u64;
+        let free = self.free_chain();
+        let dof = free.chain.joints.len() as u64;
+        let k = self.options().solutions.max(1) as u64;
+        // A closed form's branches: at most 16 a pose (a 6R arm's count).
+        let bases = if self.branch_search() {
+            k.min(16) * angles
+        } else {
+            3 * k * angles + 1
+        };
+        let (mut copies, mut values) = (1u64, 0u64);
+        for &j in &free.free {
+            let joint = &free.chain.joints[j];
+            let [lo, hi] = joint.limits;
+            // The whole turns of a value inside the limits (one more only where
+            // the value sits exactly on a limit).
+            let c = if joint.kind == JointKind::Revolute && (hi - lo).is_finite() {
+                ((hi - lo) / std::f64::consts::TAU).ceil().clamp(1.0, 1e6) as u64
+            } else {
+                1
+            };
+            copies = copies.saturating_mul(c);
+            values += c;
+        }
+        values += dof;
+        let entries = bases.saturating_mul(copies);
+        let rung = entries
+            .saturating_mul(4)
+            .saturating_add(bases.saturating_mul(values * 8 + dof * 2 + 24))
+            .saturating_add(160);
+        // The answer, the plan's rows, the greedy answer, the input's pose.
+        let rows = 3 * (dof * 8 + 40) + 200;
+        // The current chunk's rungs in full (solutions as vectors).
+        let chunk = (CHUNK as u64)
+            .saturating_mul(entries.min(1 << 20))
+            .saturating_mul(dof * 8 + 32);
+        Ok((waypoints as u64)
+            .saturating_mul(rung.saturating_add(rows))
+            .saturating_mul(3)
+            .saturating_div(2)
+            .saturating_add(chunk)
+            .saturating_add(64 << 20))
     }
 
     /// Per waypoint of `targets`, its converged solutions at every sampled angle.
