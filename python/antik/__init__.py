@@ -318,7 +318,8 @@ class Solver:
         float32 or float64. Raises ValueError naming the first bad row (wrong
         shape or dtype, NaN, a non-rigid matrix). ``q0``, shape (n,) for every pose
         or (N, n), seeds each pose (its first start, and the reference of
-        ``prefer="closest"``); a seed outside the limits raises ValueError. ``rows`` (N,) gives each pose's global row index (for
+        ``prefer="closest"``); a seed outside the limits is clamped into them (a start,
+        not an answer), a seed that is not finite raises ValueError. ``rows`` (N,) gives each pose's global row index (for
         example from a dataset column); by default rows ``first_row, first_row+1, ...``."""
         flat, width = _poses_to_rows(poses)
         count = len(flat) // width

@@ -8,30 +8,6 @@
 #include <stddef.h>
 #include <stdint.h>
 
-// Which backend a solver runs the colony on.
-typedef enum AntikBackend {
-  // The rayon CPU backend.
-  ANTIK_BACKEND_CPU = 0,
-  // The wgpu/WGSL backend; [`antik_solver_new`] fails when no adapter exists.
-  ANTIK_BACKEND_GPU = 1,
-  // A hardware GPU when one exists, else the CPU.
-  ANTIK_BACKEND_AUTO = 2,
-} AntikBackend;
-
-// Which of a pose's solutions come first.
-typedef enum AntikPrefer {
-  // As found, best error first (the fastest).
-  ANTIK_PREFER_FIRST = 0,
-  // Nearest the pose's seed (Euclidean in joint space).
-  ANTIK_PREFER_CLOSEST = 1,
-  // Largest smallest distance of a joint to a limit.
-  ANTIK_PREFER_MARGIN = 2,
-  // Largest manipulability.
-  ANTIK_PREFER_MANIPULABILITY = 3,
-  // Largest clearance (needs a collision model).
-  ANTIK_PREFER_CLEARANCE = 4,
-} AntikPrefer;
-
 // A pose's outcome in [`antik_solve`]'s status array.
 typedef enum AntikStatus {
   // At least one solution meets the tolerances inside the limits.
@@ -65,6 +41,30 @@ typedef enum AntikCode {
   ANTIK_CODE_FAILURE = -5,
 } AntikCode;
 
+// Which backend a solver runs the colony on.
+typedef enum AntikBackend {
+  // The rayon CPU backend.
+  ANTIK_BACKEND_CPU = 0,
+  // The wgpu/WGSL backend; [`antik_solver_new`] fails when no adapter exists.
+  ANTIK_BACKEND_GPU = 1,
+  // A hardware GPU when one exists, else the CPU.
+  ANTIK_BACKEND_AUTO = 2,
+} AntikBackend;
+
+// Which of a pose's solutions come first.
+typedef enum AntikPrefer {
+  // As found, best error first (the fastest).
+  ANTIK_PREFER_FIRST = 0,
+  // Nearest the pose's seed (Euclidean in joint space).
+  ANTIK_PREFER_CLOSEST = 1,
+  // Largest smallest distance of a joint to a limit.
+  ANTIK_PREFER_MARGIN = 2,
+  // Largest manipulability.
+  ANTIK_PREFER_MANIPULABILITY = 3,
+  // Largest clearance (needs a collision model).
+  ANTIK_PREFER_CLEARANCE = 4,
+} AntikPrefer;
+
 // A collision model: the robot's spheres and the world (opaque).
 typedef struct AntikCollision AntikCollision;
 
@@ -77,8 +77,9 @@ typedef struct AntikSolver AntikSolver;
 
 // A solver's options; [`antik_solver_options_default`] gives the defaults.
 typedef struct AntikSolverOptions {
-  // The backend (default [`AntikBackend::Cpu`]).
-  enum AntikBackend backend;
+  // The backend, an [`AntikBackend`] value (default `ANTIK_BACKEND_CPU`); an
+  // `int32_t`, checked: another value is refused.
+  int32_t backend;
   // Position tolerance, robot units (default 1e-5).
   double pos_tol;
   // Rotation tolerance, rad (default 1e-4).
@@ -89,8 +90,9 @@ typedef struct AntikSolverOptions {
   uint64_t seed;
   // Most colony iterations a pose (default 64).
   uint32_t max_iter;
-  // Which solutions come first (default [`AntikPrefer::First`]).
-  enum AntikPrefer prefer;
+  // Which solutions come first, an [`AntikPrefer`] value (default
+  // `ANTIK_PREFER_FIRST`); an `int32_t`, checked: another value is refused.
+  int32_t prefer;
   // A time budget a pose in milliseconds, 0 for none (default 0; answers then
   // depend on the machine's speed).
   double budget_ms;

@@ -93,12 +93,44 @@ pub enum AntikPrefer {
     Clearance = 4,
 }
 
+impl AntikBackend {
+    /// The backend an options field names, or why not (a C enum is an int: any
+    /// value may come).
+    fn of(v: i32) -> Result<AntikBackend, Fail> {
+        match v {
+            0 => Ok(AntikBackend::Cpu),
+            1 => Ok(AntikBackend::Gpu),
+            2 => Ok(AntikBackend::Auto),
+            _ => Err(invalid(format!(
+                "backend {v}: need ANTIK_BACKEND_CPU (0), ANTIK_BACKEND_GPU (1) or ANTIK_BACKEND_AUTO (2)"
+            ))),
+        }
+    }
+}
+
+impl AntikPrefer {
+    /// The preference an options field names, or why not.
+    fn of(v: i32) -> Result<AntikPrefer, Fail> {
+        match v {
+            0 => Ok(AntikPrefer::First),
+            1 => Ok(AntikPrefer::Closest),
+            2 => Ok(AntikPrefer::Margin),
+            3 => Ok(AntikPrefer::Manipulability),
+            4 => Ok(AntikPrefer::Clearance),
+            _ => Err(invalid(format!(
+                "prefer {v}: need ANTIK_PREFER_FIRST (0) to ANTIK_PREFER_CLEARANCE (4)"
+            ))),
+        }
+    }
+}
+
 /// A solver's options; [`antik_solver_options_default`] gives the defaults.
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
 pub struct AntikSolverOptions {
-    /// The backend (default [`AntikBackend::Cpu`]).
-    pub backend: AntikBackend,
+    /// The backend, an [`AntikBackend`] value (default `ANTIK_BACKEND_CPU`); an
+    /// `int32_t`, checked: another value is refused.
+    pub backend: i32,
     /// Position tolerance, robot units (default 1e-5).
     pub pos_tol: f64,
     /// Rotation tolerance, rad (default 1e-4).
@@ -109,8 +141,9 @@ pub struct AntikSolverOptions {
     pub seed: u64,
     /// Most colony iterations a pose (default 64).
     pub max_iter: u32,
-    /// Which solutions come first (default [`AntikPrefer::First`]).
-    pub prefer: AntikPrefer,
+    /// Which solutions come first, an [`AntikPrefer`] value (default
+    /// `ANTIK_PREFER_FIRST`); an `int32_t`, checked: another value is refused.
+    pub prefer: i32,
     /// A time budget a pose in milliseconds, 0 for none (default 0; answers then
     /// depend on the machine's speed).
     pub budget_ms: f64,
@@ -250,6 +283,7 @@ unsafe fn slice<'a, T>(p: *const T, len: usize, what: &str) -> Result<&'a [T], F
     if p.is_null() {
         return Err(invalid(format!("{what}: NULL")));
     }
+    fits::<T>(len, what)?;
     // SAFETY: the caller passes `len` readable values.
     Ok(unsafe { std::slice::from_raw_parts(p, len) })
 }
@@ -262,8 +296,21 @@ unsafe fn slice_mut<'a, T>(p: *mut T, len: usize, what: &str) -> Result<&'a mut 
     if p.is_null() {
         return Err(invalid(format!("{what}: NULL")));
     }
+    fits::<T>(len, what)?;
     // SAFETY: the caller passes `len` writable values.
     Ok(unsafe { std::slice::from_raw_parts_mut(p, len) })
+}
+
+/// Whether `len` values of `T` can be one array (at most `isize::MAX` bytes).
+fn fits<T>(len: usize, what: &str) -> Result<(), Fail> {
+    len.checked_mul(std::mem::size_of::<T>())
+        .filter(|&b| b <= isize::MAX as usize)
+        .map(|_| ())
+        .ok_or_else(|| {
+            invalid(format!(
+                "{what}: {len} values are more than one array can hold"
+            ))
+        })
 }
 
 /// The handle at `p`, named `what` in errors.
@@ -438,7 +485,13 @@ pub unsafe extern "C" fn antik_fk(
         let dof = r.robot.dof();
         let len = n.checked_mul(dof).ok_or_else(|| invalid("n: too large"))?;
         let q = unsafe { slice(q, len, "q") }?;
-        let out = unsafe { slice_mut(out, n * 16, "out") }?;
+        let out = unsafe {
+            slice_mut(
+                out,
+                n.checked_mul(16).ok_or_else(|| invalid("n: too large"))?,
+                "out",
+            )
+        }?;
         for (row, m) in q.chunks(dof).zip(out.chunks_mut(16)) {
             m.copy_from_slice(&matrix(&r.robot.fk(row)?));
         }
@@ -503,13 +556,13 @@ pub unsafe extern "C" fn antik_collision_free(collision: *mut AntikCollision) {
 #[unsafe(no_mangle)]
 pub extern "C" fn antik_solver_options_default() -> AntikSolverOptions {
     AntikSolverOptions {
-        backend: AntikBackend::Cpu,
+        backend: AntikBackend::Cpu as i32,
         pos_tol: 1e-5,
         rot_tol: 1e-4,
         solutions: 1,
         seed: 1,
         max_iter: 64,
-        prefer: AntikPrefer::First,
+        prefer: AntikPrefer::First as i32,
         budget_ms: 0.0,
         collision: std::ptr::null(),
     }
@@ -574,16 +627,10 @@ pub unsafe extern "C" fn antik_solver_new(
         if !o.budget_ms.is_finite() || o.budget_ms < 0.0 {
             return Err(invalid("budget_ms: need 0 (none) or a positive number"));
         }
+        let (prefer, backend) = (AntikPrefer::of(o.prefer)?, AntikBackend::of(o.backend)?);
         let c = collision.as_ref();
-        let solver = build(&r.robot, &o, c, o.prefer, o.backend, o.budget_ms)?;
-        let closest = build(
-            &r.robot,
-            &o,
-            c,
-            AntikPrefer::Closest,
-            o.backend,
-            o.budget_ms,
-        )?;
+        let solver = build(&r.robot, &o, c, prefer, backend, o.budget_ms)?;
+        let closest = build(&r.robot, &o, c, AntikPrefer::Closest, backend, o.budget_ms)?;
         Ok(AntikSolver {
             robot: r.robot.clone(),
             opts: o,
@@ -624,13 +671,19 @@ fn pose_at(poses: &[f64], width: usize, k: usize) -> Result<DAffine3, String> {
     ]))
 }
 
+/// Poses solved a call of the solver (what a call holds beside the caller's
+/// arrays is bounded by it).
+const CHUNK: usize = 1 << 16;
+
 /// The solver's poses from the caller's arrays: targets (a pose that is not finite
-/// or rigid is invalid, its seed dropped), seeds (n·dof, or none), rows 0..n.
+/// or rigid is invalid, its seed dropped), seeds (n·dof, or none), rows
+/// `first_row..first_row + n`.
 fn poses_of(
     poses: &[f64],
     width: usize,
     seeds: Option<&[f64]>,
     dof: usize,
+    first_row: usize,
 ) -> (Vec<Pose>, Vec<Option<String>>) {
     let n = poses.len() / width;
     let mut out = Vec::with_capacity(n);
@@ -638,7 +691,7 @@ fn poses_of(
     for k in 0..n {
         match pose_at(poses, width, k) {
             Ok(t) => {
-                let mut p = Pose::new(t, k as u64);
+                let mut p = Pose::new(t, (first_row + k) as u64);
                 if let Some(s) = seeds {
                     p = p.seeded(s[k * dof..(k + 1) * dof].to_vec());
                 }
@@ -646,7 +699,7 @@ fn poses_of(
             }
             Err(why) => {
                 bad[k] = Some(why);
-                out.push(Pose::new(DAffine3::IDENTITY, k as u64));
+                out.push(Pose::new(DAffine3::IDENTITY, (first_row + k) as u64));
             }
         }
     }
@@ -749,25 +802,31 @@ unsafe fn solve_into(
             false => Some(unsafe { slice_mut(rot_err_out, nk, "rot_err_out") }?),
         },
     };
-    let (ps, bad) = poses_of(poses, width, seeds, dof);
     let solver = if need_seeds { &s.closest } else { &s.solver };
-    let good: Vec<Pose> = ps
-        .into_iter()
-        .zip(&bad)
-        .filter(|(_, b)| b.is_none())
-        .map(|(p, _)| p)
-        .collect();
-    let outcomes = solver.solve_poses(&good)?;
-    let mut it = outcomes.iter();
-    for (p, b) in bad.iter().enumerate() {
-        let o = if b.is_none() { it.next() } else { None };
-        out.put(p, k, dof, o);
+    // In chunks, so that what is held beside the caller's arrays is bounded
+    // whatever `n` is (pose k stays row k of its random stream).
+    let mut first_bad: Option<(usize, String)> = None;
+    for start in (0..n).step_by(CHUNK) {
+        let end = (start + CHUNK).min(n);
+        let seeds = seeds.map(|v| &v[start * dof..end * dof]);
+        let (ps, bad) = poses_of(&poses[start * width..end * width], width, seeds, dof, start);
+        let good: Vec<Pose> = ps
+            .into_iter()
+            .zip(&bad)
+            .filter(|(_, b)| b.is_none())
+            .map(|(p, _)| p)
+            .collect();
+        let outcomes = solver.solve_poses(&good)?;
+        let mut it = outcomes.iter();
+        for (p, b) in bad.iter().enumerate() {
+            let o = if b.is_none() { it.next() } else { None };
+            out.put(start + p, k, dof, o);
+            if let (Some(why), None) = (b, &first_bad) {
+                first_bad = Some((start + p, why.clone()));
+            }
+        }
     }
-    if let Some((p, why)) = bad
-        .iter()
-        .enumerate()
-        .find_map(|(p, b)| b.as_ref().map(|w| (p, w)))
-    {
+    if let Some((p, why)) = first_bad {
         remember(AntikCode::InvalidArgument, &format!("pose {p}: {why}"));
     }
     Ok(())
@@ -959,9 +1018,12 @@ pub unsafe extern "C" fn antik_search_ik(
 ) -> i32 {
     code(|| {
         let t0 = Instant::now();
-        if !(timeout_s.is_finite() && timeout_s > 0.0) {
+        // At most a day (the solver's largest budget), so that no deadline or
+        // budget overflows.
+        let most = antik::MAX_BUDGET_MS / 1e3;
+        if !(timeout_s.is_finite() && timeout_s > 0.0 && timeout_s <= most) {
             return Err(invalid(format!(
-                "timeout_s {timeout_s}: need a positive number of seconds"
+                "timeout_s {timeout_s}: need a positive number of seconds, at most {most} (a day)"
             )));
         }
         // SAFETY: as the caller's.
@@ -1029,7 +1091,12 @@ fn search(
         if left <= over.max(0.002 * total) {
             break;
         }
+        // The solver's budget is at least its smallest; an attempt with less left
+        // than that does not start.
         let budget = left - over;
+        if budget * 1e3 < antik::MIN_BUDGET_MS {
+            break;
+        }
         let c = s.collision.as_ref();
         let solver = build(
             robot,

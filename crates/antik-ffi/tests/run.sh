@@ -21,7 +21,13 @@ cc -O2 -Wall -Wextra -Werror -std=c11 -D_POSIX_C_SOURCE=200809L -I"$inc" "$t/c/s
 c++ -O2 -Wall -Wextra -Werror -std=c++17 -I"$inc" "$t/cpp/solve.cpp" \
     -o "$out/solve_cpp" -L"$lib" -lantik_ffi
 export LD_LIBRARY_PATH="$lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
-"$out/solve_c" "$poses"
+# Nothing of antik's on the host's standard error (a panic's text, a warning).
+"$out/solve_c" "$poses" 2>"$out/stderr" || { cat "$out/stderr" >&2; exit 1; }
+if grep -v '^FAIL\|checks failed' "$out/stderr" | grep -q .; then
+    echo "antik wrote to the host's standard error:" >&2
+    cat "$out/stderr" >&2
+    exit 1
+fi
 "$out/solve_static" "$poses" 200
 "$out/solve_cpp" "$poses"
 if command -v valgrind >/dev/null; then

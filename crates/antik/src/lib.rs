@@ -61,9 +61,9 @@ use antik_core::{collision, kernel, math, pose_error, robot, solve, text};
 pub use antik_core::error;
 pub use api::{
     Backend, BranchInfo, CLEARANCE_SCALE, Clearance, Collision, CollisionSource, FreeAxis,
-    GeometryOptions, Label, LadderPlan, LinkReport, MAX_SOLUTIONS, MeshPaths, NEAR_SINGULAR,
-    Obstacle, Outcome, PathOptions, PathPlan, Paths, PlacedSphere, Pose, Prefer, Refine, Robot,
-    Solution, Solver, SolverBuilder, Starts, StateCost, Status, StepCost,
+    GeometryOptions, Label, LadderPlan, LinkReport, MAX_BUDGET_MS, MAX_SOLUTIONS, MIN_BUDGET_MS,
+    MeshPaths, NEAR_SINGULAR, Obstacle, Outcome, PathOptions, PathPlan, Paths, PlacedSphere, Pose,
+    Prefer, Refine, Robot, Solution, Solver, SolverBuilder, Starts, StateCost, Status, StepCost,
 };
 pub use error::{Error, Result};
 pub use kernel::BackendInfo;

@@ -7,6 +7,7 @@
 #include "antik.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -131,13 +132,70 @@ static void error_paths(AntikSolver* solver) {
     CHECK(antik_search_ik(solver, pose, 7, seed, 0.0, NULL, q) == ANTIK_CODE_INVALID_ARGUMENT,
           "a zero timeout was taken");
     CHECK(antik_last_error() && strstr(antik_last_error(), "timeout"), "the message does not name the timeout");
+    double nan_seed[6] = {NAN, 0, 0, 0, 0, 0};
+    CHECK(antik_position_ik(solver, pose, 7, nan_seed, q) == ANTIK_CODE_INVALID_ARGUMENT,
+          "a NaN seed was taken");
+    /* A seed outside the limits is a start: clamped, not refused. */
     double far_seed[6] = {99, 0, 0, 0, 0, 0};
-    CHECK(antik_position_ik(solver, pose, 7, far_seed, q) == ANTIK_CODE_INVALID_ARGUMENT,
-          "a seed outside the limits was taken");
+    CHECK(antik_position_ik(solver, pose, 7, far_seed, q) != ANTIK_CODE_INVALID_ARGUMENT,
+          "a seed outside the limits was refused: %s", antik_last_error());
     CHECK(antik_solver_new(NULL, NULL) == NULL, "a solver without a robot");
     antik_robot_free(NULL);
     antik_solver_free(NULL);
     antik_collision_free(NULL);
+}
+
+/* Arguments a careless or hostile host passes: every one refused with a code and a
+ * message naming it (nothing on stderr: run.sh checks), none crashing. */
+static void hostile_args(AntikRobot* robot, AntikSolver* solver) {
+    AntikSolverOptions o = antik_solver_options_default();
+    int32_t prefers[3] = {5, 42, -1};
+    for (int i = 0; i < 3; i++) {
+        o = antik_solver_options_default();
+        o.prefer = prefers[i];
+        CHECK(antik_solver_new(robot, &o) == NULL, "prefer %d gave a solver", prefers[i]);
+        CHECK(antik_last_error_code() == ANTIK_CODE_INVALID_ARGUMENT && strstr(antik_last_error(), "prefer"),
+              "prefer %d: %d %s", prefers[i], antik_last_error_code(), antik_last_error());
+    }
+    o = antik_solver_options_default();
+    o.backend = 7;
+    CHECK(antik_solver_new(robot, &o) == NULL, "backend 7 gave a solver");
+    CHECK(strstr(antik_last_error(), "backend"), "backend 7: %s", antik_last_error());
+    double seed[6] = {0.1, 0.2, -0.3, 0.1, 0.4, 0.2}, pose[7] = {0.3, -0.2, 0.6, 1, 0, 0, 0}, q[6];
+    double timeouts[3] = {1e300, 1e19, 1e10};
+    for (int i = 0; i < 3; i++) {
+        CHECK(antik_search_ik(solver, pose, 7, seed, timeouts[i], NULL, q) == ANTIK_CODE_INVALID_ARGUMENT,
+              "timeout %g was taken", timeouts[i]);
+        CHECK(strstr(antik_last_error(), "timeout_s") && !strstr(antik_last_error(), "budget_ms"),
+              "timeout %g: %s", timeouts[i], antik_last_error());
+    }
+    /* Sizes whose byte counts overflow: refused before any array is made. */
+    size_t huge = SIZE_MAX / 16;
+    int32_t status[1];
+    CHECK(antik_solve(solver, pose, huge, 16, NULL, 1, q, status, NULL, NULL) == ANTIK_CODE_INVALID_ARGUMENT,
+          "n = SIZE_MAX/16 was taken");
+    CHECK(antik_fk(robot, seed, huge, q) == ANTIK_CODE_INVALID_ARGUMENT, "fk of n = SIZE_MAX/16 was taken");
+    /* MoveIt's seed, the current state, a hair above a limit: solved. */
+    double lim[12], target[16], hair[6] = {0.1, -0.4, 0.3, 0.2, 0.5, -0.1}, x[6];
+    antik_robot_limits(robot, lim);
+    CHECK(antik_fk(robot, hair, 1, target) == ANTIK_CODE_OK, "fk");
+    hair[3] = lim[2 * 3 + 1] + 1e-9;
+    int32_t rc = antik_position_ik(solver, target, 16, hair, x);
+    CHECK(rc == ANTIK_CODE_OK, "a seed 1e-9 above a limit: %d %s", rc, antik_last_error());
+    rc = antik_search_ik(solver, target, 16, hair, 0.5, NULL, x);
+    CHECK(rc == ANTIK_CODE_OK, "search_ik, a seed 1e-9 above a limit: %d %s", rc, antik_last_error());
+    for (int j = 0; j < 6; j++)
+        CHECK(x[j] >= lim[2 * j] && x[j] <= lim[2 * j + 1], "joint %d of the answer outside its limits", j);
+    /* Another robot's spheres, its links named alike: refused. */
+    AntikRobot* ur5 = antik_robot_builtin("ur5");
+    AntikCollision* c = antik_collision_from_files(ur5, "data/robots/ur5_spheres.yml", NULL);
+    CHECK(c != NULL, "ur5 spheres: %s", antik_last_error());
+    o = antik_solver_options_default();
+    o.collision = c;
+    CHECK(antik_solver_new(robot, &o) == NULL, "a PUMA solver took the UR5's spheres");
+    CHECK(antik_last_error() && strstr(antik_last_error(), "another robot"), "%s", antik_last_error());
+    antik_collision_free(c);
+    antik_robot_free(ur5);
 }
 
 int main(int argc, char** argv) {
@@ -221,6 +279,7 @@ int main(int argc, char** argv) {
     CHECK(took >= 0.05 * 0.9 && (!timing || took < 0.15), "a 0.05 s timeout took %g s", took);
 
     error_paths(solver);
+    hostile_args(robot, solver);
     antik_solver_free(solver);
     antik_robot_free(robot);
     free(q);

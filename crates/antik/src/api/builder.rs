@@ -9,9 +9,9 @@ use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
 /// Longest time budget a pose may have: a day, in milliseconds.
-const MAX_BUDGET_MS: f64 = 86_400_000.0;
+pub const MAX_BUDGET_MS: f64 = 86_400_000.0;
 /// Shortest time budget a pose may have, in milliseconds (a microsecond).
-const MIN_BUDGET_MS: f64 = 1e-3;
+pub const MIN_BUDGET_MS: f64 = 1e-3;
 
 /// Builds a [`Solver`]; every setter's range is checked by [`SolverBuilder::build`].
 #[derive(Clone, Debug)]

@@ -33,7 +33,7 @@ pub use crate::solve::{
 /// [`SolverBuilder::all_solutions`] asks for).
 pub const MAX_SOLUTIONS: usize = crate::solve::ALL;
 pub use crate::solve::ladder::{LadderPlan, StepCost};
-pub use builder::SolverBuilder;
+pub use builder::{MAX_BUDGET_MS, MIN_BUDGET_MS, SolverBuilder};
 pub use collision::{
     Collision, CollisionSource, GeometryOptions, LinkReport, MeshPaths, Obstacle, PlacedSphere,
 };

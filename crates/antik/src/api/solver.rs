@@ -241,10 +241,25 @@ impl Solver {
     }
 
     /// Why `q` is not a usable seed (all joints: the length, a value that is not
-    /// finite, a value outside its joint's limits); `None` when it is one.
+    /// finite); `None` when it is one. A value outside its joint's limits is
+    /// usable: the solve starts from it clamped ([`Solver::clamped_seed`]).
     pub fn seed_error(&self, q: &[f64]) -> Option<String> {
         let free = &mut self.free.free.iter().copied();
-        joints_error_of(&self.free.chain, q, true, free).map(|why| format!("seed {why}"))
+        joints_error_of(&self.free.chain, q, false, free).map(|why| format!("seed {why}"))
+    }
+
+    /// A seed as the solve starts from it: each free joint clamped into its
+    /// limits. A seed is a start, not an answer: a robot's current state (what
+    /// MoveIt sends) sits a hair outside a limit as often as not.
+    pub fn clamped_seed(&self, q: &[f64]) -> Vec<f64> {
+        let mut q = q.to_vec();
+        for &k in &self.free.free {
+            let [lo, hi] = self.free.chain.joints[k].limits;
+            if let Some(v) = q.get_mut(k) {
+                *v = v.clamp(lo, hi);
+            }
+        }
+        q
     }
 
     /// Bytes of memory a batch of `batch` poses needs, roughly (the colony's tables
@@ -411,7 +426,10 @@ impl Solver {
                     None => problems.push(problem),
                     Some(q) => match self.seed_error(q) {
                         Some(why) => return Some(why),
-                        None => problems.push(problem.seeded(&self.free.free_of(q))),
+                        None => {
+                            let q = self.clamped_seed(q);
+                            problems.push(problem.seeded(&self.free.free_of(&q)))
+                        }
                     },
                 }
                 None
