@@ -84,8 +84,8 @@ fn judge_rung(robot: &Robot, a: &Analytic, t: &DAffine3) -> Vec<Vec<f64>> {
     rung
 }
 
-/// The judge's dynamic program: the least (jumps, cost) over every choice, with
-/// empty rungs splitting the path.
+/// The judge's dynamic program: the least (jumps, cost) over every choice, every
+/// step counted (a jump's too), with empty rungs splitting the path.
 fn judge(rungs: &[Vec<Vec<f64>>]) -> (usize, f64) {
     let step = |p: &[f64], q: &[f64]| {
         let big = p
@@ -98,7 +98,8 @@ fn judge(rungs: &[Vec<Vec<f64>>]) -> (usize, f64) {
             .map(|(a, b)| (a - b) * (a - b))
             .sum::<f64>()
             .sqrt();
-        if big > MAX_STEP { (1, 0.0) } else { (0, l2) }
+        // Every step counts, a jump's too.
+        if big > MAX_STEP { (1, l2) } else { (0, l2) }
     };
     let (mut total_j, mut total_c) = (0, 0.0);
     let mut cur: Vec<(usize, f64)> = Vec::new();
@@ -826,4 +827,74 @@ fn a_step_through_an_obstacle_between_two_clear_waypoints_is_never_planned() {
     });
     assert!(free_pair, "the scene: another branch steps clear");
     assert_eq!(plan.plan.jumps, 0, "the fewest jumps");
+}
+
+#[test]
+fn a_plan_takes_the_copies_nearest_zero_or_nearest_its_start() {
+    // A UR5 seam (limits ±2π: every joint has two copies): one segment, and each
+    // joint shifted by a whole turn over the whole path would cost the same.
+    use std::f64::consts::TAU;
+    let robot = Robot::builtin("ur5").unwrap();
+    let planner = Solver::builder(&robot)
+        .backend(Backend::Cpu)
+        .all_solutions()
+        .build()
+        .unwrap();
+    let lim = robot.limits();
+    let mut rng = Rng(17);
+    let mut checked = 0;
+    for _ in 0..6 {
+        let path = screw_path(&robot, 30, &mut rng);
+        let plan = planner.plan_path(&path, &PathOptions::default()).unwrap();
+        if plan.plan.jumps > 0 || plan.q.iter().any(Option::is_none) {
+            continue;
+        }
+        let q: Vec<&Vec<f64>> = plan.q.iter().flatten().collect();
+        for k in 0..6 {
+            for turn in [-TAU, TAU] {
+                let fits = q
+                    .iter()
+                    .all(|p| (lim[k][0]..=lim[k][1]).contains(&(p[k] + turn)));
+                if fits {
+                    let now: f64 = q.iter().map(|p| p[k].abs()).sum();
+                    let then: f64 = q.iter().map(|p| (p[k] + turn).abs()).sum();
+                    assert!(
+                        now <= then + 1e-9,
+                        "joint {} sits a turn from zero: {now} vs {then}",
+                        k + 1
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        // From a start a turn away on joint 4, the plan begins at that copy.
+        let mut start = q[0].clone();
+        let turn = if start[3] + TAU <= lim[3][1] {
+            TAU
+        } else {
+            -TAU
+        };
+        start[3] += turn;
+        let opts = PathOptions {
+            start: Some(start.clone()),
+            ..PathOptions::default()
+        };
+        let from = planner.plan_path(&path, &opts).unwrap();
+        let first = from.q[0].as_ref().unwrap();
+        assert!(
+            (first[3] - start[3]).abs() < 1e-6,
+            "{first:?} from {start:?}"
+        );
+        assert_eq!(from.plan.jumps, 0);
+    }
+    assert!(checked > 0, "no path with a copy to compare");
+    let bad = PathOptions {
+        start: Some(vec![0.0; 5]),
+        ..PathOptions::default()
+    };
+    let e = planner
+        .plan_path(&screw_path(&robot, 5, &mut rng), &bad)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("start") && e.contains("5 values"), "{e}");
 }

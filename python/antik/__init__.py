@@ -361,7 +361,7 @@ class Solver:
     def plan_path(self, poses, max_step: float = 0.5, cost: str = "l2", weights=None,
                   edge_check=None, free_axis=None, free_range=(-np.pi, np.pi),
                   free_step: float = np.radians(10.0), state_cost=None,
-                  smooth: int = 30, resample: int = 10, max_memory=None) -> dict:
+                  smooth: int = 30, resample: int = 10, max_memory=None, start=None) -> dict:
         """Plans poses (as ``solve`` takes them) as one Cartesian path, whole: every
         waypoint's solutions (build the solver with ``solutions="all"`` for every
         branch of an arm with a closed form), with their 2π copies, are a rung of a
@@ -378,7 +378,10 @@ class Solver:
         trajectory's answers join them, fresh samples are drawn every ``resample``
         waypoints with every solution of the waypoint before carried on to the next
         by a local solve, and ``smooth`` sweeps smooth the chosen path along the
-        self-motion. A waypoint without a solution splits the path. A path estimated
+        self-motion. A waypoint without a solution splits the path. ``start`` (n,),
+        the robot's current joints, makes the step from it to the first waypoint
+        count, so that the plan starts at the branch and 2π copy nearest it; without
+        it, plans of equal cost go to the copies nearest zero. A path estimated
         to need more than ``max_memory`` MiB (default: 4096, or what the machine has
         free if less) raises MemoryError before anything is allocated. Returns a dict: ``q`` (N, n; NaN rows where a waypoint has none),
         ``segment`` (N; -1: none), ``step``, ``jump``, ``rung`` (solutions a
@@ -412,7 +415,8 @@ class Solver:
                 None if free_axis is None else axes[free_axis],
                 (float(free_range[0]), float(free_range[1])), float(free_step),
                 [float(state_cost.get(t, 0.0)) for t in terms], int(smooth), int(resample),
-                None if max_memory is None else int(max_memory))
+                None if max_memory is None else int(max_memory),
+                None if start is None else [float(v) for v in np.asarray(start, dtype=float).reshape(-1)])
         N = len(seg)
         return {"q": np.asarray(q).reshape(N, self.robot.n), "segment": np.asarray(seg),
                 "step": np.asarray(step), "jump": np.asarray(jump), "rung": np.asarray(rung),
@@ -616,17 +620,17 @@ class View:
     could not be drawn as asked, such as a mesh drawn as a box). Shows inline in
     Jupyter; ``save(path)`` writes it."""
 
-    def __init__(self, html: str, warnings):
+    def __init__(self, html: str, warnings, inputs=()):
         self.html = html
         self.warnings = list(warnings)
+        self._inputs = [os.fspath(p) for p in inputs]
 
     def save(self, path) -> None:
-        """Writes the page to ``path`` (whole: through ``path.partial``, renamed)."""
-        path = os.fspath(path)
-        tmp = path + ".partial"
-        with open(tmp, "w", encoding="utf-8") as f:
-            f.write(self.html)
-        os.replace(tmp, path)
+        """Writes the page to ``path``, whole (through ``path.partial``, renamed when
+        complete), as ``antik view --out`` does: a folder, a path without a file
+        name, or one of the page's inputs (the robot's URDF, its meshes, the files
+        it was drawn from) raises ``ValueError`` and nothing is written."""
+        _antik.save_page(self.html, os.fspath(path), self._inputs)
 
     def _repr_html_(self) -> str:
         import html as _html
@@ -696,9 +700,15 @@ def view(robot: Robot, q=None, *, path: bool = False, targets=None, reach=None, 
                          f"got {rows.shape}")
     if pose_of is None:
         pose_of = np.arange(len(rows))
-    if rows.size:
+    if rows.size and isinstance(q, dict):
+        # A plan's rows without a solution (NaN) are not drawn.
         keep = np.isfinite(rows).all(axis=1)
         rows, pose_of = rows[keep], pose_of[keep]
+    elif rows.size:
+        bad = np.nonzero(~np.isfinite(rows).all(axis=1))[0]
+        if len(bad):
+            raise ValueError(f"q: row {int(bad[0])} holds a value that is not a finite number "
+                             f"({rows[bad[0]].tolist()})")
     if path:
         kind = "path"
     n_rows = len(rows)
@@ -721,11 +731,11 @@ def view(robot: Robot, q=None, *, path: bool = False, targets=None, reach=None, 
         place_path = os.fspath(place)
     if isinstance(reach, (str, os.PathLike)):
         reach = os.fspath(reach)
-    html, warnings = _antik.view_html(
+    html, warnings, inputs = _antik.view_html(
         robot._core, np.ascontiguousarray(rows, dtype=np.float64).reshape(-1).tolist(), labels,
         kind, np.asarray(flat, dtype=np.float64).tolist(), width, frame_targets, reach,
         place_path, [(k, s, a.tolist()) for k, s, a in place_arrays] if place_arrays else None,
         place_meta, sp, wp, st, wt,
         [(str(k), os.fspath(v)) for k, v in (package_paths or {}).items()],
         title, int(triangles))
-    return View(html, warnings)
+    return View(html, warnings, inputs)

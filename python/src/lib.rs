@@ -252,7 +252,7 @@ impl PySolver {
     /// segments, state cost and smoothed waypoints. `state` holds the weights of
     /// the margin, manipulability and clearance terms.
     #[allow(clippy::type_complexity, clippy::too_many_arguments)]
-    #[pyo3(signature = (poses, width, max_step, cost, weights, edge_check, free_axis, free_range, free_step, state=[0.0, 0.0, 0.0], smooth=30, resample=10))]
+    #[pyo3(signature = (poses, width, max_step, cost, weights, edge_check, free_axis, free_range, free_step, state=[0.0, 0.0, 0.0], smooth=30, resample=10, max_memory=None, start=None))]
     fn plan_flat<'py>(
         &self,
         py: Python<'py>,
@@ -269,6 +269,7 @@ impl PySolver {
         smooth: usize,
         resample: usize,
         max_memory: Option<u64>,
+        start: Option<Vec<f64>>,
     ) -> PyResult<(
         Bound<'py, PyArray1<f64>>,
         Bound<'py, PyArray1<i64>>,
@@ -313,6 +314,7 @@ impl PySolver {
             smooth,
             resample,
             max_memory: mib_or_default(max_memory),
+            start,
         };
         let plan = py
             .detach(|| self.inner.plan_poses(&targets, &opts))
@@ -662,14 +664,8 @@ fn tasks_of(flat: &[f64], width: usize) -> PyResult<Vec<glam::DAffine3>> {
 /// `antik.reach`'s dict.
 fn map_of(m: &Bound<'_, PyAny>) -> PyResult<(antik::reach::ReachMap, String)> {
     if let Ok(d) = m.cast::<PyDict>() {
-        let map = reach_from_dict(d, "map")?;
-        let meta: String = d
-            .get_item("meta")?
-            .ok_or_else(|| {
-                PyValueError::new_err("map: the dict has no `meta` (not a map of antik.reach)")
-            })?
-            .extract()?;
-        return Ok((map, meta));
+        // The members of `antik reach`'s .npz, checked by the library as a file's.
+        return antik::reach::ReachMap::from_arrays(arrays_of_dict(d)?, "map").map_err(to_py);
     }
     let path: PathBuf = m.extract().map_err(|_| {
         PyValueError::new_err("map: expected a path to an .npz or antik.reach's dict")
@@ -817,11 +813,46 @@ fn reach_dict<'py>(
     Ok(d)
 }
 
+/// The members an `.npz` of `antik reach` has, from `antik.reach`'s dict (a
+/// member that is not an array of its type is named).
+fn arrays_of_dict(d: &Bound<'_, PyDict>) -> PyResult<antik::io::npz::Arrays> {
+    use antik::io::npz::Values;
+    use numpy::PyReadonlyArrayDyn;
+    let mut out = antik::io::npz::Arrays::new();
+    let bad = |k: &str, what: &str| PyValueError::new_err(format!("map: `{k}` is not {what}"));
+    for k in ["centers", "orientations", "index", "manipulability", "bounds", "q"] {
+        let Some(v) = d.get_item(k)? else { continue };
+        let a: PyReadonlyArrayDyn<'_, f64> = v.extract().map_err(|_| bad(k, "a float64 array"))?;
+        let a = a.as_array();
+        out.insert(k.into(), (a.shape().to_vec(), Values::F64(a.iter().copied().collect())));
+    }
+    for k in ["reached", "rejected"] {
+        let Some(v) = d.get_item(k)? else { continue };
+        let a: PyReadonlyArrayDyn<'_, bool> = v.extract().map_err(|_| bad(k, "a bool array"))?;
+        let a = a.as_array();
+        out.insert(k.into(), (a.shape().to_vec(), Values::Bool(a.iter().copied().collect())));
+    }
+    if let Some(v) = d.get_item("shape")? {
+        let a: PyReadonlyArrayDyn<'_, i64> = v.extract().map_err(|_| bad("shape", "an int64 array"))?;
+        let a = a.as_array();
+        out.insert("shape".into(), (a.shape().to_vec(), Values::I64(a.iter().copied().collect())));
+    }
+    if let Some(v) = d.get_item("resolution")? {
+        let r: f64 = v.extract().map_err(|_| bad("resolution", "a number"))?;
+        out.insert("resolution".into(), (Vec::new(), Values::F64(vec![r])));
+    }
+    if let Some(v) = d.get_item("meta")? {
+        let t: String = v.extract().map_err(|_| bad("meta", "a text"))?;
+        out.insert("meta".into(), (Vec::new(), Values::Text(t)));
+    }
+    Ok(out)
+}
+
 /// A map back from `antik.reach`'s dict (`which` names it in errors), its shapes
 /// checked against each other.
 fn reach_from_dict(d: &Bound<'_, PyDict>, which: &str) -> PyResult<antik::reach::ReachMap> {
     use numpy::PyReadonlyArrayDyn;
-    let bad = |m: String| PyValueError::new_err(format!("merge_reach: {which}: {m}"));
+    let bad = |m: String| PyValueError::new_err(format!("{which}: {m}"));
     let item = |k: &str| -> PyResult<Bound<'_, PyAny>> {
         d.get_item(k)?
             .ok_or_else(|| bad(format!("no `{k}` (not a map of antik.reach)")))
@@ -904,7 +935,7 @@ fn merge_reach<'py>(
     let maps = parts
         .iter()
         .enumerate()
-        .map(|(k, d)| reach_from_dict(d, &format!("part {} of the list", k + 1)))
+        .map(|(k, d)| reach_from_dict(d, &format!("merge_reach: part {} of the list", k + 1)))
         .collect::<PyResult<Vec<_>>>()?;
     let meta: String = match parts.first() {
         Some(d) => d
@@ -968,8 +999,16 @@ fn view_html(
     package_paths: Vec<(String, PathBuf)>,
     title: Option<String>,
     triangles: usize,
-) -> PyResult<(String, Vec<String>)> {
+) -> PyResult<(String, Vec<String>, Vec<PathBuf>)> {
     use antik::view::{Frame, View};
+    // The files given, which the page's save may not replace (with the robot's
+    // own file and meshes, which the page records).
+    let given: Vec<PathBuf> = [&spheres, &world, &place_path]
+        .into_iter()
+        .flatten()
+        .cloned()
+        .chain(reach.as_ref().and_then(|m| m.extract::<PathBuf>().ok()))
+        .collect();
     let r = &robot.inner;
     let n = r.dof();
     let collision = load_collision(
@@ -1032,7 +1071,22 @@ fn view_html(
         v = v.title(t);
     }
     let page = v.build().map_err(to_py)?;
-    Ok((page.html, page.warnings))
+    let mut inputs = page.inputs;
+    inputs.extend(given);
+    Ok((page.html, page.warnings, inputs))
+}
+
+/// Writes a page of `antik.view` to `out` (`antik::view::Page::save`): whole,
+/// through `OUT.partial`; never over one of `inputs` (the robot's file and meshes,
+/// the files the page was made from), a folder, or a path without a file name.
+#[pyfunction]
+fn save_page(py: Python<'_>, html: String, out: PathBuf, inputs: Vec<PathBuf>) -> PyResult<()> {
+    let page = antik::view::Page {
+        html,
+        warnings: Vec::new(),
+        inputs,
+    };
+    py.detach(|| page.save(&out, &[])).map_err(to_py)
 }
 
 #[pymodule]
@@ -1042,6 +1096,7 @@ fn _antik(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("BUILTINS", Robot::builtin_names())?;
     m.add_function(wrap_pyfunction!(merge_reach, m)?)?;
     m.add_function(wrap_pyfunction!(view_html, m)?)?;
+    m.add_function(wrap_pyfunction!(save_page, m)?)?;
     Ok(())
 }
 

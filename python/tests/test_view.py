@@ -106,3 +106,37 @@ def test_bad_input_is_refused_naming_it():
         antik.view(robot, reach=other)
     with pytest.raises(FileNotFoundError):
         antik.view(robot, place=os.path.join("no", "such.npz"))
+
+
+def test_save_never_writes_over_an_input_nor_onto_a_folder(tmp_path):
+    import shutil
+    urdf = tmp_path / "puma560.urdf"
+    shutil.copytree(ROOT / "data" / "robots" / "puma", tmp_path / "puma")
+    shutil.copy(ROOT / "data" / "robots" / "puma560.urdf", urdf)
+    robot = antik.Robot.from_urdf(str(urdf), "link0", "tool")
+    page = antik.view(robot, np.zeros((1, 6)))
+    before = urdf.read_bytes()
+    mesh = tmp_path / "puma" / "meshes" / "link1.stl"
+    mesh_before = mesh.read_bytes()
+    for target in (urdf, mesh):
+        with pytest.raises(ValueError, match="input"):
+            page.save(target)
+    assert urdf.read_bytes() == before and mesh.read_bytes() == mesh_before
+    folder = tmp_path / "pages"
+    folder.mkdir()
+    with pytest.raises(ValueError):
+        page.save(folder)
+    assert list(folder.iterdir()) == [] and not (tmp_path / "pages.partial").exists()
+    out = tmp_path / "page.html"
+    page.save(out)
+    assert out.read_text(encoding="utf-8") == page.html
+    assert not (tmp_path / "page.html.partial").exists()
+
+
+def test_rows_that_are_not_numbers_are_refused_naming_the_row():
+    robot = antik.Robot.builtin("ur5")
+    for bad in (np.nan, np.inf, None):
+        q = np.zeros((3, 6), dtype=object)
+        q[1, 2] = bad
+        with pytest.raises(ValueError, match="q: row 1"):
+            antik.view(robot, q)

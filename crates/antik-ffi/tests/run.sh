@@ -7,7 +7,7 @@
 # Usage: crates/antik-ffi/tests/run.sh   (from anywhere)
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
-cargo build -q -p antik-ffi
+cargo build -q --locked -p antik-ffi
 lib=target/debug
 inc=crates/antik-ffi/include
 t=crates/antik-ffi/tests

@@ -18,7 +18,10 @@ pub struct Args {
     /// The waypoints, in order (a pose file: CSV, `.npy` or JSON lines).
     #[arg(long)]
     poses: PathBuf,
-    /// The planned path (CSV: `id, segment, step, jump, status, q1..qN`).
+    /// The planned path (CSV: `id, segment, step, jump, rung, status, free_angle,
+    /// q1..qN`: the segment, the largest joint change from the waypoint before,
+    /// whether that step is a jump, the rung's size, `ok`, `no-solution` or
+    /// `invalid: …`, the free axis's angle; `-`: standard output).
     #[arg(long)]
     out: PathBuf,
     /// A jump is a step in which some joint moves more than this (rad, or robot
@@ -56,6 +59,12 @@ pub struct Args {
     /// copies) [default: 4096, or what the machine has free if less].
     #[arg(long)]
     max_memory: Option<u64>,
+    /// The robot's joints before the path, comma separated (its current state): the
+    /// step from them to the first waypoint counts, so the plan starts at the
+    /// branch and 2π copy nearest them [default: none; plans of equal cost then
+    /// take the copies nearest zero].
+    #[arg(long, allow_hyphen_values = true, value_name = "Q")]
+    start: Option<String>,
     /// A cost of each chosen solution added to the steps': `TERM=WEIGHT,..` with
     /// terms `margin` (1 − 2 × the margin to the limits), `manipulability`
     /// (1 / (1 + Yoshikawa's)) and `clearance` (max(0, 1 − clearance / 0.1); needs
@@ -158,6 +167,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             .map_or_else(antik::reach::default_max_memory, |m| {
                 m.saturating_mul(1 << 20)
             }),
+        start: a
+            .start
+            .as_deref()
+            .map(|q| crate::common::parse_q(q, "start", robot.dof()))
+            .transpose()?,
     };
     if a.resample == 0 {
         usage_bail!("--resample 0: expected 1 (every waypoint) or more");
@@ -168,7 +182,21 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if opts.state.clearance > 0.0 && collision.is_none() {
         usage_bail!("--state-cost clearance needs --spheres or --world");
     }
-    let plan = solver.plan_poses(&targets, &opts)?;
+    // A progress bar on a terminal (a long plan, with edge checks and a free
+    // axis, takes a minute).
+    let bar = if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+        indicatif::ProgressBar::new(targets.len() as u64)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} waypoints, {elapsed}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let plan = solver.plan_poses_with(&targets, &opts, &mut |done, _| {
+        bar.set_position(done as u64)
+    })?;
+    bar.finish_and_clear();
     if plan.q.iter().all(Option::is_none) {
         return Err(nothing_solved(&a.poses, &records));
     }

@@ -5,7 +5,7 @@
 //! [`antik::Solver::seed_error`].
 
 use crate::common::{ClearArgs, CollisionArgs, SolveArgs, named};
-use crate::{EXIT_INPUT, EXIT_INTERRUPTED, Exit, bad_input, usage};
+use crate::{EXIT_INPUT, EXIT_INTERRUPTED, Exit, bad_input};
 use antik::io::output::{check_output, partial_path};
 use antik::io::poses::{PoseReader, PoseRecord};
 use antik::io::seeds::SeedReader;
@@ -107,27 +107,6 @@ pub struct Args {
     solve: SolveArgs,
 }
 
-/// Parses `Q1,..,QN` (all joints of `dof`) for option `name`.
-fn parse_q(s: &str, name: &str, dof: usize) -> anyhow::Result<Vec<f64>> {
-    let q: Vec<f64> = s
-        .split(',')
-        .map(|t| t.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .map_err(|_| {
-            usage(format!(
-                "--{name} `{}`: expected {dof} comma-separated numbers",
-                antik::io::clip(s, 80)
-            ))
-        })?;
-    if q.len() != dof {
-        usage_bail!("--{name}: {} values, the robot has {dof} joints", q.len());
-    }
-    if let Some(k) = q.iter().position(|v| !v.is_finite()) {
-        usage_bail!("--{name}: joint {} is not finite", k + 1);
-    }
-    Ok(q)
-}
-
 /// The run's solver, its `--seed-q` and whether a pose needs a seed of its own.
 struct Setup {
     robot: Robot,
@@ -166,7 +145,7 @@ impl Setup {
         }
         b = a.clear.apply(b);
         if let Some(r) = &a.reference {
-            b = b.reference(parse_q(r, "reference", dof)?);
+            b = b.reference(crate::common::parse_q(r, "reference", dof)?);
         }
         if a.trajectory {
             if a.prefer != Prefer::First && a.prefer != Prefer::Closest {
@@ -184,7 +163,7 @@ impl Setup {
         }
         let seed_q = match &a.seed_q {
             Some(s) => {
-                let q = parse_q(s, "seed-q", dof)?;
+                let q = crate::common::parse_q(s, "seed-q", dof)?;
                 if let Some(why) = solver.seed_error(&q) {
                     usage_bail!("--seed-q: {why}");
                 }

@@ -177,7 +177,7 @@ pub fn clearance(a: ClearanceArgs) -> anyhow::Result<()> {
     };
     outln!("row,clearance,link,other,collision_free");
     if let Some(s) = &a.q {
-        let q = parse_q(s, &robot)?;
+        let q = crate::common::parse_q(s, "q", robot.dof())?;
         outln!("{}", line(&c, &robot, 1, Some(&q))?);
         return Ok(());
     }
@@ -256,7 +256,7 @@ pub fn render(a: RenderArgs) -> anyhow::Result<()> {
         usage_bail!("--spheres or --world is needed");
     };
     let text = a.q.as_deref().unwrap_or_default();
-    let q = parse_q(text, &robot)?;
+    let q = crate::common::parse_q(text, "q", robot.dof())?;
     let spheres = c.spheres_at(&robot, &q)?;
     // A half-space is drawn as a square as large as the arm's spheres reach.
     let reach = spheres
@@ -309,26 +309,4 @@ fn write_svg(out: &std::path::Path, svg: &[u8]) -> anyhow::Result<()> {
     }
     antik::io::output::write_whole(out, svg)?;
     Ok(())
-}
-
-/// `--q`: the robot's joint values, comma separated.
-fn parse_q(s: &str, robot: &Robot) -> anyhow::Result<Vec<f64>> {
-    let q: Vec<f64> = s
-        .split(',')
-        .map(|t| t.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .map_err(|_| {
-            crate::usage(format!(
-                "--q `{}`: expected numbers",
-                antik::io::clip(s, 80)
-            ))
-        })?;
-    if q.len() != robot.dof() {
-        usage_bail!(
-            "--q: {} values, the robot has {} joints",
-            q.len(),
-            robot.dof()
-        );
-    }
-    Ok(q)
 }

@@ -617,3 +617,24 @@ pub fn no_stdout_npz(out: &std::path::Path, command: &str) -> anyhow::Result<()>
     }
     Ok(())
 }
+
+/// Parses `Q1,..,QN` (all joints of `dof`) for option `name`.
+pub fn parse_q(s: &str, name: &str, dof: usize) -> anyhow::Result<Vec<f64>> {
+    let q: Vec<f64> = s
+        .split(',')
+        .map(|t| t.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| {
+            crate::usage(format!(
+                "--{name} `{}`: expected {dof} comma-separated numbers",
+                antik::io::clip(s, 80)
+            ))
+        })?;
+    if q.len() != dof {
+        usage_bail!("--{name}: {} values, the robot has {dof} joints", q.len());
+    }
+    if let Some(k) = q.iter().position(|v| !v.is_finite()) {
+        usage_bail!("--{name}: joint {} is not finite", k + 1);
+    }
+    Ok(q)
+}

@@ -1,8 +1,12 @@
 //! A Cartesian path planned whole: a ladder graph whose rungs are a waypoint's
 //! solutions, and a dynamic program that picks one solution per waypoint, first
 //! with the fewest jumps (a step in which some joint moves more than the
-//! threshold), then with the least cost (the sum of the steps' lengths), as
-//! Descartes does. Layers stream: only back-pointers are kept per waypoint.
+//! threshold), then with the least cost: the sum of every step's length, the
+//! jumps' included (a plan that must jump jumps where it moves least), as
+//! Descartes does. Plans of equal cost (2π copies of one path) go to the one
+//! whose joints lie nearest zero; a start state (the robot's current joints)
+//! adds the step from it to the first waypoint. Layers stream: only
+//! back-pointers are kept per waypoint.
 //!
 //! A waypoint without a solution (an empty rung) splits the path: the plan starts
 //! again after it, and the split counts as a segment boundary, not as a jump.
@@ -201,17 +205,46 @@ impl Matching {
     }
 }
 
-/// What the dynamic program minimises, in order.
+/// What the dynamic program minimises, in order: the jumps, the cost (every step
+/// and the state costs), and between costs equal to rounding (a path and its 2π
+/// copies) the joints' summed distance from zero.
 #[derive(Clone, Copy, Debug, PartialEq, PartialOrd)]
 struct Score {
     jumps: usize,
     cost: f64,
+    zero: f64,
 }
+
+/// Costs this close (relative) are one cost: their plans differ by rounding.
+const SAME_COST: f64 = 1e-10;
 
 impl Score {
     fn better(self, o: Score) -> bool {
-        self.jumps < o.jumps || (self.jumps == o.jumps && self.cost < o.cost)
+        if self.jumps != o.jumps {
+            return self.jumps < o.jumps;
+        }
+        let tol = SAME_COST * (1.0 + self.cost.abs().max(o.cost.abs()));
+        if (self.cost - o.cost).abs() > tol {
+            return self.cost < o.cost;
+        }
+        self.zero < o.zero
     }
+
+    /// The score of a step from `self` to a solution whose joints' summed
+    /// distance from zero is `zero`: one more jump when `jump`, the step's `cost`
+    /// and the solution's state cost added.
+    fn then(self, jump: bool, cost: f64, zero: f64, state: f64) -> Score {
+        Score {
+            jumps: self.jumps + jump as usize,
+            cost: self.cost + cost + state,
+            zero: self.zero + zero,
+        }
+    }
+}
+
+/// The summed absolute joint values of `q`.
+fn l1(q: &[f64]) -> f64 {
+    q.iter().map(|v| v.abs()).sum()
 }
 
 /// A planned path: per waypoint the chosen rung (`None`: the waypoint has no
@@ -230,7 +263,7 @@ pub struct LadderPlan {
     pub segment: Vec<Option<usize>>,
     /// The number of jumps.
     pub jumps: usize,
-    /// The summed cost of the steps that are not jumps.
+    /// The summed cost of every step, the jumps' included.
     pub cost: f64,
     /// The summed state cost of the chosen solutions (0 without one): the dynamic
     /// program minimises `cost + state` after the jumps.
@@ -275,9 +308,8 @@ impl LadderPlan {
                         jump[t] = true;
                         jumps += 1;
                         segments += 1;
-                    } else {
-                        total += cost.of(p, q);
                     }
+                    total += cost.of(p, q);
                 }
             }
             segment[t] = Some(segments - 1);
@@ -329,6 +361,8 @@ pub struct Ladder<'a> {
     /// Per finished stretch (waypoints between empty rungs): its last waypoint
     /// and its best final solution.
     ends: Vec<(usize, usize)>,
+    /// The robot's joints before the first waypoint, whose step to it counts.
+    start: Option<Vec<f64>>,
 }
 
 impl<'a> Ladder<'a> {
@@ -344,6 +378,79 @@ impl<'a> Ladder<'a> {
             scores: Vec::new(),
             back: Vec::new(),
             ends: Vec::new(),
+            start: None,
+        }
+    }
+
+    /// The joints the robot stands at before the path: the step from them to the
+    /// first waypoint with a solution counts in the cost (not as a jump), so the
+    /// plan starts at the copy and branch nearest them.
+    pub fn starting_at(mut self, q: Option<Vec<f64>>) -> Self {
+        self.start = q;
+        self
+    }
+
+    /// The score of solution `q` (state cost `state`) where a stretch begins: from
+    /// the start state before the path's first solutions, else from nothing.
+    fn first(&self, q: &[f64], state: f64) -> Score {
+        let from_start = match &self.start {
+            Some(s) if self.ends.is_empty() && self.back.iter().all(Vec::is_empty) => {
+                self.cost.of(s, q)
+            }
+            _ => 0.0,
+        };
+        Score {
+            jumps: 0,
+            cost: 0.0,
+            zero: 0.0,
+        }
+        .then(false, from_start, l1(q), state)
+    }
+
+    /// Into `scores`, the best way into each solution of `rung` by a jump where no
+    /// step that is none does as well: from the previous solutions of the fewest
+    /// jumps (a jump from any other has more), the step's cost counted; `todo`
+    /// says which need it (those whose best way in has more jumps than those).
+    fn jumps_into(
+        &self,
+        prev: &[Vec<f64>],
+        rung: &[Vec<f64>],
+        state: &dyn Fn(usize) -> f64,
+        scores: &mut [Option<(Score, u32)>],
+    ) {
+        let Some(fewest) = self.scores.iter().map(|s| s.jumps).min() else {
+            return;
+        };
+        // The previous solutions of the fewest jumps, cheapest first: a cheaper way
+        // in cannot come after one whose own cost is already above the best.
+        let mut from: Vec<u32> = (0..self.scores.len() as u32)
+            .filter(|&i| self.scores[i as usize].jumps == fewest)
+            .collect();
+        from.sort_by(|&a, &b| {
+            self.scores[a as usize]
+                .cost
+                .total_cmp(&self.scores[b as usize].cost)
+                .then(a.cmp(&b))
+        });
+        for (j, q) in rung.iter().enumerate() {
+            if scores[j].is_some_and(|(s, _)| s.jumps <= fewest) {
+                continue;
+            }
+            let mut best = scores[j];
+            for &i in &from {
+                let s = self.scores[i as usize];
+                if best.is_some_and(|(b, _)| {
+                    b.jumps <= fewest + 1 && s.cost > b.cost * (1.0 + SAME_COST) + SAME_COST
+                }) {
+                    break;
+                }
+                let p = &prev[i as usize];
+                let cand = s.then(true, self.cost.of(p, q), l1(q), state(j));
+                if best.is_none_or(|(b, bi)| cand.better(b) || (!b.better(cand) && i < bi)) {
+                    best = Some((cand, i));
+                }
+            }
+            scores[j] = best;
         }
     }
 
@@ -359,67 +466,63 @@ impl<'a> Ladder<'a> {
             self.back.push(Vec::new());
             return;
         }
-        let mut back = vec![u32::MAX; rung.len()];
-        let mut scores = Vec::with_capacity(rung.len());
-        // A jump adds no step cost: the best way in by a jump is the best previous
-        // score plus one jump, whatever the solution. A step that is no jump moves
-        // every joint by at most `max_step`: only the previous solutions near it
-        // along the two joints they spread most over are candidates ([`Window`]).
-        let jump_in = self.jump_in();
+        if self.last.is_empty() {
+            self.scores = rung
+                .iter()
+                .enumerate()
+                .map(|(j, q)| self.first(q, state_of(j)))
+                .collect();
+            self.last = rung;
+            self.back.push(vec![u32::MAX; self.scores.len()]);
+            return;
+        }
+        // A step that is no jump moves every joint by at most `max_step`: only the
+        // previous solutions near it along the two joints they spread most over
+        // are candidates ([`Window`]). A jump is taken only where no such step
+        // keeps the fewest jumps.
         let window = Window::new(&self.last, self.max_step);
         let mut near = Vec::new();
+        let mut best: Vec<Option<(Score, u32)>> = Vec::with_capacity(rung.len());
         for (j, q) in rung.iter().enumerate() {
-            let mut best = jump_in.map(|(s, i)| {
-                let s = Score {
-                    jumps: s.jumps,
-                    cost: s.cost + state_of(j),
-                };
-                (s, i)
-            });
+            let mut b: Option<(Score, u32)> = None;
             window.candidates(q, &mut near);
             for &i in &near {
                 let (p, s) = (&self.last[i as usize], self.scores[i as usize]);
                 if largest_step(p, q) > self.max_step || !(self.edge)(p, q) {
                     continue;
                 }
-                let step = Score {
-                    jumps: s.jumps,
-                    cost: s.cost + self.cost.of(p, q) + state_of(j),
-                };
-                if best.is_none_or(|(b, bi)| step.better(b) || (!b.better(step) && i < bi)) {
-                    best = Some((step, i));
+                let step = s.then(false, self.cost.of(p, q), l1(q), state_of(j));
+                if b.is_none_or(|(bs, bi)| step.better(bs) || (!bs.better(step) && i < bi)) {
+                    b = Some((step, i));
                 }
             }
-            match best {
-                Some((score, i)) => {
-                    scores.push(score);
-                    back[j] = i;
-                }
-                None => scores.push(Score {
-                    jumps: 0,
-                    cost: state_of(j),
-                }),
-            }
+            best.push(b);
         }
-        self.scores = scores;
-        self.last = rung;
-        self.back.push(back);
+        self.jumps_into(&self.last, &rung, &state_of, &mut best);
+        self.finish_rung(rung, best, None);
     }
 
-    /// The best way in by a jump: the best previous score plus one jump, and its
-    /// solution (the first of the best).
-    fn jump_in(&self) -> Option<(Score, u32)> {
-        let mut jump_in: Option<(Score, u32)> = None;
-        for (i, s) in self.scores.iter().enumerate() {
-            let via = Score {
-                jumps: s.jumps + 1,
-                cost: s.cost,
-            };
-            if jump_in.is_none_or(|(b, _)| via.better(b)) {
-                jump_in = Some((via, i as u32));
+    /// Takes a rung's best ways in: its scores and back-pointers (as its rung
+    /// `last`, or as `turns`).
+    fn finish_rung(
+        &mut self,
+        rung: Vec<Vec<f64>>,
+        best: Vec<Option<(Score, u32)>>,
+        turns: Option<TurnRung>,
+    ) {
+        let (scores, back) = best
+            .into_iter()
+            .map(|b| b.expect("every solution has a way in, a jump at worst"))
+            .unzip();
+        self.scores = scores;
+        self.back.push(back);
+        match turns {
+            Some(t) => {
+                self.last = Vec::new();
+                self.turns = t;
             }
+            None => self.last = rung,
         }
-        jump_in
     }
 
     /// [`Ladder::push`] for a rung of distinct solutions and their whole-turn
@@ -434,15 +537,20 @@ impl<'a> Ladder<'a> {
             return self.push(flatten(&rung), state);
         }
         let state_of = |j: usize| state.map_or(0.0, |s| s[j]);
+        if self.turns.is_empty() {
+            // A stretch begins.
+            let flat = flatten(&rung);
+            self.scores = flat
+                .iter()
+                .enumerate()
+                .map(|(j, q)| self.first(q, state_of(j)))
+                .collect();
+            self.back.push(vec![u32::MAX; flat.len()]);
+            self.turns = rung;
+            return;
+        }
         let total: usize = rung.iter().map(|b| copies(b)).sum();
-        let jump_in = self.jump_in();
-        let mut scores: Vec<Score> = (0..total)
-            .map(|j| Score {
-                jumps: jump_in.map_or(0, |(s, _)| s.jumps),
-                cost: jump_in.map_or(0.0, |(s, _)| s.cost) + state_of(j),
-            })
-            .collect();
-        let mut back = vec![jump_in.map_or(u32::MAX, |(_, i)| i); total];
+        let mut best: Vec<Option<(Score, u32)>> = vec![None; total];
         let prev = std::mem::take(&mut self.turns);
         let mut to = 0;
         for target in &rung {
@@ -455,13 +563,13 @@ impl<'a> Ladder<'a> {
                         if let Some(src) = m.source(&digits) {
                             let (i, s) = ((from + src) as u32, self.scores[from + src]);
                             let j = to + c;
-                            let cand = Score {
-                                jumps: s.jumps,
-                                cost: s.cost + step + state_of(j),
-                            };
-                            let (b, bi) = (scores[j], back[j]);
-                            if cand.better(b) || (!b.better(cand) && i < bi) {
-                                (scores[j], back[j]) = (cand, i);
+                            let zero: f64 =
+                                digits.iter().zip(target).map(|(&d, v)| v[d].abs()).sum();
+                            let cand = s.then(false, step, zero, state_of(j));
+                            if best[j]
+                                .is_none_or(|(b, bi)| cand.better(b) || (!b.better(cand) && i < bi))
+                            {
+                                best[j] = Some((cand, i));
                             }
                         }
                         next_digits(&mut digits, target);
@@ -471,9 +579,12 @@ impl<'a> Ladder<'a> {
             }
             to += copies(target);
         }
-        self.scores = scores;
-        self.turns = rung;
-        self.back.push(back);
+        // Jumps only where no step keeps the fewest jumps.
+        let fewest = self.scores.iter().map(|s| s.jumps).min().unwrap_or(0);
+        if best.iter().any(|b| b.is_none_or(|(s, _)| s.jumps > fewest)) {
+            self.jumps_into(&flatten(&prev), &flatten(&rung), &state_of, &mut best);
+        }
+        self.finish_rung(Vec::new(), best, Some(rung));
     }
 
     /// Closes the stretch that ends at the last waypoint pushed, if any.
@@ -586,7 +697,7 @@ mod tests {
             let p = plan(&rungs, 0.6, &cost, &any_edge);
             let (j, c) = brute(&rungs, 0.6, &cost);
             assert_eq!(p.jumps, j, "case {case}: {rungs:?}");
-            assert!((p.cost - c).abs() < 1e-12, "case {case}: {} vs {c}", p.cost);
+            assert!((p.cost - c).abs() < 1e-9, "case {case}: {} vs {c}", p.cost);
             for (t, r) in rungs.iter().enumerate() {
                 assert_eq!(p.choice[t].is_some(), !r.is_empty());
             }
@@ -642,7 +753,7 @@ mod tests {
             }
             assert_eq!(got.0, best.0, "case {case}");
             assert!(
-                (got.1 - best.1).abs() < 1e-12,
+                (got.1 - best.1).abs() < 1e-9,
                 "case {case}: {got:?} vs {best:?}"
             );
         }
@@ -737,8 +848,8 @@ mod tests {
 
     #[test]
     fn a_forced_jump_and_a_gap_split_the_path() {
-        // One joint: 0, 0.1, then only 2.0 reachable (a forced jump), then nothing,
-        // then 2.1.
+        // One joint: 0 or 3, then 0.1 or 2.9, then only 2.0 reachable (a forced
+        // jump), then nothing, then 2.1 or -1.
         let r = |v: &[f64]| v.iter().map(|&x| vec![x]).collect::<Vec<_>>();
         let rungs = vec![
             r(&[0.0, 3.0]),
@@ -748,18 +859,40 @@ mod tests {
             r(&[2.1, -1.0]),
         ];
         let p = plan(&rungs, 0.5, &StepCost::L2, &any_edge);
-        // Through 3.0, 2.9, 2.0 would be one jump too (2.9 → 2.0 is 0.9): the cost
-        // decides, 0.1 against 0.1 — either way one jump, cost 0.1.
+        // One jump either way; the jump counts: 0.1 + 0.9 through 3.0 and 2.9
+        // against 0.1 + 1.9 through 0 and 0.1.
         assert_eq!(p.jumps, 1);
-        assert!((p.cost - 0.1).abs() < 1e-12);
+        assert!((p.cost - 1.0).abs() < 1e-12, "{p:?}");
+        assert_eq!(&p.choice[..3], &[Some(1), Some(1), Some(0)]);
         assert_eq!(p.choice[3], None);
-        assert_eq!(
-            p.choice[4],
-            Some(0),
-            "2.1, nearest the last segment is not asked: {p:?}"
-        );
+        // After the gap nothing comes before: the solution nearest zero.
+        assert_eq!(p.choice[4], Some(1), "{p:?}");
         assert_eq!(p.segments, 3);
         assert_eq!(p.segment, vec![Some(0), Some(0), Some(1), None, Some(2)]);
         assert!(p.jump[2] && !p.jump[4]);
+    }
+
+    #[test]
+    fn the_jump_is_taken_where_it_moves_least_and_ties_go_toward_zero() {
+        // Every way jumps once into 2.9; from 2.0 it is the shortest.
+        let r = |v: &[f64]| v.iter().map(|&x| vec![x]).collect::<Vec<_>>();
+        let p = plan(&[r(&[0.0, 2.0]), r(&[2.9])], 0.5, &StepCost::L2, &any_edge);
+        assert_eq!((p.jumps, p.choice[0]), (1, Some(1)));
+        assert!((p.cost - 0.9).abs() < 1e-12);
+        // A path and its copy a whole turn up: the same cost, the one nearer zero.
+        use std::f64::consts::TAU;
+        let rungs = vec![
+            r(&[0.3 + TAU, 0.3]),
+            r(&[0.5 + TAU, 0.5]),
+            r(&[0.6 + TAU, 0.6]),
+        ];
+        let p = plan(&rungs, 0.5, &StepCost::L2, &any_edge);
+        assert_eq!(p.choice, vec![Some(1), Some(1), Some(1)], "{p:?}");
+        // A start state near the copy above takes it.
+        let mut l = Ladder::new(0.5, StepCost::L2, &any_edge).starting_at(Some(vec![0.2 + TAU]));
+        for rung in &rungs {
+            l.push(rung.clone(), None);
+        }
+        assert_eq!(l.finish(), vec![Some(0), Some(0), Some(0)]);
     }
 }

@@ -50,6 +50,12 @@ pub struct PathOptions {
     /// [`crate::reach::default_max_memory`], 4 GiB or what the machine has if less):
     /// a longer path is refused, naming this option.
     pub max_memory: u64,
+    /// The robot's joints before the path (all joints; MoveIt's Cartesian paths
+    /// start from the current state): the step from them to the first waypoint
+    /// counts in the cost (not as a jump), so the plan starts at the branch and 2π
+    /// copy nearest them. Without one, plans of equal cost go to the copies
+    /// nearest zero.
+    pub start: Option<Vec<f64>>,
 }
 
 impl Default for PathOptions {
@@ -63,6 +69,7 @@ impl Default for PathOptions {
             smooth: 30,
             resample: 10,
             max_memory: crate::reach::default_max_memory(),
+            start: None,
         }
     }
 }
@@ -185,6 +192,11 @@ impl PathOptions {
             }
         }
         self.check_state(collision)?;
+        if let Some(q) = &self.start
+            && let Some(why) = super::solver::joints_error(&solver.free_chain().chain, q, false)
+        {
+            return Err(Error::param("start", "", why));
+        }
         if self.resample == 0 {
             return Err(Error::param(
                 "resample",
@@ -461,6 +473,18 @@ impl Solver {
     /// [`Solver::plan_path`] with waypoints that may be missing (`None`: an
     /// unusable row, which splits the path like a waypoint without a solution).
     pub fn plan_poses(&self, targets: &[Option<DAffine3>], opts: &PathOptions) -> Result<PathPlan> {
+        self.plan_poses_with(targets, opts, &mut |_, _| {})
+    }
+
+    /// [`Solver::plan_poses`], saying how far it is: `progress(done, total)` after
+    /// each chunk of waypoints whose rungs are built (the smoothing after them is
+    /// short).
+    pub fn plan_poses_with(
+        &self,
+        targets: &[Option<DAffine3>],
+        opts: &PathOptions,
+        progress: &mut dyn FnMut(usize, usize),
+    ) -> Result<PathPlan> {
         let angles = opts.check(self)?;
         if targets.is_empty() {
             return Err(Error::param("poses", 0, "no waypoints to plan"));
@@ -486,7 +510,8 @@ impl Solver {
             _ => true,
         };
         let every_step = model.is_none() || opts.edge_check.is_none();
-        let mut ladder = Ladder::new(opts.max_step, opts.cost.clone(), &edge);
+        let mut ladder =
+            Ladder::new(opts.max_step, opts.cost.clone(), &edge).starting_at(opts.start.clone());
         let mut kept: Vec<Kept> = Vec::with_capacity(targets.len());
         let smoother = Smoother {
             solver: self,
@@ -528,6 +553,7 @@ impl Solver {
                 }
                 kept.push(Kept::of(b));
             }
+            progress(end, targets.len());
         }
         let choice = ladder.finish();
         let mut q: Vec<Option<Vec<f64>>> = Vec::with_capacity(targets.len());

@@ -121,6 +121,29 @@ pub struct Page {
     pub html: String,
     /// What could not be drawn as asked (also shown on the page).
     pub warnings: Vec<String>,
+    /// The files it was made from (the robot file, its meshes): [`Page::save`]
+    /// never writes over one of them.
+    pub inputs: Vec<std::path::PathBuf>,
+}
+
+impl Page {
+    /// Writes the page to `out`, whole: through `OUT.partial`, renamed when
+    /// complete. Refused (nothing written) when `out` is a folder, has no file
+    /// name, or is one of the page's inputs or `more` (after links, hard links
+    /// too).
+    pub fn save(&self, out: &std::path::Path, more: &[&std::path::Path]) -> Result<()> {
+        use std::io::Write as _;
+        let mut inputs: Vec<&std::path::Path> = self.inputs.iter().map(|p| p.as_path()).collect();
+        inputs.extend(more);
+        crate::io::output::check_output(out, &inputs)?;
+        let mut o = crate::io::output::Output::create(out)?;
+        let partial = o.partial().to_path_buf();
+        o.file()
+            .write_all(self.html.as_bytes())
+            .and_then(|()| o.file().sync_all())
+            .map_err(|e| Error::write(&partial, e))?;
+        o.finish()
+    }
 }
 
 impl<'a> View<'a> {
@@ -309,7 +332,16 @@ impl<'a> View<'a> {
             warnings: &warnings,
         };
         let html = page::html(&data)?;
-        Ok(Page { html, warnings })
+        let mut inputs = drawn.files.clone();
+        let source = std::path::Path::new(&chain.source);
+        if source.is_file() {
+            inputs.push(source.to_path_buf());
+        }
+        Ok(Page {
+            html,
+            warnings,
+            inputs,
+        })
     }
 
     /// The collision model the frames are checked with: the world moved into the

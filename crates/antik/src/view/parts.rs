@@ -52,6 +52,8 @@ pub struct Parts {
     pub warnings: Vec<String>,
     /// What the parts were made from: `visual`, `collision` or `joints`.
     pub source: &'static str,
+    /// The mesh files read (inputs a page written from them may not replace).
+    pub files: Vec<std::path::PathBuf>,
 }
 
 /// A URDF's visual elements by link: (origin, shape, colour).
@@ -163,6 +165,7 @@ pub fn robot_parts(chain: &Chain, urdf: Option<&str>, paths: &MeshPaths, budget:
             parts: capsules(chain),
             warnings: Vec::new(),
             source: "joints",
+            files: Vec::new(),
         };
     };
     let vis = visuals(&robot);
@@ -187,7 +190,7 @@ pub fn robot_parts(chain: &Chain, urdf: Option<&str>, paths: &MeshPaths, budget:
         }
         for (g, color) in list {
             let pose = l.offset.mul(&Iso::from_xyz_rpy(g.origin.0, g.origin.1));
-            let shapes = match shape(&g.shape, paths) {
+            let shapes = match shape(&g.shape, paths, &mut out.files) {
                 Ok(s) => s,
                 Err(why) => {
                     let stand_in = stand_in(chain, l);
@@ -236,7 +239,11 @@ type Pieces = Vec<(Geometry, Option<[f64; 3]>)>;
 
 /// A URDF shape as a page's shapes (a mesh in one piece a colour of its own,
 /// where its file gives colours); an error says why a mesh cannot be read.
-fn shape(s: &GeometryShape, paths: &MeshPaths) -> Result<Pieces, String> {
+fn shape(
+    s: &GeometryShape,
+    paths: &MeshPaths,
+    files: &mut Vec<std::path::PathBuf>,
+) -> Result<Pieces, String> {
     let positive = |v: f64| v.is_finite() && v > 0.0;
     let one = |g: Geometry| Ok(vec![(g, None)]);
     match *s {
@@ -256,6 +263,7 @@ fn shape(s: &GeometryShape, paths: &MeshPaths) -> Result<Pieces, String> {
         } => {
             mesh::check_scale(scale)?;
             let path = paths.resolve(filename)?;
+            files.push(path.clone());
             let (whole, bytes) = mesh::read(&path)?;
             let pieces = coloured(&bytes, &path).unwrap_or_else(|| vec![(whole, None)]);
             Ok(pieces
