@@ -378,3 +378,127 @@ fn a_plan_larger_than_its_memory_bound_is_refused_before_it_starts() {
         "saturates"
     );
 }
+
+#[test]
+fn fk_takes_base_and_tip_and_repeated_or_useless_options_are_refused() {
+    let Some(data) = crate::meshes::robot_data() else {
+        return;
+    };
+    let urdf = data.join("ur_description/urdf/ur5_robot.urdf");
+    let u = urdf.to_str().unwrap();
+    let (code, out, err) = run(&[
+        "fk",
+        "--robot",
+        u,
+        "--tip",
+        "tool0",
+        "--q",
+        "0.1,-0.5,0.4,0.2,0.3,-0.1",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let robot = antik::Robot::load(u, None, Some("tool0")).unwrap();
+    let t = robot.fk(&[0.1, -0.5, 0.4, 0.2, 0.3, -0.1]).unwrap();
+    let row0: Vec<f64> = out
+        .lines()
+        .next()
+        .unwrap()
+        .split_whitespace()
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!((row0[3] - t.translation.x).abs() < 1e-6, "{out}");
+    let dir = scratch_dir("probe-options");
+    let poses = sweep(&dir);
+    let o = dir.join("o.csv");
+    let solve = |extra: &[&str]| {
+        let mut a = vec![
+            "solve",
+            "--robot",
+            "ur5",
+            "--poses",
+            &poses,
+            "--out",
+            o.to_str().unwrap(),
+        ];
+        a.extend(extra);
+        run(&a)
+    };
+    let panda = data.join("panda_description/urdf/panda.urdf");
+    let p = panda.to_str().unwrap();
+    let pkg = format!("example-robot-data={}", data.display());
+    for (extra, says) in [
+        (
+            vec!["--hold", "a=0.1", "--hold", "a=0.2"],
+            "--hold a: given twice",
+        ),
+        (vec!["--hold", "a=0.1"], "no joints beside its chain"),
+        (
+            vec!["--package-path", "x=/no/such/folder"],
+            "no such folder",
+        ),
+        (vec!["--package-path", &pkg], "not a URDF robot"),
+        (
+            vec!["--world", "data/worlds/cubby.yml", "--max-error", "-1"],
+            "--max-error -1",
+        ),
+    ] {
+        let (code, _, err) = solve(&extra);
+        assert_eq!(code, Some(2), "{extra:?}: {err}");
+        assert!(err.contains(says), "{extra:?}: {err}");
+    }
+    let (code, _, err) = run(&[
+        "solve",
+        "--robot",
+        p,
+        "--tip",
+        "panda_hand",
+        "--poses",
+        &poses,
+        "--out",
+        o.to_str().unwrap(),
+        "--package-path",
+        &pkg,
+        "--package-path",
+        &pkg,
+    ]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("given twice"), "{err}");
+    // --srdf alone: self-collision of the model made from the URDF's meshes, with
+    // a coarser fit.
+    let srdf = data.join("panda_description/srdf/panda.srdf");
+    let sampled = dir.join("panda_poses.csv");
+    let (code, _, err) = run(&[
+        "sample",
+        "--robot",
+        p,
+        "--tip",
+        "panda_hand",
+        "--poses",
+        "5",
+        "--out",
+        sampled.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let (code, _, err) = run(&[
+        "solve",
+        "--robot",
+        p,
+        "--tip",
+        "panda_hand",
+        "--poses",
+        sampled.to_str().unwrap(),
+        "--out",
+        o.to_str().unwrap(),
+        "--srdf",
+        srdf.to_str().unwrap(),
+        "--max-error",
+        "0.03",
+        "--hold",
+        "panda_finger_joint1=0.02",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let text = std::fs::read_to_string(&o).unwrap();
+    assert!(
+        text.lines().next().unwrap().contains("clearance"),
+        "a collision model was used"
+    );
+}

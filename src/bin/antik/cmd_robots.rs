@@ -33,10 +33,16 @@ pub struct FkArgs {
     /// Joint values, comma separated (one per joint).
     #[arg(long, allow_hyphen_values = true)]
     q: String,
+    /// URDF: the chain's base link.
+    #[arg(long)]
+    base: Option<String>,
+    /// URDF: the chain's tip link.
+    #[arg(long)]
+    tip: Option<String>,
 }
 
 pub fn fk(a: FkArgs) -> anyhow::Result<()> {
-    let robot = Robot::load(&a.robot, None, None)?;
+    let robot = Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?;
     let q: Vec<f64> =
         a.q.split(',')
             .enumerate()

@@ -63,6 +63,21 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         usage_bail!("--max-tries must be at least 1");
     }
     if let Some(c) = a.collision.load(&mut robot)? {
+        // A link no free joint moves inside an obstacle: nothing is collision-free.
+        let mut b = antik::Solver::builder(&robot)
+            .backend(antik::Backend::Cpu)
+            .collision(&c);
+        for &(j, v) in &fixed {
+            b = b.fix(j, v);
+        }
+        if let Some(k) = b.build()?.fixed_clearance().filter(|k| k.distance < 0.0) {
+            anyhow::bail!(
+                "link `{}` is inside obstacle `{}` by {:.4} m whatever the joints: no configuration is collision-free",
+                k.link,
+                k.other,
+                -k.distance
+            );
+        }
         sampler = sampler.collision_free(&c).tries(a.max_tries);
     }
     // Fewer poses than asked: what was written stays where it is (standard output,

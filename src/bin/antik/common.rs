@@ -238,6 +238,11 @@ pub struct CollisionArgs {
     /// Do not check the robot against itself (the world only).
     #[arg(long)]
     pub no_self_collision: bool,
+    /// Where spheres are made from the URDF's geometry (no --spheres): how far they
+    /// may reach beyond it, metres [default: 0.02 for primitives, 0.01 for meshes]
+    /// (a larger error takes fewer spheres; `antik spheres` writes them for review).
+    #[arg(long, value_name = "METRES", allow_hyphen_values = true)]
+    pub max_error: Option<f64>,
 }
 
 /// `--hold JOINT=VALUE`.
@@ -293,9 +298,51 @@ impl CollisionArgs {
             .map(|p| p.as_path())
     }
 
-    /// Whether a collision model is asked for (a sphere file or a world).
+    /// Whether a collision model is asked for (a sphere file, a world, or an SRDF
+    /// for self-collision alone).
     pub fn given(&self) -> bool {
-        self.spheres.is_some() || self.world.is_some()
+        self.spheres.is_some() || self.world.is_some() || self.srdf.is_some()
+    }
+
+    /// The options against one another and the robot: no joint held and no
+    /// package named twice, a package's folder that exists, no hold or package
+    /// path for a robot that has none to use, a positive --max-error.
+    fn check(&self, robot: &Robot) -> anyhow::Result<()> {
+        for (k, (j, _)) in self.hold.iter().enumerate() {
+            if self.hold[..k].iter().any(|(o, _)| o == j) {
+                usage_bail!("--hold {j}: given twice");
+            }
+        }
+        for (k, (name, dir)) in self.package_path.iter().enumerate() {
+            if self.package_path[..k].iter().any(|(o, _)| o == name) {
+                usage_bail!("--package-path {name}: given twice");
+            }
+            if !dir.is_dir() {
+                usage_bail!("--package-path {name}={}: no such folder", dir.display());
+            }
+        }
+        let chain = robot.chain();
+        if !self.hold.is_empty() && chain.held_joints().is_empty() {
+            usage_bail!(
+                "--hold: {} has no joints beside its chain to hold (a URDF's fingers below the tip, say)",
+                robot.name()
+            );
+        }
+        let urdf = std::path::Path::new(&chain.source)
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("urdf") || e.eq_ignore_ascii_case("xml"));
+        if !self.package_path.is_empty() && !urdf {
+            usage_bail!(
+                "--package-path: {} is not a URDF robot: it has no meshes to find",
+                robot.name()
+            );
+        }
+        if let Some(e) = self.max_error
+            && !(e.is_finite() && e > 0.0)
+        {
+            usage_bail!("--max-error {e}: must be a positive distance (metres)");
+        }
+        Ok(())
     }
 
     /// The collision model asked for, if any.
@@ -303,27 +350,34 @@ impl CollisionArgs {
     pub fn load(&self, robot: &mut Robot) -> anyhow::Result<Option<antik::Collision>> {
         use antik::CollisionSource as Source;
         use anyhow::Context as _;
+        self.check(robot)?;
         if !self.given() && self.no_self_collision {
             usage_bail!("--no-self-collision needs --spheres or --world");
-        }
-        if !self.given() && !self.hold.is_empty() {
-            usage_bail!("--hold needs --spheres or --world");
         }
         if !self.hold.is_empty() {
             *robot = robot.with_holds(&self.hold)?;
         }
         let robot: &Robot = robot;
-        if !self.given() && self.srdf.is_some() {
-            usage_bail!("--srdf needs --spheres or --world");
-        }
         let srdf = self.srdf.as_deref();
         let srdf = srdf
             .map(|p| antik::Collision::srdf_pairs(robot, p))
             .transpose()?;
+        let mut opts = geometry_options(robot, &self.package_path, self.max_error);
+        opts.ignore = srdf.clone();
+        if self.spheres.is_none() && self.world.is_none() {
+            if self.srdf.is_none() {
+                return Ok(None);
+            }
+            // --srdf alone: self-collision of the model made from the URDF.
+            let (c, notes) = antik::Collision::from_geometry(robot, &opts, None)
+                .context("--srdf without --spheres: spheres from the robot's geometry")?;
+            for n in notes {
+                warn!("warning: {n}");
+            }
+            return Ok(Some(c));
+        }
         let spheres = self.spheres.as_deref().map(Source::File);
         let world = self.world.as_deref().map(Source::File);
-        let mut opts = geometry_options(robot, &self.package_path, None);
-        opts.ignore = srdf.clone();
         let loaded = antik::Collision::from_sources_with(robot, spheres, world, &opts);
         let loaded = if self.spheres.is_none() {
             loaded.context("--world without --spheres: spheres from the robot's geometry")?

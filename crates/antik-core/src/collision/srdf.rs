@@ -60,8 +60,13 @@ pub fn resolve(
                 return Err(Error::Robot {
                     source_name: source.to_string(),
                     message: format!(
-                        "<disable_collisions> names link `{}`, which the URDF lacks",
-                        crate::text::clip(l, 80)
+                        "<disable_collisions> names link `{}`, which {} lacks",
+                        crate::text::clip(l, 80),
+                        if known.is_empty() {
+                            "the robot"
+                        } else {
+                            "the URDF"
+                        }
                     ),
                 });
             }
