@@ -188,10 +188,11 @@ def test_seeds_and_closest():
     bad[4, 2] = np.nan
     with pytest.raises(ValueError, match="row 4"):
         antik.Solver(robot, backend="cpu").solve(T, q0=bad)
+    # A seed outside the limits is a start, clamped into them: solved.
     out_of = q0.copy()
     out_of[2, 0] = 100.0
-    with pytest.raises(ValueError, match="limits"):
-        antik.Solver(robot, backend="cpu").solve(T, q0=out_of)
+    clamped = antik.Solver(robot, backend="cpu").solve(T, q0=out_of)
+    assert clamped.converged[:, 0].all()
     with pytest.raises(ValueError, match="prefer"):
         antik.Solver(robot, backend="cpu", prefer="nearest")
 

@@ -118,14 +118,14 @@ def read_world(path):
 
 
 def clearance(robot, spheres, ignore, world, q):
-    """(clearance, collision-free) of joints q. The base does not move: its spheres
-    are checked against the other links, not against the world (antik's rule)."""
+    """(clearance, collision-free) of joints q: every sphere against the world, the
+    base's too (its distance no joint changes, but it counts), and against the
+    spheres of the links it may collide with."""
     f = link_frames(robot, q)
     centres = [(f[l] @ np.append(c, 1))[:3] for l, c, _ in spheres]
     ds = []
     for (l, _, r), c in zip(spheres, centres):
-        if l != "base":
-            ds += [shape(c) - r for shape in world]
+        ds += [shape(c) - r for shape in world]
     for i, (li, _, ri) in enumerate(spheres):
         for j in range(i + 1, len(spheres)):
             lj, _, rj = spheres[j]

@@ -113,6 +113,9 @@ def test_save_never_writes_over_an_input_nor_onto_a_folder(tmp_path):
     urdf = tmp_path / "puma560.urdf"
     shutil.copytree(ROOT / "data" / "robots" / "puma", tmp_path / "puma")
     shutil.copy(ROOT / "data" / "robots" / "puma560.urdf", urdf)
+    # A visual mesh for link 1 (the flange's collision mesh will do).
+    shutil.copy(tmp_path / "puma" / "meshes" / "link6_collision.stl",
+                tmp_path / "puma" / "meshes" / "link1.stl")
     robot = antik.Robot.from_urdf(str(urdf), "link0", "tool")
     page = antik.view(robot, np.zeros((1, 6)))
     before = urdf.read_bytes()

@@ -170,14 +170,45 @@ int32_t antik_robot_limits(const struct AntikRobot *robot, double *out);
 int32_t antik_fk(const struct AntikRobot *robot, const double *q, size_t n, double *out);
 
 // A collision model for `robot` from a sphere file (cuRobo's schema; NULL: spheres
-// made from the URDF's collision primitives) and a world file (NULL: no
-// obstacles), or NULL.
+// made from the URDF's geometry: its `<collision>` primitives covered and its
+// meshes fitted) and a world file (NULL: no obstacles), or NULL. Meshes are found
+// beside the URDF and through `ROS_PACKAGE_PATH`; [`antik_collision_from_files_ex`]
+// takes package folders, an SRDF and the fit's error too.
 //
 // # Safety
 // `robot` is a live robot; `spheres` and `world` are NULL or NUL-terminated strings.
 struct AntikCollision *antik_collision_from_files(const struct AntikRobot *robot,
                                                   const char *spheres,
                                                   const char *world);
+
+// [`antik_collision_from_files`] with MoveIt's other inputs: `srdf` (NULL: none;
+// its `<disable_collisions>` pairs are not checked for self-collision, and with
+// neither spheres nor world the model checks self-collision alone),
+// `package_paths` (`n_package_paths` strings `NAME=DIR`, where `package://NAME/…`
+// mesh names point, each folder existing, no name twice), and `max_error` (how
+// far spheres made from the URDF's geometry may reach beyond it, metres; 0: the
+// defaults, 0.02 for primitives and 0.01 for meshes). NULL on failure.
+//
+// # Safety
+// As [`antik_collision_from_files`]; `srdf` is NULL or a NUL-terminated string,
+// `package_paths` NULL (with `n_package_paths` 0) or `n_package_paths` of them.
+struct AntikCollision *antik_collision_from_files_ex(const struct AntikRobot *robot,
+                                                     const char *spheres,
+                                                     const char *world,
+                                                     const char *srdf,
+                                                     const char *const *package_paths,
+                                                     size_t n_package_paths,
+                                                     double max_error);
+
+// The robot with a joint beside its chain (a finger below the tip) held at
+// `value` instead of 0 (its links' geometry is checked there), or NULL (a joint it
+// does not have beside the chain, a value outside the joint's limits).
+//
+// # Safety
+// `robot` is a live robot; `joint` a NUL-terminated string.
+struct AntikRobot *antik_robot_with_hold(const struct AntikRobot *robot,
+                                         const char *joint,
+                                         double value);
 
 // Frees a collision model (NULL: nothing).
 //

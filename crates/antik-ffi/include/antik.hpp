@@ -70,6 +70,10 @@ public:
         return Robot(detail::must(antik_robot_from_urdf_string(
             urdf.c_str(), base.empty() ? nullptr : base.c_str(), tip.empty() ? nullptr : tip.c_str())));
     }
+    /// This robot with a joint beside its chain (a finger) held at `value`.
+    Robot with_hold(const std::string& joint, double value) const {
+        return Robot(detail::must(antik_robot_with_hold(p_, joint.c_str(), value)));
+    }
     Robot(Robot&& o) noexcept : p_(std::exchange(o.p_, nullptr)) {}
     Robot& operator=(Robot&& o) noexcept {
         if (this != &o) {
@@ -105,13 +109,23 @@ private:
     AntikRobot* p_;
 };
 
-/// A collision model: a sphere file and a world file (either may be empty).
+/// A collision model: a sphere file and a world file (either may be empty; no
+/// sphere file: spheres made from the URDF's geometry), and optionally an SRDF
+/// (empty: none; alone: self-collision only), `NAME=DIR` package folders and the
+/// fit's error (metres; 0: the defaults), as antik_collision_from_files_ex.
 class Collision {
 public:
-    Collision(const Robot& robot, const std::string& spheres, const std::string& world)
-        : p_(detail::must(antik_collision_from_files(
-              robot.get(), spheres.empty() ? nullptr : spheres.c_str(),
-              world.empty() ? nullptr : world.c_str()))) {}
+    Collision(const Robot& robot, const std::string& spheres, const std::string& world,
+              const std::string& srdf = "", const std::vector<std::string>& package_paths = {},
+              double max_error = 0.0)
+        : p_(nullptr) {
+        std::vector<const char*> pk;
+        for (const auto& p : package_paths) pk.push_back(p.c_str());
+        p_ = detail::must(antik_collision_from_files_ex(
+            robot.get(), spheres.empty() ? nullptr : spheres.c_str(),
+            world.empty() ? nullptr : world.c_str(), srdf.empty() ? nullptr : srdf.c_str(),
+            pk.empty() ? nullptr : pk.data(), pk.size(), max_error));
+    }
     Collision(Collision&& o) noexcept : p_(std::exchange(o.p_, nullptr)) {}
     Collision& operator=(Collision&& o) noexcept {
         if (this != &o) {

@@ -20,6 +20,13 @@ cc -O2 -Wall -Wextra -Werror -std=c11 -D_POSIX_C_SOURCE=200809L -I"$inc" "$t/c/s
     -o "$out/solve_static" "$lib/libantik_ffi.a" -lm -ldl -lpthread
 c++ -O2 -Wall -Wextra -Werror -std=c++17 -I"$inc" "$t/cpp/solve.cpp" \
     -o "$out/solve_cpp" -L"$lib" -lantik_ffi
+# The README's example, as the README builds it (an rpath, no LD_LIBRARY_PATH).
+cc -O2 -Wall -Wextra -Werror -std=c11 -I"$inc" crates/antik-ffi/examples/solve.c -o "$out/example" \
+    -L"$lib" -lantik_ffi -lm -Wl,-rpath,"$PWD/$lib"
+"$out/example" >/dev/null
+cc -O2 -Wall -Wextra -Werror -std=c11 -I"$inc" crates/antik-ffi/examples/solve.c -o "$out/example_static" \
+    "$lib/libantik_ffi.a" -lm -lpthread -ldl
+"$out/example_static" >/dev/null
 export LD_LIBRARY_PATH="$lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 # Nothing of antik's on the host's standard error (a panic's text, a warning).
 "$out/solve_c" "$poses" 2>"$out/stderr" || { cat "$out/stderr" >&2; exit 1; }

@@ -12,6 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
@@ -145,6 +146,42 @@ static void error_paths(AntikSolver* solver) {
     antik_collision_free(NULL);
 }
 
+/* MoveIt's other inputs: an SRDF (self-collision alone), package folders, the
+ * fit's error, a held joint. */
+static void moveit_inputs(void) {
+    AntikRobot* urdf = antik_robot_from_urdf("data/robots/puma560.urdf", "link0", "tool");
+    CHECK(urdf != NULL, "the PUMA URDF: %s", antik_last_error());
+    if (!urdf) return;
+    char srdf[128];
+    snprintf(srdf, sizeof srdf, "/tmp/antik-ffi-test-%ld.srdf", (long)getpid());
+    FILE* f = fopen(srdf, "w");
+    CHECK(f != NULL, "cannot write %s", srdf);
+    if (!f) return;
+    fputs("<robot name='puma560'><disable_collisions link1='link1' link2='link3' reason='Never'/></robot>\n", f);
+    fclose(f);
+    const char* pk[2] = {"puma=data/robots/puma", "puma=data/robots/puma"};
+    AntikCollision* c = antik_collision_from_files_ex(urdf, NULL, NULL, srdf, pk, 1, 0.03);
+    CHECK(c != NULL, "an SRDF alone with a package folder: %s", antik_last_error());
+    AntikSolverOptions o = antik_solver_options_default();
+    o.collision = c;
+    AntikSolver* s = antik_solver_new(urdf, &o);
+    CHECK(s != NULL, "a solver with self-collision alone: %s", antik_last_error());
+    antik_solver_free(s);
+    antik_collision_free(c);
+    CHECK(antik_collision_from_files_ex(urdf, NULL, NULL, srdf, pk, 2, 0) == NULL, "a package named twice");
+    CHECK(strstr(antik_last_error(), "given twice"), "%s", antik_last_error());
+    const char* missing[1] = {"puma=/no/such/folder"};
+    CHECK(antik_collision_from_files_ex(urdf, NULL, NULL, srdf, missing, 1, 0) == NULL, "a missing folder");
+    CHECK(antik_collision_from_files_ex(urdf, NULL, NULL, NULL, NULL, 0, 0) == NULL, "nothing at all");
+    CHECK(antik_collision_from_files_ex(urdf, NULL, NULL, srdf, NULL, 0, -1) == NULL, "a negative error");
+    CHECK(strstr(antik_last_error(), "max_error"), "%s", antik_last_error());
+    /* The PUMA has no joint beside its chain to hold. */
+    CHECK(antik_robot_with_hold(urdf, "finger", 0.01) == NULL, "a hold of a joint it lacks");
+    CHECK(strstr(antik_last_error(), "beside the chain"), "%s", antik_last_error());
+    remove(srdf);
+    antik_robot_free(urdf);
+}
+
 /* Arguments a careless or hostile host passes: every one refused with a code and a
  * message naming it (nothing on stderr: run.sh checks), none crashing. */
 static void hostile_args(AntikRobot* robot, AntikSolver* solver) {
@@ -196,6 +233,7 @@ static void hostile_args(AntikRobot* robot, AntikSolver* solver) {
     CHECK(antik_last_error() && strstr(antik_last_error(), "another robot"), "%s", antik_last_error());
     antik_collision_free(c);
     antik_robot_free(ur5);
+    moveit_inputs();
 }
 
 int main(int argc, char** argv) {

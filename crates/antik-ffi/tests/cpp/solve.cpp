@@ -86,6 +86,25 @@ int main(int argc, char** argv) {
     } catch (const antik::Error& e) {
         CHECK(std::string(e.what()).find("no-such-arm") != std::string::npos, e.what());
     }
+    // An SRDF alone (self-collision) with a package folder; a package named twice
+    // throws.
+    {
+        antik::Robot urdf = antik::Robot::from_urdf("data/robots/puma560.urdf", "link0", "tool");
+        const char* srdf = "/tmp/antik-cpp-test.srdf";
+        std::FILE* f = std::fopen(srdf, "w");
+        std::fputs("<robot name='puma560'><disable_collisions link1='link1' link2='link3' reason='Never'/></robot>\n", f);
+        std::fclose(f);
+        antik::Collision self(urdf, "", "", srdf, {"puma=data/robots/puma"});
+        antik::SolverOptions so;
+        antik::Solver checked(urdf, so, self);
+        try {
+            antik::Collision twice(urdf, "", "", srdf, {"puma=data/robots/puma", "puma=data/robots/puma"});
+            CHECK(false, "a package named twice");
+        } catch (const antik::Error& e) {
+            CHECK(std::string(e.what()).find("given twice") != std::string::npos, e.what());
+        }
+        std::remove(srdf);
+    }
     if (failures) std::cerr << failures << " checks failed\n";
     else std::cout << "every check holds\n";
     return failures ? 1 : 0;

@@ -64,14 +64,75 @@ fn header(descr: &str, shape: &[usize]) -> Vec<u8> {
 
 /// Writes an `.npz` archive array by array.
 pub struct NpzWriter<W: Write + Seek> {
-    zip: zip::ZipWriter<W>,
+    zip: zip::ZipWriter<Quiet<W>>,
+}
+
+/// A writer that, after its first error, takes every write and seek without doing
+/// it (keeping the position they would have led to): the zip crate's writer,
+/// dropped unfinished after an error (a full disk), finalizes the archive again
+/// and prints to standard error when that fails; the first error has been
+/// returned, and the partial file is left to be replaced.
+struct Quiet<W> {
+    inner: W,
+    failed: bool,
+    /// The position, and the end of what was written (or would have been).
+    pos: u64,
+    end: u64,
+}
+
+impl<W> Quiet<W> {
+    fn moved(&mut self, pos: u64) -> u64 {
+        self.pos = pos;
+        self.end = self.end.max(pos);
+        pos
+    }
+}
+
+impl<W: Write> Write for Quiet<W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        if self.failed {
+            self.moved(self.pos + buf.len() as u64);
+            return Ok(buf.len());
+        }
+        let n = self.inner.write(buf).inspect_err(|_| self.failed = true)?;
+        self.moved(self.pos + n as u64);
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        if self.failed {
+            return Ok(());
+        }
+        self.inner.flush().inspect_err(|_| self.failed = true)
+    }
+}
+
+impl<W: Seek> Seek for Quiet<W> {
+    fn seek(&mut self, to: std::io::SeekFrom) -> std::io::Result<u64> {
+        use std::io::SeekFrom;
+        if self.failed {
+            let at = match to {
+                SeekFrom::Start(n) => n as i128,
+                SeekFrom::Current(d) => self.pos as i128 + d as i128,
+                SeekFrom::End(d) => self.end as i128 + d as i128,
+            };
+            return Ok(self.moved(at.clamp(0, u64::MAX as i128) as u64));
+        }
+        let at = self.inner.seek(to).inspect_err(|_| self.failed = true)?;
+        Ok(self.moved(at))
+    }
 }
 
 impl<W: Write + Seek> NpzWriter<W> {
     /// An empty archive on `w`.
     pub fn new(w: W) -> Self {
         NpzWriter {
-            zip: zip::ZipWriter::new(w),
+            zip: zip::ZipWriter::new(Quiet {
+                inner: w,
+                failed: false,
+                pos: 0,
+                end: 0,
+            }),
         }
     }
 
@@ -121,7 +182,13 @@ impl<W: Write + Seek> NpzWriter<W> {
 
     /// Finishes the archive (its central directory) and returns the writer.
     pub fn finish(self) -> std::io::Result<W> {
-        self.zip.finish().map_err(std::io::Error::other)
+        let q = self.zip.finish().map_err(std::io::Error::other)?;
+        if q.failed {
+            return Err(std::io::Error::other(
+                "the archive could not be written whole",
+            ));
+        }
+        Ok(q.inner)
     }
 }
 
@@ -140,6 +207,17 @@ pub enum Values {
 
 /// The arrays of an archive, by name (without `.npy`), with their shapes.
 pub type Arrays = std::collections::BTreeMap<String, (Vec<usize>, Values)>;
+
+/// [`read_npz`] as the library's error ([`crate::Error::file`], naming the file
+/// once).
+pub fn read_npz_file(bytes: &[u8], file: &str) -> crate::Result<Arrays> {
+    read_npz(bytes, file).map_err(|m| {
+        let m = m
+            .strip_prefix(&format!("{file}: "))
+            .map_or(m.clone(), str::to_string);
+        crate::Error::file(file, m)
+    })
+}
 
 /// Reads every array of the `.npz` archive `bytes` (`file` names it in errors):
 /// uncompressed members (`numpy.savez`, and [`NpzWriter`]) of `<f8`, `<i8`, `|b1`
@@ -302,6 +380,60 @@ fn decode(descr: &str, body: &[u8]) -> std::result::Result<Values, String> {
 
 #[cfg(test)]
 mod tests {
+    /// A disk that fills after `room` bytes, counting the writes it is asked for
+    /// after that.
+    struct Full {
+        data: std::io::Cursor<Vec<u8>>,
+        room: usize,
+        after: usize,
+    }
+
+    impl std::io::Write for Full {
+        fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+            if self.data.get_ref().len() + buf.len() > self.room {
+                self.after += 1;
+                return Err(std::io::Error::from_raw_os_error(28));
+            }
+            self.data.write(buf)
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+
+    impl std::io::Seek for Full {
+        fn seek(&mut self, pos: std::io::SeekFrom) -> std::io::Result<u64> {
+            self.data.seek(pos)
+        }
+    }
+
+    #[test]
+    fn a_full_disk_is_one_error_and_nothing_is_written_after_it() {
+        let mut disk = Full {
+            data: std::io::Cursor::new(Vec::new()),
+            room: 3000,
+            after: 0,
+        };
+        let big = vec![1.0f64; 1000];
+        {
+            let mut w = NpzWriter::new(&mut disk);
+            assert!(w.add("a", &[1000], Array::F64(&big)).is_err());
+            // Dropped unfinished: no finalizing write reaches the disk.
+        }
+        assert_eq!(disk.after, 1, "writes after the failure");
+        // Room for the array but not the central directory after it.
+        let mut whole = NpzWriter::new(std::io::Cursor::new(Vec::new()));
+        whole.add("a", &[1000], Array::F64(&big)).unwrap();
+        let size = whole.finish().unwrap().into_inner().len();
+        let mut w = NpzWriter::new(Full {
+            data: std::io::Cursor::new(Vec::new()),
+            room: size - 20,
+            after: 0,
+        });
+        w.add("a", &[1000], Array::F64(&big)).unwrap();
+        assert!(w.finish().is_err(), "the central directory did not fit");
+    }
+
     use super::*;
 
     #[test]

@@ -112,7 +112,7 @@ impl ReachMap {
     pub fn read_npz(path: &std::path::Path) -> Result<(ReachMap, String)> {
         let file = path.display().to_string();
         let bytes = crate::io::read_bytes(path, crate::io::MAX_ARCHIVE_BYTES, "archive")?;
-        let arrays = crate::io::npz::read_npz(&bytes, &file).map_err(|m| Error::file(&file, m))?;
+        let arrays = crate::io::npz::read_npz_file(&bytes, &file)?;
         Self::from_arrays(arrays, &file)
     }
 

@@ -31,7 +31,7 @@ impl PlaceLayer {
     pub fn read_npz(path: &std::path::Path) -> Result<PlaceLayer> {
         let file = path.display().to_string();
         let bytes = crate::io::read_bytes(path, crate::io::MAX_ARCHIVE_BYTES, "archive")?;
-        let a = crate::io::npz::read_npz(&bytes, &file).map_err(|m| Error::file(&file, m))?;
+        let a = crate::io::npz::read_npz_file(&bytes, &file)?;
         Self::from_arrays(&a, &file)
     }
 
