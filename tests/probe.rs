@@ -502,3 +502,18 @@ fn fk_takes_base_and_tip_and_repeated_or_useless_options_are_refused() {
         "a collision model was used"
     );
 }
+
+#[test]
+fn the_gpu_backend_prints_no_display_warning_without_a_desktop_session() {
+    let dir = scratch_dir("probe-xdg");
+    let out = dir.join("o.csv");
+    let run = crate::support::antik_bin()
+        .args(["solve", "--robot", "puma560", "--poses", "data/poses/puma560_1000.csv", "--backend", "gpu"])
+        .args(["--out", out.to_str().unwrap()])
+        .env_remove("XDG_RUNTIME_DIR")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(!err.contains("XDG_RUNTIME_DIR"), "{err}");
+}

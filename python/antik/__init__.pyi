@@ -1,5 +1,5 @@
 from os import PathLike
-from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -61,6 +61,7 @@ class Solver:
         copies: bool = ...,
         package_paths: Optional[Mapping[str, Union[str, PathLike[str]]]] = ...,
         srdf: Optional[Union[str, PathLike[str]]] = ...,
+        hold: Optional[Mapping[str, float]] = ...,
     ) -> None: ...
     @property
     def backend_info(self) -> str: ...
@@ -77,6 +78,22 @@ class Solver:
         q0: Optional[npt.ArrayLike] = ...,
         max_step: float = ...,
     ) -> Result: ...
+    def plan_path(
+        self,
+        poses: npt.ArrayLike,
+        max_step: float = ...,
+        cost: str = ...,
+        weights: Optional[Sequence[float]] = ...,
+        edge_check: Optional[float] = ...,
+        free_axis: Optional[str] = ...,
+        free_range: Tuple[float, float] = ...,
+        free_step: float = ...,
+        state_cost: Optional[Mapping[str, float]] = ...,
+        smooth: int = ...,
+        resample: int = ...,
+        max_memory: Optional[int] = ...,
+        start: Optional[npt.ArrayLike] = ...,
+    ) -> Dict[str, Any]: ...
 
 def reach(
     robot: Robot,
@@ -88,7 +105,7 @@ def reach(
     block: int = ...,
     part: Optional[Tuple[int, int]] = ...,
     max_iter: int = ...,
-    max_memory: int = ...,
+    max_memory: Optional[int] = ...,
     **solver_options: Any,
 ) -> Dict[str, Any]: ...
 def merge_reach(parts: Sequence[Mapping[str, Any]]) -> Dict[str, Any]: ...
@@ -103,7 +120,31 @@ def place(
     map: Union[str, PathLike[str], Mapping[str, Any], None] = ...,
     mount: Optional[Sequence[float]] = ...,
     confirm: int = ...,
+    climb: int = ...,
     map_resolution: float = ...,
     map_orientations: int = ...,
     **solver_options: Any,
 ) -> Dict[str, Any]: ...
+
+class View:
+    html: str
+    warnings: List[str]
+    def __init__(self, html: str, warnings: Sequence[str], inputs: Sequence[Union[str, PathLike[str]]] = ...) -> None: ...
+    def save(self, path: Union[str, PathLike[str]]) -> None: ...
+    def _repr_html_(self) -> str: ...
+
+def view(
+    robot: Robot,
+    q: Union[npt.ArrayLike, Result, Mapping[str, Any], None] = ...,
+    *,
+    path: bool = ...,
+    targets: Optional[npt.ArrayLike] = ...,
+    reach: Union[str, PathLike[str], Mapping[str, Any], None] = ...,
+    place: Union[str, PathLike[str], Mapping[str, Any], None] = ...,
+    spheres: Optional[Union[str, PathLike[str], Mapping[str, Any]]] = ...,
+    world: Optional[Union[str, PathLike[str], Mapping[str, Any]]] = ...,
+    package_paths: Optional[Mapping[str, Union[str, PathLike[str]]]] = ...,
+    labels: Optional[Sequence[str]] = ...,
+    title: Optional[str] = ...,
+    triangles: int = ...,
+) -> View: ...

@@ -56,3 +56,21 @@ def test_a_damaged_map_given_to_place_is_named_as_place_s():
     with pytest.raises(ValueError) as e:
         antik.place(robot, tasks, map=m, region=(-0.2, 0.2, -0.2, 0.2))
     assert "merge_reach" not in str(e.value) and "manipulability" in str(e.value)
+
+
+def test_the_stubs_name_every_public_function_class_and_method():
+    import ast
+    import pathlib
+    stub = ast.parse((pathlib.Path(antik.__file__).parent / "__init__.pyi").read_text())
+    top = {n.name for n in stub.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
+    missing = [n for n in antik.__all__ if n not in top and n != "BUILTINS"]
+    assert not missing, missing
+    solver = next(n for n in stub.body if isinstance(n, ast.ClassDef) and n.name == "Solver")
+    methods = {f.name for f in solver.body if isinstance(f, ast.FunctionDef)}
+    public = {m for m in dir(antik.Solver) if not m.startswith("_")}
+    assert public <= methods, sorted(public - methods)
+    init = next(f for f in solver.body if isinstance(f, ast.FunctionDef) and f.name == "__init__")
+    import inspect
+    taken = set(inspect.signature(antik.Solver.__init__).parameters) - {"self"}
+    stubbed = {a.arg for a in init.args.args + init.args.kwonlyargs} - {"self"}
+    assert taken <= stubbed, sorted(taken - stubbed)

@@ -207,7 +207,22 @@ fn exit_code(e: &anyhow::Error) -> Option<u8> {
 /// this is the last guard).
 const MAX_MESSAGE: usize = 2000;
 
+/// Without a desktop session (no `XDG_RUNTIME_DIR`), the Vulkan driver's Wayland
+/// probe prints "XDG_RUNTIME_DIR is invalid" for each instance: antik draws no
+/// window, so the probe is pointed at a display that cannot exist and stays quiet.
+fn quiet_display_probe() {
+    let unset = |k: &str| std::env::var_os(k).is_none_or(|v| v.is_empty());
+    if unset("XDG_RUNTIME_DIR") && unset("WAYLAND_DISPLAY") {
+        // SAFETY: called first thing in main, before any thread exists.
+        #[allow(unsafe_code)]
+        unsafe {
+            std::env::set_var("WAYLAND_DISPLAY", "/nonexistent/antik-no-display");
+        }
+    }
+}
+
 fn main() -> ExitCode {
+    quiet_display_probe();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Robots(a) => cmd_robots::run(a),
