@@ -561,3 +561,94 @@ fn a_file_of_no_known_kind_is_named_so() {
         12
     );
 }
+
+/// Bytes of `good` with `edits` applied: bytes overwritten from `alphabet`, the
+/// file cut, or a tail repeated.
+fn mutated(good: &[u8], edits: &[(usize, u8, u8)], alphabet: &[u8]) -> Vec<u8> {
+    let mut bytes = good.to_vec();
+    for &(at, b, how) in edits {
+        let at = at % bytes.len().max(1);
+        match how {
+            0 if !bytes.is_empty() => bytes[at] = alphabet[b as usize % alphabet.len()],
+            1 => bytes.truncate(at.max(1)),
+            _ => {
+                let tail = bytes[at.min(bytes.len())..].to_vec();
+                bytes.extend(tail);
+            }
+        }
+    }
+    bytes
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
+    /// Valid STL (binary and ASCII) and OBJ files mutated: a mesh of finite
+    /// vertices and triangles that name them, or an error; never a panic.
+    #[test]
+    fn mutated_stl_and_obj_are_a_mesh_or_an_error(
+        edits in proptest::collection::vec((0usize..4000, proptest::prelude::any::<u8>(), 0u8..3), 1..8),
+        kind in 0usize..3,
+    ) {
+        let cube = mesh::box_mesh([0.05; 3]);
+        let good: Vec<u8> = match kind {
+            0 => {
+                let mut s = String::from("solid c\n");
+                for t in &cube.triangles {
+                    s += "facet normal 0 0 0\nouter loop\n";
+                    for &i in t {
+                        let v = cube.vertices[i as usize];
+                        s += &format!("vertex {} {} {}\n", v[0], v[1], v[2]);
+                    }
+                    s += "endloop\nendfacet\n";
+                }
+                (s + "endsolid c\n").into_bytes()
+            }
+            1 => {
+                let mut b = vec![0u8; 80];
+                b.extend((cube.triangles.len() as u32).to_le_bytes());
+                for t in &cube.triangles {
+                    b.extend([0u8; 12]);
+                    for &i in t {
+                        for x in cube.vertices[i as usize] {
+                            b.extend((x as f32).to_le_bytes());
+                        }
+                    }
+                    b.extend([0u8; 2]);
+                }
+                b
+            }
+            _ => {
+                let mut s = String::new();
+                for v in &cube.vertices {
+                    s += &format!("  v {} {} {}\n", v[0], v[1], v[2]);
+                }
+                for t in &cube.triangles {
+                    s += &format!("\tf {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
+                }
+                s.into_bytes()
+            }
+        };
+        let name = ["m.stl", "m.stl", "m.obj"][kind];
+        let bytes = mutated(&good, &edits, b" 0123456789.-e\nvf/#solidfacetvertex");
+        if let Ok(m) = mesh::parse(&bytes, Path::new(name)) {
+            proptest::prop_assert!(m.vertices.iter().flatten().all(|x| x.is_finite()));
+            proptest::prop_assert!(m.triangles.iter().flatten().all(|&i| (i as usize) < m.vertices.len()));
+        }
+    }
+
+    /// A valid SRDF mutated, and arbitrary text: its pairs or an error naming
+    /// the file; never a panic.
+    #[test]
+    fn mutated_srdf_is_pairs_or_an_error(
+        edits in proptest::collection::vec((0usize..400, proptest::prelude::any::<u8>(), 0u8..3), 1..6),
+    ) {
+        let good = "<?xml version='1.0'?>\n<robot name='r'>\n  <disable_collisions link1='a' link2='b' reason='Adjacent'/>\n  <disable_collisions link1='b' link2='c' reason='Never'/>\n</robot>\n";
+        let bytes = mutated(good.as_bytes(), &edits, b" <>/='abcr\n!-?x");
+        if let Ok(text) = std::str::from_utf8(&bytes) {
+            match antik_core::collision::srdf::disabled_pairs(text, "r.srdf") {
+                Ok(pairs) => proptest::prop_assert!(pairs.iter().all(|(a, b)| !a.is_empty() && !b.is_empty())),
+                Err(e) => proptest::prop_assert!(e.to_string().contains("r.srdf"), "{e}"),
+            }
+        }
+    }
+}

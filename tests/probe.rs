@@ -508,7 +508,15 @@ fn the_gpu_backend_prints_no_display_warning_without_a_desktop_session() {
     let dir = scratch_dir("probe-xdg");
     let out = dir.join("o.csv");
     let run = crate::support::antik_bin()
-        .args(["solve", "--robot", "puma560", "--poses", "data/poses/puma560_1000.csv", "--backend", "gpu"])
+        .args([
+            "solve",
+            "--robot",
+            "puma560",
+            "--poses",
+            "data/poses/puma560_1000.csv",
+            "--backend",
+            "gpu",
+        ])
         .args(["--out", out.to_str().unwrap()])
         .env_remove("XDG_RUNTIME_DIR")
         .env_remove("WAYLAND_DISPLAY")

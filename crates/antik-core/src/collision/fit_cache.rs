@@ -262,4 +262,69 @@ mod tests {
         assert!(left.is_empty(), "{left:?}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
+
+    /// The reach of sphere (c, r) beyond the box of half sizes `h` about the
+    /// origin, exactly: r less the depth inside, or r plus the distance outside.
+    fn reach_beyond_box(h: [f64; 3], c: [f64; 3], r: f64) -> f64 {
+        let out: f64 = (0..3)
+            .map(|k| (c[k].abs() - h[k]).max(0.0).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        if out > 0.0 {
+            r + out
+        } else {
+            r - (0..3)
+                .map(|k| h[k] - c[k].abs())
+                .fold(f64::INFINITY, f64::min)
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+        /// An entry edited at random (spheres grown, moved, dropped or added; its
+        /// flags changed): whatever is taken holds the box's surface and reaches
+        /// no more than the error beyond it, by the box's own geometry.
+        #[test]
+        fn an_edited_entry_is_taken_only_when_it_keeps_the_fits_promises(
+            edits in proptest::collection::vec((0u8..6, 0usize..64, -0.03f64..0.03), 1..6),
+        ) {
+            let h = [0.05, 0.03, 0.02];
+            let m = box_mesh(h);
+            let dir = std::env::temp_dir().join(format!("antik-fit-prop-{}", std::process::id()));
+            let k = key(b"prop box", [1.0; 3], ([0.0; 3], [0.0; 3]), 0.01);
+            fit_cached(Some(&dir), &k, &m, 0.01).unwrap();
+            let file = dir.join(format!("{k}.json"));
+            let mut e: Entry = serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+            for (what, at, v) in edits {
+                let n = e.spheres.len();
+                match what {
+                    0 if n > 0 => e.spheres[at % n][3] += v,
+                    1 if n > 0 => e.spheres[at % n][at % 3] += v,
+                    2 if n > 1 => { e.spheres.remove(at % n); }
+                    3 => e.spheres.push([v, -v, v / 2.0, 0.005 + v.abs()]),
+                    4 => e.closed = !e.closed,
+                    _ => e.capped = at % 3,
+                }
+            }
+            std::fs::write(&file, serde_json::to_string(&e).unwrap()).unwrap();
+            if let Some(f) = read(&file, &k, &m, 0.01) {
+                for (c, r) in &f.spheres {
+                    proptest::prop_assert!(reach_beyond_box(h, *c, *r) <= 0.01 + 1e-9);
+                }
+                // Every corner and edge midpoint of the box is in a sphere.
+                for i in 0..27 {
+                    let p = [0, 1, 2].map(|a| h[a] * ((i / 3usize.pow(a as u32)) % 3) as f64 - h[a]);
+                    let on_surface = (0..3).any(|a| (p[a].abs() - h[a]).abs() < 1e-12);
+                    if on_surface {
+                        let held = f.spheres.iter().any(|(c, r)| {
+                            (0..3).map(|a| (p[a] - c[a]).powi(2)).sum::<f64>().sqrt() <= *r + 1e-12
+                        });
+                        proptest::prop_assert!(held, "{p:?} in no sphere");
+                    }
+                }
+                proptest::prop_assert!(f.closed && f.capped == 0);
+            }
+            let _ = std::fs::remove_dir_all(&dir);
+        }
+    }
 }
