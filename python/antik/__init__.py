@@ -361,7 +361,8 @@ class Solver:
     def plan_path(self, poses, max_step: float = 0.5, cost: str = "l2", weights=None,
                   edge_check=None, free_axis=None, free_range=(-np.pi, np.pi),
                   free_step: float = np.radians(10.0), state_cost=None,
-                  smooth: int = 30, resample: int = 10, max_memory=None, start=None) -> dict:
+                  smooth: int = 30, resample: int = 10, max_memory=None, start=None,
+                  jump_cost: str = "step") -> dict:
         """Plans poses (as ``solve`` takes them) as one Cartesian path, whole: every
         waypoint's solutions (build the solver with ``solutions="all"`` for every
         branch of an arm with a closed form), with their 2π copies, are a rung of a
@@ -381,7 +382,10 @@ class Solver:
         self-motion. A waypoint without a solution splits the path. ``start`` (n,),
         the robot's current joints, makes the step from it to the first waypoint
         count, so that the plan starts at the branch and 2π copy nearest it; without
-        it, plans of equal cost go to the copies nearest zero. A path estimated
+        it, plans of equal cost go to the copies nearest zero. ``jump_cost``:
+        ``"step"`` counts a jump's step in the cost minimised (a path that must jump
+        jumps where it moves least), ``"free"`` does not (far faster where most
+        steps jump). A path estimated
         to need more than ``max_memory`` MiB (default: 4096, or what the machine has
         free if less) raises MemoryError before anything is allocated. Returns a dict: ``q`` (N, n; NaN rows where a waypoint has none),
         ``segment`` (N; -1: none), ``step``, ``jump``, ``rung`` (solutions a
@@ -401,6 +405,8 @@ class Solver:
             raise ValueError(f"smooth: expected a whole number of sweeps from 0 to 10000, got {smooth!r}")
         if isinstance(resample, bool) or int(resample) != resample or not 1 <= resample <= 2**32:
             raise ValueError(f"resample: expected a whole number of waypoints ≥ 1, got {resample!r}")
+        if jump_cost not in ("step", "free"):
+            raise ValueError(f"jump_cost: expected 'step' or 'free', got {jump_cost!r}")
         if max_memory is not None and (isinstance(max_memory, bool) or int(max_memory) != max_memory
                                        or not 1 <= max_memory <= 2**40):
             raise ValueError(f"max_memory: expected a whole number of MiB ≥ 1, got {max_memory!r}")
@@ -416,7 +422,8 @@ class Solver:
                 (float(free_range[0]), float(free_range[1])), float(free_step),
                 [float(state_cost.get(t, 0.0)) for t in terms], int(smooth), int(resample),
                 None if max_memory is None else int(max_memory),
-                None if start is None else [float(v) for v in np.asarray(start, dtype=float).reshape(-1)])
+                None if start is None else [float(v) for v in np.asarray(start, dtype=float).reshape(-1)],
+                jump_cost == "step")
         N = len(seg)
         return {"q": np.asarray(q).reshape(N, self.robot.n), "segment": np.asarray(seg),
                 "step": np.asarray(step), "jump": np.asarray(jump), "rung": np.asarray(rung),

@@ -93,6 +93,7 @@ class Solver:
         resample: int = ...,
         max_memory: Optional[int] = ...,
         start: Optional[npt.ArrayLike] = ...,
+        jump_cost: str = ...,
     ) -> Dict[str, Any]: ...
 
 def reach(

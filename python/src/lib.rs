@@ -252,7 +252,7 @@ impl PySolver {
     /// segments, state cost and smoothed waypoints. `state` holds the weights of
     /// the margin, manipulability and clearance terms.
     #[allow(clippy::type_complexity, clippy::too_many_arguments)]
-    #[pyo3(signature = (poses, width, max_step, cost, weights, edge_check, free_axis, free_range, free_step, state=[0.0, 0.0, 0.0], smooth=30, resample=10, max_memory=None, start=None))]
+    #[pyo3(signature = (poses, width, max_step, cost, weights, edge_check, free_axis, free_range, free_step, state=[0.0, 0.0, 0.0], smooth=30, resample=10, max_memory=None, start=None, count_jumps=true))]
     fn plan_flat<'py>(
         &self,
         py: Python<'py>,
@@ -270,6 +270,7 @@ impl PySolver {
         resample: usize,
         max_memory: Option<u64>,
         start: Option<Vec<f64>>,
+        count_jumps: bool,
     ) -> PyResult<(
         Bound<'py, PyArray1<f64>>,
         Bound<'py, PyArray1<i64>>,
@@ -315,6 +316,7 @@ impl PySolver {
             resample,
             max_memory: mib_or_default(max_memory),
             start,
+            count_jumps,
         };
         let plan = py
             .detach(|| self.inner.plan_poses(&targets, &opts))

@@ -65,6 +65,11 @@ pub struct Args {
     /// take the copies nearest zero].
     #[arg(long, allow_hyphen_values = true, value_name = "Q")]
     start: Option<String>,
+    /// Whether a jump's step counts in the cost the plan minimises: `step` (a path
+    /// that must jump jumps where it moves least) or `free` (the fewest jumps, then
+    /// the other steps' cost; far faster where most steps jump).
+    #[arg(long, default_value = "step", value_parser = ["step", "free"])]
+    jump_cost: String,
     /// A cost of each chosen solution added to the steps': `TERM=WEIGHT,..` with
     /// terms `margin` (1 − 2 × the margin to the limits), `manipulability`
     /// (1 / (1 + Yoshikawa's)) and `clearance` (max(0, 1 − clearance / 0.1); needs
@@ -172,6 +177,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             .as_deref()
             .map(|q| crate::common::parse_q(q, "start", robot.dof()))
             .transpose()?,
+        count_jumps: a.jump_cost == "step",
     };
     if a.resample == 0 {
         usage_bail!("--resample 0: expected 1 (every waypoint) or more");

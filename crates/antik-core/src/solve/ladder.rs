@@ -218,6 +218,114 @@ struct Score {
 /// Costs this close (relative) are one cost: their plans differ by rounding.
 const SAME_COST: f64 = 1e-10;
 
+/// The most solutions in a leaf of a [`JumpTree`].
+const LEAF: usize = 12;
+
+/// A tree of boxes over a rung's solutions (split at the median of the widest
+/// joint), each node with its box and its cheapest score: for the best jump into
+/// a solution, by branch and bound.
+struct JumpTree {
+    /// Per node: its box (lows, highs), its cheapest cost, its children (or, for a
+    /// leaf, the range of `items` it holds).
+    nodes: Vec<Node>,
+    items: Vec<u32>,
+}
+
+struct Node {
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    cheapest: f64,
+    kids: Option<(usize, usize)>,
+    range: std::ops::Range<usize>,
+}
+
+impl JumpTree {
+    fn new(points: &[Vec<f64>], from: &[u32], scores: &[Score]) -> JumpTree {
+        let mut t = JumpTree {
+            nodes: Vec::new(),
+            items: from.to_vec(),
+        };
+        t.build(points, scores, 0..from.len());
+        t
+    }
+
+    fn build(
+        &mut self,
+        points: &[Vec<f64>],
+        scores: &[Score],
+        range: std::ops::Range<usize>,
+    ) -> usize {
+        let n = points[self.items[range.start] as usize].len();
+        let (mut lo, mut hi) = (vec![f64::INFINITY; n], vec![f64::NEG_INFINITY; n]);
+        let mut cheapest = f64::INFINITY;
+        for &i in &self.items[range.clone()] {
+            for k in 0..n {
+                lo[k] = lo[k].min(points[i as usize][k]);
+                hi[k] = hi[k].max(points[i as usize][k]);
+            }
+            cheapest = cheapest.min(scores[i as usize].cost);
+        }
+        let at = self.nodes.len();
+        self.nodes.push(Node {
+            lo: lo.clone(),
+            hi: hi.clone(),
+            cheapest,
+            kids: None,
+            range: range.clone(),
+        });
+        if range.len() > LEAF {
+            let k = (0..n)
+                .max_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b])))
+                .unwrap_or(0);
+            let mid = range.start + range.len() / 2;
+            self.items[range.clone()].select_nth_unstable_by(mid - range.start, |&a, &b| {
+                points[a as usize][k].total_cmp(&points[b as usize][k])
+            });
+            let left = self.build(points, scores, range.start..mid);
+            let right = self.build(points, scores, mid..range.end);
+            self.nodes[at].kids = Some((left, right));
+        }
+        at
+    }
+
+    /// Visits the solutions near `q` first: `f(i, None)` evaluates solution `i`;
+    /// `f(i, Some(bound))` asks whether a box whose solutions cost at least
+    /// `bound` (with the step to `q`) is worth opening (`i`: a solution in it).
+    fn search(&self, q: &[f64], cost: &StepCost, f: &mut dyn FnMut(u32, Option<f64>) -> bool) {
+        let bound = |n: &Node| {
+            let gap: Vec<f64> = (0..q.len())
+                .map(|k| (n.lo[k] - q[k]).max(q[k] - n.hi[k]).max(0.0))
+                .collect();
+            n.cheapest + cost.of(&vec![0.0; q.len()], &gap)
+        };
+        let mut stack = vec![(0usize, bound(&self.nodes[0]))];
+        while let Some((at, b)) = stack.pop() {
+            let node = &self.nodes[at];
+            if !f(self.items[node.range.start], Some(b)) {
+                continue;
+            }
+            match node.kids {
+                None => {
+                    for &i in &self.items[node.range.clone()] {
+                        f(i, None);
+                    }
+                }
+                Some((l, r)) => {
+                    let (bl, br) = (bound(&self.nodes[l]), bound(&self.nodes[r]));
+                    // The nearer child last: searched first.
+                    if bl <= br {
+                        stack.push((r, br));
+                        stack.push((l, bl));
+                    } else {
+                        stack.push((l, bl));
+                        stack.push((r, br));
+                    }
+                }
+            }
+        }
+    }
+}
+
 impl Score {
     fn better(self, o: Score) -> bool {
         if self.jumps != o.jumps {
@@ -363,6 +471,10 @@ pub struct Ladder<'a> {
     ends: Vec<(usize, usize)>,
     /// The robot's joints before the first waypoint, whose step to it counts.
     start: Option<Vec<f64>>,
+    /// Whether a jump's step is free (costs nothing): the best way in by a jump is
+    /// then the cheapest previous solution's, whatever the solution (one pass a
+    /// rung, not a search a solution).
+    free_jumps: bool,
 }
 
 impl<'a> Ladder<'a> {
@@ -379,7 +491,16 @@ impl<'a> Ladder<'a> {
             back: Vec::new(),
             ends: Vec::new(),
             start: None,
+            free_jumps: false,
         }
+    }
+
+    /// With `free`, a jump's step costs nothing in the program (the plan takes the
+    /// fewest jumps, then the least cost of the other steps; it need not jump
+    /// where it moves least): far faster where many steps must jump.
+    pub fn free_jumps(mut self, free: bool) -> Self {
+        self.free_jumps = free;
+        self
     }
 
     /// The joints the robot stands at before the path: the step from them to the
@@ -415,7 +536,7 @@ impl<'a> Ladder<'a> {
         &self,
         prev: &[Vec<f64>],
         rung: &[Vec<f64>],
-        state: &dyn Fn(usize) -> f64,
+        state: &(dyn Fn(usize) -> f64 + Sync),
         scores: &mut [Option<(Score, u32)>],
     ) {
         let Some(fewest) = self.scores.iter().map(|s| s.jumps).min() else {
@@ -432,26 +553,52 @@ impl<'a> Ladder<'a> {
                 .total_cmp(&self.scores[b as usize].cost)
                 .then(a.cmp(&b))
         });
-        for (j, q) in rung.iter().enumerate() {
-            if scores[j].is_some_and(|(s, _)| s.jumps <= fewest) {
-                continue;
+        // The previous solutions of the fewest jumps in a tree of boxes, each box
+        // with its cheapest score: a solution's best jump in passes over every box
+        // whose cheapest score plus the step to the box is above the best found.
+        if self.free_jumps {
+            let i = from[0];
+            let s = self.scores[i as usize];
+            for (j, q) in rung.iter().enumerate() {
+                if scores[j].is_none_or(|(b, _)| b.jumps > fewest) {
+                    let cand = s.then(true, 0.0, l1(q), state(j));
+                    if scores[j].is_none_or(|(b, _)| cand.better(b)) {
+                        scores[j] = Some((cand, i));
+                    }
+                }
             }
-            let mut best = scores[j];
-            for &i in &from {
+            return;
+        }
+        let tree = JumpTree::new(prev, &from, &self.scores);
+        let one = |j: usize, q: &Vec<f64>, best: Option<(Score, u32)>| {
+            let mut best = best.filter(|(b, _)| b.jumps <= fewest + 1);
+            let st = state(j);
+            let zero = l1(q);
+            tree.search(q, &self.cost, &mut |i: u32, bound: Option<f64>| {
                 let s = self.scores[i as usize];
-                if best.is_some_and(|(b, _)| {
-                    b.jumps <= fewest + 1 && s.cost > b.cost * (1.0 + SAME_COST) + SAME_COST
-                }) {
-                    break;
+                let above = |b: &Score, c: f64| c > b.cost * (1.0 + SAME_COST) + SAME_COST;
+                if let Some(lb) = bound {
+                    return best.as_ref().is_none_or(|(b, _)| !above(b, lb + st));
                 }
                 let p = &prev[i as usize];
-                let cand = s.then(true, self.cost.of(p, q), l1(q), state(j));
+                let cand = s.then(true, self.cost.of(p, q), zero, st);
                 if best.is_none_or(|(b, bi)| cand.better(b) || (!b.better(cand) && i < bi)) {
                     best = Some((cand, i));
                 }
-            }
-            scores[j] = best;
-        }
+                true
+            });
+            best
+        };
+        use rayon::prelude::*;
+        scores
+            .par_iter_mut()
+            .zip(rung)
+            .enumerate()
+            .for_each(|(j, (slot, q))| {
+                if slot.is_none_or(|(s, _)| s.jumps > fewest) {
+                    *slot = one(j, q, *slot).or(*slot);
+                }
+            });
     }
 
     /// Adds the next waypoint's solutions (possibly none), each with its state cost
@@ -879,6 +1026,11 @@ mod tests {
         let p = plan(&[r(&[0.0, 2.0]), r(&[2.9])], 0.5, &StepCost::L2, &any_edge);
         assert_eq!((p.jumps, p.choice[0]), (1, Some(1)));
         assert!((p.cost - 0.9).abs() < 1e-12);
+        // With free jumps the program does not look: the solution nearest zero.
+        let mut l = Ladder::new(0.5, StepCost::L2, &any_edge).free_jumps(true);
+        l.push(r(&[0.0, 2.0]), None);
+        l.push(r(&[2.9]), None);
+        assert_eq!(l.finish(), vec![Some(0), Some(0)]);
         // A path and its copy a whole turn up: the same cost, the one nearer zero.
         use std::f64::consts::TAU;
         let rungs = vec![

@@ -56,6 +56,12 @@ pub struct PathOptions {
     /// copy nearest them. Without one, plans of equal cost go to the copies
     /// nearest zero.
     pub start: Option<Vec<f64>>,
+    /// Whether a jump's step counts in the cost the plan minimises (default
+    /// `true`: a path that must jump jumps where it moves least). `false` is far
+    /// faster where most steps jump (a file of unrelated poses): the fewest jumps,
+    /// then the least cost of the other steps. The plan's reported cost counts
+    /// every step either way.
+    pub count_jumps: bool,
 }
 
 impl Default for PathOptions {
@@ -70,6 +76,7 @@ impl Default for PathOptions {
             resample: 10,
             max_memory: crate::reach::default_max_memory(),
             start: None,
+            count_jumps: true,
         }
     }
 }
@@ -510,8 +517,9 @@ impl Solver {
             _ => true,
         };
         let every_step = model.is_none() || opts.edge_check.is_none();
-        let mut ladder =
-            Ladder::new(opts.max_step, opts.cost.clone(), &edge).starting_at(opts.start.clone());
+        let mut ladder = Ladder::new(opts.max_step, opts.cost.clone(), &edge)
+            .starting_at(opts.start.clone())
+            .free_jumps(!opts.count_jumps);
         let mut kept: Vec<Kept> = Vec::with_capacity(targets.len());
         let smoother = Smoother {
             solver: self,
