@@ -1130,12 +1130,38 @@ fn sampling_in_a_tight_world_says_how_many_it_found() {
     )
     .unwrap();
     let out = tmp("blocked-poses.csv");
+    // With the base's spheres inside the block: said at once, naming both.
     let (code, _, err) = antik(&[
         "sample",
         "--robot",
         "panda",
         "--spheres",
         "data/robots/panda_spheres.yml",
+        "--world",
+        blocked.to_str().unwrap(),
+        "--poses",
+        "5",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("link `base` is inside obstacle `block`"),
+        "{err}"
+    );
+    // A hand's sphere only (nothing fixed): every try collides, and it says so.
+    let hand = tmp("hand-spheres.yml");
+    std::fs::write(
+        &hand,
+        "collision_spheres:\n  link7:\n    - {center: [0, 0, 0], radius: 0.05}\n",
+    )
+    .unwrap();
+    let (code, _, err) = antik(&[
+        "sample",
+        "--robot",
+        "panda",
+        "--spheres",
+        hand.to_str().unwrap(),
         "--world",
         blocked.to_str().unwrap(),
         "--poses",
@@ -1158,7 +1184,7 @@ fn sampling_in_a_tight_world_says_how_many_it_found() {
         "--robot",
         "panda",
         "--spheres",
-        "data/robots/panda_spheres.yml",
+        hand.to_str().unwrap(),
         "--world",
         blocked.to_str().unwrap(),
         "--poses",

@@ -410,6 +410,8 @@ fn an_srdf_sets_the_pairs_not_checked_and_names_a_link_the_urdf_lacks() {
     assert_eq!(code, Some(3), "{err}");
     assert!(err.contains("`elbow`") && err.contains("bad.srdf"), "{err}");
     assert!(!out.exists());
+    // --srdf alone: self-collision of the model made from the URDF (this SRDF
+    // leaves adjacent links checked: nothing is free, and that is said).
     let (code, _, err) = crate::support::run(&[
         "sample",
         "--robot",
@@ -418,10 +420,17 @@ fn an_srdf_sets_the_pairs_not_checked_and_names_a_link_the_urdf_lacks() {
         "2",
         "--srdf",
         srdf.to_str().unwrap(),
+        "--max-tries",
+        "50",
         "--out",
         o,
     ]);
-    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        code == Some(0) || err.contains("collision-free poses found"),
+        "{err}"
+    );
+    assert!(!err.contains("needs --spheres"), "{err}");
+    let _ = std::fs::remove_file(dir.join("s.yml.partial"));
     // antik spheres --srdf writes the pairs for review, and they read back.
     let s = srdf.to_str().unwrap();
     let (code, _, err) = crate::support::run(&[

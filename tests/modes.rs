@@ -329,7 +329,8 @@ fn trajectory_bad_input() {
     assert_eq!(o.status.code(), Some(3));
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("row 3") && e.contains("path `a`"), "{e}");
-    // Seeds of the wrong length or outside the limits make their row invalid.
+    // Seeds that are no numbers make their row invalid; one outside the limits is
+    // a start, clamped into them.
     pose_csv(&p, &targets, |i| {
         (
             ",seed1,seed2,seed3,seed4,seed5,seed6".into(),
@@ -340,11 +341,7 @@ fn trajectory_bad_input() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let r = rows(&out);
     assert_eq!(r[0]["converged"], "true");
-    assert!(
-        r[1]["status"].contains("seed joint 6 = 9 is outside its limits"),
-        "{}",
-        r[1]["status"]
-    );
+    assert_eq!(r[1]["converged"], "true", "{}", r[1]["status"]);
     assert_eq!(r[2]["converged"], "true", "empty seed fields: no seed");
     assert!(
         r[3]["status"].contains("column `seed6`"),

@@ -110,7 +110,7 @@ fn edited(from: &Path, to: &Path, name: &str, edit: impl Fn(&mut antik::io::npz:
 }
 
 #[test]
-fn a_map_proves_what_it_holds_and_no_reachable_task_is_no_best_base() {
+fn a_map_proves_what_it_holds() {
     use antik::io::npz::Values;
     let dir = scratch_dir("probe-map");
     let m = ur5_map(&dir);
@@ -187,6 +187,30 @@ fn a_map_proves_what_it_holds_and_no_reachable_task_is_no_best_base() {
             assert!(!out.exists());
         }
     }
+}
+
+#[test]
+fn maps_that_are_no_regular_files_and_tasks_out_of_reach_are_said_so() {
+    let dir = scratch_dir("probe-map-files");
+    let m = ur5_map(&dir);
+    let tasks = sweep(&dir);
+    let out = dir.join("p.npz");
+    let place = |map: &str, extra: &[&str]| {
+        let mut a = vec![
+            "place",
+            "--robot",
+            "ur5",
+            "--tasks",
+            &tasks,
+            "--map",
+            map,
+            "--region",
+            "-0.2,0.2,-0.2,0.2",
+        ];
+        a.extend(extra);
+        a.extend(["--out", out.to_str().unwrap()]);
+        run(&a)
+    };
     // Not regular files: refused at once, no read without bound, no wait.
     let fifo = dir.join("fifo.npz");
     let made = std::process::Command::new("mkfifo")
@@ -380,7 +404,7 @@ fn a_plan_larger_than_its_memory_bound_is_refused_before_it_starts() {
 }
 
 #[test]
-fn fk_takes_base_and_tip_and_repeated_or_useless_options_are_refused() {
+fn fk_takes_base_and_tip() {
     let Some(data) = crate::meshes::robot_data() else {
         return;
     };
@@ -406,6 +430,13 @@ fn fk_takes_base_and_tip_and_repeated_or_useless_options_are_refused() {
         .map(|v| v.parse().unwrap())
         .collect();
     assert!((row0[3] - t.translation.x).abs() < 1e-6, "{out}");
+}
+
+#[test]
+fn repeated_or_useless_collision_options_are_refused() {
+    let Some(data) = crate::meshes::robot_data() else {
+        return;
+    };
     let dir = scratch_dir("probe-options");
     let poses = sweep(&dir);
     let o = dir.join("o.csv");
@@ -462,6 +493,17 @@ fn fk_takes_base_and_tip_and_repeated_or_useless_options_are_refused() {
     ]);
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("given twice"), "{err}");
+}
+
+#[test]
+fn an_srdf_alone_is_self_collision_of_the_urdf_s_model() {
+    let Some(data) = crate::meshes::robot_data() else {
+        return;
+    };
+    let dir = scratch_dir("probe-srdf");
+    let o = dir.join("o.csv");
+    let panda = data.join("panda_description/urdf/panda.urdf");
+    let p = panda.to_str().unwrap();
     // --srdf alone: self-collision of the model made from the URDF's meshes, with
     // a coarser fit.
     let srdf = data.join("panda_description/srdf/panda.srdf");

@@ -168,8 +168,9 @@ impl Scene {
         s
     }
 
-    /// The floor (3 cm below the lowest moving geometry at zero, or at the base) and
-    /// eight boxes, 3–10 cm half-sides, turned about z, 30–85 % of the reach out.
+    /// The floor (3 cm below the lowest geometry at zero, the base's included: the
+    /// spheres fitted to it reach up to 1 cm beyond it) and eight boxes, 3–10 cm
+    /// half-sides, turned about z, 30–85 % of the reach out.
     fn place_world(&mut self, seed: u64) {
         let mut rng = Rng(seed);
         let n = self.robot.dof();
@@ -177,7 +178,6 @@ impl Scene {
         let lowest = self
             .bodies
             .iter()
-            .filter(|b| self.moving[b.link])
             .map(|b| {
                 b.shape
                     .compute_aabb(&(pose_of(&frames[b.link]) * b.at))
@@ -230,8 +230,8 @@ impl Scene {
         self.yaml = yaml;
     }
 
-    /// Whether every judged distance at the joints `q` is more than `gap`: the
-    /// moving links' geometry from the world, and the judged pairs.
+    /// Whether every judged distance at the joints `q` is more than `gap`: every
+    /// body's (the fixed ones' too) from the world, and the judged pairs'.
     fn clear(&self, q: &[f64], gap: f64) -> bool {
         let frames = self.robot.chain().link_frames(q);
         let at: Vec<Pose> = self
@@ -249,10 +249,9 @@ impl Scene {
                 .distance
                 > gap
         };
+        // Every body against the world, the fixed ones too (antik's rule: their
+        // distance no joint changes, but a base in an obstacle collides).
         for (i, b) in self.bodies.iter().enumerate() {
-            if !self.moving[b.link] {
-                continue;
-            }
             for (shape, p) in &self.world {
                 let ball = shape.compute_bounding_sphere(p);
                 let bounded = ball.radius.is_finite() && far(i, ball.center, ball.radius);

@@ -186,11 +186,6 @@ fn links_beside_the_chain_sit_at_their_held_joints() {
             "hold thumb",
         ),
         (
-            vec!["--hold", "slide_l=0.01"],
-            2,
-            "--hold needs --spheres or --world",
-        ),
-        (
             vec!["--world", world, "--hold", "slide_l"],
             2,
             "JOINT=VALUE",

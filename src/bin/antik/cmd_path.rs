@@ -159,26 +159,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         .iter()
         .map(|r| r.pose.as_ref().ok().copied())
         .collect();
-    let opts = antik::PathOptions {
-        max_step: a.max_step,
-        cost,
-        edge_check: a.edge_check,
-        free_axis: free_axis(&a)?,
-        state: state_cost(a.state_cost.as_deref())?,
-        smooth: a.smooth,
-        resample: a.resample,
-        max_memory: a
-            .max_memory
-            .map_or_else(antik::reach::default_max_memory, |m| {
-                m.saturating_mul(1 << 20)
-            }),
-        start: a
-            .start
-            .as_deref()
-            .map(|q| crate::common::parse_q(q, "start", robot.dof()))
-            .transpose()?,
-        count_jumps: a.jump_cost == "step",
-    };
+    let opts = path_options(&a, cost, robot.dof())?;
     if a.resample == 0 {
         usage_bail!("--resample 0: expected 1 (every waypoint) or more");
     }
@@ -188,17 +169,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if opts.state.clearance > 0.0 && collision.is_none() {
         usage_bail!("--state-cost clearance needs --spheres or --world");
     }
-    // A progress bar on a terminal (a long plan, with edge checks and a free
-    // axis, takes a minute).
-    let bar = if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
-        indicatif::ProgressBar::new(targets.len() as u64)
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} waypoints, {elapsed}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
+    let bar = progress_bar(targets.len());
     let plan = solver.plan_poses_with(&targets, &opts, &mut |done, _| {
         bar.set_position(done as u64)
     })?;
@@ -227,6 +198,45 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         antik::io::num(p.cost)
     );
     Ok(())
+}
+
+/// The options of the plan from the command line's.
+fn path_options(a: &Args, cost: antik::StepCost, dof: usize) -> anyhow::Result<antik::PathOptions> {
+    Ok(antik::PathOptions {
+        max_step: a.max_step,
+        cost,
+        edge_check: a.edge_check,
+        free_axis: free_axis(a)?,
+        state: state_cost(a.state_cost.as_deref())?,
+        smooth: a.smooth,
+        resample: a.resample,
+        max_memory: a
+            .max_memory
+            .map_or_else(antik::reach::default_max_memory, |m| {
+                m.saturating_mul(1 << 20)
+            }),
+        start: a
+            .start
+            .as_deref()
+            .map(|q| crate::common::parse_q(q, "start", dof))
+            .transpose()?,
+        count_jumps: a.jump_cost == "step",
+    })
+}
+
+/// A progress bar on a terminal (a long plan, with edge checks and a free axis,
+/// takes a minute); hidden otherwise.
+fn progress_bar(waypoints: usize) -> indicatif::ProgressBar {
+    let bar = if std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+        indicatif::ProgressBar::new(waypoints as u64)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} waypoints, {elapsed}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar
 }
 
 /// The state cost `--state-cost` names.

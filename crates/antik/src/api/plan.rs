@@ -47,7 +47,7 @@ pub struct PathOptions {
     pub resample: usize,
     /// The most memory (bytes) the plan may take, estimated before anything is
     /// allocated ([`Solver::plan_bytes`]; default
-    /// [`crate::reach::default_max_memory`], 4 GiB or what the machine has if less):
+    /// [`crate::io::memory::default_max_memory`], 4 GiB or what the machine has if less):
     /// a longer path is refused, naming this option.
     pub max_memory: u64,
     /// The robot's joints before the path (all joints; MoveIt's Cartesian paths
@@ -74,7 +74,7 @@ impl Default for PathOptions {
             state: StateCost::default(),
             smooth: 30,
             resample: 10,
-            max_memory: crate::reach::default_max_memory(),
+            max_memory: crate::io::memory::default_max_memory(),
             start: None,
             count_jumps: true,
         }
@@ -386,6 +386,27 @@ impl Kept {
         self.offsets[self.offsets.len() - 1] as usize
     }
 
+    /// The rung's distinct solutions again, as [`Kept::of`] took them.
+    fn bases(&self) -> Vec<Base> {
+        let n = self.lens.len() / self.angles.len().max(1);
+        let mut at = 0;
+        self.angles
+            .iter()
+            .enumerate()
+            .map(|(i, &angle)| {
+                let values = self.lens[i * n..(i + 1) * n]
+                    .iter()
+                    .map(|&l| {
+                        let v = self.values[at..at + l as usize].to_vec();
+                        at += l as usize;
+                        v
+                    })
+                    .collect();
+                Base { angle, values }
+            })
+            .collect()
+    }
+
     /// Entry `c` of the rung: its joints and its base's angle.
     fn entry(&self, c: usize) -> (Vec<f64>, Option<f64>) {
         // The base whose copies hold c: the last offset at or below it.
@@ -402,6 +423,25 @@ impl Kept {
         let copy = c - self.offsets[i] as usize;
         (crate::solve::ladder::copy_of(&base, copy), self.angles[i])
     }
+}
+
+/// The chosen solution and free-axis angle of every waypoint (`None` where it has
+/// none).
+fn chosen(choice: &[Option<usize>], kept: &[Kept]) -> (Vec<Option<Vec<f64>>>, Vec<Option<f64>>) {
+    choice
+        .iter()
+        .zip(kept)
+        .map(|(c, k)| {
+            let entry = c.map(|c| k.entry(c));
+            let angle = entry.as_ref().and_then(|e| e.1);
+            (entry.map(|e| e.0), angle)
+        })
+        .unzip()
+}
+
+/// The chosen joints as slices.
+fn as_path(q: &[Option<Vec<f64>>]) -> Vec<Option<&[f64]>> {
+    q.iter().map(|q| q.as_deref()).collect()
 }
 
 /// The values of joint `k` of `chain` at `v` and its whole-turn copies inside the
@@ -517,9 +557,13 @@ impl Solver {
             _ => true,
         };
         let every_step = model.is_none() || opts.edge_check.is_none();
+        // First with the jumps' steps free (one pass a rung): the fewest jumps do
+        // not depend on what a jump costs, and a plan without one is then the
+        // least-cost plan either way. Only a plan that jumps is planned again with
+        // its jumps' steps counted, from the rungs kept.
         let mut ladder = Ladder::new(opts.max_step, opts.cost.clone(), &edge)
             .starting_at(opts.start.clone())
-            .free_jumps(!opts.count_jumps);
+            .free_jumps(true);
         let mut kept: Vec<Kept> = Vec::with_capacity(targets.len());
         let smoother = Smoother {
             solver: self,
@@ -540,41 +584,38 @@ impl Solver {
             }
             for f in found {
                 let b = rung_of(chain, &self.free_chain().free, f);
-                let entries = || {
-                    b.iter()
-                        .enumerate()
-                        .flat_map(|(i, base)| (0..base.copies()).map(move |c| (i, c)))
-                };
-                let state: Option<Vec<f64>> = (!opts.state.is_none()).then(|| {
-                    entries()
-                        .map(|(i, c)| opts.state.of(self, &b[i].copy(c)))
-                        .collect()
-                });
-                // Where every step may be taken (no edge check), the dynamic program
-                // over copies joint by joint; otherwise over every copy, edges checked.
-                if every_step {
-                    let rung = b.iter().map(|base| base.values.clone()).collect();
-                    ladder.push_turns(rung, state.as_deref());
-                } else {
-                    let rung = entries().map(|(i, c)| b[i].copy(c));
-                    ladder.push(rung.collect(), state.as_deref());
-                }
+                self.feed(&mut ladder, &b, opts, every_step);
                 kept.push(Kept::of(b));
             }
             progress(end, targets.len());
         }
-        let choice = ladder.finish();
-        let mut q: Vec<Option<Vec<f64>>> = Vec::with_capacity(targets.len());
-        let mut angle = Vec::with_capacity(targets.len());
-        for (c, k) in choice.iter().zip(&kept) {
-            let entry = c.map(|c| k.entry(c));
-            angle.push(entry.as_ref().and_then(|e| e.1));
-            q.push(entry.map(|e| e.0));
+        let mut choice = ladder.finish();
+        let (mut q, mut angle) = chosen(&choice, &kept);
+        let mut first = LadderPlan::of(
+            choice.clone(),
+            &as_path(&q),
+            opts.max_step,
+            &opts.cost,
+            &edge,
+        );
+        if opts.count_jumps && first.jumps > 0 {
+            let mut exact = Ladder::new(opts.max_step, opts.cost.clone(), &edge)
+                .starting_at(opts.start.clone());
+            for k in &kept {
+                self.feed(&mut exact, &k.bases(), opts, every_step);
+            }
+            choice = exact.finish();
+            (q, angle) = chosen(&choice, &kept);
+            first = LadderPlan::of(
+                choice.clone(),
+                &as_path(&q),
+                opts.max_step,
+                &opts.cost,
+                &edge,
+            );
         }
         let rungs = kept.iter().map(Kept::len).collect();
         drop(kept);
-        let path: Vec<Option<&[f64]>> = q.iter().map(|q| q.as_deref()).collect();
-        let first = LadderPlan::of(choice.clone(), &path, opts.max_step, &opts.cost, &edge);
         let smoothed = if sampled && opts.smooth > 0 {
             smoother.smooth(&first, &mut q, &mut angle)
         } else {
@@ -583,8 +624,7 @@ impl Solver {
         // The steps (and their edge checks) again only where the smoothing moved
         // a waypoint.
         let mut plan = if smoothed > 0 {
-            let path: Vec<Option<&[f64]>> = q.iter().map(|q| q.as_deref()).collect();
-            LadderPlan::of(choice, &path, opts.max_step, &opts.cost, &edge)
+            LadderPlan::of(choice, &as_path(&q), opts.max_step, &opts.cost, &edge)
         } else {
             first
         };
@@ -648,6 +688,29 @@ impl Solver {
             .saturating_div(2)
             .saturating_add(chunk)
             .saturating_add(64 << 20))
+    }
+
+    /// Pushes a waypoint's rung (its distinct solutions `b`, each with its copies
+    /// and state cost) into `ladder`: joint by joint over the copies where every
+    /// step may be taken (no edge check), otherwise over every copy, edges checked.
+    fn feed(&self, ladder: &mut Ladder<'_>, b: &[Base], opts: &PathOptions, every_step: bool) {
+        let entries = || {
+            b.iter()
+                .enumerate()
+                .flat_map(|(i, base)| (0..base.copies()).map(move |c| (i, c)))
+        };
+        let state: Option<Vec<f64>> = (!opts.state.is_none()).then(|| {
+            entries()
+                .map(|(i, c)| opts.state.of(self, &b[i].copy(c)))
+                .collect()
+        });
+        if every_step {
+            let rung = b.iter().map(|base| base.values.clone()).collect();
+            ladder.push_turns(rung, state.as_deref());
+        } else {
+            let rung = entries().map(|(i, c)| b[i].copy(c));
+            ladder.push(rung.collect(), state.as_deref());
+        }
     }
 
     /// Per waypoint of `targets`, its converged solutions at every sampled angle.

@@ -64,6 +64,7 @@ pub fn read_bytes(path: &Path, max: u64, what: &str) -> crate::Result<Vec<u8>> {
     Ok(bytes)
 }
 
+pub mod memory;
 pub mod npz;
 pub mod output;
 pub mod poses;

@@ -160,9 +160,6 @@ impl ReachMap {
         );
         let resolution = res.first().copied().unwrap_or(f64::NAN);
         check_shapes(file, dims, [nv, no], [&cs, &os, &rs, &js, &is, &ms])?;
-        let shape_err = |k: &str, s: &[usize], want: String| {
-            Error::file(file, format!("{k}: shape {s:?}, the map's {want}"))
-        };
         if extent.len() != 6 || !(resolution.is_finite() && resolution > 0.0) {
             return Err(Error::file(
                 file,
@@ -176,42 +173,8 @@ impl ReachMap {
         };
         let orientations = check_grid(file, &grid, &centers, &quats)?;
         check_values(file, no, &reached, &rejected, &index, &manipulability)?;
-        // The meta is antik reach's: a robot's name and its joints.
         let parsed = serde_json::from_str::<serde_json::Value>(&meta).ok();
-        let named = parsed.as_ref().and_then(|m| {
-            Some((
-                m.get("robot")?.as_str()?.to_string(),
-                m.get("dof")?.as_u64()?,
-            ))
-        });
-        let Some((_, meta_dof)) = named.filter(|(r, d)| !r.is_empty() && *d > 0) else {
-            return Err(Error::file(
-                file,
-                "meta: not antik reach's (a JSON object with `robot` and `dof`)",
-            ));
-        };
-        let (q, dof) = match a.remove("q") {
-            Some((s, Values::F64(q))) if s.len() == 3 && s[0] == nv && s[1] == no && s[2] > 0 => {
-                // A reached query's joints are its solution: finite.
-                if let Some(i) = (0..nv * no).find(|&i| {
-                    reached[i] && q[i * s[2]..(i + 1) * s[2]].iter().any(|v| !v.is_finite())
-                }) {
-                    return Err(Error::file(
-                        file,
-                        format!("q: query {i} is reached but its joints are not finite"),
-                    ));
-                }
-                (Some(q), s[2])
-            }
-            Some((s, _)) => return Err(shape_err("q", &s, format!("({nv}, {no}, n) float64"))),
-            None => (None, meta_dof as usize),
-        };
-        if dof as u64 != meta_dof {
-            return Err(Error::file(
-                file,
-                format!("q: {dof} joints a query, the meta's robot {meta_dof}"),
-            ));
-        }
+        let (q, dof) = kept_solutions(file, parsed.as_ref(), a.remove("q"), [nv, no], &reached)?;
         let fingerprint = parsed
             .as_ref()
             .and_then(|m| m.get("fingerprint")?.as_str().map(str::to_string))
@@ -233,6 +196,57 @@ impl ReachMap {
         };
         Ok((map, meta))
     }
+}
+
+/// A map's kept solutions (`q`, (V, O, n), finite where reached) and its robot's
+/// joints, checked against its `meta` (antik reach's: a robot and its `dof`).
+fn kept_solutions(
+    file: &str,
+    parsed: Option<&serde_json::Value>,
+    q: Option<(Vec<usize>, Values)>,
+    [nv, no]: [usize; 2],
+    reached: &[bool],
+) -> Result<(Option<Vec<f64>>, usize)> {
+    let named = parsed.and_then(|m| {
+        Some((
+            m.get("robot")?.as_str()?.to_string(),
+            m.get("dof")?.as_u64()?,
+        ))
+    });
+    let Some((_, meta_dof)) = named.filter(|(r, d)| !r.is_empty() && *d > 0) else {
+        return Err(Error::file(
+            file,
+            "meta: not antik reach's (a JSON object with `robot` and `dof`)",
+        ));
+    };
+    let (q, dof) = match q {
+        Some((s, Values::F64(q))) if s.len() == 3 && s[0] == nv && s[1] == no && s[2] > 0 => {
+            // A reached query's joints are its solution: finite.
+            if let Some(i) = (0..nv * no)
+                .find(|&i| reached[i] && q[i * s[2]..(i + 1) * s[2]].iter().any(|v| !v.is_finite()))
+            {
+                return Err(Error::file(
+                    file,
+                    format!("q: query {i} is reached but its joints are not finite"),
+                ));
+            }
+            (Some(q), s[2])
+        }
+        Some((s, _)) => {
+            return Err(Error::file(
+                file,
+                format!("q: shape {s:?}, the map's ({nv}, {no}, n) float64"),
+            ));
+        }
+        None => (None, meta_dof as usize),
+    };
+    if dof as u64 != meta_dof {
+        return Err(Error::file(
+            file,
+            format!("q: {dof} joints a query, the meta's robot {meta_dof}"),
+        ));
+    }
+    Ok((q, dof))
 }
 
 /// The map's orientations from their flat values, each a unit quaternion, and the
