@@ -66,8 +66,6 @@ struct Body {
 struct Scene {
     robot: Robot,
     bodies: Vec<Body>,
-    /// Per link: whether a joint moves it (only those meet the world).
-    moving: Vec<bool>,
     /// The pairs of bodies judged against each other: links neither adjacent nor
     /// disabled by the SRDF, not both fixed.
     pairs: Vec<(usize, usize)>,
@@ -158,7 +156,6 @@ impl Scene {
         let mut s = Scene {
             robot,
             bodies,
-            moving,
             pairs,
             world: Vec::new(),
             yaml: String::new(),
