@@ -536,18 +536,7 @@ impl Solver {
         if targets.is_empty() {
             return Err(Error::param("poses", 0, "no waypoints to plan"));
         }
-        let need = self.plan_bytes(targets.len(), opts)?;
-        if need > opts.max_memory {
-            return Err(Error::param(
-                "max_memory",
-                format!("{} MiB", opts.max_memory >> 20),
-                format!(
-                    "planning {} waypoints takes up to {} MiB (every solution of every waypoint is kept until the plan is walked back); plan the path in parts, or allow more",
-                    targets.len(),
-                    need.div_ceil(1 << 20)
-                ),
-            ));
-        }
+        self.check_memory(targets.len(), opts)?;
         let sampled = !self.branch_search();
         let mut greedy = self.greedy_answers(targets, opts, &angles, sampled)?;
         let chain = &self.free_chain().chain;
@@ -688,6 +677,23 @@ impl Solver {
             .saturating_div(2)
             .saturating_add(chunk)
             .saturating_add(64 << 20))
+    }
+
+    /// Refuses a plan of `waypoints` whose estimated memory is above
+    /// `opts.max_memory`.
+    fn check_memory(&self, waypoints: usize, opts: &PathOptions) -> Result<()> {
+        let need = self.plan_bytes(waypoints, opts)?;
+        if need > opts.max_memory {
+            return Err(Error::param(
+                "max_memory",
+                format!("{} MiB", opts.max_memory >> 20),
+                format!(
+                    "planning {waypoints} waypoints takes up to {} MiB (every solution of every waypoint is kept until the plan is walked back); plan the path in parts, or allow more",
+                    need.div_ceil(1 << 20)
+                ),
+            ));
+        }
+        Ok(())
     }
 
     /// Pushes a waypoint's rung (its distinct solutions `b`, each with its copies
