@@ -37,7 +37,10 @@ pub use builder::{MAX_BUDGET_MS, MIN_BUDGET_MS, SolverBuilder};
 pub use collision::{
     Collision, CollisionSource, GeometryOptions, LinkReport, MeshPaths, Obstacle, PlacedSphere,
 };
-pub use plan::{CLEARANCE_SCALE, FreeAxis, PathOptions, PathPlan, StateCost};
+pub use plan::{
+    CLEARANCE_SCALE, FreeAxis, MAX_EDGE_CHECKS, MAX_SMOOTH, MAX_STATE_WEIGHT, PathOptions,
+    PathPlan, StateCost,
+};
 pub use robot::Robot;
 pub use solver::Solver;
 
