@@ -11,6 +11,7 @@
 pub mod collision;
 pub mod colony;
 pub mod error;
+pub mod file;
 pub mod kernel;
 pub mod math;
 pub mod pose_error;

@@ -79,10 +79,7 @@ const MAX_ENTRY_BYTES: u64 = 8 << 20;
 
 fn read(path: &Path, key: &str, mesh: &TriMesh, error: f64) -> Option<Fit> {
     // Not a FIFO (which would block) nor a device (which may not end).
-    if !std::fs::metadata(path).ok()?.is_file() {
-        return None;
-    }
-    let bytes = super::mesh::read_bounded(path, MAX_ENTRY_BYTES).ok()?;
+    let bytes = crate::file::read_regular(path, MAX_ENTRY_BYTES).ok()?;
     let e: Entry = serde_json::from_slice(&bytes).ok()?;
     let sane = e.key == key
         && !e.spheres.is_empty()

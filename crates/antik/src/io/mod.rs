@@ -31,37 +31,18 @@ pub const MAX_ARCHIVE_BYTES: u64 = 16 << 30;
 /// read no further than that however it grows meanwhile. `what` names it in
 /// errors, which name the file.
 pub fn read_bytes(path: &Path, max: u64, what: &str) -> crate::Result<Vec<u8>> {
-    use std::io::Read;
+    use antik_core::file::ReadError;
     let file = path.display().to_string();
-    let regular = |m: std::fs::Metadata| m.is_file();
-    if !regular(std::fs::metadata(path).map_err(|e| crate::Error::io(path, e))?) {
-        return Err(crate::Error::file(
+    antik_core::file::read_regular(path, max).map_err(|e| match e {
+        ReadError::NotRegular => {
+            crate::Error::file(&file, format!("the {what} is not a regular file"))
+        }
+        ReadError::TooLarge(n) => crate::Error::file(
             &file,
-            format!("the {what} is not a regular file"),
-        ));
-    }
-    let f = std::fs::File::open(path).map_err(|e| crate::Error::io(path, e))?;
-    let meta = f.metadata().map_err(|e| crate::Error::io(path, e))?;
-    if !regular(meta.clone()) || meta.len() > max {
-        return Err(crate::Error::file(
-            &file,
-            format!(
-                "the {what} is not a regular file of at most {} MiB",
-                max >> 20
-            ),
-        ));
-    }
-    let mut bytes = Vec::with_capacity(meta.len() as usize);
-    f.take(max + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| crate::Error::io(path, e))?;
-    if bytes.len() as u64 > max {
-        return Err(crate::Error::file(
-            &file,
-            format!("the {what} grew past {} MiB while read", max >> 20),
-        ));
-    }
-    Ok(bytes)
+            format!("the {what} holds {n} bytes, more than {} MiB", max >> 20),
+        ),
+        ReadError::Io(e) => crate::Error::io(path, e),
+    })
 }
 
 pub mod memory;

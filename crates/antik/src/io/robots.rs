@@ -26,31 +26,21 @@ pub fn read_robot_text(path: &Path) -> Result<String> {
 /// file", "sphere file"), refusing one larger than [`MAX_ROBOT_FILE`], not a regular
 /// file, or not UTF-8.
 pub fn read_text(path: &Path, kind: &str) -> Result<String> {
-    use std::io::Read;
+    use antik_core::file::ReadError;
     let robot_err = |message: String| Error::Robot {
         source_name: path.display().to_string(),
         message,
     };
     // A device or a FIFO (or a link to one) is not a robot file: its size says
     // nothing, opening a FIFO waits for a writer, and reading it may never end.
-    let regular = |m: std::fs::Metadata| m.is_file();
-    if !regular(std::fs::metadata(path).map_err(|e| Error::io(path, e))?) {
-        return Err(robot_err("not a regular file".into()));
-    }
-    let f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-    if !regular(f.metadata().map_err(|e| Error::io(path, e))?) {
-        return Err(robot_err("not a regular file".into()));
-    }
-    let mut bytes = Vec::new();
-    f.take(MAX_ROBOT_FILE + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| Error::io(path, e))?;
-    if bytes.len() as u64 > MAX_ROBOT_FILE {
-        return Err(robot_err(format!(
+    let bytes = antik_core::file::read_regular(path, MAX_ROBOT_FILE).map_err(|e| match e {
+        ReadError::NotRegular => robot_err("not a regular file".into()),
+        ReadError::TooLarge(_) => robot_err(format!(
             "larger than the {} MiB a {kind} may have",
             MAX_ROBOT_FILE >> 20
-        )));
-    }
+        )),
+        ReadError::Io(e) => Error::io(path, e),
+    })?;
     String::from_utf8(bytes).map_err(|_| robot_err("not UTF-8 text".into()))
 }
 

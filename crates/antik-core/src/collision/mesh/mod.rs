@@ -246,19 +246,16 @@ impl TriMesh {
 /// error (in words, naming the file) when it cannot be read, is malformed, has a
 /// vertex that is not finite, or has no triangle.
 pub fn read(path: &Path) -> Result<(TriMesh, Vec<u8>), String> {
+    use crate::file::ReadError;
     let shown = path.display();
-    let meta = std::fs::metadata(path).map_err(|e| format!("mesh `{shown}`: {e}"))?;
-    if !meta.is_file() {
-        return Err(format!("mesh `{shown}`: not a regular file"));
-    }
-    if meta.len() > MAX_MESH_BYTES {
-        return Err(format!(
-            "mesh `{shown}`: {} bytes, more than the {} MiB read",
-            meta.len(),
+    let bytes = crate::file::read_regular(path, MAX_MESH_BYTES).map_err(|e| match e {
+        ReadError::NotRegular => format!("mesh `{shown}`: not a regular file"),
+        ReadError::TooLarge(n) => format!(
+            "mesh `{shown}`: {n} bytes, more than the {} MiB read",
             MAX_MESH_BYTES >> 20
-        ));
-    }
-    let bytes = read_bounded(path, MAX_MESH_BYTES).map_err(|e| format!("mesh `{shown}`: {e}"))?;
+        ),
+        ReadError::Io(e) => format!("mesh `{shown}`: {e}"),
+    })?;
     let mesh = parse(&bytes, path).map_err(|e| format!("mesh `{shown}`: {e}"))?;
     Ok((mesh, bytes))
 }
@@ -402,31 +399,17 @@ fn unindented(bytes: &[u8]) -> std::borrow::Cow<'_, [u8]> {
 /// An OBJ's material file: none when it is missing (the geometry is read without
 /// colours), an error when it is not a regular file or larger than 16 MiB.
 fn material_file(path: &Path) -> std::io::Result<Vec<u8>> {
-    let meta = match std::fs::metadata(path) {
-        Ok(m) => m,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
-        Err(e) => return Err(e),
-    };
-    if !meta.is_file() || meta.len() > MAX_MTL_BYTES {
-        return Err(std::io::Error::other(format!(
+    use crate::file::ReadError;
+    match crate::file::read_regular(path, MAX_MTL_BYTES) {
+        Ok(bytes) => Ok(bytes),
+        Err(ReadError::Io(e)) if e.kind() == std::io::ErrorKind::NotFound => Ok(Vec::new()),
+        Err(ReadError::Io(e)) => Err(e),
+        Err(_) => Err(std::io::Error::other(format!(
             "material file `{}`: not a regular file of at most {} MiB",
             path.display(),
             MAX_MTL_BYTES >> 20
-        )));
+        ))),
     }
-    read_bounded(path, MAX_MTL_BYTES)
-}
-
-/// A regular file's bytes, refused past `max` bytes however it grows while read.
-pub fn read_bounded(path: &Path, max: u64) -> std::io::Result<Vec<u8>> {
-    use std::io::Read;
-    let f = std::fs::File::open(path)?;
-    let mut bytes = Vec::new();
-    f.take(max + 1).read_to_end(&mut bytes)?;
-    if bytes.len() as u64 > max {
-        return Err(std::io::Error::other(format!("more than {max} bytes")));
-    }
-    Ok(bytes)
 }
 
 /// [`read`] of bytes already read (`path` gives the kind and the folder of an OBJ's
