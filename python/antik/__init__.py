@@ -401,12 +401,11 @@ class Solver:
         unknown = sorted(set(state_cost) - set(terms))
         if unknown:
             raise ValueError(f"state_cost: unknown terms {unknown}; expected {list(terms)}")
-        if isinstance(smooth, bool) or int(smooth) != smooth or not 0 <= smooth <= 10_000:
-            raise ValueError(f"smooth: expected a whole number of sweeps from 0 to 10000, got {smooth!r}")
+        # Whole numbers the binding can take (the library checks their ranges).
+        if isinstance(smooth, bool) or int(smooth) != smooth or not 0 <= smooth < 2**32:
+            raise ValueError(f"smooth: expected a whole number of sweeps ≥ 0, got {smooth!r}")
         if isinstance(resample, bool) or int(resample) != resample or not 1 <= resample <= 2**32:
             raise ValueError(f"resample: expected a whole number of waypoints ≥ 1, got {resample!r}")
-        if jump_cost not in ("step", "free"):
-            raise ValueError(f"jump_cost: expected 'step' or 'free', got {jump_cost!r}")
         if max_memory is not None and (isinstance(max_memory, bool) or int(max_memory) != max_memory
                                        or not 1 <= max_memory <= 2**40):
             raise ValueError(f"max_memory: expected a whole number of MiB ≥ 1, got {max_memory!r}")
@@ -423,7 +422,7 @@ class Solver:
                 [float(state_cost.get(t, 0.0)) for t in terms], int(smooth), int(resample),
                 None if max_memory is None else int(max_memory),
                 None if start is None else [float(v) for v in np.asarray(start, dtype=float).reshape(-1)],
-                jump_cost == "step")
+                str(jump_cost))
         N = len(seg)
         return {"q": np.asarray(q).reshape(N, self.robot.n), "segment": np.asarray(seg),
                 "step": np.asarray(step), "jump": np.asarray(jump), "rung": np.asarray(rung),

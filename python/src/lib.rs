@@ -17,7 +17,9 @@ const CHUNK: usize = 2048;
 /// `max_memory` in MiB, or the library's default (4 GiB, or what the machine has
 /// free if less).
 fn mib_or_default(mib: Option<u64>) -> u64 {
-    mib.map_or_else(antik::reach::default_max_memory, |m| m.saturating_mul(1 << 20))
+    mib.map_or_else(antik::reach::default_max_memory, |m| {
+        m.saturating_mul(1 << 20)
+    })
 }
 
 fn to_py(e: antik::Error) -> PyErr {
@@ -131,7 +133,6 @@ struct PySolver {
 impl PySolver {
     #[new]
     #[pyo3(signature = (robot, backend, pos_tol, rot_tol, solutions, seed, max_iter, fix, prefer, tol=None, all_solutions=false, budget_ms=None, spheres=None, world=None, self_collision=true, margin=None, spheres_text=None, world_text=None, kernel_collision=false, copies=false, package_paths=Vec::new(), srdf=None, hold=Vec::new()))]
-    #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
         robot: &PyRobot,
@@ -251,8 +252,8 @@ impl PySolver {
     /// rung size and free-axis angle (NaN without one), and the jumps, cost,
     /// segments, state cost and smoothed waypoints. `state` holds the weights of
     /// the margin, manipulability and clearance terms.
-    #[allow(clippy::type_complexity, clippy::too_many_arguments)]
-    #[pyo3(signature = (poses, width, max_step, cost, weights, edge_check, free_axis, free_range, free_step, state=[0.0, 0.0, 0.0], smooth=30, resample=10, max_memory=None, start=None, count_jumps=true))]
+    #[allow(clippy::type_complexity)]
+    #[pyo3(signature = (poses, width, max_step, cost, weights, edge_check, free_axis, free_range, free_step, state=[0.0, 0.0, 0.0], smooth=30, resample=10, max_memory=None, start=None, jump_cost="step"))]
     fn plan_flat<'py>(
         &self,
         py: Python<'py>,
@@ -270,7 +271,7 @@ impl PySolver {
         resample: usize,
         max_memory: Option<u64>,
         start: Option<Vec<f64>>,
-        count_jumps: bool,
+        jump_cost: &str,
     ) -> PyResult<(
         Bound<'py, PyArray1<f64>>,
         Bound<'py, PyArray1<i64>>,
@@ -316,7 +317,7 @@ impl PySolver {
             resample,
             max_memory: mib_or_default(max_memory),
             start,
-            count_jumps,
+            jump_cost: jump_cost.parse().map_err(to_py)?,
         };
         let plan = py
             .detach(|| self.inner.plan_poses(&targets, &opts))
@@ -465,7 +466,6 @@ impl PySolver {
     /// (`top_bases`, rows x, y, yaw, z) and its time; else the placement's arrays,
     /// the top candidates' solutions taken from `top_q` (K·T·n) and `top_reached`
     /// (K·T) when given (solved elsewhere), the climb here.
-    #[allow(clippy::too_many_arguments)]
     #[pyo3(signature = (tasks, width, map, region, heights, yaw_steps, step, mount, confirm, climb, map_resolution=0.05, map_orientations=50, top_only=false, top_q=None, top_reached=None))]
     fn place<'py>(
         &self,
@@ -598,7 +598,6 @@ impl PySolver {
     /// (`antik::reach::ReachOptions::part`). A map whose estimated memory exceeds
     /// `max_memory` MiB raises MemoryError before anything is allocated.
     #[pyo3(signature = (resolution, orientations, bounds=None, keep_solutions=false, neighbours=true, block=64, part=None, max_memory=None))]
-    #[allow(clippy::too_many_arguments)]
     fn reach<'py>(
         &self,
         py: Python<'py>,
@@ -822,22 +821,42 @@ fn arrays_of_dict(d: &Bound<'_, PyDict>) -> PyResult<antik::io::npz::Arrays> {
     use numpy::PyReadonlyArrayDyn;
     let mut out = antik::io::npz::Arrays::new();
     let bad = |k: &str, what: &str| PyValueError::new_err(format!("map: `{k}` is not {what}"));
-    for k in ["centers", "orientations", "index", "manipulability", "bounds", "q"] {
+    for k in [
+        "centers",
+        "orientations",
+        "index",
+        "manipulability",
+        "bounds",
+        "q",
+    ] {
         let Some(v) = d.get_item(k)? else { continue };
         let a: PyReadonlyArrayDyn<'_, f64> = v.extract().map_err(|_| bad(k, "a float64 array"))?;
         let a = a.as_array();
-        out.insert(k.into(), (a.shape().to_vec(), Values::F64(a.iter().copied().collect())));
+        out.insert(
+            k.into(),
+            (a.shape().to_vec(), Values::F64(a.iter().copied().collect())),
+        );
     }
     for k in ["reached", "rejected"] {
         let Some(v) = d.get_item(k)? else { continue };
         let a: PyReadonlyArrayDyn<'_, bool> = v.extract().map_err(|_| bad(k, "a bool array"))?;
         let a = a.as_array();
-        out.insert(k.into(), (a.shape().to_vec(), Values::Bool(a.iter().copied().collect())));
+        out.insert(
+            k.into(),
+            (
+                a.shape().to_vec(),
+                Values::Bool(a.iter().copied().collect()),
+            ),
+        );
     }
     if let Some(v) = d.get_item("shape")? {
-        let a: PyReadonlyArrayDyn<'_, i64> = v.extract().map_err(|_| bad("shape", "an int64 array"))?;
+        let a: PyReadonlyArrayDyn<'_, i64> =
+            v.extract().map_err(|_| bad("shape", "an int64 array"))?;
         let a = a.as_array();
-        out.insert("shape".into(), (a.shape().to_vec(), Values::I64(a.iter().copied().collect())));
+        out.insert(
+            "shape".into(),
+            (a.shape().to_vec(), Values::I64(a.iter().copied().collect())),
+        );
     }
     if let Some(v) = d.get_item("resolution")? {
         let r: f64 = v.extract().map_err(|_| bad("resolution", "a number"))?;
@@ -952,13 +971,13 @@ fn merge_reach<'py>(
     reach_dict(py, merged, &meta)
 }
 
+/// A placement's arrays as the binding takes them: `(name, shape, values)`.
+type FlatArrays = Vec<(String, Vec<usize>, Vec<f64>)>;
+
 /// A placement from its arrays as flat float64 (`antik.place`'s dict, or read
 /// from `antik place`'s `.npz`): `(name, shape, values)`, `blocked` as 0/1, and
 /// the meta text.
-fn place_of(
-    arrays: Vec<(String, Vec<usize>, Vec<f64>)>,
-    meta: Option<String>,
-) -> PyResult<antik::view::PlaceLayer> {
+fn place_of(arrays: FlatArrays, meta: Option<String>) -> PyResult<antik::view::PlaceLayer> {
     use antik::io::npz::{Arrays, Values};
     let mut a = Arrays::new();
     for (name, shape, v) in arrays {
@@ -992,7 +1011,7 @@ fn view_html(
     frame_targets: Vec<i64>,
     reach: Option<Bound<'_, PyAny>>,
     place_path: Option<PathBuf>,
-    place_arrays: Option<Vec<(String, Vec<usize>, Vec<f64>)>>,
+    place_arrays: Option<FlatArrays>,
     place_meta: Option<String>,
     spheres: Option<PathBuf>,
     world: Option<PathBuf>,
@@ -1031,7 +1050,10 @@ fn view_html(
         let frames = q
             .chunks(n)
             .zip(labels)
-            .map(|(q, label)| Frame { q: q.to_vec(), label })
+            .map(|(q, label)| Frame {
+                q: q.to_vec(),
+                label,
+            })
             .collect();
         v = v.frames(frames).map_err(to_py)?;
         if kind == "path" {

@@ -61,10 +61,10 @@ use antik_core::{collision, kernel, math, pose_error, robot, solve, text};
 pub use antik_core::error;
 pub use api::{
     Backend, BranchInfo, CLEARANCE_SCALE, Clearance, Collision, CollisionSource, FreeAxis,
-    GeometryOptions, Label, LadderPlan, LinkReport, MAX_BUDGET_MS, MAX_EDGE_CHECKS, MAX_SMOOTH,
-    MAX_SOLUTIONS, MAX_STATE_WEIGHT, MIN_BUDGET_MS, MeshPaths, NEAR_SINGULAR, Obstacle, Outcome,
-    PathOptions, PathPlan, Paths, PlacedSphere, Pose, Prefer, Refine, Robot, Solution, Solver,
-    SolverBuilder, Starts, StateCost, Status, StepCost,
+    GeometryOptions, JumpCost, Label, LadderPlan, LinkReport, MAX_BUDGET_MS, MAX_EDGE_CHECKS,
+    MAX_SMOOTH, MAX_SOLUTIONS, MAX_STATE_WEIGHT, MIN_BUDGET_MS, MeshPaths, NEAR_SINGULAR, Obstacle,
+    Outcome, PathOptions, PathPlan, Paths, PlacedSphere, Pose, Prefer, Refine, Robot, Solution,
+    Solver, SolverBuilder, Starts, StateCost, Status, StepCost,
 };
 pub use error::{Error, Result};
 pub use kernel::BackendInfo;

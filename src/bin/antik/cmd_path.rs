@@ -68,8 +68,8 @@ pub struct Args {
     /// Whether a jump's step counts in the cost the plan minimises: `step` (a path
     /// that must jump jumps where it moves least) or `free` (the fewest jumps, then
     /// the other steps' cost; far faster where most steps jump).
-    #[arg(long, default_value = "step", value_parser = ["step", "free"])]
-    jump_cost: String,
+    #[arg(long, default_value = "step", value_parser = crate::common::named::<antik::JumpCost>())]
+    jump_cost: antik::JumpCost,
     /// A cost of each chosen solution added to the steps': `TERM=WEIGHT,..` with
     /// terms `margin` (1 − 2 × the margin to the limits), `manipulability`
     /// (1 / (1 + Yoshikawa's)) and `clearance` (max(0, 1 − clearance / 0.1); needs
@@ -220,7 +220,7 @@ fn path_options(a: &Args, cost: antik::StepCost, dof: usize) -> anyhow::Result<a
             .as_deref()
             .map(|q| crate::common::parse_q(q, "start", dof))
             .transpose()?,
-        count_jumps: a.jump_cost == "step",
+        jump_cost: a.jump_cost,
     })
 }
 

@@ -11,6 +11,22 @@
 //! A waypoint without a solution (an empty rung) splits the path: the plan starts
 //! again after it, and the split counts as a segment boundary, not as a jump.
 
+/// What a jump's step costs in what the plan minimises.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum JumpCost {
+    /// Its length, as any step's: a path that must jump jumps where it moves least.
+    #[default]
+    Step,
+    /// Nothing: the fewest jumps, then the least cost of the other steps (far
+    /// faster where most steps jump).
+    Free,
+}
+
+crate::named!(JumpCost, "jump_cost", {
+    Step => "step": "a jump's step counts as any step's",
+    Free => "free": "a jump's step costs nothing (faster where most steps jump)",
+});
+
 /// How a step between two solutions is measured.
 #[derive(Clone, Debug, PartialEq)]
 pub enum StepCost {
@@ -292,11 +308,13 @@ impl JumpTree {
     /// `f(i, Some(bound))` asks whether a box whose solutions cost at least
     /// `bound` (with the step to `q`) is worth opening (`i`: a solution in it).
     fn search(&self, q: &[f64], cost: &StepCost, f: &mut dyn FnMut(u32, Option<f64>) -> bool) {
-        let bound = |n: &Node| {
-            let gap: Vec<f64> = (0..q.len())
-                .map(|k| (n.lo[k] - q[k]).max(q[k] - n.hi[k]).max(0.0))
-                .collect();
-            n.cheapest + cost.of(&vec![0.0; q.len()], &gap)
+        let zeros = vec![0.0; q.len()];
+        let mut gap = vec![0.0; q.len()];
+        let mut bound = |n: &Node| {
+            for k in 0..q.len() {
+                gap[k] = (n.lo[k] - q[k]).max(q[k] - n.hi[k]).max(0.0);
+            }
+            n.cheapest + cost.of(&zeros, &gap)
         };
         let mut stack = vec![(0usize, bound(&self.nodes[0]))];
         while let Some((at, b)) = stack.pop() {
@@ -347,6 +365,14 @@ impl Score {
             cost: self.cost + cost + state,
             zero: self.zero + zero,
         }
+    }
+}
+
+/// Keeps `cand` (from previous solution `i`) as the best way in when it is
+/// better, or as good and from an earlier solution.
+fn keep_better(best: &mut Option<(Score, u32)>, cand: Score, i: u32) {
+    if best.is_none_or(|(b, bi)| cand.better(b) || (!b.better(cand) && i < bi)) {
+        *best = Some((cand, i));
     }
 }
 
@@ -529,9 +555,9 @@ impl<'a> Ladder<'a> {
     }
 
     /// Into `scores`, the best way into each solution of `rung` by a jump where no
-    /// step that is none does as well: from the previous solutions of the fewest
-    /// jumps (a jump from any other has more), the step's cost counted; `todo`
-    /// says which need it (those whose best way in has more jumps than those).
+    /// step that is none keeps the fewest jumps (those whose best way in so far
+    /// has more): from the previous solutions of the fewest jumps (a jump from any
+    /// other has more), the step's cost counted, or free with `free_jumps`.
     fn jumps_into(
         &self,
         prev: &[Vec<f64>],
@@ -542,22 +568,19 @@ impl<'a> Ladder<'a> {
         let Some(fewest) = self.scores.iter().map(|s| s.jumps).min() else {
             return;
         };
-        // The previous solutions of the fewest jumps, cheapest first: a cheaper way
-        // in cannot come after one whose own cost is already above the best.
-        let mut from: Vec<u32> = (0..self.scores.len() as u32)
+        let from: Vec<u32> = (0..self.scores.len() as u32)
             .filter(|&i| self.scores[i as usize].jumps == fewest)
             .collect();
-        from.sort_by(|&a, &b| {
-            self.scores[a as usize]
-                .cost
-                .total_cmp(&self.scores[b as usize].cost)
-                .then(a.cmp(&b))
-        });
-        // The previous solutions of the fewest jumps in a tree of boxes, each box
-        // with its cheapest score: a solution's best jump in passes over every box
-        // whose cheapest score plus the step to the box is above the best found.
         if self.free_jumps {
-            let i = from[0];
+            // A free jump: from the cheapest (the first of the cheapest).
+            let i = *from
+                .iter()
+                .min_by(|&&a, &&b| {
+                    self.scores[a as usize]
+                        .cost
+                        .total_cmp(&self.scores[b as usize].cost)
+                })
+                .expect("a previous solution of the fewest jumps");
             let s = self.scores[i as usize];
             for (j, q) in rung.iter().enumerate() {
                 if scores[j].is_none_or(|(b, _)| b.jumps > fewest) {
@@ -569,6 +592,9 @@ impl<'a> Ladder<'a> {
             }
             return;
         }
+        // The previous solutions of the fewest jumps in a tree of boxes, each box
+        // with its cheapest score: a solution's best jump in passes over every box
+        // whose cheapest score plus the step to the box is above the best found.
         let tree = JumpTree::new(prev, &from, &self.scores);
         let one = |j: usize, q: &Vec<f64>, best: Option<(Score, u32)>| {
             let mut best = best.filter(|(b, _)| b.jumps <= fewest + 1);
@@ -582,9 +608,7 @@ impl<'a> Ladder<'a> {
                 }
                 let p = &prev[i as usize];
                 let cand = s.then(true, self.cost.of(p, q), zero, st);
-                if best.is_none_or(|(b, bi)| cand.better(b) || (!b.better(cand) && i < bi)) {
-                    best = Some((cand, i));
-                }
+                keep_better(&mut best, cand, i);
                 true
             });
             best
@@ -639,37 +663,23 @@ impl<'a> Ladder<'a> {
                     continue;
                 }
                 let step = s.then(false, self.cost.of(p, q), l1(q), state_of(j));
-                if b.is_none_or(|(bs, bi)| step.better(bs) || (!bs.better(step) && i < bi)) {
-                    b = Some((step, i));
-                }
+                keep_better(&mut b, step, i);
             }
             best.push(b);
         }
         self.jumps_into(&self.last, &rung, &state_of, &mut best);
-        self.finish_rung(rung, best, None);
+        self.take_best(best);
+        self.last = rung;
     }
 
-    /// Takes a rung's best ways in: its scores and back-pointers (as its rung
-    /// `last`, or as `turns`).
-    fn finish_rung(
-        &mut self,
-        rung: Vec<Vec<f64>>,
-        best: Vec<Option<(Score, u32)>>,
-        turns: Option<TurnRung>,
-    ) {
+    /// Takes a rung's best ways in as its scores and back-pointers.
+    fn take_best(&mut self, best: Vec<Option<(Score, u32)>>) {
         let (scores, back) = best
             .into_iter()
             .map(|b| b.expect("every solution has a way in, a jump at worst"))
             .unzip();
         self.scores = scores;
         self.back.push(back);
-        match turns {
-            Some(t) => {
-                self.last = Vec::new();
-                self.turns = t;
-            }
-            None => self.last = rung,
-        }
     }
 
     /// [`Ladder::push`] for a rung of distinct solutions and their whole-turn
@@ -713,11 +723,7 @@ impl<'a> Ladder<'a> {
                             let zero: f64 =
                                 digits.iter().zip(target).map(|(&d, v)| v[d].abs()).sum();
                             let cand = s.then(false, step, zero, state_of(j));
-                            if best[j]
-                                .is_none_or(|(b, bi)| cand.better(b) || (!b.better(cand) && i < bi))
-                            {
-                                best[j] = Some((cand, i));
-                            }
+                            keep_better(&mut best[j], cand, i);
                         }
                         next_digits(&mut digits, target);
                     }
@@ -731,7 +737,8 @@ impl<'a> Ladder<'a> {
         if best.iter().any(|b| b.is_none_or(|(s, _)| s.jumps > fewest)) {
             self.jumps_into(&flatten(&prev), &flatten(&rung), &state_of, &mut best);
         }
-        self.finish_rung(Vec::new(), best, Some(rung));
+        self.take_best(best);
+        self.turns = rung;
     }
 
     /// Closes the stretch that ends at the last waypoint pushed, if any.

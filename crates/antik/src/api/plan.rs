@@ -10,7 +10,7 @@ use crate::error::{Error, Result};
 use crate::math::Iso;
 use crate::pose_error::Tolerance;
 use crate::robot::{Chain, JointKind};
-use crate::solve::ladder::{EdgeCheck, Ladder, LadderPlan, StepCost, largest_step};
+use crate::solve::ladder::{EdgeCheck, JumpCost, Ladder, LadderPlan, StepCost, largest_step};
 use crate::solve::lm::{LmOptions, refine_lm};
 use glam::{DAffine3, DVec3};
 
@@ -56,12 +56,11 @@ pub struct PathOptions {
     /// copy nearest them. Without one, plans of equal cost go to the copies
     /// nearest zero.
     pub start: Option<Vec<f64>>,
-    /// Whether a jump's step counts in the cost the plan minimises (default
-    /// `true`: a path that must jump jumps where it moves least). `false` is far
-    /// faster where most steps jump (a file of unrelated poses): the fewest jumps,
-    /// then the least cost of the other steps. The plan's reported cost counts
-    /// every step either way.
-    pub count_jumps: bool,
+    /// What a jump's step costs in what the plan minimises (default
+    /// [`JumpCost::Step`]: a path that must jump jumps where it moves least;
+    /// [`JumpCost::Free`] is far faster where most steps jump, a file of unrelated
+    /// poses). The plan's reported cost counts every step either way.
+    pub jump_cost: JumpCost,
 }
 
 impl Default for PathOptions {
@@ -76,7 +75,7 @@ impl Default for PathOptions {
             resample: 10,
             max_memory: crate::io::memory::default_max_memory(),
             start: None,
-            count_jumps: true,
+            jump_cost: JumpCost::Step,
         }
     }
 }
@@ -587,7 +586,7 @@ impl Solver {
             &opts.cost,
             &edge,
         );
-        if opts.count_jumps && first.jumps > 0 {
+        if opts.jump_cost == JumpCost::Step && first.jumps > 0 {
             let mut exact = Ladder::new(opts.max_step, opts.cost.clone(), &edge)
                 .starting_at(opts.start.clone());
             for k in &kept {
