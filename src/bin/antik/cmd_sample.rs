@@ -70,13 +70,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         for &(j, v) in &fixed {
             b = b.fix(j, v);
         }
-        if let Some(k) = b.build()?.fixed_clearance().filter(|k| k.distance < 0.0) {
-            anyhow::bail!(
-                "link `{}` is inside obstacle `{}` by {:.4} m whatever the joints: no configuration is collision-free",
-                k.link,
-                k.other,
-                -k.distance
-            );
+        if let Some(why) = crate::common::fixed_collision(&b.build()?) {
+            anyhow::bail!("{why}: no configuration is collision-free");
         }
         sampler = sampler.collision_free(&c).tries(a.max_tries);
     }

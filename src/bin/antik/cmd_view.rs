@@ -103,7 +103,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     for w in &page.warnings {
         warn!("warning: {w}");
     }
-    crate::common::write_out(&a.out, |w| w.write_all(page.html.as_bytes()))?;
+    // The file through the library (never over an input, the robot's meshes too).
+    if crate::common::is_stdout(&a.out) {
+        crate::common::write_out(&a.out, |w| w.write_all(page.html.as_bytes()))?;
+    } else {
+        page.save(&a.out, &inputs)?;
+    }
     warn!(
         "wrote {} ({:.1} MB)",
         a.out.display(),

@@ -616,12 +616,18 @@ pub fn geometry_options(
 /// Says so when a link no free joint moves (the base, say) is inside an obstacle:
 /// every configuration collides then, and every pose's answer is `collision`.
 pub fn warn_fixed_collision(solver: &antik::Solver) {
-    if let Some(k) = solver.fixed_clearance().filter(|k| k.distance < 0.0) {
-        warn!(
-            "antik: warning: link `{}` is inside obstacle `{}` by {:.4} m whatever the joints: every configuration collides",
-            k.link, k.other, -k.distance
-        );
+    if let Some(why) = fixed_collision(solver) {
+        warn!("antik: warning: {why}");
     }
+}
+
+/// Which link no free joint moves is inside which obstacle, in words, when one is.
+pub fn fixed_collision(solver: &antik::Solver) -> Option<String> {
+    let k = solver.fixed_clearance().filter(|k| k.distance < 0.0)?;
+    Some(format!(
+        "link `{}` is inside obstacle `{}` by {:.4} m whatever the joints: every configuration collides",
+        k.link, k.other, -k.distance
+    ))
 }
 
 /// Whether `--out` names standard output (`-`).
