@@ -87,6 +87,24 @@ fn ur5_map(dir: &Path) -> std::path::PathBuf {
     m
 }
 
+/// `antik place` of the UR5 for `tasks` from `map` over a small region, into `out`.
+fn place_ur5(tasks: &str, map: &str, out: &Path, extra: &[&str]) -> (Option<i32>, String, String) {
+    let mut a = vec![
+        "place",
+        "--robot",
+        "ur5",
+        "--tasks",
+        tasks,
+        "--map",
+        map,
+        "--region",
+        "-0.2,0.2,-0.2,0.2",
+    ];
+    a.extend(extra);
+    a.extend(["--out", out.to_str().unwrap()]);
+    run(&a)
+}
+
 /// The archive at `from` with member `name` replaced by `edit` of its values,
 /// written to `to`.
 fn edited(from: &Path, to: &Path, name: &str, edit: impl Fn(&mut antik::io::npz::Values)) {
@@ -116,22 +134,7 @@ fn a_map_proves_what_it_holds() {
     let m = ur5_map(&dir);
     let tasks = sweep(&dir);
     let out = dir.join("p.npz");
-    let place = |map: &str, extra: &[&str]| {
-        let mut a = vec![
-            "place",
-            "--robot",
-            "ur5",
-            "--tasks",
-            &tasks,
-            "--map",
-            map,
-            "--region",
-            "-0.2,0.2,-0.2,0.2",
-        ];
-        a.extend(extra);
-        a.extend(["--out", out.to_str().unwrap()]);
-        run(&a)
-    };
+    let place = |map: &str, extra: &[&str]| place_ur5(&tasks, map, &out, extra);
     let (code, _, err) = place(m.to_str().unwrap(), &[]);
     assert_eq!(code, Some(0), "{err}");
     std::fs::remove_file(&out).unwrap();
@@ -195,22 +198,7 @@ fn maps_that_are_no_regular_files_and_tasks_out_of_reach_are_said_so() {
     let m = ur5_map(&dir);
     let tasks = sweep(&dir);
     let out = dir.join("p.npz");
-    let place = |map: &str, extra: &[&str]| {
-        let mut a = vec![
-            "place",
-            "--robot",
-            "ur5",
-            "--tasks",
-            &tasks,
-            "--map",
-            map,
-            "--region",
-            "-0.2,0.2,-0.2,0.2",
-        ];
-        a.extend(extra);
-        a.extend(["--out", out.to_str().unwrap()]);
-        run(&a)
-    };
+    let place = |map: &str, extra: &[&str]| place_ur5(&tasks, map, &out, extra);
     // Not regular files: refused at once, no read without bound, no wait.
     let fifo = dir.join("fifo.npz");
     let made = std::process::Command::new("mkfifo")

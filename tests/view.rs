@@ -640,30 +640,39 @@ fn motion_cases(dir: &Path) -> Vec<serde_json::Value> {
         "slideTo": 1, "collideAt": 1, "freeAt": 0, "spheres": true}),
     );
     // `<!--<script>` in the title and an obstacle's name: the page still draws.
-    let (title, world) = hostile_names(dir, &world);
-    let p = view_page(
+    let p = hostile_page(dir, &spheres, &world, &two);
+    cases.push(serde_json::json!({"name": "hostile names", "page": p}));
+    cases
+}
+
+/// The page of the UR5's two rows (`two`) among `world`'s box, spheres shown, with
+/// the title [`HOSTILE_TITLE`] and [`hostile_world`]'s obstacle.
+fn hostile_page(dir: &Path, spheres: &Path, world: &Path, two: &Path) -> String {
+    let world = hostile_world(dir, world);
+    view_page(
         dir,
         "hostile",
         &[
             "--robot",
             "ur5",
             "--solutions",
-            s(&two),
+            s(two),
             "--spheres",
-            s(&spheres),
+            s(spheres),
             "--world",
             s(&world),
             "--title",
-            &title,
+            HOSTILE_TITLE,
         ],
-    );
-    cases.push(serde_json::json!({"name": "hostile names", "page": p}));
-    cases
+    )
 }
 
-/// A title and a copy of `world` whose obstacle is named with `<!--<script>`
-/// (which, unescaped in the page's data, would swallow the scripts after it).
-fn hostile_names(dir: &Path, world: &Path) -> (String, PathBuf) {
+/// A title with `<!--<script>` (which, unescaped in the page's data, would swallow
+/// the scripts after it).
+const HOSTILE_TITLE: &str = "<!--<script>a page</script>";
+
+/// A copy of `world` whose obstacle is named with `<!--<script>`.
+fn hostile_world(dir: &Path, world: &Path) -> PathBuf {
     let w = dir.join("hostile_world.yml");
     let text = std::fs::read_to_string(world).unwrap();
     std::fs::write(
@@ -671,30 +680,14 @@ fn hostile_names(dir: &Path, world: &Path) -> (String, PathBuf) {
         text.replace("crate:", "\"<!--<script>crate</script>\":"),
     )
     .unwrap();
-    ("<!--<script>a page</script>".to_string(), w)
+    w
 }
 
 #[test]
 fn names_that_open_html_comments_or_scripts_stay_in_the_data() {
     let dir = scratch_dir("view-hostile");
     let (spheres, world, two) = ur5_collision(&dir);
-    let (title, world) = hostile_names(&dir, &world);
-    let p = view_page(
-        &dir,
-        "hostile",
-        &[
-            "--robot",
-            "ur5",
-            "--solutions",
-            s(&two),
-            "--spheres",
-            s(&spheres),
-            "--world",
-            s(&world),
-            "--title",
-            &title,
-        ],
-    );
+    let p = hostile_page(&dir, &spheres, &world, &two);
     let html = std::fs::read_to_string(p).unwrap();
     let start = html.find("id=\"antik-data\">").unwrap() + "id=\"antik-data\">".len();
     let end = start + html[start..].find("</script>").unwrap();
@@ -702,7 +695,7 @@ fn names_that_open_html_comments_or_scripts_stay_in_the_data() {
     // Three scripts: the data, three.js, the viewer.
     assert_eq!(html.matches("<script").count(), 3);
     let d = scene(&html);
-    assert_eq!(d["title"], title);
+    assert_eq!(d["title"], HOSTILE_TITLE);
     assert!(
         d.to_string().contains("<!--<script>crate</script>"),
         "the obstacle's name"
