@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Byte-for-byte comparison of `antik solve` between this build and another (BASE: a
+# Byte-for-byte comparison of `antik solve` (and of sample, path, render --plan,
+# view, reach and place) between this build and another (BASE: a
 # binary, or REF: a commit to build in a worktree) on every option set the README
 # documents, on several arms. Prints one line per case and a summary; exits 1 if
 # any output differs.
@@ -80,6 +81,58 @@ PY
             diff=$((diff + 1)); printf 'DIFFERS %-12s resume-%s\n' "$r" "$ext"
         fi
     done
+done
+# The other commands: every output file compared byte for byte (and the exit code).
+same_files() { # name file-a file-b
+    if cmp -s "$2" "$3"; then
+        same=$((same + 1)); printf 'same    %s\n' "$1"
+    else
+        diff=$((diff + 1)); printf 'DIFFERS %s\n' "$1"
+    fi
+}
+both() { # name ext args... (OUT stands for the output file)
+    local name=$1 ext=$2; shift 2
+    local a=() b=()
+    for x in "$@"; do a+=("${x//OUT/$dir/ca.$ext}"); b+=("${x//OUT/$dir/cb.$ext}"); done
+    rm -f "$dir/ca.$ext" "$dir/cb.$ext"
+    local rc=0
+    "$A" "${a[@]}" > "$dir/ca.out" 2>&1 || rc=$?
+    echo "exit $rc" >> "$dir/ca.out"
+    rc=0
+    "$BASE" "${b[@]}" > "$dir/cb.out" 2>&1 || rc=$?
+    echo "exit $rc" >> "$dir/cb.out"
+    # The messages name the output: the same name in both.
+    sed -i "s|$dir/ca\.|OUT.|g" "$dir/ca.out"
+    sed -i "s|$dir/cb\.|OUT.|g" "$dir/cb.out"
+    same_files "$name (exit, messages)" "$dir/ca.out" "$dir/cb.out"
+    [ -e "$dir/ca.$ext" ] || [ -e "$dir/cb.$ext" ] && same_files "$name" "$dir/ca.$ext" "$dir/cb.$ext"
+    return 0
+}
+for r in ur5 puma560; do
+    both "sample $r" csv sample --robot $r --poses 40 --seed 11 --joints --out OUT
+    both "sample $r near-limit" csv sample --robot $r --poses 40 --seed 12 --near-limit 2 --out OUT
+    "$A" sample --robot $r --poses 30 --seed 13 --out "$dir/w_$r.csv"
+    w="$dir/w_$r.csv"
+    both "path $r" csv path --robot $r --poses "$w" --out OUT
+    both "path $r linf" csv path --robot $r --poses "$w" --cost linf --out OUT
+    both "path $r weighted" csv path --robot $r --poses "$w" --cost weighted --weights 1,2,1,1,1,1 --out OUT
+    both "path $r state" csv path --robot $r --poses "$w" --state-cost margin=1,manipulability=0.5 --out OUT
+    both "path $r free axis" csv path --robot $r --poses "$w" --free-axis z --free-range -0.5,0.5 --free-step 0.25 --out OUT
+    both "path $r jump free" csv path --robot $r --poses "$w" --jump-cost free --start 0,0,0,0,0,0 --out OUT
+    both "path $r bad cost" csv path --robot $r --poses "$w" --cost l3 --out OUT
+    "$A" path --robot $r --poses "$w" --out "$dir/plan_$r.csv" 2> /dev/null
+    both "render --plan $r" svg render --robot $r --plan "$dir/plan_$r.csv" --out OUT
+    both "view --path $r" html view --robot $r --path "$dir/plan_$r.csv" --out OUT
+    "$A" solve --robot $r --poses "$w" --solutions 2 --backend cpu --quiet --out "$dir/sol_$r.csv"
+    "$A" solve --robot $r --poses "$w" --solutions 2 --backend cpu --quiet --out "$dir/sol_$r.jsonl"
+    both "view --solutions csv $r" html view --robot $r --solutions "$dir/sol_$r.csv" --poses "$w" --out OUT
+    both "view --solutions jsonl $r" html view --robot $r --solutions "$dir/sol_$r.jsonl" --out OUT
+    both "reach $r" npz reach --robot $r --resolution 0.25 --orientations 4 --backend cpu --quiet --out OUT
+    "$A" reach --robot $r --resolution 0.25 --orientations 4 --backend cpu --quiet --out "$dir/map_$r.npz"
+    head -6 "$w" > "$dir/t_$r.csv"
+    both "place $r" npz place --robot $r --tasks "$dir/t_$r.csv" --map "$dir/map_$r.npz" --region -0.4,0.4,-0.4,0.4 --step 0.2 --yaw-steps 4 --z-range 0,0.2,0.1 --backend cpu --quiet --out OUT
+    both "place $r bad z-range" npz place --robot $r --tasks "$dir/t_$r.csv" --map "$dir/map_$r.npz" --region -0.4,0.4,-0.4,0.4 --z-range 1,0,0.1 --out OUT
+    both "view --reach $r" html view --robot $r --reach "$dir/map_$r.npz" --out OUT
 done
 echo "$same same, $diff differ"
 [ "$diff" -eq 0 ]

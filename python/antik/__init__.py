@@ -50,7 +50,7 @@ class Robot:
 
     @staticmethod
     def from_toml(path) -> "Robot":
-        """A TOML DH robot file (format in the README)."""
+        """A TOML DH robot file (format in docs/FORMATS.md)."""
         return Robot(_antik.Robot.from_toml(str(path)))
 
     @property
@@ -134,8 +134,8 @@ class Result:
 
 def _poses_to_rows(poses):
     """(N, 4, 4), (N, 3, 4) or (N, 7) [x y z qw qx qy qz] -> (flat float64 rows,
-    values a row): 7 for quaternion rows (checked and converted in Rust, by the pose
-    files' rule), else 12, the top 3×4 of each matrix."""
+    values a row): 7, 16 or 12, each row checked and converted in Rust by the
+    library's one pose rule (``antik::io::poses::target_from_row``)."""
     a = np.asarray(poses)
     if a.dtype.kind != "f":
         raise ValueError(f"poses: expected float32 or float64, got {a.dtype}")
@@ -143,15 +143,10 @@ def _poses_to_rows(poses):
     if a.ndim == 2 and a.shape[1] == 7:
         return np.ascontiguousarray(a).reshape(-1), 7
     if a.ndim == 3 and a.shape[1:] in ((4, 4), (3, 4)):
-        m = a[:, :3, :]
         bad = ~np.isfinite(a).reshape(len(a), a.shape[1] * a.shape[2]).all(axis=1)
         if bad.any():
             raise ValueError(f"poses: row {int(np.argmax(bad))} is not finite")
-        if a.shape[1] == 4:
-            last = np.abs(a[:, 3, :] - np.array([0.0, 0.0, 0.0, 1.0])).max(axis=1) > 1e-9
-            if last.any():
-                raise ValueError(f"poses: row {int(np.argmax(last))}: the last matrix row is not [0, 0, 0, 1]")
-        return np.ascontiguousarray(m).reshape(-1), 12
+        return np.ascontiguousarray(a).reshape(-1), a.shape[1] * a.shape[2]
     raise ValueError(f"poses: expected shape (N, 4, 4), (N, 3, 4) or (N, 7), got {a.shape}")
 
 
@@ -393,9 +388,6 @@ class Solver:
         ``segments``, ``state_cost``, ``smoothed`` (waypoints the smoothing moved).
         The same planner as ``antik path`` and the Rust ``Solver::plan_path``."""
         flat, width = _poses_to_rows(poses)
-        axes = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
-        if free_axis is not None and free_axis not in axes:
-            raise ValueError(f"free_axis: expected 'x', 'y' or 'z', got {free_axis!r}")
         terms = ("margin", "manipulability", "clearance")
         state_cost = dict(state_cost or {})
         unknown = sorted(set(state_cost) - set(terms))
@@ -417,7 +409,7 @@ class Solver:
                 flat, width, float(max_step), str(cost),
                 None if weights is None else [float(w) for w in weights],
                 None if edge_check is None else float(edge_check),
-                None if free_axis is None else axes[free_axis],
+                None if free_axis is None else str(free_axis),
                 (float(free_range[0]), float(free_range[1])), float(free_step),
                 [float(state_cost.get(t, 0.0)) for t in terms], int(smooth), int(resample),
                 None if max_memory is None else int(max_memory),
@@ -536,9 +528,7 @@ def _place_setup(robot, tasks, region, z, z_range, yaw_steps, step, mount, confi
         if z is not None:
             raise ValueError("z and z_range: give one of them")
         a, b, s = (float(v) for v in z_range)
-        if not (np.isfinite([a, b, s]).all() and a <= b and s > 0):
-            raise ValueError(f"z_range {z_range}: need finite a ≤ b and a positive step")
-        heights = [a + k * s for k in range(int((b - a) / s + 1e-9) + 1)]
+        heights = _antik.heights(a, b, s)
     else:
         heights = [0.0 if z is None else float(z)]
     for name, v, low in (("yaw_steps", yaw_steps, 1), ("confirm", confirm, 1), ("climb", climb, 0)):

@@ -110,15 +110,20 @@ impl PyRobot {
     }
 }
 
-/// A pose from a flat row: 7 values (x y z qw qx qy qz, checked by the pose
-/// files' rule) or 12 (the top 3×4 of a matrix, row by row).
-fn pose_of_row(v: &[f64]) -> Result<glam::DAffine3, String> {
-    match v.try_into() {
-        Ok(q) => antik::io::poses::target_from_quat(q),
-        Err(_) => Ok(glam::DAffine3::from_cols_array(&[
-            v[0], v[4], v[8], v[1], v[5], v[9], v[2], v[6], v[10], v[3], v[7], v[11],
-        ])),
+/// Flat pose rows of `width` values each (7, 12 or 16, as `target_from_row`
+/// takes them), `len` values in all: ValueError naming `what` otherwise.
+fn check_width(width: usize, len: usize, what: &str) -> PyResult<()> {
+    if !matches!(width, 7 | 12 | 16) || !len.is_multiple_of(width) {
+        return Err(PyValueError::new_err(format!(
+            "{what}: need 7 (x y z qw qx qy qz), 12 (3×4 matrix) or 16 (4×4 matrix) values a pose"
+        )));
     }
+    Ok(())
+}
+
+/// A pose from a flat row, by the library's one rule (`target_from_row`).
+fn pose_of_row(v: &[f64]) -> Result<glam::DAffine3, String> {
+    antik::io::poses::target_from_row(v)
 }
 
 /// A solver over one robot.
@@ -263,7 +268,7 @@ impl PySolver {
         cost: &str,
         weights: Option<Vec<f64>>,
         edge_check: Option<f64>,
-        free_axis: Option<[f64; 3]>,
+        free_axis: Option<&str>,
         free_range: [f64; 2],
         free_step: f64,
         state: [f64; 3],
@@ -281,23 +286,22 @@ impl PySolver {
         Bound<'py, PyArray1<f64>>,
         (usize, f64, usize, f64, usize),
     )> {
-        if !(width == 7 || width == 12) || poses.len() % width != 0 {
-            return Err(PyValueError::new_err(
-                "poses: need 7 (x y z qw qx qy qz) or 12 (3×4 matrix) values a pose",
-            ));
-        }
+        check_width(width, poses.len(), "poses")?;
         let flat = poses.as_slice()?.to_vec();
         let targets: Vec<Option<glam::DAffine3>> =
             flat.chunks(width).map(|v| pose_of_row(v).ok()).collect();
-        let cost = match (cost, weights) {
-            ("l2", None) => antik::StepCost::L2,
-            ("linf", None) => antik::StepCost::Linf,
-            ("weighted", Some(w)) => antik::StepCost::Weighted(w),
-            (c, _) => {
-                return Err(PyValueError::new_err(format!(
-                    "cost `{c}`: expected \"l2\", \"linf\" or \"weighted\" (weighted takes weights, the others none)"
-                )));
-            }
+        let cost = antik::StepCost::named(cost, weights).map_err(|_| {
+            PyValueError::new_err(format!(
+                "cost `{cost}`: expected \"l2\", \"linf\" or \"weighted\" (weighted takes weights, the others none)"
+            ))
+        })?;
+        let free_axis = match free_axis {
+            None => None,
+            Some(name) => Some(antik::FreeAxis::axis_named(name).ok_or_else(|| {
+                PyValueError::new_err(format!(
+                    "free_axis: expected 'x', 'y' or 'z', got {name:?}"
+                ))
+            })?),
         };
         let opts = antik::PathOptions {
             max_step,
@@ -370,11 +374,7 @@ impl PySolver {
         Vec<String>,
         Bound<'py, PyArray1<f64>>,
     )> {
-        if !(width == 7 || width == 12) || poses.len() % width != 0 {
-            return Err(PyValueError::new_err(
-                "poses: need 7 (x y z qw qx qy qz) or 12 (3×4 matrix) values a pose",
-            ));
-        }
+        check_width(width, poses.len(), "poses")?;
         let flat = poses.as_slice()?.to_vec();
         let total = flat.len() / width;
         let rows = rows.as_slice()?.to_vec();
@@ -639,13 +639,12 @@ impl PySolver {
     }
 }
 
-/// Task poses from flat rows of `width` (7 or 12) values: ValueError naming the
+/// Task poses from flat rows of `width` (7, 12 or 16) values: ValueError naming the
 /// first that is not a rigid pose.
 fn tasks_of(flat: &[f64], width: usize) -> PyResult<Vec<glam::DAffine3>> {
-    if !(width == 7 || width == 12) || !flat.len().is_multiple_of(width) || flat.is_empty() {
-        return Err(PyValueError::new_err(
-            "tasks: need one or more poses of 7 (x y z qw qx qy qz) or 12 (3×4 matrix) values",
-        ));
+    check_width(width, flat.len(), "tasks")?;
+    if flat.is_empty() {
+        return Err(PyValueError::new_err("tasks: need one or more poses"));
     }
     flat.chunks(width)
         .enumerate()
@@ -1103,6 +1102,14 @@ fn view_html(
 /// Writes a page of `antik.view` to `out` (`antik::view::Page::save`): whole,
 /// through `OUT.partial`; never over one of `inputs` (the robot's file and meshes,
 /// the files the page was made from), a folder, or a path without a file name.
+/// The heights of a z range `(a, b, step)`, by the library's rule
+/// (`antik::place::heights`).
+#[pyfunction]
+fn heights(lo: f64, hi: f64, step: f64) -> PyResult<Vec<f64>> {
+    antik::place::heights(lo, hi, step)
+        .map_err(|why| PyValueError::new_err(format!("z_range ({lo}, {hi}, {step}): {why}")))
+}
+
 #[pyfunction]
 fn save_page(py: Python<'_>, html: String, out: PathBuf, inputs: Vec<PathBuf>) -> PyResult<()> {
     let page = antik::view::Page {
@@ -1121,6 +1128,7 @@ fn _antik(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(merge_reach, m)?)?;
     m.add_function(wrap_pyfunction!(view_html, m)?)?;
     m.add_function(wrap_pyfunction!(save_page, m)?)?;
+    m.add_function(wrap_pyfunction!(heights, m)?)?;
     Ok(())
 }
 

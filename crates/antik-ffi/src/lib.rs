@@ -760,21 +760,10 @@ pub unsafe extern "C" fn antik_solver_free(solver: *mut AntikSolver) {
 }
 
 /// Pose `k` of `poses` (each `width` values: 7 for `x y z qw qx qy qz`, 16 for a
-/// row-major 4×4 matrix), `None` (with why) when it is not finite or not rigid.
+/// row-major 4×4 matrix), by the library's one rule (`target_from_row`); the error
+/// says why it is no pose.
 fn pose_at(poses: &[f64], width: usize, k: usize) -> Result<DAffine3, String> {
-    let v = &poses[k * width..(k + 1) * width];
-    if width == 7 {
-        return antik::io::poses::target_from_quat(v.try_into().expect("7 values"));
-    }
-    if let Some(i) = v.iter().position(|x| !x.is_finite()) {
-        return Err(format!("value {i} is not finite"));
-    }
-    if v[12..16] != [0.0, 0.0, 0.0, 1.0] {
-        return Err("the last matrix row is not [0, 0, 0, 1]".into());
-    }
-    Ok(DAffine3::from_cols_array(&[
-        v[0], v[4], v[8], v[1], v[5], v[9], v[2], v[6], v[10], v[3], v[7], v[11],
-    ]))
+    antik::io::poses::target_from_row(&poses[k * width..(k + 1) * width])
 }
 
 /// Poses solved a call of the solver (what a call holds beside the caller's

@@ -38,8 +38,8 @@
 //! row only, so batches, threads and machines do not change answers. Trajectories:
 //! [`Solver::solve_path`] and [`Paths`]. Files: [`io`] (pose, seed and solution
 //! files, and the partial-then-rename [`io::output::Output`]). The command line
-//! `antik` and the Python package are clients of this front door; the README is
-//! their manual.
+//! `antik` and the Python package are clients of this front door; the README and
+//! `docs/GUIDE.md` are their manual.
 //!
 //! Cargo features: `gpu` (wgpu and pollster, on by default). The engine beneath
 //! this front door is the crate `antik_core` (public, not a stable interface).
@@ -53,6 +53,7 @@ mod api;
 pub mod io;
 pub mod place;
 pub mod reach;
+pub mod sample;
 pub mod view;
 
 // The engine's modules, under the names the façade's code knows them by.
@@ -64,7 +65,7 @@ pub use api::{
     GeometryOptions, JumpCost, Label, LadderPlan, LinkReport, MAX_BUDGET_MS, MAX_EDGE_CHECKS,
     MAX_SMOOTH, MAX_SOLUTIONS, MAX_STATE_WEIGHT, MIN_BUDGET_MS, MeshPaths, NEAR_SINGULAR, Obstacle,
     Outcome, PathOptions, PathPlan, Paths, PlacedSphere, Pose, Prefer, Refine, Robot, Solution,
-    Solver, SolverBuilder, Starts, StateCost, Status, StepCost,
+    Solver, SolverBuilder, Starts, StateCost, Status, StepCost, StepCostError,
 };
 pub use error::{Error, Result};
 pub use kernel::BackendInfo;

@@ -3,10 +3,7 @@
 //! dynamic program, the fewest jumps first, then the least cost.
 
 use crate::common::{CollisionArgs, SolveArgs};
-use crate::plot::PlanRow;
-use antik::io::output::check_output;
 use antik::{Robot, StepCost};
-use std::io::Write;
 use std::path::PathBuf;
 
 /// `antik path`.
@@ -97,23 +94,32 @@ pub struct Args {
 
 /// The step cost the options name.
 fn step_cost(a: &Args, dof: usize) -> anyhow::Result<StepCost> {
-    Ok(match (a.cost.as_str(), &a.weights) {
-        ("l2", None) => StepCost::L2,
-        ("linf", None) => StepCost::Linf,
-        ("weighted", Some(w)) => {
-            let w: Vec<f64> = w
-                .split(',')
+    // Weights are read only for the cost that takes them (the library refuses them
+    // with any other).
+    let weights = match &a.weights {
+        None => None,
+        Some(_) if !a.cost.eq_ignore_ascii_case("weighted") => Some(Vec::new()),
+        Some(w) => Some(
+            w.split(',')
                 .map(|t| t.trim().parse::<f64>())
-                .collect::<Result<_, _>>()
-                .map_err(|_| crate::usage(format!("--weights `{w}`: expected {dof} numbers")))?;
-            if w.len() != dof || w.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
-                usage_bail!("--weights: need {dof} positive numbers, one a joint");
+                .collect::<Result<Vec<f64>, _>>()
+                .map_err(|_| crate::usage(format!("--weights `{w}`: expected {dof} numbers")))?,
+        ),
+    };
+    if let Some(w) = &weights
+        && a.cost.eq_ignore_ascii_case("weighted")
+        && (w.len() != dof || w.iter().any(|v| !(v.is_finite() && *v > 0.0)))
+    {
+        usage_bail!("--weights: need {dof} positive numbers, one a joint");
+    }
+    StepCost::named(&a.cost, weights).map_err(|e| {
+        crate::usage(match e {
+            antik::StepCostError::NoWeights => "--cost weighted needs --weights".into(),
+            antik::StepCostError::Unused => "--weights needs --cost weighted".into(),
+            antik::StepCostError::Unknown => {
+                format!("--cost `{}`: expected l2, linf or weighted", a.cost)
             }
-            StepCost::Weighted(w)
-        }
-        ("weighted", None) => usage_bail!("--cost weighted needs --weights"),
-        (_, Some(_)) if a.cost != "weighted" => usage_bail!("--weights needs --cost weighted"),
-        (other, _) => usage_bail!("--cost `{other}`: expected l2, linf or weighted"),
+        })
     })
 }
 
@@ -177,7 +183,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if plan.q.iter().all(Option::is_none) {
         return Err(nothing_solved(&a.poses, &records));
     }
-    crate::common::write_out(&a.out, |out| write_plan(&records, &plan, robot.dof(), out))?;
+    crate::common::write_out(&a.out, |out| {
+        antik::io::plan::write_plan(&records, &plan, robot.dof(), out)
+    })?;
     let p = &plan.plan;
     let starts: Vec<&str> = (0..records.len())
         .filter(|&t| p.segment[t].is_some() && (t == 0 || p.segment[t] != p.segment[t - 1]))
@@ -241,31 +249,10 @@ fn progress_bar(waypoints: usize) -> indicatif::ProgressBar {
 
 /// The state cost `--state-cost` names.
 fn state_cost(text: Option<&str>) -> anyhow::Result<antik::StateCost> {
-    let mut s = antik::StateCost::default();
-    let Some(text) = text else { return Ok(s) };
-    let mut seen = Vec::new();
-    for term in text.split(',') {
-        let Some((name, w)) = term.split_once('=') else {
-            usage_bail!("--state-cost `{term}`: expected TERM=WEIGHT");
-        };
-        let w: f64 = match w.trim().parse() {
-            Ok(w) if f64::is_finite(w) && w >= 0.0 => w,
-            _ => usage_bail!("--state-cost `{term}`: the weight must be a number ≥ 0"),
-        };
-        if seen.contains(&name.trim()) {
-            usage_bail!("--state-cost `{}`: given twice", name.trim());
-        }
-        seen.push(name.trim());
-        match name.trim() {
-            "margin" => s.margin = w,
-            "manipulability" => s.manipulability = w,
-            "clearance" => s.clearance = w,
-            other => {
-                usage_bail!("--state-cost `{other}`: expected margin, manipulability or clearance")
-            }
-        }
-    }
-    Ok(s)
+    text.map_or(Ok(antik::StateCost::default()), |t| {
+        t.parse()
+            .map_err(|why| crate::usage(format!("--state-cost {why}")))
+    })
 }
 
 /// The free axis the options name, if any.
@@ -276,11 +263,8 @@ fn free_axis(a: &Args) -> anyhow::Result<Option<antik::FreeAxis>> {
         }
         return Ok(None);
     };
-    let axis = match name.as_str() {
-        "x" => [1.0, 0.0, 0.0],
-        "y" => [0.0, 1.0, 0.0],
-        "z" => [0.0, 0.0, 1.0],
-        other => usage_bail!("--free-axis `{other}`: expected x, y or z"),
+    let Some(axis) = antik::FreeAxis::axis_named(name) else {
+        usage_bail!("--free-axis `{name}`: expected x, y or z");
     };
     let range = match &a.free_range {
         None => [-std::f64::consts::PI, std::f64::consts::PI],
@@ -300,44 +284,6 @@ fn free_axis(a: &Args) -> anyhow::Result<Option<antik::FreeAxis>> {
         usage_bail!("--free-step: must be a positive angle");
     }
     Ok(Some(antik::FreeAxis { axis, range, step }))
-}
-
-/// The plan's rows.
-fn write_plan(
-    records: &[antik::io::poses::PoseRecord],
-    plan: &antik::PathPlan,
-    n: usize,
-    out: &mut dyn Write,
-) -> std::io::Result<()> {
-    let mut header = String::from("id,segment,step,jump,rung,status,free_angle");
-    for k in 1..=n {
-        header += &format!(",q{k}");
-    }
-    writeln!(out, "{header}")?;
-    let p = &plan.plan;
-    for (t, r) in records.iter().enumerate() {
-        let status = match (&plan.q[t], &r.pose) {
-            (Some(_), _) => "ok".to_string(),
-            (None, Err(why)) => format!("invalid: {why}"),
-            (None, Ok(_)) => "no-solution".to_string(),
-        };
-        let angle = plan.angle[t].map_or(String::new(), |v| v.to_string());
-        let segment = p.segment[t].map_or(String::new(), |s| s.to_string());
-        let mut line = format!(
-            "{},{segment},{},{},{},{},{angle}",
-            csv_field(&r.id),
-            p.step[t],
-            p.jump[t],
-            plan.rungs[t],
-            csv_field(&status)
-        );
-        match &plan.q[t] {
-            Some(q) => q.iter().for_each(|v| line += &format!(",{v}")),
-            None => (0..n).for_each(|_| line += ",nan"),
-        }
-        writeln!(out, "{line}")?;
-    }
-    Ok(())
 }
 
 /// The error of a path of which no waypoint has a solution: bad input (exit 3)
@@ -364,137 +310,4 @@ fn nothing_solved(
     } else {
         anyhow::anyhow!(message)
     }
-}
-
-/// A CSV field, quoted where it needs to be.
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
-
-/// Reads an `antik path` output for `robot`, every field checked: an error names
-/// the file, the row and the column.
-pub fn read_plan(robot: &Robot, file: &std::path::Path) -> anyhow::Result<Vec<PlanRow>> {
-    let name = file.display();
-    let bad = |m: String| crate::bad_input(format!("{name}: {m}"));
-    let mut reader = csv::ReaderBuilder::new()
-        .flexible(false)
-        .from_path(file)
-        .map_err(|e| bad(format!("cannot read it: {e}")))?;
-    let headers = reader
-        .headers()
-        .map_err(|e| bad(format!("no header: {e}")))?
-        .clone();
-    let column = |c: &str| headers.iter().position(|h| h == c);
-    let n = robot.dof();
-    let (Some(jump), Some(segment)) = (column("jump"), column("segment")) else {
-        return Err(bad(
-            "no `jump` and `segment` columns: not an `antik path` output".into(),
-        ));
-    };
-    let q: Vec<usize> = (1..=n)
-        .map(|k| {
-            column(&format!("q{k}")).ok_or_else(|| {
-                bad(format!(
-                    "no column `q{k}`: not a plan of {}'s {n} joints",
-                    robot.name()
-                ))
-            })
-        })
-        .collect::<anyhow::Result<_>>()?;
-    if column(&format!("q{}", n + 1)).is_some() {
-        return Err(bad(format!(
-            "a column `q{}`: a plan of more joints than {}'s {n}",
-            n + 1,
-            robot.name()
-        )));
-    }
-    let mut rows = Vec::new();
-    for (r, record) in reader.records().enumerate() {
-        let at = |c: usize| format!("row {}, column `{}`", r + 1, &headers[c]);
-        let record = record.map_err(|e| bad(format!("row {}: {e}", r + 1)))?;
-        let values: Vec<f64> = q
-            .iter()
-            .map(|&c| {
-                record[c]
-                    .trim()
-                    .parse::<f64>()
-                    .map_err(|_| bad(format!("{}: `{}` is no number", at(c), &record[c])))
-            })
-            .collect::<anyhow::Result<_>>()?;
-        let jump = match record[jump].trim() {
-            "true" => true,
-            "false" => false,
-            other => {
-                return Err(bad(format!(
-                    "{}: `{other}`: expected true or false",
-                    at(jump)
-                )));
-            }
-        };
-        let segment = match record[segment].trim() {
-            "" => None,
-            s => Some(
-                s.parse::<u64>()
-                    .map_err(|_| bad(format!("{}: `{s}` is no segment number", at(segment))))?,
-            ),
-        };
-        let solved = values.iter().all(|v| v.is_finite());
-        if !solved && values.iter().any(|v| v.is_finite()) {
-            return Err(bad(format!(
-                "row {}: some joints are numbers, some not",
-                r + 1
-            )));
-        }
-        rows.push(PlanRow {
-            q: solved.then_some(values),
-            jump,
-            segment,
-        });
-    }
-    if rows.is_empty() {
-        return Err(bad("no waypoints".into()));
-    }
-    Ok(rows)
-}
-
-/// `antik render --plan`: the plan file's joints over its waypoints, as SVG bytes.
-pub fn plan_svg(
-    robot: &Robot,
-    file: &std::path::Path,
-    out: &std::path::Path,
-) -> anyhow::Result<Vec<u8>> {
-    if out.as_os_str() != "-" {
-        check_output(out, &[file])?;
-    }
-    let rows = read_plan(robot, file)?;
-    let jumps = rows.iter().filter(|r| r.jump).count();
-    let mut segments: Vec<u64> = rows.iter().filter_map(|r| r.segment).collect();
-    segments.dedup();
-    let title = format!(
-        "{}: {} ({} waypoints, {} without a solution; {jumps} jumps, {} segments)",
-        robot.name(),
-        file.file_name()
-            .map_or(file.display().to_string(), |f| f.to_string_lossy().into()),
-        rows.len(),
-        rows.iter().filter(|r| r.q.is_none()).count(),
-        segments.len()
-    );
-    let names: Vec<String> = robot
-        .chain()
-        .joints
-        .iter()
-        .map(|j| j.name.clone())
-        .collect();
-    let limits = robot.chain().limits();
-    Ok(crate::plot::joint_path_svg(
-        &out.display().to_string(),
-        &title,
-        &names,
-        &limits,
-        &rows,
-    )?)
 }

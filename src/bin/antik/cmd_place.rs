@@ -1,6 +1,5 @@
 //! `antik place`: where to put the robot for a set of task poses (a vote over a grid
-//! of planar bases from a reachability map, the best confirmed by IK), and
-//! `antik invert`: a map's inverse.
+//! of planar bases from a reachability map, the best confirmed by IK).
 
 use crate::common::{CollisionArgs, SolveArgs};
 use antik::Robot;
@@ -96,17 +95,7 @@ fn heights(a: &Args) -> anyhow::Result<Vec<f64>> {
         return Ok(vec![a.z.unwrap_or(0.0)]);
     };
     let [lo, hi, s] = numbers::<3>("z-range", r, "three numbers a,b,s")?;
-    if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
-        usage_bail!("--z-range {r:?}: need finite a ≤ b");
-    }
-    if !(s.is_finite() && s > 0.0) {
-        usage_bail!("--z-range {r:?}: the step must be positive");
-    }
-    let n = ((hi - lo) / s + 1e-9).floor() as usize + 1;
-    if n > 10_000 {
-        usage_bail!("--z-range {r:?}: {n} heights, more than 10000");
-    }
-    Ok((0..n).map(|k| lo + k as f64 * s).collect())
+    antik::place::heights(lo, hi, s).map_err(|why| crate::usage(format!("--z-range {r:?}: {why}")))
 }
 
 /// `--mount` as a rigid transform.
@@ -285,38 +274,5 @@ fn summary(p: &Placement) -> anyhow::Result<()> {
         );
     }
     out!("{s}");
-    Ok(())
-}
-
-/// `antik invert`.
-#[derive(clap::Args)]
-pub struct InvertArgs {
-    /// A forward map (`antik reach`'s .npz).
-    #[arg(long, value_name = "M.npz")]
-    map: PathBuf,
-    /// The inverse map (.npz: `base` (N, 7) the arm's base in the tool's frame,
-    /// `voxel`, `orientation`, `manipulability` (N,), `meta`).
-    #[arg(long)]
-    out: PathBuf,
-    /// No summary.
-    #[arg(long)]
-    quiet: bool,
-}
-
-pub fn invert(a: InvertArgs) -> anyhow::Result<()> {
-    crate::common::no_stdout_npz(&a.out, "invert")?;
-    check_outputs(&[("out", a.out.as_path())], &[a.map.as_path()])?;
-    let t0 = std::time::Instant::now();
-    let (map, meta) = ReachMap::read_npz(&a.map)?;
-    let inv = map.inverse();
-    inv.write_npz(&a.out, &meta)?;
-    if !a.quiet {
-        warn!(
-            "{} reached queries of {} inverted in {:.2} s",
-            inv.base.len(),
-            map.queries(),
-            t0.elapsed().as_secs_f64()
-        );
-    }
     Ok(())
 }

@@ -5,7 +5,8 @@
 use crate::StdoutError;
 use antik::Robot;
 use antik::io::output::{Output, check_output};
-use antik_cli::bench::{Sample, Sampler};
+use antik::io::poses::write_samples as write_poses;
+use antik::sample::Sampler;
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -51,7 +52,7 @@ pub struct Args {
     /// With a collision model: the most random configurations drawn for one pose
     /// before giving up (the poses found are kept in OUT.partial, and the run exits
     /// with 1).
-    #[arg(long, default_value_t = antik_cli::bench::DEFAULT_TRIES)]
+    #[arg(long, default_value_t = antik::sample::DEFAULT_TRIES)]
     max_tries: usize,
 }
 
@@ -89,8 +90,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     };
     if a.out.as_os_str() == "-" {
         let mut out = std::io::BufWriter::new(std::io::stdout());
-        let written = write_poses(&a, robot.dof(), sampler.by_ref().take(a.poses), &mut out)
-            .map_err(StdoutError)?;
+        let written = write_poses(
+            sampler.by_ref().take(a.poses),
+            a.joints.then_some(robot.dof()),
+            &mut out,
+        )
+        .map_err(StdoutError)?;
         if sampler.exhausted() {
             return Err(short(written, "standard output"));
         }
@@ -105,47 +110,17 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let mut output = Output::create(&a.out)?;
     let partial = output.partial().to_path_buf();
     let mut out = std::io::BufWriter::new(output.file());
-    let written = write_poses(&a, robot.dof(), sampler.by_ref().take(a.poses), &mut out)
-        .and_then(|w| out.flush().map(|()| w))
-        .map_err(|e| antik::Error::write(&partial, e))?;
+    let written = write_poses(
+        sampler.by_ref().take(a.poses),
+        a.joints.then_some(robot.dof()),
+        &mut out,
+    )
+    .and_then(|w| out.flush().map(|()| w))
+    .map_err(|e| antik::Error::write(&partial, e))?;
     drop(out);
     if sampler.exhausted() {
         return Err(short(written, &partial.display().to_string()));
     }
     output.finish()?;
     Ok(())
-}
-
-/// The pose file's header and rows; returns the rows written.
-fn write_poses(
-    a: &Args,
-    n: usize,
-    samples: impl Iterator<Item = Sample>,
-    out: &mut dyn Write,
-) -> std::io::Result<usize> {
-    // `row` (the 0-based row) lets a dataset split over machines key each pose.
-    let mut header = String::from("id,row,x,y,z,qw,qx,qy,qz");
-    if a.joints {
-        for k in 1..=n {
-            header += &format!(",q{k}");
-        }
-    }
-    writeln!(out, "{header}")?;
-    let mut written = 0;
-    for (i, s) in samples.enumerate() {
-        let p = s.pose;
-        let mut line = format!(
-            "s{i},{i},{},{},{},{},{},{},{}",
-            p[0], p[1], p[2], p[3], p[4], p[5], p[6]
-        );
-        if a.joints {
-            for v in &s.q {
-                line += &format!(",{v}");
-            }
-        }
-        writeln!(out, "{line}")?;
-        written += 1;
-    }
-    out.flush()?;
-    Ok(written)
 }

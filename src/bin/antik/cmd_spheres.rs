@@ -1,22 +1,12 @@
-//! `antik spheres`, `antik clearance` and `antik render`: make a sphere model for a
-//! robot, the clearance of given joints, and a picture of them in the world.
+//! `antik spheres`: write a sphere model for a robot (collision-aware IK).
 
-use crate::common::CollisionArgs;
-use antik::{Collision, Robot};
 use std::path::PathBuf;
 
 /// `antik spheres`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Robot: built-in name, `.toml` or `.urdf` file.
-    #[arg(long)]
-    robot: String,
-    /// URDF: the chain's base link.
-    #[arg(long)]
-    base: Option<String>,
-    /// URDF: the chain's tip link.
-    #[arg(long)]
-    tip: Option<String>,
+    #[command(flatten)]
+    robot: crate::common::RobotArgs,
     /// Where the spheres come from: the URDF's geometry (`collision`, also named
     /// `meshes`: <collision> spheres, boxes, cylinders and capsules covered, meshes
     /// fitted; <visual> where a link has no <collision>), spheres along the links,
@@ -72,7 +62,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if a.samples == 0 {
         usage_bail!("--samples must be at least 1");
     }
-    let robot = Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?;
+    let robot = a.robot.load()?;
     let robot = robot.with_holds(&a.hold)?;
     let ignored = match &a.srdf {
         Some(p) => format!(
@@ -103,7 +93,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             "antik spheres --robot {} --from collision --samples {}: the URDF's geometry,\n\
              <collision> primitives covered by spheres that hold all of each and reach at most\n\
              {} m beyond it, meshes by spheres fitted within {} m;\n{ignored}",
-            a.robot, a.samples, opts.primitive_error, opts.mesh_error
+            a.robot.robot, a.samples, opts.primitive_error, opts.mesh_error
         );
         let (yaml, notes, reports) =
             antik::Collision::geometry_yaml(&robot, &opts, a.samples, &comment)?;
@@ -126,7 +116,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             "antik spheres --robot {} --from links --radius {} --samples {}: spheres along the\n\
              segments between consecutive link origins, on the link each segment is rigid in;\n\
              {ignored}",
-            a.robot, a.radius, a.samples
+            a.robot.robot, a.radius, a.samples
         );
         antik::Collision::spheres_yaml(&robot, a.radius, a.samples, &comment)?
     };
@@ -134,179 +124,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         out!("{yaml}");
         return Ok(());
     }
-    let inputs: Vec<&std::path::Path> = std::iter::once(std::path::Path::new(&a.robot))
+    let inputs: Vec<&std::path::Path> = std::iter::once(std::path::Path::new(&a.robot.robot))
         .chain(a.srdf.as_deref())
         .filter(|p| p.is_file())
         .collect();
     antik::io::output::check_output(&a.out, &inputs)?;
     antik::io::output::write_whole(&a.out, yaml.as_bytes())?;
-    Ok(())
-}
-
-/// `antik clearance`.
-#[derive(clap::Args)]
-#[group(id = "configurations", required = true, multiple = false)]
-pub struct ClearanceArgs {
-    /// Robot: built-in name, `.toml` or `.urdf` file.
-    #[arg(long)]
-    robot: String,
-    /// URDF: the chain's base link.
-    #[arg(long)]
-    base: Option<String>,
-    /// URDF: the chain's tip link.
-    #[arg(long)]
-    tip: Option<String>,
-    /// Joint values, comma separated (all joints).
-    #[arg(long, allow_hyphen_values = true, group = "configurations")]
-    q: Option<String>,
-    /// A file of joint vectors: CSV with columns `q1..qn` (a solution file, for
-    /// example) or `seed1..seedn`, JSON lines (`.jsonl`, each with `q` or `seed`: a
-    /// solution file's lines) or an `.npy` array (N, n); one line of output a row,
-    /// `row` its 1-based data row (a row without joints, as an `invalid` solution
-    /// row, gets empty fields).
-    #[arg(long, group = "configurations")]
-    joints: Option<PathBuf>,
-    #[command(flatten)]
-    collision: CollisionArgs,
-}
-
-pub fn clearance(a: ClearanceArgs) -> anyhow::Result<()> {
-    let mut robot = Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?;
-    let Some(c) = a.collision.load(&mut robot)? else {
-        usage_bail!("--spheres or --world is needed");
-    };
-    outln!("row,clearance,link,other,collision_free");
-    if let Some(s) = &a.q {
-        let q = crate::common::parse_q(s, "q", robot.dof())?;
-        outln!("{}", line(&c, &robot, 1, Some(&q))?);
-        return Ok(());
-    }
-    let file = a.joints.as_ref().expect("clap: q or joints");
-    let mut rdr = antik::io::seeds::SeedReader::open(file, robot.dof())?;
-    while let Some(row) = rdr.next_row()? {
-        let q = row.map_err(crate::bad_input)?;
-        outln!("{}", line(&c, &robot, rdr.rows_read(), q.as_deref())?);
-    }
-    Ok(())
-}
-
-/// One output line: the clearance of `q` at `row` and whether it is collision-free.
-fn line(c: &Collision, robot: &Robot, row: u64, q: Option<&[f64]>) -> anyhow::Result<String> {
-    let Some(q) = q else {
-        return Ok(format!("{row},,,,"));
-    };
-    let free = c.is_free(robot, q)?;
-    Ok(match c.clearance(robot, q)? {
-        Some(k) => format!(
-            "{row},{},{},{},{free}",
-            k.distance,
-            csv_field(&k.link),
-            csv_field(&k.other)
-        ),
-        None => format!("{row},,,,{free}"),
-    })
-}
-
-/// A CSV field, quoted where it must be.
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
-
-/// `antik render`.
-#[derive(clap::Args)]
-pub struct RenderArgs {
-    /// Robot: built-in name, `.toml` or `.urdf` file.
-    #[arg(long)]
-    robot: String,
-    /// URDF: the chain's base link.
-    #[arg(long)]
-    base: Option<String>,
-    /// URDF: the chain's tip link.
-    #[arg(long)]
-    tip: Option<String>,
-    /// Joint values, comma separated (all joints): the arm's spheres and the world
-    /// in three views.
-    #[arg(long, allow_hyphen_values = true, required_unless_present = "plan")]
-    q: Option<String>,
-    /// An `antik path` output (CSV): its joints over the waypoints instead, the
-    /// limits shaded, jumps and gaps marked.
-    #[arg(long, conflicts_with = "q")]
-    plan: Option<PathBuf>,
-    #[command(flatten)]
-    collision: CollisionArgs,
-    /// The SVG file to write, or `-` for standard output.
-    #[arg(long)]
-    out: PathBuf,
-}
-
-pub fn render(a: RenderArgs) -> anyhow::Result<()> {
-    let mut robot = Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?;
-    if let Some(plan) = &a.plan {
-        if a.collision.given() {
-            usage_bail!("--plan draws joints: --spheres and --world are for --q");
-        }
-        let svg = crate::cmd_path::plan_svg(&robot, plan, &a.out)?;
-        return write_svg(&a.out, &svg);
-    }
-    let Some(c) = a.collision.load(&mut robot)? else {
-        usage_bail!("--spheres or --world is needed");
-    };
-    let text = a.q.as_deref().unwrap_or_default();
-    let q = crate::common::parse_q(text, "q", robot.dof())?;
-    let spheres = c.spheres_at(&robot, &q)?;
-    // A half-space is drawn as a square as large as the arm's spheres reach.
-    let reach = spheres
-        .iter()
-        .map(|s| s.center.iter().map(|v| v.abs()).fold(s.radius, f64::max))
-        .fold(0.1, f64::max);
-    let title = match c.clearance(&robot, &q)? {
-        Some(k) => format!(
-            "{} at q = [{}]: clearance {:.4} ({} to {}), {}",
-            robot.name(),
-            text,
-            k.distance,
-            k.link,
-            k.other,
-            if c.is_free(&robot, &q)? {
-                "collision-free"
-            } else {
-                "in collision"
-            }
-        ),
-        None => format!("{} at q = [{}]", robot.name(), text),
-    };
-    let to_stdout = a.out.as_os_str() == "-";
-    if !to_stdout {
-        let inputs: Vec<&std::path::Path> = std::iter::once(std::path::Path::new(&a.robot))
-            .chain(a.collision.inputs())
-            .filter(|p| p.is_file())
-            .collect();
-        antik::io::output::check_output(&a.out, &inputs)?;
-    }
-    let path = if to_stdout {
-        "standard output".to_string()
-    } else {
-        a.out.display().to_string()
-    };
-    let svg = crate::plot::scene_svg(&path, &title, &spheres, &c.obstacle_edges(reach))?;
-    write_svg(&a.out, &svg)
-}
-
-/// An SVG to `out` (whole, through a renamed temporary file) or, for `-`, to
-/// standard output.
-fn write_svg(out: &std::path::Path, svg: &[u8]) -> anyhow::Result<()> {
-    if out.as_os_str() == "-" {
-        use std::io::Write as _;
-        std::io::stdout()
-            .lock()
-            .write_all(svg)
-            .map_err(crate::StdoutError)?;
-        return Ok(());
-    }
-    antik::io::output::write_whole(out, svg)?;
     Ok(())
 }

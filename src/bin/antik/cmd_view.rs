@@ -134,7 +134,7 @@ fn shown<'a>(
             view = view.targets(targets.clone(), of);
         }
     } else if let Some(f) = &a.path {
-        let rows = crate::cmd_path::read_plan(robot, f)?;
+        let rows = antik::io::plan::read_plan(robot, f)?;
         let mut frames = Vec::new();
         let mut rows_of = Vec::new();
         for (r, row) in rows.iter().enumerate() {
@@ -214,138 +214,15 @@ fn read_targets(p: &Path) -> anyhow::Result<Targets> {
 }
 
 /// The solutions of an `antik solve` output (CSV or JSON lines), each with its
-/// row's id; rows without joints (no solution) are skipped. An error names the
-/// file, and the row and column of a bad value, or the joints that do not match.
+/// row's id; rows without joints (no solution) are skipped.
 fn read_solutions(robot: &Robot, f: &Path) -> anyhow::Result<(Vec<Frame>, Vec<String>)> {
-    let jsonl = f
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("jsonl") || e.eq_ignore_ascii_case("json"));
-    let rows = if jsonl {
-        read_jsonl(robot, f)?
-    } else {
-        read_csv(robot, f)?
-    };
+    let rows = antik::io::solutions::read_solutions(robot, f)?;
     if rows.is_empty() {
         return Err(crate::bad_input(format!(
             "{}: no row has a solution",
             f.display()
         )));
     }
-    let mut frames = Vec::with_capacity(rows.len());
-    let mut ids = Vec::with_capacity(rows.len());
-    for (id, sol, converged, q) in rows {
-        let mut label = match sol {
-            Some(s) => format!("{id} (solution {s})"),
-            None => id.clone(),
-        };
-        if !converged {
-            label += " — not converged";
-        }
-        frames.push(Frame { q, label });
-        ids.push(id);
-    }
-    Ok((frames, ids))
-}
-
-type SolutionRow = (String, Option<String>, bool, Vec<f64>);
-
-fn read_csv(robot: &Robot, f: &Path) -> anyhow::Result<Vec<SolutionRow>> {
-    let name = f.display();
-    let bad = |m: String| crate::bad_input(format!("{name}: {m}"));
-    let mut reader = csv::ReaderBuilder::new()
-        .flexible(false)
-        .from_path(f)
-        .map_err(|e| bad(format!("cannot read it: {e}")))?;
-    let headers = reader
-        .headers()
-        .map_err(|e| bad(format!("no header: {e}")))?
-        .clone();
-    let column = |c: &str| headers.iter().position(|h| h.trim() == c);
-    let n = robot.dof();
-    let found = (1..)
-        .take_while(|k| column(&format!("q{k}")).is_some())
-        .count();
-    if found != n {
-        return Err(bad(format!(
-            "columns q1..q{found}: {} has {n} joints{}",
-            robot.name(),
-            if found == 0 {
-                " (no column q1: not an antik solve output)"
-            } else {
-                ""
-            }
-        )));
-    }
-    let q: Vec<usize> = (1..=n).filter_map(|k| column(&format!("q{k}"))).collect();
-    let (id, sol, conv) = (column("id"), column("solution"), column("converged"));
-    let mut rows = Vec::new();
-    for (r, record) in reader.records().enumerate() {
-        let record = record.map_err(|e| bad(format!("row {}: {e}", r + 1)))?;
-        if q.iter().all(|&c| record[c].trim().is_empty()) {
-            continue;
-        }
-        let values = q
-            .iter()
-            .map(|&c| {
-                let v = record[c].trim();
-                v.parse::<f64>()
-                    .ok()
-                    .filter(|x| x.is_finite())
-                    .ok_or_else(|| {
-                        bad(format!(
-                            "row {}, column `{}`: `{v}` is not a number",
-                            r + 1,
-                            &headers[c]
-                        ))
-                    })
-            })
-            .collect::<anyhow::Result<Vec<f64>>>()?;
-        rows.push((
-            id.map_or(r.to_string(), |c| record[c].to_string()),
-            sol.map(|c| record[c].to_string()),
-            conv.is_none_or(|c| record[c].trim() != "false"),
-            values,
-        ));
-    }
-    Ok(rows)
-}
-
-fn read_jsonl(robot: &Robot, f: &Path) -> anyhow::Result<Vec<SolutionRow>> {
-    use std::io::BufRead as _;
-    let name = f.display();
-    let bad = |m: String| crate::bad_input(format!("{name}: {m}"));
-    let file = std::fs::File::open(f).map_err(|e| antik::Error::io(f, e))?;
-    let n = robot.dof();
-    let mut rows = Vec::new();
-    for (r, line) in std::io::BufReader::new(file).lines().enumerate() {
-        let line = line.map_err(|e| bad(format!("line {}: {e}", r + 1)))?;
-        if line.trim().is_empty() {
-            continue;
-        }
-        let v: serde_json::Value = serde_json::from_str(&line)
-            .map_err(|e| bad(format!("line {}: not JSON ({e})", r + 1)))?;
-        let Some(q) = v.get("q").filter(|q| !q.is_null()) else {
-            continue;
-        };
-        let q: Vec<f64> = q
-            .as_array()
-            .map(|a| a.iter().filter_map(|x| x.as_f64()).collect())
-            .unwrap_or_default();
-        if q.len() != n {
-            return Err(bad(format!(
-                "line {}: `q` has {} joint values, {} has {n} joints",
-                r + 1,
-                q.len(),
-                robot.name()
-            )));
-        }
-        let id = v
-            .get("id")
-            .and_then(|x| x.as_str())
-            .map_or(r.to_string(), str::to_string);
-        let sol = v.get("solution").map(|s| s.to_string());
-        let conv = v.get("converged").and_then(|c| c.as_bool()).unwrap_or(true);
-        rows.push((id, sol, conv, q));
-    }
-    Ok(rows)
+    let ids = rows.iter().map(|r| r.id.clone()).collect();
+    Ok((rows.into_iter().map(Frame::from_solution).collect(), ids))
 }

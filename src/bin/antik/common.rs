@@ -207,6 +207,27 @@ fn parse_fix(s: &str) -> anyhow::Result<(usize, f64)> {
     Ok((j, v))
 }
 
+/// `--robot`, `--base` and `--tip`: the robot a command works on.
+#[derive(clap::Args)]
+pub struct RobotArgs {
+    /// Robot: built-in name, `.toml` or `.urdf` file.
+    #[arg(long)]
+    pub robot: String,
+    /// URDF: the chain's base link.
+    #[arg(long)]
+    pub base: Option<String>,
+    /// URDF: the chain's tip link.
+    #[arg(long)]
+    pub tip: Option<String>,
+}
+
+impl RobotArgs {
+    /// The robot they name.
+    pub fn load(&self) -> antik::Result<antik::Robot> {
+        antik::Robot::load(&self.robot, self.base.as_deref(), self.tip.as_deref())
+    }
+}
+
 /// Collision-aware IK on the command line.
 #[derive(Args, Debug, Clone)]
 pub struct CollisionArgs {

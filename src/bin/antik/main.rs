@@ -39,12 +39,16 @@ macro_rules! usage_bail {
 }
 
 mod cmd_bench;
+mod cmd_clearance;
 mod cmd_eval;
+mod cmd_fk;
 mod cmd_fuzzy;
+mod cmd_invert;
 mod cmd_paper;
 mod cmd_path;
 mod cmd_place;
 mod cmd_reach;
+mod cmd_render;
 mod cmd_robots;
 mod cmd_sample;
 mod cmd_solve;
@@ -70,7 +74,7 @@ enum Command {
     /// List the built-in robots.
     Robots(cmd_robots::Args),
     /// Forward kinematics of a robot at given joint values.
-    Fk(cmd_robots::FkArgs),
+    Fk(cmd_fk::Args),
     /// Show the fuzzy Q controller, optionally as an SVG heat map.
     Fuzzy(cmd_fuzzy::Args),
     /// Reproduce the paper's experiment (§3, Tables 3 and 4, Figure 5).
@@ -90,7 +94,7 @@ enum Command {
     /// Where to put the robot: a base placement for task poses from a map, confirmed by IK.
     Place(cmd_place::Args),
     /// A map's inverse: the arm's base in the tool's frame for every reached query.
-    Invert(cmd_place::InvertArgs),
+    Invert(cmd_invert::Args),
     /// A self-contained HTML page of the robot in 3D (three.js, no network):
     /// solutions or a path on a slider, a reach map's voxels, a placement's
     /// floor heatmap, the world, the collision spheres.
@@ -98,9 +102,9 @@ enum Command {
     /// Write a sphere model for a robot (collision-aware IK).
     Spheres(cmd_spheres::Args),
     /// The clearance of joint vectors from a world and the robot itself.
-    Clearance(cmd_spheres::ClearanceArgs),
+    Clearance(cmd_clearance::Args),
     /// An SVG of the robot's spheres at given joints and the world, in three views.
-    Render(cmd_spheres::RenderArgs),
+    Render(cmd_render::Args),
 }
 
 /// Writing to standard output failed.
@@ -226,7 +230,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Robots(a) => cmd_robots::run(a),
-        Command::Fk(a) => cmd_robots::fk(a),
+        Command::Fk(a) => cmd_fk::run(a),
         Command::Fuzzy(a) => cmd_fuzzy::run(a),
         Command::Paper(a) => cmd_paper::run(a),
         Command::Bench(a) => cmd_bench::run(a),
@@ -236,11 +240,11 @@ fn main() -> ExitCode {
         Command::Path(a) => cmd_path::run(a),
         Command::Reach(a) => cmd_reach::run(a),
         Command::Place(a) => cmd_place::run(a),
-        Command::Invert(a) => cmd_place::invert(a),
+        Command::Invert(a) => cmd_invert::run(a),
         Command::View(a) => cmd_view::run(a),
         Command::Spheres(a) => cmd_spheres::run(a),
-        Command::Clearance(a) => cmd_spheres::clearance(a),
-        Command::Render(a) => cmd_spheres::render(a),
+        Command::Clearance(a) => cmd_clearance::run(a),
+        Command::Render(a) => cmd_render::run(a),
     }
     .and_then(|()| {
         use std::io::Write as _;

@@ -377,14 +377,6 @@ pub fn reach_svg(path: &str, map: &antik::reach::ReachMap, robot: &str) -> Resul
     whole(path, &svg)
 }
 
-/// One waypoint of a plan file read back: its joints (`None`: no solution), whether
-/// the step into it is a jump, and its segment.
-pub struct PlanRow {
-    pub q: Option<Vec<f64>>,
-    pub jump: bool,
-    pub segment: Option<u64>,
-}
-
 /// A planned joint path: one panel a joint, its value over the waypoints, the range
 /// inside its limits shaded, a gap where a waypoint has no solution, a red step
 /// where the plan jumps, grey lines where a segment starts.
@@ -393,7 +385,7 @@ pub fn joint_path_svg(
     title: &str,
     names: &[String],
     limits: &[[f64; 2]],
-    rows: &[PlanRow],
+    rows: &[antik::io::plan::PlanRow],
 ) -> Result<Vec<u8>> {
     let n = names.len();
     let (width, panel) = (960u32, 150u32);
@@ -487,7 +479,7 @@ pub fn joint_path_svg(
 }
 
 /// The stretches of waypoints drawn as one line: solved, and no jump between.
-fn runs(rows: &[PlanRow]) -> Vec<std::ops::Range<usize>> {
+fn runs(rows: &[antik::io::plan::PlanRow]) -> Vec<std::ops::Range<usize>> {
     let mut out = Vec::new();
     let mut start = None;
     for t in 0..=rows.len() {

@@ -247,30 +247,15 @@ impl<'a> Tree<'a> {
     where
         'a: 'b,
     {
-        if let Some(b) = base {
-            self.known(b, "base")?;
-            return Ok(b);
-        }
-        let roots: Vec<&str> = self
-            .links
-            .iter()
-            .copied()
-            .filter(|l| !self.by_child.contains_key(l))
-            .collect();
-        match roots.as_slice() {
-            [r] => Ok(*r),
-            [] => Err(robot_err(
-                self.source,
+        self.end(
+            base,
+            "base",
+            |l| !self.by_child.contains_key(l),
+            [
                 "no root link (every link is some joint's child: a loop?)",
-            )),
-            many => Err(robot_err(
-                self.source,
-                format!(
-                    "several root links ({}); choose one with --base",
-                    crate::text::clip(&many.join(", "), 400)
-                ),
-            )),
-        }
+                "several root links",
+            ],
+        )
     }
 
     /// The chain's tip: `tip`, else the single leaf link.
@@ -278,26 +263,43 @@ impl<'a> Tree<'a> {
     where
         'a: 'b,
     {
-        if let Some(t) = tip {
-            self.known(t, "tip")?;
-            return Ok(t);
-        }
-        let leaves: Vec<&str> = self
-            .links
-            .iter()
-            .copied()
-            .filter(|l| !self.parents.contains(l))
-            .collect();
-        match leaves.as_slice() {
-            [l] => Ok(*l),
-            [] => Err(robot_err(
-                self.source,
+        self.end(
+            tip,
+            "tip",
+            |l| !self.parents.contains(l),
+            [
                 "no leaf link; choose the tip with --tip",
-            )),
+                "several leaf links",
+            ],
+        )
+    }
+
+    /// One end of the chain (`what`: `base` or `tip`): the link given, which must
+    /// exist, else the only link that is `alone` (a root, a leaf); `words`: what to
+    /// say where none is, and of several.
+    fn end<'b>(
+        &self,
+        given: Option<&'b str>,
+        what: &str,
+        alone: impl Fn(&&str) -> bool,
+        words: [&str; 2],
+    ) -> Result<&'b str>
+    where
+        'a: 'b,
+    {
+        if let Some(b) = given {
+            self.known(b, what)?;
+            return Ok(b);
+        }
+        let found: Vec<&str> = self.links.iter().copied().filter(alone).collect();
+        match found.as_slice() {
+            [r] => Ok(*r),
+            [] => Err(robot_err(self.source, words[0])),
             many => Err(robot_err(
                 self.source,
                 format!(
-                    "several leaf links ({}); choose one with --tip",
+                    "{} ({}); choose one with --{what}",
+                    words[1],
                     crate::text::clip(&many.join(", "), 400)
                 ),
             )),

@@ -38,7 +38,37 @@ pub enum StepCost {
     Weighted(Vec<f64>),
 }
 
+/// Why a step cost's name and weights do not make one ([`StepCost::named`]); each
+/// interface words it with its own option names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum StepCostError {
+    /// A name other than `l2`, `linf` and `weighted`.
+    #[error("expected l2, linf or weighted")]
+    Unknown,
+    /// `weighted` without weights.
+    #[error("the weighted cost needs weights")]
+    NoWeights,
+    /// Weights with a cost that takes none.
+    #[error("weights need the weighted cost")]
+    Unused,
+}
+
 impl StepCost {
+    /// The step cost named `name` (`l2`, `linf` or `weighted`, any case), with
+    /// `weights` (one a joint, checked with the plan's options) for `weighted` and
+    /// for it only.
+    pub fn named(name: &str, weights: Option<Vec<f64>>) -> Result<StepCost, StepCostError> {
+        let weighted = name.eq_ignore_ascii_case("weighted");
+        match weights {
+            Some(w) if weighted => Ok(StepCost::Weighted(w)),
+            None if weighted => Err(StepCostError::NoWeights),
+            Some(_) => Err(StepCostError::Unused),
+            None if name.eq_ignore_ascii_case("l2") => Ok(StepCost::L2),
+            None if name.eq_ignore_ascii_case("linf") => Ok(StepCost::Linf),
+            None => Err(StepCostError::Unknown),
+        }
+    }
+
     /// The cost of stepping from `a` to `b`.
     pub fn of(&self, a: &[f64], b: &[f64]) -> f64 {
         let d = a.iter().zip(b).map(|(x, y)| y - x);
@@ -48,11 +78,6 @@ impl StepCost {
             StepCost::Weighted(w) => d.zip(w).map(|(v, w)| (v * w).powi(2)).sum::<f64>().sqrt(),
         }
     }
-}
-
-/// The largest joint difference between `a` and `b`.
-pub fn largest_step(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).fold(0.0, |m, (x, y)| m.max((y - x).abs()))
 }
 
 /// The two joints whose values spread most over `rung` (the same twice with one
@@ -437,7 +462,7 @@ impl LadderPlan {
             match prev {
                 None => segments += 1,
                 Some(p) => {
-                    step[t] = largest_step(p, q);
+                    step[t] = super::largest_step(p, q);
                     if step[t] > max_step || !edge(p, q) {
                         jump[t] = true;
                         jumps += 1;
@@ -659,7 +684,7 @@ impl<'a> Ladder<'a> {
             window.candidates(q, &mut near);
             for &i in &near {
                 let (p, s) = (&self.last[i as usize], self.scores[i as usize]);
-                if largest_step(p, q) > self.max_step || !(self.edge)(p, q) {
+                if super::largest_step(p, q) > self.max_step || !(self.edge)(p, q) {
                     continue;
                 }
                 let step = s.then(false, self.cost.of(p, q), l1(q), state_of(j));
@@ -796,6 +821,27 @@ pub fn plan(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_step_cost_is_named_with_weights_for_weighted_only() {
+        assert_eq!(StepCost::named("l2", None), Ok(StepCost::L2));
+        assert_eq!(StepCost::named("LINF", None), Ok(StepCost::Linf));
+        let w = vec![1.0, 2.0];
+        assert_eq!(
+            StepCost::named("weighted", Some(w.clone())),
+            Ok(StepCost::Weighted(w.clone()))
+        );
+        assert_eq!(
+            StepCost::named("weighted", None),
+            Err(StepCostError::NoWeights)
+        );
+        assert_eq!(
+            StepCost::named("l2", Some(w.clone())),
+            Err(StepCostError::Unused)
+        );
+        assert_eq!(StepCost::named("l3", Some(w)), Err(StepCostError::Unused));
+        assert_eq!(StepCost::named("l3", None), Err(StepCostError::Unknown));
+    }
 
     /// Every choice of one solution per waypoint (empty rungs skipped), by brute
     /// force: the least (jumps, cost).

@@ -32,7 +32,7 @@ pub use crate::solve::{
 /// Most solutions of one pose ([`SolverBuilder::solutions`], and what
 /// [`SolverBuilder::all_solutions`] asks for).
 pub const MAX_SOLUTIONS: usize = crate::solve::ALL;
-pub use crate::solve::ladder::{JumpCost, LadderPlan, StepCost};
+pub use crate::solve::ladder::{JumpCost, LadderPlan, StepCost, StepCostError};
 pub use builder::{MAX_BUDGET_MS, MIN_BUDGET_MS, SolverBuilder};
 pub use collision::{
     Collision, CollisionSource, GeometryOptions, LinkReport, MeshPaths, Obstacle, PlacedSphere,

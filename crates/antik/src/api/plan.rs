@@ -10,7 +10,8 @@ use crate::error::{Error, Result};
 use crate::math::Iso;
 use crate::pose_error::Tolerance;
 use crate::robot::{Chain, JointKind};
-use crate::solve::ladder::{EdgeCheck, JumpCost, Ladder, LadderPlan, StepCost, largest_step};
+use crate::solve::ladder::{EdgeCheck, JumpCost, Ladder, LadderPlan, StepCost};
+use crate::solve::largest_step;
 use crate::solve::lm::{LmOptions, refine_lm};
 use glam::{DAffine3, DVec3};
 
@@ -115,6 +116,43 @@ pub struct StateCost {
     /// Weight of max(0, 1 − clearance / [`CLEARANCE_SCALE`]) (1 in contact, 0 at
     /// 0.1 robot units and beyond); needs a collision model.
     pub clearance: f64,
+}
+
+/// `TERM=WEIGHT,…` (`margin`, `manipulability`, `clearance`; each at most once,
+/// each weight a number ≥ 0): the state cost of `antik path --state-cost`. The
+/// error names the term at fault; the caller names the option.
+impl std::str::FromStr for StateCost {
+    type Err = String;
+
+    fn from_str(text: &str) -> std::result::Result<StateCost, String> {
+        let mut s = StateCost::default();
+        let mut seen = Vec::new();
+        for term in text.split(',') {
+            let Some((name, w)) = term.split_once('=') else {
+                return Err(format!("`{term}`: expected TERM=WEIGHT"));
+            };
+            let w: f64 = match w.trim().parse() {
+                Ok(w) if f64::is_finite(w) && w >= 0.0 => w,
+                _ => return Err(format!("`{term}`: the weight must be a number ≥ 0")),
+            };
+            let name = name.trim();
+            if seen.contains(&name) {
+                return Err(format!("`{name}`: given twice"));
+            }
+            seen.push(name);
+            match name {
+                "margin" => s.margin = w,
+                "manipulability" => s.manipulability = w,
+                "clearance" => s.clearance = w,
+                other => {
+                    return Err(format!(
+                        "`{other}`: expected margin, manipulability or clearance"
+                    ));
+                }
+            }
+        }
+        Ok(s)
+    }
 }
 
 impl StateCost {
@@ -252,6 +290,18 @@ impl PathOptions {
 }
 
 impl FreeAxis {
+    /// The tool axis named `x`, `y` or `z` (any case), as a unit vector.
+    pub fn axis_named(name: &str) -> Option<[f64; 3]> {
+        ["x", "y", "z"]
+            .iter()
+            .position(|a| name.eq_ignore_ascii_case(a))
+            .map(|k| {
+                let mut v = [0.0; 3];
+                v[k] = 1.0;
+                v
+            })
+    }
+
     /// The sampled angles, after checking the axis and the range.
     fn angles(&self) -> Result<Vec<f64>> {
         let [a, b] = self.range;
@@ -1037,6 +1087,30 @@ impl Smoother<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_state_cost_reads_each_term_once_with_a_weight_of_at_least_0() {
+        let s: StateCost = "margin=1, clearance=0.5".parse().unwrap();
+        assert_eq!((s.margin, s.manipulability, s.clearance), (1.0, 0.0, 0.5));
+        for (text, why) in [
+            ("margin", "expected TERM=WEIGHT"),
+            ("margin=-1", "≥ 0"),
+            ("margin=nan", "≥ 0"),
+            ("reach=1", "expected margin, manipulability or clearance"),
+            ("margin=1,margin=2", "given twice"),
+        ] {
+            let e = text.parse::<StateCost>().unwrap_err();
+            assert!(e.contains(why), "{text}: {e}");
+        }
+    }
+
+    #[test]
+    fn a_free_axis_is_named_x_y_or_z() {
+        assert_eq!(FreeAxis::axis_named("x"), Some([1.0, 0.0, 0.0]));
+        assert_eq!(FreeAxis::axis_named("Z"), Some([0.0, 0.0, 1.0]));
+        assert_eq!(FreeAxis::axis_named("w"), None);
+        assert_eq!(FreeAxis::axis_named(""), None);
+    }
 
     #[test]
     fn a_base_s_copies_are_every_combination_of_its_joints_turns() {

@@ -294,7 +294,7 @@ impl Solver {
     /// fixed joints). Two solvers of one robot with the same joints held share it.
     pub fn model_key(&self) -> String {
         let key = format!("{:?} {:?}", self.free.chain, self.free.fixed_values);
-        format!("{:016x}", crate::io::output::fnv1a(&key))
+        format!("{:016x}", crate::text::fnv1a(key.as_bytes()))
     }
 
     /// The same solver for the robot standing at `base` (a rigid pose in the frame

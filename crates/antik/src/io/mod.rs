@@ -22,6 +22,30 @@ pub fn extension(path: &Path) -> String {
 
 pub use crate::text::{clip, num};
 
+/// A CSV file that antik wrote, opened to be read back: its reader (every row as
+/// wide as the header) and its header; an error names the file.
+pub fn csv_reader(file: &Path) -> crate::Result<(csv::Reader<std::fs::File>, csv::StringRecord)> {
+    let name = file.display().to_string();
+    let mut reader = csv::ReaderBuilder::new()
+        .flexible(false)
+        .from_path(file)
+        .map_err(|e| crate::Error::file(&name, format!("cannot read it: {e}")))?;
+    let headers = reader
+        .headers()
+        .map_err(|e| crate::Error::file(&name, format!("no header: {e}")))?
+        .clone();
+    Ok((reader, headers))
+}
+
+/// A CSV field, quoted where it must be (a comma, a quote or a line break in it).
+pub fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
 /// The largest `.npz` archive read (a reach map with its kept solutions, a
 /// placement), bytes.
 pub const MAX_ARCHIVE_BYTES: u64 = 16 << 30;
@@ -48,6 +72,7 @@ pub fn read_bytes(path: &Path, max: u64, what: &str) -> crate::Result<Vec<u8>> {
 pub mod memory;
 pub mod npz;
 pub mod output;
+pub mod plan;
 pub mod poses;
 pub mod seeds;
 pub mod solutions;

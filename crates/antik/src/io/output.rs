@@ -446,11 +446,6 @@ pub fn write_whole(target: &Path, bytes: &[u8]) -> Result<()> {
     out.finish()
 }
 
-/// A 64-bit FNV-1a hash of `text`, for fingerprints (stable across runs and builds).
-pub fn fnv1a(text: &str) -> u64 {
-    antik_core::text::fnv1a(text.as_bytes())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -89,6 +89,27 @@ pub struct BaseGrid {
     pub z: Vec<f64>,
 }
 
+/// The most heights a z range ([`heights`]) gives.
+pub const MAX_HEIGHTS: usize = 10_000;
+
+/// The heights `lo, lo + step, …` up to `hi` of a z range (`antik place
+/// --z-range`, Python's `z_range`); why not, where `lo ≤ hi` are not finite, the
+/// step is not positive or there would be more than [`MAX_HEIGHTS`]. The caller
+/// names the option.
+pub fn heights(lo: f64, hi: f64, step: f64) -> std::result::Result<Vec<f64>, String> {
+    if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+        return Err("need finite a ≤ b".into());
+    }
+    if !(step.is_finite() && step > 0.0) {
+        return Err("the step must be positive".into());
+    }
+    let n = ((hi - lo) / step + 1e-9).floor() as usize + 1;
+    if n > MAX_HEIGHTS {
+        return Err(format!("{n} heights, more than {MAX_HEIGHTS}"));
+    }
+    Ok(axis(lo, hi, step))
+}
+
 /// The values `lo, lo + step, …` up to `hi` (both ends when the step fits).
 fn axis(lo: f64, hi: f64, step: f64) -> Vec<f64> {
     let n = ((hi - lo) / step + 1e-9).floor() as usize + 1;
@@ -751,6 +772,19 @@ fn climb(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_z_range_gives_both_ends_when_the_step_fits() {
+        assert_eq!(heights(0.0, 0.2, 0.1).unwrap().len(), 3);
+        assert_eq!(heights(0.5, 0.5, 1.0).unwrap(), vec![0.5]);
+        assert_eq!(heights(0.0, 0.25, 0.1).unwrap().len(), 3);
+        assert!(heights(1.0, 0.0, 0.1).unwrap_err().contains("a ≤ b"));
+        assert!(heights(0.0, f64::NAN, 0.1).is_err());
+        assert!(heights(0.0, 1.0, 0.0).unwrap_err().contains("step"));
+        assert!(heights(0.0, 1.0, -0.1).is_err());
+        let e = heights(0.0, 1.0, 1e-6).unwrap_err();
+        assert!(e.contains("more than 10000"), "{e}");
+    }
 
     #[test]
     fn the_climb_goes_uphill_to_the_peak_and_stops_there() {

@@ -287,7 +287,7 @@ impl ReachMap {
             opts.block,
             opts.keep_solutions
         );
-        format!("{:016x}", crate::io::output::fnv1a(&key))
+        format!("{:016x}", crate::text::fnv1a(key.as_bytes()))
     }
 
     /// The grid `opts` asks for (its bounds, or the reach's box).

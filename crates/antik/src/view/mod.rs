@@ -46,6 +46,21 @@ pub struct Frame {
     pub label: String,
 }
 
+impl Frame {
+    /// A solution file's row as the page shows it: labelled by its id, its solution
+    /// number where it has one, and `— not converged` where it did not converge.
+    pub fn from_solution(row: crate::io::solutions::SolvedRow) -> Frame {
+        let mut label = match &row.solution {
+            Some(s) => format!("{} (solution {s})", row.id),
+            None => row.id,
+        };
+        if !row.converged {
+            label += " — not converged";
+        }
+        Frame { q: row.q, label }
+    }
+}
+
 /// A reachability map as the page draws it: the voxels with a share above 0.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ReachLayer {

@@ -19,9 +19,11 @@
 mod csv;
 mod jsonl;
 mod npy;
+mod write;
 
 pub(crate) use csv::no_repeated_column;
 pub use npy::{MAX_NPY_HEADER, NpyRows};
+pub use write::write_samples;
 
 use crate::error::{Error, Result};
 use crate::math::Iso;
@@ -63,6 +65,18 @@ const MAT: [&str; 12] = [
 /// is wrong. For the bindings (Python, C), which take such rows.
 pub fn target_from_quat(v: &[f64; 7]) -> std::result::Result<glam::DAffine3, String> {
     pose_from_quat(v).map(Into::into)
+}
+
+/// How far a 4×4 matrix's last row may be from `[0, 0, 0, 1]` ([`target_from_row`]).
+pub const LAST_ROW_TOL: f64 = 1e-9;
+
+/// A target from one flat row, the one rule of the pose files, Python and the C
+/// ABI: 7 values (`x y z qw qx qy qz`, as [`target_from_quat`]), 12 (the top 3×4 of
+/// a matrix, row by row: every value finite, the rotation rigid, then
+/// orthonormalised) or 16 (a 4×4 matrix, row by row, its last row within
+/// [`LAST_ROW_TOL`] of `[0, 0, 0, 1]`, then as 12). The error says what is wrong.
+pub fn target_from_row(v: &[f64]) -> std::result::Result<glam::DAffine3, String> {
+    values_to_pose(v)
 }
 
 /// A pose from `x y z qw qx qy qz`.
@@ -348,11 +362,52 @@ fn values_to_iso(v: &[f64]) -> std::result::Result<Iso, String> {
         12 => pose_from_matrix(v.try_into().expect("12")),
         16 => {
             let last = [v[12], v[13], v[14], v[15]];
-            if last != [0.0, 0.0, 0.0, 1.0] {
+            let unit = [0.0, 0.0, 0.0, 1.0];
+            // Written so that a value that is not a number fails too.
+            if !(0..4).all(|k| (last[k] - unit[k]).abs() <= LAST_ROW_TOL) {
                 return Err(format!("the last matrix row is {last:?}, not [0, 0, 0, 1]"));
             }
             pose_from_matrix(v[..12].try_into().expect("12"))
         }
         n => Err(format!("expected 7, 12 or 16 values, got {n}")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_row_of_16_is_a_pose_when_its_last_row_is_0001_within_the_tolerance() {
+        let mut m = [
+            0.0, -1.0, 0.0, 0.1, 1.0, 0.0, 0.0, 0.2, 0.0, 0.0, 1.0, 0.3, 0.0, 0.0, 0.0, 1.0,
+        ];
+        let t = target_from_row(&m).unwrap();
+        assert_eq!(t.translation.to_array(), [0.1, 0.2, 0.3]);
+        assert_eq!(target_from_row(&m[..12]).unwrap(), t);
+        m[15] = 1.0 + 0.5 * LAST_ROW_TOL;
+        assert_eq!(target_from_row(&m).unwrap(), t);
+        for bad in [1.0 + 2.0 * LAST_ROW_TOL, f64::NAN, f64::INFINITY] {
+            m[15] = bad;
+            let e = target_from_row(&m).unwrap_err();
+            assert!(e.contains("last matrix row"), "{e}");
+        }
+        m[15] = 1.0;
+        m[12] = f64::NAN;
+        assert!(target_from_row(&m).is_err());
+    }
+
+    #[test]
+    fn a_row_of_another_length_or_not_rigid_is_no_pose() {
+        for n in [0, 6, 8, 13, 17] {
+            let e = target_from_row(&vec![0.0; n]).unwrap_err();
+            assert!(e.contains(&format!("got {n}")), "{e}");
+        }
+        // A shear is not a rotation; a quaternion far from unit is refused.
+        let shear = [1.0, 0.5, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0];
+        assert!(target_from_row(&shear).is_err());
+        assert!(target_from_row(&[0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0]).is_err());
+        let q = target_from_row(&[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]).unwrap();
+        assert_eq!(q, glam::DAffine3::IDENTITY);
     }
 }

@@ -21,11 +21,13 @@
 mod csv;
 mod jsonl;
 mod npy;
+mod read;
 mod resume;
 mod rows;
 mod sink;
 mod writer;
 
+pub use read::{SolvedRow, read_solutions};
 pub use writer::{Resumed, SolutionWriter};
 
 use crate::error::{Error, Result};
@@ -258,7 +260,7 @@ pub fn fingerprint(robot: &str, joints: usize, layout: Layout, answers: &str) ->
         "robot": robot,
         "joints": joints,
         "layout": layout.describe(),
-        "options": format!("{:016x}", crate::io::output::fnv1a(answers)),
+        "options": format!("{:016x}", crate::text::fnv1a(answers.as_bytes())),
     })
     .to_string()
 }
