@@ -38,6 +38,7 @@ use crate::robot::FreeChain;
 
 /// A trajectory's step between two joint vectors: the largest change of one joint
 /// (not modulo 2π: a turn by 2π is a step).
+#[inline]
 pub fn largest_step(a: &[f64], b: &[f64]) -> f64 {
     a.iter()
         .zip(b)
