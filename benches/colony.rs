@@ -7,7 +7,7 @@ use antik_cli::experiment::run_paper;
 use antik_core::colony::{Colony, ColonyParams, StopRule};
 use antik_core::kernel::spec::WalkSpec;
 use antik_core::kernel::{
-    Backend, BackendInfo, CpuBackend, WalkOutput, WalkTiming, gpu::GpuBackend,
+    BackendInfo, CpuBackend, Kernel, WalkOutput, WalkTiming, gpu::GpuBackend,
 };
 use antik_core::robot::builtin;
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
@@ -50,7 +50,7 @@ fn colony(p: usize) -> Colony {
 }
 
 fn walk_step(c: &mut Criterion) {
-    let mut backends: Vec<(&str, Box<dyn Backend>)> = vec![("cpu", Box::new(CpuBackend::new()))];
+    let mut backends: Vec<(&str, Box<dyn Kernel>)> = vec![("cpu", Box::new(CpuBackend::new()))];
     match GpuBackend::new() {
         Ok(g) => backends.push(("gpu", Box::new(g))),
         Err(e) => eprintln!("skipping gpu benches: {e}"),
@@ -79,7 +79,7 @@ struct Replay {
     out_slots: usize,
 }
 
-impl Backend for Replay {
+impl Kernel for Replay {
     fn info(&self) -> BackendInfo {
         BackendInfo {
             kind: "replay".into(),
@@ -136,7 +136,7 @@ fn host_bookkeeping(c: &mut Criterion) {
 /// random reachable PUMA 560 poses: poses per second per backend and batch size.
 fn solve(c: &mut Criterion) {
     use antik_core::solve::{SolveOptions, solve_batch};
-    let mut backends: Vec<(&str, Box<dyn Backend>, Vec<usize>)> =
+    let mut backends: Vec<(&str, Box<dyn Kernel>, Vec<usize>)> =
         vec![("cpu", Box::new(CpuBackend::new()), vec![1, 100, 10_000])];
     match GpuBackend::new() {
         Ok(g) => backends.push(("gpu", Box::new(g), vec![1, 100])),

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Speed of `Solver.plan_path` (the planner of `antik path`) beside the greedy
-`Solver.solve_path` (`antik solve --trajectory`), IK included, for the tables of
+`Solver.solve_trajectory` (`antik solve --trajectory`), IK included, for the tables of
 docs/BENCHMARKS.md.
 
 Paths: FK along a straight joint-space line from a random configuration in the middle
@@ -66,7 +66,7 @@ def main():
         if free:
             kw = {"free_axis": free[0], "free_range": free[1], "free_step": free[2]}
         pm, plo, phi, plan = timed(lambda: planner.plan_path(path, **kw), repeat)
-        gm, _, _, res = timed(lambda: greedy.solve_path(path), repeat)
+        gm, _, _, res = timed(lambda: greedy.solve_trajectory(path), repeat)
         steps = res.max_step[1:]
         gjumps = int(np.nansum(steps > 0.5))
         # Greedy's cost as the plan counts it: the L2 steps that are no jumps.

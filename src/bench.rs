@@ -8,7 +8,7 @@ pub use crate::solve::SolveTime;
 
 use crate::colony::{Colony, StopRule};
 use crate::error::Result;
-use crate::kernel::{Backend, BackendInfo};
+use crate::kernel::{BackendInfo, Kernel};
 use crate::math::Iso;
 use crate::robot::Chain;
 use antik::{Backend as Choice, Pose, Robot};
@@ -18,7 +18,7 @@ use std::time::Instant;
 /// A backend created once, for the commands that run the colony directly (`bench`,
 /// `paper`): its device, queue and pipelines are built when it is made.
 pub struct Device {
-    backend: Box<dyn Backend + Send>,
+    backend: Box<dyn Kernel + Send>,
     info: BackendInfo,
 }
 
@@ -35,7 +35,7 @@ impl Device {
         &self.info
     }
 
-    pub(crate) fn backend(&mut self) -> &mut dyn Backend {
+    pub(crate) fn backend(&mut self) -> &mut dyn Kernel {
         self.backend.as_mut()
     }
 }
@@ -87,7 +87,7 @@ pub fn random_targets(chain: &Chain, n: usize, seed: u64) -> Vec<Iso> {
 /// One backend's figures.
 #[derive(Clone, Debug, Serialize)]
 pub struct BenchRow {
-    /// Backend description.
+    /// Kernel description.
     pub backend: String,
     /// Problems in the batch.
     pub problems: usize,

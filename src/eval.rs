@@ -145,7 +145,7 @@ pub fn branches(
             (r.x, pe, re)
         };
         // The branch search's merge rule.
-        let reach = crate::solve::merge_reach(pe, re, opts.distinct);
+        let reach = crate::solve::merge_radius(pe, re, opts.distinct);
         if found.iter().all(|s| joint_distance(chain, s, &x) > reach) {
             found.push(x);
         }

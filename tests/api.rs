@@ -127,7 +127,7 @@ fn a_path_is_solved_in_order_with_small_steps() {
             t
         })
         .collect();
-    let out = solver.solve_path(&path, Some(&q0), 0.5).unwrap();
+    let out = solver.solve_trajectory(&path, Some(&q0), 0.5).unwrap();
     let steps: Vec<f64> = out.iter().map(|o| o.step.unwrap_or(f64::NAN)).collect();
     let bad: Vec<usize> = (0..out.len())
         .filter(|&k| out[k].status != Status::Converged)
@@ -140,7 +140,9 @@ fn a_path_is_solved_in_order_with_small_steps() {
     let first = &out[0].solutions[0].q;
     assert!(first.iter().zip(&q0).all(|(a, b)| (a - b).abs() < 1e-3));
     // A start of the wrong length makes the first pose invalid, naming the seed.
-    let out = solver.solve_path(&path[..2], Some(&q0[..3]), 0.5).unwrap();
+    let out = solver
+        .solve_trajectory(&path[..2], Some(&q0[..3]), 0.5)
+        .unwrap();
     assert!(matches!(&out[0].status, Status::Invalid(why) if why.contains("seed has 3 values")));
-    assert!(solver.solve_path(&path, Some(&q0), -1.0).is_err());
+    assert!(solver.solve_trajectory(&path, Some(&q0), -1.0).is_err());
 }

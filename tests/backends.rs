@@ -3,7 +3,7 @@
 
 use crate::support::{Rng, gpu, random_targets};
 use antik_core::colony::{Colony, ColonyParams, StopRule};
-use antik_core::kernel::{Backend, CpuBackend, WalkOutput};
+use antik_core::kernel::{CpuBackend, Kernel, WalkOutput};
 use antik_core::robot::builtin;
 
 /// Relative tolerance on F and err between backends (f32 FK; fused multiply-adds and
@@ -26,7 +26,7 @@ fn random_pheromone(len: usize, seed: u64) -> Vec<f32> {
 }
 
 fn walk(
-    backend: &mut dyn Backend,
+    backend: &mut dyn Kernel,
     colony: &Colony,
     pher: &[f32],
     active: &[u32],
@@ -120,7 +120,7 @@ fn chunked_gpu_dispatches_match_the_cpu() {
 fn run_both(
     robot: &str,
     params: ColonyParams,
-    g: &mut dyn Backend,
+    g: &mut dyn Kernel,
 ) -> (Colony, Colony, Option<usize>) {
     let mut a = colony_for(robot, 3, params.clone());
     let mut b = colony_for(robot, 3, params);

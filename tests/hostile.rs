@@ -423,7 +423,7 @@ fn one_path_one_answer_from_the_cli_and_the_library() {
         .backend(antik::Backend::Cpu)
         .build()
         .unwrap();
-    let lib = solver.solve_path(&path, None, 0.5).unwrap();
+    let lib = solver.solve_trajectory(&path, None, 0.5).unwrap();
     assert_eq!(cli.len(), lib.len());
     for (k, (c, l)) in cli.iter().zip(&lib).enumerate() {
         assert_eq!(c["status"], l.status.to_string(), "pose {k}");

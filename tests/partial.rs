@@ -4,7 +4,7 @@
 
 use crate::support::{Rng, gpu, random_targets};
 use antik_core::colony::{Colony, StopRule};
-use antik_core::kernel::{Backend, CpuBackend, WalkOutput};
+use antik_core::kernel::{CpuBackend, Kernel, WalkOutput};
 use antik_core::math::Iso;
 use antik_core::pose_error::{Tolerance, axis_errors};
 use antik_core::robot::builtin;
@@ -153,7 +153,7 @@ fn a_five_dof_chain_reaches_position_and_tool_axis() {
     assert!(full.iter().filter(|o| o.converged()).count() < 10);
 }
 
-fn walk(b: &mut dyn Backend, c: &Colony, pher: &[f32], active: &[u32]) -> WalkOutput {
+fn walk(b: &mut dyn Kernel, c: &Colony, pher: &[f32], active: &[u32]) -> WalkOutput {
     b.prepare(c.spec().clone()).unwrap();
     let mut out = WalkOutput::default();
     b.walk(pher, active, 1, &mut out).unwrap();

@@ -2,7 +2,7 @@
 //! paths of 6R arms with closed forms, against a judge that builds its own rungs
 //! from the closed forms (every candidate branch, every 2π copy inside the limits,
 //! kept where its FK meets the pose) and runs its own dynamic program; and against
-//! the greedy trajectory (`solve_path`).
+//! the greedy trajectory (`solve_trajectory`).
 
 use crate::support::Rng;
 use antik::{Backend, PathOptions, Robot, Solver, Status};
@@ -180,7 +180,7 @@ fn planned_paths_have_the_fewest_jumps_and_the_least_cost_and_beat_greedy() {
                 }
             }
             // Greedy: its jumps, counted the same way over its converged answers.
-            let g = greedy.solve_path(&path, None, MAX_STEP).unwrap();
+            let g = greedy.solve_trajectory(&path, None, MAX_STEP).unwrap();
             let mut gj = 0;
             let mut last: Option<&[f64]> = None;
             for o in &g {
@@ -467,7 +467,7 @@ fn joint_line(robot: &Robot, n: usize, rng: &mut Rng) -> Vec<DAffine3> {
 
 /// The greedy trajectory's (jumps, cost), measured as the planner measures.
 fn greedy_score(solver: &Solver, path: &[DAffine3]) -> (usize, f64) {
-    let g = solver.solve_path(path, None, MAX_STEP).unwrap();
+    let g = solver.solve_trajectory(path, None, MAX_STEP).unwrap();
     let rungs: Vec<Vec<Vec<f64>>> = g
         .iter()
         .map(|o| match o.status {

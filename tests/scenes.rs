@@ -474,7 +474,7 @@ fn path_verdict(scene: &Scene, qs: &[Option<Vec<f64>>]) -> (usize, usize) {
 
 /// Cartesian paths through the scene, planned whole with edge checks, judged by
 /// exact mesh distance at every waypoint and every 0.02 rad between: the plan's
-/// waypoints and steps are clear, it never jumps more than greedy (`solve_path`
+/// waypoints and steps are clear, it never jumps more than greedy (`solve_trajectory`
 /// with the same collision model), and on some paths greedy jumps or passes
 /// through an obstacle where the plan does neither. Each path is a screw motion
 /// (up to 0.25 m and 1.2 rad) from a configuration clear by 2 cm.
@@ -515,7 +515,7 @@ fn cartesian_paths_among_boxes_are_planned_clear_by_exact_mesh_distance() {
         let (pj, pc) = path_verdict(scene, &plan.q);
         assert_eq!(pc, 0, "a planned step collides");
         let greedy: Vec<Option<Vec<f64>>> = solver
-            .solve_path(&poses, None, 0.5)
+            .solve_trajectory(&poses, None, 0.5)
             .unwrap()
             .into_iter()
             .map(|o| match o.status {

@@ -6,6 +6,7 @@ mod branches;
 mod cli;
 mod collision;
 mod colony;
+mod docs;
 mod hostile;
 mod mesh_files;
 mod meshes;

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import json
 import os
+import warnings
 
 import numpy as np
 
@@ -93,9 +94,9 @@ class Result:
     - ``pos_err``, ``rot_err``: (N, K) position (robot units) and rotation (rad) errors;
     - ``iterations``: (N,) colony iterations;
     - ``status``: list of N strings, ``ok``, ``no-solution`` or ``invalid: ...``
-      (and ``branch-change`` from ``Solver.solve_path``);
+      (and ``branch-change`` from ``Solver.solve_trajectory``);
     - ``max_step``: (N,) each pose's largest joint change from the previous one,
-      from ``Solver.solve_path`` (``None`` from ``solve``);
+      from ``Solver.solve_trajectory`` (``None`` from ``solve``);
     - ``clearance``: (N, K) with a collision model (``Solver(spheres=...)``): each
       solution's signed clearance from the world and the robot itself (robot units,
       negative in collision; NaN where absent), ``None`` without one;
@@ -282,7 +283,7 @@ class Solver:
         every = isinstance(solutions, str) and solutions.lower() == "all"
         if isinstance(solutions, str) and not every:
             raise ValueError(f"solutions {solutions!r}: expected a number or \"all\"")
-        self.solutions = 64 if every else int(solutions)
+        self.solutions = _antik.MAX_SOLUTIONS if every else int(solutions)
         fixes = [(int(j), float(v)) for j, v in (fix or {}).items()]
         if position_only:
             if tol is not None:
@@ -422,7 +423,14 @@ class Solver:
                 "segments": int(segments), "state_cost": float(state), "smoothed": int(smoothed)}
 
     def solve_path(self, poses, q0=None, max_step: float = 0.5) -> Result:
-        """Solves poses (as ``solve``) as one ordered path, a trajectory: every pose is
+        """The former name of ``solve_trajectory`` ("path" now names the planner,
+        ``plan_path``); it warns and calls it."""
+        warnings.warn("Solver.solve_path is renamed Solver.solve_trajectory",
+                      DeprecationWarning, stacklevel=2)
+        return self.solve_trajectory(poses, q0=q0, max_step=max_step)
+
+    def solve_trajectory(self, poses, q0=None, max_step: float = 0.5) -> Result:
+        """Solves poses (as ``solve``) as one ordered trajectory: every pose is
         seeded by the last converged solution of the path and solved with
         ``prefer="closest"``; the first by ``q0`` (shape (n,)) when given. A pose
         without a solution is reported (``no-solution``) and does not steer the path.
@@ -430,7 +438,7 @@ class Solver:
         change from the last converged solution (NaN for the first and for poses
         without a solution); a converged pose whose step exceeds ``max_step`` (a
         positive number) gets the status ``branch-change``. The same rules as
-        ``antik solve --trajectory`` and the Rust ``Solver::solve_path``. The poses
+        ``antik solve --trajectory`` and the Rust ``Solver::solve_trajectory``. The poses
         are solved one after another (Ctrl-C is checked at the end)."""
         flat, width = _poses_to_rows(poses)
         n, k = self.robot.n, self.solutions

@@ -72,6 +72,12 @@ class Solver:
         first_row: int = ...,
         rows: Optional[Sequence[int]] = ...,
     ) -> Result: ...
+    def solve_trajectory(
+        self,
+        poses: npt.ArrayLike,
+        q0: Optional[npt.ArrayLike] = ...,
+        max_step: float = ...,
+    ) -> Result: ...
     def solve_path(
         self,
         poses: npt.ArrayLike,

@@ -414,7 +414,7 @@ impl PySolver {
             let out = py
                 .detach(|| {
                     if path {
-                        let out = self.inner.solve_path(part, q0.as_deref(), max_step)?;
+                        let out = self.inner.solve_trajectory(part, q0.as_deref(), max_step)?;
                         for (s, o) in steps.iter_mut().zip(&out) {
                             *s = o.step.unwrap_or(f64::NAN);
                         }
@@ -1125,6 +1125,7 @@ fn _antik(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyRobot>()?;
     m.add_class::<PySolver>()?;
     m.add("BUILTINS", Robot::builtin_names())?;
+    m.add("MAX_SOLUTIONS", antik::MAX_SOLUTIONS)?;
     m.add_function(wrap_pyfunction!(merge_reach, m)?)?;
     m.add_function(wrap_pyfunction!(view_html, m)?)?;
     m.add_function(wrap_pyfunction!(save_page, m)?)?;

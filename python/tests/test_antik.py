@@ -263,7 +263,7 @@ def test_budget():
         antik.Solver(robot, budget_ms=0)
 
 
-def test_solve_path():
+def test_solve_trajectory():
     # A smooth circle of the tool: every pose converges, no branch change, and every
     # joint step is small (the path's own steps are under 1 mm).
     robot = antik.Robot.builtin("ur5")
@@ -274,13 +274,13 @@ def test_solve_path():
     T = np.repeat(T0[None], 400, axis=0)
     T[:, 0, 3] += 0.05 * (np.cos(th) - 1)
     T[:, 1, 3] += 0.05 * np.sin(th)
-    out = antik.Solver(robot, backend="cpu").solve_path(T, q0=q0)
+    out = antik.Solver(robot, backend="cpu").solve_trajectory(T, q0=q0)
     assert out.converged[:, 0].all()
     assert "branch-change" not in out.status
     assert np.isnan(out.max_step[0]) and (out.max_step[1:] < 0.05).all(), out.max_step.max()
     assert np.abs(out.q[0, 0] - q0).max() < 1e-3, "the first pose starts at q0"
     with pytest.raises(ValueError, match="q0"):
-        antik.Solver(robot).solve_path(T, q0=q0[:3])
+        antik.Solver(robot).solve_trajectory(T, q0=q0[:3])
 
 
 def test_one_path_one_answer_everywhere(tmp_path):
@@ -305,7 +305,7 @@ def test_one_path_one_answer_everywhere(tmp_path):
                     "--backend", "cpu", "--quiet", "--trajectory"], check=True)
     with open(out) as f:
         rows = list(csv.DictReader(f))
-    py = antik.Solver(robot, backend="cpu").solve_path(T)
+    py = antik.Solver(robot, backend="cpu").solve_trajectory(T)
     assert [r["status"] for r in rows] == py.status
     cli_q = np.array([[float(r[f"q{k}"]) for k in range(1, 7)] for r in rows])
     assert np.array_equal(cli_q, py.q[:, 0]), "the same answers to the last bit"
@@ -328,7 +328,7 @@ def test_empty_batches_and_checked_rows():
     assert solver.solve(T, rows=np.array([7, 3], dtype=np.uint64)).success.all()
     for bad in (-1.0, 0.0, float("nan"), float("inf")):
         with pytest.raises(ValueError, match="max-step"):
-            solver.solve_path(T, max_step=bad)
+            solver.solve_trajectory(T, max_step=bad)
 
 
 def test_collision_aware_solutions(tmp_path):
@@ -401,7 +401,7 @@ def test_plan_path_against_the_command_line_and_greedy(tmp_path):
     assert np.abs(F[:, :3, 3] - T[ok][:, :3, 3]).max() < 1e-5
     lim = robot.limits
     assert ((plan["q"][ok] >= lim[:, 0]) & (plan["q"][ok] <= lim[:, 1])).all()
-    greedy = antik.Solver(robot, backend="cpu").solve_path(T)
+    greedy = antik.Solver(robot, backend="cpu").solve_trajectory(T)
     greedy_jumps = int(np.nansum(greedy.max_step > 0.5))
     assert plan["jumps"] <= greedy_jumps, (plan["jumps"], greedy_jumps)
     exe = antik_binary()
@@ -446,3 +446,14 @@ def test_plan_path_against_the_command_line_and_greedy(tmp_path):
         solver.plan_path(T, smooth=-1)
     with pytest.raises(ValueError, match="resample"):
         solver.plan_path(T, resample=0)
+
+
+def test_solve_path_is_the_former_name_of_solve_trajectory():
+    robot = antik.Robot.builtin("puma560")
+    T = robot.fk(np.array([[0.1, -0.4, 0.3, 0.2, 0.5, -0.1], [0.12, -0.38, 0.3, 0.2, 0.5, -0.1]]))
+    solver = antik.Solver(robot, backend="cpu")
+    with pytest.warns(DeprecationWarning, match="solve_trajectory"):
+        old = solver.solve_path(T)
+    new = solver.solve_trajectory(T)
+    assert np.array_equal(old.q, new.q, equal_nan=True)
+    assert np.array_equal(old.max_step, new.max_step, equal_nan=True)

@@ -1,5 +1,9 @@
 //! Rigid transforms in f64 and f32, and the f32 sine/cosine shared with the shaders.
 
+/// Largest accepted |‖q‖ − 1| of a pose's quaternion ([`Iso::from_pose7`]; it is
+/// then normalised).
+pub const QUAT_NORM_TOL: f64 = 1e-3;
+
 /// A rigid transform: rotation `r` (row-major 3×3) and translation `t`.
 ///
 /// It stands for the 4×4 homogeneous matrix `[r t; 0 0 0 1]`.
@@ -61,6 +65,20 @@ impl Iso {
             r: Self::IDENTITY.r,
             t: [x, y, z],
         }
+    }
+
+    /// The pose `x y z qw qx qy qz` (finite values), its quaternion normalised,
+    /// by the one rule of pose files, world files and the bindings: the error is
+    /// the quaternion's norm where it is off 1 by more than [`QUAT_NORM_TOL`].
+    pub fn from_pose7(v: &[f64; 7]) -> Result<Iso, f64> {
+        let n = (v[3] * v[3] + v[4] * v[4] + v[5] * v[5] + v[6] * v[6]).sqrt();
+        // A norm that is not a number fails too.
+        if (n - 1.0).abs() > QUAT_NORM_TOL || n.is_nan() {
+            return Err(n);
+        }
+        let mut t = Iso::from_quat(v[3] / n, v[4] / n, v[5] / n, v[6] / n);
+        t.t = [v[0], v[1], v[2]];
+        Ok(t)
     }
 
     /// Rotation matrix from a unit quaternion `(w, x, y, z)`.

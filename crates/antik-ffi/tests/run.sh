@@ -27,6 +27,9 @@ cc -O2 -Wall -Wextra -Werror -std=c11 -I"$inc" crates/antik-ffi/examples/solve.c
 cc -O2 -Wall -Wextra -Werror -std=c11 -I"$inc" crates/antik-ffi/examples/solve.c -o "$out/example_static" \
     "$lib/libantik_ffi.a" -lm -lpthread -ldl
 "$out/example_static" >/dev/null
+c++ -O2 -Wall -Wextra -Werror -std=c++17 -I"$inc" crates/antik-ffi/examples/solve.cpp -o "$out/example_cpp" \
+    -L"$lib" -lantik_ffi -Wl,-rpath,"$PWD/$lib"
+"$out/example_cpp" >/dev/null
 export LD_LIBRARY_PATH="$lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 # Nothing of antik's on the host's standard error (a panic's text, a warning).
 "$out/solve_c" "$poses" 2>"$out/stderr" || { cat "$out/stderr" >&2; exit 1; }

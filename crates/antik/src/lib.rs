@@ -36,7 +36,7 @@
 //!
 //! Outcomes carry a typed [`Status`]; a pose's answer depends on the seed and its
 //! row only, so batches, threads and machines do not change answers. Trajectories:
-//! [`Solver::solve_path`] and [`Paths`]. Files: [`io`] (pose, seed and solution
+//! [`Solver::solve_trajectory`] and [`Paths`]. Files: [`io`] (pose, seed and solution
 //! files, and the partial-then-rename [`io::output::Output`]). The command line
 //! `antik` and the Python package are clients of this front door; the README and
 //! `docs/GUIDE.md` are their manual.
@@ -65,7 +65,7 @@ pub use api::{
     GeometryOptions, JumpCost, Label, LadderPlan, LinkReport, MAX_BUDGET_MS, MAX_EDGE_CHECKS,
     MAX_SMOOTH, MAX_SOLUTIONS, MAX_STATE_WEIGHT, MIN_BUDGET_MS, MeshPaths, NEAR_SINGULAR, Obstacle,
     Outcome, PathOptions, PathPlan, Paths, PlacedSphere, Pose, Prefer, Refine, Robot, Solution,
-    Solver, SolverBuilder, Starts, StateCost, Status, StepCost, StepCostError,
+    Solutions, Solver, SolverBuilder, Starts, StateCost, Status, StepCost, StepCostError,
 };
 pub use error::{Error, Result};
 pub use kernel::BackendInfo;

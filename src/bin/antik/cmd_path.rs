@@ -132,15 +132,17 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     let mut robot = Robot::load(&a.robot, a.solve.base.as_deref(), a.solve.tip.as_deref())?;
     let cost = step_cost(&a, robot.dof())?;
-    let samples = match a.samples.as_str() {
-        "all" => antik::MAX_SOLUTIONS,
-        s => match s.parse::<usize>() {
-            Ok(k) if (1..=antik::MAX_SOLUTIONS).contains(&k) => k,
-            _ => usage_bail!(
-                "--samples `{s}`: expected a number from 1 to {} or `all`",
-                antik::MAX_SOLUTIONS
-            ),
-        },
+    let samples = match a
+        .samples
+        .parse::<antik::Solutions>()
+        .map(antik::Solutions::most)
+    {
+        Ok(k) if (1..=antik::MAX_SOLUTIONS).contains(&k) => k,
+        _ => usage_bail!(
+            "--samples `{}`: expected a number from 1 to {} or `all`",
+            a.samples,
+            antik::MAX_SOLUTIONS
+        ),
     };
     let path = std::path::Path::new(&a.robot);
     let mut inputs: Vec<&std::path::Path> = if path.is_file() { vec![path] } else { vec![] };

@@ -369,7 +369,7 @@ impl Batch {
         let solved = match paths {
             Some(p) => {
                 let keys: Vec<Option<&str>> = self.keys.iter().map(|k| k.as_deref()).collect();
-                solver.solve_paths(p, &self.poses, &keys)?
+                solver.solve_trajectories(p, &self.poses, &keys)?
             }
             None => solver.solve_poses(&self.poses)?,
         };

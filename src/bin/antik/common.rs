@@ -534,13 +534,9 @@ pub struct SolveArgs {
     pub tip: Option<String>,
 }
 
-/// `--solutions K` or `all`.
+/// `--solutions K` or `all`, by the library's rule.
 fn parse_solutions(s: &str) -> Result<usize, String> {
-    if s.eq_ignore_ascii_case("all") {
-        return Ok(antik::MAX_SOLUTIONS);
-    }
-    s.parse::<usize>()
-        .map_err(|_| format!("{s:?}: expected a number of solutions or `all`"))
+    s.parse::<antik::Solutions>().map(antik::Solutions::most)
 }
 
 /// `--tol x,y,z,rx,ry,rz`: six numbers or `inf`.

@@ -138,17 +138,13 @@ fn positive(v: &Value, source: &str, field: &str) -> Result<f64> {
 /// of unit norm (then normalised).
 fn pose(v: &Value, source: &str, field: &str) -> Result<Iso> {
     let p = numbers::<7>(v, source, field)?;
-    let n = (p[3] * p[3] + p[4] * p[4] + p[5] * p[5] + p[6] * p[6]).sqrt();
-    if (n - 1.0).abs() > 1e-3 {
-        return Err(field_err(
+    Iso::from_pose7(&p).map_err(|n| {
+        field_err(
             source,
             field,
             format!("the quaternion (qw, qx, qy, qz) has norm {n:.6}, not 1"),
-        ));
-    }
-    let mut t = Iso::from_quat(p[3] / n, p[4] / n, p[5] / n, p[6] / n);
-    t.t = [p[0], p[1], p[2]];
-    Ok(t)
+        )
+    })
 }
 
 /// The object at `field`, with only the keys `allowed`.

@@ -1,7 +1,7 @@
 //! The colony loop (§2.3, steps 1–6) over a batch of P independent problems.
 //!
 //! Each problem has its own pheromone, best-so-far and stopping state. One
-//! iteration: every problem's group of m ants walks (on a [`Backend`] for
+//! iteration: every problem's group of m ants walks (on a [`Kernel`] for
 //! synchronous walks, on the host for sequential ones), then the host applies the
 //! local updates (eq. 7), picks the group's best ant, asks the fuzzy controller
 //! for Q, applies the global update (eq. 8) and checks stopping.
@@ -20,7 +20,7 @@ use crate::kernel::encoding::Codec;
 use crate::kernel::rng::{ant_key, seed32};
 use crate::kernel::spec::WalkSpec;
 use crate::kernel::walk::walk_ant;
-use crate::kernel::{Backend, WalkOutput};
+use crate::kernel::{Kernel, WalkOutput};
 use crate::math::Iso;
 use crate::pose_error::norm1;
 use crate::robot::FreeChain;
@@ -312,7 +312,7 @@ impl Colony {
     }
 
     /// Runs until every problem stops, calling `each` after every iteration.
-    pub fn run(&mut self, backend: &mut dyn Backend, mut each: impl FnMut(&Colony)) -> Result<()> {
+    pub fn run(&mut self, backend: &mut dyn Kernel, mut each: impl FnMut(&Colony)) -> Result<()> {
         if self.params.walk == Walk::Synchronous {
             backend.prepare(self.spec.clone())?;
         }
@@ -324,14 +324,14 @@ impl Colony {
     }
 
     /// Prepares `backend` for this batch (done by [`Colony::run`]).
-    pub fn prepare(&self, backend: &mut dyn Backend) -> Result<()> {
+    pub fn prepare(&self, backend: &mut dyn Kernel) -> Result<()> {
         backend.prepare(self.spec.clone())
     }
 
     /// One iteration of every active problem: [`Colony::walk_rank`], then
     /// [`Colony::learn`] for every problem walked. For synchronous walks the backend
     /// must have been prepared for this batch.
-    pub fn step(&mut self, backend: &mut dyn Backend) -> Result<()> {
+    pub fn step(&mut self, backend: &mut dyn Kernel) -> Result<()> {
         if self.done() {
             return Ok(());
         }
@@ -343,7 +343,7 @@ impl Colony {
     /// The first half of an iteration: every active problem's ants walk (and search
     /// locally), are ranked best first, the best-so-far is kept and the stopping
     /// rules are applied; the pheromone is left as it was, for [`Colony::learn`].
-    pub fn walk_rank(&mut self, backend: &mut dyn Backend) -> Result<()> {
+    pub fn walk_rank(&mut self, backend: &mut dyn Kernel) -> Result<()> {
         if self.done() {
             return Ok(());
         }

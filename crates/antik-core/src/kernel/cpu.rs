@@ -1,7 +1,7 @@
 //! The rayon CPU backend: synchronous walks in f32, the reference for the GPU one.
 //! Its twin kernel is `shaders/walk.wgsl` (`walk` ↔ [`crate::kernel::walk::walk_ants`]).
 
-use super::{Backend, BackendInfo, WalkOutput, WalkTiming};
+use super::{BackendInfo, Kernel, WalkOutput, WalkTiming};
 use crate::error::{Error, Result};
 use crate::kernel::local::{Ants, search_pool_wide};
 use crate::kernel::rng::ant_key;
@@ -55,7 +55,7 @@ impl CpuBackend {
     }
 }
 
-impl Backend for CpuBackend {
+impl Kernel for CpuBackend {
     fn info(&self) -> BackendInfo {
         BackendInfo {
             kind: "cpu".into(),

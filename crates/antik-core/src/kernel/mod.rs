@@ -82,7 +82,7 @@ impl std::fmt::Display for BackendInfo {
 }
 
 /// The parallel step of the colony.
-pub trait Backend {
+pub trait Kernel {
     /// Which backend and device this is.
     fn info(&self) -> BackendInfo;
     /// Sets up a batch: chain, encoding, targets, ants and seed, fixed over its iterations.
@@ -100,7 +100,7 @@ pub trait Backend {
 
 /// Which backend the user asked for (the façade's `antik::Backend`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum BackendChoice {
+pub enum Backend {
     /// The rayon CPU backend.
     Cpu,
     /// The wgpu/WGSL backend; an error when no adapter exists.
@@ -110,7 +110,7 @@ pub enum BackendChoice {
     Auto,
 }
 
-crate::named!(BackendChoice, "backend", {
+crate::named!(Backend, "backend", {
     Cpu => "cpu": "The rayon CPU backend",
     Gpu => "gpu": "The wgpu/WGSL backend; an error when no adapter exists",
     Auto => "auto": "A hardware GPU adapter if wgpu finds one, else the CPU",
@@ -119,26 +119,26 @@ crate::named!(BackendChoice, "backend", {
 /// Creates the backend asked for. `auto` takes a hardware GPU adapter and falls back
 /// to the CPU when there is none (or only a software one); the returned info says
 /// which was taken.
-pub fn create(choice: BackendChoice) -> Result<Box<dyn Backend + Send>> {
+pub fn create(choice: Backend) -> Result<Box<dyn Kernel + Send>> {
     match choice {
-        BackendChoice::Cpu => Ok(Box::new(CpuBackend::new())),
+        Backend::Cpu => Ok(Box::new(CpuBackend::new())),
         #[cfg(feature = "gpu")]
-        BackendChoice::Gpu => Ok(Box::new(gpu::GpuBackend::new()?)),
+        Backend::Gpu => Ok(Box::new(gpu::GpuBackend::new()?)),
         #[cfg(not(feature = "gpu"))]
-        BackendChoice::Gpu => Err(crate::Error::Gpu(
+        Backend::Gpu => Err(crate::Error::Gpu(
             "antik was built without the `gpu` feature; use the cpu backend".into(),
         )),
         #[cfg(not(feature = "gpu"))]
-        BackendChoice::Auto => Ok(Box::new(CpuBackend::new())),
+        Backend::Auto => Ok(Box::new(CpuBackend::new())),
         // Without a GPU device node there is no hardware adapter to find: take the CPU
         // without loading a graphics driver (which costs time, memory and, for a
         // software Vulkan driver, noise on stderr).
         #[cfg(feature = "gpu")]
-        BackendChoice::Auto if !gpu_may_exist() => Ok(Box::new(CpuBackend::new())),
+        Backend::Auto if !gpu_may_exist() => Ok(Box::new(CpuBackend::new())),
         // A software adapter (device type Cpu, such as Mesa's lavapipe) runs the kernel
         // on the same cores as the CPU backend, only slower: auto takes the CPU then.
         #[cfg(feature = "gpu")]
-        BackendChoice::Auto => match gpu::GpuBackend::new() {
+        Backend::Auto => match gpu::GpuBackend::new() {
             Ok(g) if g.info().device_type != "Cpu" => Ok(Box::new(g)),
             _ => Ok(Box::new(CpuBackend::new())),
         },

@@ -47,7 +47,7 @@ fn exact_enough(pos_err: f64, rot_err: f64) -> bool {
 /// it. Two points polished to the floor are one within `merge`; a point the polish
 /// could not bring to the floor lies in a tolerance tube (near a singularity) and
 /// joins a branch within [`TUBE`].
-pub fn merge_reach(pos_err: f64, rot_err: f64, merge: f64) -> f64 {
+pub fn merge_radius(pos_err: f64, rot_err: f64, merge: f64) -> f64 {
     if exact_enough(pos_err, rot_err) {
         merge
     } else {
@@ -311,7 +311,7 @@ impl<'a> Enumerate<'a> {
             }
             (pe, re)
         };
-        let reach = merge_reach(pos_err, rot_err, self.merge);
+        let reach = merge_radius(pos_err, rot_err, self.merge);
         if found
             .iter()
             .any(|f| joint_within(self.chain, &f.x[..n], &x[..n], reach))

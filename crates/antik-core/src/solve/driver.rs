@@ -9,7 +9,7 @@ use super::stages::{choose, closest, final_polish, learn, polish, pure, seeded};
 use super::work::Work;
 use super::{PoseOutcome, SolveOptions, SolveTime};
 use crate::error::{Error, Result};
-use crate::kernel::Backend;
+use crate::kernel::Kernel;
 use crate::robot::FreeChain;
 use std::time::{Duration, Instant};
 
@@ -18,7 +18,7 @@ pub fn solve(
     chain: &FreeChain,
     problems: &[Problem],
     opts: &SolveOptions,
-    backend: &mut dyn Backend,
+    backend: &mut dyn Kernel,
 ) -> Result<(Vec<PoseOutcome>, SolveTime)> {
     opts.validate()?;
     if problems.is_empty() {

@@ -8,7 +8,7 @@
 
 pub mod analytic;
 pub mod branches;
-pub use branches::{exact_lm, merge_reach};
+pub use branches::{exact_lm, merge_radius};
 mod driver;
 mod eigen;
 pub mod ladder;
@@ -32,7 +32,7 @@ pub use work::joint_distance;
 
 use crate::error::Error;
 use crate::error::Result;
-use crate::kernel::Backend;
+use crate::kernel::Kernel;
 use crate::math::Iso;
 use crate::robot::FreeChain;
 
@@ -109,7 +109,7 @@ pub fn solve_batch(
     chain: &FreeChain,
     targets: &[Iso],
     opts: &SolveOptions,
-    backend: &mut dyn Backend,
+    backend: &mut dyn Kernel,
 ) -> Result<Vec<PoseOutcome>> {
     let rows: Vec<u64> = (0..targets.len() as u64).collect();
     solve_rows(chain, targets, &rows, opts, backend)
@@ -132,7 +132,7 @@ pub fn solve_rows(
     targets: &[Iso],
     rows: &[u64],
     opts: &SolveOptions,
-    backend: &mut dyn Backend,
+    backend: &mut dyn Kernel,
 ) -> Result<Vec<PoseOutcome>> {
     solve_rows_timed(chain, targets, rows, opts, backend).map(|(o, _)| o)
 }
@@ -143,9 +143,35 @@ pub fn solve_rows_timed(
     targets: &[Iso],
     rows: &[u64],
     opts: &SolveOptions,
-    backend: &mut dyn Backend,
+    backend: &mut dyn Kernel,
 ) -> Result<(Vec<PoseOutcome>, SolveTime)> {
     solve_seeded(chain, targets, rows, None, opts, backend)
+}
+
+/// Checks arrays parallel to `targets` poses: `rows` row indices (one a target)
+/// and, where given, `(values, per, name)` seeds of `per` values a target.
+pub fn check_parallel(
+    targets: usize,
+    rows: usize,
+    seeds: Option<(usize, usize, &str)>,
+) -> Result<()> {
+    if rows != targets {
+        return Err(Error::param(
+            "rows",
+            rows,
+            format!("need one row index per target ({targets})"),
+        ));
+    }
+    if let Some((values, per, name)) = seeds
+        && values != targets * per
+    {
+        return Err(Error::param(
+            name,
+            values,
+            format!("need {per} values for each of the {targets} targets"),
+        ));
+    }
+    Ok(())
 }
 
 /// [`solve_rows_timed`] with a seed per target: `seeds` holds `n` free-joint values
@@ -161,25 +187,14 @@ pub fn solve_seeded(
     rows: &[u64],
     seeds: Option<&[f64]>,
     opts: &SolveOptions,
-    backend: &mut dyn Backend,
+    backend: &mut dyn Kernel,
 ) -> Result<(Vec<PoseOutcome>, SolveTime)> {
     let n = chain.n();
-    if let Some(s) = seeds
-        && s.len() != targets.len() * n
-    {
-        return Err(Error::param(
-            "seeds",
-            s.len(),
-            format!("need {n} values for each of the {} targets", targets.len()),
-        ));
-    }
-    if rows.len() != targets.len() {
-        return Err(Error::param(
-            "rows",
-            rows.len(),
-            format!("need one row index per target ({})", targets.len()),
-        ));
-    }
+    check_parallel(
+        targets.len(),
+        rows.len(),
+        seeds.map(|s| (s.len(), n, "seeds")),
+    )?;
     let problems: Vec<Problem> = targets
         .iter()
         .zip(rows)
@@ -201,7 +216,7 @@ pub fn solve(
     chain: &FreeChain,
     problems: &[Problem],
     opts: &SolveOptions,
-    backend: &mut dyn Backend,
+    backend: &mut dyn Kernel,
 ) -> Result<(Vec<PoseOutcome>, SolveTime)> {
     driver::solve(chain, problems, opts, backend)
 }

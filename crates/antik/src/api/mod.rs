@@ -32,6 +32,41 @@ pub use crate::solve::{
 /// Most solutions of one pose ([`SolverBuilder::solutions`], and what
 /// [`SolverBuilder::all_solutions`] asks for).
 pub const MAX_SOLUTIONS: usize = crate::solve::ALL;
+
+/// How many distinct solutions a pose, as a user types it: a number, or `all`
+/// (any case) for every distinct solution found (at most [`MAX_SOLUTIONS`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Solutions {
+    /// At most this many.
+    Count(usize),
+    /// Every distinct solution found.
+    All,
+}
+
+impl Solutions {
+    /// The most solutions a pose it asks for.
+    pub fn most(self) -> usize {
+        match self {
+            Solutions::Count(k) => k,
+            Solutions::All => MAX_SOLUTIONS,
+        }
+    }
+}
+
+/// A whole number or `all`; the error quotes the text (the caller names the
+/// option).
+impl std::str::FromStr for Solutions {
+    type Err = String;
+
+    fn from_str(s: &str) -> std::result::Result<Solutions, String> {
+        if s.eq_ignore_ascii_case("all") {
+            return Ok(Solutions::All);
+        }
+        s.parse::<usize>()
+            .map(Solutions::Count)
+            .map_err(|_| format!("{s:?}: expected a number of solutions or `all`"))
+    }
+}
 pub use crate::solve::ladder::{JumpCost, LadderPlan, StepCost, StepCostError};
 pub use builder::{MAX_BUDGET_MS, MIN_BUDGET_MS, SolverBuilder};
 pub use collision::{
@@ -49,7 +84,7 @@ use glam::DAffine3;
 /// Which backend a [`Solver`] runs the colony on: `Cpu` (rayon), `Gpu` (wgpu/WGSL;
 /// an error when no adapter exists) or `Auto` (the default: a hardware GPU when one
 /// exists, else the CPU); named `cpu`, `gpu`, `auto` (`FromStr`, `Display`).
-pub use crate::kernel::BackendChoice as Backend;
+pub use crate::kernel::Backend;
 
 /// One pose to solve: its target, its global row (the key of its random stream:
 /// a pose's answer depends on the seed and its row only, whatever batch, thread or

@@ -821,7 +821,10 @@ impl Solver {
             .collect();
         let ts: Vec<DAffine3> = valid.iter().map(|v| v.1).collect();
         let angle = opts.free_axis.as_ref().map(|_| angles[zero]);
-        for ((k, _), o) in valid.iter().zip(self.solve_path(&ts, None, opts.max_step)?) {
+        for ((k, _), o) in valid
+            .iter()
+            .zip(self.solve_trajectory(&ts, None, opts.max_step)?)
+        {
             if matches!(o.status, Status::Converged | Status::BranchChange) {
                 out[*k] = o.solutions.into_iter().next().map(|s| (s.q, angle));
             }

@@ -2,7 +2,7 @@
 
 use super::{Outcome, Paths, Pose, Prefer, Robot, SolverBuilder, Status};
 use crate::error::{Error, Result};
-use crate::kernel::{Backend, BackendInfo};
+use crate::kernel::{BackendInfo, Kernel};
 use crate::math::Iso;
 use crate::robot::{Chain, FreeChain};
 use crate::solve::{PoseOutcome, Problem, SolveOptions, SolveTime};
@@ -14,7 +14,7 @@ use std::sync::Mutex;
 pub struct Solver {
     free: FreeChain,
     opts: SolveOptions,
-    backend: Mutex<Box<dyn Backend + Send>>,
+    backend: Mutex<Box<dyn Kernel + Send>>,
     info: BackendInfo,
 }
 
@@ -76,7 +76,7 @@ impl Solver {
     pub(crate) fn new(
         free: FreeChain,
         opts: SolveOptions,
-        backend: Box<dyn Backend + Send>,
+        backend: Box<dyn Kernel + Send>,
     ) -> Solver {
         let info = backend.info();
         Solver {
@@ -130,25 +130,7 @@ impl Solver {
     /// The poses of parallel rows, targets and flat seeds, checked for length.
     fn poses(&self, rows: &[u64], targets: &[DAffine3], q0: Option<&[f64]>) -> Result<Vec<Pose>> {
         let dof = self.dof();
-        if rows.len() != targets.len() {
-            return Err(Error::param(
-                "rows",
-                rows.len(),
-                format!("need one row index per target ({})", targets.len()),
-            ));
-        }
-        if let Some(q) = q0
-            && q.len() != targets.len() * dof
-        {
-            return Err(Error::param(
-                "q0",
-                q.len(),
-                format!(
-                    "need {dof} joint values for each of the {} targets",
-                    targets.len()
-                ),
-            ));
-        }
+        crate::solve::check_parallel(targets.len(), rows.len(), q0.map(|q| (q.len(), dof, "q0")))?;
         Ok(targets
             .iter()
             .zip(rows)
@@ -184,7 +166,7 @@ impl Solver {
     /// together and in order. Each pose is seeded by its path's last converged
     /// solution and solved with `closest`; an invalid pose comes back invalid and
     /// does not touch its path.
-    pub fn solve_paths(
+    pub fn solve_trajectories(
         &self,
         paths: &mut Paths,
         poses: &[Pose],
@@ -225,7 +207,7 @@ impl Solver {
     /// pose seeded by `q0` (all joints) when given, every pose after by the last
     /// converged solution; a converged pose whose largest joint step from it exceeds
     /// `max_step` gets [`Status::BranchChange`].
-    pub fn solve_path(
+    pub fn solve_trajectory(
         &self,
         targets: &[DAffine3],
         q0: Option<&[f64]>,
@@ -237,7 +219,30 @@ impl Solver {
         if let (Some(q), Some(first)) = (q0, poses.first_mut()) {
             first.seed = Some(q.to_vec());
         }
-        self.solve_paths(&mut paths, &poses, &vec![None; poses.len()])
+        self.solve_trajectories(&mut paths, &poses, &vec![None; poses.len()])
+    }
+
+    /// The former name of [`Solver::solve_trajectory`] ("path" now names the
+    /// planner, [`Solver::plan_path`]).
+    #[deprecated(since = "0.1.0", note = "renamed `solve_trajectory`")]
+    pub fn solve_path(
+        &self,
+        targets: &[DAffine3],
+        q0: Option<&[f64]>,
+        max_step: f64,
+    ) -> Result<Vec<Outcome>> {
+        self.solve_trajectory(targets, q0, max_step)
+    }
+
+    /// The former name of [`Solver::solve_trajectories`].
+    #[deprecated(since = "0.1.0", note = "renamed `solve_trajectories`")]
+    pub fn solve_paths(
+        &self,
+        paths: &mut Paths,
+        poses: &[Pose],
+        keys: &[Option<&str>],
+    ) -> Result<Vec<Outcome>> {
+        self.solve_trajectories(paths, poses, keys)
     }
 
     /// Why `q` is not a usable seed (all joints: the length, a value that is not
@@ -306,9 +311,9 @@ impl Solver {
             opts.collision = Some(super::collision::world_into(m, base));
         }
         let choice = if self.info.kind == "cpu" {
-            crate::kernel::BackendChoice::Cpu
+            crate::kernel::Backend::Cpu
         } else {
-            crate::kernel::BackendChoice::Gpu
+            crate::kernel::Backend::Gpu
         };
         let backend = crate::kernel::create(choice)?;
         Ok(Solver::new(self.free.clone(), opts, backend))
@@ -323,7 +328,7 @@ impl Solver {
         opts.kernel_collision = false;
         opts.colony.max_iter = max_iter.max(1);
         opts.validate()?;
-        let backend = crate::kernel::create(crate::kernel::BackendChoice::Cpu)?;
+        let backend = crate::kernel::create(crate::kernel::Backend::Cpu)?;
         Ok(Solver::new(self.free.clone(), opts, backend))
     }
 

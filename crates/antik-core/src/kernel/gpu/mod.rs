@@ -1,13 +1,13 @@
 //! The wgpu/WGSL backend: one invocation per ant (`shaders/walk.wgsl`).
 //!
 //! One device context, built once ([`GpuBackend::new`]); per batch the chain,
-//! encoding and targets go up once ([`Backend::prepare`]); per iteration only the
+//! encoding and targets go up once ([`Kernel::prepare`]); per iteration only the
 //! active problems' pheromone, the active list and a small uniform go up, and the
 //! paths and (F, err) come back.
 
 pub mod layout;
 
-use super::{Backend, BackendInfo, WalkOutput, WalkTiming};
+use super::{BackendInfo, Kernel, WalkOutput, WalkTiming};
 use crate::error::{Error, Result};
 use crate::kernel::spec::WalkSpec;
 use layout::Params;
@@ -214,7 +214,7 @@ impl GpuBackend {
     }
 }
 
-impl Backend for GpuBackend {
+impl Kernel for GpuBackend {
     fn info(&self) -> BackendInfo {
         BackendInfo {
             kind: "gpu".into(),

@@ -36,8 +36,7 @@ use std::path::Path;
 /// Longest accepted line of a CSV or JSONL pose file, bytes.
 pub const MAX_LINE: usize = 1 << 20;
 
-/// Largest accepted |‖q‖ − 1| of a quaternion (it is then normalised).
-pub const QUAT_NORM_TOL: f64 = 1e-3;
+pub use crate::math::QUAT_NORM_TOL;
 /// Largest accepted deviation of a rotation matrix from orthonormal (it is then
 /// re-orthonormalised).
 pub const ROT_TOL: f64 = crate::math::POSE_RIGID_TOL;
@@ -84,15 +83,7 @@ pub(crate) fn pose_from_quat(v: &[f64; 7]) -> std::result::Result<Iso, String> {
     if let Some(i) = v.iter().position(|x| !x.is_finite()) {
         return Err(format!("column `{}`: {} is not finite", QUAT[i], v[i]));
     }
-    let n = (v[3] * v[3] + v[4] * v[4] + v[5] * v[5] + v[6] * v[6]).sqrt();
-    if (n - 1.0).abs() > QUAT_NORM_TOL {
-        return Err(format!(
-            "quaternion (qw, qx, qy, qz) has norm {n:.6}, not 1"
-        ));
-    }
-    let mut t = Iso::from_quat(v[3] / n, v[4] / n, v[5] / n, v[6] / n);
-    t.t = [v[0], v[1], v[2]];
-    Ok(t)
+    Iso::from_pose7(v).map_err(|n| format!("quaternion (qw, qx, qy, qz) has norm {n:.6}, not 1"))
 }
 
 /// A pose from the top 3×4 of the matrix, row-major.
