@@ -134,5 +134,14 @@ for r in ur5 puma560; do
     both "place $r bad z-range" npz place --robot $r --tasks "$dir/t_$r.csv" --map "$dir/map_$r.npz" --region -0.4,0.4,-0.4,0.4 --z-range 1,0,0.1 --out OUT
     both "view --reach $r" html view --robot $r --reach "$dir/map_$r.npz" --out OUT
 done
+# Worlds: every bundled world file read, checked and solved among.
+"$A" sample --robot panda --poses 40 --seed 14 --out "$dir/w_panda.csv"
+for world in data/worlds/*.yml; do
+    both "solve panda $(basename "$world")" csv solve --robot panda --poses "$dir/w_panda.csv" --spheres data/robots/panda_spheres.yml --world "$world" --backend cpu --quiet --out OUT
+    both "clearance panda $(basename "$world")" csv clearance --robot panda --spheres data/robots/panda_spheres.yml --world "$world" --q 0,-0.3,0,-2.2,0,2,0.8
+done
+both "solve ur5 table_boxes" csv solve --robot ur5 --poses "$dir/w_ur5.csv" --spheres data/robots/ur5_spheres.yml --world data/worlds/table_boxes.yml --backend cpu --quiet --out OUT
+printf 'cuboid:\n  flat: {dims: [1, 0, 1], pose: [0, 0, 0, 1, 0, 0, 0]}\n' > "$dir/bad_world.yml"
+both "a world with a flat box" csv clearance --robot panda --spheres data/robots/panda_spheres.yml --world "$dir/bad_world.yml" --q 0,-0.3,0,-2.2,0,2,0.8
 echo "$same same, $diff differ"
 [ "$diff" -eq 0 ]

@@ -134,47 +134,7 @@ impl Fixtures {
                 .concat(),
                 name,
             ),
-            "seeds.npy" | "t.npy" => {
-                // The joints and the poses of one sample, as (N, n) and (N, 7).
-                let csv = self.path("sample.csv");
-                self.antik(
-                    &[
-                        s(&["sample"]),
-                        with(&["--poses", "12", "--seed", "1", "--joints", "--out", &csv]),
-                    ]
-                    .concat(),
-                    name,
-                );
-                let text = std::fs::read_to_string(&csv).unwrap();
-                let mut lines = text.lines();
-                let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-                let cols: Vec<usize> = header
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, h)| {
-                        if name == "t.npy" {
-                            ["x", "y", "z", "qw", "qx", "qy", "qz"].contains(h)
-                        } else {
-                            h.starts_with('q') && h[1..].parse::<usize>().is_ok()
-                        }
-                    })
-                    .map(|(k, _)| k)
-                    .collect();
-                let rows: Vec<Vec<f64>> = lines
-                    .map(|l| {
-                        let f: Vec<&str> = l.split(',').collect();
-                        cols.iter().map(|&c| f[c].parse().unwrap()).collect()
-                    })
-                    .collect();
-                let mut b = npy_header("<f8", &format!("({}, {})", rows.len(), cols.len()));
-                rows.iter()
-                    .flatten()
-                    .for_each(|v| b.extend(v.to_le_bytes()));
-                std::fs::write(&p, b).unwrap();
-                // The seeds go with the sample's poses.
-                std::fs::copy(&csv, self.path("t.csv")).unwrap();
-                self.made.insert("t.csv".into(), key.clone());
-            }
+            "seeds.npy" | "t.npy" => self.make_npy(name, robot),
             "s.csv" | "solutions.csv" => {
                 self.make("t.csv", robot);
                 let t = self.path("t.csv");
@@ -206,6 +166,54 @@ impl Fixtures {
             other => panic!("the documents name `{other}`: no fixture says what it stands for"),
         }
         self.made.insert(name.to_string(), key);
+    }
+
+    /// `t.npy` (N, 7) poses or `seeds.npy` (N, n) joints, of one sample whose poses
+    /// become `t.csv` too, so that the seeds go with them.
+    fn make_npy(&mut self, name: &str, robot: &[String]) {
+        let key = robot.join(" ");
+        let p = self.path(name);
+        let s = |v: &[&str]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>();
+        let with = |v: &[&str]| [robot.to_vec(), s(v)].concat();
+        // The joints and the poses of one sample, as (N, n) and (N, 7).
+        let csv = self.path("sample.csv");
+        self.antik(
+            &[
+                s(&["sample"]),
+                with(&["--poses", "12", "--seed", "1", "--joints", "--out", &csv]),
+            ]
+            .concat(),
+            name,
+        );
+        let text = std::fs::read_to_string(&csv).unwrap();
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let cols: Vec<usize> = header
+            .iter()
+            .enumerate()
+            .filter(|(_, h)| {
+                if name == "t.npy" {
+                    ["x", "y", "z", "qw", "qx", "qy", "qz"].contains(h)
+                } else {
+                    h.starts_with('q') && h[1..].parse::<usize>().is_ok()
+                }
+            })
+            .map(|(k, _)| k)
+            .collect();
+        let rows: Vec<Vec<f64>> = lines
+            .map(|l| {
+                let f: Vec<&str> = l.split(',').collect();
+                cols.iter().map(|&c| f[c].parse().unwrap()).collect()
+            })
+            .collect();
+        let mut b = npy_header("<f8", &format!("({}, {})", rows.len(), cols.len()));
+        rows.iter()
+            .flatten()
+            .for_each(|v| b.extend(v.to_le_bytes()));
+        std::fs::write(&p, b).unwrap();
+        // The seeds go with the sample's poses.
+        std::fs::copy(&csv, self.path("t.csv")).unwrap();
+        self.made.insert("t.csv".into(), key.clone());
     }
 }
 

@@ -78,6 +78,23 @@ class Robot:
         m = np.asarray(self._core.fk_flat(flat)).reshape(-1, 4, 4)
         return m[0] if a.ndim == 1 else m
 
+    def sample(self, count: int, seed: int = 0, near_limit: int = 0, fix=None,
+               unreachable: bool = False):
+        """``count`` random poses, as ``antik sample`` writes them: FK of uniformly random
+        joints inside the limits (reachable by construction), ``near_limit`` joints
+        of each within 0.5 % of their range from a limit, the joints of ``fix``
+        ({joint (1-based): value}) held, and with ``unreachable`` the position pushed
+        out to 1.2–2 times the arm's reach. Returns ``(poses, q)``: (count, 7) ``x y z
+        qw qx qy qz`` (as ``solve`` takes them) and the (count, n) joints they came
+        from. The same seed gives the same poses as ``antik sample --seed``."""
+        for name, v in (("count", count), ("seed", seed), ("near_limit", near_limit)):
+            if isinstance(v, bool) or int(v) != v or v < 0:
+                raise ValueError(f"{name}: expected a whole number ≥ 0, got {v!r}")
+        fixes = [(int(j), float(v)) for j, v in (fix or {}).items()]
+        poses, q = self._core.sample_flat(int(count), int(seed), int(near_limit), fixes,
+                                          bool(unreachable))
+        return np.asarray(poses).reshape(-1, 7), np.asarray(q).reshape(-1, self.n)
+
     def __repr__(self) -> str:
         return repr(self._core)
 

@@ -20,6 +20,14 @@ class Robot:
     @property
     def limits(self) -> npt.NDArray[np.float64]: ...
     def fk(self, q: npt.ArrayLike) -> npt.NDArray[np.float64]: ...
+    def sample(
+        self,
+        count: int,
+        seed: int = ...,
+        near_limit: int = ...,
+        fix: Optional[Mapping[int, float]] = ...,
+        unreachable: bool = ...,
+    ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
 
 class Result:
     q: npt.NDArray[np.float64]

@@ -101,6 +101,39 @@ impl PyRobot {
         Ok(out.into_pyarray(py))
     }
 
+    /// `count` random poses by `antik::sample::Sampler` (as `antik sample`): the
+    /// poses flat (`count`·7: x y z qw qx qy qz) and the joints they came from
+    /// (`count`·n).
+    #[pyo3(signature = (count, seed=0, near_limit=0, fix=Vec::new(), unreachable=false))]
+    fn sample_flat<'py>(
+        &self,
+        py: Python<'py>,
+        count: usize,
+        seed: u64,
+        near_limit: usize,
+        fix: Vec<(usize, f64)>,
+        unreachable: bool,
+    ) -> PyResult<ArrayPair<'py>> {
+        const MOST: usize = 100_000_000;
+        if count > MOST {
+            return Err(PyValueError::new_err(format!(
+                "count {count}: at most {MOST} poses a call"
+            )));
+        }
+        let sampler = antik::sample::Sampler::new(&self.inner, seed, near_limit, &fix, unreachable)
+            .map_err(to_py)?;
+        let (poses, q) = py.detach(|| {
+            let mut poses = Vec::with_capacity(count * 7);
+            let mut q = Vec::with_capacity(count * self.inner.dof());
+            for s in sampler.take(count) {
+                poses.extend(s.pose);
+                q.extend(s.q);
+            }
+            (poses, q)
+        });
+        Ok((poses.into_pyarray(py), q.into_pyarray(py)))
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "antik.Robot({:?}, n={})",
@@ -298,9 +331,7 @@ impl PySolver {
         let free_axis = match free_axis {
             None => None,
             Some(name) => Some(antik::FreeAxis::axis_named(name).ok_or_else(|| {
-                PyValueError::new_err(format!(
-                    "free_axis: expected 'x', 'y' or 'z', got {name:?}"
-                ))
+                PyValueError::new_err(format!("free_axis: expected 'x', 'y' or 'z', got {name:?}"))
             })?),
         };
         let opts = antik::PathOptions {
@@ -972,6 +1003,9 @@ fn merge_reach<'py>(
 
 /// A placement's arrays as the binding takes them: `(name, shape, values)`.
 type FlatArrays = Vec<(String, Vec<usize>, Vec<f64>)>;
+
+/// Two float64 arrays back to Python.
+type ArrayPair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
 /// A placement from its arrays as flat float64 (`antik.place`'s dict, or read
 /// from `antik place`'s `.npz`): `(name, shape, values)`, `blocked` as 0/1, and

@@ -457,3 +457,39 @@ def test_solve_path_is_the_former_name_of_solve_trajectory():
     new = solver.solve_trajectory(T)
     assert np.array_equal(old.q, new.q, equal_nan=True)
     assert np.array_equal(old.max_step, new.max_step, equal_nan=True)
+
+
+def test_robot_sample_is_antik_sample():
+    # The library's sampler: the same seed gives antik sample's poses, each the FK of
+    # its joints, inside the limits; near_limit and fix as the command line's.
+    robot = antik.Robot.builtin("ur5")
+    poses, q = robot.sample(50, seed=5)
+    assert poses.shape == (50, 7) and q.shape == (50, 6)
+    lim = robot.limits
+    assert ((q >= lim[:, 0]) & (q <= lim[:, 1])).all()
+    T = robot.fk(q)
+    assert np.allclose(T[:, :3, 3], poses[:, :3], atol=1e-12)
+    assert np.allclose(np.linalg.norm(poses[:, 3:], axis=1), 1.0)
+    again, _ = robot.sample(50, seed=5)
+    assert np.array_equal(poses, again)
+    out = antik.Solver(robot, backend="cpu").solve(poses)
+    assert out.converged[:, 0].all()
+    cli = Path(__file__).resolve().parents[2] / "target" / "release" / "antik"
+    if cli.exists():
+        text = subprocess.run([str(cli), "sample", "--robot", "ur5", "--poses", "50", "--seed", "5",
+                               "--out", "-"], capture_output=True, text=True, check=True).stdout
+        rows = list(csv.DictReader(text.splitlines()))
+        got = np.array([[float(r[k]) for k in ("x", "y", "z", "qw", "qx", "qy", "qz")] for r in rows])
+        assert np.array_equal(got, poses)
+    _, held = robot.sample(20, seed=1, fix={6: 0.25})
+    assert (held[:, 5] == 0.25).all()
+    _, near = robot.sample(20, seed=1, near_limit=1)
+    span = lim[:, 1] - lim[:, 0]
+    edge = np.minimum(near - lim[:, 0], lim[:, 1] - near) <= 0.005 * span + 1e-12
+    assert edge.any(axis=1).all()
+    far, _ = robot.sample(20, seed=1, unreachable=True)
+    assert not antik.Solver(robot, backend="cpu").solve(far).converged.any()
+    with pytest.raises(ValueError, match="near-limit"):
+        robot.sample(5, near_limit=7)
+    with pytest.raises(ValueError, match="count"):
+        robot.sample(-1)

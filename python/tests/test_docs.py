@@ -65,7 +65,8 @@ def test_the_readme_s_ray_example_runs(tmp_path, monkeypatch):
     scope = {}
     try:
         exec(compile(code, "README.md", "exec"), scope)
+        rows = scope["out"].count()
     finally:
         ray.shutdown()
     assert (tmp_path / "solutions").is_dir()
-    assert scope["out"].count() == 200
+    assert rows == 200

@@ -169,6 +169,20 @@ int32_t antik_robot_limits(const struct AntikRobot *robot, double *out);
 // `robot` is a live robot; `q` holds n·dof readable doubles, `out` n·16 writable.
 int32_t antik_fk(const struct AntikRobot *robot, const double *q, size_t n, double *out);
 
+// `n` random poses of `robot`, as `antik sample --seed SEED` makes them: FK of
+// uniformly random joints inside the limits (reachable by construction). Writes
+// `poses_out` (n·7: `x y z qw qx qy qz`, as [`antik_solve`] takes them with width
+// 7) and, unless NULL, `q_out` (n·dof: the joints each came from).
+//
+// # Safety
+// `robot` is a live robot; `poses_out` holds n·7 writable doubles and `q_out` is
+// NULL or holds n·dof.
+int32_t antik_sample(const struct AntikRobot *robot,
+                     size_t n,
+                     uint64_t seed,
+                     double *poses_out,
+                     double *q_out);
+
 // A collision model for `robot` from a sphere file (cuRobo's schema; NULL: spheres
 // made from the URDF's geometry: its `<collision>` primitives covered and its
 // meshes fitted) and a world file (NULL: no obstacles), or NULL. Meshes are found

@@ -102,6 +102,14 @@ public:
         detail::check(antik_fk(p_, q.data(), n, out.data()));
         return out;
     }
+    /// `n` random poses (n·7: x y z qw qx qy qz) as `antik sample --seed` makes
+    /// them; the joints each came from (n·dof) into `q` when given.
+    std::vector<double> sample(std::size_t n, uint64_t seed, std::vector<double>* q = nullptr) const {
+        std::vector<double> poses(n * 7);
+        if (q) q->assign(n * dof(), 0.0);
+        detail::check(antik_sample(p_, n, seed, poses.data(), q ? q->data() : nullptr));
+        return poses;
+    }
     const AntikRobot* get() const noexcept { return p_; }
 
 private:

@@ -499,6 +499,51 @@ pub unsafe extern "C" fn antik_fk(
     })
 }
 
+/// `n` random poses of `robot`, as `antik sample --seed SEED` makes them: FK of
+/// uniformly random joints inside the limits (reachable by construction). Writes
+/// `poses_out` (n·7: `x y z qw qx qy qz`, as [`antik_solve`] takes them with width
+/// 7) and, unless NULL, `q_out` (n·dof: the joints each came from).
+///
+/// # Safety
+/// `robot` is a live robot; `poses_out` holds n·7 writable doubles and `q_out` is
+/// NULL or holds n·dof.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn antik_sample(
+    robot: *const AntikRobot,
+    n: usize,
+    seed: u64,
+    poses_out: *mut f64,
+    q_out: *mut f64,
+) -> i32 {
+    code(|| {
+        // SAFETY: as the caller's.
+        let r = unsafe { borrow(robot, "robot") }?;
+        let dof = r.robot.dof();
+        let too_large = || invalid("n: too large");
+        let poses = unsafe {
+            slice_mut(
+                poses_out,
+                n.checked_mul(7).ok_or_else(too_large)?,
+                "poses_out",
+            )
+        }?;
+        let mut q = if q_out.is_null() {
+            None
+        } else {
+            let len = n.checked_mul(dof).ok_or_else(too_large)?;
+            Some(unsafe { slice_mut(q_out, len, "q_out") }?)
+        };
+        let sampler = antik::sample::Sampler::new(&r.robot, seed, 0, &[], false)?;
+        for (k, s) in sampler.take(n).enumerate() {
+            poses[k * 7..(k + 1) * 7].copy_from_slice(&s.pose);
+            if let Some(q) = q.as_deref_mut() {
+                q[k * dof..(k + 1) * dof].copy_from_slice(&s.q);
+            }
+        }
+        Ok(())
+    })
+}
+
 /// A pose as a row-major 4×4 matrix.
 fn matrix(t: &DAffine3) -> [f64; 16] {
     let (m, p) = (t.matrix3, t.translation);

@@ -24,8 +24,7 @@ use crate::text::num;
 /// Most spheres one primitive may take.
 const MAX_SPHERES: usize = 4096;
 
-/// Largest size or coordinate accepted, metres.
-const MAX_EXTENT: f64 = 1e4;
+use crate::collision::shapes::MAX_EXTENT;
 
 /// How a sphere model is made from a chain's geometry: the error bounds of
 /// primitives and of meshes, and where mesh files are found.

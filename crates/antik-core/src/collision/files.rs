@@ -28,15 +28,14 @@
 //! whose norm is off 1 by more than 1e-3, a value that is not a finite number, an
 //! unknown shape or field: an error naming the file and the field.
 
-use super::{Model, Shape, Sphere};
+use super::{Model, Obstacle, Shape, Sphere};
 use crate::error::{Error, Result};
 use crate::math::Iso;
 use crate::robot::Chain;
 use crate::text::{clip, num};
 use serde_json::Value;
 
-/// Largest |coordinate| or size accepted, metres.
-pub const MAX_EXTENT: f64 = 1e4;
+pub use super::shapes::MAX_EXTENT;
 
 /// Most spheres of a robot's model, and most obstacles of a world: the checks of a
 /// configuration grow with their product and with the square of the spheres.
@@ -119,19 +118,6 @@ fn numbers<const N: usize>(v: &Value, source: &str, field: &str) -> Result<[f64;
         out[k] = number(x, source, &format!("{field}[{k}]"))?;
     }
     Ok(out)
-}
-
-/// A positive radius (or size) at `field`.
-fn positive(v: &Value, source: &str, field: &str) -> Result<f64> {
-    let r = number(v, source, field)?;
-    if r <= 0.0 {
-        return Err(field_err(
-            source,
-            field,
-            format!("{} must be positive", num(r)),
-        ));
-    }
-    Ok(r)
 }
 
 /// `[x, y, z, qw, qx, qy, qz]` at `field`: a rigid pose, the quaternion within 1e-3
@@ -590,61 +576,44 @@ fn shape(kind: &str, v: &Value, source: &str, f: &str) -> Result<Shape> {
         source,
         f,
     };
-    Ok(match kind {
-        "cuboid" => {
-            let dims = o.three("dims")?;
-            if let Some(k) = dims.iter().position(|d| *d <= 0.0) {
-                return Err(field_err(
-                    source,
-                    &format!("{f}.dims[{k}]"),
-                    "must be positive",
-                ));
-            }
-            Shape::Cuboid {
-                half: dims.map(|d| 0.5 * d),
-                pose: o.pose("pose")?,
-            }
-        }
-        "sphere" => Shape::Sphere {
-            center: match (o.o.get("position"), o.o.get("pose")) {
+    let obstacle = match kind {
+        "cuboid" => Obstacle::Cuboid {
+            dims: o.three("dims")?,
+            pose: o.pose("pose")?.into(),
+        },
+        "sphere" => Obstacle::Sphere {
+            position: match (o.o.get("position"), o.o.get("pose")) {
                 (Some(_), _) => o.three("position")?,
                 (None, Some(_)) => o.pose("pose")?.t,
                 (None, None) => return Err(field_err(source, &o.field("position"), "missing")),
             },
-            radius: o.positive("radius")?,
+            radius: o.number("radius")?,
         },
         "capsule" => {
             let at = match o.o.get("pose") {
                 Some(_) => o.pose("pose")?,
                 None => Iso::IDENTITY,
             };
-            Shape::Capsule {
-                a: at.point(o.three("base")?),
-                b: at.point(o.three("tip")?),
-                radius: o.positive("radius")?,
+            Obstacle::Capsule {
+                base: at.point(o.three("base")?),
+                tip: at.point(o.three("tip")?),
+                radius: o.number("radius")?,
             }
         }
-        "cylinder" => Shape::Cylinder {
-            radius: o.positive("radius")?,
-            half_height: 0.5 * o.positive("height")?,
-            pose: o.pose("pose")?,
+        "cylinder" => Obstacle::Cylinder {
+            radius: o.number("radius")?,
+            height: o.number("height")?,
+            pose: o.pose("pose")?.into(),
         },
-        _ => {
-            let n = o.three("normal")?;
-            let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
-            if len < 1e-9 {
-                return Err(field_err(
-                    source,
-                    &o.field("normal"),
-                    "must be a non-zero vector",
-                ));
-            }
-            Shape::HalfSpace {
-                normal: n.map(|v| v / len),
-                point: o.three("point")?,
-            }
-        }
-    })
+        _ => Obstacle::HalfSpace {
+            normal: o.three("normal")?,
+            point: o.three("point")?,
+        },
+    };
+    // The one check of every obstacle, a user's too.
+    obstacle
+        .to_shape()
+        .map_err(|(field, why)| field_err(source, &o.field(&field), why))
 }
 
 /// The fields of one obstacle's mapping `o`, at field `f` of `source`.
@@ -667,8 +636,8 @@ impl Fields<'_> {
         numbers::<3>(self.get(key)?, self.source, &self.field(key))
     }
 
-    fn positive(&self, key: &str) -> Result<f64> {
-        positive(self.get(key)?, self.source, &self.field(key))
+    fn number(&self, key: &str) -> Result<f64> {
+        number(self.get(key)?, self.source, &self.field(key))
     }
 
     fn pose(&self, key: &str) -> Result<Iso> {

@@ -26,7 +26,7 @@ pub use files::parse_spheres;
 pub use files::{
     CUROBO_KEYS, MAX_OBSTACLES, MAX_SPHERES, Referenced, parse_spheres_in, parse_world,
 };
-pub use shapes::Shape;
+pub use shapes::{Obstacle, Shape};
 
 use crate::robot::Chain;
 use std::cell::Cell;

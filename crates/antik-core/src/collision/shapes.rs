@@ -3,6 +3,150 @@
 
 use crate::math::Iso;
 
+/// The largest coordinate or size of the world (metres, robot units): a value
+/// beyond it is refused as a typo.
+pub const MAX_EXTENT: f64 = 1e4;
+
+/// An obstacle of the world in the robot's base frame: the shapes of a world file
+/// as a user gives them (`antik::Collision::with_obstacle`), checked and made a
+/// [`Shape`] by [`Obstacle::to_shape`], which the world-file reader calls too.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Obstacle {
+    /// A box of these dimensions about `pose`'s origin, along its axes.
+    Cuboid {
+        /// Its dimensions.
+        dims: [f64; 3],
+        /// Its pose (rigid).
+        pose: glam::DAffine3,
+    },
+    /// A ball.
+    Sphere {
+        /// Its centre.
+        position: [f64; 3],
+        /// Its radius.
+        radius: f64,
+    },
+    /// The points within `radius` of the segment from `base` to `tip`.
+    Capsule {
+        /// One end of the axis.
+        base: [f64; 3],
+        /// The other end.
+        tip: [f64; 3],
+        /// Its radius.
+        radius: f64,
+    },
+    /// A solid cylinder along `pose`'s z axis, centred on its origin.
+    Cylinder {
+        /// Its radius.
+        radius: f64,
+        /// Its height.
+        height: f64,
+        /// Its pose (rigid).
+        pose: glam::DAffine3,
+    },
+    /// The solid behind the plane through `point` whose outward normal is `normal`
+    /// (a floor, a table top).
+    HalfSpace {
+        /// The outward normal (any length but zero).
+        normal: [f64; 3],
+        /// A point of the plane.
+        point: [f64; 3],
+    },
+}
+
+impl Obstacle {
+    /// The shape it is, after the one check of every obstacle (a world file's and
+    /// a user's): every value finite within ±[`MAX_EXTENT`], every size positive,
+    /// every pose rigid, a normal not zero. The error: the field at fault (`radius`,
+    /// `dims[1]`, `pose`, …) and why.
+    pub fn to_shape(&self) -> Result<Shape, (String, String)> {
+        let bad = |field: &str, why: String| (field.to_string(), why);
+        let finite = |field: &str, v: &[f64]| match v
+            .iter()
+            .find(|x| !x.is_finite() || x.abs() > MAX_EXTENT)
+        {
+            Some(x) => Err(bad(
+                field,
+                format!(
+                    "{} is not a finite number within ±{MAX_EXTENT:e}",
+                    crate::text::num(*x)
+                ),
+            )),
+            None => Ok(()),
+        };
+        let positive = |field: &str, v: f64| {
+            finite(field, &[v])?;
+            if v > 0.0 {
+                Ok(v)
+            } else {
+                Err(bad(
+                    field,
+                    format!("{} must be positive", crate::text::num(v)),
+                ))
+            }
+        };
+        let rigid = |p: &glam::DAffine3| -> Result<Iso, (String, String)> {
+            let iso = Iso::from(*p);
+            finite("pose", &iso.r.concat())?;
+            finite("pose", &iso.t)?;
+            match iso.not_rigid(1e-6) {
+                Some(why) => Err(bad("pose", why)),
+                None => Ok(iso),
+            }
+        };
+        Ok(match *self {
+            Obstacle::Cuboid { dims, pose } => Shape::Cuboid {
+                half: {
+                    finite("dims", &dims)?;
+                    if let Some(k) = dims.iter().position(|d| *d <= 0.0) {
+                        return Err(bad(&format!("dims[{k}]"), "must be positive".into()));
+                    }
+                    dims.map(|d| 0.5 * d)
+                },
+                pose: rigid(&pose)?,
+            },
+            Obstacle::Sphere { position, radius } => {
+                finite("position", &position)?;
+                Shape::Sphere {
+                    center: position,
+                    radius: positive("radius", radius)?,
+                }
+            }
+            Obstacle::Capsule { base, tip, radius } => {
+                finite("base", &base)?;
+                finite("tip", &tip)?;
+                Shape::Capsule {
+                    a: base,
+                    b: tip,
+                    radius: positive("radius", radius)?,
+                }
+            }
+            Obstacle::Cylinder {
+                radius,
+                height,
+                pose,
+            } => Shape::Cylinder {
+                radius: positive("radius", radius)?,
+                half_height: 0.5 * positive("height", height)?,
+                pose: rigid(&pose)?,
+            },
+            Obstacle::HalfSpace { normal, point } => {
+                finite("normal", &normal)?;
+                finite("point", &point)?;
+                let n =
+                    (normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]).sqrt();
+                if n < 1e-9 {
+                    return Err(bad("normal", "must be a non-zero vector".into()));
+                }
+                Shape::HalfSpace {
+                    normal: normal.map(|v| v / n),
+                    point,
+                }
+            }
+        })
+    }
+}
+
 /// A primitive of the world, in the robot's base frame.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Shape {

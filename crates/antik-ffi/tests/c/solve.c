@@ -184,6 +184,37 @@ static void moveit_inputs(void) {
 
 /* Arguments a careless or hostile host passes: every one refused with a code and a
  * message naming it (nothing on stderr: run.sh checks), none crashing. */
+/* antik_sample: poses that are the FK of their joints (the test's own FK), inside the
+ * limits, the same for the same seed, and every one solved. */
+static void sampled(AntikRobot* robot) {
+    enum { S = 16, DOF = 6 };
+    double poses[S * 7], again[S * 7], q[S * DOF], lim[2 * DOF];
+    CHECK(antik_sample(robot, S, 9, poses, q) == ANTIK_CODE_OK, "antik_sample: %s", antik_last_error());
+    CHECK(antik_sample(robot, S, 9, again, NULL) == ANTIK_CODE_OK, "antik_sample without q");
+    CHECK(memcmp(poses, again, sizeof poses) == 0, "the same seed gave other poses");
+    CHECK(antik_robot_limits(robot, lim) == ANTIK_CODE_OK, "limits");
+    for (int k = 0; k < S; k++) {
+        double t[16], m[16], pos, rot;
+        fk(&q[k * DOF], t);
+        quat_matrix(&poses[k * 7], m);
+        errors(m, t, &pos, &rot);
+        /* (the rotation error is an acos: about 1e-8 where the rotations agree) */
+        CHECK(pos < 1e-9 && rot < 1e-7, "sample %d is not the FK of its joints (%g, %g)", k, pos, rot);
+        for (int j = 0; j < DOF; j++)
+            CHECK(q[k * DOF + j] >= lim[2 * j] && q[k * DOF + j] <= lim[2 * j + 1], "sample %d outside the limits", k);
+    }
+    AntikSolverOptions o = antik_solver_options_default();
+    o.backend = ANTIK_BACKEND_CPU;
+    AntikSolver* s = antik_solver_new(robot, &o);
+    double x[S * DOF];
+    int32_t status[S];
+    CHECK(antik_solve(s, poses, S, 7, NULL, 1, x, status, NULL, NULL) == ANTIK_CODE_OK, "solve the samples");
+    for (int k = 0; k < S; k++) CHECK(status[k] == ANTIK_STATUS_CONVERGED, "sample %d not solved", k);
+    antik_solver_free(s);
+    CHECK(antik_sample(NULL, 1, 0, poses, q) == ANTIK_CODE_INVALID_ARGUMENT, "a NULL robot");
+    CHECK(antik_sample(robot, 1, 0, NULL, q) == ANTIK_CODE_INVALID_ARGUMENT, "NULL poses");
+}
+
 static void hostile_args(AntikRobot* robot, AntikSolver* solver) {
     AntikSolverOptions o = antik_solver_options_default();
     int32_t prefers[3] = {5, 42, -1};
@@ -234,6 +265,7 @@ static void hostile_args(AntikRobot* robot, AntikSolver* solver) {
     antik_collision_free(c);
     antik_robot_free(ur5);
     moveit_inputs();
+    sampled(robot);
 }
 
 int main(int argc, char** argv) {

@@ -47,6 +47,24 @@ int main(int argc, char** argv) {
     antik::Robot robot = antik::Robot::builtin("puma560");
     antik::Solver solver(robot);
     antik::Batch b = solver.solve(poses, 7);
+    {
+        // Sampled poses: the FK of their joints, all solved.
+        std::vector<double> q;
+        std::vector<double> s = robot.sample(8, 3, &q);
+        std::vector<double> t = robot.fk(q);
+        for (std::size_t k = 0; k < 8; k++)
+            for (int i = 0; i < 3; i++)
+                if (std::abs(t[k * 16 + 4 * i + 3] - s[k * 7 + i]) > 1e-9) {
+                    std::cerr << "sample " << k << " is not the FK of its joints\n";
+                    return 1;
+                }
+        antik::Batch sb = solver.solve(s, 7);
+        for (std::size_t k = 0; k < sb.n; k++)
+            if (!sb.converged(k)) {
+                std::cerr << "sample " << k << " not solved\n";
+                return 1;
+            }
+    }
     std::size_t ok = 0;
     for (std::size_t p = 0; p < b.n; p++) {
         if (!b.converged(p)) continue;

@@ -386,51 +386,7 @@ fn geometry_model(robot: &Robot, opts: &GeometryOptions, samples: usize) -> Resu
 pub use crate::collision::cover::{GeometryOptions, LinkReport};
 pub use crate::collision::mesh::MeshPaths;
 
-/// An obstacle of the world in the robot's base frame, for
-/// [`Collision::with_obstacle`]: the shapes of a world file.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Obstacle {
-    /// A box of these dimensions about `pose`'s origin, along its axes.
-    Cuboid {
-        /// Its dimensions.
-        dims: [f64; 3],
-        /// Its pose (rigid).
-        pose: glam::DAffine3,
-    },
-    /// A ball.
-    Sphere {
-        /// Its centre.
-        position: [f64; 3],
-        /// Its radius.
-        radius: f64,
-    },
-    /// The points within `radius` of the segment from `base` to `tip`.
-    Capsule {
-        /// One end of the axis.
-        base: [f64; 3],
-        /// The other end.
-        tip: [f64; 3],
-        /// Its radius.
-        radius: f64,
-    },
-    /// A solid cylinder along `pose`'s z axis, centred on its origin.
-    Cylinder {
-        /// Its radius.
-        radius: f64,
-        /// Its height.
-        height: f64,
-        /// Its pose (rigid).
-        pose: glam::DAffine3,
-    },
-    /// The solid behind the plane through `point` whose outward normal is `normal`
-    /// (a floor, a table top).
-    HalfSpace {
-        /// The outward normal (any length but zero).
-        normal: [f64; 3],
-        /// A point of the plane.
-        point: [f64; 3],
-    },
-}
+pub use crate::collision::Obstacle;
 
 /// `model` for the robot standing at `base` (a rigid pose in its world's frame):
 /// the world's obstacles expressed in the robot's base frame.
@@ -456,88 +412,13 @@ impl Collision {
     /// naming it when a size is not positive, a value not finite or beyond 10⁴ m, a
     /// pose not rigid, or the normal zero.
     pub fn with_obstacle(&self, name: &str, obstacle: Obstacle) -> Result<Collision> {
-        use crate::collision::Shape;
-        use crate::math::Iso;
         let bad = |field: &str, message: String| {
             let field = format!("{}.{field}", crate::text::clip(name, 60));
             crate::collision::field_err("world", &field, message)
         };
-        let finite =
-            |field: &str, v: &[f64]| match v.iter().find(|x| !x.is_finite() || x.abs() > 1e4) {
-                Some(x) => Err(bad(
-                    field,
-                    format!(
-                        "{} is not a finite number within ±1e4",
-                        crate::text::num(*x)
-                    ),
-                )),
-                None => Ok(()),
-            };
-        let positive = |field: &str, v: f64| {
-            finite(field, &[v])?;
-            if v > 0.0 {
-                Ok(v)
-            } else {
-                Err(bad(field, "must be positive".into()))
-            }
-        };
-        let rigid = |p: &glam::DAffine3| -> Result<Iso> {
-            let iso = Iso::from(*p);
-            finite("pose", &iso.r.concat())?;
-            finite("pose", &iso.t)?;
-            match iso.not_rigid(1e-6) {
-                Some(why) => Err(bad("pose", why)),
-                None => Ok(iso),
-            }
-        };
-        let shape = match obstacle {
-            Obstacle::Cuboid { dims, pose } => Shape::Cuboid {
-                half: [
-                    0.5 * positive("dims[0]", dims[0])?,
-                    0.5 * positive("dims[1]", dims[1])?,
-                    0.5 * positive("dims[2]", dims[2])?,
-                ],
-                pose: rigid(&pose)?,
-            },
-            Obstacle::Sphere { position, radius } => {
-                finite("position", &position)?;
-                Shape::Sphere {
-                    center: position,
-                    radius: positive("radius", radius)?,
-                }
-            }
-            Obstacle::Capsule { base, tip, radius } => {
-                finite("base", &base)?;
-                finite("tip", &tip)?;
-                Shape::Capsule {
-                    a: base,
-                    b: tip,
-                    radius: positive("radius", radius)?,
-                }
-            }
-            Obstacle::Cylinder {
-                radius,
-                height,
-                pose,
-            } => Shape::Cylinder {
-                radius: positive("radius", radius)?,
-                half_height: 0.5 * positive("height", height)?,
-                pose: rigid(&pose)?,
-            },
-            Obstacle::HalfSpace { normal, point } => {
-                finite("normal", &normal)?;
-                finite("point", &point)?;
-                let n =
-                    (normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]).sqrt();
-                if n < 1e-12 {
-                    return Err(bad("normal", "must not be zero".into()));
-                }
-                Shape::HalfSpace {
-                    normal: normal.map(|v| v / n),
-                    point,
-                }
-            }
-        };
+        let shape = obstacle
+            .to_shape()
+            .map_err(|(field, why)| bad(&field, why))?;
         let mut model = (*self.model).clone();
         if model.world.len() >= crate::collision::MAX_OBSTACLES {
             return Err(bad(

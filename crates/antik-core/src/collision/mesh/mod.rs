@@ -19,8 +19,7 @@ pub const MAX_MESH_BYTES: u64 = 256 << 20;
 /// The most triangles one mesh may have.
 pub const MAX_TRIANGLES: usize = 4_000_000;
 
-/// Largest coordinate accepted after scaling, metres.
-const MAX_EXTENT: f64 = 1e4;
+use crate::collision::shapes::MAX_EXTENT;
 
 /// Where `package://NAME/…` names are looked up, and the folder relative names are
 /// read from.
