@@ -583,6 +583,37 @@ impl<'a> Ladder<'a> {
     /// step that is none keeps the fewest jumps (those whose best way in so far
     /// has more): from the previous solutions of the fewest jumps (a jump from any
     /// other has more), the step's cost counted, or free with `free_jumps`.
+    /// [`Ladder::jumps_into`] where a jump costs nothing: each solution's best way
+    /// in by a jump is from the cheapest previous solution of the fewest jumps (the
+    /// first of the cheapest); `zero(j)`: solution j's distance from zero (L1).
+    fn free_jumps_into(
+        &self,
+        zero: &dyn Fn(usize) -> f64,
+        state: &(dyn Fn(usize) -> f64 + Sync),
+        scores: &mut [Option<(Score, u32)>],
+    ) {
+        let Some(fewest) = self.scores.iter().map(|s| s.jumps).min() else {
+            return;
+        };
+        let i = (0..self.scores.len() as u32)
+            .filter(|&i| self.scores[i as usize].jumps == fewest)
+            .min_by(|&a, &b| {
+                self.scores[a as usize]
+                    .cost
+                    .total_cmp(&self.scores[b as usize].cost)
+            })
+            .expect("a previous solution of the fewest jumps");
+        let s = self.scores[i as usize];
+        for (j, slot) in scores.iter_mut().enumerate() {
+            if slot.is_none_or(|(b, _)| b.jumps > fewest) {
+                let cand = s.then(true, 0.0, zero(j), state(j));
+                if slot.is_none_or(|(b, _)| cand.better(b)) {
+                    *slot = Some((cand, i));
+                }
+            }
+        }
+    }
+
     fn jumps_into(
         &self,
         prev: &[Vec<f64>],
@@ -597,25 +628,7 @@ impl<'a> Ladder<'a> {
             .filter(|&i| self.scores[i as usize].jumps == fewest)
             .collect();
         if self.free_jumps {
-            // A free jump: from the cheapest (the first of the cheapest).
-            let i = *from
-                .iter()
-                .min_by(|&&a, &&b| {
-                    self.scores[a as usize]
-                        .cost
-                        .total_cmp(&self.scores[b as usize].cost)
-                })
-                .expect("a previous solution of the fewest jumps");
-            let s = self.scores[i as usize];
-            for (j, q) in rung.iter().enumerate() {
-                if scores[j].is_none_or(|(b, _)| b.jumps > fewest) {
-                    let cand = s.then(true, 0.0, l1(q), state(j));
-                    if scores[j].is_none_or(|(b, _)| cand.better(b)) {
-                        scores[j] = Some((cand, i));
-                    }
-                }
-            }
-            return;
+            return self.free_jumps_into(&|j| l1(&rung[j]), state, scores);
         }
         // The previous solutions of the fewest jumps in a tree of boxes, each box
         // with its cheapest score: a solution's best jump in passes over every box
@@ -733,6 +746,15 @@ impl<'a> Ladder<'a> {
         }
         let total: usize = rung.iter().map(|b| copies(b)).sum();
         let mut best: Vec<Option<(Score, u32)>> = vec![None; total];
+        // Each copy's distance from zero (L1, joint by joint), once.
+        let mut zeros = Vec::with_capacity(total);
+        for target in &rung {
+            let mut digits = vec![0usize; target.len()];
+            for _ in 0..copies(target) {
+                zeros.push(digits.iter().zip(target).map(|(&d, v)| v[d].abs()).sum());
+                next_digits(&mut digits, target);
+            }
+        }
         let prev = std::mem::take(&mut self.turns);
         let mut to = 0;
         for target in &rung {
@@ -745,9 +767,7 @@ impl<'a> Ladder<'a> {
                         if let Some(src) = m.source(&digits) {
                             let (i, s) = ((from + src) as u32, self.scores[from + src]);
                             let j = to + c;
-                            let zero: f64 =
-                                digits.iter().zip(target).map(|(&d, v)| v[d].abs()).sum();
-                            let cand = s.then(false, step, zero, state_of(j));
+                            let cand = s.then(false, step, zeros[j], state_of(j));
                             keep_better(&mut best[j], cand, i);
                         }
                         next_digits(&mut digits, target);
@@ -760,7 +780,12 @@ impl<'a> Ladder<'a> {
         // Jumps only where no step keeps the fewest jumps.
         let fewest = self.scores.iter().map(|s| s.jumps).min().unwrap_or(0);
         if best.iter().any(|b| b.is_none_or(|(s, _)| s.jumps > fewest)) {
-            self.jumps_into(&flatten(&prev), &flatten(&rung), &state_of, &mut best);
+            if self.free_jumps {
+                // From the cheapest: no joints needed but each copy's distance from 0.
+                self.free_jumps_into(&|j| zeros[j], &state_of, &mut best);
+            } else {
+                self.jumps_into(&flatten(&prev), &flatten(&rung), &state_of, &mut best);
+            }
         }
         self.take_best(best);
         self.turns = rung;
