@@ -45,6 +45,7 @@ def test_the_readme_s_python_example_runs():
     assert scope["out"].converged[:, 0].all()
     assert np.isfinite(scope["near"].q[:, 0]).all()
     assert scope["traj"].max_step.shape == (2,)
+    assert scope["poses"].shape == (1000, 7) and scope["joints"].shape == (1000, 7)
 
 
 def test_the_readme_s_ray_example_runs(tmp_path, monkeypatch):
