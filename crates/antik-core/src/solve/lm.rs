@@ -592,80 +592,6 @@ pub fn random_starts(
     })
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::robot::builtin;
-
-    fn puma() -> FreeChain {
-        builtin("puma560").unwrap().reduce(&[]).unwrap()
-    }
-
-    fn lm(iters: usize) -> LmOptions {
-        LmOptions {
-            max_iter: iters,
-            tol: Tolerance::Pose {
-                pos: 1e-10,
-                rot: 1e-10,
-            },
-            clamp: true,
-            ..LmOptions::default()
-        }
-    }
-
-    #[test]
-    fn the_lm_converges_quadratically_from_a_near_start() {
-        let chain = puma();
-        let q = [0.3, -0.5, 0.2, 0.1, 0.4, -0.2];
-        let target = chain.fk(&q);
-        let mut x: Vec<f64> = q.iter().map(|v| v + 0.05).collect();
-        let st = lm_in_place(&chain, &target, &mut x, &lm(20));
-        assert!(st.converged, "{st:?}");
-        assert!(st.iterations <= 8, "{st:?}");
-        assert!(st.pos_err < 1e-10 && st.rot_err < 1e-10);
-    }
-
-    #[test]
-    fn every_iterate_stays_inside_the_limits() {
-        let chain = puma();
-        // A target only reachable with joint 2 beyond its upper limit: the LM holds
-        // it there and returns its best attempt inside the limits.
-        let hi = chain.joint(1).limits[1];
-        let full = builtin("puma560").unwrap();
-        let mut q = vec![0.2, hi + 0.3, -0.4, 0.1, 0.3, 0.2];
-        let target = full.fk(&q);
-        q[1] = hi - 0.1;
-        let st = lm_in_place(&chain, &target, &mut q, &lm(50));
-        assert!(chain.within_limits(&q), "{q:?}");
-        assert!(!st.converged);
-    }
-
-    #[test]
-    fn toward_moves_a_redundant_solution_nearer_the_reference() {
-        let chain = builtin("panda").unwrap().reduce(&[]).unwrap();
-        let q = [0.2, 0.3, -0.1, -1.5, 0.2, 1.4, 0.5];
-        let target = chain.fk(&q);
-        let r: Vec<f64> = q
-            .iter()
-            .enumerate()
-            .map(|(k, v)| v + 0.15 * (k as f64 - 3.0) / 3.0)
-            .collect();
-        let mut x = q.to_vec();
-        let opt = LmOptions {
-            max_iter: 20,
-            tol: Tolerance::Pose {
-                pos: 1e-5,
-                rot: 1e-4,
-            },
-            clamp: true,
-            ..LmOptions::default()
-        };
-        let st = toward_in_place(&chain, &target, &mut x, &r, &opt, 16).unwrap();
-        assert!(st.converged);
-        assert!(euclidean(&x, &r) < euclidean(&q, &r) - 1e-3);
-    }
-}
-
 /// The collision model a polish keeps clear of: the model, its activation margin.
 #[derive(Clone, Copy, Debug)]
 pub struct Clear<'a> {
@@ -834,5 +760,79 @@ fn collision_rows(
                 a[i * n + j] += row[i] * row[j];
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::builtin;
+
+    fn puma() -> FreeChain {
+        builtin("puma560").unwrap().reduce(&[]).unwrap()
+    }
+
+    fn lm(iters: usize) -> LmOptions {
+        LmOptions {
+            max_iter: iters,
+            tol: Tolerance::Pose {
+                pos: 1e-10,
+                rot: 1e-10,
+            },
+            clamp: true,
+            ..LmOptions::default()
+        }
+    }
+
+    #[test]
+    fn the_lm_converges_quadratically_from_a_near_start() {
+        let chain = puma();
+        let q = [0.3, -0.5, 0.2, 0.1, 0.4, -0.2];
+        let target = chain.fk(&q);
+        let mut x: Vec<f64> = q.iter().map(|v| v + 0.05).collect();
+        let st = lm_in_place(&chain, &target, &mut x, &lm(20));
+        assert!(st.converged, "{st:?}");
+        assert!(st.iterations <= 8, "{st:?}");
+        assert!(st.pos_err < 1e-10 && st.rot_err < 1e-10);
+    }
+
+    #[test]
+    fn every_iterate_stays_inside_the_limits() {
+        let chain = puma();
+        // A target only reachable with joint 2 beyond its upper limit: the LM holds
+        // it there and returns its best attempt inside the limits.
+        let hi = chain.joint(1).limits[1];
+        let full = builtin("puma560").unwrap();
+        let mut q = vec![0.2, hi + 0.3, -0.4, 0.1, 0.3, 0.2];
+        let target = full.fk(&q);
+        q[1] = hi - 0.1;
+        let st = lm_in_place(&chain, &target, &mut q, &lm(50));
+        assert!(chain.within_limits(&q), "{q:?}");
+        assert!(!st.converged);
+    }
+
+    #[test]
+    fn toward_moves_a_redundant_solution_nearer_the_reference() {
+        let chain = builtin("panda").unwrap().reduce(&[]).unwrap();
+        let q = [0.2, 0.3, -0.1, -1.5, 0.2, 1.4, 0.5];
+        let target = chain.fk(&q);
+        let r: Vec<f64> = q
+            .iter()
+            .enumerate()
+            .map(|(k, v)| v + 0.15 * (k as f64 - 3.0) / 3.0)
+            .collect();
+        let mut x = q.to_vec();
+        let opt = LmOptions {
+            max_iter: 20,
+            tol: Tolerance::Pose {
+                pos: 1e-5,
+                rot: 1e-4,
+            },
+            clamp: true,
+            ..LmOptions::default()
+        };
+        let st = toward_in_place(&chain, &target, &mut x, &r, &opt, 16).unwrap();
+        assert!(st.converged);
+        assert!(euclidean(&x, &r) < euclidean(&q, &r) - 1e-3);
     }
 }
