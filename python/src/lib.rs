@@ -154,11 +154,6 @@ fn check_width(width: usize, len: usize, what: &str) -> PyResult<()> {
     Ok(())
 }
 
-/// A pose from a flat row, by the library's one rule (`target_from_row`).
-fn pose_of_row(v: &[f64]) -> Result<glam::DAffine3, String> {
-    antik::io::poses::target_from_row(v)
-}
-
 /// A solver over one robot.
 #[pyclass(name = "Solver", module = "antik._antik", frozen)]
 struct PySolver {
@@ -321,8 +316,10 @@ impl PySolver {
     )> {
         check_width(width, poses.len(), "poses")?;
         let flat = poses.as_slice()?.to_vec();
-        let targets: Vec<Option<glam::DAffine3>> =
-            flat.chunks(width).map(|v| pose_of_row(v).ok()).collect();
+        let targets: Vec<Option<glam::DAffine3>> = flat
+            .chunks(width)
+            .map(|v| antik::io::poses::target_from_row(v).ok())
+            .collect();
         let cost = antik::StepCost::named(cost, weights).map_err(|_| {
             PyValueError::new_err(format!(
                 "cost `{cost}`: expected \"l2\", \"linf\" or \"weighted\" (weighted takes weights, the others none)"
@@ -416,7 +413,7 @@ impl PySolver {
             .chunks(width)
             .enumerate()
             .map(|(r, v)| {
-                pose_of_row(v)
+                antik::io::poses::target_from_row(v)
                     .map_err(|why| PyValueError::new_err(format!("poses: row {r}: {why}")))
             })
             .collect::<PyResult<_>>()?;
@@ -680,7 +677,7 @@ fn tasks_of(flat: &[f64], width: usize) -> PyResult<Vec<glam::DAffine3>> {
     flat.chunks(width)
         .enumerate()
         .map(|(k, v)| {
-            pose_of_row(v)
+            antik::io::poses::target_from_row(v)
                 .and_then(|t| {
                     antik::place::task_poses(&[t])
                         .map(|_| t)
@@ -1111,7 +1108,7 @@ fn view_html(
             .chunks(target_width)
             .enumerate()
             .map(|(k, row)| {
-                pose_of_row(row)
+                antik::io::poses::target_from_row(row)
                     .map_err(|why| PyValueError::new_err(format!("targets: row {k}: {why}")))
             })
             .collect::<PyResult<Vec<_>>>()?;

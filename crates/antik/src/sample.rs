@@ -4,11 +4,8 @@
 
 use crate::math::{Iso, SplitMix64};
 use crate::robot::Chain;
+use crate::robot::chain::random_q;
 use crate::{Result, Robot};
-
-fn random_q(chain: &Chain, rng: &mut SplitMix64) -> Vec<f64> {
-    crate::robot::chain::random_q(chain, rng)
-}
 
 /// Pose files for tests, benchmarks and the ablation (`antik sample`): FK of random
 /// in-limit joint vectors (reachable by construction), optionally with joints near

@@ -99,19 +99,18 @@ fn step_cost(a: &Args, dof: usize) -> anyhow::Result<StepCost> {
     let weights = match &a.weights {
         None => None,
         Some(_) if !a.cost.eq_ignore_ascii_case("weighted") => Some(Vec::new()),
-        Some(w) => Some(
-            w.split(',')
+        Some(w) => {
+            let w: Vec<f64> = w
+                .split(',')
                 .map(|t| t.trim().parse::<f64>())
-                .collect::<Result<Vec<f64>, _>>()
-                .map_err(|_| crate::usage(format!("--weights `{w}`: expected {dof} numbers")))?,
-        ),
+                .collect::<Result<_, _>>()
+                .map_err(|_| crate::usage(format!("--weights `{w}`: expected {dof} numbers")))?;
+            if w.len() != dof || w.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
+                usage_bail!("--weights: need {dof} positive numbers, one a joint");
+            }
+            Some(w)
+        }
     };
-    if let Some(w) = &weights
-        && a.cost.eq_ignore_ascii_case("weighted")
-        && (w.len() != dof || w.iter().any(|v| !(v.is_finite() && *v > 0.0)))
-    {
-        usage_bail!("--weights: need {dof} positive numbers, one a joint");
-    }
     StepCost::named(&a.cost, weights).map_err(|e| {
         crate::usage(match e {
             antik::StepCostError::NoWeights => "--cost weighted needs --weights".into(),

@@ -7,7 +7,6 @@ use antik::Robot;
 use antik::io::output::{Output, check_output};
 use antik::io::poses::write_samples as write_poses;
 use antik::sample::Sampler;
-use std::io::Write;
 use std::path::PathBuf;
 
 /// `antik sample`.
@@ -115,7 +114,6 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         a.joints.then_some(robot.dof()),
         &mut out,
     )
-    .and_then(|w| out.flush().map(|()| w))
     .map_err(|e| antik::Error::write(&partial, e))?;
     drop(out);
     if sampler.exhausted() {

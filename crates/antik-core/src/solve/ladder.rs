@@ -579,10 +579,6 @@ impl<'a> Ladder<'a> {
         .then(false, from_start, l1(q), state)
     }
 
-    /// Into `scores`, the best way into each solution of `rung` by a jump where no
-    /// step that is none keeps the fewest jumps (those whose best way in so far
-    /// has more): from the previous solutions of the fewest jumps (a jump from any
-    /// other has more), the step's cost counted, or free with `free_jumps`.
     /// [`Ladder::jumps_into`] where a jump costs nothing: each solution's best way
     /// in by a jump is from the cheapest previous solution of the fewest jumps (the
     /// first of the cheapest); `zero(j)`: solution j's distance from zero (L1).
@@ -614,6 +610,10 @@ impl<'a> Ladder<'a> {
         }
     }
 
+    /// Into `scores`, the best way into each solution of `rung` by a jump where no
+    /// step that is none keeps the fewest jumps (those whose best way in so far
+    /// has more): from the previous solutions of the fewest jumps (a jump from any
+    /// other has more), the step's cost counted, or free with `free_jumps`.
     fn jumps_into(
         &self,
         prev: &[Vec<f64>],
@@ -621,15 +621,15 @@ impl<'a> Ladder<'a> {
         state: &(dyn Fn(usize) -> f64 + Sync),
         scores: &mut [Option<(Score, u32)>],
     ) {
+        if self.free_jumps {
+            return self.free_jumps_into(&|j| l1(&rung[j]), state, scores);
+        }
         let Some(fewest) = self.scores.iter().map(|s| s.jumps).min() else {
             return;
         };
         let from: Vec<u32> = (0..self.scores.len() as u32)
             .filter(|&i| self.scores[i as usize].jumps == fewest)
             .collect();
-        if self.free_jumps {
-            return self.free_jumps_into(&|j| l1(&rung[j]), state, scores);
-        }
         // The previous solutions of the fewest jumps in a tree of boxes, each box
         // with its cheapest score: a solution's best jump in passes over every box
         // whose cheapest score plus the step to the box is above the best found.

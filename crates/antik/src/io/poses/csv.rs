@@ -1,7 +1,7 @@
 //! CSV pose files (SPEC §3): columns found by name, in any order; `x,y,z,qw,qx,qy,qz`
 //! or `m00..m23`, optional `id`, `seed1..seedn` and `path`.
 
-use super::{LineCap, PoseRecord, Source, joint_fields, line_cap, values_to_pose};
+use super::{LineCap, PoseRecord, Source, joint_fields, line_cap, target_from_row};
 use super::{MAT, QUAT};
 use crate::error::Result;
 use crate::text::clip;
@@ -166,7 +166,7 @@ fn csv_record(
     }
     let pose = match bad {
         Some(m) => Err(m),
-        None => values_to_pose(&vals[..cols.len()]).map_err(|m| format!("row {row}: {m}")),
+        None => target_from_row(&vals[..cols.len()]).map_err(|m| format!("row {row}: {m}")),
     };
     PoseRecord {
         id,

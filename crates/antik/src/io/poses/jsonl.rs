@@ -2,7 +2,7 @@
 //! `m00 … m23`, optional `id`, `seed`, `path`) or a `matrix` of 3 or 4 rows of 4; a
 //! line that repeats a key fails its row.
 
-use super::{LineCap, MAT, PoseRecord, QUAT, Source, line_cap, values_to_pose};
+use super::{LineCap, MAT, PoseRecord, QUAT, Source, line_cap, target_from_row};
 use crate::error::Result;
 use crate::text::clip;
 use serde::de::{Deserialize, Deserializer, Error as _, MapAccess, Visitor};
@@ -152,7 +152,7 @@ fn jsonl_record(text: &str, line: u64, row: u64) -> PoseRecord {
     let pose = if let Some(m) = v.get("matrix") {
         match serde_json::from_str::<Vec<Vec<f64>>>(m.get()) {
             Ok(rs) if (rs.len() == 3 || rs.len() == 4) && rs.iter().all(|r| r.len() == 4) => {
-                values_to_pose(&rs.concat()).map_err(|e| format!("line {line}: {e}"))
+                target_from_row(&rs.concat()).map_err(|e| format!("line {line}: {e}"))
             }
             _ => Err(format!(
                 "line {line}, key `matrix`: expected 3 or 4 rows of 4 numbers"
@@ -163,7 +163,7 @@ fn jsonl_record(text: &str, line: u64, row: u64) -> PoseRecord {
         keys.iter()
             .map(|k| num(k))
             .collect::<std::result::Result<Vec<f64>, _>>()
-            .and_then(|vals| values_to_pose(&vals).map_err(|e| format!("line {line}: {e}")))
+            .and_then(|vals| target_from_row(&vals).map_err(|e| format!("line {line}: {e}")))
     };
     let path = v.get("path").and_then(|raw| {
         let t = raw.get().trim();

@@ -74,8 +74,8 @@ pub const LAST_ROW_TOL: f64 = 1e-9;
 /// a matrix, row by row: every value finite, the rotation rigid, then
 /// orthonormalised) or 16 (a 4×4 matrix, row by row, its last row within
 /// [`LAST_ROW_TOL`] of `[0, 0, 0, 1]`, then as 12). The error says what is wrong.
-pub fn target_from_row(v: &[f64]) -> std::result::Result<glam::DAffine3, String> {
-    values_to_pose(v)
+pub fn target_from_row(v: &[f64]) -> std::result::Result<DAffine3, String> {
+    values_to_iso(v).map(DAffine3::from)
 }
 
 /// A pose from `x y z qw qx qy qz`.
@@ -341,10 +341,6 @@ pub fn parse_npy(bytes: &[u8], file: &str) -> Result<Vec<PoseRecord>> {
 /// `m00 … m23`, optional `id`) or a `matrix` of 3 or 4 rows of 4.
 pub fn parse_jsonl(bytes: &[u8], file: &str) -> Result<Vec<PoseRecord>> {
     parse_bytes(PoseFormat::Jsonl, bytes, file)
-}
-
-fn values_to_pose(v: &[f64]) -> std::result::Result<DAffine3, String> {
-    values_to_iso(v).map(DAffine3::from)
 }
 
 fn values_to_iso(v: &[f64]) -> std::result::Result<Iso, String> {

@@ -1,7 +1,7 @@
 //! NumPy `.npy` pose files (N×4×4, N×3×4 or N×7 `x y z qw qx qy qz`, float64 or
 //! float32, little-endian, C order), and 2-D arrays of joint values (seed files).
 
-use super::{PoseRecord, Source, values_to_pose};
+use super::{PoseRecord, Source, target_from_row};
 use crate::error::{Error, Result};
 use crate::text::clip;
 use std::fs::File;
@@ -64,7 +64,7 @@ impl NpyPoses {
             let row = done + r as u64 + 1;
             out.push(PoseRecord {
                 id: (row - 1).to_string(),
-                pose: values_to_pose(&v).map_err(|m| format!("row {row}: {m}")),
+                pose: target_from_row(&v).map_err(|m| format!("row {row}: {m}")),
                 seed: None,
                 path: None,
             });
