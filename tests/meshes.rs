@@ -16,23 +16,8 @@ use antik_core::robot::chain::GeometryShape;
 use parry3d_f64::math::Vector;
 use parry3d_f64::query::PointQuery;
 use parry3d_f64::shape::{TriMesh as ParryMesh, TriMeshFlags};
-use std::path::PathBuf;
 
-/// The robots folder of example-robot-data, or `None` (said) when not installed.
-pub fn robot_data() -> Option<PathBuf> {
-    match std::env::var_os("ANTIK_ROBOT_DATA").map(PathBuf::from) {
-        Some(p) if p.join("panda_description").is_dir() => Some(p),
-        other => {
-            let why =
-                format!("ANTIK_ROBOT_DATA ({other:?}) is not example-robot-data's robots folder");
-            if std::env::var("REQUIRE_ROBOT_DATA").is_ok_and(|v| v == "1") {
-                panic!("REQUIRE_ROBOT_DATA=1 but {why}");
-            }
-            eprintln!("skipped: {why}");
-            None
-        }
-    }
-}
+pub use crate::support::robot_data;
 
 /// The four arms: URDF (under the robots folder) and tip.
 pub const ARMS: [(&str, &str); 4] = [

@@ -1,33 +1,10 @@
 //! Shared helpers for the integration tests.
 
-use antik_core::kernel::gpu::GpuBackend;
-use antik_core::math::Iso;
-use antik_core::robot::Chain;
-
-/// The GPU backend, or `None` (with a message) where no adapter exists. With
-/// `REQUIRE_GPU=1` a missing adapter fails the test instead.
-pub fn gpu() -> Option<GpuBackend> {
-    match GpuBackend::new() {
-        Ok(g) => Some(g),
-        Err(e) => {
-            if std::env::var("REQUIRE_GPU").is_ok_and(|v| v == "1") {
-                panic!("REQUIRE_GPU=1 but no GPU backend: {e}");
-            }
-            eprintln!("skipping GPU test: {e}");
-            None
-        }
-    }
-}
-
-pub use antik_cli::bench::{SplitMix64 as Rng, random_q};
-
-/// Poses reachable by construction: FK of random in-limit joint vectors.
-pub fn random_targets(chain: &Chain, n: usize, seed: u64) -> (Vec<Vec<f64>>, Vec<Iso>) {
-    let mut rng = Rng(seed);
-    let qs: Vec<Vec<f64>> = (0..n).map(|_| random_q(chain, &mut rng)).collect();
-    let ts = qs.iter().map(|q| chain.fk(q)).collect();
-    (qs, ts)
-}
+// The engine's own test helpers (the GPU, random poses, the robots folder), shared.
+#[allow(dead_code)]
+#[path = "../crates/antik-core/tests/support.rs"]
+mod engine;
+pub use engine::{Rng, gpu, random_q, random_targets, robot_data};
 
 /// The magic, version and padded header of an `.npy` file of `descr` and `shape`.
 pub fn npy_header(descr: &str, shape: &str) -> Vec<u8> {

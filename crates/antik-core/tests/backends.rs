@@ -389,11 +389,15 @@ fn colony_in_world(
     params: ColonyParams,
 ) -> (Colony, antik_core::collision::Model) {
     let chain = builtin(robot).unwrap();
-    let text = std::fs::read_to_string(format!("data/robots/{robot}_spheres.yml")).unwrap();
+    let text = std::fs::read_to_string(crate::support::repo(&format!(
+        "data/robots/{robot}_spheres.yml"
+    )))
+    .unwrap();
     let mut model = antik_core::collision::parse_spheres(&text, "s.yml", &chain).unwrap();
     if !world.is_empty() {
         model.world = antik_core::collision::parse_world(
-            &std::fs::read_to_string(format!("data/worlds/{world}.yml")).unwrap(),
+            &std::fs::read_to_string(crate::support::repo(&format!("data/worlds/{world}.yml")))
+                .unwrap(),
             "w.yml",
         )
         .unwrap();
@@ -417,7 +421,7 @@ fn the_kernels_world_penalty_is_the_f64_penetration() {
         let mut rng = Rng(3);
         let (mut deep, mut clear) = (0, 0);
         for _ in 0..400 {
-            let q = antik_cli::bench::random_q(&chain, &mut rng);
+            let q = antik_core::robot::chain::random_q(&chain, &mut rng);
             let x: Vec<f32> = q.iter().map(|&v| v as f32).collect();
             // By the f64 model: Σ over moving spheres and obstacles of max(0, r − d).
             let c = model.centers(&chain, &q);
@@ -546,7 +550,8 @@ mod self_pairs {
     /// the margin `margin`.
     fn panda_kernel(margin: f64) -> (std::sync::Arc<WalkSpec>, antik_core::robot::Chain, Model) {
         let chain = builtin("panda").unwrap();
-        let text = std::fs::read_to_string("data/robots/panda_spheres.yml").unwrap();
+        let text =
+            std::fs::read_to_string(crate::support::repo("data/robots/panda_spheres.yml")).unwrap();
         let model = antik_core::collision::parse_spheres(&text, "s.yml", &chain).unwrap();
         let free = chain.reduce(&[]).unwrap();
         let (_, targets) = random_targets(&chain, 1, 42);

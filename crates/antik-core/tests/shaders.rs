@@ -2,7 +2,7 @@
 
 #[test]
 fn every_shader_validates() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("crates/antik-core/shaders");
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
     let mut n = 0;
     for entry in std::fs::read_dir(&dir).expect("shaders/") {
         let path = entry.expect("entry").path();

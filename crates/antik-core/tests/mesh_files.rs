@@ -4,7 +4,7 @@
 //! (assimp, Debian's `assimp-utils`, exporting every `.dae` of example-robot-data
 //! to STL), and under arbitrary and mutated bytes.
 
-use crate::meshes::robot_data;
+use crate::support::robot_data;
 use antik_core::collision::fit::{bounds_of, fit};
 use antik_core::collision::mesh::{self, TriMesh};
 use std::path::{Path, PathBuf};

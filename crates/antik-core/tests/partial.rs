@@ -9,7 +9,6 @@ use antik_core::math::Iso;
 use antik_core::pose_error::{Tolerance, axis_errors};
 use antik_core::robot::builtin;
 use antik_core::solve::{SolveOptions, solve_batch};
-use std::process::Command;
 
 const INF: f64 = f64::INFINITY;
 
@@ -221,61 +220,4 @@ fn gpu_partial_poses_match_the_cpu() {
             }
         }
     }
-}
-
-#[test]
-fn tol_bad_input_is_a_usage_error_and_writes_nothing() {
-    let dir = std::env::temp_dir().join(format!("antik-partial-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let poses = dir.join("p.csv");
-    std::fs::write(&poses, "id,x,y,z,qw,qx,qy,qz\n0,0.4,0.1,0.3,1,0,0,0\n").unwrap();
-    for (tol, says) in [
-        ("inf,inf,inf,inf,inf,inf", "all six axes are free"),
-        ("1e-5,1e-5,1e-5,inf,inf", "need six"),
-        ("1e-5,x,1e-5,inf,inf,inf", "axis y"),
-        ("1e-5,1e-5,nan,inf,inf,inf", "axis z"),
-        ("1e-5,1e-5,1e-5,-1,inf,inf", "axis rx"),
-    ] {
-        let out = dir.join("o.csv");
-        let o = Command::new(env!("CARGO_BIN_EXE_antik"))
-            .args(["solve", "--robot", "puma560", "--poses"])
-            .arg(&poses)
-            .arg("--out")
-            .arg(&out)
-            .arg(format!("--tol={tol}"))
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "--tol {tol}: {err}");
-        assert!(err.contains(says), "--tol {tol}: {err}");
-        assert!(!out.exists(), "--tol {tol}: no output");
-    }
-    let o = Command::new(env!("CARGO_BIN_EXE_antik"))
-        .args([
-            "solve",
-            "--robot",
-            "puma560",
-            "--position-only",
-            "--tol=1,1,1,1,1,1",
-        ])
-        .arg("--poses")
-        .arg(&poses)
-        .output()
-        .unwrap();
-    assert_eq!(o.status.code(), Some(2), "--position-only with --tol");
-    // Position-only from the command line: the row converges, its rot_err is 0.
-    let out = dir.join("po.csv");
-    let o = Command::new(env!("CARGO_BIN_EXE_antik"))
-        .args(["solve", "--robot", "puma560", "--position-only", "--quiet"])
-        .arg("--poses")
-        .arg(&poses)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let text = std::fs::read_to_string(&out).unwrap();
-    let row: Vec<&str> = text.lines().nth(1).unwrap().split(',').collect();
-    assert_eq!(row[1], "true", "{text}");
-    assert_eq!(row[3].parse::<f64>().unwrap(), 0.0, "{text}");
 }

@@ -1,8 +1,7 @@
 //! Robot models against facts from outside the code: the paper's numbers, FK worked
 //! out by hand from published DH tables, and eq. (1) multiplied out independently.
 
-use crate::support::{Rng, random_q};
-use antik_cli::experiment::{paper_chain, paper_target};
+use crate::support::{Rng, paper_chain, paper_target, random_q};
 use antik_core::math::Iso;
 use antik_core::pose_error::norm1;
 use antik_core::robot::{Convention, builtin, builtin_names};
