@@ -2,7 +2,6 @@
 //! ([`solutions`]), all written through [`output::Output`] (partial, then rename);
 //! robot files are read by [`crate::Robot`].
 
-mod robot_file;
 mod robots;
 
 pub use robots::{

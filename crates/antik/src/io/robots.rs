@@ -1,7 +1,6 @@
 //! Robots by name or file: a built-in, a TOML DH file or a URDF.
 
-pub use super::robot_file::parse_robot_dh;
-pub use super::robot_file::parse_robot_toml;
+pub use antik_core::robot::{parse_robot_dh, parse_robot_toml};
 use crate::text::clip;
 
 use crate::error::{Error, Result};

@@ -4,7 +4,7 @@
 use crate::error::{Error, Result};
 use crate::math::Iso;
 use crate::robot::{Chain, Convention, DhJoint, DhRobot, JointKind};
-use toml::{Table, Value};
+use ::toml::{Table, Value};
 
 struct Ctx<'a> {
     source: &'a str,
@@ -98,7 +98,7 @@ pub fn parse_robot_toml(text: &str, source: &str) -> Result<Chain> {
 /// Parses a robot file's text into its DH table (not yet checked for rigidity or limits).
 pub fn parse_robot_dh(text: &str, source: &str) -> Result<DhRobot> {
     let cx = Ctx { source };
-    let table: Table = text.parse().map_err(|e: toml::de::Error| Error::Robot {
+    let table: Table = text.parse().map_err(|e: ::toml::de::Error| Error::Robot {
         source_name: source.into(),
         message: format!("not valid TOML: {}", e.message()),
     })?;
