@@ -14,6 +14,7 @@ pub mod error;
 pub mod file;
 pub mod kernel;
 pub mod math;
+pub mod memory;
 pub mod pose_error;
 pub mod robot;
 pub mod solve;

@@ -1,6 +1,7 @@
 //! A cache of fitted spheres: one small JSON file a mesh, named by a hash of what
 //! the fit depends on (the mesh file's bytes, its scale and origin, the error, the
 //! fit's version), so that a second run reads the spheres instead of fitting them.
+//! Its folder is the caller's (the front door reads it from the environment).
 //!
 //! A file read back is checked before it is used, against the mesh itself: its
 //! key, finite spheres within bounds, every piece of the mesh's surface held by a
@@ -14,24 +15,10 @@
 use super::fit::{self, Fit};
 use super::mesh::TriMesh;
 use serde::{Deserialize, Serialize};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The fit's version: a change to the fit that changes its spheres bumps it.
 const VERSION: &str = "antik-fit-1";
-
-/// The cache's folder: `ANTIK_CACHE_DIR` (empty: no cache), else
-/// `$XDG_CACHE_HOME/antik`, else `$HOME/.cache/antik`.
-pub fn default_dir() -> Option<PathBuf> {
-    match std::env::var_os("ANTIK_CACHE_DIR") {
-        Some(d) if d.is_empty() => None,
-        Some(d) => Some(PathBuf::from(d)),
-        None => std::env::var_os("XDG_CACHE_HOME")
-            .filter(|d| !d.is_empty())
-            .map(|d| PathBuf::from(d).join("antik"))
-            .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache/antik"))),
-    }
-    .map(|d| d.join("spheres"))
-}
 
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -628,6 +628,47 @@ pub fn apply_motion32(t: &mut Iso32, kind: JointKind, q: f32) {
     }
 }
 
+/// Why `q` is not a vector of all joints of `chain`: its length, or a value of a
+/// joint that is not finite or (with `limits`) outside its limits. Only the joints
+/// `check` holds are looked at (the free ones of a seed: fixed joints are ignored).
+pub fn joints_error(chain: &Chain, q: &[f64], limits: bool) -> Option<String> {
+    joints_error_of(chain, q, limits, &mut (0..chain.dof()))
+}
+
+/// [`joints_error`] over the joints `check` holds only.
+pub fn joints_error_of(
+    chain: &Chain,
+    q: &[f64],
+    limits: bool,
+    check: &mut dyn Iterator<Item = usize>,
+) -> Option<String> {
+    if q.len() != chain.dof() {
+        return Some(format!(
+            "has {} values, the robot has {} joints",
+            q.len(),
+            chain.dof()
+        ));
+    }
+    for k in check {
+        let (v, [lo, hi]) = (q[k], chain.joints[k].limits);
+        if !v.is_finite() {
+            return Some(format!(
+                "joint {} = {} is not finite",
+                k + 1,
+                crate::text::num(v)
+            ));
+        }
+        if limits && !(v >= lo && v <= hi) {
+            return Some(format!(
+                "joint {} = {} is outside its limits [{lo}, {hi}]",
+                k + 1,
+                crate::text::num(v)
+            ));
+        }
+    }
+    None
+}
+
 /// A uniformly random joint vector within the chain's limits.
 pub fn random_q(chain: &Chain, rng: &mut crate::math::SplitMix64) -> Vec<f64> {
     chain

@@ -16,6 +16,7 @@ pub mod lm;
 mod options;
 mod outcome;
 mod path;
+pub mod plan;
 mod prefer;
 mod problem;
 pub mod stages;

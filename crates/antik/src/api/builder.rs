@@ -280,7 +280,7 @@ impl<'a> SolverBuilder<'a> {
             }
         }
         if let Some(q) = &self.reference {
-            if let Some(why) = super::solver::joints_error(chain, q, false) {
+            if let Some(why) = crate::robot::chain::joints_error(chain, q, false) {
                 return Err(Error::param("reference", "", why));
             }
             opts.reference = Some(free.free_of(q));

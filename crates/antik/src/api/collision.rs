@@ -134,8 +134,12 @@ impl Collision {
                 }
             });
         GeometryOptions {
-            cache: crate::collision::fit_cache::default_dir(),
-            ..GeometryOptions::new(MeshPaths::for_urdf(dir))
+            cache: crate::io::env::fit_cache_dir(),
+            ..GeometryOptions::new(MeshPaths {
+                urdf_dir: dir,
+                packages: Vec::new(),
+                search: crate::io::env::ros_package_path(),
+            })
         }
     }
 

@@ -4,7 +4,7 @@ use super::{Outcome, Paths, Pose, Prefer, Robot, SolverBuilder, Status};
 use crate::error::{Error, Result};
 use crate::kernel::{BackendInfo, Kernel};
 use crate::math::Iso;
-use crate::robot::{Chain, FreeChain};
+use crate::robot::FreeChain;
 use crate::solve::{PoseOutcome, Problem, SolveOptions, SolveTime};
 use glam::DAffine3;
 use std::sync::Mutex;
@@ -25,46 +25,6 @@ impl std::fmt::Debug for Solver {
             .field("backend", &self.info)
             .finish()
     }
-}
-
-/// Why `q` is not a vector of all joints of `chain`: its length, or a value of a
-/// joint that is not finite or (with `limits`) outside its limits. Only the joints
-/// `check` holds are looked at (the free ones of a seed: fixed joints are ignored).
-pub(crate) fn joints_error(chain: &Chain, q: &[f64], limits: bool) -> Option<String> {
-    joints_error_of(chain, q, limits, &mut (0..chain.dof()))
-}
-
-fn joints_error_of(
-    chain: &Chain,
-    q: &[f64],
-    limits: bool,
-    check: &mut dyn Iterator<Item = usize>,
-) -> Option<String> {
-    if q.len() != chain.dof() {
-        return Some(format!(
-            "has {} values, the robot has {} joints",
-            q.len(),
-            chain.dof()
-        ));
-    }
-    for k in check {
-        let (v, [lo, hi]) = (q[k], chain.joints[k].limits);
-        if !v.is_finite() {
-            return Some(format!(
-                "joint {} = {} is not finite",
-                k + 1,
-                crate::text::num(v)
-            ));
-        }
-        if limits && !(v >= lo && v <= hi) {
-            return Some(format!(
-                "joint {} = {} is outside its limits [{lo}, {hi}]",
-                k + 1,
-                crate::text::num(v)
-            ));
-        }
-    }
-    None
 }
 
 impl Solver {
@@ -250,7 +210,8 @@ impl Solver {
     /// usable: the solve starts from it clamped ([`Solver::clamped_seed`]).
     pub fn seed_error(&self, q: &[f64]) -> Option<String> {
         let free = &mut self.free.free.iter().copied();
-        joints_error_of(&self.free.chain, q, false, free).map(|why| format!("seed {why}"))
+        crate::robot::chain::joints_error_of(&self.free.chain, q, false, free)
+            .map(|why| format!("seed {why}"))
     }
 
     /// A seed as the solve starts from it: each free joint clamped into its

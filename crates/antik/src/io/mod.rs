@@ -68,6 +68,7 @@ pub fn read_bytes(path: &Path, max: u64, what: &str) -> crate::Result<Vec<u8>> {
     })
 }
 
+pub mod env;
 pub mod memory;
 pub mod npz;
 pub mod output;

@@ -1,7 +1,7 @@
 //! Robots by name or file: a built-in, a TOML DH file or a URDF.
 
-pub use antik_core::robot::{parse_robot_dh, parse_robot_toml};
 use crate::text::clip;
+pub use antik_core::robot::{parse_robot_dh, parse_robot_toml};
 
 use crate::error::{Error, Result};
 use crate::robot::{Chain, builtin, builtin_names};

@@ -30,28 +30,12 @@ pub struct MeshPaths {
     pub urdf_dir: Option<PathBuf>,
     /// `NAME=DIR` pairs, tried first, in order.
     pub packages: Vec<(String, PathBuf)>,
-    /// The folders of `ROS_PACKAGE_PATH` (each a package, or a folder of packages),
-    /// tried after [`MeshPaths::packages`].
+    /// Folders searched after [`MeshPaths::packages`], each a package or a folder of
+    /// packages (the front door's are those of `ROS_PACKAGE_PATH`).
     pub search: Vec<PathBuf>,
 }
 
 impl MeshPaths {
-    /// Paths for a URDF in `urdf_dir`, with the folders of `ROS_PACKAGE_PATH`.
-    pub fn for_urdf(urdf_dir: Option<PathBuf>) -> MeshPaths {
-        let search = std::env::var_os("ROS_PACKAGE_PATH")
-            .map(|v| {
-                std::env::split_paths(&v)
-                    .filter(|p| !p.as_os_str().is_empty())
-                    .collect()
-            })
-            .unwrap_or_default();
-        MeshPaths {
-            urdf_dir,
-            packages: Vec::new(),
-            search,
-        }
-    }
-
     /// The file a URDF's mesh name points to, or why it points nowhere.
     pub fn resolve(&self, name: &str) -> Result<PathBuf, String> {
         if let Some(rest) = name.strip_prefix("package://") {
