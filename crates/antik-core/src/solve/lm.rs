@@ -179,6 +179,66 @@ pub fn refine_lm(chain: &FreeChain, target: &Iso, x0: &[f64], opt: &LmOptions) -
 
 /// [`refine_lm`] on `x` in place, without allocating: the hot path of `solve`.
 pub fn lm_in_place(chain: &FreeChain, target: &Iso, x: &mut [f64], opt: &LmOptions) -> LmStat {
+    lm_loop(chain, target, x, opt, &PoseOnly)
+}
+
+/// What a Levenberg–Marquardt loop minimises besides the pose error (its 6 rows,
+/// masked by the tolerance): nothing ([`PoseOnly`]), or one row per collision
+/// check closer than a margin ([`Clear`]).
+trait Rows {
+    /// The extra rows' state at an iterate (for [`Clear`], the spheres' centres
+    /// and the checks closer than the margin).
+    type At;
+    /// Whether a start that already meets the tolerances is the answer, with no
+    /// system solved (the usual case for a refined ant).
+    const MET_IS_ANSWER: bool;
+    /// The state at the free joints `x` and its rows' summed squares.
+    fn at(&self, chain: &FreeChain, x: &[f64]) -> (Self::At, f64);
+    /// Adds the rows of `at` (at `x`) to the normal equations `a`, `g`.
+    fn add(
+        &self,
+        chain: &FreeChain,
+        x: &[f64],
+        at: &Self::At,
+        a: &mut [f64; NV * NV],
+        g: &mut [f64; NV],
+    );
+    /// Whether `at` is clear: with the tolerances met, the loop is done.
+    fn clear(&self, at: &Self::At) -> bool;
+}
+
+/// The pose error alone.
+struct PoseOnly;
+
+impl Rows for PoseOnly {
+    type At = ();
+    const MET_IS_ANSWER: bool = true;
+
+    #[inline]
+    fn at(&self, _: &FreeChain, _: &[f64]) -> ((), f64) {
+        ((), 0.0)
+    }
+
+    #[inline]
+    fn add(&self, _: &FreeChain, _: &[f64], _: &(), _: &mut [f64; NV * NV], _: &mut [f64; NV]) {}
+
+    #[inline]
+    fn clear(&self, _: &()) -> bool {
+        true
+    }
+}
+
+/// The one Levenberg–Marquardt loop: the pose error's rows and `rows`' extra ones,
+/// every iterate within the limits with `opt.clamp` (else wrapped into them at the
+/// end). `converged` means the pose is met, every joint inside its limits and the
+/// extra rows clear.
+fn lm_loop<R: Rows>(
+    chain: &FreeChain,
+    target: &Iso,
+    x: &mut [f64],
+    opt: &LmOptions,
+    rows: &R,
+) -> LmStat {
     let n = x.len();
     if opt.clamp {
         chain.clamp_to_limits(x);
@@ -186,24 +246,25 @@ pub fn lm_in_place(chain: &FreeChain, target: &Iso, x: &mut [f64], opt: &LmOptio
     let mut lambda = opt.lambda;
     let mut fr = [Iso::IDENTITY; NV];
     let mut tool = chain.frames_into(x, &mut fr);
-    // A start that already meets the tolerances (the usual case for a refined ant)
-    // needs no system: its errors are the answer.
-    let (pe, re, met) = opt.tol.check(&tool, target);
-    if met {
-        if !opt.clamp {
-            chain.wrap_into_limits(x);
+    if R::MET_IS_ANSWER {
+        let (pe, re, met) = opt.tol.check(&tool, target);
+        if met {
+            if !opt.clamp {
+                chain.wrap_into_limits(x);
+            }
+            return LmStat {
+                collides: false,
+                converged: chain.within_limits(x),
+                pos_err: pe,
+                rot_err: re,
+                iterations: 0,
+            };
         }
-        return LmStat {
-            collides: false,
-            converged: chain.within_limits(x),
-            pos_err: pe,
-            rot_err: re,
-            iterations: 0,
-        };
     }
     let obj = Objective::new(target, &opt.tol);
     let mut e = obj.err(&tool);
-    let mut cost: f64 = e.iter().map(|v| v * v).sum();
+    let (mut at, extra) = rows.at(chain, x);
+    let mut cost: f64 = e.iter().map(|v| v * v).sum::<f64>() + extra;
     let mut jac = [[0.0f64; 6]; NV];
     let mut a = [0.0f64; NV * NV];
     let mut g = [0.0f64; NV];
@@ -212,11 +273,12 @@ pub fn lm_in_place(chain: &FreeChain, target: &Iso, x: &mut [f64], opt: &LmOptio
     let mut xn = [0.0f64; NV];
     let mut frn = [Iso::IDENTITY; NV];
     let mut iterations = 0;
-    while iterations < opt.max_iter && !obj.done(&tool, &e) {
+    while iterations < opt.max_iter && !(obj.done(&tool, &e) && rows.clear(&at)) {
         iterations += 1;
         geometric_jacobian(chain, &fr[..n], &tool, &mut jac);
         obj.mask_columns(&mut jac[..n]);
         normal_equations(&jac[..n], &e, &mut a, &mut g);
+        rows.add(chain, x, &at, &mut a, &mut g);
         let mut improved = false;
         for _ in 0..8 {
             let solved = damped_step(chain, x, &a, &g, lambda, opt.clamp, &mut m, &mut step);
@@ -232,12 +294,14 @@ pub fn lm_in_place(chain: &FreeChain, target: &Iso, x: &mut [f64], opt: &LmOptio
             }
             let tooln = chain.frames_into(&xn[..n], &mut frn);
             let en = obj.err(&tooln);
-            let costn: f64 = en.iter().map(|v| v * v).sum();
+            let (atn, extran) = rows.at(chain, &xn[..n]);
+            let costn: f64 = en.iter().map(|v| v * v).sum::<f64>() + extran;
             if costn < cost {
                 x.copy_from_slice(&xn[..n]);
                 fr = frn;
                 tool = tooln;
                 e = en;
+                at = atn;
                 cost = costn;
                 lambda = (lambda / 5.0).max(1e-12);
                 improved = true;
@@ -256,7 +320,7 @@ pub fn lm_in_place(chain: &FreeChain, target: &Iso, x: &mut [f64], opt: &LmOptio
     let (pe, re, met) = opt.tol.check(&tool, target);
     LmStat {
         collides: false,
-        converged: inside && met,
+        converged: inside && met && rows.clear(&at),
         pos_err: pe,
         rot_err: re,
         iterations,
@@ -623,79 +687,38 @@ pub fn lm_clear_in_place(
     opt: &LmOptions,
     clear: &Clear,
 ) -> LmStat {
-    let n = x.len();
-    if opt.clamp {
-        chain.clamp_to_limits(x);
-    }
-    let obj = Objective::new(target, &opt.tol);
-    let (model, full) = (clear.model, &chain.chain);
-    let mut terms = Vec::new();
-    // The cost, the pose error and the penalty terms at `x`.
-    let eval = |x: &[f64],
-                terms: &mut Vec<crate::collision::Term>|
-     -> (f64, [f64; 6], Iso, Vec<[f64; 3]>) {
-        let mut fr = [Iso::IDENTITY; NV];
-        let tool = chain.frames_into(x, &mut fr);
-        let e = obj.err(&tool);
+    lm_loop(chain, target, x, opt, clear)
+}
+
+/// A collision model's rows: one per check closer than the margin, its residual
+/// `margin − distance`.
+impl Rows for Clear<'_> {
+    /// The spheres' centres and the checks closer than the margin.
+    type At = (Vec<[f64; 3]>, Vec<crate::collision::Term>);
+    const MET_IS_ANSWER: bool = false;
+
+    fn at(&self, chain: &FreeChain, x: &[f64]) -> (Self::At, f64) {
         let q = chain.full_q(x);
-        let c = model.centers(full, &q);
-        model.terms(&c, clear.margin, terms);
-        let cost = e.iter().map(|v| v * v).sum::<f64>()
-            + terms.iter().map(|t| t.depth * t.depth).sum::<f64>();
-        (cost, e, tool, c)
-    };
-    let (mut cost, mut e, mut tool, mut centers) = eval(x, &mut terms);
-    let mut lambda = opt.lambda;
-    let (mut jac, mut a, mut g) = ([[0.0f64; 6]; NV], [0.0f64; NV * NV], [0.0f64; NV]);
-    let (mut m, mut step, mut xn) = ([0.0f64; NV * NV], [0.0f64; NV], [0.0f64; NV]);
-    let mut fr = [Iso::IDENTITY; NV];
-    let mut iterations = 0;
-    let done = |tool: &Iso, e: &[f64; 6], c: &[[f64; 3]]| obj.done(tool, e) && model.free(c);
-    while iterations < opt.max_iter && !done(&tool, &e, &centers) {
-        iterations += 1;
-        chain.frames_into(x, &mut fr);
-        geometric_jacobian(chain, &fr[..n], &tool, &mut jac);
-        obj.mask_columns(&mut jac[..n]);
-        normal_equations(&jac[..n], &e, &mut a, &mut g);
-        collision_rows(chain, x, &centers, &terms, model, &mut a, &mut g);
-        let mut improved = false;
-        for _ in 0..8 {
-            if !damped_step(chain, x, &a, &g, lambda, opt.clamp, &mut m, &mut step) {
-                lambda *= 10.0;
-                continue;
-            }
-            for i in 0..n {
-                xn[i] = x[i] + step[i];
-            }
-            if opt.clamp {
-                chain.clamp_to_limits(&mut xn[..n]);
-            }
-            let mut tn = Vec::new();
-            let (cn, en, tooln, cen) = eval(&xn[..n], &mut tn);
-            if cn < cost {
-                x.copy_from_slice(&xn[..n]);
-                (cost, e, tool, centers, terms) = (cn, en, tooln, cen, tn);
-                lambda = (lambda / 5.0).max(1e-12);
-                improved = true;
-                break;
-            }
-            lambda *= 8.0;
-        }
-        if !improved {
-            break;
-        }
+        let c = self.model.centers(&chain.chain, &q);
+        let mut terms = Vec::new();
+        self.model.terms(&c, self.margin, &mut terms);
+        let cost = terms.iter().map(|t| t.depth * t.depth).sum::<f64>();
+        ((c, terms), cost)
     }
-    if !opt.clamp {
-        chain.wrap_into_limits(x);
+
+    fn add(
+        &self,
+        chain: &FreeChain,
+        x: &[f64],
+        at: &Self::At,
+        a: &mut [f64; NV * NV],
+        g: &mut [f64; NV],
+    ) {
+        collision_rows(chain, x, &at.0, &at.1, self.model, a, g);
     }
-    let inside = chain.within_limits(x);
-    let (pe, re, met) = opt.tol.check(&tool, target);
-    LmStat {
-        collides: false,
-        converged: inside && met && model.free(&centers),
-        pos_err: pe,
-        rot_err: re,
-        iterations,
+
+    fn clear(&self, at: &Self::At) -> bool {
+        self.model.free(&at.0)
     }
 }
 
