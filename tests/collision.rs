@@ -954,6 +954,138 @@ fn spheres_along_the_links_cover_every_link_a_prismatic_boom_too() {
 }
 
 #[test]
+fn sphere_files_come_from_one_rule_whose_errors_name_the_option() {
+    // Collision::sphere_file is what `antik spheres` writes, to the byte; its default
+    // comment names the command that makes the same file.
+    let robot = Robot::builtin("stanford").unwrap();
+    let opts = antik::SphereOptions {
+        from: antik::SphereSource::Links,
+        radius: 0.05,
+        samples: 300,
+        ..Default::default()
+    };
+    let file = Collision::sphere_file(&robot, &opts).unwrap();
+    assert_eq!(file.from, antik::SphereSource::Links);
+    let (code, out, err) = antik(&[
+        "spheres",
+        "--robot",
+        "stanford",
+        "--from",
+        "links",
+        "--radius",
+        "0.05",
+        "--samples",
+        "300",
+        "--out",
+        "-",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(file.yaml, out);
+    // The built-in has no geometry: auto is the links.
+    let auto = antik::SphereOptions {
+        radius: 0.05,
+        samples: 300,
+        ..Default::default()
+    };
+    assert_eq!(Collision::sphere_file(&robot, &auto).unwrap().yaml, out);
+    for (opts, name) in [
+        (
+            antik::SphereOptions {
+                radius: -1.0,
+                ..Default::default()
+            },
+            "radius",
+        ),
+        (
+            antik::SphereOptions {
+                max_error: Some(f64::NAN),
+                ..Default::default()
+            },
+            "max_error",
+        ),
+        (
+            antik::SphereOptions {
+                samples: 0,
+                ..Default::default()
+            },
+            "samples",
+        ),
+        (
+            antik::SphereOptions {
+                srdf: Some("x.srdf".into()),
+                ..Default::default()
+            },
+            "srdf",
+        ),
+    ] {
+        match Collision::sphere_file(&robot, &opts) {
+            Err(antik::Error::Parameter { name: n, .. }) => assert_eq!(n, name),
+            other => panic!("{name}: {other:?}"),
+        }
+    }
+    assert_eq!("meshes".parse(), Ok(antik::SphereSource::Geometry));
+    assert!("mesh".parse::<antik::SphereSource>().is_err());
+    // The command line words them with its flags, exit 2.
+    for (args, says) in [
+        (vec!["--samples", "0"], "--samples 0: must be at least 1"),
+        (
+            vec!["--max-error", "0"],
+            "--max-error 0: must be a positive length",
+        ),
+        (
+            vec!["--srdf", "x.srdf"],
+            "--srdf x.srdf: applies to spheres from the URDF's geometry",
+        ),
+    ] {
+        let mut a = vec!["spheres", "--robot", "stanford", "--out", "-"];
+        a.extend(args);
+        let (code, _, err) = antik(&a);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains(says), "{err}");
+    }
+}
+
+#[test]
+fn a_solver_s_clearance_is_its_collision_model_s() {
+    let robot = Robot::builtin("ur5").unwrap();
+    let c = Collision::from_files(
+        &robot,
+        "data/robots/ur5_spheres.yml".as_ref(),
+        Some("data/worlds/table_boxes.yml".as_ref()),
+    )
+    .unwrap();
+    let solver = Solver::builder(&robot).collision(&c).build().unwrap();
+    let plain = Solver::builder(&robot).build().unwrap();
+    assert!(solver.has_collision() && !plain.has_collision());
+    let mut rng = SplitMix64(3);
+    let (mut free, mut hit) = (0, 0);
+    for _ in 0..100 {
+        let q = antik_cli::bench::random_q(robot.chain(), &mut rng);
+        assert_eq!(
+            solver.clearance(&q).unwrap(),
+            c.clearance(&robot, &q).unwrap()
+        );
+        let f = solver.is_free(&q).unwrap();
+        assert_eq!(f, c.is_free(&robot, &q).unwrap());
+        if f {
+            free += 1
+        } else {
+            hit += 1
+        }
+        assert_eq!(plain.clearance(&q).unwrap(), None);
+        assert!(plain.is_free(&q).unwrap());
+    }
+    assert!(free > 0 && hit > 0, "{free} free, {hit} colliding");
+    let e = solver.clearance(&[0.0; 5]).unwrap_err().to_string();
+    assert!(e.contains("`q`") && e.contains("5 values"), "{e}");
+    assert!(
+        solver
+            .is_free(&[0.0, f64::NAN, 0.0, 0.0, 0.0, 0.0])
+            .is_err()
+    );
+}
+
+#[test]
 fn curobo_sphere_files_say_what_they_mean() {
     let robot = Robot::builtin("panda").unwrap();
     let parse = |text: &str| Collision::from_yaml(&robot, text, "s.yml", None);

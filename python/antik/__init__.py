@@ -21,7 +21,8 @@ import numpy as np
 
 from . import _antik
 
-__all__ = ["Robot", "Solver", "Result", "BUILTINS", "reach", "merge_reach", "place", "view", "View"]
+__all__ = ["Robot", "Solver", "Result", "BUILTINS", "reach", "merge_reach", "place", "view", "View",
+           "spheres"]
 
 BUILTINS = list(_antik.BUILTINS)
 
@@ -35,6 +36,10 @@ class Robot:
     """
 
     def __init__(self, core):
+        if not isinstance(core, _antik.Robot):
+            raise TypeError(
+                f"Robot({core!r}): make a robot with Robot.builtin(name), "
+                "Robot.from_urdf(path, base, tip) or Robot.from_toml(path)")
         self._core = core
 
     @staticmethod
@@ -94,6 +99,11 @@ class Robot:
         poses, q = self._core.sample_flat(int(count), int(seed), int(near_limit), fixes,
                                           bool(unreachable))
         return np.asarray(poses).reshape(-1, 7), np.asarray(q).reshape(-1, self.n)
+
+    @property
+    def source(self) -> str:
+        """Where the robot was read from: its file, or ``built-in NAME``."""
+        return self._core.source
 
     def __repr__(self) -> str:
         return repr(self._core)
@@ -439,6 +449,26 @@ class Solver:
                 "angle": np.asarray(angle), "jumps": int(jumps), "cost": float(total),
                 "segments": int(segments), "state_cost": float(state), "smoothed": int(smoothed)}
 
+    def clearance(self, q) -> dict:
+        """The clearance of joint vectors ``q`` ((n,) or (N, n), all joints) with the
+        solver's collision model, as ``antik clearance`` measures it: ``distance``
+        (robot units, signed: below 0 is a collision; NaN with nothing to check),
+        ``link`` and ``other`` (the closest pair: a link, and an obstacle or a link),
+        and ``free`` (collision-free, buffers counted). Arrays of N (lists for the
+        names), or single values for one vector. ValueError without ``spheres`` or
+        ``world``, or on a row that is not n finite joints (its index named)."""
+        a = np.asarray(q, dtype=np.float64)
+        n = self.robot.n
+        if a.ndim not in (1, 2) or a.shape[-1] != n:
+            raise ValueError(f"q: expected shape ({n},) or (N, {n}), got {a.shape}")
+        d, link, other, free = self._core.clearance_flat(np.ascontiguousarray(a.reshape(-1)))
+        out = {"distance": np.asarray(d), "link": list(link), "other": list(other),
+               "free": np.asarray(free)}
+        if a.ndim == 1:
+            return {"distance": float(out["distance"][0]), "link": out["link"][0],
+                    "other": out["other"][0], "free": bool(out["free"][0])}
+        return out
+
     def solve_path(self, poses, q0=None, max_step: float = 0.5) -> Result:
         """The former name of ``solve_trajectory`` ("path" now names the planner,
         ``plan_path``); it warns and calls it."""
@@ -531,6 +561,36 @@ def merge_reach(parts) -> dict:
     fingerprint, grid and robot; all with ``q`` or none): anything else raises
     ValueError naming what does not fit."""
     return _antik.merge_reach(list(parts))
+
+
+def spheres(robot: Robot, source: str = "auto", *, radius: float = 0.06, max_error=None,
+            package_paths: dict | None = None, srdf=None, hold: dict | None = None,
+            samples: int = 2000) -> str:
+    """A sphere model of ``robot`` (cuRobo's robot-config YAML, as text), made as
+    ``antik spheres`` makes it, to the byte: ``source="collision"`` covers the URDF's
+    geometry (``<collision>`` primitives within ``max_error``, default 0.02 m; meshes
+    fitted within it, default 0.01 m; ``<visual>`` where a link has none), found
+    through ``package_paths={"NAME": dir}``, ``ROS_PACKAGE_PATH`` and a folder NAME
+    above the URDF's; ``source="links"`` puts spheres of ``radius`` along the links;
+    ``"auto"`` takes the geometry when the robot has any. The ignore list holds the
+    adjacent links and the pairs in contact in 95 % of ``samples`` random
+    configurations and at home, or with ``srdf`` (MoveIt's SRDF, geometry only) its
+    ``<disable_collisions>`` pairs; ``hold={"JOINT": value}`` places joints beside
+    the chain. Notes on the geometry come as warnings. The text's comment names the
+    ``antik spheres`` command that makes the same file. ValueError names the
+    option at fault."""
+    if not isinstance(robot, Robot):
+        raise TypeError("robot: expected an antik.Robot")
+    if isinstance(samples, bool) or int(samples) != samples or samples < 0:
+        raise ValueError(f"samples: expected a whole number ≥ 1, got {samples!r}")
+    yaml, notes, _ = _antik.spheres(
+        robot._core, str(source), float(radius), None if max_error is None else float(max_error),
+        [(str(k), os.fspath(v)) for k, v in (package_paths or {}).items()],
+        None if srdf is None else os.fspath(srdf),
+        [(str(k), float(v)) for k, v in (hold or {}).items()], int(samples))
+    for n in notes:
+        warnings.warn(n, UserWarning, stacklevel=2)
+    return yaml
 
 
 _PLACE_KEYS = ("region", "z", "z_range", "yaw_steps", "step", "map", "mount", "confirm",

@@ -19,6 +19,8 @@ class Robot:
     def name(self) -> str: ...
     @property
     def limits(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def source(self) -> str: ...
     def fk(self, q: npt.ArrayLike) -> npt.NDArray[np.float64]: ...
     def sample(
         self,
@@ -80,6 +82,7 @@ class Solver:
         first_row: int = ...,
         rows: Optional[Sequence[int]] = ...,
     ) -> Result: ...
+    def clearance(self, q: npt.ArrayLike) -> Dict[str, Any]: ...
     def solve_trajectory(
         self,
         poses: npt.ArrayLike,
@@ -124,6 +127,17 @@ def reach(
     **solver_options: Any,
 ) -> Dict[str, Any]: ...
 def merge_reach(parts: Sequence[Mapping[str, Any]]) -> Dict[str, Any]: ...
+def spheres(
+    robot: Robot,
+    source: str = ...,
+    *,
+    radius: float = ...,
+    max_error: Optional[float] = ...,
+    package_paths: Optional[Mapping[str, Union[str, PathLike[str]]]] = ...,
+    srdf: Optional[Union[str, PathLike[str]]] = ...,
+    hold: Optional[Mapping[str, float]] = ...,
+    samples: int = ...,
+) -> str: ...
 def place(
     robot: Robot,
     tasks: npt.ArrayLike,

@@ -3,6 +3,7 @@
 //! returns flat, C-contiguous float64 arrays.
 
 mod args;
+mod collision;
 mod place;
 mod plan;
 mod reach;
@@ -24,5 +25,6 @@ fn _antik(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(view::view_html, m)?)?;
     m.add_function(wrap_pyfunction!(view::save_page, m)?)?;
     m.add_function(wrap_pyfunction!(place::heights, m)?)?;
+    m.add_function(wrap_pyfunction!(collision::spheres, m)?)?;
     Ok(())
 }

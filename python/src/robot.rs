@@ -42,6 +42,12 @@ impl PyRobot {
         self.inner.dof()
     }
 
+    /// Where it was read from: its file, or `built-in NAME`.
+    #[getter]
+    fn source(&self) -> String {
+        self.inner.chain().source.clone()
+    }
+
     #[getter]
     fn name(&self) -> String {
         self.inner.name().to_string()

@@ -2,7 +2,10 @@
 published DH tables, the bundled sphere and world files read here, and the
 clearance (sphere–box, sphere–half-space, sphere–sphere distances minus radii) in
 numpy."""
+import os
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -358,3 +361,77 @@ def test_a_finger_beside_the_chain_is_checked_where_it_is_held(tmp_path):
         antik.Solver(r, backend="cpu", world=world, hold={"thumb": 0.1})
     with pytest.raises(ValueError, match="hold"):
         antik.Solver(r, backend="cpu", hold={"grip": 0.1})
+
+
+@pytest.mark.parametrize("robot,scene", [("panda", "cubby"), ("ur5", "table_boxes")])
+def test_solver_clearance_is_the_independent_computation(robot, scene):
+    # Solver.clearance of random configurations, colliding ones included, against
+    # the distances computed here; one vector gives single values.
+    spheres_file = ROOT / f"data/robots/{robot}_spheres.yml"
+    world_file = ROOT / f"data/worlds/{scene}.yml"
+    spheres, ignore = read_spheres(spheres_file)
+    world = read_world(world_file)
+    r = antik.Robot.builtin(robot)
+    s = antik.Solver(r, backend="cpu", spheres=spheres_file, world=world_file)
+    rng = np.random.default_rng(5)
+    lim = r.limits
+    qs = lim[:, 0] + (lim[:, 1] - lim[:, 0]) * rng.random((200, r.n))
+    got = s.clearance(qs)
+    assert got["distance"].shape == (200,) and got["free"].dtype == bool
+    free = 0
+    for k, q in enumerate(qs):
+        d, ok = clearance(robot, spheres, ignore, world, q)
+        assert abs(got["distance"][k] - d) < 1e-9, (k, got["distance"][k], d)
+        assert got["free"][k] == ok, k
+        free += ok
+    assert 0 < free < 200, "both free and colliding configurations are checked"
+    one = s.clearance(qs[0])
+    assert one["distance"] == got["distance"][0] and one["link"] == got["link"][0]
+    assert isinstance(one["free"], bool)
+    with pytest.raises(ValueError, match="no collision model"):
+        antik.Solver(r, backend="cpu").clearance(qs[0])
+    bad = qs[:3].copy()
+    bad[1, 2] = np.nan
+    with pytest.raises(ValueError, match="row 1"):
+        s.clearance(bad)
+    with pytest.raises(ValueError, match="expected shape"):
+        s.clearance(qs[:, :2])
+
+
+def test_spheres_is_antik_spheres_to_the_byte(tmp_path):
+    # antik.spheres and the command line share the library's rule: the same file for
+    # the same options, from the links and from a URDF's geometry.
+    sys.path.insert(0, str(Path(__file__).parent))
+    from test_antik import antik_binary
+    exe = antik_binary()
+    if exe is None:
+        if os.environ.get("CI"):
+            pytest.fail("no antik binary: run cargo build first")
+        pytest.skip("no antik binary")
+    urdf = "data/robots/puma560.urdf"
+    cases = [
+        (antik.Robot.builtin("stanford"), dict(source="links", radius=0.05, samples=300),
+         ["--robot", "stanford", "--from", "links", "--radius", "0.05", "--samples", "300"]),
+        (antik.Robot.from_urdf(urdf), dict(samples=200),
+         ["--robot", urdf, "--samples", "200"]),
+        (antik.Robot.from_urdf(urdf), dict(source="links", samples=100),
+         ["--robot", urdf, "--from", "links", "--samples", "100"]),
+    ]
+    for robot, kw, args in cases:
+        cli = subprocess.run([str(exe), "spheres", *args, "--out", "-"], cwd=ROOT, check=True,
+                             capture_output=True, text=True).stdout
+        py = antik.spheres(robot, **kw)
+        assert py == cli, args
+        # The text is a sphere model the solver reads.
+        model = tmp_path / "s.yml"
+        model.write_text(py)
+        s = antik.Solver(robot, backend="cpu", spheres=model)
+        assert s.clearance(np.zeros(robot.n))["link"] != ""
+    stanford = antik.Robot.builtin("stanford")
+    for kw, says in [(dict(radius=-1), "radius"), (dict(max_error=0.0), "max_error"),
+                     (dict(samples=0), "samples"), (dict(source="mesh"), "source"),
+                     (dict(source="links", srdf="x.srdf"), "srdf")]:
+        with pytest.raises(ValueError, match=says):
+            antik.spheres(stanford, **kw)
+    with pytest.raises(TypeError, match="Robot.builtin"):
+        antik.Robot("ur5")

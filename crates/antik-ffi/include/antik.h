@@ -214,6 +214,50 @@ struct AntikCollision *antik_collision_from_files_ex(const struct AntikRobot *ro
                                                      size_t n_package_paths,
                                                      double max_error);
 
+// The clearance of `n` joint vectors of `robot` (`q`: n·dof values, all joints)
+// with `collision`, as `antik clearance` measures it: `distance_out[i]` (robot
+// units, signed: below 0 is a collision; NaN where there is nothing to check)
+// and, unless NULL, `free_out[i]` (1: collision-free, buffers counted; 0: not).
+// A vector that is not dof finite values fails the call, its index named.
+//
+// # Safety
+// `collision` and `robot` are live handles; `q` holds n·dof readable doubles,
+// `distance_out` n writable doubles, `free_out` NULL or n writable bytes.
+int32_t antik_clearance(const struct AntikCollision *collision,
+                        const struct AntikRobot *robot,
+                        const double *q,
+                        size_t n,
+                        double *distance_out,
+                        uint8_t *free_out);
+
+// A sphere model of `robot` as `antik spheres` writes it, to the byte (cuRobo's
+// YAML, its comment naming the command): `source` `"collision"` (the URDF's
+// geometry: primitives covered, meshes fitted within `max_error`, 0: 0.02 m and
+// 0.01 m), `"links"` (spheres of `radius` along the links, 0: 0.06) or NULL /
+// `"auto"` (the geometry when the robot has any); `srdf` (NULL: none; geometry
+// only) and `package_paths` as [`antik_collision_from_files_ex`]'s; `samples`
+// random configurations for the ignore list (0: 2000). A NUL-terminated string
+// to free with [`antik_string_free`], or NULL (the message names the option at
+// fault).
+//
+// # Safety
+// `robot` is a live robot; `source` and `srdf` NULL or NUL-terminated strings;
+// `package_paths` as [`antik_collision_from_files_ex`]'s.
+char *antik_spheres(const struct AntikRobot *robot,
+                    const char *source,
+                    double radius,
+                    double max_error,
+                    const char *srdf,
+                    const char *const *package_paths,
+                    size_t n_package_paths,
+                    size_t samples);
+
+// Frees a string antik returned ([`antik_spheres`]; NULL: nothing).
+//
+// # Safety
+// `s` is NULL or a string from antik not freed before.
+void antik_string_free(char *s);
+
 // The robot with a joint beside its chain (a finger below the tip) held at
 // `value` instead of 0 (its links' geometry is checked there), or NULL (a joint it
 // does not have beside the chain, a value outside the joint's limits).

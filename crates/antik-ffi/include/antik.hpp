@@ -110,6 +110,21 @@ public:
         detail::check(antik_sample(p_, n, seed, poses.data(), q ? q->data() : nullptr));
         return poses;
     }
+    /// A sphere model (cuRobo's YAML) as `antik spheres` writes it: `source`
+    /// "auto", "collision" or "links"; 0 for `radius`, `max_error` or `samples`
+    /// takes the default; `srdf` empty: none (antik_spheres).
+    std::string spheres(const std::string& source = "auto", double radius = 0.0, double max_error = 0.0,
+                        std::size_t samples = 0, const std::string& srdf = "",
+                        const std::vector<std::string>& package_paths = {}) const {
+        std::vector<const char*> pk;
+        for (const auto& p : package_paths) pk.push_back(p.c_str());
+        char* text = detail::must(antik_spheres(p_, source.c_str(), radius, max_error,
+                                                srdf.empty() ? nullptr : srdf.c_str(),
+                                                pk.empty() ? nullptr : pk.data(), pk.size(), samples));
+        std::string out(text);
+        antik_string_free(text);
+        return out;
+    }
     const AntikRobot* get() const noexcept { return p_; }
 
 private:
@@ -145,6 +160,18 @@ public:
     Collision(const Collision&) = delete;
     Collision& operator=(const Collision&) = delete;
     ~Collision() { antik_collision_free(p_); }
+    /// The clearance of joint vectors (dof each) of `robot`, as `antik clearance`
+    /// measures it (NaN with nothing to check); each vector's collision-free flag
+    /// into `free` when given (antik_clearance).
+    std::vector<double> clearance(const Robot& robot, const std::vector<double>& q,
+                                  std::vector<uint8_t>* free = nullptr) const {
+        std::size_t dof = robot.dof(), n = dof ? q.size() / dof : 0;
+        if (n * dof != q.size()) throw Error(ANTIK_CODE_INVALID_ARGUMENT, "clearance: q is not whole joint vectors");
+        std::vector<double> out(n);
+        if (free) free->assign(n, 0);
+        detail::check(antik_clearance(p_, robot.get(), q.data(), n, out.data(), free ? free->data() : nullptr));
+        return out;
+    }
     const AntikCollision* get() const noexcept { return p_; }
 
 private:

@@ -65,7 +65,8 @@ pub use api::{
     GeometryOptions, JumpCost, Label, LadderPlan, LinkReport, MAX_BUDGET_MS, MAX_EDGE_CHECKS,
     MAX_SMOOTH, MAX_SOLUTIONS, MAX_STATE_WEIGHT, MIN_BUDGET_MS, MeshPaths, NEAR_SINGULAR, Obstacle,
     Outcome, PathOptions, PathPlan, Paths, PlacedSphere, Pose, Prefer, Refine, Robot, Solution,
-    Solutions, Solver, SolverBuilder, Starts, StateCost, Status, StepCost, StepCostError,
+    Solutions, Solver, SolverBuilder, SphereFile, SphereOptions, SphereSource, Starts, StateCost,
+    Status, StepCost, StepCostError,
 };
 pub use error::{Error, Result};
 pub use kernel::BackendInfo;

@@ -51,77 +51,37 @@ enum From {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    for (flag, v) in [
-        ("--radius", a.radius),
-        ("--max-error", a.max_error.unwrap_or(1.0)),
-    ] {
-        if !(v.is_finite() && v > 0.0) {
-            usage_bail!("{flag} {}: must be a positive length", antik::io::num(v));
-        }
-    }
-    if a.samples == 0 {
-        usage_bail!("--samples must be at least 1");
-    }
     let robot = a.robot.load()?;
     let robot = robot.with_holds(&a.hold)?;
-    let ignored = match &a.srdf {
-        Some(p) => format!(
-            "self-collision pairs ignored: adjacent links, and the <disable_collisions>\n\
-             pairs of {}.",
-            p.display()
-        ),
-        None => format!(
-            "self-collision pairs ignored: adjacent links, pairs in contact in at least 95 % \
-             of\n{} random configurations, and pairs in contact at home (joints at 0).",
-            a.samples
-        ),
+    let opts = antik::SphereOptions {
+        from: match a.from {
+            From::Auto => antik::SphereSource::Auto,
+            From::Collision => antik::SphereSource::Geometry,
+            From::Links => antik::SphereSource::Links,
+        },
+        radius: a.radius,
+        max_error: a.max_error,
+        package_paths: a.package_path.clone(),
+        srdf: a.srdf.clone(),
+        samples: a.samples,
+        made_by: Some(format!("antik spheres --robot {}", a.robot.robot)),
     };
-    let from_geometry = match a.from {
-        From::Auto => antik::Collision::has_geometry(&robot),
-        From::Collision => true,
-        From::Links => false,
-    };
-    if !from_geometry && a.srdf.is_some() {
-        usage_bail!("--srdf applies to spheres from the URDF's geometry (--from collision)");
+    let file = antik::Collision::sphere_file(&robot, &opts).map_err(crate::flag_error)?;
+    for n in &file.notes {
+        warn!("warning: {n}");
     }
-    let yaml = if from_geometry {
-        let mut opts = crate::common::geometry_options(&robot, &a.package_path, a.max_error);
-        if let Some(p) = &a.srdf {
-            opts.ignore = Some(antik::Collision::srdf_pairs(&robot, p)?);
-        }
-        let comment = format!(
-            "antik spheres --robot {} --from collision --samples {}: the URDF's geometry,\n\
-             <collision> primitives covered by spheres that hold all of each and reach at most\n\
-             {} m beyond it, meshes by spheres fitted within {} m;\n{ignored}",
-            a.robot.robot, a.samples, opts.primitive_error, opts.mesh_error
+    for r in &file.reports {
+        warn!(
+            "link {}: {} spheres ({} from primitives, {} fitted to {} mesh triangles)",
+            r.link,
+            r.primitive_spheres + r.mesh_spheres,
+            r.primitive_spheres,
+            r.mesh_spheres,
+            r.triangles
         );
-        let (yaml, notes, reports) =
-            antik::Collision::geometry_yaml(&robot, &opts, a.samples, &comment)?;
-        for n in notes {
-            warn!("warning: {n}");
-        }
-        for r in &reports {
-            warn!(
-                "link {}: {} spheres ({} from primitives, {} fitted to {} mesh triangles)",
-                r.link,
-                r.primitive_spheres + r.mesh_spheres,
-                r.primitive_spheres,
-                r.mesh_spheres,
-                r.triangles
-            );
-        }
-        yaml
-    } else {
-        let comment = format!(
-            "antik spheres --robot {} --from links --radius {} --samples {}: spheres along the\n\
-             segments between consecutive link origins, on the link each segment is rigid in;\n\
-             {ignored}",
-            a.robot.robot, a.radius, a.samples
-        );
-        antik::Collision::spheres_yaml(&robot, a.radius, a.samples, &comment)?
-    };
+    }
     if a.out.as_os_str() == "-" {
-        out!("{yaml}");
+        out!("{}", file.yaml);
         return Ok(());
     }
     let inputs: Vec<&std::path::Path> = std::iter::once(std::path::Path::new(&a.robot.robot))
@@ -129,6 +89,6 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         .filter(|p| p.is_file())
         .collect();
     antik::io::output::check_output(&a.out, &inputs)?;
-    antik::io::output::write_whole(&a.out, yaml.as_bytes())?;
+    antik::io::output::write_whole(&a.out, file.yaml.as_bytes())?;
     Ok(())
 }

@@ -156,6 +156,27 @@ pub fn usage(message: impl Into<String>) -> anyhow::Error {
     .into()
 }
 
+/// A library rule's error worded for the command line: a parameter it names is
+/// the flag of that name (`max_error` is `--max-error`), a usage error (exit 2);
+/// any other error as it is.
+pub fn flag_error(e: antik::Error) -> anyhow::Error {
+    match e {
+        antik::Error::Parameter {
+            name,
+            value,
+            message,
+        } => {
+            let flag = name.replace('_', "-");
+            usage(if value.is_empty() {
+                format!("--{flag}: {message}")
+            } else {
+                format!("--{flag} {value}: {message}")
+            })
+        }
+        e => e.into(),
+    }
+}
+
 /// A bad-input error (exit 3).
 pub fn bad_input(message: impl Into<String>) -> anyhow::Error {
     Exit {

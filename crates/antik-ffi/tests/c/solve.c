@@ -1,7 +1,8 @@
 /* The C ABI from C: the bundled PUMA 560 poses solved in one batch, every converged
  * solution checked by this file's own FK from the published DH table (Corke &
  * Armstrong-Hélouvry, as antik's built-in), MoveIt's position and search IK, and
- * the error paths (a bad URDF, NaN poses, a zero timeout, NULL pointers).
+ * the error paths (a bad URDF, NaN poses, a zero timeout, NULL pointers), and
+ * sphere models and clearances.
  * Usage: solve POSES.csv [N]   (the first N poses; all by default). Exits 0 when
  * every check holds, 1 otherwise, printing what failed. */
 #include "antik.h"
@@ -268,6 +269,70 @@ static void hostile_args(AntikRobot* robot, AntikSolver* solver) {
     sampled(robot);
 }
 
+/* antik_spheres and antik_clearance: the file `antik spheres` writes (its comment
+ * names the command), read back as a collision model; clearances consistent with
+ * the collision-free flags and deterministic; bad options refused by name. */
+static void spheres_and_clearance(void) {
+    AntikRobot* urdf = antik_robot_from_urdf("data/robots/puma560.urdf", "link0", "tool");
+    CHECK(urdf != NULL, "the PUMA URDF: %s", antik_last_error());
+    if (!urdf) return;
+    char* yaml = antik_spheres(urdf, "links", 0.05, 0, NULL, NULL, 0, 200);
+    CHECK(yaml != NULL, "antik_spheres: %s", antik_last_error());
+    if (!yaml) return;
+    const char* head = "# antik spheres --robot data/robots/puma560.urdf --from links --radius 0.05 "
+                       "--samples 200: spheres along the\n";
+    CHECK(strncmp(yaml, head, strlen(head)) == 0, "the comment: %.120s", yaml);
+    CHECK(strstr(yaml, "collision_spheres:") != NULL, "no collision_spheres");
+    char path[128];
+    snprintf(path, sizeof path, "/tmp/antik-ffi-spheres-%ld.yml", (long)getpid());
+    FILE* f = fopen(path, "w");
+    CHECK(f != NULL, "cannot write %s", path);
+    if (!f) return;
+    fputs(yaml, f);
+    fclose(f);
+    antik_string_free(yaml);
+    antik_string_free(NULL);
+    AntikCollision* c = antik_collision_from_files(urdf, path, "data/worlds/ten_boxes.yml");
+    CHECK(c != NULL, "the written spheres as a model: %s", antik_last_error());
+    remove(path);
+    if (!c) return;
+    enum { N = 64 };
+    double q[N * 6], d[N], d2[N];
+    uint8_t free_[N];
+    double lim[12];
+    antik_robot_limits(urdf, lim);
+    unsigned s = 7;
+    for (int i = 0; i < N * 6; i++) {
+        s = s * 1103515245u + 12345u;
+        int j = i % 6;
+        q[i] = lim[2 * j] + (lim[2 * j + 1] - lim[2 * j]) * ((s >> 8) & 0xffff) / 65535.0;
+    }
+    CHECK(antik_clearance(c, urdf, q, N, d, free_) == ANTIK_CODE_OK, "antik_clearance: %s", antik_last_error());
+    CHECK(antik_clearance(c, urdf, q, N, d2, NULL) == ANTIK_CODE_OK, "antik_clearance, no flags");
+    CHECK(memcmp(d, d2, sizeof d) == 0, "antik_clearance is not deterministic");
+    int hits = 0;
+    for (int i = 0; i < N; i++) {
+        /* Spheres along the links carry no buffers: free is a clearance of at least 0. */
+        CHECK(isfinite(d[i]) && free_[i] == (d[i] >= 0), "vector %d: clearance %g, free %d", i, d[i], free_[i]);
+        hits += !free_[i];
+    }
+    CHECK(hits > 0 && hits < N, "%d of %d collide: both kinds are checked", hits, N);
+    q[6 + 2] = NAN;
+    CHECK(antik_clearance(c, urdf, q, 2, d, free_) == ANTIK_CODE_INVALID_ARGUMENT, "a NaN joint");
+    CHECK(strstr(antik_last_error(), "q row 1"), "%s", antik_last_error());
+    CHECK(antik_clearance(NULL, urdf, q, 1, d, NULL) != ANTIK_CODE_OK, "a NULL model");
+    antik_collision_free(c);
+    /* Bad options, each named. */
+    CHECK(antik_spheres(urdf, "links", -1, 0, NULL, NULL, 0, 0) == NULL, "a negative radius");
+    CHECK(strstr(antik_last_error(), "radius"), "%s", antik_last_error());
+    CHECK(antik_spheres(urdf, "mesh", 0, 0, NULL, NULL, 0, 0) == NULL, "an unknown source");
+    CHECK(strstr(antik_last_error(), "source"), "%s", antik_last_error());
+    CHECK(antik_spheres(urdf, "links", 0, 0, "x.srdf", NULL, 0, 0) == NULL, "an SRDF with links");
+    CHECK(strstr(antik_last_error(), "srdf"), "%s", antik_last_error());
+    CHECK(antik_spheres(NULL, NULL, 0, 0, NULL, NULL, 0, 0) == NULL, "a NULL robot");
+    antik_robot_free(urdf);
+}
+
 int main(int argc, char** argv) {
     if (argc < 2) {
         fprintf(stderr, "usage: %s POSES.csv [N]\n", argv[0]);
@@ -350,6 +415,7 @@ int main(int argc, char** argv) {
 
     error_paths(solver);
     hostile_args(robot, solver);
+    spheres_and_clearance();
     antik_solver_free(solver);
     antik_robot_free(robot);
     free(q);

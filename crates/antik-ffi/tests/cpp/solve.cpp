@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 static int failures = 0;
 #define CHECK(cond, msg)                                                      \
     do {                                                                      \
@@ -64,6 +66,31 @@ int main(int argc, char** argv) {
                 std::cerr << "sample " << k << " not solved\n";
                 return 1;
             }
+    }
+    {
+        // A sphere model made here, read back, and clearances with their flags
+        // (spheres along the links carry no buffers: free is a clearance ≥ 0).
+        std::string yaml = robot.spheres("links", 0.05, 0.0, 100);
+        if (yaml.rfind("# antik spheres --robot puma560 --from links --radius 0.05 --samples 100", 0) != 0) {
+            std::cerr << "spheres: " << yaml.substr(0, 100) << "\n";
+            return 1;
+        }
+        std::string path = "/tmp/antik-cpp-spheres-" + std::to_string(::getpid()) + ".yml";
+        std::ofstream(path) << yaml;
+        antik::Collision c(robot, path, "data/worlds/ten_boxes.yml");
+        std::remove(path.c_str());
+        std::vector<double> q = {0.1, -0.4, 0.3, 0.2, 0.5, -0.1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+        std::vector<uint8_t> free;
+        std::vector<double> d = c.clearance(robot, q, &free);
+        for (std::size_t k = 0; k < d.size(); k++)
+            CHECK(std::isfinite(d[k]) && free[k] == (d[k] >= 0), "clearance " << k << ": " << d[k]);
+        bool threw = false;
+        try {
+            robot.spheres("links", -1.0);
+        } catch (const antik::Error& e) {
+            threw = std::string(e.what()).find("radius") != std::string::npos;
+        }
+        CHECK(threw, "a negative radius is refused by name");
     }
     std::size_t ok = 0;
     for (std::size_t p = 0; p < b.n; p++) {

@@ -23,6 +23,7 @@ mod collision;
 mod plan;
 mod robot;
 mod solver;
+mod spheres;
 
 pub use crate::solve::{
     BranchInfo, Clearance, Label, NEAR_SINGULAR, Outcome, Paths, Prefer, Refine, Solution, Starts,
@@ -78,6 +79,7 @@ pub use plan::{
 };
 pub use robot::Robot;
 pub use solver::Solver;
+pub use spheres::{SphereFile, SphereOptions, SphereSource};
 
 use glam::DAffine3;
 

@@ -62,6 +62,12 @@ impl Robot {
         Ok(Robot { chain })
     }
 
+    /// The name `antik --robot` takes for it: its file, or the built-in's name.
+    pub fn spec(&self) -> &str {
+        let s = &self.chain.source;
+        s.strip_prefix("built-in ").unwrap_or(s)
+    }
+
     /// The robot's name.
     pub fn name(&self) -> &str {
         &self.chain.name

@@ -316,6 +316,47 @@ impl Solver {
         })
     }
 
+    /// Whether it solves with a collision model.
+    pub fn has_collision(&self) -> bool {
+        self.opts.collision.is_some()
+    }
+
+    /// The clearance at joints `q` (all joints) with its collision model, as
+    /// [`crate::Collision::clearance`] (and `antik clearance`) measure it: `None`
+    /// without a model, or with nothing to check. An error names a `q` of the
+    /// wrong length or a joint that is not finite.
+    pub fn clearance(&self, q: &[f64]) -> Result<Option<crate::Clearance>> {
+        let Some(m) = self.opts.collision.as_deref() else {
+            return Ok(None);
+        };
+        self.check_q(q)?;
+        let c = m.centers(&self.free.chain, q);
+        Ok(m.closest(&c).map(|k| crate::Clearance {
+            distance: k.clearance,
+            link: k.between.0,
+            other: k.between.1,
+        }))
+    }
+
+    /// Whether joints `q` (all joints) are collision-free with its collision model
+    /// ([`crate::Collision::is_free`]; true without one). Errors as
+    /// [`Solver::clearance`].
+    pub fn is_free(&self, q: &[f64]) -> Result<bool> {
+        let Some(m) = self.opts.collision.as_deref() else {
+            return Ok(true);
+        };
+        self.check_q(q)?;
+        Ok(m.free(&m.centers(&self.free.chain, q)))
+    }
+
+    /// Refuses joints `q` that are not all of the robot's, finite.
+    fn check_q(&self, q: &[f64]) -> Result<()> {
+        match crate::robot::chain::joints_error(&self.free.chain, q, false) {
+            Some(why) => Err(Error::param("q", "", why)),
+            None => Ok(()),
+        }
+    }
+
     /// A full joint vector with the held joints at their values and the free
     /// ones at the middle of their limits (0 where unbounded): where the links no
     /// free joint moves stand.
