@@ -66,6 +66,24 @@ impl PoseOutcome {
     pub fn converged(&self) -> bool {
         self.solutions.first().is_some_and(|s| s.converged)
     }
+
+    /// The pose's [`Outcome`] outside trajectories, its status set here:
+    /// converged, collision (the best attempt meets the pose but collides) or no
+    /// solution.
+    pub fn into_outcome(self) -> Outcome {
+        Outcome {
+            status: if self.converged() {
+                Status::Converged
+            } else if self.collides {
+                Status::Collision
+            } else {
+                Status::NoSolution
+            },
+            iterations: self.iterations,
+            solutions: self.solutions,
+            step: None,
+        }
+    }
 }
 
 /// Bytes of memory a batch of `batch` poses needs, an upper estimate measured

@@ -1,6 +1,6 @@
 //! [`Solver`]: solves batches of poses, and trajectories, for one robot.
 
-use super::{Outcome, Paths, Pose, Prefer, Robot, SolverBuilder, Status};
+use super::{Outcome, Paths, Pose, Prefer, Robot, SolverBuilder};
 use crate::error::{Error, Result};
 use crate::kernel::{BackendInfo, Kernel};
 use crate::math::Iso;
@@ -111,14 +111,14 @@ impl Solver {
     pub fn solve_poses(&self, poses: &[Pose]) -> Result<Vec<Outcome>> {
         let (problems, invalid) = self.problems(poses);
         let solved = self.run(&problems, &self.opts)?.0;
-        Ok(merge(invalid, solved.into_iter().map(plain)))
+        Ok(merge(invalid, solved.into_iter().map(PoseOutcome::into_outcome)))
     }
 
     /// [`Solver::solve_poses`], also saying where the time went (benchmarks).
     pub fn solve_poses_timed(&self, poses: &[Pose]) -> Result<(Vec<Outcome>, SolveTime)> {
         let (problems, invalid) = self.problems(poses);
         let (solved, time) = self.run(&problems, &self.opts)?;
-        Ok((merge(invalid, solved.into_iter().map(plain)), time))
+        Ok((merge(invalid, solved.into_iter().map(PoseOutcome::into_outcome)), time))
     }
 
     /// Solves the next poses of a stream of trajectories (see [`Paths`]): `keys[k]`
@@ -456,22 +456,6 @@ impl Solver {
             .lock()
             .map_err(|_| Error::Gpu("the backend was poisoned by a panic".into()))?;
         crate::solve::solve(&self.free, problems, opts, b.as_mut())
-    }
-}
-
-/// A pose's outcome outside trajectories.
-fn plain(o: PoseOutcome) -> Outcome {
-    Outcome {
-        status: if o.converged() {
-            Status::Converged
-        } else if o.collides {
-            Status::Collision
-        } else {
-            Status::NoSolution
-        },
-        iterations: o.iterations,
-        solutions: o.solutions,
-        step: None,
     }
 }
 
