@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Lists the functions of the Rust sources under the given folders (default: the
-workspace's crates, the command line, its tests and benches, the Python binding and
-the fuzz targets) longer than a bound (default 100 lines), longest first; exits 1
+workspace's crates, the command line's with its tests and benches among them, the
+Python binding and the fuzz targets) longer than a bound (default 100 lines), longest first; exits 1
 when there is one. Data tables (a `const` or `static`) are not functions. The test
 `modules::no_function_is_longer_than_100_lines` checks the same.
 Usage: scripts/long_functions.py [--max N] [--all] [DIR...]"""
@@ -45,7 +45,7 @@ def main():
         del args[k:k + 2]
     show_all = '--all' in args
     args = [a for a in args if a != '--all']
-    roots = [pathlib.Path(a) for a in (args or ['crates', 'src', 'tests', 'benches', 'python/src', 'fuzz/fuzz_targets'])]
+    roots = [pathlib.Path(a) for a in (args or ['crates', 'python/src', 'fuzz/fuzz_targets'])]
     found = []
     for root in roots:
         for p in sorted(root.rglob('*.rs')):

@@ -2,7 +2,7 @@
 # Re-makes the README's pictures of `antik view`: docs/view_panda.png (the Panda's
 # own meshes from example-robot-data, 30 sampled configurations, their targets)
 # and docs/view_place.png (a placement at the shelf). Needs ANTIK_ROBOT_DATA
-# (example-robot-data's robots folder), Chromium and `npm ci --prefix tests/browser`.
+# (example-robot-data's robots folder), Chromium and `npm ci --prefix crates/antik-cli/tests/browser`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 : "${ANTIK_ROBOT_DATA:?set it to the robots folder of example-robot-data}"
@@ -14,7 +14,7 @@ U="$ANTIK_ROBOT_DATA/panda_description/urdf/panda.urdf"
 $A sample --robot "$U" --tip panda_hand_tcp --poses 30 --joints --seed 7 --out "$work/q.csv"
 $A view --robot "$U" --tip panda_hand_tcp --solutions "$work/q.csv" --poses "$work/q.csv" \
     --package-path "example-robot-data=$ANTIK_ROBOT_DATA/.." --out "$work/panda.html"
-node tests/browser/shoot.mjs "$work/panda.html" docs/view_panda.png --frame 3 --size 900x560
+node crates/antik-cli/tests/browser/shoot.mjs "$work/panda.html" docs/view_panda.png --frame 3 --size 900x560
 $A reach --robot panda --resolution 0.1 --orientations 20 --out "$work/map.npz"
 shelf=(--spheres data/robots/panda_spheres.yml --world data/worlds/shelf.yml)
 $A place --robot panda --tasks data/poses/shelf_grasps.csv --map "$work/map.npz" \
@@ -22,4 +22,4 @@ $A place --robot panda --tasks data/poses/shelf_grasps.csv --map "$work/map.npz"
     --out "$work/places.npz" > /dev/null
 $A view --robot panda --place "$work/places.npz" --poses data/poses/shelf_grasps.csv \
     "${shelf[@]}" --out "$work/place.html"
-node tests/browser/shoot.mjs "$work/place.html" docs/view_place.png --frame 12 --size 900x560
+node crates/antik-cli/tests/browser/shoot.mjs "$work/place.html" docs/view_place.png --frame 12 --size 900x560

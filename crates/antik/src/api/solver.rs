@@ -107,18 +107,24 @@ impl Solver {
 
     /// Solves every pose; an unusable one (a target that is not a rigid transform, a
     /// seed of the wrong length, not finite or outside a limit) comes back
-    /// [`Status::Invalid`] saying why, and the others are solved.
+    /// [`Status::Invalid`](crate::Status::Invalid) saying why, and the others are solved.
     pub fn solve_poses(&self, poses: &[Pose]) -> Result<Vec<Outcome>> {
         let (problems, invalid) = self.problems(poses);
         let solved = self.run(&problems, &self.opts)?.0;
-        Ok(merge(invalid, solved.into_iter().map(PoseOutcome::into_outcome)))
+        Ok(merge(
+            invalid,
+            solved.into_iter().map(PoseOutcome::into_outcome),
+        ))
     }
 
     /// [`Solver::solve_poses`], also saying where the time went (benchmarks).
     pub fn solve_poses_timed(&self, poses: &[Pose]) -> Result<(Vec<Outcome>, SolveTime)> {
         let (problems, invalid) = self.problems(poses);
         let (solved, time) = self.run(&problems, &self.opts)?;
-        Ok((merge(invalid, solved.into_iter().map(PoseOutcome::into_outcome)), time))
+        Ok((
+            merge(invalid, solved.into_iter().map(PoseOutcome::into_outcome)),
+            time,
+        ))
     }
 
     /// Solves the next poses of a stream of trajectories (see [`Paths`]): `keys[k]`
@@ -166,7 +172,7 @@ impl Solver {
     /// Solves `targets` as one ordered path (a trajectory, see [`Paths`]): the first
     /// pose seeded by `q0` (all joints) when given, every pose after by the last
     /// converged solution; a converged pose whose largest joint step from it exceeds
-    /// `max_step` gets [`Status::BranchChange`].
+    /// `max_step` gets [`Status::BranchChange`](crate::Status::BranchChange).
     pub fn solve_trajectory(
         &self,
         targets: &[DAffine3],

@@ -277,7 +277,7 @@ fn every_command_of_the_readme_and_the_guide_runs_as_written() {
         made: HashMap::new(),
         data: crate::meshes::robot_data(),
     };
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let root = crate::support::root();
     let (mut ran, mut skipped) = (0, Vec::new());
     for doc in DOCS {
         let text = std::fs::read_to_string(root.join(doc)).unwrap();
@@ -343,7 +343,7 @@ fn blocks(text: &str, lang: &str) -> Vec<String> {
 #[test]
 fn the_readme_s_c_and_cpp_programs_are_the_examples_that_the_c_tests_build_and_run() {
     // crates/antik-ffi/tests/run.sh compiles and runs both files whole.
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let root = crate::support::root();
     let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
     for (lang, file) in [("c", "solve.c"), ("cpp", "solve.cpp")] {
         let example =

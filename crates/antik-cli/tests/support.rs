@@ -2,7 +2,7 @@
 
 // The engine's own test helpers (the GPU, random poses, the robots folder), shared.
 #[allow(dead_code)]
-#[path = "../crates/antik-core/tests/support.rs"]
+#[path = "../../antik-core/tests/support.rs"]
 mod engine;
 pub use engine::{Rng, gpu, random_q, random_targets, robot_data};
 
@@ -17,6 +17,12 @@ pub fn npy_header(descr: &str, shape: &str) -> Vec<u8> {
     b.extend((h.len() as u16).to_le_bytes());
     b.extend(h.as_bytes());
     b
+}
+
+/// The repository's root (the README, the docs, the other crates; `data/` is also
+/// reachable from this crate's folder, where the tests run).
+pub fn root() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
 /// The `antik` binary, to run from the crate's root.

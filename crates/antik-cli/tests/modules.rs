@@ -212,11 +212,12 @@ fn no_circles(src: &Path, skip: Option<&Path>) -> usize {
 
 #[test]
 fn the_module_graph_has_no_circles() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let root = crate::support::root();
     let core = no_circles(&root.join("crates/antik-core/src"), None);
     let facade = no_circles(&root.join("crates/antik/src"), None);
-    let cli = no_circles(&root.join("src"), Some(&root.join("src/bin")));
-    let bin = no_circles(&root.join("src/bin/antik"), None);
+    let src = root.join("crates/antik-cli/src");
+    let cli = no_circles(&src, Some(&src.join("bin")));
+    let bin = no_circles(&src.join("bin/antik"), None);
     assert!(
         core > 50 && facade > 5 && cli + bin > 5,
         "the parser must see the crates' edges: {core}, {facade}, {cli}, {bin}"
@@ -306,16 +307,9 @@ fn function_lengths(text: &str) -> Vec<(usize, usize, String)> {
 
 #[test]
 fn no_function_is_longer_than_100_lines() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let root = crate::support::root();
     let mut all = Vec::new();
-    for dir in [
-        "crates",
-        "src",
-        "tests",
-        "benches",
-        "python/src",
-        "fuzz/fuzz_targets",
-    ] {
+    for dir in ["crates", "python/src", "fuzz/fuzz_targets"] {
         files(&root.join(dir), &mut all);
     }
     all.retain(|f| !f.components().any(|c| c.as_os_str() == "target"));
