@@ -1,23 +1,9 @@
 //! Shared helpers for the integration tests.
 
 // The engine's own test helpers (the GPU, random poses, the robots folder), shared.
-#[allow(dead_code)]
 #[path = "../../antik-core/tests/support.rs"]
 mod engine;
-pub use engine::{Rng, gpu, random_q, random_targets, robot_data};
-
-/// The magic, version and padded header of an `.npy` file of `descr` and `shape`.
-pub fn npy_header(descr: &str, shape: &str) -> Vec<u8> {
-    let mut h = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape}, }}");
-    while (10 + h.len() + 1) % 64 != 0 {
-        h.push(' ');
-    }
-    h.push('\n');
-    let mut b = b"\x93NUMPY\x01\x00".to_vec();
-    b.extend((h.len() as u16).to_le_bytes());
-    b.extend(h.as_bytes());
-    b
-}
+pub use engine::{Rng, gpu, npy_header, random_q, random_targets, robot_data};
 
 /// The repository's root (the README, the docs, the other crates; `data/` is also
 /// reachable from this crate's folder, where the tests run).

@@ -1,6 +1,5 @@
 //! antik's integration tests, one binary (modules below).
 
-mod api;
 mod branches;
 mod cli;
 mod collision;
@@ -15,9 +14,7 @@ mod plans;
 mod probe;
 mod reach;
 mod reliability;
-mod robot_files;
 mod scenes;
-mod solve;
 mod support;
 mod urdf;
 mod view;

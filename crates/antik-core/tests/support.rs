@@ -1,4 +1,6 @@
-//! Shared helpers for the engine's integration tests.
+//! Shared helpers for the engine's integration tests, included by the front door's
+//! and the command line's too (not every binary uses every helper).
+#![allow(dead_code)]
 
 use antik_core::kernel::gpu::GpuBackend;
 use antik_core::math::Iso;
@@ -65,4 +67,17 @@ pub fn robot_data() -> Option<PathBuf> {
             None
         }
     }
+}
+
+/// The magic, version and padded header of an `.npy` file of `descr` and `shape`.
+pub fn npy_header(descr: &str, shape: &str) -> Vec<u8> {
+    let mut h = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape}, }}");
+    while (10 + h.len() + 1) % 64 != 0 {
+        h.push(' ');
+    }
+    h.push('\n');
+    let mut b = b"\x93NUMPY\x01\x00".to_vec();
+    b.extend((h.len() as u16).to_le_bytes());
+    b.extend(h.as_bytes());
+    b
 }

@@ -5,7 +5,7 @@ use crate::support::{Rng, random_q};
 use antik::io::{load_robot, parse_robot_toml};
 use antik_core::robot::builtin;
 
-const PANDA: &str = include_str!("../data/robots/panda.toml");
+const PANDA: &str = include_str!("../../../data/robots/panda.toml");
 
 fn err(text: &str) -> String {
     parse_robot_toml(text, "bad.toml")

@@ -81,7 +81,7 @@ fn fixed_joints_stay_fixed() {
     let free = chain
         .reduce(&[(1, 0.0), (6, std::f64::consts::FRAC_PI_2)])
         .unwrap();
-    let t = antik_cli::experiment::paper_target().unwrap();
+    let t = crate::support::paper_target().unwrap();
     let out = solve_batch(&free, &[t], &SolveOptions::new(), &mut CpuBackend::new()).unwrap();
     let s = &out[0].solutions[0];
     assert!(s.converged, "{s:?}");

@@ -29,9 +29,16 @@ fn round_trip_on_builtins_and_a_urdf() {
         .iter()
         .map(|n| Robot::builtin(n).unwrap())
         .collect();
-    robots.push(Robot::from_urdf("data/robots/puma560.urdf", "link0", "tool").unwrap());
+    robots.push(
+        Robot::from_urdf(
+            crate::support::repo("data/robots/puma560.urdf"),
+            "link0",
+            "tool",
+        )
+        .unwrap(),
+    );
     for robot in &robots {
-        let mut rng = antik_cli::bench::SplitMix64(3);
+        let mut rng = crate::support::Rng(3);
         let qs: Vec<f64> = (0..20)
             .flat_map(|_| {
                 robot
