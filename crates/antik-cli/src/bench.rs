@@ -2,7 +2,6 @@
 //! comparison on a synthetic batch), the synthetic poses of `bench`, `eval` and
 //! `sample`, and the [`Device`] the colony runs on directly.
 
-pub use crate::collision::profile as collision_profile;
 pub use crate::colony::{ColonyParams, TimeSplit};
 pub use crate::solve::SolveTime;
 

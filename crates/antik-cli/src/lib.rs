@@ -8,4 +8,4 @@ pub mod eval;
 pub mod experiment;
 
 // The engine's modules, under the names these modules know them by.
-use antik_core::{collision, colony, error, kernel, math, robot, solve};
+use antik_core::{colony, error, kernel, math, robot, solve};

@@ -31,45 +31,6 @@ pub use shapes::{Obstacle, Shape};
 use crate::robot::Chain;
 use std::cell::Cell;
 
-/// The time spent in collision terms (sphere centres, distances, penalty terms and
-/// their Jacobian rows), summed over threads, while profiling is on (`antik bench
-/// --solve` with a collision model); off, a timer costs one relaxed load.
-pub mod profile {
-    use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-    use std::time::{Duration, Instant};
-
-    static ON: AtomicBool = AtomicBool::new(false);
-    static NANOS: AtomicU64 = AtomicU64::new(0);
-
-    /// Turns profiling on or off and zeroes the sum.
-    pub fn enable(on: bool) {
-        ON.store(on, Ordering::Relaxed);
-        NANOS.store(0, Ordering::Relaxed);
-    }
-
-    /// The sum so far, zeroed.
-    pub fn take() -> Duration {
-        Duration::from_nanos(NANOS.swap(0, Ordering::Relaxed))
-    }
-
-    /// Adds the time until it is dropped (nothing while profiling is off).
-    pub struct Timer(Option<Instant>);
-
-    impl Drop for Timer {
-        fn drop(&mut self) {
-            if let Some(t0) = self.0 {
-                NANOS.fetch_add(t0.elapsed().as_nanos() as u64, Ordering::Relaxed);
-            }
-        }
-    }
-
-    /// Starts timing a stretch of collision work (a no-op while profiling is off).
-    #[inline]
-    pub fn timer() -> Timer {
-        Timer(ON.load(Ordering::Relaxed).then(Instant::now))
-    }
-}
-
 /// A collision sphere on a link.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Sphere {
@@ -260,7 +221,6 @@ impl Model {
 
     /// The spheres' centres (base frame) at the full joint vector `q` of `chain`.
     pub fn centers(&self, chain: &Chain, q: &[f64]) -> Vec<[f64; 3]> {
-        let _t = profile::timer();
         let frames = chain.link_frames(q);
         self.spheres
             .iter()
@@ -282,7 +242,6 @@ impl Model {
         moving: bool,
         mut f: impl FnMut(f64, f64, u32, Other),
     ) {
-        let _t = profile::timer();
         let mut pair = |i: u32, j: u32| {
             let (a, b) = (&self.spheres[i as usize], &self.spheres[j as usize]);
             let d = dist(c[i as usize], c[j as usize]) - a.radius - b.radius;

@@ -11,20 +11,26 @@ use super::{PoseOutcome, SolveOptions, SolveTime};
 use crate::error::{Error, Result};
 use crate::kernel::Kernel;
 use crate::robot::FreeChain;
+use std::sync::atomic::AtomicU64;
 use std::time::{Duration, Instant};
 
-/// Solves every pose of `problems`; outcomes in their order, with where the time went.
+/// Solves every pose of `problems`; outcomes in their order, with where the time went
+/// (the collision model's calls too, summed over threads, when `clock` is given).
 pub fn solve(
     chain: &FreeChain,
     problems: &[Problem],
     opts: &SolveOptions,
     backend: &mut dyn Kernel,
+    clock: Option<&AtomicU64>,
 ) -> Result<(Vec<PoseOutcome>, SolveTime)> {
     opts.validate()?;
     if problems.is_empty() {
         return Ok((Vec::new(), SolveTime::default()));
     }
-    let ctx = Ctx::new(chain, problems, opts)?;
+    let mut ctx = Ctx::new(chain, problems, opts)?;
+    if let Some(c) = ctx.clear.as_mut() {
+        c.clock = clock;
+    }
     if branches::applies(chain, opts) {
         return enumerate(&ctx);
     }
@@ -67,6 +73,7 @@ pub fn solve(
     let time = SolveTime {
         colony: colony.time(),
         polish,
+        ..SolveTime::default()
     };
     Ok((choose::outcomes(&ctx, &colony, work), time))
 }

@@ -656,20 +656,43 @@ pub fn random_starts(
     })
 }
 
-/// The collision model a polish keeps clear of: the model, its activation margin.
+/// The collision model a polish keeps clear of: the model, its activation margin,
+/// and where the time of its calls is summed (a profiled solve's clock).
 #[derive(Clone, Copy, Debug)]
 pub struct Clear<'a> {
     /// The robot's spheres and the world.
     pub model: &'a crate::collision::Model,
     /// Distances below this are penalised (robot units).
     pub margin: f64,
+    /// Nanoseconds spent in the model's calls, summed over threads (`None`: not
+    /// timed): [`crate::solve::SolveTime::collision`].
+    pub clock: Option<&'a std::sync::atomic::AtomicU64>,
 }
 
 impl Clear<'_> {
     /// Whether the free joints `x` of `chain` are collision-free.
     pub fn free(&self, chain: &FreeChain, x: &[f64]) -> bool {
-        let q = chain.full_q(x);
-        self.model.free(&self.model.centers(&chain.chain, &q))
+        self.timed(|| {
+            let q = chain.full_q(x);
+            self.model.free(&self.model.centers(&chain.chain, &q))
+        })
+    }
+
+    /// `f()`, its time added to the clock when there is one.
+    #[inline]
+    pub fn timed<T>(&self, f: impl FnOnce() -> T) -> T {
+        match self.clock {
+            None => f(),
+            Some(c) => {
+                let t0 = std::time::Instant::now();
+                let v = f();
+                c.fetch_add(
+                    t0.elapsed().as_nanos() as u64,
+                    std::sync::atomic::Ordering::Relaxed,
+                );
+                v
+            }
+        }
     }
 }
 
@@ -698,12 +721,14 @@ impl Rows for Clear<'_> {
     const MET_IS_ANSWER: bool = false;
 
     fn at(&self, chain: &FreeChain, x: &[f64]) -> (Self::At, f64) {
-        let q = chain.full_q(x);
-        let c = self.model.centers(&chain.chain, &q);
-        let mut terms = Vec::new();
-        self.model.terms(&c, self.margin, &mut terms);
-        let cost = terms.iter().map(|t| t.depth * t.depth).sum::<f64>();
-        ((c, terms), cost)
+        self.timed(|| {
+            let q = chain.full_q(x);
+            let c = self.model.centers(&chain.chain, &q);
+            let mut terms = Vec::new();
+            self.model.terms(&c, self.margin, &mut terms);
+            let cost = terms.iter().map(|t| t.depth * t.depth).sum::<f64>();
+            ((c, terms), cost)
+        })
     }
 
     fn add(
@@ -714,11 +739,11 @@ impl Rows for Clear<'_> {
         a: &mut [f64; NV * NV],
         g: &mut [f64; NV],
     ) {
-        collision_rows(chain, x, &at.0, &at.1, self.model, a, g);
+        self.timed(|| collision_rows(chain, x, &at.0, &at.1, self.model, a, g));
     }
 
     fn clear(&self, at: &Self::At) -> bool {
-        self.model.free(&at.0)
+        self.timed(|| self.model.free(&at.0))
     }
 }
 
@@ -735,7 +760,6 @@ fn collision_rows(
     a: &mut [f64; NV * NV],
     g: &mut [f64; NV],
 ) {
-    let _t = crate::collision::profile::timer();
     if terms.is_empty() {
         return;
     }

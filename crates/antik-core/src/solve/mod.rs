@@ -141,6 +141,10 @@ pub struct SolveTime {
     pub colony: crate::colony::TimeSplit,
     /// The host's f64 polish of the candidates and the stopping decisions.
     pub polish: std::time::Duration,
+    /// Of that, the collision model's calls (sphere centres, distances, penalty
+    /// terms and their Jacobian rows), summed over threads; measured by
+    /// [`solve_profiled`] only (0 otherwise).
+    pub collision: std::time::Duration,
 }
 
 /// Solves every target, target k being row `rows[k]` of the whole run: a pose's
@@ -237,5 +241,19 @@ pub fn solve(
     opts: &SolveOptions,
     backend: &mut dyn Kernel,
 ) -> Result<(Vec<PoseOutcome>, SolveTime)> {
-    driver::solve(chain, problems, opts, backend)
+    driver::solve(chain, problems, opts, backend, None)
+}
+
+/// [`solve`], also timing the collision model's calls ([`SolveTime::collision`]):
+/// two clock reads and an atomic add a call, for benchmarks.
+pub fn solve_profiled(
+    chain: &FreeChain,
+    problems: &[Problem],
+    opts: &SolveOptions,
+    backend: &mut dyn Kernel,
+) -> Result<(Vec<PoseOutcome>, SolveTime)> {
+    let clock = std::sync::atomic::AtomicU64::new(0);
+    let (out, mut time) = driver::solve(chain, problems, opts, backend, Some(&clock))?;
+    time.collision = std::time::Duration::from_nanos(clock.into_inner());
+    Ok((out, time))
 }

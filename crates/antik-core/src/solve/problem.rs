@@ -127,6 +127,7 @@ impl<'a> Ctx<'a> {
         let clear = opts.collision.as_deref().map(|model| Clear {
             model,
             margin: opts.margin,
+            clock: None,
         });
         Ok(Ctx {
             chain,

@@ -120,7 +120,12 @@ impl Solver {
     /// [`Solver::solve_poses`], also saying where the time went (benchmarks).
     pub fn solve_poses_timed(&self, poses: &[Pose]) -> Result<(Vec<Outcome>, SolveTime)> {
         let (problems, invalid) = self.problems(poses);
-        let (solved, time) = self.run(&problems, &self.opts)?;
+        let mut b = self
+            .backend
+            .lock()
+            .map_err(|_| Error::Gpu("the backend was poisoned by a panic".into()))?;
+        let (solved, time) =
+            crate::solve::solve_profiled(&self.free, &problems, &self.opts, b.as_mut())?;
         Ok((
             merge(invalid, solved.into_iter().map(PoseOutcome::into_outcome)),
             time,

@@ -85,6 +85,7 @@ pub fn reach_check(
     let clear = opts.collision.as_deref().map(|model| Clear {
         model,
         margin: opts.margin,
+        clock: None,
     });
     let solved = |set: &[usize]| {
         set.par_iter()

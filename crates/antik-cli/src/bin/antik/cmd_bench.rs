@@ -2,7 +2,7 @@
 
 use crate::common::{ClearArgs, CollisionArgs, ColonyArgs, make_device};
 use antik::Robot;
-use antik_cli::bench::{BenchRow, SolveTime, bench_backend, collision_profile, random_poses};
+use antik_cli::bench::{BenchRow, SolveTime, bench_backend, random_poses};
 use antik_cli::experiment::Walk;
 
 /// `antik bench`.
@@ -94,12 +94,10 @@ fn run_solve(a: &Args) -> anyhow::Result<()> {
             let mut runs = Vec::new();
             let threads = rayon::current_num_threads() as f64;
             for _ in 0..a.repeat {
-                collision_profile::enable(collision.is_some());
                 let t0 = std::time::Instant::now();
                 let (out, split) = solver.solve_poses_timed(&poses)?;
                 let secs = t0.elapsed().as_secs_f64();
-                let coll = collision_profile::take().as_secs_f64() / threads;
-                collision_profile::enable(false);
+                let coll = split.collision.as_secs_f64() / threads;
                 let ok = out.iter().filter(|o| o.converged()).count();
                 runs.push((secs, ok, split, coll));
             }

@@ -144,7 +144,7 @@ fn copies(chain: &crate::robot::FreeChain, x: &[f64; MAX_VARS]) -> Vec<[f64; MAX
 fn clearance(ctx: &Ctx, x: &[f64]) -> Option<Clearance> {
     let c = ctx.clear.as_ref()?;
     let q = ctx.chain.full_q(x);
-    let k = c.model.closest(&c.model.centers(&ctx.chain.chain, &q))?;
+    let k = c.timed(|| c.model.closest(&c.model.centers(&ctx.chain.chain, &q)))?;
     Some(Clearance {
         distance: k.clearance,
         link: k.between.0,
@@ -169,7 +169,8 @@ fn inside(ctx: &Ctx, p: usize, x: &[f64; MAX_VARS], st: &LmStat) -> Solution {
         None => (true, None),
         Some(c) => {
             let q = chain.full_q(&x);
-            let (k, free) = c.model.closest_and_free(&c.model.centers(&chain.chain, &q));
+            let (k, free) =
+                c.timed(|| c.model.closest_and_free(&c.model.centers(&chain.chain, &q)));
             let clearance = k.map(|k| Clearance {
                 distance: k.clearance,
                 link: k.between.0,
