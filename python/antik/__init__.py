@@ -100,6 +100,16 @@ class Robot:
                                           bool(unreachable))
         return np.asarray(poses).reshape(-1, 7), np.asarray(q).reshape(-1, self.n)
 
+    def with_tool(self, link: str, pose) -> "Robot":
+        """The robot with its tool frame (a torch's tip, a gripper's TCP) at ``pose``
+        (``x y z qw qx qy qz``) in the frame of ``link``, a link that moves with the
+        last joint: ``fk`` and ``Solver`` then work on that frame, as ``--tool
+        LINK=x,y,z,qw,qx,qy,qz``. ValueError names the link or the bad pose."""
+        p = [float(v) for v in np.asarray(pose, dtype=np.float64).reshape(-1)]
+        if len(p) != 7:
+            raise ValueError(f"pose: expected 7 values x y z qw qx qy qz, got {len(p)}")
+        return Robot(self._core.with_tool(str(link), p))
+
     @property
     def source(self) -> str:
         """Where the robot was read from: its file, or ``built-in NAME``."""

@@ -42,6 +42,14 @@ impl PyRobot {
         self.inner.dof()
     }
 
+    /// The robot with its tool frame at `pose` (`x y z qw qx qy qz`) in the frame
+    /// of `link` (`antik::Robot::with_tool`).
+    fn with_tool(&self, link: &str, pose: [f64; 7]) -> PyResult<Self> {
+        Ok(PyRobot {
+            inner: self.inner.with_tool(link, &pose).map_err(to_py)?,
+        })
+    }
+
     /// Where it was read from: its file, or `built-in NAME`.
     #[getter]
     fn source(&self) -> String {

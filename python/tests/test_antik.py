@@ -493,3 +493,24 @@ def test_robot_sample_is_antik_sample():
         robot.sample(5, near_limit=7)
     with pytest.raises(ValueError, match="count"):
         robot.sample(-1)
+
+
+def test_a_tool_frame_moves_what_is_solved():
+    # FK with the tool is FK of the tip composed with the tool's pose; poses of the
+    # tool frame are solved; a link before the last joint is refused by name.
+    robot = antik.Robot.builtin("ur5")
+    c, s = np.cos(0.4), np.sin(0.4)
+    tool = robot.with_tool("tool", [0.01, -0.02, 0.12, c, 0.0, 0.0, s])
+    q = np.array([0.1, -0.7, 0.9, 0.3, 0.5, -0.4])
+    T = np.eye(4)
+    T[:3, :3] = [[np.cos(0.8), -np.sin(0.8), 0], [np.sin(0.8), np.cos(0.8), 0], [0, 0, 1]]
+    T[:3, 3] = [0.01, -0.02, 0.12]
+    assert np.allclose(tool.fk(q), robot.fk(q) @ T, atol=1e-12)
+    poses, _ = tool.sample(30, seed=2)
+    out = antik.Solver(tool, backend="cpu").solve(poses)
+    assert out.success.all()
+    assert np.allclose(tool.fk(out.q[:, 0])[:, :3, 3], poses[:, :3], atol=1e-5)
+    with pytest.raises(ValueError, match="tool link3"):
+        robot.with_tool("link3", [0, 0, 0, 1, 0, 0, 0])
+    with pytest.raises(ValueError, match="7 values"):
+        robot.with_tool("tool", [0, 0, 0])

@@ -307,3 +307,84 @@ fn tol_bad_input_is_a_usage_error_and_writes_nothing() {
     assert_eq!(row[1], "true", "{text}");
     assert_eq!(row[3].parse::<f64>().unwrap(), 0.0, "{text}");
 }
+
+#[test]
+fn a_tool_frame_is_sampled_solved_and_refused_by_name() {
+    // Poses of the tool frame, sampled and solved with the same --tool: every one
+    // converges; FK with it is FK of the tip moved 0.1 along the tip's z.
+    let dir = crate::support::scratch_dir("tool");
+    let (p, o) = (dir.join("p.csv"), dir.join("o.csv"));
+    let tool = "--tool=tool=0,0,0.1,0.9238795325112867,0,0,0.3826834323650898";
+    let (code, _, err) = crate::support::run(&[
+        "sample",
+        "--robot",
+        "ur5",
+        "--poses",
+        "50",
+        "--seed",
+        "4",
+        tool,
+        "--out",
+        p.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let (code, _, err) = crate::support::run(&[
+        "solve",
+        "--robot",
+        "ur5",
+        "--backend",
+        "cpu",
+        "--quiet",
+        tool,
+        "--poses",
+        p.to_str().unwrap(),
+        "--out",
+        o.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let text = std::fs::read_to_string(&o).unwrap();
+    assert_eq!(
+        text.lines()
+            .skip(1)
+            .filter(|l| l.contains(",true,"))
+            .count(),
+        50,
+        "{text}"
+    );
+    let fk = |extra: &[&str]| {
+        let mut a = vec!["fk", "--robot", "ur5", "--q", "0.1,0.2,0.3,0.4,0.5,0.6"];
+        a.extend(extra);
+        let (code, out, err) = crate::support::run(&a);
+        assert_eq!(code, Some(0), "{err}");
+        let v: Vec<f64> = out.split_whitespace().map(|t| t.parse().unwrap()).collect();
+        v
+    };
+    let (bare, with) = (fk(&[]), fk(&[tool]));
+    for i in 0..3 {
+        // Column 3 (translation) moved by 0.1 × column 2 (the tip's z).
+        let want = bare[4 * i + 3] + 0.1 * bare[4 * i + 2];
+        assert!(
+            (with[4 * i + 3] - want).abs() < 1e-6,
+            "row {i}: {} vs {want}",
+            with[4 * i + 3]
+        );
+    }
+    for (arg, says) in [
+        (
+            "--tool=link3=0,0,0,1,0,0,0",
+            "--tool link3: the link does not move",
+        ),
+        (
+            "--tool=wrist=0,0,0,1,0,0,0",
+            "--tool wrist: the chain has no link",
+        ),
+        ("--tool=tool=0,0,0,2,0,0,0", "norm is 2"),
+        ("--tool=tool=0,0,0.1", "seven numbers"),
+    ] {
+        let (code, _, err) =
+            crate::support::run(&["fk", "--robot", "ur5", "--q", "0,0,0,0,0,0", arg]);
+        assert_eq!(code, Some(2), "{arg}: {err}");
+        assert!(err.contains(says), "{arg}: {err}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

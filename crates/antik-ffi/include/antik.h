@@ -162,6 +162,17 @@ size_t antik_robot_dof(const struct AntikRobot *robot);
 // `robot` is a live robot; `out` holds 2·dof writable doubles.
 int32_t antik_robot_limits(const struct AntikRobot *robot, double *out);
 
+// The robot with its tool frame (a torch's tip, a gripper's TCP) at `pose` (7
+// values `x y z qw qx qy qz`) in the frame of `link`, a link that moves with the
+// last joint, or NULL (a link it lacks or before the last joint, a pose not finite
+// or not a unit quaternion; the message names the link).
+//
+// # Safety
+// `robot` is a live robot; `link` a NUL-terminated string; `pose` 7 readable doubles.
+struct AntikRobot *antik_robot_with_tool(const struct AntikRobot *robot,
+                                         const char *link,
+                                         const double *pose);
+
 // The tool poses of `n` joint vectors (`q`: n·dof values) as row-major 4×4
 // matrices into `out` (n·16 values).
 //

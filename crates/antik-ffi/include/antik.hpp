@@ -12,6 +12,7 @@
 
 #include "antik.h"
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <stdexcept>
@@ -71,6 +72,11 @@ public:
             urdf.c_str(), base.empty() ? nullptr : base.c_str(), tip.empty() ? nullptr : tip.c_str())));
     }
     /// This robot with a joint beside its chain (a finger) held at `value`.
+    /// The robot with its tool frame at `pose` (x y z qw qx qy qz) in the frame of
+    /// `link` (antik_robot_with_tool).
+    Robot with_tool(const std::string& link, const std::array<double, 7>& pose) const {
+        return Robot(detail::must(antik_robot_with_tool(p_, link.c_str(), pose.data())));
+    }
     Robot with_hold(const std::string& joint, double value) const {
         return Robot(detail::must(antik_robot_with_hold(p_, joint.c_str(), value)));
     }

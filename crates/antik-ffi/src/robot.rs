@@ -132,6 +132,35 @@ pub unsafe extern "C" fn antik_robot_limits(robot: *const AntikRobot, out: *mut 
     })
 }
 
+/// The robot with its tool frame (a torch's tip, a gripper's TCP) at `pose` (7
+/// values `x y z qw qx qy qz`) in the frame of `link`, a link that moves with the
+/// last joint, or NULL (a link it lacks or before the last joint, a pose not finite
+/// or not a unit quaternion; the message names the link).
+///
+/// # Safety
+/// `robot` is a live robot; `link` a NUL-terminated string; `pose` 7 readable doubles.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn antik_robot_with_tool(
+    robot: *const AntikRobot,
+    link: *const c_char,
+    pose: *const f64,
+) -> *mut AntikRobot {
+    handle(|| {
+        // SAFETY: as the caller's.
+        let (r, link, pose) = unsafe {
+            (
+                borrow(robot, "robot")?,
+                text(link, "link")?,
+                slice(pose, 7, "pose")?,
+            )
+        };
+        let pose: [f64; 7] = pose.try_into().expect("7 values");
+        Ok(AntikRobot {
+            robot: r.robot.with_tool(link, &pose)?,
+        })
+    })
+}
+
 /// The tool poses of `n` joint vectors (`q`: n·dof values) as row-major 4×4
 /// matrices into `out` (n·16 values).
 ///

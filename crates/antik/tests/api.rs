@@ -153,3 +153,69 @@ fn a_path_is_solved_in_order_with_small_steps() {
     assert!(matches!(&out[0].status, Status::Invalid(why) if why.contains("seed has 3 values")));
     assert!(solver.solve_trajectory(&path, Some(&q0), -1.0).is_err());
 }
+
+/// A two-link arm whose tip `tcp` is a fixed joint at `xyz 0.05 0.02 0.1`, `rpy 0.3
+/// -0.2 1.1` from `link2`.
+const TCP_URDF: &str = r#"<robot name="two">
+  <link name="base"/><link name="link1"/><link name="link2"/><link name="tcp"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="link1"/>
+    <origin xyz="0 0 0.3"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="link1"/><child link="link2"/>
+    <origin xyz="0.4 0 0" rpy="1.5707963267948966 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="fixed_tcp" type="fixed"><parent link="link2"/><child link="tcp"/>
+    <origin xyz="0.05 0.02 0.1" rpy="0.3 -0.2 1.1"/></joint>
+</robot>"#;
+
+#[test]
+fn a_tool_frame_is_the_urdf_s_fixed_joint_without_editing_the_file() {
+    // The URDF's own fixed joint to `tcp` against `--tool link2=` the same origin
+    // (URDF's rpy: Rz(yaw)·Ry(pitch)·Rx(roll)), by glam's rotation here.
+    let to_tcp = Robot::from_urdf_str(TCP_URDF, Some("base"), Some("tcp"), "two.urdf").unwrap();
+    let to_link2 = Robot::from_urdf_str(TCP_URDF, Some("base"), Some("link2"), "two.urdf").unwrap();
+    let r =
+        DQuat::from_rotation_z(1.1) * DQuat::from_rotation_y(-0.2) * DQuat::from_rotation_x(0.3);
+    let tool = to_link2
+        .with_tool("link2", &[0.05, 0.02, 0.1, r.w, r.x, r.y, r.z])
+        .unwrap();
+    for q in [[0.0, 0.0], [0.7, -1.2], [-2.5, 2.9]] {
+        let (a, b) = (to_tcp.fk(&q).unwrap(), tool.fk(&q).unwrap());
+        assert!(a.abs_diff_eq(b, 1e-12), "{q:?}: {a:?} against {b:?}");
+    }
+    // Solved with the tool, every converged answer reaches the target with it.
+    let targets: Vec<DAffine3> = [[0.4, 0.9], [-1.0, 0.3]]
+        .iter()
+        .map(|q| tool.fk(q).unwrap())
+        .collect();
+    let solver = Solver::builder(&tool)
+        .backend(Backend::Cpu)
+        .pos_tol(1e-6)
+        .build()
+        .unwrap();
+    for (t, o) in targets.iter().zip(solver.solve(&targets).unwrap()) {
+        assert_eq!(o.status, Status::Converged, "{o:?}");
+        let reached = tool.fk(&o.solutions[0].q).unwrap();
+        assert!(reached.translation.distance(t.translation) < 1e-5);
+    }
+    // What is refused, by name.
+    for (link, pose, says) in [
+        ("link1", [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0], "last joint"),
+        (
+            "wrist",
+            [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0],
+            "no link of that name",
+        ),
+        ("link2", [0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0], "norm is 2"),
+        (
+            "link2",
+            [f64::NAN, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0],
+            "not finite",
+        ),
+        ("link2", [1e5, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0], "within 1e4"),
+    ] {
+        let e = to_link2.with_tool(link, &pose).unwrap_err().to_string();
+        assert!(
+            e.contains(&format!("tool {link}")) && e.contains(says),
+            "{link}: {e}"
+        );
+    }
+}

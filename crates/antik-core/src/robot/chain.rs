@@ -183,6 +183,49 @@ impl Chain {
         out
     }
 
+    /// The chain with its tool frame at `offset` from link `link`: the pose it
+    /// solves and reports is then that frame's (a torch's tip, a gripper's TCP),
+    /// with no edited robot file. `link` must move with the last joint (the tip, or
+    /// a link rigid on it); an error names a link the chain lacks, or one before
+    /// the last joint (end the chain there with its tip instead).
+    pub fn with_tool(&self, link: &str, offset: Iso) -> crate::error::Result<Chain> {
+        let field = format!("tool {}", crate::text::clip(link, 80));
+        let n = self.joints.len();
+        let Some(l) = self.links.iter().find(|l| l.name == link) else {
+            let names: Vec<&str> = self
+                .links
+                .iter()
+                .filter(|l| l.joint == n && l.hang.is_empty())
+                .map(|l| l.name.as_str())
+                .collect();
+            return Err(crate::error::Error::param(
+                &field,
+                "",
+                format!(
+                    "the chain has no link of that name (at its end: {})",
+                    names.join(", ")
+                ),
+            ));
+        };
+        if l.joint != n || !l.hang.is_empty() {
+            return Err(crate::error::Error::param(
+                &field,
+                "",
+                "the link does not move with the chain's last joint: end the chain there (its tip) instead",
+            ));
+        }
+        if !offset.t.iter().all(|v| v.is_finite() && v.abs() <= 1e4) {
+            return Err(crate::error::Error::param(
+                &field,
+                "",
+                "the offset must be finite, within 1e4 robot units",
+            ));
+        }
+        let mut c = self.clone();
+        c.fixed[n] = l.offset.mul(&offset);
+        Ok(c)
+    }
+
     /// Holds the joint `name` beside the chain at `value` (inside its limits) and
     /// places the links below it accordingly. An error names a joint that is not
     /// one of [`Chain::held_joints`] (a joint of the chain itself is fixed with

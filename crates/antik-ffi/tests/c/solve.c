@@ -330,6 +330,18 @@ static void spheres_and_clearance(void) {
     CHECK(antik_spheres(urdf, "links", 0, 0, "x.srdf", NULL, 0, 0) == NULL, "an SRDF with links");
     CHECK(strstr(antik_last_error(), "srdf"), "%s", antik_last_error());
     CHECK(antik_spheres(NULL, NULL, 0, 0, NULL, NULL, 0, 0) == NULL, "a NULL robot");
+    /* A tool frame 0.1 along the tip's z: FK moves by the tip's z column. */
+    double pose[7] = {0, 0, 0.1, 1, 0, 0, 0}, q6[6] = {0.1, -0.4, 0.3, 0.2, 0.5, -0.1}, t0[16], t1[16];
+    AntikRobot* tool = antik_robot_with_tool(urdf, "tool", pose);
+    CHECK(tool != NULL, "with_tool: %s", antik_last_error());
+    if (tool) {
+        CHECK(antik_fk(urdf, q6, 1, t0) == ANTIK_CODE_OK && antik_fk(tool, q6, 1, t1) == ANTIK_CODE_OK, "fk");
+        for (int i = 0; i < 3; i++)
+            CHECK(fabs(t1[4 * i + 3] - (t0[4 * i + 3] + 0.1 * t0[4 * i + 2])) < 1e-12, "tool row %d", i);
+        antik_robot_free(tool);
+    }
+    CHECK(antik_robot_with_tool(urdf, "link1", pose) == NULL, "a tool on link1");
+    CHECK(strstr(antik_last_error(), "tool link1"), "%s", antik_last_error());
     antik_robot_free(urdf);
 }
 

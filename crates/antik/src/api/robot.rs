@@ -140,6 +140,29 @@ impl Robot {
         Ok(Robot { chain })
     }
 
+    /// The same robot with its tool frame at `pose` (`x y z qw qx qy qz`, in the
+    /// frame of link `link`): what it solves and reports is that frame's pose (a
+    /// torch's tip, a gripper's TCP), with no edited robot file (`--tool
+    /// LINK=x,y,z,qw,qx,qy,qz`). `link` moves with the chain's last joint (its tip,
+    /// or a link rigid on it). An error names the link, or a pose that is not
+    /// finite or whose quaternion is not a unit one.
+    pub fn with_tool(&self, link: &str, pose: &[f64; 7]) -> Result<Robot> {
+        let field = format!("tool {}", crate::text::clip(link, 80));
+        if pose.iter().any(|v| !v.is_finite()) {
+            return Err(Error::param(&field, "", "the pose is not finite"));
+        }
+        let offset = crate::math::Iso::from_pose7(pose).map_err(|n| {
+            Error::param(
+                &field,
+                "",
+                format!("the quaternion's norm is {}, not 1", crate::text::num(n)),
+            )
+        })?;
+        Ok(Robot {
+            chain: self.chain.with_tool(link, offset)?,
+        })
+    }
+
     /// Whether each joint is prismatic (else revolute).
     pub fn prismatic(&self) -> Vec<bool> {
         self.chain

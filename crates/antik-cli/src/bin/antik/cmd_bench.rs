@@ -17,6 +17,8 @@ pub struct Args {
     /// URDF: the chain's tip link (default: the single leaf).
     #[arg(long)]
     tip: Option<String>,
+    #[command(flatten)]
+    tool: crate::common::ToolArg,
     /// Problems (random reachable poses) in the batch.
     #[arg(long, default_value_t = 10_000)]
     problems: usize,
@@ -67,7 +69,9 @@ struct SolveRow {
 }
 
 fn run_solve(a: &Args) -> anyhow::Result<()> {
-    let mut robot = Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?;
+    let mut robot = a
+        .tool
+        .apply(Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?)?;
     let collision = a.collision.load(&mut robot)?;
     let mut rows = Vec::new();
     for choice in &a.backends {
@@ -184,7 +188,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if a.problems == 0 || a.iters == 0 || a.repeat == 0 {
         usage_bail!("--problems, --iters and --repeat must be at least 1");
     }
-    let robot = Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?;
+    let robot = a
+        .tool
+        .apply(Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?)?;
     let mut rows: Vec<BenchRow> = Vec::new();
     for choice in &a.backends {
         let mut device = match make_device(*choice, a.json) {

@@ -39,7 +39,11 @@ fn each<R>(
     let mut reports = Vec::new();
     for choice in &a.backends {
         for r in robots {
-            let robot = Robot::load(r, a.solve.base.as_deref(), a.solve.tip.as_deref())?;
+            let robot = a.solve.tool.apply(Robot::load(
+                r,
+                a.solve.base.as_deref(),
+                a.solve.tip.as_deref(),
+            )?)?;
             let solver = a.solve.builder(&robot)?.backend(*choice).build()?;
             if !a.json {
                 warn!("antik: using {}", solver.backend_info());

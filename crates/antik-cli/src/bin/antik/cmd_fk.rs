@@ -17,10 +17,14 @@ pub struct Args {
     /// URDF: the chain's tip link.
     #[arg(long)]
     tip: Option<String>,
+    #[command(flatten)]
+    tool: crate::common::ToolArg,
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let robot = Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?;
+    let robot = a
+        .tool
+        .apply(Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?)?;
     let q: Vec<f64> =
         a.q.split(',')
             .enumerate()

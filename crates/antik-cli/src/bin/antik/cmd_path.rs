@@ -129,7 +129,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             antik::io::num(a.max_step)
         );
     }
-    let mut robot = Robot::load(&a.robot, a.solve.base.as_deref(), a.solve.tip.as_deref())?;
+    let mut robot = a.solve.tool.apply(Robot::load(
+        &a.robot,
+        a.solve.base.as_deref(),
+        a.solve.tip.as_deref(),
+    )?)?;
     let cost = step_cost(&a, robot.dof())?;
     let samples = match a
         .samples

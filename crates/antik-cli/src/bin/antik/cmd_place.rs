@@ -109,7 +109,11 @@ fn mount(a: &Args) -> anyhow::Result<glam::DAffine3> {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let mut robot = Robot::load(&a.robot, a.solve.base.as_deref(), a.solve.tip.as_deref())?;
+    let mut robot = a.solve.tool.apply(Robot::load(
+        &a.robot,
+        a.solve.base.as_deref(),
+        a.solve.tip.as_deref(),
+    )?)?;
     let path = Path::new(&a.robot);
     let mut inputs: Vec<&Path> = if path.is_file() { vec![path] } else { vec![] };
     inputs.push(&a.tasks);

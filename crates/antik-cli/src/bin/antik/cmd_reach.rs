@@ -151,7 +151,11 @@ fn setup(a: &mut Args) -> anyhow::Result<(Robot, antik::Solver, ReachOptions, Ar
     if a.block == 0 {
         usage_bail!("--block must be at least 1");
     }
-    let mut robot = Robot::load(&a.robot, a.solve.base.as_deref(), a.solve.tip.as_deref())?;
+    let mut robot = a.solve.tool.apply(Robot::load(
+        &a.robot,
+        a.solve.base.as_deref(),
+        a.solve.tip.as_deref(),
+    )?)?;
     let path = std::path::Path::new(&a.robot);
     let mut inputs: Vec<&std::path::Path> = if path.is_file() { vec![path] } else { vec![] };
     inputs.extend(a.collision.inputs());

@@ -45,6 +45,8 @@ pub struct Args {
     /// URDF: the chain's tip link.
     #[arg(long)]
     tip: Option<String>,
+    #[command(flatten)]
+    tool: crate::common::ToolArg,
     /// Only collision-free joints: with --spheres (and --world).
     #[command(flatten)]
     collision: crate::common::CollisionArgs,
@@ -56,7 +58,9 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let mut robot = Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?;
+    let mut robot = a
+        .tool
+        .apply(Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?)?;
     let fixed = crate::common::parse_fixes(&a.fix)?;
     let mut sampler = Sampler::new(&robot, a.seed, a.near_limit, &fixed, a.unreachable)?;
     if a.max_tries == 0 {

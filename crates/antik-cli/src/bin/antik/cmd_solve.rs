@@ -122,7 +122,11 @@ impl Setup {
         if a.batch == 0 {
             usage_bail!("--batch must be at least 1");
         }
-        let mut robot = Robot::load(&a.robot, a.solve.base.as_deref(), a.solve.tip.as_deref())?;
+        let mut robot = a.solve.tool.apply(Robot::load(
+            &a.robot,
+            a.solve.base.as_deref(),
+            a.solve.tip.as_deref(),
+        )?)?;
         let collision = a.collision.load(&mut robot)?;
         let dof = robot.dof();
         let cancel = Arc::new(AtomicBool::new(false));

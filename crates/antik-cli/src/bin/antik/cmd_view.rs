@@ -21,6 +21,8 @@ pub struct Args {
     /// URDF: the chain's tip link.
     #[arg(long)]
     tip: Option<String>,
+    #[command(flatten)]
+    tool: crate::common::ToolArg,
     /// An `antik solve` output (CSV or JSON lines; or any CSV with columns
     /// q1..qN): its solutions on a slider.
     #[arg(long, group = "what")]
@@ -54,7 +56,9 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let mut robot = Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?;
+    let mut robot = a
+        .tool
+        .apply(Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?)?;
     let inputs: Vec<&Path> = std::iter::once(Path::new(&a.robot))
         .chain(a.solutions.as_deref())
         .chain(a.path.as_deref())

@@ -207,6 +207,43 @@ fn parse_fix(s: &str) -> anyhow::Result<(usize, f64)> {
     Ok((j, v))
 }
 
+/// `--tool LINK=x,y,z,qw,qx,qy,qz`: the tool frame at a fixed offset from a link
+/// (`antik::Robot::with_tool`).
+#[derive(clap::Args, Debug, Clone)]
+pub struct ToolArg {
+    /// A tool frame (a torch's tip, a gripper's TCP) at a fixed pose in the frame of
+    /// a link that moves with the last joint: what is solved and reported is that
+    /// frame's pose, with no edited robot file.
+    #[arg(long, value_name = "LINK=X,Y,Z,QW,QX,QY,QZ", value_parser = parse_tool, allow_hyphen_values = true)]
+    pub tool: Option<(String, [f64; 7])>,
+}
+
+impl ToolArg {
+    /// `robot` with the tool frame, if one is given.
+    pub fn apply(&self, robot: antik::Robot) -> anyhow::Result<antik::Robot> {
+        match &self.tool {
+            None => Ok(robot),
+            Some((link, pose)) => robot.with_tool(link, pose).map_err(crate::flag_error),
+        }
+    }
+}
+
+/// `LINK=x,y,z,qw,qx,qy,qz` (the link's name may hold `=`: the pose follows the
+/// last one).
+fn parse_tool(s: &str) -> Result<(String, [f64; 7]), String> {
+    let (link, pose) = s
+        .rsplit_once('=')
+        .ok_or_else(|| format!("`{s}`: expected LINK=X,Y,Z,QW,QX,QY,QZ"))?;
+    let v: Result<Vec<f64>, _> = pose.split(',').map(|t| t.trim().parse::<f64>()).collect();
+    match (link.trim(), v.as_deref()) {
+        ("", _) => Err(format!("`{s}`: no link named before `=`")),
+        (l, Ok(&[x, y, z, qw, qx, qy, qz])) => Ok((l.to_string(), [x, y, z, qw, qx, qy, qz])),
+        _ => Err(format!(
+            "`{s}`: expected seven numbers x,y,z,qw,qx,qy,qz after `=`"
+        )),
+    }
+}
+
 /// `--robot`, `--base` and `--tip`: the robot a command works on.
 #[derive(clap::Args)]
 pub struct RobotArgs {
@@ -219,12 +256,18 @@ pub struct RobotArgs {
     /// URDF: the chain's tip link.
     #[arg(long)]
     pub tip: Option<String>,
+    #[command(flatten)]
+    pub tool: ToolArg,
 }
 
 impl RobotArgs {
-    /// The robot they name.
-    pub fn load(&self) -> antik::Result<antik::Robot> {
-        antik::Robot::load(&self.robot, self.base.as_deref(), self.tip.as_deref())
+    /// The robot they name, with its tool frame.
+    pub fn load(&self) -> anyhow::Result<antik::Robot> {
+        self.tool.apply(antik::Robot::load(
+            &self.robot,
+            self.base.as_deref(),
+            self.tip.as_deref(),
+        )?)
     }
 }
 
@@ -532,6 +575,8 @@ pub struct SolveArgs {
     /// URDF: the chain's tip link.
     #[arg(long)]
     pub tip: Option<String>,
+    #[command(flatten)]
+    pub tool: ToolArg,
 }
 
 /// `--solutions K` or `all`, by the library's rule.

@@ -166,7 +166,11 @@ pub fn flag_error(e: antik::Error) -> anyhow::Error {
             value,
             message,
         } => {
-            let flag = name.replace('_', "-");
+            // The option's name is the flag; what follows it (a link) stays as it is.
+            let flag = match name.split_once(' ') {
+                Some((o, rest)) => format!("{} {rest}", o.replace('_', "-")),
+                None => name.replace('_', "-"),
+            };
             usage(if value.is_empty() {
                 format!("--{flag}: {message}")
             } else {
