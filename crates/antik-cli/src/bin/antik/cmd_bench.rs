@@ -69,9 +69,7 @@ struct SolveRow {
 }
 
 fn run_solve(a: &Args) -> anyhow::Result<()> {
-    let mut robot = a
-        .tool
-        .apply(Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?)?;
+    let mut robot = load_robot(a)?;
     let collision = a.collision.load(&mut robot)?;
     let mut rows = Vec::new();
     for choice in &a.backends {
@@ -188,9 +186,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if a.problems == 0 || a.iters == 0 || a.repeat == 0 {
         usage_bail!("--problems, --iters and --repeat must be at least 1");
     }
-    let robot = a
-        .tool
-        .apply(Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?)?;
+    let robot = load_robot(&a)?;
     let mut rows: Vec<BenchRow> = Vec::new();
     for choice in &a.backends {
         let mut device = match make_device(*choice, a.json) {
@@ -258,4 +254,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+/// The robot `--robot`, `--base`, `--tip` and `--tool` name.
+fn load_robot(a: &Args) -> anyhow::Result<Robot> {
+    a.tool
+        .apply(Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?)
 }
