@@ -45,8 +45,8 @@ impl PySolver {
         let mut out = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for (i, row) in flat.chunks(n).enumerate() {
             let bad = |e: antik::Error| PyValueError::new_err(format!("q row {i}: {e}"));
-            let k = self.inner.clearance(row).map_err(bad)?;
-            out.3.push(self.inner.is_free(row).map_err(bad)?);
+            let (k, free) = self.inner.check(row).map_err(bad)?;
+            out.3.push(free);
             match k {
                 Some(k) => {
                     out.0.push(k.distance);

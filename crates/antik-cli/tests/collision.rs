@@ -1067,6 +1067,10 @@ fn a_solver_s_clearance_is_its_collision_model_s() {
         );
         let f = solver.is_free(&q).unwrap();
         assert_eq!(f, c.is_free(&robot, &q).unwrap());
+        // The one-pass check says the same as the two calls.
+        let both = (c.clearance(&robot, &q).unwrap(), f);
+        assert_eq!(solver.check(&q).unwrap(), both);
+        assert_eq!(c.check(&robot, &q).unwrap(), both);
         if f {
             free += 1
         } else {

@@ -177,10 +177,10 @@ pub unsafe extern "C" fn antik_clearance(
         };
         for (i, row) in q.chunks(dof.max(1)).take(n).enumerate() {
             let at = |e: antik::Error| invalid(format!("q row {i}: {e}"));
-            let k = c.collision.clearance(&r.robot, row).map_err(at)?;
+            let (k, ok) = c.collision.check(&r.robot, row).map_err(at)?;
             distance[i] = k.map_or(f64::NAN, |k| k.distance);
             if let Some(f) = free.as_deref_mut() {
-                f[i] = u8::from(c.collision.is_free(&r.robot, row).map_err(at)?);
+                f[i] = u8::from(ok);
             }
         }
         Ok(())

@@ -128,6 +128,17 @@ pub struct Clearance {
     pub other: String,
 }
 
+/// The closest pair a collision model found, as a clearance.
+impl From<crate::collision::Closest> for Clearance {
+    fn from(k: crate::collision::Closest) -> Clearance {
+        Clearance {
+            distance: k.clearance,
+            link: k.between.0,
+            other: k.between.1,
+        }
+    }
+}
+
 /// The outcome of one target pose.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Outcome {

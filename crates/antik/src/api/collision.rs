@@ -243,14 +243,18 @@ impl Collision {
     /// The clearance of `robot` at joints `q` (all joints) and what it is measured
     /// between; `None` when there is nothing to check (no obstacles and no pairs).
     pub fn clearance(&self, robot: &Robot, q: &[f64]) -> Result<Option<crate::Clearance>> {
+        Ok(self.check(robot, q)?.0)
+    }
+
+    /// [`Collision::clearance`] and [`Collision::is_free`] of `robot` at joints `q`
+    /// in one pass (what `antik clearance` prints).
+    pub fn check(&self, robot: &Robot, q: &[f64]) -> Result<(Option<crate::Clearance>, bool)> {
         self.fits(robot)?;
         robot.fk(q)?;
-        let c = self.model.centers(robot.chain(), q);
-        Ok(self.model.closest(&c).map(|k| crate::Clearance {
-            distance: k.clearance,
-            link: k.between.0,
-            other: k.between.1,
-        }))
+        let (k, free) = self
+            .model
+            .closest_and_free(&self.model.centers(robot.chain(), q));
+        Ok((k.map(crate::Clearance::from), free))
     }
 
     /// The spheres of `robot` at joints `q` (all joints): centres in the base frame,

@@ -320,11 +320,7 @@ impl Solver {
     pub fn fixed_clearance(&self) -> Option<crate::Clearance> {
         let m = self.opts.collision.as_deref()?;
         let c = m.centers(&self.free.chain, &self.fixed_q());
-        m.fixed_closest(&c).map(|k| crate::Clearance {
-            distance: k.clearance,
-            link: k.between.0,
-            other: k.between.1,
-        })
+        m.fixed_closest(&c).map(crate::Clearance::from)
     }
 
     /// Whether it solves with a collision model.
@@ -337,16 +333,18 @@ impl Solver {
     /// without a model, or with nothing to check. An error names a `q` of the
     /// wrong length or a joint that is not finite.
     pub fn clearance(&self, q: &[f64]) -> Result<Option<crate::Clearance>> {
+        Ok(self.check(q)?.0)
+    }
+
+    /// [`Solver::clearance`] and [`Solver::is_free`] of joints `q` in one pass
+    /// ([`crate::Collision::check`]).
+    pub fn check(&self, q: &[f64]) -> Result<(Option<crate::Clearance>, bool)> {
         let Some(m) = self.opts.collision.as_deref() else {
-            return Ok(None);
+            return Ok((None, true));
         };
         self.check_q(q)?;
-        let c = m.centers(&self.free.chain, q);
-        Ok(m.closest(&c).map(|k| crate::Clearance {
-            distance: k.clearance,
-            link: k.between.0,
-            other: k.between.1,
-        }))
+        let (k, free) = m.closest_and_free(&m.centers(&self.free.chain, q));
+        Ok((k.map(crate::Clearance::from), free))
     }
 
     /// Whether joints `q` (all joints) are collision-free with its collision model

@@ -50,8 +50,8 @@ fn line(c: &Collision, robot: &Robot, row: u64, q: Option<&[f64]>) -> anyhow::Re
     let Some(q) = q else {
         return Ok(format!("{row},,,,"));
     };
-    let free = c.is_free(robot, q)?;
-    Ok(match c.clearance(robot, q)? {
+    let (k, free) = c.check(robot, q)?;
+    Ok(match k {
         Some(k) => format!(
             "{row},{},{},{},{free}",
             k.distance,

@@ -144,12 +144,8 @@ fn copies(chain: &crate::robot::FreeChain, x: &[f64; MAX_VARS]) -> Vec<[f64; MAX
 fn clearance(ctx: &Ctx, x: &[f64]) -> Option<Clearance> {
     let c = ctx.clear.as_ref()?;
     let q = ctx.chain.full_q(x);
-    let k = c.timed(|| c.model.closest(&c.model.centers(&ctx.chain.chain, &q)))?;
-    Some(Clearance {
-        distance: k.clearance,
-        link: k.between.0,
-        other: k.between.1,
-    })
+    c.timed(|| c.model.closest(&c.model.centers(&ctx.chain.chain, &q)))
+        .map(Clearance::from)
 }
 
 /// A returned solution, inside the limits converged or not.
@@ -171,12 +167,7 @@ fn inside(ctx: &Ctx, p: usize, x: &[f64; MAX_VARS], st: &LmStat) -> Solution {
             let q = chain.full_q(&x);
             let (k, free) =
                 c.timed(|| c.model.closest_and_free(&c.model.centers(&chain.chain, &q)));
-            let clearance = k.map(|k| Clearance {
-                distance: k.clearance,
-                link: k.between.0,
-                other: k.between.1,
-            });
-            (free, clearance)
+            (free, k.map(Clearance::from))
         }
     };
     let converged = st.converged && within && free;
