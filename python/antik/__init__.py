@@ -592,7 +592,7 @@ def spheres(robot: Robot, source: str = "auto", *, radius: float = 0.06, max_err
     if not isinstance(robot, Robot):
         raise TypeError("robot: expected an antik.Robot")
     if isinstance(samples, bool) or int(samples) != samples or samples < 0:
-        raise ValueError(f"samples: expected a whole number ≥ 1, got {samples!r}")
+        raise ValueError(f"samples: expected a whole number ≥ 0, got {samples!r}")
     yaml, notes, _ = _antik.spheres(
         robot._core, str(source), float(radius), None if max_error is None else float(max_error),
         [(str(k), os.fspath(v)) for k, v in (package_paths or {}).items()],
