@@ -8,3 +8,4 @@ mod partial;
 mod robots;
 mod shaders;
 mod support;
+mod trees;

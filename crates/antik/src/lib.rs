@@ -66,7 +66,8 @@ pub use api::{
     MAX_SMOOTH, MAX_SOLUTIONS, MAX_STATE_WEIGHT, MIN_BUDGET_MS, MeshPaths, NEAR_SINGULAR, Obstacle,
     Outcome, PathOptions, PathPlan, Paths, PlacedSphere, Pose, Prefer, Refine, Robot, Solution,
     Solutions, Solver, SolverBuilder, SphereFile, SphereOptions, SphereSource, Starts, StateCost,
-    Status, StepCost, StepCostError,
+    Status, StepCost, StepCostError, Target, TargetOptions, TargetOutcome, TargetSample,
+    TargetSolver, Tree,
 };
 pub use error::{Error, Result};
 pub use kernel::BackendInfo;

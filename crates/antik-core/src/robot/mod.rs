@@ -16,3 +16,5 @@ pub use toml::{parse_robot_dh, parse_robot_toml};
 pub use urdf::chain_from_urdf;
 pub use urdf::parse_urdf;
 pub use urdf::urdf_element;
+pub mod tree;
+pub use tree::Tree;

@@ -10,14 +10,19 @@ use crate::error::{Error, Result};
 use crate::math::Iso;
 use std::collections::HashMap;
 
-fn robot_err(source: &str, message: impl Into<String>) -> Error {
+pub(super) fn robot_err(source: &str, message: impl Into<String>) -> Error {
     Error::Robot {
         source_name: source.into(),
         message: message.into(),
     }
 }
 
-fn joint_err(source: &str, joint: &str, field: &str, message: impl Into<String>) -> Error {
+pub(super) fn joint_err(
+    source: &str,
+    joint: &str,
+    field: &str,
+    message: impl Into<String>,
+) -> Error {
     Error::RobotField {
         source_name: source.into(),
         location: format!("joint `{joint}`: "),
@@ -109,7 +114,7 @@ pub fn chain_from_urdf(
 
 /// The `<collision>` elements of the link named `name`, as read; its `<visual>`
 /// elements (marked so) when it has no `<collision>` element.
-fn geometry_of(robot: &urdf_rs::Robot, name: &str) -> Vec<LinkGeometry> {
+pub(super) fn geometry_of(robot: &urdf_rs::Robot, name: &str) -> Vec<LinkGeometry> {
     let Some(link) = robot.links.iter().find(|l| l.name == name) else {
         return Vec::new();
     };
@@ -395,15 +400,21 @@ fn held_joint(j: &urdf_rs::Joint, source: &str) -> HeldJoint {
 }
 
 fn origin_of(j: &urdf_rs::Joint, source: &str) -> Result<Iso> {
-    let name = j.name.as_str();
     if j.mimic.is_some() {
         return Err(joint_err(
             source,
-            name,
+            &j.name,
             "mimic",
             "mimic joints are not supported",
         ));
     }
+    origin_checked(j, source)
+}
+
+/// A joint's origin, checked: finite, within the bound on lengths (a mimic joint's
+/// too: the tree follows its master).
+pub(super) fn origin_checked(j: &urdf_rs::Joint, source: &str) -> Result<Iso> {
+    let name = j.name.as_str();
     let o = &j.origin;
     if o.xyz.0.iter().chain(o.rpy.0.iter()).any(|v| !v.is_finite()) {
         return Err(joint_err(source, name, "origin", "must be finite"));
@@ -423,7 +434,7 @@ fn origin_of(j: &urdf_rs::Joint, source: &str) -> Result<Iso> {
 }
 
 /// A joint's motion and limits; `None` for a fixed joint.
-fn motion_of(j: &urdf_rs::Joint, source: &str) -> Result<Option<(JointKind, [f64; 2])>> {
+pub(super) fn motion_of(j: &urdf_rs::Joint, source: &str) -> Result<Option<(JointKind, [f64; 2])>> {
     use urdf_rs::JointType as T;
     let name = j.name.as_str();
     let kind = match j.joint_type {
@@ -489,6 +500,11 @@ fn motion_of(j: &urdf_rs::Joint, source: &str) -> Result<Option<(JointKind, [f64
 
 /// The rotation taking +z onto a joint's unit axis.
 fn axis_of(j: &urdf_rs::Joint, source: &str) -> Result<Iso> {
+    unit_axis(j, source).map(z_to)
+}
+
+/// A joint's axis as a unit vector, checked: finite and not zero.
+pub(super) fn unit_axis(j: &urdf_rs::Joint, source: &str) -> Result<[f64; 3]> {
     let a = j.axis.xyz.0;
     // Scaled by its largest component where the squares would overflow or vanish.
     let big = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
@@ -510,7 +526,7 @@ fn axis_of(j: &urdf_rs::Joint, source: &str) -> Result<Iso> {
             ),
         ));
     }
-    Ok(z_to([a[0] / norm, a[1] / norm, a[2] / norm]))
+    Ok([a[0] / norm, a[1] / norm, a[2] / norm])
 }
 
 /// Deepest element nesting accepted in a URDF (real ones nest about five deep).
@@ -591,8 +607,13 @@ pub fn parse_urdf(
     tip: Option<&str>,
     source: &str,
 ) -> Result<Chain> {
+    chain_from_urdf(&read_urdf(text, source)?, base, tip, source)
+}
+
+/// URDF text read, its shape checked first ([`MAX_XML_DEPTH`], [`MAX_XML_ELEMENTS`]).
+pub(super) fn read_urdf(text: &str, source: &str) -> Result<urdf_rs::Robot> {
     xml_bounds(text, source)?;
-    let robot = urdf_rs::read_from_string(text).map_err(|e| {
+    urdf_rs::read_from_string(text).map_err(|e| {
         robot_err(
             source,
             format!(
@@ -600,6 +621,5 @@ pub fn parse_urdf(
                 crate::text::clip(&e.to_string(), 300)
             ),
         )
-    })?;
-    chain_from_urdf(&robot, base, tip, source)
+    })
 }

@@ -52,7 +52,7 @@ pub struct Refined {
 
 /// Solves the n×n symmetric positive definite system `a·x = b` in place (Cholesky);
 /// false when `a` is not positive definite.
-fn cholesky_solve(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
+pub(crate) fn cholesky_solve(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
     for j in 0..n {
         let mut d = a[j * n + j];
         for k in 0..j {

@@ -20,6 +20,7 @@ pub mod plan;
 mod prefer;
 mod problem;
 pub mod stages;
+pub mod targets;
 mod work;
 
 pub use options::{ALL, Prefer, Refine, SolveOptions, Starts};

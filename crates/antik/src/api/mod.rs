@@ -24,6 +24,9 @@ mod plan;
 mod robot;
 mod solver;
 mod spheres;
+mod targets;
+
+pub use targets::{Target, TargetOptions, TargetOutcome, TargetSample, TargetSolver, Tree};
 
 pub use crate::solve::{
     BranchInfo, Clearance, Label, NEAR_SINGULAR, Outcome, Paths, Prefer, Refine, Solution, Starts,

@@ -76,3 +76,4 @@ pub mod plan;
 pub mod poses;
 pub mod seeds;
 pub mod solutions;
+pub mod targets;

@@ -243,7 +243,7 @@ fn meta(
         "map_meta": serde_json::from_str::<serde_json::Value>(map_meta).unwrap_or_default(),
         "pos_tol": a.solve.pos_tol,
         "rot_tol": a.solve.rot_tol,
-        "tol": a.solve.tol,
+        "tol": a.solve.tol.first(),
         "position_only": a.solve.position_only,
         "seed": a.solve.seed,
         "fix": a.fix,

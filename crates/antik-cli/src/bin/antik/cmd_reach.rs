@@ -219,7 +219,7 @@ fn meta(
         "keep_solutions": a.keep_solutions,
         "pos_tol": a.solve.pos_tol,
         "rot_tol": a.solve.rot_tol,
-        "tol": a.solve.tol,
+        "tol": a.solve.tol.first(),
         "position_only": a.solve.position_only,
         "max_iter": a.solve.max_iter,
         "ants": a.solve.ants,

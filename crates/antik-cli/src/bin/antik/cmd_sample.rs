@@ -55,9 +55,99 @@ pub struct Args {
     /// with 1).
     #[arg(long, default_value_t = antik::sample::DEFAULT_TRIES)]
     max_tries: usize,
+    /// Several targets on a URDF tree: a link whose whole pose is a target
+    /// (`LINK@REF`: in the frame of link REF), repeatable; the file's header then
+    /// declares the targets, as `antik solve` reads them.
+    #[arg(long, value_name = "LINK")]
+    target: Vec<String>,
+    /// Several targets: a link whose position alone is a target, repeatable.
+    #[arg(long, value_name = "LINK")]
+    target_position: Vec<String>,
+    /// Several targets: the root link at a random pose (within 1 of the origin, any
+    /// rotation), for a floating-base solve.
+    #[arg(long)]
+    floating_base: bool,
+}
+
+/// `antik sample --target …`: rows of several targets on a URDF tree.
+fn run_targets(a: &Args) -> anyhow::Result<()> {
+    let conflicting = [
+        (a.base.is_some() || a.tip.is_some(), "--base/--tip"),
+        (a.near_limit > 0, "--near-limit"),
+        (!a.fix.is_empty(), "--fix"),
+        (a.unreachable, "--unreachable"),
+        (
+            a.collision.spheres.is_some() || a.collision.world.is_some(),
+            "--spheres/--world",
+        ),
+    ];
+    if let Some((_, f)) = conflicting.iter().find(|(g, _)| *g) {
+        usage_bail!("{f} does not apply to several targets (--target) yet");
+    }
+    if antik::io::extension(std::path::Path::new(&a.robot)) != "urdf" {
+        return Err(crate::bad_input(format!(
+            "--target: {} is not a URDF (several targets are on a URDF tree)",
+            antik::io::clip(&a.robot, 120)
+        )));
+    }
+    let tree = antik::Tree::from_urdf(&a.robot)?;
+    let mut targets = Vec::new();
+    for (list, pose) in [(&a.target, true), (&a.target_position, false)] {
+        for l in list {
+            let (link, reference) = match l.split_once('@') {
+                Some((x, r)) => (x, Some(r)),
+                None => (l.as_str(), None),
+            };
+            let mut t = if pose {
+                antik::Target::pose(link)
+            } else {
+                antik::Target::position(link)
+            };
+            if let Some(r) = reference {
+                t = t.relative_to(r);
+            }
+            for (tl, p) in &a.tool.tool {
+                if tl == link {
+                    t = t.tool(*p);
+                }
+            }
+            targets.push(t);
+        }
+    }
+    let opts = antik::TargetOptions {
+        floating_base: a.floating_base,
+        ..antik::TargetOptions::default()
+    };
+    let solver = antik::TargetSolver::new(&tree, &targets, &opts).map_err(crate::flag_error)?;
+    let samples = solver.sample(a.poses, a.seed);
+    let names = tree.joint_names();
+    let joints = a.joints.then_some((names.as_slice(), a.floating_base));
+    let (labels, whole) = (solver.labels(), solver.whole_poses());
+    let write = |out: &mut dyn std::io::Write| {
+        antik::io::targets::write_target_samples(&samples, labels, &whole, joints, out)
+    };
+    if a.out.as_os_str() == "-" {
+        let mut out = std::io::BufWriter::new(std::io::stdout());
+        write(&mut out).map_err(StdoutError)?;
+        return Ok(());
+    }
+    check_output(&a.out, &[std::path::Path::new(&a.robot)])?;
+    let mut output = Output::create(&a.out)?;
+    let partial = output.partial().to_path_buf();
+    let mut out = std::io::BufWriter::new(output.file());
+    write(&mut out).map_err(|e| antik::Error::write(&partial, e))?;
+    drop(out);
+    output.finish()?;
+    Ok(())
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
+    if !a.target.is_empty() || !a.target_position.is_empty() {
+        return run_targets(&a);
+    }
+    if a.floating_base {
+        usage_bail!("--floating-base is for several targets (--target LINK …)");
+    }
     let mut robot = a
         .tool
         .apply(Robot::load(&a.robot, a.base.as_deref(), a.tip.as_deref())?)?;

@@ -99,6 +99,26 @@ pub struct Args {
     /// (rad, or robot units for prismatic joints) gets status `branch-change`.
     #[arg(long, default_value_t = 0.5)]
     max_step: f64,
+    /// Several targets on a URDF tree: the root link's pose is six more variables
+    /// (a humanoid's or a quadruped's pelvis), written as `base.x,…,base.qz`.
+    #[arg(long)]
+    floating_base: bool,
+    /// Several targets: a target's weight in the objective, `LINK=W` (`LINK@REF=W`
+    /// for a relative one; default 1), repeatable.
+    #[arg(long, value_name = "LINK=W")]
+    weight: Vec<String>,
+    /// Several targets: most starts of each group of targets that share joints (the
+    /// seed, then random configurations inside the limits).
+    #[arg(long, default_value_t = 20)]
+    restarts: usize,
+    /// Several targets: most LM iterations of one start.
+    #[arg(long, default_value_t = 100)]
+    start_iter: usize,
+    /// Several targets: a group of one target on a chain from the root (an arm of
+    /// a two-arm robot, a finger, a leg) is solved by the chain solver (`false`:
+    /// by the several-target LM, as the groups that share joints are).
+    #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
+    chain_groups: bool,
     #[command(flatten)]
     collision: CollisionArgs,
     #[command(flatten)]
@@ -106,6 +126,9 @@ pub struct Args {
     #[command(flatten)]
     solve: SolveArgs,
 }
+
+#[path = "cmd_targets.rs"]
+mod targets;
 
 /// The run's solver, its `--seed-q` and whether a pose needs a seed of its own.
 struct Setup {
@@ -495,6 +518,14 @@ fn progress(a: &Args, reader: &PoseReader) -> indicatif::ProgressBar {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
+    if let Some(reader) = targets::request(&a)? {
+        return targets::run(&a, reader);
+    }
+    if !a.weight.is_empty() {
+        usage_bail!(
+            "--weight is for several targets on a URDF tree (a pose file that declares them)"
+        );
+    }
     let setup = Setup::new(&a)?;
     setup.check_memory(&a)?;
     let mut reader = PoseReader::open(&a.poses)?;

@@ -213,17 +213,23 @@ fn parse_fix(s: &str) -> anyhow::Result<(usize, f64)> {
 pub struct ToolArg {
     /// A tool frame (a torch's tip, a gripper's TCP) at a fixed pose in the frame of
     /// a link that moves with the last joint: what is solved and reported is that
-    /// frame's pose, with no edited robot file.
+    /// frame's pose, with no edited robot file. With several targets on a tree
+    /// (`antik solve`), repeatable: each target on LINK is that frame's.
     #[arg(long, value_name = "LINK=X,Y,Z,QW,QX,QY,QZ", value_parser = parse_tool, allow_hyphen_values = true)]
-    pub tool: Option<(String, [f64; 7])>,
+    pub tool: Vec<(String, [f64; 7])>,
 }
 
 impl ToolArg {
-    /// `robot` with the tool frame, if one is given.
+    /// `robot` with the tool frame, if one is given (a chain has one).
     pub fn apply(&self, robot: antik::Robot) -> anyhow::Result<antik::Robot> {
-        match &self.tool {
-            None => Ok(robot),
-            Some((link, pose)) => robot.with_tool(link, pose).map_err(crate::flag_error),
+        match self.tool.as_slice() {
+            [] => Ok(robot),
+            [(link, pose)] => robot.with_tool(link, pose).map_err(crate::flag_error),
+            more => Err(crate::usage(format!(
+                "--tool is given {} times: a chain has one tool frame (several tool frames \
+                 are for several targets on a URDF tree, in `antik solve`)",
+                more.len()
+            ))),
         }
     }
 }
@@ -478,9 +484,12 @@ pub struct SolveArgs {
     /// Per-axis tolerances in the target's frame instead of --pos-tol/--rot-tol:
     /// `x,y,z,rx,ry,rz` (robot units, then rad), each |error| within its own; `inf`
     /// leaves an axis free (a partial pose, as TRAC-IK's bounds). pos_err/rot_err
-    /// then report the constrained components.
+    /// then report the constrained components. With several targets on a tree
+    /// (`antik solve`), repeatable as `LINK=POS,ROT` (a target's own position and
+    /// rotation tolerances; `LINK@REF=…` for a relative one) or
+    /// `LINK=X,Y,Z,RX,RY,RZ` (its per-axis tolerances).
     #[arg(long, value_name = "X,Y,Z,RX,RY,RZ", allow_hyphen_values = true)]
-    pub tol: Option<String>,
+    pub tol: Vec<String>,
     /// Position only: the orientation is free (`--tol P,P,P,inf,inf,inf` with P =
     /// --pos-tol).
     #[arg(long, conflicts_with = "tol")]
@@ -607,12 +616,29 @@ fn parse_tol(s: &str) -> anyhow::Result<[f64; 6]> {
 }
 
 impl SolveArgs {
+    /// The one `--tol` a chain takes (`X,Y,Z,RX,RY,RZ`), if given; per-target
+    /// tolerances and a second `--tol` are errors for a chain.
+    pub fn chain_tol(&self) -> anyhow::Result<Option<&str>> {
+        match self.tol.as_slice() {
+            [] => Ok(None),
+            [t] if !t.contains('=') => Ok(Some(t)),
+            [t] => Err(crate::usage(format!(
+                "--tol {t:?}: a per-target tolerance (LINK=…) is for several targets on a URDF \
+                 tree; a chain takes --tol X,Y,Z,RX,RY,RZ"
+            ))),
+            more => Err(crate::usage(format!(
+                "--tol is given {} times: a chain takes one (several are per target, on a tree)",
+                more.len()
+            ))),
+        }
+    }
+
     /// A solver builder over `robot` with these options (checked by its `build`).
     pub fn builder<'a>(&self, robot: &'a Robot) -> anyhow::Result<SolverBuilder<'a>> {
         let mut b = antik::Solver::builder(robot)
             .pos_tol(self.pos_tol)
             .rot_tol(self.rot_tol);
-        if let Some(t) = &self.tol {
+        if let Some(t) = self.chain_tol()? {
             b = b.axis_tol(parse_tol(t)?);
         } else if self.position_only {
             b = b.position_only();

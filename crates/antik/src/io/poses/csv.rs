@@ -6,6 +6,32 @@ use super::{MAT, QUAT};
 use crate::error::Result;
 use crate::text::clip;
 
+/// A CSV reader over `src` (lines capped) and its header, checked: not empty, no
+/// column twice; `file` names it in messages.
+pub(crate) fn open_csv(
+    src: Source,
+    file: &str,
+) -> Result<(csv::Reader<LineCap<Source>>, csv::StringRecord)> {
+    let mut rdr = csv::ReaderBuilder::new()
+        .flexible(true)
+        .trim(csv::Trim::Headers)
+        .from_reader(line_cap(src));
+    let header = rdr
+        .headers()
+        .map_err(|e| {
+            crate::Error::file(
+                file,
+                format!("cannot read the header: {}", clip(&e.to_string(), 200)),
+            )
+        })?
+        .clone();
+    if header.is_empty() || (header.len() == 1 && header[0].is_empty()) {
+        return Err(crate::Error::file(file, "empty file (no header)"));
+    }
+    no_repeated_column(&header, file)?;
+    Ok((rdr, header))
+}
+
 /// A CSV pose stream after its header.
 pub(super) struct CsvRows {
     rdr: Box<csv::Reader<LineCap<Source>>>,
@@ -21,23 +47,7 @@ pub(super) struct CsvRows {
 impl CsvRows {
     /// Reads the header of `src` (`file` names it in messages).
     pub(super) fn open(src: Source, file: &str) -> Result<CsvRows> {
-        let mut rdr = csv::ReaderBuilder::new()
-            .flexible(true)
-            .trim(csv::Trim::Headers)
-            .from_reader(line_cap(src));
-        let header = rdr
-            .headers()
-            .map_err(|e| {
-                crate::Error::file(
-                    file,
-                    format!("cannot read the header: {}", clip(&e.to_string(), 200)),
-                )
-            })?
-            .clone();
-        if header.is_empty() || (header.len() == 1 && header[0].is_empty()) {
-            return Err(crate::Error::file(file, "empty file (no header)"));
-        }
-        no_repeated_column(&header, file)?;
+        let (rdr, header) = open_csv(src, file)?;
         let find = |name: &str| header.iter().position(|h| h == name);
         let id_col = find("id");
         let path_col = find("path");

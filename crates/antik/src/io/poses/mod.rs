@@ -21,7 +21,7 @@ mod jsonl;
 mod npy;
 mod write;
 
-pub(crate) use csv::no_repeated_column;
+pub(crate) use csv::{no_repeated_column, open_csv};
 pub use npy::{MAX_NPY_HEADER, NpyRows};
 pub use write::write_samples;
 

@@ -1,0 +1,373 @@
+//! `antik solve` with several targets on a URDF tree: the pose file's header (or
+//! its first JSON line) declares the targets; the robot is loaded whole; rows are
+//! solved by [`antik::TargetSolver`] batch by batch and written as they come.
+
+use super::Args;
+use crate::{EXIT_INPUT, Exit, bad_input};
+use antik::io::output::check_output;
+use antik::io::targets::{TargetFormat, TargetReader, TargetRecord, TargetRow, TargetWriter};
+use antik::{Target, TargetOptions, TargetSolver, Tree};
+use std::path::Path;
+use std::time::Instant;
+
+/// The target file when this run is one of several targets: a URDF robot with no
+/// `--tip` or `--base`, and a pose file whose header declares targets (or
+/// `--floating-base`, which needs both).
+pub fn request(a: &Args) -> anyhow::Result<Option<TargetReader>> {
+    let urdf = antik::io::extension(Path::new(&a.robot)) == "urdf";
+    if a.floating_base && !urdf {
+        return Err(bad_input(format!(
+            "--floating-base: {} is not a URDF (a floating base is the root link of a URDF tree)",
+            antik::io::clip(&a.robot, 120)
+        )));
+    }
+    if !urdf || a.solve.tip.is_some() || a.solve.base.is_some() {
+        if a.floating_base {
+            usage_bail!("--floating-base solves a whole tree: leave out --base and --tip");
+        }
+        return Ok(None);
+    }
+    let reader = TargetReader::open(&a.poses)?;
+    if reader.is_none() && a.floating_base {
+        return Err(bad_input(format!(
+            "{}: --floating-base needs targets declared by the header (`<link>.x,<link>.y,…`)",
+            a.poses.display()
+        )));
+    }
+    Ok(reader)
+}
+
+/// Options of a one-pose run that several targets do not take yet: an error names
+/// the first given.
+fn refuse_chain_options(a: &Args) -> anyhow::Result<()> {
+    let given: [(bool, &str); 13] = [
+        (!a.collision.hold.is_empty(), "--hold"),
+        (a.solve.solutions != 1, "--solutions"),
+        (a.prefer != antik::Prefer::First, "--prefer"),
+        (a.trajectory, "--trajectory"),
+        (!a.fix.is_empty(), "--fix"),
+        (a.resume, "--resume"),
+        (a.seeds.is_some(), "--seeds"),
+        (a.reference.is_some(), "--reference"),
+        (a.budget_ms.is_some(), "--budget-ms"),
+        (
+            a.collision.spheres.is_some() || a.collision.world.is_some(),
+            "--spheres/--world",
+        ),
+        (a.backend == antik::Backend::Gpu, "--backend gpu"),
+        (
+            a.format == antik::io::solutions::SolutionFormat::Npy,
+            "--format npy",
+        ),
+        (
+            a.solve.position_only,
+            "--position-only (declare position targets by their columns)",
+        ),
+    ];
+    if let Some((_, flag)) = given.iter().find(|(g, _)| *g) {
+        usage_bail!(
+            "{flag} is not supported with several targets on a tree yet (this run's pose file declares targets)"
+        );
+    }
+    Ok(())
+}
+
+/// `LABEL=VALUES`: the label (which may hold `=`) and the values after the last `=`.
+fn split_label<'s>(s: &'s str, flag: &str) -> anyhow::Result<(&'s str, Vec<f64>)> {
+    let Some((label, vals)) = s.rsplit_once('=') else {
+        usage_bail!("--{flag} `{}`: expected LINK=…", antik::io::clip(s, 80));
+    };
+    let v: Result<Vec<f64>, _> = vals.split(',').map(|t| t.trim().parse::<f64>()).collect();
+    match v {
+        Ok(v) if !label.trim().is_empty() => Ok((label.trim(), v)),
+        _ => usage_bail!(
+            "--{flag} `{}`: expected LINK= and numbers after it",
+            antik::io::clip(s, 80)
+        ),
+    }
+}
+
+/// The targets the file declares, with `--pos-tol`/`--rot-tol`, each `--tol
+/// LABEL=…`, `--weight LABEL=W` and `--tool LINK=…` applied; an option naming no
+/// declared target is an error.
+fn targets(a: &Args, reader: &TargetReader) -> anyhow::Result<Vec<Target>> {
+    let mut ts: Vec<Target> = reader
+        .targets
+        .iter()
+        .map(|d| {
+            let t = if d.pose {
+                Target::pose(&d.link)
+            } else {
+                Target::position(&d.link)
+            };
+            let t = t.tol(a.solve.pos_tol, a.solve.rot_tol);
+            match &d.reference {
+                Some(r) => t.relative_to(r),
+                None => t,
+            }
+        })
+        .collect();
+    let labels: Vec<String> = ts.iter().map(Target::label).collect();
+    let find = |label: &str, flag: &str| -> anyhow::Result<usize> {
+        labels.iter().position(|l| l == label).ok_or_else(|| {
+            crate::usage(format!(
+                "--{flag} {label}: no such target in {} (targets: {})",
+                a.poses.display(),
+                antik::io::clip(&labels.join(", "), 300)
+            ))
+        })
+    };
+    for s in &a.solve.tol {
+        let (label, v) = split_label(s, "tol")?;
+        let k = find(label, "tol")?;
+        ts[k] = match *v.as_slice() {
+            [p, r] => ts[k].clone().tol(p, r),
+            [x, y, z, rx, ry, rz] => ts[k].clone().axis_tol([x, y, z, rx, ry, rz]),
+            _ => usage_bail!(
+                "--tol `{}`: expected LINK=POS,ROT or LINK=X,Y,Z,RX,RY,RZ",
+                antik::io::clip(s, 80)
+            ),
+        };
+    }
+    for s in &a.weight {
+        let (label, v) = split_label(s, "weight")?;
+        let k = find(label, "weight")?;
+        let &[w] = v.as_slice() else {
+            usage_bail!("--weight `{}`: expected LINK=W", antik::io::clip(s, 80));
+        };
+        ts[k] = ts[k].clone().weight(w);
+    }
+    for (link, pose) in &a.solve.tool.tool {
+        let mut used = false;
+        for (t, d) in ts.iter_mut().zip(&reader.targets) {
+            if &d.link == link {
+                *t = t.clone().tool(*pose);
+                used = true;
+            }
+        }
+        if !used {
+            usage_bail!(
+                "--tool {link}=…: no target of {} is on link `{link}`",
+                a.poses.display()
+            );
+        }
+    }
+    Ok(ts)
+}
+
+/// The summary's counts.
+#[derive(Default)]
+struct Tally {
+    rows: usize,
+    invalid: usize,
+    ok: usize,
+    starts: usize,
+    iterations: usize,
+    pos: Vec<f64>,
+    rot: Vec<f64>,
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Solves the file's rows on the tree and writes them.
+pub fn run(a: &Args, mut reader: TargetReader) -> anyhow::Result<()> {
+    refuse_chain_options(a)?;
+    if a.batch == 0 {
+        usage_bail!("--batch must be at least 1");
+    }
+    let tree = Tree::from_urdf(&a.robot)?;
+    let targets = targets(a, &reader)?;
+    let opts = TargetOptions {
+        starts: a.restarts,
+        iterations: a.start_iter,
+        floating_base: a.floating_base,
+        seed: a.solve.seed,
+        chains: a.chain_groups,
+    };
+    let solver = TargetSolver::new(&tree, &targets, &opts).map_err(|e| match e {
+        antik::Error::Parameter {
+            name,
+            value,
+            message,
+        } if name == "target" || name == "targets" => bad_input(format!(
+            "{}: target `{value}`: {message}",
+            a.poses.display()
+        )),
+        e => crate::flag_error(e),
+    })?;
+    let seed = match &a.seed_q {
+        Some(s) => Some(crate::common::parse_q(s, "seed-q", tree.dof())?),
+        None => None,
+    };
+    let to_stdout = a.out.as_os_str() == "-";
+    if !to_stdout {
+        check_output(&a.out, &[a.poses.as_path(), Path::new(&a.robot)])?;
+    }
+    let format = match a.format {
+        antik::io::solutions::SolutionFormat::Jsonl => TargetFormat::Jsonl,
+        _ => TargetFormat::Csv,
+    };
+    let mut writer = TargetWriter::create(
+        &a.out,
+        format,
+        tree.joint_names(),
+        solver.labels().to_vec(),
+        a.floating_base,
+    )?;
+    if !a.quiet {
+        warn!(
+            "antik: {} free joints, {} target(s) in {} group(s) sharing no joint ({} a chain: the chain solver){}; LM from the seed, then random starts (up to {} a group)",
+            tree.dof(),
+            targets.len(),
+            solver.groups(),
+            solver.chain_groups(),
+            if a.floating_base {
+                ", floating base"
+            } else {
+                ""
+            },
+            opts.starts
+        );
+    }
+    let t0 = Instant::now();
+    let mut tally = Tally::default();
+    let mut records: Vec<TargetRecord> = Vec::new();
+    loop {
+        let first = reader.rows_read();
+        if reader.next_batch(a.batch, &mut records)? == 0 {
+            break;
+        }
+        solve_batch(
+            a,
+            &solver,
+            &tree,
+            &records,
+            first,
+            seed.as_deref(),
+            &mut writer,
+            &mut tally,
+        )?;
+    }
+    if tally.rows == 0 {
+        return Err(bad_input(format!("{}: no rows", a.poses.display())));
+    }
+    if tally.invalid == tally.rows {
+        return Err(bad_input(format!(
+            "{}: every row is invalid; nothing solved",
+            a.poses.display()
+        )));
+    }
+    writer.finish()?;
+    if !a.quiet {
+        let secs = t0.elapsed().as_secs_f64();
+        let solved = tally.rows - tally.invalid;
+        warn!(
+            "antik: {} rows ({} invalid), {}/{} converged ({:.2}%), {:.2} starts and {:.1} LM iterations a row, median of the largest pos_err {:.1e}, rot_err {:.1e}, {:.2} s, {:.0} rows/s -> {}",
+            tally.rows,
+            tally.invalid,
+            tally.ok,
+            solved,
+            100.0 * tally.ok as f64 / solved.max(1) as f64,
+            tally.starts as f64 / solved.max(1) as f64,
+            tally.iterations as f64 / solved.max(1) as f64,
+            median(&mut tally.pos),
+            median(&mut tally.rot),
+            secs,
+            tally.rows as f64 / secs,
+            if to_stdout {
+                "standard output".into()
+            } else {
+                a.out.display().to_string()
+            }
+        );
+    }
+    Ok(())
+}
+
+#[allow(clippy::too_many_arguments)]
+fn solve_batch(
+    a: &Args,
+    solver: &TargetSolver,
+    tree: &Tree,
+    records: &[TargetRecord],
+    first: u64,
+    seed: Option<&[f64]>,
+    writer: &mut TargetWriter,
+    tally: &mut Tally,
+) -> anyhow::Result<()> {
+    let mut rows_at = Vec::new();
+    let mut poses = Vec::new();
+    for (k, r) in records.iter().enumerate() {
+        match &r.poses {
+            Ok(p) => {
+                rows_at.push(k);
+                poses.push(p.iter().map(|&i| i.into()).collect::<Vec<glam::DAffine3>>());
+            }
+            Err(why) => {
+                if a.strict {
+                    return Err(Exit {
+                        code: EXIT_INPUT,
+                        message: format!("{}: {why} (--strict)", a.poses.display()),
+                    }
+                    .into());
+                }
+                if tally.invalid < 5 && !a.quiet {
+                    warn!("antik: {}: {why}", a.poses.display());
+                }
+            }
+        }
+    }
+    // Every row is keyed by its own row index, so batching changes nothing.
+    let ids: Vec<u64> = rows_at.iter().map(|&k| first + k as u64).collect();
+    let seeds = seed.map(|s| vec![s.to_vec(); poses.len()]);
+    let outs = solver.solve_targets_indexed(&ids, &poses, seeds.as_deref())?;
+    let nan_q = vec![f64::NAN; tree.dof()];
+    let nan_e = vec![(f64::NAN, f64::NAN); solver.labels().len()];
+    let mut next = outs.into_iter();
+    let mut solved = rows_at.iter().peekable();
+    for (k, r) in records.iter().enumerate() {
+        tally.rows += 1;
+        if solved.peek() == Some(&&k) {
+            solved.next();
+            let o = next.next().expect("one outcome a valid row");
+            let worst = o.worst();
+            tally.ok += o.converged as usize;
+            tally.starts += o.starts;
+            tally.iterations += o.iterations;
+            tally.pos.push(worst.0);
+            tally.rot.push(worst.1);
+            let [qw, qx, qy, qz] = o.base.to_quat();
+            let t = o.base.t;
+            let base = [t[0], t[1], t[2], qw, qx, qy, qz];
+            writer.write(&TargetRow {
+                id: &r.id,
+                status: if o.converged { "ok" } else { "no_solution" },
+                converged: o.converged,
+                worst,
+                iterations: o.iterations,
+                base,
+                q: &o.x,
+                errors: &o.errors,
+            })?;
+        } else {
+            tally.invalid += 1;
+            writer.write(&TargetRow {
+                id: &r.id,
+                status: "invalid",
+                converged: false,
+                worst: (f64::NAN, f64::NAN),
+                iterations: 0,
+                base: [f64::NAN; 7],
+                q: &nan_q,
+                errors: &nan_e,
+            })?;
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,940 @@
+//! Several targets on one robot tree, solved together: each target a link's pose
+//! (or position, or per-axis partial pose), in the root's frame or relative to
+//! another link; one configuration meets them all.
+//!
+//! The targets are split into groups that share no variable (Baxter's two arms are
+//! two groups; PR2's arms share the torso lift and are one); each group is solved by
+//! damped least squares (Levenberg–Marquardt) on the stacked rows of its targets,
+//! joint limits by an active set, from a seed and then from random starts until it
+//! converges. A floating base adds six variables at the root (position, and a
+//! rotation updated by the exponential map) and joins every target in one group.
+
+use crate::error::{Error, Result};
+use crate::math::{Iso, SplitMix64};
+use crate::pose_error::{Tolerance, residual};
+use crate::robot::{JointKind, Tree};
+
+/// What a target asks of its link.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TargetKind {
+    /// The whole pose (position and rotation).
+    Pose,
+    /// The position only.
+    Position,
+}
+
+/// One target of a [`TargetSet`]: a frame on a link (the link's own, or a tool
+/// frame at a fixed offset from it), to be brought to a pose given per row, in the
+/// root's frame or in the frame of another link.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TargetSpec {
+    /// `link`, or `link@reference` for a relative target.
+    pub label: String,
+    /// The link.
+    pub link: usize,
+    /// The frame on it, from the link's frame.
+    pub tool: Iso,
+    /// For a relative target: the link whose frame the pose is in, and the frame
+    /// on it (from that link's frame).
+    pub reference: Option<(usize, Iso)>,
+    /// Pose or position.
+    pub kind: TargetKind,
+    /// When it counts as met (position only: the rotation tolerances are free).
+    pub tol: Tolerance,
+    /// Its weight in the objective: its rows are scaled by √weight.
+    pub weight: f64,
+}
+
+impl TargetSpec {
+    /// A target on link `link` of `tree` (by name) with no tool offset, unit weight
+    /// and the tolerance `tol` (position only: rotation free).
+    pub fn new(tree: &Tree, link: &str, kind: TargetKind, tol: (f64, f64)) -> Result<TargetSpec> {
+        let l = find_link(tree, link)?;
+        Ok(TargetSpec {
+            label: link.to_string(),
+            link: l,
+            tool: Iso::IDENTITY,
+            reference: None,
+            kind,
+            tol: match kind {
+                TargetKind::Pose => Tolerance::Pose {
+                    pos: tol.0,
+                    rot: tol.1,
+                },
+                TargetKind::Position => Tolerance::position_only(tol.0),
+            },
+            weight: 1.0,
+        })
+    }
+
+    /// The same target relative to link `reference` (by name).
+    pub fn relative_to(mut self, tree: &Tree, reference: &str) -> Result<TargetSpec> {
+        let r = find_link(tree, reference)?;
+        self.label = format!("{}@{reference}", self.label);
+        self.reference = Some((r, Iso::IDENTITY));
+        Ok(self)
+    }
+
+    /// Rows of the stacked residual this target takes.
+    fn rows(&self) -> usize {
+        match (self.kind, &self.tol) {
+            (TargetKind::Position, _) => 3,
+            (_, Tolerance::Pose { .. }) => 6,
+            (_, Tolerance::Axes(t)) => t.iter().filter(|v| v.is_finite()).count(),
+        }
+    }
+}
+
+/// The link named `name`, or an error that lists the tree's links.
+pub fn find_link(tree: &Tree, name: &str) -> Result<usize> {
+    tree.link(name).ok_or_else(|| {
+        let names: Vec<&str> = tree.links.iter().map(|l| l.name.as_str()).collect();
+        Error::param(
+            "target",
+            crate::text::clip(name, 80),
+            format!(
+                "the robot has no link of that name (links: {})",
+                crate::text::clip(&names.join(", "), 600)
+            ),
+        )
+    })
+}
+
+/// Settings of a several-target solve.
+#[derive(Clone, Debug)]
+pub struct TargetOptions {
+    /// Most starts a group tries (the seed first, then random configurations).
+    pub starts: usize,
+    /// Most LM iterations a start takes.
+    pub iterations: usize,
+    /// The root's pose is six more variables (a humanoid's, a quadruped's pelvis).
+    pub floating_base: bool,
+    /// Keys every row's random starts (with its row index).
+    pub seed: u64,
+    /// A group of one target whose joints form a chain from the root is solved by
+    /// the chain solver (the colony with its local search), the several-target LM
+    /// only where that does not converge.
+    pub chains: bool,
+}
+
+impl Default for TargetOptions {
+    fn default() -> Self {
+        TargetOptions {
+            starts: 20,
+            iterations: 100,
+            floating_base: false,
+            seed: 0,
+            chains: true,
+        }
+    }
+}
+
+impl TargetOptions {
+    /// Checks the values, naming the option.
+    pub fn check(&self) -> Result<()> {
+        if !(1..=100_000).contains(&self.starts) {
+            return Err(Error::param("starts", self.starts, "must be 1 to 100000"));
+        }
+        if !(1..=100_000).contains(&self.iterations) {
+            return Err(Error::param(
+                "iterations",
+                self.iterations,
+                "must be 1 to 100000",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// A group of targets that share variables, solved together.
+#[derive(Clone, Debug)]
+struct Group {
+    /// Its targets (indices into the set's specs).
+    targets: Vec<usize>,
+    /// Its variables, increasing.
+    vars: Vec<usize>,
+    /// Whether the floating base's six variables are in it (first).
+    base: bool,
+    /// The links whose frames its targets need, in order.
+    order: Vec<usize>,
+    /// Rows of its stacked residual.
+    rows: usize,
+    /// Per target (in `targets`' order): the moving links above its link, each
+    /// with its joint and column, and the same above its reference (signed −1).
+    paths: Vec<(Vec<Step>, Vec<Step>)>,
+}
+
+/// One joint on the way from a target's link to the root: the moving link (its
+/// frame's origin and axis), its joint and the column of the joint's variable.
+#[derive(Clone, Copy, Debug)]
+struct Step {
+    link: u32,
+    joint: u32,
+    col: u32,
+}
+
+/// The targets of a solve, checked against the tree, and split into groups that
+/// share no variable.
+#[derive(Clone, Debug)]
+pub struct TargetSet {
+    /// The targets, in the order the poses of a row come.
+    pub specs: Vec<TargetSpec>,
+    groups: Vec<Group>,
+    floating: bool,
+}
+
+/// The variables that move link `l` (through the joints from the root down).
+fn vars_moving(tree: &Tree, l: usize) -> Vec<usize> {
+    let mut v: Vec<usize> = tree
+        .moving_ancestors(l)
+        .iter()
+        .filter_map(|&k| tree.links[k].joint)
+        .map(|j| tree.joints[j].var)
+        .collect();
+    v.sort_unstable();
+    v.dedup();
+    v
+}
+
+impl TargetSet {
+    /// Checks the targets on `tree` (a link no joint moves, a relative target
+    /// whose two links are one or move together, a label twice) and groups them.
+    pub fn new(tree: &Tree, specs: Vec<TargetSpec>, floating_base: bool) -> Result<TargetSet> {
+        if specs.is_empty() {
+            return Err(Error::param("targets", "none", "give at least one target"));
+        }
+        let mut vars_of = Vec::new();
+        for (i, s) in specs.iter().enumerate() {
+            if specs[..i].iter().any(|o| o.label == s.label) {
+                return Err(Error::param(
+                    "target",
+                    &s.label,
+                    "is given twice (one target a link, or give another a different reference)",
+                ));
+            }
+            if !(s.weight.is_finite() && s.weight > 0.0) {
+                return Err(Error::param(
+                    "weight",
+                    format!("{}={}", s.label, s.weight),
+                    "must be a positive number",
+                ));
+            }
+            s.tol.validate()?;
+            let name = |l: usize| tree.links[l].name.clone();
+            let mut v = vars_moving(tree, s.link);
+            if let Some((r, _)) = s.reference {
+                if r == s.link {
+                    return Err(Error::param(
+                        "target",
+                        &s.label,
+                        "a relative target needs two different links",
+                    ));
+                }
+                // Variables above both links move them together: they drop out.
+                let rv = vars_moving(tree, r);
+                let mut d: Vec<usize> = v
+                    .iter()
+                    .chain(&rv)
+                    .copied()
+                    .filter(|x| !(v.contains(x) && rv.contains(x)))
+                    .collect();
+                d.sort_unstable();
+                d.dedup();
+                if d.is_empty() {
+                    return Err(Error::param(
+                        "target",
+                        &s.label,
+                        format!(
+                            "no joint moves link `{}` relative to link `{}`",
+                            name(s.link),
+                            name(r)
+                        ),
+                    ));
+                }
+                v = d;
+            } else if v.is_empty() && !floating_base {
+                return Err(Error::param(
+                    "target",
+                    &s.label,
+                    format!(
+                        "no joint moves link `{}` (it is fixed to the root `{}`)",
+                        name(s.link),
+                        name(0)
+                    ),
+                ));
+            }
+            vars_of.push(v);
+        }
+        let groups = group(tree, &specs, &vars_of, floating_base);
+        Ok(TargetSet {
+            specs,
+            groups,
+            floating: floating_base,
+        })
+    }
+
+    /// Whether the root's pose is solved for.
+    pub fn floating_base(&self) -> bool {
+        self.floating
+    }
+
+    /// Number of groups that share no variable.
+    pub fn group_count(&self) -> usize {
+        self.groups.len()
+    }
+
+    /// Each group's targets (indices into `specs`), variables, and whether the
+    /// floating base is in it.
+    pub fn groups(&self) -> Vec<(&[usize], &[usize], bool)> {
+        self.groups
+            .iter()
+            .map(|g| (g.targets.as_slice(), g.vars.as_slice(), g.base))
+            .collect()
+    }
+}
+
+/// Splits targets into groups that share variables (union–find); with a floating
+/// base every target not relative is in one group with the base.
+fn group(tree: &Tree, specs: &[TargetSpec], vars_of: &[Vec<usize>], floating: bool) -> Vec<Group> {
+    let n = specs.len();
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn find(p: &mut [usize], i: usize) -> usize {
+        let mut i = i;
+        while p[i] != i {
+            p[i] = p[p[i]];
+            i = p[i];
+        }
+        i
+    }
+    let moved_by_base = |i: usize| floating && specs[i].reference.is_none();
+    for a in 0..n {
+        for b in a + 1..n {
+            let share = vars_of[a].iter().any(|v| vars_of[b].contains(v))
+                || (moved_by_base(a) && moved_by_base(b));
+            if share {
+                let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
+                parent[ra] = rb;
+            }
+        }
+    }
+    let mut groups: Vec<Group> = Vec::new();
+    let mut root_of: Vec<usize> = Vec::new();
+    for i in 0..n {
+        let r = find(&mut parent, i);
+        let g = match root_of.iter().position(|&x| x == r) {
+            Some(g) => g,
+            None => {
+                root_of.push(r);
+                groups.push(Group {
+                    targets: Vec::new(),
+                    vars: Vec::new(),
+                    base: false,
+                    order: Vec::new(),
+                    rows: 0,
+                    paths: Vec::new(),
+                });
+                groups.len() - 1
+            }
+        };
+        let grp = &mut groups[g];
+        grp.targets.push(i);
+        grp.vars.extend(&vars_of[i]);
+        grp.base |= moved_by_base(i);
+        grp.rows += specs[i].rows();
+    }
+    for g in &mut groups {
+        g.vars.sort_unstable();
+        g.vars.dedup();
+        let mut links: Vec<usize> = Vec::new();
+        for &t in &g.targets {
+            links.push(specs[t].link);
+            if let Some((r, _)) = specs[t].reference {
+                links.push(r);
+            }
+        }
+        g.order = tree.frame_order(&links);
+        let nb = if g.base { 6 } else { 0 };
+        let steps = |l: usize| -> Vec<Step> {
+            tree.moving_ancestors(l)
+                .into_iter()
+                .filter_map(|k| {
+                    let j = tree.links[k].joint?;
+                    let c = g.vars.binary_search(&tree.joints[j].var).ok()?;
+                    Some(Step {
+                        link: k as u32,
+                        joint: j as u32,
+                        col: (nb + c) as u32,
+                    })
+                })
+                .collect()
+        };
+        g.paths = g
+            .targets
+            .iter()
+            .map(|&t| {
+                let r = specs[t].reference.map_or_else(Vec::new, |(r, _)| steps(r));
+                (steps(specs[t].link), r)
+            })
+            .collect();
+    }
+    groups
+}
+
+/// One row's answer.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TargetOutcome {
+    /// The variables (the tree's, in order).
+    pub x: Vec<f64>,
+    /// The root's pose (identity unless the base floats).
+    pub base: Iso,
+    /// Every target met inside every limit.
+    pub converged: bool,
+    /// Per target: position and rotation error (as [`Tolerance::check`] reports).
+    pub errors: Vec<(f64, f64)>,
+    /// LM iterations over all starts and groups.
+    pub iterations: usize,
+    /// Starts tried, summed over the groups.
+    pub starts: usize,
+}
+
+impl TargetOutcome {
+    /// The largest position and rotation errors over the targets.
+    pub fn worst(&self) -> (f64, f64) {
+        self.errors
+            .iter()
+            .fold((0.0f64, 0.0f64), |(p, r), &(a, b)| (p.max(a), r.max(b)))
+    }
+}
+
+/// Scratch space of one solve, reused across rows.
+#[derive(Clone, Debug, Default)]
+pub struct TargetWork {
+    frames: Vec<Iso>,
+    frames_n: Vec<Iso>,
+    j6: Vec<[f64; 6]>,
+    jac: Vec<f64>,
+    e: Vec<f64>,
+    en: Vec<f64>,
+    a: Vec<f64>,
+    g: Vec<f64>,
+    m: Vec<f64>,
+    step: Vec<f64>,
+    held: Vec<bool>,
+    free: Vec<usize>,
+    rhs: Vec<f64>,
+    xn: Vec<f64>,
+}
+
+/// The world pose each target of a group is to reach, and where its frame is.
+#[inline]
+fn goal_and_current(tree: &Tree, s: &TargetSpec, pose: &Iso, frames: &[Iso]) -> (Iso, Iso) {
+    let cur = tree.link_frame(s.link, frames).mul(&s.tool);
+    let goal = match s.reference {
+        None => *pose,
+        Some((r, off)) => tree.link_frame(r, frames).mul(&off).mul(pose),
+    };
+    (goal, cur)
+}
+
+/// Adds to `jac` (6-row columns) the columns of the joints on `steps`, for the
+/// world point `p`, with sign `sign`.
+#[inline]
+fn add_columns(
+    tree: &Tree,
+    steps: &[Step],
+    p: [f64; 3],
+    frames: &[Iso],
+    sign: f64,
+    jac: &mut [[f64; 6]],
+) {
+    for st in steps {
+        let t = &tree.joints[st.joint as usize];
+        let f = &frames[st.link as usize];
+        let a = f.vector(t.axis);
+        let w = sign * t.multiplier;
+        let c = &mut jac[st.col as usize];
+        match t.kind {
+            JointKind::Revolute => {
+                let d = [p[0] - f.t[0], p[1] - f.t[1], p[2] - f.t[2]];
+                c[0] += w * (a[1] * d[2] - a[2] * d[1]);
+                c[1] += w * (a[2] * d[0] - a[0] * d[2]);
+                c[2] += w * (a[0] * d[1] - a[1] * d[0]);
+                c[3] += w * a[0];
+                c[4] += w * a[1];
+                c[5] += w * a[2];
+            }
+            JointKind::Prismatic => {
+                c[0] += w * a[0];
+                c[1] += w * a[1];
+                c[2] += w * a[2];
+            }
+        }
+    }
+}
+
+/// A target's rows of the residual: `e6` (world frame) reduced to the rows its kind
+/// and tolerance constrain (per axis: in the goal's frame), scaled by √weight, at
+/// `row` of `e`; returns how many.
+fn target_residual(s: &TargetSpec, goal: &Iso, e6: &[f64; 6], row: usize, e: &mut [f64]) -> usize {
+    let w = s.weight.sqrt();
+    match (s.kind, &s.tol) {
+        (TargetKind::Position, _) | (_, Tolerance::Pose { .. }) => {
+            let k = s.rows();
+            for r in 0..k {
+                e[row + r] = w * e6[r];
+            }
+            k
+        }
+        (_, Tolerance::Axes(tol)) => {
+            let et = crate::pose_error::to_target_frame(goal, e6);
+            let kept = (0..6).filter(|&r| tol[r].is_finite());
+            let mut k = 0;
+            for (i, r) in kept.enumerate() {
+                e[row + i] = w * et[r];
+                k = i + 1;
+            }
+            k
+        }
+    }
+}
+
+/// The same rows of the Jacobian: the 6-row world columns `j6`, reduced and scaled
+/// as [`target_residual`] does, at `row` of the row-major `jac` (`j6.len()` columns).
+fn target_jacobian(s: &TargetSpec, goal: &Iso, j6: &mut [[f64; 6]], row: usize, jac: &mut [f64]) {
+    let w = s.weight.sqrt();
+    let nc = j6.len();
+    let keep: [bool; 6] = match (s.kind, &s.tol) {
+        (TargetKind::Position, _) => [true, true, true, false, false, false],
+        (_, Tolerance::Pose { .. }) => [true; 6],
+        (_, Tolerance::Axes(tol)) => {
+            for c in j6.iter_mut() {
+                *c = crate::pose_error::to_target_frame(goal, c);
+            }
+            tol.map(|t| t.is_finite())
+        }
+    };
+    for (k, r) in (0..6).filter(|&r| keep[r]).enumerate() {
+        for (c, col) in j6.iter().enumerate() {
+            jac[(row + k) * nc + c] = w * col[r];
+        }
+    }
+}
+
+/// The stacked residual of a group (into `e`) and, when `jac` is given, its
+/// Jacobian (row-major, `nc` columns: the base's six first when it floats, then the
+/// group's variables); returns the cost Σe² and whether every target is met.
+#[allow(clippy::too_many_arguments)]
+fn group_rows(
+    tree: &Tree,
+    set: &TargetSet,
+    g: &Group,
+    poses: &[Iso],
+    base: &Iso,
+    frames: &[Iso],
+    e: &mut [f64],
+    jac: Option<(&mut [f64], &mut [[f64; 6]])>,
+) -> (f64, bool) {
+    let mut row = 0;
+    let mut met = true;
+    let mut jac = jac;
+    for (k, &t) in g.targets.iter().enumerate() {
+        let s = &set.specs[t];
+        let (goal, cur) = goal_and_current(tree, s, &poses[t], frames);
+        met &= s.tol.check(&cur, &goal).2;
+        let e6 = residual(&cur, &goal);
+        let rows = target_residual(s, &goal, &e6, row, e);
+        if let Some((jm, j6)) = jac.as_mut() {
+            for c in j6.iter_mut() {
+                *c = [0.0; 6];
+            }
+            let (up, down) = &g.paths[k];
+            add_columns(tree, up, cur.t, frames, 1.0, j6);
+            if s.reference.is_some() {
+                add_columns(tree, down, goal.t, frames, -1.0, j6);
+            } else if g.base {
+                base_columns(base, &cur, j6);
+            }
+            target_jacobian(s, &goal, j6, row, jm);
+        }
+        row += rows;
+    }
+    let cost = e[..row].iter().map(|v| v * v).sum();
+    (cost, met)
+}
+
+/// Adds the floating base's six columns (first) for the frame `cur`: `δv` moves
+/// every point, `δω` turns it about the base's origin.
+fn base_columns(base: &Iso, cur: &Iso, j6: &mut [[f64; 6]]) {
+    let d = [
+        cur.t[0] - base.t[0],
+        cur.t[1] - base.t[1],
+        cur.t[2] - base.t[2],
+    ];
+    // e_k × d, for k = x, y, z.
+    let cross = [[0.0, -d[2], d[1]], [d[2], 0.0, -d[0]], [-d[1], d[0], 0.0]];
+    for k in 0..3 {
+        j6[k][k] += 1.0;
+        for r in 0..3 {
+            j6[3 + k][r] += cross[k][r];
+        }
+        j6[3 + k][3 + k] += 1.0;
+    }
+}
+
+/// The rotation `exp(w)` (Rodrigues) as a transform.
+fn exp_rot(w: [f64; 3]) -> Iso {
+    let th = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
+    if th < 1e-300 {
+        return Iso::IDENTITY;
+    }
+    crate::robot::tree::motion(JointKind::Revolute, [w[0] / th, w[1] / th, w[2] / th], th)
+}
+
+/// Group `g`'s LM from the variables `x` and base `base` (updated in place):
+/// returns the iterations used and whether every target of the group is met.
+#[allow(clippy::too_many_arguments)]
+fn lm_group(
+    tree: &Tree,
+    set: &TargetSet,
+    g: &Group,
+    poses: &[Iso],
+    x: &mut [f64],
+    base: &mut Iso,
+    max_iter: usize,
+    w: &mut TargetWork,
+) -> (usize, bool, f64) {
+    let nb = if g.base { 6 } else { 0 };
+    let nc = nb + g.vars.len();
+    let m = g.rows;
+    w.jac.resize(m * nc, 0.0);
+    w.e.resize(m, 0.0);
+    w.en.resize(m, 0.0);
+    w.a.resize(nc * nc, 0.0);
+    w.m.resize(nc * nc, 0.0);
+    w.g.resize(nc, 0.0);
+    w.step.resize(nc, 0.0);
+    w.held.resize(nc, false);
+    w.rhs.resize(nc, 0.0);
+    w.xn.resize(x.len(), 0.0);
+    w.j6.resize(nc, [0.0; 6]);
+    tree.frames_into(base, x, &g.order, &mut w.frames);
+    let (mut cost, mut met) = group_rows(tree, set, g, poses, base, &w.frames, &mut w.e, None);
+    let mut lambda = 1e-3;
+    let mut it = 0;
+    // Once met, a few more steps take the error towards the floor (as the chain's
+    // polish does); a start whose cost has not halved in ten steps is stalled.
+    let mut polish = 0;
+    let mut earlier = cost;
+    while it < max_iter && polish < POLISH_STEPS {
+        if met {
+            polish += 1;
+        } else if it > 0 && it % STALL_WINDOW == 0 {
+            if cost > STALL_RATIO * earlier {
+                break;
+            }
+            earlier = cost;
+        }
+        it += 1;
+        group_rows(
+            tree,
+            set,
+            g,
+            poses,
+            base,
+            &w.frames,
+            &mut w.e,
+            Some((&mut w.jac, &mut w.j6)),
+        );
+        normal_equations(&w.jac, &w.e, m, nc, &mut w.a, &mut w.g);
+        let mut improved = false;
+        for _ in 0..8 {
+            if !damped_step(tree, g, x, nb, nc, lambda, w) {
+                lambda *= 10.0;
+                continue;
+            }
+            w.xn.copy_from_slice(x);
+            for (c, &v) in g.vars.iter().enumerate() {
+                let lim = tree.vars[v].limits;
+                w.xn[v] = (x[v] + w.step[nb + c]).clamp(lim[0], lim[1]);
+            }
+            let bn = if g.base {
+                stepped_base(base, &w.step)
+            } else {
+                *base
+            };
+            std::mem::swap(&mut w.frames, &mut w.frames_n);
+            tree.frames_into(&bn, &w.xn, &g.order, &mut w.frames);
+            let (cn, mn) = group_rows(tree, set, g, poses, &bn, &w.frames, &mut w.en, None);
+            if cn < cost {
+                x.copy_from_slice(&w.xn);
+                *base = bn;
+                cost = cn;
+                // Polishing keeps only what still meets the targets.
+                met |= mn;
+                lambda = (lambda / 5.0).max(1e-12);
+                improved = true;
+                break;
+            }
+            std::mem::swap(&mut w.frames, &mut w.frames_n);
+            lambda *= 8.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    (it, met, cost)
+}
+
+/// Steps of the polish once a group meets its targets.
+const POLISH_STEPS: usize = 2;
+/// A start is stalled when its cost is above `STALL_RATIO` times the cost
+/// `STALL_WINDOW` steps before.
+const STALL_WINDOW: usize = 10;
+const STALL_RATIO: f64 = 0.5;
+
+/// The Gauss–Newton normal equations `a = JᵀJ`, `g = Jᵀe` of the row-major `jac`
+/// (`m` × `nc`).
+#[inline]
+fn normal_equations(jac: &[f64], e: &[f64], m: usize, nc: usize, a: &mut [f64], g: &mut [f64]) {
+    a[..nc * nc].fill(0.0);
+    g[..nc].fill(0.0);
+    for r in 0..m {
+        let row = &jac[r * nc..(r + 1) * nc];
+        let er = e[r];
+        for i in 0..nc {
+            let ji = row[i];
+            if ji == 0.0 {
+                continue;
+            }
+            g[i] += ji * er;
+            let ai = &mut a[i * nc..i * nc + i + 1];
+            for (j, aij) in ai.iter_mut().enumerate() {
+                *aij += ji * row[j];
+            }
+        }
+    }
+    for i in 0..nc {
+        for j in 0..i {
+            a[j * nc + i] = a[i * nc + j];
+        }
+    }
+}
+
+/// The base moved by the step's first six values: `δv`, then the rotation `δω`
+/// applied on the left.
+fn stepped_base(base: &Iso, s: &[f64]) -> Iso {
+    let r = exp_rot([s[3], s[4], s[5]]).mul(&Iso {
+        r: base.r,
+        t: [0.0; 3],
+    });
+    Iso {
+        r: r.r,
+        t: [base.t[0] + s[0], base.t[1] + s[1], base.t[2] + s[2]],
+    }
+}
+
+/// The damped step `(a + λ(I + diag a))·step = g` into `w.step`, with an active
+/// set: a joint at a limit that the step would push past is held (its step 0) and
+/// the rest solved again. The first guess holds those that the gradient pushes
+/// past. False when the system could not be solved (a larger λ is then tried).
+fn damped_step(
+    tree: &Tree,
+    g: &Group,
+    x: &[f64],
+    nb: usize,
+    nc: usize,
+    lambda: f64,
+    w: &mut TargetWork,
+) -> bool {
+    let outward = |c: usize, s: f64| {
+        let v = g.vars[c];
+        let [lo, hi] = tree.vars[v].limits;
+        (x[v] <= lo && s < 0.0) || (x[v] >= hi && s > 0.0)
+    };
+    for i in 0..nc {
+        w.held[i] = i >= nb && outward(i - nb, w.g[i]);
+    }
+    for _ in 0..=nc {
+        // The free unknowns' system, packed.
+        w.free.clear();
+        w.free.extend((0..nc).filter(|&i| !w.held[i]));
+        let k = w.free.len();
+        for (r, &i) in w.free.iter().enumerate() {
+            for (c, &j) in w.free.iter().enumerate() {
+                w.m[r * k + c] = w.a[i * nc + j];
+            }
+            w.m[r * k + r] += lambda * (1.0 + w.a[i * nc + i]);
+            w.rhs[r] = w.g[i];
+        }
+        if !super::lm::cholesky_solve(&mut w.m[..k * k], &mut w.rhs[..k], k) {
+            return false;
+        }
+        w.step[..nc].fill(0.0);
+        for (r, &i) in w.free.iter().enumerate() {
+            w.step[i] = w.rhs[r];
+        }
+        let mut changed = false;
+        for i in nb..nc {
+            if !w.held[i] && outward(i - nb, w.step[i]) {
+                w.held[i] = true;
+                changed = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    true
+}
+
+/// A random value of variable `v`: uniform inside its limits (a continuous joint's
+/// in [−π, π]).
+fn random_value(tree: &Tree, v: usize, rng: &mut SplitMix64) -> f64 {
+    let [lo, hi] = tree.vars[v].limits;
+    let pi = std::f64::consts::PI;
+    rng.range(lo.max(-pi).min(hi), hi.min(pi).max(lo))
+}
+
+/// Solves one row: `poses` (one a target of `set`, in its order; position-only
+/// targets read only the translation), from `seed` (the variables, or the tree's
+/// defaults) and `base_seed` (the root's pose when it floats). `row` keys the random
+/// starts: the answer depends on the row, never on batching or threads.
+#[allow(clippy::too_many_arguments)]
+pub fn solve_row(
+    tree: &Tree,
+    set: &TargetSet,
+    poses: &[Iso],
+    seed: Option<&[f64]>,
+    base_seed: Option<&Iso>,
+    row: u64,
+    opts: &TargetOptions,
+    w: &mut TargetWork,
+) -> TargetOutcome {
+    solve_row_skipping(tree, set, poses, seed, base_seed, row, opts, w, &[])
+}
+
+/// [`solve_row`], leaving the groups marked in `skip` (solved elsewhere: their
+/// variables are the seed's) as they are.
+#[allow(clippy::too_many_arguments)]
+pub fn solve_row_skipping(
+    tree: &Tree,
+    set: &TargetSet,
+    poses: &[Iso],
+    seed: Option<&[f64]>,
+    base_seed: Option<&Iso>,
+    row: u64,
+    opts: &TargetOptions,
+    w: &mut TargetWork,
+    skip: &[bool],
+) -> TargetOutcome {
+    w.frames.resize(tree.links.len(), Iso::IDENTITY);
+    w.frames_n.resize(tree.links.len(), Iso::IDENTITY);
+    let mut x: Vec<f64> = match seed {
+        Some(s) => s.to_vec(),
+        None => tree.default_vars(),
+    };
+    for (v, q) in x.iter_mut().enumerate() {
+        let [lo, hi] = tree.vars[v].limits;
+        *q = q.clamp(lo, hi);
+    }
+    let base0 = base_seed.copied().unwrap_or(Iso::IDENTITY);
+    let mut base = base0;
+    let mut iterations = 0;
+    let mut starts = 0;
+    let mut xs = x.clone();
+    for (gi, g) in set.groups.iter().enumerate() {
+        if skip.get(gi).copied().unwrap_or(false) {
+            continue;
+        }
+        // Each group's own stream: what one group draws never moves another's.
+        let mut rng = SplitMix64(
+            opts.seed
+                ^ row.wrapping_mul(0x9E37_79B9_7F4A_7C15)
+                ^ (gi as u64 + 1).wrapping_mul(0xC2B2_AE3D_27D4_EB4F),
+        );
+        let mut best: Option<(f64, Vec<f64>, Iso)> = None;
+        let mut met = false;
+        for start in 0..opts.starts {
+            starts += 1;
+            xs.copy_from_slice(&x);
+            let mut b = base;
+            if start > 0 {
+                for &v in &g.vars {
+                    xs[v] = random_value(tree, v, &mut rng);
+                }
+                if g.base {
+                    b = base0;
+                }
+            }
+            let (it, ok, cost) = lm_group(tree, set, g, poses, &mut xs, &mut b, opts.iterations, w);
+            iterations += it;
+            if best.as_ref().is_none_or(|(c, _, _)| cost < *c) || ok {
+                best = Some((cost, g.vars.iter().map(|&v| xs[v]).collect(), b));
+            }
+            if ok {
+                met = true;
+                break;
+            }
+        }
+        let _ = met;
+        if let Some((_, vals, b)) = best {
+            for (&v, q) in g.vars.iter().zip(vals) {
+                x[v] = q;
+            }
+            if g.base {
+                base = b;
+            }
+        }
+    }
+    // Continuous joints back into (−π, π].
+    for (v, q) in x.iter_mut().enumerate() {
+        if tree.vars[v].limits[0].is_infinite() && tree.vars[v].limits[1].is_infinite() {
+            *q = wrap_pi(*q);
+        }
+    }
+    let (errors, met) = evaluate(tree, set, poses, &x, &base);
+    TargetOutcome {
+        converged: met && tree.within_limits(&x),
+        x,
+        base,
+        errors,
+        iterations,
+        starts,
+    }
+}
+
+/// Every target's errors at the variables `x` and base `base`, and whether all are
+/// met.
+pub fn evaluate(
+    tree: &Tree,
+    set: &TargetSet,
+    poses: &[Iso],
+    x: &[f64],
+    base: &Iso,
+) -> (Vec<(f64, f64)>, bool) {
+    let frames = tree.fk_all(base, x);
+    let mut met = true;
+    let errors = set
+        .specs
+        .iter()
+        .zip(poses)
+        .map(|(s, pose)| {
+            let cur = frames[s.link].mul(&s.tool);
+            let goal = match s.reference {
+                None => *pose,
+                Some((r, off)) => frames[r].mul(&off).mul(pose),
+            };
+            let (pe, re, ok) = s.tol.check(&cur, &goal);
+            met &= ok;
+            (pe, re)
+        })
+        .collect();
+    (errors, met)
+}
+
+/// `q` moved by a whole number of turns into (−π, π].
+fn wrap_pi(q: f64) -> f64 {
+    let pi = std::f64::consts::PI;
+    let r = q - (2.0 * pi) * ((q + pi) / (2.0 * pi)).floor();
+    if r <= -pi { r + 2.0 * pi } else { r }
+}
