@@ -22,7 +22,7 @@ import numpy as np
 from . import _antik
 
 __all__ = ["Robot", "Solver", "Result", "BUILTINS", "reach", "merge_reach", "place", "view", "View",
-           "spheres"]
+           "spheres", "Tree", "TargetSolver", "TargetResult"]
 
 BUILTINS = list(_antik.BUILTINS)
 
@@ -114,6 +114,12 @@ class Robot:
     def source(self) -> str:
         """Where the robot was read from: its file, or ``built-in NAME``."""
         return self._core.source
+
+    @staticmethod
+    def from_urdf_tree(path) -> "Tree":
+        """A URDF file loaded whole, as a :class:`Tree` (two arms on a torso, a
+        humanoid, a hand), for several targets at once."""
+        return Tree.from_urdf(path)
 
     def __repr__(self) -> str:
         return repr(self._core)
@@ -830,3 +836,246 @@ def view(robot: Robot, q=None, *, path: bool = False, targets=None, reach=None, 
         [(str(k), os.fspath(v)) for k, v in (package_paths or {}).items()],
         title, int(triangles))
     return View(html, warnings, inputs)
+
+
+class Tree:
+    """A URDF robot loaded whole (``Tree.from_urdf(path)``): every movable joint,
+    ``<mimic>`` joints following their masters (not variables), continuous joints
+    unbounded.
+
+    ``n`` is the number of free joints, ``joint_names`` their names in the URDF's
+    order (the columns of a solution), ``limits`` an (n, 2) array (±inf for a
+    continuous joint), ``links`` every link, the ``root`` first.
+    """
+
+    def __init__(self, core):
+        if not isinstance(core, _antik.Tree):
+            raise TypeError(f"Tree({core!r}): make a tree with Tree.from_urdf(path)")
+        self._core = core
+
+    @staticmethod
+    def from_urdf(path) -> "Tree":
+        """The URDF file at ``path``, whole. Raises FileNotFoundError, or ValueError
+        naming the file, link or joint (a mimic cycle, a link with two parents)."""
+        return Tree(_antik.Tree.from_urdf(str(path)))
+
+    @property
+    def n(self) -> int:
+        """Number of free joints (movable joints that mimic none)."""
+        return self._core.n
+
+    @property
+    def name(self) -> str:
+        return self._core.name
+
+    @property
+    def joint_names(self) -> list:
+        """The free joints' names, in the URDF's order."""
+        return list(self._core.joint_names)
+
+    @property
+    def links(self) -> list:
+        """Every link's name, the root first."""
+        return list(self._core.links)
+
+    @property
+    def root(self) -> str:
+        return self._core.root
+
+    @property
+    def limits(self) -> np.ndarray:
+        """(n, 2) array of [lower, upper] (narrowed by the joints that mimic one)."""
+        return np.asarray(self._core.limits_flat(), dtype=np.float64).reshape(self.n, 2)
+
+    def fk(self, q, links, base=None) -> np.ndarray:
+        """The 4×4 poses of ``links`` (a list of names) at joints ``q``: (n,) gives
+        (len(links), 4, 4), (N, n) gives (N, len(links), 4, 4); the root at
+        ``base`` (x y z qw qx qy qz) when given, else at the origin."""
+        a = np.asarray(q, dtype=np.float64)
+        if a.ndim not in (1, 2) or a.shape[-1] != self.n:
+            raise ValueError(f"q: expected shape ({self.n},) or (N, {self.n}), got {a.shape}")
+        links = [str(x) for x in links]
+        b = None if base is None else [float(v) for v in np.asarray(base, dtype=np.float64).reshape(-1)]
+        if b is not None and len(b) != 7:
+            raise ValueError("base: expected 7 values x y z qw qx qy qz")
+        m = np.asarray(self._core.fk_flat(np.ascontiguousarray(a.reshape(-1)), links, b))
+        m = m.reshape(-1, len(links), 4, 4)
+        return m[0] if a.ndim == 1 else m
+
+    def __repr__(self) -> str:
+        return repr(self._core)
+
+
+def _pose7(a, label):
+    """(N, 7), (N, 3) (a position) or (N, 4, 4) target rows -> ((N, 7) float64, whole
+    pose?)."""
+    a = np.asarray(a)
+    if a.dtype.kind != "f":
+        raise ValueError(f"targets[{label!r}]: expected float32 or float64, got {a.dtype}")
+    a = a.astype(np.float64, copy=False)
+    if a.ndim == 2 and a.shape[1] == 7:
+        return np.ascontiguousarray(a), True
+    if a.ndim == 2 and a.shape[1] == 3:
+        out = np.zeros((len(a), 7))
+        out[:, :3] = a
+        out[:, 3] = 1.0
+        return out, False
+    if a.ndim == 3 and a.shape[1:] == (4, 4):
+        if not np.isfinite(a).all():
+            raise ValueError(f"targets[{label!r}]: a pose is not finite")
+        return np.concatenate([a[:, :3, 3], _quat_of(a[:, :3, :3])], axis=1), True
+    raise ValueError(
+        f"targets[{label!r}]: expected shape (N, 7), (N, 3) or (N, 4, 4), got {a.shape}")
+
+
+def _quat_of(r):
+    """(N, 3, 3) rotation matrices -> (N, 4) unit quaternions qw qx qy qz."""
+    w = np.sqrt(np.maximum(0.0, 1 + r[:, 0, 0] + r[:, 1, 1] + r[:, 2, 2])) / 2
+    x = np.sqrt(np.maximum(0.0, 1 + r[:, 0, 0] - r[:, 1, 1] - r[:, 2, 2])) / 2
+    y = np.sqrt(np.maximum(0.0, 1 - r[:, 0, 0] + r[:, 1, 1] - r[:, 2, 2])) / 2
+    z = np.sqrt(np.maximum(0.0, 1 - r[:, 0, 0] - r[:, 1, 1] + r[:, 2, 2])) / 2
+    x = np.copysign(x, r[:, 2, 1] - r[:, 1, 2])
+    y = np.copysign(y, r[:, 0, 2] - r[:, 2, 0])
+    z = np.copysign(z, r[:, 1, 0] - r[:, 0, 1])
+    q = np.stack([w, x, y, z], axis=1)
+    return q / np.linalg.norm(q, axis=1, keepdims=True)
+
+
+class TargetResult:
+    """Solutions of N rows of several targets on a :class:`Tree`:
+
+    - ``q``: (N, n) free joints (``Tree.joint_names``'s order), the best attempt
+      where a row did not converge;
+    - ``converged``: (N,) bool, every target met inside every limit;
+    - ``pos_err``, ``rot_err``: (N,) the largest over the targets;
+    - ``errors``: {label: (N, 2)} each target's position and rotation errors;
+    - ``base``: (N, 7) the root's pose (x y z qw qx qy qz) with a floating base,
+      else ``None``;
+    - ``iterations``: (N,); ``status``: list of ``ok`` or ``no_solution``.
+    """
+
+    def __init__(self, q, converged, pos_err, rot_err, errors, base, iterations):
+        self.q = q
+        self.converged = converged
+        self.pos_err = pos_err
+        self.rot_err = rot_err
+        self.errors = errors
+        self.base = base
+        self.iterations = iterations
+        self.status = ["ok" if c else "no_solution" for c in converged]
+
+    @property
+    def success(self) -> np.ndarray:
+        """(N,) bool: the row converged."""
+        return self.converged
+
+    def __len__(self) -> int:
+        return len(self.status)
+
+    def __repr__(self) -> str:
+        return f"antik.TargetResult({len(self)} rows, {int(self.converged.sum())} converged, q {self.q.shape})"
+
+
+class TargetSolver:
+    """Several targets on one :class:`Tree`, solved together:
+    ``TargetSolver(tree).solve_targets({"left_gripper": poses, "right_gripper":
+    poses})``. A target is a link (``"link@ref"``: its pose in the frame of link
+    ``ref``); its rows are (N, 7) ``x y z qw qx qy qz`` or (N, 4, 4) for a whole
+    pose, (N, 3) for a position. Groups of targets that share no joint are solved
+    apart; a one-target chain group by the chain solver (``chain_groups``), the
+    rest by a damped least squares on the stacked Jacobian from the seed and up to
+    ``restarts`` random starts of ``start_iter`` iterations. ``tol`` is every
+    target's (position, rotation) tolerance; ``tols`` a target's own (2 values, or
+    6 per axis with ``inf`` free); ``weights`` and ``tools`` (x y z qw qx qy qz
+    from the link's frame) per target.
+    """
+
+    def __init__(self, tree: Tree, floating_base: bool = False, restarts: int = 20,
+                 start_iter: int = 100, seed: int = 0, chain_groups: bool = True,
+                 tol=(1e-5, 1e-4), tols=None, weights=None, tools=None):
+        if not isinstance(tree, Tree):
+            raise TypeError("tree: expected an antik.Tree (Tree.from_urdf(path))")
+        for name, v in (("restarts", restarts), ("start_iter", start_iter), ("seed", seed)):
+            if isinstance(v, bool) or int(v) != v or v < 0:
+                raise ValueError(f"{name}: expected a whole number ≥ 0, got {v!r}")
+        self.tree = tree
+        self._opts = (bool(floating_base), int(restarts), int(start_iter), int(seed),
+                      bool(chain_groups))
+        self._tol = tuple(float(v) for v in tol)
+        self._tols = dict(tols or {})
+        self._weights = {k: float(v) for k, v in (weights or {}).items()}
+        self._tools = {k: [float(x) for x in v] for k, v in (tools or {}).items()}
+        self._cache = {}
+
+    def _core(self, labels, kinds):
+        key = (tuple(labels), tuple(kinds))
+        if key not in self._cache:
+            for name, d in (("tols", self._tols), ("weights", self._weights)):
+                extra = sorted(set(d) - set(labels))
+                if extra:
+                    raise ValueError(f"{name}: no such target {extra} (targets: {list(labels)})")
+            links = {lab.split("@")[0] for lab in labels}
+            extra = sorted(set(self._tools) - links)
+            if extra:
+                raise ValueError(f"tools: no target is on link {extra}")
+            args = []
+            for lab, pose in zip(labels, kinds):
+                t = self._tols.get(lab)
+                t = None if t is None else [float(v) for v in t]
+                if t is not None and len(t) not in (2, 6):
+                    raise ValueError(f"tols[{lab!r}]: expected (pos, rot) or 6 per-axis values")
+                args.append((lab, pose, tuple(t) if t and len(t) == 2 else self._tol,
+                             t if t and len(t) == 6 else None,
+                             self._weights.get(lab), self._tools.get(lab.split("@")[0])))
+            self._cache[key] = _antik.TargetSolver(self.tree._core, args, *self._opts)
+        return self._cache[key]
+
+    def solve_targets(self, targets, q0=None, first_row: int = 0) -> TargetResult:
+        """Solves N rows: ``targets`` maps each target's label to its N rows;
+        ``q0`` (N, n) seeds (clamped into the limits) or ``None``; row k is row
+        ``first_row + k`` of the whole set (its random starts depend on it, never on
+        the batch)."""
+        if not targets:
+            raise ValueError("targets: give at least one target")
+        labels = [str(k) for k in targets]
+        rows = [_pose7(targets[k], k) for k in targets]
+        n_rows = len(rows[0][0])
+        for lab, (r, _) in zip(labels, rows):
+            if len(r) != n_rows:
+                raise ValueError(f"targets[{lab!r}]: {len(r)} rows, the first target has {n_rows}")
+        core = self._core(labels, [k for _, k in rows])
+        seeds = None
+        if q0 is not None:
+            s = np.asarray(q0, dtype=np.float64)
+            if s.shape != (n_rows, self.tree.n):
+                raise ValueError(f"q0: expected shape ({n_rows}, {self.tree.n}), got {s.shape}")
+            seeds = np.ascontiguousarray(s.reshape(-1))
+        if isinstance(first_row, bool) or int(first_row) != first_row or first_row < 0:
+            raise ValueError(f"first_row: expected a whole number ≥ 0, got {first_row!r}")
+        q, conv, pe, re, errs, base, its = core.solve_flat(
+            [np.ascontiguousarray(r.reshape(-1)) for r, _ in rows], seeds, int(first_row))
+        errs = np.asarray(errs).reshape(n_rows, len(labels), 2)
+        return TargetResult(
+            np.asarray(q).reshape(n_rows, self.tree.n), np.asarray(conv), np.asarray(pe),
+            np.asarray(re), {lab: errs[:, k] for k, lab in enumerate(labels)},
+            np.asarray(base).reshape(n_rows, 7) if self._opts[0] else None, np.asarray(its))
+
+    def sample(self, targets, count: int, seed: int = 0):
+        """``count`` rows of reachable targets, as ``antik sample --target``:
+        ``targets`` maps labels to ``"pose"`` or ``"position"``. Returns ``(poses,
+        q, base)``: {label: (count, 7) or (count, 3)}, the (count, n) joints they
+        came from, and the (count, 7) root poses (random with a floating base)."""
+        labels = [str(k) for k in targets]
+        kinds = []
+        for k in targets:
+            if targets[k] not in ("pose", "position"):
+                raise ValueError(f"targets[{k!r}]: expected 'pose' or 'position', got {targets[k]!r}")
+            kinds.append(targets[k] == "pose")
+        if isinstance(count, bool) or int(count) != count or count < 0:
+            raise ValueError(f"count: expected a whole number ≥ 0, got {count!r}")
+        per, q, base = self._core(labels, kinds).sample_flat(int(count), int(seed))
+        poses = {}
+        for lab, pose, p in zip(labels, kinds, per):
+            p = np.asarray(p).reshape(-1, 7)
+            poses[lab] = p if pose else p[:, :3].copy()
+        return poses, np.asarray(q).reshape(-1, self.tree.n), np.asarray(base).reshape(-1, 7)

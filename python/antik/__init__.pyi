@@ -22,6 +22,8 @@ class Robot:
     @property
     def source(self) -> str: ...
     def with_tool(self, link: str, pose: npt.ArrayLike) -> Robot: ...
+    @staticmethod
+    def from_urdf_tree(path: Union[str, PathLike[str]]) -> Tree: ...
     def fk(self, q: npt.ArrayLike) -> npt.NDArray[np.float64]: ...
     def sample(
         self,
@@ -178,3 +180,60 @@ def view(
     title: Optional[str] = ...,
     triangles: int = ...,
 ) -> View: ...
+
+class Tree:
+    @staticmethod
+    def from_urdf(path: Union[str, PathLike[str]]) -> Tree: ...
+    @property
+    def n(self) -> int: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def joint_names(self) -> List[str]: ...
+    @property
+    def links(self) -> List[str]: ...
+    @property
+    def root(self) -> str: ...
+    @property
+    def limits(self) -> npt.NDArray[np.float64]: ...
+    def fk(
+        self, q: npt.ArrayLike, links: Sequence[str], base: Optional[npt.ArrayLike] = ...
+    ) -> npt.NDArray[np.float64]: ...
+
+class TargetResult:
+    q: npt.NDArray[np.float64]
+    converged: npt.NDArray[np.bool_]
+    pos_err: npt.NDArray[np.float64]
+    rot_err: npt.NDArray[np.float64]
+    errors: Dict[str, npt.NDArray[np.float64]]
+    base: Optional[npt.NDArray[np.float64]]
+    iterations: npt.NDArray[np.int64]
+    status: List[str]
+    @property
+    def success(self) -> npt.NDArray[np.bool_]: ...
+    def __len__(self) -> int: ...
+
+class TargetSolver:
+    tree: Tree
+    def __init__(
+        self,
+        tree: Tree,
+        floating_base: bool = ...,
+        restarts: int = ...,
+        start_iter: int = ...,
+        seed: int = ...,
+        chain_groups: bool = ...,
+        tol: Tuple[float, float] = ...,
+        tols: Optional[Mapping[str, Sequence[float]]] = ...,
+        weights: Optional[Mapping[str, float]] = ...,
+        tools: Optional[Mapping[str, Sequence[float]]] = ...,
+    ) -> None: ...
+    def solve_targets(
+        self,
+        targets: Mapping[str, npt.ArrayLike],
+        q0: Optional[npt.ArrayLike] = ...,
+        first_row: int = ...,
+    ) -> TargetResult: ...
+    def sample(
+        self, targets: Mapping[str, str], count: int, seed: int = ...
+    ) -> Tuple[Dict[str, npt.NDArray[np.float64]], npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...

@@ -10,6 +10,7 @@ mod reach;
 mod robot;
 mod solve;
 mod solver;
+mod targets;
 mod view;
 
 use antik::Robot;
@@ -19,6 +20,8 @@ use pyo3::prelude::*;
 fn _antik(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<robot::PyRobot>()?;
     m.add_class::<solver::PySolver>()?;
+    m.add_class::<targets::PyTree>()?;
+    m.add_class::<targets::PyTargetSolver>()?;
     m.add("BUILTINS", Robot::builtin_names())?;
     m.add("MAX_SOLUTIONS", antik::MAX_SOLUTIONS)?;
     m.add_function(wrap_pyfunction!(reach::merge_reach, m)?)?;

@@ -16,5 +16,6 @@ mod reach;
 mod reliability;
 mod scenes;
 mod support;
+mod trees;
 mod urdf;
 mod view;

@@ -422,6 +422,10 @@ pub struct TargetWork {
     held: Vec<bool>,
     free: Vec<usize>,
     rhs: Vec<f64>,
+    scale: Vec<f64>,
+    nz: Vec<usize>,
+    nz_at: Vec<usize>,
+    wh: Vec<f64>,
     xn: Vec<f64>,
 }
 
@@ -614,7 +618,8 @@ fn lm_group(
     w.g.resize(nc, 0.0);
     w.step.resize(nc, 0.0);
     w.held.resize(nc, false);
-    w.rhs.resize(nc, 0.0);
+    w.rhs.resize(nc.max(m), 0.0);
+    w.m.resize((nc * nc).max(m * m), 0.0);
     w.xn.resize(x.len(), 0.0);
     w.j6.resize(nc, [0.0; 6]);
     tree.frames_into(base, x, &g.order, &mut w.frames);
@@ -645,10 +650,20 @@ fn lm_group(
             &mut w.e,
             Some((&mut w.jac, &mut w.j6)),
         );
-        normal_equations(&w.jac, &w.e, m, nc, &mut w.a, &mut w.g);
+        let rows_form = m < nc;
+        if rows_form {
+            row_equations(m, nc, w);
+        } else {
+            normal_equations(&w.jac, &w.e, m, nc, &mut w.a, &mut w.g);
+        }
         let mut improved = false;
         for _ in 0..8 {
-            if !damped_step(tree, g, x, nb, nc, lambda, w) {
+            let solved = if rows_form {
+                damped_row_step(tree, g, x, nb, m, nc, lambda, w)
+            } else {
+                damped_step(tree, g, x, nb, nc, lambda, w)
+            };
+            if !solved {
                 lambda *= 10.0;
                 continue;
             }
@@ -718,6 +733,118 @@ fn normal_equations(jac: &[f64], e: &[f64], m: usize, nc: usize, a: &mut [f64], 
             a[j * nc + i] = a[i * nc + j];
         }
     }
+}
+
+/// For the row form (fewer rows than unknowns): the gradient `g = Jᵀe`, each
+/// column's Marquardt scale `1/(1 + ‖J_c‖²)`, its nonzero rows, and
+/// `W = Σ_c J_c·J_cᵀ / (1 + ‖J_c‖²)` (m × m) into `w.a`.
+fn row_equations(m: usize, nc: usize, w: &mut TargetWork) {
+    let (jac, e) = (&w.jac, &w.e);
+    w.g[..nc].fill(0.0);
+    w.scale.resize(nc, 0.0);
+    w.nz.clear();
+    w.nz_at.clear();
+    for c in 0..nc {
+        w.nz_at.push(w.nz.len());
+        let mut d = 0.0;
+        for r in 0..m {
+            let v = jac[r * nc + c];
+            if v != 0.0 {
+                w.nz.push(r);
+                d += v * v;
+                w.g[c] += v * e[r];
+            }
+        }
+        w.scale[c] = 1.0 / (1.0 + d);
+    }
+    w.nz_at.push(w.nz.len());
+    w.a.resize(m * m, 0.0);
+    w.a[..m * m].fill(0.0);
+    for c in 0..nc {
+        add_outer(
+            &w.jac,
+            &w.nz[w.nz_at[c]..w.nz_at[c + 1]],
+            c,
+            nc,
+            w.scale[c],
+            m,
+            &mut w.a,
+        );
+    }
+}
+
+/// `a += s · J_c·J_cᵀ` over the column's nonzero rows `rows`.
+#[inline]
+fn add_outer(jac: &[f64], rows: &[usize], c: usize, nc: usize, s: f64, m: usize, a: &mut [f64]) {
+    for &i in rows {
+        let vi = s * jac[i * nc + c];
+        for &j in rows {
+            a[i * m + j] += vi * jac[j * nc + c];
+        }
+    }
+}
+
+/// The damped step in the row form: `(W_free + λI)·y = e`, then `step_c = J_cᵀy /
+/// (1 + ‖J_c‖²)` for the free columns, which is the Marquardt step of
+/// [`damped_step`]; the same active set (a held column's outer product taken out
+/// of `W`).
+#[allow(clippy::too_many_arguments)]
+fn damped_row_step(
+    tree: &Tree,
+    g: &Group,
+    x: &[f64],
+    nb: usize,
+    m: usize,
+    nc: usize,
+    lambda: f64,
+    w: &mut TargetWork,
+) -> bool {
+    let outward = |c: usize, s: f64| {
+        let v = g.vars[c];
+        let [lo, hi] = tree.vars[v].limits;
+        (x[v] <= lo && s < 0.0) || (x[v] >= hi && s > 0.0)
+    };
+    for i in 0..nc {
+        w.held[i] = i >= nb && outward(i - nb, w.g[i]);
+    }
+    w.wh.resize(m * m, 0.0);
+    w.wh.copy_from_slice(&w.a[..m * m]);
+    for c in (0..nc).filter(|&c| w.held[c]) {
+        let rows = &w.nz[w.nz_at[c]..w.nz_at[c + 1]];
+        add_outer(&w.jac, rows, c, nc, -w.scale[c], m, &mut w.wh);
+    }
+    for _ in 0..=nc {
+        w.m[..m * m].copy_from_slice(&w.wh);
+        for i in 0..m {
+            w.m[i * m + i] += lambda;
+        }
+        w.rhs[..m].copy_from_slice(&w.e[..m]);
+        if !super::lm::cholesky_solve(&mut w.m[..m * m], &mut w.rhs[..m], m) {
+            return false;
+        }
+        let mut changed = false;
+        for c in 0..nc {
+            if w.held[c] {
+                w.step[c] = 0.0;
+                continue;
+            }
+            let rows = &w.nz[w.nz_at[c]..w.nz_at[c + 1]];
+            let v: f64 = rows.iter().map(|&r| w.jac[r * nc + c] * w.rhs[r]).sum();
+            w.step[c] = v * w.scale[c];
+        }
+        for c in nb..nc {
+            if !w.held[c] && outward(c - nb, w.step[c]) {
+                w.held[c] = true;
+                changed = true;
+                let rows = &w.nz[w.nz_at[c]..w.nz_at[c + 1]];
+                add_outer(&w.jac, rows, c, nc, -w.scale[c], m, &mut w.wh);
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    true
 }
 
 /// The base moved by the step's first six values: `δv`, then the rotation `δω`
@@ -862,9 +989,11 @@ pub fn solve_row_skipping(
                 for &v in &g.vars {
                     xs[v] = random_value(tree, v, &mut rng);
                 }
-                if g.base {
-                    b = base0;
-                }
+            }
+            // A floating base starts where it puts one of the group's absolute
+            // targets exactly (the targets in turn), unless the row gives it.
+            if g.base && (start > 0 || base_seed.is_none()) {
+                b = base_from_target(tree, set, g, poses, &xs, start, w).unwrap_or(base0);
             }
             let (it, ok, cost) = lm_group(tree, set, g, poses, &mut xs, &mut b, opts.iterations, w);
             iterations += it;
@@ -901,6 +1030,39 @@ pub fn solve_row_skipping(
         iterations,
         starts,
     }
+}
+
+/// The root's pose that puts the `start`-th (cyclically) absolute target of group
+/// `g` exactly on its goal at the variables `x` (for a position target, the root's
+/// translation alone); `None` when the group has none.
+fn base_from_target(
+    tree: &Tree,
+    set: &TargetSet,
+    g: &Group,
+    poses: &[Iso],
+    x: &[f64],
+    start: usize,
+    w: &mut TargetWork,
+) -> Option<Iso> {
+    let abs: Vec<usize> = g
+        .targets
+        .iter()
+        .copied()
+        .filter(|&t| set.specs[t].reference.is_none())
+        .collect();
+    let &t = abs.get(start % abs.len().max(1))?;
+    let s = &set.specs[t];
+    tree.frames_into(&Iso::IDENTITY, x, &g.order, &mut w.frames);
+    let local = tree.link_frame(s.link, &w.frames).mul(&s.tool);
+    let goal = poses[t];
+    Some(match s.kind {
+        TargetKind::Pose => goal.mul(&local.inverse()),
+        TargetKind::Position => Iso::trans(
+            goal.t[0] - local.t[0],
+            goal.t[1] - local.t[1],
+            goal.t[2] - local.t[2],
+        ),
+    })
 }
 
 /// Every target's errors at the variables `x` and base `base`, and whether all are

@@ -1,0 +1,320 @@
+//! `Tree` and `TargetSolver`: several targets on a URDF robot loaded whole.
+
+use crate::args::*;
+use antik::{Target, TargetOptions, TargetSolver, Tree};
+use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use std::path::PathBuf;
+
+/// A URDF robot loaded whole.
+#[pyclass(name = "Tree", module = "antik._antik", frozen)]
+pub(crate) struct PyTree {
+    pub(crate) inner: Tree,
+}
+
+#[pymethods]
+impl PyTree {
+    #[staticmethod]
+    fn from_urdf(path: PathBuf) -> PyResult<Self> {
+        Tree::from_urdf(&path)
+            .map(|inner| PyTree { inner })
+            .map_err(to_py)
+    }
+
+    #[getter]
+    fn n(&self) -> usize {
+        self.inner.dof()
+    }
+
+    #[getter]
+    fn name(&self) -> String {
+        self.inner.name().to_string()
+    }
+
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.inner.joint_names()
+    }
+
+    #[getter]
+    fn links(&self) -> Vec<String> {
+        self.inner.links()
+    }
+
+    #[getter]
+    fn root(&self) -> String {
+        self.inner.root().to_string()
+    }
+
+    /// Limits flat `[lo1, hi1, …]` (±inf for a continuous joint).
+    fn limits_flat(&self) -> Vec<f64> {
+        self.inner.limits().into_iter().flatten().collect()
+    }
+
+    /// The 4×4 poses (flat) of `links` at each joint vector of `q` (flat, n a
+    /// row), the root at `base` (x y z qw qx qy qz) when given.
+    #[pyo3(signature = (q, links, base=None))]
+    fn fk_flat<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyReadonlyArray1<'py, f64>,
+        links: Vec<String>,
+        base: Option<[f64; 7]>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let q = q.as_slice()?;
+        let n = self.inner.dof();
+        if n == 0 || !q.len().is_multiple_of(n) {
+            return Err(PyValueError::new_err(format!(
+                "q: need {n} joint values a row"
+            )));
+        }
+        let base = match base {
+            Some(b) => transform_of(&b, "base")?,
+            None => glam::DAffine3::IDENTITY,
+        };
+        let names: Vec<&str> = links.iter().map(String::as_str).collect();
+        let mut out = Vec::with_capacity(q.len() / n * names.len() * 16);
+        for row in q.chunks(n) {
+            for a in self.inner.fk_based(row, &base, &names).map_err(to_py)? {
+                let (m, t) = (a.matrix3, a.translation);
+                for (r, ti) in [(0, t.x), (1, t.y), (2, t.z)] {
+                    out.extend([m.x_axis[r], m.y_axis[r], m.z_axis[r], ti]);
+                }
+                out.extend([0.0, 0.0, 0.0, 1.0]);
+            }
+        }
+        Ok(out.into_pyarray(py))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "antik.Tree({:?}, n={}, links={})",
+            self.inner.name(),
+            self.inner.dof(),
+            self.inner.links().len()
+        )
+    }
+}
+
+/// What a target asks, as Python gives it: a tuple of its label (`link` or
+/// `link@ref`), whether it is a whole pose, its tolerance (position, rotation),
+/// its per-axis tolerances, its weight and its tool frame.
+#[derive(Clone, Debug, PartialEq, FromPyObject)]
+pub(crate) struct TargetArg(
+    String,
+    bool,
+    Option<(f64, f64)>,
+    Option<[f64; 6]>,
+    Option<f64>,
+    Option<[f64; 7]>,
+);
+
+fn target_of(t: &TargetArg) -> Target {
+    let TargetArg(label, pose, tol, axis_tol, weight, tool) = t;
+    let (link, reference) = match label.split_once('@') {
+        Some((l, r)) => (l, Some(r)),
+        None => (label.as_str(), None),
+    };
+    let mut x = if *pose {
+        Target::pose(link)
+    } else {
+        Target::position(link)
+    };
+    if let Some(r) = reference {
+        x = x.relative_to(r);
+    }
+    if let Some((p, r)) = tol {
+        x = x.tol(*p, *r);
+    }
+    if let Some(a) = axis_tol {
+        x = x.axis_tol(*a);
+    }
+    if let Some(w) = weight {
+        x = x.weight(*w);
+    }
+    if let Some(p) = tool {
+        x = x.tool(*p);
+    }
+    x
+}
+
+/// The library's several-target solver over a tree, for the targets of one call.
+#[pyclass(name = "TargetSolver", module = "antik._antik", frozen)]
+pub(crate) struct PyTargetSolver {
+    inner: TargetSolver,
+    n: usize,
+    targets: usize,
+}
+
+/// What a solve returns: q, converged, pos_err, rot_err, per-target errors
+/// (N·T·2), base (N·7), iterations.
+type Solved<'py> = (
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<bool>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<i64>>,
+);
+
+/// What a sample returns: per target its rows, the joints, the root's poses.
+type Sampled<'py> = (
+    Vec<Bound<'py, PyArray1<f64>>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+);
+
+#[pymethods]
+impl PyTargetSolver {
+    #[new]
+    #[pyo3(signature = (tree, targets, floating_base=false, restarts=20, start_iter=100, seed=0, chain_groups=true))]
+    fn new(
+        tree: &PyTree,
+        targets: Vec<TargetArg>,
+        floating_base: bool,
+        restarts: usize,
+        start_iter: usize,
+        seed: u64,
+        chain_groups: bool,
+    ) -> PyResult<Self> {
+        let ts: Vec<Target> = targets.iter().map(target_of).collect();
+        let opts = TargetOptions {
+            starts: restarts,
+            iterations: start_iter,
+            floating_base,
+            seed,
+            chains: chain_groups,
+        };
+        Ok(PyTargetSolver {
+            inner: TargetSolver::new(&tree.inner, &ts, &opts).map_err(to_py)?,
+            n: tree.inner.dof(),
+            targets: ts.len(),
+        })
+    }
+
+    #[getter]
+    fn labels(&self) -> Vec<String> {
+        self.inner.labels().to_vec()
+    }
+
+    #[getter]
+    fn groups(&self) -> (usize, usize) {
+        (self.inner.groups(), self.inner.chain_groups())
+    }
+
+    /// Solves N rows: `poses` holds, per target in order, N flat rows of 7 values
+    /// (x y z qw qx qy qz; a position target's rotation is ignored); `q0` flat
+    /// N·n seeds or none; row k is row `first_row + k` of the whole set.
+    #[pyo3(signature = (poses, q0=None, first_row=0))]
+    fn solve_flat<'py>(
+        &self,
+        py: Python<'py>,
+        poses: Vec<PyReadonlyArray1<'py, f64>>,
+        q0: Option<PyReadonlyArray1<'py, f64>>,
+        first_row: u64,
+    ) -> PyResult<Solved<'py>> {
+        if poses.len() != self.targets {
+            return Err(PyValueError::new_err(format!(
+                "poses: need {} arrays, one a target",
+                self.targets
+            )));
+        }
+        let flats: Vec<&[f64]> = poses
+            .iter()
+            .map(|p| p.as_slice())
+            .collect::<Result<_, _>>()?;
+        let rows = flats.first().map_or(0, |f| f.len() / 7);
+        let labels = self.inner.labels();
+        let mut targets = vec![Vec::with_capacity(self.targets); rows];
+        for (t, f) in flats.iter().enumerate() {
+            if f.len() != rows * 7 {
+                return Err(PyValueError::new_err(format!(
+                    "targets[{:?}]: need {rows} rows of 7 values, as the first target",
+                    labels[t]
+                )));
+            }
+            for (r, v) in f.chunks(7).enumerate() {
+                let a: [f64; 7] = v.try_into().expect("rows of 7");
+                targets[r].push(transform_of(
+                    &a,
+                    &format!("targets[{:?}]: row {r}", labels[t]),
+                )?);
+            }
+        }
+        let seeds: Option<Vec<Vec<f64>>> = match q0 {
+            Some(a) => {
+                let v = a.as_slice()?;
+                if v.len() != rows * self.n {
+                    return Err(PyValueError::new_err(format!(
+                        "q0: need {} joint values a row ({rows} rows)",
+                        self.n
+                    )));
+                }
+                Some(v.chunks(self.n.max(1)).map(<[f64]>::to_vec).collect())
+            }
+            None => None,
+        };
+        let outs = py
+            .detach(|| {
+                self.inner
+                    .solve_targets_at(first_row, &targets, seeds.as_deref())
+            })
+            .map_err(to_py)?;
+        let mut q = Vec::with_capacity(rows * self.n);
+        let (mut conv, mut pe, mut re, mut errs, mut base, mut its) =
+            (vec![], vec![], vec![], vec![], vec![], vec![]);
+        for o in outs {
+            q.extend(&o.x);
+            conv.push(o.converged);
+            let (p, r) = o.worst();
+            pe.push(p);
+            re.push(r);
+            for (a, b) in &o.errors {
+                errs.extend([*a, *b]);
+            }
+            let [qw, qx, qy, qz] = o.base.to_quat();
+            base.extend([o.base.t[0], o.base.t[1], o.base.t[2], qw, qx, qy, qz]);
+            its.push(o.iterations as i64);
+        }
+        Ok((
+            q.into_pyarray(py),
+            conv.into_pyarray(py),
+            pe.into_pyarray(py),
+            re.into_pyarray(py),
+            errs.into_pyarray(py),
+            base.into_pyarray(py),
+            its.into_pyarray(py),
+        ))
+    }
+
+    /// `count` rows of reachable targets (as `antik sample --target`): per target
+    /// flat rows of 7, the joints (count·n) and the root's poses (count·7).
+    #[pyo3(signature = (count, seed=0))]
+    fn sample_flat<'py>(&self, py: Python<'py>, count: usize, seed: u64) -> PyResult<Sampled<'py>> {
+        const MOST: usize = 10_000_000;
+        if count > MOST {
+            return Err(PyValueError::new_err(format!(
+                "count {count}: at most {MOST} rows a call"
+            )));
+        }
+        let samples = py.detach(|| self.inner.sample(count, seed));
+        let mut per = vec![Vec::with_capacity(count * 7); self.targets];
+        let (mut q, mut base) = (Vec::new(), Vec::new());
+        for s in samples {
+            for (t, p) in s.poses.iter().enumerate() {
+                per[t].extend(p);
+            }
+            q.extend(s.q);
+            let r = glam::DQuat::from_mat3(&s.base.matrix3).normalize();
+            let t = s.base.translation;
+            base.extend([t.x, t.y, t.z, r.w, r.x, r.y, r.z]);
+        }
+        Ok((
+            per.into_iter().map(|v| v.into_pyarray(py)).collect(),
+            q.into_pyarray(py),
+            base.into_pyarray(py),
+        ))
+    }
+}
