@@ -186,6 +186,7 @@ impl PyTargetSolver {
             floating_base,
             seed,
             chains: chain_groups,
+            ..TargetOptions::default()
         };
         Ok(PyTargetSolver {
             inner: TargetSolver::new(&tree.inner, &ts, &opts).map_err(to_py)?,

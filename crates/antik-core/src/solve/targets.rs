@@ -115,6 +115,9 @@ pub struct TargetOptions {
     /// the chain solver (the colony with its local search), the several-target LM
     /// only where that does not converge.
     pub chains: bool,
+    /// Where the chain solver's ants start ([`Starts::Colony`], or random multistart
+    /// with the same kernel), for the ablation.
+    pub chain_starts: crate::solve::Starts,
 }
 
 impl Default for TargetOptions {
@@ -125,6 +128,7 @@ impl Default for TargetOptions {
             floating_base: false,
             seed: 0,
             chains: true,
+            chain_starts: crate::solve::Starts::Colony,
         }
     }
 }

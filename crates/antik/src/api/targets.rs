@@ -291,7 +291,7 @@ fn chain_group(
     group: usize,
     targets: &[usize],
     base: bool,
-    seed: u64,
+    opts: &TargetOptions,
 ) -> Option<ChainGroup> {
     let &[t] = targets else { return None };
     let spec = &set.specs[t];
@@ -321,7 +321,8 @@ fn chain_group(
         .collect::<Option<Vec<usize>>>()?;
     let b = super::Solver::builder(&robot)
         .backend(super::Backend::Cpu)
-        .seed(seed);
+        .seed(opts.seed)
+        .starts(opts.chain_starts);
     let b = match (spec.kind, spec.tol) {
         (TargetKind::Position, crate::pose_error::Tolerance::Axes(a)) => b.axis_tol([
             a[0],
@@ -358,7 +359,7 @@ impl TargetSolver {
             set.groups()
                 .iter()
                 .enumerate()
-                .filter_map(|(g, (t, _, base))| chain_group(tree, &set, g, t, *base, opts.seed))
+                .filter_map(|(g, (t, _, base))| chain_group(tree, &set, g, t, *base, opts))
                 .collect()
         } else {
             Vec::new()

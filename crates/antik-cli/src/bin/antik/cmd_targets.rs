@@ -189,6 +189,7 @@ pub fn run(a: &Args, mut reader: TargetReader) -> anyhow::Result<()> {
         floating_base: a.floating_base,
         seed: a.solve.seed,
         chains: a.chain_groups,
+        chain_starts: a.solve.starts,
     };
     let solver = TargetSolver::new(&tree, &targets, &opts).map_err(|e| match e {
         antik::Error::Parameter {
