@@ -75,6 +75,12 @@ typedef struct AntikRobot AntikRobot;
 // twin that puts the solution nearest the seed first.
 typedef struct AntikSolver AntikSolver;
 
+// A several-target solver (opaque).
+typedef struct AntikTargetSolver AntikTargetSolver;
+
+// A URDF robot loaded whole (opaque).
+typedef struct AntikTree AntikTree;
+
 // A solver's options; [`antik_solver_options_default`] gives the defaults.
 typedef struct AntikSolverOptions {
   // The backend, an [`AntikBackend`] value (default `ANTIK_BACKEND_CPU`); an
@@ -100,6 +106,25 @@ typedef struct AntikSolverOptions {
   // solutions must then be collision-free.
   const struct AntikCollision *collision;
 } AntikSolverOptions;
+
+// The options of [`antik_target_solver_new`]; [`antik_target_options_default`]
+// fills them.
+typedef struct AntikTargetOptions {
+  // Most starts of each group of targets that share joints (default 20).
+  uint32_t restarts;
+  // Most LM iterations of one start (default 100).
+  uint32_t start_iter;
+  // Nonzero: the root link's pose is six more variables (default 0).
+  uint8_t floating_base;
+  // Keys every row's random starts (default 0).
+  uint64_t seed;
+  // Nonzero: one-target chain groups by the chain solver (default 1).
+  uint8_t chain_groups;
+  // Every target's position tolerance, robot units (default 1e-5).
+  double pos_tol;
+  // Every target's rotation tolerance, rad (default 1e-4).
+  double rot_tol;
+} AntikTargetOptions;
 
 #ifdef __cplusplus
 extern "C" {
@@ -375,6 +400,86 @@ int32_t antik_search_ik(const struct AntikSolver *solver,
                         double timeout_s,
                         const double *consistency_limits,
                         double *q_out);
+
+// The default options.
+struct AntikTargetOptions antik_target_options_default(void);
+
+// A URDF file loaded whole (every movable joint, mimic joints following their
+// masters), or NULL.
+//
+// # Safety
+// `path` is a NUL-terminated string.
+struct AntikTree *antik_tree_from_urdf(const char *path);
+
+// URDF text loaded whole, or NULL.
+//
+// # Safety
+// `urdf` is a NUL-terminated string.
+struct AntikTree *antik_tree_from_urdf_string(const char *urdf);
+
+// Frees a tree (NULL is accepted).
+//
+// # Safety
+// `tree` is NULL or a tree not yet freed.
+void antik_tree_free(struct AntikTree *tree);
+
+// The tree's number of free joints (0 for NULL).
+//
+// # Safety
+// `tree` is NULL or a live tree.
+size_t antik_tree_dof(const struct AntikTree *tree);
+
+// The name of free joint `i` (the URDF's order: the columns of `q_out`), valid
+// while the tree lives; NULL past the last.
+//
+// # Safety
+// `tree` is a live tree.
+const char *antik_tree_joint_name(const struct AntikTree *tree, size_t i);
+
+// A solver of `n` targets on `tree`: `labels[k]` is a link (`"link@ref"`: its
+// pose in the frame of link `ref`), `whole_pose[k]` nonzero for a whole pose, 0
+// for a position; `options` NULL for the defaults. NULL on failure (a link the
+// tree lacks, a relative target whose two links are one, a link no joint moves:
+// the message names it). The solver keeps what it needs of the tree.
+//
+// # Safety
+// `tree` is a live tree; `labels` holds `n` NUL-terminated strings and
+// `whole_pose` `n` values; `options` is NULL or readable.
+struct AntikTargetSolver *antik_target_solver_new(const struct AntikTree *tree,
+                                                  const char *const *labels,
+                                                  const uint8_t *whole_pose,
+                                                  size_t n,
+                                                  const struct AntikTargetOptions *options);
+
+// Frees a target solver (NULL is accepted).
+//
+// # Safety
+// `solver` is NULL or a solver not yet freed.
+void antik_target_solver_free(struct AntikTargetSolver *solver);
+
+// Solves `rows` rows of several targets: `poses` holds rows·targets·7 values (row
+// by row, a target's `x y z qw qx qy qz` in the solver's order; a position
+// target's rotation is ignored but must be a unit quaternion), `seeds`
+// rows·dof or NULL; row k is row `first_row + k` of the whole set (its random
+// starts depend on it, never on the batch). Writes `q_out` (rows·dof, the best
+// attempt where a row did not converge), `status_out` (rows, [`AntikStatus`]:
+// converged or no solution), and unless NULL `errors_out` (rows·targets·2: each
+// target's position and rotation errors) and `base_out` (rows·7: the root's pose,
+// identity unless the base floats). A pose that is not finite or not rigid fails
+// the call, naming its row and target.
+//
+// # Safety
+// `solver` is a live solver; the arrays hold the values said (or are NULL where
+// allowed).
+int32_t antik_solve_targets(const struct AntikTargetSolver *solver,
+                            const double *poses,
+                            size_t rows,
+                            const double *seeds,
+                            uint64_t first_row,
+                            double *q_out,
+                            int32_t *status_out,
+                            double *errors_out,
+                            double *base_out);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -15,6 +15,10 @@
 //!   closest to the seed, deterministic, no random re-seeding) and
 //!   [`antik_search_ik`] (searchPositionIK: a timeout, consistency limits around
 //!   the seed, a success always verified by FK).
+//! - **Several targets on a tree.** [`antik_tree_from_urdf`] loads a URDF whole,
+//!   [`antik_target_solver_new`] takes its targets (links, `link@ref` for a
+//!   relative one, whole poses or positions) and [`antik_solve_targets`] solves rows
+//!   of them into the caller's arrays.
 //! - **Errors.** A function returns a negative [`AntikCode`] (or NULL) and leaves a
 //!   message for [`antik_last_error`], per thread. No panic crosses the boundary:
 //!   every entry catches them.
@@ -36,6 +40,8 @@ mod solver;
 mod solve;
 // MoveIt's getPositionIK and searchPositionIK.
 mod search;
+// Several targets on a URDF tree.
+mod targets;
 // The caller's pointers, checked (nothing exported).
 mod args;
 
@@ -46,3 +52,4 @@ pub use robot::*;
 pub use search::*;
 pub use solve::*;
 pub use solver::*;
+pub use targets::*;

@@ -18,6 +18,7 @@ cc -O2 -Wall -Wextra -Werror -std=c11 -D_POSIX_C_SOURCE=200809L -I"$inc" "$t/c/s
     -o "$out/solve_c" -L"$lib" -lantik_ffi -lm
 cc -O2 -Wall -Wextra -Werror -std=c11 -D_POSIX_C_SOURCE=200809L -I"$inc" "$t/c/solve.c" \
     -o "$out/solve_static" "$lib/libantik_ffi.a" -lm -ldl -lpthread
+cc -O2 -Wall -Wextra -Werror -std=c11 -I"$inc" "$t/c/trees.c" -o "$out/trees_c" -L"$lib" -lantik_ffi -lm
 c++ -O2 -Wall -Wextra -Werror -std=c++17 -I"$inc" "$t/cpp/solve.cpp" \
     -o "$out/solve_cpp" -L"$lib" -lantik_ffi
 # The README's example, as the README builds it (an rpath, no LD_LIBRARY_PATH).
@@ -39,6 +40,7 @@ if grep -v '^FAIL\|checks failed' "$out/stderr" | grep -q .; then
     exit 1
 fi
 "$out/solve_static" "$poses" 200
+"$out/trees_c"
 "$out/solve_cpp" "$poses"
 if command -v valgrind >/dev/null; then
     for prog in solve_c solve_cpp; do
@@ -47,6 +49,10 @@ if command -v valgrind >/dev/null; then
             --show-leak-kinds=definite,indirect,possible \
             --suppressions="$t/valgrind.supp" "$out/$prog" "$poses" 20
     done
+    ANTIK_NO_TIMING=1 RAYON_NUM_THREADS=2 valgrind -q --error-exitcode=9 --leak-check=full \
+        --errors-for-leak-kinds=definite,indirect,possible \
+        --show-leak-kinds=definite,indirect,possible \
+        --suppressions="$t/valgrind.supp" "$out/trees_c"
     echo "valgrind: no leaks, no invalid accesses"
 else
     echo "valgrind not installed: the memory checks were skipped"
