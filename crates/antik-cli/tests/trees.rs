@@ -401,3 +401,45 @@ fn a_mimic_cycle_is_refused() {
     assert!(err.contains("m.urdf") && err.contains("cycle"), "{err}");
     assert!(!out.exists());
 }
+
+/// `--trajectory`: rows in order, each seeded by the previous answer; `max_step`
+/// follows `status`, empty on the first row, and a jump beyond `--max-step` is
+/// `branch-change` (random rows jump).
+#[test]
+fn a_trajectory_writes_its_steps() {
+    let Some(urdf) = baxter() else { return };
+    let dir = scratch_dir("trees-traj");
+    let (poses, out) = (dir.join("t.csv"), dir.join("s.csv"));
+    let (code, _, err) = run(&[
+        "sample",
+        "--robot",
+        s(&urdf),
+        "--target",
+        "left_gripper",
+        "--poses",
+        "12",
+        "--out",
+        s(&poses),
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let (code, _, err) = run(&[
+        "solve",
+        "--robot",
+        s(&urdf),
+        "--poses",
+        s(&poses),
+        "--out",
+        s(&out),
+        "--trajectory",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let (h, rows) = csv(&out);
+    assert_eq!(h[5..7], ["status", "max_step"]);
+    assert_eq!(rows[0][6], "");
+    for r in &rows[1..] {
+        let step: f64 = r[6].parse().unwrap();
+        let want = if step > 0.5 { "branch-change" } else { "ok" };
+        assert_eq!(r[5], want, "{r:?}");
+    }
+    assert!(rows.iter().any(|r| r[5] == "branch-change"));
+}

@@ -6,3 +6,4 @@ mod api;
 mod robot_files;
 mod solve;
 mod support;
+mod trees;

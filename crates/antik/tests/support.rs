@@ -3,4 +3,4 @@
 
 #[path = "../../antik-core/tests/support.rs"]
 mod engine;
-pub use engine::{Rng, npy_header, paper_target, random_q, random_targets, repo};
+pub use engine::{Rng, npy_header, paper_target, random_q, random_targets, repo, robot_data};

@@ -704,6 +704,10 @@ fn lm_group(
     (it, met, cost)
 }
 
+/// With a seed, the first restarts: the seed moved this fraction of the way to a
+/// uniform random configuration.
+const NEAR_SEED: [f64; 3] = [0.05, 0.15, 0.35];
+
 /// Steps of the polish once a group meets its targets.
 const POLISH_STEPS: usize = 2;
 /// A start is stalled when its cost is above `STALL_RATIO` times the cost
@@ -990,8 +994,18 @@ pub fn solve_row_skipping(
             xs.copy_from_slice(&x);
             let mut b = base;
             if start > 0 {
+                // With a seed, the first restarts stay near it (a trajectory keeps
+                // its branch where it can), then they are uniform.
+                let near = seed.is_some() && start <= NEAR_SEED.len();
                 for &v in &g.vars {
-                    xs[v] = random_value(tree, v, &mut rng);
+                    let r = random_value(tree, v, &mut rng);
+                    xs[v] = if near {
+                        let [lo, hi] = tree.vars[v].limits;
+                        let f = NEAR_SEED[start - 1];
+                        (x[v] + f * (r - x[v])).clamp(lo, hi)
+                    } else {
+                        r
+                    };
                 }
             }
             // A floating base starts where it puts one of the group's absolute

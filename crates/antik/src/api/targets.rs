@@ -412,14 +412,9 @@ impl TargetSolver {
         self.solve_targets_indexed(&ids, rows, seeds)
     }
 
-    /// Solves `rows[k]` as row `ids[k]` (which keys its random starts), from
-    /// `seeds[k]` when given.
-    pub fn solve_targets_indexed(
-        &self,
-        ids: &[u64],
-        rows: &[Vec<DAffine3>],
-        seeds: Option<&[Vec<f64>]>,
-    ) -> Result<Vec<TargetOutcome>> {
+    /// Each row's poses as rigid transforms, one a target; an error names the row
+    /// and target of one that is not.
+    fn checked_rows(&self, ids: &[u64], rows: &[Vec<DAffine3>]) -> Result<Vec<Vec<Iso>>> {
         let n = self.set.specs.len();
         if ids.len() != rows.len() {
             return Err(Error::param("rows", ids.len(), "need one row index a row"));
@@ -442,6 +437,18 @@ impl TargetSolver {
             }
             poses.push(p);
         }
+        Ok(poses)
+    }
+
+    /// Solves `rows[k]` as row `ids[k]` (which keys its random starts), from
+    /// `seeds[k]` when given.
+    pub fn solve_targets_indexed(
+        &self,
+        ids: &[u64],
+        rows: &[Vec<DAffine3>],
+        seeds: Option<&[Vec<f64>]>,
+    ) -> Result<Vec<TargetOutcome>> {
+        let poses = self.checked_rows(ids, rows)?;
         if let Some(s) = seeds {
             if s.len() != rows.len() {
                 return Err(Error::param("seeds", s.len(), "need one seed a row"));
@@ -510,6 +517,65 @@ impl TargetSolver {
                 o
             })
             .collect())
+    }
+}
+
+impl TargetSolver {
+    /// Solves rows in order as one trajectory (retargeting, teleoperation): each row
+    /// starts from the previous row's answer (the first from `start`: the free
+    /// joints and the root's pose, else the tree's defaults), by the several-target
+    /// LM for every group (the chain solver would not stay on the branch), random
+    /// starts only where that fails. Returns each row's outcome and its largest
+    /// joint step from the previous row (`None` for the first without `start`).
+    /// `ids` key the rows' random starts.
+    #[allow(clippy::type_complexity)]
+    pub fn solve_trajectory(
+        &self,
+        ids: &[u64],
+        rows: &[Vec<DAffine3>],
+        start: Option<(Vec<f64>, DAffine3)>,
+    ) -> Result<(Vec<TargetOutcome>, Vec<Option<f64>>)> {
+        let poses = self.checked_rows(ids, rows)?;
+        let mut prev: Option<(Vec<f64>, Iso)> = match start {
+            Some((q, b)) => {
+                if q.len() != self.tree.n() || q.iter().any(|v| !v.is_finite()) {
+                    return Err(Error::param(
+                        "seed",
+                        q.len(),
+                        format!("need {} finite joint values", self.tree.n()),
+                    ));
+                }
+                Some((q, Iso::from(b)))
+            }
+            None => None,
+        };
+        let mut w = TargetWork::default();
+        let mut outs = Vec::with_capacity(rows.len());
+        let mut steps = Vec::with_capacity(rows.len());
+        for (p, &row) in poses.iter().zip(ids) {
+            let (seed, base) = match &prev {
+                Some((q, b)) => (Some(q.as_slice()), Some(b)),
+                None => (None, None),
+            };
+            let o = solve_row_skipping(
+                &self.tree,
+                &self.set,
+                p,
+                seed,
+                base,
+                row,
+                &self.opts,
+                &mut w,
+                &[],
+            );
+            steps.push(
+                prev.as_ref()
+                    .map(|(q, _)| crate::solve::largest_step(q, &o.x)),
+            );
+            prev = Some((o.x.clone(), o.base));
+            outs.push(o);
+        }
+        Ok((outs, steps))
     }
 }
 

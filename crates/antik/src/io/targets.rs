@@ -435,6 +435,8 @@ pub struct TargetRow<'a> {
     pub iterations: usize,
     /// The root's pose `x, y, z, qw, qx, qy, qz` (written with a floating base).
     pub base: [f64; 7],
+    /// With a trajectory: the largest joint step from the previous row.
+    pub step: Option<f64>,
     /// The variables.
     pub q: &'a [f64],
     /// Per target: position and rotation errors.
@@ -442,7 +444,8 @@ pub struct TargetRow<'a> {
 }
 
 /// Writes several-target solutions: `OUT.partial`, renamed when finished. CSV
-/// columns: `id,converged,pos_err,rot_err,iterations,status`, then
+/// columns: `id,converged,pos_err,rot_err,iterations,status` (and `max_step` for a
+/// trajectory), then
 /// `base.x,…,base.qz` with a floating base, the joints by name (the URDF's order),
 /// and per target `<label>.pos_err,<label>.rot_err`.
 pub struct TargetWriter {
@@ -452,6 +455,7 @@ pub struct TargetWriter {
     joints: Vec<String>,
     labels: Vec<String>,
     floating: bool,
+    steps: bool,
     name: String,
 }
 
@@ -468,6 +472,7 @@ impl TargetWriter {
         joints: Vec<String>,
         labels: Vec<String>,
         floating: bool,
+        steps: bool,
     ) -> Result<TargetWriter> {
         let name = path.display().to_string();
         let (out, sink, format): (Option<Output>, Box<dyn Write>, TargetFormat) =
@@ -498,6 +503,7 @@ impl TargetWriter {
             joints,
             labels,
             floating,
+            steps,
             name,
         };
         if format == TargetFormat::Csv {
@@ -512,6 +518,9 @@ impl TargetWriter {
             .iter()
             .map(|s| s.to_string())
             .collect();
+            if steps {
+                h.push("max_step".into());
+            }
             if floating {
                 h.extend(BASE_COLS.iter().map(|s| s.to_string()));
             }
@@ -550,6 +559,14 @@ impl TargetWriter {
                     r.iterations,
                     r.status
                 );
+                if self.steps {
+                    match r.step {
+                        Some(v) => {
+                            let _ = write!(s, ",{v}");
+                        }
+                        None => s.push(','),
+                    }
+                }
                 if self.floating {
                     for v in r.base {
                         let _ = write!(s, ",{v}");
@@ -595,6 +612,9 @@ impl TargetWriter {
                 });
                 if self.floating {
                     o["base"] = serde_json::json!(r.base.map(num));
+                }
+                if self.steps {
+                    o["max_step"] = r.step.map_or(serde_json::Value::Null, num);
                 }
                 s = o.to_string();
                 s.push('\n');

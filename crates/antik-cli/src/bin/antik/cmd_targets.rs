@@ -40,11 +40,10 @@ pub fn request(a: &Args) -> anyhow::Result<Option<TargetReader>> {
 /// Options of a one-pose run that several targets do not take yet: an error names
 /// the first given.
 fn refuse_chain_options(a: &Args) -> anyhow::Result<()> {
-    let given: [(bool, &str); 13] = [
+    let given: [(bool, &str); 12] = [
         (!a.collision.hold.is_empty(), "--hold"),
         (a.solve.solutions != 1, "--solutions"),
         (a.prefer != antik::Prefer::First, "--prefer"),
-        (a.trajectory, "--trajectory"),
         (!a.fix.is_empty(), "--fix"),
         (a.resume, "--resume"),
         (a.seeds.is_some(), "--seeds"),
@@ -220,6 +219,7 @@ pub fn run(a: &Args, mut reader: TargetReader) -> anyhow::Result<()> {
         tree.joint_names(),
         solver.labels().to_vec(),
         a.floating_base,
+        a.trajectory,
     )?;
     if !a.quiet {
         warn!(
@@ -239,21 +239,21 @@ pub fn run(a: &Args, mut reader: TargetReader) -> anyhow::Result<()> {
     let t0 = Instant::now();
     let mut tally = Tally::default();
     let mut records: Vec<TargetRecord> = Vec::new();
+    // A trajectory's state: the last answer, which seeds the next row.
+    let mut last: Last = seed.clone().map(|q| (q, glam::DAffine3::IDENTITY));
+    let ctx = Batch {
+        a,
+        solver: &solver,
+        tree: &tree,
+        seed: seed.as_deref(),
+    };
     loop {
         let first = reader.rows_read();
         if reader.next_batch(a.batch, &mut records)? == 0 {
             break;
         }
-        solve_batch(
-            a,
-            &solver,
-            &tree,
-            &records,
-            first,
-            seed.as_deref(),
-            &mut writer,
-            &mut tally,
-        )?;
+        let traj = a.trajectory.then_some(&mut last);
+        ctx.solve(&records, first, traj, &mut writer, &mut tally)?;
     }
     if tally.rows == 0 {
         return Err(bad_input(format!("{}: no rows", a.poses.display())));
@@ -291,84 +291,118 @@ pub fn run(a: &Args, mut reader: TargetReader) -> anyhow::Result<()> {
     Ok(())
 }
 
-#[allow(clippy::too_many_arguments)]
-fn solve_batch(
-    a: &Args,
-    solver: &TargetSolver,
-    tree: &Tree,
-    records: &[TargetRecord],
-    first: u64,
-    seed: Option<&[f64]>,
-    writer: &mut TargetWriter,
-    tally: &mut Tally,
-) -> anyhow::Result<()> {
-    let mut rows_at = Vec::new();
-    let mut poses = Vec::new();
-    for (k, r) in records.iter().enumerate() {
-        match &r.poses {
-            Ok(p) => {
-                rows_at.push(k);
-                poses.push(p.iter().map(|&i| i.into()).collect::<Vec<glam::DAffine3>>());
-            }
-            Err(why) => {
-                if a.strict {
-                    return Err(Exit {
-                        code: EXIT_INPUT,
-                        message: format!("{}: {why} (--strict)", a.poses.display()),
+/// What every batch is solved with.
+struct Batch<'a> {
+    a: &'a Args,
+    solver: &'a TargetSolver,
+    tree: &'a Tree,
+    seed: Option<&'a [f64]>,
+}
+
+/// A trajectory's last answer: the free joints and the root's pose.
+type Last = Option<(Vec<f64>, glam::DAffine3)>;
+
+impl Batch<'_> {
+    /// Solves one batch (a trajectory's rows in order from `traj`'s last answer,
+    /// which it updates) and writes it; invalid rows are written `invalid`.
+    fn solve(
+        &self,
+        records: &[TargetRecord],
+        first: u64,
+        traj: Option<&mut Last>,
+        writer: &mut TargetWriter,
+        tally: &mut Tally,
+    ) -> anyhow::Result<()> {
+        let a = self.a;
+        let mut rows_at = Vec::new();
+        let mut poses = Vec::new();
+        for (k, r) in records.iter().enumerate() {
+            match &r.poses {
+                Ok(p) => {
+                    rows_at.push(k);
+                    poses.push(p.iter().map(|&i| i.into()).collect::<Vec<glam::DAffine3>>());
+                }
+                Err(why) => {
+                    if a.strict {
+                        return Err(Exit {
+                            code: EXIT_INPUT,
+                            message: format!("{}: {why} (--strict)", a.poses.display()),
+                        }
+                        .into());
                     }
-                    .into());
-                }
-                if tally.invalid < 5 && !a.quiet {
-                    warn!("antik: {}: {why}", a.poses.display());
+                    if tally.invalid < 5 && !a.quiet {
+                        warn!("antik: {}: {why}", a.poses.display());
+                    }
                 }
             }
         }
-    }
-    // Every row is keyed by its own row index, so batching changes nothing.
-    let ids: Vec<u64> = rows_at.iter().map(|&k| first + k as u64).collect();
-    let seeds = seed.map(|s| vec![s.to_vec(); poses.len()]);
-    let outs = solver.solve_targets_indexed(&ids, &poses, seeds.as_deref())?;
-    let nan_q = vec![f64::NAN; tree.dof()];
-    let nan_e = vec![(f64::NAN, f64::NAN); solver.labels().len()];
-    let mut next = outs.into_iter();
-    let mut solved = rows_at.iter().peekable();
-    for (k, r) in records.iter().enumerate() {
-        tally.rows += 1;
-        if solved.peek() == Some(&&k) {
-            solved.next();
-            let o = next.next().expect("one outcome a valid row");
-            let worst = o.worst();
-            tally.ok += o.converged as usize;
-            tally.starts += o.starts;
-            tally.iterations += o.iterations;
-            tally.pos.push(worst.0);
-            tally.rot.push(worst.1);
-            let [qw, qx, qy, qz] = o.base.to_quat();
-            let t = o.base.t;
-            let base = [t[0], t[1], t[2], qw, qx, qy, qz];
-            writer.write(&TargetRow {
-                id: &r.id,
-                status: if o.converged { "ok" } else { "no_solution" },
-                converged: o.converged,
-                worst,
-                iterations: o.iterations,
-                base,
-                q: &o.x,
-                errors: &o.errors,
-            })?;
-        } else {
-            tally.invalid += 1;
-            writer.write(&TargetRow {
-                id: &r.id,
-                status: "invalid",
-                converged: false,
-                worst: (f64::NAN, f64::NAN),
-                iterations: 0,
-                base: [f64::NAN; 7],
-                q: &nan_q,
-                errors: &nan_e,
-            })?;
+        // Every row is keyed by its own row index, so batching changes nothing.
+        let ids: Vec<u64> = rows_at.iter().map(|&k| first + k as u64).collect();
+        let (outs, steps) = match traj {
+            Some(last) => {
+                let (o, s) = self.solver.solve_trajectory(&ids, &poses, last.clone())?;
+                if let Some(o) = o.last() {
+                    *last = Some((o.x.clone(), o.base.into()));
+                }
+                (o, s)
+            }
+            None => {
+                let seeds = self.seed.map(|s| vec![s.to_vec(); poses.len()]);
+                let o = self
+                    .solver
+                    .solve_targets_indexed(&ids, &poses, seeds.as_deref())?;
+                let n = o.len();
+                (o, vec![None; n])
+            }
+        };
+        let nan_q = vec![f64::NAN; self.tree.dof()];
+        let nan_e = vec![(f64::NAN, f64::NAN); self.solver.labels().len()];
+        let mut next = outs.into_iter().zip(steps);
+        let mut solved = rows_at.iter().peekable();
+        for (k, r) in records.iter().enumerate() {
+            tally.rows += 1;
+            if solved.peek() == Some(&&k) {
+                solved.next();
+                let (o, step) = next.next().expect("one outcome a valid row");
+                let worst = o.worst();
+                tally.ok += o.converged as usize;
+                tally.starts += o.starts;
+                tally.iterations += o.iterations;
+                tally.pos.push(worst.0);
+                tally.rot.push(worst.1);
+                let [qw, qx, qy, qz] = o.base.to_quat();
+                let t = o.base.t;
+                let jump = step.is_some_and(|s| s > a.max_step);
+                writer.write(&TargetRow {
+                    id: &r.id,
+                    status: match (o.converged, jump) {
+                        (true, false) => "ok",
+                        (true, true) => "branch-change",
+                        (false, _) => "no_solution",
+                    },
+                    converged: o.converged,
+                    worst,
+                    iterations: o.iterations,
+                    base: [t[0], t[1], t[2], qw, qx, qy, qz],
+                    step,
+                    q: &o.x,
+                    errors: &o.errors,
+                })?;
+            } else {
+                tally.invalid += 1;
+                writer.write(&TargetRow {
+                    id: &r.id,
+                    status: "invalid",
+                    converged: false,
+                    worst: (f64::NAN, f64::NAN),
+                    iterations: 0,
+                    base: [f64::NAN; 7],
+                    step: None,
+                    q: &nan_q,
+                    errors: &nan_e,
+                })?;
+            }
         }
+        Ok(())
     }
-    Ok(())
 }
