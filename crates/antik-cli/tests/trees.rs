@@ -443,3 +443,49 @@ fn a_trajectory_writes_its_steps() {
     }
     assert!(rows.iter().any(|r| r[5] == "branch-change"));
 }
+
+/// The GPU backend (lavapipe in CI) solves the chain groups: the same rows converge
+/// as on the CPU, and every row does.
+#[test]
+fn the_gpu_backend_converges_on_the_same_rows() {
+    let Some(urdf) = baxter() else { return };
+    if crate::support::gpu().is_none() {
+        return;
+    }
+    let dir = scratch_dir("trees-gpu");
+    let poses = dir.join("t.csv");
+    let (code, _, err) = run(&[
+        "sample",
+        "--robot",
+        s(&urdf),
+        "--target",
+        "left_gripper",
+        "--target",
+        "right_gripper",
+        "--poses",
+        "10",
+        "--out",
+        s(&poses),
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let mut status = Vec::new();
+    for backend in ["cpu", "gpu"] {
+        let out = dir.join(format!("{backend}.csv"));
+        let (code, _, err) = run(&[
+            "solve",
+            "--robot",
+            s(&urdf),
+            "--poses",
+            s(&poses),
+            "--out",
+            s(&out),
+            "--backend",
+            backend,
+        ]);
+        assert_eq!(code, Some(0), "{backend}: {err}");
+        let (_, rows) = csv(&out);
+        status.push(rows.iter().map(|r| r[5].clone()).collect::<Vec<_>>());
+    }
+    assert_eq!(status[0], status[1]);
+    assert!(status[0].iter().all(|s| s == "ok"), "{status:?}");
+}

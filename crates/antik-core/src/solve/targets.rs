@@ -118,6 +118,8 @@ pub struct TargetOptions {
     /// Where the chain solver's ants start ([`Starts::Colony`], or random multistart
     /// with the same kernel), for the ablation.
     pub chain_starts: crate::solve::Starts,
+    /// The chain solver's backend (the several-target LM runs on the CPU, in f64).
+    pub backend: crate::kernel::Backend,
 }
 
 impl Default for TargetOptions {
@@ -129,6 +131,7 @@ impl Default for TargetOptions {
             seed: 0,
             chains: true,
             chain_starts: crate::solve::Starts::Colony,
+            backend: crate::kernel::Backend::Cpu,
         }
     }
 }

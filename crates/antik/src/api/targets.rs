@@ -284,7 +284,8 @@ struct ChainGroup {
 }
 
 /// The chain solver of a one-target group, where its joints form a chain the chain
-/// reader takes (no mimic joint on it, at most 16 joints); `None` otherwise.
+/// reader takes (no mimic joint on it, at most 16 joints); `None` otherwise; an
+/// error when its solver cannot be built (no GPU for the GPU backend).
 fn chain_group(
     tree: &Tree,
     set: &TargetSet,
@@ -292,21 +293,25 @@ fn chain_group(
     targets: &[usize],
     base: bool,
     opts: &TargetOptions,
-) -> Option<ChainGroup> {
-    let &[t] = targets else { return None };
+) -> Result<Option<ChainGroup>> {
+    let &[t] = targets else { return Ok(None) };
     let spec = &set.specs[t];
     if base || spec.reference.is_some() {
-        return None;
+        return Ok(None);
     }
     let link = &tree.tree.links[spec.link].name;
-    let mut robot =
-        Robot::from_urdf_str(&tree.text, Some(tree.root()), Some(link), &tree.tree.source).ok()?;
+    let Ok(mut robot) =
+        Robot::from_urdf_str(&tree.text, Some(tree.root()), Some(link), &tree.tree.source)
+    else {
+        return Ok(None);
+    };
     if spec.tool != Iso::IDENTITY {
         let [qw, qx, qy, qz] = spec.tool.to_quat();
         let p = spec.tool.t;
-        robot = robot
-            .with_tool(link, &[p[0], p[1], p[2], qw, qx, qy, qz])
-            .ok()?;
+        let Ok(r) = robot.with_tool(link, &[p[0], p[1], p[2], qw, qx, qy, qz]) else {
+            return Ok(None);
+        };
+        robot = r;
     }
     let vars = robot
         .chain()
@@ -318,9 +323,10 @@ fn chain_group(
                 .iter()
                 .position(|v| tree.tree.joints[v.joint].name == j.name)
         })
-        .collect::<Option<Vec<usize>>>()?;
+        .collect::<Option<Vec<usize>>>();
+    let Some(vars) = vars else { return Ok(None) };
     let b = super::Solver::builder(&robot)
-        .backend(super::Backend::Cpu)
+        .backend(opts.backend)
         .seed(opts.seed)
         .starts(opts.chain_starts);
     let b = match (spec.kind, spec.tol) {
@@ -335,12 +341,13 @@ fn chain_group(
         (_, crate::pose_error::Tolerance::Pose { pos, rot }) => b.pos_tol(pos).rot_tol(rot),
         (_, crate::pose_error::Tolerance::Axes(a)) => b.axis_tol(a),
     };
-    Some(ChainGroup {
+    // A solver that cannot be built (no GPU for `Backend::Gpu`) is an error.
+    Ok(Some(ChainGroup {
         group,
         target: t,
-        solver: std::sync::Arc::new(b.build().ok()?),
+        solver: std::sync::Arc::new(b.build()?),
         vars,
-    })
+    }))
 }
 
 impl TargetSolver {
@@ -359,8 +366,10 @@ impl TargetSolver {
             set.groups()
                 .iter()
                 .enumerate()
-                .filter_map(|(g, (t, _, base))| chain_group(tree, &set, g, t, *base, opts))
-                .collect()
+                .filter_map(|(g, (t, _, base))| {
+                    chain_group(tree, &set, g, t, *base, opts).transpose()
+                })
+                .collect::<Result<Vec<_>>>()?
         } else {
             Vec::new()
         };

@@ -40,7 +40,7 @@ pub fn request(a: &Args) -> anyhow::Result<Option<TargetReader>> {
 /// Options of a one-pose run that several targets do not take yet: an error names
 /// the first given.
 fn refuse_chain_options(a: &Args) -> anyhow::Result<()> {
-    let given: [(bool, &str); 12] = [
+    let given: [(bool, &str); 11] = [
         (!a.collision.hold.is_empty(), "--hold"),
         (a.solve.solutions != 1, "--solutions"),
         (a.prefer != antik::Prefer::First, "--prefer"),
@@ -53,7 +53,6 @@ fn refuse_chain_options(a: &Args) -> anyhow::Result<()> {
             a.collision.spheres.is_some() || a.collision.world.is_some(),
             "--spheres/--world",
         ),
-        (a.backend == antik::Backend::Gpu, "--backend gpu"),
         (
             a.format == antik::io::solutions::SolutionFormat::Npy,
             "--format npy",
@@ -189,6 +188,7 @@ pub fn run(a: &Args, mut reader: TargetReader) -> anyhow::Result<()> {
         seed: a.solve.seed,
         chains: a.chain_groups,
         chain_starts: a.solve.starts,
+        backend: a.backend,
     };
     let solver = TargetSolver::new(&tree, &targets, &opts).map_err(|e| match e {
         antik::Error::Parameter {
