@@ -987,20 +987,40 @@ class TargetSolver:
     ``restarts`` random starts of ``start_iter`` iterations. ``tol`` is every
     target's (position, rotation) tolerance; ``tols`` a target's own (2 values, or
     6 per axis with ``inf`` free); ``weights`` and ``tools`` (x y z qw qx qy qz
-    from the link's frame) per target.
+    from the link's frame) per target. ``posture`` is a goal below the targets:
+    ``"middle"`` (the middle of every limit, the joint-limit margin) or (n,) joints;
+    once a group meets its targets, steps in their null space move its joints
+    towards it, weighted by ``posture_weight`` (a number or (n,)).
     """
 
     def __init__(self, tree: Tree, floating_base: bool = False, restarts: int = 20,
                  start_iter: int = 100, seed: int = 0, chain_groups: bool = True,
-                 tol=(1e-5, 1e-4), tols=None, weights=None, tools=None):
+                 tol=(1e-5, 1e-4), tols=None, weights=None, tools=None, posture=None,
+                 posture_weight=None):
         if not isinstance(tree, Tree):
             raise TypeError("tree: expected an antik.Tree (Tree.from_urdf(path))")
         for name, v in (("restarts", restarts), ("start_iter", start_iter), ("seed", seed)):
             if isinstance(v, bool) or int(v) != v or v < 0:
                 raise ValueError(f"{name}: expected a whole number ≥ 0, got {v!r}")
         self.tree = tree
+        if posture is None:
+            if posture_weight is not None:
+                raise ValueError("posture_weight: needs a posture")
+            post = None
+        elif isinstance(posture, str):
+            if posture != "middle":
+                raise ValueError(f"posture: expected 'middle' or {tree.n} joint values, got {posture!r}")
+            post = (None,)
+        else:
+            p = np.asarray(posture, dtype=np.float64).reshape(-1)
+            if p.shape != (tree.n,):
+                raise ValueError(f"posture: expected {tree.n} joint values, got {p.shape}")
+            post = ([float(v) for v in p],)
+        pw = [] if posture_weight is None else [float(v) for v in np.broadcast_to(
+            np.asarray(posture_weight, dtype=np.float64), (tree.n,))]
         self._opts = (bool(floating_base), int(restarts), int(start_iter), int(seed),
-                      bool(chain_groups))
+                      bool(chain_groups), None if post is None else post[0], pw)
+        self._posture = post is not None
         self._tol = tuple(float(v) for v in tol)
         self._tols = dict(tols or {})
         self._weights = {k: float(v) for k, v in (weights or {}).items()}
@@ -1027,7 +1047,10 @@ class TargetSolver:
                 args.append((lab, pose, tuple(t) if t and len(t) == 2 else self._tol,
                              t if t and len(t) == 6 else None,
                              self._weights.get(lab), self._tools.get(lab.split("@")[0])))
-            self._cache[key] = _antik.TargetSolver(self.tree._core, args, *self._opts)
+            fb, rs, si, sd, cg, post, pw = self._opts
+            self._cache[key] = _antik.TargetSolver(
+                self.tree._core, args, fb, rs, si, sd, cg, posture=post,
+                posture_middle=self._posture and post is None, posture_weight=pw)
         return self._cache[key]
 
     def solve_targets(self, targets, q0=None, first_row: int = 0) -> TargetResult:

@@ -227,6 +227,8 @@ class TargetSolver:
         tols: Optional[Mapping[str, Sequence[float]]] = ...,
         weights: Optional[Mapping[str, float]] = ...,
         tools: Optional[Mapping[str, Sequence[float]]] = ...,
+        posture: Union[str, npt.ArrayLike, None] = ...,
+        posture_weight: Union[float, npt.ArrayLike, None] = ...,
     ) -> None: ...
     def solve_targets(
         self,

@@ -169,7 +169,8 @@ type Sampled<'py> = (
 #[pymethods]
 impl PyTargetSolver {
     #[new]
-    #[pyo3(signature = (tree, targets, floating_base=false, restarts=20, start_iter=100, seed=0, chain_groups=true))]
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (tree, targets, floating_base=false, restarts=20, start_iter=100, seed=0, chain_groups=true, posture=None, posture_middle=false, posture_weight=Vec::new()))]
     fn new(
         tree: &PyTree,
         targets: Vec<TargetArg>,
@@ -178,6 +179,9 @@ impl PyTargetSolver {
         start_iter: usize,
         seed: u64,
         chain_groups: bool,
+        posture: Option<Vec<f64>>,
+        posture_middle: bool,
+        posture_weight: Vec<f64>,
     ) -> PyResult<Self> {
         let ts: Vec<Target> = targets.iter().map(target_of).collect();
         let opts = TargetOptions {
@@ -186,6 +190,11 @@ impl PyTargetSolver {
             floating_base,
             seed,
             chains: chain_groups,
+            posture: (posture_middle || posture.is_some()).then_some(antik::Posture {
+                reference: posture,
+                weight: posture_weight,
+                rounds: 20,
+            }),
             ..TargetOptions::default()
         };
         Ok(PyTargetSolver {

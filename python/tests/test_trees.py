@@ -160,3 +160,21 @@ def test_bad_targets_are_refused_by_name():
     far = np.array([[5.0, 0, 0, 1, 0, 0, 0]])
     res = solver.solve_targets({"left_gripper": far})
     assert res.status == ["no_solution"] and res.pos_err[0] > 1
+
+
+def test_posture_goal_keeps_the_targets():
+    path = robot_data() / "g1_description/urdf/g1_29dof_rev_1_0.urdf"
+    tree = antik.Tree.from_urdf(path)
+    targets = {k: "pose" for k in G1}
+    plain = antik.TargetSolver(tree)
+    posed = antik.TargetSolver(tree, posture="middle")
+    poses, _, _ = plain.sample(targets, 40, seed=8)
+    a, b = plain.solve_targets(poses), posed.solve_targets(poses)
+    mid = tree.limits.mean(axis=1)
+    ca = ((a.q - mid) ** 2).sum(axis=1)
+    cb = ((b.q - mid) ** 2).sum(axis=1)
+    assert (a.converged == b.converged).all()
+    ok = a.converged
+    assert (cb[ok] <= ca[ok] + 1e-9).all() and cb[ok].sum() < 0.95 * ca[ok].sum()
+    with pytest.raises(ValueError, match="posture"):
+        antik.TargetSolver(tree, posture=np.zeros(3))

@@ -64,9 +64,9 @@ pub use api::{
     Backend, BranchInfo, CLEARANCE_SCALE, Clearance, Collision, CollisionSource, FreeAxis,
     GeometryOptions, JumpCost, Label, LadderPlan, LinkReport, MAX_BUDGET_MS, MAX_EDGE_CHECKS,
     MAX_SMOOTH, MAX_SOLUTIONS, MAX_STATE_WEIGHT, MIN_BUDGET_MS, MeshPaths, NEAR_SINGULAR, Obstacle,
-    Outcome, PathOptions, PathPlan, Paths, PlacedSphere, Pose, Prefer, Refine, Robot, Solution,
-    Solutions, Solver, SolverBuilder, SphereFile, SphereOptions, SphereSource, Starts, StateCost,
-    Status, StepCost, StepCostError, Target, TargetOptions, TargetOutcome, TargetSample,
+    Outcome, PathOptions, PathPlan, Paths, PlacedSphere, Pose, Posture, Prefer, Refine, Robot,
+    Solution, Solutions, Solver, SolverBuilder, SphereFile, SphereOptions, SphereSource, Starts,
+    StateCost, Status, StepCost, StepCostError, Target, TargetOptions, TargetOutcome, TargetSample,
     TargetSolver, Tree,
 };
 pub use error::{Error, Result};

@@ -79,3 +79,63 @@ fn answers_do_not_depend_on_how_rows_are_split() {
     assert_eq!(one[0], whole[17]);
     assert!(whole.iter().filter(|o| o.converged).count() >= 23);
 }
+
+/// The posture goal (the middle of the limits) never costs a target and never moves
+/// a row away from the posture: every row converges as without it, at a posture
+/// cost no larger, and smaller on the whole.
+#[test]
+fn the_posture_goal_moves_only_in_the_null_space() {
+    let Some(tree) = g1() else { return };
+    let targets: Vec<Target> = HANDS_FEET.iter().map(|l| Target::pose(l)).collect();
+    let plain = TargetSolver::new(&tree, &targets, &TargetOptions::default()).unwrap();
+    let opts = TargetOptions {
+        posture: Some(antik::Posture {
+            reference: None,
+            weight: Vec::new(),
+            rounds: 20,
+        }),
+        ..TargetOptions::default()
+    };
+    let posed = TargetSolver::new(&tree, &targets, &opts).unwrap();
+    let rows: Vec<Vec<glam::DAffine3>> = plain
+        .sample(40, 4)
+        .into_iter()
+        .map(|s| {
+            let q = s.q;
+            tree.fk(&q, &HANDS_FEET).unwrap()
+        })
+        .collect();
+    let mid: Vec<f64> = tree.limits().iter().map(|l| 0.5 * (l[0] + l[1])).collect();
+    let cost = |x: &[f64]| -> f64 { x.iter().zip(&mid).map(|(a, b)| (a - b) * (a - b)).sum() };
+    let (a, b) = (
+        plain.solve_targets(&rows).unwrap(),
+        posed.solve_targets(&rows).unwrap(),
+    );
+    let (mut ca, mut cb) = (0.0, 0.0);
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!(x.converged, y.converged);
+        if x.converged {
+            assert!(
+                cost(&y.x) <= cost(&x.x) + 1e-9,
+                "{} > {}",
+                cost(&y.x),
+                cost(&x.x)
+            );
+            ca += cost(&x.x);
+            cb += cost(&y.x);
+        }
+    }
+    assert!(cb < 0.95 * ca, "{cb} vs {ca}");
+    let bad = TargetOptions {
+        posture: Some(antik::Posture {
+            reference: Some(vec![0.0; 3]),
+            weight: Vec::new(),
+            rounds: 5,
+        }),
+        ..TargetOptions::default()
+    };
+    let e = TargetSolver::new(&tree, &targets, &bad)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("posture") && e.contains("29"), "{e}");
+}

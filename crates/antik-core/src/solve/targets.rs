@@ -120,6 +120,24 @@ pub struct TargetOptions {
     pub chain_starts: crate::solve::Starts,
     /// The chain solver's backend (the several-target LM runs on the CPU, in f64).
     pub backend: crate::kernel::Backend,
+    /// A posture goal, below the targets: once a group meets them, steps in the
+    /// null space of its targets move its joints towards the posture.
+    pub posture: Option<Posture>,
+}
+
+/// A posture goal: stay near `reference` (the variables; `None`: the middle of
+/// every limit, which is also the joint-limit margin goal), weighted per joint by
+/// `weight` (robot units and radians alike; 0 leaves a joint out). It never costs
+/// a target: a step that loses one is undone.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Posture {
+    /// The posture, one value a variable, or `None` for the middle of the limits
+    /// (a continuous joint's middle is 0).
+    pub reference: Option<Vec<f64>>,
+    /// The goal's weight per variable (empty: 1 for every one).
+    pub weight: Vec<f64>,
+    /// Most null-space rounds a group takes (each one step and its restoring LM).
+    pub rounds: usize,
 }
 
 impl Default for TargetOptions {
@@ -132,6 +150,7 @@ impl Default for TargetOptions {
             chains: true,
             chain_starts: crate::solve::Starts::Colony,
             backend: crate::kernel::Backend::Cpu,
+            posture: None,
         }
     }
 }
@@ -141,6 +160,20 @@ impl TargetOptions {
     pub fn check(&self) -> Result<()> {
         if !(1..=100_000).contains(&self.starts) {
             return Err(Error::param("starts", self.starts, "must be 1 to 100000"));
+        }
+        if let Some(p) = &self.posture {
+            if p.weight.iter().any(|w| !(w.is_finite() && *w >= 0.0)) {
+                return Err(Error::param(
+                    "posture",
+                    "weight",
+                    "each weight must be a number ≥ 0",
+                ));
+            }
+            if let Some(r) = &p.reference {
+                if r.iter().any(|v| !v.is_finite()) {
+                    return Err(Error::param("posture", "reference", "must be finite"));
+                }
+            }
         }
         if !(1..=100_000).contains(&self.iterations) {
             return Err(Error::param(
@@ -707,6 +740,99 @@ fn lm_group(
     (it, met, cost)
 }
 
+/// The posture's reference value and weight of variable `v`.
+fn posture_of(tree: &Tree, p: &Posture, v: usize) -> (f64, f64) {
+    let [lo, hi] = tree.vars[v].limits;
+    let r = match &p.reference {
+        Some(r) => r[v],
+        None if lo.is_finite() && hi.is_finite() => 0.5 * (lo + hi),
+        None => 0.0,
+    };
+    (r, p.weight.get(v).copied().unwrap_or(1.0))
+}
+
+/// The posture's cost of group `g`'s variables.
+fn posture_cost(tree: &Tree, g: &Group, p: &Posture, x: &[f64]) -> f64 {
+    g.vars
+        .iter()
+        .map(|&v| {
+            let (r, w) = posture_of(tree, p, v);
+            w * (x[v] - r) * (x[v] - r)
+        })
+        .sum()
+}
+
+/// Null-space rounds towards the posture on a group that meets its targets: the
+/// posture's gradient step projected off the targets' rows (`d = v − Jᵀ(JJᵀ +
+/// εI)⁻¹Jv`), the joints clamped, then the LM restores the targets; a round that
+/// loses a target or does not lower the posture's cost is undone and ends the pass.
+/// Returns the LM iterations spent.
+#[allow(clippy::too_many_arguments)]
+fn posture_pass(
+    tree: &Tree,
+    set: &TargetSet,
+    g: &Group,
+    poses: &[Iso],
+    x: &mut [f64],
+    base: &mut Iso,
+    p: &Posture,
+    w: &mut TargetWork,
+) -> usize {
+    let nb = if g.base { 6 } else { 0 };
+    let (m, nc) = (g.rows, nb + g.vars.len());
+    let mut spent = 0;
+    let mut cost = posture_cost(tree, g, p, x);
+    for _ in 0..p.rounds {
+        tree.frames_into(base, x, &g.order, &mut w.frames);
+        group_rows(
+            tree,
+            set,
+            g,
+            poses,
+            base,
+            &w.frames,
+            &mut w.e,
+            Some((&mut w.jac, &mut w.j6)),
+        );
+        // The posture's step, all columns (the base's 0).
+        let mut v = vec![0.0; nc];
+        for (c, &var) in g.vars.iter().enumerate() {
+            let (r, wt) = posture_of(tree, p, var);
+            v[nb + c] = 0.5 * wt.min(1.0) * (r - x[var]);
+        }
+        // y = (JJᵀ + εI)⁻¹ J v; d = v − Jᵀ y.
+        let mut jj = vec![0.0; m * m];
+        let mut y: Vec<f64> = (0..m)
+            .map(|r| (0..nc).map(|c| w.jac[r * nc + c] * v[c]).sum())
+            .collect();
+        for i in 0..m {
+            for k in 0..m {
+                jj[i * m + k] = (0..nc).map(|c| w.jac[i * nc + c] * w.jac[k * nc + c]).sum();
+            }
+            jj[i * m + i] += 1e-9;
+        }
+        if !super::lm::cholesky_solve(&mut jj, &mut y, m) {
+            break;
+        }
+        let (x0, b0) = (x.to_vec(), *base);
+        for (c, &var) in g.vars.iter().enumerate() {
+            let d = v[nb + c] - (0..m).map(|r| w.jac[r * nc + nb + c] * y[r]).sum::<f64>();
+            let [lo, hi] = tree.vars[var].limits;
+            x[var] = (x[var] + d).clamp(lo, hi);
+        }
+        let (it, ok, _) = lm_group(tree, set, g, poses, x, base, 10, w);
+        spent += it;
+        let c = posture_cost(tree, g, p, x);
+        if !ok || c >= cost * (1.0 - 1e-9) {
+            x.copy_from_slice(&x0);
+            *base = b0;
+            break;
+        }
+        cost = c;
+    }
+    spent
+}
+
 /// With a seed, the first restarts: the seed moved this fraction of the way to a
 /// uniform random configuration.
 const NEAR_SEED: [f64; 3] = [0.05, 0.15, 0.35];
@@ -982,6 +1108,10 @@ pub fn solve_row_skipping(
     let mut xs = x.clone();
     for (gi, g) in set.groups.iter().enumerate() {
         if skip.get(gi).copied().unwrap_or(false) {
+            // Solved elsewhere (the chain solver): only the posture is left to it.
+            if let Some(p) = &opts.posture {
+                iterations += posture_pass(tree, set, g, poses, &mut x, &mut base, p, w);
+            }
             continue;
         }
         // Each group's own stream: what one group draws never moves another's.
@@ -1023,6 +1153,10 @@ pub fn solve_row_skipping(
             }
             if ok {
                 met = true;
+                if let Some(p) = &opts.posture {
+                    iterations += posture_pass(tree, set, g, poses, &mut xs, &mut b, p, w);
+                    best = Some((0.0, g.vars.iter().map(|&v| xs[v]).collect(), b));
+                }
                 break;
             }
         }

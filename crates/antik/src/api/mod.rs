@@ -26,7 +26,9 @@ mod solver;
 mod spheres;
 mod targets;
 
-pub use targets::{Target, TargetOptions, TargetOutcome, TargetSample, TargetSolver, Tree};
+pub use targets::{
+    Posture, Target, TargetOptions, TargetOutcome, TargetSample, TargetSolver, Tree,
+};
 
 pub use crate::solve::{
     BranchInfo, Clearance, Label, NEAR_SINGULAR, Outcome, Paths, Prefer, Refine, Solution, Starts,

@@ -26,7 +26,7 @@ use glam::DAffine3;
 use rayon::prelude::*;
 use std::path::Path;
 
-pub use crate::solve::targets::{TargetOptions, TargetOutcome};
+pub use crate::solve::targets::{Posture, TargetOptions, TargetOutcome};
 
 /// A URDF robot loaded whole: every movable joint (mimic joints following their
 /// masters), for several targets at once.
@@ -356,6 +356,23 @@ impl TargetSolver {
     /// given twice, a bad tolerance or weight, or a bad option.
     pub fn new(tree: &Tree, targets: &[Target], opts: &TargetOptions) -> Result<TargetSolver> {
         opts.check()?;
+        if let Some(p) = &opts.posture {
+            let n = tree.dof();
+            if p.reference.as_ref().is_some_and(|r| r.len() != n) {
+                return Err(Error::param(
+                    "posture",
+                    p.reference.as_ref().map_or(0, Vec::len),
+                    format!("need {n} values, one a free joint"),
+                ));
+            }
+            if !p.weight.is_empty() && p.weight.len() != n {
+                return Err(Error::param(
+                    "posture",
+                    p.weight.len(),
+                    format!("weights: need {n} values or none"),
+                ));
+            }
+        }
         let specs = targets
             .iter()
             .map(|t| t.spec(&tree.tree))

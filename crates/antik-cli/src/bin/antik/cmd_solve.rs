@@ -119,6 +119,15 @@ pub struct Args {
     /// by the several-target LM, as the groups that share joints are).
     #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
     chain_groups: bool,
+    /// Several targets: a posture goal below the targets, `middle` (the middle of
+    /// every limit: the joint-limit margin) or the free joints `Q1,..,QN`; once a
+    /// group meets its targets, null-space steps move its joints towards it.
+    #[arg(long, value_name = "middle|Q1,..,QN", allow_hyphen_values = true)]
+    posture: Option<String>,
+    /// Several targets: the posture goal's weight, one for every joint or
+    /// `W1,..,WN` (0 leaves a joint out).
+    #[arg(long, value_name = "W|W1,..,WN")]
+    posture_weight: Option<String>,
     #[command(flatten)]
     collision: CollisionArgs,
     #[command(flatten)]
@@ -520,6 +529,11 @@ fn progress(a: &Args, reader: &PoseReader) -> indicatif::ProgressBar {
 pub fn run(a: Args) -> anyhow::Result<()> {
     if let Some(reader) = targets::request(&a)? {
         return targets::run(&a, reader);
+    }
+    if a.posture.is_some() || a.posture_weight.is_some() {
+        usage_bail!(
+            "--posture is for several targets on a URDF tree (a pose file that declares them)"
+        );
     }
     if !a.weight.is_empty() {
         usage_bail!(

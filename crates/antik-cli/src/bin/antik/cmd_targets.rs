@@ -153,6 +153,36 @@ fn targets(a: &Args, reader: &TargetReader) -> anyhow::Result<Vec<Target>> {
     Ok(ts)
 }
 
+/// `--posture` and `--posture-weight`.
+fn posture(a: &Args, n: usize) -> anyhow::Result<Option<antik::Posture>> {
+    let Some(p) = &a.posture else {
+        if a.posture_weight.is_some() {
+            usage_bail!("--posture-weight needs --posture");
+        }
+        return Ok(None);
+    };
+    let reference = match p.as_str() {
+        "middle" => None,
+        q => Some(crate::common::parse_q(q, "posture", n)?),
+    };
+    let weight = match a.posture_weight.as_deref() {
+        None => Vec::new(),
+        Some(w) if !w.contains(',') => {
+            let v: f64 = w
+                .trim()
+                .parse()
+                .map_err(|_| crate::usage(format!("--posture-weight `{w}`: not a number")))?;
+            vec![v; n]
+        }
+        Some(w) => crate::common::parse_q(w, "posture-weight", n)?,
+    };
+    Ok(Some(antik::Posture {
+        reference,
+        weight,
+        rounds: 20,
+    }))
+}
+
 /// The summary's counts.
 #[derive(Default)]
 struct Tally {
@@ -189,6 +219,7 @@ pub fn run(a: &Args, mut reader: TargetReader) -> anyhow::Result<()> {
         chains: a.chain_groups,
         chain_starts: a.solve.starts,
         backend: a.backend,
+        posture: posture(a, tree.dof())?,
     };
     let solver = TargetSolver::new(&tree, &targets, &opts).map_err(|e| match e {
         antik::Error::Parameter {
