@@ -169,10 +169,11 @@ impl TargetOptions {
                     "each weight must be a number ≥ 0",
                 ));
             }
-            if let Some(r) = &p.reference {
-                if r.iter().any(|v| !v.is_finite()) {
-                    return Err(Error::param("posture", "reference", "must be finite"));
-                }
+            if p.reference
+                .as_ref()
+                .is_some_and(|r| r.iter().any(|v| !v.is_finite()))
+            {
+                return Err(Error::param("posture", "reference", "must be finite"));
             }
         }
         if !(1..=100_000).contains(&self.iterations) {
