@@ -155,6 +155,20 @@ impl Fixtures {
                     name,
                 );
             }
+            // The G1's hands and feet, its base floating (several targets).
+            "hands_feet.csv" => {
+                let mut args = s(&["sample"]);
+                args.extend(with(&["--poses", "12", "--floating-base", "--out", &p]));
+                for l in [
+                    "left_rubber_hand",
+                    "right_rubber_hand",
+                    "left_ankle_roll_link",
+                    "right_ankle_roll_link",
+                ] {
+                    args.extend(s(&["--target", l]));
+                }
+                self.antik(&args, name)
+            }
             n if n.ends_with(".csv") => self.antik(
                 &[
                     s(&["sample"]),
@@ -228,6 +242,9 @@ fn prepare(fx: &mut Fixtures, line: &str) -> Option<Vec<String>> {
             "arm.urdf" => Some("ur_description/urdf/ur5_robot.urdf"),
             "panda.urdf" => Some("panda_description/urdf/panda.urdf"),
             "panda.srdf" => Some("panda_description/srdf/panda.srdf"),
+            "baxter.urdf" => Some("baxter_description/urdf/baxter.urdf"),
+            "g1.urdf" => Some("g1_description/urdf/g1_29dof_rev_1_0.urdf"),
+            "allegro.urdf" => Some("allegro_hand_description/urdf/allegro_right_hand.urdf"),
             _ => None,
         };
         if let Some(v) = vendor {
