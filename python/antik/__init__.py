@@ -990,13 +990,16 @@ class TargetSolver:
     from the link's frame) per target. ``posture`` is a goal below the targets:
     ``"middle"`` (the middle of every limit, the joint-limit margin) or (n,) joints;
     once a group meets its targets, steps in their null space move its joints
-    towards it, weighted by ``posture_weight`` (a number or (n,)).
+    towards it, weighted by ``posture_weight`` (a number or (n,)). ``look_at``
+    maps a target's label to an axis of its link (in the link's frame): that
+    target's rows are points the axis must point through (within ``tol``'s
+    rotation), as a camera or a head looks at them.
     """
 
     def __init__(self, tree: Tree, floating_base: bool = False, restarts: int = 20,
                  start_iter: int = 100, seed: int = 0, chain_groups: bool = True,
                  tol=(1e-5, 1e-4), tols=None, weights=None, tools=None, posture=None,
-                 posture_weight=None):
+                 posture_weight=None, look_at=None):
         if not isinstance(tree, Tree):
             raise TypeError("tree: expected an antik.Tree (Tree.from_urdf(path))")
         for name, v in (("restarts", restarts), ("start_iter", start_iter), ("seed", seed)):
@@ -1025,12 +1028,19 @@ class TargetSolver:
         self._tols = dict(tols or {})
         self._weights = {k: float(v) for k, v in (weights or {}).items()}
         self._tools = {k: [float(x) for x in v] for k, v in (tools or {}).items()}
+        self._look_at = {}
+        for k, v in (look_at or {}).items():
+            a = [float(x) for x in np.asarray(v, dtype=np.float64).reshape(-1)]
+            if len(a) != 3 or not np.isfinite(a).all() or np.linalg.norm(a) < 1e-9:
+                raise ValueError(f"look_at[{k!r}]: expected a finite non-zero axis of 3 values")
+            self._look_at[k] = a
         self._cache = {}
 
     def _core(self, labels, kinds):
         key = (tuple(labels), tuple(kinds))
         if key not in self._cache:
-            for name, d in (("tols", self._tols), ("weights", self._weights)):
+            for name, d in (("tols", self._tols), ("weights", self._weights),
+                            ("look_at", self._look_at)):
                 extra = sorted(set(d) - set(labels))
                 if extra:
                     raise ValueError(f"{name}: no such target {extra} (targets: {list(labels)})")
@@ -1046,7 +1056,8 @@ class TargetSolver:
                     raise ValueError(f"tols[{lab!r}]: expected (pos, rot) or 6 per-axis values")
                 args.append((lab, pose, tuple(t) if t and len(t) == 2 else self._tol,
                              t if t and len(t) == 6 else None,
-                             self._weights.get(lab), self._tools.get(lab.split("@")[0])))
+                             self._weights.get(lab), self._tools.get(lab.split("@")[0]),
+                             self._look_at.get(lab)))
             fb, rs, si, sd, cg, post, pw = self._opts
             self._cache[key] = _antik.TargetSolver(
                 self.tree._core, args, fb, rs, si, sd, cg, posture=post,

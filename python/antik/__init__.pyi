@@ -229,6 +229,7 @@ class TargetSolver:
         tools: Optional[Mapping[str, Sequence[float]]] = ...,
         posture: Union[str, npt.ArrayLike, None] = ...,
         posture_weight: Union[float, npt.ArrayLike, None] = ...,
+        look_at: Optional[Mapping[str, Sequence[float]]] = ...,
     ) -> None: ...
     def solve_targets(
         self,

@@ -99,7 +99,7 @@ impl PyTree {
 
 /// What a target asks, as Python gives it: a tuple of its label (`link` or
 /// `link@ref`), whether it is a whole pose, its tolerance (position, rotation),
-/// its per-axis tolerances, its weight and its tool frame.
+/// its per-axis tolerances, its weight, its tool frame and its look-at axis.
 #[derive(Clone, Debug, PartialEq, FromPyObject)]
 pub(crate) struct TargetArg(
     String,
@@ -108,18 +108,19 @@ pub(crate) struct TargetArg(
     Option<[f64; 6]>,
     Option<f64>,
     Option<[f64; 7]>,
+    Option<[f64; 3]>,
 );
 
 fn target_of(t: &TargetArg) -> Target {
-    let TargetArg(label, pose, tol, axis_tol, weight, tool) = t;
+    let TargetArg(label, pose, tol, axis_tol, weight, tool, look_at) = t;
     let (link, reference) = match label.split_once('@') {
         Some((l, r)) => (l, Some(r)),
         None => (label.as_str(), None),
     };
-    let mut x = if *pose {
-        Target::pose(link)
-    } else {
-        Target::position(link)
+    let mut x = match (look_at, *pose) {
+        (Some(a), _) => Target::look_at(link, *a),
+        (None, true) => Target::pose(link),
+        (None, false) => Target::position(link),
     };
     if let Some(r) = reference {
         x = x.relative_to(r);

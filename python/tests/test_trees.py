@@ -178,3 +178,33 @@ def test_posture_goal_keeps_the_targets():
     assert (cb[ok] <= ca[ok] + 1e-9).all() and cb[ok].sum() < 0.95 * ca[ok].sum()
     with pytest.raises(ValueError, match="posture"):
         antik.TargetSolver(tree, posture=np.zeros(3))
+
+
+def test_look_at_judged_by_pinocchio():
+    """PR2's head looks at points while its left gripper holds a pose: the head's x
+    axis through each point within 1e-4 rad, by Pinocchio's frames (the torso lift
+    moves both)."""
+    path = robot_data() / "pr2_description/urdf/pr2.urdf"
+    tree = antik.Tree.from_urdf(path)
+    solver = antik.TargetSolver(tree, look_at={"head_tilt_link": [1, 0, 0]})
+    targets = {"head_tilt_link": "position", "l_gripper_tool_frame": "pose"}
+    poses, _, _ = solver.sample(targets, 200, seed=3)
+    res = solver.solve_targets(poses)
+    model = pin.buildModelFromUrdf(str(path))
+    data = model.createData()
+    mimic = mimics(path)
+    head = model.getFrameId("head_tilt_link")
+    met = 0
+    for k in range(200):
+        pin.framesForwardKinematics(model, data, pin_config(model, tree.joint_names, res.q[k], mimic, None))
+        m = data.oMf[head]
+        d = poses["head_tilt_link"][k] - m.translation
+        a = m.rotation[:, 0]
+        angle = np.arctan2(np.linalg.norm(np.cross(a, d)), a @ d)
+        ok = angle <= 1e-4 + SLACK
+        if res.converged[k]:
+            assert ok, f"row {k}: converged but the head is {angle} rad off"
+        met += bool(ok and res.converged[k])
+    assert met >= 0.99 * 200, met
+    with pytest.raises(ValueError, match="look_at"):
+        antik.TargetSolver(tree, look_at={"head_tilt_link": [0, 0, 0]})

@@ -188,13 +188,11 @@ fn json_lines_and_batches_give_the_same_answers() {
     }
 }
 
-/// Every bad target file is refused by name, exit 3, with nothing written; bad
-/// options are usage errors (exit 2).
+/// Every bad target file is refused by name, exit 3, with nothing written.
 #[test]
 fn bad_targets_are_refused_by_name_and_nothing_is_written() {
     let Some(urdf) = baxter() else { return };
     let dir = scratch_dir("trees-bad");
-    let pose = "0.5,0.2,0.3,1,0,0,0";
     let cases: &[(&str, &str, &str)] = &[
         (
             "nolink",
@@ -245,7 +243,16 @@ fn bad_targets_are_refused_by_name_and_nothing_is_written() {
             "{name}"
         );
     }
-    // A floating base on a robot that is not a URDF.
+}
+
+/// Options that do not fit the file: a floating base on a robot that is not a
+/// URDF (exit 3), a per-target option naming no target, a one-pose option, a tool
+/// on a link no target uses, a bad weight (exit 2); nothing written.
+#[test]
+fn bad_options_for_several_targets_are_refused() {
+    let Some(urdf) = baxter() else { return };
+    let dir = scratch_dir("trees-bad-options");
+    let pose = "0.5,0.2,0.3,1,0,0,0";
     let poses = dir.join("ok.csv");
     let mut t = String::from("id");
     for f in ["x", "y", "z", "qw", "qx", "qy", "qz"] {
@@ -488,4 +495,55 @@ fn the_gpu_backend_converges_on_the_same_rows() {
     }
     assert_eq!(status[0], status[1]);
     assert!(status[0].iter().all(|s| s == "ok"), "{status:?}");
+}
+
+/// `--look-at`: PR2's head looks at sampled points while its gripper holds a pose;
+/// the point columns of a pose target cannot be a look-at goal (exit 2).
+#[test]
+fn look_at_goals() {
+    let Some(data) = robot_data() else { return };
+    let urdf = data.join("pr2_description/urdf/pr2.urdf");
+    let dir = scratch_dir("trees-look");
+    let (poses, out) = (dir.join("t.csv"), dir.join("s.csv"));
+    let (code, _, err) = run(&[
+        "sample",
+        "--robot",
+        s(&urdf),
+        "--look-at",
+        "head_tilt_link=1,0,0",
+        "--target",
+        "l_gripper_tool_frame",
+        "--poses",
+        "40",
+        "--out",
+        s(&poses),
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let (code, _, err) = run(&[
+        "solve",
+        "--robot",
+        s(&urdf),
+        "--poses",
+        s(&poses),
+        "--out",
+        s(&out),
+        "--look-at",
+        "head_tilt_link=1,0,0",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let (_, rows) = csv(&out);
+    assert!(rows.iter().filter(|r| r[5] == "ok").count() >= 39, "{err}");
+    let (code, _, err) = run(&[
+        "solve",
+        "--robot",
+        s(&urdf),
+        "--poses",
+        s(&poses),
+        "--out",
+        s(&dir.join("x.csv")),
+        "--look-at",
+        "l_gripper_tool_frame=1,0,0",
+    ]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("must be a position"), "{err}");
 }

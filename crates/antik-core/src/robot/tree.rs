@@ -504,63 +504,7 @@ fn resolve_mimics(
             joints[i].var = var_of[i];
             continue;
         }
-        // Follow the masters to a joint that mimics none.
-        let (mut mult, mut off) = (1.0, 0.0);
-        let mut k = i;
-        let mut seen = vec![i];
-        while let Some(master) = joints[k].mimic.clone() {
-            let (m, o) = spec
-                .get(joints[k].name.as_str())
-                .copied()
-                .unwrap_or((1.0, 0.0));
-            if !(m.is_finite() && o.is_finite())
-                || m == 0.0
-                || m.abs() > 1e6
-                || o.abs() > MAX_LENGTH
-            {
-                return Err(joint_err(
-                    source,
-                    &joints[k].name,
-                    "mimic",
-                    format!(
-                        "multiplier {} and offset {} must be finite, the multiplier not 0",
-                        crate::text::num(m),
-                        crate::text::num(o)
-                    ),
-                ));
-            }
-            // value_k = m · value_master + o.
-            off += mult * o;
-            mult *= m;
-            let Some(&next) = by_name.get(&master) else {
-                return Err(joint_err(
-                    source,
-                    &joints[k].name,
-                    "mimic",
-                    format!(
-                        "mimics joint `{}`, which is not a movable joint of the robot",
-                        crate::text::clip(&master, 60)
-                    ),
-                ));
-            };
-            if seen.contains(&next) {
-                let names: Vec<String> = seen
-                    .iter()
-                    .map(|&s| format!("`{}`", crate::text::clip(&joints[s].name, 40)))
-                    .collect();
-                return Err(joint_err(
-                    source,
-                    &joints[i].name,
-                    "mimic",
-                    format!(
-                        "the joints {} mimic each other in a cycle",
-                        names.join(", ")
-                    ),
-                ));
-            }
-            seen.push(next);
-            k = next;
-        }
+        let (k, mult, off) = follow_masters(joints, i, &by_name, &spec, source)?;
         let v = var_of[k];
         joints[i].var = v;
         joints[i].multiplier = mult;
@@ -585,6 +529,71 @@ fn resolve_mimics(
         }
     }
     Ok(vars)
+}
+
+/// Follows joint `i`'s masters to a joint that mimics none: that joint, and the
+/// multiplier and offset that give joint `i`'s value from its. Errors name a
+/// missing master, a cycle, an unusable multiplier or offset.
+fn follow_masters(
+    joints: &[TreeJoint],
+    i: usize,
+    by_name: &HashMap<String, usize>,
+    spec: &HashMap<&str, (f64, f64)>,
+    source: &str,
+) -> Result<(usize, f64, f64)> {
+    let (mut mult, mut off) = (1.0, 0.0);
+    let mut k = i;
+    let mut seen = vec![i];
+    while let Some(master) = joints[k].mimic.clone() {
+        let (m, o) = spec
+            .get(joints[k].name.as_str())
+            .copied()
+            .unwrap_or((1.0, 0.0));
+        if !(m.is_finite() && o.is_finite()) || m == 0.0 || m.abs() > 1e6 || o.abs() > MAX_LENGTH {
+            return Err(joint_err(
+                source,
+                &joints[k].name,
+                "mimic",
+                format!(
+                    "multiplier {} and offset {} must be finite, the multiplier not 0",
+                    crate::text::num(m),
+                    crate::text::num(o)
+                ),
+            ));
+        }
+        // value_k = m · value_master + o.
+        off += mult * o;
+        mult *= m;
+        let Some(&next) = by_name.get(&master) else {
+            return Err(joint_err(
+                source,
+                &joints[k].name,
+                "mimic",
+                format!(
+                    "mimics joint `{}`, which is not a movable joint of the robot",
+                    crate::text::clip(&master, 60)
+                ),
+            ));
+        };
+        if seen.contains(&next) {
+            let names: Vec<String> = seen
+                .iter()
+                .map(|&s| format!("`{}`", crate::text::clip(&joints[s].name, 40)))
+                .collect();
+            return Err(joint_err(
+                source,
+                &joints[i].name,
+                "mimic",
+                format!(
+                    "the joints {} mimic each other in a cycle",
+                    names.join(", ")
+                ),
+            ));
+        }
+        seen.push(next);
+        k = next;
+    }
+    Ok((k, mult, off))
 }
 
 /// A tree error at no joint in particular.

@@ -21,6 +21,13 @@ pub enum TargetKind {
     Pose,
     /// The position only.
     Position,
+    /// Look-at: the link's axis `axis` (a unit vector in the target's frame: the
+    /// link's, or its tool's) points through the goal's position (a camera, a
+    /// head); met when the angle between them is within the rotation tolerance.
+    LookAt {
+        /// The axis, in the target's frame.
+        axis: [f64; 3],
+    },
 }
 
 /// One target of a [`TargetSet`]: a frame on a link (the link's own, or a tool
@@ -62,6 +69,10 @@ impl TargetSpec {
                     rot: tol.1,
                 },
                 TargetKind::Position => Tolerance::position_only(tol.0),
+                TargetKind::LookAt { .. } => Tolerance::Pose {
+                    pos: tol.0,
+                    rot: tol.1,
+                },
             },
             weight: 1.0,
         })
@@ -75,14 +86,105 @@ impl TargetSpec {
         Ok(self)
     }
 
+    /// Its position and rotation errors and whether it is met, for its frame at
+    /// `cur` and its goal at `goal` (look-at: the goal point's distance from the
+    /// axis's ray, and the angle between the axis and the goal's direction).
+    pub fn check(&self, cur: &Iso, goal: &Iso) -> (f64, f64, bool) {
+        match self.kind {
+            TargetKind::LookAt { axis } => {
+                let (a, u, _) = look_at_vectors(cur, goal, axis);
+                let c = cross(a, u);
+                let sin = dot(c, c).sqrt();
+                let angle = sin.atan2(dot(a, u));
+                let dist = dot(sub(goal.t, cur.t), sub(goal.t, cur.t)).sqrt();
+                let rot = match self.tol {
+                    Tolerance::Pose { rot, .. } => rot,
+                    Tolerance::Axes(t) => t[3..].iter().copied().fold(f64::INFINITY, f64::min),
+                };
+                let off = if angle < std::f64::consts::FRAC_PI_2 {
+                    dist * sin
+                } else {
+                    dist
+                };
+                (off, angle, angle <= rot)
+            }
+            _ => self.tol.check(cur, goal),
+        }
+    }
+
     /// Rows of the stacked residual this target takes.
     fn rows(&self) -> usize {
         match (self.kind, &self.tol) {
-            (TargetKind::Position, _) => 3,
+            (TargetKind::Position | TargetKind::LookAt { .. }, _) => 3,
             (_, Tolerance::Pose { .. }) => 6,
             (_, Tolerance::Axes(t)) => t.iter().filter(|v| v.is_finite()).count(),
         }
     }
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+/// A look-at target's axis in the world `a`, the unit direction `u` from its frame
+/// to the goal's position, and their distance.
+fn look_at_vectors(cur: &Iso, goal: &Iso, axis: [f64; 3]) -> ([f64; 3], [f64; 3], f64) {
+    let a = cur.vector(axis);
+    let d = sub(goal.t, cur.t);
+    let l = dot(d, d).sqrt().max(1e-12);
+    (a, [d[0] / l, d[1] / l, d[2] / l], l)
+}
+
+/// A look-at target's 3 rows: the residual `−a × u` and, per 6-row world column
+/// `[v; ω]` of the target's frame, `d(a × u) = (ω × a) × u + a × du` with `du = −(I −
+/// u·uᵀ)·v / |d|`; scaled by √weight.
+fn look_at_rows(
+    s: &TargetSpec,
+    cur: &Iso,
+    goal: &Iso,
+    axis: [f64; 3],
+    row: usize,
+    e: &mut [f64],
+    jac: Option<(&mut [f64], &[[f64; 6]])>,
+) -> usize {
+    let w = s.weight.sqrt();
+    let (a, u, l) = look_at_vectors(cur, goal, axis);
+    let f = cross(a, u);
+    for r in 0..3 {
+        e[row + r] = -w * f[r];
+    }
+    if let Some((jm, j6)) = jac {
+        let nc = j6.len();
+        for (c, col) in j6.iter().enumerate() {
+            let v = [col[0], col[1], col[2]];
+            let om = [col[3], col[4], col[5]];
+            let da = cross(om, a);
+            let vu = dot(v, u);
+            let du = [
+                -(v[0] - vu * u[0]) / l,
+                -(v[1] - vu * u[1]) / l,
+                -(v[2] - vu * u[2]) / l,
+            ];
+            let df = cross(da, u);
+            let df2 = cross(a, du);
+            for r in 0..3 {
+                jm[(row + r) * nc + c] = w * (df[r] + df2[r]);
+            }
+        }
+    }
+    3
 }
 
 /// The link named `name`, or an error that lists the tree's links.
@@ -261,6 +363,23 @@ impl TargetSet {
                 ));
             }
             s.tol.validate()?;
+            if let TargetKind::LookAt { axis } = s.kind {
+                let n = dot(axis, axis).sqrt();
+                if !(n.is_finite() && (n - 1.0).abs() < 1e-6) {
+                    return Err(Error::param(
+                        "look_at",
+                        &s.label,
+                        "the axis must be a finite unit vector",
+                    ));
+                }
+                if s.reference.is_some() {
+                    return Err(Error::param(
+                        "look_at",
+                        &s.label,
+                        "a look-at target is in the root's frame, not relative to a link",
+                    ));
+                }
+            }
             let name = |l: usize| tree.links[l].name.clone();
             let mut v = vars_moving(tree, s.link);
             if let Some((r, _)) = s.reference {
@@ -585,7 +704,24 @@ fn group_rows(
     for (k, &t) in g.targets.iter().enumerate() {
         let s = &set.specs[t];
         let (goal, cur) = goal_and_current(tree, s, &poses[t], frames);
-        met &= s.tol.check(&cur, &goal).2;
+        met &= s.check(&cur, &goal).2;
+        if let TargetKind::LookAt { axis } = s.kind {
+            let j = match jac.as_mut() {
+                Some((jm, j6)) => {
+                    for c in j6.iter_mut() {
+                        *c = [0.0; 6];
+                    }
+                    add_columns(tree, &g.paths[k].0, cur.t, frames, 1.0, j6);
+                    if g.base {
+                        base_columns(base, &cur, j6);
+                    }
+                    Some((&mut **jm, &**j6))
+                }
+                None => None,
+            };
+            row += look_at_rows(s, &cur, &goal, axis, row, e, j);
+            continue;
+        }
         let e6 = residual(&cur, &goal);
         let rows = target_residual(s, &goal, &e6, row, e);
         if let Some((jm, j6)) = jac.as_mut() {
@@ -697,45 +833,20 @@ fn lm_group(
         } else {
             normal_equations(&w.jac, &w.e, m, nc, &mut w.a, &mut w.g);
         }
-        let mut improved = false;
-        for _ in 0..8 {
-            let solved = if rows_form {
-                damped_row_step(tree, g, x, nb, m, nc, lambda, w)
-            } else {
-                damped_step(tree, g, x, nb, nc, lambda, w)
-            };
-            if !solved {
-                lambda *= 10.0;
-                continue;
-            }
-            w.xn.copy_from_slice(x);
-            for (c, &v) in g.vars.iter().enumerate() {
-                let lim = tree.vars[v].limits;
-                w.xn[v] = (x[v] + w.step[nb + c]).clamp(lim[0], lim[1]);
-            }
-            let bn = if g.base {
-                stepped_base(base, &w.step)
-            } else {
-                *base
-            };
-            std::mem::swap(&mut w.frames, &mut w.frames_n);
-            tree.frames_into(&bn, &w.xn, &g.order, &mut w.frames);
-            let (cn, mn) = group_rows(tree, set, g, poses, &bn, &w.frames, &mut w.en, None);
-            if cn < cost {
-                x.copy_from_slice(&w.xn);
-                *base = bn;
+        let step = Trial {
+            tree,
+            set,
+            g,
+            poses,
+            rows_form,
+        };
+        match step.take(x, base, cost, &mut lambda, w) {
+            Some((cn, mn)) => {
                 cost = cn;
                 // Polishing keeps only what still meets the targets.
                 met |= mn;
-                lambda = (lambda / 5.0).max(1e-12);
-                improved = true;
-                break;
             }
-            std::mem::swap(&mut w.frames, &mut w.frames_n);
-            lambda *= 8.0;
-        }
-        if !improved {
-            break;
+            None => break,
         }
     }
     (it, met, cost)
@@ -837,6 +948,69 @@ fn posture_pass(
 /// With a seed, the first restarts: the seed moved this fraction of the way to a
 /// uniform random configuration.
 const NEAR_SEED: [f64; 3] = [0.05, 0.15, 0.35];
+
+/// One LM iteration's trials of a group: what they need besides the state.
+struct Trial<'a> {
+    tree: &'a Tree,
+    set: &'a TargetSet,
+    g: &'a Group,
+    poses: &'a [Iso],
+    rows_form: bool,
+}
+
+impl Trial<'_> {
+    /// Up to eight damped steps from the equations in `w`, λ raised after each
+    /// that does not lower `cost`; the first that does is taken (`x`, `base` and
+    /// the frames updated, λ lowered): its cost and whether the targets are met.
+    /// `None` when none does.
+    fn take(
+        &self,
+        x: &mut [f64],
+        base: &mut Iso,
+        cost: f64,
+        lambda: &mut f64,
+        w: &mut TargetWork,
+    ) -> Option<(f64, bool)> {
+        let (tree, g) = (self.tree, self.g);
+        let nb = if g.base { 6 } else { 0 };
+        let (m, nc) = (g.rows, nb + g.vars.len());
+        for _ in 0..8 {
+            let solved = if self.rows_form {
+                damped_row_step(tree, g, x, nb, m, nc, *lambda, w)
+            } else {
+                damped_step(tree, g, x, nb, nc, *lambda, w)
+            };
+            if !solved {
+                *lambda *= 10.0;
+                continue;
+            }
+            w.xn.copy_from_slice(x);
+            for (c, &v) in g.vars.iter().enumerate() {
+                let lim = tree.vars[v].limits;
+                w.xn[v] = (x[v] + w.step[nb + c]).clamp(lim[0], lim[1]);
+            }
+            let bn = if g.base {
+                stepped_base(base, &w.step)
+            } else {
+                *base
+            };
+            std::mem::swap(&mut w.frames, &mut w.frames_n);
+            tree.frames_into(&bn, &w.xn, &g.order, &mut w.frames);
+            let (cn, mn) = group_rows(
+                tree, self.set, g, self.poses, &bn, &w.frames, &mut w.en, None,
+            );
+            if cn < cost {
+                x.copy_from_slice(&w.xn);
+                *base = bn;
+                *lambda = (*lambda / 5.0).max(1e-12);
+                return Some((cn, mn));
+            }
+            std::mem::swap(&mut w.frames, &mut w.frames_n);
+            *lambda *= 8.0;
+        }
+        None
+    }
+}
 
 /// Steps of the polish once a group meets its targets.
 const POLISH_STEPS: usize = 2;
@@ -1106,7 +1280,6 @@ pub fn solve_row_skipping(
     let mut base = base0;
     let mut iterations = 0;
     let mut starts = 0;
-    let mut xs = x.clone();
     for (gi, g) in set.groups.iter().enumerate() {
         if skip.get(gi).copied().unwrap_or(false) {
             // Solved elsewhere (the chain solver): only the posture is left to it.
@@ -1121,47 +1294,21 @@ pub fn solve_row_skipping(
                 ^ row.wrapping_mul(0x9E37_79B9_7F4A_7C15)
                 ^ (gi as u64 + 1).wrapping_mul(0xC2B2_AE3D_27D4_EB4F),
         );
-        let mut best: Option<(f64, Vec<f64>, Iso)> = None;
-        let mut met = false;
-        for start in 0..opts.starts {
-            starts += 1;
-            xs.copy_from_slice(&x);
-            let mut b = base;
-            if start > 0 {
-                // With a seed, the first restarts stay near it (a trajectory keeps
-                // its branch where it can), then they are uniform.
-                let near = seed.is_some() && start <= NEAR_SEED.len();
-                for &v in &g.vars {
-                    let r = random_value(tree, v, &mut rng);
-                    xs[v] = if near {
-                        let [lo, hi] = tree.vars[v].limits;
-                        let f = NEAR_SEED[start - 1];
-                        (x[v] + f * (r - x[v])).clamp(lo, hi)
-                    } else {
-                        r
-                    };
-                }
-            }
-            // A floating base starts where it puts one of the group's absolute
-            // targets exactly (the targets in turn), unless the row gives it.
-            if g.base && (start > 0 || base_seed.is_none()) {
-                b = base_from_target(tree, set, g, poses, &xs, start, w).unwrap_or(base0);
-            }
-            let (it, ok, cost) = lm_group(tree, set, g, poses, &mut xs, &mut b, opts.iterations, w);
-            iterations += it;
-            if best.as_ref().is_none_or(|(c, _, _)| cost < *c) || ok {
-                best = Some((cost, g.vars.iter().map(|&v| xs[v]).collect(), b));
-            }
-            if ok {
-                met = true;
-                if let Some(p) = &opts.posture {
-                    iterations += posture_pass(tree, set, g, poses, &mut xs, &mut b, p, w);
-                    best = Some((0.0, g.vars.iter().map(|&v| xs[v]).collect(), b));
-                }
-                break;
-            }
-        }
-        let _ = met;
+        let (best, it, st) = solve_group(
+            tree,
+            set,
+            g,
+            poses,
+            &x,
+            base,
+            base_seed,
+            seed.is_some(),
+            opts,
+            w,
+            &mut rng,
+        );
+        iterations += it;
+        starts += st;
         if let Some((_, vals, b)) = best {
             for (&v, q) in g.vars.iter().zip(vals) {
                 x[v] = q;
@@ -1204,7 +1351,10 @@ fn base_from_target(
         .targets
         .iter()
         .copied()
-        .filter(|&t| set.specs[t].reference.is_none())
+        .filter(|&t| {
+            let s = &set.specs[t];
+            s.reference.is_none() && !matches!(s.kind, TargetKind::LookAt { .. })
+        })
         .collect();
     let &t = abs.get(start % abs.len().max(1))?;
     let s = &set.specs[t];
@@ -1218,7 +1368,69 @@ fn base_from_target(
             goal.t[1] - local.t[1],
             goal.t[2] - local.t[2],
         ),
+        TargetKind::LookAt { .. } => return None,
     })
+}
+
+/// One group's starts (the seed, near it when `seeded`, then uniform) until one
+/// meets its targets (then the posture pass): the best attempt's cost, its values
+/// of the group's variables and the base; the LM iterations and starts spent.
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+fn solve_group(
+    tree: &Tree,
+    set: &TargetSet,
+    g: &Group,
+    poses: &[Iso],
+    x: &[f64],
+    base: Iso,
+    base_seed: Option<&Iso>,
+    seeded: bool,
+    opts: &TargetOptions,
+    w: &mut TargetWork,
+    rng: &mut SplitMix64,
+) -> (Option<(f64, Vec<f64>, Iso)>, usize, usize) {
+    let base0 = base_seed.copied().unwrap_or(Iso::IDENTITY);
+    let mut xs = x.to_vec();
+    let (mut iterations, mut starts) = (0, 0);
+    let mut best: Option<(f64, Vec<f64>, Iso)> = None;
+    for start in 0..opts.starts {
+        starts += 1;
+        xs.copy_from_slice(x);
+        let mut b = base;
+        if start > 0 {
+            // With a seed, the first restarts stay near it (a trajectory keeps
+            // its branch where it can), then they are uniform.
+            let near = seeded && start <= NEAR_SEED.len();
+            for &v in &g.vars {
+                let r = random_value(tree, v, rng);
+                xs[v] = if near {
+                    let [lo, hi] = tree.vars[v].limits;
+                    let f = NEAR_SEED[start - 1];
+                    (x[v] + f * (r - x[v])).clamp(lo, hi)
+                } else {
+                    r
+                };
+            }
+        }
+        // A floating base starts where it puts one of the group's absolute
+        // targets exactly (the targets in turn), unless the row gives it.
+        if g.base && (start > 0 || base_seed.is_none()) {
+            b = base_from_target(tree, set, g, poses, &xs, start, w).unwrap_or(base0);
+        }
+        let (it, ok, cost) = lm_group(tree, set, g, poses, &mut xs, &mut b, opts.iterations, w);
+        iterations += it;
+        if best.as_ref().is_none_or(|(c, _, _)| cost < *c) || ok {
+            best = Some((cost, g.vars.iter().map(|&v| xs[v]).collect(), b));
+        }
+        if ok {
+            if let Some(p) = &opts.posture {
+                iterations += posture_pass(tree, set, g, poses, &mut xs, &mut b, p, w);
+                best = Some((0.0, g.vars.iter().map(|&v| xs[v]).collect(), b));
+            }
+            break;
+        }
+    }
+    (best, iterations, starts)
 }
 
 /// Every target's errors at the variables `x` and base `base`, and whether all are
@@ -1242,7 +1454,7 @@ pub fn evaluate(
                 None => *pose,
                 Some((r, off)) => frames[r].mul(&off).mul(pose),
             };
-            let (pe, re, ok) = s.tol.check(&cur, &goal);
+            let (pe, re, ok) = s.check(&cur, &goal);
             met &= ok;
             (pe, re)
         })

@@ -155,6 +155,7 @@ pub struct Target {
     link: String,
     reference: Option<String>,
     position_only: bool,
+    look_at: Option<[f64; 3]>,
     tol: (f64, f64),
     axes: Option<[f64; 6]>,
     weight: f64,
@@ -168,6 +169,7 @@ impl Target {
             link: link.to_string(),
             reference: None,
             position_only: false,
+            look_at: None,
             tol: (1e-5, 1e-4),
             axes: None,
             weight: 1.0,
@@ -179,6 +181,17 @@ impl Target {
     pub fn position(link: &str) -> Target {
         Target {
             position_only: true,
+            ..Target::pose(link)
+        }
+    }
+
+    /// Look-at: the axis `axis` of link `link` (in its frame, or its tool's; made a
+    /// unit vector) points through the goal's position (the rows' translations); met
+    /// when the angle is within the rotation tolerance.
+    pub fn look_at(link: &str, axis: [f64; 3]) -> Target {
+        let n = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
+        Target {
+            look_at: Some(axis.map(|v| v / n)),
             ..Target::pose(link)
         }
     }
@@ -225,10 +238,10 @@ impl Target {
     }
 
     fn spec(&self, tree: &crate::robot::Tree) -> Result<TargetSpec> {
-        let kind = if self.position_only {
-            TargetKind::Position
-        } else {
-            TargetKind::Pose
+        let kind = match (self.look_at, self.position_only) {
+            (Some(axis), _) => TargetKind::LookAt { axis },
+            (None, true) => TargetKind::Position,
+            (None, false) => TargetKind::Pose,
         };
         let mut s = TargetSpec::new(tree, &self.link, kind, self.tol)?;
         if let Some(r) = &self.reference {
@@ -296,7 +309,7 @@ fn chain_group(
 ) -> Result<Option<ChainGroup>> {
     let &[t] = targets else { return Ok(None) };
     let spec = &set.specs[t];
-    if base || spec.reference.is_some() {
+    if base || spec.reference.is_some() || matches!(spec.kind, TargetKind::LookAt { .. }) {
         return Ok(None);
     }
     let link = &tree.tree.links[spec.link].name;
@@ -655,9 +668,13 @@ impl TargetSolver {
                     .iter()
                     .map(|s| {
                         let cur = frames[s.link].mul(&s.tool);
-                        let p = match s.reference {
-                            None => cur,
-                            Some((r, off)) => frames[r].mul(&off).inverse().mul(&cur),
+                        let p = match (s.reference, s.kind) {
+                            (_, TargetKind::LookAt { axis }) => {
+                                let a = cur.vector(axis);
+                                Iso::trans(cur.t[0] + a[0], cur.t[1] + a[1], cur.t[2] + a[2])
+                            }
+                            (None, _) => cur,
+                            (Some((r, off)), _) => frames[r].mul(&off).inverse().mul(&cur),
                         };
                         let [qw, qx, qy, qz] = p.to_quat();
                         [p.t[0], p.t[1], p.t[2], qw, qx, qy, qz]

@@ -63,6 +63,11 @@ pub struct Args {
     /// Several targets: a link whose position alone is a target, repeatable.
     #[arg(long, value_name = "LINK")]
     target_position: Vec<String>,
+    /// Several targets: a look-at goal, `LINK=AX,AY,AZ`, repeatable: its three
+    /// columns are a point on the link's axis 1 from its origin (solve it with the
+    /// same `--look-at`).
+    #[arg(long, value_name = "LINK=AX,AY,AZ", allow_hyphen_values = true)]
+    look_at: Vec<String>,
     /// Several targets: the root link at a random pose (within 1 of the origin, any
     /// rotation), for a floating-base solve.
     #[arg(long)]
@@ -114,6 +119,29 @@ fn run_targets(a: &Args) -> anyhow::Result<()> {
             targets.push(t);
         }
     }
+    for l in &a.look_at {
+        let bad = || crate::usage(format!("--look-at `{l}`: expected LINK=AX,AY,AZ"));
+        let (link, axis) = l.rsplit_once('=').ok_or_else(bad)?;
+        let v: Vec<f64> = axis
+            .split(',')
+            .map(|t| t.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| bad())?;
+        let &[x, y, z] = v.as_slice() else {
+            return Err(bad());
+        };
+        let n = (x * x + y * y + z * z).sqrt();
+        if !(n.is_finite() && n > 1e-9) {
+            usage_bail!("--look-at `{l}`: the axis must be a finite non-zero vector");
+        }
+        let mut t = antik::Target::look_at(link, [x, y, z]);
+        for (tl, p) in &a.tool.tool {
+            if tl == link {
+                t = t.tool(*p);
+            }
+        }
+        targets.push(t);
+    }
     let opts = antik::TargetOptions {
         floating_base: a.floating_base,
         ..antik::TargetOptions::default()
@@ -142,7 +170,7 @@ fn run_targets(a: &Args) -> anyhow::Result<()> {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    if !a.target.is_empty() || !a.target_position.is_empty() {
+    if !a.target.is_empty() || !a.target_position.is_empty() || !a.look_at.is_empty() {
         return run_targets(&a);
     }
     if a.floating_base {

@@ -103,6 +103,11 @@ pub struct Args {
     /// (a humanoid's or a quadruped's pelvis), written as `base.x,…,base.qz`.
     #[arg(long)]
     floating_base: bool,
+    /// Several targets: a position target of the file made a look-at goal,
+    /// `LINK=AX,AY,AZ`: the link's axis (in its frame, or its tool's) points through
+    /// the target's point, within --rot-tol (its own `--tol`'s rotation); repeatable.
+    #[arg(long, value_name = "LINK=AX,AY,AZ", allow_hyphen_values = true)]
+    look_at: Vec<String>,
     /// Several targets: a target's weight in the objective, `LINK=W` (`LINK@REF=W`
     /// for a relative one; default 1), repeatable.
     #[arg(long, value_name = "LINK=W")]
@@ -527,19 +532,14 @@ fn progress(a: &Args, reader: &PoseReader) -> indicatif::ProgressBar {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    if let Some(reader) = targets::request(&a)? {
-        return targets::run(&a, reader);
+    match targets::request(&a)? {
+        Some(reader) => targets::run(&a, reader),
+        None => run_poses(a),
     }
-    if a.posture.is_some() || a.posture_weight.is_some() {
-        usage_bail!(
-            "--posture is for several targets on a URDF tree (a pose file that declares them)"
-        );
-    }
-    if !a.weight.is_empty() {
-        usage_bail!(
-            "--weight is for several targets on a URDF tree (a pose file that declares them)"
-        );
-    }
+}
+
+/// `antik solve` of one pose a row.
+fn run_poses(a: Args) -> anyhow::Result<()> {
     let setup = Setup::new(&a)?;
     setup.check_memory(&a)?;
     let mut reader = PoseReader::open(&a.poses)?;

@@ -25,6 +25,7 @@ pub fn request(a: &Args) -> anyhow::Result<Option<TargetReader>> {
         if a.floating_base {
             usage_bail!("--floating-base solves a whole tree: leave out --base and --tip");
         }
+        refuse_tree_options(a)?;
         return Ok(None);
     }
     let reader = TargetReader::open(&a.poses)?;
@@ -34,7 +35,30 @@ pub fn request(a: &Args) -> anyhow::Result<Option<TargetReader>> {
             a.poses.display()
         )));
     }
+    if reader.is_none() {
+        refuse_tree_options(a)?;
+    }
     Ok(reader)
+}
+
+/// The options of several targets, refused on a one-pose run.
+fn refuse_tree_options(a: &Args) -> anyhow::Result<()> {
+    if !a.look_at.is_empty() {
+        usage_bail!(
+            "--look-at is for several targets on a URDF tree (a pose file that declares them)"
+        );
+    }
+    if a.posture.is_some() || a.posture_weight.is_some() {
+        usage_bail!(
+            "--posture is for several targets on a URDF tree (a pose file that declares them)"
+        );
+    }
+    if !a.weight.is_empty() {
+        usage_bail!(
+            "--weight is for several targets on a URDF tree (a pose file that declares them)"
+        );
+    }
+    Ok(())
 }
 
 /// Options of a one-pose run that several targets do not take yet: an error names
@@ -115,6 +139,30 @@ fn targets(a: &Args, reader: &TargetReader) -> anyhow::Result<Vec<Target>> {
             ))
         })
     };
+    for s in &a.look_at {
+        let (label, v) = split_label(s, "look-at")?;
+        let k = find(label, "look-at")?;
+        let &[x, y, z] = v.as_slice() else {
+            usage_bail!(
+                "--look-at `{}`: expected LINK=AX,AY,AZ",
+                antik::io::clip(s, 80)
+            );
+        };
+        if reader.targets[k].pose || reader.targets[k].reference.is_some() {
+            usage_bail!(
+                "--look-at {label}: the file's target `{label}` must be a position (three columns) in the root's frame"
+            );
+        }
+        let n = (x * x + y * y + z * z).sqrt();
+        if !(n.is_finite() && n > 1e-9) {
+            usage_bail!(
+                "--look-at `{}`: the axis must be a finite non-zero vector",
+                antik::io::clip(s, 80)
+            );
+        }
+        ts[k] = Target::look_at(&reader.targets[k].link, [x, y, z])
+            .tol(a.solve.pos_tol, a.solve.rot_tol);
+    }
     for s in &a.solve.tol {
         let (label, v) = split_label(s, "tol")?;
         let k = find(label, "tol")?;
@@ -195,6 +243,27 @@ struct Tally {
     rot: Vec<f64>,
 }
 
+impl Tally {
+    /// The summary line.
+    fn print(&mut self, out: &str, secs: f64) {
+        let solved = (self.rows - self.invalid).max(1) as f64;
+        warn!(
+            "antik: {} rows ({} invalid), {}/{} converged ({:.2}%), {:.2} starts and {:.1} iterations a row, median of the largest pos_err {:.1e}, rot_err {:.1e}, {:.2} s, {:.0} rows/s -> {out}",
+            self.rows,
+            self.invalid,
+            self.ok,
+            self.rows - self.invalid,
+            100.0 * self.ok as f64 / solved,
+            self.starts as f64 / solved,
+            self.iterations as f64 / solved,
+            median(&mut self.pos),
+            median(&mut self.rot),
+            secs,
+            self.rows as f64 / secs,
+        );
+    }
+}
+
 fn median(v: &mut [f64]) -> f64 {
     if v.is_empty() {
         return f64::NAN;
@@ -210,28 +279,7 @@ pub fn run(a: &Args, mut reader: TargetReader) -> anyhow::Result<()> {
         usage_bail!("--batch must be at least 1");
     }
     let tree = Tree::from_urdf(&a.robot)?;
-    let targets = targets(a, &reader)?;
-    let opts = TargetOptions {
-        starts: a.restarts,
-        iterations: a.start_iter,
-        floating_base: a.floating_base,
-        seed: a.solve.seed,
-        chains: a.chain_groups,
-        chain_starts: a.solve.starts,
-        backend: a.backend,
-        posture: posture(a, tree.dof())?,
-    };
-    let solver = TargetSolver::new(&tree, &targets, &opts).map_err(|e| match e {
-        antik::Error::Parameter {
-            name,
-            value,
-            message,
-        } if name == "target" || name == "targets" => bad_input(format!(
-            "{}: target `{value}`: {message}",
-            a.poses.display()
-        )),
-        e => crate::flag_error(e),
-    })?;
+    let (solver, opts) = build_solver(a, &reader, &tree)?;
     let seed = match &a.seed_q {
         Some(s) => Some(crate::common::parse_q(s, "seed-q", tree.dof())?),
         None => None,
@@ -256,7 +304,7 @@ pub fn run(a: &Args, mut reader: TargetReader) -> anyhow::Result<()> {
         warn!(
             "antik: {} free joints, {} target(s) in {} group(s) sharing no joint ({} a chain: the chain solver){}; LM from the seed, then random starts (up to {} a group)",
             tree.dof(),
-            targets.len(),
+            solver.labels().len(),
             solver.groups(),
             solver.chain_groups(),
             if a.floating_base {
@@ -297,29 +345,46 @@ pub fn run(a: &Args, mut reader: TargetReader) -> anyhow::Result<()> {
     }
     writer.finish()?;
     if !a.quiet {
-        let secs = t0.elapsed().as_secs_f64();
-        let solved = tally.rows - tally.invalid;
-        warn!(
-            "antik: {} rows ({} invalid), {}/{} converged ({:.2}%), {:.2} starts and {:.1} LM iterations a row, median of the largest pos_err {:.1e}, rot_err {:.1e}, {:.2} s, {:.0} rows/s -> {}",
-            tally.rows,
-            tally.invalid,
-            tally.ok,
-            solved,
-            100.0 * tally.ok as f64 / solved.max(1) as f64,
-            tally.starts as f64 / solved.max(1) as f64,
-            tally.iterations as f64 / solved.max(1) as f64,
-            median(&mut tally.pos),
-            median(&mut tally.rot),
-            secs,
-            tally.rows as f64 / secs,
-            if to_stdout {
-                "standard output".into()
-            } else {
-                a.out.display().to_string()
-            }
-        );
+        let out = if to_stdout {
+            "standard output".into()
+        } else {
+            a.out.display().to_string()
+        };
+        tally.print(&out, t0.elapsed().as_secs_f64());
     }
     Ok(())
+}
+
+/// The solver of the file's targets, with the options the flags give; an error
+/// of the file's targets names the file.
+fn build_solver(
+    a: &Args,
+    reader: &TargetReader,
+    tree: &Tree,
+) -> anyhow::Result<(TargetSolver, TargetOptions)> {
+    let targets = targets(a, reader)?;
+    let opts = TargetOptions {
+        starts: a.restarts,
+        iterations: a.start_iter,
+        floating_base: a.floating_base,
+        seed: a.solve.seed,
+        chains: a.chain_groups,
+        chain_starts: a.solve.starts,
+        backend: a.backend,
+        posture: posture(a, tree.dof())?,
+    };
+    let solver = TargetSolver::new(tree, &targets, &opts).map_err(|e| match e {
+        antik::Error::Parameter {
+            name,
+            value,
+            message,
+        } if name == "target" || name == "targets" => bad_input(format!(
+            "{}: target `{value}`: {message}",
+            a.poses.display()
+        )),
+        e => crate::flag_error(e),
+    })?;
+    Ok((solver, opts))
 }
 
 /// What every batch is solved with.
