@@ -217,7 +217,7 @@ pub struct TargetOptions {
     /// the chain solver (the colony with its local search), the several-target LM
     /// only where that does not converge.
     pub chains: bool,
-    /// Where the chain solver's ants start ([`Starts::Colony`], or random multistart
+    /// Where the chain solver's ants start ([`crate::solve::Starts::Colony`], or random multistart
     /// with the same kernel), for the ablation.
     pub chain_starts: crate::solve::Starts,
     /// The chain solver's backend (the several-target LM runs on the CPU, in f64).
