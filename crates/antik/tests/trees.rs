@@ -139,3 +139,40 @@ fn the_posture_goal_moves_only_in_the_null_space() {
         .to_string();
     assert!(e.contains("posture") && e.contains("29"), "{e}");
 }
+
+/// The posture goal on groups the chain solver solves (Baxter's two arms): rows
+/// converge as without it, none moves away from the posture.
+#[test]
+fn the_posture_goal_on_chain_groups() {
+    let Some(p) = robot_data().map(|d| d.join("baxter_description/urdf/baxter.urdf")) else {
+        return;
+    };
+    let tree = Tree::from_urdf(p).unwrap();
+    let targets = [Target::pose("left_gripper"), Target::pose("right_gripper")];
+    let plain = TargetSolver::new(&tree, &targets, &TargetOptions::default()).unwrap();
+    assert_eq!(plain.chain_groups(), 2);
+    let opts = TargetOptions {
+        posture: Some(antik::Posture {
+            reference: None,
+            weight: Vec::new(),
+            rounds: 20,
+        }),
+        ..TargetOptions::default()
+    };
+    let posed = TargetSolver::new(&tree, &targets, &opts).unwrap();
+    let rows: Vec<Vec<glam::DAffine3>> = plain
+        .sample(30, 2)
+        .into_iter()
+        .map(|s| tree.fk(&s.q, &["left_gripper", "right_gripper"]).unwrap())
+        .collect();
+    let mid: Vec<f64> = tree.limits().iter().map(|l| 0.5 * (l[0] + l[1])).collect();
+    let cost = |x: &[f64]| -> f64 { x.iter().zip(&mid).map(|(a, b)| (a - b) * (a - b)).sum() };
+    let (a, b) = (
+        plain.solve_targets(&rows).unwrap(),
+        posed.solve_targets(&rows).unwrap(),
+    );
+    for (x, y) in a.iter().zip(&b) {
+        assert!(x.converged && y.converged);
+        assert!(cost(&y.x) <= cost(&x.x) + 1e-9);
+    }
+}

@@ -261,7 +261,7 @@ impl TargetOptions {
     /// Checks the values, naming the option.
     pub fn check(&self) -> Result<()> {
         if !(1..=100_000).contains(&self.starts) {
-            return Err(Error::param("starts", self.starts, "must be 1 to 100000"));
+            return Err(Error::param("restarts", self.starts, "must be 1 to 100000"));
         }
         if let Some(p) = &self.posture {
             if p.weight.iter().any(|w| !(w.is_finite() && *w >= 0.0)) {
@@ -280,7 +280,7 @@ impl TargetOptions {
         }
         if !(1..=100_000).contains(&self.iterations) {
             return Err(Error::param(
-                "iterations",
+                "start_iter",
                 self.iterations,
                 "must be 1 to 100000",
             ));
@@ -589,6 +589,24 @@ pub struct TargetWork {
     xn: Vec<f64>,
 }
 
+impl TargetWork {
+    /// The buffers sized for a group of `m` rows and `nc` unknowns, of a tree of
+    /// `n` variables.
+    fn size(&mut self, m: usize, nc: usize, n: usize) {
+        self.jac.resize(m * nc, 0.0);
+        self.e.resize(m, 0.0);
+        self.en.resize(m, 0.0);
+        self.a.resize(nc * nc, 0.0);
+        self.g.resize(nc, 0.0);
+        self.step.resize(nc, 0.0);
+        self.held.resize(nc, false);
+        self.rhs.resize(nc.max(m), 0.0);
+        self.m.resize((nc * nc).max(m * m), 0.0);
+        self.xn.resize(n, 0.0);
+        self.j6.resize(nc, [0.0; 6]);
+    }
+}
+
 /// The world pose each target of a group is to reach, and where its frame is.
 #[inline]
 fn goal_and_current(tree: &Tree, s: &TargetSpec, pose: &Iso, frames: &[Iso]) -> (Iso, Iso) {
@@ -787,18 +805,7 @@ fn lm_group(
     let nb = if g.base { 6 } else { 0 };
     let nc = nb + g.vars.len();
     let m = g.rows;
-    w.jac.resize(m * nc, 0.0);
-    w.e.resize(m, 0.0);
-    w.en.resize(m, 0.0);
-    w.a.resize(nc * nc, 0.0);
-    w.m.resize(nc * nc, 0.0);
-    w.g.resize(nc, 0.0);
-    w.step.resize(nc, 0.0);
-    w.held.resize(nc, false);
-    w.rhs.resize(nc.max(m), 0.0);
-    w.m.resize((nc * nc).max(m * m), 0.0);
-    w.xn.resize(x.len(), 0.0);
-    w.j6.resize(nc, [0.0; 6]);
+    w.size(m, nc, x.len());
     tree.frames_into(base, x, &g.order, &mut w.frames);
     let (mut cost, mut met) = group_rows(tree, set, g, poses, base, &w.frames, &mut w.e, None);
     let mut lambda = 1e-3;
@@ -894,6 +901,8 @@ fn posture_pass(
     let (m, nc) = (g.rows, nb + g.vars.len());
     let mut spent = 0;
     let mut cost = posture_cost(tree, g, p, x);
+    // The group may come from the chain solver: no LM has sized the buffers yet.
+    w.size(m, nc, x.len());
     for _ in 0..p.rounds {
         tree.frames_into(base, x, &g.order, &mut w.frames);
         group_rows(
