@@ -157,6 +157,22 @@ fn bad_trees_are_refused_by_name() {
     let t = Tree::parse(&narrowed, "t.urdf").unwrap();
     assert_eq!(t.n(), 2);
     assert_eq!(t.vars[0].limits, [-0.5, 0.5]);
+    // A revolute joint whose limits leave one value (a missing <limit>) is held
+    // there; one limited beyond any real turn moves as a continuous joint.
+    let odd = urdf(&format!(
+        "{}<joint name=\"j2\" type=\"revolute\"><parent link=\"b\"/><child link=\"c\"/>\
+         <axis xyz=\"0 0 1\"/><limit lower=\"0.5\" upper=\"0.5\" effort=\"1\" velocity=\"1\"/></joint>\
+         <joint name=\"j3\" type=\"revolute\"><parent link=\"c\"/><child link=\"d\"/>\
+         <origin xyz=\"1 0 0\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1e16\" upper=\"1e16\" effort=\"1\" velocity=\"1\"/></joint>",
+        joint("j1", "a", "b", "")
+    ));
+    let t = Tree::parse(&odd, "t.urdf").unwrap();
+    assert_eq!(t.var_names(), ["j1", "j3"]);
+    assert_eq!(t.held, [("j2".to_string(), 0.5)]);
+    assert!(t.vars[1].limits[0].is_infinite() && t.joints[1].continuous);
+    // j2's 0.5 rad turns the origin of j3 (1 m along x) about z.
+    let d = t.fk_all(&Iso::IDENTITY, &[0.0, 0.0])[t.link("d").unwrap()];
+    assert!((d.t[0] - 0.5f64.cos()).abs() < 1e-12 && (d.t[1] - 0.5f64.sin()).abs() < 1e-12);
     let tree = Tree::parse(
         &urdf(&format!(
             "{}{}{}",

@@ -9,7 +9,7 @@
 //! joint is unbounded. The free variables are the movable joints that mimic none,
 //! in the URDF's order.
 
-use super::chain::{JointKind, LinkGeometry, MAX_LENGTH};
+use super::chain::{JointKind, LinkGeometry, MAX_ANGLE, MAX_LENGTH};
 use super::urdf::{geometry_of, joint_err, motion_of, origin_checked, robot_err, unit_axis};
 use crate::error::{Error, Result};
 use crate::math::Iso;
@@ -82,6 +82,8 @@ pub struct Tree {
     pub joints: Vec<TreeJoint>,
     /// The free variables, in the URDF's order of their joints.
     pub vars: Vec<TreeVar>,
+    /// Movable joints whose limits leave one value (`lower = upper`), held there.
+    pub held: Vec<(String, f64)>,
 }
 
 /// Most movable joints a tree may have.
@@ -97,6 +99,7 @@ impl Tree {
         let mut joints: Vec<TreeJoint> = Vec::new();
         // Joint index by URDF position, for the URDF order of joints.
         let mut by_urdf: Vec<(usize, usize)> = Vec::new();
+        let mut held_joints: Vec<(String, f64)> = Vec::new();
         links.push(TreeLink {
             name: root.to_string(),
             parent: None,
@@ -115,13 +118,22 @@ impl Tree {
                 .map_or(&[][..], |v| v.as_slice())
             {
                 let j = &robot.joints[ji];
-                let origin = origin_checked(j, source)?;
+                let mut origin = origin_checked(j, source)?;
+                let held = held_at(j, source)?;
+                if let Some((kind, axis, value)) = held {
+                    origin = origin.mul(&motion(kind, axis, value));
+                    held_joints.push((j.name.clone(), value));
+                }
                 // A fixed parent's frame is its own `from`'s times its origin.
                 let (pfrom, poff) = match (links[parent].joint, links[parent].from) {
                     (None, Some(from)) => (from, links[parent].origin),
                     _ => (parent, Iso::IDENTITY),
                 };
-                let motion = tree_motion(j, source)?;
+                let motion = if held.is_some() {
+                    None
+                } else {
+                    tree_motion(j, source)?
+                };
                 let child = links.len();
                 let joint = motion.map(|(kind, limits, continuous, axis)| {
                     joints.push(TreeJoint {
@@ -177,6 +189,7 @@ impl Tree {
             links,
             joints: sorted,
             vars,
+            held: held_joints,
         })
     }
 
@@ -456,10 +469,35 @@ fn tree_motion(j: &urdf_rs::Joint, source: &str) -> Result<Option<Motion>> {
         };
         return Ok(Some((kind, limits, false, axis)));
     }
+    let (lo, hi) = (j.limit.lower, j.limit.upper);
+    if j.joint_type == T::Revolute && lo.is_finite() && hi.is_finite() && lo < hi {
+        // A revolute joint limited beyond any real turn (±10¹⁶, as some URDFs write
+        // "unlimited") moves as a continuous one.
+        if lo.abs() > MAX_ANGLE || hi.abs() > MAX_ANGLE {
+            return Ok(Some((JointKind::Revolute, inf, true, axis)));
+        }
+    }
     let Some((kind, limits)) = motion_of(j, source)? else {
         return Ok(None);
     };
     Ok(Some((kind, limits, false, axis)))
+}
+
+/// A movable joint whose limits leave it one value (`lower = upper`: often a
+/// URDF's missing `<limit>`): its kind, axis and that value; the tree holds it
+/// there, a fixed joint, rather than refuse the robot.
+fn held_at(j: &urdf_rs::Joint, source: &str) -> Result<Option<(JointKind, [f64; 3], f64)>> {
+    use urdf_rs::JointType as T;
+    let kind = match j.joint_type {
+        T::Revolute => JointKind::Revolute,
+        T::Prismatic => JointKind::Prismatic,
+        _ => return Ok(None),
+    };
+    let (lo, hi) = (j.limit.lower, j.limit.upper);
+    if j.mimic.is_some() || !lo.is_finite() || lo != hi {
+        return Ok(None);
+    }
+    Ok(Some((kind, unit_axis(j, source)?, lo)))
 }
 
 /// Makes every mimic joint follow the variable of its master (through chains of

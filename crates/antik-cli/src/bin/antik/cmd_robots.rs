@@ -47,6 +47,12 @@ fn list_joints(path: &std::path::Path) -> anyhow::Result<()> {
             ),
         }
     }
+    for (name, v) in &inner.held {
+        outln!(
+            "  {name:<28} held at {} (its limits leave it that value)",
+            antik::io::num(*v + 0.0)
+        );
+    }
     outln!("links: {}", tree.links().join(", "));
     Ok(())
 }
