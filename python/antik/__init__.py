@@ -951,7 +951,8 @@ class TargetResult:
     - ``errors``: {label: (N, 2)} each target's position and rotation errors;
     - ``base``: (N, 7) the root's pose (x y z qw qx qy qz) with a floating base,
       else ``None``;
-    - ``iterations``: (N,); ``status``: list of ``ok`` or ``no_solution``.
+    - ``iterations``: (N,); ``status``: list of ``ok`` or ``no_solution``;
+    - ``max_step``: (N,) from ``TargetSolver.solve_trajectory`` (``None`` otherwise).
     """
 
     def __init__(self, q, converged, pos_err, rot_err, errors, base, iterations):
@@ -963,6 +964,7 @@ class TargetResult:
         self.base = base
         self.iterations = iterations
         self.status = ["ok" if c else "no_solution" for c in converged]
+        self.max_step = None
 
     @property
     def success(self) -> np.ndarray:
@@ -1069,6 +1071,18 @@ class TargetSolver:
         ``q0`` (N, n) seeds (clamped into the limits) or ``None``; row k is row
         ``first_row + k`` of the whole set (its random starts depend on it, never on
         the batch)."""
+        core, labels, flat, n_rows = self._prepared(targets)
+        seeds = None
+        if q0 is not None:
+            s = np.asarray(q0, dtype=np.float64)
+            if s.shape != (n_rows, self.tree.n):
+                raise ValueError(f"q0: expected shape ({n_rows}, {self.tree.n}), got {s.shape}")
+            seeds = np.ascontiguousarray(s.reshape(-1))
+        if isinstance(first_row, bool) or int(first_row) != first_row or first_row < 0:
+            raise ValueError(f"first_row: expected a whole number ≥ 0, got {first_row!r}")
+        return self._result(core.solve_flat(flat, seeds, int(first_row)), labels, n_rows)
+
+    def _prepared(self, targets):
         if not targets:
             raise ValueError("targets: give at least one target")
         labels = [str(k) for k in targets]
@@ -1078,21 +1092,35 @@ class TargetSolver:
             if len(r) != n_rows:
                 raise ValueError(f"targets[{lab!r}]: {len(r)} rows, the first target has {n_rows}")
         core = self._core(labels, [k for _, k in rows])
-        seeds = None
-        if q0 is not None:
-            s = np.asarray(q0, dtype=np.float64)
-            if s.shape != (n_rows, self.tree.n):
-                raise ValueError(f"q0: expected shape ({n_rows}, {self.tree.n}), got {s.shape}")
-            seeds = np.ascontiguousarray(s.reshape(-1))
-        if isinstance(first_row, bool) or int(first_row) != first_row or first_row < 0:
-            raise ValueError(f"first_row: expected a whole number ≥ 0, got {first_row!r}")
-        q, conv, pe, re, errs, base, its = core.solve_flat(
-            [np.ascontiguousarray(r.reshape(-1)) for r, _ in rows], seeds, int(first_row))
+        return core, labels, [np.ascontiguousarray(r.reshape(-1)) for r, _ in rows], n_rows
+
+    def _result(self, out, labels, n_rows):
+        q, conv, pe, re, errs, base, its = out
         errs = np.asarray(errs).reshape(n_rows, len(labels), 2)
         return TargetResult(
             np.asarray(q).reshape(n_rows, self.tree.n), np.asarray(conv), np.asarray(pe),
             np.asarray(re), {lab: errs[:, k] for k, lab in enumerate(labels)},
             np.asarray(base).reshape(n_rows, 7) if self._opts[0] else None, np.asarray(its))
+
+    def solve_trajectory(self, targets, q0=None, first_row: int = 0) -> TargetResult:
+        """Solves the rows in order as one trajectory (retargeting, teleoperation, as
+        ``antik solve --trajectory``): each row starts from the previous answer (the
+        first from ``q0``, (n,) joints, when given). The result's ``max_step`` (N,)
+        holds each row's largest joint step from the previous one (NaN for the first
+        without ``q0``)."""
+        core, labels, flat, n_rows = self._prepared(targets)
+        start = None
+        if q0 is not None:
+            a = np.asarray(q0, dtype=np.float64).reshape(-1)
+            if a.shape != (self.tree.n,) or not np.isfinite(a).all():
+                raise ValueError(f"q0: expected {self.tree.n} finite joint values, got {a.shape}")
+            start = [float(v) for v in a]
+        if isinstance(first_row, bool) or int(first_row) != first_row or first_row < 0:
+            raise ValueError(f"first_row: expected a whole number ≥ 0, got {first_row!r}")
+        out, steps = core.trajectory_flat(flat, start, int(first_row))
+        res = self._result(out, labels, n_rows)
+        res.max_step = np.asarray(steps)
+        return res
 
     def sample(self, targets, count: int, seed: int = 0):
         """``count`` rows of reachable targets, as ``antik sample --target``:

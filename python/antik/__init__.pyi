@@ -209,6 +209,7 @@ class TargetResult:
     base: Optional[npt.NDArray[np.float64]]
     iterations: npt.NDArray[np.int64]
     status: List[str]
+    max_step: Optional[npt.NDArray[np.float64]]
     @property
     def success(self) -> npt.NDArray[np.bool_]: ...
     def __len__(self) -> int: ...
@@ -232,6 +233,12 @@ class TargetSolver:
         look_at: Optional[Mapping[str, Sequence[float]]] = ...,
     ) -> None: ...
     def solve_targets(
+        self,
+        targets: Mapping[str, npt.ArrayLike],
+        q0: Optional[npt.ArrayLike] = ...,
+        first_row: int = ...,
+    ) -> TargetResult: ...
+    def solve_trajectory(
         self,
         targets: Mapping[str, npt.ArrayLike],
         q0: Optional[npt.ArrayLike] = ...,

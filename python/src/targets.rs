@@ -226,34 +226,8 @@ impl PyTargetSolver {
         q0: Option<PyReadonlyArray1<'py, f64>>,
         first_row: u64,
     ) -> PyResult<Solved<'py>> {
-        if poses.len() != self.targets {
-            return Err(PyValueError::new_err(format!(
-                "poses: need {} arrays, one a target",
-                self.targets
-            )));
-        }
-        let flats: Vec<&[f64]> = poses
-            .iter()
-            .map(|p| p.as_slice())
-            .collect::<Result<_, _>>()?;
-        let rows = flats.first().map_or(0, |f| f.len() / 7);
-        let labels = self.inner.labels();
-        let mut targets = vec![Vec::with_capacity(self.targets); rows];
-        for (t, f) in flats.iter().enumerate() {
-            if f.len() != rows * 7 {
-                return Err(PyValueError::new_err(format!(
-                    "targets[{:?}]: need {rows} rows of 7 values, as the first target",
-                    labels[t]
-                )));
-            }
-            for (r, v) in f.chunks(7).enumerate() {
-                let a: [f64; 7] = v.try_into().expect("rows of 7");
-                targets[r].push(transform_of(
-                    &a,
-                    &format!("targets[{:?}]: row {r}", labels[t]),
-                )?);
-            }
-        }
+        let targets = self.rows_of(&poses)?;
+        let rows = targets.len();
         let seeds: Option<Vec<Vec<f64>>> = match q0 {
             Some(a) => {
                 let v = a.as_slice()?;
@@ -273,31 +247,29 @@ impl PyTargetSolver {
                     .solve_targets_at(first_row, &targets, seeds.as_deref())
             })
             .map_err(to_py)?;
-        let mut q = Vec::with_capacity(rows * self.n);
-        let (mut conv, mut pe, mut re, mut errs, mut base, mut its) =
-            (vec![], vec![], vec![], vec![], vec![], vec![]);
-        for o in outs {
-            q.extend(&o.x);
-            conv.push(o.converged);
-            let (p, r) = o.worst();
-            pe.push(p);
-            re.push(r);
-            for (a, b) in &o.errors {
-                errs.extend([*a, *b]);
-            }
-            let [qw, qx, qy, qz] = o.base.to_quat();
-            base.extend([o.base.t[0], o.base.t[1], o.base.t[2], qw, qx, qy, qz]);
-            its.push(o.iterations as i64);
-        }
-        Ok((
-            q.into_pyarray(py),
-            conv.into_pyarray(py),
-            pe.into_pyarray(py),
-            re.into_pyarray(py),
-            errs.into_pyarray(py),
-            base.into_pyarray(py),
-            its.into_pyarray(py),
-        ))
+        Ok(solved_arrays(py, outs, self.n))
+    }
+
+    /// Solves N rows in order as one trajectory (`TargetSolver::solve_trajectory`):
+    /// `poses` as for `solve_flat`, `q0` the n joints it starts from or none. Returns
+    /// what `solve_flat` does, then each row's largest joint step from the previous
+    /// (NaN for the first without `q0`).
+    #[pyo3(signature = (poses, q0=None, first_row=0))]
+    fn trajectory_flat<'py>(
+        &self,
+        py: Python<'py>,
+        poses: Vec<PyReadonlyArray1<'py, f64>>,
+        q0: Option<Vec<f64>>,
+        first_row: u64,
+    ) -> PyResult<(Solved<'py>, Bound<'py, PyArray1<f64>>)> {
+        let targets = self.rows_of(&poses)?;
+        let ids: Vec<u64> = (0..targets.len() as u64).map(|k| first_row + k).collect();
+        let start = q0.map(|q| (q, glam::DAffine3::IDENTITY));
+        let (outs, steps) = py
+            .detach(|| self.inner.solve_trajectory(&ids, &targets, start))
+            .map_err(to_py)?;
+        let steps: Vec<f64> = steps.into_iter().map(|s| s.unwrap_or(f64::NAN)).collect();
+        Ok((solved_arrays(py, outs, self.n), steps.into_pyarray(py)))
     }
 
     /// `count` rows of reachable targets (as `antik sample --target`): per target
@@ -328,4 +300,69 @@ impl PyTargetSolver {
             base.into_pyarray(py),
         ))
     }
+}
+
+impl PyTargetSolver {
+    /// Rows of poses from per-target flat arrays of 7 values a row.
+    fn rows_of(&self, poses: &[PyReadonlyArray1<'_, f64>]) -> PyResult<Vec<Vec<glam::DAffine3>>> {
+        if poses.len() != self.targets {
+            return Err(PyValueError::new_err(format!(
+                "poses: need {} arrays, one a target",
+                self.targets
+            )));
+        }
+        let flats: Vec<&[f64]> = poses
+            .iter()
+            .map(|p| p.as_slice())
+            .collect::<Result<_, _>>()?;
+        let rows = flats.first().map_or(0, |f| f.len() / 7);
+        let labels = self.inner.labels();
+        let mut targets = vec![Vec::with_capacity(self.targets); rows];
+        for (t, f) in flats.iter().enumerate() {
+            if f.len() != rows * 7 {
+                return Err(PyValueError::new_err(format!(
+                    "targets[{:?}]: need {rows} rows of 7 values, as the first target",
+                    labels[t]
+                )));
+            }
+            for (r, v) in f.chunks(7).enumerate() {
+                let a: [f64; 7] = v.try_into().expect("rows of 7");
+                targets[r].push(transform_of(
+                    &a,
+                    &format!("targets[{:?}]: row {r}", labels[t]),
+                )?);
+            }
+        }
+        Ok(targets)
+    }
+}
+
+/// A solve's outcomes as the arrays `solve_flat` returns.
+fn solved_arrays<'py>(py: Python<'py>, outs: Vec<antik::TargetOutcome>, n: usize) -> Solved<'py> {
+    let rows = outs.len();
+    let mut q = Vec::with_capacity(rows * n);
+    let (mut conv, mut pe, mut re, mut errs, mut base, mut its) =
+        (vec![], vec![], vec![], vec![], vec![], vec![]);
+    for o in outs {
+        q.extend(&o.x);
+        conv.push(o.converged);
+        let (p, r) = o.worst();
+        pe.push(p);
+        re.push(r);
+        for (a, b) in &o.errors {
+            errs.extend([*a, *b]);
+        }
+        let [qw, qx, qy, qz] = o.base.to_quat();
+        base.extend([o.base.t[0], o.base.t[1], o.base.t[2], qw, qx, qy, qz]);
+        its.push(o.iterations as i64);
+    }
+    (
+        q.into_pyarray(py),
+        conv.into_pyarray(py),
+        pe.into_pyarray(py),
+        re.into_pyarray(py),
+        errs.into_pyarray(py),
+        base.into_pyarray(py),
+        its.into_pyarray(py),
+    )
 }

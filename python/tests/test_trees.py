@@ -208,3 +208,18 @@ def test_look_at_judged_by_pinocchio():
     assert met >= 0.99 * 200, met
     with pytest.raises(ValueError, match="look_at"):
         antik.TargetSolver(tree, look_at={"head_tilt_link": [0, 0, 0]})
+
+
+def test_a_trajectory_follows_a_smooth_path():
+    path = robot_data() / "baxter_description/urdf/baxter.urdf"
+    tree = antik.Tree.from_urdf(path)
+    solver = antik.TargetSolver(tree)
+    lim = tree.limits
+    mid, amp = lim.mean(axis=1), (lim[:, 1] - lim[:, 0]) * 0.2
+    t = np.linspace(0, 1, 60)[:, None]
+    q = mid + amp * np.sin(t + np.arange(tree.n))
+    m = tree.fk(q, ["left_gripper", "right_gripper"])
+    res = solver.solve_trajectory({"left_gripper": m[:, 0], "right_gripper": m[:, 1]}, q0=q[0])
+    assert res.converged.all()
+    assert res.max_step.shape == (60,) and np.nanmax(res.max_step) < 0.1
+    assert res.status == ["ok"] * 60
