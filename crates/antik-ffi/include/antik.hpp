@@ -284,6 +284,98 @@ private:
     std::size_t dof_;
 };
 
+/// A URDF robot loaded whole, for several targets at once (antik_tree_from_urdf).
+class Tree {
+public:
+    static Tree from_urdf(const std::string& path) { return Tree(detail::must(antik_tree_from_urdf(path.c_str()))); }
+    static Tree from_urdf_string(const std::string& urdf) {
+        return Tree(detail::must(antik_tree_from_urdf_string(urdf.c_str())));
+    }
+    Tree(Tree&& o) noexcept : p_(std::exchange(o.p_, nullptr)) {}
+    Tree& operator=(Tree&& o) noexcept {
+        if (this != &o) {
+            antik_tree_free(p_);
+            p_ = std::exchange(o.p_, nullptr);
+        }
+        return *this;
+    }
+    Tree(const Tree&) = delete;
+    Tree& operator=(const Tree&) = delete;
+    ~Tree() { antik_tree_free(p_); }
+
+    /// Number of free joints.
+    std::size_t dof() const { return antik_tree_dof(p_); }
+    /// The free joints' names, in the URDF's order (the columns of `q`).
+    std::vector<std::string> joint_names() const {
+        std::vector<std::string> out;
+        for (std::size_t i = 0; i < dof(); i++) out.emplace_back(antik_tree_joint_name(p_, i));
+        return out;
+    }
+    const AntikTree* handle() const { return p_; }
+
+private:
+    explicit Tree(AntikTree* p) : p_(p) {}
+    AntikTree* p_ = nullptr;
+};
+
+/// Rows of several targets solved: `q` rows·dof, `status` (ANTIK_STATUS_*), `errors`
+/// rows·targets·2 (position, rotation), `base` rows·7.
+struct TargetBatch {
+    std::size_t rows = 0, targets = 0, dof = 0;
+    std::vector<double> q, errors, base;
+    std::vector<int32_t> status;
+};
+
+/// A several-target solver over a tree (antik_target_solver_new): `labels` are
+/// links (`link@ref` relative), `whole_pose[k]` false for a position target.
+class TargetSolver {
+public:
+    TargetSolver(const Tree& tree, const std::vector<std::string>& labels, const std::vector<bool>& whole_pose,
+                 const AntikTargetOptions& options = antik_target_options_default())
+        : targets_(labels.size()), dof_(tree.dof()) {
+        if (whole_pose.size() != labels.size())
+            throw Error(ANTIK_CODE_INVALID_ARGUMENT, "TargetSolver: one whole_pose flag a label");
+        std::vector<const char*> c;
+        std::vector<unsigned char> w;
+        for (std::size_t k = 0; k < labels.size(); k++) {
+            c.push_back(labels[k].c_str());
+            w.push_back(whole_pose[k] ? 1 : 0);
+        }
+        p_ = detail::must(antik_target_solver_new(tree.handle(), c.data(), w.data(), c.size(), &options));
+    }
+    TargetSolver(TargetSolver&& o) noexcept
+        : p_(std::exchange(o.p_, nullptr)), targets_(o.targets_), dof_(o.dof_) {}
+    TargetSolver(const TargetSolver&) = delete;
+    TargetSolver& operator=(const TargetSolver&) = delete;
+    ~TargetSolver() { antik_target_solver_free(p_); }
+
+    /// Solves rows of poses (rows·targets·7: x y z qw qx qy qz a target, in the
+    /// labels' order), each from its seed (rows·dof) when `seeds` is not empty.
+    TargetBatch solve(const std::vector<double>& poses, const std::vector<double>& seeds = {},
+                      uint64_t first_row = 0) const {
+        TargetBatch b;
+        b.targets = targets_;
+        b.dof = dof_;
+        b.rows = targets_ ? poses.size() / (7 * targets_) : 0;
+        if (b.rows * 7 * targets_ != poses.size())
+            throw Error(ANTIK_CODE_INVALID_ARGUMENT, "solve: poses need rows·targets·7 values");
+        if (!seeds.empty() && seeds.size() != b.rows * dof_)
+            throw Error(ANTIK_CODE_INVALID_ARGUMENT, "solve: seeds need rows·dof values");
+        b.q.resize(b.rows * dof_);
+        b.status.resize(b.rows);
+        b.errors.resize(b.rows * targets_ * 2);
+        b.base.resize(b.rows * 7);
+        detail::check(antik_solve_targets(p_, poses.data(), b.rows, seeds.empty() ? nullptr : seeds.data(),
+                                          first_row, b.q.data(), b.status.data(), b.errors.data(), b.base.data()));
+        return b;
+    }
+
+private:
+    AntikTargetSolver* p_ = nullptr;
+    std::size_t targets_;
+    std::size_t dof_;
+};
+
 }  // namespace antik
 
 #endif  // ANTIK_HPP

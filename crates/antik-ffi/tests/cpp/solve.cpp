@@ -150,6 +150,57 @@ int main(int argc, char** argv) {
         }
         std::remove(srdf);
     }
+    {
+        // Several targets: a torso turning two one-joint arms; both hands' positions,
+        // checked by this file's own FK.
+        auto joint = [](const char* n, const char* p, const char* c, const char* xyz) {
+            return std::string("<joint name='") + n + "' type='revolute'><parent link='" + p +
+                   "'/><child link='" + c + "'/><origin xyz='" + xyz +
+                   "'/><axis xyz='0 0 1'/><limit lower='-2' upper='2' effort='1' velocity='1'/></joint>";
+        };
+        std::string urdf = "<robot name='t'><link name='b'/><link name='t'/><link name='l'/><link name='r'/>" +
+                           joint("yaw", "b", "t", "0 0 0") + joint("left", "t", "l", "0 0.2 0") +
+                           joint("right", "t", "r", "0 -0.2 0") +
+                           "<link name='lh'/><link name='rh'/>"
+                           "<joint name='lf' type='fixed'><parent link='l'/><child link='lh'/><origin xyz='0.3 0 0'/></joint>"
+                           "<joint name='rf' type='fixed'><parent link='r'/><child link='rh'/><origin xyz='0.3 0 0'/></joint>"
+                           "</robot>";
+        antik::Tree tree = antik::Tree::from_urdf_string(urdf);
+        CHECK(tree.dof() == 3 && tree.joint_names()[1] == "left", "tree joints");
+        antik::TargetSolver ts(tree, {"lh", "rh"}, {false, false});
+        auto hand = [](double yaw, double a, double side, double* p) {
+            double x = 0.3 * std::cos(a), y = side + 0.3 * std::sin(a);
+            p[0] = std::cos(yaw) * x - std::sin(yaw) * y;
+            p[1] = std::sin(yaw) * x + std::cos(yaw) * y;
+            p[2] = 0.0;
+        };
+        std::vector<double> poses;
+        const double q[3][3] = {{0.3, 0.5, -0.4}, {-1.0, 1.2, 0.1}, {1.5, -0.7, 0.9}};
+        for (auto& j : q) {
+            double l[3], r[3];
+            hand(j[0], j[1], 0.2, l);
+            hand(j[0], j[2], -0.2, r);
+            poses.insert(poses.end(), {l[0], l[1], l[2], 1, 0, 0, 0, r[0], r[1], r[2], 1, 0, 0, 0});
+        }
+        antik::TargetBatch tb = ts.solve(poses);
+        for (std::size_t k = 0; k < tb.rows; k++) {
+            CHECK(tb.status[k] == ANTIK_STATUS_CONVERGED, "several targets: row " << k);
+            double l[3], r[3];
+            const double* j = &tb.q[k * 3];
+            hand(j[0], j[1], 0.2, l);
+            hand(j[0], j[2], -0.2, r);
+            for (int a = 0; a < 3; a++) {
+                CHECK(std::fabs(l[a] - poses[k * 14 + a]) < 1e-5, "left hand, row " << k);
+                CHECK(std::fabs(r[a] - poses[k * 14 + 7 + a]) < 1e-5, "right hand, row " << k);
+            }
+        }
+        try {
+            antik::TargetSolver bad(tree, {"nope"}, {true});
+            CHECK(false, "an unknown link accepted");
+        } catch (const antik::Error& e) {
+            CHECK(std::string(e.what()).find("nope") != std::string::npos, e.what());
+        }
+    }
     if (failures) std::cerr << failures << " checks failed\n";
     else std::cout << "every check holds\n";
     return failures ? 1 : 0;
