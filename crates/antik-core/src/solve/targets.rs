@@ -258,12 +258,26 @@ impl Default for TargetOptions {
 }
 
 impl TargetOptions {
-    /// Checks the values, naming the option.
-    pub fn check(&self) -> Result<()> {
+    /// Checks the values for a tree of `n` free joints, naming the option.
+    pub fn check(&self, n: usize) -> Result<()> {
         if !(1..=100_000).contains(&self.starts) {
             return Err(Error::param("restarts", self.starts, "must be 1 to 100000"));
         }
         if let Some(p) = &self.posture {
+            if let Some(r) = p.reference.as_ref().filter(|r| r.len() != n) {
+                return Err(Error::param(
+                    "posture",
+                    r.len(),
+                    format!("need {n} values, one a free joint"),
+                ));
+            }
+            if !p.weight.is_empty() && p.weight.len() != n {
+                return Err(Error::param(
+                    "posture",
+                    p.weight.len(),
+                    format!("weights: need {n} values or none"),
+                ));
+            }
             if p.weight.iter().any(|w| !(w.is_finite() && *w >= 0.0)) {
                 return Err(Error::param(
                     "posture",
@@ -369,7 +383,7 @@ impl TargetSet {
                     return Err(Error::param(
                         "look_at",
                         &s.label,
-                        "the axis must be a finite unit vector",
+                        "the axis must be finite and not zero",
                     ));
                 }
                 if s.reference.is_some() {
@@ -1458,11 +1472,7 @@ pub fn evaluate(
         .iter()
         .zip(poses)
         .map(|(s, pose)| {
-            let cur = frames[s.link].mul(&s.tool);
-            let goal = match s.reference {
-                None => *pose,
-                Some((r, off)) => frames[r].mul(&off).mul(pose),
-            };
+            let (goal, cur) = goal_and_current(tree, s, pose, &frames);
             let (pe, re, ok) = s.check(&cur, &goal);
             met &= ok;
             (pe, re)

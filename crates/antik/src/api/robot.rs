@@ -147,19 +147,8 @@ impl Robot {
     /// or a link rigid on it). An error names the link, or a pose that is not
     /// finite or whose quaternion is not a unit one.
     pub fn with_tool(&self, link: &str, pose: &[f64; 7]) -> Result<Robot> {
-        let field = format!("tool {}", crate::text::clip(link, 80));
-        if pose.iter().any(|v| !v.is_finite()) {
-            return Err(Error::param(&field, "", "the pose is not finite"));
-        }
-        let offset = crate::math::Iso::from_pose7(pose).map_err(|n| {
-            Error::param(
-                &field,
-                "",
-                format!("the quaternion's norm is {}, not 1", crate::text::num(n)),
-            )
-        })?;
         Ok(Robot {
-            chain: self.chain.with_tool(link, offset)?,
+            chain: self.chain.with_tool(link, tool_offset(link, pose)?)?,
         })
     }
 
@@ -254,4 +243,20 @@ impl Robot {
     pub fn chain(&self) -> &Chain {
         &self.chain
     }
+}
+
+/// A tool frame's offset from link `link`, `x y z qw qx qy qz` (`--tool
+/// LINK=…`), checked: finite, a unit quaternion; an error names the link.
+pub(crate) fn tool_offset(link: &str, pose: &[f64; 7]) -> Result<crate::math::Iso> {
+    let field = format!("tool {}", crate::text::clip(link, 80));
+    if pose.iter().any(|v| !v.is_finite()) {
+        return Err(Error::param(&field, "", "the pose is not finite"));
+    }
+    crate::math::Iso::from_pose7(pose).map_err(|n| {
+        Error::param(
+            &field,
+            "",
+            format!("the quaternion's norm is {}, not 1", crate::text::num(n)),
+        )
+    })
 }

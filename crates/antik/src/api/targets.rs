@@ -255,17 +255,7 @@ impl Target {
             s.tol = crate::pose_error::Tolerance::Axes(t);
         }
         if let Some(p) = self.tool {
-            let field = format!("tool {}", crate::text::clip(&self.link, 80));
-            if p.iter().any(|v| !v.is_finite()) {
-                return Err(Error::param(&field, "", "the pose is not finite"));
-            }
-            s.tool = Iso::from_pose7(&p).map_err(|n| {
-                Error::param(
-                    &field,
-                    "",
-                    format!("the quaternion's norm is {}, not 1", crate::text::num(n)),
-                )
-            })?;
+            s.tool = super::robot::tool_offset(&self.link, &p)?;
         }
         Ok(s)
     }
@@ -368,24 +358,7 @@ impl TargetSolver {
     /// relative target whose two links are one, a link no joint moves, a label
     /// given twice, a bad tolerance or weight, or a bad option.
     pub fn new(tree: &Tree, targets: &[Target], opts: &TargetOptions) -> Result<TargetSolver> {
-        opts.check()?;
-        if let Some(p) = &opts.posture {
-            let n = tree.dof();
-            if p.reference.as_ref().is_some_and(|r| r.len() != n) {
-                return Err(Error::param(
-                    "posture",
-                    p.reference.as_ref().map_or(0, Vec::len),
-                    format!("need {n} values, one a free joint"),
-                ));
-            }
-            if !p.weight.is_empty() && p.weight.len() != n {
-                return Err(Error::param(
-                    "posture",
-                    p.weight.len(),
-                    format!("weights: need {n} values or none"),
-                ));
-            }
-        }
+        opts.check(tree.dof())?;
         let specs = targets
             .iter()
             .map(|t| t.spec(&tree.tree))

@@ -36,6 +36,16 @@ pub fn csv_reader(file: &Path) -> crate::Result<(csv::Reader<std::fs::File>, csv
     Ok((reader, headers))
 }
 
+/// A number for a JSON line: itself, or `null` where it is not finite (NaN of an
+/// invalid row).
+pub(crate) fn json_number(v: f64) -> serde_json::Value {
+    if v.is_finite() {
+        serde_json::json!(v)
+    } else {
+        serde_json::Value::Null
+    }
+}
+
 /// A CSV field, quoted where it must be (a comma, a quote or a line break in it).
 pub fn csv_field(s: &str) -> String {
     if s.contains([',', '"', '\n', '\r']) {

@@ -535,12 +535,19 @@ impl TargetWriter {
         Ok(tw)
     }
 
-    fn put(&mut self, b: &[u8]) -> Result<()> {
-        let path = self.out.as_ref().map_or_else(
+    /// The file being written (the partial), for messages.
+    fn written(&self) -> std::path::PathBuf {
+        self.out.as_ref().map_or_else(
             || std::path::PathBuf::from(&self.name),
             |o| o.partial().to_path_buf(),
-        );
-        self.w.write_all(b).map_err(|e| Error::write(path, e))
+        )
+    }
+
+    fn put(&mut self, b: &[u8]) -> Result<()> {
+        match self.w.write_all(b) {
+            Ok(()) => Ok(()),
+            Err(e) => Err(Error::write(self.written(), e)),
+        }
     }
 
     /// Writes one row.
@@ -581,13 +588,7 @@ impl TargetWriter {
                 s.push('\n');
             }
             TargetFormat::Jsonl => {
-                let num = |v: f64| {
-                    if v.is_finite() {
-                        serde_json::json!(v)
-                    } else {
-                        serde_json::Value::Null
-                    }
-                };
+                let num = crate::io::json_number;
                 let q: serde_json::Map<String, serde_json::Value> = self
                     .joints
                     .iter()
@@ -625,11 +626,9 @@ impl TargetWriter {
 
     /// Flushes and gives the file its name.
     pub fn finish(mut self) -> Result<()> {
-        let path = self.out.as_ref().map_or_else(
-            || std::path::PathBuf::from(&self.name),
-            |o| o.partial().to_path_buf(),
-        );
-        self.w.flush().map_err(|e| Error::write(&path, e))?;
+        if let Err(e) = self.w.flush() {
+            return Err(Error::write(self.written(), e));
+        }
         drop(self.w);
         match self.out {
             Some(o) => o.finish(),

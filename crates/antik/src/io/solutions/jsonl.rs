@@ -10,13 +10,7 @@ pub(super) fn write_jsonl(
     rows: &[SolutionRow<'_>],
     layout: Layout,
 ) -> std::io::Result<()> {
-    let num = |v: f64| {
-        if v.is_finite() {
-            serde_json::json!(v)
-        } else {
-            serde_json::Value::Null
-        }
-    };
+    let num = crate::io::json_number;
     for r in rows {
         let mut o = serde_json::json!({
             "id": r.id, "converged": r.converged,
