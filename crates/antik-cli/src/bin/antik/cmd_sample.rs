@@ -120,21 +120,8 @@ fn run_targets(a: &Args) -> anyhow::Result<()> {
         }
     }
     for l in &a.look_at {
-        let bad = || crate::usage(format!("--look-at `{l}`: expected LINK=AX,AY,AZ"));
-        let (link, axis) = l.rsplit_once('=').ok_or_else(bad)?;
-        let v: Vec<f64> = axis
-            .split(',')
-            .map(|t| t.trim().parse::<f64>())
-            .collect::<Result<_, _>>()
-            .map_err(|_| bad())?;
-        let &[x, y, z] = v.as_slice() else {
-            return Err(bad());
-        };
-        let n = (x * x + y * y + z * z).sqrt();
-        if !(n.is_finite() && n > 1e-9) {
-            usage_bail!("--look-at `{l}`: the axis must be a finite non-zero vector");
-        }
-        let mut t = antik::Target::look_at(link, [x, y, z]);
+        let (link, axis) = crate::common::parse_look_at(l)?;
+        let mut t = antik::Target::look_at(link, axis);
         for (tl, p) in &a.tool.tool {
             if tl == link {
                 t = t.tool(*p);

@@ -94,21 +94,6 @@ fn refuse_chain_options(a: &Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// `LABEL=VALUES`: the label (which may hold `=`) and the values after the last `=`.
-fn split_label<'s>(s: &'s str, flag: &str) -> anyhow::Result<(&'s str, Vec<f64>)> {
-    let Some((label, vals)) = s.rsplit_once('=') else {
-        usage_bail!("--{flag} `{}`: expected LINK=…", antik::io::clip(s, 80));
-    };
-    let v: Result<Vec<f64>, _> = vals.split(',').map(|t| t.trim().parse::<f64>()).collect();
-    match v {
-        Ok(v) if !label.trim().is_empty() => Ok((label.trim(), v)),
-        _ => usage_bail!(
-            "--{flag} `{}`: expected LINK= and numbers after it",
-            antik::io::clip(s, 80)
-        ),
-    }
-}
-
 /// The targets the file declares, with `--pos-tol`/`--rot-tol`, each `--tol
 /// LABEL=…`, `--weight LABEL=W` and `--tool LINK=…` applied; an option naming no
 /// declared target is an error.
@@ -140,31 +125,18 @@ fn targets(a: &Args, reader: &TargetReader) -> anyhow::Result<Vec<Target>> {
         })
     };
     for s in &a.look_at {
-        let (label, v) = split_label(s, "look-at")?;
+        let (label, axis) = crate::common::parse_look_at(s)?;
         let k = find(label, "look-at")?;
-        let &[x, y, z] = v.as_slice() else {
-            usage_bail!(
-                "--look-at `{}`: expected LINK=AX,AY,AZ",
-                antik::io::clip(s, 80)
-            );
-        };
         if reader.targets[k].pose || reader.targets[k].reference.is_some() {
             usage_bail!(
                 "--look-at {label}: the file's target `{label}` must be a position (three columns) in the root's frame"
             );
         }
-        let n = (x * x + y * y + z * z).sqrt();
-        if !(n.is_finite() && n > 1e-9) {
-            usage_bail!(
-                "--look-at `{}`: the axis must be a finite non-zero vector",
-                antik::io::clip(s, 80)
-            );
-        }
-        ts[k] = Target::look_at(&reader.targets[k].link, [x, y, z])
-            .tol(a.solve.pos_tol, a.solve.rot_tol);
+        ts[k] =
+            Target::look_at(&reader.targets[k].link, axis).tol(a.solve.pos_tol, a.solve.rot_tol);
     }
     for s in &a.solve.tol {
-        let (label, v) = split_label(s, "tol")?;
+        let (label, v) = crate::common::labelled(s, "tol")?;
         let k = find(label, "tol")?;
         ts[k] = match *v.as_slice() {
             [p, r] => ts[k].clone().tol(p, r),
@@ -176,7 +148,7 @@ fn targets(a: &Args, reader: &TargetReader) -> anyhow::Result<Vec<Target>> {
         };
     }
     for s in &a.weight {
-        let (label, v) = split_label(s, "weight")?;
+        let (label, v) = crate::common::labelled(s, "weight")?;
         let k = find(label, "weight")?;
         let &[w] = v.as_slice() else {
             usage_bail!("--weight `{}`: expected LINK=W", antik::io::clip(s, 80));

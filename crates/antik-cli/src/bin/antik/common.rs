@@ -250,6 +250,33 @@ fn parse_tool(s: &str) -> Result<(String, [f64; 7]), String> {
     }
 }
 
+/// `LABEL=V1,V2,…` (`--tol`, `--weight`, `--look-at` of several targets): the label
+/// (which may hold `=`) and the numbers after the last `=`.
+pub fn labelled<'s>(s: &'s str, flag: &str) -> anyhow::Result<(&'s str, Vec<f64>)> {
+    let Some((label, vals)) = s.rsplit_once('=') else {
+        usage_bail!("--{flag} `{}`: expected LINK=…", antik::io::clip(s, 80));
+    };
+    let v: Result<Vec<f64>, _> = vals.split(',').map(|t| t.trim().parse::<f64>()).collect();
+    match v {
+        Ok(v) if !label.trim().is_empty() => Ok((label.trim(), v)),
+        _ => usage_bail!(
+            "--{flag} `{}`: expected LINK= and numbers after it",
+            antik::io::clip(s, 80)
+        ),
+    }
+}
+
+/// `--look-at LINK=AX,AY,AZ`: the link and its axis (the library checks the axis).
+pub fn parse_look_at(s: &str) -> anyhow::Result<(&str, [f64; 3])> {
+    match labelled(s, "look-at")? {
+        (link, v) if v.len() == 3 => Ok((link, [v[0], v[1], v[2]])),
+        _ => usage_bail!(
+            "--look-at `{}`: expected LINK=AX,AY,AZ",
+            antik::io::clip(s, 80)
+        ),
+    }
+}
+
 /// `--robot`, `--base` and `--tip`: the robot a command works on.
 #[derive(clap::Args)]
 pub struct RobotArgs {
