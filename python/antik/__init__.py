@@ -906,39 +906,20 @@ class Tree:
         return repr(self._core)
 
 
-def _pose7(a, label):
-    """(N, 7), (N, 3) (a position) or (N, 4, 4) target rows -> ((N, 7) float64, whole
-    pose?)."""
-    a = np.asarray(a)
-    if a.dtype.kind != "f":
-        raise ValueError(f"targets[{label!r}]: expected float32 or float64, got {a.dtype}")
-    a = a.astype(np.float64, copy=False)
-    if a.ndim == 2 and a.shape[1] == 7:
-        return np.ascontiguousarray(a), True
-    if a.ndim == 2 and a.shape[1] == 3:
-        out = np.zeros((len(a), 7))
-        out[:, :3] = a
-        out[:, 3] = 1.0
-        return out, False
-    if a.ndim == 3 and a.shape[1:] == (4, 4):
-        if not np.isfinite(a).all():
-            raise ValueError(f"targets[{label!r}]: a pose is not finite")
-        return np.concatenate([a[:, :3, 3], _quat_of(a[:, :3, :3])], axis=1), True
-    raise ValueError(
-        f"targets[{label!r}]: expected shape (N, 7), (N, 3) or (N, 4, 4), got {a.shape}")
-
-
-def _quat_of(r):
-    """(N, 3, 3) rotation matrices -> (N, 4) unit quaternions qw qx qy qz."""
-    w = np.sqrt(np.maximum(0.0, 1 + r[:, 0, 0] + r[:, 1, 1] + r[:, 2, 2])) / 2
-    x = np.sqrt(np.maximum(0.0, 1 + r[:, 0, 0] - r[:, 1, 1] - r[:, 2, 2])) / 2
-    y = np.sqrt(np.maximum(0.0, 1 - r[:, 0, 0] + r[:, 1, 1] - r[:, 2, 2])) / 2
-    z = np.sqrt(np.maximum(0.0, 1 - r[:, 0, 0] - r[:, 1, 1] + r[:, 2, 2])) / 2
-    x = np.copysign(x, r[:, 2, 1] - r[:, 1, 2])
-    y = np.copysign(y, r[:, 0, 2] - r[:, 2, 0])
-    z = np.copysign(z, r[:, 1, 0] - r[:, 0, 1])
-    q = np.stack([w, x, y, z], axis=1)
-    return q / np.linalg.norm(q, axis=1, keepdims=True)
+def _target_rows(a, label):
+    """A target's rows -> (flat float64, values a row, whole pose?): (N, 3) a
+    position; (N, 7), (N, 4, 4) or (N, 3, 4) a pose, converted in Rust by the
+    library's one pose rule, as ``Solver.solve`` does."""
+    arr = np.asarray(a)
+    if arr.ndim == 2 and arr.shape[1] == 3:
+        if arr.dtype.kind != "f":
+            raise ValueError(f"targets[{label!r}]: expected float32 or float64, got {arr.dtype}")
+        return np.ascontiguousarray(arr.astype(np.float64, copy=False)).reshape(-1), 3, False
+    try:
+        flat, width = _poses_to_rows(arr)
+    except ValueError as e:
+        raise ValueError(f"targets[{label!r}]: {e} (or (N, 3) for a position)") from None
+    return flat, width, True
 
 
 class TargetResult:
@@ -1080,19 +1061,19 @@ class TargetSolver:
             seeds = np.ascontiguousarray(s.reshape(-1))
         if isinstance(first_row, bool) or int(first_row) != first_row or first_row < 0:
             raise ValueError(f"first_row: expected a whole number ≥ 0, got {first_row!r}")
-        return self._result(core.solve_flat(flat, seeds, int(first_row)), labels, n_rows)
+        return self._result(core.solve_flat(flat[0], flat[1], seeds, int(first_row)), labels, n_rows)
 
     def _prepared(self, targets):
         if not targets:
             raise ValueError("targets: give at least one target")
         labels = [str(k) for k in targets]
-        rows = [_pose7(targets[k], k) for k in targets]
-        n_rows = len(rows[0][0])
-        for lab, (r, _) in zip(labels, rows):
-            if len(r) != n_rows:
-                raise ValueError(f"targets[{lab!r}]: {len(r)} rows, the first target has {n_rows}")
-        core = self._core(labels, [k for _, k in rows])
-        return core, labels, [np.ascontiguousarray(r.reshape(-1)) for r, _ in rows], n_rows
+        rows = [_target_rows(targets[k], k) for k in targets]
+        n_rows = len(rows[0][0]) // rows[0][1]
+        for lab, (r, w, _) in zip(labels, rows):
+            if len(r) // w != n_rows:
+                raise ValueError(f"targets[{lab!r}]: {len(r) // w} rows, the first target has {n_rows}")
+        core = self._core(labels, [k for _, _, k in rows])
+        return core, labels, ([r for r, _, _ in rows], [w for _, w, _ in rows]), n_rows
 
     def _result(self, out, labels, n_rows):
         q, conv, pe, re, errs, base, its = out
@@ -1117,7 +1098,7 @@ class TargetSolver:
             start = [float(v) for v in a]
         if isinstance(first_row, bool) or int(first_row) != first_row or first_row < 0:
             raise ValueError(f"first_row: expected a whole number ≥ 0, got {first_row!r}")
-        out, steps = core.trajectory_flat(flat, start, int(first_row))
+        out, steps = core.trajectory_flat(flat[0], flat[1], start, int(first_row))
         res = self._result(out, labels, n_rows)
         res.max_step = np.asarray(steps)
         return res

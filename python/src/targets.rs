@@ -215,18 +215,19 @@ impl PyTargetSolver {
         (self.inner.groups(), self.inner.chain_groups())
     }
 
-    /// Solves N rows: `poses` holds, per target in order, N flat rows of 7 values
-    /// (x y z qw qx qy qz; a position target's rotation is ignored); `q0` flat
-    /// N·n seeds or none; row k is row `first_row + k` of the whole set.
-    #[pyo3(signature = (poses, q0=None, first_row=0))]
+    /// Solves N rows: `poses` holds, per target in order, N flat rows of
+    /// `widths[t]` values (see `rows_of`); `q0` flat N·n seeds or none; row k is
+    /// row `first_row + k` of the whole set.
+    #[pyo3(signature = (poses, widths, q0=None, first_row=0))]
     fn solve_flat<'py>(
         &self,
         py: Python<'py>,
         poses: Vec<PyReadonlyArray1<'py, f64>>,
+        widths: Vec<usize>,
         q0: Option<PyReadonlyArray1<'py, f64>>,
         first_row: u64,
     ) -> PyResult<Solved<'py>> {
-        let targets = self.rows_of(&poses)?;
+        let targets = self.rows_of(&poses, &widths)?;
         let rows = targets.len();
         let seeds: Option<Vec<Vec<f64>>> = match q0 {
             Some(a) => {
@@ -254,15 +255,16 @@ impl PyTargetSolver {
     /// `poses` as for `solve_flat`, `q0` the n joints it starts from or none. Returns
     /// what `solve_flat` does, then each row's largest joint step from the previous
     /// (NaN for the first without `q0`).
-    #[pyo3(signature = (poses, q0=None, first_row=0))]
+    #[pyo3(signature = (poses, widths, q0=None, first_row=0))]
     fn trajectory_flat<'py>(
         &self,
         py: Python<'py>,
         poses: Vec<PyReadonlyArray1<'py, f64>>,
+        widths: Vec<usize>,
         q0: Option<Vec<f64>>,
         first_row: u64,
     ) -> PyResult<(Solved<'py>, Bound<'py, PyArray1<f64>>)> {
-        let targets = self.rows_of(&poses)?;
+        let targets = self.rows_of(&poses, &widths)?;
         let ids: Vec<u64> = (0..targets.len() as u64).map(|k| first_row + k).collect();
         let start = q0.map(|q| (q, glam::DAffine3::IDENTITY));
         let (outs, steps) = py
@@ -304,10 +306,17 @@ impl PyTargetSolver {
 
 impl PyTargetSolver {
     /// Rows of poses from per-target flat arrays of 7 values a row.
-    fn rows_of(&self, poses: &[PyReadonlyArray1<'_, f64>]) -> PyResult<Vec<Vec<glam::DAffine3>>> {
-        if poses.len() != self.targets {
+    /// Rows of poses from per-target flat arrays, `widths[t]` values a row: 7, 12
+    /// or 16 for a pose (the library's one rule, `target_from_row`), 3 for a
+    /// position.
+    fn rows_of(
+        &self,
+        poses: &[PyReadonlyArray1<'_, f64>],
+        widths: &[usize],
+    ) -> PyResult<Vec<Vec<glam::DAffine3>>> {
+        if poses.len() != self.targets || widths.len() != self.targets {
             return Err(PyValueError::new_err(format!(
-                "poses: need {} arrays, one a target",
+                "poses: need {} arrays and widths, one a target",
                 self.targets
             )));
         }
@@ -315,22 +324,38 @@ impl PyTargetSolver {
             .iter()
             .map(|p| p.as_slice())
             .collect::<Result<_, _>>()?;
-        let rows = flats.first().map_or(0, |f| f.len() / 7);
         let labels = self.inner.labels();
+        let width = |t: usize| -> PyResult<usize> {
+            match widths[t] {
+                w @ (3 | 7 | 12 | 16) => Ok(w),
+                w => Err(PyValueError::new_err(format!(
+                    "targets[{:?}]: {w} values a row: need 3, 7, 12 or 16",
+                    labels[t]
+                ))),
+            }
+        };
+        let rows = match flats.first() {
+            Some(f) => f.len() / width(0)?,
+            None => 0,
+        };
         let mut targets = vec![Vec::with_capacity(self.targets); rows];
         for (t, f) in flats.iter().enumerate() {
-            if f.len() != rows * 7 {
+            let w = width(t)?;
+            if f.len() != rows * w {
                 return Err(PyValueError::new_err(format!(
-                    "targets[{:?}]: need {rows} rows of 7 values, as the first target",
+                    "targets[{:?}]: need {rows} rows of {w} values, as the first target",
                     labels[t]
                 )));
             }
-            for (r, v) in f.chunks(7).enumerate() {
-                let a: [f64; 7] = v.try_into().expect("rows of 7");
-                targets[r].push(transform_of(
-                    &a,
-                    &format!("targets[{:?}]: row {r}", labels[t]),
-                )?);
+            for (r, v) in f.chunks(w).enumerate() {
+                let pose = if w == 3 {
+                    antik::io::poses::target_from_row(&[v[0], v[1], v[2], 1.0, 0.0, 0.0, 0.0])
+                } else {
+                    antik::io::poses::target_from_row(v)
+                };
+                targets[r].push(pose.map_err(|why| {
+                    PyValueError::new_err(format!("targets[{:?}]: row {r}: {why}", labels[t]))
+                })?);
             }
         }
         Ok(targets)
